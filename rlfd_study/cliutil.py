@@ -1,0 +1,57 @@
+"""Shared CLI plumbing: a Typer app whose commands turn :class:`InputError` into exit 2.
+
+Every layer builds its commands on :class:`App`, so the same behaviour holds under
+``rlfd-study`` and under ``typer.testing.CliRunner``: the problem is printed to stderr
+(file, line, field, what was expected) and the exit code is 2, never a traceback.
+"""
+from __future__ import annotations
+
+import functools
+from typing import Any, Callable
+
+import typer
+
+from rlfd_study.errors import InputError
+
+
+def _guard(func: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return func(*args, **kwargs)
+        except InputError as exc:
+            typer.echo(f"error: {exc}", err=True)
+            raise typer.Exit(code=2) from None
+
+    return wrapper
+
+
+class App(typer.Typer):
+    """``typer.Typer`` with input errors mapped to exit code 2 for every command."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("pretty_exceptions_enable", False)
+        kwargs.setdefault("add_completion", False)
+        kwargs.setdefault("no_args_is_help", True)
+        super().__init__(**kwargs)
+
+    def command(self, *args: Any, **kwargs: Any) -> Callable[[Callable[..., Any]], Any]:
+        register = super().command(*args, **kwargs)
+
+        def decorator(func: Callable[..., Any]) -> Any:
+            register(_guard(func))
+            return func
+
+        return decorator
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"1280x720"`` -> ``(1280, 720)``; both even and positive (H.264 yuv420p needs even sizes)."""
+    try:
+        w_text, h_text = text.lower().split("x")
+        width, height = int(w_text), int(h_text)
+    except ValueError:
+        raise InputError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}", field="--size") from None
+    if width <= 0 or height <= 0 or width % 2 or height % 2:
+        raise InputError(f"width and height must be positive even numbers, got {text!r}", field="--size")
+    return width, height

@@ -1,0 +1,63 @@
+"""One exception type for bad user input, so the CLI can print it and exit with code 2.
+
+Every parser and validator raises :class:`InputError` with the file, the line (1-based)
+and the field it is about, and a sentence saying what was expected. Programming errors
+stay ordinary exceptions.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass
+class Problem:
+    """One thing wrong with an input: where, and what was expected."""
+
+    message: str
+    file: str | None = None
+    line: int | None = None
+    field: str | None = None
+
+    def __str__(self) -> str:
+        where = ""
+        if self.file is not None:
+            where = str(self.file)
+            if self.line is not None:
+                where += f":{self.line}"
+            where += ": "
+        elif self.line is not None:
+            where = f"line {self.line}: "
+        what = f"{self.field}: " if self.field else ""
+        return f"{where}{what}{self.message}"
+
+
+class InputError(Exception):
+    """Bad input (file, config, CSV, option). Carries one or more :class:`Problem`s."""
+
+    def __init__(
+        self,
+        message: str | None = None,
+        *,
+        file: str | Path | None = None,
+        line: int | None = None,
+        field: str | None = None,
+        problems: list[Problem] | None = None,
+    ) -> None:
+        self.problems: list[Problem] = list(problems or [])
+        if message is not None:
+            self.problems.insert(
+                0, Problem(message, None if file is None else str(file), line, field)
+            )
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        return "\n".join(str(p) for p in self.problems)
+
+    @property
+    def file(self) -> str | None:
+        return self.problems[0].file if self.problems else None
+
+    @property
+    def line(self) -> int | None:
+        return self.problems[0].line if self.problems else None

@@ -1,0 +1,1 @@
+"""Motion capture: readers (ASF/AMC, BVH) -> one motion model (skeleton, rotations, FK)."""

@@ -1,0 +1,230 @@
+"""The motion model every reader produces: a skeleton plus per-frame local rotations.
+
+This is the paper's *transformation form* (Section 3.1): each node has a rest offset
+(translation) in its parent's frame and a per-frame rotation relative to its parent;
+forward kinematics gives the *position form* (world xyz of every joint).
+
+Conventions (for every source format, after the reader has converted):
+
+* Units: meters and radians. Rotations are quaternions in scipy's ``(x, y, z, w)`` order.
+* World frame: right-handed, **z up**; on the first frame the instructor's root stands
+  at the origin (x = y = 0, its height kept) facing **+x** (towards the robot).
+* Tree: nodes are listed parents-first. A node's world position is
+  ``p_j = p_parent + G_parent @ offset_j`` and its world rotation ``G_j = G_parent @ R_j``
+  (the BVH convention; an ASF bone becomes a node at its *start* carrying the bone's
+  rotation ``C M C^-1``, and a leaf bone gets an end-site node ``<bone>_end``).
+* Point names (position form): ``skeleton.points`` uses the file's own names (ASF: the
+  bone whose *end point* it is, plus ``root``; BVH: the joint). ``skeleton.canonical_points``
+  names the same points by CMU ASF bones, whatever the file, so configs name joints one way.
+* Rotation names: ``skeleton.bone_nodes`` maps a CMU ASF bone name to the node carrying
+  that bone's rotation (what imitation reads).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from rlfd_study.errors import InputError
+
+#: CMU's Y-up (x = subject's left, z = forward) to our z-up (x forward, y left):
+#: x' = z, y' = x, z' = y  (HUMAN_SKELETON_NOTES.md section 1.4).
+Y_UP_TO_Z_UP = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+#: CMU length unit (ASF ``length 0.45``: inches x 0.45) to meters.
+CMU_UNIT_M = (1.0 / 0.45) * 2.54 / 100.0
+
+
+@dataclass(frozen=True)
+class Skeleton:
+    """Joint tree with rest offsets (meters, world axes at rest: z up, x forward)."""
+
+    names: tuple[str, ...]
+    parents: np.ndarray  # (J,) int, -1 for the root (index 0)
+    offsets: np.ndarray  # (J, 3) rest offset from the parent node
+    points: dict[str, int]  # position-form point name (file naming) -> node
+    canonical_points: dict[str, int] = field(default_factory=dict)  # CMU bone-end name -> node
+    bone_nodes: dict[str, int] = field(default_factory=dict)  # CMU bone -> node carrying its rotation
+    end_sites: frozenset[int] = frozenset()
+
+    def __post_init__(self) -> None:
+        parents = np.asarray(self.parents)
+        if parents[0] != -1 or np.any(parents[1:] >= np.arange(1, len(parents))):
+            raise ValueError("skeleton nodes must be listed parents-first with the root at 0")
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.names)
+
+    def children(self, node: int) -> list[int]:
+        return [int(j) for j in np.flatnonzero(self.parents == node)]
+
+    def point_index(self, name: str) -> int:
+        """Node of a point named canonically (CMU bone) or as the file names it."""
+        if name in self.canonical_points:
+            return self.canonical_points[name]
+        if name in self.points:
+            return self.points[name]
+        known = sorted(set(self.canonical_points) | set(self.points))
+        raise InputError(f"unknown joint {name!r}; known joints: {', '.join(known)}", field="joint")
+
+    def bone_lengths(self) -> dict[str, float]:
+        """Rest length of the segment ending at each named point (file naming)."""
+        return {n: float(np.linalg.norm(self.offsets[j])) for n, j in self.points.items()}
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A clip: skeleton, frame rate, root trajectory and local rotations per frame."""
+
+    skeleton: Skeleton
+    fps: float
+    root_positions: np.ndarray  # (T, 3) meters
+    rotations: np.ndarray  # (T, J, 4) local quaternions, scipy (x, y, z, w)
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        t = self.root_positions.shape[0]
+        if self.rotations.shape != (t, self.skeleton.n_nodes, 4):
+            raise ValueError(f"rotations shape {self.rotations.shape} != ({t}, {self.skeleton.n_nodes}, 4)")
+        if t == 0:
+            raise InputError("the motion has no frames", file=self.source or None)
+
+    # -- time ---------------------------------------------------------------------------
+    @property
+    def n_frames(self) -> int:
+        return int(self.root_positions.shape[0])
+
+    @property
+    def duration(self) -> float:
+        """Seconds covered: one frame period per frame."""
+        return self.n_frames / self.fps
+
+    @property
+    def times(self) -> np.ndarray:
+        return np.arange(self.n_frames) / self.fps
+
+    def resample(self, fps: float) -> "Motion":
+        """Resample to ``fps`` (any rate): slerp for rotations, linear for the root.
+
+        The duration is kept: the output has ``round(duration * fps)`` frames at times
+        ``k / fps``; times past the last source frame hold the last pose.
+        """
+        if fps <= 0:
+            raise InputError(f"frame rate must be positive, got {fps}", field="fps")
+        if abs(fps - self.fps) < 1e-9:
+            return self
+        n_out = max(1, int(round(self.duration * fps)))
+        t_out = np.minimum(np.arange(n_out) / fps, self.times[-1])
+        t_src = self.times
+        if self.n_frames == 1:
+            idx = np.zeros(n_out, dtype=int)
+            return replace(self, fps=float(fps), root_positions=self.root_positions[idx], rotations=self.rotations[idx])
+        root = np.stack([np.interp(t_out, t_src, self.root_positions[:, k]) for k in range(3)], axis=1)
+        rot = np.empty((n_out, self.skeleton.n_nodes, 4))
+        for j in range(self.skeleton.n_nodes):
+            rot[:, j] = Slerp(t_src, Rotation.from_quat(self.rotations[:, j]))(t_out).as_quat()
+        return replace(self, fps=float(fps), root_positions=root, rotations=rot)
+
+    def clip_frames(self, start: int, stop: int) -> "Motion":
+        """Frames ``start`` (inclusive) to ``stop`` (exclusive)."""
+        if not (0 <= start < stop <= self.n_frames):
+            raise InputError(
+                f"empty or out-of-range frame range [{start}, {stop}) for a clip of {self.n_frames} frames",
+                file=self.source or None, field="frames",
+            )
+        return replace(self, root_positions=self.root_positions[start:stop], rotations=self.rotations[start:stop])
+
+    def clip_seconds(self, start: float | None = None, end: float | None = None) -> "Motion":
+        """The frames whose times lie in ``[start, end)`` seconds."""
+        a = 0 if start is None else int(np.ceil(start * self.fps - 1e-9))
+        b = self.n_frames if end is None else int(np.ceil(end * self.fps - 1e-9))
+        if start is not None and end is not None and end <= start:
+            raise InputError(f"empty time range: end {end} s is not after start {start} s", field="end")
+        return self.clip_frames(max(a, 0), min(b, self.n_frames))
+
+    def repeat(self, times: int) -> "Motion":
+        """The clip played ``times`` times in a row; each repetition keeps the root path
+        continuous by shifting it horizontally to where the previous one ended."""
+        if times < 1:
+            raise InputError(f"repeat count must be at least 1, got {times}", field="repeat")
+        roots, rots = [self.root_positions], [self.rotations]
+        shift = np.zeros(3)
+        step = self.root_positions[-1] - self.root_positions[0]
+        step[2] = 0.0
+        for _ in range(times - 1):
+            shift = shift + step
+            roots.append(self.root_positions + shift)
+            rots.append(self.rotations)
+        return replace(self, root_positions=np.concatenate(roots), rotations=np.concatenate(rots))
+
+    # -- kinematics -----------------------------------------------------------------------
+    def forward_kinematics(self) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (T, J, 3) and world rotations (T, J, 4) of every node."""
+        sk = self.skeleton
+        t = self.n_frames
+        pos = np.empty((t, sk.n_nodes, 3))
+        glob: list[Rotation] = [None] * sk.n_nodes  # type: ignore[list-item]
+        quats = np.empty((t, sk.n_nodes, 4))
+        for j in range(sk.n_nodes):
+            local = Rotation.from_quat(self.rotations[:, j])
+            p = sk.parents[j]
+            if p < 0:
+                glob[j] = local
+                pos[:, j] = self.root_positions
+            else:
+                pos[:, j] = pos[:, p] + glob[p].apply(sk.offsets[j])
+                glob[j] = glob[p] * local
+            quats[:, j] = glob[j].as_quat()
+        return pos, quats
+
+    def positions(self, names: list[str] | None = None) -> tuple[list[str], np.ndarray]:
+        """The position form: point names and their world positions (T, P, 3), meters.
+
+        ``names`` may use canonical (CMU bone) or file names; default: every point of
+        ``skeleton.points`` in file naming and node order.
+        """
+        sk = self.skeleton
+        if names is None:
+            names = sorted(sk.points, key=lambda n: sk.points[n])
+        idx = [sk.point_index(n) for n in names]
+        pos, _ = self.forward_kinematics()
+        return list(names), pos[:, idx]
+
+    def local_rotation(self, bone: str) -> Rotation:
+        """Per-frame local rotation (T,) of the node carrying CMU bone ``bone``."""
+        if bone not in self.skeleton.bone_nodes:
+            known = ", ".join(sorted(self.skeleton.bone_nodes))
+            raise InputError(f"unknown bone {bone!r}; known bones: {known}", field="bone")
+        return Rotation.from_quat(self.rotations[:, self.skeleton.bone_nodes[bone]])
+
+
+def to_world_frame(
+    offsets: np.ndarray,
+    root_positions: np.ndarray,
+    rotations: np.ndarray,
+    scale: float,
+    y_up: bool = True,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Convert a reader's raw arrays (file units, file axes) to meters, z up, and the
+    first-frame convention (root at the horizontal origin facing +x).
+
+    ``rotations`` (T, J, 4) are local quaternions in file axes; they are conjugated by the
+    axis change, and the root's rotation is premultiplied by the heading correction.
+    """
+    axes = Y_UP_TO_Z_UP if y_up else np.eye(3)
+    change = Rotation.from_matrix(axes)
+    off = offsets @ axes.T * scale
+    root = root_positions @ axes.T * scale
+    t, j, _ = rotations.shape
+    flat = Rotation.from_quat(rotations.reshape(-1, 4))
+    rot = (change * flat * change.inv()).as_quat().reshape(t, j, 4)
+    # Heading: the root's forward axis (+x at rest) projected on the floor, frame 0.
+    fwd = Rotation.from_quat(rot[0, 0]).apply([1.0, 0.0, 0.0])
+    yaw = np.arctan2(fwd[1], fwd[0]) if np.hypot(fwd[0], fwd[1]) > 1e-6 else 0.0
+    heading = Rotation.from_euler("z", -yaw)
+    rot[:, 0] = (heading * Rotation.from_quat(rot[:, 0])).as_quat()
+    root = heading.apply(root)
+    root[:, :2] -= root[0, :2]
+    return off, root, rot

@@ -1,0 +1,1 @@
+"""Pepper: joint table (pure data) and the MJCF model in ``robots/pepper.xml``."""

@@ -1,0 +1,1 @@
+"""The study: config, stimulus plan, counterbalancing, manifests, rendering jobs."""
