@@ -192,3 +192,40 @@ class StudyConfig(_Strict):
 
     def items(self, phase: str) -> list[SurveyItem]:
         return list(self.survey.pilot_items if phase == "pilot" else self.survey.main_items)
+
+
+def load_study(path: str | os.PathLike[str]) -> StudyConfig:
+    """Read and validate a study YAML; every problem is reported with file and field.
+
+    (Line numbers for each problem: see the YAML line map in this module.)
+    """
+    import yaml
+    from pydantic import ValidationError
+
+    from rlfd_study.errors import InputError, Problem
+
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read the study file: {exc.strerror}", file=path) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise InputError(
+            f"not valid YAML: {getattr(exc, 'problem', exc)}", file=path,
+            line=None if mark is None else mark.line + 1,
+        ) from None
+    if not isinstance(data, dict):
+        raise InputError("expected a mapping of study settings at the top level", file=path, line=1)
+    data = dict(data)
+    data["base_dir"] = str(path.resolve().parent)
+    try:
+        return StudyConfig.model_validate(data)
+    except ValidationError as exc:
+        problems = [
+            Problem(err["msg"], str(path), None, ".".join(str(p) for p in err["loc"]))
+            for err in exc.errors()
+        ]
+        raise InputError(problems=problems) from None
