@@ -1,0 +1,43 @@
+# rlfd-study: the three commands of the README (install, demo, test) and friends.
+PYTHON ?= python3
+SHARED ?= $(abspath ../shared)
+export MUJOCO_GL ?= egl
+export RLFD_MOCAP_DIR ?= $(SHARED)/mocap/cmu
+DEBS = chromium libegl1 libgl1 libgl1-mesa-dri libegl-mesa0 libosmesa6 libgles2 fonts-dejavu-core
+SMOKE_OUT ?= out/smoke
+
+.PHONY: install deps demo smoke test bench clean
+
+## install: Debian packages (off-screen GL, chromium for browser tests) + the package with dev extras
+install: deps
+	$(PYTHON) -m pip install -q -e '.[dev]'
+
+deps:
+	@missing=""; for p in $(DEBS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
+	  echo "installing Debian packages:$$missing"; \
+	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+
+## demo: the main job on the bundled default (offline): render the smoke study, counterbalance it, write its survey
+demo:
+	rlfd-study render configs/smoke.yaml --out $(SMOKE_OUT)
+	rlfd-study counterbalance configs/smoke.yaml --out $(SMOKE_OUT)
+	rlfd-study survey configs/smoke.yaml --out $(SMOKE_OUT)/survey
+
+## smoke: demo, then check every output (videos exist, sha256, H.264 frame counts, batch URLs)
+smoke: demo
+	rlfd-study manifest check $(SMOKE_OUT)
+
+## test: the whole test suite (real CMU clips from ../shared/mocap/cmu)
+test:
+	$(PYTHON) -m pytest -q
+
+bench:
+	$(PYTHON) benchmarks/bench_engagement.py
+	$(PYTHON) benchmarks/bench_render.py
+	$(PYTHON) benchmarks/bench_study.py
+
+clean:
+	rm -rf out .pytest_cache .hypothesis
