@@ -1,0 +1,95 @@
+"""`rlfd-study survey`: write the HIT of each phase (layout + HTMLQuestion), optionally preview it."""
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from rlfd_study.cliutil import App
+from rlfd_study.errors import InputError
+
+app = App(help="MTurk survey (HIT layout and HTMLQuestion).")
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write to a temporary file beside ``path`` and rename it into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; these files are meant to be shared
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
+    if phase is None:
+        phases = [p for p in ("pilot", "main") if getattr(cfg, p) is not None]
+        if not phases:
+            raise InputError("the study has neither a pilot nor a main phase", field="pilot")
+        return phases
+    if phase not in ("pilot", "main"):
+        raise InputError(f"expected 'pilot' or 'main', got {phase!r}", field="--phase")
+    return [phase]
+
+
+def _batch_for(out: Path, study_out: Path, phase: str) -> Path | None:
+    for candidate in (out / f"mturk_batch_{phase}.csv", study_out / f"mturk_batch_{phase}.csv"):
+        if candidate.exists():
+            return candidate
+    return None
+
+
+@app.command()
+def survey(
+    study: Path = typer.Argument(..., help="study YAML"),
+    out: Path = typer.Option(..., "--out", help="directory for hit_layout_<phase>.html and hit_question_<phase>.xml"),
+    phase: Optional[str] = typer.Option(None, "--phase", help="pilot or main (default: every phase of the study)"),
+    preview: bool = typer.Option(False, "--preview", help="serve the layout on 127.0.0.1 to click through"),
+    port: int = typer.Option(0, "--port", min=0, max=65535, help="preview port (0: any free port)"),
+    row: int = typer.Option(1, "--row", min=1, help="preview: which batch row (1-based)"),
+) -> None:
+    """Write the MTurk HIT of each phase; with --preview, serve it locally until Ctrl-C."""
+    from rlfd_study.study.config import load_study
+    from rlfd_study.survey import layout
+    from rlfd_study.survey import preview as pv
+
+    cfg = load_study(study)
+    study_out = cfg.resolve(cfg.output.dir)
+    pages: dict[str, str] = {}
+    files: dict[str, Path] = {}
+    for ph in _phases(cfg, phase):
+        fragment = layout.build_layout(cfg, ph)
+        question = layout.build_question_xml(cfg, ph)
+        batch = _batch_for(out, study_out, ph)
+        if batch is not None:
+            pv.check_batch_columns(batch, layout.batch_variables(cfg, ph))
+        for name, text in ((f"hit_layout_{ph}.html", fragment), (f"hit_question_{ph}.xml", question)):
+            write_atomic(out / name, text)
+            typer.echo(f"wrote {out / name}")
+        if preview:
+            values, served, notes = pv.preview_row(batch, study_out, layout.session_count(cfg, ph), row, phase=ph)
+            for note in notes:
+                typer.echo(f"note ({ph}): {note}", err=True)
+            pages[f"/{ph}"] = pv.preview_page(fragment, values, title=cfg.survey.title, layout_name=f"hit_layout_{ph}.html")
+            files.update(served)
+    if not preview:
+        return
+    server = pv.start_preview(pages, files, port=port)
+    try:
+        for path in pages:
+            typer.echo(f"preview: {server.url}{path}")
+        typer.echo("press Ctrl-C to stop")
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        typer.echo("stopped")
+    finally:
+        server.stop()

@@ -1,0 +1,260 @@
+"""The MTurk HIT of one study phase, as a layout fragment and as an HTMLQuestion (pure: text in, text out).
+
+The paper's procedure (Sections 4.2-4.3): a background story and demographics, then one
+session per video; a session's questions appear only after its whole video was watched,
+free-text reasons are required, and nothing can be submitted until every answer is there.
+The gating lives in ``templates/survey.js``; this module writes the markup around it.
+
+Every config string is HTML-escaped (and ``$`` too, so MTurk never sees a ``${...}`` in
+it); data for the script is JSON with ``<``, ``>``, ``&`` escaped. Only the batch
+variables ``${participant_id}`` and ``${video_url_k}`` are left for MTurk to substitute.
+"""
+from __future__ import annotations
+
+import html
+import json
+import re
+from importlib import resources
+
+from rlfd_study.errors import InputError
+from rlfd_study.study.config import StudyConfig, SurveyItem
+
+#: The HTMLQuestion schema MTurk's CreateHIT expects.
+HTML_QUESTION_NS = "http://mechanicalturk.amazonaws.com/AWSMechanicalTurkDataSchemas/2011-11-11/HTMLQuestion.xsd"
+LIKERT_POINTS = 7
+MIN_AGE, MAX_AGE = 18, 120
+GENDERS: tuple[tuple[str, str], ...] = (
+    ("female", "Female"),
+    ("male", "Male"),
+    ("other", "Non-binary / another gender"),
+    ("no_answer", "Prefer not to say"),
+)
+DEMOGRAPHIC_FIELDS: tuple[str, ...] = ("age", "gender")
+_VARIABLE = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
+_SLOT = re.compile(r"\{\{(\w+)\}\}")
+
+
+def esc(text: str) -> str:
+    """HTML-escape a config string for text or a quoted attribute; ``$`` too (MTurk variables)."""
+    return html.escape(str(text), quote=True).replace("$", "&#36;")
+
+
+def script_json(data: object) -> str:
+    """JSON safe inside ``<script>``: no ``</script>``, no ``<!--``, no ``${`` for MTurk to fill in."""
+    text = json.dumps(data, ensure_ascii=False, separators=(",", ":"))
+    for char, code in (("<", "\\u003c"), (">", "\\u003e"), ("&", "\\u0026"), ("$", "\\u0024"),
+                       ("\u2028", "\\u2028"), ("\u2029", "\\u2029")):
+        text = text.replace(char, code)
+    return text
+
+
+def _template(name: str) -> str:
+    return resources.files("rlfd_study.survey").joinpath("templates", name).read_text(encoding="utf-8")
+
+
+def _fill(template: str, **parts: str) -> str:
+    """Replace ``{{name}}`` slots in one pass (inserted text is never re-scanned)."""
+    return _SLOT.sub(lambda m: parts[m.group(1)], template)
+
+
+def session_count(cfg: StudyConfig, phase: str) -> int:
+    """Videos per participant: one per pilot delay, one per main-study mode (the batch's K)."""
+    if phase == "pilot":
+        if cfg.pilot is None:
+            raise InputError("the study has no pilot phase", field="pilot")
+        return len(cfg.pilot.delays)
+    if phase == "main":
+        if cfg.main is None:
+            raise InputError("the study has no main phase", field="main")
+        return len(cfg.main.modes)
+    raise InputError(f"expected phase 'pilot' or 'main', got {phase!r}", field="--phase")
+
+
+def min_chars(cfg: StudyConfig, item: SurveyItem) -> int:
+    """Characters a free-text reason needs (after trimming): the item's own, else the survey's."""
+    return cfg.survey.min_reason_chars if item.min_chars is None else item.min_chars
+
+
+def survey_items(cfg: StudyConfig, phase: str) -> list[SurveyItem]:
+    """The phase's items, checked: at least one, ids unique (they become field names)."""
+    items = cfg.items(phase)
+    field = f"survey.{phase}_items"
+    if not items:
+        raise InputError("expected at least one survey item", field=field)
+    seen: set[str] = set()
+    for i, item in enumerate(items):
+        if item.id in seen:
+            raise InputError(f"item id {item.id!r} is used twice; answer fields must be unique", field=f"{field}.{i}.id")
+        seen.add(item.id)
+    return items
+
+
+def answer_fields(cfg: StudyConfig, phase: str) -> list[str]:
+    """Names of the answer fields ``s<k>_<item>`` in page order (``Answer.<name>`` in results)."""
+    items = survey_items(cfg, phase)
+    return [f"s{k}_{item.id}" for k in range(1, session_count(cfg, phase) + 1) for item in items]
+
+
+def batch_variables(cfg: StudyConfig, phase: str) -> list[str]:
+    """The batch CSV columns the HIT uses: ``participant_id, video_url_1..K``."""
+    return ["participant_id"] + [f"video_url_{k}" for k in range(1, session_count(cfg, phase) + 1)]
+
+
+def fill_batch_row(text: str, row: dict[str, str]) -> str:
+    """Substitute ``${name}`` from one batch row (HTML-escaped), as MTurk does for a layout.
+
+    Needed for an HTMLQuestion, which MTurk does not fill in: one document per row.
+    """
+    def value(m: re.Match[str]) -> str:
+        name = m.group(1)
+        if name not in row:
+            raise InputError(f"the batch row has no column {name!r} used by the HIT", field=name)
+        return html.escape(str(row[name]), quote=True)
+
+    return _VARIABLE.sub(value, text)
+
+
+# ---------------------------------------------------------------------------- markup
+
+
+def _paragraphs(text: str) -> str:
+    parts = [p.strip() for p in re.split(r"\n\s*\n", text) if p.strip()]
+    return "\n".join(f"<p>{esc(p)}</p>" for p in parts)
+
+
+def _steps(cfg: StudyConfig, phase: str, k_total: int) -> str:
+    reasons = [min_chars(cfg, it) for it in cfg.items(phase) if it.kind == "text"]
+    steps = []
+    if cfg.survey.demographics:
+        steps.append("Tell us a little about yourself.")
+    steps.append(
+        f"Watch {k_total} short video{'s' if k_total != 1 else ''}, one per session, in order. Press play and watch "
+        "each video to the end; you cannot skip ahead the first time, but you may watch it again afterwards."
+    )
+    steps.append("The questions of a session appear when its video has ended. The next session opens when they are answered.")
+    if reasons:
+        steps.append(f"Some questions ask for your reasons: write at least {min(reasons)} characters in your own words.")
+    steps.append("Submit becomes available once everything is answered.")
+    return "\n".join(f"<li>{esc(s)}</li>" for s in steps)
+
+
+def _demographics() -> str:
+    genders = "\n".join(
+        f'<label><input type="radio" name="gender" value="{esc(v)}"> {esc(label)}</label>' for v, label in GENDERS
+    )
+    return f"""<section class="rlfd-card" id="rlfd-demographics">
+<h2>About you</h2>
+<div class="rlfd-q" data-field="age">
+<label class="rlfd-qtext" for="rlfd-age">Your age (years)</label>
+<input type="number" id="rlfd-age" name="age" min="{MIN_AGE}" max="{MAX_AGE}" step="1" inputmode="numeric" autocomplete="off">
+</div>
+<fieldset class="rlfd-q" data-field="gender">
+<legend>Your gender</legend>
+<div class="rlfd-choices">
+{genders}
+</div>
+</fieldset>
+</section>"""
+
+
+def _likert(name: str, number: int, item: SurveyItem) -> str:
+    options = "\n".join(
+        f'<label><input type="radio" name="{name}" value="{v}" '
+        f'aria-label="{v} of {LIKERT_POINTS}{esc(" (" + item.low + ")") if v == 1 else ""}'
+        f'{esc(" (" + item.high + ")") if v == LIKERT_POINTS else ""}"><span>{v}</span></label>'
+        for v in range(1, LIKERT_POINTS + 1)
+    )
+    return f"""<fieldset class="rlfd-q rlfd-likert" data-field="{name}">
+<legend><span class="rlfd-num">{number}.</span> {esc(item.text)}</legend>
+<div class="rlfd-scale">
+{options}
+</div>
+<div class="rlfd-anchors" aria-hidden="true"><span>1 = {esc(item.low)}</span><span>{LIKERT_POINTS} = {esc(item.high)}</span></div>
+</fieldset>"""
+
+
+def _reason(name: str, number: int, item: SurveyItem, need: int) -> str:
+    return f"""<div class="rlfd-q rlfd-text" data-field="{name}">
+<label class="rlfd-qtext" for="rlfd-{name}"><span class="rlfd-num">{number}.</span> {esc(item.text)}</label>
+<textarea id="rlfd-{name}" name="{name}" rows="3" maxlength="2000" spellcheck="true"></textarea>
+<p class="rlfd-count" data-for="{name}" data-min="{need}">At least {need} characters needed.</p>
+</div>"""
+
+
+def _session(cfg: StudyConfig, k: int, k_total: int, items: list[SurveyItem]) -> str:
+    questions = "\n".join(
+        _reason(f"s{k}_{it.id}", i, it, min_chars(cfg, it)) if it.kind == "text" else _likert(f"s{k}_{it.id}", i, it)
+        for i, it in enumerate(items, start=1)
+    )
+    locked = "" if k == 1 else " hidden"
+    return f"""<section class="rlfd-card rlfd-session" id="rlfd-session-{k}" data-session="{k}">
+<h2>Session {k} of {k_total}</h2>
+<p class="rlfd-locked" id="rlfd-locked-{k}"{"" if k > 1 else " hidden"}>This session opens when session {k - 1} is complete.</p>
+<div class="rlfd-video-wrap" id="rlfd-video-wrap-{k}"{locked}>
+<video id="rlfd-video-{k}" src="${{video_url_{k}}}" controls playsinline preload="metadata" controlslist="nodownload noplaybackrate" disablepictureinpicture>Your browser cannot play this video (H.264 MP4).</video>
+</div>
+<p class="rlfd-video-status" id="rlfd-video-status-{k}"{locked}>Press play and watch the whole video. The questions appear when it ends.</p>
+<fieldset class="rlfd-questions" id="rlfd-questions-{k}" hidden disabled>
+{questions}
+</fieldset>
+</section>"""
+
+
+def build_fragment(cfg: StudyConfig, phase: str, *, mode: str = "layout") -> str:
+    """The survey markup + inline CSS/JS, without html/head/body/form (``mode``: layout|question)."""
+    items = survey_items(cfg, phase)
+    k_total = session_count(cfg, phase)
+    data = {
+        "mode": mode,
+        "phase": phase,
+        "sessions": k_total,
+        "demographics": cfg.survey.demographics,
+        "minAge": MIN_AGE,
+        "maxAge": MAX_AGE,
+        "items": [
+            {"id": it.id, "kind": it.kind, "text": it.text, "minChars": min_chars(cfg, it) if it.kind == "text" else None}
+            for it in items
+        ],
+    }
+    return _fill(
+        _template("fragment.html"),
+        phase=esc(phase),
+        css=_template("survey.css"),
+        title=esc(cfg.survey.title),
+        background=_paragraphs(cfg.survey.background),
+        steps=_steps(cfg, phase, k_total),
+        demographics=_demographics() if cfg.survey.demographics else "",
+        sessions="\n".join(_session(cfg, k, k_total, items) for k in range(1, k_total + 1)),
+        config=script_json(data),
+        script=_template("survey.js"),
+    )
+
+
+def build_layout(cfg: StudyConfig, phase: str) -> str:
+    """``hit_layout_<phase>.html``: the fragment pasted into the requester site's layout editor."""
+    return build_fragment(cfg, phase, mode="layout")
+
+
+def build_question_document(cfg: StudyConfig, phase: str) -> str:
+    """The complete HTML page of the HTMLQuestion: own form, posting to ``turkSubmitTo``."""
+    return _fill(_template("question.html"), title=esc(cfg.survey.title),
+                 fragment=build_fragment(cfg, phase, mode="question"))
+
+
+def build_question_xml(cfg: StudyConfig, phase: str, *, frame_height: int = 0) -> str:
+    """``hit_question_<phase>.xml``: the document in CDATA (FrameHeight 0 = fit the worker's window)."""
+    document = build_question_document(cfg, phase)
+    if "]]>" in document:  # config text is escaped, so only a template change could do this
+        raise ValueError("the HIT document contains ']]>' and cannot go into CDATA")
+    return _fill(_template("question.xml"), document=document, frame_height=str(int(frame_height)))
+
+
+def question_document_from_xml(xml_text: str) -> str:
+    """The HTML inside an HTMLQuestion (for previews and tests)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(xml_text.encode("utf-8"))
+    node = root.find(f"{{{HTML_QUESTION_NS}}}HTMLContent")
+    if node is None or node.text is None:
+        raise InputError("not an HTMLQuestion: no HTMLContent", field="HTMLContent")
+    return node.text

@@ -1,0 +1,233 @@
+/* rlfd-study survey gating: questions appear only after the whole video, submit only when complete.
+   Plain ES5 and no external code, so it runs on the requester site and in an HTMLQuestion alike.
+   (No template literals: MTurk substitutes every dollar-brace variable in the layout.) */
+(function () {
+  'use strict';
+  var root = document.getElementById('rlfd-survey');
+  var cfg = JSON.parse(document.getElementById('rlfd-survey-config').textContent);
+  var SLACK_S = 3.0;    /* a playback step larger than this is a jump, not watching */
+  var SEEK_TOL_S = 0.25;
+  var params = parseQuery(window.location.search);
+  var form = root.closest ? root.closest('form') : null;
+  if (!form) { form = document.getElementById('mturk_form'); }
+  var ended = {};
+  var unlocked = {1: true};
+  var attempted = false;
+  var blockReason = null;
+  var ourDisabled = [];
+
+  function parseQuery(search) {
+    var out = {};
+    search.replace(/^\?/, '').split('&').forEach(function (pair) {
+      if (!pair) { return; }
+      var i = pair.indexOf('=');
+      var k = i < 0 ? pair : pair.slice(0, i);
+      var v = i < 0 ? '' : pair.slice(i + 1);
+      try { out[decodeURIComponent(k.replace(/\+/g, ' '))] = decodeURIComponent(v.replace(/\+/g, ' ')); }
+      catch (e) { /* a malformed parameter is ignored */ }
+    });
+    return out;
+  }
+
+  function byId(id) { return document.getElementById(id); }
+  function chars(text) { return Array.from ? Array.from(text.trim()).length : text.trim().length; }
+  function short(text) { return text.length > 70 ? text.slice(0, 67).trim() + '\u2026' : text; }
+
+  /* ---- where answers go: the requester site's form, or our own HTMLQuestion form ---- */
+  function setUpSubmission() {
+    var aid = params.assignmentId;
+    if (aid === 'ASSIGNMENT_ID_NOT_AVAILABLE') {
+      blockReason = 'This is a preview. Accept the HIT to answer the questions and submit.';
+    }
+    if (cfg.mode === 'question' && !blockReason) {
+      var to = params.turkSubmitTo;
+      var ok = false;
+      if (aid && to) {
+        try {
+          var u = new URL(to);
+          ok = (u.protocol === 'https:' || u.protocol === 'http:');
+        } catch (e) { ok = false; }
+      }
+      if (ok) {
+        form.action = to.replace(/\/+$/, '') + '/mturk/externalSubmit';
+        byId('assignmentId').value = aid;
+      } else {
+        blockReason = 'This page was opened without a valid assignment (assignmentId and turkSubmitTo are missing), so it cannot be submitted.';
+      }
+    }
+    if (!form) { blockReason = 'This survey is not inside a form, so it cannot be submitted.'; }
+    var note = byId('rlfd-preview-note');
+    if (blockReason) { note.textContent = blockReason; note.hidden = false; }
+  }
+
+  /* ---- videos: no seeking ahead before the first full viewing ---- */
+  function setUpVideo(k) {
+    var v = byId('rlfd-video-' + k);
+    var status = byId('rlfd-video-status-' + k);
+    var furthest = 0;
+    v.addEventListener('timeupdate', function () {
+      if (!ended[k] && !v.seeking && v.currentTime > furthest && v.currentTime - furthest < SLACK_S) {
+        furthest = v.currentTime;
+      }
+    });
+    v.addEventListener('seeking', function () {
+      if (!ended[k] && v.currentTime > furthest + SEEK_TOL_S) {
+        v.currentTime = furthest;
+        status.textContent = 'Please watch the whole video; skipping ahead is possible only after it has ended once.';
+      }
+    });
+    v.addEventListener('ratechange', function () {
+      if (!ended[k] && v.playbackRate > 1) { v.playbackRate = 1; }
+    });
+    v.addEventListener('ended', function () {
+      if (ended[k]) { return; }
+      if (!(v.duration - furthest <= SLACK_S)) { v.currentTime = furthest; return; }
+      ended[k] = true;
+      status.textContent = 'Thank you for watching. Please answer the questions below (you may watch the video again).';
+      status.className = 'rlfd-video-status rlfd-done';
+      var q = byId('rlfd-questions-' + k);
+      q.hidden = false;
+      q.disabled = false;
+      update();
+    });
+    v.addEventListener('error', function () {
+      status.textContent = 'The video could not be loaded. Please reload the page; if it still fails, return the HIT and tell the requester.';
+      status.className = 'rlfd-video-status rlfd-alert';
+    });
+  }
+
+  /* ---- what is still missing, in words a participant can act on ---- */
+  function fieldValue(name) {
+    var els = form ? form.elements[name] : null;
+    if (!els) { els = root.querySelectorAll('[name="' + name + '"]'); }
+    if (els.length === undefined || els.tagName) { els = [els]; }
+    for (var i = 0; i < els.length; i++) {
+      var el = els[i];
+      if ((el.type === 'radio' || el.type === 'checkbox')) { if (el.checked) { return el.value; } }
+      else { return el.value; }
+    }
+    return '';
+  }
+
+  function itemProblem(k, item) {
+    var value = fieldValue('s' + k + '_' + item.id);
+    if (item.kind === 'text') {
+      var n = chars(value);
+      if (n < item.minChars) {
+        return 'write at least ' + item.minChars + ' characters (' + n + ' so far)';
+      }
+      return null;
+    }
+    return value ? null : 'choose an answer from 1 to 7';
+  }
+
+  function sessionMissing(k) {
+    var out = [];
+    if (!ended[k]) {
+      out.push({field: null, text: unlocked[k] ? 'watch the video to the end' : 'not started yet (finish session ' + (k - 1) + ' first)'});
+      return out;
+    }
+    cfg.items.forEach(function (item, i) {
+      var p = itemProblem(k, item);
+      if (p) { out.push({field: 's' + k + '_' + item.id, text: 'question ' + (i + 1) + ' (\u201c' + short(item.text) + '\u201d): ' + p}); }
+    });
+    return out;
+  }
+
+  function missing() {
+    var out = [];
+    if (cfg.demographics) {
+      var age = fieldValue('age').trim();
+      var n = /^[0-9]+$/.test(age) ? parseInt(age, 10) : NaN;
+      if (!(n >= cfg.minAge && n <= cfg.maxAge)) {
+        out.push({field: 'age', where: 'About you', text: 'your age (a whole number from ' + cfg.minAge + ' to ' + cfg.maxAge + ')'});
+      }
+      if (!fieldValue('gender')) { out.push({field: 'gender', where: 'About you', text: 'your gender'}); }
+    }
+    for (var k = 1; k <= cfg.sessions; k++) {
+      sessionMissing(k).forEach(function (m) { m.where = 'Session ' + k; out.push(m); });
+    }
+    return out;
+  }
+
+  function submitButtons() {
+    var list = [];
+    var b = byId('submitButton');
+    if (b) { list.push(b); }
+    if (form) {
+      var more = form.querySelectorAll('[type=submit]');
+      for (var i = 0; i < more.length; i++) { if (list.indexOf(more[i]) < 0) { list.push(more[i]); } }
+    }
+    return list;
+  }
+
+  function updateCounts() {
+    var counts = root.querySelectorAll('.rlfd-count');
+    for (var i = 0; i < counts.length; i++) {
+      var c = counts[i];
+      var n = chars(fieldValue(c.getAttribute('data-for')));
+      var min = parseInt(c.getAttribute('data-min'), 10);
+      c.textContent = n + (n === 1 ? ' character' : ' characters') + ' (at least ' + min + ' needed)';
+      c.className = n >= min ? 'rlfd-count rlfd-ok' : 'rlfd-count';
+    }
+  }
+
+  function update() {
+    updateCounts();
+    for (var k = 2; k <= cfg.sessions; k++) {
+      if (!unlocked[k] && ended[k - 1] && sessionMissing(k - 1).length === 0) {
+        unlocked[k] = true;
+        byId('rlfd-locked-' + k).hidden = true;
+        byId('rlfd-video-wrap-' + k).hidden = false;
+        byId('rlfd-video-status-' + k).hidden = false;
+      }
+    }
+    var m = missing();
+    var box = byId('rlfd-status');
+    var list = byId('rlfd-missing-list');
+    while (list.firstChild) { list.removeChild(list.firstChild); }
+    m.forEach(function (x) {
+      var li = document.createElement('li');
+      li.textContent = x.where + ': ' + x.text;
+      list.appendChild(li);
+    });
+    byId('rlfd-missing').hidden = m.length === 0;
+    byId('rlfd-ready').hidden = m.length > 0 || !!blockReason;
+    box.className = 'rlfd-card rlfd-status' + (attempted && (m.length || blockReason) ? ' rlfd-alert' : '');
+    var bad = {};
+    m.forEach(function (x) { if (x.field) { bad[x.field] = true; } });
+    var qs = root.querySelectorAll('.rlfd-q');
+    for (var i = 0; i < qs.length; i++) {
+      var f = qs[i].getAttribute('data-field');
+      qs[i].className = qs[i].className.replace(/\s*rlfd-missing/g, '') + (attempted && bad[f] ? ' rlfd-missing' : '');
+    }
+    var block = m.length > 0 || !!blockReason;
+    submitButtons().forEach(function (b) {
+      if (block && !b.disabled) { b.disabled = true; ourDisabled.push(b); }
+      if (!block && ourDisabled.indexOf(b) >= 0) { b.disabled = false; }
+    });
+    return m;
+  }
+
+  function guard(e) {
+    if (!form || e.target !== form) { return; }
+    var m = update();
+    if (m.length || blockReason) {
+      e.preventDefault();
+      e.stopImmediatePropagation();
+      attempted = true;
+      update();
+      byId('rlfd-block-reason').textContent = blockReason || 'Your answers were not submitted yet. Please complete:';
+      byId('rlfd-status').scrollIntoView({block: 'center'});
+    }
+  }
+
+  setUpSubmission();
+  for (var k = 1; k <= cfg.sessions; k++) { setUpVideo(k); }
+  root.addEventListener('input', update);
+  root.addEventListener('change', update);
+  window.addEventListener('submit', guard, true);
+  if (document.readyState === 'loading') { document.addEventListener('DOMContentLoaded', update); }
+  update();
+  window.addEventListener('load', update);
+}());
