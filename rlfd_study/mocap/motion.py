@@ -8,7 +8,8 @@ Conventions (for every source format, after the reader has converted):
 
 * Units: meters and radians. Rotations are quaternions in scipy's ``(x, y, z, w)`` order.
 * World frame: right-handed, **z up**; on the first frame the instructor's root stands
-  at the origin (x = y = 0, its height kept) facing **+x** (towards the robot).
+  at the origin (x = y = 0, its height kept) facing **+x** (towards the robot; a body
+  lying down has its head towards +x, see :func:`heading_yaw`).
 * Tree: nodes are listed parents-first. A node's world position is
   ``p_j = p_parent + G_parent @ offset_j`` and its world rotation ``G_j = G_parent @ R_j``
   (the BVH convention; an ASF bone becomes a node at its *start* carrying the bone's
@@ -16,6 +17,8 @@ Conventions (for every source format, after the reader has converted):
 * Point names (position form): ``skeleton.points`` uses the file's own names (ASF: the
   bone whose *end point* it is, plus ``root``; BVH: the joint). ``skeleton.canonical_points``
   names the same points by CMU ASF bones, whatever the file, so configs name joints one way.
+* BVH position channels on non-root joints that vary over time are kept in
+  ``Motion.translations`` (per-frame local offsets); otherwise it is None.
 * Rotation names: ``skeleton.bone_nodes`` maps a CMU ASF bone name to the node carrying
   that bone's rotation (what imitation reads).
 """
@@ -83,13 +86,22 @@ class Motion:
     root_positions: np.ndarray  # (T, 3) meters
     rotations: np.ndarray  # (T, J, 4) local quaternions, scipy (x, y, z, w)
     source: str = ""
+    #: (T, J, 3) per-frame local offsets replacing ``skeleton.offsets`` (BVH position
+    #: channels on non-root joints), or None when every offset is the rest offset.
+    translations: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         t = self.root_positions.shape[0]
         if self.rotations.shape != (t, self.skeleton.n_nodes, 4):
             raise ValueError(f"rotations shape {self.rotations.shape} != ({t}, {self.skeleton.n_nodes}, 4)")
+        if self.translations is not None and self.translations.shape != (t, self.skeleton.n_nodes, 3):
+            raise ValueError(f"translations shape {self.translations.shape} != ({t}, {self.skeleton.n_nodes}, 3)")
         if t == 0:
             raise InputError("the motion has no frames", file=self.source or None)
+
+    def _frames(self, idx: np.ndarray | slice) -> "Motion":
+        tr = None if self.translations is None else self.translations[idx]
+        return replace(self, root_positions=self.root_positions[idx], rotations=self.rotations[idx], translations=tr)
 
     # -- time ---------------------------------------------------------------------------
     @property
@@ -119,13 +131,18 @@ class Motion:
         t_out = np.minimum(np.arange(n_out) / fps, self.times[-1])
         t_src = self.times
         if self.n_frames == 1:
-            idx = np.zeros(n_out, dtype=int)
-            return replace(self, fps=float(fps), root_positions=self.root_positions[idx], rotations=self.rotations[idx])
-        root = np.stack([np.interp(t_out, t_src, self.root_positions[:, k]) for k in range(3)], axis=1)
+            return replace(self._frames(np.zeros(n_out, dtype=int)), fps=float(fps))
+
+        def lerp(a: np.ndarray) -> np.ndarray:
+            flat = a.reshape(len(t_src), -1)
+            out = np.stack([np.interp(t_out, t_src, flat[:, k]) for k in range(flat.shape[1])], axis=1)
+            return out.reshape((n_out,) + a.shape[1:])
+
         rot = np.empty((n_out, self.skeleton.n_nodes, 4))
         for j in range(self.skeleton.n_nodes):
             rot[:, j] = Slerp(t_src, Rotation.from_quat(self.rotations[:, j]))(t_out).as_quat()
-        return replace(self, fps=float(fps), root_positions=root, rotations=rot)
+        tr = None if self.translations is None else lerp(self.translations)
+        return replace(self, fps=float(fps), root_positions=lerp(self.root_positions), rotations=rot, translations=tr)
 
     def clip_frames(self, start: int, stop: int) -> "Motion":
         """Frames ``start`` (inclusive) to ``stop`` (exclusive)."""
@@ -134,7 +151,7 @@ class Motion:
                 f"empty or out-of-range frame range [{start}, {stop}) for a clip of {self.n_frames} frames",
                 file=self.source or None, field="frames",
             )
-        return replace(self, root_positions=self.root_positions[start:stop], rotations=self.rotations[start:stop])
+        return self._frames(slice(start, stop))
 
     def clip_seconds(self, start: float | None = None, end: float | None = None) -> "Motion":
         """The frames whose times lie in ``[start, end)`` seconds."""
@@ -149,15 +166,11 @@ class Motion:
         continuous by shifting it horizontally to where the previous one ended."""
         if times < 1:
             raise InputError(f"repeat count must be at least 1, got {times}", field="repeat")
-        roots, rots = [self.root_positions], [self.rotations]
-        shift = np.zeros(3)
         step = self.root_positions[-1] - self.root_positions[0]
         step[2] = 0.0
-        for _ in range(times - 1):
-            shift = shift + step
-            roots.append(self.root_positions + shift)
-            rots.append(self.rotations)
-        return replace(self, root_positions=np.concatenate(roots), rotations=np.concatenate(rots))
+        shifts = np.repeat(np.arange(times)[:, None] * step, self.n_frames, axis=0)
+        out = self._frames(np.tile(np.arange(self.n_frames), times))
+        return replace(out, root_positions=out.root_positions + shifts)
 
     # -- kinematics -----------------------------------------------------------------------
     def forward_kinematics(self) -> tuple[np.ndarray, np.ndarray]:
@@ -174,7 +187,8 @@ class Motion:
                 glob[j] = local
                 pos[:, j] = self.root_positions
             else:
-                pos[:, j] = pos[:, p] + glob[p].apply(sk.offsets[j])
+                off = sk.offsets[j] if self.translations is None else self.translations[:, j]
+                pos[:, j] = pos[:, p] + glob[p].apply(off)
                 glob[j] = glob[p] * local
             quats[:, j] = glob[j].as_quat()
         return pos, quats
@@ -200,6 +214,20 @@ class Motion:
         return Rotation.from_quat(self.rotations[:, self.skeleton.bone_nodes[bone]])
 
 
+def heading_yaw(root_quat: np.ndarray) -> float:
+    """Yaw (about z) of the way a root orientation faces, for the first-frame convention.
+
+    The root's forward axis (+x at rest) projected on the floor; when the body lies down
+    (forward axis within 60 degrees of vertical, e.g. the CMU 126 swimmers on a bench),
+    the root's up axis (towards the head) is used instead, so the head points to +x.
+    """
+    r = Rotation.from_quat(root_quat)
+    fwd = r.apply([1.0, 0.0, 0.0])
+    if np.hypot(fwd[0], fwd[1]) < 0.5:
+        fwd = r.apply([0.0, 0.0, 1.0])
+    return float(np.arctan2(fwd[1], fwd[0])) if np.hypot(fwd[0], fwd[1]) > 1e-6 else 0.0
+
+
 def to_world_frame(
     offsets: np.ndarray,
     root_positions: np.ndarray,
@@ -208,7 +236,8 @@ def to_world_frame(
     y_up: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Convert a reader's raw arrays (file units, file axes) to meters, z up, and the
-    first-frame convention (root at the horizontal origin facing +x).
+    first-frame convention (root at the horizontal origin facing +x, see
+    :func:`heading_yaw`).
 
     ``rotations`` (T, J, 4) are local quaternions in file axes; they are conjugated by the
     axis change, and the root's rotation is premultiplied by the heading correction.
@@ -220,9 +249,7 @@ def to_world_frame(
     t, j, _ = rotations.shape
     flat = Rotation.from_quat(rotations.reshape(-1, 4))
     rot = (change * flat * change.inv()).as_quat().reshape(t, j, 4)
-    # Heading: the root's forward axis (+x at rest) projected on the floor, frame 0.
-    fwd = Rotation.from_quat(rot[0, 0]).apply([1.0, 0.0, 0.0])
-    yaw = np.arctan2(fwd[1], fwd[0]) if np.hypot(fwd[0], fwd[1]) > 1e-6 else 0.0
+    yaw = heading_yaw(rot[0, 0])
     heading = Rotation.from_euler("z", -yaw)
     rot[:, 0] = (heading * Rotation.from_quat(rot[:, 0])).as_quat()
     root = heading.apply(root)

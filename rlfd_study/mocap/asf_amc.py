@@ -1,0 +1,420 @@
+"""Acclaim ASF (skeleton) and AMC (motion) reader, the CMU originals.
+
+Forward kinematics follows HUMAN_SKELETON_NOTES.md section 3: a bone's rest frame is
+``C`` (its ``axis`` angles, composed in the stated Euler order, first letter applied
+first), its per-frame motion ``M`` (the AMC dof values in the bone's ``dof`` order, first
+dof applied first; missing dofs are 0) and its local rotation, in world-aligned axes,
+``L = C M C^-1``. Each bone becomes a node at its *start* carrying ``L``; the next bone's
+node sits at ``length * direction`` from it; a leaf bone ``b`` gets the end node
+``b_end``. The root's rotation uses the ``:root axis`` order and ``orientation`` as its C.
+
+Units: lengths are ``value / length_unit * 0.0254`` meters (``:units length 0.45`` ->
+x 0.056444), angles degrees or radians (``angle``; an AMC ``:DEGREES``/``:RADIANS``
+overrides). AMC files carry no frame rate: CMU captured at 120 fps (``fps=``).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from rlfd_study.errors import InputError
+from rlfd_study.mocap.motion import Motion, Skeleton, to_world_frame
+
+CMU_FPS = 120.0
+_ROT_DOFS = ("rx", "ry", "rz")
+_ROOT_CHANNELS = ("TX", "TY", "TZ", "RX", "RY", "RZ")
+_ORDER = re.compile(r"^[XYZ]{1,3}$")
+
+
+@dataclass
+class AsfBone:
+    name: str
+    direction: np.ndarray  # (3,) unit vector, world rest frame
+    length: float  # file units
+    axis: tuple[float, float, float]
+    axis_order: str  # e.g. "XYZ"
+    dofs: tuple[str, ...]  # subset of rx ry rz in the file's order
+    line: int
+
+
+@dataclass
+class AsfSkeleton:
+    """An ASF file as written (file units and angle unit kept)."""
+
+    path: str
+    length_unit: float = 1.0
+    degrees: bool = True
+    root_order: tuple[str, ...] = _ROOT_CHANNELS
+    root_axis: str = "XYZ"
+    root_orientation: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    bones: dict[str, AsfBone] = field(default_factory=dict)
+    children: dict[str, list[str]] = field(default_factory=dict)
+
+    @property
+    def scale(self) -> float:
+        """Meters per file length unit."""
+        return 0.0254 / self.length_unit
+
+
+def _tokens(text: str) -> list[tuple[int, list[str]]]:
+    out = []
+    for i, raw in enumerate(text.splitlines()):
+        line = raw.split("#", 1)[0].strip()
+        if line:
+            out.append((i + 1, line.split()))
+    return out
+
+
+def _num(tok: str, path: str, line: int, what: str) -> float:
+    try:
+        v = float(tok)
+    except ValueError:
+        raise InputError(f"expected a number for {what}, got {tok!r}", file=path, line=line) from None
+    if not np.isfinite(v):
+        raise InputError(f"expected a finite number for {what}, got {tok!r}", file=path, line=line)
+    return v
+
+
+def _nums(toks: list[str], n: int, path: str, line: int, what: str) -> list[float]:
+    if len(toks) < n:
+        raise InputError(f"expected {n} numbers for {what}, got {len(toks)}", file=path, line=line)
+    return [_num(t, path, line, what) for t in toks[:n]]
+
+
+def parse_asf(text: str, path: str = "<asf>") -> AsfSkeleton:
+    """Parse ASF text; problems are :class:`InputError` with file and line."""
+    asf = AsfSkeleton(path=path)
+    section = None
+    bone: dict | None = None
+    in_hier = False
+    hier_seen = False
+    last_line = 1
+    for line, toks in _tokens(text):
+        last_line = line
+        key = toks[0]
+        if key.startswith(":"):
+            if bone is not None:
+                raise InputError(f"bone block opened at line {bone['line']} has no 'end' before {key}", file=path, line=line)
+            section = key[1:].lower()
+            in_hier = False
+            if section in ("name", "version", "units", "documentation", "root", "bonedata", "hierarchy", "skin"):
+                continue
+            raise InputError(f"unknown ASF section {key!r}", file=path, line=line)
+        if section == "units":
+            if key == "length" and len(toks) >= 2:
+                asf.length_unit = _num(toks[1], path, line, "the length unit")
+                if asf.length_unit <= 0:
+                    raise InputError(f"expected a positive length unit, got {toks[1]}", file=path, line=line)
+            elif key == "angle" and len(toks) >= 2:
+                unit = toks[1].lower()
+                if unit not in ("deg", "rad"):
+                    raise InputError(f"expected 'angle deg' or 'angle rad', got {toks[1]!r}", file=path, line=line)
+                asf.degrees = unit == "deg"
+        elif section == "root":
+            if key == "order":
+                order = tuple(t.upper() for t in toks[1:])
+                if not order or any(t not in _ROOT_CHANNELS for t in order) or len(set(order)) != len(order):
+                    raise InputError(f"expected root order channels among {' '.join(_ROOT_CHANNELS)}, got {' '.join(toks[1:])!r}", file=path, line=line)
+                asf.root_order = order
+            elif key == "axis":
+                if len(toks) < 2 or not _ORDER.match(toks[1].upper()) or len(set(toks[1].upper())) != len(toks[1]):
+                    raise InputError(f"expected a root axis order such as XYZ, got {' '.join(toks[1:])!r}", file=path, line=line)
+                asf.root_axis = toks[1].upper()
+            elif key == "orientation":
+                asf.root_orientation = tuple(_nums(toks[1:], 3, path, line, "the root orientation"))  # type: ignore[assignment]
+        elif section == "bonedata":
+            if key == "begin":
+                if bone is not None:
+                    raise InputError("expected 'end' before the next 'begin'", file=path, line=line)
+                bone = {"line": line, "dofs": ()}
+            elif key == "end":
+                if bone is None:
+                    raise InputError("'end' without 'begin'", file=path, line=line)
+                _finish_bone(asf, bone, path, line)
+                bone = None
+            elif bone is None:
+                raise InputError(f"expected 'begin' to open a bone block, got {key!r}", file=path, line=line)
+            elif key == "name":
+                if len(toks) < 2:
+                    raise InputError("expected a bone name after 'name'", file=path, line=line)
+                bone["name"] = toks[1]
+            elif key == "direction":
+                bone["direction"] = _nums(toks[1:], 3, path, line, "the bone direction")
+            elif key == "length":
+                bone["length"] = _nums(toks[1:], 1, path, line, "the bone length")[0]
+            elif key == "axis":
+                vals = _nums(toks[1:], 3, path, line, "the bone axis")
+                order = toks[4].upper() if len(toks) > 4 else "XYZ"
+                if not _ORDER.match(order) or len(set(order)) != len(order):
+                    raise InputError(f"expected an axis order such as XYZ, got {order!r}", file=path, line=line)
+                bone["axis"], bone["axis_order"] = tuple(vals), order
+            elif key == "dof":
+                dofs = tuple(t.lower() for t in toks[1:])
+                bad = [d for d in dofs if d not in _ROT_DOFS]
+                if bad or len(set(dofs)) != len(dofs):
+                    raise InputError(
+                        f"expected rotational dofs among rx ry rz (each once), got {' '.join(toks[1:])!r}",
+                        file=path, line=line,
+                    )
+                bone["dofs"] = dofs
+        elif section == "hierarchy":
+            hier_seen = True
+            if key == "begin":
+                in_hier = True
+            elif key == "end":
+                in_hier = False
+            elif in_hier:
+                parent = toks[0]
+                if parent != "root" and parent not in asf.bones:
+                    raise InputError(f"hierarchy names {parent!r}, which is not a bone of this ASF", file=path, line=line)
+                for child in toks[1:]:
+                    if child not in asf.bones:
+                        raise InputError(f"hierarchy names {child!r}, which is not a bone of this ASF", file=path, line=line)
+                    asf.children.setdefault(parent, []).append(child)
+    if bone is not None:
+        raise InputError(f"bone block opened at line {bone['line']} has no 'end' (truncated?)", file=path, line=last_line)
+    if not asf.bones:
+        raise InputError("expected a :bonedata section with at least one bone", file=path, line=last_line)
+    if not hier_seen or "root" not in asf.children:
+        raise InputError("expected a :hierarchy section starting at 'root'", file=path, line=last_line)
+    seen = {"root"}
+    stack = ["root"]
+    while stack:
+        for child in asf.children.get(stack.pop(), []):
+            if child in seen:
+                raise InputError(f"bone {child!r} appears twice in the hierarchy", file=path, line=asf.bones[child].line)
+            seen.add(child)
+            stack.append(child)
+    missing = [b for b in asf.bones if b not in seen]
+    if missing:
+        raise InputError(f"bones not reachable from root in the hierarchy: {', '.join(missing)}", file=path, line=asf.bones[missing[0]].line)
+    return asf
+
+
+def _finish_bone(asf: AsfSkeleton, bone: dict, path: str, line: int) -> None:
+    for key in ("name", "direction", "length"):
+        if key not in bone:
+            raise InputError(f"bone block has no {key!r}", file=path, line=bone["line"])
+    name = bone["name"]
+    if name in asf.bones or name == "root":
+        raise InputError(f"bone name {name!r} used twice", file=path, line=bone["line"])
+    d = np.asarray(bone["direction"], dtype=float)
+    norm = float(np.linalg.norm(d))
+    length = float(bone["length"])
+    if length < 0:
+        raise InputError(f"expected a non-negative bone length, got {length}", file=path, line=bone["line"])
+    direction = d / norm if norm > 1e-12 else np.zeros(3)
+    asf.bones[name] = AsfBone(
+        name, direction, length, bone.get("axis", (0.0, 0.0, 0.0)), bone.get("axis_order", "XYZ"),
+        tuple(bone["dofs"]), bone["line"],
+    )
+
+
+def read_asf(path: str | Path) -> AsfSkeleton:
+    return parse_asf(_read_text(path, "ASF"), str(path))
+
+
+def _read_text(path: str | Path, kind: str) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{kind} file not found", file=str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the {kind} file as text: {exc}", file=str(path)) from None
+
+
+# -- skeleton -----------------------------------------------------------------------------
+def _node_tree(asf: AsfSkeleton) -> tuple[list[str], list[int], np.ndarray, dict[str, int], set[int]]:
+    """Nodes parents-first: root, a node per bone (at its start), ``<leaf>_end``."""
+    names, parents, offsets = ["root"], [-1], [np.zeros(3)]
+    points: dict[str, int] = {"root": 0}
+    ends: set[int] = set()
+
+    def visit(bone: str, parent_node: int, offset: np.ndarray) -> None:
+        node = len(names)
+        names.append(bone)
+        parents.append(parent_node)
+        offsets.append(offset)
+        b = asf.bones[bone]
+        tip = b.direction * b.length
+        kids = asf.children.get(bone, [])
+        for k, child in enumerate(kids):
+            if k == 0:
+                points[bone] = len(names)
+            visit(child, node, tip)
+        if not kids:
+            points[bone] = len(names)
+            ends.add(len(names))
+            names.append(f"{bone}_end")
+            parents.append(node)
+            offsets.append(tip)
+
+    for child in asf.children.get("root", []):
+        visit(child, 0, np.zeros(3))
+    return names, parents, np.asarray(offsets), points, ends
+
+
+def _rest_rotations(asf: AsfSkeleton, names: list[str]) -> list[Rotation | None]:
+    conv = np.radians if asf.degrees else (lambda x: np.asarray(x, dtype=float))
+    out: list[Rotation | None] = []
+    for n in names:
+        if n == "root":
+            out.append(Rotation.from_euler(asf.root_axis.lower(), conv(asf.root_orientation[: len(asf.root_axis)])))
+        elif n in asf.bones:
+            b = asf.bones[n]
+            out.append(Rotation.from_euler(b.axis_order.lower(), conv(b.axis[: len(b.axis_order)])))
+        else:
+            out.append(None)
+    return out
+
+
+def to_motion(asf: AsfSkeleton, root_values: np.ndarray, dof_values: dict[str, np.ndarray],
+              degrees: bool, fps: float, source: str) -> Motion:
+    """Build a :class:`Motion` from raw AMC values (file units, angle unit ``degrees``).
+
+    ``root_values`` (T, len(root_order)); ``dof_values[bone]`` (T, len(dofs)).
+    """
+    names, parents, offsets, points, ends = _node_tree(asf)
+    t = root_values.shape[0]
+    conv = np.radians if degrees else (lambda x: x)
+    rest = _rest_rotations(asf, names)
+    rot = np.zeros((t, len(names), 4))
+    rot[..., 3] = 1.0
+    # root: translation + rotation in the :root axis order
+    order = list(asf.root_order)
+    root_pos = np.zeros((t, 3))
+    for k, ch in enumerate("XYZ"):
+        if f"T{ch}" in order:
+            root_pos[:, k] = root_values[:, order.index(f"T{ch}")]
+    angles = np.zeros((t, len(asf.root_axis)))
+    for k, ch in enumerate(asf.root_axis):
+        if f"R{ch}" in order:
+            angles[:, k] = conv(root_values[:, order.index(f"R{ch}")])
+    c = rest[0]
+    rot[:, 0] = (c * Rotation.from_euler(asf.root_axis.lower(), angles) * c.inv()).as_quat()
+    for j, n in enumerate(names):
+        if n not in asf.bones or not asf.bones[n].dofs:
+            continue
+        b = asf.bones[n]
+        seq = "".join(d[1] for d in b.dofs)
+        m = Rotation.from_euler(seq, conv(dof_values[n]))
+        c = rest[j]
+        rot[:, j] = (c * m * c.inv()).as_quat()
+    off_w, root_w, rot_w = to_world_frame(offsets, root_pos, rot, asf.scale)
+    skeleton = Skeleton(
+        names=tuple(names),
+        parents=np.asarray(parents),
+        offsets=off_w,
+        points=points,
+        canonical_points=dict(points),
+        bone_nodes={"root": 0, **{n: j for j, n in enumerate(names) if n in asf.bones}},
+        end_sites=frozenset(ends),
+    )
+    return Motion(skeleton, fps, root_w, rot_w, source=source)
+
+
+def rest_motion(asf: AsfSkeleton, fps: float = CMU_FPS) -> Motion:
+    """The ASF rest pose as a one-frame motion (every AMC value 0)."""
+    dofs = {n: np.zeros((1, len(b.dofs))) for n, b in asf.bones.items()}
+    return to_motion(asf, np.zeros((1, len(asf.root_order))), dofs, asf.degrees, fps, asf.path)
+
+
+# -- AMC ----------------------------------------------------------------------------------
+def parse_amc(text: str, asf: AsfSkeleton, path: str = "<amc>") -> tuple[np.ndarray, dict[str, np.ndarray], bool]:
+    """AMC text -> root values (T, len(root_order)), dof values per bone, degrees flag."""
+    degrees = asf.degrees
+    expect = {"root": len(asf.root_order)}
+    expect.update({n: len(b.dofs) for n, b in asf.bones.items() if b.dofs})
+    needed = len(expect)
+    store: dict[str, list[list[str]]] = {n: [] for n in expect}
+    store_lines: dict[str, list[int]] = {n: [] for n in expect}
+    frame_no: int | None = None
+    frame_line = 0
+    seen: set[str] = set()
+    n_frames = 0
+    last = 0
+    lines = text.splitlines()
+
+    def close_frame(at: int) -> None:
+        if frame_no is not None and len(seen) != needed:
+            missing = [n for n in expect if n not in seen]
+            raise InputError(
+                f"frame {frame_no} (line {frame_line}) lacks {len(missing)} of {needed} records, e.g. "
+                f"{', '.join(missing[:4])} (truncated or garbled?)", file=path, line=at,
+            )
+
+    for i, raw in enumerate(lines):
+        line = raw.strip()
+        if not line or line[0] == "#":
+            continue
+        last = i + 1
+        if line[0] == ":":
+            if frame_no is not None:
+                raise InputError(f"header keyword {line.split()[0]!r} inside the frame data", file=path, line=i + 1)
+            word = line.split()[0].upper()
+            if word == ":DEGREES":
+                degrees = True
+            elif word == ":RADIANS":
+                degrees = False
+            continue
+        parts = line.split()
+        if len(parts) == 1 and parts[0].isdigit():
+            close_frame(i + 1)
+            number = int(parts[0])
+            if frame_no is not None and number != frame_no + 1:
+                raise InputError(f"expected frame number {frame_no + 1}, got {number}", file=path, line=i + 1)
+            frame_no, frame_line = number, i + 1
+            seen = set()
+            n_frames += 1
+            continue
+        if frame_no is None:
+            raise InputError(f"expected a frame number before the data, got {line[:40]!r}", file=path, line=i + 1)
+        name = parts[0]
+        if name not in expect:
+            what = "is not a bone of the ASF" if name not in asf.bones else "has no dofs in the ASF"
+            raise InputError(f"bone {name!r} {what} ({asf.path})", file=path, line=i + 1)
+        if name in seen:
+            raise InputError(f"bone {name!r} appears twice in frame {frame_no}", file=path, line=i + 1)
+        if len(parts) - 1 != expect[name]:
+            raise InputError(
+                f"bone {name!r} has {len(parts) - 1} values; the ASF declares {expect[name]} dofs", file=path, line=i + 1,
+            )
+        seen.add(name)
+        store[name].append(parts[1:])
+        store_lines[name].append(i + 1)
+    close_frame(last or 1)
+    if n_frames == 0:
+        raise InputError("expected at least one frame (a frame number followed by bone records)", file=path, line=last or 1)
+    arrays: dict[str, np.ndarray] = {}
+    for name, rows in store.items():
+        try:
+            arr = np.asarray(rows, dtype=float).reshape(n_frames, expect[name])
+        except ValueError:
+            for r, row in enumerate(rows):
+                for tok in row:
+                    try:
+                        float(tok)
+                    except ValueError:
+                        raise InputError(f"expected a number for bone {name!r}, got {tok!r}", file=path, line=store_lines[name][r]) from None
+            raise
+        bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
+        if bad.size:
+            raise InputError(
+                f"expected finite numbers for bone {name!r} (NaN or infinity found)", file=path, line=store_lines[name][int(bad[0])],
+            )
+        arrays[name] = arr
+    root = arrays.pop("root")
+    return root, arrays, degrees
+
+
+def read_amc(path: str | Path, asf: AsfSkeleton | str | Path, *, fps: float = CMU_FPS) -> Motion:
+    """Read an AMC with its ASF into a :class:`Motion` (meters, z up, facing +x)."""
+    if not isinstance(asf, AsfSkeleton):
+        asf = read_asf(asf)
+    p = str(path)
+    root, dofs, degrees = parse_amc(_read_text(path, "AMC"), asf, p)
+    return to_motion(asf, root, dofs, degrees, fps, p)
