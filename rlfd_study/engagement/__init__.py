@@ -1,0 +1,1 @@
+"""Engagement cues (paper Section 3): Instant attention, gaze, Approximate imitation, modes."""
