@@ -1,0 +1,222 @@
+"""Instant attention (paper Section 3.2, Algorithm 1, Eq. 2-4): one particle filter per
+tracked joint; the joint whose cloud is largest (least predictable) gets the attention.
+
+All filters advance together as ``(P, M, 3)`` arrays (P joints, M particles); the only
+Python loop is over frames. Per frame ``t``, for every tracked joint:
+
+1. prediction (Eq. 2): ``x_t = x_{t-1} + Delta_{t-1} + N(0, sigma I)`` with
+   ``Delta_{t-1} = J_{t-1} - J_{t-2}`` (zero on the first two frames);
+2. importance weight (Eq. 3): ``w = eta * exp(-2 |x_t - J_t|^2)``;
+3. resampling in proportion to ``w``: **systematic** resampling (one uniform offset per
+   joint, M evenly spaced pointers; lower variance than multinomial and O(M));
+4. cloud size (Eq. 4): ``sigma_t = alpha / M * sum_m |x_t - J_t|^2``;
+5. attention: the joint with the largest ``sigma_t``.
+
+Choices the paper leaves open (all configurable, defaults justified):
+
+* **Length unit** (``length_unit``, default ``"cm"``). Eq. 3 and 4 have fixed constants
+  (the 2 in the exponent, alpha = 0.02, sigma starting at 1), so the unit decides what
+  counts as "unexpected": the filter separates predictable from unpredictable motion only
+  when an unexpected per-frame deviation is of order one unit. At 30 fps a limb that
+  starts to swing deviates by a few centimetres per frame: in centimetres it wins the
+  attention at once; in metres the likelihood is flat (exp(-2 * 0.03^2) ~ 1) and every
+  cloud behaves the same. Positions come in metres and are scaled by the unit internally;
+  ``sigma`` is reported in the filter unit squared.
+* **sigma as a variance** (``noise="variance"``, default): the paper writes the noise
+  covariance as ``sigma I``, so the per-axis standard deviation is ``sqrt(sigma)``;
+  ``noise="std"`` uses sigma itself as the standard deviation.
+* **When sigma is measured** (``measure="resampled"``, default): Algorithm 1 updates sigma
+  (line 14) after drawing the new particles (lines 12-13), so it is the spread of the
+  resampled cloud around the observation; ``measure="predicted"`` uses the cloud before
+  resampling (the raw prediction error).
+* **Start**: every cloud starts as M copies of the joint's first observed position with
+  ``sigma = sigma_init``; frame 0 already runs one filter step (with Delta = 0), so every
+  frame has an attended joint. Ties go to the first tracked joint.
+
+Gaussian noise is drawn by Box-Muller from the seeded generator's uniforms (exact normal
+samples, about three times cheaper than numpy's ziggurat for these array sizes).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rlfd_study.errors import InputError
+
+#: filter length unit -> factor from metres
+UNIT_SCALE: dict[str, float] = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
+NOISE_MODES = ("variance", "std")
+MEASURE_MODES = ("resampled", "predicted")
+
+
+@dataclass(frozen=True)
+class AttentionTrace:
+    """What Instant attention decided, frame by frame.
+
+    ``joint``: (T,) index into ``names`` of the attended joint; ``point``: (T, 3) its world
+    position (metres); ``sigma``: (T, P) cloud sizes (filter unit squared); ``switches``:
+    how many times the attended joint changed; ``particles``: (T, P, M, 3) world metres
+    (float32) when asked for (debug overlay), else ``None``.
+    """
+
+    names: tuple[str, ...]
+    joint: np.ndarray
+    point: np.ndarray
+    sigma: np.ndarray
+    switches: int
+    length_unit: str
+    particles: np.ndarray | None = None
+
+    @property
+    def joint_names(self) -> list[str]:
+        return [self.names[i] for i in self.joint]
+
+    def share(self) -> dict[str, float]:
+        """Fraction of frames each joint held the attention."""
+        counts = np.bincount(self.joint, minlength=len(self.names)) / max(len(self.joint), 1)
+        return {n: float(c) for n, c in zip(self.names, counts)}
+
+
+def _normal(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+    """Standard normal float32 samples of ``shape`` by Box-Muller (exact, from uniforms)."""
+    n = int(np.prod(shape))
+    half = (n + 1) // 2
+    u = rng.random((2, half), dtype=np.float32)
+    r = np.log1p(-u[0])  # 1 - u in (0, 1]: the log is finite
+    r *= np.float32(-2.0)
+    np.sqrt(r, out=r)
+    u[1] *= np.float32(2.0 * np.pi)
+    z = np.empty(2 * half, dtype=np.float32)
+    np.cos(u[1], out=z[:half])
+    np.sin(u[1], out=z[half:])
+    z[:half] *= r
+    z[half:] *= r
+    return z[:n].reshape(shape)
+
+
+class ParticleFilterBank:
+    """P particle filters of M particles each, advanced together (Algorithm 1).
+
+    Positions given to :meth:`step` are in metres; internally everything is in the filter
+    length unit (``length_unit``). ``sigma`` holds the current cloud sizes (P,).
+    """
+
+    def __init__(
+        self,
+        first: np.ndarray,
+        *,
+        particles: int = 500,
+        alpha: float = 0.02,
+        sigma_init: float = 1.0,
+        length_unit: str = "cm",
+        noise: str = "variance",
+        measure: str = "resampled",
+        seed: int | np.random.Generator = 0,
+    ) -> None:
+        if length_unit not in UNIT_SCALE:
+            raise InputError(f"length unit must be one of {', '.join(UNIT_SCALE)}, got {length_unit!r}", field="length_unit")
+        if noise not in NOISE_MODES:
+            raise InputError(f"noise must be one of {NOISE_MODES}, got {noise!r}", field="noise")
+        if measure not in MEASURE_MODES:
+            raise InputError(f"measure must be one of {MEASURE_MODES}, got {measure!r}", field="measure")
+        if particles < 1 or alpha <= 0 or sigma_init <= 0:
+            raise InputError("particles must be >= 1, alpha and sigma_init > 0", field="engagement")
+        first = np.asarray(first, dtype=float)
+        if first.ndim != 2 or first.shape[1] != 3 or first.shape[0] == 0:
+            raise InputError(f"expected (P, 3) joint positions, got shape {first.shape}", field="positions")
+        self.scale = UNIT_SCALE[length_unit]
+        self.m = int(particles)
+        self.alpha = float(alpha)
+        self.noise = noise
+        self.measure = measure
+        self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        obs = (first.T * self.scale).astype(np.float32)  # (3, P): coordinates first, so
+        p = obs.shape[1]  # the particle axis is the long contiguous one
+        self.x = np.repeat(obs[:, :, None], self.m, axis=2)  # (3, P, M)
+        self.sigma = np.full(p, float(sigma_init))
+        self._prev = obs  # J_{t-1}
+        self._prev2 = obs  # J_{t-2}
+
+    def step(self, observed: np.ndarray) -> np.ndarray:
+        """Advance every filter with this frame's joint positions (P, 3) metres; returns sigma (P,)."""
+        obs = (np.asarray(observed, dtype=float).T * self.scale).astype(np.float32)  # (3, P)
+        _, p, m = self.x.shape
+        delta = self._prev - self._prev2  # Delta_{t-1}
+        spread = (np.sqrt(self.sigma) if self.noise == "variance" else self.sigma).astype(np.float32)
+        x = _normal(self.rng, (3, p, m))
+        x *= spread[None, :, None]
+        x += self.x
+        x += delta[:, :, None]  # Eq. 2: x_t = x_{t-1} + Delta_{t-1} + N(0, sigma I)
+        err = x - obs[:, :, None]
+        np.square(err, out=err)
+        d2 = err[0]
+        d2 += err[1]
+        d2 += err[2]  # |x - J_t|^2, (P, M)
+        if self.measure == "predicted":
+            self.sigma = self.alpha * d2.mean(axis=1, dtype=np.float64)
+        # Eq. 3 (eta is the normaliser; shifting by the minimum keeps exp finite).
+        w = d2 - d2.min(axis=1, keepdims=True)
+        w *= np.float32(-2.0)
+        np.exp(w, out=w)
+        cdf = np.cumsum(w, axis=1)
+        cdf *= (m / cdf[:, -1:])  # scaled to [0, M]
+        # Systematic resampling: pointers (u0 + k) / M, k = 0..M-1; particle i is copied
+        # #{k : (u0 + k) / M <= cdf_i} - #{k : (u0 + k) / M <= cdf_(i-1)} times.
+        u0 = self.rng.random((p, 1))
+        cdf -= u0.astype(np.float32)
+        below = np.floor(cdf).astype(np.int64)
+        below += 1
+        np.clip(below, 0, m, out=below)
+        below[:, -1] = m
+        counts = np.diff(below, axis=1, prepend=0).ravel()
+        idx = np.repeat(np.arange(p * m), counts)
+        self.x = np.take(x.reshape(3, p * m), idx, axis=1).reshape(3, p, m)
+        if self.measure == "resampled":
+            d2 = np.take(d2.ravel(), idx).reshape(p, m)  # the survivors' own errors
+            self.sigma = self.alpha * d2.mean(axis=1, dtype=np.float64)  # Eq. 4
+        self._prev2, self._prev = self._prev, obs
+        return self.sigma
+
+    def particles_world(self) -> np.ndarray:
+        """Current particles (P, M, 3) in metres."""
+        return np.moveaxis(self.x, 0, -1) / np.float32(self.scale)
+
+
+def instant_attention(
+    positions: np.ndarray,
+    names: list[str] | tuple[str, ...],
+    *,
+    particles: int = 500,
+    alpha: float = 0.02,
+    sigma_init: float = 1.0,
+    length_unit: str = "cm",
+    seed: int = 0,
+    noise: str = "variance",
+    measure: str = "resampled",
+    keep_particles: bool = False,
+) -> AttentionTrace:
+    """Run Algorithm 1 over a clip: ``positions`` (T, P, 3) world metres of the tracked
+    joints ``names``; returns the attended joint, its position and every cloud size per frame."""
+    positions = np.asarray(positions, dtype=float)
+    if positions.ndim != 3 or positions.shape[2] != 3 or positions.shape[1] != len(names):
+        raise InputError(f"expected positions (T, {len(names)}, 3), got {positions.shape}", field="positions")
+    if positions.shape[0] == 0 or positions.shape[1] == 0:
+        raise InputError("attention needs at least one frame and one tracked joint", field="tracked")
+    if not np.all(np.isfinite(positions)):
+        raise InputError("joint positions contain NaN or infinite values", field="positions")
+    t_count, p, _ = positions.shape
+    bank = ParticleFilterBank(
+        positions[0], particles=particles, alpha=alpha, sigma_init=sigma_init,
+        length_unit=length_unit, noise=noise, measure=measure, seed=seed,
+    )
+    sigma = np.empty((t_count, p))
+    kept = np.empty((t_count, p, particles, 3), dtype=np.float32) if keep_particles else None
+    for t in range(t_count):
+        sigma[t] = bank.step(positions[t])
+        if kept is not None:
+            kept[t] = bank.particles_world()
+    joint = np.argmax(sigma, axis=1)
+    point = positions[np.arange(t_count), joint]
+    switches = int(np.count_nonzero(joint[1:] != joint[:-1]))
+    return AttentionTrace(tuple(names), joint, point, sigma, switches, length_unit, kept)

@@ -1,0 +1,500 @@
+"""Approximate imitation (paper Section 3.3, Algorithm 2), the direction-matching
+alternative (PEPPER_KINEMATICS.md section 5.4) and an imitation fidelity figure.
+
+Algorithm 2, as implemented (``method="algorithm2"``, the default):
+
+* The correspondence (``robots/pepper_correspondence.yaml``) maps a human frame, measured
+  against a human parent frame, to a short chain of Pepper joints with their axes.
+* **Rotation alignment** from the two rest poses: the human rest pose is the skeleton with
+  every local rotation identity (the CMU T-pose: arms out sideways, every node frame
+  aligned with the world: x forward, y left, z up); Pepper's zero pose has every joint
+  frame aligned the same way, arms pointing forward. ``Rotate_align`` is the shortest-arc
+  rotation taking the robot link's rest direction onto the human bone's rest direction,
+  so the instructor's T-pose maps to Pepper's arms out sideways and the instructor's
+  hanging arms to Pepper's hanging arms.
+* **Translation alignment**: the shift that puts the human bone end on the robot link end
+  (``rest * (robot length - human length)``). It moves frames, not their orientation, so
+  it does not change any angle; it is kept on :class:`Alignment` for inspection.
+* Per frame: ``T_i' = Translate_align * T_i * Rotate_align``; the rotation of the aligned
+  frame relative to the aligned parent frame is ``B^-1 Q A`` (``Q`` the human relative
+  rotation, ``A`` this entry's alignment, ``B`` the alignment of the entry whose human bone
+  is the parent, identity otherwise); inverted where the robot joints move the parent
+  (Pepper's legs move relative to the torso).
+* **Euler angles and DoF truncation**: scipy's intrinsic Euler decomposition in the robot
+  chain's own axis order, followed by the missing axes in x, y, z order; the first
+  ``len(joints)`` angles are kept, the rest dropped. The paper's (roll, pitch, yaw) are
+  "first, second, third rotation of the chain": for Pepper's shoulder they are
+  ShoulderPitch (y), ShoulderRoll (z), ElbowYaw (x); for the elbow (1 DoF) only the first,
+  ElbowRoll (z); for the head, HeadYaw (z) then HeadPitch (y).
+
+Then angles are clamped to the joint ranges, delayed by ``round(delay * fps)`` frames
+(the robot holds its rest pose, StandInit with the arms hanging, until the buffer fills)
+and rate-limited to Pepper's joint velocities. The base never travels.
+
+Imitation style: ``anatomical`` (default; the instructor's left arm drives Pepper's left
+arm, a head turn to the instructor's left turns Pepper's head to its own left) or
+``mirror`` (as a mirror image: the human pose is reflected in its sagittal plane, left and
+right swapped, before the same mapping).
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from rlfd_study.errors import InputError
+from rlfd_study.mocap.motion import Motion
+from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, STAND_INIT, clamp, rate_limit
+
+#: the bundled correspondence file (repository ``robots/``)
+DEFAULT_CORRESPONDENCE = Path(__file__).resolve().parents[2] / "robots" / "pepper_correspondence.yaml"
+METHODS = ("algorithm2", "direction")
+STYLES = ("anatomical", "mirror")
+ROOT_HEADING = "root_heading"
+#: Pepper upper arm and forearm lengths (PEPPER_KINEMATICS.md section 2.1), for the translation alignment
+_ROBOT_LENGTH = {"x": 0.1812, "head": 0.2159, "torso": 0.139}
+_MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
+_PAIRED = ("hipjoint", "femur", "tibia", "foot", "toes", "clavicle", "humerus", "radius",
+           "wrist", "hand", "fingers", "thumb")
+
+
+@dataclass(frozen=True)
+class Correspondence:
+    """One entry of the correspondence file (see the file's header for the fields)."""
+
+    human: str
+    parent: str
+    joints: tuple[str, ...]
+    axes: str
+    rest: np.ndarray
+    signs: np.ndarray
+    invert: bool = False
+    line: int | None = None
+    #: (human bone, robot axis vector scaled by the sign): the twist of the alignment puts
+    #: this robot joint axis on that bone's hinge axis (see :func:`hinge_axis`)
+    hinge: tuple[str, np.ndarray] | None = None
+
+    @property
+    def sequence(self) -> str:
+        """scipy intrinsic Euler sequence: the chain's axes, then the missing ones."""
+        rest = [a for a in "xyz" if a not in self.axes]
+        return (self.axes + "".join(rest)).upper()
+
+
+@dataclass(frozen=True)
+class Alignment:
+    """Rest-pose alignment of one entry: rotation ``A`` (human frame -> aligned frame) and
+    the translation alignment (metres, in the parent frame)."""
+
+    rotation: Rotation
+    translation: np.ndarray
+
+
+def mirror_bone(name: str) -> str:
+    """``lhumerus`` <-> ``rhumerus``; unpaired bones (thorax, head, ...) unchanged."""
+    if name[:1] in ("l", "r") and name[1:] in _PAIRED:
+        return ("r" if name[0] == "l" else "l") + name[1:]
+    return name
+
+
+def _bone_name(name: str, file: str, line: int | None, field: str) -> str:
+    from rlfd_study.mocap import names as aliases
+
+    if name == ROOT_HEADING and field.endswith("parent"):
+        return name
+    if name in aliases.CMU_BONES:
+        return name
+    found = {t[name] for t in (aliases.MB_ALIASES, aliases.MAX_ALIASES) if name in t}
+    if len(found) == 1:
+        return found.pop()
+    if len(found) > 1:
+        raise InputError(f"{name!r} names different CMU bones in the two BVH releases ({', '.join(sorted(found))}); "
+                         "use the CMU bone name", file=file, line=line, field=field)
+    raise InputError(f"unknown human joint {name!r}; expected a CMU bone ({', '.join(aliases.CMU_BONES)}) "
+                     "or a BVH alias", file=file, line=line, field=field)
+
+
+def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
+    """Read and check a correspondence YAML (default: the bundled Pepper file)."""
+    import yaml
+
+    path = Path(path) if path is not None else DEFAULT_CORRESPONDENCE
+    file = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+        root = yaml.compose(text)
+        data = yaml.safe_load(text)
+    except OSError as exc:
+        raise InputError(f"cannot read the correspondence file: {exc.strerror}", file=file) from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise InputError(f"not valid YAML: {getattr(exc, 'problem', exc)}", file=file,
+                         line=None if mark is None else mark.line + 1) from None
+    if not isinstance(data, dict) or not isinstance(data.get("entries"), list) or not data["entries"]:
+        raise InputError("expected a mapping with a non-empty list 'entries'", file=file, line=1, field="entries")
+    nodes = dict((k.value, v) for k, v in root.value)["entries"].value
+    out: list[Correspondence] = []
+    driven: dict[str, int] = {}
+    for i, (entry, node) in enumerate(zip(data["entries"], nodes)):
+        line = node.start_mark.line + 1
+        where = f"entries[{i}]"
+        if not isinstance(entry, dict):
+            raise InputError("expected a mapping with human, parent, joints, axes, rest", file=file, line=line, field=where)
+        unknown = set(entry) - {"human", "parent", "joints", "axes", "rest", "sign", "invert", "hinge"}
+        if unknown:
+            raise InputError(f"unknown keys {sorted(unknown)}", file=file, line=line, field=where)
+        try:
+            human = _bone_name(str(entry["human"]), file, line, f"{where}.human")
+            parent = _bone_name(str(entry["parent"]), file, line, f"{where}.parent")
+            joints = tuple(str(j) for j in entry["joints"])
+            axes = str(entry["axes"]).lower()
+            rest = np.asarray(entry["rest"], dtype=float)
+        except KeyError as exc:
+            raise InputError(f"missing key {exc.args[0]!r}", file=file, line=line, field=where) from None
+        except (TypeError, ValueError):
+            raise InputError("joints must be a list of names and rest a 3-vector", file=file, line=line, field=where) from None
+        for j in joints:
+            if j not in JOINT_INDEX:
+                raise InputError(f"unknown Pepper joint {j!r}; expected one of {', '.join(JOINT_NAMES)}",
+                                 file=file, line=line, field=f"{where}.joints")
+            if j in driven:
+                raise InputError(f"Pepper joint {j!r} is already driven by entries[{driven[j]}]",
+                                 file=file, line=line, field=f"{where}.joints")
+            driven[j] = i
+        if not 1 <= len(joints) <= 3 or len(axes) != len(joints) or set(axes) - set("xyz") or len(set(axes)) != len(axes):
+            raise InputError(f"axes must give one distinct axis (x, y or z) per joint, got {axes!r} for {len(joints)} joints",
+                             file=file, line=line, field=f"{where}.axes")
+        if rest.shape != (3,) or np.linalg.norm(rest) < 1e-9:
+            raise InputError("rest must be a non-zero 3-vector", file=file, line=line, field=f"{where}.rest")
+        signs = np.asarray(entry.get("sign", [1] * len(joints)), dtype=float)
+        if signs.shape != (len(joints),) or not np.all(np.isin(signs, (-1.0, 1.0))):
+            raise InputError("sign must list +1 or -1 per joint", file=file, line=line, field=f"{where}.sign")
+        hinge = None
+        if "hinge" in entry:
+            h = entry["hinge"]
+            if not isinstance(h, dict) or set(h) - {"bone", "axis", "sign"} or str(h.get("axis", "")).lower() not in ("x", "y", "z"):
+                raise InputError("hinge must be {bone: <CMU bone>, axis: x|y|z, sign: 1|-1}", file=file, line=line, field=f"{where}.hinge")
+            vec = np.eye(3)["xyz".index(str(h["axis"]).lower())] * (1.0 if float(h.get("sign", 1)) > 0 else -1.0)
+            hinge = (_bone_name(str(h.get("bone")), file, line, f"{where}.hinge.bone"), vec)
+        out.append(Correspondence(human, parent, joints, axes, rest / np.linalg.norm(rest), signs,
+                                  bool(entry.get("invert", False)), line, hinge))
+    return out
+
+
+def check_skeleton(entries: list[Correspondence], motion: Motion, style: str = "anatomical", file: str | None = None) -> None:
+    """Every bone the correspondence reads exists in this motion's skeleton."""
+    bones = motion.skeleton.bone_nodes
+    for e in entries:
+        for name in (e.human, e.parent) + ((e.hinge[0],) if e.hinge else ()):
+            if name == ROOT_HEADING:
+                continue
+            name = mirror_bone(name) if style == "mirror" else name
+            if name not in bones or name not in motion.skeleton.canonical_points:
+                raise InputError(f"the motion's skeleton has no bone {name!r} (known: {', '.join(sorted(bones))})",
+                                 file=file or str(DEFAULT_CORRESPONDENCE), line=e.line, field="human")
+
+
+# -- human side ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HumanPose:
+    """World rotations and positions of every node, mirrored when asked (one FK pass)."""
+
+    motion: Motion
+    rotations: Rotation  # flattened (T * J,)
+    positions: np.ndarray  # (T, J, 3)
+    mirror: bool
+
+    @classmethod
+    def of(cls, motion: Motion, style: str = "anatomical") -> "HumanPose":
+        if style not in STYLES:
+            raise InputError(f"imitation style must be one of {', '.join(STYLES)}, got {style!r}", field="imitation_style")
+        pos, quats = motion.forward_kinematics()
+        return cls(motion, Rotation.from_quat(quats.reshape(-1, 4)), pos, style == "mirror")
+
+    def _node_world(self, node: int) -> Rotation:
+        t, j = self.positions.shape[:2]
+        return self.rotations[np.arange(t) * j + node]
+
+    def world(self, bone: str) -> Rotation:
+        """World rotation (T,) of the frame of CMU ``bone`` (or the root heading)."""
+        sk = self.motion.skeleton
+        src = mirror_bone(bone) if self.mirror else bone
+        if bone == ROOT_HEADING:
+            fwd = self._node_world(sk.bone_nodes.get("root", 0)).apply([1.0, 0.0, 0.0])
+            r = Rotation.from_euler("z", np.arctan2(fwd[:, 1], fwd[:, 0]))
+        else:
+            r = self._node_world(sk.bone_nodes[src])
+        return _mirror_rot(r) if self.mirror else r
+
+    def local(self, bone: str) -> Rotation:
+        """Local rotation (T,) of CMU ``bone`` relative to its parent node (mirrored when asked)."""
+        src = mirror_bone(bone) if self.mirror else bone
+        r = Rotation.from_quat(self.motion.rotations[:, self.motion.skeleton.bone_nodes[src]])
+        return _mirror_rot(r) if self.mirror else r
+
+    def point(self, bone: str) -> np.ndarray:
+        """World position (T, 3) of the end point of CMU ``bone``."""
+        src = mirror_bone(bone) if self.mirror else bone
+        p = self.positions[:, self.motion.skeleton.canonical_points[src]]
+        return p @ _MIRROR if self.mirror else p
+
+    def rest_direction(self, bone: str) -> tuple[np.ndarray, float]:
+        """Unit rest direction of ``bone`` (world-aligned rest axes) and its length."""
+        sk = self.motion.skeleton
+        src = mirror_bone(bone) if self.mirror else bone
+        v = np.asarray(sk.offsets[sk.canonical_points[src]], dtype=float)
+        if self.mirror:
+            v = _MIRROR @ v
+        n = float(np.linalg.norm(v))
+        return (v / n if n > 1e-9 else np.array([0.0, 0.0, 1.0])), n
+
+
+def _mirror_rot(r: Rotation) -> Rotation:
+    m = r.as_matrix()
+    return Rotation.from_matrix(_MIRROR @ m @ _MIRROR)
+
+
+def _shortest_arc(a: np.ndarray, b: np.ndarray) -> Rotation:
+    """The smallest rotation taking unit vector ``a`` onto unit vector ``b``."""
+    axis = np.cross(a, b)
+    s, c = np.linalg.norm(axis), float(np.dot(a, b))
+    if s < 1e-9:
+        if c > 0:
+            return Rotation.identity()
+        perp = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        return Rotation.from_rotvec(np.pi * perp / np.linalg.norm(perp))
+    return Rotation.from_rotvec(axis / s * np.arctan2(s, c))
+
+
+def hinge_axis(human: HumanPose, bone: str, across: np.ndarray) -> np.ndarray | None:
+    """The hinge axis of ``bone`` (unit, rest axes, perpendicular to ``across``): the
+    dominant axis of its local rotations over the clip, oriented so its mean angle is
+    positive. A skeleton carries no joint-axis frames (a BVH has none; our ASF motion model
+    keeps rotations in world-aligned rest axes), so this is where the elbow's flexion axis
+    comes from; for a CMU ASF elbow (one DoF) it is exact. None when the bone never turns.
+    """
+    v = human.local(bone).as_rotvec()
+    v = v - np.outer(v @ across, across)
+    scatter = v.T @ v
+    if np.trace(scatter) < 1e-8:
+        return None
+    axis = np.linalg.eigh(scatter)[1][:, -1]
+    if np.sum(v @ axis) < 0:
+        axis = -axis
+    return axis / np.linalg.norm(axis)
+
+
+def _two_vector(r1: np.ndarray, r2: np.ndarray, h1: np.ndarray, h2: np.ndarray) -> Rotation:
+    """The rotation taking r1 onto h1 and r2 (made perpendicular to r1) onto h2's direction."""
+    def basis(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        b = b - np.dot(b, a) * a
+        b = b / np.linalg.norm(b)
+        return np.column_stack([a, b, np.cross(a, b)])
+
+    return Rotation.from_matrix(basis(h1, h2) @ basis(r1, r2).T)
+
+
+def alignments(entries: list[Correspondence], human: HumanPose) -> dict[str, Alignment]:
+    """Rotation and translation alignment of every entry, keyed by its human bone.
+
+    The rotation takes the robot rest link onto the human rest bone; its twist about the
+    link is the shortest arc, or, for entries with a ``hinge``, the one that puts that robot
+    joint axis (Pepper's ElbowRoll) on the human hinge axis (the instructor's elbow), so
+    the elbow bends in the instructor's bending plane.
+    """
+    out: dict[str, Alignment] = {}
+    for e in entries:
+        d_h, len_h = human.rest_direction(e.human)
+        rot = _shortest_arc(e.rest, d_h)
+        if e.hinge is not None:
+            axis = hinge_axis(human, e.hinge[0], d_h)
+            if axis is not None and abs(np.dot(e.hinge[1], e.rest)) < 0.9:
+                rot = _two_vector(e.rest, e.hinge[1], d_h, axis)
+        key = "x" if abs(e.rest[0]) > 0.5 else ("torso" if e.invert else "head")
+        out[e.human] = Alignment(rot, e.rest * (_ROBOT_LENGTH[key] - len_h))
+    return out
+
+
+def algorithm2_angles(entries: list[Correspondence], human: HumanPose) -> np.ndarray:
+    """Undelayed, unclamped Pepper angles (T, 15) from Algorithm 2; undriven joints at rest."""
+    t = human.positions.shape[0]
+    q = np.tile(STAND_INIT, (t, 1))
+    align = alignments(entries, human)
+    for e in entries:
+        a = align[e.human].rotation
+        b = align[e.parent].rotation if e.parent in align else Rotation.identity()
+        rel = b.inv() * human.world(e.parent).inv() * human.world(e.human) * a
+        if e.invert:
+            rel = rel.inv()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # gimbal lock: scipy sets the last angle to 0
+            ang = rel.as_euler(e.sequence)
+        for k, joint in enumerate(e.joints):
+            q[:, JOINT_INDEX[joint]] = e.signs[k] * ang[:, k]
+    return q
+
+
+# -- direction method (PEPPER_KINEMATICS.md section 5.4) ---------------------------------
+_ELBOW_PRE = 0.157079  # the elbow frame's fixed -9 degree pitch, undone in g
+_DELTA = float(np.arctan2(0.015, 0.1812))  # the elbow's 1.5 cm lateral offset
+
+
+def _hold(values: np.ndarray, valid: np.ndarray, fallback: float) -> np.ndarray:
+    """Where ``valid`` is False, hold the last valid value (``fallback`` before any)."""
+    idx = np.where(valid, np.arange(len(values)), -1)
+    idx = np.maximum.accumulate(idx)
+    return np.where(idx >= 0, values[np.maximum(idx, 0)], fallback)
+
+
+def arm_angles(u: np.ndarray, f: np.ndarray, side: str) -> np.ndarray:
+    """ShoulderPitch, ShoulderRoll, ElbowYaw, ElbowRoll (T, 4) from upper-arm ``u`` and
+    forearm ``f`` unit directions (T, 3) in the torso frame (closed form, section 5.4).
+
+    At the singularities (arm straight out sideways: pitch undefined; elbow straight:
+    elbow yaw undefined) the last well-defined value is held.
+    """
+    left = side == "L"
+    pitch = np.arctan2(-u[:, 2], u[:, 0])
+    pitch = _hold(pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ShoulderPitch"]])
+    roll = np.arcsin(np.clip(u[:, 1], -1, 1)) + (-_DELTA if left else _DELTA)
+    bicep = Rotation.from_euler("y", pitch) * Rotation.from_euler("z", roll)
+    g = (Rotation.from_euler("y", _ELBOW_PRE) * bicep.inv()).apply(f)
+    if left:
+        elbow_roll = -np.arccos(np.clip(g[:, 0], -1, 1))
+        elbow_yaw = np.arctan2(-g[:, 2], -g[:, 1])
+    else:
+        elbow_roll = np.arccos(np.clip(g[:, 0], -1, 1))
+        elbow_yaw = np.arctan2(g[:, 2], g[:, 1])
+    elbow_yaw = _hold(elbow_yaw, np.abs(elbow_roll) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ElbowYaw"]])
+    return np.stack([pitch, roll, elbow_yaw, elbow_roll], axis=1)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 1e-12, n, 1.0)
+
+
+def human_arm_directions(human: HumanPose, side: str) -> tuple[np.ndarray, np.ndarray]:
+    """Instructor's upper-arm and forearm unit directions (T, 3) in the thorax frame
+    (shoulder = end of the clavicle, elbow = end of the humerus, wrist = end of lwrist)."""
+    s = side.lower()
+    thorax = human.world("thorax").inv()
+    shoulder, elbow, wrist = (human.point(f"{s}{b}") for b in ("clavicle", "humerus", "wrist"))
+    return _unit(thorax.apply(elbow - shoulder)), _unit(thorax.apply(wrist - elbow))
+
+
+def direction_angles(entries: list[Correspondence], human: HumanPose) -> np.ndarray:
+    """Undelayed Pepper angles (T, 15): arms from the section 5.4 closed form, head and
+    trunk from the HUMAN_SKELETON_NOTES section 5.2 closed forms; joints the closed forms
+    do not cover (WristYaw) from Algorithm 2. Only joints the correspondence drives are set."""
+    q = algorithm2_angles(entries, human)
+    driven = {j for e in entries for j in e.joints}
+    for side in ("L", "R"):
+        names = [f"{side}ShoulderPitch", f"{side}ShoulderRoll", f"{side}ElbowYaw", f"{side}ElbowRoll"]
+        if not driven.intersection(names):
+            continue
+        u, f = human_arm_directions(human, side)
+        ang = arm_angles(u, f, side)
+        for k, n in enumerate(names):
+            if n in driven:
+                q[:, JOINT_INDEX[n]] = ang[:, k]
+    if driven & {"HeadYaw", "HeadPitch"}:
+        h = (human.world("thorax").inv() * human.world("head")).apply([1.0, 0.0, 0.0])
+        if "HeadYaw" in driven:
+            q[:, JOINT_INDEX["HeadYaw"]] = np.arctan2(h[:, 1], h[:, 0])
+        if "HeadPitch" in driven:
+            q[:, JOINT_INDEX["HeadPitch"]] = np.arctan2(-h[:, 2], np.hypot(h[:, 0], h[:, 1]))
+    if driven & {"HipRoll", "HipPitch"}:
+        up = (human.world(ROOT_HEADING).inv() * human.world("thorax")).apply([0.0, 0.0, 1.0])
+        if "HipPitch" in driven:
+            q[:, JOINT_INDEX["HipPitch"]] = -np.arctan2(up[:, 0], up[:, 2])
+        if "HipRoll" in driven:
+            q[:, JOINT_INDEX["HipRoll"]] = np.arcsin(np.clip(up[:, 1], -1, 1))
+    return q
+
+
+# -- delay, limits, fidelity ----------------------------------------------------------------
+def delay_frames(delay_s: float, fps: float) -> int:
+    """``round(delay * fps)``: 0.5, 1 and 2 s are 15, 30 and 60 frames at 30 fps.
+
+    A negative delay is an error; a delay that is not a whole number of frames (off by
+    more than 1 % of a frame) is an error too, so what a study reports is what plays.
+    """
+    if delay_s < 0:
+        raise InputError(f"the delay must be zero or positive, got {delay_s} s", field="delay")
+    if fps <= 0:
+        raise InputError(f"frame rate must be positive, got {fps}", field="fps")
+    n = int(round(delay_s * fps))
+    if abs(delay_s * fps - n) > 0.01:
+        raise InputError(f"a delay of {delay_s} s is {delay_s * fps:.3f} frames at {fps} fps; "
+                         "use a whole number of frames", field="delay")
+    return n
+
+
+def delay_and_limit(q: np.ndarray, delay: int, fps: float) -> np.ndarray:
+    """Clamp, delay by ``delay`` frames (StandInit until the buffer fills), rate-limit."""
+    q = clamp(q)
+    out = np.tile(STAND_INIT, (q.shape[0], 1))
+    if delay < q.shape[0]:
+        out[delay:] = q[: q.shape[0] - delay]
+    return clamp(rate_limit(out, fps, start=STAND_INIT))
+
+
+def imitate(
+    motion: Motion,
+    *,
+    delay_s: float = 0.0,
+    fps: float | None = None,
+    method: str = "algorithm2",
+    style: str = "anatomical",
+    correspondence: str | Path | None = None,
+    human: HumanPose | None = None,
+) -> np.ndarray:
+    """Pepper joint targets (T, 15), delayed, clamped and rate-limited, for ``motion``."""
+    if method not in METHODS:
+        raise InputError(f"imitation method must be one of {', '.join(METHODS)}, got {method!r}", field="imitation_method")
+    fps = motion.fps if fps is None else fps
+    d = delay_frames(delay_s, fps)
+    entries = load_correspondence(correspondence)
+    check_skeleton(entries, motion, style, None if correspondence is None else str(correspondence))
+    human = human if human is not None else HumanPose.of(motion, style)
+    q = algorithm2_angles(entries, human) if method == "algorithm2" else direction_angles(entries, human)
+    return delay_and_limit(q, d, fps)
+
+
+def pepper_arm_directions(angles: np.ndarray) -> dict[str, np.ndarray]:
+    """Pepper's upper-arm and forearm unit directions (T, 3) in its torso frame (numpy FK);
+    keys ``L_upper_arm``, ``L_forearm``, ``R_upper_arm``, ``R_forearm``."""
+    from rlfd_study.robot.kinematics import pepper_fk
+
+    fk = pepper_fk(angles)
+    inv = np.swapaxes(fk.torso_rot, -1, -2)
+    out = {}
+    for side, (s, e, w) in (("L", (fk.l_shoulder, fk.l_elbow, fk.l_wrist)), ("R", (fk.r_shoulder, fk.r_elbow, fk.r_wrist))):
+        out[f"{side}_upper_arm"] = _unit(np.einsum("...ij,...j->...i", inv, e - s))
+        out[f"{side}_forearm"] = _unit(np.einsum("...ij,...j->...i", inv, w - e))
+    return out
+
+
+def fidelity(angles: np.ndarray, human: HumanPose, delay: int = 0) -> dict[str, float]:
+    """Mean angle (degrees) between the instructor's and Pepper's upper-arm and forearm
+    directions, each in its own torso frame; Pepper at frame t against the instructor at
+    ``t - delay`` (frames before the buffer fills are left out). Keys: ``upper_arm``,
+    ``forearm``, ``mean``."""
+    t = angles.shape[0]
+    if delay >= t:
+        return {"upper_arm": float("nan"), "forearm": float("nan"), "mean": float("nan")}
+    robot = pepper_arm_directions(angles[delay:])
+    errs: dict[str, list[np.ndarray]] = {"upper_arm": [], "forearm": []}
+    for side in ("L", "R"):
+        u, f = human_arm_directions(human, side)
+        for key, h in (("upper_arm", u), ("forearm", f)):
+            r = robot[f"{side}_{key}"]
+            cos = np.clip(np.sum(h[: t - delay] * r, axis=1), -1, 1)
+            errs[key].append(np.degrees(np.arccos(cos)))
+    out = {k: float(np.mean(np.concatenate(v))) for k, v in errs.items()}
+    out["mean"] = (out["upper_arm"] + out["forearm"]) / 2
+    return out
