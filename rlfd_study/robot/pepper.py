@@ -20,7 +20,6 @@ functions that need it.
 """
 from __future__ import annotations
 
-import copy
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -78,7 +77,7 @@ def load_model(path: Path | str = PEPPER_XML):
 
 def qpos_addresses(model, prefix: str = "") -> np.ndarray:
     """qpos index (15,) of each joint of :data:`JOINT_NAMES`, for ``data.qpos[addr] = angles``."""
-    missing = [n for n in JOINT_NAMES if _id(model, "joint", prefix + n) < 0]
+    missing = [n for n in JOINT_NAMES if _joint_id(model, prefix + n) < 0]
     if missing:
         raise ValueError(f"model has no Pepper joints {[prefix + n for n in missing]}")
     return np.array([model.joint(prefix + n).qposadr[0] for n in JOINT_NAMES], dtype=int)
@@ -89,11 +88,10 @@ def velocity_limits(model, prefix: str = "") -> np.ndarray:
     return np.array([model.numeric(f"{prefix}velocity/{n}").data[0] for n in JOINT_NAMES])
 
 
-def _id(model, kind: str, name: str) -> int:
+def _joint_id(model, name: str) -> int:
     import mujoco
 
-    obj = {"joint": mujoco.mjtObj.mjOBJ_JOINT, "site": mujoco.mjtObj.mjOBJ_SITE}[kind]
-    return mujoco.mj_name2id(model, obj, name)
+    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
 
 
 def base_pose(distance_m: float) -> BasePose:
@@ -112,7 +110,6 @@ def pepper_fragments(prefix: str = "pepper/", pos=(0.0, 0.0, 0.0), yaw: float = 
     Pure string work on ``robots/pepper.xml`` (no MuJoCo); see the module docstring.
     """
     root = ET.parse(_require(Path(path))).getroot()
-    root = copy.deepcopy(root)
     for el in root.iter():
         if el.tag in _NAMED and "name" in el.attrib:
             el.set("name", prefix + el.get("name"))
