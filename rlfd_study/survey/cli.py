@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import tempfile
 import time
 from pathlib import Path
@@ -83,6 +84,11 @@ def survey(
     if not preview:
         return
     server = pv.start_preview(pages, files, port=port)
+
+    def _stop(signum, frame):  # type: ignore[no-untyped-def]
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _stop)
     try:
         for path in pages:
             typer.echo(f"preview: {server.url}{path}")
