@@ -121,7 +121,8 @@ def status_text(page) -> str:
 def complete_survey(page, server: LocalServer) -> None:
     n_posts = len(server.posts)
     assert page.locator("#submitButton").is_disabled()
-    assert not questions_shown(page, 1)
+    assert page.evaluate("() => { const q = document.getElementById('rlfd-questions-1'); return q.hidden && q.disabled; }")
+    assert page.locator("input[name=s1_learning]").first.is_hidden()
     assert page.locator("#rlfd-video-wrap-2").is_hidden(), "session 2 waits for session 1"
     # seeking ahead on the first viewing is clamped back
     page.evaluate("""() => new Promise(r => { const v = document.getElementById('rlfd-video-1');
@@ -132,11 +133,16 @@ def complete_survey(page, server: LocalServer) -> None:
     play_to_end(page, 1)
     page.wait_for_function("() => !document.getElementById('rlfd-questions-1').hidden")
     assert questions_shown(page, 1)
+    # once it has ended, the video may be watched again and sought freely
+    page.evaluate("() => new Promise(r => { const v = document.getElementById('rlfd-video-1');"
+                  " v.addEventListener('seeked', () => setTimeout(r, 200), {once: true}); v.currentTime = 0.5; })")
+    assert page.evaluate("() => document.getElementById('rlfd-video-1').currentTime") > 0.4
     page.fill("#rlfd-age", "34")
     page.check("input[name=gender][value=female]")
 
     try_submit(page)  # nothing answered in session 1, session 2 not watched
     text = status_text(page)
+    assert page.locator("#rlfd-missing").is_visible()
     assert "Session 1: question 1" in text and "choose an answer" in text
     assert "Session 1: question 2" in text and "Session 2: not started" in text
     assert "rlfd-alert" in page.locator("#rlfd-status").get_attribute("class")
