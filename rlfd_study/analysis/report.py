@@ -1,0 +1,393 @@
+"""report.md and the figures: the results written the way the paper writes them.
+
+Text helpers are pure (numbers in, strings out); :func:`write_figures` draws with
+matplotlib's Agg backend and writes each PNG atomically. Statistics follow the paper:
+"F(3, 141) = 153.79, p < .01, eta^2 = .80", M and SD per level, Bonferroni post hoc
+statements; Mauchly's test and the Greenhouse-Geisser correction are added where
+sphericity is violated.
+"""
+from __future__ import annotations
+
+import math
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from rlfd_study.analysis.qc import CUE_LETTER, REASONS, straight_lining_applies
+from rlfd_study.analysis.results import Results, save_figure
+from rlfd_study.analysis.stats import ETA2_KIND
+
+ALPHA = 0.05
+_CUE_WORD = {"attention": "attention", "imitation": "imitation behaviour"}
+
+
+# ----------------------------------------------------------------------------- text
+
+def fmt_p(p: float) -> str:
+    """``p < .01`` below .01 (as the paper), else ``p = .034``; no leading zero.
+
+    >>> fmt_p(0.0004), fmt_p(0.034), fmt_p(0.5)
+    ('p < .01', 'p = .034', 'p = .500')
+    """
+    if not np.isfinite(p):
+        return "p = n/a"
+    if p < 0.01:
+        return "p < .01"
+    return "p = " + f"{p:.3f}".lstrip("0")
+
+
+def _num(x: float, digits: int = 2) -> str:
+    """A value between -1 and 1 without its leading zero (APA): ``.80``."""
+    text = f"{x:.{digits}f}"
+    return text.replace("0.", ".", 1) if abs(x) < 1 else text
+
+
+def _df(x: float) -> str:
+    return f"{x:.0f}" if abs(x - round(x)) < 1e-9 else f"{x:.2f}"
+
+
+def fmt_anova(row: pd.Series | dict) -> str:
+    """``F(3, 141) = 153.79, p < .01, η² = .80``.
+
+    >>> fmt_anova({"F": 153.79, "df1": 3.0, "df2": 141.0, "p": 1e-40, "eta2": 0.7659})
+    'F(3, 141) = 153.79, p < .01, η² = .77'
+    """
+    return (f"F({_df(row['df1'])}, {_df(row['df2'])}) = {row['F']:.2f}, {fmt_p(row['p'])}, "
+            f"η² = {_num(row['eta2'])}")
+
+
+def fmt_gg(row: pd.Series | dict) -> str:
+    """The Greenhouse-Geisser corrected test, for a violated sphericity."""
+    eps = row["gg_epsilon"]
+    return (f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, "
+            f"{fmt_p(row['p_gg'])} (ε = {_num(eps)})")
+
+
+def fmt_m_sd(mean: float, sd: float) -> str:
+    """``M = 5.53, SD = 1.85``."""
+    return f"M = {mean:.2f}, SD = {sd:.2f}"
+
+
+def level_label(factor: str, level) -> str:
+    """``A-mode`` for a mode, ``1.0 s`` for a delay."""
+    if factor == "mode":
+        return f"{level}-mode"
+    return f"{float(level):.1f} s"
+
+
+def _desc_map(desc: pd.DataFrame, factor: str, measure: str) -> dict:
+    d = desc[desc["measure"] == measure]
+    return {row[factor]: (row["mean"], row["sd"], row["n"]) for _, row in d.iterrows()}
+
+
+def _post_map(post: pd.DataFrame, factor: str, measure: str) -> dict:
+    d = post[post["measure"] == measure]
+    out = {}
+    for _, row in d.iterrows():
+        a, b = row[f"{factor}_a"], row[f"{factor}_b"]
+        out[(a, b)] = row
+        flipped = row.copy()
+        flipped["t"], flipped["mean_diff"] = -row["t"], -row["mean_diff"]
+        out[(b, a)] = flipped
+    return out
+
+
+def posthoc_sentences(post: pd.DataFrame, factor: str, measure: str, levels: list) -> list[str]:
+    """One statement per pair: which level is rated higher, or no significant difference."""
+    pairs = _post_map(post, factor, measure)
+    lines = []
+    for i, a in enumerate(levels):
+        for b in levels[i + 1:]:
+            if (a, b) not in pairs:
+                continue
+            row = pairs[(a, b)]
+            hi, lo = (a, b) if row["mean_diff"] > 0 else (b, a)
+            r = pairs[(hi, lo)]
+            stat = f"t({_df(r['df'])}) = {r['t']:.2f}, Bonferroni {fmt_p(r['p_bonf'])}"
+            if r["p_bonf"] < ALPHA:
+                lines.append(f"{level_label(factor, hi)} is rated significantly higher than "
+                             f"{level_label(factor, lo)} ({stat}).")
+            else:
+                lines.append(f"No significant difference between {level_label(factor, a)} and "
+                             f"{level_label(factor, b)} ({stat}).")
+    return lines
+
+
+def _and(parts: list[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+def _levels_text(factor: str, levels: list, d: dict) -> str:
+    return ", ".join(f"{level_label(factor, lv)} ({fmt_m_sd(d[lv][0], d[lv][1])})" for lv in levels if lv in d)
+
+
+def _sphericity_text(row: pd.Series) -> str:
+    if row["df1"] < 2:
+        return ""
+    text = f"Mauchly's test: W = {_num(row['sphericity_W'])}, {fmt_p(row['sphericity_p'])}"
+    if row["sphericity_p"] < ALPHA:
+        return text + f"; sphericity is violated, Greenhouse–Geisser corrected: {fmt_gg(row)}."
+    return text + "; sphericity holds."
+
+
+def manipulation_text(results: Results, anova: pd.DataFrame, desc: pd.DataFrame,
+                      post: pd.DataFrame) -> list[str]:
+    """The paper's manipulation-check paragraph: ANOVA per check, cued vs uncued modes."""
+    checks = [i for i in results.analysed_items if i.check]
+    if not checks or results.factor != "mode":
+        return []
+    tests = []
+    claims = []
+    for item in checks:
+        row = anova[anova["measure"] == item.id]
+        if row.empty:
+            continue
+        row = row.iloc[0]
+        tests.append(f"for the {item.check} cue ({item.id}): repeated measures ANOVA, {fmt_anova(row)}")
+        d = _desc_map(desc, "mode", item.id)
+        pairs = _post_map(post, "mode", item.id)
+        cued = [m for m in results.levels if CUE_LETTER[item.check] in str(m)]
+        uncued = [m for m in results.levels if m not in cued]
+        if not cued or not uncued:
+            continue
+        worst = max(pairs[(c, u)]["p_bonf"] for c in cued for u in uncued)
+        higher = all(pairs[(c, u)]["mean_diff"] > 0 for c in cued for u in uncued)
+        subject = "Robots in " + _and([_levels_text("mode", [m], d) for m in cued])
+        against = _and([_levels_text("mode", [m], d) for m in uncued])
+        if higher and worst < ALPHA:
+            claims.append(f"{subject} are indeed perceived to show more {_CUE_WORD[item.check]} than robots in "
+                          f"{against}; Bonferroni post-hoc test p < .05 for every such pair "
+                          f"(largest {fmt_p(worst)}).")
+        else:
+            failed = [f"{c}-mode vs {u}-mode ({fmt_p(pairs[(c, u)]['p_bonf'])})" for c in cued for u in uncued
+                      if not (pairs[(c, u)]["mean_diff"] > 0 and pairs[(c, u)]["p_bonf"] < ALPHA)]
+            claims.append(f"{subject} are not perceived to show significantly more {_CUE_WORD[item.check]} than "
+                          f"robots in {against} in every comparison: not significant for "
+                          + ", ".join(failed) + " (Bonferroni).")
+    effective = all(anova.loc[anova["measure"] == i.id, "p"].iloc[0] < ALPHA for i in checks
+                    if (anova["measure"] == i.id).any())
+    head = ("The manipulation check shows that the manipulation is effective" if effective
+            else "The manipulation check does not show an effect of the manipulation for every cue")
+    return [f"{head} ({'; '.join(tests)}). " + " ".join(claims)]
+
+
+def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[str], anova: pd.DataFrame,
+                    desc: pd.DataFrame, post: pd.DataFrame, figures: dict[str, list[str]],
+                    paper: dict | None = None, manipulation_checks: bool = False) -> str:
+    """The whole report.md as text."""
+    factor, levels = results.factor, results.levels
+    resp = results.responses
+    kept_resp = resp[resp["AssignmentId"].isin(kept)]
+    n = len(kept)
+    title = "Pilot study (imitation delay)" if results.phase == "pilot" else "Main study (engagement modes)"
+    out = [f"# {cfg.name}: {title}", "",
+           f"Results file: `{Path(results.file).name}`, {len(resp)} assignments, "
+           f"{resp['participant_id'].nunique()} participants of the design "
+           f"({results.sessions} sessions each).", ""]
+
+    # Participants and QC
+    out += ["## Participants and quality control", ""]
+    ages = kept_resp["age"].dropna()
+    female = int(kept_resp["gender"].str.lower().str.strip().isin(["female", "f", "woman"]).sum())
+    age_text = f"mean age: {ages.mean():.1f}" if len(ages) else "age not recorded"
+    out.append(f"{n} responses are analysed ({age_text}, female: {female}); "
+               f"{excluded['AssignmentId'].nunique()} of {len(resp)} assignments are excluded.")
+    out.append("")
+    if len(excluded):
+        counts = excluded["reason"].value_counts()
+        out += ["| reason | assignments |", "|---|---|"]
+        out += [f"| {r} | {int(counts[r])} |" for r in REASONS if r in counts]
+        out.append("")
+        out.append("Every reason per assignment is listed in `exclusions.csv`.")
+        out.append("")
+    rules = []
+    if cfg.qc.rejected_assignments:
+        rules.append("rejected assignments")
+    if cfg.qc.duplicate_workers:
+        rules.append("duplicate workers (the first submission is kept)")
+    if cfg.qc.straight_lining:
+        rules.append("straight-lining (one answer to every Likert item)" if straight_lining_applies(results)
+                     else "straight-lining not judged (a single Likert item per video)")
+    if any(i.kind == "text" for i in results.items):
+        rules.append("missing or too short reasons")
+    if manipulation_checks:
+        rules.append(f"failed manipulation checks (a cued mode rated at or below "
+                     f"{cfg.qc.manipulation_threshold:g})")
+    rules.append("unanswered Likert items")
+    out += ["Rules applied: " + "; ".join(rules) + ".", ""]
+
+    # Manipulation checks
+    manip = manipulation_text(results, anova, desc, post)
+    if manip:
+        out += ["## Manipulation check", "", *manip, ""]
+
+    # Measures
+    by = "mode" if factor == "mode" else "time delay"
+    out += ["## Results", "",
+            f"One-way repeated measures ANOVA per measure with the {by} as the factor; "
+            f"η² is {ETA2_KIND} eta squared (SS_effect / (SS_effect + SS_error)); "
+            "post hoc: paired t tests, Bonferroni corrected.", ""]
+    texts = {i.id: i.text for i in results.items}
+    for _, row in anova.iterrows():
+        measure = row["measure"]
+        d = _desc_map(desc, factor, measure)
+        out += [f"### {measure}", "", f"> {texts.get(measure, '')}", ""]
+        verdict = "a significant" if row["p"] < ALPHA else "no significant"
+        out.append(f"There is {verdict} difference between the {by}s: repeated measures ANOVA, "
+                   f"{fmt_anova(row)}. {_levels_text(factor, levels, d)}.")
+        sph = _sphericity_text(row)
+        if sph:
+            out += ["", sph]
+        out += [""] + [f"- {s}" for s in posthoc_sentences(post, factor, measure, levels)] + [""]
+        for fig in figures.get(measure, []):
+            out.append(f"![{measure}]({fig})")
+        out.append("")
+
+    # Paper comparison
+    if paper:
+        rows = []
+        block = paper.get(results.phase, {}).get("items", {})
+        for _, row in anova.iterrows():
+            spec = block.get(row["measure"])
+            if not spec:
+                continue
+            d = _desc_map(desc, factor, row["measure"])
+            for lv in levels:
+                key = lv if lv in spec["levels"] else next((k for k in spec["levels"] if str(k) == str(lv)), None)
+                if key is None or lv not in d:
+                    continue
+                ref = spec["levels"][key]
+                mark = " (assumed)" if "assumed" in ref else ""
+                rows.append(f"| {row['measure']} | {level_label(factor, lv)} | {ref['mean']:.2f} ({ref['sd']:.2f}){mark} "
+                            f"| {d[lv][0]:.2f} ({d[lv][1]:.2f}) |")
+            if "F" in spec:
+                rows.append(f"| {row['measure']} | F, η² | {spec['F']:.2f}, {_num(spec.get('eta2', math.nan))} "
+                            f"| {row['F']:.2f}, {_num(row['eta2'])} |")
+        if rows:
+            out += ["## Compared with the paper's reported values", "",
+                    "| measure | level | paper M (SD) | here M (SD) |", "|---|---|---|---|", *rows, ""]
+
+    out += ["## Files", "",
+            "`descriptives.csv` (M, SD, n per level), `anova.csv` (F, df, p, η², Mauchly's W and p, "
+            "Greenhouse–Geisser ε and p), `posthoc.csv` (paired t tests, Bonferroni), "
+            "`exclusions.csv`, `ratings.csv` (the analysed ratings, long format).", ""]
+    if "all" in figures:
+        out += [f"![all measures]({figures['all'][0]})", ""]
+    return "\n".join(out)
+
+
+# ----------------------------------------------------------------------------- figures
+
+def _colors(levels: list):
+    import matplotlib
+
+    cmap = matplotlib.colormaps["tab10"]
+    return [cmap(i % 10) for i in range(len(levels))]
+
+
+def _means_figure(desc: pd.DataFrame, factor: str, levels: list, measure: str, text: str):
+    import matplotlib.pyplot as plt
+
+    d = _desc_map(desc, factor, measure)
+    fig, ax = plt.subplots(figsize=(4.8, 3.6))
+    x = np.arange(len(levels))
+    means = [d[lv][0] for lv in levels]
+    sds = [d[lv][1] for lv in levels]
+    ax.bar(x, means, yerr=sds, capsize=4, color=_colors(levels), edgecolor="black", linewidth=0.6)
+    for xi, m, sd in zip(x, means, sds):
+        top = m + (sd if np.isfinite(sd) else 0)
+        ax.text(xi, min(top + 0.08, 7.55), f"{m:.2f}", ha="center", va="bottom", fontsize=8)
+    ax.set_xticks(x, [level_label(factor, lv) for lv in levels])
+    ax.set_ylim(1, 7.9)
+    ax.set_yticks(range(1, 8))
+    ax.set_ylabel("mean rating (1-7), error bars: SD")
+    ax.set_title("\n".join(textwrap.wrap(f"{measure}: {text}", 48)), fontsize=9)
+    ax.grid(axis="y", alpha=0.3)
+    ax.set_axisbelow(True)
+    return fig
+
+
+def _all_figure(desc: pd.DataFrame, factor: str, levels: list, measures: list[str]):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.5 * len(measures) + 1.5), 3.8))
+    width = 0.8 / len(levels)
+    colors = _colors(levels)
+    for j, lv in enumerate(levels):
+        means, sds = [], []
+        for m in measures:
+            d = _desc_map(desc, factor, m)
+            means.append(d[lv][0])
+            sds.append(d[lv][1])
+        x = np.arange(len(measures)) - 0.4 + width * (j + 0.5)
+        ax.bar(x, means, width, yerr=sds, capsize=2, color=colors[j], edgecolor="black", linewidth=0.5,
+               label=level_label(factor, lv))
+    ax.set_xticks(np.arange(len(measures)), [m.replace("_", "\n") for m in measures], fontsize=8)
+    ax.set_ylim(1, 7.9)
+    ax.set_yticks(range(1, 8))
+    ax.set_ylabel("mean rating (1-7) ± SD")
+    ax.legend(ncol=len(levels), fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 1.15), frameon=False)
+    ax.grid(axis="y", alpha=0.3)
+    ax.set_axisbelow(True)
+    return fig
+
+
+def _distribution_figure(ratings: pd.DataFrame, factor: str, levels: list, measure: str, low: str, high: str):
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    r = ratings[ratings["measure"] == measure]
+    counts = pd.crosstab(r[factor], r["rating"]).reindex(index=levels, columns=np.arange(1.0, 8.0),
+                                                          fill_value=0)
+    share = counts.div(counts.sum(axis=1).replace(0, 1), axis=0).to_numpy()
+    cmap = matplotlib.colormaps["RdYlGn"]
+    fig, ax = plt.subplots(figsize=(6.4, 0.55 * len(levels) + 1.6))
+    left = np.zeros(len(levels))
+    y = np.arange(len(levels))[::-1]
+    for point in range(7):
+        ax.barh(y, share[:, point], left=left, color=cmap(point / 6), edgecolor="white", linewidth=0.5,
+                label=str(point + 1))
+        for yi, l, s in zip(y, left, share[:, point]):
+            if s >= 0.08:
+                ax.text(l + s / 2, yi, f"{100 * s:.0f}%", ha="center", va="center", fontsize=7)
+        left += share[:, point]
+    ax.set_yticks(y, [level_label(factor, lv) for lv in levels])
+    ax.set_xlim(0, 1)
+    ax.set_xlabel(f"share of ratings (1 = {low}, 7 = {high})")
+    ax.set_title(f"{measure}: rating distribution", fontsize=9)
+    ax.legend(ncol=7, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.22), frameon=False)
+    return fig
+
+
+def write_figures(out: Path, results: Results, ratings: pd.DataFrame, desc: pd.DataFrame) -> dict[str, list[str]]:
+    """Mean ± SD bars and rating distributions per measure, plus all measures together.
+
+    Returns ``{measure: [file names]}`` (and ``"all"``), relative to ``out``.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    factor, levels = results.factor, results.levels
+    items = {i.id: i for i in results.analysed_items}
+    measures = list(pd.unique(desc["measure"]))
+    files: dict[str, list[str]] = {}
+    for measure in measures:
+        item = items[measure]
+        names = [f"means_{measure}.png", f"distribution_{measure}.png"]
+        for name, fig in zip(names, (
+                _means_figure(desc, factor, levels, measure, item.text),
+                _distribution_figure(ratings, factor, levels, measure, item.low, item.high))):
+            save_figure(out / name, fig)
+            plt.close(fig)
+        files[measure] = names
+    if len(measures) > 1:
+        fig = _all_figure(desc, factor, levels, measures)
+        save_figure(out / "means_all.png", fig)
+        plt.close(fig)
+        files["all"] = ["means_all.png"]
+    return files

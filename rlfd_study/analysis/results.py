@@ -1,0 +1,388 @@
+"""Read an MTurk batch results CSV and map every session back to its stimulus.
+
+The requester site's download has one row per assignment: the standard columns
+(``HITId ... Last7DaysApprovalRate``), the batch variables as ``Input.<name>``, the form
+fields as ``Answer.<name>`` and the requester's ``Approve``/``Reject`` columns. Here the
+form fields are ``s<k>_<item>`` (``k`` the 1-based session, ``item`` a survey item id of
+the study YAML) plus the demographics ``age`` and ``gender``. ``Input.participant_id``
+and ``assignments.csv`` give each session's stimulus, skill, mode and delay; a
+``Input.video_url_<k>`` that names another stimulus than the assignments is an error (the
+results do not belong to these assignments).
+
+Everything wrong with the input is an :class:`InputError` with the file, the CSV line
+(of the record's first physical line) and the column. The atomic writers used by the
+analysis outputs live here too.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+from typing import Callable
+from urllib.parse import urlparse
+
+import numpy as np
+import pandas as pd
+
+from rlfd_study.errors import InputError, Problem
+from rlfd_study.study.config import StudyConfig, SurveyItem
+
+#: Standard columns of a batch results download, before the Input.* columns.
+STANDARD_COLUMNS = [
+    "HITId", "HITTypeId", "Title", "Description", "Keywords", "Reward", "CreationTime",
+    "MaxAssignments", "RequesterAnnotation", "AssignmentDurationInSeconds",
+    "AutoApprovalDelayInSeconds", "Expiration", "NumberOfSimilarHITs", "LifetimeInSeconds",
+    "AssignmentId", "WorkerId", "AssignmentStatus", "AcceptTime", "SubmitTime",
+    "AutoApprovalTime", "ApprovalTime", "RejectionTime", "RequesterFeedback",
+    "WorkTimeInSeconds", "LifetimeApprovalRate", "Last30DaysApprovalRate", "Last7DaysApprovalRate",
+]
+#: Requester columns at the end of the download.
+TRAILING_COLUMNS = ["Approve", "Reject"]
+REQUIRED_COLUMNS = ["HITId", "AssignmentId", "WorkerId", "AssignmentStatus", "Input.participant_id"]
+ASSIGNMENT_COLUMNS = ["participant_id", "phase", "session", "stimulus_id", "skill", "mode", "delay_s"]
+LIKERT_POINTS = tuple(range(1, 8))
+#: The factor analysed in each phase (a column of assignments.csv).
+FACTORS = {"main": "mode", "pilot": "delay_s"}
+_MAX_PROBLEMS = 20
+_TZ = {"UTC": 0, "GMT": 0, "PST": -8, "PDT": -7, "MST": -7, "MDT": -6, "CST": -6, "CDT": -5,
+       "EST": -5, "EDT": -4}
+
+
+@dataclass
+class Results:
+    """A batch results file mapped to the design.
+
+    ``responses``: one row per assignment (``line, AssignmentId, WorkerId, HITId,
+    participant_id, AssignmentStatus, AcceptTime, SubmitTime, WorkTimeInSeconds, age,
+    gender``; times as UTC ``datetime64``, NaT when empty). ``ratings``: one row per
+    assignment, session and Likert item (``AssignmentId, participant_id, session,
+    stimulus_id, skill, mode, delay_s, item, rating``; rating NaN when unanswered).
+    ``texts``: one row per assignment, session and text item (``AssignmentId, session,
+    item, text``).
+    """
+
+    phase: str
+    factor: str
+    levels: list
+    sessions: int
+    items: list[SurveyItem]
+    responses: pd.DataFrame
+    ratings: pd.DataFrame
+    texts: pd.DataFrame
+    file: str = ""
+
+    @property
+    def likert_items(self) -> list[SurveyItem]:
+        return [i for i in self.items if i.kind == "likert"]
+
+    @property
+    def analysed_items(self) -> list[SurveyItem]:
+        """Likert items analysed: dependent measures and manipulation checks."""
+        return [i for i in self.likert_items if i.measure or i.check]
+
+
+# ----------------------------------------------------------------------------- reading
+
+def read_csv_records(path: str | os.PathLike[str]) -> tuple[pd.DataFrame, list[int]]:
+    """All cells as strings, and the physical line where each record starts.
+
+    The csv module, not ``pd.read_csv``, so that reasons with line breaks inside quotes
+    still give the right line numbers; a UTF-8 byte-order mark is dropped.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", file=path) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
+    reader = csv.reader(io.StringIO(text, newline=""))
+    rows: list[list[str]] = []
+    lines: list[int] = []
+    try:
+        header = next(reader)
+        start = reader.line_num + 1
+        for row in reader:
+            if row and any(cell.strip() for cell in row):
+                rows.append(row)
+                lines.append(start)
+            start = reader.line_num + 1
+    except StopIteration:
+        raise InputError("empty file: expected a CSV header line", file=path, line=1) from None
+    except csv.Error as exc:
+        raise InputError(f"not a valid CSV file: {exc}", file=path, line=reader.line_num) from None
+    header = [h.strip() for h in header]
+    dupes = sorted({h for h in header if header.count(h) > 1})
+    if dupes:
+        raise InputError(f"duplicate column names {dupes}", file=path, line=1)
+    for row, line in zip(rows, lines):
+        if len(row) != len(header):
+            raise InputError(f"expected {len(header)} fields as in the header, got {len(row)}",
+                             file=path, line=line)
+    frame = pd.DataFrame(rows, columns=header, dtype="str") if rows else pd.DataFrame(
+        {h: pd.Series([], dtype="str") for h in header})
+    return frame, lines
+
+
+def read_assignments(path: str | os.PathLike[str]) -> pd.DataFrame:
+    """``assignments.csv`` with ``session`` as int and ``delay_s`` as float."""
+    frame, lines = read_csv_records(path)
+    missing = [c for c in ASSIGNMENT_COLUMNS if c not in frame.columns]
+    if missing:
+        raise InputError(f"missing columns {missing}; expected {','.join(ASSIGNMENT_COLUMNS)}",
+                         file=path, line=1)
+    out = frame[ASSIGNMENT_COLUMNS].copy()
+    out["line"] = lines
+    for column, cast in (("session", int), ("delay_s", float)):
+        values = []
+        for value, line in zip(out[column], lines):
+            try:
+                values.append(cast(value))
+            except ValueError:
+                raise InputError(f"expected a number, got {value!r}", file=path, line=line,
+                                 field=column) from None
+        out[column] = values
+    dup = out.duplicated(["phase", "participant_id", "session"], keep="first")
+    if dup.any():
+        line = int(out.loc[dup, "line"].iloc[0])
+        raise InputError("a participant has this session twice", file=path, line=line, field="session")
+    return out
+
+
+def parse_mturk_time(value: str) -> pd.Timestamp:
+    """``"Wed Dec 13 10:15:02 PST 2023"`` (the download's format) or ISO 8601 -> UTC."""
+    value = value.strip()
+    if not value:
+        return pd.NaT
+    m = re.fullmatch(r"\w{3} (\w{3}) +(\d{1,2}) (\d{2}:\d{2}:\d{2}) ([A-Z]{3,4}) (\d{4})", value)
+    if m:
+        month, day, clock, zone, year = m.groups()
+        if zone not in _TZ:
+            raise ValueError(f"unknown time zone {zone}")
+        local = pd.to_datetime(f"{day} {month} {year} {clock}", format="%d %b %Y %H:%M:%S")
+        return (local - pd.Timedelta(hours=_TZ[zone])).tz_localize("UTC")
+    stamp = pd.Timestamp(value)
+    return stamp.tz_localize("UTC") if stamp.tzinfo is None else stamp.tz_convert("UTC")
+
+
+def format_mturk_time(stamp: pd.Timestamp) -> str:
+    """A UTC timestamp in the download's format, in Pacific time (PST/PDT as MTurk)."""
+    pacific = stamp.tz_convert("UTC").tz_localize(None)
+    # US daylight saving time: second Sunday of March to first Sunday of November, 2 a.m.
+    year = pacific.year
+    march = pd.Timestamp(year=year, month=3, day=8)
+    november = pd.Timestamp(year=year, month=11, day=1)
+    dst_start = march + pd.Timedelta(days=(6 - march.dayofweek) % 7, hours=10)
+    dst_end = november + pd.Timedelta(days=(6 - november.dayofweek) % 7, hours=9)
+    zone = "PDT" if dst_start <= pacific < dst_end else "PST"
+    local = pacific + pd.Timedelta(hours=_TZ[zone])
+    return local.strftime(f"%a %b %d %H:%M:%S {zone} %Y")
+
+
+def _answer_column(frame: pd.DataFrame, name: str) -> pd.Series | None:
+    """``Answer.<name>``; or the one-hot ``Answer.<name>.<1..7>`` columns of crowd-html radios."""
+    column = f"Answer.{name}"
+    if column in frame.columns:
+        return frame[column]
+    onehot = {p: f"{column}.{p}" for p in LIKERT_POINTS if f"{column}.{p}" in frame.columns}
+    if not onehot:
+        return None
+    out = pd.Series([""] * len(frame), index=frame.index, dtype="str")
+    for point, col in onehot.items():
+        out = out.where(~frame[col].str.strip().str.lower().eq("true"), str(point))
+    return out
+
+
+def _empty(value: str) -> bool:
+    return value.strip() in ("", "{}")
+
+
+def _infer_phase(frame: pd.DataFrame, assignments: pd.DataFrame, cfg: StudyConfig) -> str:
+    ids = set(frame["Input.participant_id"].str.strip())
+    fits = []
+    for phase in ("main", "pilot"):
+        known = set(assignments.loc[assignments["phase"] == phase, "participant_id"])
+        item = next((i for i in cfg.items(phase)), None)
+        if known and ids <= known and item is not None and _answer_column(frame, f"s1_{item.id}") is not None:
+            fits.append(phase)
+    if len(fits) == 1:
+        return fits[0]
+    raise InputError("cannot tell the phase of these results (pass --phase pilot or --phase main)",
+                     field="--phase")
+
+
+def _levels(cfg: StudyConfig, phase: str, design: pd.DataFrame) -> list:
+    factor = FACTORS[phase]
+    present = list(pd.unique(design[factor]))
+    if phase == "main" and cfg.main is not None:
+        order = [m for m in cfg.main.modes if m in present]
+    elif phase == "pilot" and cfg.pilot is not None:
+        order = [float(d) for d in cfg.pilot.delays if float(d) in present]
+    else:
+        order = []
+    return order + sorted(x for x in present if x not in order)
+
+
+def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd.DataFrame,
+                 phase: str | None = None, *, assignments_file: str | None = None) -> Results:
+    """Read, validate and map a batch results CSV (see the module docstring)."""
+    path = Path(path)
+    frame, lines = read_csv_records(path)
+    missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
+    if missing:
+        raise InputError(f"missing columns {missing}: expected an MTurk batch results CSV "
+                         "as downloaded (HITId, AssignmentId, WorkerId, AssignmentStatus, "
+                         "Input.participant_id, Answer.*)", file=path, line=1)
+    if phase is None:
+        phase = _infer_phase(frame, assignments, cfg)
+    if phase not in FACTORS:
+        raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
+    design = assignments[assignments["phase"] == phase]
+    if design.empty:
+        raise InputError(f"no {phase} sessions in the assignments", file=assignments_file)
+    sessions = int(design["session"].max())
+    items = cfg.items(phase)
+    answer_of: dict[tuple[int, str], pd.Series] = {}
+    absent = []
+    for k in range(1, sessions + 1):
+        for item in items:
+            series = _answer_column(frame, f"s{k}_{item.id}")
+            if series is None:
+                absent.append(f"Answer.s{k}_{item.id}")
+            else:
+                answer_of[(k, item.id)] = series
+    if absent:
+        shown = ", ".join(absent[:8]) + (f" and {len(absent) - 8} more" if len(absent) > 8 else "")
+        raise InputError(f"missing answer columns {shown} (the {phase} survey has {sessions} "
+                         f"sessions with items {[i.id for i in items]})", file=path, line=1)
+
+    problems: list[Problem] = []
+
+    def problem(message: str, row: int, field: str) -> None:
+        if len(problems) < _MAX_PROBLEMS:
+            problems.append(Problem(message, str(path), lines[row], field))
+
+    dup = frame["AssignmentId"].duplicated(keep="first")
+    for row in np.flatnonzero(dup.to_numpy()):
+        problem("this AssignmentId appears twice", int(row), "AssignmentId")
+
+    by_participant = {pid: part.set_index("session") for pid, part in design.groupby("participant_id")}
+    participants = frame["Input.participant_id"].str.strip()
+    for row, pid in enumerate(participants):
+        if pid not in by_participant:
+            problem(f"participant {pid!r} is not in the {phase} assignments"
+                    + (f" ({assignments_file})" if assignments_file else ""), row, "Input.participant_id")
+        elif len(by_participant[pid]) != sessions:
+            problem(f"participant {pid!r} has {len(by_participant[pid])} sessions in the "
+                    f"assignments, expected {sessions}", row, "Input.participant_id")
+
+    # Video URLs, where present, must name the assigned stimuli.
+    for k in range(1, sessions + 1):
+        column = f"Input.video_url_{k}"
+        if column not in frame.columns:
+            continue
+        for row, (pid, url) in enumerate(zip(participants, frame[column])):
+            if pid in by_participant and k in by_participant[pid].index and url.strip():
+                stem = PurePosixPath(urlparse(url.strip()).path).stem
+                expected = by_participant[pid].loc[k, "stimulus_id"]
+                if stem != expected:
+                    problem(f"video {url.strip()!r} is not stimulus {expected!r} of session {k} "
+                            "in the assignments (results from another design?)", row, column)
+
+    rating_rows = []
+    text_rows = []
+    for (k, item_id), series in answer_of.items():
+        item = next(i for i in items if i.id == item_id)
+        field = f"Answer.s{k}_{item_id}"
+        for row, value in enumerate(series):
+            aid = frame["AssignmentId"].iat[row]
+            if item.kind == "text":
+                text_rows.append((aid, k, item_id, "" if value.strip() == "{}" else value))
+                continue
+            if _empty(value):
+                rating = np.nan
+            else:
+                try:
+                    number = float(value)
+                except ValueError:
+                    number = np.nan
+                if not (np.isfinite(number) and number == int(number) and int(number) in LIKERT_POINTS):
+                    problem(f"expected a whole number from 1 to 7, got {value.strip()!r}", row, field)
+                    continue
+                rating = number
+            rating_rows.append((aid, participants.iat[row], k, item_id, rating))
+    if problems:
+        raise InputError(problems=problems)
+
+    ratings = pd.DataFrame(rating_rows, columns=["AssignmentId", "participant_id", "session", "item", "rating"])
+    ratings["rating"] = ratings["rating"].astype(float)
+    keys = design[["participant_id", "session", "stimulus_id", "skill", "mode", "delay_s"]]
+    ratings = ratings.merge(keys, on=["participant_id", "session"], how="left", validate="many_to_one")
+    ratings = ratings[["AssignmentId", "participant_id", "session", "stimulus_id", "skill", "mode",
+                       "delay_s", "item", "rating"]].sort_values(
+        ["AssignmentId", "session", "item"], kind="stable").reset_index(drop=True)
+    texts = pd.DataFrame(text_rows, columns=["AssignmentId", "session", "item", "text"]).astype(
+        {"text": "str"})
+
+    responses = pd.DataFrame({
+        "line": lines,
+        "AssignmentId": frame["AssignmentId"].str.strip(),
+        "WorkerId": frame["WorkerId"].str.strip(),
+        "HITId": frame["HITId"].str.strip(),
+        "participant_id": participants,
+        "AssignmentStatus": frame["AssignmentStatus"].str.strip(),
+    })
+    for column in ("AcceptTime", "SubmitTime"):
+        stamps = []
+        source = frame[column] if column in frame.columns else pd.Series([""] * len(frame), dtype="str")
+        for row, value in enumerate(source):
+            try:
+                stamps.append(parse_mturk_time(value))
+            except ValueError:
+                raise InputError(f"expected a time such as 'Wed Dec 13 10:15:02 PST 2023', got {value!r}",
+                                 file=path, line=lines[row], field=column) from None
+        responses[column] = pd.to_datetime(pd.Series(stamps, dtype="object"), utc=True)
+    work = frame["WorkTimeInSeconds"] if "WorkTimeInSeconds" in frame.columns else pd.Series([""] * len(frame))
+    responses["WorkTimeInSeconds"] = pd.to_numeric(work.str.strip(), errors="coerce")
+    for name in ("age", "gender"):
+        series = _answer_column(frame, name)
+        responses[name] = series.str.strip() if series is not None else ""
+    responses["age"] = pd.to_numeric(responses["age"].replace("", np.nan), errors="coerce")
+    levels = _levels(cfg, phase, design)
+    return Results(phase=phase, factor=FACTORS[phase], levels=levels, sessions=sessions, items=items,
+                   responses=responses, ratings=ratings, texts=texts, file=str(path))
+
+
+# ----------------------------------------------------------------------------- writing
+
+def _atomic(path: str | os.PathLike[str], write: Callable[[Path], None]) -> Path:
+    """Write through ``write(tmp)`` to a temporary file in the same directory, then rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def write_text(path: str | os.PathLike[str], text: str) -> Path:
+    return _atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def write_csv(path: str | os.PathLike[str], frame: pd.DataFrame, **kwargs) -> Path:
+    kwargs.setdefault("index", False)
+    kwargs.setdefault("lineterminator", "\n")
+    return _atomic(path, lambda tmp: frame.to_csv(tmp, **kwargs))
+
+
+def save_figure(path: str | os.PathLike[str], fig) -> Path:
+    return _atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight"))

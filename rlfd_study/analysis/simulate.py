@@ -1,0 +1,441 @@
+"""Synthetic MTurk batch results from means and SDs, with planted bad responses.
+
+The whole pipeline (survey -> results -> QC -> ANOVA -> report) can be shown without
+workers, and QC tested against known answers. Pure: DataFrames in, DataFrames out.
+
+Rating model, per survey item and participant ``i`` at factor level ``j`` (the mode, or
+the pilot's delay)::
+
+    latent_ij = mu_j + sigma_j * (sqrt(rho) u_i + sqrt(1 - rho) e_ij),   u, e ~ N(0, 1)
+    rating_ij = clip(round(latent_ij), 1, 7)
+
+``u_i`` is the participant's random effect (half of it shared by all items, half
+item-specific). ``mu_j, sigma_j`` are solved so that the *rounded and clipped* rating
+has the requested mean and SD (a normal discretised on the 7 points), and ``rho`` so
+that the expected error term of the one-way repeated-measures ANOVA reproduces the F
+reported for the paper's ``participants`` (conditional expectations over ``u`` by
+Gauss-Hermite quadrature); without an F it is the file's ``correlation`` or 0.5. The
+per-level standard normals are standardised over the participants (as
+``MASS::mvrnorm(empirical=TRUE)``), so at n = 48 the simulated M and SD stay within
+rounding noise of the requested ones.
+
+Planted bad responses (``bad_per_kind`` of each kind the study's ``qc`` section checks,
+as extra assignments, so the honest responses still cover every participant exactly
+once), recorded in the ``planted`` table with the same names QC reports:
+
+* ``straight_lining``: one value (above the manipulation threshold) for every Likert item;
+* ``short_reason``: one reason empty or shorter than the minimum;
+* ``duplicate_worker``: a worker who already submitted an honest HIT submits another,
+  later;
+* ``rejected``: ``AssignmentStatus`` Rejected (the answers look honest);
+* ``manipulation_check``: every cued session rates its check item 1 or 2.
+
+Each is otherwise a clean response, so it breaks exactly one rule (with
+``qc.manipulation_checks`` on, honest responses only pass if the check means are well
+above the threshold, which the paper's are not). Kinds a phase cannot have are skipped:
+straight-lining needs two Likert items per session, short reasons a text item,
+manipulation checks a check item.
+"""
+from __future__ import annotations
+
+import string
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy import optimize
+from scipy import stats as _st
+
+from rlfd_study.analysis.results import (
+    FACTORS, STANDARD_COLUMNS, TRAILING_COLUMNS, format_mturk_time,
+)
+from rlfd_study.errors import InputError
+from rlfd_study.study.config import StudyConfig, SurveyItem
+
+KINDS = ("straight_lining", "short_reason", "duplicate_worker", "rejected", "manipulation_check")
+_EDGES = np.array([-np.inf, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, np.inf])
+_POINTS = np.arange(1, 8, dtype=float)
+_ALNUM = np.array(list(string.ascii_uppercase + string.digits))
+_PHASE_SALT = {"main": 4101, "pilot": 4102}
+_CUE = {"attention": "A", "imitation": "I"}
+
+
+# ------------------------------------------------------------------ the rating model
+
+def discrete_moments(mu: float, sigma: float) -> tuple[float, float]:
+    """Mean and SD of ``clip(round(N(mu, sigma)), 1, 7)``."""
+    p = np.diff(_st.norm.cdf((_EDGES - mu) / sigma))
+    mean = float(p @ _POINTS)
+    return mean, float(np.sqrt(max(p @ _POINTS**2 - mean**2, 0.0)))
+
+
+def latent_parameters(mean: float, sd: float) -> tuple[float, float]:
+    """``(mu, sigma)`` whose rounded, clipped normal has this mean and SD (best fit)."""
+    if not (1 <= mean <= 7) or sd < 0:
+        raise ValueError(f"a 7-point rating cannot have mean {mean} and SD {sd}")
+    fit = optimize.least_squares(
+        lambda th: np.subtract(discrete_moments(th[0], np.exp(th[1])), (mean, sd)),
+        x0=[mean, np.log(max(sd, 0.05))], bounds=([-10, np.log(0.01)], [18, np.log(20)]))
+    return float(fit.x[0]), float(np.exp(fit.x[1]))
+
+
+def _conditional_means(mu: np.ndarray, sigma: np.ndarray, rho: float, u: np.ndarray) -> np.ndarray:
+    """E[rating | u] for each level (rows) and quadrature node (columns)."""
+    loc = mu[:, None] + sigma[:, None] * np.sqrt(rho) * u[None, :]
+    scale = sigma[:, None] * np.sqrt(1 - rho)
+    cdf = _st.norm.cdf((_EDGES[None, None, :] - loc[..., None]) / scale[..., None])
+    return np.diff(cdf, axis=-1) @ _POINTS
+
+
+def expected_error_ms(mu: np.ndarray, sigma: np.ndarray, sds: np.ndarray, rho: float) -> float:
+    """Expected ANOVA error mean square: mean variance minus mean covariance of levels."""
+    nodes, weights = np.polynomial.hermite_e.hermegauss(64)
+    weights = weights / weights.sum()
+    cond = _conditional_means(mu, sigma, rho, nodes)
+    means = cond @ weights
+    cov = (cond * weights) @ cond.T - np.outer(means, means)
+    k = len(mu)
+    mean_cov = (cov.sum() - np.trace(cov)) / (k * (k - 1))
+    return float(np.mean(sds**2) - mean_cov)
+
+
+def calibrate_rho(means: np.ndarray, sds: np.ndarray, f: float, n: int) -> float:
+    """The random-effect share that makes the expected F at ``n`` participants ``f``.
+
+    With the target level means ``M_j``, ``MS_effect = n sum_j (M_j - M)^2 / (k - 1)``;
+    ``rho`` solves ``expected_error_ms(rho) = MS_effect / f`` (clipped to [0, 0.97]).
+    """
+    k = len(means)
+    ms_effect = n * float(((means - means.mean()) ** 2).sum()) / (k - 1)
+    target = ms_effect / f
+    params = [latent_parameters(m, s) for m, s in zip(means, sds)]
+    mu = np.array([p[0] for p in params])
+    sigma = np.array([p[1] for p in params])
+
+    def gap(rho: float) -> float:
+        return expected_error_ms(mu, sigma, sds, rho) - target
+
+    lo, hi = 0.0, 0.97
+    if gap(lo) <= 0:
+        return lo
+    if gap(hi) >= 0:
+        return hi
+    return float(optimize.brentq(gap, lo, hi, xtol=1e-4))
+
+
+# ------------------------------------------------------------------ means files
+
+@dataclass(frozen=True)
+class ItemSpec:
+    """Requested rating distribution of one item: per level ``(mean, sd)`` and rho."""
+
+    levels: dict
+    rho: float
+
+
+def _level_key(phase: str, key) -> object:
+    return float(key) if phase == "pilot" else str(key)
+
+
+def item_specs(means: dict, phase: str, items: list[SurveyItem], levels: list,
+               source: str = "means") -> tuple[dict[str, ItemSpec], dict]:
+    """Validate a means mapping (see :mod:`rlfd_study.analysis.paper_means`) for a phase."""
+    block = means.get(phase) if isinstance(means, dict) else None
+    if not isinstance(block, dict) or not isinstance(block.get("items"), dict):
+        raise InputError(f"expected '{phase}: items:' with a mean and SD per item and level",
+                         file=source, field=phase)
+    n_paper = int(block.get("participants", 48))
+    specs = {}
+    for item in items:
+        if item.kind != "likert":
+            continue
+        entry = block["items"].get(item.id)
+        if not isinstance(entry, dict) or not isinstance(entry.get("levels"), dict):
+            raise InputError(f"no means for survey item {item.id!r} (pass --means FILE with "
+                             f"'{phase}: items: {item.id}: levels: ...')", file=source,
+                             field=f"{phase}.items.{item.id}")
+        table = {}
+        for key, value in entry["levels"].items():
+            try:
+                table[_level_key(phase, key)] = (float(value["mean"]), float(value["sd"]))
+            except (TypeError, KeyError, ValueError):
+                raise InputError("expected {mean: <1..7>, sd: <number>}", file=source,
+                                 field=f"{phase}.items.{item.id}.levels.{key}") from None
+        lacking = [lv for lv in levels if lv not in table]
+        if lacking:
+            raise InputError(f"no mean/SD for levels {lacking}", file=source,
+                             field=f"{phase}.items.{item.id}.levels")
+        for lv, (m, s) in table.items():
+            if not (1 <= m <= 7) or not (0 <= s <= 3):
+                raise InputError(f"a 7-point rating needs a mean in 1..7 and an SD in 0..3, got {m}, {s}",
+                                 file=source, field=f"{phase}.items.{item.id}.levels.{lv}")
+        if "correlation" in entry:
+            rho = float(entry["correlation"])
+            if not 0 <= rho < 1:
+                raise InputError("expected a correlation in [0, 1)", file=source,
+                                 field=f"{phase}.items.{item.id}.correlation")
+        elif "F" in entry:
+            m = np.array([table[lv][0] for lv in levels])
+            s = np.array([table[lv][1] for lv in levels])
+            rho = calibrate_rho(m, s, float(entry["F"]), n_paper)
+        else:
+            rho = 0.5
+        specs[item.id] = ItemSpec(levels={lv: table[lv] for lv in levels}, rho=rho)
+    return specs, dict(block.get("demographics") or {})
+
+
+# ------------------------------------------------------------------ texts
+
+_REASONS = {
+    "high_imitation": [
+        "It copied the coach's {skill} movements closely, so it looks like it is picking up the skill.",
+        "The robot followed each {skill} move a moment after the coach, like a student practising.",
+        "Its arms repeated what the instructor did, so I think it understood the {skill} motion.",
+    ],
+    "high_attention": [
+        "It kept its eyes on the coach's arms during the {skill} demonstration, so it was focused.",
+        "The robot looked at whichever body part the coach was moving, which shows it was paying attention.",
+    ],
+    "mid": [
+        "Hard to say: it reacted to the coach a little, but I could not tell if it understood the {skill} moves.",
+        "It seemed somewhat involved, though I am not sure it can reproduce the {skill} movements yet.",
+    ],
+    "low": [
+        "The robot just stood there and did not react to the {skill} demonstration at all.",
+        "Nothing it did suggested it was learning; it never moved while the coach showed the {skill} skill.",
+        "It looked frozen, so I doubt it will ever master {skill} from this coaching.",
+    ],
+}
+_SHORT = ["", "ok", "good", "yes", "idk", "nice robot"]
+
+
+def _reason(rng: np.random.Generator, rating: float, mode: str, skill: str) -> str:
+    if rating >= 5:
+        key = "high_imitation" if "I" in mode else "high_attention" if "A" in mode else "mid"
+    elif rating >= 4:
+        key = "mid"
+    else:
+        key = "low"
+    pool = _REASONS[key]
+    return pool[int(rng.integers(len(pool)))].format(skill=skill.replace("_", " "))
+
+
+# ------------------------------------------------------------------ the batch file
+
+def _ids(rng: np.random.Generator, count: int, length: int, prefix: str = "") -> list[str]:
+    out: list[str] = []
+    seen: set[str] = set()
+    while len(out) < count:
+        value = prefix + "".join(rng.choice(_ALNUM, size=length - len(prefix)))
+        if value not in seen:
+            seen.add(value)
+            out.append(value)
+    return out
+
+
+def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, sessions: int) -> pd.DataFrame:
+    """The batch input rows (``participant_id, video_url_1..K``) the survey would upload."""
+    base = cfg.output.stimuli_base_url
+    rows = []
+    for pid, part in design.groupby("participant_id", sort=False):
+        by_session = part.set_index("session")["stimulus_id"]
+        rows.append({"participant_id": pid,
+                     **{f"video_url_{k}": f"{base}{by_session[k]}.mp4" for k in range(1, sessions + 1)}})
+    return pd.DataFrame(rows)
+
+
+def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "main", *,
+                     means: dict, batch: pd.DataFrame | None = None, seed: int | None = None,
+                     bad_per_kind: int = 2, kinds: list[str] | None = None,
+                     source: str = "means") -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Results CSV rows (all cells strings, download column order) and the planted table.
+
+    ``batch``: the batch input CSV (``participant_id, video_url_*``) if there is one;
+    otherwise it is rebuilt from the assignments and ``output.stimuli_base_url``.
+    ``kinds``: which bad responses to plant (default: those the study's ``qc`` checks,
+    so that QC leaves exactly one honest response per participant). ``seed`` defaults
+    to the study seed; the generator is ``default_rng(SeedSequence([seed, <phase salt>]))``.
+    """
+    if phase not in FACTORS:
+        raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
+    design = assignments[assignments["phase"] == phase]
+    if design.empty:
+        raise InputError(f"no {phase} sessions in the assignments", field="--assignments")
+    factor = FACTORS[phase]
+    sessions = int(design["session"].max())
+    participants = list(pd.unique(design["participant_id"]))
+    levels = sorted(pd.unique(design[factor]), key=lambda v: (str(type(v)), v))
+    if phase == "main" and cfg.main is not None:
+        levels = [m for m in cfg.main.modes if m in levels] + [m for m in levels if m not in cfg.main.modes]
+    items = cfg.items(phase)
+    likert = [i for i in items if i.kind == "likert"]
+    texts = [i for i in items if i.kind == "text"]
+    specs, demo = item_specs(means, phase, items, levels, source)
+    rng = np.random.default_rng(np.random.SeedSequence([cfg.seed if seed is None else seed, _PHASE_SALT[phase]]))
+    threshold = cfg.qc.manipulation_threshold
+
+    # Honest ratings: one latent draw per participant and level, then each session takes
+    # the value at its level.
+    n = len(participants)
+    n_extra = bad_per_kind * len(KINDS)
+    total = n + n_extra
+    general = rng.standard_normal(total)
+    ratings: dict[str, np.ndarray] = {}
+    for item in likert:
+        spec = specs[item.id]
+        u = np.sqrt(0.5) * general + np.sqrt(0.5) * rng.standard_normal(total)
+        e = rng.standard_normal((total, len(levels)))
+        z = np.sqrt(spec.rho) * u[:, None] + np.sqrt(1 - spec.rho) * e
+        z[:n] = (z[:n] - z[:n].mean(axis=0)) / z[:n].std(axis=0, ddof=1)
+        values = np.empty_like(z)
+        for j, lv in enumerate(levels):
+            mu, sigma = latent_parameters(*spec.levels[lv])
+            values[:, j] = np.clip(np.floor(mu + sigma * z[:, j] + 0.5), 1, 7)
+        ratings[item.id] = values
+    level_index = {lv: j for j, lv in enumerate(levels)}
+    sessions_of = {pid: part.set_index("session") for pid, part in design.groupby("participant_id")}
+
+    def answers(row: int, pid: str) -> dict[str, str]:
+        out: dict[str, str] = {}
+        part = sessions_of[pid]
+        for k in range(1, sessions + 1):
+            level = part.loc[k, factor]
+            mode, skill = str(part.loc[k, "mode"]), str(part.loc[k, "skill"])
+            for item in likert:
+                out[f"s{k}_{item.id}"] = f"{ratings[item.id][row, level_index[level]]:.0f}"
+            for item in texts:
+                base = item.id[: -len("_reason")] if item.id.endswith("_reason") else item.id
+                rated = out.get(f"s{k}_{base}")
+                score = float(rated) if rated is not None else 4.0
+                out[f"s{k}_{item.id}"] = _reason(rng, score, mode, skill)
+        age = int(np.clip(np.rint(rng.normal(demo.get("mean_age", 32.0), demo.get("sd_age", 8.0))), 18, 75))
+        out["age"] = str(age)
+        out["gender"] = "female" if rng.random() < float(demo.get("female", 0.4)) else "male"
+        return out
+
+    # Who answers what: honest rows 0..n-1 (one per participant), then the planted rows.
+    applicable = {
+        "straight_lining": len(likert) >= 2,
+        "short_reason": bool(texts) and any(
+            (cfg.qc.min_reason_chars if cfg.qc.min_reason_chars is not None else
+             (t.min_chars if t.min_chars is not None else cfg.survey.min_reason_chars)) > 0 for t in texts),
+        "duplicate_worker": n >= 2,
+        "rejected": True,
+        "manipulation_check": any(i.check for i in likert),
+    }
+    enabled = {
+        "straight_lining": cfg.qc.straight_lining, "short_reason": True,
+        "duplicate_worker": cfg.qc.duplicate_workers, "rejected": cfg.qc.rejected_assignments,
+        "manipulation_check": cfg.qc.manipulation_checks,
+    }
+    chosen = [k for k in KINDS if enabled[k]] if kinds is None else list(kinds)
+    unknown = [k for k in chosen if k not in KINDS]
+    if unknown:
+        raise InputError(f"unknown kinds of bad response {unknown}; expected some of {list(KINDS)}")
+    plan = [(kind, j) for kind in chosen if applicable[kind] for j in range(bad_per_kind)]
+    hosts = rng.choice(n, size=len(plan), replace=len(plan) > n)
+    worker_ids = _ids(rng, n + len(plan), 14, "A")
+    hit_ids = _ids(rng, n, 30, "3")
+    assignment_ids = _ids(rng, n + len(plan), 30, "3")
+    hit_type = _ids(rng, 1, 30, "3")[0]
+    batch_id = int(rng.integers(4_000_000, 5_000_000))
+    start = pd.Timestamp("2024-03-04 16:00", tz="UTC")
+    duration = np.clip(rng.normal(900, 240, n + len(plan)), 240, 3000).round()
+    offsets = np.sort(rng.uniform(0, 6 * 3600, n))
+
+    records = []
+    for row, pid in enumerate(participants):
+        accept = start + pd.Timedelta(seconds=float(offsets[row]))
+        records.append({"row": row, "pid": pid, "worker": worker_ids[row], "aid": assignment_ids[row],
+                        "accept": accept, "work": duration[row], "kind": None,
+                        "answers": answers(row, pid)})
+    planted = []
+    for p, ((kind, _), host) in enumerate(zip(plan, hosts)):
+        row = n + p
+        pid = participants[int(host)]
+        worker = worker_ids[row]
+        accept = start + pd.Timedelta(seconds=float(rng.uniform(6 * 3600, 9 * 3600)))
+        a = answers(row, pid)
+        detail = ""
+        if kind == "straight_lining":
+            value = int(rng.integers(min(int(np.floor(threshold)) + 1, 7), 8))
+            for key in a:
+                if any(key == f"s{k}_{i.id}" for k in range(1, sessions + 1) for i in likert):
+                    a[key] = str(value)
+            detail = f"every Likert answer {value}"
+        elif kind == "short_reason":
+            k = int(rng.integers(1, sessions + 1))
+            item = texts[int(rng.integers(len(texts)))]
+            limit = (cfg.qc.min_reason_chars if cfg.qc.min_reason_chars is not None else
+                     item.min_chars if item.min_chars is not None else cfg.survey.min_reason_chars)
+            short = [s for s in _SHORT if len(s) < limit]
+            a[f"s{k}_{item.id}"] = short[int(rng.integers(len(short)))]
+            detail = f"s{k}_{item.id} = {a[f's{k}_{item.id}']!r}"
+        elif kind == "duplicate_worker":
+            others = [i for i in range(n) if participants[i] != pid]
+            first = others[int(rng.integers(len(others)))]
+            worker = worker_ids[first]
+            accept = records[first]["accept"] + pd.Timedelta(hours=float(rng.uniform(2, 6)))
+            detail = f"second HIT of worker {worker}"
+        elif kind == "manipulation_check":
+            part = sessions_of[pid]
+            changed = []
+            for k in range(1, sessions + 1):
+                for item in likert:
+                    if item.check and _CUE[item.check] in str(part.loc[k, "mode"]):
+                        a[f"s{k}_{item.id}"] = str(int(rng.integers(1, 3)))
+                        changed.append(f"s{k}_{item.id}")
+            detail = "low " + ", ".join(changed)
+        elif kind == "rejected":
+            detail = "rejected by the requester"
+        records.append({"row": row, "pid": pid, "worker": worker, "aid": assignment_ids[row],
+                        "accept": accept, "work": duration[row], "kind": kind, "answers": a})
+        planted.append({"AssignmentId": assignment_ids[row], "WorkerId": worker, "participant_id": pid,
+                        "kind": kind, "detail": detail})
+
+    # Input.* from the batch file (or rebuilt), Answer.* sorted like the download.
+    inputs = batch if batch is not None else _batch_inputs(cfg, design, sessions)
+    inputs = inputs.astype("str").set_index("participant_id", drop=False)
+    lacking = [p for p in participants if p not in inputs.index]
+    if lacking:
+        raise InputError(f"participants {lacking[:5]} of the assignments are not in the batch file",
+                         field="participant_id")
+    input_cols = [f"Input.{c}" for c in inputs.columns]
+    answer_keys = sorted(records[0]["answers"])
+    per_hit = pd.Series([r["pid"] for r in records]).value_counts()
+    hit_of = dict(zip(participants, hit_ids))
+    created = start - pd.Timedelta(minutes=30)
+    reward = f"${cfg.survey.reward_usd:.2f}"
+    rows = []
+    for r in sorted(records, key=lambda r: (participants.index(r["pid"]), r["accept"])):
+        submit = r["accept"] + pd.Timedelta(seconds=float(r["work"]))
+        rejected = r["kind"] == "rejected"
+        approved_rate = int(rng.integers(50, 5000))
+        rate = f"100% ({approved_rate}/{approved_rate})"
+        row = {
+            "HITId": hit_of[r["pid"]], "HITTypeId": hit_type, "Title": cfg.survey.title,
+            "Description": cfg.survey.background, "Keywords": "robot, video, survey, learning",
+            "Reward": reward, "CreationTime": format_mturk_time(created),
+            "MaxAssignments": str(int(per_hit[r["pid"]])),
+            "RequesterAnnotation": f"BatchId:{batch_id};", "AssignmentDurationInSeconds": "3600",
+            "AutoApprovalDelayInSeconds": "259200",
+            "Expiration": format_mturk_time(created + pd.Timedelta(days=7)),
+            "NumberOfSimilarHITs": "", "LifetimeInSeconds": "", "AssignmentId": r["aid"],
+            "WorkerId": r["worker"], "AssignmentStatus": "Rejected" if rejected else "Submitted",
+            "AcceptTime": format_mturk_time(r["accept"]), "SubmitTime": format_mturk_time(submit),
+            "AutoApprovalTime": format_mturk_time(submit + pd.Timedelta(days=3)),
+            "ApprovalTime": "",
+            "RejectionTime": format_mturk_time(submit + pd.Timedelta(hours=20)) if rejected else "",
+            "RequesterFeedback": "Answers did not follow the instructions." if rejected else "",
+            "WorkTimeInSeconds": f"{r['work']:.0f}", "LifetimeApprovalRate": rate,
+            "Last30DaysApprovalRate": rate, "Last7DaysApprovalRate": rate,
+        }
+        batch_row = inputs.loc[r["pid"]]
+        row.update({f"Input.{c}": batch_row[c] for c in inputs.columns})
+        row.update({f"Answer.{k}": r["answers"][k] for k in answer_keys})
+        row.update({"Approve": "", "Reject": ""})
+        rows.append(row)
+    columns = STANDARD_COLUMNS + input_cols + [f"Answer.{k}" for k in answer_keys] + TRAILING_COLUMNS
+    results = pd.DataFrame(rows, columns=columns).astype("str")
+    planted_df = pd.DataFrame(planted, columns=["AssignmentId", "WorkerId", "participant_id", "kind", "detail"])
+    return results, planted_df
