@@ -50,11 +50,11 @@ def load_motion(
     if fps is not None and not fps > 0:
         raise InputError(f"frame rate must be positive, got {fps}", field="fps")
     if suffix == ".amc":
+        require_clip_file(p)
         skel = Path(asf) if asf is not None else subject_asf(p)
         if not skel.is_file():
             hint = "" if asf is not None else f" (an AMC needs its subject's ASF; pass --asf, looked for {skel})"
             raise InputError(f"ASF skeleton file not found: {skel}{hint}", file=str(skel))
-        require_clip_file(p)
         return asf_amc.read_amc(p, skel, fps=fps or asf_amc.CMU_FPS)
     if suffix == ".asf":
         require_clip_file(p, "ASF skeleton")

@@ -1,0 +1,169 @@
+"""``rlfd-study mocap info|positions|fetch``: inspect a clip, export its position form, download clips."""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from rlfd_study.cliutil import App
+from rlfd_study.errors import InputError
+
+app = App(help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).")
+
+_ASF = typer.Option(None, "--asf", help="ASF skeleton of an AMC file (default: <subject>.asf beside it)")
+_SCALE = typer.Option(None, "--scale", help="BVH length unit: meters per file unit or m|cm|mm|in|cmu (default: inferred)")
+
+
+def _scale(text: str | None) -> float | str | None:
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _load(file: Path, asf: Path | None, scale: str | None):  # noqa: ANN202
+    from rlfd_study.mocap.load import load_motion
+
+    return load_motion(file, asf, scale=_scale(scale))
+
+
+@app.command()
+def info(
+    file: Path = typer.Argument(..., help="motion file: .amc (with its ASF), .asf or .bvh"),
+    asf: Optional[Path] = _ASF,
+    scale: Optional[str] = _SCALE,
+    as_json: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
+) -> None:
+    """Joints, frame count, frame rate, duration, bounding box and bone lengths of a clip."""
+    from rlfd_study.mocap import names as namelib
+
+    motion = _load(file, asf, scale)
+    sk = motion.skeleton
+    pos, _ = motion.forward_kinematics()
+    canonical_of = {j: n for n, j in sorted(sk.canonical_points.items(), key=lambda kv: -kv[1])}
+    point_of = {j: n for n, j in sk.points.items()}
+
+    def parent_point(j: int) -> str | None:
+        p = int(sk.parents[j])
+        while p >= 0 and p not in point_of:
+            p = int(sk.parents[p])
+        return None if p < 0 else point_of[p]
+
+    joints = [
+        {"name": n, "canonical": canonical_of.get(j), "parent": parent_point(j)}
+        for n, j in sorted(sk.points.items(), key=lambda kv: kv[1])
+    ]
+    lo, hi = pos.reshape(-1, 3).min(axis=0), pos.reshape(-1, 3).max(axis=0)
+    out = {
+        "file": str(file),
+        "naming": namelib.convention([n for j, n in enumerate(sk.names) if j not in sk.end_sites]),
+        "frames": motion.n_frames,
+        "fps": motion.fps,
+        "duration_s": motion.duration,
+        "joints": joints,
+        "bounding_box_m": {"min": [round(float(v), 4) for v in lo], "max": [round(float(v), 4) for v in hi]},
+        "bone_lengths_m": {k: round(v, 4) for k, v in sk.bone_lengths().items()},
+    }
+    if as_json:
+        typer.echo(json.dumps(out, indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    console.print(f"[bold]{file}[/bold]  naming: {out['naming']}")
+    console.print(f"frames: {motion.n_frames}  fps: {motion.fps:g}  duration: {motion.duration:.3f} s")
+    console.print(f"bounding box (m, z up): min {out['bounding_box_m']['min']}  max {out['bounding_box_m']['max']}")
+    table = Table("joint", "canonical (CMU bone)", "parent", "bone length (m)")
+    for jt in joints:
+        table.add_row(jt["name"], jt["canonical"] or "", jt["parent"] or "", f"{out['bone_lengths_m'][jt['name']]:.4f}")
+    console.print(table)
+
+
+@app.command()
+def positions(
+    file: Path = typer.Argument(..., help="motion file: .amc (with its ASF) or .bvh"),
+    out: Path = typer.Option(..., "--out", help="CSV to write (atomically)"),
+    asf: Optional[Path] = _ASF,
+    fps: str = typer.Option("30", "--fps", help="output frame rate, or 'source' for the file's own rate"),
+    start: Optional[float] = typer.Option(None, "--start", help="first second (inclusive)"),
+    end: Optional[float] = typer.Option(None, "--end", help="last second (exclusive)"),
+    canonical: bool = typer.Option(False, "--canonical", help="name columns by CMU bone instead of the file's names"),
+    scale: Optional[str] = _SCALE,
+) -> None:
+    """The position form as CSV: frame,time_s,<joint>_x,<joint>_y,<joint>_z,... (meters, z up)."""
+    import numpy as np
+
+    motion = _load(file, asf, scale)
+    if start is not None and start < 0:
+        raise InputError(f"--start must be >= 0, got {start}", field="--start")
+    if start is not None or end is not None:
+        motion = motion.clip_seconds(start, end)
+    if fps.strip().lower() != "source":
+        try:
+            rate = float(fps)
+        except ValueError:
+            raise InputError(f"expected a frame rate or 'source', got {fps!r}", field="--fps") from None
+        motion = motion.resample(rate)
+    sk = motion.skeleton
+    table = sk.canonical_points if canonical else sk.points
+    names = sorted(table, key=lambda n: table[n])
+    names, pos = motion.positions(names)
+    t0 = 0.0 if start is None else float(np.ceil(start * 1e9) / 1e9)
+    times = t0 + np.arange(motion.n_frames) / motion.fps
+    header = ["frame", "time_s"] + [f"{n}_{a}" for n in names for a in "xyz"]
+    data = np.column_stack([np.arange(motion.n_frames), times, pos.reshape(motion.n_frames, -1)])
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(",".join(header) + "\n")
+            fmt = ["%d", "%.6f"] + ["%.6f"] * (data.shape[1] - 2)
+            np.savetxt(fh, data, fmt=fmt, delimiter=",")
+        os.replace(tmp, out)
+    finally:
+        tmp.unlink(missing_ok=True)
+    typer.echo(f"wrote {out}: {motion.n_frames} frames at {motion.fps:g} fps, {len(names)} joints")
+
+
+@app.command()
+def fetch(
+    catalog: Path = typer.Option(Path("mocap/catalog.yaml"), "--catalog", help="clip catalog"),
+    base_url: Optional[str] = typer.Option(None, "--base-url", help="mirror (http:// or file://); default: mocap.cs.cmu.edu"),
+    dest: Optional[Path] = typer.Option(None, "--dest", help="where to put the files (default: $RLFD_MOCAP_DIR, else the catalog's folder)"),
+    clip: Optional[list[str]] = typer.Option(None, "--clip", help="only this trial (repeatable), e.g. 13_17"),
+) -> None:
+    """Download the catalog's clips, verify each sha256, skip what is already there."""
+    from rich.console import Console
+    from rich.progress import BarColumn, DownloadColumn, Progress, TextColumn, TransferSpeedColumn
+
+    from rlfd_study.mocap.catalog import load_catalog
+    from rlfd_study.mocap.fetch import fetch as do_fetch
+
+    cat = load_catalog(catalog)
+    target = dest or Path(os.environ.get("RLFD_MOCAP_DIR") or catalog.parent)
+    console = Console(stderr=True)
+    tasks: dict[str, int] = {}
+    with Progress(TextColumn("{task.description}"), BarColumn(), DownloadColumn(), TransferSpeedColumn(),
+                  console=console, transient=True) as bar:
+        def progress(name: str, done: int, total: int | None) -> None:
+            if name not in tasks:
+                tasks[name] = bar.add_task(name, total=total)
+            bar.update(tasks[name], completed=done)
+
+        report = do_fetch(cat, target, base_url, clips=clip or None, progress=progress)
+    for name in report.downloaded:
+        typer.echo(f"downloaded {name}")
+    for name in report.skipped:
+        typer.echo(f"present   {name} (verified)")
+    for name in report.recorded:
+        typer.echo(f"recorded  {name} checksum in {cat.lock_path}")
+    for name in report.unavailable:
+        typer.echo(f"skipped   {name} (not available from this source; its clip uses an alternative)")
+    typer.echo(f"{len(report.downloaded)} downloaded, {len(report.skipped)} already present, into {target}")
+    typer.echo(cat.attribution)

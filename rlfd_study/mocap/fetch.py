@@ -1,0 +1,184 @@
+"""Download the catalog's clips from mocap.cs.cmu.edu or a mirror, verifying each sha256.
+
+Sources: ``base_url`` (default: the catalog's, ``http://mocap.cs.cmu.edu/subjects/``)
+may be ``http(s)://`` or ``file://``. For each file the server path (``13/13_17.amc``)
+is tried, then the bare name (a mirror may be a flat folder of files). Files CMU does not
+serve (the cgspeed BVHs) come only from a mirror; a clip still resolves through its AMC
+alternative.
+
+Each download goes to a temporary name in ``dest`` and is renamed only after its checksum
+is verified: a mismatch leaves nothing behind. Files already present and verified are
+skipped. A file with no known checksum gets one recorded in the catalog's lock file on
+first download; later downloads are checked against it. Problems are collected and
+raised at the end as one :class:`InputError` (exit 2 on the CLI).
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+import urllib.error
+import urllib.request
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from rlfd_study.errors import InputError, Problem
+from rlfd_study.mocap.catalog import Catalog, FileEntry
+
+CHUNK = 1 << 16
+
+
+@dataclass
+class FetchReport:
+    downloaded: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)  # present and verified
+    recorded: list[str] = field(default_factory=list)  # checksum newly written to the lock
+    unavailable: list[str] = field(default_factory=list)  # not served; clip resolves otherwise
+    problems: list[Problem] = field(default_factory=list)
+
+
+def sha256_of(path: str | os.PathLike[str]) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(CHUNK), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _urls(entry: FileEntry, base: str) -> list[str]:
+    base = base if base.endswith("/") else base + "/"
+    paths = [entry.server_path] if entry.server_path else []
+    if entry.name not in paths:
+        paths.append(entry.name)
+    return [base + p for p in paths]
+
+
+def _open(url: str, timeout: float):  # noqa: ANN202 - a urllib response
+    """The first response for ``url``, or None when the source has no such file."""
+    try:
+        return urllib.request.urlopen(url, timeout=timeout)  # noqa: S310 - http/file only, checked
+    except urllib.error.HTTPError as exc:
+        if exc.code == 404:
+            return None
+        raise
+    except urllib.error.URLError as exc:
+        if isinstance(exc.reason, FileNotFoundError) or "No such file" in str(exc.reason):
+            return None
+        raise
+
+
+def fetch(
+    catalog: Catalog,
+    dest: str | os.PathLike[str],
+    base_url: str | None = None,
+    *,
+    clips: list[str] | None = None,
+    timeout: float = 60.0,
+    progress: Callable[[str, int, int | None], None] | None = None,
+) -> FetchReport:
+    """Make every file of the chosen clips (default: all) present and verified in ``dest``.
+
+    ``progress(name, bytes_done, bytes_total_or_None)`` is called while downloading.
+    Raises :class:`InputError` listing every file that failed (after trying them all).
+    """
+    base = base_url or catalog.base_url
+    if not base.startswith(("http://", "https://", "file://")):
+        raise InputError(f"expected an http://, https:// or file:// base URL, got {base!r}", field="--base-url")
+    is_cmu = base_url is None or base_url.rstrip("/") == catalog.base_url.rstrip("/")
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    chosen = list(catalog.clips) if clips is None else clips
+    unknown = [c for c in chosen if c not in catalog.clips]
+    if unknown:
+        raise InputError(f"unknown clip(s) {', '.join(unknown)}; the catalog lists {', '.join(catalog.clips)}", field="clips")
+    entries: dict[str, FileEntry] = {}
+    for cid in chosen:
+        for entry in catalog.clips[cid].files:
+            entries.setdefault(entry.name, entry)
+    report = FetchReport()
+    missing: set[str] = set()
+    for name, entry in entries.items():
+        target = dest / name
+        expected = catalog.expected_sha256(name)
+        if target.is_file():
+            have = sha256_of(target)
+            if expected is None:
+                catalog.record(name, have)
+                report.recorded.append(name)
+                report.skipped.append(name)
+                continue
+            if have == expected:
+                report.skipped.append(name)
+                continue
+            # present but wrong: download again; a verified copy replaces it
+        if is_cmu and entry.server_path is None:
+            missing.add(name)
+            continue
+        try:
+            ok = _download(entry, base, target, expected, catalog, report, timeout, progress)
+        except (urllib.error.URLError, OSError, ValueError) as exc:
+            report.problems.append(Problem(f"download failed: {exc}", str(target)))
+            continue
+        if not ok:
+            missing.add(name)
+    for name in sorted(missing):
+        needed = [cid for cid in chosen if name in {n for c in catalog.clips[cid].candidates for n in (c.motion, c.skeleton)}
+                  and not _resolvable(catalog, cid, dest)]
+        if needed:
+            where = "not served by mocap.cs.cmu.edu (use a mirror: --base-url)" if is_cmu else f"not found under {base}"
+            report.problems.append(Problem(f"{name} is {where}; needed by clip(s) {', '.join(needed)}", str(dest / name)))
+        else:
+            report.unavailable.append(name)
+    if report.problems:
+        raise InputError(problems=report.problems)
+    return report
+
+
+def _resolvable(catalog: Catalog, cid: str, dest: Path) -> bool:
+    try:
+        catalog.clips[cid].resolve(dest)
+    except InputError:
+        return False
+    return True
+
+
+def _download(entry: FileEntry, base: str, target: Path, expected: str | None, catalog: Catalog,
+              report: FetchReport, timeout: float, progress: Callable[[str, int, int | None], None] | None) -> bool:
+    """Download to a temporary file, verify, rename. False when no source has the file."""
+    for url in _urls(entry, base):
+        resp = _open(url, timeout)
+        if resp is None:
+            continue
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{entry.name}.", suffix=".part", dir=target.parent)
+        tmp = Path(tmp_name)
+        try:
+            h = hashlib.sha256()
+            total = resp.headers.get("Content-Length") if getattr(resp, "headers", None) else None
+            total_n = int(total) if total and str(total).isdigit() else None
+            done = 0
+            with resp, os.fdopen(fd, "wb") as out:
+                for chunk in iter(lambda: resp.read(CHUNK), b""):
+                    out.write(chunk)
+                    h.update(chunk)
+                    done += len(chunk)
+                    if progress:
+                        progress(entry.name, done, total_n)
+            got = h.hexdigest()
+            if expected is not None and got != expected:
+                tmp.unlink()
+                report.problems.append(Problem(
+                    f"checksum mismatch for {url}: expected sha256 {expected}, got {got}; the file was not kept",
+                    str(target),
+                ))
+                return True
+            os.replace(tmp, target)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+        report.downloaded.append(entry.name)
+        if expected is None:
+            catalog.record(entry.name, got)
+            report.recorded.append(entry.name)
+        return True
+    return False
