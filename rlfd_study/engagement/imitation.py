@@ -224,7 +224,7 @@ class HumanPose:
         src = mirror_bone(bone) if self.mirror else bone
         if bone == ROOT_HEADING:
             fwd = self._node_world(sk.bone_nodes.get("root", 0)).apply([1.0, 0.0, 0.0])
-            r = Rotation.from_euler("z", np.arctan2(fwd[:, 1], fwd[:, 0]))
+            r = Rotation.from_euler("z", np.arctan2(fwd[:, 1], fwd[:, 0])[:, None])
         else:
             r = self._node_world(sk.bone_nodes[src])
         return _mirror_rot(r) if self.mirror else r
@@ -360,7 +360,7 @@ def arm_angles(u: np.ndarray, f: np.ndarray, side: str) -> np.ndarray:
     pitch = np.arctan2(-u[:, 2], u[:, 0])
     pitch = _hold(pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ShoulderPitch"]])
     roll = np.arcsin(np.clip(u[:, 1], -1, 1)) + (-_DELTA if left else _DELTA)
-    bicep = Rotation.from_euler("y", pitch) * Rotation.from_euler("z", roll)
+    bicep = Rotation.from_euler("YZ", np.stack([pitch, roll], axis=1))  # Ry(pitch) Rz(roll)
     g = (Rotation.from_euler("y", _ELBOW_PRE) * bicep.inv()).apply(f)
     if left:
         elbow_roll = -np.arccos(np.clip(g[:, 0], -1, 1))

@@ -1,0 +1,134 @@
+"""``rlfd-study trace``: what the robot does, frame by frame, as a CSV researchers can report.
+
+One row per output frame: ``frame,time_s,mode,attention_joint,attention_x,attention_y,
+attention_z,sigma_<joint>...,<the 15 Pepper joints>`` (radians, metres, world frame;
+attention and sigma columns are empty in modes without attention). The file is written to
+a temporary name beside the target and renamed.
+"""
+from __future__ import annotations
+
+import csv
+import os
+import tempfile
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from rlfd_study.cliutil import App
+from rlfd_study.errors import InputError
+
+app = App(help="Engagement cues: trace what Pepper does for a clip.")
+
+
+def _parse_tracked(text: str | None) -> list[str] | None:
+    if text is None:
+        return None
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise InputError("expected a comma-separated list of joints, e.g. lwrist,rwrist,head", field="--tracked")
+    return names
+
+
+def _fmt(x: float) -> str:
+    return "" if x != x else f"{x:.6g}"  # NaN -> empty
+
+
+def write_trace(path: Path, traj, fps: float) -> None:
+    """Write a :class:`RobotTrajectory` as the trace CSV (atomic)."""
+    from rlfd_study.robot.joints import JOINT_NAMES
+
+    header = ["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z"]
+    header += [f"sigma_{j}" for j in traj.tracked] + list(JOINT_NAMES)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(header)
+            for t in range(traj.angles.shape[0]):
+                joint = traj.attention_joint[t]
+                row = [str(t), f"{t / fps:.6f}", traj.mode, joint or ""]
+                row += [_fmt(v) for v in traj.attention_point[t]]
+                row += [_fmt(v) for v in traj.sigma[t]]
+                row += [f"{v:.6f}" for v in traj.angles[t]]
+                w.writerow(row)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+@app.command()
+def trace(
+    study: Optional[Path] = typer.Argument(None, help="study YAML (with --skill)"),
+    skill: Optional[str] = typer.Option(None, "--skill", help="skill of the study to trace"),
+    mocap: Optional[Path] = typer.Option(None, "--mocap", help="a motion file (AMC, BVH) instead of a study"),
+    asf: Optional[Path] = typer.Option(None, "--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)"),
+    tracked: Optional[str] = typer.Option(None, "--tracked", help="comma-separated joints for attention (default: the skill's, else every joint)"),
+    mode: str = typer.Option(..., "--mode", help="N, A, I or AI"),
+    delay: Optional[float] = typer.Option(None, "--delay", help="imitation delay in seconds (default: the study's main.delay, else 1.0)"),
+    fps: Optional[float] = typer.Option(None, "--fps", help="output frame rate (default: the study's render.fps, else 30)"),
+    seed: Optional[int] = typer.Option(None, "--seed", help="attention seed (default: the study's seed, else 0)"),
+    start: Optional[float] = typer.Option(None, "--start", help="first second of the clip"),
+    end: Optional[float] = typer.Option(None, "--end", help="last second of the clip (exclusive)"),
+    out: Path = typer.Option(..., "--out", help="trace CSV to write"),
+) -> None:
+    """Write the per-frame trace of Pepper's attention and joint targets for one clip and mode."""
+    from collections import Counter
+
+    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.study.config import MODES, EngagementConfig
+
+    if mode not in MODES:
+        raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="--mode")
+    if (study is None) == (mocap is None):
+        raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
+    engagement, distance = EngagementConfig(), 2.0
+    if study is not None:
+        from rlfd_study.study.config import load_study
+
+        cfg = load_study(study)
+        if skill is None or skill not in cfg.skills:
+            raise InputError(f"--skill must name a skill of the study ({', '.join(cfg.skills)}), got {skill!r}",
+                             file=study, field="--skill")
+        try:
+            from rlfd_study.study.skills import skill_motion
+        except ModuleNotFoundError as exc:  # pragma: no cover - until the study layer lands
+            raise InputError(f"the study layer is not available ({exc.name}); use --mocap FILE", field="--skill") from None
+        fps = cfg.render.fps if fps is None else fps
+        if fps != cfg.render.fps:
+            cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": fps})})
+        motion = skill_motion(cfg, skill)
+        engagement, distance = cfg.engagement, cfg.render.distance_m
+        tracked_list = _parse_tracked(tracked) or list(cfg.skills[skill].tracked)
+        seed = cfg.seed if seed is None else seed
+        delay = (cfg.main.delay if cfg.main is not None else 1.0) if delay is None else delay
+    else:
+        from rlfd_study.mocap.load import load_motion
+
+        if skill is not None:
+            raise InputError("--skill needs a study YAML", field="--skill")
+        motion = load_motion(mocap, asf)
+        fps = 30.0 if fps is None else fps
+        tracked_list = _parse_tracked(tracked) or []
+        seed = 0 if seed is None else seed
+        delay = 1.0 if delay is None else delay
+    if fps <= 0:
+        raise InputError(f"frame rate must be positive, got {fps}", field="--fps")
+    if start is not None or end is not None:
+        motion = motion.clip_seconds(start, end)
+    motion = motion.resample(fps)
+    traj = robot_trajectory(motion, mode, delay_s=delay, fps=fps, engagement=engagement,
+                            tracked=tracked_list, seed=seed, distance_m=distance)
+    write_trace(out, traj, fps)
+    typer.echo(f"wrote {out}: {traj.angles.shape[0]} frames at {fps:g} fps, mode {mode}, "
+               f"delay {traj.delay_frames} frames")
+    if traj.switches is not None:
+        top = Counter(traj.attention_joint).most_common(3)
+        share = ", ".join(f"{j} {c / len(traj.attention_joint):.0%}" for j, c in top)
+        typer.echo(f"attention: {traj.switches} switches over {len(traj.tracked)} tracked joints; most attended: {share}")
+    if traj.fidelity is not None:
+        f = traj.fidelity
+        typer.echo(f"imitation fidelity ({engagement.imitation_method}, {engagement.imitation_style}): "
+                   f"upper arm {f['upper_arm']:.1f} deg, forearm {f['forearm']:.1f} deg, mean {f['mean']:.1f} deg")

@@ -1,0 +1,131 @@
+"""The one controller: Pepper's joint targets per frame for any study mode.
+
+* ``N``  - no cue: the robot stands still (StandInit) and looks at the instructor's face.
+* ``A``  - attention: gaze from Instant attention, body still.
+* ``I``  - imitation: every joint of the correspondence (head included) from Approximate
+  imitation, delayed.
+* ``AI`` - both: gaze from attention; arms and torso from imitation (delayed).
+
+The instructor's face is the middle of the head bone (between the end of ``upperneck`` and
+the top of the head), about eye height. Pepper stands at ``(distance_m, 0, 0)`` facing -x.
+A delay that is not a whole number of frames is an error (see
+:func:`rlfd_study.engagement.imitation.delay_frames`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rlfd_study.engagement import imitation as imit
+from rlfd_study.engagement.attention import AttentionTrace, instant_attention
+from rlfd_study.errors import InputError
+from rlfd_study.mocap.motion import Motion
+from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, STAND_INIT
+from rlfd_study.study.config import MODES, EngagementConfig
+
+HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
+
+
+@dataclass(frozen=True)
+class RobotTrajectory:
+    """Pepper's joint targets (T, 15) in JOINT_NAMES order and what attention did."""
+
+    angles: np.ndarray
+    attention_joint: list[str | None]
+    attention_point: np.ndarray  # (T, 3) world metres, NaN without attention
+    sigma: np.ndarray  # (T, n_tracked), NaN without attention
+    tracked: list[str]
+    particles: np.ndarray | None = None  # (T, n_tracked, M, 3) world metres (debug overlay)
+    mode: str = "N"
+    delay_frames: int = 0
+    switches: int | None = None
+    fidelity: dict[str, float] | None = None
+
+
+def default_tracked(motion: Motion) -> list[str]:
+    """Every named point of the skeleton (CMU: the 30 bone ends and the root)."""
+    sk = motion.skeleton
+    names = sk.canonical_points or sk.points
+    return sorted(names, key=lambda n: names[n])
+
+
+def check_tracked(motion: Motion, tracked: list[str]) -> list[str]:
+    """The tracked joint names, each known to the skeleton (InputError otherwise)."""
+    if not tracked:
+        return default_tracked(motion)
+    for name in tracked:
+        try:
+            motion.skeleton.point_index(name)
+        except InputError as exc:
+            raise InputError(str(exc.problems[0].message), field="tracked") from None
+    if len(set(tracked)) != len(tracked):
+        raise InputError(f"a tracked joint is listed twice: {tracked}", field="tracked")
+    return list(tracked)
+
+
+def face_point(positions: np.ndarray, motion: Motion) -> np.ndarray:
+    """The instructor's face (T, 3): midway along the head bone."""
+    sk = motion.skeleton
+    try:
+        a, b = sk.point_index("upperneck"), sk.point_index("head")
+    except InputError:
+        raise InputError("the skeleton has no head/upperneck points to look at", field="mode") from None
+    return 0.5 * (positions[:, a] + positions[:, b])
+
+
+def robot_trajectory(
+    motion: Motion,
+    mode: str,
+    *,
+    delay_s: float = 0.0,
+    fps: float | None = None,
+    engagement: EngagementConfig | None = None,
+    tracked: list[str] | None = None,
+    seed: int = 0,
+    distance_m: float = 2.0,
+    keep_particles: bool = False,
+) -> RobotTrajectory:
+    """Pepper's trajectory for ``motion`` (already at the render rate ``fps``) in ``mode``."""
+    from rlfd_study.engagement.gaze import gaze_trajectory
+
+    if mode not in MODES:
+        raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
+    eng = engagement or EngagementConfig()
+    fps = float(motion.fps if fps is None else fps)
+    if abs(fps - motion.fps) > 1e-6:
+        motion = motion.resample(fps)
+    delay = imit.delay_frames(delay_s, fps)
+    tracked = check_tracked(motion, list(tracked or []))
+    n = motion.n_frames
+    human = imit.HumanPose.of(motion, eng.imitation_style)
+    positions = human.positions  # world FK of every node (never mirrored)
+    base_pos, base_yaw = np.array([distance_m, 0.0, 0.0]), np.pi
+
+    angles = np.tile(STAND_INIT, (n, 1))
+    fid = None
+    if "I" in mode:
+        angles = imit.imitate(motion, delay_s=delay_s, fps=fps, method=eng.imitation_method,
+                              style=eng.imitation_style, correspondence=eng.correspondence, human=human)
+        fid = imit.fidelity(angles, human, delay)
+
+    trace: AttentionTrace | None = None
+    if "A" in mode:
+        idx = [motion.skeleton.point_index(j) for j in tracked]
+        trace = instant_attention(positions[:, idx], tracked, particles=eng.particles, alpha=eng.alpha,
+                                  sigma_init=eng.sigma_init, length_unit=eng.length_unit, seed=seed,
+                                  keep_particles=keep_particles)
+        body = angles if "I" in mode else None
+        angles[:, HEAD] = gaze_trajectory(trace.point, body, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
+    elif mode == "N":
+        face = face_point(positions, motion)
+        angles[:, HEAD] = gaze_trajectory(face, None, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
+
+    if trace is None:
+        return RobotTrajectory(angles, [None] * n, np.full((n, 3), np.nan), np.full((n, len(tracked)), np.nan),
+                               tracked, None, mode, delay, None, fid)
+    return RobotTrajectory(angles, trace.joint_names, trace.point, trace.sigma, tracked, trace.particles,
+                           mode, delay, trace.switches, fid)
+
+
+__all__ = ["RobotTrajectory", "robot_trajectory", "default_tracked", "JOINT_NAMES"]

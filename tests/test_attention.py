@@ -1,0 +1,152 @@
+"""Instant attention (Algorithm 1): built cases that expose mistakes, then a real boxing clip."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rlfd_study.engagement.attention import ParticleFilterBank, instant_attention
+from rlfd_study.errors import InputError
+
+FPS = 30.0
+SWING = 5  # index of the joint that starts to swing
+
+
+def gliding_body(frames: int = 90, swing_from: int = 30) -> np.ndarray:
+    """10 joints gliding at constant velocity (1 m/s forward, 0.2 m/s sideways), joint 3
+    still, joint SWING swinging unpredictably (two incommensurate sines) from ``swing_from``."""
+    t = np.arange(frames) / FPS
+    base = np.random.default_rng(1).normal(size=(10, 3)) * 0.3
+    pos = base[None] + np.array([1.0, 0.2, 0.0])[None, None] * t[:, None, None]
+    pos[:, 3] = base[3]
+    s = t[swing_from:] - swing_from / FPS
+    pos[swing_from:, SWING, 2] += 0.25 * np.sin(2 * np.pi * 1.5 * s)
+    pos[swing_from:, SWING, 0] += 0.15 * np.sin(2 * np.pi * 2.3 * s)
+    return pos
+
+
+NAMES = [f"j{i}" for i in range(10)]
+
+
+def test_unpredictable_joint_wins_within_a_few_frames_and_keeps_it():
+    trace = instant_attention(gliding_body(), NAMES, seed=0)
+    after = trace.joint[30:]
+    first = int(np.argmax(after == SWING))
+    assert after[first] == SWING and first <= 3  # the swing starts moving at frame 31
+    assert np.mean(after[first:] == SWING) > 0.95
+    assert trace.names[trace.joint[60]] == "j5"
+    np.testing.assert_allclose(trace.point[60], gliding_body()[60, SWING])
+
+
+def test_predictable_and_still_clouds_shrink():
+    trace = instant_attention(gliding_body(), NAMES, seed=0)
+    calm = [i for i in range(10) if i != SWING]
+    assert np.all(trace.sigma[25, calm] < 0.01)  # from sigma_init = 1
+    assert np.all(trace.sigma[60, calm] < 0.01)
+    assert trace.sigma[60, 3] < 0.01  # the still joint
+    assert trace.sigma[60, SWING] > 50 * trace.sigma[60, calm].max()
+
+
+def test_centimetres_find_the_swing_metres_do_not():
+    pos = gliding_body()
+    cm = instant_attention(pos, NAMES, seed=0, length_unit="cm")
+    m = instant_attention(pos, NAMES, seed=0, length_unit="m")
+    calm = [i for i in range(10) if i != SWING]
+    ratio_cm = cm.sigma[40:, SWING] / cm.sigma[40:, calm].max(axis=1)
+    ratio_m = m.sigma[40:, SWING] / m.sigma[40:, calm].max(axis=1)
+    assert np.median(ratio_cm) > 50
+    assert np.median(ratio_m) < 2  # flat likelihood: every cloud the same size
+    assert np.mean(cm.joint[40:] == SWING) > 0.95
+    assert np.mean(m.joint[40:] == SWING) < 0.9
+
+
+def test_same_seed_same_trace_other_seed_other_draws():
+    pos = gliding_body()
+    a = instant_attention(pos, NAMES, seed=7)
+    b = instant_attention(pos, NAMES, seed=7)
+    c = instant_attention(pos, NAMES, seed=8)
+    np.testing.assert_array_equal(a.joint, b.joint)
+    np.testing.assert_array_equal(a.sigma, b.sigma)
+    assert a.switches == b.switches
+    assert not np.array_equal(a.sigma, c.sigma)
+
+
+def test_switch_count_matches_the_joint_sequence():
+    trace = instant_attention(gliding_body(), NAMES, seed=3)
+    assert trace.switches == int(np.sum(trace.joint[1:] != trace.joint[:-1]))
+    assert trace.switches >= 1  # ties among the calm joints before the swing, then the swing
+
+
+def test_resampling_keeps_the_cloud_on_a_still_joint():
+    bank = ParticleFilterBank(np.array([[0.1, 0.2, 1.0], [0.0, 0.0, 0.5]]), particles=300, seed=0)
+    for _ in range(20):
+        bank.step(np.array([[0.1, 0.2, 1.0], [0.0, 0.0, 0.5]]))
+    world = bank.particles_world()
+    assert world.shape == (2, 300, 3)
+    np.testing.assert_allclose(world.mean(axis=1), [[0.1, 0.2, 1.0], [0.0, 0.0, 0.5]], atol=0.003)
+
+
+def test_sigma_options_change_the_filter():
+    pos = gliding_body()
+    base = instant_attention(pos, NAMES, seed=0)
+    pred = instant_attention(pos, NAMES, seed=0, measure="predicted")
+    std = instant_attention(pos, NAMES, seed=0, noise="std")
+    assert not np.array_equal(base.sigma, pred.sigma)
+    assert not np.array_equal(base.sigma, std.sigma)
+    # whatever the option, the swing wins
+    for tr in (pred, std):
+        assert np.mean(tr.joint[40:] == SWING) > 0.9
+
+
+def test_particles_kept_for_the_overlay():
+    trace = instant_attention(gliding_body(20), NAMES, particles=50, seed=0, keep_particles=True)
+    assert trace.particles.shape == (20, 10, 50, 3)
+    assert np.abs(trace.particles[10].mean(axis=1) - gliding_body(20)[10]).max() < 0.05
+
+
+@pytest.mark.parametrize("kwargs", [{"length_unit": "km"}, {"particles": 0}, {"alpha": 0.0}, {"noise": "x"}])
+def test_bad_settings(kwargs):
+    with pytest.raises(InputError):
+        instant_attention(gliding_body(5), NAMES, **kwargs)
+
+
+def test_bad_positions():
+    with pytest.raises(InputError):
+        instant_attention(np.zeros((5, 3, 3)), NAMES)
+    pos = gliding_body(5)
+    pos[2, 1, 0] = np.nan
+    with pytest.raises(InputError):
+        instant_attention(pos, NAMES)
+
+
+ARMS = [f"{s}{b}" for s in "lr" for b in ("clavicle", "humerus", "radius", "wrist", "hand", "fingers", "thumb")]
+HIPS = ["root", "lhipjoint", "rhipjoint"]
+UPPER = HIPS + ["lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head"] + ARMS
+
+
+@pytest.fixture(scope="module")
+def boxing(cmu_dir):
+    from rlfd_study.mocap.load import load_motion
+
+    motion = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").resample(FPS)
+    pos, _ = motion.forward_kinematics()
+    return motion, pos
+
+
+def test_boxing_attention_on_hands_and_arms(boxing):
+    motion, pos = boxing
+    idx = [motion.skeleton.point_index(n) for n in UPPER]
+    trace = instant_attention(pos[:, idx], UPPER, seed=0)
+    names = np.array(trace.joint_names)
+    arms, hips = np.mean(np.isin(names, ARMS)), np.mean(np.isin(names, HIPS))
+    assert arms > 0.75, trace.share()
+    assert hips < 0.1, trace.share()
+
+
+def test_boxing_all_joints_arms_far_above_hips(boxing):
+    motion, pos = boxing
+    names = sorted(motion.skeleton.canonical_points, key=motion.skeleton.canonical_points.get)
+    assert len(names) == 31
+    idx = [motion.skeleton.point_index(n) for n in names]
+    trace = instant_attention(pos[:, idx], names, seed=0)
+    attended = np.array(trace.joint_names)
+    assert np.mean(np.isin(attended, ARMS)) > 10 * max(np.mean(np.isin(attended, HIPS)), 0.005)
