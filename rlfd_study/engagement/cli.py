@@ -101,6 +101,8 @@ def trace(
             cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": fps})})
         motion = skill_motion(cfg, skill)
         engagement, distance = cfg.engagement, cfg.render.distance_m
+        if engagement.correspondence:  # relative to the study file
+            engagement = engagement.model_copy(update={"correspondence": str(cfg.resolve(engagement.correspondence))})
         tracked_list = _parse_tracked(tracked) or list(cfg.skills[skill].tracked)
         seed = cfg.seed if seed is None else seed
         delay = (cfg.main.delay if cfg.main is not None else 1.0) if delay is None else delay

@@ -1,0 +1,135 @@
+"""The mode controller: which cue drives which joints in N, A, I, AI, on a real boxing clip."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rlfd_study.engagement import imitation as imit
+from rlfd_study.engagement.gaze import gaze_angles
+from rlfd_study.engagement.modes import face_point, robot_trajectory
+from rlfd_study.errors import InputError
+from rlfd_study.robot.joints import JOINT_INDEX, STAND_INIT, VELOCITY
+from rlfd_study.robot.kinematics import pepper_fk, world_to_base
+from rlfd_study.study.config import EngagementConfig
+
+HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
+BODY = [i for i in range(15) if i not in HEAD]
+ARMS_TORSO = [JOINT_INDEX[j] for j in ("LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw",
+                                       "RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw",
+                                       "HipRoll", "HipPitch")]
+TRACKED = ["lwrist", "rwrist", "lradius", "rradius", "head", "root", "lhumerus", "rhumerus"]
+ENG = EngagementConfig(particles=200)
+
+
+@pytest.fixture(scope="module")
+def boxing(cmu_dir):
+    from rlfd_study.mocap.load import load_motion
+
+    return load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(2, 8).resample(30)
+
+
+@pytest.fixture(scope="module")
+def runs(boxing):
+    return {mode: robot_trajectory(boxing, mode, delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=3)
+            for mode in ("N", "A", "I", "AI")}
+
+
+def gaze_miss_deg(angles: np.ndarray, points: np.ndarray, distance: float = 2.0) -> np.ndarray:
+    """Angle between Pepper's gaze ray (numpy FK) and the ray from its eyes to the point."""
+    fk = pepper_fk(angles)
+    target = world_to_base(points, [distance, 0, 0], np.pi) - fk.gaze
+    target /= np.linalg.norm(target, axis=1, keepdims=True)
+    return np.degrees(np.arccos(np.clip(np.sum(fk.gaze_dir * target, axis=1), -1, 1)))
+
+
+def test_shapes(runs, boxing):
+    for mode, tr in runs.items():
+        assert tr.angles.shape == (boxing.n_frames, 15)
+        assert len(tr.attention_joint) == boxing.n_frames
+        assert tr.attention_point.shape == (boxing.n_frames, 3)
+        assert tr.sigma.shape == (boxing.n_frames, len(TRACKED))
+        assert tr.tracked == TRACKED
+        assert tr.delay_frames == 30
+
+
+def test_n_still_and_looking_at_the_face(runs, boxing):
+    tr = runs["N"]
+    np.testing.assert_array_equal(tr.angles[:, BODY], np.tile(STAND_INIT[BODY], (boxing.n_frames, 1)))
+    assert all(j is None for j in tr.attention_joint) and np.isnan(tr.attention_point).all()
+    pos, _ = boxing.forward_kinematics()
+    miss = gaze_miss_deg(tr.angles, face_point(pos, boxing))
+    assert np.median(miss[10:]) < 1.0  # after the first head move from StandInit
+
+
+def test_a_gaze_follows_attention_body_still(runs):
+    tr = runs["A"]
+    np.testing.assert_array_equal(tr.angles[:, BODY], np.tile(STAND_INIT[BODY], (len(tr.angles), 1)))
+    assert set(tr.attention_joint) <= set(TRACKED) and not np.isnan(tr.attention_point).any()
+    assert tr.switches is not None and tr.fidelity is None
+    # Where the head has caught up with its target (and the target is inside the head's
+    # range), the gaze ray passes within 1 degree of the attention point.
+    target = gaze_angles(tr.attention_point, None, [2.0, 0, 0], np.pi)
+    caught = np.all(np.abs(tr.angles[:, HEAD] - target) < 1e-9, axis=1)
+    assert caught.mean() > 0.3
+    assert gaze_miss_deg(tr.angles[caught], tr.attention_point[caught]).max() < 1.0
+
+
+def test_i_imitates_with_delay_and_no_attention(runs, boxing):
+    tr = runs["I"]
+    assert np.isnan(tr.attention_point).all() and np.isnan(tr.sigma).all()
+    expected = imit.imitate(boxing, delay_s=1.0, fps=30)
+    np.testing.assert_array_equal(tr.angles, expected)  # head included
+    np.testing.assert_array_equal(tr.angles[:30], np.tile(STAND_INIT, (30, 1)))
+    assert not np.allclose(tr.angles[30:, ARMS_TORSO], STAND_INIT[ARMS_TORSO])
+    assert tr.fidelity is not None and tr.fidelity["mean"] < 30
+
+
+def test_ai_combines_both(runs):
+    ai, a, i = runs["AI"], runs["A"], runs["I"]
+    np.testing.assert_array_equal(ai.angles[:, ARMS_TORSO], i.angles[:, ARMS_TORSO])
+    assert ai.attention_joint == a.attention_joint  # same seed, same attention
+    np.testing.assert_array_equal(ai.attention_point, a.attention_point)
+    assert not np.allclose(ai.angles[:, HEAD], i.angles[:, HEAD])
+
+
+def test_head_within_velocity_limits(runs):
+    for tr in runs.values():
+        step = np.abs(np.diff(np.vstack([STAND_INIT, tr.angles]), axis=0))
+        assert np.all(step <= VELOCITY / 30 + 1e-9)
+
+
+def test_same_seed_same_trajectory(boxing, runs):
+    again = robot_trajectory(boxing, "AI", delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=3)
+    np.testing.assert_array_equal(again.angles, runs["AI"].angles)
+    other = robot_trajectory(boxing, "AI", delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=4)
+    assert not np.array_equal(other.sigma, runs["AI"].sigma)
+
+
+def test_direction_method_and_mirror_style(boxing):
+    for eng in (EngagementConfig(particles=50, imitation_method="direction"),
+                EngagementConfig(particles=50, imitation_style="mirror")):
+        tr = robot_trajectory(boxing, "I", delay_s=0.5, fps=30, engagement=eng, tracked=TRACKED, seed=0)
+        assert tr.delay_frames == 15 and tr.fidelity["mean"] < 30
+
+
+def test_default_tracked_is_every_joint(boxing):
+    tr = robot_trajectory(boxing.clip_frames(0, 20), "A", fps=30, engagement=EngagementConfig(particles=20), seed=0)
+    assert len(tr.tracked) == 31 and tr.sigma.shape == (20, 31)
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"mode": "X"}, {"mode": "a"}, {"delay_s": -1.0}, {"delay_s": 0.51}, {"tracked": ["lwrist", "nose"]},
+    {"tracked": ["lwrist", "lwrist"]},
+])
+def test_bad_input(boxing, kwargs):
+    args = {"mode": "AI", "delay_s": 1.0, "tracked": TRACKED} | kwargs
+    with pytest.raises(InputError):
+        robot_trajectory(boxing, args.pop("mode"), fps=30, engagement=ENG, seed=0, **args)
+
+
+def test_unknown_joint_in_correspondence_file(boxing, tmp_path):
+    bad = tmp_path / "corr.yaml"
+    bad.write_text("entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n")
+    eng = EngagementConfig(particles=20, correspondence=str(bad))
+    with pytest.raises(InputError, match="LShoulderYaw"):
+        robot_trajectory(boxing, "I", delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=0)

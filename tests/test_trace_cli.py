@@ -1,0 +1,111 @@
+"""``rlfd-study trace`` through typer's CliRunner: the CSV researchers report, and exit 2 on bad input."""
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from rlfd_study.cli import app
+from rlfd_study.robot.joints import JOINT_NAMES, STAND_INIT
+
+runner = CliRunner()
+TRACKED = "lwrist,rwrist,head,root"
+
+
+def run(*args):
+    return runner.invoke(app, ["trace", *map(str, args)])
+
+
+def read(path):
+    with open(path, newline="") as fh:
+        return list(csv.reader(fh))
+
+
+@pytest.fixture()
+def clip(cmu_dir):
+    return cmu_dir / "13_17.amc"
+
+
+def test_trace_ai_header_rows_and_summary(clip, tmp_path):
+    out = tmp_path / "sub" / "trace.csv"
+    res = run("--mocap", clip, "--tracked", TRACKED, "--mode", "AI", "--delay", "0.5", "--start", "1", "--end", "4",
+              "--seed", "5", "--out", out)
+    assert res.exit_code == 0, res.output
+    rows = read(out)
+    assert rows[0] == (["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z"]
+                       + [f"sigma_{j}" for j in TRACKED.split(",")] + list(JOINT_NAMES))
+    body = rows[1:]
+    assert len(body) == 90  # 3 s at 30 fps
+    assert [r[0] for r in body[:3]] == ["0", "1", "2"] and float(body[30][1]) == pytest.approx(1.0)
+    assert all(r[2] == "AI" and r[3] in TRACKED.split(",") for r in body)
+    ang = np.array([[float(x) for x in r[-15:]] for r in body])
+    np.testing.assert_allclose(ang[:15, 2:], np.tile(STAND_INIT[2:], (15, 1)), atol=1e-6)  # delay: 15 frames
+    assert "switches" in res.output and "fidelity" in res.output
+    assert not list(out.parent.glob(".*tmp"))  # no temporary file left behind
+
+
+def test_trace_without_attention_has_empty_attention_columns(clip, tmp_path):
+    out = tmp_path / "i.csv"
+    res = run("--mocap", clip, "--mode", "I", "--end", "2", "--out", out)
+    assert res.exit_code == 0, res.output
+    rows = read(out)
+    assert len(rows[0]) == 7 + 31 + 15  # every joint tracked by default
+    assert all(r[3:7 + 31] == [""] * (4 + 31) for r in rows[1:])
+    out_n = tmp_path / "n.csv"
+    assert run("--mocap", clip, "--mode", "N", "--end", "2", "--out", out_n).exit_code == 0
+    assert all(r[3] == "" for r in read(out_n)[1:])
+
+
+def test_same_seed_same_file(clip, tmp_path):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    for p in (a, b):
+        assert run("--mocap", clip, "--tracked", TRACKED, "--mode", "A", "--end", "2", "--seed", "1", "--out", p).exit_code == 0
+    assert a.read_bytes() == b.read_bytes()
+
+
+def test_fps_option(clip, tmp_path):
+    out = tmp_path / "t.csv"
+    assert run("--mocap", clip, "--mode", "I", "--end", "2", "--fps", "25", "--delay", "0.4", "--out", out).exit_code == 0
+    assert len(read(out)) == 1 + 50
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--mode", "X"], "unknown mode"),
+    (["--mode", "I", "--delay", "-1"], "zero or positive"),
+    (["--mode", "I", "--delay", "0.51"], "whole number of frames"),
+    (["--mode", "A", "--tracked", "lwrist,nose"], "nose"),
+    (["--mode", "A", "--tracked", ","], "comma-separated"),
+    (["--mode", "I", "--start", "3", "--end", "2"], "end"),
+])
+def test_bad_input_exit_2(clip, tmp_path, args, message):
+    out = tmp_path / "t.csv"
+    res = run("--mocap", clip, *args, "--out", out)
+    assert res.exit_code == 2, res.output
+    assert message in res.output and "Traceback" not in res.output
+    assert not out.exists()
+
+
+def test_missing_file_and_source_choice(tmp_path, clip):
+    res = run("--mocap", tmp_path / "nope.amc", "--asf", tmp_path / "nope.asf", "--mode", "I", "--out", tmp_path / "t.csv")
+    assert res.exit_code == 2 and "not found" in res.output
+    study = tmp_path / "study.yaml"
+    study.write_text("name: s\nskills: {boxing: {clip: '13_17'}}\n")
+    res = run(study, "--mocap", clip, "--mode", "I", "--out", tmp_path / "t.csv")
+    assert res.exit_code == 2 and "either" in res.output
+    res = run("--mode", "I", "--out", tmp_path / "t.csv")
+    assert res.exit_code == 2
+
+
+def test_study_unknown_skill_and_bad_correspondence(tmp_path, cmu_dir):
+    study = tmp_path / "study.yaml"
+    bad = tmp_path / "corr.yaml"
+    bad.write_text("entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n")
+    study.write_text(f"name: s\nmocap: {{dir: '{cmu_dir}'}}\nengagement: {{correspondence: corr.yaml}}\n"
+                     "skills: {boxing: {clip: '13_17', end_s: 2, tracked: [lwrist, rwrist]}}\n")
+    res = run(study, "--skill", "rowing", "--mode", "I", "--out", tmp_path / "t.csv")
+    assert res.exit_code == 2 and "boxing" in res.output
+    pytest.importorskip("rlfd_study.study.skills", reason="the study layer (skill_motion) is not built yet")
+    res = run(study, "--skill", "boxing", "--mode", "I", "--out", tmp_path / "t.csv")
+    assert res.exit_code == 2 and "LShoulderYaw" in res.output, res.output
