@@ -176,8 +176,8 @@ def format_mturk_time(stamp: pd.Timestamp) -> str:
     year = pacific.year
     march = pd.Timestamp(year=year, month=3, day=8)
     november = pd.Timestamp(year=year, month=11, day=1)
-    dst_start = march + pd.Timedelta(days=(6 - march.dayofweek) % 7, hours=10)
-    dst_end = november + pd.Timedelta(days=(6 - november.dayofweek) % 7, hours=9)
+    dst_start = march + pd.Timedelta(days=(6 - march.day_of_week) % 7, hours=10)
+    dst_end = november + pd.Timedelta(days=(6 - november.day_of_week) % 7, hours=9)
     zone = "PDT" if dst_start <= pacific < dst_end else "PST"
     local = pacific + pd.Timedelta(hours=_TZ[zone])
     return local.strftime(f"%a %b %d %H:%M:%S {zone} %Y")
@@ -202,15 +202,17 @@ def _empty(value: str) -> bool:
 
 
 def _infer_phase(frame: pd.DataFrame, assignments: pd.DataFrame, cfg: StudyConfig) -> str:
-    ids = set(frame["Input.participant_id"].str.strip())
-    fits = []
+    """The phase whose assignments know most of the participants and whose answers are here."""
+    ids = frame["Input.participant_id"].str.strip()
+    score = {}
     for phase in ("main", "pilot"):
         known = set(assignments.loc[assignments["phase"] == phase, "participant_id"])
         item = next((i for i in cfg.items(phase)), None)
-        if known and ids <= known and item is not None and _answer_column(frame, f"s1_{item.id}") is not None:
-            fits.append(phase)
-    if len(fits) == 1:
-        return fits[0]
+        if item is not None and _answer_column(frame, f"s1_{item.id}") is not None:
+            score[phase] = int(ids.isin(known).sum())
+    best = sorted(score.items(), key=lambda kv: -kv[1])
+    if best and best[0][1] > 0 and (len(best) == 1 or best[1][1] < best[0][1]):
+        return best[0][0]
     raise InputError("cannot tell the phase of these results (pass --phase pilot or --phase main)",
                      field="--phase")
 

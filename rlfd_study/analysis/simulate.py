@@ -38,6 +38,7 @@ manipulation checks a check item.
 """
 from __future__ import annotations
 
+import functools
 import string
 from dataclasses import dataclass
 
@@ -69,6 +70,7 @@ def discrete_moments(mu: float, sigma: float) -> tuple[float, float]:
     return mean, float(np.sqrt(max(p @ _POINTS**2 - mean**2, 0.0)))
 
 
+@functools.lru_cache(maxsize=1024)
 def latent_parameters(mean: float, sd: float) -> tuple[float, float]:
     """``(mu, sigma)`` whose rounded, clipped normal has this mean and SD (best fit)."""
     if not (1 <= mean <= 7) or sd < 0:
@@ -311,6 +313,7 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
         age = int(np.clip(np.rint(rng.normal(demo.get("mean_age", 32.0), demo.get("sd_age", 8.0))), 18, 75))
         out["age"] = str(age)
         out["gender"] = "female" if rng.random() < float(demo.get("female", 0.4)) else "male"
+        out["participant_id"] = str(pid)  # the form's hidden field is submitted too
         return out
 
     # Who answers what: honest rows 0..n-1 (one per participant), then the planted rows.

@@ -92,7 +92,8 @@ def sphericity(y: np.ndarray) -> tuple[float, float, float, float]:
     * Greenhouse & Geisser (1959), Box (1954): ``eps = tr(T)^2 / (p tr(T^2))``,
       between ``1 / p`` and 1.
 
-    With two levels sphericity holds trivially: ``W = 1``, ``p = 1``, ``eps = 1``.
+    With two levels sphericity holds trivially: ``W = 1``, ``p = 1``, ``eps = 1``; without
+    any variance of the differences W and p are NaN and ``eps = 1``.
 
     Examples
     --------
@@ -109,6 +110,8 @@ def sphericity(y: np.ndarray) -> tuple[float, float, float, float]:
     c = _helmert(k)
     t = c.T @ np.cov(y, rowvar=False, ddof=1) @ c
     trace = float(np.trace(t))
+    if trace <= 0:  # every subject has the same profile: nothing to test
+        return float("nan"), float("nan"), float("nan"), 1.0
     eps = trace**2 / (p * float(np.trace(t @ t)))
     sign, logdet = np.linalg.slogdet(t)
     if sign <= 0:  # singular covariance (n <= p, or a constant difference)

@@ -1,0 +1,187 @@
+"""``rlfd-study simulate-responses`` and ``rlfd-study analyze`` end to end (CliRunner)."""
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from PIL import Image
+from typer.testing import CliRunner
+
+from rlfd_study.analysis import results as res
+from rlfd_study.cli import app
+
+MODES = ["N", "A", "I", "AI"]
+SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
+runner = CliRunner()
+
+
+def design(n_main: int = 48, n_pilot: int = 30) -> pd.DataFrame:
+    """Balanced Latin square: mode order from a Williams square, skill shifted by block."""
+    williams = [[0, 1, 3, 2], [1, 2, 0, 3], [2, 3, 1, 0], [3, 0, 2, 1]]
+    rows = []
+    for p in range(n_main):
+        order, shift = williams[p % 4], (p // 4) % 4
+        for k, m in enumerate(order):
+            skill = SKILLS[(m + shift) % 4]
+            rows.append((f"M{p + 1:03d}", "main", k + 1, f"{MODES[m].lower()}_{skill}", skill, MODES[m], 1.0))
+    orders = list(itertools.permutations([0.5, 1.0, 2.0]))
+    for p in range(n_pilot):
+        for k, d in enumerate(orders[p % 6]):
+            rows.append((f"P{p + 1:03d}", "pilot", k + 1, f"pilot_{int(d * 10):02d}", "boxing", "I", d))
+    return pd.DataFrame(rows, columns=res.ASSIGNMENT_COLUMNS)
+
+
+@pytest.fixture()
+def files(tmp_path: Path) -> dict[str, Path]:
+    study = tmp_path / "study.yaml"
+    study.write_text("name: cli-test\nseed: 3\nskills:\n"
+                     + "".join(f"  {s}: {{clip: '13_{17 + i}'}}\n" for i, s in enumerate(SKILLS)))
+    assignments = tmp_path / "assignments.csv"
+    design().to_csv(assignments, index=False)
+    return {"study": study, "assignments": assignments, "dir": tmp_path}
+
+
+def invoke(*args) -> object:
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def simulate(files, phase="main", name="results.csv"):
+    out = files["dir"] / name
+    result = invoke("simulate-responses", "--study", files["study"], "--assignments", files["assignments"],
+                    "--phase", phase, "--out", out)
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def analyze(files, results_csv, out="report", *extra):
+    return invoke("analyze", results_csv, "--study", files["study"], "--assignments", files["assignments"],
+                  "--out", files["dir"] / out, *extra)
+
+
+def test_main_study_end_to_end(files):
+    results_csv = simulate(files)
+    planted = pd.read_csv(results_csv.with_name("results.planted.csv"))
+    assert len(planted) == 8
+    result = analyze(files, results_csv)
+    assert result.exit_code == 0, result.output
+    assert "48 responses analysed, 8 excluded" in result.output
+    out = files["dir"] / "report"
+    anova = pd.read_csv(out / "anova.csv")
+    assert list(anova.columns) == ["measure", "F", "df1", "df2", "p", "eta2", "eta2_kind", "sphericity_W",
+                                   "sphericity_p", "gg_epsilon", "p_gg"]
+    assert anova["measure"].tolist() == ["engagement", "acceptability", "capability", "expectation",
+                                         "appropriateness", "attention_check", "imitation_check"]
+    assert set(anova["eta2_kind"]) == {"partial"}
+    assert (anova[["df1", "df2"]].to_numpy() == [3, 141]).all()
+    post = pd.read_csv(out / "posthoc.csv")
+    assert list(post.columns) == ["measure", "mode_a", "mode_b", "t", "df", "p_unc", "p_bonf", "mean_diff"]
+    assert len(post) == 7 * 6
+    desc = pd.read_csv(out / "descriptives.csv")
+    assert list(desc.columns) == ["measure", "mode", "mean", "sd", "n"]
+    assert (desc["n"] == 48).all()
+    excl = pd.read_csv(out / "exclusions.csv")
+    assert set(excl["AssignmentId"]) == set(planted["AssignmentId"])
+    report = (out / "report.md").read_text()
+    eng = anova.set_index("measure").loc["engagement"]
+    assert f"F(3, 141) = {eng['F']:.2f}, p < .01, η² = {eng['eta2']:.2f}".replace("0.", ".") in report
+    row = desc[(desc["measure"] == "engagement") & (desc["mode"] == "AI")].iloc[0]
+    assert f"AI-mode (M = {row['mean']:.2f}, SD = {row['sd']:.2f})" in report
+    assert "The manipulation check shows that the manipulation is effective" in report
+    assert "Bonferroni" in report and "AI-mode is rated significantly higher than N-mode" in report
+    for name in ["means_engagement.png", "distribution_engagement.png", "means_all.png"]:
+        assert f"]({name})" in report
+        with Image.open(out / name) as im:
+            assert im.format == "PNG" and im.width > 300 and im.height > 200
+    assert not list(out.glob("*.tmp")) and not list(out.glob(".*"))
+
+
+def test_pilot_end_to_end(files):
+    results_csv = simulate(files, "pilot", "pilot.csv")
+    result = analyze(files, results_csv, "pilot_report", "--phase", "pilot")
+    assert result.exit_code == 0, result.output
+    out = files["dir"] / "pilot_report"
+    assert "F(2, 58) = " in (out / "report.md").read_text()
+    assert "1.0 s" in (out / "report.md").read_text()
+    post = pd.read_csv(out / "posthoc.csv")
+    assert list(post.columns)[:3] == ["measure", "delay_s_a", "delay_s_b"]
+    assert pd.read_csv(out / "descriptives.csv")["delay_s"].tolist() == [0.5, 1.0, 2.0]
+    # the phase is inferred when --phase is left out
+    again = analyze(files, results_csv, "pilot_again")
+    assert again.exit_code == 0 and again.output.startswith("pilot: 30 responses")
+
+
+def test_simulate_is_reproducible(files):
+    a = simulate(files, name="a.csv").read_bytes()
+    b = simulate(files, name="b.csv").read_bytes()
+    assert a == b
+    result = invoke("simulate-responses", "--study", files["study"], "--assignments", files["assignments"],
+                    "--out", files["dir"] / "c.csv", "--seed", "99")
+    assert result.exit_code == 0 and (files["dir"] / "c.csv").read_bytes() != a
+
+
+def _bad(files, edit, tmp_name="bad.csv"):
+    frame, _ = res.read_csv_records(simulate(files))
+    frame = edit(frame.copy())
+    path = files["dir"] / tmp_name
+    frame.to_csv(path, index=False)
+    return analyze(files, path, "bad_out")
+
+
+def _assert_clean_error(result, *needles):
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output
+    for needle in needles:
+        assert needle in result.output, result.output
+
+
+def test_missing_answer_columns(files):
+    result = _bad(files, lambda f: f.drop(columns=["Answer.s2_engagement", "Answer.s4_capability"]))
+    _assert_clean_error(result, "missing answer columns", "Answer.s2_engagement", "Answer.s4_capability")
+
+
+def test_missing_standard_columns(files):
+    result = _bad(files, lambda f: f.drop(columns=["WorkerId"]))
+    _assert_clean_error(result, "missing columns ['WorkerId']", "bad.csv:1")
+
+
+def test_answer_outside_the_scale(files):
+    def edit(f):
+        f.loc[3, "Answer.s2_engagement"] = "8"
+        f.loc[7, "Answer.s1_acceptability"] = "4.5"
+        return f
+    result = _bad(files, edit)
+    _assert_clean_error(result, "bad.csv:5: Answer.s2_engagement: expected a whole number from 1 to 7, got '8'",
+                        "bad.csv:9: Answer.s1_acceptability", "'4.5'")
+
+
+def test_participant_unknown_to_the_assignments(files):
+    def edit(f):
+        f.loc[2, "Input.participant_id"] = "M999"
+        return f
+    result = _bad(files, edit)
+    _assert_clean_error(result, "bad.csv:4: Input.participant_id: participant 'M999' is not in the main assignments")
+
+
+def test_results_of_another_design(files):
+    def edit(f):
+        f.loc[0, "Input.video_url_1"] = "https://example.org/stimuli/zzz.mp4"
+        return f
+    _assert_clean_error(_bad(files, edit), "Input.video_url_1", "is not stimulus")
+
+
+def test_bad_options_and_files(files):
+    results_csv = simulate(files)
+    _assert_clean_error(analyze(files, results_csv, "o", "--phase", "final"), "expected pilot or main")
+    _assert_clean_error(analyze(files, files["dir"] / "nope.csv", "o"), "cannot read the file")
+    bad_assign = files["dir"] / "bad_assign.csv"
+    bad_assign.write_text("participant_id,phase,session\nM001,main,1\n")
+    result = invoke("analyze", results_csv, "--study", files["study"], "--assignments", bad_assign,
+                    "--out", files["dir"] / "o")
+    _assert_clean_error(result, "missing columns", "stimulus_id")
+    means = files["dir"] / "means.yaml"
+    means.write_text("main:\n  items:\n    engagement:\n      levels: {N: {mean: 2, sd: 1}}\n")
+    result = invoke("simulate-responses", "--study", files["study"], "--assignments", files["assignments"],
+                    "--means", means, "--out", files["dir"] / "x.csv")
+    _assert_clean_error(result, "means.yaml", "engagement")
