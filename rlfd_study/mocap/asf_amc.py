@@ -6,7 +6,9 @@ first), its per-frame motion ``M`` (the AMC dof values in the bone's ``dof`` ord
 dof applied first; missing dofs are 0) and its local rotation, in world-aligned axes,
 ``L = C M C^-1``. Each bone becomes a node at its *start* carrying ``L``; the next bone's
 node sits at ``length * direction`` from it; a leaf bone ``b`` gets the end node
-``b_end``. The root's rotation uses the ``:root axis`` order and ``orientation`` as its C.
+``b_end``. The root's rotation uses the ``:root axis`` order and ``orientation`` as its C;
+the AMC root translation is taken as absolute (the ``:root position`` field, 0 in CMU
+files, is not added).
 
 Units: lengths are ``value / length_unit * 0.0254`` meters (``:units length 0.45`` ->
 x 0.056444), angles degrees or radians (``angle``; an AMC ``:DEGREES``/``:RADIANS``
