@@ -54,9 +54,39 @@ def test_centimetres_find_the_swing_metres_do_not():
     ratio_cm = cm.sigma[40:, SWING] / cm.sigma[40:, calm].max(axis=1)
     ratio_m = m.sigma[40:, SWING] / m.sigma[40:, calm].max(axis=1)
     assert np.median(ratio_cm) > 50
-    assert np.median(ratio_m) < 2  # flat likelihood: every cloud the same size
+    assert np.median(ratio_m) < 2  # flat likelihood: every cloud about the same size
     assert np.mean(cm.joint[40:] == SWING) > 0.95
-    assert np.mean(m.joint[40:] == SWING) < 0.9
+
+
+def test_cmu_forearm_swing_found_in_centimetres_not_in_metres(cmu_dir):
+    """The issue's measurement: subject 13 gliding at constant velocity (arms hanging),
+    the left forearm starts to swing after 1 s; all 31 joints tracked."""
+    from dataclasses import replace
+
+    from scipy.spatial.transform import Rotation
+
+    from rlfd_study.mocap.load import load_motion
+
+    rest = load_motion(cmu_dir / "13.asf")
+    sk, frames = rest.skeleton, 90
+    t = np.arange(frames) / FPS
+    q = np.tile(rest.rotations[:1], (frames, 1, 1))
+    q[:, sk.bone_nodes["lhumerus"]] = Rotation.from_euler("x", -90, degrees=True).as_quat()
+    q[:, sk.bone_nodes["rhumerus"]] = Rotation.from_euler("x", 90, degrees=True).as_quat()
+    swing = np.where(t >= 1, 50 * np.abs(np.sin(2 * np.pi * (t - 1))), 0) + 10  # degrees, elbow forward
+    q[:, sk.bone_nodes["lradius"]] = Rotation.from_euler("y", -swing[:, None], degrees=True).as_quat()
+    root = rest.root_positions[:1] + np.array([0.8, 0.3, 0.0]) * t[:, None]
+    pos, _ = replace(rest, root_positions=root, rotations=q).forward_kinematics()
+    names = sorted(sk.canonical_points, key=sk.canonical_points.get)
+    assert len(names) == 31
+    points = pos[:, [sk.point_index(n) for n in names]]
+    forearm = [names.index(n) for n in ("lradius", "lwrist", "lhand", "lfingers", "lthumb")]
+    for seed in (0, 1):
+        cm = instant_attention(points, names, seed=seed, length_unit="cm")
+        m = instant_attention(points, names, seed=seed, length_unit="m")
+        assert np.isin(cm.joint[31], forearm)  # the first frame the forearm moves
+        assert np.mean(np.isin(cm.joint[31:], forearm)) > 0.9
+        assert np.mean(np.isin(m.joint[31:], forearm)) < 0.5
 
 
 def test_same_seed_same_trace_other_seed_other_draws():

@@ -133,26 +133,30 @@ class ParticleFilterBank:
         self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
         obs = (first.T * self.scale).astype(np.float32)  # (3, P): coordinates first, so
         p = obs.shape[1]  # the particle axis is the long contiguous one
-        self.x = np.repeat(obs[:, :, None], self.m, axis=2)  # (3, P, M)
+        # Particles are stored as offsets from the last observation, e = x - J_(t-1), so
+        # Eq. 2 becomes  x_t - J_t = e + (Delta_(t-1) - (J_t - J_(t-1))) + noise: the same
+        # arithmetic with one per-joint shift instead of two full passes (and small numbers
+        # in float32). :meth:`particles_world` adds the observation back.
+        self.e = np.zeros((3, p, self.m), dtype=np.float32)
         self.sigma = np.full(p, float(sigma_init))
-        self._prev = obs  # J_{t-1}
-        self._prev2 = obs  # J_{t-2}
+        self._prev = obs  # J_(t-1)
+        self._delta = np.zeros_like(obs)  # Delta_(t-1) = J_(t-1) - J_(t-2); zero at the start
+        self._flat = np.arange(p * self.m)
 
     def step(self, observed: np.ndarray) -> np.ndarray:
         """Advance every filter with this frame's joint positions (P, 3) metres; returns sigma (P,)."""
-        obs = (np.asarray(observed, dtype=float).T * self.scale).astype(np.float32)  # (3, P)
-        _, p, m = self.x.shape
-        delta = self._prev - self._prev2  # Delta_{t-1}
+        obs = (np.asarray(observed, dtype=float).T * self.scale).astype(np.float32)  # J_t, (3, P)
+        _, p, m = self.e.shape
+        step = obs - self._prev  # J_t - J_(t-1)
         spread = (np.sqrt(self.sigma) if self.noise == "variance" else self.sigma).astype(np.float32)
-        x = _normal(self.rng, (3, p, m))
-        x *= spread[None, :, None]
-        x += self.x
-        x += delta[:, :, None]  # Eq. 2: x_t = x_{t-1} + Delta_{t-1} + N(0, sigma I)
-        err = x - obs[:, :, None]
-        np.square(err, out=err)
-        d2 = err[0]
-        d2 += err[1]
-        d2 += err[2]  # |x - J_t|^2, (P, M)
+        err = _normal(self.rng, (3, p, m))
+        err *= spread[None, :, None]  # N(0, sigma I)
+        err += self.e
+        err += (self._delta - step)[:, :, None]  # = x_t - J_t with x_t from Eq. 2
+        sq = np.square(err)
+        d2 = sq[0]
+        d2 += sq[1]
+        d2 += sq[2]  # |x_t - J_t|^2, (P, M)
         if self.measure == "predicted":
             self.sigma = self.alpha * d2.mean(axis=1, dtype=np.float64)
         # Eq. 3 (eta is the normaliser; shifting by the minimum keeps exp finite).
@@ -160,27 +164,26 @@ class ParticleFilterBank:
         w *= np.float32(-2.0)
         np.exp(w, out=w)
         cdf = np.cumsum(w, axis=1)
-        cdf *= (m / cdf[:, -1:])  # scaled to [0, M]
-        # Systematic resampling: pointers (u0 + k) / M, k = 0..M-1; particle i is copied
-        # #{k : (u0 + k) / M <= cdf_i} - #{k : (u0 + k) / M <= cdf_(i-1)} times.
-        u0 = self.rng.random((p, 1))
-        cdf -= u0.astype(np.float32)
-        below = np.floor(cdf).astype(np.int64)
+        cdf *= m / cdf[:, -1:]  # scaled to [0, M]
+        # Systematic resampling: pointers u0 + k, k = 0..M-1 on that scale; particle i is
+        # copied (#pointers <= cdf_i) - (#pointers <= cdf_(i-1)) times.
+        cdf -= self.rng.random((p, 1), dtype=np.float32)
+        below = np.floor(cdf, out=cdf).astype(np.intp)
         below += 1
-        np.clip(below, 0, m, out=below)
         below[:, -1] = m
-        counts = np.diff(below, axis=1, prepend=0).ravel()
-        idx = np.repeat(np.arange(p * m), counts)
-        self.x = np.take(x.reshape(3, p * m), idx, axis=1).reshape(3, p, m)
-        if self.measure == "resampled":
-            d2 = np.take(d2.ravel(), idx).reshape(p, m)  # the survivors' own errors
-            self.sigma = self.alpha * d2.mean(axis=1, dtype=np.float64)  # Eq. 4
-        self._prev2, self._prev = self._prev, obs
+        counts = np.empty_like(below)
+        counts[:, 0] = below[:, 0]
+        np.subtract(below[:, 1:], below[:, :-1], out=counts[:, 1:])
+        idx = np.repeat(self._flat, counts.ravel())
+        self.e = np.take(err.reshape(3, p * m), idx, axis=1).reshape(3, p, m)
+        if self.measure == "resampled":  # Eq. 4 over the resampled cloud: copies x error
+            self.sigma = self.alpha / m * np.einsum("pm,pm->p", counts.astype(np.float64), d2.astype(np.float64))
+        self._delta, self._prev = step, obs
         return self.sigma
 
     def particles_world(self) -> np.ndarray:
         """Current particles (P, M, 3) in metres."""
-        return np.moveaxis(self.x, 0, -1) / np.float32(self.scale)
+        return np.moveaxis(self.e + self._prev[:, :, None], 0, -1) / np.float32(self.scale)
 
 
 def instant_attention(

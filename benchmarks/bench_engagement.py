@@ -1,0 +1,88 @@
+"""Per-frame cost of the engagement cues on a real CMU clip, against the 30 fps frame budget.
+
+Attention: the particle-filter bank over all 31 CMU joints with M = 500 particles.
+Imitation: Algorithm 2 and the direction method per frame, including the instructor's
+forward kinematics they need (one pass over the clip), the correspondence and the
+alignment, the delay, clamping and rate limiting. Also prints the imitation fidelity of
+both methods (mean angle between the instructor's and Pepper's upper-arm / forearm).
+
+    python benchmarks/bench_engagement.py [CLIP.amc|.bvh] [--asf SKELETON] [--seconds S] [--repeat N]
+
+Run it on an otherwise idle core (``taskset -c 0`` on Linux) for figures worth reporting.
+Target: attention + imitation under 1 % of the 33.3 ms frame budget.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+BUDGET_US = 1e6 / 30.0
+HERE = Path(__file__).resolve().parent
+DEFAULT_CLIP = Path(os.environ.get("RLFD_MOCAP_DIR", HERE.parent.parent / "shared" / "mocap" / "cmu")) / "13_17.amc"
+
+
+def best_of(repeat: int, fn) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("clip", nargs="?", default=str(DEFAULT_CLIP))
+    ap.add_argument("--asf", default=None)
+    ap.add_argument("--seconds", type=float, default=20.0, help="length of clip to time (default 20 s)")
+    ap.add_argument("--repeat", type=int, default=3, help="best of N runs (default 3)")
+    ap.add_argument("--particles", type=int, default=500)
+    args = ap.parse_args()
+
+    from rlfd_study.engagement import imitation as imit
+    from rlfd_study.engagement.attention import instant_attention
+    from rlfd_study.engagement.modes import default_tracked
+    from rlfd_study.mocap.load import load_motion
+
+    motion = load_motion(args.clip, args.asf).clip_seconds(0, args.seconds).resample(30.0)
+    n = motion.n_frames
+    names = default_tracked(motion)
+    pos, _ = motion.forward_kinematics()
+    idx = [motion.skeleton.point_index(j) for j in names]
+    points = pos[:, idx]
+    print(f"clip {Path(args.clip).name}: {n} frames at 30 fps ({n / 30:.1f} s), {len(names)} tracked joints, "
+          f"M = {args.particles}")
+
+    t_att = best_of(args.repeat, lambda: instant_attention(points, names, particles=args.particles, seed=0)) / n * 1e6
+    results = {"attention": t_att}
+    fid = {}
+    for method in imit.METHODS:
+        def run(method=method):
+            human = imit.HumanPose.of(motion)
+            q = imit.imitate(motion, delay_s=1.0, fps=30.0, method=method, human=human)
+            return q, human
+        results[f"imitation ({method})"] = best_of(args.repeat, run) / n * 1e6
+        q, human = run()
+        fid[method] = imit.fidelity(q, human, imit.delay_frames(1.0, 30.0))
+
+    for key, us in results.items():
+        print(f"{key:28s} {us:8.1f} us/frame  {100 * us / BUDGET_US:6.2f} % of the 33.3 ms budget")
+    total = t_att + results["imitation (algorithm2)"]
+    verdict = "within" if total < 0.01 * BUDGET_US else "OVER"
+    print(f"{'attention + imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)")
+    print("imitation fidelity at a 1 s delay (mean angle, degrees; lower is closer):")
+    for method, f in fid.items():
+        print(f"  {method:12s} upper arm {f['upper_arm']:5.1f}  forearm {f['forearm']:5.1f}  mean {f['mean']:5.1f}")
+    trace = instant_attention(points, names, particles=args.particles, seed=0)
+    share = sorted(trace.share().items(), key=lambda kv: -kv[1])[:5]
+    print(f"attention: {trace.switches} switches in {n} frames; most attended: "
+          + ", ".join(f"{k} {v:.0%}" for k, v in share))
+
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()
