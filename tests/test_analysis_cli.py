@@ -103,7 +103,7 @@ def test_pilot_end_to_end(files):
     assert result.exit_code == 0, result.output
     out = files["dir"] / "pilot_report"
     assert "F(2, 58) = " in (out / "report.md").read_text()
-    assert "1.0 s" in (out / "report.md").read_text()
+    assert "1.0 s delay is rated significantly higher than 0.5 s delay" in (out / "report.md").read_text()
     post = pd.read_csv(out / "posthoc.csv")
     assert list(post.columns)[:3] == ["measure", "delay_s_a", "delay_s_b"]
     assert pd.read_csv(out / "descriptives.csv")["delay_s"].tolist() == [0.5, 1.0, 2.0]
@@ -185,3 +185,36 @@ def test_bad_options_and_files(files):
     result = invoke("simulate-responses", "--study", files["study"], "--assignments", files["assignments"],
                     "--means", means, "--out", files["dir"] / "x.csv")
     _assert_clean_error(result, "means.yaml", "engagement")
+
+
+def test_reader_never_crashes_on_odd_cells(files):
+    """Whatever lands in an answer or time cell: a Results or an InputError, nothing else."""
+    from hypothesis import HealthCheck, given, settings, strategies as st
+
+    from rlfd_study.errors import InputError
+    from rlfd_study.study.config import load_study
+
+    cfg = load_study(files["study"])
+    assignments = res.read_assignments(files["assignments"])
+    frame, _ = res.read_csv_records(simulate(files, "pilot", "pilot.csv"))
+    path = files["dir"] / "odd.csv"
+    cells = st.one_of(st.text(max_size=12), st.sampled_from(["7", "0", "-1", "3.0", "1e400", "nan", "{}", " 4 "]))
+
+    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(answer=cells, submit=st.one_of(st.text(max_size=30), st.just("Mon Mar 04 09:12:00 PST 2024")))
+    def check(answer, submit):
+        odd = frame.copy()
+        odd.loc[1, "Answer.s2_learning"] = answer
+        odd.loc[2, "SubmitTime"] = submit
+        odd.to_csv(path, index=False)
+        try:
+            loaded = res.load_results(path, cfg, assignments, "pilot")
+        except InputError as exc:
+            assert exc.file == str(path) and exc.line in (3, 4)
+            return
+        r = loaded.ratings
+        rating = r.loc[(r["session"] == 2) & (r["AssignmentId"] == odd.loc[1, "AssignmentId"]), "rating"]
+        assert len(rating) == 1
+        assert rating.isna().all() or rating.isin(range(1, 8)).all()
+
+    check()

@@ -60,7 +60,8 @@ def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Pat
     }
     figures = report.write_figures(out, results, ratings, desc)
     text = report.markdown_report(results, cfg, excluded, kept, anova, desc, post, figures,
-                                  paper=paper_means(), manipulation_checks=qc.manipulation_checks)
+                                  paper=paper_means(), manipulation_checks=qc.manipulation_checks,
+                                  ratings=ratings)
     files["report"] = write_text(out / "report.md", text)
     return {"phase": results.phase, "n": len(kept), "excluded": excluded["AssignmentId"].nunique(),
             "anova": anova, "files": files, "figures": figures}

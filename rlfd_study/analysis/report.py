@@ -71,10 +71,10 @@ def fmt_m_sd(mean: float, sd: float) -> str:
 
 
 def level_label(factor: str, level) -> str:
-    """``A-mode`` for a mode, ``1.0 s`` for a delay."""
+    """``A-mode`` for a mode, ``1.0 s delay`` for a delay."""
     if factor == "mode":
         return f"{level}-mode"
-    return f"{float(level):.1f} s"
+    return f"{float(level):.1f} s delay"
 
 
 def _desc_map(desc: pd.DataFrame, factor: str, measure: str) -> dict:
@@ -174,10 +174,22 @@ def manipulation_text(results: Results, anova: pd.DataFrame, desc: pd.DataFrame,
     return [f"{head} ({'; '.join(tests)}). " + " ".join(claims)]
 
 
+def agreement_text(ratings: pd.DataFrame, factor: str, measure: str, levels: list) -> str:
+    """Share of 6 and 7 ratings per level (the paper: "70% agree and strongly agree")."""
+    r = ratings[ratings["measure"] == measure]
+    parts = []
+    for lv in levels:
+        values = r.loc[r[factor] == lv, "rating"]
+        if len(values):
+            parts.append(f"{level_label(factor, lv)} {100 * float((values >= 6).mean()):.0f}%")
+    return "Agree or strongly agree (6 or 7): " + ", ".join(parts) + "."
+
+
 def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[str], anova: pd.DataFrame,
                     desc: pd.DataFrame, post: pd.DataFrame, figures: dict[str, list[str]],
-                    paper: dict | None = None, manipulation_checks: bool = False) -> str:
-    """The whole report.md as text."""
+                    paper: dict | None = None, manipulation_checks: bool = False,
+                    ratings: pd.DataFrame | None = None) -> str:
+    """The whole report.md as text (``ratings``: the analysed ratings, for agreement shares)."""
     factor, levels = results.factor, results.levels
     resp = results.responses
     kept_resp = resp[resp["AssignmentId"].isin(kept)]
@@ -238,6 +250,8 @@ def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[st
         verdict = "a significant" if row["p"] < ALPHA else "no significant"
         out.append(f"There is {verdict} difference between the {by}s: repeated measures ANOVA, "
                    f"{fmt_anova(row)}. {_levels_text(factor, levels, d)}.")
+        if ratings is not None:
+            out += ["", agreement_text(ratings, factor, measure, levels)]
         sph = _sphericity_text(row)
         if sph:
             out += ["", sph]
@@ -260,14 +274,18 @@ def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[st
                 if key is None or lv not in d:
                     continue
                 ref = spec["levels"][key]
-                mark = " (assumed)" if "assumed" in ref else ""
+                mark = " *assumed*" if "assumed" in ref else ""
                 rows.append(f"| {row['measure']} | {level_label(factor, lv)} | {ref['mean']:.2f} ({ref['sd']:.2f}){mark} "
                             f"| {d[lv][0]:.2f} ({d[lv][1]:.2f}) |")
             if "F" in spec:
+                implied = spec["F"] * row["df1"] / (spec["F"] * row["df1"] + row["df2"])
                 rows.append(f"| {row['measure']} | F, η² | {spec['F']:.2f}, {_num(spec.get('eta2', math.nan))} "
-                            f"| {row['F']:.2f}, {_num(row['eta2'])} |")
+                            f"(partial η² implied by its F: {_num(implied)}) | {row['F']:.2f}, {_num(row['eta2'])} |")
         if rows:
             out += ["## Compared with the paper's reported values", "",
+                    "Values marked *assumed* are not reported in the paper (see "
+                    "`rlfd_study/analysis/paper_means.py`). The paper's η² values are larger than the "
+                    "partial η² its own F and df imply (F·df1 / (F·df1 + df2)); compare F rather than η².", "",
                     "| measure | level | paper M (SD) | here M (SD) |", "|---|---|---|---|", *rows, ""]
 
     out += ["## Files", "",

@@ -9,7 +9,9 @@ Effect size: **partial** eta squared, ``SS_effect / (SS_effect + SS_error)``, ev
 (``eta2_kind == "partial"``). It is what SPSS prints as "partial eta squared" for a
 within-subject factor, the statistic the paper's eta squared is closest to, and it can be
 recomputed from F and the degrees of freedom alone (``F df1 / (F df1 + df2)``), so a
-reader can check a reported value.
+reader can check a reported value. (Generalized eta squared, ``SS_effect / (SS_effect +
+SS_subject + SS_error)`` in a one-way within design, is pingouin's default; it is smaller
+and not recoverable from F.)
 """
 from __future__ import annotations
 
