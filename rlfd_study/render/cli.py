@@ -1,0 +1,84 @@
+"""``rlfd-study render-one``: one study condition to one MP4, with a progress bar.
+
+MuJoCo and PyAV are imported inside the command, after :mod:`rlfd_study.render.gl` has
+chosen the GL backend. SIGTERM is turned into KeyboardInterrupt so a killed render cleans
+up its temporary file; nothing ever appears under ``--out`` until the video is complete.
+"""
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from rlfd_study.cliutil import App, parse_size
+from rlfd_study.errors import InputError
+
+app = App(help="Render stimuli.")
+
+_MODES = ("N", "A", "I", "AI")
+_PRESETS = ("staged", "side", "front", "over_shoulder")
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+@app.command("render-one")
+def render_one(
+    study: Path = typer.Argument(..., help="study YAML"),
+    skill: str = typer.Option(..., "--skill", help="a skill defined in the study"),
+    mode: str = typer.Option(..., "--mode", help="N, A, I or AI"),
+    out: Path = typer.Option(..., "--out", help="the MP4 to write (poster, contact sheet and scene beside it)"),
+    delay: Optional[float] = typer.Option(None, "--delay", help="imitation delay in seconds (default: main.delay)"),
+    camera: Optional[str] = typer.Option(None, "--camera", help="staged, side, front or over_shoulder (default: render.camera)"),
+    size: Optional[str] = typer.Option(None, "--size", help="WIDTHxHEIGHT, both even (default: render.width x height)"),
+    seconds: Optional[float] = typer.Option(None, "--seconds", help="cut the stimulus to this length"),
+    debug_overlay: bool = typer.Option(False, "--debug-overlay", help="draw particle clouds, attention point and gaze ray"),
+    seed: Optional[int] = typer.Option(None, "--seed", help="random seed (default: the study seed)"),
+) -> None:
+    """Render one condition (skill x mode x delay) of a study to a browser-playable MP4."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from rlfd_study.study.config import load_study
+
+    if mode not in _MODES:
+        raise InputError(f"expected one of {', '.join(_MODES)}, got {mode!r}", field="--mode")
+    if camera is not None and camera not in _PRESETS:
+        raise InputError(f"expected one of {', '.join(_PRESETS)}, got {camera!r}", field="--camera")
+    if out.suffix.lower() != ".mp4":
+        raise InputError(f"the output must be an .mp4 file, got {out}", field="--out")
+    if not out.parent.resolve().is_dir():
+        raise InputError("the output directory does not exist", file=out.parent, field="--out")
+    wh = parse_size(size) if size is not None else None
+    cfg = load_study(study)
+    if delay is None:
+        delay = cfg.main.delay if cfg.main is not None else 0.0
+
+    from rlfd_study.render.pipeline import render_stimulus
+
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    start = time.perf_counter()
+    try:
+        with Progress(
+            TextColumn(f"[bold]{out.name}"), BarColumn(), MofNCompleteColumn(), TextColumn("frames"),
+            TimeRemainingColumn(), transient=False,
+        ) as bar:
+            task = bar.add_task("render", total=None)
+
+            def progress(done: int, total: int) -> None:
+                bar.update(task, completed=done, total=total)
+
+            info = render_stimulus(
+                cfg, skill, mode, float(delay), out, camera=camera, size=wh, seconds=seconds,
+                debug_overlay=debug_overlay, seed=seed, progress=progress,
+            )
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    elapsed = time.perf_counter() - start
+    typer.echo(
+        f"wrote {info.path}: {info.frames} frames, {info.width}x{info.height} at {info.fps:g} fps "
+        f"({info.duration_s:.2f} s of video) in {elapsed:.1f} s = {info.frames / elapsed:.1f} frames per second"
+    )

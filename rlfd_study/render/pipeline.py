@@ -1,0 +1,302 @@
+"""One study condition to one MP4: motion -> robot trajectory -> qpos -> frames -> H.264.
+
+:func:`render_stimulus` is the study-level entry (a config, a skill, a mode, a delay);
+:func:`render_clip` does the same from a :class:`Motion` and a ``RobotTrajectory`` directly
+(tests and the benchmark use it without a study). Frames come from MuJoCo's off-screen
+renderer in the main thread while :class:`VideoWriter` encodes on its own thread. The
+same inputs give the same frames: nothing here draws random numbers.
+
+Beside ``X.mp4`` it writes ``X.scene.xml`` (the composed MJCF with its camera),
+``X.poster.png`` and ``X.sheet.png``, only once the video is complete.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from rlfd_study.errors import InputError
+from rlfd_study.render.cameras import PRESETS, CameraView, camera_view, fit_view
+from rlfd_study.render.gl import import_mujoco, make_renderer
+from rlfd_study.render.scene import Scene, actor_points, add_debug_overlay, build_scene, write_scene
+from rlfd_study.render.sheets import sheet_indices, write_contact_sheet, write_poster
+from rlfd_study.render.video import VideoWriter
+
+Progress = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class VideoInfo:
+    """What was written (the manifest's columns come from here)."""
+
+    path: Path
+    frames: int
+    fps: float
+    width: int
+    height: int
+    duration_s: float
+    sha256: str
+    bytes: int
+    scene_xml: Path
+    poster: Path
+    contact_sheet: Path
+
+
+@dataclass(frozen=True)
+class Actors:
+    """The two MJCF models and how to pose them (built from the MoCap and Pepper layers).
+
+    ``instructor_xml`` and ``robot_xml``: standalone MJCF (text or path) without name
+    prefixes; ``instructor_qpos``: (T, nq_instructor) per frame; ``robot_addresses(model,
+    prefix)``: the 15 qpos addresses of ``JOINT_NAMES``; the robot's base stands at
+    ``robot_pos`` with ``robot_quat`` (w, x, y, z), default ``(d, 0, 0)`` facing -x.
+    """
+
+    instructor_xml: str
+    instructor_qpos: np.ndarray
+    robot_xml: str | os.PathLike[str]
+    robot_addresses: Callable[[Any, str], Any]
+    robot_pos: tuple[float, float, float] | None = None
+    robot_quat: tuple[float, float, float, float] | None = None
+    gaze_site: str = "gaze"
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def default_actors(motion: Any, distance_m: float) -> Actors:
+    """Actors from the package's own layers: the instructor generated from the motion's
+    skeleton (:mod:`rlfd_study.render.instructor`) and ``robots/pepper.xml``."""
+    from rlfd_study.render.instructor import instructor_qpos, instructor_xml
+    from rlfd_study.robot import pepper
+
+    inst = instructor_xml(motion.skeleton, prefix="")
+    pos, quat = _base_pose(pepper.base_pose(distance_m))
+    return Actors(
+        instructor_xml=inst.standalone(stage=False),
+        instructor_qpos=np.asarray(instructor_qpos(motion), dtype=float),
+        robot_xml=str(pepper.PEPPER_XML),
+        robot_addresses=pepper.qpos_addresses,
+        robot_pos=pos, robot_quat=quat,
+        gaze_site=pepper.GAZE_SITE,
+    )
+
+
+def _base_pose(pose: Any) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    """``pepper.base_pose(d)`` (position, yaw about z) as (pos, quat w x y z)."""
+    yaw = float(pose.yaw)
+    quat = (float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2)))
+    return tuple(float(v) for v in pose.pos), quat  # type: ignore[return-value]
+
+
+def output_paths(out: Path) -> tuple[Path, Path, Path]:
+    """``X.mp4`` -> (``X.scene.xml``, ``X.poster.png``, ``X.sheet.png``)."""
+    stem = out.with_suffix("")
+    return Path(f"{stem}.scene.xml"), Path(f"{stem}.poster.png"), Path(f"{stem}.sheet.png")
+
+
+def _envelope_poses() -> np.ndarray:
+    """Pepper poses spanning its arm reach (at rest, arms forward-up, arms out): the fit
+    uses these, never the trajectory, so every mode of a skill gets the same camera."""
+    from rlfd_study.robot.joints import JOINT_INDEX, STAND_INIT
+
+    up = STAND_INIT.copy()
+    up[[JOINT_INDEX["LShoulderPitch"], JOINT_INDEX["RShoulderPitch"]]] = -1.2
+    out = STAND_INIT.copy()
+    out[JOINT_INDEX["LShoulderPitch"]] = out[JOINT_INDEX["RShoulderPitch"]] = 0.0
+    out[JOINT_INDEX["LShoulderRoll"]], out[JOINT_INDEX["RShoulderRoll"]] = 1.3, -1.3
+    return np.stack([STAND_INIT, up, out])
+
+
+def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, distance_m: float) -> Scene:
+    """The scene for these actors. A preset camera is fitted (moved back along its line of
+    sight) so the instructor over the whole clip and Pepper at full arm reach stay whole
+    in the frame; it depends on the motion only, so all modes of a skill share it."""
+    view = camera if isinstance(camera, CameraView) else camera_view(camera, distance_m)
+
+    def build(v: CameraView) -> Scene:
+        return build_scene(
+            actors.instructor_xml, actors.robot_xml, robot_addresses=actors.robot_addresses, camera=v,
+            width=width, height=height, distance_m=distance_m, robot_pos=actors.robot_pos,
+            robot_quat=actors.robot_quat, gaze_site=actors.gaze_site,
+        )
+
+    scene = build(view)
+    if view.name not in PRESETS:
+        return scene
+    inst = np.asarray(actors.instructor_qpos, dtype=float)
+    inst = inst[:: max(1, len(inst) // 120)]
+    poses = _envelope_poses()
+    robot = SimpleNamespace(angles=poses[np.arange(len(inst)) % len(poses)])
+    qpos = frame_qpos(scene, replace(actors, instructor_qpos=inst), robot)
+    if len(inst) < len(poses):  # every envelope pose at least once
+        qpos = np.concatenate([qpos, frame_qpos(scene, replace(actors, instructor_qpos=inst[[0] * len(poses)]),
+                                                SimpleNamespace(angles=poses))])
+    fitted = fit_view(view, actor_points(scene, qpos), width, height)
+    return scene if fitted == view else build(fitted)
+
+
+def frame_qpos(scene: Scene, actors: Actors, trajectory: Any) -> np.ndarray:
+    """Every frame's full ``qpos`` (T, nq): instructor block from the motion, Pepper's
+    15 joints from the trajectory, everything else at the model's rest pose."""
+    angles = np.asarray(trajectory.angles, dtype=float)
+    inst = np.asarray(actors.instructor_qpos, dtype=float)
+    n = min(len(angles), len(inst))
+    if len(angles) != len(inst):
+        raise ValueError(f"robot trajectory has {len(angles)} frames but the motion has {len(inst)}")
+    block = scene.instructor_qpos
+    if inst.shape[1] != block.stop - block.start:
+        raise ValueError(f"instructor qpos has {inst.shape[1]} columns; the scene's instructor has {block.stop - block.start}")
+    qpos = np.repeat(scene.model.qpos0[None, :], n, axis=0)
+    qpos[:, block] = inst[:n]
+    valid = scene.robot_qpos >= 0
+    qpos[:, scene.robot_qpos[valid]] = angles[:n, valid]
+    return qpos
+
+
+def render_frames(
+    scene: Scene,
+    qpos: np.ndarray,
+    *,
+    width: int,
+    height: int,
+    trajectory: Any = None,
+    debug_overlay: bool = False,
+) -> Iterator[np.ndarray]:
+    """Yield one (height, width, 3) uint8 frame per row of ``qpos`` (a new array each)."""
+    mujoco = import_mujoco()
+    model = scene.model
+    data = mujoco.MjData(model)
+    cam = scene.camera_id
+    particles = getattr(trajectory, "particles", None) if debug_overlay else None
+    targets = np.asarray(trajectory.attention_point, float) if debug_overlay and trajectory is not None else None
+    renderer = make_renderer(model, width, height)
+    try:
+        for t in range(qpos.shape[0]):
+            data.qpos[:] = qpos[t]
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_camlight(model, data)
+            renderer.update_scene(data, camera=cam)
+            if debug_overlay and targets is not None:
+                head = data.site_xpos[scene.gaze_site].copy() if scene.gaze_site >= 0 else None
+                add_debug_overlay(
+                    renderer.scene, particles=None if particles is None else np.asarray(particles[t]),
+                    attention_point=targets[t], head_pos=head,
+                )
+            yield renderer.render()
+    finally:
+        renderer.close()
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with path.open("rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def render_clip(
+    motion: Any,
+    trajectory: Any,
+    out: str | os.PathLike[str],
+    *,
+    camera: Any = "staged",
+    width: int = 1280,
+    height: int = 720,
+    fps: float | None = None,
+    crf: int = 20,
+    distance_m: float = 2.0,
+    debug_overlay: bool = False,
+    progress: Progress | None = None,
+    actors: Actors | None = None,
+    preset: str = "faster",
+) -> VideoInfo:
+    """Render ``motion`` (instructor) and ``trajectory`` (Pepper) to ``out`` (an .mp4).
+
+    ``motion`` is at the render rate (``fps`` defaults to ``motion.fps``). ``actors``
+    defaults to :func:`default_actors`. Returns the :class:`VideoInfo` of the written file.
+    """
+    out = Path(out)
+    fps = float(motion.fps if fps is None else fps)
+    if abs(fps - float(motion.fps)) > 1e-6:
+        raise ValueError(f"the motion is at {motion.fps} fps but the video at {fps}: resample it first")
+    actors = actors or default_actors(motion, distance_m)
+    scene = stimulus_scene(actors, camera, width=width, height=height, distance_m=distance_m)
+    qpos = frame_qpos(scene, actors, trajectory)
+    total = qpos.shape[0]
+    keep = set(int(i) for i in sheet_indices(total))
+    kept: dict[int, np.ndarray] = {}
+    with VideoWriter(out, width, height, fps, crf=crf, preset=preset) as writer:
+        for t, frame in enumerate(render_frames(scene, qpos, width=width, height=height,
+                                                trajectory=trajectory, debug_overlay=debug_overlay)):
+            writer.write(frame)  # the renderer returns a fresh array per frame: no copy needed
+            if t in keep:
+                kept[t] = frame
+            if progress is not None:
+                progress(t + 1, total)
+    scene_path, poster_path, sheet_path = output_paths(out)
+    write_scene(scene, scene_path)
+    write_poster(kept[0], poster_path)
+    order = sorted(kept)
+    write_contact_sheet([kept[i] for i in order], [i / fps for i in order], sheet_path)
+    return VideoInfo(
+        path=out, frames=writer.frames, fps=fps, width=width, height=height,
+        duration_s=writer.frames / fps, sha256=_sha256(out), bytes=out.stat().st_size,
+        scene_xml=scene_path, poster=poster_path, contact_sheet=sheet_path,
+    )
+
+
+def render_stimulus(
+    cfg: Any,
+    skill: str,
+    mode: str,
+    delay_s: float,
+    out: str | os.PathLike[str],
+    *,
+    camera: Any = None,
+    size: tuple[int, int] | None = None,
+    seconds: float | None = None,
+    debug_overlay: bool = False,
+    seed: int | None = None,
+    progress: Progress | None = None,
+) -> VideoInfo:
+    """Render one study condition (``skill`` in ``mode`` with ``delay_s``) to ``out``.
+
+    ``camera``, ``size``, ``seconds`` override ``cfg.render``; ``seed`` defaults to the
+    study seed. The clip comes from :func:`rlfd_study.study.skills.skill_motion` and the
+    robot's behaviour from :func:`rlfd_study.engagement.modes.robot_trajectory`.
+    """
+    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.study.config import MODES
+    from rlfd_study.study.skills import skill_motion
+
+    if skill not in cfg.skills:
+        raise InputError(f"unknown skill {skill!r}; the study defines: {', '.join(cfg.skills)}", field="skill")
+    if mode not in MODES:
+        raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
+    if delay_s < 0:
+        raise InputError(f"the delay must be zero or positive, got {delay_s}", field="delay")
+    r = cfg.render
+    width, height = size if size is not None else (r.width, r.height)
+    if width <= 0 or height <= 0 or width % 2 or height % 2:
+        raise InputError(f"width and height must be positive even numbers, got {width}x{height}", field="size")
+    seconds = r.seconds if seconds is None else seconds
+    motion = skill_motion(cfg, skill)
+    if seconds is not None:
+        if seconds <= 0:
+            raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
+        motion = motion.clip_seconds(0.0, float(seconds))
+    trajectory = robot_trajectory(
+        motion, mode, delay_s=float(delay_s), fps=float(r.fps), engagement=cfg.engagement,
+        tracked=list(cfg.skills[skill].tracked), seed=int(cfg.seed if seed is None else seed),
+        distance_m=float(r.distance_m), keep_particles=bool(debug_overlay or r.debug_overlay),
+    )
+    return render_clip(
+        motion, trajectory, out, camera=r.camera if camera is None else camera, width=width, height=height,
+        fps=float(r.fps), crf=r.crf, distance_m=float(r.distance_m),
+        debug_overlay=bool(debug_overlay or r.debug_overlay), progress=progress,
+    )

@@ -1,0 +1,275 @@
+"""The stimulus scene: instructor and Pepper facing each other in a neutral studio.
+
+:func:`build_scene` composes one MJCF with ``mujoco.MjSpec``: a floor fading into a plain
+backdrop, a soft key light with shadows plus a fill light, the stimulus camera, the
+instructor attached at the origin (facing +x) and Pepper at ``(d, 0, 0)`` facing -x. The
+composed model is self-contained (asset files made absolute), so :func:`write_scene`
+gives a file MuJoCo's own viewer opens (``python -m mujoco.viewer --mjcf X.scene.xml``).
+
+:func:`add_debug_overlay` draws the attention filter's particle clouds, the attention point
+and the gaze ray as user geoms in the renderer's ``MjvScene`` (nothing in the model), so
+the same scene serves stimuli (no overlay) and debugging (paper Fig. joint-cloud).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rlfd_study.errors import InputError
+from rlfd_study.render.cameras import CAMERA_NAME, CameraView
+from rlfd_study.render.gl import import_mujoco
+
+INSTRUCTOR_PREFIX = "instructor/"
+ROBOT_PREFIX = "pepper/"
+#: at most this many particles per tracked joint are drawn by the debug overlay
+MAX_PARTICLES_DRAWN = 40
+
+_STAGE = """<mujoco model="rlfd-study stimulus">
+  <compiler angle="radian"/>
+  <option timestep="0.01"/>
+  <statistic center="{cx} 0 0.9" extent="3"/>
+  <visual>
+    <global offwidth="{width}" offheight="{height}" fovy="{fovy}"/>
+    <quality shadowsize="2048" offsamples="{samples}"/>
+    <headlight ambient="0.34 0.34 0.35" diffuse="0.16 0.16 0.16" specular="0 0 0"/>
+    <map znear="0.02" zfar="40" shadowclip="1.2" haze="0.3" fogstart="7" fogend="22"/>
+    <rgba haze="0.80 0.81 0.83 1" fog="0.80 0.81 0.83 1"/>
+  </visual>
+  <asset>
+    <texture name="backdrop" type="skybox" builtin="gradient" rgb1="0.87 0.88 0.90" rgb2="0.74 0.75 0.77" width="256" height="256"/>
+    <texture name="floor" type="2d" builtin="checker" rgb1="0.70 0.705 0.71" rgb2="0.675 0.68 0.685" width="256" height="256"/>
+    <material name="floor" texture="floor" texuniform="true" texrepeat="0.5 0.5" specular="0.1"/>
+  </asset>
+  <worldbody>
+    <light name="key" pos="{kx} -3.5 5.5" dir="1.0 3.5 -5.5" directional="true" castshadow="true"
+           diffuse="0.60 0.59 0.56" specular="0.12 0.12 0.12"/>
+    <light name="fill" pos="{fx} 3.0 3.0" dir="-0.5 -3.0 -2.0" directional="true" castshadow="false"
+           diffuse="0.24 0.25 0.27" specular="0 0 0"/>
+    <geom name="floor" type="plane" size="30 30 0.1" material="floor" contype="0" conaffinity="0"/>
+    <camera name="{camera}" pos="{cam_pos}" xyaxes="{cam_xyaxes}" fovy="{fovy}"/>
+  </worldbody>
+</mujoco>
+"""
+
+
+@dataclass
+class Scene:
+    """A compiled stimulus scene and where each actor's joints sit in ``qpos``."""
+
+    model: Any  # mujoco.MjModel
+    xml: str  # the self-contained MJCF (what write_scene writes)
+    camera: CameraView
+    instructor_qpos: slice  # the block instructor_qpos(motion) fills
+    robot_qpos: np.ndarray  # (15,) qpos address per JOINT_NAMES entry
+    robot_qpos0: np.ndarray  # the robot's qpos block at rest (frames copy it before setting joints)
+    gaze_site: int  # site id of Pepper's gaze frame (gaze ray origin), -1 if the model has none
+    distance_m: float
+
+    @property
+    def camera_id(self) -> int:
+        mujoco = import_mujoco()
+        return int(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA_NAME))
+
+
+def _f(values: Any) -> str:
+    return " ".join(f"{float(v):.6g}" for v in np.ravel(values))
+
+
+def _absolute_files(spec: Any, base_dir: Path) -> None:
+    """Make every asset file path absolute so the composed MJCF loads from anywhere."""
+    for group in (spec.meshes, spec.textures, spec.hfields, spec.skins):
+        for asset in group:
+            file = getattr(asset, "file", "")
+            if not file:
+                continue
+            sub = spec.meshdir if group is spec.meshes else spec.texturedir if group is spec.textures else ""
+            path = Path(file)
+            if not path.is_absolute():
+                path = (base_dir / (sub or "") / path).resolve()
+            asset.file = str(path)
+    spec.meshdir = ""
+    spec.texturedir = ""
+
+
+def _load_spec(source: str | os.PathLike[str], what: str) -> tuple[Any, Path]:
+    """An MjSpec from MJCF text or a file path, and the directory its assets resolve from."""
+    mujoco = import_mujoco()
+    text = str(source)
+    try:
+        if text.lstrip().startswith("<"):
+            return mujoco.MjSpec.from_string(text), Path.cwd()
+        path = Path(text)
+        return mujoco.MjSpec.from_file(str(path)), path.resolve().parent
+    except Exception as exc:  # noqa: BLE001 - MuJoCo's parser errors are ValueError or mujoco.FatalError
+        raise InputError(f"cannot load the {what} MJCF: {exc}", file=None if text.lstrip().startswith("<") else text) from None
+
+
+def _joint_block(model: Any, prefix: str) -> slice:
+    """The contiguous qpos block of all joints whose names start with ``prefix``."""
+    mujoco = import_mujoco()
+    addrs = []
+    for j in range(model.njnt):
+        if model.joint(j).name.startswith(prefix):
+            size = {0: 7, 1: 4}.get(int(model.jnt_type[j]), 1)  # free, ball, slide/hinge
+            addrs.append((int(model.jnt_qposadr[j]), size))
+    if not addrs:
+        return slice(0, 0)
+    addrs.sort()
+    start, stop = addrs[0][0], addrs[-1][0] + addrs[-1][1]
+    if stop - start != sum(s for _, s in addrs):
+        raise ValueError(f"joints with prefix {prefix!r} are not contiguous in qpos")
+    del mujoco
+    return slice(start, stop)
+
+
+def build_scene(
+    instructor: str | os.PathLike[str],
+    robot: str | os.PathLike[str],
+    *,
+    robot_addresses: Any,
+    camera: CameraView,
+    width: int,
+    height: int,
+    distance_m: float = 2.0,
+    robot_pos: tuple[float, float, float] | None = None,
+    robot_quat: tuple[float, float, float, float] | None = None,
+    gaze_site: str = "gaze",
+    antialias: bool = True,
+) -> Scene:
+    """Compose the stimulus scene.
+
+    ``instructor`` and ``robot`` are MJCF text or file paths of standalone models whose
+    names carry no prefix of their own (they get ``instructor/`` and ``pepper/`` here).
+    ``robot_addresses(model, prefix)`` returns the 15 qpos addresses of JOINT_NAMES
+    (``rlfd_study.robot.pepper.qpos_addresses``). The robot stands at ``robot_pos``
+    (default ``(d, 0, 0)``) with orientation ``robot_quat`` (w, x, y, z; default facing -x).
+    The off-screen framebuffer is sized for ``width`` x ``height``; ``antialias`` is 4x
+    MSAA (on llvmpipe it doubles the cost of a frame; edges of thin limbs crawl without it).
+    """
+    mujoco = import_mujoco()
+    d = float(distance_m)
+    stage = _STAGE.format(
+        width=int(width), height=int(height), fovy=f"{camera.fovy:.6g}", cx=f"{d / 2:.6g}",
+        kx=f"{d / 2 - 1.0:.6g}", fx=f"{d / 2 + 0.5:.6g}", samples=4 if antialias else 0,
+        camera=CAMERA_NAME, cam_pos=_f(camera.position), cam_xyaxes=_f(camera.xyaxes()),
+    )
+    spec = mujoco.MjSpec.from_string(stage)
+    child_i, dir_i = _load_spec(instructor, "instructor")
+    child_r, dir_r = _load_spec(robot, "robot")
+    _absolute_files(child_i, dir_i)
+    _absolute_files(child_r, dir_r)
+    spec.attach(child_i, prefix=INSTRUCTOR_PREFIX, frame=spec.worldbody.add_frame())
+    pos = (d, 0.0, 0.0) if robot_pos is None else tuple(robot_pos)
+    quat = (0.0, 0.0, 0.0, 1.0) if robot_quat is None else tuple(robot_quat)
+    spec.attach(child_r, prefix=ROBOT_PREFIX, frame=spec.worldbody.add_frame(pos=list(pos), quat=list(quat)))
+    try:
+        model = spec.compile()
+    except Exception as exc:  # noqa: BLE001
+        raise InputError(f"the composed stimulus scene does not compile: {exc}") from None
+    xml = spec.to_xml()
+    addrs = np.asarray(robot_addresses(model, ROBOT_PREFIX), dtype=int)
+    block = _joint_block(model, ROBOT_PREFIX)
+    gaze = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, ROBOT_PREFIX + gaze_site))
+    return Scene(
+        model=model, xml=xml, camera=camera,
+        instructor_qpos=_joint_block(model, INSTRUCTOR_PREFIX),
+        robot_qpos=addrs, robot_qpos0=model.qpos0[block].copy() if block.stop else np.zeros(0),
+        gaze_site=gaze, distance_m=d,
+    )
+
+
+def write_scene(scene: Scene, path: str | os.PathLike[str]) -> Path:
+    """Write the composed MJCF (temporary name in the same directory, then rename)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(scene.xml, encoding="utf-8")
+    os.replace(tmp, path)
+    return path
+
+
+_PALETTE = np.array([
+    [0.12, 0.47, 0.71], [1.00, 0.50, 0.05], [0.17, 0.63, 0.17], [0.84, 0.15, 0.16],
+    [0.58, 0.40, 0.74], [0.55, 0.34, 0.29], [0.89, 0.47, 0.76], [0.74, 0.74, 0.13],
+])
+
+
+def add_debug_overlay(
+    mjv_scene: Any,
+    *,
+    particles: np.ndarray | None,
+    attention_point: np.ndarray,
+    head_pos: np.ndarray | None,
+    max_particles: int = MAX_PARTICLES_DRAWN,
+) -> int:
+    """Append the overlay for one frame to ``mjv_scene`` (after ``update_scene``).
+
+    ``particles``: (n_tracked, M, 3) world positions or None; each cloud is drawn as up to
+    ``max_particles`` small translucent spheres in its joint's colour (an even stride
+    through the cloud, so the same particles are drawn every frame). ``attention_point``:
+    (3,) world, NaN for none; drawn as a red sphere with the gaze ray from ``head_pos``.
+    Returns the number of geoms added (stops quietly when the scene is full).
+    """
+    mujoco = import_mujoco()
+    geoms: list[tuple[int, np.ndarray, np.ndarray, np.ndarray | None]] = []
+    if particles is not None and particles.size:
+        n_tracked, m = particles.shape[:2]
+        idx = np.linspace(0, m - 1, min(m, max_particles)).astype(int)
+        shown = particles[:, idx]  # (n_tracked, k, 3)
+        colours = np.concatenate([_PALETTE[np.arange(n_tracked) % len(_PALETTE)], np.full((n_tracked, 1), 0.35)], axis=1)
+        for j in range(n_tracked):
+            for p in shown[j]:
+                geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), p, colours[j], None))
+    target = np.asarray(attention_point, dtype=float)
+    if np.all(np.isfinite(target)):
+        geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), target, np.array([0.9, 0.1, 0.1, 0.9]), None))
+        if head_pos is not None:
+            geoms.append((int(mujoco.mjtGeom.mjGEOM_LINE), np.asarray(head_pos, float), np.array([0.9, 0.1, 0.1, 0.9]), target))
+    eye = np.eye(3).ravel()
+    added = 0
+    for kind, pos, rgba, to in geoms:
+        if mjv_scene.ngeom >= mjv_scene.maxgeom:
+            break
+        g = mjv_scene.geoms[mjv_scene.ngeom]
+        size = np.array([0.012 if rgba[3] < 0.5 else 0.035, 0, 0])
+        mujoco.mjv_initGeom(g, kind, size, pos, eye, rgba.astype(np.float32))
+        if to is not None:
+            mujoco.mjv_connector(g, kind, 3.0, pos, to)
+        g.category = int(mujoco.mjtCatBit.mjCAT_DECOR)
+        mjv_scene.ngeom += 1
+        added += 1
+    return added
+
+
+def actor_points(scene: Scene, qpos: np.ndarray) -> np.ndarray:
+    """World points (N, 3) bounding both actors' geoms over the frames ``qpos`` (F, nq):
+    capsule/cylinder end caps, sphere tops and bottoms, other geoms by their bounding radius.
+    What :func:`rlfd_study.render.cameras.fit_view` keeps inside the frame."""
+    mujoco = import_mujoco()
+    model = scene.model
+    data = mujoco.MjData(model)
+    names = [model.body(b).name for b in range(model.nbody)]
+    actor_body = np.array([n.startswith((INSTRUCTOR_PREFIX, ROBOT_PREFIX)) for n in names])
+    geoms = np.flatnonzero(actor_body[model.geom_bodyid])
+    kind = model.geom_type[geoms]
+    size = model.geom_size[geoms]
+    long = np.isin(kind, [int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER)])
+    sphere = kind == int(mujoco.mjtGeom.mjGEOM_SPHERE)
+    half = np.where(long, size[:, 1], 0.0)
+    pad = np.where(long | sphere, size[:, 0], model.geom_rbound[geoms])
+    up = np.array([0.0, 0.0, 1.0])
+    out = []
+    for q in np.atleast_2d(qpos):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        centre = data.geom_xpos[geoms]
+        axis = data.geom_xmat[geoms].reshape(-1, 3, 3)[:, :, 2] * half[:, None]
+        for end in (centre + axis, centre - axis):
+            out.append(end + pad[:, None] * up)
+            out.append(end - pad[:, None] * up)
+    pts = np.concatenate(out)
+    pts[:, 2] = np.maximum(pts[:, 2], 0.0)  # nothing below the floor needs to be seen
+    return pts
