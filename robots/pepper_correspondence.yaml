@@ -12,10 +12,12 @@
 #            y pitch, z yaw in NAOqi's naming; PEPPER_KINEMATICS.md section 2.1)
 #   rest:    direction of the robot link this chain moves, in the joint frame at Pepper's
 #            zero pose (arms point forward: +x; head and torso point up: +z)
+#   length:  length of that robot link (m, PEPPER_KINEMATICS.md section 2.1); used only
+#            by the translation alignment, which moves frames but never changes an angle
 #   sign:    optional per-joint factor (+1 / -1) applied after the Euler decomposition
 #   hinge:   optional {bone, axis, sign}: fix the twist of the alignment so that Pepper's
 #            joint axis `axis` (times `sign`) lies on the hinge axis of human `bone` (its
-#            flexion axis, taken from the clip). Used for the elbow: Pepper's ElbowRoll
+#            flexion axis, taken from the clip). Used along the whole arm: Pepper's ElbowRoll
 #            flexes the left elbow with negative angles (sign -1), the right with positive.
 #   invert:  optional; true when the robot joints move the *parent* relative to the child
 #            (NAOqi's leg joints move the legs relative to the torso)
@@ -29,43 +31,53 @@ entries:
     joints: [LShoulderPitch, LShoulderRoll, LElbowYaw]
     axes: yzx
     rest: [1, 0, 0]
+    length: 0.1812
     hinge: {bone: lradius, axis: z, sign: -1}
   - human: lradius         # elbow flexion relative to the upper arm
     parent: lhumerus
     joints: [LElbowRoll]
     axes: z
     rest: [1, 0, 0]
+    length: 0.15
     hinge: {bone: lradius, axis: z, sign: -1}
   - human: lwrist          # forearm twist
     parent: lradius
     joints: [LWristYaw]
     axes: x
     rest: [1, 0, 0]
+    length: 0.0695
+    hinge: {bone: lradius, axis: z, sign: -1}
   - human: rhumerus
     parent: thorax
     joints: [RShoulderPitch, RShoulderRoll, RElbowYaw]
     axes: yzx
     rest: [1, 0, 0]
+    length: 0.1812
     hinge: {bone: rradius, axis: z, sign: 1}
   - human: rradius
     parent: rhumerus
     joints: [RElbowRoll]
     axes: z
     rest: [1, 0, 0]
+    length: 0.15
     hinge: {bone: rradius, axis: z, sign: 1}
   - human: rwrist
     parent: rradius
     joints: [RWristYaw]
     axes: x
     rest: [1, 0, 0]
+    length: 0.0695
+    hinge: {bone: rradius, axis: z, sign: 1}
   - human: head            # neck chain relative to the thorax; Pepper has no head roll
     parent: thorax
     joints: [HeadYaw, HeadPitch]
     axes: zy
     rest: [0, 0, 1]
+    length: 0.2159
   - human: thorax          # trunk lean relative to the pelvis heading; no trunk twist
     parent: root_heading
     joints: [HipRoll, HipPitch]
     axes: xy
     rest: [0, 0, 1]
+    length: 0.139
     invert: true

@@ -27,8 +27,8 @@ def rest(cmu_dir):
 
 
 def cmu_dof_frame(ax: float, ay: float, az: float) -> R:
-    """An ASF bone ``axis ax ay az XYZ`` (degrees, CMU axes) as a rotation in our z-up axes."""
-    return AXES * R.from_euler("xyz", [ax, ay, az], degrees=True) * AXES.inv()
+    """An ASF bone ``axis ax ay az XYZ`` (degrees) as a rotation in CMU's own axes (y up)."""
+    return R.from_euler("xyz", [ax, ay, az], degrees=True)  # extrinsic xyz: Rz Ry Rx
 
 
 #: 13.asf: lradius axis 180 -30 -90, rradius axis 180 30 90; the elbow flexes about the dof x.
@@ -36,8 +36,9 @@ C_LRADIUS, C_RRADIUS = cmu_dof_frame(180, -30, -90), cmu_dof_frame(180, 30, 90)
 
 
 def flex(c: R, deg: float) -> R:
-    """An AMC elbow value ``rx = deg`` as the local rotation C Rx C^-1 the motion model stores."""
-    return c * R.from_euler("x", deg, degrees=True) * c.inv()
+    """An AMC elbow value ``rx = deg`` as the local rotation the motion model stores:
+    ``C Rx C^-1`` in CMU axes, then conjugated into our z-up axes (HUMAN_SKELETON_NOTES 3)."""
+    return AXES * c * R.from_euler("x", deg, degrees=True) * c.inv() * AXES.inv()
 
 
 def deg(axis: str, angle: float) -> R:

@@ -34,7 +34,9 @@ Choices the paper leaves open (all configurable, defaults justified):
   frame has an attended joint. Ties go to the first tracked joint.
 
 Gaussian noise is drawn by Box-Muller from the seeded generator's uniforms (exact normal
-samples, about three times cheaper than numpy's ziggurat for these array sizes).
+samples, about three times cheaper than numpy's ziggurat for these array sizes). Internally
+particles are float32 offsets from the last observation (see :class:`ParticleFilterBank`);
+the arithmetic is that of Eq. 2-4.
 """
 from __future__ import annotations
 
@@ -177,7 +179,7 @@ class ParticleFilterBank:
         idx = np.repeat(self._flat, counts.ravel())
         self.e = np.take(err.reshape(3, p * m), idx, axis=1).reshape(3, p, m)
         if self.measure == "resampled":  # Eq. 4 over the resampled cloud: copies x error
-            self.sigma = self.alpha / m * np.einsum("pm,pm->p", counts.astype(np.float64), d2.astype(np.float64))
+            self.sigma = self.alpha / m * np.einsum("pm,pm->p", counts.astype(np.float32), d2).astype(np.float64)
         self._delta, self._prev = step, obs
         return self.sigma
 

@@ -54,8 +54,6 @@ DEFAULT_CORRESPONDENCE = Path(__file__).resolve().parents[2] / "robots" / "peppe
 METHODS = ("algorithm2", "direction")
 STYLES = ("anatomical", "mirror")
 ROOT_HEADING = "root_heading"
-#: Pepper upper arm and forearm lengths (PEPPER_KINEMATICS.md section 2.1), for the translation alignment
-_ROBOT_LENGTH = {"x": 0.1812, "head": 0.2159, "torso": 0.139}
 _MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
 _PAIRED = ("hipjoint", "femur", "tibia", "foot", "toes", "clavicle", "humerus", "radius",
            "wrist", "hand", "fingers", "thumb")
@@ -76,6 +74,7 @@ class Correspondence:
     #: (human bone, robot axis vector scaled by the sign): the twist of the alignment puts
     #: this robot joint axis on that bone's hinge axis (see :func:`hinge_axis`)
     hinge: tuple[str, np.ndarray] | None = None
+    length: float = 0.0  #: robot link length (m), for the translation alignment
 
     @property
     def sequence(self) -> str:
@@ -143,7 +142,7 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
         where = f"entries[{i}]"
         if not isinstance(entry, dict):
             raise InputError("expected a mapping with human, parent, joints, axes, rest", file=file, line=line, field=where)
-        unknown = set(entry) - {"human", "parent", "joints", "axes", "rest", "sign", "invert", "hinge"}
+        unknown = set(entry) - {"human", "parent", "joints", "axes", "rest", "sign", "invert", "hinge", "length"}
         if unknown:
             raise InputError(f"unknown keys {sorted(unknown)}", file=file, line=line, field=where)
         try:
@@ -179,8 +178,12 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
                 raise InputError("hinge must be {bone: <CMU bone>, axis: x|y|z, sign: 1|-1}", file=file, line=line, field=f"{where}.hinge")
             vec = np.eye(3)["xyz".index(str(h["axis"]).lower())] * (1.0 if float(h.get("sign", 1)) > 0 else -1.0)
             hinge = (_bone_name(str(h.get("bone")), file, line, f"{where}.hinge.bone"), vec)
+        try:
+            length = float(entry.get("length", 0.0))
+        except (TypeError, ValueError):
+            raise InputError("length must be a number of metres", file=file, line=line, field=f"{where}.length") from None
         out.append(Correspondence(human, parent, joints, axes, rest / np.linalg.norm(rest), signs,
-                                  bool(entry.get("invert", False)), line, hinge))
+                                  bool(entry.get("invert", False)), line, hinge, length))
     return out
 
 
@@ -313,8 +316,7 @@ def alignments(entries: list[Correspondence], human: HumanPose) -> dict[str, Ali
             axis = hinge_axis(human, e.hinge[0], d_h)
             if axis is not None and abs(np.dot(e.hinge[1], e.rest)) < 0.9:
                 rot = _two_vector(e.rest, e.hinge[1], d_h, axis)
-        key = "x" if abs(e.rest[0]) > 0.5 else ("torso" if e.invert else "head")
-        out[e.human] = Alignment(rot, e.rest * (_ROBOT_LENGTH[key] - len_h))
+        out[e.human] = Alignment(rot, e.rest * (e.length - len_h))
     return out
 
 
