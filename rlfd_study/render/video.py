@@ -24,7 +24,14 @@ _STOP = object()
 
 def frame_rate(fps: float) -> Fraction:
     """The exact rational rate for ``fps`` (30 -> 30/1, 29.97 -> 30000/1001)."""
-    rate = Fraction(float(fps)).limit_denominator(1001)
+    fps = float(fps)
+    ntsc = round(fps * 1.001)
+    if abs(fps - round(fps)) < 1e-6:
+        rate = Fraction(round(fps))
+    elif abs(fps - ntsc / 1.001) < 5e-3:
+        rate = Fraction(ntsc * 1000, 1001)
+    else:
+        rate = Fraction(fps).limit_denominator(1001)
     if rate <= 0:
         raise InputError(f"frame rate must be positive, got {fps}", field="fps")
     return rate
