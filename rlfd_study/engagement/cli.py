@@ -70,7 +70,7 @@ def trace(
     delay: Optional[float] = typer.Option(None, "--delay", help="imitation delay in seconds (default: the study's main.delay, else 1.0)"),
     fps: Optional[float] = typer.Option(None, "--fps", help="output frame rate (default: the study's render.fps, else 30)"),
     seed: Optional[int] = typer.Option(None, "--seed", help="attention seed (default: the study's seed, else 0)"),
-    start: Optional[float] = typer.Option(None, "--start", help="first second of the clip"),
+    start: Optional[float] = typer.Option(None, "--start", help="first second (of the skill's motion or of the file)"),
     end: Optional[float] = typer.Option(None, "--end", help="last second of the clip (exclusive)"),
     out: Path = typer.Option(..., "--out", help="trace CSV to write"),
 ) -> None:

@@ -8,10 +8,12 @@ Algorithm 2, as implemented (``method="algorithm2"``, the default):
 * **Rotation alignment** from the two rest poses: the human rest pose is the skeleton with
   every local rotation identity (the CMU T-pose: arms out sideways, every node frame
   aligned with the world: x forward, y left, z up); Pepper's zero pose has every joint
-  frame aligned the same way, arms pointing forward. ``Rotate_align`` is the shortest-arc
-  rotation taking the robot link's rest direction onto the human bone's rest direction,
-  so the instructor's T-pose maps to Pepper's arms out sideways and the instructor's
-  hanging arms to Pepper's hanging arms.
+  frame aligned the same way, arms pointing forward. ``Rotate_align`` takes the robot
+  link's rest direction onto the human bone's rest direction, so the instructor's T-pose
+  maps to Pepper's arms out sideways and hanging arms to hanging arms. Its twist about the
+  link puts Pepper's ElbowRoll axis on the instructor's elbow hinge along the whole arm
+  (``hinge`` in the file; :func:`hinge_axis`), so the elbow bends in the instructor's
+  bending plane; elsewhere the twist is the shortest arc.
 * **Translation alignment**: the shift that puts the human bone end on the robot link end
   (``rest * (robot length - human length)``). It moves frames, not their orientation, so
   it does not change any angle; it is kept on :class:`Alignment` for inspection.

@@ -36,7 +36,8 @@ class RobotTrajectory:
     attention_point: np.ndarray  # (T, 3) world metres, NaN without attention
     sigma: np.ndarray  # (T, n_tracked), NaN without attention
     tracked: list[str]
-    particles: np.ndarray | None = None  # (T, n_tracked, M, 3) world metres (debug overlay)
+    particles: np.ndarray | None = None  # (T, n_tracked, M, 3) float32 world metres, only with
+    # keep_particles=True (debug overlay; about 220 MB for 40 s x 31 joints x 500 particles)
     mode: str = "N"
     delay_frames: int = 0
     switches: int | None = None
