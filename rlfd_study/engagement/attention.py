@@ -1,7 +1,7 @@
 """Instant attention (paper Section 3.2, Algorithm 1, Eq. 2-4): one particle filter per
 tracked joint; the joint whose cloud is largest (least predictable) gets the attention.
 
-All filters advance together as ``(P, M, 3)`` arrays (P joints, M particles); the only
+All filters advance together as ``(3, P, M)`` arrays (P joints, M particles); the only
 Python loop is over frames. Per frame ``t``, for every tracked joint:
 
 1. prediction (Eq. 2): ``x_t = x_{t-1} + Delta_{t-1} + N(0, sigma I)`` with
