@@ -103,9 +103,10 @@ def test_study_unknown_skill_and_bad_correspondence(tmp_path, cmu_dir):
     bad = tmp_path / "corr.yaml"
     bad.write_text("entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n")
     study.write_text(f"name: s\nmocap: {{dir: '{cmu_dir}'}}\nengagement: {{correspondence: corr.yaml}}\n"
-                     "skills: {boxing: {clip: '13_17', end_s: 2, tracked: [lwrist, rwrist]}}\n")
+                     "skills: {boxing: {clip: '13_17', end_s: 2, tracked: [lwrist, rwrist]}}\n"
+                     "pilot: {skills: [boxing]}\nmain: {skills: [boxing]}\n")
     res = run(study, "--skill", "rowing", "--mode", "I", "--out", tmp_path / "t.csv")
-    assert res.exit_code == 2 and "boxing" in res.output
+    assert res.exit_code == 2 and "--skill" in res.output and "boxing" in res.output, res.output
     pytest.importorskip("rlfd_study.study.skills", reason="the study layer (skill_motion) is not built yet")
     res = run(study, "--skill", "boxing", "--mode", "I", "--out", tmp_path / "t.csv")
     assert res.exit_code == 2 and "LShoulderYaw" in res.output, res.output
