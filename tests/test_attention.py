@@ -180,3 +180,14 @@ def test_boxing_all_joints_arms_far_above_hips(boxing):
     trace = instant_attention(pos[:, idx], names, seed=0)
     attended = np.array(trace.joint_names)
     assert np.mean(np.isin(attended, ARMS)) > 10 * max(np.mean(np.isin(attended, HIPS)), 0.005)
+
+
+def test_prediction_noise_is_normal_with_the_joint_spread():
+    from rlfd_study.engagement.attention import _scaled_normal
+
+    z = _scaled_normal(np.random.default_rng(0), np.array([1.0, 2.0], dtype=np.float32), 100001)
+    assert z.shape == (3, 2, 100001)
+    for k, sd in enumerate((1.0, 2.0)):
+        x = z[:, k].ravel()
+        assert abs(x.mean()) < 0.01 * sd and abs(x.std() - sd) < 0.01 * sd
+        assert abs(np.mean(np.abs(x) > 2 * sd) - 0.0455) < 0.002  # Gaussian tails

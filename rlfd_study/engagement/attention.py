@@ -80,21 +80,25 @@ class AttentionTrace:
         return {n: float(c) for n, c in zip(self.names, counts)}
 
 
-def _normal(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
-    """Standard normal float32 samples of ``shape`` by Box-Muller (exact, from uniforms)."""
-    n = int(np.prod(shape))
-    half = (n + 1) // 2
-    u = rng.random((2, half), dtype=np.float32)
+def _scaled_normal(rng: np.random.Generator, spread: np.ndarray, m: int) -> np.ndarray:
+    """(3, P, M) float32 normal noise with per-joint standard deviation ``spread`` (P,):
+    Box-Muller with the radius scaled once per pair (cosines fill the first half of the
+    particles, sines the second)."""
+    p = spread.shape[0]
+    h = (m + 1) // 2
+    u = rng.random((2, 3, p, h), dtype=np.float32)
     r = np.log1p(-u[0])  # 1 - u in (0, 1]: the log is finite
     r *= np.float32(-2.0)
     np.sqrt(r, out=r)
-    u[1] *= np.float32(2.0 * np.pi)
-    z = np.empty(2 * half, dtype=np.float32)
-    np.cos(u[1], out=z[:half])
-    np.sin(u[1], out=z[half:])
-    z[:half] *= r
-    z[half:] *= r
-    return z[:n].reshape(shape)
+    r *= spread[None, :, None]
+    phi = u[1]
+    phi *= np.float32(2.0 * np.pi)
+    z = np.empty((3, p, 2 * h), dtype=np.float32)
+    np.cos(phi, out=z[:, :, :h])
+    np.sin(phi, out=z[:, :, h:])
+    z[:, :, :h] *= r
+    z[:, :, h:] *= r
+    return z[:, :, :m] if 2 * h != m else z
 
 
 class ParticleFilterBank:
@@ -151,10 +155,8 @@ class ParticleFilterBank:
         _, p, m = self.e.shape
         step = obs - self._prev  # J_t - J_(t-1)
         spread = (np.sqrt(self.sigma) if self.noise == "variance" else self.sigma).astype(np.float32)
-        err = _normal(self.rng, (3, p, m))
-        err *= spread[None, :, None]  # N(0, sigma I)
-        err += self.e
-        err += (self._delta - step)[:, :, None]  # = x_t - J_t with x_t from Eq. 2
+        err = self.e + (self._delta - step)[:, :, None]
+        err += _scaled_normal(self.rng, spread, m)  # + N(0, sigma I): x_t - J_t, x_t from Eq. 2
         sq = np.square(err)
         d2 = sq[0]
         d2 += sq[1]
