@@ -98,15 +98,35 @@ def test_missing_file_and_source_choice(tmp_path, clip):
     assert res.exit_code == 2
 
 
-def test_study_unknown_skill_and_bad_correspondence(tmp_path, cmu_dir):
+def _study(tmp_path, cmu_dir, extra: str = "") -> "Path":
     study = tmp_path / "study.yaml"
+    study.write_text(f"name: s\nseed: 4\nmocap: {{dir: '{cmu_dir}'}}\n{extra}"
+                     "skills: {boxing: {file: 13_17.amc, asf: 13.asf, start_s: 1, end_s: 3, tracked: [lwrist, rwrist]}}\n"
+                     "pilot: {skills: [boxing]}\nmain: {skills: [boxing], delay: 0.5}\n")
+    return study
+
+
+def test_study_skill_trace(tmp_path, cmu_dir):
+    pytest.importorskip("rlfd_study.study.skills", reason="the study layer (skill_motion) is not built yet")
+    out = tmp_path / "t.csv"
+    res = run(_study(tmp_path, cmu_dir), "--skill", "boxing", "--mode", "AI", "--out", out)
+    assert res.exit_code == 0, res.output
+    rows = read(out)
+    assert rows[0][7:9] == ["sigma_lwrist", "sigma_rwrist"]  # the skill's tracked joints
+    assert len(rows) == 1 + 60  # the skill's 2 s at the study's 30 fps
+    assert "delay 15 frames" in res.output  # main.delay
+    again = tmp_path / "u.csv"
+    assert run(_study(tmp_path, cmu_dir), "--skill", "boxing", "--mode", "AI", "--out", again).exit_code == 0
+    assert again.read_bytes() == out.read_bytes()  # the study seed
+
+
+def test_study_unknown_skill_and_bad_correspondence(tmp_path, cmu_dir):
     bad = tmp_path / "corr.yaml"
     bad.write_text("entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n")
-    study.write_text(f"name: s\nmocap: {{dir: '{cmu_dir}'}}\nengagement: {{correspondence: corr.yaml}}\n"
-                     "skills: {boxing: {clip: '13_17', end_s: 2, tracked: [lwrist, rwrist]}}\n"
-                     "pilot: {skills: [boxing]}\nmain: {skills: [boxing]}\n")
+    study = _study(tmp_path, cmu_dir, "engagement: {correspondence: corr.yaml}\n")
     res = run(study, "--skill", "rowing", "--mode", "I", "--out", tmp_path / "t.csv")
     assert res.exit_code == 2 and "--skill" in res.output and "boxing" in res.output, res.output
     pytest.importorskip("rlfd_study.study.skills", reason="the study layer (skill_motion) is not built yet")
     res = run(study, "--skill", "boxing", "--mode", "I", "--out", tmp_path / "t.csv")
     assert res.exit_code == 2 and "LShoulderYaw" in res.output, res.output
+    assert not (tmp_path / "t.csv").exists()
