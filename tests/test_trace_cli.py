@@ -114,7 +114,7 @@ def test_study_skill_trace(tmp_path, cmu_dir):
     rows = read(out)
     assert rows[0][7:9] == ["sigma_lwrist", "sigma_rwrist"]  # the skill's tracked joints
     assert len(rows) == 1 + 60  # the skill's 2 s at the study's 30 fps
-    assert "delay 15 frames" in res.output  # main.delay
+    assert "imitation delay 15 frames" in res.output  # main.delay
     again = tmp_path / "u.csv"
     assert run(_study(tmp_path, cmu_dir), "--skill", "boxing", "--mode", "AI", "--out", again).exit_code == 0
     assert again.read_bytes() == out.read_bytes()  # the study seed

@@ -124,8 +124,8 @@ def trace(
     traj = robot_trajectory(motion, mode, delay_s=delay, fps=fps, engagement=engagement,
                             tracked=tracked_list, seed=seed, distance_m=distance)
     write_trace(out, traj, fps)
-    typer.echo(f"wrote {out}: {traj.angles.shape[0]} frames at {fps:g} fps, mode {mode}, "
-               f"delay {traj.delay_frames} frames")
+    delay_note = f", imitation delay {traj.delay_frames} frames" if "I" in mode else ""
+    typer.echo(f"wrote {out}: {traj.angles.shape[0]} frames at {fps:g} fps, mode {mode}{delay_note}")
     if traj.switches is not None:
         top = Counter(traj.attention_joint).most_common(3)
         share = ", ".join(f"{j} {c / len(traj.attention_joint):.0%}" for j, c in top)
