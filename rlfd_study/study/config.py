@@ -1,8 +1,14 @@
 """The study YAML, validated with pydantic: the one contract between the layers.
 
 ``load_study(path)`` returns a :class:`StudyConfig` or raises :class:`InputError` listing
-every problem with its file, line and field. Relative paths in the file are resolved
-against the directory of the YAML file (see :func:`StudyConfig.resolve`).
+every problem at once, each with its file, line and field: pydantic's error locations are
+mapped back to YAML lines through the composed node tree (:class:`LineMap`), and the
+cross-field checks that need no file (skills referenced by the pilot and main study, delays
+that are whole frames, duplicates) run even when another section is invalid.
+
+``validate_study(path)`` adds the checks that look outside the YAML: the clips exist in the
+mocap directory, and the participant counts can be counterbalanced. Relative paths in the
+file are resolved against the directory of the YAML file (see :func:`StudyConfig.resolve`).
 """
 from __future__ import annotations
 
@@ -10,7 +16,9 @@ import os
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
+
+from rlfd_study.errors import InputError, Problem
 
 MODES: tuple[str, ...] = ("N", "A", "I", "AI")
 Mode = Literal["N", "A", "I", "AI"]
@@ -29,6 +37,10 @@ class SkillConfig(_Strict):
     asf: str | None = Field(None, description="ASF skeleton for an AMC file, relative to mocap.dir")
     description: str = ""
     stand_in: str | None = Field(None, description="label shown wherever a stand-in clip is used")
+    frames: tuple[int, int] | None = Field(
+        None, description="source frames [first, last], 1-based and inclusive as CMU numbers them, at the "
+        "clip's own rate; default: the catalog's range (whole file for an explicit file)"
+    )
     start_s: float = Field(0.0, ge=0)
     end_s: float | None = Field(None, gt=0)
     repeat: int = Field(1, ge=1)
@@ -41,6 +53,13 @@ class SkillConfig(_Strict):
         if self.end_s is not None and self.end_s <= self.start_s:
             raise ValueError(f"end_s ({self.end_s}) must be after start_s ({self.start_s})")
         return self
+
+    @field_validator("frames")
+    @classmethod
+    def _frame_range(cls, v: tuple[int, int] | None) -> tuple[int, int] | None:
+        if v is not None and not (1 <= v[0] <= v[1]):
+            raise ValueError(f"frames must be [first, last] with 1 <= first <= last (1-based), got {list(v)}")
+        return v
 
 
 class CustomCamera(_Strict):
@@ -179,37 +198,211 @@ class StudyConfig(_Strict):
     qc: QCConfig = QCConfig()
     #: directory of the YAML file (set by load_study; relative paths resolve against it)
     base_dir: str = Field(".", exclude=True)
+    _lines: "LineMap | None" = PrivateAttr(None)
+    _source: str | None = PrivateAttr(None)
 
     def resolve(self, path: str | os.PathLike[str]) -> Path:
         """A config path made absolute against the YAML file's directory."""
         p = Path(os.path.expanduser(str(path)))
-        return p if p.is_absolute() else Path(self.base_dir) / p
+        return Path(os.path.normpath(p if p.is_absolute() else Path(self.base_dir) / p))
 
     def mocap_dir(self) -> Path:
         """Where clips are looked up: ``$RLFD_MOCAP_DIR`` if set, else ``mocap.dir``."""
         env = os.environ.get("RLFD_MOCAP_DIR")
-        return Path(env) if env else self.resolve(self.mocap.dir)
+        return Path(os.path.expanduser(env)) if env else self.resolve(self.mocap.dir)
 
     def items(self, phase: str) -> list[SurveyItem]:
         return list(self.survey.pilot_items if phase == "pilot" else self.survey.main_items)
 
+    @property
+    def source(self) -> str | None:
+        """The YAML file this config came from (None when built in code)."""
+        return self._source
 
-def load_study(path: str | os.PathLike[str]) -> StudyConfig:
-    """Read and validate a study YAML; every problem is reported with file and field.
+    def where(self, *loc: str | int) -> dict:
+        """``file``/``line``/``field`` keyword arguments for an :class:`InputError` about ``loc``."""
+        line = self._lines.line(loc) if self._lines is not None else None
+        return {"file": self._source, "line": line, "field": _dotted(loc)}
 
-    (Line numbers for each problem: see the YAML line map in this module.)
+    def problem(self, message: str, *loc: str | int) -> Problem:
+        return Problem(message, **self.where(*loc))
+
+
+#: CMU ASF bone names: how configs name tracked joints, whatever the clip's file format.
+CMU_BONES: frozenset[str] = frozenset(
+    "root lhipjoint lfemur ltibia lfoot ltoes rhipjoint rfemur rtibia rfoot rtoes lowerback "
+    "upperback thorax lowerneck upperneck head lclavicle lhumerus lradius lwrist lhand lfingers "
+    "lthumb rclavicle rhumerus rradius rwrist rhand rfingers rthumb".split()
+)
+
+
+def _dotted(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+class LineMap:
+    """1-based YAML line of every key and list item, from ``yaml.compose``'s node marks.
+
+    A location is a tuple of keys and list indices (pydantic's ``loc``); parts that name no
+    node (pydantic's union tags such as ``CustomCamera``) are skipped, and a location that
+    does not exist in the file (a missing field) maps to its nearest existing parent.
     """
+
+    def __init__(self, root) -> None:
+        self.root = root
+        self.duplicates: list[tuple[tuple, int]] = []
+        if root is not None:
+            self._find_duplicates(root, ())
+
+    def _find_duplicates(self, node, loc: tuple) -> None:
+        import yaml
+
+        if isinstance(node, yaml.MappingNode):
+            seen: set[str] = set()
+            for key, value in node.value:
+                name = str(key.value)
+                if name in seen:
+                    self.duplicates.append((loc + (name,), key.start_mark.line + 1))
+                seen.add(name)
+                self._find_duplicates(value, loc + (name,))
+        elif isinstance(node, yaml.SequenceNode):
+            for i, item in enumerate(node.value):
+                self._find_duplicates(item, loc + (i,))
+
+    def line(self, loc: tuple) -> int | None:
+        import yaml
+
+        def child(node, part):
+            if isinstance(node, yaml.MappingNode):
+                match = [(k, v) for k, v in node.value if str(k.value) == str(part)]
+                if match:
+                    key, value = match[-1]  # YAML keeps the last of duplicate keys
+                    return value, key.start_mark.line + 1
+            elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value):
+                return node.value[part], node.value[part].start_mark.line + 1
+            return None
+
+        node = self.root
+        if node is None:
+            return None
+        line = node.start_mark.line + 1
+        parts = list(loc)
+        i = 0
+        while i < len(parts):
+            found = child(node, parts[i])
+            if found is None:
+                # a pydantic union tag (e.g. 'CustomCamera') names no node: skip it only
+                # when the part after it exists here; otherwise the location is not in the file
+                tag = isinstance(parts[i], str) and (not parts[i].isidentifier() or parts[i][:1].isupper())
+                if tag and i + 1 < len(parts) and child(node, parts[i + 1]) is not None:
+                    i += 1
+                    continue
+                break
+            node, line = found
+            i += 1
+        return line
+
+
+def _whole_frames(seconds: float, fps: float) -> bool:
+    return abs(seconds * fps - round(seconds * fps)) < 1e-6
+
+
+def _frame_hint(seconds: float, fps: float) -> str:
+    lo = int(seconds * fps) / fps
+    hi = (int(seconds * fps) + 1) / fps
+    return (f"{seconds:g} s is {seconds * fps:.4g} frames at {fps:g} fps; the delay buffer holds whole "
+            f"frames: use a multiple of 1/{fps:g} s (e.g. {lo:.4g} or {hi:.4g})")
+
+
+def _section(model: type[BaseModel], data: dict, key: str, default):
+    """A section validated alone (None when invalid: its errors are reported already)."""
+    if key not in data:
+        return default
+    try:
+        return model.model_validate(data[key]) if data[key] is not None else None
+    except Exception:  # noqa: BLE001 - pydantic errors come from the whole-model pass
+        return "invalid"
+
+
+def _cross_problems(data: dict, where) -> list[Problem]:
+    """The checks between sections that need no file, on each section that validated."""
+    problems: list[Problem] = []
+    render = _section(RenderConfig, data, "render", RenderConfig())
+    pilot = _section(PilotConfig, data, "pilot", PilotConfig())
+    main = _section(MainConfig, data, "main", MainConfig())
+    raw_skills = data.get("skills")
+    skill_names = set(map(str, raw_skills)) if isinstance(raw_skills, dict) else None
+    fps = render.fps if isinstance(render, RenderConfig) else None
+    if fps is None and isinstance(data.get("render"), dict):  # the render section has other errors
+        raw_fps = data["render"].get("fps", 30.0)
+        fps = float(raw_fps) if isinstance(raw_fps, (int, float)) and raw_fps > 0 else None
+
+    def dupes(values: list, *loc) -> None:
+        seen = set()
+        for i, v in enumerate(values):
+            if v in seen:
+                problems.append(Problem(f"{v!r} is listed twice", **where(*loc, i)))
+            seen.add(v)
+
+    for phase, sec in (("pilot", pilot), ("main", main)):
+        if not isinstance(sec, (PilotConfig, MainConfig)):
+            continue
+        if not sec.skills:
+            problems.append(Problem("needs at least one skill", **where(phase, "skills")))
+        given = isinstance(data.get(phase), dict) and "skills" in data[phase]
+        for i, name in enumerate(sec.skills):
+            if skill_names is not None and name not in skill_names:
+                known = ", ".join(sorted(skill_names)) or "(none)"
+                default = "" if given else (f" ({phase}.skills defaults to {list(sec.skills)}: list the "
+                                            f"skills to use, or set {phase}: null to leave the phase out)")
+                problems.append(Problem(f"unknown skill {name!r}; the skills section defines: {known}{default}",
+                                        **where(phase, "skills", i)))
+        dupes(sec.skills, phase, "skills")
+    if isinstance(pilot, PilotConfig):
+        if not pilot.delays:
+            problems.append(Problem("needs at least one delay", **where("pilot", "delays")))
+        dupes(pilot.delays, "pilot", "delays")
+        for i, d in enumerate(pilot.delays):
+            if d < 0:
+                problems.append(Problem(f"a delay cannot be negative, got {d:g}", **where("pilot", "delays", i)))
+            elif fps and not _whole_frames(d, fps):
+                problems.append(Problem(_frame_hint(d, fps), **where("pilot", "delays", i)))
+    if isinstance(main, MainConfig):
+        if not main.modes:
+            problems.append(Problem(f"needs at least one mode of {', '.join(MODES)}", **where("main", "modes")))
+        dupes(main.modes, "main", "modes")
+        if fps and not _whole_frames(main.delay, fps):
+            problems.append(Problem(_frame_hint(main.delay, fps), **where("main", "delay")))
+    if isinstance(raw_skills, dict):
+        for name, raw in raw_skills.items():
+            tracked = raw.get("tracked") if isinstance(raw, dict) else None
+            if isinstance(tracked, list):
+                for i, joint in enumerate(tracked):
+                    if isinstance(joint, str) and joint not in CMU_BONES:
+                        problems.append(Problem(
+                            f"unknown joint {joint!r}; tracked joints are CMU ASF bone names: "
+                            f"{', '.join(sorted(CMU_BONES))}", **where("skills", name, "tracked", i)))
+    survey = data.get("survey")
+    if isinstance(survey, dict):
+        for key in ("main_items", "pilot_items"):
+            items = survey.get(key)
+            if isinstance(items, list):
+                dupes([it.get("id") for it in items if isinstance(it, dict)], "survey", key)
+    return problems
+
+
+def _parse(path: Path) -> tuple[dict, LineMap]:
     import yaml
-    from pydantic import ValidationError
 
-    from rlfd_study.errors import InputError, Problem
-
-    path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"cannot read the study file: {exc.strerror}", file=path) from None
     try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
@@ -219,13 +412,88 @@ def load_study(path: str | os.PathLike[str]) -> StudyConfig:
         ) from None
     if not isinstance(data, dict):
         raise InputError("expected a mapping of study settings at the top level", file=path, line=1)
-    data = dict(data)
+    return dict(data), LineMap(root)
+
+
+def _message(err: dict) -> str:
+    msg = err["msg"]
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if msg.startswith(prefix):
+            msg = msg[len(prefix):]
+    if err.get("type") not in ("missing", "extra_forbidden") and "input" in err:
+        shown = repr(err["input"])
+        if len(shown) <= 60 and not isinstance(err["input"], (dict, list)) and "got " not in msg:
+            msg += f" (got {shown})"
+    if err.get("type") == "extra_forbidden":
+        msg = "unknown setting (check the spelling; see configs/study.yaml for every setting)"
+    return msg
+
+
+def load_study(path: str | os.PathLike[str]) -> StudyConfig:
+    """Read and validate a study YAML; every problem is reported at once with file, line
+    and field (schema errors and the cross-field checks that need no file)."""
+    from pydantic import ValidationError
+
+    path = Path(path)
+    data, lines = _parse(path)
+    data.pop("base_dir", None)
     data["base_dir"] = str(path.resolve().parent)
+    src = str(path)
+
+    def where(*loc):
+        return {"file": src, "line": lines.line(loc), "field": _dotted(loc)}
+
+    problems = [Problem("this key is given twice (YAML keeps only the last)", src, line, _dotted(loc))
+                for loc, line in lines.duplicates]
+    cfg = None
     try:
-        return StudyConfig.model_validate(data)
+        cfg = StudyConfig.model_validate(data)
     except ValidationError as exc:
-        problems = [
-            Problem(err["msg"], str(path), None, ".".join(str(p) for p in err["loc"]))
-            for err in exc.errors()
-        ]
-        raise InputError(problems=problems) from None
+        for err in exc.errors():
+            loc = tuple(err["loc"])
+            problems.append(Problem(_message(err), src, lines.line(loc), _dotted(loc)))
+    problems.extend(_cross_problems(data, where))
+    if problems:
+        problems.sort(key=lambda p: (p.line or 0))
+        raise InputError(problems=problems)
+    assert cfg is not None
+    cfg._lines = lines
+    cfg._source = src
+    return cfg
+
+
+def input_problems(cfg: StudyConfig) -> list[Problem]:
+    """Problems with the files a study reads: every skill's clip must be in the mocap dir."""
+    from rlfd_study.study.skills import resolve_skill
+
+    problems: list[Problem] = []
+    for name in cfg.skills:
+        try:
+            resolve_skill(cfg, name, check_files=True)
+        except InputError as exc:
+            problems.extend(exc.problems)
+    return problems
+
+
+def design_problems(cfg: StudyConfig) -> list[Problem]:
+    """Problems with the counterbalanced design: structure and participant counts."""
+    from rlfd_study.study.counterbalance import design_for_phase
+
+    problems: list[Problem] = []
+    for phase in PHASES:
+        if getattr(cfg, phase) is None:
+            continue
+        try:
+            design_for_phase(cfg, phase)
+        except InputError as exc:
+            problems.extend(exc.problems)
+    return problems
+
+
+def validate_study(path: str | os.PathLike[str]) -> list[Problem]:
+    """Every problem of a study file, at once: schema, cross-field, clips, design."""
+    try:
+        cfg = load_study(path)
+    except InputError as exc:
+        return list(exc.problems)
+    return input_problems(cfg) + design_problems(cfg)

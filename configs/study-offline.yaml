@@ -1,0 +1,76 @@
+# configs/study.yaml with the clips of ../shared/mocap/cmu only, so it renders without a
+# network. Rowing and frisbee use LABELLED STAND-INS (the catalog marks them; `render`
+# prints the label): 126_03 "Breast Stroke" for rowing, 124_01 "Baseball Pitch" for
+# frisbee. Videos of this study are NOT the paper's stimuli.
+#
+#   rlfd-study validate configs/study-offline.yaml
+#   rlfd-study render configs/study-offline.yaml --jobs 2
+#   rlfd-study counterbalance configs/study-offline.yaml
+#
+# Paths are relative to this file; RLFD_MOCAP_DIR overrides mocap.dir.
+name: engagement-rlfd-offline
+seed: 20200425
+mocap:
+  catalog: ../mocap/catalog.yaml
+  dir: ../../shared/mocap/cmu
+
+# tracked: the joints Instant attention follows (CMU ASF bone names; a point is the END of
+# its bone: lhumerus = elbow, lradius/lwrist = wrist, lhand = hand, lfemur = knee, ltibia = ankle).
+# Boxing and frisbee are upper-body skills: head, elbows, wrists and hands. Swimming and
+# rowing move arms and legs together: elbows, wrists, knees and ankles.
+skills:
+  boxing:
+    clip: "13_17"
+    description: boxing (CMU 13_17)
+    end_s: 20.0
+    tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
+  rowing:
+    clip: "126_03"
+    description: STAND-IN for rowing (CMU 126_03 Breast Stroke, not rowing)
+    tracked: [lhumerus, rhumerus, lwrist, rwrist, lfemur, rfemur, ltibia, rtibia]
+  swimming:
+    clip: "126_10"
+    description: free style swimming (CMU 126_10)
+    tracked: [lhumerus, rhumerus, lwrist, rwrist, lfemur, rfemur, ltibia, rtibia]
+  frisbee:
+    clip: "124_01"
+    description: STAND-IN for frisbee (CMU 124_01 Baseball Pitch, not frisbee)
+    tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
+
+render:
+  width: 1280
+  height: 720
+  fps: 30            # delays must be whole frames: 0.5 s = 15, 1.0 s = 30, 2.0 s = 60 (the paper's buffers)
+  camera: staged     # the paper's fixed staged viewpoint showing both instructor and robot
+  crf: 20
+  distance_m: 2.0
+  seconds: 20.0      # cut every stimulus to at most 20 s
+
+engagement:
+  particles: 500
+  alpha: 0.02
+  sigma_init: 1.0
+  length_unit: cm
+
+# Preliminary study: mode I at three delays, within subject, every order of the delays
+# equally often (3! = 6 orders; 30 participants = 5 per order). Boxing: its arm movements
+# make the robot's delayed imitation easiest to see.
+pilot:
+  mode: I
+  skills: [boxing]
+  delays: [0.5, 1.0, 2.0]
+  participants: 30
+
+# Main study: 4 sessions, every mode once and every skill once; Williams square for the
+# modes (position and carry-over balanced) with skills balanced over positions and modes:
+# a block of 8 sequences, 48 participants = 6 blocks.
+main:
+  modes: [N, A, I, AI]
+  skills: [boxing, rowing, swimming, frisbee]
+  delay: 1.0
+  participants: 48
+
+output:
+  dir: ../out/study-offline
+  stimuli_base_url: https://example.org/rlfd-study/stimuli/   # where the MP4s will be hosted
+# survey: the paper's items are the defaults (see rlfd_study/study/config.py, SurveyConfig)

@@ -1,0 +1,75 @@
+# The paper's two studies (Section 4) on the CMU trials of mocap/catalog.yaml.
+#
+#   rlfd-study mocap fetch                      # rowing 79_95 and frisbee 124_09 are not in ../shared
+#   rlfd-study validate configs/study.yaml
+#   rlfd-study render configs/study.yaml --jobs 2
+#   rlfd-study counterbalance configs/study.yaml
+#
+# Without a network use configs/study-offline.yaml (labelled stand-ins for rowing and
+# frisbee). Paths are relative to this file; RLFD_MOCAP_DIR overrides mocap.dir.
+name: engagement-rlfd
+seed: 20200425
+mocap:
+  catalog: ../mocap/catalog.yaml
+  dir: ../mocap
+
+# tracked: the joints Instant attention follows (CMU ASF bone names; a point is the END of
+# its bone: lhumerus = elbow, lradius/lwrist = wrist, lhand = hand, lfemur = knee, ltibia = ankle).
+# Boxing and frisbee are upper-body skills: head, elbows, wrists and hands. Swimming and
+# rowing move arms and legs together: elbows, wrists, knees and ankles.
+skills:
+  boxing:
+    clip: "13_17"
+    description: boxing (CMU 13_17)
+    end_s: 20.0
+    tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
+  rowing:
+    clip: "79_95"
+    description: rowing (CMU 79_95)
+    tracked: [lhumerus, rhumerus, lwrist, rwrist, lfemur, rfemur, ltibia, rtibia]
+  swimming:
+    clip: "126_10"
+    description: free style swimming (CMU 126_10)
+    tracked: [lhumerus, rhumerus, lwrist, rwrist, lfemur, rfemur, ltibia, rtibia]
+  frisbee:
+    clip: "124_09"
+    description: frisbee (CMU 124_09)
+    tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
+
+render:
+  width: 1280
+  height: 720
+  fps: 30            # delays must be whole frames: 0.5 s = 15, 1.0 s = 30, 2.0 s = 60 (the paper's buffers)
+  camera: staged     # the paper's fixed staged viewpoint showing both instructor and robot
+  crf: 20
+  distance_m: 2.0
+  seconds: 20.0      # cut every stimulus to at most 20 s
+
+engagement:
+  particles: 500
+  alpha: 0.02
+  sigma_init: 1.0
+  length_unit: cm
+
+# Preliminary study: mode I at three delays, within subject, every order of the delays
+# equally often (3! = 6 orders; 30 participants = 5 per order). Boxing: its arm movements
+# make the robot's delayed imitation easiest to see.
+pilot:
+  mode: I
+  skills: [boxing]
+  delays: [0.5, 1.0, 2.0]
+  participants: 30
+
+# Main study: 4 sessions, every mode once and every skill once; Williams square for the
+# modes (position and carry-over balanced) with skills balanced over positions and modes:
+# a block of 8 sequences, 48 participants = 6 blocks.
+main:
+  modes: [N, A, I, AI]
+  skills: [boxing, rowing, swimming, frisbee]
+  delay: 1.0
+  participants: 48
+
+output:
+  dir: ../out/study
+  stimuli_base_url: https://example.org/rlfd-study/stimuli/   # where the MP4s will be hosted
+# survey: the paper's items are the defaults (see rlfd_study/study/config.py, SurveyConfig)

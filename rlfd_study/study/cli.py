@@ -1,0 +1,172 @@
+"""``rlfd-study validate | render | counterbalance | manifest merge | manifest check``.
+
+Thin commands: parse options, call the study modules, print. Paths in the study YAML
+resolve against its directory; ``--out`` defaults to the study's ``output.dir``.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from rlfd_study.cliutil import App
+from rlfd_study.errors import InputError
+
+app = App(help="Study pipeline: validate, render, counterbalance, manifests.")
+manifest_app = App(help="stimuli.csv: merge shard manifests, check a study output directory.")
+app.add_typer(manifest_app, name="manifest")
+
+STUDY = typer.Argument(..., help="study YAML (e.g. configs/study.yaml)")
+
+
+def _out(cfg, out: Optional[Path]) -> Path:
+    return Path(out) if out is not None else cfg.resolve(cfg.output.dir)
+
+
+@app.command()
+def validate(study: Path = STUDY) -> None:
+    """Check a study YAML and its clips; print every problem (file:line: field: ...), exit 2 if any."""
+    from rlfd_study.study.config import load_study, validate_study
+    from rlfd_study.study.counterbalance import design_for_phase
+    from rlfd_study.study.plan import conditions
+
+    problems = validate_study(study)
+    if problems:
+        raise InputError(problems=problems)
+    cfg = load_study(study)
+    stimuli = conditions(cfg)
+    typer.echo(f"{study}: ok: {len(stimuli)} stimuli "
+               f"(pilot {sum(p == 'pilot' for p, *_ in stimuli)}, main {sum(p == 'main' for p, *_ in stimuli)})")
+    for phase in ("pilot", "main"):
+        sec = getattr(cfg, phase)
+        if sec is not None:
+            d = design_for_phase(cfg, phase)
+            typer.echo(f"  {phase}: {sec.participants} participants = {sec.participants // d.block} x a block of "
+                       f"{d.block} ({d.how})")
+
+
+@app.command()
+def render(
+    study: Path = STUDY,
+    out: Optional[Path] = typer.Option(None, "--out", help="output directory (default: output.dir of the study)"),
+    jobs: int = typer.Option(1, "--jobs", help="worker processes; on CPU the cores are shared out (LP_NUM_THREADS)"),
+    shard: Optional[str] = typer.Option(None, "--shard", help="I/N: render only the I-th of every N stimuli (sorted ids)"),
+    only: Optional[str] = typer.Option(None, "--only", help="comma-separated globs on id, phase, skill, mode or "
+                                       "phase:skill:mode:delay (e.g. 'boxing', 'main:*:AI:*', 'pilot')"),
+    force: bool = typer.Option(False, "--force", help="render again even when finished"),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="rich progress bars"),
+) -> None:
+    """Render every stimulus of the study (skipping finished ones) and write stimuli.csv."""
+    from rlfd_study.study.config import input_problems, load_study
+    from rlfd_study.study.run import parse_shard, render_study
+
+    cfg = load_study(study)
+    problems = input_problems(cfg)
+    if problems:
+        raise InputError(problems=problems)
+    summary = render_study(cfg, _out(cfg, out), jobs=jobs, shard=parse_shard(shard), only=only, force=force,
+                           show_progress=progress, log=typer.echo)
+    typer.echo(f"rendered {len(summary.rendered)}, skipped {len(summary.skipped)} finished, "
+               f"of {len(summary.selected)} selected ({summary.planned} in the study); manifest {summary.manifest}")
+    if summary.merged:
+        typer.echo(f"all {summary.planned} stimuli done: {summary.merged}")
+    else:
+        typer.echo(f"{len(summary.missing)} stimuli of the study are not rendered yet")
+
+
+def _print_reports(reports) -> bool:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    ok = True
+    for rep in reports:
+        console.print(f"[bold]{rep.phase}[/bold]: {rep.participants} participants")
+        for name, frame in rep.tables.items():
+            table = Table(title=f"{rep.phase}: {name}", title_justify="left")
+            table.add_column(str(frame.index.name or ""))
+            for c in frame.columns:
+                table.add_column(str(c), justify="right")
+            for idx, values in frame.iterrows():
+                table.add_row(str(idx), *(str(v) for v in values))
+            console.print(table)
+        for f in rep.failures:
+            console.print(f"[red]FAIL[/red] {rep.phase}: {f}")
+        if rep.ok:
+            console.print(f"[green]ok[/green] {rep.phase}: every balance property holds")
+        ok &= rep.ok
+    return ok
+
+
+@app.command()
+def counterbalance(
+    study: Path = STUDY,
+    out: Optional[Path] = typer.Option(None, "--out", help="output directory (default: output.dir of the study)"),
+    check: Optional[Path] = typer.Option(None, "--check", help="verify this assignments.csv instead of writing one"),
+    allow_imbalance: bool = typer.Option(False, "--allow-imbalance", help="accept counts that cannot be balanced"),
+) -> None:
+    """Write assignments.csv and mturk_batch_<phase>.csv (no videos needed), or --check a file."""
+    import pandas as pd
+
+    from rlfd_study.study.config import load_study
+    from rlfd_study.study.counterbalance import ASSIGNMENT_COLUMNS, batch_rows, check_assignments, study_assignments
+    from rlfd_study.study.manifest import atomic_write_text, csv_text
+    from rlfd_study.study.plan import plan_study
+
+    if check is not None:
+        try:
+            df = pd.read_csv(check)
+        except (OSError, ValueError) as exc:
+            raise InputError(f"cannot read the assignments: {exc}", file=check) from None
+        try:
+            reports = check_assignments(df)
+        except InputError as exc:
+            raise InputError(str(exc), file=check, line=1) from None
+        if not _print_reports(reports):
+            raise InputError("the assignments fail the balance properties listed above", file=check)
+        return
+    cfg = load_study(study)
+    plan = plan_study(cfg, hash_inputs=False)
+    ids = {(s.phase, s.skill, s.mode, round(s.delay_s, 9)): s.stimulus_id for s in plan}
+    rows, imbalance = study_assignments(cfg, ids, allow_imbalance=allow_imbalance)
+    for p in imbalance:
+        typer.echo(f"warning (--allow-imbalance): {p}", err=True)
+    target = _out(cfg, out)
+    path = atomic_write_text(target / "assignments.csv", csv_text(ASSIGNMENT_COLUMNS, rows))
+    typer.echo(f"wrote {path} ({len(rows)} rows)")
+    for phase in ("pilot", "main"):
+        if getattr(cfg, phase) is None:
+            continue
+        header, batch = batch_rows(rows, cfg.output.stimuli_base_url, phase)
+        bpath = atomic_write_text(target / f"mturk_batch_{phase}.csv", csv_text(header, batch))
+        typer.echo(f"wrote {bpath} ({len(batch)} HITs x {len(header) - 1} videos)")
+    ok = _print_reports(check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))) if imbalance else True
+    if not ok:
+        typer.echo("the design is imbalanced (accepted with --allow-imbalance): see the tables above", err=True)
+
+
+@manifest_app.command("merge")
+def manifest_merge(
+    manifests: List[Path] = typer.Argument(..., help="shard manifests (stimuli.shard-I-of-N.csv)"),
+    out: Path = typer.Option(..., "--out", help="merged manifest, e.g. out/study/stimuli.csv"),
+) -> None:
+    """Merge shard manifests into one stimuli.csv (file paths rebased onto its directory)."""
+    from rlfd_study.study.manifest import merge_manifests
+
+    rows = merge_manifests(manifests, out)
+    typer.echo(f"wrote {out} ({len(rows)} stimuli from {len(manifests)} manifests)")
+
+
+@manifest_app.command("check")
+def manifest_check(directory: Path = typer.Argument(..., help="a study output directory")) -> None:
+    """Every video of stimuli.csv exists, matches its sha256 and decodes as H.264 with its
+    frame count; every URL of the MTurk batch files names a listed video."""
+    from rlfd_study.study.manifest import check_outputs
+
+    done, problems = check_outputs(directory)
+    for line in done:
+        typer.echo(line)
+    if problems:
+        raise InputError(problems=problems)
+    typer.echo(f"{directory}: ok")

@@ -1,0 +1,386 @@
+"""Counterbalanced within-subject designs and their checks (pure: no I/O).
+
+Each phase shows every participant every *condition* once (pilot: the delays; main: the
+modes), one per session, each with a skill. A design is a *block* of session sequences;
+the participant count must be a multiple of the block so that every sequence is used
+equally often, and a seeded shuffle decides which participant gets which sequence.
+
+Condition orders
+    pilot (``orders="all"``): every permutation of the K delays (3 delays: 3! = 6 orders),
+    so each order is used equally often (30 participants: 5 per order).
+    main (``orders="williams"``): a Williams square (K rows for even K, 2K for odd K):
+    each condition appears once per position and follows every other condition equally
+    often (first-order carry-over balanced).
+Skills
+    one skill: every session shows it. K skills: each participant sees every skill once;
+    the block repeats the condition rows r times with skill permutations found by a
+    deterministic search so that each skill appears equally often per position and each
+    (condition, skill) pair equally often; r is the smallest repeat that works. For 4 modes
+    x 4 skills r = 1 is impossible (no 4x4 Williams square has an orthogonal mate; no
+    row-complete 4x4 Latin square does), so the block is 8 and 48 = 6 blocks.
+Randomisation
+    conditions and skills are relabelled by a seeded permutation (which square is used),
+    then the block rows are dealt to participants in a seeded random order.
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from math import factorial
+
+import numpy as np
+
+from rlfd_study.errors import InputError, Problem
+
+#: search budget (nodes) for the skill arrangement before falling back to a Latin crossing
+_SEARCH_BUDGET = 200_000
+
+
+def williams_square(k: int) -> list[tuple[int, ...]]:
+    """Rows of a Williams design for ``k`` conditions: balanced for position and for
+    first-order carry-over (``k`` rows for even ``k``, ``2k`` for odd ``k``)."""
+    if k < 1:
+        raise ValueError("need at least one condition")
+    first, lo, hi = [0], 1, k - 1
+    while len(first) < k:
+        first.append(lo)
+        lo += 1
+        if len(first) < k:
+            first.append(hi)
+            hi -= 1
+    rows = [tuple((c + i) % k for c in first) for i in range(k)]
+    if k % 2 and k > 1:
+        rows += [tuple(reversed(r)) for r in rows]
+    return rows
+
+
+def all_orders(k: int) -> list[tuple[int, ...]]:
+    """Every permutation of ``k`` conditions (k! rows)."""
+    return list(itertools.permutations(range(k)))
+
+
+def _search_skills(rows: list[tuple[int, ...]], k: int, budget: int) -> list[tuple[int, ...]] | None:
+    """Skill permutations, one per row, with each skill ``q`` times per position and each
+    (condition, skill) pair ``q`` times (``q = len(rows) / k``); None if there is none
+    (or the search budget runs out)."""
+    n = len(rows)
+    if n % k:
+        return None
+    q = n // k
+    perms = list(itertools.permutations(range(k)))
+    col = np.zeros((k, k), int)  # position x skill
+    pair = np.zeros((k, k), int)  # condition x skill
+    chosen: list[tuple[int, ...]] = []
+    nodes = 0
+
+    def rec(i: int) -> bool:
+        nonlocal nodes
+        if i == n:
+            return True
+        r = rows[i]
+        for s in perms:
+            nodes += 1
+            if nodes > budget:
+                return False
+            if any(col[p, s[p]] >= q or pair[r[p], s[p]] >= q for p in range(k)):
+                continue
+            for p in range(k):
+                col[p, s[p]] += 1
+                pair[r[p], s[p]] += 1
+            chosen.append(s)
+            if rec(i + 1):
+                return True
+            chosen.pop()
+            for p in range(k):
+                col[p, s[p]] -= 1
+                pair[r[p], s[p]] -= 1
+        return False
+
+    return chosen if rec(0) else None
+
+
+def block_sequences(k: int, n_skills: int, orders: str) -> tuple[list[tuple[int, ...]], list[tuple[int, ...]], str]:
+    """The design block: condition rows, skill rows (indices) and a sentence saying how."""
+    base = williams_square(k) if orders == "williams" else all_orders(k)
+    what = (f"a Williams square of {len(base)} rows for {k} conditions" if orders == "williams"
+            else f"all {len(base)} orders of {k} conditions")
+    if n_skills == 1:
+        return base, [tuple([0] * k)] * len(base), what
+    if n_skills != k:
+        raise ValueError("n_skills must be 1 or k")
+    for reps in range(1, k + 1):
+        rows = base * reps
+        skills = _search_skills(rows, k, _SEARCH_BUDGET)
+        if skills is not None:
+            return rows, skills, f"{what}, repeated {reps}x with skill orders balancing skill x position and condition x skill"
+    # Latin crossing: always balanced (each condition row with every cyclic skill shift)
+    rows = [r for r in base for _ in range(k)]
+    skills = [tuple((p + j) % k for p in range(k)) for _ in base for j in range(k)]
+    return rows, skills, f"{what} crossed with a {k}x{k} Latin square of skills"
+
+
+@dataclass(frozen=True)
+class Design:
+    """A phase's design: its conditions, skills and the block of session sequences."""
+
+    phase: str
+    factor: str  # "mode" or "delay_s"
+    conditions: tuple  # modes (str) or delays (float), config order
+    skills: tuple[str, ...]
+    rows: tuple[tuple[int, ...], ...]  # condition index per session
+    skill_rows: tuple[tuple[int, ...], ...]
+    how: str = ""
+
+    @property
+    def block(self) -> int:
+        return len(self.rows)
+
+    @property
+    def sessions(self) -> int:
+        return len(self.conditions)
+
+    def valid_counts(self, upto: int) -> list[int]:
+        return list(range(self.block, max(upto, self.block) + 1, self.block))
+
+
+def make_design(phase: str, factor: str, conditions: list, skills: list[str], orders: str) -> Design:
+    """The minimal balanced block for ``conditions`` x ``skills`` (see the module doc)."""
+    k = len(conditions)
+    if k < 1:
+        raise InputError("the design needs at least one condition", field=f"{phase}")
+    if len(skills) not in (1, k):
+        raise InputError(
+            f"{len(skills)} skills cannot be shown with {k} {'modes' if factor == 'mode' else 'delays'}: "
+            f"each participant sees every {'mode' if factor == 'mode' else 'delay'} once and every skill once, "
+            f"so list either 1 skill or {k} skills", field=f"{phase}.skills")
+    rows, skill_rows, how = block_sequences(k, len(skills), orders)
+    return Design(phase, factor, tuple(conditions), tuple(skills), tuple(rows), tuple(skill_rows), how)
+
+
+def design_for_phase(cfg, phase: str) -> Design:
+    """The design of a study phase; refuses (InputError) a participant count that is not a
+    multiple of the block, naming the valid counts."""
+    design = _design(cfg, phase)
+    n = getattr(cfg, phase).participants
+    if n % design.block:
+        raise InputError(problems=[imbalance_problem(cfg, design, n)])
+    return design
+
+
+def _design(cfg, phase: str) -> Design:
+    sec = getattr(cfg, phase)
+    try:
+        if phase == "pilot":
+            return make_design(phase, "delay_s", list(sec.delays), list(sec.skills), "all")
+        return make_design(phase, "mode", list(sec.modes), list(sec.skills), "williams")
+    except InputError as exc:
+        p = exc.problems[0]
+        loc = tuple(p.field.split(".")) if p.field else (phase,)
+        raise InputError(problems=[cfg.problem(p.message, *loc)]) from None
+
+
+def imbalance_problem(cfg, design: Design, n: int) -> Problem:
+    lower = (n // design.block) * design.block
+    near = [c for c in (lower, lower + design.block) if c > 0]
+    return cfg.problem(
+        f"{n} participants cannot be balanced: the design repeats a block of {design.block} "
+        f"sequences ({design.how}); use a multiple of {design.block} "
+        f"({', '.join(map(str, design.valid_counts(max(n, 3 * design.block))[:8]))}, ...), e.g. "
+        f"{' or '.join(map(str, near))}; or pass --allow-imbalance", design.phase, "participants")
+
+
+@dataclass
+class Assignment:
+    participant_id: str
+    phase: str
+    session: int
+    skill: str
+    mode: str
+    delay_s: float
+    stimulus_id: str = ""
+
+
+def assign(design: Design, n: int, seed: int, *, mode: str | None = None, delay_s: float | None = None,
+           allow_imbalance: bool = False) -> list[list[Assignment]]:
+    """Session sequences for ``n`` participants: seeded relabelling of conditions and
+    skills, whole blocks (plus, with ``allow_imbalance``, part of one), seeded dealing."""
+    if n < 1:
+        raise InputError("need at least one participant", field=f"{design.phase}.participants")
+    if n % design.block and not allow_imbalance:
+        raise InputError(f"{n} participants is not a multiple of the block of {design.block}",
+                         field=f"{design.phase}.participants")
+    rng = np.random.default_rng([seed, 0 if design.phase == "pilot" else 1])
+    k = design.sessions
+    cond_label = rng.permutation(k)
+    skill_label = rng.permutation(len(design.skills))
+    block = list(zip(design.rows, design.skill_rows))
+    seqs = block * (n // design.block)
+    if n % design.block:
+        extra = rng.permutation(design.block)[: n % design.block]
+        seqs += [block[i] for i in sorted(extra)]
+    order = rng.permutation(n)
+    width = max(3, len(str(n)))
+    out: list[list[Assignment]] = []
+    for pi in range(n):
+        crow, srow = seqs[order[pi]]
+        pid = f"{design.phase}_{pi + 1:0{width}d}"
+        sessions = []
+        for s in range(k):
+            cond = design.conditions[cond_label[crow[s]]]
+            skill = design.skills[skill_label[srow[s]]]
+            sessions.append(Assignment(
+                pid, design.phase, s + 1, skill,
+                cond if design.factor == "mode" else mode,
+                float(delay_s if design.factor == "mode" else cond),
+            ))
+        out.append(sessions)
+    return out
+
+
+# -- checks ----------------------------------------------------------------------------
+
+
+@dataclass
+class BalanceReport:
+    """Balance tables of one phase and the properties that failed (empty = balanced)."""
+
+    phase: str
+    factor: str
+    participants: int
+    tables: dict = field(default_factory=dict)  # name -> pandas DataFrame
+    failures: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
+
+
+ASSIGNMENT_COLUMNS = ["participant_id", "phase", "session", "stimulus_id", "skill", "mode", "delay_s"]
+
+
+def _uniform(table, name: str, failures: list[str], off_diagonal: bool = False) -> None:
+    values = table.to_numpy()
+    if off_diagonal:
+        mask = ~np.eye(values.shape[0], dtype=bool) if values.shape[0] == values.shape[1] else np.ones_like(values, bool)
+        values = values[mask]
+    if values.size and values.min() != values.max():
+        failures.append(f"{name} is unbalanced: counts range from {values.min()} to {values.max()}")
+
+
+def check_assignments(df) -> list[BalanceReport]:
+    """Verify an assignments table (``ASSIGNMENT_COLUMNS``) phase by phase against the
+    design properties; returns each phase's balance tables and failures."""
+    import pandas as pd
+
+    missing = [c for c in ASSIGNMENT_COLUMNS if c not in df.columns]
+    if missing:
+        raise InputError(f"assignments table lacks columns {', '.join(missing)}; expected "
+                         f"{','.join(ASSIGNMENT_COLUMNS)}")
+    reports = []
+    for phase, d in df.groupby("phase", sort=False):
+        d = d.sort_values(["participant_id", "session"]).copy()
+        d["delay_s"] = d["delay_s"].astype(float)
+        factor = "mode" if d["mode"].nunique() > 1 or d["delay_s"].nunique() <= 1 else "delay_s"
+        conds = sorted(d[factor].unique())
+        skills = sorted(d["skill"].unique())
+        k = len(conds)
+        n = d["participant_id"].nunique()
+        rep = BalanceReport(str(phase), factor, n)
+        fail = rep.failures
+        for pid, g in d.groupby("participant_id"):
+            if list(g["session"]) != list(range(1, len(g) + 1)):
+                fail.append(f"participant {pid}: sessions are {list(g['session'])}, expected 1..{len(g)}")
+            if sorted(g[factor]) != conds:
+                fail.append(f"participant {pid} does not see every {factor} exactly once: {list(g[factor])}")
+            if len(skills) == k and sorted(g["skill"]) != skills:
+                fail.append(f"participant {pid} does not see every skill exactly once: {list(g['skill'])}")
+        if len(skills) not in (1, k):
+            fail.append(f"{len(skills)} skills with {k} {factor} conditions: each participant cannot see every skill once")
+        key = d[["skill", "mode", "delay_s"]].astype(str).agg("/".join, axis=1)
+        for sid, keys in key.groupby(d["stimulus_id"]):
+            if keys.nunique() > 1:
+                fail.append(f"stimulus {sid} stands for several conditions: {sorted(keys.unique())}")
+        for k_, ids in d["stimulus_id"].groupby(key):
+            if ids.nunique() > 1:
+                fail.append(f"condition {k_} has several stimulus ids: {sorted(ids.unique())}")
+        label = "mode" if factor == "mode" else "delay"
+        t = rep.tables
+        t[f"{label} x position"] = pd.crosstab(d[factor], d["session"])
+        t["skill x position"] = pd.crosstab(d["skill"], d["session"])
+        t[f"{label} x skill"] = pd.crosstab(d[factor], d["skill"])
+        prev = d.groupby("participant_id")[factor].shift(1)
+        nxt = d[factor][prev.notna()]
+        if len(nxt):
+            t[f"{label} carry-over (previous -> next)"] = pd.crosstab(
+                prev[prev.notna()].rename("previous"), nxt.rename("next"))
+        _uniform(t[f"{label} x position"], f"{label} x position", fail)
+        _uniform(t["skill x position"], "skill x position", fail)
+        _uniform(t[f"{label} x skill"], f"{label} x skill", fail)
+        co = [v for name, v in t.items() if "carry-over" in name]
+        if co:
+            full = co[0].reindex(index=conds, columns=conds, fill_value=0)
+            _uniform(full, f"{label} carry-over", fail, off_diagonal=True)
+        if factor == "delay_s" and k <= 6:
+            orders = d.groupby("participant_id")[factor].apply(lambda s: " > ".join(f"{v:g}" for v in s))
+            counts = orders.value_counts().rename_axis("order").rename("participants").to_frame()
+            t["delay orders"] = counts
+            if len(counts) != factorial(k) or counts["participants"].nunique() > 1:
+                fail.append(f"delay orders are not all used equally often: {len(counts)} of "
+                            f"{factorial(k)} orders used, counts {sorted(set(counts['participants']))}")
+        reports.append(rep)
+    return reports
+
+
+# -- the study's assignments and MTurk batch rows (pure: ids come from the plan) ---------
+
+
+def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
+                      phases: tuple[str, ...] = ("pilot", "main")) -> tuple[list[dict], list[Problem]]:
+    """Rows of ``assignments.csv`` for every phase of the study, and the imbalance
+    problems accepted with ``allow_imbalance`` (refused otherwise, all phases at once).
+
+    ``ids``: ``(phase, skill, mode, delay_s) -> stimulus_id`` (from the plan).
+    """
+    rows: list[dict] = []
+    refused: list[Problem] = []
+    accepted: list[Problem] = []
+    for phase in phases:
+        sec = getattr(cfg, phase)
+        if sec is None:
+            continue
+        try:
+            design = _design(cfg, phase)
+        except InputError as exc:
+            refused.extend(exc.problems)
+            continue
+        if sec.participants % design.block:
+            (accepted if allow_imbalance else refused).append(imbalance_problem(cfg, design, sec.participants))
+            if not allow_imbalance:
+                continue
+        seqs = assign(design, sec.participants, cfg.seed, allow_imbalance=allow_imbalance,
+                      mode=getattr(sec, "mode", None), delay_s=getattr(sec, "delay", None))
+        for seq in seqs:
+            for a in seq:
+                a.stimulus_id = ids[(a.phase, a.skill, a.mode, round(a.delay_s, 9))]
+                rows.append({c: getattr(a, c) for c in ASSIGNMENT_COLUMNS})
+    if refused:
+        raise InputError(problems=refused)
+    return rows, accepted
+
+
+def batch_rows(rows: list[dict], base_url: str, phase: str) -> tuple[list[str], list[dict]]:
+    """MTurk batch input of a phase: header ``participant_id,video_url_1..K`` and one row
+    per participant (HIT), URLs in session order."""
+    by_pid: dict[str, list[dict]] = {}
+    for r in rows:
+        if r["phase"] == phase:
+            by_pid.setdefault(r["participant_id"], []).append(r)
+    k = max((len(v) for v in by_pid.values()), default=0)
+    header = ["participant_id"] + [f"video_url_{i}" for i in range(1, k + 1)]
+    out = []
+    for pid, seq in by_pid.items():
+        seq = sorted(seq, key=lambda r: r["session"])
+        row = {"participant_id": pid}
+        row.update({f"video_url_{r['session']}": f"{base_url}{r['stimulus_id']}.mp4" for r in seq})
+        out.append(row)
+    return header, out

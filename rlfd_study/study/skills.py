@@ -1,0 +1,168 @@
+"""A study skill to the motion the renderer plays: clip lookup, range, repeat, rate, length.
+
+:func:`resolve_skill` finds a skill's files (a catalog trial, or an explicit ``file`` with
+its ``asf``) in the mocap directory (``$RLFD_MOCAP_DIR`` or ``mocap.dir``) and says whether
+the clip is a stand-in; :func:`skill_motion` loads it and applies, in this order: the
+source frame range (``frames``, else the catalog's), ``start_s``/``end_s`` (seconds into
+that range), resampling to ``render.fps``, ``repeat``, and the cut to ``render.seconds``.
+A stand-in is always labelled (:attr:`SkillSource.stand_in`): the catalog marks its own
+stand-ins, a clip used for another skill than its own is one, and ``stand_in:`` in the
+study labels any other.
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from rlfd_study.errors import InputError
+
+FETCH = "`rlfd-study mocap fetch`"
+
+
+@dataclass(frozen=True)
+class SkillSource:
+    """Where a skill's motion comes from, and how to label it."""
+
+    skill: str
+    motion_path: Path
+    skeleton_path: Path | None
+    frames: tuple[int, int] | None  # 1-based inclusive source frames, or None (whole file)
+    fps: float | None  # source rate of an AMC file (BVH files carry their own)
+    trial: str | None  # catalog trial id
+    label: str  # e.g. "13_17 boxing", "124_01 Baseball Pitch [stand-in for frisbee]"
+    stand_in: str | None  # the stand-in label, None for the real skill
+
+    @property
+    def files(self) -> tuple[Path, ...]:
+        return (self.motion_path,) + (() if self.skeleton_path is None else (self.skeleton_path,))
+
+
+@functools.lru_cache(maxsize=8)
+def _catalog(path: str, mtime: float):
+    from rlfd_study.mocap.catalog import load_catalog
+
+    return load_catalog(path)
+
+
+def catalog_for(cfg):
+    """The study's clip catalog (``mocap.catalog``, relative to the YAML file)."""
+    path = cfg.resolve(cfg.mocap.catalog)
+    if not path.is_file():
+        raise InputError(f"clip catalog not found: {path}", **cfg.where("mocap", "catalog"))
+    return _catalog(str(path), path.stat().st_mtime)
+
+
+def _missing(cfg, skill: str, key: str, path: Path, what: str) -> InputError:
+    return InputError(
+        f"{what} {path.name} not found in {path.parent}; download it with {FETCH} "
+        f"(or set RLFD_MOCAP_DIR to a folder holding it)", **cfg.where("skills", skill, key))
+
+
+def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
+    """The files and label of ``skill``; a missing clip is one InputError naming the file
+    and the fetch command (with the study file's line)."""
+    if skill not in cfg.skills:
+        raise InputError(f"unknown skill {skill!r}; the study defines: {', '.join(cfg.skills)}", field="skill")
+    sk = cfg.skills[skill]
+    mdir = cfg.mocap_dir()
+    clip = None
+    if sk.clip:
+        catalog = catalog_for(cfg)
+        clip = catalog.clips.get(str(sk.clip))
+        if clip is None:
+            raise InputError(
+                f"clip {sk.clip!r} is not in the catalog {catalog.path} (it lists {', '.join(catalog.clips)}); "
+                f"add it there, or give the motion with file: (and asf:)", **cfg.where("skills", skill, "clip"))
+    if sk.file:
+        motion = mdir / sk.file
+        skel = None if sk.asf is None else mdir / sk.asf
+        if motion.suffix.lower() == ".amc" and skel is None:
+            from rlfd_study.mocap.load import subject_asf
+
+            skel = subject_asf(motion)
+        key = "file"
+        frames = sk.frames
+        fps = None
+    else:
+        assert clip is not None
+        key = "clip"
+        if check_files:
+            try:
+                motion, skel = clip.resolve(mdir)
+            except InputError:
+                first = clip.candidates[0]
+                for name, what in ((first.motion, "motion clip"), (first.skeleton, "ASF skeleton")):
+                    if name and not (mdir / name).is_file():
+                        raise _missing(cfg, skill, key, mdir / name, f"{what} of {clip.label}:") from None
+                raise
+        else:
+            motion = mdir / clip.motion
+            skel = None if clip.skeleton is None else mdir / clip.skeleton
+        frames = sk.frames if sk.frames is not None else clip.frames
+        fps = clip.fps
+    if check_files:
+        if not motion.is_file():
+            raise _missing(cfg, skill, key, motion, "motion clip")
+        if skel is not None and not skel.is_file():
+            raise _missing(cfg, skill, "asf" if sk.asf else key, skel, "ASF skeleton")
+    stand_in = sk.stand_in
+    if clip is not None:
+        label = clip.label
+        if stand_in is None and (clip.stand_in_for or clip.skill != skill):
+            stand_in = f"STAND-IN for {skill}: {clip.trial_id} {clip.description}".rstrip()
+    else:
+        label = Path(sk.file).name
+    if stand_in and "stand-in" not in label.lower():
+        label = f"{label} [{stand_in}]"
+    return SkillSource(skill, motion, skel, frames, fps if motion.suffix.lower() == ".amc" else None,
+                       None if clip is None else clip.trial_id, label, stand_in)
+
+
+def skill_label(cfg, skill: str) -> str:
+    """How manifests and previews name a skill's clip (stand-ins say so)."""
+    return resolve_skill(cfg, skill, check_files=False).label
+
+
+def skill_motion(cfg, skill: str):
+    """The skill's :class:`~rlfd_study.mocap.motion.Motion` at ``cfg.render.fps``."""
+    from rlfd_study.mocap.load import load_motion
+
+    src = resolve_skill(cfg, skill)
+    sk = cfg.skills[skill]
+    kwargs = {} if src.fps is None else {"fps": src.fps}
+    motion = load_motion(src.motion_path, src.skeleton_path, **kwargs)
+    if src.frames is not None:
+        first, last = src.frames
+        if first > motion.n_frames:
+            raise InputError(f"frame range starts at {first} but {src.motion_path.name} has {motion.n_frames} frames",
+                             **cfg.where("skills", skill, "frames" if sk.frames else "clip"))
+        motion = motion.clip_frames(first - 1, min(last, motion.n_frames))
+    if sk.start_s > 0 or sk.end_s is not None:
+        if sk.start_s >= motion.duration:
+            raise InputError(f"start_s {sk.start_s:g} s is past the end of the clip ({motion.duration:.2f} s)",
+                             **cfg.where("skills", skill, "start_s"))
+        motion = motion.clip_seconds(sk.start_s, sk.end_s)
+    motion = motion.resample(cfg.render.fps)
+    if sk.repeat > 1:
+        motion = motion.repeat(sk.repeat)
+    if cfg.render.seconds is not None and cfg.render.seconds < motion.duration:
+        motion = motion.clip_seconds(0.0, cfg.render.seconds)
+    return motion
+
+
+@functools.lru_cache(maxsize=64)
+def _sha256_cached(path: str, mtime_ns: int, size: int) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def file_sha256(path: str | os.PathLike[str]) -> str:
+    """sha256 of a file (cached by path, modification time and size)."""
+    st = os.stat(path)
+    return _sha256_cached(str(path), st.st_mtime_ns, st.st_size)

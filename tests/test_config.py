@@ -1,0 +1,174 @@
+"""Study YAML validation: every problem at once, each with its file, line and field."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from rlfd_study.cli import app
+from rlfd_study.errors import InputError
+from rlfd_study.study.config import load_study, validate_study
+
+REPO = Path(__file__).resolve().parents[1]
+
+BROKEN = """\
+name: broken
+seed: 1
+mocap: {catalog: CATALOG, dir: MOCAP}
+skills:
+  wave:
+    file: demo_wave.bvh
+    tracked: [lhand, nose]
+  boxing:
+    clip: "13_17"
+    frames: [10, 5]
+render:
+  width: 321
+  fps: 30
+  colour: red
+pilot:
+  skills: [wave, juggling]
+  delays: [0.5, 1.01]
+main:
+  modes: [N, A, X]
+  skills: [wave]
+  delay: 1.0
+output:
+  stimuli_base_url: ftp://example.org
+"""
+
+# (line, field, words in the message)
+EXPECTED = [
+    (7, "skills.wave.tracked[1]", "nose"),
+    (10, "skills.boxing.frames", "first <= last"),
+    (12, "render.width", "even"),
+    (14, "render.colour", "unknown setting"),
+    (16, "pilot.skills[1]", "juggling"),
+    (17, "pilot.delays[1]", "whole"),
+    (19, "main.modes[2]", "'N', 'A', 'I' or 'AI'"),
+    (23, "output.stimuli_base_url", "http"),
+]
+
+
+def _write(tmp_path: Path, text: str, name: str = "study.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text.replace("CATALOG", str(REPO / "mocap" / "catalog.yaml")).replace("MOCAP", str(REPO / "mocap")))
+    return path
+
+
+def test_every_problem_is_reported_with_its_line_and_field(tmp_path):
+    path = _write(tmp_path, BROKEN)
+    with pytest.raises(InputError) as info:
+        load_study(path)
+    problems = info.value.problems
+    got = {(p.line, p.field) for p in problems}
+    for line, field, words in EXPECTED:
+        assert (line, field) in got, (line, field, [str(p) for p in problems])
+        (match,) = [p for p in problems if (p.line, p.field) == (line, field)]
+        assert words in match.message, str(match)
+        assert match.file == str(path)
+    assert len(problems) == len(EXPECTED), [str(p) for p in problems]
+
+
+def test_validate_command_prints_each_problem_as_file_line_field_and_exits_2(tmp_path):
+    path = _write(tmp_path, BROKEN)
+    res = CliRunner().invoke(app, ["validate", str(path)])
+    assert res.exit_code == 2
+    for line, field, _ in EXPECTED:
+        assert f"{path}:{line}: {field}:" in res.output, res.output
+    assert "Traceback" not in res.output
+
+
+def test_duplicate_key_and_bad_yaml_have_lines(tmp_path):
+    path = _write(tmp_path, "name: a\nseed: 1\nname: b\nskills: {w: {file: demo_wave.bvh}}\npilot: null\nmain: {skills: [w]}\n")
+    with pytest.raises(InputError) as info:
+        load_study(path)
+    assert [(p.line, p.field) for p in info.value.problems] == [(3, "name")]
+    path = _write(tmp_path, "name: a\nskills: {w: [\n")
+    with pytest.raises(InputError) as info:
+        load_study(path)
+    assert info.value.line is not None and "YAML" in str(info.value)
+
+
+SMALL = """\
+name: small
+mocap: {catalog: CATALOG, dir: MOCAP}
+skills:
+  wave: {file: demo_wave.bvh}
+  boxing: {clip: "13_17"}
+pilot:
+  skills: [wave]
+  participants: 31
+main:
+  skills: [wave]
+  participants: 30
+"""
+
+
+def test_validate_names_missing_clip_and_fetch_and_valid_participant_counts(tmp_path, monkeypatch):
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
+    empty = tmp_path / "clips"
+    empty.mkdir()
+    path = _write(tmp_path, SMALL.replace("dir: MOCAP", f"dir: {empty}"))
+    problems = validate_study(path)
+    text = "\n".join(map(str, problems))
+    by_field = {p.field: p for p in problems}
+    assert by_field["skills.wave.file"].line == 4 and "demo_wave.bvh" in text
+    assert by_field["skills.boxing.clip"].line == 5 and "13_17.amc" in by_field["skills.boxing.clip"].message
+    assert all("rlfd-study mocap fetch" in by_field[f].message for f in ("skills.wave.file", "skills.boxing.clip"))
+    pilot = by_field["pilot.participants"]
+    assert pilot.line == 8 and "multiple of 6" in pilot.message and "30 or 36" in pilot.message
+    main = by_field["main.participants"]
+    assert main.line == 11 and "multiple of 4" in main.message and "28 or 32" in main.message
+    assert len(problems) == 4
+
+
+def test_paths_resolve_against_the_yaml_and_env_overrides_mocap_dir(tmp_path, monkeypatch):
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
+    sub = tmp_path / "conf"
+    sub.mkdir()
+    path = sub / "s.yaml"
+    path.write_text("name: s\nmocap: {dir: ../clips}\nskills: {w: {file: x.bvh}}\npilot: null\nmain: {skills: [w]}\n")
+    cfg = load_study(path)
+    assert cfg.mocap_dir() == tmp_path / "clips"
+    assert cfg.resolve("a/b.yaml") == sub / "a" / "b.yaml"
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(tmp_path / "elsewhere"))
+    assert cfg.mocap_dir() == tmp_path / "elsewhere"
+
+
+def test_a_skill_count_that_cannot_be_shown_once_each_is_a_design_problem(tmp_path):
+    path = _write(tmp_path, SMALL.replace("participants: 30", "participants: 8").replace(
+        "main:\n  skills: [wave]", "main:\n  skills: [wave, boxing]").replace("participants: 31", "participants: 6"))
+    problems = [p for p in validate_study(path) if p.field and p.field.startswith("main")]
+    assert [p.field for p in problems] == ["main.skills"] and "1 skill or 4 skills" in problems[0].message
+    assert problems[0].line == 10
+
+
+@pytest.mark.parametrize("name", ["study.yaml", "study-offline.yaml", "smoke.yaml"])
+def test_shipped_configs_load(name):
+    cfg = load_study(REPO / "configs" / name)
+    assert cfg.render.fps == 30
+    assert cfg.main is not None and set(cfg.main.modes) == {"N", "A", "I", "AI"}
+
+
+def test_smoke_config_validates_fully():
+    assert validate_study(REPO / "configs" / "smoke.yaml") == []
+
+
+def test_offline_study_validates_against_the_shared_clips(cmu_dir, monkeypatch):
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(cmu_dir))
+    assert validate_study(REPO / "configs" / "study-offline.yaml") == []
+    # the paper's study needs the two trials that ../shared lacks, and says so
+    missing = validate_study(REPO / "configs" / "study.yaml")
+    assert sorted(p.field for p in missing) == ["skills.frisbee.clip", "skills.rowing.clip"]
+    assert all("mocap fetch" in p.message for p in missing)
+
+
+def test_default_phase_skills_that_the_study_lacks_are_explained(tmp_path):
+    path = _write(tmp_path, "name: a\nskills:\n  boxing: {clip: '13_17'}\n")
+    with pytest.raises(InputError) as info:
+        load_study(path)
+    fields = [p.field for p in info.value.problems]
+    assert fields == ["main.skills[1]", "main.skills[2]", "main.skills[3]"]  # rowing, swimming, frisbee
+    assert all("defaults to" in p.message and p.line == 1 for p in info.value.problems)

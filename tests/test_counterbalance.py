@@ -1,0 +1,173 @@
+"""Counterbalancing: the paper's 30 (pilot) and 48 (main), refusals, and checks that fail
+on designs built to break exactly one property."""
+from __future__ import annotations
+
+import itertools
+from collections import Counter
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rlfd_study.errors import InputError
+from rlfd_study.study.counterbalance import (
+    ASSIGNMENT_COLUMNS,
+    all_orders,
+    assign,
+    check_assignments,
+    make_design,
+    williams_square,
+)
+
+MODES = ["N", "A", "I", "AI"]
+SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
+
+
+def _frame(seqs) -> pd.DataFrame:
+    rows = []
+    for seq in seqs:
+        for a in seq:
+            rows.append({**a.__dict__, "stimulus_id": f"{a.phase}-{a.skill}-{a.mode}-{a.delay_s:g}"})
+    return pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS)
+
+
+def _main(n=48, seed=0, **kw):
+    d = make_design("main", "mode", MODES, SKILLS, "williams")
+    return d, assign(d, n, seed, delay_s=1.0, **kw)
+
+
+def _pilot(n=30, seed=0, **kw):
+    d = make_design("pilot", "delay_s", [0.5, 1.0, 2.0], ["boxing"], "all")
+    return d, assign(d, n, seed, mode="I", **kw)
+
+
+@pytest.mark.parametrize("k", range(2, 8))
+def test_williams_square_balances_position_and_carry_over(k):
+    rows = williams_square(k)
+    assert len(rows) == (k if k % 2 == 0 else 2 * k)
+    for pos in range(k):
+        assert Counter(r[pos] for r in rows) == {c: len(rows) // k for c in range(k)}
+    follows = Counter((r[i], r[i + 1]) for r in rows for i in range(k - 1))
+    assert set(follows) == {(a, b) for a in range(k) for b in range(k) if a != b}
+    assert len(set(follows.values())) == 1
+
+
+def test_pilot_30_uses_every_delay_order_5_times():
+    d, seqs = _pilot(30)
+    assert d.block == 6
+    df = _frame(seqs)
+    (rep,) = check_assignments(df)
+    assert rep.ok, rep.failures
+    assert rep.factor == "delay_s"
+    orders = Counter(tuple(a.delay_s for a in s) for s in seqs)
+    assert sorted(orders) == sorted(itertools.permutations([0.5, 1.0, 2.0])) and set(orders.values()) == {5}
+    assert (rep.tables["delay x position"].to_numpy() == 10).all()
+    assert set(df["mode"]) == {"I"} and set(df["skill"]) == {"boxing"}
+
+
+def test_main_48_balances_every_property():
+    d, seqs = _main(48)
+    assert d.block == 8
+    df = _frame(seqs)
+    (rep,) = check_assignments(df)
+    assert rep.ok, rep.failures
+    t = rep.tables
+    assert (t["mode x position"].to_numpy() == 12).all()
+    assert (t["skill x position"].to_numpy() == 12).all()
+    assert (t["mode x skill"].to_numpy() == 12).all()
+    co = t["mode carry-over (previous -> next)"].reindex(index=MODES, columns=MODES).to_numpy()
+    assert (co[~np.eye(4, dtype=bool)] == 12).all() and (np.diag(co) == 0).all()
+    for s in seqs:  # each participant: every mode once, every skill once
+        assert sorted(a.mode for a in s) == sorted(MODES) and sorted(a.skill for a in s) == sorted(SKILLS)
+    # every sequence of the block is used equally often (48 = 6 x 8)
+    assert set(Counter(tuple((a.mode, a.skill) for a in s) for s in seqs).values()) == {6}
+
+
+def test_block_of_8_is_minimal_no_4x4_williams_square_has_an_orthogonal_mate():
+    """With 4 participants every property forces the modes to form a row-complete Latin
+    square and the skills an orthogonal mate of it; brute force shows there is none."""
+    perms = list(itertools.permutations(range(4)))
+    squares = []
+    for rows in itertools.combinations(perms, 4):
+        if all(len({r[c] for r in rows}) == 4 for c in range(4)):
+            follows = Counter((r[i], r[i + 1]) for r in rows for i in range(3))
+            if len(follows) == 12:
+                squares.append(rows)
+    assert squares  # Williams squares exist ...
+    latin = [rows for rows in itertools.permutations(perms, 4)
+             if all(len({r[c] for r in rows}) == 4 for c in range(4))]
+    for sq in squares:  # ... but none has an orthogonal mate
+        assert not any(len({(a[c], b[c]) for a, b in zip(sq, mate) for c in range(4)}) == 16 for mate in latin)
+
+
+def test_counts_that_cannot_be_balanced_are_refused():
+    d = make_design("main", "mode", MODES, SKILLS, "williams")
+    for n in (4, 12, 30, 47):
+        with pytest.raises(InputError, match="multiple of the block of 8"):
+            assign(d, n, 0)
+    seqs = assign(d, 30, 0, delay_s=1.0, allow_imbalance=True)
+    (rep,) = check_assignments(_frame(seqs))
+    assert len(seqs) == 30 and not rep.ok  # accepted, and the check says what is off
+    p = make_design("pilot", "delay_s", [0.5, 1.0, 2.0], ["boxing"], "all")
+    with pytest.raises(InputError):
+        assign(p, 31, 0)
+    with pytest.raises(InputError, match="1 skill or 4 skills"):
+        make_design("main", "mode", MODES, SKILLS[:2], "williams")
+
+
+def test_one_skill_main_block_is_the_williams_square():
+    d = make_design("main", "mode", MODES, ["wave"], "williams")
+    assert d.block == 4
+    (rep,) = check_assignments(_frame(assign(d, 8, 3, delay_s=0.5)))
+    assert rep.ok, rep.failures
+
+
+def test_seeded_and_shuffled():
+    a = _frame(_main(48, seed=1)[1])
+    b = _frame(_main(48, seed=1)[1])
+    c = _frame(_main(48, seed=2)[1])
+    pd.testing.assert_frame_equal(a, b)
+    assert not a.equals(c)
+    first = a[a["participant_id"] == "main_001"]
+    # the dealing is shuffled: participant order is not the block order
+    seqs = [tuple(g["mode"]) for _, g in a.groupby("participant_id")]
+    assert seqs[:8] != seqs[8:16]
+    assert len(first) == 4
+
+
+def test_check_catches_a_hand_broken_file():
+    df = _frame(_main(48)[1])
+    broken = df.copy()
+    idx = broken.index[broken["participant_id"] == "main_001"]
+    broken.loc[idx[[0, 1]], "session"] = broken.loc[idx[[1, 0]], "session"].to_numpy()  # swap two sessions
+    (rep,) = check_assignments(broken)
+    assert not rep.ok and any("position" in f or "sessions" in f for f in rep.failures)
+    dup = df.copy()
+    dup.loc[idx[1], "mode"] = dup.loc[idx[0], "mode"]
+    (rep,) = check_assignments(dup)
+    assert any("every mode exactly once" in f for f in rep.failures)
+
+
+def test_check_flags_carry_over_alone_when_only_carry_over_is_off():
+    """A cyclic Latin square balances positions and (with shifted skills) pairs, but
+    each mode always follows the same mode: only the carry-over check may fail."""
+    rows = []
+    for p in range(16):
+        shift, sk = p % 4, p // 4
+        for s in range(4):
+            m = (s + shift) % 4
+            rows.append((f"p{p}", "main", s + 1, f"{m}-{(s + sk) % 4}", SKILLS[(s + sk) % 4], MODES[m], 1.0))
+    df = pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS)
+    df["stimulus_id"] = df["mode"] + "-" + df["skill"]
+    (rep,) = check_assignments(df)
+    assert rep.failures == [f for f in rep.failures if "carry-over" in f] and rep.failures
+
+
+def test_pilot_check_needs_every_order():
+    rows = []
+    for p, order in enumerate([(0.5, 1.0, 2.0), (1.0, 2.0, 0.5), (2.0, 0.5, 1.0)] * 2):  # a cyclic Latin square
+        for s, d in enumerate(order):
+            rows.append((f"p{p}", "pilot", s + 1, f"id{d}", "boxing", "I", d))
+    (rep,) = check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))
+    assert any("orders" in f for f in rep.failures)
+    assert len(all_orders(3)) == 6
