@@ -213,7 +213,7 @@ def render_clip(
     debug_overlay: bool = False,
     progress: Progress | None = None,
     actors: Actors | None = None,
-    preset: str = "faster",
+    preset: str = "veryfast",
 ) -> VideoInfo:
     """Render ``motion`` (instructor) and ``trajectory`` (Pepper) to ``out`` (an .mp4).
 

@@ -27,6 +27,8 @@ INSTRUCTOR_PREFIX = "instructor/"
 ROBOT_PREFIX = "pepper/"
 #: at most this many particles per tracked joint are drawn by the debug overlay
 MAX_PARTICLES_DRAWN = 40
+#: the debug overlay draws each particle cloud this many times wider than it is
+CLOUD_SCALE = 8.0
 
 _STAGE = """<mujoco model="rlfd-study stimulus">
   <compiler angle="radian"/>
@@ -204,13 +206,16 @@ def add_debug_overlay(
     attention_point: np.ndarray,
     head_pos: np.ndarray | None,
     max_particles: int = MAX_PARTICLES_DRAWN,
+    cloud_scale: float = CLOUD_SCALE,
 ) -> int:
     """Append the overlay for one frame to ``mjv_scene`` (after ``update_scene``).
 
     ``particles``: (n_tracked, M, 3) world positions or None; each cloud is drawn as up to
     ``max_particles`` small translucent spheres in its joint's colour (an even stride
-    through the cloud, so the same particles are drawn every frame). ``attention_point``:
-    (3,) world, NaN for none; drawn as a red sphere with the gaze ray from ``head_pos``.
+    through the cloud, so the same particles are drawn every frame), spread ``cloud_scale``
+    times about the cloud's mean: the clouds are millimetres to centimetres wide and would
+    hide inside the limbs. ``attention_point``: (3,) world, NaN for none; drawn as a red
+    sphere with the gaze ray from ``head_pos``.
     Returns the number of geoms added (stops quietly when the scene is full).
     """
     mujoco = import_mujoco()
@@ -218,14 +223,16 @@ def add_debug_overlay(
     if particles is not None and particles.size:
         n_tracked, m = particles.shape[:2]
         idx = np.linspace(0, m - 1, min(m, max_particles)).astype(int)
-        shown = particles[:, idx]  # (n_tracked, k, 3)
+        shown = np.asarray(particles[:, idx], dtype=float)  # (n_tracked, k, 3)
+        mean = shown.mean(axis=1, keepdims=True)
+        shown = mean + cloud_scale * (shown - mean)
         colours = np.concatenate([_PALETTE[np.arange(n_tracked) % len(_PALETTE)], np.full((n_tracked, 1), 0.35)], axis=1)
         for j in range(n_tracked):
             for p in shown[j]:
                 geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), p, colours[j], None))
     target = np.asarray(attention_point, dtype=float)
     if np.all(np.isfinite(target)):
-        geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), target, np.array([0.9, 0.1, 0.1, 0.9]), None))
+        geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), target, np.array([0.9, 0.1, 0.1, 0.6]), None))
         if head_pos is not None:
             geoms.append((int(mujoco.mjtGeom.mjGEOM_LINE), np.asarray(head_pos, float), np.array([0.9, 0.1, 0.1, 0.9]), target))
     eye = np.eye(3).ravel()
@@ -234,7 +241,7 @@ def add_debug_overlay(
         if mjv_scene.ngeom >= mjv_scene.maxgeom:
             break
         g = mjv_scene.geoms[mjv_scene.ngeom]
-        size = np.array([0.012 if rgba[3] < 0.5 else 0.035, 0, 0])
+        size = np.array([0.014 if rgba[3] < 0.5 else 0.05, 0, 0])
         mujoco.mjv_initGeom(g, kind, size, pos, eye, rgba.astype(np.float32))
         if to is not None:
             mujoco.mjv_connector(g, kind, 3.0, pos, to)

@@ -47,7 +47,8 @@ class VideoWriter:
 
     ``crf``: x264 quality (lower is better; 18-23 is visually clean for these scenes).
     ``preset``: x264 speed/size trade-off; ``threads``: x264 threads (0 = automatic).
-    ``queue_frames``: frames buffered between renderer and encoder.
+    ``queue_frames``: frames buffered between renderer and encoder. ``nice``: how much
+    lower the encoder threads' CPU priority is than the renderer's (Linux; 0 = same).
     """
 
     def __init__(
@@ -58,16 +59,17 @@ class VideoWriter:
         fps: float = 30.0,
         *,
         crf: int = 20,
-        preset: str = "faster",
+        preset: str = "veryfast",
         threads: int = 0,
         queue_frames: int = 8,
+        nice: int = 10,
     ) -> None:
         if width <= 0 or height <= 0 or width % 2 or height % 2:
             raise InputError(f"video size must be positive and even for yuv420p, got {width}x{height}", field="size")
         self.path = Path(path)
         self.width, self.height = int(width), int(height)
         self.rate = frame_rate(fps)
-        self.crf, self.preset, self.threads = int(crf), preset, int(threads)
+        self.crf, self.preset, self.threads, self.nice = int(crf), preset, int(threads), int(nice)
         self.frames = 0
         self._tmp = temporary_path(self.path)
         self._queue: queue.Queue[Any] = queue.Queue(maxsize=max(1, queue_frames))
@@ -173,6 +175,7 @@ class VideoWriter:
         import av
 
         stream, container = self._stream, self._container
+        _lower_thread_priority(self.nice)  # before x264 starts its threads: they inherit it
         try:
             while True:
                 item = self._queue.get()
@@ -196,6 +199,21 @@ class VideoWriter:
                         break
                 except queue.Empty:
                     break
+
+
+def _lower_thread_priority(nice: int) -> None:
+    """Make the calling thread (and the threads it starts) yield the CPU to the renderer.
+
+    On Linux niceness is per thread; encoding then fills the cores the rasteriser leaves
+    idle instead of taking turns with it. A no-op where unsupported.
+    """
+    if nice <= 0 or not hasattr(os, "setpriority"):
+        return
+    try:
+        tid = threading.get_native_id()
+        os.setpriority(os.PRIO_PROCESS, tid, min(19, os.getpriority(os.PRIO_PROCESS, tid) + nice))
+    except OSError:
+        pass
 
 
 class _Abandoned(Exception):
