@@ -1,0 +1,56 @@
+"""stimuli.csv: exact header, atomic writes, merge of shard manifests and its conflicts."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from rlfd_study.errors import InputError
+from rlfd_study.study.manifest import COLUMNS, merge_manifests, read_manifest, write_manifest
+
+HEADER = "stimulus_id,file,sha256,bytes,frames,fps,width,height,duration_s,phase,skill,mode,delay_s,camera,seed,inputs_sha256"
+
+
+def row(sid: str, phase="main", **kw) -> dict:
+    base = dict(stimulus_id=sid, file=f"{sid}.mp4", sha256="a" * 64, bytes=10, frames=90, fps=30.0, width=320,
+                height=180, duration_s=3.0, phase=phase, skill="wave", mode="AI", delay_s=0.5, camera="staged",
+                seed=1, inputs_sha256="b" * 64)
+    base.update(kw)
+    return base
+
+
+def test_header_and_round_trip(tmp_path):
+    path = write_manifest(tmp_path / "stimuli.csv", [row("b00000000002"), row("a00000000001", phase="pilot", delay_s=2.0)])
+    lines = path.read_text().splitlines()
+    assert lines[0] == HEADER == ",".join(COLUMNS)
+    assert lines[1].startswith("a00000000001,a00000000001.mp4,") and ",pilot,wave,AI,2.0,staged,1," in lines[1]
+    back = read_manifest(path)
+    assert [r["stimulus_id"] for r in back] == ["a00000000001", "b00000000002"]
+    assert back[0]["frames"] == 90 and back[0]["delay_s"] == 2.0 and back[0]["_line"] == 2
+    assert [p.name for p in tmp_path.iterdir()] == ["stimuli.csv"]  # no temporary file left
+
+
+def test_bad_manifest_names_file_and_line(tmp_path):
+    path = tmp_path / "m.csv"
+    path.write_text("stimulus_id,file\nx,y\n")
+    with pytest.raises(InputError) as info:
+        read_manifest(path)
+    assert info.value.line == 1 and "expected the header" in str(info.value)
+    path.write_text(HEADER + "\n" + ",".join(["x", "x.mp4", "s", "ten"] + ["1"] * 12) + "\n")
+    with pytest.raises(InputError) as info:
+        read_manifest(path)
+    assert info.value.line == 2
+
+
+def test_merge_rebases_paths_and_refuses_conflicts(tmp_path):
+    (tmp_path / "a").mkdir()
+    a = write_manifest(tmp_path / "a" / "s1.csv", [row("id1"), row("id2")])
+    b = write_manifest(tmp_path / "s2.csv", [row("id2"), row("id3")])
+    rows = merge_manifests([a, b], tmp_path / "stimuli.csv")
+    assert sorted(r["stimulus_id"] for r in rows) == ["id1", "id2", "id3"]
+    files = {r["stimulus_id"]: r["file"] for r in read_manifest(tmp_path / "stimuli.csv")}
+    assert files["id1"] == "a/id1.mp4" and files["id3"] == "id3.mp4"
+    c = write_manifest(tmp_path / "s3.csv", [row("id1", sha256="c" * 64)])
+    with pytest.raises(InputError, match="id1 differs"):
+        merge_manifests([tmp_path / "stimuli.csv", c], tmp_path / "bad.csv")
+    assert not (tmp_path / "bad.csv").exists()

@@ -1,0 +1,142 @@
+"""`render` over a whole study: resume, selective re-render, shards, --only, and one real render."""
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import pytest
+
+from rlfd_study.render import pipeline
+from rlfd_study.study.config import load_study
+from rlfd_study.study.manifest import read_manifest
+from rlfd_study.study.plan import plan_study
+from rlfd_study.study.run import parse_shard, render_study, select, threads_per_job
+
+REPO = Path(__file__).resolve().parents[1]
+
+STUDY = f"""\
+name: fake
+seed: 3
+mocap: {{catalog: {REPO / 'mocap' / 'catalog.yaml'}, dir: {REPO / 'mocap'}}}
+skills:
+  wave: {{file: demo_wave.bvh, tracked: [lhand]}}
+  wave2: {{file: demo_wave.bvh, start_s: 1.0}}
+render: {{width: 64, height: 36, seconds: 1.0}}
+pilot: {{skills: [wave], delays: [0.5, 1.0], participants: 2}}
+main: {{skills: [wave, wave2], modes: [N, A], participants: 4}}
+"""
+
+
+@pytest.fixture()
+def calls(monkeypatch):
+    """render_stimulus replaced by a fake that writes a small file and records the call."""
+    made: list[tuple] = []
+
+    def fake(cfg, skill, mode, delay_s, out, **kw):
+        out = Path(out)
+        data = f"{skill}/{mode}/{delay_s}/{cfg.skills[skill].model_dump()}".encode()
+        out.write_bytes(data)
+        made.append((skill, mode, delay_s))
+        if kw.get("progress"):
+            kw["progress"](1, 1)
+        return pipeline.VideoInfo(out, 30, 30.0, 64, 36, 1.0, hashlib.sha256(data).hexdigest(), len(data),
+                                  out.with_suffix(".scene.xml"), out.with_suffix(".poster.png"), out.with_suffix(".sheet.png"))
+
+    monkeypatch.setattr(pipeline, "render_stimulus", fake)
+    return made
+
+
+def _study(tmp_path: Path, text: str = STUDY) -> Path:
+    path = tmp_path / "study.yaml"
+    path.write_text(text)
+    return path
+
+
+def _render(path, out, **kw):
+    return render_study(load_study(path), out, show_progress=False, log=lambda s: None, **kw)
+
+
+def test_rerun_skips_finished_and_force_renders_again(tmp_path, calls):
+    path, out = _study(tmp_path), tmp_path / "out"
+    s = _render(path, out)
+    assert len(calls) == 6 and len(s.rendered) == 6 and s.merged == out / "stimuli.csv"
+    rows = read_manifest(out / "stimuli.csv")
+    assert len(rows) == 6 and all((out / r["file"]).is_file() for r in rows)
+    again = _render(path, out)
+    assert len(calls) == 6 and len(again.skipped) == 6 and again.rendered == []
+    (out / rows[0]["file"]).write_bytes(b"corrupt")  # a damaged video is rendered again
+    _render(path, out)
+    assert len(calls) == 7
+    _render(path, out, force=True)
+    assert len(calls) == 13
+
+
+def test_changing_one_skills_range_renders_only_that_skills_videos(tmp_path, calls):
+    path, out = _study(tmp_path), tmp_path / "out"
+    _render(path, out)
+    calls.clear()
+    moved = STUDY.replace("start_s: 1.0", "start_s: 1.5")
+    _render(_study(tmp_path, moved), out)
+    assert sorted(calls) == [("wave2", "A", 1.0), ("wave2", "N", 1.0)]
+    rows = read_manifest(out / "stimuli.csv")
+    assert len(rows) == 6  # the stale wave2 rows are replaced, not kept
+    calls.clear()
+    _render(_study(tmp_path, moved.replace("wave: {file: demo_wave.bvh,", "wave: {file: demo_wave.bvh, frames: [1, 120],")), out)
+    assert sorted(calls) == sorted([("wave", "I", 0.5), ("wave", "I", 1.0), ("wave", "N", 1.0), ("wave", "A", 1.0)])
+
+
+def test_shards_cover_every_stimulus_once_and_merge(tmp_path, calls):
+    path, out = _study(tmp_path), tmp_path / "out"
+    cfg = load_study(path)
+    plan = plan_study(cfg)
+    one, two = select(plan, shard=(1, 2)), select(plan, shard=(2, 2))
+    ids = [s.stimulus_id for s in one + two]
+    assert sorted(ids) == sorted(s.stimulus_id for s in plan) and len(set(ids)) == len(ids) == 6
+    first = _render(path, out, shard=(1, 2))
+    assert first.merged is None and not (out / "stimuli.csv").exists() and len(first.missing) == 3
+    assert {r["stimulus_id"] for r in read_manifest(out / "stimuli.shard-1-of-2.csv")} == {s.stimulus_id for s in one}
+    second = _render(path, out, shard=(2, 2))
+    assert second.merged == out / "stimuli.csv" and len(calls) == 6
+    assert sorted(r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")) == sorted(ids)
+    assert len(_render(path, out).skipped) == 6  # the unsharded run sees the shards' videos
+
+
+def test_only_filters_by_phase_skill_mode_or_key(tmp_path, calls):
+    path, out = _study(tmp_path), tmp_path / "out"
+    _render(path, out, only="pilot")
+    assert sorted(calls) == [("wave", "I", 0.5), ("wave", "I", 1.0)]
+    calls.clear()
+    _render(path, out, only="main:wave2:*")
+    assert sorted(calls) == [("wave2", "A", 1.0), ("wave2", "N", 1.0)]
+    from rlfd_study.errors import InputError
+
+    with pytest.raises(InputError, match="matches no stimulus"):
+        _render(path, out, only="juggling")
+
+
+def test_shard_option_and_thread_split():
+    assert parse_shard("2/4") == (2, 4)
+    from rlfd_study.errors import InputError
+
+    for bad in ("0/2", "3/2", "a/b", "1"):
+        with pytest.raises(InputError):
+            parse_shard(bad)
+    assert threads_per_job(2, cores=16) == 8 and threads_per_job(4, cores=2) == 1 and threads_per_job(1, cores=2) == 2
+
+
+@pytest.mark.slow
+def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
+    """The real pipeline through --jobs 2 (spawn), then `manifest check` decodes every video."""
+    from rlfd_study.study.manifest import check_outputs
+
+    text = STUDY.replace("pilot: {skills: [wave], delays: [0.5, 1.0], participants: 2}", "pilot: null")
+    text = text.replace("main: {skills: [wave, wave2], modes: [N, A], participants: 4}",
+                        "main: {skills: [wave], modes: [N, AI], participants: 2}")
+    text = text.replace("seconds: 1.0", "seconds: 0.5")
+    out = tmp_path / "out"
+    s = _render(_study(tmp_path, text), out, jobs=2)
+    assert len(s.rendered) == 2 and s.merged
+    done, problems = check_outputs(out)
+    assert problems == [], problems
+    rows = read_manifest(out / "stimuli.csv")
+    assert {r["frames"] for r in rows} == {15} and {r["mode"] for r in rows} == {"N", "AI"}
