@@ -59,23 +59,28 @@ def render_one(
 
     from rlfd_study.render.pipeline import render_stimulus
 
+    bar = Progress(
+        TextColumn(f"[bold]{out.name}"), BarColumn(), MofNCompleteColumn(), TextColumn("frames"),
+        TimeRemainingColumn(), transient=False,
+    )
+    task = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal task
+        if task is None:  # shown once frames flow, so input errors print without a bar
+            bar.start()
+            task = bar.add_task("render", total=total)
+        bar.update(task, completed=done, total=total)
+
     previous = signal.signal(signal.SIGTERM, _interrupt)
     start = time.perf_counter()
     try:
-        with Progress(
-            TextColumn(f"[bold]{out.name}"), BarColumn(), MofNCompleteColumn(), TextColumn("frames"),
-            TimeRemainingColumn(), transient=False,
-        ) as bar:
-            task = bar.add_task("render", total=None)
-
-            def progress(done: int, total: int) -> None:
-                bar.update(task, completed=done, total=total)
-
-            info = render_stimulus(
-                cfg, skill, mode, float(delay), out, camera=camera, size=wh, seconds=seconds,
-                debug_overlay=debug_overlay, seed=seed, progress=progress,
-            )
+        info = render_stimulus(
+            cfg, skill, mode, float(delay), out, camera=camera, size=wh, seconds=seconds,
+            debug_overlay=debug_overlay, seed=seed, progress=progress,
+        )
     finally:
+        bar.stop()
         signal.signal(signal.SIGTERM, previous)
     elapsed = time.perf_counter() - start
     typer.echo(
