@@ -6,6 +6,7 @@ import os
 from pathlib import Path
 from typing import Optional
 
+import numpy as np
 import typer
 
 from rlfd_study.cliutil import App
@@ -48,11 +49,20 @@ def info(
     canonical_of = {j: n for n, j in sorted(sk.canonical_points.items(), key=lambda kv: -kv[1])}
     point_of = {j: n for n, j in sk.points.items()}
 
+    def same_point(p: int) -> int | None:
+        """``p`` or a sibling at the same place (ASF: bones starting at one point)."""
+        if p in point_of:
+            return p
+        for q in np.flatnonzero(sk.parents == sk.parents[p]):
+            if int(q) in point_of and np.allclose(sk.offsets[q], sk.offsets[p]):
+                return int(q)
+        return None
+
     def parent_point(j: int) -> str | None:
         p = int(sk.parents[j])
-        while p >= 0 and p not in point_of:
+        while p >= 0 and same_point(p) is None:
             p = int(sk.parents[p])
-        return None if p < 0 else point_of[p]
+        return None if p < 0 else point_of[same_point(p)]
 
     joints = [
         {"name": n, "canonical": canonical_of.get(j), "parent": parent_point(j)}
