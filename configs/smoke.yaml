@@ -1,4 +1,4 @@
-# CI smoke study: the bundled generated motion (mocap/demo_wave.bvh), 320x180, 3 s per
+# CI smoke study: the bundled generated motion (mocap/demo_wave.bvh), 320x180, 2 s per
 # video, all four modes and two delays; renders offline in well under a minute on 2 cores.
 #
 #   rlfd-study render configs/smoke.yaml --out out/smoke
@@ -21,7 +21,7 @@ render:
   fps: 30
   camera: staged
   crf: 28
-  seconds: 3.0
+  seconds: 2.0
 engagement:
   particles: 200
 pilot:
