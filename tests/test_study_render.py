@@ -124,6 +124,19 @@ def test_shard_option_and_thread_split():
     assert threads_per_job(2, cores=16) == 8 and threads_per_job(4, cores=2) == 1 and threads_per_job(1, cores=2) == 2
 
 
+def test_spawned_workers_get_their_share_of_threads_before_gl():
+    import multiprocessing as mp
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    from rlfd_study.study.run import _init_worker
+
+    ctx = mp.get_context("spawn")
+    with ProcessPoolExecutor(1, mp_context=ctx, initializer=_init_worker, initargs=(3, None)) as pool:
+        assert pool.submit(os.getenv, "LP_NUM_THREADS").result() == "3"
+        assert pool.submit(os.getenv, "MUJOCO_GL").result() == os.environ.get("MUJOCO_GL")
+
+
 @pytest.mark.slow
 def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
     """The real pipeline through --jobs 2 (spawn), then `manifest check` decodes every video."""

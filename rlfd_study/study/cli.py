@@ -84,7 +84,8 @@ def _print_reports(reports) -> bool:
     for rep in reports:
         console.print(f"[bold]{rep.phase}[/bold]: {rep.participants} participants")
         for name, frame in rep.tables.items():
-            table = Table(title=f"{rep.phase}: {name}", title_justify="left")
+            console.print(f"{rep.phase}: {name}", style="bold", soft_wrap=True)
+            table = Table()
             table.add_column(str(frame.index.name or ""))
             for c in frame.columns:
                 table.add_column(str(c), justify="right")

@@ -321,7 +321,7 @@ def check_assignments(df) -> list[BalanceReport]:
             full = co[0].reindex(index=conds, columns=conds, fill_value=0)
             _uniform(full, f"{label} carry-over", fail, off_diagonal=True)
         if factor == "delay_s" and k <= 6:
-            orders = d.groupby("participant_id")[factor].apply(lambda s: " > ".join(f"{v:g}" for v in s))
+            orders = d.groupby("participant_id")[factor].apply(lambda s: " > ".join(f"{v:g} s" for v in s))
             counts = orders.value_counts().rename_axis("order").rename("participants").to_frame()
             t["delay orders"] = counts
             if len(counts) != factorial(k) or counts["participants"].nunique() > 1:
