@@ -153,3 +153,6 @@ def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
     assert problems == [], problems
     rows = read_manifest(out / "stimuli.csv")
     assert {r["frames"] for r in rows} == {15} and {r["mode"] for r in rows} == {"N", "AI"}
+    for r in rows:  # nothing in the file itself names the condition (container tags, x264 SEI)
+        data = (out / r["file"]).read_bytes()
+        assert not any(w in data for w in (b"wave", b"mode", b"delay", b"main", b"stimul")), r["file"]
