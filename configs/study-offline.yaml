@@ -35,6 +35,7 @@ skills:
   frisbee:
     clip: "124_01"
     description: STAND-IN for frisbee (CMU 124_01 Baseball Pitch, not frisbee)
+    repeat: 3          # the 5.4 s throw three times (16 s), closer to the other skills' length
     tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
 
 render:
