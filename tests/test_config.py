@@ -110,11 +110,12 @@ def test_validate_names_missing_clip_and_fetch_and_valid_participant_counts(tmp_
     monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
     empty = tmp_path / "clips"
     empty.mkdir()
-    path = _write(tmp_path, SMALL.replace("dir: MOCAP", f"dir: {empty}"))
+    # wave_take2.bvh is neither in the clip folder nor among the project's bundled motions
+    path = _write(tmp_path, SMALL.replace("dir: MOCAP", f"dir: {empty}").replace("demo_wave.bvh", "wave_take2.bvh"))
     problems = validate_study(path)
     text = "\n".join(map(str, problems))
     by_field = {p.field: p for p in problems}
-    assert by_field["skills.wave.file"].line == 4 and "demo_wave.bvh" in text
+    assert by_field["skills.wave.file"].line == 4 and "wave_take2.bvh" in text
     assert by_field["skills.boxing.clip"].line == 5 and "13_17.amc" in by_field["skills.boxing.clip"].message
     assert all("rlfd-study mocap fetch" in by_field[f].message for f in ("skills.wave.file", "skills.boxing.clip"))
     pilot = by_field["pilot.participants"]
@@ -122,6 +123,20 @@ def test_validate_names_missing_clip_and_fetch_and_valid_participant_counts(tmp_
     main = by_field["main.participants"]
     assert main.line == 11 and "multiple of 4" in main.message and "28 or 32" in main.message
     assert len(problems) == 4
+
+
+def test_bundled_demo_motion_is_found_whatever_the_clip_folder(tmp_path, monkeypatch):
+    """RLFD_MOCAP_DIR points at the CMU clips in CI; the generated demo must still resolve."""
+    from rlfd_study.study.config import load_study
+    from rlfd_study.study.skills import resolve_skill
+
+    empty = tmp_path / "clips"
+    empty.mkdir()
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(empty))
+    path = _write(tmp_path, SMALL.replace("dir: MOCAP", f"dir: {empty}"))
+    source = resolve_skill(load_study(path), "wave", check_files=True)
+    assert source.motion_path.name == "demo_wave.bvh" and source.motion_path.is_file()
+    assert source.motion_path.parent.name == "mocap" and source.motion_path.parent != empty
 
 
 def test_paths_resolve_against_the_yaml_and_env_overrides_mocap_dir(tmp_path, monkeypatch):

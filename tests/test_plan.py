@@ -43,7 +43,7 @@ def test_paper_study_has_19_stimuli_with_blinded_unique_ids(offline):
     ids = [s.stimulus_id for s in plan]
     assert len(set(ids)) == 19 and all(re.fullmatch(r"[0-9a-f]{12}", i) for i in ids)
     for s in plan:
-        assert s.file == f"{s.stimulus_id}.mp4"
+        assert s.file == f"videos/{s.stimulus_id}.mp4"
         assert_blind(s.file)
 
 

@@ -46,7 +46,9 @@ class VideoWriter:
     """Write RGB frames (H, W, 3) uint8 to an H.264 MP4; use as a context manager.
 
     ``crf``: x264 quality (lower is better; 18-23 is visually clean for these scenes).
-    ``preset``: x264 speed/size trade-off; ``threads``: x264 threads (0 = automatic).
+    ``preset``: x264 speed/size trade-off; ``threads``: x264 threads, fixed (default 4)
+    rather than automatic, because x264's output depends on its thread count: the same
+    frames then give the same bytes on a laptop and on a 64-core server (0 = automatic).
     ``queue_frames``: frames buffered between renderer and encoder. ``nice``: how much
     lower the encoder threads' CPU priority is than the renderer's (Linux; 0 = same).
     """
@@ -60,7 +62,7 @@ class VideoWriter:
         *,
         crf: int = 20,
         preset: str = "veryfast",
-        threads: int = 0,
+        threads: int = 4,
         queue_frames: int = 8,
         nice: int = 10,
     ) -> None:

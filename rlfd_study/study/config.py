@@ -211,6 +211,16 @@ class StudyConfig(_Strict):
         env = os.environ.get("RLFD_MOCAP_DIR")
         return Path(os.path.expanduser(env)) if env else self.resolve(self.mocap.dir)
 
+    def mocap_dirs(self) -> list[Path]:
+        """The clip search path: :meth:`mocap_dir` first, then the project's own ``mocap/``
+        (the motion it generates and ships, e.g. ``demo_wave.bvh``), so pointing
+        ``RLFD_MOCAP_DIR`` at the CMU clips never hides the bundled demo."""
+        bundled = Path(__file__).resolve().parents[2] / "mocap"
+        dirs = [self.mocap_dir()]
+        if bundled.is_dir() and bundled.resolve() != dirs[0].resolve():
+            dirs.append(bundled)
+        return dirs
+
     def items(self, phase: str) -> list[SurveyItem]:
         return list(self.survey.pilot_items if phase == "pilot" else self.survey.main_items)
 

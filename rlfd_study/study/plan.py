@@ -39,8 +39,11 @@ class Stimulus:
 
     @property
     def file(self) -> str:
-        """The blinded file name, relative to the output directory."""
-        return f"{self.stimulus_id}.mp4"
+        """The blinded file name, relative to the output directory.
+
+        Videos go into ``videos/`` (the folder to host at ``stimuli_base_url``), apart from
+        ``stimuli.csv`` and ``assignments.csv``, which reveal the conditions."""
+        return f"videos/{self.stimulus_id}.mp4"
 
     @property
     def key(self) -> str:

@@ -109,9 +109,10 @@ def _row(cfg, stim: Stimulus, info, out: Path) -> dict:
 
 
 def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], None] | None = None) -> dict:
-    """Render one stimulus to ``out/<id>.mp4`` and return its manifest row."""
+    """Render one stimulus to ``out/videos/<id>.mp4`` and return its manifest row."""
     from rlfd_study.render import pipeline
 
+    (out / stim.file).parent.mkdir(parents=True, exist_ok=True)
     info = pipeline.render_stimulus(cfg, stim.skill, stim.mode, stim.delay_s, out / stim.file,
                                     seed=stim.seed, progress=progress)
     return _row(cfg, stim, info, out)

@@ -61,13 +61,22 @@ def _missing(cfg, skill: str, key: str, path: Path, what: str) -> InputError:
         f"(or set RLFD_MOCAP_DIR to a folder holding it)", **cfg.where("skills", skill, key))
 
 
+def _resolves(clip, mocap_dir: Path) -> bool:
+    try:
+        clip.resolve(mocap_dir)
+    except InputError:
+        return False
+    return True
+
+
 def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
     """The files and label of ``skill``; a missing clip is one InputError naming the file
     and the fetch command (with the study file's line)."""
     if skill not in cfg.skills:
         raise InputError(f"unknown skill {skill!r}; the study defines: {', '.join(cfg.skills)}", field="skill")
     sk = cfg.skills[skill]
-    mdir = cfg.mocap_dir()
+    dirs = cfg.mocap_dirs()
+    mdir = dirs[0]
     clip = None
     if sk.clip:
         catalog = catalog_for(cfg)
@@ -77,6 +86,7 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
                 f"clip {sk.clip!r} is not in the catalog {catalog.path} (it lists {', '.join(catalog.clips)}); "
                 f"add it there, or give the motion with file: (and asf:)", **cfg.where("skills", skill, "clip"))
     if sk.file:
+        mdir = next((d for d in dirs if (d / sk.file).is_file()), mdir)
         motion = mdir / sk.file
         skel = None if sk.asf is None else mdir / sk.asf
         if motion.suffix.lower() == ".amc" and skel is None:
@@ -91,6 +101,7 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
         key = "clip"
         if check_files:
             try:
+                mdir = next((d for d in dirs if _resolves(clip, d)), mdir)
                 motion, skel = clip.resolve(mdir)
             except InputError:
                 first = clip.candidates[0]
