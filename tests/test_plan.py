@@ -56,7 +56,8 @@ def test_stand_ins_are_labelled(offline):
     assert "stand-in" in resolve_skill(offline, "rowing").label.lower()
 
 
-def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path):
+def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path, monkeypatch):
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)  # the study's own mocap.dir is the point here
     clips = tmp_path / "clips"
     clips.mkdir()
     shutil.copy(REPO / "mocap" / "demo_wave.bvh", clips / "demo_wave.bvh")
