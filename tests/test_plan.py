@@ -116,3 +116,14 @@ def test_skill_motion_range_rate_repeat_and_cut(cmu_dir, tmp_path, monkeypatch):
     assert resolve_skill(cfg, "swim").stand_in == "STAND-IN for swim: 126_10 Free Style"  # clip used for another skill
     full = skill_motion(load_study(_edit(path, "seconds: 7.0", "seconds: 60.0")), "boxing")
     assert full.n_frames in (3 * 62, 3 * 63)
+
+
+def test_seconds_override_lengthens_or_cuts_the_skill_motion(repo):
+    """`render-one --seconds N` overrides render.seconds both ways (smoke cuts to 2 s; the demo is 8 s)."""
+    from rlfd_study.study.skills import skill_motion
+
+    cfg = load_study(repo / "configs" / "smoke.yaml")
+    assert skill_motion(cfg, "wave").duration == pytest.approx(cfg.render.seconds)
+    assert skill_motion(cfg, "wave", seconds=6.0).duration == pytest.approx(6.0)
+    assert skill_motion(cfg, "wave", seconds=60.0).duration == pytest.approx(8.0)  # the whole clip
+    assert skill_motion(cfg, "wave", seconds=1.0).duration == pytest.approx(1.0)

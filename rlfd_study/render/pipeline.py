@@ -284,12 +284,9 @@ def render_stimulus(
     width, height = size if size is not None else (r.width, r.height)
     if width <= 0 or height <= 0 or width % 2 or height % 2:
         raise InputError(f"width and height must be positive even numbers, got {width}x{height}", field="size")
-    seconds = r.seconds if seconds is None else seconds
-    motion = skill_motion(cfg, skill)
-    if seconds is not None:
-        if seconds <= 0:
-            raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
-        motion = motion.clip_seconds(0.0, float(seconds))
+    if seconds is not None and seconds <= 0:
+        raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
+    motion = skill_motion(cfg, skill, seconds=None if seconds is None else float(seconds))
     trajectory = robot_trajectory(
         motion, mode, delay_s=float(delay_s), fps=float(r.fps), engagement=cfg.engagement,
         tracked=list(cfg.skills[skill].tracked), seed=int(cfg.seed if seed is None else seed),

@@ -137,8 +137,11 @@ def skill_label(cfg, skill: str) -> str:
     return resolve_skill(cfg, skill, check_files=False).label
 
 
-def skill_motion(cfg, skill: str):
-    """The skill's :class:`~rlfd_study.mocap.motion.Motion` at ``cfg.render.fps``."""
+def skill_motion(cfg, skill: str, *, seconds: float | None = None):
+    """The skill's :class:`~rlfd_study.mocap.motion.Motion` at ``cfg.render.fps``.
+
+    ``seconds`` (default ``cfg.render.seconds``) cuts the motion to that length; a value
+    longer than the clip leaves it whole."""
     from rlfd_study.mocap.load import load_motion
 
     src = resolve_skill(cfg, skill)
@@ -159,8 +162,9 @@ def skill_motion(cfg, skill: str):
     motion = motion.resample(cfg.render.fps)
     if sk.repeat > 1:
         motion = motion.repeat(sk.repeat)
-    if cfg.render.seconds is not None and cfg.render.seconds < motion.duration:
-        motion = motion.clip_seconds(0.0, cfg.render.seconds)
+    seconds = cfg.render.seconds if seconds is None else seconds
+    if seconds is not None and seconds < motion.duration:
+        motion = motion.clip_seconds(0.0, seconds)
     return motion
 
 
