@@ -1,7 +1,6 @@
 """Synthetic MTurk results: the download format, the requested means, the paper's study."""
 from __future__ import annotations
 
-import itertools
 from pathlib import Path
 
 import numpy as np
@@ -12,28 +11,13 @@ from rlfd_study.analysis import qc, results as res, simulate, stats
 from rlfd_study.analysis.paper_means import paper_means
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import load_study
+from analysis_design import design
 
 MODES = ["N", "A", "I", "AI"]
 SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
 FIVE = ["engagement", "acceptability", "capability", "expectation", "appropriateness"]
 # Paper Section 4.3: every measure N < A < I < AI (appropriateness: N < A < AI reported).
 PAPER_ORDER = {m: ["N", "A", "I", "AI"] for m in FIVE}
-
-
-def design(n_main: int = 48, n_pilot: int = 30) -> pd.DataFrame:
-    """Balanced Latin square: mode order from a Williams square, skill shifted by block."""
-    williams = [[0, 1, 3, 2], [1, 2, 0, 3], [2, 3, 1, 0], [3, 0, 2, 1]]
-    rows = []
-    for p in range(n_main):
-        order, shift = williams[p % 4], (p // 4) % 4
-        for k, m in enumerate(order):
-            skill = SKILLS[(m + shift) % 4]
-            rows.append((f"M{p + 1:03d}", "main", k + 1, f"{MODES[m].lower()}_{skill}", skill, MODES[m], 1.0))
-    orders = list(itertools.permutations([0.5, 1.0, 2.0]))
-    for p in range(n_pilot):
-        for k, d in enumerate(orders[p % 6]):
-            rows.append((f"P{p + 1:03d}", "pilot", k + 1, f"pilot_{int(d * 10):02d}", "boxing", "I", d))
-    return pd.DataFrame(rows, columns=res.ASSIGNMENT_COLUMNS)
 
 
 def study(tmp_path: Path, extra: str = "", seed: int = 7):

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from rlfd_study.errors import InputError
+from rlfd_study.mocap.tokens import parse_number
 from rlfd_study.mocap.motion import Motion, Skeleton, to_world_frame
 
 CMU_FPS = 120.0
@@ -71,20 +72,10 @@ def _tokens(text: str) -> list[tuple[int, list[str]]]:
     return out
 
 
-def _num(tok: str, path: str, line: int, what: str) -> float:
-    try:
-        v = float(tok)
-    except ValueError:
-        raise InputError(f"expected a number for {what}, got {tok!r}", file=path, line=line) from None
-    if not np.isfinite(v):
-        raise InputError(f"expected a finite number for {what}, got {tok!r}", file=path, line=line)
-    return v
-
-
 def _nums(toks: list[str], n: int, path: str, line: int, what: str) -> list[float]:
     if len(toks) < n:
         raise InputError(f"expected {n} numbers for {what}, got {len(toks)}", file=path, line=line)
-    return [_num(t, path, line, what) for t in toks[:n]]
+    return [parse_number(t, path, line, what) for t in toks[:n]]
 
 
 def parse_asf(text: str, path: str = "<asf>") -> AsfSkeleton:
@@ -108,7 +99,7 @@ def parse_asf(text: str, path: str = "<asf>") -> AsfSkeleton:
             raise InputError(f"unknown ASF section {key!r}", file=path, line=line)
         if section == "units":
             if key == "length" and len(toks) >= 2:
-                asf.length_unit = _num(toks[1], path, line, "the length unit")
+                asf.length_unit = parse_number(toks[1], path, line, "the length unit")
                 if asf.length_unit <= 0:
                     raise InputError(f"expected a positive length unit, got {toks[1]}", file=path, line=line)
             elif key == "angle" and len(toks) >= 2:

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from rlfd_study.errors import InputError
+from rlfd_study.mocap.tokens import parse_number
 from rlfd_study.mocap import names as namelib
 from rlfd_study.mocap.motion import CMU_UNIT_M, Y_UP_TO_Z_UP, Motion, Skeleton, to_world_frame
 
@@ -44,16 +45,6 @@ class BvhData:
     end_sites: set[int]
     frame_time: float
     values: np.ndarray  # (T, n_channels)
-
-
-def _float(tok: str, path: str, line: int, what: str) -> float:
-    try:
-        v = float(tok)
-    except ValueError:
-        raise InputError(f"expected a number for {what}, got {tok!r}", file=path, line=line) from None
-    if not np.isfinite(v):
-        raise InputError(f"expected a finite number for {what}, got {tok!r}", file=path, line=line)
-    return v
 
 
 def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
@@ -84,7 +75,7 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
 
     def read_offset() -> list[float]:
         take("OFFSET")
-        return [_float(take()[0], path, toks[pos - 1][1], "an OFFSET coordinate") for _ in range(3)]
+        return [parse_number(take()[0], path, toks[pos - 1][1], "an OFFSET coordinate") for _ in range(3)]
 
     def read_node(name: str, parent: int, line: int) -> None:
         if name in names:
@@ -158,7 +149,7 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
     if n_frames < 1:
         raise InputError(f"expected at least one frame, got Frames: {n_frames}", file=path, line=ln)
     time_text, ln = header(2, "Frame Time")
-    frame_time = _float(time_text, path, ln, "the frame time")
+    frame_time = parse_number(time_text, path, ln, "the frame time")
     if frame_time <= 0:
         raise InputError(f"expected a positive frame time in seconds, got {time_text}", file=path, line=ln)
 
@@ -189,7 +180,7 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
         try:
             values[r] = np.asarray(parts, dtype=float)
         except ValueError:
-            bad = next(p for p in parts if not _is_float(p))
+            bad = next(p for p in parts if not _isparse_number(p))
             raise InputError(f"expected numbers in frame {r + 1}, got {bad!r}", file=path, line=row_lines[r]) from None
     bad_rows = np.flatnonzero(~np.isfinite(values).all(axis=1))
     if bad_rows.size:
@@ -198,7 +189,7 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
     return BvhData(names, parents, np.asarray(offsets, dtype=float).reshape(-1, 3), channels, end_sites, frame_time, values)
 
 
-def _is_float(text: str) -> bool:
+def _isparse_number(text: str) -> bool:
     try:
         float(text)
     except ValueError:
