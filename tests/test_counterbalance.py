@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -102,8 +103,8 @@ def test_block_of_8_is_minimal_no_4x4_williams_square_has_an_orthogonal_mate():
 
 def test_counts_that_cannot_be_balanced_are_refused():
     d = make_design("main", "mode", MODES, SKILLS, "williams")
-    for n in (4, 12, 30, 47):
-        with pytest.raises(InputError, match="multiple of the block of 8"):
+    for n in (4, 30, 47):
+        with pytest.raises(InputError, match="multiple of 4 and at least 8"):
             assign(d, n, 0)
     seqs = assign(d, 30, 0, delay_s=1.0, allow_imbalance=True)
     (rep,) = check_assignments(_frame(seqs))
@@ -113,6 +114,120 @@ def test_counts_that_cannot_be_balanced_are_refused():
         assign(p, 31, 0)
     with pytest.raises(InputError, match="1 skill or 4 skills"):
         make_design("main", "mode", MODES, SKILLS[:2], "williams")
+
+
+@pytest.mark.parametrize("n, near", [(4, "e.g. 8;"), (10, "e.g. 8 or 12;"), (30, "e.g. 28 or 32;"),
+                                     (47, "e.g. 44 or 48;"), (7, "e.g. 8;")])
+def test_refusal_names_the_true_valid_counts(n, near):
+    d = make_design("main", "mode", MODES, SKILLS, "williams")
+    with pytest.raises(InputError) as info:
+        assign(d, n, 0, delay_s=1.0)
+    msg = str(info.value)
+    assert f"{n} participants cannot be balanced" in msg
+    assert "use a multiple of 4 and at least 8 (8, 12, 16, 20, 24, 28, 32, 36, ...)" in msg
+    assert near in msg
+    assert "multiple of 8" not in msg
+    assert ("no 4 sequences balance 4 modes x 4 skills" in msg) == (n == 4)
+
+
+def test_valid_counts_are_every_multiple_of_4_from_8():
+    d = make_design("main", "mode", MODES, SKILLS, "williams")
+    assert d.block == 8 and d.alt_block == 12
+    assert d.valid_counts(100) == list(range(8, 101, 4))
+    assert d.count_rule() == ("a multiple of 4 and at least 8", 8)
+    assert d.blocks_for(48) == (6, 0) and d.blocks_for(12) == (0, 1)
+    assert d.blocks_for(20) == (1, 1) and d.blocks_for(28) == (2, 1) and d.blocks_for(36) == (0, 3)
+    assert d.blocks_for(4) is None and d.blocks_for(30) is None
+    # other sizes keep their single block
+    one = make_design("main", "mode", MODES, ["wave"], "williams")
+    assert one.alt_block == 0 and one.valid_counts(12) == [4, 8, 12]
+    pilot = make_design("pilot", "delay_s", [0.5, 1.0, 2.0], ["boxing"], "all")
+    assert pilot.alt_block == 0 and pilot.valid_counts(30) == [6, 12, 18, 24, 30]
+
+
+def test_block_of_12_balances_every_property_on_its_own():
+    """The embedded 12-block, counted directly (not through check_assignments)."""
+    from rlfd_study.study.counterbalance import _BLOCK_12
+
+    assert len(_BLOCK_12) == 12 and len(set(_BLOCK_12)) == 12
+    for modes, skills in _BLOCK_12:
+        assert sorted(modes) == [0, 1, 2, 3] and sorted(skills) == [0, 1, 2, 3]
+    for p in range(4):
+        assert Counter(m[p] for m, _ in _BLOCK_12) == {c: 3 for c in range(4)}
+        assert Counter(s[p] for _, s in _BLOCK_12) == {c: 3 for c in range(4)}
+    assert Counter((m[p], s[p]) for m, s in _BLOCK_12 for p in range(4)) == {
+        (a, b): 3 for a in range(4) for b in range(4)}
+    assert Counter((m[i], m[i + 1]) for m, _ in _BLOCK_12 for i in range(3)) == {
+        (a, b): 3 for a in range(4) for b in range(4) if a != b}
+
+
+@pytest.mark.parametrize("n", [12, 20, 28, 36, 44])
+def test_multiples_of_4_that_are_not_of_8_balance_every_property(n):
+    d, seqs = _main(n, seed=5)
+    assert len(seqs) == n
+    (rep,) = check_assignments(_frame(seqs))
+    assert rep.ok, rep.failures
+    t = rep.tables
+    q = n // 4
+    for name in ("mode x position", "skill x position", "mode x skill"):
+        assert (t[name].to_numpy() == q).all(), name
+    co = t["mode carry-over (previous -> next)"].reindex(index=MODES, columns=MODES).to_numpy()
+    assert (co[~np.eye(4, dtype=bool)] == q).all() and (np.diag(co) == 0).all()
+    for s in seqs:
+        assert sorted(a.mode for a in s) == sorted(MODES) and sorted(a.skill for a in s) == sorted(SKILLS)
+    # seeded: same seed same design, another seed another dealing
+    pd.testing.assert_frame_equal(_frame(seqs), _frame(_main(n, seed=5)[1]))
+    assert not _frame(seqs).equals(_frame(_main(n, seed=6)[1]))
+
+
+@pytest.mark.parametrize("n", [12, 20, 36, 48])
+def test_design_for_a_count_assigns_exactly_as_the_design_and_describes_it(n):
+    d = make_design("main", "mode", MODES, SKILLS, "williams")
+    f = d.for_count(n)
+    assert n % f.block == 0
+    pd.testing.assert_frame_equal(_frame(assign(d, n, 3, delay_s=1.0)), _frame(assign(f, n, 3, delay_s=1.0)))
+    expected = {12: (12, "integer programming"), 20: (20, "1 block of 8 sequences"), 36: (12, "integer programming"),
+                48: (8, "Williams square")}[n]
+    assert f.block == expected[0] and expected[1] in f.how
+
+
+def _study(tmp_path, main_n: int):
+    from rlfd_study.study.config import load_study
+
+    repo = Path(__file__).resolve().parents[1]
+    text = (repo / "configs" / "study.yaml").read_text()
+    assert "  participants: 48" in text
+    path = tmp_path / "study.yaml"
+    path.write_text(text.replace("  participants: 48", f"  participants: {main_n}"))
+    return load_study(path)
+
+
+def test_study_with_20_main_participants_validates_and_assigns(tmp_path):
+    from rlfd_study.study.config import design_problems
+    from rlfd_study.study.counterbalance import design_for_phase, study_assignments
+
+    cfg = _study(tmp_path, 20)
+    assert design_problems(cfg) == []
+    d = design_for_phase(cfg, "main")
+    assert d.block == 20 and "12 sequences" in d.how
+
+    class Ids(dict):  # a stimulus id per (phase, skill, mode, delay_s), as the plan gives
+        def __missing__(self, key):
+            return "-".join(map(str, key))
+
+    rows, accepted = study_assignments(cfg, Ids())
+    assert accepted == []
+    reports = {r.phase: r for r in check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))}
+    assert reports["main"].participants == 20 and reports["main"].ok, reports["main"].failures
+    assert reports["pilot"].ok
+
+
+def test_study_with_30_main_participants_names_28_or_32(tmp_path):
+    from rlfd_study.study.config import design_problems
+
+    (p,) = design_problems(_study(tmp_path, 30))
+    assert p.field == "main.participants" and p.line is not None
+    assert "multiple of 4 and at least 8" in p.message and "28 or 32" in p.message
 
 
 def test_one_skill_main_block_is_the_williams_square():

@@ -1,9 +1,10 @@
 """Counterbalanced within-subject designs and their checks (pure: no I/O).
 
 Each phase shows every participant every *condition* once (pilot: the delays; main: the
-modes), one per session, each with a skill. A design is a *block* of session sequences;
-the participant count must be a multiple of the block so that every sequence is used
-equally often, and a seeded shuffle decides which participant gets which sequence.
+modes), one per session, each with a skill. A design is a *block* of session sequences,
+each block balanced on its own; the participant count must be made of whole blocks (of
+one size, or for 4 modes x 4 skills of two sizes, 8 and 12), and a seeded shuffle decides
+which participant gets which sequence.
 
 Condition orders
     pilot (``orders="all"``): every permutation of the K delays (3 delays: 3! = 6 orders),
@@ -18,6 +19,11 @@ Skills
     (condition, skill) pair equally often; r is the smallest repeat that works. For 4 modes
     x 4 skills r = 1 is impossible (no 4x4 Williams square has an orthogonal mate; no
     row-complete 4x4 Latin square does), so the block is 8 and 48 = 6 blocks.
+Counts between the blocks
+    4 modes x 4 skills also have a second block of 12 sequences (``_BLOCK_12``, found
+    once by integer programming, verified by the tests), so any 8a + 12b participants
+    balance: every multiple of 4 from 8 on (20 = 8 + 12, 28 = 8 + 8 + 12). 4 itself cannot.
+    A count that is a multiple of the 8-block uses 8-blocks only (as before).
 Randomisation
     conditions and skills are relabelled by a seeded permutation (which square is used),
     then the block rows are dealt to participants in a seeded random order.
@@ -25,8 +31,8 @@ Randomisation
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
-from math import factorial
+from dataclasses import dataclass, field, replace
+from math import factorial, gcd
 
 import numpy as np
 
@@ -34,6 +40,28 @@ from rlfd_study.errors import InputError, Problem
 
 #: search budget (nodes) for the skill arrangement before falling back to a Latin crossing
 _SEARCH_BUDGET = 200_000
+
+#: 4 modes x 4 skills: a balanced block of 12 (mode order, skill order) sequences, so that
+#: counts that are multiples of 4 but not of 8 (12, 20, 28, ...) balance too. Found once
+#: with scipy.optimize.milp (HiGHS): 0/1 use of each of the 4! x 4! sequences, equality
+#: constraints "each mode and each skill 3 times per position, each (mode, skill) pair 3
+#: times, each ordered pair of different modes 3 times as (previous, next)". Embedded as
+#: data (the solve takes about a second and its answer could change with the solver);
+#: tests/test_counterbalance.py verifies every property of it.
+_BLOCK_12: tuple[tuple[tuple[int, ...], tuple[int, ...]], ...] = (
+    ((0, 2, 1, 3), (3, 0, 2, 1)),
+    ((0, 2, 3, 1), (1, 2, 3, 0)),
+    ((0, 3, 1, 2), (0, 1, 2, 3)),
+    ((1, 0, 2, 3), (1, 2, 0, 3)),
+    ((1, 0, 3, 2), (2, 0, 3, 1)),
+    ((1, 3, 2, 0), (3, 1, 0, 2)),
+    ((2, 1, 0, 3), (2, 1, 3, 0)),
+    ((2, 1, 3, 0), (3, 0, 2, 1)),
+    ((2, 3, 0, 1), (1, 2, 0, 3)),
+    ((3, 0, 1, 2), (0, 3, 1, 2)),
+    ((3, 1, 2, 0), (0, 3, 1, 2)),
+    ((3, 2, 0, 1), (2, 3, 1, 0)),
+)
 
 
 def williams_square(k: int) -> list[tuple[int, ...]]:
@@ -121,7 +149,11 @@ def block_sequences(k: int, n_skills: int, orders: str) -> tuple[list[tuple[int,
 
 @dataclass(frozen=True)
 class Design:
-    """A phase's design: its conditions, skills and the block of session sequences."""
+    """A phase's design: its conditions, skills and the block(s) of session sequences.
+
+    ``rows``/``skill_rows`` are the main block; ``alt_rows``/``alt_skill_rows`` an optional
+    second balanced block of another size (4 modes x 4 skills: 12), so that any count of
+    whole blocks of either size balances (``blocks_for``)."""
 
     phase: str
     factor: str  # "mode" or "delay_s"
@@ -130,21 +162,108 @@ class Design:
     rows: tuple[tuple[int, ...], ...]  # condition index per session
     skill_rows: tuple[tuple[int, ...], ...]
     how: str = ""
+    alt_rows: tuple[tuple[int, ...], ...] = ()
+    alt_skill_rows: tuple[tuple[int, ...], ...] = ()
+    alt_how: str = ""
 
     @property
     def block(self) -> int:
         return len(self.rows)
 
     @property
+    def alt_block(self) -> int:
+        return len(self.alt_rows)
+
+    @property
     def sessions(self) -> int:
         return len(self.conditions)
 
+    def blocks_for(self, n: int) -> tuple[int, int] | None:
+        """``n`` participants as (main blocks, alt blocks), or None if ``n`` cannot be
+        balanced. Main blocks alone where they divide ``n`` (so 48 is 6 x 8, as it always
+        was), else alt blocks alone, else the fewest alt blocks (20 = 8 + 12)."""
+        if n < 1:
+            return None
+        if n % self.block == 0:
+            return n // self.block, 0
+        if not self.alt_block:
+            return None
+        if n % self.alt_block == 0:
+            return 0, n // self.alt_block
+        for b in range(1, n // self.alt_block + 1):
+            if (n - b * self.alt_block) % self.block == 0:
+                return (n - b * self.alt_block) // self.block, b
+        return None
+
+    def balanced(self, n: int) -> bool:
+        return self.blocks_for(n) is not None
+
     def valid_counts(self, upto: int) -> list[int]:
-        return list(range(self.block, max(upto, self.block) + 1, self.block))
+        """Every balanced participant count up to ``upto`` (at least the first one)."""
+        top = max(upto, self.block if not self.alt_block else min(self.block, self.alt_block))
+        return [c for c in range(1, top + 1) if self.balanced(c)]
+
+    def sequences(self, n: int) -> list[tuple[tuple[int, ...], tuple[int, ...]]]:
+        """(condition row, skill row) of ``n`` participants in block order (``n`` balanced)."""
+        parts = self.blocks_for(n)
+        if parts is None:
+            raise ValueError(f"{n} participants cannot be balanced")
+        a, b = parts
+        return (list(zip(self.rows, self.skill_rows)) * a
+                + list(zip(self.alt_rows, self.alt_skill_rows)) * b)
+
+    def for_count(self, n: int) -> Design:
+        """This design as used for ``n`` (balanced) participants, as one block that ``n``
+        is a whole multiple of, so ``n // block`` and ``how`` describe it truthfully
+        (20 participants: one block of 20 = 8 + 12). Assigns exactly as this design."""
+        a, b = self.blocks_for(n) or (None, None)
+        if a is None:
+            raise ValueError(f"{n} participants cannot be balanced")
+        if b == 0:
+            return self
+        bare = dict(alt_rows=(), alt_skill_rows=(), alt_how="")
+        if a == 0:
+            return replace(self, rows=self.alt_rows, skill_rows=self.alt_skill_rows, how=self.alt_how, **bare)
+        seqs = self.sequences(n)
+        how = (f"{a} block{'s' * (a > 1)} of {self.block} sequences ({self.how}) and {b} block{'s' * (b > 1)} "
+               f"of {self.alt_block} sequences ({self.alt_how})")
+        return replace(self, rows=tuple(r for r, _ in seqs), skill_rows=tuple(s for _, s in seqs), how=how, **bare)
+
+    def count_rule(self) -> tuple[str, int]:
+        """Which counts balance, in words, and the step from which every multiple of the
+        step balances (``"a multiple of 4 and at least 8", 8``)."""
+        if not self.alt_block:
+            return f"a multiple of {self.block}", self.block
+        step = gcd(self.block, self.alt_block)
+        span = self.block * self.alt_block  # past the Frobenius number every multiple of step balances
+        start = next(c for c in range(step, 2 * span + 1, step)
+                     if all(self.balanced(c + i * step) for i in range(span // step + 1)))
+        return (f"a multiple of {step}" + (f" and at least {start}" if start > step else ""), start)
+
+    def refusal(self, n: int) -> str:
+        """Why ``n`` participants cannot be balanced, the valid counts and the nearest ones."""
+        rule, start = self.count_rule()
+        upto = max(n, 3 * max(self.block, self.alt_block)) + max(self.block, self.alt_block)
+        valid = self.valid_counts(upto)
+        near = [c for c in (max((c for c in valid if c < n), default=0),
+                            min((c for c in valid if c > n), default=0)) if c > 0]
+        if self.alt_block:
+            why = (f"the design combines blocks of {self.block} sequences ({self.how}) and of "
+                   f"{self.alt_block} sequences ({self.alt_how})")
+            step = gcd(self.block, self.alt_block)
+            if n % step == 0 and n < start:
+                why += (f"; no {n} sequences balance {self.sessions} "
+                        f"{'modes' if self.factor == 'mode' else 'delays'} x {len(self.skills)} skills")
+        else:
+            why = f"the design repeats a block of {self.block} sequences ({self.how})"
+        return (f"{n} participants cannot be balanced: {why}; use {rule} "
+                f"({', '.join(map(str, valid[:8]))}, ...), e.g. {' or '.join(map(str, near))}; "
+                f"or pass --allow-imbalance")
 
 
 def make_design(phase: str, factor: str, conditions: list, skills: list[str], orders: str) -> Design:
-    """The minimal balanced block for ``conditions`` x ``skills`` (see the module doc)."""
+    """The minimal balanced block for ``conditions`` x ``skills`` (see the module doc), and
+    for 4 modes x 4 skills the second block of 12."""
     k = len(conditions)
     if k < 1:
         raise InputError("the design needs at least one condition", field=f"{phase}")
@@ -154,17 +273,22 @@ def make_design(phase: str, factor: str, conditions: list, skills: list[str], or
             f"each participant sees every {'mode' if factor == 'mode' else 'delay'} once and every skill once, "
             f"so list either 1 skill or {k} skills", field=f"{phase}.skills")
     rows, skill_rows, how = block_sequences(k, len(skills), orders)
-    return Design(phase, factor, tuple(conditions), tuple(skills), tuple(rows), tuple(skill_rows), how)
+    alt: dict = {}
+    if orders == "williams" and k == 4 and len(skills) == 4:
+        alt = dict(alt_rows=tuple(r for r, _ in _BLOCK_12), alt_skill_rows=tuple(s for _, s in _BLOCK_12),
+                   alt_how="12 sequences balancing position, mode x skill and carry-over, "
+                           "found by integer programming")
+    return Design(phase, factor, tuple(conditions), tuple(skills), tuple(rows), tuple(skill_rows), how, **alt)
 
 
 def design_for_phase(cfg, phase: str) -> Design:
-    """The design of a study phase; refuses (InputError) a participant count that is not a
-    multiple of the block, naming the valid counts."""
+    """The design of a study phase for its participant count (``Design.for_count``);
+    refuses (InputError) a count that cannot be balanced, naming the valid counts."""
     design = _design(cfg, phase)
     n = getattr(cfg, phase).participants
-    if n % design.block:
+    if not design.balanced(n):
         raise InputError(problems=[imbalance_problem(cfg, design, n)])
-    return design
+    return design.for_count(n)
 
 
 def _design(cfg, phase: str) -> Design:
@@ -180,13 +304,7 @@ def _design(cfg, phase: str) -> Design:
 
 
 def imbalance_problem(cfg, design: Design, n: int) -> Problem:
-    lower = (n // design.block) * design.block
-    near = [c for c in (lower, lower + design.block) if c > 0]
-    return cfg.problem(
-        f"{n} participants cannot be balanced: the design repeats a block of {design.block} "
-        f"sequences ({design.how}); use a multiple of {design.block} "
-        f"({', '.join(map(str, design.valid_counts(max(n, 3 * design.block))[:8]))}, ...), e.g. "
-        f"{' or '.join(map(str, near))}; or pass --allow-imbalance", design.phase, "participants")
+    return cfg.problem(design.refusal(n), design.phase, "participants")
 
 
 @dataclass
@@ -203,21 +321,28 @@ class Assignment:
 def assign(design: Design, n: int, seed: int, *, mode: str | None = None, delay_s: float | None = None,
            allow_imbalance: bool = False) -> list[list[Assignment]]:
     """Session sequences for ``n`` participants: seeded relabelling of conditions and
-    skills, whole blocks (plus, with ``allow_imbalance``, part of one), seeded dealing."""
+    skills, whole blocks (plus, with ``allow_imbalance``, the largest balanced count below
+    ``n`` and part of a main block), seeded dealing."""
     if n < 1:
         raise InputError("need at least one participant", field=f"{design.phase}.participants")
-    if n % design.block and not allow_imbalance:
-        raise InputError(f"{n} participants is not a multiple of the block of {design.block}",
-                         field=f"{design.phase}.participants")
+    balanced = design.balanced(n)
+    if not balanced and not allow_imbalance:
+        raise InputError(design.refusal(n), field=f"{design.phase}.participants")
     rng = np.random.default_rng([seed, 0 if design.phase == "pilot" else 1])
     k = design.sessions
     cond_label = rng.permutation(k)
     skill_label = rng.permutation(len(design.skills))
-    block = list(zip(design.rows, design.skill_rows))
-    seqs = block * (n // design.block)
-    if n % design.block:
-        extra = rng.permutation(design.block)[: n % design.block]
-        seqs += [block[i] for i in sorted(extra)]
+    if balanced:
+        seqs = design.sequences(n)
+    else:
+        below = max((c for c in range(1, n) if design.balanced(c)), default=0)
+        seqs = design.sequences(below) if below else []
+        block = list(zip(design.rows, design.skill_rows))
+        rest = n - below
+        seqs += block * (rest // design.block)
+        if rest % design.block:
+            extra = rng.permutation(design.block)[: rest % design.block]
+            seqs += [block[i] for i in sorted(extra)]
     order = rng.permutation(n)
     width = max(3, len(str(n)))
     out: list[list[Assignment]] = []
@@ -353,7 +478,7 @@ def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
         except InputError as exc:
             refused.extend(exc.problems)
             continue
-        if sec.participants % design.block:
+        if not design.balanced(sec.participants):
             (accepted if allow_imbalance else refused).append(imbalance_problem(cfg, design, sec.participants))
             if not allow_imbalance:
                 continue
