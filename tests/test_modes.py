@@ -133,3 +133,12 @@ def test_unknown_joint_in_correspondence_file(boxing, tmp_path):
     eng = EngagementConfig(particles=20, correspondence=str(bad))
     with pytest.raises(InputError, match="LShoulderYaw"):
         robot_trajectory(boxing, "I", delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=0)
+
+
+def test_filter_choices_reach_the_filter_from_the_config(boxing, runs):
+    """EngagementConfig.noise / .measure are the paper's open choices; each must change the cloud sizes."""
+    base = runs["A"].sigma
+    for change in ({"noise": "std"}, {"measure": "predicted"}):
+        eng = ENG.model_copy(update=change)
+        other = robot_trajectory(boxing, "A", delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
+        assert other.sigma.shape == base.shape and not np.allclose(other.sigma, base), change

@@ -115,7 +115,7 @@ def robot_trajectory(
         idx = [motion.skeleton.point_index(j) for j in tracked]
         trace = instant_attention(positions[:, idx], tracked, particles=eng.particles, alpha=eng.alpha,
                                   sigma_init=eng.sigma_init, length_unit=eng.length_unit, seed=seed,
-                                  keep_particles=keep_particles)
+                                  noise=eng.noise, measure=eng.measure, keep_particles=keep_particles)
         body = angles if "I" in mode else None
         angles[:, HEAD] = gaze_trajectory(trace.point, body, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
     elif mode == "N":

@@ -90,7 +90,15 @@ class EngagementConfig(_Strict):
     particles: int = Field(500, ge=1)
     alpha: float = Field(0.02, gt=0)
     sigma_init: float = Field(1.0, gt=0)
-    length_unit: Literal["m", "cm", "mm"] = "cm"
+    length_unit: Literal["m", "cm", "mm"] = Field(
+        "cm", description="length unit inside the particle filters: with the paper's constants only "
+        "cm separates unpredictable from predictable motion on real clips (see attention.py)")
+    noise: Literal["variance", "std"] = Field(
+        "variance", description="how sigma enters N(0, sigma I): as the variance (the paper's "
+        "covariance sigma I) or as the standard deviation")
+    measure: Literal["resampled", "predicted"] = Field(
+        "resampled", description="when Eq. 4 measures sigma: over the resampled cloud "
+        "(Algorithm 1, line 14) or over the predicted cloud before resampling")
     imitation_method: Literal["algorithm2", "direction"] = "algorithm2"
     imitation_style: Literal["anatomical", "mirror"] = "anatomical"
     correspondence: str | None = Field(None, description="default: the bundled robots/pepper_correspondence.yaml")
