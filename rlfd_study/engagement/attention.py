@@ -33,10 +33,12 @@ Choices the paper leaves open (all configurable, defaults justified):
   ``sigma = sigma_init``; frame 0 already runs one filter step (with Delta = 0), so every
   frame has an attended joint. Ties go to the first tracked joint.
 
-Gaussian noise is drawn by Box-Muller from the seeded generator's uniforms (exact normal
-samples, about three times cheaper than numpy's ziggurat for these array sizes). Internally
-particles are float32 offsets from the last observation (see :class:`ParticleFilterBank`);
-the arithmetic is that of Eq. 2-4.
+Gaussian noise is drawn by Box-Muller straight from the seeded generator's raw 64-bit
+output (each word gives two 23-bit uniforms; exact normal samples up to that resolution,
+about three times cheaper than numpy's float32 ziggurat for these array sizes), then scaled
+per joint. Internally particles are float32 offsets from the last observation (see
+:class:`ParticleFilterBank`); the arithmetic is that of Eq. 2-4. The cost per frame is
+measured by ``benchmarks/bench_engagement.py``.
 """
 from __future__ import annotations
 
@@ -80,25 +82,39 @@ class AttentionTrace:
         return {n: float(c) for n, c in zip(self.names, counts)}
 
 
-def _scaled_normal(rng: np.random.Generator, spread: np.ndarray, m: int) -> np.ndarray:
-    """(3, P, M) float32 normal noise with per-joint standard deviation ``spread`` (P,):
-    Box-Muller with the radius scaled once per pair (cosines fill the first half of the
-    particles, sines the second)."""
+_ONE_BITS = np.uint32(0x3F800000)  # float32 1.0: OR-ed with 23 random mantissa bits gives [1, 2)
+_TWO_PI = np.float32(2.0 * np.pi)
+
+
+def _scaled_normal(rng: np.random.Generator, spread: np.ndarray, m: int, out: np.ndarray | None = None) -> np.ndarray:
+    """(3, P, M) float32 normal noise with per-joint standard deviation ``spread`` (P,).
+
+    Box-Muller on the whole block at once: one raw 64-bit draw per pair of samples, its two
+    32-bit halves made into floats f in [1, 2) by keeping 23 bits as the mantissa; the
+    radius is sqrt(-2 ln u) with u = 2 - f in (0, 1] (finite log), the angle 2 pi f (cos and
+    sin have period 2 pi, so the offset of 1 does not matter). Cosines fill the first half
+    of the flat block, sines the second; every op is contiguous, in place."""
     p = spread.shape[0]
-    h = (m + 1) // 2
-    u = rng.random((2, 3, p, h), dtype=np.float32)
-    r = np.log1p(-u[0])  # 1 - u in (0, 1]: the log is finite
+    size = 3 * p * m
+    n = (size + 1) // 2
+    bits = rng.bit_generator.random_raw(n).view(np.uint32)  # 2n words
+    bits >>= np.uint32(9)
+    bits |= _ONE_BITS
+    f = bits.view(np.float32)
+    r, phi = f[:n], f[n:]
+    np.subtract(np.float32(2.0), r, out=r)
+    np.log(r, out=r)
     r *= np.float32(-2.0)
     np.sqrt(r, out=r)
-    r *= spread[None, :, None]
-    phi = u[1]
-    phi *= np.float32(2.0 * np.pi)
-    z = np.empty((3, p, 2 * h), dtype=np.float32)
-    np.cos(phi, out=z[:, :, :h])
-    np.sin(phi, out=z[:, :, h:])
-    z[:, :, :h] *= r
-    z[:, :, h:] *= r
-    return z[:, :, :m] if 2 * h != m else z
+    phi *= _TWO_PI
+    z = out if out is not None else np.empty((3, p, m), dtype=np.float32)
+    flat = z.reshape(-1)
+    np.cos(phi, out=flat[:n])
+    flat[:n] *= r
+    np.sin(phi[: size - n], out=flat[n:])
+    flat[n:] *= r[: size - n]
+    z *= np.asarray(spread, dtype=np.float32)[:, None]
+    return z
 
 
 class ParticleFilterBank:
@@ -148,32 +164,37 @@ class ParticleFilterBank:
         self._prev = obs  # J_(t-1)
         self._delta = np.zeros_like(obs)  # Delta_(t-1) = J_(t-1) - J_(t-2); zero at the start
         self._flat = np.arange(p * self.m)
+        self._err = np.empty_like(self.e)  # scratch, reused every frame (step allocates no big arrays
+        self._sq = np.empty_like(self.e)  # but the resampled cloud and the raw random bits)
 
     def step(self, observed: np.ndarray) -> np.ndarray:
         """Advance every filter with this frame's joint positions (P, 3) metres; returns sigma (P,)."""
         obs = (np.asarray(observed, dtype=float).T * self.scale).astype(np.float32)  # J_t, (3, P)
         _, p, m = self.e.shape
         step = obs - self._prev  # J_t - J_(t-1)
-        spread = (np.sqrt(self.sigma) if self.noise == "variance" else self.sigma).astype(np.float32)
-        err = self.e + (self._delta - step)[:, :, None]
-        err += _scaled_normal(self.rng, spread, m)  # + N(0, sigma I): x_t - J_t, x_t from Eq. 2
-        sq = np.square(err)
+        spread = np.sqrt(self.sigma) if self.noise == "variance" else self.sigma
+        err = _scaled_normal(self.rng, spread, m, out=self._err)  # N(0, sigma I)
+        err += self.e
+        err += (self._delta - step)[:, :, None]  # x_t - J_t, x_t from Eq. 2
+        sq = np.square(err, out=self._sq)
         d2 = sq[0]
         d2 += sq[1]
         d2 += sq[2]  # |x_t - J_t|^2, (P, M)
         if self.measure == "predicted":
-            self.sigma = self.alpha * d2.mean(axis=1, dtype=np.float64)
+            self.sigma = self.alpha / m * np.einsum("pm->p", d2).astype(np.float64)
         # Eq. 3 (eta is the normaliser; shifting by the minimum keeps exp finite).
-        w = d2 - d2.min(axis=1, keepdims=True)
+        w = np.subtract(d2, d2.min(axis=1, keepdims=True), out=sq[1])
         w *= np.float32(-2.0)
         np.exp(w, out=w)
-        cdf = np.cumsum(w, axis=1)
+        cdf = np.cumsum(w, axis=1, out=w)
         cdf *= m / cdf[:, -1:]  # scaled to [0, M]
         # Systematic resampling: pointers u0 + k, k = 0..M-1 on that scale; particle i is
         # copied (#pointers <= cdf_i) - (#pointers <= cdf_(i-1)) times.
-        cdf -= self.rng.random((p, 1), dtype=np.float32)
-        below = np.floor(cdf, out=cdf).astype(np.intp)
-        below += 1
+        # floor(cdf - u0) + 1 = trunc(cdf + 1 - u0), the argument being positive.
+        # The clamp catches a cdf rounded above M (else a count could come out negative).
+        cdf += np.float32(1.0) - self.rng.random((p, 1), dtype=np.float32)
+        np.minimum(cdf, np.float32(m), out=cdf)
+        below = cdf.astype(np.intp)
         below[:, -1] = m
         counts = np.empty_like(below)
         counts[:, 0] = below[:, 0]

@@ -126,8 +126,13 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
     file = str(path)
     try:
         text = path.read_text(encoding="utf-8")
-        root = yaml.compose(text)
-        data = yaml.safe_load(text)
+        # one parse (libyaml's C parser where present): the node tree gives the line numbers
+        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)(text)
+        try:
+            root = loader.get_single_node()
+            data = loader.construct_document(root) if root is not None else None
+        finally:
+            loader.dispose()
     except OSError as exc:
         raise InputError(f"cannot read the correspondence file: {exc.strerror}", file=file) from None
     except yaml.YAMLError as exc:
