@@ -69,8 +69,10 @@ def main() -> None:
         q, human = run()
         fid[method] = imit.fidelity(q, human, imit.delay_frames(1.0, 30.0))
 
+    t_fk = best_of(args.repeat, lambda: imit.HumanPose.of(motion)) / n * 1e6
     for key, us in results.items():
         print(f"{key:28s} {us:8.1f} us/frame  {100 * us / BUDGET_US:6.2f} % of the 33.3 ms budget")
+    print(f"{'  of which instructor FK':28s} {t_fk:8.1f} us/frame  (HumanPose.of, shared by both methods)")
     total = t_att + results["imitation (algorithm2)"]
     verdict = "within" if total < 0.01 * BUDGET_US else "OVER"
     print(f"{'attention + imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)")

@@ -191,3 +191,14 @@ def test_prediction_noise_is_normal_with_the_joint_spread():
         x = z[:, k].ravel()
         assert abs(x.mean()) < 0.01 * sd and abs(x.std() - sd) < 0.01 * sd
         assert abs(np.mean(np.abs(x) > 2 * sd) - 0.0455) < 0.002  # Gaussian tails
+
+
+def test_prediction_noise_odd_block_and_given_buffer():
+    """An odd number of samples (3 * P * M odd) still fills every slot from its own draw,
+    the buffer passed in is the one filled, and the same seed gives the same noise."""
+    from rlfd_study.engagement.attention import _scaled_normal
+
+    out = np.full((3, 1, 5), np.nan, dtype=np.float32)
+    z = _scaled_normal(np.random.default_rng(3), np.array([2.0], dtype=np.float32), 5, out=out)
+    assert z is out and np.all(np.isfinite(z)) and len(np.unique(z)) == 15
+    np.testing.assert_array_equal(z, _scaled_normal(np.random.default_rng(3), np.array([2.0], dtype=np.float32), 5))
