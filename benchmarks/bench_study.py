@@ -135,11 +135,25 @@ def main() -> None:
         fps, frames, wall = study_fps(width, height, args.seconds, j)
         rows.append((j, fps))
         print(f"study --jobs {j}: {frames} frames in {wall:6.1f} s = {fps:6.2f} fps  ({fps / best:4.2f} of the best bare)")
-    best_study = max(fps for _, fps in rows)
+    best_jobs, best_study = max(rows, key=lambda r: r[1])
+    # Short benchmark stimuli are dominated by fixed costs (worker start-up, EGL context,
+    # scene compile, camera fit, sidecars). Rendering the same study at twice the length
+    # separates them: the marginal rate is the steady-state throughput, the rest is a fixed
+    # cost per study run; both project the paper's study (19 stimuli of up to 20 s).
+    fps2, frames2, wall2 = study_fps(width, height, 2 * args.seconds, best_jobs)
+    _, frames1, wall1 = study_fps(width, height, args.seconds, best_jobs)
+    marginal = (frames2 - frames1) / max(wall2 - wall1, 1e-9)
+    fixed = max(wall1 - frames1 / marginal, 0.0)
+    print(f"study --jobs {best_jobs} at {2 * args.seconds:g} s: {frames2} frames in {wall2:6.1f} s = {fps2:6.2f} fps; "
+          f"steady state {marginal:6.2f} fps ({marginal / best:4.2f} of the best bare), "
+          f"fixed cost {fixed:4.1f} s per run of 4 stimuli")
     n = paper_frames()
-    print(f"paper's 19 stimuli ({n} frames at most) at {width}x{height}: about {n / best_study / 60:.1f} min "
-          f"with the faster way ({best_study:.2f} fps); target ratio >= 0.9: "
-          f"{'met' if best_study / best >= 0.9 else 'NOT met'} ({best_study / best:.2f})")
+    paper_wall = n / marginal + fixed * 19 / 4
+    paper_ratio = n / paper_wall / best
+    print(f"paper's 19 stimuli ({n} frames at most) at {width}x{height}: about {paper_wall / 60:.1f} min "
+          f"(--jobs {best_jobs}); whole-study ratio {paper_ratio:.2f} of the best bare "
+          f"(target >= 0.9: {'met' if paper_ratio >= 0.9 else 'NOT met'}); "
+          f"at this benchmark's {args.seconds:g} s stimuli: {best_study / best:.2f}")
 
 
 if __name__ == "__main__":
