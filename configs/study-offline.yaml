@@ -16,8 +16,9 @@ mocap:
 
 # tracked: the joints Instant attention follows (CMU ASF bone names; a point is the END of
 # its bone: lhumerus = elbow, lradius/lwrist = wrist, lhand = hand, lfemur = knee, ltibia = ankle).
-# Boxing and frisbee are upper-body skills: head, elbows, wrists and hands. Swimming and
-# rowing move arms and legs together: elbows, wrists, knees and ankles.
+# Boxing, frisbee and swimming are taught through the arms: head, elbows, wrists and hands
+# (tracking the legs in the free style clip puts ~80 % of the attention on the kicking
+# ankles). Rowing drives with the legs and arms together: elbows, wrists, knees and ankles.
 skills:
   boxing:
     clip: "13_17"
@@ -31,7 +32,7 @@ skills:
   swimming:
     clip: "126_10"
     description: free style swimming (CMU 126_10)
-    tracked: [lhumerus, rhumerus, lwrist, rwrist, lfemur, rfemur, ltibia, rtibia]
+    tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
   frisbee:
     clip: "124_01"
     description: STAND-IN for frisbee (CMU 124_01 Baseball Pitch, not frisbee)
@@ -64,7 +65,7 @@ pilot:
 
 # Main study: 4 sessions, every mode once and every skill once; Williams square for the
 # modes (position and carry-over balanced) with skills balanced over positions and modes:
-# a block of 8 sequences, 48 participants = 6 blocks.
+# blocks of 8 (and of 12) sequences balance any multiple of 4 from 8 up; 48 = 6 blocks of 8.
 main:
   modes: [N, A, I, AI]
   skills: [boxing, rowing, swimming, frisbee]
