@@ -202,3 +202,11 @@ def test_reader_never_crashes_on_odd_cells(files):
         assert rating.isna().all() or rating.isin(range(1, 8)).all()
 
     check()
+
+
+def test_outputs_are_readable_by_others(files):
+    """The atomic writer's temporary file is private (mkstemp); the renamed outputs are not."""
+    results_csv = simulate(files)
+    assert analyze(files, results_csv).exit_code == 0
+    for path in [results_csv, *(files["dir"] / "report").iterdir()]:
+        assert path.stat().st_mode & 0o777 == 0o644, path
