@@ -41,6 +41,18 @@ def test_positions_csv_resampled_and_clipped(cmu_dir, tmp_path):
     np.testing.assert_allclose(df.loc[0, ["LeftElbow_x", "LeftElbow_y", "LeftElbow_z"]].to_numpy(float), p[120, 0], atol=1e-6)
 
 
+def test_positions_time_is_the_source_time_of_an_unaligned_start(cmu_dir, tmp_path):
+    # 0.01 s is between frames 1 and 2 at 120 fps: the first row is frame 2, at 1/60 s
+    full, cut = tmp_path / "full.csv", tmp_path / "cut.csv"
+    f = str(cmu_dir / "126_10.bvh")
+    assert runner.invoke(app, ["positions", f, "--fps", "source", "--end", "0.1", "--out", str(full)]).exit_code == 0
+    res = runner.invoke(app, ["positions", f, "--fps", "source", "--start", "0.01", "--end", "0.1", "--out", str(cut)])
+    assert res.exit_code == 0, res.output
+    a, b = pd.read_csv(full), pd.read_csv(cut)
+    np.testing.assert_allclose(b["time_s"], a["time_s"].iloc[2:].to_numpy(), atol=1e-6)
+    np.testing.assert_allclose(b.iloc[:, 2:].to_numpy(), a.iloc[2:, 2:].to_numpy(), atol=1e-6)
+
+
 def test_positions_source_rate_canonical_names(cmu_dir, tmp_path):
     out = tmp_path / "q.csv"
     res = runner.invoke(app, ["positions", str(cmu_dir / "124_01.amc"), "--fps", "source", "--canonical", "--out", str(out)])

@@ -112,6 +112,9 @@ def positions(
     motion = _load(file, asf, scale)
     if start is not None and start < 0:
         raise InputError(f"--start must be >= 0, got {start}", field="--start")
+    # time_s is the source time of each output frame: the clip starts at its first kept
+    # frame (at or after --start), not at --start itself
+    t0 = 0.0 if start is None else max(motion.frame_at(start), 0) / motion.fps
     if start is not None or end is not None:
         motion = motion.clip_seconds(start, end)
     if fps.strip().lower() != "source":
@@ -124,7 +127,6 @@ def positions(
     table = sk.canonical_points if canonical else sk.points
     names = sorted(table, key=lambda n: table[n])
     names, pos = motion.positions(names)
-    t0 = 0.0 if start is None else float(np.ceil(start * 1e9) / 1e9)
     times = t0 + np.arange(motion.n_frames) / motion.fps
     header = ["frame", "time_s"] + [f"{n}_{a}" for n in names for a in "xyz"]
     data = np.column_stack([np.arange(motion.n_frames), times, pos.reshape(motion.n_frames, -1)])

@@ -153,10 +153,14 @@ class Motion:
             )
         return self._frames(slice(start, stop))
 
+    def frame_at(self, seconds: float) -> int:
+        """Index of the first frame whose time is at or after ``seconds`` (may be past the end)."""
+        return int(np.ceil(seconds * self.fps - 1e-9))
+
     def clip_seconds(self, start: float | None = None, end: float | None = None) -> "Motion":
-        """The frames whose times lie in ``[start, end)`` seconds."""
-        a = 0 if start is None else int(np.ceil(start * self.fps - 1e-9))
-        b = self.n_frames if end is None else int(np.ceil(end * self.fps - 1e-9))
+        """The frames whose times lie in ``[start, end)`` seconds (see :meth:`frame_at`)."""
+        a = 0 if start is None else self.frame_at(start)
+        b = self.n_frames if end is None else self.frame_at(end)
         if start is not None and end is not None and end <= start:
             raise InputError(f"empty time range: end {end} s is not after start {start} s", field="end")
         return self.clip_frames(max(a, 0), min(b, self.n_frames))
