@@ -187,3 +187,21 @@ def test_default_phase_skills_that_the_study_lacks_are_explained(tmp_path):
     fields = [p.field for p in info.value.problems]
     assert fields == ["main.skills[1]", "main.skills[2]", "main.skills[3]"]  # rowing, swimming, frisbee
     assert all("defaults to" in p.message and p.line == 1 for p in info.value.problems)
+
+
+@pytest.mark.parametrize("old, new, line, field", [
+    ("delays: [0.5, 1.0]", "delays: [.nan, 1.0]", 8, "pilot.delays[0]"),
+    ("delays: [0.5, 1.0]", "delays: [.inf, 1.0]", 8, "pilot.delays[0]"),
+    ("fps: 30", "fps: .inf", 4, "render.fps"),
+    ("delay: 1.0", "delay: .inf", 11, "main.delay"),
+])
+def test_nan_and_infinite_numbers_are_schema_errors_with_their_line(tmp_path, old, new, line, field):
+    text = ("name: a\nmocap: {catalog: CATALOG, dir: MOCAP}\nrender:\n  fps: 30\nskills: {w: {file: demo_wave.bvh}}\n"
+            "pilot:\n  skills: [w]\n  delays: [0.5, 1.0]\n  participants: 2\nmain:\n  delay: 1.0\n  skills: [w]\n"
+            "  participants: 4\n")
+    assert old in text
+    load_study(_write(tmp_path, text))  # the unbroken file is valid
+    path = _write(tmp_path, text.replace(old, new))
+    res = CliRunner().invoke(app, ["validate", str(path)])
+    assert res.exit_code == 2, res.output
+    assert f"{path}:{line}: {field}: Input should be a finite number" in res.output, res.output

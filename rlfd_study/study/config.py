@@ -12,6 +12,7 @@ file are resolved against the directory of the YAML file (see :func:`StudyConfig
 """
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import Literal
@@ -26,7 +27,9 @@ PHASES: tuple[str, ...] = ("pilot", "main")
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: a .nan or .inf (a delay, a frame rate) is a schema error with its
+    # line, not a crash in the whole-frame checks
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class SkillConfig(_Strict):
@@ -325,6 +328,8 @@ class LineMap:
 
 
 def _whole_frames(seconds: float, fps: float) -> bool:
+    if not math.isfinite(seconds * fps):
+        return False
     return abs(seconds * fps - round(seconds * fps)) < 1e-6
 
 
@@ -356,7 +361,7 @@ def _cross_problems(data: dict, where) -> list[Problem]:
     fps = render.fps if isinstance(render, RenderConfig) else None
     if fps is None and isinstance(data.get("render"), dict):  # the render section has other errors
         raw_fps = data["render"].get("fps", 30.0)
-        fps = float(raw_fps) if isinstance(raw_fps, (int, float)) and raw_fps > 0 else None
+        fps = float(raw_fps) if isinstance(raw_fps, (int, float)) and 0 < raw_fps < math.inf else None
 
     def dupes(values: list, *loc) -> None:
         seen = set()
