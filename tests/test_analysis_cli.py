@@ -210,3 +210,41 @@ def test_outputs_are_readable_by_others(files):
     assert analyze(files, results_csv).exit_code == 0
     for path in [results_csv, *(files["dir"] / "report").iterdir()]:
         assert path.stat().st_mode & 0o777 == 0o644, path
+
+
+def _with_design(files, edit):
+    """Analyse good results against an edited assignments.csv."""
+    results_csv = simulate(files)
+    table = edit(design())
+    edited = files["dir"] / "edited_assignments.csv"
+    table.to_csv(edited, index=False)
+    return invoke("analyze", results_csv, "--study", files["study"], "--assignments", edited,
+                  "--out", files["dir"] / "o")
+
+
+def test_assignments_where_a_participant_sees_a_mode_twice(files):
+    def edit(t):
+        m001 = t["participant_id"] == "M001"
+        t.loc[m001 & (t["session"] == 2), "mode"] = t.loc[m001 & (t["session"] == 1), "mode"].iloc[0]
+        return t
+    _assert_clean_error(_with_design(files, edit), "participant 'M001' sees a mode twice")
+
+
+def test_assignments_with_a_session_outside_1_to_k(files):
+    def edit(t):
+        t.loc[(t["participant_id"] == "M001") & (t["session"] == 4), "session"] = 0
+        return t
+    _assert_clean_error(_with_design(files, edit), "participant 'M001' has sessions [0, 1, 2, 3]",
+                        "expected 1 to 4")
+
+
+def test_assignment_ids_with_spaces_around_them(files):
+    """Cells are compared stripped everywhere, so QC still finds the planted rows."""
+    results_csv = simulate(files)
+    frame = pd.read_csv(results_csv, dtype=str, keep_default_na=False)
+    frame["AssignmentId"] = " " + frame["AssignmentId"] + " "
+    spaced = files["dir"] / "spaced.csv"
+    frame.to_csv(spaced, index=False)
+    result = analyze(files, spaced)
+    assert result.exit_code == 0, result.output
+    assert "48 responses analysed, 8 excluded" in result.output

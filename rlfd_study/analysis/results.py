@@ -268,7 +268,8 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
         if len(problems) < _MAX_PROBLEMS:
             problems.append(Problem(message, str(path), lines[row], field))
 
-    dup = frame["AssignmentId"].duplicated(keep="first")
+    assignment_ids = frame["AssignmentId"].str.strip()
+    dup = assignment_ids.duplicated(keep="first")
     for row in np.flatnonzero(dup.to_numpy()):
         problem("this AssignmentId appears twice", int(row), "AssignmentId")
 
@@ -278,9 +279,13 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
         if pid not in by_participant:
             problem(f"participant {pid!r} is not in the {phase} assignments"
                     + (f" ({assignments_file})" if assignments_file else ""), row, "Input.participant_id")
-        elif len(by_participant[pid]) != sessions:
-            problem(f"participant {pid!r} has {len(by_participant[pid])} sessions in the "
-                    f"assignments, expected {sessions}", row, "Input.participant_id")
+        elif sorted(by_participant[pid].index) != list(range(1, sessions + 1)):
+            problem(f"participant {pid!r} has sessions {sorted(by_participant[pid].index)} in the "
+                    f"assignments, expected 1 to {sessions}", row, "Input.participant_id")
+        elif by_participant[pid][FACTORS[phase]].duplicated().any():
+            problem(f"participant {pid!r} sees a {FACTORS[phase]} twice in the assignments; the "
+                    f"repeated-measures analysis needs each {FACTORS[phase]} once", row,
+                    "Input.participant_id")
 
     # Video URLs, where present, must name the assigned stimuli.
     for k in range(1, sessions + 1):
@@ -301,7 +306,7 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
         item = next(i for i in items if i.id == item_id)
         field = f"Answer.s{k}_{item_id}"
         for row, value in enumerate(series):
-            aid = frame["AssignmentId"].iat[row]
+            aid = assignment_ids.iat[row]
             if item.kind == "text":
                 text_rows.append((aid, k, item_id, "" if value.strip() == "{}" else value))
                 continue
@@ -332,7 +337,7 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
 
     responses = pd.DataFrame({
         "line": lines,
-        "AssignmentId": frame["AssignmentId"].str.strip(),
+        "AssignmentId": assignment_ids,
         "WorkerId": frame["WorkerId"].str.strip(),
         "HITId": frame["HITId"].str.strip(),
         "participant_id": participants,
