@@ -87,10 +87,12 @@ def sphericity(y: np.ndarray) -> tuple[float, float, float, float]:
     * Mauchly (1940): ``W = det(T) / (tr(T) / p) ** p``. With ``r = n - 1``,
       ``f = 1 - (2 p^2 + p + 2) / (6 p r)`` and ``q = p (p + 1) / 2 - 1``:
       ``chi2 = -r f ln W``, and the p value with Anderson's (2003, sec. 10.7)
-      second-order term, as R's ``mauchly.test`` and SPSS compute it:
+      second-order term, as R's ``mauchly.test`` computes it:
       ``p = P1 + w2 (P2 - P1)`` where ``P1 = P(chi2_q > chi2)``,
       ``P2 = P(chi2_{q+4} > chi2)`` and
-      ``w2 = (p + 2)(p - 1)(p - 2)(2 p^3 + 6 p^2 + 3 k + 2) / (288 (r p f)^2)``.
+      ``w2 = (p + 2)(p - 1)(p - 2)(2 p^3 + 6 p^2 + 3 k + 2) / (288 (r p f)^2)``
+      (Anderson writes ``3 p`` where R, and pingouin after it, use the number of levels
+      ``k``; ``k`` is kept so the p value agrees with theirs. The term is 0 for k <= 3.)
     * Greenhouse & Geisser (1959), Box (1954): ``eps = tr(T)^2 / (p tr(T^2))``,
       between ``1 / p`` and 1.
 
