@@ -84,6 +84,8 @@ def trace(
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="--mode")
     if (study is None) == (mocap is None):
         raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
+    if fps is not None and not 0 < fps < float("inf"):
+        raise InputError(f"frame rate must be positive, got {fps}", field="--fps")
     engagement, distance = EngagementConfig(), 2.0
     if study is not None:
         from rlfd_study.study.config import load_study
@@ -116,8 +118,6 @@ def trace(
         tracked_list = _parse_tracked(tracked) or []
         seed = 0 if seed is None else seed
         delay = 1.0 if delay is None else delay
-    if fps <= 0:
-        raise InputError(f"frame rate must be positive, got {fps}", field="--fps")
     if start is not None or end is not None:
         motion = motion.clip_seconds(start, end)
     motion = motion.resample(fps)

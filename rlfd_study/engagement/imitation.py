@@ -432,9 +432,9 @@ def delay_frames(delay_s: float, fps: float) -> int:
     A negative delay is an error; a delay that is not a whole number of frames (off by
     more than 1 % of a frame) is an error too, so what a study reports is what plays.
     """
-    if delay_s < 0:
+    if not 0 <= delay_s < np.inf:
         raise InputError(f"the delay must be zero or positive, got {delay_s} s", field="delay")
-    if fps <= 0:
+    if not 0 < fps < np.inf:
         raise InputError(f"frame rate must be positive, got {fps}", field="fps")
     n = int(round(delay_s * fps))
     if abs(delay_s * fps - n) > 0.01:
