@@ -195,3 +195,13 @@ def test_preview_without_batch_falls_back_to_local_videos(tmp_path: Path) -> Non
     assert [row[f"video_url_{k}"] for k in (1, 2, 3)] == ["/videos/v1.mp4"] * 3 and notes
     with pytest.raises(InputError, match="no batch file and no videos"):
         preview_row(None, tmp_path / "empty", 3)
+
+
+def test_batch_file_that_is_not_utf8_text_is_an_input_error(tmp_path):
+    from rlfd_study.errors import InputError
+    from rlfd_study.survey import preview as pv
+
+    bad = tmp_path / "mturk_batch_main.csv"
+    bad.write_bytes(b"participant_id,video_url_1\nmain_001,\xff\xfe.mp4\n")
+    with pytest.raises(InputError, match="not UTF-8"):
+        pv.read_batch(bad)

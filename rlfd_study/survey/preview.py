@@ -233,6 +233,10 @@ def read_batch(path: Path) -> list[dict[str, str]]:
             columns = reader.fieldnames or []
     except OSError as exc:
         raise InputError(f"cannot read the batch file: {exc.strerror}", file=path) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
+    except csv.Error as exc:
+        raise InputError(f"not a valid CSV file: {exc}", file=path) from None
     if "participant_id" not in columns:
         raise InputError("expected a column participant_id (a batch made by `rlfd-study counterbalance`)", file=path, line=1)
     return rows
