@@ -69,6 +69,19 @@ def test_check_catches_a_hand_broken_assignments_file(tmp_path):
     assert "ok pilot" in res.output  # the untouched phase still passes
 
 
+def test_check_refuses_an_empty_or_non_numeric_assignments_file(tmp_path):
+    header = "participant_id,phase,session,stimulus_id,skill,mode,delay_s\n"
+    empty = tmp_path / "empty.csv"
+    empty.write_text(header)
+    res = invoke("counterbalance", REPO / "configs" / "smoke.yaml", "--check", empty)
+    assert res.exit_code == 2 and "no rows" in res.output, res.output
+    bad = tmp_path / "bad.csv"
+    bad.write_text(header + "pilot_001,pilot,1,abc,wave,I,half\n")
+    res = invoke("counterbalance", REPO / "configs" / "smoke.yaml", "--check", bad)
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert f"{bad}: delay_s: expected a number" in res.output and "'half'" in res.output, res.output
+
+
 def test_unbalanced_counts_are_refused_with_valid_multiples_unless_allowed(tmp_path):
     study = tmp_path / "s.yaml"
     text = (REPO / "configs" / "smoke.yaml").read_text().replace("../mocap", str(REPO / "mocap"))

@@ -11,7 +11,7 @@ from typing import List, Optional
 import typer
 
 from rlfd_study.cliutil import App
-from rlfd_study.errors import InputError
+from rlfd_study.errors import InputError, Problem
 
 app = App(help="Study pipeline: validate, render, counterbalance, manifests.")
 manifest_app = App(help="stimuli.csv: merge shard manifests, check a study output directory.")
@@ -123,7 +123,8 @@ def counterbalance(
         try:
             reports = check_assignments(df)
         except InputError as exc:
-            raise InputError(str(exc), file=check, line=1) from None
+            raise InputError(problems=[Problem(p.message, str(check), 1 if p.field is None else None, p.field)
+                                       for p in exc.problems]) from None
         if not _print_reports(reports):
             raise InputError("the assignments fail the balance properties listed above", file=check)
         return

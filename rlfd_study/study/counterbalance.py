@@ -401,6 +401,17 @@ def check_assignments(df) -> list[BalanceReport]:
     if missing:
         raise InputError(f"assignments table lacks columns {', '.join(missing)}; expected "
                          f"{','.join(ASSIGNMENT_COLUMNS)}")
+    if df.empty:
+        raise InputError("the assignments table has no rows: there is nothing to check")
+    df = df.copy()
+    for col in ("session", "delay_s"):
+        values = pd.to_numeric(df[col], errors="coerce")
+        bad = values.isna() | ~np.isfinite(values)
+        if bad.any():
+            first = int(np.flatnonzero(bad.to_numpy())[0])
+            raise InputError(f"expected a number in every row, got {df[col].iloc[first]!r} in data row {first + 1}",
+                             field=col)
+        df[col] = values
     reports = []
     for phase, d in df.groupby("phase", sort=False):
         d = d.sort_values(["participant_id", "session"]).copy()
