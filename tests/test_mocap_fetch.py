@@ -148,3 +148,37 @@ def test_fetch_cli(repo, tmp_path, mirror):
     assert not (tmp_path / "e" / "124.asf").exists()
     res = runner.invoke(app, ["fetch", "--catalog", str(cat_path), "--base-url", "ftp://x/", "--dest", str(tmp_path / "f")])
     assert res.exit_code == 2 and "base URL" in res.output
+
+
+class _TruncatingHandler(http.server.BaseHTTPRequestHandler):
+    """Promises 100000 bytes, sends 10 and hangs up (a dropped connection mid-download)."""
+
+    def do_GET(self) -> None:  # noqa: N802 - http.server's name
+        self.send_response(200)
+        self.send_header("Content-Length", "100000")
+        self.end_headers()
+        self.wfile.write(b"0123456789")
+        self.wfile.flush()
+        self.close_connection = True
+
+    def log_message(self, *args, **kwargs) -> None:
+        pass
+
+
+def test_fetch_dropped_connection_is_one_clear_error_and_leaves_nothing(repo, tmp_path):
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), _TruncatingHandler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        # 124_09's checksum is unknown: a truncated first download must not become its lock entry
+        cat_path = _test_catalog(repo, tmp_path, clips=("124_01", "124_09"))
+        dest = tmp_path / "dest"
+        with pytest.raises(InputError, match="download failed") as info:
+            fetch(load_catalog(cat_path), dest, f"http://127.0.0.1:{server.server_address[1]}/")
+        assert "124_01.amc" in str(info.value) and "124_09.amc" in str(info.value)
+        assert "checksum mismatch" not in str(info.value)
+        assert list(dest.iterdir()) == []  # no partial file, under either name
+        assert not cat_path.with_name("catalog.lock.yaml").exists()
+    finally:
+        server.shutdown()
+        server.server_close()

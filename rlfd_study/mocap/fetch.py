@@ -7,7 +7,8 @@ serve (the cgspeed BVHs) come only from a mirror; a clip still resolves through 
 alternative.
 
 Each download goes to a temporary name in ``dest`` and is renamed only after its checksum
-is verified: a mismatch leaves nothing behind. Files already present and verified are
+is verified (and its length, where the server gave one): a mismatch or a dropped
+connection leaves nothing behind and records no checksum. Files already present and verified are
 skipped. A file with no known checksum gets one recorded in the catalog's lock file on
 first download; later downloads are checked against it. Problems are collected and
 raised at the end as one :class:`InputError` (exit 2 on the CLI).
@@ -15,6 +16,7 @@ raised at the end as one :class:`InputError` (exit 2 on the CLI).
 from __future__ import annotations
 
 import hashlib
+import http.client
 import os
 import tempfile
 import urllib.error
@@ -117,7 +119,7 @@ def fetch(
             continue
         try:
             ok = _download(entry, base, target, expected, catalog, report, timeout, progress)
-        except (urllib.error.URLError, OSError, ValueError) as exc:
+        except (urllib.error.URLError, http.client.HTTPException, OSError, ValueError) as exc:
             report.problems.append(Problem(f"download failed: {exc}", str(target)))
             continue
         if not ok:
@@ -164,6 +166,8 @@ def _download(entry: FileEntry, base: str, target: Path, expected: str | None, c
                     done += len(chunk)
                     if progress:
                         progress(entry.name, done, total_n)
+            if total_n is not None and done < total_n:  # urllib returns short data when a server hangs up
+                raise http.client.IncompleteRead(b"", total_n - done)
             got = h.hexdigest()
             if expected is not None and got != expected:
                 tmp.unlink()
