@@ -123,3 +123,8 @@ def test_manifest_merge_and_check_report_bad_outputs(tmp_path):
     (out / "aaaaaaaaaaaa.mp4").write_bytes(b"changed")
     res = invoke("manifest", "check", out)
     assert "sha256 of aaaaaaaaaaaa.mp4 does not match" in res.output
+    batch = out / "mturk_batch_main.csv"  # a short row (one URL missing) is a finding, not a crash
+    batch.write_text("participant_id,video_url_1,video_url_2\nmain_001,https://example.org/x/aaaaaaaaaaaa.mp4\n")
+    res = invoke("manifest", "check", out)
+    assert res.exit_code == 2 and "Traceback" not in res.output, res.output
+    assert "video_url_2: URL (empty) names no video" in res.output, res.output

@@ -178,9 +178,10 @@ def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Pr
             for row in reader:
                 n += 1
                 for c in cols:
-                    name = row[c].rsplit("/", 1)[-1]
-                    if name not in names:
-                        problems.append(Problem(f"URL {row[c]} names no video of {MANIFEST}", str(b), reader.line_num, c))
+                    url = row[c] or ""  # a short row leaves None
+                    if url.rsplit("/", 1)[-1] not in names:
+                        problems.append(Problem(f"URL {url or '(empty)'} names no video of {MANIFEST}",
+                                                str(b), reader.line_num, c))
         done.append(f"{b.name}: {n} HITs, {len(cols)} videos each")
     if not batches:
         done.append("no mturk_batch_*.csv (run `rlfd-study counterbalance`)")
