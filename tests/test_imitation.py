@@ -279,6 +279,9 @@ def test_bundled_correspondence():
     ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: yz, rest: [1, 0, 0]}\n", "axes"),
     ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0], sign: [2]}\n", "sign"),
     ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y}\n", "entries[0]"),
+    ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0], sign: [up]}\n", "sign"),
+    ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0],"
+     " hinge: {bone: lradius, axis: z, sign: left}}\n", "hinge"),
 ])
 def test_bad_correspondence(tmp_path, text, field):
     p = tmp_path / "bad.yaml"

@@ -175,15 +175,19 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
                              file=file, line=line, field=f"{where}.axes")
         if rest.shape != (3,) or np.linalg.norm(rest) < 1e-9:
             raise InputError("rest must be a non-zero 3-vector", file=file, line=line, field=f"{where}.rest")
-        signs = np.asarray(entry.get("sign", [1] * len(joints)), dtype=float)
+        try:
+            signs = np.asarray(entry.get("sign", [1] * len(joints)), dtype=float)
+        except (TypeError, ValueError):
+            signs = np.empty(0)
         if signs.shape != (len(joints),) or not np.all(np.isin(signs, (-1.0, 1.0))):
             raise InputError("sign must list +1 or -1 per joint", file=file, line=line, field=f"{where}.sign")
         hinge = None
         if "hinge" in entry:
             h = entry["hinge"]
-            if not isinstance(h, dict) or set(h) - {"bone", "axis", "sign"} or str(h.get("axis", "")).lower() not in ("x", "y", "z"):
+            if (not isinstance(h, dict) or set(h) - {"bone", "axis", "sign"} or str(h.get("axis", "")).lower() not in ("x", "y", "z")
+                    or h.get("sign", 1) not in (1, -1)):
                 raise InputError("hinge must be {bone: <CMU bone>, axis: x|y|z, sign: 1|-1}", file=file, line=line, field=f"{where}.hinge")
-            vec = np.eye(3)["xyz".index(str(h["axis"]).lower())] * (1.0 if float(h.get("sign", 1)) > 0 else -1.0)
+            vec = np.eye(3)["xyz".index(str(h["axis"]).lower())] * float(h.get("sign", 1))
             hinge = (_bone_name(str(h.get("bone")), file, line, f"{where}.hinge.bone"), vec)
         try:
             length = float(entry.get("length", 0.0))
