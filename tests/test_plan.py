@@ -86,6 +86,22 @@ def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path
     assert {k for k in base if changed[k].inputs_sha256 != base[k].inputs_sha256} == main_keys  # wave's file only
 
 
+def test_an_edit_of_the_bundled_correspondence_changes_the_inputs_not_the_ids(tmp_path, monkeypatch):
+    from rlfd_study.engagement import imitation
+
+    corr = tmp_path / "pepper_correspondence.yaml"
+    shutil.copy(imitation.DEFAULT_CORRESPONDENCE, corr)
+    monkeypatch.setattr(imitation, "DEFAULT_CORRESPONDENCE", corr)
+    path = tmp_path / "s.yaml"
+    path.write_text((REPO / "configs" / "smoke.yaml").read_text().replace("../mocap", str(REPO / "mocap")))
+    base = plan_study(load_study(path))
+    with open(corr, "a") as fh:
+        fh.write("# edited\n")
+    edited = plan_study(load_study(path))
+    assert [s.stimulus_id for s in edited] == [s.stimulus_id for s in base]
+    assert all(a.inputs_sha256 != b.inputs_sha256 for a, b in zip(base, edited))
+
+
 def _edit(path: Path, old: str, new: str) -> Path:
     text = path.read_text()
     assert old in text

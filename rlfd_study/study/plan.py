@@ -10,9 +10,9 @@ Two hashes per stimulus (both over canonical JSON, keys sorted):
   sections). Workers see it in the video URL, so it reveals nothing; it needs no clip and
   no video (``counterbalance`` runs before ``render``), and a changed config section
   gives a new id, so a hosted URL never silently changes content.
-* ``inputs_sha256`` = sha256 of those inputs plus the sha256 of every clip file (and of
-  the correspondence file), and the package version: what ``render`` compares to skip a
-  finished stimulus.
+* ``inputs_sha256`` = sha256 of those inputs plus the sha256 of every clip file and of the
+  correspondence file in effect (bundled or configured), and the package version: what
+  ``render`` compares to skip a finished stimulus.
 """
 from __future__ import annotations
 
@@ -86,15 +86,15 @@ def stimulus_id(cfg, phase: str, skill: str, mode: str, delay_s: float) -> str:
 
 
 def _file_hashes(cfg, skill: str) -> dict:
+    from rlfd_study.engagement.imitation import DEFAULT_CORRESPONDENCE
     from rlfd_study.study.skills import file_sha256, resolve_skill
 
     src = resolve_skill(cfg, skill)
     hashes = {p.name: file_sha256(p) for p in src.files}
-    corr = cfg.engagement.correspondence
-    if corr:
-        path = cfg.resolve(corr)
-        if path.is_file():
-            hashes["correspondence:" + path.name] = file_sha256(path)
+    corr = cfg.engagement.correspondence  # the file in effect: an edit of the bundled one re-renders too
+    path = cfg.resolve(corr) if corr else DEFAULT_CORRESPONDENCE
+    if path.is_file():
+        hashes["correspondence:" + path.name] = file_sha256(path)
     return hashes
 
 
