@@ -11,7 +11,7 @@ from rlfd_study.mocap import names as namelib
 from rlfd_study.mocap.asf_amc import read_amc, read_asf, rest_motion
 from rlfd_study.mocap.bvh import infer_scale, parse_bvh, read_bvh
 from rlfd_study.mocap.load import load_motion
-from rlfd_study.mocap.motion import CMU_UNIT_M
+from rlfd_study.mocap.motion import CMU_UNIT_M, Motion, Skeleton
 
 FIX = Path(__file__).parent / "fixtures" / "mocap"
 AMC_CLIPS = [("13_17.amc", "13.asf"), ("13_18.amc", "13.asf"), ("124_01.amc", "124.asf")]
@@ -23,6 +23,43 @@ NEEDED = ["root", "lhumerus", "lradius", "lwrist", "lhand", "rhumerus", "rradius
 
 
 # -- hand-built skeletons with hand-computed answers -----------------------------------
+def _two_node_motion(yaw_deg: list[float], root_x: list[float], fps: float = 1.0) -> Motion:
+    """Root plus one node 1 m ahead of it (+x), the root turning about z by ``yaw_deg``."""
+    from scipy.spatial.transform import Rotation
+
+    sk = Skeleton(names=("root", "a"), parents=np.array([-1, 0]), offsets=np.array([[0.0, 0, 0], [1.0, 0, 0]]),
+                  points={"root": 0, "a": 1})
+    t = len(yaw_deg)
+    rot = np.zeros((t, 2, 4))
+    rot[..., 3] = 1.0
+    rot[:, 0] = Rotation.from_euler("z", np.asarray(yaw_deg)[:, None], degrees=True).as_quat()
+    root = np.stack([root_x, np.zeros(t), np.linspace(1.0, 1.2, t)], axis=1)
+    return Motion(sk, fps, root, rot)
+
+
+def test_resample_slerps_rotations_across_the_euler_seam():
+    # 170 deg -> -170 deg is a 20 deg turn through 180 deg: averaging the Euler angles
+    # (or the quaternion components) would give 0 deg and put node a behind the root
+    m = _two_node_motion([170.0, -170.0], [0.0, 1.0])
+    r = m.resample(2.0)
+    assert r.n_frames == 4 and r.fps == 2.0
+    _, pos = r.positions(["a"])
+    np.testing.assert_allclose(r.root_positions[1], [0.5, 0.0, 1.1], atol=1e-12)  # root: linear
+    np.testing.assert_allclose(pos[1, 0], r.root_positions[1] + [-1.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(pos[2:, 0], m.positions(["a"])[1][[1, 1], 0], atol=1e-9)  # past the end: held
+
+
+def test_repeat_continues_the_root_path_horizontally():
+    m = _two_node_motion([0.0, 10.0, 20.0], [0.0, 0.1, 0.3])
+    r = m.repeat(3)
+    assert r.n_frames == 9
+    np.testing.assert_allclose(r.root_positions[:, 0], [0, 0.1, 0.3, 0.3, 0.4, 0.6, 0.6, 0.7, 0.9], atol=1e-12)
+    np.testing.assert_allclose(r.root_positions[:, 2], np.tile(m.root_positions[:, 2], 3), atol=1e-12)  # height kept
+    np.testing.assert_allclose(r.rotations, np.tile(m.rotations, (3, 1, 1)))
+    with pytest.raises(InputError):
+        m.repeat(0)
+
+
 def test_asf_amc_hand_computed_positions():
     m = read_amc(FIX / "tiny.amc", FIX / "tiny.asf")
     s = CMU_UNIT_M
