@@ -95,6 +95,15 @@ def test_bvh_nan_and_inf(tmp_path):
         assert e.line == 20 and "finite" in str(e)
 
 
+def test_non_finite_frame_rates(tmp_path):
+    # a denormal frame time is positive but its rate (1 / 1e-320) is infinite
+    f = _write(tmp_path, "t.bvh", BVH_TEXT.replace("Frame Time: 0.5", "Frame Time: 1e-320"))
+    e = _err(read_bvh, f, scale="cm")
+    assert "positive frame time" in str(e) and e.line == 18
+    for fps in (float("inf"), float("nan"), 0.0):
+        assert "frame rate" in str(_err(load_motion, FIX / "tiny.bvh", fps=fps))
+
+
 def test_bvh_bad_channel_name(tmp_path):
     f = _write(tmp_path, "b.bvh", BVH_TEXT.replace("CHANNELS 3 Zrotation", "CHANNELS 3 Wrotation"))
     e = _err(read_bvh, f, scale="cm")

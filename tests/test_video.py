@@ -103,6 +103,9 @@ def test_bad_sizes_and_frames_are_refused(tmp_path):
     with pytest.raises(ValueError, match="uint8"):
         with VideoWriter(tmp_path / "y.mp4", 160, 90) as writer:
             writer.write(np.zeros((90, 160, 3), np.float32))
+    for fps in (0.0, -30.0, float("nan"), float("inf")):
+        with pytest.raises(InputError, match="frame rate"):
+            frame_rate(fps)
     with pytest.raises(InputError, match="no frames"):
         with VideoWriter(tmp_path / "z.mp4", 160, 90):
             pass

@@ -150,7 +150,7 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
         raise InputError(f"expected at least one frame, got Frames: {n_frames}", file=path, line=ln)
     time_text, ln = header(2, "Frame Time")
     frame_time = parse_number(time_text, path, ln, "the frame time")
-    if frame_time <= 0:
+    if frame_time <= 0 or not np.isfinite(1.0 / frame_time):  # 1e-320 s would be an infinite rate
         raise InputError(f"expected a positive frame time in seconds, got {time_text}", file=path, line=ln)
 
     n_ch = sum(len(c) for c in channels)

@@ -8,6 +8,7 @@ that is not there yet.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from rlfd_study.errors import InputError
@@ -47,7 +48,7 @@ def load_motion(
 
     p = Path(path)
     suffix = p.suffix.lower()
-    if fps is not None and not fps > 0:
+    if fps is not None and not (fps > 0 and math.isfinite(fps)):
         raise InputError(f"frame rate must be positive, got {fps}", field="fps")
     if suffix == ".amc":
         require_clip_file(p)

@@ -25,6 +25,8 @@ _STOP = object()
 def frame_rate(fps: float) -> Fraction:
     """The exact rational rate for ``fps`` (30 -> 30/1, 29.97 -> 30000/1001)."""
     fps = float(fps)
+    if not (fps > 0 and np.isfinite(fps)):
+        raise InputError(f"frame rate must be a positive number, got {fps}", field="fps")
     ntsc = round(fps * 1.001)
     if abs(fps - round(fps)) < 1e-6:
         rate = Fraction(round(fps))
