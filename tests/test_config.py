@@ -205,3 +205,17 @@ def test_nan_and_infinite_numbers_are_schema_errors_with_their_line(tmp_path, ol
     res = CliRunner().invoke(app, ["validate", str(path)])
     assert res.exit_code == 2, res.output
     assert f"{path}:{line}: {field}: Input should be a finite number" in res.output, res.output
+
+
+def test_a_relative_correspondence_path_is_read_from_the_study_folder(tmp_path, monkeypatch):
+    """Render, trace and the inputs hash must read the same correspondence file, whatever the cwd."""
+    from rlfd_study.study.config import load_study
+
+    folder = tmp_path / "study"
+    folder.mkdir()
+    (folder / "s.yaml").write_text("name: s\nskills: {w: {file: demo_wave.bvh}}\n"
+                                   "engagement: {correspondence: robots/corr.yaml}\npilot: null\nmain: {skills: [w], participants: 8}\n")
+    monkeypatch.chdir(tmp_path)
+    eng = load_study(folder / "s.yaml").engagement_resolved()
+    assert eng.correspondence == str(folder / "robots" / "corr.yaml")
+    assert load_study(folder / "s.yaml").engagement.correspondence == "robots/corr.yaml"  # the config itself unchanged

@@ -8,8 +8,6 @@ a temporary name beside the target and renamed.
 from __future__ import annotations
 
 import csv
-import os
-import tempfile
 from pathlib import Path
 from typing import Optional
 
@@ -36,27 +34,22 @@ def _fmt(x: float) -> str:
 
 def write_trace(path: Path, traj, fps: float) -> None:
     """Write a :class:`RobotTrajectory` as the trace CSV (atomic)."""
+    from rlfd_study.fileio import atomic_path
     from rlfd_study.robot.joints import JOINT_NAMES
 
     header = ["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z"]
     header += [f"sigma_{j}" for j in traj.tracked] + list(JOINT_NAMES)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(header)
-            for t in range(traj.angles.shape[0]):
-                joint = traj.attention_joint[t]
-                row = [str(t), f"{t / fps:.6f}", traj.mode, joint or ""]
-                row += [_fmt(v) for v in traj.attention_point[t]]
-                row += [_fmt(v) for v in traj.sigma[t]]
-                row += [f"{v:.6f}" for v in traj.angles[t]]
-                w.writerow(row)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+    with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for t in range(traj.angles.shape[0]):
+            joint = traj.attention_joint[t]
+            row = [str(t), f"{t / fps:.6f}", traj.mode, joint or ""]
+            row += [_fmt(v) for v in traj.attention_point[t]]
+            row += [_fmt(v) for v in traj.sigma[t]]
+            row += [f"{v:.6f}" for v in traj.angles[t]]
+            w.writerow(row)
 
 
 @app.command()
@@ -102,9 +95,8 @@ def trace(
         if fps != cfg.render.fps:
             cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": fps})})
         motion = skill_motion(cfg, skill)
-        engagement, distance = cfg.engagement, cfg.render.distance_m
-        if engagement.correspondence:  # relative to the study file
-            engagement = engagement.model_copy(update={"correspondence": str(cfg.resolve(engagement.correspondence))})
+        engagement = cfg.engagement_resolved()  # a correspondence path is relative to the study file
+        distance = cfg.render.distance_m
         tracked_list = _parse_tracked(tracked) or list(cfg.skills[skill].tracked)
         seed = cfg.seed if seed is None else seed
         delay = (cfg.main.delay if cfg.main is not None else 1.0) if delay is None else delay

@@ -137,9 +137,9 @@ class Catalog:
             "# sha256 is null in catalog.yaml; later downloads are verified against them.\n"
             + yaml.safe_dump({"files": {k: {"sha256": v} for k, v in sorted(self.lock.items())}}, sort_keys=True)
         )
-        tmp = self.lock_path.with_name(f".{LOCK_NAME}.{os.getpid()}.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, self.lock_path)
+        from rlfd_study.fileio import atomic_write_text
+
+        atomic_write_text(self.lock_path, text)
 
 
 def _line_of(text: str, key: str) -> int | None:

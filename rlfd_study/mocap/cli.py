@@ -130,16 +130,12 @@ def positions(
     times = t0 + np.arange(motion.n_frames) / motion.fps
     header = ["frame", "time_s"] + [f"{n}_{a}" for n in names for a in "xyz"]
     data = np.column_stack([np.arange(motion.n_frames), times, pos.reshape(motion.n_frames, -1)])
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(",".join(header) + "\n")
-            fmt = ["%d", "%.6f"] + ["%.6f"] * (data.shape[1] - 2)
-            np.savetxt(fh, data, fmt=fmt, delimiter=",")
-        os.replace(tmp, out)
-    finally:
-        tmp.unlink(missing_ok=True)
+    from rlfd_study.fileio import atomic_path
+
+    with atomic_path(out) as tmp, open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(",".join(header) + "\n")
+        fmt = ["%d", "%.6f"] + ["%.6f"] * (data.shape[1] - 2)
+        np.savetxt(fh, data, fmt=fmt, delimiter=",")
     typer.echo(f"wrote {out}: {motion.n_frames} frames at {motion.fps:g} fps, {len(names)} joints")
 
 

@@ -158,11 +158,9 @@ def demo_bvh_text() -> str:
 
 def write_demo(path: str | Path) -> Path:
     """Write the demo BVH atomically (temporary name in the same folder, then rename)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(demo_bvh_text(), encoding="utf-8", newline="\n")
-    tmp.replace(path)
-    return path
+    from rlfd_study.fileio import atomic_write_text
+
+    return atomic_write_text(path, demo_bvh_text(), newline="\n")
 
 
 if __name__ == "__main__":  # pragma: no cover

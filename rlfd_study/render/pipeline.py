@@ -288,7 +288,7 @@ def render_stimulus(
         raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
     motion = skill_motion(cfg, skill, seconds=None if seconds is None else float(seconds))
     trajectory = robot_trajectory(
-        motion, mode, delay_s=float(delay_s), fps=float(r.fps), engagement=cfg.engagement,
+        motion, mode, delay_s=float(delay_s), fps=float(r.fps), engagement=cfg.engagement_resolved(),
         tracked=list(cfg.skills[skill].tracked), seed=int(cfg.seed if seed is None else seed),
         distance_m=float(r.distance_m), keep_particles=bool(debug_overlay or r.debug_overlay),
     )

@@ -186,11 +186,9 @@ def build_scene(
 
 def write_scene(scene: Scene, path: str | os.PathLike[str]) -> Path:
     """Write the composed MJCF (temporary name in the same directory, then rename)."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(scene.xml, encoding="utf-8")
-    os.replace(tmp, path)
-    return path
+    from rlfd_study.fileio import atomic_write_text
+
+    return atomic_write_text(path, scene.xml)
 
 
 _PALETTE = np.array([

@@ -23,9 +23,10 @@ def sheet_indices(n_frames: int, count: int = SHEET_FRAMES) -> np.ndarray:
 
 
 def _save_png(image: "object", path: Path) -> Path:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    image.save(tmp, format="PNG")  # type: ignore[attr-defined]
-    os.replace(tmp, path)
+    from rlfd_study.fileio import atomic_path
+
+    with atomic_path(path) as tmp:
+        image.save(tmp, format="PNG")  # type: ignore[attr-defined]
     return path
 
 

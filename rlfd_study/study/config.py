@@ -222,6 +222,14 @@ class StudyConfig(_Strict):
         env = os.environ.get("RLFD_MOCAP_DIR")
         return Path(os.path.expanduser(env)) if env else self.resolve(self.mocap.dir)
 
+    def engagement_resolved(self) -> EngagementConfig:
+        """``engagement`` with a configured correspondence path made absolute against the
+        study file, so rendering, tracing and the inputs hash all read the same file."""
+        eng = self.engagement
+        if eng.correspondence:
+            eng = eng.model_copy(update={"correspondence": str(self.resolve(eng.correspondence))})
+        return eng
+
     def mocap_dirs(self) -> list[Path]:
         """The clip search path: :meth:`mocap_dir` first, then the project's own ``mocap/``
         (the motion it generates and ships, e.g. ``demo_wave.bvh``), so pointing

@@ -11,6 +11,7 @@ import io
 import os
 from pathlib import Path
 
+from rlfd_study.fileio import atomic_write_text  # noqa: F401 (re-exported)
 from rlfd_study.errors import InputError, Problem
 
 COLUMNS = ["stimulus_id", "file", "sha256", "bytes", "frames", "fps", "width", "height", "duration_s",
@@ -24,27 +25,6 @@ def _fmt(value) -> str:
     if isinstance(value, float):
         return f"{value:.6f}".rstrip("0").rstrip(".") if value != int(value) else f"{value:.1f}"
     return str(value)
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file in the same directory."""
-    import tempfile
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)  # unique across hosts
-    tmp = Path(name)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
 
 
 def csv_text(header: list[str], rows: list[dict]) -> str:

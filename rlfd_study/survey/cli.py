@@ -1,9 +1,7 @@
 """`rlfd-study survey`: write the HIT of each phase (layout + HTMLQuestion), optionally preview it."""
 from __future__ import annotations
 
-import os
 import signal
-import tempfile
 import time
 from pathlib import Path
 from typing import Optional
@@ -18,16 +16,9 @@ app = App(help="MTurk survey (HIT layout and HTMLQuestion).")
 
 def write_atomic(path: Path, text: str) -> None:
     """Write to a temporary file beside ``path`` and rename it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; these files are meant to be shared
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    from rlfd_study.fileio import atomic_write_text
+
+    atomic_write_text(path, text, newline="\n")
 
 
 def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
