@@ -90,6 +90,7 @@ def test_fetch_downloads_verifies_skips_and_records(repo, tmp_path, mirror):
     assert sorted(report.downloaded) == sorted(PRESENT + ["124_09.amc"])
     for name in PRESENT:
         assert sha256_of(dest / name) == load_catalog(cat_path).expected_sha256(name)
+        assert (dest / name).stat().st_mode & 0o777 == 0o644  # shared data, not private temp files
     # 124_09's checksum was unknown: recorded in the lock file beside the catalog
     lock = cat_path.with_name("catalog.lock.yaml")
     assert report.recorded == ["124_09.amc"]

@@ -176,6 +176,7 @@ def _download(entry: FileEntry, base: str, target: Path, expected: str | None, c
                     str(target),
                 ))
                 return True
+            os.chmod(tmp, 0o644)  # mkstemp makes it private; clips are shared data
             os.replace(tmp, target)
         except BaseException:
             tmp.unlink(missing_ok=True)
