@@ -93,3 +93,16 @@ def test_world_to_torso_inverts_the_placed_model():
         np.testing.assert_allclose(K.world_to_torso(p_world, angles, pos, yaw), p_torso, atol=1e-6)
         # one body pose for all points broadcasts
         np.testing.assert_allclose(K.world_to_torso(p_world[:1], angles[0], pos, yaw), p_torso[:1], atol=1e-6)
+
+
+def test_hold_last_valid_forward_fills_frames():
+    """The one forward fill of the package (gaze over NaN targets, imitation at singularities)."""
+    import numpy as np
+
+    from rlfd_study.robot.joints import hold_last_valid
+
+    v = np.array([[1.0, 10.0], [np.nan, np.nan], [3.0, 30.0], [np.nan, np.nan]])
+    valid = ~np.isnan(v).any(axis=1)
+    assert hold_last_valid(v, valid, [0.0, 0.0]).tolist() == [[1, 10], [1, 10], [3, 30], [3, 30]]
+    w = np.array([np.nan, 2.0, np.nan])
+    assert hold_last_valid(w, ~np.isnan(w), -1.0).tolist() == [-1.0, 2.0, 2.0]

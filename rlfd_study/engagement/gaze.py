@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlfd_study.robot.joints import JOINT_INDEX, LOWER, STAND_INIT, UPPER, rate_limit
+from rlfd_study.robot.joints import JOINT_INDEX, LOWER, STAND_INIT, UPPER, hold_last_valid, rate_limit
 from rlfd_study.robot.kinematics import GAZE_HEIGHT, NECK, world_to_torso
 
 HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
@@ -83,10 +83,7 @@ def gaze_trajectory(points_world: np.ndarray, body_angles, base_pos, base_yaw: f
     if start is None:
         start = target[np.argmax(valid)] if valid.any() else STAND_INIT[HEAD]
     start = clamp_head(np.asarray(start, dtype=float))
-    # Hold the last valid target over NaN frames (forward fill, vectorised).
-    last = np.where(valid, np.arange(n), -1)
-    np.maximum.accumulate(last, out=last)
-    held = np.where((last >= 0)[:, None], target[np.maximum(last, 0)], start)
+    held = hold_last_valid(target, valid, start)  # the last valid target over NaN frames
     # joints.rate_limit works on full (T, 15) poses; only the head columns matter here.
     full = np.zeros((n, len(JOINT_INDEX)))
     full[:, HEAD] = held

@@ -49,7 +49,7 @@ from scipy.spatial.transform import Rotation
 
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
-from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, STAND_INIT, clamp, rate_limit
+from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, STAND_INIT, clamp, hold_last_valid, rate_limit
 
 #: the bundled correspondence file (repository ``robots/``)
 DEFAULT_CORRESPONDENCE = Path(__file__).resolve().parents[2] / "robots" / "pepper_correspondence.yaml"
@@ -355,13 +355,6 @@ _ELBOW_PRE = 0.157079  # the elbow frame's fixed -9 degree pitch, undone in g
 _DELTA = float(np.arctan2(0.015, 0.1812))  # the elbow's 1.5 cm lateral offset
 
 
-def _hold(values: np.ndarray, valid: np.ndarray, fallback: float) -> np.ndarray:
-    """Where ``valid`` is False, hold the last valid value (``fallback`` before any)."""
-    idx = np.where(valid, np.arange(len(values)), -1)
-    idx = np.maximum.accumulate(idx)
-    return np.where(idx >= 0, values[np.maximum(idx, 0)], fallback)
-
-
 def arm_angles(u: np.ndarray, f: np.ndarray, side: str) -> np.ndarray:
     """ShoulderPitch, ShoulderRoll, ElbowYaw, ElbowRoll (T, 4) from upper-arm ``u`` and
     forearm ``f`` unit directions (T, 3) in the torso frame (closed form, section 5.4).
@@ -371,7 +364,7 @@ def arm_angles(u: np.ndarray, f: np.ndarray, side: str) -> np.ndarray:
     """
     left = side == "L"
     pitch = np.arctan2(-u[:, 2], u[:, 0])
-    pitch = _hold(pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ShoulderPitch"]])
+    pitch = hold_last_valid(pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ShoulderPitch"]])
     roll = np.arcsin(np.clip(u[:, 1], -1, 1)) + (-_DELTA if left else _DELTA)
     bicep = Rotation.from_euler("YZ", np.stack([pitch, roll], axis=1))  # Ry(pitch) Rz(roll)
     g = (Rotation.from_euler("y", _ELBOW_PRE) * bicep.inv()).apply(f)
@@ -381,7 +374,7 @@ def arm_angles(u: np.ndarray, f: np.ndarray, side: str) -> np.ndarray:
     else:
         elbow_roll = np.arccos(np.clip(g[:, 0], -1, 1))
         elbow_yaw = np.arctan2(g[:, 2], g[:, 1])
-    elbow_yaw = _hold(elbow_yaw, np.abs(elbow_roll) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ElbowYaw"]])
+    elbow_yaw = hold_last_valid(elbow_yaw, np.abs(elbow_roll) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ElbowYaw"]])
     return np.stack([pitch, roll, elbow_yaw, elbow_roll], axis=1)
 
 

@@ -21,10 +21,9 @@ from rlfd_study.engagement import imitation as imit
 from rlfd_study.engagement.attention import AttentionTrace, instant_attention
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
-from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, STAND_INIT
+from rlfd_study.robot.joints import JOINT_NAMES, STAND_INIT
+from rlfd_study.robot.pepper import base_pose
 from rlfd_study.study.config import MODES, EngagementConfig
-
-HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
 
 
 @dataclass(frozen=True)
@@ -88,7 +87,7 @@ def robot_trajectory(
     keep_particles: bool = False,
 ) -> RobotTrajectory:
     """Pepper's trajectory for ``motion`` (already at the render rate ``fps``) in ``mode``."""
-    from rlfd_study.engagement.gaze import gaze_trajectory
+    from rlfd_study.engagement.gaze import HEAD, gaze_trajectory
 
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
@@ -101,7 +100,7 @@ def robot_trajectory(
     n = motion.n_frames
     human = imit.HumanPose.of(motion, eng.imitation_style)
     positions = human.positions  # world FK of every node (never mirrored)
-    base_pos, base_yaw = np.array([distance_m, 0.0, 0.0]), np.pi
+    base_pos, base_yaw = base_pose(distance_m)
 
     angles = np.tile(STAND_INIT, (n, 1))
     fid = None

@@ -52,6 +52,16 @@ def clamp(angles: np.ndarray) -> np.ndarray:
     return np.clip(angles, LOWER, UPPER)
 
 
+def hold_last_valid(values: np.ndarray, valid: np.ndarray, fallback) -> np.ndarray:
+    """Where ``valid`` (T,) is False, hold the last valid value of ``values`` (T, ...);
+    ``fallback`` before the first one. A vectorised forward fill over frames."""
+    values = np.asarray(values)
+    idx = np.where(valid, np.arange(len(values)), -1)
+    np.maximum.accumulate(idx, out=idx)
+    held = (idx >= 0).reshape((-1,) + (1,) * (values.ndim - 1))
+    return np.where(held, values[np.maximum(idx, 0)], fallback)
+
+
 def rate_limit(angles: np.ndarray, fps: float, start: np.ndarray | None = None) -> np.ndarray:
     """Limit frame-to-frame change of a (T, 15) trajectory to each joint's max velocity.
 
