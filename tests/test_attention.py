@@ -202,3 +202,17 @@ def test_prediction_noise_odd_block_and_given_buffer():
     z = _scaled_normal(np.random.default_rng(3), np.array([2.0], dtype=np.float32), 5, out=out)
     assert z is out and np.all(np.isfinite(z)) and len(np.unique(z)) == 15
     np.testing.assert_array_equal(z, _scaled_normal(np.random.default_rng(3), np.array([2.0], dtype=np.float32), 5))
+
+
+def test_resampling_never_mixes_filters():
+    """Many far-apart joints resampled together: every filter keeps exactly M particles,
+    all near its own joint (a slip in the per-filter offsets would copy a neighbour's)."""
+    rng = np.random.default_rng(5)
+    base = rng.uniform(-1.0, 1.0, size=(40, 3)) + np.arange(40)[:, None] * np.array([1.0, 0.0, 0.0])
+    bank = ParticleFilterBank(base, particles=64, seed=1)
+    for t in range(15):
+        bank.step(base + rng.normal(0.0, 0.03, size=base.shape))
+        counts = bank._counts
+        assert counts.min() >= 0 and np.all(counts.sum(axis=1) == 64)
+    world = bank.particles_world()
+    assert np.max(np.linalg.norm(world - base[:, None, :], axis=-1)) < 0.3

@@ -92,8 +92,11 @@ def _scaled_normal(rng: np.random.Generator, spread: np.ndarray, m: int, out: np
     Box-Muller on the whole block at once: one raw 64-bit draw per pair of samples, its two
     32-bit halves made into floats f in [1, 2) by keeping 23 bits as the mantissa; the
     radius is sqrt(-2 ln u) with u = 2 - f in (0, 1] (finite log), the angle 2 pi f (cos and
-    sin have period 2 pi, so the offset of 1 does not matter). Cosines fill the first half
-    of the flat block, sines the second; every op is contiguous, in place."""
+    sin have period 2 pi, so the offset of 1 does not matter). With M even, a pair's two
+    samples lie in the same row (cosines in the first half of each (coordinate, joint) row,
+    sines in the second), so the joint's spread scales the radius once per pair instead of
+    every sample; with M odd, cosines fill the first half of the flat block, sines the
+    second. Every op is in place."""
     p = spread.shape[0]
     size = 3 * p * m
     n = (size + 1) // 2
@@ -104,16 +107,29 @@ def _scaled_normal(rng: np.random.Generator, spread: np.ndarray, m: int, out: np
     r, phi = f[:n], f[n:]
     np.subtract(np.float32(2.0), r, out=r)
     np.log(r, out=r)
-    r *= np.float32(-2.0)
-    np.sqrt(r, out=r)
     phi *= _TWO_PI
     z = out if out is not None else np.empty((3, p, m), dtype=np.float32)
+    spread = np.asarray(spread, dtype=np.float32)
+    if m % 2 == 0:  # radius x spread = sqrt(ln u x (-2 spread^2)): one pass less
+        h = m // 2
+        rows = z.reshape(3 * p, m)
+        r = r.reshape(3, p, h)
+        r *= (np.float32(-2.0) * np.square(spread))[:, None]
+        r = np.sqrt(r, out=r).reshape(3 * p, h)
+        phi = phi.reshape(3 * p, h)
+        np.cos(phi, out=rows[:, :h])
+        rows[:, :h] *= r
+        np.sin(phi, out=rows[:, h:])
+        rows[:, h:] *= r
+        return z
+    r *= np.float32(-2.0)
+    np.sqrt(r, out=r)
     flat = z.reshape(-1)
     np.cos(phi, out=flat[:n])
     flat[:n] *= r
     np.sin(phi[: size - n], out=flat[n:])
     flat[n:] *= r[: size - n]
-    z *= np.asarray(spread, dtype=np.float32)[:, None]
+    z *= spread[:, None]
     return z
 
 
@@ -163,9 +179,17 @@ class ParticleFilterBank:
         self.sigma = np.full(p, float(sigma_init))
         self._prev = obs  # J_(t-1)
         self._delta = np.zeros_like(obs)  # Delta_(t-1) = J_(t-1) - J_(t-2); zero at the start
-        self._flat = np.arange(p * self.m)
-        self._err = np.empty_like(self.e)  # scratch, reused every frame (step allocates no big arrays
-        self._sq = np.empty_like(self.e)  # but the resampled cloud and the raw random bits)
+        self._flat = np.arange(p * self.m, dtype=np.int32)
+        # scratch, reused every frame: step allocates no big arrays but the raw random bits
+        # and the resampling index
+        self._err = np.empty_like(self.e)
+        self._sq = np.empty_like(self.e)
+        self._spare = np.empty_like(self.e)  # the next resampled cloud (swapped with e)
+        self._d2 = np.empty((p, self.m), dtype=np.float32)
+        self._below = np.empty((p, self.m), dtype=np.int32)
+        self._counts = np.empty((p, self.m), dtype=np.int32)
+        self._row_start = (np.arange(p, dtype=np.float32) * self.m)[:, None]  # j M, (P, 1)
+        self._row_end = self._row_start + np.float32(self.m)
 
     def step(self, observed: np.ndarray) -> np.ndarray:
         """Advance every filter with this frame's joint positions (P, 3) metres; returns sigma (P,)."""
@@ -177,8 +201,7 @@ class ParticleFilterBank:
         err += self.e
         err += (self._delta - step)[:, :, None]  # x_t - J_t, x_t from Eq. 2
         sq = np.square(err, out=self._sq)
-        d2 = sq[0]
-        d2 += sq[1]
+        d2 = np.add(sq[0], sq[1], out=self._d2)
         d2 += sq[2]  # |x_t - J_t|^2, (P, M)
         if self.measure == "predicted":
             self.sigma = self.alpha / m * np.einsum("pm->p", d2).astype(np.float64)
@@ -190,19 +213,25 @@ class ParticleFilterBank:
         cdf *= m / cdf[:, -1:]  # scaled to [0, M]
         # Systematic resampling: pointers u0 + k, k = 0..M-1 on that scale; particle i is
         # copied (#pointers <= cdf_i) - (#pointers <= cdf_(i-1)) times.
-        # floor(cdf - u0) + 1 = trunc(cdf + 1 - u0), the argument being positive.
+        # floor(cdf - u0) + 1 = trunc(cdf + 1 - u0), the argument being positive. Row j is
+        # shifted by j M so that the counts are one flat difference over all filters (in
+        # float32 that moves each pointer by under 0.005 of a spacing for P M < 32768, less
+        # than the float32 running sum's own rounding).
         # The clamp catches a cdf rounded above M (else a count could come out negative).
-        cdf += np.float32(1.0) - self.rng.random((p, 1), dtype=np.float32)
-        np.minimum(cdf, np.float32(m), out=cdf)
-        below = cdf.astype(np.intp)
-        below[:, -1] = m
-        counts = np.empty_like(below)
-        counts[:, 0] = below[:, 0]
-        np.subtract(below[:, 1:], below[:, :-1], out=counts[:, 1:])
-        idx = np.repeat(self._flat, counts.ravel())
-        self.e = np.take(err.reshape(3, p * m), idx, axis=1).reshape(3, p, m)
+        cdf += self._row_start + (np.float32(1.0) - self.rng.random((p, 1), dtype=np.float32))
+        np.minimum(cdf, self._row_end, out=cdf)
+        below = self._below.reshape(-1)  # pointers at or before each particle, all filters
+        np.copyto(below, cdf.reshape(-1), casting="unsafe")  # trunc
+        below[m - 1 :: m] = self._row_end.ravel()
+        counts = self._counts.reshape(-1)
+        counts[0] = below[0]
+        np.subtract(below[1:], below[:-1], out=counts[1:])
+        idx = np.repeat(self._flat, counts)
+        nxt = self._spare
+        np.take(err.reshape(3, p * m), idx, axis=1, out=nxt.reshape(3, p * m), mode="clip")  # unbuffered
+        self._spare, self.e = self.e, nxt
         if self.measure == "resampled":  # Eq. 4 over the resampled cloud: copies x error
-            self.sigma = self.alpha / m * np.einsum("pm,pm->p", counts.astype(np.float32), d2).astype(np.float64)
+            self.sigma = self.alpha / m * np.einsum("pm,pm->p", self._counts.astype(np.float32), d2).astype(np.float64)
         self._delta, self._prev = step, obs
         return self.sigma
 
