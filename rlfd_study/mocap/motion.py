@@ -178,23 +178,37 @@ class Motion:
 
     # -- kinematics -----------------------------------------------------------------------
     def forward_kinematics(self) -> tuple[np.ndarray, np.ndarray]:
-        """World positions (T, J, 3) and world rotations (T, J, 4) of every node."""
+        """World positions (T, J, 3) and world rotations (T, J, 4) of every node.
+
+        Nodes at the same depth of the tree are done together (a handful of array steps per
+        level instead of one scipy Rotation round trip per node): the products are those of
+        scipy's composition and ``apply``, written out for (T, k) quaternion batches."""
         sk = self.skeleton
         t = self.n_frames
-        pos = np.empty((t, sk.n_nodes, 3))
-        glob: list[Rotation] = [None] * sk.n_nodes  # type: ignore[list-item]
-        quats = np.empty((t, sk.n_nodes, 4))
-        for j in range(sk.n_nodes):
-            local = Rotation.from_quat(self.rotations[:, j])
-            p = sk.parents[j]
-            if p < 0:
-                glob[j] = local
-                pos[:, j] = self.root_positions
-            else:
-                off = sk.offsets[j] if self.translations is None else self.translations[:, j]
-                pos[:, j] = pos[:, p] + glob[p].apply(off)
-                glob[j] = glob[p] * local
-            quats[:, j] = glob[j].as_quat()
+        n = sk.n_nodes
+        parents = np.asarray(sk.parents)
+        local = np.asarray(self.rotations, dtype=float)
+        local = local / np.linalg.norm(local, axis=-1, keepdims=True)  # as Rotation.from_quat
+        depth = np.zeros(n, dtype=int)
+        for j in range(n):  # parents come before their children
+            depth[j] = 0 if parents[j] < 0 else depth[parents[j]] + 1
+        pos = np.empty((t, n, 3))
+        quats = np.empty((t, n, 4))
+        roots = np.flatnonzero(parents < 0)
+        pos[:, roots] = self.root_positions[:, None, :]
+        quats[:, roots] = local[:, roots]
+        for level in range(1, int(depth.max(initial=0)) + 1):
+            js = np.flatnonzero(depth == level)
+            ps = parents[js]
+            g = quats[:, ps]  # (T, k, 4) parents' world rotations, scalar last
+            off = sk.offsets[js][None] if self.translations is None else self.translations[:, js]
+            gv, gw = g[..., :3], g[..., 3:]
+            c = 2.0 * np.cross(gv, np.broadcast_to(off, gv.shape))
+            pos[:, js] = pos[:, ps] + off + gw * c + np.cross(gv, c)  # parent's rotation applied
+            q = local[:, js]
+            qv, qw = q[..., :3], q[..., 3:]
+            quats[:, js, :3] = gw * qv + qw * gv + np.cross(gv, qv)  # Hamilton product g q
+            quats[:, js, 3] = (gw * qw)[..., 0] - np.einsum("tki,tki->tk", gv, qv)
         return pos, quats
 
     def positions(self, names: list[str] | None = None) -> tuple[list[str], np.ndarray]:
