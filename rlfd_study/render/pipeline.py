@@ -144,16 +144,15 @@ def frame_qpos(scene: Scene, actors: Actors, trajectory: Any) -> np.ndarray:
     15 joints from the trajectory, everything else at the model's rest pose."""
     angles = np.asarray(trajectory.angles, dtype=float)
     inst = np.asarray(actors.instructor_qpos, dtype=float)
-    n = min(len(angles), len(inst))
     if len(angles) != len(inst):
         raise ValueError(f"robot trajectory has {len(angles)} frames but the motion has {len(inst)}")
     block = scene.instructor_qpos
     if inst.shape[1] != block.stop - block.start:
         raise ValueError(f"instructor qpos has {inst.shape[1]} columns; the scene's instructor has {block.stop - block.start}")
-    qpos = np.repeat(scene.model.qpos0[None, :], n, axis=0)
-    qpos[:, block] = inst[:n]
+    qpos = np.repeat(scene.model.qpos0[None, :], len(inst), axis=0)
+    qpos[:, block] = inst
     valid = scene.robot_qpos >= 0
-    qpos[:, scene.robot_qpos[valid]] = angles[:n, valid]
+    qpos[:, scene.robot_qpos[valid]] = angles[:, valid]
     return qpos
 
 
