@@ -1,6 +1,7 @@
 """Per-frame cost of the engagement cues on a real CMU clip, against the 30 fps frame budget.
 
-Attention: the particle-filter bank over all 31 CMU joints with M = 500 particles.
+Attention: the particle-filter bank over all 31 CMU joints with M = 500 particles, with the
+compiled kernels (the default) and, for comparison, the plain-numpy reference.
 Imitation: Algorithm 2 and the direction method per frame, including the instructor's
 forward kinematics they need (one pass over the clip), the correspondence and the
 alignment, the delay, clamping and rate limiting. Also prints the imitation fidelity of
@@ -57,7 +58,10 @@ def main() -> None:
     print(f"clip {Path(args.clip).name}: {n} frames at 30 fps ({n / 30:.1f} s), {len(names)} tracked joints, "
           f"M = {args.particles}")
 
+    instant_attention(points[:3], names, particles=args.particles)  # compile (or load) the kernels first
     t_att = best_of(args.repeat, lambda: instant_attention(points, names, particles=args.particles, seed=0)) / n * 1e6
+    t_ref = best_of(args.repeat, lambda: instant_attention(points, names, particles=args.particles, seed=0,
+                                                           kernel="numpy")) / n * 1e6
     results = {"attention": t_att}
     fid = {}
     for method in imit.METHODS:
@@ -73,6 +77,8 @@ def main() -> None:
     for key, us in results.items():
         print(f"{key:28s} {us:8.1f} us/frame  {100 * us / BUDGET_US:6.2f} % of the 33.3 ms budget")
     print(f"{'  of which instructor FK':28s} {t_fk:8.1f} us/frame  (HumanPose.of, shared by both methods)")
+    print(f"{'attention, numpy reference':28s} {t_ref:8.1f} us/frame  {100 * t_ref / BUDGET_US:6.2f} % "
+          "(kernel='numpy', same clouds, not used by default)")
     total = t_att + results["imitation (algorithm2)"]
     verdict = "within" if total < 0.01 * BUDGET_US else "OVER"
     print(f"{'attention + imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)")

@@ -27,8 +27,12 @@ def gliding_body(frames: int = 90, swing_from: int = 30) -> np.ndarray:
 NAMES = [f"j{i}" for i in range(10)]
 
 
-def test_unpredictable_joint_wins_within_a_few_frames_and_keeps_it():
-    trace = instant_attention(gliding_body(), NAMES, seed=0)
+KERNELS = ["numba", "numpy"]
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_unpredictable_joint_wins_within_a_few_frames_and_keeps_it(kernel):
+    trace = instant_attention(gliding_body(), NAMES, seed=0, kernel=kernel)
     after = trace.joint[30:]
     first = int(np.argmax(after == SWING))
     assert after[first] == SWING and first <= 3  # the swing starts moving at frame 31
@@ -37,8 +41,9 @@ def test_unpredictable_joint_wins_within_a_few_frames_and_keeps_it():
     np.testing.assert_allclose(trace.point[60], gliding_body()[60, SWING])
 
 
-def test_predictable_and_still_clouds_shrink():
-    trace = instant_attention(gliding_body(), NAMES, seed=0)
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_predictable_and_still_clouds_shrink(kernel):
+    trace = instant_attention(gliding_body(), NAMES, seed=0, kernel=kernel)
     calm = [i for i in range(10) if i != SWING]
     assert np.all(trace.sigma[25, calm] < 0.01)  # from sigma_init = 1
     assert np.all(trace.sigma[60, calm] < 0.01)
@@ -133,7 +138,9 @@ def test_particles_kept_for_the_overlay():
     assert np.abs(trace.particles[10].mean(axis=1) - gliding_body(20)[10]).max() < 0.05
 
 
-@pytest.mark.parametrize("kwargs", [{"length_unit": "km"}, {"particles": 0}, {"alpha": 0.0}, {"noise": "x"}])
+@pytest.mark.parametrize(
+    "kwargs", [{"length_unit": "km"}, {"particles": 0}, {"alpha": 0.0}, {"noise": "x"}, {"kernel": "cuda"}]
+)
 def test_bad_settings(kwargs):
     with pytest.raises(InputError):
         instant_attention(gliding_body(5), NAMES, **kwargs)
@@ -145,6 +152,9 @@ def test_bad_positions():
     pos = gliding_body(5)
     pos[2, 1, 0] = np.nan
     with pytest.raises(InputError):
+        instant_attention(pos, NAMES)
+    pos[2, 1, 0] = 3e38  # finite in float64, infinite in the filter's float32 centimetres
+    with pytest.raises(InputError, match="metres"):
         instant_attention(pos, NAMES)
 
 
@@ -204,15 +214,60 @@ def test_prediction_noise_odd_block_and_given_buffer():
     np.testing.assert_array_equal(z, _scaled_normal(np.random.default_rng(3), np.array([2.0], dtype=np.float32), 5))
 
 
-def test_resampling_never_mixes_filters():
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_resampling_never_mixes_filters(kernel):
     """Many far-apart joints resampled together: every filter keeps exactly M particles,
     all near its own joint (a slip in the per-filter offsets would copy a neighbour's)."""
     rng = np.random.default_rng(5)
     base = rng.uniform(-1.0, 1.0, size=(40, 3)) + np.arange(40)[:, None] * np.array([1.0, 0.0, 0.0])
-    bank = ParticleFilterBank(base, particles=64, seed=1)
+    bank = ParticleFilterBank(base, particles=64, seed=1, kernel=kernel)
     for t in range(15):
         bank.step(base + rng.normal(0.0, 0.03, size=base.shape))
         counts = bank._counts
         assert counts.min() >= 0 and np.all(counts.sum(axis=1) == 64)
     world = bank.particles_world()
     assert np.max(np.linalg.norm(world - base[:, None, :], axis=-1)) < 0.3
+
+
+def _synced(src: ParticleFilterBank, dst: ParticleFilterBank) -> None:
+    """Give ``dst`` the state of ``src``: cloud, sizes, last observations, generator."""
+    dst.e[:] = src.e
+    dst.sigma = src.sigma.copy()
+    dst._prev, dst._delta = src._prev.copy(), src._delta.copy()
+    dst.rng.bit_generator.state = src.rng.bit_generator.state
+
+
+@pytest.mark.parametrize("particles", [500, 64, 7])  # 7: odd M takes the other noise layout
+@pytest.mark.parametrize("measure", ["resampled", "predicted"])
+def test_compiled_step_is_the_numpy_reference_bit_for_bit(cmu_dir, particles, measure):
+    """From the same state, the compiled loops give the reference's new cloud and copy
+    counts exactly (same float32 operations in the same order), and the same sigma up to
+    the order of the float64 sums; on real boxing frames, the hard case for resampling
+    (a few heavy particles, many copies)."""
+    from rlfd_study.mocap.load import load_motion
+
+    motion = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(0, 2).resample(FPS)
+    pos, _ = motion.forward_kinematics()
+    fast = ParticleFilterBank(pos[0], particles=particles, measure=measure, seed=4, kernel="numba")
+    ref = ParticleFilterBank(pos[0], particles=particles, measure=measure, seed=4, kernel="numpy")
+    uneven = 0
+    for t in range(len(pos)):
+        _synced(fast, ref)
+        sigma_fast, sigma_ref = fast.step(pos[t]), ref.step(pos[t])
+        np.testing.assert_array_equal(fast.e, ref.e)
+        np.testing.assert_array_equal(fast._counts, ref._counts)
+        np.testing.assert_allclose(sigma_fast, sigma_ref, rtol=2e-6)
+        uneven += int(fast._counts.max() > 3)
+    assert uneven > len(pos) // 2  # the resampling really was uneven, not a copy-through
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_a_blown_up_cloud_stays_in_bounds(kernel):
+    """Infinite cloud sizes give NaN weights; resampling must still pick particles of the
+    filter (the compiled loop indexes without bounds checks)."""
+    bank = ParticleFilterBank(np.zeros((4, 3)), particles=32, seed=0, kernel=kernel)
+    bank.sigma = np.array([np.inf, 1.0, 1.0, 1.0])
+    with np.errstate(all="ignore"):
+        bank.step(np.zeros((4, 3)))
+    assert np.all(bank._counts >= 0) and np.all(bank._counts.sum(axis=1) == 32)
+    assert np.all(np.isfinite(bank.e[:, 1:]))  # the other filters are untouched by it

@@ -37,8 +37,10 @@ Gaussian noise is drawn by Box-Muller straight from the seeded generator's raw 6
 output (each word gives two 23-bit uniforms; exact normal samples up to that resolution,
 about three times cheaper than numpy's float32 ziggurat for these array sizes), then scaled
 per joint. Internally particles are float32 offsets from the last observation (see
-:class:`ParticleFilterBank`); the arithmetic is that of Eq. 2-4. The cost per frame is
-measured by ``benchmarks/bench_engagement.py``.
+:class:`ParticleFilterBank`); the arithmetic is that of Eq. 2-4. The prediction errors and
+the resampling run in compiled loops (:mod:`.particle_kernels`, numba) that reproduce the
+plain-numpy reference here bit for bit; the cost per frame is measured by
+``benchmarks/bench_engagement.py``.
 """
 from __future__ import annotations
 
@@ -52,6 +54,8 @@ from rlfd_study.errors import InputError
 UNIT_SCALE: dict[str, float] = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
 NOISE_MODES = ("variance", "std")
 MEASURE_MODES = ("resampled", "predicted")
+KERNELS = ("numba", "numpy")
+MAX_POSITION_M = 1e4  # a tracked joint 10 km away is a unit mistake, not a motion
 
 
 @dataclass(frozen=True)
@@ -86,28 +90,37 @@ _ONE_BITS = np.uint32(0x3F800000)  # float32 1.0: OR-ed with 23 random mantissa 
 _TWO_PI = np.float32(2.0 * np.pi)
 
 
-def _scaled_normal(rng: np.random.Generator, spread: np.ndarray, m: int, out: np.ndarray | None = None) -> np.ndarray:
-    """(3, P, M) float32 normal noise with per-joint standard deviation ``spread`` (P,).
+def _log_uniform_and_angle(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The two halves of ``n`` Box-Muller pairs, float32 (n,) each: ln u with u in (0, 1],
+    and the angle 2 pi f.
 
-    Box-Muller on the whole block at once: one raw 64-bit draw per pair of samples, its two
-    32-bit halves made into floats f in [1, 2) by keeping 23 bits as the mantissa; the
-    radius is sqrt(-2 ln u) with u = 2 - f in (0, 1] (finite log), the angle 2 pi f (cos and
-    sin have period 2 pi, so the offset of 1 does not matter). With M even, a pair's two
-    samples lie in the same row (cosines in the first half of each (coordinate, joint) row,
-    sines in the second), so the joint's spread scales the radius once per pair instead of
-    every sample; with M odd, cosines fill the first half of the flat block, sines the
-    second. Every op is in place."""
-    p = spread.shape[0]
-    size = 3 * p * m
-    n = (size + 1) // 2
+    One raw 64-bit draw per pair, its two 32-bit halves made into floats f in [1, 2) by
+    keeping 23 bits as the mantissa; u = 2 - f (so the log is finite); cos and sin have
+    period 2 pi, so the angle's offset of 2 pi does not matter. Both are views of one buffer."""
     bits = rng.bit_generator.random_raw(n).view(np.uint32)  # 2n words
     bits >>= np.uint32(9)
     bits |= _ONE_BITS
     f = bits.view(np.float32)
-    r, phi = f[:n], f[n:]
-    np.subtract(np.float32(2.0), r, out=r)
-    np.log(r, out=r)
+    ln_u, phi = f[:n], f[n:]
+    np.subtract(np.float32(2.0), ln_u, out=ln_u)
+    np.log(ln_u, out=ln_u)
     phi *= _TWO_PI
+    return ln_u, phi
+
+
+def _scaled_normal(rng: np.random.Generator, spread: np.ndarray, m: int, out: np.ndarray | None = None) -> np.ndarray:
+    """(3, P, M) float32 normal noise with per-joint standard deviation ``spread`` (P,).
+
+    Box-Muller on the whole block at once (:func:`_log_uniform_and_angle`): radius
+    sqrt(-2 ln u), samples radius x cos and radius x sin. With M even, a pair's two samples
+    lie in the same row (cosines in the first half of each (coordinate, joint) row, sines
+    in the second), so the joint's spread scales the radius once per pair instead of every
+    sample; with M odd, cosines fill the first half of the flat block, sines the second.
+    Every op is in place."""
+    p = spread.shape[0]
+    size = 3 * p * m
+    n = (size + 1) // 2
+    r, phi = _log_uniform_and_angle(rng, n)
     z = out if out is not None else np.empty((3, p, m), dtype=np.float32)
     spread = np.asarray(spread, dtype=np.float32)
     if m % 2 == 0:  # radius x spread = sqrt(ln u x (-2 spread^2)): one pass less
@@ -138,6 +151,12 @@ class ParticleFilterBank:
 
     Positions given to :meth:`step` are in metres; internally everything is in the filter
     length unit (``length_unit``). ``sigma`` holds the current cloud sizes (P,).
+
+    ``kernel="numba"`` (default) forms the prediction errors and resamples in compiled
+    loops (:mod:`.particle_kernels`); ``kernel="numpy"`` is the plain-numpy reading of the
+    same steps, kept as the reference the compiled loops are tested against. From the same
+    state both give the same new cloud bit for bit; the cloud sizes agree to float32
+    rounding, so long traces of the two can part in the last digits.
     """
 
     def __init__(
@@ -151,6 +170,7 @@ class ParticleFilterBank:
         noise: str = "variance",
         measure: str = "resampled",
         seed: int | np.random.Generator = 0,
+        kernel: str = "numba",
     ) -> None:
         if length_unit not in UNIT_SCALE:
             raise InputError(f"length unit must be one of {', '.join(UNIT_SCALE)}, got {length_unit!r}", field="length_unit")
@@ -158,6 +178,8 @@ class ParticleFilterBank:
             raise InputError(f"noise must be one of {NOISE_MODES}, got {noise!r}", field="noise")
         if measure not in MEASURE_MODES:
             raise InputError(f"measure must be one of {MEASURE_MODES}, got {measure!r}", field="measure")
+        if kernel not in KERNELS:
+            raise InputError(f"kernel must be one of {KERNELS}, got {kernel!r}", field="kernel")
         if particles < 1 or alpha <= 0 or sigma_init <= 0:
             raise InputError("particles must be >= 1, alpha and sigma_init > 0", field="engagement")
         first = np.asarray(first, dtype=float)
@@ -168,8 +190,9 @@ class ParticleFilterBank:
         self.alpha = float(alpha)
         self.noise = noise
         self.measure = measure
+        self.kernel = kernel
         self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-        obs = (first.T * self.scale).astype(np.float32)  # (3, P): coordinates first, so
+        obs = np.ascontiguousarray(first.T * self.scale, dtype=np.float32)  # (3, P): coordinates first, so
         p = obs.shape[1]  # the particle axis is the long contiguous one
         # Particles are stored as offsets from the last observation, e = x - J_(t-1), so
         # Eq. 2 becomes  x_t - J_t = e + (Delta_(t-1) - (J_t - J_(t-1))) + noise: the same
@@ -179,32 +202,74 @@ class ParticleFilterBank:
         self.sigma = np.full(p, float(sigma_init))
         self._prev = obs  # J_(t-1)
         self._delta = np.zeros_like(obs)  # Delta_(t-1) = J_(t-1) - J_(t-2); zero at the start
-        self._flat = np.arange(p * self.m, dtype=np.int32)
         # scratch, reused every frame: step allocates no big arrays but the raw random bits
-        # and the resampling index
+        # (and, with the numpy kernel, the resampling index)
         self._err = np.empty_like(self.e)
-        self._sq = np.empty_like(self.e)
+        self._sq = np.empty_like(self.e)  # squares (numpy) or odd-M noise (numba)
         self._spare = np.empty_like(self.e)  # the next resampled cloud (swapped with e)
         self._d2 = np.empty((p, self.m), dtype=np.float32)
-        self._below = np.empty((p, self.m), dtype=np.int32)
-        self._counts = np.empty((p, self.m), dtype=np.int32)
-        self._row_start = (np.arange(p, dtype=np.float32) * self.m)[:, None]  # j M, (P, 1)
-        self._row_end = self._row_start + np.float32(self.m)
+        self._counts = np.empty((p, self.m), dtype=np.int32)  # copies of each particle
+        if kernel == "numba":
+            from rlfd_study.engagement import particle_kernels
+
+            self._kernels = particle_kernels
+            self._w = np.empty((p, self.m), dtype=np.float32)
+            self._cos = np.empty(3 * p * (self.m // 2), dtype=np.float32)
+            self._sums = np.empty((2, p))
+            self._last = np.zeros((p, self.m + 1), dtype=np.int32)
+        else:
+            self._flat = np.arange(p * self.m, dtype=np.int32)
+            self._below = np.empty((p, self.m), dtype=np.int32)
+            self._row_start = (np.arange(p, dtype=np.float32) * self.m)[:, None]  # j M, (P, 1)
+            self._row_end = self._row_start + np.float32(self.m)
 
     def step(self, observed: np.ndarray) -> np.ndarray:
         """Advance every filter with this frame's joint positions (P, 3) metres; returns sigma (P,)."""
-        obs = (np.asarray(observed, dtype=float).T * self.scale).astype(np.float32)  # J_t, (3, P)
-        _, p, m = self.e.shape
+        obs = np.ascontiguousarray(np.asarray(observed, dtype=float).T * self.scale, dtype=np.float32)  # J_t, (3, P)
         step = obs - self._prev  # J_t - J_(t-1)
         spread = np.sqrt(self.sigma) if self.noise == "variance" else self.sigma
+        shift = self._delta - step  # x_t - J_t = e + noise + shift, x_t from Eq. 2
+        if self.kernel == "numba":
+            self.sigma = self._step_compiled(spread, shift)
+        else:
+            self.sigma = self._step_numpy(spread, shift)
+        self._delta, self._prev = step, obs
+        return self.sigma
+
+    def _step_compiled(self, spread: np.ndarray, shift: np.ndarray) -> np.ndarray:
+        """Prediction, weights and resampling with the compiled loops; returns the new sigma."""
+        k = self._kernels
+        _, p, m = self.e.shape
+        err, d2, w = self._err, self._d2, self._w
+        if m % 2 == 0:
+            ln_u, phi = _log_uniform_and_angle(self.rng, 3 * p * (m // 2))
+            cos_t = np.cos(phi, out=self._cos)
+            sin_t = np.sin(phi, out=phi)
+            neg2var = np.float32(-2.0) * np.square(np.asarray(spread, dtype=np.float32))
+            rows = (3 * p, m // 2)
+            k.errors_from_pairs(ln_u.reshape(rows), cos_t.reshape(rows), sin_t.reshape(rows), neg2var,
+                                self.e, shift, err, d2, w)
+        else:
+            noise = _scaled_normal(self.rng, np.asarray(spread, dtype=np.float32), m, out=self._sq)
+            k.errors_from_noise(noise, self.e, shift, err, d2, w)
+        np.exp(w, out=w)  # Eq. 3 up to eta
+        u = self.rng.random(p, dtype=np.float32)
+        k.systematic_resample(w, u, err, d2, self._spare, self._counts, self._sums, self._last)
+        self._spare, self.e = self.e, self._spare
+        return self.alpha / m * self._sums[1 if self.measure == "resampled" else 0]
+
+    def _step_numpy(self, spread: np.ndarray, shift: np.ndarray) -> np.ndarray:
+        """The same step in plain numpy (the reference); returns the new sigma."""
+        _, p, m = self.e.shape
         err = _scaled_normal(self.rng, spread, m, out=self._err)  # N(0, sigma I)
         err += self.e
-        err += (self._delta - step)[:, :, None]  # x_t - J_t, x_t from Eq. 2
+        err += shift[:, :, None]  # x_t - J_t
         sq = np.square(err, out=self._sq)
         d2 = np.add(sq[0], sq[1], out=self._d2)
         d2 += sq[2]  # |x_t - J_t|^2, (P, M)
+        sigma = self.sigma
         if self.measure == "predicted":
-            self.sigma = self.alpha / m * np.einsum("pm->p", d2).astype(np.float64)
+            sigma = self.alpha / m * np.einsum("pm->p", d2).astype(np.float64)
         # Eq. 3 (eta is the normaliser; shifting by the minimum keeps exp finite).
         w = np.subtract(d2, d2.min(axis=1, keepdims=True), out=sq[1])
         w *= np.float32(-2.0)
@@ -219,7 +284,7 @@ class ParticleFilterBank:
         # than the float32 running sum's own rounding).
         # The clamp catches a cdf rounded above M (else a count could come out negative).
         cdf += self._row_start + (np.float32(1.0) - self.rng.random((p, 1), dtype=np.float32))
-        np.minimum(cdf, self._row_end, out=cdf)
+        np.fmin(cdf, self._row_end, out=cdf)  # fmin: a NaN weight also becomes the row end
         below = self._below.reshape(-1)  # pointers at or before each particle, all filters
         np.copyto(below, cdf.reshape(-1), casting="unsafe")  # trunc
         below[m - 1 :: m] = self._row_end.ravel()
@@ -231,9 +296,8 @@ class ParticleFilterBank:
         np.take(err.reshape(3, p * m), idx, axis=1, out=nxt.reshape(3, p * m), mode="clip")  # unbuffered
         self._spare, self.e = self.e, nxt
         if self.measure == "resampled":  # Eq. 4 over the resampled cloud: copies x error
-            self.sigma = self.alpha / m * np.einsum("pm,pm->p", self._counts.astype(np.float32), d2).astype(np.float64)
-        self._delta, self._prev = step, obs
-        return self.sigma
+            sigma = self.alpha / m * np.einsum("pm,pm->p", self._counts.astype(np.float32), d2).astype(np.float64)
+        return sigma
 
     def particles_world(self) -> np.ndarray:
         """Current particles (P, M, 3) in metres."""
@@ -252,6 +316,7 @@ def instant_attention(
     noise: str = "variance",
     measure: str = "resampled",
     keep_particles: bool = False,
+    kernel: str = "numba",
 ) -> AttentionTrace:
     """Run Algorithm 1 over a clip: ``positions`` (T, P, 3) world metres of the tracked
     joints ``names``; returns the attended joint, its position and every cloud size per frame."""
@@ -262,10 +327,13 @@ def instant_attention(
         raise InputError("attention needs at least one frame and one tracked joint", field="tracked")
     if not np.all(np.isfinite(positions)):
         raise InputError("joint positions contain NaN or infinite values", field="positions")
+    if np.abs(positions).max() > MAX_POSITION_M:  # in the filter's float32 cm they would overflow
+        raise InputError(f"joint positions lie over {MAX_POSITION_M:g} m from the origin: expected metres",
+                         field="positions")
     t_count, p, _ = positions.shape
     bank = ParticleFilterBank(
         positions[0], particles=particles, alpha=alpha, sigma_init=sigma_init,
-        length_unit=length_unit, noise=noise, measure=measure, seed=seed,
+        length_unit=length_unit, noise=noise, measure=measure, seed=seed, kernel=kernel,
     )
     sigma = np.empty((t_count, p))
     kept = np.empty((t_count, p, particles, 3), dtype=np.float32) if keep_particles else None
