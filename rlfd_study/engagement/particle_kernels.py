@@ -55,8 +55,7 @@ def errors_from_pairs(ln_u, cos_t, sin_t, neg2var, e, shift, err, d2, log_w):  #
             d2[j, i] = da
             d2[j, h + i] = db
             lo = min(lo, da, db)
-        for i in range(m):
-            log_w[j, i] = (d2[j, i] - lo) * np.float32(-2.0)
+        _log_weights(d2[j], lo, log_w[j])
 
 
 @numba.njit(**_JIT)
@@ -72,19 +71,15 @@ def errors_from_noise(noise, e, shift, err, d2, log_w):  # pragma: no cover - co
                 a = noise[k, j, i] + e[k, j, i] + s
                 err[k, j, i] = a
                 d2[j, i] += a * a
-    _log_weights(d2, log_w)
+    for j in range(p):
+        _log_weights(d2[j], d2[j].min(), log_w[j])
 
 
 @numba.njit(**_JIT)
-def _log_weights(d2, log_w):  # pragma: no cover - compiled
-    p, m = d2.shape
-    for j in range(p):
-        lo = d2[j, 0]
-        for i in range(1, m):
-            if d2[j, i] < lo:
-                lo = d2[j, i]
-        for i in range(m):
-            log_w[j, i] = (d2[j, i] - lo) * np.float32(-2.0)
+def _log_weights(d2, lo, log_w):  # pragma: no cover - compiled
+    """One filter's -2 (d2 - lo): the log of its Eq. 3 weights, shifted so the largest is 1."""
+    for i in range(d2.shape[0]):
+        log_w[i] = (d2[i] - lo) * np.float32(-2.0)
 
 
 @numba.njit(**_JIT)
