@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from bare_render import render_bare
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -40,7 +42,6 @@ def main() -> None:
 
     width, height = parse_size(args.size)
     backend = gl.choose_backend()
-    mujoco = gl.import_mujoco()
 
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.mocap.load import load_motion
@@ -58,21 +59,7 @@ def main() -> None:
     n = len(qpos)
 
     def bare() -> tuple[float, float]:
-        data = mujoco.MjData(scene.model)
-        renderer = gl.make_renderer(scene.model, width, height)
-        try:
-            renderer.update_scene(data, camera=scene.camera_id)
-            renderer.render()  # warm-up: context, shaders, textures
-            wall, cpu = time.perf_counter(), time.process_time()
-            for q in qpos:
-                data.qpos[:] = q
-                mujoco.mj_kinematics(scene.model, data)
-                mujoco.mj_camlight(scene.model, data)
-                renderer.update_scene(data, camera=scene.camera_id)
-                renderer.render()
-            return time.perf_counter() - wall, time.process_time() - cpu
-        finally:
-            renderer.close()
+        return render_bare(scene, qpos, width, height)
 
     def pipeline(out: Path) -> tuple[float, float]:
         wall, cpu = time.perf_counter(), time.process_time()

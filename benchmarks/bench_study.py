@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from bare_render import render_bare
+
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "mocap" / "demo_wave.bvh"
 
@@ -44,33 +46,15 @@ def _bare(args: tuple[int, int, float, int | None]) -> tuple[int, float]:
         os.environ["LP_NUM_THREADS"] = str(threads)
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.mocap.load import load_motion
-    from rlfd_study.render.gl import import_mujoco, make_renderer
     from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
 
-    mujoco = import_mujoco()
     motion = load_motion(DEMO).resample(30.0).clip_seconds(0.0, seconds)
     traj = robot_trajectory(motion, "AI", delay_s=0.5, fps=30.0, tracked=["head", "lhand", "rhand"], seed=0, distance_m=2.0)
     actors = default_actors(motion, 2.0)
     scene = stimulus_scene(actors, "staged", width=width, height=height, distance_m=2.0)
     qpos = frame_qpos(scene, actors, traj)
-    data = mujoco.MjData(scene.model)
-    renderer = make_renderer(scene.model, width, height)
-    try:
-        data.qpos[:] = qpos[0]
-        mujoco.mj_kinematics(scene.model, data)
-        mujoco.mj_camlight(scene.model, data)
-        renderer.update_scene(data, camera=scene.camera_id)
-        renderer.render()  # warm-up (llvmpipe compiles its shaders on the first frame)
-        t0 = time.perf_counter()
-        for q in qpos:
-            data.qpos[:] = q
-            mujoco.mj_kinematics(scene.model, data)
-            mujoco.mj_camlight(scene.model, data)
-            renderer.update_scene(data, camera=scene.camera_id)
-            renderer.render()
-        return len(qpos), time.perf_counter() - t0
-    finally:
-        renderer.close()
+    wall, _ = render_bare(scene, qpos, width, height)
+    return len(qpos), wall
 
 
 def bare_fps(width: int, height: int, seconds: float, jobs: int, threads: int | None) -> float:

@@ -1,0 +1,31 @@
+"""The bare MuJoCo render loop the benchmarks hold the pipeline against: set the pose,
+update cameras and lights, render; nothing else (no trajectory, no readback, no encoding)."""
+from __future__ import annotations
+
+import time
+
+
+def render_bare(scene, qpos, width: int, height: int) -> tuple[float, float]:
+    """Wall and CPU seconds to render every row of ``qpos`` (after one warm-up frame: GL
+    context, shaders, textures) with the stimulus scene's camera."""
+    from rlfd_study.render.gl import import_mujoco, make_renderer
+
+    mujoco = import_mujoco()
+    data = mujoco.MjData(scene.model)
+    renderer = make_renderer(scene.model, width, height)
+
+    def draw(q) -> None:
+        data.qpos[:] = q
+        mujoco.mj_kinematics(scene.model, data)
+        mujoco.mj_camlight(scene.model, data)
+        renderer.update_scene(data, camera=scene.camera_id)
+        renderer.render()
+
+    try:
+        draw(qpos[0])  # warm-up (llvmpipe compiles its shaders on the first frame)
+        wall, cpu = time.perf_counter(), time.process_time()
+        for q in qpos:
+            draw(q)
+        return time.perf_counter() - wall, time.process_time() - cpu
+    finally:
+        renderer.close()
