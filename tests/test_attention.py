@@ -240,10 +240,9 @@ def _synced(src: ParticleFilterBank, dst: ParticleFilterBank) -> None:
 @pytest.mark.parametrize("particles", [500, 64, 7])  # 7: odd M takes the other noise layout
 @pytest.mark.parametrize("measure", ["resampled", "predicted"])
 def test_compiled_step_is_the_numpy_reference_bit_for_bit(cmu_dir, particles, measure):
-    """From the same state, the compiled loops give the reference's new cloud and copy
-    counts exactly (same float32 operations in the same order), and the same sigma up to
-    the order of the float64 sums; on real boxing frames, the hard case for resampling
-    (a few heavy particles, many copies)."""
+    """From the same state, the compiled loops give the reference's new cloud, copy counts
+    and sigma exactly (same float32 operations in the same order); on real boxing frames,
+    the hard case for resampling (a few heavy particles, many copies)."""
     from rlfd_study.mocap.load import load_motion
 
     motion = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(0, 2).resample(FPS)
@@ -256,7 +255,7 @@ def test_compiled_step_is_the_numpy_reference_bit_for_bit(cmu_dir, particles, me
         sigma_fast, sigma_ref = fast.step(pos[t]), ref.step(pos[t])
         np.testing.assert_array_equal(fast.e, ref.e)
         np.testing.assert_array_equal(fast._counts, ref._counts)
-        np.testing.assert_allclose(sigma_fast, sigma_ref, rtol=2e-6)
+        np.testing.assert_array_equal(sigma_fast, sigma_ref)
         uneven += int(fast._counts.max() > 3)
     assert uneven > len(pos) // 2  # the resampling really was uneven, not a copy-through
 
@@ -271,3 +270,14 @@ def test_a_blown_up_cloud_stays_in_bounds(kernel):
         bank.step(np.zeros((4, 3)))
     assert np.all(bank._counts >= 0) and np.all(bank._counts.sum(axis=1) == 32)
     assert np.all(np.isfinite(bank.e[:, 1:]))  # the other filters are untouched by it
+
+
+def test_both_kernels_give_the_same_trace(boxing):
+    """Whole clip, all 31 joints, each kernel on its own from the seed: the same trace."""
+    motion, pos = boxing
+    names = sorted(motion.skeleton.canonical_points, key=motion.skeleton.canonical_points.get)
+    points = pos[:90, [motion.skeleton.point_index(n) for n in names]]
+    fast = instant_attention(points, names, seed=2, kernel="numba")
+    ref = instant_attention(points, names, seed=2, kernel="numpy")
+    np.testing.assert_array_equal(fast.sigma, ref.sigma)
+    np.testing.assert_array_equal(fast.joint, ref.joint)

@@ -154,9 +154,8 @@ class ParticleFilterBank:
 
     ``kernel="numba"`` (default) forms the prediction errors and resamples in compiled
     loops (:mod:`.particle_kernels`); ``kernel="numpy"`` is the plain-numpy reading of the
-    same steps, kept as the reference the compiled loops are tested against. From the same
-    state both give the same new cloud bit for bit; the cloud sizes agree to float32
-    rounding, so long traces of the two can part in the last digits.
+    same steps, kept as the reference the compiled loops are tested against. Both give the
+    same clouds and cloud sizes bit for bit, so the same trace.
     """
 
     def __init__(
@@ -215,8 +214,7 @@ class ParticleFilterBank:
             self._kernels = particle_kernels
             self._w = np.empty((p, self.m), dtype=np.float32)
             self._cos = np.empty(3 * p * (self.m // 2), dtype=np.float32)
-            self._sums = np.empty((2, p))
-            self._last = np.zeros((p, self.m + 1), dtype=np.int32)
+            self._last = np.empty(self.m + 1, dtype=np.int32)
         else:
             self._flat = np.arange(p * self.m, dtype=np.int32)
             self._below = np.empty((p, self.m), dtype=np.int32)
@@ -230,14 +228,25 @@ class ParticleFilterBank:
         spread = np.sqrt(self.sigma) if self.noise == "variance" else self.sigma
         shift = self._delta - step  # x_t - J_t = e + noise + shift, x_t from Eq. 2
         if self.kernel == "numba":
-            self.sigma = self._step_compiled(spread, shift)
+            self._step_compiled(spread, shift)
         else:
-            self.sigma = self._step_numpy(spread, shift)
+            self._step_numpy(spread, shift)
+        self.sigma = self._cloud_size()
         self._delta, self._prev = step, obs
         return self.sigma
 
-    def _step_compiled(self, spread: np.ndarray, shift: np.ndarray) -> np.ndarray:
-        """Prediction, weights and resampling with the compiled loops; returns the new sigma."""
+    def _cloud_size(self) -> np.ndarray:
+        """Eq. 4, sigma = alpha / M sum_m |x_m - J_t|^2 (P,): over the resampled cloud (each
+        predicted particle's error times its copies) or over the predicted one."""
+        if self.measure == "resampled":
+            total = np.einsum("pm,pm->p", self._counts.astype(np.float32), self._d2)
+        else:
+            total = np.einsum("pm->p", self._d2)
+        return self.alpha / self.m * total.astype(np.float64)
+
+    def _step_compiled(self, spread: np.ndarray, shift: np.ndarray) -> None:
+        """Prediction, weights and resampling (the new cloud, the copies in ``_counts``, the
+        squared errors in ``_d2``) with the compiled loops."""
         k = self._kernels
         _, p, m = self.e.shape
         err, d2, w = self._err, self._d2, self._w
@@ -254,12 +263,11 @@ class ParticleFilterBank:
             k.errors_from_noise(noise, self.e, shift, err, d2, w)
         np.exp(w, out=w)  # Eq. 3 up to eta
         u = self.rng.random(p, dtype=np.float32)
-        k.systematic_resample(w, u, err, d2, self._spare, self._counts, self._sums, self._last)
+        k.systematic_resample(w, u, err, self._spare, self._counts, self._last)
         self._spare, self.e = self.e, self._spare
-        return self.alpha / m * self._sums[1 if self.measure == "resampled" else 0]
 
-    def _step_numpy(self, spread: np.ndarray, shift: np.ndarray) -> np.ndarray:
-        """The same step in plain numpy (the reference); returns the new sigma."""
+    def _step_numpy(self, spread: np.ndarray, shift: np.ndarray) -> None:
+        """The same step in plain numpy (the reference)."""
         _, p, m = self.e.shape
         err = _scaled_normal(self.rng, spread, m, out=self._err)  # N(0, sigma I)
         err += self.e
@@ -267,9 +275,6 @@ class ParticleFilterBank:
         sq = np.square(err, out=self._sq)
         d2 = np.add(sq[0], sq[1], out=self._d2)
         d2 += sq[2]  # |x_t - J_t|^2, (P, M)
-        sigma = self.sigma
-        if self.measure == "predicted":
-            sigma = self.alpha / m * np.einsum("pm->p", d2).astype(np.float64)
         # Eq. 3 (eta is the normaliser; shifting by the minimum keeps exp finite).
         w = np.subtract(d2, d2.min(axis=1, keepdims=True), out=sq[1])
         w *= np.float32(-2.0)
@@ -295,9 +300,6 @@ class ParticleFilterBank:
         nxt = self._spare
         np.take(err.reshape(3, p * m), idx, axis=1, out=nxt.reshape(3, p * m), mode="clip")  # unbuffered
         self._spare, self.e = self.e, nxt
-        if self.measure == "resampled":  # Eq. 4 over the resampled cloud: copies x error
-            sigma = self.alpha / m * np.einsum("pm,pm->p", self._counts.astype(np.float32), d2).astype(np.float64)
-        return sigma
 
     def particles_world(self) -> np.ndarray:
         """Current particles (P, M, 3) in metres."""
