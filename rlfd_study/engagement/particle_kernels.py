@@ -2,9 +2,9 @@
 
 Two stretches of the step cost numpy a dozen full passes over the (3, P, M) cloud, or a
 serial loop per element (running sums, ``np.repeat``, ``np.take``): forming the prediction
-errors x_t - J_t with their squared lengths, and systematic resampling. Here each is one
-pass, compiled by numba. The transcendental functions (log, cos, sin, exp) stay in numpy,
-whose SIMD loops are faster than scalar calls.
+errors x_t - J_t with their squared lengths, and systematic resampling. Here each is a few
+tight loops over a filter's row, compiled by numba. The transcendental functions (log,
+cos, sin, exp) stay in numpy, whose SIMD loops are faster than scalar calls.
 
 Both loops do the numpy reference's float32 operations in the same order (no fast-math,
 so no reordering or fused multiply-add), which makes the new cloud bit-for-bit the one
@@ -86,7 +86,7 @@ def _min(x):  # pragma: no cover - compiled
 
 @numba.njit(**_JIT)
 def _log_weights(d2, lo, log_w):  # pragma: no cover - compiled
-    """One filter's -2 (d2 - lo): the log of its Eq. 3 weights, shifted so the largest is 1."""
+    """One filter's -2 (d2 - lo): the log of its Eq. 3 weights, scaled so the largest is 1."""
     for i in range(d2.shape[0]):
         log_w[i] = (d2[i] - lo) * np.float32(-2.0)
 
@@ -116,14 +116,16 @@ def systematic_resample(w, u, err, out, counts, last):  # pragma: no cover - com
         offset = np.float32(j * m) + (np.float32(1.0) - u[j])
         end = np.float32(j * m + m)
         base = j * m
-        for i in range(m - 1):  # pointers up to particle i (a loop the compiler vectorises)
+        # pointers up to each particle (a loop the compiler vectorises); the clamp also
+        # turns a NaN (from non-finite weights) into a valid slot, not a wild index
+        for i in range(m - 1):
             x = w[j, i] * scale + offset
-            x = x if x < end else end  # the clamp; also turns a NaN (from non-finite
-            counts[j, i] = np.int32(x) - base  # weights) into a slot, not a wild index
+            x = x if x < end else end
+            counts[j, i] = np.int32(x) - base
         counts[j, m - 1] = m
         last[:] = 0
         before = 0
-        for i in range(m):  # copies = difference of pointer counts; mark where the next start
+        for i in range(m):  # copies: difference of pointer counts; mark where later ones start
             upto = counts[j, i]
             counts[j, i] = upto - before
             before = upto
