@@ -73,10 +73,12 @@
             <body name="torso" pos="-0.00002 0 0.139">
               <joint name="HipRoll" class="leg" pos="0.00002 0 -0.139" axis="-1 0 0" range="-0.5149 0.5149"/>
               <geom name="waist" type="capsule" size="0.09" fromto="0 0 -0.12 -0.01 0 -0.02"/>
-              <geom name="chest" type="ellipsoid" size="0.11 0.14 0.155" pos="-0.02 0 0"/>
+              <geom name="chest" type="ellipsoid" size="0.11 0.155 0.16" pos="-0.02 0 0"/>
               <geom name="shoulders" type="capsule" size="0.055" fromto="-0.05 -0.12 0.08 -0.05 0.12 0.08"/>
-              <!-- Tablet_frame: normal +x pitched 30 degrees up; dark screen in a dark bezel. -->
+              <!-- Tablet_frame: normal +x pitched 30 degrees up; dark screen in a dark bezel, set in a
+                   white housing that joins it to the chest. -->
               <body name="Tablet_frame" pos="0.0839 0 0.0625" quat="0.96592567 0 -0.25881964 0">
+                <geom name="tablet_housing" type="ellipsoid" size="0.05 0.15 0.115" pos="-0.045 0 0"/>
                 <geom name="tablet_bezel" type="box" size="0.008 0.132 0.094" material="bezel"/>
                 <geom name="tablet_screen" type="box" size="0.002 0.123 0.086" pos="0.0075 0 0" material="screen"/>
               </body>
