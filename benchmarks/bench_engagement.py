@@ -78,7 +78,7 @@ def main() -> None:
         print(f"{key:28s} {us:8.1f} us/frame  {100 * us / BUDGET_US:6.2f} % of the 33.3 ms budget")
     print(f"{'  of which instructor FK':28s} {t_fk:8.1f} us/frame  (HumanPose.of, shared by both methods)")
     print(f"{'attention, numpy reference':28s} {t_ref:8.1f} us/frame  {100 * t_ref / BUDGET_US:6.2f} % "
-          "(kernel='numpy', same clouds, not used by default)")
+          "(kernel='numpy': the same trace, not used by default)")
     total = t_att + results["imitation (algorithm2)"]
     verdict = "within" if total < 0.01 * BUDGET_US else "OVER"
     print(f"{'attention + imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)")

@@ -273,7 +273,8 @@ def test_a_blown_up_cloud_stays_in_bounds(kernel):
 
 
 def test_both_kernels_give_the_same_trace(boxing):
-    """Whole clip, all 31 joints, each kernel on its own from the seed: the same trace."""
+    """Three seconds of boxing, all 31 joints, each kernel on its own from the seed: the
+    same trace."""
     motion, pos = boxing
     names = sorted(motion.skeleton.canonical_points, key=motion.skeleton.canonical_points.get)
     points = pos[:90, [motion.skeleton.point_index(n) for n in names]]
