@@ -96,12 +96,8 @@ def _short(results: Results, qc: QCConfig, survey: SurveyConfig) -> list[tuple[s
     t = results.texts
     length = t["text"].str.strip().str.len()
     bad = t[length < t["item"].map(limits)]
-    out = []
-    for aid, group in bad.groupby("AssignmentId", sort=False):
-        parts = [f"s{row.session}_{row.item} has {len(row.text.strip())} characters "
-                 f"(at least {limits[row.item]})" for row in group.itertuples()]
-        out.append((aid, "; ".join(parts)))
-    return out
+    return _per_assignment(bad, lambda row: f"s{row.session}_{row.item} has {len(row.text.strip())} characters "
+                                            f"(at least {limits[row.item]})")
 
 
 def _manipulation(results: Results, qc: QCConfig) -> list[tuple[str, str]]:
@@ -111,19 +107,20 @@ def _manipulation(results: Results, qc: QCConfig) -> list[tuple[str, str]]:
     r = results.ratings[results.ratings["item"].isin(list(checks))]
     cued = [letter in str(mode) for letter, mode in zip(r["item"].map(checks), r["mode"])]
     bad = r[pd.Series(cued, index=r.index) & (r["rating"] <= qc.manipulation_threshold)]
-    out = []
-    for aid, group in bad.groupby("AssignmentId", sort=False):
-        parts = [f"s{row.session}_{row.item} = {row.rating:g} in {row.mode}-mode "
-                 f"(cued: must be above {qc.manipulation_threshold:g})" for row in group.itertuples()]
-        out.append((aid, "; ".join(parts)))
-    return out
+    return _per_assignment(bad, lambda row: f"s{row.session}_{row.item} = {row.rating:g} in {row.mode}-mode "
+                                            f"(cued: must be above {qc.manipulation_threshold:g})")
 
 
 def _incomplete(results: Results) -> list[tuple[str, str]]:
     likert = {i.id for i in results.likert_items}
     r = results.ratings[results.ratings["item"].isin(likert) & results.ratings["rating"].isna()]
-    return [(aid, "unanswered: " + ", ".join(f"s{row.session}_{row.item}" for row in g.itertuples()))
-            for aid, g in r.groupby("AssignmentId", sort=False)]
+    return _per_assignment(r, lambda row: f"s{row.session}_{row.item}", prefix="unanswered: ", sep=", ")
+
+
+def _per_assignment(bad: pd.DataFrame, describe, *, prefix: str = "", sep: str = "; ") -> list[tuple[str, str]]:
+    """(AssignmentId, reason) per assignment with offending rows, its rows described and joined, file order."""
+    return [(aid, prefix + sep.join(describe(row) for row in group.itertuples()))
+            for aid, group in bad.groupby("AssignmentId", sort=False)]
 
 
 def exclusions(results: Results, qc: QCConfig, survey: SurveyConfig) -> pd.DataFrame:
