@@ -141,6 +141,7 @@ def build_scene(
     robot_quat: tuple[float, float, float, float] | None = None,
     gaze_site: str = "gaze",
     antialias: bool = True,
+    include_robot: bool = True,
 ) -> Scene:
     """Compose the stimulus scene.
 
@@ -167,13 +168,14 @@ def build_scene(
     spec.attach(child_i, prefix=INSTRUCTOR_PREFIX, frame=spec.worldbody.add_frame())
     pos = (d, 0.0, 0.0) if robot_pos is None else tuple(robot_pos)
     quat = (0.0, 0.0, 0.0, 1.0) if robot_quat is None else tuple(robot_quat)
-    spec.attach(child_r, prefix=ROBOT_PREFIX, frame=spec.worldbody.add_frame(pos=list(pos), quat=list(quat)))
+    if include_robot:  # False: the instructor-alone clip, same stage and camera
+        spec.attach(child_r, prefix=ROBOT_PREFIX, frame=spec.worldbody.add_frame(pos=list(pos), quat=list(quat)))
     try:
         model = spec.compile()
     except Exception as exc:  # noqa: BLE001
         raise InputError(f"the composed stimulus scene does not compile: {exc}") from None
     xml = spec.to_xml()
-    addrs = np.asarray(robot_addresses(model, ROBOT_PREFIX), dtype=int)
+    addrs = np.asarray(robot_addresses(model, ROBOT_PREFIX) if include_robot else [-1] * 15, dtype=int)
     block = _joint_block(model, ROBOT_PREFIX)
     gaze = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, ROBOT_PREFIX + gaze_site))
     return Scene(
