@@ -66,12 +66,30 @@ def test_a_gaze_follows_attention_body_still(runs):
     np.testing.assert_array_equal(tr.angles[:, BODY], np.tile(STAND_INIT[BODY], (len(tr.angles), 1)))
     assert set(tr.attention_joint) <= set(TRACKED) and not np.isnan(tr.attention_point).any()
     assert tr.switches is not None and tr.fidelity is None
-    # Where the head has caught up with its target (and the target is inside the head's
-    # range), the gaze ray passes within 1 degree of the attention point.
+    # The gaze controller pursues the attended joint: its gaze target is aimed exactly at the
+    # attention point, and the head (lagging in pursuit, moving in shifts) is near it most of
+    # the time.
+    target = gaze_angles(tr.attention_point, None, [2.0, 0, 0], np.pi)
+    np.testing.assert_allclose(tr.gaze_target, target)
+    miss = gaze_miss_deg(tr.angles, tr.attention_point)
+    assert np.median(miss) < 4.0 and np.mean(miss < 10.0) > 0.8, np.percentile(miss, [50, 90])
+
+
+def test_paper_controller_sends_the_filter_choice_straight_to_the_head(boxing, runs):
+    """controller: paper is Algorithm 1 literally: the attended joint is the filter's argmax
+    every frame, and where the rate-limited head has caught up the gaze ray passes within
+    1 degree of it. The natural controller attends the same filter's joints, far fewer switches."""
+    eng = ENG.model_copy(update={"gaze": ENG.gaze.model_copy(update={"controller": "paper"})})
+    tr = robot_trajectory(boxing, "A", delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
+    assert tr.attention_joint == tr.filter_joint == runs["A"].filter_joint  # same filter, same seed
+    np.testing.assert_array_equal(tr.sigma, runs["A"].sigma)
     target = gaze_angles(tr.attention_point, None, [2.0, 0, 0], np.pi)
     caught = np.all(np.abs(tr.angles[:, HEAD] - target) < 1e-9, axis=1)
     assert caught.mean() > 0.3
     assert gaze_miss_deg(tr.angles[caught], tr.attention_point[caught]).max() < 1.0
+    natural = runs["A"]
+    assert natural.switches < tr.switches / 4, (natural.switches, tr.switches)
+    assert natural.filter_switches == tr.switches
 
 
 def test_i_imitates_with_delay_and_no_attention(runs, boxing):

@@ -34,12 +34,16 @@ def test_trace_ai_header_rows_and_summary(clip, tmp_path):
               "--seed", "5", "--out", out)
     assert res.exit_code == 0, res.output
     rows = read(out)
-    assert rows[0] == (["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z"]
-                       + [f"sigma_{j}" for j in TRACKED.split(",")] + list(JOINT_NAMES))
+    assert rows[0] == (["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z",
+                        "filter_joint"] + [f"sigma_{j}" for j in TRACKED.split(",")] + list(JOINT_NAMES))
     body = rows[1:]
     assert len(body) == 90  # 3 s at 30 fps
     assert [r[0] for r in body[:3]] == ["0", "1", "2"] and float(body[30][1]) == pytest.approx(1.0)
-    assert all(r[2] == "AI" and r[3] in TRACKED.split(",") for r in body)
+    assert all(r[2] == "AI" and r[3] in TRACKED.split(",") and r[7] in TRACKED.split(",") for r in body)
+    attended, chosen = [r[3] for r in body], [r[7] for r in body]
+    assert attended != chosen  # the gaze controller fixates; the filter's argmax flickers
+    switches = lambda seq: sum(a != b for a, b in zip(seq, seq[1:]))  # noqa: E731
+    assert switches(attended) < switches(chosen)
     ang = np.array([[float(x) for x in r[-15:]] for r in body])
     np.testing.assert_allclose(ang[:15, 2:], np.tile(STAND_INIT[2:], (15, 1)), atol=1e-6)  # delay: 15 frames
     assert "switches" in res.output and "fidelity" in res.output
@@ -51,8 +55,8 @@ def test_trace_without_attention_has_empty_attention_columns(clip, tmp_path):
     res = run("--mocap", clip, "--mode", "I", "--end", "2", "--out", out)
     assert res.exit_code == 0, res.output
     rows = read(out)
-    assert len(rows[0]) == 7 + 31 + 15  # every joint tracked by default
-    assert all(r[3:7 + 31] == [""] * (4 + 31) for r in rows[1:])
+    assert len(rows[0]) == 8 + 31 + 15  # every joint tracked by default
+    assert all(r[3:8 + 31] == [""] * (5 + 31) for r in rows[1:])
     out_n = tmp_path / "n.csv"
     assert run("--mocap", clip, "--mode", "N", "--end", "2", "--out", out_n).exit_code == 0
     assert all(r[3] == "" for r in read(out_n)[1:])
@@ -116,7 +120,7 @@ def test_study_skill_trace(tmp_path, cmu_dir):
     res = run(_study(tmp_path, cmu_dir), "--skill", "boxing", "--mode", "AI", "--out", out)
     assert res.exit_code == 0, res.output
     rows = read(out)
-    assert rows[0][7:9] == ["sigma_lwrist", "sigma_rwrist"]  # the skill's tracked joints
+    assert rows[0][8:10] == ["sigma_lwrist", "sigma_rwrist"]  # the skill's tracked joints
     assert len(rows) == 1 + 60  # the skill's 2 s at the study's 30 fps
     assert "imitation delay 15 frames" in res.output  # main.delay
     again = tmp_path / "u.csv"

@@ -1,8 +1,11 @@
 """``rlfd-study trace``: what the robot does, frame by frame, as a CSV researchers can report.
 
 One row per output frame: ``frame,time_s,mode,attention_joint,attention_x,attention_y,
-attention_z,sigma_<joint>...,<the 15 Pepper joints>`` (radians, metres, world frame;
-attention and sigma columns are empty in modes without attention). The file is written to
+attention_z,filter_joint,sigma_<joint>...,<the 15 Pepper joints>`` (radians, metres, world
+frame; attention and sigma columns are empty in modes without attention).
+``attention_joint`` and ``attention_x/y/z`` are what the robot attends (after the gaze
+controller: the joint its gaze is on); ``filter_joint`` is Algorithm 1's own per-frame
+choice (the largest cloud). With ``engagement.gaze.controller: paper`` the two are the same. The file is written to
 a temporary name beside the target and renamed.
 """
 from __future__ import annotations
@@ -37,7 +40,8 @@ def write_trace(path: Path, traj, fps: float) -> None:
     from rlfd_study.fileio import atomic_path
     from rlfd_study.robot.joints import JOINT_NAMES
 
-    header = ["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z"]
+    header = ["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z",
+              "filter_joint"]
     header += [f"sigma_{j}" for j in traj.tracked] + list(JOINT_NAMES)
 
     with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
@@ -47,6 +51,7 @@ def write_trace(path: Path, traj, fps: float) -> None:
             joint = traj.attention_joint[t]
             row = [str(t), f"{t / fps:.6f}", traj.mode, joint or ""]
             row += [_fmt(v) for v in traj.attention_point[t]]
+            row.append((traj.filter_joint[t] or "") if traj.filter_joint is not None else "")
             row += [_fmt(v) for v in traj.sigma[t]]
             row += [f"{v:.6f}" for v in traj.angles[t]]
             w.writerow(row)
@@ -121,7 +126,8 @@ def trace(
     if traj.switches is not None:
         top = Counter(traj.attention_joint).most_common(3)
         share = ", ".join(f"{j} {c / len(traj.attention_joint):.0%}" for j, c in top)
-        typer.echo(f"attention: {traj.switches} switches over {len(traj.tracked)} tracked joints; most attended: {share}")
+        typer.echo(f"attention: {traj.switches} switches over {len(traj.tracked)} tracked joints "
+                   f"(the filter's own choice: {traj.filter_switches}); most attended: {share}")
     if traj.fidelity is not None:
         f = traj.fidelity
         typer.echo(f"imitation fidelity ({engagement.imitation_method}, {engagement.imitation_style}): "

@@ -6,6 +6,12 @@
   imitation, delayed.
 * ``AI`` - both: gaze from attention; arms and torso from imitation (delayed).
 
+In A and AI, Algorithm 1 chooses what is attended and the gaze controller
+(:mod:`.gaze_controller`, ``engagement.gaze``) turns its per-frame choice into fixations,
+gaze shifts and pursuit; ``engagement.gaze.controller: paper`` sends the filter's argmax
+straight to the (rate-limited) head instead. ``attention_joint`` / ``attention_point`` are
+what the robot attends (after the controller), ``filter_joint`` the filter's raw argmax.
+
 The instructor's face is the middle of the head bone (between the end of ``upperneck`` and
 the top of the head), about eye height. Pepper stands at ``(distance_m, 0, 0)`` facing -x.
 A delay that is not a whole number of frames is an error (see
@@ -18,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rlfd_study.engagement import imitation as imit
-from rlfd_study.engagement.attention import AttentionTrace, instant_attention
+from rlfd_study.engagement.attention import UNIT_SCALE, AttentionTrace, instant_attention
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.robot.joints import JOINT_NAMES, STAND_INIT
@@ -39,8 +45,11 @@ class RobotTrajectory:
     # keep_particles=True (debug overlay; about 220 MB for 40 s x 31 joints x 500 particles)
     mode: str = "N"
     delay_frames: int = 0
-    switches: int | None = None
+    switches: int | None = None  # of the attended joint (after the controller)
     fidelity: dict[str, float] | None = None
+    filter_joint: list[str | None] | None = None  # Algorithm 1's argmax per frame (None: no attention)
+    filter_switches: int | None = None
+    gaze_target: np.ndarray | None = None  # (T, 2) HeadYaw/HeadPitch aimed at the attended joint
 
 
 def default_tracked(motion: Motion) -> list[str]:
@@ -87,7 +96,8 @@ def robot_trajectory(
     keep_particles: bool = False,
 ) -> RobotTrajectory:
     """Pepper's trajectory for ``motion`` (already at the render rate ``fps``) in ``mode``."""
-    from rlfd_study.engagement.gaze import HEAD, gaze_trajectory
+    from rlfd_study.engagement.gaze import HEAD, gaze_angles, gaze_trajectory
+    from rlfd_study.engagement.gaze_controller import head_motion, select_attention
 
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
@@ -116,7 +126,24 @@ def robot_trajectory(
                                   sigma_init=eng.sigma_init, length_unit=eng.length_unit, seed=seed,
                                   noise=eng.noise, measure=eng.measure, keep_particles=keep_particles)
         body = angles if "I" in mode else None
-        angles[:, HEAD] = gaze_trajectory(trace.point, body, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
+        g = eng.gaze
+        if g.controller == "paper":
+            joint, point = trace.joint, trace.point
+            target = gaze_angles(point, body, base_pos, base_yaw)
+            angles[:, HEAD] = gaze_trajectory(point, body, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
+        else:
+            tracked_pos = positions[:, idx]
+            sel = select_attention(trace.sigma, tracked_pos, fps, sigma_tau_s=g.sigma_tau_s,
+                                   surprise_tau_s=g.surprise_tau_s, tie_ratio=g.tie_ratio,
+                                   switch_ratio=g.switch_ratio, min_fixation_s=g.min_fixation_s,
+                                   scale=UNIT_SCALE[eng.length_unit])
+            joint = sel.joint
+            point = tracked_pos[np.arange(n), joint]
+            target = gaze_angles(point, body, base_pos, base_yaw)
+            angles[:, HEAD] = head_motion(target, sel.shifts, fps, start=STAND_INIT[HEAD],
+                                          saccade_base_s=g.saccade_base_s, saccade_s_per_deg=g.saccade_s_per_deg,
+                                          speed_fraction=g.speed_fraction, pursuit_tau_s=g.pursuit_tau_s,
+                                          pursuit_speed_dps=g.pursuit_speed_dps, catchup_deg=g.catchup_deg)
     elif mode == "N":
         face = face_point(positions, motion)
         angles[:, HEAD] = gaze_trajectory(face, None, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
@@ -124,8 +151,10 @@ def robot_trajectory(
     if trace is None:
         return RobotTrajectory(angles, [None] * n, np.full((n, 3), np.nan), np.full((n, len(tracked)), np.nan),
                                tracked, None, mode, delay, None, fid)
-    return RobotTrajectory(angles, trace.joint_names, trace.point, trace.sigma, tracked, trace.particles,
-                           mode, delay, trace.switches, fid)
+    names = [tracked[j] for j in joint]
+    switches = int(np.count_nonzero(joint[1:] != joint[:-1]))
+    return RobotTrajectory(angles, names, point, trace.sigma, tracked, trace.particles, mode, delay, switches, fid,
+                           trace.joint_names, trace.switches, target)
 
 
 __all__ = ["RobotTrajectory", "robot_trajectory", "default_tracked", "JOINT_NAMES"]

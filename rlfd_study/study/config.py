@@ -32,8 +32,22 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
+class SupportBox(_Strict):
+    """A prop (bench, box, seat) standing on the floor under a performer."""
+
+    pos: tuple[float, float] = Field(description="centre on the floor [x, y], meters (instructor starts at 0, 0)")
+    size: tuple[float, float, float] = Field(description="[length x, width y, height z], meters (its top carries the body)")
+
+    @field_validator("size")
+    @classmethod
+    def _positive(cls, v: tuple[float, float, float]) -> tuple[float, float, float]:
+        if min(v) <= 0:
+            raise ValueError(f"every size must be positive, got {list(v)}")
+        return v
+
+
 class SkillConfig(_Strict):
-    """One skill: which clip, which part of it, which joints the attention tracks."""
+    """One skill: which clip, which part of it, which joints the attention tracks, how it is staged."""
 
     clip: str | None = Field(None, description="trial id in the mocap catalog, e.g. '13_17'")
     file: str | None = Field(None, description="motion file (AMC or BVH), relative to mocap.dir")
@@ -48,6 +62,20 @@ class SkillConfig(_Strict):
     end_s: float | None = Field(None, gt=0)
     repeat: int = Field(1, ge=1)
     tracked: list[str] = Field(default_factory=list, description="joints (CMU bone names) tracked by attention")
+    # staging (rlfd_study.mocap.loop, rlfd_study.render.support): the instructor demonstrates
+    # TO the robot, so by default it stays in front of it, facing it, on a visible support
+    in_place: bool = Field(True, description="performed in place: the instructor stays within area_m of the start "
+                           "and faces the robot (heading within max_heading_deg of +x); false for a travelling skill")
+    area_m: float = Field(0.5, gt=0, description="in-place area: largest distance of the root from the start (m)")
+    max_heading_deg: float = Field(30.0, gt=0, le=180, description="in-place: largest slow turn away from the robot")
+    blend_s: float = Field(0.5, gt=0, description="cross-fade at each loop seam (widened until the seam is no "
+                           "faster than the clip's own 99th-percentile motion)")
+    support: Literal["auto", "none"] | SupportBox = Field(
+        "auto", description="what carries a lying or seated performer: auto (a box under the torso or pelvis, "
+        "from the motion), none, or a box {pos: [x, y], size: [lx, ly, h]}")
+    camera: Literal["staged", "side", "front", "over_shoulder"] | None = Field(
+        None, description="this skill's camera preset (default: render.camera), the same for every mode")
+    camera_note: str = Field("", description="why this skill's camera is what it is (e.g. a face-down performer)")
 
     @model_validator(mode="after")
     def _clip_or_file(self) -> "SkillConfig":
@@ -79,6 +107,8 @@ class RenderConfig(_Strict):
     crf: int = Field(20, ge=0, le=51, description="x264 constant rate factor (lower = better)")
     distance_m: float = Field(2.0, gt=0.3, description="instructor-to-robot distance")
     seconds: float | None = Field(None, gt=0, description="cut every stimulus to this length")
+    equal_length: bool = Field(False, description="loop clips shorter than `seconds` seamlessly to exactly "
+                               "`seconds`, so every stimulus lasts as long (the paper's configs: true)")
     debug_overlay: bool = False
 
     @field_validator("width", "height")
@@ -87,6 +117,55 @@ class RenderConfig(_Strict):
         if v % 2:
             raise ValueError(f"must be even for H.264 yuv420p, got {v}")
         return v
+
+
+class GazeConfig(_Strict):
+    """The gaze controller between Instant attention and Pepper's head
+    (rlfd_study/engagement/gaze_controller.py); ``controller: paper`` switches it off."""
+
+    controller: Literal["natural", "paper"] = Field(
+        "natural", description="natural: smoothed clouds, ties, hysteresis, minimum fixation, minimum-jerk "
+        "gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight to the "
+        "head (only rate-limited), Algorithm 1 taken literally (9-15 switches/s on the study clips)")
+    sigma_tau_s: float = Field(
+        0.3, ge=0, description="time constant of the moving average of log sigma: the paper's 'cloud "
+        "evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; with the defaults 5 "
+        "seeds agree on the attended joint in 85-97 % of frames on the study clips (paper: 49-73 %); "
+        "chosen by a sweep in benchmarks/bench_gaze.py")
+    surprise_tau_s: float = Field(
+        0.4, ge=0, description="time constant of the moving average of each joint's deviation from "
+        "the constant-velocity prediction (Eq. 2) that breaks ties; same as sigma_tau_s")
+    tie_ratio: float = Field(
+        3.0, ge=1, description="clouds within this factor of the largest count as tied: wrist and hand "
+        "(3 cm apart) or two symmetric limbs have clouds this close in most frames, and which is larger "
+        "is decided by the random draw (40-50 % of seed disagreements); among the tied the joint moving "
+        "most out of expectation (Eq. 2's constant-velocity prediction) wins; 1 = no ties")
+    switch_ratio: float = Field(
+        1.2, ge=1, description="hysteresis: the attended joint keeps the attention while its smoothed "
+        "cloud is within this factor of the largest (1 = only while it is the largest); larger values "
+        "make fixations longer but let the random draw decide more (1.5 and up: seeds agree less, "
+        "measured with benchmarks/bench_gaze.py)")
+    min_fixation_s: float = Field(
+        0.3, ge=0, description="minimum fixation before the next gaze shift: human fixations while "
+        "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)")
+    saccade_base_s: float = Field(
+        0.1, gt=0, description="gaze-shift duration at zero amplitude (head main sequence; "
+        "head gaze shifts of 20-60 deg take ~200-400 ms, Freedman & Sparks 1997)")
+    saccade_s_per_deg: float = Field(
+        0.004, ge=0, description="gaze-shift duration per degree of amplitude (30 deg: 0.22 s, minimum-jerk "
+        "peak ~250 deg/s)")
+    speed_fraction: float = Field(
+        0.8, gt=0, le=1, description="a gaze shift is lengthened until its peak speed stays within this "
+        "fraction of Pepper's head velocity limits (HeadYaw 7.34, HeadPitch 9.23 rad/s)")
+    pursuit_tau_s: float = Field(
+        0.1, ge=0, description="smooth-pursuit lag behind the attended joint (pursuit latency ~100 ms, "
+        "Lisberger et al. 1987)")
+    pursuit_speed_dps: float = Field(
+        100.0, gt=0, description="top smooth-pursuit speed, deg/s (human pursuit saturates near 100 deg/s); "
+        "faster joints are caught with catch-up shifts")
+    catchup_deg: float = Field(
+        5.0, gt=0, description="pursuit error that triggers a catch-up gaze shift to the same joint "
+        "(a few degrees, de Brouwer et al. 2002)")
 
 
 class EngagementConfig(_Strict):
@@ -105,6 +184,8 @@ class EngagementConfig(_Strict):
     imitation_method: Literal["algorithm2", "direction"] = "algorithm2"
     imitation_style: Literal["anatomical", "mirror"] = "anatomical"
     correspondence: str | None = Field(None, description="default: the bundled robots/pepper_correspondence.yaml")
+    gaze: GazeConfig = Field(default_factory=GazeConfig, description="what the head does with the attention "
+                             "(gaze controller; controller: paper = Algorithm 1 literally)")
 
 
 class PilotConfig(_Strict):
@@ -152,6 +233,37 @@ def _default_pilot_items() -> list[SurveyItem]:
     return [SurveyItem(id="learning", text="The robot in the video is actually learning from the instructor.")]
 
 
+class ScreeningItem(_Strict):
+    """A yes/no eligibility question asked before the sessions; a participant whose answer is
+    not ``eligible`` is excluded by ``analyze`` with ``criterion`` as the reason."""
+
+    id: str = Field(pattern=r"^[a-z][a-z0-9_]*$", description="answer field screen_<id>")
+    text: str
+    phases: list[Literal["pilot", "main"]] = Field(description="the phases whose HIT asks it")
+    eligible: Literal["yes", "no"] = Field("no", description="the answer that lets a participant take part")
+    criterion: str = Field(description="the recruitment criterion in words (the exclusion reason)")
+
+
+def _default_screening() -> list[ScreeningItem]:
+    # The paper's two recruitment criteria (Sections 4.2 and 4.3.2).
+    return [
+        ScreeningItem(
+            id="robot_experience", phases=["pilot"],
+            text="Have you ever interacted with a physical robot or a virtual robot (for example a "
+                 "social robot, or a robot in a simulation or a game)?",
+            criterion="the pilot recruits participants with no prior experience with physical or virtual robots"),
+        ScreeningItem(
+            id="taught_robot", phases=["main"],
+            text="Have you ever taught a robot, for example by demonstrating movements to it or programming it?",
+            criterion="the main study recruits participants with no prior experience of teaching robots"),
+        ScreeningItem(
+            id="took_pilot", phases=["main"],
+            text="Have you already taken part in an earlier study of ours in which you rated videos of "
+                 "a robot imitating a coach's movements?",
+            criterion="the main study recruits participants who did not take part in the preliminary study"),
+    ]
+
+
 class SurveyConfig(_Strict):
     title: str = "Watch a robot learn sports skills from a coach"
     background: str = (
@@ -164,6 +276,17 @@ class SurveyConfig(_Strict):
     demographics: bool = True
     main_items: list[SurveyItem] = Field(default_factory=_default_main_items)
     pilot_items: list[SurveyItem] = Field(default_factory=_default_pilot_items)
+    instructor_first: bool = Field(
+        True, description="each session plays the instructor-alone clip first, then the robot video "
+        "(the paper, Section 4.3.2: participants watched the instructor's movements first); false: "
+        "no instructor clips are rendered and the sessions show the robot video only")
+    screening: list[ScreeningItem] = Field(
+        default_factory=_default_screening, description="eligibility questions (default: the paper's "
+        "recruitment criteria); [] asks none")
+
+    def screening_items(self, phase: str) -> list[ScreeningItem]:
+        """The screening questions the phase's HIT asks."""
+        return [s for s in self.screening if phase in s.phases]
 
 
 class QCConfig(_Strict):
@@ -173,6 +296,13 @@ class QCConfig(_Strict):
     rejected_assignments: bool = True
     manipulation_checks: bool = False
     manipulation_threshold: float = Field(4.0, description="cued modes must rate the check above this")
+    screening: bool = Field(True, description="exclude participants whose screening answer fails a "
+                            "criterion of survey.screening (the paper's recruitment criteria)")
+    duplicate_participants: bool = Field(
+        True, description="a participant id (one counterbalanced sequence) answered by several workers "
+        "counts once: the first submission that passes every other rule is kept")
+    min_age: int = Field(18, ge=0, description="ages outside [min_age, max_age] are flagged in the report")
+    max_age: int = Field(100, ge=1, description="see min_age")
 
 
 class MocapConfig(_Strict):

@@ -1,0 +1,203 @@
+"""Gaze controller: from Algorithm 1's per-frame cloud sizes to a head that attends.
+
+Algorithm 1 (:mod:`.attention`, Eq. 2-4) is left exactly as it is and still decides what is
+attended: the joints with the largest clouds. Taken literally (the argmax of sigma every
+frame, the head sent straight there) it switches 9-15 times a second on the study clips,
+half the fixations last one frame, and another seed agrees on the attended joint in only
+about 60 % of frames. A social robot's gaze controller sits between the attention model and
+the neck; this one adds, each step configurable (``engagement.gaze`` in the study YAML):
+
+1. **Smoothing of sigma** (:func:`smooth_log_sigma`): an exponential moving average of
+   ``log sigma`` with time constant ``sigma_tau_s``. The paper's claim that "the attention
+   point is generated and shifted smoothly because the spatial size of the cloud evolves
+   smoothly" holds for the expected cloud size, not for one Monte-Carlo draw of it; the
+   average over a few frames is that expectation (seed-to-seed spread of log sigma is
+   about 0.12 per frame on the study clips, the spread between joints about 0.7).
+2. **Ties within the filter's noise** (``tie_ratio``): clouds within a factor ``tie_ratio``
+   of the largest are indistinguishable given that noise (wrist and hand, 3 cm apart, are
+   40-50 % of all seed disagreements). Among them the joint whose observed motion departs
+   most from the constant-velocity prediction of Eq. 2 (:func:`surprise`, the squared
+   second difference, deterministic) gets the attention: the paper's own criterion,
+   "if a body joint moves out of expectation the most", measured without random draws.
+3. **Hysteresis** (``switch_ratio``): the attended joint keeps the attention while its
+   cloud is within ``switch_ratio`` of the largest; a rival must be that much larger to
+   take it.
+4. **Minimum fixation** (``min_fixation_s``): no new gaze shift before the current fixation
+   has lasted this long (human fixations while watching an action last about 200-600 ms).
+5. **Head motion** (:func:`head_motion`): a gaze shift is a minimum-jerk (bell-shaped
+   velocity) movement towards the newly attended joint whose duration follows a head
+   main sequence, ``saccade_base_s + saccade_s_per_deg * amplitude``, lengthened where its
+   peak speed would pass ``speed_fraction`` of Pepper's joint velocity limit; then smooth
+   pursuit of the moving joint (first-order lag ``pursuit_tau_s``, speed at most
+   ``pursuit_speed_dps``), with a catch-up shift once the joint has run more than
+   ``catchup_deg`` ahead. The result is finally clipped to the joint velocity limits
+   (:data:`rlfd_study.robot.joints.VELOCITY`) as every head trajectory is.
+
+Everything here is deterministic given sigma (the only random input) and the clip.
+No I/O; plain numpy and scipy.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import lfilter
+
+from rlfd_study.robot.joints import JOINT_INDEX, VELOCITY
+
+HEAD_VELOCITY = VELOCITY[[JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]]  # rad/s
+_TINY = 1e-30  # log floor: a cloud of size exactly 0 is the smallest, not -inf
+
+
+def ema(x: np.ndarray, tau_s: float, fps: float) -> np.ndarray:
+    """Causal exponential moving average over frames (axis 0) with time constant ``tau_s``,
+    started at the first frame's value; ``tau_s <= 0`` returns ``x`` unchanged."""
+    x = np.asarray(x, dtype=float)
+    if tau_s <= 0 or len(x) == 0:
+        return x
+    a = 1.0 - math.exp(-1.0 / (fps * tau_s))
+    zi = x[:1] * (1.0 - a)
+    return lfilter([a], [1.0, -(1.0 - a)], x, axis=0, zi=zi)[0]
+
+
+def smooth_log_sigma(sigma: np.ndarray, tau_s: float, fps: float) -> np.ndarray:
+    """EMA of ``log sigma`` (T, P): the smoothed cloud sizes on a log scale (sigma spans
+    orders of magnitude; a ratio of clouds is a difference here)."""
+    return ema(np.log(np.maximum(np.asarray(sigma, dtype=float), _TINY)), tau_s, fps)
+
+
+def surprise(positions: np.ndarray, tau_s: float, fps: float, scale: float = 100.0) -> np.ndarray:
+    """How far each joint departs from the constant-velocity prediction of Eq. 2 (T, P):
+    ``|J_t - J_(t-1) - Delta_(t-1)|^2`` in the filter's length unit (``scale`` per metre),
+    zero on the first two frames, smoothed like sigma."""
+    p = np.asarray(positions, dtype=float) * scale
+    out = np.zeros(p.shape[:2])
+    if len(p) > 2:
+        out[2:] = np.sum(np.square(p[2:] - 2.0 * p[1:-1] + p[:-2]), axis=-1)
+    return ema(out, tau_s, fps)
+
+
+@dataclass(frozen=True)
+class Selection:
+    """What the controller attends: ``joint`` (T,) index into the tracked joints, ``shifts``
+    (T,) True on the frames where a new fixation starts (frame 0 included)."""
+
+    joint: np.ndarray
+    shifts: np.ndarray
+
+    @property
+    def switches(self) -> int:
+        return int(np.count_nonzero(self.joint[1:] != self.joint[:-1]))
+
+
+def select_attention(
+    sigma: np.ndarray,
+    positions: np.ndarray,
+    fps: float,
+    *,
+    sigma_tau_s: float,
+    surprise_tau_s: float,
+    tie_ratio: float,
+    switch_ratio: float,
+    min_fixation_s: float,
+    scale: float = 100.0,
+) -> Selection:
+    """The attended joint per frame from Algorithm 1's cloud sizes ``sigma`` (T, P) and the
+    tracked joints' positions (T, P, 3) metres (steps 1-4 of the module docstring)."""
+    log_s = smooth_log_sigma(sigma, sigma_tau_s, fps)
+    n = log_s.shape[0]
+    top = log_s.max(axis=1, keepdims=True)
+    near = log_s >= top - math.log(max(tie_ratio, 1.0))  # ties within the filter's noise
+    sur = surprise(positions, surprise_tau_s, fps, scale)
+    choice = np.argmax(np.where(near, sur, -np.inf), axis=1)
+    holds = log_s >= top - math.log(max(switch_ratio, 1.0))  # (T, P): who may keep the attention
+    dwell = int(round(min_fixation_s * fps))
+    joint = np.empty(n, dtype=np.int64)
+    shifts = np.zeros(n, dtype=bool)
+    if n == 0:
+        return Selection(joint, shifts)
+    cur, since = int(choice[0]), 0
+    shifts[0] = True
+    for t in range(n):
+        c = int(choice[t])
+        if c != cur and since >= dwell and not holds[t, cur]:
+            cur, since = c, 0
+            shifts[t] = True
+        joint[t] = cur
+        since += 1
+    return Selection(joint, shifts)
+
+
+def _min_jerk(tau: float) -> float:
+    """Position profile of a minimum-jerk movement, 0 -> 1 for tau in [0, 1]
+    (velocity bell-shaped, peak 1.875 at tau = 0.5)."""
+    return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
+
+
+def shift_duration(amplitude: np.ndarray, *, base_s: float, s_per_deg: float, speed_fraction: float) -> float:
+    """Duration (s) of a gaze shift of per-axis ``amplitude`` (2,) radians: the head main
+    sequence on the combined amplitude, at least long enough that the minimum-jerk peak
+    speed (1.875 x amplitude / duration) stays within ``speed_fraction`` of each axis's limit."""
+    amp = np.abs(np.asarray(amplitude, dtype=float))
+    main = base_s + s_per_deg * math.degrees(float(np.hypot(amp[0], amp[1])))
+    needed = float(np.max(1.875 * amp / (speed_fraction * HEAD_VELOCITY)))
+    return max(main, needed)
+
+
+def head_motion(
+    target: np.ndarray,
+    shifts: np.ndarray,
+    fps: float,
+    *,
+    start: np.ndarray,
+    saccade_base_s: float,
+    saccade_s_per_deg: float,
+    speed_fraction: float,
+    pursuit_tau_s: float,
+    pursuit_speed_dps: float,
+    catchup_deg: float,
+) -> np.ndarray:
+    """Head angles (T, 2) following per-frame gaze targets (T, 2) radians (the attended
+    joint's HeadYaw/HeadPitch), with a minimum-jerk shift starting at every True of
+    ``shifts`` (T,) and smooth pursuit in between (step 5 of the module docstring).
+
+    During a shift from ``h0`` the head is ``h0 + s(tau) (target_t - h0)``: it lands on the
+    joint where the joint is at the end of the shift, not where it was at its start.
+    """
+    target = np.asarray(target, dtype=float)
+    n = target.shape[0]
+    out = np.empty((n, 2))
+    dt = 1.0 / fps
+    gain = 1.0 - math.exp(-dt / pursuit_tau_s) if pursuit_tau_s > 0 else 1.0
+    pursuit_step = math.radians(pursuit_speed_dps) * dt
+    catchup = math.radians(catchup_deg)
+    limit = HEAD_VELOCITY * dt
+    head = np.asarray(start, dtype=float).copy()
+    h0 = head.copy()
+    t0, dur = 0, 0.0  # the current shift: start frame and duration (s); dur 0 = pursuing
+    kw = dict(base_s=saccade_base_s, s_per_deg=saccade_s_per_deg, speed_fraction=speed_fraction)
+    for t in range(n):
+        goal = target[t]
+        err = goal - head
+        if shifts[t] or (dur == 0.0 and math.hypot(err[0], err[1]) > catchup):
+            h0, t0 = head.copy(), t
+            dur = shift_duration(err, **kw)
+        if dur > 0.0:
+            tau = min((t - t0 + 1) * dt / dur, 1.0)
+            nxt = h0 + _min_jerk(tau) * (goal - h0)
+            if tau >= 1.0:
+                dur = 0.0
+        else:
+            step = gain * err
+            norm = math.hypot(step[0], step[1])
+            if norm > pursuit_step:
+                step *= pursuit_step / norm
+            nxt = head + step
+        head = head + np.clip(nxt - head, -limit, limit)  # Pepper's joint velocity limits
+        out[t] = head
+    return out
+
+
+__all__ = ["Selection", "ema", "smooth_log_sigma", "surprise", "select_attention", "shift_duration",
+           "head_motion", "HEAD_VELOCITY"]

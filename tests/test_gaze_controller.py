@@ -1,0 +1,160 @@
+"""Gaze controller: smoothing, ties, hysteresis, minimum fixation, minimum-jerk shifts, pursuit."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rlfd_study.engagement import gaze_controller as GC
+from rlfd_study.engagement.attention import instant_attention
+from rlfd_study.study.config import GazeConfig
+
+FPS = 30.0
+G = GazeConfig()
+SEL = dict(sigma_tau_s=G.sigma_tau_s, surprise_tau_s=G.surprise_tau_s, tie_ratio=G.tie_ratio,
+           switch_ratio=G.switch_ratio, min_fixation_s=G.min_fixation_s)
+HEAD = dict(saccade_base_s=G.saccade_base_s, saccade_s_per_deg=G.saccade_s_per_deg, speed_fraction=G.speed_fraction,
+            pursuit_tau_s=G.pursuit_tau_s, pursuit_speed_dps=G.pursuit_speed_dps, catchup_deg=G.catchup_deg)
+
+
+def swing_clip(frames=120, on=30, off=90, limb=5):
+    """10 joints gliding at constant velocity; ``limb`` swings (two incommensurate sines)
+    from frame ``on`` to ``off``, then glides still again."""
+    t = np.arange(frames) / FPS
+    base = np.random.default_rng(1).normal(size=(10, 3)) * 0.3
+    pos = base[None] + np.array([1.0, 0.2, 0.0])[None, None] * t[:, None, None]
+    s = np.clip(t - on / FPS, 0, (off - on) / FPS)
+    pos[:, limb, 2] += 0.25 * np.sin(2 * np.pi * 1.5 * s)
+    pos[:, limb, 0] += 0.15 * np.sin(2 * np.pi * 2.3 * s)
+    return pos
+
+
+@pytest.mark.parametrize("kernel", ["numba", "numpy"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_limb_that_starts_to_swing_takes_the_attention_and_holds_it(kernel, seed):
+    pos = swing_clip()
+    trace = instant_attention(pos, [f"j{i}" for i in range(10)], seed=seed, kernel=kernel)
+    sel = GC.select_attention(trace.sigma, pos, FPS, **SEL)
+    during = sel.joint[30:90] == 5
+    assert during.any() and np.argmax(during) <= 0.5 * FPS  # taken within 0.5 s
+    assert during.mean() >= 0.8  # held for at least 80 % of the swing
+    assert np.all(sel.joint[:30] != 5)  # nothing drew the gaze there before the swing
+
+
+def test_minimum_fixation_is_kept():
+    rng = np.random.default_rng(0)
+    sigma = np.exp(rng.normal(size=(300, 6)) * 2)  # clouds that swap rank every frame
+    pos = np.zeros((300, 6, 3))
+    sel = GC.select_attention(sigma, pos, FPS, **(SEL | {"sigma_tau_s": 0.0, "tie_ratio": 1.0, "switch_ratio": 1.0}))
+    runs = np.diff(np.flatnonzero(sel.shifts))
+    assert len(runs) > 10 and runs.min() >= round(G.min_fixation_s * FPS)
+    free = GC.select_attention(sigma, pos, FPS, **(SEL | {"sigma_tau_s": 0.0, "tie_ratio": 1.0, "switch_ratio": 1.0,
+                                                         "min_fixation_s": 0.0}))
+    assert free.switches > 3 * sel.switches
+    np.testing.assert_array_equal(free.joint, np.argmax(sigma, axis=1))  # everything off: the argmax
+
+
+def test_hysteresis_a_rival_must_be_clearly_larger():
+    sigma = np.ones((60, 2))
+    sigma[:, 0] = 2.0
+    sigma[20:, 1] = 2.3  # 1.15 x the holder: below a switch ratio of 1.2
+    sigma[40:, 1] = 2.6  # 1.3 x: above it
+    pos = np.zeros((60, 2, 3))
+    kw = SEL | {"sigma_tau_s": 0.0, "tie_ratio": 1.0, "min_fixation_s": 0.0}
+    sel = GC.select_attention(sigma, pos, FPS, **(kw | {"switch_ratio": 1.2}))
+    assert np.all(sel.joint[:40] == 0) and np.all(sel.joint[40:] == 1)
+    plain = GC.select_attention(sigma, pos, FPS, **(kw | {"switch_ratio": 1.0}))
+    assert np.all(plain.joint[20:] == 1)
+
+
+def test_tied_clouds_go_to_the_joint_moving_out_of_expectation():
+    """Two clouds the same size up to noise: the joint whose motion departs from constant
+    velocity wins whichever cloud the random draw makes larger; without ties, the draw decides."""
+    n = 90
+    t = np.arange(n) / FPS
+    pos = np.zeros((n, 2, 3))
+    pos[:, 0, 0] = 0.5 * t  # constant velocity: predictable
+    pos[:, 1, 0] = 0.05 * np.sin(2 * np.pi * 2 * t)  # accelerating
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        sigma = np.exp(rng.normal(scale=0.1, size=(n, 2)))
+        sel = GC.select_attention(sigma, pos, FPS, **(SEL | {"min_fixation_s": 0.0, "sigma_tau_s": 0.0}))
+        assert np.all(sel.joint[15:] == 1)  # once the surprise has built up (0.4 s average)
+        raw = GC.select_attention(sigma, pos, FPS, **(SEL | {"min_fixation_s": 0.0, "sigma_tau_s": 0.0,
+                                                             "tie_ratio": 1.0, "switch_ratio": 1.0}))
+        assert 0.2 < np.mean(raw.joint == 1) < 0.8
+
+
+def test_ema_and_surprise():
+    x = np.random.default_rng(0).normal(size=(50, 3))
+    a = 1 - math.exp(-1 / (FPS * 0.2))
+    ref = np.empty_like(x)
+    ref[0] = x[0]
+    for k in range(1, 50):
+        ref[k] = ref[k - 1] + a * (x[k] - ref[k - 1])
+    np.testing.assert_allclose(GC.ema(x, 0.2, FPS), ref, atol=1e-12)
+    np.testing.assert_array_equal(GC.ema(x, 0.0, FPS), x)
+    pos = np.zeros((10, 1, 3))
+    pos[:, 0, 0] = 0.01 * np.arange(10) ** 2  # constant acceleration 0.02 m per frame^2
+    np.testing.assert_allclose(GC.surprise(pos, 0.0, FPS)[2:, 0], 4.0)  # (2 cm)^2 in cm^2
+    assert np.all(GC.surprise(pos, 0.0, FPS)[:2] == 0)
+
+
+def test_gaze_shift_is_minimum_jerk_within_the_limits():
+    n = 40
+    target = np.zeros((n, 2))
+    target[5:] = [0.6, -0.2]  # a 36 degree shift at frame 5 to a still target
+    shifts = np.zeros(n, dtype=bool)
+    shifts[[0, 5]] = True
+    head = GC.head_motion(target, shifts, FPS, start=np.zeros(2), **HEAD)
+    speed = np.hypot(*np.diff(np.vstack([np.zeros(2), head]), axis=0).T) * FPS
+    dur = GC.shift_duration(np.array([0.6, -0.2]), base_s=G.saccade_base_s, s_per_deg=G.saccade_s_per_deg,
+                            speed_fraction=G.speed_fraction)
+    assert dur == pytest.approx(0.1 + 0.004 * math.degrees(math.hypot(0.6, 0.2)))
+    frames = math.ceil(dur * FPS)
+    moving = speed[5:5 + frames]
+    peak = int(np.argmax(moving))
+    assert 0 < peak < frames - 1  # bell-shaped: rises to one peak, falls
+    assert np.all(np.diff(moving[: peak + 1]) > 0) and np.all(np.diff(moving[peak:]) < 0)
+    np.testing.assert_allclose(head[5 + frames - 1:], np.tile([0.6, -0.2], (n - 4 - frames, 1)), atol=1e-12)
+    assert np.all(speed[:5] == 0)
+    step = np.abs(np.diff(head, axis=0))
+    assert np.all(step <= G.speed_fraction * GC.HEAD_VELOCITY / FPS * 1.875 / 1.5)  # far from the limit
+
+
+def test_a_large_shift_is_slowed_to_the_velocity_limit():
+    amp = np.array([3.5, 0.0])  # 200 degrees of yaw: the main sequence alone would pass 7.34 rad/s
+    dur = GC.shift_duration(amp, base_s=0.1, s_per_deg=0.004, speed_fraction=0.8)
+    assert 1.875 * 3.5 / dur == pytest.approx(0.8 * GC.HEAD_VELOCITY[0])
+
+
+def test_pursuit_follows_a_moving_joint_and_catches_up():
+    n = 120
+    t = np.arange(n) / FPS
+    slow = np.stack([0.3 * np.sin(2 * np.pi * 0.5 * t), np.zeros(n)], axis=1)  # ~54 deg/s peak
+    shifts = np.zeros(n, dtype=bool)
+    shifts[0] = True
+    head = GC.head_motion(slow, shifts, FPS, start=slow[0], **HEAD)
+    lag_err = np.degrees(np.abs(head[10:, 0] - slow[10:, 0]))
+    assert lag_err.max() < 6.0
+    fast = np.stack([1.2 * np.sin(2 * np.pi * 0.7 * t), np.zeros(n)], axis=1)  # ~300 deg/s: beyond pursuit
+    head = GC.head_motion(fast, shifts, FPS, start=fast[0], **HEAD)
+    assert np.all(np.abs(np.diff(head, axis=0)) <= GC.HEAD_VELOCITY / FPS + 1e-12)
+    assert np.median(np.degrees(np.abs(head[:, 0] - fast[:, 0]))) < 10.0  # catch-up shifts keep it near
+
+
+def test_two_seeds_agree_far_more_with_the_controller(cmu_dir):
+    """Real boxing, the study's tracked joints: the attended joint depends on the demonstration
+    far more than on the random draw once the controller runs."""
+    from rlfd_study.mocap.load import load_motion
+
+    motion = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(0, 10).resample(FPS)
+    names = ["head", "lhumerus", "rhumerus", "lwrist", "rwrist", "lhand", "rhand"]
+    pos, _ = motion.forward_kinematics()
+    pts = pos[:, [motion.skeleton.point_index(j) for j in names]]
+    traces = [instant_attention(pts, names, seed=s) for s in (11, 12)]
+    raw = np.mean(traces[0].joint == traces[1].joint)
+    sel = [GC.select_attention(tr.sigma, pts, FPS, **SEL).joint for tr in traces]
+    assert np.mean(sel[0] == sel[1]) > raw + 0.15, (raw, np.mean(sel[0] == sel[1]))
+    assert max(GC.Selection(j, j).switches for j in sel) / 10.0 <= 3.0
