@@ -31,8 +31,10 @@ _PARTS = [
     ("rlfd_study.engagement.cli", "app", None),
     ("rlfd_study.render.cli", "app", None),
     ("rlfd_study.study.cli", "app", None),
+    ("rlfd_study.study.slurm_cli", "app", None),
     ("rlfd_study.survey.cli", "app", None),
     ("rlfd_study.analysis.cli", "app", None),
+    ("rlfd_study.qa.cli", "app", None),
 ]
 
 

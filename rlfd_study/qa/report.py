@@ -1,0 +1,216 @@
+"""The QA report of a rendered study: ``qa.csv``, ``qa.md`` and one timeline PNG per stimulus.
+
+:func:`stimulus_run` recomputes a stimulus's robot trajectory with the same function,
+config and seed that ``render`` used (:func:`rlfd_study.render.pipeline.render_stimulus`:
+``skill_motion`` then ``robot_trajectory``); everything in it is deterministic, so it is the
+computation that drove the video. :func:`qa_table` evaluates :data:`.metrics.METRICS` on
+each run; :func:`write_report` writes the files beside ``stimuli.csv`` (they reveal the
+conditions: never into ``videos/``).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rlfd_study.errors import InputError
+from rlfd_study.qa.metrics import METRICS, StimulusRun, arm_directions, evaluate, measured_lag
+
+QA_DIR = "qa"  # timelines go to <out>/qa/<stimulus_id>.png
+
+
+def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
+    """The run behind one stimuli.csv row (a robot stimulus)."""
+    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.study.skills import skill_motion
+
+    skill, mode = row["skill"], row["mode"]
+    if skill not in cfg.skills:
+        raise InputError(f"stimulus {row['stimulus_id']}: skill {skill!r} is not in the study "
+                         f"({', '.join(cfg.skills)}); was it rendered from another study file?", field="skill")
+    delay = row.get("delay_s")
+    delay = 0.0 if delay in (None, "") or (isinstance(delay, float) and math.isnan(delay)) else float(delay)
+    r = cfg.render
+    motion = skill_motion(cfg, skill)
+    eng = cfg.engagement_resolved()
+    traj = robot_trajectory(motion, mode, delay_s=delay, fps=float(r.fps), engagement=eng,
+                            tracked=list(cfg.skills[skill].tracked), seed=int(row.get("seed", cfg.seed)),
+                            distance_m=float(r.distance_m))
+    return StimulusRun({k: "" if v is None else str(v) for k, v in row.items()}, motion, traj, float(r.fps),
+                       eng.imitation_style)
+
+
+ID_COLUMNS = ["stimulus_id", "phase", "skill", "mode", "delay_s", "frames"]
+
+
+def qa_table(runs: list[StimulusRun]) -> tuple[list[str], list[dict]]:
+    """Header and rows: the stimulus's identity, then every metric column (union, first-seen order)."""
+    rows, header = [], list(ID_COLUMNS)
+    for run in runs:
+        row = {k: run.row.get(k, "") for k in ID_COLUMNS}
+        row["frames"] = str(run.trajectory.angles.shape[0])
+        for k, v in evaluate(run).items():
+            if k not in header:
+                header.append(k)
+            row[k] = v
+        rows.append(row)
+    return header, rows
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.4g}"
+    return str(v)
+
+
+def csv_text(header: list[str], rows: list[dict]) -> str:
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for row in rows:
+        w.writerow([_fmt(row.get(k, "")) for k in header])
+    return buf.getvalue()
+
+
+#: the columns qa.md shows, with the targets of issue 11 where there are any
+SUMMARY = [
+    ("attention_switches_per_s", "switches/s", "<= 3"),
+    ("fixation_median_s", "fixation median s", ">= 0.3"),
+    ("fixation_p10_s", "fixation p10 s", ""),
+    ("head_speed_mean_dps", "head deg/s mean", ""),
+    ("head_speed_p95_dps", "head deg/s p95", ""),
+    ("head_at_velocity_limit", "head at v-limit", "<= 2 %"),
+    ("larm_at_velocity_limit", "L arm at v-limit", ""),
+    ("rarm_at_velocity_limit", "R arm at v-limit", ""),
+    ("imitation_lag_frames", "lag frames (measured)", "= delay"),
+    ("imitation_delay_frames", "delay frames", ""),
+    ("imitation_fidelity_r", "fidelity r", ""),
+    ("attention_on_moving", "attention on moving limb", ""),
+]
+
+
+def _flags(row: dict) -> list[str]:
+    """What a reviewer should look at in this stimulus."""
+    out = []
+    g = lambda k: row.get(k, float("nan"))  # noqa: E731
+    if g("attention_switches_per_s") > 3:
+        out.append("attention switches > 3/s")
+    if g("fixation_median_s") < 0.3:
+        out.append("median fixation < 0.3 s")
+    if g("head_at_velocity_limit") > 0.02:
+        out.append("head at its velocity limit > 2 % of frames")
+    lag, delay = g("imitation_lag_frames"), g("imitation_delay_frames")
+    if not math.isnan(lag) and abs(lag - delay) > max(3, 0.2 * delay):
+        out.append(f"measured imitation lag {lag:.0f} frames vs configured {delay:.0f}")
+    if g("imitation_fidelity_r") < 0.5:
+        out.append("imitation fidelity r < 0.5")
+    return out
+
+
+def markdown(header: list[str], rows: list[dict], images: dict[str, str], study_name: str) -> str:
+    lines = [f"# Behaviour QA: {study_name}", "",
+             "One row per stimulus, from the same computation that drove its video (`rlfd-study qa`). "
+             "These figures reveal the conditions: keep this file off the video host.", "",
+             "Shares are fractions of the stimulus's frames. Targets (issue 11) in the second header row.", ""]
+    cols = [c for c in SUMMARY if c[0] in header]
+    lines.append("| stimulus | skill | mode | delay s | " + " | ".join(c[1] for c in cols) + " |")
+    lines.append("|---|---|---|---|" + "---|" * len(cols))
+    lines.append("| | | | target | " + " | ".join(c[2] for c in cols) + " |")
+    for row in rows:
+        lines.append(f"| {row['stimulus_id']} | {row['skill']} | {row['mode']} | {row['delay_s']} | "
+                     + " | ".join(_fmt(row.get(c[0], "")) for c in cols) + " |")
+    lines += ["", "## Per stimulus", ""]
+    for row in rows:
+        sid = row["stimulus_id"]
+        flags = _flags(row)
+        lines.append(f"### {sid}: {row['skill']}, mode {row['mode']}" + (f", delay {row['delay_s']} s" if row["delay_s"] else ""))
+        lines.append("")
+        lines.append("Check: " + "; ".join(flags) if flags else "No figure outside its target.")
+        shares = {k[6:]: v for k, v in row.items() if k.startswith("share_") and isinstance(v, float) and not math.isnan(v)}
+        if shares:
+            lines.append("")
+            lines.append("Attention share: " + ", ".join(f"{j} {v:.0%}" for j, v in sorted(shares.items(), key=lambda kv: -kv[1])))
+        if sid in images:
+            lines += ["", f"![timeline of {sid}]({images[sid]})"]
+        lines.append("")
+    lines += ["Full figures: `qa.csv` (every column; empty where a figure does not apply).", ""]
+    return "\n".join(lines)
+
+
+def timeline_png(run: StimulusRun, path: Path) -> Path:
+    """Attended joint (and the filter's own choice) and head yaw/pitch over time; imitated vs
+    instructor upper-arm direction. Written atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from rlfd_study.fileio import atomic_path
+
+    tr = run.trajectory
+    t = np.arange(tr.angles.shape[0]) / run.fps
+    panels = (1 if run.has_attention else 0) + 1 + (1 if tr.fidelity is not None else 0)
+    fig, axes = plt.subplots(panels, 1, figsize=(8, 1.8 * panels + 0.5), sharex=True, squeeze=False)
+    axes = axes[:, 0]
+    k = 0
+    if run.has_attention:
+        ax = axes[k]
+        k += 1
+        names = list(tr.tracked)
+        if tr.filter_joint is not None:
+            ax.plot(t, [names.index(j) for j in tr.filter_joint], ".", ms=2, color="0.7", label="filter's argmax")
+        ax.plot(t, [names.index(j) for j in tr.attention_joint], drawstyle="steps-post", color="C0", lw=1.5,
+                label="attended (gaze)")
+        ax.set_yticks(range(len(names)), names, fontsize=7)
+        ax.legend(loc="upper right", fontsize=7, ncol=2)
+        ax.set_title(f"{run.row.get('stimulus_id', '')}  {run.row.get('skill', '')}  mode {run.row.get('mode', '')}",
+                     fontsize=9)
+    ax = axes[k]
+    k += 1
+    ax.plot(t, np.degrees(tr.angles[:, 0]), label="HeadYaw", lw=1)
+    ax.plot(t, np.degrees(tr.angles[:, 1]), label="HeadPitch", lw=1)
+    ax.set_ylabel("deg", fontsize=8)
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
+    if tr.fidelity is not None:
+        ax = axes[k]
+        hum, rob = arm_directions(run)
+        lag, r = measured_lag(hum, rob, int(3 * run.fps) + tr.delay_frames)
+        # elevation of the right upper arm (z of its direction in the torso frame), degrees
+        ax.plot(t, np.degrees(np.arcsin(np.clip(hum[:, 8], -1, 1))), color="0.3", lw=1, label="instructor R upper arm")
+        ax.plot(t, np.degrees(np.arcsin(np.clip(rob[:, 8], -1, 1))), color="C3", lw=1, label="Pepper R upper arm")
+        ax.plot(t, np.degrees(np.arcsin(np.clip(hum[:, 2], -1, 1))), color="0.6", lw=1, ls="--", label="instructor L")
+        ax.plot(t, np.degrees(np.arcsin(np.clip(rob[:, 2], -1, 1))), color="C1", lw=1, ls="--", label="Pepper L")
+        ax.set_ylabel("elevation deg", fontsize=8)
+        ax.set_title(f"imitation: measured lag {lag} frames (configured {tr.delay_frames}), r = {r:.2f}", fontsize=8)
+        ax.legend(loc="upper right", fontsize=6, ncol=4)
+    axes[-1].set_xlabel("time (s)", fontsize=8)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=80, format="png")
+    plt.close(fig)
+    return path
+
+
+def write_report(out_dir: Path, runs: list[StimulusRun], study_name: str, *, timelines: bool = True) -> tuple[Path, Path]:
+    """``qa.csv`` and ``qa.md`` beside stimuli.csv, timelines in ``qa/``."""
+    from rlfd_study.fileio import atomic_write_text
+
+    header, rows = qa_table(runs)
+    images = {}
+    if timelines:
+        (out_dir / QA_DIR).mkdir(exist_ok=True)
+        for run in runs:
+            sid = run.row.get("stimulus_id", "stimulus")
+            timeline_png(run, out_dir / QA_DIR / f"{sid}.png")
+            images[sid] = f"{QA_DIR}/{sid}.png"
+    csv_path = atomic_write_text(out_dir / "qa.csv", csv_text(header, rows))
+    md_path = atomic_write_text(out_dir / "qa.md", markdown(header, rows, images, study_name), newline="\n")
+    return csv_path, md_path
+
+
+__all__ = ["stimulus_run", "qa_table", "write_report", "timeline_png", "METRICS"]

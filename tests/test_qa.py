@@ -1,0 +1,98 @@
+"""Behaviour QA: metric functions on built cases, and `rlfd-study qa` on a short real study."""
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from rlfd_study.cli import app
+from rlfd_study.qa import metrics as M
+from rlfd_study.robot.joints import STAND_INIT, VELOCITY
+
+
+def test_fixations_and_switches():
+    j = [0, 0, 0, 1, 1, 2, 0, 0]
+    np.testing.assert_array_equal(M.fixations(j), [3, 2, 1, 2])
+    assert M.switches_per_s(j, 8.0) == pytest.approx(3.0)
+
+
+def test_velocity_and_joint_limits():
+    a = np.tile(STAND_INIT, (5, 1))
+    a[2:, 0] += VELOCITY[0] / 30  # one frame at HeadYaw's full speed
+    a[4, 2] = 2.0857  # LShoulderPitch at the end of its range
+    np.testing.assert_array_equal(M.at_velocity_limit(a, 30.0, M.GROUPS["head"], STAND_INIT), [0, 0, 1, 0, 0])
+    np.testing.assert_array_equal(M.at_joint_limit(a, M.GROUPS["larm"]), [0, 0, 0, 0, 1])
+    assert not M.at_velocity_limit(a, 30.0, M.GROUPS["rarm"], STAND_INIT).any()
+
+
+def test_measured_lag_finds_the_shift():
+    t = np.arange(200) / 30
+    human = np.stack([np.sin(2 * np.pi * 0.4 * t), np.cos(2 * np.pi * 0.7 * t)], axis=1)
+    robot = np.vstack([np.zeros((17, 2)), human[:-17]])
+    lag, r = M.measured_lag(human, robot, 60)
+    assert lag == 17 and r > 0.99
+    lag0, _ = M.measured_lag(human, human, 60)
+    assert lag0 == 0
+
+
+def test_head_speed():
+    h = np.array([[0.0, 0.0], [0.03, 0.04]])
+    np.testing.assert_allclose(M.head_speed_dps(h, 30.0), [0.0, np.degrees(0.05) * 30])
+
+
+def test_register_adds_a_column():
+    def seam(run):
+        return {"seam_jump_m": 0.0}
+
+    try:
+        M.register(seam)
+        assert M.METRICS[-1] is seam
+        M.register(seam)
+        assert M.METRICS.count(seam) == 1
+    finally:
+        M.METRICS.remove(seam)
+
+
+def _study(tmp_path, cmu_dir):
+    study = tmp_path / "study.yaml"
+    study.write_text(f"name: qa-test\nseed: 4\nmocap: {{dir: '{cmu_dir}'}}\noutput: {{dir: out}}\n"
+                     "skills: {boxing: {file: 13_17.amc, asf: 13.asf, start_s: 1, end_s: 5, "
+                     "tracked: [lwrist, rwrist, lhand, rhand, head]}}\n"
+                     "pilot: null\nmain: {skills: [boxing], modes: [A, AI], delay: 0.5}\n")
+    return study
+
+
+def test_qa_command_writes_beside_stimuli_csv(tmp_path, cmu_dir):
+    pytest.importorskip("rlfd_study.study.skills")
+    from rlfd_study.study.manifest import write_manifest
+
+    study = _study(tmp_path, cmu_dir)
+    out = tmp_path / "out"
+    (out / "videos").mkdir(parents=True)
+    rows = [dict(stimulus_id=sid, file=f"videos/{sid}.mp4", sha256="0" * 64, bytes=0, frames=120, fps=30.0,
+                 width=640, height=360, duration_s=4.0, phase="main", skill="boxing", mode=mode, delay_s=0.5,
+                 camera="staged", seed=4, inputs_sha256="", role="robot", clip="13_17.amc", stand_in="")
+             for sid, mode in (("aaaaaaaaaaaa", "A"), ("bbbbbbbbbbbb", "AI"))]
+    write_manifest(out / "stimuli.csv", rows)
+    res = CliRunner().invoke(app, ["qa", str(study)])
+    assert res.exit_code == 0, res.output
+    assert not list((out / "videos").iterdir())  # nothing into videos/
+    table = list(csv.DictReader(open(out / "qa.csv")))
+    assert [r["stimulus_id"] for r in table] == ["aaaaaaaaaaaa", "bbbbbbbbbbbb"]
+    a, ai = table
+    assert a["imitation_lag_frames"] == "" and 0 < float(a["attention_switches_per_s"]) <= 3
+    assert float(a["fixation_median_s"]) >= 0.3
+    assert abs(float(ai["imitation_lag_frames"]) - 15) <= 2  # measured, the configured delay is 15
+    assert float(ai["imitation_fidelity_r"]) > 0.5
+    shares = sum(float(a[f"share_{j}"]) for j in ("lwrist", "rwrist", "lhand", "rhand", "head"))
+    assert shares == pytest.approx(1.0, abs=1e-3)  # qa.csv keeps 4 significant digits
+    md = (out / "qa.md").read_text()
+    assert "aaaaaaaaaaaa" in md and "(qa/aaaaaaaaaaaa.png)" in md
+    assert (out / "qa" / "aaaaaaaaaaaa.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_qa_without_a_rendered_study_is_exit_2(tmp_path, cmu_dir):
+    res = CliRunner().invoke(app, ["qa", str(_study(tmp_path, cmu_dir))])
+    assert res.exit_code == 2 and "stimuli.csv" in res.output and "Traceback" not in res.output
