@@ -36,7 +36,7 @@ skills:
   frisbee:
     clip: "124_01"
     description: STAND-IN for frisbee (CMU 124_01 Baseball Pitch, not frisbee)
-    repeat: 3          # the 5.4 s throw three times (16 s), closer to the other skills' length
+    repeat: 3          # the 5.4 s throw, looped seamlessly (render.equal_length makes it 20 s)
     tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
 
 render:
@@ -46,7 +46,8 @@ render:
   camera: staged     # the paper's fixed staged viewpoint showing both instructor and robot
   crf: 20
   distance_m: 2.0
-  seconds: 20.0      # cut every stimulus to at most 20 s
+  seconds: 20.0      # every stimulus lasts 20 s:
+  equal_length: true # shorter clips loop seamlessly to 20 s (rlfd-study validate lists each skill's length)
 
 engagement:
   particles: 500

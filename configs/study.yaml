@@ -44,7 +44,8 @@ render:
   camera: staged     # the paper's fixed staged viewpoint showing both instructor and robot
   crf: 20
   distance_m: 2.0
-  seconds: 20.0      # cut every stimulus to at most 20 s
+  seconds: 20.0      # every stimulus lasts 20 s:
+  equal_length: true # shorter clips loop seamlessly to 20 s (rlfd-study validate lists each skill's length)
 
 engagement:
   particles: 500

@@ -10,10 +10,11 @@ The scene puts the instructor at the origin facing +x and Pepper at ``(d, 0, 0)`
 * ``front``: Pepper's viewpoint: behind and beside Pepper, the instructor seen from the front.
 * ``over_shoulder``: over the instructor's shoulder, Pepper seen from the front.
 
-A preset is a direction, a height and a field of view: :func:`fit_view` moves it back
-along its line of sight (never closer) until every given point (both actors over the
-whole clip) lies inside the frame, so a clip that travels or raises its arms high stays
-whole in the picture. A custom camera ``{position: [x, y, z], lookat: [x, y, z], fovy:
+A preset is a direction, a height and a field of view: :func:`fit_view` aims it at the
+middle of the given points (both actors over the whole clip) and moves it along its line
+of sight until they just fit inside the frame, so a clip that raises its arms high stays
+whole in the picture and a compact one fills it (:func:`frame_span` measures how much of
+the width the actors take). A custom camera ``{position: [x, y, z], lookat: [x, y, z], fovy:
 degrees}`` (:class:`rlfd_study.study.config.CustomCamera`) is used exactly as given.
 Pure numpy; no MuJoCo here.
 """
@@ -112,10 +113,14 @@ def camera_view(spec: Any, distance_m: float) -> CameraView:
     return CameraView("custom", position, lookat, fovy)  # type: ignore[arg-type]
 
 
-def fit_view(view: CameraView, points: np.ndarray, width: int, height: int, margin: float = 0.06) -> CameraView:
-    """``view`` aimed at the centre of ``points`` (N, 3) and moved back along its own line
-    of sight until all of them fall inside the ``width`` x ``height`` frame, leaving
-    ``margin`` (a fraction of the half-frame) free at every edge. Never moves closer.
+def fit_view(view: CameraView, points: np.ndarray, width: int, height: int, margin: float = 0.06,
+             min_distance: float = 1.0) -> CameraView:
+    """``view`` aimed at the centre of ``points`` (N, 3) and moved along its own line of
+    sight to the distance at which they just fit inside the ``width`` x ``height`` frame,
+    leaving ``margin`` (a fraction of the half-frame) free at every edge: closer when they
+    would leave empty floor, further when they would not fit (never nearer the centre than
+    ``min_distance``). The direction, height ratio and fov of the preset are kept, so the
+    staging is the preset's; only the distance and aim depend on the clip.
 
     With the camera at ``L + dist * b`` (``b`` its backward axis) a point ``p`` projects
     inside when ``|x| <= t_x (dist - r.b)`` and ``|y| <= t_y (dist - r.b)`` for
@@ -130,8 +135,40 @@ def fit_view(view: CameraView, points: np.ndarray, width: int, height: int, marg
     ty = np.tan(np.radians(view.fovy) / 2) * (1.0 - margin)
     tx = ty * width / height
     rel = pts - centre
-    need = np.max(np.maximum(np.abs(rel @ right) / tx, np.abs(rel @ up) / ty) + rel @ back)
-    current = float(np.dot(np.asarray(view.position) - np.asarray(view.lookat), back))
-    dist = max(current, float(need))
+    # centre the points' projection: shift the aim sideways/up to the middle of their extent
+    for _ in range(3):
+        need = float(np.max(np.maximum(np.abs(rel @ right) / tx, np.abs(rel @ up) / ty) + rel @ back))
+        dist = max(need, min_distance)
+        depth = dist - rel @ back
+        x, y = (rel @ right) / depth, (rel @ up) / depth
+        dx, dy = 0.5 * (x.max() + x.min()), 0.5 * (y.max() + y.min())
+        if abs(dx) < 1e-4 and abs(dy) < 1e-4:
+            break
+        centre = centre + dist * (dx * right + dy * up)
+        rel = pts - centre
+    need = float(np.max(np.maximum(np.abs(rel @ right) / tx, np.abs(rel @ up) / ty) + rel @ back))
+    dist = max(need, min_distance)
     position = centre + dist * back
     return CameraView(view.name, tuple(float(v) for v in position), tuple(float(v) for v in centre), view.fovy)  # type: ignore[arg-type]
+
+
+def project(view: CameraView, points: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Pixel coordinates (..., 2) of world points (..., 3) in ``view`` (x right, y down)."""
+    pts = np.asarray(points, dtype=float)
+    right, up = np.asarray(view.xyaxes()).reshape(2, 3)
+    back = np.cross(right, up)
+    rel = pts - np.asarray(view.position)
+    depth = -(rel @ back)
+    f = (height / 2) / np.tan(np.radians(view.fovy) / 2)
+    u = width / 2 + f * (rel @ right) / depth
+    v = height / 2 - f * (rel @ up) / depth
+    return np.stack([u, v], axis=-1)
+
+
+def frame_span(view: CameraView, points: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Per frame, the fraction of the frame width between the leftmost and rightmost
+    actor point: ``points`` (F, N, 3) world points of both actors per frame -> (F,).
+    The staging check: both actors together span >= 70 % of the width."""
+    uv = project(view, np.asarray(points, float), width, height)
+    u = np.clip(uv[..., 0], 0, width)
+    return (u.max(axis=-1) - u.min(axis=-1)) / float(width)

@@ -80,9 +80,11 @@ class InstructorXML:
     prefix: str
     bodies: tuple[int, ...]  # skeleton nodes, in body order
 
-    def standalone(self, stage: bool = True) -> str:
+    def standalone(self, stage: bool = True, props: tuple = ()) -> str:
         """A complete, loadable model: the instructor, plus a floor and a light unless
-        ``stage=False`` (for attaching into a scene that has its own)."""
+        ``stage=False`` (for attaching into a scene that has its own), plus ``props``
+        (:class:`rlfd_study.render.support.Prop` boxes standing on the floor: the bench or
+        seat a lying or seated performer rests on)."""
         floor_assets = (
             '    <texture name="grid" type="2d" builtin="checker" rgb1="0.55 0.55 0.55" rgb2="0.45 0.45 0.45" width="256" height="256"/>\n'
             '    <material name="floor" texture="grid" texrepeat="8 8"/>\n'
@@ -91,15 +93,24 @@ class InstructorXML:
             '    <light name="key" pos="1 -1 3" dir="-0.3 0.3 -1" directional="true"/>\n'
             '    <geom name="floor" type="plane" size="5 5 0.05" material="floor"/>\n'
         ) if stage else ""
+        prop_assets = ('    <material name="support" rgba="0.46 0.40 0.34 1" specular="0.1" shininess="0.2"/>\n'
+                       if props else "")
+        prop_geoms = "".join(
+            f'    <geom name={quoteattr(f"{p.name}_{i}" if i else p.name)} type="box" '
+            f'pos="{p.pos[0]:.6g} {p.pos[1]:.6g} {p.size[2] / 2:.6g}" '
+            f'size="{p.size[0] / 2:.6g} {p.size[1] / 2:.6g} {p.size[2] / 2:.6g}" material="support" '
+            f'contype="0" conaffinity="0" group="1"/>\n'
+            for i, p in enumerate(props)
+        )
         return (
             '<mujoco model="instructor">\n'
             '  <compiler angle="radian"/>\n'
             '  <visual><headlight ambient="0.4 0.4 0.4"/></visual>\n'
             "  <asset>\n"
-            f"{floor_assets}{self.assets}"
+            f"{floor_assets}{self.assets}{prop_assets}"
             "  </asset>\n"
             "  <worldbody>\n"
-            f"{floor}{self.body}"
+            f"{floor}{prop_geoms}{self.body}"
             "  </worldbody>\n"
             "</mujoco>\n"
         )

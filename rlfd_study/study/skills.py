@@ -137,11 +137,36 @@ def skill_label(cfg, skill: str) -> str:
     return resolve_skill(cfg, skill, check_files=False).label
 
 
-def skill_motion(cfg, skill: str, *, seconds: float | None = None):
-    """The skill's :class:`~rlfd_study.mocap.motion.Motion` at ``cfg.render.fps``.
+@dataclass(frozen=True)
+class SkillStaging:
+    """A skill's motion as the renderer plays it, and how it got there.
 
-    ``seconds`` (default ``cfg.render.seconds``) cuts the motion to that length; a value
-    longer than the clip leaves it whole."""
+    ``clip``: one play of the source range at the render rate (the reference for the seam
+    measure); ``motion``: after repeat/loop, in-place staging, settling on its support and
+    the cut; ``seams``: frames where a repeat starts (cross-faded over ``blend`` frames);
+    ``support``: the prop under a lying or seated performer (None: the floor);
+    ``notes``: what was guessed (the loop points, the auto support)."""
+
+    skill: str
+    clip: "object"
+    motion: "object"
+    seams: tuple[int, ...]
+    blend: int
+    support: "object | None"
+    notes: tuple[str, ...]
+    played_s: float  # after repeat / loop, before the cut
+
+    @property
+    def clip_s(self) -> float:
+        return float(self.clip.duration)
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.motion.duration)
+
+
+def _clip_motion(cfg, skill: str):
+    """One play of the skill's source range (frames, start_s/end_s) at ``render.fps``."""
     from rlfd_study.mocap.load import load_motion
 
     src = resolve_skill(cfg, skill)
@@ -159,13 +184,94 @@ def skill_motion(cfg, skill: str, *, seconds: float | None = None):
             raise InputError(f"start_s {sk.start_s:g} s is past the end of the clip ({motion.duration:.2f} s)",
                              **cfg.where("skills", skill, "start_s"))
         motion = motion.clip_seconds(sk.start_s, sk.end_s)
-    motion = motion.resample(cfg.render.fps)
+    return motion.resample(cfg.render.fps)
+
+
+def skill_support(cfg, skill: str, motion):
+    """The prop under the skill's performer: the study's box, the automatic one, or None."""
+    from rlfd_study.render.support import Prop, auto_support
+
+    spec = cfg.skills[skill].support
+    if spec == "none":
+        return None
+    if spec == "auto":
+        return auto_support(motion)
+    return Prop(tuple(spec.pos), tuple(spec.size), why="from the study YAML")
+
+
+def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStaging:
+    """Load, range, resample, repeat or loop (seamless, :mod:`rlfd_study.mocap.loop`), stage
+    in place, settle on the support (:mod:`rlfd_study.render.support`), cut.
+
+    ``render.equal_length`` loops a clip shorter than ``render.seconds`` to exactly that
+    length; ``seconds`` (default ``render.seconds``) cuts to that length, and a value
+    longer than the played motion leaves it whole."""
+    from rlfd_study.mocap.loop import loop_motion, stage_in_place
+    from rlfd_study.render.support import settle
+
+    sk = cfg.skills[skill]
+    clip = _clip_motion(cfg, skill)
+    fps = float(cfg.render.fps)
+    notes: list[str] = []
+    opts = dict(blend_s=sk.blend_s, in_place=sk.in_place, radius_m=sk.area_m, max_heading_deg=sk.max_heading_deg)
+    target = None
+    if cfg.render.equal_length and cfg.render.seconds is not None:
+        target = int(round(cfg.render.seconds * fps))
+    loop = None
     if sk.repeat > 1:
-        motion = motion.repeat(sk.repeat)
+        loop = loop_motion(clip, times=sk.repeat, **opts)
+    if target is not None and target > (clip.n_frames if loop is None else loop.motion.n_frames):
+        loop = loop_motion(clip, n_frames=target, **opts)
+    if loop is not None:
+        motion, seams, blend = loop.motion, loop.seams, loop.blend
+        notes.extend(loop.notes)
+    else:
+        motion, seams, blend = clip, (), 0
+    played_s = motion.duration
+    if sk.in_place:
+        motion = stage_in_place(motion, radius_m=sk.area_m, max_heading_deg=sk.max_heading_deg)
+    support = skill_support(cfg, skill, motion)
+    if support is not None and support.why:
+        notes.append(f"support {support.why}")
+    motion = settle(motion, [] if support is None else [support])
     seconds = cfg.render.seconds if seconds is None else seconds
     if seconds is not None and seconds < motion.duration:
         motion = motion.clip_seconds(0.0, seconds)
-    return motion
+        seams = tuple(s for s in seams if s < motion.n_frames)
+    return SkillStaging(skill, clip, motion, tuple(seams), blend, support, tuple(notes), played_s)
+
+
+def skill_motion(cfg, skill: str, *, seconds: float | None = None):
+    """The skill's :class:`~rlfd_study.mocap.motion.Motion` at ``cfg.render.fps``, as
+    :func:`skill_staging` stages it."""
+    return skill_staging(cfg, skill, seconds=seconds).motion
+
+
+def skill_camera(cfg, skill: str):
+    """The camera preset (or custom camera) of ``skill``: its own ``camera`` or ``render.camera``."""
+    sk = cfg.skills[skill]
+    return cfg.render.camera if sk.camera is None else sk.camera
+
+
+def duration_lines(cfg) -> list[str]:
+    """One line per skill: the clip's length after its range, repeat/loop and the cut,
+    what was looped or guessed (for ``rlfd-study validate``)."""
+    out = []
+    for name in cfg.skills:
+        st = skill_staging(cfg, name)
+        sk = cfg.skills[name]
+        how = []
+        if sk.repeat > 1:
+            how.append(f"repeat {sk.repeat}")
+        if st.seams:
+            how.append(f"looped, {len(st.seams)} seam{'s' * (len(st.seams) > 1)} cross-faded {st.blend / st.clip.fps:.2f} s")
+        if st.played_s > st.duration_s + 1e-9:
+            how.append(f"cut from {st.played_s:.1f} s")
+        line = f"  {name}: {st.duration_s:.1f} s (clip {st.clip_s:.1f} s{'; ' + ', '.join(how) if how else ''})"
+        if st.notes:
+            line += "; " + "; ".join(st.notes)
+        out.append(line)
+    return out
 
 
 @functools.lru_cache(maxsize=64)
