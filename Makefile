@@ -5,8 +5,10 @@ export MUJOCO_GL ?= egl
 export RLFD_MOCAP_DIR ?= $(SHARED)/mocap/cmu
 DEBS = chromium libegl1 libgl1 libgl1-mesa-dri libegl-mesa0 libosmesa6 libgles2 fonts-dejavu-core
 SMOKE_OUT ?= out/smoke
+# a single-node SLURM for tests/test_slurm.py (the test starts munged, slurmctld and slurmd itself)
+SLURM_DEBS = slurm-wlm munge
 
-.PHONY: install deps demo smoke test bench clean
+.PHONY: install deps slurm-deps demo smoke test bench clean
 
 ## install: Debian packages (off-screen GL, chromium for browser tests) + the package with dev extras
 install: deps
@@ -19,6 +21,10 @@ deps:
 	  echo "installing Debian packages:$$missing"; \
 	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
 	fi
+
+## slurm-deps: SLURM and munge, for the test that renders the smoke study through a real SLURM array
+slurm-deps:
+	$(MAKE) deps DEBS="$(SLURM_DEBS)"
 
 ## demo: the main job on the bundled default (offline): render the smoke study, counterbalance it, write its survey
 demo:
