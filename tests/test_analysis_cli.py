@@ -47,10 +47,10 @@ def analyze(files, results_csv, out="report", *extra):
 def test_main_study_end_to_end(files):
     results_csv = simulate(files)
     planted = pd.read_csv(results_csv.with_name("results.planted.csv"))
-    assert len(planted) == 8
+    assert len(planted) == 10 and (planted["kind"] == "screening").sum() == 2
     result = analyze(files, results_csv)
     assert result.exit_code == 0, result.output
-    assert "48 responses analysed, 8 excluded" in result.output
+    assert "48 responses analysed, 10 excluded" in result.output
     out = files["dir"] / "report"
     anova = pd.read_csv(out / "anova.csv")
     assert list(anova.columns) == ["measure", "F", "df1", "df2", "p", "eta2", "eta2_kind", "sphericity_W",
@@ -69,7 +69,8 @@ def test_main_study_end_to_end(files):
     assert set(excl["AssignmentId"]) == set(planted["AssignmentId"])
     report = (out / "report.md").read_text()
     eng = anova.set_index("measure").loc["engagement"]
-    assert f"F(3, 141) = {eng['F']:.2f}, p < .01, η² = {eng['eta2']:.2f}".replace("0.", ".") in report
+    assert f"F(3, 141) = {eng['F']:.2f}, p < .001, η² = {eng['eta2']:.2f}".replace("0.", ".") in report
+    assert "p < .01" not in report
     row = desc[(desc["measure"] == "engagement") & (desc["mode"] == "AI")].iloc[0]
     assert f"AI-mode (M = {row['mean']:.2f}, SD = {row['sd']:.2f})" in report
     assert "The manipulation check shows that the manipulation is effective" in report
@@ -93,7 +94,7 @@ def test_pilot_end_to_end(files):
     assert pd.read_csv(out / "descriptives.csv")["delay_s"].tolist() == [0.5, 1.0, 2.0]
     # the phase is inferred when --phase is left out
     again = analyze(files, results_csv, "pilot_again")
-    assert again.exit_code == 0 and again.output.startswith("pilot: 30 responses")
+    assert again.exit_code == 0 and "\npilot: 30 responses" in again.output
 
 
 def test_simulate_is_reproducible(files):
@@ -136,8 +137,25 @@ def test_answer_outside_the_scale(files):
         f.loc[7, "Answer.s1_acceptability"] = "4.5"
         return f
     result = _bad(files, edit)
-    _assert_clean_error(result, "bad.csv:5: Answer.s2_engagement: expected a whole number from 1 to 7, got '8'",
+    _assert_clean_error(result, "bad.csv:5: Answer.s2_engagement: expected one of the ASCII digits 1 to 7, got '8'",
                         "bad.csv:9: Answer.s1_acceptability", "'4.5'")
+
+
+@pytest.mark.parametrize("value", ["\u0665", "1e0", "7.0", "\uff15", "+5"])
+def test_likert_answers_are_ascii_digits_only(files, value):
+    def edit(f):
+        f.loc[3, "Answer.s2_engagement"] = value
+        return f
+    _assert_clean_error(_bad(files, edit), "bad.csv:5: Answer.s2_engagement", repr(value))
+
+
+def test_unknown_status_and_submit_before_accept(files):
+    def edit(f):
+        f.loc[1, "AssignmentStatus"] = "Pending"
+        f.loc[4, "SubmitTime"], f.loc[4, "AcceptTime"] = f.loc[4, "AcceptTime"], f.loc[4, "SubmitTime"]
+        return f
+    _assert_clean_error(_bad(files, edit), "bad.csv:3: AssignmentStatus: unknown AssignmentStatus 'Pending'",
+                        "bad.csv:6: SubmitTime", "is before AcceptTime")
 
 
 def test_participant_unknown_to_the_assignments(files):
@@ -247,4 +265,172 @@ def test_assignment_ids_with_spaces_around_them(files):
     frame.to_csv(spaced, index=False)
     result = analyze(files, spaced)
     assert result.exit_code == 0, result.output
-    assert "48 responses analysed, 8 excluded" in result.output
+    assert "48 responses analysed, 10 excluded" in result.output
+
+
+# ------------------------------------------------------------ screening, worker lists, checks (#14, #15)
+
+
+def test_screened_out_participants_are_excluded_with_the_criterion(files):
+    results_csv = simulate(files)
+    planted = pd.read_csv(results_csv.with_name("results.planted.csv"))
+    screened = planted[planted["kind"] == "screening"]
+    assert analyze(files, results_csv).exit_code == 0
+    excl = pd.read_csv(files["dir"] / "report" / "exclusions.csv")
+    got = excl[excl["reason"] == "screening"]
+    assert set(got["AssignmentId"]) == set(screened["AssignmentId"])
+    # each planted response breaks exactly its own rule, nothing else
+    assert excl.groupby("AssignmentId")["reason"].count().eq(1).all()
+    assert got["detail"].str.contains("no prior experience of teaching robots|did not take part in the preliminary").all()
+
+
+def test_exclude_workers_from_the_pilot_results_and_a_text_file(files):
+    pilot_csv = simulate(files, "pilot", "pilot_results.csv")
+    pilot_worker = pd.read_csv(pilot_csv, dtype=str)["WorkerId"].iloc[0]
+    main = pd.read_csv(simulate(files), dtype=str, keep_default_na=False)
+    planted = pd.read_csv(files["dir"] / "results.planted.csv")
+    honest = main.index[~main["AssignmentId"].isin(planted["AssignmentId"])]
+    main.loc[honest[0], "WorkerId"] = pilot_worker
+    main.loc[honest[1], "WorkerId"] = "A2TEXTLISTED"
+    mixed = files["dir"] / "main_results.csv"
+    main.to_csv(mixed, index=False)
+    listed = files["dir"] / "blocked.txt"
+    listed.write_text("# workers of an earlier lab study\nA2TEXTLISTED\n\n")
+    result = analyze(files, mixed, "report", "--exclude-workers", pilot_csv, "--exclude-workers", listed)
+    assert result.exit_code == 0, result.output
+    assert "46 responses analysed, 12 excluded" in result.output
+    excl = pd.read_csv(files["dir"] / "report" / "exclusions.csv")
+    rows = excl[excl["reason"] == "excluded_worker"].set_index("WorkerId")["detail"]
+    assert rows[pilot_worker] == f"worker {pilot_worker} is listed in pilot_results.csv"
+    assert rows["A2TEXTLISTED"] == "worker A2TEXTLISTED is listed in blocked.txt"
+    assert "`pilot_results.csv`" in (files["dir"] / "report" / "report.md").read_text()
+    bad = files["dir"] / "bad.txt"
+    bad.write_text("A1 GOOD\n")
+    _assert_clean_error(analyze(files, mixed, "r2", "--exclude-workers", bad), "bad.txt:1", "expected a WorkerId")
+
+
+def test_qualify_workers_writes_the_requester_upload_csv(files):
+    pilot_csv = simulate(files, "pilot", "pilot_results.csv")
+    out = files["dir"] / "workers.csv"
+    result = invoke("qualify-workers", pilot_csv, "--qualification", "rlfd pilot participant", "--out", out)
+    assert result.exit_code == 0, result.output
+    upload = pd.read_csv(out, dtype=str)
+    assert list(upload.columns) == ["Worker ID", "UPDATE-rlfd pilot participant"]
+    workers = pd.read_csv(pilot_csv, dtype=str)["WorkerId"]
+    assert list(upload["Worker ID"]) == list(dict.fromkeys(workers)) and set(upload.iloc[:, 1]) == {"1"}
+    _assert_clean_error(invoke("qualify-workers", pilot_csv, "--qualification", "a,b", "--out", out), "--qualification")
+
+
+def test_a_participant_answered_by_two_workers_counts_once(files):
+    main = pd.read_csv(simulate(files), dtype=str, keep_default_na=False)
+    planted = pd.read_csv(files["dir"] / "results.planted.csv")
+    honest = main[~main["AssignmentId"].isin(planted["AssignmentId"])]
+    second = honest.iloc[[5]].copy()
+    second["AssignmentId"], second["WorkerId"] = "A3SECONDASSIGNMENT", "A9OTHERWORKER"
+    second["AcceptTime"] = second["SubmitTime"]  # accepted when the first was submitted: later
+    twice = files["dir"] / "twice.csv"
+    pd.concat([main, second]).to_csv(twice, index=False)
+    result = analyze(files, twice)
+    assert result.exit_code == 0, result.output
+    assert "48 responses analysed, 11 excluded" in result.output
+    excl = pd.read_csv(files["dir"] / "report" / "exclusions.csv")
+    dup = excl[excl["reason"] == "duplicate_participant"]
+    assert list(dup["AssignmentId"]) == ["A3SECONDASSIGNMENT"]
+    pid = second["Input.participant_id"].iloc[0]
+    assert f"participant {pid} was already answered by worker {honest.iloc[5]['WorkerId']}" in dup["detail"].iloc[0]
+    assert "which is kept" in dup["detail"].iloc[0]
+
+
+def test_implausible_ages_are_flagged(files):
+    def edit(f):
+        f.loc[2, "Answer.age"] = "500"
+        f.loc[3, "Answer.age"] = "-3"
+        return f
+    frame, _ = res.read_csv_records(simulate(files))
+    path = files["dir"] / "ages.csv"
+    edit(frame.copy()).to_csv(path, index=False)
+    result = analyze(files, path)
+    assert result.exit_code == 0, result.output
+    assert "2 implausible ages" in result.output and "line 4: '500'" in result.output and "'-3'" in result.output
+    report = (files["dir"] / "report" / "report.md").read_text()
+    assert "2 implausible ages" in report
+
+
+def test_turkle_export_reads_like_mturk(files):
+    """No AssignmentStatus column, integer ids: read, with one note."""
+    frame, _ = res.read_csv_records(simulate(files))
+    planted = pd.read_csv(files["dir"] / "results.planted.csv")
+    frame = frame[~frame["AssignmentId"].isin(planted["AssignmentId"])].drop(columns=["AssignmentStatus"])
+    frame["AssignmentId"] = [str(i) for i in range(1, len(frame) + 1)]
+    frame["HITId"] = [str(i) for i in range(1, len(frame) + 1)]
+    frame["WorkerId"] = [str(100 + i) for i in range(len(frame))]
+    path = files["dir"] / "turkle.csv"
+    frame.to_csv(path, index=False)
+    result = analyze(files, path)
+    assert result.exit_code == 0, result.output
+    assert result.output.count("no AssignmentStatus column") == 1
+    assert "48 responses analysed, 0 excluded" in result.output
+    assert "SIMULATED" not in (files["dir"] / "report" / "report.md").read_text()
+
+
+def test_wrong_phase_and_other_studies_are_said_in_one_line(files):
+    pilot_csv = simulate(files, "pilot", "pilot.csv")
+    result = analyze(files, pilot_csv, "o", "--phase", "main")
+    _assert_clean_error(result, "this looks like the pilot's results", "drop --phase")
+    assert result.output.count("\n") <= 2
+    other = files["dir"] / "other.yaml"
+    other.write_text("name: other\nskills:\n" + "".join(f"  {s}: {{clip: '13_1{i}'}}\n" for i, s in
+                                                        enumerate(["a", "b", "c", "d"])) +
+                     "main: {skills: [a, b, c, d]}\npilot: {skills: [a]}\n")
+    result = invoke("analyze", simulate(files), "--study", other, "--assignments", files["assignments"],
+                    "--out", files["dir"] / "o")
+    _assert_clean_error(result, "is not a main skill of this study", "'other'", "another study")
+
+
+def test_unknown_mode_in_the_assignments_is_an_input_error(files):
+    def edit(t):
+        t.loc[0, "mode"] = "X"
+        return t
+    _assert_clean_error(_with_design(files, edit), "edited_assignments.csv:2: mode: unknown mode 'X'")
+
+
+def test_assignments_cross_checked_against_stimuli_csv(files):
+    results_csv = simulate(files)
+    table = design().query("phase == 'main'")
+    stim = table.drop_duplicates("stimulus_id")[["stimulus_id", "phase", "skill", "mode", "delay_s"]].copy()
+    stim["role"], stim["clip"], stim["stand_in"] = "robot", "13_17", ""
+    stim.loc[stim["skill"] == "rowing", "stand_in"] = "breast stroke (126_03) stands in for rowing"
+    stimuli = files["dir"] / "stimuli.csv"
+    stim.to_csv(stimuli, index=False)
+    result = analyze(files, results_csv)
+    assert result.exit_code == 0, result.output
+    report = (files["dir"] / "report" / "report.md").read_text()
+    assert "Stand-in clips were used for rowing" in report and "126_03" in report
+    swapped = stim.copy()
+    first = swapped.index[0]
+    swapped.loc[first, "mode"] = "AI" if swapped.loc[first, "mode"] != "AI" else "N"
+    swapped.to_csv(stimuli, index=False)
+    _assert_clean_error(analyze(files, results_csv), "stimuli.csv", "no longer match")
+
+
+def test_report_banner_and_hypotheses(files):
+    results_csv = simulate(files)
+    assert analyze(files, results_csv).exit_code == 0
+    out = files["dir"] / "report"
+    report = (out / "report.md").read_text()
+    assert report.splitlines()[2].startswith("> **SIMULATED DATA.**")
+    hyp = pd.read_csv(out / "hypotheses.csv")
+    assert list(hyp["hypothesis"]) == ["H1a", "H1b", "H1c", "H1d", "H1e", "H1f", "H2a", "H2b", "H2c", "H2d",
+                                       "H2e", "H2f", "H3a", "H3b"]
+    assert set(hyp["verdict"]) <= {"supported", "partially supported", "not supported"}
+    for h in hyp.itertuples():
+        assert f"| {h.hypothesis} | {h.statement} |" in report and f"**{h.verdict}**" in report
+    # the paper's means: cued > N holds for engagement
+    assert hyp.set_index("hypothesis").loc["H1a", "verdict"] == "supported"
+    # real (non-SIM) worker ids: no banner
+    frame = pd.read_csv(results_csv, dtype=str, keep_default_na=False)
+    frame["WorkerId"] = frame["WorkerId"].str.replace("SIM", "A1X", regex=False)
+    real = files["dir"] / "real.csv"
+    frame.to_csv(real, index=False)
+    assert analyze(files, real, "real").exit_code == 0
+    assert "SIMULATED" not in (files["dir"] / "real" / "report.md").read_text()

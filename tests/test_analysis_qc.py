@@ -57,13 +57,13 @@ def test_every_planted_kind_is_caught_and_nothing_else(tmp_path):
     assert r.responses.set_index("AssignmentId").loc[kept, "participant_id"].is_unique
 
 
-def test_default_config_plants_and_catches_the_four_default_kinds(tmp_path):
+def test_default_config_plants_and_catches_the_five_default_kinds(tmp_path):
     cfg = study(tmp_path)
     assert cfg.qc.manipulation_checks is False
     frame, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means())
     r = mapped(tmp_path, cfg, frame)
     excluded = qc.exclusions(r, cfg.qc, cfg.survey)
-    assert set(excluded["reason"]) == {"rejected", "duplicate_worker", "straight_lining", "short_reason"}
+    assert set(excluded["reason"]) == {"rejected", "screening", "duplicate_worker", "straight_lining", "short_reason"}
     assert by_reason(excluded) == by_kind(planted)
     row = excluded[excluded["reason"] == "short_reason"].iloc[0]
     assert "characters (at least 15)" in row["detail"]
@@ -126,6 +126,11 @@ def test_rules_can_be_switched_off_and_limits_set(tmp_path):
     frame, _ = simulate.simulate_results(cfg, design(), "main", means=paper_means(),
                                          kinds=["rejected", "straight_lining", "duplicate_worker"])
     r = mapped(tmp_path, cfg, frame)
+    # with those rules off, the planted second assignments of a participant still count once
+    extra = qc.exclusions(r, cfg.qc, cfg.survey)
+    assert set(extra["reason"]) == {"duplicate_participant"} and len(extra) == len(frame) - 48
+    assert (extra["detail"].str.contains("which is kept")).all()
+    cfg = cfg.model_copy(update={"qc": cfg.qc.model_copy(update={"duplicate_participants": False})})
     assert qc.exclusions(r, cfg.qc, cfg.survey).empty
     strict = cfg.qc.model_copy(update={"min_reason_chars": 500})
     excluded = qc.exclusions(r, strict, cfg.survey)

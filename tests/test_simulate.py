@@ -44,11 +44,14 @@ def test_download_format(tmp_path):
     assert cols[:len(res.STANDARD_COLUMNS)] == res.STANDARD_COLUMNS
     assert cols[-2:] == ["Approve", "Reject"]
     inputs = [c for c in cols if c.startswith("Input.")]
-    assert inputs == ["Input.participant_id"] + [f"Input.video_url_{k}" for k in range(1, 5)]
+    from rlfd_study.survey.layout import batch_variables
+
+    assert inputs == [f"Input.{c}" for c in batch_variables(cfg, "main")]  # the one batch builder
     answers = [c for c in cols if c.startswith("Answer.")]
     assert answers == sorted(answers)  # the requester site sorts the answer fields
     expected = {f"Answer.s{k}_{i.id}" for k in range(1, 5) for i in cfg.items("main")}
-    assert expected | {"Answer.age", "Answer.gender", "Answer.participant_id"} == set(answers)
+    assert expected | {"Answer.age", "Answer.gender", "Answer.participant_id", "Answer.screen_taught_robot",
+                       "Answer.screen_took_pilot"} == set(answers)
     likert = [f"Answer.s{k}_{i.id}" for k in range(1, 5) for i in cfg.items("main") if i.kind == "likert"]
     assert set(np.unique(frame[likert].to_numpy())) <= {str(v) for v in range(1, 8)}
     accept = frame["AcceptTime"].map(res.parse_mturk_time)
@@ -56,6 +59,11 @@ def test_download_format(tmp_path):
     assert ((submit - accept).dt.total_seconds() == frame["WorkTimeInSeconds"].astype(float)).all()
     assert frame["AcceptTime"].str.fullmatch(r"\w{3} \w{3} \d{2} \d{2}:\d{2}:\d{2} P[SD]T \d{4}").all()
     assert frame["AssignmentId"].is_unique and len(frame) == 48 + len(planted)
+    # marked as simulated: SIM ids, no believable batch id
+    for column in ("WorkerId", "AssignmentId", "HITId", "HITTypeId"):
+        assert frame[column].str.startswith("SIM").all(), column
+    assert set(frame["RequesterAnnotation"]) == {simulate.SIM_ANNOTATION}
+    assert not frame["RequesterAnnotation"].str.contains("BatchId").any()
     assert set(frame["AssignmentStatus"]) == {"Submitted", "Rejected"}
     # every participant of the design answers once honestly; the URLs name its stimuli
     honest = frame[~frame["AssignmentId"].isin(planted["AssignmentId"])]
@@ -123,8 +131,9 @@ def test_simulated_moments_and_f_near_the_paper(tmp_path):
 def test_pilot_delays(tmp_path):
     cfg = study(tmp_path)
     frame, planted = simulate.simulate_results(cfg, design(), "pilot", means=paper_means())
-    # one Likert item, no reasons, no checks: only duplicates and rejections are planted
-    assert set(planted["kind"]) == {"duplicate_worker", "rejected"}
+    # one Likert item, no reasons, no checks: duplicates, rejections and a failed screening are planted
+    assert set(planted["kind"]) == {"duplicate_worker", "rejected", "screening"}
+    assert set(planted.loc[planted["kind"] == "screening", "detail"]) == {"screen_robot_experience = yes"}
     r = load(tmp_path, cfg, frame, "pilot")
     assert r.factor == "delay_s" and r.levels == [0.5, 1.0, 2.0]
     data = analysed(r, qc.exclusions(r, cfg.qc, cfg.survey))
@@ -138,7 +147,10 @@ def test_planted_kinds_follow_the_qc_config(tmp_path):
     cfg = study(tmp_path, "qc: {manipulation_checks: true, duplicate_workers: false}\n")
     _, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means(), bad_per_kind=3)
     counts = planted["kind"].value_counts().to_dict()
-    assert counts == {"straight_lining": 3, "short_reason": 3, "rejected": 3, "manipulation_check": 3}
+    assert counts == {"straight_lining": 3, "short_reason": 3, "rejected": 3, "manipulation_check": 3, "screening": 3}
+    cfg = study(tmp_path, "qc: {screening: false}\n")
+    _, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means())
+    assert "screening" not in set(planted["kind"])
 
 
 def test_batch_file_gives_the_input_columns(tmp_path):

@@ -34,7 +34,10 @@ CFG = StudyConfig.model_validate({
     },
 })
 EXPECTED = {"s1_learning", "s1_why", "s2_learning", "s2_why"}
-ROW = {"participant_id": "P-007", "video_url_1": "/v/a.mp4", "video_url_2": "/v/b.mp4"}
+ROW = {"participant_id": "P-007", "video_url_1": "/v/a.mp4", "video_url_2": "/v/b.mp4",
+       "poster_url_1": "/v/a.png", "poster_url_2": "/v/b.png",
+       "instructor_url_1": "/v/i.mp4", "instructor_url_2": "/v/i.mp4",
+       "instructor_poster_url_1": "/v/i.png", "instructor_poster_url_2": "/v/i.png"}
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +68,7 @@ def server(test_video: Path):
         + "<p><input type='submit' id='submitButton' value='Submit'></p></form></body></html>"
     )
     document = layout.fill_batch_row(layout.question_document_from_xml(layout.build_question_xml(CFG, "pilot")), ROW)
-    with LocalServer(files={"/v/a.mp4": test_video, "/v/b.mp4": test_video}) as srv:
+    with LocalServer(files={"/v/a.mp4": test_video, "/v/b.mp4": test_video, "/v/i.mp4": test_video}) as srv:
         srv.add_page("/layout", layout_page)
         srv.add_page("/hit", document)
         yield srv
@@ -90,17 +93,27 @@ def page(browser):
     context.close()
 
 
-def play_to_end(page, k: int) -> None:
+def play_to_end(page, k: int, which: str = "video") -> None:
+    """Play ``rlfd-<which>-<k>`` (``video``: the robot, ``instructor``: the coach alone) to its end."""
     page.evaluate(
         """k => new Promise((resolve, reject) => {
-            const v = document.getElementById('rlfd-video-' + k);
+            const v = document.getElementById(k);
             v.addEventListener('ended', () => resolve(), {once: true});
             v.addEventListener('error', () => reject(new Error('video error ' + (v.error && v.error.code))));
             v.muted = true;
             v.play().catch(reject);
         })""",
-        k,
+        f"rlfd-{which}-{k}",
     )
+
+
+def watch_session(page, k: int) -> None:
+    """The coach's clip, then (now visible) the robot video."""
+    assert page.locator(f"#rlfd-instructor-{k}").is_visible()
+    assert page.locator(f"#rlfd-video-wrap-{k}").is_hidden(), "the robot video waits for the coach's clip"
+    play_to_end(page, k, "instructor")
+    page.wait_for_function(f"() => !document.getElementById('rlfd-robot-step-{k}').hidden")
+    play_to_end(page, k)
 
 
 def questions_shown(page, k: int) -> bool:
@@ -124,6 +137,20 @@ def complete_survey(page, server: LocalServer) -> None:
     assert page.evaluate("() => { const q = document.getElementById('rlfd-questions-1'); return q.hidden && q.disabled; }")
     assert page.locator("input[name=s1_learning]").first.is_hidden()
     assert page.locator("#rlfd-video-wrap-2").is_hidden(), "session 2 waits for session 1"
+    assert page.locator("#rlfd-instructor-2").is_hidden()
+    assert page.locator("#rlfd-video-wrap-1").is_hidden(), "the robot video waits for the coach's clip"
+    assert page.get_attribute("#rlfd-instructor-1", "poster") == "/v/i.png"
+    assert page.get_attribute("#rlfd-video-1", "poster") == "/v/a.png"
+    # the robot video, started by a script before the coach's clip, is stopped again
+    page.evaluate("() => { const v = document.getElementById('rlfd-video-1'); v.muted = true; v.play(); }")
+    page.wait_for_timeout(1500)
+    assert page.evaluate("() => document.getElementById('rlfd-video-1').paused")
+    assert not questions_shown(page, 1)
+    assert "Session 1: watch the coach's video" in status_text(page)
+    play_to_end(page, 1, "instructor")
+    page.wait_for_function("() => !document.getElementById('rlfd-robot-step-1').hidden")
+    assert not questions_shown(page, 1)
+    assert "Session 1: watch the robot's video to the end" in status_text(page)
     # seeking ahead on the first viewing is clamped back
     page.evaluate("""() => new Promise(r => { const v = document.getElementById('rlfd-video-1');
         v.addEventListener('seeked', () => setTimeout(r, 200), {once: true}); v.currentTime = 0.9; })""")
@@ -139,6 +166,9 @@ def complete_survey(page, server: LocalServer) -> None:
     assert page.evaluate("() => document.getElementById('rlfd-video-1').currentTime") > 0.4
     page.fill("#rlfd-age", "34")
     page.check("input[name=gender][value=female]")
+    try_submit(page)
+    assert "About you: yes or no" in status_text(page)
+    page.check("input[name=screen_robot_experience][value=no]")
 
     try_submit(page)  # nothing answered in session 1, session 2 not watched
     text = status_text(page)
@@ -157,8 +187,8 @@ def complete_survey(page, server: LocalServer) -> None:
     page.fill("textarea[name=s1_why]", "It copies the coach.")
     page.wait_for_function("() => !document.getElementById('rlfd-video-wrap-2').hidden")
     assert not questions_shown(page, 2)
-    assert "Session 2: watch the video to the end" in status_text(page)
-    play_to_end(page, 2)
+    assert "Session 2: watch the coach's video" in status_text(page)
+    watch_session(page, 2)
     page.wait_for_function("() => !document.getElementById('rlfd-questions-2').hidden")
     page.check("input[name=s2_learning][value='2']")
     page.fill("textarea[name=s2_why]", "It only stands there.")
@@ -183,7 +213,7 @@ def test_layout_in_the_requester_form(page, server: LocalServer) -> None:
     posted = server.posts[-1]
     assert posted.path == "/submit"
     assert {n for n in posted.names() if re.match(r"s\d+_", n)} == EXPECTED
-    assert posted.names() == EXPECTED | {"participant_id", "age", "gender"}
+    assert posted.names() == EXPECTED | {"participant_id", "age", "gender", "screen_robot_experience"}
     assert posted.get("participant_id") == "P-007" and posted.get("s1_learning") == "6"
     assert posted.get("s1_why") == "It copies the coach." and posted.get("age") == "34"
 
@@ -197,7 +227,7 @@ def test_html_question_posts_to_turk_submit_to(page, server: LocalServer) -> Non
     assert posted.path == "/mturk/externalSubmit"
     assert posted.get("assignmentId") == "A1B2"
     assert {n for n in posted.names() if re.match(r"s\d+_", n)} == EXPECTED
-    assert posted.names() == EXPECTED | {"participant_id", "age", "gender", "assignmentId"}
+    assert posted.names() == EXPECTED | {"participant_id", "age", "gender", "screen_robot_experience", "assignmentId"}
 
 
 def test_html_question_preview_cannot_submit(page, server: LocalServer) -> None:
@@ -206,7 +236,7 @@ def test_html_question_preview_cannot_submit(page, server: LocalServer) -> None:
     note = page.locator("#rlfd-preview-note")
     assert note.is_visible() and "preview" in note.inner_text().lower()
     assert page.locator("#submitButton").is_disabled()
-    play_to_end(page, 1)  # the videos can still be watched before accepting
+    watch_session(page, 1)  # the videos can still be watched before accepting
     page.wait_for_function("() => !document.getElementById('rlfd-questions-1').hidden")
     try_submit(page)
     assert len(server.posts) == n_posts

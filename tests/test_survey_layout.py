@@ -55,7 +55,57 @@ def test_fragment_is_a_fragment_with_every_batch_variable(phase: str) -> None:
     assert f"${{video_url_{k}}}" in frag and f"${{video_url_{k + 1}}}" not in frag
     assert not re.search(r"https?://", frag), "nothing may be fetched from the internet but the videos"
     videos = [c for c in re.findall(r"<video\b[^>]*>", frag)]
-    assert len(videos) == k and all("playsinline" in v and "autoplay" not in v for v in videos)
+    # instructor clip + robot video per session, each with its poster, none autoplaying
+    assert len(videos) == 2 * k and all("playsinline" in v and "autoplay" not in v for v in videos)
+    for n in range(1, k + 1):
+        assert f'src="${{instructor_url_{n}}}" poster="${{instructor_poster_url_{n}}}"' in frag
+        assert f'src="${{video_url_{n}}}" poster="${{poster_url_{n}}}"' in frag
+        # the coach's clip comes before the robot video in the page
+        assert frag.index(f"${{instructor_url_{n}}}") < frag.index(f"${{video_url_{n}}}")
+
+
+@pytest.mark.parametrize("phase", ["pilot", "main"])
+def test_instructor_clip_can_be_switched_off(phase: str) -> None:
+    cfg = make_cfg(instructor_first=False)
+    frag = layout.build_layout(cfg, phase)
+    k = layout.session_count(cfg, phase)
+    assert "instructor" not in "".join(re.findall(r"\$\{([^}]*)\}", frag))
+    assert len(re.findall(r"<video\b", frag)) == k
+    assert layout.batch_variables(cfg, phase) == (["participant_id"] + [f"video_url_{n}" for n in range(1, k + 1)]
+                                                  + [f"poster_url_{n}" for n in range(1, k + 1)])
+
+
+def test_batch_rows_carry_posters_and_the_instructor_clip_of_each_sessions_skill() -> None:
+    from rlfd_study.study.counterbalance import batch_rows
+
+    rows = [{"participant_id": "p1", "phase": "main", "session": 2, "skill": "rowing", "stimulus_id": "r2"},
+            {"participant_id": "p1", "phase": "main", "session": 1, "skill": "boxing", "stimulus_id": "b1"},
+            {"participant_id": "x", "phase": "pilot", "session": 1, "skill": "boxing", "stimulus_id": "zz"}]
+    instructor = {("main", "boxing"): "ib", ("main", "rowing"): "ir", ("pilot", "boxing"): "ip"}
+    header, batch = batch_rows(rows, "https://h/s/", "main", instructor)
+    cfg = StudyConfig.model_validate({"name": "t", "skills": SKILLS,
+                                      "main": {"modes": ["N", "A"], "skills": ["boxing", "rowing"]}})
+    assert header == layout.batch_variables(cfg, "main")
+    assert batch == [{"participant_id": "p1", "video_url_1": "https://h/s/b1.mp4", "video_url_2": "https://h/s/r2.mp4",
+                      "poster_url_1": "https://h/s/b1.poster.png", "poster_url_2": "https://h/s/r2.poster.png",
+                      "instructor_url_1": "https://h/s/ib.mp4", "instructor_url_2": "https://h/s/ir.mp4",
+                      "instructor_poster_url_1": "https://h/s/ib.poster.png",
+                      "instructor_poster_url_2": "https://h/s/ir.poster.png"}]
+    with pytest.raises(InputError, match="no instructor clip for skill 'rowing'"):
+        batch_rows(rows, "https://h/s/", "main", {("main", "boxing"): "ib"})
+
+
+def test_screening_questions_are_asked_per_phase() -> None:
+    cfg = make_cfg()
+    for phase, ids in (("pilot", ["robot_experience"]), ("main", ["taught_robot", "took_pilot"])):
+        controls = parse(layout.build_layout(cfg, phase)).controls
+        for sid in ids:
+            radios = [c for c in controls if c["name"] == f"screen_{sid}"]
+            assert [r["value"] for r in radios] == ["yes", "no"]
+        assert {c["name"] for c in controls if c["name"].startswith("screen_")} == {f"screen_{i}" for i in ids}
+    assert "physical robot or a virtual robot" in layout.build_layout(cfg, "pilot")
+    none = parse(layout.build_layout(make_cfg(screening=[], demographics=False), "main")).controls
+    assert not [c for c in none if c["name"].startswith(("screen_", "age", "gender"))]
 
 
 def test_controls_are_exactly_the_answer_fields() -> None:
@@ -64,7 +114,7 @@ def test_controls_are_exactly_the_answer_fields() -> None:
     names = {c["name"] for c in p.controls}
     expected = set(layout.answer_fields(cfg, "main"))
     assert len(expected) == 4 * 9 and "s4_imitation_check" in expected and "s1_capability_reason" in expected
-    assert names == expected | {"participant_id", "age", "gender"}
+    assert names == expected | {"participant_id", "age", "gender", "screen_taught_robot", "screen_took_pilot"}
     for field in expected:
         radios = [c for c in p.controls if c["name"] == field and c.get("type") == "radio"]
         if field.endswith("_reason"):
@@ -159,21 +209,26 @@ def test_cli_input_errors_exit_2(tmp_path: Path) -> None:
     hit.mkdir()
     (hit / "mturk_batch_main.csv").write_text("participant_id,video_url_1,video_url_2\nP1,a.mp4,b.mp4\n")
     result = CliRunner().invoke(app, ["survey", str(study), "--phase", "main", "--out", str(hit)])
-    assert result.exit_code == 2 and "video_url_4" in result.output
+    assert result.exit_code == 2 and "video_url_4" in result.output and "instructor_url_1" in result.output
 
 
 def test_preview_row_serves_local_videos_and_the_server_posts_back(tmp_path: Path) -> None:
     out = tmp_path / "out"
     out.mkdir()
     (out / "ab12.mp4").write_bytes(bytes(range(256)) * 4)
+    (out / "ab12.poster.png").write_bytes(b"png")
     batch = tmp_path / "mturk_batch_pilot.csv"
-    batch.write_text("participant_id,video_url_1\nP7,https://example.org/stimuli/ab12.mp4\n")
+    batch.write_text("participant_id,video_url_1,poster_url_1\n"
+                     "P7,https://example.org/stimuli/ab12.mp4,https://example.org/stimuli/ab12.poster.png\n")
     row, files, notes = preview_row(batch, out, 1)
-    assert row == {"participant_id": "P7", "video_url_1": "/videos/ab12.mp4"} and not notes
-    cfg = StudyConfig.model_validate({"name": "t", "skills": SKILLS, "pilot": {"delays": [1.0]}})
+    assert row == {"participant_id": "P7", "video_url_1": "/videos/ab12.mp4",
+                   "poster_url_1": "/videos/ab12.poster.png"} and not notes
+    assert files["/videos/ab12.poster.png"] == out / "ab12.poster.png"
+    cfg = StudyConfig.model_validate({"name": "t", "skills": SKILLS, "pilot": {"delays": [1.0]},
+                                      "survey": {"instructor_first": False}})
     page = preview_page(layout.build_layout(cfg, "pilot"), row, title="t", layout_name="hit_layout_pilot.html")
     assert '<form id="mturk_form" method="post" action="/submit">' in page and 'id="submitButton"' in page
-    assert 'src="/videos/ab12.mp4"' in page and 'value="P7"' in page
+    assert 'src="/videos/ab12.mp4" poster="/videos/ab12.poster.png"' in page and 'value="P7"' in page
     with LocalServer(files=files) as server:
         server.add_page("/pilot", page)
         assert b"rlfd-survey" in urllib.request.urlopen(server.url + "/pilot").read()

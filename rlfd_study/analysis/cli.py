@@ -17,23 +17,52 @@ app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).
 
 
 def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Path,
-                 phase: str | None = None, manipulation_checks: bool | None = None) -> dict:
-    """Results CSV -> exclusions, descriptives, ANOVA, post hoc, figures and report.md in ``out``.
+                 phase: str | None = None, manipulation_checks: bool | None = None,
+                 exclude_workers: list[Path] | None = None, stimuli_csv: Path | None = None) -> dict:
+    """Results CSV -> exclusions, descriptives, ANOVA, post hoc, hypotheses, figures and
+    report.md in ``out``.
 
-    Returns a summary: ``phase, n, excluded, anova`` (the ANOVA table) and ``files``.
+    ``exclude_workers``: files listing workers to exclude (see ``read_worker_list``).
+    ``stimuli_csv``: the render's ``stimuli.csv`` (default: beside the assignments, if
+    there): the assignments are checked against it, and its ``clip``/``stand_in``
+    columns go into the report. Returns a summary: ``phase, n, excluded, anova`` (the
+    ANOVA table), ``notes`` and ``files``.
     """
     from rlfd_study.analysis import qc as qc_mod
     from rlfd_study.analysis import report, stats
     from rlfd_study.analysis.paper_means import paper_means
-    from rlfd_study.analysis.results import load_results, read_assignments, write_csv, write_text
+    from rlfd_study.analysis import hypotheses as hyp
+    from rlfd_study.analysis.results import (
+        check_against_stimuli, load_results, read_assignments, read_stimuli_table, read_worker_list,
+        write_csv, write_text,
+    )
     from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
     assignments = read_assignments(assignments_csv)
+    notes: list[str] = []
+    stimuli = None
+    stimuli_path = stimuli_csv if stimuli_csv is not None else assignments_csv.parent / "stimuli.csv"
+    if stimuli_path.exists():
+        stimuli = read_stimuli_table(stimuli_path)
+    elif stimuli_csv is not None:
+        raise InputError("file not found", file=stimuli_csv)
+    else:
+        notes.append(f"no stimuli.csv beside {assignments_csv.name}: the assignments are not checked against the "
+                     "rendered stimuli and the report cannot name the clips (pass --stimuli)")
     results = load_results(results_csv, cfg, assignments, phase, assignments_file=str(assignments_csv))
+    if stimuli is not None:
+        robot = stimuli[stimuli["role"].isin(["", "robot"])]
+        check_against_stimuli(assignments[assignments["phase"] == results.phase], robot, stimuli_path.name,
+                              str(assignments_csv))
+    notes = results.notes + notes
+    listed: dict[str, str] = {}
+    for path in exclude_workers or []:
+        for worker in read_worker_list(path):
+            listed.setdefault(worker, path.name)
     qc = cfg.qc if manipulation_checks is None else cfg.qc.model_copy(
         update={"manipulation_checks": manipulation_checks})
-    excluded = qc_mod.exclusions(results, qc, cfg.survey)
+    excluded = qc_mod.exclusions(results, qc, cfg.survey, listed)
     kept = qc_mod.kept_assignments(results, excluded)
     measures = [i.id for i in results.analysed_items]
     if not measures:
@@ -51,6 +80,7 @@ def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Pat
     desc = stats.descriptives_table(ratings, "rating", factor, "measure", levels)
     anova = stats.anova_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
     post = stats.posthoc_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
+    verdicts = hyp.verdicts(anova, post, desc, results.phase, levels) if results.phase == "main" else None
     files = {
         "exclusions": write_csv(out / "exclusions.csv", excluded),
         "descriptives": write_csv(out / "descriptives.csv", desc),
@@ -58,13 +88,16 @@ def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Pat
         "posthoc": write_csv(out / "posthoc.csv", post),
         "ratings": write_csv(out / "ratings.csv", ratings),
     }
+    if verdicts is not None:
+        files["hypotheses"] = write_csv(out / "hypotheses.csv", verdicts)
     figures = report.write_figures(out, results, ratings, desc)
     text = report.markdown_report(results, cfg, excluded, kept, anova, desc, post, figures,
                                   paper=paper_means(), manipulation_checks=qc.manipulation_checks,
-                                  ratings=ratings)
+                                  ratings=ratings, notes=notes, hypotheses=verdicts, stimuli=stimuli,
+                                  excluded_workers=sorted({p.name for p in exclude_workers or []}))
     files["report"] = write_text(out / "report.md", text)
     return {"phase": results.phase, "n": len(kept), "excluded": excluded["AssignmentId"].nunique(),
-            "anova": anova, "files": files, "figures": figures}
+            "anova": anova, "files": files, "figures": figures, "notes": notes, "hypotheses": verdicts}
 
 
 @app.command()
@@ -77,17 +110,53 @@ def analyze(
     manipulation_checks: Optional[bool] = typer.Option(
         None, "--manipulation-checks/--no-manipulation-checks",
         help="exclude responses failing a manipulation check (default: qc.manipulation_checks)"),
+    exclude_workers: Optional[list[Path]] = typer.Option(
+        None, "--exclude-workers", help="exclude workers listed in FILE: an earlier batch's results CSV (e.g. the "
+        "pilot's) or a text file with one WorkerId per line; may repeat"),
+    stimuli: Optional[Path] = typer.Option(
+        None, "--stimuli", help="the render's stimuli.csv (default: beside the assignments)"),
 ) -> None:
-    """QC, descriptives, repeated-measures ANOVA, Bonferroni post hoc tests, figures, report.md."""
-    from rlfd_study.analysis.report import fmt_anova
+    """QC, descriptives, repeated-measures ANOVA, Bonferroni post hoc tests, hypotheses, figures, report.md."""
+    from rlfd_study.analysis.report import fmt_decision
 
     if phase is not None and phase not in ("pilot", "main"):
         raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
-    summary = run_analysis(results, study, assignments, out, phase, manipulation_checks)
+    summary = run_analysis(results, study, assignments, out, phase, manipulation_checks,
+                           exclude_workers=list(exclude_workers or []), stimuli_csv=stimuli)
+    for note in summary["notes"]:
+        typer.echo(f"note: {note}", err=True)
     typer.echo(f"{summary['phase']}: {summary['n']} responses analysed, {summary['excluded']} excluded")
     for _, row in summary["anova"].iterrows():
-        typer.echo(f"  {row['measure']}: {fmt_anova(row)}")
+        typer.echo(f"  {row['measure']}: {fmt_decision(row)}")
+    if summary["hypotheses"] is not None:
+        h = summary["hypotheses"]
+        typer.echo("  hypotheses: " + ", ".join(f"{r.hypothesis} {r.verdict}" for r in h.itertuples()))
     typer.echo(f"report: {summary['files']['report']}")
+
+
+@app.command("qualify-workers")
+def qualify_workers(
+    lists: list[Path] = typer.Argument(..., help="results CSVs of earlier batches (e.g. the pilot's) or text files "
+                                                 "with one WorkerId per line"),
+    qualification: str = typer.Option(..., "--qualification", help="the qualification type's name on the "
+                                                                   "requester site, e.g. 'rlfd pilot participant'"),
+    out: Path = typer.Option(..., "--out", help="worker CSV to upload (Manage > Workers > Upload CSV)"),
+    score: int = typer.Option(1, "--score", min=0, max=100, help="the qualification score to assign"),
+) -> None:
+    """The requester site's worker-upload CSV that assigns a qualification to every listed worker,
+    so the next HIT can require that the qualification "has not been granted"."""
+    import re
+
+    from rlfd_study.analysis.results import qualification_upload, read_worker_list, write_csv
+
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9 _.-]{0,99}", qualification):
+        raise InputError("expected a qualification name of letters, digits, spaces, '_', '.', '-' "
+                         f"(as created on the requester site), got {qualification!r}", field="--qualification")
+    workers: list[str] = []
+    for path in lists:
+        workers += [w for w in read_worker_list(path) if w not in workers]
+    write_csv(out, qualification_upload(workers, qualification, score))
+    typer.echo(f"{len(workers)} workers -> {out} (column UPDATE-{qualification} = {score})")
 
 
 @app.command("simulate-responses")

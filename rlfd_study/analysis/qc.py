@@ -9,6 +9,12 @@ Rules (``reason``):
 
 ``rejected``
     ``AssignmentStatus`` is ``Rejected`` (``qc.rejected_assignments``).
+``screening``
+    an answer to a screening question of ``survey.screening`` is not its ``eligible``
+    answer (or missing); the detail is the criterion (``qc.screening``).
+``excluded_worker``
+    the worker is on a list given to ``analyze --exclude-workers`` (an earlier batch's
+    results, such as the pilot's, or a text file of WorkerIds); the detail names the file.
 ``duplicate_worker``
     the worker submitted an earlier assignment of this batch: per ``WorkerId`` the first
     by ``SubmitTime`` (then ``AcceptTime``, then file order) is kept
@@ -29,6 +35,12 @@ Rules (``reason``):
     the response. Uncued sessions are not checked (a low rating there is expected).
 ``incomplete``
     a Likert item left unanswered (the ANOVA needs every session).
+``duplicate_participant``
+    the participant id (one counterbalanced sequence, one HIT) was answered by more than
+    one worker: of its assignments that pass every rule above, the first by ``SubmitTime``
+    is kept and the others excluded, so the design stays balanced; an assignment already
+    excluded for another reason is not counted, so a reposted HIT can replace it
+    (``qc.duplicate_participants``).
 """
 from __future__ import annotations
 
@@ -37,8 +49,8 @@ import pandas as pd
 from rlfd_study.analysis.results import Results
 from rlfd_study.study.config import QCConfig, SurveyConfig
 
-REASONS = ("rejected", "duplicate_worker", "straight_lining", "short_reason",
-           "manipulation_check", "incomplete")
+REASONS = ("rejected", "screening", "excluded_worker", "duplicate_worker", "straight_lining", "short_reason",
+           "manipulation_check", "incomplete", "duplicate_participant")
 COLUMNS = ["AssignmentId", "WorkerId", "participant_id", "line", "reason", "detail"]
 #: which letter of a mode name shows the cue a check item asks about
 CUE_LETTER = {"attention": "A", "imitation": "I"}
@@ -62,6 +74,41 @@ def _rejected(results: Results) -> list[tuple[str, str]]:
     status = results.responses["AssignmentStatus"].str.lower()
     hit = results.responses[status == "rejected"]
     return [(aid, "AssignmentStatus is Rejected") for aid in hit["AssignmentId"]]
+
+
+def _screening(results: Results, survey: SurveyConfig) -> list[tuple[str, str]]:
+    items = survey.screening_items(results.phase)
+    out = []
+    for row in results.responses.itertuples(index=False):
+        failed = []
+        for item in items:
+            answer = str(getattr(row, f"screen_{item.id}", "") or "")
+            if answer != item.eligible:
+                failed.append(f"screen_{item.id} = {answer or 'unanswered'}: {item.criterion}")
+        if failed:
+            out.append((row.AssignmentId, "; ".join(failed)))
+    return out
+
+
+def _listed_workers(results: Results, listed: dict[str, str]) -> list[tuple[str, str]]:
+    r = results.responses
+    return [(aid, f"worker {worker} is listed in {listed[worker]}")
+            for aid, worker in zip(r["AssignmentId"], r["WorkerId"]) if worker in listed]
+
+
+def _duplicate_participants(results: Results, excluded: set[str]) -> list[tuple[str, str]]:
+    r = results.responses[~results.responses["AssignmentId"].isin(excluded)]
+    order = r.sort_values(["SubmitTime", "AcceptTime", "line"], kind="stable", na_position="last")
+    out = []
+    for pid, group in order.groupby("participant_id", sort=False):
+        if len(group) < 2:
+            continue
+        first = group.iloc[0]
+        for aid, worker in zip(group["AssignmentId"].iloc[1:], group["WorkerId"].iloc[1:]):
+            out.append((aid, f"participant {pid} was already answered by worker {first['WorkerId']} "
+                             f"({first['AssignmentId']}, line {first['line']}, submitted first), which is kept; "
+                             f"worker {worker}'s answers would count this sequence twice"))
+    return out
 
 
 def _duplicates(results: Results) -> list[tuple[str, str]]:
@@ -123,11 +170,18 @@ def _per_assignment(bad: pd.DataFrame, describe, *, prefix: str = "", sep: str =
             for aid, group in bad.groupby("AssignmentId", sort=False)]
 
 
-def exclusions(results: Results, qc: QCConfig, survey: SurveyConfig) -> pd.DataFrame:
-    """Every rule each assignment breaks, one row per (assignment, reason), file order."""
+def exclusions(results: Results, qc: QCConfig, survey: SurveyConfig,
+               excluded_workers: dict[str, str] | None = None) -> pd.DataFrame:
+    """Every rule each assignment breaks, one row per (assignment, reason), file order.
+
+    ``excluded_workers``: WorkerId -> where it is listed (``--exclude-workers`` files)."""
     found: dict[str, list[tuple[str, str]]] = {}
     if qc.rejected_assignments:
         found["rejected"] = _rejected(results)
+    if qc.screening:
+        found["screening"] = _screening(results, survey)
+    if excluded_workers:
+        found["excluded_worker"] = _listed_workers(results, excluded_workers)
     if qc.duplicate_workers:
         found["duplicate_worker"] = _duplicates(results)
     if qc.straight_lining:
@@ -136,6 +190,9 @@ def exclusions(results: Results, qc: QCConfig, survey: SurveyConfig) -> pd.DataF
     if qc.manipulation_checks:
         found["manipulation_check"] = _manipulation(results, qc)
     found["incomplete"] = _incomplete(results)
+    if qc.duplicate_participants:
+        already = {aid for pairs in found.values() for aid, _ in pairs}
+        found["duplicate_participant"] = _duplicate_participants(results, already)
     meta = results.responses.set_index("AssignmentId")
     rows = []
     for reason in REASONS:

@@ -1,10 +1,12 @@
 """report.md and the figures: the results written the way the paper writes them.
 
 Text helpers are pure (numbers in, strings out); :func:`write_figures` draws with
-matplotlib's Agg backend and writes each PNG atomically. Statistics follow the paper:
-"F(3, 141) = 153.79, p < .01, eta^2 = .80", M and SD per level, Bonferroni post hoc
-statements; Mauchly's test and the Greenhouse-Geisser correction are added where
-sphericity is violated.
+matplotlib's Agg backend and writes each PNG atomically. Statistics follow the paper's
+form, "F(3, 141) = 153.79, p < .001, η² = .80", with APA p values (exact to three
+decimals, ``p < .001`` below), M and SD per level and Bonferroni post hoc statements.
+The headline statistic of a measure is the one its decision uses: where Mauchly's test
+rejects sphericity it is the Greenhouse-Geisser corrected F test, named as such.
+A report made from ``simulate-responses`` output opens with a banner saying so.
 """
 from __future__ import annotations
 
@@ -26,16 +28,17 @@ _CUE_WORD = {"attention": "attention", "imitation": "imitation behaviour"}
 # ----------------------------------------------------------------------------- text
 
 def fmt_p(p: float) -> str:
-    """``p < .01`` below .01 (as the paper), else ``p = .034``; no leading zero.
+    """APA: ``p < .001`` below .001, else exact to three decimals without the leading zero.
 
-    >>> fmt_p(0.0004), fmt_p(0.034), fmt_p(0.5)
-    ('p < .01', 'p = .034', 'p = .500')
+    >>> fmt_p(0.0004), fmt_p(0.0042), fmt_p(0.034), fmt_p(0.5), fmt_p(1.0)
+    ('p < .001', 'p = .004', 'p = .034', 'p = .500', 'p = 1.000')
     """
     if not np.isfinite(p):
         return "p = n/a"
-    if p < 0.01:
-        return "p < .01"
-    return "p = " + f"{p:.3f}".lstrip("0")
+    if p < 0.001:
+        return "p < .001"
+    text = f"{p:.3f}"
+    return "p = " + (text[1:] if text.startswith("0") else text)
 
 
 def _num(x: float, digits: int = 2) -> str:
@@ -49,10 +52,10 @@ def _df(x: float) -> str:
 
 
 def fmt_anova(row: pd.Series | dict) -> str:
-    """``F(3, 141) = 153.79, p < .01, η² = .80``.
+    """``F(3, 141) = 153.79, p < .001, η² = .80``.
 
     >>> fmt_anova({"F": 153.79, "df1": 3.0, "df2": 141.0, "p": 1e-40, "eta2": 0.7659})
-    'F(3, 141) = 153.79, p < .01, η² = .77'
+    'F(3, 141) = 153.79, p < .001, η² = .77'
     """
     return (f"F({_df(row['df1'])}, {_df(row['df2'])}) = {row['F']:.2f}, {fmt_p(row['p'])}, "
             f"η² = {_num(row['eta2'])}")
@@ -63,6 +66,32 @@ def fmt_gg(row: pd.Series | dict) -> str:
     eps = row["gg_epsilon"]
     return (f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, "
             f"{fmt_p(row['p_gg'])} (ε = {_num(eps)})")
+
+
+def sphericity_violated(row: pd.Series | dict) -> bool:
+    """Mauchly's test rejects sphericity (only defined for three or more levels)."""
+    p = row.get("sphericity_p", np.nan) if isinstance(row, dict) else row["sphericity_p"]
+    return bool(row["df1"] >= 2 and np.isfinite(p) and p < ALPHA)
+
+
+def decision_p(row: pd.Series | dict) -> float:
+    """The p value the decision uses: Greenhouse-Geisser corrected where sphericity fails."""
+    return float(row["p_gg"] if sphericity_violated(row) else row["p"])
+
+
+def fmt_decision(row: pd.Series | dict) -> str:
+    """The headline statistic: the corrected test where sphericity fails (named), else the plain one.
+
+    >>> fmt_decision({"F": 12.0, "df1": 3.0, "df2": 141.0, "p": 1e-6, "eta2": 0.2, "sphericity_p": 0.01,
+    ...               "gg_epsilon": 0.7, "p_gg": 2e-5})
+    'F(2.10, 98.70) = 12.00, p < .001, η² = .20, Greenhouse–Geisser corrected (ε = .70; Mauchly p = .010)'
+    """
+    if not sphericity_violated(row):
+        return fmt_anova(row)
+    eps = row["gg_epsilon"]
+    return (f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, {fmt_p(row['p_gg'])}, "
+            f"η² = {_num(row['eta2'])}, Greenhouse–Geisser corrected (ε = {_num(eps)}; Mauchly "
+            f"{fmt_p(row['sphericity_p'])})")
 
 
 def fmt_m_sd(mean: float, sd: float) -> str:
@@ -128,8 +157,9 @@ def _sphericity_text(row: pd.Series) -> str:
     if row["df1"] < 2:
         return ""
     text = f"Mauchly's test: W = {_num(row['sphericity_W'])}, {fmt_p(row['sphericity_p'])}"
-    if row["sphericity_p"] < ALPHA:
-        return text + f"; sphericity is violated, Greenhouse–Geisser corrected: {fmt_gg(row)}."
+    if sphericity_violated(row):
+        return (text + f"; sphericity is violated, so the decision uses the Greenhouse–Geisser corrected test "
+                f"(uncorrected: {fmt_anova(row)}).")
     return text + "; sphericity holds."
 
 
@@ -146,7 +176,7 @@ def manipulation_text(results: Results, anova: pd.DataFrame, desc: pd.DataFrame,
         if row.empty:
             continue
         row = row.iloc[0]
-        tests.append(f"for the {item.check} cue ({item.id}): repeated measures ANOVA, {fmt_anova(row)}")
+        tests.append(f"for the {item.check} cue ({item.id}): repeated measures ANOVA, {fmt_decision(row)}")
         d = _desc_map(desc, "mode", item.id)
         pairs = _post_map(post, "mode", item.id)
         cued = [m for m in results.levels if CUE_LETTER[item.check] in str(m)]
@@ -167,7 +197,7 @@ def manipulation_text(results: Results, anova: pd.DataFrame, desc: pd.DataFrame,
             claims.append(f"{subject} are not perceived to show significantly more {_CUE_WORD[item.check]} than "
                           f"robots in {against} in every comparison: not significant for "
                           + ", ".join(failed) + " (Bonferroni).")
-    effective = all(anova.loc[anova["measure"] == i.id, "p"].iloc[0] < ALPHA for i in checks
+    effective = all(decision_p(anova[anova["measure"] == i.id].iloc[0]) < ALPHA for i in checks
                     if (anova["measure"] == i.id).any())
     head = ("The manipulation check shows that the manipulation is effective" if effective
             else "The manipulation check does not show an effect of the manipulation for every cue")
@@ -185,20 +215,78 @@ def agreement_text(ratings: pd.DataFrame, factor: str, measure: str, levels: lis
     return "Agree or strongly agree (6 or 7): " + ", ".join(parts) + "."
 
 
+def is_simulated(responses: pd.DataFrame) -> bool:
+    """Results written by ``simulate-responses`` (every WorkerId starts with ``SIM``)."""
+    from rlfd_study.analysis.simulate import SIM_PREFIX
+
+    workers = responses["WorkerId"].astype(str)
+    return bool(len(workers)) and bool(workers.str.startswith(SIM_PREFIX).all())
+
+
+def stimuli_text(stimuli: pd.DataFrame | None, results: Results) -> list[str]:
+    """Which clip each skill of the phase used, and which were stand-ins (from ``stimuli.csv``)."""
+    if stimuli is None:
+        return ["The clips are not listed: no `stimuli.csv` was found beside the assignments (pass `--stimuli`).", ""]
+    skills = list(pd.unique(results.ratings["skill"].dropna()))
+    rows = stimuli[stimuli["phase"] == results.phase]
+    lines, stand = [], []
+    for skill in skills:
+        part = rows[rows["skill"] == skill]
+        clips = sorted({c for c in part["clip"] if c}) or ["(not recorded in stimuli.csv)"]
+        labels = sorted({c for c in part["stand_in"] if c})
+        lines.append(f"| {skill} | {', '.join(clips)} | {'; '.join(labels) if labels else 'no'} |")
+        if labels:
+            stand.append(f"{skill} ({', '.join(clips)}: {'; '.join(labels)})")
+    head = (f"**Stand-in clips were used for {', '.join(stand)}**: ratings of these skills are about the stand-in "
+            "motion, not the paper's skill." if stand else "No stand-in clips were used.")
+    instructor = (stimuli["role"] == "instructor") & (stimuli["phase"] == results.phase)
+    extra = [f"Each session showed the instructor alone first ({int(instructor.sum())} instructor clips)."] \
+        if instructor.any() else []
+    return [head, *extra, "", "| skill | clip | stand-in |", "|---|---|---|", *lines, ""]
+
+
+def hypotheses_text(table: pd.DataFrame) -> list[str]:
+    """The verdict table of ``hypotheses.csv`` and the overall H1-H3 verdicts."""
+    from rlfd_study.analysis.hypotheses import summary
+
+    out = ["Each hypothesis is decided by the measure's repeated measures ANOVA (Greenhouse–Geisser corrected "
+           "where sphericity fails) and the directed Bonferroni post hoc contrasts it names; all contrasts hold: "
+           "supported, some: partially supported. The paper's verdicts are beside them.", "",
+           "| | hypothesis (the paper's words) | measure | deciding test | verdict | paper |", "|---|---|---|---|---|---|"]
+    for r in table.itertuples(index=False):
+        test = f"{r.anova}; {r.contrast_results}" if r.anova else r.contrast_results
+        out.append(f"| {r.hypothesis} | {r.statement} | {r.measure} | {test} | **{r.verdict}** | {r.paper} |")
+    overall = summary(table)
+    if overall:
+        out += ["", "Overall: " + "; ".join(f"{k} {v}" for k, v in overall.items()) + "."]
+    return out + [""]
+
+
 def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[str], anova: pd.DataFrame,
                     desc: pd.DataFrame, post: pd.DataFrame, figures: dict[str, list[str]],
                     paper: dict | None = None, manipulation_checks: bool = False,
-                    ratings: pd.DataFrame | None = None) -> str:
-    """The whole report.md as text (``ratings``: the analysed ratings, for agreement shares)."""
+                    ratings: pd.DataFrame | None = None, notes: list[str] | None = None,
+                    hypotheses: pd.DataFrame | None = None, stimuli: pd.DataFrame | None = None,
+                    excluded_workers: list[str] | None = None) -> str:
+    """The whole report.md as text (``ratings``: the analysed ratings, for agreement shares;
+    ``notes``: what reading the files assumed; ``hypotheses``: the verdict table;
+    ``stimuli``: ``stimuli.csv`` for the clips and stand-ins)."""
     factor, levels = results.factor, results.levels
     resp = results.responses
     kept_resp = resp[resp["AssignmentId"].isin(kept)]
     n = len(kept)
     title = "Pilot study (imitation delay)" if results.phase == "pilot" else "Main study (engagement modes)"
-    out = [f"# {cfg.name}: {title}", "",
-           f"Results file: `{Path(results.file).name}`, {len(resp)} assignments, "
-           f"{resp['participant_id'].nunique()} participants of the design "
-           f"({results.sessions} sessions each).", ""]
+    out = [f"# {cfg.name}: {title}", ""]
+    if is_simulated(resp):
+        out += ["> **SIMULATED DATA.** These results were generated by `rlfd-study simulate-responses` from "
+                "assumed means and SDs (WorkerIds starting with `SIM`); no participant took part. Nothing in "
+                "this report is a finding.", ""]
+    out += [f"Results file: `{Path(results.file).name}`, {len(resp)} assignments, "
+            f"{resp['participant_id'].nunique()} participants of the design "
+            f"({results.sessions} sessions each).", ""]
+    if notes:
+        out += [f"- Note: {note}" for note in notes] + [""]
+    out += ["## Stimuli", "", *stimuli_text(stimuli, results)]
 
     # Participants and QC
     out += ["## Participants and quality control", ""]
@@ -218,6 +306,11 @@ def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[st
     rules = []
     if cfg.qc.rejected_assignments:
         rules.append("rejected assignments")
+    screening = cfg.survey.screening_items(results.phase)
+    if cfg.qc.screening and screening:
+        rules.append("screening: " + "; ".join(i.criterion for i in screening))
+    if excluded_workers:
+        rules.append("workers listed in " + ", ".join(f"`{f}`" for f in excluded_workers))
     if cfg.qc.duplicate_workers:
         rules.append("duplicate workers (the first submission is kept)")
     if cfg.qc.straight_lining:
@@ -229,6 +322,9 @@ def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[st
         rules.append(f"failed manipulation checks (a cued mode rated at or below "
                      f"{cfg.qc.manipulation_threshold:g})")
     rules.append("unanswered Likert items")
+    if cfg.qc.duplicate_participants:
+        rules.append("a participant id answered by several workers (the first submission passing every other "
+                     "rule is kept)")
     out += ["Rules applied: " + "; ".join(rules) + ".", ""]
 
     # Manipulation checks
@@ -247,9 +343,9 @@ def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[st
         measure = row["measure"]
         d = _desc_map(desc, factor, measure)
         out += [f"### {measure}", "", f"> {texts.get(measure, '')}", ""]
-        verdict = "a significant" if row["p"] < ALPHA else "no significant"
+        verdict = "a significant" if decision_p(row) < ALPHA else "no significant"
         out.append(f"There is {verdict} difference between the {by}s: repeated measures ANOVA, "
-                   f"{fmt_anova(row)}. {_levels_text(factor, levels, d)}.")
+                   f"{fmt_decision(row)}. {_levels_text(factor, levels, d)}.")
         if ratings is not None:
             out += ["", agreement_text(ratings, factor, measure, levels)]
         sph = _sphericity_text(row)
@@ -259,6 +355,9 @@ def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[st
         for fig in figures.get(measure, []):
             out.append(f"![{measure}]({fig})")
         out.append("")
+
+    if hypotheses is not None:
+        out += ["## Hypotheses", "", *hypotheses_text(hypotheses)]
 
     # Paper comparison
     if paper:
@@ -291,7 +390,9 @@ def markdown_report(results: Results, cfg, excluded: pd.DataFrame, kept: list[st
     out += ["## Files", "",
             "`descriptives.csv` (M, SD, n per level), `anova.csv` (F, df, p, η², Mauchly's W and p, "
             "Greenhouse–Geisser ε and p), `posthoc.csv` (paired t tests, Bonferroni), "
-            "`exclusions.csv`, `ratings.csv` (the analysed ratings, long format).", ""]
+            "`exclusions.csv`, `ratings.csv` (the analysed ratings, long format)"
+            + (", `hypotheses.csv` (each hypothesis, its deciding test and verdict)" if hypotheses is not None else "")
+            + ".", ""]
     if "all" in figures:
         out += [f"![all measures]({figures['all'][0]})", ""]
     return "\n".join(out)
@@ -314,18 +415,29 @@ def _means_figure(desc: pd.DataFrame, factor: str, levels: list, measure: str, t
     x = np.arange(len(levels))
     means = [d[lv][0] for lv in levels]
     sds = [d[lv][1] for lv in levels]
-    ax.bar(x, means, yerr=sds, capsize=4, color=_colors(levels), edgecolor="black", linewidth=0.6)
-    for xi, m, sd in zip(x, means, sds):
-        top = m + (sd if np.isfinite(sd) else 0)
-        ax.text(xi, min(top + 0.08, 7.55), f"{m:.2f}", ha="center", va="bottom", fontsize=8)
+    ax.bar(x, means, yerr=clipped_errors(means, sds), capsize=4, color=_colors(levels), edgecolor="black",
+           linewidth=0.6)
+    for xi, m in zip(x, means):
+        ax.text(xi + 0.22, m - 0.08, f"{m:.2f}", ha="center", va="top", fontsize=8)  # beside the bar's error bar
     ax.set_xticks(x, [level_label(factor, lv) for lv in levels])
-    ax.set_ylim(1, 7.9)
+    ax.set_ylim(1, 7.2)
     ax.set_yticks(range(1, 8))
-    ax.set_ylabel("mean rating (1-7), error bars: SD")
+    ax.set_ylabel("mean rating (1-7)\nerror bars: ±SD within the scale", fontsize=8)
     ax.set_title("\n".join(textwrap.wrap(f"{measure}: {text}", 48)), fontsize=9)
     ax.grid(axis="y", alpha=0.3)
     ax.set_axisbelow(True)
     return fig
+
+
+def clipped_errors(means, sds, low: float = 1.0, high: float = 7.0) -> np.ndarray:
+    """Asymmetric error bars of ±SD cut at the ends of the rating scale (2 x n, for ``yerr``).
+
+    >>> clipped_errors([6.5, 2.0], [1.0, 1.5]).tolist()
+    [[1.0, 1.0], [0.5, 1.5]]
+    """
+    m = np.asarray(means, float)
+    sd = np.nan_to_num(np.asarray(sds, float))
+    return np.vstack([m - np.maximum(m - sd, low), np.minimum(m + sd, high) - m])
 
 
 def _all_figure(desc: pd.DataFrame, factor: str, levels: list, measures: list[str]):
@@ -341,12 +453,12 @@ def _all_figure(desc: pd.DataFrame, factor: str, levels: list, measures: list[st
             means.append(d[lv][0])
             sds.append(d[lv][1])
         x = np.arange(len(measures)) - 0.4 + width * (j + 0.5)
-        ax.bar(x, means, width, yerr=sds, capsize=2, color=colors[j], edgecolor="black", linewidth=0.5,
-               label=level_label(factor, lv))
+        ax.bar(x, means, width, yerr=clipped_errors(means, sds), capsize=2, color=colors[j], edgecolor="black",
+               linewidth=0.5, label=level_label(factor, lv))
     ax.set_xticks(np.arange(len(measures)), [m.replace("_", "\n") for m in measures], fontsize=8)
-    ax.set_ylim(1, 7.9)
+    ax.set_ylim(1, 7.2)
     ax.set_yticks(range(1, 8))
-    ax.set_ylabel("mean rating (1-7) ± SD")
+    ax.set_ylabel("mean rating (1-7)\n± SD within the scale", fontsize=8)
     ax.legend(ncol=len(levels), fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 1.15), frameon=False)
     ax.grid(axis="y", alpha=0.3)
     ax.set_axisbelow(True)

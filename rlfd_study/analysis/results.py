@@ -9,8 +9,15 @@ and ``assignments.csv`` give each session's stimulus, skill, mode and delay; a
 ``Input.video_url_<k>`` that names another stimulus than the assignments is an error (the
 results do not belong to these assignments).
 
+MTurk's download and Turkle's (the open-source requester/worker site) are read alike:
+Turkle has no ``AssignmentStatus`` column (every row counts as ``Submitted``, said once in
+``Results.notes``) and numbers its HITs, assignments and workers with integers.
+
 Everything wrong with the input is an :class:`InputError` with the file, the CSV line
-(of the record's first physical line) and the column. The atomic writers used by the
+(of the record's first physical line) and the column: Likert answers other than the ASCII
+digits 1-7 (no ``1e0``, no Arabic-Indic ``٥``), an unknown ``AssignmentStatus``, a
+``SubmitTime`` before its ``AcceptTime``, modes, skills or delays the study YAML does not
+have. A file of the other phase, or of another design, is said in one line. The atomic writers used by the
 analysis outputs live here too.
 """
 from __future__ import annotations
@@ -19,7 +26,7 @@ import csv
 import io
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from typing import Callable
 from urllib.parse import urlparse
@@ -41,7 +48,10 @@ STANDARD_COLUMNS = [
 ]
 #: Requester columns at the end of the download.
 TRAILING_COLUMNS = ["Approve", "Reject"]
-REQUIRED_COLUMNS = ["HITId", "AssignmentId", "WorkerId", "AssignmentStatus", "Input.participant_id"]
+REQUIRED_COLUMNS = ["HITId", "AssignmentId", "WorkerId", "Input.participant_id"]
+#: the values MTurk's download has in ``AssignmentStatus``
+STATUSES = ("Submitted", "Approved", "Rejected")
+_LIKERT = re.compile(r"[1-7]", re.ASCII)
 ASSIGNMENT_COLUMNS = ["participant_id", "phase", "session", "stimulus_id", "skill", "mode", "delay_s"]
 LIKERT_POINTS = tuple(range(1, 8))
 #: The factor analysed in each phase (a column of assignments.csv).
@@ -73,6 +83,8 @@ class Results:
     ratings: pd.DataFrame
     texts: pd.DataFrame
     file: str = ""
+    #: what the reader assumed or noticed (shown by the CLI and in report.md)
+    notes: list[str] = field(default_factory=list)
 
     @property
     def likert_items(self) -> list[SurveyItem]:
@@ -136,6 +148,15 @@ def read_assignments(path: str | os.PathLike[str]) -> pd.DataFrame:
                          file=path, line=1)
     out = frame[ASSIGNMENT_COLUMNS].copy()
     out["line"] = lines
+    from rlfd_study.study.config import MODES
+
+    for value, phase, line in zip(out["mode"], out["phase"], lines):
+        if value.strip() not in MODES:
+            raise InputError(f"unknown mode {value!r}; expected one of {', '.join(MODES)}", file=path, line=line,
+                             field="mode")
+        if phase.strip() not in FACTORS:
+            raise InputError(f"unknown phase {phase!r}; expected pilot or main", file=path, line=line,
+                             field="phase")
     for column, cast in (("session", int), ("delay_s", float)):
         values = []
         for value, line in zip(out[column], lines):
@@ -228,16 +249,81 @@ def _levels(cfg: StudyConfig, phase: str, design: pd.DataFrame) -> list:
     return order + sorted(x for x in present if x not in order)
 
 
+def _other_phase_hint(frame: pd.DataFrame, cfg: StudyConfig, phase: str, assignments: pd.DataFrame,
+                      given: bool) -> str | None:
+    """One line when the file looks like the other phase's results."""
+    other = "pilot" if phase == "main" else "main"
+    if getattr(cfg, other) is None or not cfg.items(other):
+        return None
+    first = cfg.items(other)[0]
+    if _answer_column(frame, f"s1_{first.id}") is None:
+        return None
+    known = set(assignments.loc[assignments["phase"] == other, "participant_id"])
+    share = frame["Input.participant_id"].str.strip().isin(known).mean() if len(frame) else 0.0
+    if share < 0.5 and known:
+        return None
+    fix = "drop --phase" if given else f"pass --phase {other}"
+    return f"this looks like the {other}'s results (its answer fields, its participants): {fix}"
+
+
+def _design_problems(cfg: StudyConfig, phase: str, design: pd.DataFrame, assignments_file: str | None) -> list[Problem]:
+    """The assignments must be a design of this study YAML: its modes, skills, delays, sessions."""
+    sec = getattr(cfg, phase)
+    src = assignments_file
+    where = f" (study {cfg.name!r}, {cfg.source or 'the study YAML'})"
+    if sec is None:
+        return [Problem(f"the study has no {phase} phase, but the assignments do{where}", src, None, "phase")]
+    problems = []
+    skills = set(sec.skills)
+    design = design.assign(line=design["line"] if "line" in design else 0)
+    for skill, line in zip(design["skill"], design["line"]):
+        if skill not in skills:
+            problems.append(Problem(f"skill {skill!r} is not a {phase} skill of this study ({', '.join(sec.skills)})"
+                                    f"{where}: assignments of another study?", src, int(line) or None, "skill"))
+            break
+    if phase == "main":
+        for mode, line in zip(design["mode"], design["line"]):
+            if mode not in sec.modes:
+                problems.append(Problem(f"mode {mode!r} is not a mode of this study's main phase "
+                                        f"({', '.join(sec.modes)}){where}", src, int(line) or None, "mode"))
+                break
+        expected = len(sec.modes)
+    else:
+        delays = {round(float(d), 9) for d in sec.delays}
+        for delay, line in zip(design["delay_s"], design["line"]):
+            if round(float(delay), 9) not in delays:
+                problems.append(Problem(f"delay {delay:g} s is not a pilot delay of this study "
+                                        f"({', '.join(f'{d:g}' for d in sec.delays)}){where}", src, int(line) or None, "delay_s"))
+                break
+        expected = len(sec.delays)
+    sessions = int(design["session"].max())
+    if sessions != expected:
+        problems.append(Problem(f"the {phase} assignments have {sessions} sessions, this study's {phase} has "
+                                f"{expected}{where}", src, None, "session"))
+    return problems
+
+
 def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd.DataFrame,
                  phase: str | None = None, *, assignments_file: str | None = None) -> Results:
     """Read, validate and map a batch results CSV (see the module docstring)."""
     path = Path(path)
     frame, lines = read_csv_records(path)
+    notes: list[str] = []
     missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
     if missing:
-        raise InputError(f"missing columns {missing}: expected an MTurk batch results CSV "
-                         "as downloaded (HITId, AssignmentId, WorkerId, AssignmentStatus, "
-                         "Input.participant_id, Answer.*)", file=path, line=1)
+        looks = ""
+        if "participant_id" in frame.columns and any(c.startswith("video_url_") for c in frame.columns):
+            looks = " (this looks like a batch *input* file, mturk_batch_<phase>.csv: give the results downloaded after the HITs)"
+        elif "stimulus_id" in frame.columns:
+            looks = " (this looks like assignments.csv or stimuli.csv, not results)"
+        raise InputError(f"missing columns {missing}: expected an MTurk or Turkle batch results CSV "
+                         "as downloaded (HITId, AssignmentId, WorkerId, Input.participant_id, Answer.*)"
+                         + looks, file=path, line=1)
+    if "AssignmentStatus" not in frame.columns:
+        frame["AssignmentStatus"] = "Submitted"
+        notes.append("the results have no AssignmentStatus column (as Turkle's export): every assignment "
+                     "is taken as Submitted")
+    given = phase is not None
     if phase is None:
         phase = _infer_phase(frame, assignments, cfg)
     if phase not in FACTORS:
@@ -245,6 +331,9 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
     design = assignments[assignments["phase"] == phase]
     if design.empty:
         raise InputError(f"no {phase} sessions in the assignments", file=assignments_file)
+    problems: list[Problem] = _design_problems(cfg, phase, design, assignments_file)
+    if problems:
+        raise InputError(problems=problems)
     sessions = int(design["session"].max())
     items = cfg.items(phase)
     answer_of: dict[tuple[int, str], pd.Series] = {}
@@ -256,12 +345,17 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
                 absent.append(f"Answer.s{k}_{item.id}")
             else:
                 answer_of[(k, item.id)] = series
+    screening = cfg.survey.screening_items(phase)
+    absent += [f"Answer.screen_{s.id}" for s in screening if _answer_column(frame, f"screen_{s.id}") is None]
     if absent:
+        hint = _other_phase_hint(frame, cfg, phase, assignments, given)
+        if hint:
+            raise InputError(hint, file=path, line=1)
         shown = ", ".join(absent[:8]) + (f" and {len(absent) - 8} more" if len(absent) > 8 else "")
+        screen = (" and the screening questions" if screening else "")
         raise InputError(f"missing answer columns {shown} (the {phase} survey has {sessions} "
-                         f"sessions with items {[i.id for i in items]})", file=path, line=1)
-
-    problems: list[Problem] = []
+                         f"sessions with items {[i.id for i in items]}{screen}; results of a HIT made "
+                         "from another study YAML?)", file=path, line=1)
 
     def problem(message: str, row: int, field: str) -> None:
         if len(problems) < _MAX_PROBLEMS:
@@ -274,6 +368,15 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
 
     by_participant = {pid: part.set_index("session") for pid, part in design.groupby("participant_id")}
     participants = frame["Input.participant_id"].str.strip()
+    unknown = [pid for pid in participants if pid not in by_participant]
+    if unknown and len(unknown) == len(participants):
+        other = set(assignments.loc[assignments["phase"] != phase, "participant_id"])
+        if all(pid in other for pid in unknown):
+            raise InputError(f"this looks like the other phase's results: none of the {len(unknown)} participants "
+                             f"is a {phase} participant" + ("; drop --phase" if given else ""), file=path)
+        raise InputError(f"none of the {len(unknown)} participant ids (e.g. {unknown[0]!r}) is in the "
+                         f"{phase} assignments" + (f" ({assignments_file})" if assignments_file else "")
+                         + ": results of another study or of another counterbalance run?", file=path)
     for row, pid in enumerate(participants):
         if pid not in by_participant:
             problem(f"participant {pid!r} is not in the {phase} assignments"
@@ -285,6 +388,12 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
             problem(f"participant {pid!r} sees a {FACTORS[phase]} twice in the assignments; the "
                     f"repeated-measures analysis needs each {FACTORS[phase]} once", row,
                     "Input.participant_id")
+
+    status = frame["AssignmentStatus"].str.strip()
+    for row, value in enumerate(status):
+        if value.lower() not in {s.lower() for s in STATUSES}:
+            problem(f"unknown AssignmentStatus {value!r}; expected one of {', '.join(STATUSES)}", row,
+                    "AssignmentStatus")
 
     # Video URLs, where present, must name the assigned stimuli.
     for k in range(1, sessions + 1):
@@ -303,7 +412,7 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
     text_rows = []
     for (k, item_id), series in answer_of.items():
         item = next(i for i in items if i.id == item_id)
-        field = f"Answer.s{k}_{item_id}"
+        field_name = f"Answer.s{k}_{item_id}"
         for row, value in enumerate(series):
             aid = assignment_ids.iat[row]
             if item.kind == "text":
@@ -311,16 +420,35 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
                 continue
             if _empty(value):
                 rating = np.nan
+            elif _LIKERT.fullmatch(value.strip()):
+                rating = float(value.strip())
             else:
-                try:
-                    number = float(value)
-                except ValueError:
-                    number = np.nan
-                if not (np.isfinite(number) and number == int(number) and int(number) in LIKERT_POINTS):
-                    problem(f"expected a whole number from 1 to 7, got {value.strip()!r}", row, field)
-                    continue
-                rating = number
+                problem(f"expected one of the ASCII digits 1 to 7, got {value.strip()!r}", row, field_name)
+                continue
             rating_rows.append((aid, participants.iat[row], k, item_id, rating))
+
+    responses = pd.DataFrame({
+        "line": lines,
+        "AssignmentId": assignment_ids,
+        "WorkerId": frame["WorkerId"].str.strip(),
+        "HITId": frame["HITId"].str.strip(),
+        "participant_id": participants,
+        "AssignmentStatus": status,
+    })
+    for column in ("AcceptTime", "SubmitTime"):
+        stamps = []
+        source = frame[column] if column in frame.columns else pd.Series([""] * len(frame), dtype="str")
+        for row, value in enumerate(source):
+            try:
+                stamps.append(parse_mturk_time(value))
+            except ValueError:
+                raise InputError(f"expected a time such as 'Wed Dec 13 10:15:02 PST 2023', got {value!r}",
+                                 file=path, line=lines[row], field=column) from None
+        responses[column] = pd.to_datetime(pd.Series(stamps, dtype="object"), utc=True)
+    backwards = responses["SubmitTime"] < responses["AcceptTime"]
+    for row in np.flatnonzero(backwards.fillna(False).to_numpy()):
+        problem(f"SubmitTime {frame['SubmitTime'].iat[row].strip()!r} is before AcceptTime "
+                f"{frame['AcceptTime'].iat[row].strip()!r}", int(row), "SubmitTime")
     if problems:
         raise InputError(problems=problems)
 
@@ -334,33 +462,119 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
     texts = pd.DataFrame(text_rows, columns=["AssignmentId", "session", "item", "text"]).astype(
         {"text": "str"})
 
-    responses = pd.DataFrame({
-        "line": lines,
-        "AssignmentId": assignment_ids,
-        "WorkerId": frame["WorkerId"].str.strip(),
-        "HITId": frame["HITId"].str.strip(),
-        "participant_id": participants,
-        "AssignmentStatus": frame["AssignmentStatus"].str.strip(),
-    })
-    for column in ("AcceptTime", "SubmitTime"):
-        stamps = []
-        source = frame[column] if column in frame.columns else pd.Series([""] * len(frame), dtype="str")
-        for row, value in enumerate(source):
-            try:
-                stamps.append(parse_mturk_time(value))
-            except ValueError:
-                raise InputError(f"expected a time such as 'Wed Dec 13 10:15:02 PST 2023', got {value!r}",
-                                 file=path, line=lines[row], field=column) from None
-        responses[column] = pd.to_datetime(pd.Series(stamps, dtype="object"), utc=True)
     work = frame["WorkTimeInSeconds"] if "WorkTimeInSeconds" in frame.columns else pd.Series([""] * len(frame))
     responses["WorkTimeInSeconds"] = pd.to_numeric(work.str.strip(), errors="coerce")
     for name in ("age", "gender"):
         series = _answer_column(frame, name)
         responses[name] = series.str.strip() if series is not None else ""
-    responses["age"] = pd.to_numeric(responses["age"].replace("", np.nan), errors="coerce")
+    for item in screening:
+        responses[f"screen_{item.id}"] = _answer_column(frame, f"screen_{item.id}").str.strip().str.lower()
+    # Ages: ASCII whole numbers within qc.min_age..max_age; others are flagged (not excluded).
+    age_text = responses["age"]
+    age = pd.to_numeric(age_text.where(age_text.str.fullmatch(r"[0-9]{1,3}", na=False), np.nan), errors="coerce")
+    lo, hi = cfg.qc.min_age, cfg.qc.max_age
+    flag = (age_text != "") & ~age.between(lo, hi)
+    responses["age"] = age.where(~flag, np.nan)
+    responses["age_flag"] = flag
+    if flag.any():
+        odd = [f"line {line}: {value!r}" for line, value, f in zip(lines, age_text, flag) if f]
+        notes.append(f"{len(odd)} implausible age{'s' * (len(odd) > 1)} (not a whole number from {lo} to {hi}: "
+                     f"{', '.join(odd[:5])}{' ...' if len(odd) > 5 else ''}) flagged and left out of the mean "
+                     "age; check these responses by hand")
     levels = _levels(cfg, phase, design)
     return Results(phase=phase, factor=FACTORS[phase], levels=levels, sessions=sessions, items=items,
-                   responses=responses, ratings=ratings, texts=texts, file=str(path))
+                   responses=responses, ratings=ratings, texts=texts, file=str(path), notes=notes)
+
+
+_WORKER_ID = re.compile(r"[A-Za-z0-9_.@-]{1,64}")
+
+
+def read_worker_list(path: str | os.PathLike[str]) -> list[str]:
+    """WorkerIds listed in a file: an earlier batch's results CSV (MTurk's or Turkle's, its
+    ``WorkerId`` column), the requester site's worker CSV (``Worker ID``), or plain text with
+    one WorkerId per line (blank lines and ``#`` comments skipped)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InputError(f"cannot read the worker list: {exc.strerror}", file=path) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
+    first = next(csv.reader(io.StringIO(text)), [])
+    column = next((c for c in ("WorkerId", "Worker ID") if c in [h.strip() for h in first]), None)
+    if column is not None:
+        frame, lines = read_csv_records(path)
+        ids = [v.strip() for v in frame[column]]
+        pairs = list(zip(ids, lines))
+    else:
+        pairs = [(line.strip(), n) for n, line in enumerate(text.splitlines(), start=1)
+                 if line.strip() and not line.lstrip().startswith("#")]
+    out = []
+    for worker, line in pairs:
+        if not worker:
+            continue
+        if not _WORKER_ID.fullmatch(worker):
+            raise InputError(f"expected a WorkerId (letters and digits), got {worker!r}; give a results CSV with "
+                             "a WorkerId column or a text file with one WorkerId per line", file=path, line=line)
+        out.append(worker)
+    if not out:
+        raise InputError("no WorkerIds in the file", file=path)
+    return list(dict.fromkeys(out))
+
+
+def qualification_upload(workers: list[str], qualification: str, score: int = 1) -> pd.DataFrame:
+    """The requester site's worker CSV ("Manage > Workers > Upload CSV"): ``Worker ID`` and
+    ``UPDATE-<qualification name>`` = ``score`` for each worker, which assigns the qualification."""
+    return pd.DataFrame({"Worker ID": workers, f"UPDATE-{qualification}": [str(score)] * len(workers)})
+
+
+def read_stimuli_table(path: str | os.PathLike[str]) -> pd.DataFrame:
+    """``stimuli.csv`` as strings (``role``, ``clip``, ``stand_in`` empty where an older file lacks them)."""
+    frame, lines = read_csv_records(path)
+    if "stimulus_id" not in frame.columns:
+        raise InputError("expected a stimulus_id column (stimuli.csv written by `rlfd-study render`)", file=path, line=1)
+    for column in ("role", "clip", "stand_in", "phase", "skill", "mode", "delay_s"):
+        if column not in frame.columns:
+            frame[column] = ""
+    frame["line"] = lines
+    return frame
+
+
+def check_against_stimuli(assignments: pd.DataFrame, stimuli: pd.DataFrame, stimuli_file: str,
+                          assignments_file: str | None) -> None:
+    """Every assigned stimulus is in ``stimuli.csv`` with the same phase, skill, mode and delay
+    (said in one line per kind of mismatch, with the first example's line)."""
+    table = stimuli.drop_duplicates("stimulus_id").set_index("stimulus_id")
+    absent, differ = [], []
+    for row in assignments.drop_duplicates("stimulus_id").itertuples(index=False):
+        if row.stimulus_id not in table.index:
+            absent.append(row)
+            continue
+        st = table.loc[row.stimulus_id]
+        mine = (row.phase, row.skill, row.mode, f"{float(row.delay_s):g}")
+        try:
+            delay = f"{float(st['delay_s']):g}"
+        except ValueError:
+            delay = st["delay_s"]
+        theirs = (st["phase"], st["skill"], st["mode"], delay)
+        if mine != theirs:
+            differ.append((row, mine, theirs))
+    problems = []
+    total = assignments["stimulus_id"].nunique()
+    if absent:
+        first = absent[0]
+        problems.append(Problem(
+            f"{len(absent)} of the {total} assigned stimuli are not in {stimuli_file} (first: {first.stimulus_id!r}): "
+            "the assignments and the rendered stimuli come from different configs (re-run `rlfd-study "
+            "counterbalance`, or render again)", assignments_file, int(first.line), "stimulus_id"))
+    if differ:
+        row, mine, theirs = differ[0]
+        problems.append(Problem(
+            f"{len(differ)} assigned stimuli stand for other conditions in {stimuli_file} (first: "
+            f"{row.stimulus_id!r} is {'/'.join(mine)} here, {'/'.join(theirs)} there): the assignments no longer "
+            "match the stimuli (re-run `rlfd-study counterbalance`)", assignments_file, int(row.line), "stimulus_id"))
+    if problems:
+        raise InputError(problems=problems)
 
 
 # ----------------------------------------------------------------------------- writing

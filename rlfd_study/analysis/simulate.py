@@ -28,7 +28,14 @@ once), recorded in the ``planted`` table with the same names QC reports:
 * ``duplicate_worker``: a worker who already submitted an honest HIT submits another,
   later;
 * ``rejected``: ``AssignmentStatus`` Rejected (the answers look honest);
-* ``manipulation_check``: every cued session rates its check item 1 or 2.
+* ``manipulation_check``: every cued session rates its check item 1 or 2;
+* ``screening``: the answer to one screening question fails its criterion (e.g. "yes, I
+  have taught a robot before").
+
+Simulated data is marked as such, so that it is never mistaken for a real batch: every
+``WorkerId``, ``AssignmentId`` and ``HITId`` starts with ``SIM`` and the
+``RequesterAnnotation`` says ``simulated`` instead of carrying a batch id; ``analyze``
+puts a banner on top of a report made from it.
 
 Each is otherwise a clean response, so it breaks exactly one rule (with
 ``qc.manipulation_checks`` on, honest responses only pass if the check means are well
@@ -53,7 +60,10 @@ from rlfd_study.analysis.results import (
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import StudyConfig, SurveyItem
 
-KINDS = ("straight_lining", "short_reason", "duplicate_worker", "rejected", "manipulation_check")
+KINDS = ("straight_lining", "short_reason", "duplicate_worker", "rejected", "manipulation_check", "screening")
+#: prefix of every simulated WorkerId, AssignmentId and HITId (``analyze`` recognises it)
+SIM_PREFIX = "SIM"
+SIM_ANNOTATION = "simulated by rlfd-study simulate-responses (not an MTurk batch)"
 _EDGES = np.array([-np.inf, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, np.inf])
 _POINTS = np.arange(1, 8, dtype=float)
 _ALNUM = np.array(list(string.ascii_uppercase + string.digits))
@@ -235,15 +245,23 @@ def _ids(rng: np.random.Generator, count: int, length: int, prefix: str = "") ->
     return out
 
 
-def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, sessions: int) -> pd.DataFrame:
-    """The batch input rows (``participant_id, video_url_1..K``) the survey would upload."""
-    base = cfg.output.stimuli_base_url
-    rows = []
-    for pid, part in design.groupby("participant_id", sort=False):
-        by_session = part.set_index("session")["stimulus_id"]
-        rows.append({"participant_id": pid,
-                     **{f"video_url_{k}": f"{base}{by_session[k]}.mp4" for k in range(1, sessions + 1)}})
-    return pd.DataFrame(rows)
+def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, phase: str) -> pd.DataFrame:
+    """The batch input rows the survey would upload, from the one batch builder
+    (``counterbalance.batch_rows``); instructor clips from the plan when configured."""
+    from rlfd_study.study.counterbalance import batch_rows, instructor_ids
+
+    instructor = None
+    if cfg.survey.instructor_first:
+        from rlfd_study.study.plan import plan_study
+
+        try:
+            instructor = instructor_ids(plan_study(cfg, hash_inputs=False))
+        except InputError:  # no catalog to plan with: simulated URLs need no real clip
+            instructor = {}
+        for skill in pd.unique(design["skill"]):
+            instructor.setdefault((phase, str(skill)), f"sim-instructor-{skill}")
+    header, rows = batch_rows(design.to_dict("records"), cfg.output.stimuli_base_url, phase, instructor)
+    return pd.DataFrame(rows, columns=header)
 
 
 def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "main", *,
@@ -272,6 +290,7 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
     items = cfg.items(phase)
     likert = [i for i in items if i.kind == "likert"]
     texts = [i for i in items if i.kind == "text"]
+    screening = cfg.survey.screening_items(phase)
     specs, demo = item_specs(means, phase, items, levels, source)
     rng = np.random.default_rng(np.random.SeedSequence([cfg.seed if seed is None else seed, _PHASE_SALT[phase]]))
     threshold = cfg.qc.manipulation_threshold
@@ -313,6 +332,8 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
         age = int(np.clip(np.rint(rng.normal(demo.get("mean_age", 32.0), demo.get("sd_age", 8.0))), 18, 75))
         out["age"] = str(age)
         out["gender"] = "female" if rng.random() < float(demo.get("female", 0.4)) else "male"
+        for item in screening:
+            out[f"screen_{item.id}"] = item.eligible
         out["participant_id"] = str(pid)  # the form's hidden field is submitted too
         return out
 
@@ -325,11 +346,12 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
         "duplicate_worker": n >= 2,
         "rejected": True,
         "manipulation_check": any(i.check for i in likert),
+        "screening": bool(screening),
     }
     enabled = {
         "straight_lining": cfg.qc.straight_lining, "short_reason": True,
         "duplicate_worker": cfg.qc.duplicate_workers, "rejected": cfg.qc.rejected_assignments,
-        "manipulation_check": cfg.qc.manipulation_checks,
+        "manipulation_check": cfg.qc.manipulation_checks, "screening": cfg.qc.screening,
     }
     chosen = [k for k in KINDS if enabled[k]] if kinds is None else list(kinds)
     unknown = [k for k in chosen if k not in KINDS]
@@ -337,11 +359,10 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
         raise InputError(f"unknown kinds of bad response {unknown}; expected some of {list(KINDS)}")
     plan = [(kind, j) for kind in chosen if applicable[kind] for j in range(bad_per_kind)]
     hosts = rng.choice(n, size=len(plan), replace=len(plan) > n)
-    worker_ids = _ids(rng, n + len(plan), 14, "A")
-    hit_ids = _ids(rng, n, 30, "3")
-    assignment_ids = _ids(rng, n + len(plan), 30, "3")
-    hit_type = _ids(rng, 1, 30, "3")[0]
-    batch_id = int(rng.integers(4_000_000, 5_000_000))
+    worker_ids = _ids(rng, n + len(plan), 14, SIM_PREFIX)
+    hit_ids = _ids(rng, n, 30, SIM_PREFIX)
+    assignment_ids = _ids(rng, n + len(plan), 30, SIM_PREFIX)
+    hit_type = _ids(rng, 1, 30, SIM_PREFIX)[0]
     start = pd.Timestamp("2024-03-04 16:00", tz="UTC")
     duration = np.clip(rng.normal(900, 240, n + len(plan)), 240, 3000).round()
     offsets = np.sort(rng.uniform(0, 6 * 3600, n))
@@ -391,13 +412,17 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
             detail = "low " + ", ".join(changed)
         elif kind == "rejected":
             detail = "rejected by the requester"
+        elif kind == "screening":
+            item = screening[int(rng.integers(len(screening)))]
+            a[f"screen_{item.id}"] = "yes" if item.eligible == "no" else "no"
+            detail = f"screen_{item.id} = {a[f'screen_{item.id}']}"
         records.append({"row": row, "pid": pid, "worker": worker, "aid": assignment_ids[row],
                         "accept": accept, "work": duration[row], "kind": kind, "answers": a})
         planted.append({"AssignmentId": assignment_ids[row], "WorkerId": worker, "participant_id": pid,
                         "kind": kind, "detail": detail})
 
     # Input.* from the batch file (or rebuilt), Answer.* sorted like the download.
-    inputs = batch if batch is not None else _batch_inputs(cfg, design, sessions)
+    inputs = batch if batch is not None else _batch_inputs(cfg, design, phase)
     inputs = inputs.astype("str").set_index("participant_id", drop=False)
     lacking = [p for p in participants if p not in inputs.index]
     if lacking:
@@ -420,7 +445,7 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
             "Description": cfg.survey.background, "Keywords": "robot, video, survey, learning",
             "Reward": reward, "CreationTime": format_mturk_time(created),
             "MaxAssignments": str(int(per_hit[r["pid"]])),
-            "RequesterAnnotation": f"BatchId:{batch_id};", "AssignmentDurationInSeconds": "3600",
+            "RequesterAnnotation": SIM_ANNOTATION, "AssignmentDurationInSeconds": "3600",
             "AutoApprovalDelayInSeconds": "259200",
             "Expiration": format_mturk_time(created + pd.Timedelta(days=7)),
             "NumberOfSimilarHITs": "", "LifetimeInSeconds": "", "AssignmentId": r["aid"],

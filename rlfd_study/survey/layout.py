@@ -1,13 +1,18 @@
 """The MTurk HIT of one study phase, as a layout fragment and as an HTMLQuestion (pure: text in, text out).
 
-The paper's procedure (Sections 4.2-4.3): a background story and demographics, then one
-session per video; a session's questions appear only after its whole video was watched,
-free-text reasons are required, and nothing can be submitted until every answer is there.
+The paper's procedure (Sections 4.2-4.3): a background story, demographics and the
+screening questions (the recruitment criteria), then one session per condition. With
+``survey.instructor_first`` a session plays the instructor-alone clip first ("participants
+watched the human instructor's movements first and then monitored the robot learning
+process"), the robot video opens when it has ended, and the session's questions when the
+robot video has ended; free-text reasons are required, and nothing can be submitted until
+every answer is there. Every ``<video>`` shows its poster (the first frame, hosted beside
+the MP4) until played, so a phone shows the scene rather than a black box.
 The gating lives in ``templates/survey.js``; this module writes the markup around it.
 
 Every config string is HTML-escaped (and ``$`` too, so MTurk never sees a ``${...}`` in
 it); data for the script is JSON with ``<``, ``>``, ``&`` escaped. Only the batch
-variables ``${participant_id}`` and ``${video_url_k}`` are left for MTurk to substitute.
+variables of :func:`batch_variables` are left for MTurk to substitute.
 """
 from __future__ import annotations
 
@@ -96,8 +101,17 @@ def answer_fields(cfg: StudyConfig, phase: str) -> list[str]:
 
 
 def batch_variables(cfg: StudyConfig, phase: str) -> list[str]:
-    """The batch CSV columns the HIT uses: ``participant_id, video_url_1..K``."""
-    return ["participant_id"] + [f"video_url_{k}" for k in range(1, session_count(cfg, phase) + 1)]
+    """The batch CSV columns the HIT uses, in the batch file's order: ``participant_id,
+    video_url_1..K, poster_url_1..K`` and, with ``survey.instructor_first``,
+    ``instructor_url_1..K, instructor_poster_url_1..K`` (see ``counterbalance.batch_rows``)."""
+    from rlfd_study.study.counterbalance import batch_header
+
+    return batch_header(session_count(cfg, phase), cfg.survey.instructor_first)
+
+
+def screening_fields(cfg: StudyConfig, phase: str) -> list[str]:
+    """Answer fields of the phase's screening questions: ``screen_<id>``."""
+    return [f"screen_{s.id}" for s in cfg.survey.screening_items(phase)]
 
 
 def fill_batch_row(text: str, row: dict[str, str]) -> str:
@@ -125,20 +139,50 @@ def _paragraphs(text: str) -> str:
 def _steps(cfg: StudyConfig, phase: str, k_total: int) -> str:
     reasons = [min_chars(cfg, it) for it in cfg.items(phase) if it.kind == "text"]
     steps = []
-    if cfg.survey.demographics:
+    if cfg.survey.demographics or cfg.survey.screening_items(phase):
         steps.append("Tell us a little about yourself.")
-    steps.append(
-        f"Watch {k_total} short video{'s' if k_total != 1 else ''}, one per session, in order. Press play and watch "
-        "each video to the end; you cannot skip ahead the first time, but you may watch it again afterwards."
-    )
-    steps.append("The questions of a session appear when its video has ended. The next session opens when they are answered.")
+    if cfg.survey.instructor_first:
+        steps.append(
+            f"Each of the {k_total} sessions has two short videos: first the coach demonstrates a skill alone, then "
+            "you watch a robot learning it from the coach. Press play and watch each video to the end; you cannot skip "
+            "ahead the first time, but you may watch it again afterwards.")
+        steps.append("The robot's video opens when the coach's video has ended; the questions of a session appear when "
+                     "the robot's video has ended. The next session opens when they are answered.")
+    else:
+        steps.append(
+            f"Watch {k_total} short video{'s' if k_total != 1 else ''}, one per session, in order. Press play and watch "
+            "each video to the end; you cannot skip ahead the first time, but you may watch it again afterwards."
+        )
+        steps.append("The questions of a session appear when its video has ended. The next session opens when they are answered.")
     if reasons:
         steps.append(f"Some questions ask for your reasons: write at least {min(reasons)} characters in your own words.")
     steps.append("Submit becomes available once everything is answered.")
     return "\n".join(f"<li>{esc(s)}</li>" for s in steps)
 
 
-def _demographics() -> str:
+def _screening(cfg: StudyConfig, phase: str) -> str:
+    """Yes/no radios ``screen_<id>``, required like every other answer."""
+    out = []
+    for item in cfg.survey.screening_items(phase):
+        name = f"screen_{item.id}"
+        choices = "\n".join(f'<label><input type="radio" name="{name}" value="{v}"> {label}</label>'
+                            for v, label in (("yes", "Yes"), ("no", "No")))
+        out.append(f"""<fieldset class="rlfd-q rlfd-screen" data-field="{name}">
+<legend>{esc(item.text)}</legend>
+<div class="rlfd-choices">
+{choices}
+</div>
+</fieldset>""")
+    return "\n".join(out)
+
+
+def _demographics(cfg: StudyConfig, phase: str) -> str:
+    screening = _screening(cfg, phase)
+    if not cfg.survey.demographics:
+        return f"""<section class="rlfd-card" id="rlfd-demographics">
+<h2>About you</h2>
+{screening}
+</section>""" if screening else ""
     genders = "\n".join(
         f'<label><input type="radio" name="gender" value="{esc(v)}"> {esc(label)}</label>' for v, label in GENDERS
     )
@@ -154,6 +198,7 @@ def _demographics() -> str:
 {genders}
 </div>
 </fieldset>
+{screening}
 </section>"""
 
 
@@ -181,19 +226,39 @@ def _reason(name: str, number: int, item: SurveyItem, need: int) -> str:
 </div>"""
 
 
+def _video(element_id: str, url_var: str, poster_var: str) -> str:
+    """A ``<video>`` whose source and poster are batch variables (first frame shown until played)."""
+    return (f'<video id="{element_id}" src="${{{url_var}}}" poster="${{{poster_var}}}" controls playsinline '
+            'preload="metadata" controlslist="nodownload noplaybackrate" disablepictureinpicture>'
+            'Your browser cannot play this video (H.264 MP4).</video>')
+
+
 def _session(cfg: StudyConfig, k: int, k_total: int, items: list[SurveyItem]) -> str:
     questions = "\n".join(
         _reason(f"s{k}_{it.id}", i, it, min_chars(cfg, it)) if it.kind == "text" else _likert(f"s{k}_{it.id}", i, it)
         for i, it in enumerate(items, start=1)
     )
     locked = "" if k == 1 else " hidden"
+    first = cfg.survey.instructor_first
+    robot_hidden = " hidden" if first or k > 1 else ""
+    instructor = f"""<div class="rlfd-step" id="rlfd-instructor-step-{k}"{locked}>
+<h3>The coach's demonstration</h3>
+<div class="rlfd-video-wrap" id="rlfd-instructor-wrap-{k}">
+{_video(f"rlfd-instructor-{k}", f"instructor_url_{k}", f"instructor_poster_url_{k}")}
+</div>
+<p class="rlfd-video-status" id="rlfd-instructor-status-{k}">Press play and watch the coach's whole demonstration. The robot's video opens when it ends.</p>
+</div>
+""" if first else ""
+    robot_heading = "<h3>The robot learning from the coach</h3>\n" if first else ""
     return f"""<section class="rlfd-card rlfd-session" id="rlfd-session-{k}" data-session="{k}">
 <h2>Session {k} of {k_total}</h2>
 <p class="rlfd-locked" id="rlfd-locked-{k}"{"" if k > 1 else " hidden"}>This session opens when session {k - 1} is complete.</p>
-<div class="rlfd-video-wrap" id="rlfd-video-wrap-{k}"{locked}>
-<video id="rlfd-video-{k}" src="${{video_url_{k}}}" controls playsinline preload="metadata" controlslist="nodownload noplaybackrate" disablepictureinpicture>Your browser cannot play this video (H.264 MP4).</video>
+{instructor}<div class="rlfd-step" id="rlfd-robot-step-{k}"{robot_hidden}>
+{robot_heading}<div class="rlfd-video-wrap" id="rlfd-video-wrap-{k}">
+{_video(f"rlfd-video-{k}", f"video_url_{k}", f"poster_url_{k}")}
 </div>
-<p class="rlfd-video-status" id="rlfd-video-status-{k}"{locked}>Press play and watch the whole video. The questions appear when it ends.</p>
+<p class="rlfd-video-status" id="rlfd-video-status-{k}">Press play and watch the whole video. The questions appear when it ends.</p>
+</div>
 <fieldset class="rlfd-questions" id="rlfd-questions-{k}" hidden disabled>
 {questions}
 </fieldset>
@@ -209,6 +274,8 @@ def build_fragment(cfg: StudyConfig, phase: str, *, mode: str = "layout") -> str
         "phase": phase,
         "sessions": k_total,
         "demographics": cfg.survey.demographics,
+        "instructorFirst": cfg.survey.instructor_first,
+        "screening": [{"field": f"screen_{s.id}", "text": s.text} for s in cfg.survey.screening_items(phase)],
         "minAge": MIN_AGE,
         "maxAge": MAX_AGE,
         "items": [
@@ -223,7 +290,7 @@ def build_fragment(cfg: StudyConfig, phase: str, *, mode: str = "layout") -> str
         title=esc(cfg.survey.title),
         background=_paragraphs(cfg.survey.background),
         steps=_steps(cfg, phase, k_total),
-        demographics=_demographics() if cfg.survey.demographics else "",
+        demographics=_demographics(cfg, phase),
         sessions="\n".join(_session(cfg, k, k_total, items) for k in range(1, k_total + 1)),
         config=script_json(data),
         script=_template("survey.js"),

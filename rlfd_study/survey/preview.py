@@ -243,13 +243,15 @@ def read_batch(path: Path) -> list[dict[str, str]]:
 
 
 def check_batch_columns(path: Path, expected: list[str]) -> None:
-    """The batch must have exactly the HIT's variables (else the HIT shows empty videos)."""
+    """The batch must have exactly the HIT's variables (else the HIT shows empty videos, and
+    Turkle refuses the batch)."""
     with path.open(newline="", encoding="utf-8-sig") as fh:
         columns = next(csv.reader(fh), [])
-    got = [c for c in columns if c == "participant_id" or c.startswith("video_url_")]
-    if sorted(got) != sorted(expected):
+    if sorted(columns) != sorted(expected):
+        lacking = [c for c in expected if c not in columns]
+        extra = [c for c in columns if c not in expected]
         raise InputError(
-            f"the batch has columns {got} but this phase's HIT uses {expected}; "
+            f"the batch does not match this phase's HIT (missing {lacking or 'none'}, not used {extra or 'none'}); "
             "re-run `rlfd-study counterbalance` after changing the study", file=path, line=1,
         )
 
@@ -266,13 +268,17 @@ def _local_videos(study_out: Path) -> list[Path]:
 
 def preview_row(batch: Path | None, study_out: Path, n_videos: int, row: int = 1,
                 phase: str | None = None) -> tuple[dict[str, str], dict[str, Path], list[str]]:
-    """One batch row with its videos pointed at local files -> (row, {url path: file}, notes).
+    """One batch row with its videos and posters pointed at local files -> (row, {url path: file}, notes).
 
-    A video URL whose file name exists in the study's output dir is served locally; other
+    A video or poster URL whose file name exists in the study's output dir is served locally; other
     URLs stay as they are. Without a batch file the row is made up from local videos.
     """
     notes: list[str] = []
     local = {f.name: f for f in _local_videos(study_out)}
+    for video in list(local.values()):  # posters beside their MP4s (render writes <id>.poster.png)
+        poster = video.with_name(video.name[: -len(".mp4")] + ".poster.png")
+        if poster.exists():
+            local[poster.name] = poster
     files: dict[str, Path] = {}
     if batch is not None and batch.exists():
         rows = read_batch(batch)
@@ -281,14 +287,14 @@ def preview_row(batch: Path | None, study_out: Path, n_videos: int, row: int = 1
         if not 1 <= row <= len(rows):
             raise InputError(f"row {row} is out of range 1..{len(rows)}", field="--row")
         values = dict(rows[row - 1])
-        for k in range(1, n_videos + 1):
-            url = values.get(f"video_url_{k}", "")
+        for column in [c for c in values if c != "participant_id"]:
+            url = values.get(column, "")
             name = unquote(urlsplit(url).path.rsplit("/", 1)[-1])
             if name in local:
                 files[f"/videos/{name}"] = local[name]
-                values[f"video_url_{k}"] = f"/videos/{quote(name)}"
+                values[column] = f"/videos/{quote(name)}"
             else:
-                notes.append(f"video_url_{k} {url!r}: no local file {name!r} in {study_out}; using the URL as is")
+                notes.append(f"{column} {url!r}: no local file {name!r} in {study_out}; using the URL as is")
         return values, files, notes
     videos = list(local.values())
     if phase is not None and (study_out / "stimuli.csv").exists():
@@ -303,8 +309,12 @@ def preview_row(batch: Path | None, study_out: Path, n_videos: int, row: int = 1
     values = {"participant_id": "PREVIEW"}
     for k in range(1, n_videos + 1):
         video = videos[(k - 1) % len(videos)]
+        poster = video.with_name(video.name[: -len(".mp4")] + ".poster.png")
         files[f"/videos/{video.name}"] = video
-        values[f"video_url_{k}"] = f"/videos/{quote(video.name)}"
+        values[f"video_url_{k}"] = values[f"instructor_url_{k}"] = f"/videos/{quote(video.name)}"
+        if poster.exists():
+            files[f"/videos/{poster.name}"] = poster
+        values[f"poster_url_{k}"] = values[f"instructor_poster_url_{k}"] = f"/videos/{quote(poster.name)}"
     notes.append("no batch file: the sessions show local videos in file order (not a counterbalanced row)")
     return values, files, notes
 

@@ -1,4 +1,5 @@
-/* rlfd-study survey gating: questions appear only after the whole video, submit only when complete.
+/* rlfd-study survey gating: per session the coach's clip first (when configured), the robot video when it
+   has ended, the questions when the robot video has ended; submit only when complete.
    Plain ES5 and no external code, so it runs on the requester site and in an HTMLQuestion alike.
    (No template literals: MTurk substitutes every dollar-brace variable in the layout.) */
 (function () {
@@ -10,7 +11,8 @@
   var params = parseQuery(window.location.search);
   var form = root.closest ? root.closest('form') : null;
   if (!form) { form = document.getElementById('mturk_form'); }
-  var ended = {};
+  var ended = {};          /* robot video of session k watched to the end */
+  var endedCoach = {};     /* instructor clip of session k watched to the end */
   var unlocked = {1: true};
   var attempted = false;
   var blockReason = null;
@@ -62,32 +64,48 @@
 
   /* ---- videos: no seeking ahead before the first full viewing ---- */
   function setUpVideo(k) {
-    var v = byId('rlfd-video-' + k);
-    var status = byId('rlfd-video-status-' + k);
+    watchToEnd(byId('rlfd-video-' + k), byId('rlfd-video-status-' + k), ended, k, function () {
+      var q = byId('rlfd-questions-' + k);
+      q.hidden = false;
+      q.disabled = false;
+    }, function () { return !cfg.instructorFirst || endedCoach[k]; },
+    'Thank you for watching. Please answer the questions below (you may watch the video again).');
+    if (cfg.instructorFirst) {
+      watchToEnd(byId('rlfd-instructor-' + k), byId('rlfd-instructor-status-' + k), endedCoach, k, function () {
+        byId('rlfd-robot-step-' + k).hidden = false;
+      }, function () { return !!unlocked[k]; },
+      'Thank you. Now watch the robot learning from the coach below (you may watch the coach again).');
+    }
+  }
+
+  /* ---- one video: `done` runs once when it was watched to the end without jumping ahead ---- */
+  function watchToEnd(v, status, endedMap, k, done, allowed, thanks) {
     var furthest = 0;
+    v.addEventListener('play', function () {
+      if (!endedMap[k] && !allowed()) { v.pause(); v.currentTime = 0; }  /* not its turn yet */
+    });
     v.addEventListener('timeupdate', function () {
-      if (!ended[k] && !v.seeking && v.currentTime > furthest && v.currentTime - furthest < SLACK_S) {
+      if (!endedMap[k] && !allowed()) { return; }
+      if (!endedMap[k] && !v.seeking && v.currentTime > furthest && v.currentTime - furthest < SLACK_S) {
         furthest = v.currentTime;
       }
     });
     v.addEventListener('seeking', function () {
-      if (!ended[k] && v.currentTime > furthest + SEEK_TOL_S) {
+      if (!endedMap[k] && v.currentTime > furthest + SEEK_TOL_S) {
         v.currentTime = furthest;
         status.textContent = 'Please watch the whole video; skipping ahead is possible only after it has ended once.';
       }
     });
     v.addEventListener('ratechange', function () {
-      if (!ended[k] && v.playbackRate > 1) { v.playbackRate = 1; }
+      if (!endedMap[k] && v.playbackRate > 1) { v.playbackRate = 1; }
     });
     v.addEventListener('ended', function () {
-      if (ended[k]) { return; }
+      if (endedMap[k] || !allowed()) { return; }
       if (!(v.duration - furthest <= SLACK_S)) { v.currentTime = furthest; return; }
-      ended[k] = true;
-      status.textContent = 'Thank you for watching. Please answer the questions below (you may watch the video again).';
+      endedMap[k] = true;
+      status.textContent = thanks;
       status.className = 'rlfd-video-status rlfd-done';
-      var q = byId('rlfd-questions-' + k);
-      q.hidden = false;
-      q.disabled = false;
+      done();
       update();
     });
     v.addEventListener('error', function () {
@@ -123,8 +141,16 @@
 
   function sessionMissing(k) {
     var out = [];
+    if (!unlocked[k]) {
+      out.push({field: null, text: 'not started yet (finish session ' + (k - 1) + ' first)'});
+      return out;
+    }
+    if (cfg.instructorFirst && !endedCoach[k]) {
+      out.push({field: null, text: "watch the coach's video to the end, then the robot's video"});
+      return out;
+    }
     if (!ended[k]) {
-      out.push({field: null, text: unlocked[k] ? 'watch the video to the end' : 'not started yet (finish session ' + (k - 1) + ' first)'});
+      out.push({field: null, text: cfg.instructorFirst ? "watch the robot's video to the end" : 'watch the video to the end'});
       return out;
     }
     cfg.items.forEach(function (item, i) {
@@ -144,6 +170,9 @@
       }
       if (!fieldValue('gender')) { out.push({field: 'gender', where: 'About you', text: 'your gender'}); }
     }
+    (cfg.screening || []).forEach(function (s) {
+      if (!fieldValue(s.field)) { out.push({field: s.field, where: 'About you', text: 'yes or no: \u201c' + short(s.text) + '\u201d'}); }
+    });
     for (var k = 1; k <= cfg.sessions; k++) {
       sessionMissing(k).forEach(function (m) { m.where = 'Session ' + k; out.push(m); });
     }
@@ -178,8 +207,7 @@
       if (!unlocked[k] && ended[k - 1] && sessionMissing(k - 1).length === 0) {
         unlocked[k] = true;
         byId('rlfd-locked-' + k).hidden = true;
-        byId('rlfd-video-wrap-' + k).hidden = false;
-        byId('rlfd-video-status-' + k).hidden = false;
+        byId(cfg.instructorFirst ? 'rlfd-instructor-step-' + k : 'rlfd-robot-step-' + k).hidden = false;
       }
     }
     var m = missing();

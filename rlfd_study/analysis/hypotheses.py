@@ -1,0 +1,147 @@
+"""The paper's hypotheses (Section 4.3.1) and their verdicts on the analysed data (pure).
+
+Each hypothesis is a set of directed contrasts between modes on one measure, in the
+paper's words. It is decided the way the paper decides it: the one-way repeated-measures
+ANOVA of the measure must be significant (Greenhouse-Geisser corrected where Mauchly's
+test rejects sphericity), and each contrast must go the predicted way with a significant
+Bonferroni-corrected paired t test (two-sided, over all pairs of modes, as
+``posthoc.csv``). All contrasts hold: *supported*; some: *partially supported*; none (or
+the ANOVA is not significant): *not supported*. The paper's own verdict is listed beside
+it (``paper``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+ALPHA = 0.05
+COLUMNS = ["hypothesis", "statement", "measure", "contrasts", "anova", "anova_p", "correction",
+           "contrast_results", "deciding_p", "verdict", "paper"]
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    id: str
+    statement: str  # the paper's words
+    measure: str  # survey item id
+    contrasts: tuple[tuple[str, str], ...]  # (higher, lower) modes
+    paper: str  # the paper's verdict
+
+
+_CUED_OVER_N = (("A", "N"), ("I", "N"), ("AI", "N"))
+_AI_OVER_ALL = (("AI", "N"), ("AI", "A"), ("AI", "I"))
+
+#: H1a-H1f, H2a-H2f, H3a-H3b of Section 4.3.1 (verdicts from Section 4.3.3).
+PAPER_HYPOTHESES: tuple[Hypothesis, ...] = (
+    Hypothesis("H1a", "Regardless of actual cues taken, robots that communicate engagement are perceived to be "
+               "significantly more engaged in learning than those in the N-mode.", "engagement", _CUED_OVER_N,
+               "accepted"),
+    Hypothesis("H1b", "Regardless of actual cues taken, robots that communicate engagement, their learning behavior "
+               "is significantly more socially acceptable than those in the N-mode.", "acceptability", _CUED_OVER_N,
+               "accepted"),
+    Hypothesis("H1c", "Imitation cue will receive a significantly higher engagement rating than attention cue.",
+               "engagement", (("I", "A"),), "rejected"),
+    Hypothesis("H1d", "Combined cues will be rated significantly the most (engagement).", "engagement",
+               _AI_OVER_ALL, "accepted"),
+    Hypothesis("H1e", "Imitation cue will be rated significantly more acceptable than attention cue.",
+               "acceptability", (("I", "A"),), "rejected"),
+    Hypothesis("H1f", "Combined cues will be rated significantly the most (acceptability).", "acceptability",
+               _AI_OVER_ALL, "accepted"),
+    Hypothesis("H2a", "Regardless of the cues, communicating engagement will significantly influence humans' "
+               "estimation of the robot learning capability than no communication.", "capability", _CUED_OVER_N,
+               "accepted"),
+    Hypothesis("H2b", "Regardless of the cues, communicating engagement will significantly raise the humans' "
+               "expectations towards the learning outcomes than no communication.", "expectation", _CUED_OVER_N,
+               "accepted"),
+    Hypothesis("H2c", "Imitation cues will lead to a significantly higher estimation of the robot's capabilities "
+               "than attention cues.", "capability", (("I", "A"),), "accepted"),
+    Hypothesis("H2d", "Combined cues have the most significant influence than others (estimation of the robot's "
+               "capabilities).", "capability", _AI_OVER_ALL, "accepted"),
+    Hypothesis("H2e", "Imitation cues will result in a significantly higher expectation towards the learning "
+               "outcome than attention cues.", "expectation", (("I", "A"),), "accepted"),
+    Hypothesis("H2f", "Combined cues have significantly the highest expectation than others.", "expectation",
+               _AI_OVER_ALL, "accepted"),
+    Hypothesis("H3a", "Demonstrations for robots with attention cues, imitation cues and the hybrid cues will be "
+               "rated as significantly more appropriate (in terms of the expected robot capabilities) than that "
+               "without engagement cues even if they are actually the same.", "appropriateness", _CUED_OVER_N,
+               "rejected"),
+    Hypothesis("H3b", "Demonstrations for robots with imitation cues and the hybrid cues will have a significantly "
+               "higher rating in appropriateness than that with attention cues.", "appropriateness",
+               (("I", "A"), ("AI", "A")), "partially accepted"),
+)
+
+
+def _fmt_p(p: float) -> str:
+    from rlfd_study.analysis.report import fmt_p
+
+    return fmt_p(p)
+
+
+def decision_p(row: pd.Series) -> tuple[float, str]:
+    """The ANOVA p value a decision uses, and the correction applied (``""`` if none)."""
+    from rlfd_study.analysis.report import sphericity_violated
+
+    if sphericity_violated(row):
+        return float(row["p_gg"]), "Greenhouse-Geisser"
+    return float(row["p"]), ""
+
+
+def verdicts(anova: pd.DataFrame, post: pd.DataFrame, desc: pd.DataFrame, phase: str, levels: list,
+             hypotheses: tuple[Hypothesis, ...] = PAPER_HYPOTHESES) -> pd.DataFrame:
+    """One row per hypothesis (:data:`COLUMNS`). A hypothesis whose measure or modes the
+    study lacks gets the verdict ``not tested`` with the reason."""
+    from rlfd_study.analysis.report import fmt_decision
+
+    rows = []
+    for h in hypotheses:
+        base = {"hypothesis": h.id, "statement": h.statement, "measure": h.measure,
+                "contrasts": "; ".join(f"{a} > {b}" for a, b in h.contrasts), "paper": h.paper}
+        arow = anova[anova["measure"] == h.measure] if phase == "main" else anova.iloc[0:0]
+        lacking = sorted({m for pair in h.contrasts for m in pair if m not in levels})
+        if arow.empty or lacking:
+            why = (f"modes {lacking} not in the study" if lacking else f"measure {h.measure!r} not in the survey")
+            rows.append({**base, "anova": "", "anova_p": np.nan, "correction": "", "contrast_results": why,
+                         "deciding_p": np.nan, "verdict": "not tested"})
+            continue
+        arow = arow.iloc[0]
+        p_anova, correction = decision_p(arow)
+        d = post[post["measure"] == h.measure]
+        held, parts, ps = 0, [], []
+        for hi, lo in h.contrasts:
+            pair = d[((d["mode_a"] == hi) & (d["mode_b"] == lo)) | ((d["mode_a"] == lo) & (d["mode_b"] == hi))]
+            r = pair.iloc[0]
+            sign = 1.0 if r["mode_a"] == hi else -1.0
+            diff, t = sign * float(r["mean_diff"]), sign * float(r["t"])
+            ok = diff > 0 and float(r["p_bonf"]) < ALPHA
+            held += ok
+            ps.append(float(r["p_bonf"]))
+            parts.append(f"{hi} > {lo}: diff {diff:+.2f}, t({r['df']:.0f}) = {t:.2f}, Bonferroni "
+                         f"{_fmt_p(float(r['p_bonf']))} ({'holds' if ok else 'does not hold'})")
+        if p_anova >= ALPHA:
+            verdict = "not supported"
+            parts.insert(0, "the ANOVA is not significant")
+        elif held == len(h.contrasts):
+            verdict = "supported"
+        elif held:
+            verdict = "partially supported"
+        else:
+            verdict = "not supported"
+        rows.append({**base, "anova": fmt_decision(arow), "anova_p": p_anova, "correction": correction,
+                     "contrast_results": "; ".join(parts), "deciding_p": max(ps + [p_anova]),
+                     "verdict": verdict})
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def summary(table: pd.DataFrame) -> dict[str, str]:
+    """H1, H2, H3 overall: supported when every part is, partially when some are."""
+    out = {}
+    for group in ("H1", "H2", "H3"):
+        part = table[table["hypothesis"].str.startswith(group) & (table["verdict"] != "not tested")]
+        if part.empty:
+            continue
+        full = (part["verdict"] == "supported").all()
+        some = part["verdict"].isin(["supported", "partially supported"]).any()
+        out[group] = "supported" if full else "partially supported" if some else "not supported"
+    return out
