@@ -85,11 +85,15 @@ def test_bvh_hand_computed_positions_channel_order():
     assert m.fps == 2.0 and m.duration == 1.0
 
 
-def test_bvh_scale_inference():
+def test_bvh_scale_inference_refuses_a_figure_of_no_known_unit():
+    # tiny.bvh is 10 units tall with no recognised naming: no unit makes that an adult
     data = parse_bvh((FIX / "tiny.bvh").read_text(), "tiny.bvh")
-    assert infer_scale(data, "tiny.bvh") == CMU_UNIT_M  # rest height 10 units: CMU-like
+    with pytest.raises(InputError, match="--scale") as info:
+        infer_scale(data, "tiny.bvh")
+    assert "standing height over the first frames 10" in str(info.value)
     with pytest.raises(InputError, match="scale"):
         read_bvh(FIX / "tiny.bvh", scale="furlong")
+    assert read_bvh(FIX / "tiny.bvh", scale="inch").notes.scale_m == 0.0254
 
 
 # -- the real CMU clips -----------------------------------------------------------------
@@ -200,17 +204,6 @@ def test_bvh_3dsmax_names_map_to_cmu_bones(cmu_dir):
     assert sk.canonical_points["head"] == node["Head_end"]
     # the humerus in the BVH is as long as in an ASF of a similar adult (0.25-0.35 m)
     assert 0.22 < np.linalg.norm(sk.offsets[node["LeftElbow"]]) < 0.35
-
-
-def test_motionbuilder_names_and_tpose_drop(tmp_path):
-    text = (FIX / "tiny.bvh").read_text().replace("JOINT A", "JOINT LeftArm").replace("ROOT Hips", "ROOT Hips")
-    f = tmp_path / "mb.bvh"
-    f.write_text(text)
-    m = read_bvh(f, scale="cm")
-    assert namelib.convention(m.skeleton.names) == "motionbuilder"
-    assert m.n_frames == 1  # the first (T-pose) frame was dropped
-    assert read_bvh(f, scale="cm", drop_tpose=False).n_frames == 2
-    assert m.skeleton.bone_nodes["lhumerus"] == 1 and m.skeleton.canonical_points["lhumerus"] == 2
 
 
 def test_amc_parse_and_fk_are_vectorised(cmu_dir):

@@ -201,14 +201,20 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
 def check_skeleton(entries: list[Correspondence], motion: Motion, style: str = "anatomical", file: str | None = None) -> None:
     """Every bone the correspondence reads exists in this motion's skeleton."""
     bones = motion.skeleton.bone_nodes
+    missing: dict[str, int] = {}  # every bone without a counterpart, at its first entry's line
     for e in entries:
         for name in (e.human, e.parent) + ((e.hinge[0],) if e.hinge else ()):
             if name == ROOT_HEADING:
                 continue
             name = mirror_bone(name) if style == "mirror" else name
             if name not in bones or name not in motion.skeleton.canonical_points:
-                raise InputError(f"the motion's skeleton has no bone {name!r} (known: {', '.join(sorted(bones))})",
-                                 file=file or str(DEFAULT_CORRESPONDENCE), line=e.line, field="human")
+                missing.setdefault(name, e.line)
+    if missing:
+        naming = motion.notes.naming if motion.notes is not None else "?"
+        raise InputError(f"the motion's skeleton ({motion.source or 'clip'}, naming {naming}) has no joint for "
+                         f"{', '.join(missing)}, which the correspondence needs (mapped: {', '.join(sorted(bones))}); "
+                         "see `rlfd-study mocap info` for how its joints were mapped",
+                         file=file or str(DEFAULT_CORRESPONDENCE), line=next(iter(missing.values())), field="human")
 
 
 # -- human side ---------------------------------------------------------------------------

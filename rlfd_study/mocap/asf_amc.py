@@ -25,7 +25,7 @@ from scipy.spatial.transform import Rotation
 
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.tokens import parse_number
-from rlfd_study.mocap.motion import Motion, Skeleton, to_world_frame
+from rlfd_study.mocap.motion import Motion, ReadNotes, Skeleton, to_world_frame
 
 CMU_FPS = 120.0
 _ROT_DOFS = ("rx", "ry", "rz")
@@ -307,7 +307,18 @@ def to_motion(asf: AsfSkeleton, root_values: np.ndarray, dof_values: dict[str, n
         bone_nodes={"root": 0, **{n: j for j, n in enumerate(names) if n in asf.bones}},
         end_sites=frozenset(ends),
     )
-    return Motion(skeleton, fps, root_w, rot_w, source=source)
+    motion = Motion(skeleton, fps, root_w, rot_w, source=source)
+    p0 = motion.clip_frames(0, 1).forward_kinematics()[0][0]
+    notes = ReadNotes(
+        naming="cmu", unit=f"ASF length {asf.length_unit:g}", scale_m=asf.scale,
+        unit_reason=f"the ASF says ':units length {asf.length_unit:g}' (inches x {asf.length_unit:g})",
+        up="y", forward="+z", axes_reason="Acclaim/CMU convention: y up, the subject faces +z",
+        rest="file", rest_reason="the ASF rest pose (every AMC value 0)", first_frame="kept (AMC files have no rest frame)",
+        height_m=float(np.ptp(p0[:, 2])),
+    )
+    from dataclasses import replace
+
+    return replace(motion, notes=notes)
 
 
 def rest_motion(asf: AsfSkeleton, fps: float = CMU_FPS) -> Motion:

@@ -4,14 +4,37 @@ Semantics (Biovision; HUMAN_SKELETON_NOTES.md section 4): a joint's rotation cha
 are degrees composed **in the listed order** (``Zrotation Xrotation Yrotation`` ->
 ``Rz @ Rx @ Ry``, scipy intrinsic ``from_euler("ZXY", ...)``); position channels
 **replace** the joint's OFFSET for that frame (for the root they are its position).
-An ``End Site`` becomes the node ``<Joint>_end``.
+An ``End Site`` becomes the node ``<Joint>_end``. Joint names may contain spaces (3ds Max
+Biped: ``Bip01 L Thigh``); any line ending (LF, CRLF, CR, mixed) and tabs are fine.
 
-Units: BVH has none. ``scale`` (meters per file unit, or a unit name from
-:data:`UNITS`) is inferred when not given, from the rest-pose height: 0.5-3 -> meters,
-10-60 -> CMU ASF units (the cgspeed CMU conversions, x 0.056444), 60-300 -> cm,
-300-3000 -> mm; anything else asks for ``scale``. Axes: Y up (``y_up=False`` for Z-up
-files). The MotionBuilder-friendly CMU release starts with a T-pose frame:
-``drop_tpose=None`` drops it for files with that naming, True/False forces it.
+BVH files do not say their unit, up axis, rest pose or naming; the reader decides each by
+one rule and records it in ``Motion.notes`` (``rlfd-study mocap info`` prints it):
+
+* **Naming**: :mod:`rlfd_study.mocap.names` (CMU, cgspeed 3dsMax/MotionBuilder/Daz,
+  HumanIK/LaFAN1, Mixamo with any ``mixamorig*:`` prefix, Biped/Truebones,
+  Bandai-Namco, Blender, MakeHuman, Unreal); the file's own names are kept as they are.
+* **Up axis** (y or z; ``up=`` overrides): the axis along which the head is above the
+  pelvis and the feet below it, in the rest pose (all rotations zero) when that is a
+  standing figure, else in the first frame (head above the pelvis). Without a recognised
+  head and feet: the axis of the larger rest-pose extent (said so). **Forward**: the axis
+  the standing rest pose faces (left hip to right hip, crossed with up), snapped to a file
+  axis; it becomes +x.
+* **Rest pose**: the all-zero pose when it is a standing figure (every CMU-style file,
+  Mixamo, Blender); otherwise (exporters that put OFFSETs along each bone's own axis,
+  e.g. LaFAN1, 3ds Max Biped) the frames are re-expressed so the first frame is the rest
+  pose (:func:`~rlfd_study.mocap.motion.rebase_rest`), and the figure is turned to face
+  +x from its hips. Joint positions are the file's either way.
+* **Unit** (``scale=`` overrides: meters per file unit or a name in :data:`UNITS`): the
+  stature measured three ways, in this order: the head-to-ankle length along the bones
+  (needs a recognised naming; pose-independent), the standing height over the first
+  frames, the rest-pose height. The first that is an adult's 1.2-2.1 m in exactly one of
+  m, dm, CMU units (x 0.056444), inch, cm, mm decides (the ranges do not overlap); none:
+  an error naming ``--scale``.
+* **First frame**: dropped only when it really is a rest pose (standing rest pose, every
+  joint within 30 degrees of it) far from the motion that follows (the jump to frame 2 is
+  at least 10 degrees at some joint and 4 times the largest frame-to-frame change over the
+  next 30 frames): the cgspeed MotionBuilder-friendly T-pose. ``drop_tpose=True/False``
+  forces it.
 """
 from __future__ import annotations
 
@@ -25,10 +48,16 @@ from scipy.spatial.transform import Rotation
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.tokens import parse_number
 from rlfd_study.mocap import names as namelib
-from rlfd_study.mocap.motion import CMU_UNIT_M, Y_UP_TO_Z_UP, Motion, Skeleton, to_world_frame
+from rlfd_study.mocap.motion import (CMU_UNIT_M, Motion, ReadNotes, Skeleton, face_plus_x, rebase_rest,
+                                     to_world_frame)
 
 #: Unit names accepted for ``scale`` (meters per file unit).
-UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "cmu": CMU_UNIT_M}
+UNITS: dict[str, float] = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": 0.0254, "cmu": CMU_UNIT_M}
+_UNIT_ALIASES = {"meter": "m", "metre": "m", "decimeter": "dm", "decimetre": "dm", "centimeter": "cm",
+                 "centimetre": "cm", "millimeter": "mm", "millimetre": "mm", "inch": "in", "inches": "in"}
+#: Adult stature (m) every unit decision aims at; the unit ranges it implies do not overlap.
+ADULT_M = (1.2, 2.1)
+_TPOSE_NEAR_DEG, _TPOSE_JUMP_DEG, _TPOSE_RATIO = 30.0, 10.0, 4.0
 
 _CHANNELS = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"}
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
@@ -107,7 +136,7 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
             if tok == "}":
                 return
             if tok == "JOINT":
-                child, cln = take()
+                child, cln = take_name()
                 read_node(child, index, cln)
             elif tok == "End":
                 take("Site")
@@ -124,9 +153,18 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
             else:
                 raise InputError(f"expected JOINT, End Site or '}}', got {tok!r}", file=path, line=ln)
 
+    def take_name() -> tuple[str, int]:
+        """A joint name: the rest of its line (names may contain spaces)."""
+        nonlocal pos
+        name, ln = take()
+        while pos < len(toks) and toks[pos][1] == ln and toks[pos][0] not in "{}":
+            name += " " + toks[pos][0]
+            pos += 1
+        return name, ln
+
     take("HIERARCHY")
     take("ROOT")
-    root, ln = take()
+    root, ln = take_name()
     read_node(root, -1, ln)
     if pos < len(toks):
         tok, ln = toks[pos]
@@ -226,56 +264,228 @@ def _local_transforms(data: BvhData, path: str) -> tuple[np.ndarray, np.ndarray,
     return rot, root, trans
 
 
-def _rest_height(offsets: np.ndarray, parents: list[int], y_up: bool) -> float:
-    pos = np.zeros_like(offsets)
-    for j, p in enumerate(parents):
-        if p >= 0:
-            pos[j] = pos[p] + offsets[j]
-    up = pos[:, 1 if y_up else 2]
-    return float(up.max() - up.min())
+@dataclass(frozen=True)
+class _Figure:
+    """What the decisions read off a file: naming and first-frames geometry (file units, axes)."""
+
+    names: namelib.NameMap
+    rest: np.ndarray  # (J, 3) positions in the all-zero pose
+    posed: np.ndarray  # (K, J, 3) positions over the first K frames
+    offsets: np.ndarray  # (J, 3) offsets of the first frame (position channels applied)
 
 
-def infer_scale(data: BvhData, path: str, y_up: bool = True) -> float:
-    """Meters per file unit, from the rest-pose height (see the module docstring)."""
-    h = _rest_height(data.offsets, data.parents, y_up)
-    for lo, hi, scale in ((0.5, 3.0, 1.0), (10.0, 60.0, CMU_UNIT_M), (60.0, 300.0, 0.01), (300.0, 3000.0, 0.001)):
-        if lo <= h < hi:
-            return scale
+def _fk(parents: list[int], offsets: np.ndarray, rot: np.ndarray, root: np.ndarray,
+        trans: np.ndarray | None) -> np.ndarray:
+    sk = Skeleton(names=tuple(str(j) for j in range(len(parents))), parents=np.asarray(parents),
+                  offsets=offsets, points={})
+    return Motion(sk, 1.0, root, rot, translations=trans).forward_kinematics()[0]
+
+
+def _figure(data: BvhData, rot: np.ndarray, root: np.ndarray, trans: np.ndarray | None) -> _Figure:
+    k = min(data.values.shape[0], 10)
+    tr = None if trans is None or trans.ndim == 2 else trans[:k]
+    offsets = data.offsets if trans is None else (trans if trans.ndim == 2 else trans[0])
+    nm = namelib.map_names(data.names, data.parents, data.end_sites, offsets)
+    n = len(data.names)
+    ident = np.zeros((1, n, 4))
+    ident[..., 3] = 1.0
+    rest = _fk(data.parents, offsets, ident, np.zeros((1, 3)), None)[0]
+    posed = _fk(data.parents, offsets, rot[:k], root[:k], tr)
+    return _Figure(nm, rest, posed, offsets)
+
+
+def _landmarks(fig: _Figure) -> tuple[int | None, int | None, list[int]]:
+    """Pelvis, head top and feet (ankles, toe ends) nodes, where the naming knows them."""
+    nm = fig.names
+    pelvis = nm.bone_nodes.get("root") if nm.scheme != "unknown" else None
+    head = nm.canonical_points.get("head") if "head" in nm.bone_nodes else None
+    feet = [nm.canonical_points[b] for b in ("ltibia", "rtibia", "ltoes", "rtoes") if b in nm.bone_nodes]
+    return pelvis, head, sorted(set(feet))
+
+
+def _path_length(parents: list[int], offsets: np.ndarray, a: int, b: int) -> float:
+    """Length along the bones between nodes ``a`` and ``b``."""
+    def up(j: int) -> list[int]:
+        out = []
+        while j >= 0:
+            out.append(j)
+            j = parents[j]
+        return out
+
+    pa, pb = up(a), up(b)
+    common = next(j for j in pa if j in set(pb))
+    seg = [j for j in pa[: pa.index(common)]] + [j for j in pb[: pb.index(common)]]
+    return float(sum(np.linalg.norm(offsets[j]) for j in seg))
+
+
+def _stature_chain(data: BvhData, fig: _Figure) -> float | None:
+    nm = fig.names
+    head = nm.canonical_points.get("head") if "head" in nm.bone_nodes else None
+    ankles = [nm.canonical_points[b] for b in ("ltibia", "rtibia") if b in nm.bone_nodes]
+    if head is None or not ankles:
+        return None
+    return float(np.mean([_path_length(data.parents, fig.offsets, head, a) for a in ankles]))
+
+
+_AXES = {"y": 1, "z": 2}
+
+
+def _standing(p: np.ndarray, axis: int, pelvis: int, head: int, feet: list[int], size: float,
+              need_feet: bool) -> float:
+    """How far the head is above the pelvis along ``axis`` (fraction of ``size``), 0 when
+    the figure does not stand along it."""
+    h = (p[head, axis] - p[pelvis, axis]) / size
+    f = (min(p[j, axis] for j in feet) - p[pelvis, axis]) / size if feet else -1.0
+    return h if h > 0.2 and (f < -0.2 or not need_feet) else 0.0
+
+
+def decide_axes(data: BvhData, fig: _Figure, up: str | None, path: str) -> tuple[np.ndarray, dict]:
+    """World-from-file rotation and how it was decided (module docstring: Up axis)."""
+    if up is not None and up not in _AXES:
+        raise InputError(f"expected up axis y or z, got {up!r}", field="--up")
+    pelvis, head, feet = _landmarks(fig)
+    chain = _stature_chain(data, fig)
+    named = pelvis is not None and head is not None
+    size = chain if chain and chain > 0 else float(np.ptp(fig.rest, axis=0).max() or 1.0)
+    rest_standing = False
+    how = ""
+    if named:
+        cand = [up] if up else ["y", "z"]
+        score = {a: _standing(fig.rest, _AXES[a], pelvis, head, feet, size, True) for a in cand}
+        best = max(score, key=score.get)
+        if score[best] > 0:
+            rest_standing = True
+            axis = best
+            how = f"rest pose stands along {axis}: head {score[best]:.2f} x stature above the pelvis, feet below"
+        else:
+            score = {a: _standing(fig.posed[0], _AXES[a], pelvis, head, feet, size, False) for a in cand}
+            best = max(score, key=score.get)
+            axis = best
+            if score[best] > 0:
+                how = f"first frame: head {score[best]:.2f} x stature above the pelvis along {axis}"
+            else:
+                ext = {a: float(np.ptp(fig.posed[0][:, _AXES[a]])) for a in cand}
+                axis = max(ext, key=ext.get)
+                how = f"GUESSED: the head is above the pelvis along neither axis; took {axis}, the larger first-frame extent"
+    else:
+        ext = {a: float(np.ptp(fig.rest[:, _AXES[a]])) for a in (["y", "z"] if not up else [up])}
+        axis = max(ext, key=ext.get)
+        how = f"GUESSED (no head/pelvis recognised): {axis}, the larger rest-pose extent"
+    if up:
+        how = f"--up {up} given" + (f"; {how}" if how else "")
+    u = np.eye(3)[_AXES[axis]]
+    fwd = None
+    fwd_how = ""
+    if rest_standing:
+        left = _left_vector(fig.rest, fig.names)
+        if left is not None:
+            f = np.cross(left, u)
+            f -= u * (f @ u)
+            if np.linalg.norm(f) > 1e-9:
+                k = int(np.argmax(np.abs(f)))
+                fwd = np.eye(3)[k] * np.sign(f[k])
+                fwd_how = "the rest pose faces it (left-right hips x up)"
+    if fwd is None:
+        fwd = np.array([0.0, 0.0, 1.0]) if axis == "y" else np.array([0.0, -1.0, 0.0])
+        fwd_how = "default for this up axis" if rest_standing or not named else "set from the first frame's hips"
+    axes = np.stack([fwd, np.cross(u, fwd), u])
+    name = "xyz"[int(np.argmax(np.abs(fwd)))]
+    info = {"up": axis, "forward": ("+" if fwd.sum() > 0 else "-") + name,
+            "axes_reason": f"up {axis}: {how}; forward {('+' if fwd.sum() > 0 else '-') + name}: {fwd_how}",
+            "rest_standing": rest_standing, "named": named}
+    return axes, info
+
+
+def _left_vector(p: np.ndarray, nm: namelib.NameMap) -> np.ndarray | None:
+    """Subject's right-to-left vector from the hips (else the shoulders)."""
+    for pair in (("lfemur", "rfemur"), ("lhumerus", "rhumerus"), ("lclavicle", "rclavicle")):
+        if all(b in nm.bone_nodes for b in pair):
+            v = p[nm.bone_nodes[pair[0]]] - p[nm.bone_nodes[pair[1]]]
+            if np.linalg.norm(v) > 1e-9:
+                return v
+    return None
+
+
+def decide_scale(scale: float | str | None, data: BvhData, fig: _Figure, up_axis: int,
+                 rest_standing: bool, path: str) -> tuple[float, str, str]:
+    """Meters per file unit, its name and why (module docstring: Unit)."""
+    if scale is not None:
+        s = resolve_scale(scale, data, path)
+        name = next((k for k, v in UNITS.items() if v == s), f"{s:g} m per unit")
+        return s, name, f"--scale {scale} given"
+    measures = []
+    chain = _stature_chain(data, fig)
+    if chain:
+        measures.append(("head-to-ankle length along the bones", chain))
+    posed = float(np.max(np.ptp(fig.posed[..., up_axis], axis=1)))
+    measures.append(("standing height over the first frames", posed))
+    if rest_standing:
+        measures.append(("rest-pose height", float(np.ptp(fig.rest[:, up_axis]))))
+    lo, hi = ADULT_M
+    for what, value in measures:
+        fits = [u for u, s in UNITS.items() if lo <= value * s <= hi]
+        if len(fits) == 1:
+            u = fits[0]
+            return UNITS[u], u, f"{what} {value:.4g} file units = {value * UNITS[u]:.2f} m in {u}"
+    seen = "; ".join(f"{w} {v:.4g}" for w, v in measures)
     raise InputError(
-        f"cannot tell the length unit from the rest-pose height {h:.4g}; pass scale= (meters per "
-        f"file unit, or one of {', '.join(UNITS)})", file=path, line=1,
+        f"cannot tell the length unit: {seen} (file units); none is an adult's {lo}-{hi} m in "
+        f"{', '.join(UNITS)}; pass --scale (meters per file unit, or one of {', '.join(UNITS)})",
+        file=path, line=1,
     )
 
 
-def resolve_scale(scale: float | str | None, data: BvhData, path: str, y_up: bool = True) -> float:
+def infer_scale(data: BvhData, path: str, up: str | None = None) -> float:
+    """Meters per file unit (see the module docstring)."""
+    rot, root, trans = _local_transforms(data, path)
+    fig = _figure(data, rot, root, trans)
+    _, info = decide_axes(data, fig, up, path)
+    return decide_scale(None, data, fig, _AXES[info["up"]], info["rest_standing"], path)[0]
+
+
+def resolve_scale(scale: float | str | None, data: BvhData, path: str, up: str | None = None) -> float:
     if scale is None:
-        return infer_scale(data, path, y_up)
+        return infer_scale(data, path, up)
     if isinstance(scale, str):
-        if scale not in UNITS:
-            raise InputError(f"unknown unit {scale!r}; expected a number or one of {', '.join(UNITS)}", field="scale")
-        return UNITS[scale]
+        key = _UNIT_ALIASES.get(scale.strip().lower(), scale.strip().lower())
+        if key not in UNITS:
+            raise InputError(f"unknown unit {scale!r}; expected a number of meters per file unit or one of "
+                             f"{', '.join(UNITS)}", field="--scale")
+        return UNITS[key]
     if not np.isfinite(scale) or scale <= 0:
-        raise InputError(f"scale must be a positive number of meters per file unit, got {scale}", field="scale")
+        raise InputError(f"scale must be a positive number of meters per file unit, got {scale}", field="--scale")
     return float(scale)
 
 
-def bvh_name_maps(names: list[str], parents: list[int], end_sites: set[int]) -> tuple[dict[str, int], dict[str, int]]:
-    """``canonical_points`` and ``bone_nodes`` of a BVH tree (see motion.py).
+def _angles_deg(q: np.ndarray) -> np.ndarray:
+    """Rotation angle (degrees) of quaternions (..., 4)."""
+    w = np.clip(np.abs(q[..., 3]) / np.linalg.norm(q, axis=-1), 0.0, 1.0)
+    return np.degrees(2.0 * np.arccos(w))
 
-    A joint's position is the end point of the bone its parent carries, so its canonical
-    point name is the parent's CMU bone (the root: ``root``); an End Site is the end of
-    its own joint's bone. The first node to claim a name keeps it.
-    """
-    joints = [n for j, n in enumerate(names) if j not in end_sites]
-    alias = namelib.aliases(joints)
-    bone_nodes = {alias[n]: j for j, n in enumerate(names) if j not in end_sites and n in alias}
-    canonical: dict[str, int] = {"root": 0}
-    for j in range(1, len(names)):
-        bone = alias.get(names[parents[j]])
-        if bone is not None and bone not in canonical:
-            canonical[bone] = j
-    bone_nodes.setdefault("root", 0)
-    return canonical, bone_nodes
+
+def decide_first_frame(rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool,
+                       channels: list[list[str]]) -> tuple[bool, str]:
+    """Whether frame 1 is a rest pose far from the motion that follows (module docstring)."""
+    t = rot.shape[0]
+    if t < 3:
+        return False, f"kept (only {t} frames: too few to tell a rest frame from motion)"
+    if not rest_standing:
+        return False, "kept (the file has no standing rest pose to compare with)"
+    pelvis = nm.bone_nodes.get("root", 0)
+    js = [j for j, ch in enumerate(channels) if j not in (0, pelvis) and any(c.endswith("rotation") for c in ch)]
+    if not js:
+        return False, "kept (no joint rotations)"
+    q = rot[:, js]
+    near = float(_angles_deg(q[0]).max())
+    rel = Rotation.from_quat(q[:-1].reshape(-1, 4)).inv() * Rotation.from_quat(q[1:].reshape(-1, 4))
+    step = np.degrees(rel.magnitude()).reshape(t - 1, len(js)).max(axis=1)
+    jump, later = float(step[0]), float(step[1:31].max())
+    far = jump >= _TPOSE_JUMP_DEG and jump >= _TPOSE_RATIO * later
+    if near <= _TPOSE_NEAR_DEG and far:
+        return True, (f"dropped: a rest pose (every joint within {near:.0f} deg of it), {jump:.0f} deg from "
+                      f"frame 2 (frame-to-frame changes after it: at most {later:.1f} deg)")
+    return False, (f"kept (frame 1 is {near:.0f} deg from the rest pose at some joint; jump to frame 2 "
+                   f"{jump:.1f} deg, later steps up to {later:.1f} deg)")
 
 
 def bvh_to_motion(
@@ -283,37 +493,72 @@ def bvh_to_motion(
     path: str = "<bvh>",
     *,
     scale: float | str | None = None,
-    y_up: bool = True,
+    up: str | None = None,
     drop_tpose: bool | None = None,
 ) -> Motion:
-    """Convert parsed BVH to a :class:`Motion` in meters, z up, root at the origin facing +x."""
-    joints = [n for j, n in enumerate(data.names) if j not in data.end_sites]
-    if drop_tpose is None:
-        drop_tpose = namelib.convention(joints) == "motionbuilder"
-    values = data.values
-    if drop_tpose:
-        if values.shape[0] < 2:
-            raise InputError("cannot drop the T-pose frame of a one-frame file", file=path, line=1)
-        data = replace(data, values=values[1:])
-    s = resolve_scale(scale, data, path, y_up)
+    """Convert parsed BVH to a :class:`Motion` in meters, z up, root at the origin facing
+    +x (every decision by the rules of the module docstring, recorded in ``notes``)."""
     rot, root, trans = _local_transforms(data, path)
+    fig = _figure(data, rot, root, trans)
+    nm = fig.names
+    axes, ax = decide_axes(data, fig, up, path)
+    s, unit, unit_reason = decide_scale(scale, data, fig, _AXES[ax["up"]], ax["rest_standing"], path)
+    if drop_tpose is None:
+        drop, first = decide_first_frame(rot, nm, ax["rest_standing"], data.channels)
+    else:
+        drop = drop_tpose
+        first = "dropped (asked for)" if drop else "kept (asked for)"
+    if drop:
+        if data.values.shape[0] < 2:
+            raise InputError("cannot drop the first frame of a one-frame file", file=path, line=1)
+        rot, root = rot[1:], root[1:]
+        if trans is not None and trans.ndim == 3:
+            trans = trans[1:]
     offsets = data.offsets if trans is None or trans.ndim == 3 else trans
-    off_w, root_w, rot_w = to_world_frame(offsets, root, rot, s, y_up=y_up)
-    trans_w = None
-    if trans is not None and trans.ndim == 3:
-        axes = Y_UP_TO_Z_UP if y_up else np.eye(3)
-        trans_w = trans @ axes.T * s
-    canonical, bone_nodes = bvh_name_maps(data.names, data.parents, data.end_sites)
+    off_w, root_w, rot_w = to_world_frame(offsets, root, rot, s, axes=axes)
+    trans_w = None if trans is None or trans.ndim == 2 else trans @ axes.T * s
+    rest, rest_reason = "file", "the all-zero pose is a standing figure: its frames are the rest frames"
+    if not ax["rest_standing"]:
+        rest = "first frame"
+        rest_reason = ("the all-zero pose is no standing figure (OFFSETs along each bone's own axis?): "
+                       "frames re-expressed so frame 1 is the rest pose")
+        sk0 = Skeleton(tuple(data.names), np.asarray(data.parents), off_w, {})
+        pos, _ = Motion(sk0, 1.0, root_w[:1], rot_w[:1], translations=None if trans_w is None else trans_w[:1]).forward_kinematics()
+        left = _left_vector(pos[0], nm)
+        if left is not None:
+            f = np.cross(left, [0.0, 0.0, 1.0])
+            if np.hypot(f[0], f[1]) > 1e-9:
+                root_w, rot_w = face_plus_x(root_w, rot_w, float(np.arctan2(f[1], f[0])))
+                rest_reason += "; turned to face +x from the hips"
+        _, quats = Motion(sk0, 1.0, root_w[:1], rot_w[:1], translations=None if trans_w is None else trans_w[:1]).forward_kinematics()
+        off_w, rot_w, trans_w = rebase_rest(np.asarray(data.parents), off_w, rot_w, quats[0], trans_w)
     skeleton = Skeleton(
         names=tuple(data.names),
         parents=np.asarray(data.parents),
         offsets=off_w,
         points={n: j for j, n in enumerate(data.names)},
-        canonical_points=canonical,
-        bone_nodes=bone_nodes,
+        canonical_points=dict(nm.canonical_points),
+        bone_nodes=dict(nm.bone_nodes),
         end_sites=frozenset(data.end_sites),
     )
-    return Motion(skeleton, frame_rate(data.frame_time), root_w, rot_w, source=path, translations=trans_w)
+    motion = Motion(skeleton, frame_rate(data.frame_time), root_w, rot_w, source=path, translations=trans_w)
+    p0 = motion.clip_frames(0, 1).forward_kinematics()[0][0]
+    detail = f"prefix {nm.prefix!r} stripped for matching" if nm.prefix else ""
+    if nm.shared:
+        detail = "; ".join(filter(None, [detail] + [f"{b} shares the joint of {o}" for b, o in nm.shared.items()]))
+    notes = ReadNotes(
+        naming=nm.label, naming_detail=detail, unmapped=tuple(b for b in nm.unmapped),
+        unit=unit, scale_m=s, unit_reason=unit_reason, up=ax["up"], forward=ax["forward"],
+        axes_reason=ax["axes_reason"], rest=rest, rest_reason=rest_reason, first_frame=first,
+        height_m=float(np.ptp(p0[:, 2])),
+    )
+    return replace(motion, notes=notes)
+
+
+def bvh_name_maps(names: list[str], parents: list[int], end_sites: set[int]) -> tuple[dict[str, int], dict[str, int]]:
+    """``canonical_points`` and ``bone_nodes`` of a BVH tree (:func:`names.map_names`)."""
+    nm = namelib.map_names(names, parents, end_sites)
+    return dict(nm.canonical_points), dict(nm.bone_nodes)
 
 
 def frame_rate(frame_time: float) -> float:
@@ -358,7 +603,7 @@ def read_bvh(
     path: str | Path,
     *,
     scale: float | str | None = None,
-    y_up: bool = True,
+    up: str | None = None,
     drop_tpose: bool | None = None,
 ) -> Motion:
     """Read a BVH file into a :class:`Motion` (see the module docstring for units/T-pose)."""
@@ -369,4 +614,4 @@ def read_bvh(
         raise InputError("BVH file not found", file=p) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read the BVH file as UTF-8 text: {exc}", file=p) from None
-    return bvh_to_motion(parse_bvh(text, p), p, scale=scale, y_up=y_up, drop_tpose=drop_tpose)
+    return bvh_to_motion(parse_bvh(text, p), p, scale=scale, up=up, drop_tpose=drop_tpose)

@@ -15,7 +15,9 @@ from rlfd_study.errors import InputError
 app = App(help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).")
 
 _ASF = typer.Option(None, "--asf", help="ASF skeleton of an AMC file (default: <subject>.asf beside it)")
-_SCALE = typer.Option(None, "--scale", help="BVH length unit: meters per file unit or m|cm|mm|in|cmu (default: inferred)")
+_SCALE = typer.Option(None, "--scale", help="BVH length unit: meters per file unit or m|dm|cm|mm|in|cmu (default: from the stature)")
+_UP = typer.Option(None, "--up", help="BVH up axis: y or z (default: detected, head above hips, feet below)")
+_FIRST = typer.Option("auto", "--first-frame", help="BVH first frame: auto (dropped only when a rest pose far from the motion), keep, drop")
 
 
 def _scale(text: str | None) -> float | str | None:
@@ -27,10 +29,16 @@ def _scale(text: str | None) -> float | str | None:
         return text
 
 
-def _load(file: Path, asf: Path | None, scale: str | None):  # noqa: ANN202
+def _load(file: Path, asf: Path | None, scale: str | None, up: str | None = None, first: str = "auto"):  # noqa: ANN202
     from rlfd_study.mocap.load import load_motion
 
-    return load_motion(file, asf, scale=_scale(scale))
+    if up is not None and up.lower() not in ("y", "z"):
+        raise InputError(f"expected --up y or z, got {up!r}", field="--up")
+    choice = {"auto": None, "keep": False, "drop": True}
+    if first.lower() not in choice:
+        raise InputError(f"expected --first-frame auto, keep or drop, got {first!r}", field="--first-frame")
+    return load_motion(file, asf, scale=_scale(scale), up=None if up is None else up.lower(),
+                       drop_tpose=choice[first.lower()])
 
 
 @app.command()
@@ -38,12 +46,15 @@ def info(
     file: Path = typer.Argument(..., help="motion file: .amc (with its ASF), .asf or .bvh"),
     asf: Optional[Path] = _ASF,
     scale: Optional[str] = _SCALE,
+    up: Optional[str] = _UP,
+    first_frame: str = _FIRST,
     as_json: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
 ) -> None:
-    """Joints, frame count, frame rate, duration, bounding box and bone lengths of a clip."""
-    from rlfd_study.mocap import names as namelib
+    """Joints, frame count, frame rate, duration, bounding box and bone lengths of a clip,
+    and how the reader decided naming, unit, up axis, rest pose and first frame."""
+    from rlfd_study.mocap.motion import ReadNotes
 
-    motion = _load(file, asf, scale)
+    motion = _load(file, asf, scale, up, first_frame)
     sk = motion.skeleton
     pos, _ = motion.forward_kinematics()
     canonical_of = {j: n for n, j in sorted(sk.canonical_points.items(), key=lambda kv: -kv[1])}
@@ -69,9 +80,12 @@ def info(
         for n, j in sorted(sk.points.items(), key=lambda kv: kv[1])
     ]
     lo, hi = pos.reshape(-1, 3).min(axis=0), pos.reshape(-1, 3).max(axis=0)
+    notes = motion.notes or ReadNotes()
     out = {
         "file": str(file),
-        "naming": namelib.convention([n for j, n in enumerate(sk.names) if j not in sk.end_sites]),
+        "naming": notes.naming,
+        "reading": notes.as_dict(),
+        "name_collisions": sk.collisions(),
         "frames": motion.n_frames,
         "fps": motion.fps,
         "duration_s": motion.duration,
@@ -85,8 +99,18 @@ def info(
     from rich.console import Console
     from rich.table import Table
 
-    console = Console()
-    console.print(f"[bold]{file}[/bold]  naming: {out['naming']}")
+    console = Console(highlight=False)
+    console.print(f"[bold]{file}[/bold]  naming: {out['naming']}" + (f" ({notes.naming_detail})" if notes.naming_detail else ""))
+    console.print(f"unit: {notes.unit} ({notes.scale_m:.6g} m per file unit): {notes.unit_reason}")
+    console.print(f"axes: file up {notes.up}, facing {notes.forward}: {notes.axes_reason}")
+    console.print(f"rest pose: {notes.rest}: {notes.rest_reason}")
+    console.print(f"first frame: {notes.first_frame}")
+    console.print(f"first-frame height: {notes.height_m:.3f} m (z up)")
+    unmapped = ", ".join(notes.unmapped) or "none"
+    console.print(f"canonical joints with no joint of their own (placed at the nearest mapped joint): {unmapped}")
+    if out["name_collisions"]:
+        console.print(f"file names that are also CMU names of another point (file view keeps the file's joint, "
+                      f"configs get the CMU point): {', '.join(out['name_collisions'])}")
     console.print(f"frames: {motion.n_frames}  fps: {motion.fps:g}  duration: {motion.duration:.3f} s")
     console.print(f"bounding box (m, z up): min {out['bounding_box_m']['min']}  max {out['bounding_box_m']['max']}")
     table = Table("joint", "canonical (CMU bone)", "parent", "bone length (m)")
@@ -105,11 +129,13 @@ def positions(
     end: Optional[float] = typer.Option(None, "--end", help="last second (exclusive)"),
     canonical: bool = typer.Option(False, "--canonical", help="name columns by CMU bone instead of the file's names"),
     scale: Optional[str] = _SCALE,
+    up: Optional[str] = _UP,
+    first_frame: str = _FIRST,
 ) -> None:
     """The position form as CSV: frame,time_s,<joint>_x,<joint>_y,<joint>_z,... (meters, z up)."""
     import numpy as np
 
-    motion = _load(file, asf, scale)
+    motion = _load(file, asf, scale, up, first_frame)
     if start is not None and start < 0:
         raise InputError(f"--start must be >= 0, got {start}", field="--start")
     # time_s is the source time of each output frame: the clip starts at its first kept
@@ -126,7 +152,7 @@ def positions(
     sk = motion.skeleton
     table = sk.canonical_points if canonical else sk.points
     names = sorted(table, key=lambda n: table[n])
-    names, pos = motion.positions(names)
+    names, pos = motion.positions(names, view="canonical" if canonical else "file")
     times = t0 + np.arange(motion.n_frames) / motion.fps
     header = ["frame", "time_s"] + [f"{n}_{a}" for n in names for a in "xyz"]
     data = np.column_stack([np.arange(motion.n_frames), times, pos.reshape(motion.n_frames, -1)])

@@ -2,8 +2,8 @@
 
 ``.amc`` needs its subject's ASF (``asf=``; when omitted, ``<subject>.asf`` beside the
 AMC is used, e.g. ``13_17.amc`` -> ``13.asf``); ``.asf`` alone gives the rest pose as a
-one-frame motion; ``.bvh`` takes ``scale`` (meters per file unit or a unit name, see
-:mod:`rlfd_study.mocap.bvh`). :func:`require_clip_file` is the one message for a clip
+one-frame motion; ``.bvh`` takes ``scale`` (meters per file unit or a unit name) and
+``up`` (see :mod:`rlfd_study.mocap.bvh` for what is detected when they are not given). :func:`require_clip_file` is the one message for a clip
 that is not there yet.
 """
 from __future__ import annotations
@@ -38,11 +38,13 @@ def load_motion(
     scale: float | str | None = None,
     fps: float | None = None,
     drop_tpose: bool | None = None,
+    up: str | None = None,
 ) -> Motion:
     """Read ``path`` (.amc with ``asf``, .asf, .bvh) into a :class:`Motion`.
 
     ``fps`` sets the frame rate of AMC files (CMU: 120, the default) and overrides a BVH
-    Frame Time. Every bad input raises :class:`InputError` with file and line.
+    Frame Time; ``up`` (``y``/``z``) and ``scale`` override a BVH's detected up axis and unit
+    (an ASF says both). Every bad input raises :class:`InputError` with file and line.
     """
     from rlfd_study.mocap import asf_amc, bvh
 
@@ -62,7 +64,7 @@ def load_motion(
         return asf_amc.rest_motion(asf_amc.read_asf(p), fps or asf_amc.CMU_FPS)
     if suffix == ".bvh":
         require_clip_file(p)
-        motion = bvh.read_bvh(p, scale=scale, drop_tpose=drop_tpose)
+        motion = bvh.read_bvh(p, scale=scale, up=up, drop_tpose=drop_tpose)
         if fps is not None:
             from dataclasses import replace
 

@@ -14,13 +14,22 @@ Conventions (for every source format, after the reader has converted):
   ``p_j = p_parent + G_parent @ offset_j`` and its world rotation ``G_j = G_parent @ R_j``
   (the BVH convention; an ASF bone becomes a node at its *start* carrying the bone's
   rotation ``C M C^-1``, and a leaf bone gets an end-site node ``<bone>_end``).
-* Point names (position form): ``skeleton.points`` uses the file's own names (ASF: the
-  bone whose *end point* it is, plus ``root``; BVH: the joint). ``skeleton.canonical_points``
-  names the same points by CMU ASF bones, whatever the file, so configs name joints one way.
+* Point names (position form), two views that never mix: ``skeleton.points`` uses the
+  file's own names exactly as written (ASF: the bone whose *end point* it is, plus
+  ``root``; BVH: the joint); ``skeleton.canonical_points`` names points by CMU ASF bones,
+  whatever the file (:mod:`rlfd_study.mocap.names`), so configs name joints one way. A
+  canonical name never shadows a file joint of the same name: the file view
+  (``positions(view="file")``, the CSV of ``mocap positions``) only reads ``points``. A
+  config name is looked up canonically first, then among the file's names.
 * BVH position channels on non-root joints that vary over time are kept in
   ``Motion.translations`` (per-frame local offsets); otherwise it is None.
 * Rotation names: ``skeleton.bone_nodes`` maps a CMU ASF bone name to the node carrying
   that bone's rotation (what imitation reads).
+* Rest frames: with every local rotation identity, every node frame is aligned with the
+  world (x forward, y left, z up) and the figure faces +x. A reader whose file does not
+  give such a rest pose re-expresses the frames with :func:`rebase_rest` (positions are
+  unchanged). ``Motion.notes`` says how the reader decided unit, axes, rest pose, first
+  frame and naming (``rlfd-study mocap info`` prints it).
 """
 from __future__ import annotations
 
@@ -37,6 +46,33 @@ Y_UP_TO_Z_UP = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 #: CMU length unit (ASF ``length 0.45``: inches x 0.45) to meters.
 CMU_UNIT_M = (1.0 / 0.45) * 2.54 / 100.0
+
+
+@dataclass(frozen=True)
+class ReadNotes:
+    """How a reader decided what the file does not say (shown by ``mocap info``)."""
+
+    naming: str = ""  # exporter family (names.NameMap.label)
+    naming_detail: str = ""  # e.g. the namespace prefix stripped
+    unmapped: tuple[str, ...] = ()  # CMU bones with no joint of their own
+    unit: str = ""  # m, dm, cm, mm, in, cmu or "meters per unit" given
+    scale_m: float = 1.0  # meters per file unit
+    unit_reason: str = ""
+    up: str = ""  # file up axis: "y" or "z"
+    forward: str = ""  # file axis the figure faces, e.g. "+z"
+    axes_reason: str = ""
+    rest: str = ""  # "file" (the all-zero pose) or "first frame"
+    rest_reason: str = ""
+    first_frame: str = "kept"  # "kept" or "dropped: <why>"
+    height_m: float = float("nan")  # first-frame height (highest minus lowest point)
+
+    def as_dict(self) -> dict:
+        from dataclasses import asdict
+
+        d = asdict(self)
+        d["unmapped"] = list(self.unmapped)
+        d["height_m"] = round(self.height_m, 4) if np.isfinite(self.height_m) else None
+        return d
 
 
 @dataclass(frozen=True)
@@ -63,14 +99,21 @@ class Skeleton:
     def children(self, node: int) -> list[int]:
         return [int(j) for j in np.flatnonzero(self.parents == node)]
 
-    def point_index(self, name: str) -> int:
-        """Node of a point named canonically (CMU bone) or as the file names it."""
-        if name in self.canonical_points:
-            return self.canonical_points[name]
-        if name in self.points:
-            return self.points[name]
-        known = sorted(set(self.canonical_points) | set(self.points))
+    def point_index(self, name: str, view: str = "any") -> int:
+        """Node of a point. ``view="any"`` (configs): a CMU bone name first, then the
+        file's name; ``"file"``: the file's names only; ``"canonical"``: CMU names only."""
+        tables = {"any": (self.canonical_points, self.points), "file": (self.points,),
+                  "canonical": (self.canonical_points,)}[view]
+        for table in tables:
+            if name in table:
+                return table[name]
+        known = sorted(set().union(*tables))
         raise InputError(f"unknown joint {name!r}; known joints: {', '.join(known)}", field="joint")
+
+    def collisions(self) -> list[str]:
+        """File joint names that are also CMU names of a *different* point (the file
+        view keeps the file's joint; configs, which name CMU bones, get the CMU point)."""
+        return [n for n, j in self.points.items() if n in self.canonical_points and self.canonical_points[n] != j]
 
     def bone_lengths(self) -> dict[str, float]:
         """Rest length of the segment ending at each named point (file naming)."""
@@ -89,6 +132,7 @@ class Motion:
     #: (T, J, 3) per-frame local offsets replacing ``skeleton.offsets`` (BVH position
     #: channels on non-root joints), or None when every offset is the rest offset.
     translations: np.ndarray | None = None
+    notes: ReadNotes | None = None
 
     def __post_init__(self) -> None:
         t = self.root_positions.shape[0]
@@ -211,16 +255,18 @@ class Motion:
             quats[:, js, 3] = (gw * qw)[..., 0] - np.einsum("tki,tki->tk", gv, qv)
         return pos, quats
 
-    def positions(self, names: list[str] | None = None) -> tuple[list[str], np.ndarray]:
+    def positions(self, names: list[str] | None = None, view: str = "any") -> tuple[list[str], np.ndarray]:
         """The position form: point names and their world positions (T, P, 3), meters.
 
-        ``names`` may use canonical (CMU bone) or file names; default: every point of
-        ``skeleton.points`` in file naming and node order.
+        ``names`` are looked up in ``view`` (:meth:`Skeleton.point_index`: ``any`` = CMU
+        bone name first, then file name); default: every point of ``skeleton.points`` in
+        file naming and node order (the file view).
         """
         sk = self.skeleton
         if names is None:
             names = sorted(sk.points, key=lambda n: sk.points[n])
-        idx = [sk.point_index(n) for n in names]
+            view = "file"
+        idx = [sk.point_index(n, view) for n in names]
         pos, _ = self.forward_kinematics()
         return list(names), pos[:, idx]
 
@@ -252,6 +298,7 @@ def to_world_frame(
     rotations: np.ndarray,
     scale: float,
     y_up: bool = True,
+    axes: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Convert a reader's raw arrays (file units, file axes) to meters, z up, and the
     first-frame convention (root at the horizontal origin facing +x, see
@@ -259,8 +306,10 @@ def to_world_frame(
 
     ``rotations`` (T, J, 4) are local quaternions in file axes; they are conjugated by the
     axis change, and the root's rotation is premultiplied by the heading correction.
+    ``axes`` (world = axes @ file; a rotation matrix) overrides ``y_up``.
     """
-    axes = Y_UP_TO_Z_UP if y_up else np.eye(3)
+    if axes is None:
+        axes = Y_UP_TO_Z_UP if y_up else np.eye(3)
     change = Rotation.from_matrix(axes)
     off = offsets @ axes.T * scale
     root = root_positions @ axes.T * scale
@@ -273,3 +322,39 @@ def to_world_frame(
     root = heading.apply(root)
     root[:, :2] -= root[0, :2]
     return off, root, rot
+
+
+def face_plus_x(root_positions: np.ndarray, rotations: np.ndarray, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+    """Turn a clip by ``-yaw`` about z (root rotation and path) and put the first-frame
+    root at the horizontal origin again."""
+    heading = Rotation.from_euler("z", -yaw)
+    rot = rotations.copy()
+    rot[:, 0] = (heading * Rotation.from_quat(rot[:, 0])).as_quat()
+    root = heading.apply(root_positions)
+    root[:, :2] -= root[0, :2]
+    return root, rot
+
+
+def rebase_rest(
+    parents: np.ndarray, offsets: np.ndarray, rotations: np.ndarray, world_ref: np.ndarray,
+    translations: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Re-express every node frame so it is world-aligned in a reference pose.
+
+    ``world_ref`` (J, 4) are the nodes' world rotations in that pose (``C_j``). New local
+    rotations ``C_parent R_j C_j^-1`` and offsets ``C_parent o_j``: world positions are
+    unchanged, and the reference pose becomes the all-identity rest pose.
+    """
+    t, n, _ = rotations.shape
+    c = Rotation.from_quat(world_ref)
+    par = np.asarray(parents)
+    c_par = Rotation.from_quat(np.where(par[:, None] >= 0, world_ref[np.maximum(par, 0)], [0.0, 0.0, 0.0, 1.0]))
+    new_off = c_par.apply(offsets)
+    new_rot = np.empty_like(rotations)
+    for j in range(n):
+        r = Rotation.from_quat(rotations[:, j])
+        new_rot[:, j] = (c_par[j] * r * c[j].inv()).as_quat()
+    new_tr = None
+    if translations is not None:
+        new_tr = np.stack([c_par[j].apply(translations[:, j]) for j in range(n)], axis=1)
+    return new_off, new_rot, new_tr

@@ -1,0 +1,224 @@
+"""BVH files from every common exporter read right without flags (issue #13).
+
+Each file of the corpus (tests/mocap_corpus.py: one human written under an exporter's
+names, channel orders, unit, up axis, rest-pose convention and line endings) goes through
+``rlfd-study mocap positions --fps source`` with no flags; its columns must equal an
+independent forward kinematics of the written text (pairwise distances, so the reader's
+axis change and heading do not matter) times the file's unit, stand 1.2-2.1 m tall and
+upright along z on frame 1, and keep every real frame.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+from mocap_corpus import NAMINGS, TRAITS, UNIT_M, Trait, build, pairwise, reference_positions
+from rlfd_study.errors import InputError
+from rlfd_study.mocap.cli import app
+from rlfd_study.mocap.load import load_motion
+
+runner = CliRunner()
+BY_NAME = {t.name: t for t in TRAITS}
+
+
+def _write(tmp_path: Path, trait: Trait, seed: int = 0) -> tuple[Path, str]:
+    text, _ = build(trait, seed)
+    f = tmp_path / f"{trait.name}.bvh"
+    f.write_bytes(text.encode())
+    return f, text
+
+
+def _csv(tmp_path: Path, f: Path, *extra: str) -> pd.DataFrame:
+    out = tmp_path / (f.stem + ("_c" if extra else "") + ".csv")
+    res = runner.invoke(app, ["positions", str(f), "--fps", "source", "--out", str(out), *extra])
+    assert res.exit_code == 0, res.output
+    return pd.read_csv(out)
+
+
+def _points(df: pd.DataFrame, names: list[str]) -> np.ndarray:
+    return np.stack([df[[f"{n}_{a}" for a in "xyz"]].to_numpy(float) for n in names], axis=1)
+
+
+def _info(f: Path, *extra: str) -> dict:
+    res = runner.invoke(app, ["info", str(f), "--json", *extra])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.output)
+
+
+@pytest.mark.parametrize("trait", TRAITS, ids=[t.name for t in TRAITS])
+def test_exporter_file_matches_independent_fk_without_flags(tmp_path, trait):
+    f, text = _write(tmp_path, trait)
+    names, ref = reference_positions(text)
+    df = _csv(tmp_path, f)
+    kept = ref[1:] if trait.tpose_first else ref
+    # every real frame, and only those
+    assert len(df) == len(kept) == trait.frames - int(trait.tpose_first)
+    # the file's own names, in file order, with the reader's points at the FK's places
+    cols = [c[:-2] for c in df.columns[2::3]]
+    assert cols == names
+    got = _points(df, names)
+    np.testing.assert_allclose(pairwise(got), pairwise(kept) * UNIT_M[trait.unit], atol=2e-5)
+    # first frame: an adult, upright along z (head top above the pelvis above the feet)
+    info = _info(f)
+    reading = info["reading"]
+    assert reading["unit"] == trait.unit and reading["up"] == trait.up, reading
+    assert info["naming"] == trait.expect_label
+    assert reading["first_frame"].startswith("dropped" if trait.tpose_first else "kept"), reading["first_frame"]
+    assert 1.2 <= reading["height_m"] <= 2.1
+    can = _csv(tmp_path, f, "--canonical")
+    head, pelvis = _points(can, ["head"])[0, 0], _points(can, ["root"])[0, 0]
+    feet = _points(can, ["ltoes", "rtoes", "ltibia", "rtibia"])[0]
+    assert head[2] - pelvis[2] > 0.5 and pelvis[2] - feet[:, 2].max() > 0.5
+    z = got[0, :, 2]
+    assert 1.2 <= z.max() - z.min() <= 2.1
+    # facing +x: the left hip at +y, the right at -y
+    hips = _points(can, ["lhipjoint", "rhipjoint"])[0]
+    assert hips[0, 1] - hips[1, 1] > 0.1 and abs(hips[0, 0] - hips[1, 0]) < 0.05
+    if trait.expect_unmapped:
+        assert set(reading["unmapped"]) == trait.expect_unmapped
+
+
+def _file_name(trait: Trait, role: str, side: str = "l") -> str:
+    from mocap_corpus import _side_names
+
+    return trait.prefix + _side_names(NAMINGS[trait.naming][role], side)
+
+
+@pytest.mark.parametrize("trait", TRAITS, ids=[t.name for t in TRAITS])
+def test_canonical_joints_land_on_the_exporters_joints(tmp_path, trait):
+    """The joints a study YAML names (CMU bones, by their end points) are the file's
+    elbow, wrist, knee, ankle, shoulder, pelvis and head top, whatever the naming."""
+    f, _ = _write(tmp_path, trait)
+    df, can = _csv(tmp_path, f), _csv(tmp_path, f, "--canonical")
+    expect = {  # CMU point (bone end) -> the file joint at that place
+        "lhumerus": "s_radius", "rhumerus": "s_radius", "lradius": "s_wrist", "lwrist": "s_wrist",
+        "lclavicle": "s_humerus", "lfemur": "s_tibia", "ltibia": "s_foot", "rtibia": "s_foot",
+        "lhipjoint": "s_femur", "root": "pelvis", "thorax": "neck1",
+    }
+    for cmu, role in expect.items():
+        side = cmu[0] if cmu[0] in "lr" and cmu != "root" else "l"
+        name = _file_name(trait, role, side)
+        np.testing.assert_allclose(_points(can, [cmu]), _points(df, [name]), atol=1e-6, err_msg=f"{cmu} vs {name}")
+    np.testing.assert_allclose(_points(can, ["head"]), _points(df, [_file_name(trait, "head") + "_end"]), atol=1e-6)
+    m = load_motion(f)
+    for bone in ("lhumerus", "lradius", "lwrist", "rhumerus", "rradius", "rwrist", "thorax", "head", "root"):
+        assert bone in m.skeleton.bone_nodes, bone
+
+
+def test_file_view_is_never_shadowed_by_cmu_names_on_126_10(cmu_dir, tmp_path):
+    """126_10.bvh has joints called lowerback, lowerneck, lhand and rhand, which are CMU
+    bone names of *other* points; the file view keeps the file's joints."""
+    f = cmu_dir / "126_10.bvh"
+    names, ref = reference_positions(f.read_text())
+    df = _csv(tmp_path, f)
+    cols = [c[:-2] for c in df.columns[2::3]]
+    assert cols == names
+    got = _points(df, names)
+    scale = UNIT_M["cmu"]
+    np.testing.assert_allclose(pairwise(got[:240]), pairwise(ref[:240]) * scale, atol=2e-5)
+    i = {n: k for k, n in enumerate(names)}
+    d = np.linalg.norm(got[:, i["lhand"]] - got[:, i["LFingers"]], axis=-1)
+    assert d.min() > 0.02  # the lhand column is the file's lhand, not the end of CMU's lhand bone
+    np.testing.assert_allclose(got[:, i["lowerback"]], got[:, i["Hips"]], atol=1e-6)  # zero OFFSET in the file
+    assert set(_info(f)["name_collisions"]) == {"lowerback", "lowerneck", "lhand", "rhand"}
+
+
+def test_tpose_drop_is_reported_and_overridable(tmp_path):
+    trait = BY_NAME["cgspeed_motionbuilder_tpose"]
+    f, text = _write(tmp_path, trait)
+    reading = _info(f)["reading"]
+    assert reading["first_frame"].startswith("dropped: a rest pose")
+    kept = _info(f, "--first-frame", "keep")
+    assert kept["frames"] == trait.frames and kept["reading"]["first_frame"] == "kept (asked for)"
+    res = runner.invoke(app, ["info", str(f)])
+    assert res.exit_code == 0 and "first frame: dropped" in res.output
+
+
+def test_lafan1_style_first_frame_is_kept_and_rest_is_the_first_frame(tmp_path):
+    f, _ = _write(tmp_path, BY_NAME["lafan1"])
+    reading = _info(f)["reading"]
+    assert reading["first_frame"].startswith("kept") and reading["rest"] == "first frame"
+    m = load_motion(f)
+    q = m.rotations[0]
+    np.testing.assert_allclose(np.abs(q[:, 3]), 1.0, atol=1e-9)  # frame 1 is the rest pose
+
+
+def test_up_override_and_unit_error_name_the_cli_flags(tmp_path):
+    f, _ = _write(tmp_path, BY_NAME["blender_z_up"])
+    forced = _info(f, "--up", "y")
+    assert forced["reading"]["up"] == "y" and "--up y given" in forced["reading"]["axes_reason"]
+    res = runner.invoke(app, ["info", str(f), "--up", "x"])
+    assert res.exit_code == 2 and "--up" in res.output
+    tiny = Path(__file__).parent / "fixtures" / "mocap" / "tiny.bvh"
+    res = runner.invoke(app, ["info", str(tiny)])
+    assert res.exit_code == 2 and "--scale" in res.output and "scale=" not in res.output
+    ok = runner.invoke(app, ["info", str(tiny), "--scale", "decimetre", "--json"])
+    assert ok.exit_code == 0 and json.loads(ok.output)["reading"]["unit"] == "dm"
+
+
+@pytest.mark.parametrize("name", ["mixamo7_inch_mixed_newlines", "biped_truebones_z_up_mm", "lafan1"])
+def test_broken_exporter_files_exit_2_with_file_and_line(tmp_path, name):
+    text, _ = build(BY_NAME[name])
+    lines = text.splitlines(keepends=True)
+    cut = tmp_path / "cut.bvh"
+    cut.write_bytes("".join(lines[:-2]).encode())  # truncated: the last two frames lost
+    res = runner.invoke(app, ["positions", str(cut), "--out", str(tmp_path / "x.csv")])
+    assert res.exit_code == 2 and f"cut.bvh:{len(lines) - 2}" in res.output and "truncated" in res.output
+    motion_at = next(i for i, ln in enumerate(lines) if ln.strip() == "MOTION")
+    bad = list(lines)
+    bad[motion_at + 4] = bad[motion_at + 4].replace(bad[motion_at + 4].split()[3], "1.2.3", 1)
+    garbled = tmp_path / "garbled.bvh"
+    garbled.write_bytes("".join(bad).encode())
+    res = runner.invoke(app, ["info", str(garbled)])
+    assert res.exit_code == 2 and f"garbled.bvh:{motion_at + 5}" in res.output and "'1.2.3'" in res.output
+    assert not (tmp_path / "x.csv").exists()
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    naming=st.sampled_from(sorted(NAMINGS)),
+    unit=st.sampled_from(sorted(UNIT_M)),
+    up=st.sampled_from(["y", "z"]),
+    order=st.sampled_from(["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]),
+    six=st.booleans(),
+    bone_axis=st.booleans(),
+    newline=st.sampled_from(["\n", "\r\n", "mixed"]),
+    seed=st.integers(0, 2**16),
+)
+def test_any_combination_of_traits_reads_right(naming, unit, up, order, six, bone_axis, newline, seed):
+    trait = Trait("h", naming, unit=unit, order=order, up=up, six_channels=six, bone_axis_offsets=bone_axis,
+                  newline=newline, prefix="mixamorig:" if naming == "mixamo" else "", frames=5)
+    text, _ = build(trait, seed)
+    from rlfd_study.mocap.bvh import bvh_to_motion, parse_bvh
+
+    m = bvh_to_motion(parse_bvh(text, "h.bvh"), "h.bvh")
+    names, ref = reference_positions(text)
+    _, got = m.positions(names, view="file")
+    assert m.n_frames == 5 and m.notes.unit == unit and m.notes.up == up
+    np.testing.assert_allclose(pairwise(got), pairwise(ref) * UNIT_M[unit], atol=1e-9)
+    _, p = m.positions(["head", "root", "ltibia", "rtibia"])
+    assert p[0, 0, 2] > p[0, 1, 2] + 0.4 > p[0, 2:, 2].max() + 0.4
+    assert 1.2 <= np.ptp(got[0, :, 2]) <= 2.1
+
+
+def test_unmapped_joints_are_named_when_the_study_needs_them(tmp_path):
+    """A skeleton without arms has no counterpart for Pepper's arms: one clear InputError."""
+    from rlfd_study.engagement import imitation as imit
+
+    text, _ = build(BY_NAME["mixamo"])
+    keep = [ln for ln in text.splitlines()]
+    f = tmp_path / "armless.bvh"
+    # the same figure with its arms renamed out of every scheme
+    f.write_text("\n".join(ln.replace("LeftArm", "LeftWing").replace("RightArm", "RightWing") for ln in keep) + "\n")
+    m = load_motion(f)
+    assert "lhumerus" in m.notes.unmapped and "rhumerus" in m.notes.unmapped
+    with pytest.raises(InputError) as info:
+        imit.check_skeleton(imit.load_correspondence(), m)
+    assert "lhumerus" in str(info.value) and "rhumerus" in str(info.value)
