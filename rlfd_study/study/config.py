@@ -52,6 +52,11 @@ class SkillConfig(_Strict):
     clip: str | None = Field(None, description="trial id in the mocap catalog, e.g. '13_17'")
     file: str | None = Field(None, description="motion file (AMC or BVH), relative to mocap.dir")
     asf: str | None = Field(None, description="ASF skeleton for an AMC file, relative to mocap.dir")
+    up: Literal["y", "z"] | None = Field(None, description="BVH up axis (mocap helper); default: detected from the "
+                                         "skeleton, head above hips and feet below (`rlfd-study mocap info` shows it)")
+    scale: float | Literal["m", "dm", "cm", "mm", "in", "cmu"] | None = Field(
+        None, description="BVH length unit (mocap helper): meters per file unit or a unit name; default: from the "
+        "figure's stature (`rlfd-study mocap info` says which unit and why)")
     description: str = ""
     stand_in: str | None = Field(None, description="label shown wherever a stand-in clip is used")
     frames: tuple[int, int] | None = Field(
@@ -84,6 +89,13 @@ class SkillConfig(_Strict):
         if self.end_s is not None and self.end_s <= self.start_s:
             raise ValueError(f"end_s ({self.end_s}) must be after start_s ({self.start_s})")
         return self
+
+    @field_validator("scale")
+    @classmethod
+    def _positive_scale(cls, v: float | str | None) -> float | str | None:
+        if isinstance(v, float) and not (v > 0 and math.isfinite(v)):
+            raise ValueError(f"scale must be a positive number of meters per file unit or a unit name, got {v}")
+        return v
 
     @field_validator("frames")
     @classmethod

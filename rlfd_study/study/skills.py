@@ -172,6 +172,7 @@ def _clip_motion(cfg, skill: str):
     src = resolve_skill(cfg, skill)
     sk = cfg.skills[skill]
     kwargs = {} if src.fps is None else {"fps": src.fps}
+    kwargs.update({k: v for k, v in (("up", sk.up), ("scale", sk.scale)) if v is not None})  # BVH overrides
     motion = load_motion(src.motion_path, src.skeleton_path, **kwargs)
     if src.frames is not None:
         first, last = src.frames
