@@ -381,3 +381,35 @@ TRAITS: list[Trait] = [
           newline="\r\n", expect_label="biped"),
     Trait("cmu_names", "cmu", unit="cm", order="ZXY", expect_label="cmu"),
 ]
+
+
+#: cgspeed 3dsMax-friendly names (the bundled demo) -> Mixamo names (without prefix)
+TO_MIXAMO = {
+    "Hips": "Hips", "lowerback": "Spine", "Chest": "Spine1", "Chest2": "Spine2", "lowerneck": "Neck", "Neck": "Neck1",
+    "Head": "Head", "LHipJoint": "LHipJoint", "RHipJoint": "RHipJoint",
+    **{f"{s}{a}": f"{s}{b}" for s in ("Left", "Right") for a, b in (
+        ("Collar", "Shoulder"), ("Shoulder", "Arm"), ("Elbow", "ForeArm"), ("Wrist", "Hand"),
+        ("Hip", "UpLeg"), ("Knee", "Leg"), ("Ankle", "Foot"), ("Toe", "ToeBase"))},
+    "lhand": "LeftHandMiddle1", "rhand": "RightHandMiddle1", "LFingers": "LeftHandIndex1",
+    "RFingers": "RightHandIndex1", "LThumb": "LeftHandThumb1", "RThumb": "RightHandThumb1",
+}
+
+
+def mixamo_from(data: BvhData, prefix: str = "mixamorig:", unit: str = "cm") -> str:
+    """The same motion under Mixamo joint names (``prefix``) in ``unit`` (from meters)."""
+    names = []
+    for j, n in enumerate(data.names):
+        if j in data.end_sites:
+            names.append(n)
+        else:
+            names.append(prefix + TO_MIXAMO[n])
+    k = 1.0 / UNIT_M[unit]
+    values = data.values.copy()
+    col = 0
+    for chans in data.channels:
+        for ch in chans:
+            if ch.endswith("position"):
+                values[:, col] *= k
+            col += 1
+    return format_bvh(BvhData(names, data.parents, data.offsets * k, data.channels, data.end_sites,
+                              data.frame_time, values), digits=6)

@@ -74,3 +74,22 @@ def test_bad_files_exit_2(tmp_path, repo):
     res = runner.invoke(app, ["positions", str(repo / "mocap" / "demo_wave.bvh"), "--fps", "fast", "--out", str(tmp_path / "x.csv")])
     assert res.exit_code == 2
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_readme_commands_work_where_fetch_put_the_clips(cmu_dir, repo, tmp_path, monkeypatch):
+    """README: `mocap info mocap/13_17.amc --asf mocap/13.asf` with the clips fetched into
+    $RLFD_MOCAP_DIR (not mocap/): the file of that name there is used, and said so."""
+    monkeypatch.chdir(repo)
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(cmu_dir))
+    if (repo / "mocap" / "13_17.amc").exists():
+        import pytest
+
+        pytest.skip("mocap/13_17.amc exists in the checkout")
+    res = runner.invoke(app, ["info", "mocap/13_17.amc", "--asf", "mocap/13.asf"])
+    assert res.exit_code == 0, res.output
+    assert f"using {cmu_dir / '13_17.amc'}" in res.output and "naming: cmu" in res.output
+    res = runner.invoke(app, ["info", "13_17"])  # a catalog trial id
+    assert res.exit_code == 0 and "frames: 4840" in res.output, res.output
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(tmp_path))
+    res = runner.invoke(app, ["info", "mocap/13_17.amc", "--asf", "mocap/13.asf"])
+    assert res.exit_code == 2 and "mocap fetch" in res.output

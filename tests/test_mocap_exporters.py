@@ -222,3 +222,67 @@ def test_unmapped_joints_are_named_when_the_study_needs_them(tmp_path):
     with pytest.raises(InputError) as info:
         imit.check_skeleton(imit.load_correspondence(), m)
     assert "lhumerus" in str(info.value) and "rhumerus" in str(info.value)
+
+
+def test_mixamo_named_copy_of_the_demo_drives_pepper_exactly_like_the_original(repo, tmp_path):
+    """Imitation and attention resolve through the canonical names: the bundled demo and the
+    same motion under Mixamo names (cm, mixamorig: prefix) give Pepper the same angles."""
+    from mocap_corpus import mixamo_from
+    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.mocap.bvh import parse_bvh
+
+    demo = repo / "mocap" / "demo_wave.bvh"
+    f = tmp_path / "wave_mixamo.bvh"
+    f.write_text(mixamo_from(parse_bvh(demo.read_text(), str(demo))))
+    a = load_motion(demo).clip_seconds(0, 3)
+    b = load_motion(f).clip_seconds(0, 3)
+    assert b.notes.naming == "mixamo" and b.notes.unit == "cm"
+    tracked = ["head", "lhand", "rhand", "lwrist", "rwrist"]
+    np.testing.assert_allclose(b.positions(tracked)[1], a.positions(tracked)[1], atol=1e-6)
+    ta = robot_trajectory(a, "AI", tracked=tracked, delay_s=0.5, seed=3)
+    tb = robot_trajectory(b, "AI", tracked=tracked, delay_s=0.5, seed=3)
+    np.testing.assert_allclose(tb.angles, ta.angles, atol=1e-6)
+    assert np.ptp(ta.angles, axis=0).max() > 0.5  # the arms really move
+
+
+STUDY = """name: mocap-check
+seed: 1
+mocap:
+  catalog: {catalog}
+  dir: .
+skills:
+  wave:
+    file: {file}
+    stand_in: generated test motion
+    tracked: [head, lhand, rhand]
+{extra}render:
+  width: 320
+  height: 180
+  fps: 30
+  seconds: 1.0
+pilot: null
+main:
+  modes: [N, AI]
+  skills: [wave]
+  delay: 0.5
+  participants: 2
+output:
+  dir: out
+  stimuli_base_url: https://example.org/x/
+"""
+
+
+def test_study_skill_up_and_scale_reach_the_reader(repo, tmp_path):
+    from rlfd_study.study.config import load_study
+    from rlfd_study.study.skills import skill_motion
+
+    trait = Trait("z", "blender", unit="m", up="z", frames=40)
+    f, _ = _write(tmp_path, trait)
+    yaml = tmp_path / "study.yaml"
+    catalog = repo / "mocap" / "catalog.yaml"
+    yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra=""))
+    m = skill_motion(load_study(yaml), "wave")
+    assert m.notes.up == "z" and m.notes.unit == "m" and m.notes.naming == "blender"
+    yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra="    up: y\n    scale: cm\n"))
+    m = skill_motion(load_study(yaml), "wave")
+    assert m.notes.up == "y" and m.notes.unit == "cm" and m.notes.scale_m == 0.01

@@ -484,8 +484,8 @@ def decide_first_frame(rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool
     if near <= _TPOSE_NEAR_DEG and far:
         return True, (f"dropped: a rest pose (every joint within {near:.0f} deg of it), {jump:.0f} deg from "
                       f"frame 2 (frame-to-frame changes after it: at most {later:.1f} deg)")
-    return False, (f"kept (frame 1 is {near:.0f} deg from the rest pose at some joint; jump to frame 2 "
-                   f"{jump:.1f} deg, later steps up to {later:.1f} deg)")
+    return False, (f"kept (not a rest pose far from the motion: frame 1 is within {near:.0f} deg of the rest "
+                   f"pose, {jump:.1f} deg from frame 2; later frame-to-frame changes up to {later:.1f} deg)")
 
 
 def bvh_to_motion(

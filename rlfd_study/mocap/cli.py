@@ -29,8 +29,42 @@ def _scale(text: str | None) -> float | str | None:
         return text
 
 
+def _mocap_dir() -> Path:
+    """Where ``mocap fetch`` puts clips by default: $RLFD_MOCAP_DIR, else ``mocap/``."""
+    return Path(os.environ.get("RLFD_MOCAP_DIR") or "mocap")
+
+
+def _find(file: Path, what: str) -> Path:
+    """``file``, or the file of that name in the MoCap directory when ``file`` is not
+    there (a fetched clip: ``mocap/13_17.amc`` with RLFD_MOCAP_DIR set); says so on stderr.
+    A catalog trial id (``13_17``) names its clip's motion file."""
+    if file.is_file():
+        return file
+    d = _mocap_dir()
+    cand = d / file.name
+    if not file.suffix and file.name == str(file):
+        try:
+            from rlfd_study.mocap.catalog import load_catalog
+
+            cat = load_catalog(Path(__file__).resolve().parents[2] / "mocap" / "catalog.yaml")
+        except (InputError, OSError):
+            cat = None
+        if cat is not None and file.name in cat.clips:
+            motion, _ = cat.clips[file.name].resolve(d)
+            typer.echo(f"note: trial {file.name} -> {motion}", err=True)
+            return motion
+    if cand.is_file() and cand.resolve() != file.resolve():
+        typer.echo(f"note: {what} {file} not found; using {cand} (the MoCap directory)", err=True)
+        return cand
+    return file
+
+
 def _load(file: Path, asf: Path | None, scale: str | None, up: str | None = None, first: str = "auto"):  # noqa: ANN202
     from rlfd_study.mocap.load import load_motion
+
+    file = _find(file, "motion file")
+    if asf is not None:
+        asf = _find(asf, "ASF")
 
     if up is not None and up.lower() not in ("y", "z"):
         raise InputError(f"expected --up y or z, got {up!r}", field="--up")
@@ -82,7 +116,7 @@ def info(
     lo, hi = pos.reshape(-1, 3).min(axis=0), pos.reshape(-1, 3).max(axis=0)
     notes = motion.notes or ReadNotes()
     out = {
-        "file": str(file),
+        "file": motion.source or str(file),
         "naming": notes.naming,
         "reading": notes.as_dict(),
         "name_collisions": sk.collisions(),
@@ -100,7 +134,7 @@ def info(
     from rich.table import Table
 
     console = Console(highlight=False)
-    console.print(f"[bold]{file}[/bold]  naming: {out['naming']}" + (f" ({notes.naming_detail})" if notes.naming_detail else ""))
+    console.print(f"[bold]{out['file']}[/bold]  naming: {out['naming']}" + (f" ({notes.naming_detail})" if notes.naming_detail else ""))
     console.print(f"unit: {notes.unit} ({notes.scale_m:.6g} m per file unit): {notes.unit_reason}")
     console.print(f"axes: file up {notes.up}, facing {notes.forward}: {notes.axes_reason}")
     console.print(f"rest pose: {notes.rest}: {notes.rest_reason}")
