@@ -10,7 +10,8 @@ both methods (mean angle between the instructor's and Pepper's upper-arm / forea
     python benchmarks/bench_engagement.py [CLIP.amc|.bvh] [--asf SKELETON] [--seconds S] [--repeat N]
 
 Run it on an otherwise idle core (``taskset -c 0`` on Linux) for figures worth reporting.
-Target: attention + imitation under 1 % of the 33.3 ms frame budget.
+Target: FK + attention + gaze + imitation under 1 % of the 33.3 ms frame budget (the
+instructor FK is inside the imitation figure). The machine may be shared: figures are noisy.
 """
 from __future__ import annotations
 
@@ -74,14 +75,37 @@ def main() -> None:
         fid[method] = imit.fidelity(q, human, imit.delay_frames(1.0, 30.0))
 
     t_fk = best_of(args.repeat, lambda: imit.HumanPose.of(motion)) / n * 1e6
+
+    # gaze: the controller (smoothing, ties, hysteresis, fixation, shifts, pursuit) and the
+    # closed-form head angles, on the attention trace of all tracked joints
+    from rlfd_study.engagement.gaze import gaze_angles
+    from rlfd_study.engagement.gaze_controller import head_motion, select_attention
+    from rlfd_study.robot.joints import STAND_INIT
+    from rlfd_study.robot.pepper import base_pose
+    from rlfd_study.study.config import GazeConfig
+
+    g = GazeConfig()
+    bp, by = base_pose(2.0)
+    trace0 = instant_attention(points, names, particles=args.particles, seed=0)
+
+    def gaze():
+        sel = select_attention(trace0.sigma, points, 30.0, sigma_tau_s=g.sigma_tau_s, surprise_tau_s=g.surprise_tau_s,
+                               tie_ratio=g.tie_ratio, switch_ratio=g.switch_ratio, min_fixation_s=g.min_fixation_s,
+                               surprise_ratio=g.surprise_ratio)
+        target = gaze_angles(points[np.arange(n), sel.joint], None, bp, by)
+        return head_motion(target, sel.shifts, 30.0, start=STAND_INIT[:2], saccade_base_s=g.saccade_base_s,
+                           saccade_s_per_deg=g.saccade_s_per_deg, speed_fraction=g.speed_fraction,
+                           pursuit_tau_s=g.pursuit_tau_s, pursuit_speed_dps=g.pursuit_speed_dps,
+                           catchup_deg=g.catchup_deg, predict_s=g.predict_s)
+    results["gaze controller + head"] = best_of(args.repeat, gaze) / n * 1e6
     for key, us in results.items():
         print(f"{key:28s} {us:8.1f} us/frame  {100 * us / BUDGET_US:6.2f} % of the 33.3 ms budget")
     print(f"{'  of which instructor FK':28s} {t_fk:8.1f} us/frame  (HumanPose.of, shared by both methods)")
     print(f"{'attention, numpy reference':28s} {t_ref:8.1f} us/frame  {100 * t_ref / BUDGET_US:6.2f} % "
           "(kernel='numpy': the same trace, not used by default)")
-    total = t_att + results["imitation (algorithm2)"]
+    total = t_att + results["imitation (algorithm2)"] + results["gaze controller + head"]
     verdict = "within" if total < 0.01 * BUDGET_US else "OVER"
-    print(f"{'attention + imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)")
+    print(f"{'FK+attention+gaze+imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)")
     print("imitation fidelity at a 1 s delay (mean angle, degrees; lower is closer):")
     for method, f in fid.items():
         print(f"  {method:12s} upper arm {f['upper_arm']:5.1f}  forearm {f['forearm']:5.1f}  mean {f['mean']:5.1f}")

@@ -2,7 +2,7 @@
 the gaze controller (``controller: natural``), on every skill of a study, at its settings.
 
 Prints per skill: attention switches/s, median fixation (s), share of frames with the head
-at its velocity limit, the lowest agreement on the attended joint between any two of 5
+at its velocity limit (A, and AI where the imitated torso moves the neck), the lowest agreement on the attended joint between any two of 5
 seeds, head speed (mean, p95 deg/s), HeadYaw reversals, and the share of attention on a
 moving limb; then the synthetic swing (a limb that starts to swing while the rest is still)
 for both filter kernels: latency to take the attention and share of the swing held.
@@ -71,6 +71,7 @@ def swing_figures(kernel: str, eng, seeds=range(5)):
         tr = instant_attention(pos, names, seed=seed, kernel=kernel)
         sel = select_attention(tr.sigma, pos, fps, sigma_tau_s=g.sigma_tau_s, surprise_tau_s=g.surprise_tau_s,
                                tie_ratio=g.tie_ratio, switch_ratio=g.switch_ratio, min_fixation_s=g.min_fixation_s,
+                               surprise_ratio=g.surprise_ratio,
                                scale=UNIT_SCALE[eng.length_unit])
         during = sel.joint[on:off] == 5
         first = int(np.argmax(during)) if during.any() else off - on
@@ -85,6 +86,8 @@ def main() -> None:
     args = ap.parse_args()
 
     from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.qa.metrics import GROUPS, at_velocity_limit
+    from rlfd_study.robot.joints import STAND_INIT
     from rlfd_study.study.config import load_study
     from rlfd_study.study.skills import skill_motion
 
@@ -101,6 +104,10 @@ def main() -> None:
                                       seed=cfg.seed + k, distance_m=float(cfg.render.distance_m))
                      for k in range(args.seeds)]
             row = summarise(trajs, motion, fps)
+            ai = robot_trajectory(motion, "AI", delay_s=float(cfg.main.delay if cfg.main else 1.0), fps=fps,
+                                  engagement=e, tracked=list(cfg.skills[skill].tracked), seed=cfg.seed,
+                                  distance_m=float(cfg.render.distance_m))
+            row["AI at vlim %"] = 100 * float(np.mean(at_velocity_limit(ai.angles, fps, GROUPS["head"], STAND_INIT)))
             if cols is None:
                 cols = list(row)
                 print(f"{'skill':10s} {'gaze':8s} " + " ".join(f"{c:>13s}" for c in cols))

@@ -13,9 +13,10 @@ from rlfd_study.study.config import GazeConfig
 FPS = 30.0
 G = GazeConfig()
 SEL = dict(sigma_tau_s=G.sigma_tau_s, surprise_tau_s=G.surprise_tau_s, tie_ratio=G.tie_ratio,
-           switch_ratio=G.switch_ratio, min_fixation_s=G.min_fixation_s)
+           switch_ratio=G.switch_ratio, min_fixation_s=G.min_fixation_s, surprise_ratio=G.surprise_ratio)
 HEAD = dict(saccade_base_s=G.saccade_base_s, saccade_s_per_deg=G.saccade_s_per_deg, speed_fraction=G.speed_fraction,
-            pursuit_tau_s=G.pursuit_tau_s, pursuit_speed_dps=G.pursuit_speed_dps, catchup_deg=G.catchup_deg)
+            pursuit_tau_s=G.pursuit_tau_s, pursuit_speed_dps=G.pursuit_speed_dps, catchup_deg=G.catchup_deg,
+            predict_s=G.predict_s)
 
 
 def swing_clip(frames=120, on=30, off=90, limb=5):
@@ -137,11 +138,14 @@ def test_pursuit_follows_a_moving_joint_and_catches_up():
     shifts[0] = True
     head = GC.head_motion(slow, shifts, FPS, start=slow[0], **HEAD)
     lag_err = np.degrees(np.abs(head[10:, 0] - slow[10:, 0]))
-    assert lag_err.max() < 6.0
-    fast = np.stack([1.2 * np.sin(2 * np.pi * 0.7 * t), np.zeros(n)], axis=1)  # ~300 deg/s: beyond pursuit
+    assert lag_err.max() < 8.0 and np.median(lag_err) < 4.0  # pursuit lag ~ speed x pursuit_tau_s
+    fast = np.stack([0.6 * np.sin(2 * np.pi * 0.7 * t), np.zeros(n)], axis=1)  # ~150 deg/s: beyond pursuit
     head = GC.head_motion(fast, shifts, FPS, start=fast[0], **HEAD)
     assert np.all(np.abs(np.diff(head, axis=0)) <= GC.HEAD_VELOCITY / FPS + 1e-12)
-    assert np.median(np.degrees(np.abs(head[:, 0] - fast[:, 0]))) < 10.0  # catch-up shifts keep it near
+    err = np.degrees(np.abs(head[:, 0] - fast[:, 0]))
+    assert np.median(err) < 8.0  # predictive catch-up shifts keep it near
+    stale = GC.head_motion(fast, shifts, FPS, start=fast[0], **(HEAD | {"predict_s": 0.0}))
+    assert np.median(np.degrees(np.abs(stale[:, 0] - fast[:, 0]))) > np.median(err) + 3.0
 
 
 def test_two_seeds_agree_far_more_with_the_controller(cmu_dir):

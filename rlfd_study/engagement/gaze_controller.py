@@ -19,16 +19,20 @@ the neck; this one adds, each step configurable (``engagement.gaze`` in the stud
    most from the constant-velocity prediction of Eq. 2 (:func:`surprise`, the squared
    second difference, deterministic) gets the attention: the paper's own criterion,
    "if a body joint moves out of expectation the most", measured without random draws.
-3. **Hysteresis** (``switch_ratio``): the attended joint keeps the attention while its
-   cloud is within ``switch_ratio`` of the largest; a rival must be that much larger to
-   take it.
+3. **Hysteresis** (``switch_ratio``, ``surprise_ratio``): the attended joint keeps the
+   attention while its cloud is within ``switch_ratio`` of the largest (a rival cloud must be
+   that much larger to take it), or while it is still among the tied clouds and no tied
+   rival departs ``surprise_ratio`` times more from expectation. Both conditions matter for
+   seeds to agree: 85-89 % (worst pair of 5 seeds, worst skill) with both, 77 % with the
+   cloud condition alone, on seeds not used to choose the values.
 4. **Minimum fixation** (``min_fixation_s``): no new gaze shift before the current fixation
    has lasted this long (human fixations while watching an action last about 200-600 ms).
 5. **Head motion** (:func:`head_motion`): a gaze shift is a minimum-jerk (bell-shaped
    velocity) movement towards the newly attended joint whose duration follows a head
    main sequence, ``saccade_base_s + saccade_s_per_deg * amplitude``, lengthened where its
-   peak speed would pass ``speed_fraction`` of Pepper's joint velocity limit; then smooth
-   pursuit of the moving joint (first-order lag ``pursuit_tau_s``, speed at most
+   peak speed would pass ``speed_fraction`` of Pepper's joint velocity limit, aimed at
+   where the joint will be at its end (its current angular velocity extrapolated, as in
+   human catch-up saccades); then smooth pursuit of the moving joint (first-order lag ``pursuit_tau_s``, speed at most
    ``pursuit_speed_dps``), with a catch-up shift once the joint has run more than
    ``catchup_deg`` ahead. The result is finally clipped to the joint velocity limits
    (:data:`rlfd_study.robot.joints.VELOCITY`) as every head trajectory is.
@@ -44,9 +48,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import lfilter
 
-from rlfd_study.robot.joints import JOINT_INDEX, VELOCITY
+from rlfd_study.robot.joints import JOINT_INDEX, LOWER, UPPER, VELOCITY
 
-HEAD_VELOCITY = VELOCITY[[JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]]  # rad/s
+_HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
+HEAD_VELOCITY = VELOCITY[_HEAD]  # rad/s
+_LOW, _HIGH = LOWER[_HEAD], UPPER[_HEAD]
 _TINY = 1e-30  # log floor: a cloud of size exactly 0 is the smallest, not -inf
 
 
@@ -101,6 +107,7 @@ def select_attention(
     tie_ratio: float,
     switch_ratio: float,
     min_fixation_s: float,
+    surprise_ratio: float = 1.3,
     scale: float = 100.0,
 ) -> Selection:
     """The attended joint per frame from Algorithm 1's cloud sizes ``sigma`` (T, P) and the
@@ -111,7 +118,8 @@ def select_attention(
     near = log_s >= top - math.log(max(tie_ratio, 1.0))  # ties within the filter's noise
     sur = surprise(positions, surprise_tau_s, fps, scale)
     choice = np.argmax(np.where(near, sur, -np.inf), axis=1)
-    holds = log_s >= top - math.log(max(switch_ratio, 1.0))  # (T, P): who may keep the attention
+    holds = log_s >= top - math.log(max(switch_ratio, 1.0))  # (T, P): clouds close enough to the largest
+    best_sur = sur[np.arange(n), choice]
     dwell = int(round(min_fixation_s * fps))
     joint = np.empty(n, dtype=np.int64)
     shifts = np.zeros(n, dtype=bool)
@@ -121,7 +129,8 @@ def select_attention(
     shifts[0] = True
     for t in range(n):
         c = int(choice[t])
-        if c != cur and since >= dwell and not holds[t, cur]:
+        keep = holds[t, cur] or (near[t, cur] and sur[t, cur] * surprise_ratio >= best_sur[t])
+        if c != cur and since >= dwell and not keep:
             cur, since = c, 0
             shifts[t] = True
         joint[t] = cur
@@ -157,13 +166,17 @@ def head_motion(
     pursuit_tau_s: float,
     pursuit_speed_dps: float,
     catchup_deg: float,
+    predict_s: float = 0.15,
 ) -> np.ndarray:
     """Head angles (T, 2) following per-frame gaze targets (T, 2) radians (the attended
     joint's HeadYaw/HeadPitch), with a minimum-jerk shift starting at every True of
     ``shifts`` (T,) and smooth pursuit in between (step 5 of the module docstring).
 
-    During a shift from ``h0`` the head is ``h0 + s(tau) (target_t - h0)``: it lands on the
-    joint where the joint is at the end of the shift, not where it was at its start.
+    A shift from ``h0`` goes to a fixed ``aim``, where the joint will be at its end if it
+    keeps its current angular velocity: ``h0 + s(tau) (aim - h0)``, a bell-shaped velocity
+    whose peak stays within ``speed_fraction`` of the limits whatever the joint does
+    meanwhile; pursuit (and, when the joint has run off by more than ``catchup_deg``, a
+    catch-up shift) takes it from there.
     """
     target = np.asarray(target, dtype=float)
     n = target.shape[0]
@@ -174,18 +187,25 @@ def head_motion(
     catchup = math.radians(catchup_deg)
     limit = HEAD_VELOCITY * dt
     head = np.asarray(start, dtype=float).copy()
-    h0 = head.copy()
+    h0, aim = head.copy(), head.copy()
     t0, dur = 0, 0.0  # the current shift: start frame and duration (s); dur 0 = pursuing
     kw = dict(base_s=saccade_base_s, s_per_deg=saccade_s_per_deg, speed_fraction=speed_fraction)
     for t in range(n):
         goal = target[t]
         err = goal - head
         if shifts[t] or (dur == 0.0 and math.hypot(err[0], err[1]) > catchup):
+            # a catch-up shift aims where the joint will be (its current angular velocity
+            # over the shift, at most predict_s ahead), as human catch-up saccades do; a shift to
+            # a new joint has no velocity of that joint yet (the target jumps there)
+            same = t >= 2 and not shifts[t] and not shifts[t - 1]
+            vel = (goal - target[t - 2]) / (2 * dt) if same else np.zeros(2)
             h0, t0 = head.copy(), t
             dur = shift_duration(err, **kw)
+            aim = np.clip(goal + vel * min(dur, predict_s), _LOW, _HIGH)
+            dur = shift_duration(aim - head, **kw)
         if dur > 0.0:
             tau = min((t - t0 + 1) * dt / dur, 1.0)
-            nxt = h0 + _min_jerk(tau) * (goal - h0)
+            nxt = h0 + _min_jerk(tau) * (aim - h0)
             if tau >= 1.0:
                 dur = 0.0
         else:

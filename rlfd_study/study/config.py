@@ -63,9 +63,9 @@ class SkillConfig(_Strict):
         None, description="source frames [first, last], 1-based and inclusive as CMU numbers them, at the "
         "clip's own rate; default: the catalog's range (whole file for an explicit file)"
     )
-    start_s: float = Field(0.0, ge=0)
-    end_s: float | None = Field(None, gt=0)
-    repeat: int = Field(1, ge=1)
+    start_s: float = Field(0.0, ge=0, le=86400, description="seconds into the frame range (at most a day)")
+    end_s: float | None = Field(None, gt=0, le=86400, description="end in seconds into the frame range")
+    repeat: int = Field(1, ge=1, le=100, description="play the clip this many times (at most 100)")
     tracked: list[str] = Field(default_factory=list, description="joints (CMU bone names) tracked by attention")
     # staging (rlfd_study.mocap.loop, rlfd_study.render.support): the instructor demonstrates
     # TO the robot, so by default it stays in front of it, facing it, on a visible support
@@ -112,13 +112,14 @@ class CustomCamera(_Strict):
 
 
 class RenderConfig(_Strict):
-    width: int = Field(1280, gt=0)
-    height: int = Field(720, gt=0)
-    fps: float = Field(30.0, gt=0)
+    # bounds (pipeline): sizes up to 8K UHD, rates a browser plays, lengths up to an hour
+    width: int = Field(1280, ge=16, le=7680, description="video width in pixels (even, 16..7680)")
+    height: int = Field(720, ge=16, le=4320, description="video height in pixels (even, 16..4320)")
+    fps: float = Field(30.0, ge=1, le=240, description="frames per second (1..240)")
     camera: Literal["staged", "side", "front", "over_shoulder"] | CustomCamera = "staged"
     crf: int = Field(20, ge=0, le=51, description="x264 constant rate factor (lower = better)")
-    distance_m: float = Field(2.0, gt=0.3, description="instructor-to-robot distance")
-    seconds: float | None = Field(None, gt=0, description="cut every stimulus to this length")
+    distance_m: float = Field(2.0, gt=0.3, le=20, description="instructor-to-robot distance (m, at most 20)")
+    seconds: float | None = Field(None, gt=0, le=3600, description="cut every stimulus to this length (at most an hour)")
     equal_length: bool = Field(False, description="loop clips shorter than `seconds` seamlessly to exactly "
                                "`seconds`, so every stimulus lasts as long (the paper's configs: true)")
     debug_overlay: bool = False
@@ -142,8 +143,8 @@ class GazeConfig(_Strict):
     sigma_tau_s: float = Field(
         0.3, ge=0, description="time constant of the moving average of log sigma: the paper's 'cloud "
         "evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; with the defaults 5 "
-        "seeds agree on the attended joint in 85-97 % of frames on the study clips (paper: 49-73 %); "
-        "chosen by a sweep in benchmarks/bench_gaze.py")
+        "seeds agree on the attended joint in 89-98 % of frames on the study clips (paper: 50-70 %); "
+        "values chosen by a sweep on 5 seeds, checked on 5 others (benchmarks/bench_gaze.py)")
     surprise_tau_s: float = Field(
         0.4, ge=0, description="time constant of the moving average of each joint's deviation from "
         "the constant-velocity prediction (Eq. 2) that breaks ties; same as sigma_tau_s")
@@ -157,6 +158,10 @@ class GazeConfig(_Strict):
         "cloud is within this factor of the largest (1 = only while it is the largest); larger values "
         "make fixations longer but let the random draw decide more (1.5 and up: seeds agree less, "
         "measured with benchmarks/bench_gaze.py)")
+    surprise_ratio: float = Field(
+        1.3, ge=1, description="hysteresis among tied clouds: the attended joint keeps the attention while "
+        "no tied rival departs this many times more from the constant-velocity prediction (deterministic, "
+        "so the switch moments depend on the demonstration rather than the draw)")
     min_fixation_s: float = Field(
         0.3, ge=0, description="minimum fixation before the next gaze shift: human fixations while "
         "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)")
@@ -178,10 +183,15 @@ class GazeConfig(_Strict):
     catchup_deg: float = Field(
         5.0, gt=0, description="pursuit error that triggers a catch-up gaze shift to the same joint "
         "(a few degrees, de Brouwer et al. 2002)")
+    predict_s: float = Field(
+        0.15, ge=0, description="a catch-up shift aims where the joint will be this far ahead at its current "
+        "angular velocity (human catch-up saccades compensate target motion, de Brouwer et al. 2002); "
+        "0.15 s keeps the head within ~6 deg of a 150 deg/s joint (longer horizons overshoot oscillations)")
 
 
 class EngagementConfig(_Strict):
-    particles: int = Field(500, ge=1)
+    particles: int = Field(500, ge=1, le=100_000, description="particles per tracked joint (1..100000; the "
+                           "filter's cost grows linearly)")
     alpha: float = Field(0.02, gt=0)
     sigma_init: float = Field(1.0, gt=0)
     length_unit: Literal["m", "cm", "mm"] = Field(
@@ -203,15 +213,16 @@ class EngagementConfig(_Strict):
 class PilotConfig(_Strict):
     mode: Mode = "I"
     skills: list[str] = Field(default_factory=lambda: ["boxing"])
-    delays: list[float] = Field(default_factory=lambda: [0.5, 1.0, 2.0])
-    participants: int = Field(30, ge=1)
+    delays: list[float] = Field(default_factory=lambda: [0.5, 1.0, 2.0],
+                                description="imitation delays in seconds (each 0..60, whole frames)")
+    participants: int = Field(30, ge=1, le=100_000)
 
 
 class MainConfig(_Strict):
     modes: list[Mode] = Field(default_factory=lambda: list(MODES))
     skills: list[str] = Field(default_factory=lambda: ["boxing", "rowing", "swimming", "frisbee"])
-    delay: float = Field(1.0, ge=0)
-    participants: int = Field(48, ge=1)
+    delay: float = Field(1.0, ge=0, le=60, description="imitation delay in seconds (0..60, whole frames)")
+    participants: int = Field(48, ge=1, le=100_000)
 
 
 class SurveyItem(_Strict):
@@ -320,26 +331,31 @@ class QCConfig(_Strict):
 class MocapConfig(_Strict):
     catalog: str = "mocap/catalog.yaml"
     dir: str = "mocap"
+    allow_outside_dir: bool = Field(False, description="allow skills' file:/asf: paths outside mocap.dir (refused by "
+                                    "default: a path like ../../x is almost always a mistake)")
 
 
 class OutputConfig(_Strict):
     dir: str = "out"
-    stimuli_base_url: str = "https://example.org/stimuli/"
+    stimuli_base_url: str = Field(
+        "https://example.org/stimuli/", description="where videos/ is hosted: a folder URL the file name is "
+        "appended to, or a template with {name} (file name) or {id}, e.g. https://host/s/{name}?sig=... for signed "
+        "URLs (rlfd_study.study.urls)")
 
     @field_validator("stimuli_base_url")
     @classmethod
     def _url(cls, v: str) -> str:
-        from urllib.parse import urlparse
+        from rlfd_study.study.urls import is_template, url_problem
 
-        parsed = urlparse(v)
-        if parsed.scheme not in ("http", "https") or not parsed.netloc:
-            raise ValueError(f"expected an http(s) URL such as https://example.org/stimuli/, got {v!r}")
-        return v if v.endswith("/") else v + "/"
+        problem = url_problem(v)
+        if problem:
+            raise ValueError(f"{problem}, got {v!r}")
+        return v if is_template(v) or v.endswith("/") else v + "/"
 
 
 class StudyConfig(_Strict):
     name: str
-    seed: int = 0
+    seed: int = Field(0, ge=0, le=2**32 - 1, description="the study seed (0..2^32-1, numpy's range)")
     mocap: MocapConfig = MocapConfig()
     skills: dict[str, SkillConfig]
     render: RenderConfig = RenderConfig()
@@ -425,12 +441,17 @@ class LineMap:
     def __init__(self, root) -> None:
         self.root = root
         self.duplicates: list[tuple[tuple, int]] = []
+        self._seen: set[int] = set()
         if root is not None:
             self._find_duplicates(root, ())
+        del self._seen
 
     def _find_duplicates(self, node, loc: tuple) -> None:
         import yaml
 
+        if id(node) in self._seen:  # an aliased node: walked once, where it was defined
+            return
+        self._seen.add(id(node))
         if isinstance(node, yaml.MappingNode):
             seen: set[str] = set()
             for key, value in node.value:
@@ -539,8 +560,8 @@ def _cross_problems(data: dict, where) -> list[Problem]:
             problems.append(Problem("needs at least one delay", **where("pilot", "delays")))
         dupes(pilot.delays, "pilot", "delays")
         for i, d in enumerate(pilot.delays):
-            if d < 0:
-                problems.append(Problem(f"a delay cannot be negative, got {d:g}", **where("pilot", "delays", i)))
+            if d < 0 or d > 60:
+                problems.append(Problem(f"a delay must be between 0 and 60 s, got {d:g}", **where("pilot", "delays", i)))
             elif fps and not _whole_frames(d, fps):
                 problems.append(Problem(_frame_hint(d, fps), **where("pilot", "delays", i)))
     if isinstance(main, MainConfig):
@@ -553,6 +574,7 @@ def _cross_problems(data: dict, where) -> list[Problem]:
         for name, raw in raw_skills.items():
             tracked = raw.get("tracked") if isinstance(raw, dict) else None
             if isinstance(tracked, list):
+                dupes(tracked, "skills", name, "tracked")
                 for i, joint in enumerate(tracked):
                     if isinstance(joint, str) and joint not in CMU_BONES:
                         problems.append(Problem(
@@ -568,21 +590,11 @@ def _cross_problems(data: dict, where) -> list[Problem]:
 
 
 def _parse(path: Path) -> tuple[dict, LineMap]:
-    import yaml
+    from rlfd_study.yamlload import load_yaml
 
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read the study file: {exc.strerror}", file=path) from None
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise InputError(
-            f"not valid YAML: {getattr(exc, 'problem', exc)}", file=path,
-            line=None if mark is None else mark.line + 1,
-        ) from None
+    # one pass of libyaml (when present): the node tree gives the lines, the data is built
+    # from it; alias bombs, deep nesting and non-UTF-8 bytes are InputErrors (yamlload)
+    data, root = load_yaml(path, "study file")
     if not isinstance(data, dict):
         raise InputError("expected a mapping of study settings at the top level", file=path, line=1)
     return dict(data), LineMap(root)
@@ -635,14 +647,66 @@ def load_study(path: str | os.PathLike[str]) -> StudyConfig:
     return cfg
 
 
+def _inside(path: Path, dirs: list[Path]) -> bool:
+    real = path.resolve()
+    return any(real == d.resolve() or d.resolve() in real.parents for d in dirs)
+
+
 def input_problems(cfg: StudyConfig) -> list[Problem]:
-    """Problems with the files a study reads: every skill's clip must be in the mocap dir."""
+    """Problems with the files a study reads: every skill's clip must be in the mocap dir
+    (a ``file:``/``asf:`` outside it only with ``mocap.allow_outside_dir``), and a configured
+    correspondence file must exist."""
     from rlfd_study.study.skills import resolve_skill
 
     problems: list[Problem] = []
-    for name in cfg.skills:
+    dirs = cfg.mocap_dirs()
+    for name, sk in cfg.skills.items():
+        outside = [key for key in ("file", "asf") if getattr(sk, key)
+                   and not _inside(dirs[0] / getattr(sk, key), dirs)
+                   and not any(_inside(d / getattr(sk, key), [d]) for d in dirs)]
+        if outside and not cfg.mocap.allow_outside_dir:
+            for key in outside:
+                problems.append(cfg.problem(
+                    f"{getattr(sk, key)!r} is outside the MoCap folder {dirs[0]}; move the file there, or set "
+                    "mocap.allow_outside_dir: true to allow it", "skills", name, key))
+            continue
         try:
             resolve_skill(cfg, name, check_files=True)
+        except InputError as exc:
+            problems.extend(exc.problems)
+    corr = cfg.engagement.correspondence
+    if corr and not cfg.resolve(corr).is_file():
+        problems.append(cfg.problem(f"correspondence file not found: {cfg.resolve(corr)} (paths are relative to the "
+                                    "study file; leave it out for the bundled robots/pepper_correspondence.yaml)",
+                                    "engagement", "correspondence"))
+    return problems
+
+
+def range_problems(cfg: StudyConfig) -> list[Problem]:
+    """Problems of each skill's range against its clip (reads the clips): ``frames`` past
+    the clip's last frame, ``start_s``/``end_s`` past the end of the range, and anything
+    else building the skill's motion refuses. Run after :func:`input_problems` is clean."""
+    from rlfd_study.mocap.load import load_motion
+    from rlfd_study.study.skills import resolve_skill, skill_motion
+
+    problems: list[Problem] = []
+    for name, sk in cfg.skills.items():
+        try:
+            src = resolve_skill(cfg, name, check_files=True)
+            motion = load_motion(src.motion_path, src.skeleton_path, **({} if src.fps is None else {"fps": src.fps}))
+            n = motion.n_frames
+            if src.frames is not None:
+                first, last = src.frames
+                if last > n:
+                    problems.append(cfg.problem(f"frame range [{first}, {last}] runs past the clip's last frame "
+                                                f"({src.motion_path.name} has {n} frames)",
+                                                "skills", name, "frames" if sk.frames else "clip"))
+                n = max(0, min(last, n) - first + 1)
+            length = n / motion.fps
+            if sk.end_s is not None and sk.end_s > length + 1e-9:
+                problems.append(cfg.problem(f"end_s {sk.end_s:g} s is past the end of the clip's range "
+                                            f"({length:.2f} s)", "skills", name, "end_s"))
+            skill_motion(cfg, name)
         except InputError as exc:
             problems.extend(exc.problems)
     return problems
@@ -669,4 +733,5 @@ def validate_study(path: str | os.PathLike[str]) -> list[Problem]:
         cfg = load_study(path)
     except InputError as exc:
         return list(exc.problems)
-    return input_problems(cfg) + design_problems(cfg)
+    files = input_problems(cfg)
+    return files + (range_problems(cfg) if not files else []) + design_problems(cfg)
