@@ -2,7 +2,9 @@
 
 Every layer builds its commands on :class:`App`, so the same behaviour holds under
 ``rlfd-study`` and under ``typer.testing.CliRunner``: the problem is printed to stderr
-(file, line, field, what was expected) and the exit code is 2, never a traceback.
+(file, line, field, what was expected) and the exit code is 2, never a traceback. A stop
+signal (:class:`rlfd_study.interrupt.Interrupted`) prints one line (what was kept, how to
+resume, when the command says) and exits 130 (SIGINT), 143 (SIGTERM) or 129 (SIGHUP).
 """
 from __future__ import annotations
 
@@ -17,11 +19,17 @@ from rlfd_study.errors import InputError
 def _guard(func: Callable[..., Any]) -> Callable[..., Any]:
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        from rlfd_study.interrupt import Interrupted
+
         try:
             return func(*args, **kwargs)
         except InputError as exc:
             typer.echo(f"error: {exc}", err=True)
             raise typer.Exit(code=2) from None
+        except Interrupted as exc:  # SIGINT/SIGTERM/SIGHUP: one line, the shell's exit code
+            summary = getattr(exc, "summary", None)
+            typer.echo(summary.stop_line(exc) if summary is not None else f"stopped by {exc.name}", err=True)
+            raise typer.Exit(code=exc.exit_code) from None
 
     return wrapper
 

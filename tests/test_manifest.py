@@ -8,7 +8,7 @@ import pytest
 from rlfd_study.errors import InputError
 from rlfd_study.study.manifest import COLUMNS, merge_manifests, read_manifest, write_manifest
 
-HEADER = "stimulus_id,file,sha256,bytes,frames,fps,width,height,duration_s,phase,skill,mode,delay_s,camera,seed,inputs_sha256"
+HEADER = "stimulus_id,file,sha256,bytes,frames,fps,width,height,duration_s,phase,skill,mode,delay_s,camera,seed,inputs_sha256,role,clip,stand_in"
 
 
 def row(sid: str, phase="main", **kw) -> dict:

@@ -34,8 +34,13 @@ def offline(cmu_dir, monkeypatch):
 
 
 def test_paper_study_has_19_stimuli_with_blinded_unique_ids(offline):
-    plan = plan_study(offline)
-    assert len(plan) == 19
+    everything = plan_study(offline)
+    inst = [s for s in everything if s.role == "instructor"]  # one per (phase, skill), played first
+    assert sorted((s.phase, s.skill) for s in inst) == [("main", k) for k in ("boxing", "frisbee", "rowing", "swimming")] + [("pilot", "boxing")]
+    assert {s.mode for s in inst} == {""} and {s.key for s in inst} >= {"pilot:boxing:instructor"}
+    assert {s.clip for s in inst} == {"13_17", "124_01", "126_03", "126_10"} or len({s.clip for s in inst}) == 4
+    plan = [s for s in everything if s.role == "robot"]
+    assert len(plan) == 19 and len({s.stimulus_id for s in everything}) == 24
     assert sorted((s.phase, s.delay_s) for s in plan if s.phase == "pilot") == [("pilot", 0.5), ("pilot", 1.0), ("pilot", 2.0)]
     main = {(s.mode, s.skill) for s in plan if s.phase == "main"}
     assert main == {(m, k) for m in ("N", "A", "I", "AI") for k in ("boxing", "rowing", "swimming", "frisbee")}
@@ -45,6 +50,18 @@ def test_paper_study_has_19_stimuli_with_blinded_unique_ids(offline):
     for s in plan:
         assert s.file == f"videos/{s.stimulus_id}.mp4"
         assert_blind(s.file)
+
+
+def test_ids_are_salted_by_the_study_secret(offline, tmp_path):
+    from rlfd_study.study.blinding import SECRET, study_secret
+
+    plain = [s.stimulus_id for s in plan_study(offline, hash_inputs=False)]
+    one = study_secret(tmp_path / "a")
+    assert (tmp_path / "a" / SECRET).stat().st_mode & 0o077 == 0 and study_secret(tmp_path / "a") == one
+    salted = [s.stimulus_id for s in plan_study(offline, hash_inputs=False, secret=one)]
+    other = [s.stimulus_id for s in plan_study(offline, hash_inputs=False, secret=study_secret(tmp_path / "b"))]
+    assert not set(plain) & set(salted) and not set(salted) & set(other)
+    assert salted == [s.stimulus_id for s in plan_study(offline, hash_inputs=False, secret=one)]
 
 
 def test_stand_ins_are_labelled(offline):
@@ -74,8 +91,8 @@ def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path
     assert all(base[k].stimulus_id != reseeded[k].stimulus_id for k in base)
     # a frame range on the skill: new ids and inputs for that skill only
     framed = {s.key: s for s in plan_study(load_study(_edit(path, "file: demo_wave.bvh", "file: demo_wave.bvh\n    frames: [1, 60]")))}
-    main_keys = {k for k in base if k.startswith("main:")}
-    assert len(main_keys) == 4 and len(base) == 6
+    main_keys = {k for k in base if k.startswith("main:")}  # 4 modes and the instructor clip
+    assert len(main_keys) == 5 and len(base) == 8
     assert {k for k in base if base[k].stimulus_id != framed[k].stimulus_id} == main_keys
     assert {k for k in base if base[k].inputs_sha256 != framed[k].inputs_sha256} == main_keys
     # clip bytes change: same ids (URLs stay), new inputs hash

@@ -36,7 +36,7 @@ def test_counterbalance_the_paper_study_without_clips_or_videos(tmp_path, monkey
     for phase, k, n in (("pilot", 3, 30), ("main", 4, 48)):
         path = tmp_path / f"mturk_batch_{phase}.csv"
         lines = path.read_text().splitlines()
-        assert lines[0] == "participant_id," + ",".join(f"video_url_{i}" for i in range(1, k + 1))
+        assert lines[0].startswith("participant_id," + ",".join(f"video_url_{i}" for i in range(1, k + 1)) + ",")
         rows = _rows(path)
         assert len(rows) == n
         for row in rows:
@@ -119,7 +119,21 @@ def test_manifest_merge_and_check_report_bad_outputs(tmp_path):
     res = invoke("manifest", "check", out)
     assert res.exit_code == 2
     assert "aaaaaaaaaaaa.mp4 does not decode" in res.output
-    assert "bbbbbbbbbbbb.mp4 names no video" in res.output
+    assert "1 URL(s) name no video of stimuli.csv (first: https://x.org/bbbbbbbbbbbb.mp4)" in res.output
+    # orphans and a killed run's temporary files: named, in one line each, however many
+    (out / "videos").mkdir()
+    for i in range(40):
+        (out / "videos" / f"{i:012d}.mp4").write_bytes(b"old")
+        (out / "videos" / f"{i:012d}.poster.png").write_bytes(b"old")
+    (out / "videos" / ".dddddddddddd.4242.part.mp4").write_bytes(b"half")
+    res = invoke("manifest", "check", out)
+    assert "40 video(s) in videos/ that stimuli.csv does not list: 000000000000.mp4, 000000000001.mp4, " \
+           "000000000002.mp4 and 37 more" in res.output, res.output
+    assert "1 temporary file(s) left by an interrupted run: .dddddddddddd.4242.part.mp4" in res.output
+    assert len(res.output.splitlines()) < 10, res.output
+    import shutil
+
+    shutil.rmtree(out / "videos")
     (out / "aaaaaaaaaaaa.mp4").write_bytes(b"changed")
     res = invoke("manifest", "check", out)
     assert "sha256 of aaaaaaaaaaaa.mp4 does not match" in res.output
@@ -127,4 +141,4 @@ def test_manifest_merge_and_check_report_bad_outputs(tmp_path):
     batch.write_text("participant_id,video_url_1,video_url_2\nmain_001,https://example.org/x/aaaaaaaaaaaa.mp4\n")
     res = invoke("manifest", "check", out)
     assert res.exit_code == 2 and "Traceback" not in res.output, res.output
-    assert "video_url_2: URL (empty) names no video" in res.output, res.output
+    assert "video_url_2: 1 URL(s) name no video of stimuli.csv (first: (empty))" in res.output, res.output

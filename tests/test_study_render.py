@@ -42,7 +42,11 @@ def calls(monkeypatch):
         return pipeline.VideoInfo(out, 30, 30.0, 64, 36, 1.0, hashlib.sha256(data).hexdigest(), len(data),
                                   out.with_suffix(".scene.xml"), out.with_suffix(".poster.png"), out.with_suffix(".sheet.png"))
 
+    def fake_instructor(cfg, skill, out, **kw):
+        return fake(cfg, skill, "instructor", 0.0, out, **kw)
+
     monkeypatch.setattr(pipeline, "render_stimulus", fake)
+    monkeypatch.setattr(pipeline, "render_instructor", fake_instructor)
     return made
 
 
@@ -59,16 +63,21 @@ def _render(path, out, **kw):
 def test_rerun_skips_finished_and_force_renders_again(tmp_path, calls):
     path, out = _study(tmp_path), tmp_path / "out"
     s = _render(path, out)
-    assert len(calls) == 6 and len(s.rendered) == 6 and s.merged == out / "stimuli.csv"
+    # 6 robot videos and one instructor clip per (phase, skill): pilot wave, main wave, main wave2
+    assert len(calls) == 9 and len(s.rendered) == 9 and s.merged == out / "stimuli.csv"
+    assert sorted(c for c in calls if c[1] == "instructor") == [("wave", "instructor", 0.0)] * 2 + [("wave2", "instructor", 0.0)]
     rows = read_manifest(out / "stimuli.csv")
-    assert len(rows) == 6 and all((out / r["file"]).is_file() for r in rows)
+    assert len(rows) == 9 and all((out / r["file"]).is_file() for r in rows)
+    inst = [r for r in rows if r["role"] == "instructor"]
+    assert len(inst) == 3 and {r["mode"] for r in inst} == {""} and {r["delay_s"] for r in inst} == {None}
+    assert {r["clip"] for r in rows} == {"demo_wave.bvh"} and {r["role"] for r in rows} == {"robot", "instructor"}
     again = _render(path, out)
-    assert len(calls) == 6 and len(again.skipped) == 6 and again.rendered == []
+    assert len(calls) == 9 and len(again.skipped) == 9 and again.rendered == []
     (out / rows[0]["file"]).write_bytes(b"corrupt")  # a damaged video is rendered again
     _render(path, out)
-    assert len(calls) == 7
+    assert len(calls) == 10
     _render(path, out, force=True)
-    assert len(calls) == 13
+    assert len(calls) == 19
 
 
 def test_changing_one_skills_range_renders_only_that_skills_videos(tmp_path, calls):
@@ -77,37 +86,40 @@ def test_changing_one_skills_range_renders_only_that_skills_videos(tmp_path, cal
     calls.clear()
     moved = STUDY.replace("start_s: 1.0", "start_s: 1.5")
     _render(_study(tmp_path, moved), out)
-    assert sorted(calls) == [("wave2", "A", 1.0), ("wave2", "N", 1.0)]
+    assert sorted(calls) == [("wave2", "A", 1.0), ("wave2", "N", 1.0), ("wave2", "instructor", 0.0)]
     rows = read_manifest(out / "stimuli.csv")
-    assert len(rows) == 6  # the stale wave2 rows are replaced, not kept
+    assert len(rows) == 9  # the stale wave2 rows are replaced, not kept
     calls.clear()
     _render(_study(tmp_path, moved.replace("wave: {file: demo_wave.bvh,", "wave: {file: demo_wave.bvh, frames: [1, 120],")), out)
-    assert sorted(calls) == sorted([("wave", "I", 0.5), ("wave", "I", 1.0), ("wave", "N", 1.0), ("wave", "A", 1.0)])
+    assert sorted(calls) == sorted([("wave", "I", 0.5), ("wave", "I", 1.0), ("wave", "N", 1.0), ("wave", "A", 1.0),
+                                    ("wave", "instructor", 0.0), ("wave", "instructor", 0.0)])
 
 
 def test_shards_cover_every_stimulus_once_and_merge(tmp_path, calls):
     path, out = _study(tmp_path), tmp_path / "out"
     cfg = load_study(path)
-    plan = plan_study(cfg)
+    from rlfd_study.study.blinding import study_secret
+
+    plan = plan_study(cfg, secret=study_secret(out))
     one, two = select(plan, shard=(1, 2)), select(plan, shard=(2, 2))
     ids = [s.stimulus_id for s in one + two]
-    assert sorted(ids) == sorted(s.stimulus_id for s in plan) and len(set(ids)) == len(ids) == 6
+    assert sorted(ids) == sorted(s.stimulus_id for s in plan) and len(set(ids)) == len(ids) == 9
     first = _render(path, out, shard=(1, 2))
-    assert first.merged is None and not (out / "stimuli.csv").exists() and len(first.missing) == 3
+    assert first.merged is None and not (out / "stimuli.csv").exists() and len(first.missing) == 4
     assert {r["stimulus_id"] for r in read_manifest(out / "stimuli.shard-1-of-2.csv")} == {s.stimulus_id for s in one}
     second = _render(path, out, shard=(2, 2))
-    assert second.merged == out / "stimuli.csv" and len(calls) == 6
+    assert second.merged == out / "stimuli.csv" and len(calls) == 9
     assert sorted(r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")) == sorted(ids)
-    assert len(_render(path, out).skipped) == 6  # the unsharded run sees the shards' videos
+    assert len(_render(path, out).skipped) == 9  # the unsharded run sees the shards' videos
 
 
 def test_only_filters_by_phase_skill_mode_or_key(tmp_path, calls):
     path, out = _study(tmp_path), tmp_path / "out"
     _render(path, out, only="pilot")
-    assert sorted(calls) == [("wave", "I", 0.5), ("wave", "I", 1.0)]
+    assert sorted(calls) == [("wave", "I", 0.5), ("wave", "I", 1.0), ("wave", "instructor", 0.0)]
     calls.clear()
-    _render(path, out, only="main:wave2:*")
-    assert sorted(calls) == [("wave2", "A", 1.0), ("wave2", "N", 1.0)]
+    _render(path, out, only="main:wave2:*")  # its key main:wave2:instructor matches too
+    assert sorted(calls) == [("wave2", "A", 1.0), ("wave2", "N", 1.0), ("wave2", "instructor", 0.0)]
     from rlfd_study.errors import InputError
 
     with pytest.raises(InputError, match="matches no stimulus"):
@@ -124,17 +136,12 @@ def test_shard_option_and_thread_split():
     assert threads_per_job(2, cores=16) == 8 and threads_per_job(4, cores=2) == 1 and threads_per_job(1, cores=2) == 2
 
 
-def test_spawned_workers_get_their_share_of_threads_before_gl():
-    import multiprocessing as mp
-    import os
-    from concurrent.futures import ProcessPoolExecutor
-
-    from rlfd_study.study.run import _init_worker
-
-    ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(1, mp_context=ctx, initializer=_init_worker, initargs=(3, None)) as pool:
-        assert pool.submit(os.getenv, "LP_NUM_THREADS").result() == "3"
-        assert pool.submit(os.getenv, "MUJOCO_GL").result() == os.environ.get("MUJOCO_GL")
+def test_instructor_clips_follow_the_switch_and_only_instructor_selects_them(tmp_path, calls):
+    off = _study(tmp_path, STUDY + "survey: {instructor_first: false}\n")
+    assert [s.role for s in plan_study(load_study(off))] == ["robot"] * 6
+    path, out = _study(tmp_path), tmp_path / "out"
+    _render(path, out, only="instructor")
+    assert sorted(calls) == [("wave", "instructor", 0.0)] * 2 + [("wave2", "instructor", 0.0)]
 
 
 @pytest.mark.slow
@@ -148,11 +155,12 @@ def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
     text = text.replace("seconds: 1.0", "seconds: 0.5")
     out = tmp_path / "out"
     s = _render(_study(tmp_path, text), out, jobs=2)
-    assert len(s.rendered) == 2 and s.merged
+    assert len(s.rendered) == 3 and s.merged
     done, problems = check_outputs(out)
     assert problems == [], problems
     rows = read_manifest(out / "stimuli.csv")
-    assert {r["frames"] for r in rows} == {15} and {r["mode"] for r in rows} == {"N", "AI"}
+    assert {r["frames"] for r in rows} == {15} and {r["mode"] for r in rows} == {"N", "AI", ""}
+    assert sorted(r["role"] for r in rows) == ["instructor", "robot", "robot"]
     for r in rows:  # nothing in the file itself names the condition (container tags, x264 SEI)
         data = (out / r["file"]).read_bytes()
         assert not any(w in data for w in (b"wave", b"mode", b"delay", b"main", b"stimul")), r["file"]

@@ -67,7 +67,7 @@ class Actors:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-def default_actors(motion: Any, distance_m: float) -> Actors:
+def default_actors(motion: Any, distance_m: float, support: Any = None) -> Actors:
     """Actors from the package's own layers: the instructor generated from the motion's
     skeleton (:mod:`rlfd_study.render.instructor`) and ``robots/pepper.xml``."""
     from rlfd_study.render.instructor import instructor_qpos, instructor_xml
@@ -76,7 +76,7 @@ def default_actors(motion: Any, distance_m: float) -> Actors:
     inst = instructor_xml(motion.skeleton, prefix="")
     pos, quat = _base_pose(pepper.base_pose(distance_m))
     return Actors(
-        instructor_xml=inst.standalone(stage=False),
+        instructor_xml=inst.standalone(stage=False, props=() if support is None else (support,)),
         instructor_qpos=np.asarray(instructor_qpos(motion), dtype=float),
         robot_xml=str(pepper.PEPPER_XML),
         robot_addresses=pepper.qpos_addresses,
@@ -111,22 +111,25 @@ def _envelope_poses() -> np.ndarray:
     return np.stack([STAND_INIT, up, out])
 
 
-def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, distance_m: float) -> Scene:
+def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, distance_m: float,
+                   include_robot: bool = True) -> Scene:
     """The scene for these actors. A preset camera is fitted (moved back along its line of
     sight) so the instructor over the whole clip and Pepper at full arm reach stay whole
-    in the frame; it depends on the motion only, so all modes of a skill share it."""
+    in the frame; it depends on the motion only, so all modes of a skill share it.
+    ``include_robot=False`` (the instructor-alone clip) fits the camera with Pepper as
+    always, then leaves Pepper out: the same staging, framing and light as the robot videos."""
     view = camera if isinstance(camera, CameraView) else camera_view(camera, distance_m)
 
-    def build(v: CameraView) -> Scene:
+    def build(v: CameraView, robot: bool = True) -> Scene:
         return build_scene(
             actors.instructor_xml, actors.robot_xml, robot_addresses=actors.robot_addresses, camera=v,
             width=width, height=height, distance_m=distance_m, robot_pos=actors.robot_pos,
-            robot_quat=actors.robot_quat, gaze_site=actors.gaze_site,
+            robot_quat=actors.robot_quat, gaze_site=actors.gaze_site, include_robot=robot,
         )
 
     scene = build(view)
     if view.name not in PRESETS:
-        return scene
+        return scene if include_robot else build(view, False)
     inst = np.asarray(actors.instructor_qpos, dtype=float)
     inst = inst[:: max(1, len(inst) // 120)]
     poses = _envelope_poses()
@@ -136,6 +139,8 @@ def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, dist
         qpos = np.concatenate([qpos, frame_qpos(scene, replace(actors, instructor_qpos=inst[[0] * len(poses)]),
                                                 SimpleNamespace(angles=poses))])
     fitted = fit_view(view, actor_points(scene, qpos), width, height)
+    if not include_robot:
+        return build(fitted, False)
     return scene if fitted == view else build(fitted)
 
 
@@ -213,18 +218,26 @@ def render_clip(
     progress: Progress | None = None,
     actors: Actors | None = None,
     preset: str = "veryfast",
+    include_robot: bool = True,
 ) -> VideoInfo:
     """Render ``motion`` (instructor) and ``trajectory`` (Pepper) to ``out`` (an .mp4).
 
     ``motion`` is at the render rate (``fps`` defaults to ``motion.fps``). ``actors``
-    defaults to :func:`default_actors`. Returns the :class:`VideoInfo` of the written file.
+    defaults to :func:`default_actors`. ``include_robot=False`` renders the instructor
+    alone (``trajectory`` may be None). Returns the :class:`VideoInfo` of the written file.
     """
     out = Path(out)
     fps = float(motion.fps if fps is None else fps)
     if abs(fps - float(motion.fps)) > 1e-6:
         raise ValueError(f"the motion is at {motion.fps} fps but the video at {fps}: resample it first")
     actors = actors or default_actors(motion, distance_m)
-    scene = stimulus_scene(actors, camera, width=width, height=height, distance_m=distance_m)
+    scene = stimulus_scene(actors, camera, width=width, height=height, distance_m=distance_m,
+                           include_robot=include_robot)
+    if trajectory is None:
+        from rlfd_study.robot.joints import STAND_INIT
+
+        trajectory = SimpleNamespace(angles=np.repeat(STAND_INIT[None, :], len(actors.instructor_qpos), axis=0))
+        debug_overlay = False
     qpos = frame_qpos(scene, actors, trajectory)
     total = qpos.shape[0]
     keep = set(int(i) for i in sheet_indices(total))
@@ -271,7 +284,7 @@ def render_stimulus(
     """
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.study.config import MODES
-    from rlfd_study.study.skills import skill_motion
+    from rlfd_study.study.skills import skill_camera, skill_staging
 
     if skill not in cfg.skills:
         raise InputError(f"unknown skill {skill!r}; the study defines: {', '.join(cfg.skills)}", field="skill")
@@ -285,14 +298,47 @@ def render_stimulus(
         raise InputError(f"width and height must be positive even numbers, got {width}x{height}", field="size")
     if seconds is not None and seconds <= 0:
         raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
-    motion = skill_motion(cfg, skill, seconds=None if seconds is None else float(seconds))
+    staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
+    motion = staged.motion
     trajectory = robot_trajectory(
         motion, mode, delay_s=float(delay_s), fps=float(r.fps), engagement=cfg.engagement_resolved(),
         tracked=list(cfg.skills[skill].tracked), seed=int(cfg.seed if seed is None else seed),
         distance_m=float(r.distance_m), keep_particles=bool(debug_overlay or r.debug_overlay),
     )
     return render_clip(
-        motion, trajectory, out, camera=r.camera if camera is None else camera, width=width, height=height,
+        motion, trajectory, out, camera=skill_camera(cfg, skill) if camera is None else camera, width=width, height=height,
+        actors=default_actors(motion, float(r.distance_m), support=staged.support),
         fps=float(r.fps), crf=r.crf, distance_m=float(r.distance_m),
         debug_overlay=bool(debug_overlay or r.debug_overlay), progress=progress,
+    )
+
+
+def render_instructor(
+    cfg: Any,
+    skill: str,
+    out: str | os.PathLike[str],
+    *,
+    camera: Any = None,
+    size: tuple[int, int] | None = None,
+    seconds: float | None = None,
+    progress: Progress | None = None,
+) -> VideoInfo:
+    """The instructor-alone clip of ``skill``: the motion, stage, camera fit and length of the
+    skill's robot videos (same overrides as :func:`render_stimulus`), without Pepper."""
+    from rlfd_study.study.skills import skill_camera, skill_staging
+
+    if skill not in cfg.skills:
+        raise InputError(f"unknown skill {skill!r}; the study defines: {', '.join(cfg.skills)}", field="skill")
+    r = cfg.render
+    width, height = size if size is not None else (r.width, r.height)
+    if width <= 0 or height <= 0 or width % 2 or height % 2:
+        raise InputError(f"width and height must be positive even numbers, got {width}x{height}", field="size")
+    if seconds is not None and seconds <= 0:
+        raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
+    staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
+    motion = staged.motion
+    return render_clip(
+        motion, None, out, camera=skill_camera(cfg, skill) if camera is None else camera, width=width, height=height,
+        actors=default_actors(motion, float(r.distance_m), support=staged.support),
+        fps=float(r.fps), crf=r.crf, distance_m=float(r.distance_m), progress=progress, include_robot=False,
     )

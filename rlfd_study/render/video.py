@@ -4,7 +4,10 @@
 renderer (main thread) and x264 (PyAV releases the GIL while encoding) work at the same
 time. The file is written under a hidden temporary name in the destination directory and
 renamed only by a clean :meth:`VideoWriter.close`; an exception, Ctrl-C or a kill leaves
-nothing under the final name (a killed process may leave its hidden ``.*.part.mp4``).
+nothing under the final name (a killed process may leave its hidden ``.*.part.mp4``, which
+the next ``render`` of that stimulus removes). A full disk, a read-only folder or missing
+permissions anywhere (open, encode, the final moov rewrite) is an InputError on the video,
+with the temporary file removed.
 """
 from __future__ import annotations
 
@@ -88,7 +91,13 @@ class VideoWriter:
 
         if not self.path.parent.is_dir():
             raise InputError("the output directory does not exist", file=self.path.parent)
-        self._container = av.open(str(self._tmp), mode="w", format="mp4", options={"movflags": "+faststart"})
+        if self.path.is_dir():
+            raise InputError("this is a directory; give the .mp4 file to write", file=self.path)
+        try:
+            self._container = av.open(str(self._tmp), mode="w", format="mp4", options={"movflags": "+faststart"})
+        except OSError as exc:
+            self._tmp.unlink(missing_ok=True)
+            raise self._write_error(exc) from None
         stream = self._container.add_stream(
             "libx264", rate=self.rate,
             options={"crf": str(self.crf), "preset": self.preset, "profile": "high", "threads": str(self.threads)},
@@ -111,10 +120,20 @@ class VideoWriter:
         else:
             self.abort()
 
+    def _write_error(self, exc: BaseException) -> BaseException:
+        """A filesystem error (full disk, read-only, permissions) as an InputError on the video."""
+        from rlfd_study.fileio import write_error
+
+        if isinstance(exc, OSError) and exc.errno is not None:
+            return write_error(self.path, exc, "cannot write the video")
+        return exc
+
     def write(self, frame: np.ndarray) -> None:
         """Queue one frame (ownership passes to the writer: do not modify it afterwards)."""
         if self._error is not None:
-            raise self._error
+            error = self._error
+            self.abort()
+            raise self._write_error(error)
         if frame.shape != (self.height, self.width, 3) or frame.dtype != np.uint8:
             raise ValueError(f"expected a ({self.height}, {self.width}, 3) uint8 frame, got {frame.shape} {frame.dtype}")
         self._queue.put(frame)
@@ -126,13 +145,22 @@ class VideoWriter:
         self._finish()
         if self._error is not None:
             self._discard()
-            raise self._error
-        self._container.close()
+            raise self._write_error(self._error)
+        try:
+            self._container.close()  # writes the moov atom (+faststart rewrites the file): can fill a disk
+        except OSError as exc:
+            self._container = None
+            self._discard()
+            raise self._write_error(exc) from None
         self._container = None
         if self.frames == 0:
             self._discard()
             raise InputError("no frames were written", file=self.path)
-        os.replace(self._tmp, self.path)
+        try:
+            os.replace(self._tmp, self.path)
+        except OSError as exc:
+            self._discard()
+            raise self._write_error(exc) from None
         self._closed = True
         return self.path
 
@@ -140,8 +168,10 @@ class VideoWriter:
         """Stop encoding and delete the temporary file; nothing appears under the final name."""
         if self._closed:
             return
-        self._finish(abandon=True)
-        self._discard()
+        try:
+            self._finish(abandon=True)
+        finally:
+            self._discard()
 
     # -- internals ------------------------------------------------------------------------
     def _finish(self, abandon: bool = False) -> None:

@@ -29,15 +29,17 @@ def validate(study: Path = STUDY) -> None:
     """Check a study YAML and its clips; print every problem (file:line: field: ...), exit 2 if any."""
     from rlfd_study.study.config import load_study, validate_study
     from rlfd_study.study.counterbalance import design_for_phase
-    from rlfd_study.study.plan import conditions
+    from rlfd_study.study.plan import conditions, instructor_conditions
 
     problems = validate_study(study)
     if problems:
         raise InputError(problems=problems)
     cfg = load_study(study)
     stimuli = conditions(cfg)
+    inst = instructor_conditions(cfg)
     typer.echo(f"{study}: ok: {len(stimuli)} stimuli "
-               f"(pilot {sum(p == 'pilot' for p, *_ in stimuli)}, main {sum(p == 'main' for p, *_ in stimuli)})")
+               f"(pilot {sum(p == 'pilot' for p, *_ in stimuli)}, main {sum(p == 'main' for p, *_ in stimuli)})"
+               + (f" + {len(inst)} instructor-alone clips (survey.instructor_first)" if inst else ""))
     for phase in ("pilot", "main"):
         sec = getattr(cfg, phase)
         if sec is not None:
@@ -56,17 +58,26 @@ def render(
                                        "phase:skill:mode:delay (e.g. 'boxing', 'main:*:AI:*', 'pilot')"),
     force: bool = typer.Option(False, "--force", help="render again even when finished"),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="rich progress bars"),
+    wait: bool = typer.Option(True, "--wait/--no-wait", help="when another run writes to the folder: wait for "
+                              "it, or refuse at once"),
+    prune: bool = typer.Option(False, "--prune", help="remove videos in videos/ that the study no longer has"),
 ) -> None:
-    """Render every stimulus of the study (skipping finished ones) and write stimuli.csv."""
-    from rlfd_study.study.config import input_problems, load_study
+    """Render every stimulus of the study (skipping finished ones) and write stimuli.csv.
+
+    Ctrl-C, SIGTERM or SIGHUP stop every job within seconds, keep every finished video in
+    the manifest and exit 130/143/129; the same command then renders only the rest."""
+    from rlfd_study.fileio import check_output_dir
+    from rlfd_study.study.config import input_problems, load_study, range_problems
     from rlfd_study.study.run import parse_shard, render_study
 
     cfg = load_study(study)
     problems = input_problems(cfg)
+    problems = problems or range_problems(cfg)
     if problems:
         raise InputError(problems=problems)
-    summary = render_study(cfg, _out(cfg, out), jobs=jobs, shard=parse_shard(shard), only=only, force=force,
-                           show_progress=progress, log=typer.echo)
+    target = check_output_dir(_out(cfg, out))
+    summary = render_study(cfg, target, jobs=jobs, shard=parse_shard(shard), only=only, force=force,
+                           show_progress=progress, log=typer.echo, wait=wait, prune=prune)
     typer.echo(f"rendered {len(summary.rendered)}, skipped {len(summary.skipped)} finished, "
                f"of {len(summary.selected)} selected ({summary.planned} in the study); manifest {summary.manifest}")
     if summary.merged:
@@ -112,6 +123,7 @@ def counterbalance(
 
     from rlfd_study.study.config import load_study
     from rlfd_study.study.counterbalance import ASSIGNMENT_COLUMNS, batch_rows, check_assignments, study_assignments
+    from rlfd_study.study.counterbalance import instructor_ids
     from rlfd_study.study.manifest import atomic_write_text, csv_text
     from rlfd_study.study.plan import plan_study
 
@@ -128,21 +140,25 @@ def counterbalance(
         if not _print_reports(reports):
             raise InputError("the assignments fail the balance properties listed above", file=check)
         return
+    from rlfd_study.fileio import check_output_dir
+    from rlfd_study.study.blinding import study_secret
+
     cfg = load_study(study)
-    plan = plan_study(cfg, hash_inputs=False)
-    ids = {(s.phase, s.skill, s.mode, round(s.delay_s, 9)): s.stimulus_id for s in plan}
+    target = check_output_dir(_out(cfg, out))
+    plan = plan_study(cfg, hash_inputs=False, secret=study_secret(target))
+    ids = {(s.phase, s.skill, s.mode, round(s.delay_s, 9)): s.stimulus_id for s in plan if s.role == "robot"}
     rows, imbalance = study_assignments(cfg, ids, allow_imbalance=allow_imbalance)
     for p in imbalance:
         typer.echo(f"warning (--allow-imbalance): {p}", err=True)
-    target = _out(cfg, out)
     path = atomic_write_text(target / "assignments.csv", csv_text(ASSIGNMENT_COLUMNS, rows))
     typer.echo(f"wrote {path} ({len(rows)} rows)")
     for phase in ("pilot", "main"):
         if getattr(cfg, phase) is None:
             continue
-        header, batch = batch_rows(rows, cfg.output.stimuli_base_url, phase)
+        header, batch = batch_rows(rows, cfg.output.stimuli_base_url, phase,  # survey: + posters, instructor clips
+                                   instructor_ids(plan) if cfg.survey.instructor_first else None)
         bpath = atomic_write_text(target / f"mturk_batch_{phase}.csv", csv_text(header, batch))
-        typer.echo(f"wrote {bpath} ({len(batch)} HITs x {len(header) - 1} videos)")
+        typer.echo(f"wrote {bpath} ({len(batch)} HITs x {sum(c.startswith('video_url_') for c in header)} sessions)")
     ok = _print_reports(check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))) if imbalance else True
     if not ok:
         typer.echo("the design is imbalanced (accepted with --allow-imbalance): see the tables above", err=True)
@@ -172,3 +188,30 @@ def manifest_check(directory: Path = typer.Argument(..., help="a study output di
     if problems:
         raise InputError(problems=problems)
     typer.echo(f"{directory}: ok")
+
+
+@app.command("upload-list")
+def upload_list(
+    directory: Path = typer.Argument(..., help="a study output directory (with stimuli.csv)"),
+    copy_to: Optional[Path] = typer.Option(None, "--copy", help="copy exactly these files into this folder"),
+) -> None:
+    """Print (or --copy) exactly the files to host at stimuli_base_url: each video of
+    stimuli.csv and its poster. Nothing else of the output folder may be uploaded: the
+    manifest, assignments, contact sheets, scene files and blinding.secret reveal the conditions."""
+    import shutil
+
+    from rlfd_study.fileio import check_output_dir, write_error
+    from rlfd_study.study.outputs import upload_files
+
+    files = upload_files(directory)
+    if copy_to is None:
+        for f in files:
+            typer.echo(str(f))
+        return
+    dest = check_output_dir(copy_to)
+    for f in files:
+        try:
+            shutil.copy2(f, dest / f.name)
+        except OSError as exc:
+            raise write_error(dest / f.name, exc, "cannot copy") from None
+    typer.echo(f"copied {len(files)} files ({len(files) // 2} videos and their posters) to {dest}")

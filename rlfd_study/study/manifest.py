@@ -14,14 +14,20 @@ from pathlib import Path
 from rlfd_study.fileio import atomic_write_text  # noqa: F401 (re-exported)
 from rlfd_study.errors import InputError, Problem
 
-COLUMNS = ["stimulus_id", "file", "sha256", "bytes", "frames", "fps", "width", "height", "duration_s",
-           "phase", "skill", "mode", "delay_s", "camera", "seed", "inputs_sha256"]
+#: the columns before ``role``/``clip``/``stand_in`` existed (such files still read, as robot rows)
+COLUMNS_V1 = ["stimulus_id", "file", "sha256", "bytes", "frames", "fps", "width", "height", "duration_s",
+              "phase", "skill", "mode", "delay_s", "camera", "seed", "inputs_sha256"]
+#: ``role``: robot | instructor (the instructor alone: ``mode`` and ``delay_s`` empty); ``clip``:
+#: catalog trial id or motion file rendered; ``stand_in``: the stand-in label, empty for the real skill
+COLUMNS = COLUMNS_V1 + ["role", "clip", "stand_in"]
 _INT = ("bytes", "frames", "width", "height", "seed")
-_FLOAT = ("fps", "duration_s", "delay_s")
+_FLOAT = ("fps", "duration_s")
 MANIFEST = "stimuli.csv"
 
 
 def _fmt(value) -> str:
+    if value is None:
+        return ""
     if isinstance(value, float):
         return f"{value:.6f}".rstrip("0").rstrip(".") if value != int(value) else f"{value:.1f}"
     return str(value)
@@ -38,6 +44,7 @@ def csv_text(header: list[str], rows: list[dict]) -> str:
 
 def write_manifest(path: str | os.PathLike[str], rows: list[dict]) -> Path:
     """Write rows (sorted by phase, then id) atomically."""
+    rows = [{"role": "robot", "clip": "", "stand_in": "", **r} for r in rows]
     rows = sorted(rows, key=lambda r: (r["phase"] != "pilot", r["phase"], r["stimulus_id"]))
     return atomic_write_text(path, csv_text(COLUMNS, rows))
 
@@ -52,19 +59,28 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
     except OSError as exc:
         raise InputError(f"cannot read the manifest: {exc.strerror}", file=path) from None
     reader = csv.DictReader(io.StringIO(text))
-    if reader.fieldnames != COLUMNS:
+    if reader.fieldnames not in (COLUMNS, COLUMNS_V1):
         raise InputError(f"expected the header {','.join(COLUMNS)}, got {','.join(reader.fieldnames or [])}",
                          file=path, line=1)
     rows = []
     for row in reader:
         line = reader.line_num
+        row.setdefault("role", "robot")
+        row["role"] = row["role"] or "robot"
+        row.setdefault("clip", "")
+        row.setdefault("stand_in", "")
         try:
             for k in _INT:
                 row[k] = int(row[k])
             for k in _FLOAT:
                 row[k] = float(row[k])
+            robot = row["role"] == "robot"
+            row["delay_s"] = float(row["delay_s"]) if robot or row["delay_s"] else None
         except (TypeError, ValueError):
-            raise InputError(f"expected numbers in {', '.join(_INT + _FLOAT)}", file=path, line=line) from None
+            raise InputError(f"expected numbers in {', '.join(_INT + _FLOAT + ('delay_s',))}", file=path,
+                             line=line) from None
+        if row["role"] not in ("robot", "instructor"):
+            raise InputError(f"role must be robot or instructor, got {row['role']!r}", file=path, line=line)
         if not row["stimulus_id"] or not row["file"]:
             raise InputError("stimulus_id and file must not be empty", file=path, line=line)
         row["_line"] = line
@@ -113,19 +129,24 @@ def merge_manifests(paths: list[str | os.PathLike[str]], out: str | os.PathLike[
 def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Problem]]:
     """Check a study output directory: every video in ``stimuli.csv`` exists with its sha256,
     decodes as H.264 with the listed frame count; every URL of every ``mturk_batch_*.csv``
-    names a listed video. Returns (lines of what was checked, problems)."""
+    names a listed video (or its poster). Also reports, in a few lines, videos the manifest
+    does not list (orphans, which would be uploaded with the rest) and temporary files a
+    killed run left. Returns (lines of what was checked, problems)."""
     import av
 
+    from rlfd_study.study import outputs
     from rlfd_study.study.skills import file_sha256
 
     d = Path(directory)
     rows = read_manifest(d / MANIFEST)
     man = str(d / MANIFEST)
     done, problems = [], []
-    names = set()
+    names, ids = set(), set()
+    ok_frames = 0
     for r in rows:
         path = d / r["file"]
         names.add(Path(r["file"]).name)
+        ids.add(r["stimulus_id"])
         where = dict(file=man, line=r["_line"], field="file")
         if not path.is_file():
             problems.append(Problem(f"video {r['file']} is missing", **where))
@@ -143,26 +164,47 @@ def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Pr
             continue
         if codec != "h264":
             problems.append(Problem(f"{r['file']} is {codec}, expected h264", **where))
-        if frames != r["frames"]:
+        elif frames != r["frames"]:
             problems.append(Problem(f"{r['file']} decodes to {frames} frames, the manifest says {r['frames']}", **where))
-        done.append(f"{r['file']}: {codec}, {frames} frames, sha256 ok")
+        else:
+            ok_frames += frames
+    n_ok = len(rows) - len(problems)
+    roles = {}
+    for r in rows:
+        roles[r["role"]] = roles.get(r["role"], 0) + 1
+    done.append(f"{MANIFEST}: {len(rows)} videos ({', '.join(f'{n} {k}' for k, n in sorted(roles.items()))}); "
+                f"{n_ok} exist, match their sha256 and decode as H.264 with their frame counts ({ok_frames} frames)")
+    posters = {n[: -len(".mp4")] + ".poster.png" for n in names}
     batches = sorted(d.glob("mturk_batch_*.csv"))
     for b in batches:
         with open(b, encoding="utf-8", newline="") as fh:
             reader = csv.DictReader(fh)
-            cols = [c for c in reader.fieldnames or [] if c.startswith("video_url_")]
+            cols = [c for c in reader.fieldnames or [] if "url_" in c]
             if not reader.fieldnames or reader.fieldnames[0] != "participant_id" or not cols:
                 problems.append(Problem("expected the header participant_id,video_url_1,...", str(b), 1))
                 continue
-            n = 0
+            n, bad, first = 0, 0, None
             for row in reader:
                 n += 1
                 for c in cols:
                     url = row[c] or ""  # a short row leaves None
-                    if url.rsplit("/", 1)[-1] not in names:
-                        problems.append(Problem(f"URL {url or '(empty)'} names no video of {MANIFEST}",
-                                                str(b), reader.line_num, c))
-        done.append(f"{b.name}: {n} HITs, {len(cols)} videos each")
+                    name = url.split("?", 1)[0].rsplit("/", 1)[-1]
+                    if name not in (posters if "poster" in c else names):
+                        bad += 1
+                        first = first or (reader.line_num, c, url or "(empty)")
+        if bad:
+            problems.append(Problem(f"{bad} URL(s) name no video of {MANIFEST} (first: {first[2]}); the batch is "
+                                    "stale: re-run `rlfd-study counterbalance`", str(b), first[0], first[1]))
+        done.append(f"{b.name}: {n} HITs, {len(cols)} URLs each" + (f", {bad} stale" if bad else ""))
     if not batches:
         done.append("no mturk_batch_*.csv (run `rlfd-study counterbalance`)")
+    orphan = outputs.orphans(d, ids)
+    if orphan:
+        problems.append(Problem(outputs.summarize([f"{sid}.mp4" for sid in orphan], "video(s) in videos/ that "
+                                f"{MANIFEST} does not list") + "; they would be uploaded with the rest: "
+                                "remove them with `rlfd-study render STUDY --prune`", str(d / "videos")))
+    left = outputs.leftovers(d)
+    if left:
+        problems.append(Problem(outputs.summarize(left, "temporary file(s) left by an interrupted run") +
+                                "; the next `render` removes them (or delete them)", str(d / "videos")))
     return done, problems

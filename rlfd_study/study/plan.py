@@ -1,11 +1,15 @@
 """Which stimuli a study needs, their blinded ids and the hash of their inputs.
 
 pilot: ``pilot.mode`` at each ``pilot.delays`` for each ``pilot.skills``;
-main: each ``main.modes`` x ``main.skills`` at ``main.delay``.
+main: each ``main.modes`` x ``main.skills`` at ``main.delay``; and, with
+``survey.instructor_first`` (default), one instructor-alone video per (phase, skill)
+(``role="instructor"``, ``mode=""``: the same staging and length as that skill's robot
+videos, without the robot), which each session plays before the robot video.
 
 Two hashes per stimulus (both over canonical JSON, keys sorted):
 
-* ``stimulus_id`` = first 12 hex digits of sha256 of the study seed and the stimulus's
+* ``stimulus_id`` = first 12 hex digits of sha256 of the study's blinding secret (see
+  :mod:`rlfd_study.study.blinding`; none when planned without one), the study seed and the stimulus's
   *config* inputs (phase, skill name and section, mode, delay, render and engagement
   sections). Workers see it in the video URL, so it reveals nothing; it needs no clip and
   no video (``counterbalance`` runs before ``render``), and a changed config section
@@ -36,6 +40,8 @@ class Stimulus:
     inputs_sha256: str | None = None  # None when planned without the clip files
     label: str = ""  # clip label (stand-ins say so)
     stand_in: str | None = None
+    role: str = "robot"  # "robot" or "instructor" (the instructor alone, no robot)
+    clip: str = ""  # catalog trial id, or the motion file as the YAML names it
 
     @property
     def file(self) -> str:
@@ -47,8 +53,20 @@ class Stimulus:
 
     @property
     def key(self) -> str:
-        """``phase:skill:mode:delay`` (for ``--only`` and messages; never shown to workers)."""
+        """``phase:skill:mode:delay`` (``phase:skill:instructor`` for an instructor clip; for
+        ``--only`` and messages; never shown to workers)."""
+        if self.role == INSTRUCTOR:
+            return f"{self.phase}:{self.skill}:{INSTRUCTOR}"
         return f"{self.phase}:{self.skill}:{self.mode}:{self.delay_s:g}"
+
+
+ROBOT, INSTRUCTOR = "robot", "instructor"
+ROLES = (ROBOT, INSTRUCTOR)
+
+
+def instructor_first(cfg) -> bool:
+    """Whether the study has instructor-alone clips (``survey.instructor_first``, default true)."""
+    return bool(getattr(cfg.survey, "instructor_first", True))
 
 
 def conditions(cfg) -> list[tuple[str, str, str, float]]:
@@ -61,17 +79,20 @@ def conditions(cfg) -> list[tuple[str, str, str, float]]:
     return out
 
 
-def config_inputs(cfg, phase: str, skill: str, mode: str, delay_s: float) -> dict:
+def config_inputs(cfg, phase: str, skill: str, mode: str, delay_s: float, role: str = ROBOT) -> dict:
     """The config sections a stimulus depends on (canonical, JSON-ready)."""
-    assert phase in PHASES
+    assert phase in PHASES and role in ROLES
+    extra = {} if role == ROBOT else {"role": role}  # robot ids stay what they were
     return {
+        **extra,
         "phase": phase,
         "skill": skill,
         "skill_config": cfg.skills[skill].model_dump(mode="json"),
         "mode": mode,
         "delay_s": round(float(delay_s), 9),
         "render": cfg.render.model_dump(mode="json"),
-        "engagement": cfg.engagement.model_dump(mode="json"),
+        # the instructor alone does not depend on how the robot attends or imitates
+        **({"engagement": cfg.engagement.model_dump(mode="json")} if role == ROBOT else {}),
         "seed": int(cfg.seed),
     }
 
@@ -80,9 +101,15 @@ def _digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def stimulus_id(cfg, phase: str, skill: str, mode: str, delay_s: float) -> str:
-    """The blinded id: 12 hex digits of sha256(study seed + config inputs)."""
-    return _digest({"study_seed": int(cfg.seed), "inputs": config_inputs(cfg, phase, skill, mode, delay_s)})[:12]
+def stimulus_id(cfg, phase: str, skill: str, mode: str, delay_s: float, role: str = ROBOT,
+                secret: str | None = None) -> str:
+    """The blinded id: 12 hex digits of sha256(secret + study seed + config inputs).
+
+    Without the study's ``secret`` anyone holding the YAML could recompute which id is
+    which condition; ``secret=None`` (tests, pure planning) leaves the salt out."""
+    salt = {} if secret is None else {"secret": str(secret)}
+    return _digest({**salt, "study_seed": int(cfg.seed),
+                    "inputs": config_inputs(cfg, phase, skill, mode, delay_s, role)})[:12]
 
 
 def _file_hashes(cfg, skill: str) -> dict:
@@ -98,27 +125,51 @@ def _file_hashes(cfg, skill: str) -> dict:
     return hashes
 
 
-def plan_study(cfg, *, hash_inputs: bool = True) -> list[Stimulus]:
-    """Every stimulus of the study. ``hash_inputs=False`` plans without reading the clip
-    files (ids and conditions only: what counterbalancing needs)."""
+def instructor_conditions(cfg) -> list[tuple[str, str]]:
+    """``(phase, skill)`` of every instructor-alone clip, in plan order (none when
+    ``survey.instructor_first`` is false)."""
+    if not instructor_first(cfg):
+        return []
+    out: list[tuple[str, str]] = []
+    for phase in PHASES:
+        sec = getattr(cfg, phase)
+        if sec is not None:
+            out += [(phase, s) for s in sec.skills]
+    return out
+
+
+def plan_study(cfg, *, hash_inputs: bool = True, secret: str | None = None) -> list[Stimulus]:
+    """Every stimulus of the study: robot videos, then instructor clips. ``hash_inputs=False``
+    plans without reading the clip files (ids and conditions only: what counterbalancing
+    needs); ``secret`` is the study's blinding secret (:func:`blinding.study_secret`)."""
     from rlfd_study import __version__
     from rlfd_study.study.skills import resolve_skill
 
     files: dict[str, dict] = {}
     out = []
-    for phase, skill, mode, delay in conditions(cfg):
+    todo = [(p, sk, m, d, ROBOT) for p, sk, m, d in conditions(cfg)]
+    todo += [(p, sk, "", 0.0, INSTRUCTOR) for p, sk in instructor_conditions(cfg)]
+    for phase, skill, mode, delay, role in todo:
         src = resolve_skill(cfg, skill, check_files=hash_inputs)
         inputs_sha = None
         if hash_inputs:
             if skill not in files:
                 files[skill] = _file_hashes(cfg, skill)
-            inputs_sha = _digest({"inputs": config_inputs(cfg, phase, skill, mode, delay),
+            inputs_sha = _digest({"inputs": config_inputs(cfg, phase, skill, mode, delay, role),
                                   "files": files[skill], "version": __version__})
+        sk = cfg.skills[skill]
+        clip = str(sk.clip) if sk.clip and not sk.file else str(sk.file or "")
         out.append(Stimulus(phase, skill, mode, delay, int(cfg.seed),
-                            stimulus_id(cfg, phase, skill, mode, delay), inputs_sha, src.label, src.stand_in))
+                            stimulus_id(cfg, phase, skill, mode, delay, role, secret), inputs_sha, src.label,
+                            src.stand_in, role, clip))
     return out
 
 
 def stimulus_index(plan: list[Stimulus]) -> dict[tuple[str, str, str, float], Stimulus]:
-    """``(phase, skill, mode, delay_s)`` -> stimulus."""
-    return {(s.phase, s.skill, s.mode, round(s.delay_s, 9)): s for s in plan}
+    """``(phase, skill, mode, delay_s)`` -> robot stimulus (instructor clips are left out)."""
+    return {(s.phase, s.skill, s.mode, round(s.delay_s, 9)): s for s in plan if s.role == ROBOT}
+
+
+def instructor_ids(plan: list[Stimulus]) -> dict[tuple[str, str], str]:
+    """``(phase, skill)`` -> stimulus id of that skill's instructor-alone clip."""
+    return {(s.phase, s.skill): s.stimulus_id for s in plan if s.role == INSTRUCTOR}

@@ -5,7 +5,7 @@ or a shard's ``stimuli.shard-I-of-N.csv``) has a row with its id and ``inputs_sh
 whose file exists with the recorded sha256; ``force`` renders again.
 
 Jobs: ``jobs > 1`` renders in that many processes from a *spawn* context (a MuJoCo/EGL
-context must never be inherited through fork). On CPU, Mesa's llvmpipe already spreads
+context must never be inherited through fork; :mod:`rlfd_study.study.workers`). On CPU, Mesa's llvmpipe already spreads
 one render over every core, so the cores are divided between the workers through
 ``LP_NUM_THREADS`` (set in each worker before its GL context exists) instead of being
 oversubscribed; on a GPU server, where rasterising is cheap and encoding and Python
@@ -14,6 +14,13 @@ dominate, more jobs than GPUs pay.
 Shards: ``--shard I/N`` takes the I-th of every N stimuli in sorted-id order, a
 deterministic share for a SLURM job array; each shard writes its own manifest, and the
 shard that finds every stimulus of the study done merges them into ``stimuli.csv``.
+
+Faults: the output folder is proved writable first; one run per manifest at a time
+(:mod:`rlfd_study.study.lock`; a second waits); the manifest is rewritten after every
+finished video, merged with what is on disk; Ctrl-C, SIGTERM and SIGHUP stop every job
+within seconds (:class:`~rlfd_study.interrupt.Interrupted` carries the run's summary) and
+the next run renders only what was not finished; a killed run's temporary files are
+removed by the next run that renders those stimuli.
 """
 from __future__ import annotations
 
@@ -26,8 +33,13 @@ from pathlib import Path
 from typing import Callable
 
 from rlfd_study.errors import InputError
+from rlfd_study.fileio import check_output_dir
+from rlfd_study.interrupt import Interrupted, stop_signals
 from rlfd_study.study import manifest as mf
-from rlfd_study.study.plan import Stimulus, plan_study
+from rlfd_study.study import outputs
+from rlfd_study.study.blinding import study_secret
+from rlfd_study.study.lock import LOCK, output_lock
+from rlfd_study.study.plan import INSTRUCTOR, Stimulus, plan_study
 
 
 def parse_shard(text: str | None) -> tuple[int, int] | None:
@@ -41,9 +53,9 @@ def parse_shard(text: str | None) -> tuple[int, int] | None:
 
 
 def matches(stim: Stimulus, patterns: list[str]) -> bool:
-    """True when a glob matches the id, phase, skill, mode or ``phase:skill:mode:delay``."""
-    fields = (stim.stimulus_id, stim.phase, stim.skill, stim.mode, stim.key)
-    return any(fnmatch.fnmatchcase(f, p) for p in patterns for f in fields)
+    """True when a glob matches the id, phase, skill, mode, role or ``phase:skill:mode:delay``."""
+    fields = (stim.stimulus_id, stim.phase, stim.skill, stim.mode, stim.role, stim.key)
+    return any(fnmatch.fnmatchcase(f, p) for p in patterns for f in fields if f)
 
 
 def select(plan: list[Stimulus], *, only: str | None = None, shard: tuple[int, int] | None = None) -> list[Stimulus]:
@@ -74,17 +86,24 @@ def shard_manifest(out: Path, shard: tuple[int, int] | None) -> Path:
     return out / (mf.MANIFEST if shard is None else f"stimuli.shard-{shard[0]}-of-{shard[1]}.csv")
 
 
-def _all_rows(out: Path) -> list[dict]:
+def _manifests(out: Path) -> list[Path]:
+    return [out / mf.MANIFEST, *sorted(out.glob("stimuli.shard-*-of-*.csv"))]
+
+
+def _rows_of(path: Path, out: Path) -> list[dict]:
     from rlfd_study.study.skills import file_sha256
 
     rows = []
-    for path in [out / mf.MANIFEST, *sorted(out.glob("stimuli.shard-*-of-*.csv"))]:
-        if path.is_file():
-            for r in mf.read_manifest(path):
-                video = out / r["file"]
-                r["_valid"] = video.is_file() and file_sha256(video) == r["sha256"]
-                rows.append(r)
+    if path.is_file():
+        for r in mf.read_manifest(path):
+            video = out / r["file"]
+            r["_valid"] = video.is_file() and file_sha256(video) == r["sha256"]
+            rows.append(r)
     return rows
+
+
+def _all_rows(out: Path) -> list[dict]:
+    return [r for path in _manifests(out) for r in _rows_of(path, out)]
 
 
 def finished(out: Path, plan: list[Stimulus], rows: list[dict] | None = None) -> dict[str, dict]:
@@ -99,12 +118,15 @@ def finished(out: Path, plan: list[Stimulus], rows: list[dict] | None = None) ->
 
 
 def _row(cfg, stim: Stimulus, info, out: Path) -> dict:
+    robot = stim.role != INSTRUCTOR
     return {
         "stimulus_id": stim.stimulus_id, "file": os.path.relpath(Path(info.path).resolve(), out.resolve()),
         "sha256": info.sha256, "bytes": int(info.bytes), "frames": int(info.frames), "fps": float(info.fps),
         "width": int(info.width), "height": int(info.height), "duration_s": float(info.duration_s),
-        "phase": stim.phase, "skill": stim.skill, "mode": stim.mode, "delay_s": float(stim.delay_s),
+        "phase": stim.phase, "skill": stim.skill, "mode": stim.mode if robot else "",
+        "delay_s": float(stim.delay_s) if robot else None,
         "camera": camera_name(cfg), "seed": int(stim.seed), "inputs_sha256": stim.inputs_sha256,
+        "role": stim.role, "clip": stim.clip, "stand_in": stim.stand_in or "",
     }
 
 
@@ -112,30 +134,19 @@ def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], No
     """Render one stimulus to ``out/videos/<id>.mp4`` and return its manifest row."""
     from rlfd_study.render import pipeline
 
-    (out / stim.file).parent.mkdir(parents=True, exist_ok=True)
-    info = pipeline.render_stimulus(cfg, stim.skill, stim.mode, stim.delay_s, out / stim.file,
-                                    seed=stim.seed, progress=progress)
+    target = out / stim.file
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        from rlfd_study.fileio import write_error
+
+        raise write_error(target.parent, exc, "cannot create the videos folder") from None
+    if stim.role == INSTRUCTOR:
+        info = pipeline.render_instructor(cfg, stim.skill, target, progress=progress)
+    else:
+        info = pipeline.render_stimulus(cfg, stim.skill, stim.mode, stim.delay_s, target,
+                                        seed=stim.seed, progress=progress)
     return _row(cfg, stim, info, out)
-
-
-# -- worker processes ----------------------------------------------------------------------
-
-_QUEUE = None
-
-
-def _init_worker(threads: int, queue) -> None:
-    """Runs first in each spawned worker: before any GL context exists."""
-    global _QUEUE
-    os.environ["LP_NUM_THREADS"] = str(threads)
-    _QUEUE = queue
-
-
-def _worker(cfg, stim: Stimulus, out: str) -> dict:
-    def progress(done: int, total: int) -> None:
-        if _QUEUE is not None and (done == total or done % 5 == 0):
-            _QUEUE.put((stim.stimulus_id, done, total))
-
-    return render_one(cfg, stim, Path(out), progress)
 
 
 @dataclass
@@ -148,6 +159,17 @@ class RunSummary:
     manifest: Path | None = None
     merged: Path | None = None  # stimuli.csv when the whole study is done
     missing: list[str] = field(default_factory=list)  # planned stimuli with no valid video yet
+    removed: list[Path] = field(default_factory=list)  # a killed run's temporary files, cleaned up
+    orphans: dict[str, list[Path]] = field(default_factory=dict)  # videos the plan no longer has
+    pruned: bool = False
+    notes: list[str] = field(default_factory=list)
+
+    def stop_line(self, exc: Interrupted) -> str:
+        """The one line printed when a stop signal ended the run."""
+        done = self.planned - len(self.missing)
+        return (f"stopped by {exc.name}: kept {len(self.rendered)} video(s) finished in this run "
+                f"({done} of {self.planned} done, in {self.manifest}); nothing partial is left. "
+                f"Run the same command again to render only the {len(self.missing)} not finished.")
 
 
 def _progress(enabled: bool):
@@ -159,22 +181,37 @@ def _progress(enabled: bool):
 
 def render_study(cfg, out: str | os.PathLike[str], *, jobs: int = 1, shard: tuple[int, int] | None = None,
                  only: str | None = None, force: bool = False, show_progress: bool = True,
-                 log: Callable[[str], None] = print) -> RunSummary:
+                 log: Callable[[str], None] = print, wait: bool = True, prune: bool = False) -> RunSummary:
     """Render every selected stimulus not yet done; write this run's manifest as each video
-    finishes, and ``stimuli.csv`` once the whole study is done (merging shards)."""
+    finishes, and ``stimuli.csv`` once the whole study is done (merging shards).
+
+    Raises :class:`Interrupted` (with ``.summary``) on SIGINT/SIGTERM/SIGHUP, after
+    every worker has stopped and every finished video is in the manifest."""
     if jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {jobs}", field="--jobs")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    plan = plan_study(cfg)
+    out = check_output_dir(out)
+    lock = LOCK if shard is None else f".rlfd-study.shard-{shard[0]}-of-{shard[1]}.lock"
+    with stop_signals(), output_lock(out, name=lock, wait=wait, log=log, command="render"):
+        return _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune)
+
+
+def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune) -> RunSummary:
+    plan = plan_study(cfg, secret=study_secret(out))
     chosen = select(plan, only=only, shard=shard)
     if only and not chosen:
-        raise InputError(f"--only {only!r} matches no stimulus (patterns match the id, phase, skill, mode "
-                         "or phase:skill:mode:delay, e.g. 'boxing', 'main:*:AI:*')", field="--only")
+        raise InputError(f"--only {only!r} matches no stimulus (patterns match the id, phase, skill, mode, role "
+                         "or phase:skill:mode:delay, e.g. 'boxing', 'main:*:AI:*', 'instructor')", field="--only")
     summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, shard))
+    chosen_ids = {s.stimulus_id for s in chosen}
+    for p in outputs.leftovers(out, chosen_ids):  # a killed run's; we hold the lock for these ids
+        p.unlink(missing_ok=True)
+        summary.removed.append(p)
+    if summary.removed:
+        log(f"removed {outputs.summarize(summary.removed, 'temporary file(s) left by an interrupted run')}")
+    _report_stale(cfg, out, plan, summary, prune, log)
     done = finished(out, plan)
     own = {r["stimulus_id"]: r for r in done.values()} if shard is None else {
-        sid: r for sid, r in done.items() if sid in {s.stimulus_id for s in chosen}}
+        sid: r for sid, r in done.items() if sid in chosen_ids}
     todo = []
     for s in chosen:
         if s.stimulus_id in done and not force:
@@ -184,17 +221,39 @@ def render_study(cfg, out: str | os.PathLike[str], *, jobs: int = 1, shard: tupl
     for s in {s.skill: s for s in chosen}.values():
         if s.stand_in:
             log(f"note: skill {s.skill!r} uses a stand-in clip: {s.label}")
+    want = {s.stimulus_id: s.inputs_sha256 for s in plan}
 
     def save() -> None:
-        mf.write_manifest(summary.manifest, list(own.values()))
+        # merge with the rows on disk (still valid for this plan): never drop another run's work
+        disk = finished(out, plan, _rows_of(summary.manifest, out))
+        rows = {**disk, **own}
+        mf.write_manifest(summary.manifest, [r for sid, r in rows.items() if want.get(sid) == r["inputs_sha256"]])
 
-    if todo:
-        _run(cfg, todo, out, jobs, own, summary, save, show_progress)
+    try:
+        if todo:
+            _run(cfg, todo, out, jobs, own, summary, save, show_progress)
+    except Interrupted as exc:
+        save()
+        every = finished(out, plan)
+        summary.missing = [s.stimulus_id for s in plan if s.stimulus_id not in every]
+        exc.summary = summary
+        raise
+    except InputError as exc:
+        if not getattr(exc, "stop_run", False):
+            raise
+        save()
+        raise InputError(f"{exc}\n(stopped: {len(summary.rendered)} video(s) finished in this run are kept in "
+                         f"{summary.manifest}; run the same command again to render the rest)") from None
     save()
     every = finished(out, plan)
     summary.missing = [s.stimulus_id for s in plan if s.stimulus_id not in every]
     if not summary.missing:
-        mf.write_manifest(out / mf.MANIFEST, [every[s.stimulus_id] for s in plan])
+        rows = [every[s.stimulus_id] for s in plan]
+        if shard is None:
+            mf.write_manifest(out / mf.MANIFEST, rows)
+        else:
+            with output_lock(out, wait=True, log=log, command=f"render --shard {shard[0]}/{shard[1]} (merge)"):
+                mf.write_manifest(out / mf.MANIFEST, rows)
         summary.merged = out / mf.MANIFEST
     if summary.failed:
         keys = {s.stimulus_id: s.key for s in plan}
@@ -205,6 +264,27 @@ def render_study(cfg, out: str | os.PathLike[str], *, jobs: int = 1, shard: tupl
     return summary
 
 
+def _report_stale(cfg, out: Path, plan: list[Stimulus], summary: RunSummary, prune: bool, log) -> None:
+    """List (or with ``prune`` remove) videos the plan no longer has; warn about stale batches."""
+    ids = {s.stimulus_id for s in plan}
+    found = outputs.orphans(out, ids)
+    summary.orphans = found
+    if found:
+        files = [p for ps in found.values() for p in ps]
+        names = [f"{sid}.mp4" for sid in found]
+        if prune:
+            for p in files:
+                p.unlink(missing_ok=True)
+            summary.pruned = True
+            log(f"removed {outputs.summarize(names, 'video(s) the study no longer has')} (with their posters)")
+        else:
+            log(f"warning: videos/ holds {outputs.summarize(names, 'video(s) the study no longer has')}; "
+                "they would be uploaded with the rest: remove them with `render --prune`")
+    for line in outputs.batch_problems(out, ids, cfg.source):
+        summary.notes.append(line)
+        log(f"warning: {line}")
+
+
 def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
     total = len(todo)
     with _progress(show_progress) as bar:
@@ -213,6 +293,8 @@ def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
         fractions: dict[str, float] = {}
 
         def video_progress(sid: str, done_frames: int, total_frames: int) -> None:
+            if sid in summary.rendered:
+                return
             if sid not in tasks:
                 tasks[sid] = bar.add_task(f"  {sid}.mp4", total=total_frames)
             bar.update(tasks[sid], completed=done_frames, total=total_frames)
@@ -226,6 +308,8 @@ def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
                 bar.remove_task(tasks.pop(sid))
             if error is not None:
                 summary.failed.append((sid, error))
+                if getattr(error, "stop_run", False):  # a full or read-only disk: every next video fails too
+                    raise error
             else:
                 own[sid] = row
                 summary.rendered.append(sid)
@@ -241,30 +325,8 @@ def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
                     continue
                 finish(stim, row)
             return
-        import multiprocessing as mp
-        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-        from queue import Empty
+        from rlfd_study.study.workers import run_parallel
 
-        ctx = mp.get_context("spawn")
-        with ctx.Manager() as manager:
-            queue = manager.Queue()
-            threads = threads_per_job(jobs)
-            with ProcessPoolExecutor(max_workers=min(jobs, total), mp_context=ctx,
-                                     initializer=_init_worker, initargs=(threads, queue)) as pool:
-                futures = {pool.submit(_worker, cfg, stim, str(out)): stim for stim in todo}
-                pending = set(futures)
-                while pending:
-                    ready, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                    while True:
-                        try:
-                            sid, d, t = queue.get_nowait()
-                        except Empty:
-                            break
-                        if sid not in summary.rendered:
-                            video_progress(sid, d, t)
-                    for fut in ready:
-                        stim = futures[fut]
-                        try:
-                            finish(stim, fut.result())
-                        except Exception as exc:  # noqa: BLE001 - reported per stimulus below
-                            finish(stim, error=exc)
+        run_parallel(cfg, todo, out, min(jobs, total), threads_per_job(jobs),
+                     on_progress=video_progress, on_done=lambda s, row: finish(s, row),
+                     on_error=lambda s, exc: finish(s, error=exc))

@@ -1,0 +1,108 @@
+"""What is in a study output folder besides what the plan needs, and what to upload.
+
+* orphans: videos (with their poster, sheet and scene) in ``videos/`` whose id the plan or
+  manifest no longer has, e.g. after a config change: ``videos/`` is the folder a user
+  uploads, so they are listed (and removed with ``render --prune``);
+* leftovers: the hidden temporary files (``.<id>.<pid>.part.mp4``, ``.<name>.*.tmp``) of a
+  run that was killed before it could clean up;
+* stale batches: ``mturk_batch_*.csv`` older than the study file, or naming videos the
+  manifest does not have (re-run ``counterbalance``).
+
+Upload rule: only ``videos/<id>.mp4`` and ``videos/<id>.poster.png`` of the rows of
+``stimuli.csv`` (:func:`upload_files`); never ``stimuli.csv``, ``assignments.csv``,
+``blinding.secret``, the contact sheets or the scene files, which reveal the conditions.
+"""
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+
+#: the files of one stimulus in videos/, by suffix after the id
+SUFFIXES = (".mp4", ".poster.png", ".sheet.png", ".scene.xml")
+UPLOAD_SUFFIXES = (".mp4", ".poster.png")
+
+
+def _id_of(name: str) -> str | None:
+    for suf in SUFFIXES:
+        if name.endswith(suf) and not name.startswith("."):
+            return name[: -len(suf)]
+    return None
+
+
+def orphans(out: str | os.PathLike[str], keep_ids: set[str]) -> dict[str, list[Path]]:
+    """Stimulus id -> its files in ``videos/`` for every id not in ``keep_ids``."""
+    videos = Path(out) / "videos"
+    found: dict[str, list[Path]] = {}
+    if videos.is_dir():
+        for p in sorted(videos.iterdir()):
+            sid = _id_of(p.name)
+            if sid is not None and sid not in keep_ids and p.is_file():
+                found.setdefault(sid, []).append(p)
+    return found
+
+
+def leftovers(out: str | os.PathLike[str], ids: set[str] | None = None) -> list[Path]:
+    """Temporary files a killed run left in ``out`` and ``out/videos`` (of ``ids`` only when given)."""
+    found = []
+    for d in (Path(out), Path(out) / "videos"):
+        if not d.is_dir():
+            continue
+        for p in sorted(d.iterdir()):
+            n = p.name
+            if n.startswith(".") and (n.endswith(".part.mp4") or n.endswith(".tmp")) and p.is_file():
+                if ids is None or n[1:].split(".", 1)[0] in ids:
+                    found.append(p)
+    return found
+
+
+def batch_problems(out: str | os.PathLike[str], ids: set[str], study_file: str | None = None) -> list[str]:
+    """One line per batch file that no longer matches: names ids not in ``ids``, or is older
+    than the study file."""
+    from urllib.parse import unquote, urlsplit
+
+    lines = []
+    for b in sorted(Path(out).glob("mturk_batch_*.csv")):
+        try:
+            with open(b, encoding="utf-8", newline="") as fh:
+                rows = list(csv.DictReader(fh))
+        except (OSError, UnicodeDecodeError, csv.Error):
+            continue
+        named = set()
+        for row in rows:
+            for k, v in row.items():
+                if k and k.endswith(tuple(f"url_{i}" for i in range(1, 100))) and v and "poster" not in k:
+                    name = unquote(urlsplit(v).path.rsplit("/", 1)[-1])
+                    named.add(name.split(".", 1)[0])
+        unknown = sorted(named - ids)
+        if unknown:
+            lines.append(f"{b.name}: stale: names {len(unknown)} video(s) the study no longer has "
+                         f"(e.g. {unknown[0]}); re-run `rlfd-study counterbalance`")
+        elif study_file and os.path.exists(study_file) and os.path.getmtime(b) < os.path.getmtime(study_file):
+            lines.append(f"{b.name}: older than {study_file}; if the design changed, re-run `rlfd-study counterbalance`")
+    return lines
+
+
+def summarize(paths: list[Path], what: str, limit: int = 3) -> str:
+    """``N what: a, b, c and K more`` (a few names, never a wall of lines)."""
+    names = [p.name if isinstance(p, Path) else str(p) for p in paths]
+    shown = ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
+    return f"{len(names)} {what}: {shown}"
+
+
+def upload_files(out: str | os.PathLike[str]) -> list[Path]:
+    """Exactly the files to host at ``stimuli_base_url``: each manifest row's MP4 and poster."""
+    from rlfd_study.errors import InputError
+    from rlfd_study.study.manifest import MANIFEST, read_manifest
+
+    out = Path(out)
+    files = []
+    for r in read_manifest(out / MANIFEST):
+        video = out / r["file"]
+        for suf in UPLOAD_SUFFIXES:
+            p = video.with_name(video.name[: -len(".mp4")] + suf)
+            if not p.is_file():
+                raise InputError(f"{p.relative_to(out)} is missing; run `rlfd-study render` again", file=out / MANIFEST,
+                                 line=r["_line"])
+            files.append(p)
+    return files

@@ -1,0 +1,62 @@
+"""Stimulus URLs from ``output.stimuli_base_url``, built with :mod:`urllib.parse`.
+
+``stimuli_base_url`` is either a folder URL (``https://host/stimuli/``; a missing final
+slash is added) that the file name is appended to, or a template holding ``{name}`` (the
+file name, e.g. ``3f2a9c1b7e4d.mp4``) and optionally ``{id}`` (the stimulus id), for hosts
+that need a query after the name, such as signed URLs:
+``https://bucket.example.org/study/{name}?sig=abc&exp=1700000000``.
+
+:func:`url_problem` says what is wrong with a base (a query or fragment outside a
+template, characters that need escaping in an HTML attribute or a CSV cell); the schema
+refuses those, so every URL written into a batch file or a HIT is one the browser loads
+as it reads.
+"""
+from __future__ import annotations
+
+import os
+from urllib.parse import quote, urlsplit
+
+#: characters that never appear in a usable base URL unescaped (HTML/CSV/shell hazards)
+_UNSAFE = set(" \"'<>`\\{}|^\t\r\n")
+
+
+def is_template(base: str) -> bool:
+    return "{name}" in base or "{id}" in base
+
+
+def url_problem(base: str) -> str | None:
+    """Why ``base`` cannot serve as ``stimuli_base_url``, or None when it can."""
+    templ = is_template(base)
+    probe = base.replace("{name}", "x.mp4").replace("{id}", "x") if templ else base
+    try:
+        parts = urlsplit(probe)
+    except ValueError as exc:
+        return f"not a URL ({exc})"
+    if parts.scheme not in ("http", "https") or not parts.netloc:
+        return "expected an http(s) URL such as https://example.org/stimuli/"
+    bad = sorted({c for c in probe if c in _UNSAFE or ord(c) < 32 or ord(c) > 126})
+    if bad:
+        return (f"contains characters that must be escaped in a URL ({' '.join(repr(c) for c in bad)}); "
+                "percent-encode them (e.g. %20 for a space)")
+    if not templ and (parts.query or parts.fragment or "?" in base or "#" in base):
+        return ("has a query string or fragment, which would end up before the file name; for signed URLs "
+                "use a template with {name} where the file name goes, e.g. https://host/stimuli/{name}?sig=...")
+    if templ and "{name}" not in base and "{id}" not in parts.path and "{id}" not in base.split("?")[0]:
+        return "a template must put {name} (or {id}) in the URL's path"
+    return None
+
+
+def join_url(base: str, name: str) -> str:
+    """The URL of the hosted file ``name`` (a bare file name such as ``<id>.mp4``)."""
+    name = os.path.basename(str(name))
+    quoted = quote(name, safe="")
+    if is_template(base):
+        stem = quoted.split(".", 1)[0]
+        return base.replace("{name}", quoted).replace("{id}", stem)
+    return (base if base.endswith("/") else base + "/") + quoted
+
+
+def stimulus_url(cfg, file: str) -> str:
+    """The URL workers load for ``file`` (a manifest/plan path such as ``videos/<id>.mp4``
+    or ``videos/<id>.poster.png``, or a bare name), from ``cfg.output.stimuli_base_url``."""
+    return join_url(cfg.output.stimuli_base_url, file)

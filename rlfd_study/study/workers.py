@@ -1,0 +1,268 @@
+"""Worker processes for ``render --jobs N`` that stop when told and die with their parent.
+
+Each worker is a *spawned* process (a MuJoCo/EGL context must never be inherited through
+fork) talking to the parent over its own pipe: the parent hands it one stimulus at a time
+and it answers with progress, then the finished manifest row (or the error). Because a
+row is sent whole before the worker takes the next task, the parent knows at every moment
+which stimuli are finished and which worker renders what.
+
+Stopping: workers ignore SIGINT and SIGHUP (a Ctrl-C reaches the whole process group; the
+parent decides), and on SIGTERM abort the video being encoded (its temporary file is
+deleted) and exit. The parent sends SIGTERM on its own interruption and kills a worker
+that has not exited after :data:`GRACE_S`. A worker also stops when the parent dies: the
+kernel sends it SIGTERM (``prctl(PR_SET_PDEATHSIG)`` on Linux), a watcher thread notices
+the change of parent elsewhere, and an idle worker sees its pipe close.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+GRACE_S = 3.0  # how long a worker may take to abort its video before it is killed
+
+# -- inside a worker -----------------------------------------------------------------------
+
+_STATE = {"busy": False, "sending": False, "stop": False}
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the death signal was armed
+        os._exit(143)
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent_pid:
+                os.kill(os.getpid(), signal.SIGTERM)
+                return
+
+    threading.Thread(target=watch, name="parent watch", daemon=True).start()
+
+
+def _on_sigterm(signum, frame) -> None:  # noqa: ARG001
+    from rlfd_study.interrupt import Interrupted
+
+    if _STATE["sending"]:
+        _STATE["stop"] = True  # finish the message first (the parent must never read half of one)
+        return
+    if _STATE["busy"]:
+        _STATE["busy"] = False
+        raise Interrupted(signum)  # aborts the render: VideoWriter deletes its temporary file
+    os._exit(128 + signum)
+
+
+def _send(conn, msg) -> None:
+    from rlfd_study.interrupt import Interrupted
+
+    _STATE["sending"] = True
+    try:
+        conn.send(msg)
+    finally:
+        _STATE["sending"] = False
+    if _STATE["stop"]:
+        if _STATE["busy"]:
+            _STATE["busy"] = False
+            raise Interrupted(signal.SIGTERM)
+        os._exit(143)
+
+
+def worker_main(conn, threads: int, parent_pid: int) -> None:
+    """Entry point of a spawned worker: set up, then render tasks until told to stop."""
+    os.environ["LP_NUM_THREADS"] = str(threads)  # before any GL context exists
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "SIGHUP"):
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    _die_with_parent(parent_pid)
+    from rlfd_study.errors import InputError
+    from rlfd_study.interrupt import Interrupted
+    from rlfd_study.study.run import render_one
+
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            os._exit(0)
+        if task is None:
+            os._exit(0)
+        cfg, stim, out = task
+        sid = stim.stimulus_id
+
+        def progress(done: int, total: int) -> None:
+            if done == total or done % 5 == 0:
+                _send(conn, ("progress", sid, done, total))
+
+        _STATE["busy"] = True
+        try:
+            row = render_one(cfg, stim, Path(out), progress)
+        except Interrupted:
+            os._exit(143)
+        except InputError as exc:
+            _STATE["busy"] = False
+            _send(conn, ("error", sid, "stop" if getattr(exc, "stop_run", False) else "input", str(exc)))
+            continue
+        except Exception as exc:  # noqa: BLE001 - reported to the parent for this stimulus
+            _STATE["busy"] = False
+            _send(conn, ("error", sid, "crash", f"{exc!r}\n{traceback.format_exc()}"))
+            continue
+        _STATE["busy"] = False
+        _send(conn, ("done", sid, row))
+
+
+# -- in the parent -------------------------------------------------------------------------
+
+
+class WorkerFailed(RuntimeError):
+    """A stimulus failed in a worker with an unexpected error (its traceback is the message)."""
+
+
+@dataclass
+class _Worker:
+    proc: Any
+    conn: Any
+    task: Any = None  # the Stimulus it renders, None when idle
+
+
+def part_files(out: Path, stimulus_id: str, pid: int | None = None) -> list[Path]:
+    """Temporary files of a stimulus beside its video (of one process when ``pid`` is given)."""
+    videos = out / "videos"
+    if not videos.is_dir():
+        return []
+    pattern = f".{stimulus_id}.{pid}.part.mp4" if pid is not None else f".{stimulus_id}.*.part.mp4"
+    found = list(videos.glob(pattern))
+    if pid is None:
+        found += list(videos.glob(f".{stimulus_id}.*.tmp"))
+    return sorted(found)
+
+
+def run_parallel(cfg, todo: list, out: Path, jobs: int, threads: int, *,
+                 on_progress: Callable[[str, int, int], None],
+                 on_done: Callable[[Any, dict], None],
+                 on_error: Callable[[Any, BaseException], None]) -> None:
+    """Render ``todo`` in ``jobs`` workers; the callbacks run in the parent. Whatever ends
+    this (finished, an exception, :class:`Interrupted`), no worker outlives it and no
+    temporary file of an aborted video is left."""
+    import multiprocessing as mp
+    from multiprocessing.connection import wait
+
+    from rlfd_study.errors import InputError
+
+    ctx = mp.get_context("spawn")
+    queue = list(todo)
+    workers: list[_Worker] = []
+    by_id = {s.stimulus_id: s for s in todo}
+
+    def start() -> _Worker:
+        parent, child = ctx.Pipe(duplex=True)
+        proc = ctx.Process(target=worker_main, args=(child, threads, os.getpid()), daemon=True,
+                           name="rlfd-study render worker")
+        proc.start()
+        child.close()
+        w = _Worker(proc, parent)
+        workers.append(w)
+        return w
+
+    def give(w: _Worker) -> None:
+        if queue:
+            w.task = queue.pop(0)
+            w.conn.send((cfg, w.task, str(out)))
+        else:
+            w.task = None
+
+    def handle(w: _Worker, msg) -> None:
+        kind, sid = msg[0], msg[1]
+        if kind == "progress":
+            on_progress(sid, msg[2], msg[3])
+            return
+        stim = by_id[sid]
+        w.task = None
+        if kind == "done":
+            on_done(stim, msg[2])
+        else:
+            exc = InputError(msg[3]) if msg[2] in ("input", "stop") else WorkerFailed(msg[3])
+            exc.stop_run = msg[2] == "stop"
+            on_error(stim, exc)
+
+    def drain(w: _Worker) -> None:
+        """Read every whole message still in the pipe (a row sent just before a stop counts)."""
+        try:
+            while w.conn.poll():
+                handle(w, w.conn.recv())
+        except (EOFError, OSError):
+            pass
+
+    try:
+        for _ in range(min(jobs, len(queue))):
+            give(start())
+        while any(w.task is not None for w in workers):
+            ready = wait([w.conn for w in workers if w.task is not None]
+                         + [w.proc.sentinel for w in workers if w.task is not None], timeout=0.5)
+            for w in list(workers):
+                if w.task is None:
+                    continue
+                if w.conn in ready:
+                    try:
+                        msg = w.conn.recv()
+                    except (EOFError, OSError):
+                        msg = None
+                    if msg is not None:
+                        handle(w, msg)
+                        if w.task is None:
+                            give(w)
+                        continue
+                if w.proc.sentinel in ready or not w.proc.is_alive():
+                    drain(w)
+                    if w.task is None:
+                        continue
+                    w.proc.join(1.0)
+                    stim, w.task = w.task, None
+                    for p in part_files(out, stim.stimulus_id, w.proc.pid):
+                        p.unlink(missing_ok=True)
+                    on_error(stim, WorkerFailed(f"the worker process died (exit code {w.proc.exitcode}); "
+                                                "it may have run out of memory"))
+                    workers.remove(w)
+                    if queue:
+                        give(start())
+    finally:
+        _stop(workers, out, drain)
+
+
+def _stop(workers: list[_Worker], out: Path, drain) -> None:
+    """Tell idle workers to exit, SIGTERM busy ones, kill what is left after the grace."""
+    for w in workers:
+        try:
+            if w.task is None:
+                w.conn.send(None)
+            elif w.proc.is_alive():
+                os.kill(w.proc.pid, signal.SIGTERM)
+        except (OSError, ValueError):
+            pass
+    deadline = time.monotonic() + GRACE_S
+    for w in workers:
+        w.proc.join(max(0.0, deadline - time.monotonic()))
+        if w.proc.is_alive():
+            w.proc.kill()
+            w.proc.join(1.0)
+        drain(w)
+        if w.task is not None:
+            for p in part_files(out, w.task.stimulus_id, w.proc.pid):
+                p.unlink(missing_ok=True)
+        try:
+            w.conn.close()
+        except OSError:
+            pass

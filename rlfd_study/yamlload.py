@@ -1,0 +1,120 @@
+"""One guarded YAML reader for the files users write (study configs; usable by every
+YAML input of the package).
+
+* libyaml's ``CSafeLoader`` when PyYAML was built with it (about 10x faster), else the
+  pure-Python ``SafeLoader``; the file is composed once and the data constructed from that
+  node tree, which also gives every key's line (:class:`rlfd_study.study.config.LineMap`);
+* a cap on nesting depth and on the size of the document with every alias expanded (a
+  "billion laughs" alias bomb, or one key aliased thousands of times, is refused in
+  milliseconds instead of hanging), and recursive aliases are refused;
+* bytes that are not UTF-8 are reported with their byte offset and line.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from rlfd_study.errors import InputError
+
+#: deeper nesting than any config needs (the study YAML nests 5 levels)
+MAX_DEPTH = 64
+#: values that aliases may add to the document when expanded (beyond its distinct nodes)
+MAX_ALIAS_VALUES = 1_000_000
+
+
+def loader_class():
+    import yaml
+
+    return getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def read_text(path: str | os.PathLike[str], what: str = "file") -> str:
+    """The file as UTF-8 text; InputError with the byte offset and line of a bad byte."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except IsADirectoryError:
+        raise InputError(f"this is a directory, not a {what}", file=path) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the {what}: {exc.strerror or exc}", file=path) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise InputError(f"not UTF-8 text: byte {exc.start} (0x{raw[exc.start]:02x}) cannot be decoded; save the "
+                         f"file as UTF-8", file=path, line=line) from None
+    return text.removeprefix("\ufeff")
+
+
+def check_tree(root, path: str | os.PathLike[str] | None = None, *, max_depth: int = MAX_DEPTH,
+               max_alias_values: int = MAX_ALIAS_VALUES) -> None:
+    """Refuse a node tree nested deeper than ``max_depth``, one whose aliases expand it by
+    more than ``max_alias_values`` values, or one with a recursive alias. Each distinct node is visited once
+    (an aliased node's expanded size is remembered), so the check itself cannot blow up."""
+    import yaml
+
+    scalar = yaml.ScalarNode
+    size: dict[int, int] = {}
+    on_stack: set[int] = set()
+    stack: list[tuple[Any, int, bool]] = [(root, 1, False)]
+    while stack:
+        node, depth, done = stack.pop()
+        key = id(node)
+        if done:
+            on_stack.discard(key)
+            kids = _children(node)
+            size[key] = 1 + sum(1 if k.__class__ is scalar else size[id(k)] for k in kids)
+            if size[key] > len(size) + max_alias_values:  # len(size) bounds the distinct nodes below
+                raise InputError(f"the aliases (*name) expand the document by more than {max_alias_values:,} values: "
+                                 "an alias bomb, or far more repetition than a config needs; write the values out",
+                                 file=path, line=node.start_mark.line + 1)
+            continue
+        if key in size:
+            continue
+        if key in on_stack:
+            raise InputError("a recursive alias (a value that contains itself) is not allowed",
+                             file=path, line=node.start_mark.line + 1)
+        if depth > max_depth:
+            raise InputError(f"nested more than {max_depth} levels deep; a study file needs far fewer",
+                             file=path, line=node.start_mark.line + 1)
+        on_stack.add(key)
+        stack.append((node, depth, True))
+        for kid in _children(node):
+            if kid.__class__ is not scalar and id(kid) not in size:  # scalars count 1, nothing to walk
+                stack.append((kid, depth + 1, False))
+
+
+def _children(node) -> list:
+    import yaml
+
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
+
+
+def load_yaml(path: str | os.PathLike[str], what: str = "YAML file", text: str | None = None) -> tuple[Any, Any]:
+    """``(data, root node)`` of a YAML file (root is None for an empty file); every problem
+    is an InputError with the file and line."""
+    import yaml
+
+    text = read_text(path, what) if text is None else text
+    loader = loader_class()(text)
+    try:
+        try:
+            root = loader.get_single_node()
+            if root is None:
+                return None, None
+            check_tree(root, path)
+            data = loader.construct_document(root)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+            raise InputError(f"not valid YAML: {getattr(exc, 'problem', None) or exc}", file=path,
+                             line=None if mark is None else mark.line + 1) from None
+        except RecursionError:
+            raise InputError(f"nested too deeply to read (more than {MAX_DEPTH} levels is refused)", file=path) from None
+    finally:
+        loader.dispose()
+    return data, root
