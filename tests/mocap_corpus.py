@@ -219,24 +219,7 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
         root_pos[0] = [0.0, PELVIS_HEIGHT_M if not trait.floor_root else 0.0, 0.0]
     # bone-axis offsets: node frames rotated by a constant C_j (the file's rest pose is no figure)
     if trait.bone_axis_offsets:
-        c = []
-        for j in range(len(nodes)):
-            kids = [k for k in range(len(nodes)) if parents[k] == j]
-            main = max(kids, key=lambda k: np.linalg.norm(offsets[k])) if kids else None
-            if main is not None and np.linalg.norm(offsets[main]) > 1e-9:
-                d = offsets[main] / np.linalg.norm(offsets[main])
-                align = Rotation.align_vectors([d], [[1.0, 0.0, 0.0]])[0]  # x -> bone
-            else:
-                align = Rotation.identity()
-            c.append(align * Rotation.from_euler("x", rng.uniform(-180, 180), degrees=True))
-        new_off = offsets.copy()
-        for j in range(len(nodes)):
-            if parents[j] >= 0:
-                new_off[j] = c[parents[j]].inv().apply(offsets[j])
-        for j in joints:
-            cp = c[parents[j]] if parents[j] >= 0 else Rotation.identity()
-            rot[:, j] = (cp.inv() * Rotation.from_quat(rot[:, j]) * c[j]).as_quat()
-        offsets = new_off
+        offsets, rot = bone_axis_frames(parents, offsets, rot, joints, rng)
     # file axes and unit
     axes = np.eye(3) if trait.up == "y" else Z_UP
     change = Rotation.from_matrix(axes)
@@ -277,6 +260,34 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
         lines = text.split("\n")
         text = "".join(ln + ("\r\n" if i % 3 == 0 else "\r" if i % 3 == 1 else "\n") for i, ln in enumerate(lines[:-1]))
     return text, data
+
+
+def bone_axis_frames(parents: list[int], offsets: np.ndarray, rot: np.ndarray, joints: list[int],
+                     rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """The same motion with every node frame turned by a constant ``C_j`` (its x axis
+    along the bone, a random twist), as exporters that write OFFSETs along each bone's own
+    axis do: offsets ``C_parent^-1 o``, rotations ``C_parent^-1 R C_j``; positions unchanged,
+    the all-zero pose no longer a figure."""
+    n = len(parents)
+    c = []
+    for j in range(n):
+        kids = [k for k in range(n) if parents[k] == j]
+        main = max(kids, key=lambda k: np.linalg.norm(offsets[k])) if kids else None
+        if main is not None and np.linalg.norm(offsets[main]) > 1e-9:
+            d = offsets[main] / np.linalg.norm(offsets[main])
+            align = Rotation.align_vectors([d], [[1.0, 0.0, 0.0]])[0]  # x -> bone
+        else:
+            align = Rotation.identity()
+        c.append(align * Rotation.from_euler("x", rng.uniform(-180, 180), degrees=True))
+    new_off = offsets.copy()
+    new_rot = rot.copy()
+    for j in range(n):
+        if parents[j] >= 0:
+            new_off[j] = c[parents[j]].inv().apply(offsets[j])
+    for j in joints:
+        cp = c[parents[j]] if parents[j] >= 0 else Rotation.identity()
+        new_rot[:, j] = (cp.inv() * Rotation.from_quat(rot[:, j]) * c[j]).as_quat()
+    return new_off, new_rot
 
 
 # -- independent parser and forward kinematics ----------------------------------------------
@@ -413,3 +424,39 @@ def mixamo_from(data: BvhData, prefix: str = "mixamorig:", unit: str = "cm") -> 
             col += 1
     return format_bvh(BvhData(names, data.parents, data.offsets * k, data.channels, data.end_sites,
                               data.frame_time, values), digits=6)
+
+
+def lafan_from(data: BvhData, seed: int = 0) -> str:
+    """The same motion as LaFAN1 writes it: HumanIK names, cm, 6 channels on every joint
+    (ZYX), OFFSETs along each bone's own axis (the all-zero pose is no figure)."""
+    from rlfd_study.mocap.bvh import bvh_to_motion  # noqa: F401 - (only the writer is used)
+
+    extra = {"LHipJoint": "LeftHipRoot", "RHipJoint": "RightHipRoot"}  # unnamed in HumanIK: found by structure
+    names = [n if j in data.end_sites else extra.get(n, TO_MIXAMO[n]) for j, n in enumerate(data.names)]
+    n = len(names)
+    joints = [j for j in range(n) if j not in data.end_sites]
+    t = data.values.shape[0]
+    rot = np.zeros((t, n, 4))
+    rot[..., 3] = 1.0
+    root = np.zeros((t, 3))
+    col = 0
+    for j, chans in enumerate(data.channels):
+        r = [c for c in chans if c.endswith("rotation")]
+        idx = {c: col + k for k, c in enumerate(chans)}
+        col += len(chans)
+        if r:
+            rot[:, j] = Rotation.from_euler("".join(c[0] for c in r), data.values[:, [idx[c] for c in r]], degrees=True).as_quat()
+        if j == 0:
+            root = data.values[:, [idx[c] for c in ("Xposition", "Yposition", "Zposition")]]
+    offsets, rot = bone_axis_frames(data.parents, data.offsets.copy(), rot, joints, np.random.default_rng(seed))
+    k = 100.0
+    columns, channels = [], []
+    for j in range(n):
+        if j in data.end_sites:
+            channels.append([])
+            continue
+        channels.append(["Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation"])
+        columns.append(root * k if j == 0 else np.broadcast_to(offsets[j] * k, (t, 3)))
+        columns.append(Rotation.from_quat(rot[:, j]).as_euler("ZYX", degrees=True))
+    return format_bvh(BvhData(names, data.parents, offsets * k, channels, data.end_sites, data.frame_time,
+                              np.concatenate(columns, axis=1)), digits=6)

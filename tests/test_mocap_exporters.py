@@ -286,3 +286,58 @@ def test_study_skill_up_and_scale_reach_the_reader(repo, tmp_path):
     yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra="    up: y\n    scale: cm\n"))
     m = skill_motion(load_study(yaml), "wave")
     assert m.notes.up == "y" and m.notes.unit == "cm" and m.notes.scale_m == 0.01
+
+
+def test_lafan1_style_copy_of_the_demo_drives_pepper_like_the_original(repo, tmp_path):
+    """OFFSETs along each bone's own axis (LaFAN1): the rest frames are rebased to frame 1,
+    which for the demo is its rest pose, so Pepper gets the original's angles."""
+    from mocap_corpus import lafan_from
+    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.mocap.bvh import parse_bvh
+
+    demo = repo / "mocap" / "demo_wave.bvh"
+    f = tmp_path / "wave_lafan.bvh"
+    f.write_text(lafan_from(parse_bvh(demo.read_text(), str(demo))))
+    a = load_motion(demo).clip_seconds(0, 3)
+    b = load_motion(f).clip_seconds(0, 3)
+    assert b.notes.naming == "humanik" and b.notes.unit == "cm" and b.notes.rest == "first frame"
+    tracked = ["head", "lhand", "rhand", "lwrist", "rwrist", "lhumerus", "ltibia"]
+    np.testing.assert_allclose(b.positions(tracked)[1], a.positions(tracked)[1], atol=1e-6)
+    # every joint frame turns as in the original (to the file's 6 digits)
+    from scipy.spatial.transform import Rotation
+
+    qa, qb = a.forward_kinematics()[1], b.forward_kinematics()[1]
+    diff = (Rotation.from_quat(qa.reshape(-1, 4)).inv() * Rotation.from_quat(qb.reshape(-1, 4))).magnitude()
+    assert np.degrees(diff).max() < 1e-4
+    from rlfd_study.robot.joints import JOINT_NAMES
+
+    ta = robot_trajectory(a, "AI", tracked=tracked[:5], delay_s=0.5, seed=3)
+    tb = robot_trajectory(b, "AI", tracked=tracked[:5], delay_s=0.5, seed=3)
+    # ElbowYaw is ill-defined with the elbow straight (a 1e-6 deg input change moves it by
+    # radians there), so it is left out; every other Pepper joint gets the original's angles
+    keep = [k for k, n in enumerate(JOINT_NAMES) if not n.endswith("ElbowYaw")]
+    np.testing.assert_allclose(tb.angles[:, keep], ta.angles[:, keep], atol=1e-4)
+
+
+def test_instructor_draws_no_floor_pole_and_skins_unnamed_finger_joints(tmp_path):
+    """Bandai-Namco's floor node joint_Root is above the pelvis: no geometry hangs from it;
+    joints no scheme names (Mixamo's extra finger joints) take their parent bone's look."""
+    import mujoco
+
+    from mocap_corpus import mixamo_from
+    from rlfd_study.mocap.bvh import parse_bvh
+    from rlfd_study.render.instructor import instructor_xml
+
+    f, _ = _write(tmp_path, BY_NAME["bandai_namco"])
+    m = load_motion(f)
+    assert m.skeleton.names[m.skeleton.bone_nodes["root"]] == "Hips" and m.skeleton.names[0] == "joint_Root"
+    model = mujoco.MjModel.from_xml_string(instructor_xml(m.skeleton).standalone())
+    floor_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "instructor/joint_Root")
+    assert floor_body > 0 and not np.any(model.geom_bodyid == floor_body)
+    demo = Path(__file__).resolve().parents[1] / "mocap" / "demo_wave.bvh"
+    g = tmp_path / "mixamo.bvh"
+    g.write_text(mixamo_from(parse_bvh(demo.read_text(), str(demo))))
+    xml = instructor_xml(load_motion(g).skeleton).body
+    block = xml[xml.index('name="instructor/mixamorig:LeftHandMiddle1"'):]
+    own = block[: block.index("<body", 1)]  # its own geoms, before its child body
+    assert 'material="instructor/skin"' in own and "shirt" not in own

@@ -259,8 +259,10 @@ def _local_transforms(data: BvhData, path: str) -> tuple[np.ndarray, np.ndarray,
     root = trans[:, 0].copy()
     if not moved:
         return rot, root, None
-    if np.allclose(trans, trans[:1], atol=1e-9):
-        return rot, root, trans[0]  # constant: fold into the rest offsets
+    if np.allclose(trans[:, 1:], trans[:1, 1:], atol=1e-9):  # the root's own motion is root_positions
+        folded = trans[0].copy()
+        folded[0] = data.offsets[0]
+        return rot, root, folded  # constant (e.g. LaFAN1's 6 channels on every joint): fold into the offsets
     return rot, root, trans
 
 

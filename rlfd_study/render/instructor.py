@@ -120,6 +120,15 @@ def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> Instructo
     """Generate the instructor's MJCF from a skeleton (see the module docstring)."""
     sk = skeleton
     bone_of = {node: bone for bone, node in sk.bone_nodes.items()}
+    # (mocap #13) joints no CMU bone names (a Mixamo file's extra finger joints) look like
+    # their parent's bone; nodes above the pelvis (a floor node, Bandai-Namco) draw nothing
+    for j in range(1, sk.n_nodes):
+        if j not in bone_of and int(sk.parents[j]) in bone_of:
+            bone_of[j] = bone_of[int(sk.parents[j])]
+    above_pelvis, p = set(), int(sk.parents[sk.bone_nodes.get("root", 0)])
+    while p >= 0:
+        above_pelvis.add(p)
+        p = int(sk.parents[p])
     mat = {k: f"{prefix}{k}" for k in MATERIALS}
     assets = "".join(
         f"    <material name={quoteattr(mat[k])} rgba=\"{rgba}\" specular=\"0.2\" shininess=\"0.3\"/>\n"
@@ -148,7 +157,7 @@ def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> Instructo
         for c in kids:
             off = sk.offsets[c]
             length = float(np.linalg.norm(off))
-            if length < _MIN_BONE_M:
+            if length < _MIN_BONE_M or j in above_pelvis:
                 continue
             if j == head_node:
                 r = float(np.clip(0.55 * length, 0.08, 0.12))
