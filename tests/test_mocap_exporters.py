@@ -341,3 +341,27 @@ def test_instructor_draws_no_floor_pole_and_skins_unnamed_finger_joints(tmp_path
     block = xml[xml.index('name="instructor/mixamorig:LeftHandMiddle1"'):]
     own = block[: block.index("<body", 1)]  # its own geoms, before its child body
     assert 'material="instructor/skin"' in own and "shirt" not in own
+
+
+def test_render_one_on_a_study_whose_skill_is_a_mixamo_clip(repo, tmp_path):
+    """`rlfd-study render-one` on a study whose skill points at a Mixamo-named BVH (the demo
+    motion under `mixamorig7:` names, cm): exit 0, a playable MP4 of the asked length."""
+    import subprocess
+    import sys
+
+    import av
+
+    from mocap_corpus import mixamo_from
+    from rlfd_study.mocap.bvh import parse_bvh
+
+    demo = repo / "mocap" / "demo_wave.bvh"
+    (tmp_path / "wave_mixamo.bvh").write_text(mixamo_from(parse_bvh(demo.read_text(), str(demo)), "mixamorig7:"))
+    yaml = tmp_path / "study.yaml"
+    yaml.write_text(STUDY.format(catalog=repo / "mocap" / "catalog.yaml", file="wave_mixamo.bvh", extra=""))
+    out = tmp_path / "ai.mp4"
+    res = subprocess.run([sys.executable, "-m", "rlfd_study.cli", "render-one", str(yaml), "--skill", "wave",
+                          "--mode", "AI", "--seconds", "0.5", "--size", "96x54", "--out", str(out)],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stdout + res.stderr
+    with av.open(str(out)) as c:
+        assert sum(1 for _ in c.decode(video=0)) == 15
