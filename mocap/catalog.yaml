@@ -1,5 +1,7 @@
 # Motion clips for the paper's four skills, from the CMU Graphics Lab Motion Capture
-# Database (http://mocap.cs.cmu.edu). Trials, descriptions and checksums come from
+# Database (http://mocap.cs.cmu.edu). The paper names the skills (boxing, rowing,
+# swimming, frisbee) and the database, not the trials: 13_17, 79_95, 126_10 and 124_09
+# are this project's choice of CMU trials for those skills. Trials, descriptions and checksums come from
 # ../shared/mocap/cmu/SOURCES.md. The clips themselves are never committed: download
 # them with `rlfd-study mocap fetch` (see mocap/README.md).
 #
@@ -11,7 +13,7 @@
 # clips:  per trial: the paper skill it serves, CMU's description, the motion file and
 #         its ASF skeleton (null for BVH), alternatives tried in order when the first
 #         choice is missing, the frame range used (1-based, inclusive; null = whole
-#         trial), frame rate, note. primary: the paper's trial for the skill. stand_in_for:
+#         trial), frame rate, note. primary: this project's chosen trial for the skill. stand_in_for:
 #         set on clips that only STAND IN for a skill (offline work); they are labelled
 #         as stand-ins everywhere they are used.
 attribution: >-
