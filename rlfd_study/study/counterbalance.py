@@ -508,8 +508,11 @@ POSTER_SUFFIX = ".poster.png"  # render/pipeline.py output_paths: X.mp4 -> X.pos
 
 
 def stimulus_url(base_url: str, stimulus_id: str, suffix: str = ".mp4") -> str:
-    """Where a hosted stimulus file is: ``<stimuli_base_url><id>.mp4`` (its poster: ``.poster.png``)."""
-    return f"{base_url}{stimulus_id}{suffix}"
+    """Where a hosted stimulus file is: ``<stimuli_base_url><id>.mp4`` (its poster: ``.poster.png``), or the
+    base's template filled in (``study.urls.join_url``: quoted name, signed-URL templates)."""
+    from rlfd_study.study.urls import join_url
+
+    return join_url(base_url, f"{stimulus_id}{suffix}")
 
 
 def batch_header(sessions: int, instructor_first: bool) -> list[str]:
