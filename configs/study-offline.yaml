@@ -54,6 +54,14 @@ engagement:
   alpha: 0.02
   sigma_init: 1.0
   length_unit: cm
+  # Between Algorithm 1 and Pepper's head: smoothed clouds, ties within the filter's noise,
+  # hysteresis, a minimum fixation, minimum-jerk gaze shifts and smooth pursuit (every field
+  # with its justification: GazeConfig in rlfd_study/study/config.py; figures:
+  # benchmarks/bench_gaze.py). `controller: paper` sends the filter's per-frame argmax
+  # straight to the (rate-limited) head: Algorithm 1 literally, 9-16 switches/s.
+  gaze:
+    controller: natural
+    min_fixation_s: 0.3
 
 # Preliminary study: mode I at three delays, within subject, every order of the delays
 # equally often (3! = 6 orders; 30 participants = 5 per order). Boxing: its arm movements

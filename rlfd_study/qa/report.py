@@ -20,6 +20,18 @@ from rlfd_study.qa.metrics import METRICS, StimulusRun, arm_directions, evaluate
 
 QA_DIR = "qa"  # timelines go to <out>/qa/<stimulus_id>.png
 
+#: modules that add their metric functions with :func:`rlfd_study.qa.metrics.register` on
+#: import (other layers' columns: seam jump, root drift, support, framing); imported before
+#: the table is built
+METRIC_MODULES: list[str] = []
+
+
+def load_metric_modules() -> None:
+    import importlib
+
+    for name in METRIC_MODULES:
+        importlib.import_module(name)
+
 
 def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
     """The run behind one stimuli.csv row (a robot stimulus)."""
@@ -47,6 +59,7 @@ ID_COLUMNS = ["stimulus_id", "phase", "skill", "mode", "delay_s", "frames"]
 
 def qa_table(runs: list[StimulusRun]) -> tuple[list[str], list[dict]]:
     """Header and rows: the stimulus's identity, then every metric column (union, first-seen order)."""
+    load_metric_modules()
     rows, header = [], list(ID_COLUMNS)
     for run in runs:
         row = {k: run.row.get(k, "") for k in ID_COLUMNS}
