@@ -92,6 +92,8 @@ def test_pilot_end_to_end(files):
     post = pd.read_csv(out / "posthoc.csv")
     assert list(post.columns)[:3] == ["measure", "delay_s_a", "delay_s_b"]
     assert pd.read_csv(out / "descriptives.csv")["delay_s"].tolist() == [0.5, 1.0, 2.0]
+    hyp = pd.read_csv(out / "hypotheses.csv")
+    assert hyp["hypothesis"].tolist() == ["P1"] and hyp["contrasts"].iloc[0] == "1 s > 0.5 s; 1 s > 2 s"
     # the phase is inferred when --phase is left out
     again = analyze(files, results_csv, "pilot_again")
     assert again.exit_code == 0 and "\npilot: 30 responses" in again.output

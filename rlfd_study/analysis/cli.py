@@ -80,7 +80,7 @@ def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Pat
     desc = stats.descriptives_table(ratings, "rating", factor, "measure", levels)
     anova = stats.anova_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
     post = stats.posthoc_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
-    verdicts = hyp.verdicts(anova, post, desc, results.phase, levels) if results.phase == "main" else None
+    verdicts = hyp.verdicts(anova, post, desc, results.phase, levels)
     files = {
         "exclusions": write_csv(out / "exclusions.csv", excluded),
         "descriptives": write_csv(out / "descriptives.csv", desc),

@@ -7,7 +7,8 @@ test rejects sphericity), and each contrast must go the predicted way with a sig
 Bonferroni-corrected paired t test (two-sided, over all pairs of modes, as
 ``posthoc.csv``). All contrasts hold: *supported*; some: *partially supported*; none (or
 the ANOVA is not significant): *not supported*. The paper's own verdict is listed beside
-it (``paper``).
+it (``paper``). The paper states no hypothesis for the pilot; its finding (1.0 s rated
+higher than 0.5 s and 2.0 s, Section 4.2) is tested the same way as ``P1``.
 """
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ class Hypothesis:
     id: str
     statement: str  # the paper's words
     measure: str  # survey item id
-    contrasts: tuple[tuple[str, str], ...]  # (higher, lower) modes
+    contrasts: tuple[tuple, ...]  # (higher, lower) levels: modes, or pilot delays in seconds
     paper: str  # the paper's verdict
 
 
@@ -73,6 +74,13 @@ PAPER_HYPOTHESES: tuple[Hypothesis, ...] = (
 )
 
 
+#: The pilot's reported finding (Section 4.2), decided like a hypothesis.
+PILOT_FINDING: tuple[Hypothesis, ...] = (
+    Hypothesis("P1", "The engagement rating of delaying for 1.0s is significantly higher than that of delaying for "
+               "0.5s and 2.0s.", "learning", ((1.0, 0.5), (1.0, 2.0)), "reported (pilot finding)"),
+)
+
+
 def _fmt_p(p: float) -> str:
     from rlfd_study.analysis.report import fmt_p
 
@@ -88,20 +96,28 @@ def decision_p(row: pd.Series) -> tuple[float, str]:
     return float(row["p"]), ""
 
 
+def _label(level) -> str:
+    return f"{float(level):g} s" if isinstance(level, float) else str(level)
+
+
 def verdicts(anova: pd.DataFrame, post: pd.DataFrame, desc: pd.DataFrame, phase: str, levels: list,
-             hypotheses: tuple[Hypothesis, ...] = PAPER_HYPOTHESES) -> pd.DataFrame:
-    """One row per hypothesis (:data:`COLUMNS`). A hypothesis whose measure or modes the
-    study lacks gets the verdict ``not tested`` with the reason."""
+             hypotheses: tuple[Hypothesis, ...] | None = None) -> pd.DataFrame:
+    """One row per hypothesis (:data:`COLUMNS`; default: the paper's for ``main``, the pilot
+    finding for ``pilot``). A hypothesis whose measure or levels the study lacks gets the
+    verdict ``not tested`` with the reason."""
     from rlfd_study.analysis.report import fmt_decision
 
+    if hypotheses is None:
+        hypotheses = PAPER_HYPOTHESES if phase == "main" else PILOT_FINDING
+    a_col, b_col = ("mode_a", "mode_b") if phase == "main" else ("delay_s_a", "delay_s_b")
     rows = []
     for h in hypotheses:
         base = {"hypothesis": h.id, "statement": h.statement, "measure": h.measure,
-                "contrasts": "; ".join(f"{a} > {b}" for a, b in h.contrasts), "paper": h.paper}
-        arow = anova[anova["measure"] == h.measure] if phase == "main" else anova.iloc[0:0]
-        lacking = sorted({m for pair in h.contrasts for m in pair if m not in levels})
+                "contrasts": "; ".join(f"{_label(a)} > {_label(b)}" for a, b in h.contrasts), "paper": h.paper}
+        arow = anova[anova["measure"] == h.measure]
+        lacking = sorted({_label(m) for pair in h.contrasts for m in pair if m not in levels})
         if arow.empty or lacking:
-            why = (f"modes {lacking} not in the study" if lacking else f"measure {h.measure!r} not in the survey")
+            why = (f"levels {lacking} not in the study" if lacking else f"measure {h.measure!r} not in the survey")
             rows.append({**base, "anova": "", "anova_p": np.nan, "correction": "", "contrast_results": why,
                          "deciding_p": np.nan, "verdict": "not tested"})
             continue
@@ -110,14 +126,14 @@ def verdicts(anova: pd.DataFrame, post: pd.DataFrame, desc: pd.DataFrame, phase:
         d = post[post["measure"] == h.measure]
         held, parts, ps = 0, [], []
         for hi, lo in h.contrasts:
-            pair = d[((d["mode_a"] == hi) & (d["mode_b"] == lo)) | ((d["mode_a"] == lo) & (d["mode_b"] == hi))]
+            pair = d[((d[a_col] == hi) & (d[b_col] == lo)) | ((d[a_col] == lo) & (d[b_col] == hi))]
             r = pair.iloc[0]
-            sign = 1.0 if r["mode_a"] == hi else -1.0
+            sign = 1.0 if r[a_col] == hi else -1.0
             diff, t = sign * float(r["mean_diff"]), sign * float(r["t"])
             ok = diff > 0 and float(r["p_bonf"]) < ALPHA
             held += ok
             ps.append(float(r["p_bonf"]))
-            parts.append(f"{hi} > {lo}: diff {diff:+.2f}, t({r['df']:.0f}) = {t:.2f}, Bonferroni "
+            parts.append(f"{_label(hi)} > {_label(lo)}: diff {diff:+.2f}, t({r['df']:.0f}) = {t:.2f}, Bonferroni "
                          f"{_fmt_p(float(r['p_bonf']))} ({'holds' if ok else 'does not hold'})")
         if p_anova >= ALPHA:
             verdict = "not supported"

@@ -240,8 +240,9 @@ def stimuli_text(stimuli: pd.DataFrame | None, results: Results) -> list[str]:
     head = (f"**Stand-in clips were used for {', '.join(stand)}**: ratings of these skills are about the stand-in "
             "motion, not the paper's skill." if stand else "No stand-in clips were used.")
     instructor = (stimuli["role"] == "instructor") & (stimuli["phase"] == results.phase)
-    extra = [f"Each session showed the instructor alone first ({int(instructor.sum())} instructor clips)."] \
-        if instructor.any() else []
+    n_clips = int(instructor.sum())
+    extra = [f"Each session played the instructor-alone clip of its skill before the robot video "
+             f"({n_clips} instructor clip{'s' * (n_clips != 1)} in this phase)."] if n_clips else []
     return [head, *extra, "", "| skill | clip | stand-in |", "|---|---|---|", *lines, ""]
 
 
@@ -251,7 +252,9 @@ def hypotheses_text(table: pd.DataFrame) -> list[str]:
 
     out = ["Each hypothesis is decided by the measure's repeated measures ANOVA (Greenhouse–Geisser corrected "
            "where sphericity fails) and the directed Bonferroni post hoc contrasts it names; all contrasts hold: "
-           "supported, some: partially supported. The paper's verdicts are beside them.", "",
+           "supported, some: partially supported. The paper's verdicts are beside them."
+           + (" The paper states no hypothesis for the pilot; its finding is tested the same way."
+              if table["hypothesis"].str.startswith("P").any() else ""), "",
            "| | hypothesis (the paper's words) | measure | deciding test | verdict | paper |", "|---|---|---|---|---|---|"]
     for r in table.itertuples(index=False):
         test = f"{r.anova}; {r.contrast_results}" if r.anova else r.contrast_results
