@@ -18,8 +18,9 @@
     <material name="joint_grey" rgba="0.72 0.73 0.75 1" specular="0.3" shininess="0.4"/>
     <material name="base_grey" rgba="0.22 0.23 0.25 1" specular="0.2" shininess="0.3"/>
     <material name="black" rgba="0.03 0.03 0.04 1" specular="0.6" shininess="0.8"/>
-    <material name="screen" rgba="0.04 0.06 0.10 1" specular="0.9" shininess="0.9" reflectance="0.1"/>
-    <material name="bezel" rgba="0.10 0.10 0.11 1" specular="0.3" shininess="0.5"/>
+    <!-- A switched-on screen: dark grey glass that glows a little (emission), not a black slab. -->
+    <material name="screen" rgba="0.20 0.22 0.25 1" emission="0.55" specular="0.5" shininess="0.9"/>
+    <material name="bezel" rgba="0.06 0.06 0.07 1" specular="0.3" shininess="0.5"/>
     <!-- The lower-leg skirt: a frustum from the base (r 0.225, 0.11 m up) to the knee (r 0.095). -->
     <mesh name="skirt" vertex="
       0.2250 0.0000 -0.224  0.2140 0.0695 -0.224  0.1820 0.1323 -0.224  0.1323 0.1820 -0.224
@@ -75,12 +76,13 @@
               <geom name="waist" type="capsule" size="0.09" fromto="0 0 -0.12 -0.01 0 -0.02"/>
               <geom name="chest" type="ellipsoid" size="0.11 0.155 0.16" pos="-0.02 0 0"/>
               <geom name="shoulders" type="capsule" size="0.055" fromto="-0.05 -0.12 0.08 -0.05 0.12 0.08"/>
-              <!-- Tablet_frame: normal +x pitched 30 degrees up; dark screen in a dark bezel, set in a
-                   white housing that joins it to the chest. -->
+              <!-- Tablet_frame: normal +x pitched 30 degrees up. A white housing (a flat box sunk into the
+                   chest shell) carries the tablet: a thin black bezel whose face is flush with the housing's
+                   front (x = 0.003), and the lit, dark-grey screen 1 mm proud of it. -->
               <body name="Tablet_frame" pos="0.0839 0 0.0625" quat="0.96592567 0 -0.25881964 0">
-                <geom name="tablet_housing" type="ellipsoid" size="0.05 0.15 0.115" pos="-0.045 0 0"/>
-                <geom name="tablet_bezel" type="box" size="0.008 0.132 0.094" material="bezel"/>
-                <geom name="tablet_screen" type="box" size="0.002 0.123 0.086" pos="0.0075 0 0" material="screen"/>
+                <geom name="tablet_housing" type="box" size="0.03 0.138 0.1" pos="-0.027 0 0"/>
+                <geom name="tablet_bezel" type="box" size="0.003 0.127 0.09" pos="0.0005 0 0" material="bezel"/>
+                <geom name="tablet_screen" type="box" size="0.001 0.118 0.081" pos="0.003 0 0" material="screen"/>
               </body>
               <body name="Neck" pos="-0.038 0 0.1699">
                 <joint name="HeadYaw" axis="0 0 1" range="-2.0857 2.0857"/>

@@ -92,7 +92,9 @@ def test_every_preset_keeps_both_actors_in_frame(demo_motion, name):
         data.qpos[scene.instructor_qpos] = q
         mujoco.mj_kinematics(model, data)
         pts.append(np.concatenate([data.xpos[ids], data.site_xpos[sites]]))
-    px = _project(scene.camera, np.concatenate(pts), w, h)
+    pts = np.concatenate(pts)
+    pts[:, 2] = np.maximum(pts[:, 2], 0.0)  # a toe through the floor is hidden by it (the fit ignores it too)
+    px = _project(scene.camera, pts, w, h)
     margin = 0.02 * np.array([w, h])
     assert np.all(px >= margin) and np.all(px <= np.array([w, h]) - margin), (px.min(0), px.max(0))
     if name == "staged":

@@ -57,7 +57,10 @@ class CameraView:
 
 
 def _staged(d: float) -> CameraView:
-    return CameraView("staged", (0.2 * d, -(1.0 * d + 0.6), 1.5), (0.5 * d, 0.0, 0.9), 45.0)
+    # a little nearer the instructor (x = 0.35 d), at chest height looking slightly down: more
+    # side-on and lower than a three-quarter view from eye height, so the two actors, 2 m
+    # apart but each taller than wide, fill more of a 16:9 frame (fit_view sets the distance)
+    return CameraView("staged", (0.35 * d, -(1.0 * d + 0.6), 0.95), (0.5 * d, 0.0, 0.85), 45.0)
 
 
 def _side(d: float) -> CameraView:
@@ -113,7 +116,7 @@ def camera_view(spec: Any, distance_m: float) -> CameraView:
     return CameraView("custom", position, lookat, fovy)  # type: ignore[arg-type]
 
 
-def fit_view(view: CameraView, points: np.ndarray, width: int, height: int, margin: float = 0.06,
+def fit_view(view: CameraView, points: np.ndarray, width: int, height: int, margin: float = 0.04,
              min_distance: float = 1.0) -> CameraView:
     """``view`` aimed at the centre of ``points`` (N, 3) and moved along its own line of
     sight to the distance at which they just fit inside the ``width`` x ``height`` frame,

@@ -23,6 +23,19 @@ from rlfd_study.errors import InputError
 from rlfd_study.render.cameras import CAMERA_NAME, CameraView
 from rlfd_study.render.gl import import_mujoco
 
+#: Shadow settings against shadow acne (tests/test_shading.py measures it on a zoomed shirt).
+#: MuJoCo renders the key light's shadow map with an orthographic frustum +-shadowclip x
+#: extent wide and the camera's depth range (znear..zfar x extent), and offsets the depth by
+#: a fixed number of depth-buffer units: a long depth range turns that fixed offset into a
+#: bias of millimetres (fewer specks on lit cloth), and a frustum just over both actors and
+#: their floor shadows (+-1.8 m about the midpoint) makes its texels finer (smooth shadow
+#: edges instead of a saw-tooth). The far plane lies beyond the fogged floor: nothing
+#: visible changes (0.1 % of pixels, all in the shadows). The key light stands high, behind
+#: the audience and a little behind the instructor (its axis meets the floor at the actors'
+#: midpoint): lit from straight across the camera side, the shadow of an arm hanging by the
+#: body streaks the side of the shirt (acne on 1-3 % of the shirt in a zoomed frame, < 1 % now).
+ZFAR = 5000
+SHADOWCLIP = 0.6
 INSTRUCTOR_PREFIX = "instructor/"
 ROBOT_PREFIX = "pepper/"
 #: at most this many particles per tracked joint are drawn by the debug overlay
@@ -38,7 +51,7 @@ _STAGE = """<mujoco model="rlfd-study stimulus">
     <global offwidth="{width}" offheight="{height}" fovy="{fovy}"/>
     <quality shadowsize="2048" offsamples="{samples}"/>
     <headlight ambient="0.34 0.34 0.35" diffuse="0.16 0.16 0.16" specular="0 0 0"/>
-    <map znear="0.02" zfar="40" shadowclip="1.2" haze="0.3" fogstart="7" fogend="22"/>
+    <map znear="0.02" zfar="{zfar}" shadowclip="{shadowclip}" haze="0.3" fogstart="7" fogend="22"/>
     <rgba haze="0.80 0.81 0.83 1" fog="0.80 0.81 0.83 1"/>
   </visual>
   <asset>
@@ -47,7 +60,7 @@ _STAGE = """<mujoco model="rlfd-study stimulus">
     <material name="floor" texture="floor" texuniform="true" texrepeat="0.5 0.5" specular="0.1"/>
   </asset>
   <worldbody>
-    <light name="key" pos="{kx} -3.5 5.5" dir="1.0 3.5 -5.5" directional="true" castshadow="true"
+    <light name="key" pos="{kx} -2.0 6.0" dir="1.5 2.0 -6.0" directional="true" castshadow="true"
            diffuse="0.60 0.59 0.56" specular="0.12 0.12 0.12"/>
     <light name="fill" pos="{fx} 3.0 3.0" dir="-0.5 -3.0 -2.0" directional="true" castshadow="false"
            diffuse="0.24 0.25 0.27" specular="0 0 0"/>
@@ -157,7 +170,8 @@ def build_scene(
     d = float(distance_m)
     stage = _STAGE.format(
         width=int(width), height=int(height), fovy=f"{camera.fovy:.6g}", cx=f"{d / 2:.6g}",
-        kx=f"{d / 2 - 1.0:.6g}", fx=f"{d / 2 + 0.5:.6g}", samples=4 if antialias else 0,
+        kx=f"{d / 2 - 1.5:.6g}", fx=f"{d / 2 + 0.5:.6g}", samples=4 if antialias else 0,
+        zfar=ZFAR, shadowclip=SHADOWCLIP,
         camera=CAMERA_NAME, cam_pos=_f(camera.position), cam_xyaxes=_f(camera.xyaxes()),
     )
     spec = mujoco.MjSpec.from_string(stage)

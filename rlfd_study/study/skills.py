@@ -219,8 +219,8 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
     if cfg.render.equal_length and cfg.render.seconds is not None:
         target = int(round(cfg.render.seconds * fps))
     loop = None
-    if sk.repeat > 1:
-        loop = loop_motion(clip, times=sk.repeat, **opts)
+    if sk.repeat > 1:  # `repeat` plays long: the cross-faded seams do not shorten it
+        loop = loop_motion(clip, n_frames=sk.repeat * clip.n_frames, **opts)
     if target is not None and target > (clip.n_frames if loop is None else loop.motion.n_frames):
         loop = loop_motion(clip, n_frames=target, **opts)
     if loop is not None:
@@ -263,7 +263,7 @@ def duration_lines(cfg) -> list[str]:
         sk = cfg.skills[name]
         how = []
         if sk.repeat > 1:
-            how.append(f"repeat {sk.repeat}")
+            how.append(f"repeat {sk.repeat} = {sk.repeat * st.clip_s:.1f} s")
         if st.seams:
             how.append(f"looped, {len(st.seams)} seam{'s' * (len(st.seams) > 1)} cross-faded {st.blend / st.clip.fps:.2f} s")
         if st.played_s > st.duration_s + 1e-9:

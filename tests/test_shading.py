@@ -1,0 +1,57 @@
+"""No shadow acne at the default settings: a zoomed frame of the instructor's shirt, rendered
+with and without shadows, measured by rlfd_study.render.shading.speckle_fraction (specks and
+saw-teeth narrower than ~2 px in the shadow factor; real shadow regions and edges survive the
+median and do not count). The zoomed frame is the bundled demo figure's right side, arm
+hanging by the body, seen from the audience side: where the old light (zfar 40, shadowclip
+1.2, key from straight across the camera side) streaked the shirt. Figures: old 0.8-2.7 % of
+shirt/skin pixels, now 0.35-0.9 %; the CMU boxer's shirt in the same view 0.4-0.5 % -> 0.3 %."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from rlfd_study.render.shading import speckle_fraction
+
+pytest.importorskip("mujoco")
+
+
+OLD_KEY = ('pos="{kx} -2.0 6.0" dir="1.5 2.0 -6.0"', 'pos="{kx} -3.5 5.5" dir="1.0 3.5 -5.5"')
+
+
+def _frames(monkeypatch, old=False, shadows=True):
+    from rlfd_study.mocap.load import load_motion
+    from rlfd_study.render import pipeline as P
+    from rlfd_study.render import scene as S
+    from rlfd_study.render.cameras import CameraView
+    from rlfd_study.robot.joints import STAND_INIT
+    from tests.conftest import REPO
+
+    if old:  # the settings before issue 12: short depth range, wide frustum, key light from the side
+        monkeypatch.setattr(S, "ZFAR", 40)
+        monkeypatch.setattr(S, "SHADOWCLIP", 1.2)
+        assert OLD_KEY[0] in S._STAGE
+        monkeypatch.setattr(S, "_STAGE", S._STAGE.replace(*OLD_KEY))  # kx was d/2 - 1: 0.5 m off, same look
+    if not shadows:
+        monkeypatch.setattr(S, "_STAGE", S._STAGE.replace('castshadow="true"', 'castshadow="false"'))
+    motion = load_motion(REPO / "mocap" / "demo_wave.bvh").resample(30.0)
+    actors = P.default_actors(motion, 2.0)
+    close = CameraView("custom", (0.6, -1.3, 1.3), (0.0, 0.0, 1.2), 35.0)  # the shirt, zoomed
+    scene = P.stimulus_scene(actors, close, width=480, height=360, distance_m=2.0)
+    qpos = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], motion.n_frames, 0)))
+    picks = np.linspace(0, motion.n_frames - 1, 4).astype(int)
+    frames = list(P.render_frames(scene, qpos[picks], width=480, height=360))
+    monkeypatch.undo()
+    return frames
+
+
+def test_shirt_has_no_shadow_acne(monkeypatch):
+    unlit = _frames(monkeypatch, shadows=False)
+    lit = _frames(monkeypatch)
+    old = _frames(monkeypatch, old=True)
+    now = [speckle_fraction(a, b) for a, b in zip(lit, unlit)]
+    before = [speckle_fraction(a, b) for a, b in zip(old, unlit)]
+    assert max(now) < 0.012, now  # a few isolated pixels at most
+    # the measure sees the acne of the old settings (streaks on 2-3 % of the shirt): it can fail
+    assert np.mean(before) > 0.012 and np.mean(before) > 2.5 * np.mean(now), (before, now)
