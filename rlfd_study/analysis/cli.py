@@ -200,8 +200,15 @@ def simulate_responses(
         batch_rows, _ = read_csv_records(batch_path)
         if "participant_id" not in batch_rows.columns:
             raise InputError("expected a participant_id column", file=batch_path, line=1)
+    secret = None
+    if batch_rows is None:
+        from rlfd_study.study.blinding import study_secret
+
+        secret = study_secret(assignments.parent, create=False)
+        typer.echo(f"note: no {batch_path.name} beside the assignments: the Input.* columns are rebuilt from them",
+                   err=True)
     results, planted = simulate_results(cfg, table, phase, means=spec, batch=batch_rows, seed=seed,
-                                        bad_per_kind=bad_per_kind, source=source)
+                                        bad_per_kind=bad_per_kind, source=source, secret=secret)
     write_csv(out, results)
     planted_path = out.with_name(out.stem + ".planted.csv")
     write_csv(planted_path, planted)

@@ -245,7 +245,7 @@ def _ids(rng: np.random.Generator, count: int, length: int, prefix: str = "") ->
     return out
 
 
-def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, phase: str) -> pd.DataFrame:
+def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, phase: str, secret: str | None = None) -> pd.DataFrame:
     """The batch input rows the survey would upload, from the one batch builder
     (``counterbalance.batch_rows``); instructor clips from the plan when configured."""
     from rlfd_study.study.counterbalance import batch_rows, instructor_ids
@@ -255,7 +255,7 @@ def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, phase: str) -> pd.Data
         from rlfd_study.study.plan import plan_study
 
         try:
-            instructor = instructor_ids(plan_study(cfg, hash_inputs=False))
+            instructor = instructor_ids(plan_study(cfg, hash_inputs=False, secret=secret))
         except InputError:  # no catalog to plan with: simulated URLs need no real clip
             instructor = {}
         for skill in pd.unique(design["skill"]):
@@ -267,11 +267,12 @@ def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, phase: str) -> pd.Data
 def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "main", *,
                      means: dict, batch: pd.DataFrame | None = None, seed: int | None = None,
                      bad_per_kind: int = 2, kinds: list[str] | None = None,
-                     source: str = "means") -> tuple[pd.DataFrame, pd.DataFrame]:
+                     source: str = "means", secret: str | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Results CSV rows (all cells strings, download column order) and the planted table.
 
     ``batch``: the batch input CSV (``participant_id, video_url_*``) if there is one;
-    otherwise it is rebuilt from the assignments and ``output.stimuli_base_url``.
+    otherwise it is rebuilt from the assignments and ``output.stimuli_base_url`` (instructor
+    clip ids from the plan, salted with ``secret``, the output folder's blinding secret).
     ``kinds``: which bad responses to plant (default: those the study's ``qc`` checks,
     so that QC leaves exactly one honest response per participant). ``seed`` defaults
     to the study seed; the generator is ``default_rng(SeedSequence([seed, <phase salt>]))``.
@@ -422,7 +423,7 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
                         "kind": kind, "detail": detail})
 
     # Input.* from the batch file (or rebuilt), Answer.* sorted like the download.
-    inputs = batch if batch is not None else _batch_inputs(cfg, design, phase)
+    inputs = batch if batch is not None else _batch_inputs(cfg, design, phase, secret)
     inputs = inputs.astype("str").set_index("participant_id", drop=False)
     lacking = [p for p in participants if p not in inputs.index]
     if lacking:
