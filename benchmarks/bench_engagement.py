@@ -89,14 +89,9 @@ def main() -> None:
     trace0 = instant_attention(points, names, particles=args.particles, seed=0)
 
     def gaze():
-        sel = select_attention(trace0.sigma, points, 30.0, sigma_tau_s=g.sigma_tau_s, surprise_tau_s=g.surprise_tau_s,
-                               tie_ratio=g.tie_ratio, switch_ratio=g.switch_ratio, min_fixation_s=g.min_fixation_s,
-                               surprise_ratio=g.surprise_ratio)
+        sel = select_attention(trace0.sigma, points, 30.0, g)
         target = gaze_angles(points[np.arange(n), sel.joint], None, bp, by)
-        return head_motion(target, sel.shifts, 30.0, start=STAND_INIT[:2], saccade_base_s=g.saccade_base_s,
-                           saccade_s_per_deg=g.saccade_s_per_deg, speed_fraction=g.speed_fraction,
-                           pursuit_tau_s=g.pursuit_tau_s, pursuit_speed_dps=g.pursuit_speed_dps,
-                           catchup_deg=g.catchup_deg, predict_s=g.predict_s)
+        return head_motion(target, sel.shifts, 30.0, g, start=STAND_INIT[:2])
     results["gaze controller + head"] = best_of(args.repeat, gaze) / n * 1e6
     for key, us in results.items():
         print(f"{key:28s} {us:8.1f} us/frame  {100 * us / BUDGET_US:6.2f} % of the 33.3 ms budget")

@@ -69,10 +69,7 @@ def swing_figures(kernel: str, eng, seeds=range(5)):
     out = []
     for seed in seeds:
         tr = instant_attention(pos, names, seed=seed, kernel=kernel)
-        sel = select_attention(tr.sigma, pos, fps, sigma_tau_s=g.sigma_tau_s, surprise_tau_s=g.surprise_tau_s,
-                               tie_ratio=g.tie_ratio, switch_ratio=g.switch_ratio, min_fixation_s=g.min_fixation_s,
-                               surprise_ratio=g.surprise_ratio,
-                               scale=UNIT_SCALE[eng.length_unit])
+        sel = select_attention(tr.sigma, pos, fps, g, scale=UNIT_SCALE[eng.length_unit])
         during = sel.joint[on:off] == 5
         first = int(np.argmax(during)) if during.any() else off - on
         out.append((first / fps, float(np.mean(during))))

@@ -12,11 +12,11 @@ from rlfd_study.study.config import GazeConfig
 
 FPS = 30.0
 G = GazeConfig()
-SEL = dict(sigma_tau_s=G.sigma_tau_s, surprise_tau_s=G.surprise_tau_s, tie_ratio=G.tie_ratio,
-           switch_ratio=G.switch_ratio, min_fixation_s=G.min_fixation_s, surprise_ratio=G.surprise_ratio)
-HEAD = dict(saccade_base_s=G.saccade_base_s, saccade_s_per_deg=G.saccade_s_per_deg, speed_fraction=G.speed_fraction,
-            pursuit_tau_s=G.pursuit_tau_s, pursuit_speed_dps=G.pursuit_speed_dps, catchup_deg=G.catchup_deg,
-            predict_s=G.predict_s)
+
+
+def g(**change) -> GazeConfig:
+    """The default gaze settings with some changed."""
+    return G.model_copy(update=change)
 
 
 def swing_clip(frames=120, on=30, off=90, limb=5):
@@ -36,7 +36,7 @@ def swing_clip(frames=120, on=30, off=90, limb=5):
 def test_a_limb_that_starts_to_swing_takes_the_attention_and_holds_it(kernel, seed):
     pos = swing_clip()
     trace = instant_attention(pos, [f"j{i}" for i in range(10)], seed=seed, kernel=kernel)
-    sel = GC.select_attention(trace.sigma, pos, FPS, **SEL)
+    sel = GC.select_attention(trace.sigma, pos, FPS, G)
     during = sel.joint[30:90] == 5
     assert during.any() and np.argmax(during) <= 0.5 * FPS  # taken within 0.5 s
     assert during.mean() >= 0.8  # held for at least 80 % of the swing
@@ -47,11 +47,10 @@ def test_minimum_fixation_is_kept():
     rng = np.random.default_rng(0)
     sigma = np.exp(rng.normal(size=(300, 6)) * 2)  # clouds that swap rank every frame
     pos = np.zeros((300, 6, 3))
-    sel = GC.select_attention(sigma, pos, FPS, **(SEL | {"sigma_tau_s": 0.0, "tie_ratio": 1.0, "switch_ratio": 1.0}))
+    sel = GC.select_attention(sigma, pos, FPS, g(sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0))
     runs = np.diff(np.flatnonzero(sel.shifts))
     assert len(runs) > 10 and runs.min() >= round(G.min_fixation_s * FPS)
-    free = GC.select_attention(sigma, pos, FPS, **(SEL | {"sigma_tau_s": 0.0, "tie_ratio": 1.0, "switch_ratio": 1.0,
-                                                         "min_fixation_s": 0.0}))
+    free = GC.select_attention(sigma, pos, FPS, g(sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0, min_fixation_s=0.0))
     assert free.switches > 3 * sel.switches
     np.testing.assert_array_equal(free.joint, np.argmax(sigma, axis=1))  # everything off: the argmax
 
@@ -62,10 +61,10 @@ def test_hysteresis_a_rival_must_be_clearly_larger():
     sigma[20:, 1] = 2.3  # 1.15 x the holder: below a switch ratio of 1.2
     sigma[40:, 1] = 2.6  # 1.3 x: above it
     pos = np.zeros((60, 2, 3))
-    kw = SEL | {"sigma_tau_s": 0.0, "tie_ratio": 1.0, "min_fixation_s": 0.0}
-    sel = GC.select_attention(sigma, pos, FPS, **(kw | {"switch_ratio": 1.2}))
+    kw = dict(sigma_tau_s=0.0, tie_ratio=1.0, min_fixation_s=0.0)
+    sel = GC.select_attention(sigma, pos, FPS, g(**kw, switch_ratio=1.2))
     assert np.all(sel.joint[:40] == 0) and np.all(sel.joint[40:] == 1)
-    plain = GC.select_attention(sigma, pos, FPS, **(kw | {"switch_ratio": 1.0}))
+    plain = GC.select_attention(sigma, pos, FPS, g(**kw, switch_ratio=1.0))
     assert np.all(plain.joint[20:] == 1)
 
 
@@ -80,10 +79,10 @@ def test_tied_clouds_go_to_the_joint_moving_out_of_expectation():
     rng = np.random.default_rng(3)
     for _ in range(3):
         sigma = np.exp(rng.normal(scale=0.1, size=(n, 2)))
-        sel = GC.select_attention(sigma, pos, FPS, **(SEL | {"min_fixation_s": 0.0, "sigma_tau_s": 0.0}))
+        sel = GC.select_attention(sigma, pos, FPS, g(min_fixation_s=0.0, sigma_tau_s=0.0))
         assert np.all(sel.joint[15:] == 1)  # once the surprise has built up (0.4 s average)
-        raw = GC.select_attention(sigma, pos, FPS, **(SEL | {"min_fixation_s": 0.0, "sigma_tau_s": 0.0,
-                                                             "tie_ratio": 1.0, "switch_ratio": 1.0}))
+        raw = GC.select_attention(sigma, pos, FPS, g(min_fixation_s=0.0, sigma_tau_s=0.0, tie_ratio=1.0,
+                                                     switch_ratio=1.0))
         assert 0.2 < np.mean(raw.joint == 1) < 0.8
 
 
@@ -108,7 +107,7 @@ def test_gaze_shift_is_minimum_jerk_within_the_limits():
     target[5:] = [0.6, -0.2]  # a 36 degree shift at frame 5 to a still target
     shifts = np.zeros(n, dtype=bool)
     shifts[[0, 5]] = True
-    head = GC.head_motion(target, shifts, FPS, start=np.zeros(2), **HEAD)
+    head = GC.head_motion(target, shifts, FPS, G, start=np.zeros(2))
     speed = np.hypot(*np.diff(np.vstack([np.zeros(2), head]), axis=0).T) * FPS
     dur = GC.shift_duration(np.array([0.6, -0.2]), base_s=G.saccade_base_s, s_per_deg=G.saccade_s_per_deg,
                             speed_fraction=G.speed_fraction)
@@ -136,15 +135,15 @@ def test_pursuit_follows_a_moving_joint_and_catches_up():
     slow = np.stack([0.3 * np.sin(2 * np.pi * 0.5 * t), np.zeros(n)], axis=1)  # ~54 deg/s peak
     shifts = np.zeros(n, dtype=bool)
     shifts[0] = True
-    head = GC.head_motion(slow, shifts, FPS, start=slow[0], **HEAD)
+    head = GC.head_motion(slow, shifts, FPS, G, start=slow[0])
     lag_err = np.degrees(np.abs(head[10:, 0] - slow[10:, 0]))
     assert lag_err.max() < 8.0 and np.median(lag_err) < 4.0  # pursuit lag ~ speed x pursuit_tau_s
     fast = np.stack([0.6 * np.sin(2 * np.pi * 0.7 * t), np.zeros(n)], axis=1)  # ~150 deg/s: beyond pursuit
-    head = GC.head_motion(fast, shifts, FPS, start=fast[0], **HEAD)
+    head = GC.head_motion(fast, shifts, FPS, G, start=fast[0])
     assert np.all(np.abs(np.diff(head, axis=0)) <= GC.HEAD_VELOCITY / FPS + 1e-12)
     err = np.degrees(np.abs(head[:, 0] - fast[:, 0]))
     assert np.median(err) < 8.0  # predictive catch-up shifts keep it near
-    stale = GC.head_motion(fast, shifts, FPS, start=fast[0], **(HEAD | {"predict_s": 0.0}))
+    stale = GC.head_motion(fast, shifts, FPS, g(predict_s=0.0), start=fast[0])
     assert np.median(np.degrees(np.abs(stale[:, 0] - fast[:, 0]))) > np.median(err) + 3.0
 
 
@@ -159,6 +158,25 @@ def test_two_seeds_agree_far_more_with_the_controller(cmu_dir):
     pts = pos[:, [motion.skeleton.point_index(j) for j in names]]
     traces = [instant_attention(pts, names, seed=s) for s in (11, 12)]
     raw = np.mean(traces[0].joint == traces[1].joint)
-    sel = [GC.select_attention(tr.sigma, pts, FPS, **SEL).joint for tr in traces]
+    sel = [GC.select_attention(tr.sigma, pts, FPS, G).joint for tr in traces]
     assert np.mean(sel[0] == sel[1]) > raw + 0.15, (raw, np.mean(sel[0] == sel[1]))
     assert max(GC.Selection(j, j).switches for j in sel) / 10.0 <= 3.0
+
+
+def test_gaze_settings_in_the_study_yaml(tmp_path):
+    """engagement.gaze reaches the schema: a bad value is an InputError with its line and field."""
+    from rlfd_study.errors import InputError
+    from rlfd_study.study.config import load_study
+
+    good = tmp_path / "good.yaml"
+    good.write_text("name: s\nskills: {boxing: {clip: '13_17'}}\npilot: null\nmain: {skills: [boxing]}\n"
+                    "engagement:\n  gaze:\n    controller: paper\n    min_fixation_s: 0.5\n")
+    g = load_study(good).engagement.gaze
+    assert g.controller == "paper" and g.min_fixation_s == 0.5 and g.tie_ratio == GazeConfig().tie_ratio
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: s\nskills: {boxing: {clip: '13_17'}}\nengagement:\n  gaze:\n    tie_ratio: 0.5\n"
+                   "    controller: literal\n")
+    with pytest.raises(InputError) as exc:
+        load_study(bad)
+    text = str(exc.value)
+    assert "engagement.gaze.tie_ratio" in text and "engagement.gaze.controller" in text and ":5" in text, text

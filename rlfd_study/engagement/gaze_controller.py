@@ -97,30 +97,23 @@ class Selection:
         return int(np.count_nonzero(self.joint[1:] != self.joint[:-1]))
 
 
-def select_attention(
-    sigma: np.ndarray,
-    positions: np.ndarray,
-    fps: float,
-    *,
-    sigma_tau_s: float,
-    surprise_tau_s: float,
-    tie_ratio: float,
-    switch_ratio: float,
-    min_fixation_s: float,
-    surprise_ratio: float = 1.3,
-    scale: float = 100.0,
-) -> Selection:
+def select_attention(sigma: np.ndarray, positions: np.ndarray, fps: float, gaze, *, scale: float = 100.0) -> Selection:
     """The attended joint per frame from Algorithm 1's cloud sizes ``sigma`` (T, P) and the
-    tracked joints' positions (T, P, 3) metres (steps 1-4 of the module docstring)."""
-    log_s = smooth_log_sigma(sigma, sigma_tau_s, fps)
+    tracked joints' positions (T, P, 3) metres (steps 1-4 of the module docstring).
+
+    ``gaze``: the settings (``engagement.gaze``, a ``GazeConfig``; any object with its
+    attributes ``sigma_tau_s``, ``surprise_tau_s``, ``tie_ratio``, ``switch_ratio``,
+    ``surprise_ratio``, ``min_fixation_s``); ``scale``: filter length unit per metre."""
+    log_s = smooth_log_sigma(sigma, gaze.sigma_tau_s, fps)
     n = log_s.shape[0]
     top = log_s.max(axis=1, keepdims=True)
-    near = log_s >= top - math.log(max(tie_ratio, 1.0))  # ties within the filter's noise
-    sur = surprise(positions, surprise_tau_s, fps, scale)
+    near = log_s >= top - math.log(max(gaze.tie_ratio, 1.0))  # ties within the filter's noise
+    sur = surprise(positions, gaze.surprise_tau_s, fps, scale)
     choice = np.argmax(np.where(near, sur, -np.inf), axis=1)
-    holds = log_s >= top - math.log(max(switch_ratio, 1.0))  # (T, P): clouds close enough to the largest
+    holds = log_s >= top - math.log(max(gaze.switch_ratio, 1.0))  # (T, P): clouds close enough to the largest
     best_sur = sur[np.arange(n), choice]
-    dwell = int(round(min_fixation_s * fps))
+    surprise_ratio = gaze.surprise_ratio
+    dwell = int(round(gaze.min_fixation_s * fps))
     joint = np.empty(n, dtype=np.int64)
     shifts = np.zeros(n, dtype=bool)
     if n == 0:
@@ -154,23 +147,13 @@ def shift_duration(amplitude: np.ndarray, *, base_s: float, s_per_deg: float, sp
     return max(main, needed)
 
 
-def head_motion(
-    target: np.ndarray,
-    shifts: np.ndarray,
-    fps: float,
-    *,
-    start: np.ndarray,
-    saccade_base_s: float,
-    saccade_s_per_deg: float,
-    speed_fraction: float,
-    pursuit_tau_s: float,
-    pursuit_speed_dps: float,
-    catchup_deg: float,
-    predict_s: float = 0.15,
-) -> np.ndarray:
+def head_motion(target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, start: np.ndarray) -> np.ndarray:
     """Head angles (T, 2) following per-frame gaze targets (T, 2) radians (the attended
     joint's HeadYaw/HeadPitch), with a minimum-jerk shift starting at every True of
-    ``shifts`` (T,) and smooth pursuit in between (step 5 of the module docstring).
+    ``shifts`` (T,) and smooth pursuit in between (step 5 of the module docstring), from the
+    head angles ``start`` (2,). ``gaze``: the settings (``GazeConfig``: ``saccade_base_s``,
+    ``saccade_s_per_deg``, ``speed_fraction``, ``pursuit_tau_s``, ``pursuit_speed_dps``,
+    ``catchup_deg``, ``predict_s``).
 
     A shift from ``h0`` goes to a fixed ``aim``, where the joint will be at its end if it
     keeps its current angular velocity: ``h0 + s(tau) (aim - h0)``, a bell-shaped velocity
@@ -182,14 +165,15 @@ def head_motion(
     n = target.shape[0]
     out = np.empty((n, 2))
     dt = 1.0 / fps
-    gain = 1.0 - math.exp(-dt / pursuit_tau_s) if pursuit_tau_s > 0 else 1.0
-    pursuit_step = math.radians(pursuit_speed_dps) * dt
-    catchup = math.radians(catchup_deg)
+    gain = 1.0 - math.exp(-dt / gaze.pursuit_tau_s) if gaze.pursuit_tau_s > 0 else 1.0
+    pursuit_step = math.radians(gaze.pursuit_speed_dps) * dt
+    catchup = math.radians(gaze.catchup_deg)
+    predict_s = gaze.predict_s
     limit = HEAD_VELOCITY * dt
     head = np.asarray(start, dtype=float).copy()
     h0, aim = head.copy(), head.copy()
     t0, dur = 0, 0.0  # the current shift: start frame and duration (s); dur 0 = pursuing
-    kw = dict(base_s=saccade_base_s, s_per_deg=saccade_s_per_deg, speed_fraction=speed_fraction)
+    kw = dict(base_s=gaze.saccade_base_s, s_per_deg=gaze.saccade_s_per_deg, speed_fraction=gaze.speed_fraction)
     for t in range(n):
         goal = target[t]
         err = goal - head

@@ -133,19 +133,11 @@ def robot_trajectory(
             angles[:, HEAD] = gaze_trajectory(point, body, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
         else:
             tracked_pos = positions[:, idx]
-            sel = select_attention(trace.sigma, tracked_pos, fps, sigma_tau_s=g.sigma_tau_s,
-                                   surprise_tau_s=g.surprise_tau_s, tie_ratio=g.tie_ratio,
-                                   switch_ratio=g.switch_ratio, min_fixation_s=g.min_fixation_s,
-                                   surprise_ratio=g.surprise_ratio,
-                                   scale=UNIT_SCALE[eng.length_unit])
+            sel = select_attention(trace.sigma, tracked_pos, fps, g, scale=UNIT_SCALE[eng.length_unit])
             joint = sel.joint
             point = tracked_pos[np.arange(n), joint]
             target = gaze_angles(point, body, base_pos, base_yaw)
-            angles[:, HEAD] = head_motion(target, sel.shifts, fps, start=STAND_INIT[HEAD],
-                                          saccade_base_s=g.saccade_base_s, saccade_s_per_deg=g.saccade_s_per_deg,
-                                          speed_fraction=g.speed_fraction, pursuit_tau_s=g.pursuit_tau_s,
-                                          pursuit_speed_dps=g.pursuit_speed_dps, catchup_deg=g.catchup_deg,
-                                          predict_s=g.predict_s)
+            angles[:, HEAD] = head_motion(target, sel.shifts, fps, g, start=STAND_INIT[HEAD])
     elif mode == "N":
         face = face_point(positions, motion)
         angles[:, HEAD] = gaze_trajectory(face, None, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
