@@ -432,7 +432,8 @@ def decide_scale(scale: float | str | None, data: BvhData, fig: _Figure, up_axis
     seen = "; ".join(f"{w} {v:.4g}" for w, v in measures)
     raise InputError(
         f"cannot tell the length unit: {seen} (file units); none is an adult's {lo}-{hi} m in "
-        f"{', '.join(UNITS)}; pass --scale (meters per file unit, or one of {', '.join(UNITS)})",
+        f"{', '.join(UNITS)}; pass --scale (in a study YAML: the skill's `scale:`), meters per file unit "
+        f"or one of {', '.join(UNITS)}",
         file=path, line=1,
     )
 
@@ -477,7 +478,8 @@ def decide_first_frame(rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool
     js = [j for j, ch in enumerate(channels) if j not in (0, pelvis) and any(c.endswith("rotation") for c in ch)]
     if not js:
         return False, "kept (no joint rotations)"
-    q = rot[:, js]
+    q = rot[:32, js]  # frame 1, frame 2 and the 30 frames after them
+    t = q.shape[0]
     near = float(_angles_deg(q[0]).max())
     rel = Rotation.from_quat(q[:-1].reshape(-1, 4)).inv() * Rotation.from_quat(q[1:].reshape(-1, 4))
     step = np.degrees(rel.magnitude()).reshape(t - 1, len(js)).max(axis=1)
