@@ -96,3 +96,17 @@ def test_qa_command_writes_beside_stimuli_csv(tmp_path, cmu_dir):
 def test_qa_without_a_rendered_study_is_exit_2(tmp_path, cmu_dir):
     res = CliRunner().invoke(app, ["qa", str(_study(tmp_path, cmu_dir))])
     assert res.exit_code == 2 and "stimuli.csv" in res.output and "Traceback" not in res.output
+
+
+def test_qa_md_flags_what_is_off_target():
+    from rlfd_study.qa.report import _flags
+
+    nan = float("nan")
+    good = {"attention_switches_per_s": 1.0, "fixation_median_s": 0.6, "head_at_velocity_limit": 0.0,
+            "head_at_joint_limit": 0.0, "imitation_lag_frames": 31.0, "imitation_delay_frames": 30.0,
+            "imitation_fidelity_r": 0.9}
+    assert _flags(good) == []
+    assert _flags({k: nan for k in good}) == []  # figures that do not apply flag nothing
+    bad = good | {"attention_switches_per_s": 12.0, "head_at_joint_limit": 0.5, "imitation_lag_frames": 45.0}
+    text = "; ".join(_flags(bad))
+    assert "switches > 3/s" in text and "end of its range in 50%" in text and "lag 45 frames vs configured 30" in text

@@ -69,6 +69,16 @@ def test_same_seed_same_file(clip, tmp_path):
     assert a.read_bytes() == b.read_bytes()
 
 
+def test_gaze_option_paper_is_the_filter_choice(clip, tmp_path):
+    out = tmp_path / "p.csv"
+    res = run("--mocap", clip, "--tracked", TRACKED, "--mode", "A", "--end", "3", "--gaze", "paper", "--out", out)
+    assert res.exit_code == 0, res.output
+    body = read(out)[1:]
+    assert all(r[3] == r[7] for r in body)  # attended = the filter's argmax, every frame
+    res = run("--mocap", clip, "--mode", "A", "--end", "1", "--gaze", "literal", "--out", out)
+    assert res.exit_code == 2 and "natural or paper" in res.output
+
+
 def test_fps_option(clip, tmp_path):
     out = tmp_path / "t.csv"
     assert run("--mocap", clip, "--mode", "I", "--end", "2", "--fps", "25", "--delay", "0.4", "--out", out).exit_code == 0

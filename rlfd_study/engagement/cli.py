@@ -71,6 +71,8 @@ def trace(
     start: Optional[float] = typer.Option(None, "--start", help="first second (of the skill's motion or of the file)"),
     end: Optional[float] = typer.Option(None, "--end", help="last second of the clip (exclusive)"),
     out: Path = typer.Option(..., "--out", help="trace CSV to write"),
+    gaze: Optional[str] = typer.Option(None, "--gaze", help="natural or paper: override engagement.gaze.controller "
+                                       "(paper = the filter's argmax straight to the head, for comparison)"),
 ) -> None:
     """Write the per-frame trace of Pepper's attention and joint targets for one clip and mode."""
     from collections import Counter
@@ -82,6 +84,8 @@ def trace(
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="--mode")
     if (study is None) == (mocap is None):
         raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
+    if gaze is not None and gaze not in ("natural", "paper"):
+        raise InputError(f"expected natural or paper, got {gaze!r}", field="--gaze")
     if fps is not None and not 0 < fps < float("inf"):
         raise InputError(f"frame rate must be positive, got {fps}", field="--fps")
     engagement, distance = EngagementConfig(), 2.0
@@ -118,6 +122,8 @@ def trace(
     if start is not None or end is not None:
         motion = motion.clip_seconds(start, end)
     motion = motion.resample(fps)
+    if gaze is not None:
+        engagement = engagement.model_copy(update={"gaze": engagement.gaze.model_copy(update={"controller": gaze})})
     traj = robot_trajectory(motion, mode, delay_s=delay, fps=fps, engagement=engagement,
                             tracked=tracked_list, seed=seed, distance_m=distance)
     write_trace(out, traj, fps)

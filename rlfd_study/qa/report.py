@@ -23,7 +23,7 @@ QA_DIR = "qa"  # timelines go to <out>/qa/<stimulus_id>.png
 #: modules that add their metric functions with :func:`rlfd_study.qa.metrics.register` on
 #: import (other layers' columns: seam jump, root drift, support, framing); imported before
 #: the table is built
-METRIC_MODULES: list[str] = []
+METRIC_MODULES: list[str] = ["rlfd_study.render.staging_metrics"]  # stimuli #12: seams, drift, support, span
 
 
 def load_metric_modules() -> None:
@@ -36,7 +36,7 @@ def load_metric_modules() -> None:
 def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
     """The run behind one stimuli.csv row (a robot stimulus)."""
     from rlfd_study.engagement.modes import robot_trajectory
-    from rlfd_study.study.skills import skill_motion
+    from rlfd_study.study.skills import skill_staging
 
     skill, mode = row["skill"], row["mode"]
     if skill not in cfg.skills:
@@ -45,13 +45,14 @@ def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
     delay = row.get("delay_s")
     delay = 0.0 if delay in (None, "") or (isinstance(delay, float) and math.isnan(delay)) else float(delay)
     r = cfg.render
-    motion = skill_motion(cfg, skill)
+    staging = skill_staging(cfg, skill)  # (stimuli #12) seams, clip and support for the staging metrics
+    motion = staging.motion
     eng = cfg.engagement_resolved()
     traj = robot_trajectory(motion, mode, delay_s=delay, fps=float(r.fps), engagement=eng,
                             tracked=list(cfg.skills[skill].tracked), seed=int(row.get("seed", cfg.seed)),
                             distance_m=float(r.distance_m))
     return StimulusRun({k: "" if v is None else str(v) for k, v in row.items()}, motion, traj, float(r.fps),
-                       eng.imitation_style)
+                       eng.imitation_style, extra={"staging": staging, "cfg": cfg})
 
 
 ID_COLUMNS = ["stimulus_id", "phase", "skill", "mode", "delay_s", "frames"]
@@ -98,12 +99,17 @@ SUMMARY = [
     ("head_speed_mean_dps", "head deg/s mean", ""),
     ("head_speed_p95_dps", "head deg/s p95", ""),
     ("head_at_velocity_limit", "head at v-limit", "<= 2 %"),
+    ("head_at_joint_limit", "head at range limit", ""),
     ("larm_at_velocity_limit", "L arm at v-limit", ""),
     ("rarm_at_velocity_limit", "R arm at v-limit", ""),
     ("imitation_lag_frames", "lag frames (measured)", "= delay"),
     ("imitation_delay_frames", "delay frames", ""),
     ("imitation_fidelity_r", "fidelity r", ""),
     ("attention_on_moving", "attention on moving limb", ""),
+    ("seam_jump", "seam jump / clip p99", "<= 1"),
+    ("root_drift_m", "root drift m", "<= area_m"),
+    ("float_above_support_m", "float above support m", "<= 0.04"),
+    ("actors_span", "actors' span of width", ">= 0.70"),
 ]
 
 
@@ -117,6 +123,9 @@ def _flags(row: dict) -> list[str]:
         out.append("median fixation < 0.3 s")
     if g("head_at_velocity_limit") > 0.02:
         out.append("head at its velocity limit > 2 % of frames")
+    if g("head_at_joint_limit") > 0.2:
+        out.append(f"head at the end of its range in {g('head_at_joint_limit'):.0%} of frames "
+                   "(the attended joint is out of the head's reach there)")
     lag, delay = g("imitation_lag_frames"), g("imitation_delay_frames")
     if not math.isnan(lag) and abs(lag - delay) > max(3, 0.2 * delay):
         out.append(f"measured imitation lag {lag:.0f} frames vs configured {delay:.0f}")
