@@ -389,11 +389,12 @@ def decide_axes(data: BvhData, fig: _Figure, up: str | None, path: str) -> tuple
                 fwd_how = "the rest pose faces it (left-right hips x up)"
     if fwd is None:
         fwd = np.array([0.0, 0.0, 1.0]) if axis == "y" else np.array([0.0, -1.0, 0.0])
-        fwd_how = "default for this up axis" if rest_standing or not named else "set from the first frame's hips"
+        fwd_how = "GUESSED: the default for this up axis (no hips recognised)"
     axes = np.stack([fwd, np.cross(u, fwd), u])
-    name = "xyz"[int(np.argmax(np.abs(fwd)))]
-    info = {"up": axis, "forward": ("+" if fwd.sum() > 0 else "-") + name,
-            "axes_reason": f"up {axis}: {how}; forward {('+' if fwd.sum() > 0 else '-') + name}: {fwd_how}",
+    name = ("+" if fwd.sum() > 0 else "-") + "xyz"[int(np.argmax(np.abs(fwd)))]
+    if named and not rest_standing:
+        name, fwd_how = "hips", "the first frame's hips (left-right x up) are turned to face +x"
+    info = {"up": axis, "forward": name, "axes_reason": f"up {axis}: {how}; forward {name}: {fwd_how}",
             "rest_standing": rest_standing, "named": named}
     return axes, info
 

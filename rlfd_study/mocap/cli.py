@@ -136,7 +136,7 @@ def info(
     console = Console(highlight=False)
     console.print(f"[bold]{out['file']}[/bold]  naming: {out['naming']}" + (f" ({notes.naming_detail})" if notes.naming_detail else ""))
     console.print(f"unit: {notes.unit} ({notes.scale_m:.6g} m per file unit): {notes.unit_reason}")
-    console.print(f"axes: file up {notes.up}, facing {notes.forward}: {notes.axes_reason}")
+    console.print(f"axes: {notes.axes_reason}")
     console.print(f"rest pose: {notes.rest}: {notes.rest_reason}")
     console.print(f"first frame: {notes.first_frame}")
     console.print(f"first-frame height: {notes.height_m:.3f} m (z up)")
