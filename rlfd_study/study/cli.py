@@ -46,6 +46,11 @@ def validate(study: Path = STUDY) -> None:
             d = design_for_phase(cfg, phase)
             typer.echo(f"  {phase}: {sec.participants} participants = {sec.participants // d.block} x a block of "
                        f"{d.block} ({d.how})")
+    from rlfd_study.study.skills import duration_lines  # (stimuli #12) each skill's length as rendered
+
+    typer.echo("  skills, as rendered (after range, repeat or loop, and the cut to render.seconds):")
+    for line in duration_lines(cfg):
+        typer.echo("  " + line)
 
 
 @app.command()

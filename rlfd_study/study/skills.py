@@ -257,7 +257,8 @@ def skill_camera(cfg, skill: str):
 def duration_lines(cfg) -> list[str]:
     """One line per skill: the clip's length after its range, repeat/loop and the cut,
     what was looped or guessed (for ``rlfd-study validate``)."""
-    out = []
+    out: list[str] = []
+    lengths: set[float] = set()
     for name in cfg.skills:
         st = skill_staging(cfg, name)
         sk = cfg.skills[name]
@@ -272,6 +273,10 @@ def duration_lines(cfg) -> list[str]:
         if st.notes:
             line += "; " + "; ".join(st.notes)
         out.append(line)
+        lengths.add(round(st.duration_s, 2))
+    if len(lengths) > 1:
+        out.append(f"  NOTE: the skills' stimuli differ in length ({', '.join(f'{v:g}' for v in sorted(lengths))} s); "
+                   "render.equal_length: true (with render.seconds) loops the shorter ones to one length")
     return out
 
 
