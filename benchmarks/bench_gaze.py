@@ -80,6 +80,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("study", nargs="?", default=str(HERE.parent / "configs" / "study-offline.yaml"))
     ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--seed-offset", type=int, default=0,
+                    help="seeds study seed + offset ... (e.g. 100: seeds not used to choose the defaults)")
     args = ap.parse_args()
 
     from rlfd_study.engagement.modes import robot_trajectory
@@ -98,19 +100,20 @@ def main() -> None:
         motion = skill_motion(cfg, skill)
         for label, e in (("paper", paper), ("natural", natural)):
             trajs = [robot_trajectory(motion, "A", fps=fps, engagement=e, tracked=list(cfg.skills[skill].tracked),
-                                      seed=cfg.seed + k, distance_m=float(cfg.render.distance_m))
+                                      seed=cfg.seed + args.seed_offset + k, distance_m=float(cfg.render.distance_m))
                      for k in range(args.seeds)]
             row = summarise(trajs, motion, fps)
             ai = robot_trajectory(motion, "AI", delay_s=float(cfg.main.delay if cfg.main else 1.0), fps=fps,
-                                  engagement=e, tracked=list(cfg.skills[skill].tracked), seed=cfg.seed,
+                                  engagement=e, tracked=list(cfg.skills[skill].tracked),
+                                  seed=cfg.seed + args.seed_offset,
                                   distance_m=float(cfg.render.distance_m))
             row["AI at vlim %"] = 100 * float(np.mean(at_velocity_limit(ai.angles, fps, GROUPS["head"], STAND_INIT)))
             if cols is None:
                 cols = list(row)
                 print(f"{'skill':10s} {'gaze':8s} " + " ".join(f"{c:>13s}" for c in cols))
             print(f"{skill:10s} {label:8s} " + " ".join(f"{row[c]:13.2f}" for c in cols))
-    print("(switch/s: worst seed; fix med: worst seed; at vlim: worst seed; seed agree: worst pair of "
-          f"{args.seeds} seeds from the study seed; the rest: study seed)")
+    print(f"(switch/s, fix med, at vlim: worst of {args.seeds} seeds from {cfg.seed + args.seed_offset}; seed agree: "
+          f"worst pair of them; the rest, and AI: the first seed)")
     for kernel in ("numba", "numpy"):
         lat, held = swing_figures(kernel, natural)
         print(f"synthetic swing, {kernel} kernel, 5 seeds: taken within {lat:.2f} s (target 0.5), "
