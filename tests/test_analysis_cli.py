@@ -436,3 +436,23 @@ def test_report_banner_and_hypotheses(files):
     frame.to_csv(real, index=False)
     assert analyze(files, real, "real").exit_code == 0
     assert "SIMULATED" not in (files["dir"] / "real" / "report.md").read_text()
+
+
+def test_another_studys_yaml_is_refused_by_its_stimulus_ids(tmp_path):
+    """Same skills and modes, another seed: only the (salted) stimulus ids tell them apart."""
+    skills = "".join(f"  {s}: {{file: x.bvh}}\n" for s in SKILLS)
+    study = tmp_path / "study.yaml"
+    study.write_text(f"name: ours\nseed: 3\nskills:\n{skills}pilot: null\nmain: {{participants: 8}}\n"
+                     "output: {dir: out}\n")
+    other = tmp_path / "other.yaml"
+    other.write_text(study.read_text().replace("seed: 3", "seed: 4").replace("name: ours", "name: theirs"))
+    assert invoke("counterbalance", study).exit_code == 0
+    out = tmp_path / "out"
+    assert (out / "blinding.secret").exists()
+    results_csv = tmp_path / "results.csv"
+    assert invoke("simulate-responses", "--study", study, "--assignments", out / "assignments.csv",
+                  "--out", results_csv).exit_code == 0
+    ok = invoke("analyze", results_csv, "--study", study, "--assignments", out / "assignments.csv", "--out", tmp_path / "a")
+    assert ok.exit_code == 0 and "blinding.secret" not in ok.output and "ids were not checked" not in ok.output, ok.output
+    bad = invoke("analyze", results_csv, "--study", other, "--assignments", out / "assignments.csv", "--out", tmp_path / "b")
+    _assert_clean_error(bad, "other.yaml", "study 'theirs'", "belong to another study YAML")

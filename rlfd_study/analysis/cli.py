@@ -16,6 +16,32 @@ from rlfd_study.errors import InputError
 app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).")
 
 
+def _study_id_check(cfg, assignments, assignments_csv: Path, study: Path) -> list[str]:
+    """The assignments' stimulus ids must be ids this study YAML plans (with the blinding
+    secret beside the assignments): another study's YAML or assignments is an error. Returns
+    notes where it cannot be checked."""
+    from rlfd_study.study.blinding import study_secret
+    from rlfd_study.study.plan import plan_study
+
+    secret = study_secret(assignments_csv.parent, create=False)
+    try:
+        planned = {s.stimulus_id for s in plan_study(cfg, hash_inputs=False, secret=secret)}
+    except InputError as exc:
+        return [f"the stimulus ids were not checked against the study YAML (it cannot be planned here: "
+                f"{exc.problems[0].message})"]
+    ids = list(dict.fromkeys(assignments["stimulus_id"]))
+    foreign = [i for i in ids if i not in planned]
+    if not foreign:
+        return []
+    if secret is None:
+        return [f"no blinding.secret beside {assignments_csv.name}: cannot check that the assignments were made "
+                f"from {study.name} (study {cfg.name!r})"]
+    raise InputError(f"{len(foreign)} of the {len(ids)} stimulus ids in {assignments_csv.name} (e.g. {foreign[0]!r}) "
+                     f"are not ones that {study.name} (study {cfg.name!r}) plans with the blinding secret beside "
+                     "them: the assignments belong to another study YAML, or the YAML changed since "
+                     "`rlfd-study counterbalance`", file=study)
+
+
 def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Path,
                  phase: str | None = None, manipulation_checks: bool | None = None,
                  exclude_workers: list[Path] | None = None, stimuli_csv: Path | None = None) -> dict:
@@ -50,6 +76,7 @@ def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Pat
     else:
         notes.append(f"no stimuli.csv beside {assignments_csv.name}: the assignments are not checked against the "
                      "rendered stimuli and the report cannot name the clips (pass --stimuli)")
+    notes += _study_id_check(cfg, assignments, assignments_csv, study)
     results = load_results(results_csv, cfg, assignments, phase, assignments_file=str(assignments_csv))
     if stimuli is not None:
         robot = stimuli[stimuli["role"].isin(["", "robot"])]
