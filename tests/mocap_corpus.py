@@ -140,8 +140,6 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
     # expand sides; merge roles the naming lacks
     nodes: list[tuple[str, str | None, np.ndarray, bool]] = []  # (name, parent name, offset, end site)
     role_name: dict[str, str] = {}
-    for side in "lr":
-        pass
     expanded: list[tuple[str, str | None, np.ndarray]] = []
     for role, parent, off in ROLES:
         if role.startswith("s_"):
@@ -429,8 +427,6 @@ def mixamo_from(data: BvhData, prefix: str = "mixamorig:", unit: str = "cm") -> 
 def lafan_from(data: BvhData, seed: int = 0) -> str:
     """The same motion as LaFAN1 writes it: HumanIK names, cm, 6 channels on every joint
     (ZYX), OFFSETs along each bone's own axis (the all-zero pose is no figure)."""
-    from rlfd_study.mocap.bvh import bvh_to_motion  # noqa: F401 - (only the writer is used)
-
     extra = {"LHipJoint": "LeftHipRoot", "RHipJoint": "RightHipRoot"}  # unnamed in HumanIK: found by structure
     names = [n if j in data.end_sites else extra.get(n, TO_MIXAMO[n]) for j, n in enumerate(data.names)]
     n = len(names)
