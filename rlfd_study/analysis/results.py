@@ -263,7 +263,8 @@ def _other_phase_hint(frame: pd.DataFrame, cfg: StudyConfig, phase: str, assignm
     if share < 0.5 and known:
         return None
     fix = "drop --phase" if given else f"pass --phase {other}"
-    return f"this looks like the {other}'s results (its answer fields, its participants): {fix}"
+    whose = {"pilot": "pilot's", "main": "main study's"}[other]
+    return f"this looks like the {whose} results (its answer fields, its participants): {fix}"
 
 
 def _design_problems(cfg: StudyConfig, phase: str, design: pd.DataFrame, assignments_file: str | None) -> list[Problem]:
