@@ -23,6 +23,7 @@ import numpy as np
 from rlfd_study.errors import InputError
 from rlfd_study.render.cameras import PRESETS, CameraView, camera_view, fit_view
 from rlfd_study.render.gl import import_mujoco, make_renderer
+from rlfd_study.render.quality import DEFAULT_ANTIALIAS, DEFAULT_SHADOW_SIZE, post_filter
 from rlfd_study.render.scene import Scene, actor_points, add_debug_overlay, build_scene, write_scene
 from rlfd_study.render.sheets import sheet_indices, write_contact_sheet, write_poster
 from rlfd_study.render.video import VideoWriter
@@ -112,7 +113,8 @@ def _envelope_poses() -> np.ndarray:
 
 
 def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, distance_m: float,
-                   include_robot: bool = True) -> Scene:
+                   include_robot: bool = True, antialias: str = DEFAULT_ANTIALIAS,
+                   shadow_size: int = DEFAULT_SHADOW_SIZE) -> Scene:
     """The scene for these actors. A preset camera is fitted (moved back along its line of
     sight) so the instructor over the whole clip and Pepper at full arm reach stay whole
     in the frame; it depends on the motion only, so all modes of a skill share it.
@@ -125,6 +127,7 @@ def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, dist
             actors.instructor_xml, actors.robot_xml, robot_addresses=actors.robot_addresses, camera=v,
             width=width, height=height, distance_m=distance_m, robot_pos=actors.robot_pos,
             robot_quat=actors.robot_quat, gaze_site=actors.gaze_site, include_robot=robot,
+            antialias=antialias, shadow_size=shadow_size,
         )
 
     scene = build(view)
@@ -169,14 +172,17 @@ def render_frames(
     height: int,
     trajectory: Any = None,
     debug_overlay: bool = False,
+    antialias: str = DEFAULT_ANTIALIAS,
 ) -> Iterator[np.ndarray]:
-    """Yield one (height, width, 3) uint8 frame per row of ``qpos`` (a new array each)."""
+    """Yield one (height, width, 3) uint8 frame per row of ``qpos`` (a new array each),
+    through the ``antialias`` setting's post filter if it has one."""
     mujoco = import_mujoco()
     model = scene.model
     data = mujoco.MjData(model)
     cam = scene.camera_id
     particles = getattr(trajectory, "particles", None) if debug_overlay else None
     targets = np.asarray(trajectory.attention_point, float) if debug_overlay and trajectory is not None else None
+    edge_filter = post_filter(antialias)
     renderer = make_renderer(model, width, height)
     try:
         for t in range(qpos.shape[0]):
@@ -190,7 +196,7 @@ def render_frames(
                     renderer.scene, particles=None if particles is None else np.asarray(particles[t]),
                     attention_point=targets[t], head_pos=head,
                 )
-            yield renderer.render()
+            yield renderer.render() if edge_filter is None else edge_filter(renderer.render())
     finally:
         renderer.close()
 
@@ -219,6 +225,8 @@ def render_clip(
     actors: Actors | None = None,
     preset: str = "veryfast",
     include_robot: bool = True,
+    antialias: str = DEFAULT_ANTIALIAS,
+    shadow_size: int = DEFAULT_SHADOW_SIZE,
 ) -> VideoInfo:
     """Render ``motion`` (instructor) and ``trajectory`` (Pepper) to ``out`` (an .mp4).
 
@@ -232,7 +240,7 @@ def render_clip(
         raise ValueError(f"the motion is at {motion.fps} fps but the video at {fps}: resample it first")
     actors = actors or default_actors(motion, distance_m)
     scene = stimulus_scene(actors, camera, width=width, height=height, distance_m=distance_m,
-                           include_robot=include_robot)
+                           include_robot=include_robot, antialias=antialias, shadow_size=shadow_size)
     if trajectory is None:
         from rlfd_study.robot.joints import STAND_INIT
 
@@ -243,8 +251,8 @@ def render_clip(
     keep = set(int(i) for i in sheet_indices(total))
     kept: dict[int, np.ndarray] = {}
     with VideoWriter(out, width, height, fps, crf=crf, preset=preset) as writer:
-        for t, frame in enumerate(render_frames(scene, qpos, width=width, height=height,
-                                                trajectory=trajectory, debug_overlay=debug_overlay)):
+        for t, frame in enumerate(render_frames(scene, qpos, width=width, height=height, trajectory=trajectory,
+                                                debug_overlay=debug_overlay, antialias=antialias)):
             writer.write(frame)  # the renderer returns a fresh array per frame: no copy needed
             if t in keep:
                 kept[t] = frame
@@ -310,6 +318,7 @@ def render_stimulus(
         actors=default_actors(motion, float(r.distance_m), support=staged.support),
         fps=float(r.fps), crf=r.crf, distance_m=float(r.distance_m),
         debug_overlay=bool(debug_overlay or r.debug_overlay), progress=progress,
+        antialias=r.antialias, shadow_size=r.shadow_size,
     )
 
 
@@ -341,4 +350,5 @@ def render_instructor(
         motion, None, out, camera=skill_camera(cfg, skill) if camera is None else camera, width=width, height=height,
         actors=default_actors(motion, float(r.distance_m), support=staged.support),
         fps=float(r.fps), crf=r.crf, distance_m=float(r.distance_m), progress=progress, include_robot=False,
+        antialias=r.antialias, shadow_size=r.shadow_size,
     )

@@ -22,6 +22,7 @@ import numpy as np
 from rlfd_study.errors import InputError
 from rlfd_study.render.cameras import CAMERA_NAME, CameraView
 from rlfd_study.render.gl import import_mujoco
+from rlfd_study.render.quality import msaa_samples
 
 #: Shadow settings against shadow acne (tests/test_shading.py measures it on a zoomed shirt).
 #: MuJoCo renders the key light's shadow map with an orthographic frustum +-shadowclip x
@@ -49,7 +50,7 @@ _STAGE = """<mujoco model="rlfd-study stimulus">
   <statistic center="{cx} 0 0.9" extent="3"/>
   <visual>
     <global offwidth="{width}" offheight="{height}" fovy="{fovy}"/>
-    <quality shadowsize="2048" offsamples="{samples}"/>
+    <quality shadowsize="{shadow}" offsamples="{samples}"/>
     <headlight ambient="0.34 0.34 0.35" diffuse="0.16 0.16 0.16" specular="0 0 0"/>
     <map znear="0.02" zfar="{zfar}" shadowclip="{shadowclip}" haze="0.3" fogstart="7" fogend="22"/>
     <rgba haze="0.80 0.81 0.83 1" fog="0.80 0.81 0.83 1"/>
@@ -153,7 +154,8 @@ def build_scene(
     robot_pos: tuple[float, float, float] | None = None,
     robot_quat: tuple[float, float, float, float] | None = None,
     gaze_site: str = "gaze",
-    antialias: bool = True,
+    antialias: bool | str = True,
+    shadow_size: int = 2048,
     include_robot: bool = True,
 ) -> Scene:
     """Compose the stimulus scene.
@@ -163,14 +165,15 @@ def build_scene(
     ``robot_addresses(model, prefix)`` returns the 15 qpos addresses of JOINT_NAMES
     (``rlfd_study.robot.pepper.qpos_addresses``). The robot stands at ``robot_pos``
     (default ``(d, 0, 0)``) with orientation ``robot_quat`` (w, x, y, z; default facing -x).
-    The off-screen framebuffer is sized for ``width`` x ``height``; ``antialias`` is 4x
-    MSAA (on llvmpipe it doubles the cost of a frame; edges of thin limbs crawl without it).
+    The off-screen framebuffer is sized for ``width`` x ``height``; ``antialias`` (a
+    ``render.antialias`` name, or True = 4x MSAA, False = none) and ``shadow_size`` set
+    MuJoCo's ``<quality offsamples shadowsize>`` (:mod:`rlfd_study.render.quality`).
     """
     mujoco = import_mujoco()
     d = float(distance_m)
     stage = _STAGE.format(
         width=int(width), height=int(height), fovy=f"{camera.fovy:.6g}", cx=f"{d / 2:.6g}",
-        kx=f"{d / 2 - 1.5:.6g}", fx=f"{d / 2 + 0.5:.6g}", samples=4 if antialias else 0,
+        kx=f"{d / 2 - 1.5:.6g}", fx=f"{d / 2 + 0.5:.6g}", samples=msaa_samples(antialias), shadow=int(shadow_size),
         zfar=ZFAR, shadowclip=SHADOWCLIP,
         camera=CAMERA_NAME, cam_pos=_f(camera.position), cam_xyaxes=_f(camera.xyaxes()),
     )

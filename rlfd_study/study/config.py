@@ -123,6 +123,13 @@ class RenderConfig(_Strict):
     equal_length: bool = Field(False, description="loop clips shorter than `seconds` seamlessly to exactly "
                                "`seconds`, so every stimulus lasts as long (the paper's configs: true)")
     debug_overlay: bool = False
+    # render quality (speed helper): chosen by benchmarks/bench_render.py against a 16-samples-per-pixel reference
+    antialias: Literal["fxaa", "msaa4", "none"] = Field(
+        "fxaa", description="edge anti-aliasing: fxaa (a post filter, ~6 ms/frame at 720p; most of MSAA's "
+        "steadiness on thin limbs), msaa4 (MuJoCo 4x MSAA: the steadiest edges, twice the cost of a frame on "
+        "llvmpipe), none")
+    shadow_size: int = Field(2048, ge=256, le=8192, description="shadow map texels per side (MuJoCo "
+                             "<quality shadowsize>): 1024 is ~7 % cheaper on llvmpipe with slightly blockier shadows")
 
     @field_validator("width", "height")
     @classmethod
