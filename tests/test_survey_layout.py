@@ -260,3 +260,15 @@ def test_batch_file_that_is_not_utf8_text_is_an_input_error(tmp_path):
     bad.write_bytes(b"participant_id,video_url_1\nmain_001,\xff\xfe.mp4\n")
     with pytest.raises(InputError, match="not UTF-8"):
         pv.read_batch(bad)
+
+
+def test_cli_notes_a_layout_above_turkles_template_limit(tmp_path: Path) -> None:
+    long_items = "".join(f"    - {{id: q{i}, text: '{'x' * 400}'}}\n" for i in range(40))
+    study = _study(tmp_path, f"survey:\n  main_items:\n{long_items}")
+    result = CliRunner().invoke(app, ["survey", str(study), "--phase", "main", "--out", str(tmp_path / "h")])
+    assert result.exit_code == 0, result.output
+    assert "above Turkle's default template limit of 64 KB" in result.output
+    (tmp_path / "default").mkdir()
+    result = CliRunner().invoke(app, ["survey", str(_study(tmp_path / "default")), "--phase", "main",
+                                      "--out", str(tmp_path / "h2")])
+    assert result.exit_code == 0 and "template limit" not in result.output  # the paper's HIT fits (~60 KB)

@@ -12,6 +12,8 @@ from rlfd_study.cliutil import App
 from rlfd_study.errors import InputError
 
 app = App(help="MTurk survey (HIT layout and HTMLQuestion).")
+#: Turkle's default TURKLE_TEMPLATE_LIMIT (KB): larger layouts are refused by a stock Turkle site
+TURKLE_TEMPLATE_KB = 64
 
 
 def write_atomic(path: Path, text: str) -> None:
@@ -66,6 +68,11 @@ def survey(
         for name, text in ((f"hit_layout_{ph}.html", fragment), (f"hit_question_{ph}.xml", question)):
             write_atomic(out / name, text)
             typer.echo(f"wrote {out / name}")
+        size_kb = len(fragment.encode("utf-8")) / 1024
+        if size_kb > TURKLE_TEMPLATE_KB:
+            typer.echo(f"note ({ph}): hit_layout_{ph}.html is {size_kb:.0f} KB, above Turkle's default template limit "
+                       f"of {TURKLE_TEMPLATE_KB} KB (raise TURKLE_TEMPLATE_LIMIT in its settings to use it there)",
+                       err=True)
         if preview:
             values, served, notes = pv.preview_row(batch, study_out, layout.session_count(cfg, ph), row, phase=ph)
             for note in notes:
