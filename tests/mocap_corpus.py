@@ -122,6 +122,7 @@ class Trait:
     up: str = "y"
     prefix: str = ""  # namespace prefix of every joint name (Mixamo)
     six_channels: bool = False  # position channels on every joint (LaFAN1)
+    stretch: float = 0.0  # with six_channels: joints slide by this fraction of their offset per frame
     root_rotation_only: bool = False  # root without position channels
     bone_axis_offsets: bool = False  # OFFSETs along each bone's own axis (LaFAN1, Biped)
     floor_root: str | None = None  # a floor node above the pelvis (Bandai-Namco: joint_Root)
@@ -243,7 +244,7 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
             offsets[0] = root_pos[0]
         elif trait.six_channels:
             chans += pchans
-            columns.append(np.broadcast_to(offsets[j], (t, 3)))
+            columns.append(offsets[j][None] * (1.0 + trait.stretch * frames[:, None]))
         chans += rchans
         columns.append(Rotation.from_quat(rot[:, j]).as_euler(trait.order, degrees=True))
         channels.append(chans)

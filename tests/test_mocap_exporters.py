@@ -365,3 +365,17 @@ def test_render_one_on_a_study_whose_skill_is_a_mixamo_clip(repo, tmp_path):
     assert res.returncode == 0, res.stdout + res.stderr
     with av.open(str(out)) as c:
         assert sum(1 for _ in c.decode(video=0)) == 15
+
+
+@pytest.mark.parametrize("stretch,moving", [(0.01, True), (1e-7, False)])
+def test_position_channels_that_move_are_kept_and_writer_noise_is_folded(tmp_path, stretch, moving):
+    """6 channels on every joint: joints that really slide (1 % of their offset per frame)
+    keep per-frame translations and match the independent FK; a writer's float noise
+    (1e-7 relative per frame, visible in the 6 printed digits) is folded into the rest offsets."""
+    trait = Trait("six", "humanik", unit="cm", order="ZYX", six_channels=True, stretch=stretch)
+    f, text = _write(tmp_path, trait)
+    names, ref = reference_positions(text)
+    m = load_motion(f)
+    assert (m.translations is not None) == moving
+    _, got = m.positions(names, view="file")
+    np.testing.assert_allclose(pairwise(got), pairwise(ref) * 0.01, atol=1e-8 if moving else 1e-6)

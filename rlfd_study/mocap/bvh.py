@@ -259,7 +259,9 @@ def _local_transforms(data: BvhData, path: str) -> tuple[np.ndarray, np.ndarray,
     root = trans[:, 0].copy()
     if not moved:
         return rot, root, None
-    if np.allclose(trans[:, 1:], trans[:1, 1:], atol=1e-9):  # the root's own motion is root_positions
+    # the root's own motion is root_positions; float noise of a writer (1e-6 of the skeleton's size) is not motion
+    tol = 1e-6 * max(float(np.abs(trans[0, 1:]).max(initial=0.0)), 1e-3)
+    if np.allclose(trans[:, 1:], trans[:1, 1:], rtol=0.0, atol=tol):
         folded = trans[0].copy()
         folded[0] = data.offsets[0]
         return rot, root, folded  # constant (e.g. LaFAN1's 6 channels on every joint): fold into the offsets
