@@ -128,6 +128,11 @@ def test_missing_answer_columns(files):
     _assert_clean_error(result, "missing answer columns", "Answer.s2_engagement", "Answer.s4_capability")
 
 
+def test_results_without_screening_answers(files):
+    result = _bad(files, lambda f: f.drop(columns=["Answer.screen_taught_robot", "Answer.screen_took_pilot"]))
+    _assert_clean_error(result, "no answers to the screening questions", "screening: []")
+
+
 def test_missing_standard_columns(files):
     result = _bad(files, lambda f: f.drop(columns=["WorkerId"]))
     _assert_clean_error(result, "missing columns ['WorkerId']", "bad.csv:1")

@@ -352,6 +352,10 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
         hint = _other_phase_hint(frame, cfg, phase, assignments, given)
         if hint:
             raise InputError(hint, file=path, line=1)
+        if all(a.startswith("Answer.screen_") for a in absent):
+            raise InputError(f"no answers to the screening questions ({', '.join(absent)}): results of a HIT made "
+                             "without them? To analyse them, set survey: {screening: []} in a copy of the study "
+                             "YAML", file=path, line=1)
         shown = ", ".join(absent[:8]) + (f" and {len(absent) - 8} more" if len(absent) > 8 else "")
         screen = (" and the screening questions" if screening else "")
         raise InputError(f"missing answer columns {shown} (the {phase} survey has {sessions} "
