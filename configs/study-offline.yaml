@@ -28,10 +28,12 @@ skills:
   rowing:
     clip: "126_03"
     description: STAND-IN for rowing (CMU 126_03 Breast Stroke, not rowing)
+    camera_note: "breast stroke on a bench: the face lifts forward to breathe, seen in profile from the staged side view"
     tracked: [lhumerus, rhumerus, lwrist, rwrist, lfemur, rfemur, ltibia, rtibia]
   swimming:
     clip: "126_10"
     description: free style swimming (CMU 126_10)
+    camera_note: "face down by the stroke: no view above the floor shows it (breathing turns it under the raised arm); the staged side view shows the stroke, the head and Pepper"
     tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
   frisbee:
     clip: "124_01"

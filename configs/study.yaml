@@ -31,6 +31,7 @@ skills:
   swimming:
     clip: "126_10"
     description: free style swimming (CMU 126_10)
+    camera_note: "face down by the stroke: no view above the floor shows it (breathing turns it under the raised arm); the staged side view shows the stroke, the head and Pepper"
     tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
   frisbee:
     clip: "124_09"
