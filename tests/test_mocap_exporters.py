@@ -272,7 +272,8 @@ output:
 """
 
 
-def test_study_skill_up_and_scale_reach_the_reader(repo, tmp_path):
+def test_study_skill_up_and_scale_reach_the_reader(repo, tmp_path, monkeypatch):
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)  # it would replace the study's mocap.dir
     from rlfd_study.study.config import load_study
     from rlfd_study.study.skills import skill_motion
 
@@ -346,6 +347,7 @@ def test_instructor_draws_no_floor_pole_and_skins_unnamed_finger_joints(tmp_path
 def test_render_one_on_a_study_whose_skill_is_a_mixamo_clip(repo, tmp_path):
     """`rlfd-study render-one` on a study whose skill points at a Mixamo-named BVH (the demo
     motion under `mixamorig7:` names, cm): exit 0, a playable MP4 of the asked length."""
+    import os
     import subprocess
     import sys
 
@@ -361,7 +363,8 @@ def test_render_one_on_a_study_whose_skill_is_a_mixamo_clip(repo, tmp_path):
     out = tmp_path / "ai.mp4"
     res = subprocess.run([sys.executable, "-m", "rlfd_study.cli", "render-one", str(yaml), "--skill", "wave",
                           "--mode", "AI", "--seconds", "0.5", "--size", "96x54", "--out", str(out)],
-                         capture_output=True, text=True, timeout=300)
+                         capture_output=True, text=True, timeout=300,
+                         env={k: v for k, v in os.environ.items() if k != "RLFD_MOCAP_DIR"})  # keep mocap.dir
     assert res.returncode == 0, res.stdout + res.stderr
     with av.open(str(out)) as c:
         assert sum(1 for _ in c.decode(video=0)) == 15
