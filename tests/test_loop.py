@@ -108,3 +108,23 @@ def test_stage_in_place_keeps_quick_moves():
     still = replace(clip, root_positions=np.tile(clip.root_positions[:1], (clip.n_frames, 1)),
                     rotations=np.tile(clip.rotations[:1], (clip.n_frames, 1, 1)))
     np.testing.assert_allclose(stage_in_place(still).root_positions, still.root_positions, atol=1e-12)
+
+
+def test_study_offline_every_skill_20_s_seamless_in_place(cmu_dir, monkeypatch):
+    """configs/study-offline.yaml (render.equal_length): every skill lasts 20 s, its seams are
+    no faster than the clip's 99th percentile, the instructor stays in place facing the robot;
+    validate's duration lines say so."""
+    from rlfd_study.study.config import load_study
+    from rlfd_study.study.skills import duration_lines, skill_staging
+
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(cmu_dir))
+    cfg = load_study("configs/study-offline.yaml")
+    for name in cfg.skills:
+        st = skill_staging(cfg, name)
+        assert st.duration_s == pytest.approx(20.0), name
+        assert seam_jump(st.motion, st.seams, reference=st.clip) <= 1.0, name
+        dist, heading = root_drift(st.motion)
+        assert dist <= cfg.skills[name].area_m + 1e-6 and heading <= cfg.skills[name].max_heading_deg + 1.5, name
+    assert len(skill_staging(cfg, "swimming").seams) == 2  # 10.4 s looped to 20 s
+    lines = duration_lines(cfg)
+    assert all(": 20.0 s" in line for line in lines) and not any("NOTE" in line for line in lines)

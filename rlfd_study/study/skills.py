@@ -204,9 +204,9 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
     """Load, range, resample, repeat or loop (seamless, :mod:`rlfd_study.mocap.loop`), stage
     in place, settle on the support (:mod:`rlfd_study.render.support`), cut.
 
-    ``render.equal_length`` loops a clip shorter than ``render.seconds`` to exactly that
-    length; ``seconds`` (default ``render.seconds``) cuts to that length, and a value
-    longer than the played motion leaves it whole."""
+    ``render.equal_length`` loops a clip shorter than ``seconds`` (default
+    ``render.seconds``) to exactly that length; ``seconds`` cuts to that length, and without
+    ``equal_length`` a value longer than the played motion leaves it whole."""
     from rlfd_study.mocap.loop import loop_motion, stage_in_place
     from rlfd_study.render.support import settle
 
@@ -216,8 +216,9 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
     notes: list[str] = []
     opts = dict(blend_s=sk.blend_s, in_place=sk.in_place, radius_m=sk.area_m, max_heading_deg=sk.max_heading_deg)
     target = None
-    if cfg.render.equal_length and cfg.render.seconds is not None:
-        target = int(round(cfg.render.seconds * fps))
+    length = cfg.render.seconds if seconds is None else seconds
+    if cfg.render.equal_length and length is not None:  # an override (render-one --seconds) loops that far too
+        target = int(round(length * fps))
     loop = None
     if sk.repeat > 1:  # `repeat` plays long: the cross-faded seams do not shorten it
         loop = loop_motion(clip, n_frames=sk.repeat * clip.n_frames, **opts)
