@@ -126,6 +126,7 @@ class Trait:
     root_rotation_only: bool = False  # root without position channels
     bone_axis_offsets: bool = False  # OFFSETs along each bone's own axis (LaFAN1, Biped)
     floor_root: str | None = None  # a floor node above the pelvis (Bandai-Namco: joint_Root)
+    pelvis_path: bool = False  # with floor_root: the pelvis (position channels) carries the path, the floor node stays
     newline: str = "\n"  # "\n", "\r\n" or "mixed"
     tpose_first: bool = False  # frame 1 is the rest T-pose, the motion starts far from it
     start_at_rest: bool = False  # the motion starts at the rest pose and moves slowly
@@ -237,7 +238,13 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
             channels.append([])
             continue
         chans = []
-        if j == 0 and not trait.root_rotation_only:
+        if trait.pelvis_path and j == 1:
+            chans += pchans
+            columns.append(root_pos + offsets[1])
+        elif j == 0 and trait.pelvis_path:
+            chans += pchans
+            columns.append(np.zeros((t, 3)))
+        elif j == 0 and not trait.root_rotation_only:
             chans += pchans
             columns.append(root_pos)
         elif j == 0:

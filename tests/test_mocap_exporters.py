@@ -382,3 +382,24 @@ def test_position_channels_that_move_are_kept_and_writer_noise_is_folded(tmp_pat
     assert (m.translations is not None) == moving
     _, got = m.positions(names, view="file")
     np.testing.assert_allclose(pairwise(got), pairwise(ref) * 0.01, atol=1e-8 if moving else 1e-6)
+
+
+def test_a_reference_node_with_the_path_on_hips_becomes_a_pelvis_root(tmp_path):
+    """MotionBuilder/Bandai layout: a static floor node, Hips with position channels
+    carrying the path. The pelvis becomes the root (the floor node is dropped, said in
+    info), every other joint where the independent FK puts it, and the instructor (which
+    has rotational joints only) can play it."""
+    from rlfd_study.render.instructor import instructor_qpos
+
+    trait = Trait("ref", "bandai-namco", unit="cm", order="YXZ", floor_root="joint_Root", pelvis_path=True)
+    f, text = _write(tmp_path, trait)
+    names, ref = reference_positions(text)
+    m = load_motion(f)
+    assert m.translations is None and m.skeleton.names[0] == "Hips"
+    assert "joint_Root (above the pelvis) dropped" in m.notes.rest_reason
+    kept = [n for n in names if n != "joint_Root"]
+    _, got = m.positions(kept, view="file")
+    sub = ref[:, [names.index(n) for n in kept]]
+    np.testing.assert_allclose(pairwise(got), pairwise(sub) * 0.01, atol=1e-8)
+    assert instructor_qpos(m).shape[0] == trait.frames
+    np.testing.assert_allclose(m.root_positions[0, :2], 0.0, atol=1e-12)

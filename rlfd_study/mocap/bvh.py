@@ -48,8 +48,8 @@ from scipy.spatial.transform import Rotation
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.tokens import parse_number
 from rlfd_study.mocap import names as namelib
-from rlfd_study.mocap.motion import (CMU_UNIT_M, Motion, ReadNotes, Skeleton, face_plus_x, rebase_rest,
-                                     to_world_frame)
+from rlfd_study.mocap.motion import (CMU_UNIT_M, Motion, ReadNotes, Skeleton, face_plus_x, heading_yaw,
+                                     rebase_rest, to_world_frame)
 
 #: Unit names accepted for ``scale`` (meters per file unit).
 UNITS: dict[str, float] = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": 0.0254, "cmu": CMU_UNIT_M}
@@ -491,8 +491,8 @@ def decide_first_frame(rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool
     if near <= _TPOSE_NEAR_DEG and far:
         return True, (f"dropped: a rest pose (every joint within {near:.0f} deg of it), {jump:.0f} deg from "
                       f"frame 2 (frame-to-frame changes after it: at most {later:.1f} deg)")
-    return False, (f"kept (not a rest pose far from the motion: frame 1 is within {near:.0f} deg of the rest "
-                   f"pose, {jump:.1f} deg from frame 2; later frame-to-frame changes up to {later:.1f} deg)")
+    return False, (f"kept (not a rest pose far from the motion: frame 1 is up to {near:.0f} deg from the rest "
+                   f"pose at a joint and {jump:.1f} deg from frame 2; later frame-to-frame changes up to {later:.1f} deg)")
 
 
 def bvh_to_motion(
@@ -549,6 +549,10 @@ def bvh_to_motion(
         end_sites=frozenset(data.end_sites),
     )
     motion = Motion(skeleton, frame_rate(data.frame_time), root_w, rot_w, source=path, translations=trans_w)
+    motion, dropped = reroot_at_pelvis(motion)
+    if dropped:
+        rest_reason += (f"; {', '.join(dropped)} (above the pelvis) dropped: it moved the pelvis by translation, "
+                        "so the pelvis is the root")
     p0 = motion.clip_frames(0, 1).forward_kinematics()[0][0]
     detail = f"prefix {nm.prefix!r} stripped for matching" if nm.prefix else ""
     if nm.shared:
@@ -560,6 +564,56 @@ def bvh_to_motion(
         height_m=float(np.ptp(p0[:, 2])),
     )
     return replace(motion, notes=notes)
+
+
+def reroot_at_pelvis(motion: Motion) -> tuple[Motion, list[str]]:
+    """Make the pelvis the root when the only joints that translate over time are the
+    pelvis and the nodes above it (a floor or reference node whose child ``Hips`` carries
+    the body's path, as MotionBuilder and Bandai-Namco write it): the nodes above the
+    pelvis are dropped (named in the result), every joint below keeps its world position,
+    and the clip has rotational joints only (what the instructor needs). Otherwise the
+    motion is returned as is."""
+    sk = motion.skeleton
+    pelvis = sk.bone_nodes.get("root", 0)
+    tr = motion.translations
+    if tr is None or pelvis == 0:
+        return motion, []
+    parents = np.asarray(sk.parents)
+    chain = set()
+    j = pelvis
+    while j > 0:
+        chain.add(j)
+        j = int(parents[j])
+    keep = [pelvis] + [k for k in range(pelvis + 1, sk.n_nodes) if _descends(parents, k, pelvis)]
+    others = set(range(1, sk.n_nodes)) - set(keep) - chain
+    size = max(float(np.abs(sk.offsets).max(initial=0.0)), 1e-3)
+    moving = {k for k in range(1, sk.n_nodes) if np.abs(tr[:, k] - tr[:1, k]).max() > 1e-6 * size}
+    if others or not moving or not moving <= chain:
+        return motion, []
+    pos, quats = motion.forward_kinematics()
+    index = {old: new for new, old in enumerate(keep)}
+    offsets = tr[0, keep].copy()  # the kept joints' translations are constant: their offsets
+    offsets[0] = 0.0
+    rot = motion.rotations[:, keep].copy()
+    rot[:, 0] = quats[:, pelvis]
+    root, rot = face_plus_x(pos[:, pelvis], rot, heading_yaw(rot[0, 0]))  # the pelvis's heading now
+    skeleton = Skeleton(
+        names=tuple(sk.names[k] for k in keep),
+        parents=np.asarray([-1] + [index[int(parents[k])] for k in keep[1:]]),
+        offsets=offsets,
+        points={n: index[j] for n, j in sk.points.items() if j in index},
+        canonical_points={n: index[j] for n, j in sk.canonical_points.items() if j in index},
+        bone_nodes={n: index[j] for n, j in sk.bone_nodes.items() if j in index},
+        end_sites=frozenset(index[j] for j in sk.end_sites if j in index),
+    )
+    out = replace(motion, skeleton=skeleton, root_positions=root, rotations=rot, translations=None)
+    return out, [sk.names[0]] + [sk.names[k] for k in sorted(chain - {pelvis})]
+
+
+def _descends(parents: np.ndarray, node: int, top: int) -> bool:
+    while node > top:
+        node = int(parents[node])
+    return node == top
 
 
 def bvh_name_maps(names: list[str], parents: list[int], end_sites: set[int]) -> tuple[dict[str, int], dict[str, int]]:
