@@ -24,6 +24,10 @@ one rule and records it in ``Motion.notes`` (``rlfd-study mocap info`` prints it
   e.g. LaFAN1, 3ds Max Biped) the frames are re-expressed so the first frame is the rest
   pose (:func:`~rlfd_study.mocap.motion.rebase_rest`), and the figure is turned to face
   +x from its hips. Joint positions are the file's either way.
+* **Root**: the pelvis (never a floor node). When the only joints that translate over time
+  are the pelvis and nodes above it (a static floor/reference node whose ``Hips`` carries
+  the path, MotionBuilder and Bandai-Namco layouts) those nodes are dropped and the pelvis
+  becomes the root (:func:`reroot_at_pelvis`); every other joint keeps its position.
 * **Unit** (``scale=`` overrides: meters per file unit or a name in :data:`UNITS`): the
   stature measured three ways, in this order: the head-to-ankle length along the bones
   (needs a recognised naming; pose-independent), the standing height over the first
