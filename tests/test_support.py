@@ -54,3 +54,37 @@ def test_cmu_prone_clips_rest_on_their_bench(cmu_dir, skill, monkeypatch):
     assert st.support is not None and "lying" in st.support.why
     below, floating = support_gap(st.motion, [st.support])
     assert below <= 0.005 and floating <= FLOAT_TOLERANCE_M + 0.005
+
+
+def _seated(seconds: float = 2.0):
+    """A seated body: pelvis at 0.5 m, thighs forward, shins down to the floor, arms waving."""
+    from scipy.spatial.transform import Rotation
+
+    from rlfd_study.mocap.motion import Motion, Skeleton
+
+    names = ("root", "spine", "neck", "lhip", "lknee", "lankle", "rhip", "rknee", "rankle")
+    parents = np.array([-1, 0, 1, 0, 3, 4, 0, 6, 7])
+    offsets = np.array([[0, 0, 0], [0, 0, 0.3], [0, 0, 0.25], [0, 0.1, -0.05], [0, 0, -0.45], [0, 0, -0.45],
+                        [0, -0.1, -0.05], [0, 0, -0.45], [0, 0, -0.45]], float)
+    sk = Skeleton(names, parents, offsets, points={n: i for i, n in enumerate(names)},
+                  canonical_points={"root": 0, "thorax": 1, "lowerneck": 2, "lhipjoint": 3, "lfemur": 4, "ltibia": 5,
+                                    "rhipjoint": 6, "rfemur": 7, "rtibia": 8},
+                  bone_nodes={"root": 0, "thorax": 1, "lfemur": 3, "ltibia": 4, "rfemur": 6, "rtibia": 7})
+    n = int(seconds * 30)
+    rot = np.tile(np.array([0, 0, 0, 1.0]), (n, len(names), 1))
+    for hip, knee in ((3, 4), (6, 7)):
+        rot[:, hip] = Rotation.from_euler("y", -np.pi / 2).as_quat()  # thigh forward
+        rot[:, knee] = Rotation.from_euler("y", np.pi / 2).as_quat()  # shin down again
+    root = np.zeros((n, 3))
+    root[:, 2] = 0.58  # captured on a chair that is not in the data; the feet hang 8 cm above the floor
+    return Motion(sk, 30.0, root, rot, source="synthetic seated")
+
+
+def test_seated_clip_gets_a_seat():
+    sit = _seated()
+    assert posture(sit) == "seated"
+    seat = auto_support(sit)
+    assert seat is not None and 0.3 < seat.top < 0.6
+    rested = settle(sit, [seat])
+    below, floating = support_gap(rested, [seat])
+    assert below <= 1e-6 and floating <= FLOAT_TOLERANCE_M
