@@ -5,6 +5,10 @@ the command exits with the shell's code for that signal (130, 143, 129).
 
 Only the first signal interrupts: later ones are noted and ignored while the clean-up
 runs (it is short and bounded), so a second Ctrl-C never leaves a half-cleaned state.
+
+:func:`deferred` marks a short step that must finish whole (a video's poster, contact
+sheet and final rename): a signal arriving inside is held, and :func:`raise_pending`
+raises it where the finished work has been recorded.
 """
 from __future__ import annotations
 
@@ -31,6 +35,41 @@ class Interrupted(KeyboardInterrupt):
         return 128 + self.signum
 
 
+_critical = [0]
+_pending: list[int] = []
+
+
+@contextlib.contextmanager
+def deferred() -> Iterator[None]:
+    """Hold stop signals for the block (keep it short: the clean-up waits for it)."""
+    _critical[0] += 1
+    try:
+        yield
+    finally:
+        _critical[0] -= 1
+
+
+def holding() -> bool:
+    """True inside :func:`deferred` (signal handlers then call :func:`hold`)."""
+    return _critical[0] > 0
+
+
+def hold(signum: int) -> None:
+    _pending.append(int(signum))
+
+
+def pending() -> int | None:
+    return _pending[0] if _pending else None
+
+
+def raise_pending() -> None:
+    """Raise the signal held by :func:`deferred`, if one was (outside any deferred block)."""
+    if _pending and not holding():
+        signum = _pending[0]
+        _pending.clear()
+        raise Interrupted(signum)
+
+
 @contextlib.contextmanager
 def stop_signals() -> Iterator[None]:
     """Turn SIGINT/SIGTERM/SIGHUP into :class:`Interrupted` (the first one) inside the block.
@@ -47,11 +86,16 @@ def stop_signals() -> Iterator[None]:
         if fired:
             return  # cleaning up after the first one
         fired.append(signum)
+        if holding():
+            hold(signum)  # raised by raise_pending once the step is recorded
+            return
         raise Interrupted(signum)
 
     previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
     try:
         yield
+        raise_pending()
     finally:
+        _pending.clear()
         for s, h in previous.items():
             signal.signal(s, h)

@@ -1,12 +1,12 @@
 """``rlfd-study render-one``: one study condition to one MP4, with a progress bar.
 
 MuJoCo and PyAV are imported inside the command, after :mod:`rlfd_study.render.gl` has
-chosen the GL backend. SIGTERM is turned into KeyboardInterrupt so a killed render cleans
-up its temporary file; nothing ever appears under ``--out`` until the video is complete.
+chosen the GL backend. The output path is checked before anything is rendered; Ctrl-C,
+SIGTERM and SIGHUP abort the encode (its temporary file is removed) and exit 130/143/129;
+nothing ever appears under ``--out`` until the video is complete.
 """
 from __future__ import annotations
 
-import signal
 import time
 from pathlib import Path
 from typing import Optional
@@ -15,15 +15,12 @@ import typer
 
 from rlfd_study.cliutil import App, parse_size
 from rlfd_study.errors import InputError
+from rlfd_study.interrupt import stop_signals
 
 app = App(help="Render stimuli.")
 
 _MODES = ("N", "A", "I", "AI")
 _PRESETS = ("staged", "side", "front", "over_shoulder")
-
-
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt(f"signal {signum}")
 
 
 @app.command("render-one")
@@ -48,10 +45,13 @@ def render_one(
         raise InputError(f"expected one of {', '.join(_MODES)}, got {mode!r}", field="--mode")
     if camera is not None and camera not in _PRESETS:
         raise InputError(f"expected one of {', '.join(_PRESETS)}, got {camera!r}", field="--camera")
+    from rlfd_study.fileio import check_output_file
+
+    if out.is_dir():
+        raise InputError("this is a directory; give the .mp4 file to write (e.g. out/clip.mp4)", file=out)
     if out.suffix.lower() != ".mp4":
         raise InputError(f"the output must be an .mp4 file, got {out}", field="--out")
-    if not out.parent.resolve().is_dir():
-        raise InputError("the output directory does not exist", file=out.parent, field="--out")
+    check_output_file(out)  # a full, read-only or missing folder is found before rendering, not after
     wh = parse_size(size) if size is not None else None
     cfg = load_study(study)
     if delay is None:
@@ -72,16 +72,15 @@ def render_one(
             task = bar.add_task("render", total=total)
         bar.update(task, completed=done, total=total)
 
-    previous = signal.signal(signal.SIGTERM, _interrupt)
     start = time.perf_counter()
     try:
-        info = render_stimulus(
-            cfg, skill, mode, float(delay), out, camera=camera, size=wh, seconds=seconds,
-            debug_overlay=debug_overlay, seed=seed, progress=progress,
-        )
+        with stop_signals():  # Ctrl-C, SIGTERM, SIGHUP: the encode is aborted, exit 130/143/129
+            info = render_stimulus(
+                cfg, skill, mode, float(delay), out, camera=camera, size=wh, seconds=seconds,
+                debug_overlay=debug_overlay, seed=seed, progress=progress,
+            )
     finally:
         bar.stop()
-        signal.signal(signal.SIGTERM, previous)
     elapsed = time.perf_counter() - start
     typer.echo(
         f"wrote {info.path}: {info.frames} frames, {info.width}x{info.height} at {info.fps:g} fps "

@@ -21,6 +21,7 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from rlfd_study.errors import InputError
+from rlfd_study.interrupt import deferred
 from rlfd_study.render.cameras import PRESETS, CameraView, camera_view, fit_view
 from rlfd_study.render.gl import import_mujoco, make_renderer
 from rlfd_study.render.quality import DEFAULT_ANTIALIAS, DEFAULT_SHADOW_SIZE, post_filter
@@ -250,7 +251,10 @@ def render_clip(
     total = qpos.shape[0]
     keep = set(int(i) for i in sheet_indices(total))
     kept: dict[int, np.ndarray] = {}
-    with VideoWriter(out, width, height, fps, crf=crf, preset=preset) as writer:
+    scene_path, poster_path, sheet_path = output_paths(out)
+    writer = VideoWriter(out, width, height, fps, crf=crf, preset=preset).open()
+    closed = False
+    try:
         for t, frame in enumerate(render_frames(scene, qpos, width=width, height=height, trajectory=trajectory,
                                                 debug_overlay=debug_overlay, antialias=antialias)):
             writer.write(frame)  # the renderer returns a fresh array per frame: no copy needed
@@ -258,16 +262,27 @@ def render_clip(
                 kept[t] = frame
             if progress is not None:
                 progress(t + 1, total)
-    scene_path, poster_path, sheet_path = output_paths(out)
-    write_scene(scene, scene_path)
-    write_poster(kept[0], poster_path)
-    order = sorted(kept)
-    write_contact_sheet([kept[i] for i in order], [i / fps for i in order], sheet_path)
-    return VideoInfo(
-        path=out, frames=writer.frames, fps=fps, width=width, height=height,
-        duration_s=writer.frames / fps, sha256=_sha256(out), bytes=out.stat().st_size,
-        scene_xml=scene_path, poster=poster_path, contact_sheet=sheet_path,
-    )
+        # the last step finishes whole, even when a stop signal comes (it is held until the
+        # row is recorded): the scene, poster and sheet first, the MP4 renamed into place last,
+        # so a video under its final name always has its poster
+        with deferred():
+            write_scene(scene, scene_path)
+            write_poster(kept[0], poster_path)
+            order = sorted(kept)
+            write_contact_sheet([kept[i] for i in order], [i / fps for i in order], sheet_path)
+            writer.close()
+            closed = True
+            return VideoInfo(
+                path=out, frames=writer.frames, fps=fps, width=width, height=height,
+                duration_s=writer.frames / fps, sha256=_sha256(out), bytes=out.stat().st_size,
+                scene_xml=scene_path, poster=poster_path, contact_sheet=sheet_path,
+            )
+    except BaseException:
+        writer.abort()
+        if not closed:  # the video failed: leave no poster, sheet or scene without it
+            for side in (scene_path, poster_path, sheet_path):
+                side.unlink(missing_ok=True)
+        raise
 
 
 def render_stimulus(

@@ -34,7 +34,7 @@ from typing import Callable
 
 from rlfd_study.errors import InputError
 from rlfd_study.fileio import check_output_dir
-from rlfd_study.interrupt import Interrupted, stop_signals
+from rlfd_study.interrupt import Interrupted, raise_pending, stop_signals
 from rlfd_study.study import manifest as mf
 from rlfd_study.study import outputs
 from rlfd_study.study.blinding import study_secret
@@ -324,6 +324,7 @@ def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
                     finish(stim, error=exc)
                     continue
                 finish(stim, row)
+                raise_pending()  # a stop that came while the video was being finished
             return
         from rlfd_study.study.workers import run_parallel
 

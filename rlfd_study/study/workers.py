@@ -57,8 +57,10 @@ def _die_with_parent(parent_pid: int) -> None:
 def _on_sigterm(signum, frame) -> None:  # noqa: ARG001
     from rlfd_study.interrupt import Interrupted
 
-    if _STATE["sending"]:
-        _STATE["stop"] = True  # finish the message first (the parent must never read half of one)
+    from rlfd_study import interrupt
+
+    if _STATE["sending"] or interrupt.holding():
+        _STATE["stop"] = True  # finish the message (or the video's last step) first
         return
     if _STATE["busy"]:
         _STATE["busy"] = False
@@ -121,7 +123,7 @@ def worker_main(conn, threads: int, parent_pid: int) -> None:
             _send(conn, ("error", sid, "crash", f"{exc!r}\n{traceback.format_exc()}"))
             continue
         _STATE["busy"] = False
-        _send(conn, ("done", sid, row))
+        _send(conn, ("done", sid, row))  # exits here when a stop came during the video's last step
 
 
 # -- in the parent -------------------------------------------------------------------------
@@ -266,3 +268,17 @@ def _stop(workers: list[_Worker], out: Path, drain) -> None:
             w.conn.close()
         except OSError:
             pass
+    _stop_tracker()
+
+
+def _stop_tracker() -> None:
+    """Reap multiprocessing's resource tracker (started with the first spawned worker): left
+    running it only exits with this process, as a zombie where init does not reap quickly."""
+    try:
+        from multiprocessing import resource_tracker
+
+        stop = getattr(resource_tracker._resource_tracker, "_stop", None)
+        if stop is not None:
+            stop()
+    except Exception:  # noqa: BLE001 - best effort, private API
+        pass
