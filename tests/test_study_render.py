@@ -164,3 +164,54 @@ def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
     for r in rows:  # nothing in the file itself names the condition (container tags, x264 SEI)
         data = (out / r["file"]).read_bytes()
         assert not any(w in data for w in (b"wave", b"mode", b"delay", b"main", b"stimul")), r["file"]
+
+
+def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, calls):
+    path, out = _study(tmp_path), tmp_path / "out"
+    _render(path, out)
+    before = {p.name for p in (out / "videos").iterdir()}
+    (out / "mturk_batch_main.csv").write_text("participant_id,video_url_1\nmain_001,https://x.org/aaaaaaaaaaaa.mp4\n")
+    logs: list[str] = []
+    moved = _study(tmp_path, STUDY.replace("start_s: 1.0", "start_s: 1.5"))
+    s = render_study(load_study(moved), out, show_progress=False, log=logs.append)
+    assert len(s.orphans) == 3  # wave2's N and A videos and its instructor clip, from the old range
+    assert any("videos/ holds 3 video(s) the study no longer has" in line and "--prune" in line for line in logs), logs
+    assert any("mturk_batch_main.csv: stale: names 1 video(s) the study no longer has" in line for line in logs), logs
+    assert before <= {p.name for p in (out / "videos").iterdir()}  # listed, not removed
+    logs.clear()
+    s = render_study(load_study(moved), out, show_progress=False, log=logs.append, prune=True)
+    left = {p.stem for p in (out / "videos").iterdir()}
+    assert s.pruned and left == {r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")}
+    assert any(line.startswith("removed 3 video(s) the study no longer has") for line in logs), logs
+    # a batch that names only current videos but is older than the study file: a warning
+    import os
+
+    ids = sorted(left)
+    (out / "mturk_batch_main.csv").write_text(f"participant_id,video_url_1\nmain_001,https://x.org/{ids[0]}.mp4\n")
+    os.utime(out / "mturk_batch_main.csv", (1, 1))
+    logs.clear()
+    render_study(load_study(moved), out, show_progress=False, log=logs.append)
+    assert any("mturk_batch_main.csv: older than" in line for line in logs), logs
+
+
+def test_upload_list_is_exactly_each_rows_video_and_poster(tmp_path, calls):
+    from typer.testing import CliRunner
+
+    from rlfd_study.cli import app
+
+    path, out = _study(tmp_path), tmp_path / "out"
+    _render(path, out)
+    runner = CliRunner()
+    res = runner.invoke(app, ["upload-list", str(out)])
+    assert res.exit_code == 2 and ".poster.png is missing" in res.output  # the fake render writes no posters
+    rows = read_manifest(out / "stimuli.csv")
+    for r in rows:
+        (out / r["file"]).with_name(r["stimulus_id"] + ".poster.png").write_bytes(b"png")
+        (out / r["file"]).with_name(r["stimulus_id"] + ".sheet.png").write_bytes(b"png")
+    res = runner.invoke(app, ["upload-list", str(out)])
+    assert res.exit_code == 0, res.output
+    listed = sorted(Path(line).name for line in res.output.splitlines())
+    assert listed == sorted([r["stimulus_id"] + ".mp4" for r in rows] + [r["stimulus_id"] + ".poster.png" for r in rows])
+    res = runner.invoke(app, ["upload-list", str(out), "--copy", str(tmp_path / "host")])
+    assert res.exit_code == 0 and sorted(p.name for p in (tmp_path / "host").iterdir()) == listed
+    assert (out / "blinding.secret").is_file() and "blinding" not in res.output

@@ -205,7 +205,7 @@ def upload_list(
     manifest, assignments, contact sheets, scene files and blinding.secret reveal the conditions."""
     import shutil
 
-    from rlfd_study.fileio import check_output_dir, write_error
+    from rlfd_study.fileio import atomic_path, check_output_dir
     from rlfd_study.study.outputs import upload_files
 
     files = upload_files(directory)
@@ -215,8 +215,6 @@ def upload_list(
         return
     dest = check_output_dir(copy_to)
     for f in files:
-        try:
-            shutil.copy2(f, dest / f.name)
-        except OSError as exc:
-            raise write_error(dest / f.name, exc, "cannot copy") from None
+        with atomic_path(dest / f.name) as tmp:  # a full disk: an error, no half-copied video
+            shutil.copyfile(f, tmp)
     typer.echo(f"copied {len(files)} files ({len(files) // 2} videos and their posters) to {dest}")
