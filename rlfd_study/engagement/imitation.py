@@ -120,25 +120,11 @@ def _bone_name(name: str, file: str, line: int | None, field: str) -> str:
 
 def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
     """Read and check a correspondence YAML (default: the bundled Pepper file)."""
-    import yaml
-
     path = Path(path) if path is not None else DEFAULT_CORRESPONDENCE
     file = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-        # one parse (libyaml's C parser where present): the node tree gives the line numbers
-        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)(text)
-        try:
-            root = loader.get_single_node()
-            data = loader.construct_document(root) if root is not None else None
-        finally:
-            loader.dispose()
-    except OSError as exc:
-        raise InputError(f"cannot read the correspondence file: {exc.strerror}", file=file) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise InputError(f"not valid YAML: {getattr(exc, 'problem', exc)}", file=file,
-                         line=None if mark is None else mark.line + 1) from None
+    from rlfd_study.yamlload import load_yaml  # one parse (libyaml), alias/depth caps, UTF-8 offsets
+
+    data, root = load_yaml(path, "correspondence file")
     if not isinstance(data, dict) or not isinstance(data.get("entries"), list) or not data["entries"]:
         raise InputError("expected a mapping with a non-empty list 'entries'", file=file, line=1, field="entries")
     nodes = dict((k.value, v) for k, v in root.value)["entries"].value

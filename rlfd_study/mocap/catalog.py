@@ -149,20 +149,12 @@ def _line_of(text: str, key: str) -> int | None:
 
 
 def _read_yaml(path: Path) -> tuple[str, Any]:
-    import yaml
+    from rlfd_study.yamlload import load_yaml, read_text  # libyaml, alias/depth caps, UTF-8 offsets (#15)
 
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("catalog file not found", file=str(path)) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", file=str(path)) from None
-    try:
-        return text, yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise InputError(f"not valid YAML: {getattr(exc, 'problem', exc)}", file=str(path),
-                         line=None if mark is None else mark.line + 1) from None
+    if not path.exists():
+        raise InputError("catalog file not found", file=str(path))
+    text = read_text(path, "catalog")
+    return text, load_yaml(path, "catalog", text=text)[0]
 
 
 def load_catalog(path: str | os.PathLike[str]) -> Catalog:
