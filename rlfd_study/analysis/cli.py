@@ -145,8 +145,9 @@ def analyze(
 ) -> None:
     """QC, descriptives, repeated-measures ANOVA, Bonferroni post hoc tests, hypotheses, figures, report.md."""
     from rlfd_study.analysis.report import fmt_decision
+    from rlfd_study.study.config import PHASES
 
-    if phase is not None and phase not in ("pilot", "main"):
+    if phase is not None and phase not in PHASES:
         raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
     summary = run_analysis(results, study, assignments, out, phase, manipulation_checks,
                            exclude_workers=list(exclude_workers or []), stimuli_csv=stimuli)
@@ -205,9 +206,9 @@ def simulate_responses(
     from rlfd_study.analysis.paper_means import paper_means
     from rlfd_study.analysis.results import read_assignments, read_csv_records, write_csv
     from rlfd_study.analysis.simulate import simulate_results
-    from rlfd_study.study.config import load_study
+    from rlfd_study.study.config import PHASES, load_study
 
-    if phase not in ("pilot", "main"):
+    if phase not in PHASES:
         raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
     cfg = load_study(study)
     table = read_assignments(assignments)

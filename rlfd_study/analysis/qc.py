@@ -47,13 +47,11 @@ from __future__ import annotations
 import pandas as pd
 
 from rlfd_study.analysis.results import Results
-from rlfd_study.study.config import QCConfig, SurveyConfig
+from rlfd_study.study.config import CUE_LETTER, QCConfig, SurveyConfig
 
 REASONS = ("rejected", "screening", "excluded_worker", "duplicate_worker", "straight_lining", "short_reason",
            "manipulation_check", "incomplete", "duplicate_participant")
 COLUMNS = ["AssignmentId", "WorkerId", "participant_id", "line", "reason", "detail"]
-#: which letter of a mode name shows the cue a check item asks about
-CUE_LETTER = {"attention": "A", "imitation": "I"}
 
 
 def straight_lining_applies(results: Results) -> bool:
@@ -63,11 +61,7 @@ def straight_lining_applies(results: Results) -> bool:
 
 def min_chars(item, qc: QCConfig, survey: SurveyConfig) -> int:
     """Minimum reason length for a text item (see the module docstring for the order)."""
-    if qc.min_reason_chars is not None:
-        return qc.min_reason_chars
-    if item.min_chars is not None:
-        return item.min_chars
-    return survey.min_reason_chars
+    return qc.min_reason_chars if qc.min_reason_chars is not None else survey.min_chars(item)
 
 
 def _rejected(results: Results) -> list[tuple[str, str]]:

@@ -17,9 +17,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from rlfd_study.analysis.qc import CUE_LETTER, REASONS, straight_lining_applies
+from rlfd_study.analysis.qc import REASONS, straight_lining_applies
 from rlfd_study.analysis.results import Results, save_figure
 from rlfd_study.analysis.stats import ETA2_KIND
+from rlfd_study.study.config import CUE_LETTER
 
 ALPHA = 0.05
 _CUE_WORD = {"attention": "attention", "imitation": "imitation behaviour"}

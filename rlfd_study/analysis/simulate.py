@@ -58,7 +58,8 @@ from rlfd_study.analysis.results import (
     FACTORS, STANDARD_COLUMNS, TRAILING_COLUMNS, format_mturk_time,
 )
 from rlfd_study.errors import InputError
-from rlfd_study.study.config import StudyConfig, SurveyItem
+from rlfd_study.analysis.qc import min_chars
+from rlfd_study.study.config import CUE_LETTER, StudyConfig, SurveyItem
 
 KINDS = ("straight_lining", "short_reason", "duplicate_worker", "rejected", "manipulation_check", "screening")
 #: prefix of every simulated WorkerId, AssignmentId and HITId (``analyze`` recognises it)
@@ -68,7 +69,6 @@ _EDGES = np.array([-np.inf, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, np.inf])
 _POINTS = np.arange(1, 8, dtype=float)
 _ALNUM = np.array(list(string.ascii_uppercase + string.digits))
 _PHASE_SALT = {"main": 4101, "pilot": 4102}
-_CUE = {"attention": "A", "imitation": "I"}
 
 
 # ------------------------------------------------------------------ the rating model
@@ -341,9 +341,7 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
     # Who answers what: honest rows 0..n-1 (one per participant), then the planted rows.
     applicable = {
         "straight_lining": len(likert) >= 2,
-        "short_reason": bool(texts) and any(
-            (cfg.qc.min_reason_chars if cfg.qc.min_reason_chars is not None else
-             (t.min_chars if t.min_chars is not None else cfg.survey.min_reason_chars)) > 0 for t in texts),
+        "short_reason": bool(texts) and any(min_chars(t, cfg.qc, cfg.survey) > 0 for t in texts),
         "duplicate_worker": n >= 2,
         "rejected": True,
         "manipulation_check": any(i.check for i in likert),
@@ -391,8 +389,7 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
         elif kind == "short_reason":
             k = int(rng.integers(1, sessions + 1))
             item = texts[int(rng.integers(len(texts)))]
-            limit = (cfg.qc.min_reason_chars if cfg.qc.min_reason_chars is not None else
-                     item.min_chars if item.min_chars is not None else cfg.survey.min_reason_chars)
+            limit = min_chars(item, cfg.qc, cfg.survey)
             short = [s for s in _SHORT if len(s) < limit]
             a[f"s{k}_{item.id}"] = short[int(rng.integers(len(short)))]
             detail = f"s{k}_{item.id} = {a[f's{k}_{item.id}']!r}"
@@ -407,7 +404,7 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
             changed = []
             for k in range(1, sessions + 1):
                 for item in likert:
-                    if item.check and _CUE[item.check] in str(part.loc[k, "mode"]):
+                    if item.check and CUE_LETTER[item.check] in str(part.loc[k, "mode"]):
                         a[f"s{k}_{item.id}"] = str(int(rng.integers(1, 3)))
                         changed.append(f"s{k}_{item.id}")
             detail = "low " + ", ".join(changed)

@@ -24,6 +24,8 @@ from rlfd_study.errors import InputError, Problem
 MODES: tuple[str, ...] = ("N", "A", "I", "AI")
 Mode = Literal["N", "A", "I", "AI"]
 PHASES: tuple[str, ...] = ("pilot", "main")
+#: which letter of a mode name shows the cue a check item asks about (A and AI show attention)
+CUE_LETTER: dict[str, str] = {"attention": "A", "imitation": "I"}
 
 
 class _Strict(BaseModel):
@@ -212,7 +214,7 @@ class EngagementConfig(_Strict):
         "(Algorithm 1, line 14) or over the predicted cloud before resampling")
     imitation_method: Literal["algorithm2", "direction"] = "algorithm2"
     imitation_style: Literal["anatomical", "mirror"] = "anatomical"
-    correspondence: str | None = Field(None, description="default: the bundled robots/pepper_correspondence.yaml")
+    correspondence: str | None = Field(None, description="default: the bundled rlfd_study/data/robots/pepper_correspondence.yaml")
     gaze: GazeConfig = Field(default_factory=GazeConfig, description="what the head does with the attention "
                              "(gaze controller; controller: paper = Algorithm 1 literally)")
 
@@ -318,6 +320,10 @@ class SurveyConfig(_Strict):
         """The screening questions the phase's HIT asks."""
         return [s for s in self.screening if phase in s.phases]
 
+    def min_chars(self, item: SurveyItem) -> int:
+        """Characters a free-text reason needs (after trimming): the item's own, else the survey's."""
+        return self.min_reason_chars if item.min_chars is None else item.min_chars
+
 
 class QCConfig(_Strict):
     straight_lining: bool = True
@@ -336,7 +342,8 @@ class QCConfig(_Strict):
 
 
 class MocapConfig(_Strict):
-    catalog: str = "mocap/catalog.yaml"
+    catalog: str | None = Field(None, description="clip catalog YAML, relative to the study file (default: the "
+                                "bundled catalog of the paper's CMU trials, rlfd_study/data/mocap/catalog.yaml)")
     dir: str = "mocap"
     allow_outside_dir: bool = Field(False, description="allow skills' file:/asf: paths outside mocap.dir (refused by "
                                     "default: a path like ../../x is almost always a mistake)")
@@ -396,10 +403,11 @@ class StudyConfig(_Strict):
         return eng
 
     def mocap_dirs(self) -> list[Path]:
-        """The clip search path: :meth:`mocap_dir` first, then the project's own ``mocap/``
-        (the motion it generates and ships, e.g. ``demo_wave.bvh``), so pointing
-        ``RLFD_MOCAP_DIR`` at the CMU clips never hides the bundled demo."""
-        bundled = Path(__file__).resolve().parents[2] / "mocap"
+        """The clip search path: :meth:`mocap_dir` first, then the package's bundled motion
+        (``rlfd_study/data/mocap``, e.g. ``demo_wave.bvh``), so pointing ``RLFD_MOCAP_DIR``
+        at the CMU clips never hides the bundled demo."""
+        from rlfd_study.data import MOCAP_DIR as bundled
+
         dirs = [self.mocap_dir()]
         if bundled.is_dir() and bundled.resolve() != dirs[0].resolve():
             dirs.append(bundled)
@@ -684,7 +692,7 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
     corr = cfg.engagement.correspondence
     if corr and not cfg.resolve(corr).is_file():
         problems.append(cfg.problem(f"correspondence file not found: {cfg.resolve(corr)} (paths are relative to the "
-                                    "study file; leave it out for the bundled robots/pepper_correspondence.yaml)",
+                                    "study file; leave it out for the bundled pepper_correspondence.yaml)",
                                     "engagement", "correspondence"))
     return problems
 

@@ -37,6 +37,7 @@ from math import factorial, gcd
 import numpy as np
 
 from rlfd_study.errors import InputError, Problem
+from rlfd_study.study.config import PHASES
 
 #: search budget (nodes) for the skill arrangement before falling back to a Latin crossing
 _SEARCH_BUDGET = 200_000
@@ -471,7 +472,7 @@ def check_assignments(df) -> list[BalanceReport]:
 
 
 def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
-                      phases: tuple[str, ...] = ("pilot", "main")) -> tuple[list[dict], list[Problem]]:
+                      phases: tuple[str, ...] = PHASES) -> tuple[list[dict], list[Problem]]:
     """Rows of ``assignments.csv`` for every phase of the study, and the imbalance
     problems accepted with ``allow_imbalance`` (refused otherwise, all phases at once).
 

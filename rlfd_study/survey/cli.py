@@ -24,12 +24,14 @@ def write_atomic(path: Path, text: str) -> None:
 
 
 def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
+    from rlfd_study.study.config import PHASES
+
     if phase is None:
-        phases = [p for p in ("pilot", "main") if getattr(cfg, p) is not None]
+        phases = [p for p in PHASES if getattr(cfg, p) is not None]
         if not phases:
             raise InputError("the study has neither a pilot nor a main phase", field="pilot")
         return phases
-    if phase not in ("pilot", "main"):
+    if phase not in PHASES:
         raise InputError(f"expected 'pilot' or 'main', got {phase!r}", field="--phase")
     return [phase]
 

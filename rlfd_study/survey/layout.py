@@ -75,11 +75,6 @@ def session_count(cfg: StudyConfig, phase: str) -> int:
     raise InputError(f"expected phase 'pilot' or 'main', got {phase!r}", field="--phase")
 
 
-def min_chars(cfg: StudyConfig, item: SurveyItem) -> int:
-    """Characters a free-text reason needs (after trimming): the item's own, else the survey's."""
-    return cfg.survey.min_reason_chars if item.min_chars is None else item.min_chars
-
-
 def survey_items(cfg: StudyConfig, phase: str) -> list[SurveyItem]:
     """The phase's items, checked: at least one, ids unique (they become field names)."""
     items = cfg.items(phase)
@@ -137,7 +132,7 @@ def _paragraphs(text: str) -> str:
 
 
 def _steps(cfg: StudyConfig, phase: str, k_total: int) -> str:
-    reasons = [min_chars(cfg, it) for it in cfg.items(phase) if it.kind == "text"]
+    reasons = [cfg.survey.min_chars(it) for it in cfg.items(phase) if it.kind == "text"]
     steps = []
     if cfg.survey.demographics or cfg.survey.screening_items(phase):
         steps.append("Tell us a little about yourself.")
@@ -235,7 +230,7 @@ def _video(element_id: str, url_var: str, poster_var: str) -> str:
 
 def _session(cfg: StudyConfig, k: int, k_total: int, items: list[SurveyItem]) -> str:
     questions = "\n".join(
-        _reason(f"s{k}_{it.id}", i, it, min_chars(cfg, it)) if it.kind == "text" else _likert(f"s{k}_{it.id}", i, it)
+        _reason(f"s{k}_{it.id}", i, it, cfg.survey.min_chars(it)) if it.kind == "text" else _likert(f"s{k}_{it.id}", i, it)
         for i, it in enumerate(items, start=1)
     )
     locked = "" if k == 1 else " hidden"
@@ -279,7 +274,7 @@ def build_fragment(cfg: StudyConfig, phase: str, *, mode: str = "layout") -> str
         "minAge": MIN_AGE,
         "maxAge": MAX_AGE,
         "items": [
-            {"id": it.id, "kind": it.kind, "text": it.text, "minChars": min_chars(cfg, it) if it.kind == "text" else None}
+            {"id": it.id, "kind": it.kind, "text": it.text, "minChars": cfg.survey.min_chars(it) if it.kind == "text" else None}
             for it in items
         ],
     }
