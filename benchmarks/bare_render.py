@@ -5,9 +5,10 @@ from __future__ import annotations
 import time
 
 
-def render_bare(scene, qpos, width: int, height: int) -> tuple[float, float]:
+def render_bare(scene, qpos, width: int, height: int, post=None) -> tuple[float, float]:
     """Wall and CPU seconds to render every row of ``qpos`` (after one warm-up frame: GL
-    context, shaders, textures) with the stimulus scene's camera."""
+    context, shaders, textures) with the stimulus scene's camera; ``post``: a filter
+    applied to each frame (the anti-aliasing post filter, to compare like with like)."""
     from rlfd_study.render.gl import import_mujoco, make_renderer
 
     mujoco = import_mujoco()
@@ -19,7 +20,9 @@ def render_bare(scene, qpos, width: int, height: int) -> tuple[float, float]:
         mujoco.mj_kinematics(scene.model, data)
         mujoco.mj_camlight(scene.model, data)
         renderer.update_scene(data, camera=scene.camera_id)
-        renderer.render()
+        frame = renderer.render()
+        if post is not None:
+            post(frame)
 
     try:
         draw(qpos[0])  # warm-up (llvmpipe compiles its shaders on the first frame)

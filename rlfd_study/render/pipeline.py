@@ -24,6 +24,7 @@ from rlfd_study.errors import InputError
 from rlfd_study.interrupt import deferred
 from rlfd_study.render.cameras import PRESETS, CameraView, camera_view, fit_view
 from rlfd_study.render.gl import import_mujoco, make_renderer
+from rlfd_study.render.partial import WindowRenderer, moving_window
 from rlfd_study.render.quality import DEFAULT_ANTIALIAS, DEFAULT_SHADOW_SIZE, post_filter
 from rlfd_study.render.scene import Scene, actor_points, add_debug_overlay, build_scene, write_scene
 from rlfd_study.render.sheets import sheet_indices, write_contact_sheet, write_poster
@@ -185,6 +186,8 @@ def render_frames(
     targets = np.asarray(trajectory.attention_point, float) if debug_overlay and trajectory is not None else None
     edge_filter = post_filter(antialias)
     renderer = make_renderer(model, width, height)
+    # only the window where the actors and their shadows move is rendered after the first frame
+    frames = WindowRenderer(renderer, width, height, None if debug_overlay else moving_window(scene, qpos, width, height))
     try:
         for t in range(qpos.shape[0]):
             data.qpos[:] = qpos[t]
@@ -197,7 +200,7 @@ def render_frames(
                     renderer.scene, particles=None if particles is None else np.asarray(particles[t]),
                     attention_point=targets[t], head_pos=head,
                 )
-            yield renderer.render() if edge_filter is None else edge_filter(renderer.render())
+            yield frames.render() if edge_filter is None else edge_filter(frames.render())
     finally:
         renderer.close()
 
