@@ -48,11 +48,18 @@ def test_antialias_names_map_to_samples_and_filters():
     assert post_filter("fxaa") is fxaa and post_filter("msaa4") is None and post_filter(True) is None
 
 
-def test_scene_carries_the_settings(repo):
+def _demo_motion(repo, seconds):
     from rlfd_study.mocap.load import load_motion
+
+    path = next(p for p in (repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh", repo / "mocap" / "demo_wave.bvh")
+                if p.exists())
+    return load_motion(path).resample(30.0).clip_seconds(0.0, seconds)
+
+
+def test_scene_carries_the_settings(repo):
     from rlfd_study.render.pipeline import default_actors, stimulus_scene
 
-    motion = load_motion(repo / "mocap" / "demo_wave.bvh").resample(30.0).clip_seconds(0.0, 0.2)
+    motion = _demo_motion(repo, 0.2)
     actors = default_actors(motion, 2.0)
     for antialias, shadow, samples in (("msaa4", 1024, 4), ("fxaa", 2048, 0)):
         scene = stimulus_scene(actors, "staged", width=320, height=180, distance_m=2.0,
@@ -75,3 +82,53 @@ def test_study_config_reaches_the_renderer(repo, tmp_path):
     with pytest.raises(InputError) as err:
         load_study(bad)
     assert "antialias" in str(err.value)
+
+
+def test_window_rendering_matches_whole_frames(repo):
+    """Frames rendered through the moving window are the whole frames (a few edge pixels
+    may round the other way), and the window holds every actor pixel of every frame."""
+    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.render.gl import import_mujoco, make_renderer
+    from rlfd_study.render.partial import WindowRenderer, moving_window
+    from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
+
+    mujoco = import_mujoco()
+    motion = _demo_motion(repo, 1.0)
+    traj = robot_trajectory(motion, "AI", delay_s=0.5, fps=30.0, tracked=["head", "lhand", "rhand"], seed=0)
+    actors = default_actors(motion, 2.0)
+    w, h = 320, 180
+    scene = stimulus_scene(actors, "front", width=w, height=h, distance_m=2.0, antialias="none")
+    qpos = frame_qpos(scene, actors, traj)
+    window = moving_window(scene, qpos, w, h)
+    assert window is not None  # the front view leaves floor and backdrop beside the actors
+    x0, y0, ww, wh = window
+    assert 0 <= x0 and 0 <= y0 and x0 + ww <= w and y0 + wh <= h and ww * wh < 0.85 * w * h
+    data = mujoco.MjData(scene.model)
+    r = make_renderer(scene.model, w, h)
+    seg = make_renderer(scene.model, w, h)
+    seg.enable_segmentation_rendering()
+    part = WindowRenderer(r, w, h, window)
+    whole, windowed, actor_px = [], [], []
+    names = [scene.model.body(b).name for b in range(scene.model.nbody)]
+    actor_geoms = np.flatnonzero(np.array([n.startswith(("instructor/", "pepper/")) for n in names])[scene.model.geom_bodyid])
+    try:
+        for q in qpos[::3]:
+            data.qpos[:] = q
+            mujoco.mj_kinematics(scene.model, data)
+            mujoco.mj_camlight(scene.model, data)
+            r.update_scene(data, camera=scene.camera_id)
+            whole.append(r.render().copy())
+            r.update_scene(data, camera=scene.camera_id)
+            windowed.append(part.render())
+            seg.update_scene(data, camera=scene.camera_id)
+            ids = seg.render()
+            actor_px.append((ids[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & np.isin(ids[..., 0], actor_geoms))
+    finally:
+        r.close()
+        seg.close()
+    whole, windowed, actor_px = np.stack(whole), np.stack(windowed), np.stack(actor_px)
+    differ = np.any(whole != windowed, axis=-1)
+    assert differ.mean() < 1e-3, differ.mean()
+    inside = np.zeros((h, w), bool)
+    inside[h - y0 - wh: h - y0, x0: x0 + ww] = True
+    assert actor_px.any() and not (actor_px & ~inside).any()  # no actor pixel outside the window
