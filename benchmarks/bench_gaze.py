@@ -2,7 +2,8 @@
 the gaze controller (``controller: natural``), on every skill of a study, at its settings.
 
 Prints per skill: attention switches/s, median fixation (s), share of frames with the head
-at its velocity limit (A, and AI where the imitated torso moves the neck), the lowest agreement on the attended joint between any two of 5
+at its velocity limit (A, and AI where the imitated torso moves the neck), the share of
+frames on the filter's own argmax (and on the same limb as it), the lowest agreement on the attended joint between any two of 5
 seeds, head speed (mean, p95 deg/s), HeadYaw reversals, and the share of attention on a
 moving limb; then the synthetic swing (a limb that starts to swing while the rest is still)
 for both filter kernels: latency to take the attention and share of the swing held.
@@ -48,7 +49,23 @@ def summarise(trajs, motion, fps):
         "p95": float(np.percentile(speed, 95)),
         "yaw rev %": 100 * float(rev),
         "on moving %": 100 * moving_share(pos[:, idx], jidx, fps),
+        "= filter %": 100 * float(np.mean(np.array(tr.attention_joint) == np.array(tr.filter_joint))),
+        "filter limb %": 100 * float(np.mean([limb(a) == limb(b) for a, b in zip(tr.attention_joint, tr.filter_joint)])),
     }
+
+
+_ARM = ("clavicle", "humerus", "radius", "wrist", "hand", "fingers", "thumb")
+_LEG = ("hipjoint", "femur", "tibia", "foot", "toes")
+
+
+def limb(joint: str) -> str:
+    """CMU bone name -> left/right arm/leg, else trunk (head, spine, root)."""
+    side, bone = joint[:1], joint[1:]
+    if side in "lr" and bone in _ARM:
+        return side + " arm"
+    if side in "lr" and bone in _LEG:
+        return side + " leg"
+    return "trunk"
 
 
 def swing_figures(kernel: str, eng, seeds=range(5)):
