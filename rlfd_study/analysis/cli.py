@@ -60,8 +60,9 @@ def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Pat
     from rlfd_study.analysis import hypotheses as hyp
     from rlfd_study.analysis.results import (
         check_against_stimuli, load_results, read_assignments, read_stimuli_table, read_worker_list,
-        write_csv, write_text,
+        write_csv,
     )
+    from rlfd_study.fileio import atomic_write_text
     from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
@@ -122,7 +123,7 @@ def run_analysis(results_csv: Path, study: Path, assignments_csv: Path, out: Pat
                                   paper=paper_means(), manipulation_checks=qc.manipulation_checks,
                                   ratings=ratings, notes=notes, hypotheses=verdicts, stimuli=stimuli,
                                   excluded_workers=sorted({p.name for p in exclude_workers or []}))
-    files["report"] = write_text(out / "report.md", text)
+    files["report"] = atomic_write_text(out / "report.md", text)
     return {"phase": results.phase, "n": len(kept), "excluded": excluded["AssignmentId"].nunique(),
             "anova": anova, "files": files, "figures": figures, "notes": notes, "hypotheses": verdicts}
 

@@ -11,6 +11,7 @@ A report made from ``simulate-responses`` output opens with a banner saying so.
 from __future__ import annotations
 
 import math
+import os
 import textwrap
 from pathlib import Path
 
@@ -18,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from rlfd_study.analysis.qc import REASONS, straight_lining_applies
-from rlfd_study.analysis.results import Results, save_figure
+from rlfd_study.analysis.results import Results
 from rlfd_study.analysis.stats import ETA2_KIND
 from rlfd_study.study.config import CUE_LETTER
 
@@ -494,6 +495,15 @@ def _distribution_figure(ratings: pd.DataFrame, factor: str, levels: list, measu
     ax.set_title(f"{measure}: rating distribution", fontsize=9)
     ax.legend(ncol=7, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.22), frameon=False)
     return fig
+
+
+def save_figure(path: str | os.PathLike[str], fig) -> Path:
+    """A figure as PNG (120 dpi), written atomically through :func:`rlfd_study.fileio.atomic_path`."""
+    from rlfd_study.fileio import atomic_path
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
+    return Path(path)
 
 
 def write_figures(out: Path, results: Results, ratings: pd.DataFrame, desc: pd.DataFrame) -> dict[str, list[str]]:

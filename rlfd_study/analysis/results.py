@@ -17,8 +17,8 @@ Everything wrong with the input is an :class:`InputError` with the file, the CSV
 (of the record's first physical line) and the column: Likert answers other than the ASCII
 digits 1-7 (no ``1e0``, no Arabic-Indic ``٥``), an unknown ``AssignmentStatus``, a
 ``SubmitTime`` before its ``AcceptTime``, modes, skills or delays the study YAML does not
-have. A file of the other phase, or of another design, is said in one line. The atomic writers used by the
-analysis outputs live here too.
+have. A file of the other phase, or of another design, is said in one line. :func:`write_csv` writes
+the analysis tables (through :mod:`rlfd_study.fileio`, as every output).
 """
 from __future__ import annotations
 
@@ -28,7 +28,6 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
-from typing import Callable
 from urllib.parse import urlparse
 
 import numpy as np
@@ -584,24 +583,11 @@ def check_against_stimuli(assignments: pd.DataFrame, stimuli: pd.DataFrame, stim
 
 # ----------------------------------------------------------------------------- writing
 
-def _atomic(path: str | os.PathLike[str], write: Callable[[Path], None]) -> Path:
-    """Write through ``write(tmp)`` to a temporary file in the same directory, then rename."""
-    from rlfd_study.fileio import atomic_path
-
-    with atomic_path(path) as tmp:
-        write(tmp)
-    return Path(path)
-
-
-def write_text(path: str | os.PathLike[str], text: str) -> Path:
-    return _atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
-
-
 def write_csv(path: str | os.PathLike[str], frame: pd.DataFrame, **kwargs) -> Path:
+    """A table of the analysis (results, exclusions, ANOVA ...) as CSV without the index,
+    written through :func:`rlfd_study.fileio.atomic_write_text`."""
+    from rlfd_study.fileio import atomic_write_text
+
     kwargs.setdefault("index", False)
     kwargs.setdefault("lineterminator", "\n")
-    return _atomic(path, lambda tmp: frame.to_csv(tmp, **kwargs))
-
-
-def save_figure(path: str | os.PathLike[str], fig) -> Path:
-    return _atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight"))
+    return atomic_write_text(path, frame.to_csv(**kwargs))

@@ -16,13 +16,6 @@ app = App(help="MTurk survey (HIT layout and HTMLQuestion).")
 TURKLE_TEMPLATE_KB = 64
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write to a temporary file beside ``path`` and rename it into place."""
-    from rlfd_study.fileio import atomic_write_text
-
-    atomic_write_text(path, text, newline="\n")
-
-
 def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
     from rlfd_study.study.config import PHASES
 
@@ -53,6 +46,7 @@ def survey(
     row: int = typer.Option(1, "--row", min=1, help="preview: which batch row (1-based)"),
 ) -> None:
     """Write the MTurk HIT of each phase; with --preview, serve it locally until Ctrl-C."""
+    from rlfd_study.fileio import atomic_write_text
     from rlfd_study.study.config import load_study
     from rlfd_study.survey import layout
     from rlfd_study.survey import preview as pv
@@ -68,7 +62,7 @@ def survey(
         if batch is not None:
             pv.check_batch_columns(batch, layout.batch_variables(cfg, ph))
         for name, text in ((f"hit_layout_{ph}.html", fragment), (f"hit_question_{ph}.xml", question)):
-            write_atomic(out / name, text)
+            atomic_write_text(out / name, text, newline="\n")
             typer.echo(f"wrote {out / name}")
         size_kb = len(fragment.encode("utf-8")) / 1024
         if size_kb > TURKLE_TEMPLATE_KB:
