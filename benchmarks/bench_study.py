@@ -1,18 +1,23 @@
-"""Whole-study rendering speed: one process with every thread vs N one-thread processes.
+"""Whole-study rendering time of configs/study-offline.yaml at its size (1280x720): projected
+from measured CPU time, or measured (``--measure``: renders the whole study).
 
-    python benchmarks/bench_study.py [--size 1280x720] [--seconds 2] [--jobs N]
+    python benchmarks/bench_study.py [--study configs/study-offline.yaml] [--sample 24] [--jobs N]
+    python benchmarks/bench_study.py --measure [--jobs 2]     # the real thing, ~15 min on 2 cores
 
-1. *bare*: the machine's best GL throughput on the same scene, measured in this run both
-   ways (one spawned process with llvmpipe on every core; N spawned processes with
-   ``LP_NUM_THREADS=1`` rendering at once, frames summed): per frame only kinematics +
-   camera/lights + ``update_scene`` + ``render``, nothing encoded.
-2. *study*: ``render_study`` on a small study (the bundled demo motion, modes N, A, I, AI,
-   ``--seconds`` each) with ``--jobs 1`` (all threads) and ``--jobs N`` (cores shared out).
+*Projection* (default, what a loaded machine can still tell): the study's own plan gives
+every video and its length (robot videos and instructor-alone clips, each skill as staged:
+loops, equal length). For each skill, the real pipeline pieces run with the study's render
+settings: staging, the full robot trajectory (attention + imitation), the scene with its
+fitted camera, the moving window; then ``--sample`` frames spread over the whole clip go
+through the window renderer, the post filter, RGB -> YUV and x264 (VideoWriter), robot and
+instructor-alone alike. CPU seconds are summed over the study and shared out over the cores
+(``render --jobs <cores>`` gives each worker one llvmpipe thread, so the work divides
+evenly; CPU time, unlike wall time, barely moves with other load on the machine).
 
-Prints whole-study frames per second of each, their ratio to the best bare throughput
-(target: >= 0.9), and how long the paper's 19 stimuli (configs/study.yaml: at most 20 s
-each at 30 fps) would take at this size with the faster way. On a GPU server run it with
-a larger ``--jobs``: rasterising is cheap there, and encoding and Python dominate.
+*Measure* (``--measure``): ``render_study`` on the whole study into a temporary directory,
+wall clock and CPU; only meaningful on an otherwise idle machine.
+
+Prints the load average beside every figure.
 """
 from __future__ import annotations
 
@@ -22,122 +27,145 @@ import tempfile
 import time
 from pathlib import Path
 
-from bare_render import render_bare
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 REPO = Path(__file__).resolve().parents[1]
-DEMO = REPO / "mocap" / "demo_wave.bvh"
-
-STUDY = """\
-name: bench
-seed: 0
-mocap: {{catalog: {catalog}, dir: {mocap}}}
-skills:
-  wave: {{file: demo_wave.bvh, tracked: [head, lhand, rhand]}}
-render: {{width: {w}, height: {h}, fps: 30, seconds: {seconds}}}
-pilot: null
-main: {{modes: [N, A, I, AI], skills: [wave], delay: 0.5, participants: 4}}
-"""
+TARGET_MIN = 15.0
 
 
-def _bare(args: tuple[int, int, float, int | None]) -> tuple[int, float]:
-    """Frames rendered and seconds taken, in a fresh (spawned) process."""
-    width, height, seconds, threads = args
-    if threads is not None:
-        os.environ["LP_NUM_THREADS"] = str(threads)
+def load() -> str:
+    return "load average %.1f %.1f %.1f" % os.getloadavg()
+
+
+def cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def plan_frames(cfg) -> tuple[dict, list]:
+    """(skill -> frames as staged, [(role, skill), ...] one per video of the plan)."""
+    from rlfd_study.study.plan import plan_study
+    from rlfd_study.study.skills import skill_staging
+
+    plan = plan_study(cfg, hash_inputs=False)
+    frames = {s.skill: skill_staging(cfg, s.skill).motion.n_frames for s in plan}
+    return frames, [(getattr(s, "role", "robot"), s.skill) for s in plan]
+
+
+def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
+    """role -> (fixed CPU s per video, CPU s per frame) for one skill, from the real pieces."""
+    import numpy as np
+
     from rlfd_study.engagement.modes import robot_trajectory
-    from rlfd_study.mocap.load import load_motion
+    from rlfd_study.render.gl import import_mujoco, make_renderer
+    from rlfd_study.render.partial import WindowRenderer, moving_window
     from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
+    from rlfd_study.render.quality import post_filter
+    from rlfd_study.render.video import VideoWriter
+    from rlfd_study.robot.joints import STAND_INIT
+    from rlfd_study.study.skills import skill_camera, skill_staging
 
-    motion = load_motion(DEMO).resample(30.0).clip_seconds(0.0, seconds)
-    traj = robot_trajectory(motion, "AI", delay_s=0.5, fps=30.0, tracked=["head", "lhand", "rhand"], seed=0, distance_m=2.0)
-    actors = default_actors(motion, 2.0)
-    scene = stimulus_scene(actors, "staged", width=width, height=height, distance_m=2.0)
-    qpos = frame_qpos(scene, actors, traj)
-    wall, _ = render_bare(scene, qpos, width, height)
-    return len(qpos), wall
+    mujoco = import_mujoco()
+    r = cfg.render
+    out = {}
+    for role in ("robot", "instructor"):
+        c0 = time.process_time()
+        staged = skill_staging(cfg, skill)
+        motion = staged.motion
+        if role == "robot":
+            traj = robot_trajectory(motion, "AI", delay_s=float(cfg.main.delay if cfg.main else 1.0), fps=float(r.fps),
+                                    engagement=cfg.engagement_resolved(), tracked=list(cfg.skills[skill].tracked),
+                                    seed=int(cfg.seed), distance_m=float(r.distance_m))
+            angles = traj.angles
+        else:
+            angles = np.repeat(STAND_INIT[None, :], motion.n_frames, axis=0)
+        actors = default_actors(motion, float(r.distance_m), support=staged.support)
+        scene = stimulus_scene(actors, skill_camera(cfg, skill), width=r.width, height=r.height,
+                               distance_m=float(r.distance_m), include_robot=role == "robot",
+                               antialias=r.antialias, shadow_size=r.shadow_size)
+        qpos = frame_qpos(scene, actors, type("T", (), {"angles": angles})())
+        window = moving_window(scene, qpos, r.width, r.height)
+        fixed = time.process_time() - c0
+        picks = np.linspace(0, len(qpos) - 1, min(sample, len(qpos))).astype(int)
+        data = mujoco.MjData(scene.model)
+        renderer = make_renderer(scene.model, r.width, r.height)
+        frames = WindowRenderer(renderer, r.width, r.height, window)
+        filt = post_filter(r.antialias)
+        with tempfile.TemporaryDirectory() as tmp:
+            writer = VideoWriter(Path(tmp) / "x.mp4", r.width, r.height, r.fps, crf=r.crf).open()
+            try:
+                for k, t in enumerate([picks[0], *picks]):  # the first: background frame + shader warm-up
+                    if k == 1:
+                        c1 = time.process_time()
+                    data.qpos[:] = qpos[t]
+                    mujoco.mj_kinematics(scene.model, data)
+                    mujoco.mj_camlight(scene.model, data)
+                    renderer.update_scene(data, camera=scene.camera_id)
+                    frame = frames.render()
+                    writer.write(frame if filt is None else filt(frame))
+                writer.close()  # flushes x264: its CPU counts (encoder threads are in process_time)
+                per_frame = (time.process_time() - c1) / len(picks)
+            finally:
+                writer.abort()
+                renderer.close()
+        frac = 1.0 if window is None else window[2] * window[3] / (r.width * r.height)
+        out[role] = (fixed, per_frame)
+        print(f"   {skill:9s} {role:10s} {len(qpos):4d} frames; window {100 * frac:3.0f} % of the frame; "
+              f"{1e3 * per_frame:6.1f} ms CPU/frame, {fixed:5.1f} s CPU per video before the frames ({load()})",
+              flush=True)
+    return out
 
 
-def bare_fps(width: int, height: int, seconds: float, jobs: int, threads: int | None) -> float:
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
-
-    ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        results = list(pool.map(_bare, [(width, height, seconds, threads)] * jobs))
-    # concurrent processes: frames summed over the slowest one's time
-    return sum(f for f, _ in results) / max(t for _, t in results)
-
-
-def study_fps(width: int, height: int, seconds: float, jobs: int) -> tuple[float, int, float]:
-    from rlfd_study.study.config import load_study
+def measure(cfg, jobs: int) -> None:
     from rlfd_study.study.run import render_study
 
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "bench.yaml"
-        path.write_text(STUDY.format(catalog=REPO / "mocap" / "catalog.yaml", mocap=REPO / "mocap",
-                                     w=width, h=height, seconds=seconds))
-        cfg = load_study(path)
-        t0 = time.perf_counter()
+        print(f"rendering the whole study with --jobs {jobs} ({load()}) ...", flush=True)
+        t0, c0 = time.perf_counter(), os.times()
         summary = render_study(cfg, Path(tmp) / "out", jobs=jobs, show_progress=False, log=lambda s: None)
         wall = time.perf_counter() - t0
-        from rlfd_study.study.manifest import read_manifest
-
-        frames = sum(r["frames"] for r in read_manifest(Path(tmp) / "out" / "stimuli.csv"))
-        assert len(summary.rendered) == 4
-    return frames / wall, frames, wall
-
-
-def paper_frames() -> int:
-    """Frames of the paper's 19 stimuli per configs/study.yaml (each cut to render.seconds)."""
-    import yaml
-
-    cfg = yaml.safe_load((REPO / "configs" / "study.yaml").read_text())
-    return 19 * int(cfg["render"]["seconds"] * cfg["render"]["fps"])
+        c1 = os.times()
+        cpu = (c1.user + c1.system + c1.children_user + c1.children_system) - (c0.user + c0.system + c0.children_user
+                                                                                + c0.children_system)
+    verdict = "met" if wall / 60 <= TARGET_MIN else "NOT met"
+    print(f"MEASURED: {len(summary.rendered)} videos in {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU "
+          f"(--jobs {jobs}, {load()}); target <= {TARGET_MIN:g} min: {verdict}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--size", default="1280x720")
-    parser.add_argument("--seconds", type=float, default=2.0, help="length of each of the 4 stimuli")
+    parser.add_argument("--study", default=str(REPO / "configs" / "study-offline.yaml"))
+    parser.add_argument("--sample", type=int, default=24, help="frames rendered per skill and role")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores)")
+    parser.add_argument("--measure", action="store_true", help="render the whole study instead of projecting")
     args = parser.parse_args()
 
-    from rlfd_study.cliutil import parse_size
-    from rlfd_study.study.run import threads_per_job
+    from rlfd_study.study.config import input_problems, load_study
 
-    width, height = parse_size(args.size)
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    jobs = args.jobs or cores
-    print(f"{width}x{height}, {cores} cores, 4 stimuli x {args.seconds:g} s; --jobs {jobs} gives each worker "
-          f"LP_NUM_THREADS={threads_per_job(jobs, cores)}")
-    bare_1 = bare_fps(width, height, args.seconds, 1, None)
-    bare_n = bare_fps(width, height, args.seconds, jobs, 1)
-    best = max(bare_1, bare_n)
-    print(f"bare renderer: 1 process all threads {bare_1:6.2f} fps | {jobs} one-thread processes {bare_n:6.2f} fps")
-    rows = []
-    for j in (1, jobs):
-        fps, frames, wall = study_fps(width, height, args.seconds, j)
-        rows.append((j, fps))
-        print(f"study --jobs {j}: {frames} frames in {wall:6.1f} s = {fps:6.2f} fps  ({fps / best:4.2f} of the best bare)")
-    best_jobs, best_study = max(rows, key=lambda r: r[1])
-    # Short benchmark stimuli are dominated by fixed costs (worker start-up, EGL context,
-    # scene compile, camera fit, sidecars). Rendering the same study at twice the length
-    # separates them: the marginal rate is the steady-state throughput, the rest is a fixed
-    # cost per study run; both project the paper's study (19 stimuli of up to 20 s).
-    fps2, frames2, wall2 = study_fps(width, height, 2 * args.seconds, best_jobs)
-    _, frames1, wall1 = study_fps(width, height, args.seconds, best_jobs)
-    marginal = (frames2 - frames1) / max(wall2 - wall1, 1e-9)
-    fixed = max(wall1 - frames1 / marginal, 0.0)
-    print(f"study --jobs {best_jobs} at {2 * args.seconds:g} s: {frames2} frames in {wall2:6.1f} s = {fps2:6.2f} fps; "
-          f"steady state {marginal:6.2f} fps ({marginal / best:4.2f} of the best bare), "
-          f"fixed cost {fixed:4.1f} s per run of 4 stimuli")
-    n = paper_frames()
-    paper_wall = n / marginal + fixed * 19 / 4
-    paper_ratio = n / paper_wall / best
-    print(f"paper's 19 stimuli ({n} frames at most) at {width}x{height}: about {paper_wall / 60:.1f} min "
-          f"(--jobs {best_jobs}); whole-study ratio {paper_ratio:.2f} of the best bare "
-          f"(target >= 0.9: {'met' if paper_ratio >= 0.9 else 'NOT met'}); "
-          f"at this benchmark's {args.seconds:g} s stimuli: {best_study / best:.2f}")
+    n_cores = cores()
+    jobs = args.jobs or n_cores
+    os.environ.setdefault("LP_NUM_THREADS", str(max(1, n_cores // jobs)))  # as render --jobs sets it per worker
+    cfg = load_study(args.study)
+    problems = input_problems(cfg)
+    if problems:
+        raise SystemExit("\n".join(map(str, problems)))
+    r = cfg.render
+    print(f"{Path(args.study).name}: {r.width}x{r.height} at {r.fps:g} fps, antialias {r.antialias}, shadow map "
+          f"{r.shadow_size}; {n_cores} cores, --jobs {jobs}, LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}; {load()}")
+    if args.measure:
+        measure(cfg, jobs)
+        return
+    frames, videos = plan_frames(cfg)
+    total = {role: sum(frames[s] for ro, s in videos if ro == role) for role in ("robot", "instructor")}
+    print(f"plan: {len(videos)} videos, {sum(total.values())} frames "
+          f"({sum(ro == 'robot' for ro, _ in videos)} robot videos, {total['robot']} frames; "
+          f"{sum(ro == 'instructor' for ro, _ in videos)} instructor-alone, {total['instructor']} frames)")
+    costs = {skill: skill_costs(cfg, skill, args.sample) for skill in dict.fromkeys(s for _, s in videos)}
+    cpu = sum(costs[s][ro][0] + frames[s] * costs[s][ro][1] for ro, s in videos)
+    wall = cpu / min(jobs, n_cores)
+    verdict = "met" if wall / 60 <= TARGET_MIN else "NOT met"
+    print(f"PROJECTED (from CPU time, not a measured run): {cpu / 60:.1f} min CPU for the whole study, "
+          f"about {wall / 60:.1f} min on {min(jobs, n_cores)} cores with --jobs {jobs} "
+          f"(target <= {TARGET_MIN:g} min: {verdict}); {sum(total.values()) / wall:.1f} frames/s")
 
 
 if __name__ == "__main__":

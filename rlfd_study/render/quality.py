@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 #: shadow map texels per side when the study does not say (render.shadow_size)
-DEFAULT_SHADOW_SIZE = 2048
+DEFAULT_SHADOW_SIZE = 1024
 #: render.antialias when the study does not say
 DEFAULT_ANTIALIAS = "fxaa"
 

@@ -155,7 +155,7 @@ def build_scene(
     robot_quat: tuple[float, float, float, float] | None = None,
     gaze_site: str = "gaze",
     antialias: bool | str = True,
-    shadow_size: int = 2048,
+    shadow_size: int = 1024,
     include_robot: bool = True,
 ) -> Scene:
     """Compose the stimulus scene.

@@ -130,8 +130,9 @@ class RenderConfig(_Strict):
         "fxaa", description="edge anti-aliasing: fxaa (a post filter, ~6 ms/frame at 720p; most of MSAA's "
         "steadiness on thin limbs), msaa4 (MuJoCo 4x MSAA: the steadiest edges, twice the cost of a frame on "
         "llvmpipe), none")
-    shadow_size: int = Field(2048, ge=256, le=8192, description="shadow map texels per side (MuJoCo "
-                             "<quality shadowsize>): 1024 is ~7 % cheaper on llvmpipe with slightly blockier shadows")
+    shadow_size: int = Field(1024, ge=256, le=8192, description="shadow map texels per side (MuJoCo "
+                             "<quality shadowsize>): over the +-1.8 m shadow frustum 1024 looks as 2048 does "
+                             "(SSIM within 0.002 of it against a 16-spp reference) for ~12 % less time per frame")
 
     @field_validator("width", "height")
     @classmethod
