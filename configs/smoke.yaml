@@ -1,4 +1,4 @@
-# CI smoke study: the bundled generated motion (mocap/demo_wave.bvh), 320x180, 2 s per
+# CI smoke study: the bundled generated motion (demo_wave.bvh), 320x180, 2 s per
 # video, all four modes and two delays; renders offline in well under a minute on 2 cores.
 #
 #   rlfd-study render configs/smoke.yaml --out out/smoke
@@ -7,8 +7,7 @@
 name: smoke
 seed: 1
 mocap:
-  catalog: ../mocap/catalog.yaml
-  dir: ../mocap
+  dir: ../mocap      # the bundled demo_wave.bvh is found without it
 skills:
   wave:
     file: demo_wave.bvh

@@ -11,7 +11,6 @@
 name: engagement-rlfd-offline
 seed: 20200425
 mocap:
-  catalog: ../mocap/catalog.yaml
   dir: ../../shared/mocap/cmu
 
 # tracked: the joints Instant attention follows (CMU ASF bone names; a point is the END of

@@ -1,4 +1,5 @@
-# The paper's two studies (Section 4) on the CMU trials of mocap/catalog.yaml.
+# The paper's two studies (Section 4) on the CMU trials of the bundled clip catalog
+# (rlfd_study/data/mocap/catalog.yaml; mocap.catalog names another).
 #
 #   rlfd-study mocap fetch                      # rowing 79_95 and frisbee 124_09 are not in ../shared
 #   rlfd-study validate configs/study.yaml
@@ -10,8 +11,7 @@
 name: engagement-rlfd
 seed: 20200425
 mocap:
-  catalog: ../mocap/catalog.yaml
-  dir: ../mocap
+  dir: ../mocap      # where `rlfd-study mocap fetch` puts the clips
 
 # tracked: the joints Instant attention follows (CMU ASF bone names; a point is the END of
 # its bone: lhumerus = elbow, lradius/lwrist = wrist, lhand = hand, lfemur = knee, ltibia = ankle).

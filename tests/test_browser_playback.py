@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-DEMO = REPO / "mocap" / "demo_wave.bvh"
+DEMO = REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
 
 PAGE = """<!doctype html><html><body>
 <video id="v" src="stim.mp4" poster="stim.poster.png" muted playsinline preload="auto"></video>

@@ -53,7 +53,8 @@ EXPECTED = [
 
 def _write(tmp_path: Path, text: str, name: str = "study.yaml") -> Path:
     path = tmp_path / name
-    path.write_text(text.replace("CATALOG", str(REPO / "mocap" / "catalog.yaml")).replace("MOCAP", str(REPO / "mocap")))
+    catalog = REPO / "rlfd_study" / "data" / "mocap" / "catalog.yaml"
+    path.write_text(text.replace("CATALOG", str(catalog)).replace("MOCAP", str(REPO / "mocap")))
     return path
 
 

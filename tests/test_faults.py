@@ -31,8 +31,7 @@ def tiny_study(tmp_path: Path, **edits: str) -> Path:
     """configs/smoke.yaml at 64x36, 0.5 s per video, paths made absolute (8 videos: 6 + 2 instructor)."""
     text = SMOKE.read_text()
     for old, new in {"width: 320": "width: 64", "height: 180": "height: 36", "seconds: 2.0": "seconds: 0.5",
-                     "particles: 200": "particles: 20", "catalog: ../mocap/catalog.yaml":
-                     f"catalog: {REPO / 'mocap' / 'catalog.yaml'}", "dir: ../mocap": f"dir: {REPO / 'mocap'}",
+                     "particles: 200": "particles: 20", "dir: ../mocap": f"dir: {REPO / 'mocap'}",
                      "dir: ../out/smoke": f"dir: {tmp_path / 'out'}", **edits}.items():
         assert old in text, old
         text = text.replace(old, new)
@@ -361,7 +360,7 @@ def test_validate_catches_what_render_would_meet(tmp_path, old, new, message):
 def test_files_outside_the_mocap_folder_only_when_allowed(tmp_path):
     outside = tmp_path / "elsewhere"
     outside.mkdir()
-    (outside / "wave.bvh").write_bytes((REPO / "mocap" / "demo_wave.bvh").read_bytes())
+    (outside / "wave.bvh").write_bytes((REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").read_bytes())
     path = tiny_study(tmp_path, **{"file: demo_wave.bvh": f"file: {outside / 'wave.bvh'}"})
     res, _ = _validate(path)
     assert res.exit_code == 2 and "is outside the MoCap folder" in res.output

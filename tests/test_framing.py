@@ -93,4 +93,4 @@ def demo_motion_staged():
     from rlfd_study.mocap.load import load_motion
     from tests.conftest import REPO
 
-    return load_motion(REPO / "mocap" / "demo_wave.bvh").resample(30.0)
+    return load_motion(REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").resample(30.0)

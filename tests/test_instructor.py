@@ -36,7 +36,7 @@ def test_mujoco_fk_equals_numpy_fk_on_cmu(cmu_dir, clip):
 
 
 def test_demo_fk_and_standalone_loads_without_warnings(repo):
-    motion = load_motion(repo / "mocap" / "demo_wave.bvh")
+    motion = load_motion(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh")
     frames = [0, 100, 170]
     got, model, data = _mujoco_positions(motion, frames, prefix="")
     want, _ = motion.forward_kinematics()
@@ -49,7 +49,7 @@ def test_demo_fk_and_standalone_loads_without_warnings(repo):
 
 
 def test_model_structure(repo):
-    motion = load_motion(repo / "mocap" / "demo_wave.bvh")
+    motion = load_motion(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh")
     x = instructor_xml(motion.skeleton)
     sk = motion.skeleton
     model = mujoco.MjModel.from_xml_string(x.standalone())
@@ -66,7 +66,7 @@ def test_model_structure(repo):
 
 
 def test_instructor_faces_plus_x_at_origin(repo):
-    motion = load_motion(repo / "mocap" / "demo_wave.bvh")
+    motion = load_motion(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh")
     got, model, data = _mujoco_positions(motion, [0])
     sk = motion.skeleton
     toes = got[0, sk.point_index("ltoes")]

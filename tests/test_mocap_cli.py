@@ -24,7 +24,7 @@ def test_info_json_on_cmu(cmu_dir):
 
 
 def test_info_table_bvh(repo):
-    res = runner.invoke(app, ["info", str(repo / "mocap" / "demo_wave.bvh")])
+    res = runner.invoke(app, ["info", str(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh")])
     assert res.exit_code == 0, res.output
     assert "3dsmax" in res.output and "LeftShoulder" in res.output and "lclavicle" in res.output
 
@@ -69,9 +69,9 @@ def test_bad_files_exit_2(tmp_path, repo):
     assert res.exit_code == 2 and "bad.bvh:19" in res.output and "9 channels" in res.output
     res = runner.invoke(app, ["positions", str(tmp_path / "none.amc"), "--out", str(tmp_path / "x.csv")])
     assert res.exit_code == 2 and "mocap fetch" in res.output
-    res = runner.invoke(app, ["positions", str(repo / "mocap" / "demo_wave.bvh"), "--start", "5", "--end", "2", "--out", str(tmp_path / "x.csv")])
+    res = runner.invoke(app, ["positions", str(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"), "--start", "5", "--end", "2", "--out", str(tmp_path / "x.csv")])
     assert res.exit_code == 2 and "empty" in res.output
-    res = runner.invoke(app, ["positions", str(repo / "mocap" / "demo_wave.bvh"), "--fps", "fast", "--out", str(tmp_path / "x.csv")])
+    res = runner.invoke(app, ["positions", str(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"), "--fps", "fast", "--out", str(tmp_path / "x.csv")])
     assert res.exit_code == 2
     assert not (tmp_path / "x.csv").exists()
 

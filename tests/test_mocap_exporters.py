@@ -231,7 +231,7 @@ def test_mixamo_named_copy_of_the_demo_drives_pepper_exactly_like_the_original(r
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.mocap.bvh import parse_bvh
 
-    demo = repo / "mocap" / "demo_wave.bvh"
+    demo = repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
     f = tmp_path / "wave_mixamo.bvh"
     f.write_text(mixamo_from(parse_bvh(demo.read_text(), str(demo))))
     a = load_motion(demo).clip_seconds(0, 3)
@@ -280,7 +280,7 @@ def test_study_skill_up_and_scale_reach_the_reader(repo, tmp_path, monkeypatch):
     trait = Trait("z", "blender", unit="m", up="z", frames=40)
     f, _ = _write(tmp_path, trait)
     yaml = tmp_path / "study.yaml"
-    catalog = repo / "mocap" / "catalog.yaml"
+    catalog = repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml"
     yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra=""))
     m = skill_motion(load_study(yaml), "wave")
     assert m.notes.up == "z" and m.notes.unit == "m" and m.notes.naming == "blender"
@@ -296,7 +296,7 @@ def test_lafan1_style_copy_of_the_demo_drives_pepper_like_the_original(repo, tmp
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.mocap.bvh import parse_bvh
 
-    demo = repo / "mocap" / "demo_wave.bvh"
+    demo = repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
     f = tmp_path / "wave_lafan.bvh"
     f.write_text(lafan_from(parse_bvh(demo.read_text(), str(demo))))
     a = load_motion(demo).clip_seconds(0, 3)
@@ -335,7 +335,7 @@ def test_instructor_draws_no_floor_pole_and_skins_unnamed_finger_joints(tmp_path
     model = mujoco.MjModel.from_xml_string(instructor_xml(m.skeleton).standalone())
     floor_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "instructor/joint_Root")
     assert floor_body > 0 and not np.any(model.geom_bodyid == floor_body)
-    demo = Path(__file__).resolve().parents[1] / "mocap" / "demo_wave.bvh"
+    demo = Path(__file__).resolve().parents[1] / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
     g = tmp_path / "mixamo.bvh"
     g.write_text(mixamo_from(parse_bvh(demo.read_text(), str(demo))))
     xml = instructor_xml(load_motion(g).skeleton).body
@@ -356,10 +356,10 @@ def test_render_one_on_a_study_whose_skill_is_a_mixamo_clip(repo, tmp_path):
     from mocap_corpus import mixamo_from
     from rlfd_study.mocap.bvh import parse_bvh
 
-    demo = repo / "mocap" / "demo_wave.bvh"
+    demo = repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
     (tmp_path / "wave_mixamo.bvh").write_text(mixamo_from(parse_bvh(demo.read_text(), str(demo)), "mixamorig7:"))
     yaml = tmp_path / "study.yaml"
-    yaml.write_text(STUDY.format(catalog=repo / "mocap" / "catalog.yaml", file="wave_mixamo.bvh", extra=""))
+    yaml.write_text(STUDY.format(catalog=repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml", file="wave_mixamo.bvh", extra=""))
     out = tmp_path / "ai.mp4"
     res = subprocess.run([sys.executable, "-m", "rlfd_study.cli", "render-one", str(yaml), "--skill", "wave",
                           "--mode", "AI", "--seconds", "0.5", "--size", "96x54", "--out", str(out)],

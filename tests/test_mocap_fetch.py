@@ -43,7 +43,7 @@ def mirror(cmu_dir, tmp_path):
 
 def _test_catalog(repo, tmp_path, clips=("124_01", "126_10", "124_09")) -> Path:
     """The project's catalog restricted to clips whose files the mirror holds."""
-    data = yaml.safe_load((repo / "mocap" / "catalog.yaml").read_text())
+    data = yaml.safe_load((repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml").read_text())
     data["clips"] = {k: v for k, v in data["clips"].items() if k in clips}
     path = tmp_path / "cat" / "catalog.yaml"
     path.parent.mkdir()
@@ -52,7 +52,7 @@ def _test_catalog(repo, tmp_path, clips=("124_01", "126_10", "124_09")) -> Path:
 
 
 def test_project_catalog(repo):
-    cat = load_catalog(repo / "mocap" / "catalog.yaml")
+    cat = load_catalog(repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml")
     assert {cat.for_skill(s).trial_id for s in ("boxing", "swimming", "frisbee", "rowing")} == {"13_17", "126_10", "124_09", "79_95"}
     stand_ins = {c.trial_id: c.stand_in_for for c in cat.clips.values() if c.stand_in_for}
     assert stand_ins == {"124_01": "frisbee", "126_03": "rowing"}
@@ -67,14 +67,14 @@ def test_project_catalog(repo):
 
 
 def test_catalog_checksums_match_the_shared_clips(repo, cmu_dir):
-    cat = load_catalog(repo / "mocap" / "catalog.yaml")
+    cat = load_catalog(repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml")
     for name, entry in cat.files.items():
         if entry.sha256 and (cmu_dir / name).exists():
             assert sha256_of(cmu_dir / name) == entry.sha256, name
 
 
 def test_clip_load_and_missing_clip_message(repo, cmu_dir, tmp_path):
-    cat = load_catalog(repo / "mocap" / "catalog.yaml")
+    cat = load_catalog(repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml")
     m = cat.clips["124_01"].load(cmu_dir)
     assert m.n_frames == 643
     with pytest.raises(InputError) as info:

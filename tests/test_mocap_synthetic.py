@@ -9,7 +9,7 @@ from rlfd_study.mocap.synthetic import demo_bvh_text
 
 
 def test_regenerating_gives_the_committed_file(repo):
-    committed = (repo / "mocap" / "demo_wave.bvh").read_text()
+    committed = (repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").read_text()
     fresh = demo_bvh_text()
     head_c, _, body_c = committed.partition("MOTION")
     head_f, _, body_f = fresh.partition("MOTION")
@@ -21,7 +21,7 @@ def test_regenerating_gives_the_committed_file(repo):
 
 
 def test_demo_is_a_waving_demonstration(repo):
-    m = load_motion(repo / "mocap" / "demo_wave.bvh")
+    m = load_motion(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh")
     assert m.fps == 30.0 and m.n_frames == 240 and m.duration == 8.0
     names = ["root", "head", "thorax", "lhumerus", "lradius", "lwrist", "lhand", "rhumerus", "rradius",
              "rwrist", "rhand", "lfemur", "rfemur", "lclavicle", "rclavicle", "ltoes"]

@@ -77,11 +77,11 @@ def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path
     monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)  # the study's own mocap.dir is the point here
     clips = tmp_path / "clips"
     clips.mkdir()
-    shutil.copy(REPO / "mocap" / "demo_wave.bvh", clips / "demo_wave.bvh")
-    shutil.copy(REPO / "mocap" / "demo_wave.bvh", clips / "other.bvh")
+    shutil.copy(REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh", clips / "demo_wave.bvh")
+    shutil.copy(REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh", clips / "other.bvh")
     text = (REPO / "configs" / "smoke.yaml").read_text()
     text = text.replace("dir: ../mocap", f"dir: {clips}").replace("catalog: ../mocap/catalog.yaml",
-                                                                  f"catalog: {REPO / 'mocap' / 'catalog.yaml'}")
+                                                                  f"catalog: {REPO / 'rlfd_study' / 'data' / 'mocap' / 'catalog.yaml'}")
     text = text.replace("skills:\n  wave:", "skills:\n  other: {file: other.bvh}\n  wave:")
     text = text.replace("pilot:\n  mode: I\n  skills: [wave]", "pilot:\n  mode: I\n  skills: [other]")
     path = tmp_path / "s.yaml"
@@ -138,7 +138,7 @@ def test_plan_without_clips_gives_the_same_ids(tmp_path, cmu_dir, monkeypatch):
 def test_skill_motion_range_rate_repeat_and_cut(cmu_dir, tmp_path, monkeypatch):
     monkeypatch.setenv("RLFD_MOCAP_DIR", str(cmu_dir))
     path = tmp_path / "s.yaml"
-    path.write_text(f"name: s\nmocap: {{catalog: {REPO / 'mocap' / 'catalog.yaml'}}}\n"
+    path.write_text(f"name: s\nmocap: {{catalog: {REPO / 'rlfd_study' / 'data' / 'mocap' / 'catalog.yaml'}}}\n"
                     "skills:\n  boxing: {clip: '13_17', frames: [121, 480], start_s: 0.5, repeat: 3}\n"
                     "  swim: {clip: '126_10'}\n"
                     "render: {fps: 25, seconds: 7.0}\npilot: null\nmain: {skills: [boxing]}\n")

@@ -18,7 +18,7 @@ import pytest
 from rlfd_study.render.gl import import_mujoco
 
 REPO = Path(__file__).resolve().parents[1]
-DEMO = REPO / "mocap" / "demo_wave.bvh"
+DEMO = REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
 TRACKED = ["lhand", "rhand", "head", "lfoot", "rfoot"]
 SIZE = (160, 90)
 

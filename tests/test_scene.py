@@ -15,7 +15,7 @@ from rlfd_study.render.cameras import PRESETS, CameraView, camera_view
 from rlfd_study.render.gl import import_mujoco
 
 REPO = Path(__file__).resolve().parents[1]
-DEMO = REPO / "mocap" / "demo_wave.bvh"
+DEMO = REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
 
 
 @pytest.fixture(scope="module")

@@ -35,7 +35,7 @@ def _frames(monkeypatch, old=False, shadows=True):
         monkeypatch.setattr(S, "_STAGE", S._STAGE.replace(*OLD_KEY))  # kx was d/2 - 1: 0.5 m off, same look
     if not shadows:
         monkeypatch.setattr(S, "_STAGE", S._STAGE.replace('castshadow="true"', 'castshadow="false"'))
-    motion = load_motion(REPO / "mocap" / "demo_wave.bvh").resample(30.0)
+    motion = load_motion(REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").resample(30.0)
     actors = P.default_actors(motion, 2.0)
     close = CameraView("custom", (0.6, -1.3, 1.3), (0.0, 0.0, 1.2), 35.0)  # the shirt, zoomed
     scene = P.stimulus_scene(actors, close, width=480, height=360, distance_m=2.0)

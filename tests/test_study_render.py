@@ -17,7 +17,7 @@ REPO = Path(__file__).resolve().parents[1]
 STUDY = f"""\
 name: fake
 seed: 3
-mocap: {{catalog: {REPO / 'mocap' / 'catalog.yaml'}, dir: {REPO / 'mocap'}}}
+mocap: {{catalog: {REPO / 'rlfd_study' / 'data' / 'mocap' / 'catalog.yaml'}, dir: {REPO / 'mocap'}}}
 skills:
   wave: {{file: demo_wave.bvh, tracked: [lhand]}}
   wave2: {{file: demo_wave.bvh, start_s: 1.0}}

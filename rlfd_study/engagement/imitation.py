@@ -47,12 +47,13 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from rlfd_study.data import CORRESPONDENCE
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, STAND_INIT, clamp, hold_last_valid, rate_limit
 
-#: the bundled correspondence file (repository ``robots/``)
-DEFAULT_CORRESPONDENCE = Path(__file__).resolve().parents[2] / "robots" / "pepper_correspondence.yaml"
+#: the bundled correspondence file (``rlfd_study/data/robots/pepper_correspondence.yaml``)
+DEFAULT_CORRESPONDENCE = CORRESPONDENCE
 METHODS = ("algorithm2", "direction")
 STYLES = ("anatomical", "mirror")
 ROOT_HEADING = "root_heading"

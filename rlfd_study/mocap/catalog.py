@@ -1,8 +1,9 @@
-"""The clip catalog (``mocap/catalog.yaml``) and its lock file of recorded checksums.
+"""The clip catalog (bundled: ``rlfd_study/data/mocap/catalog.yaml``) and its lock file of
+recorded checksums.
 
 Usage from the study layer::
 
-    cat = load_catalog("mocap/catalog.yaml")
+    cat = load_catalog(rlfd_study.data.CATALOG)   # or a study's own catalog file
     clip = cat.clips["13_17"]              # or cat.for_skill("boxing")
     motion = clip.load(cfg.mocap_dir())    # first present candidate, frame range applied
     clip.stand_in_for                      # "frisbee" for a stand-in, else None
@@ -16,7 +17,9 @@ Usage from the study layer::
 :class:`InputError` naming the file and ``rlfd-study mocap fetch``.
 
 Checksums not known when the catalog was written are null; the first download records
-them in ``catalog.lock.yaml`` beside the catalog (:meth:`Catalog.record`), and
+them in ``catalog.lock.yaml`` beside the catalog, or where ``load_catalog(lock=...)`` says
+(``mocap fetch`` keeps the bundled catalog's lock beside the downloaded clips, since an
+installed package is no place to write) (:meth:`Catalog.record`), and
 :meth:`Catalog.expected_sha256` returns the catalog's value or else the recorded one.
 """
 from __future__ import annotations
@@ -110,10 +113,11 @@ class Catalog:
     files: dict[str, FileEntry]
     clips: dict[str, Clip]
     lock: dict[str, str] = field(default_factory=dict)
+    lock_file: Path | None = None  # None: catalog.lock.yaml beside the catalog
 
     @property
     def lock_path(self) -> Path:
-        return self.path.with_name(LOCK_NAME)
+        return self.lock_file if self.lock_file is not None else self.path.with_name(LOCK_NAME)
 
     def expected_sha256(self, name: str) -> str | None:
         entry = self.files.get(name)
@@ -157,8 +161,8 @@ def _read_yaml(path: Path) -> tuple[str, Any]:
     return text, load_yaml(path, "catalog", text=text)[0]
 
 
-def load_catalog(path: str | os.PathLike[str]) -> Catalog:
-    """Read and check a catalog (and its lock file, if present)."""
+def load_catalog(path: str | os.PathLike[str], lock: str | os.PathLike[str] | None = None) -> Catalog:
+    """Read and check a catalog (and its lock file, if present: ``lock``, else beside the catalog)."""
     path = Path(path)
     text, data = _read_yaml(path)
     f = str(path)
@@ -208,7 +212,8 @@ def load_catalog(path: str | os.PathLike[str]) -> Catalog:
         if unknown:
             raise bad(f"clip names files not listed under 'files': {', '.join(unknown)}", tid, f"clips.{tid}")
         clips[tid] = Clip(**{**clip.__dict__, "files": tuple(files[n] for n in dict.fromkeys(names))})
-    catalog = Catalog(path, str(data.get("attribution", "")).strip(), str(data.get("base_url", "")), files, clips)
+    catalog = Catalog(path, str(data.get("attribution", "")).strip(), str(data.get("base_url", "")), files, clips,
+                      lock_file=None if lock is None else Path(lock))
     if catalog.lock_path.is_file():
         lock_text, lock = _read_yaml(catalog.lock_path)
         entries = (lock or {}).get("files", {}) if isinstance(lock, dict) else None

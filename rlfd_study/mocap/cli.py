@@ -44,9 +44,10 @@ def _find(file: Path, what: str) -> Path:
     cand = d / file.name
     if not file.suffix and file.name == str(file):
         try:
+            from rlfd_study.data import CATALOG
             from rlfd_study.mocap.catalog import load_catalog
 
-            cat = load_catalog(Path(__file__).resolve().parents[2] / "mocap" / "catalog.yaml")
+            cat = load_catalog(CATALOG)
         except (InputError, OSError):
             cat = None
         if cat is not None and file.name in cat.clips:
@@ -201,20 +202,24 @@ def positions(
 
 @app.command()
 def fetch(
-    catalog: Path = typer.Option(Path("mocap/catalog.yaml"), "--catalog", help="clip catalog"),
+    catalog: Optional[Path] = typer.Option(None, "--catalog", help="clip catalog (default: the bundled catalog of the "
+                                           "paper's CMU trials)"),
     base_url: Optional[str] = typer.Option(None, "--base-url", help="mirror (http:// or file://); default: mocap.cs.cmu.edu"),
-    dest: Optional[Path] = typer.Option(None, "--dest", help="where to put the files (default: $RLFD_MOCAP_DIR, else the catalog's folder)"),
+    dest: Optional[Path] = typer.Option(None, "--dest", help="where to put the files (default: $RLFD_MOCAP_DIR, else "
+                                        "the catalog's folder; for the bundled catalog mocap/)"),
     clip: Optional[list[str]] = typer.Option(None, "--clip", help="only this trial (repeatable), e.g. 13_17"),
 ) -> None:
     """Download the catalog's clips, verify each sha256, skip what is already there."""
     from rich.console import Console
     from rich.progress import BarColumn, DownloadColumn, Progress, TextColumn, TransferSpeedColumn
 
-    from rlfd_study.mocap.catalog import load_catalog
+    from rlfd_study.data import CATALOG
+    from rlfd_study.mocap.catalog import LOCK_NAME, load_catalog
     from rlfd_study.mocap.fetch import fetch as do_fetch
 
-    cat = load_catalog(catalog)
-    target = dest or Path(os.environ.get("RLFD_MOCAP_DIR") or catalog.parent)
+    target = dest or (_mocap_dir() if catalog is None or os.environ.get("RLFD_MOCAP_DIR") else catalog.parent)
+    # the bundled catalog sits in the installed package: its lock goes beside the clips
+    cat = load_catalog(CATALOG, lock=target / LOCK_NAME) if catalog is None else load_catalog(catalog)
     console = Console(stderr=True)
     tasks: dict[str, int] = {}
     with Progress(TextColumn("{task.description}"), BarColumn(), DownloadColumn(), TransferSpeedColumn(),

@@ -1,8 +1,8 @@
 """The bundled offline demo motion: an instructor raising the arms, waving, turning the head.
 
 The study's offline default (``configs/smoke.yaml``) needs a clip that ships with the
-project, so this module *generates* one, deterministically, and ``mocap/demo_wave.bvh``
-is its output (``python -m rlfd_study.mocap.synthetic mocap/demo_wave.bvh`` rewrites it;
+project, so this module *generates* one, deterministically, and ``rlfd_study/data/mocap/demo_wave.bvh``
+is its output (``python -m rlfd_study.mocap.synthetic rlfd_study/data/mocap/demo_wave.bvh`` rewrites it;
 a test checks the committed file matches). The skeleton uses the cgspeed 3dsMax-friendly
 joint names and channel orders, so canonical CMU names (``lhumerus``, ``rradius``,
 ``head``, ...) resolve exactly as for the real CMU BVHs. Units: meters, Y up, X = the
@@ -164,4 +164,4 @@ def write_demo(path: str | Path) -> Path:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    print(write_demo(sys.argv[1] if len(sys.argv) > 1 else "mocap/demo_wave.bvh"))
+    print(write_demo(sys.argv[1] if len(sys.argv) > 1 else "rlfd_study/data/mocap/demo_wave.bvh"))

@@ -72,7 +72,7 @@ class Actors:
 
 def default_actors(motion: Any, distance_m: float, support: Any = None) -> Actors:
     """Actors from the package's own layers: the instructor generated from the motion's
-    skeleton (:mod:`rlfd_study.render.instructor`) and ``robots/pepper.xml``."""
+    skeleton (:mod:`rlfd_study.render.instructor`) and the bundled ``pepper.xml``."""
     from rlfd_study.render.instructor import instructor_qpos, instructor_xml
     from rlfd_study.robot import pepper
 

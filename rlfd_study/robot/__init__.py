@@ -1,1 +1,1 @@
-"""Pepper: joint table (pure data) and the MJCF model in ``robots/pepper.xml``."""
+"""Pepper: joint table (pure data) and the MJCF model in ``rlfd_study/data/robots/pepper.xml``."""

@@ -1,4 +1,5 @@
-"""The MJCF Pepper (``robots/pepper.xml``): where it is, loading, qpos addresses, scene placement.
+"""The MJCF Pepper (``rlfd_study/data/robots/pepper.xml``): where it is, loading, qpos addresses,
+scene placement.
 
 Putting Pepper into a scene (render layer): :func:`pepper_fragments` returns the model's
 ``asset``, ``default``, ``worldbody`` and ``custom`` children as MJCF strings with every
@@ -27,13 +28,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+# the bundled model files (rlfd_study/data/robots, found through importlib.resources)
+from rlfd_study.data import PEPPER_XML, ROBOTS_DIR, SCENE_XML  # noqa: F401 - re-exported
 from rlfd_study.robot.joints import JOINT_NAMES
 
-#: <repo>/robots (the layout is fixed: robots/ sits next to the rlfd_study package; an
-#: editable install keeps this path).
-ROBOTS_DIR = Path(__file__).resolve().parents[2] / "robots"
-PEPPER_XML = ROBOTS_DIR / "pepper.xml"
-SCENE_XML = ROBOTS_DIR / "scene.xml"
 ROOT_BODY = "base_footprint"
 GAZE_SITE = "gaze"
 
@@ -62,14 +60,14 @@ class PepperFragments:
 def _require(path: Path) -> Path:
     if not path.is_file():
         raise FileNotFoundError(
-            f"{path} not found: rlfd_study expects the repository layout <repo>/robots next to "
-            "<repo>/rlfd_study (install with `pip install -e .`)"
+            f"{path} not found: give the path of an MJCF file (the bundled Pepper is "
+            f"{PEPPER_XML})"
         )
     return path
 
 
 def load_model(path: Path | str = PEPPER_XML):
-    """Compile ``robots/pepper.xml`` (or a scene that includes it) into an ``mujoco.MjModel``."""
+    """Compile the bundled ``pepper.xml`` (or a scene that includes it) into an ``mujoco.MjModel``."""
     import mujoco
 
     return mujoco.MjModel.from_xml_path(str(_require(Path(path))))
@@ -107,7 +105,7 @@ def pepper_fragments(prefix: str = "pepper/", pos=(0.0, 0.0, 0.0), yaw: float = 
                      path: Path | str = PEPPER_XML) -> PepperFragments:
     """Pepper's MJCF pieces with names and classes prefixed, its base placed at ``pos``, ``yaw``.
 
-    Pure string work on ``robots/pepper.xml`` (no MuJoCo); see the module docstring.
+    Pure string work on ``pepper.xml`` (no MuJoCo); see the module docstring.
     """
     root = ET.parse(_require(Path(path))).getroot()
     for el in root.iter():

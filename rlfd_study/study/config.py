@@ -215,7 +215,8 @@ class EngagementConfig(_Strict):
         "(Algorithm 1, line 14) or over the predicted cloud before resampling")
     imitation_method: Literal["algorithm2", "direction"] = "algorithm2"
     imitation_style: Literal["anatomical", "mirror"] = "anatomical"
-    correspondence: str | None = Field(None, description="default: the bundled rlfd_study/data/robots/pepper_correspondence.yaml")
+    correspondence: str | None = Field(None, description="default: the bundled "
+                                       "rlfd_study/data/robots/pepper_correspondence.yaml")
     gaze: GazeConfig = Field(default_factory=GazeConfig, description="what the head does with the attention "
                              "(gaze controller; controller: paper = Algorithm 1 literally)")
 

@@ -47,9 +47,16 @@ def _catalog(path: str, mtime: float):
     return load_catalog(path)
 
 
+def catalog_path(cfg) -> Path:
+    """``mocap.catalog`` made absolute against the YAML file, else the bundled catalog."""
+    from rlfd_study.data import CATALOG
+
+    return cfg.resolve(cfg.mocap.catalog) if cfg.mocap.catalog else CATALOG
+
+
 def catalog_for(cfg):
-    """The study's clip catalog (``mocap.catalog``, relative to the YAML file)."""
-    path = cfg.resolve(cfg.mocap.catalog)
+    """The study's clip catalog (``mocap.catalog``, relative to the YAML file; default: bundled)."""
+    path = catalog_path(cfg)
     if not path.is_file():
         raise InputError(f"clip catalog not found: {path}", **cfg.where("mocap", "catalog"))
     return _catalog(str(path), path.stat().st_mtime)

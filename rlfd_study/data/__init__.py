@@ -1,0 +1,32 @@
+"""The files the package reads at run time, shipped inside it (``package-data``).
+
+``robots/``: the Pepper MJCF (``pepper.xml``), the scene that includes it (``scene.xml``)
+and the human-to-Pepper joint correspondence (``pepper_correspondence.yaml``).
+``mocap/``: the clip catalog (``catalog.yaml``) and the generated demo motion
+(``demo_wave.bvh``). They are found through :mod:`importlib.resources`, so an installed
+wheel works wherever it lands; a study's own robot, correspondence or catalog is a path
+in its YAML instead. The MJCF scene includes files by relative path and MuJoCo reads
+files, so the package must be installed as files (a wheel is), not imported from a zip.
+"""
+from __future__ import annotations
+
+from importlib.resources import files
+from pathlib import Path
+
+
+def bundled(*parts: str) -> Path:
+    """The file system path of a bundled file, e.g. ``bundled("mocap", "demo_wave.bvh")``."""
+    res = files(__name__).joinpath(*parts)
+    if not isinstance(res, Path):
+        raise RuntimeError(f"rlfd_study/data/{'/'.join(parts)} is not a file on disk (zipped install?); "
+                           "install rlfd-study as files, e.g. `pip install rlfd-study`")
+    return res
+
+
+ROBOTS_DIR = bundled("robots")
+PEPPER_XML = ROBOTS_DIR / "pepper.xml"
+SCENE_XML = ROBOTS_DIR / "scene.xml"
+CORRESPONDENCE = ROBOTS_DIR / "pepper_correspondence.yaml"
+MOCAP_DIR = bundled("mocap")
+CATALOG = MOCAP_DIR / "catalog.yaml"
+DEMO_BVH = MOCAP_DIR / "demo_wave.bvh"
