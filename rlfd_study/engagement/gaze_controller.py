@@ -23,8 +23,8 @@ the neck; this one adds, each step configurable (``engagement.gaze`` in the stud
    attention while its cloud is within ``switch_ratio`` of the largest (a rival cloud must be
    that much larger to take it), or while it is still among the tied clouds and no tied
    rival departs ``surprise_ratio`` times more from expectation. Both conditions matter for
-   seeds to agree: 85-89 % (worst pair of 5 seeds, worst skill) with both, 77 % with the
-   cloud condition alone, on seeds not used to choose the values.
+   seeds to agree (worst pair of 5 seeds, worst skill): 89 % with both on the study seeds,
+   91 % on 5 seeds not used to choose the values, 77 % there with the cloud condition alone.
 4. **Minimum fixation** (``min_fixation_s``): no new gaze shift before the current fixation
    has lasted this long (human fixations while watching an action last about 200-600 ms).
 5. **Head motion** (:func:`head_motion`): a gaze shift is a minimum-jerk (bell-shaped
