@@ -91,6 +91,12 @@ def test_qa_command_writes_beside_stimuli_csv(tmp_path, cmu_dir):
     md = (out / "qa.md").read_text()
     assert "aaaaaaaaaaaa" in md and "(qa/aaaaaaaaaaaa.png)" in md
     assert (out / "qa" / "aaaaaaaaaaaa.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # one stimulus only, and an id that is not there
+    res = CliRunner().invoke(app, ["qa", str(study), "--stimulus", "bbbbbbbbbbbb", "--no-timelines"])
+    assert res.exit_code == 0, res.output
+    assert [r["stimulus_id"] for r in csv.DictReader(open(out / "qa.csv"))] == ["bbbbbbbbbbbb"]
+    res = CliRunner().invoke(app, ["qa", str(study), "--stimulus", "cccccccccccc"])
+    assert res.exit_code == 2 and "cccccccccccc" in res.output and "Traceback" not in res.output
 
 
 def test_qa_without_a_rendered_study_is_exit_2(tmp_path, cmu_dir):
