@@ -4,7 +4,7 @@ Paper Fig. attention-tf: the attention point P_a^S lives in the sensor frame (he
 world frame of the scene); it is moved into the robot's frame, P_a^R = T_RS P_a^S, through
 Pepper's base pose and its current leg joints (which tilt the torso that carries the neck),
 see :func:`rlfd_study.robot.kinematics.world_to_torso`. The head angles then follow from
-the exact closed form of PEPPER_KINEMATICS.md section 5.3 with ``d = p - neck``::
+the exact closed form of docs/pepper_kinematics.md (gaze) with ``d = p - neck``::
 
     yaw   = atan2(d_y, d_x)
     pitch = asin(b / R) - atan2(d_z, rho),  rho = |d_xy|,  R = |d|   (positive = look down)

@@ -1,5 +1,5 @@
 """Approximate imitation (paper Section 3.3, Algorithm 2), the direction-matching
-alternative (PEPPER_KINEMATICS.md section 5.4) and an imitation fidelity figure.
+alternative (docs/pepper_kinematics.md, arm angles from directions) and an imitation fidelity figure.
 
 Algorithm 2, as implemented (``method="algorithm2"``, the default):
 
@@ -343,7 +343,7 @@ def algorithm2_angles(entries: list[Correspondence], human: HumanPose) -> np.nda
     return q
 
 
-# -- direction method (PEPPER_KINEMATICS.md section 5.4) ---------------------------------
+# -- direction method (docs/pepper_kinematics.md) -----------------------------------------
 _ELBOW_PRE = 0.157079  # the elbow frame's fixed -9 degree pitch, undone in g
 _DELTA = float(np.arctan2(0.015, 0.1812))  # the elbow's 1.5 cm lateral offset
 
@@ -386,8 +386,8 @@ def human_arm_directions(human: HumanPose, side: str) -> tuple[np.ndarray, np.nd
 
 
 def direction_angles(entries: list[Correspondence], human: HumanPose) -> np.ndarray:
-    """Undelayed Pepper angles (T, 15): arms from the section 5.4 closed form, head and
-    trunk from the HUMAN_SKELETON_NOTES section 5.2 closed forms; joints the closed forms
+    """Undelayed Pepper angles (T, 15): arms from the closed form of docs/pepper_kinematics.md,
+    head and trunk from those of docs/skeleton_formats.md; joints the closed forms
     do not cover (WristYaw) from Algorithm 2. Only joints the correspondence drives are set."""
     q = algorithm2_angles(entries, human)
     driven = {j for e in entries for j in e.joints}

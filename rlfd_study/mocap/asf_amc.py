@@ -1,6 +1,6 @@
 """Acclaim ASF (skeleton) and AMC (motion) reader, the CMU originals.
 
-Forward kinematics follows HUMAN_SKELETON_NOTES.md section 3: a bone's rest frame is
+Forward kinematics follows docs/skeleton_formats.md (ASF/AMC): a bone's rest frame is
 ``C`` (its ``axis`` angles, composed in the stated Euler order, first letter applied
 first), its per-frame motion ``M`` (the AMC dof values in the bone's ``dof`` order, first
 dof applied first; missing dofs are 0) and its local rotation, in world-aligned axes,

@@ -1,6 +1,6 @@
 """BVH reader: any channel order per joint, position channels on any joint, End Sites.
 
-Semantics (Biovision; HUMAN_SKELETON_NOTES.md section 4): a joint's rotation channels
+Semantics (Biovision; docs/skeleton_formats.md, BVH): a joint's rotation channels
 are degrees composed **in the listed order** (``Zrotation Xrotation Yrotation`` ->
 ``Rz @ Rx @ Ry``, scipy intrinsic ``from_euler("ZXY", ...)``); position channels
 **replace** the joint's OFFSET for that frame (for the root they are its position).

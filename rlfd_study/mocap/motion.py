@@ -41,7 +41,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from rlfd_study.errors import InputError
 
 #: CMU's Y-up (x = subject's left, z = forward) to our z-up (x forward, y left):
-#: x' = z, y' = x, z' = y  (HUMAN_SKELETON_NOTES.md section 1.4).
+#: x' = z, y' = x, z' = y  (docs/skeleton_formats.md, CMU axes).
 Y_UP_TO_Z_UP = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 #: CMU length unit (ASF ``length 0.45``: inches x 0.45) to meters.

@@ -18,7 +18,7 @@ whatever the file. Rule (one for every scheme):
   joint between thorax and upper arm not named otherwise is the clavicle, between
   pelvis and thigh the hip joint. A file whose joints are CMU bone names uses them as is.
 * A BVH joint carries the CMU bone **whose rotation it carries** (the bone that starts at
-  it; HUMAN_SKELETON_NOTES.md section 4.2). A canonical **point** (position form) is the
+  it; docs/skeleton_formats.md, joint names). A canonical **point** (position form) is the
   bone's end: the start of the next mapped bone down the CMU chain, else the joint's own
   tip (its End Site or longest child), else (no joint at all) its parent bone's end. A
   file with one hand joint (the wrist) lets it carry both ``lwrist`` and ``lhand``.
@@ -69,7 +69,7 @@ def _sides(table: dict[str, str]) -> dict[str, str]:
     return out
 
 
-#: cgspeed "3dsMax-friendly" release (the BVHs in ../shared, e.g. 126_10.bvh). Checked
+#: cgspeed "3dsMax-friendly" release (the CMU BVHs the tests read, e.g. 126_10.bvh). Checked
 #: against the hierarchy of 126_10.bvh: each joint's child offset is the ASF vector of the
 #: bone named here (e.g. LeftShoulder -> LeftElbow is the humerus, LeftElbow -> LeftWrist
 #: the radius).
@@ -95,7 +95,7 @@ MAX_ALIASES: dict[str, str] = _sides({
     "{s}Thumb": "thumb",
 })
 
-#: cgspeed "MotionBuilder-friendly" release (HUMAN_SKELETON_NOTES.md section 4.2). Its
+#: cgspeed "MotionBuilder-friendly" release (docs/skeleton_formats.md, joint names). Its
 #: first frame is a T-pose (see :func:`rlfd_study.mocap.bvh.read_bvh`, ``drop_tpose``).
 MB_ALIASES: dict[str, str] = _sides({
     "Hips": "root",

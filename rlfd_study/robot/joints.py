@@ -1,7 +1,7 @@
 """Pepper's actuated body joints: NAOqi names, ranges and velocity limits (pure data).
 
 Values are SoftBank's URDF (``ros-naoqi/pepper_robot``), as tabulated in
-``shared/robots/PEPPER_KINEMATICS.md`` section 2.1; signs follow NAOqi (section 5.1).
+``docs/pepper_kinematics.md`` (joint table); signs follow NAOqi (same file, signs).
 ``JOINT_NAMES`` is the order of every joint-angle array in this package (controller
 output, trace columns, MJCF qpos mapping). The hands (LHand/RHand) are not angles and
 are not driven by the engagement cues, so they are not listed.

@@ -1,7 +1,7 @@
 """Pepper forward kinematics in plain numpy (no MuJoCo), for gaze and imitation.
 
-The chain and numbers are those of ``robots/pepper.xml`` (SoftBank's URDF re-rooted at
-``base_footprint``, PEPPER_KINEMATICS.md sections 2.1 and 6.4); the tests check this module
+The chain and numbers are those of the bundled ``pepper.xml`` (SoftBank's URDF re-rooted at
+``base_footprint``, docs/pepper_kinematics.md: joint table, re-rooting); the tests check this module
 against MuJoCo's FK of that file. Frames: x forward, y to the robot's left, z up.
 ``base_footprint`` is on the floor under the knee axis; the ``torso`` frame is the NAOqi
 torso frame (0.820 m up at the zero pose). Angles are ``(..., 15)`` arrays in
@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 
 from rlfd_study.robot.joints import JOINT_INDEX
 
-# Offsets (m) from the URDF joint table (PEPPER_KINEMATICS.md section 2.1).
+# Offsets (m) from the URDF joint table (docs/pepper_kinematics.md).
 TIBIA_Z = 0.334            #: base_footprint -> knee axis
 THIGH = 0.268              #: knee axis -> HipPitch axis
 HIP = 0.079                #: HipPitch axis -> HipRoll axis

@@ -1,12 +1,13 @@
 # Motion clips for the paper's four skills, from the CMU Graphics Lab Motion Capture
 # Database (http://mocap.cs.cmu.edu). The paper names the skills (boxing, rowing,
 # swimming, frisbee) and the database, not the trials: 13_17, 79_95, 126_10 and 124_09
-# are this project's choice of CMU trials for those skills. Trials, descriptions and checksums come from
-# ../shared/mocap/cmu/SOURCES.md. The clips themselves are never committed: download
-# them with `rlfd-study mocap fetch` (see mocap/README.md).
+# are this project's choice of CMU trials for those skills. Trials and descriptions are CMU's;
+# checksums are those of the copies the project was built against. The clips themselves are
+# not shipped: download them with `rlfd-study mocap fetch` (see mocap/README.md).
 #
 # files:  every file by name. sha256: null = not known yet; the first download records
-#         it in catalog.lock.yaml (beside this file) and later downloads are checked
+#         it in catalog.lock.yaml (beside the clips for this bundled catalog, beside
+#         the catalog for one of your own) and later downloads are checked
 #         against it. url: path under base_url; null = not served by mocap.cs.cmu.edu
 #         (the BVH files are B. Hahne's "cgspeed" 3dsMax-friendly conversion: a mirror
 #         holding them, --base-url, provides them).

@@ -1,7 +1,7 @@
 <mujoco model="pepper">
   <!--
     SoftBank/Aldebaran Pepper (NAOqi 2.5, URDF "JulietteY20MP"), primitive geoms.
-    Kinematics from shared/robots/PEPPER_KINEMATICS.md (section 2.1): joint origins, axes and
+    Kinematics from docs/pepper_kinematics.md (joint table): joint origins, axes and
     ranges of SoftBank's URDF, re-rooted at base_footprint on the floor like qiBullet. Body
     frames are the URDF link frames (torso origin 0.820 m above the floor). The leg joints
     are declared at their axes (joint pos) with axes -y / -y / -x, so that the angles keep the
@@ -158,7 +158,7 @@
     </body>
   </worldbody>
 
-  <!-- Max joint velocity (rad/s), URDF <limit velocity>; PEPPER_KINEMATICS.md section 2.1. -->
+  <!-- Max joint velocity (rad/s), URDF <limit velocity>; docs/pepper_kinematics.md. -->
   <custom>
     <numeric name="velocity/HeadYaw" data="7.34"/>
     <numeric name="velocity/HeadPitch" data="9.23"/>
