@@ -203,7 +203,8 @@ def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune
                          "or phase:skill:mode:delay, e.g. 'boxing', 'main:*:AI:*', 'instructor')", field="--only")
     summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, shard))
     chosen_ids = {s.stimulus_id for s in chosen}
-    for p in outputs.leftovers(out, chosen_ids):  # a killed run's; we hold the lock for these ids
+    own_tmp = [p for p in out.glob(f".{summary.manifest.name}.*.tmp")]  # this manifest's, under our lock
+    for p in outputs.leftovers(out, chosen_ids) + own_tmp:  # a killed run's; we hold the lock for these ids
         p.unlink(missing_ok=True)
         summary.removed.append(p)
     if summary.removed:
