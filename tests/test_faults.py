@@ -98,6 +98,11 @@ def test_sigint_with_two_jobs_stops_within_5s_a_killed_parent_takes_its_workers_
     wait_for(lambda: n_rows(out) >= 1 and parts(out), 150, "a finished video and one in progress")
     t0 = time.monotonic()
     os.killpg(p.pid, signal.SIGINT)
+    time.sleep(0.05)
+    try:  # an impatient second Ctrl-C during the clean-up changes nothing
+        os.killpg(p.pid, signal.SIGINT)
+    except ProcessLookupError:
+        pass
     text, _ = p.communicate(timeout=30)
     elapsed = time.monotonic() - t0
     assert p.returncode == 130 and elapsed < 5, (p.returncode, elapsed, text)
