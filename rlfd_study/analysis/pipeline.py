@@ -1,0 +1,324 @@
+"""The analysis pipeline behind ``rlfd-study analyze``, ``simulate-responses`` and
+``qualify-workers``: files in, files out, one named step each.
+
+``analyze``: study YAML + ``assignments.csv`` (+ the render's ``stimuli.csv``) + a batch
+results CSV -> exclusions, descriptives, ANOVA, post hoc tests, hypotheses, figures and
+``report.md``. The statistics, QC rules and report text live in their own modules
+(:mod:`~rlfd_study.analysis.stats`, :mod:`~rlfd_study.analysis.qc`,
+:mod:`~rlfd_study.analysis.report`); this module only reads, checks, chains and writes
+(every output through :mod:`rlfd_study.fileio`). The CLI (:mod:`rlfd_study.analysis.cli`)
+parses options and prints.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from rlfd_study.errors import InputError
+
+#: qualification names the requester site accepts
+_QUALIFICATION = re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.-]{0,99}")
+
+
+@dataclass(frozen=True)
+class AnalysisRequest:
+    """What ``rlfd-study analyze`` was asked.
+
+    ``phase``: None infers it from the results; ``manipulation_checks``: None takes
+    ``qc.manipulation_checks`` of the study; ``exclude_workers``: files listing workers to
+    exclude (see ``read_worker_list``); ``stimuli_csv``: the render's ``stimuli.csv``
+    (default: beside the assignments, if there): the assignments are checked against it,
+    and its ``clip``/``stand_in`` columns go into the report.
+    """
+
+    results_csv: Path
+    study: Path
+    assignments_csv: Path
+    out: Path
+    phase: str | None = None
+    manipulation_checks: bool | None = None
+    exclude_workers: list[Path] = field(default_factory=list)
+    stimuli_csv: Path | None = None
+
+
+@dataclass
+class AnalysisSummary:
+    """What ``analyze`` did: ``n`` responses analysed, ``excluded`` assignments, the ANOVA
+    and hypotheses tables, the ``notes`` said, the ``files`` and ``figures`` written."""
+
+    phase: str
+    n: int
+    excluded: int
+    anova: pd.DataFrame
+    files: dict[str, Path]
+    figures: dict[str, list[str]]
+    notes: list[str]
+    hypotheses: pd.DataFrame | None
+
+
+@dataclass(frozen=True)
+class _Tables:
+    """The statistics of one analysis (see :mod:`rlfd_study.analysis.stats`)."""
+
+    desc: pd.DataFrame
+    anova: pd.DataFrame
+    post: pd.DataFrame
+    verdicts: pd.DataFrame | None
+
+
+def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
+    """Results CSV -> exclusions, descriptives, ANOVA, post hoc, hypotheses, figures and
+    report.md in ``req.out`` (see the module docstring)."""
+    from rlfd_study.analysis import qc as qc_mod
+    from rlfd_study.analysis import report
+    from rlfd_study.analysis.paper_means import paper_means
+    from rlfd_study.analysis.results import load_results, read_assignments
+    from rlfd_study.fileio import atomic_write_text
+    from rlfd_study.study.config import load_study
+
+    cfg = load_study(req.study)
+    assignments = read_assignments(req.assignments_csv)
+    stimuli, stimuli_path, notes = _read_stimuli(req)
+    notes += study_id_check(cfg, assignments, req.assignments_csv, req.study)
+    results = load_results(req.results_csv, cfg, assignments, req.phase, assignments_file=str(req.assignments_csv))
+    if stimuli is not None:
+        _check_stimuli(stimuli, stimuli_path, assignments, results.phase, req.assignments_csv)
+    notes = results.notes + notes
+    qc = cfg.qc if req.manipulation_checks is None else cfg.qc.model_copy(
+        update={"manipulation_checks": req.manipulation_checks})
+    excluded = qc_mod.exclusions(results, qc, cfg.survey, listed_workers(req.exclude_workers))
+    kept = qc_mod.kept_assignments(results, excluded)
+    ratings = analysed_ratings(results, kept, req)
+    req.out.mkdir(parents=True, exist_ok=True)
+    tables = _statistics(results, ratings)
+    files = _write_tables(req.out, excluded, ratings, tables)
+    figures = report.write_figures(req.out, results, ratings, tables.desc)
+    text = report.markdown_report(report.ReportInputs(
+        results, cfg, excluded, kept, tables.anova, tables.desc, tables.post, figures, paper=paper_means(),
+        manipulation_checks=qc.manipulation_checks, ratings=ratings, notes=notes, hypotheses=tables.verdicts,
+        stimuli=stimuli, excluded_workers=sorted({p.name for p in req.exclude_workers})))
+    files["report"] = atomic_write_text(req.out / "report.md", text)
+    return AnalysisSummary(results.phase, len(kept), excluded["AssignmentId"].nunique(), tables.anova, files,
+                           figures, notes, tables.verdicts)
+
+
+def _read_stimuli(req: AnalysisRequest) -> tuple[pd.DataFrame | None, Path, list[str]]:
+    """The render's ``stimuli.csv`` (given, or beside the assignments), its path, and a note
+    when there is none."""
+    from rlfd_study.analysis.results import read_stimuli_table
+
+    path = req.stimuli_csv if req.stimuli_csv is not None else req.assignments_csv.parent / "stimuli.csv"
+    if path.exists():
+        return read_stimuli_table(path), path, []
+    if req.stimuli_csv is not None:
+        raise InputError("file not found", file=req.stimuli_csv)
+    return None, path, [f"no stimuli.csv beside {req.assignments_csv.name}: the assignments are not checked "
+                        "against the rendered stimuli and the report cannot name the clips (pass --stimuli)"]
+
+
+def _check_stimuli(stimuli: pd.DataFrame, stimuli_path: Path, assignments: pd.DataFrame, phase: str,
+                   assignments_csv: Path) -> None:
+    """The phase's assignments name robot stimuli of ``stimuli.csv`` with their conditions."""
+    from rlfd_study.analysis.results import check_against_stimuli
+
+    robot = stimuli[stimuli["role"].isin(["", "robot"])]
+    check_against_stimuli(assignments[assignments["phase"] == phase], robot, stimuli_path.name,
+                          str(assignments_csv))
+
+
+def study_id_check(cfg, assignments: pd.DataFrame, assignments_csv: Path, study: Path) -> list[str]:
+    """The assignments' stimulus ids must be ids this study YAML plans (with the blinding
+    secret beside the assignments): another study's YAML or assignments is an error. Returns
+    notes where it cannot be checked."""
+    from rlfd_study.study.blinding import study_secret
+    from rlfd_study.study.plan import plan_study
+
+    secret = study_secret(assignments_csv.parent, create=False)
+    try:
+        planned = {s.stimulus_id for s in plan_study(cfg, hash_inputs=False, secret=secret)}
+    except InputError as exc:
+        return [f"the stimulus ids were not checked against the study YAML (it cannot be planned here: "
+                f"{exc.problems[0].message})"]
+    ids = list(dict.fromkeys(assignments["stimulus_id"]))
+    foreign = [i for i in ids if i not in planned]
+    if not foreign:
+        return []
+    if secret is None:
+        return [f"no blinding.secret beside {assignments_csv.name}: cannot check that the assignments were made "
+                f"from {study.name} (study {cfg.name!r})"]
+    raise InputError(f"{len(foreign)} of the {len(ids)} stimulus ids in {assignments_csv.name} (e.g. {foreign[0]!r}) "
+                     f"are not ones that {study.name} (study {cfg.name!r}) plans with the blinding secret beside "
+                     "them: the assignments belong to another study YAML, or the YAML changed since "
+                     "`rlfd-study counterbalance`", file=study)
+
+
+def listed_workers(paths: list[Path]) -> dict[str, str]:
+    """WorkerId -> the name of the first file that lists it."""
+    from rlfd_study.analysis.results import read_worker_list
+
+    listed: dict[str, str] = {}
+    for path in paths:
+        for worker in read_worker_list(path):
+            listed.setdefault(worker, path.name)
+    return listed
+
+
+def analysed_ratings(results, kept: list[str], req: AnalysisRequest) -> pd.DataFrame:
+    """The kept responses' ratings of the analysed items (column ``measure``), in item order,
+    then by assignment and session; refuses fewer than two responses."""
+    measures = [i.id for i in results.analysed_items]
+    if not measures:
+        raise InputError(f"the {results.phase} survey has no Likert item to analyse", file=req.study)
+    ratings = results.ratings[results.ratings["AssignmentId"].isin(kept)
+                              & results.ratings["item"].isin(measures)].rename(columns={"item": "measure"})
+    order = {m: i for i, m in enumerate(measures)}
+    ratings = ratings.sort_values(["measure", "AssignmentId", "session"], kind="stable",
+                                  key=lambda c: c.map(order) if c.name == "measure" else c)
+    if ratings["AssignmentId"].nunique() < 2:
+        raise InputError(f"only {ratings['AssignmentId'].nunique()} responses pass quality control; "
+                         "the ANOVA needs at least two (see exclusions.csv)", file=req.results_csv)
+    return ratings
+
+
+def _statistics(results, ratings: pd.DataFrame) -> _Tables:
+    from rlfd_study.analysis import hypotheses as hyp
+    from rlfd_study.analysis import stats
+
+    factor, levels = results.factor, results.levels
+    desc = stats.descriptives_table(ratings, "rating", factor, "measure", levels)
+    anova = stats.anova_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
+    post = stats.posthoc_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
+    return _Tables(desc, anova, post, hyp.verdicts(anova, post, desc, results.phase, levels))
+
+
+def _write_tables(out: Path, excluded: pd.DataFrame, ratings: pd.DataFrame, t: _Tables) -> dict[str, Path]:
+    from rlfd_study.analysis.results import write_csv
+
+    files = {
+        "exclusions": write_csv(out / "exclusions.csv", excluded),
+        "descriptives": write_csv(out / "descriptives.csv", t.desc),
+        "anova": write_csv(out / "anova.csv", t.anova),
+        "posthoc": write_csv(out / "posthoc.csv", t.post),
+        "ratings": write_csv(out / "ratings.csv", ratings),
+    }
+    if t.verdicts is not None:
+        files["hypotheses"] = write_csv(out / "hypotheses.csv", t.verdicts)
+    return files
+
+
+# ----------------------------------------------------------------------------- qualify-workers
+
+def write_qualification(lists: list[Path], qualification: str, out: Path, score: int = 1) -> list[str]:
+    """The requester site's worker-upload CSV assigning ``qualification`` to every worker of
+    ``lists`` (results CSVs or WorkerId lists); returns the workers, in first-seen order."""
+    from rlfd_study.analysis.results import qualification_upload, read_worker_list, write_csv
+
+    if not _QUALIFICATION.fullmatch(qualification):
+        raise InputError("expected a qualification name of letters, digits, spaces, '_', '.', '-' "
+                         f"(as created on the requester site), got {qualification!r}", field="--qualification")
+    workers: list[str] = []
+    for path in lists:
+        workers += [w for w in read_worker_list(path) if w not in workers]
+    write_csv(out, qualification_upload(workers, qualification, score))
+    return workers
+
+
+# ----------------------------------------------------------------------------- simulate-responses
+
+@dataclass(frozen=True)
+class SimulationRequest:
+    """What ``rlfd-study simulate-responses`` was asked (``means``/``batch``/``seed`` None:
+    the paper's means, ``mturk_batch_<phase>.csv`` beside the assignments if present, the
+    study seed)."""
+
+    study: Path
+    assignments_csv: Path
+    out: Path
+    phase: str = "main"
+    means: Path | None = None
+    batch: Path | None = None
+    seed: int | None = None
+    bad_per_kind: int = 2
+
+
+@dataclass
+class SimulationSummary:
+    results: Path
+    planted: Path
+    assignments: int
+    planted_count: int
+
+
+def read_means(path: Path | None) -> tuple[dict, str]:
+    """The means/SDs mapping (default: the paper's) and its source name for messages."""
+    import yaml
+
+    from rlfd_study.analysis.paper_means import paper_means
+
+    if path is None:
+        return paper_means(), "paper_means"
+    try:
+        spec = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"cannot read the means file: {exc.strerror}", file=path) from None
+    except yaml.YAMLError as exc:
+        raise InputError(f"not valid YAML: {exc}", file=path) from None
+    return spec, str(path)
+
+
+@dataclass(frozen=True)
+class SimulationInputs:
+    """The files a simulation reads: the study, its assignments, the means and the batch
+    (None: rebuilt from the assignments, ids salted with ``secret``)."""
+
+    req: SimulationRequest
+    cfg: object
+    assignments: pd.DataFrame
+    means: dict
+    source: str
+    batch: pd.DataFrame | None
+    secret: str | None
+    notes: list[str]
+
+
+def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
+    """Read what :func:`simulate_to_files` needs; ``notes`` say what was assumed."""
+    from rlfd_study.analysis.results import read_assignments, read_csv_records
+    from rlfd_study.study.config import PHASES, load_study
+
+    if req.phase not in PHASES:
+        raise InputError(f"expected pilot or main, got {req.phase!r}", field="--phase")
+    cfg = load_study(req.study)
+    table = read_assignments(req.assignments_csv)
+    spec, source = read_means(req.means)
+    path = req.batch if req.batch is not None else req.assignments_csv.parent / f"mturk_batch_{req.phase}.csv"
+    batch = None
+    if req.batch is not None or path.exists():
+        batch, _ = read_csv_records(path)
+        if "participant_id" not in batch.columns:
+            raise InputError("expected a participant_id column", file=path, line=1)
+    secret, notes = None, []
+    if batch is None:
+        from rlfd_study.study.blinding import study_secret
+
+        secret = study_secret(req.assignments_csv.parent, create=False)
+        notes.append(f"no {path.name} beside the assignments: the Input.* columns are rebuilt from them")
+    return SimulationInputs(req, cfg, table, spec, source, batch, secret, notes)
+
+
+def simulate_to_files(inputs: SimulationInputs) -> SimulationSummary:
+    """Simulated results and the planted table (``<stem>.planted.csv``), written beside each other."""
+    from rlfd_study.analysis.results import write_csv
+    from rlfd_study.analysis.simulate import simulate_results
+
+    req = inputs.req
+    results, planted = simulate_results(inputs.cfg, inputs.assignments, req.phase, means=inputs.means,
+                                        batch=inputs.batch, seed=req.seed, bad_per_kind=req.bad_per_kind,
+                                        source=inputs.source, secret=inputs.secret)
+    write_csv(req.out, results)
+    planted_path = req.out.with_name(req.out.stem + ".planted.csv")
+    write_csv(planted_path, planted)
+    return SimulationSummary(req.out, planted_path, len(results), len(planted))
