@@ -180,3 +180,23 @@ def test_gaze_settings_in_the_study_yaml(tmp_path):
         load_study(bad)
     text = str(exc.value)
     assert "engagement.gaze.tie_ratio" in text and "engagement.gaze.controller" in text and ":5" in text, text
+
+
+def test_the_head_counter_rotates_a_moving_torso():
+    """AI: the torso sways (the moving-frame angles swing by 15 deg at 1 Hz) while the joint is
+    still: the head follows the sway as it happens (not after a pursuit lag), within limits."""
+    n = 90
+    t = np.arange(n) / FPS
+    still = np.tile([0.2, -0.1], (n, 1))
+    moving = still + np.stack([np.radians(15) * np.sin(2 * np.pi * t), np.zeros(n)], axis=1)
+    shifts = np.zeros(n, dtype=bool)
+    shifts[0] = True
+    head = GC.compensated_head_motion(still, moving, shifts, FPS, G, start=moving[0])
+    assert np.degrees(np.abs(head[15:] - moving[15:])).max() < 1.0
+    lagging = GC.head_motion(moving, shifts, FPS, G, start=moving[0])  # pursuit alone
+    assert np.degrees(np.abs(lagging[15:] - moving[15:])).max() > 3.0
+    assert np.all(np.abs(np.diff(head, axis=0)) <= GC.HEAD_VELOCITY / FPS + 1e-12)
+    fast = still + np.stack([np.radians(40) * np.sin(2 * np.pi * 3 * t), np.zeros(n)], axis=1)  # 750 deg/s
+    head = GC.compensated_head_motion(still, fast, shifts, FPS, G, start=fast[0])
+    speed = np.abs(np.diff(head[:, 0])) * FPS
+    assert speed.max() <= G.counter_rotation_fraction * GC.HEAD_VELOCITY[0] + 1e-9

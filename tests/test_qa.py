@@ -37,6 +37,19 @@ def test_measured_lag_finds_the_shift():
     assert lag0 == 0
 
 
+def test_gaze_miss_is_zero_when_aimed_and_grows_when_not():
+    from rlfd_study.engagement.gaze import gaze_angles
+    from rlfd_study.robot.pepper import base_pose
+
+    pose = base_pose(2.0)
+    points = np.array([[0.2, 0.3, 1.2], [0.0, -0.4, 1.6], [0.3, 0.0, 0.9]])
+    angles = np.tile(STAND_INIT, (3, 1))
+    angles[:, :2] = gaze_angles(points, None, pose.pos, pose.yaw)
+    assert M.gaze_miss_deg(angles, points, 2.0).max() < 0.5
+    angles[:, 0] += np.radians(10)  # turned 10 degrees away
+    np.testing.assert_allclose(M.gaze_miss_deg(angles, points, 2.0), 10, atol=3)
+
+
 def test_head_speed():
     h = np.array([[0.0, 0.0], [0.03, 0.04]])
     np.testing.assert_allclose(M.head_speed_dps(h, 30.0), [0.0, np.degrees(0.05) * 30])
@@ -84,6 +97,7 @@ def test_qa_command_writes_beside_stimuli_csv(tmp_path, cmu_dir):
     a, ai = table
     assert a["imitation_lag_frames"] == "" and 0 < float(a["attention_switches_per_s"]) <= 3
     assert float(a["fixation_median_s"]) >= 0.3
+    assert float(a["gaze_miss_median_deg"]) < 10 and ai["gaze_miss_p90_deg"] != ""
     assert abs(float(ai["imitation_lag_frames"]) - 15) <= 2  # measured, the configured delay is 15
     assert float(ai["imitation_fidelity_r"]) > 0.5
     shares = sum(float(a[f"share_{j}"]) for j in ("lwrist", "rwrist", "lhand", "rhand", "head"))

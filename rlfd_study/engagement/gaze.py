@@ -56,14 +56,16 @@ def _body(body_angles, n: int) -> np.ndarray:
     return body
 
 
-def gaze_angles(points_world: np.ndarray, body_angles, base_pos, base_yaw: float) -> np.ndarray:
+def gaze_angles(points_world: np.ndarray, body_angles, base_pos, base_yaw: float, *, clamp: bool = True) -> np.ndarray:
     """Clamped (HeadYaw, HeadPitch) (T, 2) looking at world points (T, 3); NaN rows stay NaN.
 
-    ``body_angles`` (T, 15) or (15,) supply the leg joints (None: StandInit's legs).
+    ``body_angles`` (T, 15) or (15,) supply the leg joints (None: StandInit's legs);
+    ``clamp=False`` gives the angles before the joint ranges are applied.
     """
     points = np.asarray(points_world, dtype=float).reshape(-1, 3)
     body = _body(body_angles, points.shape[0])
-    return clamp_head(look_at_torso(world_to_torso(points, body, base_pos, base_yaw)))
+    angles = look_at_torso(world_to_torso(points, body, base_pos, base_yaw))
+    return clamp_head(angles) if clamp else angles
 
 
 def gaze_trajectory(points_world: np.ndarray, body_angles, base_pos, base_yaw: float,

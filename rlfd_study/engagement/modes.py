@@ -97,7 +97,7 @@ def robot_trajectory(
 ) -> RobotTrajectory:
     """Pepper's trajectory for ``motion`` (already at the render rate ``fps``) in ``mode``."""
     from rlfd_study.engagement.gaze import HEAD, gaze_angles, gaze_trajectory
-    from rlfd_study.engagement.gaze_controller import head_motion, select_attention
+    from rlfd_study.engagement.gaze_controller import compensated_head_motion, head_motion, select_attention
 
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
@@ -137,7 +137,12 @@ def robot_trajectory(
             joint = sel.joint
             point = tracked_pos[np.arange(n), joint]
             target = gaze_angles(point, body, base_pos, base_yaw)
-            angles[:, HEAD] = head_motion(target, sel.shifts, fps, g, start=STAND_INIT[HEAD])
+            if body is None:
+                angles[:, HEAD] = head_motion(target, sel.shifts, fps, g, start=STAND_INIT[HEAD])
+            else:  # the imitated torso moves the neck: pursue in the torso-at-rest frame, counter-rotate the rest
+                still = gaze_angles(point, None, base_pos, base_yaw, clamp=False)
+                moving = gaze_angles(point, body, base_pos, base_yaw, clamp=False)
+                angles[:, HEAD] = compensated_head_motion(still, moving, sel.shifts, fps, g, start=STAND_INIT[HEAD])
     elif mode == "N":
         face = face_point(positions, motion)
         angles[:, HEAD] = gaze_trajectory(face, None, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])

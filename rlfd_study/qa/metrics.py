@@ -43,6 +43,7 @@ class StimulusRun:
     fps: float
     imitation_style: str = "anatomical"
     extra: dict[str, Any] = field(default_factory=dict)
+    distance_m: float = 2.0  # where Pepper stands (render.distance_m), for the gaze miss
 
     @property
     def has_attention(self) -> bool:
@@ -143,6 +144,29 @@ def attention_metrics(run: StimulusRun) -> dict[str, float]:
                            float(np.percentile(fix, 10)), switches_per_s(filt, run.fps))))
 
 
+def gaze_miss_deg(angles: np.ndarray, points: np.ndarray, distance_m: float) -> np.ndarray:
+    """(T,) angle between Pepper's gaze ray (numpy FK of ``angles``) and the ray from its
+    eyes to the world ``points`` (T, 3): how far the head is from what it attends."""
+    from rlfd_study.robot.kinematics import pepper_fk, world_to_base
+    from rlfd_study.robot.pepper import base_pose
+
+    pose = base_pose(distance_m)
+    fk = pepper_fk(np.asarray(angles, dtype=float))
+    to = world_to_base(np.asarray(points, dtype=float), pose.pos, pose.yaw) - fk.gaze
+    to /= np.linalg.norm(to, axis=1, keepdims=True)
+    return np.degrees(np.arccos(np.clip(np.sum(fk.gaze_dir * to, axis=1), -1.0, 1.0)))
+
+
+def gaze_metrics(run: StimulusRun) -> dict[str, float]:
+    """How far the gaze ray is from the attended joint (degrees: median, p90): the head's
+    lag in pursuit and shifts, and where the joint is out of the head's range."""
+    keys = ("gaze_miss_median_deg", "gaze_miss_p90_deg")
+    if not run.has_attention:
+        return dict.fromkeys(keys, NAN)
+    miss = gaze_miss_deg(run.trajectory.angles, run.trajectory.attention_point, run.distance_m)
+    return dict(zip(keys, (float(np.median(miss)), float(np.percentile(miss, 90)))))
+
+
 def head_metrics(run: StimulusRun) -> dict[str, float]:
     """Head speed, deg/s: mean and 95th percentile."""
     from rlfd_study.robot.joints import STAND_INIT
@@ -206,7 +230,8 @@ def share_metrics(run: StimulusRun) -> dict[str, float]:
 
 
 #: the QA table's columns, in order: append with :func:`register`
-METRICS: list[Metric] = [attention_metrics, head_metrics, limit_metrics, imitation_metrics, share_metrics]
+METRICS: list[Metric] = [attention_metrics, gaze_metrics, head_metrics, limit_metrics, imitation_metrics,
+                         share_metrics]
 
 
 def register(metric: Metric) -> Metric:

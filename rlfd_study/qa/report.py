@@ -52,7 +52,7 @@ def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
                             tracked=list(cfg.skills[skill].tracked), seed=int(row.get("seed", cfg.seed)),
                             distance_m=float(r.distance_m))
     return StimulusRun({k: "" if v is None else str(v) for k, v in row.items()}, motion, traj, float(r.fps),
-                       eng.imitation_style, extra={"staging": staging, "cfg": cfg})
+                       eng.imitation_style, extra={"staging": staging, "cfg": cfg}, distance_m=float(r.distance_m))
 
 
 ID_COLUMNS = ["stimulus_id", "phase", "skill", "mode", "delay_s", "frames"]
@@ -96,6 +96,7 @@ SUMMARY = [
     ("attention_switches_per_s", "switches/s", "<= 3"),
     ("fixation_median_s", "fixation median s", ">= 0.3"),
     ("fixation_p10_s", "fixation p10 s", ""),
+    ("gaze_miss_median_deg", "gaze miss median deg", ""),
     ("head_speed_mean_dps", "head deg/s mean", ""),
     ("head_speed_p95_dps", "head deg/s p95", ""),
     ("head_at_velocity_limit", "head at v-limit", "<= 2 %"),
