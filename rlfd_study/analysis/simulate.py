@@ -264,6 +264,46 @@ def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, phase: str, secret: st
     return pd.DataFrame(rows, columns=header)
 
 
+@dataclass(frozen=True)
+class _Design:
+    """One phase of the assignments as the simulation needs it."""
+
+    phase: str
+    design: pd.DataFrame
+    factor: str
+    sessions: int
+    participants: list
+    levels: list
+    likert: list[SurveyItem]
+    texts: list[SurveyItem]
+    screening: list
+    specs: dict[str, ItemSpec]
+    demo: dict
+
+    def session(self, pid, k: int) -> pd.Series:
+        return self.sessions_of[pid].loc[k]
+
+    @functools.cached_property
+    def sessions_of(self) -> dict:
+        return {pid: part.set_index("session") for pid, part in self.design.groupby("participant_id")}
+
+
+@dataclass(frozen=True)
+class _Identities:
+    """Who submits: the planted rows' hosts, the ids of workers, HITs and assignments, work times."""
+
+    hosts: np.ndarray
+    workers: list[str]
+    hits: list[str]
+    assignments: list[str]
+    hit_type: str
+    duration: np.ndarray
+    offsets: np.ndarray
+
+
+_START = pd.Timestamp("2024-03-04 16:00", tz="UTC")
+
+
 def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "main", *,
                      means: dict, batch: pd.DataFrame | None = None, seed: int | None = None,
                      bad_per_kind: int = 2, kinds: list[str] | None = None,
@@ -277,76 +317,102 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
     so that QC leaves exactly one honest response per participant). ``seed`` defaults
     to the study seed; the generator is ``default_rng(SeedSequence([seed, <phase salt>]))``.
     """
+    d = _phase_design(cfg, assignments, phase, means, source)
+    rng = np.random.default_rng(np.random.SeedSequence([cfg.seed if seed is None else seed, _PHASE_SALT[phase]]))
+    n = len(d.participants)
+    ratings = _honest_ratings(rng, d, n + bad_per_kind * len(KINDS))
+    plan = [(kind, j) for kind in _chosen_kinds(cfg, kinds) if _applicable(cfg, d)[kind]
+            for j in range(bad_per_kind)]
+    ids = _identities(rng, n, len(plan))
+    answers = functools.partial(_answers, rng, d, ratings)
+    records = [{"row": row, "pid": pid, "worker": ids.workers[row], "aid": ids.assignments[row],
+                "accept": _START + pd.Timedelta(seconds=float(ids.offsets[row])), "work": ids.duration[row],
+                "kind": None, "answers": answers(row, pid)} for row, pid in enumerate(d.participants)]
+    planted = []
+    for p, ((kind, _), host) in enumerate(zip(plan, ids.hosts)):
+        record = _planted_record(rng, cfg, d, answers, records, ids, kind, n + p, d.participants[int(host)])
+        records.append(record)
+        planted.append({"AssignmentId": record["aid"], "WorkerId": record["worker"], "participant_id": record["pid"],
+                        "kind": kind, "detail": record.pop("detail")})
+    inputs = batch if batch is not None else _batch_inputs(cfg, d.design, phase, secret)
+    results = _results_table(rng, cfg, d, records, ids, inputs)
+    planted_df = pd.DataFrame(planted, columns=["AssignmentId", "WorkerId", "participant_id", "kind", "detail"])
+    return results, planted_df
+
+
+def _phase_design(cfg: StudyConfig, assignments: pd.DataFrame, phase: str, means: dict, source: str) -> _Design:
     if phase not in FACTORS:
         raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
     design = assignments[assignments["phase"] == phase]
     if design.empty:
         raise InputError(f"no {phase} sessions in the assignments", field="--assignments")
     factor = FACTORS[phase]
-    sessions = int(design["session"].max())
-    participants = list(pd.unique(design["participant_id"]))
     levels = sorted(pd.unique(design[factor]), key=lambda v: (str(type(v)), v))
     if phase == "main" and cfg.main is not None:
         levels = [m for m in cfg.main.modes if m in levels] + [m for m in levels if m not in cfg.main.modes]
     items = cfg.items(phase)
-    likert = [i for i in items if i.kind == "likert"]
-    texts = [i for i in items if i.kind == "text"]
-    screening = cfg.survey.screening_items(phase)
     specs, demo = item_specs(means, phase, items, levels, source)
-    rng = np.random.default_rng(np.random.SeedSequence([cfg.seed if seed is None else seed, _PHASE_SALT[phase]]))
-    threshold = cfg.qc.manipulation_threshold
+    return _Design(phase, design, factor, int(design["session"].max()), list(pd.unique(design["participant_id"])),
+                   levels, [i for i in items if i.kind == "likert"], [i for i in items if i.kind == "text"],
+                   cfg.survey.screening_items(phase), specs, demo)
 
-    # Honest ratings: one latent draw per participant and level, then each session takes
-    # the value at its level.
-    n = len(participants)
-    n_extra = bad_per_kind * len(KINDS)
-    total = n + n_extra
+
+def _honest_ratings(rng: np.random.Generator, d: _Design, total: int) -> dict[str, np.ndarray]:
+    """Per Likert item a ``(total, levels)`` table: one latent draw per participant and level
+    (the first ``len(participants)`` rows standardised), each session takes its level's value."""
+    n = len(d.participants)
     general = rng.standard_normal(total)
     ratings: dict[str, np.ndarray] = {}
-    for item in likert:
-        spec = specs[item.id]
+    for item in d.likert:
+        spec = d.specs[item.id]
         u = np.sqrt(0.5) * general + np.sqrt(0.5) * rng.standard_normal(total)
-        e = rng.standard_normal((total, len(levels)))
+        e = rng.standard_normal((total, len(d.levels)))
         z = np.sqrt(spec.rho) * u[:, None] + np.sqrt(1 - spec.rho) * e
         z[:n] = (z[:n] - z[:n].mean(axis=0)) / z[:n].std(axis=0, ddof=1)
         values = np.empty_like(z)
-        for j, lv in enumerate(levels):
+        for j, lv in enumerate(d.levels):
             mu, sigma = latent_parameters(*spec.levels[lv])
             values[:, j] = np.clip(np.floor(mu + sigma * z[:, j] + 0.5), 1, 7)
         ratings[item.id] = values
-    level_index = {lv: j for j, lv in enumerate(levels)}
-    sessions_of = {pid: part.set_index("session") for pid, part in design.groupby("participant_id")}
+    return ratings
 
-    def answers(row: int, pid: str) -> dict[str, str]:
-        out: dict[str, str] = {}
-        part = sessions_of[pid]
-        for k in range(1, sessions + 1):
-            level = part.loc[k, factor]
-            mode, skill = str(part.loc[k, "mode"]), str(part.loc[k, "skill"])
-            for item in likert:
-                out[f"s{k}_{item.id}"] = f"{ratings[item.id][row, level_index[level]]:.0f}"
-            for item in texts:
-                base = item.id[: -len("_reason")] if item.id.endswith("_reason") else item.id
-                rated = out.get(f"s{k}_{base}")
-                score = float(rated) if rated is not None else 4.0
-                out[f"s{k}_{item.id}"] = _reason(rng, score, mode, skill)
-        age = int(np.clip(np.rint(rng.normal(demo.get("mean_age", 32.0), demo.get("sd_age", 8.0))), 18, 75))
-        out["age"] = str(age)
-        out["gender"] = "female" if rng.random() < float(demo.get("female", 0.4)) else "male"
-        for item in screening:
-            out[f"screen_{item.id}"] = item.eligible
-        out["participant_id"] = str(pid)  # the form's hidden field is submitted too
-        return out
 
-    # Who answers what: honest rows 0..n-1 (one per participant), then the planted rows.
-    applicable = {
-        "straight_lining": len(likert) >= 2,
-        "short_reason": bool(texts) and any(min_chars(t, cfg.qc, cfg.survey) > 0 for t in texts),
-        "duplicate_worker": n >= 2,
+def _answers(rng: np.random.Generator, d: _Design, ratings: dict[str, np.ndarray], row: int, pid) -> dict[str, str]:
+    """The form fields of one honest submission (table row ``row``, participant ``pid``)."""
+    out: dict[str, str] = {}
+    level_index = {lv: j for j, lv in enumerate(d.levels)}
+    for k in range(1, d.sessions + 1):
+        session = d.session(pid, k)
+        mode, skill = str(session["mode"]), str(session["skill"])
+        for item in d.likert:
+            out[f"s{k}_{item.id}"] = f"{ratings[item.id][row, level_index[session[d.factor]]]:.0f}"
+        for item in d.texts:
+            base = item.id[: -len("_reason")] if item.id.endswith("_reason") else item.id
+            rated = out.get(f"s{k}_{base}")
+            out[f"s{k}_{item.id}"] = _reason(rng, float(rated) if rated is not None else 4.0, mode, skill)
+    age = int(np.clip(np.rint(rng.normal(d.demo.get("mean_age", 32.0), d.demo.get("sd_age", 8.0))), 18, 75))
+    out["age"] = str(age)
+    out["gender"] = "female" if rng.random() < float(d.demo.get("female", 0.4)) else "male"
+    for item in d.screening:
+        out[f"screen_{item.id}"] = item.eligible
+    out["participant_id"] = str(pid)  # the form's hidden field is submitted too
+    return out
+
+
+def _applicable(cfg: StudyConfig, d: _Design) -> dict[str, bool]:
+    """Which kinds of bad response this phase can have at all."""
+    return {
+        "straight_lining": len(d.likert) >= 2,
+        "short_reason": bool(d.texts) and any(min_chars(t, cfg.qc, cfg.survey) > 0 for t in d.texts),
+        "duplicate_worker": len(d.participants) >= 2,
         "rejected": True,
-        "manipulation_check": any(i.check for i in likert),
-        "screening": bool(screening),
+        "manipulation_check": any(i.check for i in d.likert),
+        "screening": bool(d.screening),
     }
+
+
+def _chosen_kinds(cfg: StudyConfig, kinds: list[str] | None) -> list[str]:
+    """``kinds``, or the kinds the study's QC checks."""
     enabled = {
         "straight_lining": cfg.qc.straight_lining, "short_reason": True,
         "duplicate_worker": cfg.qc.duplicate_workers, "rejected": cfg.qc.rejected_assignments,
@@ -356,112 +422,132 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
     unknown = [k for k in chosen if k not in KINDS]
     if unknown:
         raise InputError(f"unknown kinds of bad response {unknown}; expected some of {list(KINDS)}")
-    plan = [(kind, j) for kind in chosen if applicable[kind] for j in range(bad_per_kind)]
-    hosts = rng.choice(n, size=len(plan), replace=len(plan) > n)
-    worker_ids = _ids(rng, n + len(plan), 14, SIM_PREFIX)
-    hit_ids = _ids(rng, n, 30, SIM_PREFIX)
-    assignment_ids = _ids(rng, n + len(plan), 30, SIM_PREFIX)
+    return chosen
+
+
+def _identities(rng: np.random.Generator, n: int, planted: int) -> _Identities:
+    hosts = rng.choice(n, size=planted, replace=planted > n)
+    workers = _ids(rng, n + planted, 14, SIM_PREFIX)
+    hits = _ids(rng, n, 30, SIM_PREFIX)
+    assignments = _ids(rng, n + planted, 30, SIM_PREFIX)
     hit_type = _ids(rng, 1, 30, SIM_PREFIX)[0]
-    start = pd.Timestamp("2024-03-04 16:00", tz="UTC")
-    duration = np.clip(rng.normal(900, 240, n + len(plan)), 240, 3000).round()
+    duration = np.clip(rng.normal(900, 240, n + planted), 240, 3000).round()
     offsets = np.sort(rng.uniform(0, 6 * 3600, n))
+    return _Identities(hosts, workers, hits, assignments, hit_type, duration, offsets)
 
-    records = []
-    for row, pid in enumerate(participants):
-        accept = start + pd.Timedelta(seconds=float(offsets[row]))
-        records.append({"row": row, "pid": pid, "worker": worker_ids[row], "aid": assignment_ids[row],
-                        "accept": accept, "work": duration[row], "kind": None,
-                        "answers": answers(row, pid)})
-    planted = []
-    for p, ((kind, _), host) in enumerate(zip(plan, hosts)):
-        row = n + p
-        pid = participants[int(host)]
-        worker = worker_ids[row]
-        accept = start + pd.Timedelta(seconds=float(rng.uniform(6 * 3600, 9 * 3600)))
-        a = answers(row, pid)
-        detail = ""
-        if kind == "straight_lining":
-            value = int(rng.integers(min(int(np.floor(threshold)) + 1, 7), 8))
-            for key in a:
-                if any(key == f"s{k}_{i.id}" for k in range(1, sessions + 1) for i in likert):
-                    a[key] = str(value)
-            detail = f"every Likert answer {value}"
-        elif kind == "short_reason":
-            k = int(rng.integers(1, sessions + 1))
-            item = texts[int(rng.integers(len(texts)))]
-            limit = min_chars(item, cfg.qc, cfg.survey)
-            short = [s for s in _SHORT if len(s) < limit]
-            a[f"s{k}_{item.id}"] = short[int(rng.integers(len(short)))]
-            detail = f"s{k}_{item.id} = {a[f's{k}_{item.id}']!r}"
-        elif kind == "duplicate_worker":
-            others = [i for i in range(n) if participants[i] != pid]
-            first = others[int(rng.integers(len(others)))]
-            worker = worker_ids[first]
-            accept = records[first]["accept"] + pd.Timedelta(hours=float(rng.uniform(2, 6)))
-            detail = f"second HIT of worker {worker}"
-        elif kind == "manipulation_check":
-            part = sessions_of[pid]
-            changed = []
-            for k in range(1, sessions + 1):
-                for item in likert:
-                    if item.check and CUE_LETTER[item.check] in str(part.loc[k, "mode"]):
-                        a[f"s{k}_{item.id}"] = str(int(rng.integers(1, 3)))
-                        changed.append(f"s{k}_{item.id}")
-            detail = "low " + ", ".join(changed)
-        elif kind == "rejected":
-            detail = "rejected by the requester"
-        elif kind == "screening":
-            item = screening[int(rng.integers(len(screening)))]
-            a[f"screen_{item.id}"] = "yes" if item.eligible == "no" else "no"
-            detail = f"screen_{item.id} = {a[f'screen_{item.id}']}"
-        records.append({"row": row, "pid": pid, "worker": worker, "aid": assignment_ids[row],
-                        "accept": accept, "work": duration[row], "kind": kind, "answers": a})
-        planted.append({"AssignmentId": assignment_ids[row], "WorkerId": worker, "participant_id": pid,
-                        "kind": kind, "detail": detail})
 
-    # Input.* from the batch file (or rebuilt), Answer.* sorted like the download.
-    inputs = batch if batch is not None else _batch_inputs(cfg, design, phase, secret)
+def _planted_record(rng: np.random.Generator, cfg: StudyConfig, d: _Design, answers, records: list[dict],
+                    ids: _Identities, kind: str, row: int, pid) -> dict:
+    """One planted bad submission of participant ``pid``: an honest one that breaks the rule ``kind``."""
+    record = {"row": row, "pid": pid, "worker": ids.workers[row], "aid": ids.assignments[row],
+              "accept": _START + pd.Timedelta(seconds=float(rng.uniform(6 * 3600, 9 * 3600))),
+              "work": ids.duration[row], "kind": kind, "answers": answers(row, pid)}
+    record["detail"] = _PLANT[kind](rng, cfg, d, record, records, ids)
+    return record
+
+
+def _plant_straight_lining(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+    a = record["answers"]
+    value = int(rng.integers(min(int(np.floor(cfg.qc.manipulation_threshold)) + 1, 7), 8))
+    likert_keys = {f"s{k}_{i.id}" for k in range(1, d.sessions + 1) for i in d.likert}
+    for key in a:
+        if key in likert_keys:
+            a[key] = str(value)
+    return f"every Likert answer {value}"
+
+
+def _plant_short_reason(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+    a = record["answers"]
+    k = int(rng.integers(1, d.sessions + 1))
+    item = d.texts[int(rng.integers(len(d.texts)))]
+    short = [s for s in _SHORT if len(s) < min_chars(item, cfg.qc, cfg.survey)]
+    a[f"s{k}_{item.id}"] = short[int(rng.integers(len(short)))]
+    return f"s{k}_{item.id} = {a[f's{k}_{item.id}']!r}"
+
+
+def _plant_duplicate_worker(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+    others = [i for i in range(len(d.participants)) if d.participants[i] != record["pid"]]
+    first = others[int(rng.integers(len(others)))]
+    record["worker"] = ids.workers[first]
+    record["accept"] = records[first]["accept"] + pd.Timedelta(hours=float(rng.uniform(2, 6)))
+    return f"second HIT of worker {record['worker']}"
+
+
+def _plant_manipulation_check(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+    changed = []
+    for k in range(1, d.sessions + 1):
+        for item in d.likert:
+            if item.check and CUE_LETTER[item.check] in str(d.session(record["pid"], k)["mode"]):
+                record["answers"][f"s{k}_{item.id}"] = str(int(rng.integers(1, 3)))
+                changed.append(f"s{k}_{item.id}")
+    return "low " + ", ".join(changed)
+
+
+def _plant_rejected(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+    return "rejected by the requester"
+
+
+def _plant_screening(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+    a = record["answers"]
+    item = d.screening[int(rng.integers(len(d.screening)))]
+    a[f"screen_{item.id}"] = "yes" if item.eligible == "no" else "no"
+    return f"screen_{item.id} = {a[f'screen_{item.id}']}"
+
+
+#: how each kind of bad response is planted into an honest one (returns the planted table's detail)
+_PLANT = {
+    "straight_lining": _plant_straight_lining, "short_reason": _plant_short_reason,
+    "duplicate_worker": _plant_duplicate_worker, "manipulation_check": _plant_manipulation_check,
+    "rejected": _plant_rejected, "screening": _plant_screening,
+}
+
+
+def _results_table(rng: np.random.Generator, cfg: StudyConfig, d: _Design, records: list[dict],
+                   ids: _Identities, inputs: pd.DataFrame) -> pd.DataFrame:
+    """Input.* from the batch file (or rebuilt), Answer.* sorted like the download, one row per record."""
     inputs = inputs.astype("str").set_index("participant_id", drop=False)
-    lacking = [p for p in participants if p not in inputs.index]
+    lacking = [p for p in d.participants if p not in inputs.index]
     if lacking:
         raise InputError(f"participants {lacking[:5]} of the assignments are not in the batch file",
                          field="participant_id")
-    input_cols = [f"Input.{c}" for c in inputs.columns]
     answer_keys = sorted(records[0]["answers"])
-    per_hit = pd.Series([r["pid"] for r in records]).value_counts()
-    hit_of = dict(zip(participants, hit_ids))
-    created = start - pd.Timedelta(minutes=30)
-    reward = f"${cfg.survey.reward_usd:.2f}"
+    hit = {"per_hit": pd.Series([r["pid"] for r in records]).value_counts(),
+           "hit_of": dict(zip(d.participants, ids.hits)), "created": _START - pd.Timedelta(minutes=30)}
     rows = []
-    for r in sorted(records, key=lambda r: (participants.index(r["pid"]), r["accept"])):
-        submit = r["accept"] + pd.Timedelta(seconds=float(r["work"]))
-        rejected = r["kind"] == "rejected"
-        approved_rate = int(rng.integers(50, 5000))
-        rate = f"100% ({approved_rate}/{approved_rate})"
-        row = {
-            "HITId": hit_of[r["pid"]], "HITTypeId": hit_type, "Title": cfg.survey.title,
-            "Description": cfg.survey.background, "Keywords": "robot, video, survey, learning",
-            "Reward": reward, "CreationTime": format_mturk_time(created),
-            "MaxAssignments": str(int(per_hit[r["pid"]])),
-            "RequesterAnnotation": SIM_ANNOTATION, "AssignmentDurationInSeconds": "3600",
-            "AutoApprovalDelayInSeconds": "259200",
-            "Expiration": format_mturk_time(created + pd.Timedelta(days=7)),
-            "NumberOfSimilarHITs": "", "LifetimeInSeconds": "", "AssignmentId": r["aid"],
-            "WorkerId": r["worker"], "AssignmentStatus": "Rejected" if rejected else "Submitted",
-            "AcceptTime": format_mturk_time(r["accept"]), "SubmitTime": format_mturk_time(submit),
-            "AutoApprovalTime": format_mturk_time(submit + pd.Timedelta(days=3)),
-            "ApprovalTime": "",
-            "RejectionTime": format_mturk_time(submit + pd.Timedelta(hours=20)) if rejected else "",
-            "RequesterFeedback": "Answers did not follow the instructions." if rejected else "",
-            "WorkTimeInSeconds": f"{r['work']:.0f}", "LifetimeApprovalRate": rate,
-            "Last30DaysApprovalRate": rate, "Last7DaysApprovalRate": rate,
-        }
+    for r in sorted(records, key=lambda r: (d.participants.index(r["pid"]), r["accept"])):
+        row = _standard_columns(rng, cfg, r, ids, hit)
         batch_row = inputs.loc[r["pid"]]
         row.update({f"Input.{c}": batch_row[c] for c in inputs.columns})
         row.update({f"Answer.{k}": r["answers"][k] for k in answer_keys})
         row.update({"Approve": "", "Reject": ""})
         rows.append(row)
-    columns = STANDARD_COLUMNS + input_cols + [f"Answer.{k}" for k in answer_keys] + TRAILING_COLUMNS
-    results = pd.DataFrame(rows, columns=columns).astype("str")
-    planted_df = pd.DataFrame(planted, columns=["AssignmentId", "WorkerId", "participant_id", "kind", "detail"])
-    return results, planted_df
+    columns = (STANDARD_COLUMNS + [f"Input.{c}" for c in inputs.columns] + [f"Answer.{k}" for k in answer_keys]
+               + TRAILING_COLUMNS)
+    return pd.DataFrame(rows, columns=columns).astype("str")
+
+
+def _standard_columns(rng: np.random.Generator, cfg: StudyConfig, r: dict, ids: _Identities, hit: dict) -> dict:
+    """The download's standard columns of one submission (``HITId`` ... ``Last7DaysApprovalRate``)."""
+    created = hit["created"]
+    submit = r["accept"] + pd.Timedelta(seconds=float(r["work"]))
+    rejected = r["kind"] == "rejected"
+    approved_rate = int(rng.integers(50, 5000))
+    rate = f"100% ({approved_rate}/{approved_rate})"
+    return {
+        "HITId": hit["hit_of"][r["pid"]], "HITTypeId": ids.hit_type, "Title": cfg.survey.title,
+        "Description": cfg.survey.background, "Keywords": "robot, video, survey, learning",
+        "Reward": f"${cfg.survey.reward_usd:.2f}", "CreationTime": format_mturk_time(created),
+        "MaxAssignments": str(int(hit["per_hit"][r["pid"]])),
+        "RequesterAnnotation": SIM_ANNOTATION, "AssignmentDurationInSeconds": "3600",
+        "AutoApprovalDelayInSeconds": "259200",
+        "Expiration": format_mturk_time(created + pd.Timedelta(days=7)),
+        "NumberOfSimilarHITs": "", "LifetimeInSeconds": "", "AssignmentId": r["aid"],
+        "WorkerId": r["worker"], "AssignmentStatus": "Rejected" if rejected else "Submitted",
+        "AcceptTime": format_mturk_time(r["accept"]), "SubmitTime": format_mturk_time(submit),
+        "AutoApprovalTime": format_mturk_time(submit + pd.Timedelta(days=3)),
+        "ApprovalTime": "",
+        "RejectionTime": format_mturk_time(submit + pd.Timedelta(hours=20)) if rejected else "",
+        "RequesterFeedback": "Answers did not follow the instructions." if rejected else "",
+        "WorkTimeInSeconds": f"{r['work']:.0f}", "LifetimeApprovalRate": rate,
+        "Last30DaysApprovalRate": rate, "Last7DaysApprovalRate": rate,
+    }
