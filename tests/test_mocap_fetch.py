@@ -183,3 +183,46 @@ def test_fetch_dropped_connection_is_one_clear_error_and_leaves_nothing(repo, tm
     finally:
         server.shutdown()
         server.server_close()
+
+
+def _closed_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def test_fetch_offline_says_once_what_is_present_missing_and_what_next(repo, cmu_dir, tmp_path):
+    cat_path = _test_catalog(repo, tmp_path, clips=("124_01", "124_09", "126_10"))
+    dest = tmp_path / "dest"
+    dest.mkdir()
+    for name in ("124_01.amc", "124.asf"):  # 124_01 is complete; 124_09 shares the ASF, lacks its AMC
+        shutil.copy(cmu_dir / name, dest / name)
+    with pytest.raises(InputError) as info:
+        fetch(load_catalog(cat_path), dest, f"http://127.0.0.1:{_closed_port()}/")
+    text = str(info.value)
+    assert text.count("cannot reach http://127.0.0.1:") == 1 and "urlopen error" not in text, text
+    lines = text.splitlines()
+    assert lines[-3] == f"present in {dest}: 124_01"
+    assert lines[-2] == ("missing: 124_09 (frisbee): 124_09.amc + 124.asf; "
+                         "126_10 (swimming): 126_10.bvh or 126_10.amc + 126.asf")
+    assert lines[-1].startswith("next: run it again with a network") and "--base-url file://" in lines[-1]
+    assert sorted(p.name for p in dest.iterdir()) == ["124.asf", "124_01.amc"]
+
+
+def test_fetch_cli_with_the_bundled_catalog_keeps_its_lock_beside_the_clips(tmp_path, mirror, monkeypatch):
+    _, url = mirror
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(app, ["fetch", "--base-url", url, "--clip", "124_09"])
+    assert res.exit_code == 0, res.output
+    lock = tmp_path / "mocap" / "catalog.lock.yaml"  # default destination mocap/, not the installed package
+    assert f"recorded  124_09.amc checksum in {Path('mocap') / 'catalog.lock.yaml'}" in res.output
+    recorded = yaml.safe_load(lock.read_text())["files"]["124_09.amc"]["sha256"]
+    assert recorded == sha256_of(tmp_path / "mocap" / "124_09.amc")
+    assert "present in mocap: 124_09" in res.output
+    from rlfd_study.data import MOCAP_DIR
+
+    assert not (MOCAP_DIR / "catalog.lock.yaml").exists()
+

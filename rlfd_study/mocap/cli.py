@@ -209,13 +209,15 @@ def fetch(
                                         "the catalog's folder; for the bundled catalog mocap/)"),
     clip: Optional[list[str]] = typer.Option(None, "--clip", help="only this trial (repeatable), e.g. 13_17"),
 ) -> None:
-    """Download the catalog's clips, verify each sha256, skip what is already there."""
+    """Download the catalog's clips, verify each sha256, skip what is already there; end with
+    the clips present, those missing and what to do next (also offline)."""
     from rich.console import Console
     from rich.progress import BarColumn, DownloadColumn, Progress, TextColumn, TransferSpeedColumn
 
     from rlfd_study.data import CATALOG
     from rlfd_study.mocap.catalog import LOCK_NAME, load_catalog
     from rlfd_study.mocap.fetch import fetch as do_fetch
+    from rlfd_study.mocap.fetch import status_lines
 
     target = dest or (_mocap_dir() if catalog is None or os.environ.get("RLFD_MOCAP_DIR") else catalog.parent)
     # the bundled catalog sits in the installed package: its lock goes beside the clips
@@ -239,4 +241,6 @@ def fetch(
     for name in report.unavailable:
         typer.echo(f"skipped   {name} (not available from this source; its clip uses an alternative)")
     typer.echo(f"{len(report.downloaded)} downloaded, {len(report.skipped)} already present, into {target}")
+    for line in status_lines(cat, clip or list(cat.clips), target):
+        typer.echo(line)
     typer.echo(cat.attribution)

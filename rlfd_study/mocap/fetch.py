@@ -10,8 +10,11 @@ Each download goes to a temporary name in ``dest`` and is renamed only after its
 is verified (and its length, where the server gave one): a mismatch or a dropped
 connection leaves nothing behind and records no checksum. Files already present and verified are
 skipped. A file with no known checksum gets one recorded in the catalog's lock file on
-first download; later downloads are checked against it. Problems are collected and
-raised at the end as one :class:`InputError` (exit 2 on the CLI).
+first download; later downloads are checked against it. A source that cannot be reached
+(no network, DNS, refused, timed out) is said once and not tried for the other files.
+Problems are collected and raised at the end as one :class:`InputError` (exit 2 on the
+CLI) that ends with :func:`status_lines`: which clips are present, which are missing
+(with their files) and what to do next.
 """
 from __future__ import annotations
 
@@ -38,6 +41,11 @@ class FetchReport:
     recorded: list[str] = field(default_factory=list)  # checksum newly written to the lock
     unavailable: list[str] = field(default_factory=list)  # not served; clip resolves otherwise
     problems: list[Problem] = field(default_factory=list)
+    unreachable: str | None = None  # why the source could not be reached (then nothing more is tried)
+
+
+class _Unreachable(Exception):
+    """The source itself cannot be reached (not: this file is missing there)."""
 
 
 def sha256_of(path: str | os.PathLike[str]) -> str:
@@ -67,7 +75,11 @@ def _open(url: str, timeout: float):  # noqa: ANN202 - a urllib response
     except urllib.error.URLError as exc:
         if isinstance(exc.reason, FileNotFoundError) or "No such file" in str(exc.reason):
             return None
+        if isinstance(exc.reason, OSError):  # DNS, refused, unreachable, timed out: the whole source
+            raise _Unreachable(str(getattr(exc.reason, "strerror", None) or exc.reason)) from exc
         raise
+    except (TimeoutError, ConnectionError) as exc:
+        raise _Unreachable(str(exc) or type(exc).__name__) from exc
 
 
 def fetch(
@@ -117,8 +129,13 @@ def fetch(
         if is_cmu and entry.server_path is None:
             missing.add(name)
             continue
+        if report.unreachable is not None:
+            continue
         try:
             ok = _download(entry, base, target, expected, catalog, report, timeout, progress)
+        except _Unreachable as exc:
+            report.unreachable = str(exc)
+            continue
         except (urllib.error.URLError, http.client.HTTPException, OSError, ValueError) as exc:
             report.problems.append(Problem(f"download failed: {exc}", str(target)))
             continue
@@ -127,14 +144,45 @@ def fetch(
     for name in sorted(missing):
         needed = [cid for cid in chosen if name in {n for c in catalog.clips[cid].candidates for n in (c.motion, c.skeleton)}
                   and not _resolvable(catalog, cid, dest)]
-        if needed:
+        if needed and report.unreachable is None:  # unreachable: the status lines list what is missing
             where = "not served by mocap.cs.cmu.edu (use a mirror: --base-url)" if is_cmu else f"not found under {base}"
             report.problems.append(Problem(f"{name} is {where}; needed by clip(s) {', '.join(needed)}", str(dest / name)))
         else:
             report.unavailable.append(name)
+    if report.unreachable is not None:
+        report.problems.append(Problem(f"cannot reach {base} ({report.unreachable}); "
+                                       "nothing was downloaded from it"))
     if report.problems:
-        raise InputError(problems=report.problems)
+        status = status_lines(catalog, chosen, dest, offline=report.unreachable is not None)
+        raise InputError(problems=report.problems + [Problem(line) for line in status])
     return report
+
+
+def clip_status(catalog: Catalog, clips: list[str], dest: Path) -> tuple[list[str], dict[str, str]]:
+    """``(present, missing)``: the clips that resolve in ``dest``, and for each other clip
+    the files it needs, e.g. ``"126_10.bvh or 126_10.amc + 126.asf"``."""
+    present = [cid for cid in clips if _resolvable(catalog, cid, dest)]
+    missing = {cid: " or ".join(" + ".join(n for n in (c.motion, c.skeleton) if n)
+                                for c in catalog.clips[cid].candidates)
+               for cid in clips if cid not in present}
+    return present, missing
+
+
+def status_lines(catalog: Catalog, clips: list[str], dest: Path, *, offline: bool = False) -> list[str]:
+    """What a fetch leaves: present clips, missing clips with their files, and what to do next."""
+    present, missing = clip_status(catalog, clips, dest)
+    lines = [f"present in {dest}: " + (", ".join(present) or f"none of the {len(clips)} clip(s)")]
+    if not missing:
+        return lines
+    lines.append("missing: " + "; ".join(f"{cid} ({catalog.clips[cid].skill}): {files}"
+                                         for cid, files in missing.items()))
+    first = "run it again with a network, or " if offline else ""
+    lines.append(f"next: {first}copy the files from a mirror or another machine: `rlfd-study mocap fetch "
+                 f"--base-url file:///path/to/folder/ --dest {dest}` checks each sha256 (a flat folder works); "
+                 "or set RLFD_MOCAP_DIR to a folder that holds them. `rlfd-study validate STUDY.yaml` says which "
+                 "clips a study needs; a skill may use a clip present as a labelled stand-in "
+                 "(configs/study-offline.yaml does)")
+    return lines
 
 
 def _resolvable(catalog: Catalog, cid: str, dest: Path) -> bool:
