@@ -45,6 +45,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -80,123 +81,148 @@ class BvhData:
     values: np.ndarray  # (T, n_channels)
 
 
-def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
-    """Parse BVH text; any problem is an :class:`InputError` with the file and line."""
-    lines = text.splitlines()
-    motion_line = next((i for i, ln in enumerate(lines) if ln.strip().upper() == "MOTION"), None)
-    if motion_line is None:
-        raise InputError("expected a MOTION section after the HIERARCHY", file=path, line=len(lines) or 1)
-    toks = [(m.group(0), i + 1) for i in range(motion_line) for m in _TOKEN.finditer(lines[i])]
-    pos = 0
+class _Hierarchy:
+    """The HIERARCHY section as a token stream (``(token, line)``), read into the node
+    lists of :class:`BvhData` by recursive descent."""
 
-    def take(expect: str | None = None) -> tuple[str, int]:
-        nonlocal pos
-        if pos >= len(toks):
+    def __init__(self, toks: list[tuple[str, int]], path: str, motion_line: int) -> None:
+        self.toks, self.path, self.motion_line = toks, path, motion_line
+        self.pos = 0
+        self.names: list[str] = []
+        self.parents: list[int] = []
+        self.offsets: list[list[float]] = []
+        self.channels: list[list[str]] = []
+        self.end_sites: set[int] = set()
+
+    def error(self, message: str, line: int) -> InputError:
+        return InputError(message, file=self.path, line=line)
+
+    def take(self, expect: str | None = None) -> tuple[str, int]:
+        if self.pos >= len(self.toks):
             want = f"{expect!r}" if expect else "more of the hierarchy"
-            raise InputError(f"hierarchy ends early: expected {want} before MOTION", file=path, line=motion_line + 1)
-        tok, ln = toks[pos]
-        pos += 1
+            raise self.error(f"hierarchy ends early: expected {want} before MOTION", self.motion_line + 1)
+        tok, ln = self.toks[self.pos]
+        self.pos += 1
         if expect is not None and tok != expect:
-            raise InputError(f"expected {expect!r}, got {tok!r}", file=path, line=ln)
+            raise self.error(f"expected {expect!r}, got {tok!r}", ln)
         return tok, ln
 
-    names: list[str] = []
-    parents: list[int] = []
-    offsets: list[list[float]] = []
-    channels: list[list[str]] = []
-    end_sites: set[int] = set()
+    def take_name(self) -> tuple[str, int]:
+        """A joint name: the rest of its line (names may contain spaces)."""
+        name, ln = self.take()
+        toks = self.toks
+        while self.pos < len(toks) and toks[self.pos][1] == ln and toks[self.pos][0] not in "{}":
+            name += " " + toks[self.pos][0]
+            self.pos += 1
+        return name, ln
 
-    def read_offset() -> list[float]:
-        take("OFFSET")
-        return [parse_number(take()[0], path, toks[pos - 1][1], "an OFFSET coordinate") for _ in range(3)]
+    def read(self) -> None:
+        """``HIERARCHY ROOT <name> { ... }`` and nothing after it."""
+        self.take("HIERARCHY")
+        self.take("ROOT")
+        root, ln = self.take_name()
+        self.read_node(root, -1, ln)
+        if self.pos < len(self.toks):
+            tok, ln = self.toks[self.pos]
+            raise self.error(f"expected MOTION after the root joint's closing '}}', got {tok!r} "
+                             "(one ROOT per file)", ln)
 
-    def read_node(name: str, parent: int, line: int) -> None:
-        if name in names:
-            raise InputError(f"joint name {name!r} used twice (expected unique joint names)", file=path, line=line)
-        index = len(names)
-        names.append(name)
-        parents.append(parent)
-        take("{")
-        offsets.append(read_offset())
-        tok, ln = take("CHANNELS")
-        count_tok, ln = take()
+    def read_offset(self) -> list[float]:
+        self.take("OFFSET")
+        out = []
+        for _ in range(3):
+            tok, ln = self.take()
+            out.append(parse_number(tok, self.path, ln, "an OFFSET coordinate"))
+        return out
+
+    def read_channels(self, name: str) -> list[str]:
+        """``CHANNELS <count> <name>...``: 0 to 6 distinct channel names."""
+        self.take("CHANNELS")
+        count_tok, ln = self.take()
         try:
             count = int(count_tok)
         except ValueError:
-            raise InputError(f"expected a channel count after CHANNELS, got {count_tok!r}", file=path, line=ln) from None
+            raise self.error(f"expected a channel count after CHANNELS, got {count_tok!r}", ln) from None
         if not 0 <= count <= 6:
-            raise InputError(f"expected 0 to 6 channels, got {count}", file=path, line=ln)
-        chans = []
+            raise self.error(f"expected 0 to 6 channels, got {count}", ln)
+        chans: list[str] = []
         for _ in range(count):
-            ch, ln = take()
+            ch, ln = self.take()
             if ch not in _CHANNELS:
-                raise InputError(f"expected a channel such as Zrotation or Xposition, got {ch!r}", file=path, line=ln)
+                raise self.error(f"expected a channel such as Zrotation or Xposition, got {ch!r}", ln)
             if ch in chans:
-                raise InputError(f"channel {ch} listed twice for joint {name!r}", file=path, line=ln)
+                raise self.error(f"channel {ch} listed twice for joint {name!r}", ln)
             chans.append(ch)
-        channels.append(chans)
+        return chans
+
+    def read_node(self, name: str, parent: int, line: int) -> None:
+        """A joint's block: ``{ OFFSET CHANNELS (JOINT | End Site)* }``."""
+        if name in self.names:
+            raise self.error(f"joint name {name!r} used twice (expected unique joint names)", line)
+        index = len(self.names)
+        self.names.append(name)
+        self.parents.append(parent)
+        self.take("{")
+        self.offsets.append(self.read_offset())
+        self.channels.append(self.read_channels(name))
         while True:
-            tok, ln = take()
+            tok, ln = self.take()
             if tok == "}":
                 return
             if tok == "JOINT":
-                child, cln = take_name()
-                read_node(child, index, cln)
+                child, cln = self.take_name()
+                self.read_node(child, index, cln)
             elif tok == "End":
-                take("Site")
-                site = f"{name}_end"
-                if site in names:
-                    raise InputError(f"joint {name!r} has two End Sites (expected at most one)", file=path, line=ln)
-                end_sites.add(len(names))
-                names.append(site)
-                parents.append(index)
-                channels.append([])
-                take("{")
-                offsets.append(read_offset())
-                take("}")
+                self.read_end_site(name, index, ln)
             else:
-                raise InputError(f"expected JOINT, End Site or '}}', got {tok!r}", file=path, line=ln)
+                raise self.error(f"expected JOINT, End Site or '}}', got {tok!r}", ln)
 
-    def take_name() -> tuple[str, int]:
-        """A joint name: the rest of its line (names may contain spaces)."""
-        nonlocal pos
-        name, ln = take()
-        while pos < len(toks) and toks[pos][1] == ln and toks[pos][0] not in "{}":
-            name += " " + toks[pos][0]
-            pos += 1
-        return name, ln
+    def read_end_site(self, name: str, index: int, line: int) -> None:
+        """``End Site { OFFSET }``: the node ``<joint>_end``, at most one per joint."""
+        self.take("Site")
+        site = f"{name}_end"
+        if site in self.names:
+            raise self.error(f"joint {name!r} has two End Sites (expected at most one)", line)
+        self.end_sites.add(len(self.names))
+        self.names.append(site)
+        self.parents.append(index)
+        self.channels.append([])
+        self.take("{")
+        self.offsets.append(self.read_offset())
+        self.take("}")
 
-    take("HIERARCHY")
-    take("ROOT")
-    root, ln = take_name()
-    read_node(root, -1, ln)
-    if pos < len(toks):
-        tok, ln = toks[pos]
-        raise InputError(f"expected MOTION after the root joint's closing '}}', got {tok!r} (one ROOT per file)", file=path, line=ln)
 
-    def header(offset: int, label: str) -> tuple[str, int]:
-        i = motion_line + offset
-        if i >= len(lines):
-            raise InputError(f"expected a '{label}' line", file=path, line=i + 1)
-        head, sep, rest = lines[i].partition(":")
-        if not sep or head.strip().lower() != label.lower():
-            raise InputError(f"expected '{label}: ...', got {lines[i].strip()!r}", file=path, line=i + 1)
-        return rest.strip(), i + 1
+def _header_line(lines: list[str], i: int, label: str, path: str) -> tuple[str, int]:
+    """The value of line ``i`` (0-based), which must read ``<label>: <value>``, and its 1-based line."""
+    if i >= len(lines):
+        raise InputError(f"expected a '{label}' line", file=path, line=i + 1)
+    head, sep, rest = lines[i].partition(":")
+    if not sep or head.strip().lower() != label.lower():
+        raise InputError(f"expected '{label}: ...', got {lines[i].strip()!r}", file=path, line=i + 1)
+    return rest.strip(), i + 1
 
-    frames_text, ln = header(1, "Frames")
+
+def _motion_header(lines: list[str], motion_line: int, path: str) -> tuple[int, float]:
+    """``Frames: <n>`` and ``Frame Time: <seconds>`` on the two lines after MOTION."""
+    frames_text, ln = _header_line(lines, motion_line + 1, "Frames", path)
     try:
         n_frames = int(frames_text)
     except ValueError:
-        raise InputError(f"expected a whole number of frames, got {frames_text!r}", file=path, line=ln) from None
+        raise InputError(f"expected a whole number of frames, got {frames_text!r}", file=path,
+                         line=ln) from None
     if n_frames < 1:
         raise InputError(f"expected at least one frame, got Frames: {n_frames}", file=path, line=ln)
-    time_text, ln = header(2, "Frame Time")
+    time_text, ln = _header_line(lines, motion_line + 2, "Frame Time", path)
     frame_time = parse_number(time_text, path, ln, "the frame time")
     if frame_time <= 0 or not np.isfinite(1.0 / frame_time):  # 1e-320 s would be an infinite rate
         raise InputError(f"expected a positive frame time in seconds, got {time_text}", file=path, line=ln)
+    return n_frames, frame_time
 
-    n_ch = sum(len(c) for c in channels)
-    first = motion_line + 3
+
+def _frame_rows(lines: list[str], first: int, n_frames: int, n_ch: int,
+                path: str) -> tuple[list[list[str]], list[int]]:
+    """The data lines from ``first`` (0-based) on, split: exactly ``n_frames`` of ``n_ch``
+    values each (blank lines skipped), with their 1-based line numbers."""
     rows: list[list[str]] = []
     row_lines: list[int] = []
     for i in range(first, len(lines)):
@@ -217,18 +243,42 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
             f"file ends after {len(rows)} frames; 'Frames: {n_frames}' declares {n_frames} (truncated?)",
             file=path, line=len(lines),
         )
-    values = np.empty((n_frames, n_ch))
+    return rows, row_lines
+
+
+def _frame_values(rows: list[list[str]], row_lines: list[int], path: str) -> np.ndarray:
+    """The rows as a finite (T, channels) array; the first bad value named with its line."""
+    values = np.empty((len(rows), len(rows[0])))
     for r, parts in enumerate(rows):
         try:
             values[r] = np.asarray(parts, dtype=float)
         except ValueError:
             bad = next(p for p in parts if not _isparse_number(p))
-            raise InputError(f"expected numbers in frame {r + 1}, got {bad!r}", file=path, line=row_lines[r]) from None
+            raise InputError(f"expected numbers in frame {r + 1}, got {bad!r}", file=path,
+                             line=row_lines[r]) from None
     bad_rows = np.flatnonzero(~np.isfinite(values).all(axis=1))
     if bad_rows.size:
         r = int(bad_rows[0])
-        raise InputError(f"expected finite numbers in frame {r + 1} (NaN or infinity found)", file=path, line=row_lines[r])
-    return BvhData(names, parents, np.asarray(offsets, dtype=float).reshape(-1, 3), channels, end_sites, frame_time, values)
+        raise InputError(f"expected finite numbers in frame {r + 1} (NaN or infinity found)", file=path,
+                         line=row_lines[r])
+    return values
+
+
+def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
+    """Parse BVH text; any problem is an :class:`InputError` with the file and line."""
+    lines = text.splitlines()
+    motion_line = next((i for i, ln in enumerate(lines) if ln.strip().upper() == "MOTION"), None)
+    if motion_line is None:
+        raise InputError("expected a MOTION section after the HIERARCHY", file=path, line=len(lines) or 1)
+    tree = _Hierarchy([(m.group(0), i + 1) for i in range(motion_line) for m in _TOKEN.finditer(lines[i])],
+                      path, motion_line)
+    tree.read()
+    n_frames, frame_time = _motion_header(lines, motion_line, path)
+    n_ch = sum(len(c) for c in tree.channels)
+    rows, row_lines = _frame_rows(lines, motion_line + 3, n_frames, n_ch, path)
+    values = _frame_values(rows, row_lines, path)
+    offsets = np.asarray(tree.offsets, dtype=float).reshape(-1, 3)
+    return BvhData(tree.names, tree.parents, offsets, tree.channels, tree.end_sites, frame_time, values)
 
 
 def _isparse_number(text: str) -> bool:
@@ -499,6 +549,80 @@ def decide_first_frame(rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool
                    f"pose at a joint and {jump:.1f} deg from frame 2; later frame-to-frame changes up to {later:.1f} deg)")
 
 
+class _FileArrays(NamedTuple):
+    """A clip's local rotations (T, J, 4), root path (T, 3) and position-channel
+    translations (None, (J, 3) when constant, else (T, J, 3)) in file units and axes."""
+
+    rot: np.ndarray
+    root: np.ndarray
+    trans: np.ndarray | None
+
+
+class _WorldArrays(NamedTuple):
+    """A clip's node offsets, root path, local rotations and per-frame translations (or
+    None) in meters, z up."""
+
+    offsets: np.ndarray
+    root: np.ndarray
+    rot: np.ndarray
+    trans: np.ndarray | None
+
+
+def _first_frame_choice(drop_tpose: bool | None, rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool,
+                        data: BvhData) -> tuple[bool, str]:
+    """``drop_tpose`` when given, else :func:`decide_first_frame`; with the reason."""
+    if drop_tpose is None:
+        return decide_first_frame(rot, nm, rest_standing, data.channels)
+    return drop_tpose, "dropped (asked for)" if drop_tpose else "kept (asked for)"
+
+
+def _in_world(data: BvhData, local: _FileArrays, axes: np.ndarray, scale: float, drop: bool,
+              path: str) -> _WorldArrays:
+    """The file's transforms (without frame 1 when ``drop``) in meters, z up, facing +x."""
+    rot, root, trans = local
+    if drop:
+        if data.values.shape[0] < 2:
+            raise InputError("cannot drop the first frame of a one-frame file", file=path, line=1)
+        rot, root = rot[1:], root[1:]
+        if trans is not None and trans.ndim == 3:
+            trans = trans[1:]
+    offsets = data.offsets if trans is None or trans.ndim == 3 else trans
+    off_w, root_w, rot_w = to_world_frame(offsets, root, rot, scale, axes=axes)
+    trans_w = None if trans is None or trans.ndim == 2 else trans @ axes.T * scale
+    return _WorldArrays(off_w, root_w, rot_w, trans_w)
+
+
+def _rest_at_first_frame(data: BvhData, nm: namelib.NameMap, w: _WorldArrays) -> tuple[_WorldArrays, str]:
+    """Frames re-expressed so frame 1 is the rest pose (:func:`rebase_rest`), turned to
+    face +x from the hips when they are known; with the reason for ``notes``."""
+    reason = ("the all-zero pose is no standing figure (OFFSETs along each bone's own axis?): "
+              "frames re-expressed so frame 1 is the rest pose")
+    sk0 = Skeleton(tuple(data.names), np.asarray(data.parents), w.offsets, {})
+
+    def first_frame(root: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        tr = None if w.trans is None else w.trans[:1]
+        return Motion(sk0, 1.0, root[:1], rot[:1], translations=tr).forward_kinematics()
+
+    root_w, rot_w = w.root, w.rot
+    left = _left_vector(first_frame(root_w, rot_w)[0][0], nm)
+    if left is not None:
+        f = np.cross(left, [0.0, 0.0, 1.0])
+        if np.hypot(f[0], f[1]) > 1e-9:
+            root_w, rot_w = face_plus_x(root_w, rot_w, float(np.arctan2(f[1], f[0])))
+            reason += "; turned to face +x from the hips"
+    quats = first_frame(root_w, rot_w)[1]
+    off_w, rot_w, trans_w = rebase_rest(np.asarray(data.parents), w.offsets, rot_w, quats[0], w.trans)
+    return _WorldArrays(off_w, root_w, rot_w, trans_w), reason
+
+
+def _naming_detail(nm: namelib.NameMap) -> str:
+    detail = f"prefix {nm.prefix!r} stripped for matching" if nm.prefix else ""
+    if nm.shared:
+        shared = [f"{b} shares the joint of {o}" for b, o in nm.shared.items()]
+        detail = "; ".join(filter(None, [detail] + shared))
+    return detail
+
+
 def bvh_to_motion(
     data: BvhData,
     path: str = "<bvh>",
@@ -509,60 +633,34 @@ def bvh_to_motion(
 ) -> Motion:
     """Convert parsed BVH to a :class:`Motion` in meters, z up, root at the origin facing
     +x (every decision by the rules of the module docstring, recorded in ``notes``)."""
-    rot, root, trans = _local_transforms(data, path)
-    fig = _figure(data, rot, root, trans)
+    local = _FileArrays(*_local_transforms(data, path))
+    fig = _figure(data, *local)
     nm = fig.names
     axes, ax = decide_axes(data, fig, up, path)
     s, unit, unit_reason = decide_scale(scale, data, fig, _AXES[ax["up"]], ax["rest_standing"], path)
-    if drop_tpose is None:
-        drop, first = decide_first_frame(rot, nm, ax["rest_standing"], data.channels)
-    else:
-        drop = drop_tpose
-        first = "dropped (asked for)" if drop else "kept (asked for)"
-    if drop:
-        if data.values.shape[0] < 2:
-            raise InputError("cannot drop the first frame of a one-frame file", file=path, line=1)
-        rot, root = rot[1:], root[1:]
-        if trans is not None and trans.ndim == 3:
-            trans = trans[1:]
-    offsets = data.offsets if trans is None or trans.ndim == 3 else trans
-    off_w, root_w, rot_w = to_world_frame(offsets, root, rot, s, axes=axes)
-    trans_w = None if trans is None or trans.ndim == 2 else trans @ axes.T * s
+    drop, first = _first_frame_choice(drop_tpose, local.rot, nm, ax["rest_standing"], data)
+    w = _in_world(data, local, axes, s, drop, path)
     rest, rest_reason = "file", "the all-zero pose is a standing figure: its frames are the rest frames"
     if not ax["rest_standing"]:
         rest = "first frame"
-        rest_reason = ("the all-zero pose is no standing figure (OFFSETs along each bone's own axis?): "
-                       "frames re-expressed so frame 1 is the rest pose")
-        sk0 = Skeleton(tuple(data.names), np.asarray(data.parents), off_w, {})
-        pos, _ = Motion(sk0, 1.0, root_w[:1], rot_w[:1], translations=None if trans_w is None else trans_w[:1]).forward_kinematics()
-        left = _left_vector(pos[0], nm)
-        if left is not None:
-            f = np.cross(left, [0.0, 0.0, 1.0])
-            if np.hypot(f[0], f[1]) > 1e-9:
-                root_w, rot_w = face_plus_x(root_w, rot_w, float(np.arctan2(f[1], f[0])))
-                rest_reason += "; turned to face +x from the hips"
-        _, quats = Motion(sk0, 1.0, root_w[:1], rot_w[:1], translations=None if trans_w is None else trans_w[:1]).forward_kinematics()
-        off_w, rot_w, trans_w = rebase_rest(np.asarray(data.parents), off_w, rot_w, quats[0], trans_w)
+        w, rest_reason = _rest_at_first_frame(data, nm, w)
     skeleton = Skeleton(
         names=tuple(data.names),
         parents=np.asarray(data.parents),
-        offsets=off_w,
+        offsets=w.offsets,
         points={n: j for j, n in enumerate(data.names)},
         canonical_points=dict(nm.canonical_points),
         bone_nodes=dict(nm.bone_nodes),
         end_sites=frozenset(data.end_sites),
     )
-    motion = Motion(skeleton, frame_rate(data.frame_time), root_w, rot_w, source=path, translations=trans_w)
+    motion = Motion(skeleton, frame_rate(data.frame_time), w.root, w.rot, source=path, translations=w.trans)
     motion, dropped = reroot_at_pelvis(motion)
     if dropped:
         rest_reason += (f"; {', '.join(dropped)} (above the pelvis) dropped: it moved the pelvis by translation, "
                         "so the pelvis is the root")
     p0 = motion.clip_frames(0, 1).forward_kinematics()[0][0]
-    detail = f"prefix {nm.prefix!r} stripped for matching" if nm.prefix else ""
-    if nm.shared:
-        detail = "; ".join(filter(None, [detail] + [f"{b} shares the joint of {o}" for b, o in nm.shared.items()]))
     notes = ReadNotes(
-        naming=nm.label, naming_detail=detail, unmapped=tuple(b for b in nm.unmapped),
+        naming=nm.label, naming_detail=_naming_detail(nm), unmapped=tuple(b for b in nm.unmapped),
         unit=unit, scale_m=s, unit_reason=unit_reason, up=ax["up"], forward=ax["forward"],
         axes_reason=ax["axes_reason"], rest=rest, rest_reason=rest_reason, first_frame=first,
         height_m=float(np.ptp(p0[:, 2])),
