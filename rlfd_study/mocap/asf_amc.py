@@ -78,114 +78,169 @@ def _nums(toks: list[str], n: int, path: str, line: int, what: str) -> list[floa
     return [parse_number(t, path, line, what) for t in toks[:n]]
 
 
-def parse_asf(text: str, path: str = "<asf>") -> AsfSkeleton:
-    """Parse ASF text; problems are :class:`InputError` with file and line."""
-    asf = AsfSkeleton(path=path)
-    section = None
-    bone: dict | None = None
-    in_hier = False
-    hier_seen = False
-    last_line = 1
-    for line, toks in _tokens(text):
-        last_line = line
+_SECTIONS = ("name", "version", "units", "documentation", "root", "bonedata", "hierarchy", "skin")
+
+
+class _AsfReader:
+    """Line-by-line state of :func:`parse_asf`: the current ``:section``, an open bone
+    block (``begin`` ... ``end``) and whether the hierarchy's ``begin`` was seen."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.asf = AsfSkeleton(path=path)
+        self.section: str | None = None
+        self.bone: dict | None = None
+        self.in_hier = False
+        self.hier_seen = False
+
+    def error(self, message: str, line: int) -> InputError:
+        return InputError(message, file=self.path, line=line)
+
+    def line(self, line: int, toks: list[str]) -> None:
         key = toks[0]
         if key.startswith(":"):
-            if bone is not None:
-                raise InputError(f"bone block opened at line {bone['line']} has no 'end' before {key}", file=path, line=line)
-            section = key[1:].lower()
-            in_hier = False
-            if section in ("name", "version", "units", "documentation", "root", "bonedata", "hierarchy", "skin"):
-                continue
-            raise InputError(f"unknown ASF section {key!r}", file=path, line=line)
-        if section == "units":
-            if key == "length" and len(toks) >= 2:
-                asf.length_unit = parse_number(toks[1], path, line, "the length unit")
-                if asf.length_unit <= 0:
-                    raise InputError(f"expected a positive length unit, got {toks[1]}", file=path, line=line)
-            elif key == "angle" and len(toks) >= 2:
-                unit = toks[1].lower()
-                if unit not in ("deg", "rad"):
-                    raise InputError(f"expected 'angle deg' or 'angle rad', got {toks[1]!r}", file=path, line=line)
-                asf.degrees = unit == "deg"
-        elif section == "root":
-            if key == "order":
-                order = tuple(t.upper() for t in toks[1:])
-                if not order or any(t not in _ROOT_CHANNELS for t in order) or len(set(order)) != len(order):
-                    raise InputError(f"expected root order channels among {' '.join(_ROOT_CHANNELS)}, got {' '.join(toks[1:])!r}", file=path, line=line)
-                asf.root_order = order
-            elif key == "axis":
-                if len(toks) < 2 or not _ORDER.match(toks[1].upper()) or len(set(toks[1].upper())) != len(toks[1]):
-                    raise InputError(f"expected a root axis order such as XYZ, got {' '.join(toks[1:])!r}", file=path, line=line)
-                asf.root_axis = toks[1].upper()
-            elif key == "orientation":
-                asf.root_orientation = tuple(_nums(toks[1:], 3, path, line, "the root orientation"))  # type: ignore[assignment]
-        elif section == "bonedata":
-            if key == "begin":
-                if bone is not None:
-                    raise InputError("expected 'end' before the next 'begin'", file=path, line=line)
-                bone = {"line": line, "dofs": ()}
-            elif key == "end":
-                if bone is None:
-                    raise InputError("'end' without 'begin'", file=path, line=line)
-                _finish_bone(asf, bone, path, line)
-                bone = None
-            elif bone is None:
-                raise InputError(f"expected 'begin' to open a bone block, got {key!r}", file=path, line=line)
-            elif key == "name":
-                if len(toks) < 2:
-                    raise InputError("expected a bone name after 'name'", file=path, line=line)
-                bone["name"] = toks[1]
-            elif key == "direction":
-                bone["direction"] = _nums(toks[1:], 3, path, line, "the bone direction")
-            elif key == "length":
-                bone["length"] = _nums(toks[1:], 1, path, line, "the bone length")[0]
-            elif key == "axis":
-                vals = _nums(toks[1:], 3, path, line, "the bone axis")
-                order = toks[4].upper() if len(toks) > 4 else "XYZ"
-                if not _ORDER.match(order) or len(set(order)) != len(order):
-                    raise InputError(f"expected an axis order such as XYZ, got {order!r}", file=path, line=line)
-                bone["axis"], bone["axis_order"] = tuple(vals), order
-            elif key == "dof":
-                dofs = tuple(t.lower() for t in toks[1:])
-                bad = [d for d in dofs if d not in _ROT_DOFS]
-                if bad or len(set(dofs)) != len(dofs):
-                    raise InputError(
-                        f"expected rotational dofs among rx ry rz (each once), got {' '.join(toks[1:])!r}",
-                        file=path, line=line,
-                    )
-                bone["dofs"] = dofs
-        elif section == "hierarchy":
-            hier_seen = True
-            if key == "begin":
-                in_hier = True
-            elif key == "end":
-                in_hier = False
-            elif in_hier:
-                parent = toks[0]
-                if parent != "root" and parent not in asf.bones:
-                    raise InputError(f"hierarchy names {parent!r}, which is not a bone of this ASF", file=path, line=line)
-                for child in toks[1:]:
-                    if child not in asf.bones:
-                        raise InputError(f"hierarchy names {child!r}, which is not a bone of this ASF", file=path, line=line)
-                    asf.children.setdefault(parent, []).append(child)
-    if bone is not None:
-        raise InputError(f"bone block opened at line {bone['line']} has no 'end' (truncated?)", file=path, line=last_line)
-    if not asf.bones:
-        raise InputError("expected a :bonedata section with at least one bone", file=path, line=last_line)
-    if not hier_seen or "root" not in asf.children:
-        raise InputError("expected a :hierarchy section starting at 'root'", file=path, line=last_line)
+            self.open_section(line, key)
+            return
+        step = {"units": self.units, "root": self.root, "bonedata": self.bonedata,
+                "hierarchy": self.hierarchy}.get(self.section or "")
+        if step is not None:
+            step(line, toks)
+
+    def open_section(self, line: int, key: str) -> None:
+        if self.bone is not None:
+            raise self.error(f"bone block opened at line {self.bone['line']} has no 'end' before {key}", line)
+        self.section = key[1:].lower()
+        self.in_hier = False
+        if self.section not in _SECTIONS:
+            raise self.error(f"unknown ASF section {key!r}", line)
+
+    def units(self, line: int, toks: list[str]) -> None:
+        key = toks[0]
+        if key == "length" and len(toks) >= 2:
+            self.asf.length_unit = parse_number(toks[1], self.path, line, "the length unit")
+            if self.asf.length_unit <= 0:
+                raise self.error(f"expected a positive length unit, got {toks[1]}", line)
+        elif key == "angle" and len(toks) >= 2:
+            unit = toks[1].lower()
+            if unit not in ("deg", "rad"):
+                raise self.error(f"expected 'angle deg' or 'angle rad', got {toks[1]!r}", line)
+            self.asf.degrees = unit == "deg"
+
+    def root(self, line: int, toks: list[str]) -> None:
+        key = toks[0]
+        if key == "order":
+            order = tuple(t.upper() for t in toks[1:])
+            if not order or any(t not in _ROOT_CHANNELS for t in order) or len(set(order)) != len(order):
+                raise self.error(f"expected root order channels among {' '.join(_ROOT_CHANNELS)}, "
+                                 f"got {' '.join(toks[1:])!r}", line)
+            self.asf.root_order = order
+        elif key == "axis":
+            axis = toks[1].upper() if len(toks) >= 2 else ""
+            if len(toks) < 2 or not _ORDER.match(axis) or len(set(axis)) != len(toks[1]):
+                raise self.error(f"expected a root axis order such as XYZ, got {' '.join(toks[1:])!r}", line)
+            self.asf.root_axis = toks[1].upper()
+        elif key == "orientation":
+            self.asf.root_orientation = tuple(_nums(toks[1:], 3, self.path, line, "the root orientation"))  # type: ignore[assignment]
+
+    def bonedata(self, line: int, toks: list[str]) -> None:
+        key = toks[0]
+        if key == "begin":
+            if self.bone is not None:
+                raise self.error("expected 'end' before the next 'begin'", line)
+            self.bone = {"line": line, "dofs": ()}
+        elif key == "end":
+            if self.bone is None:
+                raise self.error("'end' without 'begin'", line)
+            _finish_bone(self.asf, self.bone, self.path, line)
+            self.bone = None
+        elif self.bone is None:
+            raise self.error(f"expected 'begin' to open a bone block, got {key!r}", line)
+        else:
+            self.bone_field(line, toks)
+
+    def bone_field(self, line: int, toks: list[str]) -> None:
+        """One ``name``/``direction``/``length``/``axis``/``dof`` line of an open bone block."""
+        key, bone, path = toks[0], self.bone, self.path
+        assert bone is not None
+        if key == "name":
+            if len(toks) < 2:
+                raise self.error("expected a bone name after 'name'", line)
+            bone["name"] = toks[1]
+        elif key == "direction":
+            bone["direction"] = _nums(toks[1:], 3, path, line, "the bone direction")
+        elif key == "length":
+            bone["length"] = _nums(toks[1:], 1, path, line, "the bone length")[0]
+        elif key == "axis":
+            vals = _nums(toks[1:], 3, path, line, "the bone axis")
+            order = toks[4].upper() if len(toks) > 4 else "XYZ"
+            if not _ORDER.match(order) or len(set(order)) != len(order):
+                raise self.error(f"expected an axis order such as XYZ, got {order!r}", line)
+            bone["axis"], bone["axis_order"] = tuple(vals), order
+        elif key == "dof":
+            dofs = tuple(t.lower() for t in toks[1:])
+            if [d for d in dofs if d not in _ROT_DOFS] or len(set(dofs)) != len(dofs):
+                raise self.error("expected rotational dofs among rx ry rz (each once), "
+                                 f"got {' '.join(toks[1:])!r}", line)
+            bone["dofs"] = dofs
+
+    def hierarchy(self, line: int, toks: list[str]) -> None:
+        self.hier_seen = True
+        key = toks[0]
+        if key == "begin":
+            self.in_hier = True
+        elif key == "end":
+            self.in_hier = False
+        elif self.in_hier:
+            self.hierarchy_line(line, toks)
+
+    def hierarchy_line(self, line: int, toks: list[str]) -> None:
+        """``parent child...``: every name a bone of this ASF (the parent may be ``root``)."""
+        parent = toks[0]
+        if parent != "root" and parent not in self.asf.bones:
+            raise self.error(f"hierarchy names {parent!r}, which is not a bone of this ASF", line)
+        for child in toks[1:]:
+            if child not in self.asf.bones:
+                raise self.error(f"hierarchy names {child!r}, which is not a bone of this ASF", line)
+            self.asf.children.setdefault(parent, []).append(child)
+
+    def finish(self, last_line: int) -> AsfSkeleton:
+        """The skeleton, once every bone is closed and reachable once from ``root``."""
+        asf, bone = self.asf, self.bone
+        if bone is not None:
+            raise self.error(f"bone block opened at line {bone['line']} has no 'end' (truncated?)", last_line)
+        if not asf.bones:
+            raise self.error("expected a :bonedata section with at least one bone", last_line)
+        if not self.hier_seen or "root" not in asf.children:
+            raise self.error("expected a :hierarchy section starting at 'root'", last_line)
+        _check_reachable(asf, self.path)
+        return asf
+
+
+def _check_reachable(asf: AsfSkeleton, path: str) -> None:
+    """Every bone appears once in the hierarchy below ``root``."""
     seen = {"root"}
     stack = ["root"]
     while stack:
         for child in asf.children.get(stack.pop(), []):
             if child in seen:
-                raise InputError(f"bone {child!r} appears twice in the hierarchy", file=path, line=asf.bones[child].line)
+                raise InputError(f"bone {child!r} appears twice in the hierarchy", file=path,
+                                 line=asf.bones[child].line)
             seen.add(child)
             stack.append(child)
     missing = [b for b in asf.bones if b not in seen]
     if missing:
-        raise InputError(f"bones not reachable from root in the hierarchy: {', '.join(missing)}", file=path, line=asf.bones[missing[0]].line)
-    return asf
+        raise InputError(f"bones not reachable from root in the hierarchy: {', '.join(missing)}", file=path,
+                         line=asf.bones[missing[0]].line)
+
+
+def parse_asf(text: str, path: str = "<asf>") -> AsfSkeleton:
+    """Parse ASF text; problems are :class:`InputError` with file and line."""
+    reader = _AsfReader(path)
+    last_line = 1
+    for line, toks in _tokens(text):
+        last_line = line
+        reader.line(line, toks)
+    return reader.finish(last_line)
 
 
 def _finish_bone(asf: AsfSkeleton, bone: dict, path: str, line: int) -> None:
@@ -328,91 +383,125 @@ def rest_motion(asf: AsfSkeleton, fps: float = CMU_FPS) -> Motion:
 
 
 # -- AMC ----------------------------------------------------------------------------------
-def parse_amc(text: str, asf: AsfSkeleton, path: str = "<amc>") -> tuple[np.ndarray, dict[str, np.ndarray], bool]:
+class _AmcReader:
+    """Line-by-line state of :func:`parse_amc`: the frame being read and every bone's
+    records (text, with their lines) until they are turned into arrays."""
+
+    def __init__(self, asf: AsfSkeleton, path: str) -> None:
+        self.asf, self.path = asf, path
+        self.degrees = asf.degrees
+        self.expect = {"root": len(asf.root_order)}
+        self.expect.update({n: len(b.dofs) for n, b in asf.bones.items() if b.dofs})
+        self.store: dict[str, list[list[str]]] = {n: [] for n in self.expect}
+        self.store_lines: dict[str, list[int]] = {n: [] for n in self.expect}
+        self.frame_no: int | None = None
+        self.frame_line = 0
+        self.seen: set[str] = set()
+        self.n_frames = 0
+
+    def error(self, message: str, line: int) -> InputError:
+        return InputError(message, file=self.path, line=line)
+
+    def line(self, line: str, at: int) -> None:
+        """One non-blank, non-comment line (``at``: its 1-based number)."""
+        if line[0] == ":":
+            self.keyword(line, at)
+            return
+        parts = line.split()
+        if len(parts) == 1 and parts[0].isdigit():
+            self.frame_number(parts[0], at)
+        elif self.frame_no is None:
+            raise self.error(f"expected a frame number before the data, got {line[:40]!r}", at)
+        else:
+            self.record(parts, at)
+
+    def keyword(self, line: str, at: int) -> None:
+        """A header line (``:FULLY-SPECIFIED``, ``:DEGREES``, ``:RADIANS``): only before the frames."""
+        if self.frame_no is not None:
+            raise self.error(f"header keyword {line.split()[0]!r} inside the frame data", at)
+        word = line.split()[0].upper()
+        if word == ":DEGREES":
+            self.degrees = True
+        elif word == ":RADIANS":
+            self.degrees = False
+
+    def close_frame(self, at: int) -> None:
+        """The frame being read has a record for every bone with dofs."""
+        needed = len(self.expect)
+        if self.frame_no is not None and len(self.seen) != needed:
+            missing = [n for n in self.expect if n not in self.seen]
+            raise self.error(f"frame {self.frame_no} (line {self.frame_line}) lacks {len(missing)} of "
+                             f"{needed} records, e.g. {', '.join(missing[:4])} (truncated or garbled?)", at)
+
+    def frame_number(self, token: str, at: int) -> None:
+        self.close_frame(at)
+        number = int(token)
+        if self.frame_no is not None and number != self.frame_no + 1:
+            raise self.error(f"expected frame number {self.frame_no + 1}, got {number}", at)
+        self.frame_no, self.frame_line = number, at
+        self.seen = set()
+        self.n_frames += 1
+
+    def record(self, parts: list[str], at: int) -> None:
+        """``<bone> <value>...``: a bone with dofs, once per frame, one value per dof."""
+        name = parts[0]
+        if name not in self.expect:
+            what = "is not a bone of the ASF" if name not in self.asf.bones else "has no dofs in the ASF"
+            raise self.error(f"bone {name!r} {what} ({self.asf.path})", at)
+        if name in self.seen:
+            raise self.error(f"bone {name!r} appears twice in frame {self.frame_no}", at)
+        if len(parts) - 1 != self.expect[name]:
+            raise self.error(f"bone {name!r} has {len(parts) - 1} values; the ASF declares "
+                             f"{self.expect[name]} dofs", at)
+        self.seen.add(name)
+        self.store[name].append(parts[1:])
+        self.store_lines[name].append(at)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Each bone's records as a finite (T, dofs) array."""
+        out: dict[str, np.ndarray] = {}
+        for name, rows in self.store.items():
+            try:
+                arr = np.asarray(rows, dtype=float).reshape(self.n_frames, self.expect[name])
+            except ValueError:
+                self.raise_not_a_number(name)
+                raise
+            bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
+            if bad.size:
+                raise self.error(f"expected finite numbers for bone {name!r} (NaN or infinity found)",
+                                 self.store_lines[name][int(bad[0])])
+            out[name] = arr
+        return out
+
+    def raise_not_a_number(self, name: str) -> None:
+        """The first value of ``name``'s records that is not a number, as an InputError."""
+        for r, row in enumerate(self.store[name]):
+            for tok in row:
+                try:
+                    float(tok)
+                except ValueError:
+                    raise self.error(f"expected a number for bone {name!r}, got {tok!r}",
+                                     self.store_lines[name][r]) from None
+
+
+def parse_amc(text: str, asf: AsfSkeleton,
+              path: str = "<amc>") -> tuple[np.ndarray, dict[str, np.ndarray], bool]:
     """AMC text -> root values (T, len(root_order)), dof values per bone, degrees flag."""
-    degrees = asf.degrees
-    expect = {"root": len(asf.root_order)}
-    expect.update({n: len(b.dofs) for n, b in asf.bones.items() if b.dofs})
-    needed = len(expect)
-    store: dict[str, list[list[str]]] = {n: [] for n in expect}
-    store_lines: dict[str, list[int]] = {n: [] for n in expect}
-    frame_no: int | None = None
-    frame_line = 0
-    seen: set[str] = set()
-    n_frames = 0
+    reader = _AmcReader(asf, path)
     last = 0
-    lines = text.splitlines()
-
-    def close_frame(at: int) -> None:
-        if frame_no is not None and len(seen) != needed:
-            missing = [n for n in expect if n not in seen]
-            raise InputError(
-                f"frame {frame_no} (line {frame_line}) lacks {len(missing)} of {needed} records, e.g. "
-                f"{', '.join(missing[:4])} (truncated or garbled?)", file=path, line=at,
-            )
-
-    for i, raw in enumerate(lines):
+    for i, raw in enumerate(text.splitlines()):
         line = raw.strip()
         if not line or line[0] == "#":
             continue
         last = i + 1
-        if line[0] == ":":
-            if frame_no is not None:
-                raise InputError(f"header keyword {line.split()[0]!r} inside the frame data", file=path, line=i + 1)
-            word = line.split()[0].upper()
-            if word == ":DEGREES":
-                degrees = True
-            elif word == ":RADIANS":
-                degrees = False
-            continue
-        parts = line.split()
-        if len(parts) == 1 and parts[0].isdigit():
-            close_frame(i + 1)
-            number = int(parts[0])
-            if frame_no is not None and number != frame_no + 1:
-                raise InputError(f"expected frame number {frame_no + 1}, got {number}", file=path, line=i + 1)
-            frame_no, frame_line = number, i + 1
-            seen = set()
-            n_frames += 1
-            continue
-        if frame_no is None:
-            raise InputError(f"expected a frame number before the data, got {line[:40]!r}", file=path, line=i + 1)
-        name = parts[0]
-        if name not in expect:
-            what = "is not a bone of the ASF" if name not in asf.bones else "has no dofs in the ASF"
-            raise InputError(f"bone {name!r} {what} ({asf.path})", file=path, line=i + 1)
-        if name in seen:
-            raise InputError(f"bone {name!r} appears twice in frame {frame_no}", file=path, line=i + 1)
-        if len(parts) - 1 != expect[name]:
-            raise InputError(
-                f"bone {name!r} has {len(parts) - 1} values; the ASF declares {expect[name]} dofs", file=path, line=i + 1,
-            )
-        seen.add(name)
-        store[name].append(parts[1:])
-        store_lines[name].append(i + 1)
-    close_frame(last or 1)
-    if n_frames == 0:
-        raise InputError("expected at least one frame (a frame number followed by bone records)", file=path, line=last or 1)
-    arrays: dict[str, np.ndarray] = {}
-    for name, rows in store.items():
-        try:
-            arr = np.asarray(rows, dtype=float).reshape(n_frames, expect[name])
-        except ValueError:
-            for r, row in enumerate(rows):
-                for tok in row:
-                    try:
-                        float(tok)
-                    except ValueError:
-                        raise InputError(f"expected a number for bone {name!r}, got {tok!r}", file=path, line=store_lines[name][r]) from None
-            raise
-        bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
-        if bad.size:
-            raise InputError(
-                f"expected finite numbers for bone {name!r} (NaN or infinity found)", file=path, line=store_lines[name][int(bad[0])],
-            )
-        arrays[name] = arr
+        reader.line(line, last)
+    reader.close_frame(last or 1)
+    if reader.n_frames == 0:
+        raise InputError("expected at least one frame (a frame number followed by bone records)", file=path,
+                         line=last or 1)
+    arrays = reader.arrays()
     root = arrays.pop("root")
-    return root, arrays, degrees
+    return root, arrays, reader.degrees
 
 
 def read_amc(path: str | Path, asf: AsfSkeleton | str | Path, *, fps: float = CMU_FPS) -> Motion:
