@@ -3,24 +3,41 @@ update cameras and lights, render; nothing else (no trajectory, no readback, no 
 from __future__ import annotations
 
 import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
 
 
-def render_bare(scene, qpos, width: int, height: int, post=None) -> tuple[float, float]:
+def bundled(*parts: str) -> Path:
+    """A file the package ships (rlfd_study/data/..., or the repository's top-level folder before it moved)."""
+    for base in (REPO / "rlfd_study" / "data", REPO):
+        if (base.joinpath(*parts)).exists():
+            return base.joinpath(*parts)
+    return REPO / "rlfd_study" / "data" / Path(*parts)
+
+
+def render_bare(scene, qpos, width: int, height: int, post=None, window=None) -> tuple[float, float]:
     """Wall and CPU seconds to render every row of ``qpos`` (after one warm-up frame: GL
     context, shaders, textures) with the stimulus scene's camera; ``post``: a filter
-    applied to each frame (the anti-aliasing post filter, to compare like with like)."""
+    applied to each frame (the anti-aliasing post filter, to compare like with like);
+    ``window``: render after the first frame only this (left, bottom, width, height), as the
+    pipeline does (:mod:`rlfd_study.render.partial`)."""
     from rlfd_study.render.gl import import_mujoco, make_renderer
 
     mujoco = import_mujoco()
     data = mujoco.MjData(scene.model)
     renderer = make_renderer(scene.model, width, height)
+    if window is not None:
+        from rlfd_study.render.partial import WindowRenderer
+
+        frames = WindowRenderer(renderer, width, height, window)
 
     def draw(q) -> None:
         data.qpos[:] = q
         mujoco.mj_kinematics(scene.model, data)
         mujoco.mj_camlight(scene.model, data)
         renderer.update_scene(data, camera=scene.camera_id)
-        frame = renderer.render()
+        frame = renderer.render() if window is None else frames.render()
         if post is not None:
             post(frame)
 

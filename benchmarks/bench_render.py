@@ -17,8 +17,8 @@ Scene: the boxing stimulus of configs/study-offline.yaml (CMU 13_17 from $RLFD_M
    shadow map, box-filtered down): SSIM (whole frame and thin limbs), PSNR, and the
    flicker of thin limbs (image_metrics.py), with each candidate's CPU ms per frame.
 3. *ratio*: :func:`render_clip` (trajectory, scene, render, post filter, H.264, sidecars)
-   against the bare renderer with the same scene settings (interleaved runs, best of
-   each; target >= 0.9).
+   against the bare renderer with the same settings (moving window, post filter; and
+   MuJoCo's whole-frame ``Renderer`` for scale), interleaved runs, best of each; target >= 0.9.
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from bare_render import render_bare  # noqa: E402
+from bare_render import bundled, render_bare  # noqa: E402
 from image_metrics import downsample, quality, thin_mask  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -63,7 +63,7 @@ def stimulus_frames(width: int, height: int, frames: int, start_s: float = 2.0):
     else:
         from rlfd_study.mocap.load import load_motion
 
-        motion = load_motion(REPO / "mocap" / "demo_wave.bvh").resample(30.0)
+        motion = load_motion(bundled("mocap", "demo_wave.bvh")).resample(30.0)
         start_s = 0.0
         tracked, what = ["head", "lhand", "rhand"], "demo_wave.bvh (no CMU clips here), mode AI"
     traj = robot_trajectory(motion, "AI", delay_s=1.0, fps=30.0, tracked=tracked, seed=0, distance_m=2.0)
@@ -243,11 +243,14 @@ def ratio(args, width: int, height: int) -> None:
     scene = stimulus_scene(actors, "staged", width=width, height=height, distance_m=2.0)
     qpos = frame_qpos(scene, actors, trajectory())
     n = len(qpos)
+    from rlfd_study.render.partial import moving_window
+
+    window = moving_window(scene, qpos, width, height)
     bare_runs, filt_runs, full_runs = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):  # interleaved, so a change in load hits all alike
             bare_runs.append(render_bare(scene, qpos, width, height))
-            filt_runs.append(render_bare(scene, qpos, width, height, post=post_filter(DEFAULT_ANTIALIAS)))
+            filt_runs.append(render_bare(scene, qpos, width, height, post=post_filter(DEFAULT_ANTIALIAS), window=window))
             wall, cpu = time.perf_counter(), time.process_time()
             render_clip(motion, trajectory(), Path(tmp) / f"bench{k}.mp4", width=width, height=height)
             full_runs.append((time.perf_counter() - wall, time.process_time() - cpu))
@@ -255,11 +258,13 @@ def ratio(args, width: int, height: int) -> None:
     print(f"\n3. pipeline vs bare renderer, {width}x{height}, render.antialias={DEFAULT_ANTIALIAS}, "
           f"shadow_size={DEFAULT_SHADOW_SIZE}, {n} frames of {Path(args.clip).name}, mode {args.mode}, "
           f"best of {args.repeat} interleaved runs ({load()})")
-    for name, runs, (w, c) in (("bare renderer", bare_runs, (bw, bc)), ("bare + filter", filt_runs, (fw, fc)),
+    for name, runs, (w, c) in (("bare renderer", bare_runs, (bw, bc)), ("bare, window + filter", filt_runs, (fw, fc)),
                                ("full pipeline", full_runs, (pw, pc))):
         print(f"   {name}: {n / w:6.2f} frames/s  (runs: {', '.join(f'{n / x:.2f}' for x, _ in runs)}; "
               f"{1000 * c / n:.0f} ms CPU/frame)")
-    print(f"   ratio: {bw / pw:.3f} of the bare renderer, {fw / pw:.3f} of bare + the same post filter (target >= 0.9)")
+    frac = 1.0 if window is None else window[2] * window[3] / (width * height)
+    print(f"   ratio: {fw / pw:.3f} of the bare renderer with the same settings (window {100 * frac:.0f} % of the frame "
+          f"+ post filter; target >= 0.9); {bw / pw:.3f} of MuJoCo's whole-frame Renderer")
 
 
 def main() -> None:
@@ -268,7 +273,7 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=24, help="consecutive frames profiled and compared")
     parser.add_argument("--seconds", type=float, default=3.0, help="length of the clip of the ratio run (30 fps)")
     parser.add_argument("--mode", default="AI")
-    parser.add_argument("--clip", default=str(REPO / "mocap" / "demo_wave.bvh"), help="motion of the ratio run")
+    parser.add_argument("--clip", default=str(bundled("mocap", "demo_wave.bvh")), help="motion of the ratio run")
     parser.add_argument("--repeat", type=int, default=3, help="interleaved runs of each; the best is reported")
     parser.add_argument("--skip-quality", action="store_true")
     parser.add_argument("--skip-ratio", action="store_true")
