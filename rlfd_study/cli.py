@@ -2,66 +2,53 @@
 
 Each layer owns its commands in its own ``cli.py`` and imports heavy modules (MuJoCo,
 PyAV, pandas) inside the command bodies, so ``rlfd-study --help`` stays fast and the GL
-backend is chosen before MuJoCo is imported. Bad input raises
+backend is chosen before MuJoCo is imported. The layers are added with
+``app.add_typer``: without a name their commands merge into the top level (``render``,
+``trace``, ...), with a name they form a group (``mocap info``). A layer that fails to
+import is an ImportError, never a command that silently disappears. Bad input raises
 :class:`rlfd_study.errors.InputError`; :func:`main` prints it and exits with code 2.
 """
 from __future__ import annotations
 
-import importlib
 import sys
 
 import typer
 
-from rlfd_study.errors import InputError
-
+from rlfd_study.analysis.cli import app as analysis_app
 from rlfd_study.cliutil import App
+from rlfd_study.engagement.cli import app as engagement_app
+from rlfd_study.errors import InputError
+from rlfd_study.mocap.cli import app as mocap_app
+from rlfd_study.qa.cli import app as qa_app
+from rlfd_study.render.cli import app as render_app
+from rlfd_study.study.cli import app as study_app
+from rlfd_study.study.slurm_cli import app as slurm_app
+from rlfd_study.survey.cli import app as survey_app
 
 app = App(
     name="rlfd-study",
     help="Stimuli, counterbalanced designs, MTurk surveys and analysis for studies of "
     "robot learning-engagement cues (Instant attention, Approximate imitation).",
-    no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    add_completion=False,
 )
 
-# (module, attribute, sub-command group name or None to merge its commands at top level)
-_PARTS = [
-    ("rlfd_study.mocap.cli", "app", "mocap"),
-    ("rlfd_study.engagement.cli", "app", None),
-    ("rlfd_study.render.cli", "app", None),
-    ("rlfd_study.study.cli", "app", None),
-    ("rlfd_study.study.slurm_cli", "app", None),
-    ("rlfd_study.survey.cli", "app", None),
-    ("rlfd_study.analysis.cli", "app", None),
-    ("rlfd_study.qa.cli", "app", None),
-]
 
+def _print_version(value: bool) -> None:
+    if value:
+        from rlfd_study import __version__
 
-def _compose() -> None:
-    for module_name, attr, group in _PARTS:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:  # a layer not built yet
-            if exc.name == module_name:
-                continue
-            raise
-        sub = getattr(module, attr)
-        if group:
-            app.add_typer(sub, name=group)
-        else:
-            for command in sub.registered_commands:
-                app.registered_commands.append(command)
-            for group_info in sub.registered_groups:
-                app.registered_groups.append(group_info)
+        typer.echo(f"rlfd-study {__version__}")
+        raise typer.Exit()
 
 
 @app.callback()
-def _root() -> None:
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
+                                 help="Print the package version and exit."),
+) -> None:
     """rlfd-study: stimuli, designs, surveys and analysis for robot engagement-cue studies."""
 
 
-@app.command()
+@app.command(epilog="\b\nExample:\n  rlfd-study version")
 def version() -> None:
     """Print the package version (it is part of every stimulus's input hash)."""
     from rlfd_study import __version__
@@ -69,7 +56,9 @@ def version() -> None:
     typer.echo(__version__)
 
 
-_compose()
+for _layer in (engagement_app, render_app, study_app, slurm_app, survey_app, analysis_app, qa_app):
+    app.add_typer(_layer)  # no name: the layer's commands join the top level
+app.add_typer(mocap_app, name="mocap")
 
 
 def main() -> None:

@@ -5,6 +5,9 @@ Every layer builds its commands on :class:`App`, so the same behaviour holds und
 (file, line, field, what was expected) and the exit code is 2, never a traceback. A stop
 signal (:class:`rlfd_study.interrupt.Interrupted`) prints one line (what was kept, how to
 resume, when the command says) and exits 130 (SIGINT), 143 (SIGTERM) or 129 (SIGHUP).
+
+Help: ``-h`` and ``--help``; plain (Click-style) help pages, since Typer's rich panels
+print a ``<bool>`` placeholder after every flag, ``--help`` included.
 """
 from __future__ import annotations
 
@@ -41,6 +44,8 @@ class App(typer.Typer):
         kwargs.setdefault("pretty_exceptions_enable", False)
         kwargs.setdefault("add_completion", False)
         kwargs.setdefault("no_args_is_help", True)
+        kwargs.setdefault("rich_markup_mode", None)
+        kwargs.setdefault("context_settings", {"help_option_names": ["-h", "--help"], "max_content_width": 100})
         super().__init__(**kwargs)
 
     def command(self, *args: Any, **kwargs: Any) -> Callable[[Callable[..., Any]], Any]:
