@@ -303,12 +303,74 @@ def _design_problems(cfg: StudyConfig, phase: str, design: pd.DataFrame, assignm
     return problems
 
 
+class _Problems(list):
+    """Problems of a results file, each at its CSV line, at most ``_MAX_PROBLEMS`` of them."""
+
+    def __init__(self, path: Path, lines: list[int], problems: list[Problem] | None = None):
+        super().__init__(problems or [])
+        self.path, self.lines = path, lines
+
+    def add(self, message: str, row: int, field: str) -> None:
+        if len(self) < _MAX_PROBLEMS:
+            self.append(Problem(message, str(self.path), self.lines[row], field))
+
+    def raise_any(self) -> None:
+        if self:
+            raise InputError(problems=list(self))
+
+
+@dataclass(frozen=True)
+class _Batch:
+    """A results file being read: its cells, lines, the phase's design and the answer columns."""
+
+    path: Path
+    frame: pd.DataFrame
+    lines: list[int]
+    phase: str
+    design: pd.DataFrame
+    sessions: int
+    items: list[SurveyItem]
+    answer_of: dict
+    assignment_ids: pd.Series
+    participants: pd.Series
+    assignments_file: str | None
+
+
 def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd.DataFrame,
                  phase: str | None = None, *, assignments_file: str | None = None) -> Results:
     """Read, validate and map a batch results CSV (see the module docstring)."""
     path = Path(path)
     frame, lines = read_csv_records(path)
-    notes: list[str] = []
+    notes = _check_columns(frame, path)
+    given = phase is not None
+    phase, design = _phase_design(frame, cfg, assignments, phase, assignments_file)
+    sessions = int(design["session"].max())
+    answer_of = _answer_columns(frame, cfg, phase, sessions, assignments, given, path)
+    b = _Batch(path, frame, lines, phase, design, sessions, cfg.items(phase), answer_of,
+               frame["AssignmentId"].str.strip(), frame["Input.participant_id"].str.strip(), assignments_file)
+    problems = _Problems(path, lines)
+    for row in np.flatnonzero(b.assignment_ids.duplicated(keep="first").to_numpy()):
+        problems.add("this AssignmentId appears twice", int(row), "AssignmentId")
+    _check_participants(b, assignments, given, problems)
+    status = frame["AssignmentStatus"].str.strip()
+    for row, value in enumerate(status):
+        if value.lower() not in {s.lower() for s in STATUSES}:
+            problems.add(f"unknown AssignmentStatus {value!r}; expected one of {', '.join(STATUSES)}", row,
+                         "AssignmentStatus")
+    _check_video_urls(b, problems)
+    ratings, texts = _ratings_and_texts(b, problems)
+    responses = _responses(b, status, problems)
+    problems.raise_any()
+    screening = cfg.survey.screening_items(phase)
+    notes += _demographics(responses, b, cfg, screening)
+    return Results(phase=phase, factor=FACTORS[phase], levels=_levels(cfg, phase, design), sessions=sessions,
+                   items=b.items, responses=responses, ratings=_with_conditions(ratings, design), texts=texts,
+                   file=str(path), notes=notes)
+
+
+def _check_columns(frame: pd.DataFrame, path: Path) -> list[str]:
+    """A results download's columns (else what the file looks like instead); Turkle's lacking
+    ``AssignmentStatus`` is taken as Submitted, said in the returned note."""
     missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
     if missing:
         looks = ""
@@ -319,11 +381,16 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
         raise InputError(f"missing columns {missing}: expected an MTurk or Turkle batch results CSV "
                          "as downloaded (HITId, AssignmentId, WorkerId, Input.participant_id, Answer.*)"
                          + looks, file=path, line=1)
-    if "AssignmentStatus" not in frame.columns:
-        frame["AssignmentStatus"] = "Submitted"
-        notes.append("the results have no AssignmentStatus column (as Turkle's export): every assignment "
-                     "is taken as Submitted")
-    given = phase is not None
+    if "AssignmentStatus" in frame.columns:
+        return []
+    frame["AssignmentStatus"] = "Submitted"
+    return ["the results have no AssignmentStatus column (as Turkle's export): every assignment "
+            "is taken as Submitted"]
+
+
+def _phase_design(frame: pd.DataFrame, cfg: StudyConfig, assignments: pd.DataFrame, phase: str | None,
+                  assignments_file: str | None) -> tuple[str, pd.DataFrame]:
+    """The phase (given or inferred) and its assignments, checked against the study YAML."""
     if phase is None:
         phase = _infer_phase(frame, assignments, cfg)
     if phase not in FACTORS:
@@ -331,10 +398,16 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
     design = assignments[assignments["phase"] == phase]
     if design.empty:
         raise InputError(f"no {phase} sessions in the assignments", file=assignments_file)
-    problems: list[Problem] = _design_problems(cfg, phase, design, assignments_file)
+    problems = _design_problems(cfg, phase, design, assignments_file)
     if problems:
         raise InputError(problems=problems)
-    sessions = int(design["session"].max())
+    return phase, design
+
+
+def _answer_columns(frame: pd.DataFrame, cfg: StudyConfig, phase: str, sessions: int, assignments: pd.DataFrame,
+                    given: bool, path: Path) -> dict[tuple[int, str], pd.Series]:
+    """``(session, item id) -> answers``; every answer and screening column must be there
+    (else: the other phase's file, a HIT without screening, or another study's HIT)."""
     items = cfg.items(phase)
     answer_of: dict[tuple[int, str], pd.Series] = {}
     absent = []
@@ -347,78 +420,74 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
                 answer_of[(k, item.id)] = series
     screening = cfg.survey.screening_items(phase)
     absent += [f"Answer.screen_{s.id}" for s in screening if _answer_column(frame, f"screen_{s.id}") is None]
-    if absent:
-        hint = _other_phase_hint(frame, cfg, phase, assignments, given)
-        if hint:
-            raise InputError(hint, file=path, line=1)
-        if all(a.startswith("Answer.screen_") for a in absent):
-            raise InputError(f"no answers to the screening questions ({', '.join(absent)}): results of a HIT made "
-                             "without them? To analyse them, set survey: {screening: []} in a copy of the study "
-                             "YAML", file=path, line=1)
-        shown = ", ".join(absent[:8]) + (f" and {len(absent) - 8} more" if len(absent) > 8 else "")
-        screen = (" and the screening questions" if screening else "")
-        raise InputError(f"missing answer columns {shown} (the {phase} survey has {sessions} "
-                         f"sessions with items {[i.id for i in items]}{screen}; results of a HIT made "
-                         "from another study YAML?)", file=path, line=1)
+    if not absent:
+        return answer_of
+    hint = _other_phase_hint(frame, cfg, phase, assignments, given)
+    if hint:
+        raise InputError(hint, file=path, line=1)
+    if all(a.startswith("Answer.screen_") for a in absent):
+        raise InputError(f"no answers to the screening questions ({', '.join(absent)}): results of a HIT made "
+                         "without them? To analyse them, set survey: {screening: []} in a copy of the study "
+                         "YAML", file=path, line=1)
+    shown = ", ".join(absent[:8]) + (f" and {len(absent) - 8} more" if len(absent) > 8 else "")
+    screen = (" and the screening questions" if screening else "")
+    raise InputError(f"missing answer columns {shown} (the {phase} survey has {sessions} "
+                     f"sessions with items {[i.id for i in items]}{screen}; results of a HIT made "
+                     "from another study YAML?)", file=path, line=1)
 
-    def problem(message: str, row: int, field: str) -> None:
-        if len(problems) < _MAX_PROBLEMS:
-            problems.append(Problem(message, str(path), lines[row], field))
 
-    assignment_ids = frame["AssignmentId"].str.strip()
-    dup = assignment_ids.duplicated(keep="first")
-    for row in np.flatnonzero(dup.to_numpy()):
-        problem("this AssignmentId appears twice", int(row), "AssignmentId")
-
-    by_participant = {pid: part.set_index("session") for pid, part in design.groupby("participant_id")}
-    participants = frame["Input.participant_id"].str.strip()
-    unknown = [pid for pid in participants if pid not in by_participant]
-    if unknown and len(unknown) == len(participants):
+def _check_participants(b: _Batch, assignments: pd.DataFrame, given: bool, problems: _Problems) -> None:
+    """Every row's participant has a whole sequence of this phase (one file of other
+    participants is said in one line)."""
+    phase, factor = b.phase, FACTORS[b.phase]
+    by_participant = {pid: part.set_index("session") for pid, part in b.design.groupby("participant_id")}
+    where = f" ({b.assignments_file})" if b.assignments_file else ""
+    unknown = [pid for pid in b.participants if pid not in by_participant]
+    if unknown and len(unknown) == len(b.participants):
         other = set(assignments.loc[assignments["phase"] != phase, "participant_id"])
         if all(pid in other for pid in unknown):
             raise InputError(f"this looks like the other phase's results: none of the {len(unknown)} participants "
-                             f"is a {phase} participant" + ("; drop --phase" if given else ""), file=path)
+                             f"is a {phase} participant" + ("; drop --phase" if given else ""), file=b.path)
         raise InputError(f"none of the {len(unknown)} participant ids (e.g. {unknown[0]!r}) is in the "
-                         f"{phase} assignments" + (f" ({assignments_file})" if assignments_file else "")
-                         + ": results of another study or of another counterbalance run?", file=path)
-    for row, pid in enumerate(participants):
+                         f"{phase} assignments" + where + ": results of another study or of another counterbalance "
+                         "run?", file=b.path)
+    for row, pid in enumerate(b.participants):
         if pid not in by_participant:
-            problem(f"participant {pid!r} is not in the {phase} assignments"
-                    + (f" ({assignments_file})" if assignments_file else ""), row, "Input.participant_id")
-        elif sorted(by_participant[pid].index) != list(range(1, sessions + 1)):
-            problem(f"participant {pid!r} has sessions {sorted(by_participant[pid].index)} in the "
-                    f"assignments, expected 1 to {sessions}", row, "Input.participant_id")
-        elif by_participant[pid][FACTORS[phase]].duplicated().any():
-            problem(f"participant {pid!r} sees a {FACTORS[phase]} twice in the assignments; the "
-                    f"repeated-measures analysis needs each {FACTORS[phase]} once", row,
-                    "Input.participant_id")
+            problems.add(f"participant {pid!r} is not in the {phase} assignments" + where, row, "Input.participant_id")
+        elif sorted(by_participant[pid].index) != list(range(1, b.sessions + 1)):
+            problems.add(f"participant {pid!r} has sessions {sorted(by_participant[pid].index)} in the "
+                         f"assignments, expected 1 to {b.sessions}", row, "Input.participant_id")
+        elif by_participant[pid][factor].duplicated().any():
+            problems.add(f"participant {pid!r} sees a {factor} twice in the assignments; the "
+                         f"repeated-measures analysis needs each {factor} once", row, "Input.participant_id")
 
-    status = frame["AssignmentStatus"].str.strip()
-    for row, value in enumerate(status):
-        if value.lower() not in {s.lower() for s in STATUSES}:
-            problem(f"unknown AssignmentStatus {value!r}; expected one of {', '.join(STATUSES)}", row,
-                    "AssignmentStatus")
 
-    # Video URLs, where present, must name the assigned stimuli.
-    for k in range(1, sessions + 1):
+def _check_video_urls(b: _Batch, problems: _Problems) -> None:
+    """Video URLs, where present, must name the assigned stimuli."""
+    by_participant = {pid: part.set_index("session") for pid, part in b.design.groupby("participant_id")}
+    for k in range(1, b.sessions + 1):
         column = f"Input.video_url_{k}"
-        if column not in frame.columns:
+        if column not in b.frame.columns:
             continue
-        for row, (pid, url) in enumerate(zip(participants, frame[column])):
+        for row, (pid, url) in enumerate(zip(b.participants, b.frame[column])):
             if pid in by_participant and k in by_participant[pid].index and url.strip():
                 stem = PurePosixPath(urlparse(url.strip()).path).stem
                 expected = by_participant[pid].loc[k, "stimulus_id"]
                 if stem != expected:
-                    problem(f"video {url.strip()!r} is not stimulus {expected!r} of session {k} "
-                            "in the assignments (results from another design?)", row, column)
+                    problems.add(f"video {url.strip()!r} is not stimulus {expected!r} of session {k} "
+                                 "in the assignments (results from another design?)", row, column)
 
+
+def _ratings_and_texts(b: _Batch, problems: _Problems) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Likert answers as ratings (NaN when unanswered; anything but the ASCII digits 1-7 is
+    a problem) and the text answers, one row per assignment, session and item."""
     rating_rows = []
     text_rows = []
-    for (k, item_id), series in answer_of.items():
-        item = next(i for i in items if i.id == item_id)
+    for (k, item_id), series in b.answer_of.items():
+        item = next(i for i in b.items if i.id == item_id)
         field_name = f"Answer.s{k}_{item_id}"
         for row, value in enumerate(series):
-            aid = assignment_ids.iat[row]
+            aid = b.assignment_ids.iat[row]
             if item.kind == "text":
                 text_rows.append((aid, k, item_id, "" if value.strip() == "{}" else value))
                 continue
@@ -427,16 +496,34 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
             elif _LIKERT.fullmatch(value.strip()):
                 rating = float(value.strip())
             else:
-                problem(f"expected one of the ASCII digits 1 to 7, got {value.strip()!r}", row, field_name)
+                problems.add(f"expected one of the ASCII digits 1 to 7, got {value.strip()!r}", row, field_name)
                 continue
-            rating_rows.append((aid, participants.iat[row], k, item_id, rating))
+            rating_rows.append((aid, b.participants.iat[row], k, item_id, rating))
+    ratings = pd.DataFrame(rating_rows, columns=["AssignmentId", "participant_id", "session", "item", "rating"])
+    ratings["rating"] = ratings["rating"].astype(float)
+    texts = pd.DataFrame(text_rows, columns=["AssignmentId", "session", "item", "text"]).astype({"text": "str"})
+    return ratings, texts
 
+
+def _with_conditions(ratings: pd.DataFrame, design: pd.DataFrame) -> pd.DataFrame:
+    """Each rating with its session's stimulus, skill, mode and delay, sorted by assignment, session, item."""
+    keys = design[["participant_id", "session", "stimulus_id", "skill", "mode", "delay_s"]]
+    ratings = ratings.merge(keys, on=["participant_id", "session"], how="left", validate="many_to_one")
+    return ratings[["AssignmentId", "participant_id", "session", "stimulus_id", "skill", "mode",
+                    "delay_s", "item", "rating"]].sort_values(
+        ["AssignmentId", "session", "item"], kind="stable").reset_index(drop=True)
+
+
+def _responses(b: _Batch, status: pd.Series, problems: _Problems) -> pd.DataFrame:
+    """One row per assignment with its ids, status and UTC times (a SubmitTime before its
+    AcceptTime is a problem; an unreadable time an error)."""
+    frame = b.frame
     responses = pd.DataFrame({
-        "line": lines,
-        "AssignmentId": assignment_ids,
+        "line": b.lines,
+        "AssignmentId": b.assignment_ids,
         "WorkerId": frame["WorkerId"].str.strip(),
         "HITId": frame["HITId"].str.strip(),
-        "participant_id": participants,
+        "participant_id": b.participants,
         "AssignmentStatus": status,
     })
     for column in ("AcceptTime", "SubmitTime"):
@@ -447,25 +534,19 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
                 stamps.append(parse_mturk_time(value))
             except ValueError:
                 raise InputError(f"expected a time such as 'Wed Dec 13 10:15:02 PST 2023', got {value!r}",
-                                 file=path, line=lines[row], field=column) from None
+                                 file=b.path, line=b.lines[row], field=column) from None
         responses[column] = pd.to_datetime(pd.Series(stamps, dtype="object"), utc=True)
     backwards = responses["SubmitTime"] < responses["AcceptTime"]
     for row in np.flatnonzero(backwards.fillna(False).to_numpy()):
-        problem(f"SubmitTime {frame['SubmitTime'].iat[row].strip()!r} is before AcceptTime "
-                f"{frame['AcceptTime'].iat[row].strip()!r}", int(row), "SubmitTime")
-    if problems:
-        raise InputError(problems=problems)
+        problems.add(f"SubmitTime {frame['SubmitTime'].iat[row].strip()!r} is before AcceptTime "
+                     f"{frame['AcceptTime'].iat[row].strip()!r}", int(row), "SubmitTime")
+    return responses
 
-    ratings = pd.DataFrame(rating_rows, columns=["AssignmentId", "participant_id", "session", "item", "rating"])
-    ratings["rating"] = ratings["rating"].astype(float)
-    keys = design[["participant_id", "session", "stimulus_id", "skill", "mode", "delay_s"]]
-    ratings = ratings.merge(keys, on=["participant_id", "session"], how="left", validate="many_to_one")
-    ratings = ratings[["AssignmentId", "participant_id", "session", "stimulus_id", "skill", "mode",
-                       "delay_s", "item", "rating"]].sort_values(
-        ["AssignmentId", "session", "item"], kind="stable").reset_index(drop=True)
-    texts = pd.DataFrame(text_rows, columns=["AssignmentId", "session", "item", "text"]).astype(
-        {"text": "str"})
 
+def _demographics(responses: pd.DataFrame, b: _Batch, cfg: StudyConfig, screening: list) -> list[str]:
+    """Work time, age, gender and screening answers into ``responses``. Ages: ASCII whole
+    numbers within qc.min_age..max_age; others are flagged (not excluded), said in the note."""
+    frame = b.frame
     work = frame["WorkTimeInSeconds"] if "WorkTimeInSeconds" in frame.columns else pd.Series([""] * len(frame))
     responses["WorkTimeInSeconds"] = pd.to_numeric(work.str.strip(), errors="coerce")
     for name in ("age", "gender"):
@@ -473,21 +554,18 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
         responses[name] = series.str.strip() if series is not None else ""
     for item in screening:
         responses[f"screen_{item.id}"] = _answer_column(frame, f"screen_{item.id}").str.strip().str.lower()
-    # Ages: ASCII whole numbers within qc.min_age..max_age; others are flagged (not excluded).
     age_text = responses["age"]
     age = pd.to_numeric(age_text.where(age_text.str.fullmatch(r"[0-9]{1,3}", na=False), np.nan), errors="coerce")
     lo, hi = cfg.qc.min_age, cfg.qc.max_age
     flag = (age_text != "") & ~age.between(lo, hi)
     responses["age"] = age.where(~flag, np.nan)
     responses["age_flag"] = flag
-    if flag.any():
-        odd = [f"line {line}: {value!r}" for line, value, f in zip(lines, age_text, flag) if f]
-        notes.append(f"{len(odd)} implausible age{'s' * (len(odd) > 1)} (not a whole number from {lo} to {hi}: "
-                     f"{', '.join(odd[:5])}{' ...' if len(odd) > 5 else ''}) flagged and left out of the mean "
-                     "age; check these responses by hand")
-    levels = _levels(cfg, phase, design)
-    return Results(phase=phase, factor=FACTORS[phase], levels=levels, sessions=sessions, items=items,
-                   responses=responses, ratings=ratings, texts=texts, file=str(path), notes=notes)
+    if not flag.any():
+        return []
+    odd = [f"line {line}: {value!r}" for line, value, f in zip(b.lines, age_text, flag) if f]
+    return [f"{len(odd)} implausible age{'s' * (len(odd) > 1)} (not a whole number from {lo} to {hi}: "
+            f"{', '.join(odd[:5])}{' ...' if len(odd) > 5 else ''}) flagged and left out of the mean "
+            "age; check these responses by hand"]
 
 
 _WORKER_ID = re.compile(r"[A-Za-z0-9_.@-]{1,64}")
