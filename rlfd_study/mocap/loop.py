@@ -234,52 +234,84 @@ def loop_motion(
     from where the previous one ended (a travelling skill). One play (``times=1``, or
     ``n_frames`` within the clip) is returned as it is.
     """
+    _check_request(times, n_frames)
+    n = motion.n_frames
+    if (times == 1) or (n_frames is not None and n_frames <= n):
+        out = motion if n_frames is None else motion.clip_frames(0, n_frames)
+        return Loop(out, (), 0, (0, n), 0.0)
+    first, stop = loop_points(motion, int(round(search_s * motion.fps)))
+    seg = motion.clip_frames(first, stop)
+    if in_place:
+        seg = stage_in_place(close_loop(seg), radius_m=radius_m, max_heading_deg=max_heading_deg, periodic=True)
+    plan = _Repeats(motion, seg, (first, stop), times, n_frames, in_place)
+    m = seg.n_frames
+    base = max(1, int(round(blend_s * motion.fps)))
+    widths = sorted({max(1, min(w, m // 2)) for w in (base, 2 * base, 3 * base, 4 * base)})
+    best: Loop | None = None
+    for w in widths:
+        best = plan.with_blend(w)
+        if best.seam_ratio <= 1.0:
+            break
+    assert best is not None
+    return replace(best, notes=_loop_notes(best, motion))
+
+
+def _check_request(times: int | None, n_frames: int | None) -> None:
     if (times is None) == (n_frames is None):
         raise ValueError("give exactly one of times and n_frames")
     if times is not None and times < 1:
         raise InputError(f"repeat count must be at least 1, got {times}", field="repeat")
     if n_frames is not None and n_frames < 1:
         raise InputError(f"a looped motion needs at least one frame, got {n_frames}", field="seconds")
-    n = motion.n_frames
-    if (times == 1) or (n_frames is not None and n_frames <= n):
-        out = motion if n_frames is None else motion.clip_frames(0, n_frames)
-        return Loop(out, (), 0, (0, n), 0.0)
-    notes: list[str] = []
-    first, stop = loop_points(motion, int(round(search_s * motion.fps)))
-    seg = motion.clip_frames(first, stop)
-    if in_place:
-        seg = stage_in_place(close_loop(seg), radius_m=radius_m, max_heading_deg=max_heading_deg, periodic=True)
-    m = seg.n_frames
-    base = max(1, int(round(blend_s * motion.fps)))
-    widths = sorted({max(1, min(w, m // 2)) for w in (base, 2 * base, 3 * base, 4 * base)})
-    best: Loop | None = None
-    for w in widths:
-        step = m - w  # frames each extra repeat adds
-        reps = times if times is not None else 1 + int(np.ceil((n_frames - m) / step))
+
+
+@dataclass(frozen=True)
+class _Repeats:
+    """What :func:`loop_motion` repeats: the source clip, the (closed, staged) segment of
+    it each repeat plays, its source frames, and how often or how long."""
+
+    motion: Motion
+    seg: Motion
+    cut: tuple[int, int]
+    times: int | None
+    n_frames: int | None
+    in_place: bool
+
+    def with_blend(self, w: int) -> Loop:
+        """The repeats joined by ``w``-frame cross-fades, cut to ``n_frames`` when given."""
+        seg = self.seg
+        step = seg.n_frames - w  # frames each extra repeat adds
+        if self.times is not None:
+            reps = self.times
+        else:
+            reps = 1 + int(np.ceil((self.n_frames - seg.n_frames) / step))
         out = seg
         seams = []
         for _ in range(reps - 1):
             at = out.n_frames - w
-            if in_place:  # the closed clip comes back to its start: every repeat stands there
+            if self.in_place:  # the closed clip comes back to its start: every repeat stands there
                 nxt = seg
             else:  # the next repeat starts where this one's cross-fade starts, heading and place
                 nxt = _anchor(seg, out.root_positions[at], heading_yaw(out.rotations[at, 0]))
             seams.append(at + w // 2)
             out = _crossfade(out, nxt, w)
-        if n_frames is not None:
-            out = out.clip_frames(0, n_frames)
-            seams = [s for s in seams if s < n_frames]
-        ratio = seam_jump(out, seams, reference=motion)
-        best = Loop(out, tuple(seams), w, (first, stop), ratio)
-        if ratio <= 1.0:
-            break
-    assert best is not None
+        if self.n_frames is not None:
+            out = out.clip_frames(0, self.n_frames)
+            seams = [s for s in seams if s < self.n_frames]
+        return Loop(out, tuple(seams), w, self.cut, seam_jump(out, seams, reference=self.motion))
+
+
+def _loop_notes(best: Loop, motion: Motion) -> tuple[str, ...]:
+    """What :func:`loop_motion` could not meet, and the source frames it chose."""
+    notes: list[str] = []
     if best.seam_ratio > 1.0:
         notes.append(f"seams move {best.seam_ratio:.2f}x faster than the clip's 99th percentile even "
                      f"with a {best.blend / motion.fps:.2f} s cross-fade")
-    if (first, stop) != (0, n):
-        notes.append(f"loops source frames {first}-{stop - 1} of {n} (best matching pose and velocity)")
-    return replace(best, notes=tuple(notes))
+    first, stop = best.cut
+    if (first, stop) != (0, motion.n_frames):
+        notes.append(f"loops source frames {first}-{stop - 1} of {motion.n_frames} "
+                     "(best matching pose and velocity)")
+    return tuple(notes)
 
 
 # -- staying in place, facing the robot ----------------------------------------------------
@@ -310,15 +342,28 @@ def stage_in_place(
     smoothing wraps around, so the corrections at its end and start agree."""
     sigma = max(1e-6, smooth_s * motion.fps / 2)
     mode = "wrap" if periodic else "nearest"
+    out = _limit_heading(motion, np.radians(max_heading_deg), sigma, mode)
+    return _limit_distance(out, radius_m, sigma, mode)
+
+
+def _limit_heading(motion: Motion, limit: float, sigma: float, mode: str) -> Motion:
+    """The root's slow heading (Gaussian, ``sigma`` frames) softly kept within ``limit``
+    radians of +x by a per-frame turn about the root."""
     out = motion
     for _ in range(4):  # smoothing the corrected heading blunts a peaked correction: repeat
         slow = gaussian_filter1d(root_heading(out), sigma, mode=mode)
         wrapped = (slow + np.pi) % (2 * np.pi) - np.pi
-        target = _soft_limit(wrapped, np.radians(max_heading_deg))
+        target = _soft_limit(wrapped, limit)
         if np.max(np.abs(target - wrapped)) < 1e-3:
             break
         out = turn(out, target - wrapped, out.root_positions)
-    r = out.root_positions
+    return out
+
+
+def _limit_distance(motion: Motion, radius_m: float, sigma: float, mode: str) -> Motion:
+    """The root's slow horizontal path softly kept within ``radius_m`` of frame 0 (its
+    quick part on top, as captured)."""
+    r = motion.root_positions
     start = r[0, :2]
     slow_xy = gaussian_filter1d(r[:, :2], sigma, axis=0, mode=mode) - start
     dist = np.hypot(slow_xy[:, 0], slow_xy[:, 1])
@@ -328,4 +373,4 @@ def stage_in_place(
     scale = np.where(dist > 1e-9, _soft_limit(dist, limit) / np.maximum(dist, 1e-9), 1.0)
     shift = np.zeros_like(r)
     shift[:, :2] = slow_xy * (scale - 1.0)[:, None]
-    return replace(out, root_positions=r + shift)
+    return replace(motion, root_positions=r + shift)
