@@ -9,6 +9,7 @@ that is not there yet.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from rlfd_study.errors import InputError
@@ -46,28 +47,39 @@ def load_motion(
     Frame Time; ``up`` (``y``/``z``) and ``scale`` override a BVH's detected up axis and unit
     (an ASF says both). Every bad input raises :class:`InputError` with file and line.
     """
-    from rlfd_study.mocap import asf_amc, bvh
+    from rlfd_study.mocap import asf_amc
 
     p = Path(path)
     suffix = p.suffix.lower()
     if fps is not None and not (fps > 0 and math.isfinite(fps)):
         raise InputError(f"frame rate must be positive, got {fps}", field="fps")
     if suffix == ".amc":
-        require_clip_file(p)
-        skel = Path(asf) if asf is not None else subject_asf(p)
-        if not skel.is_file():
-            hint = "" if asf is not None else f" (an AMC needs its subject's ASF; pass --asf, looked for {skel})"
-            raise InputError(f"ASF skeleton file not found: {skel}{hint}", file=str(skel))
-        return asf_amc.read_amc(p, skel, fps=fps or asf_amc.CMU_FPS)
+        return _load_amc(p, asf, fps)
     if suffix == ".asf":
         require_clip_file(p, "ASF skeleton")
         return asf_amc.rest_motion(asf_amc.read_asf(p), fps or asf_amc.CMU_FPS)
     if suffix == ".bvh":
-        require_clip_file(p)
-        motion = bvh.read_bvh(p, scale=scale, up=up, drop_tpose=drop_tpose)
-        if fps is not None:
-            from dataclasses import replace
-
-            motion = replace(motion, fps=float(fps))
-        return motion
+        return _load_bvh(p, fps, scale=scale, up=up, drop_tpose=drop_tpose)
     raise InputError(f"unknown motion file type {p.suffix!r}; expected .amc (with .asf), .asf or .bvh", file=str(p))
+
+
+def _load_amc(p: Path, asf: str | Path | None, fps: float | None) -> Motion:
+    """An AMC with the given ASF, else ``<subject>.asf`` beside it (said when missing)."""
+    from rlfd_study.mocap import asf_amc
+
+    require_clip_file(p)
+    skel = Path(asf) if asf is not None else subject_asf(p)
+    if not skel.is_file():
+        hint = "" if asf is not None else f" (an AMC needs its subject's ASF; pass --asf, looked for {skel})"
+        raise InputError(f"ASF skeleton file not found: {skel}{hint}", file=str(skel))
+    return asf_amc.read_amc(p, skel, fps=fps or asf_amc.CMU_FPS)
+
+
+def _load_bvh(p: Path, fps: float | None, *, scale: float | str | None, up: str | None,
+              drop_tpose: bool | None) -> Motion:
+    """A BVH at ``fps`` instead of its Frame Time when given."""
+    from rlfd_study.mocap import bvh
+
+    require_clip_file(p)
+    motion = bvh.read_bvh(p, scale=scale, up=up, drop_tpose=drop_tpose)
+    return motion if fps is None else replace(motion, fps=float(fps))
