@@ -3,13 +3,16 @@
 The wheel is built from a copy of the working tree's package files (``pip wheel --no-index
 --no-build-isolation``: the installed setuptools builds it, nothing is downloaded), installed
 with ``--no-deps`` into a fresh virtual environment outside the checkout that sees the
-installed dependencies (``--system-site-packages``), and its ``rlfd-study`` is run from a
-temporary folder with no study files but a YAML of its own.
+installed dependencies (``--system-site-packages``; run from a virtual environment, that
+environment's site-packages through a ``.pth`` file, whose own ``.pth`` files, the editable
+install among them, are not processed), and its ``rlfd-study`` is run from a temporary folder
+with no study files but a YAML of its own.
 """
 from __future__ import annotations
 
 import os
 import shutil
+import site
 import subprocess
 import sys
 import zipfile
@@ -63,6 +66,9 @@ def installed(tmp_path_factory):
     venv = tmp / "venv"
     _run([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip", venv], cwd=tmp)
     py = venv / "bin" / "python"
+    if sys.prefix != sys.base_prefix:  # run from a venv (make install's .venv): its packages are the installed ones
+        site_dir = _run([py, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"], cwd=tmp).stdout.strip()
+        Path(site_dir, "installed-environment.pth").write_text("\n".join(site.getsitepackages()) + "\n")
     env = {k: v for k, v in os.environ.items() if k not in ("RLFD_MOCAP_DIR", "PYTHONPATH", "VIRTUAL_ENV")}
     env.update(MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"), PATH=f"{venv / 'bin'}{os.pathsep}{env.get('PATH', '')}")
     # the venv has no pip of its own; the installed pip (seen through the system site) installs into it
