@@ -37,6 +37,10 @@ def _guard(func: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
+#: -h as well as --help; help pages up to 100 columns wide
+_CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+
 class App(typer.Typer):
     """``typer.Typer`` with input errors mapped to exit code 2 for every command."""
 
@@ -45,7 +49,7 @@ class App(typer.Typer):
         kwargs.setdefault("add_completion", False)
         kwargs.setdefault("no_args_is_help", True)
         kwargs.setdefault("rich_markup_mode", None)
-        kwargs.setdefault("context_settings", {"help_option_names": ["-h", "--help"], "max_content_width": 100})
+        kwargs.setdefault("context_settings", dict(_CONTEXT))
         super().__init__(**kwargs)
 
     def command(self, *args: Any, **kwargs: Any) -> Callable[[Callable[..., Any]], Any]:

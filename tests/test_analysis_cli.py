@@ -182,7 +182,7 @@ def test_results_of_another_design(files):
 
 def test_bad_options_and_files(files):
     results_csv = simulate(files)
-    _assert_clean_error(analyze(files, results_csv, "o", "--phase", "final"), "expected pilot or main")
+    _assert_clean_error(analyze(files, results_csv, "o", "--phase", "final"), "'final' is not one of 'pilot', 'main'")
     _assert_clean_error(analyze(files, files["dir"] / "nope.csv", "o"), "cannot read the file")
     bad_assign = files["dir"] / "bad_assign.csv"
     bad_assign.write_text("participant_id,phase,session\nM001,main,1\n")

@@ -76,7 +76,7 @@ def test_gaze_option_paper_is_the_filter_choice(clip, tmp_path):
     body = read(out)[1:]
     assert all(r[3] == r[7] for r in body)  # attended = the filter's argmax, every frame
     res = run("--mocap", clip, "--mode", "A", "--end", "1", "--gaze", "literal", "--out", out)
-    assert res.exit_code == 2 and "natural or paper" in res.output
+    assert res.exit_code == 2 and "'literal' is not one of 'natural', 'paper'" in res.output
 
 
 def test_fps_option(clip, tmp_path):
@@ -86,7 +86,7 @@ def test_fps_option(clip, tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--mode", "X"], "unknown mode"),
+    (["--mode", "X"], "'X' is not one of 'N', 'A', 'I', 'AI'"),
     (["--mode", "I", "--delay", "-1"], "zero or positive"),
     (["--mode", "I", "--delay", "0.51"], "whole number of frames"),
     (["--mode", "I", "--delay", "nan"], "zero or positive"),

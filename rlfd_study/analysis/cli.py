@@ -11,7 +11,7 @@ from typing import Optional
 import typer
 
 from rlfd_study.cliutil import App
-from rlfd_study.errors import InputError
+from rlfd_study.study.config import Phase
 
 app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).")
 
@@ -21,7 +21,7 @@ def analyze(
     results: Path = typer.Argument(..., help="MTurk batch results CSV as downloaded"),
     study: Path = typer.Option(..., "--study", help="study YAML"),
     assignments: Path = typer.Option(..., "--assignments", help="assignments.csv of the study"),
-    phase: Optional[str] = typer.Option(None, "--phase", help="pilot or main (default: inferred)"),
+    phase: Optional[Phase] = typer.Option(None, "--phase", help="the phase (default: inferred)"),
     out: Path = typer.Option(..., "--out", help="output directory"),
     manipulation_checks: Optional[bool] = typer.Option(
         None, "--manipulation-checks/--no-manipulation-checks",
@@ -35,10 +35,6 @@ def analyze(
     """QC, descriptives, repeated-measures ANOVA, Bonferroni post hoc tests, hypotheses, figures, report.md."""
     from rlfd_study.analysis.pipeline import AnalysisRequest, run_analysis
     from rlfd_study.analysis.report import fmt_decision
-    from rlfd_study.study.config import PHASES
-
-    if phase is not None and phase not in PHASES:
-        raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
     summary = run_analysis(AnalysisRequest(results, study, assignments, out, phase, manipulation_checks,
                                            exclude_workers=list(exclude_workers or []), stimuli_csv=stimuli))
     for note in summary.notes:
@@ -73,7 +69,7 @@ def qualify_workers(
 def simulate_responses(
     study: Path = typer.Option(..., "--study", help="study YAML"),
     assignments: Path = typer.Option(..., "--assignments", help="assignments.csv of the study"),
-    phase: str = typer.Option("main", "--phase", help="pilot or main"),
+    phase: Phase = typer.Option("main", "--phase", help="the phase to simulate"),
     means: Optional[Path] = typer.Option(None, "--means", help="YAML of means/SDs (default: the paper's)"),
     out: Path = typer.Option(..., "--out", help="results CSV to write (planted rows: <stem>.planted.csv)"),
     batch: Optional[Path] = typer.Option(

@@ -18,6 +18,7 @@ import typer
 
 from rlfd_study.cliutil import App
 from rlfd_study.errors import InputError
+from rlfd_study.study.config import GazeController, Mode
 
 app = App(help="Engagement cues: trace what Pepper does for a clip.")
 
@@ -64,28 +65,24 @@ def trace(
     mocap: Optional[Path] = typer.Option(None, "--mocap", help="a motion file (AMC, BVH) instead of a study"),
     asf: Optional[Path] = typer.Option(None, "--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)"),
     tracked: Optional[str] = typer.Option(None, "--tracked", help="comma-separated joints for attention (default: the skill's, else every joint)"),
-    mode: str = typer.Option(..., "--mode", help="N, A, I or AI"),
+    mode: Mode = typer.Option(..., "--mode", help="engagement cues to trace"),
     delay: Optional[float] = typer.Option(None, "--delay", help="imitation delay in seconds (default: the study's main.delay, else 1.0)"),
     fps: Optional[float] = typer.Option(None, "--fps", help="output frame rate (default: the study's render.fps, else 30)"),
     seed: Optional[int] = typer.Option(None, "--seed", help="attention seed (default: the study's seed, else 0)"),
     start: Optional[float] = typer.Option(None, "--start", help="first second (of the skill's motion or of the file)"),
     end: Optional[float] = typer.Option(None, "--end", help="last second of the clip (exclusive)"),
     out: Path = typer.Option(..., "--out", help="trace CSV to write"),
-    gaze: Optional[str] = typer.Option(None, "--gaze", help="natural or paper: override engagement.gaze.controller "
+    gaze: Optional[GazeController] = typer.Option(None, "--gaze", help="override engagement.gaze.controller "
                                        "(paper = the filter's argmax straight to the head, for comparison)"),
 ) -> None:
     """Write the per-frame trace of Pepper's attention and joint targets for one clip and mode."""
     from collections import Counter
 
     from rlfd_study.engagement.modes import robot_trajectory
-    from rlfd_study.study.config import MODES, EngagementConfig
+    from rlfd_study.study.config import EngagementConfig
 
-    if mode not in MODES:
-        raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="--mode")
     if (study is None) == (mocap is None):
         raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
-    if gaze is not None and gaze not in ("natural", "paper"):
-        raise InputError(f"expected natural or paper, got {gaze!r}", field="--gaze")
     if fps is not None and not 0 < fps < float("inf"):
         raise InputError(f"frame rate must be positive, got {fps}", field="--fps")
     engagement, distance = EngagementConfig(), 2.0

@@ -4,20 +4,25 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Optional
+from typing import Literal, Optional
 
 import numpy as np
 import typer
 
 from rlfd_study.cliutil import App
 from rlfd_study.errors import InputError
+from rlfd_study.study.config import UpAxis
 
 app = App(help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).")
 
 _ASF = typer.Option(None, "--asf", help="ASF skeleton of an AMC file (default: <subject>.asf beside it)")
 _SCALE = typer.Option(None, "--scale", help="BVH length unit: meters per file unit or m|dm|cm|mm|in|cmu (default: from the stature)")
-_UP = typer.Option(None, "--up", help="BVH up axis: y or z (default: detected, head above hips, feet below)")
-_FIRST = typer.Option("auto", "--first-frame", help="BVH first frame: auto (dropped only when a rest pose far from the motion), keep, drop")
+_UP = typer.Option(None, "--up", case_sensitive=False, help="BVH up axis (default: detected, head above hips, feet below)")
+_FIRST = typer.Option("auto", "--first-frame", case_sensitive=False,
+                      help="BVH first frame: auto (dropped only when a rest pose far from the motion), keep, drop")
+FirstFrame = Literal["auto", "keep", "drop"]
+#: --first-frame -> load_motion(drop_tpose=...): None = decide from the file
+_DROP_TPOSE: dict[str, bool | None] = {"auto": None, "keep": False, "drop": True}
 
 
 def _scale(text: str | None) -> float | str | None:
@@ -60,20 +65,14 @@ def _find(file: Path, what: str) -> Path:
     return file
 
 
-def _load(file: Path, asf: Path | None, scale: str | None, up: str | None = None, first: str = "auto"):  # noqa: ANN202
+def _load(file: Path, asf: Path | None, scale: str | None, up: UpAxis | None = None,  # noqa: ANN202
+          first: FirstFrame = "auto"):
     from rlfd_study.mocap.load import load_motion
 
     file = _find(file, "motion file")
     if asf is not None:
         asf = _find(asf, "ASF")
-
-    if up is not None and up.lower() not in ("y", "z"):
-        raise InputError(f"expected --up y or z, got {up!r}", field="--up")
-    choice = {"auto": None, "keep": False, "drop": True}
-    if first.lower() not in choice:
-        raise InputError(f"expected --first-frame auto, keep or drop, got {first!r}", field="--first-frame")
-    return load_motion(file, asf, scale=_scale(scale), up=None if up is None else up.lower(),
-                       drop_tpose=choice[first.lower()])
+    return load_motion(file, asf, scale=_scale(scale), up=up, drop_tpose=_DROP_TPOSE[first])
 
 
 @app.command()
@@ -81,8 +80,8 @@ def info(
     file: Path = typer.Argument(..., help="motion file: .amc (with its ASF), .asf or .bvh"),
     asf: Optional[Path] = _ASF,
     scale: Optional[str] = _SCALE,
-    up: Optional[str] = _UP,
-    first_frame: str = _FIRST,
+    up: Optional[UpAxis] = _UP,
+    first_frame: FirstFrame = _FIRST,
     as_json: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
 ) -> None:
     """Joints, frame count, frame rate, duration, bounding box and bone lengths of a clip,
@@ -164,8 +163,8 @@ def positions(
     end: Optional[float] = typer.Option(None, "--end", help="last second (exclusive)"),
     canonical: bool = typer.Option(False, "--canonical", help="name columns by CMU bone instead of the file's names"),
     scale: Optional[str] = _SCALE,
-    up: Optional[str] = _UP,
-    first_frame: str = _FIRST,
+    up: Optional[UpAxis] = _UP,
+    first_frame: FirstFrame = _FIRST,
 ) -> None:
     """The position form as CSV: frame,time_s,<joint>_x,<joint>_y,<joint>_z,... (meters, z up)."""
     import numpy as np

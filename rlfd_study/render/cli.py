@@ -16,21 +16,19 @@ import typer
 from rlfd_study.cliutil import App, parse_size
 from rlfd_study.errors import InputError
 from rlfd_study.interrupt import stop_signals
+from rlfd_study.study.config import CameraPreset, Mode
 
 app = App(help="Render stimuli.")
-
-_MODES = ("N", "A", "I", "AI")
-_PRESETS = ("staged", "side", "front", "over_shoulder")
 
 
 @app.command("render-one")
 def render_one(
     study: Path = typer.Argument(..., help="study YAML"),
     skill: str = typer.Option(..., "--skill", help="a skill defined in the study"),
-    mode: str = typer.Option(..., "--mode", help="N, A, I or AI"),
+    mode: Mode = typer.Option(..., "--mode", help="the condition's engagement cues"),
     out: Path = typer.Option(..., "--out", help="the MP4 to write (poster, contact sheet and scene beside it)"),
     delay: Optional[float] = typer.Option(None, "--delay", help="imitation delay in seconds (default: main.delay)"),
-    camera: Optional[str] = typer.Option(None, "--camera", help="staged, side, front or over_shoulder (default: render.camera)"),
+    camera: Optional[CameraPreset] = typer.Option(None, "--camera", help="camera preset (default: render.camera)"),
     size: Optional[str] = typer.Option(None, "--size", help="WIDTHxHEIGHT, both even (default: render.width x height)"),
     seconds: Optional[float] = typer.Option(None, "--seconds", help="cut the stimulus to this length"),
     debug_overlay: bool = typer.Option(False, "--debug-overlay", help="draw particle clouds, attention point and gaze ray"),
@@ -41,10 +39,6 @@ def render_one(
 
     from rlfd_study.study.config import load_study
 
-    if mode not in _MODES:
-        raise InputError(f"expected one of {', '.join(_MODES)}, got {mode!r}", field="--mode")
-    if camera is not None and camera not in _PRESETS:
-        raise InputError(f"expected one of {', '.join(_PRESETS)}, got {camera!r}", field="--camera")
     from rlfd_study.fileio import check_output_file
 
     if out.is_dir():

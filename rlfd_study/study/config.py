@@ -15,15 +15,20 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
 from rlfd_study.errors import InputError, Problem
 
-MODES: tuple[str, ...] = ("N", "A", "I", "AI")
+# The fixed choice sets, each written once: the YAML schema and the CLI options (typer choices) use these.
 Mode = Literal["N", "A", "I", "AI"]
-PHASES: tuple[str, ...] = ("pilot", "main")
+MODES: tuple[str, ...] = get_args(Mode)
+Phase = Literal["pilot", "main"]
+PHASES: tuple[str, ...] = get_args(Phase)
+CameraPreset = Literal["staged", "side", "front", "over_shoulder"]
+GazeController = Literal["natural", "paper"]
+UpAxis = Literal["y", "z"]
 #: which letter of a mode name shows the cue a check item asks about (A and AI show attention)
 CUE_LETTER: dict[str, str] = {"attention": "A", "imitation": "I"}
 
@@ -54,7 +59,7 @@ class SkillConfig(_Strict):
     clip: str | None = Field(None, description="trial id in the mocap catalog, e.g. '13_17'")
     file: str | None = Field(None, description="motion file (AMC or BVH), relative to mocap.dir")
     asf: str | None = Field(None, description="ASF skeleton for an AMC file, relative to mocap.dir")
-    up: Literal["y", "z"] | None = Field(None, description="BVH up axis (mocap helper); default: detected from the "
+    up: UpAxis | None = Field(None, description="BVH up axis (mocap helper); default: detected from the "
                                          "skeleton, head above hips and feet below (`rlfd-study mocap info` shows it)")
     scale: float | Literal["m", "dm", "cm", "mm", "in", "cmu"] | None = Field(
         None, description="BVH length unit (mocap helper): meters per file unit or a unit name; default: from the "
@@ -80,7 +85,7 @@ class SkillConfig(_Strict):
     support: Literal["auto", "none"] | SupportBox = Field(
         "auto", description="what carries a lying or seated performer: auto (a box under the torso or pelvis, "
         "from the motion), none, or a box {pos: [x, y], size: [lx, ly, h]}")
-    camera: Literal["staged", "side", "front", "over_shoulder"] | None = Field(
+    camera: CameraPreset | None = Field(
         None, description="this skill's camera preset (default: render.camera), the same for every mode")
     camera_note: str = Field("", description="why this skill's camera is what it is (e.g. a face-down performer)")
 
@@ -118,7 +123,7 @@ class RenderConfig(_Strict):
     width: int = Field(1280, ge=16, le=7680, description="video width in pixels (even, 16..7680)")
     height: int = Field(720, ge=16, le=4320, description="video height in pixels (even, 16..4320)")
     fps: float = Field(30.0, ge=1, le=240, description="frames per second (1..240)")
-    camera: Literal["staged", "side", "front", "over_shoulder"] | CustomCamera = "staged"
+    camera: CameraPreset | CustomCamera = "staged"
     crf: int = Field(20, ge=0, le=51, description="x264 constant rate factor (lower = better)")
     distance_m: float = Field(2.0, gt=0.3, le=20, description="instructor-to-robot distance (m, at most 20)")
     seconds: float | None = Field(None, gt=0, le=3600, description="cut every stimulus to this length (at most an hour)")
@@ -146,7 +151,7 @@ class GazeConfig(_Strict):
     """The gaze controller between Instant attention and Pepper's head
     (rlfd_study/engagement/gaze_controller.py); ``controller: paper`` switches it off."""
 
-    controller: Literal["natural", "paper"] = Field(
+    controller: GazeController = Field(
         "natural", description="natural: smoothed clouds, ties, hysteresis, minimum fixation, minimum-jerk "
         "gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight to the "
         "head (only rate-limited), Algorithm 1 taken literally (9-15 switches/s on the study clips)")
@@ -220,6 +225,15 @@ class EngagementConfig(_Strict):
         "(Algorithm 1, line 14) or over the predicted cloud before resampling")
     imitation_method: Literal["algorithm2", "direction"] = "algorithm2"
     imitation_style: Literal["anatomical", "mirror"] = "anatomical"
+    imitation_torso_reference: Literal["auto", "world", "clip"] = Field(
+        "auto", description="what the imitated trunk (HipRoll/HipPitch) is measured against: world = the "
+        "pelvis heading (Algorithm 2 literally); clip = the performer's mean torso posture over the clip, so "
+        "Pepper shows the torso's changes (a prone swimmer pins the hips at their limit in ~96 % of frames "
+        "under world); auto = clip only when the median frame's world trunk angle is outside Pepper's hip "
+        "range, else world (a boxer's crouch stays a crouch)")
+    imitation_elbow_yaw_hold: bool = Field(
+        True, description="hold ElbowYaw as the elbow straightens (weight min(1, sin|ElbowRoll| / sin 25 deg)): "
+        "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally")
     correspondence: str | None = Field(None, description="default: the bundled "
                                        "rlfd_study/data/robots/pepper_correspondence.yaml")
     gaze: GazeConfig = Field(default_factory=GazeConfig, description="what the head does with the attention "
@@ -278,7 +292,7 @@ class ScreeningItem(_Strict):
 
     id: str = Field(pattern=r"^[a-z][a-z0-9_]*$", description="answer field screen_<id>")
     text: str
-    phases: list[Literal["pilot", "main"]] = Field(description="the phases whose HIT asks it")
+    phases: list[Phase] = Field(description="the phases whose HIT asks it")
     eligible: Literal["yes", "no"] = Field("no", description="the answer that lets a participant take part")
     criterion: str = Field(description="the recruitment criterion in words (the exclusion reason)")
 

@@ -10,6 +10,7 @@ import typer
 
 from rlfd_study.cliutil import App
 from rlfd_study.errors import InputError
+from rlfd_study.study.config import Phase
 
 app = App(help="MTurk survey (HIT layout and HTMLQuestion).")
 #: Turkle's default TURKLE_TEMPLATE_LIMIT (KB): larger layouts are refused by a stock Turkle site
@@ -24,8 +25,6 @@ def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-
         if not phases:
             raise InputError("the study has neither a pilot nor a main phase", field="pilot")
         return phases
-    if phase not in PHASES:
-        raise InputError(f"expected 'pilot' or 'main', got {phase!r}", field="--phase")
     return [phase]
 
 
@@ -40,7 +39,7 @@ def _batch_for(out: Path, study_out: Path, phase: str) -> Path | None:
 def survey(
     study: Path = typer.Argument(..., help="study YAML"),
     out: Path = typer.Option(..., "--out", help="directory for hit_layout_<phase>.html and hit_question_<phase>.xml"),
-    phase: Optional[str] = typer.Option(None, "--phase", help="pilot or main (default: every phase of the study)"),
+    phase: Optional[Phase] = typer.Option(None, "--phase", help="default: every phase of the study"),
     preview: bool = typer.Option(False, "--preview", help="serve the layout on 127.0.0.1 to click through"),
     port: int = typer.Option(0, "--port", min=0, max=65535, help="preview port (0: any free port)"),
     row: int = typer.Option(1, "--row", min=1, help="preview: which batch row (1-based)"),
