@@ -105,57 +105,95 @@ def fetch(
     chosen = list(catalog.clips) if clips is None else clips
     unknown = [c for c in chosen if c not in catalog.clips]
     if unknown:
-        raise InputError(f"unknown clip(s) {', '.join(unknown)}; the catalog lists {', '.join(catalog.clips)}", field="clips")
-    entries: dict[str, FileEntry] = {}
-    for cid in chosen:
-        for entry in catalog.clips[cid].files:
-            entries.setdefault(entry.name, entry)
-    report = FetchReport()
-    missing: set[str] = set()
-    for name, entry in entries.items():
-        target = dest / name
-        expected = catalog.expected_sha256(name)
-        if target.is_file():
-            have = sha256_of(target)
-            if expected is None:
-                catalog.record(name, have)
-                report.recorded.append(name)
-                report.skipped.append(name)
-                continue
-            if have == expected:
-                report.skipped.append(name)
-                continue
-            # present but wrong: download again; a verified copy replaces it
-        if is_cmu and entry.server_path is None:
-            missing.add(name)
-            continue
-        if report.unreachable is not None:
-            continue
-        try:
-            ok = _download(entry, base, target, expected, catalog, report, timeout, progress)
-        except _Unreachable as exc:
-            report.unreachable = str(exc)
-            continue
-        except (urllib.error.URLError, http.client.HTTPException, OSError, ValueError) as exc:
-            report.problems.append(Problem(f"download failed: {exc}", str(target)))
-            continue
-        if not ok:
-            missing.add(name)
-    for name in sorted(missing):
-        needed = [cid for cid in chosen if name in {n for c in catalog.clips[cid].candidates for n in (c.motion, c.skeleton)}
-                  and not _resolvable(catalog, cid, dest)]
-        if needed and report.unreachable is None:  # unreachable: the status lines list what is missing
-            where = "not served by mocap.cs.cmu.edu (use a mirror: --base-url)" if is_cmu else f"not found under {base}"
-            report.problems.append(Problem(f"{name} is {where}; needed by clip(s) {', '.join(needed)}", str(dest / name)))
-        else:
-            report.unavailable.append(name)
-    if report.unreachable is not None:
-        report.problems.append(Problem(f"cannot reach {base} ({report.unreachable}); "
-                                       "nothing was downloaded from it"))
+        raise InputError(f"unknown clip(s) {', '.join(unknown)}; "
+                         f"the catalog lists {', '.join(catalog.clips)}", field="clips")
+    run = _Fetch(catalog, base, dest, is_cmu, timeout, progress)
+    for entry in _entries(catalog, chosen).values():
+        run.get(entry)
+    run.report_missing(chosen)
+    report = run.report
     if report.problems:
         status = status_lines(catalog, chosen, dest, offline=report.unreachable is not None)
         raise InputError(problems=report.problems + [Problem(line) for line in status])
     return report
+
+
+def _entries(catalog: Catalog, chosen: list[str]) -> dict[str, FileEntry]:
+    """Every file the chosen clips name (all candidates), once, in catalog order."""
+    entries: dict[str, FileEntry] = {}
+    for cid in chosen:
+        for entry in catalog.clips[cid].files:
+            entries.setdefault(entry.name, entry)
+    return entries
+
+
+@dataclass
+class _Fetch:
+    """One :func:`fetch` run: where files come from and go, and what happened to each."""
+
+    catalog: Catalog
+    base: str
+    dest: Path
+    is_cmu: bool  # the source is the catalog's own (CMU): files it does not serve are not tried
+    timeout: float
+    progress: Callable[[str, int, int | None], None] | None
+    report: FetchReport = field(default_factory=FetchReport)
+    missing: set[str] = field(default_factory=set)
+
+    def get(self, entry: FileEntry) -> None:
+        """Make one file present and verified: skip it, download it, or note why not."""
+        name, report = entry.name, self.report
+        target = self.dest / name
+        expected = self.catalog.expected_sha256(name)
+        if target.is_file() and self.verified(name, target, expected):
+            return
+        if self.is_cmu and entry.server_path is None:
+            self.missing.add(name)
+            return
+        if report.unreachable is not None:
+            return
+        try:
+            ok = _download(entry, self.base, target, expected, self)
+        except _Unreachable as exc:
+            report.unreachable = str(exc)
+            return
+        except (urllib.error.URLError, http.client.HTTPException, OSError, ValueError) as exc:
+            report.problems.append(Problem(f"download failed: {exc}", str(target)))
+            return
+        if not ok:
+            self.missing.add(name)
+
+    def verified(self, name: str, target: Path, expected: str | None) -> bool:
+        """A present file that matches its checksum (or records it, when none is known) is
+        skipped; one that does not is downloaded again (a verified copy replaces it)."""
+        have = sha256_of(target)
+        if expected is None:
+            self.catalog.record(name, have)
+            self.report.recorded.append(name)
+            self.report.skipped.append(name)
+            return True
+        if have == expected:
+            self.report.skipped.append(name)
+            return True
+        return False
+
+    def report_missing(self, chosen: list[str]) -> None:
+        """A file no source had is a problem when a chosen clip cannot resolve without it."""
+        catalog, report = self.catalog, self.report
+        for name in sorted(self.missing):
+            needed = [cid for cid in chosen
+                      if name in {n for c in catalog.clips[cid].candidates for n in (c.motion, c.skeleton)}
+                      and not _resolvable(catalog, cid, self.dest)]
+            if needed and report.unreachable is None:  # unreachable: the status lines list what is missing
+                where = ("not served by mocap.cs.cmu.edu (use a mirror: --base-url)" if self.is_cmu
+                         else f"not found under {self.base}")
+                report.problems.append(Problem(f"{name} is {where}; needed by clip(s) {', '.join(needed)}",
+                                               str(self.dest / name)))
+            else:
+                report.unavailable.append(name)
+        if report.unreachable is not None:
+            report.problems.append(Problem(f"cannot reach {self.base} ({report.unreachable}); "
+                                           "nothing was downloaded from it"))
 
 
 def clip_status(catalog: Catalog, clips: list[str], dest: Path) -> tuple[list[str], dict[str, str]]:
@@ -193,33 +231,19 @@ def _resolvable(catalog: Catalog, cid: str, dest: Path) -> bool:
     return True
 
 
-def _download(entry: FileEntry, base: str, target: Path, expected: str | None, catalog: Catalog,
-              report: FetchReport, timeout: float, progress: Callable[[str, int, int | None], None] | None) -> bool:
+def _download(entry: FileEntry, base: str, target: Path, expected: str | None, run: _Fetch) -> bool:
     """Download to a temporary file, verify, rename. False when no source has the file."""
     for url in _urls(entry, base):
-        resp = _open(url, timeout)
+        resp = _open(url, run.timeout)
         if resp is None:
             continue
         fd, tmp_name = tempfile.mkstemp(prefix=f".{entry.name}.", suffix=".part", dir=target.parent)
         tmp = Path(tmp_name)
         try:
-            h = hashlib.sha256()
-            total = resp.headers.get("Content-Length") if getattr(resp, "headers", None) else None
-            total_n = int(total) if total and str(total).isdigit() else None
-            done = 0
-            with resp, os.fdopen(fd, "wb") as out:
-                for chunk in iter(lambda: resp.read(CHUNK), b""):
-                    out.write(chunk)
-                    h.update(chunk)
-                    done += len(chunk)
-                    if progress:
-                        progress(entry.name, done, total_n)
-            if total_n is not None and done < total_n:  # urllib returns short data when a server hangs up
-                raise http.client.IncompleteRead(b"", total_n - done)
-            got = h.hexdigest()
+            got = _write_verified(resp, fd, entry.name, run.progress)
             if expected is not None and got != expected:
                 tmp.unlink()
-                report.problems.append(Problem(
+                run.report.problems.append(Problem(
                     f"checksum mismatch for {url}: expected sha256 {expected}, got {got}; the file was not kept",
                     str(target),
                 ))
@@ -229,9 +253,29 @@ def _download(entry: FileEntry, base: str, target: Path, expected: str | None, c
         except BaseException:
             tmp.unlink(missing_ok=True)
             raise
-        report.downloaded.append(entry.name)
+        run.report.downloaded.append(entry.name)
         if expected is None:
-            catalog.record(entry.name, got)
-            report.recorded.append(entry.name)
+            run.catalog.record(entry.name, got)
+            run.report.recorded.append(entry.name)
         return True
     return False
+
+
+def _write_verified(resp, fd: int, name: str,
+                    progress: Callable[[str, int, int | None], None] | None) -> str:
+    """Copy the response into ``fd`` (closed after); its sha256. A response shorter than
+    its Content-Length is an IncompleteRead (urllib returns short data when a server hangs up)."""
+    h = hashlib.sha256()
+    total = resp.headers.get("Content-Length") if getattr(resp, "headers", None) else None
+    total_n = int(total) if total and str(total).isdigit() else None
+    done = 0
+    with resp, os.fdopen(fd, "wb") as out:
+        for chunk in iter(lambda: resp.read(CHUNK), b""):
+            out.write(chunk)
+            h.update(chunk)
+            done += len(chunk)
+            if progress:
+                progress(name, done, total_n)
+    if total_n is not None and done < total_n:
+        raise http.client.IncompleteRead(b"", total_n - done)
+    return h.hexdigest()
