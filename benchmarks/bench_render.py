@@ -213,6 +213,7 @@ def quality_table(fr: Frames, width: int, height: int) -> None:
           f"{len(fr.qpos)} frames; thin limbs: {len(thin_geoms)} geoms thinner than {100 * THIN_RADIUS_M:.0f} cm, "
           f"{100 * thin.mean():.1f} % of the pixels; {load()})")
     print(f"   {'setting':16s} {'CPU ms':>7s} {'SSIM':>7s} {'SSIM thin':>9s} {'PSNR dB':>7s} {'flicker':>7s}")
+    rows = {}
     for antialias, shadow in CANDIDATES:
         frames, cpu = fr.render(width, height, antialias, shadow)
         filt = post_filter(antialias)
@@ -222,9 +223,17 @@ def quality_table(fr: Frames, width: int, height: int) -> None:
             frames = np.stack([filt(f) for f in frames])
             cpu += 1e3 * (time.process_time() - c) / len(frames)
         q = quality(frames, ref, thin)
+        rows[(antialias, shadow)] = q
         print(f"   {antialias + ' / ' + str(shadow):16s} {cpu:7.1f} {q['ssim']:7.4f} {q['ssim_thin']:9.4f} "
               f"{q['psnr']:7.2f} {q['flicker']:7.2f}")
     print("   (flicker: RMS luma error of the frame-to-frame change on thin limbs; lower is steadier)")
+    # thresholds: the look of the 16-spp reference within SSIM 0.995 (0.975 on thin limbs), and at
+    # least half of the thin-limb crawl that MSAA 4x removes removed (MSAA was turned on for it)
+    limit = 0.5 * (rows[("none", 2048)]["flicker"] + rows[("msaa4", 2048)]["flicker"])
+    for key, q in rows.items():
+        ok = q["ssim"] >= 0.995 and q["ssim_thin"] >= 0.975 and q["flicker"] <= limit
+        print(f"   {key[0] + ' / ' + str(key[1]):16s} {'meets' if ok else 'misses'} SSIM >= 0.995, thin SSIM >= 0.975, "
+              f"flicker <= {limit:.2f}")
 
 
 def ratio(args, width: int, height: int) -> None:

@@ -11,8 +11,10 @@ settings: staging, the full robot trajectory (attention + imitation), the scene 
 fitted camera, the moving window; then ``--sample`` frames spread over the whole clip go
 through the window renderer, the post filter, RGB -> YUV and x264 (VideoWriter), robot and
 instructor-alone alike. CPU seconds are summed over the study and shared out over the cores
-(``render --jobs <cores>`` gives each worker one llvmpipe thread, so the work divides
-evenly; CPU time, unlike wall time, barely moves with other load on the machine).
+(``render --jobs <cores>`` gives each worker one llvmpipe thread; CPU time, unlike wall
+time, barely moves with other load on the machine): the videos are dealt to the workers in
+the order render does (sorted ids, each to the first free worker), and the last worker to
+finish gives the projected time.
 
 *Measure* (``--measure``): ``render_study`` on the whole study into a temporary directory,
 wall clock and CPU; only meaningful on an otherwise idle machine.
@@ -48,6 +50,7 @@ def plan_frames(cfg) -> tuple[dict, list]:
 
     plan = plan_study(cfg, hash_inputs=False)
     frames = {s.skill: skill_staging(cfg, s.skill).motion.n_frames for s in plan}
+    plan = sorted(plan, key=lambda s: s.stimulus_id)  # the order render hands them to the workers
     return frames, [(getattr(s, "role", "robot"), s.skill) for s in plan]
 
 
@@ -160,11 +163,16 @@ def main() -> None:
           f"({sum(ro == 'robot' for ro, _ in videos)} robot videos, {total['robot']} frames; "
           f"{sum(ro == 'instructor' for ro, _ in videos)} instructor-alone, {total['instructor']} frames)")
     costs = {skill: skill_costs(cfg, skill, args.sample) for skill in dict.fromkeys(s for _, s in videos)}
-    cpu = sum(costs[s][ro][0] + frames[s] * costs[s][ro][1] for ro, s in videos)
-    wall = cpu / min(jobs, n_cores)
+    each = [costs[s][ro][0] + frames[s] * costs[s][ro][1] for ro, s in videos]
+    cpu = sum(each)
+    workers = [0.0] * min(jobs, n_cores)
+    for c in each:  # each video to the first free worker
+        workers[workers.index(min(workers))] += c
+    wall = max(workers)
     verdict = "met" if wall / 60 <= TARGET_MIN else "NOT met"
     print(f"PROJECTED (from CPU time, not a measured run): {cpu / 60:.1f} min CPU for the whole study, "
-          f"about {wall / 60:.1f} min on {min(jobs, n_cores)} cores with --jobs {jobs} "
+          f"about {wall / 60:.1f} min on {min(jobs, n_cores)} cores with --jobs {jobs} (perfect sharing: "
+          f"{cpu / min(jobs, n_cores) / 60:.1f} min) "
           f"(target <= {TARGET_MIN:g} min: {verdict}); {sum(total.values()) / wall:.1f} frames/s")
 
 
