@@ -33,7 +33,9 @@ from urllib.parse import urlparse
 import numpy as np
 import pandas as pd
 
+from rlfd_study.csvfile import read_csv_records
 from rlfd_study.errors import InputError, Problem
+from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS, read_assignments  # noqa: F401
 from rlfd_study.study.config import StudyConfig, SurveyItem
 
 #: Standard columns of a batch results download, before the Input.* columns.
@@ -51,7 +53,6 @@ REQUIRED_COLUMNS = ["HITId", "AssignmentId", "WorkerId", "Input.participant_id"]
 #: the values MTurk's download has in ``AssignmentStatus``
 STATUSES = ("Submitted", "Approved", "Rejected")
 _LIKERT = re.compile(r"[1-7]", re.ASCII)
-ASSIGNMENT_COLUMNS = ["participant_id", "phase", "session", "stimulus_id", "skill", "mode", "delay_s"]
 LIKERT_POINTS = tuple(range(1, 8))
 #: The factor analysed in each phase (a column of assignments.csv).
 FACTORS = {"main": "mode", "pilot": "delay_s"}
@@ -96,81 +97,6 @@ class Results:
 
 
 # ----------------------------------------------------------------------------- reading
-
-def read_csv_records(path: str | os.PathLike[str]) -> tuple[pd.DataFrame, list[int]]:
-    """All cells as strings, and the physical line where each record starts.
-
-    The csv module, not ``pd.read_csv``, so that reasons with line breaks inside quotes
-    still give the right line numbers; a UTF-8 byte-order mark is dropped.
-    """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", file=path) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
-    reader = csv.reader(io.StringIO(text, newline=""))
-    rows: list[list[str]] = []
-    lines: list[int] = []
-    try:
-        header = next(reader)
-        start = reader.line_num + 1
-        for row in reader:
-            if row and any(cell.strip() for cell in row):
-                rows.append(row)
-                lines.append(start)
-            start = reader.line_num + 1
-    except StopIteration:
-        raise InputError("empty file: expected a CSV header line", file=path, line=1) from None
-    except csv.Error as exc:
-        raise InputError(f"not a valid CSV file: {exc}", file=path, line=reader.line_num) from None
-    header = [h.strip() for h in header]
-    dupes = sorted({h for h in header if header.count(h) > 1})
-    if dupes:
-        raise InputError(f"duplicate column names {dupes}", file=path, line=1)
-    for row, line in zip(rows, lines):
-        if len(row) != len(header):
-            raise InputError(f"expected {len(header)} fields as in the header, got {len(row)}",
-                             file=path, line=line)
-    frame = pd.DataFrame(rows, columns=header, dtype="str") if rows else pd.DataFrame(
-        {h: pd.Series([], dtype="str") for h in header})
-    return frame, lines
-
-
-def read_assignments(path: str | os.PathLike[str]) -> pd.DataFrame:
-    """``assignments.csv`` with ``session`` as int and ``delay_s`` as float."""
-    frame, lines = read_csv_records(path)
-    missing = [c for c in ASSIGNMENT_COLUMNS if c not in frame.columns]
-    if missing:
-        raise InputError(f"missing columns {missing}; expected {','.join(ASSIGNMENT_COLUMNS)}",
-                         file=path, line=1)
-    out = frame[ASSIGNMENT_COLUMNS].copy()
-    out["line"] = lines
-    from rlfd_study.study.config import MODES
-
-    for value, phase, line in zip(out["mode"], out["phase"], lines):
-        if value.strip() not in MODES:
-            raise InputError(f"unknown mode {value!r}; expected one of {', '.join(MODES)}", file=path, line=line,
-                             field="mode")
-        if phase.strip() not in FACTORS:
-            raise InputError(f"unknown phase {phase!r}; expected pilot or main", file=path, line=line,
-                             field="phase")
-    for column, cast in (("session", int), ("delay_s", float)):
-        values = []
-        for value, line in zip(out[column], lines):
-            try:
-                values.append(cast(value))
-            except ValueError:
-                raise InputError(f"expected a number, got {value!r}", file=path, line=line,
-                                 field=column) from None
-        out[column] = values
-    dup = out.duplicated(["phase", "participant_id", "session"], keep="first")
-    if dup.any():
-        line = int(out.loc[dup, "line"].iloc[0])
-        raise InputError("a participant has this session twice", file=path, line=line, field="session")
-    return out
-
 
 def parse_mturk_time(value: str) -> pd.Timestamp:
     """``"Wed Dec 13 10:15:02 PST 2023"`` (the download's format) or ISO 8601 -> UTC."""

@@ -126,17 +126,15 @@ def counterbalance(
     """Write assignments.csv and mturk_batch_<phase>.csv (no videos needed), or --check a file."""
     import pandas as pd
 
+    from rlfd_study.csvfile import csv_text, read_csv_records
+    from rlfd_study.fileio import atomic_write_text
+    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS, FILE, write_assignments
     from rlfd_study.study.config import load_study
-    from rlfd_study.study.counterbalance import ASSIGNMENT_COLUMNS, batch_rows, check_assignments, study_assignments
-    from rlfd_study.study.counterbalance import instructor_ids
-    from rlfd_study.study.manifest import atomic_write_text, csv_text
-    from rlfd_study.study.plan import plan_study
+    from rlfd_study.study.counterbalance import batch_rows, check_assignments, study_assignments
+    from rlfd_study.study.plan import instructor_ids, plan_study, stimulus_index
 
     if check is not None:
-        try:
-            df = pd.read_csv(check)
-        except (OSError, ValueError) as exc:
-            raise InputError(f"cannot read the assignments: {exc}", file=check) from None
+        df, _ = read_csv_records(check)  # as text: check_assignments says which cell is not a number
         try:
             reports = check_assignments(df)
         except InputError as exc:
@@ -151,11 +149,11 @@ def counterbalance(
     cfg = load_study(study)
     target = check_output_dir(_out(cfg, out))
     plan = plan_study(cfg, hash_inputs=False, secret=study_secret(target))
-    ids = {(s.phase, s.skill, s.mode, round(s.delay_s, 9)): s.stimulus_id for s in plan if s.role == "robot"}
+    ids = {condition: s.stimulus_id for condition, s in stimulus_index(plan).items()}
     rows, imbalance = study_assignments(cfg, ids, allow_imbalance=allow_imbalance)
     for p in imbalance:
         typer.echo(f"warning (--allow-imbalance): {p}", err=True)
-    path = atomic_write_text(target / "assignments.csv", csv_text(ASSIGNMENT_COLUMNS, rows))
+    path = write_assignments(target / FILE, rows)
     typer.echo(f"wrote {path} ({len(rows)} rows)")
     for phase in ("pilot", "main"):
         if getattr(cfg, phase) is None:

@@ -37,6 +37,8 @@ from math import factorial, gcd
 import numpy as np
 
 from rlfd_study.errors import InputError, Problem
+from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
+from rlfd_study.study.assignments import Condition
 from rlfd_study.study.config import PHASES
 
 #: search budget (nodes) for the skill arrangement before falling back to a Latin crossing
@@ -318,6 +320,10 @@ class Assignment:
     delay_s: float
     stimulus_id: str = ""
 
+    @property
+    def condition(self) -> Condition:
+        return Condition.of(self.phase, self.skill, self.mode, self.delay_s)
+
 
 def assign(design: Design, n: int, seed: int, *, mode: str | None = None, delay_s: float | None = None,
            allow_imbalance: bool = False) -> list[list[Assignment]]:
@@ -379,9 +385,6 @@ class BalanceReport:
     @property
     def ok(self) -> bool:
         return not self.failures
-
-
-ASSIGNMENT_COLUMNS = ["participant_id", "phase", "session", "stimulus_id", "skill", "mode", "delay_s"]
 
 
 def _uniform(table, name: str, failures: list[str], off_diagonal: bool = False) -> None:
@@ -476,7 +479,8 @@ def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
     """Rows of ``assignments.csv`` for every phase of the study, and the imbalance
     problems accepted with ``allow_imbalance`` (refused otherwise, all phases at once).
 
-    ``ids``: ``(phase, skill, mode, delay_s) -> stimulus_id`` (from the plan).
+    ``ids``: :class:`~rlfd_study.study.assignments.Condition` -> stimulus_id (from
+    :func:`rlfd_study.study.plan.stimulus_index`).
     """
     rows: list[dict] = []
     refused: list[Problem] = []
@@ -498,7 +502,7 @@ def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
                       mode=getattr(sec, "mode", None), delay_s=getattr(sec, "delay", None))
         for seq in seqs:
             for a in seq:
-                a.stimulus_id = ids[(a.phase, a.skill, a.mode, round(a.delay_s, 9))]
+                a.stimulus_id = ids[a.condition]
                 rows.append({c: getattr(a, c) for c in ASSIGNMENT_COLUMNS})
     if refused:
         raise InputError(problems=refused)

@@ -11,7 +11,8 @@ import io
 import os
 from pathlib import Path
 
-from rlfd_study.fileio import atomic_write_text  # noqa: F401 (re-exported)
+from rlfd_study.csvfile import csv_text
+from rlfd_study.fileio import atomic_write_text
 from rlfd_study.errors import InputError, Problem
 
 #: the columns before ``role``/``clip``/``stand_in`` existed (such files still read, as robot rows)
@@ -23,23 +24,6 @@ COLUMNS = COLUMNS_V1 + ["role", "clip", "stand_in"]
 _INT = ("bytes", "frames", "width", "height", "seed")
 _FLOAT = ("fps", "duration_s")
 MANIFEST = "stimuli.csv"
-
-
-def _fmt(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, float):
-        return f"{value:.6f}".rstrip("0").rstrip(".") if value != int(value) else f"{value:.1f}"
-    return str(value)
-
-
-def csv_text(header: list[str], rows: list[dict]) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=header, lineterminator="\n", extrasaction="ignore")
-    w.writeheader()
-    for row in rows:
-        w.writerow({k: _fmt(row[k]) for k in header})
-    return buf.getvalue()
 
 
 def write_manifest(path: str | os.PathLike[str], rows: list[dict]) -> Path:

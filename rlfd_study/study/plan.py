@@ -24,6 +24,7 @@ import hashlib
 import json
 from dataclasses import dataclass
 
+from rlfd_study.study.assignments import Condition
 from rlfd_study.study.config import PHASES
 
 
@@ -165,9 +166,10 @@ def plan_study(cfg, *, hash_inputs: bool = True, secret: str | None = None) -> l
     return out
 
 
-def stimulus_index(plan: list[Stimulus]) -> dict[tuple[str, str, str, float], Stimulus]:
-    """``(phase, skill, mode, delay_s)`` -> robot stimulus (instructor clips are left out)."""
-    return {(s.phase, s.skill, s.mode, round(s.delay_s, 9)): s for s in plan if s.role == ROBOT}
+def stimulus_index(plan: list[Stimulus]) -> dict[Condition, Stimulus]:
+    """:class:`~rlfd_study.study.assignments.Condition` -> robot stimulus (instructor clips
+    are left out): the one condition lookup of the package."""
+    return {Condition.of(s.phase, s.skill, s.mode, s.delay_s): s for s in plan if s.role == ROBOT}
 
 
 def instructor_ids(plan: list[Stimulus]) -> dict[tuple[str, str], str]:
