@@ -44,7 +44,7 @@ THIN_RADIUS_M = 0.05
 
 
 def load() -> str:
-    return "load average %.1f %.1f %.1f" % os.getloadavg()
+    return "load average {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
 
 
 def stimulus_frames(width: int, height: int, frames: int, start_s: float = 2.0):
@@ -136,7 +136,7 @@ def profile(fr: Frames, width: int, height: int, settings) -> None:
         try:
             for _ in range(2):
                 t = np.zeros(5)
-                for k, q in enumerate(fr.qpos):
+                for q in fr.qpos:
                     c0 = time.process_time()
                     fr.pose(q, r)
                     c1 = time.process_time()

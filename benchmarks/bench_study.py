@@ -36,7 +36,7 @@ TARGET_MIN = 15.0
 
 
 def load() -> str:
-    return "load average %.1f %.1f %.1f" % os.getloadavg()
+    return "load average {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
 
 
 def cores() -> int:

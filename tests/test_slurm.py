@@ -198,7 +198,7 @@ def slurm_cluster(tmp_path_factory):
         deadline = time.monotonic() + 20
         while time.monotonic() < deadline and any(_alive(_pid(pids[n])) for n in ("slurmctld", "slurmd")):
             time.sleep(0.2)
-        for name, path in pids.items():  # our own daemons only, by the pid each wrote
+        for path in pids.values():  # our own daemons only, by the pid each wrote
             pid = _pid(path)
             if _alive(pid):
                 os.kill(pid, 15)
