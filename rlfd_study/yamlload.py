@@ -3,7 +3,10 @@ YAML input of the package).
 
 * libyaml's ``CSafeLoader`` when PyYAML was built with it (about 10x faster), else the
   pure-Python ``SafeLoader``; the file is composed once and the data constructed from that
-  node tree, which also gives every key's line (:class:`rlfd_study.study.config.LineMap`);
+  node tree, which also gives every key's line;
+* :func:`load_with_lines` gives the data and a :class:`LineMap` (the line of any key or
+  list item, and the keys given twice): the study config, the clip catalog and the
+  joint correspondence report their problems as file:line: field through it;
 * a cap on nesting depth and on the size of the document with every alias expanded (a
   "billion laughs" alias bomb, or one key aliased thousands of times, is refused in
   milliseconds instead of hanging), and recursive aliases are refused;
@@ -118,3 +121,97 @@ def load_yaml(path: str | os.PathLike[str], what: str = "YAML file", text: str |
     finally:
         loader.dispose()
     return data, root
+
+
+def load_with_lines(path: str | os.PathLike[str], what: str = "YAML file") -> tuple[Any, LineMap]:
+    """``(data, lines)`` of a YAML file: the data (None for an empty file) and the
+    :class:`LineMap` of its keys; every problem is an InputError with the file and line."""
+    data, root = load_yaml(path, what)
+    return data, LineMap(root)
+
+
+def pydantic_message(err: dict) -> str:
+    """A pydantic error's message without the "Value error, " / "Assertion failed, " that
+    pydantic puts before a validator's own words."""
+    msg = err["msg"]
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if msg.startswith(prefix):
+            msg = msg[len(prefix):]
+    return msg
+
+
+def dotted(loc: tuple) -> str:
+    """A location as a field name: ``("skills", "wave", "frames")`` -> ``skills.wave.frames``,
+    list indices as ``[0]``."""
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+class LineMap:
+    """1-based YAML line of every key and list item, from the composed node tree's marks.
+
+    A location is a tuple of keys and list indices (pydantic's ``loc``); parts that name no
+    node (pydantic's union tags such as ``CustomCamera``) are skipped, and a location that
+    does not exist in the file (a missing field) maps to its nearest existing parent.
+    """
+
+    def __init__(self, root) -> None:
+        self.root = root
+        self.duplicates: list[tuple[tuple, int]] = []
+        self._seen: set[int] = set()
+        if root is not None:
+            self._find_duplicates(root, ())
+        del self._seen
+
+    def _find_duplicates(self, node, loc: tuple) -> None:
+        import yaml
+
+        if id(node) in self._seen:  # an aliased node: walked once, where it was defined
+            return
+        self._seen.add(id(node))
+        if isinstance(node, yaml.MappingNode):
+            seen: set[str] = set()
+            for key, value in node.value:
+                name = str(key.value)
+                if name in seen:
+                    self.duplicates.append((loc + (name,), key.start_mark.line + 1))
+                seen.add(name)
+                self._find_duplicates(value, loc + (name,))
+        elif isinstance(node, yaml.SequenceNode):
+            for i, item in enumerate(node.value):
+                self._find_duplicates(item, loc + (i,))
+
+    def line(self, loc: tuple) -> int | None:
+        import yaml
+
+        def child(node, part):
+            if isinstance(node, yaml.MappingNode):
+                match = [(k, v) for k, v in node.value if str(k.value) == str(part)]
+                if match:
+                    key, value = match[-1]  # YAML keeps the last of duplicate keys
+                    return value, key.start_mark.line + 1
+            elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value):
+                return node.value[part], node.value[part].start_mark.line + 1
+            return None
+
+        node = self.root
+        if node is None:
+            return None
+        line = node.start_mark.line + 1
+        parts = list(loc)
+        i = 0
+        while i < len(parts):
+            found = child(node, parts[i])
+            if found is None:
+                # a pydantic union tag (e.g. 'CustomCamera') names no node: skip it only
+                # when the part after it exists here; otherwise the location is not in the file
+                tag = isinstance(parts[i], str) and (not parts[i].isidentifier() or parts[i][:1].isupper())
+                if tag and i + 1 < len(parts) and child(node, parts[i + 1]) is not None:
+                    i += 1
+                    continue
+                break
+            node, line = found
+            i += 1
+        return line

@@ -28,10 +28,14 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
+
+from pydantic import BaseModel, ConfigDict, ValidationError, ValidationInfo, field_validator, model_validator
 
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
+from rlfd_study.yamlload import LineMap, dotted, load_with_lines, pydantic_message
 
 LOCK_NAME = "catalog.lock.yaml"
 _SHA = re.compile(r"^[0-9a-f]{64}$")
@@ -146,82 +150,180 @@ class Catalog:
         atomic_write_text(self.lock_path, text)
 
 
-def _line_of(text: str, key: str) -> int | None:
-    pat = re.compile(rf"^\s*['\"]?{re.escape(key)}['\"]?\s*:", re.M)
-    m = pat.search(text)
-    return None if m is None else text.count("\n", 0, m.start()) + 1
+# -- the file's schema (pydantic), one model per kind of entry ----------------------------
+_CLIP_SHAPE = "expected motion/skeleton names and frames [first, last] (1-based, first <= last)"
 
 
-def _read_yaml(path: Path) -> tuple[str, Any]:
-    from rlfd_study.yamlload import load_yaml, read_text  # libyaml, alias/depth caps, UTF-8 offsets (#15)
+def _as_str(v: Any) -> str:
+    return str(v)
 
+
+def _as_name(v: Any) -> str | None:
+    return None if v is None else str(v)
+
+
+class _FileSpec(BaseModel):
+    """One entry of ``files:``: ``{sha256: <64 hex digits> | null, url: <path under base_url>}``."""
+
+    model_config = ConfigDict(extra="ignore")
+    sha256: str | None = None
+    url: str | None = None
+
+    @field_validator("sha256", mode="before")
+    @classmethod
+    def _hex(cls, v: Any) -> Any:
+        if v is not None and not (isinstance(v, str) and _SHA.match(v)):
+            raise ValueError(f"expected 64 lower-case hex digits or null, got {v!r}")
+        return v
+
+    _url = field_validator("url", mode="before")(classmethod(lambda cls, v: _as_name(v)))
+
+
+class _CandidateSpec(BaseModel):
+    """A motion file and the skeleton (ASF) it needs, if any."""
+
+    model_config = ConfigDict(extra="ignore")
+    motion: str
+    skeleton: str | None = None
+
+    _motion = field_validator("motion", mode="before")(classmethod(lambda cls, v: _as_str(v)))
+    _skeleton = field_validator("skeleton", mode="before")(classmethod(lambda cls, v: _as_name(v)))
+
+
+class _ClipSpec(_CandidateSpec):
+    """One entry of ``clips:`` (the fields of :class:`Clip`); checked in this field order,
+    the first problem reported. Context ``files``: the names listed under ``files:``."""
+
+    alternatives: list[_CandidateSpec] = []
+    frames: tuple[int, int] | None = None
+    skill: str
+    description: str = ""
+    fps: float = 120.0
+    stand_in_for: Any = None
+    primary: bool = False
+    note: str = ""
+
+    @field_validator("alternatives", mode="before")
+    @classmethod
+    def _none_is_empty(cls, v: Any) -> Any:
+        return v or []
+
+    @field_validator("frames", mode="before")
+    @classmethod
+    def _frame_range(cls, v: Any) -> tuple[int, int] | None:
+        if v is None:
+            return None
+        try:
+            a, b = (int(x) for x in v)
+        except TypeError:
+            raise ValueError(_CLIP_SHAPE) from None
+        if not 1 <= a <= b:
+            raise ValueError(_CLIP_SHAPE)
+        return a, b
+
+    @field_validator("fps", mode="before")
+    @classmethod
+    def _rate(cls, v: Any) -> float:
+        try:
+            return float(v)
+        except TypeError:
+            raise ValueError(_CLIP_SHAPE) from None
+
+    _skill = field_validator("skill", "description", mode="before")(classmethod(lambda cls, v: _as_str(v)))
+    _primary = field_validator("primary", mode="before")(classmethod(lambda cls, v: bool(v)))
+    _note = field_validator("note", mode="before")(classmethod(lambda cls, v: str(v or "")))
+
+    @property
+    def candidates(self) -> list[_CandidateSpec]:
+        return [_CandidateSpec(motion=self.motion, skeleton=self.skeleton), *self.alternatives]
+
+    @model_validator(mode="after")
+    def _files_listed(self, info: ValidationInfo) -> _ClipSpec:
+        names = [n for cand in self.candidates for n in (cand.motion, cand.skeleton) if n]
+        unknown = [n for n in names if n not in (info.context or {}).get("files", ())]
+        if unknown:
+            raise ValueError(f"clip names files not listed under 'files': {', '.join(unknown)}")
+        return self
+
+
+def _spec(model: type[BaseModel], value: Any, message: Callable[[dict], tuple[str, tuple]], where: tuple,
+          lines: LineMap, file: str, **context: Any) -> Any:
+    """``value`` validated as ``model``; its first problem an InputError at the line of
+    ``where``'s key, the field ``where`` and the part of the entry ``message`` names."""
+    try:
+        return model.model_validate(value, context=context)
+    except ValidationError as exc:
+        text, part = message(exc.errors()[0])
+        raise InputError(text, file=file, line=lines.line(where), field=dotted(where + part)) from None
+
+
+def _file_message(err: dict) -> tuple[str, tuple]:
+    if err["type"] == "model_type":
+        return "expected {sha256: ..., url: ...}", ()
+    return pydantic_message(err), tuple(err["loc"])
+
+
+def _clip_message(err: dict) -> tuple[str, tuple]:
+    if err["type"] == "model_type" and not err["loc"]:
+        return "expected a mapping of clip fields", ()
+    if err["type"] == "missing":
+        return f"clip lacks the field {err['loc'][-1]!r}", ()
+    return (pydantic_message(err) if not err["loc"] else _CLIP_SHAPE), ()
+
+
+def _read_yaml(path: Path) -> tuple[Any, LineMap]:
     if not path.exists():
         raise InputError("catalog file not found", file=str(path))
-    text = read_text(path, "catalog")
-    return text, load_yaml(path, "catalog", text=text)[0]
+    return load_with_lines(path, "catalog")
+
+
+def _clip(tid: str, spec: _ClipSpec, files: dict[str, FileEntry]) -> Clip:
+    cands = [Candidate(c.motion, c.skeleton) for c in spec.candidates]
+    names = [n for cand in cands for n in (cand.motion, cand.skeleton) if n]
+    return Clip(
+        trial_id=tid, skill=spec.skill, description=spec.description, motion=spec.motion,
+        skeleton=spec.skeleton,
+        frames=spec.frames, fps=spec.fps, stand_in_for=spec.stand_in_for, primary=spec.primary,
+        alternatives=tuple(cands[1:]), files=tuple(files[n] for n in dict.fromkeys(names)), note=spec.note,
+    )
 
 
 def load_catalog(path: str | os.PathLike[str], lock: str | os.PathLike[str] | None = None) -> Catalog:
     """Read and check a catalog (and its lock file, if present: ``lock``, else beside the catalog)."""
     path = Path(path)
-    text, data = _read_yaml(path)
+    data, lines = _read_yaml(path)
     f = str(path)
-
-    def bad(msg: str, key: str, fld: str) -> InputError:
-        return InputError(msg, file=f, line=_line_of(text, key), field=fld)
-
-    if not isinstance(data, dict) or not isinstance(data.get("clips"), dict) or not isinstance(data.get("files"), dict):
+    sections = isinstance(data, dict) and isinstance(data.get("clips"), dict) and isinstance(data.get("files"), dict)
+    if not sections:
         raise InputError("expected a mapping with 'files' and 'clips'", file=f, line=1)
     files: dict[str, FileEntry] = {}
     for name, entry in data["files"].items():
         name = str(name)
-        if not isinstance(entry, dict):
-            raise bad("expected {sha256: ..., url: ...}", name, f"files.{name}")
-        sha = entry.get("sha256")
-        if sha is not None and not (isinstance(sha, str) and _SHA.match(sha)):
-            raise bad(f"expected 64 lower-case hex digits or null, got {sha!r}", name, f"files.{name}.sha256")
-        url = entry.get("url")
-        files[name] = FileEntry(name, sha, None if url is None else str(url))
+        spec = _spec(_FileSpec, entry, _file_message, ("files", name), lines, f)
+        files[name] = FileEntry(name, spec.sha256, spec.url)
     clips: dict[str, Clip] = {}
     for tid, c in data["clips"].items():
         tid = str(tid)
-        if not isinstance(c, dict):
-            raise bad("expected a mapping of clip fields", tid, f"clips.{tid}")
-        try:
-            cands = [Candidate(str(c["motion"]), None if c.get("skeleton") is None else str(c["skeleton"]))]
-            cands += [Candidate(str(a["motion"]), None if a.get("skeleton") is None else str(a["skeleton"]))
-                      for a in c.get("alternatives") or []]
-            frames = c.get("frames")
-            if frames is not None:
-                a, b = (int(v) for v in frames)
-                if not 1 <= a <= b:
-                    raise ValueError
-                frames = (a, b)
-            clip = Clip(
-                trial_id=tid, skill=str(c["skill"]), description=str(c.get("description", "")),
-                motion=cands[0].motion, skeleton=cands[0].skeleton, frames=frames,
-                fps=float(c.get("fps", 120)), stand_in_for=c.get("stand_in_for"), primary=bool(c.get("primary", False)),
-                alternatives=tuple(cands[1:]), note=str(c.get("note") or ""),
-            )
-        except KeyError as exc:
-            raise bad(f"clip lacks the field {exc.args[0]!r}", tid, f"clips.{tid}") from None
-        except (TypeError, ValueError):
-            raise bad("expected motion/skeleton names and frames [first, last] (1-based, first <= last)", tid, f"clips.{tid}") from None
-        names = [n for cand in cands for n in (cand.motion, cand.skeleton) if n]
-        unknown = [n for n in names if n not in files]
-        if unknown:
-            raise bad(f"clip names files not listed under 'files': {', '.join(unknown)}", tid, f"clips.{tid}")
-        clips[tid] = Clip(**{**clip.__dict__, "files": tuple(files[n] for n in dict.fromkeys(names))})
-    catalog = Catalog(path, str(data.get("attribution", "")).strip(), str(data.get("base_url", "")), files, clips,
-                      lock_file=None if lock is None else Path(lock))
+        spec = _spec(_ClipSpec, c, _clip_message, ("clips", tid), lines, f, files=files)
+        clips[tid] = _clip(tid, spec, files)
+    catalog = Catalog(path, str(data.get("attribution", "")).strip(), str(data.get("base_url", "")), files,
+                      clips, lock_file=None if lock is None else Path(lock))
     if catalog.lock_path.is_file():
-        lock_text, lock = _read_yaml(catalog.lock_path)
-        entries = (lock or {}).get("files", {}) if isinstance(lock, dict) else None
-        if not isinstance(entries, dict):
-            raise InputError("expected 'files: {name: {sha256: ...}}'", file=str(catalog.lock_path), line=1)
-        for name, entry in entries.items():
-            sha = entry.get("sha256") if isinstance(entry, dict) else None
-            if not (isinstance(sha, str) and _SHA.match(sha)):
-                raise InputError(f"expected a sha256 for {name}", file=str(catalog.lock_path), line=_line_of(lock_text, str(name)))
-            catalog.lock[str(name)] = sha
+        catalog.lock.update(_read_lock(catalog.lock_path))
     return catalog
+
+
+def _read_lock(path: Path) -> dict[str, str]:
+    """The checksums a lock file records: ``files: {name: {sha256: ...}}``."""
+    data, lines = _read_yaml(path)
+    entries = (data or {}).get("files", {}) if isinstance(data, dict) else None
+    if not isinstance(entries, dict):
+        raise InputError("expected 'files: {name: {sha256: ...}}'", file=str(path), line=1)
+    out: dict[str, str] = {}
+    for name, entry in entries.items():
+        sha = entry.get("sha256") if isinstance(entry, dict) else None
+        if not (isinstance(sha, str) and _SHA.match(sha)):
+            raise InputError(f"expected a sha256 for {name}", file=str(path),
+                             line=lines.line(("files", str(name))))
+        out[str(name)] = sha
+    return out

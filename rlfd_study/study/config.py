@@ -2,8 +2,8 @@
 
 ``load_study(path)`` returns a :class:`StudyConfig` or raises :class:`InputError` listing
 every problem at once, each with its file, line and field: pydantic's error locations are
-mapped back to YAML lines through the composed node tree (:class:`LineMap`), and the
-cross-field checks that need no file (skills referenced by the pilot and main study, delays
+mapped back to YAML lines through the composed node tree (:class:`rlfd_study.yamlload.LineMap`),
+and the cross-field checks that need no file (skills referenced by the pilot and main study, delays
 that are whole frames, duplicates) run even when another section is invalid.
 
 ``validate_study(path)`` adds the checks that look outside the YAML: the clips exist in the
@@ -20,6 +20,8 @@ from typing import Literal, get_args
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
 from rlfd_study.errors import InputError, Problem
+from rlfd_study.yamlload import LineMap, load_with_lines, pydantic_message
+from rlfd_study.yamlload import dotted as _dotted
 
 # The fixed choice sets, each written once: the YAML schema and the CLI options (typer choices) use these.
 Mode = Literal["N", "A", "I", "AI"]
@@ -459,81 +461,6 @@ CMU_BONES: frozenset[str] = frozenset(
 )
 
 
-def _dotted(loc: tuple) -> str:
-    out = ""
-    for part in loc:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out
-
-
-class LineMap:
-    """1-based YAML line of every key and list item, from ``yaml.compose``'s node marks.
-
-    A location is a tuple of keys and list indices (pydantic's ``loc``); parts that name no
-    node (pydantic's union tags such as ``CustomCamera``) are skipped, and a location that
-    does not exist in the file (a missing field) maps to its nearest existing parent.
-    """
-
-    def __init__(self, root) -> None:
-        self.root = root
-        self.duplicates: list[tuple[tuple, int]] = []
-        self._seen: set[int] = set()
-        if root is not None:
-            self._find_duplicates(root, ())
-        del self._seen
-
-    def _find_duplicates(self, node, loc: tuple) -> None:
-        import yaml
-
-        if id(node) in self._seen:  # an aliased node: walked once, where it was defined
-            return
-        self._seen.add(id(node))
-        if isinstance(node, yaml.MappingNode):
-            seen: set[str] = set()
-            for key, value in node.value:
-                name = str(key.value)
-                if name in seen:
-                    self.duplicates.append((loc + (name,), key.start_mark.line + 1))
-                seen.add(name)
-                self._find_duplicates(value, loc + (name,))
-        elif isinstance(node, yaml.SequenceNode):
-            for i, item in enumerate(node.value):
-                self._find_duplicates(item, loc + (i,))
-
-    def line(self, loc: tuple) -> int | None:
-        import yaml
-
-        def child(node, part):
-            if isinstance(node, yaml.MappingNode):
-                match = [(k, v) for k, v in node.value if str(k.value) == str(part)]
-                if match:
-                    key, value = match[-1]  # YAML keeps the last of duplicate keys
-                    return value, key.start_mark.line + 1
-            elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value):
-                return node.value[part], node.value[part].start_mark.line + 1
-            return None
-
-        node = self.root
-        if node is None:
-            return None
-        line = node.start_mark.line + 1
-        parts = list(loc)
-        i = 0
-        while i < len(parts):
-            found = child(node, parts[i])
-            if found is None:
-                # a pydantic union tag (e.g. 'CustomCamera') names no node: skip it only
-                # when the part after it exists here; otherwise the location is not in the file
-                tag = isinstance(parts[i], str) and (not parts[i].isidentifier() or parts[i][:1].isupper())
-                if tag and i + 1 < len(parts) and child(node, parts[i + 1]) is not None:
-                    i += 1
-                    continue
-                break
-            node, line = found
-            i += 1
-        return line
-
-
 def _whole_frames(seconds: float, fps: float) -> bool:
     if not math.isfinite(seconds * fps):
         return False
@@ -626,21 +553,16 @@ def _cross_problems(data: dict, where) -> list[Problem]:
 
 
 def _parse(path: Path) -> tuple[dict, LineMap]:
-    from rlfd_study.yamlload import load_yaml
-
     # one pass of libyaml (when present): the node tree gives the lines, the data is built
     # from it; alias bombs, deep nesting and non-UTF-8 bytes are InputErrors (yamlload)
-    data, root = load_yaml(path, "study file")
+    data, lines = load_with_lines(path, "study file")
     if not isinstance(data, dict):
         raise InputError("expected a mapping of study settings at the top level", file=path, line=1)
-    return dict(data), LineMap(root)
+    return dict(data), lines
 
 
 def _message(err: dict) -> str:
-    msg = err["msg"]
-    for prefix in ("Value error, ", "Assertion failed, "):
-        if msg.startswith(prefix):
-            msg = msg[len(prefix):]
+    msg = pydantic_message(err)
     if err.get("type") not in ("missing", "extra_forbidden") and "input" in err:
         shown = repr(err["input"])
         if len(shown) <= 60 and not isinstance(err["input"], (dict, list)) and "got " not in msg:
