@@ -35,11 +35,13 @@ def csv_text(header: list[str], rows: list[dict]) -> str:
     return buf.getvalue()
 
 
-def read_csv_records(path: str | os.PathLike[str]):
+def read_csv_records(path: str | os.PathLike[str], *, pad_short_rows: bool = False):
     """All cells as strings (a pandas DataFrame), and the physical line where each record starts.
 
     The csv module, not ``pd.read_csv``, so that reasons with line breaks inside quotes
-    still give the right line numbers; a UTF-8 byte-order mark is dropped.
+    still give the right line numbers; a UTF-8 byte-order mark is dropped. A row with more
+    fields than the header is an error, one with fewer too unless ``pad_short_rows`` (then
+    its missing cells are empty).
     """
     import pandas as pd
 
@@ -70,6 +72,8 @@ def read_csv_records(path: str | os.PathLike[str]):
     if dupes:
         raise InputError(f"duplicate column names {dupes}", file=path, line=1)
     for row, line in zip(rows, lines):
+        if pad_short_rows and len(row) < len(header):
+            row += [""] * (len(header) - len(row))
         if len(row) != len(header):
             raise InputError(f"expected {len(header)} fields as in the header, got {len(row)}",
                              file=path, line=line)

@@ -76,7 +76,7 @@ def test_instructor_clip_can_be_switched_off(phase: str) -> None:
 
 
 def test_batch_rows_carry_posters_and_the_instructor_clip_of_each_sessions_skill() -> None:
-    from rlfd_study.study.counterbalance import batch_rows
+    from rlfd_study.study.batch import batch_rows
 
     rows = [{"participant_id": "p1", "phase": "main", "session": 2, "skill": "rowing", "stimulus_id": "r2"},
             {"participant_id": "p1", "phase": "main", "session": 1, "skill": "boxing", "stimulus_id": "b1"},
@@ -254,12 +254,12 @@ def test_preview_without_batch_falls_back_to_local_videos(tmp_path: Path) -> Non
 
 def test_batch_file_that_is_not_utf8_text_is_an_input_error(tmp_path):
     from rlfd_study.errors import InputError
-    from rlfd_study.survey import preview as pv
+    from rlfd_study.study.batch import read_batch
 
     bad = tmp_path / "mturk_batch_main.csv"
     bad.write_bytes(b"participant_id,video_url_1\nmain_001,\xff\xfe.mp4\n")
     with pytest.raises(InputError, match="not UTF-8"):
-        pv.read_batch(bad)
+        read_batch(bad)
 
 
 def test_cli_notes_a_layout_above_turkles_template_limit(tmp_path: Path) -> None:

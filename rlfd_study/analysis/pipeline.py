@@ -286,7 +286,8 @@ class SimulationInputs:
 
 def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
     """Read what :func:`simulate_to_files` needs; ``notes`` say what was assumed."""
-    from rlfd_study.analysis.results import read_assignments, read_csv_records
+    from rlfd_study.analysis.results import read_assignments
+    from rlfd_study.study.batch import batch_path, read_batch
     from rlfd_study.study.config import PHASES, load_study
 
     if req.phase not in PHASES:
@@ -294,12 +295,8 @@ def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
     cfg = load_study(req.study)
     table = read_assignments(req.assignments_csv)
     spec, source = read_means(req.means)
-    path = req.batch if req.batch is not None else req.assignments_csv.parent / f"mturk_batch_{req.phase}.csv"
-    batch = None
-    if req.batch is not None or path.exists():
-        batch, _ = read_csv_records(path)
-        if "participant_id" not in batch.columns:
-            raise InputError("expected a participant_id column", file=path, line=1)
+    path = req.batch if req.batch is not None else batch_path(req.assignments_csv.parent, req.phase)
+    batch = read_batch(path).frame if req.batch is not None or path.exists() else None
     secret, notes = None, []
     if batch is None:
         from rlfd_study.study.blinding import study_secret

@@ -28,14 +28,15 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
-from urllib.parse import urlparse
 
 import numpy as np
 import pandas as pd
 
 from rlfd_study.csvfile import read_csv_records
 from rlfd_study.errors import InputError, Problem
-from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS, read_assignments  # noqa: F401
+from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS  # noqa: F401
+from rlfd_study.study.assignments import read_assignments
+from rlfd_study.study.batch import url_file_name
 from rlfd_study.study.config import StudyConfig, SurveyItem
 
 #: Standard columns of a batch results download, before the Input.* columns.
@@ -397,7 +398,7 @@ def _check_video_urls(b: _Batch, problems: _Problems) -> None:
             continue
         for row, (pid, url) in enumerate(zip(b.participants, b.frame[column])):
             if pid in by_participant and k in by_participant[pid].index and url.strip():
-                stem = PurePosixPath(urlparse(url.strip()).path).stem
+                stem = PurePosixPath(url_file_name(url.strip())).stem
                 expected = by_participant[pid].loc[k, "stimulus_id"]
                 if stem != expected:
                     problems.add(f"video {url.strip()!r} is not stimulus {expected!r} of session {k} "

@@ -54,11 +54,14 @@ import pandas as pd
 from scipy import optimize
 from scipy import stats as _st
 
+from rlfd_study.analysis.qc import min_chars
 from rlfd_study.analysis.results import (
-    FACTORS, STANDARD_COLUMNS, TRAILING_COLUMNS, format_mturk_time,
+    FACTORS,
+    STANDARD_COLUMNS,
+    TRAILING_COLUMNS,
+    format_mturk_time,
 )
 from rlfd_study.errors import InputError
-from rlfd_study.analysis.qc import min_chars
 from rlfd_study.study.config import CUE_LETTER, StudyConfig, SurveyItem
 
 KINDS = ("straight_lining", "short_reason", "duplicate_worker", "rejected", "manipulation_check", "screening")
@@ -247,12 +250,12 @@ def _ids(rng: np.random.Generator, count: int, length: int, prefix: str = "") ->
 
 def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, phase: str, secret: str | None = None) -> pd.DataFrame:
     """The batch input rows the survey would upload, from the one batch builder
-    (``counterbalance.batch_rows``); instructor clips from the plan when configured."""
-    from rlfd_study.study.counterbalance import batch_rows, instructor_ids
+    (:func:`rlfd_study.study.batch.batch_rows`); instructor clips from the plan when configured."""
+    from rlfd_study.study.batch import batch_rows
 
     instructor = None
     if cfg.survey.instructor_first:
-        from rlfd_study.study.plan import plan_study
+        from rlfd_study.study.plan import instructor_ids, plan_study
 
         try:
             instructor = instructor_ids(plan_study(cfg, hash_inputs=False, secret=secret))

@@ -126,11 +126,12 @@ def counterbalance(
     """Write assignments.csv and mturk_batch_<phase>.csv (no videos needed), or --check a file."""
     import pandas as pd
 
-    from rlfd_study.csvfile import csv_text, read_csv_records
-    from rlfd_study.fileio import atomic_write_text
-    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS, FILE, write_assignments
+    from rlfd_study.csvfile import read_csv_records
+    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
+    from rlfd_study.study.assignments import FILE, write_assignments
+    from rlfd_study.study.batch import batch_path, batch_rows, write_batch
     from rlfd_study.study.config import load_study
-    from rlfd_study.study.counterbalance import batch_rows, check_assignments, study_assignments
+    from rlfd_study.study.counterbalance import check_assignments, study_assignments
     from rlfd_study.study.plan import instructor_ids, plan_study, stimulus_index
 
     if check is not None:
@@ -160,7 +161,7 @@ def counterbalance(
             continue
         header, batch = batch_rows(rows, cfg.output.stimuli_base_url, phase,  # survey: + posters, instructor clips
                                    instructor_ids(plan) if cfg.survey.instructor_first else None)
-        bpath = atomic_write_text(target / f"mturk_batch_{phase}.csv", csv_text(header, batch))
+        bpath = write_batch(batch_path(target, phase), header, batch)
         typer.echo(f"wrote {bpath} ({len(batch)} HITs x {sum(c.startswith('video_url_') for c in header)} sessions)")
     ok = _print_reports(check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))) if imbalance else True
     if not ok:

@@ -471,7 +471,7 @@ def check_assignments(df) -> list[BalanceReport]:
     return reports
 
 
-# -- the study's assignments and MTurk batch rows (pure: ids come from the plan) ---------
+# -- the study's assignments (pure: ids come from the plan; the batch CSV: study/batch.py) ---
 
 
 def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
@@ -507,63 +507,3 @@ def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
     if refused:
         raise InputError(problems=refused)
     return rows, accepted
-
-
-POSTER_SUFFIX = ".poster.png"  # render/pipeline.py output_paths: X.mp4 -> X.poster.png, hosted beside it
-
-
-def stimulus_url(base_url: str, stimulus_id: str, suffix: str = ".mp4") -> str:
-    """Where a hosted stimulus file is: ``<stimuli_base_url><id>.mp4`` (its poster: ``.poster.png``), or the
-    base's template filled in (``study.urls.join_url``: quoted name, signed-URL templates)."""
-    from rlfd_study.study.urls import join_url
-
-    return join_url(base_url, f"{stimulus_id}{suffix}")
-
-
-def batch_header(sessions: int, instructor_first: bool) -> list[str]:
-    """The batch CSV columns (= the HIT's variables): ``participant_id, video_url_1..K,
-    poster_url_1..K`` and with the instructor clip ``instructor_url_1..K, instructor_poster_url_1..K``."""
-    ks = range(1, sessions + 1)
-    header = ["participant_id"] + [f"video_url_{k}" for k in ks] + [f"poster_url_{k}" for k in ks]
-    if instructor_first:
-        header += [f"instructor_url_{k}" for k in ks] + [f"instructor_poster_url_{k}" for k in ks]
-    return header
-
-
-def instructor_ids(plan) -> dict[tuple[str, str], str]:
-    """``(phase, skill) -> stimulus_id`` of the plan's instructor-alone clips (``role == "instructor"``)."""
-    return {(s.phase, s.skill): s.stimulus_id for s in plan if getattr(s, "role", "robot") == "instructor"}
-
-
-def batch_rows(rows: list[dict], base_url: str, phase: str,
-               instructor: dict[tuple[str, str], str] | None = None) -> tuple[list[str], list[dict]]:
-    """MTurk batch input of a phase (the one builder: ``counterbalance`` and
-    ``simulate-responses`` both use it): one row per participant (HIT), URLs in session
-    order, each video with its poster; with ``instructor`` (``(phase, skill) -> id``, see
-    :func:`instructor_ids`) session k also gets the instructor clip of its skill."""
-    by_pid: dict[str, list[dict]] = {}
-    for r in rows:
-        if r["phase"] == phase:
-            by_pid.setdefault(r["participant_id"], []).append(r)
-    k = max((len(v) for v in by_pid.values()), default=0)
-    header = batch_header(k, instructor is not None)
-    out = []
-    for pid, seq in by_pid.items():
-        seq = sorted(seq, key=lambda r: int(r["session"]))
-        row = {"participant_id": pid}
-        for r in seq:
-            n = int(r["session"])
-            row[f"video_url_{n}"] = stimulus_url(base_url, r["stimulus_id"])
-            row[f"poster_url_{n}"] = stimulus_url(base_url, r["stimulus_id"], POSTER_SUFFIX)
-        if instructor is not None:
-            for r in seq:
-                n = int(r["session"])
-                sid = instructor.get((phase, r["skill"]))
-                if sid is None:
-                    raise InputError(f"no instructor clip for skill {r['skill']!r} of the {phase} phase in the "
-                                     "plan; survey.instructor_first needs one per skill (or set it to false)",
-                                     field="survey.instructor_first")
-                row[f"instructor_url_{n}"] = stimulus_url(base_url, sid)
-                row[f"instructor_poster_url_{n}"] = stimulus_url(base_url, sid, POSTER_SUFFIX)
-        out.append({c: row.get(c, "") for c in header})
-    return header, out

@@ -12,8 +12,9 @@ import os
 from pathlib import Path
 
 from rlfd_study.csvfile import csv_text
-from rlfd_study.fileio import atomic_write_text
 from rlfd_study.errors import InputError, Problem
+from rlfd_study.fileio import atomic_write_text
+from rlfd_study.study import batch as batch_files
 
 #: the columns before ``role``/``clip``/``stand_in`` existed (such files still read, as robot rows)
 COLUMNS_V1 = ["stimulus_id", "file", "sha256", "bytes", "frames", "fps", "width", "height", "duration_s",
@@ -110,6 +111,30 @@ def merge_manifests(paths: list[str | os.PathLike[str]], out: str | os.PathLike[
     return rows
 
 
+def _check_batch(path: Path, names: set[str], posters: set[str]) -> tuple[str | None, list[Problem]]:
+    """Every URL of a batch file names a video of the manifest (poster columns: its poster);
+    a short row's missing URL is empty, a finding like any other. Returns (line, problems)."""
+    try:
+        batch = batch_files.read_batch(path, pad_short_rows=True)
+    except InputError:
+        batch = None
+    cols = batch.url_columns if batch is not None else []
+    if batch is None or batch.columns[0] != "participant_id" or not cols:
+        return None, [Problem("expected the header participant_id,video_url_1,...", str(path), 1)]
+    bad, first = 0, None
+    for row, line in zip(batch.rows(), batch.lines):
+        for c in cols:
+            name = batch_files.url_file_name(row[c])
+            if name not in (posters if "poster" in c else names):
+                bad += 1
+                first = first or (line, c, row[c] or "(empty)")
+    problems = []
+    if bad:
+        problems.append(Problem(f"{bad} URL(s) name no video of {MANIFEST} (first: {first[2]}); the batch is "
+                                "stale: re-run `rlfd-study counterbalance`", str(path), first[0], first[1]))
+    return f"{path.name}: {len(batch.lines)} HITs, {len(cols)} URLs each" + (f", {bad} stale" if bad else ""), problems
+
+
 def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Problem]]:
     """Check a study output directory: every video in ``stimuli.csv`` exists with its sha256,
     decodes as H.264 with the listed frame count; every URL of every ``mturk_batch_*.csv``
@@ -159,27 +184,11 @@ def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Pr
     done.append(f"{MANIFEST}: {len(rows)} videos ({', '.join(f'{n} {k}' for k, n in sorted(roles.items()))}); "
                 f"{n_ok} exist, match their sha256 and decode as H.264 with their frame counts ({ok_frames} frames)")
     posters = {n[: -len(".mp4")] + ".poster.png" for n in names}
-    batches = sorted(d.glob("mturk_batch_*.csv"))
+    batches = sorted(d.glob(batch_files.GLOB))
     for b in batches:
-        with open(b, encoding="utf-8", newline="") as fh:
-            reader = csv.DictReader(fh)
-            cols = [c for c in reader.fieldnames or [] if "url_" in c]
-            if not reader.fieldnames or reader.fieldnames[0] != "participant_id" or not cols:
-                problems.append(Problem("expected the header participant_id,video_url_1,...", str(b), 1))
-                continue
-            n, bad, first = 0, 0, None
-            for row in reader:
-                n += 1
-                for c in cols:
-                    url = row[c] or ""  # a short row leaves None
-                    name = url.split("?", 1)[0].rsplit("/", 1)[-1]
-                    if name not in (posters if "poster" in c else names):
-                        bad += 1
-                        first = first or (reader.line_num, c, url or "(empty)")
-        if bad:
-            problems.append(Problem(f"{bad} URL(s) name no video of {MANIFEST} (first: {first[2]}); the batch is "
-                                    "stale: re-run `rlfd-study counterbalance`", str(b), first[0], first[1]))
-        done.append(f"{b.name}: {n} HITs, {len(cols)} URLs each" + (f", {bad} stale" if bad else ""))
+        line, found = _check_batch(b, names, posters)
+        done += [line] if line else []
+        problems += found
     if not batches:
         done.append("no mturk_batch_*.csv (run `rlfd-study counterbalance`)")
     orphan = outputs.orphans(d, ids)

@@ -14,7 +14,6 @@ Upload rule: only ``videos/<id>.mp4`` and ``videos/<id>.poster.png`` of the rows
 """
 from __future__ import annotations
 
-import csv
 import os
 from pathlib import Path
 
@@ -59,21 +58,20 @@ def leftovers(out: str | os.PathLike[str], ids: set[str] | None = None) -> list[
 def batch_problems(out: str | os.PathLike[str], ids: set[str], study_file: str | None = None) -> list[str]:
     """One line per batch file that no longer matches: names ids not in ``ids``, or is older
     than the study file."""
-    from urllib.parse import unquote, urlsplit
+    from rlfd_study.errors import InputError
+    from rlfd_study.study.batch import GLOB, read_batch, url_file_name
 
     lines = []
-    for b in sorted(Path(out).glob("mturk_batch_*.csv")):
+    for b in sorted(Path(out).glob(GLOB)):
         try:
-            with open(b, encoding="utf-8", newline="") as fh:
-                rows = list(csv.DictReader(fh))
-        except (OSError, UnicodeDecodeError, csv.Error):
+            rows = read_batch(b, pad_short_rows=True).rows()
+        except InputError:
             continue
         named = set()
         for row in rows:
             for k, v in row.items():
                 if k and k.endswith(tuple(f"url_{i}" for i in range(1, 100))) and v and "poster" not in k:
-                    name = unquote(urlsplit(v).path.rsplit("/", 1)[-1])
-                    named.add(name.split(".", 1)[0])
+                    named.add(url_file_name(v).split(".", 1)[0])
         unknown = sorted(named - ids)
         if unknown:
             lines.append(f"{b.name}: stale: names {len(unknown)} video(s) the study no longer has "

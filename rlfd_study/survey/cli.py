@@ -29,7 +29,9 @@ def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-
 
 
 def _batch_for(out: Path, study_out: Path, phase: str) -> Path | None:
-    for candidate in (out / f"mturk_batch_{phase}.csv", study_out / f"mturk_batch_{phase}.csv"):
+    from rlfd_study.study.batch import batch_path
+
+    for candidate in (batch_path(out, phase), batch_path(study_out, phase)):
         if candidate.exists():
             return candidate
     return None

@@ -98,8 +98,8 @@ def answer_fields(cfg: StudyConfig, phase: str) -> list[str]:
 def batch_variables(cfg: StudyConfig, phase: str) -> list[str]:
     """The batch CSV columns the HIT uses, in the batch file's order: ``participant_id,
     video_url_1..K, poster_url_1..K`` and, with ``survey.instructor_first``,
-    ``instructor_url_1..K, instructor_poster_url_1..K`` (see ``counterbalance.batch_rows``)."""
-    from rlfd_study.study.counterbalance import batch_header
+    ``instructor_url_1..K, instructor_poster_url_1..K`` (see :mod:`rlfd_study.study.batch`)."""
+    from rlfd_study.study.batch import batch_header
 
     return batch_header(session_count(cfg, phase), cfg.survey.instructor_first)
 

@@ -21,6 +21,7 @@ from pathlib import Path
 from urllib.parse import parse_qsl, quote, unquote, urlsplit
 
 from rlfd_study.errors import InputError
+from rlfd_study.study.batch import read_batch, url_file_name
 
 _RANGE = re.compile(r"^bytes=(\d*)-(\d*)$")
 
@@ -224,29 +225,10 @@ th,td{{border:1px solid #ccc;padding:.3rem .6rem;text-align:left;vertical-align:
 # ------------------------------------------------------------------ batch rows and videos
 
 
-def read_batch(path: Path) -> list[dict[str, str]]:
-    """Rows of ``mturk_batch_<phase>.csv`` (``participant_id,video_url_1..K``)."""
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as fh:
-            reader = csv.DictReader(fh)
-            rows = [dict(r) for r in reader]
-            columns = reader.fieldnames or []
-    except OSError as exc:
-        raise InputError(f"cannot read the batch file: {exc.strerror}", file=path) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
-    except csv.Error as exc:
-        raise InputError(f"not a valid CSV file: {exc}", file=path) from None
-    if "participant_id" not in columns:
-        raise InputError("expected a column participant_id (a batch made by `rlfd-study counterbalance`)", file=path, line=1)
-    return rows
-
-
 def check_batch_columns(path: Path, expected: list[str]) -> None:
     """The batch must have exactly the HIT's variables (else the HIT shows empty videos, and
     Turkle refuses the batch)."""
-    with path.open(newline="", encoding="utf-8-sig") as fh:
-        columns = next(csv.reader(fh), [])
+    columns = read_batch(path).columns
     if sorted(columns) != sorted(expected):
         lacking = [c for c in expected if c not in columns]
         extra = [c for c in columns if c not in expected]
@@ -281,7 +263,7 @@ def preview_row(batch: Path | None, study_out: Path, n_videos: int, row: int = 1
             local[poster.name] = poster
     files: dict[str, Path] = {}
     if batch is not None and batch.exists():
-        rows = read_batch(batch)
+        rows = read_batch(batch, pad_short_rows=True).rows()
         if not rows:
             raise InputError("the batch file has no rows", file=batch)
         if not 1 <= row <= len(rows):
@@ -289,7 +271,7 @@ def preview_row(batch: Path | None, study_out: Path, n_videos: int, row: int = 1
         values = dict(rows[row - 1])
         for column in [c for c in values if c != "participant_id"]:
             url = values.get(column, "")
-            name = unquote(urlsplit(url).path.rsplit("/", 1)[-1])
+            name = url_file_name(url)
             if name in local:
                 files[f"/videos/{name}"] = local[name]
                 values[column] = f"/videos/{quote(name)}"
