@@ -63,6 +63,12 @@ engagement:
   gaze:
     controller: natural
     min_fixation_s: 0.3
+  # Imitation (Algorithm 2) departures, both with the paper-literal value available:
+  # a lying/seated performer's trunk is imitated against the clip's own mean posture (auto:
+  # only when that posture is out of Pepper's hip range; world = the paper), and ElbowYaw is
+  # held as the elbow straightens (false = the paper). See EngagementConfig in config.py.
+  imitation_torso_reference: auto
+  imitation_elbow_yaw_hold: true
 
 # Preliminary study: mode I at three delays, within subject, every order of the delays
 # equally often (3! = 6 orders; 30 participants = 5 per order). Boxing: its arm movements

@@ -299,3 +299,83 @@ def test_bvh_names_accepted(tmp_path):
     p.write_text("entries:\n  - {human: LeftShoulder, parent: thorax, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n")
     with pytest.raises(InputError, match="CMU bone name"):  # clavicle in one release, humerus in the other
         imit.load_correspondence(p)
+
+
+# -- torso reference (prone/seated performers) and ElbowYaw near a straight elbow -----------
+def _prone(rest, frames=60, lean=85.0, wobble=15.0):
+    """The whole body pitched forward ``lean`` degrees about the world y axis (lying face
+    down), the thorax bowing a further +-``wobble`` deg over time; arms hanging."""
+    t = np.arange(frames)
+    m = pose(rest, {"lhumerus": L_DOWN, "rhumerus": R_DOWN,
+                    "lowerback": [deg("y", wobble * np.sin(k / 5)) for k in t]}, frames)
+    q = m.rotations.copy()
+    root = m.skeleton.bone_nodes.get("root", 0)
+    q[:, root] = (deg("y", lean) * R.from_quat(q[:, root])).as_quat()
+    return replace(m, rotations=q)
+
+
+def test_prone_performer_world_reference_pins_the_hips_clip_reference_shows_the_bow(rest):
+    m = _prone(rest)
+    entries = imit.load_correspondence()
+    human = imit.HumanPose.of(m)
+    hip = JOINT_INDEX["HipPitch"]
+    world = clamp(imit.algorithm2_angles(entries, human, torso_reference="world"))[:, hip]
+    clip = clamp(imit.algorithm2_angles(entries, human, torso_reference="clip"))[:, hip]
+    assert np.mean(world <= LOWER[hip] + 1e-3) > 0.9  # the paper's reference: at the limit
+    assert np.mean((clip <= LOWER[hip] + 1e-3) | (clip >= UPPER[hip] - 1e-3)) == 0
+    wob = np.radians(15 * np.sin(np.arange(60) / 5))
+    assert np.corrcoef(clip, -wob)[0, 1] > 0.99  # Pepper bows with the thorax's change (- = forward)
+    assert np.ptp(clip) == pytest.approx(np.ptp(wob), rel=0.1)
+    assert imit.choose_torso_reference(entries, human, "auto") == "clip"
+    np.testing.assert_array_equal(imit.imitate(m, fps=30), imit.imitate(m, fps=30, torso_reference="clip"))
+
+
+def test_upright_performer_keeps_the_world_reference(rest):
+    m = pose(rest, {"lhumerus": L_DOWN, "rhumerus": R_DOWN, "lowerback": deg("y", 20)}, 5)  # a steady crouch
+    entries = imit.load_correspondence()
+    human = imit.HumanPose.of(m)
+    assert imit.choose_torso_reference(entries, human, "auto") == "world"
+    q = imit.algorithm2_angles(entries, human, torso_reference="auto")
+    assert -23 < np.degrees(q[0, JOINT_INDEX["HipPitch"]]) < -18  # the crouch is imitated, not removed
+    with pytest.raises(InputError, match="torso reference"):
+        imit.choose_torso_reference(entries, human, "pelvis")
+
+
+def test_posture_heading_is_defined_when_lying(rest):
+    m = _prone(rest, wobble=0.0)
+    h = imit.posture_heading(imit.HumanPose.of(m)).as_euler("ZYX")[:, 0]
+    assert np.ptp(h) < 1e-6  # a constant heading (root_heading's forward axis points at the floor)
+
+
+def test_straight_arm_with_tiny_noise_does_not_flick_elbow_yaw(rest):
+    """Elbow nearly straight (3.5 deg) with ~1 deg of deterministic jitter (the instructor's
+    forearm direction says nothing about the twist): the closed form's ElbowYaw swings by
+    radians frame to frame without the hold; with it, ElbowYaw stays put."""
+    rng = np.random.default_rng(7)
+    frames = 40
+    bends = 3.5 + 0.3 * rng.standard_normal(frames)  # just over the 0.05 rad hold threshold
+    axes = rng.standard_normal((frames, 3)) * 0.02  # ~1 deg of marker jitter
+    m = pose(rest, {"lhumerus": deg("z", -90), "rhumerus": R_DOWN,
+                    "lradius": [R.from_rotvec(ax) * flex(C_LRADIUS, b) for ax, b in zip(axes, bends)]}, frames)
+    entries = imit.load_correspondence()
+    human = imit.HumanPose.of(m)
+    k = JOINT_INDEX["LElbowYaw"]
+    old = imit.direction_angles(entries, human)[:, k]
+    new = imit.direction_angles(entries, human, condition_elbow=True)[:, k]
+    # after the first 20 frames (the held value glides from StandInit's over the first ones)
+    assert np.abs(np.diff(old[20:])).max() > 0.3  # the flick the hold removes (the old code fails here)
+    assert np.abs(np.diff(new[20:])).max() < min(0.1, np.abs(np.diff(old[20:])).max() / 5)
+    assert np.abs(np.diff(new)).max() < np.abs(np.diff(old)).max()
+
+
+def test_elbow_yaw_follows_a_bent_elbow_and_tie_near_180_deg_is_stable():
+    q = np.tile(STAND_INIT, (30, 1))
+    k, r = JOINT_INDEX["LElbowYaw"], JOINT_INDEX["LElbowRoll"]
+    q[:, r] = -1.0  # bent 57 deg: fully weighted
+    q[:, k] = np.linspace(-1.0, 1.0, 30)
+    np.testing.assert_allclose(imit.condition_elbow_yaw(q)[:, k], q[:, k])
+    # a twist at 180 deg, its Euler angle +pi in one copy and -pi in the other (1e-9 apart)
+    a, b = q.copy(), q.copy()
+    a[:, k], b[:, k] = np.pi - 1e-9, -np.pi + 1e-9
+    np.testing.assert_array_equal(imit.condition_elbow_yaw(a)[:, k], imit.condition_elbow_yaw(b)[:, k])
+    assert not np.array_equal(clamp(a)[:, k], clamp(b)[:, k])  # the plain clamp puts them at opposite ends

@@ -43,9 +43,12 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator,
+                      model_validator)
 
 from rlfd_study.data import CORRESPONDENCE
 from rlfd_study.errors import InputError
@@ -119,69 +122,136 @@ def _bone_name(name: str, file: str, line: int | None, field: str) -> str:
                      "or a BVH alias", file=file, line=line, field=field)
 
 
-def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
-    """Read and check a correspondence YAML (default: the bundled Pepper file)."""
-    path = Path(path) if path is not None else DEFAULT_CORRESPONDENCE
-    file = str(path)
-    from rlfd_study.yamlload import load_yaml  # one parse (libyaml), alias/depth caps, UTF-8 offsets
+_ENTRY_KEYS = ("human", "parent", "joints", "axes", "rest", "sign", "invert", "hinge", "length")
+_SHAPE = "joints must be a list of names and rest a 3-vector"
+_ABSENT: Any = object()  # a required key the entry does not give
 
-    data, root = load_yaml(path, "correspondence file")
-    if not isinstance(data, dict) or not isinstance(data.get("entries"), list) or not data["entries"]:
-        raise InputError("expected a mapping with a non-empty list 'entries'", file=file, line=1, field="entries")
-    nodes = dict((k.value, v) for k, v in root.value)["entries"].value
-    out: list[Correspondence] = []
-    driven: dict[str, int] = {}
-    for i, (entry, node) in enumerate(zip(data["entries"], nodes)):
-        line = node.start_mark.line + 1
-        where = f"entries[{i}]"
+
+def _problem(info: ValidationInfo, message: str, part: str = "") -> InputError:
+    """An InputError at the entry being validated (context: file, line, where)."""
+    ctx = info.context
+    return InputError(message, file=ctx["file"], line=ctx["line"], field=ctx["where"] + part)
+
+
+class _EntrySpec(BaseModel):
+    """One entry of the correspondence file (the fields of :class:`Correspondence`).
+
+    Checked in the order of the fields, then of :meth:`_robot_side`; the first problem is
+    raised at once as an InputError at the entry's line (context ``file``, ``line``,
+    ``where`` = ``entries[i]``, ``driven``: Pepper joint -> index of the entry driving it).
+    """
+
+    model_config = ConfigDict(arbitrary_types_allowed=True)
+    human: str = Field(_ABSENT, validate_default=True)
+    parent: str = Field(_ABSENT, validate_default=True)
+    joints: tuple[str, ...] = Field(_ABSENT, validate_default=True)
+    axes: str = Field(_ABSENT, validate_default=True)
+    rest: np.ndarray = Field(_ABSENT, validate_default=True)
+    sign: Any = _ABSENT  # default: +1 per joint
+    invert: Any = False
+    hinge: Any = _ABSENT  # default: none
+    length: Any = 0.0
+
+    @model_validator(mode="before")
+    @classmethod
+    def _mapping(cls, entry: Any, info: ValidationInfo) -> Any:
         if not isinstance(entry, dict):
-            raise InputError("expected a mapping with human, parent, joints, axes, rest", file=file, line=line, field=where)
-        unknown = set(entry) - {"human", "parent", "joints", "axes", "rest", "sign", "invert", "hinge", "length"}
+            raise _problem(info, "expected a mapping with human, parent, joints, axes, rest")
+        unknown = set(entry) - set(_ENTRY_KEYS)
         if unknown:
-            raise InputError(f"unknown keys {sorted(unknown)}", file=file, line=line, field=where)
+            raise _problem(info, f"unknown keys {sorted(unknown)}")
+        return entry
+
+    @field_validator("human", "parent", "joints", "axes", "rest", mode="before")
+    @classmethod
+    def _given(cls, v: Any, info: ValidationInfo) -> Any:
+        """Each required key present and of its shape (bone names resolved), in field order."""
+        if v is _ABSENT:
+            raise _problem(info, f"missing key {info.field_name!r}")
+        ctx = info.context
         try:
-            human = _bone_name(str(entry["human"]), file, line, f"{where}.human")
-            parent = _bone_name(str(entry["parent"]), file, line, f"{where}.parent")
-            joints = tuple(str(j) for j in entry["joints"])
-            axes = str(entry["axes"]).lower()
-            rest = np.asarray(entry["rest"], dtype=float)
-        except KeyError as exc:
-            raise InputError(f"missing key {exc.args[0]!r}", file=file, line=line, field=where) from None
+            if info.field_name in ("human", "parent"):
+                return _bone_name(str(v), ctx["file"], ctx["line"], f"{ctx['where']}.{info.field_name}")
+            if info.field_name == "joints":
+                return tuple(str(j) for j in v)
+            if info.field_name == "axes":
+                return str(v).lower()
+            return np.asarray(v, dtype=float)
         except (TypeError, ValueError):
-            raise InputError("joints must be a list of names and rest a 3-vector", file=file, line=line, field=where) from None
-        for j in joints:
-            if j not in JOINT_INDEX:
-                raise InputError(f"unknown Pepper joint {j!r}; expected one of {', '.join(JOINT_NAMES)}",
-                                 file=file, line=line, field=f"{where}.joints")
-            if j in driven:
-                raise InputError(f"Pepper joint {j!r} is already driven by entries[{driven[j]}]",
-                                 file=file, line=line, field=f"{where}.joints")
-            driven[j] = i
-        if not 1 <= len(joints) <= 3 or len(axes) != len(joints) or set(axes) - set("xyz") or len(set(axes)) != len(axes):
-            raise InputError(f"axes must give one distinct axis (x, y or z) per joint, got {axes!r} for {len(joints)} joints",
-                             file=file, line=line, field=f"{where}.axes")
-        if rest.shape != (3,) or np.linalg.norm(rest) < 1e-9:
-            raise InputError("rest must be a non-zero 3-vector", file=file, line=line, field=f"{where}.rest")
+            raise _problem(info, _SHAPE) from None
+
+    @model_validator(mode="after")
+    def _robot_side(self, info: ValidationInfo) -> _EntrySpec:
+        """The Pepper joints, their axes, the rest direction, signs, hinge and link length."""
+        self._check_joints(info)
+        joints, axes = self.joints, self.axes
+        one_each = len(axes) == len(joints) and not set(axes) - set("xyz") and len(set(axes)) == len(axes)
+        if not 1 <= len(joints) <= 3 or not one_each:
+            raise _problem(info, f"axes must give one distinct axis (x, y or z) per joint, got {axes!r} for "
+                                 f"{len(joints)} joints", ".axes")
+        if self.rest.shape != (3,) or np.linalg.norm(self.rest) < 1e-9:
+            raise _problem(info, "rest must be a non-zero 3-vector", ".rest")
+        self.sign = self._signs(info)
+        self.hinge = self._hinge(info)
         try:
-            signs = np.asarray(entry.get("sign", [1] * len(joints)), dtype=float)
+            self.length = float(self.length)
+        except (TypeError, ValueError):
+            raise _problem(info, "length must be a number of metres", ".length") from None
+        self.invert = bool(self.invert)
+        return self
+
+    def _check_joints(self, info: ValidationInfo) -> None:
+        driven = info.context["driven"]
+        for j in self.joints:
+            if j not in JOINT_INDEX:
+                raise _problem(info, f"unknown Pepper joint {j!r}; expected one of {', '.join(JOINT_NAMES)}",
+                               ".joints")
+            if j in driven:
+                raise _problem(info, f"Pepper joint {j!r} is already driven by entries[{driven[j]}]",
+                               ".joints")
+            driven[j] = info.context["index"]
+
+    def _signs(self, info: ValidationInfo) -> np.ndarray:
+        try:
+            signs = np.asarray([1] * len(self.joints) if self.sign is _ABSENT else self.sign, dtype=float)
         except (TypeError, ValueError):
             signs = np.empty(0)
-        if signs.shape != (len(joints),) or not np.all(np.isin(signs, (-1.0, 1.0))):
-            raise InputError("sign must list +1 or -1 per joint", file=file, line=line, field=f"{where}.sign")
-        hinge = None
-        if "hinge" in entry:
-            h = entry["hinge"]
-            if (not isinstance(h, dict) or set(h) - {"bone", "axis", "sign"} or str(h.get("axis", "")).lower() not in ("x", "y", "z")
-                    or h.get("sign", 1) not in (1, -1)):
-                raise InputError("hinge must be {bone: <CMU bone>, axis: x|y|z, sign: 1|-1}", file=file, line=line, field=f"{where}.hinge")
-            vec = np.eye(3)["xyz".index(str(h["axis"]).lower())] * float(h.get("sign", 1))
-            hinge = (_bone_name(str(h.get("bone")), file, line, f"{where}.hinge.bone"), vec)
+        if signs.shape != (len(self.joints),) or not np.all(np.isin(signs, (-1.0, 1.0))):
+            raise _problem(info, "sign must list +1 or -1 per joint", ".sign")
+        return signs
+
+    def _hinge(self, info: ValidationInfo) -> tuple[str, np.ndarray] | None:
+        h = self.hinge
+        if h is _ABSENT:
+            return None
+        if (not isinstance(h, dict) or set(h) - {"bone", "axis", "sign"}
+                or str(h.get("axis", "")).lower() not in ("x", "y", "z") or h.get("sign", 1) not in (1, -1)):
+            raise _problem(info, "hinge must be {bone: <CMU bone>, axis: x|y|z, sign: 1|-1}", ".hinge")
+        vec = np.eye(3)["xyz".index(str(h["axis"]).lower())] * float(h.get("sign", 1))
+        ctx = info.context
+        return _bone_name(str(h.get("bone")), ctx["file"], ctx["line"], f"{ctx['where']}.hinge.bone"), vec
+
+
+def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
+    """Read and check a correspondence YAML (default: the bundled Pepper file)."""
+    from rlfd_study.yamlload import load_with_lines  # one parse (libyaml), alias/depth caps, UTF-8 offsets
+
+    path = Path(path) if path is not None else DEFAULT_CORRESPONDENCE
+    file = str(path)
+    data, lines = load_with_lines(path, "correspondence file")
+    if not isinstance(data, dict) or not isinstance(data.get("entries"), list) or not data["entries"]:
+        raise InputError("expected a mapping with a non-empty list 'entries'", file=file, line=1, field="entries")
+    out: list[Correspondence] = []
+    driven: dict[str, int] = {}
+    for i, entry in enumerate(data["entries"]):
+        line = lines.line(("entries", i))
+        context = {"file": file, "line": line, "where": f"entries[{i}]", "driven": driven, "index": i}
         try:
-            length = float(entry.get("length", 0.0))
-        except (TypeError, ValueError):
-            raise InputError("length must be a number of metres", file=file, line=line, field=f"{where}.length") from None
-        out.append(Correspondence(human, parent, joints, axes, rest / np.linalg.norm(rest), signs,
-                                  bool(entry.get("invert", False)), line, hinge, length))
+            e = _EntrySpec.model_validate(entry, context=context)
+        except ValidationError as exc:  # the validators raise InputError themselves; this is a safety net
+            raise InputError(exc.errors()[0]["msg"], file=file, line=line, field=f"entries[{i}]") from None
+        out.append(Correspondence(e.human, e.parent, e.joints, e.axes, e.rest / np.linalg.norm(e.rest), e.sign,
+                                  e.invert, line, e.hinge, e.length))
     return out
 
 

@@ -116,7 +116,8 @@ def robot_trajectory(
     fid = None
     if "I" in mode:
         angles = imit.imitate(motion, delay_s=delay_s, fps=fps, method=eng.imitation_method,
-                              style=eng.imitation_style, correspondence=eng.correspondence, human=human)
+                              style=eng.imitation_style, correspondence=eng.correspondence, human=human,
+                              torso_reference=eng.imitation_torso_reference, elbow_yaw_hold=eng.imitation_elbow_yaw_hold)
         fid = imit.fidelity(angles, human, delay)
 
     trace: AttentionTrace | None = None

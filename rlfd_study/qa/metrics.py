@@ -25,6 +25,7 @@ GROUPS: dict[str, list[int]] = {
     "head": [JOINT_INDEX[j] for j in ("HeadYaw", "HeadPitch")],
     "larm": [JOINT_INDEX[j] for j in JOINT_NAMES if j.startswith("L")],
     "rarm": [JOINT_INDEX[j] for j in JOINT_NAMES if j.startswith("R")],
+    "trunk": [JOINT_INDEX[j] for j in ("HipRoll", "HipPitch", "KneePitch")],  # the imitated torso lean
 }
 AT_LIMIT = 0.98  # a frame-to-frame step of at least 98 % of the joint's velocity limit is "at the limit"
 JOINT_LIMIT_RAD = 1e-3  # within this of a range end is "at the joint limit"
