@@ -29,6 +29,29 @@ Algorithm 2, as implemented (``method="algorithm2"``, the default):
   ShoulderPitch (y), ShoulderRoll (z), ElbowYaw (x); for the elbow (1 DoF) only the first,
   ElbowRoll (z); for the head, HeadYaw (z) then HeadPitch (y).
 
+Two departures from the paper's text, both with the literal behaviour kept:
+
+* **Torso reference** (``torso_reference``, ``engagement.imitation_torso_reference``): the
+  paper measures the trunk against the world (the pelvis heading). A performer who lies
+  prone (swimming) or on a bench (breast stroke) is then 70-90 degrees "bowed", beyond
+  Pepper's +-59.5 degree HipPitch, and the hips sit at the limit in ~96 % of frames while
+  the stroke's torso motion is lost. ``clip`` measures the trunk against the performer's
+  reference posture over the clip (:func:`torso_reference_frame`: the clip's mean thorax
+  orientation in a heading frame that stays defined when lying), i.e. the reference
+  becomes the parent entry's rotation alignment, so Pepper shows the changes of the torso.
+  ``auto`` (default) takes ``clip`` only when the world-referenced trunk angle of the median
+  frame is outside Pepper's hip range (the posture cannot be shown), else ``world`` (a
+  boxer's forward crouch stays a crouch). ``world`` is the paper literally.
+* **ElbowYaw near a straight elbow** (:func:`condition_elbow_yaw`): with the elbow
+  straight, the forearm's direction carries no twist about the upper arm, so ElbowYaw is
+  ill-conditioned there (a 1e-6 degree input change can swing it ~1 rad: a visible flick).
+  Each frame moves ElbowYaw toward its new value only by the weight
+  ``min(1, sin(bend) / sin 25deg)`` (``bend``: the instructor's elbow angle; the twist's
+  sensitivity to the input grows as ``1 / sin(bend)``), holding the last well-conditioned value as the
+  elbow straightens (deterministic, continuous in the input); a twist beyond Pepper's
+  +-119.5 degree range holds the end of the range on the side the joint is at, so a twist
+  whose Euler angle flips between +pi and -pi cannot swing the forearm across the range.
+
 Then angles are clamped to the joint ranges, delayed by ``round(delay * fps)`` frames
 (the robot holds its rest pose, StandInit with the arms hanging, until the buffer fills)
 and rate-limited to Pepper's joint velocities. The base never travels.
@@ -53,12 +76,14 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationI
 from rlfd_study.data import CORRESPONDENCE
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
-from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, STAND_INIT, clamp, hold_last_valid, rate_limit
+from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, LOWER, STAND_INIT, UPPER, clamp, hold_last_valid, rate_limit
 
 #: the bundled correspondence file (``rlfd_study/data/robots/pepper_correspondence.yaml``)
 DEFAULT_CORRESPONDENCE = CORRESPONDENCE
 METHODS = ("algorithm2", "direction")
 STYLES = ("anatomical", "mirror")
+TORSO_REFERENCES = ("auto", "world", "clip")
+ELBOW_FULL_WEIGHT = np.radians(25.0)  # ElbowYaw follows fully from this elbow bend on (see condition_elbow_yaw)
 ROOT_HEADING = "root_heading"
 _MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
 _PAIRED = ("hipjoint", "femur", "tibia", "foot", "toes", "clavicle", "humerus", "radius",
@@ -374,6 +399,100 @@ def _two_vector(r1: np.ndarray, r2: np.ndarray, h1: np.ndarray, h2: np.ndarray) 
     return Rotation.from_matrix(basis(h1, h2) @ basis(r1, r2).T)
 
 
+def posture_heading(human: HumanPose) -> Rotation:
+    """Heading (T,) of the pelvis about the world vertical, defined for lying performers too.
+
+    ``root_heading`` turns the pelvis's forward axis into a yaw; for a prone performer that
+    axis points at the floor and its yaw is noise (126_03: spread over 400 degrees). Here
+    the pelvis axis taken is the one horizontal in the clip's mean posture: the forward axis
+    made perpendicular to the clip's mean "up" seen from the pelvis, or the pelvis's long
+    axis when the forward axis is near vertical on average (lying face down or up)."""
+    sk = human.motion.skeleton
+    pel = human._node_world(sk.bone_nodes.get("root", 0))
+    if human.mirror:
+        pel = _mirror_rot(pel)
+    up_b = pel.inv().apply([0.0, 0.0, 1.0]).mean(axis=0)
+    up_b /= max(np.linalg.norm(up_b), 1e-12)
+    axis = np.array([1.0, 0.0, 0.0])
+    for cand in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])):
+        flat = cand - np.dot(cand, up_b) * up_b
+        if np.linalg.norm(flat) > 0.5:
+            axis = flat / np.linalg.norm(flat)
+            break
+    f = pel.apply(axis)
+    return Rotation.from_euler("z", np.unwrap(np.arctan2(f[:, 1], f[:, 0]))[:, None])
+
+
+def torso_reference_frame(human: HumanPose, bone: str = "thorax") -> Rotation:
+    """World rotation (T,) of the performer's reference torso frame: the posture heading
+    times the clip's mean orientation of ``bone`` relative to it (scipy's chordal mean).
+    The trunk measured against it is the change of the torso, not its constant posture."""
+    heading = posture_heading(human)
+    mean = (heading.inv() * human.world(bone)).mean()
+    return heading * mean
+
+
+def _trunk_entries(entries: list[Correspondence]) -> list[Correspondence]:
+    return [e for e in entries if e.parent == ROOT_HEADING]
+
+
+def choose_torso_reference(entries: list[Correspondence], human: HumanPose, reference: str = "auto") -> str:
+    """``world`` or ``clip`` for ``reference`` (``auto``: ``clip`` when the world-referenced
+    trunk angle of the median frame lies outside Pepper's range for any trunk joint the
+    correspondence drives, i.e. the performer's posture is out of reach; else ``world``)."""
+    if reference not in TORSO_REFERENCES:
+        raise InputError(f"torso reference must be one of {', '.join(TORSO_REFERENCES)}, got {reference!r}",
+                         field="imitation_torso_reference")
+    if reference != "auto":
+        return reference
+    trunk = _trunk_entries(entries)
+    if not trunk:
+        return "world"
+    q = algorithm2_angles(trunk, human, torso_reference="world", condition_elbow=False)
+    cols = [JOINT_INDEX[j] for e in trunk for j in e.joints]
+    med = np.median(q[:, cols], axis=0)
+    return "clip" if np.any((med < LOWER[cols]) | (med > UPPER[cols])) else "world"
+
+
+def elbow_bend(human: HumanPose) -> np.ndarray:
+    """The instructor's elbow bend (T, 2; left, right; radians): the angle between upper arm
+    and forearm, 0 = straight, where the forearm says nothing about the twist."""
+    out = []
+    for side in ("L", "R"):
+        u, f = human_arm_directions(human, side)
+        out.append(np.arccos(np.clip(np.sum(u * f, axis=1), -1, 1)))
+    return np.stack(out, axis=1)
+
+
+def condition_elbow_yaw(q: np.ndarray, start: np.ndarray | None = None, bend: np.ndarray | None = None) -> np.ndarray:
+    """ElbowYaw (both sides) blended toward a hold as the elbow straightens.
+
+    ``y[t] = y[t-1] + w[t] * (yaw[t] - y[t-1])``, ``w = min(1, sin(bend) /
+    sin 25deg)`` with ``bend`` (T, 2: the instructor's elbow bend, :func:`elbow_bend`; default
+    the unclamped ElbowRoll of the same frame); ``y[-1]`` is ``start``
+    (default StandInit's, the pose before the clip). With the elbow bent 25 degrees or more it is the input; with
+    it straight the last well-conditioned value is held, so an ill-conditioned ElbowYaw
+    cannot flick the forearm. A target beyond the range is the range's end on the held
+    value's side (the clamp alone jumps from one end to the other when the twist passes
+    180 degrees). Returns a copy of ``q`` (T, 15)."""
+    q = np.array(q, dtype=float, copy=True)
+    yaw = [JOINT_INDEX["LElbowYaw"], JOINT_INDEX["RElbowYaw"]]
+    roll = [JOINT_INDEX["LElbowRoll"], JOINT_INDEX["RElbowRoll"]]
+    bend = np.minimum(np.abs(q[:, roll] if bend is None else bend), np.pi / 2)
+    w = np.minimum(1.0, np.sin(bend) / np.sin(ELBOW_FULL_WEIGHT))
+    src = q[:, yaw]
+    lo, hi = LOWER[yaw], UPPER[yaw]
+    y = np.asarray(STAND_INIT if start is None else start, dtype=float)[yaw].copy()
+    for t in range(q.shape[0]):
+        x = src[t]
+        # a twist beyond the range (the Euler angle flips sign as it passes 180 deg): the end of
+        # the range on the held value's side, so the forearm does not swing across the range
+        x = np.where((x < lo) | (x > hi), np.where(y - lo < hi - y, lo, hi), x)
+        y = y + w[t] * (x - y)
+        q[t, yaw] = y
+    return q
+
+
 def alignments(entries: list[Correspondence], human: HumanPose) -> dict[str, Alignment]:
     """Rotation and translation alignment of every entry, keyed by its human bone.
 
@@ -394,15 +513,24 @@ def alignments(entries: list[Correspondence], human: HumanPose) -> dict[str, Ali
     return out
 
 
-def algorithm2_angles(entries: list[Correspondence], human: HumanPose) -> np.ndarray:
-    """Undelayed, unclamped Pepper angles (T, 15) from Algorithm 2; undriven joints at rest."""
+def algorithm2_angles(entries: list[Correspondence], human: HumanPose, *, torso_reference: str = "world",
+                      condition_elbow: bool = False) -> np.ndarray:
+    """Undelayed, unclamped Pepper angles (T, 15) from Algorithm 2; undriven joints at rest.
+
+    ``torso_reference`` ``clip``/``auto``: entries measured against ``root_heading`` (the
+    trunk) are measured against :func:`torso_reference_frame` instead (the reference acts as
+    the parent's rotation alignment). ``condition_elbow``: :func:`condition_elbow_yaw`."""
     t = human.positions.shape[0]
     q = np.tile(STAND_INIT, (t, 1))
     align = alignments(entries, human)
+    ref = choose_torso_reference(entries, human, torso_reference) if torso_reference != "world" else "world"
     for e in entries:
         a = align[e.human].rotation
         b = align[e.parent].rotation if e.parent in align else Rotation.identity()
-        rel = b.inv() * human.world(e.parent).inv() * human.world(e.human) * a
+        parent = human.world(e.parent)
+        if ref == "clip" and e.parent == ROOT_HEADING:
+            parent = torso_reference_frame(human, e.human)
+        rel = b.inv() * parent.inv() * human.world(e.human) * a
         if e.invert:
             rel = rel.inv()
         with warnings.catch_warnings():
@@ -410,7 +538,7 @@ def algorithm2_angles(entries: list[Correspondence], human: HumanPose) -> np.nda
             ang = rel.as_euler(e.sequence)
         for k, joint in enumerate(e.joints):
             q[:, JOINT_INDEX[joint]] = e.signs[k] * ang[:, k]
-    return q
+    return condition_elbow_yaw(q, bend=elbow_bend(human)) if condition_elbow else q
 
 
 # -- direction method (docs/pepper_kinematics.md) -----------------------------------------
@@ -455,11 +583,14 @@ def human_arm_directions(human: HumanPose, side: str) -> tuple[np.ndarray, np.nd
     return _unit(thorax.apply(elbow - shoulder)), _unit(thorax.apply(wrist - elbow))
 
 
-def direction_angles(entries: list[Correspondence], human: HumanPose) -> np.ndarray:
+def direction_angles(entries: list[Correspondence], human: HumanPose, *, torso_reference: str = "world",
+                     condition_elbow: bool = False) -> np.ndarray:
     """Undelayed Pepper angles (T, 15): arms from the closed form of docs/pepper_kinematics.md,
     head and trunk from those of docs/skeleton_formats.md; joints the closed forms
-    do not cover (WristYaw) from Algorithm 2. Only joints the correspondence drives are set."""
+    do not cover (WristYaw) from Algorithm 2. Only joints the correspondence drives are set.
+    ``torso_reference`` and ``condition_elbow`` as in :func:`algorithm2_angles`."""
     q = algorithm2_angles(entries, human)
+    ref = choose_torso_reference(entries, human, torso_reference) if torso_reference != "world" else "world"
     driven = {j for e in entries for j in e.joints}
     for side in ("L", "R"):
         names = [f"{side}ShoulderPitch", f"{side}ShoulderRoll", f"{side}ElbowYaw", f"{side}ElbowRoll"]
@@ -477,12 +608,13 @@ def direction_angles(entries: list[Correspondence], human: HumanPose) -> np.ndar
         if "HeadPitch" in driven:
             q[:, JOINT_INDEX["HeadPitch"]] = np.arctan2(-h[:, 2], np.hypot(h[:, 0], h[:, 1]))
     if driven & {"HipRoll", "HipPitch"}:
-        up = (human.world(ROOT_HEADING).inv() * human.world("thorax")).apply([0.0, 0.0, 1.0])
+        base = torso_reference_frame(human, "thorax") if ref == "clip" else human.world(ROOT_HEADING)
+        up = (base.inv() * human.world("thorax")).apply([0.0, 0.0, 1.0])
         if "HipPitch" in driven:
             q[:, JOINT_INDEX["HipPitch"]] = -np.arctan2(up[:, 0], up[:, 2])
         if "HipRoll" in driven:
             q[:, JOINT_INDEX["HipRoll"]] = np.arcsin(np.clip(up[:, 1], -1, 1))
-    return q
+    return condition_elbow_yaw(q, bend=elbow_bend(human)) if condition_elbow else q
 
 
 # -- delay, limits, fidelity ----------------------------------------------------------------
@@ -521,8 +653,12 @@ def imitate(
     style: str = "anatomical",
     correspondence: str | Path | None = None,
     human: HumanPose | None = None,
+    torso_reference: str = "auto",
+    elbow_yaw_hold: bool = True,
 ) -> np.ndarray:
-    """Pepper joint targets (T, 15), delayed, clamped and rate-limited, for ``motion``."""
+    """Pepper joint targets (T, 15), delayed, clamped and rate-limited, for ``motion``.
+    ``torso_reference`` (auto|world|clip) and ``elbow_yaw_hold``: see the module docstring;
+    ``torso_reference="world", elbow_yaw_hold=False`` is Algorithm 2 as the paper states it."""
     if method not in METHODS:
         raise InputError(f"imitation method must be one of {', '.join(METHODS)}, got {method!r}", field="imitation_method")
     fps = motion.fps if fps is None else fps
@@ -530,7 +666,8 @@ def imitate(
     entries = load_correspondence(correspondence)
     check_skeleton(entries, motion, style, None if correspondence is None else str(correspondence))
     human = human if human is not None else HumanPose.of(motion, style)
-    q = algorithm2_angles(entries, human) if method == "algorithm2" else direction_angles(entries, human)
+    angles = algorithm2_angles if method == "algorithm2" else direction_angles
+    q = angles(entries, human, torso_reference=torso_reference, condition_elbow=elbow_yaw_hold)
     return delay_and_limit(q, d, fps)
 
 
