@@ -253,20 +253,14 @@ class SimulationSummary:
 
 
 def read_means(path: Path | None) -> tuple[dict, str]:
-    """The means/SDs mapping (default: the paper's) and its source name for messages."""
-    import yaml
-
+    """The means/SDs mapping (default: the paper's) and its source name for messages; a
+    user's file is read by the one guarded YAML loader (file:line errors, alias/depth caps)."""
     from rlfd_study.analysis.paper_means import paper_means
+    from rlfd_study.yamlload import load_yaml
 
     if path is None:
         return paper_means(), "paper_means"
-    try:
-        spec = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"cannot read the means file: {exc.strerror}", file=path) from None
-    except yaml.YAMLError as exc:
-        raise InputError(f"not valid YAML: {exc}", file=path) from None
-    return spec, str(path)
+    return load_yaml(path, "means file")[0], str(path)
 
 
 @dataclass(frozen=True)
