@@ -12,6 +12,7 @@ print a ``<bool>`` placeholder after every flag, ``--help`` included.
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 from typing import Any, Callable
 
 import typer
@@ -72,3 +73,39 @@ def parse_size(text: str) -> tuple[int, int]:
     if width <= 0 or height <= 0 or width % 2 or height % 2:
         raise InputError(f"width and height must be positive even numbers, got {text!r}", field="--size")
     return width, height
+
+
+# --out is always a folder (DIR); a command that writes one file takes --output FILE (-o).
+# --out FILE, the spelling of 0.1, still works on those commands as a hidden alias.
+OUT_DIR_METAVAR = "DIR"
+OUTPUT_METAVAR = "FILE"
+#: the hidden old spelling of --output on the one-file commands
+OUT_ALIAS = typer.Option(None, "--out", hidden=True, help="old spelling of --output")
+
+
+def output_file(output: Path | None, alias: Path | None, *, default: Path | None = None,
+                example: str = "out/file") -> Path:
+    """The file of ``--output`` (or its old spelling ``--out``), else ``default``; a missing
+    one is an InputError that shows how to give it."""
+    if output is not None and alias is not None and output != alias:
+        raise InputError(f"--output {output} and --out {alias} name different files; give --output once",
+                         field="--output")
+    path = output if output is not None else alias if alias is not None else default
+    if path is None:
+        raise InputError(f"missing the file to write: give --output FILE, e.g. --output {example}",
+                         field="--output")
+    return path
+
+
+def study_dir(cfg, out: Path | None, sub: str | None = None) -> Path:  # noqa: ANN001 - a StudyConfig
+    """``--out DIR``, else the study's ``output.dir`` (resolved against the YAML's folder),
+    with ``sub`` below it when given (``survey``, ``analysis``)."""
+    if out is not None:
+        return Path(out)
+    base = cfg.resolve(cfg.output.dir)
+    return base / sub if sub else base
+
+
+def example(*lines: str) -> str:
+    """A command's epilog: the example command lines, kept as written (``\\b`` stops Click rewrapping)."""
+    return "\b\nExample" + ("s" if len(lines) > 1 else "") + ":\n" + "\n".join(f"  {line}" for line in lines)

@@ -61,3 +61,22 @@ class InputError(Exception):
     @property
     def line(self) -> int | None:
         return self.problems[0].line if self.problems else None
+
+
+def did_you_mean(name: str, known) -> str:  # noqa: ANN001 - any iterable of names
+    """``"did you mean 'wave'? "`` for the known name closest to a misspelt ``name``, else ``""``
+    (difflib's ratio >= 0.6, its default threshold for a typo)."""
+    import difflib
+
+    close = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
+    return f"did you mean {close[0]!r}? " if close else ""
+
+
+def unknown_name(what: str, name: str, known, *, where: str = "the study defines",  # noqa: ANN001
+                 field: str | None = None, file: str | Path | None = None) -> InputError:
+    """The error for a name that is not one of ``known`` (a skill, a stimulus id, ...): the
+    closest known name when ``name`` looks like a typo, then every known name."""
+    names = [str(k) for k in known]
+    listed = ", ".join(names) or "(none)"
+    return InputError(f"unknown {what} {name!r}; {did_you_mean(name, names)}{where}: {listed}",
+                      field=field, file=file)

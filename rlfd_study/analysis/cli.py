@@ -10,19 +10,36 @@ from typing import Optional
 
 import typer
 
-from rlfd_study.cliutil import App
+from rlfd_study.cliutil import (
+    OUT_ALIAS,
+    OUT_DIR_METAVAR,
+    OUTPUT_METAVAR,
+    App,
+    example,
+    output_file,
+    study_dir,
+)
 from rlfd_study.study.config import Phase
 
 app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).")
 
 
-@app.command()
+def _study_file(cfg, path: Optional[Path], name: str) -> Path:  # noqa: ANN001 - a StudyConfig
+    """``path``, else the file ``name`` in the study's output.dir (where counterbalance wrote it)."""
+    return Path(path) if path is not None else study_dir(cfg, None) / name
+
+
+@app.command(epilog=example(
+    "rlfd-study analyze Batch_results.csv --study configs/study.yaml   # --assignments, --out: output.dir",
+    "rlfd-study analyze main.csv --study configs/study.yaml --exclude-workers pilot.csv --out /tmp/main"))
 def analyze(
     results: Path = typer.Argument(..., help="MTurk batch results CSV as downloaded"),
     study: Path = typer.Option(..., "--study", help="study YAML"),
-    assignments: Path = typer.Option(..., "--assignments", help="assignments.csv of the study"),
+    assignments: Optional[Path] = typer.Option(None, "--assignments", help="assignments.csv of the study "
+                                               "(default: the one in output.dir of the study)"),
     phase: Optional[Phase] = typer.Option(None, "--phase", help="the phase (default: inferred)"),
-    out: Path = typer.Option(..., "--out", help="output directory"),
+    out: Optional[Path] = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
+                                       help="output directory (default: <output.dir of the study>/analysis)"),
     manipulation_checks: Optional[bool] = typer.Option(
         None, "--manipulation-checks/--no-manipulation-checks",
         help="exclude responses failing a manipulation check (default: qc.manipulation_checks)"),
@@ -35,6 +52,11 @@ def analyze(
     """QC, descriptives, repeated-measures ANOVA, Bonferroni post hoc tests, hypotheses, figures, report.md."""
     from rlfd_study.analysis.pipeline import AnalysisRequest, run_analysis
     from rlfd_study.analysis.report import fmt_decision
+    from rlfd_study.study.config import load_study
+
+    cfg = load_study(study)
+    assignments = _study_file(cfg, assignments, "assignments.csv")
+    out = study_dir(cfg, out, "analysis")
     summary = run_analysis(AnalysisRequest(results, study, assignments, out, phase, manipulation_checks,
                                            exclude_workers=list(exclude_workers or []), stimuli_csv=stimuli))
     for note in summary.notes:
@@ -48,30 +70,43 @@ def analyze(
     typer.echo(f"report: {summary.files['report']}")
 
 
-@app.command("qualify-workers")
+@app.command("qualify-workers", epilog=example(
+    "rlfd-study qualify-workers pilot_results.csv --qualification 'rlfd pilot participant' "
+    "--output pilot_workers.csv"))
 def qualify_workers(
     lists: list[Path] = typer.Argument(..., help="results CSVs of earlier batches (e.g. the pilot's) or text files "
                                                  "with one WorkerId per line"),
     qualification: str = typer.Option(..., "--qualification", help="the qualification type's name on the "
                                                                    "requester site, e.g. 'rlfd pilot participant'"),
-    out: Path = typer.Option(..., "--out", help="worker CSV to upload (Manage > Workers > Upload CSV)"),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
+                                          help="worker CSV to upload (required; Manage > Workers > "
+                                          "Upload CSV)"),
+    out: Optional[Path] = OUT_ALIAS,
     score: int = typer.Option(1, "--score", min=0, max=100, help="the qualification score to assign"),
 ) -> None:
     """The requester site's worker-upload CSV that assigns a qualification to every listed worker,
     so the next HIT can require that the qualification "has not been granted"."""
     from rlfd_study.analysis.pipeline import write_qualification
 
+    out = output_file(output, out, example="pilot_workers.csv")
     workers = write_qualification(lists, qualification, out, score)
     typer.echo(f"{len(workers)} workers -> {out} (column UPDATE-{qualification} = {score})")
 
 
-@app.command("simulate-responses")
+@app.command("simulate-responses", epilog=example(
+    "rlfd-study simulate-responses --study configs/smoke.yaml   # after counterbalance; into output.dir",
+    "rlfd-study simulate-responses --study configs/smoke.yaml --phase pilot --output /tmp/sim/pilot.csv"))
 def simulate_responses(
     study: Path = typer.Option(..., "--study", help="study YAML"),
-    assignments: Path = typer.Option(..., "--assignments", help="assignments.csv of the study"),
+    assignments: Optional[Path] = typer.Option(None, "--assignments", help="assignments.csv of the study "
+                                               "(default: the one in output.dir of the study)"),
     phase: Phase = typer.Option("main", "--phase", help="the phase to simulate"),
     means: Optional[Path] = typer.Option(None, "--means", help="YAML of means/SDs (default: the paper's)"),
-    out: Path = typer.Option(..., "--out", help="results CSV to write (planted rows: <stem>.planted.csv)"),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
+                                          help="results CSV to write, planted rows listed in "
+                                          "<stem>.planted.csv (default: simulated_results_<phase>.csv in "
+                                          "output.dir of the study)"),
+    out: Optional[Path] = OUT_ALIAS,
     batch: Optional[Path] = typer.Option(
         None, "--batch", help="batch input CSV for the Input.* columns (default: mturk_batch_<phase>.csv "
                               "beside the assignments if present, else rebuilt)"),
@@ -80,6 +115,11 @@ def simulate_responses(
 ) -> None:
     """Synthetic MTurk batch results (download format) from means and SDs, with planted bad rows."""
     from rlfd_study.analysis.pipeline import SimulationRequest, simulate_to_files, simulation_inputs
+    from rlfd_study.study.config import load_study
+
+    cfg = load_study(study)
+    assignments = _study_file(cfg, assignments, "assignments.csv")
+    out = output_file(output, out, default=_study_file(cfg, None, f"simulated_results_{phase}.csv"))
 
     inputs = simulation_inputs(SimulationRequest(study, assignments, out, phase, means, batch, seed, bad_per_kind))
     for note in inputs.notes:

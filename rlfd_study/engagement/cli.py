@@ -16,8 +16,8 @@ from typing import Optional
 
 import typer
 
-from rlfd_study.cliutil import App
-from rlfd_study.errors import InputError
+from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_file
+from rlfd_study.errors import InputError, unknown_name
 from rlfd_study.study.config import GazeController, Mode
 
 app = App(help="Engagement cues: trace what Pepper does for a clip.")
@@ -58,7 +58,9 @@ def write_trace(path: Path, traj, fps: float) -> None:
             w.writerow(row)
 
 
-@app.command()
+@app.command(epilog=example(
+    "rlfd-study trace configs/smoke.yaml --skill wave --mode AI --output /tmp/trace/wave_AI.csv",
+    "rlfd-study trace --mocap my_clip.bvh --tracked lwrist,rwrist,head --mode A --output trace.csv"))
 def trace(
     study: Optional[Path] = typer.Argument(None, help="study YAML (with --skill)"),
     skill: Optional[str] = typer.Option(None, "--skill", help="skill of the study to trace"),
@@ -71,7 +73,9 @@ def trace(
     seed: Optional[int] = typer.Option(None, "--seed", help="attention seed (default: the study's seed, else 0)"),
     start: Optional[float] = typer.Option(None, "--start", help="first second (of the skill's motion or of the file)"),
     end: Optional[float] = typer.Option(None, "--end", help="last second of the clip (exclusive)"),
-    out: Path = typer.Option(..., "--out", help="trace CSV to write"),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
+                                          help="trace CSV to write (required)"),
+    out: Optional[Path] = OUT_ALIAS,
     gaze: Optional[GazeController] = typer.Option(None, "--gaze", help="override engagement.gaze.controller "
                                        "(paper = the filter's argmax straight to the head, for comparison)"),
 ) -> None:
@@ -81,6 +85,7 @@ def trace(
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.study.config import EngagementConfig
 
+    out = output_file(output, out, example="trace.csv")
     if (study is None) == (mocap is None):
         raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
     if fps is not None and not 0 < fps < float("inf"):
@@ -90,9 +95,11 @@ def trace(
         from rlfd_study.study.config import load_study
 
         cfg = load_study(study)
-        if skill is None or skill not in cfg.skills:
-            raise InputError(f"--skill must name a skill of the study ({', '.join(cfg.skills)}), got {skill!r}",
-                             file=study, field="--skill")
+        if skill is None:
+            raise InputError(f"--skill must name a skill of the study ({', '.join(cfg.skills)})", file=study,
+                             field="--skill")
+        if skill not in cfg.skills:
+            raise unknown_name("skill", skill, cfg.skills, file=study, field="--skill")
         try:
             from rlfd_study.study.skills import skill_motion
         except ModuleNotFoundError as exc:  # pragma: no cover - until the study layer lands

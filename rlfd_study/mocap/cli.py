@@ -9,7 +9,7 @@ from typing import Literal, Optional
 import numpy as np
 import typer
 
-from rlfd_study.cliutil import App
+from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_file
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import UpAxis
 
@@ -75,7 +75,9 @@ def _load(file: Path, asf: Path | None, scale: str | None, up: UpAxis | None = N
     return load_motion(file, asf, scale=_scale(scale), up=up, drop_tpose=_DROP_TPOSE[first])
 
 
-@app.command()
+@app.command(epilog=example(
+    "rlfd-study mocap info 13_17                 # a catalog trial, found in the MoCap directory",
+    "rlfd-study mocap info my_clip.bvh --json    # your own BVH"))
 def info(
     file: Path = typer.Argument(..., help="motion file: .amc (with its ASF), .asf or .bvh"),
     asf: Optional[Path] = _ASF,
@@ -153,10 +155,13 @@ def info(
     console.print(table)
 
 
-@app.command()
+@app.command(epilog=example(
+    "rlfd-study mocap positions 13_17 --fps 30 --start 2 --end 12 --output positions.csv"))
 def positions(
     file: Path = typer.Argument(..., help="motion file: .amc (with its ASF) or .bvh"),
-    out: Path = typer.Option(..., "--out", help="CSV to write (atomically)"),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
+                                          help="CSV to write (required; atomically)"),
+    out: Optional[Path] = OUT_ALIAS,
     asf: Optional[Path] = _ASF,
     fps: str = typer.Option("30", "--fps", help="output frame rate, or 'source' for the file's own rate"),
     start: Optional[float] = typer.Option(None, "--start", help="first second (inclusive)"),
@@ -169,6 +174,7 @@ def positions(
     """The position form as CSV: frame,time_s,<joint>_x,<joint>_y,<joint>_z,... (meters, z up)."""
     import numpy as np
 
+    out = output_file(output, out, example="positions.csv")
     motion = _load(file, asf, scale, up, first_frame)
     if start is not None and start < 0:
         raise InputError(f"--start must be >= 0, got {start}", field="--start")
@@ -199,7 +205,9 @@ def positions(
     typer.echo(f"wrote {out}: {motion.n_frames} frames at {motion.fps:g} fps, {len(names)} joints")
 
 
-@app.command()
+@app.command(epilog=example(
+    "rlfd-study mocap fetch                      # every clip of the bundled catalog, into $RLFD_MOCAP_DIR",
+    "rlfd-study mocap fetch --clip 13_17 --dest /tmp/mocap"))
 def fetch(
     catalog: Optional[Path] = typer.Option(None, "--catalog", help="clip catalog (default: the bundled catalog of the "
                                            "paper's CMU trials)"),

@@ -7,16 +7,19 @@ from typing import Optional
 
 import typer
 
-from rlfd_study.cliutil import App
+from rlfd_study.cliutil import OUT_DIR_METAVAR, App, example, study_dir
 from rlfd_study.errors import InputError
 
 app = App(help="Behaviour QA of rendered stimuli.")
 
 
-@app.command("qa")
+@app.command("qa", epilog=example("rlfd-study qa configs/smoke.yaml                # output.dir of the study",
+                                  "rlfd-study qa configs/smoke.yaml --out /tmp/smoke --no-timelines"))
 def qa(
     study: Path = typer.Argument(..., help="study YAML the stimuli were rendered from"),
-    out: Optional[Path] = typer.Option(None, "--out", help="output directory with stimuli.csv (default: output.dir of the study)"),
+    out: Optional[Path] = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
+                                       help="output directory with stimuli.csv (default: output.dir of the "
+                                       "study)"),
     stimulus: Optional[list[str]] = typer.Option(None, "--stimulus", help="only these stimulus ids (repeatable)"),
     no_timelines: bool = typer.Option(False, "--no-timelines", help="skip the timeline PNGs"),
 ) -> None:
@@ -28,7 +31,7 @@ def qa(
     from rlfd_study.study.manifest import read_manifest
 
     cfg = load_study(study)
-    target = Path(out) if out is not None else cfg.resolve(cfg.output.dir)
+    target = study_dir(cfg, out)
     manifest = target / "stimuli.csv"
     if not manifest.is_file():
         raise InputError("no stimuli.csv here: render the study first (rlfd-study render STUDY.yaml) "

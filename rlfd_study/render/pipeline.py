@@ -20,7 +20,7 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from rlfd_study.errors import InputError
+from rlfd_study.errors import InputError, unknown_name
 from rlfd_study.interrupt import deferred
 from rlfd_study.render.cameras import PRESETS, CameraView, camera_view, fit_view
 from rlfd_study.render.gl import import_mujoco, make_renderer
@@ -313,7 +313,7 @@ def render_stimulus(
     from rlfd_study.study.skills import skill_camera, skill_staging
 
     if skill not in cfg.skills:
-        raise InputError(f"unknown skill {skill!r}; the study defines: {', '.join(cfg.skills)}", field="skill")
+        raise unknown_name("skill", skill, cfg.skills, field="skill")
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
     if delay_s < 0:
@@ -355,7 +355,7 @@ def render_instructor(
     from rlfd_study.study.skills import skill_camera, skill_staging
 
     if skill not in cfg.skills:
-        raise InputError(f"unknown skill {skill!r}; the study defines: {', '.join(cfg.skills)}", field="skill")
+        raise unknown_name("skill", skill, cfg.skills, field="skill")
     r = cfg.render
     width, height = size if size is not None else (r.width, r.height)
     if width <= 0 or height <= 0 or width % 2 or height % 2:

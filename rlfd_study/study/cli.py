@@ -10,7 +10,15 @@ from typing import List, Optional
 
 import typer
 
-from rlfd_study.cliutil import App
+from rlfd_study.cliutil import (
+    OUT_ALIAS,
+    OUT_DIR_METAVAR,
+    OUTPUT_METAVAR,
+    App,
+    example,
+    output_file,
+    study_dir,
+)
 from rlfd_study.errors import InputError, Problem
 
 app = App(help="Study pipeline: validate, render, counterbalance, manifests.")
@@ -20,11 +28,11 @@ app.add_typer(manifest_app, name="manifest")
 STUDY = typer.Argument(..., help="study YAML (e.g. configs/study.yaml)")
 
 
-def _out(cfg, out: Optional[Path]) -> Path:
-    return Path(out) if out is not None else cfg.resolve(cfg.output.dir)
+_OUT_DIR = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
+                        help="output directory, created when missing (default: output.dir of the study)")
 
 
-@app.command()
+@app.command(epilog=example("rlfd-study validate configs/smoke.yaml"))
 def validate(study: Path = STUDY) -> None:
     """Check a study YAML and its clips; print every problem (file:line: field: ...), exit 2 if any."""
     from rlfd_study.study.config import load_study, validate_study
@@ -53,10 +61,12 @@ def validate(study: Path = STUDY) -> None:
         typer.echo("  " + line)
 
 
-@app.command()
+@app.command(epilog=example(
+    "rlfd-study render configs/smoke.yaml --out out/smoke",
+    "rlfd-study render configs/study.yaml --jobs 2 --only 'main:*:AI:*'   # output.dir of the study"))
 def render(
     study: Path = STUDY,
-    out: Optional[Path] = typer.Option(None, "--out", help="output directory (default: output.dir of the study)"),
+    out: Optional[Path] = _OUT_DIR,
     jobs: int = typer.Option(1, "--jobs", help="worker processes; on CPU the cores are shared out (LP_NUM_THREADS)"),
     shard: Optional[str] = typer.Option(None, "--shard", help="I/N: render only the I-th of every N stimuli (sorted ids)"),
     only: Optional[str] = typer.Option(None, "--only", help="comma-separated globs on id, phase, skill, mode or "
@@ -80,7 +90,7 @@ def render(
     problems = problems or range_problems(cfg)
     if problems:
         raise InputError(problems=problems)
-    target = check_output_dir(_out(cfg, out))
+    target = check_output_dir(study_dir(cfg, out))
     summary = render_study(cfg, target, jobs=jobs, shard=parse_shard(shard), only=only, force=force,
                            show_progress=progress, log=typer.echo, wait=wait, prune=prune)
     typer.echo(f"rendered {len(summary.rendered)}, skipped {len(summary.skipped)} finished, "
@@ -116,10 +126,12 @@ def _print_reports(reports) -> bool:
     return ok
 
 
-@app.command()
+@app.command(epilog=example(
+    "rlfd-study counterbalance configs/smoke.yaml --out out/smoke",
+    "rlfd-study counterbalance configs/smoke.yaml --check out/smoke/assignments.csv"))
 def counterbalance(
     study: Path = STUDY,
-    out: Optional[Path] = typer.Option(None, "--out", help="output directory (default: output.dir of the study)"),
+    out: Optional[Path] = _OUT_DIR,
     check: Optional[Path] = typer.Option(None, "--check", help="verify this assignments.csv instead of writing one"),
     allow_imbalance: bool = typer.Option(False, "--allow-imbalance", help="accept counts that cannot be balanced"),
 ) -> None:
@@ -127,8 +139,7 @@ def counterbalance(
     import pandas as pd
 
     from rlfd_study.csvfile import read_csv_records
-    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
-    from rlfd_study.study.assignments import FILE, write_assignments
+    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS, FILE, write_assignments
     from rlfd_study.study.batch import batch_path, batch_rows, write_batch
     from rlfd_study.study.config import load_study
     from rlfd_study.study.counterbalance import check_assignments, study_assignments
@@ -148,7 +159,7 @@ def counterbalance(
     from rlfd_study.study.blinding import study_secret
 
     cfg = load_study(study)
-    target = check_output_dir(_out(cfg, out))
+    target = check_output_dir(study_dir(cfg, out))
     plan = plan_study(cfg, hash_inputs=False, secret=study_secret(target))
     ids = {condition: s.stimulus_id for condition, s in stimulus_index(plan).items()}
     rows, imbalance = study_assignments(cfg, ids, allow_imbalance=allow_imbalance)
@@ -168,19 +179,24 @@ def counterbalance(
         typer.echo("the design is imbalanced (accepted with --allow-imbalance): see the tables above", err=True)
 
 
-@manifest_app.command("merge")
+@manifest_app.command("merge", epilog=example(
+    "rlfd-study manifest merge out/study/stimuli.shard-*-of-8.csv --output out/study/stimuli.csv"))
 def manifest_merge(
     manifests: List[Path] = typer.Argument(..., help="shard manifests (stimuli.shard-I-of-N.csv)"),
-    out: Path = typer.Option(..., "--out", help="merged manifest, e.g. out/study/stimuli.csv"),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
+                                          help="merged manifest to write (required), e.g. "
+                                          "out/study/stimuli.csv"),
+    out: Optional[Path] = OUT_ALIAS,
 ) -> None:
     """Merge shard manifests into one stimuli.csv (file paths rebased onto its directory)."""
     from rlfd_study.study.manifest import merge_manifests
 
+    out = output_file(output, out, example="out/study/stimuli.csv")
     rows = merge_manifests(manifests, out)
     typer.echo(f"wrote {out} ({len(rows)} stimuli from {len(manifests)} manifests)")
 
 
-@manifest_app.command("check")
+@manifest_app.command("check", epilog=example("rlfd-study manifest check out/smoke"))
 def manifest_check(directory: Path = typer.Argument(..., help="a study output directory")) -> None:
     """Every video of stimuli.csv exists, matches its sha256 and decodes as H.264 with its
     frame count; every URL of the MTurk batch files names a listed video."""
@@ -194,7 +210,9 @@ def manifest_check(directory: Path = typer.Argument(..., help="a study output di
     typer.echo(f"{directory}: ok")
 
 
-@app.command("upload-list")
+@app.command("upload-list", epilog=example(
+    "rlfd-study upload-list out/study                       # print the files",
+    "rlfd-study upload-list out/study --copy /tmp/to-host    # or copy them"))
 def upload_list(
     directory: Path = typer.Argument(..., help="a study output directory (with stimuli.csv)"),
     copy_to: Optional[Path] = typer.Option(None, "--copy", help="copy exactly these files into this folder"),

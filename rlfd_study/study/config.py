@@ -15,11 +15,12 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import Literal, get_args
+from typing import Literal, get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
-from rlfd_study.errors import InputError, Problem
+from rlfd_study.errors import InputError, Problem, did_you_mean
+from rlfd_study.mocap.names import CMU_BONES as _CMU_BONE_ORDER
 from rlfd_study.yamlload import LineMap, load_with_lines, pydantic_message
 from rlfd_study.yamlload import dotted as _dotted
 
@@ -454,11 +455,7 @@ class StudyConfig(_Strict):
 
 
 #: CMU ASF bone names: how configs name tracked joints, whatever the clip's file format.
-CMU_BONES: frozenset[str] = frozenset(
-    "root lhipjoint lfemur ltibia lfoot ltoes rhipjoint rfemur rtibia rfoot rtoes lowerback "
-    "upperback thorax lowerneck upperneck head lclavicle lhumerus lradius lwrist lhand lfingers "
-    "lthumb rclavicle rhumerus rradius rwrist rhand rfingers rthumb".split()
-)
+CMU_BONES: frozenset[str] = frozenset(_CMU_BONE_ORDER)
 
 
 def _whole_frames(seconds: float, fps: float) -> bool:
@@ -515,7 +512,9 @@ def _cross_problems(data: dict, where) -> list[Problem]:
                 known = ", ".join(sorted(skill_names)) or "(none)"
                 default = "" if given else (f" ({phase}.skills defaults to {list(sec.skills)}: list the "
                                             f"skills to use, or set {phase}: null to leave the phase out)")
-                problems.append(Problem(f"unknown skill {name!r}; the skills section defines: {known}{default}",
+                hint = did_you_mean(name, skill_names)
+                problems.append(Problem(f"unknown skill {name!r}; {hint}the skills section defines: "
+                                        f"{known}{default}",
                                         **where(phase, "skills", i)))
         dupes(sec.skills, phase, "skills")
     if isinstance(pilot, PilotConfig):
@@ -568,8 +567,27 @@ def _message(err: dict) -> str:
         if len(shown) <= 60 and not isinstance(err["input"], (dict, list)) and "got " not in msg:
             msg += f" (got {shown})"
     if err.get("type") == "extra_forbidden":
-        msg = "unknown setting (check the spelling; see configs/study.yaml for every setting)"
+        hint = did_you_mean(str(err["loc"][-1]), _settings_at(tuple(err["loc"])))
+        msg = f"unknown setting ({hint or 'check the spelling; '}see configs/study.yaml for every setting)"
     return msg
+
+
+def _models(annotation) -> list[type[BaseModel]]:  # noqa: ANN001
+    """The pydantic models a field can hold, through Optional, unions, lists and dict values."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    args = get_args(annotation)[1:] if get_origin(annotation) is dict else get_args(annotation)
+    return [m for a in args for m in _models(a)]
+
+
+def _settings_at(loc: tuple) -> list[str]:
+    """The setting names allowed beside the last key of ``loc`` (for "did you mean")."""
+    models: list[type[BaseModel]] = [StudyConfig]
+    for part in loc[:-1]:  # a part that is no field is a dict key, list index or union member
+        fields = [m.model_fields[part] for m in models if isinstance(part, str) and part in m.model_fields]
+        if fields:
+            models = [m for f in fields for m in _models(f.annotation)]
+    return sorted({name for m in models for name in m.model_fields if name != "base_dir"})
 
 
 def load_study(path: str | os.PathLike[str]) -> StudyConfig:

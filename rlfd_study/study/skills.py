@@ -17,7 +17,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from rlfd_study.errors import InputError
+from rlfd_study.errors import InputError, unknown_name
 
 FETCH = "`rlfd-study mocap fetch`"
 
@@ -80,7 +80,7 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
     """The files and label of ``skill``; a missing clip is one InputError naming the file
     and the fetch command (with the study file's line)."""
     if skill not in cfg.skills:
-        raise InputError(f"unknown skill {skill!r}; the study defines: {', '.join(cfg.skills)}", field="skill")
+        raise unknown_name("skill", skill, cfg.skills, field="skill")
     sk = cfg.skills[skill]
     dirs = cfg.mocap_dirs()
     mdir = dirs[0]

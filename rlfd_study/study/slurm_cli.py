@@ -7,17 +7,19 @@ from typing import List, Optional
 
 import typer
 
-from rlfd_study.cliutil import App
+from rlfd_study.cliutil import OUT_DIR_METAVAR, App, example, study_dir
 from rlfd_study.errors import InputError
 
 app = App(help="SLURM: an array job of render shards and a merge job after it.")
 
 
-@app.command()
+@app.command(epilog=example(
+    "rlfd-study sbatch configs/study.yaml --shards 8 --out /scratch/$USER/study --partition cpu"))
 def sbatch(
     study: Path = typer.Argument(..., help="study YAML (e.g. configs/study.yaml)"),
     shards: int = typer.Option(..., "--shards", help="array tasks; task I renders --shard I/N"),
-    out: Optional[Path] = typer.Option(None, "--out", help="output directory on a disk every node sees "
+    out: Optional[Path] = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
+                                       help="output directory on a disk every node sees "
                                        "(default: output.dir of the study); the scripts go to OUT/slurm/"),
     partition: Optional[str] = typer.Option(None, "--partition", help="SLURM partition (default: the cluster's)"),
     time: str = typer.Option("02:00:00", "--time", help="time limit of each render task"),
@@ -48,7 +50,7 @@ def sbatch(
     name = job_name or "rlfd-" + (re.sub(r"[^A-Za-z0-9_.+-]+", "-", cfg.name).strip("-") or "study")
     opts = SlurmOptions(shards=shards, job_name=name, partition=partition, time=time, cpus=cpus, mem=mem, gpus=gpus,
                         jobs=jobs, extra=tuple(extra), setup=tuple(setup), merge_time=merge_time, env=default_env())
-    target = Path(out) if out is not None else cfg.resolve(cfg.output.dir)
+    target = study_dir(cfg, out)
     files = write_slurm(study, target, opts)
     for path in files.values():
         typer.echo(f"wrote {path}")

@@ -8,7 +8,7 @@ from typing import Optional
 
 import typer
 
-from rlfd_study.cliutil import App
+from rlfd_study.cliutil import OUT_DIR_METAVAR, App, example, study_dir
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import Phase
 
@@ -37,10 +37,15 @@ def _batch_for(out: Path, study_out: Path, phase: str) -> Path | None:
     return None
 
 
-@app.command()
+@app.command(epilog=example(
+    "rlfd-study survey configs/smoke.yaml                     # into <output.dir>/survey",
+    "rlfd-study survey configs/smoke.yaml --phase main --preview   # click through it locally"))
 def survey(
     study: Path = typer.Argument(..., help="study YAML"),
-    out: Path = typer.Option(..., "--out", help="directory for hit_layout_<phase>.html and hit_question_<phase>.xml"),
+    out: Optional[Path] = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
+                                       help="directory for hit_layout_<phase>.html and "
+                                       "hit_question_<phase>.xml (default: <output.dir of the "
+                                       "study>/survey)"),
     phase: Optional[Phase] = typer.Option(None, "--phase", help="default: every phase of the study"),
     preview: bool = typer.Option(False, "--preview", help="serve the layout on 127.0.0.1 to click through"),
     port: int = typer.Option(0, "--port", min=0, max=65535, help="preview port (0: any free port)"),
@@ -53,7 +58,8 @@ def survey(
     from rlfd_study.survey import preview as pv
 
     cfg = load_study(study)
-    study_out = cfg.resolve(cfg.output.dir)
+    study_out = study_dir(cfg, None)
+    out = study_dir(cfg, out, "survey")
     pages: dict[str, str] = {}
     files: dict[str, Path] = {}
     for ph in _phases(cfg, phase):
