@@ -75,8 +75,9 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
     from rlfd_study.analysis import qc as qc_mod
     from rlfd_study.analysis import report
     from rlfd_study.analysis.paper_means import paper_means
-    from rlfd_study.analysis.results import load_results, read_assignments
+    from rlfd_study.analysis.results import load_results
     from rlfd_study.fileio import atomic_write_text
+    from rlfd_study.study.assignments import read_assignments
     from rlfd_study.study.config import load_study
 
     cfg = load_study(req.study)
@@ -108,7 +109,7 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
 def _read_stimuli(req: AnalysisRequest) -> tuple[pd.DataFrame | None, Path, list[str]]:
     """The render's ``stimuli.csv`` (given, or beside the assignments), its path, and a note
     when there is none."""
-    from rlfd_study.analysis.results import read_stimuli_table
+    from rlfd_study.study.manifest import read_stimuli_table
 
     path = req.stimuli_csv if req.stimuli_csv is not None else req.assignments_csv.parent / "stimuli.csv"
     if path.exists():
@@ -280,7 +281,7 @@ class SimulationInputs:
 
 def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
     """Read what :func:`simulate_to_files` needs; ``notes`` say what was assumed."""
-    from rlfd_study.analysis.results import read_assignments
+    from rlfd_study.study.assignments import read_assignments
     from rlfd_study.study.batch import batch_path, read_batch
     from rlfd_study.study.config import PHASES, load_study
 

@@ -34,8 +34,10 @@ import pandas as pd
 
 from rlfd_study.csvfile import read_csv_records
 from rlfd_study.errors import InputError, Problem
+
+# assignments.csv lives in rlfd_study.study.assignments; re-exported for the analysis tests
 from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS  # noqa: F401
-from rlfd_study.study.assignments import read_assignments
+from rlfd_study.study.assignments import read_assignments  # noqa: F401
 from rlfd_study.study.batch import url_file_name
 from rlfd_study.study.config import StudyConfig, SurveyItem
 
@@ -535,18 +537,6 @@ def qualification_upload(workers: list[str], qualification: str, score: int = 1)
     """The requester site's worker CSV ("Manage > Workers > Upload CSV"): ``Worker ID`` and
     ``UPDATE-<qualification name>`` = ``score`` for each worker, which assigns the qualification."""
     return pd.DataFrame({"Worker ID": workers, f"UPDATE-{qualification}": [str(score)] * len(workers)})
-
-
-def read_stimuli_table(path: str | os.PathLike[str]) -> pd.DataFrame:
-    """``stimuli.csv`` as strings (``role``, ``clip``, ``stand_in`` empty where an older file lacks them)."""
-    frame, lines = read_csv_records(path)
-    if "stimulus_id" not in frame.columns:
-        raise InputError("expected a stimulus_id column (stimuli.csv written by `rlfd-study render`)", file=path, line=1)
-    for column in ("role", "clip", "stand_in", "phase", "skill", "mode", "delay_s"):
-        if column not in frame.columns:
-            frame[column] = ""
-    frame["line"] = lines
-    return frame
 
 
 def check_against_stimuli(assignments: pd.DataFrame, stimuli: pd.DataFrame, stimuli_file: str,

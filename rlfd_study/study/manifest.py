@@ -73,6 +73,23 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
     return rows
 
 
+def read_stimuli_table(path: str | os.PathLike[str]):
+    """``stimuli.csv`` as a table of strings, for the layers that only look things up in it
+    (analysis, survey preview): only ``stimulus_id`` is required, other columns it lacks are
+    empty (``role``, ``clip``, ``stand_in`` of older files). :func:`read_manifest` is the
+    strict, typed reader of the render."""
+    from rlfd_study.csvfile import read_csv_records
+
+    frame, lines = read_csv_records(path)
+    if "stimulus_id" not in frame.columns:
+        raise InputError("expected a stimulus_id column (stimuli.csv written by `rlfd-study render`)", file=path, line=1)
+    for column in ("file", "role", "clip", "stand_in", "phase", "skill", "mode", "delay_s"):
+        if column not in frame.columns:
+            frame[column] = ""
+    frame["line"] = lines
+    return frame
+
+
 def merge_rows(groups: list[list[dict]], *, sources: list[str] | None = None) -> list[dict]:
     """Union of manifests by ``stimulus_id``; the same id with different content is an error
     (two shards rendered it from different inputs)."""

@@ -9,7 +9,6 @@ to ``max_body`` bytes, socket timeouts.
 """
 from __future__ import annotations
 
-import csv
 import html
 import mimetypes
 import re
@@ -22,6 +21,7 @@ from urllib.parse import parse_qsl, quote, unquote, urlsplit
 
 from rlfd_study.errors import InputError
 from rlfd_study.study.batch import read_batch, url_file_name
+from rlfd_study.study.manifest import MANIFEST, read_stimuli_table
 
 _RANGE = re.compile(r"^bytes=(\d*)-(\d*)$")
 
@@ -240,10 +240,9 @@ def check_batch_columns(path: Path, expected: list[str]) -> None:
 
 def _local_videos(study_out: Path) -> list[Path]:
     """Stimulus files of the study's output dir: from stimuli.csv when present, else *.mp4."""
-    manifest = study_out / "stimuli.csv"
+    manifest = study_out / MANIFEST
     if manifest.exists():
-        with manifest.open(newline="", encoding="utf-8") as fh:
-            files = [study_out / r["file"] for r in csv.DictReader(fh) if r.get("file")]
+        files = [study_out / f for f in read_stimuli_table(manifest)["file"] if f]
         return [f for f in files if f.exists()]
     return sorted(study_out.glob("**/*.mp4"))
 
@@ -279,9 +278,9 @@ def preview_row(batch: Path | None, study_out: Path, n_videos: int, row: int = 1
                 notes.append(f"{column} {url!r}: no local file {name!r} in {study_out}; using the URL as is")
         return values, files, notes
     videos = list(local.values())
-    if phase is not None and (study_out / "stimuli.csv").exists():
-        with (study_out / "stimuli.csv").open(newline="", encoding="utf-8") as fh:
-            of_phase = [study_out / r["file"] for r in csv.DictReader(fh) if r.get("phase") == phase]
+    if phase is not None and (study_out / MANIFEST).exists():
+        table = read_stimuli_table(study_out / MANIFEST)
+        of_phase = [study_out / f for f, p in zip(table["file"], table["phase"]) if p == phase]
         videos = [v for v in of_phase if v.exists()] or videos
     if not videos:
         raise InputError(
