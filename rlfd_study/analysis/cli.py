@@ -10,15 +10,8 @@ from typing import Optional
 
 import typer
 
-from rlfd_study.cliutil import (
-    OUT_ALIAS,
-    OUT_DIR_METAVAR,
-    OUTPUT_METAVAR,
-    App,
-    example,
-    output_file,
-    study_dir,
-)
+from rlfd_study import cliutil
+from rlfd_study.cliutil import App, example
 from rlfd_study.study.config import Phase
 
 app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).")
@@ -26,7 +19,7 @@ app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).
 
 def _study_file(cfg, path: Optional[Path], name: str) -> Path:  # noqa: ANN001 - a StudyConfig
     """``path``, else the file ``name`` in the study's output.dir (where counterbalance wrote it)."""
-    return Path(path) if path is not None else study_dir(cfg, None) / name
+    return Path(path) if path is not None else cliutil.study_dir(cfg, None) / name
 
 
 @app.command(epilog=example(
@@ -38,7 +31,7 @@ def analyze(
     assignments: Optional[Path] = typer.Option(None, "--assignments", help="assignments.csv of the study "
                                                "(default: the one in output.dir of the study)"),
     phase: Optional[Phase] = typer.Option(None, "--phase", help="the phase (default: inferred)"),
-    out: Optional[Path] = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
+    out: Optional[Path] = typer.Option(None, "--out", metavar=cliutil.OUT_DIR_METAVAR,
                                        help="output directory (default: <output.dir of the study>/analysis)"),
     manipulation_checks: Optional[bool] = typer.Option(
         None, "--manipulation-checks/--no-manipulation-checks",
@@ -56,7 +49,7 @@ def analyze(
 
     cfg = load_study(study)
     assignments = _study_file(cfg, assignments, "assignments.csv")
-    out = study_dir(cfg, out, "analysis")
+    out = cliutil.study_dir(cfg, out, "analysis")
     summary = run_analysis(AnalysisRequest(results, study, assignments, out, phase, manipulation_checks,
                                            exclude_workers=list(exclude_workers or []), stimuli_csv=stimuli))
     for note in summary.notes:
@@ -78,17 +71,17 @@ def qualify_workers(
                                                  "with one WorkerId per line"),
     qualification: str = typer.Option(..., "--qualification", help="the qualification type's name on the "
                                                                    "requester site, e.g. 'rlfd pilot participant'"),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=cliutil.OUTPUT_METAVAR,
                                           help="worker CSV to upload (required; Manage > Workers > "
                                           "Upload CSV)"),
-    out: Optional[Path] = OUT_ALIAS,
+    out: Optional[Path] = cliutil.OUT_ALIAS,
     score: int = typer.Option(1, "--score", min=0, max=100, help="the qualification score to assign"),
 ) -> None:
     """The requester site's worker-upload CSV that assigns a qualification to every listed worker,
     so the next HIT can require that the qualification "has not been granted"."""
     from rlfd_study.analysis.pipeline import write_qualification
 
-    out = output_file(output, out, example="pilot_workers.csv")
+    out = cliutil.output_file(output, out, example="pilot_workers.csv")
     workers = write_qualification(lists, qualification, out, score)
     typer.echo(f"{len(workers)} workers -> {out} (column UPDATE-{qualification} = {score})")
 
@@ -102,11 +95,11 @@ def simulate_responses(
                                                "(default: the one in output.dir of the study)"),
     phase: Phase = typer.Option("main", "--phase", help="the phase to simulate"),
     means: Optional[Path] = typer.Option(None, "--means", help="YAML of means/SDs (default: the paper's)"),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=cliutil.OUTPUT_METAVAR,
                                           help="results CSV to write, planted rows listed in "
                                           "<stem>.planted.csv (default: simulated_results_<phase>.csv in "
                                           "output.dir of the study)"),
-    out: Optional[Path] = OUT_ALIAS,
+    out: Optional[Path] = cliutil.OUT_ALIAS,
     batch: Optional[Path] = typer.Option(
         None, "--batch", help="batch input CSV for the Input.* columns (default: mturk_batch_<phase>.csv "
                               "beside the assignments if present, else rebuilt)"),
@@ -119,7 +112,7 @@ def simulate_responses(
 
     cfg = load_study(study)
     assignments = _study_file(cfg, assignments, "assignments.csv")
-    out = output_file(output, out, default=_study_file(cfg, None, f"simulated_results_{phase}.csv"))
+    out = cliutil.output_file(output, out, default=_study_file(cfg, None, f"simulated_results_{phase}.csv"))
 
     inputs = simulation_inputs(SimulationRequest(study, assignments, out, phase, means, batch, seed, bad_per_kind))
     for note in inputs.notes:
