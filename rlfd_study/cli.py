@@ -15,7 +15,7 @@ import sys
 import typer
 
 from rlfd_study.analysis.cli import app as analysis_app
-from rlfd_study.cliutil import App
+from rlfd_study.cliutil import App, example
 from rlfd_study.engagement.cli import app as engagement_app
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.cli import app as mocap_app
@@ -29,6 +29,9 @@ app = App(
     name="rlfd-study",
     help="Stimuli, counterbalanced designs, MTurk surveys and analysis for studies of "
     "robot learning-engagement cues (Instant attention, Approximate imitation).",
+    epilog=example("rlfd-study validate configs/smoke.yaml",
+                   "rlfd-study render configs/smoke.yaml --out out/smoke",
+                   "rlfd-study render -h          # every command: its options and an example"),
 )
 
 

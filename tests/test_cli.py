@@ -69,10 +69,10 @@ def test_help(args):
 
 
 def test_every_command_has_an_example():
-    for name in sorted(EXPECTED):
+    for name in sorted(EXPECTED | {"", "mocap", "manifest"}):
         res = invoke(*name.split(), "-h")
         assert res.exit_code == 0, (name, res.output)
-        assert "Example" in res.output and f"rlfd-study {name}" in res.output, name
+        assert "Example" in res.output and f"rlfd-study {name}".strip() in res.output, name
 
 
 def test_out_is_a_folder_and_output_a_file_everywhere():

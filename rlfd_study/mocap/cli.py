@@ -13,7 +13,8 @@ from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_f
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import UpAxis
 
-app = App(help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).")
+app = App(help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).",
+          epilog=example("rlfd-study mocap info 13_17", "rlfd-study mocap fetch --clip 13_17"))
 
 _ASF = typer.Option(None, "--asf", help="ASF skeleton of an AMC file (default: <subject>.asf beside it)")
 _SCALE = typer.Option(None, "--scale", help="BVH length unit: meters per file unit or m|dm|cm|mm|in|cmu (default: from the stature)")

@@ -22,7 +22,8 @@ from rlfd_study.cliutil import (
 from rlfd_study.errors import InputError, Problem
 
 app = App(help="Study pipeline: validate, render, counterbalance, manifests.")
-manifest_app = App(help="stimuli.csv: merge shard manifests, check a study output directory.")
+manifest_app = App(help="stimuli.csv: merge shard manifests, check a study output directory.",
+                   epilog=example("rlfd-study manifest check out/smoke"))
 app.add_typer(manifest_app, name="manifest")
 
 STUDY = typer.Argument(..., help="study YAML (e.g. configs/study.yaml)")
