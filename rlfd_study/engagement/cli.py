@@ -18,7 +18,7 @@ import typer
 
 from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_file
 from rlfd_study.errors import InputError, unknown_name
-from rlfd_study.study.config import GazeController, Mode
+from rlfd_study.study.config import CUE_LETTER, GazeController, Mode
 
 app = App(help="Engagement cues: trace what Pepper does for a clip.")
 
@@ -131,7 +131,7 @@ def trace(
     traj = robot_trajectory(motion, mode, delay_s=delay, fps=fps, engagement=engagement,
                             tracked=tracked_list, seed=seed, distance_m=distance)
     write_trace(out, traj, fps)
-    delay_note = f", imitation delay {traj.delay_frames} frames" if "I" in mode else ""
+    delay_note = f", imitation delay {traj.delay_frames} frames" if CUE_LETTER["imitation"] in mode else ""
     typer.echo(f"wrote {out}: {traj.angles.shape[0]} frames at {fps:g} fps, mode {mode}{delay_note}")
     if traj.switches is not None:
         top = Counter(traj.attention_joint).most_common(3)

@@ -76,6 +76,7 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationI
 from rlfd_study.data import CORRESPONDENCE
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
+from rlfd_study.mocap.names import PAIRED_BONES
 from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, LOWER, STAND_INIT, UPPER, clamp, hold_last_valid, rate_limit
 
 #: the bundled correspondence file (``rlfd_study/data/robots/pepper_correspondence.yaml``)
@@ -86,8 +87,6 @@ TORSO_REFERENCES = ("auto", "world", "clip")
 ELBOW_FULL_WEIGHT = np.radians(25.0)  # ElbowYaw follows fully from this elbow bend on (see condition_elbow_yaw)
 ROOT_HEADING = "root_heading"
 _MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
-_PAIRED = ("hipjoint", "femur", "tibia", "foot", "toes", "clavicle", "humerus", "radius",
-           "wrist", "hand", "fingers", "thumb")
 
 
 @dataclass(frozen=True)
@@ -125,7 +124,7 @@ class Alignment:
 
 def mirror_bone(name: str) -> str:
     """``lhumerus`` <-> ``rhumerus``; unpaired bones (thorax, head, ...) unchanged."""
-    if name[:1] in ("l", "r") and name[1:] in _PAIRED:
+    if name[:1] in ("l", "r") and name[1:] in PAIRED_BONES:
         return ("r" if name[0] == "l" else "l") + name[1:]
     return name
 

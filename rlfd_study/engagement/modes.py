@@ -29,7 +29,7 @@ from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.robot.joints import JOINT_NAMES, STAND_INIT
 from rlfd_study.robot.pepper import base_pose
-from rlfd_study.study.config import MODES, EngagementConfig
+from rlfd_study.study.config import CUE_LETTER, MODES, EngagementConfig
 
 
 @dataclass(frozen=True)
@@ -114,19 +114,20 @@ def robot_trajectory(
 
     angles = np.tile(STAND_INIT, (n, 1))
     fid = None
-    if "I" in mode:
+    imitates, attends = CUE_LETTER["imitation"] in mode, CUE_LETTER["attention"] in mode
+    if imitates:
         angles = imit.imitate(motion, delay_s=delay_s, fps=fps, method=eng.imitation_method,
                               style=eng.imitation_style, correspondence=eng.correspondence, human=human,
                               torso_reference=eng.imitation_torso_reference, elbow_yaw_hold=eng.imitation_elbow_yaw_hold)
         fid = imit.fidelity(angles, human, delay)
 
     trace: AttentionTrace | None = None
-    if "A" in mode:
+    if attends:
         idx = [motion.skeleton.point_index(j) for j in tracked]
         trace = instant_attention(positions[:, idx], tracked, particles=eng.particles, alpha=eng.alpha,
                                   sigma_init=eng.sigma_init, length_unit=eng.length_unit, seed=seed,
                                   noise=eng.noise, measure=eng.measure, keep_particles=keep_particles)
-        body = angles if "I" in mode else None
+        body = angles if imitates else None
         g = eng.gaze
         if g.controller == "paper":
             joint, point = trace.joint, trace.point

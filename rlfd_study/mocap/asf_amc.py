@@ -24,8 +24,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from rlfd_study.errors import InputError
+from rlfd_study.mocap.motion import INCH_M, Motion, ReadNotes, Skeleton, to_world_frame
 from rlfd_study.mocap.tokens import parse_number
-from rlfd_study.mocap.motion import Motion, ReadNotes, Skeleton, to_world_frame
 
 CMU_FPS = 120.0
 _ROT_DOFS = ("rx", "ry", "rz")
@@ -60,7 +60,7 @@ class AsfSkeleton:
     @property
     def scale(self) -> float:
         """Meters per file length unit."""
-        return 0.0254 / self.length_unit
+        return INCH_M / self.length_unit
 
 
 def _tokens(text: str) -> list[tuple[int, list[str]]]:

@@ -51,13 +51,22 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from rlfd_study.errors import InputError
-from rlfd_study.mocap.tokens import parse_number
 from rlfd_study.mocap import names as namelib
-from rlfd_study.mocap.motion import (CMU_UNIT_M, Motion, ReadNotes, Skeleton, face_plus_x, heading_yaw,
-                                     rebase_rest, to_world_frame)
+from rlfd_study.mocap.motion import (
+    CMU_UNIT_M,
+    INCH_M,
+    Motion,
+    ReadNotes,
+    Skeleton,
+    face_plus_x,
+    heading_yaw,
+    rebase_rest,
+    to_world_frame,
+)
+from rlfd_study.mocap.tokens import parse_number
 
 #: Unit names accepted for ``scale`` (meters per file unit).
-UNITS: dict[str, float] = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": 0.0254, "cmu": CMU_UNIT_M}
+UNITS: dict[str, float] = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": INCH_M, "cmu": CMU_UNIT_M}
 _UNIT_ALIASES = {"meter": "m", "metre": "m", "decimeter": "dm", "decimetre": "dm", "centimeter": "cm",
                  "centimetre": "cm", "millimeter": "mm", "millimetre": "mm", "inch": "in", "inches": "in"}
 #: Adult stature (m) every unit decision aims at; the unit ranges it implies do not overlap.

@@ -26,14 +26,15 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from collections.abc import Callable
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, ValidationError, ValidationInfo, field_validator, model_validator
 
 from rlfd_study.errors import InputError
+from rlfd_study.mocap.asf_amc import CMU_FPS
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.yamlload import LineMap, dotted, load_with_lines, pydantic_message
 
@@ -198,7 +199,7 @@ class _ClipSpec(_CandidateSpec):
     frames: tuple[int, int] | None = None
     skill: str
     description: str = ""
-    fps: float = 120.0
+    fps: float = CMU_FPS
     stand_in_for: Any = None
     primary: bool = False
     note: str = ""

@@ -44,6 +44,8 @@ from rlfd_study.errors import InputError
 #: x' = z, y' = x, z' = y  (docs/skeleton_formats.md, CMU axes).
 Y_UP_TO_Z_UP = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
+#: One inch in meters (ASF lengths are inches divided by ``:units length``).
+INCH_M = 0.0254
 #: CMU length unit (ASF ``length 0.45``: inches x 0.45) to meters.
 CMU_UNIT_M = (1.0 / 0.45) * 2.54 / 100.0
 

@@ -41,6 +41,9 @@ CMU_BONES: tuple[str, ...] = (
     "rclavicle", "rhumerus", "rradius", "rwrist", "rhand", "rfingers", "rthumb",
 )
 
+#: The CMU bones that come as a left (``l...``) and a right (``r...``) one, without the side letter.
+PAIRED_BONES: frozenset[str] = frozenset(b[1:] for b in CMU_BONES if b[0] == "l" and "r" + b[1:] in CMU_BONES)
+
 #: The CMU bone that continues each bone's chain (its end point is that bone's start).
 CHAIN_CHILD: dict[str, str] = {
     "lowerback": "upperback", "upperback": "thorax", "thorax": "lowerneck", "lowerneck": "upperneck",
