@@ -35,6 +35,16 @@ def csv_text(header: list[str], rows: list[dict]) -> str:
     return buf.getvalue()
 
 
+def read_text(path: str | os.PathLike[str], what: str = "the file") -> str:
+    """A UTF-8 text file (a byte-order mark dropped); unreadable or not UTF-8: InputError."""
+    try:
+        return Path(path).read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InputError(f"cannot read {what}: {exc.strerror}", file=path) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
+
+
 def read_csv_records(path: str | os.PathLike[str], *, pad_short_rows: bool = False):
     """All cells as strings (a pandas DataFrame), and the physical line where each record starts.
 
@@ -46,12 +56,7 @@ def read_csv_records(path: str | os.PathLike[str], *, pad_short_rows: bool = Fal
     import pandas as pd
 
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", file=path) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
+    text = read_text(path)
     reader = csv.reader(io.StringIO(text, newline=""))
     rows: list[list[str]] = []
     lines: list[int] = []

@@ -32,7 +32,7 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 import pandas as pd
 
-from rlfd_study.csvfile import read_csv_records
+from rlfd_study.csvfile import read_csv_records, read_text
 from rlfd_study.errors import InputError, Problem
 
 # assignments.csv lives in rlfd_study.study.assignments; re-exported for the analysis tests
@@ -505,12 +505,7 @@ def read_worker_list(path: str | os.PathLike[str]) -> list[str]:
     ``WorkerId`` column), the requester site's worker CSV (``Worker ID``), or plain text with
     one WorkerId per line (blank lines and ``#`` comments skipped)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError(f"cannot read the worker list: {exc.strerror}", file=path) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
+    text = read_text(path, "the worker list")
     first = next(csv.reader(io.StringIO(text)), [])
     column = next((c for c in ("WorkerId", "Worker ID") if c in [h.strip() for h in first]), None)
     if column is not None:
