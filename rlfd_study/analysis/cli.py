@@ -37,7 +37,8 @@ def analyze(
         None, "--manipulation-checks/--no-manipulation-checks",
         help="exclude responses failing a manipulation check (default: qc.manipulation_checks)"),
     exclude_workers: Optional[list[Path]] = typer.Option(
-        None, "--exclude-workers", help="exclude workers listed in FILE: an earlier batch's results CSV (e.g. the "
+        None, "--exclude-workers", metavar="FILE",
+        help="exclude workers listed in FILE: an earlier batch's results CSV (e.g. the "
         "pilot's) or a text file with one WorkerId per line; may repeat"),
     stimuli: Optional[Path] = typer.Option(
         None, "--stimuli", help="the render's stimuli.csv (default: beside the assignments)"),

@@ -215,7 +215,8 @@ def fetch(
     base_url: Optional[str] = typer.Option(None, "--base-url", help="mirror (http:// or file://); default: mocap.cs.cmu.edu"),
     dest: Optional[Path] = typer.Option(None, "--dest", help="where to put the files (default: $RLFD_MOCAP_DIR, else "
                                         "the catalog's folder; for the bundled catalog mocap/)"),
-    clip: Optional[list[str]] = typer.Option(None, "--clip", help="only this trial (repeatable), e.g. 13_17"),
+    clip: Optional[list[str]] = typer.Option(None, "--clip", metavar="TRIAL",
+                                             help="only this trial (repeatable), e.g. 13_17"),
 ) -> None:
     """Download the catalog's clips, verify each sha256, skip what is already there; end with
     the clips present, those missing and what to do next (also offline)."""

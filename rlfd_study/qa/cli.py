@@ -20,7 +20,8 @@ def qa(
     out: Optional[Path] = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
                                        help="output directory with stimuli.csv (default: output.dir of the "
                                        "study)"),
-    stimulus: Optional[list[str]] = typer.Option(None, "--stimulus", help="only these stimulus ids (repeatable)"),
+    stimulus: Optional[list[str]] = typer.Option(None, "--stimulus", metavar="ID",
+                                                 help="only these stimulus ids (repeatable)"),
     no_timelines: bool = typer.Option(False, "--no-timelines", help="skip the timeline PNGs"),
 ) -> None:
     """Per stimulus: attention switches/s, fixations, head speed, frames at velocity/joint

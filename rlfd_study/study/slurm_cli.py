@@ -27,9 +27,11 @@ def sbatch(
     mem: str = typer.Option("4G", "--mem", help="memory per render task"),
     gpus: int = typer.Option(0, "--gpus", help="GPUs per render task (--gres=gpu:N; EGL renders on them)"),
     jobs: int = typer.Option(1, "--jobs", help="`render --jobs` inside each task (more pay on a GPU node)"),
-    extra: List[str] = typer.Option([], "--sbatch", help="an extra #SBATCH line for both jobs, "
+    extra: List[str] = typer.Option([], "--sbatch", metavar="LINE",
+                                    help="an extra #SBATCH line for both jobs, "
                                     "e.g. --sbatch=--account=lab (repeatable)"),
-    setup: List[str] = typer.Option([], "--setup", help="a shell line run before rlfd-study in each job, "
+    setup: List[str] = typer.Option([], "--setup", metavar="LINE",
+                                    help="a shell line run before rlfd-study in each job, "
                                     "e.g. 'module load mesa' (repeatable)"),
     job_name: Optional[str] = typer.Option(None, "--job-name", help="default: rlfd-<study name>"),
     merge_time: str = typer.Option("00:30:00", "--merge-time", help="time limit of the merge job"),
