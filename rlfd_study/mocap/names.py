@@ -271,23 +271,11 @@ def map_names(names: Sequence[str], parents: Sequence[int], end_sites: set[int] 
               offsets=None) -> NameMap:  # noqa: ANN001 - (J, 3) array or None
     """Map a joint tree to CMU bones (module docstring). ``offsets`` pick a joint's tip
     among several children (the longest); without them the first child is its tip."""
-    import numpy as np
-
     joints = [j for j in range(len(names)) if j not in end_sites]
     norm = {j: normalize(names[j]) for j in joints}
     norm_set = set(norm.values())
     prefix = namespace_prefix([names[j] for j in joints])
-    best, best_hits, best_table = "unknown", 0, {}
-    cmu_hits = len({b for b in norm_set if b in _CMU_TABLE and b[1:] in _LIMB})
-    for scheme in SCHEMES:
-        table = scheme.table()
-        hits = len({table[n] for n in norm_set if n in table and table[n] != "head"})
-        if hits > best_hits:
-            best, best_hits, best_table = scheme.name, hits, table
-    if cmu_hits >= 4 and cmu_hits >= best_hits:
-        best, best_hits, best_table = "cmu", cmu_hits, _CMU_TABLE
-    if best_hits < 4:
-        best, best_table = "unknown", {}
+    best, best_table = _best_scheme(norm_set)
     bone_nodes: dict[str, int] = {}
     for j in joints:  # parents first: the first joint to claim a bone keeps it
         bone = best_table.get(norm[j])
@@ -303,6 +291,34 @@ def map_names(names: Sequence[str], parents: Sequence[int], end_sites: set[int] 
             shared[f"{s}hand"] = f"{s}wrist"
     if "root" not in bone_nodes and best != "unknown":
         bone_nodes["root"] = 0
+    canonical = {} if best == "unknown" else _canonical_points(bone_nodes, parents, offsets)
+    return NameMap(best, _label(best, norm_set, prefix) if best != "unknown" else "unknown", prefix,
+                   bone_nodes, canonical, by_name, shared)
+
+
+def _best_scheme(norm_set: set[str]) -> tuple[str, dict[str, str]]:
+    """The naming scheme matching the most distinct bones (CMU's own names when they match
+    at least as many limbs), with its table; ``unknown`` below 4 bones."""
+    best, best_hits, best_table = "unknown", 0, {}
+    cmu_hits = len({b for b in norm_set if b in _CMU_TABLE and b[1:] in _LIMB})
+    for scheme in SCHEMES:
+        table = scheme.table()
+        hits = len({table[n] for n in norm_set if n in table and table[n] != "head"})
+        if hits > best_hits:
+            best, best_hits, best_table = scheme.name, hits, table
+    if cmu_hits >= 4 and cmu_hits >= best_hits:
+        best, best_hits, best_table = "cmu", cmu_hits, _CMU_TABLE
+    if best_hits < 4:
+        best, best_table = "unknown", {}
+    return best, best_table
+
+
+def _canonical_points(bone_nodes: dict[str, int], parents: Sequence[int],
+                      offsets=None) -> dict[str, int]:  # noqa: ANN001 - (J, 3) array or None
+    """The node at the start of every CMU bone: the joint of the next bone of its chain,
+    else the tip of its own joint, else its parent's point."""
+    import numpy as np
+
     children: dict[int, list[int]] = {}
     for j, p in enumerate(parents):
         if p >= 0:
@@ -317,22 +333,20 @@ def map_names(names: Sequence[str], parents: Sequence[int], end_sites: set[int] 
         return max(kids, key=lambda k: float(np.linalg.norm(offsets[k])))
 
     canonical: dict[str, int] = {}
-    if best != "unknown":
-        for bone in CMU_BONES:  # parents first, so a parent's end is known
-            if bone == "root":
-                canonical[bone] = bone_nodes["root"]
-                continue
-            c = CHAIN_CHILD.get(bone)
-            while c is not None and c not in bone_nodes:
-                c = CHAIN_CHILD.get(c)
-            if c is not None:
-                canonical[bone] = bone_nodes[c]
-            elif bone in bone_nodes:
-                canonical[bone] = tip(bone_nodes[bone])
-            elif CMU_PARENT.get(bone) in canonical:
-                canonical[bone] = canonical[CMU_PARENT[bone]]
-    return NameMap(best, _label(best, norm_set, prefix) if best != "unknown" else "unknown", prefix,
-                   bone_nodes, canonical, by_name, shared)
+    for bone in CMU_BONES:  # parents first, so a parent's end is known
+        if bone == "root":
+            canonical[bone] = bone_nodes["root"]
+            continue
+        c = CHAIN_CHILD.get(bone)
+        while c is not None and c not in bone_nodes:
+            c = CHAIN_CHILD.get(c)
+        if c is not None:
+            canonical[bone] = bone_nodes[c]
+        elif bone in bone_nodes:
+            canonical[bone] = tip(bone_nodes[bone])
+        elif CMU_PARENT.get(bone) in canonical:
+            canonical[bone] = canonical[CMU_PARENT[bone]]
+    return canonical
 
 
 def _structure(bone_nodes: dict[str, int], parents: Sequence[int]) -> None:
