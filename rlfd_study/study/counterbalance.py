@@ -399,14 +399,30 @@ def _uniform(table, name: str, failures: list[str], off_diagonal: bool = False) 
 def check_assignments(df) -> list[BalanceReport]:
     """Verify an assignments table (``ASSIGNMENT_COLUMNS``) phase by phase against the
     design properties; returns each phase's balance tables and failures."""
-    import pandas as pd
-
     missing = [c for c in ASSIGNMENT_COLUMNS if c not in df.columns]
     if missing:
         raise InputError(f"assignments table lacks columns {', '.join(missing)}; expected "
                          f"{','.join(ASSIGNMENT_COLUMNS)}")
     if df.empty:
         raise InputError("the assignments table has no rows: there is nothing to check")
+    df = _numeric_columns(df)
+    reports = []
+    for phase, d in df.groupby("phase", sort=False):
+        d = d.sort_values(["participant_id", "session"]).copy()
+        d["delay_s"] = d["delay_s"].astype(float)
+        factor = "mode" if d["mode"].nunique() > 1 or d["delay_s"].nunique() <= 1 else "delay_s"
+        rep = BalanceReport(str(phase), factor, d["participant_id"].nunique())
+        rep.failures += _sequence_failures(d, factor)
+        rep.failures += _id_failures(d)
+        _balance_tables(d, factor, rep)
+        reports.append(rep)
+    return reports
+
+
+def _numeric_columns(df):
+    """``session`` and ``delay_s`` as numbers; a cell that is not one is an InputError."""
+    import pandas as pd
+
     df = df.copy()
     for col in ("session", "delay_s"):
         values = pd.to_numeric(df[col], errors="coerce")
@@ -416,59 +432,71 @@ def check_assignments(df) -> list[BalanceReport]:
             raise InputError(f"expected a number in every row, got {df[col].iloc[first]!r} in data row {first + 1}",
                              field=col)
         df[col] = values
-    reports = []
-    for phase, d in df.groupby("phase", sort=False):
-        d = d.sort_values(["participant_id", "session"]).copy()
-        d["delay_s"] = d["delay_s"].astype(float)
-        factor = "mode" if d["mode"].nunique() > 1 or d["delay_s"].nunique() <= 1 else "delay_s"
-        conds = sorted(d[factor].unique())
-        skills = sorted(d["skill"].unique())
-        k = len(conds)
-        n = d["participant_id"].nunique()
-        rep = BalanceReport(str(phase), factor, n)
-        fail = rep.failures
-        for pid, g in d.groupby("participant_id"):
-            if list(g["session"]) != list(range(1, len(g) + 1)):
-                fail.append(f"participant {pid}: sessions are {list(g['session'])}, expected 1..{len(g)}")
-            if sorted(g[factor]) != conds:
-                fail.append(f"participant {pid} does not see every {factor} exactly once: {list(g[factor])}")
-            if len(skills) == k and sorted(g["skill"]) != skills:
-                fail.append(f"participant {pid} does not see every skill exactly once: {list(g['skill'])}")
-        if len(skills) not in (1, k):
-            fail.append(f"{len(skills)} skills with {k} {factor} conditions: each participant cannot see every skill once")
-        key = d[["skill", "mode", "delay_s"]].astype(str).agg("/".join, axis=1)
-        for sid, keys in key.groupby(d["stimulus_id"]):
-            if keys.nunique() > 1:
-                fail.append(f"stimulus {sid} stands for several conditions: {sorted(keys.unique())}")
-        for k_, ids in d["stimulus_id"].groupby(key):
-            if ids.nunique() > 1:
-                fail.append(f"condition {k_} has several stimulus ids: {sorted(ids.unique())}")
-        label = "mode" if factor == "mode" else "delay"
-        t = rep.tables
-        t[f"{label} x position"] = pd.crosstab(d[factor], d["session"])
-        t["skill x position"] = pd.crosstab(d["skill"], d["session"])
-        t[f"{label} x skill"] = pd.crosstab(d[factor], d["skill"])
-        prev = d.groupby("participant_id")[factor].shift(1)
-        nxt = d[factor][prev.notna()]
-        if len(nxt):
-            t[f"{label} carry-over (previous -> next)"] = pd.crosstab(
-                prev[prev.notna()].rename("previous"), nxt.rename("next"))
-        _uniform(t[f"{label} x position"], f"{label} x position", fail)
-        _uniform(t["skill x position"], "skill x position", fail)
-        _uniform(t[f"{label} x skill"], f"{label} x skill", fail)
-        co = [v for name, v in t.items() if "carry-over" in name]
-        if co:
-            full = co[0].reindex(index=conds, columns=conds, fill_value=0)
-            _uniform(full, f"{label} carry-over", fail, off_diagonal=True)
-        if factor == "delay_s" and k <= 6:
-            orders = d.groupby("participant_id")[factor].apply(lambda s: " > ".join(f"{v:g} s" for v in s))
-            counts = orders.value_counts().rename_axis("order").rename("participants").to_frame()
-            t["delay orders"] = counts
-            if len(counts) != factorial(k) or counts["participants"].nunique() > 1:
-                fail.append(f"delay orders are not all used equally often: {len(counts)} of "
-                            f"{factorial(k)} orders used, counts {sorted(set(counts['participants']))}")
-        reports.append(rep)
-    return reports
+    return df
+
+
+def _sequence_failures(d, factor: str) -> list[str]:
+    """Each participant: sessions 1..K, every condition once, every skill once (where the
+    phase has as many skills as conditions)."""
+    conds = sorted(d[factor].unique())
+    skills = sorted(d["skill"].unique())
+    k = len(conds)
+    fail = []
+    for pid, g in d.groupby("participant_id"):
+        if list(g["session"]) != list(range(1, len(g) + 1)):
+            fail.append(f"participant {pid}: sessions are {list(g['session'])}, expected 1..{len(g)}")
+        if sorted(g[factor]) != conds:
+            fail.append(f"participant {pid} does not see every {factor} exactly once: {list(g[factor])}")
+        if len(skills) == k and sorted(g["skill"]) != skills:
+            fail.append(f"participant {pid} does not see every skill exactly once: {list(g['skill'])}")
+    if len(skills) not in (1, k):
+        fail.append(f"{len(skills)} skills with {k} {factor} conditions: each participant cannot see every skill once")
+    return fail
+
+
+def _id_failures(d) -> list[str]:
+    """One stimulus id per condition and one condition per stimulus id."""
+    fail = []
+    key = d[["skill", "mode", "delay_s"]].astype(str).agg("/".join, axis=1)
+    for sid, keys in key.groupby(d["stimulus_id"]):
+        if keys.nunique() > 1:
+            fail.append(f"stimulus {sid} stands for several conditions: {sorted(keys.unique())}")
+    for k_, ids in d["stimulus_id"].groupby(key):
+        if ids.nunique() > 1:
+            fail.append(f"condition {k_} has several stimulus ids: {sorted(ids.unique())}")
+    return fail
+
+
+def _balance_tables(d, factor: str, rep: BalanceReport) -> None:
+    """The crosstabs of condition, skill and position, the carry-over and (pilot) the delay
+    orders into ``rep.tables``, each uniformity failure into ``rep.failures``."""
+    import pandas as pd
+
+    conds = sorted(d[factor].unique())
+    label = "mode" if factor == "mode" else "delay"
+    t, fail = rep.tables, rep.failures
+    t[f"{label} x position"] = pd.crosstab(d[factor], d["session"])
+    t["skill x position"] = pd.crosstab(d["skill"], d["session"])
+    t[f"{label} x skill"] = pd.crosstab(d[factor], d["skill"])
+    prev = d.groupby("participant_id")[factor].shift(1)
+    nxt = d[factor][prev.notna()]
+    if len(nxt):
+        t[f"{label} carry-over (previous -> next)"] = pd.crosstab(
+            prev[prev.notna()].rename("previous"), nxt.rename("next"))
+    _uniform(t[f"{label} x position"], f"{label} x position", fail)
+    _uniform(t["skill x position"], "skill x position", fail)
+    _uniform(t[f"{label} x skill"], f"{label} x skill", fail)
+    co = [v for name, v in t.items() if "carry-over" in name]
+    if co:
+        full = co[0].reindex(index=conds, columns=conds, fill_value=0)
+        _uniform(full, f"{label} carry-over", fail, off_diagonal=True)
+    if factor == "delay_s" and len(conds) <= 6:
+        orders = d.groupby("participant_id")[factor].apply(lambda s: " > ".join(f"{v:g} s" for v in s))
+        counts = orders.value_counts().rename_axis("order").rename("participants").to_frame()
+        t["delay orders"] = counts
+        if len(counts) != factorial(len(conds)) or counts["participants"].nunique() > 1:
+            fail.append(f"delay orders are not all used equally often: {len(counts)} of "
+                        f"{factorial(len(conds))} orders used, counts {sorted(set(counts['participants']))}")
 
 
 # -- the study's assignments (pure: ids come from the plan; the batch CSV: study/batch.py) ---
