@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import functools
 import string
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -307,6 +308,17 @@ class _Identities:
 _START = pd.Timestamp("2024-03-04 16:00", tz="UTC")
 
 
+@dataclass(frozen=True)
+class _Sim:
+    """One simulation run: its generator, study, phase design, identities and answer maker."""
+
+    rng: np.random.Generator
+    cfg: StudyConfig
+    d: _Design
+    ids: _Identities
+    answers: Callable[[int, object], dict[str, str]]
+
+
 def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "main", *,
                      means: dict, batch: pd.DataFrame | None = None, seed: int | None = None,
                      bad_per_kind: int = 2, kinds: list[str] | None = None,
@@ -327,13 +339,13 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
     plan = [(kind, j) for kind in _chosen_kinds(cfg, kinds) if _applicable(cfg, d)[kind]
             for j in range(bad_per_kind)]
     ids = _identities(rng, n, len(plan))
-    answers = functools.partial(_answers, rng, d, ratings)
+    sim = _Sim(rng, cfg, d, ids, functools.partial(_answers, rng, d, ratings))
     records = [{"row": row, "pid": pid, "worker": ids.workers[row], "aid": ids.assignments[row],
                 "accept": _START + pd.Timedelta(seconds=float(ids.offsets[row])), "work": ids.duration[row],
-                "kind": None, "answers": answers(row, pid)} for row, pid in enumerate(d.participants)]
+                "kind": None, "answers": sim.answers(row, pid)} for row, pid in enumerate(d.participants)]
     planted = []
     for p, ((kind, _), host) in enumerate(zip(plan, ids.hosts)):
-        record = _planted_record(rng, cfg, d, answers, records, ids, kind, n + p, d.participants[int(host)])
+        record = _planted_record(sim, records, kind, n + p, d.participants[int(host)])
         records.append(record)
         planted.append({"AssignmentId": record["aid"], "WorkerId": record["worker"], "participant_id": record["pid"],
                         "kind": kind, "detail": record.pop("detail")})
@@ -439,17 +451,18 @@ def _identities(rng: np.random.Generator, n: int, planted: int) -> _Identities:
     return _Identities(hosts, workers, hits, assignments, hit_type, duration, offsets)
 
 
-def _planted_record(rng: np.random.Generator, cfg: StudyConfig, d: _Design, answers, records: list[dict],
-                    ids: _Identities, kind: str, row: int, pid) -> dict:
+def _planted_record(sim: _Sim, records: list[dict], kind: str, row: int, pid) -> dict:
     """One planted bad submission of participant ``pid``: an honest one that breaks the rule ``kind``."""
+    ids = sim.ids
     record = {"row": row, "pid": pid, "worker": ids.workers[row], "aid": ids.assignments[row],
-              "accept": _START + pd.Timedelta(seconds=float(rng.uniform(6 * 3600, 9 * 3600))),
-              "work": ids.duration[row], "kind": kind, "answers": answers(row, pid)}
-    record["detail"] = _PLANT[kind](rng, cfg, d, record, records, ids)
+              "accept": _START + pd.Timedelta(seconds=float(sim.rng.uniform(6 * 3600, 9 * 3600))),
+              "work": ids.duration[row], "kind": kind, "answers": sim.answers(row, pid)}
+    record["detail"] = _PLANT[kind](sim, record, records)
     return record
 
 
-def _plant_straight_lining(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+def _plant_straight_lining(sim: _Sim, record: dict, records: list[dict]) -> str:
+    rng, cfg, d = sim.rng, sim.cfg, sim.d
     a = record["answers"]
     value = int(rng.integers(min(int(np.floor(cfg.qc.manipulation_threshold)) + 1, 7), 8))
     likert_keys = {f"s{k}_{i.id}" for k in range(1, d.sessions + 1) for i in d.likert}
@@ -459,7 +472,8 @@ def _plant_straight_lining(rng, cfg, d: _Design, record: dict, records, ids) -> 
     return f"every Likert answer {value}"
 
 
-def _plant_short_reason(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+def _plant_short_reason(sim: _Sim, record: dict, records: list[dict]) -> str:
+    rng, cfg, d = sim.rng, sim.cfg, sim.d
     a = record["answers"]
     k = int(rng.integers(1, d.sessions + 1))
     item = d.texts[int(rng.integers(len(d.texts)))]
@@ -468,15 +482,17 @@ def _plant_short_reason(rng, cfg, d: _Design, record: dict, records, ids) -> str
     return f"s{k}_{item.id} = {a[f's{k}_{item.id}']!r}"
 
 
-def _plant_duplicate_worker(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+def _plant_duplicate_worker(sim: _Sim, record: dict, records: list[dict]) -> str:
+    rng, d = sim.rng, sim.d
     others = [i for i in range(len(d.participants)) if d.participants[i] != record["pid"]]
     first = others[int(rng.integers(len(others)))]
-    record["worker"] = ids.workers[first]
+    record["worker"] = sim.ids.workers[first]
     record["accept"] = records[first]["accept"] + pd.Timedelta(hours=float(rng.uniform(2, 6)))
     return f"second HIT of worker {record['worker']}"
 
 
-def _plant_manipulation_check(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+def _plant_manipulation_check(sim: _Sim, record: dict, records: list[dict]) -> str:
+    rng, d = sim.rng, sim.d
     changed = []
     for k in range(1, d.sessions + 1):
         for item in d.likert:
@@ -486,11 +502,12 @@ def _plant_manipulation_check(rng, cfg, d: _Design, record: dict, records, ids) 
     return "low " + ", ".join(changed)
 
 
-def _plant_rejected(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+def _plant_rejected(sim: _Sim, record: dict, records: list[dict]) -> str:
     return "rejected by the requester"
 
 
-def _plant_screening(rng, cfg, d: _Design, record: dict, records, ids) -> str:
+def _plant_screening(sim: _Sim, record: dict, records: list[dict]) -> str:
+    rng, d = sim.rng, sim.d
     a = record["answers"]
     item = d.screening[int(rng.integers(len(d.screening)))]
     a[f"screen_{item.id}"] = "yes" if item.eligible == "no" else "no"
