@@ -152,48 +152,51 @@ def _check_batch(path: Path, names: set[str], posters: set[str]) -> tuple[str | 
     return f"{path.name}: {len(batch.lines)} HITs, {len(cols)} URLs each" + (f", {bad} stale" if bad else ""), problems
 
 
+def _check_video(d: Path, r: dict) -> tuple[int, Problem | None]:
+    """One manifest row's video: there, its sha256, H.264 with the listed frame count.
+    Returns (frames when it passes else 0, the problem or None)."""
+    import av
+
+    from rlfd_study.study.skills import file_sha256
+
+    path = d / r["file"]
+    where = dict(file=str(d / MANIFEST), line=r["_line"], field="file")
+    if not path.is_file():
+        return 0, Problem(f"video {r['file']} is missing", **where)
+    if file_sha256(path) != r["sha256"]:
+        return 0, Problem(f"sha256 of {r['file']} does not match the manifest", **where)
+    try:
+        with av.open(str(path)) as c:
+            stream = c.streams.video[0]
+            codec = stream.codec_context.name
+            frames = sum(1 for _ in c.decode(stream))
+    except Exception as exc:  # noqa: BLE001 - any decode failure is the finding
+        return 0, Problem(f"{r['file']} does not decode: {exc}", **where)
+    if codec != "h264":
+        return 0, Problem(f"{r['file']} is {codec}, expected h264", **where)
+    if frames != r["frames"]:
+        return 0, Problem(f"{r['file']} decodes to {frames} frames, the manifest says {r['frames']}", **where)
+    return frames, None
+
+
 def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Problem]]:
     """Check a study output directory: every video in ``stimuli.csv`` exists with its sha256,
     decodes as H.264 with the listed frame count; every URL of every ``mturk_batch_*.csv``
     names a listed video (or its poster). Also reports, in a few lines, videos the manifest
     does not list (orphans, which would be uploaded with the rest) and temporary files a
     killed run left. Returns (lines of what was checked, problems)."""
-    import av
-
     from rlfd_study.study import outputs
-    from rlfd_study.study.skills import file_sha256
 
     d = Path(directory)
     rows = read_manifest(d / MANIFEST)
-    man = str(d / MANIFEST)
     done, problems = [], []
-    names, ids = set(), set()
+    names = {Path(r["file"]).name for r in rows}
+    ids = {r["stimulus_id"] for r in rows}
     ok_frames = 0
     for r in rows:
-        path = d / r["file"]
-        names.add(Path(r["file"]).name)
-        ids.add(r["stimulus_id"])
-        where = dict(file=man, line=r["_line"], field="file")
-        if not path.is_file():
-            problems.append(Problem(f"video {r['file']} is missing", **where))
-            continue
-        if file_sha256(path) != r["sha256"]:
-            problems.append(Problem(f"sha256 of {r['file']} does not match the manifest", **where))
-            continue
-        try:
-            with av.open(str(path)) as c:
-                stream = c.streams.video[0]
-                codec = stream.codec_context.name
-                frames = sum(1 for _ in c.decode(stream))
-        except Exception as exc:  # noqa: BLE001 - any decode failure is the finding
-            problems.append(Problem(f"{r['file']} does not decode: {exc}", **where))
-            continue
-        if codec != "h264":
-            problems.append(Problem(f"{r['file']} is {codec}, expected h264", **where))
-        elif frames != r["frames"]:
-            problems.append(Problem(f"{r['file']} decodes to {frames} frames, the manifest says {r['frames']}", **where))
-        else:
-            ok_frames += frames
+        frames, problem = _check_video(d, r)
+        ok_frames += frames
+        problems += [problem] if problem else []
     n_ok = len(rows) - len(problems)
     roles = {}
     for r in rows:
