@@ -263,10 +263,13 @@ def test_smoke_study_through_a_slurm_array_and_merge(slurm_cluster, tmp_path):
     before = log1.read_text()
     req = subprocess.run(["scontrol", "requeue", f"{array}_1"], env=env, capture_output=True, text=True)
     assert req.returncode == 0, req.stderr
+    # slurmctld holds a requeued batch job back for a while (BeginTime in the future, as it
+    # does on a real cluster, to let the node clean up); make it eligible now
+    subprocess.run(["scontrol", "update", f"JobId={array}_1", "StartTime=now"], env=env, capture_output=True, text=True)
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and log1.read_text().count("rendered ") < 2:
         time.sleep(1.0)
-    _wait(env, [f"{array}_1"], 60)
+    _wait(env, [f"{array}_1"], 180)
     again = log1.read_text()[len(before):]
     assert "restart 1" in again and f"rendered 0, skipped {len(shard_ids[0])} finished" in again, again
     assert {p.name: p.stat().st_mtime_ns for p in (out / "videos").glob("*.mp4")} == videos
