@@ -89,11 +89,16 @@ def info(
 ) -> None:
     """Joints, frame count, frame rate, duration, bounding box and bone lengths of a clip,
     and how the reader decided naming, unit, up axis, rest pose and first frame."""
-    from rlfd_study.mocap.motion import ReadNotes
-
     motion = _load(file, asf, scale, up, first_frame)
-    sk = motion.skeleton
-    pos, _ = motion.forward_kinematics()
+    out = _info(motion, file)
+    if as_json:
+        typer.echo(json.dumps(out, indent=2))
+        return
+    _print_info(out, motion)
+
+
+def _joint_rows(sk) -> list[dict]:  # noqa: ANN001 - a Skeleton
+    """Each file joint with its CMU bone (if any) and the nearest ancestor that is a joint."""
     canonical_of = {j: n for n, j in sorted(sk.canonical_points.items(), key=lambda kv: -kv[1])}
     point_of = {j: n for n, j in sk.points.items()}
 
@@ -112,13 +117,19 @@ def info(
             p = int(sk.parents[p])
         return None if p < 0 else point_of[same_point(p)]
 
-    joints = [
-        {"name": n, "canonical": canonical_of.get(j), "parent": parent_point(j)}
-        for n, j in sorted(sk.points.items(), key=lambda kv: kv[1])
-    ]
+    return [{"name": n, "canonical": canonical_of.get(j), "parent": parent_point(j)}
+            for n, j in sorted(sk.points.items(), key=lambda kv: kv[1])]
+
+
+def _info(motion, file: Path) -> dict:  # noqa: ANN001 - a Motion
+    """What ``mocap info --json`` prints."""
+    from rlfd_study.mocap.motion import ReadNotes
+
+    sk = motion.skeleton
+    pos, _ = motion.forward_kinematics()
     lo, hi = pos.reshape(-1, 3).min(axis=0), pos.reshape(-1, 3).max(axis=0)
     notes = motion.notes or ReadNotes()
-    out = {
+    return {
         "file": motion.source or str(file),
         "naming": notes.naming,
         "reading": notes.as_dict(),
@@ -126,18 +137,23 @@ def info(
         "frames": motion.n_frames,
         "fps": motion.fps,
         "duration_s": motion.duration,
-        "joints": joints,
+        "joints": _joint_rows(sk),
         "bounding_box_m": {"min": [round(float(v), 4) for v in lo], "max": [round(float(v), 4) for v in hi]},
         "bone_lengths_m": {k: round(v, 4) for k, v in sk.bone_lengths().items()},
     }
-    if as_json:
-        typer.echo(json.dumps(out, indent=2))
-        return
+
+
+def _print_info(out: dict, motion) -> None:  # noqa: ANN001 - a Motion
+    """``mocap info`` as text: the reader's decisions, then the joint table."""
     from rich.console import Console
     from rich.table import Table
 
+    from rlfd_study.mocap.motion import ReadNotes
+
+    notes = motion.notes or ReadNotes()
     console = Console(highlight=False)
-    console.print(f"[bold]{out['file']}[/bold]  naming: {out['naming']}" + (f" ({notes.naming_detail})" if notes.naming_detail else ""))
+    detail = f" ({notes.naming_detail})" if notes.naming_detail else ""
+    console.print(f"[bold]{out['file']}[/bold]  naming: {out['naming']}" + detail)
     console.print(f"unit: {notes.unit} ({notes.scale_m:.6g} m per file unit): {notes.unit_reason}")
     console.print(f"axes: {notes.axes_reason}")
     console.print(f"rest pose: {notes.rest}: {notes.rest_reason}")
@@ -151,7 +167,7 @@ def info(
     console.print(f"frames: {motion.n_frames}  fps: {motion.fps:g}  duration: {motion.duration:.3f} s")
     console.print(f"bounding box (m, z up): min {out['bounding_box_m']['min']}  max {out['bounding_box_m']['max']}")
     table = Table("joint", "canonical (CMU bone)", "parent", "bone length (m)")
-    for jt in joints:
+    for jt in out["joints"]:
         table.add_row(jt["name"], jt["canonical"] or "", jt["parent"] or "", f"{out['bone_lengths_m'][jt['name']]:.4f}")
     console.print(table)
 
