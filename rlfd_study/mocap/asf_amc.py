@@ -25,7 +25,7 @@ from scipy.spatial.transform import Rotation
 
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import INCH_M, Motion, ReadNotes, Skeleton, to_world_frame
-from rlfd_study.mocap.tokens import parse_number
+from rlfd_study.mocap.tokens import parse_number, read_clip_text
 
 CMU_FPS = 120.0
 _ROT_DOFS = ("rx", "ry", "rz")
@@ -263,16 +263,7 @@ def _finish_bone(asf: AsfSkeleton, bone: dict, path: str, line: int) -> None:
 
 
 def read_asf(path: str | Path) -> AsfSkeleton:
-    return parse_asf(_read_text(path, "ASF"), str(path))
-
-
-def _read_text(path: str | Path, kind: str) -> str:
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{kind} file not found", file=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the {kind} file as text: {exc}", file=str(path)) from None
+    return parse_asf(read_clip_text(path, "ASF"), str(path))
 
 
 # -- skeleton -----------------------------------------------------------------------------
@@ -509,5 +500,5 @@ def read_amc(path: str | Path, asf: AsfSkeleton | str | Path, *, fps: float = CM
     if not isinstance(asf, AsfSkeleton):
         asf = read_asf(asf)
     p = str(path)
-    root, dofs, degrees = parse_amc(_read_text(path, "AMC"), asf, p)
+    root, dofs, degrees = parse_amc(read_clip_text(path, "AMC"), asf, p)
     return to_motion(asf, root, dofs, degrees, fps, p)

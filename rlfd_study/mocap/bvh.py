@@ -63,7 +63,7 @@ from rlfd_study.mocap.motion import (
     rebase_rest,
     to_world_frame,
 )
-from rlfd_study.mocap.tokens import parse_number
+from rlfd_study.mocap.tokens import parse_number, read_clip_text
 
 #: Unit names accepted for ``scale`` (meters per file unit).
 UNITS: dict[str, float] = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": INCH_M, "cmu": CMU_UNIT_M}
@@ -780,10 +780,5 @@ def read_bvh(
 ) -> Motion:
     """Read a BVH file into a :class:`Motion` (see the module docstring for units/T-pose)."""
     p = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="strict")
-    except FileNotFoundError:
-        raise InputError("BVH file not found", file=p) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the BVH file as UTF-8 text: {exc}", file=p) from None
+    text = read_clip_text(path, "BVH", "UTF-8 text")
     return bvh_to_motion(parse_bvh(text, p), p, scale=scale, up=up, drop_tpose=drop_tpose)
