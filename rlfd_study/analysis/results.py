@@ -37,7 +37,7 @@ from rlfd_study.errors import InputError, Problem
 
 # assignments.csv lives in rlfd_study.study.assignments; re-exported for the analysis tests
 from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS  # noqa: F401
-from rlfd_study.study.assignments import read_assignments  # noqa: F401
+from rlfd_study.study.assignments import Condition, read_assignments  # noqa: F401
 from rlfd_study.study.batch import url_file_name
 from rlfd_study.study.config import StudyConfig, SurveyItem
 
@@ -545,14 +545,14 @@ def check_against_stimuli(assignments: pd.DataFrame, stimuli: pd.DataFrame, stim
             absent.append(row)
             continue
         st = table.loc[row.stimulus_id]
-        mine = (row.phase, row.skill, row.mode, f"{float(row.delay_s):g}")
+        mine = Condition.of(row.phase, row.skill, row.mode, row.delay_s)
         try:
-            delay = f"{float(st['delay_s']):g}"
-        except ValueError:
-            delay = st["delay_s"]
-        theirs = (st["phase"], st["skill"], st["mode"], delay)
+            theirs = Condition.of(st["phase"], st["skill"], st["mode"], st["delay_s"])
+        except ValueError:  # not a number (an instructor row, a hand-edited file)
+            theirs = None
         if mine != theirs:
-            differ.append((row, mine, theirs))
+            there = theirs.label if theirs is not None else "/".join(st[["phase", "skill", "mode", "delay_s"]])
+            differ.append((row, mine.label, there))
     problems = []
     total = assignments["stimulus_id"].nunique()
     if absent:
@@ -565,7 +565,7 @@ def check_against_stimuli(assignments: pd.DataFrame, stimuli: pd.DataFrame, stim
         row, mine, theirs = differ[0]
         problems.append(Problem(
             f"{len(differ)} assigned stimuli stand for other conditions in {stimuli_file} (first: "
-            f"{row.stimulus_id!r} is {'/'.join(mine)} here, {'/'.join(theirs)} there): the assignments no longer "
+            f"{row.stimulus_id!r} is {mine} here, {theirs} there): the assignments no longer "
             "match the stimuli (re-run `rlfd-study counterbalance`)", assignments_file, int(row.line), "stimulus_id"))
     if problems:
         raise InputError(problems=problems)

@@ -32,8 +32,15 @@ class Condition(NamedTuple):
     delay_s: float
 
     @classmethod
-    def of(cls, phase: str, skill: str, mode: str, delay_s: float) -> Condition:
+    def of(cls, phase: str, skill: str, mode: str, delay_s: float | str) -> Condition:
+        """The key of these values (``delay_s`` may be the text of a CSV cell); ValueError
+        when the delay is not a number."""
         return cls(phase, skill, mode, round(float(delay_s), 9))
+
+    @property
+    def label(self) -> str:
+        """``phase/skill/mode/delay`` for messages (never shown to workers)."""
+        return f"{self.phase}/{self.skill}/{self.mode}/{self.delay_s:g}"
 
 
 def write_assignments(path: str | os.PathLike[str], rows: list[dict]) -> Path:
