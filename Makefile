@@ -17,7 +17,7 @@ SMOKE_OUT ?= out/smoke
 # a single-node SLURM for tests/test_slurm.py (the test starts munged, slurmctld and slurmd itself)
 SLURM_DEBS = slurm-wlm munge
 
-.PHONY: install deps slurm-deps demo smoke test bench clean
+.PHONY: lint install deps slurm-deps demo smoke test bench clean
 
 ## install: Debian packages (off-screen GL, chromium for browser tests), then the package with its dev
 ## extras into the virtual environment $(VENV) (created if missing); packages come from PyPI only
@@ -51,6 +51,11 @@ smoke: demo
 ## test: the whole test suite (real CMU clips from ../shared/mocap/cmu)
 test:
 	$(PYTHON) -m pytest -q
+
+## lint: ruff's checks and its formatter (configured in pyproject.toml), read-only
+lint:
+	$(PYTHON) -m ruff check .
+	$(PYTHON) -m ruff format --check .
 
 bench:
 	$(PYTHON) benchmarks/bench_engagement.py

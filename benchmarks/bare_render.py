@@ -1,5 +1,6 @@
 """The bare MuJoCo render loop the benchmarks hold the pipeline against: set the pose,
 update cameras and lights, render; nothing else (no trajectory, no readback, no encoding)."""
+
 from __future__ import annotations
 
 import time

@@ -13,6 +13,7 @@ Run it on an otherwise idle core (``taskset -c 0`` on Linux) for figures worth r
 Target: FK + attention + gaze + imitation under 1 % of the 33.3 ms frame budget (the
 instructor FK is inside the imitation figure). The machine may be shared: figures are noisy.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,7 +25,9 @@ import numpy as np
 
 BUDGET_US = 1e6 / 30.0
 HERE = Path(__file__).resolve().parent
-DEFAULT_CLIP = Path(os.environ.get("RLFD_MOCAP_DIR", HERE.parent.parent / "shared" / "mocap" / "cmu")) / "13_17.amc"
+DEFAULT_CLIP = (
+    Path(os.environ.get("RLFD_MOCAP_DIR", HERE.parent.parent / "shared" / "mocap" / "cmu")) / "13_17.amc"
+)
 
 
 def best_of(repeat: int, fn) -> float:
@@ -56,20 +59,34 @@ def main() -> None:
     pos, _ = motion.forward_kinematics()
     idx = [motion.skeleton.point_index(j) for j in names]
     points = pos[:, idx]
-    print(f"clip {Path(args.clip).name}: {n} frames at 30 fps ({n / 30:.1f} s), {len(names)} tracked joints, "
-          f"M = {args.particles}")
+    print(
+        f"clip {Path(args.clip).name}: {n} frames at 30 fps ({n / 30:.1f} s), {len(names)} tracked joints, "
+        f"M = {args.particles}"
+    )
 
     instant_attention(points[:3], names, particles=args.particles)  # compile (or load) the kernels first
-    t_att = best_of(args.repeat, lambda: instant_attention(points, names, particles=args.particles, seed=0)) / n * 1e6
-    t_ref = best_of(args.repeat, lambda: instant_attention(points, names, particles=args.particles, seed=0,
-                                                           kernel="numpy")) / n * 1e6
+    t_att = (
+        best_of(args.repeat, lambda: instant_attention(points, names, particles=args.particles, seed=0))
+        / n
+        * 1e6
+    )
+    t_ref = (
+        best_of(
+            args.repeat,
+            lambda: instant_attention(points, names, particles=args.particles, seed=0, kernel="numpy"),
+        )
+        / n
+        * 1e6
+    )
     results = {"attention": t_att}
     fid = {}
     for method in imit.METHODS:
+
         def run(method=method):
             human = imit.HumanPose.of(motion)
             q = imit.imitate(motion, delay_s=1.0, fps=30.0, method=method, human=human)
             return q, human
+
         results[f"imitation ({method})"] = best_of(args.repeat, run) / n * 1e6
         q, human = run()
         fid[method] = imit.fidelity(q, human, imit.delay_frames(1.0, 30.0))
@@ -92,22 +109,31 @@ def main() -> None:
         sel = select_attention(trace0.sigma, points, 30.0, g)
         target = gaze_angles(points[np.arange(n), sel.joint], None, bp, by)
         return head_motion(target, sel.shifts, 30.0, g, start=STAND_INIT[:2])
+
     results["gaze controller + head"] = best_of(args.repeat, gaze) / n * 1e6
     for key, us in results.items():
         print(f"{key:28s} {us:8.1f} us/frame  {100 * us / BUDGET_US:6.2f} % of the 33.3 ms budget")
     print(f"{'  of which instructor FK':28s} {t_fk:8.1f} us/frame  (HumanPose.of, shared by both methods)")
-    print(f"{'attention, numpy reference':28s} {t_ref:8.1f} us/frame  {100 * t_ref / BUDGET_US:6.2f} % "
-          "(kernel='numpy': the same trace, not used by default)")
+    print(
+        f"{'attention, numpy reference':28s} {t_ref:8.1f} us/frame  {100 * t_ref / BUDGET_US:6.2f} % "
+        "(kernel='numpy': the same trace, not used by default)"
+    )
     total = t_att + results["imitation (algorithm2)"] + results["gaze controller + head"]
     verdict = "within" if total < 0.01 * BUDGET_US else "OVER"
-    print(f"{'FK+attention+gaze+imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)")
+    print(
+        f"{'FK+attention+gaze+imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)"
+    )
     print("imitation fidelity at a 1 s delay (mean angle, degrees; lower is closer):")
     for method, f in fid.items():
-        print(f"  {method:12s} upper arm {f['upper_arm']:5.1f}  forearm {f['forearm']:5.1f}  mean {f['mean']:5.1f}")
+        print(
+            f"  {method:12s} upper arm {f['upper_arm']:5.1f}  forearm {f['forearm']:5.1f}  mean {f['mean']:5.1f}"
+        )
     trace = instant_attention(points, names, particles=args.particles, seed=0)
     share = sorted(trace.share().items(), key=lambda kv: -kv[1])[:5]
-    print(f"attention: {trace.switches} switches in {n} frames; most attended: "
-          + ", ".join(f"{k} {v:.0%}" for k, v in share))
+    print(
+        f"attention: {trace.switches} switches in {n} frames; most attended: "
+        + ", ".join(f"{k} {v:.0%}" for k, v in share)
+    )
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ for both filter kernels: latency to take the attention and share of the swing he
 Targets (issue 11): switches <= 3/s, median fixation >= 0.3 s, <= 2 % of frames at the
 head velocity limit, every seed pair agrees >= 85 %, swing taken within 0.5 s and held >= 80 %.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -25,14 +26,20 @@ HERE = Path(__file__).resolve().parent
 
 
 def summarise(trajs, motion, fps):
-    from rlfd_study.qa.metrics import GROUPS, at_velocity_limit, fixations, head_speed_dps, moving_share, switches_per_s
+    from rlfd_study.qa.metrics import (
+        GROUPS,
+        at_velocity_limit,
+        fixations,
+        head_speed_dps,
+        moving_share,
+        switches_per_s,
+    )
     from rlfd_study.robot.joints import STAND_INIT
 
     tr = trajs[0]
     head = tr.angles[:, GROUPS["head"]]
     speed = head_speed_dps(head, fps, STAND_INIT[GROUPS["head"]])
     dyaw = np.diff(head[:, 0])
-    moving = np.abs(dyaw) > 1e-6
     rev = np.mean(np.sign(dyaw[1:]) * np.sign(dyaw[:-1]) < 0) if len(dyaw) > 1 else 0.0
     joints = [np.array(t.attention_joint) for t in trajs]
     agree = min(np.mean(a == b) for a, b in itertools.combinations(joints, 2)) if len(joints) > 1 else 1.0
@@ -42,15 +49,16 @@ def summarise(trajs, motion, fps):
     return {
         "switch/s": max(switches_per_s(j, fps) for j in joints),
         "fix med s": min(float(np.median(fixations(j))) / fps for j in joints),
-        "at vlim %": 100 * max(float(np.mean(at_velocity_limit(t.angles, fps, GROUPS["head"], STAND_INIT)))
-                               for t in trajs),
+        "at vlim %": 100
+        * max(float(np.mean(at_velocity_limit(t.angles, fps, GROUPS["head"], STAND_INIT))) for t in trajs),
         "seed agree %": 100 * agree,
         "head dps mean": float(np.mean(speed)),
         "p95": float(np.percentile(speed, 95)),
         "yaw rev %": 100 * float(rev),
         "on moving %": 100 * moving_share(pos[:, idx], jidx, fps),
         "= filter %": 100 * float(np.mean(np.array(tr.attention_joint) == np.array(tr.filter_joint))),
-        "filter limb %": 100 * float(np.mean([limb(a) == limb(b) for a, b in zip(tr.attention_joint, tr.filter_joint)])),
+        "filter limb %": 100
+        * float(np.mean([limb(a) == limb(b) for a, b in zip(tr.attention_joint, tr.filter_joint)])),
     }
 
 
@@ -97,8 +105,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("study", nargs="?", default=str(HERE.parent / "configs" / "study-offline.yaml"))
     ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--seed-offset", type=int, default=0,
-                    help="seeds study seed + offset ... (e.g. 100: seeds not used to choose the defaults)")
+    ap.add_argument(
+        "--seed-offset",
+        type=int,
+        default=0,
+        help="seeds study seed + offset ... (e.g. 100: seeds not used to choose the defaults)",
+    )
     args = ap.parse_args()
 
     from rlfd_study.engagement.modes import robot_trajectory
@@ -116,25 +128,46 @@ def main() -> None:
     for skill in cfg.skills:
         motion = skill_motion(cfg, skill)
         for label, e in (("paper", paper), ("natural", natural)):
-            trajs = [robot_trajectory(motion, "A", fps=fps, engagement=e, tracked=list(cfg.skills[skill].tracked),
-                                      seed=cfg.seed + args.seed_offset + k, distance_m=float(cfg.render.distance_m))
-                     for k in range(args.seeds)]
+            trajs = [
+                robot_trajectory(
+                    motion,
+                    "A",
+                    fps=fps,
+                    engagement=e,
+                    tracked=list(cfg.skills[skill].tracked),
+                    seed=cfg.seed + args.seed_offset + k,
+                    distance_m=float(cfg.render.distance_m),
+                )
+                for k in range(args.seeds)
+            ]
             row = summarise(trajs, motion, fps)
-            ai = robot_trajectory(motion, "AI", delay_s=float(cfg.main.delay if cfg.main else 1.0), fps=fps,
-                                  engagement=e, tracked=list(cfg.skills[skill].tracked),
-                                  seed=cfg.seed + args.seed_offset,
-                                  distance_m=float(cfg.render.distance_m))
-            row["AI at vlim %"] = 100 * float(np.mean(at_velocity_limit(ai.angles, fps, GROUPS["head"], STAND_INIT)))
+            ai = robot_trajectory(
+                motion,
+                "AI",
+                delay_s=float(cfg.main.delay if cfg.main else 1.0),
+                fps=fps,
+                engagement=e,
+                tracked=list(cfg.skills[skill].tracked),
+                seed=cfg.seed + args.seed_offset,
+                distance_m=float(cfg.render.distance_m),
+            )
+            row["AI at vlim %"] = 100 * float(
+                np.mean(at_velocity_limit(ai.angles, fps, GROUPS["head"], STAND_INIT))
+            )
             if cols is None:
                 cols = list(row)
                 print(f"{'skill':10s} {'gaze':8s} " + " ".join(f"{c:>13s}" for c in cols))
             print(f"{skill:10s} {label:8s} " + " ".join(f"{row[c]:13.2f}" for c in cols))
-    print(f"(switch/s, fix med, at vlim: worst of {args.seeds} seeds from {cfg.seed + args.seed_offset}; seed agree: "
-          f"worst pair of them; the rest, and AI: the first seed)")
+    print(
+        f"(switch/s, fix med, at vlim: worst of {args.seeds} seeds from {cfg.seed + args.seed_offset}; seed agree: "
+        f"worst pair of them; the rest, and AI: the first seed)"
+    )
     for kernel in ("numba", "numpy"):
         lat, held = swing_figures(kernel, natural)
-        print(f"synthetic swing, {kernel} kernel, 5 seeds: taken within {lat:.2f} s (target 0.5), "
-              f"held {100 * held:.0f} % of the swing (target 80)")
+        print(
+            f"synthetic swing, {kernel} kernel, 5 seeds: taken within {lat:.2f} s (target 0.5), "
+            f"held {100 * held:.0f} % of the swing (target 80)"
+        )
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ Scene: the boxing stimulus of configs/study-offline.yaml (CMU 13_17 from $RLFD_M
    against the bare renderer with the same settings (moving window, post filter; and
    MuJoCo's whole-frame ``Renderer`` for scale), interleaved runs, best of each; target >= 0.9.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,13 +33,19 @@ os.environ.setdefault("LP_NUM_THREADS", "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
-
 from bare_render import bundled, render_bare  # noqa: E402
 from image_metrics import downsample, quality, thin_mask  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 #: (render.antialias, render.shadow_size) compared in the quality table
-CANDIDATES = [("msaa4", 2048), ("none", 2048), ("fxaa", 2048), ("msaa4", 1024), ("none", 1024), ("fxaa", 1024)]
+CANDIDATES = [
+    ("msaa4", 2048),
+    ("none", 2048),
+    ("fxaa", 2048),
+    ("msaa4", 1024),
+    ("none", 1024),
+    ("fxaa", 1024),
+]
 #: capsules, spheres and cylinders thinner than this radius are "thin limbs" (arms, hands, fingers)
 THIN_RADIUS_M = 0.05
 
@@ -70,7 +77,7 @@ def stimulus_frames(width: int, height: int, frames: int, start_s: float = 2.0):
     actors = default_actors(motion, 2.0)
     scene = stimulus_scene(actors, "staged", width=2 * width, height=2 * height, distance_m=2.0)
     first = int(round(start_s * 30))
-    return scene, frame_qpos(scene, actors, traj)[first:first + frames], what
+    return scene, frame_qpos(scene, actors, traj)[first : first + frames], what
 
 
 class Frames:
@@ -124,9 +131,13 @@ def profile(fr: Frames, width: int, height: int, settings) -> None:
     from rlfd_study.render.quality import post_filter
 
     mj = fr.mj
-    print(f"\n1. profile of one {width}x{height} frame, CPU ms (LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}; {load()})")
-    print(f"   {'setting':16s} {'pose+scene':>10s} {'main pass':>9s} {'shadows':>8s} {'resolve+read':>12s} "
-          f"{'filter':>6s} {'RGB->YUV':>8s} {'x264':>6s} {'total':>6s}")
+    print(
+        f"\n1. profile of one {width}x{height} frame, CPU ms (LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}; {load()})"
+    )
+    print(
+        f"   {'setting':16s} {'pose+scene':>10s} {'main pass':>9s} {'shadows':>8s} {'resolve+read':>12s} "
+        f"{'filter':>6s} {'RGB->YUV':>8s} {'x264':>6s} {'total':>6s}"
+    )
     for antialias, shadow in settings:
         r = fr.renderer(width, height, antialias, shadow)
         ctx, scn, rect = r._mjr_context, r._scene, r._rect
@@ -162,9 +173,13 @@ def profile(fr: Frames, width: int, height: int, settings) -> None:
         conv, enc = _encode_cost(av, rgb if filt is None else frame, fr, width, height)
         ms = 1e3 * best / len(fr.qpos)
         total = ms.sum() + conv + enc
-        print(f"   {antialias + ' / ' + str(shadow):16s} {ms[0]:10.1f} {ms[1]:9.1f} {ms[2]:8.1f} {ms[3]:12.1f} "
-              f"{ms[4]:6.1f} {conv:8.1f} {enc:6.1f} {total:6.1f}")
-    print("   (main pass: the frame without shadows; shadows: the key light's depth map + the scene drawn again lit by it)")
+        print(
+            f"   {antialias + ' / ' + str(shadow):16s} {ms[0]:10.1f} {ms[1]:9.1f} {ms[2]:8.1f} {ms[3]:12.1f} "
+            f"{ms[4]:6.1f} {conv:8.1f} {enc:6.1f} {total:6.1f}"
+        )
+    print(
+        "   (main pass: the frame without shadows; shadows: the key light's depth map + the scene drawn again lit by it)"
+    )
 
 
 _ENCODE: dict = {}
@@ -178,7 +193,9 @@ def _encode_cost(av, frame, fr, width, height) -> tuple[float, float]:
     frames, _ = fr.render(width, height, "none", 1024)
     with tempfile.TemporaryDirectory() as tmp:
         c = av.open(str(Path(tmp) / "x.mp4"), "w")
-        s = c.add_stream("libx264", rate=30, options={"crf": "20", "preset": "veryfast", "profile": "high", "threads": "4"})
+        s = c.add_stream(
+            "libx264", rate=30, options={"crf": "20", "preset": "veryfast", "profile": "high", "threads": "4"}
+        )
         s.width, s.height, s.pix_fmt = width, height, "yuv420p"
         t0 = time.process_time()
         yuv = [av.VideoFrame.from_ndarray(f, format="rgb24").reformat(format="yuv420p") for f in frames]
@@ -209,9 +226,11 @@ def quality_table(fr: Frames, width: int, height: int) -> None:
     kinds = [int(mj.mjtGeom.mjGEOM_SPHERE), int(mj.mjtGeom.mjGEOM_CAPSULE), int(mj.mjtGeom.mjGEOM_CYLINDER)]
     thin_geoms = np.flatnonzero((m.geom_size[:, 0] < THIN_RADIUS_M) & np.isin(m.geom_type, kinds))
     thin = thin_mask(ids, thin_geoms)
-    print(f"\n2. quality against 16 samples per pixel (reference in {time.perf_counter() - t0:.0f} s; "
-          f"{len(fr.qpos)} frames; thin limbs: {len(thin_geoms)} geoms thinner than {100 * THIN_RADIUS_M:.0f} cm, "
-          f"{100 * thin.mean():.1f} % of the pixels; {load()})")
+    print(
+        f"\n2. quality against 16 samples per pixel (reference in {time.perf_counter() - t0:.0f} s; "
+        f"{len(fr.qpos)} frames; thin limbs: {len(thin_geoms)} geoms thinner than {100 * THIN_RADIUS_M:.0f} cm, "
+        f"{100 * thin.mean():.1f} % of the pixels; {load()})"
+    )
     print(f"   {'setting':16s} {'CPU ms':>7s} {'SSIM':>7s} {'SSIM thin':>9s} {'PSNR dB':>7s} {'flicker':>7s}")
     rows = {}
     for antialias, shadow in CANDIDATES:
@@ -224,16 +243,20 @@ def quality_table(fr: Frames, width: int, height: int) -> None:
             cpu += 1e3 * (time.process_time() - c) / len(frames)
         q = quality(frames, ref, thin)
         rows[(antialias, shadow)] = q
-        print(f"   {antialias + ' / ' + str(shadow):16s} {cpu:7.1f} {q['ssim']:7.4f} {q['ssim_thin']:9.4f} "
-              f"{q['psnr']:7.2f} {q['flicker']:7.2f}")
+        print(
+            f"   {antialias + ' / ' + str(shadow):16s} {cpu:7.1f} {q['ssim']:7.4f} {q['ssim_thin']:9.4f} "
+            f"{q['psnr']:7.2f} {q['flicker']:7.2f}"
+        )
     print("   (flicker: RMS luma error of the frame-to-frame change on thin limbs; lower is steadier)")
     # thresholds: the look of the 16-spp reference within SSIM 0.995 (0.975 on thin limbs), and at
     # least half of the thin-limb crawl that MSAA 4x removes removed (MSAA was turned on for it)
     limit = 0.5 * (rows[("none", 2048)]["flicker"] + rows[("msaa4", 2048)]["flicker"])
     for key, q in rows.items():
         ok = q["ssim"] >= 0.995 and q["ssim_thin"] >= 0.975 and q["flicker"] <= limit
-        print(f"   {key[0] + ' / ' + str(key[1]):16s} {'meets' if ok else 'misses'} SSIM >= 0.995, thin SSIM >= 0.975, "
-              f"flicker <= {limit:.2f}")
+        print(
+            f"   {key[0] + ' / ' + str(key[1]):16s} {'meets' if ok else 'misses'} SSIM >= 0.995, thin SSIM >= 0.975, "
+            f"flicker <= {limit:.2f}"
+        )
 
 
 def ratio(args, width: int, height: int) -> None:
@@ -246,7 +269,9 @@ def ratio(args, width: int, height: int) -> None:
     tracked = ["lhand", "rhand", "head", "lfoot", "rfoot"]
 
     def trajectory():
-        return robot_trajectory(motion, args.mode, delay_s=0.5, fps=30.0, tracked=tracked, seed=0, distance_m=2.0)
+        return robot_trajectory(
+            motion, args.mode, delay_s=0.5, fps=30.0, tracked=tracked, seed=0, distance_m=2.0
+        )
 
     actors = default_actors(motion, 2.0)
     scene = stimulus_scene(actors, "staged", width=width, height=height, distance_m=2.0)
@@ -259,31 +284,48 @@ def ratio(args, width: int, height: int) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):  # interleaved, so a change in load hits all alike
             bare_runs.append(render_bare(scene, qpos, width, height))
-            filt_runs.append(render_bare(scene, qpos, width, height, post=post_filter(DEFAULT_ANTIALIAS), window=window))
+            filt_runs.append(
+                render_bare(scene, qpos, width, height, post=post_filter(DEFAULT_ANTIALIAS), window=window)
+            )
             wall, cpu = time.perf_counter(), time.process_time()
             render_clip(motion, trajectory(), Path(tmp) / f"bench{k}.mp4", width=width, height=height)
             full_runs.append((time.perf_counter() - wall, time.process_time() - cpu))
     (bw, bc), (fw, fc), (pw, pc) = min(bare_runs), min(filt_runs), min(full_runs)
-    print(f"\n3. pipeline vs bare renderer, {width}x{height}, render.antialias={DEFAULT_ANTIALIAS}, "
-          f"shadow_size={DEFAULT_SHADOW_SIZE}, {n} frames of {Path(args.clip).name}, mode {args.mode}, "
-          f"best of {args.repeat} interleaved runs ({load()})")
-    for name, runs, (w, c) in (("bare renderer", bare_runs, (bw, bc)), ("bare, window + filter", filt_runs, (fw, fc)),
-                               ("full pipeline", full_runs, (pw, pc))):
-        print(f"   {name}: {n / w:6.2f} frames/s  (runs: {', '.join(f'{n / x:.2f}' for x, _ in runs)}; "
-              f"{1000 * c / n:.0f} ms CPU/frame)")
+    print(
+        f"\n3. pipeline vs bare renderer, {width}x{height}, render.antialias={DEFAULT_ANTIALIAS}, "
+        f"shadow_size={DEFAULT_SHADOW_SIZE}, {n} frames of {Path(args.clip).name}, mode {args.mode}, "
+        f"best of {args.repeat} interleaved runs ({load()})"
+    )
+    for name, runs, (w, c) in (
+        ("bare renderer", bare_runs, (bw, bc)),
+        ("bare, window + filter", filt_runs, (fw, fc)),
+        ("full pipeline", full_runs, (pw, pc)),
+    ):
+        print(
+            f"   {name}: {n / w:6.2f} frames/s  (runs: {', '.join(f'{n / x:.2f}' for x, _ in runs)}; "
+            f"{1000 * c / n:.0f} ms CPU/frame)"
+        )
     frac = 1.0 if window is None else window[2] * window[3] / (width * height)
-    print(f"   ratio: {fw / pw:.3f} of the bare renderer with the same settings (window {100 * frac:.0f} % of the frame "
-          f"+ post filter; target >= 0.9); {bw / pw:.3f} of MuJoCo's whole-frame Renderer")
+    print(
+        f"   ratio: {fw / pw:.3f} of the bare renderer with the same settings (window {100 * frac:.0f} % of the frame "
+        f"+ post filter; target >= 0.9); {bw / pw:.3f} of MuJoCo's whole-frame Renderer"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", default="1280x720")
     parser.add_argument("--frames", type=int, default=24, help="consecutive frames profiled and compared")
-    parser.add_argument("--seconds", type=float, default=3.0, help="length of the clip of the ratio run (30 fps)")
+    parser.add_argument(
+        "--seconds", type=float, default=3.0, help="length of the clip of the ratio run (30 fps)"
+    )
     parser.add_argument("--mode", default="AI")
-    parser.add_argument("--clip", default=str(bundled("mocap", "demo_wave.bvh")), help="motion of the ratio run")
-    parser.add_argument("--repeat", type=int, default=3, help="interleaved runs of each; the best is reported")
+    parser.add_argument(
+        "--clip", default=str(bundled("mocap", "demo_wave.bvh")), help="motion of the ratio run"
+    )
+    parser.add_argument(
+        "--repeat", type=int, default=3, help="interleaved runs of each; the best is reported"
+    )
     parser.add_argument("--skip-quality", action="store_true")
     parser.add_argument("--skip-ratio", action="store_true")
     args = parser.parse_args()
@@ -294,7 +336,9 @@ def main() -> None:
     width, height = parse_size(args.size)
     backend = gl.choose_backend()
     scene, qpos, what = stimulus_frames(width, height, args.frames)
-    print(f"GL backend {backend}, {os.cpu_count()} CPUs, {width}x{height}, {len(qpos)} frames of {what}; {load()}")
+    print(
+        f"GL backend {backend}, {os.cpu_count()} CPUs, {width}x{height}, {len(qpos)} frames of {what}; {load()}"
+    )
     fr = Frames(scene, qpos)
     profile(fr, width, height, [("msaa4", 2048), ("none", 2048), ("fxaa", 2048), ("fxaa", 1024)])
     if not args.skip_quality:

@@ -21,6 +21,7 @@ wall clock and CPU; only meaningful on an otherwise idle machine.
 
 Prints the load average beside every figure.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -75,16 +76,30 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
         staged = skill_staging(cfg, skill)
         motion = staged.motion
         if role == "robot":
-            traj = robot_trajectory(motion, "AI", delay_s=float(cfg.main.delay if cfg.main else 1.0), fps=float(r.fps),
-                                    engagement=cfg.engagement_resolved(), tracked=list(cfg.skills[skill].tracked),
-                                    seed=int(cfg.seed), distance_m=float(r.distance_m))
+            traj = robot_trajectory(
+                motion,
+                "AI",
+                delay_s=float(cfg.main.delay if cfg.main else 1.0),
+                fps=float(r.fps),
+                engagement=cfg.engagement_resolved(),
+                tracked=list(cfg.skills[skill].tracked),
+                seed=int(cfg.seed),
+                distance_m=float(r.distance_m),
+            )
             angles = traj.angles
         else:
             angles = np.repeat(STAND_INIT[None, :], motion.n_frames, axis=0)
         actors = default_actors(motion, float(r.distance_m), support=staged.support)
-        scene = stimulus_scene(actors, skill_camera(cfg, skill), width=r.width, height=r.height,
-                               distance_m=float(r.distance_m), include_robot=role == "robot",
-                               antialias=r.antialias, shadow_size=r.shadow_size)
+        scene = stimulus_scene(
+            actors,
+            skill_camera(cfg, skill),
+            width=r.width,
+            height=r.height,
+            distance_m=float(r.distance_m),
+            include_robot=role == "robot",
+            antialias=r.antialias,
+            shadow_size=r.shadow_size,
+        )
         qpos = frame_qpos(scene, actors, type("T", (), {"angles": angles})())
         window = moving_window(scene, qpos, r.width, r.height)
         fixed = time.process_time() - c0
@@ -112,9 +127,11 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
                 renderer.close()
         frac = 1.0 if window is None else window[2] * window[3] / (r.width * r.height)
         out[role] = (fixed, per_frame)
-        print(f"   {skill:9s} {role:10s} {len(qpos):4d} frames; window {100 * frac:3.0f} % of the frame; "
-              f"{1e3 * per_frame:6.1f} ms CPU/frame, {fixed:5.1f} s CPU per video before the frames ({load()})",
-              flush=True)
+        print(
+            f"   {skill:9s} {role:10s} {len(qpos):4d} frames; window {100 * frac:3.0f} % of the frame; "
+            f"{1e3 * per_frame:6.1f} ms CPU/frame, {fixed:5.1f} s CPU per video before the frames ({load()})",
+            flush=True,
+        )
     return out
 
 
@@ -127,11 +144,14 @@ def measure(cfg, jobs: int) -> None:
         summary = render_study(cfg, Path(tmp) / "out", jobs=jobs, show_progress=False, log=lambda s: None)
         wall = time.perf_counter() - t0
         c1 = os.times()
-        cpu = (c1.user + c1.system + c1.children_user + c1.children_system) - (c0.user + c0.system + c0.children_user
-                                                                                + c0.children_system)
+        cpu = (c1.user + c1.system + c1.children_user + c1.children_system) - (
+            c0.user + c0.system + c0.children_user + c0.children_system
+        )
     verdict = "met" if wall / 60 <= TARGET_MIN else "NOT met"
-    print(f"MEASURED: {len(summary.rendered)} videos in {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU "
-          f"(--jobs {jobs}, {load()}); target <= {TARGET_MIN:g} min: {verdict}")
+    print(
+        f"MEASURED: {len(summary.rendered)} videos in {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU "
+        f"(--jobs {jobs}, {load()}); target <= {TARGET_MIN:g} min: {verdict}"
+    )
 
 
 def main() -> None:
@@ -146,22 +166,28 @@ def main() -> None:
 
     n_cores = cores()
     jobs = args.jobs or n_cores
-    os.environ.setdefault("LP_NUM_THREADS", str(max(1, n_cores // jobs)))  # as render --jobs sets it per worker
+    os.environ.setdefault(
+        "LP_NUM_THREADS", str(max(1, n_cores // jobs))
+    )  # as render --jobs sets it per worker
     cfg = load_study(args.study)
     problems = input_problems(cfg)
     if problems:
         raise SystemExit("\n".join(map(str, problems)))
     r = cfg.render
-    print(f"{Path(args.study).name}: {r.width}x{r.height} at {r.fps:g} fps, antialias {r.antialias}, shadow map "
-          f"{r.shadow_size}; {n_cores} cores, --jobs {jobs}, LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}; {load()}")
+    print(
+        f"{Path(args.study).name}: {r.width}x{r.height} at {r.fps:g} fps, antialias {r.antialias}, shadow map "
+        f"{r.shadow_size}; {n_cores} cores, --jobs {jobs}, LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}; {load()}"
+    )
     if args.measure:
         measure(cfg, jobs)
         return
     frames, videos = plan_frames(cfg)
     total = {role: sum(frames[s] for ro, s in videos if ro == role) for role in ("robot", "instructor")}
-    print(f"plan: {len(videos)} videos, {sum(total.values())} frames "
-          f"({sum(ro == 'robot' for ro, _ in videos)} robot videos, {total['robot']} frames; "
-          f"{sum(ro == 'instructor' for ro, _ in videos)} instructor-alone, {total['instructor']} frames)")
+    print(
+        f"plan: {len(videos)} videos, {sum(total.values())} frames "
+        f"({sum(ro == 'robot' for ro, _ in videos)} robot videos, {total['robot']} frames; "
+        f"{sum(ro == 'instructor' for ro, _ in videos)} instructor-alone, {total['instructor']} frames)"
+    )
     costs = {skill: skill_costs(cfg, skill, args.sample) for skill in dict.fromkeys(s for _, s in videos)}
     each = [costs[s][ro][0] + frames[s] * costs[s][ro][1] for ro, s in videos]
     cpu = sum(each)
@@ -170,10 +196,12 @@ def main() -> None:
         workers[workers.index(min(workers))] += c
     wall = max(workers)
     verdict = "met" if wall / 60 <= TARGET_MIN else "NOT met"
-    print(f"PROJECTED (from CPU time, not a measured run): {cpu / 60:.1f} min CPU for the whole study, "
-          f"about {wall / 60:.1f} min on {min(jobs, n_cores)} cores with --jobs {jobs} (perfect sharing: "
-          f"{cpu / min(jobs, n_cores) / 60:.1f} min) "
-          f"(target <= {TARGET_MIN:g} min: {verdict}); {sum(total.values()) / wall:.1f} frames/s")
+    print(
+        f"PROJECTED (from CPU time, not a measured run): {cpu / 60:.1f} min CPU for the whole study, "
+        f"about {wall / 60:.1f} min on {min(jobs, n_cores)} cores with --jobs {jobs} (perfect sharing: "
+        f"{cpu / min(jobs, n_cores) / 60:.1f} min) "
+        f"(target <= {TARGET_MIN:g} min: {verdict}); {sum(total.values()) / wall:.1f} frames/s"
+    )
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ rendering of the same frames (pure numpy/scipy, no I/O).
   stepping by whole pixels while the limb moves smoothly) change more from frame to
   frame than the reference's; motion both share cancels out.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -43,7 +44,7 @@ def quality(frames: np.ndarray, ref: np.ndarray, thin: np.ndarray) -> dict[str, 
     ssim = float(np.mean([m.mean() for m in maps]))
     ssim_thin = float(np.mean([m[k].mean() for m, k in zip(maps, thin) if k.any()]))
     mse = float(np.mean((np.asarray(frames, np.float64) - ref) ** 2))
-    psnr = 10 * np.log10(255.0 ** 2 / max(mse, 1e-12))
+    psnr = 10 * np.log10(255.0**2 / max(mse, 1e-12))
     dc, dr = np.diff(luma(frames), axis=0), np.diff(luma(ref), axis=0)
     mask = thin[1:] | thin[:-1]
     flicker = float(np.sqrt(np.mean(((dc - dr) ** 2)[mask]))) if mask.any() else float("nan")

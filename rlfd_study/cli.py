@@ -8,6 +8,7 @@ backend is chosen before MuJoCo is imported. The layers are added with
 import is an ImportError, never a command that silently disappears. Bad input raises
 :class:`rlfd_study.errors.InputError`; :func:`main` prints it and exits with code 2.
 """
+
 from __future__ import annotations
 
 import sys
@@ -29,9 +30,11 @@ app = App(
     name="rlfd-study",
     help="Stimuli, counterbalanced designs, MTurk surveys and analysis for studies of "
     "robot learning-engagement cues (Instant attention, Approximate imitation).",
-    epilog=example("rlfd-study validate configs/smoke.yaml",
-                   "rlfd-study render configs/smoke.yaml --out out/smoke",
-                   "rlfd-study render -h          # every command: its options and an example"),
+    epilog=example(
+        "rlfd-study validate configs/smoke.yaml",
+        "rlfd-study render configs/smoke.yaml --out out/smoke",
+        "rlfd-study render -h          # every command: its options and an example",
+    ),
 )
 
 
@@ -45,8 +48,9 @@ def _print_version(value: bool) -> None:
 
 @app.callback()
 def _root(
-    version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
-                                 help="Print the package version and exit."),
+    version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True, help="Print the package version and exit."
+    ),
 ) -> None:
     """rlfd-study: stimuli, designs, surveys and analysis for robot engagement-cue studies."""
 

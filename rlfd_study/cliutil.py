@@ -9,11 +9,13 @@ resume, when the command says) and exits 130 (SIGINT), 143 (SIGTERM) or 129 (SIG
 Help: ``-h`` and ``--help``; plain (Click-style) help pages, since Typer's rich panels
 print a ``<bool>`` placeholder after every flag, ``--help`` included.
 """
+
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import typer
 
@@ -83,17 +85,20 @@ OUTPUT_METAVAR = "FILE"
 OUT_ALIAS = typer.Option(None, "--out", hidden=True, help="old spelling of --output")
 
 
-def output_file(output: Path | None, alias: Path | None, *, default: Path | None = None,
-                example: str = "out/file") -> Path:
+def output_file(
+    output: Path | None, alias: Path | None, *, default: Path | None = None, example: str = "out/file"
+) -> Path:
     """The file of ``--output`` (or its old spelling ``--out``), else ``default``; a missing
     one is an InputError that shows how to give it."""
     if output is not None and alias is not None and output != alias:
-        raise InputError(f"--output {output} and --out {alias} name different files; give --output once",
-                         field="--output")
+        raise InputError(
+            f"--output {output} and --out {alias} name different files; give --output once", field="--output"
+        )
     path = output if output is not None else alias if alias is not None else default
     if path is None:
-        raise InputError(f"missing the file to write: give --output FILE, e.g. --output {example}",
-                         field="--output")
+        raise InputError(
+            f"missing the file to write: give --output FILE, e.g. --output {example}", field="--output"
+        )
     return path
 
 

@@ -6,6 +6,7 @@ and results CSVs) is read with :func:`read_csv_records` and written with :func:`
 (:mod:`rlfd_study.study.manifest`, :mod:`rlfd_study.study.assignments`,
 :mod:`rlfd_study.study.batch`, :mod:`rlfd_study.analysis.results`) say what the columns mean.
 """
+
 from __future__ import annotations
 
 import csv
@@ -80,8 +81,12 @@ def read_csv_records(path: str | os.PathLike[str], *, pad_short_rows: bool = Fal
         if pad_short_rows and len(row) < len(header):
             row += [""] * (len(header) - len(row))
         if len(row) != len(header):
-            raise InputError(f"expected {len(header)} fields as in the header, got {len(row)}",
-                             file=path, line=line)
-    frame = pd.DataFrame(rows, columns=header, dtype="str") if rows else pd.DataFrame(
-        {h: pd.Series([], dtype="str") for h in header})
+            raise InputError(
+                f"expected {len(header)} fields as in the header, got {len(row)}", file=path, line=line
+            )
+    frame = (
+        pd.DataFrame(rows, columns=header, dtype="str")
+        if rows
+        else pd.DataFrame({h: pd.Series([], dtype="str") for h in header})
+    )
     return frame, lines

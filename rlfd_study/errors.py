@@ -4,6 +4,7 @@ Every parser and validator raises :class:`InputError` with the file, the line (1
 and the field it is about, and a sentence saying what was expected. Programming errors
 stay ordinary exceptions.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -46,9 +47,7 @@ class InputError(Exception):
     ) -> None:
         self.problems: list[Problem] = list(problems or [])
         if message is not None:
-            self.problems.insert(
-                0, Problem(message, None if file is None else str(file), line, field)
-            )
+            self.problems.insert(0, Problem(message, None if file is None else str(file), line, field))
         super().__init__(str(self))
 
     def __str__(self) -> str:
@@ -72,11 +71,19 @@ def did_you_mean(name: str, known) -> str:  # noqa: ANN001 - any iterable of nam
     return f"did you mean {close[0]!r}? " if close else ""
 
 
-def unknown_name(what: str, name: str, known, *, where: str = "the study defines",  # noqa: ANN001
-                 field: str | None = None, file: str | Path | None = None) -> InputError:
+def unknown_name(
+    what: str,
+    name: str,
+    known,
+    *,
+    where: str = "the study defines",  # noqa: ANN001
+    field: str | None = None,
+    file: str | Path | None = None,
+) -> InputError:
     """The error for a name that is not one of ``known`` (a skill, a stimulus id, ...): the
     closest known name when ``name`` looks like a typo, then every known name."""
     names = [str(k) for k in known]
     listed = ", ".join(names) or "(none)"
-    return InputError(f"unknown {what} {name!r}; {did_you_mean(name, names)}{where}: {listed}",
-                      field=field, file=file)
+    return InputError(
+        f"unknown {what} {name!r}; {did_you_mean(name, names)}{where}: {listed}", field=field, file=file
+    )

@@ -8,6 +8,7 @@ folder, a path that is a file where a folder is needed, or the reverse) becomes 
 (:func:`write_error`); :func:`check_output_dir` and :func:`check_output_file` find these
 before anything is rendered.
 """
+
 from __future__ import annotations
 
 import contextlib

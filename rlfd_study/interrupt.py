@@ -10,13 +10,16 @@ runs (it is short and bounded), so a second Ctrl-C never leaves a half-cleaned s
 sheet and final rename): a signal arriving inside is held, and :func:`raise_pending`
 raises it where the finished work has been recorded.
 """
+
 from __future__ import annotations
 
 import contextlib
 import signal
 from collections.abc import Iterator
 
-STOP_SIGNALS = tuple(s for s in (getattr(signal, n, None) for n in ("SIGINT", "SIGTERM", "SIGHUP")) if s is not None)
+STOP_SIGNALS = tuple(
+    s for s in (getattr(signal, n, None) for n in ("SIGINT", "SIGTERM", "SIGHUP")) if s is not None
+)
 
 
 class Interrupted(KeyboardInterrupt):

@@ -12,6 +12,7 @@ YAML input of the package).
   milliseconds instead of hanging), and recursive aliases are refused;
 * bytes that are not UTF-8 are reported with their byte offset and line.
 """
+
 from __future__ import annotations
 
 import os
@@ -45,13 +46,22 @@ def read_text(path: str | os.PathLike[str], what: str = "file") -> str:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
-        raise InputError(f"not UTF-8 text: byte {exc.start} (0x{raw[exc.start]:02x}) cannot be decoded; save the "
-                         f"file as UTF-8", file=path, line=line) from None
+        raise InputError(
+            f"not UTF-8 text: byte {exc.start} (0x{raw[exc.start]:02x}) cannot be decoded; save the "
+            f"file as UTF-8",
+            file=path,
+            line=line,
+        ) from None
     return text.removeprefix("\ufeff")
 
 
-def check_tree(root, path: str | os.PathLike[str] | None = None, *, max_depth: int = MAX_DEPTH,
-               max_alias_values: int = MAX_ALIAS_VALUES) -> None:
+def check_tree(
+    root,
+    path: str | os.PathLike[str] | None = None,
+    *,
+    max_depth: int = MAX_DEPTH,
+    max_alias_values: int = MAX_ALIAS_VALUES,
+) -> None:
     """Refuse a node tree nested deeper than ``max_depth``, one whose aliases expand it by
     more than ``max_alias_values`` values, or one with a recursive alias. Each distinct node is visited once
     (an aliased node's expanded size is remembered), so the check itself cannot blow up."""
@@ -69,18 +79,27 @@ def check_tree(root, path: str | os.PathLike[str] | None = None, *, max_depth: i
             kids = _children(node)
             size[key] = 1 + sum(1 if k.__class__ is scalar else size[id(k)] for k in kids)
             if size[key] > len(size) + max_alias_values:  # len(size) bounds the distinct nodes below
-                raise InputError(f"the aliases (*name) expand the document by more than {max_alias_values:,} values: "
-                                 "an alias bomb, or far more repetition than a config needs; write the values out",
-                                 file=path, line=node.start_mark.line + 1)
+                raise InputError(
+                    f"the aliases (*name) expand the document by more than {max_alias_values:,} values: "
+                    "an alias bomb, or far more repetition than a config needs; write the values out",
+                    file=path,
+                    line=node.start_mark.line + 1,
+                )
             continue
         if key in size:
             continue
         if key in on_stack:
-            raise InputError("a recursive alias (a value that contains itself) is not allowed",
-                             file=path, line=node.start_mark.line + 1)
+            raise InputError(
+                "a recursive alias (a value that contains itself) is not allowed",
+                file=path,
+                line=node.start_mark.line + 1,
+            )
         if depth > max_depth:
-            raise InputError(f"nested more than {max_depth} levels deep; a study file needs far fewer",
-                             file=path, line=node.start_mark.line + 1)
+            raise InputError(
+                f"nested more than {max_depth} levels deep; a study file needs far fewer",
+                file=path,
+                line=node.start_mark.line + 1,
+            )
         on_stack.add(key)
         stack.append((node, depth, True))
         for kid in _children(node):
@@ -98,7 +117,9 @@ def _children(node) -> list:
     return []
 
 
-def load_yaml(path: str | os.PathLike[str], what: str = "YAML file", text: str | None = None) -> tuple[Any, Any]:
+def load_yaml(
+    path: str | os.PathLike[str], what: str = "YAML file", text: str | None = None
+) -> tuple[Any, Any]:
     """``(data, root node)`` of a YAML file (root is None for an empty file); every problem
     is an InputError with the file and line."""
     import yaml
@@ -114,10 +135,15 @@ def load_yaml(path: str | os.PathLike[str], what: str = "YAML file", text: str |
             data = loader.construct_document(root)
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-            raise InputError(f"not valid YAML: {getattr(exc, 'problem', None) or exc}", file=path,
-                             line=None if mark is None else mark.line + 1) from None
+            raise InputError(
+                f"not valid YAML: {getattr(exc, 'problem', None) or exc}",
+                file=path,
+                line=None if mark is None else mark.line + 1,
+            ) from None
         except RecursionError:
-            raise InputError(f"nested too deeply to read (more than {MAX_DEPTH} levels is refused)", file=path) from None
+            raise InputError(
+                f"nested too deeply to read (more than {MAX_DEPTH} levels is refused)", file=path
+            ) from None
     finally:
         loader.dispose()
     return data, root
@@ -136,7 +162,7 @@ def pydantic_message(err: dict) -> str:
     msg = err["msg"]
     for prefix in ("Value error, ", "Assertion failed, "):
         if msg.startswith(prefix):
-            msg = msg[len(prefix):]
+            msg = msg[len(prefix) :]
     return msg
 
 
@@ -192,7 +218,9 @@ class LineMap:
                 if match:
                     key, value = match[-1]  # YAML keeps the last of duplicate keys
                     return value, key.start_mark.line + 1
-            elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value):
+            elif (
+                isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value)
+            ):
                 return node.value[part], node.value[part].start_mark.line + 1
             return None
 

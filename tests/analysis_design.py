@@ -1,5 +1,6 @@
 """A balanced assignments table for the analysis tests, independent of the study layer's
 counterbalancing (so an analysis test cannot pass only because both share a bug)."""
+
 from __future__ import annotations
 
 import itertools

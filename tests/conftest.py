@@ -1,4 +1,5 @@
 """Shared test fixtures: where the real CMU clips are, and skips with a clear reason."""
+
 from __future__ import annotations
 
 import os
@@ -20,7 +21,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 def cmu_dir() -> Path:
     """Directory of the real CMU clips; skips the test where it is missing."""
     if not (CMU_DIR / "13.asf").exists():
-        pytest.skip(f"real CMU clips not found in {CMU_DIR} (set RLFD_MOCAP_DIR or place ../shared beside the checkout)")
+        pytest.skip(
+            f"real CMU clips not found in {CMU_DIR} (set RLFD_MOCAP_DIR or place ../shared beside the checkout)"
+        )
     return CMU_DIR
 
 

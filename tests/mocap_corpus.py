@@ -10,6 +10,7 @@ The independent FK (:func:`reference_positions`) parses the *written text* with 
 few lines and composes hand-built rotation matrices, so it shares nothing with
 ``rlfd_study.mocap`` but the file format.
 """
+
 from __future__ import annotations
 
 import re
@@ -51,58 +52,191 @@ PELVIS_HEIGHT_M = 0.95
 
 def _side_names(template: str, side: str) -> str:
     left = side == "l"
-    return (template.replace("{Left}", "Left" if left else "Right").replace("{L}", "L" if left else "R")
-            .replace("{l}", "l" if left else "r").replace("{SL}", "L" if left else "R"))
+    return (
+        template.replace("{Left}", "Left" if left else "Right")
+        .replace("{L}", "L" if left else "R")
+        .replace("{l}", "l" if left else "r")
+        .replace("{SL}", "L" if left else "R")
+    )
 
 
 #: Exporter naming: role -> joint name (``{Left}``/``{L}``/``{l}`` stand for the side);
 #: roles left out are merged into their parent (offsets added).
 NAMINGS: dict[str, dict[str, str]] = {
-    "3dsmax": {"pelvis": "Hips", "s_hipjoint": "{L}HipJoint", "s_femur": "{Left}Hip", "s_tibia": "{Left}Knee",
-               "s_foot": "{Left}Ankle", "s_toes": "{Left}Toe", "spine1": "lowerback", "spine2": "Chest",
-               "thorax": "Chest2", "neck1": "lowerneck", "neck2": "Neck", "head": "Head",
-               "s_clavicle": "{Left}Collar", "s_humerus": "{Left}Shoulder", "s_radius": "{Left}Elbow",
-               "s_wrist": "{Left}Wrist", "s_hand": "{l}hand", "s_fingers": "{L}Fingers"},
-    "motionbuilder": {"pelvis": "Hips", "s_hipjoint": "{L}HipJoint", "s_femur": "{Left}UpLeg", "s_tibia": "{Left}Leg",
-                      "s_foot": "{Left}Foot", "s_toes": "{Left}ToeBase", "spine1": "LowerBack", "spine2": "Spine",
-                      "thorax": "Spine1", "neck1": "Neck", "neck2": "Neck1", "head": "Head",
-                      "s_clavicle": "{Left}Shoulder", "s_humerus": "{Left}Arm", "s_radius": "{Left}ForeArm",
-                      "s_wrist": "{Left}Hand", "s_hand": "{Left}FingerBase", "s_fingers": "{Left}HandIndex1"},
-    "humanik": {"pelvis": "Hips", "s_femur": "{Left}UpLeg", "s_tibia": "{Left}Leg", "s_foot": "{Left}Foot",
-                "s_toes": "{Left}Toe", "spine1": "Spine", "spine2": "Spine1", "thorax": "Spine2", "neck1": "Neck",
-                "head": "Head", "s_clavicle": "{Left}Shoulder", "s_humerus": "{Left}Arm",
-                "s_radius": "{Left}ForeArm", "s_wrist": "{Left}Hand"},
-    "mixamo": {"pelvis": "Hips", "s_femur": "{Left}UpLeg", "s_tibia": "{Left}Leg", "s_foot": "{Left}Foot",
-               "s_toes": "{Left}ToeBase", "spine1": "Spine", "spine2": "Spine1", "thorax": "Spine2", "neck1": "Neck",
-               "head": "Head", "s_clavicle": "{Left}Shoulder", "s_humerus": "{Left}Arm",
-               "s_radius": "{Left}ForeArm", "s_wrist": "{Left}Hand", "s_fingers": "{Left}HandIndex1"},
-    "bandai-namco": {"pelvis": "Hips", "s_femur": "UpperLeg_{SL}", "s_tibia": "LowerLeg_{SL}", "s_foot": "Foot_{SL}",
-                     "s_toes": "Toes_{SL}", "spine1": "Spine", "thorax": "Chest", "neck1": "Neck", "head": "Head",
-                     "s_clavicle": "Shoulder_{SL}", "s_humerus": "UpperArm_{SL}", "s_radius": "LowerArm_{SL}",
-                     "s_wrist": "Hand_{SL}"},
-    "blender": {"pelvis": "hips", "s_femur": "thigh.{SL}", "s_tibia": "shin.{SL}", "s_foot": "foot.{SL}",
-                "s_toes": "toe.{SL}", "spine1": "spine", "thorax": "chest", "neck1": "neck", "head": "head",
-                "s_clavicle": "shoulder.{SL}", "s_humerus": "upper_arm.{SL}", "s_radius": "forearm.{SL}",
-                "s_wrist": "hand.{SL}"},
-    "makehuman": {"pelvis": "root", "s_hipjoint": "pelvis.{SL}", "s_femur": "upperleg01.{SL}",
-                  "s_tibia": "lowerleg01.{SL}", "s_foot": "foot.{SL}", "s_toes": "toe1-1.{SL}", "spine1": "spine05",
-                  "spine2": "spine04", "thorax": "spine03", "neck1": "neck01", "neck2": "neck02", "head": "head",
-                  "s_clavicle": "clavicle.{SL}", "s_humerus": "upperarm01.{SL}", "s_radius": "lowerarm01.{SL}",
-                  "s_wrist": "wrist.{SL}"},
-    "daz": {"pelvis": "hip", "s_hipjoint": "{l}Buttock", "s_femur": "{l}Thigh", "s_tibia": "{l}Shin",
-            "s_foot": "{l}Foot", "s_toes": "{l}Toe", "spine1": "abdomen", "thorax": "chest", "neck1": "neck",
-            "head": "head", "s_clavicle": "{l}Collar", "s_humerus": "{l}Shldr", "s_radius": "{l}ForeArm",
-            "s_wrist": "{l}Hand", "s_fingers": "{l}Index1"},
-    "biped": {"pelvis": "Bip01 Pelvis", "s_femur": "Bip01 {SL} Thigh", "s_tibia": "Bip01 {SL} Calf",
-              "s_foot": "Bip01 {SL} Foot", "s_toes": "Bip01 {SL} Toe0", "spine1": "Bip01 Spine",
-              "spine2": "Bip01 Spine1", "thorax": "Bip01 Spine2", "neck1": "Bip01 Neck", "head": "Bip01 Head",
-              "s_clavicle": "Bip01 {SL} Clavicle", "s_humerus": "Bip01 {SL} UpperArm",
-              "s_radius": "Bip01 {SL} Forearm", "s_wrist": "Bip01 {SL} Hand"},
-    "cmu": {"pelvis": "root", "s_hipjoint": "{l}hipjoint", "s_femur": "{l}femur", "s_tibia": "{l}tibia",
-            "s_foot": "{l}foot", "s_toes": "{l}toes", "spine1": "lowerback", "spine2": "upperback", "thorax": "thorax",
-            "neck1": "lowerneck", "neck2": "upperneck", "head": "head", "s_clavicle": "{l}clavicle",
-            "s_humerus": "{l}humerus", "s_radius": "{l}radius", "s_wrist": "{l}wrist", "s_hand": "{l}hand",
-            "s_fingers": "{l}fingers"},
+    "3dsmax": {
+        "pelvis": "Hips",
+        "s_hipjoint": "{L}HipJoint",
+        "s_femur": "{Left}Hip",
+        "s_tibia": "{Left}Knee",
+        "s_foot": "{Left}Ankle",
+        "s_toes": "{Left}Toe",
+        "spine1": "lowerback",
+        "spine2": "Chest",
+        "thorax": "Chest2",
+        "neck1": "lowerneck",
+        "neck2": "Neck",
+        "head": "Head",
+        "s_clavicle": "{Left}Collar",
+        "s_humerus": "{Left}Shoulder",
+        "s_radius": "{Left}Elbow",
+        "s_wrist": "{Left}Wrist",
+        "s_hand": "{l}hand",
+        "s_fingers": "{L}Fingers",
+    },
+    "motionbuilder": {
+        "pelvis": "Hips",
+        "s_hipjoint": "{L}HipJoint",
+        "s_femur": "{Left}UpLeg",
+        "s_tibia": "{Left}Leg",
+        "s_foot": "{Left}Foot",
+        "s_toes": "{Left}ToeBase",
+        "spine1": "LowerBack",
+        "spine2": "Spine",
+        "thorax": "Spine1",
+        "neck1": "Neck",
+        "neck2": "Neck1",
+        "head": "Head",
+        "s_clavicle": "{Left}Shoulder",
+        "s_humerus": "{Left}Arm",
+        "s_radius": "{Left}ForeArm",
+        "s_wrist": "{Left}Hand",
+        "s_hand": "{Left}FingerBase",
+        "s_fingers": "{Left}HandIndex1",
+    },
+    "humanik": {
+        "pelvis": "Hips",
+        "s_femur": "{Left}UpLeg",
+        "s_tibia": "{Left}Leg",
+        "s_foot": "{Left}Foot",
+        "s_toes": "{Left}Toe",
+        "spine1": "Spine",
+        "spine2": "Spine1",
+        "thorax": "Spine2",
+        "neck1": "Neck",
+        "head": "Head",
+        "s_clavicle": "{Left}Shoulder",
+        "s_humerus": "{Left}Arm",
+        "s_radius": "{Left}ForeArm",
+        "s_wrist": "{Left}Hand",
+    },
+    "mixamo": {
+        "pelvis": "Hips",
+        "s_femur": "{Left}UpLeg",
+        "s_tibia": "{Left}Leg",
+        "s_foot": "{Left}Foot",
+        "s_toes": "{Left}ToeBase",
+        "spine1": "Spine",
+        "spine2": "Spine1",
+        "thorax": "Spine2",
+        "neck1": "Neck",
+        "head": "Head",
+        "s_clavicle": "{Left}Shoulder",
+        "s_humerus": "{Left}Arm",
+        "s_radius": "{Left}ForeArm",
+        "s_wrist": "{Left}Hand",
+        "s_fingers": "{Left}HandIndex1",
+    },
+    "bandai-namco": {
+        "pelvis": "Hips",
+        "s_femur": "UpperLeg_{SL}",
+        "s_tibia": "LowerLeg_{SL}",
+        "s_foot": "Foot_{SL}",
+        "s_toes": "Toes_{SL}",
+        "spine1": "Spine",
+        "thorax": "Chest",
+        "neck1": "Neck",
+        "head": "Head",
+        "s_clavicle": "Shoulder_{SL}",
+        "s_humerus": "UpperArm_{SL}",
+        "s_radius": "LowerArm_{SL}",
+        "s_wrist": "Hand_{SL}",
+    },
+    "blender": {
+        "pelvis": "hips",
+        "s_femur": "thigh.{SL}",
+        "s_tibia": "shin.{SL}",
+        "s_foot": "foot.{SL}",
+        "s_toes": "toe.{SL}",
+        "spine1": "spine",
+        "thorax": "chest",
+        "neck1": "neck",
+        "head": "head",
+        "s_clavicle": "shoulder.{SL}",
+        "s_humerus": "upper_arm.{SL}",
+        "s_radius": "forearm.{SL}",
+        "s_wrist": "hand.{SL}",
+    },
+    "makehuman": {
+        "pelvis": "root",
+        "s_hipjoint": "pelvis.{SL}",
+        "s_femur": "upperleg01.{SL}",
+        "s_tibia": "lowerleg01.{SL}",
+        "s_foot": "foot.{SL}",
+        "s_toes": "toe1-1.{SL}",
+        "spine1": "spine05",
+        "spine2": "spine04",
+        "thorax": "spine03",
+        "neck1": "neck01",
+        "neck2": "neck02",
+        "head": "head",
+        "s_clavicle": "clavicle.{SL}",
+        "s_humerus": "upperarm01.{SL}",
+        "s_radius": "lowerarm01.{SL}",
+        "s_wrist": "wrist.{SL}",
+    },
+    "daz": {
+        "pelvis": "hip",
+        "s_hipjoint": "{l}Buttock",
+        "s_femur": "{l}Thigh",
+        "s_tibia": "{l}Shin",
+        "s_foot": "{l}Foot",
+        "s_toes": "{l}Toe",
+        "spine1": "abdomen",
+        "thorax": "chest",
+        "neck1": "neck",
+        "head": "head",
+        "s_clavicle": "{l}Collar",
+        "s_humerus": "{l}Shldr",
+        "s_radius": "{l}ForeArm",
+        "s_wrist": "{l}Hand",
+        "s_fingers": "{l}Index1",
+    },
+    "biped": {
+        "pelvis": "Bip01 Pelvis",
+        "s_femur": "Bip01 {SL} Thigh",
+        "s_tibia": "Bip01 {SL} Calf",
+        "s_foot": "Bip01 {SL} Foot",
+        "s_toes": "Bip01 {SL} Toe0",
+        "spine1": "Bip01 Spine",
+        "spine2": "Bip01 Spine1",
+        "thorax": "Bip01 Spine2",
+        "neck1": "Bip01 Neck",
+        "head": "Bip01 Head",
+        "s_clavicle": "Bip01 {SL} Clavicle",
+        "s_humerus": "Bip01 {SL} UpperArm",
+        "s_radius": "Bip01 {SL} Forearm",
+        "s_wrist": "Bip01 {SL} Hand",
+    },
+    "cmu": {
+        "pelvis": "root",
+        "s_hipjoint": "{l}hipjoint",
+        "s_femur": "{l}femur",
+        "s_tibia": "{l}tibia",
+        "s_foot": "{l}foot",
+        "s_toes": "{l}toes",
+        "spine1": "lowerback",
+        "spine2": "upperback",
+        "thorax": "thorax",
+        "neck1": "lowerneck",
+        "neck2": "upperneck",
+        "head": "head",
+        "s_clavicle": "{l}clavicle",
+        "s_humerus": "{l}humerus",
+        "s_radius": "{l}radius",
+        "s_wrist": "{l}wrist",
+        "s_hand": "{l}hand",
+        "s_fingers": "{l}fingers",
+    },
 }
 
 UNIT_M = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": 0.0254, "cmu": (1.0 / 0.45) * 2.54 / 100.0}
@@ -126,7 +260,9 @@ class Trait:
     root_rotation_only: bool = False  # root without position channels
     bone_axis_offsets: bool = False  # OFFSETs along each bone's own axis (LaFAN1, Biped)
     floor_root: str | None = None  # a floor node above the pelvis (Bandai-Namco: joint_Root)
-    pelvis_path: bool = False  # with floor_root: the pelvis (position channels) carries the path, the floor node stays
+    pelvis_path: bool = (
+        False  # with floor_root: the pelvis (position channels) carries the path, the floor node stays
+    )
     newline: str = "\n"  # "\n", "\r\n" or "mixed"
     tpose_first: bool = False  # frame 1 is the rest T-pose, the motion starts far from it
     start_at_rest: bool = False  # the motion starts at the rest pose and moves slowly
@@ -170,7 +306,7 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
             carried[role] = (anc, total)
     # an End Site per leaf joint without one (arms of namings without fingers)
     has_child = {p for _, p, _, _ in nodes}
-    for name, parent, off, end in list(nodes):
+    for name, _parent, off, end in list(nodes):
         if not end and name not in has_child:
             d = off / (np.linalg.norm(off) or 1.0)
             nodes.append((f"{name}_end", name, 0.08 * d, True))
@@ -188,8 +324,14 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
     nodes = [nodes[i] for i in order]
     if trait.floor_root:
         nodes = [(trait.floor_root, None, np.zeros(3), False)] + [
-            (n, trait.floor_root if p is None else p, o + (np.array([0.0, PELVIS_HEIGHT_M, 0.0]) if p is None else 0), e)
-            for n, p, o, e in nodes]
+            (
+                n,
+                trait.floor_root if p is None else p,
+                o + (np.array([0.0, PELVIS_HEIGHT_M, 0.0]) if p is None else 0),
+                e,
+            )
+            for n, p, o, e in nodes
+        ]
     names = [n for n, _, _, _ in nodes]
     parents = [-1 if p is None else names.index(p) for _, p, _, _ in nodes]
     offsets = np.array([o for _, _, o, _ in nodes], dtype=float)
@@ -264,12 +406,15 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
         text = text.replace("\n", "\r\n")
     elif trait.newline == "mixed":
         lines = text.split("\n")
-        text = "".join(ln + ("\r\n" if i % 3 == 0 else "\r" if i % 3 == 1 else "\n") for i, ln in enumerate(lines[:-1]))
+        text = "".join(
+            ln + ("\r\n" if i % 3 == 0 else "\r" if i % 3 == 1 else "\n") for i, ln in enumerate(lines[:-1])
+        )
     return text, data
 
 
-def bone_axis_frames(parents: list[int], offsets: np.ndarray, rot: np.ndarray, joints: list[int],
-                     rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def bone_axis_frames(
+    parents: list[int], offsets: np.ndarray, rot: np.ndarray, joints: list[int], rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
     """The same motion with every node frame turned by a constant ``C_j`` (its x axis
     along the bone, a random twist), as exporters that write OFFSETs along each bone's own
     axis do: offsets ``C_parent^-1 o``, rotations ``C_parent^-1 R C_j``; positions unchanged,
@@ -345,7 +490,7 @@ def reference_positions(text: str) -> tuple[list[str], np.ndarray]:
         elif toks[0] == "CHANNELS":
             chans[stack[-1]] = toks[2:]
     n_frames = int(lines[i + 1].split(":")[1])
-    rows = [ln.split() for ln in lines[i + 3:] if ln.strip()]
+    rows = [ln.split() for ln in lines[i + 3 :] if ln.strip()]
     values = np.array(rows, dtype=float)
     assert values.shape[0] == n_frames
     t = n_frames
@@ -379,36 +524,107 @@ def pairwise(p: np.ndarray) -> np.ndarray:
 
 TRAITS: list[Trait] = [
     Trait("cgspeed_3dsmax", "3dsmax", unit="cmu", order="ZYX", expect_label="3dsmax"),
-    Trait("cgspeed_motionbuilder_tpose", "motionbuilder", unit="cmu", order="ZYX", newline="\r\n",
-          tpose_first=True, expect_label="motionbuilder"),
-    Trait("motionbuilder_starts_at_rest", "motionbuilder", unit="cm", order="ZYX", start_at_rest=True,
-          expect_label="motionbuilder"),
-    Trait("lafan1", "humanik", unit="cm", order="ZYX", six_channels=True, bone_axis_offsets=True,
-          expect_label="humanik", expect_unmapped={"lhipjoint", "rhipjoint", "upperneck", "lfingers", "rfingers",
-                                                   "lthumb", "rthumb"}),
+    Trait(
+        "cgspeed_motionbuilder_tpose",
+        "motionbuilder",
+        unit="cmu",
+        order="ZYX",
+        newline="\r\n",
+        tpose_first=True,
+        expect_label="motionbuilder",
+    ),
+    Trait(
+        "motionbuilder_starts_at_rest",
+        "motionbuilder",
+        unit="cm",
+        order="ZYX",
+        start_at_rest=True,
+        expect_label="motionbuilder",
+    ),
+    Trait(
+        "lafan1",
+        "humanik",
+        unit="cm",
+        order="ZYX",
+        six_channels=True,
+        bone_axis_offsets=True,
+        expect_label="humanik",
+        expect_unmapped={"lhipjoint", "rhipjoint", "upperneck", "lfingers", "rfingers", "lthumb", "rthumb"},
+    ),
     Trait("mixamo", "mixamo", unit="cm", order="ZXY", prefix="mixamorig:", expect_label="mixamo"),
-    Trait("mixamo7_inch_mixed_newlines", "mixamo", unit="in", order="XYZ", prefix="mixamorig7:", newline="mixed",
-          expect_label="mixamo"),
-    Trait("bandai_namco", "bandai-namco", unit="cm", order="YXZ", floor_root="joint_Root",
-          expect_label="bandai-namco"),
-    Trait("blender_z_up", "blender", unit="m", order="XYZ", up="z", root_rotation_only=True, expect_label="blender"),
+    Trait(
+        "mixamo7_inch_mixed_newlines",
+        "mixamo",
+        unit="in",
+        order="XYZ",
+        prefix="mixamorig7:",
+        newline="mixed",
+        expect_label="mixamo",
+    ),
+    Trait(
+        "bandai_namco",
+        "bandai-namco",
+        unit="cm",
+        order="YXZ",
+        floor_root="joint_Root",
+        expect_label="bandai-namco",
+    ),
+    Trait(
+        "blender_z_up",
+        "blender",
+        unit="m",
+        order="XYZ",
+        up="z",
+        root_rotation_only=True,
+        expect_label="blender",
+    ),
     Trait("makehuman_z_up_dm", "makehuman", unit="dm", order="ZYX", up="z", expect_label="makehuman"),
     Trait("daz_dm", "daz", unit="dm", order="XYZ", expect_label="daz"),
-    Trait("biped_truebones_z_up_mm", "biped", unit="mm", order="ZXY", up="z", bone_axis_offsets=True,
-          newline="\r\n", expect_label="biped"),
+    Trait(
+        "biped_truebones_z_up_mm",
+        "biped",
+        unit="mm",
+        order="ZXY",
+        up="z",
+        bone_axis_offsets=True,
+        newline="\r\n",
+        expect_label="biped",
+    ),
     Trait("cmu_names", "cmu", unit="cm", order="ZXY", expect_label="cmu"),
 ]
 
 
 #: cgspeed 3dsMax-friendly names (the bundled demo) -> Mixamo names (without prefix)
 TO_MIXAMO = {
-    "Hips": "Hips", "lowerback": "Spine", "Chest": "Spine1", "Chest2": "Spine2", "lowerneck": "Neck", "Neck": "Neck1",
-    "Head": "Head", "LHipJoint": "LHipJoint", "RHipJoint": "RHipJoint",
-    **{f"{s}{a}": f"{s}{b}" for s in ("Left", "Right") for a, b in (
-        ("Collar", "Shoulder"), ("Shoulder", "Arm"), ("Elbow", "ForeArm"), ("Wrist", "Hand"),
-        ("Hip", "UpLeg"), ("Knee", "Leg"), ("Ankle", "Foot"), ("Toe", "ToeBase"))},
-    "lhand": "LeftHandMiddle1", "rhand": "RightHandMiddle1", "LFingers": "LeftHandIndex1",
-    "RFingers": "RightHandIndex1", "LThumb": "LeftHandThumb1", "RThumb": "RightHandThumb1",
+    "Hips": "Hips",
+    "lowerback": "Spine",
+    "Chest": "Spine1",
+    "Chest2": "Spine2",
+    "lowerneck": "Neck",
+    "Neck": "Neck1",
+    "Head": "Head",
+    "LHipJoint": "LHipJoint",
+    "RHipJoint": "RHipJoint",
+    **{
+        f"{s}{a}": f"{s}{b}"
+        for s in ("Left", "Right")
+        for a, b in (
+            ("Collar", "Shoulder"),
+            ("Shoulder", "Arm"),
+            ("Elbow", "ForeArm"),
+            ("Wrist", "Hand"),
+            ("Hip", "UpLeg"),
+            ("Knee", "Leg"),
+            ("Ankle", "Foot"),
+            ("Toe", "ToeBase"),
+        )
+    },
+    "lhand": "LeftHandMiddle1",
+    "rhand": "RightHandMiddle1",
+    "LFingers": "LeftHandIndex1",
+    "RFingers": "RightHandIndex1",
+    "LThumb": "LeftHandThumb1",
+    "RThumb": "RightHandThumb1",
 }
 
 
@@ -428,14 +644,21 @@ def mixamo_from(data: BvhData, prefix: str = "mixamorig:", unit: str = "cm") -> 
             if ch.endswith("position"):
                 values[:, col] *= k
             col += 1
-    return format_bvh(BvhData(names, data.parents, data.offsets * k, data.channels, data.end_sites,
-                              data.frame_time, values), digits=6)
+    return format_bvh(
+        BvhData(
+            names, data.parents, data.offsets * k, data.channels, data.end_sites, data.frame_time, values
+        ),
+        digits=6,
+    )
 
 
 def lafan_from(data: BvhData, seed: int = 0) -> str:
     """The same motion as LaFAN1 writes it: HumanIK names, cm, 6 channels on every joint
     (ZYX), OFFSETs along each bone's own axis (the all-zero pose is no figure)."""
-    extra = {"LHipJoint": "LeftHipRoot", "RHipJoint": "RightHipRoot"}  # unnamed in HumanIK: found by structure
+    extra = {
+        "LHipJoint": "LeftHipRoot",
+        "RHipJoint": "RightHipRoot",
+    }  # unnamed in HumanIK: found by structure
     names = [n if j in data.end_sites else extra.get(n, TO_MIXAMO[n]) for j, n in enumerate(data.names)]
     n = len(names)
     joints = [j for j in range(n) if j not in data.end_sites]
@@ -449,10 +672,14 @@ def lafan_from(data: BvhData, seed: int = 0) -> str:
         idx = {c: col + k for k, c in enumerate(chans)}
         col += len(chans)
         if r:
-            rot[:, j] = Rotation.from_euler("".join(c[0] for c in r), data.values[:, [idx[c] for c in r]], degrees=True).as_quat()
+            rot[:, j] = Rotation.from_euler(
+                "".join(c[0] for c in r), data.values[:, [idx[c] for c in r]], degrees=True
+            ).as_quat()
         if j == 0:
             root = data.values[:, [idx[c] for c in ("Xposition", "Yposition", "Zposition")]]
-    offsets, rot = bone_axis_frames(data.parents, data.offsets.copy(), rot, joints, np.random.default_rng(seed))
+    offsets, rot = bone_axis_frames(
+        data.parents, data.offsets.copy(), rot, joints, np.random.default_rng(seed)
+    )
     k = 100.0
     columns, channels = [], []
     for j in range(n):
@@ -462,5 +689,15 @@ def lafan_from(data: BvhData, seed: int = 0) -> str:
         channels.append(["Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation"])
         columns.append(root * k if j == 0 else np.broadcast_to(offsets[j] * k, (t, 3)))
         columns.append(Rotation.from_quat(rot[:, j]).as_euler("ZYX", degrees=True))
-    return format_bvh(BvhData(names, data.parents, offsets * k, channels, data.end_sites, data.frame_time,
-                              np.concatenate(columns, axis=1)), digits=6)
+    return format_bvh(
+        BvhData(
+            names,
+            data.parents,
+            offsets * k,
+            channels,
+            data.end_sites,
+            data.frame_time,
+            np.concatenate(columns, axis=1),
+        ),
+        digits=6,
+    )

@@ -1,16 +1,17 @@
 """``rlfd-study simulate-responses`` and ``rlfd-study analyze`` end to end (CliRunner)."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from analysis_design import design
 from PIL import Image
 from typer.testing import CliRunner
 
 from rlfd_study.analysis import results as res
 from rlfd_study.cli import app
-from analysis_design import design
 
 MODES = ["N", "A", "I", "AI"]
 SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
@@ -20,8 +21,10 @@ runner = CliRunner()
 @pytest.fixture()
 def files(tmp_path: Path) -> dict[str, Path]:
     study = tmp_path / "study.yaml"
-    study.write_text("name: cli-test\nseed: 3\nskills:\n"
-                     + "".join(f"  {s}: {{clip: '13_{17 + i}'}}\n" for i, s in enumerate(SKILLS)))
+    study.write_text(
+        "name: cli-test\nseed: 3\nskills:\n"
+        + "".join(f"  {s}: {{clip: '13_{17 + i}'}}\n" for i, s in enumerate(SKILLS))
+    )
     assignments = tmp_path / "assignments.csv"
     design().to_csv(assignments, index=False)
     return {"study": study, "assignments": assignments, "dir": tmp_path}
@@ -33,15 +36,33 @@ def invoke(*args) -> object:
 
 def simulate(files, phase="main", name="results.csv"):
     out = files["dir"] / name
-    result = invoke("simulate-responses", "--study", files["study"], "--assignments", files["assignments"],
-                    "--phase", phase, "--out", out)
+    result = invoke(
+        "simulate-responses",
+        "--study",
+        files["study"],
+        "--assignments",
+        files["assignments"],
+        "--phase",
+        phase,
+        "--out",
+        out,
+    )
     assert result.exit_code == 0, result.output
     return out
 
 
 def analyze(files, results_csv, out="report", *extra):
-    return invoke("analyze", results_csv, "--study", files["study"], "--assignments", files["assignments"],
-                  "--out", files["dir"] / out, *extra)
+    return invoke(
+        "analyze",
+        results_csv,
+        "--study",
+        files["study"],
+        "--assignments",
+        files["assignments"],
+        "--out",
+        files["dir"] / out,
+        *extra,
+    )
 
 
 def test_main_study_end_to_end(files):
@@ -53,10 +74,28 @@ def test_main_study_end_to_end(files):
     assert "48 responses analysed, 10 excluded" in result.output
     out = files["dir"] / "report"
     anova = pd.read_csv(out / "anova.csv")
-    assert list(anova.columns) == ["measure", "F", "df1", "df2", "p", "eta2", "eta2_kind", "sphericity_W",
-                                   "sphericity_p", "gg_epsilon", "p_gg"]
-    assert anova["measure"].tolist() == ["engagement", "acceptability", "capability", "expectation",
-                                         "appropriateness", "attention_check", "imitation_check"]
+    assert list(anova.columns) == [
+        "measure",
+        "F",
+        "df1",
+        "df2",
+        "p",
+        "eta2",
+        "eta2_kind",
+        "sphericity_W",
+        "sphericity_p",
+        "gg_epsilon",
+        "p_gg",
+    ]
+    assert anova["measure"].tolist() == [
+        "engagement",
+        "acceptability",
+        "capability",
+        "expectation",
+        "appropriateness",
+        "attention_check",
+        "imitation_check",
+    ]
     assert set(anova["eta2_kind"]) == {"partial"}
     assert (anova[["df1", "df2"]].to_numpy() == [3, 141]).all()
     post = pd.read_csv(out / "posthoc.csv")
@@ -103,8 +142,17 @@ def test_simulate_is_reproducible(files):
     a = simulate(files, name="a.csv").read_bytes()
     b = simulate(files, name="b.csv").read_bytes()
     assert a == b
-    result = invoke("simulate-responses", "--study", files["study"], "--assignments", files["assignments"],
-                    "--out", files["dir"] / "c.csv", "--seed", "99")
+    result = invoke(
+        "simulate-responses",
+        "--study",
+        files["study"],
+        "--assignments",
+        files["assignments"],
+        "--out",
+        files["dir"] / "c.csv",
+        "--seed",
+        "99",
+    )
     assert result.exit_code == 0 and (files["dir"] / "c.csv").read_bytes() != a
 
 
@@ -143,9 +191,14 @@ def test_answer_outside_the_scale(files):
         f.loc[3, "Answer.s2_engagement"] = "8"
         f.loc[7, "Answer.s1_acceptability"] = "4.5"
         return f
+
     result = _bad(files, edit)
-    _assert_clean_error(result, "bad.csv:5: Answer.s2_engagement: expected one of the ASCII digits 1 to 7, got '8'",
-                        "bad.csv:9: Answer.s1_acceptability", "'4.5'")
+    _assert_clean_error(
+        result,
+        "bad.csv:5: Answer.s2_engagement: expected one of the ASCII digits 1 to 7, got '8'",
+        "bad.csv:9: Answer.s1_acceptability",
+        "'4.5'",
+    )
 
 
 @pytest.mark.parametrize("value", ["\u0665", "1e0", "7.0", "\uff15", "+5"])
@@ -153,6 +206,7 @@ def test_likert_answers_are_ascii_digits_only(files, value):
     def edit(f):
         f.loc[3, "Answer.s2_engagement"] = value
         return f
+
     _assert_clean_error(_bad(files, edit), "bad.csv:5: Answer.s2_engagement", repr(value))
 
 
@@ -161,44 +215,73 @@ def test_unknown_status_and_submit_before_accept(files):
         f.loc[1, "AssignmentStatus"] = "Pending"
         f.loc[4, "SubmitTime"], f.loc[4, "AcceptTime"] = f.loc[4, "AcceptTime"], f.loc[4, "SubmitTime"]
         return f
-    _assert_clean_error(_bad(files, edit), "bad.csv:3: AssignmentStatus: unknown AssignmentStatus 'Pending'",
-                        "bad.csv:6: SubmitTime", "is before AcceptTime")
+
+    _assert_clean_error(
+        _bad(files, edit),
+        "bad.csv:3: AssignmentStatus: unknown AssignmentStatus 'Pending'",
+        "bad.csv:6: SubmitTime",
+        "is before AcceptTime",
+    )
 
 
 def test_participant_unknown_to_the_assignments(files):
     def edit(f):
         f.loc[2, "Input.participant_id"] = "M999"
         return f
+
     result = _bad(files, edit)
-    _assert_clean_error(result, "bad.csv:4: Input.participant_id: participant 'M999' is not in the main assignments")
+    _assert_clean_error(
+        result, "bad.csv:4: Input.participant_id: participant 'M999' is not in the main assignments"
+    )
 
 
 def test_results_of_another_design(files):
     def edit(f):
         f.loc[0, "Input.video_url_1"] = "https://example.org/stimuli/zzz.mp4"
         return f
+
     _assert_clean_error(_bad(files, edit), "Input.video_url_1", "is not stimulus")
 
 
 def test_bad_options_and_files(files):
     results_csv = simulate(files)
-    _assert_clean_error(analyze(files, results_csv, "o", "--phase", "final"), "'final' is not one of 'pilot', 'main'")
+    _assert_clean_error(
+        analyze(files, results_csv, "o", "--phase", "final"), "'final' is not one of 'pilot', 'main'"
+    )
     _assert_clean_error(analyze(files, files["dir"] / "nope.csv", "o"), "cannot read the file")
     bad_assign = files["dir"] / "bad_assign.csv"
     bad_assign.write_text("participant_id,phase,session\nM001,main,1\n")
-    result = invoke("analyze", results_csv, "--study", files["study"], "--assignments", bad_assign,
-                    "--out", files["dir"] / "o")
+    result = invoke(
+        "analyze",
+        results_csv,
+        "--study",
+        files["study"],
+        "--assignments",
+        bad_assign,
+        "--out",
+        files["dir"] / "o",
+    )
     _assert_clean_error(result, "missing columns", "stimulus_id")
     means = files["dir"] / "means.yaml"
     means.write_text("main:\n  items:\n    engagement:\n      levels: {N: {mean: 2, sd: 1}}\n")
-    result = invoke("simulate-responses", "--study", files["study"], "--assignments", files["assignments"],
-                    "--means", means, "--out", files["dir"] / "x.csv")
+    result = invoke(
+        "simulate-responses",
+        "--study",
+        files["study"],
+        "--assignments",
+        files["assignments"],
+        "--means",
+        means,
+        "--out",
+        files["dir"] / "x.csv",
+    )
     _assert_clean_error(result, "means.yaml", "engagement")
 
 
 def test_reader_never_crashes_on_odd_cells(files):
     """Whatever lands in an answer or time cell: a Results or an InputError, nothing else."""
-    from hypothesis import HealthCheck, given, settings, strategies as st
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
 
     from rlfd_study.errors import InputError
     from rlfd_study.study.config import load_study
@@ -207,7 +290,9 @@ def test_reader_never_crashes_on_odd_cells(files):
     assignments = res.read_assignments(files["assignments"])
     frame, _ = res.read_csv_records(simulate(files, "pilot", "pilot.csv"))
     path = files["dir"] / "odd.csv"
-    cells = st.one_of(st.text(max_size=12), st.sampled_from(["7", "0", "-1", "3.0", "1e400", "nan", "{}", " 4 "]))
+    cells = st.one_of(
+        st.text(max_size=12), st.sampled_from(["7", "0", "-1", "3.0", "1e400", "nan", "{}", " 4 "])
+    )
 
     @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
     @given(answer=cells, submit=st.one_of(st.text(max_size=30), st.just("Mon Mar 04 09:12:00 PST 2024")))
@@ -243,8 +328,16 @@ def _with_design(files, edit):
     table = edit(design())
     edited = files["dir"] / "edited_assignments.csv"
     table.to_csv(edited, index=False)
-    return invoke("analyze", results_csv, "--study", files["study"], "--assignments", edited,
-                  "--out", files["dir"] / "o")
+    return invoke(
+        "analyze",
+        results_csv,
+        "--study",
+        files["study"],
+        "--assignments",
+        edited,
+        "--out",
+        files["dir"] / "o",
+    )
 
 
 def test_assignments_where_a_participant_sees_a_mode_twice(files):
@@ -252,6 +345,7 @@ def test_assignments_where_a_participant_sees_a_mode_twice(files):
         m001 = t["participant_id"] == "M001"
         t.loc[m001 & (t["session"] == 2), "mode"] = t.loc[m001 & (t["session"] == 1), "mode"].iloc[0]
         return t
+
     _assert_clean_error(_with_design(files, edit), "participant 'M001' sees a mode twice")
 
 
@@ -259,8 +353,10 @@ def test_assignments_with_a_session_outside_1_to_k(files):
     def edit(t):
         t.loc[(t["participant_id"] == "M001") & (t["session"] == 4), "session"] = 0
         return t
-    _assert_clean_error(_with_design(files, edit), "participant 'M001' has sessions [0, 1, 2, 3]",
-                        "expected 1 to 4")
+
+    _assert_clean_error(
+        _with_design(files, edit), "participant 'M001' has sessions [0, 1, 2, 3]", "expected 1 to 4"
+    )
 
 
 def test_assignment_ids_with_spaces_around_them(files):
@@ -288,7 +384,11 @@ def test_screened_out_participants_are_excluded_with_the_criterion(files):
     assert set(got["AssignmentId"]) == set(screened["AssignmentId"])
     # each planted response breaks exactly its own rule, nothing else
     assert excl.groupby("AssignmentId")["reason"].count().eq(1).all()
-    assert got["detail"].str.contains("no prior experience of teaching robots|did not take part in the preliminary").all()
+    assert (
+        got["detail"]
+        .str.contains("no prior experience of teaching robots|did not take part in the preliminary")
+        .all()
+    )
 
 
 def test_exclude_workers_from_the_pilot_results_and_a_text_file(files):
@@ -313,7 +413,9 @@ def test_exclude_workers_from_the_pilot_results_and_a_text_file(files):
     assert "`pilot_results.csv`" in (files["dir"] / "report" / "report.md").read_text()
     bad = files["dir"] / "bad.txt"
     bad.write_text("A1 GOOD\n")
-    _assert_clean_error(analyze(files, mixed, "r2", "--exclude-workers", bad), "bad.txt:1", "expected a WorkerId")
+    _assert_clean_error(
+        analyze(files, mixed, "r2", "--exclude-workers", bad), "bad.txt:1", "expected a WorkerId"
+    )
 
 
 def test_qualify_workers_writes_the_requester_upload_csv(files):
@@ -325,7 +427,9 @@ def test_qualify_workers_writes_the_requester_upload_csv(files):
     assert list(upload.columns) == ["Worker ID", "UPDATE-rlfd pilot participant"]
     workers = pd.read_csv(pilot_csv, dtype=str)["WorkerId"]
     assert list(upload["Worker ID"]) == list(dict.fromkeys(workers)) and set(upload.iloc[:, 1]) == {"1"}
-    _assert_clean_error(invoke("qualify-workers", pilot_csv, "--qualification", "a,b", "--out", out), "--qualification")
+    _assert_clean_error(
+        invoke("qualify-workers", pilot_csv, "--qualification", "a,b", "--out", out), "--qualification"
+    )
 
 
 def test_a_participant_answered_by_two_workers_counts_once(files):
@@ -344,7 +448,10 @@ def test_a_participant_answered_by_two_workers_counts_once(files):
     dup = excl[excl["reason"] == "duplicate_participant"]
     assert list(dup["AssignmentId"]) == ["A3SECONDASSIGNMENT"]
     pid = second["Input.participant_id"].iloc[0]
-    assert f"participant {pid} was already answered by worker {honest.iloc[5]['WorkerId']}" in dup["detail"].iloc[0]
+    assert (
+        f"participant {pid} was already answered by worker {honest.iloc[5]['WorkerId']}"
+        in dup["detail"].iloc[0]
+    )
     assert "which is kept" in dup["detail"].iloc[0]
 
 
@@ -353,12 +460,15 @@ def test_implausible_ages_are_flagged(files):
         f.loc[2, "Answer.age"] = "500"
         f.loc[3, "Answer.age"] = "-3"
         return f
+
     frame, _ = res.read_csv_records(simulate(files))
     path = files["dir"] / "ages.csv"
     edit(frame.copy()).to_csv(path, index=False)
     result = analyze(files, path)
     assert result.exit_code == 0, result.output
-    assert "2 implausible ages" in result.output and "line 4: '500'" in result.output and "'-3'" in result.output
+    assert (
+        "2 implausible ages" in result.output and "line 4: '500'" in result.output and "'-3'" in result.output
+    )
     report = (files["dir"] / "report" / "report.md").read_text()
     assert "2 implausible ages" in report
 
@@ -386,11 +496,21 @@ def test_wrong_phase_and_other_studies_are_said_in_one_line(files):
     _assert_clean_error(result, "this looks like the pilot's results", "drop --phase")
     assert result.output.count("\n") <= 2
     other = files["dir"] / "other.yaml"
-    other.write_text("name: other\nskills:\n" + "".join(f"  {s}: {{clip: '13_1{i}'}}\n" for i, s in
-                                                        enumerate(["a", "b", "c", "d"])) +
-                     "main: {skills: [a, b, c, d]}\npilot: {skills: [a]}\n")
-    result = invoke("analyze", simulate(files), "--study", other, "--assignments", files["assignments"],
-                    "--out", files["dir"] / "o")
+    other.write_text(
+        "name: other\nskills:\n"
+        + "".join(f"  {s}: {{clip: '13_1{i}'}}\n" for i, s in enumerate(["a", "b", "c", "d"]))
+        + "main: {skills: [a, b, c, d]}\npilot: {skills: [a]}\n"
+    )
+    result = invoke(
+        "analyze",
+        simulate(files),
+        "--study",
+        other,
+        "--assignments",
+        files["assignments"],
+        "--out",
+        files["dir"] / "o",
+    )
     _assert_clean_error(result, "is not a main skill of this study", "'other'", "another study")
 
 
@@ -398,6 +518,7 @@ def test_unknown_mode_in_the_assignments_is_an_input_error(files):
     def edit(t):
         t.loc[0, "mode"] = "X"
         return t
+
     _assert_clean_error(_with_design(files, edit), "edited_assignments.csv:2: mode: unknown mode 'X'")
 
 
@@ -427,8 +548,22 @@ def test_report_banner_and_hypotheses(files):
     report = (out / "report.md").read_text()
     assert report.splitlines()[2].startswith("> **SIMULATED DATA.**")
     hyp = pd.read_csv(out / "hypotheses.csv")
-    assert list(hyp["hypothesis"]) == ["H1a", "H1b", "H1c", "H1d", "H1e", "H1f", "H2a", "H2b", "H2c", "H2d",
-                                       "H2e", "H2f", "H3a", "H3b"]
+    assert list(hyp["hypothesis"]) == [
+        "H1a",
+        "H1b",
+        "H1c",
+        "H1d",
+        "H1e",
+        "H1f",
+        "H2a",
+        "H2b",
+        "H2c",
+        "H2d",
+        "H2e",
+        "H2f",
+        "H3a",
+        "H3b",
+    ]
     assert set(hyp["verdict"]) <= {"supported", "partially supported", "not supported"}
     for h in hyp.itertuples():
         assert f"| {h.hypothesis} | {h.statement} |" in report and f"**{h.verdict}**" in report
@@ -447,17 +582,49 @@ def test_another_studys_yaml_is_refused_by_its_stimulus_ids(tmp_path):
     """Same skills and modes, another seed: only the (salted) stimulus ids tell them apart."""
     skills = "".join(f"  {s}: {{file: x.bvh}}\n" for s in SKILLS)
     study = tmp_path / "study.yaml"
-    study.write_text(f"name: ours\nseed: 3\nskills:\n{skills}pilot: null\nmain: {{participants: 8}}\n"
-                     "output: {dir: out}\n")
+    study.write_text(
+        f"name: ours\nseed: 3\nskills:\n{skills}pilot: null\nmain: {{participants: 8}}\n"
+        "output: {dir: out}\n"
+    )
     other = tmp_path / "other.yaml"
     other.write_text(study.read_text().replace("seed: 3", "seed: 4").replace("name: ours", "name: theirs"))
     assert invoke("counterbalance", study).exit_code == 0
     out = tmp_path / "out"
     assert (out / "blinding.secret").exists()
     results_csv = tmp_path / "results.csv"
-    assert invoke("simulate-responses", "--study", study, "--assignments", out / "assignments.csv",
-                  "--out", results_csv).exit_code == 0
-    ok = invoke("analyze", results_csv, "--study", study, "--assignments", out / "assignments.csv", "--out", tmp_path / "a")
-    assert ok.exit_code == 0 and "blinding.secret" not in ok.output and "ids were not checked" not in ok.output, ok.output
-    bad = invoke("analyze", results_csv, "--study", other, "--assignments", out / "assignments.csv", "--out", tmp_path / "b")
+    assert (
+        invoke(
+            "simulate-responses",
+            "--study",
+            study,
+            "--assignments",
+            out / "assignments.csv",
+            "--out",
+            results_csv,
+        ).exit_code
+        == 0
+    )
+    ok = invoke(
+        "analyze",
+        results_csv,
+        "--study",
+        study,
+        "--assignments",
+        out / "assignments.csv",
+        "--out",
+        tmp_path / "a",
+    )
+    assert (
+        ok.exit_code == 0 and "blinding.secret" not in ok.output and "ids were not checked" not in ok.output
+    ), ok.output
+    bad = invoke(
+        "analyze",
+        results_csv,
+        "--study",
+        other,
+        "--assignments",
+        out / "assignments.csv",
+        "--out",
+        tmp_path / "b",
+    )
     _assert_clean_error(bad, "other.yaml", "study 'theirs'", "belong to another study YAML")

@@ -1,5 +1,6 @@
 """Hypothesis verdicts on tables built to expose mistakes: direction, Bonferroni p, the
 corrected ANOVA p deciding, partial support, missing measures."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -12,18 +13,41 @@ MODES = ["N", "A", "I", "AI"]
 
 
 def anova_row(measure: str, p: float = 1e-9, sphericity_p: float = 0.5, p_gg: float | None = None) -> dict:
-    return {"measure": measure, "F": 20.0, "df1": 3.0, "df2": 141.0, "p": p, "eta2": 0.3, "eta2_kind": "partial",
-            "sphericity_W": 0.8, "sphericity_p": sphericity_p, "gg_epsilon": 0.7, "p_gg": p if p_gg is None else p_gg}
+    return {
+        "measure": measure,
+        "F": 20.0,
+        "df1": 3.0,
+        "df2": 141.0,
+        "p": p,
+        "eta2": 0.3,
+        "eta2_kind": "partial",
+        "sphericity_W": 0.8,
+        "sphericity_p": sphericity_p,
+        "gg_epsilon": 0.7,
+        "p_gg": p if p_gg is None else p_gg,
+    }
 
 
 def post_rows(measure: str, diffs: dict[tuple[str, str], tuple[float, float]]) -> list[dict]:
     """``(a, b) -> (mean a - b, Bonferroni p)`` for every pair (a before b in MODES)."""
     rows = []
     for i, a in enumerate(MODES):
-        for b in MODES[i + 1:]:
-            diff, p = diffs.get((a, b), (-diffs[(b, a)][0], diffs[(b, a)][1]) if (b, a) in diffs else (0.0, 1.0))
-            rows.append({"measure": measure, "mode_a": a, "mode_b": b, "t": 5.0 * np.sign(diff) if diff else 0.0,
-                         "df": 47.0, "p_unc": p / 6, "p_bonf": p, "mean_diff": diff})
+        for b in MODES[i + 1 :]:
+            diff, p = diffs.get(
+                (a, b), (-diffs[(b, a)][0], diffs[(b, a)][1]) if (b, a) in diffs else (0.0, 1.0)
+            )
+            rows.append(
+                {
+                    "measure": measure,
+                    "mode_a": a,
+                    "mode_b": b,
+                    "t": 5.0 * np.sign(diff) if diff else 0.0,
+                    "df": 47.0,
+                    "p_unc": p / 6,
+                    "p_bonf": p,
+                    "mean_diff": diff,
+                }
+            )
     return rows
 
 
@@ -37,7 +61,9 @@ def verdict_of(hid: str, anova, post) -> pd.Series:
 
 
 def test_all_contrasts_significant_in_the_predicted_direction_is_supported():
-    anova, post = table("engagement", {("A", "N"): (3.0, 1e-6), ("I", "N"): (3.2, 1e-6), ("AI", "N"): (3.6, 1e-6)})
+    anova, post = table(
+        "engagement", {("A", "N"): (3.0, 1e-6), ("I", "N"): (3.2, 1e-6), ("AI", "N"): (3.6, 1e-6)}
+    )
     assert verdict_of("H1a", anova, post)["verdict"] == "supported"
 
 
@@ -52,7 +78,10 @@ def test_some_contrasts_is_partial_and_bonferroni_p_decides():
     anova, post = table("appropriateness", {("I", "A"): (0.4, 0.2), ("AI", "A"): (1.3, 1e-4)})
     row = verdict_of("H3b", anova, post)
     assert row["verdict"] == "partially supported"
-    assert "I > A: diff +0.40" in row["contrast_results"] and "p = .200 (does not hold)" in row["contrast_results"]
+    assert (
+        "I > A: diff +0.40" in row["contrast_results"]
+        and "p = .200 (does not hold)" in row["contrast_results"]
+    )
     assert row["deciding_p"] == 0.2
 
 
@@ -79,6 +108,10 @@ def test_missing_measure_is_not_tested_and_every_paper_hypothesis_is_listed():
 
 
 def test_summary_per_group():
-    t = pd.DataFrame({"hypothesis": ["H1a", "H1b", "H2a", "H3a"],
-                      "verdict": ["supported", "not supported", "supported", "not supported"]})
+    t = pd.DataFrame(
+        {
+            "hypothesis": ["H1a", "H1b", "H2a", "H3a"],
+            "verdict": ["supported", "not supported", "supported", "not supported"],
+        }
+    )
     assert hyp.summary(t) == {"H1": "partially supported", "H2": "supported", "H3": "not supported"}

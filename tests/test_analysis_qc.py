@@ -1,15 +1,16 @@
 """Quality control: each planted bad response is caught for its reason, nothing else is."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import pandas as pd
-import pytest
+from analysis_design import design
 
-from rlfd_study.analysis import qc, results as res, simulate
+from rlfd_study.analysis import qc, simulate
+from rlfd_study.analysis import results as res
 from rlfd_study.analysis.paper_means import paper_means
 from rlfd_study.study.config import load_study
-from analysis_design import design
 
 MODES = ["N", "A", "I", "AI"]
 SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
@@ -17,8 +18,11 @@ SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
 
 def study(tmp_path: Path, extra: str = ""):
     path = tmp_path / "study.yaml"
-    path.write_text("name: qc-test\nseed: 11\nskills:\n"
-                    + "".join(f"  {s}: {{clip: '13_{17 + i}'}}\n" for i, s in enumerate(SKILLS)) + extra)
+    path.write_text(
+        "name: qc-test\nseed: 11\nskills:\n"
+        + "".join(f"  {s}: {{clip: '13_{17 + i}'}}\n" for i, s in enumerate(SKILLS))
+        + extra
+    )
     return load_study(path)
 
 
@@ -27,7 +31,8 @@ def clear_checks() -> dict:
     means = paper_means()
     for item, letter in (("attention_check", "A"), ("imitation_check", "I")):
         means["main"]["items"][item]["levels"] = {
-            m: ({"mean": 6.6, "sd": 0.5} if letter in m else {"mean": 2.0, "sd": 1.0}) for m in MODES}
+            m: ({"mean": 6.6, "sd": 0.5} if letter in m else {"mean": 2.0, "sd": 1.0}) for m in MODES
+        }
     return means
 
 
@@ -63,7 +68,13 @@ def test_default_config_plants_and_catches_the_five_default_kinds(tmp_path):
     frame, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means())
     r = mapped(tmp_path, cfg, frame)
     excluded = qc.exclusions(r, cfg.qc, cfg.survey)
-    assert set(excluded["reason"]) == {"rejected", "screening", "duplicate_worker", "straight_lining", "short_reason"}
+    assert set(excluded["reason"]) == {
+        "rejected",
+        "screening",
+        "duplicate_worker",
+        "straight_lining",
+        "short_reason",
+    }
     assert by_reason(excluded) == by_kind(planted)
     row = excluded[excluded["reason"] == "short_reason"].iloc[0]
     assert "characters (at least 15)" in row["detail"]
@@ -89,14 +100,20 @@ def test_every_reason_that_applies_is_reported(tmp_path):
 
 def test_duplicate_keeps_the_first_submission_not_the_first_line(tmp_path):
     cfg = study(tmp_path)
-    frame, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means(),
-                                               kinds=["duplicate_worker"], bad_per_kind=1)
+    frame, planted = simulate.simulate_results(
+        cfg, design(), "main", means=paper_means(), kinds=["duplicate_worker"], bad_per_kind=1
+    )
     dup = planted.iloc[0]
     both = frame[frame["WorkerId"] == dup["WorkerId"]]
     assert len(both) == 2
     # put the later submission at the top of the file
-    frame = pd.concat([frame[frame["AssignmentId"] == dup["AssignmentId"]],
-                       frame[frame["AssignmentId"] != dup["AssignmentId"]]], ignore_index=True)
+    frame = pd.concat(
+        [
+            frame[frame["AssignmentId"] == dup["AssignmentId"]],
+            frame[frame["AssignmentId"] != dup["AssignmentId"]],
+        ],
+        ignore_index=True,
+    )
     r = mapped(tmp_path, cfg, frame)
     excluded = qc.exclusions(r, cfg.qc, cfg.survey)
     assert excluded["AssignmentId"].tolist() == [dup["AssignmentId"]]
@@ -110,21 +127,26 @@ def test_manipulation_rule_on_the_paper_means(tmp_path):
     r = mapped(tmp_path, cfg, frame)
     excluded = qc.exclusions(r, cfg.qc, cfg.survey)
     ratings = r.ratings
-    cued = (((ratings["item"] == "attention_check") & ratings["mode"].isin(["A", "AI"]))
-            | ((ratings["item"] == "imitation_check") & ratings["mode"].isin(["I", "AI"])))
+    cued = ((ratings["item"] == "attention_check") & ratings["mode"].isin(["A", "AI"])) | (
+        (ratings["item"] == "imitation_check") & ratings["mode"].isin(["I", "AI"])
+    )
     failing = set(ratings.loc[cued & (ratings["rating"] <= 4), "AssignmentId"])
     assert failing  # the paper's check means are not far above 4: honest workers fail too
     assert set(excluded.loc[excluded["reason"] == "manipulation_check", "AssignmentId"]) == failing
     # an uncued low rating is fine
-    uncued_low = set(ratings.loc[~cued & ratings["item"].str.endswith("_check") & (ratings["rating"] <= 2),
-                                 "AssignmentId"])
+    uncued_low = set(
+        ratings.loc[~cued & ratings["item"].str.endswith("_check") & (ratings["rating"] <= 2), "AssignmentId"]
+    )
     assert uncued_low - failing
 
 
 def test_rules_can_be_switched_off_and_limits_set(tmp_path):
-    cfg = study(tmp_path, "qc: {rejected_assignments: false, straight_lining: false, duplicate_workers: false}\n")
-    frame, _ = simulate.simulate_results(cfg, design(), "main", means=paper_means(),
-                                         kinds=["rejected", "straight_lining", "duplicate_worker"])
+    cfg = study(
+        tmp_path, "qc: {rejected_assignments: false, straight_lining: false, duplicate_workers: false}\n"
+    )
+    frame, _ = simulate.simulate_results(
+        cfg, design(), "main", means=paper_means(), kinds=["rejected", "straight_lining", "duplicate_worker"]
+    )
     r = mapped(tmp_path, cfg, frame)
     # with those rules off, the planted second assignments of a participant still count once
     extra = qc.exclusions(r, cfg.qc, cfg.survey)

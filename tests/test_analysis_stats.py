@@ -1,5 +1,6 @@
 """Repeated-measures ANOVA, sphericity, post hoc tests: against textbook numbers, a
 hand computation, pingouin and statsmodels (independent implementations)."""
+
 from __future__ import annotations
 
 import doctest
@@ -15,16 +16,27 @@ from rlfd_study.analysis import report, stats
 # trial": time to retch (s) of 8 celebrities eating 4 foods. SPSS output printed there:
 # F(3, 21) = 3.79, p = .026; Mauchly's W = .136, chi2(5) = 11.41, p = .047;
 # Greenhouse-Geisser epsilon = .533, corrected p = .063.
-BUSHTUCKER = np.array([
-    [8, 7, 1, 6], [9, 5, 2, 5], [6, 2, 3, 8], [5, 3, 1, 9],
-    [8, 4, 5, 8], [7, 5, 6, 7], [10, 2, 7, 2], [12, 6, 8, 1],
-], dtype=float)
+BUSHTUCKER = np.array(
+    [
+        [8, 7, 1, 6],
+        [9, 5, 2, 5],
+        [6, 2, 3, 8],
+        [5, 3, 1, 9],
+        [8, 4, 5, 8],
+        [7, 5, 6, 7],
+        [10, 2, 7, 2],
+        [12, 6, 8, 1],
+    ],
+    dtype=float,
+)
 
 
 def long(y: np.ndarray, levels=None) -> pd.DataFrame:
     levels = levels or [f"L{j}" for j in range(y.shape[1])]
-    return pd.DataFrame([(f"s{i}", levels[j], y[i, j]) for i in range(y.shape[0]) for j in range(y.shape[1])],
-                        columns=["subject", "level", "y"])
+    return pd.DataFrame(
+        [(f"s{i}", levels[j], y[i, j]) for i in range(y.shape[0]) for j in range(y.shape[1])],
+        columns=["subject", "level", "y"],
+    )
 
 
 def test_textbook_example_field_2009():
@@ -81,14 +93,20 @@ def test_rm_anova_matches_pingouin_and_statsmodels(name, y):
     ours = stats.rm_anova(data, "y", "level", "subject").iloc[0]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # pingouin's own pandas deprecations
-        ref = pg.rm_anova(data=data, dv="y", within="level", subject="subject", correction=True,
-                          effsize="np2").iloc[0]
+        ref = pg.rm_anova(
+            data=data, dv="y", within="level", subject="subject", correction=True, effsize="np2"
+        ).iloc[0]
         spher = pg.sphericity(data, dv="y", within="level", subject="subject")
         eps = pg.epsilon(data, dv="y", within="level", subject="subject")
     sm = AnovaRM(data, "y", "subject", within=["level"]).fit().anova_table.iloc[0]
-    for value, expected in [(ours["F"], ref["F"]), (ours["F"], sm["F Value"]),
-                            (ours["p"], ref["p_unc"]), (ours["p"], sm["Pr > F"]),
-                            (ours["eta2"], ref["np2"]), (ours["gg_epsilon"], eps)]:
+    for value, expected in [
+        (ours["F"], ref["F"]),
+        (ours["F"], sm["F Value"]),
+        (ours["p"], ref["p_unc"]),
+        (ours["p"], sm["Pr > F"]),
+        (ours["eta2"], ref["np2"]),
+        (ours["gg_epsilon"], eps),
+    ]:
         assert value == pytest.approx(expected, rel=1e-6, abs=1e-12)
     assert (ours["df1"], ours["df2"]) == (ref["ddof1"], ref["ddof2"]) == (sm["Num DF"], sm["Den DF"])
     if y.shape[1] > 2:

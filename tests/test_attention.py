@@ -1,4 +1,5 @@
 """Instant attention (Algorithm 1): built cases that expose mistakes, then a real boxing clip."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -158,7 +159,9 @@ def test_bad_positions():
         instant_attention(pos, NAMES)
 
 
-ARMS = [f"{s}{b}" for s in "lr" for b in ("clavicle", "humerus", "radius", "wrist", "hand", "fingers", "thumb")]
+ARMS = [
+    f"{s}{b}" for s in "lr" for b in ("clavicle", "humerus", "radius", "wrist", "hand", "fingers", "thumb")
+]
 HIPS = ["root", "lhipjoint", "rhipjoint"]
 UPPER = HIPS + ["lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head"] + ARMS
 
@@ -211,7 +214,9 @@ def test_prediction_noise_odd_block_and_given_buffer():
     out = np.full((3, 1, 5), np.nan, dtype=np.float32)
     z = _scaled_normal(np.random.default_rng(3), np.array([2.0], dtype=np.float32), 5, out=out)
     assert z is out and np.all(np.isfinite(z)) and len(np.unique(z)) == 15
-    np.testing.assert_array_equal(z, _scaled_normal(np.random.default_rng(3), np.array([2.0], dtype=np.float32), 5))
+    np.testing.assert_array_equal(
+        z, _scaled_normal(np.random.default_rng(3), np.array([2.0], dtype=np.float32), 5)
+    )
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
@@ -221,7 +226,7 @@ def test_resampling_never_mixes_filters(kernel):
     rng = np.random.default_rng(5)
     base = rng.uniform(-1.0, 1.0, size=(40, 3)) + np.arange(40)[:, None] * np.array([1.0, 0.0, 0.0])
     bank = ParticleFilterBank(base, particles=64, seed=1, kernel=kernel)
-    for t in range(15):
+    for _ in range(15):
         bank.step(base + rng.normal(0.0, 0.03, size=base.shape))
         counts = bank._counts
         assert counts.min() >= 0 and np.all(counts.sum(axis=1) == 64)

@@ -1,5 +1,6 @@
 """A rendered stimulus plays to its end in Debian's headless Chromium (what MTurk workers use
 most), served over HTTP from 127.0.0.1 like a real stimulus host."""
+
 from __future__ import annotations
 
 import functools
@@ -49,7 +50,9 @@ def test_stimulus_plays_to_the_end_in_chromium(chromium_path, served):
 
     folder, url = served
     motion = load_motion(DEMO).clip_seconds(0.0, 2.0)
-    traj = robot_trajectory(motion, "AI", delay_s=0.5, fps=motion.fps, tracked=["lhand", "rhand"], seed=0, distance_m=2.0)
+    traj = robot_trajectory(
+        motion, "AI", delay_s=0.5, fps=motion.fps, tracked=["lhand", "rhand"], seed=0, distance_m=2.0
+    )
     info = render_clip(motion, traj, folder / "stim.mp4", width=320, height=180)
     (folder / "index.html").write_text(PAGE)
     with sync_playwright() as pw:

@@ -1,5 +1,6 @@
 """The ``rlfd-study`` command as a whole (CliRunner): how it is composed and its manners
 (-h, --version, choices, "did you mean", defaults from the study YAML)."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -20,9 +21,24 @@ runner = CliRunner()
 
 #: every command a user can type today; a renamed or dropped layer fails here
 EXPECTED = {
-    "version", "trace", "render-one", "validate", "render", "counterbalance", "upload-list", "sbatch",
-    "survey", "analyze", "qualify-workers", "simulate-responses", "qa",
-    "manifest check", "manifest merge", "mocap info", "mocap positions", "mocap fetch",
+    "version",
+    "trace",
+    "render-one",
+    "validate",
+    "render",
+    "counterbalance",
+    "upload-list",
+    "sbatch",
+    "survey",
+    "analyze",
+    "qualify-workers",
+    "simulate-responses",
+    "qa",
+    "manifest check",
+    "manifest merge",
+    "mocap info",
+    "mocap positions",
+    "mocap fetch",
 }
 
 
@@ -59,8 +75,9 @@ def test_a_layer_that_fails_to_import_is_an_error_not_missing_commands(monkeypat
         spec.loader.exec_module(importlib.util.module_from_spec(spec))
 
 
-@pytest.mark.parametrize("args", [["-h"], ["--help"], ["render", "-h"], ["mocap", "info", "-h"],
-                                  ["manifest", "merge", "-h"]])
+@pytest.mark.parametrize(
+    "args", [["-h"], ["--help"], ["render", "-h"], ["mocap", "info", "-h"], ["manifest", "merge", "-h"]]
+)
 def test_help(args):
     res = invoke(*args)
     assert res.exit_code == 0, res.output
@@ -93,8 +110,14 @@ def test_out_is_a_folder_and_output_a_file_everywhere():
                 assert p.metavar == ("DIR" if opt == "--out" else "FILE"), (name, opt, p.metavar)
                 seen[opt].add(name)
     assert {"render", "counterbalance", "survey", "analyze", "qa", "sbatch"} <= seen["--out"]
-    assert {"render-one", "trace", "mocap positions", "manifest merge", "qualify-workers",
-            "simulate-responses"} <= seen["--output"]
+    assert {
+        "render-one",
+        "trace",
+        "mocap positions",
+        "manifest merge",
+        "qualify-workers",
+        "simulate-responses",
+    } <= seen["--output"]
     assert not seen["--out"] & seen["--output"]
 
 
@@ -146,14 +169,36 @@ def test_defaults_from_the_study_yaml(tmp_path):
 def test_a_missing_output_file_says_how_to_give_it(tmp_path):
     res = invoke("trace", SMOKE, "--skill", "wave", "--mode", "N")
     assert res.exit_code == 2 and "give --output FILE" in res.output, res.output
-    res = invoke("trace", SMOKE, "--skill", "wave", "--mode", "N", "--output", tmp_path / "a.csv", "--out",
-                 tmp_path / "b.csv")
+    res = invoke(
+        "trace",
+        SMOKE,
+        "--skill",
+        "wave",
+        "--mode",
+        "N",
+        "--output",
+        tmp_path / "a.csv",
+        "--out",
+        tmp_path / "b.csv",
+    )
     assert res.exit_code == 2 and "give --output once" in res.output
 
 
 def test_render_one_creates_its_output_folder(tmp_path):
     target = tmp_path / "new" / "folder" / "clip.mp4"
-    res = invoke("render-one", SMOKE, "--skill", "wave", "--mode", "N", "--seconds", "0.2", "--size", "64x36",
-                 "-o", target)
+    res = invoke(
+        "render-one",
+        SMOKE,
+        "--skill",
+        "wave",
+        "--mode",
+        "N",
+        "--seconds",
+        "0.2",
+        "--size",
+        "64x36",
+        "-o",
+        target,
+    )
     assert res.exit_code == 0, res.output
     assert target.is_file() and target.stat().st_size > 0

@@ -1,4 +1,5 @@
 """Study YAML validation: every problem at once, each with its file, line and field."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -82,7 +83,10 @@ def test_validate_command_prints_each_problem_as_file_line_field_and_exits_2(tmp
 
 
 def test_duplicate_key_and_bad_yaml_have_lines(tmp_path):
-    path = _write(tmp_path, "name: a\nseed: 1\nname: b\nskills: {w: {file: demo_wave.bvh}}\npilot: null\nmain: {skills: [w]}\n")
+    path = _write(
+        tmp_path,
+        "name: a\nseed: 1\nname: b\nskills: {w: {file: demo_wave.bvh}}\npilot: null\nmain: {skills: [w]}\n",
+    )
     with pytest.raises(InputError) as info:
         load_study(path)
     assert [(p.line, p.field) for p in info.value.problems] == [(3, "name")]
@@ -112,13 +116,17 @@ def test_validate_names_missing_clip_and_fetch_and_valid_participant_counts(tmp_
     empty = tmp_path / "clips"
     empty.mkdir()
     # wave_take2.bvh is neither in the clip folder nor among the project's bundled motions
-    path = _write(tmp_path, SMALL.replace("dir: MOCAP", f"dir: {empty}").replace("demo_wave.bvh", "wave_take2.bvh"))
+    path = _write(
+        tmp_path, SMALL.replace("dir: MOCAP", f"dir: {empty}").replace("demo_wave.bvh", "wave_take2.bvh")
+    )
     problems = validate_study(path)
     text = "\n".join(map(str, problems))
     by_field = {p.field: p for p in problems}
     assert by_field["skills.wave.file"].line == 4 and "wave_take2.bvh" in text
     assert by_field["skills.boxing.clip"].line == 5 and "13_17.amc" in by_field["skills.boxing.clip"].message
-    assert all("rlfd-study mocap fetch" in by_field[f].message for f in ("skills.wave.file", "skills.boxing.clip"))
+    assert all(
+        "rlfd-study mocap fetch" in by_field[f].message for f in ("skills.wave.file", "skills.boxing.clip")
+    )
     pilot = by_field["pilot.participants"]
     assert pilot.line == 8 and "multiple of 6" in pilot.message and "30 or 36" in pilot.message
     main = by_field["main.participants"]
@@ -145,7 +153,9 @@ def test_paths_resolve_against_the_yaml_and_env_overrides_mocap_dir(tmp_path, mo
     sub = tmp_path / "conf"
     sub.mkdir()
     path = sub / "s.yaml"
-    path.write_text("name: s\nmocap: {dir: ../clips}\nskills: {w: {file: x.bvh}}\npilot: null\nmain: {skills: [w]}\n")
+    path.write_text(
+        "name: s\nmocap: {dir: ../clips}\nskills: {w: {file: x.bvh}}\npilot: null\nmain: {skills: [w]}\n"
+    )
     cfg = load_study(path)
     assert cfg.mocap_dir() == tmp_path / "clips"
     assert cfg.resolve("a/b.yaml") == sub / "a" / "b.yaml"
@@ -154,8 +164,12 @@ def test_paths_resolve_against_the_yaml_and_env_overrides_mocap_dir(tmp_path, mo
 
 
 def test_a_skill_count_that_cannot_be_shown_once_each_is_a_design_problem(tmp_path):
-    path = _write(tmp_path, SMALL.replace("participants: 30", "participants: 8").replace(
-        "main:\n  skills: [wave]", "main:\n  skills: [wave, boxing]").replace("participants: 31", "participants: 6"))
+    path = _write(
+        tmp_path,
+        SMALL.replace("participants: 30", "participants: 8")
+        .replace("main:\n  skills: [wave]", "main:\n  skills: [wave, boxing]")
+        .replace("participants: 31", "participants: 6"),
+    )
     problems = [p for p in validate_study(path) if p.field and p.field.startswith("main")]
     assert [p.field for p in problems] == ["main.skills"] and "1 skill or 4 skills" in problems[0].message
     assert problems[0].line == 10
@@ -190,16 +204,21 @@ def test_default_phase_skills_that_the_study_lacks_are_explained(tmp_path):
     assert all("defaults to" in p.message and p.line == 1 for p in info.value.problems)
 
 
-@pytest.mark.parametrize("old, new, line, field", [
-    ("delays: [0.5, 1.0]", "delays: [.nan, 1.0]", 8, "pilot.delays[0]"),
-    ("delays: [0.5, 1.0]", "delays: [.inf, 1.0]", 8, "pilot.delays[0]"),
-    ("fps: 30", "fps: .inf", 4, "render.fps"),
-    ("delay: 1.0", "delay: .inf", 11, "main.delay"),
-])
+@pytest.mark.parametrize(
+    "old, new, line, field",
+    [
+        ("delays: [0.5, 1.0]", "delays: [.nan, 1.0]", 8, "pilot.delays[0]"),
+        ("delays: [0.5, 1.0]", "delays: [.inf, 1.0]", 8, "pilot.delays[0]"),
+        ("fps: 30", "fps: .inf", 4, "render.fps"),
+        ("delay: 1.0", "delay: .inf", 11, "main.delay"),
+    ],
+)
 def test_nan_and_infinite_numbers_are_schema_errors_with_their_line(tmp_path, old, new, line, field):
-    text = ("name: a\nmocap: {catalog: CATALOG, dir: MOCAP}\nrender:\n  fps: 30\nskills: {w: {file: demo_wave.bvh}}\n"
-            "pilot:\n  skills: [w]\n  delays: [0.5, 1.0]\n  participants: 2\nmain:\n  delay: 1.0\n  skills: [w]\n"
-            "  participants: 4\n")
+    text = (
+        "name: a\nmocap: {catalog: CATALOG, dir: MOCAP}\nrender:\n  fps: 30\nskills: {w: {file: demo_wave.bvh}}\n"
+        "pilot:\n  skills: [w]\n  delays: [0.5, 1.0]\n  participants: 2\nmain:\n  delay: 1.0\n  skills: [w]\n"
+        "  participants: 4\n"
+    )
     assert old in text
     load_study(_write(tmp_path, text))  # the unbroken file is valid
     path = _write(tmp_path, text.replace(old, new))
@@ -214,9 +233,13 @@ def test_a_relative_correspondence_path_is_read_from_the_study_folder(tmp_path, 
 
     folder = tmp_path / "study"
     folder.mkdir()
-    (folder / "s.yaml").write_text("name: s\nskills: {w: {file: demo_wave.bvh}}\n"
-                                   "engagement: {correspondence: robots/corr.yaml}\npilot: null\nmain: {skills: [w], participants: 8}\n")
+    (folder / "s.yaml").write_text(
+        "name: s\nskills: {w: {file: demo_wave.bvh}}\n"
+        "engagement: {correspondence: robots/corr.yaml}\npilot: null\nmain: {skills: [w], participants: 8}\n"
+    )
     monkeypatch.chdir(tmp_path)
     eng = load_study(folder / "s.yaml").engagement_resolved()
     assert eng.correspondence == str(folder / "robots" / "corr.yaml")
-    assert load_study(folder / "s.yaml").engagement.correspondence == "robots/corr.yaml"  # the config itself unchanged
+    assert (
+        load_study(folder / "s.yaml").engagement.correspondence == "robots/corr.yaml"
+    )  # the config itself unchanged

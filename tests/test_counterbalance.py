@@ -1,5 +1,6 @@
 """Counterbalancing: the paper's 30 (pilot) and 48 (main), refusals, and checks that fail
 on designs built to break exactly one property."""
+
 from __future__ import annotations
 
 import itertools
@@ -95,10 +96,15 @@ def test_block_of_8_is_minimal_no_4x4_williams_square_has_an_orthogonal_mate():
             if len(follows) == 12:
                 squares.append(rows)
     assert squares  # Williams squares exist ...
-    latin = [rows for rows in itertools.permutations(perms, 4)
-             if all(len({r[c] for r in rows}) == 4 for c in range(4))]
+    latin = [
+        rows
+        for rows in itertools.permutations(perms, 4)
+        if all(len({r[c] for r in rows}) == 4 for c in range(4))
+    ]
     for sq in squares:  # ... but none has an orthogonal mate
-        assert not any(len({(a[c], b[c]) for a, b in zip(sq, mate) for c in range(4)}) == 16 for mate in latin)
+        assert not any(
+            len({(a[c], b[c]) for a, b in zip(sq, mate) for c in range(4)}) == 16 for mate in latin
+        )
 
 
 def test_counts_that_cannot_be_balanced_are_refused():
@@ -116,8 +122,10 @@ def test_counts_that_cannot_be_balanced_are_refused():
         make_design("main", "mode", MODES, SKILLS[:2], "williams")
 
 
-@pytest.mark.parametrize("n, near", [(4, "e.g. 8;"), (10, "e.g. 8 or 12;"), (30, "e.g. 28 or 32;"),
-                                     (47, "e.g. 44 or 48;"), (7, "e.g. 8;")])
+@pytest.mark.parametrize(
+    "n, near",
+    [(4, "e.g. 8;"), (10, "e.g. 8 or 12;"), (30, "e.g. 28 or 32;"), (47, "e.g. 44 or 48;"), (7, "e.g. 8;")],
+)
 def test_refusal_names_the_true_valid_counts(n, near):
     d = make_design("main", "mode", MODES, SKILLS, "williams")
     with pytest.raises(InputError) as info:
@@ -156,9 +164,11 @@ def test_block_of_12_balances_every_property_on_its_own():
         assert Counter(m[p] for m, _ in _BLOCK_12) == {c: 3 for c in range(4)}
         assert Counter(s[p] for _, s in _BLOCK_12) == {c: 3 for c in range(4)}
     assert Counter((m[p], s[p]) for m, s in _BLOCK_12 for p in range(4)) == {
-        (a, b): 3 for a in range(4) for b in range(4)}
+        (a, b): 3 for a in range(4) for b in range(4)
+    }
     assert Counter((m[i], m[i + 1]) for m, _ in _BLOCK_12 for i in range(3)) == {
-        (a, b): 3 for a in range(4) for b in range(4) if a != b}
+        (a, b): 3 for a in range(4) for b in range(4) if a != b
+    }
 
 
 @pytest.mark.parametrize("n", [12, 20, 28, 36, 44])
@@ -186,8 +196,12 @@ def test_design_for_a_count_assigns_exactly_as_the_design_and_describes_it(n):
     f = d.for_count(n)
     assert n % f.block == 0
     pd.testing.assert_frame_equal(_frame(assign(d, n, 3, delay_s=1.0)), _frame(assign(f, n, 3, delay_s=1.0)))
-    expected = {12: (12, "integer programming"), 20: (20, "1 block of 8 sequences"), 36: (12, "integer programming"),
-                48: (8, "Williams square")}[n]
+    expected = {
+        12: (12, "integer programming"),
+        20: (20, "1 block of 8 sequences"),
+        36: (12, "integer programming"),
+        48: (8, "Williams square"),
+    }[n]
     assert f.block == expected[0] and expected[1] in f.how
 
 
@@ -280,7 +294,9 @@ def test_check_flags_carry_over_alone_when_only_carry_over_is_off():
 
 def test_pilot_check_needs_every_order():
     rows = []
-    for p, order in enumerate([(0.5, 1.0, 2.0), (1.0, 2.0, 0.5), (2.0, 0.5, 1.0)] * 2):  # a cyclic Latin square
+    for p, order in enumerate(
+        [(0.5, 1.0, 2.0), (1.0, 2.0, 0.5), (2.0, 0.5, 1.0)] * 2
+    ):  # a cyclic Latin square
         for s, d in enumerate(order):
             rows.append((f"p{p}", "pilot", s + 1, f"id{d}", "boxing", "I", d))
     (rep,) = check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))

@@ -4,6 +4,7 @@ Each asserts the exit code, the message and what is left on disk (and in the pro
 
 The real renders use ``configs/smoke.yaml`` cut to 64x36 pixels and 0.5 s per video.
 """
+
 from __future__ import annotations
 
 import errno
@@ -30,9 +31,15 @@ runner = CliRunner()
 def tiny_study(tmp_path: Path, **edits: str) -> Path:
     """configs/smoke.yaml at 64x36, 0.5 s per video, paths made absolute (8 videos: 6 + 2 instructor)."""
     text = SMOKE.read_text()
-    for old, new in {"width: 320": "width: 64", "height: 180": "height: 36", "seconds: 2.0": "seconds: 0.5",
-                     "particles: 200": "particles: 20", "dir: ../mocap": f"dir: {REPO / 'mocap'}",
-                     "dir: ../out/smoke": f"dir: {tmp_path / 'out'}", **edits}.items():
+    for old, new in {
+        "width: 320": "width: 64",
+        "height: 180": "height: 36",
+        "seconds: 2.0": "seconds: 0.5",
+        "particles: 200": "particles: 20",
+        "dir: ../mocap": f"dir: {REPO / 'mocap'}",
+        "dir: ../out/smoke": f"dir: {tmp_path / 'out'}",
+        **edits,
+    }.items():
         assert old in text, old
         text = text.replace(old, new)
     path = tmp_path / "smoke.yaml"
@@ -42,8 +49,14 @@ def tiny_study(tmp_path: Path, **edits: str) -> Path:
 
 def start(*args) -> subprocess.Popen:
     """``rlfd-study ARGS`` in its own process group (as a shell job or a scheduler runs it)."""
-    return subprocess.Popen([sys.executable, "-m", "rlfd_study.cli", *map(str, args)], start_new_session=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO)
+    return subprocess.Popen(
+        [sys.executable, "-m", "rlfd_study.cli", *map(str, args)],
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        cwd=REPO,
+    )
 
 
 def wait_for(cond, timeout: float, what: str) -> None:
@@ -84,14 +97,22 @@ def alive_in_group(pgid: int) -> list[int]:
 def assert_nothing_partial(out: Path) -> None:
     """No temporary file; every MP4 in videos/ is a manifest row with its poster (none half-made)."""
     assert parts(out) == []
-    ids = {r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")} if (out / "stimuli.csv").exists() else set()
+    ids = (
+        {r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")}
+        if (out / "stimuli.csv").exists()
+        else set()
+    )
     for mp4 in (out / "videos").glob("*.mp4"):
         assert mp4.stem in ids and mp4.with_suffix(".poster.png").is_file(), mp4
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="process groups and /proc")
-def test_sigint_with_two_jobs_stops_within_5s_a_killed_parent_takes_its_workers_and_the_rest_renders(tmp_path):
-    study = tiny_study(tmp_path, **{"delays: [0.5, 1.0]": "delays: [0.5]", "modes: [N, A, I, AI]": "modes: [N, A]"})
+def test_sigint_with_two_jobs_stops_within_5s_a_killed_parent_takes_its_workers_and_the_rest_renders(
+    tmp_path,
+):
+    study = tiny_study(
+        tmp_path, **{"delays: [0.5, 1.0]": "delays: [0.5]", "modes: [N, A, I, AI]": "modes: [N, A]"}
+    )
     out, total = tmp_path / "out", 5  # 3 robot videos and 2 instructor clips
     # 1. Ctrl-C (SIGINT to the whole group) while one video is done and another is being encoded
     p = start("render", study, "--jobs", "2", "--no-progress")
@@ -107,7 +128,9 @@ def test_sigint_with_two_jobs_stops_within_5s_a_killed_parent_takes_its_workers_
     elapsed = time.monotonic() - t0
     assert p.returncode == 130 and elapsed < 5, (p.returncode, elapsed, text)
     stops = [line for line in text.splitlines() if "stopped by" in line]
-    assert len(stops) == 1 and "stopped by SIGINT: kept" in stops[0] and "Run the same command again" in stops[0]
+    assert (
+        len(stops) == 1 and "stopped by SIGINT: kept" in stops[0] and "Run the same command again" in stops[0]
+    )
     assert "Traceback" not in text
     wait_for(lambda: not alive_in_group(p.pid), 3, "the workers to exit")
     assert_nothing_partial(out)
@@ -121,7 +144,11 @@ def test_sigint_with_two_jobs_stops_within_5s_a_killed_parent_takes_its_workers_
     wait_for(lambda: not alive_in_group(p.pid), 5, "the orphaned workers to die")
     wait_for(lambda: not parts(out), 3, "the workers to remove their temporary files")
     # 3. what a harder kill leaves (planted) is removed by the next run, which renders only the rest
-    missing = next(sid for sid in _plan_ids(study, out) if sid not in {r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")})
+    missing = next(
+        sid
+        for sid in _plan_ids(study, out)
+        if sid not in {r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")}
+    )
     (out / "videos" / f".{missing}.4242.part.mp4").write_bytes(b"half a video")
     before = n_rows(out)
     p = start("render", study, "--jobs", "2", "--no-progress")
@@ -138,7 +165,9 @@ def _plan_ids(study: Path, out: Path) -> list[str]:
     from rlfd_study.study.config import load_study
     from rlfd_study.study.plan import plan_study
 
-    return sorted(s.stimulus_id for s in plan_study(load_study(study), hash_inputs=False, secret=study_secret(out)))
+    return sorted(
+        s.stimulus_id for s in plan_study(load_study(study), hash_inputs=False, secret=study_secret(out))
+    )
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="process groups and /proc")
@@ -180,6 +209,7 @@ def test_a_run_waiting_for_the_lock_proceeds_when_it_is_released(tmp_path, monke
 
     said, done = [], threading.Event()
     with output_lock(tmp_path, command="first"):
+
         def second():
             with output_lock(tmp_path, log=said.append, poll_s=0.02):
                 done.set()
@@ -213,11 +243,14 @@ def fake_render(monkeypatch):
         data = f"{mode}{delay_s}".encode()
         atomic_write_text(out, data.decode())
         atomic_write_text(out.with_name(out.stem + ".poster.png"), "p")
-        return pipeline.VideoInfo(out, 15, 30.0, 64, 36, 0.5, hashlib.sha256(data).hexdigest(), len(data),
-                                  out, out, out)
+        return pipeline.VideoInfo(
+            out, 15, 30.0, 64, 36, 0.5, hashlib.sha256(data).hexdigest(), len(data), out, out, out
+        )
 
     monkeypatch.setattr(pipeline, "render_stimulus", fake)
-    monkeypatch.setattr(pipeline, "render_instructor", lambda cfg, skill, out, **kw: fake(cfg, skill, "", 0.0, out))
+    monkeypatch.setattr(
+        pipeline, "render_instructor", lambda cfg, skill, out, **kw: fake(cfg, skill, "", 0.0, out)
+    )
     return calls
 
 
@@ -226,14 +259,18 @@ def test_a_full_disk_stops_the_run_at_once_keeps_what_is_finished(tmp_path, fake
     res = runner.invoke(app, ["render", str(study), "--no-progress"])
     assert res.exit_code == 2, res.output
     assert "cannot write the video: No space left on device; the disk is full: free some space" in res.output
-    assert "(stopped: 1 video(s) finished in this run are kept" in res.output and "Traceback" not in res.output
+    assert (
+        "(stopped: 1 video(s) finished in this run are kept" in res.output and "Traceback" not in res.output
+    )
     assert len(fake_render) == 2  # stopped at the first full-disk error, not one error per remaining video
     assert n_rows(out) == 1 and parts(out) == []
 
 
 def _mount_tmpfs(path: Path, options: str) -> None:
     path.mkdir(parents=True, exist_ok=True)
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], capture_output=True).returncode:
+    if subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], capture_output=True
+    ).returncode:
         pytest.skip("cannot mount a tmpfs here (needs root); the patched-writer test covers the logic")
 
 
@@ -241,7 +278,10 @@ def test_a_really_full_disk_in_a_real_render_leaves_nothing_partial(tmp_path):
     disk = tmp_path / "disk"
     _mount_tmpfs(disk, "size=4m")
     try:
-        study, out = tiny_study(tmp_path, **{f"dir: {tmp_path / 'out'}": f"dir: {disk / 'out'}"}), disk / "out"
+        study, out = (
+            tiny_study(tmp_path, **{f"dir: {tmp_path / 'out'}": f"dir: {disk / 'out'}"}),
+            disk / "out",
+        )
         res = runner.invoke(app, ["render", str(study), "--no-progress", "--only", "main:*:N:*"])
         assert res.exit_code == 0, res.output
         free = os.statvfs(disk).f_bavail * os.statvfs(disk).f_frsize
@@ -252,8 +292,12 @@ def test_a_really_full_disk_in_a_real_render_leaves_nothing_partial(tmp_path):
         assert n_rows(out) == 1  # the earlier video stays recorded
         (disk / "filler").unlink()
         assert_nothing_partial(out)
-        assert sorted(p.name.split(".", 1)[1] for p in (out / "videos").iterdir()) == \
-            ["mp4", "poster.png", "scene.xml", "sheet.png"]  # only the finished video's files
+        assert sorted(p.name.split(".", 1)[1] for p in (out / "videos").iterdir()) == [
+            "mp4",
+            "poster.png",
+            "scene.xml",
+            "sheet.png",
+        ]  # only the finished video's files
     finally:
         subprocess.run(["umount", str(disk)], capture_output=True)
 
@@ -264,17 +308,36 @@ def test_a_read_only_or_wrong_output_path_is_refused_before_rendering(tmp_path):
     res = runner.invoke(app, ["render", str(study), "--out", str(tmp_path / "a-file")])
     assert res.exit_code == 2 and "the output folder is a file" in res.output, res.output
     t0 = time.monotonic()
-    res = runner.invoke(app, ["render-one", str(study), "--skill", "wave", "--mode", "N", "--out", str(tmp_path)])
+    res = runner.invoke(
+        app, ["render-one", str(study), "--skill", "wave", "--mode", "N", "--out", str(tmp_path)]
+    )
     assert res.exit_code == 2 and "is a directory" in res.output, res.output
-    res = runner.invoke(app, ["render-one", str(study), "--skill", "wave", "--mode", "N",
-                              "--out", str(tmp_path / "a-file" / "x.mp4")])
+    res = runner.invoke(
+        app,
+        [
+            "render-one",
+            str(study),
+            "--skill",
+            "wave",
+            "--mode",
+            "N",
+            "--out",
+            str(tmp_path / "a-file" / "x.mp4"),
+        ],
+    )
     assert res.exit_code == 2 and "is a file" in res.output and time.monotonic() - t0 < 20, res.output
     ro = tmp_path / "ro"
     _mount_tmpfs(ro, "ro,size=1m")
     try:
         res = runner.invoke(app, ["render", str(study), "--out", str(ro / "out")])
-        assert res.exit_code == 2 and "read-only" in res.output and "choose a writable output folder" in res.output
-        res = runner.invoke(app, ["render-one", str(study), "--skill", "wave", "--mode", "N", "--out", str(ro / "x.mp4")])
+        assert (
+            res.exit_code == 2
+            and "read-only" in res.output
+            and "choose a writable output folder" in res.output
+        )
+        res = runner.invoke(
+            app, ["render-one", str(study), "--skill", "wave", "--mode", "N", "--out", str(ro / "x.mp4")]
+        )
         assert res.exit_code == 2 and "read-only" in res.output, res.output
         res = runner.invoke(app, ["counterbalance", str(study), "--out", str(ro / "out")])
         assert res.exit_code == 2 and "read-only" in res.output, res.output
@@ -308,16 +371,32 @@ def _validate(path: Path):
 
 
 BOMB = "a: &a [x,x,x,x,x,x,x,x,x,x]\n" + "".join(
-    f"{chr(98 + i)}: &{chr(98 + i)} [{','.join(['*' + chr(97 + i)] * 10)}]\n" for i in range(9))
+    f"{chr(98 + i)}: &{chr(98 + i)} [{','.join(['*' + chr(97 + i)] * 10)}]\n" for i in range(9)
+)
 
 
-@pytest.mark.parametrize("name, text, line, message", [
-    ("bomb", "name: x\n" + BOMB, 7, "the aliases (*name) expand the document by more than 1,000,000 values"),
-    ("one heavy key", "name: x\nskills: &s {" + ", ".join(f"k{i}: [1, 2, 3]" for i in range(2000)) + "}\n"
-     + "".join(f"c{i}: *s\n" for i in range(1000)), None, "expand the document"),
-    ("deep", "name: x\nskills: " + "[" * 5000 + "]" * 5000 + "\n", 2, "nested more than 64 levels deep"),
-    ("recursive", "name: x\nskills: &a [1, *a]\n", 2, "recursive alias"),
-])
+@pytest.mark.parametrize(
+    "name, text, line, message",
+    [
+        (
+            "bomb",
+            "name: x\n" + BOMB,
+            7,
+            "the aliases (*name) expand the document by more than 1,000,000 values",
+        ),
+        (
+            "one heavy key",
+            "name: x\nskills: &s {"
+            + ", ".join(f"k{i}: [1, 2, 3]" for i in range(2000))
+            + "}\n"
+            + "".join(f"c{i}: *s\n" for i in range(1000)),
+            None,
+            "expand the document",
+        ),
+        ("deep", "name: x\nskills: " + "[" * 5000 + "]" * 5000 + "\n", 2, "nested more than 64 levels deep"),
+        ("recursive", "name: x\nskills: &a [1, *a]\n", 2, "recursive alias"),
+    ],
+)
 def test_alias_bombs_and_deep_nesting_are_refused_quickly(tmp_path, name, text, line, message):
     path = tmp_path / "s.yaml"
     path.write_text(text)
@@ -338,24 +417,52 @@ def test_non_utf8_study_file_names_the_byte_and_line(tmp_path):
     assert f"s.yaml:{line}: not UTF-8 text: byte {offset} (0xe9) cannot be decoded" in res.output, res.output
 
 
-@pytest.mark.parametrize("old, new, message", [
-    ("seed: 1", "seed: -1", "seed: Input should be greater than or equal to 0"),
-    ("fps: 30", "fps: 1e308", "render.fps: Input should be less than or equal to 240"),
-    ("particles: 200", "particles: 1000000000000", "engagement.particles: Input should be less than or equal to 100000"),
-    ("delay: 0.5", "delay: 1e300", "main.delay: Input should be less than or equal to 60"),
-    ("delays: [0.5, 1.0]", "delays: [0.5, 1e300]", "pilot.delays[1]: a delay must be between 0 and 60 s"),
-    ("width: 64", "width: 100000", "render.width: Input should be less than or equal to 7680"),
-    ("tracked: [head, lhand, rhand, lwrist, rwrist]", "tracked: [head, lhand, head]",
-     "skills.wave.tracked[2]: 'head' is listed twice"),
-    ("stand_in: generated demo motion", "stand_in: generated demo motion\n    start_s: 30", "start_s 30 s is past the end"),
-    ("stand_in: generated demo motion", "stand_in: generated demo motion\n    end_s: 30", "end_s 30 s is past the end"),
-    ("file: demo_wave.bvh", "file: ../../../../etc/passwd", "'../../../../etc/passwd' is outside the MoCap folder"),
-    ("particles: 20", "particles: 20\n  correspondence: nowhere.yaml", "correspondence file not found"),
-    ("stimuli_base_url: https://example.org/smoke/", "stimuli_base_url: https://example.org/s/?a=1&b=2",
-     "has a query string or fragment, which would end up before the file name"),
-    ("stimuli_base_url: https://example.org/smoke/", "stimuli_base_url: 'https://example.org/\"><script>/'",
-     "contains characters that must be escaped in a URL"),
-])
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("seed: 1", "seed: -1", "seed: Input should be greater than or equal to 0"),
+        ("fps: 30", "fps: 1e308", "render.fps: Input should be less than or equal to 240"),
+        (
+            "particles: 200",
+            "particles: 1000000000000",
+            "engagement.particles: Input should be less than or equal to 100000",
+        ),
+        ("delay: 0.5", "delay: 1e300", "main.delay: Input should be less than or equal to 60"),
+        ("delays: [0.5, 1.0]", "delays: [0.5, 1e300]", "pilot.delays[1]: a delay must be between 0 and 60 s"),
+        ("width: 64", "width: 100000", "render.width: Input should be less than or equal to 7680"),
+        (
+            "tracked: [head, lhand, rhand, lwrist, rwrist]",
+            "tracked: [head, lhand, head]",
+            "skills.wave.tracked[2]: 'head' is listed twice",
+        ),
+        (
+            "stand_in: generated demo motion",
+            "stand_in: generated demo motion\n    start_s: 30",
+            "start_s 30 s is past the end",
+        ),
+        (
+            "stand_in: generated demo motion",
+            "stand_in: generated demo motion\n    end_s: 30",
+            "end_s 30 s is past the end",
+        ),
+        (
+            "file: demo_wave.bvh",
+            "file: ../../../../etc/passwd",
+            "'../../../../etc/passwd' is outside the MoCap folder",
+        ),
+        ("particles: 20", "particles: 20\n  correspondence: nowhere.yaml", "correspondence file not found"),
+        (
+            "stimuli_base_url: https://example.org/smoke/",
+            "stimuli_base_url: https://example.org/s/?a=1&b=2",
+            "has a query string or fragment, which would end up before the file name",
+        ),
+        (
+            "stimuli_base_url: https://example.org/smoke/",
+            "stimuli_base_url: 'https://example.org/\"><script>/'",
+            "contains characters that must be escaped in a URL",
+        ),
+    ],
+)
 def test_validate_catches_what_render_would_meet(tmp_path, old, new, message):
     path = tiny_study(tmp_path, **{old: new})
     res, _ = _validate(path)
@@ -365,7 +472,9 @@ def test_validate_catches_what_render_would_meet(tmp_path, old, new, message):
 def test_files_outside_the_mocap_folder_only_when_allowed(tmp_path):
     outside = tmp_path / "elsewhere"
     outside.mkdir()
-    (outside / "wave.bvh").write_bytes((REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").read_bytes())
+    (outside / "wave.bvh").write_bytes(
+        (REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").read_bytes()
+    )
     path = tiny_study(tmp_path, **{"file: demo_wave.bvh": f"file: {outside / 'wave.bvh'}"})
     res, _ = _validate(path)
     assert res.exit_code == 2 and "is outside the MoCap folder" in res.output
@@ -375,8 +484,12 @@ def test_files_outside_the_mocap_folder_only_when_allowed(tmp_path):
 
 
 def test_signed_url_template_fills_the_name_in_the_batch(tmp_path):
-    path = tiny_study(tmp_path, **{"stimuli_base_url: https://example.org/smoke/":
-                                   "stimuli_base_url: 'https://cdn.example.org/s/{name}?sig=a%2Fb&exp=1'"})
+    path = tiny_study(
+        tmp_path,
+        **{
+            "stimuli_base_url: https://example.org/smoke/": "stimuli_base_url: 'https://cdn.example.org/s/{name}?sig=a%2Fb&exp=1'"
+        },
+    )
     res = runner.invoke(app, ["counterbalance", str(path), "--out", str(tmp_path / "o")])
     assert res.exit_code == 0, res.output
     import csv
@@ -385,4 +498,6 @@ def test_signed_url_template_fills_the_name_in_the_batch(tmp_path):
         row = next(csv.DictReader(fh))
     import re
 
-    assert re.fullmatch(r"https://cdn\.example\.org/s/[0-9a-f]{12}\.mp4\?sig=a%2Fb&exp=1", row["video_url_1"]), row
+    assert re.fullmatch(
+        r"https://cdn\.example\.org/s/[0-9a-f]{12}\.mp4\?sig=a%2Fb&exp=1", row["video_url_1"]
+    ), row

@@ -1,6 +1,7 @@
 """The staged camera is fitted to both actors over the whole clip (rlfd_study.render.cameras):
 tight (no empty floor the actors never use), whole (nothing leaves the frame), the same for
 every mode of a skill, and the two actors together span >= 70 % of the frame width."""
+
 from __future__ import annotations
 
 from types import SimpleNamespace
@@ -43,7 +44,9 @@ def _union_span(motion, support=None, size=(640, 360)):
     w, h = size
     actors = P.default_actors(motion, 2.0, support=support)
     scene = P.stimulus_scene(actors, "staged", width=w, height=h, distance_m=2.0)
-    q = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], motion.n_frames, 0)))[::10]
+    q = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], motion.n_frames, 0)))[
+        ::10
+    ]
     pts = np.stack([actor_points(scene, qq[None]) for qq in q])
     return frame_span(scene.camera, pts.reshape(1, -1, 3), w, h)[0], frame_span(scene.camera, pts, w, h)
 
@@ -82,7 +85,9 @@ def test_span_of_the_two_actors_in_the_staged_view(demo_motion_staged):
     flat = pts.reshape(-1, 3)
     need = fit_view(old_view, flat, 640, 360, margin=0.06)
     back = np.cross(right, up)
-    if np.dot(np.subtract(need.position, need.lookat), back) < np.dot(np.subtract(old_view.position, old_view.lookat), back):
+    if np.dot(np.subtract(need.position, need.lookat), back) < np.dot(
+        np.subtract(old_view.position, old_view.lookat), back
+    ):
         need = old_view  # the old fit never moved closer
     old_union = frame_span(need, pts.reshape(1, -1, 3), 640, 360)[0]
     assert union > old_union, (union, old_union)  # 0.57 vs 0.55: a tall pair is height-bound either way

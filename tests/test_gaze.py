@@ -1,4 +1,5 @@
 """Gaze: world attention point -> HeadYaw/HeadPitch; the MuJoCo gaze ray must hit the target."""
+
 from __future__ import annotations
 
 import mujoco
@@ -17,7 +18,8 @@ def _placed(pos, yaw):
     f = pepper.pepper_fragments("pepper/", pos=pos, yaw=yaw)
     model = mujoco.MjModel.from_xml_string(
         f'<mujoco><compiler angle="radian"/><asset>{f.asset}</asset><default>{f.default}</default>'
-        f'<worldbody>{f.worldbody}</worldbody></mujoco>')
+        f"<worldbody>{f.worldbody}</worldbody></mujoco>"
+    )
     return model, mujoco.MjData(model), pepper.qpos_addresses(model, "pepper/")
 
 
@@ -42,8 +44,11 @@ def test_gaze_ray_passes_through_targets_in_range(yaw):
         body = STAND_INIT.copy()
         body[LEGS] = rng.uniform(LOWER[LEGS], UPPER[LEGS]) * leg_scale
         # targets around the robot, 0.4 to 3 m from the neck, in the world frame
-        neck_w = pos + np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]]) \
+        neck_w = (
+            pos
+            + np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
             @ K.pepper_fk(body).neck
+        )
         dirs = rng.normal(size=(60, 3))
         dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
         targets = neck_w + dirs * rng.uniform(0.4, 3.0, (60, 1))
@@ -59,12 +64,14 @@ def test_gaze_ray_passes_through_targets_in_range(yaw):
 
 def test_targets_outside_the_range_are_clamped_to_the_limits():
     pos, yaw = pepper.base_pose(1.5)
-    points = np.array([
-        [3.0, 0.2, 1.1],    # behind Pepper, slightly to its right -> yaw beyond -119.5 deg
-        [3.0, -0.2, 1.1],   # behind, to its left -> beyond +119.5 deg
-        [1.52, 0.0, 3.0],   # straight above the head -> look up past the limit
-        [1.2, 0.0, 0.0],    # the floor just in front of the base -> look down past the limit
-    ])
+    points = np.array(
+        [
+            [3.0, 0.2, 1.1],  # behind Pepper, slightly to its right -> yaw beyond -119.5 deg
+            [3.0, -0.2, 1.1],  # behind, to its left -> beyond +119.5 deg
+            [1.52, 0.0, 3.0],  # straight above the head -> look up past the limit
+            [1.2, 0.0, 0.0],  # the floor just in front of the base -> look down past the limit
+        ]
+    )
     raw = G.look_at_torso(K.world_to_torso(points, STAND_INIT, pos, yaw))
     heads = G.gaze_angles(points, STAND_INIT, pos, yaw)
     assert raw[0, 0] < G.HEAD_LOWER[0] and heads[0, 0] == G.HEAD_LOWER[0]
@@ -99,7 +106,7 @@ def test_leg_joints_change_the_head_angles():
 def test_trajectory_respects_head_velocity_limits_and_holds_on_nan():
     pos, yaw = pepper.base_pose(1.5)
     fps = 30.0
-    left = np.array([0.0, 1.5, 1.2])    # instructor's left: Pepper turns to its right
+    left = np.array([0.0, 1.5, 1.2])  # instructor's left: Pepper turns to its right
     right = np.array([0.0, -1.5, 1.2])
     points = np.array([left] * 5 + [right] * 25 + [[np.nan] * 3] * 10 + [left] * 20)
     traj = G.gaze_trajectory(points, None, pos, yaw, fps)
@@ -107,10 +114,10 @@ def test_trajectory_respects_head_velocity_limits_and_holds_on_nan():
     step = np.abs(np.diff(traj, axis=0))
     limit = VELOCITY[[JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]] / fps
     assert (step <= limit + 1e-12).all()
-    assert step[5:8, 0].min() == pytest.approx(limit[0])            # moving at full speed
+    assert step[5:8, 0].min() == pytest.approx(limit[0])  # moving at full speed
     target = G.gaze_angles(points, None, pos, yaw)
-    np.testing.assert_allclose(traj[0], target[0])                    # default start: first target
-    np.testing.assert_allclose(traj[29], target[29], atol=1e-12)      # reached the new target
+    np.testing.assert_allclose(traj[0], target[0])  # default start: first target
+    np.testing.assert_allclose(traj[29], target[29], atol=1e-12)  # reached the new target
     np.testing.assert_allclose(traj[30:40], np.repeat(traj[29:30], 10, 0))  # NaN holds the gaze
     np.testing.assert_allclose(traj[-1], target[-1], atol=1e-12)
     # explicit start, and a track without any attention point

@@ -1,4 +1,5 @@
 """Gaze controller: smoothing, ties, hysteresis, minimum fixation, minimum-jerk shifts, pursuit."""
+
 from __future__ import annotations
 
 import math
@@ -50,7 +51,9 @@ def test_minimum_fixation_is_kept():
     sel = GC.select_attention(sigma, pos, FPS, g(sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0))
     runs = np.diff(np.flatnonzero(sel.shifts))
     assert len(runs) > 10 and runs.min() >= round(G.min_fixation_s * FPS)
-    free = GC.select_attention(sigma, pos, FPS, g(sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0, min_fixation_s=0.0))
+    free = GC.select_attention(
+        sigma, pos, FPS, g(sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0, min_fixation_s=0.0)
+    )
     assert free.switches > 3 * sel.switches
     np.testing.assert_array_equal(free.joint, np.argmax(sigma, axis=1))  # everything off: the argmax
 
@@ -81,8 +84,9 @@ def test_tied_clouds_go_to_the_joint_moving_out_of_expectation():
         sigma = np.exp(rng.normal(scale=0.1, size=(n, 2)))
         sel = GC.select_attention(sigma, pos, FPS, g(min_fixation_s=0.0, sigma_tau_s=0.0))
         assert np.all(sel.joint[15:] == 1)  # once the surprise has built up (0.4 s average)
-        raw = GC.select_attention(sigma, pos, FPS, g(min_fixation_s=0.0, sigma_tau_s=0.0, tie_ratio=1.0,
-                                                     switch_ratio=1.0))
+        raw = GC.select_attention(
+            sigma, pos, FPS, g(min_fixation_s=0.0, sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0)
+        )
         assert 0.2 < np.mean(raw.joint == 1) < 0.8
 
 
@@ -109,15 +113,19 @@ def test_gaze_shift_is_minimum_jerk_within_the_limits():
     shifts[[0, 5]] = True
     head = GC.head_motion(target, shifts, FPS, G, start=np.zeros(2))
     speed = np.hypot(*np.diff(np.vstack([np.zeros(2), head]), axis=0).T) * FPS
-    dur = GC.shift_duration(np.array([0.6, -0.2]), base_s=G.saccade_base_s, s_per_deg=G.saccade_s_per_deg,
-                            speed_fraction=G.speed_fraction)
+    dur = GC.shift_duration(
+        np.array([0.6, -0.2]),
+        base_s=G.saccade_base_s,
+        s_per_deg=G.saccade_s_per_deg,
+        speed_fraction=G.speed_fraction,
+    )
     assert dur == pytest.approx(0.1 + 0.004 * math.degrees(math.hypot(0.6, 0.2)))
     frames = math.ceil(dur * FPS)
-    moving = speed[5:5 + frames]
+    moving = speed[5 : 5 + frames]
     peak = int(np.argmax(moving))
     assert 0 < peak < frames - 1  # bell-shaped: rises to one peak, falls
     assert np.all(np.diff(moving[: peak + 1]) > 0) and np.all(np.diff(moving[peak:]) < 0)
-    np.testing.assert_allclose(head[5 + frames - 1:], np.tile([0.6, -0.2], (n - 4 - frames, 1)), atol=1e-12)
+    np.testing.assert_allclose(head[5 + frames - 1 :], np.tile([0.6, -0.2], (n - 4 - frames, 1)), atol=1e-12)
     assert np.all(speed[:5] == 0)
     step = np.abs(np.diff(head, axis=0))
     assert np.all(step <= G.speed_fraction * GC.HEAD_VELOCITY / FPS * 1.875 / 1.5)  # far from the limit
@@ -169,13 +177,17 @@ def test_gaze_settings_in_the_study_yaml(tmp_path):
     from rlfd_study.study.config import load_study
 
     good = tmp_path / "good.yaml"
-    good.write_text("name: s\nskills: {boxing: {clip: '13_17'}}\npilot: null\nmain: {skills: [boxing]}\n"
-                    "engagement:\n  gaze:\n    controller: paper\n    min_fixation_s: 0.5\n")
+    good.write_text(
+        "name: s\nskills: {boxing: {clip: '13_17'}}\npilot: null\nmain: {skills: [boxing]}\n"
+        "engagement:\n  gaze:\n    controller: paper\n    min_fixation_s: 0.5\n"
+    )
     g = load_study(good).engagement.gaze
     assert g.controller == "paper" and g.min_fixation_s == 0.5 and g.tie_ratio == GazeConfig().tie_ratio
     bad = tmp_path / "bad.yaml"
-    bad.write_text("name: s\nskills: {boxing: {clip: '13_17'}}\nengagement:\n  gaze:\n    tie_ratio: 0.5\n"
-                   "    controller: literal\n")
+    bad.write_text(
+        "name: s\nskills: {boxing: {clip: '13_17'}}\nengagement:\n  gaze:\n    tie_ratio: 0.5\n"
+        "    controller: literal\n"
+    )
     with pytest.raises(InputError) as exc:
         load_study(bad)
     text = str(exc.value)

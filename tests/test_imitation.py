@@ -1,6 +1,7 @@
 """Approximate imitation: known human rotations on the real CMU subject-13 skeleton give
 the expected Pepper angles (signs included) under both methods; clamping, DoF truncation,
 delay, mirror style, the section 5.4 closed form against FK, and bad correspondence files."""
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -13,7 +14,6 @@ from rlfd_study.engagement import imitation as imit
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Y_UP_TO_Z_UP
 from rlfd_study.robot.joints import JOINT_INDEX, LOWER, STAND_INIT, UPPER, VELOCITY, clamp
-from rlfd_study.robot.kinematics import pepper_fk
 
 METHODS = ("algorithm2", "direction")
 AXES = R.from_matrix(Y_UP_TO_Z_UP)
@@ -53,7 +53,9 @@ def pose(rest, rots: dict[str, R | list[R]], frames: int = 1):
     sk = rest.skeleton
     q = np.tile(rest.rotations[:1], (frames, 1, 1))
     for bone, r in rots.items():
-        q[:, sk.bone_nodes[bone]] = r.as_quat() if not isinstance(r, list) else np.stack([x.as_quat() for x in r])
+        q[:, sk.bone_nodes[bone]] = (
+            r.as_quat() if not isinstance(r, list) else np.stack([x.as_quat() for x in r])
+        )
     return replace(rest, root_positions=np.tile(rest.root_positions[:1], (frames, 1)), rotations=q)
 
 
@@ -61,7 +63,11 @@ def angles(motion, method="algorithm2", style="anatomical", entries=None) -> np.
     """Clamped, undelayed, not rate-limited angles (degrees) of frame 0."""
     entries = entries or imit.load_correspondence()
     human = imit.HumanPose.of(motion, style)
-    q = imit.algorithm2_angles(entries, human) if method == "algorithm2" else imit.direction_angles(entries, human)
+    q = (
+        imit.algorithm2_angles(entries, human)
+        if method == "algorithm2"
+        else imit.direction_angles(entries, human)
+    )
     return np.degrees(clamp(q))
 
 
@@ -146,7 +152,9 @@ def test_clamped_at_the_ranges(rest):
     bent = angles(pose(rest, {"lhumerus": L_DOWN, "rhumerus": R_DOWN, "lradius": flex(C_LRADIUS, 130)}))
     assert a(bent, "LElbowRoll") == pytest.approx(np.degrees(LOWER[JOINT_INDEX["LElbowRoll"]]))
     straight = angles(pose(rest, {"lhumerus": L_DOWN, "rhumerus": R_DOWN}))
-    assert a(straight, "LElbowRoll") == pytest.approx(np.degrees(UPPER[JOINT_INDEX["LElbowRoll"]]))  # -0.5 deg
+    assert a(straight, "LElbowRoll") == pytest.approx(
+        np.degrees(UPPER[JOINT_INDEX["LElbowRoll"]])
+    )  # -0.5 deg
 
 
 def _one_entry(tmp_path, text: str):
@@ -156,7 +164,9 @@ def _one_entry(tmp_path, text: str):
 
 
 def test_dof_truncation_one_and_two_dof(rest, tmp_path):
-    elbow = _one_entry(tmp_path, "  - {human: lradius, parent: lhumerus, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n")
+    elbow = _one_entry(
+        tmp_path, "  - {human: lradius, parent: lhumerus, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n"
+    )
     human = imit.HumanPose.of(rest)
     al = imit.alignments(elbow, human)["lradius"].rotation  # shortest arc: x -> the bone
     wanted = R.from_euler("ZXY", [-0.5, 0.4, 0.3])  # roll kept, the rest dropped
@@ -166,7 +176,10 @@ def test_dof_truncation_one_and_two_dof(rest, tmp_path):
     for j in ("LShoulderPitch", "LElbowYaw", "LWristYaw"):
         assert a(q, j) == STAND_INIT[JOINT_INDEX[j]]  # not driven by this entry
 
-    head = _one_entry(tmp_path, "  - {human: head, parent: thorax, joints: [HeadYaw, HeadPitch], axes: zy, rest: [0, 0, 1]}\n")
+    head = _one_entry(
+        tmp_path,
+        "  - {human: head, parent: thorax, joints: [HeadYaw, HeadPitch], axes: zy, rest: [0, 0, 1]}\n",
+    )
     al = imit.alignments(head, human)["head"].rotation
     m = pose(rest, {"head": R.from_euler("ZYX", [0.3, 0.2, 0.5]) * al.inv()})
     q = imit.algorithm2_angles(head, imit.HumanPose.of(m))
@@ -175,14 +188,20 @@ def test_dof_truncation_one_and_two_dof(rest, tmp_path):
 
 
 def test_three_dof_shoulder_keeps_all_three(rest):
-    m = pose(rest, {"lhumerus": deg("z", -90) * deg("y", 30), "rhumerus": R_DOWN})  # twisted 30 deg about its own axis, then swung forward
+    m = pose(
+        rest, {"lhumerus": deg("z", -90) * deg("y", 30), "rhumerus": R_DOWN}
+    )  # twisted 30 deg about its own axis, then swung forward
     human = imit.HumanPose.of(m)
     entries = imit.load_correspondence()
     al = imit.alignments(entries, human)
     # T' = B^-1 Q A: B aligns the thorax (the trunk entry), A the upper arm
-    expected = (al["thorax"].rotation.inv() * deg("z", -90) * deg("y", 30) * al["lhumerus"].rotation).as_euler("YZX")
+    expected = (
+        al["thorax"].rotation.inv() * deg("z", -90) * deg("y", 30) * al["lhumerus"].rotation
+    ).as_euler("YZX")
     q = imit.algorithm2_angles(entries, human)
-    np.testing.assert_allclose([a(q, "LShoulderPitch"), a(q, "LShoulderRoll"), a(q, "LElbowYaw")], expected, atol=1e-9)
+    np.testing.assert_allclose(
+        [a(q, "LShoulderPitch"), a(q, "LShoulderRoll"), a(q, "LElbowYaw")], expected, atol=1e-9
+    )
     assert abs(expected[0]) < 0.05 and abs(expected[1]) < 0.05 and abs(expected[2] - np.radians(30)) < 0.05
 
 
@@ -199,7 +218,9 @@ def test_mirror_style_swaps_sides(rest):
 def _waving(rest, frames=60):
     t = np.arange(frames)
     # the left arm swings out sideways between hanging and 30 deg below horizontal
-    return pose(rest, {"lhumerus": [deg("x", -60 + 30 * np.sin(k / 6)) for k in t], "rhumerus": R_DOWN}, frames)
+    return pose(
+        rest, {"lhumerus": [deg("x", -60 + 30 * np.sin(k / 6)) for k in t], "rhumerus": R_DOWN}, frames
+    )
 
 
 def test_delay_is_exactly_n_frames(rest):
@@ -273,16 +294,37 @@ def test_bundled_correspondence():
     assert "KneePitch" not in driven
 
 
-@pytest.mark.parametrize("text, field", [
-    ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch, LShoulderTwist], axes: yz, rest: [1, 0, 0]}\n", "joints"),
-    ("  - {human: lupperarm, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0]}\n", "human"),
-    ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: yz, rest: [1, 0, 0]}\n", "axes"),
-    ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0], sign: [2]}\n", "sign"),
-    ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y}\n", "entries[0]"),
-    ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0], sign: [up]}\n", "sign"),
-    ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0],"
-     " hinge: {bone: lradius, axis: z, sign: left}}\n", "hinge"),
-])
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        (
+            "  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch, LShoulderTwist], axes: yz, rest: [1, 0, 0]}\n",
+            "joints",
+        ),
+        (
+            "  - {human: lupperarm, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0]}\n",
+            "human",
+        ),
+        (
+            "  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: yz, rest: [1, 0, 0]}\n",
+            "axes",
+        ),
+        (
+            "  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0], sign: [2]}\n",
+            "sign",
+        ),
+        ("  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y}\n", "entries[0]"),
+        (
+            "  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0], sign: [up]}\n",
+            "sign",
+        ),
+        (
+            "  - {human: lhumerus, parent: thorax, joints: [LShoulderPitch], axes: y, rest: [1, 0, 0],"
+            " hinge: {bone: lradius, axis: z, sign: left}}\n",
+            "hinge",
+        ),
+    ],
+)
 def test_bad_correspondence(tmp_path, text, field):
     p = tmp_path / "bad.yaml"
     p.write_text("# header\nentries:\n" + text)
@@ -293,10 +335,14 @@ def test_bad_correspondence(tmp_path, text, field):
 
 def test_bvh_names_accepted(tmp_path):
     p = tmp_path / "bvh.yaml"
-    p.write_text("entries:\n  - {human: LeftForeArm, parent: LeftArm, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n")
+    p.write_text(
+        "entries:\n  - {human: LeftForeArm, parent: LeftArm, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n"
+    )
     (e,) = imit.load_correspondence(p)
     assert (e.human, e.parent) == ("lradius", "lhumerus")
-    p.write_text("entries:\n  - {human: LeftShoulder, parent: thorax, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n")
+    p.write_text(
+        "entries:\n  - {human: LeftShoulder, parent: thorax, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n"
+    )
     with pytest.raises(InputError, match="CMU bone name"):  # clavicle in one release, humerus in the other
         imit.load_correspondence(p)
 
@@ -306,8 +352,11 @@ def _prone(rest, frames=60, lean=85.0, wobble=15.0):
     """The whole body pitched forward ``lean`` degrees about the world y axis (lying face
     down), the thorax bowing a further +-``wobble`` deg over time; arms hanging."""
     t = np.arange(frames)
-    m = pose(rest, {"lhumerus": L_DOWN, "rhumerus": R_DOWN,
-                    "lowerback": [deg("y", wobble * np.sin(k / 5)) for k in t]}, frames)
+    m = pose(
+        rest,
+        {"lhumerus": L_DOWN, "rhumerus": R_DOWN, "lowerback": [deg("y", wobble * np.sin(k / 5)) for k in t]},
+        frames,
+    )
     q = m.rotations.copy()
     root = m.skeleton.bone_nodes.get("root", 0)
     q[:, root] = (deg("y", lean) * R.from_quat(q[:, root])).as_quat()
@@ -355,8 +404,15 @@ def test_straight_arm_with_tiny_noise_does_not_flick_elbow_yaw(rest):
     frames = 40
     bends = 3.5 + 0.3 * rng.standard_normal(frames)  # just over the 0.05 rad hold threshold
     axes = rng.standard_normal((frames, 3)) * 0.02  # ~1 deg of marker jitter
-    m = pose(rest, {"lhumerus": deg("z", -90), "rhumerus": R_DOWN,
-                    "lradius": [R.from_rotvec(ax) * flex(C_LRADIUS, b) for ax, b in zip(axes, bends)]}, frames)
+    m = pose(
+        rest,
+        {
+            "lhumerus": deg("z", -90),
+            "rhumerus": R_DOWN,
+            "lradius": [R.from_rotvec(ax) * flex(C_LRADIUS, b) for ax, b in zip(axes, bends)],
+        },
+        frames,
+    )
     entries = imit.load_correspondence()
     human = imit.HumanPose.of(m)
     k = JOINT_INDEX["LElbowYaw"]

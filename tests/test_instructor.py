@@ -1,4 +1,5 @@
 """The MJCF instructor: MuJoCo FK of the generated model equals the numpy FK."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,7 +29,9 @@ def _mujoco_positions(motion, frames, prefix="instructor/"):
 
 @pytest.mark.parametrize("clip", [("13_17.amc", "13.asf"), ("126_10.bvh", None), ("124_01.amc", "124.asf")])
 def test_mujoco_fk_equals_numpy_fk_on_cmu(cmu_dir, clip):
-    motion = load_motion(cmu_dir / clip[0], None if clip[1] is None else cmu_dir / clip[1]).clip_frames(0, 400)
+    motion = load_motion(cmu_dir / clip[0], None if clip[1] is None else cmu_dir / clip[1]).clip_frames(
+        0, 400
+    )
     frames = [0, 137, 399]
     got, _, _ = _mujoco_positions(motion, frames)
     want, _ = motion.forward_kinematics()

@@ -1,6 +1,7 @@
 """Seamless loops and in-place staging (rlfd_study.mocap.loop) on clips built to expose
 the mistakes the old repeat made: a throw that turns the body 90 degrees and steps
 forward, repeated, snapped back at every seam and drifted away from the robot."""
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -20,9 +21,14 @@ def _skeleton() -> Skeleton:
     names = ("root", "spine", "head", "arm", "hand")
     parents = np.array([-1, 0, 1, 1, 3])
     offsets = np.array([[0, 0, 0], [0, 0, 0.5], [0, 0, 0.3], [0, -0.2, 0.3], [0, -0.6, 0]], float)
-    return Skeleton(names, parents, offsets, points={n: i for i, n in enumerate(names)},
-                    canonical_points={"root": 0, "thorax": 1, "lowerneck": 1, "head": 2, "rhumerus": 3, "rhand": 4},
-                    bone_nodes={"root": 0, "thorax": 1, "rhumerus": 3})
+    return Skeleton(
+        names,
+        parents,
+        offsets,
+        points={n: i for i, n in enumerate(names)},
+        canonical_points={"root": 0, "thorax": 1, "lowerneck": 1, "head": 2, "rhumerus": 3, "rhand": 4},
+        bone_nodes={"root": 0, "thorax": 1, "rhumerus": 3},
+    )
 
 
 def throw_clip(seconds: float = 3.0, turn_deg: float = 90.0, step_m: float = 0.6) -> Motion:
@@ -105,8 +111,11 @@ def test_stage_in_place_keeps_quick_moves():
     # the arm's swing relative to the body is as captured
     np.testing.assert_allclose(staged.rotations[:, 3], clip.rotations[:, 3])
     # a clip that already stands still is left alone
-    still = replace(clip, root_positions=np.tile(clip.root_positions[:1], (clip.n_frames, 1)),
-                    rotations=np.tile(clip.rotations[:1], (clip.n_frames, 1, 1)))
+    still = replace(
+        clip,
+        root_positions=np.tile(clip.root_positions[:1], (clip.n_frames, 1)),
+        rotations=np.tile(clip.rotations[:1], (clip.n_frames, 1, 1)),
+    )
     np.testing.assert_allclose(stage_in_place(still).root_positions, still.root_positions, atol=1e-12)
 
 
@@ -124,7 +133,9 @@ def test_study_offline_every_skill_20_s_seamless_in_place(cmu_dir, monkeypatch):
         assert st.duration_s == pytest.approx(20.0), name
         assert seam_jump(st.motion, st.seams, reference=st.clip) <= 1.0, name
         dist, heading = root_drift(st.motion)
-        assert dist <= cfg.skills[name].area_m + 1e-6 and heading <= cfg.skills[name].max_heading_deg + 1.5, name
+        assert dist <= cfg.skills[name].area_m + 1e-6 and heading <= cfg.skills[name].max_heading_deg + 1.5, (
+            name
+        )
     assert len(skill_staging(cfg, "swimming").seams) == 2  # 10.4 s looped to 20 s
     lines = duration_lines(cfg)
     assert all(": 20.0 s" in line for line in lines) and not any("NOTE" in line for line in lines)

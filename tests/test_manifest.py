@@ -1,7 +1,6 @@
 """stimuli.csv: exact header, atomic writes, merge of shard manifests and its conflicts."""
-from __future__ import annotations
 
-from pathlib import Path
+from __future__ import annotations
 
 import pytest
 
@@ -12,18 +11,37 @@ HEADER = "stimulus_id,file,sha256,bytes,frames,fps,width,height,duration_s,phase
 
 
 def row(sid: str, phase="main", **kw) -> dict:
-    base = dict(stimulus_id=sid, file=f"{sid}.mp4", sha256="a" * 64, bytes=10, frames=90, fps=30.0, width=320,
-                height=180, duration_s=3.0, phase=phase, skill="wave", mode="AI", delay_s=0.5, camera="staged",
-                seed=1, inputs_sha256="b" * 64)
+    base = dict(
+        stimulus_id=sid,
+        file=f"{sid}.mp4",
+        sha256="a" * 64,
+        bytes=10,
+        frames=90,
+        fps=30.0,
+        width=320,
+        height=180,
+        duration_s=3.0,
+        phase=phase,
+        skill="wave",
+        mode="AI",
+        delay_s=0.5,
+        camera="staged",
+        seed=1,
+        inputs_sha256="b" * 64,
+    )
     base.update(kw)
     return base
 
 
 def test_header_and_round_trip(tmp_path):
-    path = write_manifest(tmp_path / "stimuli.csv", [row("b00000000002"), row("a00000000001", phase="pilot", delay_s=2.0)])
+    path = write_manifest(
+        tmp_path / "stimuli.csv", [row("b00000000002"), row("a00000000001", phase="pilot", delay_s=2.0)]
+    )
     lines = path.read_text().splitlines()
     assert lines[0] == HEADER == ",".join(COLUMNS)
-    assert lines[1].startswith("a00000000001,a00000000001.mp4,") and ",pilot,wave,AI,2.0,staged,1," in lines[1]
+    assert (
+        lines[1].startswith("a00000000001,a00000000001.mp4,") and ",pilot,wave,AI,2.0,staged,1," in lines[1]
+    )
     back = read_manifest(path)
     assert [r["stimulus_id"] for r in back] == ["a00000000001", "b00000000002"]
     assert back[0]["frames"] == 90 and back[0]["delay_s"] == 2.0 and back[0]["_line"] == 2

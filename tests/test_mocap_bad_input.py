@@ -1,4 +1,5 @@
 """Bad MoCap input: one InputError naming file and line; mangled files never crash."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -124,18 +125,47 @@ def test_unknown_suffix_and_missing_file(tmp_path):
 
 # -- hypothesis: mangled files ----------------------------------------------------------
 def _mangle(text: str, data) -> str:
-    ops = data.draw(st.lists(st.sampled_from(["cut", "delete", "insert", "replace", "dupline", "dropline"]), min_size=1, max_size=4))
+    ops = data.draw(
+        st.lists(
+            st.sampled_from(["cut", "delete", "insert", "replace", "dupline", "dropline"]),
+            min_size=1,
+            max_size=4,
+        )
+    )
     for op in ops:
         n = len(text)
         i = data.draw(st.integers(0, max(n - 1, 0)))
         if op == "cut":
             text = text[:i]
         elif op == "delete":
-            text = text[:i] + text[i + data.draw(st.integers(1, 8)):]
+            text = text[:i] + text[i + data.draw(st.integers(1, 8)) :]
         elif op == "insert":
-            text = text[:i] + data.draw(st.sampled_from([" ", "\n", "{", "}", "x", "-", "1e400", "nan", "9", ":", "#", "\t", "End Site", "JOINT"])) + text[i:]
+            text = (
+                text[:i]
+                + data.draw(
+                    st.sampled_from(
+                        [
+                            " ",
+                            "\n",
+                            "{",
+                            "}",
+                            "x",
+                            "-",
+                            "1e400",
+                            "nan",
+                            "9",
+                            ":",
+                            "#",
+                            "\t",
+                            "End Site",
+                            "JOINT",
+                        ]
+                    )
+                )
+                + text[i:]
+            )
         elif op == "replace" and n:
-            text = text[:i] + data.draw(st.characters(codec="ascii")) + text[i + 1:]
+            text = text[:i] + data.draw(st.characters(codec="ascii")) + text[i + 1 :]
         else:
             lines = text.split("\n")
             k = data.draw(st.integers(0, max(len(lines) - 1, 0)))
@@ -152,7 +182,9 @@ def _mangle(text: str, data) -> str:
 def test_mangled_bvh_only_raises_input_error(data):
     text = _mangle(BVH_TEXT, data)
     try:
-        m = bvh_to_motion(parse_bvh(text, "m.bvh"), "m.bvh", scale=data.draw(st.sampled_from([None, "cm", 0.5])))
+        m = bvh_to_motion(
+            parse_bvh(text, "m.bvh"), "m.bvh", scale=data.draw(st.sampled_from([None, "cm", 0.5]))
+        )
     except InputError as exc:
         assert exc.file == "m.bvh" or exc.problems[0].field == "scale"
         return

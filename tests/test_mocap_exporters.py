@@ -7,6 +7,7 @@ independent forward kinematics of the written text (pairwise distances, so the r
 axis change and heading do not matter) times the file's unit, stand 1.2-2.1 m tall and
 upright along z on frame 1, and keep every real frame.
 """
+
 from __future__ import annotations
 
 import json
@@ -17,9 +18,9 @@ import pandas as pd
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from mocap_corpus import NAMINGS, TRAITS, UNIT_M, Trait, build, pairwise, reference_positions
 from typer.testing import CliRunner
 
-from mocap_corpus import NAMINGS, TRAITS, UNIT_M, Trait, build, pairwise, reference_positions
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.cli import app
 from rlfd_study.mocap.load import load_motion
@@ -70,7 +71,9 @@ def test_exporter_file_matches_independent_fk_without_flags(tmp_path, trait):
     reading = info["reading"]
     assert reading["unit"] == trait.unit and reading["up"] == trait.up, reading
     assert info["naming"] == trait.expect_label
-    assert reading["first_frame"].startswith("dropped" if trait.tpose_first else "kept"), reading["first_frame"]
+    assert reading["first_frame"].startswith("dropped" if trait.tpose_first else "kept"), reading[
+        "first_frame"
+    ]
     assert 1.2 <= reading["height_m"] <= 2.1
     can = _csv(tmp_path, f, "--canonical")
     head, pelvis = _points(can, ["head"])[0, 0], _points(can, ["root"])[0, 0]
@@ -98,15 +101,27 @@ def test_canonical_joints_land_on_the_exporters_joints(tmp_path, trait):
     f, _ = _write(tmp_path, trait)
     df, can = _csv(tmp_path, f), _csv(tmp_path, f, "--canonical")
     expect = {  # CMU point (bone end) -> the file joint at that place
-        "lhumerus": "s_radius", "rhumerus": "s_radius", "lradius": "s_wrist", "lwrist": "s_wrist",
-        "lclavicle": "s_humerus", "lfemur": "s_tibia", "ltibia": "s_foot", "rtibia": "s_foot",
-        "lhipjoint": "s_femur", "root": "pelvis", "thorax": "neck1",
+        "lhumerus": "s_radius",
+        "rhumerus": "s_radius",
+        "lradius": "s_wrist",
+        "lwrist": "s_wrist",
+        "lclavicle": "s_humerus",
+        "lfemur": "s_tibia",
+        "ltibia": "s_foot",
+        "rtibia": "s_foot",
+        "lhipjoint": "s_femur",
+        "root": "pelvis",
+        "thorax": "neck1",
     }
     for cmu, role in expect.items():
         side = cmu[0] if cmu[0] in "lr" and cmu != "root" else "l"
         name = _file_name(trait, role, side)
-        np.testing.assert_allclose(_points(can, [cmu]), _points(df, [name]), atol=1e-6, err_msg=f"{cmu} vs {name}")
-    np.testing.assert_allclose(_points(can, ["head"]), _points(df, [_file_name(trait, "head") + "_end"]), atol=1e-6)
+        np.testing.assert_allclose(
+            _points(can, [cmu]), _points(df, [name]), atol=1e-6, err_msg=f"{cmu} vs {name}"
+        )
+    np.testing.assert_allclose(
+        _points(can, ["head"]), _points(df, [_file_name(trait, "head") + "_end"]), atol=1e-6
+    )
     m = load_motion(f)
     for bone in ("lhumerus", "lradius", "lwrist", "rhumerus", "rradius", "rwrist", "thorax", "head", "root"):
         assert bone in m.skeleton.bone_nodes, bone
@@ -126,7 +141,9 @@ def test_file_view_is_never_shadowed_by_cmu_names_on_126_10(cmu_dir, tmp_path):
     i = {n: k for k, n in enumerate(names)}
     d = np.linalg.norm(got[:, i["lhand"]] - got[:, i["LFingers"]], axis=-1)
     assert d.min() > 0.02  # the lhand column is the file's lhand, not the end of CMU's lhand bone
-    np.testing.assert_allclose(got[:, i["lowerback"]], got[:, i["Hips"]], atol=1e-6)  # zero OFFSET in the file
+    np.testing.assert_allclose(
+        got[:, i["lowerback"]], got[:, i["Hips"]], atol=1e-6
+    )  # zero OFFSET in the file
     assert set(_info(f)["name_collisions"]) == {"lowerback", "lowerneck", "lhand", "rhand"}
 
 
@@ -193,8 +210,18 @@ def test_broken_exporter_files_exit_2_with_file_and_line(tmp_path, name):
     seed=st.integers(0, 2**16),
 )
 def test_any_combination_of_traits_reads_right(naming, unit, up, order, six, bone_axis, newline, seed):
-    trait = Trait("h", naming, unit=unit, order=order, up=up, six_channels=six, bone_axis_offsets=bone_axis,
-                  newline=newline, prefix="mixamorig:" if naming == "mixamo" else "", frames=5)
+    trait = Trait(
+        "h",
+        naming,
+        unit=unit,
+        order=order,
+        up=up,
+        six_channels=six,
+        bone_axis_offsets=bone_axis,
+        newline=newline,
+        prefix="mixamorig:" if naming == "mixamo" else "",
+        frames=5,
+    )
     text, _ = build(trait, seed)
     from rlfd_study.mocap.bvh import bvh_to_motion, parse_bvh
 
@@ -216,7 +243,9 @@ def test_unmapped_joints_are_named_when_the_study_needs_them(tmp_path):
     keep = [ln for ln in text.splitlines()]
     f = tmp_path / "armless.bvh"
     # the same figure with its arms renamed out of every scheme
-    f.write_text("\n".join(ln.replace("LeftArm", "LeftWing").replace("RightArm", "RightWing") for ln in keep) + "\n")
+    f.write_text(
+        "\n".join(ln.replace("LeftArm", "LeftWing").replace("RightArm", "RightWing") for ln in keep) + "\n"
+    )
     m = load_motion(f)
     assert "lhumerus" in m.notes.unmapped and "rhumerus" in m.notes.unmapped
     with pytest.raises(InputError) as info:
@@ -228,6 +257,7 @@ def test_mixamo_named_copy_of_the_demo_drives_pepper_exactly_like_the_original(r
     """Imitation and attention resolve through the canonical names: the bundled demo and the
     same motion under Mixamo names (cm, mixamorig: prefix) give Pepper the same angles."""
     from mocap_corpus import mixamo_from
+
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.mocap.bvh import parse_bvh
 
@@ -293,6 +323,7 @@ def test_lafan1_style_copy_of_the_demo_drives_pepper_like_the_original(repo, tmp
     """OFFSETs along each bone's own axis (LaFAN1): the rest frames are rebased to frame 1,
     which for the demo is its rest pose, so Pepper gets the original's angles."""
     from mocap_corpus import lafan_from
+
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.mocap.bvh import parse_bvh
 
@@ -324,8 +355,8 @@ def test_instructor_draws_no_floor_pole_and_skins_unnamed_finger_joints(tmp_path
     """Bandai-Namco's floor node joint_Root is above the pelvis: no geometry hangs from it;
     joints no scheme names (Mixamo's extra finger joints) take their parent bone's look."""
     import mujoco
-
     from mocap_corpus import mixamo_from
+
     from rlfd_study.mocap.bvh import parse_bvh
     from rlfd_study.render.instructor import instructor_xml
 
@@ -339,7 +370,7 @@ def test_instructor_draws_no_floor_pole_and_skins_unnamed_finger_joints(tmp_path
     g = tmp_path / "mixamo.bvh"
     g.write_text(mixamo_from(parse_bvh(demo.read_text(), str(demo))))
     xml = instructor_xml(load_motion(g).skeleton).body
-    block = xml[xml.index('name="instructor/mixamorig:LeftHandMiddle1"'):]
+    block = xml[xml.index('name="instructor/mixamorig:LeftHandMiddle1"') :]
     own = block[: block.index("<body", 1)]  # its own geoms, before its child body
     assert 'material="instructor/skin"' in own and "shirt" not in own
 
@@ -352,19 +383,44 @@ def test_render_one_on_a_study_whose_skill_is_a_mixamo_clip(repo, tmp_path):
     import sys
 
     import av
-
     from mocap_corpus import mixamo_from
+
     from rlfd_study.mocap.bvh import parse_bvh
 
     demo = repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
-    (tmp_path / "wave_mixamo.bvh").write_text(mixamo_from(parse_bvh(demo.read_text(), str(demo)), "mixamorig7:"))
+    (tmp_path / "wave_mixamo.bvh").write_text(
+        mixamo_from(parse_bvh(demo.read_text(), str(demo)), "mixamorig7:")
+    )
     yaml = tmp_path / "study.yaml"
-    yaml.write_text(STUDY.format(catalog=repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml", file="wave_mixamo.bvh", extra=""))
+    yaml.write_text(
+        STUDY.format(
+            catalog=repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml", file="wave_mixamo.bvh", extra=""
+        )
+    )
     out = tmp_path / "ai.mp4"
-    res = subprocess.run([sys.executable, "-m", "rlfd_study.cli", "render-one", str(yaml), "--skill", "wave",
-                          "--mode", "AI", "--seconds", "0.5", "--size", "96x54", "--out", str(out)],
-                         capture_output=True, text=True, timeout=300,
-                         env={k: v for k, v in os.environ.items() if k != "RLFD_MOCAP_DIR"})  # keep mocap.dir
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rlfd_study.cli",
+            "render-one",
+            str(yaml),
+            "--skill",
+            "wave",
+            "--mode",
+            "AI",
+            "--seconds",
+            "0.5",
+            "--size",
+            "96x54",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={k: v for k, v in os.environ.items() if k != "RLFD_MOCAP_DIR"},
+    )  # keep mocap.dir
     assert res.returncode == 0, res.stdout + res.stderr
     with av.open(str(out)) as c:
         assert sum(1 for _ in c.decode(video=0)) == 15

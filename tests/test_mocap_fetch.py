@@ -1,4 +1,5 @@
 """Catalog, lock file and `mocap fetch` against a local HTTP server on 127.0.0.1."""
+
 from __future__ import annotations
 
 import functools
@@ -53,7 +54,12 @@ def _test_catalog(repo, tmp_path, clips=("124_01", "126_10", "124_09")) -> Path:
 
 def test_project_catalog(repo):
     cat = load_catalog(repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml")
-    assert {cat.for_skill(s).trial_id for s in ("boxing", "swimming", "frisbee", "rowing")} == {"13_17", "126_10", "124_09", "79_95"}
+    assert {cat.for_skill(s).trial_id for s in ("boxing", "swimming", "frisbee", "rowing")} == {
+        "13_17",
+        "126_10",
+        "124_09",
+        "79_95",
+    }
     stand_ins = {c.trial_id: c.stand_in_for for c in cat.clips.values() if c.stand_in_for}
     assert stand_ins == {"124_01": "frisbee", "126_03": "rowing"}
     assert "stand-in for frisbee" in cat.clips["124_01"].label
@@ -138,16 +144,24 @@ def test_fetch_cli(repo, tmp_path, mirror):
     root, url = mirror
     cat_path = _test_catalog(repo, tmp_path, clips=("124_01",))
     runner = CliRunner()
-    res = runner.invoke(app, ["fetch", "--catalog", str(cat_path), "--base-url", url, "--dest", str(tmp_path / "d")])
+    res = runner.invoke(
+        app, ["fetch", "--catalog", str(cat_path), "--base-url", url, "--dest", str(tmp_path / "d")]
+    )
     assert res.exit_code == 0, res.output
     assert "downloaded 124_01.amc" in res.output and "mocap.cs.cmu.edu" in res.output
-    res = runner.invoke(app, ["fetch", "--catalog", str(cat_path), "--base-url", url, "--dest", str(tmp_path / "d")])
+    res = runner.invoke(
+        app, ["fetch", "--catalog", str(cat_path), "--base-url", url, "--dest", str(tmp_path / "d")]
+    )
     assert res.exit_code == 0 and "0 downloaded, 2 already present" in res.output
     (root / "124.asf").write_text("tampered\n")
-    res = runner.invoke(app, ["fetch", "--catalog", str(cat_path), "--base-url", url, "--dest", str(tmp_path / "e")])
+    res = runner.invoke(
+        app, ["fetch", "--catalog", str(cat_path), "--base-url", url, "--dest", str(tmp_path / "e")]
+    )
     assert res.exit_code == 2 and "checksum mismatch" in res.output
     assert not (tmp_path / "e" / "124.asf").exists()
-    res = runner.invoke(app, ["fetch", "--catalog", str(cat_path), "--base-url", "ftp://x/", "--dest", str(tmp_path / "f")])
+    res = runner.invoke(
+        app, ["fetch", "--catalog", str(cat_path), "--base-url", "ftp://x/", "--dest", str(tmp_path / "f")]
+    )
     assert res.exit_code == 2 and "base URL" in res.output
 
 
@@ -205,8 +219,10 @@ def test_fetch_offline_says_once_what_is_present_missing_and_what_next(repo, cmu
     assert text.count("cannot reach http://127.0.0.1:") == 1 and "urlopen error" not in text, text
     lines = text.splitlines()
     assert lines[-3] == f"present in {dest}: 124_01"
-    assert lines[-2] == ("missing: 124_09 (frisbee): 124_09.amc + 124.asf; "
-                         "126_10 (swimming): 126_10.bvh or 126_10.amc + 126.asf")
+    assert lines[-2] == (
+        "missing: 124_09 (frisbee): 124_09.amc + 124.asf; "
+        "126_10 (swimming): 126_10.bvh or 126_10.amc + 126.asf"
+    )
     assert lines[-1].startswith("next: run it again with a network") and "--base-url file://" in lines[-1]
     assert sorted(p.name for p in dest.iterdir()) == ["124.asf", "124_01.amc"]
 
@@ -225,4 +241,3 @@ def test_fetch_cli_with_the_bundled_catalog_keeps_its_lock_beside_the_clips(tmp_
     from rlfd_study.data import MOCAP_DIR
 
     assert not (MOCAP_DIR / "catalog.lock.yaml").exists()
-

@@ -1,4 +1,5 @@
 """ASF/AMC and BVH readers: hand-computed poses, real CMU clips, conventions."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -18,8 +19,25 @@ AMC_CLIPS = [("13_17.amc", "13.asf"), ("13_18.amc", "13.asf"), ("124_01.amc", "1
 BVH_CLIPS = ["126_10.bvh", "126_03.bvh", "126_01.bvh", "79_03.bvh"]
 #: clips where the subject stands upright (the 126 swimmers lie on a bench)
 STANDING = ["13_17.amc", "13_18.amc", "124_01.amc", "79_03.bvh"]
-NEEDED = ["root", "lhumerus", "lradius", "lwrist", "lhand", "rhumerus", "rradius", "rwrist", "rhand",
-          "head", "thorax", "lclavicle", "rclavicle", "lfemur", "rfemur", "ltibia", "rtibia"]
+NEEDED = [
+    "root",
+    "lhumerus",
+    "lradius",
+    "lwrist",
+    "lhand",
+    "rhumerus",
+    "rradius",
+    "rwrist",
+    "rhand",
+    "head",
+    "thorax",
+    "lclavicle",
+    "rclavicle",
+    "lfemur",
+    "rfemur",
+    "ltibia",
+    "rtibia",
+]
 
 
 # -- hand-built skeletons with hand-computed answers -----------------------------------
@@ -27,8 +45,12 @@ def _two_node_motion(yaw_deg: list[float], root_x: list[float], fps: float = 1.0
     """Root plus one node 1 m ahead of it (+x), the root turning about z by ``yaw_deg``."""
     from scipy.spatial.transform import Rotation
 
-    sk = Skeleton(names=("root", "a"), parents=np.array([-1, 0]), offsets=np.array([[0.0, 0, 0], [1.0, 0, 0]]),
-                  points={"root": 0, "a": 1})
+    sk = Skeleton(
+        names=("root", "a"),
+        parents=np.array([-1, 0]),
+        offsets=np.array([[0.0, 0, 0], [1.0, 0, 0]]),
+        points={"root": 0, "a": 1},
+    )
     t = len(yaw_deg)
     rot = np.zeros((t, 2, 4))
     rot[..., 3] = 1.0
@@ -53,8 +75,12 @@ def test_repeat_continues_the_root_path_horizontally():
     m = _two_node_motion([0.0, 10.0, 20.0], [0.0, 0.1, 0.3])
     r = m.repeat(3)
     assert r.n_frames == 9
-    np.testing.assert_allclose(r.root_positions[:, 0], [0, 0.1, 0.3, 0.3, 0.4, 0.6, 0.6, 0.7, 0.9], atol=1e-12)
-    np.testing.assert_allclose(r.root_positions[:, 2], np.tile(m.root_positions[:, 2], 3), atol=1e-12)  # height kept
+    np.testing.assert_allclose(
+        r.root_positions[:, 0], [0, 0.1, 0.3, 0.3, 0.4, 0.6, 0.6, 0.7, 0.9], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        r.root_positions[:, 2], np.tile(m.root_positions[:, 2], 3), atol=1e-12
+    )  # height kept
     np.testing.assert_allclose(r.rotations, np.tile(m.rotations, (3, 1, 1)))
     with pytest.raises(InputError):
         m.repeat(0)
@@ -109,8 +135,15 @@ def clips(cmu_dir):
 
 
 def test_every_clip_parses_with_known_frame_counts(clips):
-    frames = {"13_17.amc": 4840, "13_18.amc": 3000, "124_01.amc": 643,
-              "126_10.bvh": 1253, "126_03.bvh": 2583, "126_01.bvh": 2593, "79_03.bvh": 843}
+    frames = {
+        "13_17.amc": 4840,
+        "13_18.amc": 3000,
+        "124_01.amc": 643,
+        "126_10.bvh": 1253,
+        "126_03.bvh": 2583,
+        "126_01.bvh": 2593,
+        "79_03.bvh": 843,
+    }
     for name, m in clips.items():
         assert m.n_frames == frames[name], name
         assert m.fps == 120.0, name
@@ -118,7 +151,7 @@ def test_every_clip_parses_with_known_frame_counts(clips):
 
 
 def test_canonical_joints_resolve_everywhere(clips):
-    for name, m in clips.items():
+    for m in clips.values():
         _, p = m.positions(NEEDED)
         assert p.shape[1] == len(NEEDED)
         for bone in ("lhumerus", "lradius", "rhumerus", "thorax", "head"):
@@ -131,7 +164,12 @@ def test_bone_lengths_constant_across_frames(clips):
         pos, _ = m.forward_kinematics()
         par = m.skeleton.parents
         seg = np.linalg.norm(pos[:, 1:] - pos[:, par[1:]], axis=-1)
-        np.testing.assert_allclose(seg, np.broadcast_to(np.linalg.norm(m.skeleton.offsets[1:], axis=1), seg.shape), atol=1e-9, err_msg=name)
+        np.testing.assert_allclose(
+            seg,
+            np.broadcast_to(np.linalg.norm(m.skeleton.offsets[1:], axis=1), seg.shape),
+            atol=1e-9,
+            err_msg=name,
+        )
 
 
 def test_duration_survives_resampling(clips):

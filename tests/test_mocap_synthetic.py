@@ -1,4 +1,5 @@
 """The bundled demo motion: regenerating it gives the committed file; its joints resolve."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -23,8 +24,24 @@ def test_regenerating_gives_the_committed_file(repo):
 def test_demo_is_a_waving_demonstration(repo):
     m = load_motion(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh")
     assert m.fps == 30.0 and m.n_frames == 240 and m.duration == 8.0
-    names = ["root", "head", "thorax", "lhumerus", "lradius", "lwrist", "lhand", "rhumerus", "rradius",
-             "rwrist", "rhand", "lfemur", "rfemur", "lclavicle", "rclavicle", "ltoes"]
+    names = [
+        "root",
+        "head",
+        "thorax",
+        "lhumerus",
+        "lradius",
+        "lwrist",
+        "lhand",
+        "rhumerus",
+        "rradius",
+        "rwrist",
+        "rhand",
+        "lfemur",
+        "rfemur",
+        "lclavicle",
+        "rclavicle",
+        "ltoes",
+    ]
     _, p = m.positions(names)
     ix = {n: i for i, n in enumerate(names)}
     t = m.times

@@ -1,4 +1,5 @@
 """The mode controller: which cue drives which joints in N, A, I, AI, on a real boxing clip."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -14,9 +15,23 @@ from rlfd_study.study.config import EngagementConfig
 
 HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
 BODY = [i for i in range(15) if i not in HEAD]
-ARMS_TORSO = [JOINT_INDEX[j] for j in ("LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw",
-                                       "RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw",
-                                       "HipRoll", "HipPitch")]
+ARMS_TORSO = [
+    JOINT_INDEX[j]
+    for j in (
+        "LShoulderPitch",
+        "LShoulderRoll",
+        "LElbowYaw",
+        "LElbowRoll",
+        "LWristYaw",
+        "RShoulderPitch",
+        "RShoulderRoll",
+        "RElbowYaw",
+        "RElbowRoll",
+        "RWristYaw",
+        "HipRoll",
+        "HipPitch",
+    )
+]
 TRACKED = ["lwrist", "rwrist", "lradius", "rradius", "head", "root", "lhumerus", "rhumerus"]
 ENG = EngagementConfig(particles=200)
 
@@ -30,8 +45,10 @@ def boxing(cmu_dir):
 
 @pytest.fixture(scope="module")
 def runs(boxing):
-    return {mode: robot_trajectory(boxing, mode, delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=3)
-            for mode in ("N", "A", "I", "AI")}
+    return {
+        mode: robot_trajectory(boxing, mode, delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=3)
+        for mode in ("N", "A", "I", "AI")
+    }
 
 
 def gaze_miss_deg(angles: np.ndarray, points: np.ndarray, distance: float = 2.0) -> np.ndarray:
@@ -43,7 +60,7 @@ def gaze_miss_deg(angles: np.ndarray, points: np.ndarray, distance: float = 2.0)
 
 
 def test_shapes(runs, boxing):
-    for mode, tr in runs.items():
+    for tr in runs.values():
         assert tr.angles.shape == (boxing.n_frames, 15)
         assert len(tr.attention_joint) == boxing.n_frames
         assert tr.attention_point.shape == (boxing.n_frames, 3)
@@ -124,21 +141,32 @@ def test_same_seed_same_trajectory(boxing, runs):
 
 
 def test_direction_method_and_mirror_style(boxing):
-    for eng in (EngagementConfig(particles=50, imitation_method="direction"),
-                EngagementConfig(particles=50, imitation_style="mirror")):
+    for eng in (
+        EngagementConfig(particles=50, imitation_method="direction"),
+        EngagementConfig(particles=50, imitation_style="mirror"),
+    ):
         tr = robot_trajectory(boxing, "I", delay_s=0.5, fps=30, engagement=eng, tracked=TRACKED, seed=0)
         assert tr.delay_frames == 15 and tr.fidelity["mean"] < 30
 
 
 def test_default_tracked_is_every_joint(boxing):
-    tr = robot_trajectory(boxing.clip_frames(0, 20), "A", fps=30, engagement=EngagementConfig(particles=20), seed=0)
+    tr = robot_trajectory(
+        boxing.clip_frames(0, 20), "A", fps=30, engagement=EngagementConfig(particles=20), seed=0
+    )
     assert len(tr.tracked) == 31 and tr.sigma.shape == (20, 31)
 
 
-@pytest.mark.parametrize("kwargs", [
-    {"mode": "X"}, {"mode": "a"}, {"delay_s": -1.0}, {"delay_s": 0.51}, {"tracked": ["lwrist", "nose"]},
-    {"tracked": ["lwrist", "lwrist"]},
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"mode": "X"},
+        {"mode": "a"},
+        {"delay_s": -1.0},
+        {"delay_s": 0.51},
+        {"tracked": ["lwrist", "nose"]},
+        {"tracked": ["lwrist", "lwrist"]},
+    ],
+)
 def test_bad_input(boxing, kwargs):
     args = {"mode": "AI", "delay_s": 1.0, "tracked": TRACKED} | kwargs
     with pytest.raises(InputError):
@@ -147,7 +175,9 @@ def test_bad_input(boxing, kwargs):
 
 def test_unknown_joint_in_correspondence_file(boxing, tmp_path):
     bad = tmp_path / "corr.yaml"
-    bad.write_text("entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n")
+    bad.write_text(
+        "entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n"
+    )
     eng = EngagementConfig(particles=20, correspondence=str(bad))
     with pytest.raises(InputError, match="LShoulderYaw"):
         robot_trajectory(boxing, "I", delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=0)

@@ -1,4 +1,5 @@
 """Numpy FK of Pepper against MuJoCo's FK of robots/pepper.xml and the URDF zero-pose table."""
+
 from __future__ import annotations
 
 import mujoco
@@ -9,8 +10,16 @@ from rlfd_study.robot import kinematics as K
 from rlfd_study.robot import pepper
 from rlfd_study.robot.joints import JOINT_INDEX, LOWER, UPPER
 
-POINTS = {"neck": "Neck", "torso_pos": "torso", "l_shoulder": "LShoulder", "l_elbow": "LElbow",
-          "l_wrist": "l_wrist", "r_shoulder": "RShoulder", "r_elbow": "RElbow", "r_wrist": "r_wrist"}
+POINTS = {
+    "neck": "Neck",
+    "torso_pos": "torso",
+    "l_shoulder": "LShoulder",
+    "l_elbow": "LElbow",
+    "l_wrist": "l_wrist",
+    "r_shoulder": "RShoulder",
+    "r_elbow": "RElbow",
+    "r_wrist": "r_wrist",
+}
 
 
 @pytest.fixture(scope="module")
@@ -28,8 +37,9 @@ def test_fk_matches_mujoco_on_random_poses(model):
         data.qpos[addr] = a
         mujoco.mj_kinematics(model, data)
         for field, body in POINTS.items():
-            np.testing.assert_allclose(getattr(fk, field)[i], data.body(body).xpos, atol=1e-6,
-                                       err_msg=f"{field} pose {i}")
+            np.testing.assert_allclose(
+                getattr(fk, field)[i], data.body(body).xpos, atol=1e-6, err_msg=f"{field} pose {i}"
+            )
         np.testing.assert_allclose(fk.torso_rot[i], data.body("torso").xmat.reshape(3, 3), atol=1e-6)
         site = data.site(pepper.GAZE_SITE)
         np.testing.assert_allclose(fk.gaze[i], site.xpos, atol=1e-6)
@@ -40,10 +50,17 @@ def test_fk_matches_mujoco_on_random_poses(model):
 def test_zero_pose_table():
     """PEPPER_KINEMATICS.md section 3 (rounded to 1 mm there)."""
     fk = K.pepper_fk(np.zeros(15))
-    table = {"l_shoulder": (-0.057, 0.150, 0.907), "r_shoulder": (-0.057, -0.150, 0.907),
-             "l_elbow": (0.124, 0.165, 0.907), "r_elbow": (0.124, -0.165, 0.907),
-             "l_wrist": (0.272, 0.165, 0.930), "r_wrist": (0.272, -0.165, 0.930),
-             "neck": (-0.038, 0, 0.990), "torso_pos": (0, 0, 0.820), "head_top": (-0.034, 0, 1.206)}
+    table = {
+        "l_shoulder": (-0.057, 0.150, 0.907),
+        "r_shoulder": (-0.057, -0.150, 0.907),
+        "l_elbow": (0.124, 0.165, 0.907),
+        "r_elbow": (0.124, -0.165, 0.907),
+        "l_wrist": (0.272, 0.165, 0.930),
+        "r_wrist": (0.272, -0.165, 0.930),
+        "neck": (-0.038, 0, 0.990),
+        "torso_pos": (0, 0, 0.820),
+        "head_top": (-0.034, 0, 1.206),
+    }
     for field, xyz in table.items():
         np.testing.assert_allclose(getattr(fk, field), xyz, atol=6e-4, err_msg=field)
     np.testing.assert_allclose(fk.torso_rot, np.eye(3), atol=1e-15)
@@ -80,7 +97,8 @@ def test_world_to_torso_inverts_the_placed_model():
         f = pepper.pepper_fragments("p/", pos=pos, yaw=yaw)
         model = mujoco.MjModel.from_xml_string(
             f'<mujoco><compiler angle="radian"/><asset>{f.asset}</asset><default>{f.default}</default>'
-            f'<worldbody>{f.worldbody}</worldbody></mujoco>')
+            f"<worldbody>{f.worldbody}</worldbody></mujoco>"
+        )
         data = mujoco.MjData(model)
         angles = rng.uniform(LOWER, UPPER, size=(5, 15))
         p_torso = rng.normal(size=(5, 3))

@@ -1,4 +1,5 @@
 """robots/pepper.xml and robots/scene.xml: names, ranges, limits, warnings, zero pose, signs, placement."""
+
 from __future__ import annotations
 
 import mujoco
@@ -9,21 +10,62 @@ from rlfd_study.robot import kinematics as K
 from rlfd_study.robot import pepper
 from rlfd_study.robot.joints import JOINT_NAMES, LOWER, STAND_INIT, UPPER, VELOCITY
 
-URDF_BODIES = ["base_footprint", "Tibia", "Pelvis", "Hip", "torso", "Neck", "Head",
-               "LShoulder", "LBicep", "LElbow", "LForeArm", "l_wrist",
-               "RShoulder", "RBicep", "RElbow", "RForeArm", "r_wrist"]
+URDF_BODIES = [
+    "base_footprint",
+    "Tibia",
+    "Pelvis",
+    "Hip",
+    "torso",
+    "Neck",
+    "Head",
+    "LShoulder",
+    "LBicep",
+    "LElbow",
+    "LForeArm",
+    "l_wrist",
+    "RShoulder",
+    "RBicep",
+    "RElbow",
+    "RForeArm",
+    "r_wrist",
+]
 #: parent link of each URDF link in the re-rooted tree (PEPPER_KINEMATICS.md section 2).
-PARENT = {"Tibia": "base_footprint", "Pelvis": "Tibia", "Hip": "Pelvis", "torso": "Hip",
-          "Neck": "torso", "Head": "Neck", "LShoulder": "torso", "LBicep": "LShoulder",
-          "LElbow": "LBicep", "LForeArm": "LElbow", "l_wrist": "LForeArm",
-          "RShoulder": "torso", "RBicep": "RShoulder", "RElbow": "RBicep",
-          "RForeArm": "RElbow", "r_wrist": "RForeArm"}
+PARENT = {
+    "Tibia": "base_footprint",
+    "Pelvis": "Tibia",
+    "Hip": "Pelvis",
+    "torso": "Hip",
+    "Neck": "torso",
+    "Head": "Neck",
+    "LShoulder": "torso",
+    "LBicep": "LShoulder",
+    "LElbow": "LBicep",
+    "LForeArm": "LElbow",
+    "l_wrist": "LForeArm",
+    "RShoulder": "torso",
+    "RBicep": "RShoulder",
+    "RElbow": "RBicep",
+    "RForeArm": "RElbow",
+    "r_wrist": "RForeArm",
+}
 #: joint -> the body it moves.
-JOINT_BODY = {"HeadYaw": "Neck", "HeadPitch": "Head", "LShoulderPitch": "LShoulder",
-              "LShoulderRoll": "LBicep", "LElbowYaw": "LElbow", "LElbowRoll": "LForeArm",
-              "LWristYaw": "l_wrist", "RShoulderPitch": "RShoulder", "RShoulderRoll": "RBicep",
-              "RElbowYaw": "RElbow", "RElbowRoll": "RForeArm", "RWristYaw": "r_wrist",
-              "HipRoll": "torso", "HipPitch": "Hip", "KneePitch": "Pelvis"}
+JOINT_BODY = {
+    "HeadYaw": "Neck",
+    "HeadPitch": "Head",
+    "LShoulderPitch": "LShoulder",
+    "LShoulderRoll": "LBicep",
+    "LElbowYaw": "LElbow",
+    "LElbowRoll": "LForeArm",
+    "LWristYaw": "l_wrist",
+    "RShoulderPitch": "RShoulder",
+    "RShoulderRoll": "RBicep",
+    "RElbowYaw": "RElbow",
+    "RElbowRoll": "RForeArm",
+    "RWristYaw": "r_wrist",
+    "HipRoll": "torso",
+    "HipPitch": "Hip",
+    "KneePitch": "Pelvis",
+}
 
 
 @pytest.fixture(scope="module")
@@ -90,17 +132,27 @@ def test_zero_pose_matches_the_urdf_table(model):
     """PEPPER_KINEMATICS.md section 3 (FK of the URDF at all zeros; table rounded to 1 mm)."""
     data = _pose(model, np.zeros(15))
     expected = {
-        "Tibia": (0, 0, 0.334), "Pelvis": (0, 0, 0.602), "Hip": (0, 0, 0.681),
-        "torso": (0, 0, 0.820), "Tablet_frame": (0.084, 0, 0.883),
-        "LShoulder": (-0.057, 0.150, 0.907), "RShoulder": (-0.057, -0.150, 0.907),
-        "LElbow": (0.124, 0.165, 0.907), "RElbow": (0.124, -0.165, 0.907),
-        "l_wrist": (0.272, 0.165, 0.930), "r_wrist": (0.272, -0.165, 0.930),
-        "Neck": (-0.038, 0, 0.990), "Head": (-0.038, 0, 0.990),
+        "Tibia": (0, 0, 0.334),
+        "Pelvis": (0, 0, 0.602),
+        "Hip": (0, 0, 0.681),
+        "torso": (0, 0, 0.820),
+        "Tablet_frame": (0.084, 0, 0.883),
+        "LShoulder": (-0.057, 0.150, 0.907),
+        "RShoulder": (-0.057, -0.150, 0.907),
+        "LElbow": (0.124, 0.165, 0.907),
+        "RElbow": (0.124, -0.165, 0.907),
+        "l_wrist": (0.272, 0.165, 0.930),
+        "r_wrist": (0.272, -0.165, 0.930),
+        "Neck": (-0.038, 0, 0.990),
+        "Head": (-0.038, 0, 0.990),
     }
     for body, xyz in expected.items():
         np.testing.assert_allclose(data.body(body).xpos, xyz, atol=6e-4, err_msg=body)
-    for wheel, xyz in {"wheel_FL": (0.09, 0.155, 0.07), "wheel_FR": (0.09, -0.155, 0.07),
-                       "wheel_B": (-0.17, 0, 0.07)}.items():
+    for wheel, xyz in {
+        "wheel_FL": (0.09, 0.155, 0.07),
+        "wheel_FR": (0.09, -0.155, 0.07),
+        "wheel_B": (-0.17, 0, 0.07),
+    }.items():
         np.testing.assert_allclose(data.geom(wheel).xpos, xyz, atol=6e-4, err_msg=wheel)
     head = data.body("Head")
     top = head.xpos + head.xmat.reshape(3, 3) @ K.HEAD_TOP
@@ -111,8 +163,11 @@ def test_zero_pose_matches_the_urdf_table(model):
 def test_looks_like_pepper(model):
     """About 1.2 m tall, base on the floor, white shell, dark tablet screen and eyes, visual only."""
     data = _pose(model, np.zeros(15))
-    top = max(data.geom_xpos[i, 2] + model.geom_rbound[i] for i in range(model.ngeom)
-              if model.geom_type[i] == mujoco.mjtGeom.mjGEOM_SPHERE)
+    top = max(
+        data.geom_xpos[i, 2] + model.geom_rbound[i]
+        for i in range(model.ngeom)
+        if model.geom_type[i] == mujoco.mjtGeom.mjGEOM_SPHERE
+    )
     assert 1.19 < top < 1.22
     bottom = data.geom("wheel_B").xpos[2] - model.geom("wheel_B").size[0]
     assert abs(bottom) < 1e-9
@@ -145,9 +200,10 @@ def _delta(model, name, value, point, base=None):
 
 def test_sign_conventions_match_naoqi(model):
     """PEPPER_KINEMATICS.md section 5.1, checked on the MuJoCo model."""
-    roll_l = np.zeros(15); roll_l[JOINT_NAMES.index("LShoulderRoll")] = 0.0087
+    roll_l = np.zeros(15)
+    roll_l[JOINT_NAMES.index("LShoulderRoll")] = 0.0087
     assert _delta(model, "LShoulderRoll", 1.0, "LElbow", roll_l)[1] > 0.05  # left arm out to +y
-    assert _delta(model, "RShoulderRoll", -1.0, "RElbow")[1] < -0.05       # right arm out to -y
+    assert _delta(model, "RShoulderRoll", -1.0, "RElbow")[1] < -0.05  # right arm out to -y
     for side in "LR":
         assert _delta(model, f"{side}ShoulderPitch", 1.0, f"{side}Elbow")[2] < -0.1  # swings down
         assert _delta(model, f"{side}ShoulderPitch", -1.0, f"{side}Elbow")[2] > 0.1  # swings up
@@ -156,15 +212,17 @@ def test_sign_conventions_match_naoqi(model):
     assert _delta(model, "RElbowRoll", 1.0, "r_wrist")[1] > 0.08
 
     def gaze_dir(name, value):
-        a = np.zeros(15); a[JOINT_NAMES.index(name)] = value
+        a = np.zeros(15)
+        a[JOINT_NAMES.index(name)] = value
         return _pose(model, a).site(pepper.GAZE_SITE).xmat.reshape(3, 3)[:, 0]
 
-    assert gaze_dir("HeadYaw", 0.5)[1] > 0.4      # turns to the robot's left
-    assert gaze_dir("HeadPitch", 0.5)[2] < -0.4   # looks down
+    assert gaze_dir("HeadYaw", 0.5)[1] > 0.4  # turns to the robot's left
+    assert gaze_dir("HeadPitch", 0.5)[2] < -0.4  # looks down
     for leg in ["HipPitch", "KneePitch"]:
         d = _delta(model, leg, 0.3, "Neck")
-        assert d[0] < -0.05 and d[2] < 0          # leans the torso back
-        a = np.zeros(15); a[JOINT_NAMES.index(leg)] = 0.3
+        assert d[0] < -0.05 and d[2] < 0  # leans the torso back
+        a = np.zeros(15)
+        a[JOINT_NAMES.index(leg)] = 0.3
         assert _pose(model, a).body("torso").xmat.reshape(3, 3)[0, 2] < -0.25  # torso up tilts to -x
     assert _delta(model, "HipRoll", 0.3, "Neck")[1] > 0.05  # tilts toward the left
     np.testing.assert_allclose(_delta(model, "HipPitch", 0.3, "Tibia"), 0, atol=1e-12)  # base stays
@@ -175,11 +233,13 @@ def test_fragments_place_a_prefixed_pepper_in_a_scene():
     np.testing.assert_allclose(pos, [1.5, 0, 0])
     assert yaw == pytest.approx(np.pi)
     f = pepper.pepper_fragments("pepper/", pos=pos, yaw=yaw)
-    xml = (f'<mujoco><compiler angle="radian"/><asset>{f.asset}</asset>'
-           f'<default><default class="pepper"><geom rgba="1 0 0 1"/></default>{f.default}</default>'
-           f'<worldbody><geom name="floor" type="plane" size="5 5 0.1"/>'
-           f'<body name="torso"><freejoint name="HeadYaw"/><geom size="0.1"/></body>{f.worldbody}</worldbody>'
-           f'<custom>{f.custom}</custom></mujoco>')
+    xml = (
+        f'<mujoco><compiler angle="radian"/><asset>{f.asset}</asset>'
+        f'<default><default class="pepper"><geom rgba="1 0 0 1"/></default>{f.default}</default>'
+        f'<worldbody><geom name="floor" type="plane" size="5 5 0.1"/>'
+        f'<body name="torso"><freejoint name="HeadYaw"/><geom size="0.1"/></body>{f.worldbody}</worldbody>'
+        f"<custom>{f.custom}</custom></mujoco>"
+    )
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     addr = pepper.qpos_addresses(model, "pepper/")
@@ -190,7 +250,10 @@ def test_fragments_place_a_prefixed_pepper_in_a_scene():
     mujoco.mj_kinematics(model, data)
     fk = K.pepper_fk(angles)
     # base yaw pi: base-frame (x, y, z) is world (1.5 - x, -y, z)
-    to_world = lambda p: np.array([1.5 - p[0], -p[1], p[2]])
+
+    def to_world(p):
+        return np.array([1.5 - p[0], -p[1], p[2]])
+
     np.testing.assert_allclose(data.body("pepper/l_wrist").xpos, to_world(fk.l_wrist), atol=1e-6)
     np.testing.assert_allclose(data.site("pepper/gaze").xpos, to_world(fk.gaze), atol=1e-6)
     np.testing.assert_allclose(data.body("pepper/base_footprint").xpos, [1.5, 0, 0], atol=1e-12)

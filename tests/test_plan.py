@@ -1,4 +1,5 @@
 """The stimulus plan: the paper's 19 stimuli, blinded ids, input hashes, stand-in labels."""
+
 from __future__ import annotations
 
 import re
@@ -36,14 +37,24 @@ def offline(cmu_dir, monkeypatch):
 def test_paper_study_has_19_stimuli_with_blinded_unique_ids(offline):
     everything = plan_study(offline)
     inst = [s for s in everything if s.role == "instructor"]  # one per (phase, skill), played first
-    assert sorted((s.phase, s.skill) for s in inst) == [("main", k) for k in ("boxing", "frisbee", "rowing", "swimming")] + [("pilot", "boxing")]
+    assert sorted((s.phase, s.skill) for s in inst) == [
+        ("main", k) for k in ("boxing", "frisbee", "rowing", "swimming")
+    ] + [("pilot", "boxing")]
     assert {s.mode for s in inst} == {""} and {s.key for s in inst} >= {"pilot:boxing:instructor"}
-    assert {s.clip for s in inst} == {"13_17", "124_01", "126_03", "126_10"} or len({s.clip for s in inst}) == 4
+    assert {s.clip for s in inst} == {"13_17", "124_01", "126_03", "126_10"} or len(
+        {s.clip for s in inst}
+    ) == 4
     plan = [s for s in everything if s.role == "robot"]
     assert len(plan) == 19 and len({s.stimulus_id for s in everything}) == 24
-    assert sorted((s.phase, s.delay_s) for s in plan if s.phase == "pilot") == [("pilot", 0.5), ("pilot", 1.0), ("pilot", 2.0)]
+    assert sorted((s.phase, s.delay_s) for s in plan if s.phase == "pilot") == [
+        ("pilot", 0.5),
+        ("pilot", 1.0),
+        ("pilot", 2.0),
+    ]
     main = {(s.mode, s.skill) for s in plan if s.phase == "main"}
-    assert main == {(m, k) for m in ("N", "A", "I", "AI") for k in ("boxing", "rowing", "swimming", "frisbee")}
+    assert main == {
+        (m, k) for m in ("N", "A", "I", "AI") for k in ("boxing", "rowing", "swimming", "frisbee")
+    }
     assert all(s.delay_s == 1.0 for s in plan if s.phase == "main")
     ids = [s.stimulus_id for s in plan]
     assert len(set(ids)) == 19 and all(re.fullmatch(r"[0-9a-f]{12}", i) for i in ids)
@@ -59,7 +70,9 @@ def test_ids_are_salted_by_the_study_secret(offline, tmp_path):
     one = study_secret(tmp_path / "a")
     assert (tmp_path / "a" / SECRET).stat().st_mode & 0o077 == 0 and study_secret(tmp_path / "a") == one
     salted = [s.stimulus_id for s in plan_study(offline, hash_inputs=False, secret=one)]
-    other = [s.stimulus_id for s in plan_study(offline, hash_inputs=False, secret=study_secret(tmp_path / "b"))]
+    other = [
+        s.stimulus_id for s in plan_study(offline, hash_inputs=False, secret=study_secret(tmp_path / "b"))
+    ]
     assert not set(plain) & set(salted) and not set(salted) & set(other)
     assert salted == [s.stimulus_id for s in plan_study(offline, hash_inputs=False, secret=one)]
 
@@ -80,8 +93,10 @@ def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path
     shutil.copy(REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh", clips / "demo_wave.bvh")
     shutil.copy(REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh", clips / "other.bvh")
     text = (REPO / "configs" / "smoke.yaml").read_text()
-    text = text.replace("dir: ../mocap", f"dir: {clips}").replace("catalog: ../mocap/catalog.yaml",
-                                                                  f"catalog: {REPO / 'rlfd_study' / 'data' / 'mocap' / 'catalog.yaml'}")
+    text = text.replace("dir: ../mocap", f"dir: {clips}").replace(
+        "catalog: ../mocap/catalog.yaml",
+        f"catalog: {REPO / 'rlfd_study' / 'data' / 'mocap' / 'catalog.yaml'}",
+    )
     text = text.replace("skills:\n  wave:", "skills:\n  other: {file: other.bvh}\n  wave:")
     text = text.replace("pilot:\n  mode: I\n  skills: [wave]", "pilot:\n  mode: I\n  skills: [other]")
     path = tmp_path / "s.yaml"
@@ -90,7 +105,12 @@ def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path
     reseeded = {s.key: s for s in plan_study(load_study(_edit(path, "seed: 1", "seed: 2")))}
     assert all(base[k].stimulus_id != reseeded[k].stimulus_id for k in base)
     # a frame range on the skill: new ids and inputs for that skill only
-    framed = {s.key: s for s in plan_study(load_study(_edit(path, "file: demo_wave.bvh", "file: demo_wave.bvh\n    frames: [1, 60]")))}
+    framed = {
+        s.key: s
+        for s in plan_study(
+            load_study(_edit(path, "file: demo_wave.bvh", "file: demo_wave.bvh\n    frames: [1, 60]"))
+        )
+    }
     main_keys = {k for k in base if k.startswith("main:")}  # 4 modes and the instructor clip
     assert len(main_keys) == 5 and len(base) == 8
     assert {k for k in base if base[k].stimulus_id != framed[k].stimulus_id} == main_keys
@@ -100,7 +120,9 @@ def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path
         fh.write("\n")
     changed = {s.key: s for s in plan_study(load_study(path))}
     assert all(changed[k].stimulus_id == base[k].stimulus_id for k in base)
-    assert {k for k in base if changed[k].inputs_sha256 != base[k].inputs_sha256} == main_keys  # wave's file only
+    assert {
+        k for k in base if changed[k].inputs_sha256 != base[k].inputs_sha256
+    } == main_keys  # wave's file only
 
 
 def test_an_edit_of_the_bundled_correspondence_changes_the_inputs_not_the_ids(tmp_path, monkeypatch):
@@ -138,15 +160,19 @@ def test_plan_without_clips_gives_the_same_ids(tmp_path, cmu_dir, monkeypatch):
 def test_skill_motion_range_rate_repeat_and_cut(cmu_dir, tmp_path, monkeypatch):
     monkeypatch.setenv("RLFD_MOCAP_DIR", str(cmu_dir))
     path = tmp_path / "s.yaml"
-    path.write_text(f"name: s\nmocap: {{catalog: {REPO / 'rlfd_study' / 'data' / 'mocap' / 'catalog.yaml'}}}\n"
-                    "skills:\n  boxing: {clip: '13_17', frames: [121, 480], start_s: 0.5, repeat: 3}\n"
-                    "  swim: {clip: '126_10'}\n"
-                    "render: {fps: 25, seconds: 7.0}\npilot: null\nmain: {skills: [boxing]}\n")
+    path.write_text(
+        f"name: s\nmocap: {{catalog: {REPO / 'rlfd_study' / 'data' / 'mocap' / 'catalog.yaml'}}}\n"
+        "skills:\n  boxing: {clip: '13_17', frames: [121, 480], start_s: 0.5, repeat: 3}\n"
+        "  swim: {clip: '126_10'}\n"
+        "render: {fps: 25, seconds: 7.0}\npilot: null\nmain: {skills: [boxing]}\n"
+    )
     cfg = load_study(path)
     m = skill_motion(cfg, "boxing")
     # 360 source frames at 120 fps = 3 s, minus 0.5 s, at 25 fps = 62.5 -> 62 or 63 frames, x3, cut to 7 s
     assert m.fps == 25 and m.n_frames == 175
-    assert resolve_skill(cfg, "swim").stand_in == "STAND-IN for swim: 126_10 Free Style"  # clip used for another skill
+    assert (
+        resolve_skill(cfg, "swim").stand_in == "STAND-IN for swim: 126_10 Free Style"
+    )  # clip used for another skill
     full = skill_motion(load_study(_edit(path, "seconds: 7.0", "seconds: 60.0")), "boxing")
     assert full.n_frames in (3 * 62, 3 * 63)
 

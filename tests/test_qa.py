@@ -1,4 +1,5 @@
 """Behaviour QA: metric functions on built cases, and `rlfd-study qa` on a short real study."""
+
 from __future__ import annotations
 
 import csv
@@ -70,10 +71,12 @@ def test_register_adds_a_column():
 
 def _study(tmp_path, cmu_dir):
     study = tmp_path / "study.yaml"
-    study.write_text(f"name: qa-test\nseed: 4\nmocap: {{dir: '{cmu_dir}'}}\noutput: {{dir: out}}\n"
-                     "skills: {boxing: {file: 13_17.amc, asf: 13.asf, start_s: 1, end_s: 5, "
-                     "tracked: [lwrist, rwrist, lhand, rhand, head]}}\n"
-                     "pilot: null\nmain: {skills: [boxing], modes: [A, AI], delay: 0.5}\n")
+    study.write_text(
+        f"name: qa-test\nseed: 4\nmocap: {{dir: '{cmu_dir}'}}\noutput: {{dir: out}}\n"
+        "skills: {boxing: {file: 13_17.amc, asf: 13.asf, start_s: 1, end_s: 5, "
+        "tracked: [lwrist, rwrist, lhand, rhand, head]}}\n"
+        "pilot: null\nmain: {skills: [boxing], modes: [A, AI], delay: 0.5}\n"
+    )
     return study
 
 
@@ -84,10 +87,30 @@ def test_qa_command_writes_beside_stimuli_csv(tmp_path, cmu_dir):
     study = _study(tmp_path, cmu_dir)
     out = tmp_path / "out"
     (out / "videos").mkdir(parents=True)
-    rows = [dict(stimulus_id=sid, file=f"videos/{sid}.mp4", sha256="0" * 64, bytes=0, frames=120, fps=30.0,
-                 width=640, height=360, duration_s=4.0, phase="main", skill="boxing", mode=mode, delay_s=0.5,
-                 camera="staged", seed=4, inputs_sha256="", role="robot", clip="13_17.amc", stand_in="")
-             for sid, mode in (("aaaaaaaaaaaa", "A"), ("bbbbbbbbbbbb", "AI"))]
+    rows = [
+        dict(
+            stimulus_id=sid,
+            file=f"videos/{sid}.mp4",
+            sha256="0" * 64,
+            bytes=0,
+            frames=120,
+            fps=30.0,
+            width=640,
+            height=360,
+            duration_s=4.0,
+            phase="main",
+            skill="boxing",
+            mode=mode,
+            delay_s=0.5,
+            camera="staged",
+            seed=4,
+            inputs_sha256="",
+            role="robot",
+            clip="13_17.amc",
+            stand_in="",
+        )
+        for sid, mode in (("aaaaaaaaaaaa", "A"), ("bbbbbbbbbbbb", "AI"))
+    ]
     write_manifest(out / "stimuli.csv", rows)
     res = CliRunner().invoke(app, ["qa", str(study)])
     assert res.exit_code == 0, res.output
@@ -122,11 +145,21 @@ def test_qa_md_flags_what_is_off_target():
     from rlfd_study.qa.report import _flags
 
     nan = float("nan")
-    good = {"attention_switches_per_s": 1.0, "fixation_median_s": 0.6, "head_at_velocity_limit": 0.0,
-            "head_at_joint_limit": 0.0, "imitation_lag_frames": 31.0, "imitation_delay_frames": 30.0,
-            "imitation_fidelity_r": 0.9}
+    good = {
+        "attention_switches_per_s": 1.0,
+        "fixation_median_s": 0.6,
+        "head_at_velocity_limit": 0.0,
+        "head_at_joint_limit": 0.0,
+        "imitation_lag_frames": 31.0,
+        "imitation_delay_frames": 30.0,
+        "imitation_fidelity_r": 0.9,
+    }
     assert _flags(good) == []
     assert _flags({k: nan for k in good}) == []  # figures that do not apply flag nothing
     bad = good | {"attention_switches_per_s": 12.0, "head_at_joint_limit": 0.5, "imitation_lag_frames": 45.0}
     text = "; ".join(_flags(bad))
-    assert "switches > 3/s" in text and "end of its range in 50%" in text and "lag 45 frames vs configured 30" in text
+    assert (
+        "switches > 3/s" in text
+        and "end of its range in 50%" in text
+        and "lag 45 frames vs configured 30" in text
+    )

@@ -1,9 +1,9 @@
 """From a motion and a robot trajectory to a stimulus: poses per mode, identical reruns,
 sidecar files, interrupted renders, and the render-one command."""
+
 from __future__ import annotations
 
 import hashlib
-import os
 import signal
 import subprocess
 import sys
@@ -34,8 +34,17 @@ def _trajectory(motion, mode, seed=3, keep_particles=False):
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.study.config import EngagementConfig
 
-    return robot_trajectory(motion, mode, delay_s=0.5, fps=motion.fps, engagement=EngagementConfig(particles=100),
-                            tracked=TRACKED, seed=seed, distance_m=2.0, keep_particles=keep_particles)
+    return robot_trajectory(
+        motion,
+        mode,
+        delay_s=0.5,
+        fps=motion.fps,
+        engagement=EngagementConfig(particles=100),
+        tracked=TRACKED,
+        seed=seed,
+        distance_m=2.0,
+        keep_particles=keep_particles,
+    )
 
 
 def _render(motion, traj, out, **kw):
@@ -77,7 +86,12 @@ def test_clip_decodes_as_h264_with_the_expected_frames_and_sidecars(motion, tmp_
     assert np.abs(first.astype(int) - poster).mean() < 6  # the poster is frame 0 (up to H.264 loss)
     sheet = Image.open(info.contact_sheet)
     assert sheet.width > 5 * 160 and sheet.height > 90
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["stim.mp4", "stim.poster.png", "stim.scene.xml", "stim.sheet.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "stim.mp4",
+        "stim.poster.png",
+        "stim.scene.xml",
+        "stim.sheet.png",
+    ]
 
 
 def test_mode_changes_pepper_never_the_instructor(motion):
@@ -87,7 +101,6 @@ def test_mode_changes_pepper_never_the_instructor(motion):
     actors = default_actors(motion, 2.0)
     scene = stimulus_scene(actors, "staged", width=160, height=90, distance_m=2.0)
     model, data = scene.model, mujoco.MjData(scene.model)
-    pepper_bodies = [b for b in range(model.nbody) if model.body(b).name.startswith("pepper/")]
     inst_bodies = [b for b in range(model.nbody) if model.body(b).name.startswith("instructor/")]
     poses, turns = {}, {}
     for mode in ("N", "A", "I", "AI"):
@@ -128,7 +141,13 @@ def test_debug_overlay_changes_the_picture(motion, tmp_path):
     actors = default_actors(motion, 2.0)
     scene = stimulus_scene(actors, "staged", width=160, height=90, distance_m=2.0)
     q = frame_qpos(scene, actors, traj)[20:22]
-    sub = type(traj)(**{**traj.__dict__, "attention_point": traj.attention_point[20:22], "particles": traj.particles[20:22]})
+    sub = type(traj)(
+        **{
+            **traj.__dict__,
+            "attention_point": traj.attention_point[20:22],
+            "particles": traj.particles[20:22],
+        }
+    )
     plain = list(render_frames(scene, q, width=160, height=90))
     debug = list(render_frames(scene, q, width=160, height=90, trajectory=sub, debug_overlay=True))
     assert all(np.abs(p.astype(int) - d).sum() > 0 for p, d in zip(plain, debug))
@@ -164,8 +183,13 @@ _KILLED = textwrap.dedent("""
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_killed_render_leaves_no_file_under_the_final_name(tmp_path, sig):
     out = tmp_path / "killed.mp4"
-    proc = subprocess.Popen([sys.executable, "-c", _KILLED, str(DEMO), str(out)], stdout=subprocess.PIPE,
-                            stderr=subprocess.DEVNULL, text=True, cwd=REPO)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _KILLED, str(DEMO), str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        cwd=REPO,
+    )
     try:
         assert proc.stdout.readline().strip() == "RENDERING"
         time.sleep(0.2)
@@ -218,16 +242,39 @@ def test_render_one_command(study, tmp_path):
     from rlfd_study.cli import app
 
     out = tmp_path / "one.mp4"
-    res = CliRunner().invoke(app, ["render-one", str(study), "--skill", "wave", "--mode", "I", "--seconds", "0.5",
-                                   "--size", "96x54", "--camera", "side", "--out", str(out)])
+    res = CliRunner().invoke(
+        app,
+        [
+            "render-one",
+            str(study),
+            "--skill",
+            "wave",
+            "--mode",
+            "I",
+            "--seconds",
+            "0.5",
+            "--size",
+            "96x54",
+            "--camera",
+            "side",
+            "--out",
+            str(out),
+        ],
+    )
     assert res.exit_code == 0, res.output
     assert "15 frames" in res.output and "frames per second" in res.output
     with av.open(str(out)) as c:
         assert (c.streams.video[0].width, c.streams.video[0].height) == (96, 54)
-    for bad, field in ((["--mode", "X"], "--mode"), (["--size", "95x54"], "--size"), (["--camera", "top"], "--camera")):
+    for bad, field in (
+        (["--mode", "X"], "--mode"),
+        (["--size", "95x54"], "--size"),
+        (["--camera", "top"], "--camera"),
+    ):
         args = ["render-one", str(study), "--skill", "wave", "--mode", "I", "--out", str(tmp_path / "b.mp4")]
         res = CliRunner().invoke(app, args + bad)
         assert res.exit_code == 2 and field in res.output, res.output
-    res = CliRunner().invoke(app, ["render-one", str(study), "--skill", "nope", "--mode", "I", "--out", str(tmp_path / "b.mp4")])
+    res = CliRunner().invoke(
+        app, ["render-one", str(study), "--skill", "nope", "--mode", "I", "--out", str(tmp_path / "b.mp4")]
+    )
     assert res.exit_code == 2 and "nope" in res.output
     assert not (tmp_path / "b.mp4").exists()

@@ -1,4 +1,5 @@
 """Render quality settings: the FXAA edge filter and the settings reaching MuJoCo's scene."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -27,7 +28,7 @@ def test_fxaa_softens_an_aliased_edge_and_nothing_else():
     edge = np.zeros_like(changed)
     for y in range(img.shape[0]):
         x = int(10 + 0.3 * y)
-        edge[y, max(0, x - 3): x + 3] = True
+        edge[y, max(0, x - 3) : x + 3] = True
     assert not (changed & ~edge).any()
 
 
@@ -51,8 +52,11 @@ def test_antialias_names_map_to_samples_and_filters():
 def _demo_motion(repo, seconds):
     from rlfd_study.mocap.load import load_motion
 
-    path = next(p for p in (repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh", repo / "mocap" / "demo_wave.bvh")
-                if p.exists())
+    path = next(
+        p
+        for p in (repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh", repo / "mocap" / "demo_wave.bvh")
+        if p.exists()
+    )
     return load_motion(path).resample(30.0).clip_seconds(0.0, seconds)
 
 
@@ -62,8 +66,9 @@ def test_scene_carries_the_settings(repo):
     motion = _demo_motion(repo, 0.2)
     actors = default_actors(motion, 2.0)
     for antialias, shadow, samples in (("msaa4", 1024, 4), ("fxaa", 2048, 0)):
-        scene = stimulus_scene(actors, "staged", width=320, height=180, distance_m=2.0,
-                               antialias=antialias, shadow_size=shadow)
+        scene = stimulus_scene(
+            actors, "staged", width=320, height=180, distance_m=2.0, antialias=antialias, shadow_size=shadow
+        )
         assert scene.model.vis.quality.offsamples == samples
         assert scene.model.vis.quality.shadowsize == shadow
         assert f'shadowsize="{shadow}"' in scene.xml  # the written scene reproduces it
@@ -74,7 +79,11 @@ def test_study_config_reaches_the_renderer(repo, tmp_path):
 
     cfg = load_study(repo / "configs" / "smoke.yaml")
     assert cfg.render.antialias == "fxaa"
-    text = (repo / "configs" / "smoke.yaml").read_text().replace("  crf: 28\n", "  crf: 28\n  antialias: bogus\n")
+    text = (
+        (repo / "configs" / "smoke.yaml")
+        .read_text()
+        .replace("  crf: 28\n", "  crf: 28\n  antialias: bogus\n")
+    )
     bad = tmp_path / "bad.yaml"
     bad.write_text(text.replace("../mocap", str(repo / "mocap")))
     from rlfd_study.errors import InputError
@@ -110,7 +119,9 @@ def test_window_rendering_matches_whole_frames(repo):
     part = WindowRenderer(r, w, h, window)
     whole, windowed, actor_px = [], [], []
     names = [scene.model.body(b).name for b in range(scene.model.nbody)]
-    actor_geoms = np.flatnonzero(np.array([n.startswith(("instructor/", "pepper/")) for n in names])[scene.model.geom_bodyid])
+    actor_geoms = np.flatnonzero(
+        np.array([n.startswith(("instructor/", "pepper/")) for n in names])[scene.model.geom_bodyid]
+    )
     try:
         for q in qpos[::3]:
             data.qpos[:] = q
@@ -122,7 +133,9 @@ def test_window_rendering_matches_whole_frames(repo):
             windowed.append(part.render())
             seg.update_scene(data, camera=scene.camera_id)
             ids = seg.render()
-            actor_px.append((ids[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & np.isin(ids[..., 0], actor_geoms))
+            actor_px.append(
+                (ids[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & np.isin(ids[..., 0], actor_geoms)
+            )
     finally:
         r.close()
         seg.close()
@@ -130,5 +143,5 @@ def test_window_rendering_matches_whole_frames(repo):
     differ = np.any(whole != windowed, axis=-1)
     assert differ.mean() < 1e-3, differ.mean()
     inside = np.zeros((h, w), bool)
-    inside[h - y0 - wh: h - y0, x0: x0 + ww] = True
+    inside[h - y0 - wh : h - y0, x0 : x0 + ww] = True
     assert actor_px.any() and not (actor_px & ~inside).any()  # no actor pixel outside the window

@@ -1,4 +1,5 @@
 """The stimulus scene: placement, cameras that frame both actors, the written MJCF, GL choice."""
+
 from __future__ import annotations
 
 import os
@@ -53,11 +54,17 @@ def test_actors_face_each_other_at_the_configured_distance(demo_motion):
         mujoco.mj_kinematics(model, data)
         base = model.body("pepper/base_footprint").id
         np.testing.assert_allclose(data.xpos[base], [d, 0.0, 0.0], atol=1e-9)
-        np.testing.assert_allclose(data.xmat[base].reshape(3, 3)[:, 0], [-1.0, 0.0, 0.0], atol=1e-9)  # faces -x
+        np.testing.assert_allclose(
+            data.xmat[base].reshape(3, 3)[:, 0], [-1.0, 0.0, 0.0], atol=1e-9
+        )  # faces -x
         root = model.body("instructor/" + demo_motion.skeleton.names[0]).id
         np.testing.assert_allclose(data.xpos[root][:2], [0.0, 0.0], atol=1e-6)
         # the instructor faces +x: its left hip is on +y
-        lhip = data.xpos[model.body("instructor/" + demo_motion.skeleton.names[demo_motion.skeleton.bone_nodes["lfemur"]]).id]
+        lhip = data.xpos[
+            model.body(
+                "instructor/" + demo_motion.skeleton.names[demo_motion.skeleton.bone_nodes["lfemur"]]
+            ).id
+        ]
         assert lhip[1] > 0.03
 
 
@@ -86,7 +93,9 @@ def test_every_preset_keeps_both_actors_in_frame(demo_motion, name):
     scene, actors = _scene(demo_motion, camera=name, size=(w, h))
     model, data = scene.model, mujoco.MjData(scene.model)
     ids = [b for b in range(1, model.nbody) if model.body(b).name.startswith(("instructor/", "pepper/"))]
-    sites = [s for s in range(model.nsite) if model.site(s).name.startswith("instructor/")]  # end sites: head top, fingers
+    sites = [
+        s for s in range(model.nsite) if model.site(s).name.startswith("instructor/")
+    ]  # end sites: head top, fingers
     pts = []
     for q in actors.instructor_qpos[::10]:
         data.qpos[scene.instructor_qpos] = q
@@ -158,13 +167,23 @@ def test_debug_overlay_draws_limited_clouds_and_the_gaze_ray(demo_motion):
         plain = renderer.render()
         rng = np.random.default_rng(0)
         clouds = rng.normal([0.3, 0, 1.2], 0.05, size=(3, 500, 3))
-        added = add_debug_overlay(renderer.scene, particles=clouds, attention_point=np.array([0.3, 0.0, 1.2]),
-                                  head_pos=data.site_xpos[scene.gaze_site], max_particles=25)
+        added = add_debug_overlay(
+            renderer.scene,
+            particles=clouds,
+            attention_point=np.array([0.3, 0.0, 1.2]),
+            head_pos=data.site_xpos[scene.gaze_site],
+            max_particles=25,
+        )
         assert added == 3 * 25 + 2 and renderer.scene.ngeom == before + added
         overlay = renderer.render()
         assert np.abs(overlay.astype(int) - plain).sum() > 0
         renderer.update_scene(data, camera=scene.camera_id)
-        assert add_debug_overlay(renderer.scene, particles=None, attention_point=np.full(3, np.nan), head_pos=None) == 0
+        assert (
+            add_debug_overlay(
+                renderer.scene, particles=None, attention_point=np.full(3, np.nan), head_pos=None
+            )
+            == 0
+        )
     finally:
         renderer.close()
 
@@ -192,8 +211,14 @@ _GL_PROBE = textwrap.dedent("""
 def _probe(*args: str, env: dict | None = None) -> str:
     run_env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
     run_env.update(env or {})
-    res = subprocess.run([sys.executable, "-c", _GL_PROBE, *args], capture_output=True, text=True, env=run_env,
-                         cwd=REPO, timeout=120)
+    res = subprocess.run(
+        [sys.executable, "-c", _GL_PROBE, *args],
+        capture_output=True,
+        text=True,
+        env=run_env,
+        cwd=REPO,
+        timeout=120,
+    )
     assert res.returncode == 0, res.stderr
     return next(line for line in res.stdout.splitlines() if line.startswith(("BACKEND", "UNAVAILABLE")))
 
@@ -217,5 +242,7 @@ def test_gl_respects_a_user_choice():
     code = "import os, rlfd_study.render.gl as gl; print(gl.choose_backend(), os.environ['MUJOCO_GL'])"
     env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
     env["MUJOCO_GL"] = "osmesa"
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=REPO, timeout=60)
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=REPO, timeout=60
+    )
     assert res.stdout.split() == ["osmesa", "osmesa"], res.stderr

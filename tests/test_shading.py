@@ -5,6 +5,7 @@ median and do not count). The zoomed frame is the bundled demo figure's right si
 hanging by the body, seen from the audience side: where the old light (zfar 40, shadowclip
 1.2, key from straight across the camera side) streaked the shirt. Figures: old 0.8-2.7 % of
 shirt/skin pixels, now 0.7-1.1 % (shadow map 1024; 0.6-1.0 % at 2048); the CMU boxer's shirt in the same view 0.4-0.5 % -> 0.3 %."""
+
 from __future__ import annotations
 
 from types import SimpleNamespace
@@ -39,7 +40,9 @@ def _frames(monkeypatch, old=False, shadows=True):
     actors = P.default_actors(motion, 2.0)
     close = CameraView("custom", (0.6, -1.3, 1.3), (0.0, 0.0, 1.2), 35.0)  # the shirt, zoomed
     scene = P.stimulus_scene(actors, close, width=480, height=360, distance_m=2.0)
-    qpos = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], motion.n_frames, 0)))
+    qpos = P.frame_qpos(
+        scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], motion.n_frames, 0))
+    )
     picks = np.linspace(0, motion.n_frames - 1, 4).astype(int)
     frames = list(P.render_frames(scene, qpos[picks], width=480, height=360))
     monkeypatch.undo()

@@ -1,4 +1,5 @@
 """Synthetic MTurk results: the download format, the requested means, the paper's study."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -6,12 +7,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from analysis_design import design
 
-from rlfd_study.analysis import qc, results as res, simulate, stats
+from rlfd_study.analysis import qc, simulate, stats
+from rlfd_study.analysis import results as res
 from rlfd_study.analysis.paper_means import paper_means
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import load_study
-from analysis_design import design
 
 MODES = ["N", "A", "I", "AI"]
 SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
@@ -22,8 +24,11 @@ PAPER_ORDER = {m: ["N", "A", "I", "AI"] for m in FIVE}
 
 def study(tmp_path: Path, extra: str = "", seed: int = 7):
     path = tmp_path / "study.yaml"
-    path.write_text(f"name: sim-test\nseed: {seed}\nskills:\n"
-                    + "".join(f"  {s}: {{clip: '13_{17 + i}'}}\n" for i, s in enumerate(SKILLS)) + extra)
+    path.write_text(
+        f"name: sim-test\nseed: {seed}\nskills:\n"
+        + "".join(f"  {s}: {{clip: '13_{17 + i}'}}\n" for i, s in enumerate(SKILLS))
+        + extra
+    )
     return load_study(path)
 
 
@@ -41,7 +46,7 @@ def test_download_format(tmp_path):
     cfg = study(tmp_path)
     frame, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means())
     cols = list(frame.columns)
-    assert cols[:len(res.STANDARD_COLUMNS)] == res.STANDARD_COLUMNS
+    assert cols[: len(res.STANDARD_COLUMNS)] == res.STANDARD_COLUMNS
     assert cols[-2:] == ["Approve", "Reject"]
     inputs = [c for c in cols if c.startswith("Input.")]
     from rlfd_study.survey.layout import batch_variables
@@ -50,8 +55,13 @@ def test_download_format(tmp_path):
     answers = [c for c in cols if c.startswith("Answer.")]
     assert answers == sorted(answers)  # the requester site sorts the answer fields
     expected = {f"Answer.s{k}_{i.id}" for k in range(1, 5) for i in cfg.items("main")}
-    assert expected | {"Answer.age", "Answer.gender", "Answer.participant_id", "Answer.screen_taught_robot",
-                       "Answer.screen_took_pilot"} == set(answers)
+    assert expected | {
+        "Answer.age",
+        "Answer.gender",
+        "Answer.participant_id",
+        "Answer.screen_taught_robot",
+        "Answer.screen_took_pilot",
+    } == set(answers)
     likert = [f"Answer.s{k}_{i.id}" for k in range(1, 5) for i in cfg.items("main") if i.kind == "likert"]
     assert set(np.unique(frame[likert].to_numpy())) <= {str(v) for v in range(1, 8)}
     accept = frame["AcceptTime"].map(res.parse_mturk_time)
@@ -67,10 +77,15 @@ def test_download_format(tmp_path):
     assert set(frame["AssignmentStatus"]) == {"Submitted", "Rejected"}
     # every participant of the design answers once honestly; the URLs name its stimuli
     honest = frame[~frame["AssignmentId"].isin(planted["AssignmentId"])]
-    assert sorted(honest["Input.participant_id"]) == sorted(design().query("phase == 'main'")["participant_id"].unique())
+    assert sorted(honest["Input.participant_id"]) == sorted(
+        design().query("phase == 'main'")["participant_id"].unique()
+    )
     d = design().query("phase == 'main'").set_index(["participant_id", "session"])["stimulus_id"]
     for _, row in honest.head(5).iterrows():
-        assert row["Input.video_url_2"] == f"{cfg.output.stimuli_base_url}{d[(row['Input.participant_id'], 2)]}.mp4"
+        assert (
+            row["Input.video_url_2"]
+            == f"{cfg.output.stimuli_base_url}{d[(row['Input.participant_id'], 2)]}.mp4"
+        )
     reasons = honest[[c for c in answers if c.endswith("_reason")]].to_numpy().ravel()
     assert min(len(t) for t in reasons) >= cfg.survey.min_reason_chars
 
@@ -147,7 +162,13 @@ def test_planted_kinds_follow_the_qc_config(tmp_path):
     cfg = study(tmp_path, "qc: {manipulation_checks: true, duplicate_workers: false}\n")
     _, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means(), bad_per_kind=3)
     counts = planted["kind"].value_counts().to_dict()
-    assert counts == {"straight_lining": 3, "short_reason": 3, "rejected": 3, "manipulation_check": 3, "screening": 3}
+    assert counts == {
+        "straight_lining": 3,
+        "short_reason": 3,
+        "rejected": 3,
+        "manipulation_check": 3,
+        "screening": 3,
+    }
     cfg = study(tmp_path, "qc: {screening: false}\n")
     _, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means())
     assert "screening" not in set(planted["kind"])
@@ -157,8 +178,12 @@ def test_batch_file_gives_the_input_columns(tmp_path):
     cfg = study(tmp_path)
     d = design().query("phase == 'main'")
     batch = d.pivot(index="participant_id", columns="session", values="stimulus_id")
-    batch = pd.DataFrame({"participant_id": batch.index,
-                          **{f"video_url_{k}": "https://cdn.example.com/v/" + batch[k] + ".mp4" for k in range(1, 5)}})
+    batch = pd.DataFrame(
+        {
+            "participant_id": batch.index,
+            **{f"video_url_{k}": "https://cdn.example.com/v/" + batch[k] + ".mp4" for k in range(1, 5)},
+        }
+    )
     frame, _ = simulate.simulate_results(cfg, design(), "main", means=paper_means(), batch=batch)
     assert frame["Input.video_url_1"].str.startswith("https://cdn.example.com/v/").all()
     with pytest.raises(InputError, match="not in the batch file"):
@@ -183,8 +208,13 @@ def test_means_file_problems(tmp_path):
 
 def test_paper_means_mark_their_assumptions():
     spec = paper_means()
-    assumed = {(item, str(level)) for phase in spec.values() for item, e in phase["items"].items()
-               for level, v in e["levels"].items() if "assumed" in v}
+    assumed = {
+        (item, str(level))
+        for phase in spec.values()
+        for item, e in phase["items"].items()
+        for level, v in e["levels"].items()
+        if "assumed" in v
+    }
     # the values Section 4.3 does not report
     assert {("attention_check", "I"), ("imitation_check", "A"), ("appropriateness", "I")} <= assumed
     assert {("learning", "0.5"), ("learning", "1.0"), ("learning", "2.0")} <= assumed

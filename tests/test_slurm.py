@@ -7,6 +7,7 @@ checks the merged manifest and every video, requeues one finished task to see it
 without rendering anything, and stops the daemons. It skips only where the Debian
 packages ``slurm-wlm`` and ``munge`` are not installed (CI installs them: make slurm-deps).
 """
+
 from __future__ import annotations
 
 import os
@@ -32,14 +33,35 @@ DAEMONS = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scontrol", "sin
 
 # -- the scripts, without a cluster -------------------------------------------------------
 
+
 def test_render_script_maps_each_array_task_to_its_shard(tmp_path):
-    opts = SlurmOptions(shards=3, partition="cpu", time="1:30:00", cpus=4, mem="8G", gpus=1, jobs=2,
-                        extra=("--account=lab", "#SBATCH --qos=long"), setup=("module load mesa",),
-                        python="/opt/venv/bin/python", env=(("MUJOCO_GL", "egl"), ("RLFD_MOCAP_DIR", "/data/cmu $x")))
+    opts = SlurmOptions(
+        shards=3,
+        partition="cpu",
+        time="1:30:00",
+        cpus=4,
+        mem="8G",
+        gpus=1,
+        jobs=2,
+        extra=("--account=lab", "#SBATCH --qos=long"),
+        setup=("module load mesa",),
+        python="/opt/venv/bin/python",
+        env=(("MUJOCO_GL", "egl"), ("RLFD_MOCAP_DIR", "/data/cmu $x")),
+    )
     text = render_script(Path("/s/study.yaml"), Path("/o/out"), opts)
     sbatch = [line for line in text.splitlines() if line.startswith("#SBATCH")]
-    for want in ("--array=1-3", "--requeue", "--partition=cpu", "--time=1:30:00", "--cpus-per-task=4", "--mem=8G",
-                 "--gres=gpu:1", "--account=lab", "--qos=long", "--output=/o/out/slurm/logs/render-%A_%a.out"):
+    for want in (
+        "--array=1-3",
+        "--requeue",
+        "--partition=cpu",
+        "--time=1:30:00",
+        "--cpus-per-task=4",
+        "--mem=8G",
+        "--gres=gpu:1",
+        "--account=lab",
+        "--qos=long",
+        "--output=/o/out/slurm/logs/render-%A_%a.out",
+    ):
         assert f"#SBATCH {want}" in sbatch, want
     body = text.split("set -euo pipefail", 1)[1]
     assert '--shard "${SLURM_ARRAY_TASK_ID}/3"' in body and "--jobs 2" in body
@@ -59,7 +81,9 @@ def test_cpu_only_has_no_gres_and_merge_waits_for_every_task():
     render = render_script(Path("/s/x.yaml"), Path("/o"), opts)
     assert "--gres" not in render and "--partition" not in render
     merge = merge_script(Path("/s/x.yaml"), Path("/o"), opts)
-    assert "manifest merge /o/stimuli.shard-1-of-2.csv /o/stimuli.shard-2-of-2.csv --out /o/stimuli.csv" in merge
+    assert (
+        "manifest merge /o/stimuli.shard-1-of-2.csv /o/stimuli.shard-2-of-2.csv --out /o/stimuli.csv" in merge
+    )
     assert merge.index("manifest merge") < merge.index("manifest check /o")
     assert "--array" not in merge and "--cpus-per-task=1" in merge
     submit = submit_script(Path("/o"), opts)
@@ -67,11 +91,19 @@ def test_cpu_only_has_no_gres_and_merge_waits_for_every_task():
     assert submit.index("render.sbatch") < submit.index("merge.sbatch")
 
 
-@pytest.mark.parametrize("change, field", [
-    (dict(shards=0), "--shards"), (dict(time="2h"), "--time"), (dict(mem="lots"), "--mem"),
-    (dict(partition="a b"), "--partition"), (dict(extra=("--x\n#SBATCH --y",)), "--sbatch"),
-    (dict(extra=("account=lab",)), "--sbatch"), (dict(gpus=-1), "--gpus"), (dict(cpus=0), "--cpus"),
-])
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        (dict(shards=0), "--shards"),
+        (dict(time="2h"), "--time"),
+        (dict(mem="lots"), "--mem"),
+        (dict(partition="a b"), "--partition"),
+        (dict(extra=("--x\n#SBATCH --y",)), "--sbatch"),
+        (dict(extra=("account=lab",)), "--sbatch"),
+        (dict(gpus=-1), "--gpus"),
+        (dict(cpus=0), "--cpus"),
+    ],
+)
 def test_bad_options_name_the_option(tmp_path, change, field):
     opts = SlurmOptions(**{"shards": 2, **change})
     with pytest.raises(InputError) as err:
@@ -97,6 +129,7 @@ def test_cli_writes_executable_scripts_and_refuses_empty_shards(tmp_path):
 
 
 # -- a real single-node SLURM --------------------------------------------------------------
+
 
 def _free_port() -> int:
     with socket.socket() as s:
@@ -159,8 +192,10 @@ def slurm_cluster(tmp_path_factory):
     """SLURM_CONF of a running single-node cluster; the daemons are stopped afterwards."""
     missing = [d for d in DAEMONS if shutil.which(d) is None]
     if missing:
-        pytest.skip(f"SLURM is not installed here ({', '.join(missing)} missing): "
-                    "apt-get install slurm-wlm munge (make slurm-deps; CI installs them)")
+        pytest.skip(
+            f"SLURM is not installed here ({', '.join(missing)} missing): "
+            "apt-get install slurm-wlm munge (make slurm-deps; CI installs them)"
+        )
     if os.geteuid() != 0:
         pytest.skip("a single-node SLURM needs root here (slurmd launches the jobs); CI runs as root")
     root = Path(tmp_path_factory.mktemp("slurm"))
@@ -177,15 +212,27 @@ def slurm_cluster(tmp_path_factory):
     env = {**os.environ, "SLURM_CONF": str(conf)}
     pids = {name: root / f"{name}.pid" for name in ("munged", "slurmctld", "slurmd")}
     try:
-        subprocess.run(["munged", "--force", f"--key-file={key}", f"--socket={root}/munge.sock",
-                        f"--pid-file={pids['munged']}", f"--log-file={root}/munged.log",
-                        f"--seed-file={root}/munged.seed"], check=True, env=env)
+        subprocess.run(
+            [
+                "munged",
+                "--force",
+                f"--key-file={key}",
+                f"--socket={root}/munge.sock",
+                f"--pid-file={pids['munged']}",
+                f"--log-file={root}/munged.log",
+                f"--seed-file={root}/munged.seed",
+            ],
+            check=True,
+            env=env,
+        )
         subprocess.run(["slurmctld", "-i"], check=True, env=env)
         subprocess.run(["slurmd"], check=True, env=env)
         deadline = time.monotonic() + 60
         state = ""
         while time.monotonic() < deadline:
-            state = subprocess.run(["sinfo", "-h", "-o", "%T"], env=env, capture_output=True, text=True).stdout.strip()
+            state = subprocess.run(
+                ["sinfo", "-h", "-o", "%T"], env=env, capture_output=True, text=True
+            ).stdout.strip()
             if state == "idle":
                 break
             time.sleep(0.5)
@@ -207,8 +254,9 @@ def slurm_cluster(tmp_path_factory):
 def _wait(env: dict, jobs: list[str], timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        out = subprocess.run(["squeue", "-h", "-j", ",".join(jobs), "-o", "%i %T %r"], env=env,
-                             capture_output=True, text=True).stdout.strip()
+        out = subprocess.run(
+            ["squeue", "-h", "-j", ",".join(jobs), "-o", "%i %T %r"], env=env, capture_output=True, text=True
+        ).stdout.strip()
         if not out:
             return
         time.sleep(1.0)
@@ -230,11 +278,33 @@ def test_smoke_study_through_a_slurm_array_and_merge(slurm_cluster, tmp_path):
 
     env = slurm_cluster
     out = tmp_path / "study"
-    res = subprocess.run([sys.executable, "-m", "rlfd_study.cli", "sbatch", str(SMOKE), "--shards", "2", "--out",
-                          str(out), "--cpus", "1", "--mem", "900M", "--time", "20"],
-                         env=env, capture_output=True, text=True, cwd=tmp_path)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rlfd_study.cli",
+            "sbatch",
+            str(SMOKE),
+            "--shards",
+            "2",
+            "--out",
+            str(out),
+            "--cpus",
+            "1",
+            "--mem",
+            "900M",
+            "--time",
+            "20",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert res.returncode == 0, res.stderr
-    sub = subprocess.run([str(out / "slurm" / "submit.sh")], env=env, capture_output=True, text=True, cwd=tmp_path)
+    sub = subprocess.run(
+        [str(out / "slurm" / "submit.sh")], env=env, capture_output=True, text=True, cwd=tmp_path
+    )
     assert sub.returncode == 0, sub.stderr
     array = re.search(r"render array job (\d+)", sub.stdout).group(1)
     merge = re.search(r"merge job (\d+)", sub.stdout).group(1)
@@ -244,7 +314,9 @@ def test_smoke_study_through_a_slurm_array_and_merge(slurm_cluster, tmp_path):
     assert _states(env, array) == [("COMPLETED", "0:0")] * 2, [p.read_text() for p in logs.glob("render-*")]
     assert _states(env, merge) == [("COMPLETED", "0:0")], [p.read_text() for p in logs.glob("merge-*")]
     planned = len(plan_study(load_study(SMOKE), hash_inputs=False))
-    shard_ids = [{r["stimulus_id"] for r in read_manifest(out / f"stimuli.shard-{i}-of-2.csv")} for i in (1, 2)]
+    shard_ids = [
+        {r["stimulus_id"] for r in read_manifest(out / f"stimuli.shard-{i}-of-2.csv")} for i in (1, 2)
+    ]
     assert not shard_ids[0] & shard_ids[1]  # each task rendered its own half
     assert sorted(len(ids) for ids in shard_ids) == [planned // 2, planned - planned // 2]
     rows = read_manifest(out / "stimuli.csv")
@@ -265,11 +337,13 @@ def test_smoke_study_through_a_slurm_array_and_merge(slurm_cluster, tmp_path):
     assert req.returncode == 0, req.stderr
     # slurmctld holds a requeued batch job back for a while (BeginTime in the future, as it
     # does on a real cluster, to let the node clean up); make it eligible now
-    subprocess.run(["scontrol", "update", f"JobId={array}_1", "StartTime=now"], env=env, capture_output=True, text=True)
+    subprocess.run(
+        ["scontrol", "update", f"JobId={array}_1", "StartTime=now"], env=env, capture_output=True, text=True
+    )
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and log1.read_text().count("rendered ") < 2:
         time.sleep(1.0)
     _wait(env, [f"{array}_1"], 180)
-    again = log1.read_text()[len(before):]
+    again = log1.read_text()[len(before) :]
     assert "restart 1" in again and f"rendered 0, skipped {len(shard_ids[0])} finished" in again, again
     assert {p.name: p.stat().st_mtime_ns for p in (out / "videos").glob("*.mp4")} == videos

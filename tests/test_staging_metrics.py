@@ -1,4 +1,5 @@
 """The staging columns of the QA report (rlfd_study.render.staging_metrics) on synthetic clips."""
+
 from __future__ import annotations
 
 import math

@@ -1,4 +1,5 @@
 """`counterbalance`, `counterbalance --check`, `manifest merge|check`, through the CLI."""
+
 from __future__ import annotations
 
 import csv
@@ -6,10 +7,10 @@ import re
 from pathlib import Path
 
 import pandas as pd
+from test_plan import assert_blind
 from typer.testing import CliRunner
 
 from rlfd_study.cli import app
-from test_plan import assert_blind
 
 REPO = Path(__file__).resolve().parents[1]
 runner = CliRunner()
@@ -36,7 +37,9 @@ def test_counterbalance_the_paper_study_without_clips_or_videos(tmp_path, monkey
     for phase, k, n in (("pilot", 3, 30), ("main", 4, 48)):
         path = tmp_path / f"mturk_batch_{phase}.csv"
         lines = path.read_text().splitlines()
-        assert lines[0].startswith("participant_id," + ",".join(f"video_url_{i}" for i in range(1, k + 1)) + ",")
+        assert lines[0].startswith(
+            "participant_id," + ",".join(f"video_url_{i}" for i in range(1, k + 1)) + ","
+        )
         rows = _rows(path)
         assert len(rows) == n
         for row in rows:
@@ -50,7 +53,14 @@ def test_counterbalance_the_paper_study_without_clips_or_videos(tmp_path, monkey
     # the written file passes --check, with every table printed
     res = invoke("counterbalance", REPO / "configs" / "study.yaml", "--check", assign)
     assert res.exit_code == 0, res.output
-    for title in ("mode x position", "skill x position", "mode x skill", "mode carry-over", "delay x position", "delay orders"):
+    for title in (
+        "mode x position",
+        "skill x position",
+        "mode x skill",
+        "mode carry-over",
+        "delay x position",
+        "delay orders",
+    ):
         assert title in res.output
     assert res.output.count("every balance property holds") == 2
 
@@ -59,7 +69,9 @@ def test_check_catches_a_hand_broken_assignments_file(tmp_path):
     assert invoke("counterbalance", REPO / "configs" / "study-offline.yaml", "--out", tmp_path).exit_code == 0
     df = pd.read_csv(tmp_path / "assignments.csv")
     first = df.index[(df["phase"] == "main") & (df["participant_id"] == "main_001")]
-    df.loc[first[0], ["stimulus_id", "skill", "mode"]] = df.loc[first[1], ["stimulus_id", "skill", "mode"]].to_numpy()
+    df.loc[first[0], ["stimulus_id", "skill", "mode"]] = df.loc[
+        first[1], ["stimulus_id", "skill", "mode"]
+    ].to_numpy()
     broken = tmp_path / "broken.csv"
     df.to_csv(broken, index=False)
     res = invoke("counterbalance", REPO / "configs" / "study-offline.yaml", "--check", broken)
@@ -88,12 +100,17 @@ def test_unbalanced_counts_are_refused_with_valid_multiples_unless_allowed(tmp_p
     study.write_text(text.replace("participants: 8 ", "participants: 10 "))
     res = invoke("counterbalance", study, "--out", tmp_path / "o")
     assert res.exit_code == 2 and not (tmp_path / "o" / "assignments.csv").exists()
-    assert re.search(r"s\.yaml:\d+: main\.participants: 10 participants cannot be balanced", res.output), res.output
+    assert re.search(r"s\.yaml:\d+: main\.participants: 10 participants cannot be balanced", res.output), (
+        res.output
+    )
     assert "multiple of 4" in res.output and "8 or 12" in res.output
     res = invoke("counterbalance", study, "--out", tmp_path / "o", "--allow-imbalance")
     assert res.exit_code == 0, res.output
     assert "mode x position" in res.output and "FAIL main" in res.output
-    assert pd.read_csv(tmp_path / "o" / "assignments.csv").query("phase == 'main'")["participant_id"].nunique() == 10
+    assert (
+        pd.read_csv(tmp_path / "o" / "assignments.csv").query("phase == 'main'")["participant_id"].nunique()
+        == 10
+    )
 
 
 def _fake_outputs(tmp_path: Path) -> Path:
@@ -103,12 +120,28 @@ def _fake_outputs(tmp_path: Path) -> Path:
     out = tmp_path / "o"
     out.mkdir()
     (out / "aaaaaaaaaaaa.mp4").write_bytes(b"not a video")
-    row = dict(stimulus_id="aaaaaaaaaaaa", file="aaaaaaaaaaaa.mp4", sha256=file_sha256(out / "aaaaaaaaaaaa.mp4"),
-               bytes=11, frames=3, fps=30.0, width=64, height=36, duration_s=0.1, phase="main", skill="w",
-               mode="N", delay_s=1.0, camera="staged", seed=1, inputs_sha256="b" * 64)
+    row = dict(
+        stimulus_id="aaaaaaaaaaaa",
+        file="aaaaaaaaaaaa.mp4",
+        sha256=file_sha256(out / "aaaaaaaaaaaa.mp4"),
+        bytes=11,
+        frames=3,
+        fps=30.0,
+        width=64,
+        height=36,
+        duration_s=0.1,
+        phase="main",
+        skill="w",
+        mode="N",
+        delay_s=1.0,
+        camera="staged",
+        seed=1,
+        inputs_sha256="b" * 64,
+    )
     write_manifest(out / "shard.csv", [row])
     (out / "mturk_batch_main.csv").write_text(
-        "participant_id,video_url_1,video_url_2\nmain_1,https://x.org/aaaaaaaaaaaa.mp4,https://x.org/bbbbbbbbbbbb.mp4\n")
+        "participant_id,video_url_1,video_url_2\nmain_1,https://x.org/aaaaaaaaaaaa.mp4,https://x.org/bbbbbbbbbbbb.mp4\n"
+    )
     return out
 
 
@@ -127,8 +160,10 @@ def test_manifest_merge_and_check_report_bad_outputs(tmp_path):
         (out / "videos" / f"{i:012d}.poster.png").write_bytes(b"old")
     (out / "videos" / ".dddddddddddd.4242.part.mp4").write_bytes(b"half")
     res = invoke("manifest", "check", out)
-    assert "40 video(s) in videos/ that stimuli.csv does not list: 000000000000.mp4, 000000000001.mp4, " \
-           "000000000002.mp4 and 37 more" in res.output, res.output
+    assert (
+        "40 video(s) in videos/ that stimuli.csv does not list: 000000000000.mp4, 000000000001.mp4, "
+        "000000000002.mp4 and 37 more" in res.output
+    ), res.output
     assert "1 temporary file(s) left by an interrupted run: .dddddddddddd.4242.part.mp4" in res.output
     assert len(res.output.splitlines()) < 10, res.output
     import shutil
@@ -138,7 +173,9 @@ def test_manifest_merge_and_check_report_bad_outputs(tmp_path):
     res = invoke("manifest", "check", out)
     assert "sha256 of aaaaaaaaaaaa.mp4 does not match" in res.output
     batch = out / "mturk_batch_main.csv"  # a short row (one URL missing) is a finding, not a crash
-    batch.write_text("participant_id,video_url_1,video_url_2\nmain_001,https://example.org/x/aaaaaaaaaaaa.mp4\n")
+    batch.write_text(
+        "participant_id,video_url_1,video_url_2\nmain_001,https://example.org/x/aaaaaaaaaaaa.mp4\n"
+    )
     res = invoke("manifest", "check", out)
     assert res.exit_code == 2 and "Traceback" not in res.output, res.output
     assert "video_url_2: 1 URL(s) name no video of stimuli.csv (first: (empty))" in res.output, res.output

@@ -1,4 +1,5 @@
 """`render` over a whole study: resume, selective re-render, shards, --only, and one real render."""
+
 from __future__ import annotations
 
 import hashlib
@@ -17,7 +18,7 @@ REPO = Path(__file__).resolve().parents[1]
 STUDY = f"""\
 name: fake
 seed: 3
-mocap: {{catalog: {REPO / 'rlfd_study' / 'data' / 'mocap' / 'catalog.yaml'}, dir: {REPO / 'mocap'}}}
+mocap: {{catalog: {REPO / "rlfd_study" / "data" / "mocap" / "catalog.yaml"}, dir: {REPO / "mocap"}}}
 skills:
   wave: {{file: demo_wave.bvh, tracked: [lhand]}}
   wave2: {{file: demo_wave.bvh, start_s: 1.0}}
@@ -39,8 +40,19 @@ def calls(monkeypatch):
         made.append((skill, mode, delay_s))
         if kw.get("progress"):
             kw["progress"](1, 1)
-        return pipeline.VideoInfo(out, 30, 30.0, 64, 36, 1.0, hashlib.sha256(data).hexdigest(), len(data),
-                                  out.with_suffix(".scene.xml"), out.with_suffix(".poster.png"), out.with_suffix(".sheet.png"))
+        return pipeline.VideoInfo(
+            out,
+            30,
+            30.0,
+            64,
+            36,
+            1.0,
+            hashlib.sha256(data).hexdigest(),
+            len(data),
+            out.with_suffix(".scene.xml"),
+            out.with_suffix(".poster.png"),
+            out.with_suffix(".sheet.png"),
+        )
 
     def fake_instructor(cfg, skill, out, **kw):
         return fake(cfg, skill, "instructor", 0.0, out, **kw)
@@ -65,12 +77,17 @@ def test_rerun_skips_finished_and_force_renders_again(tmp_path, calls):
     s = _render(path, out)
     # 6 robot videos and one instructor clip per (phase, skill): pilot wave, main wave, main wave2
     assert len(calls) == 9 and len(s.rendered) == 9 and s.merged == out / "stimuli.csv"
-    assert sorted(c for c in calls if c[1] == "instructor") == [("wave", "instructor", 0.0)] * 2 + [("wave2", "instructor", 0.0)]
+    assert sorted(c for c in calls if c[1] == "instructor") == [("wave", "instructor", 0.0)] * 2 + [
+        ("wave2", "instructor", 0.0)
+    ]
     rows = read_manifest(out / "stimuli.csv")
     assert len(rows) == 9 and all((out / r["file"]).is_file() for r in rows)
     inst = [r for r in rows if r["role"] == "instructor"]
     assert len(inst) == 3 and {r["mode"] for r in inst} == {""} and {r["delay_s"] for r in inst} == {None}
-    assert {r["clip"] for r in rows} == {"demo_wave.bvh"} and {r["role"] for r in rows} == {"robot", "instructor"}
+    assert {r["clip"] for r in rows} == {"demo_wave.bvh"} and {r["role"] for r in rows} == {
+        "robot",
+        "instructor",
+    }
     again = _render(path, out)
     assert len(calls) == 9 and len(again.skipped) == 9 and again.rendered == []
     (out / rows[0]["file"]).write_bytes(b"corrupt")  # a damaged video is rendered again
@@ -90,9 +107,23 @@ def test_changing_one_skills_range_renders_only_that_skills_videos(tmp_path, cal
     rows = read_manifest(out / "stimuli.csv")
     assert len(rows) == 9  # the stale wave2 rows are replaced, not kept
     calls.clear()
-    _render(_study(tmp_path, moved.replace("wave: {file: demo_wave.bvh,", "wave: {file: demo_wave.bvh, frames: [1, 120],")), out)
-    assert sorted(calls) == sorted([("wave", "I", 0.5), ("wave", "I", 1.0), ("wave", "N", 1.0), ("wave", "A", 1.0),
-                                    ("wave", "instructor", 0.0), ("wave", "instructor", 0.0)])
+    _render(
+        _study(
+            tmp_path,
+            moved.replace("wave: {file: demo_wave.bvh,", "wave: {file: demo_wave.bvh, frames: [1, 120],"),
+        ),
+        out,
+    )
+    assert sorted(calls) == sorted(
+        [
+            ("wave", "I", 0.5),
+            ("wave", "I", 1.0),
+            ("wave", "N", 1.0),
+            ("wave", "A", 1.0),
+            ("wave", "instructor", 0.0),
+            ("wave", "instructor", 0.0),
+        ]
+    )
 
 
 def test_shards_cover_every_stimulus_once_and_merge(tmp_path, calls):
@@ -106,7 +137,9 @@ def test_shards_cover_every_stimulus_once_and_merge(tmp_path, calls):
     assert sorted(ids) == sorted(s.stimulus_id for s in plan) and len(set(ids)) == len(ids) == 9
     first = _render(path, out, shard=(1, 2))
     assert first.merged is None and not (out / "stimuli.csv").exists() and len(first.missing) == 4
-    assert {r["stimulus_id"] for r in read_manifest(out / "stimuli.shard-1-of-2.csv")} == {s.stimulus_id for s in one}
+    assert {r["stimulus_id"] for r in read_manifest(out / "stimuli.shard-1-of-2.csv")} == {
+        s.stimulus_id for s in one
+    }
     second = _render(path, out, shard=(2, 2))
     assert second.merged == out / "stimuli.csv" and len(calls) == 9
     assert sorted(r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")) == sorted(ids)
@@ -133,7 +166,11 @@ def test_shard_option_and_thread_split():
     for bad in ("0/2", "3/2", "a/b", "1"):
         with pytest.raises(InputError):
             parse_shard(bad)
-    assert threads_per_job(2, cores=16) == 8 and threads_per_job(4, cores=2) == 1 and threads_per_job(1, cores=2) == 2
+    assert (
+        threads_per_job(2, cores=16) == 8
+        and threads_per_job(4, cores=2) == 1
+        and threads_per_job(1, cores=2) == 2
+    )
 
 
 def test_instructor_clips_follow_the_switch_and_only_instructor_selects_them(tmp_path, calls):
@@ -150,8 +187,10 @@ def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
     from rlfd_study.study.manifest import check_outputs
 
     text = STUDY.replace("pilot: {skills: [wave], delays: [0.5, 1.0], participants: 2}", "pilot: null")
-    text = text.replace("main: {skills: [wave, wave2], modes: [N, A], participants: 4}",
-                        "main: {skills: [wave], modes: [N, AI], participants: 2}")
+    text = text.replace(
+        "main: {skills: [wave, wave2], modes: [N, A], participants: 4}",
+        "main: {skills: [wave], modes: [N, AI], participants: 2}",
+    )
     text = text.replace("seconds: 1.0", "seconds: 0.5")
     out = tmp_path / "out"
     s = _render(_study(tmp_path, text), out, jobs=2)
@@ -170,13 +209,19 @@ def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, 
     path, out = _study(tmp_path), tmp_path / "out"
     _render(path, out)
     before = {p.name for p in (out / "videos").iterdir()}
-    (out / "mturk_batch_main.csv").write_text("participant_id,video_url_1\nmain_001,https://x.org/aaaaaaaaaaaa.mp4\n")
+    (out / "mturk_batch_main.csv").write_text(
+        "participant_id,video_url_1\nmain_001,https://x.org/aaaaaaaaaaaa.mp4\n"
+    )
     logs: list[str] = []
     moved = _study(tmp_path, STUDY.replace("start_s: 1.0", "start_s: 1.5"))
     s = render_study(load_study(moved), out, show_progress=False, log=logs.append)
     assert len(s.orphans) == 3  # wave2's N and A videos and its instructor clip, from the old range
-    assert any("videos/ holds 3 video(s) the study no longer has" in line and "--prune" in line for line in logs), logs
-    assert any("mturk_batch_main.csv: stale: names 1 video(s) the study no longer has" in line for line in logs), logs
+    assert any(
+        "videos/ holds 3 video(s) the study no longer has" in line and "--prune" in line for line in logs
+    ), logs
+    assert any(
+        "mturk_batch_main.csv: stale: names 1 video(s) the study no longer has" in line for line in logs
+    ), logs
     assert before <= {p.name for p in (out / "videos").iterdir()}  # listed, not removed
     logs.clear()
     s = render_study(load_study(moved), out, show_progress=False, log=logs.append, prune=True)
@@ -187,7 +232,9 @@ def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, 
     import os
 
     ids = sorted(left)
-    (out / "mturk_batch_main.csv").write_text(f"participant_id,video_url_1\nmain_001,https://x.org/{ids[0]}.mp4\n")
+    (out / "mturk_batch_main.csv").write_text(
+        f"participant_id,video_url_1\nmain_001,https://x.org/{ids[0]}.mp4\n"
+    )
     os.utime(out / "mturk_batch_main.csv", (1, 1))
     logs.clear()
     render_study(load_study(moved), out, show_progress=False, log=logs.append)
@@ -211,7 +258,9 @@ def test_upload_list_is_exactly_each_rows_video_and_poster(tmp_path, calls):
     res = runner.invoke(app, ["upload-list", str(out)])
     assert res.exit_code == 0, res.output
     listed = sorted(Path(line).name for line in res.output.splitlines())
-    assert listed == sorted([r["stimulus_id"] + ".mp4" for r in rows] + [r["stimulus_id"] + ".poster.png" for r in rows])
+    assert listed == sorted(
+        [r["stimulus_id"] + ".mp4" for r in rows] + [r["stimulus_id"] + ".poster.png" for r in rows]
+    )
     res = runner.invoke(app, ["upload-list", str(out), "--copy", str(tmp_path / "host")])
     assert res.exit_code == 0 and sorted(p.name for p in (tmp_path / "host").iterdir()) == listed
     assert (out / "blinding.secret").is_file() and "blinding" not in res.output

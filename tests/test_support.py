@@ -1,4 +1,5 @@
 """Supports for lying and seated performers, and the floor (rlfd_study.render.support)."""
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -27,7 +28,9 @@ def test_prone_clip_gets_a_bench_and_rests_on_it():
 
 def test_standing_clip_has_no_prop_and_never_goes_through_the_floor():
     clip = throw_clip()
-    sunk = replace(clip, root_positions=clip.root_positions - [0, 0, 1.1])  # its lowest part (no legs) under the floor
+    sunk = replace(
+        clip, root_positions=clip.root_positions - [0, 0, 1.1]
+    )  # its lowest part (no legs) under the floor
     assert posture(sunk) == "standing" and auto_support(sunk) is None
     assert support_gap(sunk, [])[0] > 0.05
     fixed = settle(sunk, [])
@@ -64,12 +67,38 @@ def _seated(seconds: float = 2.0):
 
     names = ("root", "spine", "neck", "lhip", "lknee", "lankle", "rhip", "rknee", "rankle")
     parents = np.array([-1, 0, 1, 0, 3, 4, 0, 6, 7])
-    offsets = np.array([[0, 0, 0], [0, 0, 0.3], [0, 0, 0.25], [0, 0.1, -0.05], [0, 0, -0.45], [0, 0, -0.45],
-                        [0, -0.1, -0.05], [0, 0, -0.45], [0, 0, -0.45]], float)
-    sk = Skeleton(names, parents, offsets, points={n: i for i, n in enumerate(names)},
-                  canonical_points={"root": 0, "thorax": 1, "lowerneck": 2, "lhipjoint": 3, "lfemur": 4, "ltibia": 5,
-                                    "rhipjoint": 6, "rfemur": 7, "rtibia": 8},
-                  bone_nodes={"root": 0, "thorax": 1, "lfemur": 3, "ltibia": 4, "rfemur": 6, "rtibia": 7})
+    offsets = np.array(
+        [
+            [0, 0, 0],
+            [0, 0, 0.3],
+            [0, 0, 0.25],
+            [0, 0.1, -0.05],
+            [0, 0, -0.45],
+            [0, 0, -0.45],
+            [0, -0.1, -0.05],
+            [0, 0, -0.45],
+            [0, 0, -0.45],
+        ],
+        float,
+    )
+    sk = Skeleton(
+        names,
+        parents,
+        offsets,
+        points={n: i for i, n in enumerate(names)},
+        canonical_points={
+            "root": 0,
+            "thorax": 1,
+            "lowerneck": 2,
+            "lhipjoint": 3,
+            "lfemur": 4,
+            "ltibia": 5,
+            "rhipjoint": 6,
+            "rfemur": 7,
+            "rtibia": 8,
+        },
+        bone_nodes={"root": 0, "thorax": 1, "lfemur": 3, "ltibia": 4, "rfemur": 6, "rtibia": 7},
+    )
     n = int(seconds * 30)
     rot = np.tile(np.array([0, 0, 0, 1.0]), (n, len(names), 1))
     for hip, knee in ((3, 4), (6, 7)):

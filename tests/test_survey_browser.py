@@ -4,6 +4,7 @@ Both forms of the HIT are driven end to end on 127.0.0.1: the layout inside a pa
 imitates the requester site's ``<form id="mturk_form">``, and the HTMLQuestion document
 opened with the URL parameters MTurk adds. The POST is captured by the local server.
 """
+
 from __future__ import annotations
 
 import re
@@ -20,24 +21,33 @@ pytestmark = pytest.mark.browser
 
 XSS = "<script>window.pwned=1</script><b>x</b>"
 MIN_CHARS = 12
-CFG = StudyConfig.model_validate({
-    "name": "browser",
-    "skills": {"boxing": {"file": "x.bvh"}},
-    "pilot": {"delays": [0.5, 1.0]},
-    "survey": {
-        "title": "Robots <i>learning</i>",
-        "min_reason_chars": MIN_CHARS,
-        "pilot_items": [
-            {"id": "learning", "text": XSS, "low": "No <u>way</u>", "high": "Yes"},
-            {"id": "why", "kind": "text", "text": "Why do you think so?"},
-        ],
-    },
-})
+CFG = StudyConfig.model_validate(
+    {
+        "name": "browser",
+        "skills": {"boxing": {"file": "x.bvh"}},
+        "pilot": {"delays": [0.5, 1.0]},
+        "survey": {
+            "title": "Robots <i>learning</i>",
+            "min_reason_chars": MIN_CHARS,
+            "pilot_items": [
+                {"id": "learning", "text": XSS, "low": "No <u>way</u>", "high": "Yes"},
+                {"id": "why", "kind": "text", "text": "Why do you think so?"},
+            ],
+        },
+    }
+)
 EXPECTED = {"s1_learning", "s1_why", "s2_learning", "s2_why"}
-ROW = {"participant_id": "P-007", "video_url_1": "/v/a.mp4", "video_url_2": "/v/b.mp4",
-       "poster_url_1": "/v/a.png", "poster_url_2": "/v/b.png",
-       "instructor_url_1": "/v/i.mp4", "instructor_url_2": "/v/i.mp4",
-       "instructor_poster_url_1": "/v/i.png", "instructor_poster_url_2": "/v/i.png"}
+ROW = {
+    "participant_id": "P-007",
+    "video_url_1": "/v/a.mp4",
+    "video_url_2": "/v/b.mp4",
+    "poster_url_1": "/v/a.png",
+    "poster_url_2": "/v/b.png",
+    "instructor_url_1": "/v/i.mp4",
+    "instructor_url_2": "/v/i.mp4",
+    "instructor_poster_url_1": "/v/i.png",
+    "instructor_poster_url_2": "/v/i.png",
+}
 
 
 @pytest.fixture(scope="module")
@@ -67,7 +77,9 @@ def server(test_video: Path):
         + layout.fill_batch_row(layout.build_layout(CFG, "pilot"), ROW)
         + "<p><input type='submit' id='submitButton' value='Submit'></p></form></body></html>"
     )
-    document = layout.fill_batch_row(layout.question_document_from_xml(layout.build_question_xml(CFG, "pilot")), ROW)
+    document = layout.fill_batch_row(
+        layout.question_document_from_xml(layout.build_question_xml(CFG, "pilot")), ROW
+    )
     with LocalServer(files={"/v/a.mp4": test_video, "/v/b.mp4": test_video, "/v/i.mp4": test_video}) as srv:
         srv.add_page("/layout", layout_page)
         srv.add_page("/hit", document)
@@ -79,7 +91,9 @@ def browser(chromium_path: str):
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=chromium_path, args=["--no-sandbox", "--autoplay-policy=no-user-gesture-required"])
+        b = pw.chromium.launch(
+            executable_path=chromium_path, args=["--no-sandbox", "--autoplay-policy=no-user-gesture-required"]
+        )
         yield b
         b.close()
 
@@ -118,7 +132,9 @@ def watch_session(page, k: int) -> None:
 
 def questions_shown(page, k: int) -> bool:
     return page.evaluate(
-        "k => { const q = document.getElementById('rlfd-questions-' + k); return !q.hidden && !q.disabled && q.offsetHeight > 0; }", k)
+        "k => { const q = document.getElementById('rlfd-questions-' + k); return !q.hidden && !q.disabled && q.offsetHeight > 0; }",
+        k,
+    )
 
 
 def try_submit(page) -> None:
@@ -134,7 +150,9 @@ def status_text(page) -> str:
 def complete_survey(page, server: LocalServer) -> None:
     n_posts = len(server.posts)
     assert page.locator("#submitButton").is_disabled()
-    assert page.evaluate("() => { const q = document.getElementById('rlfd-questions-1'); return q.hidden && q.disabled; }")
+    assert page.evaluate(
+        "() => { const q = document.getElementById('rlfd-questions-1'); return q.hidden && q.disabled; }"
+    )
     assert page.locator("input[name=s1_learning]").first.is_hidden()
     assert page.locator("#rlfd-video-wrap-2").is_hidden(), "session 2 waits for session 1"
     assert page.locator("#rlfd-instructor-2").is_hidden()
@@ -161,8 +179,10 @@ def complete_survey(page, server: LocalServer) -> None:
     page.wait_for_function("() => !document.getElementById('rlfd-questions-1').hidden")
     assert questions_shown(page, 1)
     # once it has ended, the video may be watched again and sought freely
-    page.evaluate("() => new Promise(r => { const v = document.getElementById('rlfd-video-1');"
-                  " v.addEventListener('seeked', () => setTimeout(r, 200), {once: true}); v.currentTime = 0.5; })")
+    page.evaluate(
+        "() => new Promise(r => { const v = document.getElementById('rlfd-video-1');"
+        " v.addEventListener('seeked', () => setTimeout(r, 200), {once: true}); v.currentTime = 0.5; })"
+    )
     assert page.evaluate("() => document.getElementById('rlfd-video-1').currentTime") > 0.4
     page.fill("#rlfd-age", "34")
     page.check("input[name=gender][value=female]")
@@ -227,7 +247,13 @@ def test_html_question_posts_to_turk_submit_to(page, server: LocalServer) -> Non
     assert posted.path == "/mturk/externalSubmit"
     assert posted.get("assignmentId") == "A1B2"
     assert {n for n in posted.names() if re.match(r"s\d+_", n)} == EXPECTED
-    assert posted.names() == EXPECTED | {"participant_id", "age", "gender", "screen_robot_experience", "assignmentId"}
+    assert posted.names() == EXPECTED | {
+        "participant_id",
+        "age",
+        "gender",
+        "screen_robot_experience",
+        "assignmentId",
+    }
 
 
 def test_html_question_preview_cannot_submit(page, server: LocalServer) -> None:

@@ -1,4 +1,5 @@
 """The HIT markup without a browser: structure, field names, escaping, the CLI and the preview server."""
+
 from __future__ import annotations
 
 import re
@@ -17,7 +18,7 @@ from rlfd_study.survey import layout
 from rlfd_study.survey.preview import LocalServer, preview_page, preview_row
 
 SKILLS = {s: {"file": "x.bvh"} for s in ("boxing", "rowing", "swimming", "frisbee")}
-EVIL = "<script>window.pwned=1</script><b>x</b> ${video_url_1} ]]> & \"q\""
+EVIL = '<script>window.pwned=1</script><b>x</b> ${video_url_1} ]]> & "q"'
 
 
 def make_cfg(**survey) -> StudyConfig:
@@ -71,26 +72,40 @@ def test_instructor_clip_can_be_switched_off(phase: str) -> None:
     k = layout.session_count(cfg, phase)
     assert "instructor" not in "".join(re.findall(r"\$\{([^}]*)\}", frag))
     assert len(re.findall(r"<video\b", frag)) == k
-    assert layout.batch_variables(cfg, phase) == (["participant_id"] + [f"video_url_{n}" for n in range(1, k + 1)]
-                                                  + [f"poster_url_{n}" for n in range(1, k + 1)])
+    assert layout.batch_variables(cfg, phase) == (
+        ["participant_id"]
+        + [f"video_url_{n}" for n in range(1, k + 1)]
+        + [f"poster_url_{n}" for n in range(1, k + 1)]
+    )
 
 
 def test_batch_rows_carry_posters_and_the_instructor_clip_of_each_sessions_skill() -> None:
     from rlfd_study.study.batch import batch_rows
 
-    rows = [{"participant_id": "p1", "phase": "main", "session": 2, "skill": "rowing", "stimulus_id": "r2"},
-            {"participant_id": "p1", "phase": "main", "session": 1, "skill": "boxing", "stimulus_id": "b1"},
-            {"participant_id": "x", "phase": "pilot", "session": 1, "skill": "boxing", "stimulus_id": "zz"}]
+    rows = [
+        {"participant_id": "p1", "phase": "main", "session": 2, "skill": "rowing", "stimulus_id": "r2"},
+        {"participant_id": "p1", "phase": "main", "session": 1, "skill": "boxing", "stimulus_id": "b1"},
+        {"participant_id": "x", "phase": "pilot", "session": 1, "skill": "boxing", "stimulus_id": "zz"},
+    ]
     instructor = {("main", "boxing"): "ib", ("main", "rowing"): "ir", ("pilot", "boxing"): "ip"}
     header, batch = batch_rows(rows, "https://h/s/", "main", instructor)
-    cfg = StudyConfig.model_validate({"name": "t", "skills": SKILLS,
-                                      "main": {"modes": ["N", "A"], "skills": ["boxing", "rowing"]}})
+    cfg = StudyConfig.model_validate(
+        {"name": "t", "skills": SKILLS, "main": {"modes": ["N", "A"], "skills": ["boxing", "rowing"]}}
+    )
     assert header == layout.batch_variables(cfg, "main")
-    assert batch == [{"participant_id": "p1", "video_url_1": "https://h/s/b1.mp4", "video_url_2": "https://h/s/r2.mp4",
-                      "poster_url_1": "https://h/s/b1.poster.png", "poster_url_2": "https://h/s/r2.poster.png",
-                      "instructor_url_1": "https://h/s/ib.mp4", "instructor_url_2": "https://h/s/ir.mp4",
-                      "instructor_poster_url_1": "https://h/s/ib.poster.png",
-                      "instructor_poster_url_2": "https://h/s/ir.poster.png"}]
+    assert batch == [
+        {
+            "participant_id": "p1",
+            "video_url_1": "https://h/s/b1.mp4",
+            "video_url_2": "https://h/s/r2.mp4",
+            "poster_url_1": "https://h/s/b1.poster.png",
+            "poster_url_2": "https://h/s/r2.poster.png",
+            "instructor_url_1": "https://h/s/ib.mp4",
+            "instructor_url_2": "https://h/s/ir.mp4",
+            "instructor_poster_url_1": "https://h/s/ib.poster.png",
+            "instructor_poster_url_2": "https://h/s/ir.poster.png",
+        }
+    ]
     with pytest.raises(InputError, match="no instructor clip for skill 'rowing'"):
         batch_rows(rows, "https://h/s/", "main", {("main", "boxing"): "ib"})
 
@@ -102,7 +117,9 @@ def test_screening_questions_are_asked_per_phase() -> None:
         for sid in ids:
             radios = [c for c in controls if c["name"] == f"screen_{sid}"]
             assert [r["value"] for r in radios] == ["yes", "no"]
-        assert {c["name"] for c in controls if c["name"].startswith("screen_")} == {f"screen_{i}" for i in ids}
+        assert {c["name"] for c in controls if c["name"].startswith("screen_")} == {
+            f"screen_{i}" for i in ids
+        }
     assert "physical robot or a virtual robot" in layout.build_layout(cfg, "pilot")
     none = parse(layout.build_layout(make_cfg(screening=[], demographics=False), "main")).controls
     assert not [c for c in none if c["name"].startswith(("screen_", "age", "gender"))]
@@ -152,10 +169,18 @@ def test_question_xml_is_an_html_question_with_its_own_form() -> None:
 
 def test_config_strings_are_escaped_everywhere() -> None:
     cfg = make_cfg(
-        title=EVIL, background=EVIL, min_reason_chars=3,
-        main_items=[{"id": "q", "text": EVIL, "low": EVIL, "high": EVIL}, {"id": "why", "kind": "text", "text": EVIL}],
+        title=EVIL,
+        background=EVIL,
+        min_reason_chars=3,
+        main_items=[
+            {"id": "q", "text": EVIL, "low": EVIL, "high": EVIL},
+            {"id": "why", "kind": "text", "text": EVIL},
+        ],
     )
-    for text in (layout.build_layout(cfg, "main"), layout.question_document_from_xml(layout.build_question_xml(cfg, "main"))):
+    for text in (
+        layout.build_layout(cfg, "main"),
+        layout.question_document_from_xml(layout.build_question_xml(cfg, "main")),
+    ):
         assert "window.pwned=1</script>" not in text and "<b>x</b>" not in text
         assert "&lt;script&gt;window.pwned=1&lt;/script&gt;" in text
         assert text.count("</script>") == 2  # the config JSON and the gating script, nothing injected
@@ -195,10 +220,19 @@ def test_cli_writes_both_phases_atomically(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, ["survey", str(_study(tmp_path)), "--out", str(tmp_path / "hit")])
     assert result.exit_code == 0, result.output
     names = sorted(p.name for p in (tmp_path / "hit").iterdir())
-    assert names == ["hit_layout_main.html", "hit_layout_pilot.html", "hit_question_main.xml", "hit_question_pilot.xml"]
-    result = CliRunner().invoke(app, ["survey", str(_study(tmp_path)), "--phase", "pilot", "--out", str(tmp_path / "p")])
+    assert names == [
+        "hit_layout_main.html",
+        "hit_layout_pilot.html",
+        "hit_question_main.xml",
+        "hit_question_pilot.xml",
+    ]
+    result = CliRunner().invoke(
+        app, ["survey", str(_study(tmp_path)), "--phase", "pilot", "--out", str(tmp_path / "p")]
+    )
     assert result.exit_code == 0 and sorted(p.name for p in (tmp_path / "p").iterdir()) == [
-        "hit_layout_pilot.html", "hit_question_pilot.xml"]
+        "hit_layout_pilot.html",
+        "hit_question_pilot.xml",
+    ]
 
 
 def test_cli_input_errors_exit_2(tmp_path: Path) -> None:
@@ -218,15 +252,27 @@ def test_preview_row_serves_local_videos_and_the_server_posts_back(tmp_path: Pat
     (out / "ab12.mp4").write_bytes(bytes(range(256)) * 4)
     (out / "ab12.poster.png").write_bytes(b"png")
     batch = tmp_path / "mturk_batch_pilot.csv"
-    batch.write_text("participant_id,video_url_1,poster_url_1\n"
-                     "P7,https://example.org/stimuli/ab12.mp4,https://example.org/stimuli/ab12.poster.png\n")
+    batch.write_text(
+        "participant_id,video_url_1,poster_url_1\n"
+        "P7,https://example.org/stimuli/ab12.mp4,https://example.org/stimuli/ab12.poster.png\n"
+    )
     row, files, notes = preview_row(batch, out, 1)
-    assert row == {"participant_id": "P7", "video_url_1": "/videos/ab12.mp4",
-                   "poster_url_1": "/videos/ab12.poster.png"} and not notes
+    assert (
+        row
+        == {
+            "participant_id": "P7",
+            "video_url_1": "/videos/ab12.mp4",
+            "poster_url_1": "/videos/ab12.poster.png",
+        }
+        and not notes
+    )
     assert files["/videos/ab12.poster.png"] == out / "ab12.poster.png"
-    cfg = StudyConfig.model_validate({"name": "t", "skills": SKILLS, "pilot": {"delays": [1.0]},
-                                      "survey": {"instructor_first": False}})
-    page = preview_page(layout.build_layout(cfg, "pilot"), row, title="t", layout_name="hit_layout_pilot.html")
+    cfg = StudyConfig.model_validate(
+        {"name": "t", "skills": SKILLS, "pilot": {"delays": [1.0]}, "survey": {"instructor_first": False}}
+    )
+    page = preview_page(
+        layout.build_layout(cfg, "pilot"), row, title="t", layout_name="hit_layout_pilot.html"
+    )
     assert '<form id="mturk_form" method="post" action="/submit">' in page and 'id="submitButton"' in page
     assert 'src="/videos/ab12.mp4" poster="/videos/ab12.poster.png"' in page and 'value="P7"' in page
     with LocalServer(files=files) as server:
@@ -236,7 +282,11 @@ def test_preview_row_serves_local_videos_and_the_server_posts_back(tmp_path: Pat
         with urllib.request.urlopen(req) as resp:
             assert resp.status == 206 and resp.read() == bytes(range(10, 20))
             assert resp.headers["Content-Range"] == "bytes 10-19/1024"
-        body = urllib.request.urlopen(server.url + "/submit", data=b"s1_learning=5&s1_why=%3Cb%3E").read().decode()
+        body = (
+            urllib.request.urlopen(server.url + "/submit", data=b"s1_learning=5&s1_why=%3Cb%3E")
+            .read()
+            .decode()
+        )
         assert "&lt;b&gt;" in body and "<b>" not in body.split("<table>")[1]
         assert server.posts[-1].fields == [("s1_learning", "5"), ("s1_why", "<b>")]
         with pytest.raises(urllib.error.HTTPError) as err:
@@ -269,6 +319,7 @@ def test_cli_notes_a_layout_above_turkles_template_limit(tmp_path: Path) -> None
     assert result.exit_code == 0, result.output
     assert "above Turkle's default template limit of 64 KB" in result.output
     (tmp_path / "default").mkdir()
-    result = CliRunner().invoke(app, ["survey", str(_study(tmp_path / "default")), "--phase", "main",
-                                      "--out", str(tmp_path / "h2")])
+    result = CliRunner().invoke(
+        app, ["survey", str(_study(tmp_path / "default")), "--phase", "main", "--out", str(tmp_path / "h2")]
+    )
     assert result.exit_code == 0 and "template limit" not in result.output  # the paper's HIT fits (~60 KB)

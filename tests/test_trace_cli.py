@@ -1,7 +1,9 @@
 """``rlfd-study trace`` through typer's CliRunner: the CSV researchers report, and exit 2 on bad input."""
+
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -30,12 +32,40 @@ def clip(cmu_dir):
 
 def test_trace_ai_header_rows_and_summary(clip, tmp_path):
     out = tmp_path / "sub" / "trace.csv"
-    res = run("--mocap", clip, "--tracked", TRACKED, "--mode", "AI", "--delay", "0.5", "--start", "1", "--end", "4",
-              "--seed", "5", "--out", out)
+    res = run(
+        "--mocap",
+        clip,
+        "--tracked",
+        TRACKED,
+        "--mode",
+        "AI",
+        "--delay",
+        "0.5",
+        "--start",
+        "1",
+        "--end",
+        "4",
+        "--seed",
+        "5",
+        "--out",
+        out,
+    )
     assert res.exit_code == 0, res.output
     rows = read(out)
-    assert rows[0] == (["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z",
-                        "filter_joint"] + [f"sigma_{j}" for j in TRACKED.split(",")] + list(JOINT_NAMES))
+    assert rows[0] == (
+        [
+            "frame",
+            "time_s",
+            "mode",
+            "attention_joint",
+            "attention_x",
+            "attention_y",
+            "attention_z",
+            "filter_joint",
+        ]
+        + [f"sigma_{j}" for j in TRACKED.split(",")]
+        + list(JOINT_NAMES)
+    )
     body = rows[1:]
     assert len(body) == 90  # 3 s at 30 fps
     assert [r[0] for r in body[:3]] == ["0", "1", "2"] and float(body[30][1]) == pytest.approx(1.0)
@@ -56,7 +86,7 @@ def test_trace_without_attention_has_empty_attention_columns(clip, tmp_path):
     assert res.exit_code == 0, res.output
     rows = read(out)
     assert len(rows[0]) == 8 + 31 + 15  # every joint tracked by default
-    assert all(r[3:8 + 31] == [""] * (5 + 31) for r in rows[1:])
+    assert all(r[3 : 8 + 31] == [""] * (5 + 31) for r in rows[1:])
     out_n = tmp_path / "n.csv"
     assert run("--mocap", clip, "--mode", "N", "--end", "2", "--out", out_n).exit_code == 0
     assert all(r[3] == "" for r in read(out_n)[1:])
@@ -65,13 +95,20 @@ def test_trace_without_attention_has_empty_attention_columns(clip, tmp_path):
 def test_same_seed_same_file(clip, tmp_path):
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     for p in (a, b):
-        assert run("--mocap", clip, "--tracked", TRACKED, "--mode", "A", "--end", "2", "--seed", "1", "--out", p).exit_code == 0
+        assert (
+            run(
+                "--mocap", clip, "--tracked", TRACKED, "--mode", "A", "--end", "2", "--seed", "1", "--out", p
+            ).exit_code
+            == 0
+        )
     assert a.read_bytes() == b.read_bytes()
 
 
 def test_gaze_option_paper_is_the_filter_choice(clip, tmp_path):
     out = tmp_path / "p.csv"
-    res = run("--mocap", clip, "--tracked", TRACKED, "--mode", "A", "--end", "3", "--gaze", "paper", "--out", out)
+    res = run(
+        "--mocap", clip, "--tracked", TRACKED, "--mode", "A", "--end", "3", "--gaze", "paper", "--out", out
+    )
     assert res.exit_code == 0, res.output
     body = read(out)[1:]
     assert all(r[3] == r[7] for r in body)  # attended = the filter's argmax, every frame
@@ -81,22 +118,30 @@ def test_gaze_option_paper_is_the_filter_choice(clip, tmp_path):
 
 def test_fps_option(clip, tmp_path):
     out = tmp_path / "t.csv"
-    assert run("--mocap", clip, "--mode", "I", "--end", "2", "--fps", "25", "--delay", "0.4", "--out", out).exit_code == 0
+    assert (
+        run(
+            "--mocap", clip, "--mode", "I", "--end", "2", "--fps", "25", "--delay", "0.4", "--out", out
+        ).exit_code
+        == 0
+    )
     assert len(read(out)) == 1 + 50
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--mode", "X"], "'X' is not one of 'N', 'A', 'I', 'AI'"),
-    (["--mode", "I", "--delay", "-1"], "zero or positive"),
-    (["--mode", "I", "--delay", "0.51"], "whole number of frames"),
-    (["--mode", "I", "--delay", "nan"], "zero or positive"),
-    (["--mode", "I", "--delay", "inf"], "zero or positive"),
-    (["--mode", "N", "--fps", "nan"], "frame rate must be positive"),
-    (["--mode", "N", "--fps", "0"], "frame rate must be positive"),
-    (["--mode", "A", "--tracked", "lwrist,nose"], "nose"),
-    (["--mode", "A", "--tracked", ","], "comma-separated"),
-    (["--mode", "I", "--start", "3", "--end", "2"], "end"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--mode", "X"], "'X' is not one of 'N', 'A', 'I', 'AI'"),
+        (["--mode", "I", "--delay", "-1"], "zero or positive"),
+        (["--mode", "I", "--delay", "0.51"], "whole number of frames"),
+        (["--mode", "I", "--delay", "nan"], "zero or positive"),
+        (["--mode", "I", "--delay", "inf"], "zero or positive"),
+        (["--mode", "N", "--fps", "nan"], "frame rate must be positive"),
+        (["--mode", "N", "--fps", "0"], "frame rate must be positive"),
+        (["--mode", "A", "--tracked", "lwrist,nose"], "nose"),
+        (["--mode", "A", "--tracked", ","], "comma-separated"),
+        (["--mode", "I", "--start", "3", "--end", "2"], "end"),
+    ],
+)
 def test_bad_input_exit_2(clip, tmp_path, args, message):
     out = tmp_path / "t.csv"
     res = run("--mocap", clip, *args, "--out", out)
@@ -106,7 +151,16 @@ def test_bad_input_exit_2(clip, tmp_path, args, message):
 
 
 def test_missing_file_and_source_choice(tmp_path, clip):
-    res = run("--mocap", tmp_path / "nope.amc", "--asf", tmp_path / "nope.asf", "--mode", "I", "--out", tmp_path / "t.csv")
+    res = run(
+        "--mocap",
+        tmp_path / "nope.amc",
+        "--asf",
+        tmp_path / "nope.asf",
+        "--mode",
+        "I",
+        "--out",
+        tmp_path / "t.csv",
+    )
     assert res.exit_code == 2 and "not found" in res.output
     study = tmp_path / "study.yaml"
     study.write_text("name: s\nskills: {boxing: {clip: '13_17'}}\n")
@@ -116,11 +170,13 @@ def test_missing_file_and_source_choice(tmp_path, clip):
     assert res.exit_code == 2
 
 
-def _study(tmp_path, cmu_dir, extra: str = "") -> "Path":
+def _study(tmp_path, cmu_dir, extra: str = "") -> Path:
     study = tmp_path / "study.yaml"
-    study.write_text(f"name: s\nseed: 4\nmocap: {{dir: '{cmu_dir}'}}\n{extra}"
-                     "skills: {boxing: {file: 13_17.amc, asf: 13.asf, start_s: 1, end_s: 3, tracked: [lwrist, rwrist]}}\n"
-                     "pilot: {skills: [boxing]}\nmain: {skills: [boxing], delay: 0.5}\n")
+    study.write_text(
+        f"name: s\nseed: 4\nmocap: {{dir: '{cmu_dir}'}}\n{extra}"
+        "skills: {boxing: {file: 13_17.amc, asf: 13.asf, start_s: 1, end_s: 3, tracked: [lwrist, rwrist]}}\n"
+        "pilot: {skills: [boxing]}\nmain: {skills: [boxing], delay: 0.5}\n"
+    )
     return study
 
 
@@ -140,7 +196,9 @@ def test_study_skill_trace(tmp_path, cmu_dir):
 
 def test_study_unknown_skill_and_bad_correspondence(tmp_path, cmu_dir):
     bad = tmp_path / "corr.yaml"
-    bad.write_text("entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n")
+    bad.write_text(
+        "entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n"
+    )
     study = _study(tmp_path, cmu_dir, "engagement: {correspondence: corr.yaml}\n")
     res = run(study, "--skill", "rowing", "--mode", "I", "--out", tmp_path / "t.csv")
     assert res.exit_code == 2 and "--skill" in res.output and "boxing" in res.output, res.output

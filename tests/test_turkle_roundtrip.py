@@ -8,6 +8,7 @@ static server) and answer everything, downloads Turkle's results CSV and runs
 ``rlfd-study analyze`` on it: no AssignmentStatus column, integer ids, Turkle's own
 ``Answer.csrfmiddlewaretoken`` column. Offline; about 30-60 s.
 """
+
 from __future__ import annotations
 
 import json
@@ -122,7 +123,9 @@ def _tiny_mp4(path: Path, shade: int) -> None:
         stream.width = stream.height = 64
         stream.pix_fmt = "yuv420p"
         for i in range(24):
-            frame = av.VideoFrame.from_ndarray(np.full((64, 64, 3), (shade + i * 4) % 256, np.uint8), format="rgb24")
+            frame = av.VideoFrame.from_ndarray(
+                np.full((64, 64, 3), (shade + i * 4) % 256, np.uint8), format="rgb24"
+            )
             for packet in stream.encode(frame):
                 container.mux(packet)
         for packet in stream.encode():
@@ -140,11 +143,20 @@ class Turkle:
         (site / "urls.py").write_text(SITE_URLS)
         self.port = _free_port()
         self.url = f"http://127.0.0.1:{self.port}"
-        env = dict(os.environ, DJANGO_SETTINGS_MODULE="rlfd_turkle_site.settings",
-                   PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]))
+        env = dict(
+            os.environ,
+            DJANGO_SETTINGS_MODULE="rlfd_turkle_site.settings",
+            PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]),
+        )
         self.log = (root / "turkle.log").open("w")
-        self.proc = subprocess.Popen([sys.executable, "-c", SERVE, f"127.0.0.1:{self.port}", PASSWORD],
-                                     stdout=subprocess.PIPE, stderr=self.log, text=True, env=env, cwd=root)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", SERVE, f"127.0.0.1:{self.port}", PASSWORD],
+            stdout=subprocess.PIPE,
+            stderr=self.log,
+            text=True,
+            env=env,
+            cwd=root,
+        )
         line = self.proc.stdout.readline()
         if not line:
             raise RuntimeError(f"Turkle did not start: {(root / 'turkle.log').read_text()[-2000:]}")
@@ -159,17 +171,21 @@ class Turkle:
         raise RuntimeError("Turkle's server did not open its port")
 
     def api(self, method: str, path: str, data: dict | None = None) -> bytes:
-        req = urllib.request.Request(self.url + path, method=method,
-                                     data=None if data is None else json.dumps(data).encode(),
-                                     headers={"Authorization": f"Token {self.token}",
-                                              "Content-Type": "application/json"})
+        req = urllib.request.Request(
+            self.url + path,
+            method=method,
+            data=None if data is None else json.dumps(data).encode(),
+            headers={"Authorization": f"Token {self.token}", "Content-Type": "application/json"},
+        )
         try:
             with urllib.request.urlopen(req, timeout=30) as resp:
                 return resp.read()
         except urllib.error.HTTPError as exc:
             self.log.flush()
-            raise AssertionError(f"Turkle {method} {path}: {exc.code} {exc.read()[:1000]!r}\n"
-                                 f"{Path(self.log.name).read_text()[-3000:]}") from None
+            raise AssertionError(
+                f"Turkle {method} {path}: {exc.code} {exc.read()[:1000]!r}\n"
+                f"{Path(self.log.name).read_text()[-3000:]}"
+            ) from None
 
     def stop(self) -> None:
         self.proc.terminate()
@@ -184,8 +200,11 @@ class Turkle:
 def _study(tmp: Path, base_url: str) -> Path:
     skills = "\n".join(f"  {s}: {{file: x.bvh}}" for s in SKILLS)
     path = tmp / "study.yaml"
-    path.write_text(f"name: turkle-roundtrip\nseed: 5\nskills:\n{skills}\npilot: null\nmain: {{participants: 8}}\n"
-                    f"output: {{dir: out, stimuli_base_url: \"{base_url}\"}}\n", encoding="utf-8")
+    path.write_text(
+        f"name: turkle-roundtrip\nseed: 5\nskills:\n{skills}\npilot: null\nmain: {{participants: 8}}\n"
+        f'output: {{dir: out, stimuli_base_url: "{base_url}"}}\n',
+        encoding="utf-8",
+    )
     return path
 
 
@@ -213,13 +232,16 @@ def _do_hit(page, turkle_url: str, batch_id: int, worker: str, seed: int) -> dic
         frame.wait_for_function(f"() => !document.getElementById('rlfd-instructor-step-{k}').hidden")
         assert frame.locator(f"#rlfd-video-wrap-{k}").is_hidden(), "the robot video waits for the coach"
         for which in ("instructor", "video"):
-            frame.evaluate("""id => new Promise((resolve, reject) => {
+            frame.evaluate(
+                """id => new Promise((resolve, reject) => {
                 const v = document.getElementById(id);
                 v.addEventListener('ended', () => resolve(), {once: true});
                 v.addEventListener('error', () => reject(new Error('video error ' + (v.error && v.error.code))));
                 v.muted = true;
                 v.play().catch(reject);
-            })""", f"rlfd-{which}-{k}")
+            })""",
+                f"rlfd-{which}-{k}",
+            )
             if which == "instructor":
                 frame.wait_for_function(f"() => !document.getElementById('rlfd-robot-step-{k}').hidden")
         frame.wait_for_function(f"() => !document.getElementById('rlfd-questions-{k}').hidden")
@@ -259,21 +281,43 @@ def test_turkle_round_trip(tmp_path: Path, chromium_path: str) -> None:
         Image.new("RGB", (64, 64), (90, 120, 200)).save(poster)
         for column in batch.columns[1:]:
             for url in batch[column]:
-                path = url[len(static.url):]
-                static.files[path] = poster if url.endswith(".png") else coach if "instructor" in column else robot
+                path = url[len(static.url) :]
+                static.files[path] = (
+                    poster if url.endswith(".png") else coach if "instructor" in column else robot
+                )
         server = Turkle(tmp_path)
         try:
-            project = json.loads(server.api("POST", "/api/projects/", {
-                "name": "rlfd main study", "filename": "hit_layout_main.html", "html_template": layout_html}))
-            created = json.loads(server.api("POST", "/api/batches/", {
-                "name": "main", "project": project["id"], "filename": "mturk_batch_main.csv",
-                "csv_text": batch_csv}))
+            project = json.loads(
+                server.api(
+                    "POST",
+                    "/api/projects/",
+                    {
+                        "name": "rlfd main study",
+                        "filename": "hit_layout_main.html",
+                        "html_template": layout_html,
+                    },
+                )
+            )
+            created = json.loads(
+                server.api(
+                    "POST",
+                    "/api/batches/",
+                    {
+                        "name": "main",
+                        "project": project["id"],
+                        "filename": "mturk_batch_main.csv",
+                        "csv_text": batch_csv,
+                    },
+                )
+            )
             for worker in WORKERS:
                 server.api("POST", "/api/users/", {"username": worker, "password": PASSWORD})
             given = {}
             with sync_playwright() as pw:
-                browser = pw.chromium.launch(executable_path=chromium_path,
-                                             args=["--no-sandbox", "--autoplay-policy=no-user-gesture-required"])
+                browser = pw.chromium.launch(
+                    executable_path=chromium_path,
+                    args=["--no-sandbox", "--autoplay-policy=no-user-gesture-required"],
+                )
                 try:
                     for i, worker in enumerate(WORKERS):
                         context = browser.new_context(viewport={"width": 1100, "height": 900})
@@ -292,8 +336,19 @@ def test_turkle_round_trip(tmp_path: Path, chromium_path: str) -> None:
 
     frame = pd.read_csv(results_csv, dtype=str)
     assert "AssignmentStatus" not in frame.columns and frame["WorkerId"].str.fullmatch(r"\d+").all()
-    result = runner.invoke(app, ["analyze", str(results_csv), "--study", str(study), "--assignments",
-                                 str(out / "assignments.csv"), "--out", str(tmp_path / "analysis")])
+    result = runner.invoke(
+        app,
+        [
+            "analyze",
+            str(results_csv),
+            "--study",
+            str(study),
+            "--assignments",
+            str(out / "assignments.csv"),
+            "--out",
+            str(tmp_path / "analysis"),
+        ],
+    )
     assert result.exit_code == 0, result.output
     assert result.output.count("no AssignmentStatus column") == 1
     assert "main: 2 responses analysed, 0 excluded" in result.output

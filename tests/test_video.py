@@ -1,4 +1,5 @@
 """The MP4 writer: H.264 yuv420p at a constant rate, moov first, atomic rename, no leftovers."""
+
 from __future__ import annotations
 
 import struct
@@ -17,7 +18,7 @@ def _frames(n: int, w: int = 160, h: int = 90):
     """Frame i: mid-grey with a white 16 px square whose left edge is at 4 * i."""
     for i in range(n):
         f = np.full((h, w, 3), 96, np.uint8)
-        f[30:46, 4 * i:4 * i + 16] = 255
+        f[30:46, 4 * i : 4 * i + 16] = 255
         yield f
 
 
@@ -25,9 +26,9 @@ def _atoms(path: Path) -> list[str]:
     """Top-level MP4 box types in file order."""
     raw, out, off = path.read_bytes(), [], 0
     while off < len(raw):
-        size, kind = struct.unpack(">I4s", raw[off:off + 8])
+        size, kind = struct.unpack(">I4s", raw[off : off + 8])
         if size == 1:
-            size = struct.unpack(">Q", raw[off + 8:off + 16])[0]
+            size = struct.unpack(">Q", raw[off + 8 : off + 16])[0]
         out.append(kind.decode("latin-1"))
         off += size
     return out

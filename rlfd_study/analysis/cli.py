@@ -3,6 +3,7 @@
 
 Heavy imports (pandas, scipy, matplotlib) happen inside the functions.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -22,26 +23,42 @@ def _study_file(cfg, path: Optional[Path], name: str) -> Path:  # noqa: ANN001 -
     return Path(path) if path is not None else cliutil.study_dir(cfg, None) / name
 
 
-@app.command(epilog=example(
-    "rlfd-study analyze Batch_results.csv --study configs/study.yaml   # --assignments, --out: output.dir",
-    "rlfd-study analyze main.csv --study configs/study.yaml --exclude-workers pilot.csv --out /tmp/main"))
+@app.command(
+    epilog=example(
+        "rlfd-study analyze Batch_results.csv --study configs/study.yaml   # --assignments, --out: output.dir",
+        "rlfd-study analyze main.csv --study configs/study.yaml --exclude-workers pilot.csv --out /tmp/main",
+    )
+)
 def analyze(
     results: Path = typer.Argument(..., help="MTurk batch results CSV as downloaded"),
     study: Path = typer.Option(..., "--study", help="study YAML"),
-    assignments: Optional[Path] = typer.Option(None, "--assignments", help="assignments.csv of the study "
-                                               "(default: the one in output.dir of the study)"),
+    assignments: Optional[Path] = typer.Option(
+        None,
+        "--assignments",
+        help="assignments.csv of the study (default: the one in output.dir of the study)",
+    ),
     phase: Optional[Phase] = typer.Option(None, "--phase", help="the phase (default: inferred)"),
-    out: Optional[Path] = typer.Option(None, "--out", metavar=cliutil.OUT_DIR_METAVAR,
-                                       help="output directory (default: <output.dir of the study>/analysis)"),
+    out: Optional[Path] = typer.Option(
+        None,
+        "--out",
+        metavar=cliutil.OUT_DIR_METAVAR,
+        help="output directory (default: <output.dir of the study>/analysis)",
+    ),
     manipulation_checks: Optional[bool] = typer.Option(
-        None, "--manipulation-checks/--no-manipulation-checks",
-        help="exclude responses failing a manipulation check (default: qc.manipulation_checks)"),
+        None,
+        "--manipulation-checks/--no-manipulation-checks",
+        help="exclude responses failing a manipulation check (default: qc.manipulation_checks)",
+    ),
     exclude_workers: Optional[list[Path]] = typer.Option(
-        None, "--exclude-workers", metavar="FILE",
+        None,
+        "--exclude-workers",
+        metavar="FILE",
         help="exclude workers listed in FILE: an earlier batch's results CSV (e.g. the "
-        "pilot's) or a text file with one WorkerId per line; may repeat"),
+        "pilot's) or a text file with one WorkerId per line; may repeat",
+    ),
     stimuli: Optional[Path] = typer.Option(
-        None, "--stimuli", help="the render's stimuli.csv (default: beside the assignments)"),
+        None, "--stimuli", help="the render's stimuli.csv (default: beside the assignments)"
+    ),
 ) -> None:
     """QC, descriptives, repeated-measures ANOVA, Bonferroni post hoc tests, hypotheses, figures, report.md."""
     from rlfd_study.analysis.pipeline import AnalysisRequest, run_analysis
@@ -51,8 +68,18 @@ def analyze(
     cfg = load_study(study)
     assignments = _study_file(cfg, assignments, "assignments.csv")
     out = cliutil.study_dir(cfg, out, "analysis")
-    summary = run_analysis(AnalysisRequest(results, study, assignments, out, phase, manipulation_checks,
-                                           exclude_workers=list(exclude_workers or []), stimuli_csv=stimuli))
+    summary = run_analysis(
+        AnalysisRequest(
+            results,
+            study,
+            assignments,
+            out,
+            phase,
+            manipulation_checks,
+            exclude_workers=list(exclude_workers or []),
+            stimuli_csv=stimuli,
+        )
+    )
     for note in summary.notes:
         typer.echo(f"note: {note}", err=True)
     typer.echo(f"{summary.phase}: {summary.n} responses analysed, {summary.excluded} excluded")
@@ -64,17 +91,30 @@ def analyze(
     typer.echo(f"report: {summary.files['report']}")
 
 
-@app.command("qualify-workers", epilog=example(
-    "rlfd-study qualify-workers pilot_results.csv --qualification 'rlfd pilot participant' "
-    "--output pilot_workers.csv"))
+@app.command(
+    "qualify-workers",
+    epilog=example(
+        "rlfd-study qualify-workers pilot_results.csv --qualification 'rlfd pilot participant' "
+        "--output pilot_workers.csv"
+    ),
+)
 def qualify_workers(
-    lists: list[Path] = typer.Argument(..., help="results CSVs of earlier batches (e.g. the pilot's) or text files "
-                                                 "with one WorkerId per line"),
-    qualification: str = typer.Option(..., "--qualification", help="the qualification type's name on the "
-                                                                   "requester site, e.g. 'rlfd pilot participant'"),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=cliutil.OUTPUT_METAVAR,
-                                          help="worker CSV to upload (required; Manage > Workers > "
-                                          "Upload CSV)"),
+    lists: list[Path] = typer.Argument(
+        ...,
+        help="results CSVs of earlier batches (e.g. the pilot's) or text files with one WorkerId per line",
+    ),
+    qualification: str = typer.Option(
+        ...,
+        "--qualification",
+        help="the qualification type's name on the requester site, e.g. 'rlfd pilot participant'",
+    ),
+    output: Optional[Path] = typer.Option(
+        None,
+        "--output",
+        "-o",
+        metavar=cliutil.OUTPUT_METAVAR,
+        help="worker CSV to upload (required; Manage > Workers > Upload CSV)",
+    ),
     out: Optional[Path] = cliutil.OUT_ALIAS,
     score: int = typer.Option(1, "--score", min=0, max=100, help="the qualification score to assign"),
 ) -> None:
@@ -87,23 +127,38 @@ def qualify_workers(
     typer.echo(f"{len(workers)} workers -> {out} (column UPDATE-{qualification} = {score})")
 
 
-@app.command("simulate-responses", epilog=example(
-    "rlfd-study simulate-responses --study configs/smoke.yaml   # after counterbalance; into output.dir",
-    "rlfd-study simulate-responses --study configs/smoke.yaml --phase pilot --output /tmp/sim/pilot.csv"))
+@app.command(
+    "simulate-responses",
+    epilog=example(
+        "rlfd-study simulate-responses --study configs/smoke.yaml   # after counterbalance; into output.dir",
+        "rlfd-study simulate-responses --study configs/smoke.yaml --phase pilot --output /tmp/sim/pilot.csv",
+    ),
+)
 def simulate_responses(
     study: Path = typer.Option(..., "--study", help="study YAML"),
-    assignments: Optional[Path] = typer.Option(None, "--assignments", help="assignments.csv of the study "
-                                               "(default: the one in output.dir of the study)"),
+    assignments: Optional[Path] = typer.Option(
+        None,
+        "--assignments",
+        help="assignments.csv of the study (default: the one in output.dir of the study)",
+    ),
     phase: Phase = typer.Option("main", "--phase", help="the phase to simulate"),
     means: Optional[Path] = typer.Option(None, "--means", help="YAML of means/SDs (default: the paper's)"),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=cliutil.OUTPUT_METAVAR,
-                                          help="results CSV to write, planted rows listed in "
-                                          "<stem>.planted.csv (default: simulated_results_<phase>.csv in "
-                                          "output.dir of the study)"),
+    output: Optional[Path] = typer.Option(
+        None,
+        "--output",
+        "-o",
+        metavar=cliutil.OUTPUT_METAVAR,
+        help="results CSV to write, planted rows listed in "
+        "<stem>.planted.csv (default: simulated_results_<phase>.csv in "
+        "output.dir of the study)",
+    ),
     out: Optional[Path] = cliutil.OUT_ALIAS,
     batch: Optional[Path] = typer.Option(
-        None, "--batch", help="batch input CSV for the Input.* columns (default: mturk_batch_<phase>.csv "
-                              "beside the assignments if present, else rebuilt)"),
+        None,
+        "--batch",
+        help="batch input CSV for the Input.* columns (default: mturk_batch_<phase>.csv "
+        "beside the assignments if present, else rebuilt)",
+    ),
     seed: Optional[int] = typer.Option(None, "--seed", help="default: the study seed"),
     bad_per_kind: int = typer.Option(2, "--bad-per-kind", min=0, help="planted bad responses of each kind"),
 ) -> None:
@@ -115,8 +170,12 @@ def simulate_responses(
     assignments = _study_file(cfg, assignments, "assignments.csv")
     out = cliutil.output_file(output, out, default=_study_file(cfg, None, f"simulated_results_{phase}.csv"))
 
-    inputs = simulation_inputs(SimulationRequest(study, assignments, out, phase, means, batch, seed, bad_per_kind))
+    inputs = simulation_inputs(
+        SimulationRequest(study, assignments, out, phase, means, batch, seed, bad_per_kind)
+    )
     for note in inputs.notes:
         typer.echo(f"note: {note}", err=True)
     s = simulate_to_files(inputs)
-    typer.echo(f"{s.assignments} assignments ({s.planted_count} planted bad) -> {s.results}; planted: {s.planted}")
+    typer.echo(
+        f"{s.assignments} assignments ({s.planted_count} planted bad) -> {s.results}; planted: {s.planted}"
+    )

@@ -10,6 +10,7 @@ the ANOVA is not significant): *not supported*. The paper's own verdict is liste
 it (``paper``). The paper states no hypothesis for the pilot; its finding (1.0 s rated
 higher than 0.5 s and 2.0 s, Section 4.2) is tested the same way as ``P1``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -18,8 +19,19 @@ import numpy as np
 import pandas as pd
 
 ALPHA = 0.05
-COLUMNS = ["hypothesis", "statement", "measure", "contrasts", "anova", "anova_p", "correction",
-           "contrast_results", "deciding_p", "verdict", "paper"]
+COLUMNS = [
+    "hypothesis",
+    "statement",
+    "measure",
+    "contrasts",
+    "anova",
+    "anova_p",
+    "correction",
+    "contrast_results",
+    "deciding_p",
+    "verdict",
+    "paper",
+]
 
 
 @dataclass(frozen=True)
@@ -36,48 +48,127 @@ _AI_OVER_ALL = (("AI", "N"), ("AI", "A"), ("AI", "I"))
 
 #: H1a-H1f, H2a-H2f, H3a-H3b of Section 4.3.1 (verdicts from Section 4.3.3).
 PAPER_HYPOTHESES: tuple[Hypothesis, ...] = (
-    Hypothesis("H1a", "Regardless of actual cues taken, robots that communicate engagement are perceived to be "
-               "significantly more engaged in learning than those in the N-mode.", "engagement", _CUED_OVER_N,
-               "accepted"),
-    Hypothesis("H1b", "Regardless of actual cues taken, robots that communicate engagement, their learning behavior "
-               "is significantly more socially acceptable than those in the N-mode.", "acceptability", _CUED_OVER_N,
-               "accepted"),
-    Hypothesis("H1c", "Imitation cue will receive a significantly higher engagement rating than attention cue.",
-               "engagement", (("I", "A"),), "rejected"),
-    Hypothesis("H1d", "Combined cues will be rated significantly the most (engagement).", "engagement",
-               _AI_OVER_ALL, "accepted"),
-    Hypothesis("H1e", "Imitation cue will be rated significantly more acceptable than attention cue.",
-               "acceptability", (("I", "A"),), "rejected"),
-    Hypothesis("H1f", "Combined cues will be rated significantly the most (acceptability).", "acceptability",
-               _AI_OVER_ALL, "accepted"),
-    Hypothesis("H2a", "Regardless of the cues, communicating engagement will significantly influence humans' "
-               "estimation of the robot learning capability than no communication.", "capability", _CUED_OVER_N,
-               "accepted"),
-    Hypothesis("H2b", "Regardless of the cues, communicating engagement will significantly raise the humans' "
-               "expectations towards the learning outcomes than no communication.", "expectation", _CUED_OVER_N,
-               "accepted"),
-    Hypothesis("H2c", "Imitation cues will lead to a significantly higher estimation of the robot's capabilities "
-               "than attention cues.", "capability", (("I", "A"),), "accepted"),
-    Hypothesis("H2d", "Combined cues have the most significant influence than others (estimation of the robot's "
-               "capabilities).", "capability", _AI_OVER_ALL, "accepted"),
-    Hypothesis("H2e", "Imitation cues will result in a significantly higher expectation towards the learning "
-               "outcome than attention cues.", "expectation", (("I", "A"),), "accepted"),
-    Hypothesis("H2f", "Combined cues have significantly the highest expectation than others.", "expectation",
-               _AI_OVER_ALL, "accepted"),
-    Hypothesis("H3a", "Demonstrations for robots with attention cues, imitation cues and the hybrid cues will be "
-               "rated as significantly more appropriate (in terms of the expected robot capabilities) than that "
-               "without engagement cues even if they are actually the same.", "appropriateness", _CUED_OVER_N,
-               "rejected"),
-    Hypothesis("H3b", "Demonstrations for robots with imitation cues and the hybrid cues will have a significantly "
-               "higher rating in appropriateness than that with attention cues.", "appropriateness",
-               (("I", "A"), ("AI", "A")), "partially accepted"),
+    Hypothesis(
+        "H1a",
+        "Regardless of actual cues taken, robots that communicate engagement are perceived to be "
+        "significantly more engaged in learning than those in the N-mode.",
+        "engagement",
+        _CUED_OVER_N,
+        "accepted",
+    ),
+    Hypothesis(
+        "H1b",
+        "Regardless of actual cues taken, robots that communicate engagement, their learning behavior "
+        "is significantly more socially acceptable than those in the N-mode.",
+        "acceptability",
+        _CUED_OVER_N,
+        "accepted",
+    ),
+    Hypothesis(
+        "H1c",
+        "Imitation cue will receive a significantly higher engagement rating than attention cue.",
+        "engagement",
+        (("I", "A"),),
+        "rejected",
+    ),
+    Hypothesis(
+        "H1d",
+        "Combined cues will be rated significantly the most (engagement).",
+        "engagement",
+        _AI_OVER_ALL,
+        "accepted",
+    ),
+    Hypothesis(
+        "H1e",
+        "Imitation cue will be rated significantly more acceptable than attention cue.",
+        "acceptability",
+        (("I", "A"),),
+        "rejected",
+    ),
+    Hypothesis(
+        "H1f",
+        "Combined cues will be rated significantly the most (acceptability).",
+        "acceptability",
+        _AI_OVER_ALL,
+        "accepted",
+    ),
+    Hypothesis(
+        "H2a",
+        "Regardless of the cues, communicating engagement will significantly influence humans' "
+        "estimation of the robot learning capability than no communication.",
+        "capability",
+        _CUED_OVER_N,
+        "accepted",
+    ),
+    Hypothesis(
+        "H2b",
+        "Regardless of the cues, communicating engagement will significantly raise the humans' "
+        "expectations towards the learning outcomes than no communication.",
+        "expectation",
+        _CUED_OVER_N,
+        "accepted",
+    ),
+    Hypothesis(
+        "H2c",
+        "Imitation cues will lead to a significantly higher estimation of the robot's capabilities "
+        "than attention cues.",
+        "capability",
+        (("I", "A"),),
+        "accepted",
+    ),
+    Hypothesis(
+        "H2d",
+        "Combined cues have the most significant influence than others (estimation of the robot's "
+        "capabilities).",
+        "capability",
+        _AI_OVER_ALL,
+        "accepted",
+    ),
+    Hypothesis(
+        "H2e",
+        "Imitation cues will result in a significantly higher expectation towards the learning "
+        "outcome than attention cues.",
+        "expectation",
+        (("I", "A"),),
+        "accepted",
+    ),
+    Hypothesis(
+        "H2f",
+        "Combined cues have significantly the highest expectation than others.",
+        "expectation",
+        _AI_OVER_ALL,
+        "accepted",
+    ),
+    Hypothesis(
+        "H3a",
+        "Demonstrations for robots with attention cues, imitation cues and the hybrid cues will be "
+        "rated as significantly more appropriate (in terms of the expected robot capabilities) than that "
+        "without engagement cues even if they are actually the same.",
+        "appropriateness",
+        _CUED_OVER_N,
+        "rejected",
+    ),
+    Hypothesis(
+        "H3b",
+        "Demonstrations for robots with imitation cues and the hybrid cues will have a significantly "
+        "higher rating in appropriateness than that with attention cues.",
+        "appropriateness",
+        (("I", "A"), ("AI", "A")),
+        "partially accepted",
+    ),
 )
 
 
 #: The pilot's reported finding (Section 4.2), decided like a hypothesis.
 PILOT_FINDING: tuple[Hypothesis, ...] = (
-    Hypothesis("P1", "The engagement rating of delaying for 1.0s is significantly higher than that of delaying for "
-               "0.5s and 2.0s.", "learning", ((1.0, 0.5), (1.0, 2.0)), "reported (pilot finding)"),
+    Hypothesis(
+        "P1",
+        "The engagement rating of delaying for 1.0s is significantly higher than that of delaying for "
+        "0.5s and 2.0s.",
+        "learning",
+        ((1.0, 0.5), (1.0, 2.0)),
+        "reported (pilot finding)",
+    ),
 )
 
 
@@ -100,8 +191,14 @@ def _label(level) -> str:
     return f"{float(level):g} s" if isinstance(level, float) else str(level)
 
 
-def verdicts(anova: pd.DataFrame, post: pd.DataFrame, desc: pd.DataFrame, phase: str, levels: list,
-             hypotheses: tuple[Hypothesis, ...] | None = None) -> pd.DataFrame:
+def verdicts(
+    anova: pd.DataFrame,
+    post: pd.DataFrame,
+    desc: pd.DataFrame,
+    phase: str,
+    levels: list,
+    hypotheses: tuple[Hypothesis, ...] | None = None,
+) -> pd.DataFrame:
     """One row per hypothesis (:data:`COLUMNS`; default: the paper's for ``main``, the pilot
     finding for ``pilot``). A hypothesis whose measure or levels the study lacks gets the
     verdict ``not tested`` with the reason."""
@@ -112,14 +209,32 @@ def verdicts(anova: pd.DataFrame, post: pd.DataFrame, desc: pd.DataFrame, phase:
     a_col, b_col = ("mode_a", "mode_b") if phase == "main" else ("delay_s_a", "delay_s_b")
     rows = []
     for h in hypotheses:
-        base = {"hypothesis": h.id, "statement": h.statement, "measure": h.measure,
-                "contrasts": "; ".join(f"{_label(a)} > {_label(b)}" for a, b in h.contrasts), "paper": h.paper}
+        base = {
+            "hypothesis": h.id,
+            "statement": h.statement,
+            "measure": h.measure,
+            "contrasts": "; ".join(f"{_label(a)} > {_label(b)}" for a, b in h.contrasts),
+            "paper": h.paper,
+        }
         arow = anova[anova["measure"] == h.measure]
         lacking = sorted({_label(m) for pair in h.contrasts for m in pair if m not in levels})
         if arow.empty or lacking:
-            why = (f"levels {lacking} not in the study" if lacking else f"measure {h.measure!r} not in the survey")
-            rows.append({**base, "anova": "", "anova_p": np.nan, "correction": "", "contrast_results": why,
-                         "deciding_p": np.nan, "verdict": "not tested"})
+            why = (
+                f"levels {lacking} not in the study"
+                if lacking
+                else f"measure {h.measure!r} not in the survey"
+            )
+            rows.append(
+                {
+                    **base,
+                    "anova": "",
+                    "anova_p": np.nan,
+                    "correction": "",
+                    "contrast_results": why,
+                    "deciding_p": np.nan,
+                    "verdict": "not tested",
+                }
+            )
             continue
         arow = arow.iloc[0]
         p_anova, correction = decision_p(arow)
@@ -133,8 +248,10 @@ def verdicts(anova: pd.DataFrame, post: pd.DataFrame, desc: pd.DataFrame, phase:
             ok = diff > 0 and float(r["p_bonf"]) < ALPHA
             held += ok
             ps.append(float(r["p_bonf"]))
-            parts.append(f"{_label(hi)} > {_label(lo)}: diff {diff:+.2f}, t({r['df']:.0f}) = {t:.2f}, Bonferroni "
-                         f"{_fmt_p(float(r['p_bonf']))} ({'holds' if ok else 'does not hold'})")
+            parts.append(
+                f"{_label(hi)} > {_label(lo)}: diff {diff:+.2f}, t({r['df']:.0f}) = {t:.2f}, Bonferroni "
+                f"{_fmt_p(float(r['p_bonf']))} ({'holds' if ok else 'does not hold'})"
+            )
         if p_anova >= ALPHA:
             verdict = "not supported"
             parts.insert(0, "the ANOVA is not significant")
@@ -144,9 +261,17 @@ def verdicts(anova: pd.DataFrame, post: pd.DataFrame, desc: pd.DataFrame, phase:
             verdict = "partially supported"
         else:
             verdict = "not supported"
-        rows.append({**base, "anova": fmt_decision(arow), "anova_p": p_anova, "correction": correction,
-                     "contrast_results": "; ".join(parts), "deciding_p": max(ps + [p_anova]),
-                     "verdict": verdict})
+        rows.append(
+            {
+                **base,
+                "anova": fmt_decision(arow),
+                "anova_p": p_anova,
+                "correction": correction,
+                "contrast_results": "; ".join(parts),
+                "deciding_p": max(ps + [p_anova]),
+                "verdict": verdict,
+            }
+        )
     return pd.DataFrame(rows, columns=COLUMNS)
 
 

@@ -18,6 +18,7 @@ chosen. Two things in the paper itself are worth knowing:
   df imply (``F df1 / (F df1 + df2)``: .77, .69, .77, .73 for engagement, acceptability,
   capability, expectation; .81 for the imitation check; .75 for the pilot).
 """
+
 from __future__ import annotations
 
 PAPER_MEANS_YAML = """\

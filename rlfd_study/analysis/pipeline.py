@@ -9,6 +9,7 @@ results CSV -> exclusions, descriptives, ANOVA, post hoc tests, hypotheses, figu
 (every output through :mod:`rlfd_study.fileio`). The CLI (:mod:`rlfd_study.analysis.cli`)
 parses options and prints.
 """
+
 from __future__ import annotations
 
 import re
@@ -84,12 +85,17 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
     assignments = read_assignments(req.assignments_csv)
     stimuli, stimuli_path, notes = _read_stimuli(req)
     notes += study_id_check(cfg, assignments, req.assignments_csv, req.study)
-    results = load_results(req.results_csv, cfg, assignments, req.phase, assignments_file=str(req.assignments_csv))
+    results = load_results(
+        req.results_csv, cfg, assignments, req.phase, assignments_file=str(req.assignments_csv)
+    )
     if stimuli is not None:
         _check_stimuli(stimuli, stimuli_path, assignments, results.phase, req.assignments_csv)
     notes = results.notes + notes
-    qc = cfg.qc if req.manipulation_checks is None else cfg.qc.model_copy(
-        update={"manipulation_checks": req.manipulation_checks})
+    qc = (
+        cfg.qc
+        if req.manipulation_checks is None
+        else cfg.qc.model_copy(update={"manipulation_checks": req.manipulation_checks})
+    )
     excluded = qc_mod.exclusions(results, qc, cfg.survey, listed_workers(req.exclude_workers))
     kept = qc_mod.kept_assignments(results, excluded)
     ratings = analysed_ratings(results, kept, req)
@@ -97,13 +103,36 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
     tables = _statistics(results, ratings)
     files = _write_tables(req.out, excluded, ratings, tables)
     figures = report.write_figures(req.out, results, ratings, tables.desc)
-    text = report.markdown_report(report.ReportInputs(
-        results, cfg, excluded, kept, tables.anova, tables.desc, tables.post, figures, paper=paper_means(),
-        manipulation_checks=qc.manipulation_checks, ratings=ratings, notes=notes, hypotheses=tables.verdicts,
-        stimuli=stimuli, excluded_workers=sorted({p.name for p in req.exclude_workers})))
+    text = report.markdown_report(
+        report.ReportInputs(
+            results,
+            cfg,
+            excluded,
+            kept,
+            tables.anova,
+            tables.desc,
+            tables.post,
+            figures,
+            paper=paper_means(),
+            manipulation_checks=qc.manipulation_checks,
+            ratings=ratings,
+            notes=notes,
+            hypotheses=tables.verdicts,
+            stimuli=stimuli,
+            excluded_workers=sorted({p.name for p in req.exclude_workers}),
+        )
+    )
     files["report"] = atomic_write_text(req.out / "report.md", text)
-    return AnalysisSummary(results.phase, len(kept), excluded["AssignmentId"].nunique(), tables.anova, files,
-                           figures, notes, tables.verdicts)
+    return AnalysisSummary(
+        results.phase,
+        len(kept),
+        excluded["AssignmentId"].nunique(),
+        tables.anova,
+        files,
+        figures,
+        notes,
+        tables.verdicts,
+    )
 
 
 def _read_stimuli(req: AnalysisRequest) -> tuple[pd.DataFrame | None, Path, list[str]]:
@@ -116,18 +145,26 @@ def _read_stimuli(req: AnalysisRequest) -> tuple[pd.DataFrame | None, Path, list
         return read_stimuli_table(path), path, []
     if req.stimuli_csv is not None:
         raise InputError("file not found", file=req.stimuli_csv)
-    return None, path, [f"no stimuli.csv beside {req.assignments_csv.name}: the assignments are not checked "
-                        "against the rendered stimuli and the report cannot name the clips (pass --stimuli)"]
+    return (
+        None,
+        path,
+        [
+            f"no stimuli.csv beside {req.assignments_csv.name}: the assignments are not checked "
+            "against the rendered stimuli and the report cannot name the clips (pass --stimuli)"
+        ],
+    )
 
 
-def _check_stimuli(stimuli: pd.DataFrame, stimuli_path: Path, assignments: pd.DataFrame, phase: str,
-                   assignments_csv: Path) -> None:
+def _check_stimuli(
+    stimuli: pd.DataFrame, stimuli_path: Path, assignments: pd.DataFrame, phase: str, assignments_csv: Path
+) -> None:
     """The phase's assignments name robot stimuli of ``stimuli.csv`` with their conditions."""
     from rlfd_study.analysis.results import check_against_stimuli
 
     robot = stimuli[stimuli["role"].isin(["", "robot"])]
-    check_against_stimuli(assignments[assignments["phase"] == phase], robot, stimuli_path.name,
-                          str(assignments_csv))
+    check_against_stimuli(
+        assignments[assignments["phase"] == phase], robot, stimuli_path.name, str(assignments_csv)
+    )
 
 
 def study_id_check(cfg, assignments: pd.DataFrame, assignments_csv: Path, study: Path) -> list[str]:
@@ -141,19 +178,26 @@ def study_id_check(cfg, assignments: pd.DataFrame, assignments_csv: Path, study:
     try:
         planned = {s.stimulus_id for s in plan_study(cfg, hash_inputs=False, secret=secret)}
     except InputError as exc:
-        return [f"the stimulus ids were not checked against the study YAML (it cannot be planned here: "
-                f"{exc.problems[0].message})"]
+        return [
+            f"the stimulus ids were not checked against the study YAML (it cannot be planned here: "
+            f"{exc.problems[0].message})"
+        ]
     ids = list(dict.fromkeys(assignments["stimulus_id"]))
     foreign = [i for i in ids if i not in planned]
     if not foreign:
         return []
     if secret is None:
-        return [f"no blinding.secret beside {assignments_csv.name}: cannot check that the assignments were made "
-                f"from {study.name} (study {cfg.name!r})"]
-    raise InputError(f"{len(foreign)} of the {len(ids)} stimulus ids in {assignments_csv.name} (e.g. {foreign[0]!r}) "
-                     f"are not ones that {study.name} (study {cfg.name!r}) plans with the blinding secret beside "
-                     "them: the assignments belong to another study YAML, or the YAML changed since "
-                     "`rlfd-study counterbalance`", file=study)
+        return [
+            f"no blinding.secret beside {assignments_csv.name}: cannot check that the assignments were made "
+            f"from {study.name} (study {cfg.name!r})"
+        ]
+    raise InputError(
+        f"{len(foreign)} of the {len(ids)} stimulus ids in {assignments_csv.name} (e.g. {foreign[0]!r}) "
+        f"are not ones that {study.name} (study {cfg.name!r}) plans with the blinding secret beside "
+        "them: the assignments belong to another study YAML, or the YAML changed since "
+        "`rlfd-study counterbalance`",
+        file=study,
+    )
 
 
 def listed_workers(paths: list[Path]) -> dict[str, str]:
@@ -173,14 +217,21 @@ def analysed_ratings(results, kept: list[str], req: AnalysisRequest) -> pd.DataF
     measures = [i.id for i in results.analysed_items]
     if not measures:
         raise InputError(f"the {results.phase} survey has no Likert item to analyse", file=req.study)
-    ratings = results.ratings[results.ratings["AssignmentId"].isin(kept)
-                              & results.ratings["item"].isin(measures)].rename(columns={"item": "measure"})
+    ratings = results.ratings[
+        results.ratings["AssignmentId"].isin(kept) & results.ratings["item"].isin(measures)
+    ].rename(columns={"item": "measure"})
     order = {m: i for i, m in enumerate(measures)}
-    ratings = ratings.sort_values(["measure", "AssignmentId", "session"], kind="stable",
-                                  key=lambda c: c.map(order) if c.name == "measure" else c)
+    ratings = ratings.sort_values(
+        ["measure", "AssignmentId", "session"],
+        kind="stable",
+        key=lambda c: c.map(order) if c.name == "measure" else c,
+    )
     if ratings["AssignmentId"].nunique() < 2:
-        raise InputError(f"only {ratings['AssignmentId'].nunique()} responses pass quality control; "
-                         "the ANOVA needs at least two (see exclusions.csv)", file=req.results_csv)
+        raise InputError(
+            f"only {ratings['AssignmentId'].nunique()} responses pass quality control; "
+            "the ANOVA needs at least two (see exclusions.csv)",
+            file=req.results_csv,
+        )
     return ratings
 
 
@@ -212,14 +263,18 @@ def _write_tables(out: Path, excluded: pd.DataFrame, ratings: pd.DataFrame, t: _
 
 # ----------------------------------------------------------------------------- qualify-workers
 
+
 def write_qualification(lists: list[Path], qualification: str, out: Path, score: int = 1) -> list[str]:
     """The requester site's worker-upload CSV assigning ``qualification`` to every worker of
     ``lists`` (results CSVs or WorkerId lists); returns the workers, in first-seen order."""
     from rlfd_study.analysis.results import qualification_upload, read_worker_list, write_csv
 
     if not _QUALIFICATION.fullmatch(qualification):
-        raise InputError("expected a qualification name of letters, digits, spaces, '_', '.', '-' "
-                         f"(as created on the requester site), got {qualification!r}", field="--qualification")
+        raise InputError(
+            "expected a qualification name of letters, digits, spaces, '_', '.', '-' "
+            f"(as created on the requester site), got {qualification!r}",
+            field="--qualification",
+        )
     workers: list[str] = []
     for path in lists:
         workers += [w for w in read_worker_list(path) if w not in workers]
@@ -228,6 +283,7 @@ def write_qualification(lists: list[Path], qualification: str, out: Path, score:
 
 
 # ----------------------------------------------------------------------------- simulate-responses
+
 
 @dataclass(frozen=True)
 class SimulationRequest:
@@ -307,9 +363,17 @@ def simulate_to_files(inputs: SimulationInputs) -> SimulationSummary:
     from rlfd_study.analysis.simulate import simulate_results
 
     req = inputs.req
-    results, planted = simulate_results(inputs.cfg, inputs.assignments, req.phase, means=inputs.means,
-                                        batch=inputs.batch, seed=req.seed, bad_per_kind=req.bad_per_kind,
-                                        source=inputs.source, secret=inputs.secret)
+    results, planted = simulate_results(
+        inputs.cfg,
+        inputs.assignments,
+        req.phase,
+        means=inputs.means,
+        batch=inputs.batch,
+        seed=req.seed,
+        bad_per_kind=req.bad_per_kind,
+        source=inputs.source,
+        secret=inputs.secret,
+    )
     write_csv(req.out, results)
     planted_path = req.out.with_name(req.out.stem + ".planted.csv")
     write_csv(planted_path, planted)

@@ -42,6 +42,7 @@ Rules (``reason``):
     excluded for another reason is not counted, so a reposted HIT can replace it
     (``qc.duplicate_participants``).
 """
+
 from __future__ import annotations
 
 import pandas as pd
@@ -49,8 +50,17 @@ import pandas as pd
 from rlfd_study.analysis.results import Results
 from rlfd_study.study.config import CUE_LETTER, QCConfig, SurveyConfig
 
-REASONS = ("rejected", "screening", "excluded_worker", "duplicate_worker", "straight_lining", "short_reason",
-           "manipulation_check", "incomplete", "duplicate_participant")
+REASONS = (
+    "rejected",
+    "screening",
+    "excluded_worker",
+    "duplicate_worker",
+    "straight_lining",
+    "short_reason",
+    "manipulation_check",
+    "incomplete",
+    "duplicate_participant",
+)
 COLUMNS = ["AssignmentId", "WorkerId", "participant_id", "line", "reason", "detail"]
 
 
@@ -86,8 +96,11 @@ def _screening(results: Results, survey: SurveyConfig) -> list[tuple[str, str]]:
 
 def _listed_workers(results: Results, listed: dict[str, str]) -> list[tuple[str, str]]:
     r = results.responses
-    return [(aid, f"worker {worker} is listed in {listed[worker]}")
-            for aid, worker in zip(r["AssignmentId"], r["WorkerId"]) if worker in listed]
+    return [
+        (aid, f"worker {worker} is listed in {listed[worker]}")
+        for aid, worker in zip(r["AssignmentId"], r["WorkerId"])
+        if worker in listed
+    ]
 
 
 def _duplicate_participants(results: Results, excluded: set[str]) -> list[tuple[str, str]]:
@@ -99,23 +112,34 @@ def _duplicate_participants(results: Results, excluded: set[str]) -> list[tuple[
             continue
         first = group.iloc[0]
         for aid, worker in zip(group["AssignmentId"].iloc[1:], group["WorkerId"].iloc[1:]):
-            out.append((aid, f"participant {pid} was already answered by worker {first['WorkerId']} "
-                             f"({first['AssignmentId']}, line {first['line']}, submitted first), which is kept; "
-                             f"worker {worker}'s answers would count this sequence twice"))
+            out.append(
+                (
+                    aid,
+                    f"participant {pid} was already answered by worker {first['WorkerId']} "
+                    f"({first['AssignmentId']}, line {first['line']}, submitted first), which is kept; "
+                    f"worker {worker}'s answers would count this sequence twice",
+                )
+            )
     return out
 
 
 def _duplicates(results: Results) -> list[tuple[str, str]]:
-    order = results.responses.sort_values(["SubmitTime", "AcceptTime", "line"], kind="stable",
-                                          na_position="last")
+    order = results.responses.sort_values(
+        ["SubmitTime", "AcceptTime", "line"], kind="stable", na_position="last"
+    )
     out = []
     for worker, group in order.groupby("WorkerId", sort=False):
         if len(group) < 2 or not worker:
             continue
         first = group.iloc[0]
         for aid in group["AssignmentId"].iloc[1:]:
-            out.append((aid, f"worker {worker} already submitted {first['AssignmentId']} "
-                             f"(line {first['line']}), which is kept"))
+            out.append(
+                (
+                    aid,
+                    f"worker {worker} already submitted {first['AssignmentId']} "
+                    f"(line {first['line']}), which is kept",
+                )
+            )
     return out
 
 
@@ -126,8 +150,10 @@ def _straight(results: Results) -> list[tuple[str, str]]:
     r = results.ratings[results.ratings["item"].isin(likert)].dropna(subset=["rating"])
     stats = r.groupby("AssignmentId")["rating"].agg(["nunique", "count", "first"])
     hit = stats[(stats["nunique"] == 1) & (stats["count"] >= 2)]
-    return [(aid, f"all {int(row['count'])} Likert answers are {int(row['first'])}")
-            for aid, row in hit.iterrows()]
+    return [
+        (aid, f"all {int(row['count'])} Likert answers are {int(row['first'])}")
+        for aid, row in hit.iterrows()
+    ]
 
 
 def _short(results: Results, qc: QCConfig, survey: SurveyConfig) -> list[tuple[str, str]]:
@@ -137,8 +163,12 @@ def _short(results: Results, qc: QCConfig, survey: SurveyConfig) -> list[tuple[s
     t = results.texts
     length = t["text"].str.strip().str.len()
     bad = t[length < t["item"].map(limits)]
-    return _per_assignment(bad, lambda row: f"s{row.session}_{row.item} has {len(row.text.strip())} characters "
-                                            f"(at least {limits[row.item]})")
+    return _per_assignment(
+        bad,
+        lambda row: (
+            f"s{row.session}_{row.item} has {len(row.text.strip())} characters (at least {limits[row.item]})"
+        ),
+    )
 
 
 def _manipulation(results: Results, qc: QCConfig) -> list[tuple[str, str]]:
@@ -148,8 +178,13 @@ def _manipulation(results: Results, qc: QCConfig) -> list[tuple[str, str]]:
     r = results.ratings[results.ratings["item"].isin(list(checks))]
     cued = [letter in str(mode) for letter, mode in zip(r["item"].map(checks), r["mode"])]
     bad = r[pd.Series(cued, index=r.index) & (r["rating"] <= qc.manipulation_threshold)]
-    return _per_assignment(bad, lambda row: f"s{row.session}_{row.item} = {row.rating:g} in {row.mode}-mode "
-                                            f"(cued: must be above {qc.manipulation_threshold:g})")
+    return _per_assignment(
+        bad,
+        lambda row: (
+            f"s{row.session}_{row.item} = {row.rating:g} in {row.mode}-mode "
+            f"(cued: must be above {qc.manipulation_threshold:g})"
+        ),
+    )
 
 
 def _incomplete(results: Results) -> list[tuple[str, str]]:
@@ -158,14 +193,19 @@ def _incomplete(results: Results) -> list[tuple[str, str]]:
     return _per_assignment(r, lambda row: f"s{row.session}_{row.item}", prefix="unanswered: ", sep=", ")
 
 
-def _per_assignment(bad: pd.DataFrame, describe, *, prefix: str = "", sep: str = "; ") -> list[tuple[str, str]]:
+def _per_assignment(
+    bad: pd.DataFrame, describe, *, prefix: str = "", sep: str = "; "
+) -> list[tuple[str, str]]:
     """(AssignmentId, reason) per assignment with offending rows, its rows described and joined, file order."""
-    return [(aid, prefix + sep.join(describe(row) for row in group.itertuples()))
-            for aid, group in bad.groupby("AssignmentId", sort=False)]
+    return [
+        (aid, prefix + sep.join(describe(row) for row in group.itertuples()))
+        for aid, group in bad.groupby("AssignmentId", sort=False)
+    ]
 
 
-def exclusions(results: Results, qc: QCConfig, survey: SurveyConfig,
-               excluded_workers: dict[str, str] | None = None) -> pd.DataFrame:
+def exclusions(
+    results: Results, qc: QCConfig, survey: SurveyConfig, excluded_workers: dict[str, str] | None = None
+) -> pd.DataFrame:
     """Every rule each assignment breaks, one row per (assignment, reason), file order.
 
     ``excluded_workers``: WorkerId -> where it is listed (``--exclude-workers`` files)."""
@@ -192,13 +232,22 @@ def exclusions(results: Results, qc: QCConfig, survey: SurveyConfig,
     for reason in REASONS:
         for aid, detail in found.get(reason, []):
             m = meta.loc[aid]
-            rows.append({"AssignmentId": aid, "WorkerId": m["WorkerId"], "participant_id": m["participant_id"],
-                         "line": int(m["line"]), "reason": reason, "detail": detail})
+            rows.append(
+                {
+                    "AssignmentId": aid,
+                    "WorkerId": m["WorkerId"],
+                    "participant_id": m["participant_id"],
+                    "line": int(m["line"]),
+                    "reason": reason,
+                    "detail": detail,
+                }
+            )
     out = pd.DataFrame(rows, columns=COLUMNS)
     out["line"] = out["line"].astype(int)
     order = {r: i for i, r in enumerate(REASONS)}
-    return out.sort_values(["line", "reason"], key=lambda s: s.map(order) if s.name == "reason" else s,
-                           kind="stable").reset_index(drop=True)
+    return out.sort_values(
+        ["line", "reason"], key=lambda s: s.map(order) if s.name == "reason" else s, kind="stable"
+    ).reset_index(drop=True)
 
 
 def kept_assignments(results: Results, excluded: pd.DataFrame) -> list[str]:

@@ -8,6 +8,7 @@ The headline statistic of a measure is the one its decision uses: where Mauchly'
 rejects sphericity it is the Greenhouse-Geisser corrected F test, named as such.
 A report made from ``simulate-responses`` output opens with a banner saying so.
 """
+
 from __future__ import annotations
 
 import math
@@ -29,6 +30,7 @@ _CUE_WORD = {"attention": "attention", "imitation": "imitation behaviour"}
 
 
 # ----------------------------------------------------------------------------- text
+
 
 def fmt_p(p: float) -> str:
     """APA: ``p < .001`` below .001, else exact to three decimals without the leading zero.
@@ -60,15 +62,19 @@ def fmt_anova(row: pd.Series | dict) -> str:
     >>> fmt_anova({"F": 153.79, "df1": 3.0, "df2": 141.0, "p": 1e-40, "eta2": 0.7659})
     'F(3, 141) = 153.79, p < .001, η² = .77'
     """
-    return (f"F({_df(row['df1'])}, {_df(row['df2'])}) = {row['F']:.2f}, {fmt_p(row['p'])}, "
-            f"η² = {_num(row['eta2'])}")
+    return (
+        f"F({_df(row['df1'])}, {_df(row['df2'])}) = {row['F']:.2f}, {fmt_p(row['p'])}, "
+        f"η² = {_num(row['eta2'])}"
+    )
 
 
 def fmt_gg(row: pd.Series | dict) -> str:
     """The Greenhouse-Geisser corrected test, for a violated sphericity."""
     eps = row["gg_epsilon"]
-    return (f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, "
-            f"{fmt_p(row['p_gg'])} (ε = {_num(eps)})")
+    return (
+        f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, "
+        f"{fmt_p(row['p_gg'])} (ε = {_num(eps)})"
+    )
 
 
 def sphericity_violated(row: pd.Series | dict) -> bool:
@@ -92,9 +98,11 @@ def fmt_decision(row: pd.Series | dict) -> str:
     if not sphericity_violated(row):
         return fmt_anova(row)
     eps = row["gg_epsilon"]
-    return (f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, {fmt_p(row['p_gg'])}, "
-            f"η² = {_num(row['eta2'])}, Greenhouse–Geisser corrected (ε = {_num(eps)}; Mauchly "
-            f"{fmt_p(row['sphericity_p'])})")
+    return (
+        f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, {fmt_p(row['p_gg'])}, "
+        f"η² = {_num(row['eta2'])}, Greenhouse–Geisser corrected (ε = {_num(eps)}; Mauchly "
+        f"{fmt_p(row['sphericity_p'])})"
+    )
 
 
 def fmt_m_sd(mean: float, sd: float) -> str:
@@ -131,7 +139,7 @@ def posthoc_sentences(post: pd.DataFrame, factor: str, measure: str, levels: lis
     pairs = _post_map(post, factor, measure)
     lines = []
     for i, a in enumerate(levels):
-        for b in levels[i + 1:]:
+        for b in levels[i + 1 :]:
             if (a, b) not in pairs:
                 continue
             row = pairs[(a, b)]
@@ -139,11 +147,15 @@ def posthoc_sentences(post: pd.DataFrame, factor: str, measure: str, levels: lis
             r = pairs[(hi, lo)]
             stat = f"t({_df(r['df'])}) = {r['t']:.2f}, Bonferroni {fmt_p(r['p_bonf'])}"
             if r["p_bonf"] < ALPHA:
-                lines.append(f"{level_label(factor, hi)} is rated significantly higher than "
-                             f"{level_label(factor, lo)} ({stat}).")
+                lines.append(
+                    f"{level_label(factor, hi)} is rated significantly higher than "
+                    f"{level_label(factor, lo)} ({stat})."
+                )
             else:
-                lines.append(f"No significant difference between {level_label(factor, a)} and "
-                             f"{level_label(factor, b)} ({stat}).")
+                lines.append(
+                    f"No significant difference between {level_label(factor, a)} and "
+                    f"{level_label(factor, b)} ({stat})."
+                )
     return lines
 
 
@@ -153,7 +165,9 @@ def _and(parts: list[str]) -> str:
 
 
 def _levels_text(factor: str, levels: list, d: dict) -> str:
-    return ", ".join(f"{level_label(factor, lv)} ({fmt_m_sd(d[lv][0], d[lv][1])})" for lv in levels if lv in d)
+    return ", ".join(
+        f"{level_label(factor, lv)} ({fmt_m_sd(d[lv][0], d[lv][1])})" for lv in levels if lv in d
+    )
 
 
 def _sphericity_text(row: pd.Series) -> str:
@@ -161,13 +175,16 @@ def _sphericity_text(row: pd.Series) -> str:
         return ""
     text = f"Mauchly's test: W = {_num(row['sphericity_W'])}, {fmt_p(row['sphericity_p'])}"
     if sphericity_violated(row):
-        return (text + f"; sphericity is violated, so the decision uses the Greenhouse–Geisser corrected test "
-                f"(uncorrected: {fmt_anova(row)}).")
+        return (
+            text + f"; sphericity is violated, so the decision uses the Greenhouse–Geisser corrected test "
+            f"(uncorrected: {fmt_anova(row)})."
+        )
     return text + "; sphericity holds."
 
 
-def manipulation_text(results: Results, anova: pd.DataFrame, desc: pd.DataFrame,
-                      post: pd.DataFrame) -> list[str]:
+def manipulation_text(
+    results: Results, anova: pd.DataFrame, desc: pd.DataFrame, post: pd.DataFrame
+) -> list[str]:
     """The paper's manipulation-check paragraph: ANOVA per check, cued vs uncued modes."""
     checks = [i for i in results.analysed_items if i.check]
     if not checks or results.factor != "mode":
@@ -191,19 +208,34 @@ def manipulation_text(results: Results, anova: pd.DataFrame, desc: pd.DataFrame,
         subject = "Robots in " + _and([_levels_text("mode", [m], d) for m in cued])
         against = _and([_levels_text("mode", [m], d) for m in uncued])
         if higher and worst < ALPHA:
-            claims.append(f"{subject} are indeed perceived to show more {_CUE_WORD[item.check]} than robots in "
-                          f"{against}; Bonferroni post-hoc test p < .05 for every such pair "
-                          f"(largest {fmt_p(worst)}).")
+            claims.append(
+                f"{subject} are indeed perceived to show more {_CUE_WORD[item.check]} than robots in "
+                f"{against}; Bonferroni post-hoc test p < .05 for every such pair "
+                f"(largest {fmt_p(worst)})."
+            )
         else:
-            failed = [f"{c}-mode vs {u}-mode ({fmt_p(pairs[(c, u)]['p_bonf'])})" for c in cued for u in uncued
-                      if not (pairs[(c, u)]["mean_diff"] > 0 and pairs[(c, u)]["p_bonf"] < ALPHA)]
-            claims.append(f"{subject} are not perceived to show significantly more {_CUE_WORD[item.check]} than "
-                          f"robots in {against} in every comparison: not significant for "
-                          + ", ".join(failed) + " (Bonferroni).")
-    effective = all(decision_p(anova[anova["measure"] == i.id].iloc[0]) < ALPHA for i in checks
-                    if (anova["measure"] == i.id).any())
-    head = ("The manipulation check shows that the manipulation is effective" if effective
-            else "The manipulation check does not show an effect of the manipulation for every cue")
+            failed = [
+                f"{c}-mode vs {u}-mode ({fmt_p(pairs[(c, u)]['p_bonf'])})"
+                for c in cued
+                for u in uncued
+                if not (pairs[(c, u)]["mean_diff"] > 0 and pairs[(c, u)]["p_bonf"] < ALPHA)
+            ]
+            claims.append(
+                f"{subject} are not perceived to show significantly more {_CUE_WORD[item.check]} than "
+                f"robots in {against} in every comparison: not significant for "
+                + ", ".join(failed)
+                + " (Bonferroni)."
+            )
+    effective = all(
+        decision_p(anova[anova["measure"] == i.id].iloc[0]) < ALPHA
+        for i in checks
+        if (anova["measure"] == i.id).any()
+    )
+    head = (
+        "The manipulation check shows that the manipulation is effective"
+        if effective
+        else "The manipulation check does not show an effect of the manipulation for every cue"
+    )
     return [f"{head} ({'; '.join(tests)}). " + " ".join(claims)]
 
 
@@ -229,7 +261,10 @@ def is_simulated(responses: pd.DataFrame) -> bool:
 def stimuli_text(stimuli: pd.DataFrame | None, results: Results) -> list[str]:
     """Which clip each skill of the phase used, and which were stand-ins (from ``stimuli.csv``)."""
     if stimuli is None:
-        return ["The clips are not listed: no `stimuli.csv` was found beside the assignments (pass `--stimuli`).", ""]
+        return [
+            "The clips are not listed: no `stimuli.csv` was found beside the assignments (pass `--stimuli`).",
+            "",
+        ]
     skills = list(pd.unique(results.ratings["skill"].dropna()))
     rows = stimuli[stimuli["phase"] == results.phase]
     lines, stand = [], []
@@ -240,12 +275,22 @@ def stimuli_text(stimuli: pd.DataFrame | None, results: Results) -> list[str]:
         lines.append(f"| {skill} | {', '.join(clips)} | {'; '.join(labels) if labels else 'no'} |")
         if labels:
             stand.append(f"{skill} ({', '.join(clips)}: {'; '.join(labels)})")
-    head = (f"**Stand-in clips were used for {', '.join(stand)}**: ratings of these skills are about the stand-in "
-            "motion, not the paper's skill." if stand else "No stand-in clips were used.")
+    head = (
+        f"**Stand-in clips were used for {', '.join(stand)}**: ratings of these skills are about the stand-in "
+        "motion, not the paper's skill."
+        if stand
+        else "No stand-in clips were used."
+    )
     instructor = (stimuli["role"] == "instructor") & (stimuli["phase"] == results.phase)
     n_clips = int(instructor.sum())
-    extra = [f"Each session played the instructor-alone clip of its skill before the robot video "
-             f"({n_clips} instructor clip{'s' * (n_clips != 1)} in this phase)."] if n_clips else []
+    extra = (
+        [
+            f"Each session played the instructor-alone clip of its skill before the robot video "
+            f"({n_clips} instructor clip{'s' * (n_clips != 1)} in this phase)."
+        ]
+        if n_clips
+        else []
+    )
     return [head, *extra, "", "| skill | clip | stand-in |", "|---|---|---|", *lines, ""]
 
 
@@ -253,12 +298,19 @@ def hypotheses_text(table: pd.DataFrame) -> list[str]:
     """The verdict table of ``hypotheses.csv`` and the overall H1-H3 verdicts."""
     from rlfd_study.analysis.hypotheses import summary
 
-    out = ["Each hypothesis is decided by the measure's repeated measures ANOVA (Greenhouse–Geisser corrected "
-           "where sphericity fails) and the directed Bonferroni post hoc contrasts it names; all contrasts hold: "
-           "supported, some: partially supported. The paper's verdicts are beside them."
-           + (" The paper states no hypothesis for the pilot; its finding is tested the same way."
-              if table["hypothesis"].str.startswith("P").any() else ""), "",
-           "| | hypothesis (the paper's words) | measure | deciding test | verdict | paper |", "|---|---|---|---|---|---|"]
+    out = [
+        "Each hypothesis is decided by the measure's repeated measures ANOVA (Greenhouse–Geisser corrected "
+        "where sphericity fails) and the directed Bonferroni post hoc contrasts it names; all contrasts hold: "
+        "supported, some: partially supported. The paper's verdicts are beside them."
+        + (
+            " The paper states no hypothesis for the pilot; its finding is tested the same way."
+            if table["hypothesis"].str.startswith("P").any()
+            else ""
+        ),
+        "",
+        "| | hypothesis (the paper's words) | measure | deciding test | verdict | paper |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in table.itertuples(index=False):
         test = f"{r.anova}; {r.contrast_results}" if r.anova else r.contrast_results
         out.append(f"| {r.hypothesis} | {r.statement} | {r.measure} | {test} | **{r.verdict}** | {r.paper} |")
@@ -318,12 +370,18 @@ def _header_section(r: ReportInputs) -> list[str]:
     title = "Pilot study (imitation delay)" if results.phase == "pilot" else "Main study (engagement modes)"
     out = [f"# {r.cfg.name}: {title}", ""]
     if is_simulated(resp):
-        out += ["> **SIMULATED DATA.** These results were generated by `rlfd-study simulate-responses` from "
-                "assumed means and SDs (WorkerIds starting with `SIM`); no participant took part. Nothing in "
-                "this report is a finding.", ""]
-    out += [f"Results file: `{Path(results.file).name}`, {len(resp)} assignments, "
-            f"{resp['participant_id'].nunique()} participants of the design "
-            f"({results.sessions} sessions each).", ""]
+        out += [
+            "> **SIMULATED DATA.** These results were generated by `rlfd-study simulate-responses` from "
+            "assumed means and SDs (WorkerIds starting with `SIM`); no participant took part. Nothing in "
+            "this report is a finding.",
+            "",
+        ]
+    out += [
+        f"Results file: `{Path(results.file).name}`, {len(resp)} assignments, "
+        f"{resp['participant_id'].nunique()} participants of the design "
+        f"({results.sessions} sessions each).",
+        "",
+    ]
     if r.notes:
         out += [f"- Note: {note}" for note in r.notes] + [""]
     return out
@@ -336,8 +394,10 @@ def _participants_section(r: ReportInputs) -> list[str]:
     ages = kept_resp["age"].dropna()
     female = int(kept_resp["gender"].str.lower().str.strip().isin(["female", "f", "woman"]).sum())
     age_text = f"mean age: {ages.mean():.1f}" if len(ages) else "age not recorded"
-    out.append(f"{len(r.kept)} responses are analysed ({age_text}, female: {female}); "
-               f"{excluded['AssignmentId'].nunique()} of {len(resp)} assignments are excluded.")
+    out.append(
+        f"{len(r.kept)} responses are analysed ({age_text}, female: {female}); "
+        f"{excluded['AssignmentId'].nunique()} of {len(resp)} assignments are excluded."
+    )
     out.append("")
     if len(excluded):
         counts = excluded["reason"].value_counts()
@@ -363,27 +423,37 @@ def _rules_applied(r: ReportInputs) -> list[str]:
     if cfg.qc.duplicate_workers:
         rules.append("duplicate workers (the first submission is kept)")
     if cfg.qc.straight_lining:
-        rules.append("straight-lining (one answer to every Likert item)" if straight_lining_applies(results)
-                     else "straight-lining not judged (a single Likert item per video)")
+        rules.append(
+            "straight-lining (one answer to every Likert item)"
+            if straight_lining_applies(results)
+            else "straight-lining not judged (a single Likert item per video)"
+        )
     if any(i.kind == "text" for i in results.items):
         rules.append("missing or too short reasons")
     if r.manipulation_checks:
-        rules.append(f"failed manipulation checks (a cued mode rated at or below "
-                     f"{cfg.qc.manipulation_threshold:g})")
+        rules.append(
+            f"failed manipulation checks (a cued mode rated at or below {cfg.qc.manipulation_threshold:g})"
+        )
     rules.append("unanswered Likert items")
     if cfg.qc.duplicate_participants:
-        rules.append("a participant id answered by several workers (the first submission passing every other "
-                     "rule is kept)")
+        rules.append(
+            "a participant id answered by several workers (the first submission passing every other "
+            "rule is kept)"
+        )
     return rules
 
 
 def _results_section(r: ReportInputs) -> list[str]:
     factor = r.results.factor
     by = "mode" if factor == "mode" else "time delay"
-    out = ["## Results", "",
-           f"One-way repeated measures ANOVA per measure with the {by} as the factor; "
-           f"η² is {ETA2_KIND} eta squared (SS_effect / (SS_effect + SS_error)); "
-           "post hoc: paired t tests, Bonferroni corrected.", ""]
+    out = [
+        "## Results",
+        "",
+        f"One-way repeated measures ANOVA per measure with the {by} as the factor; "
+        f"η² is {ETA2_KIND} eta squared (SS_effect / (SS_effect + SS_error)); "
+        "post hoc: paired t tests, Bonferroni corrected.",
+        "",
+    ]
     for _, row in r.anova.iterrows():
         out += _measure_section(r, row, by)
     return out
@@ -397,8 +467,10 @@ def _measure_section(r: ReportInputs, row: pd.Series, by: str) -> list[str]:
     d = _desc_map(r.desc, factor, measure)
     out = [f"### {measure}", "", f"> {texts.get(measure, '')}", ""]
     verdict = "a significant" if decision_p(row) < ALPHA else "no significant"
-    out.append(f"There is {verdict} difference between the {by}s: repeated measures ANOVA, "
-               f"{fmt_decision(row)}. {_levels_text(factor, levels, d)}.")
+    out.append(
+        f"There is {verdict} difference between the {by}s: repeated measures ANOVA, "
+        f"{fmt_decision(row)}. {_levels_text(factor, levels, d)}."
+    )
     if r.ratings is not None:
         out += ["", agreement_text(r.ratings, factor, measure, levels)]
     sph = _sphericity_text(row)
@@ -429,34 +501,54 @@ def _paper_section(r: ReportInputs) -> list[str]:
                 continue
             ref = spec["levels"][key]
             mark = " *assumed*" if "assumed" in ref else ""
-            rows.append(f"| {row['measure']} | {level_label(factor, lv)} | {ref['mean']:.2f} ({ref['sd']:.2f}){mark} "
-                        f"| {d[lv][0]:.2f} ({d[lv][1]:.2f}) |")
+            rows.append(
+                f"| {row['measure']} | {level_label(factor, lv)} | {ref['mean']:.2f} ({ref['sd']:.2f}){mark} "
+                f"| {d[lv][0]:.2f} ({d[lv][1]:.2f}) |"
+            )
         if "F" in spec:
             implied = spec["F"] * row["df1"] / (spec["F"] * row["df1"] + row["df2"])
-            rows.append(f"| {row['measure']} | F, η² | {spec['F']:.2f}, {_num(spec.get('eta2', math.nan))} "
-                        f"(partial η² implied by its F: {_num(implied)}) | {row['F']:.2f}, {_num(row['eta2'])} |")
+            rows.append(
+                f"| {row['measure']} | F, η² | {spec['F']:.2f}, {_num(spec.get('eta2', math.nan))} "
+                f"(partial η² implied by its F: {_num(implied)}) | {row['F']:.2f}, {_num(row['eta2'])} |"
+            )
     if not rows:
         return []
-    return ["## Compared with the paper's reported values", "",
-            "Values marked *assumed* are not reported in the paper (see "
-            "`rlfd_study/analysis/paper_means.py`). The paper's η² values are larger than the "
-            "partial η² its own F and df imply (F·df1 / (F·df1 + df2)); compare F rather than η².", "",
-            "| measure | level | paper M (SD) | here M (SD) |", "|---|---|---|---|", *rows, ""]
+    return [
+        "## Compared with the paper's reported values",
+        "",
+        "Values marked *assumed* are not reported in the paper (see "
+        "`rlfd_study/analysis/paper_means.py`). The paper's η² values are larger than the "
+        "partial η² its own F and df imply (F·df1 / (F·df1 + df2)); compare F rather than η².",
+        "",
+        "| measure | level | paper M (SD) | here M (SD) |",
+        "|---|---|---|---|",
+        *rows,
+        "",
+    ]
 
 
 def _files_section(r: ReportInputs) -> list[str]:
-    out = ["## Files", "",
-           "`descriptives.csv` (M, SD, n per level), `anova.csv` (F, df, p, η², Mauchly's W and p, "
-           "Greenhouse–Geisser ε and p), `posthoc.csv` (paired t tests, Bonferroni), "
-           "`exclusions.csv`, `ratings.csv` (the analysed ratings, long format)"
-           + (", `hypotheses.csv` (each hypothesis, its deciding test and verdict)" if r.hypotheses is not None else "")
-           + ".", ""]
+    out = [
+        "## Files",
+        "",
+        "`descriptives.csv` (M, SD, n per level), `anova.csv` (F, df, p, η², Mauchly's W and p, "
+        "Greenhouse–Geisser ε and p), `posthoc.csv` (paired t tests, Bonferroni), "
+        "`exclusions.csv`, `ratings.csv` (the analysed ratings, long format)"
+        + (
+            ", `hypotheses.csv` (each hypothesis, its deciding test and verdict)"
+            if r.hypotheses is not None
+            else ""
+        )
+        + ".",
+        "",
+    ]
     if "all" in r.figures:
         out += [f"![all measures]({r.figures['all'][0]})", ""]
     return out
 
 
 # ----------------------------------------------------------------------------- figures
+
 
 def _colors(levels: list):
     import matplotlib
@@ -473,10 +565,19 @@ def _means_figure(desc: pd.DataFrame, factor: str, levels: list, measure: str, t
     x = np.arange(len(levels))
     means = [d[lv][0] for lv in levels]
     sds = [d[lv][1] for lv in levels]
-    ax.bar(x, means, yerr=clipped_errors(means, sds), capsize=4, color=_colors(levels), edgecolor="black",
-           linewidth=0.6)
+    ax.bar(
+        x,
+        means,
+        yerr=clipped_errors(means, sds),
+        capsize=4,
+        color=_colors(levels),
+        edgecolor="black",
+        linewidth=0.6,
+    )
     for xi, m in zip(x, means):
-        ax.text(xi + 0.22, m - 0.08, f"{m:.2f}", ha="center", va="top", fontsize=8)  # beside the bar's error bar
+        ax.text(
+            xi + 0.22, m - 0.08, f"{m:.2f}", ha="center", va="top", fontsize=8
+        )  # beside the bar's error bar
     ax.set_xticks(x, [level_label(factor, lv) for lv in levels])
     ax.set_ylim(1, 7.2)
     ax.set_yticks(range(1, 8))
@@ -511,8 +612,17 @@ def _all_figure(desc: pd.DataFrame, factor: str, levels: list, measures: list[st
             means.append(d[lv][0])
             sds.append(d[lv][1])
         x = np.arange(len(measures)) - 0.4 + width * (j + 0.5)
-        ax.bar(x, means, width, yerr=clipped_errors(means, sds), capsize=2, color=colors[j], edgecolor="black",
-               linewidth=0.5, label=level_label(factor, lv))
+        ax.bar(
+            x,
+            means,
+            width,
+            yerr=clipped_errors(means, sds),
+            capsize=2,
+            color=colors[j],
+            edgecolor="black",
+            linewidth=0.5,
+            label=level_label(factor, lv),
+        )
     ax.set_xticks(np.arange(len(measures)), [m.replace("_", "\n") for m in measures], fontsize=8)
     ax.set_ylim(1, 7.2)
     ax.set_yticks(range(1, 8))
@@ -528,19 +638,27 @@ def _distribution_figure(ratings: pd.DataFrame, factor: str, levels: list, measu
     import matplotlib.pyplot as plt
 
     r = ratings[ratings["measure"] == measure]
-    counts = pd.crosstab(r[factor], r["rating"]).reindex(index=levels, columns=np.arange(1.0, 8.0),
-                                                          fill_value=0)
+    counts = pd.crosstab(r[factor], r["rating"]).reindex(
+        index=levels, columns=np.arange(1.0, 8.0), fill_value=0
+    )
     share = counts.div(counts.sum(axis=1).replace(0, 1), axis=0).to_numpy()
     cmap = matplotlib.colormaps["RdYlGn"]
     fig, ax = plt.subplots(figsize=(6.4, 0.55 * len(levels) + 1.6))
     left = np.zeros(len(levels))
     y = np.arange(len(levels))[::-1]
     for point in range(7):
-        ax.barh(y, share[:, point], left=left, color=cmap(point / 6), edgecolor="white", linewidth=0.5,
-                label=str(point + 1))
-        for yi, l, s in zip(y, left, share[:, point]):
+        ax.barh(
+            y,
+            share[:, point],
+            left=left,
+            color=cmap(point / 6),
+            edgecolor="white",
+            linewidth=0.5,
+            label=str(point + 1),
+        )
+        for yi, x0, s in zip(y, left, share[:, point]):
             if s >= 0.08:
-                ax.text(l + s / 2, yi, f"{100 * s:.0f}%", ha="center", va="center", fontsize=7)
+                ax.text(x0 + s / 2, yi, f"{100 * s:.0f}%", ha="center", va="center", fontsize=7)
         left += share[:, point]
     ax.set_yticks(y, [level_label(factor, lv) for lv in levels])
     ax.set_xlim(0, 1)
@@ -559,7 +677,9 @@ def save_figure(path: str | os.PathLike[str], fig) -> Path:
     return Path(path)
 
 
-def write_figures(out: Path, results: Results, ratings: pd.DataFrame, desc: pd.DataFrame) -> dict[str, list[str]]:
+def write_figures(
+    out: Path, results: Results, ratings: pd.DataFrame, desc: pd.DataFrame
+) -> dict[str, list[str]]:
     """Mean ± SD bars and rating distributions per measure, plus all measures together.
 
     Returns ``{measure: [file names]}`` (and ``"all"``), relative to ``out``.
@@ -576,9 +696,13 @@ def write_figures(out: Path, results: Results, ratings: pd.DataFrame, desc: pd.D
     for measure in measures:
         item = items[measure]
         names = [f"means_{measure}.png", f"distribution_{measure}.png"]
-        for name, fig in zip(names, (
+        for name, fig in zip(
+            names,
+            (
                 _means_figure(desc, factor, levels, measure, item.text),
-                _distribution_figure(ratings, factor, levels, measure, item.low, item.high))):
+                _distribution_figure(ratings, factor, levels, measure, item.low, item.high),
+            ),
+        ):
             save_figure(out / name, fig)
             plt.close(fig)
         files[measure] = names

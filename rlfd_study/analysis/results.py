@@ -20,6 +20,7 @@ digits 1-7 (no ``1e0``, no Arabic-Indic ``٥``), an unknown ``AssignmentStatus``
 have. A file of the other phase, or of another design, is said in one line. :func:`write_csv` writes
 the analysis tables (through :mod:`rlfd_study.fileio`, as every output).
 """
+
 from __future__ import annotations
 
 import csv
@@ -43,12 +44,33 @@ from rlfd_study.study.config import StudyConfig, SurveyItem
 
 #: Standard columns of a batch results download, before the Input.* columns.
 STANDARD_COLUMNS = [
-    "HITId", "HITTypeId", "Title", "Description", "Keywords", "Reward", "CreationTime",
-    "MaxAssignments", "RequesterAnnotation", "AssignmentDurationInSeconds",
-    "AutoApprovalDelayInSeconds", "Expiration", "NumberOfSimilarHITs", "LifetimeInSeconds",
-    "AssignmentId", "WorkerId", "AssignmentStatus", "AcceptTime", "SubmitTime",
-    "AutoApprovalTime", "ApprovalTime", "RejectionTime", "RequesterFeedback",
-    "WorkTimeInSeconds", "LifetimeApprovalRate", "Last30DaysApprovalRate", "Last7DaysApprovalRate",
+    "HITId",
+    "HITTypeId",
+    "Title",
+    "Description",
+    "Keywords",
+    "Reward",
+    "CreationTime",
+    "MaxAssignments",
+    "RequesterAnnotation",
+    "AssignmentDurationInSeconds",
+    "AutoApprovalDelayInSeconds",
+    "Expiration",
+    "NumberOfSimilarHITs",
+    "LifetimeInSeconds",
+    "AssignmentId",
+    "WorkerId",
+    "AssignmentStatus",
+    "AcceptTime",
+    "SubmitTime",
+    "AutoApprovalTime",
+    "ApprovalTime",
+    "RejectionTime",
+    "RequesterFeedback",
+    "WorkTimeInSeconds",
+    "LifetimeApprovalRate",
+    "Last30DaysApprovalRate",
+    "Last7DaysApprovalRate",
 ]
 #: Requester columns at the end of the download.
 TRAILING_COLUMNS = ["Approve", "Reject"]
@@ -60,8 +82,18 @@ LIKERT_POINTS = tuple(range(1, 8))
 #: The factor analysed in each phase (a column of assignments.csv).
 FACTORS = {"main": "mode", "pilot": "delay_s"}
 _MAX_PROBLEMS = 20
-_TZ = {"UTC": 0, "GMT": 0, "PST": -8, "PDT": -7, "MST": -7, "MDT": -6, "CST": -6, "CDT": -5,
-       "EST": -5, "EDT": -4}
+_TZ = {
+    "UTC": 0,
+    "GMT": 0,
+    "PST": -8,
+    "PDT": -7,
+    "MST": -7,
+    "MDT": -6,
+    "CST": -6,
+    "CDT": -5,
+    "EST": -5,
+    "EDT": -4,
+}
 
 
 @dataclass
@@ -100,6 +132,7 @@ class Results:
 
 
 # ----------------------------------------------------------------------------- reading
+
 
 def parse_mturk_time(value: str) -> pd.Timestamp:
     """``"Wed Dec 13 10:15:02 PST 2023"`` (the download's format) or ISO 8601 -> UTC."""
@@ -161,8 +194,9 @@ def _infer_phase(frame: pd.DataFrame, assignments: pd.DataFrame, cfg: StudyConfi
     best = sorted(score.items(), key=lambda kv: -kv[1])
     if best and best[0][1] > 0 and (len(best) == 1 or best[1][1] < best[0][1]):
         return best[0][0]
-    raise InputError("cannot tell the phase of these results (pass --phase pilot or --phase main)",
-                     field="--phase")
+    raise InputError(
+        "cannot tell the phase of these results (pass --phase pilot or --phase main)", field="--phase"
+    )
 
 
 def _levels(cfg: StudyConfig, phase: str, design: pd.DataFrame) -> list:
@@ -177,8 +211,9 @@ def _levels(cfg: StudyConfig, phase: str, design: pd.DataFrame) -> list:
     return order + sorted(x for x in present if x not in order)
 
 
-def _other_phase_hint(frame: pd.DataFrame, cfg: StudyConfig, phase: str, assignments: pd.DataFrame,
-                      given: bool) -> str | None:
+def _other_phase_hint(
+    frame: pd.DataFrame, cfg: StudyConfig, phase: str, assignments: pd.DataFrame, given: bool
+) -> str | None:
     """One line when the file looks like the other phase's results."""
     other = "pilot" if phase == "main" else "main"
     if getattr(cfg, other) is None or not cfg.items(other):
@@ -195,7 +230,9 @@ def _other_phase_hint(frame: pd.DataFrame, cfg: StudyConfig, phase: str, assignm
     return f"this looks like the {whose} results (its answer fields, its participants): {fix}"
 
 
-def _design_problems(cfg: StudyConfig, phase: str, design: pd.DataFrame, assignments_file: str | None) -> list[Problem]:
+def _design_problems(
+    cfg: StudyConfig, phase: str, design: pd.DataFrame, assignments_file: str | None
+) -> list[Problem]:
     """The assignments must be a design of this study YAML: its modes, skills, delays, sessions."""
     sec = getattr(cfg, phase)
     src = assignments_file
@@ -207,28 +244,56 @@ def _design_problems(cfg: StudyConfig, phase: str, design: pd.DataFrame, assignm
     design = design.assign(line=design["line"] if "line" in design else 0)
     for skill, line in zip(design["skill"], design["line"]):
         if skill not in skills:
-            problems.append(Problem(f"skill {skill!r} is not a {phase} skill of this study ({', '.join(sec.skills)})"
-                                    f"{where}: assignments of another study?", src, int(line) or None, "skill"))
+            problems.append(
+                Problem(
+                    f"skill {skill!r} is not a {phase} skill of this study ({', '.join(sec.skills)})"
+                    f"{where}: assignments of another study?",
+                    src,
+                    int(line) or None,
+                    "skill",
+                )
+            )
             break
     if phase == "main":
         for mode, line in zip(design["mode"], design["line"]):
             if mode not in sec.modes:
-                problems.append(Problem(f"mode {mode!r} is not a mode of this study's main phase "
-                                        f"({', '.join(sec.modes)}){where}", src, int(line) or None, "mode"))
+                problems.append(
+                    Problem(
+                        f"mode {mode!r} is not a mode of this study's main phase "
+                        f"({', '.join(sec.modes)}){where}",
+                        src,
+                        int(line) or None,
+                        "mode",
+                    )
+                )
                 break
         expected = len(sec.modes)
     else:
         delays = {round(float(d), 9) for d in sec.delays}
         for delay, line in zip(design["delay_s"], design["line"]):
             if round(float(delay), 9) not in delays:
-                problems.append(Problem(f"delay {delay:g} s is not a pilot delay of this study "
-                                        f"({', '.join(f'{d:g}' for d in sec.delays)}){where}", src, int(line) or None, "delay_s"))
+                problems.append(
+                    Problem(
+                        f"delay {delay:g} s is not a pilot delay of this study "
+                        f"({', '.join(f'{d:g}' for d in sec.delays)}){where}",
+                        src,
+                        int(line) or None,
+                        "delay_s",
+                    )
+                )
                 break
         expected = len(sec.delays)
     sessions = int(design["session"].max())
     if sessions != expected:
-        problems.append(Problem(f"the {phase} assignments have {sessions} sessions, this study's {phase} has "
-                                f"{expected}{where}", src, None, "session"))
+        problems.append(
+            Problem(
+                f"the {phase} assignments have {sessions} sessions, this study's {phase} has "
+                f"{expected}{where}",
+                src,
+                None,
+                "session",
+            )
+        )
     return problems
 
 
@@ -265,8 +330,14 @@ class _Batch:
     assignments_file: str | None
 
 
-def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd.DataFrame,
-                 phase: str | None = None, *, assignments_file: str | None = None) -> Results:
+def load_results(
+    path: str | os.PathLike[str],
+    cfg: StudyConfig,
+    assignments: pd.DataFrame,
+    phase: str | None = None,
+    *,
+    assignments_file: str | None = None,
+) -> Results:
     """Read, validate and map a batch results CSV (see the module docstring)."""
     path = Path(path)
     frame, lines = read_csv_records(path)
@@ -275,8 +346,19 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
     phase, design = _phase_design(frame, cfg, assignments, phase, assignments_file)
     sessions = int(design["session"].max())
     answer_of = _answer_columns(frame, cfg, phase, sessions, assignments, given, path)
-    b = _Batch(path, frame, lines, phase, design, sessions, cfg.items(phase), answer_of,
-               frame["AssignmentId"].str.strip(), frame["Input.participant_id"].str.strip(), assignments_file)
+    b = _Batch(
+        path,
+        frame,
+        lines,
+        phase,
+        design,
+        sessions,
+        cfg.items(phase),
+        answer_of,
+        frame["AssignmentId"].str.strip(),
+        frame["Input.participant_id"].str.strip(),
+        assignments_file,
+    )
     problems = _Problems(path, lines)
     for row in np.flatnonzero(b.assignment_ids.duplicated(keep="first").to_numpy()):
         problems.add("this AssignmentId appears twice", int(row), "AssignmentId")
@@ -284,17 +366,29 @@ def load_results(path: str | os.PathLike[str], cfg: StudyConfig, assignments: pd
     status = frame["AssignmentStatus"].str.strip()
     for row, value in enumerate(status):
         if value.lower() not in {s.lower() for s in STATUSES}:
-            problems.add(f"unknown AssignmentStatus {value!r}; expected one of {', '.join(STATUSES)}", row,
-                         "AssignmentStatus")
+            problems.add(
+                f"unknown AssignmentStatus {value!r}; expected one of {', '.join(STATUSES)}",
+                row,
+                "AssignmentStatus",
+            )
     _check_video_urls(b, problems)
     ratings, texts = _ratings_and_texts(b, problems)
     responses = _responses(b, status, problems)
     problems.raise_any()
     screening = cfg.survey.screening_items(phase)
     notes += _demographics(responses, b, cfg, screening)
-    return Results(phase=phase, factor=FACTORS[phase], levels=_levels(cfg, phase, design), sessions=sessions,
-                   items=b.items, responses=responses, ratings=_with_conditions(ratings, design), texts=texts,
-                   file=str(path), notes=notes)
+    return Results(
+        phase=phase,
+        factor=FACTORS[phase],
+        levels=_levels(cfg, phase, design),
+        sessions=sessions,
+        items=b.items,
+        responses=responses,
+        ratings=_with_conditions(ratings, design),
+        texts=texts,
+        file=str(path),
+        notes=notes,
+    )
 
 
 def _check_columns(frame: pd.DataFrame, path: Path) -> list[str]:
@@ -307,18 +401,28 @@ def _check_columns(frame: pd.DataFrame, path: Path) -> list[str]:
             looks = " (this looks like a batch *input* file, mturk_batch_<phase>.csv: give the results downloaded after the HITs)"
         elif "stimulus_id" in frame.columns:
             looks = " (this looks like assignments.csv or stimuli.csv, not results)"
-        raise InputError(f"missing columns {missing}: expected an MTurk or Turkle batch results CSV "
-                         "as downloaded (HITId, AssignmentId, WorkerId, Input.participant_id, Answer.*)"
-                         + looks, file=path, line=1)
+        raise InputError(
+            f"missing columns {missing}: expected an MTurk or Turkle batch results CSV "
+            "as downloaded (HITId, AssignmentId, WorkerId, Input.participant_id, Answer.*)" + looks,
+            file=path,
+            line=1,
+        )
     if "AssignmentStatus" in frame.columns:
         return []
     frame["AssignmentStatus"] = "Submitted"
-    return ["the results have no AssignmentStatus column (as Turkle's export): every assignment "
-            "is taken as Submitted"]
+    return [
+        "the results have no AssignmentStatus column (as Turkle's export): every assignment "
+        "is taken as Submitted"
+    ]
 
 
-def _phase_design(frame: pd.DataFrame, cfg: StudyConfig, assignments: pd.DataFrame, phase: str | None,
-                  assignments_file: str | None) -> tuple[str, pd.DataFrame]:
+def _phase_design(
+    frame: pd.DataFrame,
+    cfg: StudyConfig,
+    assignments: pd.DataFrame,
+    phase: str | None,
+    assignments_file: str | None,
+) -> tuple[str, pd.DataFrame]:
     """The phase (given or inferred) and its assignments, checked against the study YAML."""
     if phase is None:
         phase = _infer_phase(frame, assignments, cfg)
@@ -333,8 +437,15 @@ def _phase_design(frame: pd.DataFrame, cfg: StudyConfig, assignments: pd.DataFra
     return phase, design
 
 
-def _answer_columns(frame: pd.DataFrame, cfg: StudyConfig, phase: str, sessions: int, assignments: pd.DataFrame,
-                    given: bool, path: Path) -> dict[tuple[int, str], pd.Series]:
+def _answer_columns(
+    frame: pd.DataFrame,
+    cfg: StudyConfig,
+    phase: str,
+    sessions: int,
+    assignments: pd.DataFrame,
+    given: bool,
+    path: Path,
+) -> dict[tuple[int, str], pd.Series]:
     """``(session, item id) -> answers``; every answer and screening column must be there
     (else: the other phase's file, a HIT without screening, or another study's HIT)."""
     items = cfg.items(phase)
@@ -355,14 +466,22 @@ def _answer_columns(frame: pd.DataFrame, cfg: StudyConfig, phase: str, sessions:
     if hint:
         raise InputError(hint, file=path, line=1)
     if all(a.startswith("Answer.screen_") for a in absent):
-        raise InputError(f"no answers to the screening questions ({', '.join(absent)}): results of a HIT made "
-                         "without them? To analyse them, set survey: {screening: []} in a copy of the study "
-                         "YAML", file=path, line=1)
+        raise InputError(
+            f"no answers to the screening questions ({', '.join(absent)}): results of a HIT made "
+            "without them? To analyse them, set survey: {screening: []} in a copy of the study "
+            "YAML",
+            file=path,
+            line=1,
+        )
     shown = ", ".join(absent[:8]) + (f" and {len(absent) - 8} more" if len(absent) > 8 else "")
-    screen = (" and the screening questions" if screening else "")
-    raise InputError(f"missing answer columns {shown} (the {phase} survey has {sessions} "
-                     f"sessions with items {[i.id for i in items]}{screen}; results of a HIT made "
-                     "from another study YAML?)", file=path, line=1)
+    screen = " and the screening questions" if screening else ""
+    raise InputError(
+        f"missing answer columns {shown} (the {phase} survey has {sessions} "
+        f"sessions with items {[i.id for i in items]}{screen}; results of a HIT made "
+        "from another study YAML?)",
+        file=path,
+        line=1,
+    )
 
 
 def _check_participants(b: _Batch, assignments: pd.DataFrame, given: bool, problems: _Problems) -> None:
@@ -375,20 +494,36 @@ def _check_participants(b: _Batch, assignments: pd.DataFrame, given: bool, probl
     if unknown and len(unknown) == len(b.participants):
         other = set(assignments.loc[assignments["phase"] != phase, "participant_id"])
         if all(pid in other for pid in unknown):
-            raise InputError(f"this looks like the other phase's results: none of the {len(unknown)} participants "
-                             f"is a {phase} participant" + ("; drop --phase" if given else ""), file=b.path)
-        raise InputError(f"none of the {len(unknown)} participant ids (e.g. {unknown[0]!r}) is in the "
-                         f"{phase} assignments" + where + ": results of another study or of another counterbalance "
-                         "run?", file=b.path)
+            raise InputError(
+                f"this looks like the other phase's results: none of the {len(unknown)} participants "
+                f"is a {phase} participant" + ("; drop --phase" if given else ""),
+                file=b.path,
+            )
+        raise InputError(
+            f"none of the {len(unknown)} participant ids (e.g. {unknown[0]!r}) is in the "
+            f"{phase} assignments" + where + ": results of another study or of another counterbalance "
+            "run?",
+            file=b.path,
+        )
     for row, pid in enumerate(b.participants):
         if pid not in by_participant:
-            problems.add(f"participant {pid!r} is not in the {phase} assignments" + where, row, "Input.participant_id")
+            problems.add(
+                f"participant {pid!r} is not in the {phase} assignments" + where, row, "Input.participant_id"
+            )
         elif sorted(by_participant[pid].index) != list(range(1, b.sessions + 1)):
-            problems.add(f"participant {pid!r} has sessions {sorted(by_participant[pid].index)} in the "
-                         f"assignments, expected 1 to {b.sessions}", row, "Input.participant_id")
+            problems.add(
+                f"participant {pid!r} has sessions {sorted(by_participant[pid].index)} in the "
+                f"assignments, expected 1 to {b.sessions}",
+                row,
+                "Input.participant_id",
+            )
         elif by_participant[pid][factor].duplicated().any():
-            problems.add(f"participant {pid!r} sees a {factor} twice in the assignments; the "
-                         f"repeated-measures analysis needs each {factor} once", row, "Input.participant_id")
+            problems.add(
+                f"participant {pid!r} sees a {factor} twice in the assignments; the "
+                f"repeated-measures analysis needs each {factor} once",
+                row,
+                "Input.participant_id",
+            )
 
 
 def _check_video_urls(b: _Batch, problems: _Problems) -> None:
@@ -403,8 +538,12 @@ def _check_video_urls(b: _Batch, problems: _Problems) -> None:
                 stem = PurePosixPath(url_file_name(url.strip())).stem
                 expected = by_participant[pid].loc[k, "stimulus_id"]
                 if stem != expected:
-                    problems.add(f"video {url.strip()!r} is not stimulus {expected!r} of session {k} "
-                                 "in the assignments (results from another design?)", row, column)
+                    problems.add(
+                        f"video {url.strip()!r} is not stimulus {expected!r} of session {k} "
+                        "in the assignments (results from another design?)",
+                        row,
+                        column,
+                    )
 
 
 def _ratings_and_texts(b: _Batch, problems: _Problems) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -425,12 +564,18 @@ def _ratings_and_texts(b: _Batch, problems: _Problems) -> tuple[pd.DataFrame, pd
             elif _LIKERT.fullmatch(value.strip()):
                 rating = float(value.strip())
             else:
-                problems.add(f"expected one of the ASCII digits 1 to 7, got {value.strip()!r}", row, field_name)
+                problems.add(
+                    f"expected one of the ASCII digits 1 to 7, got {value.strip()!r}", row, field_name
+                )
                 continue
             rating_rows.append((aid, b.participants.iat[row], k, item_id, rating))
-    ratings = pd.DataFrame(rating_rows, columns=["AssignmentId", "participant_id", "session", "item", "rating"])
+    ratings = pd.DataFrame(
+        rating_rows, columns=["AssignmentId", "participant_id", "session", "item", "rating"]
+    )
     ratings["rating"] = ratings["rating"].astype(float)
-    texts = pd.DataFrame(text_rows, columns=["AssignmentId", "session", "item", "text"]).astype({"text": "str"})
+    texts = pd.DataFrame(text_rows, columns=["AssignmentId", "session", "item", "text"]).astype(
+        {"text": "str"}
+    )
     return ratings, texts
 
 
@@ -438,23 +583,39 @@ def _with_conditions(ratings: pd.DataFrame, design: pd.DataFrame) -> pd.DataFram
     """Each rating with its session's stimulus, skill, mode and delay, sorted by assignment, session, item."""
     keys = design[["participant_id", "session", "stimulus_id", "skill", "mode", "delay_s"]]
     ratings = ratings.merge(keys, on=["participant_id", "session"], how="left", validate="many_to_one")
-    return ratings[["AssignmentId", "participant_id", "session", "stimulus_id", "skill", "mode",
-                    "delay_s", "item", "rating"]].sort_values(
-        ["AssignmentId", "session", "item"], kind="stable").reset_index(drop=True)
+    return (
+        ratings[
+            [
+                "AssignmentId",
+                "participant_id",
+                "session",
+                "stimulus_id",
+                "skill",
+                "mode",
+                "delay_s",
+                "item",
+                "rating",
+            ]
+        ]
+        .sort_values(["AssignmentId", "session", "item"], kind="stable")
+        .reset_index(drop=True)
+    )
 
 
 def _responses(b: _Batch, status: pd.Series, problems: _Problems) -> pd.DataFrame:
     """One row per assignment with its ids, status and UTC times (a SubmitTime before its
     AcceptTime is a problem; an unreadable time an error)."""
     frame = b.frame
-    responses = pd.DataFrame({
-        "line": b.lines,
-        "AssignmentId": b.assignment_ids,
-        "WorkerId": frame["WorkerId"].str.strip(),
-        "HITId": frame["HITId"].str.strip(),
-        "participant_id": b.participants,
-        "AssignmentStatus": status,
-    })
+    responses = pd.DataFrame(
+        {
+            "line": b.lines,
+            "AssignmentId": b.assignment_ids,
+            "WorkerId": frame["WorkerId"].str.strip(),
+            "HITId": frame["HITId"].str.strip(),
+            "participant_id": b.participants,
+            "AssignmentStatus": status,
+        }
+    )
     for column in ("AcceptTime", "SubmitTime"):
         stamps = []
         source = frame[column] if column in frame.columns else pd.Series([""] * len(frame), dtype="str")
@@ -462,13 +623,21 @@ def _responses(b: _Batch, status: pd.Series, problems: _Problems) -> pd.DataFram
             try:
                 stamps.append(parse_mturk_time(value))
             except ValueError:
-                raise InputError(f"expected a time such as 'Wed Dec 13 10:15:02 PST 2023', got {value!r}",
-                                 file=b.path, line=b.lines[row], field=column) from None
+                raise InputError(
+                    f"expected a time such as 'Wed Dec 13 10:15:02 PST 2023', got {value!r}",
+                    file=b.path,
+                    line=b.lines[row],
+                    field=column,
+                ) from None
         responses[column] = pd.to_datetime(pd.Series(stamps, dtype="object"), utc=True)
     backwards = responses["SubmitTime"] < responses["AcceptTime"]
     for row in np.flatnonzero(backwards.fillna(False).to_numpy()):
-        problems.add(f"SubmitTime {frame['SubmitTime'].iat[row].strip()!r} is before AcceptTime "
-                     f"{frame['AcceptTime'].iat[row].strip()!r}", int(row), "SubmitTime")
+        problems.add(
+            f"SubmitTime {frame['SubmitTime'].iat[row].strip()!r} is before AcceptTime "
+            f"{frame['AcceptTime'].iat[row].strip()!r}",
+            int(row),
+            "SubmitTime",
+        )
     return responses
 
 
@@ -476,7 +645,9 @@ def _demographics(responses: pd.DataFrame, b: _Batch, cfg: StudyConfig, screenin
     """Work time, age, gender and screening answers into ``responses``. Ages: ASCII whole
     numbers within qc.min_age..max_age; others are flagged (not excluded), said in the note."""
     frame = b.frame
-    work = frame["WorkTimeInSeconds"] if "WorkTimeInSeconds" in frame.columns else pd.Series([""] * len(frame))
+    work = (
+        frame["WorkTimeInSeconds"] if "WorkTimeInSeconds" in frame.columns else pd.Series([""] * len(frame))
+    )
     responses["WorkTimeInSeconds"] = pd.to_numeric(work.str.strip(), errors="coerce")
     for name in ("age", "gender"):
         series = _answer_column(frame, name)
@@ -484,7 +655,9 @@ def _demographics(responses: pd.DataFrame, b: _Batch, cfg: StudyConfig, screenin
     for item in screening:
         responses[f"screen_{item.id}"] = _answer_column(frame, f"screen_{item.id}").str.strip().str.lower()
     age_text = responses["age"]
-    age = pd.to_numeric(age_text.where(age_text.str.fullmatch(r"[0-9]{1,3}", na=False), np.nan), errors="coerce")
+    age = pd.to_numeric(
+        age_text.where(age_text.str.fullmatch(r"[0-9]{1,3}", na=False), np.nan), errors="coerce"
+    )
     lo, hi = cfg.qc.min_age, cfg.qc.max_age
     flag = (age_text != "") & ~age.between(lo, hi)
     responses["age"] = age.where(~flag, np.nan)
@@ -492,9 +665,11 @@ def _demographics(responses: pd.DataFrame, b: _Batch, cfg: StudyConfig, screenin
     if not flag.any():
         return []
     odd = [f"line {line}: {value!r}" for line, value, f in zip(b.lines, age_text, flag) if f]
-    return [f"{len(odd)} implausible age{'s' * (len(odd) > 1)} (not a whole number from {lo} to {hi}: "
-            f"{', '.join(odd[:5])}{' ...' if len(odd) > 5 else ''}) flagged and left out of the mean "
-            "age; check these responses by hand"]
+    return [
+        f"{len(odd)} implausible age{'s' * (len(odd) > 1)} (not a whole number from {lo} to {hi}: "
+        f"{', '.join(odd[:5])}{' ...' if len(odd) > 5 else ''}) flagged and left out of the mean "
+        "age; check these responses by hand"
+    ]
 
 
 _WORKER_ID = re.compile(r"[A-Za-z0-9_.@-]{1,64}")
@@ -513,15 +688,22 @@ def read_worker_list(path: str | os.PathLike[str]) -> list[str]:
         ids = [v.strip() for v in frame[column]]
         pairs = list(zip(ids, lines))
     else:
-        pairs = [(line.strip(), n) for n, line in enumerate(text.splitlines(), start=1)
-                 if line.strip() and not line.lstrip().startswith("#")]
+        pairs = [
+            (line.strip(), n)
+            for n, line in enumerate(text.splitlines(), start=1)
+            if line.strip() and not line.lstrip().startswith("#")
+        ]
     out = []
     for worker, line in pairs:
         if not worker:
             continue
         if not _WORKER_ID.fullmatch(worker):
-            raise InputError(f"expected a WorkerId (letters and digits), got {worker!r}; give a results CSV with "
-                             "a WorkerId column or a text file with one WorkerId per line", file=path, line=line)
+            raise InputError(
+                f"expected a WorkerId (letters and digits), got {worker!r}; give a results CSV with "
+                "a WorkerId column or a text file with one WorkerId per line",
+                file=path,
+                line=line,
+            )
         out.append(worker)
     if not out:
         raise InputError("no WorkerIds in the file", file=path)
@@ -534,8 +716,9 @@ def qualification_upload(workers: list[str], qualification: str, score: int = 1)
     return pd.DataFrame({"Worker ID": workers, f"UPDATE-{qualification}": [str(score)] * len(workers)})
 
 
-def check_against_stimuli(assignments: pd.DataFrame, stimuli: pd.DataFrame, stimuli_file: str,
-                          assignments_file: str | None) -> None:
+def check_against_stimuli(
+    assignments: pd.DataFrame, stimuli: pd.DataFrame, stimuli_file: str, assignments_file: str | None
+) -> None:
     """Every assigned stimulus is in ``stimuli.csv`` with the same phase, skill, mode and delay
     (said in one line per kind of mismatch, with the first example's line)."""
     table = stimuli.drop_duplicates("stimulus_id").set_index("stimulus_id")
@@ -551,27 +734,42 @@ def check_against_stimuli(assignments: pd.DataFrame, stimuli: pd.DataFrame, stim
         except ValueError:  # not a number (an instructor row, a hand-edited file)
             theirs = None
         if mine != theirs:
-            there = theirs.label if theirs is not None else "/".join(st[["phase", "skill", "mode", "delay_s"]])
+            there = (
+                theirs.label if theirs is not None else "/".join(st[["phase", "skill", "mode", "delay_s"]])
+            )
             differ.append((row, mine.label, there))
     problems = []
     total = assignments["stimulus_id"].nunique()
     if absent:
         first = absent[0]
-        problems.append(Problem(
-            f"{len(absent)} of the {total} assigned stimuli are not in {stimuli_file} (first: {first.stimulus_id!r}): "
-            "the assignments and the rendered stimuli come from different configs (re-run `rlfd-study "
-            "counterbalance`, or render again)", assignments_file, int(first.line), "stimulus_id"))
+        problems.append(
+            Problem(
+                f"{len(absent)} of the {total} assigned stimuli are not in {stimuli_file} (first: {first.stimulus_id!r}): "
+                "the assignments and the rendered stimuli come from different configs (re-run `rlfd-study "
+                "counterbalance`, or render again)",
+                assignments_file,
+                int(first.line),
+                "stimulus_id",
+            )
+        )
     if differ:
         row, mine, theirs = differ[0]
-        problems.append(Problem(
-            f"{len(differ)} assigned stimuli stand for other conditions in {stimuli_file} (first: "
-            f"{row.stimulus_id!r} is {mine} here, {theirs} there): the assignments no longer "
-            "match the stimuli (re-run `rlfd-study counterbalance`)", assignments_file, int(row.line), "stimulus_id"))
+        problems.append(
+            Problem(
+                f"{len(differ)} assigned stimuli stand for other conditions in {stimuli_file} (first: "
+                f"{row.stimulus_id!r} is {mine} here, {theirs} there): the assignments no longer "
+                "match the stimuli (re-run `rlfd-study counterbalance`)",
+                assignments_file,
+                int(row.line),
+                "stimulus_id",
+            )
+        )
     if problems:
         raise InputError(problems=problems)
 
 
 # ----------------------------------------------------------------------------- writing
+
 
 def write_csv(path: str | os.PathLike[str], frame: pd.DataFrame, **kwargs) -> Path:
     """A table of the analysis (results, exclusions, ANOVA ...) as CSV without the index,

@@ -43,6 +43,7 @@ above the threshold, which the paper's are not). Kinds a phase cannot have are s
 straight-lining needs two Likert items per session, short reasons a text item,
 manipulation checks a check item.
 """
+
 from __future__ import annotations
 
 import functools
@@ -77,6 +78,7 @@ _PHASE_SALT = {"main": 4101, "pilot": 4102}
 
 # ------------------------------------------------------------------ the rating model
 
+
 def discrete_moments(mu: float, sigma: float) -> tuple[float, float]:
     """Mean and SD of ``clip(round(N(mu, sigma)), 1, 7)``."""
     p = np.diff(_st.norm.cdf((_EDGES - mu) / sigma))
@@ -91,7 +93,9 @@ def latent_parameters(mean: float, sd: float) -> tuple[float, float]:
         raise ValueError(f"a 7-point rating cannot have mean {mean} and SD {sd}")
     fit = optimize.least_squares(
         lambda th: np.subtract(discrete_moments(th[0], np.exp(th[1])), (mean, sd)),
-        x0=[mean, np.log(max(sd, 0.05))], bounds=([-10, np.log(0.01)], [18, np.log(20)]))
+        x0=[mean, np.log(max(sd, 0.05))],
+        bounds=([-10, np.log(0.01)], [18, np.log(20)]),
+    )
     return float(fit.x[0]), float(np.exp(fit.x[1]))
 
 
@@ -141,6 +145,7 @@ def calibrate_rho(means: np.ndarray, sds: np.ndarray, f: float, n: int) -> float
 
 # ------------------------------------------------------------------ means files
 
+
 @dataclass(frozen=True)
 class ItemSpec:
     """Requested rating distribution of one item: per level ``(mean, sd)`` and rho."""
@@ -153,13 +158,15 @@ def _level_key(phase: str, key) -> object:
     return float(key) if phase == "pilot" else str(key)
 
 
-def item_specs(means: dict, phase: str, items: list[SurveyItem], levels: list,
-               source: str = "means") -> tuple[dict[str, ItemSpec], dict]:
+def item_specs(
+    means: dict, phase: str, items: list[SurveyItem], levels: list, source: str = "means"
+) -> tuple[dict[str, ItemSpec], dict]:
     """Validate a means mapping (see :mod:`rlfd_study.analysis.paper_means`) for a phase."""
     block = means.get(phase) if isinstance(means, dict) else None
     if not isinstance(block, dict) or not isinstance(block.get("items"), dict):
-        raise InputError(f"expected '{phase}: items:' with a mean and SD per item and level",
-                         file=source, field=phase)
+        raise InputError(
+            f"expected '{phase}: items:' with a mean and SD per item and level", file=source, field=phase
+        )
     n_paper = int(block.get("participants", 48))
     specs = {}
     for item in items:
@@ -167,29 +174,42 @@ def item_specs(means: dict, phase: str, items: list[SurveyItem], levels: list,
             continue
         entry = block["items"].get(item.id)
         if not isinstance(entry, dict) or not isinstance(entry.get("levels"), dict):
-            raise InputError(f"no means for survey item {item.id!r} (pass --means FILE with "
-                             f"'{phase}: items: {item.id}: levels: ...')", file=source,
-                             field=f"{phase}.items.{item.id}")
+            raise InputError(
+                f"no means for survey item {item.id!r} (pass --means FILE with "
+                f"'{phase}: items: {item.id}: levels: ...')",
+                file=source,
+                field=f"{phase}.items.{item.id}",
+            )
         table = {}
         for key, value in entry["levels"].items():
             try:
                 table[_level_key(phase, key)] = (float(value["mean"]), float(value["sd"]))
             except (TypeError, KeyError, ValueError):
-                raise InputError("expected {mean: <1..7>, sd: <number>}", file=source,
-                                 field=f"{phase}.items.{item.id}.levels.{key}") from None
+                raise InputError(
+                    "expected {mean: <1..7>, sd: <number>}",
+                    file=source,
+                    field=f"{phase}.items.{item.id}.levels.{key}",
+                ) from None
         lacking = [lv for lv in levels if lv not in table]
         if lacking:
-            raise InputError(f"no mean/SD for levels {lacking}", file=source,
-                             field=f"{phase}.items.{item.id}.levels")
+            raise InputError(
+                f"no mean/SD for levels {lacking}", file=source, field=f"{phase}.items.{item.id}.levels"
+            )
         for lv, (m, s) in table.items():
             if not (1 <= m <= 7) or not (0 <= s <= 3):
-                raise InputError(f"a 7-point rating needs a mean in 1..7 and an SD in 0..3, got {m}, {s}",
-                                 file=source, field=f"{phase}.items.{item.id}.levels.{lv}")
+                raise InputError(
+                    f"a 7-point rating needs a mean in 1..7 and an SD in 0..3, got {m}, {s}",
+                    file=source,
+                    field=f"{phase}.items.{item.id}.levels.{lv}",
+                )
         if "correlation" in entry:
             rho = float(entry["correlation"])
             if not 0 <= rho < 1:
-                raise InputError("expected a correlation in [0, 1)", file=source,
-                                 field=f"{phase}.items.{item.id}.correlation")
+                raise InputError(
+                    "expected a correlation in [0, 1)",
+                    file=source,
+                    field=f"{phase}.items.{item.id}.correlation",
+                )
         elif "F" in entry:
             m = np.array([table[lv][0] for lv in levels])
             s = np.array([table[lv][1] for lv in levels])
@@ -238,6 +258,7 @@ def _reason(rng: np.random.Generator, rating: float, mode: str, skill: str) -> s
 
 # ------------------------------------------------------------------ the batch file
 
+
 def _ids(rng: np.random.Generator, count: int, length: int, prefix: str = "") -> list[str]:
     out: list[str] = []
     seen: set[str] = set()
@@ -249,7 +270,9 @@ def _ids(rng: np.random.Generator, count: int, length: int, prefix: str = "") ->
     return out
 
 
-def _batch_inputs(cfg: StudyConfig, design: pd.DataFrame, phase: str, secret: str | None = None) -> pd.DataFrame:
+def _batch_inputs(
+    cfg: StudyConfig, design: pd.DataFrame, phase: str, secret: str | None = None
+) -> pd.DataFrame:
     """The batch input rows the survey would upload, from the one batch builder
     (:func:`rlfd_study.study.batch.batch_rows`); instructor clips from the plan when configured."""
     from rlfd_study.study.batch import batch_rows
@@ -319,10 +342,19 @@ class _Sim:
     answers: Callable[[int, object], dict[str, str]]
 
 
-def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "main", *,
-                     means: dict, batch: pd.DataFrame | None = None, seed: int | None = None,
-                     bad_per_kind: int = 2, kinds: list[str] | None = None,
-                     source: str = "means", secret: str | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+def simulate_results(
+    cfg: StudyConfig,
+    assignments: pd.DataFrame,
+    phase: str = "main",
+    *,
+    means: dict,
+    batch: pd.DataFrame | None = None,
+    seed: int | None = None,
+    bad_per_kind: int = 2,
+    kinds: list[str] | None = None,
+    source: str = "means",
+    secret: str | None = None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Results CSV rows (all cells strings, download column order) and the planted table.
 
     ``batch``: the batch input CSV (``participant_id, video_url_*``) if there is one;
@@ -333,29 +365,56 @@ def simulate_results(cfg: StudyConfig, assignments: pd.DataFrame, phase: str = "
     to the study seed; the generator is ``default_rng(SeedSequence([seed, <phase salt>]))``.
     """
     d = _phase_design(cfg, assignments, phase, means, source)
-    rng = np.random.default_rng(np.random.SeedSequence([cfg.seed if seed is None else seed, _PHASE_SALT[phase]]))
+    rng = np.random.default_rng(
+        np.random.SeedSequence([cfg.seed if seed is None else seed, _PHASE_SALT[phase]])
+    )
     n = len(d.participants)
     ratings = _honest_ratings(rng, d, n + bad_per_kind * len(KINDS))
-    plan = [(kind, j) for kind in _chosen_kinds(cfg, kinds) if _applicable(cfg, d)[kind]
-            for j in range(bad_per_kind)]
+    plan = [
+        (kind, j)
+        for kind in _chosen_kinds(cfg, kinds)
+        if _applicable(cfg, d)[kind]
+        for j in range(bad_per_kind)
+    ]
     ids = _identities(rng, n, len(plan))
     sim = _Sim(rng, cfg, d, ids, functools.partial(_answers, rng, d, ratings))
-    records = [{"row": row, "pid": pid, "worker": ids.workers[row], "aid": ids.assignments[row],
-                "accept": _START + pd.Timedelta(seconds=float(ids.offsets[row])), "work": ids.duration[row],
-                "kind": None, "answers": sim.answers(row, pid)} for row, pid in enumerate(d.participants)]
+    records = [
+        {
+            "row": row,
+            "pid": pid,
+            "worker": ids.workers[row],
+            "aid": ids.assignments[row],
+            "accept": _START + pd.Timedelta(seconds=float(ids.offsets[row])),
+            "work": ids.duration[row],
+            "kind": None,
+            "answers": sim.answers(row, pid),
+        }
+        for row, pid in enumerate(d.participants)
+    ]
     planted = []
     for p, ((kind, _), host) in enumerate(zip(plan, ids.hosts)):
         record = _planted_record(sim, records, kind, n + p, d.participants[int(host)])
         records.append(record)
-        planted.append({"AssignmentId": record["aid"], "WorkerId": record["worker"], "participant_id": record["pid"],
-                        "kind": kind, "detail": record.pop("detail")})
+        planted.append(
+            {
+                "AssignmentId": record["aid"],
+                "WorkerId": record["worker"],
+                "participant_id": record["pid"],
+                "kind": kind,
+                "detail": record.pop("detail"),
+            }
+        )
     inputs = batch if batch is not None else _batch_inputs(cfg, d.design, phase, secret)
     results = _results_table(rng, cfg, d, records, ids, inputs)
-    planted_df = pd.DataFrame(planted, columns=["AssignmentId", "WorkerId", "participant_id", "kind", "detail"])
+    planted_df = pd.DataFrame(
+        planted, columns=["AssignmentId", "WorkerId", "participant_id", "kind", "detail"]
+    )
     return results, planted_df
 
 
-def _phase_design(cfg: StudyConfig, assignments: pd.DataFrame, phase: str, means: dict, source: str) -> _Design:
+def _phase_design(
+    cfg: StudyConfig, assignments: pd.DataFrame, phase: str, means: dict, source: str
+) -> _Design:
     if phase not in FACTORS:
         raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
     design = assignments[assignments["phase"] == phase]
@@ -367,9 +426,19 @@ def _phase_design(cfg: StudyConfig, assignments: pd.DataFrame, phase: str, means
         levels = [m for m in cfg.main.modes if m in levels] + [m for m in levels if m not in cfg.main.modes]
     items = cfg.items(phase)
     specs, demo = item_specs(means, phase, items, levels, source)
-    return _Design(phase, design, factor, int(design["session"].max()), list(pd.unique(design["participant_id"])),
-                   levels, [i for i in items if i.kind == "likert"], [i for i in items if i.kind == "text"],
-                   cfg.survey.screening_items(phase), specs, demo)
+    return _Design(
+        phase,
+        design,
+        factor,
+        int(design["session"].max()),
+        list(pd.unique(design["participant_id"])),
+        levels,
+        [i for i in items if i.kind == "likert"],
+        [i for i in items if i.kind == "text"],
+        cfg.survey.screening_items(phase),
+        specs,
+        demo,
+    )
 
 
 def _honest_ratings(rng: np.random.Generator, d: _Design, total: int) -> dict[str, np.ndarray]:
@@ -392,7 +461,9 @@ def _honest_ratings(rng: np.random.Generator, d: _Design, total: int) -> dict[st
     return ratings
 
 
-def _answers(rng: np.random.Generator, d: _Design, ratings: dict[str, np.ndarray], row: int, pid) -> dict[str, str]:
+def _answers(
+    rng: np.random.Generator, d: _Design, ratings: dict[str, np.ndarray], row: int, pid
+) -> dict[str, str]:
     """The form fields of one honest submission (table row ``row``, participant ``pid``)."""
     out: dict[str, str] = {}
     level_index = {lv: j for j, lv in enumerate(d.levels)}
@@ -429,9 +500,12 @@ def _applicable(cfg: StudyConfig, d: _Design) -> dict[str, bool]:
 def _chosen_kinds(cfg: StudyConfig, kinds: list[str] | None) -> list[str]:
     """``kinds``, or the kinds the study's QC checks."""
     enabled = {
-        "straight_lining": cfg.qc.straight_lining, "short_reason": True,
-        "duplicate_worker": cfg.qc.duplicate_workers, "rejected": cfg.qc.rejected_assignments,
-        "manipulation_check": cfg.qc.manipulation_checks, "screening": cfg.qc.screening,
+        "straight_lining": cfg.qc.straight_lining,
+        "short_reason": True,
+        "duplicate_worker": cfg.qc.duplicate_workers,
+        "rejected": cfg.qc.rejected_assignments,
+        "manipulation_check": cfg.qc.manipulation_checks,
+        "screening": cfg.qc.screening,
     }
     chosen = [k for k in KINDS if enabled[k]] if kinds is None else list(kinds)
     unknown = [k for k in chosen if k not in KINDS]
@@ -454,9 +528,16 @@ def _identities(rng: np.random.Generator, n: int, planted: int) -> _Identities:
 def _planted_record(sim: _Sim, records: list[dict], kind: str, row: int, pid) -> dict:
     """One planted bad submission of participant ``pid``: an honest one that breaks the rule ``kind``."""
     ids = sim.ids
-    record = {"row": row, "pid": pid, "worker": ids.workers[row], "aid": ids.assignments[row],
-              "accept": _START + pd.Timedelta(seconds=float(sim.rng.uniform(6 * 3600, 9 * 3600))),
-              "work": ids.duration[row], "kind": kind, "answers": sim.answers(row, pid)}
+    record = {
+        "row": row,
+        "pid": pid,
+        "worker": ids.workers[row],
+        "aid": ids.assignments[row],
+        "accept": _START + pd.Timedelta(seconds=float(sim.rng.uniform(6 * 3600, 9 * 3600))),
+        "work": ids.duration[row],
+        "kind": kind,
+        "answers": sim.answers(row, pid),
+    }
     record["detail"] = _PLANT[kind](sim, record, records)
     return record
 
@@ -516,23 +597,36 @@ def _plant_screening(sim: _Sim, record: dict, records: list[dict]) -> str:
 
 #: how each kind of bad response is planted into an honest one (returns the planted table's detail)
 _PLANT = {
-    "straight_lining": _plant_straight_lining, "short_reason": _plant_short_reason,
-    "duplicate_worker": _plant_duplicate_worker, "manipulation_check": _plant_manipulation_check,
-    "rejected": _plant_rejected, "screening": _plant_screening,
+    "straight_lining": _plant_straight_lining,
+    "short_reason": _plant_short_reason,
+    "duplicate_worker": _plant_duplicate_worker,
+    "manipulation_check": _plant_manipulation_check,
+    "rejected": _plant_rejected,
+    "screening": _plant_screening,
 }
 
 
-def _results_table(rng: np.random.Generator, cfg: StudyConfig, d: _Design, records: list[dict],
-                   ids: _Identities, inputs: pd.DataFrame) -> pd.DataFrame:
+def _results_table(
+    rng: np.random.Generator,
+    cfg: StudyConfig,
+    d: _Design,
+    records: list[dict],
+    ids: _Identities,
+    inputs: pd.DataFrame,
+) -> pd.DataFrame:
     """Input.* from the batch file (or rebuilt), Answer.* sorted like the download, one row per record."""
     inputs = inputs.astype("str").set_index("participant_id", drop=False)
     lacking = [p for p in d.participants if p not in inputs.index]
     if lacking:
-        raise InputError(f"participants {lacking[:5]} of the assignments are not in the batch file",
-                         field="participant_id")
+        raise InputError(
+            f"participants {lacking[:5]} of the assignments are not in the batch file", field="participant_id"
+        )
     answer_keys = sorted(records[0]["answers"])
-    hit = {"per_hit": pd.Series([r["pid"] for r in records]).value_counts(),
-           "hit_of": dict(zip(d.participants, ids.hits)), "created": _START - pd.Timedelta(minutes=30)}
+    hit = {
+        "per_hit": pd.Series([r["pid"] for r in records]).value_counts(),
+        "hit_of": dict(zip(d.participants, ids.hits)),
+        "created": _START - pd.Timedelta(minutes=30),
+    }
     rows = []
     for r in sorted(records, key=lambda r: (d.participants.index(r["pid"]), r["accept"])):
         row = _standard_columns(rng, cfg, r, ids, hit)
@@ -541,12 +635,18 @@ def _results_table(rng: np.random.Generator, cfg: StudyConfig, d: _Design, recor
         row.update({f"Answer.{k}": r["answers"][k] for k in answer_keys})
         row.update({"Approve": "", "Reject": ""})
         rows.append(row)
-    columns = (STANDARD_COLUMNS + [f"Input.{c}" for c in inputs.columns] + [f"Answer.{k}" for k in answer_keys]
-               + TRAILING_COLUMNS)
+    columns = (
+        STANDARD_COLUMNS
+        + [f"Input.{c}" for c in inputs.columns]
+        + [f"Answer.{k}" for k in answer_keys]
+        + TRAILING_COLUMNS
+    )
     return pd.DataFrame(rows, columns=columns).astype("str")
 
 
-def _standard_columns(rng: np.random.Generator, cfg: StudyConfig, r: dict, ids: _Identities, hit: dict) -> dict:
+def _standard_columns(
+    rng: np.random.Generator, cfg: StudyConfig, r: dict, ids: _Identities, hit: dict
+) -> dict:
     """The download's standard columns of one submission (``HITId`` ... ``Last7DaysApprovalRate``)."""
     created = hit["created"]
     submit = r["accept"] + pd.Timedelta(seconds=float(r["work"]))
@@ -554,20 +654,31 @@ def _standard_columns(rng: np.random.Generator, cfg: StudyConfig, r: dict, ids: 
     approved_rate = int(rng.integers(50, 5000))
     rate = f"100% ({approved_rate}/{approved_rate})"
     return {
-        "HITId": hit["hit_of"][r["pid"]], "HITTypeId": ids.hit_type, "Title": cfg.survey.title,
-        "Description": cfg.survey.background, "Keywords": "robot, video, survey, learning",
-        "Reward": f"${cfg.survey.reward_usd:.2f}", "CreationTime": format_mturk_time(created),
+        "HITId": hit["hit_of"][r["pid"]],
+        "HITTypeId": ids.hit_type,
+        "Title": cfg.survey.title,
+        "Description": cfg.survey.background,
+        "Keywords": "robot, video, survey, learning",
+        "Reward": f"${cfg.survey.reward_usd:.2f}",
+        "CreationTime": format_mturk_time(created),
         "MaxAssignments": str(int(hit["per_hit"][r["pid"]])),
-        "RequesterAnnotation": SIM_ANNOTATION, "AssignmentDurationInSeconds": "3600",
+        "RequesterAnnotation": SIM_ANNOTATION,
+        "AssignmentDurationInSeconds": "3600",
         "AutoApprovalDelayInSeconds": "259200",
         "Expiration": format_mturk_time(created + pd.Timedelta(days=7)),
-        "NumberOfSimilarHITs": "", "LifetimeInSeconds": "", "AssignmentId": r["aid"],
-        "WorkerId": r["worker"], "AssignmentStatus": "Rejected" if rejected else "Submitted",
-        "AcceptTime": format_mturk_time(r["accept"]), "SubmitTime": format_mturk_time(submit),
+        "NumberOfSimilarHITs": "",
+        "LifetimeInSeconds": "",
+        "AssignmentId": r["aid"],
+        "WorkerId": r["worker"],
+        "AssignmentStatus": "Rejected" if rejected else "Submitted",
+        "AcceptTime": format_mturk_time(r["accept"]),
+        "SubmitTime": format_mturk_time(submit),
         "AutoApprovalTime": format_mturk_time(submit + pd.Timedelta(days=3)),
         "ApprovalTime": "",
         "RejectionTime": format_mturk_time(submit + pd.Timedelta(hours=20)) if rejected else "",
         "RequesterFeedback": "Answers did not follow the instructions." if rejected else "",
-        "WorkTimeInSeconds": f"{r['work']:.0f}", "LifetimeApprovalRate": rate,
-        "Last30DaysApprovalRate": rate, "Last7DaysApprovalRate": rate,
+        "WorkTimeInSeconds": f"{r['work']:.0f}",
+        "LifetimeApprovalRate": rate,
+        "Last30DaysApprovalRate": rate,
+        "Last7DaysApprovalRate": rate,
     }

@@ -13,10 +13,11 @@ reader can check a reported value. (Generalized eta squared, ``SS_effect / (SS_e
 SS_subject + SS_error)`` in a one-way within design, is pingouin's default; it is smaller
 and not recoverable from F.)
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from itertools import combinations
-from typing import Sequence
 
 import numpy as np
 import pandas as pd
@@ -25,13 +26,22 @@ from scipy import stats as _st
 ETA2_KIND = "partial"
 
 ANOVA_COLUMNS = [
-    "F", "df1", "df2", "p", "eta2", "eta2_kind",
-    "sphericity_W", "sphericity_p", "gg_epsilon", "p_gg",
+    "F",
+    "df1",
+    "df2",
+    "p",
+    "eta2",
+    "eta2_kind",
+    "sphericity_W",
+    "sphericity_p",
+    "gg_epsilon",
+    "p_gg",
 ]
 
 
-def wide(data: pd.DataFrame, dv: str, within: str, subject: str,
-         levels: Sequence | None = None) -> pd.DataFrame:
+def wide(
+    data: pd.DataFrame, dv: str, within: str, subject: str, levels: Sequence | None = None
+) -> pd.DataFrame:
     """Subjects x levels matrix of ``dv``; subjects missing any level are dropped.
 
     The one validation helper of this module: the columns must exist, ``dv`` must be
@@ -49,8 +59,9 @@ def wide(data: pd.DataFrame, dv: str, within: str, subject: str,
     if missing:
         raise ValueError(f"columns not in the data: {missing}")
     values = pd.to_numeric(data[dv], errors="raise").astype(float)
-    frame = pd.DataFrame({subject: data[subject].to_numpy(), within: data[within].to_numpy(),
-                          dv: values.to_numpy()})
+    frame = pd.DataFrame(
+        {subject: data[subject].to_numpy(), within: data[within].to_numpy(), dv: values.to_numpy()}
+    )
     if frame.duplicated([subject, within]).any():
         raise ValueError(f"more than one {dv!r} per {subject!r} and {within!r}")
     table = frame.pivot(index=subject, columns=within, values=dv)
@@ -130,8 +141,9 @@ def sphericity(y: np.ndarray) -> tuple[float, float, float, float]:
     return float(np.exp(log_w)), float(chi2), float(p1 + w2 * (p2 - p1)), eps
 
 
-def rm_anova(data: pd.DataFrame, dv: str, within: str, subject: str,
-             levels: Sequence | None = None) -> pd.DataFrame:
+def rm_anova(
+    data: pd.DataFrame, dv: str, within: str, subject: str, levels: Sequence | None = None
+) -> pd.DataFrame:
     """One-way repeated-measures ANOVA with Mauchly's test and the GG correction.
 
     Parameters
@@ -194,15 +206,28 @@ def rm_anova(data: pd.DataFrame, dv: str, within: str, subject: str,
     eta2 = ss_effect / denom if denom > 0 else float("nan")
     w, _chi2, p_w, eps = sphericity(y)
     p_gg = float(_st.f.sf(f, df1 * eps, df2 * eps)) if np.isfinite(f) else p
-    return pd.DataFrame([{
-        "F": f, "df1": float(df1), "df2": float(df2), "p": p, "eta2": eta2,
-        "eta2_kind": ETA2_KIND, "sphericity_W": w, "sphericity_p": p_w,
-        "gg_epsilon": eps, "p_gg": p_gg,
-    }], columns=ANOVA_COLUMNS)
+    return pd.DataFrame(
+        [
+            {
+                "F": f,
+                "df1": float(df1),
+                "df2": float(df2),
+                "p": p,
+                "eta2": eta2,
+                "eta2_kind": ETA2_KIND,
+                "sphericity_W": w,
+                "sphericity_p": p_w,
+                "gg_epsilon": eps,
+                "p_gg": p_gg,
+            }
+        ],
+        columns=ANOVA_COLUMNS,
+    )
 
 
-def pairwise_ttests(data: pd.DataFrame, dv: str, within: str, subject: str,
-                    levels: Sequence | None = None) -> pd.DataFrame:
+def pairwise_ttests(
+    data: pd.DataFrame, dv: str, within: str, subject: str, levels: Sequence | None = None
+) -> pd.DataFrame:
     """Paired t tests between every pair of levels, Bonferroni corrected.
 
     Returns
@@ -241,13 +266,21 @@ def pairwise_ttests(data: pd.DataFrame, dv: str, within: str, subject: str,
         else:
             t = mean / (sd / np.sqrt(n))
             p = float(2 * _st.t.sf(abs(t), n - 1))
-        rows.append({"a": names[a], "b": names[b], "t": float(t), "df": float(n - 1),
-                     "p_unc": p, "p_bonf": min(1.0, p * len(pairs)), "mean_diff": mean})
+        rows.append(
+            {
+                "a": names[a],
+                "b": names[b],
+                "t": float(t),
+                "df": float(n - 1),
+                "p_unc": p,
+                "p_bonf": min(1.0, p * len(pairs)),
+                "mean_diff": mean,
+            }
+        )
     return pd.DataFrame(rows, columns=["a", "b", "t", "df", "p_unc", "p_bonf", "mean_diff"])
 
 
-def descriptives(data: pd.DataFrame, dv: str, within: str,
-                 levels: Sequence | None = None) -> pd.DataFrame:
+def descriptives(data: pd.DataFrame, dv: str, within: str, levels: Sequence | None = None) -> pd.DataFrame:
     """Mean, SD (n - 1 denominator) and n of ``dv`` per level of ``within``.
 
     Examples
@@ -273,8 +306,14 @@ def _by(data: pd.DataFrame, by: str):
         yield key, data[data[by] == key]
 
 
-def anova_table(data: pd.DataFrame, dv: str, within: str, subject: str, by: str = "measure",
-                levels: Sequence | None = None) -> pd.DataFrame:
+def anova_table(
+    data: pd.DataFrame,
+    dv: str,
+    within: str,
+    subject: str,
+    by: str = "measure",
+    levels: Sequence | None = None,
+) -> pd.DataFrame:
     """:func:`rm_anova` for every value of ``by`` (e.g. each survey measure)."""
     parts = []
     for key, part in _by(data, by):
@@ -284,8 +323,14 @@ def anova_table(data: pd.DataFrame, dv: str, within: str, subject: str, by: str 
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=[by, *ANOVA_COLUMNS])
 
 
-def posthoc_table(data: pd.DataFrame, dv: str, within: str, subject: str, by: str = "measure",
-                  levels: Sequence | None = None) -> pd.DataFrame:
+def posthoc_table(
+    data: pd.DataFrame,
+    dv: str,
+    within: str,
+    subject: str,
+    by: str = "measure",
+    levels: Sequence | None = None,
+) -> pd.DataFrame:
     """:func:`pairwise_ttests` for every value of ``by``; columns ``<within>_a, <within>_b``."""
     cols = [by, f"{within}_a", f"{within}_b", "t", "df", "p_unc", "p_bonf", "mean_diff"]
     parts = []
@@ -297,8 +342,9 @@ def posthoc_table(data: pd.DataFrame, dv: str, within: str, subject: str, by: st
     return pd.concat(parts, ignore_index=True)[cols] if parts else pd.DataFrame(columns=cols)
 
 
-def descriptives_table(data: pd.DataFrame, dv: str, within: str, by: str = "measure",
-                       levels: Sequence | None = None) -> pd.DataFrame:
+def descriptives_table(
+    data: pd.DataFrame, dv: str, within: str, by: str = "measure", levels: Sequence | None = None
+) -> pd.DataFrame:
     """:func:`descriptives` for every value of ``by``: ``<by>, <within>, mean, sd, n``."""
     parts = []
     for key, part in _by(data, by):

@@ -8,6 +8,7 @@ wheel works wherever it lands; a study's own robot, correspondence or catalog is
 in its YAML instead. The MJCF scene includes files by relative path and MuJoCo reads
 files, so the package must be installed as files (a wheel is), not imported from a zip.
 """
+
 from __future__ import annotations
 
 from importlib.resources import files
@@ -18,8 +19,10 @@ def bundled(*parts: str) -> Path:
     """The file system path of a bundled file, e.g. ``bundled("mocap", "demo_wave.bvh")``."""
     res = files(__name__).joinpath(*parts)
     if not isinstance(res, Path):
-        raise RuntimeError(f"rlfd_study/data/{'/'.join(parts)} is not a file on disk (zipped install?); "
-                           "install rlfd-study as files, e.g. `pip install rlfd-study`")
+        raise RuntimeError(
+            f"rlfd_study/data/{'/'.join(parts)} is not a file on disk (zipped install?); "
+            "install rlfd-study as files, e.g. `pip install rlfd-study`"
+        )
     return res
 
 

@@ -42,6 +42,7 @@ the resampling run in compiled loops (:mod:`.particle_kernels`, numba) that repr
 plain-numpy reference here bit for bit; the cost per frame is measured by
 ``benchmarks/bench_engagement.py``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -108,7 +109,9 @@ def _log_uniform_and_angle(rng: np.random.Generator, n: int) -> tuple[np.ndarray
     return ln_u, phi
 
 
-def _scaled_normal(rng: np.random.Generator, spread: np.ndarray, m: int, out: np.ndarray | None = None) -> np.ndarray:
+def _scaled_normal(
+    rng: np.random.Generator, spread: np.ndarray, m: int, out: np.ndarray | None = None
+) -> np.ndarray:
     """(3, P, M) float32 normal noise with per-joint standard deviation ``spread`` (P,).
 
     Box-Muller on the whole block at once (:func:`_log_uniform_and_angle`): radius
@@ -172,7 +175,10 @@ class ParticleFilterBank:
         kernel: str = "numba",
     ) -> None:
         if length_unit not in UNIT_SCALE:
-            raise InputError(f"length unit must be one of {', '.join(UNIT_SCALE)}, got {length_unit!r}", field="length_unit")
+            raise InputError(
+                f"length unit must be one of {', '.join(UNIT_SCALE)}, got {length_unit!r}",
+                field="length_unit",
+            )
         if noise not in NOISE_MODES:
             raise InputError(f"noise must be one of {NOISE_MODES}, got {noise!r}", field="noise")
         if measure not in MEASURE_MODES:
@@ -223,7 +229,9 @@ class ParticleFilterBank:
 
     def step(self, observed: np.ndarray) -> np.ndarray:
         """Advance every filter with this frame's joint positions (P, 3) metres; returns sigma (P,)."""
-        obs = np.ascontiguousarray(np.asarray(observed, dtype=float).T * self.scale, dtype=np.float32)  # J_t, (3, P)
+        obs = np.ascontiguousarray(
+            np.asarray(observed, dtype=float).T * self.scale, dtype=np.float32
+        )  # J_t, (3, P)
         step = obs - self._prev  # J_t - J_(t-1)
         spread = np.sqrt(self.sigma) if self.noise == "variance" else self.sigma
         shift = self._delta - step  # x_t - J_t = e + noise + shift, x_t from Eq. 2
@@ -256,8 +264,17 @@ class ParticleFilterBank:
             sin_t = np.sin(phi, out=phi)
             neg2var = np.float32(-2.0) * np.square(np.asarray(spread, dtype=np.float32))
             rows = (3 * p, m // 2)
-            k.errors_from_pairs(ln_u.reshape(rows), cos_t.reshape(rows), sin_t.reshape(rows), neg2var,
-                                self.e, shift, err, d2, w)
+            k.errors_from_pairs(
+                ln_u.reshape(rows),
+                cos_t.reshape(rows),
+                sin_t.reshape(rows),
+                neg2var,
+                self.e,
+                shift,
+                err,
+                d2,
+                w,
+            )
         else:
             noise = _scaled_normal(self.rng, np.asarray(spread, dtype=np.float32), m, out=self._sq)
             k.errors_from_noise(noise, self.e, shift, err, d2, w)
@@ -330,12 +347,21 @@ def instant_attention(
     if not np.all(np.isfinite(positions)):
         raise InputError("joint positions contain NaN or infinite values", field="positions")
     if np.abs(positions).max() > MAX_POSITION_M:  # in the filter's float32 cm they would overflow
-        raise InputError(f"joint positions lie over {MAX_POSITION_M:g} m from the origin: expected metres",
-                         field="positions")
+        raise InputError(
+            f"joint positions lie over {MAX_POSITION_M:g} m from the origin: expected metres",
+            field="positions",
+        )
     t_count, p, _ = positions.shape
     bank = ParticleFilterBank(
-        positions[0], particles=particles, alpha=alpha, sigma_init=sigma_init,
-        length_unit=length_unit, noise=noise, measure=measure, seed=seed, kernel=kernel,
+        positions[0],
+        particles=particles,
+        alpha=alpha,
+        sigma_init=sigma_init,
+        length_unit=length_unit,
+        noise=noise,
+        measure=measure,
+        seed=seed,
+        kernel=kernel,
     )
     sigma = np.empty((t_count, p))
     kept = np.empty((t_count, p, particles, 3), dtype=np.float32) if keep_particles else None

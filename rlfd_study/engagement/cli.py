@@ -8,6 +8,7 @@ controller: the joint its gaze is on); ``filter_joint`` is Algorithm 1's own per
 choice (the largest cloud). With ``engagement.gaze.controller: paper`` the two are the same. The file is written to
 a temporary name beside the target and renamed.
 """
+
 from __future__ import annotations
 
 import csv
@@ -28,7 +29,9 @@ def _parse_tracked(text: str | None) -> list[str] | None:
         return None
     names = [t.strip() for t in text.split(",") if t.strip()]
     if not names:
-        raise InputError("expected a comma-separated list of joints, e.g. lwrist,rwrist,head", field="--tracked")
+        raise InputError(
+            "expected a comma-separated list of joints, e.g. lwrist,rwrist,head", field="--tracked"
+        )
     return names
 
 
@@ -41,8 +44,16 @@ def write_trace(path: Path, traj, fps: float) -> None:
     from rlfd_study.fileio import atomic_path
     from rlfd_study.robot.joints import JOINT_NAMES
 
-    header = ["frame", "time_s", "mode", "attention_joint", "attention_x", "attention_y", "attention_z",
-              "filter_joint"]
+    header = [
+        "frame",
+        "time_s",
+        "mode",
+        "attention_joint",
+        "attention_x",
+        "attention_y",
+        "attention_z",
+        "filter_joint",
+    ]
     header += [f"sigma_{j}" for j in traj.tracked] + list(JOINT_NAMES)
 
     with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
@@ -58,26 +69,48 @@ def write_trace(path: Path, traj, fps: float) -> None:
             w.writerow(row)
 
 
-@app.command(epilog=example(
-    "rlfd-study trace configs/smoke.yaml --skill wave --mode AI --output /tmp/trace/wave_AI.csv",
-    "rlfd-study trace --mocap my_clip.bvh --tracked lwrist,rwrist,head --mode A --output trace.csv"))
+@app.command(
+    epilog=example(
+        "rlfd-study trace configs/smoke.yaml --skill wave --mode AI --output /tmp/trace/wave_AI.csv",
+        "rlfd-study trace --mocap my_clip.bvh --tracked lwrist,rwrist,head --mode A --output trace.csv",
+    )
+)
 def trace(
     study: Optional[Path] = typer.Argument(None, help="study YAML (with --skill)"),
     skill: Optional[str] = typer.Option(None, "--skill", help="skill of the study to trace"),
     mocap: Optional[Path] = typer.Option(None, "--mocap", help="a motion file (AMC, BVH) instead of a study"),
-    asf: Optional[Path] = typer.Option(None, "--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)"),
-    tracked: Optional[str] = typer.Option(None, "--tracked", help="comma-separated joints for attention (default: the skill's, else every joint)"),
+    asf: Optional[Path] = typer.Option(
+        None, "--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)"
+    ),
+    tracked: Optional[str] = typer.Option(
+        None,
+        "--tracked",
+        help="comma-separated joints for attention (default: the skill's, else every joint)",
+    ),
     mode: Mode = typer.Option(..., "--mode", help="engagement cues to trace"),
-    delay: Optional[float] = typer.Option(None, "--delay", help="imitation delay in seconds (default: the study's main.delay, else 1.0)"),
-    fps: Optional[float] = typer.Option(None, "--fps", help="output frame rate (default: the study's render.fps, else 30)"),
-    seed: Optional[int] = typer.Option(None, "--seed", help="attention seed (default: the study's seed, else 0)"),
-    start: Optional[float] = typer.Option(None, "--start", help="first second (of the skill's motion or of the file)"),
+    delay: Optional[float] = typer.Option(
+        None, "--delay", help="imitation delay in seconds (default: the study's main.delay, else 1.0)"
+    ),
+    fps: Optional[float] = typer.Option(
+        None, "--fps", help="output frame rate (default: the study's render.fps, else 30)"
+    ),
+    seed: Optional[int] = typer.Option(
+        None, "--seed", help="attention seed (default: the study's seed, else 0)"
+    ),
+    start: Optional[float] = typer.Option(
+        None, "--start", help="first second (of the skill's motion or of the file)"
+    ),
     end: Optional[float] = typer.Option(None, "--end", help="last second of the clip (exclusive)"),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
-                                          help="trace CSV to write (required)"),
+    output: Optional[Path] = typer.Option(
+        None, "--output", "-o", metavar=OUTPUT_METAVAR, help="trace CSV to write (required)"
+    ),
     out: Optional[Path] = OUT_ALIAS,
-    gaze: Optional[GazeController] = typer.Option(None, "--gaze", help="override engagement.gaze.controller "
-                                       "(paper = the filter's argmax straight to the head, for comparison)"),
+    gaze: Optional[GazeController] = typer.Option(
+        None,
+        "--gaze",
+        help="override engagement.gaze.controller "
+        "(paper = the filter's argmax straight to the head, for comparison)",
+    ),
 ) -> None:
     """Write the per-frame trace of Pepper's attention and joint targets for one clip and mode."""
     from collections import Counter
@@ -96,14 +129,19 @@ def trace(
 
         cfg = load_study(study)
         if skill is None:
-            raise InputError(f"--skill must name a skill of the study ({', '.join(cfg.skills)})", file=study,
-                             field="--skill")
+            raise InputError(
+                f"--skill must name a skill of the study ({', '.join(cfg.skills)})",
+                file=study,
+                field="--skill",
+            )
         if skill not in cfg.skills:
             raise unknown_name("skill", skill, cfg.skills, file=study, field="--skill")
         try:
             from rlfd_study.study.skills import skill_motion
         except ModuleNotFoundError as exc:  # pragma: no cover - until the study layer lands
-            raise InputError(f"the study layer is not available ({exc.name}); use --mocap FILE", field="--skill") from None
+            raise InputError(
+                f"the study layer is not available ({exc.name}); use --mocap FILE", field="--skill"
+            ) from None
         fps = cfg.render.fps if fps is None else fps
         if fps != cfg.render.fps:
             cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": fps})})
@@ -127,18 +165,32 @@ def trace(
         motion = motion.clip_seconds(start, end)
     motion = motion.resample(fps)
     if gaze is not None:
-        engagement = engagement.model_copy(update={"gaze": engagement.gaze.model_copy(update={"controller": gaze})})
-    traj = robot_trajectory(motion, mode, delay_s=delay, fps=fps, engagement=engagement,
-                            tracked=tracked_list, seed=seed, distance_m=distance)
+        engagement = engagement.model_copy(
+            update={"gaze": engagement.gaze.model_copy(update={"controller": gaze})}
+        )
+    traj = robot_trajectory(
+        motion,
+        mode,
+        delay_s=delay,
+        fps=fps,
+        engagement=engagement,
+        tracked=tracked_list,
+        seed=seed,
+        distance_m=distance,
+    )
     write_trace(out, traj, fps)
     delay_note = f", imitation delay {traj.delay_frames} frames" if CUE_LETTER["imitation"] in mode else ""
     typer.echo(f"wrote {out}: {traj.angles.shape[0]} frames at {fps:g} fps, mode {mode}{delay_note}")
     if traj.switches is not None:
         top = Counter(traj.attention_joint).most_common(3)
         share = ", ".join(f"{j} {c / len(traj.attention_joint):.0%}" for j, c in top)
-        typer.echo(f"attention: {traj.switches} switches over {len(traj.tracked)} tracked joints "
-                   f"(the filter's own choice: {traj.filter_switches}); most attended: {share}")
+        typer.echo(
+            f"attention: {traj.switches} switches over {len(traj.tracked)} tracked joints "
+            f"(the filter's own choice: {traj.filter_switches}); most attended: {share}"
+        )
     if traj.fidelity is not None:
         f = traj.fidelity
-        typer.echo(f"imitation fidelity ({engagement.imitation_method}, {engagement.imitation_style}): "
-                   f"upper arm {f['upper_arm']:.1f} deg, forearm {f['forearm']:.1f} deg, mean {f['mean']:.1f} deg")
+        typer.echo(
+            f"imitation fidelity ({engagement.imitation_method}, {engagement.imitation_style}): "
+            f"upper arm {f['upper_arm']:.1f} deg, forearm {f['forearm']:.1f} deg, mean {f['mean']:.1f} deg"
+        )

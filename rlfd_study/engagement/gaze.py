@@ -14,6 +14,7 @@ HeadPitch axis, so the ray from the gaze site along the head x-axis passes throu
 target. The angles are clamped to the joint ranges, and :func:`gaze_trajectory` limits them
 to the head's velocity limits so gaze shifts are smooth.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -56,7 +57,9 @@ def _body(body_angles, n: int) -> np.ndarray:
     return body
 
 
-def gaze_angles(points_world: np.ndarray, body_angles, base_pos, base_yaw: float, *, clamp: bool = True) -> np.ndarray:
+def gaze_angles(
+    points_world: np.ndarray, body_angles, base_pos, base_yaw: float, *, clamp: bool = True
+) -> np.ndarray:
     """Clamped (HeadYaw, HeadPitch) (T, 2) looking at world points (T, 3); NaN rows stay NaN.
 
     ``body_angles`` (T, 15) or (15,) supply the leg joints (None: StandInit's legs);
@@ -68,8 +71,9 @@ def gaze_angles(points_world: np.ndarray, body_angles, base_pos, base_yaw: float
     return clamp_head(angles) if clamp else angles
 
 
-def gaze_trajectory(points_world: np.ndarray, body_angles, base_pos, base_yaw: float,
-                    fps: float, start=None) -> np.ndarray:
+def gaze_trajectory(
+    points_world: np.ndarray, body_angles, base_pos, base_yaw: float, fps: float, start=None
+) -> np.ndarray:
     """Smooth gaze (T, 2) for an attention track (T, 3) in the world frame at ``fps``.
 
     Per frame: the clamped closed-form target of :func:`gaze_angles`; a NaN target (no

@@ -42,6 +42,7 @@ the neck; this one adds, each step configurable (``engagement.gaze`` in the stud
 Everything here is deterministic given sigma (the only random input) and the clip.
 No I/O; plain numpy and scipy.
 """
+
 from __future__ import annotations
 
 import math
@@ -99,7 +100,9 @@ class Selection:
         return int(np.count_nonzero(self.joint[1:] != self.joint[:-1]))
 
 
-def select_attention(sigma: np.ndarray, positions: np.ndarray, fps: float, gaze, *, scale: float = 100.0) -> Selection:
+def select_attention(
+    sigma: np.ndarray, positions: np.ndarray, fps: float, gaze, *, scale: float = 100.0
+) -> Selection:
     """The attended joint per frame from Algorithm 1's cloud sizes ``sigma`` (T, P) and the
     tracked joints' positions (T, P, 3) metres (steps 1-4 of the module docstring).
 
@@ -175,7 +178,9 @@ def head_motion(target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, sta
     head = np.asarray(start, dtype=float).copy()
     h0, aim = head.copy(), head.copy()
     t0, dur = 0, 0.0  # the current shift: start frame and duration (s); dur 0 = pursuing
-    kw = dict(base_s=gaze.saccade_base_s, s_per_deg=gaze.saccade_s_per_deg, speed_fraction=gaze.speed_fraction)
+    kw = dict(
+        base_s=gaze.saccade_base_s, s_per_deg=gaze.saccade_s_per_deg, speed_fraction=gaze.speed_fraction
+    )
     for t in range(n):
         goal = target[t]
         err = goal - head
@@ -205,8 +210,9 @@ def head_motion(target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, sta
     return out
 
 
-def compensated_head_motion(still: np.ndarray, moving: np.ndarray, shifts: np.ndarray, fps: float, gaze, *,
-                            start: np.ndarray) -> np.ndarray:
+def compensated_head_motion(
+    still: np.ndarray, moving: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, start: np.ndarray
+) -> np.ndarray:
     """Head angles (T, 2) for a robot whose torso moves (AI: the imitated hips and knee).
 
     ``still`` (T, 2): the angles (unclamped) that aim at the attended joint with the torso at
@@ -234,5 +240,14 @@ def compensated_head_motion(still: np.ndarray, moving: np.ndarray, shifts: np.nd
     return head
 
 
-__all__ = ["Selection", "compensated_head_motion", "ema", "smooth_log_sigma", "surprise", "select_attention", "shift_duration",
-           "head_motion", "HEAD_VELOCITY"]
+__all__ = [
+    "Selection",
+    "compensated_head_motion",
+    "ema",
+    "smooth_log_sigma",
+    "surprise",
+    "select_attention",
+    "shift_duration",
+    "head_motion",
+    "HEAD_VELOCITY",
+]

@@ -61,6 +61,7 @@ arm, a head turn to the instructor's left turns Pepper's head to its own left) o
 ``mirror`` (as a mirror image: the human pose is reflected in its sagittal plane, left and
 right swapped, before the same mapping).
 """
+
 from __future__ import annotations
 
 import warnings
@@ -69,22 +70,40 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 from scipy.spatial.transform import Rotation
-from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator,
-                      model_validator)
 
 from rlfd_study.data import CORRESPONDENCE
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.mocap.names import PAIRED_BONES
-from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, LOWER, STAND_INIT, UPPER, clamp, hold_last_valid, rate_limit
+from rlfd_study.robot.joints import (
+    JOINT_INDEX,
+    JOINT_NAMES,
+    LOWER,
+    STAND_INIT,
+    UPPER,
+    clamp,
+    hold_last_valid,
+    rate_limit,
+)
 
 #: the bundled correspondence file (``rlfd_study/data/robots/pepper_correspondence.yaml``)
 DEFAULT_CORRESPONDENCE = CORRESPONDENCE
 METHODS = ("algorithm2", "direction")
 STYLES = ("anatomical", "mirror")
 TORSO_REFERENCES = ("auto", "world", "clip")
-ELBOW_FULL_WEIGHT = np.radians(25.0)  # ElbowYaw follows fully from this elbow bend on (see condition_elbow_yaw)
+ELBOW_FULL_WEIGHT = np.radians(
+    25.0
+)  # ElbowYaw follows fully from this elbow bend on (see condition_elbow_yaw)
 ROOT_HEADING = "root_heading"
 _MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
 
@@ -140,10 +159,19 @@ def _bone_name(name: str, file: str, line: int | None, field: str) -> str:
     if len(found) == 1:
         return found.pop()
     if len(found) > 1:
-        raise InputError(f"{name!r} names different CMU bones in the two BVH releases ({', '.join(sorted(found))}); "
-                         "use the CMU bone name", file=file, line=line, field=field)
-    raise InputError(f"unknown human joint {name!r}; expected a CMU bone ({', '.join(aliases.CMU_BONES)}) "
-                     "or a BVH alias", file=file, line=line, field=field)
+        raise InputError(
+            f"{name!r} names different CMU bones in the two BVH releases ({', '.join(sorted(found))}); "
+            "use the CMU bone name",
+            file=file,
+            line=line,
+            field=field,
+        )
+    raise InputError(
+        f"unknown human joint {name!r}; expected a CMU bone ({', '.join(aliases.CMU_BONES)}) or a BVH alias",
+        file=file,
+        line=line,
+        field=field,
+    )
 
 
 _ENTRY_KEYS = ("human", "parent", "joints", "axes", "rest", "sign", "invert", "hinge", "length")
@@ -211,8 +239,12 @@ class _EntrySpec(BaseModel):
         joints, axes = self.joints, self.axes
         one_each = len(axes) == len(joints) and not set(axes) - set("xyz") and len(set(axes)) == len(axes)
         if not 1 <= len(joints) <= 3 or not one_each:
-            raise _problem(info, f"axes must give one distinct axis (x, y or z) per joint, got {axes!r} for "
-                                 f"{len(joints)} joints", ".axes")
+            raise _problem(
+                info,
+                f"axes must give one distinct axis (x, y or z) per joint, got {axes!r} for "
+                f"{len(joints)} joints",
+                ".axes",
+            )
         if self.rest.shape != (3,) or np.linalg.norm(self.rest) < 1e-9:
             raise _problem(info, "rest must be a non-zero 3-vector", ".rest")
         self.sign = self._signs(info)
@@ -228,11 +260,13 @@ class _EntrySpec(BaseModel):
         driven = info.context["driven"]
         for j in self.joints:
             if j not in JOINT_INDEX:
-                raise _problem(info, f"unknown Pepper joint {j!r}; expected one of {', '.join(JOINT_NAMES)}",
-                               ".joints")
+                raise _problem(
+                    info, f"unknown Pepper joint {j!r}; expected one of {', '.join(JOINT_NAMES)}", ".joints"
+                )
             if j in driven:
-                raise _problem(info, f"Pepper joint {j!r} is already driven by entries[{driven[j]}]",
-                               ".joints")
+                raise _problem(
+                    info, f"Pepper joint {j!r} is already driven by entries[{driven[j]}]", ".joints"
+                )
             driven[j] = info.context["index"]
 
     def _signs(self, info: ValidationInfo) -> np.ndarray:
@@ -248,8 +282,12 @@ class _EntrySpec(BaseModel):
         h = self.hinge
         if h is _ABSENT:
             return None
-        if (not isinstance(h, dict) or set(h) - {"bone", "axis", "sign"}
-                or str(h.get("axis", "")).lower() not in ("x", "y", "z") or h.get("sign", 1) not in (1, -1)):
+        if (
+            not isinstance(h, dict)
+            or set(h) - {"bone", "axis", "sign"}
+            or str(h.get("axis", "")).lower() not in ("x", "y", "z")
+            or h.get("sign", 1) not in (1, -1)
+        ):
             raise _problem(info, "hinge must be {bone: <CMU bone>, axis: x|y|z, sign: 1|-1}", ".hinge")
         vec = np.eye(3)["xyz".index(str(h["axis"]).lower())] * float(h.get("sign", 1))
         ctx = info.context
@@ -264,7 +302,9 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
     file = str(path)
     data, lines = load_with_lines(path, "correspondence file")
     if not isinstance(data, dict) or not isinstance(data.get("entries"), list) or not data["entries"]:
-        raise InputError("expected a mapping with a non-empty list 'entries'", file=file, line=1, field="entries")
+        raise InputError(
+            "expected a mapping with a non-empty list 'entries'", file=file, line=1, field="entries"
+        )
     out: list[Correspondence] = []
     driven: dict[str, int] = {}
     for i, entry in enumerate(data["entries"]):
@@ -274,12 +314,26 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
             e = _EntrySpec.model_validate(entry, context=context)
         except ValidationError as exc:  # the validators raise InputError themselves; this is a safety net
             raise InputError(exc.errors()[0]["msg"], file=file, line=line, field=f"entries[{i}]") from None
-        out.append(Correspondence(e.human, e.parent, e.joints, e.axes, e.rest / np.linalg.norm(e.rest), e.sign,
-                                  e.invert, line, e.hinge, e.length))
+        out.append(
+            Correspondence(
+                e.human,
+                e.parent,
+                e.joints,
+                e.axes,
+                e.rest / np.linalg.norm(e.rest),
+                e.sign,
+                e.invert,
+                line,
+                e.hinge,
+                e.length,
+            )
+        )
     return out
 
 
-def check_skeleton(entries: list[Correspondence], motion: Motion, style: str = "anatomical", file: str | None = None) -> None:
+def check_skeleton(
+    entries: list[Correspondence], motion: Motion, style: str = "anatomical", file: str | None = None
+) -> None:
     """Every bone the correspondence reads exists in this motion's skeleton."""
     bones = motion.skeleton.bone_nodes
     missing: dict[str, int] = {}  # every bone without a counterpart, at its first entry's line
@@ -292,10 +346,14 @@ def check_skeleton(entries: list[Correspondence], motion: Motion, style: str = "
                 missing.setdefault(name, e.line)
     if missing:
         naming = motion.notes.naming if motion.notes is not None else "?"
-        raise InputError(f"the motion's skeleton ({motion.source or 'clip'}, naming {naming}) has no joint for "
-                         f"{', '.join(missing)}, which the correspondence needs (mapped: {', '.join(sorted(bones))}); "
-                         "see `rlfd-study mocap info` for how its joints were mapped",
-                         file=file or str(DEFAULT_CORRESPONDENCE), line=next(iter(missing.values())), field="human")
+        raise InputError(
+            f"the motion's skeleton ({motion.source or 'clip'}, naming {naming}) has no joint for "
+            f"{', '.join(missing)}, which the correspondence needs (mapped: {', '.join(sorted(bones))}); "
+            "see `rlfd-study mocap info` for how its joints were mapped",
+            file=file or str(DEFAULT_CORRESPONDENCE),
+            line=next(iter(missing.values())),
+            field="human",
+        )
 
 
 # -- human side ---------------------------------------------------------------------------
@@ -309,9 +367,11 @@ class HumanPose:
     mirror: bool
 
     @classmethod
-    def of(cls, motion: Motion, style: str = "anatomical") -> "HumanPose":
+    def of(cls, motion: Motion, style: str = "anatomical") -> HumanPose:
         if style not in STYLES:
-            raise InputError(f"imitation style must be one of {', '.join(STYLES)}, got {style!r}", field="imitation_style")
+            raise InputError(
+                f"imitation style must be one of {', '.join(STYLES)}, got {style!r}", field="imitation_style"
+            )
         pos, quats = motion.forward_kinematics()
         return cls(motion, Rotation.from_quat(quats.reshape(-1, 4)), pos, style == "mirror")
 
@@ -390,6 +450,7 @@ def hinge_axis(human: HumanPose, bone: str, across: np.ndarray) -> np.ndarray | 
 
 def _two_vector(r1: np.ndarray, r2: np.ndarray, h1: np.ndarray, h2: np.ndarray) -> Rotation:
     """The rotation taking r1 onto h1 and r2 (made perpendicular to r1) onto h2's direction."""
+
     def basis(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         b = b - np.dot(b, a) * a
         b = b / np.linalg.norm(b)
@@ -440,8 +501,10 @@ def choose_torso_reference(entries: list[Correspondence], human: HumanPose, refe
     trunk angle of the median frame lies outside Pepper's range for any trunk joint the
     correspondence drives, i.e. the performer's posture is out of reach; else ``world``)."""
     if reference not in TORSO_REFERENCES:
-        raise InputError(f"torso reference must be one of {', '.join(TORSO_REFERENCES)}, got {reference!r}",
-                         field="imitation_torso_reference")
+        raise InputError(
+            f"torso reference must be one of {', '.join(TORSO_REFERENCES)}, got {reference!r}",
+            field="imitation_torso_reference",
+        )
     if reference != "auto":
         return reference
     trunk = _trunk_entries(entries)
@@ -463,7 +526,9 @@ def elbow_bend(human: HumanPose) -> np.ndarray:
     return np.stack(out, axis=1)
 
 
-def condition_elbow_yaw(q: np.ndarray, start: np.ndarray | None = None, bend: np.ndarray | None = None) -> np.ndarray:
+def condition_elbow_yaw(
+    q: np.ndarray, start: np.ndarray | None = None, bend: np.ndarray | None = None
+) -> np.ndarray:
     """ElbowYaw (both sides) blended toward a hold as the elbow straightens.
 
     ``y[t] = y[t-1] + w[t] * (yaw[t] - y[t-1])``, ``w = min(1, sin(bend) /
@@ -512,8 +577,13 @@ def alignments(entries: list[Correspondence], human: HumanPose) -> dict[str, Ali
     return out
 
 
-def algorithm2_angles(entries: list[Correspondence], human: HumanPose, *, torso_reference: str = "world",
-                      condition_elbow: bool = False) -> np.ndarray:
+def algorithm2_angles(
+    entries: list[Correspondence],
+    human: HumanPose,
+    *,
+    torso_reference: str = "world",
+    condition_elbow: bool = False,
+) -> np.ndarray:
     """Undelayed, unclamped Pepper angles (T, 15) from Algorithm 2; undriven joints at rest.
 
     ``torso_reference`` ``clip``/``auto``: entries measured against ``root_heading`` (the
@@ -554,7 +624,9 @@ def arm_angles(u: np.ndarray, f: np.ndarray, side: str) -> np.ndarray:
     """
     left = side == "L"
     pitch = np.arctan2(-u[:, 2], u[:, 0])
-    pitch = hold_last_valid(pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ShoulderPitch"]])
+    pitch = hold_last_valid(
+        pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ShoulderPitch"]]
+    )
     roll = np.arcsin(np.clip(u[:, 1], -1, 1)) + (-_DELTA if left else _DELTA)
     bicep = Rotation.from_euler("YZ", np.stack([pitch, roll], axis=1))  # Ry(pitch) Rz(roll)
     g = (Rotation.from_euler("y", _ELBOW_PRE) * bicep.inv()).apply(f)
@@ -564,7 +636,9 @@ def arm_angles(u: np.ndarray, f: np.ndarray, side: str) -> np.ndarray:
     else:
         elbow_roll = np.arccos(np.clip(g[:, 0], -1, 1))
         elbow_yaw = np.arctan2(g[:, 2], g[:, 1])
-    elbow_yaw = hold_last_valid(elbow_yaw, np.abs(elbow_roll) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ElbowYaw"]])
+    elbow_yaw = hold_last_valid(
+        elbow_yaw, np.abs(elbow_roll) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ElbowYaw"]]
+    )
     return np.stack([pitch, roll, elbow_yaw, elbow_roll], axis=1)
 
 
@@ -582,8 +656,13 @@ def human_arm_directions(human: HumanPose, side: str) -> tuple[np.ndarray, np.nd
     return _unit(thorax.apply(elbow - shoulder)), _unit(thorax.apply(wrist - elbow))
 
 
-def direction_angles(entries: list[Correspondence], human: HumanPose, *, torso_reference: str = "world",
-                     condition_elbow: bool = False) -> np.ndarray:
+def direction_angles(
+    entries: list[Correspondence],
+    human: HumanPose,
+    *,
+    torso_reference: str = "world",
+    condition_elbow: bool = False,
+) -> np.ndarray:
     """Undelayed Pepper angles (T, 15): arms from the closed form of docs/pepper_kinematics.md,
     head and trunk from those of docs/skeleton_formats.md; joints the closed forms
     do not cover (WristYaw) from Algorithm 2. Only joints the correspondence drives are set.
@@ -629,8 +708,11 @@ def delay_frames(delay_s: float, fps: float) -> int:
         raise InputError(f"frame rate must be positive, got {fps}", field="fps")
     n = int(round(delay_s * fps))
     if abs(delay_s * fps - n) > 0.01:
-        raise InputError(f"a delay of {delay_s} s is {delay_s * fps:.3f} frames at {fps} fps; "
-                         "use a whole number of frames", field="delay")
+        raise InputError(
+            f"a delay of {delay_s} s is {delay_s * fps:.3f} frames at {fps} fps; "
+            "use a whole number of frames",
+            field="delay",
+        )
     return n
 
 
@@ -659,7 +741,9 @@ def imitate(
     ``torso_reference`` (auto|world|clip) and ``elbow_yaw_hold``: see the module docstring;
     ``torso_reference="world", elbow_yaw_hold=False`` is Algorithm 2 as the paper states it."""
     if method not in METHODS:
-        raise InputError(f"imitation method must be one of {', '.join(METHODS)}, got {method!r}", field="imitation_method")
+        raise InputError(
+            f"imitation method must be one of {', '.join(METHODS)}, got {method!r}", field="imitation_method"
+        )
     fps = motion.fps if fps is None else fps
     d = delay_frames(delay_s, fps)
     entries = load_correspondence(correspondence)
@@ -678,7 +762,10 @@ def pepper_arm_directions(angles: np.ndarray) -> dict[str, np.ndarray]:
     fk = pepper_fk(angles)
     inv = np.swapaxes(fk.torso_rot, -1, -2)
     out = {}
-    for side, (s, e, w) in (("L", (fk.l_shoulder, fk.l_elbow, fk.l_wrist)), ("R", (fk.r_shoulder, fk.r_elbow, fk.r_wrist))):
+    for side, (s, e, w) in (
+        ("L", (fk.l_shoulder, fk.l_elbow, fk.l_wrist)),
+        ("R", (fk.r_shoulder, fk.r_elbow, fk.r_wrist)),
+    ):
         out[f"{side}_upper_arm"] = _unit(np.einsum("...ij,...j->...i", inv, e - s))
         out[f"{side}_forearm"] = _unit(np.einsum("...ij,...j->...i", inv, w - e))
     return out

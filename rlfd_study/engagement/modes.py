@@ -17,6 +17,7 @@ the top of the head), about eye height. Pepper stands at ``(distance_m, 0, 0)`` 
 A delay that is not a whole number of frames is an error (see
 :func:`rlfd_study.engagement.imitation.delay_frames`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -116,17 +117,34 @@ def robot_trajectory(
     fid = None
     imitates, attends = CUE_LETTER["imitation"] in mode, CUE_LETTER["attention"] in mode
     if imitates:
-        angles = imit.imitate(motion, delay_s=delay_s, fps=fps, method=eng.imitation_method,
-                              style=eng.imitation_style, correspondence=eng.correspondence, human=human,
-                              torso_reference=eng.imitation_torso_reference, elbow_yaw_hold=eng.imitation_elbow_yaw_hold)
+        angles = imit.imitate(
+            motion,
+            delay_s=delay_s,
+            fps=fps,
+            method=eng.imitation_method,
+            style=eng.imitation_style,
+            correspondence=eng.correspondence,
+            human=human,
+            torso_reference=eng.imitation_torso_reference,
+            elbow_yaw_hold=eng.imitation_elbow_yaw_hold,
+        )
         fid = imit.fidelity(angles, human, delay)
 
     trace: AttentionTrace | None = None
     if attends:
         idx = [motion.skeleton.point_index(j) for j in tracked]
-        trace = instant_attention(positions[:, idx], tracked, particles=eng.particles, alpha=eng.alpha,
-                                  sigma_init=eng.sigma_init, length_unit=eng.length_unit, seed=seed,
-                                  noise=eng.noise, measure=eng.measure, keep_particles=keep_particles)
+        trace = instant_attention(
+            positions[:, idx],
+            tracked,
+            particles=eng.particles,
+            alpha=eng.alpha,
+            sigma_init=eng.sigma_init,
+            length_unit=eng.length_unit,
+            seed=seed,
+            noise=eng.noise,
+            measure=eng.measure,
+            keep_particles=keep_particles,
+        )
         body = angles if imitates else None
         g = eng.gaze
         if g.controller == "paper":
@@ -144,18 +162,43 @@ def robot_trajectory(
             else:  # the imitated torso moves the neck: pursue in the torso-at-rest frame, counter-rotate the rest
                 still = gaze_angles(point, None, base_pos, base_yaw, clamp=False)
                 moving = gaze_angles(point, body, base_pos, base_yaw, clamp=False)
-                angles[:, HEAD] = compensated_head_motion(still, moving, sel.shifts, fps, g, start=STAND_INIT[HEAD])
+                angles[:, HEAD] = compensated_head_motion(
+                    still, moving, sel.shifts, fps, g, start=STAND_INIT[HEAD]
+                )
     elif mode == "N":
         face = face_point(positions, motion)
         angles[:, HEAD] = gaze_trajectory(face, None, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
 
     if trace is None:
-        return RobotTrajectory(angles, [None] * n, np.full((n, 3), np.nan), np.full((n, len(tracked)), np.nan),
-                               tracked, None, mode, delay, None, fid)
+        return RobotTrajectory(
+            angles,
+            [None] * n,
+            np.full((n, 3), np.nan),
+            np.full((n, len(tracked)), np.nan),
+            tracked,
+            None,
+            mode,
+            delay,
+            None,
+            fid,
+        )
     names = [tracked[j] for j in joint]
     switches = int(np.count_nonzero(joint[1:] != joint[:-1]))
-    return RobotTrajectory(angles, names, point, trace.sigma, tracked, trace.particles, mode, delay, switches, fid,
-                           trace.joint_names, trace.switches, target)
+    return RobotTrajectory(
+        angles,
+        names,
+        point,
+        trace.sigma,
+        tracked,
+        trace.particles,
+        mode,
+        delay,
+        switches,
+        fid,
+        trace.joint_names,
+        trace.switches,
+        target,
+    )
 
 
 __all__ = ["RobotTrajectory", "robot_trajectory", "default_tracked", "JOINT_NAMES"]

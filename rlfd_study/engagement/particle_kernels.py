@@ -12,6 +12,7 @@ so no reordering or fused multiply-add), which makes the new cloud bit-for-bit t
 ``kernel="numpy"``; tests/test_attention.py checks it. The cloud sizes (Eq. 4) are summed
 by the same numpy code for both.
 """
+
 from __future__ import annotations
 
 import numba

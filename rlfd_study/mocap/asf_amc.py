@@ -14,6 +14,7 @@ Units: lengths are ``value / length_unit * 0.0254`` meters (``:units length 0.45
 x 0.056444), angles degrees or radians (``angle``; an AMC ``:DEGREES``/``:RADIANS``
 overrides). AMC files carry no frame rate: CMU captured at 120 fps (``fps=``).
 """
+
 from __future__ import annotations
 
 import re
@@ -101,8 +102,12 @@ class _AsfReader:
         if key.startswith(":"):
             self.open_section(line, key)
             return
-        step = {"units": self.units, "root": self.root, "bonedata": self.bonedata,
-                "hierarchy": self.hierarchy}.get(self.section or "")
+        step = {
+            "units": self.units,
+            "root": self.root,
+            "bonedata": self.bonedata,
+            "hierarchy": self.hierarchy,
+        }.get(self.section or "")
         if step is not None:
             step(line, toks)
 
@@ -131,8 +136,11 @@ class _AsfReader:
         if key == "order":
             order = tuple(t.upper() for t in toks[1:])
             if not order or any(t not in _ROOT_CHANNELS for t in order) or len(set(order)) != len(order):
-                raise self.error(f"expected root order channels among {' '.join(_ROOT_CHANNELS)}, "
-                                 f"got {' '.join(toks[1:])!r}", line)
+                raise self.error(
+                    f"expected root order channels among {' '.join(_ROOT_CHANNELS)}, "
+                    f"got {' '.join(toks[1:])!r}",
+                    line,
+                )
             self.asf.root_order = order
         elif key == "axis":
             axis = toks[1].upper() if len(toks) >= 2 else ""
@@ -179,8 +187,9 @@ class _AsfReader:
         elif key == "dof":
             dofs = tuple(t.lower() for t in toks[1:])
             if [d for d in dofs if d not in _ROT_DOFS] or len(set(dofs)) != len(dofs):
-                raise self.error("expected rotational dofs among rx ry rz (each once), "
-                                 f"got {' '.join(toks[1:])!r}", line)
+                raise self.error(
+                    f"expected rotational dofs among rx ry rz (each once), got {' '.join(toks[1:])!r}", line
+                )
             bone["dofs"] = dofs
 
     def hierarchy(self, line: int, toks: list[str]) -> None:
@@ -223,14 +232,18 @@ def _check_reachable(asf: AsfSkeleton, path: str) -> None:
     while stack:
         for child in asf.children.get(stack.pop(), []):
             if child in seen:
-                raise InputError(f"bone {child!r} appears twice in the hierarchy", file=path,
-                                 line=asf.bones[child].line)
+                raise InputError(
+                    f"bone {child!r} appears twice in the hierarchy", file=path, line=asf.bones[child].line
+                )
             seen.add(child)
             stack.append(child)
     missing = [b for b in asf.bones if b not in seen]
     if missing:
-        raise InputError(f"bones not reachable from root in the hierarchy: {', '.join(missing)}", file=path,
-                         line=asf.bones[missing[0]].line)
+        raise InputError(
+            f"bones not reachable from root in the hierarchy: {', '.join(missing)}",
+            file=path,
+            line=asf.bones[missing[0]].line,
+        )
 
 
 def parse_asf(text: str, path: str = "<asf>") -> AsfSkeleton:
@@ -257,8 +270,13 @@ def _finish_bone(asf: AsfSkeleton, bone: dict, path: str, line: int) -> None:
         raise InputError(f"expected a non-negative bone length, got {length}", file=path, line=bone["line"])
     direction = d / norm if norm > 1e-12 else np.zeros(3)
     asf.bones[name] = AsfBone(
-        name, direction, length, bone.get("axis", (0.0, 0.0, 0.0)), bone.get("axis_order", "XYZ"),
-        tuple(bone["dofs"]), bone["line"],
+        name,
+        direction,
+        length,
+        bone.get("axis", (0.0, 0.0, 0.0)),
+        bone.get("axis_order", "XYZ"),
+        tuple(bone["dofs"]),
+        bone["line"],
     )
 
 
@@ -302,7 +320,9 @@ def _rest_rotations(asf: AsfSkeleton, names: list[str]) -> list[Rotation | None]
     out: list[Rotation | None] = []
     for n in names:
         if n == "root":
-            out.append(Rotation.from_euler(asf.root_axis.lower(), conv(asf.root_orientation[: len(asf.root_axis)])))
+            out.append(
+                Rotation.from_euler(asf.root_axis.lower(), conv(asf.root_orientation[: len(asf.root_axis)]))
+            )
         elif n in asf.bones:
             b = asf.bones[n]
             out.append(Rotation.from_euler(b.axis_order.lower(), conv(b.axis[: len(b.axis_order)])))
@@ -311,8 +331,14 @@ def _rest_rotations(asf: AsfSkeleton, names: list[str]) -> list[Rotation | None]
     return out
 
 
-def to_motion(asf: AsfSkeleton, root_values: np.ndarray, dof_values: dict[str, np.ndarray],
-              degrees: bool, fps: float, source: str) -> Motion:
+def to_motion(
+    asf: AsfSkeleton,
+    root_values: np.ndarray,
+    dof_values: dict[str, np.ndarray],
+    degrees: bool,
+    fps: float,
+    source: str,
+) -> Motion:
     """Build a :class:`Motion` from raw AMC values (file units, angle unit ``degrees``).
 
     ``root_values`` (T, len(root_order)); ``dof_values[bone]`` (T, len(dofs)).
@@ -356,10 +382,16 @@ def to_motion(asf: AsfSkeleton, root_values: np.ndarray, dof_values: dict[str, n
     motion = Motion(skeleton, fps, root_w, rot_w, source=source)
     p0 = motion.clip_frames(0, 1).forward_kinematics()[0][0]
     notes = ReadNotes(
-        naming="cmu", unit=f"ASF length {asf.length_unit:g}", scale_m=asf.scale,
+        naming="cmu",
+        unit=f"ASF length {asf.length_unit:g}",
+        scale_m=asf.scale,
         unit_reason=f"the ASF says ':units length {asf.length_unit:g}' (inches x {asf.length_unit:g})",
-        up="y", forward="+z", axes_reason="Acclaim/CMU convention: y up, the subject faces +z",
-        rest="file", rest_reason="the ASF rest pose (every AMC value 0)", first_frame="kept (AMC files have no rest frame)",
+        up="y",
+        forward="+z",
+        axes_reason="Acclaim/CMU convention: y up, the subject faces +z",
+        rest="file",
+        rest_reason="the ASF rest pose (every AMC value 0)",
+        first_frame="kept (AMC files have no rest frame)",
         height_m=float(np.ptp(p0[:, 2])),
     )
     from dataclasses import replace
@@ -421,8 +453,11 @@ class _AmcReader:
         needed = len(self.expect)
         if self.frame_no is not None and len(self.seen) != needed:
             missing = [n for n in self.expect if n not in self.seen]
-            raise self.error(f"frame {self.frame_no} (line {self.frame_line}) lacks {len(missing)} of "
-                             f"{needed} records, e.g. {', '.join(missing[:4])} (truncated or garbled?)", at)
+            raise self.error(
+                f"frame {self.frame_no} (line {self.frame_line}) lacks {len(missing)} of "
+                f"{needed} records, e.g. {', '.join(missing[:4])} (truncated or garbled?)",
+                at,
+            )
 
     def frame_number(self, token: str, at: int) -> None:
         self.close_frame(at)
@@ -442,8 +477,9 @@ class _AmcReader:
         if name in self.seen:
             raise self.error(f"bone {name!r} appears twice in frame {self.frame_no}", at)
         if len(parts) - 1 != self.expect[name]:
-            raise self.error(f"bone {name!r} has {len(parts) - 1} values; the ASF declares "
-                             f"{self.expect[name]} dofs", at)
+            raise self.error(
+                f"bone {name!r} has {len(parts) - 1} values; the ASF declares {self.expect[name]} dofs", at
+            )
         self.seen.add(name)
         self.store[name].append(parts[1:])
         self.store_lines[name].append(at)
@@ -459,8 +495,10 @@ class _AmcReader:
                 raise
             bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
             if bad.size:
-                raise self.error(f"expected finite numbers for bone {name!r} (NaN or infinity found)",
-                                 self.store_lines[name][int(bad[0])])
+                raise self.error(
+                    f"expected finite numbers for bone {name!r} (NaN or infinity found)",
+                    self.store_lines[name][int(bad[0])],
+                )
             out[name] = arr
         return out
 
@@ -471,12 +509,14 @@ class _AmcReader:
                 try:
                     float(tok)
                 except ValueError:
-                    raise self.error(f"expected a number for bone {name!r}, got {tok!r}",
-                                     self.store_lines[name][r]) from None
+                    raise self.error(
+                        f"expected a number for bone {name!r}, got {tok!r}", self.store_lines[name][r]
+                    ) from None
 
 
-def parse_amc(text: str, asf: AsfSkeleton,
-              path: str = "<amc>") -> tuple[np.ndarray, dict[str, np.ndarray], bool]:
+def parse_amc(
+    text: str, asf: AsfSkeleton, path: str = "<amc>"
+) -> tuple[np.ndarray, dict[str, np.ndarray], bool]:
     """AMC text -> root values (T, len(root_order)), dof values per bone, degrees flag."""
     reader = _AmcReader(asf, path)
     last = 0
@@ -488,8 +528,9 @@ def parse_amc(text: str, asf: AsfSkeleton,
         reader.line(line, last)
     reader.close_frame(last or 1)
     if reader.n_frames == 0:
-        raise InputError("expected at least one frame (a frame number followed by bone records)", file=path,
-                         line=last or 1)
+        raise InputError(
+            "expected at least one frame (a frame number followed by bone records)", file=path, line=last or 1
+        )
     arrays = reader.arrays()
     root = arrays.pop("root")
     return root, arrays, reader.degrees

@@ -40,6 +40,7 @@ one rule and records it in ``Motion.notes`` (``rlfd-study mocap info`` prints it
   next 30 frames): the cgspeed MotionBuilder-friendly T-pose. ``drop_tpose=True/False``
   forces it.
 """
+
 from __future__ import annotations
 
 import re
@@ -67,8 +68,18 @@ from rlfd_study.mocap.tokens import parse_number, read_clip_text
 
 #: Unit names accepted for ``scale`` (meters per file unit).
 UNITS: dict[str, float] = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": INCH_M, "cmu": CMU_UNIT_M}
-_UNIT_ALIASES = {"meter": "m", "metre": "m", "decimeter": "dm", "decimetre": "dm", "centimeter": "cm",
-                 "centimetre": "cm", "millimeter": "mm", "millimetre": "mm", "inch": "in", "inches": "in"}
+_UNIT_ALIASES = {
+    "meter": "m",
+    "metre": "m",
+    "decimeter": "dm",
+    "decimetre": "dm",
+    "centimeter": "cm",
+    "centimetre": "cm",
+    "millimeter": "mm",
+    "millimetre": "mm",
+    "inch": "in",
+    "inches": "in",
+}
 #: Adult stature (m) every unit decision aims at; the unit ranges it implies do not overlap.
 ADULT_M = (1.2, 2.1)
 _TPOSE_NEAR_DEG, _TPOSE_JUMP_DEG, _TPOSE_RATIO = 30.0, 10.0, 4.0
@@ -133,8 +144,9 @@ class _Hierarchy:
         self.read_node(root, -1, ln)
         if self.pos < len(self.toks):
             tok, ln = self.toks[self.pos]
-            raise self.error(f"expected MOTION after the root joint's closing '}}', got {tok!r} "
-                             "(one ROOT per file)", ln)
+            raise self.error(
+                f"expected MOTION after the root joint's closing '}}', got {tok!r} (one ROOT per file)", ln
+            )
 
     def read_offset(self) -> list[float]:
         self.take("OFFSET")
@@ -217,8 +229,9 @@ def _motion_header(lines: list[str], motion_line: int, path: str) -> tuple[int, 
     try:
         n_frames = int(frames_text)
     except ValueError:
-        raise InputError(f"expected a whole number of frames, got {frames_text!r}", file=path,
-                         line=ln) from None
+        raise InputError(
+            f"expected a whole number of frames, got {frames_text!r}", file=path, line=ln
+        ) from None
     if n_frames < 1:
         raise InputError(f"expected at least one frame, got Frames: {n_frames}", file=path, line=ln)
     time_text, ln = _header_line(lines, motion_line + 2, "Frame Time", path)
@@ -228,8 +241,9 @@ def _motion_header(lines: list[str], motion_line: int, path: str) -> tuple[int, 
     return n_frames, frame_time
 
 
-def _frame_rows(lines: list[str], first: int, n_frames: int, n_ch: int,
-                path: str) -> tuple[list[list[str]], list[int]]:
+def _frame_rows(
+    lines: list[str], first: int, n_frames: int, n_ch: int, path: str
+) -> tuple[list[list[str]], list[int]]:
     """The data lines from ``first`` (0-based) on, split: exactly ``n_frames`` of ``n_ch``
     values each (blank lines skipped), with their 1-based line numbers."""
     rows: list[list[str]] = []
@@ -243,14 +257,16 @@ def _frame_rows(lines: list[str], first: int, n_frames: int, n_ch: int,
         if len(parts) != n_ch:
             raise InputError(
                 f"frame {len(rows) + 1} has {len(parts)} values; the hierarchy declares {n_ch} channels",
-                file=path, line=i + 1,
+                file=path,
+                line=i + 1,
             )
         rows.append(parts)
         row_lines.append(i + 1)
     if len(rows) < n_frames:
         raise InputError(
             f"file ends after {len(rows)} frames; 'Frames: {n_frames}' declares {n_frames} (truncated?)",
-            file=path, line=len(lines),
+            file=path,
+            line=len(lines),
         )
     return rows, row_lines
 
@@ -263,13 +279,15 @@ def _frame_values(rows: list[list[str]], row_lines: list[int], path: str) -> np.
             values[r] = np.asarray(parts, dtype=float)
         except ValueError:
             bad = next(p for p in parts if not _isparse_number(p))
-            raise InputError(f"expected numbers in frame {r + 1}, got {bad!r}", file=path,
-                             line=row_lines[r]) from None
+            raise InputError(
+                f"expected numbers in frame {r + 1}, got {bad!r}", file=path, line=row_lines[r]
+            ) from None
     bad_rows = np.flatnonzero(~np.isfinite(values).all(axis=1))
     if bad_rows.size:
         r = int(bad_rows[0])
-        raise InputError(f"expected finite numbers in frame {r + 1} (NaN or infinity found)", file=path,
-                         line=row_lines[r])
+        raise InputError(
+            f"expected finite numbers in frame {r + 1} (NaN or infinity found)", file=path, line=row_lines[r]
+        )
     return values
 
 
@@ -279,8 +297,11 @@ def parse_bvh(text: str, path: str = "<bvh>") -> BvhData:
     motion_line = next((i for i, ln in enumerate(lines) if ln.strip().upper() == "MOTION"), None)
     if motion_line is None:
         raise InputError("expected a MOTION section after the HIERARCHY", file=path, line=len(lines) or 1)
-    tree = _Hierarchy([(m.group(0), i + 1) for i in range(motion_line) for m in _TOKEN.finditer(lines[i])],
-                      path, motion_line)
+    tree = _Hierarchy(
+        [(m.group(0), i + 1) for i in range(motion_line) for m in _TOKEN.finditer(lines[i])],
+        path,
+        motion_line,
+    )
     tree.read()
     n_frames, frame_time = _motion_header(lines, motion_line, path)
     n_ch = sum(len(c) for c in tree.channels)
@@ -341,10 +362,15 @@ class _Figure:
     offsets: np.ndarray  # (J, 3) offsets of the first frame (position channels applied)
 
 
-def _fk(parents: list[int], offsets: np.ndarray, rot: np.ndarray, root: np.ndarray,
-        trans: np.ndarray | None) -> np.ndarray:
-    sk = Skeleton(names=tuple(str(j) for j in range(len(parents))), parents=np.asarray(parents),
-                  offsets=offsets, points={})
+def _fk(
+    parents: list[int], offsets: np.ndarray, rot: np.ndarray, root: np.ndarray, trans: np.ndarray | None
+) -> np.ndarray:
+    sk = Skeleton(
+        names=tuple(str(j) for j in range(len(parents))),
+        parents=np.asarray(parents),
+        offsets=offsets,
+        points={},
+    )
     return Motion(sk, 1.0, root, rot, translations=trans).forward_kinematics()[0]
 
 
@@ -372,6 +398,7 @@ def _landmarks(fig: _Figure) -> tuple[int | None, int | None, list[int]]:
 
 def _path_length(parents: list[int], offsets: np.ndarray, a: int, b: int) -> float:
     """Length along the bones between nodes ``a`` and ``b``."""
+
     def up(j: int) -> list[int]:
         out = []
         while j >= 0:
@@ -397,8 +424,9 @@ def _stature_chain(data: BvhData, fig: _Figure) -> float | None:
 _AXES = {"y": 1, "z": 2}
 
 
-def _standing(p: np.ndarray, axis: int, pelvis: int, head: int, feet: list[int], size: float,
-              need_feet: bool) -> float:
+def _standing(
+    p: np.ndarray, axis: int, pelvis: int, head: int, feet: list[int], size: float, need_feet: bool
+) -> float:
     """How far the head is above the pelvis along ``axis`` (fraction of ``size``), 0 when
     the figure does not stand along it."""
     h = (p[head, axis] - p[pelvis, axis]) / size
@@ -459,8 +487,13 @@ def decide_axes(data: BvhData, fig: _Figure, up: str | None, path: str) -> tuple
     name = ("+" if fwd.sum() > 0 else "-") + "xyz"[int(np.argmax(np.abs(fwd)))]
     if named and not rest_standing:
         name, fwd_how = "hips", "the first frame's hips (left-right x up) are turned to face +x"
-    info = {"up": axis, "forward": name, "axes_reason": f"up {axis}: {how}; forward {name}: {fwd_how}",
-            "rest_standing": rest_standing, "named": named}
+    info = {
+        "up": axis,
+        "forward": name,
+        "axes_reason": f"up {axis}: {how}; forward {name}: {fwd_how}",
+        "rest_standing": rest_standing,
+        "named": named,
+    }
     return axes, info
 
 
@@ -474,8 +507,9 @@ def _left_vector(p: np.ndarray, nm: namelib.NameMap) -> np.ndarray | None:
     return None
 
 
-def decide_scale(scale: float | str | None, data: BvhData, fig: _Figure, up_axis: int,
-                 rest_standing: bool, path: str) -> tuple[float, str, str]:
+def decide_scale(
+    scale: float | str | None, data: BvhData, fig: _Figure, up_axis: int, rest_standing: bool, path: str
+) -> tuple[float, str, str]:
     """Meters per file unit, its name and why (module docstring: Unit)."""
     if scale is not None:
         s = resolve_scale(scale, data, path)
@@ -500,7 +534,8 @@ def decide_scale(scale: float | str | None, data: BvhData, fig: _Figure, up_axis
         f"cannot tell the length unit: {seen} (file units); none is an adult's {lo}-{hi} m in "
         f"{', '.join(UNITS)}; pass --scale (in a study YAML: the skill's `scale:`), meters per file unit "
         f"or one of {', '.join(UNITS)}",
-        file=path, line=1,
+        file=path,
+        line=1,
     )
 
 
@@ -518,11 +553,16 @@ def resolve_scale(scale: float | str | None, data: BvhData, path: str, up: str |
     if isinstance(scale, str):
         key = _UNIT_ALIASES.get(scale.strip().lower(), scale.strip().lower())
         if key not in UNITS:
-            raise InputError(f"unknown unit {scale!r}; expected a number of meters per file unit or one of "
-                             f"{', '.join(UNITS)}", field="--scale")
+            raise InputError(
+                f"unknown unit {scale!r}; expected a number of meters per file unit or one of "
+                f"{', '.join(UNITS)}",
+                field="--scale",
+            )
         return UNITS[key]
     if not np.isfinite(scale) or scale <= 0:
-        raise InputError(f"scale must be a positive number of meters per file unit, got {scale}", field="--scale")
+        raise InputError(
+            f"scale must be a positive number of meters per file unit, got {scale}", field="--scale"
+        )
     return float(scale)
 
 
@@ -532,8 +572,9 @@ def _angles_deg(q: np.ndarray) -> np.ndarray:
     return np.degrees(2.0 * np.arccos(w))
 
 
-def decide_first_frame(rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool,
-                       channels: list[list[str]]) -> tuple[bool, str]:
+def decide_first_frame(
+    rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool, channels: list[list[str]]
+) -> tuple[bool, str]:
     """Whether frame 1 is a rest pose far from the motion that follows (module docstring)."""
     t = rot.shape[0]
     if t < 3:
@@ -541,7 +582,9 @@ def decide_first_frame(rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool
     if not rest_standing:
         return False, "kept (the file has no standing rest pose to compare with)"
     pelvis = nm.bone_nodes.get("root", 0)
-    js = [j for j, ch in enumerate(channels) if j not in (0, pelvis) and any(c.endswith("rotation") for c in ch)]
+    js = [
+        j for j, ch in enumerate(channels) if j not in (0, pelvis) and any(c.endswith("rotation") for c in ch)
+    ]
     if not js:
         return False, "kept (no joint rotations)"
     q = rot[:32, js]  # frame 1, frame 2 and the 30 frames after them
@@ -552,10 +595,14 @@ def decide_first_frame(rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool
     jump, later = float(step[0]), float(step[1:31].max())
     far = jump >= _TPOSE_JUMP_DEG and jump >= _TPOSE_RATIO * later
     if near <= _TPOSE_NEAR_DEG and far:
-        return True, (f"dropped: a rest pose (every joint within {near:.0f} deg of it), {jump:.0f} deg from "
-                      f"frame 2 (frame-to-frame changes after it: at most {later:.1f} deg)")
-    return False, (f"kept (not a rest pose far from the motion: frame 1 is up to {near:.0f} deg from the rest "
-                   f"pose at a joint and {jump:.1f} deg from frame 2; later frame-to-frame changes up to {later:.1f} deg)")
+        return True, (
+            f"dropped: a rest pose (every joint within {near:.0f} deg of it), {jump:.0f} deg from "
+            f"frame 2 (frame-to-frame changes after it: at most {later:.1f} deg)"
+        )
+    return False, (
+        f"kept (not a rest pose far from the motion: frame 1 is up to {near:.0f} deg from the rest "
+        f"pose at a joint and {jump:.1f} deg from frame 2; later frame-to-frame changes up to {later:.1f} deg)"
+    )
 
 
 class _FileArrays(NamedTuple):
@@ -577,16 +624,18 @@ class _WorldArrays(NamedTuple):
     trans: np.ndarray | None
 
 
-def _first_frame_choice(drop_tpose: bool | None, rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool,
-                        data: BvhData) -> tuple[bool, str]:
+def _first_frame_choice(
+    drop_tpose: bool | None, rot: np.ndarray, nm: namelib.NameMap, rest_standing: bool, data: BvhData
+) -> tuple[bool, str]:
     """``drop_tpose`` when given, else :func:`decide_first_frame`; with the reason."""
     if drop_tpose is None:
         return decide_first_frame(rot, nm, rest_standing, data.channels)
     return drop_tpose, "dropped (asked for)" if drop_tpose else "kept (asked for)"
 
 
-def _in_world(data: BvhData, local: _FileArrays, axes: np.ndarray, scale: float, drop: bool,
-              path: str) -> _WorldArrays:
+def _in_world(
+    data: BvhData, local: _FileArrays, axes: np.ndarray, scale: float, drop: bool, path: str
+) -> _WorldArrays:
     """The file's transforms (without frame 1 when ``drop``) in meters, z up, facing +x."""
     rot, root, trans = local
     if drop:
@@ -604,8 +653,10 @@ def _in_world(data: BvhData, local: _FileArrays, axes: np.ndarray, scale: float,
 def _rest_at_first_frame(data: BvhData, nm: namelib.NameMap, w: _WorldArrays) -> tuple[_WorldArrays, str]:
     """Frames re-expressed so frame 1 is the rest pose (:func:`rebase_rest`), turned to
     face +x from the hips when they are known; with the reason for ``notes``."""
-    reason = ("the all-zero pose is no standing figure (OFFSETs along each bone's own axis?): "
-              "frames re-expressed so frame 1 is the rest pose")
+    reason = (
+        "the all-zero pose is no standing figure (OFFSETs along each bone's own axis?): "
+        "frames re-expressed so frame 1 is the rest pose"
+    )
     sk0 = Skeleton(tuple(data.names), np.asarray(data.parents), w.offsets, {})
 
     def first_frame(root: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -665,13 +716,24 @@ def bvh_to_motion(
     motion = Motion(skeleton, frame_rate(data.frame_time), w.root, w.rot, source=path, translations=w.trans)
     motion, dropped = reroot_at_pelvis(motion)
     if dropped:
-        rest_reason += (f"; {', '.join(dropped)} (above the pelvis) dropped: it moved the pelvis by translation, "
-                        "so the pelvis is the root")
+        rest_reason += (
+            f"; {', '.join(dropped)} (above the pelvis) dropped: it moved the pelvis by translation, "
+            "so the pelvis is the root"
+        )
     p0 = motion.clip_frames(0, 1).forward_kinematics()[0][0]
     notes = ReadNotes(
-        naming=nm.label, naming_detail=_naming_detail(nm), unmapped=tuple(b for b in nm.unmapped),
-        unit=unit, scale_m=s, unit_reason=unit_reason, up=ax["up"], forward=ax["forward"],
-        axes_reason=ax["axes_reason"], rest=rest, rest_reason=rest_reason, first_frame=first,
+        naming=nm.label,
+        naming_detail=_naming_detail(nm),
+        unmapped=tuple(b for b in nm.unmapped),
+        unit=unit,
+        scale_m=s,
+        unit_reason=unit_reason,
+        up=ax["up"],
+        forward=ax["forward"],
+        axes_reason=ax["axes_reason"],
+        rest=rest,
+        rest_reason=rest_reason,
+        first_frame=first,
         height_m=float(np.ptp(p0[:, 2])),
     )
     return replace(motion, notes=notes)
@@ -727,7 +789,9 @@ def _descends(parents: np.ndarray, node: int, top: int) -> bool:
     return node == top
 
 
-def bvh_name_maps(names: list[str], parents: list[int], end_sites: set[int]) -> tuple[dict[str, int], dict[str, int]]:
+def bvh_name_maps(
+    names: list[str], parents: list[int], end_sites: set[int]
+) -> tuple[dict[str, int], dict[str, int]]:
     """``canonical_points`` and ``bone_nodes`` of a BVH tree (:func:`names.map_names`)."""
     nm = namelib.map_names(names, parents, end_sites)
     return dict(nm.canonical_points), dict(nm.bone_nodes)
@@ -755,7 +819,14 @@ def format_bvh(data: BvhData, digits: int = 4) -> str:
     def node(j: int, depth: int) -> None:
         tab = "\t" * depth
         if j in data.end_sites:
-            out.extend([f"{tab}End Site", f"{tab}{{", f"{tab}\tOFFSET " + " ".join(num(v) for v in data.offsets[j]), f"{tab}}}"])
+            out.extend(
+                [
+                    f"{tab}End Site",
+                    f"{tab}{{",
+                    f"{tab}\tOFFSET " + " ".join(num(v) for v in data.offsets[j]),
+                    f"{tab}}}",
+                ]
+            )
             return
         out.append(f"{tab}{'ROOT' if data.parents[j] < 0 else 'JOINT'} {data.names[j]}")
         out.append(f"{tab}{{")

@@ -22,6 +22,7 @@ them in ``catalog.lock.yaml`` beside the catalog, or where ``load_catalog(lock=.
 installed package is no place to write) (:meth:`Catalog.record`), and
 :meth:`Catalog.expected_sha256` returns the catalog's value or else the recorded one.
 """
+
 from __future__ import annotations
 
 import os
@@ -96,14 +97,19 @@ class Clip:
                 return motion, skel
         first = self.candidates[0]
         missing = [n for n in (first.motion, first.skeleton) if n and not (d / n).is_file()]
-        raise InputError(f"clip {self.label}: {', '.join(missing)} not found in {d}; {FETCH_HINT}", file=str(d / missing[0]))
+        raise InputError(
+            f"clip {self.label}: {', '.join(missing)} not found in {d}; {FETCH_HINT}",
+            file=str(d / missing[0]),
+        )
 
     def load(self, mocap_dir: str | os.PathLike[str], **kwargs: Any) -> Motion:
         """The clip's motion (first present candidate) cut to its frame range."""
         from rlfd_study.mocap.load import load_motion
 
         motion_path, skel = self.resolve(mocap_dir)
-        motion = load_motion(motion_path, skel, fps=self.fps if motion_path.suffix.lower() == ".amc" else None, **kwargs)
+        motion = load_motion(
+            motion_path, skel, fps=self.fps if motion_path.suffix.lower() == ".amc" else None, **kwargs
+        )
         if self.frame_slice is not None:
             start, stop = self.frame_slice
             motion = motion.clip_frames(start, min(stop, motion.n_frames))
@@ -131,7 +137,11 @@ class Catalog:
     def for_skill(self, skill: str, stand_in: bool = False) -> Clip:
         """The primary clip of a paper skill, or (``stand_in=True``) its stand-in."""
         for clip in self.clips.values():
-            if clip.skill == skill and (clip.stand_in_for is not None) == stand_in and (stand_in or clip.primary):
+            if (
+                clip.skill == skill
+                and (clip.stand_in_for is not None) == stand_in
+                and (stand_in or clip.primary)
+            ):
                 return clip
         kind = "stand-in" if stand_in else "primary clip"
         raise InputError(f"the catalog has no {kind} for skill {skill!r}", file=str(self.path), field="clips")
@@ -144,7 +154,9 @@ class Catalog:
         text = (
             "# Checksums recorded by `rlfd-study mocap fetch` on first download of files whose\n"
             "# sha256 is null in catalog.yaml; later downloads are verified against them.\n"
-            + yaml.safe_dump({"files": {k: {"sha256": v} for k, v in sorted(self.lock.items())}}, sort_keys=True)
+            + yaml.safe_dump(
+                {"files": {k: {"sha256": v} for k, v in sorted(self.lock.items())}}, sort_keys=True
+            )
         )
         from rlfd_study.fileio import atomic_write_text
 
@@ -247,8 +259,15 @@ class _ClipSpec(_CandidateSpec):
         return self
 
 
-def _spec(model: type[BaseModel], value: Any, message: Callable[[dict], tuple[str, tuple]], where: tuple,
-          lines: LineMap, file: str, **context: Any) -> Any:
+def _spec(
+    model: type[BaseModel],
+    value: Any,
+    message: Callable[[dict], tuple[str, tuple]],
+    where: tuple,
+    lines: LineMap,
+    file: str,
+    **context: Any,
+) -> Any:
     """``value`` validated as ``model``; its first problem an InputError at the line of
     ``where``'s key, the field ``where`` and the part of the entry ``message`` names."""
     try:
@@ -282,10 +301,18 @@ def _clip(tid: str, spec: _ClipSpec, files: dict[str, FileEntry]) -> Clip:
     cands = [Candidate(c.motion, c.skeleton) for c in spec.candidates]
     names = [n for cand in cands for n in (cand.motion, cand.skeleton) if n]
     return Clip(
-        trial_id=tid, skill=spec.skill, description=spec.description, motion=spec.motion,
+        trial_id=tid,
+        skill=spec.skill,
+        description=spec.description,
+        motion=spec.motion,
         skeleton=spec.skeleton,
-        frames=spec.frames, fps=spec.fps, stand_in_for=spec.stand_in_for, primary=spec.primary,
-        alternatives=tuple(cands[1:]), files=tuple(files[n] for n in dict.fromkeys(names)), note=spec.note,
+        frames=spec.frames,
+        fps=spec.fps,
+        stand_in_for=spec.stand_in_for,
+        primary=spec.primary,
+        alternatives=tuple(cands[1:]),
+        files=tuple(files[n] for n in dict.fromkeys(names)),
+        note=spec.note,
     )
 
 
@@ -294,7 +321,9 @@ def load_catalog(path: str | os.PathLike[str], lock: str | os.PathLike[str] | No
     path = Path(path)
     data, lines = _read_yaml(path)
     f = str(path)
-    sections = isinstance(data, dict) and isinstance(data.get("clips"), dict) and isinstance(data.get("files"), dict)
+    sections = (
+        isinstance(data, dict) and isinstance(data.get("clips"), dict) and isinstance(data.get("files"), dict)
+    )
     if not sections:
         raise InputError("expected a mapping with 'files' and 'clips'", file=f, line=1)
     files: dict[str, FileEntry] = {}
@@ -307,8 +336,14 @@ def load_catalog(path: str | os.PathLike[str], lock: str | os.PathLike[str] | No
         tid = str(tid)
         spec = _spec(_ClipSpec, c, _clip_message, ("clips", tid), lines, f, files=files)
         clips[tid] = _clip(tid, spec, files)
-    catalog = Catalog(path, str(data.get("attribution", "")).strip(), str(data.get("base_url", "")), files,
-                      clips, lock_file=None if lock is None else Path(lock))
+    catalog = Catalog(
+        path,
+        str(data.get("attribution", "")).strip(),
+        str(data.get("base_url", "")),
+        files,
+        clips,
+        lock_file=None if lock is None else Path(lock),
+    )
     if catalog.lock_path.is_file():
         catalog.lock.update(_read_lock(catalog.lock_path))
     return catalog
@@ -324,7 +359,8 @@ def _read_lock(path: Path) -> dict[str, str]:
     for name, entry in entries.items():
         sha = entry.get("sha256") if isinstance(entry, dict) else None
         if not (isinstance(sha, str) and _SHA.match(sha)):
-            raise InputError(f"expected a sha256 for {name}", file=str(path),
-                             line=lines.line(("files", str(name))))
+            raise InputError(
+                f"expected a sha256 for {name}", file=str(path), line=lines.line(("files", str(name)))
+            )
         out[str(name)] = sha
     return out

@@ -1,4 +1,5 @@
 """``rlfd-study mocap info|positions|fetch``: inspect a clip, export its position form, download clips."""
+
 from __future__ import annotations
 
 import json
@@ -13,14 +14,26 @@ from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_f
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import UpAxis
 
-app = App(help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).",
-          epilog=example("rlfd-study mocap info 13_17", "rlfd-study mocap fetch --clip 13_17"))
+app = App(
+    help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).",
+    epilog=example("rlfd-study mocap info 13_17", "rlfd-study mocap fetch --clip 13_17"),
+)
 
 _ASF = typer.Option(None, "--asf", help="ASF skeleton of an AMC file (default: <subject>.asf beside it)")
-_SCALE = typer.Option(None, "--scale", help="BVH length unit: meters per file unit or m|dm|cm|mm|in|cmu (default: from the stature)")
-_UP = typer.Option(None, "--up", case_sensitive=False, help="BVH up axis (default: detected, head above hips, feet below)")
-_FIRST = typer.Option("auto", "--first-frame", case_sensitive=False,
-                      help="BVH first frame: auto (dropped only when a rest pose far from the motion), keep, drop")
+_SCALE = typer.Option(
+    None,
+    "--scale",
+    help="BVH length unit: meters per file unit or m|dm|cm|mm|in|cmu (default: from the stature)",
+)
+_UP = typer.Option(
+    None, "--up", case_sensitive=False, help="BVH up axis (default: detected, head above hips, feet below)"
+)
+_FIRST = typer.Option(
+    "auto",
+    "--first-frame",
+    case_sensitive=False,
+    help="BVH first frame: auto (dropped only when a rest pose far from the motion), keep, drop",
+)
 FirstFrame = Literal["auto", "keep", "drop"]
 #: --first-frame -> load_motion(drop_tpose=...): None = decide from the file
 _DROP_TPOSE: dict[str, bool | None] = {"auto": None, "keep": False, "drop": True}
@@ -66,8 +79,13 @@ def _find(file: Path, what: str) -> Path:
     return file
 
 
-def _load(file: Path, asf: Path | None, scale: str | None, up: UpAxis | None = None,  # noqa: ANN202
-          first: FirstFrame = "auto"):
+def _load(
+    file: Path,
+    asf: Path | None,
+    scale: str | None,
+    up: UpAxis | None = None,  # noqa: ANN202
+    first: FirstFrame = "auto",
+):
     from rlfd_study.mocap.load import load_motion
 
     file = _find(file, "motion file")
@@ -76,9 +94,12 @@ def _load(file: Path, asf: Path | None, scale: str | None, up: UpAxis | None = N
     return load_motion(file, asf, scale=_scale(scale), up=up, drop_tpose=_DROP_TPOSE[first])
 
 
-@app.command(epilog=example(
-    "rlfd-study mocap info 13_17                 # a catalog trial, found in the MoCap directory",
-    "rlfd-study mocap info my_clip.bvh --json    # your own BVH"))
+@app.command(
+    epilog=example(
+        "rlfd-study mocap info 13_17                 # a catalog trial, found in the MoCap directory",
+        "rlfd-study mocap info my_clip.bvh --json    # your own BVH",
+    )
+)
 def info(
     file: Path = typer.Argument(..., help="motion file: .amc (with its ASF), .asf or .bvh"),
     asf: Optional[Path] = _ASF,
@@ -117,8 +138,10 @@ def _joint_rows(sk) -> list[dict]:  # noqa: ANN001 - a Skeleton
             p = int(sk.parents[p])
         return None if p < 0 else point_of[same_point(p)]
 
-    return [{"name": n, "canonical": canonical_of.get(j), "parent": parent_point(j)}
-            for n, j in sorted(sk.points.items(), key=lambda kv: kv[1])]
+    return [
+        {"name": n, "canonical": canonical_of.get(j), "parent": parent_point(j)}
+        for n, j in sorted(sk.points.items(), key=lambda kv: kv[1])
+    ]
 
 
 def _info(motion, file: Path) -> dict:  # noqa: ANN001 - a Motion
@@ -160,30 +183,42 @@ def _print_info(out: dict, motion) -> None:  # noqa: ANN001 - a Motion
     console.print(f"first frame: {notes.first_frame}")
     console.print(f"first-frame height: {notes.height_m:.3f} m (z up)")
     unmapped = ", ".join(notes.unmapped) or "none"
-    console.print(f"canonical joints with no joint of their own (placed at the nearest mapped joint): {unmapped}")
+    console.print(
+        f"canonical joints with no joint of their own (placed at the nearest mapped joint): {unmapped}"
+    )
     if out["name_collisions"]:
-        console.print(f"file names that are also CMU names of another point (file view keeps the file's joint, "
-                      f"configs get the CMU point): {', '.join(out['name_collisions'])}")
+        console.print(
+            f"file names that are also CMU names of another point (file view keeps the file's joint, "
+            f"configs get the CMU point): {', '.join(out['name_collisions'])}"
+        )
     console.print(f"frames: {motion.n_frames}  fps: {motion.fps:g}  duration: {motion.duration:.3f} s")
-    console.print(f"bounding box (m, z up): min {out['bounding_box_m']['min']}  max {out['bounding_box_m']['max']}")
+    console.print(
+        f"bounding box (m, z up): min {out['bounding_box_m']['min']}  max {out['bounding_box_m']['max']}"
+    )
     table = Table("joint", "canonical (CMU bone)", "parent", "bone length (m)")
     for jt in out["joints"]:
-        table.add_row(jt["name"], jt["canonical"] or "", jt["parent"] or "", f"{out['bone_lengths_m'][jt['name']]:.4f}")
+        table.add_row(
+            jt["name"], jt["canonical"] or "", jt["parent"] or "", f"{out['bone_lengths_m'][jt['name']]:.4f}"
+        )
     console.print(table)
 
 
-@app.command(epilog=example(
-    "rlfd-study mocap positions 13_17 --fps 30 --start 2 --end 12 --output positions.csv"))
+@app.command(
+    epilog=example("rlfd-study mocap positions 13_17 --fps 30 --start 2 --end 12 --output positions.csv")
+)
 def positions(
     file: Path = typer.Argument(..., help="motion file: .amc (with its ASF) or .bvh"),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
-                                          help="CSV to write (required; atomically)"),
+    output: Optional[Path] = typer.Option(
+        None, "--output", "-o", metavar=OUTPUT_METAVAR, help="CSV to write (required; atomically)"
+    ),
     out: Optional[Path] = OUT_ALIAS,
     asf: Optional[Path] = _ASF,
     fps: str = typer.Option("30", "--fps", help="output frame rate, or 'source' for the file's own rate"),
     start: Optional[float] = typer.Option(None, "--start", help="first second (inclusive)"),
     end: Optional[float] = typer.Option(None, "--end", help="last second (exclusive)"),
-    canonical: bool = typer.Option(False, "--canonical", help="name columns by CMU bone instead of the file's names"),
+    canonical: bool = typer.Option(
+        False, "--canonical", help="name columns by CMU bone instead of the file's names"
+    ),
     scale: Optional[str] = _SCALE,
     up: Optional[UpAxis] = _UP,
     first_frame: FirstFrame = _FIRST,
@@ -222,17 +257,28 @@ def positions(
     typer.echo(f"wrote {out}: {motion.n_frames} frames at {motion.fps:g} fps, {len(names)} joints")
 
 
-@app.command(epilog=example(
-    "rlfd-study mocap fetch                      # every clip of the bundled catalog, into $RLFD_MOCAP_DIR",
-    "rlfd-study mocap fetch --clip 13_17 --dest /tmp/mocap"))
+@app.command(
+    epilog=example(
+        "rlfd-study mocap fetch                      # every clip of the bundled catalog, into $RLFD_MOCAP_DIR",
+        "rlfd-study mocap fetch --clip 13_17 --dest /tmp/mocap",
+    )
+)
 def fetch(
-    catalog: Optional[Path] = typer.Option(None, "--catalog", help="clip catalog (default: the bundled catalog of the "
-                                           "paper's CMU trials)"),
-    base_url: Optional[str] = typer.Option(None, "--base-url", help="mirror (http:// or file://); default: mocap.cs.cmu.edu"),
-    dest: Optional[Path] = typer.Option(None, "--dest", help="where to put the files (default: $RLFD_MOCAP_DIR, else "
-                                        "the catalog's folder; for the bundled catalog mocap/)"),
-    clip: Optional[list[str]] = typer.Option(None, "--clip", metavar="TRIAL",
-                                             help="only this trial (repeatable), e.g. 13_17"),
+    catalog: Optional[Path] = typer.Option(
+        None, "--catalog", help="clip catalog (default: the bundled catalog of the paper's CMU trials)"
+    ),
+    base_url: Optional[str] = typer.Option(
+        None, "--base-url", help="mirror (http:// or file://); default: mocap.cs.cmu.edu"
+    ),
+    dest: Optional[Path] = typer.Option(
+        None,
+        "--dest",
+        help="where to put the files (default: $RLFD_MOCAP_DIR, else "
+        "the catalog's folder; for the bundled catalog mocap/)",
+    ),
+    clip: Optional[list[str]] = typer.Option(
+        None, "--clip", metavar="TRIAL", help="only this trial (repeatable), e.g. 13_17"
+    ),
 ) -> None:
     """Download the catalog's clips, verify each sha256, skip what is already there; end with
     the clips present, those missing and what to do next (also offline)."""
@@ -249,8 +295,15 @@ def fetch(
     cat = load_catalog(CATALOG, lock=target / LOCK_NAME) if catalog is None else load_catalog(catalog)
     console = Console(stderr=True)
     tasks: dict[str, int] = {}
-    with Progress(TextColumn("{task.description}"), BarColumn(), DownloadColumn(), TransferSpeedColumn(),
-                  console=console, transient=True) as bar:
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        DownloadColumn(),
+        TransferSpeedColumn(),
+        console=console,
+        transient=True,
+    ) as bar:
+
         def progress(name: str, done: int, total: int | None) -> None:
             if name not in tasks:
                 tasks[name] = bar.add_task(name, total=total)

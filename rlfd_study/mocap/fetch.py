@@ -16,6 +16,7 @@ Problems are collected and raised at the end as one :class:`InputError` (exit 2 
 CLI) that ends with :func:`status_lines`: which clips are present, which are missing
 (with their files) and what to do next.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -24,9 +25,9 @@ import os
 import tempfile
 import urllib.error
 import urllib.request
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 from rlfd_study.errors import InputError, Problem
 from rlfd_study.mocap.catalog import Catalog, FileEntry
@@ -98,15 +99,19 @@ def fetch(
     """
     base = base_url or catalog.base_url
     if not base.startswith(("http://", "https://", "file://")):
-        raise InputError(f"expected an http://, https:// or file:// base URL, got {base!r}", field="--base-url")
+        raise InputError(
+            f"expected an http://, https:// or file:// base URL, got {base!r}", field="--base-url"
+        )
     is_cmu = base_url is None or base_url.rstrip("/") == catalog.base_url.rstrip("/")
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     chosen = list(catalog.clips) if clips is None else clips
     unknown = [c for c in chosen if c not in catalog.clips]
     if unknown:
-        raise InputError(f"unknown clip(s) {', '.join(unknown)}; "
-                         f"the catalog lists {', '.join(catalog.clips)}", field="clips")
+        raise InputError(
+            f"unknown clip(s) {', '.join(unknown)}; the catalog lists {', '.join(catalog.clips)}",
+            field="clips",
+        )
     run = _Fetch(catalog, base, dest, is_cmu, timeout, progress)
     for entry in _entries(catalog, chosen).values():
         run.get(entry)
@@ -181,28 +186,42 @@ class _Fetch:
         """A file no source had is a problem when a chosen clip cannot resolve without it."""
         catalog, report = self.catalog, self.report
         for name in sorted(self.missing):
-            needed = [cid for cid in chosen
-                      if name in {n for c in catalog.clips[cid].candidates for n in (c.motion, c.skeleton)}
-                      and not _resolvable(catalog, cid, self.dest)]
+            needed = [
+                cid
+                for cid in chosen
+                if name in {n for c in catalog.clips[cid].candidates for n in (c.motion, c.skeleton)}
+                and not _resolvable(catalog, cid, self.dest)
+            ]
             if needed and report.unreachable is None:  # unreachable: the status lines list what is missing
-                where = ("not served by mocap.cs.cmu.edu (use a mirror: --base-url)" if self.is_cmu
-                         else f"not found under {self.base}")
-                report.problems.append(Problem(f"{name} is {where}; needed by clip(s) {', '.join(needed)}",
-                                               str(self.dest / name)))
+                where = (
+                    "not served by mocap.cs.cmu.edu (use a mirror: --base-url)"
+                    if self.is_cmu
+                    else f"not found under {self.base}"
+                )
+                report.problems.append(
+                    Problem(
+                        f"{name} is {where}; needed by clip(s) {', '.join(needed)}", str(self.dest / name)
+                    )
+                )
             else:
                 report.unavailable.append(name)
         if report.unreachable is not None:
-            report.problems.append(Problem(f"cannot reach {self.base} ({report.unreachable}); "
-                                           "nothing was downloaded from it"))
+            report.problems.append(
+                Problem(f"cannot reach {self.base} ({report.unreachable}); nothing was downloaded from it")
+            )
 
 
 def clip_status(catalog: Catalog, clips: list[str], dest: Path) -> tuple[list[str], dict[str, str]]:
     """``(present, missing)``: the clips that resolve in ``dest``, and for each other clip
     the files it needs, e.g. ``"126_10.bvh or 126_10.amc + 126.asf"``."""
     present = [cid for cid in clips if _resolvable(catalog, cid, dest)]
-    missing = {cid: " or ".join(" + ".join(n for n in (c.motion, c.skeleton) if n)
-                                for c in catalog.clips[cid].candidates)
-               for cid in clips if cid not in present}
+    missing = {
+        cid: " or ".join(
+            " + ".join(n for n in (c.motion, c.skeleton) if n) for c in catalog.clips[cid].candidates
+        )
+        for cid in clips
+        if cid not in present
+    }
     return present, missing
 
 
@@ -212,14 +231,18 @@ def status_lines(catalog: Catalog, clips: list[str], dest: Path, *, offline: boo
     lines = [f"present in {dest}: " + (", ".join(present) or f"none of the {len(clips)} clip(s)")]
     if not missing:
         return lines
-    lines.append("missing: " + "; ".join(f"{cid} ({catalog.clips[cid].skill}): {files}"
-                                         for cid, files in missing.items()))
+    lines.append(
+        "missing: "
+        + "; ".join(f"{cid} ({catalog.clips[cid].skill}): {files}" for cid, files in missing.items())
+    )
     first = "run it again with a network, or " if offline else ""
-    lines.append(f"next: {first}copy the files from a mirror or another machine: `rlfd-study mocap fetch "
-                 f"--base-url file:///path/to/folder/ --dest {dest}` checks each sha256 (a flat folder works); "
-                 "or set RLFD_MOCAP_DIR to a folder that holds them. `rlfd-study validate STUDY.yaml` says which "
-                 "clips a study needs; a skill may use a clip present as a labelled stand-in "
-                 "(configs/study-offline.yaml does)")
+    lines.append(
+        f"next: {first}copy the files from a mirror or another machine: `rlfd-study mocap fetch "
+        f"--base-url file:///path/to/folder/ --dest {dest}` checks each sha256 (a flat folder works); "
+        "or set RLFD_MOCAP_DIR to a folder that holds them. `rlfd-study validate STUDY.yaml` says which "
+        "clips a study needs; a skill may use a clip present as a labelled stand-in "
+        "(configs/study-offline.yaml does)"
+    )
     return lines
 
 
@@ -243,10 +266,12 @@ def _download(entry: FileEntry, base: str, target: Path, expected: str | None, r
             got = _write_verified(resp, fd, entry.name, run.progress)
             if expected is not None and got != expected:
                 tmp.unlink()
-                run.report.problems.append(Problem(
-                    f"checksum mismatch for {url}: expected sha256 {expected}, got {got}; the file was not kept",
-                    str(target),
-                ))
+                run.report.problems.append(
+                    Problem(
+                        f"checksum mismatch for {url}: expected sha256 {expected}, got {got}; the file was not kept",
+                        str(target),
+                    )
+                )
                 return True
             os.chmod(tmp, 0o644)  # mkstemp makes it private; clips are shared data
             os.replace(tmp, target)
@@ -261,8 +286,7 @@ def _download(entry: FileEntry, base: str, target: Path, expected: str | None, r
     return False
 
 
-def _write_verified(resp, fd: int, name: str,
-                    progress: Callable[[str, int, int | None], None] | None) -> str:
+def _write_verified(resp, fd: int, name: str, progress: Callable[[str, int, int | None], None] | None) -> str:
     """Copy the response into ``fd`` (closed after); its sha256. A response shorter than
     its Content-Length is an IncompleteRead (urllib returns short data when a server hangs up)."""
     h = hashlib.sha256()

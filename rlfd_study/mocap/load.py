@@ -6,6 +6,7 @@ one-frame motion; ``.bvh`` takes ``scale`` (meters per file unit or a unit name)
 ``up`` (see :mod:`rlfd_study.mocap.bvh` for what is detected when they are not given). :func:`require_clip_file` is the one message for a clip
 that is not there yet.
 """
+
 from __future__ import annotations
 
 import math
@@ -60,7 +61,9 @@ def load_motion(
         return asf_amc.rest_motion(asf_amc.read_asf(p), fps or asf_amc.CMU_FPS)
     if suffix == ".bvh":
         return _load_bvh(p, fps, scale=scale, up=up, drop_tpose=drop_tpose)
-    raise InputError(f"unknown motion file type {p.suffix!r}; expected .amc (with .asf), .asf or .bvh", file=str(p))
+    raise InputError(
+        f"unknown motion file type {p.suffix!r}; expected .amc (with .asf), .asf or .bvh", file=str(p)
+    )
 
 
 def _load_amc(p: Path, asf: str | Path | None, fps: float | None) -> Motion:
@@ -75,8 +78,9 @@ def _load_amc(p: Path, asf: str | Path | None, fps: float | None) -> Motion:
     return asf_amc.read_amc(p, skel, fps=fps or asf_amc.CMU_FPS)
 
 
-def _load_bvh(p: Path, fps: float | None, *, scale: float | str | None, up: str | None,
-              drop_tpose: bool | None) -> Motion:
+def _load_bvh(
+    p: Path, fps: float | None, *, scale: float | str | None, up: str | None, drop_tpose: bool | None
+) -> Motion:
     """A BVH at ``fps`` instead of its Frame Time when given."""
     from rlfd_study.mocap import bvh
 

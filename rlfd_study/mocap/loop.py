@@ -23,13 +23,14 @@ robot* must stay in front of it, facing it. Three steps, each a pure function:
 Heading follows :func:`rlfd_study.mocap.motion.heading_yaw` (a body lying down is headed
 by where its head points), unwrapped over time.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion, heading_yaw
@@ -62,12 +63,15 @@ class Loop:
 
 # -- root heading and rigid turns about z ------------------------------------------------
 
+
 def root_heading(motion: Motion) -> np.ndarray:
     """Unwrapped heading yaw (T,) radians of the root, frame by frame."""
     return np.unwrap(np.array([heading_yaw(q) for q in motion.rotations[:, 0]]))
 
 
-def turn(motion: Motion, yaw: np.ndarray | float, pivot: np.ndarray, shift: np.ndarray | None = None) -> Motion:
+def turn(
+    motion: Motion, yaw: np.ndarray | float, pivot: np.ndarray, shift: np.ndarray | None = None
+) -> Motion:
     """Rotate every frame ``t`` of the motion by ``yaw[t]`` about the vertical line through
     ``pivot[t]`` (or one pivot (3,)), then move it horizontally by ``shift[t]``."""
     t = motion.n_frames
@@ -87,14 +91,16 @@ def turn(motion: Motion, yaw: np.ndarray | float, pivot: np.ndarray, shift: np.n
 
 # -- measures ------------------------------------------------------------------------------
 
+
 def frame_motion(motion: Motion) -> np.ndarray:
     """Per-frame displacement (T-1, J) of every node, meters."""
     pos, _ = motion.forward_kinematics()
     return np.linalg.norm(np.diff(pos, axis=0), axis=-1)
 
 
-def seam_jump(motion: Motion, seams: tuple[int, ...] | list[int], reference: Motion | None = None,
-              half_window: int = 2) -> float:
+def seam_jump(
+    motion: Motion, seams: tuple[int, ...] | list[int], reference: Motion | None = None, half_window: int = 2
+) -> float:
     """How fast the body moves at the seams, relative to how fast it moves anyway: the
     largest, over nodes, of a node's fastest per-frame displacement at the seams divided by
     that node's 99th-percentile per-frame displacement in ``reference`` (default: ``motion``
@@ -104,7 +110,9 @@ def seam_jump(motion: Motion, seams: tuple[int, ...] | list[int], reference: Mot
     if not len(seams):
         return 0.0
     d = frame_motion(motion)
-    p99 = np.maximum(np.percentile(frame_motion(reference) if reference is not None else d, 99, axis=0), 0.005)
+    p99 = np.maximum(
+        np.percentile(frame_motion(reference) if reference is not None else d, 99, axis=0), 0.005
+    )
     worst = 0.0
     for s in seams:
         lo, hi = max(0, s - half_window - 1), min(len(d), s + half_window + 1)
@@ -126,6 +134,7 @@ def root_drift(motion: Motion) -> tuple[float, float]:
 
 
 # -- loop points and seams -----------------------------------------------------------------
+
 
 def _local_pose(motion: Motion) -> np.ndarray:
     """Node positions relative to the root, in the root's heading frame (T, J, 3)."""
@@ -152,7 +161,9 @@ def loop_points(motion: Motion, search: int) -> tuple[int, int]:
     for a in range(0, search + 1):
         for b in range(n - search - 1, n):  # b = stop: the frame the jump lands "as"
             # b == n - 1 compares the last frame itself (the loop then plays [a, n - 1))
-            cost = np.mean(np.sum((pose[b] - pose[a]) ** 2, -1)) + np.mean(np.sum(((vel[b] - vel[a]) * fps / 10) ** 2, -1))
+            cost = np.mean(np.sum((pose[b] - pose[a]) ** 2, -1)) + np.mean(
+                np.sum(((vel[b] - vel[a]) * fps / 10) ** 2, -1)
+            )
             if cost < best:
                 best, out = cost, (a, b)
     return out
@@ -242,7 +253,9 @@ def loop_motion(
     first, stop = loop_points(motion, int(round(search_s * motion.fps)))
     seg = motion.clip_frames(first, stop)
     if in_place:
-        seg = stage_in_place(close_loop(seg), radius_m=radius_m, max_heading_deg=max_heading_deg, periodic=True)
+        seg = stage_in_place(
+            close_loop(seg), radius_m=radius_m, max_heading_deg=max_heading_deg, periodic=True
+        )
     plan = _Repeats(motion, seg, (first, stop), times, n_frames, in_place)
     m = seg.n_frames
     base = max(1, int(round(blend_s * motion.fps)))
@@ -305,16 +318,20 @@ def _loop_notes(best: Loop, motion: Motion) -> tuple[str, ...]:
     """What :func:`loop_motion` could not meet, and the source frames it chose."""
     notes: list[str] = []
     if best.seam_ratio > 1.0:
-        notes.append(f"seams move {best.seam_ratio:.2f}x faster than the clip's 99th percentile even "
-                     f"with a {best.blend / motion.fps:.2f} s cross-fade")
+        notes.append(
+            f"seams move {best.seam_ratio:.2f}x faster than the clip's 99th percentile even "
+            f"with a {best.blend / motion.fps:.2f} s cross-fade"
+        )
     first, stop = best.cut
     if (first, stop) != (0, motion.n_frames):
-        notes.append(f"loops source frames {first}-{stop - 1} of {motion.n_frames} "
-                     "(best matching pose and velocity)")
+        notes.append(
+            f"loops source frames {first}-{stop - 1} of {motion.n_frames} (best matching pose and velocity)"
+        )
     return tuple(notes)
 
 
 # -- staying in place, facing the robot ----------------------------------------------------
+
 
 def _soft_limit(x: np.ndarray, limit: float, knee: float = 0.6) -> np.ndarray:
     """``|x|`` kept as is up to ``knee * limit``, then compressed smoothly (C1) so that it

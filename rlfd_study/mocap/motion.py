@@ -31,6 +31,7 @@ Conventions (for every source format, after the reader has converted):
   unchanged). ``Motion.notes`` says how the reader decided unit, axes, rest pose, first
   frame and naming (``rlfd-study mocap info`` prints it).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
@@ -104,8 +105,11 @@ class Skeleton:
     def point_index(self, name: str, view: str = "any") -> int:
         """Node of a point. ``view="any"`` (configs): a CMU bone name first, then the
         file's name; ``"file"``: the file's names only; ``"canonical"``: CMU names only."""
-        tables = {"any": (self.canonical_points, self.points), "file": (self.points,),
-                  "canonical": (self.canonical_points,)}[view]
+        tables = {
+            "any": (self.canonical_points, self.points),
+            "file": (self.points,),
+            "canonical": (self.canonical_points,),
+        }[view]
         for table in tables:
             if name in table:
                 return table[name]
@@ -115,7 +119,9 @@ class Skeleton:
     def collisions(self) -> list[str]:
         """File joint names that are also CMU names of a *different* point (the file
         view keeps the file's joint; configs, which name CMU bones, get the CMU point)."""
-        return [n for n, j in self.points.items() if n in self.canonical_points and self.canonical_points[n] != j]
+        return [
+            n for n, j in self.points.items() if n in self.canonical_points and self.canonical_points[n] != j
+        ]
 
     def bone_lengths(self) -> dict[str, float]:
         """Rest length of the segment ending at each named point (file naming)."""
@@ -141,13 +147,17 @@ class Motion:
         if self.rotations.shape != (t, self.skeleton.n_nodes, 4):
             raise ValueError(f"rotations shape {self.rotations.shape} != ({t}, {self.skeleton.n_nodes}, 4)")
         if self.translations is not None and self.translations.shape != (t, self.skeleton.n_nodes, 3):
-            raise ValueError(f"translations shape {self.translations.shape} != ({t}, {self.skeleton.n_nodes}, 3)")
+            raise ValueError(
+                f"translations shape {self.translations.shape} != ({t}, {self.skeleton.n_nodes}, 3)"
+            )
         if t == 0:
             raise InputError("the motion has no frames", file=self.source or None)
 
-    def _frames(self, idx: np.ndarray | slice) -> "Motion":
+    def _frames(self, idx: np.ndarray | slice) -> Motion:
         tr = None if self.translations is None else self.translations[idx]
-        return replace(self, root_positions=self.root_positions[idx], rotations=self.rotations[idx], translations=tr)
+        return replace(
+            self, root_positions=self.root_positions[idx], rotations=self.rotations[idx], translations=tr
+        )
 
     # -- time ---------------------------------------------------------------------------
     @property
@@ -163,7 +173,7 @@ class Motion:
     def times(self) -> np.ndarray:
         return np.arange(self.n_frames) / self.fps
 
-    def resample(self, fps: float) -> "Motion":
+    def resample(self, fps: float) -> Motion:
         """Resample to ``fps`` (any rate): slerp for rotations, linear for the root.
 
         The duration is kept: the output has ``round(duration * fps)`` frames at times
@@ -188,14 +198,17 @@ class Motion:
         for j in range(self.skeleton.n_nodes):
             rot[:, j] = Slerp(t_src, Rotation.from_quat(self.rotations[:, j]))(t_out).as_quat()
         tr = None if self.translations is None else lerp(self.translations)
-        return replace(self, fps=float(fps), root_positions=lerp(self.root_positions), rotations=rot, translations=tr)
+        return replace(
+            self, fps=float(fps), root_positions=lerp(self.root_positions), rotations=rot, translations=tr
+        )
 
-    def clip_frames(self, start: int, stop: int) -> "Motion":
+    def clip_frames(self, start: int, stop: int) -> Motion:
         """Frames ``start`` (inclusive) to ``stop`` (exclusive)."""
         if not (0 <= start < stop <= self.n_frames):
             raise InputError(
                 f"empty or out-of-range frame range [{start}, {stop}) for a clip of {self.n_frames} frames",
-                file=self.source or None, field="frames",
+                file=self.source or None,
+                field="frames",
             )
         return self._frames(slice(start, stop))
 
@@ -203,7 +216,7 @@ class Motion:
         """Index of the first frame whose time is at or after ``seconds`` (may be past the end)."""
         return int(np.ceil(seconds * self.fps - 1e-9))
 
-    def clip_seconds(self, start: float | None = None, end: float | None = None) -> "Motion":
+    def clip_seconds(self, start: float | None = None, end: float | None = None) -> Motion:
         """The frames whose times lie in ``[start, end)`` seconds (see :meth:`frame_at`)."""
         a = 0 if start is None else self.frame_at(start)
         b = self.n_frames if end is None else self.frame_at(end)
@@ -211,7 +224,7 @@ class Motion:
             raise InputError(f"empty time range: end {end} s is not after start {start} s", field="end")
         return self.clip_frames(max(a, 0), min(b, self.n_frames))
 
-    def repeat(self, times: int) -> "Motion":
+    def repeat(self, times: int) -> Motion:
         """The clip played ``times`` times in a row; each repetition keeps the root path
         continuous by shifting it horizontally to where the previous one ended."""
         if times < 1:
@@ -326,7 +339,9 @@ def to_world_frame(
     return off, root, rot
 
 
-def face_plus_x(root_positions: np.ndarray, rotations: np.ndarray, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+def face_plus_x(
+    root_positions: np.ndarray, rotations: np.ndarray, yaw: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Turn a clip by ``-yaw`` about z (root rotation and path) and put the first-frame
     root at the horizontal origin again."""
     heading = Rotation.from_euler("z", -yaw)
@@ -338,7 +353,10 @@ def face_plus_x(root_positions: np.ndarray, rotations: np.ndarray, yaw: float) -
 
 
 def rebase_rest(
-    parents: np.ndarray, offsets: np.ndarray, rotations: np.ndarray, world_ref: np.ndarray,
+    parents: np.ndarray,
+    offsets: np.ndarray,
+    rotations: np.ndarray,
+    world_ref: np.ndarray,
     translations: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Re-express every node frame so it is world-aligned in a reference pose.
@@ -350,7 +368,9 @@ def rebase_rest(
     t, n, _ = rotations.shape
     c = Rotation.from_quat(world_ref)
     par = np.asarray(parents)
-    c_par = Rotation.from_quat(np.where(par[:, None] >= 0, world_ref[np.maximum(par, 0)], [0.0, 0.0, 0.0, 1.0]))
+    c_par = Rotation.from_quat(
+        np.where(par[:, None] >= 0, world_ref[np.maximum(par, 0)], [0.0, 0.0, 0.0, 1.0])
+    )
     new_off = c_par.apply(offsets)
     new_rot = np.empty_like(rotations)
     for j in range(n):

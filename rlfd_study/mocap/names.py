@@ -25,6 +25,7 @@ whatever the file. Rule (one for every scheme):
 * The file's own joint names are never replaced: canonical names are a second view
   (``Skeleton.canonical_points``), see :mod:`rlfd_study.mocap.motion`.
 """
+
 from __future__ import annotations
 
 import re
@@ -34,11 +35,36 @@ from dataclasses import dataclass, field
 #: The CMU ASF bones (plus ``root``), parents first.
 CMU_BONES: tuple[str, ...] = (
     "root",
-    "lhipjoint", "lfemur", "ltibia", "lfoot", "ltoes",
-    "rhipjoint", "rfemur", "rtibia", "rfoot", "rtoes",
-    "lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head",
-    "lclavicle", "lhumerus", "lradius", "lwrist", "lhand", "lfingers", "lthumb",
-    "rclavicle", "rhumerus", "rradius", "rwrist", "rhand", "rfingers", "rthumb",
+    "lhipjoint",
+    "lfemur",
+    "ltibia",
+    "lfoot",
+    "ltoes",
+    "rhipjoint",
+    "rfemur",
+    "rtibia",
+    "rfoot",
+    "rtoes",
+    "lowerback",
+    "upperback",
+    "thorax",
+    "lowerneck",
+    "upperneck",
+    "head",
+    "lclavicle",
+    "lhumerus",
+    "lradius",
+    "lwrist",
+    "lhand",
+    "lfingers",
+    "lthumb",
+    "rclavicle",
+    "rhumerus",
+    "rradius",
+    "rwrist",
+    "rhand",
+    "rfingers",
+    "rthumb",
 )
 
 #: The CMU bones that come as a left (``l...``) and a right (``r...``) one, without the side letter.
@@ -46,17 +72,37 @@ PAIRED_BONES: frozenset[str] = frozenset(b[1:] for b in CMU_BONES if b[0] == "l"
 
 #: The CMU bone that continues each bone's chain (its end point is that bone's start).
 CHAIN_CHILD: dict[str, str] = {
-    "lowerback": "upperback", "upperback": "thorax", "thorax": "lowerneck", "lowerneck": "upperneck",
+    "lowerback": "upperback",
+    "upperback": "thorax",
+    "thorax": "lowerneck",
+    "lowerneck": "upperneck",
     "upperneck": "head",
-    **{f"{s}{a}": f"{s}{b}" for s in "lr" for a, b in (
-        ("hipjoint", "femur"), ("femur", "tibia"), ("tibia", "foot"), ("foot", "toes"),
-        ("clavicle", "humerus"), ("humerus", "radius"), ("radius", "wrist"), ("wrist", "hand"), ("hand", "fingers"))},
+    **{
+        f"{s}{a}": f"{s}{b}"
+        for s in "lr"
+        for a, b in (
+            ("hipjoint", "femur"),
+            ("femur", "tibia"),
+            ("tibia", "foot"),
+            ("foot", "toes"),
+            ("clavicle", "humerus"),
+            ("humerus", "radius"),
+            ("radius", "wrist"),
+            ("wrist", "hand"),
+            ("hand", "fingers"),
+        )
+    },
 }
 #: The CMU parent of each bone (ASF hierarchy).
 CMU_PARENT: dict[str, str] = {
     **{c: p for p, c in CHAIN_CHILD.items()},
-    "lowerback": "root", "lhipjoint": "root", "rhipjoint": "root",
-    "lclavicle": "thorax", "rclavicle": "thorax", "lthumb": "lwrist", "rthumb": "rwrist",
+    "lowerback": "root",
+    "lhipjoint": "root",
+    "rhipjoint": "root",
+    "lclavicle": "thorax",
+    "rclavicle": "thorax",
+    "lthumb": "lwrist",
+    "rthumb": "rwrist",
 }
 
 
@@ -76,51 +122,55 @@ def _sides(table: dict[str, str]) -> dict[str, str]:
 #: against the hierarchy of 126_10.bvh: each joint's child offset is the ASF vector of the
 #: bone named here (e.g. LeftShoulder -> LeftElbow is the humerus, LeftElbow -> LeftWrist
 #: the radius).
-MAX_ALIASES: dict[str, str] = _sides({
-    "Hips": "root",
-    "{s}HipJoint": "hipjoint",
-    "{S}Hip": "femur",
-    "{S}Knee": "tibia",
-    "{S}Ankle": "foot",
-    "{S}Toe": "toes",
-    "lowerback": "lowerback",
-    "Chest": "upperback",
-    "Chest2": "thorax",
-    "lowerneck": "lowerneck",
-    "Neck": "upperneck",
-    "Head": "head",
-    "{S}Collar": "clavicle",
-    "{S}Shoulder": "humerus",
-    "{S}Elbow": "radius",
-    "{S}Wrist": "wrist",
-    "{l}hand": "hand",
-    "{s}Fingers": "fingers",
-    "{s}Thumb": "thumb",
-})
+MAX_ALIASES: dict[str, str] = _sides(
+    {
+        "Hips": "root",
+        "{s}HipJoint": "hipjoint",
+        "{S}Hip": "femur",
+        "{S}Knee": "tibia",
+        "{S}Ankle": "foot",
+        "{S}Toe": "toes",
+        "lowerback": "lowerback",
+        "Chest": "upperback",
+        "Chest2": "thorax",
+        "lowerneck": "lowerneck",
+        "Neck": "upperneck",
+        "Head": "head",
+        "{S}Collar": "clavicle",
+        "{S}Shoulder": "humerus",
+        "{S}Elbow": "radius",
+        "{S}Wrist": "wrist",
+        "{l}hand": "hand",
+        "{s}Fingers": "fingers",
+        "{s}Thumb": "thumb",
+    }
+)
 
 #: cgspeed "MotionBuilder-friendly" release (docs/skeleton_formats.md, joint names). Its
 #: first frame is a T-pose (see :func:`rlfd_study.mocap.bvh.read_bvh`, ``drop_tpose``).
-MB_ALIASES: dict[str, str] = _sides({
-    "Hips": "root",
-    "{s}HipJoint": "hipjoint",
-    "{S}UpLeg": "femur",
-    "{S}Leg": "tibia",
-    "{S}Foot": "foot",
-    "{S}ToeBase": "toes",
-    "LowerBack": "lowerback",
-    "Spine": "upperback",
-    "Spine1": "thorax",
-    "Neck": "lowerneck",
-    "Neck1": "upperneck",
-    "Head": "head",
-    "{S}Shoulder": "clavicle",
-    "{S}Arm": "humerus",
-    "{S}ForeArm": "radius",
-    "{S}Hand": "wrist",
-    "{S}FingerBase": "hand",
-    "{S}HandIndex1": "fingers",
-    "{s}Thumb": "thumb",
-})
+MB_ALIASES: dict[str, str] = _sides(
+    {
+        "Hips": "root",
+        "{s}HipJoint": "hipjoint",
+        "{S}UpLeg": "femur",
+        "{S}Leg": "tibia",
+        "{S}Foot": "foot",
+        "{S}ToeBase": "toes",
+        "LowerBack": "lowerback",
+        "Spine": "upperback",
+        "Spine1": "thorax",
+        "Neck": "lowerneck",
+        "Neck1": "upperneck",
+        "Head": "head",
+        "{S}Shoulder": "clavicle",
+        "{S}Arm": "humerus",
+        "{S}ForeArm": "radius",
+        "{S}Hand": "wrist",
+        "{S}FingerBase": "hand",
+        "{S}HandIndex1": "fingers",
+        "{s}Thumb": "thumb",
+    }
+)
 
 
 # -- naming schemes (normalised names) ----------------------------------------------------
@@ -142,8 +192,20 @@ def namespace_prefix(names: Iterable[str]) -> str:
     return glued.pop() if len(glued) == 1 else ""
 
 
-_LIMB = ("clavicle", "humerus", "radius", "wrist", "hand", "fingers", "thumb",
-         "hipjoint", "femur", "tibia", "foot", "toes")
+_LIMB = (
+    "clavicle",
+    "humerus",
+    "radius",
+    "wrist",
+    "hand",
+    "fingers",
+    "thumb",
+    "hipjoint",
+    "femur",
+    "tibia",
+    "foot",
+    "toes",
+)
 
 
 @dataclass(frozen=True)
@@ -170,32 +232,112 @@ class Scheme:
 
 #: Supported schemes, in tie-break order. ``cmu``: joints named by CMU bone.
 SCHEMES: tuple[Scheme, ...] = (
-    Scheme("3dsmax", "cgspeed 3dsMax-friendly CMU conversion (126_10.bvh)",
-           {"leftright": {"collar": "clavicle", "shoulder": "humerus", "elbow": "radius", "wrist": "wrist",
-                          "hip": "femur", "knee": "tibia", "ankle": "foot", "toe": "toes"},
-            "letter": {"hipjoint": "hipjoint", "hand": "hand", "fingers": "fingers", "thumb": "thumb"}}),
-    Scheme("humanik", "HumanIK / MotionBuilder: LaFAN1, Mixamo (any mixamorig prefix), cgspeed "
-           "MotionBuilder-friendly CMU, MakeHuman CMU-MB, many Truebones packs",
-           {"leftright": {"shoulder": "clavicle", "arm": "humerus", "forearm": "radius", "hand": "wrist",
-                          "fingerbase": "hand", "handindex1": "fingers", "handthumb1": "thumb",
-                          "upleg": "femur", "leg": "tibia", "foot": "foot", "toebase": "toes", "toe": "toes"},
-            "letter": {"hipjoint": "hipjoint", "thumb": "thumb"}}),
-    Scheme("daz", "Daz / Poser, cgspeed Daz-friendly CMU conversion",
-           {"letter": {"collar": "clavicle", "shldr": "humerus", "forearm": "radius", "hand": "wrist",
-                       "index1": "fingers", "thumb1": "thumb", "buttock": "hipjoint", "thigh": "femur",
-                       "shin": "tibia", "foot": "foot", "toe": "toes"}}),
-    Scheme("biped", "3ds Max Biped (Bip01 ...): Truebones packs, Character Studio exports",
-           {"letter": {"clavicle": "clavicle", "upperarm": "humerus", "forearm": "radius", "hand": "wrist",
-                       "finger1": "fingers", "finger0": "thumb", "thigh": "femur", "calf": "tibia",
-                       "foot": "foot", "toe0": "toes"}}),
-    Scheme("suffix", "side as a suffix: Bandai-Namco (UpperArm_L), Blender/Rigify (upper_arm.L), "
-           "MakeHuman (upperarm01.L, game-engine upperarm_l), Unreal (thigh_l)",
-           {"suffix": {"shoulder": "clavicle", "clavicle": "clavicle", "upperarm": "humerus",
-                       "upperarm01": "humerus", "lowerarm": "radius", "lowerarm01": "radius",
-                       "forearm": "radius", "hand": "wrist", "wrist": "wrist", "upperleg": "femur",
-                       "upperleg01": "femur", "thigh": "femur", "lowerleg": "tibia", "lowerleg01": "tibia",
-                       "shin": "tibia", "calf": "tibia", "foot": "foot", "toes": "toes", "toe": "toes",
-                       "ball": "toes", "toe11": "toes"}}),
+    Scheme(
+        "3dsmax",
+        "cgspeed 3dsMax-friendly CMU conversion (126_10.bvh)",
+        {
+            "leftright": {
+                "collar": "clavicle",
+                "shoulder": "humerus",
+                "elbow": "radius",
+                "wrist": "wrist",
+                "hip": "femur",
+                "knee": "tibia",
+                "ankle": "foot",
+                "toe": "toes",
+            },
+            "letter": {"hipjoint": "hipjoint", "hand": "hand", "fingers": "fingers", "thumb": "thumb"},
+        },
+    ),
+    Scheme(
+        "humanik",
+        "HumanIK / MotionBuilder: LaFAN1, Mixamo (any mixamorig prefix), cgspeed "
+        "MotionBuilder-friendly CMU, MakeHuman CMU-MB, many Truebones packs",
+        {
+            "leftright": {
+                "shoulder": "clavicle",
+                "arm": "humerus",
+                "forearm": "radius",
+                "hand": "wrist",
+                "fingerbase": "hand",
+                "handindex1": "fingers",
+                "handthumb1": "thumb",
+                "upleg": "femur",
+                "leg": "tibia",
+                "foot": "foot",
+                "toebase": "toes",
+                "toe": "toes",
+            },
+            "letter": {"hipjoint": "hipjoint", "thumb": "thumb"},
+        },
+    ),
+    Scheme(
+        "daz",
+        "Daz / Poser, cgspeed Daz-friendly CMU conversion",
+        {
+            "letter": {
+                "collar": "clavicle",
+                "shldr": "humerus",
+                "forearm": "radius",
+                "hand": "wrist",
+                "index1": "fingers",
+                "thumb1": "thumb",
+                "buttock": "hipjoint",
+                "thigh": "femur",
+                "shin": "tibia",
+                "foot": "foot",
+                "toe": "toes",
+            }
+        },
+    ),
+    Scheme(
+        "biped",
+        "3ds Max Biped (Bip01 ...): Truebones packs, Character Studio exports",
+        {
+            "letter": {
+                "clavicle": "clavicle",
+                "upperarm": "humerus",
+                "forearm": "radius",
+                "hand": "wrist",
+                "finger1": "fingers",
+                "finger0": "thumb",
+                "thigh": "femur",
+                "calf": "tibia",
+                "foot": "foot",
+                "toe0": "toes",
+            }
+        },
+    ),
+    Scheme(
+        "suffix",
+        "side as a suffix: Bandai-Namco (UpperArm_L), Blender/Rigify (upper_arm.L), "
+        "MakeHuman (upperarm01.L, game-engine upperarm_l), Unreal (thigh_l)",
+        {
+            "suffix": {
+                "shoulder": "clavicle",
+                "clavicle": "clavicle",
+                "upperarm": "humerus",
+                "upperarm01": "humerus",
+                "lowerarm": "radius",
+                "lowerarm01": "radius",
+                "forearm": "radius",
+                "hand": "wrist",
+                "wrist": "wrist",
+                "upperleg": "femur",
+                "upperleg01": "femur",
+                "thigh": "femur",
+                "lowerleg": "tibia",
+                "lowerleg01": "tibia",
+                "shin": "tibia",
+                "calf": "tibia",
+                "foot": "foot",
+                "toes": "toes",
+                "toe": "toes",
+                "ball": "toes",
+                "toe11": "toes",
+            }
+        },
+    ),
 )
 _CMU_TABLE = {b: b for b in CMU_BONES}
 
@@ -267,8 +409,12 @@ def _between(parents: Sequence[int], top: int, bottom: int) -> list[int] | None:
     return out[::-1] if j == top else None
 
 
-def map_names(names: Sequence[str], parents: Sequence[int], end_sites: set[int] | frozenset[int] = frozenset(),
-              offsets=None) -> NameMap:  # noqa: ANN001 - (J, 3) array or None
+def map_names(
+    names: Sequence[str],
+    parents: Sequence[int],
+    end_sites: set[int] | frozenset[int] = frozenset(),
+    offsets=None,
+) -> NameMap:  # noqa: ANN001 - (J, 3) array or None
     """Map a joint tree to CMU bones (module docstring). ``offsets`` pick a joint's tip
     among several children (the longest); without them the first child is its tip."""
     joints = [j for j in range(len(names)) if j not in end_sites]
@@ -292,8 +438,15 @@ def map_names(names: Sequence[str], parents: Sequence[int], end_sites: set[int] 
     if "root" not in bone_nodes and best != "unknown":
         bone_nodes["root"] = 0
     canonical = {} if best == "unknown" else _canonical_points(bone_nodes, parents, offsets)
-    return NameMap(best, _label(best, norm_set, prefix) if best != "unknown" else "unknown", prefix,
-                   bone_nodes, canonical, by_name, shared)
+    return NameMap(
+        best,
+        _label(best, norm_set, prefix) if best != "unknown" else "unknown",
+        prefix,
+        bone_nodes,
+        canonical,
+        by_name,
+        shared,
+    )
 
 
 def _best_scheme(norm_set: set[str]) -> tuple[str, dict[str, str]]:
@@ -313,8 +466,7 @@ def _best_scheme(norm_set: set[str]) -> tuple[str, dict[str, str]]:
     return best, best_table
 
 
-def _canonical_points(bone_nodes: dict[str, int], parents: Sequence[int],
-                      offsets=None) -> dict[str, int]:  # noqa: ANN001 - (J, 3) array or None
+def _canonical_points(bone_nodes: dict[str, int], parents: Sequence[int], offsets=None) -> dict[str, int]:  # noqa: ANN001 - (J, 3) array or None
     """The node at the start of every CMU bone: the joint of the next bone of its chain,
     else the tip of its own joint, else its parent's point."""
     import numpy as np

@@ -11,6 +11,7 @@ subject's left, Z forward; rest pose = standing with the arms hanging down.
 Script (8 s at 30 fps): raise the left arm sideways and look at it; lower it; raise the
 right arm forward; lift it sideways-up and wave; lower it while turning the head.
 """
+
 from __future__ import annotations
 
 import sys
@@ -36,43 +37,49 @@ _TREE: list[tuple[str, str | None, tuple[float, float, float], list[str]]] = [
 
 def _add_leg(side: str, sign: float) -> None:
     s = "L" if side == "Left" else "R"
-    _TREE.extend([
-        (f"{s}HipJoint", "Hips", (0.0, 0.0, 0.0), _SPINE),
-        (f"{side}Hip", f"{s}HipJoint", (sign * 0.09, -0.07, 0.0), _SPINE),
-        (f"{side}Knee", f"{side}Hip", (0.0, -0.42, 0.0), _SPINE),
-        (f"{side}Ankle", f"{side}Knee", (0.0, -0.42, 0.0), _SPINE),
-        (f"{side}Toe", f"{side}Ankle", (0.0, -0.06, 0.12), _SPINE),
-        (f"{side}Toe_end", f"{side}Toe", (0.0, 0.0, 0.06), []),
-    ])
+    _TREE.extend(
+        [
+            (f"{s}HipJoint", "Hips", (0.0, 0.0, 0.0), _SPINE),
+            (f"{side}Hip", f"{s}HipJoint", (sign * 0.09, -0.07, 0.0), _SPINE),
+            (f"{side}Knee", f"{side}Hip", (0.0, -0.42, 0.0), _SPINE),
+            (f"{side}Ankle", f"{side}Knee", (0.0, -0.42, 0.0), _SPINE),
+            (f"{side}Toe", f"{side}Ankle", (0.0, -0.06, 0.12), _SPINE),
+            (f"{side}Toe_end", f"{side}Toe", (0.0, 0.0, 0.06), []),
+        ]
+    )
 
 
 def _add_arm(side: str, sign: float) -> None:
     s = "L" if side == "Left" else "R"
     h = "l" if side == "Left" else "r"
-    _TREE.extend([
-        (f"{side}Collar", "Chest2", (0.0, 0.14, 0.0), _SPINE),
-        (f"{side}Shoulder", f"{side}Collar", (sign * 0.17, 0.02, 0.0), _ARM),
-        (f"{side}Elbow", f"{side}Shoulder", (0.0, -0.29, 0.0), _ARM),
-        (f"{side}Wrist", f"{side}Elbow", (0.0, -0.25, 0.0), _ARM),
-        (f"{h}hand", f"{side}Wrist", (0.0, 0.0, 0.0), _ARM),
-        (f"{s}Fingers", f"{h}hand", (0.0, -0.08, 0.0), _ARM),
-        (f"{s}Fingers_end", f"{s}Fingers", (0.0, -0.06, 0.0), []),
-        (f"{s}Thumb", f"{side}Wrist", (0.0, 0.0, 0.0), _ARM),
-        (f"{s}Thumb_end", f"{s}Thumb", (sign * 0.02, -0.04, 0.03), []),
-    ])
+    _TREE.extend(
+        [
+            (f"{side}Collar", "Chest2", (0.0, 0.14, 0.0), _SPINE),
+            (f"{side}Shoulder", f"{side}Collar", (sign * 0.17, 0.02, 0.0), _ARM),
+            (f"{side}Elbow", f"{side}Shoulder", (0.0, -0.29, 0.0), _ARM),
+            (f"{side}Wrist", f"{side}Elbow", (0.0, -0.25, 0.0), _ARM),
+            (f"{h}hand", f"{side}Wrist", (0.0, 0.0, 0.0), _ARM),
+            (f"{s}Fingers", f"{h}hand", (0.0, -0.08, 0.0), _ARM),
+            (f"{s}Fingers_end", f"{s}Fingers", (0.0, -0.06, 0.0), []),
+            (f"{s}Thumb", f"{side}Wrist", (0.0, 0.0, 0.0), _ARM),
+            (f"{s}Thumb_end", f"{s}Thumb", (sign * 0.02, -0.04, 0.03), []),
+        ]
+    )
 
 
 _add_leg("Left", 1.0)
 _add_leg("Right", -1.0)
-_TREE.extend([
-    ("lowerback", "Hips", (0.0, 0.0, 0.0), _SPINE),
-    ("Chest", "lowerback", (0.0, 0.12, 0.0), _SPINE),
-    ("Chest2", "Chest", (0.0, 0.12, 0.0), _SPINE),
-    ("lowerneck", "Chest2", (0.0, 0.16, 0.0), _SPINE),
-    ("Neck", "lowerneck", (0.0, 0.05, 0.0), _SPINE),
-    ("Head", "Neck", (0.0, 0.05, 0.01), _SPINE),
-    ("Head_end", "Head", (0.0, 0.18, 0.0), []),
-])
+_TREE.extend(
+    [
+        ("lowerback", "Hips", (0.0, 0.0, 0.0), _SPINE),
+        ("Chest", "lowerback", (0.0, 0.12, 0.0), _SPINE),
+        ("Chest2", "Chest", (0.0, 0.12, 0.0), _SPINE),
+        ("lowerneck", "Chest2", (0.0, 0.16, 0.0), _SPINE),
+        ("Neck", "lowerneck", (0.0, 0.05, 0.0), _SPINE),
+        ("Head", "Neck", (0.0, 0.05, 0.01), _SPINE),
+        ("Head_end", "Head", (0.0, 0.18, 0.0), []),
+    ]
+)
 _add_arm("Left", 1.0)
 _add_arm("Right", -1.0)
 
@@ -144,8 +151,11 @@ def demo_data(fps: float = FPS, duration_s: float = DURATION_S) -> BvhData:
         by_axis = {}
         for k, c in enumerate(c for c in chans if c.endswith("rotation")):
             by_axis[c] = euler[:, k]
-        root_pos = {"Xposition": np.zeros_like(t), "Yposition": hip_height + 0.005 * np.sin(2 * np.pi * 0.25 * t),
-                    "Zposition": np.zeros_like(t)}
+        root_pos = {
+            "Xposition": np.zeros_like(t),
+            "Yposition": hip_height + 0.005 * np.sin(2 * np.pi * 0.25 * t),
+            "Zposition": np.zeros_like(t),
+        }
         for c in chans:
             cols.append(by_axis[c] if c.endswith("rotation") else root_pos[c])
     values = np.stack(cols, axis=1)

@@ -1,5 +1,6 @@
 """What the ASF/AMC and BVH readers share: reading a clip file as text and parsing a number,
 each with one message for what goes wrong."""
+
 from __future__ import annotations
 
 import os

@@ -11,11 +11,13 @@ this module; the report writes the union of the columns in the order they first 
 Array-level helpers (:func:`fixations`, :func:`head_speed_dps`, :func:`at_velocity_limit`,
 :func:`measured_lag`, ...) are exported so benchmarks and tests use the same definitions.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -83,7 +85,9 @@ def head_speed_dps(head: np.ndarray, fps: float, start: np.ndarray | None = None
     return np.degrees(np.hypot(d[:, 0], d[:, 1])) * fps
 
 
-def at_velocity_limit(angles: np.ndarray, fps: float, cols: list[int], start: np.ndarray | None = None) -> np.ndarray:
+def at_velocity_limit(
+    angles: np.ndarray, fps: float, cols: list[int], start: np.ndarray | None = None
+) -> np.ndarray:
     """(T,) True where any joint of ``cols`` moves at >= 98 % of its velocity limit."""
     a = np.asarray(angles, dtype=float)[:, cols]
     prev = np.vstack([a[:1] if start is None else np.asarray(start, dtype=float)[cols][None], a[:-1]])
@@ -141,8 +145,17 @@ def attention_metrics(run: StimulusRun) -> dict[str, float]:
     tr = run.trajectory
     fix = fixations(tr.attention_joint) / run.fps
     filt = tr.filter_joint if tr.filter_joint is not None else tr.attention_joint
-    return dict(zip(keys, (switches_per_s(tr.attention_joint, run.fps), float(np.median(fix)),
-                           float(np.percentile(fix, 10)), switches_per_s(filt, run.fps))))
+    return dict(
+        zip(
+            keys,
+            (
+                switches_per_s(tr.attention_joint, run.fps),
+                float(np.median(fix)),
+                float(np.percentile(fix, 10)),
+                switches_per_s(filt, run.fps),
+            ),
+        )
+    )
 
 
 def gaze_miss_deg(angles: np.ndarray, points: np.ndarray, distance_m: float) -> np.ndarray:
@@ -173,7 +186,10 @@ def head_metrics(run: StimulusRun) -> dict[str, float]:
     from rlfd_study.robot.joints import STAND_INIT
 
     speed = head_speed_dps(run.trajectory.angles[:, GROUPS["head"]], run.fps, STAND_INIT[GROUPS["head"]])
-    return {"head_speed_mean_dps": float(np.mean(speed)), "head_speed_p95_dps": float(np.percentile(speed, 95))}
+    return {
+        "head_speed_mean_dps": float(np.mean(speed)),
+        "head_speed_p95_dps": float(np.percentile(speed, 95)),
+    }
 
 
 def limit_metrics(run: StimulusRun) -> dict[str, float]:
@@ -201,8 +217,9 @@ def imitation_metrics(run: StimulusRun) -> dict[str, float]:
     return dict(zip(keys, (float(lag), float(tr.delay_frames), r)))
 
 
-def moving_share(positions: np.ndarray, joint: np.ndarray, fps: float, window_s: float = 0.3,
-                 fraction: float = 0.5) -> float:
+def moving_share(
+    positions: np.ndarray, joint: np.ndarray, fps: float, window_s: float = 0.3, fraction: float = 0.5
+) -> float:
     """Share of frames whose attended joint moves at least ``fraction`` as fast as the
     fastest tracked joint (speeds averaged over ``window_s``): attention on the moving limbs."""
     from rlfd_study.engagement.gaze_controller import ema
@@ -231,8 +248,14 @@ def share_metrics(run: StimulusRun) -> dict[str, float]:
 
 
 #: the QA table's columns, in order: append with :func:`register`
-METRICS: list[Metric] = [attention_metrics, gaze_metrics, head_metrics, limit_metrics, imitation_metrics,
-                         share_metrics]
+METRICS: list[Metric] = [
+    attention_metrics,
+    gaze_metrics,
+    head_metrics,
+    limit_metrics,
+    imitation_metrics,
+    share_metrics,
+]
 
 
 def register(metric: Metric) -> Metric:
@@ -250,5 +273,17 @@ def evaluate(run: StimulusRun, metrics: list[Metric] | None = None) -> dict[str,
     return out
 
 
-__all__ = ["StimulusRun", "METRICS", "register", "evaluate", "fixations", "switches_per_s", "head_speed_dps",
-           "at_velocity_limit", "at_joint_limit", "measured_lag", "moving_share", "GROUPS"]
+__all__ = [
+    "StimulusRun",
+    "METRICS",
+    "register",
+    "evaluate",
+    "fixations",
+    "switches_per_s",
+    "head_speed_dps",
+    "at_velocity_limit",
+    "at_joint_limit",
+    "measured_lag",
+    "moving_share",
+    "GROUPS",
+]

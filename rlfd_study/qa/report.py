@@ -7,6 +7,7 @@ computation that drove the video. :func:`qa_table` evaluates :data:`.metrics.MET
 each run; :func:`write_report` writes the files beside ``stimuli.csv`` (they reveal the
 conditions: never into ``videos/``).
 """
+
 from __future__ import annotations
 
 import math
@@ -40,19 +41,36 @@ def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
 
     skill, mode = row["skill"], row["mode"]
     if skill not in cfg.skills:
-        raise InputError(f"stimulus {row['stimulus_id']}: skill {skill!r} is not in the study "
-                         f"({', '.join(cfg.skills)}); was it rendered from another study file?", field="skill")
+        raise InputError(
+            f"stimulus {row['stimulus_id']}: skill {skill!r} is not in the study "
+            f"({', '.join(cfg.skills)}); was it rendered from another study file?",
+            field="skill",
+        )
     delay = row.get("delay_s")
     delay = 0.0 if delay in (None, "") or (isinstance(delay, float) and math.isnan(delay)) else float(delay)
     r = cfg.render
     staging = skill_staging(cfg, skill)  # (stimuli #12) seams, clip and support for the staging metrics
     motion = staging.motion
     eng = cfg.engagement_resolved()
-    traj = robot_trajectory(motion, mode, delay_s=delay, fps=float(r.fps), engagement=eng,
-                            tracked=list(cfg.skills[skill].tracked), seed=int(row.get("seed", cfg.seed)),
-                            distance_m=float(r.distance_m))
-    return StimulusRun({k: "" if v is None else str(v) for k, v in row.items()}, motion, traj, float(r.fps),
-                       eng.imitation_style, extra={"staging": staging, "cfg": cfg}, distance_m=float(r.distance_m))
+    traj = robot_trajectory(
+        motion,
+        mode,
+        delay_s=delay,
+        fps=float(r.fps),
+        engagement=eng,
+        tracked=list(cfg.skills[skill].tracked),
+        seed=int(row.get("seed", cfg.seed)),
+        distance_m=float(r.distance_m),
+    )
+    return StimulusRun(
+        {k: "" if v is None else str(v) for k, v in row.items()},
+        motion,
+        traj,
+        float(r.fps),
+        eng.imitation_style,
+        extra={"staging": staging, "cfg": cfg},
+        distance_m=float(r.distance_m),
+    )
 
 
 ID_COLUMNS = ["stimulus_id", "phase", "skill", "mode", "delay_s", "frames"]
@@ -125,8 +143,10 @@ def _flags(row: dict) -> list[str]:
     if g("head_at_velocity_limit") > 0.02:
         out.append("head at its velocity limit > 2 % of frames")
     if g("head_at_joint_limit") > 0.2:
-        out.append(f"head at the end of its range in {g('head_at_joint_limit'):.0%} of frames "
-                   "(the attended joint is out of the head's reach there)")
+        out.append(
+            f"head at the end of its range in {g('head_at_joint_limit'):.0%} of frames "
+            "(the attended joint is out of the head's reach there)"
+        )
     lag, delay = g("imitation_lag_frames"), g("imitation_delay_frames")
     if not math.isnan(lag) and abs(lag - delay) > max(3, 0.2 * delay):
         out.append(f"measured imitation lag {lag:.0f} frames vs configured {delay:.0f}")
@@ -136,28 +156,46 @@ def _flags(row: dict) -> list[str]:
 
 
 def markdown(header: list[str], rows: list[dict], images: dict[str, str], study_name: str) -> str:
-    lines = [f"# Behaviour QA: {study_name}", "",
-             "One row per stimulus, from the same computation that drove its video (`rlfd-study qa`). "
-             "These figures reveal the conditions: keep this file off the video host.", "",
-             "Shares are fractions of the stimulus's frames. Targets (issue 11) in the second header row.", ""]
+    lines = [
+        f"# Behaviour QA: {study_name}",
+        "",
+        "One row per stimulus, from the same computation that drove its video (`rlfd-study qa`). "
+        "These figures reveal the conditions: keep this file off the video host.",
+        "",
+        "Shares are fractions of the stimulus's frames. Targets (issue 11) in the second header row.",
+        "",
+    ]
     cols = [c for c in SUMMARY if c[0] in header]
     lines.append("| stimulus | skill | mode | delay s | " + " | ".join(c[1] for c in cols) + " |")
     lines.append("|---|---|---|---|" + "---|" * len(cols))
     lines.append("| | | | target | " + " | ".join(c[2] for c in cols) + " |")
     for row in rows:
-        lines.append(f"| {row['stimulus_id']} | {row['skill']} | {row['mode']} | {row['delay_s']} | "
-                     + " | ".join(_fmt(row.get(c[0], "")) for c in cols) + " |")
+        lines.append(
+            f"| {row['stimulus_id']} | {row['skill']} | {row['mode']} | {row['delay_s']} | "
+            + " | ".join(_fmt(row.get(c[0], "")) for c in cols)
+            + " |"
+        )
     lines += ["", "## Per stimulus", ""]
     for row in rows:
         sid = row["stimulus_id"]
         flags = _flags(row)
-        lines.append(f"### {sid}: {row['skill']}, mode {row['mode']}" + (f", delay {row['delay_s']} s" if row["delay_s"] else ""))
+        lines.append(
+            f"### {sid}: {row['skill']}, mode {row['mode']}"
+            + (f", delay {row['delay_s']} s" if row["delay_s"] else "")
+        )
         lines.append("")
         lines.append("Check: " + "; ".join(flags) if flags else "No figure outside its target.")
-        shares = {k[6:]: v for k, v in row.items() if k.startswith("share_") and isinstance(v, float) and not math.isnan(v)}
+        shares = {
+            k[6:]: v
+            for k, v in row.items()
+            if k.startswith("share_") and isinstance(v, float) and not math.isnan(v)
+        }
         if shares:
             lines.append("")
-            lines.append("Attention share: " + ", ".join(f"{j} {v:.0%}" for j, v in sorted(shares.items(), key=lambda kv: -kv[1])))
+            lines.append(
+                "Attention share: "
+                + ", ".join(f"{j} {v:.0%}" for j, v in sorted(shares.items(), key=lambda kv: -kv[1]))
+            )
         if sid in images:
             lines += ["", f"![timeline of {sid}]({images[sid]})"]
         lines.append("")
@@ -186,13 +224,23 @@ def timeline_png(run: StimulusRun, path: Path) -> Path:
         k += 1
         names = list(tr.tracked)
         if tr.filter_joint is not None:
-            ax.plot(t, [names.index(j) for j in tr.filter_joint], ".", ms=2, color="0.7", label="filter's argmax")
-        ax.plot(t, [names.index(j) for j in tr.attention_joint], drawstyle="steps-post", color="C0", lw=1.5,
-                label="attended (gaze)")
+            ax.plot(
+                t, [names.index(j) for j in tr.filter_joint], ".", ms=2, color="0.7", label="filter's argmax"
+            )
+        ax.plot(
+            t,
+            [names.index(j) for j in tr.attention_joint],
+            drawstyle="steps-post",
+            color="C0",
+            lw=1.5,
+            label="attended (gaze)",
+        )
         ax.set_yticks(range(len(names)), names, fontsize=7)
         ax.legend(loc="upper right", fontsize=7, ncol=2)
-        ax.set_title(f"{run.row.get('stimulus_id', '')}  {run.row.get('skill', '')}  mode {run.row.get('mode', '')}",
-                     fontsize=9)
+        ax.set_title(
+            f"{run.row.get('stimulus_id', '')}  {run.row.get('skill', '')}  mode {run.row.get('mode', '')}",
+            fontsize=9,
+        )
     ax = axes[k]
     k += 1
     ax.plot(t, np.degrees(tr.angles[:, 0]), label="HeadYaw", lw=1)
@@ -204,12 +252,31 @@ def timeline_png(run: StimulusRun, path: Path) -> Path:
         hum, rob = arm_directions(run)
         lag, r = measured_lag(hum, rob, int(3 * run.fps) + tr.delay_frames)
         # elevation of the right upper arm (z of its direction in the torso frame), degrees
-        ax.plot(t, np.degrees(np.arcsin(np.clip(hum[:, 8], -1, 1))), color="0.3", lw=1, label="instructor R upper arm")
-        ax.plot(t, np.degrees(np.arcsin(np.clip(rob[:, 8], -1, 1))), color="C3", lw=1, label="Pepper R upper arm")
-        ax.plot(t, np.degrees(np.arcsin(np.clip(hum[:, 2], -1, 1))), color="0.6", lw=1, ls="--", label="instructor L")
-        ax.plot(t, np.degrees(np.arcsin(np.clip(rob[:, 2], -1, 1))), color="C1", lw=1, ls="--", label="Pepper L")
+        ax.plot(
+            t,
+            np.degrees(np.arcsin(np.clip(hum[:, 8], -1, 1))),
+            color="0.3",
+            lw=1,
+            label="instructor R upper arm",
+        )
+        ax.plot(
+            t, np.degrees(np.arcsin(np.clip(rob[:, 8], -1, 1))), color="C3", lw=1, label="Pepper R upper arm"
+        )
+        ax.plot(
+            t,
+            np.degrees(np.arcsin(np.clip(hum[:, 2], -1, 1))),
+            color="0.6",
+            lw=1,
+            ls="--",
+            label="instructor L",
+        )
+        ax.plot(
+            t, np.degrees(np.arcsin(np.clip(rob[:, 2], -1, 1))), color="C1", lw=1, ls="--", label="Pepper L"
+        )
         ax.set_ylabel("elevation deg", fontsize=8)
-        ax.set_title(f"imitation: measured lag {lag} frames (configured {tr.delay_frames}), r = {r:.2f}", fontsize=8)
+        ax.set_title(
+            f"imitation: measured lag {lag} frames (configured {tr.delay_frames}), r = {r:.2f}", fontsize=8
+        )
         ax.legend(loc="upper right", fontsize=6, ncol=4)
     axes[-1].set_xlabel("time (s)", fontsize=8)
     fig.tight_layout()
@@ -219,7 +286,9 @@ def timeline_png(run: StimulusRun, path: Path) -> Path:
     return path
 
 
-def write_report(out_dir: Path, runs: list[StimulusRun], study_name: str, *, timelines: bool = True) -> tuple[Path, Path]:
+def write_report(
+    out_dir: Path, runs: list[StimulusRun], study_name: str, *, timelines: bool = True
+) -> tuple[Path, Path]:
     """``qa.csv`` and ``qa.md`` beside stimuli.csv, timelines in ``qa/``."""
     from rlfd_study.fileio import atomic_write_text
 

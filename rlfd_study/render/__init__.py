@@ -3,6 +3,7 @@
 Importing this package chooses MuJoCo's GL backend (:mod:`rlfd_study.render.gl`) before
 any module here imports ``mujoco``; a machine without GL only fails when it renders.
 """
+
 from rlfd_study.render import gl as _gl
 
 try:

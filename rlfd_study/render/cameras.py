@@ -18,10 +18,12 @@ the width the actors take). A custom camera ``{position: [x, y, z], lookat: [x, 
 degrees}`` (:class:`rlfd_study.study.config.CustomCamera`) is used exactly as given.
 Pure numpy; no MuJoCo here.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -116,8 +118,14 @@ def camera_view(spec: Any, distance_m: float) -> CameraView:
     return CameraView("custom", position, lookat, fovy)  # type: ignore[arg-type]
 
 
-def fit_view(view: CameraView, points: np.ndarray, width: int, height: int, margin: float = 0.04,
-             min_distance: float = 1.0) -> CameraView:
+def fit_view(
+    view: CameraView,
+    points: np.ndarray,
+    width: int,
+    height: int,
+    margin: float = 0.04,
+    min_distance: float = 1.0,
+) -> CameraView:
     """``view`` aimed at the centre of ``points`` (N, 3) and moved along its own line of
     sight to the distance at which they just fit inside the ``width`` x ``height`` frame,
     leaving ``margin`` (a fraction of the half-frame) free at every edge: closer when they
@@ -152,7 +160,9 @@ def fit_view(view: CameraView, points: np.ndarray, width: int, height: int, marg
     need = float(np.max(np.maximum(np.abs(rel @ right) / tx, np.abs(rel @ up) / ty) + rel @ back))
     dist = max(need, min_distance)
     position = centre + dist * back
-    return CameraView(view.name, tuple(float(v) for v in position), tuple(float(v) for v in centre), view.fovy)  # type: ignore[arg-type]
+    return CameraView(
+        view.name, tuple(float(v) for v in position), tuple(float(v) for v in centre), view.fovy
+    )  # type: ignore[arg-type]
 
 
 def project(view: CameraView, points: np.ndarray, width: int, height: int) -> np.ndarray:

@@ -5,6 +5,7 @@ chosen the GL backend. The output path is checked before anything is rendered; C
 SIGTERM and SIGHUP abort the encode (its temporary file is removed) and exit 130/143/129;
 nothing ever appears under ``--output`` until the video is complete.
 """
+
 from __future__ import annotations
 
 import time
@@ -21,21 +22,38 @@ from rlfd_study.study.config import CameraPreset, Mode
 app = App(help="Render stimuli.")
 
 
-@app.command("render-one", epilog=example(
-    "rlfd-study render-one configs/smoke.yaml --skill wave --mode AI --seconds 1 --output /tmp/clip/AI.mp4"))
+@app.command(
+    "render-one",
+    epilog=example(
+        "rlfd-study render-one configs/smoke.yaml --skill wave --mode AI --seconds 1 --output /tmp/clip/AI.mp4"
+    ),
+)
 def render_one(
     study: Path = typer.Argument(..., help="study YAML"),
     skill: str = typer.Option(..., "--skill", help="a skill defined in the study"),
     mode: Mode = typer.Option(..., "--mode", help="the condition's engagement cues"),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
-                                          help="the MP4 to write (required; its folder is created; poster, "
-                                          "contact sheet and scene go beside it)"),
+    output: Optional[Path] = typer.Option(
+        None,
+        "--output",
+        "-o",
+        metavar=OUTPUT_METAVAR,
+        help="the MP4 to write (required; its folder is created; poster, "
+        "contact sheet and scene go beside it)",
+    ),
     out: Optional[Path] = OUT_ALIAS,
-    delay: Optional[float] = typer.Option(None, "--delay", help="imitation delay in seconds (default: main.delay)"),
-    camera: Optional[CameraPreset] = typer.Option(None, "--camera", help="camera preset (default: render.camera)"),
-    size: Optional[str] = typer.Option(None, "--size", help="WIDTHxHEIGHT, both even (default: render.width x height)"),
+    delay: Optional[float] = typer.Option(
+        None, "--delay", help="imitation delay in seconds (default: main.delay)"
+    ),
+    camera: Optional[CameraPreset] = typer.Option(
+        None, "--camera", help="camera preset (default: render.camera)"
+    ),
+    size: Optional[str] = typer.Option(
+        None, "--size", help="WIDTHxHEIGHT, both even (default: render.width x height)"
+    ),
     seconds: Optional[float] = typer.Option(None, "--seconds", help="cut the stimulus to this length"),
-    debug_overlay: bool = typer.Option(False, "--debug-overlay", help="draw particle clouds, attention point and gaze ray"),
+    debug_overlay: bool = typer.Option(
+        False, "--debug-overlay", help="draw particle clouds, attention point and gaze ray"
+    ),
     seed: Optional[int] = typer.Option(None, "--seed", help="random seed (default: the study seed)"),
 ) -> None:
     """Render one condition (skill x mode x delay) of a study to a browser-playable MP4."""
@@ -58,8 +76,12 @@ def render_one(
     from rlfd_study.render.pipeline import render_stimulus
 
     bar = Progress(
-        TextColumn(f"[bold]{out.name}"), BarColumn(), MofNCompleteColumn(), TextColumn("frames"),
-        TimeRemainingColumn(), transient=False,
+        TextColumn(f"[bold]{out.name}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("frames"),
+        TimeRemainingColumn(),
+        transient=False,
     )
     task = None
 
@@ -74,8 +96,17 @@ def render_one(
     try:
         with stop_signals():  # Ctrl-C, SIGTERM, SIGHUP: the encode is aborted, exit 130/143/129
             info = render_stimulus(
-                cfg, skill, mode, float(delay), out, camera=camera, size=wh, seconds=seconds,
-                debug_overlay=debug_overlay, seed=seed, progress=progress,
+                cfg,
+                skill,
+                mode,
+                float(delay),
+                out,
+                camera=camera,
+                size=wh,
+                seconds=seconds,
+                debug_overlay=debug_overlay,
+                seed=seed,
+                progress=progress,
             )
     finally:
         bar.stop()

@@ -7,6 +7,7 @@ EGL device display can be initialised, else OSMesa, else :class:`GLUnavailable` 
 the Debian/Ubuntu packages to install. Every render module calls :func:`import_mujoco`
 instead of ``import mujoco``.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -48,7 +49,9 @@ def _egl_works() -> bool:
     query = ctypes.CFUNCTYPE(
         ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(ctypes.c_int)
     )(query_addr)
-    get_display = ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_uint, ctypes.c_void_p, ctypes.c_void_p)(display_addr)
+    get_display = ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_uint, ctypes.c_void_p, ctypes.c_void_p)(
+        display_addr
+    )
     egl.eglInitialize.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     egl.eglTerminate.argtypes = [ctypes.c_void_p]
     devices = (ctypes.c_void_p * 16)()
@@ -91,7 +94,9 @@ def choose_backend() -> str:
     elif _osmesa_works():
         _chosen = "osmesa"
     else:
-        raise GLUnavailable(f"no off-screen OpenGL works on this machine (tried EGL, then OSMesa): {_INSTALL_HINT}")
+        raise GLUnavailable(
+            f"no off-screen OpenGL works on this machine (tried EGL, then OSMesa): {_INSTALL_HINT}"
+        )
     os.environ["MUJOCO_GL"] = _chosen
     if _chosen in ("egl", "osmesa"):
         os.environ.setdefault("PYOPENGL_PLATFORM", _chosen)

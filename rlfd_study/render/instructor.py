@@ -10,6 +10,7 @@ Looks: a capsule per bone (radius by CMU bone, zero-length bones skipped), a sph
 the head, small spheres for the hands and boxes for the feet; skin, shirt, trousers and
 shoe materials. Geoms never collide (the instructor is kinematic).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -22,16 +23,54 @@ from rlfd_study.mocap.motion import Motion, Skeleton
 
 #: Capsule radius (m) by CMU bone; other bones get ``0.03``.
 RADII: dict[str, float] = {
-    "root": 0.09, "lhipjoint": 0.08, "rhipjoint": 0.08, "lowerback": 0.11, "upperback": 0.12, "thorax": 0.12,
-    "lowerneck": 0.05, "upperneck": 0.05, "head": 0.05, "lclavicle": 0.05, "rclavicle": 0.05,
-    "lhumerus": 0.045, "rhumerus": 0.045, "lradius": 0.037, "rradius": 0.037, "lwrist": 0.033, "rwrist": 0.033,
-    "lhand": 0.03, "rhand": 0.03, "lfingers": 0.02, "rfingers": 0.02, "lthumb": 0.013, "rthumb": 0.013,
-    "lfemur": 0.07, "rfemur": 0.07, "ltibia": 0.05, "rtibia": 0.05, "lfoot": 0.035, "rfoot": 0.035,
-    "ltoes": 0.03, "rtoes": 0.03,
+    "root": 0.09,
+    "lhipjoint": 0.08,
+    "rhipjoint": 0.08,
+    "lowerback": 0.11,
+    "upperback": 0.12,
+    "thorax": 0.12,
+    "lowerneck": 0.05,
+    "upperneck": 0.05,
+    "head": 0.05,
+    "lclavicle": 0.05,
+    "rclavicle": 0.05,
+    "lhumerus": 0.045,
+    "rhumerus": 0.045,
+    "lradius": 0.037,
+    "rradius": 0.037,
+    "lwrist": 0.033,
+    "rwrist": 0.033,
+    "lhand": 0.03,
+    "rhand": 0.03,
+    "lfingers": 0.02,
+    "rfingers": 0.02,
+    "lthumb": 0.013,
+    "rthumb": 0.013,
+    "lfemur": 0.07,
+    "rfemur": 0.07,
+    "ltibia": 0.05,
+    "rtibia": 0.05,
+    "lfoot": 0.035,
+    "rfoot": 0.035,
+    "ltoes": 0.03,
+    "rtoes": 0.03,
 }
 #: Material by CMU bone (default: shirt).
-_SKIN = {"lowerneck", "upperneck", "head", "lradius", "rradius", "lwrist", "rwrist", "lhand", "rhand",
-         "lfingers", "rfingers", "lthumb", "rthumb"}
+_SKIN = {
+    "lowerneck",
+    "upperneck",
+    "head",
+    "lradius",
+    "rradius",
+    "lwrist",
+    "rwrist",
+    "lhand",
+    "rhand",
+    "lfingers",
+    "rfingers",
+    "lthumb",
+    "rthumb",
+}
 _TROUSERS = {"root", "lhipjoint", "rhipjoint", "lfemur", "rfemur", "ltibia", "rtibia"}
 _SHOES = {"lfoot", "rfoot", "ltoes", "rtoes"}
 MATERIALS: dict[str, str] = {
@@ -86,15 +125,26 @@ class InstructorXML:
         (:class:`rlfd_study.render.support.Prop` boxes standing on the floor: the bench or
         seat a lying or seated performer rests on)."""
         floor_assets = (
-            '    <texture name="grid" type="2d" builtin="checker" rgb1="0.55 0.55 0.55" rgb2="0.45 0.45 0.45" width="256" height="256"/>\n'
-            '    <material name="floor" texture="grid" texrepeat="8 8"/>\n'
-        ) if stage else ""
+            (
+                '    <texture name="grid" type="2d" builtin="checker" rgb1="0.55 0.55 0.55" rgb2="0.45 0.45 0.45" width="256" height="256"/>\n'
+                '    <material name="floor" texture="grid" texrepeat="8 8"/>\n'
+            )
+            if stage
+            else ""
+        )
         floor = (
-            '    <light name="key" pos="1 -1 3" dir="-0.3 0.3 -1" directional="true"/>\n'
-            '    <geom name="floor" type="plane" size="5 5 0.05" material="floor"/>\n'
-        ) if stage else ""
-        prop_assets = ('    <material name="support" rgba="0.46 0.40 0.34 1" specular="0.1" shininess="0.2"/>\n'
-                       if props else "")
+            (
+                '    <light name="key" pos="1 -1 3" dir="-0.3 0.3 -1" directional="true"/>\n'
+                '    <geom name="floor" type="plane" size="5 5 0.05" material="floor"/>\n'
+            )
+            if stage
+            else ""
+        )
+        prop_assets = (
+            '    <material name="support" rgba="0.46 0.40 0.34 1" specular="0.1" shininess="0.2"/>\n'
+            if props
+            else ""
+        )
         prop_geoms = "".join(
             f'    <geom name={quoteattr(f"{p.name}_{i}" if i else p.name)} type="box" '
             f'pos="{p.pos[0]:.6g} {p.pos[1]:.6g} {p.size[2] / 2:.6g}" '
@@ -131,7 +181,7 @@ def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> Instructo
         p = int(sk.parents[p])
     mat = {k: f"{prefix}{k}" for k in MATERIALS}
     assets = "".join(
-        f"    <material name={quoteattr(mat[k])} rgba=\"{rgba}\" specular=\"0.2\" shininess=\"0.3\"/>\n"
+        f'    <material name={quoteattr(mat[k])} rgba="{rgba}" specular="0.2" shininess="0.3"/>\n'
         for k, rgba in MATERIALS.items()
     )
     head_node = sk.bone_nodes.get("head")
@@ -143,12 +193,12 @@ def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> Instructo
     def visit(j: int, depth: int) -> None:
         tab = "  " * depth
         pos = np.zeros(3) if j == 0 else sk.offsets[j]
-        lines.append(f"{tab}<body name={quoteattr(prefix + sk.names[j])} pos=\"{_v(pos)}\">")
+        lines.append(f'{tab}<body name={quoteattr(prefix + sk.names[j])} pos="{_v(pos)}">')
         inner = tab + "  "
         if j == 0:
             lines.append(f"{inner}<freejoint name={quoteattr(prefix + sk.names[j])}/>")
         else:
-            lines.append(f"{inner}<joint name={quoteattr(prefix + sk.names[j])} type=\"ball\" damping=\"0\"/>")
+            lines.append(f'{inner}<joint name={quoteattr(prefix + sk.names[j])} type="ball" damping="0"/>')
         lines.append(f'{inner}<inertial pos="0 0 0" mass="0.5" diaginertia="0.001 0.001 0.001"/>')
         bone = bone_of.get(j)
         material = mat[_material(bone)]
@@ -161,7 +211,9 @@ def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> Instructo
                 continue
             if j == head_node:
                 r = float(np.clip(0.55 * length, 0.08, 0.12))
-                lines.append(f'{inner}<geom type="sphere" size="{r:.4g}" pos="{_v(off / 2)}" material={quoteattr(material)} {common}/>')
+                lines.append(
+                    f'{inner}<geom type="sphere" size="{r:.4g}" pos="{_v(off / 2)}" material={quoteattr(material)} {common}/>'
+                )
             elif j in foot_nodes:
                 continue  # drawn as a shoe below
             else:
@@ -169,7 +221,9 @@ def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> Instructo
                     f'{inner}<geom type="capsule" size="{radius:.4g}" fromto="0 0 0 {_v(off)}" material={quoteattr(material)} {common}/>'
                 )
         if j in hand_nodes:
-            lines.append(f'{inner}<geom type="sphere" size="0.045" pos="0 0 0" material={quoteattr(mat["skin"])} {common}/>')
+            lines.append(
+                f'{inner}<geom type="sphere" size="0.045" pos="0 0 0" material={quoteattr(mat["skin"])} {common}/>'
+            )
         if j in foot_nodes:
             ends = [sk.offsets[c] for c in kids if np.linalg.norm(sk.offsets[c]) >= _MIN_BONE_M]
             if ends:
@@ -181,13 +235,17 @@ def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> Instructo
                 )
         for c in kids:
             if c in sk.end_sites:
-                lines.append(f'{inner}<site name={quoteattr(prefix + sk.names[c])} pos="{_v(sk.offsets[c])}" size="0.01" group="3"/>')
+                lines.append(
+                    f'{inner}<site name={quoteattr(prefix + sk.names[c])} pos="{_v(sk.offsets[c])}" size="0.01" group="3"/>'
+                )
             else:
                 visit(c, depth + 1)
         lines.append(f"{tab}</body>")
 
     visit(0, 2)
-    return InstructorXML(assets=assets, body="\n".join(lines) + "\n", prefix=prefix, bodies=tuple(body_order(sk)))
+    return InstructorXML(
+        assets=assets, body="\n".join(lines) + "\n", prefix=prefix, bodies=tuple(body_order(sk))
+    )
 
 
 def instructor_qpos(motion: Motion) -> np.ndarray:
@@ -196,7 +254,8 @@ def instructor_qpos(motion: Motion) -> np.ndarray:
     if motion.translations is not None:
         raise InputError(
             "this motion moves joints by translation (BVH position channels on non-root joints); "
-            "the instructor has rotational joints only", file=motion.source or None,
+            "the instructor has rotational joints only",
+            file=motion.source or None,
         )
     order = body_order(motion.skeleton)
     t = motion.n_frames

@@ -11,6 +11,7 @@ over exactly those pixels, so they match the whole frame's), pasted onto the fir
 bounding sphere on every frame and its shadow along each shadow-casting light, projected
 through the camera, plus a margin.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -25,8 +26,9 @@ MARGIN_PX = 16
 MAX_FRACTION = 0.85
 
 
-def _project(points: np.ndarray, cam_pos: np.ndarray, cam_mat: np.ndarray, fovy_deg: float,
-             width: int, height: int) -> np.ndarray | None:
+def _project(
+    points: np.ndarray, cam_pos: np.ndarray, cam_mat: np.ndarray, fovy_deg: float, width: int, height: int
+) -> np.ndarray | None:
     """Pixel coordinates (N, 2), GL convention (x right, y up from the bottom), or None when a
     point is at or behind the camera plane (no finite window then)."""
     d = (points - cam_pos) @ cam_mat  # camera frame: x right, y up, looking along -z
@@ -39,8 +41,15 @@ def _project(points: np.ndarray, cam_pos: np.ndarray, cam_mat: np.ndarray, fovy_
     return np.stack([x, y], axis=1)
 
 
-def moving_window(scene: Any, qpos: np.ndarray, width: int, height: int, *, margin: int = MARGIN_PX,
-                  max_fraction: float = MAX_FRACTION) -> tuple[int, int, int, int] | None:
+def moving_window(
+    scene: Any,
+    qpos: np.ndarray,
+    width: int,
+    height: int,
+    *,
+    margin: int = MARGIN_PX,
+    max_fraction: float = MAX_FRACTION,
+) -> tuple[int, int, int, int] | None:
     """``(left, bottom, width, height)`` in pixels (GL convention) that holds the actors and
     their shadows on every frame of ``qpos``; None when that is (nearly) the whole frame."""
     from rlfd_study.render.scene import INSTRUCTOR_PREFIX, ROBOT_PREFIX
@@ -57,7 +66,9 @@ def moving_window(scene: Any, qpos: np.ndarray, width: int, height: int, *, marg
     long = np.isin(kind, [int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER)])
     sphere = kind == int(mujoco.mjtGeom.mjGEOM_SPHERE)
     half = np.where(long, size[:, 1], 0.0)  # capsules and cylinders: both end centres ...
-    pad = np.where(long | sphere, size[:, 0], model.geom_rbound[geoms])  # ... +- the radius; others: bounding sphere
+    pad = np.where(
+        long | sphere, size[:, 0], model.geom_rbound[geoms]
+    )  # ... +- the radius; others: bounding sphere
     if np.any(long):  # a cylinder's rim reaches sqrt(2) radius from its end centre along two axes at once
         pad = np.where(kind == int(mujoco.mjtGeom.mjGEOM_CYLINDER), pad * np.sqrt(2.0), pad)
     offsets = np.concatenate([np.eye(3), -np.eye(3)])  # six extremes around each end
@@ -78,8 +89,14 @@ def moving_window(scene: Any, qpos: np.ndarray, width: int, height: int, *, marg
             every.append(pts + (-above / direction[2])[:, None] * direction[None, :])
     cam = scene.camera_id
     mujoco.mj_camlight(model, data)  # camera pose (after the last frame's kinematics)
-    px = _project(np.concatenate(every), data.cam_xpos[cam].copy(), data.cam_xmat[cam].reshape(3, 3).copy(),
-                  float(model.cam_fovy[cam]), width, height)
+    px = _project(
+        np.concatenate(every),
+        data.cam_xpos[cam].copy(),
+        data.cam_xmat[cam].reshape(3, 3).copy(),
+        float(model.cam_fovy[cam]),
+        width,
+        height,
+    )
     if px is None:
         return None
     x0 = int(max(0, np.floor(px[:, 0].min()) - margin))
@@ -97,7 +114,9 @@ class WindowRenderer:
     Call :meth:`render` where ``renderer.render()`` would be called (after
     ``update_scene``); it returns a new (H, W, 3) uint8 frame each time."""
 
-    def __init__(self, renderer: Any, width: int, height: int, window: tuple[int, int, int, int] | None) -> None:
+    def __init__(
+        self, renderer: Any, width: int, height: int, window: tuple[int, int, int, int] | None
+    ) -> None:
         self.renderer, self.width, self.height, self.window = renderer, int(width), int(height), window
         self.background: np.ndarray | None = None
         if window is not None:
@@ -127,5 +146,5 @@ class WindowRenderer:
         mujoco.mjr_render(rect, r.scene, r._mjr_context)
         mujoco.mjr_readPixels(self._buf, None, rect, r._mjr_context)
         frame = self.background.copy()
-        frame[self.height - y0 - h: self.height - y0, x0: x0 + w] = self._buf[::-1]
+        frame[self.height - y0 - h : self.height - y0, x0 : x0 + w] = self._buf[::-1]
         return frame

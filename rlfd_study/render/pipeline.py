@@ -9,14 +9,16 @@ same inputs give the same frames: nothing here draws random numbers.
 Beside ``X.mp4`` it writes ``X.scene.xml`` (the composed MJCF with its camera),
 ``X.poster.png`` and ``X.sheet.png``, only once the video is complete.
 """
+
 from __future__ import annotations
 
 import hashlib
 import os
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any, Callable, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -83,7 +85,8 @@ def default_actors(motion: Any, distance_m: float, support: Any = None) -> Actor
         instructor_qpos=np.asarray(instructor_qpos(motion), dtype=float),
         robot_xml=str(pepper.PEPPER_XML),
         robot_addresses=pepper.qpos_addresses,
-        robot_pos=pos, robot_quat=quat,
+        robot_pos=pos,
+        robot_quat=quat,
         gaze_site=pepper.GAZE_SITE,
     )
 
@@ -114,9 +117,17 @@ def _envelope_poses() -> np.ndarray:
     return np.stack([STAND_INIT, up, out])
 
 
-def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, distance_m: float,
-                   include_robot: bool = True, antialias: str = DEFAULT_ANTIALIAS,
-                   shadow_size: int = DEFAULT_SHADOW_SIZE) -> Scene:
+def stimulus_scene(
+    actors: Actors,
+    camera: Any,
+    *,
+    width: int,
+    height: int,
+    distance_m: float,
+    include_robot: bool = True,
+    antialias: str = DEFAULT_ANTIALIAS,
+    shadow_size: int = DEFAULT_SHADOW_SIZE,
+) -> Scene:
     """The scene for these actors. A preset camera is fitted (moved back along its line of
     sight) so the instructor over the whole clip and Pepper at full arm reach stay whole
     in the frame; it depends on the motion only, so all modes of a skill share it.
@@ -126,10 +137,19 @@ def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, dist
 
     def build(v: CameraView, robot: bool = True) -> Scene:
         return build_scene(
-            actors.instructor_xml, actors.robot_xml, robot_addresses=actors.robot_addresses, camera=v,
-            width=width, height=height, distance_m=distance_m, robot_pos=actors.robot_pos,
-            robot_quat=actors.robot_quat, gaze_site=actors.gaze_site, include_robot=robot,
-            antialias=antialias, shadow_size=shadow_size,
+            actors.instructor_xml,
+            actors.robot_xml,
+            robot_addresses=actors.robot_addresses,
+            camera=v,
+            width=width,
+            height=height,
+            distance_m=distance_m,
+            robot_pos=actors.robot_pos,
+            robot_quat=actors.robot_quat,
+            gaze_site=actors.gaze_site,
+            include_robot=robot,
+            antialias=antialias,
+            shadow_size=shadow_size,
         )
 
     scene = build(view)
@@ -141,8 +161,16 @@ def stimulus_scene(actors: Actors, camera: Any, *, width: int, height: int, dist
     robot = SimpleNamespace(angles=poses[np.arange(len(inst)) % len(poses)])
     qpos = frame_qpos(scene, replace(actors, instructor_qpos=inst), robot)
     if len(inst) < len(poses):  # every envelope pose at least once
-        qpos = np.concatenate([qpos, frame_qpos(scene, replace(actors, instructor_qpos=inst[[0] * len(poses)]),
-                                                SimpleNamespace(angles=poses))])
+        qpos = np.concatenate(
+            [
+                qpos,
+                frame_qpos(
+                    scene,
+                    replace(actors, instructor_qpos=inst[[0] * len(poses)]),
+                    SimpleNamespace(angles=poses),
+                ),
+            ]
+        )
     fitted = fit_view(view, actor_points(scene, qpos), width, height)
     if not include_robot:
         return build(fitted, False)
@@ -158,7 +186,9 @@ def frame_qpos(scene: Scene, actors: Actors, trajectory: Any) -> np.ndarray:
         raise ValueError(f"robot trajectory has {len(angles)} frames but the motion has {len(inst)}")
     block = scene.instructor_qpos
     if inst.shape[1] != block.stop - block.start:
-        raise ValueError(f"instructor qpos has {inst.shape[1]} columns; the scene's instructor has {block.stop - block.start}")
+        raise ValueError(
+            f"instructor qpos has {inst.shape[1]} columns; the scene's instructor has {block.stop - block.start}"
+        )
     qpos = np.repeat(scene.model.qpos0[None, :], len(inst), axis=0)
     qpos[:, block] = inst
     valid = scene.robot_qpos >= 0
@@ -183,11 +213,15 @@ def render_frames(
     data = mujoco.MjData(model)
     cam = scene.camera_id
     particles = getattr(trajectory, "particles", None) if debug_overlay else None
-    targets = np.asarray(trajectory.attention_point, float) if debug_overlay and trajectory is not None else None
+    targets = (
+        np.asarray(trajectory.attention_point, float) if debug_overlay and trajectory is not None else None
+    )
     edge_filter = post_filter(antialias)
     renderer = make_renderer(model, width, height)
     # only the window where the actors and their shadows move is rendered after the first frame
-    frames = WindowRenderer(renderer, width, height, None if debug_overlay else moving_window(scene, qpos, width, height))
+    frames = WindowRenderer(
+        renderer, width, height, None if debug_overlay else moving_window(scene, qpos, width, height)
+    )
     try:
         for t in range(qpos.shape[0]):
             data.qpos[:] = qpos[t]
@@ -197,8 +231,10 @@ def render_frames(
             if debug_overlay and targets is not None:
                 head = data.site_xpos[scene.gaze_site].copy() if scene.gaze_site >= 0 else None
                 add_debug_overlay(
-                    renderer.scene, particles=None if particles is None else np.asarray(particles[t]),
-                    attention_point=targets[t], head_pos=head,
+                    renderer.scene,
+                    particles=None if particles is None else np.asarray(particles[t]),
+                    attention_point=targets[t],
+                    head_pos=head,
                 )
             yield frames.render() if edge_filter is None else edge_filter(frames.render())
     finally:
@@ -243,12 +279,22 @@ def render_clip(
     if abs(fps - float(motion.fps)) > 1e-6:
         raise ValueError(f"the motion is at {motion.fps} fps but the video at {fps}: resample it first")
     actors = actors or default_actors(motion, distance_m)
-    scene = stimulus_scene(actors, camera, width=width, height=height, distance_m=distance_m,
-                           include_robot=include_robot, antialias=antialias, shadow_size=shadow_size)
+    scene = stimulus_scene(
+        actors,
+        camera,
+        width=width,
+        height=height,
+        distance_m=distance_m,
+        include_robot=include_robot,
+        antialias=antialias,
+        shadow_size=shadow_size,
+    )
     if trajectory is None:
         from rlfd_study.robot.joints import STAND_INIT
 
-        trajectory = SimpleNamespace(angles=np.repeat(STAND_INIT[None, :], len(actors.instructor_qpos), axis=0))
+        trajectory = SimpleNamespace(
+            angles=np.repeat(STAND_INIT[None, :], len(actors.instructor_qpos), axis=0)
+        )
         debug_overlay = False
     qpos = frame_qpos(scene, actors, trajectory)
     total = qpos.shape[0]
@@ -258,8 +304,17 @@ def render_clip(
     writer = VideoWriter(out, width, height, fps, crf=crf, preset=preset).open()
     closed = False
     try:
-        for t, frame in enumerate(render_frames(scene, qpos, width=width, height=height, trajectory=trajectory,
-                                                debug_overlay=debug_overlay, antialias=antialias)):
+        for t, frame in enumerate(
+            render_frames(
+                scene,
+                qpos,
+                width=width,
+                height=height,
+                trajectory=trajectory,
+                debug_overlay=debug_overlay,
+                antialias=antialias,
+            )
+        ):
             writer.write(frame)  # the renderer returns a fresh array per frame: no copy needed
             if t in keep:
                 kept[t] = frame
@@ -276,9 +331,17 @@ def render_clip(
             writer.close()
             closed = True
             return VideoInfo(
-                path=out, frames=writer.frames, fps=fps, width=width, height=height,
-                duration_s=writer.frames / fps, sha256=_sha256(out), bytes=out.stat().st_size,
-                scene_xml=scene_path, poster=poster_path, contact_sheet=sheet_path,
+                path=out,
+                frames=writer.frames,
+                fps=fps,
+                width=width,
+                height=height,
+                duration_s=writer.frames / fps,
+                sha256=_sha256(out),
+                bytes=out.stat().st_size,
+                scene_xml=scene_path,
+                poster=poster_path,
+                contact_sheet=sheet_path,
             )
     except BaseException:
         writer.abort()
@@ -321,22 +384,39 @@ def render_stimulus(
     r = cfg.render
     width, height = size if size is not None else (r.width, r.height)
     if width <= 0 or height <= 0 or width % 2 or height % 2:
-        raise InputError(f"width and height must be positive even numbers, got {width}x{height}", field="size")
+        raise InputError(
+            f"width and height must be positive even numbers, got {width}x{height}", field="size"
+        )
     if seconds is not None and seconds <= 0:
         raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
     staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
     motion = staged.motion
     trajectory = robot_trajectory(
-        motion, mode, delay_s=float(delay_s), fps=float(r.fps), engagement=cfg.engagement_resolved(),
-        tracked=list(cfg.skills[skill].tracked), seed=int(cfg.seed if seed is None else seed),
-        distance_m=float(r.distance_m), keep_particles=bool(debug_overlay or r.debug_overlay),
+        motion,
+        mode,
+        delay_s=float(delay_s),
+        fps=float(r.fps),
+        engagement=cfg.engagement_resolved(),
+        tracked=list(cfg.skills[skill].tracked),
+        seed=int(cfg.seed if seed is None else seed),
+        distance_m=float(r.distance_m),
+        keep_particles=bool(debug_overlay or r.debug_overlay),
     )
     return render_clip(
-        motion, trajectory, out, camera=skill_camera(cfg, skill) if camera is None else camera, width=width, height=height,
+        motion,
+        trajectory,
+        out,
+        camera=skill_camera(cfg, skill) if camera is None else camera,
+        width=width,
+        height=height,
         actors=default_actors(motion, float(r.distance_m), support=staged.support),
-        fps=float(r.fps), crf=r.crf, distance_m=float(r.distance_m),
-        debug_overlay=bool(debug_overlay or r.debug_overlay), progress=progress,
-        antialias=r.antialias, shadow_size=r.shadow_size,
+        fps=float(r.fps),
+        crf=r.crf,
+        distance_m=float(r.distance_m),
+        debug_overlay=bool(debug_overlay or r.debug_overlay),
+        progress=progress,
+        antialias=r.antialias,
+        shadow_size=r.shadow_size,
     )
 
 
@@ -359,14 +439,26 @@ def render_instructor(
     r = cfg.render
     width, height = size if size is not None else (r.width, r.height)
     if width <= 0 or height <= 0 or width % 2 or height % 2:
-        raise InputError(f"width and height must be positive even numbers, got {width}x{height}", field="size")
+        raise InputError(
+            f"width and height must be positive even numbers, got {width}x{height}", field="size"
+        )
     if seconds is not None and seconds <= 0:
         raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
     staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
     motion = staged.motion
     return render_clip(
-        motion, None, out, camera=skill_camera(cfg, skill) if camera is None else camera, width=width, height=height,
+        motion,
+        None,
+        out,
+        camera=skill_camera(cfg, skill) if camera is None else camera,
+        width=width,
+        height=height,
         actors=default_actors(motion, float(r.distance_m), support=staged.support),
-        fps=float(r.fps), crf=r.crf, distance_m=float(r.distance_m), progress=progress, include_robot=False,
-        antialias=r.antialias, shadow_size=r.shadow_size,
+        fps=float(r.fps),
+        crf=r.crf,
+        distance_m=float(r.distance_m),
+        progress=progress,
+        include_robot=False,
+        antialias=r.antialias,
+        shadow_size=r.shadow_size,
     )

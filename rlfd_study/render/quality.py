@@ -11,9 +11,10 @@ coverage the way MSAA does (the benchmark prints how much of the crawl each remo
 
 ``ANTIALIAS``: name -> (MuJoCo ``offsamples``, post filter or None).
 """
+
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numba
 import numpy as np
@@ -33,8 +34,9 @@ def _tap(img, fy, fx, c):
     y0, x0 = int(fy), int(fx)
     y1, x1 = min(y0 + 1, h - 1), min(x0 + 1, w - 1)
     ay, ax = fy - y0, fx - x0
-    return ((1.0 - ay) * ((1.0 - ax) * img[y0, x0, c] + ax * img[y0, x1, c])
-            + ay * ((1.0 - ax) * img[y1, x0, c] + ax * img[y1, x1, c]))
+    return (1.0 - ay) * ((1.0 - ax) * img[y0, x0, c] + ax * img[y0, x1, c]) + ay * (
+        (1.0 - ax) * img[y1, x0, c] + ax * img[y1, x1, c]
+    )
 
 
 @numba.njit(cache=True)
@@ -62,16 +64,23 @@ def _fxaa(img, out, threshold, threshold_min, span_max):
             dx = min(span_max, max(-span_max, dx * rcp))
             dy = min(span_max, max(-span_max, dy * rcp))
             for c in range(3):
-                a[c] = 0.5 * (_tap(img, y - dy / 6.0, x - dx / 6.0, c) + _tap(img, y + dy / 6.0, x + dx / 6.0, c))
-                b[c] = 0.5 * a[c] + 0.25 * (_tap(img, y - dy * 0.5, x - dx * 0.5, c) + _tap(img, y + dy * 0.5, x + dx * 0.5, c))
+                a[c] = 0.5 * (
+                    _tap(img, y - dy / 6.0, x - dx / 6.0, c) + _tap(img, y + dy / 6.0, x + dx / 6.0, c)
+                )
+                b[c] = 0.5 * a[c] + 0.25 * (
+                    _tap(img, y - dy * 0.5, x - dx * 0.5, c) + _tap(img, y + dy * 0.5, x + dx * 0.5, c)
+                )
             lb = (0.299 * b[0] + 0.587 * b[1] + 0.114 * b[2]) * (1.0 / 255.0)
-            pick = a if (lb < lo or lb > hi) else b  # the wide blend crossed another edge: keep the narrow one
+            pick = (
+                a if (lb < lo or lb > hi) else b
+            )  # the wide blend crossed another edge: keep the narrow one
             for c in range(3):
                 out[y, x, c] = np.uint8(min(255.0, pick[c] + 0.5))
 
 
-def fxaa(frame: np.ndarray, *, threshold: float = 0.125, threshold_min: float = 1.0 / 24.0,
-         span_max: float = 2.0) -> np.ndarray:
+def fxaa(
+    frame: np.ndarray, *, threshold: float = 0.125, threshold_min: float = 1.0 / 24.0, span_max: float = 2.0
+) -> np.ndarray:
     """A new (H, W, 3) uint8 frame with its luma edges anti-aliased (FXAA).
 
     A pixel is filtered where the luma range of it and its four diagonal neighbours

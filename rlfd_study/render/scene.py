@@ -10,6 +10,7 @@ gives a file MuJoCo's own viewer opens (``python -m mujoco.viewer --mjcf X.scene
 and the gaze ray as user geoms in the renderer's ``MjvScene`` (nothing in the model), so
 the same scene serves stimuli (no overlay) and debugging (paper Fig. joint-cloud).
 """
+
 from __future__ import annotations
 
 import os
@@ -121,7 +122,9 @@ def _load_spec(source: str | os.PathLike[str], what: str) -> tuple[Any, Path]:
         path = Path(text)
         return mujoco.MjSpec.from_file(str(path)), path.resolve().parent
     except Exception as exc:  # noqa: BLE001 - MuJoCo's parser errors are ValueError or mujoco.FatalError
-        raise InputError(f"cannot load the {what} MJCF: {exc}", file=None if text.lstrip().startswith("<") else text) from None
+        raise InputError(
+            f"cannot load the {what} MJCF: {exc}", file=None if text.lstrip().startswith("<") else text
+        ) from None
 
 
 def _joint_block(model: Any, prefix: str) -> slice:
@@ -172,10 +175,19 @@ def build_scene(
     mujoco = import_mujoco()
     d = float(distance_m)
     stage = _STAGE.format(
-        width=int(width), height=int(height), fovy=f"{camera.fovy:.6g}", cx=f"{d / 2:.6g}",
-        kx=f"{d / 2 - 1.5:.6g}", fx=f"{d / 2 + 0.5:.6g}", samples=msaa_samples(antialias), shadow=int(shadow_size),
-        zfar=ZFAR, shadowclip=SHADOWCLIP,
-        camera=CAMERA_NAME, cam_pos=_f(camera.position), cam_xyaxes=_f(camera.xyaxes()),
+        width=int(width),
+        height=int(height),
+        fovy=f"{camera.fovy:.6g}",
+        cx=f"{d / 2:.6g}",
+        kx=f"{d / 2 - 1.5:.6g}",
+        fx=f"{d / 2 + 0.5:.6g}",
+        samples=msaa_samples(antialias),
+        shadow=int(shadow_size),
+        zfar=ZFAR,
+        shadowclip=SHADOWCLIP,
+        camera=CAMERA_NAME,
+        cam_pos=_f(camera.position),
+        cam_xyaxes=_f(camera.xyaxes()),
     )
     spec = mujoco.MjSpec.from_string(stage)
     child_i, dir_i = _load_spec(instructor, "instructor")
@@ -186,7 +198,9 @@ def build_scene(
     pos = (d, 0.0, 0.0) if robot_pos is None else tuple(robot_pos)
     quat = (0.0, 0.0, 0.0, 1.0) if robot_quat is None else tuple(robot_quat)
     if include_robot:  # False: the instructor-alone clip, same stage and camera
-        spec.attach(child_r, prefix=ROBOT_PREFIX, frame=spec.worldbody.add_frame(pos=list(pos), quat=list(quat)))
+        spec.attach(
+            child_r, prefix=ROBOT_PREFIX, frame=spec.worldbody.add_frame(pos=list(pos), quat=list(quat))
+        )
     try:
         model = spec.compile()
     except Exception as exc:  # noqa: BLE001
@@ -196,10 +210,14 @@ def build_scene(
     block = _joint_block(model, ROBOT_PREFIX)
     gaze = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, ROBOT_PREFIX + gaze_site))
     return Scene(
-        model=model, xml=xml, camera=camera,
+        model=model,
+        xml=xml,
+        camera=camera,
         instructor_qpos=_joint_block(model, INSTRUCTOR_PREFIX),
-        robot_qpos=addrs, robot_qpos0=model.qpos0[block].copy() if block.stop else np.zeros(0),
-        gaze_site=gaze, distance_m=d,
+        robot_qpos=addrs,
+        robot_qpos0=model.qpos0[block].copy() if block.stop else np.zeros(0),
+        gaze_site=gaze,
+        distance_m=d,
     )
 
 
@@ -210,10 +228,18 @@ def write_scene(scene: Scene, path: str | os.PathLike[str]) -> Path:
     return atomic_write_text(path, scene.xml)
 
 
-_PALETTE = np.array([
-    [0.12, 0.47, 0.71], [1.00, 0.50, 0.05], [0.17, 0.63, 0.17], [0.84, 0.15, 0.16],
-    [0.58, 0.40, 0.74], [0.55, 0.34, 0.29], [0.89, 0.47, 0.76], [0.74, 0.74, 0.13],
-])
+_PALETTE = np.array(
+    [
+        [0.12, 0.47, 0.71],
+        [1.00, 0.50, 0.05],
+        [0.17, 0.63, 0.17],
+        [0.84, 0.15, 0.16],
+        [0.58, 0.40, 0.74],
+        [0.55, 0.34, 0.29],
+        [0.89, 0.47, 0.76],
+        [0.74, 0.74, 0.13],
+    ]
+)
 
 
 def add_debug_overlay(
@@ -243,7 +269,9 @@ def add_debug_overlay(
         shown = np.asarray(particles[:, idx], dtype=float)  # (n_tracked, k, 3)
         mean = shown.mean(axis=1, keepdims=True)
         shown = mean + cloud_scale * (shown - mean)
-        colours = np.concatenate([_PALETTE[np.arange(n_tracked) % len(_PALETTE)], np.full((n_tracked, 1), 0.35)], axis=1)
+        colours = np.concatenate(
+            [_PALETTE[np.arange(n_tracked) % len(_PALETTE)], np.full((n_tracked, 1), 0.35)], axis=1
+        )
         for j in range(n_tracked):
             for p in shown[j]:
                 geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), p, colours[j], None))
@@ -251,7 +279,14 @@ def add_debug_overlay(
     if np.all(np.isfinite(target)):
         geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), target, np.array([0.9, 0.1, 0.1, 0.6]), None))
         if head_pos is not None:
-            geoms.append((int(mujoco.mjtGeom.mjGEOM_LINE), np.asarray(head_pos, float), np.array([0.9, 0.1, 0.1, 0.9]), target))
+            geoms.append(
+                (
+                    int(mujoco.mjtGeom.mjGEOM_LINE),
+                    np.asarray(head_pos, float),
+                    np.array([0.9, 0.1, 0.1, 0.9]),
+                    target,
+                )
+            )
     eye = np.eye(3).ravel()
     added = 0
     for kind, pos, rgba, to in geoms:

@@ -8,6 +8,7 @@ smoothly curved edges) and removes features narrower than about 2 px, so the pix
 the shadow factor differs from its median by more than ``threshold`` are the acne.
 Pure numpy/scipy on frames; :func:`speckle_fraction` is what tests/test_shading.py checks.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -29,8 +30,9 @@ def body_mask(unlit: np.ndarray, erode: int = 3) -> np.ndarray:
     return binary_erosion(mask, iterations=erode)
 
 
-def speckle_fraction(lit: np.ndarray, unlit: np.ndarray, mask: np.ndarray | None = None,
-                     threshold: float = 0.08) -> float:
+def speckle_fraction(
+    lit: np.ndarray, unlit: np.ndarray, mask: np.ndarray | None = None, threshold: float = 0.08
+) -> float:
     """Fraction of ``mask`` pixels (default: :func:`body_mask`) that are shadow acne."""
     s = shadow_factor(lit, unlit)
     m = body_mask(unlit) if mask is None else np.asarray(mask, bool)

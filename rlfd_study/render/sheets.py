@@ -4,6 +4,7 @@ The contact sheet is one row of thumbnails with their times underneath, like the
 Fig. sys-test, so a researcher can check a stimulus without playing it. Files are written
 under a temporary name in the same directory, then renamed.
 """
+
 from __future__ import annotations
 
 import os
@@ -22,7 +23,7 @@ def sheet_indices(n_frames: int, count: int = SHEET_FRAMES) -> np.ndarray:
     return np.unique(np.round(np.linspace(0, n_frames - 1, min(count, n_frames))).astype(int))
 
 
-def _save_png(image: "object", path: Path) -> Path:
+def _save_png(image: object, path: Path) -> Path:
     from rlfd_study.fileio import atomic_path
 
     with atomic_path(path) as tmp:
@@ -49,11 +50,15 @@ def write_contact_sheet(
     tw = min(thumb_width, w)
     th = max(2, round(h * tw / w))
     gap, label_h = 4, 22
-    sheet = Image.new("RGB", (len(frames) * tw + (len(frames) + 1) * gap, th + label_h + 2 * gap), (255, 255, 255))
+    sheet = Image.new(
+        "RGB", (len(frames) * tw + (len(frames) + 1) * gap, th + label_h + 2 * gap), (255, 255, 255)
+    )
     draw = ImageDraw.Draw(sheet)
     font = ImageFont.load_default()
     for k, (frame, t) in enumerate(zip(frames, times_s)):
         x = gap + k * (tw + gap)
-        sheet.paste(Image.fromarray(np.ascontiguousarray(frame)).resize((tw, th), Image.Resampling.LANCZOS), (x, gap))
+        sheet.paste(
+            Image.fromarray(np.ascontiguousarray(frame)).resize((tw, th), Image.Resampling.LANCZOS), (x, gap)
+        )
         draw.text((x + 2, gap + th + 4), f"t = {t:.2f} s", fill=(40, 40, 40), font=font)
     return _save_png(sheet, Path(path))

@@ -15,6 +15,7 @@ support, framing. Issue 12's checks, each a pure measure from its own module:
 ``run.extra["cfg"]`` and gives NaN where they are missing. The span builds the MuJoCo scene
 once per staged motion (cached), the rest is numpy.
 """
+
 from __future__ import annotations
 
 import math
@@ -24,13 +25,21 @@ import numpy as np
 
 from rlfd_study.qa.metrics import register
 
-COLUMNS = ("seam_jump", "root_drift_m", "heading_off_deg", "below_support_m", "float_above_support_m",
-           "actors_span", "actors_span_median")
+COLUMNS = (
+    "seam_jump",
+    "root_drift_m",
+    "heading_off_deg",
+    "below_support_m",
+    "float_above_support_m",
+    "actors_span",
+    "actors_span_median",
+)
 _SPAN_CACHE: dict[tuple, tuple[float, float]] = {}
 
 
-def actors_span(motion: Any, support: Any, camera: Any, *, width: int, height: int, distance_m: float,
-                every: int = 10) -> tuple[float, float]:
+def actors_span(
+    motion: Any, support: Any, camera: Any, *, width: int, height: int, distance_m: float, every: int = 10
+) -> tuple[float, float]:
     """(span over the whole clip, median per-frame span) of both actors in the fitted view."""
     from types import SimpleNamespace
 
@@ -39,8 +48,16 @@ def actors_span(motion: Any, support: Any, camera: Any, *, width: int, height: i
     from rlfd_study.render.scene import actor_points
     from rlfd_study.robot.joints import STAND_INIT
 
-    key = (motion.source, motion.n_frames, hash(motion.root_positions.tobytes()), str(camera), width, height,
-           distance_m, None if support is None else (support.pos, support.size))
+    key = (
+        motion.source,
+        motion.n_frames,
+        hash(motion.root_positions.tobytes()),
+        str(camera),
+        width,
+        height,
+        distance_m,
+        None if support is None else (support.pos, support.size),
+    )
     if key not in _SPAN_CACHE:
         actors = P.default_actors(motion, distance_m, support=support)
         scene = P.stimulus_scene(actors, camera, width=width, height=height, distance_m=distance_m)
@@ -67,15 +84,24 @@ def staging_metrics(run: Any) -> dict[str, float]:
     below, floating = support_gap(st.motion, props)
     out = {
         "seam_jump": seam_jump(st.motion, st.seams, reference=st.clip),
-        "root_drift_m": drift, "heading_off_deg": heading,
-        "below_support_m": below, "float_above_support_m": floating,
-        "actors_span": math.nan, "actors_span_median": math.nan,
+        "root_drift_m": drift,
+        "heading_off_deg": heading,
+        "below_support_m": below,
+        "float_above_support_m": floating,
+        "actors_span": math.nan,
+        "actors_span_median": math.nan,
     }
     if cfg is not None:
         r = cfg.render
         camera = skill_camera(cfg, st.skill)
         if isinstance(camera, str):  # a custom camera is used as given: its framing is the user's
-            whole, median = actors_span(st.motion, st.support, camera, width=int(r.width), height=int(r.height),
-                                        distance_m=float(r.distance_m))
+            whole, median = actors_span(
+                st.motion,
+                st.support,
+                camera,
+                width=int(r.width),
+                height=int(r.height),
+                distance_m=float(r.distance_m),
+            )
             out["actors_span"], out["actors_span_median"] = whole, median
     return out

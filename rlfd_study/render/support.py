@@ -16,6 +16,7 @@ bench); played as they are, those performers hover in mid-air. Pure numpy on a
 * :func:`support_gap` is the check: how far below the floor the lowest point goes, and how
   far above its support the body floats at worst.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -26,8 +27,17 @@ from scipy.ndimage import gaussian_filter1d
 from rlfd_study.mocap.motion import Motion
 
 #: torso bones (CMU names): what a bench or a seat carries
-TORSO_BONES = ("root", "lhipjoint", "rhipjoint", "lowerback", "upperback", "thorax", "lowerneck", "lclavicle",
-               "rclavicle")
+TORSO_BONES = (
+    "root",
+    "lhipjoint",
+    "rhipjoint",
+    "lowerback",
+    "upperback",
+    "thorax",
+    "lowerneck",
+    "lclavicle",
+    "rclavicle",
+)
 PELVIS_BONES = ("root", "lhipjoint", "rhipjoint", "lfemur", "rfemur")
 #: a body floating higher than this above its support (m) counts as floating
 FLOAT_TOLERANCE_M = 0.04
@@ -83,7 +93,9 @@ def body_low_points(motion: Motion, positions: np.ndarray | None = None) -> np.n
 def _nodes(motion: Motion, bones: tuple[str, ...]) -> list[int]:
     sk = motion.skeleton
     out = {sk.bone_nodes[b] for b in bones if b in sk.bone_nodes}
-    out |= {sk.canonical_points[b] for b in bones if b in sk.canonical_points and b not in ("lfemur", "rfemur")}
+    out |= {
+        sk.canonical_points[b] for b in bones if b in sk.canonical_points and b not in ("lfemur", "rfemur")
+    }
     return sorted(out)
 
 
@@ -127,8 +139,12 @@ def auto_support(motion: Motion, positions: np.ndarray | None = None) -> Prop | 
     size = (float(max(hi[0] - lo[0] + 0.1, 0.35)), float(max(hi[1] - lo[1] + 0.06, 0.35)), top)
     centre = (float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2))
     what = "bench" if kind == "lying" else "seat"
-    return Prop(centre, size, why=f"auto: {kind} clip, {what} under the {'torso' if kind == 'lying' else 'pelvis'} "
-                f"({size[0]:.2f} x {size[1]:.2f} m, top {top:.2f} m)")
+    return Prop(
+        centre,
+        size,
+        why=f"auto: {kind} clip, {what} under the {'torso' if kind == 'lying' else 'pelvis'} "
+        f"({size[0]:.2f} x {size[1]:.2f} m, top {top:.2f} m)",
+    )
 
 
 def _support_height(props: list[Prop], xy: np.ndarray) -> np.ndarray:
@@ -139,7 +155,9 @@ def _support_height(props: list[Prop], xy: np.ndarray) -> np.ndarray:
     return h
 
 
-def support_gap(motion: Motion, props: list[Prop], positions: np.ndarray | None = None) -> tuple[float, float]:
+def support_gap(
+    motion: Motion, props: list[Prop], positions: np.ndarray | None = None
+) -> tuple[float, float]:
     """(deepest penetration below what supports it, m, >= 0; worst float above it, m).
 
     Penetration: the largest depth of any node's surface below the floor or into a prop

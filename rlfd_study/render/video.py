@@ -9,6 +9,7 @@ the next ``render`` of that stimulus removes). A full disk, a read-only folder o
 permissions anywhere (open, encode, the final moov rewrite) is an InputError on the video,
 with the temporary file removed.
 """
+
 from __future__ import annotations
 
 import os
@@ -72,7 +73,9 @@ class VideoWriter:
         nice: int = 10,
     ) -> None:
         if width <= 0 or height <= 0 or width % 2 or height % 2:
-            raise InputError(f"video size must be positive and even for yuv420p, got {width}x{height}", field="size")
+            raise InputError(
+                f"video size must be positive and even for yuv420p, got {width}x{height}", field="size"
+            )
         self.path = Path(path)
         self.width, self.height = int(width), int(height)
         self.rate = frame_rate(fps)
@@ -86,7 +89,7 @@ class VideoWriter:
         self._closed = False
 
     # -- lifecycle ------------------------------------------------------------------------
-    def open(self) -> "VideoWriter":
+    def open(self) -> VideoWriter:
         import av
 
         if not self.path.parent.is_dir():
@@ -94,24 +97,34 @@ class VideoWriter:
         if self.path.is_dir():
             raise InputError("this is a directory; give the .mp4 file to write", file=self.path)
         try:
-            self._container = av.open(str(self._tmp), mode="w", format="mp4", options={"movflags": "+faststart"})
+            self._container = av.open(
+                str(self._tmp), mode="w", format="mp4", options={"movflags": "+faststart"}
+            )
         except OSError as exc:
             self._tmp.unlink(missing_ok=True)
             raise self._write_error(exc) from None
         stream = self._container.add_stream(
-            "libx264", rate=self.rate,
-            options={"crf": str(self.crf), "preset": self.preset, "profile": "high", "threads": str(self.threads)},
+            "libx264",
+            rate=self.rate,
+            options={
+                "crf": str(self.crf),
+                "preset": self.preset,
+                "profile": "high",
+                "threads": str(self.threads),
+            },
         )
         stream.width, stream.height = self.width, self.height
         stream.pix_fmt = "yuv420p"
         stream.time_base = 1 / self.rate
         stream.codec_context.time_base = 1 / self.rate
         self._stream = stream
-        self._thread = threading.Thread(target=self._encode_loop, name=f"encode {self.path.name}", daemon=True)
+        self._thread = threading.Thread(
+            target=self._encode_loop, name=f"encode {self.path.name}", daemon=True
+        )
         self._thread.start()
         return self
 
-    def __enter__(self) -> "VideoWriter":
+    def __enter__(self) -> VideoWriter:
         return self.open()
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
@@ -135,7 +148,9 @@ class VideoWriter:
             self.abort()
             raise self._write_error(error)
         if frame.shape != (self.height, self.width, 3) or frame.dtype != np.uint8:
-            raise ValueError(f"expected a ({self.height}, {self.width}, 3) uint8 frame, got {frame.shape} {frame.dtype}")
+            raise ValueError(
+                f"expected a ({self.height}, {self.width}, 3) uint8 frame, got {frame.shape} {frame.dtype}"
+            )
         self._queue.put(frame)
 
     def close(self) -> Path:

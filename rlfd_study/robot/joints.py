@@ -6,6 +6,7 @@ Values are SoftBank's URDF (``ros-naoqi/pepper_robot``), as tabulated in
 output, trace columns, MJCF qpos mapping). The hands (LHand/RHand) are not angles and
 are not driven by the engagement cues, so they are not listed.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -39,12 +40,25 @@ VELOCITY = np.array([JOINT_TABLE[n][2] for n in JOINT_NAMES])
 ZERO_POSE = np.clip(np.zeros(len(JOINT_NAMES)), LOWER, UPPER)
 
 #: ALRobotPosture "StandInit" (qiBullet's recorded values): the robot's rest pose, arms hanging.
-STAND_INIT = np.array([
-    -0.008, -0.212,                         # HeadYaw, HeadPitch
-    1.580, 0.117, -1.218, -0.518, -0.031,   # left arm
-    1.580, -0.115, 1.226, 0.518, 0.028,     # right arm
-    -0.005, -0.026, 0.000,                  # HipRoll, HipPitch, KneePitch
-])
+STAND_INIT = np.array(
+    [
+        -0.008,
+        -0.212,  # HeadYaw, HeadPitch
+        1.580,
+        0.117,
+        -1.218,
+        -0.518,
+        -0.031,  # left arm
+        1.580,
+        -0.115,
+        1.226,
+        0.518,
+        0.028,  # right arm
+        -0.005,
+        -0.026,
+        0.000,  # HipRoll, HipPitch, KneePitch
+    ]
+)
 
 
 def clamp(angles: np.ndarray) -> np.ndarray:

@@ -19,6 +19,7 @@ The gaze frame is the site ``<prefix>gaze`` (x-axis = gaze direction; its height
 neck axis is :data:`rlfd_study.robot.kinematics.GAZE_HEIGHT`). MuJoCo is imported inside the
 functions that need it.
 """
+
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
@@ -60,8 +61,7 @@ class PepperFragments:
 def _require(path: Path) -> Path:
     if not path.is_file():
         raise FileNotFoundError(
-            f"{path} not found: give the path of an MJCF file (the bundled Pepper is "
-            f"{PEPPER_XML})"
+            f"{path} not found: give the path of an MJCF file (the bundled Pepper is {PEPPER_XML})"
         )
     return path
 
@@ -101,8 +101,9 @@ def _yaw_quat(yaw: float) -> str:
     return f"{np.cos(yaw / 2):.12g} 0 0 {np.sin(yaw / 2):.12g}"
 
 
-def pepper_fragments(prefix: str = "pepper/", pos=(0.0, 0.0, 0.0), yaw: float = 0.0,
-                     path: Path | str = PEPPER_XML) -> PepperFragments:
+def pepper_fragments(
+    prefix: str = "pepper/", pos=(0.0, 0.0, 0.0), yaw: float = 0.0, path: Path | str = PEPPER_XML
+) -> PepperFragments:
     """Pepper's MJCF pieces with names and classes prefixed, its base placed at ``pos``, ``yaw``.
 
     Pure string work on ``pepper.xml`` (no MuJoCo); see the module docstring.
@@ -130,5 +131,4 @@ def pepper_fragments(prefix: str = "pepper/", pos=(0.0, 0.0, 0.0), yaw: float = 
             sub.tail = None if sub is not el else sub.tail
         return "".join(ET.tostring(c, encoding="unicode") for c in el)
 
-    return PepperFragments(children("asset"), children("default"), children("worldbody"),
-                           children("custom"))
+    return PepperFragments(children("asset"), children("default"), children("worldbody"), children("custom"))

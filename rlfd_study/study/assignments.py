@@ -5,6 +5,7 @@ delay_s``), written by ``rlfd-study counterbalance`` (:func:`write_assignments`)
 the analysis (:func:`read_assignments`). A session's condition is a :class:`Condition`, the
 key of :func:`rlfd_study.study.plan.stimulus_index`, which gives its stimulus.
 """
+
 from __future__ import annotations
 
 import os
@@ -55,25 +56,30 @@ def read_assignments(path: str | os.PathLike[str]) -> pd.DataFrame:
     frame, lines = read_csv_records(path)
     missing = [c for c in COLUMNS if c not in frame.columns]
     if missing:
-        raise InputError(f"missing columns {missing}; expected {','.join(COLUMNS)}",
-                         file=path, line=1)
+        raise InputError(f"missing columns {missing}; expected {','.join(COLUMNS)}", file=path, line=1)
     out = frame[COLUMNS].copy()
     out["line"] = lines
     for value, phase, line in zip(out["mode"], out["phase"], lines):
         if value.strip() not in MODES:
-            raise InputError(f"unknown mode {value!r}; expected one of {', '.join(MODES)}", file=path, line=line,
-                             field="mode")
+            raise InputError(
+                f"unknown mode {value!r}; expected one of {', '.join(MODES)}",
+                file=path,
+                line=line,
+                field="mode",
+            )
         if phase.strip() not in PHASES:
-            raise InputError(f"unknown phase {phase!r}; expected pilot or main", file=path, line=line,
-                             field="phase")
+            raise InputError(
+                f"unknown phase {phase!r}; expected pilot or main", file=path, line=line, field="phase"
+            )
     for column, cast in (("session", int), ("delay_s", float)):
         values = []
         for value, line in zip(out[column], lines):
             try:
                 values.append(cast(value))
             except ValueError:
-                raise InputError(f"expected a number, got {value!r}", file=path, line=line,
-                                 field=column) from None
+                raise InputError(
+                    f"expected a number, got {value!r}", file=path, line=line, field=column
+                ) from None
         out[column] = values
     dup = out.duplicated(["phase", "participant_id", "session"], keep="first")
     if dup.any():

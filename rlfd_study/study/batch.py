@@ -7,6 +7,7 @@ the assignments, written by :func:`write_batch` (``counterbalance``), read by
 :func:`read_batch` (survey preview and checks, ``simulate-responses``, ``manifest check``,
 stale-file warnings); :func:`url_file_name` is the hosted file a URL names.
 """
+
 from __future__ import annotations
 
 import os
@@ -51,8 +52,9 @@ def batch_header(sessions: int, instructor_first: bool) -> list[str]:
     return header
 
 
-def batch_rows(rows: list[dict], base_url: str, phase: str,
-               instructor: dict[tuple[str, str], str] | None = None) -> tuple[list[str], list[dict]]:
+def batch_rows(
+    rows: list[dict], base_url: str, phase: str, instructor: dict[tuple[str, str], str] | None = None
+) -> tuple[list[str], list[dict]]:
     """MTurk batch input of a phase (the one builder: ``counterbalance`` and
     ``simulate-responses`` both use it): one row per participant (HIT), URLs in session
     order, each video with its poster; with ``instructor`` (``(phase, skill) -> id``, see
@@ -76,9 +78,11 @@ def batch_rows(rows: list[dict], base_url: str, phase: str,
                 n = int(r["session"])
                 sid = instructor.get((phase, r["skill"]))
                 if sid is None:
-                    raise InputError(f"no instructor clip for skill {r['skill']!r} of the {phase} phase in the "
-                                     "plan; survey.instructor_first needs one per skill (or set it to false)",
-                                     field="survey.instructor_first")
+                    raise InputError(
+                        f"no instructor clip for skill {r['skill']!r} of the {phase} phase in the "
+                        "plan; survey.instructor_first needs one per skill (or set it to false)",
+                        field="survey.instructor_first",
+                    )
                 row[f"instructor_url_{n}"] = stimulus_url(base_url, sid)
                 row[f"instructor_poster_url_{n}"] = stimulus_url(base_url, sid, POSTER_SUFFIX)
         out.append({c: row.get(c, "") for c in header})
@@ -116,8 +120,11 @@ def read_batch(path: str | os.PathLike[str], *, pad_short_rows: bool = False) ->
     report empty URLs) instead of being an error."""
     frame, lines = read_csv_records(path, pad_short_rows=pad_short_rows)
     if "participant_id" not in frame.columns:
-        raise InputError("expected a column participant_id (a batch made by `rlfd-study counterbalance`)",
-                         file=path, line=1)
+        raise InputError(
+            "expected a column participant_id (a batch made by `rlfd-study counterbalance`)",
+            file=path,
+            line=1,
+        )
     return Batch(Path(path), list(frame.columns), frame, lines)
 
 

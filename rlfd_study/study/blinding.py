@@ -8,6 +8,7 @@ as ``OUT/blinding.secret`` (mode 0600), beside ``stimuli.csv``: never in the YAM
 later run into that folder (and every shard of a job array) reads it, so ids stay stable.
 Losing it only means new ids (a full re-render and a new counterbalancing).
 """
+
 from __future__ import annotations
 
 import os
@@ -55,6 +56,9 @@ def study_secret(out: str | os.PathLike[str], *, create: bool = True) -> str | N
             break
         time.sleep(0.05)
     if not re.fullmatch(r"[0-9a-f]{32}", text):
-        raise InputError("the blinding secret must be 32 hex digits (delete the file to make a new one: every "
-                         "stimulus id then changes)", file=path)
+        raise InputError(
+            "the blinding secret must be 32 hex digits (delete the file to make a new one: every "
+            "stimulus id then changes)",
+            file=path,
+        )
     return text

@@ -3,10 +3,11 @@
 Thin commands: parse options, call the study modules, print. Paths in the study YAML
 resolve against its directory; ``--out`` defaults to the study's ``output.dir``.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
-from typing import List, Optional
+from typing import Optional
 
 import typer
 
@@ -22,15 +23,21 @@ from rlfd_study.cliutil import (
 from rlfd_study.errors import InputError, Problem
 
 app = App(help="Study pipeline: validate, render, counterbalance, manifests.")
-manifest_app = App(help="stimuli.csv: merge shard manifests, check a study output directory.",
-                   epilog=example("rlfd-study manifest check out/smoke"))
+manifest_app = App(
+    help="stimuli.csv: merge shard manifests, check a study output directory.",
+    epilog=example("rlfd-study manifest check out/smoke"),
+)
 app.add_typer(manifest_app, name="manifest")
 
 STUDY = typer.Argument(..., help="study YAML (e.g. configs/study.yaml)")
 
 
-_OUT_DIR = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
-                        help="output directory, created when missing (default: output.dir of the study)")
+_OUT_DIR = typer.Option(
+    None,
+    "--out",
+    metavar=OUT_DIR_METAVAR,
+    help="output directory, created when missing (default: output.dir of the study)",
+)
 
 
 @app.command(epilog=example("rlfd-study validate configs/smoke.yaml"))
@@ -46,15 +53,19 @@ def validate(study: Path = STUDY) -> None:
     cfg = load_study(study)
     stimuli = conditions(cfg)
     inst = instructor_conditions(cfg)
-    typer.echo(f"{study}: ok: {len(stimuli)} stimuli "
-               f"(pilot {sum(p == 'pilot' for p, *_ in stimuli)}, main {sum(p == 'main' for p, *_ in stimuli)})"
-               + (f" + {len(inst)} instructor-alone clips (survey.instructor_first)" if inst else ""))
+    typer.echo(
+        f"{study}: ok: {len(stimuli)} stimuli "
+        f"(pilot {sum(p == 'pilot' for p, *_ in stimuli)}, main {sum(p == 'main' for p, *_ in stimuli)})"
+        + (f" + {len(inst)} instructor-alone clips (survey.instructor_first)" if inst else "")
+    )
     for phase in ("pilot", "main"):
         sec = getattr(cfg, phase)
         if sec is not None:
             d = design_for_phase(cfg, phase)
-            typer.echo(f"  {phase}: {sec.participants} participants = {sec.participants // d.block} x a block of "
-                       f"{d.block} ({d.how})")
+            typer.echo(
+                f"  {phase}: {sec.participants} participants = {sec.participants // d.block} x a block of "
+                f"{d.block} ({d.how})"
+            )
     from rlfd_study.study.skills import duration_lines  # (stimuli #12) each skill's length as rendered
 
     typer.echo("  skills, as rendered (after range, repeat or loop, and the cut to render.seconds):")
@@ -62,21 +73,35 @@ def validate(study: Path = STUDY) -> None:
         typer.echo("  " + line)
 
 
-@app.command(epilog=example(
-    "rlfd-study render configs/smoke.yaml --out out/smoke",
-    "rlfd-study render configs/study.yaml --jobs 2 --only 'main:*:AI:*'   # output.dir of the study"))
+@app.command(
+    epilog=example(
+        "rlfd-study render configs/smoke.yaml --out out/smoke",
+        "rlfd-study render configs/study.yaml --jobs 2 --only 'main:*:AI:*'   # output.dir of the study",
+    )
+)
 def render(
     study: Path = STUDY,
     out: Optional[Path] = _OUT_DIR,
-    jobs: int = typer.Option(1, "--jobs", help="worker processes; on CPU the cores are shared out (LP_NUM_THREADS)"),
-    shard: Optional[str] = typer.Option(None, "--shard", help="I/N: render only the I-th of every N stimuli (sorted ids)"),
-    only: Optional[str] = typer.Option(None, "--only", help="comma-separated globs on id, phase, skill, mode or "
-                                       "phase:skill:mode:delay (e.g. 'boxing', 'main:*:AI:*', 'pilot')"),
+    jobs: int = typer.Option(
+        1, "--jobs", help="worker processes; on CPU the cores are shared out (LP_NUM_THREADS)"
+    ),
+    shard: Optional[str] = typer.Option(
+        None, "--shard", help="I/N: render only the I-th of every N stimuli (sorted ids)"
+    ),
+    only: Optional[str] = typer.Option(
+        None,
+        "--only",
+        help="comma-separated globs on id, phase, skill, mode or "
+        "phase:skill:mode:delay (e.g. 'boxing', 'main:*:AI:*', 'pilot')",
+    ),
     force: bool = typer.Option(False, "--force", help="render again even when finished"),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="rich progress bars"),
-    wait: bool = typer.Option(True, "--wait/--no-wait", help="when another run writes to the folder: wait for "
-                              "it, or refuse at once"),
-    prune: bool = typer.Option(False, "--prune", help="remove videos in videos/ that the study no longer has"),
+    wait: bool = typer.Option(
+        True, "--wait/--no-wait", help="when another run writes to the folder: wait for it, or refuse at once"
+    ),
+    prune: bool = typer.Option(
+        False, "--prune", help="remove videos in videos/ that the study no longer has"
+    ),
 ) -> None:
     """Render every stimulus of the study (skipping finished ones) and write stimuli.csv.
 
@@ -92,10 +117,22 @@ def render(
     if problems:
         raise InputError(problems=problems)
     target = check_output_dir(study_dir(cfg, out))
-    summary = render_study(cfg, target, jobs=jobs, shard=parse_shard(shard), only=only, force=force,
-                           show_progress=progress, log=typer.echo, wait=wait, prune=prune)
-    typer.echo(f"rendered {len(summary.rendered)}, skipped {len(summary.skipped)} finished, "
-               f"of {len(summary.selected)} selected ({summary.planned} in the study); manifest {summary.manifest}")
+    summary = render_study(
+        cfg,
+        target,
+        jobs=jobs,
+        shard=parse_shard(shard),
+        only=only,
+        force=force,
+        show_progress=progress,
+        log=typer.echo,
+        wait=wait,
+        prune=prune,
+    )
+    typer.echo(
+        f"rendered {len(summary.rendered)}, skipped {len(summary.skipped)} finished, "
+        f"of {len(summary.selected)} selected ({summary.planned} in the study); manifest {summary.manifest}"
+    )
     if summary.merged:
         typer.echo(f"all {summary.planned} stimuli done: {summary.merged}")
     else:
@@ -127,20 +164,28 @@ def _print_reports(reports) -> bool:
     return ok
 
 
-@app.command(epilog=example(
-    "rlfd-study counterbalance configs/smoke.yaml --out out/smoke",
-    "rlfd-study counterbalance configs/smoke.yaml --check out/smoke/assignments.csv"))
+@app.command(
+    epilog=example(
+        "rlfd-study counterbalance configs/smoke.yaml --out out/smoke",
+        "rlfd-study counterbalance configs/smoke.yaml --check out/smoke/assignments.csv",
+    )
+)
 def counterbalance(
     study: Path = STUDY,
     out: Optional[Path] = _OUT_DIR,
-    check: Optional[Path] = typer.Option(None, "--check", help="verify this assignments.csv instead of writing one"),
-    allow_imbalance: bool = typer.Option(False, "--allow-imbalance", help="accept counts that cannot be balanced"),
+    check: Optional[Path] = typer.Option(
+        None, "--check", help="verify this assignments.csv instead of writing one"
+    ),
+    allow_imbalance: bool = typer.Option(
+        False, "--allow-imbalance", help="accept counts that cannot be balanced"
+    ),
 ) -> None:
     """Write assignments.csv and mturk_batch_<phase>.csv (no videos needed), or --check a file."""
     import pandas as pd
 
     from rlfd_study.csvfile import read_csv_records
-    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS, FILE, write_assignments
+    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
+    from rlfd_study.study.assignments import FILE, write_assignments
     from rlfd_study.study.batch import batch_path, batch_rows, write_batch
     from rlfd_study.study.config import load_study
     from rlfd_study.study.counterbalance import check_assignments, study_assignments
@@ -151,8 +196,12 @@ def counterbalance(
         try:
             reports = check_assignments(df)
         except InputError as exc:
-            raise InputError(problems=[Problem(p.message, str(check), 1 if p.field is None else None, p.field)
-                                       for p in exc.problems]) from None
+            raise InputError(
+                problems=[
+                    Problem(p.message, str(check), 1 if p.field is None else None, p.field)
+                    for p in exc.problems
+                ]
+            ) from None
         if not _print_reports(reports):
             raise InputError("the assignments fail the balance properties listed above", file=check)
         return
@@ -171,22 +220,42 @@ def counterbalance(
     for phase in ("pilot", "main"):
         if getattr(cfg, phase) is None:
             continue
-        header, batch = batch_rows(rows, cfg.output.stimuli_base_url, phase,  # survey: + posters, instructor clips
-                                   instructor_ids(plan) if cfg.survey.instructor_first else None)
+        header, batch = batch_rows(
+            rows,
+            cfg.output.stimuli_base_url,
+            phase,  # survey: + posters, instructor clips
+            instructor_ids(plan) if cfg.survey.instructor_first else None,
+        )
         bpath = write_batch(batch_path(target, phase), header, batch)
-        typer.echo(f"wrote {bpath} ({len(batch)} HITs x {sum(c.startswith('video_url_') for c in header)} sessions)")
-    ok = _print_reports(check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))) if imbalance else True
+        typer.echo(
+            f"wrote {bpath} ({len(batch)} HITs x {sum(c.startswith('video_url_') for c in header)} sessions)"
+        )
+    ok = (
+        _print_reports(check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS)))
+        if imbalance
+        else True
+    )
     if not ok:
-        typer.echo("the design is imbalanced (accepted with --allow-imbalance): see the tables above", err=True)
+        typer.echo(
+            "the design is imbalanced (accepted with --allow-imbalance): see the tables above", err=True
+        )
 
 
-@manifest_app.command("merge", epilog=example(
-    "rlfd-study manifest merge out/study/stimuli.shard-*-of-8.csv --output out/study/stimuli.csv"))
+@manifest_app.command(
+    "merge",
+    epilog=example(
+        "rlfd-study manifest merge out/study/stimuli.shard-*-of-8.csv --output out/study/stimuli.csv"
+    ),
+)
 def manifest_merge(
-    manifests: List[Path] = typer.Argument(..., help="shard manifests (stimuli.shard-I-of-N.csv)"),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar=OUTPUT_METAVAR,
-                                          help="merged manifest to write (required), e.g. "
-                                          "out/study/stimuli.csv"),
+    manifests: list[Path] = typer.Argument(..., help="shard manifests (stimuli.shard-I-of-N.csv)"),
+    output: Optional[Path] = typer.Option(
+        None,
+        "--output",
+        "-o",
+        metavar=OUTPUT_METAVAR,
+        help="merged manifest to write (required), e.g. out/study/stimuli.csv",
+    ),
     out: Optional[Path] = OUT_ALIAS,
 ) -> None:
     """Merge shard manifests into one stimuli.csv (file paths rebased onto its directory)."""
@@ -211,9 +280,13 @@ def manifest_check(directory: Path = typer.Argument(..., help="a study output di
     typer.echo(f"{directory}: ok")
 
 
-@app.command("upload-list", epilog=example(
-    "rlfd-study upload-list out/study                       # print the files",
-    "rlfd-study upload-list out/study --copy /tmp/to-host    # or copy them"))
+@app.command(
+    "upload-list",
+    epilog=example(
+        "rlfd-study upload-list out/study                       # print the files",
+        "rlfd-study upload-list out/study --copy /tmp/to-host    # or copy them",
+    ),
+)
 def upload_list(
     directory: Path = typer.Argument(..., help="a study output directory (with stimuli.csv)"),
     copy_to: Optional[Path] = typer.Option(None, "--copy", help="copy exactly these files into this folder"),

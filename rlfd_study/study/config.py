@@ -10,6 +10,7 @@ that are whole frames, duplicates) run even when another section is invalid.
 mocap directory, and the participant counts can be counterbalanced. Relative paths in the
 file are resolved against the directory of the YAML file (see :func:`StudyConfig.resolve`).
 """
+
 from __future__ import annotations
 
 import math
@@ -45,8 +46,12 @@ class _Strict(BaseModel):
 class SupportBox(_Strict):
     """A prop (bench, box, seat) standing on the floor under a performer."""
 
-    pos: tuple[float, float] = Field(description="centre on the floor [x, y], meters (instructor starts at 0, 0)")
-    size: tuple[float, float, float] = Field(description="[length x, width y, height z], meters (its top carries the body)")
+    pos: tuple[float, float] = Field(
+        description="centre on the floor [x, y], meters (instructor starts at 0, 0)"
+    )
+    size: tuple[float, float, float] = Field(
+        description="[length x, width y, height z], meters (its top carries the body)"
+    )
 
     @field_validator("size")
     @classmethod
@@ -62,38 +67,62 @@ class SkillConfig(_Strict):
     clip: str | None = Field(None, description="trial id in the mocap catalog, e.g. '13_17'")
     file: str | None = Field(None, description="motion file (AMC or BVH), relative to mocap.dir")
     asf: str | None = Field(None, description="ASF skeleton for an AMC file, relative to mocap.dir")
-    up: UpAxis | None = Field(None, description="BVH up axis (mocap helper); default: detected from the "
-                                         "skeleton, head above hips and feet below (`rlfd-study mocap info` shows it)")
+    up: UpAxis | None = Field(
+        None,
+        description="BVH up axis (mocap helper); default: detected from the "
+        "skeleton, head above hips and feet below (`rlfd-study mocap info` shows it)",
+    )
     scale: float | Literal["m", "dm", "cm", "mm", "in", "cmu"] | None = Field(
-        None, description="BVH length unit (mocap helper): meters per file unit or a unit name; default: from the "
-        "figure's stature (`rlfd-study mocap info` says which unit and why)")
+        None,
+        description="BVH length unit (mocap helper): meters per file unit or a unit name; default: from the "
+        "figure's stature (`rlfd-study mocap info` says which unit and why)",
+    )
     description: str = ""
     stand_in: str | None = Field(None, description="label shown wherever a stand-in clip is used")
     frames: tuple[int, int] | None = Field(
-        None, description="source frames [first, last], 1-based and inclusive as CMU numbers them, at the "
-        "clip's own rate; default: the catalog's range (whole file for an explicit file)"
+        None,
+        description="source frames [first, last], 1-based and inclusive as CMU numbers them, at the "
+        "clip's own rate; default: the catalog's range (whole file for an explicit file)",
     )
     start_s: float = Field(0.0, ge=0, le=86400, description="seconds into the frame range (at most a day)")
     end_s: float | None = Field(None, gt=0, le=86400, description="end in seconds into the frame range")
     repeat: int = Field(1, ge=1, le=100, description="play the clip this many times (at most 100)")
-    tracked: list[str] = Field(default_factory=list, description="joints (CMU bone names) tracked by attention")
+    tracked: list[str] = Field(
+        default_factory=list, description="joints (CMU bone names) tracked by attention"
+    )
     # staging (rlfd_study.mocap.loop, rlfd_study.render.support): the instructor demonstrates
     # TO the robot, so by default it stays in front of it, facing it, on a visible support
-    in_place: bool = Field(True, description="performed in place: the instructor stays within area_m of the start "
-                           "and faces the robot (heading within max_heading_deg of +x); false for a travelling skill")
-    area_m: float = Field(0.5, gt=0, description="in-place area: largest distance of the root from the start (m)")
-    max_heading_deg: float = Field(30.0, gt=0, le=180, description="in-place: largest slow turn away from the robot")
-    blend_s: float = Field(0.5, gt=0, description="cross-fade at each loop seam (widened until the seam is no "
-                           "faster than the clip's own 99th-percentile motion)")
+    in_place: bool = Field(
+        True,
+        description="performed in place: the instructor stays within area_m of the start "
+        "and faces the robot (heading within max_heading_deg of +x); false for a travelling skill",
+    )
+    area_m: float = Field(
+        0.5, gt=0, description="in-place area: largest distance of the root from the start (m)"
+    )
+    max_heading_deg: float = Field(
+        30.0, gt=0, le=180, description="in-place: largest slow turn away from the robot"
+    )
+    blend_s: float = Field(
+        0.5,
+        gt=0,
+        description="cross-fade at each loop seam (widened until the seam is no "
+        "faster than the clip's own 99th-percentile motion)",
+    )
     support: Literal["auto", "none"] | SupportBox = Field(
-        "auto", description="what carries a lying or seated performer: auto (a box under the torso or pelvis, "
-        "from the motion), none, or a box {pos: [x, y], size: [lx, ly, h]}")
+        "auto",
+        description="what carries a lying or seated performer: auto (a box under the torso or pelvis, "
+        "from the motion), none, or a box {pos: [x, y], size: [lx, ly, h]}",
+    )
     camera: CameraPreset | None = Field(
-        None, description="this skill's camera preset (default: render.camera), the same for every mode")
-    camera_note: str = Field("", description="why this skill's camera is what it is (e.g. a face-down performer)")
+        None, description="this skill's camera preset (default: render.camera), the same for every mode"
+    )
+    camera_note: str = Field(
+        "", description="why this skill's camera is what it is (e.g. a face-down performer)"
+    )
 
     @model_validator(mode="after")
-    def _clip_or_file(self) -> "SkillConfig":
+    def _clip_or_file(self) -> SkillConfig:
         if not self.clip and not self.file:
             raise ValueError("a skill needs either 'clip' (a catalog trial) or 'file'")
         if self.end_s is not None and self.end_s <= self.start_s:
@@ -104,7 +133,9 @@ class SkillConfig(_Strict):
     @classmethod
     def _positive_scale(cls, v: float | str | None) -> float | str | None:
         if isinstance(v, float) and not (v > 0 and math.isfinite(v)):
-            raise ValueError(f"scale must be a positive number of meters per file unit or a unit name, got {v}")
+            raise ValueError(
+                f"scale must be a positive number of meters per file unit or a unit name, got {v}"
+            )
         return v
 
     @field_validator("frames")
@@ -129,18 +160,30 @@ class RenderConfig(_Strict):
     camera: CameraPreset | CustomCamera = "staged"
     crf: int = Field(20, ge=0, le=51, description="x264 constant rate factor (lower = better)")
     distance_m: float = Field(2.0, gt=0.3, le=20, description="instructor-to-robot distance (m, at most 20)")
-    seconds: float | None = Field(None, gt=0, le=3600, description="cut every stimulus to this length (at most an hour)")
-    equal_length: bool = Field(False, description="loop clips shorter than `seconds` seamlessly to exactly "
-                               "`seconds`, so every stimulus lasts as long (the paper's configs: true)")
+    seconds: float | None = Field(
+        None, gt=0, le=3600, description="cut every stimulus to this length (at most an hour)"
+    )
+    equal_length: bool = Field(
+        False,
+        description="loop clips shorter than `seconds` seamlessly to exactly "
+        "`seconds`, so every stimulus lasts as long (the paper's configs: true)",
+    )
     debug_overlay: bool = False
     # render quality (speed helper): chosen by benchmarks/bench_render.py against a 16-samples-per-pixel reference
     antialias: Literal["fxaa", "msaa4", "none"] = Field(
-        "fxaa", description="edge anti-aliasing: fxaa (a post filter, ~6 ms/frame at 720p; most of MSAA's "
+        "fxaa",
+        description="edge anti-aliasing: fxaa (a post filter, ~6 ms/frame at 720p; most of MSAA's "
         "steadiness on thin limbs), msaa4 (MuJoCo 4x MSAA: the steadiest edges, twice the cost of a frame on "
-        "llvmpipe), none")
-    shadow_size: int = Field(1024, ge=256, le=8192, description="shadow map texels per side (MuJoCo "
-                             "<quality shadowsize>): over the +-1.8 m shadow frustum 1024 looks as 2048 does "
-                             "(SSIM within 0.002 of it against a 16-spp reference) for ~12 % less time per frame")
+        "llvmpipe), none",
+    )
+    shadow_size: int = Field(
+        1024,
+        ge=256,
+        le=8192,
+        description="shadow map texels per side (MuJoCo "
+        "<quality shadowsize>): over the +-1.8 m shadow frustum 1024 looks as 2048 does "
+        "(SSIM within 0.002 of it against a 16-spp reference) for ~12 % less time per frame",
+    )
 
     @field_validator("width", "height")
     @classmethod
@@ -155,99 +198,165 @@ class GazeConfig(_Strict):
     (rlfd_study/engagement/gaze_controller.py); ``controller: paper`` switches it off."""
 
     controller: GazeController = Field(
-        "natural", description="natural: smoothed clouds, ties, hysteresis, minimum fixation, minimum-jerk "
+        "natural",
+        description="natural: smoothed clouds, ties, hysteresis, minimum fixation, minimum-jerk "
         "gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight to the "
-        "head (only rate-limited), Algorithm 1 taken literally (9-15 switches/s on the study clips)")
+        "head (only rate-limited), Algorithm 1 taken literally (9-15 switches/s on the study clips)",
+    )
     sigma_tau_s: float = Field(
-        0.3, ge=0, description="time constant of the moving average of log sigma: the paper's 'cloud "
+        0.3,
+        ge=0,
+        description="time constant of the moving average of log sigma: the paper's 'cloud "
         "evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; with the defaults 5 "
         "seeds agree on the attended joint in 89-98 % of frames on the study clips (paper: 50-70 %); "
-        "values chosen by a sweep on 5 seeds, checked on 5 others (benchmarks/bench_gaze.py)")
+        "values chosen by a sweep on 5 seeds, checked on 5 others (benchmarks/bench_gaze.py)",
+    )
     surprise_tau_s: float = Field(
-        0.4, ge=0, description="time constant of the moving average of each joint's deviation from "
-        "the constant-velocity prediction (Eq. 2) that breaks ties; same as sigma_tau_s")
+        0.4,
+        ge=0,
+        description="time constant of the moving average of each joint's deviation from "
+        "the constant-velocity prediction (Eq. 2) that breaks ties; same as sigma_tau_s",
+    )
     tie_ratio: float = Field(
-        3.0, ge=1, description="clouds within this factor of the largest count as tied: wrist and hand "
+        3.0,
+        ge=1,
+        description="clouds within this factor of the largest count as tied: wrist and hand "
         "(3 cm apart) or two symmetric limbs have clouds this close in most frames, and which is larger "
         "is decided by the random draw (40-50 % of seed disagreements); among the tied the joint moving "
-        "most out of expectation (Eq. 2's constant-velocity prediction) wins; 1 = no ties")
+        "most out of expectation (Eq. 2's constant-velocity prediction) wins; 1 = no ties",
+    )
     switch_ratio: float = Field(
-        1.2, ge=1, description="hysteresis: the attended joint keeps the attention while its smoothed "
+        1.2,
+        ge=1,
+        description="hysteresis: the attended joint keeps the attention while its smoothed "
         "cloud is within this factor of the largest (1 = only while it is the largest); larger values "
         "make fixations longer but let the random draw decide more (1.5 and up: seeds agree less, "
-        "measured with benchmarks/bench_gaze.py)")
+        "measured with benchmarks/bench_gaze.py)",
+    )
     surprise_ratio: float = Field(
-        1.3, ge=1, description="hysteresis among tied clouds: the attended joint keeps the attention while "
+        1.3,
+        ge=1,
+        description="hysteresis among tied clouds: the attended joint keeps the attention while "
         "no tied rival departs this many times more from the constant-velocity prediction (deterministic, "
-        "so the switch moments depend on the demonstration rather than the draw)")
+        "so the switch moments depend on the demonstration rather than the draw)",
+    )
     min_fixation_s: float = Field(
-        0.3, ge=0, description="minimum fixation before the next gaze shift: human fixations while "
-        "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)")
+        0.3,
+        ge=0,
+        description="minimum fixation before the next gaze shift: human fixations while "
+        "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)",
+    )
     saccade_base_s: float = Field(
-        0.1, gt=0, description="gaze-shift duration at zero amplitude (head main sequence; "
-        "head gaze shifts of 20-60 deg take ~200-400 ms, Freedman & Sparks 1997)")
+        0.1,
+        gt=0,
+        description="gaze-shift duration at zero amplitude (head main sequence; "
+        "head gaze shifts of 20-60 deg take ~200-400 ms, Freedman & Sparks 1997)",
+    )
     saccade_s_per_deg: float = Field(
-        0.004, ge=0, description="gaze-shift duration per degree of amplitude (30 deg: 0.22 s, minimum-jerk "
-        "peak ~250 deg/s)")
+        0.004,
+        ge=0,
+        description="gaze-shift duration per degree of amplitude (30 deg: 0.22 s, minimum-jerk "
+        "peak ~250 deg/s)",
+    )
     speed_fraction: float = Field(
-        0.8, gt=0, le=1, description="a gaze shift is lengthened until its peak speed stays within this "
-        "fraction of Pepper's head velocity limits (HeadYaw 7.34, HeadPitch 9.23 rad/s)")
+        0.8,
+        gt=0,
+        le=1,
+        description="a gaze shift is lengthened until its peak speed stays within this "
+        "fraction of Pepper's head velocity limits (HeadYaw 7.34, HeadPitch 9.23 rad/s)",
+    )
     pursuit_tau_s: float = Field(
-        0.1, ge=0, description="smooth-pursuit lag behind the attended joint (pursuit latency ~100 ms, "
-        "Lisberger et al. 1987)")
+        0.1,
+        ge=0,
+        description="smooth-pursuit lag behind the attended joint (pursuit latency ~100 ms, "
+        "Lisberger et al. 1987)",
+    )
     pursuit_speed_dps: float = Field(
-        100.0, gt=0, description="top smooth-pursuit speed, deg/s (human pursuit saturates near 100 deg/s); "
-        "faster joints are caught with catch-up shifts")
+        100.0,
+        gt=0,
+        description="top smooth-pursuit speed, deg/s (human pursuit saturates near 100 deg/s); "
+        "faster joints are caught with catch-up shifts",
+    )
     catchup_deg: float = Field(
-        5.0, gt=0, description="pursuit error that triggers a catch-up gaze shift to the same joint "
-        "(a few degrees, de Brouwer et al. 2002)")
+        5.0,
+        gt=0,
+        description="pursuit error that triggers a catch-up gaze shift to the same joint "
+        "(a few degrees, de Brouwer et al. 2002)",
+    )
     counter_rotation_fraction: float = Field(
-        0.5, gt=0, le=1, description="AI: the head counter-rotates the imitated torso's motion (like the "
+        0.5,
+        gt=0,
+        le=1,
+        description="AI: the head counter-rotates the imitated torso's motion (like the "
         "vestibulo-ocular reflex) at most at this fraction of its velocity limits; 0.5 keeps the head off its "
         "limits (<= 1 % of frames) even in the bent-over swimming pose, where exact compensation would ask "
-        "for 800 deg/s, and cuts the gaze miss of the attended joint from 13-16 to 3-4 deg (median)")
+        "for 800 deg/s, and cuts the gaze miss of the attended joint from 13-16 to 3-4 deg (median)",
+    )
     predict_s: float = Field(
-        0.15, ge=0, description="a catch-up shift aims where the joint will be this far ahead at its current "
+        0.15,
+        ge=0,
+        description="a catch-up shift aims where the joint will be this far ahead at its current "
         "angular velocity (human catch-up saccades compensate target motion, de Brouwer et al. 2002); "
-        "0.15 s keeps the head within ~6 deg of a 150 deg/s joint (longer horizons overshoot oscillations)")
+        "0.15 s keeps the head within ~6 deg of a 150 deg/s joint (longer horizons overshoot oscillations)",
+    )
 
 
 class EngagementConfig(_Strict):
-    particles: int = Field(500, ge=1, le=100_000, description="particles per tracked joint (1..100000; the "
-                           "filter's cost grows linearly)")
+    particles: int = Field(
+        500,
+        ge=1,
+        le=100_000,
+        description="particles per tracked joint (1..100000; the filter's cost grows linearly)",
+    )
     alpha: float = Field(0.02, gt=0)
     sigma_init: float = Field(1.0, gt=0)
     length_unit: Literal["m", "cm", "mm"] = Field(
-        "cm", description="length unit inside the particle filters: with the paper's constants only "
-        "cm separates unpredictable from predictable motion on real clips (see attention.py)")
+        "cm",
+        description="length unit inside the particle filters: with the paper's constants only "
+        "cm separates unpredictable from predictable motion on real clips (see attention.py)",
+    )
     noise: Literal["variance", "std"] = Field(
-        "variance", description="how sigma enters N(0, sigma I): as the variance (the paper's "
-        "covariance sigma I) or as the standard deviation")
+        "variance",
+        description="how sigma enters N(0, sigma I): as the variance (the paper's "
+        "covariance sigma I) or as the standard deviation",
+    )
     measure: Literal["resampled", "predicted"] = Field(
-        "resampled", description="when Eq. 4 measures sigma: over the resampled cloud "
-        "(Algorithm 1, line 14) or over the predicted cloud before resampling")
+        "resampled",
+        description="when Eq. 4 measures sigma: over the resampled cloud "
+        "(Algorithm 1, line 14) or over the predicted cloud before resampling",
+    )
     imitation_method: Literal["algorithm2", "direction"] = "algorithm2"
     imitation_style: Literal["anatomical", "mirror"] = "anatomical"
     imitation_torso_reference: Literal["auto", "world", "clip"] = Field(
-        "auto", description="what the imitated trunk (HipRoll/HipPitch) is measured against: world = the "
+        "auto",
+        description="what the imitated trunk (HipRoll/HipPitch) is measured against: world = the "
         "pelvis heading (Algorithm 2 literally); clip = the performer's mean torso posture over the clip, so "
         "Pepper shows the torso's changes (a prone swimmer pins the hips at their limit in ~96 % of frames "
         "under world); auto = clip only when the median frame's world trunk angle is outside Pepper's hip "
-        "range, else world (a boxer's crouch stays a crouch)")
+        "range, else world (a boxer's crouch stays a crouch)",
+    )
     imitation_elbow_yaw_hold: bool = Field(
-        True, description="hold ElbowYaw as the elbow straightens (weight min(1, sin|ElbowRoll| / sin 25 deg)): "
-        "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally")
-    correspondence: str | None = Field(None, description="default: the bundled "
-                                       "rlfd_study/data/robots/pepper_correspondence.yaml")
-    gaze: GazeConfig = Field(default_factory=GazeConfig, description="what the head does with the attention "
-                             "(gaze controller; controller: paper = Algorithm 1 literally)")
+        True,
+        description="hold ElbowYaw as the elbow straightens (weight min(1, sin|ElbowRoll| / sin 25 deg)): "
+        "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally",
+    )
+    correspondence: str | None = Field(
+        None, description="default: the bundled rlfd_study/data/robots/pepper_correspondence.yaml"
+    )
+    gaze: GazeConfig = Field(
+        default_factory=GazeConfig,
+        description="what the head does with the attention "
+        "(gaze controller; controller: paper = Algorithm 1 literally)",
+    )
 
 
 class PilotConfig(_Strict):
     mode: Mode = "I"
     skills: list[str] = Field(default_factory=lambda: ["boxing"])
-    delays: list[float] = Field(default_factory=lambda: [0.5, 1.0, 2.0],
-                                description="imitation delays in seconds (each 0..60, whole frames)")
+    delays: list[float] = Field(
+        default_factory=lambda: [0.5, 1.0, 2.0],
+        description="imitation delays in seconds (each 0..60, whole frames)",
+    )
     participants: int = Field(30, ge=1, le=100_000)
 
 
@@ -276,17 +385,37 @@ def _default_main_items() -> list[SurveyItem]:
         SurveyItem(id="engagement", text="The robot was engaged in learning from the instructor."),
         SurveyItem(id="acceptability", text="The robot's behaviour while learning was acceptable to me."),
         SurveyItem(id="capability", text="The robot is capable of learning the demonstrated skill."),
-        SurveyItem(id="capability_reason", kind="text", text="Please explain your answer about the robot's learning capability."),
+        SurveyItem(
+            id="capability_reason",
+            kind="text",
+            text="Please explain your answer about the robot's learning capability.",
+        ),
         SurveyItem(id="expectation", text="The robot will master the demonstrated skill."),
-        SurveyItem(id="expectation_reason", kind="text", text="Please explain your answer about whether the robot will master the skill."),
-        SurveyItem(id="appropriateness", text="The instructor's demonstration was appropriate for this robot."),
-        SurveyItem(id="attention_check", text="The robot was paying attention to the instructor's movements.", check="attention"),
-        SurveyItem(id="imitation_check", text="The robot was imitating the instructor's movements.", check="imitation"),
+        SurveyItem(
+            id="expectation_reason",
+            kind="text",
+            text="Please explain your answer about whether the robot will master the skill.",
+        ),
+        SurveyItem(
+            id="appropriateness", text="The instructor's demonstration was appropriate for this robot."
+        ),
+        SurveyItem(
+            id="attention_check",
+            text="The robot was paying attention to the instructor's movements.",
+            check="attention",
+        ),
+        SurveyItem(
+            id="imitation_check",
+            text="The robot was imitating the instructor's movements.",
+            check="imitation",
+        ),
     ]
 
 
 def _default_pilot_items() -> list[SurveyItem]:
-    return [SurveyItem(id="learning", text="The robot in the video is actually learning from the instructor.")]
+    return [
+        SurveyItem(id="learning", text="The robot in the video is actually learning from the instructor.")
+    ]
 
 
 class ScreeningItem(_Strict):
@@ -304,19 +433,25 @@ def _default_screening() -> list[ScreeningItem]:
     # The paper's two recruitment criteria (Sections 4.2 and 4.3.2).
     return [
         ScreeningItem(
-            id="robot_experience", phases=["pilot"],
+            id="robot_experience",
+            phases=["pilot"],
             text="Have you ever interacted with a physical robot or a virtual robot (for example a "
-                 "social robot, or a robot in a simulation or a game)?",
-            criterion="the pilot recruits participants with no prior experience with physical or virtual robots"),
+            "social robot, or a robot in a simulation or a game)?",
+            criterion="the pilot recruits participants with no prior experience with physical or virtual robots",
+        ),
         ScreeningItem(
-            id="taught_robot", phases=["main"],
+            id="taught_robot",
+            phases=["main"],
             text="Have you ever taught a robot, for example by demonstrating movements to it or programming it?",
-            criterion="the main study recruits participants with no prior experience of teaching robots"),
+            criterion="the main study recruits participants with no prior experience of teaching robots",
+        ),
         ScreeningItem(
-            id="took_pilot", phases=["main"],
+            id="took_pilot",
+            phases=["main"],
             text="Have you already taken part in an earlier study of ours in which you rated videos of "
-                 "a robot imitating a coach's movements?",
-            criterion="the main study recruits participants who did not take part in the preliminary study"),
+            "a robot imitating a coach's movements?",
+            criterion="the main study recruits participants who did not take part in the preliminary study",
+        ),
     ]
 
 
@@ -333,12 +468,15 @@ class SurveyConfig(_Strict):
     main_items: list[SurveyItem] = Field(default_factory=_default_main_items)
     pilot_items: list[SurveyItem] = Field(default_factory=_default_pilot_items)
     instructor_first: bool = Field(
-        True, description="each session plays the instructor-alone clip first, then the robot video "
+        True,
+        description="each session plays the instructor-alone clip first, then the robot video "
         "(the paper, Section 4.3.2: participants watched the instructor's movements first); false: "
-        "no instructor clips are rendered and the sessions show the robot video only")
+        "no instructor clips are rendered and the sessions show the robot video only",
+    )
     screening: list[ScreeningItem] = Field(
-        default_factory=_default_screening, description="eligibility questions (default: the paper's "
-        "recruitment criteria); [] asks none")
+        default_factory=_default_screening,
+        description="eligibility questions (default: the paper's recruitment criteria); [] asks none",
+    )
 
     def screening_items(self, phase: str) -> list[ScreeningItem]:
         """The screening questions the phase's HIT asks."""
@@ -356,29 +494,42 @@ class QCConfig(_Strict):
     rejected_assignments: bool = True
     manipulation_checks: bool = False
     manipulation_threshold: float = Field(4.0, description="cued modes must rate the check above this")
-    screening: bool = Field(True, description="exclude participants whose screening answer fails a "
-                            "criterion of survey.screening (the paper's recruitment criteria)")
+    screening: bool = Field(
+        True,
+        description="exclude participants whose screening answer fails a "
+        "criterion of survey.screening (the paper's recruitment criteria)",
+    )
     duplicate_participants: bool = Field(
-        True, description="a participant id (one counterbalanced sequence) answered by several workers "
-        "counts once: the first submission that passes every other rule is kept")
+        True,
+        description="a participant id (one counterbalanced sequence) answered by several workers "
+        "counts once: the first submission that passes every other rule is kept",
+    )
     min_age: int = Field(18, ge=0, description="ages outside [min_age, max_age] are flagged in the report")
     max_age: int = Field(100, ge=1, description="see min_age")
 
 
 class MocapConfig(_Strict):
-    catalog: str | None = Field(None, description="clip catalog YAML, relative to the study file (default: the "
-                                "bundled catalog of the paper's CMU trials, rlfd_study/data/mocap/catalog.yaml)")
+    catalog: str | None = Field(
+        None,
+        description="clip catalog YAML, relative to the study file (default: the "
+        "bundled catalog of the paper's CMU trials, rlfd_study/data/mocap/catalog.yaml)",
+    )
     dir: str = "mocap"
-    allow_outside_dir: bool = Field(False, description="allow skills' file:/asf: paths outside mocap.dir (refused by "
-                                    "default: a path like ../../x is almost always a mistake)")
+    allow_outside_dir: bool = Field(
+        False,
+        description="allow skills' file:/asf: paths outside mocap.dir (refused by "
+        "default: a path like ../../x is almost always a mistake)",
+    )
 
 
 class OutputConfig(_Strict):
     dir: str = "out"
     stimuli_base_url: str = Field(
-        "https://example.org/stimuli/", description="where videos/ is hosted: a folder URL the file name is "
+        "https://example.org/stimuli/",
+        description="where videos/ is hosted: a folder URL the file name is "
         "appended to, or a template with {name} (file name) or {id}, e.g. https://host/s/{name}?sig=... for signed "
-        "URLs (rlfd_study.study.urls)")
+        "URLs (rlfd_study.study.urls)",
+    )
 
     @field_validator("stimuli_base_url")
     @classmethod
@@ -405,7 +556,7 @@ class StudyConfig(_Strict):
     qc: QCConfig = QCConfig()
     #: directory of the YAML file (set by load_study; relative paths resolve against it)
     base_dir: str = Field(".", exclude=True)
-    _lines: "LineMap | None" = PrivateAttr(None)
+    _lines: LineMap | None = PrivateAttr(None)
     _source: str | None = PrivateAttr(None)
 
     def resolve(self, path: str | os.PathLike[str]) -> Path:
@@ -467,8 +618,10 @@ def _whole_frames(seconds: float, fps: float) -> bool:
 def _frame_hint(seconds: float, fps: float) -> str:
     lo = int(seconds * fps) / fps
     hi = (int(seconds * fps) + 1) / fps
-    return (f"{seconds:g} s is {seconds * fps:.4g} frames at {fps:g} fps; the delay buffer holds whole "
-            f"frames: use a multiple of 1/{fps:g} s (e.g. {lo:.4g} or {hi:.4g})")
+    return (
+        f"{seconds:g} s is {seconds * fps:.4g} frames at {fps:g} fps; the delay buffer holds whole "
+        f"frames: use a multiple of 1/{fps:g} s (e.g. {lo:.4g} or {hi:.4g})"
+    )
 
 
 def _section(model: type[BaseModel], data: dict, key: str, default):
@@ -510,12 +663,21 @@ def _cross_problems(data: dict, where) -> list[Problem]:
         for i, name in enumerate(sec.skills):
             if skill_names is not None and name not in skill_names:
                 known = ", ".join(sorted(skill_names)) or "(none)"
-                default = "" if given else (f" ({phase}.skills defaults to {list(sec.skills)}: list the "
-                                            f"skills to use, or set {phase}: null to leave the phase out)")
+                default = (
+                    ""
+                    if given
+                    else (
+                        f" ({phase}.skills defaults to {list(sec.skills)}: list the "
+                        f"skills to use, or set {phase}: null to leave the phase out)"
+                    )
+                )
                 hint = did_you_mean(name, skill_names)
-                problems.append(Problem(f"unknown skill {name!r}; {hint}the skills section defines: "
-                                        f"{known}{default}",
-                                        **where(phase, "skills", i)))
+                problems.append(
+                    Problem(
+                        f"unknown skill {name!r}; {hint}the skills section defines: {known}{default}",
+                        **where(phase, "skills", i),
+                    )
+                )
         dupes(sec.skills, phase, "skills")
     if isinstance(pilot, PilotConfig):
         if not pilot.delays:
@@ -523,12 +685,16 @@ def _cross_problems(data: dict, where) -> list[Problem]:
         dupes(pilot.delays, "pilot", "delays")
         for i, d in enumerate(pilot.delays):
             if d < 0 or d > 60:
-                problems.append(Problem(f"a delay must be between 0 and 60 s, got {d:g}", **where("pilot", "delays", i)))
+                problems.append(
+                    Problem(f"a delay must be between 0 and 60 s, got {d:g}", **where("pilot", "delays", i))
+                )
             elif fps and not _whole_frames(d, fps):
                 problems.append(Problem(_frame_hint(d, fps), **where("pilot", "delays", i)))
     if isinstance(main, MainConfig):
         if not main.modes:
-            problems.append(Problem(f"needs at least one mode of {', '.join(MODES)}", **where("main", "modes")))
+            problems.append(
+                Problem(f"needs at least one mode of {', '.join(MODES)}", **where("main", "modes"))
+            )
         dupes(main.modes, "main", "modes")
         if fps and not _whole_frames(main.delay, fps):
             problems.append(Problem(_frame_hint(main.delay, fps), **where("main", "delay")))
@@ -539,9 +705,13 @@ def _cross_problems(data: dict, where) -> list[Problem]:
                 dupes(tracked, "skills", name, "tracked")
                 for i, joint in enumerate(tracked):
                     if isinstance(joint, str) and joint not in CMU_BONES:
-                        problems.append(Problem(
-                            f"unknown joint {joint!r}; tracked joints are CMU ASF bone names: "
-                            f"{', '.join(sorted(CMU_BONES))}", **where("skills", name, "tracked", i)))
+                        problems.append(
+                            Problem(
+                                f"unknown joint {joint!r}; tracked joints are CMU ASF bone names: "
+                                f"{', '.join(sorted(CMU_BONES))}",
+                                **where("skills", name, "tracked", i),
+                            )
+                        )
     survey = data.get("survey")
     if isinstance(survey, dict):
         for key in ("main_items", "pilot_items"):
@@ -604,8 +774,10 @@ def load_study(path: str | os.PathLike[str]) -> StudyConfig:
     def where(*loc):
         return {"file": src, "line": lines.line(loc), "field": _dotted(loc)}
 
-    problems = [Problem("this key is given twice (YAML keeps only the last)", src, line, _dotted(loc))
-                for loc, line in lines.duplicates]
+    problems = [
+        Problem("this key is given twice (YAML keeps only the last)", src, line, _dotted(loc))
+        for loc, line in lines.duplicates
+    ]
     cfg = None
     try:
         cfg = StudyConfig.model_validate(data)
@@ -615,7 +787,7 @@ def load_study(path: str | os.PathLike[str]) -> StudyConfig:
             problems.append(Problem(_message(err), src, lines.line(loc), _dotted(loc)))
     problems.extend(_cross_problems(data, where))
     if problems:
-        problems.sort(key=lambda p: (p.line or 0))
+        problems.sort(key=lambda p: p.line or 0)
         raise InputError(problems=problems)
     assert cfg is not None
     cfg._lines = lines
@@ -637,14 +809,24 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
     problems: list[Problem] = []
     dirs = cfg.mocap_dirs()
     for name, sk in cfg.skills.items():
-        outside = [key for key in ("file", "asf") if getattr(sk, key)
-                   and not _inside(dirs[0] / getattr(sk, key), dirs)
-                   and not any(_inside(d / getattr(sk, key), [d]) for d in dirs)]
+        outside = [
+            key
+            for key in ("file", "asf")
+            if getattr(sk, key)
+            and not _inside(dirs[0] / getattr(sk, key), dirs)
+            and not any(_inside(d / getattr(sk, key), [d]) for d in dirs)
+        ]
         if outside and not cfg.mocap.allow_outside_dir:
             for key in outside:
-                problems.append(cfg.problem(
-                    f"{getattr(sk, key)!r} is outside the MoCap folder {dirs[0]}; move the file there, or set "
-                    "mocap.allow_outside_dir: true to allow it", "skills", name, key))
+                problems.append(
+                    cfg.problem(
+                        f"{getattr(sk, key)!r} is outside the MoCap folder {dirs[0]}; move the file there, or set "
+                        "mocap.allow_outside_dir: true to allow it",
+                        "skills",
+                        name,
+                        key,
+                    )
+                )
             continue
         try:
             resolve_skill(cfg, name, check_files=True)
@@ -652,9 +834,14 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
             problems.extend(exc.problems)
     corr = cfg.engagement.correspondence
     if corr and not cfg.resolve(corr).is_file():
-        problems.append(cfg.problem(f"correspondence file not found: {cfg.resolve(corr)} (paths are relative to the "
-                                    "study file; leave it out for the bundled pepper_correspondence.yaml)",
-                                    "engagement", "correspondence"))
+        problems.append(
+            cfg.problem(
+                f"correspondence file not found: {cfg.resolve(corr)} (paths are relative to the "
+                "study file; leave it out for the bundled pepper_correspondence.yaml)",
+                "engagement",
+                "correspondence",
+            )
+        )
     return problems
 
 
@@ -669,19 +856,33 @@ def range_problems(cfg: StudyConfig) -> list[Problem]:
     for name, sk in cfg.skills.items():
         try:
             src = resolve_skill(cfg, name, check_files=True)
-            motion = load_motion(src.motion_path, src.skeleton_path, **({} if src.fps is None else {"fps": src.fps}))
+            motion = load_motion(
+                src.motion_path, src.skeleton_path, **({} if src.fps is None else {"fps": src.fps})
+            )
             n = motion.n_frames
             if src.frames is not None:
                 first, last = src.frames
                 if last > n:
-                    problems.append(cfg.problem(f"frame range [{first}, {last}] runs past the clip's last frame "
-                                                f"({src.motion_path.name} has {n} frames)",
-                                                "skills", name, "frames" if sk.frames else "clip"))
+                    problems.append(
+                        cfg.problem(
+                            f"frame range [{first}, {last}] runs past the clip's last frame "
+                            f"({src.motion_path.name} has {n} frames)",
+                            "skills",
+                            name,
+                            "frames" if sk.frames else "clip",
+                        )
+                    )
                 n = max(0, min(last, n) - first + 1)
             length = n / motion.fps
             if sk.end_s is not None and sk.end_s > length + 1e-9:
-                problems.append(cfg.problem(f"end_s {sk.end_s:g} s is past the end of the clip's range "
-                                            f"({length:.2f} s)", "skills", name, "end_s"))
+                problems.append(
+                    cfg.problem(
+                        f"end_s {sk.end_s:g} s is past the end of the clip's range ({length:.2f} s)",
+                        "skills",
+                        name,
+                        "end_s",
+                    )
+                )
             skill_motion(cfg, name)
         except InputError as exc:
             problems.extend(exc.problems)

@@ -28,6 +28,7 @@ Randomisation
     conditions and skills are relabelled by a seeded permutation (which square is used),
     then the block rows are dealt to participants in a seeded random order.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -130,11 +131,16 @@ def _search_skills(rows: list[tuple[int, ...]], k: int, budget: int) -> list[tup
     return chosen if rec(0) else None
 
 
-def block_sequences(k: int, n_skills: int, orders: str) -> tuple[list[tuple[int, ...]], list[tuple[int, ...]], str]:
+def block_sequences(
+    k: int, n_skills: int, orders: str
+) -> tuple[list[tuple[int, ...]], list[tuple[int, ...]], str]:
     """The design block: condition rows, skill rows (indices) and a sentence saying how."""
     base = williams_square(k) if orders == "williams" else all_orders(k)
-    what = (f"a Williams square of {len(base)} rows for {k} conditions" if orders == "williams"
-            else f"all {len(base)} orders of {k} conditions")
+    what = (
+        f"a Williams square of {len(base)} rows for {k} conditions"
+        if orders == "williams"
+        else f"all {len(base)} orders of {k} conditions"
+    )
     if n_skills == 1:
         return base, [tuple([0] * k)] * len(base), what
     if n_skills != k:
@@ -143,7 +149,11 @@ def block_sequences(k: int, n_skills: int, orders: str) -> tuple[list[tuple[int,
         rows = base * reps
         skills = _search_skills(rows, k, _SEARCH_BUDGET)
         if skills is not None:
-            return rows, skills, f"{what}, repeated {reps}x with skill orders balancing skill x position and condition x skill"
+            return (
+                rows,
+                skills,
+                f"{what}, repeated {reps}x with skill orders balancing skill x position and condition x skill",
+            )
     # Latin crossing: always balanced (each condition row with every cyclic skill shift)
     rows = [r for r in base for _ in range(k)]
     skills = [tuple((p + j) % k for p in range(k)) for _ in base for j in range(k)]
@@ -212,8 +222,7 @@ class Design:
         if parts is None:
             raise ValueError(f"{n} participants cannot be balanced")
         a, b = parts
-        return (list(zip(self.rows, self.skill_rows)) * a
-                + list(zip(self.alt_rows, self.alt_skill_rows)) * b)
+        return list(zip(self.rows, self.skill_rows)) * a + list(zip(self.alt_rows, self.alt_skill_rows)) * b
 
     def for_count(self, n: int) -> Design:
         """This design as used for ``n`` (balanced) participants, as one block that ``n``
@@ -228,9 +237,13 @@ class Design:
         if a == 0:
             return replace(self, rows=self.alt_rows, skill_rows=self.alt_skill_rows, how=self.alt_how, **bare)
         seqs = self.sequences(n)
-        how = (f"{a} block{'s' * (a > 1)} of {self.block} sequences ({self.how}) and {b} block{'s' * (b > 1)} "
-               f"of {self.alt_block} sequences ({self.alt_how})")
-        return replace(self, rows=tuple(r for r, _ in seqs), skill_rows=tuple(s for _, s in seqs), how=how, **bare)
+        how = (
+            f"{a} block{'s' * (a > 1)} of {self.block} sequences ({self.how}) and {b} block{'s' * (b > 1)} "
+            f"of {self.alt_block} sequences ({self.alt_how})"
+        )
+        return replace(
+            self, rows=tuple(r for r, _ in seqs), skill_rows=tuple(s for _, s in seqs), how=how, **bare
+        )
 
     def count_rule(self) -> tuple[str, int]:
         """Which counts balance, in words, and the step from which every multiple of the
@@ -239,8 +252,11 @@ class Design:
             return f"a multiple of {self.block}", self.block
         step = gcd(self.block, self.alt_block)
         span = self.block * self.alt_block  # past the Frobenius number every multiple of step balances
-        start = next(c for c in range(step, 2 * span + 1, step)
-                     if all(self.balanced(c + i * step) for i in range(span // step + 1)))
+        start = next(
+            c
+            for c in range(step, 2 * span + 1, step)
+            if all(self.balanced(c + i * step) for i in range(span // step + 1))
+        )
         return (f"a multiple of {step}" + (f" and at least {start}" if start > step else ""), start)
 
     def refusal(self, n: int) -> str:
@@ -248,20 +264,32 @@ class Design:
         rule, start = self.count_rule()
         upto = max(n, 3 * max(self.block, self.alt_block)) + max(self.block, self.alt_block)
         valid = self.valid_counts(upto)
-        near = [c for c in (max((c for c in valid if c < n), default=0),
-                            min((c for c in valid if c > n), default=0)) if c > 0]
+        near = [
+            c
+            for c in (
+                max((c for c in valid if c < n), default=0),
+                min((c for c in valid if c > n), default=0),
+            )
+            if c > 0
+        ]
         if self.alt_block:
-            why = (f"the design combines blocks of {self.block} sequences ({self.how}) and of "
-                   f"{self.alt_block} sequences ({self.alt_how})")
+            why = (
+                f"the design combines blocks of {self.block} sequences ({self.how}) and of "
+                f"{self.alt_block} sequences ({self.alt_how})"
+            )
             step = gcd(self.block, self.alt_block)
             if n % step == 0 and n < start:
-                why += (f"; no {n} sequences balance {self.sessions} "
-                        f"{'modes' if self.factor == 'mode' else 'delays'} x {len(self.skills)} skills")
+                why += (
+                    f"; no {n} sequences balance {self.sessions} "
+                    f"{'modes' if self.factor == 'mode' else 'delays'} x {len(self.skills)} skills"
+                )
         else:
             why = f"the design repeats a block of {self.block} sequences ({self.how})"
-        return (f"{n} participants cannot be balanced: {why}; use {rule} "
-                f"({', '.join(map(str, valid[:8]))}, ...), e.g. {' or '.join(map(str, near))}; "
-                f"or pass --allow-imbalance")
+        return (
+            f"{n} participants cannot be balanced: {why}; use {rule} "
+            f"({', '.join(map(str, valid[:8]))}, ...), e.g. {' or '.join(map(str, near))}; "
+            f"or pass --allow-imbalance"
+        )
 
 
 def make_design(phase: str, factor: str, conditions: list, skills: list[str], orders: str) -> Design:
@@ -274,13 +302,18 @@ def make_design(phase: str, factor: str, conditions: list, skills: list[str], or
         raise InputError(
             f"{len(skills)} skills cannot be shown with {k} {'modes' if factor == 'mode' else 'delays'}: "
             f"each participant sees every {'mode' if factor == 'mode' else 'delay'} once and every skill once, "
-            f"so list either 1 skill or {k} skills", field=f"{phase}.skills")
+            f"so list either 1 skill or {k} skills",
+            field=f"{phase}.skills",
+        )
     rows, skill_rows, how = block_sequences(k, len(skills), orders)
     alt: dict = {}
     if orders == "williams" and k == 4 and len(skills) == 4:
-        alt = dict(alt_rows=tuple(r for r, _ in _BLOCK_12), alt_skill_rows=tuple(s for _, s in _BLOCK_12),
-                   alt_how="12 sequences balancing position, mode x skill and carry-over, "
-                           "found by integer programming")
+        alt = dict(
+            alt_rows=tuple(r for r, _ in _BLOCK_12),
+            alt_skill_rows=tuple(s for _, s in _BLOCK_12),
+            alt_how="12 sequences balancing position, mode x skill and carry-over, "
+            "found by integer programming",
+        )
     return Design(phase, factor, tuple(conditions), tuple(skills), tuple(rows), tuple(skill_rows), how, **alt)
 
 
@@ -325,8 +358,15 @@ class Assignment:
         return Condition.of(self.phase, self.skill, self.mode, self.delay_s)
 
 
-def assign(design: Design, n: int, seed: int, *, mode: str | None = None, delay_s: float | None = None,
-           allow_imbalance: bool = False) -> list[list[Assignment]]:
+def assign(
+    design: Design,
+    n: int,
+    seed: int,
+    *,
+    mode: str | None = None,
+    delay_s: float | None = None,
+    allow_imbalance: bool = False,
+) -> list[list[Assignment]]:
     """Session sequences for ``n`` participants: seeded relabelling of conditions and
     skills, whole blocks (plus, with ``allow_imbalance``, the largest balanced count below
     ``n`` and part of a main block), seeded dealing."""
@@ -360,11 +400,16 @@ def assign(design: Design, n: int, seed: int, *, mode: str | None = None, delay_
         for s in range(k):
             cond = design.conditions[cond_label[crow[s]]]
             skill = design.skills[skill_label[srow[s]]]
-            sessions.append(Assignment(
-                pid, design.phase, s + 1, skill,
-                cond if design.factor == "mode" else mode,
-                float(delay_s if design.factor == "mode" else cond),
-            ))
+            sessions.append(
+                Assignment(
+                    pid,
+                    design.phase,
+                    s + 1,
+                    skill,
+                    cond if design.factor == "mode" else mode,
+                    float(delay_s if design.factor == "mode" else cond),
+                )
+            )
         out.append(sessions)
     return out
 
@@ -390,7 +435,11 @@ class BalanceReport:
 def _uniform(table, name: str, failures: list[str], off_diagonal: bool = False) -> None:
     values = table.to_numpy()
     if off_diagonal:
-        mask = ~np.eye(values.shape[0], dtype=bool) if values.shape[0] == values.shape[1] else np.ones_like(values, bool)
+        mask = (
+            ~np.eye(values.shape[0], dtype=bool)
+            if values.shape[0] == values.shape[1]
+            else np.ones_like(values, bool)
+        )
         values = values[mask]
     if values.size and values.min() != values.max():
         failures.append(f"{name} is unbalanced: counts range from {values.min()} to {values.max()}")
@@ -401,8 +450,9 @@ def check_assignments(df) -> list[BalanceReport]:
     design properties; returns each phase's balance tables and failures."""
     missing = [c for c in ASSIGNMENT_COLUMNS if c not in df.columns]
     if missing:
-        raise InputError(f"assignments table lacks columns {', '.join(missing)}; expected "
-                         f"{','.join(ASSIGNMENT_COLUMNS)}")
+        raise InputError(
+            f"assignments table lacks columns {', '.join(missing)}; expected {','.join(ASSIGNMENT_COLUMNS)}"
+        )
     if df.empty:
         raise InputError("the assignments table has no rows: there is nothing to check")
     df = _numeric_columns(df)
@@ -429,8 +479,10 @@ def _numeric_columns(df):
         bad = values.isna() | ~np.isfinite(values)
         if bad.any():
             first = int(np.flatnonzero(bad.to_numpy())[0])
-            raise InputError(f"expected a number in every row, got {df[col].iloc[first]!r} in data row {first + 1}",
-                             field=col)
+            raise InputError(
+                f"expected a number in every row, got {df[col].iloc[first]!r} in data row {first + 1}",
+                field=col,
+            )
         df[col] = values
     return df
 
@@ -450,7 +502,9 @@ def _sequence_failures(d, factor: str) -> list[str]:
         if len(skills) == k and sorted(g["skill"]) != skills:
             fail.append(f"participant {pid} does not see every skill exactly once: {list(g['skill'])}")
     if len(skills) not in (1, k):
-        fail.append(f"{len(skills)} skills with {k} {factor} conditions: each participant cannot see every skill once")
+        fail.append(
+            f"{len(skills)} skills with {k} {factor} conditions: each participant cannot see every skill once"
+        )
     return fail
 
 
@@ -482,7 +536,8 @@ def _balance_tables(d, factor: str, rep: BalanceReport) -> None:
     nxt = d[factor][prev.notna()]
     if len(nxt):
         t[f"{label} carry-over (previous -> next)"] = pd.crosstab(
-            prev[prev.notna()].rename("previous"), nxt.rename("next"))
+            prev[prev.notna()].rename("previous"), nxt.rename("next")
+        )
     _uniform(t[f"{label} x position"], f"{label} x position", fail)
     _uniform(t["skill x position"], "skill x position", fail)
     _uniform(t[f"{label} x skill"], f"{label} x skill", fail)
@@ -495,15 +550,18 @@ def _balance_tables(d, factor: str, rep: BalanceReport) -> None:
         counts = orders.value_counts().rename_axis("order").rename("participants").to_frame()
         t["delay orders"] = counts
         if len(counts) != factorial(len(conds)) or counts["participants"].nunique() > 1:
-            fail.append(f"delay orders are not all used equally often: {len(counts)} of "
-                        f"{factorial(len(conds))} orders used, counts {sorted(set(counts['participants']))}")
+            fail.append(
+                f"delay orders are not all used equally often: {len(counts)} of "
+                f"{factorial(len(conds))} orders used, counts {sorted(set(counts['participants']))}"
+            )
 
 
 # -- the study's assignments (pure: ids come from the plan; the batch CSV: study/batch.py) ---
 
 
-def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
-                      phases: tuple[str, ...] = PHASES) -> tuple[list[dict], list[Problem]]:
+def study_assignments(
+    cfg, ids: dict, *, allow_imbalance: bool = False, phases: tuple[str, ...] = PHASES
+) -> tuple[list[dict], list[Problem]]:
     """Rows of ``assignments.csv`` for every phase of the study, and the imbalance
     problems accepted with ``allow_imbalance`` (refused otherwise, all phases at once).
 
@@ -523,11 +581,19 @@ def study_assignments(cfg, ids: dict, *, allow_imbalance: bool = False,
             refused.extend(exc.problems)
             continue
         if not design.balanced(sec.participants):
-            (accepted if allow_imbalance else refused).append(imbalance_problem(cfg, design, sec.participants))
+            (accepted if allow_imbalance else refused).append(
+                imbalance_problem(cfg, design, sec.participants)
+            )
             if not allow_imbalance:
                 continue
-        seqs = assign(design, sec.participants, cfg.seed, allow_imbalance=allow_imbalance,
-                      mode=getattr(sec, "mode", None), delay_s=getattr(sec, "delay", None))
+        seqs = assign(
+            design,
+            sec.participants,
+            cfg.seed,
+            allow_imbalance=allow_imbalance,
+            mode=getattr(sec, "mode", None),
+            delay_s=getattr(sec, "delay", None),
+        )
         for seq in seqs:
             for a in seq:
                 a.stimulus_id = ids[a.condition]

@@ -6,6 +6,7 @@ folder waits for the first (saying who holds it) or, with ``wait=False``, refuse
 that message. The kernel releases the lock when its holder exits, however it exits, so a
 killed run never leaves the folder locked.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -13,9 +14,8 @@ import json
 import os
 import socket
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable
 
 from rlfd_study.errors import InputError
 from rlfd_study.fileio import write_error
@@ -33,8 +33,15 @@ def _holder(fh) -> str:
 
 
 @contextlib.contextmanager
-def output_lock(out: str | os.PathLike[str], *, name: str = LOCK, wait: bool = True, command: str = "",
-                log: Callable[[str], None] = print, poll_s: float = 0.2) -> Iterator[None]:
+def output_lock(
+    out: str | os.PathLike[str],
+    *,
+    name: str = LOCK,
+    wait: bool = True,
+    command: str = "",
+    log: Callable[[str], None] = print,
+    poll_s: float = 0.2,
+) -> Iterator[None]:
     """Hold the lock of ``out`` for the block; wait for it (``wait``) or refuse."""
     import fcntl
 
@@ -52,16 +59,29 @@ def output_lock(out: str | os.PathLike[str], *, name: str = LOCK, wait: bool = T
             except BlockingIOError:
                 who = _holder(fh)
                 if not wait:
-                    raise InputError(f"another run is writing to this folder ({who}); wait for it to finish, "
-                                     "or run without --no-wait to wait for it", file=Path(out)) from None
+                    raise InputError(
+                        f"another run is writing to this folder ({who}); wait for it to finish, "
+                        "or run without --no-wait to wait for it",
+                        file=Path(out),
+                    ) from None
                 if not said:
-                    log(f"waiting for the other run writing to {out} ({who}) to finish; Ctrl-C to stop waiting")
+                    log(
+                        f"waiting for the other run writing to {out} ({who}) to finish; Ctrl-C to stop waiting"
+                    )
                     said = True
                 time.sleep(poll_s)
         fh.seek(0)
         fh.truncate()
-        fh.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "command": command,
-                             "since": time.strftime("%Y-%m-%d %H:%M:%S")}))
+        fh.write(
+            json.dumps(
+                {
+                    "pid": os.getpid(),
+                    "host": socket.gethostname(),
+                    "command": command,
+                    "since": time.strftime("%Y-%m-%d %H:%M:%S"),
+                }
+            )
+        )
         fh.flush()
         yield
     finally:

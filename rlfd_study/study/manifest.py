@@ -4,6 +4,7 @@ Columns (the contract with the survey and analysis layers): :data:`COLUMNS`; ``f
 relative to the manifest's directory. Writes go to a temporary file in the same directory,
 then ``os.replace``, so a reader never sees half a manifest.
 """
+
 from __future__ import annotations
 
 import csv
@@ -17,8 +18,24 @@ from rlfd_study.fileio import atomic_write_text
 from rlfd_study.study import batch as batch_files
 
 #: the columns before ``role``/``clip``/``stand_in`` existed (such files still read, as robot rows)
-COLUMNS_V1 = ["stimulus_id", "file", "sha256", "bytes", "frames", "fps", "width", "height", "duration_s",
-              "phase", "skill", "mode", "delay_s", "camera", "seed", "inputs_sha256"]
+COLUMNS_V1 = [
+    "stimulus_id",
+    "file",
+    "sha256",
+    "bytes",
+    "frames",
+    "fps",
+    "width",
+    "height",
+    "duration_s",
+    "phase",
+    "skill",
+    "mode",
+    "delay_s",
+    "camera",
+    "seed",
+    "inputs_sha256",
+]
 #: ``role``: robot | instructor (the instructor alone: ``mode`` and ``delay_s`` empty); ``clip``:
 #: catalog trial id or motion file rendered; ``stand_in``: the stand-in label, empty for the real skill
 COLUMNS = COLUMNS_V1 + ["role", "clip", "stand_in"]
@@ -45,8 +62,11 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
         raise InputError(f"cannot read the manifest: {exc.strerror}", file=path) from None
     reader = csv.DictReader(io.StringIO(text))
     if reader.fieldnames not in (COLUMNS, COLUMNS_V1):
-        raise InputError(f"expected the header {','.join(COLUMNS)}, got {','.join(reader.fieldnames or [])}",
-                         file=path, line=1)
+        raise InputError(
+            f"expected the header {','.join(COLUMNS)}, got {','.join(reader.fieldnames or [])}",
+            file=path,
+            line=1,
+        )
     rows = []
     for row in reader:
         line = reader.line_num
@@ -62,8 +82,9 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
             robot = row["role"] == "robot"
             row["delay_s"] = float(row["delay_s"]) if robot or row["delay_s"] else None
         except (TypeError, ValueError):
-            raise InputError(f"expected numbers in {', '.join(_INT + _FLOAT + ('delay_s',))}", file=path,
-                             line=line) from None
+            raise InputError(
+                f"expected numbers in {', '.join(_INT + _FLOAT + ('delay_s',))}", file=path, line=line
+            ) from None
         if row["role"] not in ("robot", "instructor"):
             raise InputError(f"role must be robot or instructor, got {row['role']!r}", file=path, line=line)
         if not row["stimulus_id"] or not row["file"]:
@@ -82,7 +103,9 @@ def read_stimuli_table(path: str | os.PathLike[str]):
 
     frame, lines = read_csv_records(path)
     if "stimulus_id" not in frame.columns:
-        raise InputError("expected a stimulus_id column (stimuli.csv written by `rlfd-study render`)", file=path, line=1)
+        raise InputError(
+            "expected a stimulus_id column (stimuli.csv written by `rlfd-study render`)", file=path, line=1
+        )
     for column in ("file", "role", "clip", "stand_in", "phase", "skill", "mode", "delay_s"):
         if column not in frame.columns:
             frame[column] = ""
@@ -101,9 +124,19 @@ def merge_rows(groups: list[list[dict]], *, sources: list[str] | None = None) ->
         for row in rows:
             sid = row["stimulus_id"]
             old = merged.get(sid)
-            if old is not None and (old["sha256"], old["inputs_sha256"]) != (row["sha256"], row["inputs_sha256"]):
-                problems.append(Problem(f"stimulus {sid} differs from the row in {origin[sid]} (sha256 or inputs); "
-                                        "render it again in one place", src, row.get("_line"), "stimulus_id"))
+            if old is not None and (old["sha256"], old["inputs_sha256"]) != (
+                row["sha256"],
+                row["inputs_sha256"],
+            ):
+                problems.append(
+                    Problem(
+                        f"stimulus {sid} differs from the row in {origin[sid]} (sha256 or inputs); "
+                        "render it again in one place",
+                        src,
+                        row.get("_line"),
+                        "stimulus_id",
+                    )
+                )
                 continue
             merged[sid] = row
             origin.setdefault(sid, src)
@@ -147,9 +180,18 @@ def _check_batch(path: Path, names: set[str], posters: set[str]) -> tuple[str | 
                 first = first or (line, c, row[c] or "(empty)")
     problems = []
     if bad:
-        problems.append(Problem(f"{bad} URL(s) name no video of {MANIFEST} (first: {first[2]}); the batch is "
-                                "stale: re-run `rlfd-study counterbalance`", str(path), first[0], first[1]))
-    return f"{path.name}: {len(batch.lines)} HITs, {len(cols)} URLs each" + (f", {bad} stale" if bad else ""), problems
+        problems.append(
+            Problem(
+                f"{bad} URL(s) name no video of {MANIFEST} (first: {first[2]}); the batch is "
+                "stale: re-run `rlfd-study counterbalance`",
+                str(path),
+                first[0],
+                first[1],
+            )
+        )
+    return f"{path.name}: {len(batch.lines)} HITs, {len(cols)} URLs each" + (
+        f", {bad} stale" if bad else ""
+    ), problems
 
 
 def _check_video(d: Path, r: dict) -> tuple[int, Problem | None]:
@@ -201,8 +243,10 @@ def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Pr
     roles = {}
     for r in rows:
         roles[r["role"]] = roles.get(r["role"], 0) + 1
-    done.append(f"{MANIFEST}: {len(rows)} videos ({', '.join(f'{n} {k}' for k, n in sorted(roles.items()))}); "
-                f"{n_ok} exist, match their sha256 and decode as H.264 with their frame counts ({ok_frames} frames)")
+    done.append(
+        f"{MANIFEST}: {len(rows)} videos ({', '.join(f'{n} {k}' for k, n in sorted(roles.items()))}); "
+        f"{n_ok} exist, match their sha256 and decode as H.264 with their frame counts ({ok_frames} frames)"
+    )
     posters = {n[: -len(".mp4")] + ".poster.png" for n in names}
     batches = sorted(d.glob(batch_files.GLOB))
     for b in batches:
@@ -213,11 +257,23 @@ def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Pr
         done.append("no mturk_batch_*.csv (run `rlfd-study counterbalance`)")
     orphan = outputs.orphans(d, ids)
     if orphan:
-        problems.append(Problem(outputs.summarize([f"{sid}.mp4" for sid in orphan], "video(s) in videos/ that "
-                                f"{MANIFEST} does not list") + "; they would be uploaded with the rest: "
-                                "remove them with `rlfd-study render STUDY --prune`", str(d / "videos")))
+        problems.append(
+            Problem(
+                outputs.summarize(
+                    [f"{sid}.mp4" for sid in orphan], f"video(s) in videos/ that {MANIFEST} does not list"
+                )
+                + "; they would be uploaded with the rest: "
+                "remove them with `rlfd-study render STUDY --prune`",
+                str(d / "videos"),
+            )
+        )
     left = outputs.leftovers(d)
     if left:
-        problems.append(Problem(outputs.summarize(left, "temporary file(s) left by an interrupted run") +
-                                "; the next `render` removes them (or delete them)", str(d / "videos")))
+        problems.append(
+            Problem(
+                outputs.summarize(left, "temporary file(s) left by an interrupted run")
+                + "; the next `render` removes them (or delete them)",
+                str(d / "videos"),
+            )
+        )
     return done, problems

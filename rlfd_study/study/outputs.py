@@ -12,6 +12,7 @@ Upload rule: only ``videos/<id>.mp4`` and ``videos/<id>.poster.png`` of the rows
 ``stimuli.csv`` (:func:`upload_files`); never ``stimuli.csv``, ``assignments.csv``,
 ``blinding.secret``, the contact sheets or the scene files, which reveal the conditions.
 """
+
 from __future__ import annotations
 
 import os
@@ -74,10 +75,14 @@ def batch_problems(out: str | os.PathLike[str], ids: set[str], study_file: str |
                     named.add(url_file_name(v).split(".", 1)[0])
         unknown = sorted(named - ids)
         if unknown:
-            lines.append(f"{b.name}: stale: names {len(unknown)} video(s) the study no longer has "
-                         f"(e.g. {unknown[0]}); re-run `rlfd-study counterbalance`")
+            lines.append(
+                f"{b.name}: stale: names {len(unknown)} video(s) the study no longer has "
+                f"(e.g. {unknown[0]}); re-run `rlfd-study counterbalance`"
+            )
         elif study_file and os.path.exists(study_file) and os.path.getmtime(b) < os.path.getmtime(study_file):
-            lines.append(f"{b.name}: older than {study_file}; if the design changed, re-run `rlfd-study counterbalance`")
+            lines.append(
+                f"{b.name}: older than {study_file}; if the design changed, re-run `rlfd-study counterbalance`"
+            )
     return lines
 
 
@@ -100,7 +105,10 @@ def upload_files(out: str | os.PathLike[str]) -> list[Path]:
         for suf in UPLOAD_SUFFIXES:
             p = video.with_name(video.name[: -len(".mp4")] + suf)
             if not p.is_file():
-                raise InputError(f"{p.relative_to(out)} is missing; run `rlfd-study render` again", file=out / MANIFEST,
-                                 line=r["_line"])
+                raise InputError(
+                    f"{p.relative_to(out)} is missing; run `rlfd-study render` again",
+                    file=out / MANIFEST,
+                    line=r["_line"],
+                )
             files.append(p)
     return files

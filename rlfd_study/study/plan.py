@@ -18,6 +18,7 @@ Two hashes per stimulus (both over canonical JSON, keys sorted):
   correspondence file in effect (bundled or configured), and the package version: what
   ``render`` compares to skip a finished stimulus.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -102,15 +103,17 @@ def _digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def stimulus_id(cfg, phase: str, skill: str, mode: str, delay_s: float, role: str = ROBOT,
-                secret: str | None = None) -> str:
+def stimulus_id(
+    cfg, phase: str, skill: str, mode: str, delay_s: float, role: str = ROBOT, secret: str | None = None
+) -> str:
     """The blinded id: 12 hex digits of sha256(secret + study seed + config inputs).
 
     Without the study's ``secret`` anyone holding the YAML could recompute which id is
     which condition; ``secret=None`` (tests, pure planning) leaves the salt out."""
     salt = {} if secret is None else {"secret": str(secret)}
-    return _digest({**salt, "study_seed": int(cfg.seed),
-                    "inputs": config_inputs(cfg, phase, skill, mode, delay_s, role)})[:12]
+    return _digest(
+        {**salt, "study_seed": int(cfg.seed), "inputs": config_inputs(cfg, phase, skill, mode, delay_s, role)}
+    )[:12]
 
 
 def _file_hashes(cfg, skill: str) -> dict:
@@ -156,13 +159,30 @@ def plan_study(cfg, *, hash_inputs: bool = True, secret: str | None = None) -> l
         if hash_inputs:
             if skill not in files:
                 files[skill] = _file_hashes(cfg, skill)
-            inputs_sha = _digest({"inputs": config_inputs(cfg, phase, skill, mode, delay, role),
-                                  "files": files[skill], "version": __version__})
+            inputs_sha = _digest(
+                {
+                    "inputs": config_inputs(cfg, phase, skill, mode, delay, role),
+                    "files": files[skill],
+                    "version": __version__,
+                }
+            )
         sk = cfg.skills[skill]
         clip = str(sk.clip) if sk.clip and not sk.file else str(sk.file or "")
-        out.append(Stimulus(phase, skill, mode, delay, int(cfg.seed),
-                            stimulus_id(cfg, phase, skill, mode, delay, role, secret), inputs_sha, src.label,
-                            src.stand_in, role, clip))
+        out.append(
+            Stimulus(
+                phase,
+                skill,
+                mode,
+                delay,
+                int(cfg.seed),
+                stimulus_id(cfg, phase, skill, mode, delay, role, secret),
+                inputs_sha,
+                src.label,
+                src.stand_in,
+                role,
+                clip,
+            )
+        )
     return out
 
 

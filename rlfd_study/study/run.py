@@ -22,15 +22,16 @@ within seconds (:class:`~rlfd_study.interrupt.Interrupted` carries the run's sum
 the next run renders only what was not finished; a killed run's temporary files are
 removed by the next run that renders those stimuli.
 """
+
 from __future__ import annotations
 
 import fnmatch
 import json
 import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 from rlfd_study.errors import InputError
 from rlfd_study.fileio import check_output_dir
@@ -58,7 +59,9 @@ def matches(stim: Stimulus, patterns: list[str]) -> bool:
     return any(fnmatch.fnmatchcase(f, p) for p in patterns for f in fields if f)
 
 
-def select(plan: list[Stimulus], *, only: str | None = None, shard: tuple[int, int] | None = None) -> list[Stimulus]:
+def select(
+    plan: list[Stimulus], *, only: str | None = None, shard: tuple[int, int] | None = None
+) -> list[Stimulus]:
     """The stimuli this run renders, in sorted-id order."""
     chosen = sorted(plan, key=lambda s: s.stimulus_id)
     if shard is not None:
@@ -79,7 +82,9 @@ def threads_per_job(jobs: int, cores: int | None = None) -> int:
 
 def camera_name(cfg) -> str:
     cam = cfg.render.camera
-    return cam if isinstance(cam, str) else "custom:" + json.dumps(cam.model_dump(mode="json"), sort_keys=True)
+    return (
+        cam if isinstance(cam, str) else "custom:" + json.dumps(cam.model_dump(mode="json"), sort_keys=True)
+    )
 
 
 def shard_manifest(out: Path, shard: tuple[int, int] | None) -> Path:
@@ -120,13 +125,25 @@ def finished(out: Path, plan: list[Stimulus], rows: list[dict] | None = None) ->
 def _row(cfg, stim: Stimulus, info, out: Path) -> dict:
     robot = stim.role != INSTRUCTOR
     return {
-        "stimulus_id": stim.stimulus_id, "file": os.path.relpath(Path(info.path).resolve(), out.resolve()),
-        "sha256": info.sha256, "bytes": int(info.bytes), "frames": int(info.frames), "fps": float(info.fps),
-        "width": int(info.width), "height": int(info.height), "duration_s": float(info.duration_s),
-        "phase": stim.phase, "skill": stim.skill, "mode": stim.mode if robot else "",
+        "stimulus_id": stim.stimulus_id,
+        "file": os.path.relpath(Path(info.path).resolve(), out.resolve()),
+        "sha256": info.sha256,
+        "bytes": int(info.bytes),
+        "frames": int(info.frames),
+        "fps": float(info.fps),
+        "width": int(info.width),
+        "height": int(info.height),
+        "duration_s": float(info.duration_s),
+        "phase": stim.phase,
+        "skill": stim.skill,
+        "mode": stim.mode if robot else "",
         "delay_s": float(stim.delay_s) if robot else None,
-        "camera": camera_name(cfg), "seed": int(stim.seed), "inputs_sha256": stim.inputs_sha256,
-        "role": stim.role, "clip": stim.clip, "stand_in": stim.stand_in or "",
+        "camera": camera_name(cfg),
+        "seed": int(stim.seed),
+        "inputs_sha256": stim.inputs_sha256,
+        "role": stim.role,
+        "clip": stim.clip,
+        "stand_in": stim.stand_in or "",
     }
 
 
@@ -144,8 +161,9 @@ def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], No
     if stim.role == INSTRUCTOR:
         info = pipeline.render_instructor(cfg, stim.skill, target, progress=progress)
     else:
-        info = pipeline.render_stimulus(cfg, stim.skill, stim.mode, stim.delay_s, target,
-                                        seed=stim.seed, progress=progress)
+        info = pipeline.render_stimulus(
+            cfg, stim.skill, stim.mode, stim.delay_s, target, seed=stim.seed, progress=progress
+        )
     return _row(cfg, stim, info, out)
 
 
@@ -167,21 +185,47 @@ class RunSummary:
     def stop_line(self, exc: Interrupted) -> str:
         """The one line printed when a stop signal ended the run."""
         done = self.planned - len(self.missing)
-        return (f"stopped by {exc.name}: kept {len(self.rendered)} video(s) finished in this run "
-                f"({done} of {self.planned} done, in {self.manifest}); nothing partial is left. "
-                f"Run the same command again to render only the {len(self.missing)} not finished.")
+        return (
+            f"stopped by {exc.name}: kept {len(self.rendered)} video(s) finished in this run "
+            f"({done} of {self.planned} done, in {self.manifest}); nothing partial is left. "
+            f"Run the same command again to render only the {len(self.missing)} not finished."
+        )
 
 
 def _progress(enabled: bool):
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
-    return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                    TimeElapsedColumn(), TimeRemainingColumn(), disable=not enabled, transient=False)
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        disable=not enabled,
+        transient=False,
+    )
 
 
-def render_study(cfg, out: str | os.PathLike[str], *, jobs: int = 1, shard: tuple[int, int] | None = None,
-                 only: str | None = None, force: bool = False, show_progress: bool = True,
-                 log: Callable[[str], None] = print, wait: bool = True, prune: bool = False) -> RunSummary:
+def render_study(
+    cfg,
+    out: str | os.PathLike[str],
+    *,
+    jobs: int = 1,
+    shard: tuple[int, int] | None = None,
+    only: str | None = None,
+    force: bool = False,
+    show_progress: bool = True,
+    log: Callable[[str], None] = print,
+    wait: bool = True,
+    prune: bool = False,
+) -> RunSummary:
     """Render every selected stimulus not yet done; write this run's manifest as each video
     finishes, and ``stimuli.csv`` once the whole study is done (merging shards).
 
@@ -199,8 +243,11 @@ def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune
     plan = plan_study(cfg, secret=study_secret(out))
     chosen = select(plan, only=only, shard=shard)
     if only and not chosen:
-        raise InputError(f"--only {only!r} matches no stimulus (patterns match the id, phase, skill, mode, role "
-                         "or phase:skill:mode:delay, e.g. 'boxing', 'main:*:AI:*', 'instructor')", field="--only")
+        raise InputError(
+            f"--only {only!r} matches no stimulus (patterns match the id, phase, skill, mode, role "
+            "or phase:skill:mode:delay, e.g. 'boxing', 'main:*:AI:*', 'instructor')",
+            field="--only",
+        )
     summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, shard))
     chosen_ids = {s.stimulus_id for s in chosen}
     own_tmp = [p for p in out.glob(f".{summary.manifest.name}.*.tmp")]  # this manifest's, under our lock
@@ -211,8 +258,11 @@ def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune
         log(f"removed {outputs.summarize(summary.removed, 'temporary file(s) left by an interrupted run')}")
     _report_stale(cfg, out, plan, summary, prune, log)
     done = finished(out, plan)
-    own = {r["stimulus_id"]: r for r in done.values()} if shard is None else {
-        sid: r for sid, r in done.items() if sid in chosen_ids}
+    own = (
+        {r["stimulus_id"]: r for r in done.values()}
+        if shard is None
+        else {sid: r for sid, r in done.items() if sid in chosen_ids}
+    )
     todo = []
     for s in chosen:
         if s.stimulus_id in done and not force:
@@ -228,7 +278,9 @@ def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune
         # merge with the rows on disk (still valid for this plan): never drop another run's work
         disk = finished(out, plan, _rows_of(summary.manifest, out))
         rows = {**disk, **own}
-        mf.write_manifest(summary.manifest, [r for sid, r in rows.items() if want.get(sid) == r["inputs_sha256"]])
+        mf.write_manifest(
+            summary.manifest, [r for sid, r in rows.items() if want.get(sid) == r["inputs_sha256"]]
+        )
 
     try:
         if todo:
@@ -243,8 +295,10 @@ def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune
         if not getattr(exc, "stop_run", False):
             raise
         save()
-        raise InputError(f"{exc}\n(stopped: {len(summary.rendered)} video(s) finished in this run are kept in "
-                         f"{summary.manifest}; run the same command again to render the rest)") from None
+        raise InputError(
+            f"{exc}\n(stopped: {len(summary.rendered)} video(s) finished in this run are kept in "
+            f"{summary.manifest}; run the same command again to render the rest)"
+        ) from None
     save()
     every = finished(out, plan)
     summary.missing = [s.stimulus_id for s in plan if s.stimulus_id not in every]
@@ -253,7 +307,9 @@ def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune
         if shard is None:
             mf.write_manifest(out / mf.MANIFEST, rows)
         else:
-            with output_lock(out, wait=True, log=log, command=f"render --shard {shard[0]}/{shard[1]} (merge)"):
+            with output_lock(
+                out, wait=True, log=log, command=f"render --shard {shard[0]}/{shard[1]} (merge)"
+            ):
                 mf.write_manifest(out / mf.MANIFEST, rows)
         summary.merged = out / mf.MANIFEST
     if summary.failed:
@@ -277,10 +333,14 @@ def _report_stale(cfg, out: Path, plan: list[Stimulus], summary: RunSummary, pru
             for p in files:
                 p.unlink(missing_ok=True)
             summary.pruned = True
-            log(f"removed {outputs.summarize(names, 'video(s) the study no longer has')} (with their posters)")
+            log(
+                f"removed {outputs.summarize(names, 'video(s) the study no longer has')} (with their posters)"
+            )
         else:
-            log(f"warning: videos/ holds {outputs.summarize(names, 'video(s) the study no longer has')}; "
-                "they would be uploaded with the rest: remove them with `render --prune`")
+            log(
+                f"warning: videos/ holds {outputs.summarize(names, 'video(s) the study no longer has')}; "
+                "they would be uploaded with the rest: remove them with `render --prune`"
+            )
     for line in outputs.batch_problems(out, ids, cfg.source):
         summary.notes.append(line)
         log(f"warning: {line}")
@@ -300,7 +360,9 @@ def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
                 tasks[sid] = bar.add_task(f"  {sid}.mp4", total=total_frames)
             bar.update(tasks[sid], completed=done_frames, total=total_frames)
             fractions[sid] = done_frames / max(1, total_frames)
-            bar.update(study_task, completed=len(summary.rendered) + len(summary.failed) + sum(fractions.values()))
+            bar.update(
+                study_task, completed=len(summary.rendered) + len(summary.failed) + sum(fractions.values())
+            )
 
         def finish(stim, row=None, error=None) -> None:
             sid = stim.stimulus_id
@@ -315,12 +377,16 @@ def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
                 own[sid] = row
                 summary.rendered.append(sid)
                 save()
-            bar.update(study_task, completed=len(summary.rendered) + len(summary.failed) + sum(fractions.values()))
+            bar.update(
+                study_task, completed=len(summary.rendered) + len(summary.failed) + sum(fractions.values())
+            )
 
         if jobs == 1:
             for stim in todo:
                 try:
-                    row = render_one(cfg, stim, out, lambda d, t, sid=stim.stimulus_id: video_progress(sid, d, t))
+                    row = render_one(
+                        cfg, stim, out, lambda d, t, sid=stim.stimulus_id: video_progress(sid, d, t)
+                    )
                 except InputError as exc:
                     finish(stim, error=exc)
                     continue
@@ -329,6 +395,13 @@ def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
             return
         from rlfd_study.study.workers import run_parallel
 
-        run_parallel(cfg, todo, out, min(jobs, total), threads_per_job(jobs),
-                     on_progress=video_progress, on_done=lambda s, row: finish(s, row),
-                     on_error=lambda s, exc: finish(s, error=exc))
+        run_parallel(
+            cfg,
+            todo,
+            out,
+            min(jobs, total),
+            threads_per_job(jobs),
+            on_progress=video_progress,
+            on_done=lambda s, row: finish(s, row),
+            on_error=lambda s, exc: finish(s, error=exc),
+        )

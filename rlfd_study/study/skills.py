@@ -9,6 +9,7 @@ A stand-in is always labelled (:attr:`SkillSource.stand_in`): the catalog marks 
 stand-ins, a clip used for another skill than its own is one, and ``stand_in:`` in the
 study labels any other.
 """
+
 from __future__ import annotations
 
 import functools
@@ -65,7 +66,9 @@ def catalog_for(cfg):
 def _missing(cfg, skill: str, key: str, path: Path, what: str) -> InputError:
     return InputError(
         f"{what} {path.name} not found in {path.parent}; download it with {FETCH} "
-        f"(or set RLFD_MOCAP_DIR to a folder holding it)", **cfg.where("skills", skill, key))
+        f"(or set RLFD_MOCAP_DIR to a folder holding it)",
+        **cfg.where("skills", skill, key),
+    )
 
 
 def _resolves(clip, mocap_dir: Path) -> bool:
@@ -91,7 +94,9 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
         if clip is None:
             raise InputError(
                 f"clip {sk.clip!r} is not in the catalog {catalog.path} (it lists {', '.join(catalog.clips)}); "
-                f"add it there, or give the motion with file: (and asf:)", **cfg.where("skills", skill, "clip"))
+                f"add it there, or give the motion with file: (and asf:)",
+                **cfg.where("skills", skill, "clip"),
+            )
     if sk.file:
         mdir = next((d for d in dirs if (d / sk.file).is_file()), mdir)
         motion = mdir / sk.file
@@ -135,8 +140,16 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
         label = Path(sk.file).name
     if stand_in and "stand-in" not in label.lower():
         label = f"{label} [{stand_in}]"
-    return SkillSource(skill, motion, skel, frames, fps if motion.suffix.lower() == ".amc" else None,
-                       None if clip is None else clip.trial_id, label, stand_in)
+    return SkillSource(
+        skill,
+        motion,
+        skel,
+        frames,
+        fps if motion.suffix.lower() == ".amc" else None,
+        None if clip is None else clip.trial_id,
+        label,
+        stand_in,
+    )
 
 
 def skill_label(cfg, skill: str) -> str:
@@ -155,11 +168,11 @@ class SkillStaging:
     ``notes``: what was guessed (the loop points, the auto support)."""
 
     skill: str
-    clip: "object"
-    motion: "object"
+    clip: object
+    motion: object
     seams: tuple[int, ...]
     blend: int
-    support: "object | None"
+    support: object | None
     notes: tuple[str, ...]
     played_s: float  # after repeat / loop, before the cut
 
@@ -184,13 +197,17 @@ def _clip_motion(cfg, skill: str):
     if src.frames is not None:
         first, last = src.frames
         if first > motion.n_frames:
-            raise InputError(f"frame range starts at {first} but {src.motion_path.name} has {motion.n_frames} frames",
-                             **cfg.where("skills", skill, "frames" if sk.frames else "clip"))
+            raise InputError(
+                f"frame range starts at {first} but {src.motion_path.name} has {motion.n_frames} frames",
+                **cfg.where("skills", skill, "frames" if sk.frames else "clip"),
+            )
         motion = motion.clip_frames(first - 1, min(last, motion.n_frames))
     if sk.start_s > 0 or sk.end_s is not None:
         if sk.start_s >= motion.duration:
-            raise InputError(f"start_s {sk.start_s:g} s is past the end of the clip ({motion.duration:.2f} s)",
-                             **cfg.where("skills", skill, "start_s"))
+            raise InputError(
+                f"start_s {sk.start_s:g} s is past the end of the clip ({motion.duration:.2f} s)",
+                **cfg.where("skills", skill, "start_s"),
+            )
         motion = motion.clip_seconds(sk.start_s, sk.end_s)
     return motion.resample(cfg.render.fps)
 
@@ -221,10 +238,14 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
     clip = _clip_motion(cfg, skill)
     fps = float(cfg.render.fps)
     notes: list[str] = []
-    opts = dict(blend_s=sk.blend_s, in_place=sk.in_place, radius_m=sk.area_m, max_heading_deg=sk.max_heading_deg)
+    opts = dict(
+        blend_s=sk.blend_s, in_place=sk.in_place, radius_m=sk.area_m, max_heading_deg=sk.max_heading_deg
+    )
     target = None
     length = cfg.render.seconds if seconds is None else seconds
-    if cfg.render.equal_length and length is not None:  # an override (render-one --seconds) loops that far too
+    if (
+        cfg.render.equal_length and length is not None
+    ):  # an override (render-one --seconds) loops that far too
         target = int(round(length * fps))
     loop = None
     if sk.repeat > 1:  # `repeat` plays long: the cross-faded seams do not shorten it
@@ -274,17 +295,23 @@ def duration_lines(cfg) -> list[str]:
         if sk.repeat > 1:
             how.append(f"repeat {sk.repeat} = {sk.repeat * st.clip_s:.1f} s")
         if st.seams:
-            how.append(f"looped, {len(st.seams)} seam{'s' * (len(st.seams) > 1)} cross-faded {st.blend / st.clip.fps:.2f} s")
+            how.append(
+                f"looped, {len(st.seams)} seam{'s' * (len(st.seams) > 1)} cross-faded {st.blend / st.clip.fps:.2f} s"
+            )
         if st.played_s > st.duration_s + 1e-9:
             how.append(f"cut from {st.played_s:.1f} s")
-        line = f"  {name}: {st.duration_s:.1f} s (clip {st.clip_s:.1f} s{'; ' + ', '.join(how) if how else ''})"
+        line = (
+            f"  {name}: {st.duration_s:.1f} s (clip {st.clip_s:.1f} s{'; ' + ', '.join(how) if how else ''})"
+        )
         if st.notes:
             line += "; " + "; ".join(st.notes)
         out.append(line)
         lengths.add(round(st.duration_s, 2))
     if len(lengths) > 1:
-        out.append(f"  NOTE: the skills' stimuli differ in length ({', '.join(f'{v:g}' for v in sorted(lengths))} s); "
-                   "render.equal_length: true (with render.seconds) loops the shorter ones to one length")
+        out.append(
+            f"  NOTE: the skills' stimuli differ in length ({', '.join(f'{v:g}' for v in sorted(lengths))} s); "
+            "render.equal_length: true (with render.seconds) loops the shorter ones to one length"
+        )
     return out
 
 

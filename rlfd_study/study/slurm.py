@@ -21,6 +21,7 @@ SLURM sets ``CUDA_VISIBLE_DEVICES`` and MuJoCo's EGL renders on that GPU
 
 The builders here are pure (text in, text out); :func:`write_slurm` writes the files.
 """
+
 from __future__ import annotations
 
 import os
@@ -67,16 +68,22 @@ class SlurmOptions:
             raise InputError(f"must be 0 (CPU rendering) or more, got {self.gpus}", field="--gpus")
         for name, value in (("--time", self.time), ("--merge-time", self.merge_time)):
             if not _TIME.match(value):
-                raise InputError(f"expected a SLURM time such as 90, 02:00:00 or 1-00:00:00, got {value!r}", field=name)
+                raise InputError(
+                    f"expected a SLURM time such as 90, 02:00:00 or 1-00:00:00, got {value!r}", field=name
+                )
         if not _MEM.match(self.mem):
-            raise InputError(f"expected a SLURM memory size such as 4G or 8000M, got {self.mem!r}", field="--mem")
+            raise InputError(
+                f"expected a SLURM memory size such as 4G or 8000M, got {self.mem!r}", field="--mem"
+            )
         for name, value in (("--partition", self.partition), ("--job-name", self.job_name)):
             if value is not None and not _NAME.match(value):
                 raise InputError(f"expected letters, digits and _.,+- only, got {value!r}", field=name)
         for line in self.extra:
             if "\n" in line or not extra_line(line).startswith("#SBATCH --"):
-                raise InputError(f"expected one sbatch option such as --account=lab or '#SBATCH --qos=long', got {line!r}",
-                                 field="--sbatch")
+                raise InputError(
+                    f"expected one sbatch option such as --account=lab or '#SBATCH --qos=long', got {line!r}",
+                    field="--sbatch",
+                )
         for line in self.setup:
             if "\n" in line:
                 raise InputError(f"one shell line per --setup, got {line!r}", field="--setup")
@@ -105,9 +112,18 @@ def _dq(value: str) -> str:
     return re.sub(r'([\\"$`])', r"\\\1", value)
 
 
-def _header(opts: SlurmOptions, name: str, log: Path, *, time: str, cpus: int, mem: str, gpus: int) -> list[str]:
-    lines = ["#!/usr/bin/env bash", f"#SBATCH --job-name={name}", f"#SBATCH --time={time}",
-             "#SBATCH --nodes=1", "#SBATCH --ntasks=1", f"#SBATCH --cpus-per-task={cpus}", f"#SBATCH --mem={mem}"]
+def _header(
+    opts: SlurmOptions, name: str, log: Path, *, time: str, cpus: int, mem: str, gpus: int
+) -> list[str]:
+    lines = [
+        "#!/usr/bin/env bash",
+        f"#SBATCH --job-name={name}",
+        f"#SBATCH --time={time}",
+        "#SBATCH --nodes=1",
+        "#SBATCH --ntasks=1",
+        f"#SBATCH --cpus-per-task={cpus}",
+        f"#SBATCH --mem={mem}",
+    ]
     if opts.partition:
         lines.append(f"#SBATCH --partition={opts.partition}")
     if gpus:
@@ -121,33 +137,61 @@ def _header(opts: SlurmOptions, name: str, log: Path, *, time: str, cpus: int, m
 def render_script(study: Path, out: Path, opts: SlurmOptions) -> str:
     """The array job: task I of N renders shard I/N of the study into ``out``."""
     slurm = out / "slurm"
-    lines = _header(opts, opts.job_name, slurm / "logs" / "render-%A_%a.out", time=opts.time, cpus=opts.cpus,
-                    mem=opts.mem, gpus=opts.gpus)
-    lines += [f"#SBATCH --array=1-{opts.shards}", "#SBATCH --requeue", "",
-              f"# Renders shard $SLURM_ARRAY_TASK_ID/{opts.shards} of {study.name}; written by `rlfd-study sbatch`.",
-              "# A requeued task skips the videos it already finished (render resumes by inputs hash).",
-              "set -euo pipefail", *_environment(opts),
-              "export LP_NUM_THREADS=\"${LP_NUM_THREADS:-${SLURM_CPUS_PER_TASK:-1}}\"  # llvmpipe: the CPUs allocated",
-              *opts.setup,
-              'echo "shard ${SLURM_ARRAY_TASK_ID}/' + str(opts.shards) + ' on $(hostname), restart ${SLURM_RESTART_COUNT:-0}"',
-              f"{shlex.quote(opts.python)} -m rlfd_study.cli render {shlex.quote(str(study))} "
-              f"--out {shlex.quote(str(out))} --shard \"${{SLURM_ARRAY_TASK_ID}}/{opts.shards}\" "
-              f"--jobs {opts.jobs} --no-progress", ""]
+    lines = _header(
+        opts,
+        opts.job_name,
+        slurm / "logs" / "render-%A_%a.out",
+        time=opts.time,
+        cpus=opts.cpus,
+        mem=opts.mem,
+        gpus=opts.gpus,
+    )
+    lines += [
+        f"#SBATCH --array=1-{opts.shards}",
+        "#SBATCH --requeue",
+        "",
+        f"# Renders shard $SLURM_ARRAY_TASK_ID/{opts.shards} of {study.name}; written by `rlfd-study sbatch`.",
+        "# A requeued task skips the videos it already finished (render resumes by inputs hash).",
+        "set -euo pipefail",
+        *_environment(opts),
+        'export LP_NUM_THREADS="${LP_NUM_THREADS:-${SLURM_CPUS_PER_TASK:-1}}"  # llvmpipe: the CPUs allocated',
+        *opts.setup,
+        'echo "shard ${SLURM_ARRAY_TASK_ID}/'
+        + str(opts.shards)
+        + ' on $(hostname), restart ${SLURM_RESTART_COUNT:-0}"',
+        f"{shlex.quote(opts.python)} -m rlfd_study.cli render {shlex.quote(str(study))} "
+        f'--out {shlex.quote(str(out))} --shard "${{SLURM_ARRAY_TASK_ID}}/{opts.shards}" '
+        f"--jobs {opts.jobs} --no-progress",
+        "",
+    ]
     return "\n".join(lines)
 
 
 def merge_script(study: Path, out: Path, opts: SlurmOptions) -> str:
     """The merge job: the N shard manifests -> ``out/stimuli.csv``, then check every video."""
     slurm = out / "slurm"
-    lines = _header(opts, f"{opts.job_name}-merge", slurm / "logs" / "merge-%j.out", time=opts.merge_time, cpus=1,
-                    mem="2G", gpus=0)
+    lines = _header(
+        opts,
+        f"{opts.job_name}-merge",
+        slurm / "logs" / "merge-%j.out",
+        time=opts.merge_time,
+        cpus=1,
+        mem="2G",
+        gpus=0,
+    )
     manifests = " ".join(shlex.quote(str(out / m)) for m in shard_manifests(opts.shards))
     py = shlex.quote(opts.python)
-    lines += ["", f"# Merges the {opts.shards} shard manifests of {study.name} and checks the videos (after every",
-              "# render task succeeded: submitted with --dependency=afterok). Written by `rlfd-study sbatch`.",
-              "set -euo pipefail", *_environment(opts), *opts.setup,
-              f"{py} -m rlfd_study.cli manifest merge {manifests} --out {shlex.quote(str(out / 'stimuli.csv'))}",
-              f"{py} -m rlfd_study.cli manifest check {shlex.quote(str(out))}", ""]
+    lines += [
+        "",
+        f"# Merges the {opts.shards} shard manifests of {study.name} and checks the videos (after every",
+        "# render task succeeded: submitted with --dependency=afterok). Written by `rlfd-study sbatch`.",
+        "set -euo pipefail",
+        *_environment(opts),
+        *opts.setup,
+        f"{py} -m rlfd_study.cli manifest merge {manifests} --out {shlex.quote(str(out / 'stimuli.csv'))}",
+        f"{py} -m rlfd_study.cli manifest check {shlex.quote(str(out))}",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -155,20 +199,22 @@ def submit_script(out: Path, opts: SlurmOptions) -> str:
     """``submit.sh``: submit the array, then the merge job after it; print both ids."""
     slurm = out / "slurm"
     q = shlex.quote
-    return "\n".join([
-        "#!/usr/bin/env bash",
-        "# Run on a login node: submits the render array and the merge job that waits for it.",
-        "set -euo pipefail",
-        f"mkdir -p {q(str(slurm / 'logs'))}",
-        f"array=$(sbatch --parsable {q(str(slurm / 'render.sbatch'))})",
-        "array=${array%%;*}  # --parsable prints id[;cluster]",
-        f"merge=$(sbatch --parsable --dependency=afterok:${{array}} --kill-on-invalid-dep=yes {q(str(slurm / 'merge.sbatch'))})",
-        "merge=${merge%%;*}",
-        f'echo "render array job ${{array}} ({opts.shards} tasks, logs {slurm / "logs"}/render-${{array}}_<task>.out)"',
-        f'echo "merge job ${{merge}} (after every render task succeeds: {out / "stimuli.csv"})"',
-        'echo "watch: squeue -j ${array},${merge}"',
-        "",
-    ])
+    return "\n".join(
+        [
+            "#!/usr/bin/env bash",
+            "# Run on a login node: submits the render array and the merge job that waits for it.",
+            "set -euo pipefail",
+            f"mkdir -p {q(str(slurm / 'logs'))}",
+            f"array=$(sbatch --parsable {q(str(slurm / 'render.sbatch'))})",
+            "array=${array%%;*}  # --parsable prints id[;cluster]",
+            f"merge=$(sbatch --parsable --dependency=afterok:${{array}} --kill-on-invalid-dep=yes {q(str(slurm / 'merge.sbatch'))})",
+            "merge=${merge%%;*}",
+            f'echo "render array job ${{array}} ({opts.shards} tasks, logs {slurm / "logs"}/render-${{array}}_<task>.out)"',
+            f'echo "merge job ${{merge}} (after every render task succeeds: {out / "stimuli.csv"})"',
+            'echo "watch: squeue -j ${array},${merge}"',
+            "",
+        ]
+    )
 
 
 def default_env() -> tuple[tuple[str, str], ...]:
@@ -180,7 +226,9 @@ def default_env() -> tuple[tuple[str, str], ...]:
     return tuple(env)
 
 
-def write_slurm(study: str | os.PathLike[str], out: str | os.PathLike[str], opts: SlurmOptions) -> dict[str, Path]:
+def write_slurm(
+    study: str | os.PathLike[str], out: str | os.PathLike[str], opts: SlurmOptions
+) -> dict[str, Path]:
     """Write ``out/slurm/{render.sbatch, merge.sbatch, submit.sh}`` (scripts executable)
     and create ``out/slurm/logs``; paths in them are absolute. Returns the paths by name."""
     from rlfd_study.fileio import atomic_write_text

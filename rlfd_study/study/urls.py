@@ -11,6 +11,7 @@ template, characters that need escaping in an HTML attribute or a CSV cell); the
 refuses those, so every URL written into a batch file or a HIT is one the browser loads
 as it reads.
 """
+
 from __future__ import annotations
 
 import os
@@ -36,11 +37,15 @@ def url_problem(base: str) -> str | None:
         return "expected an http(s) URL such as https://example.org/stimuli/"
     bad = sorted({c for c in probe if c in _UNSAFE or ord(c) < 32 or ord(c) > 126})
     if bad:
-        return (f"contains characters that must be escaped in a URL ({' '.join(repr(c) for c in bad)}); "
-                "percent-encode them (e.g. %20 for a space)")
+        return (
+            f"contains characters that must be escaped in a URL ({' '.join(repr(c) for c in bad)}); "
+            "percent-encode them (e.g. %20 for a space)"
+        )
     if not templ and (parts.query or parts.fragment or "?" in base or "#" in base):
-        return ("has a query string or fragment, which would end up before the file name; for signed URLs "
-                "use a template with {name} where the file name goes, e.g. https://host/stimuli/{name}?sig=...")
+        return (
+            "has a query string or fragment, which would end up before the file name; for signed URLs "
+            "use a template with {name} where the file name goes, e.g. https://host/stimuli/{name}?sig=..."
+        )
     if templ and "{name}" not in base and "{id}" not in parts.path and "{id}" not in base.split("?")[0]:
         return "a template must put {name} (or {id}) in the URL's path"
     return None

@@ -13,6 +13,7 @@ that has not exited after :data:`GRACE_S`. A worker also stops when the parent d
 kernel sends it SIGTERM (``prctl(PR_SET_PDEATHSIG)`` on Linux), a watcher thread notices
 the change of parent elsewhere, and an idle worker sees its pipe close.
 """
+
 from __future__ import annotations
 
 import os
@@ -21,9 +22,10 @@ import sys
 import threading
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 GRACE_S = 3.0  # how long a worker may take to abort its video before it is killed
 
@@ -55,9 +57,8 @@ def _die_with_parent(parent_pid: int) -> None:
 
 
 def _on_sigterm(signum, frame) -> None:  # noqa: ARG001
-    from rlfd_study.interrupt import Interrupted
-
     from rlfd_study import interrupt
+    from rlfd_study.interrupt import Interrupted
 
     if _STATE["sending"] or interrupt.holding():
         _STATE["stop"] = True  # finish the message (or the video's last step) first
@@ -105,7 +106,7 @@ def worker_main(conn, threads: int, parent_pid: int) -> None:
         cfg, stim, out = task
         sid = stim.stimulus_id
 
-        def progress(done: int, total: int) -> None:
+        def progress(done: int, total: int, sid: str = sid) -> None:
             if done == total or done % 5 == 0:
                 _send(conn, ("progress", sid, done, total))
 
@@ -152,10 +153,17 @@ def part_files(out: Path, stimulus_id: str, pid: int | None = None) -> list[Path
     return sorted(found)
 
 
-def run_parallel(cfg, todo: list, out: Path, jobs: int, threads: int, *,
-                 on_progress: Callable[[str, int, int], None],
-                 on_done: Callable[[Any, dict], None],
-                 on_error: Callable[[Any, BaseException], None]) -> None:
+def run_parallel(
+    cfg,
+    todo: list,
+    out: Path,
+    jobs: int,
+    threads: int,
+    *,
+    on_progress: Callable[[str, int, int], None],
+    on_done: Callable[[Any, dict], None],
+    on_error: Callable[[Any, BaseException], None],
+) -> None:
     """Render ``todo`` in ``jobs`` workers; the callbacks run in the parent. Whatever ends
     this (finished, an exception, :class:`Interrupted`), no worker outlives it and no
     temporary file of an aborted video is left."""
@@ -171,8 +179,12 @@ def run_parallel(cfg, todo: list, out: Path, jobs: int, threads: int, *,
 
     def start() -> _Worker:
         parent, child = ctx.Pipe(duplex=True)
-        proc = ctx.Process(target=worker_main, args=(child, threads, os.getpid()), daemon=True,
-                           name="rlfd-study render worker")
+        proc = ctx.Process(
+            target=worker_main,
+            args=(child, threads, os.getpid()),
+            daemon=True,
+            name="rlfd-study render worker",
+        )
         proc.start()
         child.close()
         w = _Worker(proc, parent)
@@ -212,8 +224,11 @@ def run_parallel(cfg, todo: list, out: Path, jobs: int, threads: int, *,
         for _ in range(min(jobs, len(queue))):
             give(start())
         while any(w.task is not None for w in workers):
-            ready = wait([w.conn for w in workers if w.task is not None]
-                         + [w.proc.sentinel for w in workers if w.task is not None], timeout=0.5)
+            ready = wait(
+                [w.conn for w in workers if w.task is not None]
+                + [w.proc.sentinel for w in workers if w.task is not None],
+                timeout=0.5,
+            )
             for w in list(workers):
                 if w.task is None:
                     continue
@@ -235,8 +250,13 @@ def run_parallel(cfg, todo: list, out: Path, jobs: int, threads: int, *,
                     stim, w.task = w.task, None
                     for p in part_files(out, stim.stimulus_id, w.proc.pid):
                         p.unlink(missing_ok=True)
-                    on_error(stim, WorkerFailed(f"the worker process died (exit code {w.proc.exitcode}); "
-                                                "it may have run out of memory"))
+                    on_error(
+                        stim,
+                        WorkerFailed(
+                            f"the worker process died (exit code {w.proc.exitcode}); "
+                            "it may have run out of memory"
+                        ),
+                    )
                     workers.remove(w)
                     if queue:
                         give(start())

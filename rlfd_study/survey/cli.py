@@ -1,4 +1,5 @@
 """`rlfd-study survey`: write the HIT of each phase (layout + HTMLQuestion), optionally preview it."""
+
 from __future__ import annotations
 
 import signal
@@ -37,15 +38,22 @@ def _batch_for(out: Path, study_out: Path, phase: str) -> Path | None:
     return None
 
 
-@app.command(epilog=example(
-    "rlfd-study survey configs/smoke.yaml                     # into <output.dir>/survey",
-    "rlfd-study survey configs/smoke.yaml --phase main --preview   # click through it locally"))
+@app.command(
+    epilog=example(
+        "rlfd-study survey configs/smoke.yaml                     # into <output.dir>/survey",
+        "rlfd-study survey configs/smoke.yaml --phase main --preview   # click through it locally",
+    )
+)
 def survey(
     study: Path = typer.Argument(..., help="study YAML"),
-    out: Optional[Path] = typer.Option(None, "--out", metavar=OUT_DIR_METAVAR,
-                                       help="directory for hit_layout_<phase>.html and "
-                                       "hit_question_<phase>.xml (default: <output.dir of the "
-                                       "study>/survey)"),
+    out: Optional[Path] = typer.Option(
+        None,
+        "--out",
+        metavar=OUT_DIR_METAVAR,
+        help="directory for hit_layout_<phase>.html and "
+        "hit_question_<phase>.xml (default: <output.dir of the "
+        "study>/survey)",
+    ),
     phase: Optional[Phase] = typer.Option(None, "--phase", help="default: every phase of the study"),
     preview: bool = typer.Option(False, "--preview", help="serve the layout on 127.0.0.1 to click through"),
     port: int = typer.Option(0, "--port", min=0, max=65535, help="preview port (0: any free port)"),
@@ -73,14 +81,20 @@ def survey(
             typer.echo(f"wrote {out / name}")
         size_kb = len(fragment.encode("utf-8")) / 1024
         if size_kb > TURKLE_TEMPLATE_KB:
-            typer.echo(f"note ({ph}): hit_layout_{ph}.html is {size_kb:.0f} KB, above Turkle's default template limit "
-                       f"of {TURKLE_TEMPLATE_KB} KB (raise TURKLE_TEMPLATE_LIMIT in its settings to use it there)",
-                       err=True)
+            typer.echo(
+                f"note ({ph}): hit_layout_{ph}.html is {size_kb:.0f} KB, above Turkle's default template limit "
+                f"of {TURKLE_TEMPLATE_KB} KB (raise TURKLE_TEMPLATE_LIMIT in its settings to use it there)",
+                err=True,
+            )
         if preview:
-            values, served, notes = pv.preview_row(batch, study_out, layout.session_count(cfg, ph), row, phase=ph)
+            values, served, notes = pv.preview_row(
+                batch, study_out, layout.session_count(cfg, ph), row, phase=ph
+            )
             for note in notes:
                 typer.echo(f"note ({ph}): {note}", err=True)
-            pages[f"/{ph}"] = pv.preview_page(fragment, values, title=cfg.survey.title, layout_name=f"hit_layout_{ph}.html")
+            pages[f"/{ph}"] = pv.preview_page(
+                fragment, values, title=cfg.survey.title, layout_name=f"hit_layout_{ph}.html"
+            )
             files.update(served)
     if not preview:
         return

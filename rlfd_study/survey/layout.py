@@ -14,6 +14,7 @@ Every config string is HTML-escaped (and ``$`` too, so MTurk never sees a ``${..
 it); data for the script is JSON with ``<``, ``>``, ``&`` escaped. Only the batch
 variables of :func:`batch_variables` are left for MTurk to substitute.
 """
+
 from __future__ import annotations
 
 import html
@@ -25,7 +26,9 @@ from rlfd_study.errors import InputError
 from rlfd_study.study.config import StudyConfig, SurveyItem
 
 #: The HTMLQuestion schema MTurk's CreateHIT expects.
-HTML_QUESTION_NS = "http://mechanicalturk.amazonaws.com/AWSMechanicalTurkDataSchemas/2011-11-11/HTMLQuestion.xsd"
+HTML_QUESTION_NS = (
+    "http://mechanicalturk.amazonaws.com/AWSMechanicalTurkDataSchemas/2011-11-11/HTMLQuestion.xsd"
+)
 LIKERT_POINTS = 7
 MIN_AGE, MAX_AGE = 18, 120
 GENDERS: tuple[tuple[str, str], ...] = (
@@ -47,8 +50,14 @@ def esc(text: str) -> str:
 def script_json(data: object) -> str:
     """JSON safe inside ``<script>``: no ``</script>``, no ``<!--``, no ``${`` for MTurk to fill in."""
     text = json.dumps(data, ensure_ascii=False, separators=(",", ":"))
-    for char, code in (("<", "\\u003c"), (">", "\\u003e"), ("&", "\\u0026"), ("$", "\\u0024"),
-                       ("\u2028", "\\u2028"), ("\u2029", "\\u2029")):
+    for char, code in (
+        ("<", "\\u003c"),
+        (">", "\\u003e"),
+        ("&", "\\u0026"),
+        ("$", "\\u0024"),
+        ("\u2028", "\\u2028"),
+        ("\u2029", "\\u2029"),
+    ):
         text = text.replace(char, code)
     return text
 
@@ -84,7 +93,9 @@ def survey_items(cfg: StudyConfig, phase: str) -> list[SurveyItem]:
     seen: set[str] = set()
     for i, item in enumerate(items):
         if item.id in seen:
-            raise InputError(f"item id {item.id!r} is used twice; answer fields must be unique", field=f"{field}.{i}.id")
+            raise InputError(
+                f"item id {item.id!r} is used twice; answer fields must be unique", field=f"{field}.{i}.id"
+            )
         seen.add(item.id)
     return items
 
@@ -114,6 +125,7 @@ def fill_batch_row(text: str, row: dict[str, str]) -> str:
 
     Needed for an HTMLQuestion, which MTurk does not fill in: one document per row.
     """
+
     def value(m: re.Match[str]) -> str:
         name = m.group(1)
         if name not in row:
@@ -140,17 +152,24 @@ def _steps(cfg: StudyConfig, phase: str, k_total: int) -> str:
         steps.append(
             f"Each of the {k_total} sessions has two short videos: first the coach demonstrates a skill alone, then "
             "you watch a robot learning it from the coach. Press play and watch each video to the end; you cannot skip "
-            "ahead the first time, but you may watch it again afterwards.")
-        steps.append("The robot's video opens when the coach's video has ended; the questions of a session appear when "
-                     "the robot's video has ended. The next session opens when they are answered.")
+            "ahead the first time, but you may watch it again afterwards."
+        )
+        steps.append(
+            "The robot's video opens when the coach's video has ended; the questions of a session appear when "
+            "the robot's video has ended. The next session opens when they are answered."
+        )
     else:
         steps.append(
             f"Watch {k_total} short video{'s' if k_total != 1 else ''}, one per session, in order. Press play and watch "
             "each video to the end; you cannot skip ahead the first time, but you may watch it again afterwards."
         )
-        steps.append("The questions of a session appear when its video has ended. The next session opens when they are answered.")
+        steps.append(
+            "The questions of a session appear when its video has ended. The next session opens when they are answered."
+        )
     if reasons:
-        steps.append(f"Some questions ask for your reasons: write at least {min(reasons)} characters in your own words.")
+        steps.append(
+            f"Some questions ask for your reasons: write at least {min(reasons)} characters in your own words."
+        )
     steps.append("Submit becomes available once everything is answered.")
     return "\n".join(f"<li>{esc(s)}</li>" for s in steps)
 
@@ -160,8 +179,10 @@ def _screening(cfg: StudyConfig, phase: str) -> str:
     out = []
     for item in cfg.survey.screening_items(phase):
         name = f"screen_{item.id}"
-        choices = "\n".join(f'<label><input type="radio" name="{name}" value="{v}"> {label}</label>'
-                            for v, label in (("yes", "Yes"), ("no", "No")))
+        choices = "\n".join(
+            f'<label><input type="radio" name="{name}" value="{v}"> {label}</label>'
+            for v, label in (("yes", "Yes"), ("no", "No"))
+        )
         out.append(f"""<fieldset class="rlfd-q rlfd-screen" data-field="{name}">
 <legend>{esc(item.text)}</legend>
 <div class="rlfd-choices">
@@ -174,12 +195,17 @@ def _screening(cfg: StudyConfig, phase: str) -> str:
 def _demographics(cfg: StudyConfig, phase: str) -> str:
     screening = _screening(cfg, phase)
     if not cfg.survey.demographics:
-        return f"""<section class="rlfd-card" id="rlfd-demographics">
+        return (
+            f"""<section class="rlfd-card" id="rlfd-demographics">
 <h2>About you</h2>
 {screening}
-</section>""" if screening else ""
+</section>"""
+            if screening
+            else ""
+        )
     genders = "\n".join(
-        f'<label><input type="radio" name="gender" value="{esc(v)}"> {esc(label)}</label>' for v, label in GENDERS
+        f'<label><input type="radio" name="gender" value="{esc(v)}"> {esc(label)}</label>'
+        for v, label in GENDERS
     )
     return f"""<section class="rlfd-card" id="rlfd-demographics">
 <h2>About you</h2>
@@ -223,27 +249,35 @@ def _reason(name: str, number: int, item: SurveyItem, need: int) -> str:
 
 def _video(element_id: str, url_var: str, poster_var: str) -> str:
     """A ``<video>`` whose source and poster are batch variables (first frame shown until played)."""
-    return (f'<video id="{element_id}" src="${{{url_var}}}" poster="${{{poster_var}}}" controls playsinline '
-            'preload="metadata" controlslist="nodownload noplaybackrate" disablepictureinpicture>'
-            'Your browser cannot play this video (H.264 MP4).</video>')
+    return (
+        f'<video id="{element_id}" src="${{{url_var}}}" poster="${{{poster_var}}}" controls playsinline '
+        'preload="metadata" controlslist="nodownload noplaybackrate" disablepictureinpicture>'
+        "Your browser cannot play this video (H.264 MP4).</video>"
+    )
 
 
 def _session(cfg: StudyConfig, k: int, k_total: int, items: list[SurveyItem]) -> str:
     questions = "\n".join(
-        _reason(f"s{k}_{it.id}", i, it, cfg.survey.min_chars(it)) if it.kind == "text" else _likert(f"s{k}_{it.id}", i, it)
+        _reason(f"s{k}_{it.id}", i, it, cfg.survey.min_chars(it))
+        if it.kind == "text"
+        else _likert(f"s{k}_{it.id}", i, it)
         for i, it in enumerate(items, start=1)
     )
     locked = "" if k == 1 else " hidden"
     first = cfg.survey.instructor_first
     robot_hidden = " hidden" if first or k > 1 else ""
-    instructor = f"""<div class="rlfd-step" id="rlfd-instructor-step-{k}"{locked}>
+    instructor = (
+        f"""<div class="rlfd-step" id="rlfd-instructor-step-{k}"{locked}>
 <h3>The coach's demonstration</h3>
 <div class="rlfd-video-wrap" id="rlfd-instructor-wrap-{k}">
 {_video(f"rlfd-instructor-{k}", f"instructor_url_{k}", f"instructor_poster_url_{k}")}
 </div>
 <p class="rlfd-video-status" id="rlfd-instructor-status-{k}">Press play and watch the coach's whole demonstration. The robot's video opens when it ends.</p>
 </div>
-""" if first else ""
+"""
+        if first
+        else ""
+    )
     robot_heading = "<h3>The robot learning from the coach</h3>\n" if first else ""
     return f"""<section class="rlfd-card rlfd-session" id="rlfd-session-{k}" data-session="{k}">
 <h2>Session {k} of {k_total}</h2>
@@ -274,7 +308,12 @@ def build_fragment(cfg: StudyConfig, phase: str, *, mode: str = "layout") -> str
         "minAge": MIN_AGE,
         "maxAge": MAX_AGE,
         "items": [
-            {"id": it.id, "kind": it.kind, "text": it.text, "minChars": cfg.survey.min_chars(it) if it.kind == "text" else None}
+            {
+                "id": it.id,
+                "kind": it.kind,
+                "text": it.text,
+                "minChars": cfg.survey.min_chars(it) if it.kind == "text" else None,
+            }
             for it in items
         ],
     }
@@ -299,8 +338,11 @@ def build_layout(cfg: StudyConfig, phase: str) -> str:
 
 def build_question_document(cfg: StudyConfig, phase: str) -> str:
     """The complete HTML page of the HTMLQuestion: own form, posting to ``turkSubmitTo``."""
-    return _fill(_template("question.html"), title=esc(cfg.survey.title),
-                 fragment=build_fragment(cfg, phase, mode="question"))
+    return _fill(
+        _template("question.html"),
+        title=esc(cfg.survey.title),
+        fragment=build_fragment(cfg, phase, mode="question"),
+    )
 
 
 def build_question_xml(cfg: StudyConfig, phase: str, *, frame_height: int = 0) -> str:

@@ -7,6 +7,7 @@ video), and ``/submit`` shows the fields that would reach MTurk. The same server
 the browser tests. Bounded: at most ``max_threads`` requests at a time, request bodies up
 to ``max_body`` bytes, socket timeouts.
 """
+
 from __future__ import annotations
 
 import html
@@ -71,7 +72,9 @@ class LocalServer:
         try:
             self._httpd = _BoundedServer(("127.0.0.1", self.port), _handler_for(self), self.max_threads)
         except OSError as exc:
-            raise InputError(f"cannot listen on 127.0.0.1:{self.port}: {exc.strerror}", field="--port") from None
+            raise InputError(
+                f"cannot listen on 127.0.0.1:{self.port}: {exc.strerror}", field="--port"
+            ) from None
         self._thread = threading.Thread(target=self._httpd.serve_forever, name="rlfd-preview", daemon=True)
         self._thread.start()
         return self.url
@@ -89,7 +92,7 @@ class LocalServer:
         with self._lock:
             self.posts.append(posted)
 
-    def __enter__(self) -> "LocalServer":
+    def __enter__(self) -> LocalServer:
         self.start()
         return self
 
@@ -211,9 +214,7 @@ def _handler_for(server: LocalServer) -> type[BaseHTTPRequestHandler]:
 
 
 def _posted_page(posted: Posted) -> str:
-    rows = "\n".join(
-        f"<tr><th>{html.escape(n)}</th><td>{html.escape(v)}</td></tr>" for n, v in posted.fields
-    )
+    rows = "\n".join(f"<tr><th>{html.escape(n)}</th><td>{html.escape(v)}</td></tr>" for n, v in posted.fields)
     return f"""<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>Submitted</title>
 <style>body{{font:15px system-ui,sans-serif;margin:2rem;}}table{{border-collapse:collapse}}
 th,td{{border:1px solid #ccc;padding:.3rem .6rem;text-align:left;vertical-align:top;white-space:pre-wrap}}</style></head>
@@ -234,7 +235,9 @@ def check_batch_columns(path: Path, expected: list[str]) -> None:
         extra = [c for c in columns if c not in expected]
         raise InputError(
             f"the batch does not match this phase's HIT (missing {lacking or 'none'}, not used {extra or 'none'}); "
-            "re-run `rlfd-study counterbalance` after changing the study", file=path, line=1,
+            "re-run `rlfd-study counterbalance` after changing the study",
+            file=path,
+            line=1,
         )
 
 
@@ -247,8 +250,9 @@ def _local_videos(study_out: Path) -> list[Path]:
     return sorted(study_out.glob("**/*.mp4"))
 
 
-def preview_row(batch: Path | None, study_out: Path, n_videos: int, row: int = 1,
-                phase: str | None = None) -> tuple[dict[str, str], dict[str, Path], list[str]]:
+def preview_row(
+    batch: Path | None, study_out: Path, n_videos: int, row: int = 1, phase: str | None = None
+) -> tuple[dict[str, str], dict[str, Path], list[str]]:
     """One batch row with its videos and posters pointed at local files -> (row, {url path: file}, notes).
 
     A video or poster URL whose file name exists in the study's output dir is served locally; other
@@ -305,8 +309,11 @@ def preview_page(fragment: str, row: dict[str, str], *, title: str, layout_name:
     from rlfd_study.survey.layout import _fill, _template, esc, fill_batch_row
 
     return _fill(
-        _template("preview.html"), title=esc(title), layout_name=esc(layout_name),
-        row_label=esc(row.get("participant_id", "?")), fragment=fill_batch_row(fragment, row),
+        _template("preview.html"),
+        title=esc(title),
+        layout_name=esc(layout_name),
+        row_label=esc(row.get("participant_id", "?")),
+        fragment=fill_batch_row(fragment, row),
     )
 
 
