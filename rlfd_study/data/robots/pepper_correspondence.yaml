@@ -9,10 +9,10 @@
 #            parent and human is folded in (lhumerus relative to thorax includes the clavicle).
 #   joints:  Pepper joints (NAOqi names) in chain order, proximal first
 #   axes:    the rotation axis of each of those joints in Pepper's joint frame (x roll,
-#            y pitch, z yaw in NAOqi's naming; PEPPER_KINEMATICS.md section 2.1)
+#            y pitch, z yaw in NAOqi's naming; docs/pepper_kinematics.md)
 #   rest:    direction of the robot link this chain moves, in the joint frame at Pepper's
 #            zero pose (arms point forward: +x; head and torso point up: +z)
-#   length:  length of that robot link (m, PEPPER_KINEMATICS.md section 2.1); used only
+#   length:  length of that robot link (m, docs/pepper_kinematics.md); used only
 #            by the translation alignment, which moves frames but never changes an angle
 #   sign:    optional per-joint factor (+1 / -1) applied after the Euler decomposition
 #   hinge:   optional {bone, axis, sign}: fix the twist of the alignment so that Pepper's
