@@ -135,8 +135,13 @@ def load_yaml(
             data = loader.construct_document(root)
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+            problem = getattr(exc, "problem", None) or str(exc)
+            if "nesting depth" in problem:  # PyYAML >= 6.0.4 stops deep documents in the parser itself
+                problem = f"nested more than {MAX_DEPTH} levels deep; a study file needs far fewer"
+            else:
+                problem = f"not valid YAML: {problem}"
             raise InputError(
-                f"not valid YAML: {getattr(exc, 'problem', None) or exc}",
+                problem,
                 file=path,
                 line=None if mark is None else mark.line + 1,
             ) from None
