@@ -100,5 +100,8 @@ def stop_signals() -> Iterator[None]:
         raise_pending()
     finally:
         _pending.clear()
+        # after a stop the command is on its way out: a second Ctrl-C must not kill it with
+        # Python's default handler (exit -2 instead of 130, half-printed output), so the
+        # stop signals stay ignored; without a stop the previous handlers come back
         for s, h in previous.items():
-            signal.signal(s, h)
+            signal.signal(s, signal.SIG_IGN if fired else h)

@@ -142,7 +142,10 @@ def test_sigint_with_two_jobs_stops_within_5s_a_killed_parent_takes_its_workers_
     os.kill(p.pid, signal.SIGKILL)
     p.communicate(timeout=10)
     wait_for(lambda: not alive_in_group(p.pid), 5, "the orphaned workers to die")
-    wait_for(lambda: not parts(out), 3, "the workers to remove their temporary files")
+    try:
+        wait_for(lambda: not parts(out), 3, "the workers to remove their temporary files")
+    except AssertionError as exc:
+        raise AssertionError(f"{exc}: {[p.name for p in parts(out)]}") from None
     # 3. what a harder kill leaves (planted) is removed by the next run, which renders only the rest
     missing = next(
         sid

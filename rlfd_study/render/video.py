@@ -103,6 +103,17 @@ class VideoWriter:
         except OSError as exc:
             self._tmp.unlink(missing_ok=True)
             raise self._write_error(exc) from None
+        except BaseException:  # a stop signal while the container opens
+            self._tmp.unlink(missing_ok=True)
+            raise
+        try:
+            self._start_stream()
+        except BaseException:  # a stop signal or an error before open() returns: no file is left
+            self._discard()
+            raise
+        return self
+
+    def _start_stream(self) -> None:
         stream = self._container.add_stream(
             "libx264",
             rate=self.rate,
@@ -122,7 +133,6 @@ class VideoWriter:
             target=self._encode_loop, name=f"encode {self.path.name}", daemon=True
         )
         self._thread.start()
-        return self
 
     def __enter__(self) -> VideoWriter:
         return self.open()

@@ -31,7 +31,7 @@ GRACE_S = 3.0  # how long a worker may take to abort its video before it is kill
 
 # -- inside a worker -----------------------------------------------------------------------
 
-_STATE = {"busy": False, "sending": False, "stop": False}
+_STATE = {"busy": False, "sending": False, "stop": False, "aborting": False}
 
 
 def _die_with_parent(parent_pid: int) -> None:
@@ -60,11 +60,14 @@ def _on_sigterm(signum, frame) -> None:  # noqa: ARG001
     from rlfd_study import interrupt
     from rlfd_study.interrupt import Interrupted
 
+    if _STATE["aborting"]:
+        return  # a second SIGTERM (the death signal, then the parent watch) waits for the clean-up
     if _STATE["sending"] or interrupt.holding():
         _STATE["stop"] = True  # finish the message (or the video's last step) first
         return
     if _STATE["busy"]:
         _STATE["busy"] = False
+        _STATE["aborting"] = True
         raise Interrupted(signum)  # aborts the render: VideoWriter deletes its temporary file
     os._exit(128 + signum)
 
@@ -80,6 +83,7 @@ def _send(conn, msg) -> None:
     if _STATE["stop"]:
         if _STATE["busy"]:
             _STATE["busy"] = False
+            _STATE["aborting"] = True
             raise Interrupted(signal.SIGTERM)
         os._exit(143)
 
