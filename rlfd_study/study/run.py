@@ -236,55 +236,42 @@ def render_study(
     out = check_output_dir(out)
     lock = LOCK if shard is None else f".rlfd-study.shard-{shard[0]}-of-{shard[1]}.lock"
     with stop_signals(), output_lock(out, name=lock, wait=wait, log=log, command="render"):
-        return _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune)
+        request = RunRequest(jobs, shard, only, force, show_progress, log, prune)
+        return _render_locked(cfg, out, request)
 
 
-def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune) -> RunSummary:
+@dataclass(frozen=True)
+class RunRequest:
+    """The options of one ``render`` run, as :func:`render_study` took them."""
+
+    jobs: int
+    shard: tuple[int, int] | None
+    only: str | None
+    force: bool
+    show_progress: bool
+    log: Callable[[str], None]
+    prune: bool
+
+
+def _render_locked(cfg, out: Path, req: RunRequest) -> RunSummary:
     plan = plan_study(cfg, secret=study_secret(out))
-    chosen = select(plan, only=only, shard=shard)
-    if only and not chosen:
-        raise InputError(
-            f"--only {only!r} matches no stimulus (patterns match the id, phase, skill, mode, role "
-            "or phase:skill:mode:delay, e.g. 'boxing', 'main:*:AI:*', 'instructor')",
-            field="--only",
-        )
-    summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, shard))
+    chosen = _chosen(plan, req)
+    summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, req.shard))
     chosen_ids = {s.stimulus_id for s in chosen}
-    own_tmp = [p for p in out.glob(f".{summary.manifest.name}.*.tmp")]  # this manifest's, under our lock
-    for p in outputs.leftovers(out, chosen_ids) + own_tmp:  # a killed run's; we hold the lock for these ids
-        p.unlink(missing_ok=True)
-        summary.removed.append(p)
-    if summary.removed:
-        log(f"removed {outputs.summarize(summary.removed, 'temporary file(s) left by an interrupted run')}")
-    _report_stale(cfg, out, plan, summary, prune, log)
+    _remove_leftovers(out, chosen_ids, summary, req.log)
+    _report_stale(cfg, out, plan, summary, req.prune, req.log)
     done = finished(out, plan)
     own = (
         {r["stimulus_id"]: r for r in done.values()}
-        if shard is None
+        if req.shard is None
         else {sid: r for sid, r in done.items() if sid in chosen_ids}
     )
-    todo = []
-    for s in chosen:
-        if s.stimulus_id in done and not force:
-            summary.skipped.append(s.stimulus_id)
-        else:
-            todo.append(s)
-    for s in {s.skill: s for s in chosen}.values():
-        if s.stand_in:
-            log(f"note: skill {s.skill!r} uses a stand-in clip: {s.label}")
-    want = {s.stimulus_id: s.inputs_sha256 for s in plan}
-
-    def save() -> None:
-        # merge with the rows on disk (still valid for this plan): never drop another run's work
-        disk = finished(out, plan, _rows_of(summary.manifest, out))
-        rows = {**disk, **own}
-        mf.write_manifest(
-            summary.manifest, [r for sid, r in rows.items() if want.get(sid) == r["inputs_sha256"]]
-        )
-
+    todo = _todo(chosen, done, req.force, summary)
+    _note_stand_ins(chosen, req.log)
+    save = _Saver(out, plan, summary, own)
     try:
         if todo:
-            _run(cfg, todo, out, jobs, own, summary, save, show_progress)
+            _run(cfg, todo, out, _RunState(own, summary, save), req)
     except Interrupted as exc:
         save()
         every = finished(out, plan)
@@ -300,25 +287,92 @@ def _render_locked(cfg, out, jobs, shard, only, force, show_progress, log, prune
             f"{summary.manifest}; run the same command again to render the rest)"
         ) from None
     save()
+    _merge_when_complete(out, plan, summary, req)
+    _raise_failures(plan, summary)
+    return summary
+
+
+def _chosen(plan: list[Stimulus], req: RunRequest) -> list[Stimulus]:
+    """The stimuli ``--only`` and ``--shard`` select; a pattern that matches nothing is an error."""
+    chosen = select(plan, only=req.only, shard=req.shard)
+    if req.only and not chosen:
+        raise InputError(
+            f"--only {req.only!r} matches no stimulus (patterns match the id, phase, skill, mode, role "
+            "or phase:skill:mode:delay, e.g. 'boxing', 'main:*:AI:*', 'instructor')",
+            field="--only",
+        )
+    return chosen
+
+
+def _remove_leftovers(out: Path, chosen_ids: set[str], summary: RunSummary, log) -> None:
+    """Delete a killed run's temporary files of the chosen stimuli and of this manifest."""
+    own_tmp = [p for p in out.glob(f".{summary.manifest.name}.*.tmp")]  # this manifest's, under our lock
+    for p in outputs.leftovers(out, chosen_ids) + own_tmp:  # a killed run's; we hold the lock for these ids
+        p.unlink(missing_ok=True)
+        summary.removed.append(p)
+    if summary.removed:
+        log(f"removed {outputs.summarize(summary.removed, 'temporary file(s) left by an interrupted run')}")
+
+
+def _todo(chosen: list[Stimulus], done: dict[str, dict], force: bool, summary: RunSummary) -> list[Stimulus]:
+    """The chosen stimuli still to render (all of them with ``force``); the rest count as skipped."""
+    todo = []
+    for s in chosen:
+        if s.stimulus_id in done and not force:
+            summary.skipped.append(s.stimulus_id)
+        else:
+            todo.append(s)
+    return todo
+
+
+def _note_stand_ins(chosen: list[Stimulus], log) -> None:
+    for s in {s.skill: s for s in chosen}.values():
+        if s.stand_in:
+            log(f"note: skill {s.skill!r} uses a stand-in clip: {s.label}")
+
+
+class _Saver:
+    """Rewrites this run's manifest, merged with the rows on disk (still valid for this plan):
+    never drop another run's work."""
+
+    def __init__(self, out: Path, plan: list[Stimulus], summary: RunSummary, own: dict[str, dict]) -> None:
+        self.out, self.plan, self.summary, self.own = out, plan, summary, own
+        self.want = {s.stimulus_id: s.inputs_sha256 for s in plan}
+
+    def __call__(self) -> None:
+        disk = finished(self.out, self.plan, _rows_of(self.summary.manifest, self.out))
+        rows = {**disk, **self.own}
+        mf.write_manifest(
+            self.summary.manifest, [r for sid, r in rows.items() if self.want.get(sid) == r["inputs_sha256"]]
+        )
+
+
+def _merge_when_complete(out: Path, plan: list[Stimulus], summary: RunSummary, req: RunRequest) -> None:
+    """Write ``stimuli.csv`` once every stimulus of the study is done (a shard merges under the lock)."""
     every = finished(out, plan)
     summary.missing = [s.stimulus_id for s in plan if s.stimulus_id not in every]
-    if not summary.missing:
-        rows = [every[s.stimulus_id] for s in plan]
-        if shard is None:
+    if summary.missing:
+        return
+    rows = [every[s.stimulus_id] for s in plan]
+    if req.shard is None:
+        mf.write_manifest(out / mf.MANIFEST, rows)
+    else:
+        shard = req.shard
+        with output_lock(
+            out, wait=True, log=req.log, command=f"render --shard {shard[0]}/{shard[1]} (merge)"
+        ):
             mf.write_manifest(out / mf.MANIFEST, rows)
-        else:
-            with output_lock(
-                out, wait=True, log=log, command=f"render --shard {shard[0]}/{shard[1]} (merge)"
-            ):
-                mf.write_manifest(out / mf.MANIFEST, rows)
-        summary.merged = out / mf.MANIFEST
-    if summary.failed:
-        keys = {s.stimulus_id: s.key for s in plan}
-        text = "; ".join(f"{sid} ({keys[sid]}): {exc}" for sid, exc in summary.failed)
-        if all(isinstance(exc, InputError) for _, exc in summary.failed):
-            raise InputError(f"{len(summary.failed)} stimuli failed (the others are in the manifest): {text}")
-        raise RuntimeError(f"{len(summary.failed)} stimuli failed: {text}") from summary.failed[0][1]
-    return summary
+    summary.merged = out / mf.MANIFEST
+
+
+def _raise_failures(plan: list[Stimulus], summary: RunSummary) -> None:
+    if not summary.failed:
+        return
+    keys = {s.stimulus_id: s.key for s in plan}
+    text = "; ".join(f"{sid} ({keys[sid]}): {exc}" for sid, exc in summary.failed)
+    if all(isinstance(exc, InputError) for _, exc in summary.failed):
+        raise InputError(f"{len(summary.failed)} stimuli failed (the others are in the manifest): {text}")
+    raise RuntimeError(f"{len(summary.failed)} stimuli failed: {text}") from summary.failed[0][1]
 
 
 def _report_stale(cfg, out: Path, plan: list[Stimulus], summary: RunSummary, prune: bool, log) -> None:
@@ -346,62 +400,82 @@ def _report_stale(cfg, out: Path, plan: list[Stimulus], summary: RunSummary, pru
         log(f"warning: {line}")
 
 
-def _run(cfg, todo, out, jobs, own, summary, save, show_progress) -> None:
-    total = len(todo)
-    with _progress(show_progress) as bar:
-        study_task = bar.add_task(f"study ({total} videos, {jobs} job{'s' if jobs > 1 else ''})", total=total)
-        tasks: dict[str, int] = {}
-        fractions: dict[str, float] = {}
+@dataclass
+class _RunState:
+    """What a run updates as videos finish: its own manifest rows, the summary, the saver."""
 
-        def video_progress(sid: str, done_frames: int, total_frames: int) -> None:
-            if sid in summary.rendered:
-                return
-            if sid not in tasks:
-                tasks[sid] = bar.add_task(f"  {sid}.mp4", total=total_frames)
-            bar.update(tasks[sid], completed=done_frames, total=total_frames)
-            fractions[sid] = done_frames / max(1, total_frames)
-            bar.update(
-                study_task, completed=len(summary.rendered) + len(summary.failed) + sum(fractions.values())
-            )
+    own: dict[str, dict]
+    summary: RunSummary
+    save: Callable[[], None]
 
-        def finish(stim, row=None, error=None) -> None:
-            sid = stim.stimulus_id
-            fractions.pop(sid, None)
-            if sid in tasks:
-                bar.remove_task(tasks.pop(sid))
-            if error is not None:
-                summary.failed.append((sid, error))
-                if getattr(error, "stop_run", False):  # a full or read-only disk: every next video fails too
-                    raise error
-            else:
-                own[sid] = row
-                summary.rendered.append(sid)
-                save()
-            bar.update(
-                study_task, completed=len(summary.rendered) + len(summary.failed) + sum(fractions.values())
-            )
 
+def _run(cfg, todo: list[Stimulus], out: Path, state: _RunState, req: RunRequest) -> None:
+    jobs = req.jobs
+    with _progress(req.show_progress) as bar:
+        bars = _Bars(bar, state, len(todo), jobs)
         if jobs == 1:
             for stim in todo:
                 try:
                     row = render_one(
-                        cfg, stim, out, lambda d, t, sid=stim.stimulus_id: video_progress(sid, d, t)
+                        cfg, stim, out, lambda d, t, sid=stim.stimulus_id: bars.video_progress(sid, d, t)
                     )
                 except InputError as exc:
-                    finish(stim, error=exc)
+                    bars.finish(stim, error=exc)
                     continue
-                finish(stim, row)
+                bars.finish(stim, row)
                 raise_pending()  # a stop that came while the video was being finished
             return
-        from rlfd_study.study.workers import run_parallel
+        from rlfd_study.study.workers import Callbacks, run_parallel
 
-        run_parallel(
-            cfg,
-            todo,
-            out,
-            min(jobs, total),
-            threads_per_job(jobs),
-            on_progress=video_progress,
-            on_done=lambda s, row: finish(s, row),
-            on_error=lambda s, exc: finish(s, error=exc),
+        callbacks = Callbacks(
+            on_progress=bars.video_progress,
+            on_done=lambda s, row: bars.finish(s, row),
+            on_error=lambda s, exc: bars.finish(s, error=exc),
         )
+        run_parallel(
+            cfg, todo, out, jobs=min(jobs, len(todo)), threads=threads_per_job(jobs), callbacks=callbacks
+        )
+
+
+class _Bars:
+    """The study's progress bar and one bar per video being rendered."""
+
+    def __init__(self, bar, state: _RunState, total: int, jobs: int) -> None:
+        self.bar, self.state = bar, state
+        self.study_task = bar.add_task(
+            f"study ({total} videos, {jobs} job{'s' if jobs > 1 else ''})", total=total
+        )
+        self.tasks: dict[str, int] = {}
+        self.fractions: dict[str, float] = {}
+
+    def _update_study(self) -> None:
+        summary = self.state.summary
+        self.bar.update(
+            self.study_task,
+            completed=len(summary.rendered) + len(summary.failed) + sum(self.fractions.values()),
+        )
+
+    def video_progress(self, sid: str, done_frames: int, total_frames: int) -> None:
+        if sid in self.state.summary.rendered:
+            return
+        if sid not in self.tasks:
+            self.tasks[sid] = self.bar.add_task(f"  {sid}.mp4", total=total_frames)
+        self.bar.update(self.tasks[sid], completed=done_frames, total=total_frames)
+        self.fractions[sid] = done_frames / max(1, total_frames)
+        self._update_study()
+
+    def finish(self, stim, row=None, error=None) -> None:
+        sid = stim.stimulus_id
+        self.fractions.pop(sid, None)
+        if sid in self.tasks:
+            self.bar.remove_task(self.tasks.pop(sid))
+        summary = self.state.summary
+        if error is not None:
+            summary.failed.append((sid, error))
+            if getattr(error, "stop_run", False):  # a full or read-only disk: every next video fails too
+                raise error
+        else:
+            self.state.own[sid] = row
+            summary.rendered.append(sid)
+            self.state.save()
+        self._update_study()

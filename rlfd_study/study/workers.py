@@ -157,115 +157,134 @@ def part_files(out: Path, stimulus_id: str, pid: int | None = None) -> list[Path
     return sorted(found)
 
 
-def run_parallel(
-    cfg,
-    todo: list,
-    out: Path,
-    jobs: int,
-    threads: int,
-    *,
-    on_progress: Callable[[str, int, int], None],
-    on_done: Callable[[Any, dict], None],
-    on_error: Callable[[Any, BaseException], None],
-) -> None:
+@dataclass(frozen=True)
+class Callbacks:
+    """What the parent does with a worker's messages (all run in the parent)."""
+
+    on_progress: Callable[[str, int, int], None]
+    on_done: Callable[[Any, dict], None]
+    on_error: Callable[[Any, BaseException], None]
+
+
+def run_parallel(cfg, todo: list, out: Path, *, jobs: int, threads: int, callbacks: Callbacks) -> None:
     """Render ``todo`` in ``jobs`` workers; the callbacks run in the parent. Whatever ends
     this (finished, an exception, :class:`Interrupted`), no worker outlives it and no
     temporary file of an aborted video is left."""
-    import multiprocessing as mp
-    from multiprocessing.connection import wait
+    pool = _Pool(cfg, todo, out, threads, callbacks)
+    try:
+        for _ in range(min(jobs, len(pool.queue))):
+            pool.give(pool.start())
+        while pool.busy():
+            pool.serve_once()
+    finally:
+        _stop(pool.workers, out, pool.drain)
 
-    from rlfd_study.errors import InputError
 
-    ctx = mp.get_context("spawn")
-    queue = list(todo)
-    workers: list[_Worker] = []
-    by_id = {s.stimulus_id: s for s in todo}
+class _Pool:
+    """The parent's side: which worker renders what, and what each message means."""
 
-    def start() -> _Worker:
-        parent, child = ctx.Pipe(duplex=True)
-        proc = ctx.Process(
+    def __init__(self, cfg, todo: list, out: Path, threads: int, callbacks: Callbacks) -> None:
+        import multiprocessing as mp
+
+        self.ctx = mp.get_context("spawn")
+        self.cfg, self.out, self.threads, self.callbacks = cfg, out, threads, callbacks
+        self.queue = list(todo)
+        self.workers: list[_Worker] = []
+        self.by_id = {s.stimulus_id: s for s in todo}
+
+    def start(self) -> _Worker:
+        parent, child = self.ctx.Pipe(duplex=True)
+        proc = self.ctx.Process(
             target=worker_main,
-            args=(child, threads, os.getpid()),
+            args=(child, self.threads, os.getpid()),
             daemon=True,
             name="rlfd-study render worker",
         )
         proc.start()
         child.close()
         w = _Worker(proc, parent)
-        workers.append(w)
+        self.workers.append(w)
         return w
 
-    def give(w: _Worker) -> None:
-        if queue:
-            w.task = queue.pop(0)
-            w.conn.send((cfg, w.task, str(out)))
+    def give(self, w: _Worker) -> None:
+        if self.queue:
+            w.task = self.queue.pop(0)
+            w.conn.send((self.cfg, w.task, str(self.out)))
         else:
             w.task = None
 
-    def handle(w: _Worker, msg) -> None:
+    def busy(self) -> bool:
+        return any(w.task is not None for w in self.workers)
+
+    def handle(self, w: _Worker, msg) -> None:
+        from rlfd_study.errors import InputError
+
         kind, sid = msg[0], msg[1]
         if kind == "progress":
-            on_progress(sid, msg[2], msg[3])
+            self.callbacks.on_progress(sid, msg[2], msg[3])
             return
-        stim = by_id[sid]
+        stim = self.by_id[sid]
         w.task = None
         if kind == "done":
-            on_done(stim, msg[2])
+            self.callbacks.on_done(stim, msg[2])
         else:
             exc = InputError(msg[3]) if msg[2] in ("input", "stop") else WorkerFailed(msg[3])
             exc.stop_run = msg[2] == "stop"
-            on_error(stim, exc)
+            self.callbacks.on_error(stim, exc)
 
-    def drain(w: _Worker) -> None:
+    def drain(self, w: _Worker) -> None:
         """Read every whole message still in the pipe (a row sent just before a stop counts)."""
         try:
             while w.conn.poll():
-                handle(w, w.conn.recv())
+                self.handle(w, w.conn.recv())
         except (EOFError, OSError):
             pass
 
-    try:
-        for _ in range(min(jobs, len(queue))):
-            give(start())
-        while any(w.task is not None for w in workers):
-            ready = wait(
-                [w.conn for w in workers if w.task is not None]
-                + [w.proc.sentinel for w in workers if w.task is not None],
-                timeout=0.5,
-            )
-            for w in list(workers):
-                if w.task is None:
-                    continue
-                if w.conn in ready:
-                    try:
-                        msg = w.conn.recv()
-                    except (EOFError, OSError):
-                        msg = None
-                    if msg is not None:
-                        handle(w, msg)
-                        if w.task is None:
-                            give(w)
-                        continue
-                if w.proc.sentinel in ready or not w.proc.is_alive():
-                    drain(w)
-                    if w.task is None:
-                        continue
-                    w.proc.join(1.0)
-                    stim, w.task = w.task, None
-                    for p in part_files(out, stim.stimulus_id, w.proc.pid):
-                        p.unlink(missing_ok=True)
-                    on_error(
-                        stim,
-                        WorkerFailed(
-                            f"the worker process died (exit code {w.proc.exitcode}); "
-                            "it may have run out of memory"
-                        ),
-                    )
-                    workers.remove(w)
-                    if queue:
-                        give(start())
-    finally:
-        _stop(workers, out, drain)
+    def serve_once(self) -> None:
+        """Wait up to half a second, then answer every busy worker that spoke or died."""
+        from multiprocessing.connection import wait
+
+        busy = [w for w in self.workers if w.task is not None]
+        ready = wait([w.conn for w in busy] + [w.proc.sentinel for w in busy], timeout=0.5)
+        for w in list(self.workers):
+            if w.task is None:
+                continue
+            if w.conn in ready and self._receive(w):
+                continue
+            if w.proc.sentinel in ready or not w.proc.is_alive():
+                self._reap(w)
+
+    def _receive(self, w: _Worker) -> bool:
+        """Handle one message; False when the pipe was closed (or gave nothing) instead."""
+        try:
+            msg = w.conn.recv()
+        except (EOFError, OSError):
+            msg = None
+        if msg is None:
+            return False
+        self.handle(w, msg)
+        if w.task is None:
+            self.give(w)
+        return True
+
+    def _reap(self, w: _Worker) -> None:
+        """A worker died: its stimulus fails, its temporary files go, a fresh worker takes over."""
+        self.drain(w)
+        if w.task is None:
+            return
+        w.proc.join(1.0)
+        stim, w.task = w.task, None
+        for p in part_files(self.out, stim.stimulus_id, w.proc.pid):
+            p.unlink(missing_ok=True)
+        self.callbacks.on_error(
+            stim,
+            WorkerFailed(
+                f"the worker process died (exit code {w.proc.exitcode}); it may have run out of memory"
+            ),
+        )
+        self.workers.remove(w)
+        if self.queue:
+            self.give(self.start())
 
 
 def _stop(workers: list[_Worker], out: Path, drain) -> None:
