@@ -20,7 +20,7 @@ A delay that is not a whole number of frames is an error (see
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -84,6 +84,15 @@ def face_point(positions: np.ndarray, motion: Motion) -> np.ndarray:
     return 0.5 * (positions[:, a] + positions[:, b])
 
 
+@dataclass(frozen=True)
+class _Stage:
+    """Where Pepper stands and the frame rate: what every gaze computation needs."""
+
+    base_pos: np.ndarray
+    base_yaw: float
+    fps: float
+
+
 def robot_trajectory(
     motion: Motion,
     mode: str,
@@ -97,8 +106,7 @@ def robot_trajectory(
     keep_particles: bool = False,
 ) -> RobotTrajectory:
     """Pepper's trajectory for ``motion`` (already at the render rate ``fps``) in ``mode``."""
-    from rlfd_study.engagement.gaze import HEAD, gaze_angles, gaze_trajectory
-    from rlfd_study.engagement.gaze_controller import compensated_head_motion, head_motion, select_attention
+    from rlfd_study.engagement.gaze import HEAD, gaze_trajectory
 
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
@@ -111,94 +119,103 @@ def robot_trajectory(
     n = motion.n_frames
     human = imit.HumanPose.of(motion, eng.imitation_style)
     positions = human.positions  # world FK of every node (never mirrored)
-    base_pos, base_yaw = base_pose(distance_m)
 
     angles = np.tile(STAND_INIT, (n, 1))
     fid = None
-    imitates, attends = CUE_LETTER["imitation"] in mode, CUE_LETTER["attention"] in mode
+    imitates = CUE_LETTER["imitation"] in mode
     if imitates:
-        angles = imit.imitate(
-            motion,
-            delay_s=delay_s,
-            fps=fps,
-            method=eng.imitation_method,
-            style=eng.imitation_style,
-            correspondence=eng.correspondence,
-            human=human,
-            torso_reference=eng.imitation_torso_reference,
-            elbow_yaw_hold=eng.imitation_elbow_yaw_hold,
-        )
+        angles = _imitated(motion, human, delay_s, fps, eng)
         fid = imit.fidelity(angles, human, delay)
-
-    trace: AttentionTrace | None = None
-    if attends:
-        idx = [motion.skeleton.point_index(j) for j in tracked]
-        trace = instant_attention(
-            positions[:, idx],
-            tracked,
-            particles=eng.particles,
-            alpha=eng.alpha,
-            sigma_init=eng.sigma_init,
-            length_unit=eng.length_unit,
-            seed=seed,
-            noise=eng.noise,
-            measure=eng.measure,
-            keep_particles=keep_particles,
-        )
-        body = angles if imitates else None
-        g = eng.gaze
-        if g.controller == "paper":
-            joint, point = trace.joint, trace.point
-            target = gaze_angles(point, body, base_pos, base_yaw)
-            angles[:, HEAD] = gaze_trajectory(point, body, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
-        else:
-            tracked_pos = positions[:, idx]
-            sel = select_attention(trace.sigma, tracked_pos, fps, g, scale=UNIT_SCALE[eng.length_unit])
-            joint = sel.joint
-            point = tracked_pos[np.arange(n), joint]
-            target = gaze_angles(point, body, base_pos, base_yaw)
-            if body is None:
-                angles[:, HEAD] = head_motion(target, sel.shifts, fps, g, start=STAND_INIT[HEAD])
-            else:  # the imitated torso moves the neck: pursue in the torso-at-rest frame, counter-rotate the rest
-                still = gaze_angles(point, None, base_pos, base_yaw, clamp=False)
-                moving = gaze_angles(point, body, base_pos, base_yaw, clamp=False)
-                angles[:, HEAD] = compensated_head_motion(
-                    still, moving, sel.shifts, fps, g, start=STAND_INIT[HEAD]
-                )
-    elif mode == "N":
+    if mode == "N":
         face = face_point(positions, motion)
-        angles[:, HEAD] = gaze_trajectory(face, None, base_pos, base_yaw, fps, start=STAND_INIT[HEAD])
-
-    if trace is None:
-        return RobotTrajectory(
-            angles,
-            [None] * n,
-            np.full((n, 3), np.nan),
-            np.full((n, len(tracked)), np.nan),
-            tracked,
-            None,
-            mode,
-            delay,
-            None,
-            fid,
-        )
-    names = [tracked[j] for j in joint]
-    switches = int(np.count_nonzero(joint[1:] != joint[:-1]))
-    return RobotTrajectory(
-        angles,
-        names,
-        point,
-        trace.sigma,
-        tracked,
-        trace.particles,
-        mode,
-        delay,
-        switches,
-        fid,
-        trace.joint_names,
-        trace.switches,
-        target,
+        angles[:, HEAD] = gaze_trajectory(face, None, *base_pose(distance_m), fps, start=STAND_INIT[HEAD])
+    nan_point, nan_sigma = np.full((n, 3), np.nan), np.full((n, len(tracked)), np.nan)
+    no_attention = RobotTrajectory(
+        angles, [None] * n, nan_point, nan_sigma, tracked, None, mode, delay, None, fid
     )
+    if CUE_LETTER["attention"] not in mode:
+        return no_attention
+    tracked_pos = positions[:, [motion.skeleton.point_index(j) for j in tracked]]
+    trace = _attention(tracked_pos, tracked, eng, seed=seed, keep_particles=keep_particles)
+    body = angles if imitates else None
+    stage = _Stage(*base_pose(distance_m), fps)
+    joint, point, target, angles[:, HEAD] = _attended_gaze(trace, tracked_pos, body, stage, eng)
+    return replace(
+        no_attention,
+        attention_joint=[tracked[j] for j in joint],
+        attention_point=point,
+        sigma=trace.sigma,
+        particles=trace.particles,
+        switches=int(np.count_nonzero(joint[1:] != joint[:-1])),
+        filter_joint=trace.joint_names,
+        filter_switches=trace.switches,
+        gaze_target=target,
+    )
+
+
+def _attention(
+    tracked_pos: np.ndarray, tracked: list[str], eng: EngagementConfig, *, seed: int, keep_particles: bool
+) -> AttentionTrace:
+    """Algorithm 1 (Instant attention) over the tracked joints' world positions (T, n_tracked, 3)."""
+    return instant_attention(
+        tracked_pos,
+        tracked,
+        particles=eng.particles,
+        alpha=eng.alpha,
+        sigma_init=eng.sigma_init,
+        length_unit=eng.length_unit,
+        seed=seed,
+        noise=eng.noise,
+        measure=eng.measure,
+        keep_particles=keep_particles,
+    )
+
+
+def _imitated(
+    motion: Motion, human: imit.HumanPose, delay_s: float, fps: float, eng: EngagementConfig
+) -> np.ndarray:
+    """Every joint of the correspondence from Approximate imitation, delayed (T, 15)."""
+    return imit.imitate(
+        motion,
+        delay_s=delay_s,
+        fps=fps,
+        method=eng.imitation_method,
+        style=eng.imitation_style,
+        correspondence=eng.correspondence,
+        human=human,
+        torso_reference=eng.imitation_torso_reference,
+        elbow_yaw_hold=eng.imitation_elbow_yaw_hold,
+    )
+
+
+def _attended_gaze(
+    trace: AttentionTrace,
+    tracked_pos: np.ndarray,
+    body: np.ndarray | None,
+    stage: _Stage,
+    eng: EngagementConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What the robot attends (joint per frame, its point), the gaze target and the head (T, 2).
+
+    ``body`` is the imitated trajectory in AI (its torso moves the neck), None in A.
+    """
+    from rlfd_study.engagement.gaze import HEAD, gaze_angles, gaze_trajectory
+    from rlfd_study.engagement.gaze_controller import compensated_head_motion, head_motion, select_attention
+
+    pos, yaw, fps, g, start = stage.base_pos, stage.base_yaw, stage.fps, eng.gaze, STAND_INIT[HEAD]
+    if g.controller == "paper":
+        joint, point = trace.joint, trace.point
+        target = gaze_angles(point, body, pos, yaw)
+        return joint, point, target, gaze_trajectory(point, body, pos, yaw, fps, start=start)
+    sel = select_attention(trace.sigma, tracked_pos, fps, g, scale=UNIT_SCALE[eng.length_unit])
+    point = tracked_pos[np.arange(len(tracked_pos)), sel.joint]
+    target = gaze_angles(point, body, pos, yaw)
+    if body is None:
+        return sel.joint, point, target, head_motion(target, sel.shifts, fps, g, start=start)
+    # the imitated torso moves the neck: pursue in the torso-at-rest frame, counter-rotate the rest
+    still = gaze_angles(point, None, pos, yaw, clamp=False)
+    moving = gaze_angles(point, body, pos, yaw, clamp=False)
+    return sel.joint, point, target, compensated_head_motion(still, moving, sel.shifts, fps, g, start=start)
 
 
 __all__ = ["RobotTrajectory", "robot_trajectory", "default_tracked", "JOINT_NAMES"]
