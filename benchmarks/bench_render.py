@@ -262,7 +262,13 @@ def quality_table(fr: Frames, width: int, height: int) -> None:
 def ratio(args, width: int, height: int) -> None:
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.mocap.load import load_motion
-    from rlfd_study.render.pipeline import default_actors, frame_qpos, render_clip, stimulus_scene
+    from rlfd_study.render.pipeline import (
+        RenderSettings,
+        default_actors,
+        frame_qpos,
+        render_clip,
+        stimulus_scene,
+    )
     from rlfd_study.render.quality import DEFAULT_ANTIALIAS, DEFAULT_SHADOW_SIZE, post_filter
 
     motion = load_motion(args.clip).resample(30.0).clip_seconds(0.0, args.seconds)
@@ -288,7 +294,7 @@ def ratio(args, width: int, height: int) -> None:
                 render_bare(scene, qpos, width, height, post=post_filter(DEFAULT_ANTIALIAS), window=window)
             )
             wall, cpu = time.perf_counter(), time.process_time()
-            render_clip(motion, trajectory(), Path(tmp) / f"bench{k}.mp4", width=width, height=height)
+            render_clip(motion, trajectory(), Path(tmp) / f"bench{k}.mp4", RenderSettings(width, height))
             full_runs.append((time.perf_counter() - wall, time.process_time() - cpu))
     (bw, bc), (fw, fc), (pw, pc) = min(bare_runs), min(filt_runs), min(full_runs)
     print(

@@ -48,9 +48,9 @@ def _trajectory(motion, mode, seed=3, keep_particles=False):
 
 
 def _render(motion, traj, out, **kw):
-    from rlfd_study.render.pipeline import render_clip
+    from rlfd_study.render.pipeline import RenderSettings, render_clip
 
-    return render_clip(motion, traj, out, width=SIZE[0], height=SIZE[1], **kw)
+    return render_clip(motion, traj, out, RenderSettings(width=SIZE[0], height=SIZE[1]), **kw)
 
 
 def _decoded_hashes(path: Path) -> list[str]:
@@ -169,13 +169,13 @@ _KILLED = textwrap.dedent("""
     import sys
     from rlfd_study.mocap.load import load_motion
     from rlfd_study.engagement.modes import robot_trajectory
-    from rlfd_study.render.pipeline import render_clip
+    from rlfd_study.render.pipeline import RenderSettings, render_clip
     m = load_motion(sys.argv[1])
     traj = robot_trajectory(m, "I", delay_s=0.5, fps=m.fps, tracked=["lhand"], seed=0, distance_m=2.0)
     def progress(done, total):
         if done == 20:
             print("RENDERING", flush=True)
-    render_clip(m, traj, sys.argv[2], width=160, height=90, progress=progress)
+    render_clip(m, traj, sys.argv[2], RenderSettings(width=160, height=90), progress=progress)
 """)
 
 

@@ -57,17 +57,9 @@ def render_one(
     seed: Optional[int] = typer.Option(None, "--seed", help="random seed (default: the study seed)"),
 ) -> None:
     """Render one condition (skill x mode x delay) of a study to a browser-playable MP4."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-    from rlfd_study.fileio import check_output_dir
     from rlfd_study.study.config import load_study
 
-    out = output_file(output, out, example="out/clip.mp4")
-    if out.is_dir():
-        raise InputError("this is a directory; give the .mp4 file to write (e.g. out/clip.mp4)", file=out)
-    if out.suffix.lower() != ".mp4":
-        raise InputError(f"the output must be an .mp4 file, got {out}", field="--output")
-    check_output_dir(out.parent)  # created as render does; a full or read-only disk is found before rendering
+    out = _mp4_output(output, out)
     wh = parse_size(size) if size is not None else None
     cfg = load_study(study)
     if delay is None:
@@ -75,23 +67,7 @@ def render_one(
 
     from rlfd_study.render.pipeline import render_stimulus
 
-    bar = Progress(
-        TextColumn(f"[bold]{out.name}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("frames"),
-        TimeRemainingColumn(),
-        transient=False,
-    )
-    task = None
-
-    def progress(done: int, total: int) -> None:
-        nonlocal task
-        if task is None:  # shown once frames flow, so input errors print without a bar
-            bar.start()
-            task = bar.add_task("render", total=total)
-        bar.update(task, completed=done, total=total)
-
+    bar = _FrameBar(out.name)
     start = time.perf_counter()
     try:
         with stop_signals():  # Ctrl-C, SIGTERM, SIGHUP: the encode is aborted, exit 130/143/129
@@ -106,7 +82,7 @@ def render_one(
                 seconds=seconds,
                 debug_overlay=debug_overlay,
                 seed=seed,
-                progress=progress,
+                progress=bar.progress,
             )
     finally:
         bar.stop()
@@ -115,3 +91,43 @@ def render_one(
         f"wrote {info.path}: {info.frames} frames, {info.width}x{info.height} at {info.fps:g} fps "
         f"({info.duration_s:.2f} s of video) in {elapsed:.1f} s = {info.frames / elapsed:.1f} frames per second"
     )
+
+
+def _mp4_output(output: Optional[Path], out: Optional[Path]) -> Path:
+    """The ``--output`` MP4, checked before anything is rendered; its folder is created as
+    ``render`` does, so a full or read-only disk is found first."""
+    from rlfd_study.fileio import check_output_dir
+
+    path = output_file(output, out, example="out/clip.mp4")
+    if path.is_dir():
+        raise InputError("this is a directory; give the .mp4 file to write (e.g. out/clip.mp4)", file=path)
+    if path.suffix.lower() != ".mp4":
+        raise InputError(f"the output must be an .mp4 file, got {path}", field="--output")
+    check_output_dir(path.parent)
+    return path
+
+
+class _FrameBar:
+    """A frames progress bar shown once frames flow, so input errors print without a bar."""
+
+    def __init__(self, name: str) -> None:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+        self.bar = Progress(
+            TextColumn(f"[bold]{name}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("frames"),
+            TimeRemainingColumn(),
+            transient=False,
+        )
+        self.task = None
+
+    def progress(self, done: int, total: int) -> None:
+        if self.task is None:
+            self.bar.start()
+            self.task = self.bar.add_task("render", total=total)
+        self.bar.update(self.task, completed=done, total=total)
+
+    def stop(self) -> None:
+        self.bar.stop()

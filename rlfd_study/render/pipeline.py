@@ -249,106 +249,157 @@ def _sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
+@dataclass(frozen=True)
+class RenderSettings:
+    """How a clip is rendered and encoded (the frame, the H.264 settings, the render quality).
+
+    ``fps`` defaults to the motion's rate; ``debug_overlay`` draws the particles and the
+    attention point."""
+
+    width: int = 1280
+    height: int = 720
+    fps: float | None = None
+    crf: int = 20
+    preset: str = "veryfast"
+    antialias: str = DEFAULT_ANTIALIAS
+    shadow_size: int = DEFAULT_SHADOW_SIZE
+    debug_overlay: bool = False
+
+
 def render_clip(
     motion: Any,
     trajectory: Any,
     out: str | os.PathLike[str],
+    settings: RenderSettings = RenderSettings(),
     *,
     camera: Any = "staged",
-    width: int = 1280,
-    height: int = 720,
-    fps: float | None = None,
-    crf: int = 20,
     distance_m: float = 2.0,
-    debug_overlay: bool = False,
-    progress: Progress | None = None,
     actors: Actors | None = None,
-    preset: str = "veryfast",
     include_robot: bool = True,
-    antialias: str = DEFAULT_ANTIALIAS,
-    shadow_size: int = DEFAULT_SHADOW_SIZE,
+    progress: Progress | None = None,
 ) -> VideoInfo:
     """Render ``motion`` (instructor) and ``trajectory`` (Pepper) to ``out`` (an .mp4).
 
-    ``motion`` is at the render rate (``fps`` defaults to ``motion.fps``). ``actors``
+    ``motion`` is at the render rate (``settings.fps`` defaults to ``motion.fps``). ``actors``
     defaults to :func:`default_actors`. ``include_robot=False`` renders the instructor
     alone (``trajectory`` may be None). Returns the :class:`VideoInfo` of the written file.
     """
     out = Path(out)
-    fps = float(motion.fps if fps is None else fps)
+    fps = float(motion.fps if settings.fps is None else settings.fps)
     if abs(fps - float(motion.fps)) > 1e-6:
         raise ValueError(f"the motion is at {motion.fps} fps but the video at {fps}: resample it first")
+    settings = replace(settings, fps=fps)
     actors = actors or default_actors(motion, distance_m)
     scene = stimulus_scene(
         actors,
         camera,
-        width=width,
-        height=height,
+        width=settings.width,
+        height=settings.height,
         distance_m=distance_m,
         include_robot=include_robot,
-        antialias=antialias,
-        shadow_size=shadow_size,
+        antialias=settings.antialias,
+        shadow_size=settings.shadow_size,
     )
     if trajectory is None:
-        from rlfd_study.robot.joints import STAND_INIT
-
-        trajectory = SimpleNamespace(
-            angles=np.repeat(STAND_INIT[None, :], len(actors.instructor_qpos), axis=0)
-        )
-        debug_overlay = False
+        trajectory = _standing_still(len(actors.instructor_qpos))
+        settings = replace(settings, debug_overlay=False)
     qpos = frame_qpos(scene, actors, trajectory)
-    total = qpos.shape[0]
-    keep = set(int(i) for i in sheet_indices(total))
-    kept: dict[int, np.ndarray] = {}
-    scene_path, poster_path, sheet_path = output_paths(out)
-    writer = VideoWriter(out, width, height, fps, crf=crf, preset=preset).open()
+    writer = VideoWriter(
+        out, settings.width, settings.height, fps, crf=settings.crf, preset=settings.preset
+    ).open()
     closed = False
     try:
-        for t, frame in enumerate(
-            render_frames(
-                scene,
-                qpos,
-                width=width,
-                height=height,
-                trajectory=trajectory,
-                debug_overlay=debug_overlay,
-                antialias=antialias,
-            )
-        ):
-            writer.write(frame)  # the renderer returns a fresh array per frame: no copy needed
-            if t in keep:
-                kept[t] = frame
-            if progress is not None:
-                progress(t + 1, total)
+        kept = _encode(writer, scene, qpos, trajectory, settings, progress)
         # the last step finishes whole, even when a stop signal comes (it is held until the
         # row is recorded): the scene, poster and sheet first, the MP4 renamed into place last,
         # so a video under its final name always has its poster
         with deferred():
-            write_scene(scene, scene_path)
-            write_poster(kept[0], poster_path)
-            order = sorted(kept)
-            write_contact_sheet([kept[i] for i in order], [i / fps for i in order], sheet_path)
+            _write_sidecars(scene, kept, fps, out)
             writer.close()
             closed = True
-            return VideoInfo(
-                path=out,
-                frames=writer.frames,
-                fps=fps,
-                width=width,
-                height=height,
-                duration_s=writer.frames / fps,
-                sha256=_sha256(out),
-                bytes=out.stat().st_size,
-                scene_xml=scene_path,
-                poster=poster_path,
-                contact_sheet=sheet_path,
-            )
+            return _video_info(out, writer.frames, settings)
     except BaseException:
         writer.abort()
         if not closed:  # the video failed: leave no poster, sheet or scene without it
-            for side in (scene_path, poster_path, sheet_path):
+            for side in output_paths(out):
                 side.unlink(missing_ok=True)
         raise
+
+
+def _standing_still(frames: int) -> SimpleNamespace:
+    """A trajectory that holds Pepper at its rest pose (the instructor-alone clip)."""
+    from rlfd_study.robot.joints import STAND_INIT
+
+    return SimpleNamespace(angles=np.repeat(STAND_INIT[None, :], frames, axis=0))
+
+
+def _encode(
+    writer: VideoWriter,
+    scene: Scene,
+    qpos: np.ndarray,
+    trajectory: Any,
+    settings: RenderSettings,
+    progress: Progress | None,
+) -> dict[int, np.ndarray]:
+    """Render and encode every frame; return the frames the poster and contact sheet use."""
+    total = qpos.shape[0]
+    keep = set(int(i) for i in sheet_indices(total))
+    kept: dict[int, np.ndarray] = {}
+    frames = render_frames(
+        scene,
+        qpos,
+        width=settings.width,
+        height=settings.height,
+        trajectory=trajectory,
+        debug_overlay=settings.debug_overlay,
+        antialias=settings.antialias,
+    )
+    for t, frame in enumerate(frames):
+        writer.write(frame)  # the renderer returns a fresh array per frame: no copy needed
+        if t in keep:
+            kept[t] = frame
+        if progress is not None:
+            progress(t + 1, total)
+    return kept
+
+
+def _write_sidecars(scene: Scene, kept: dict[int, np.ndarray], fps: float, out: Path) -> None:
+    """``X.scene.xml``, ``X.poster.png`` (the first frame) and ``X.sheet.png`` beside ``X.mp4``."""
+    scene_path, poster_path, sheet_path = output_paths(out)
+    write_scene(scene, scene_path)
+    write_poster(kept[0], poster_path)
+    order = sorted(kept)
+    write_contact_sheet([kept[i] for i in order], [i / fps for i in order], sheet_path)
+
+
+def _video_info(out: Path, frames: int, settings: RenderSettings) -> VideoInfo:
+    scene_path, poster_path, sheet_path = output_paths(out)
+    fps = float(settings.fps)
+    return VideoInfo(
+        path=out,
+        frames=frames,
+        fps=fps,
+        width=settings.width,
+        height=settings.height,
+        duration_s=frames / fps,
+        sha256=_sha256(out),
+        bytes=out.stat().st_size,
+        scene_xml=scene_path,
+        poster=poster_path,
+        contact_sheet=sheet_path,
+    )
+
+
+def _checked_size(r: Any, size: tuple[int, int] | None, seconds: float | None) -> tuple[int, int]:
+    """The frame size (``size`` or the config's), after checking it and ``seconds``."""
+    width, height = size if size is not None else (r.width, r.height)
+    if width <= 0 or height <= 0 or width % 2 or height % 2:
+        raise InputError(
+            f"width and height must be positive even numbers, got {width}x{height}", field="size"
+        )
+    if seconds is not None and seconds <= 0:
+        raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
+    return width, height
 
 
 def render_stimulus(
@@ -382,13 +433,7 @@ def render_stimulus(
     if delay_s < 0:
         raise InputError(f"the delay must be zero or positive, got {delay_s}", field="delay")
     r = cfg.render
-    width, height = size if size is not None else (r.width, r.height)
-    if width <= 0 or height <= 0 or width % 2 or height % 2:
-        raise InputError(
-            f"width and height must be positive even numbers, got {width}x{height}", field="size"
-        )
-    if seconds is not None and seconds <= 0:
-        raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
+    width, height = _checked_size(r, size, seconds)
     staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
     motion = staged.motion
     trajectory = robot_trajectory(
@@ -406,17 +451,19 @@ def render_stimulus(
         motion,
         trajectory,
         out,
+        RenderSettings(
+            width=width,
+            height=height,
+            fps=float(r.fps),
+            crf=r.crf,
+            antialias=r.antialias,
+            shadow_size=r.shadow_size,
+            debug_overlay=bool(debug_overlay or r.debug_overlay),
+        ),
         camera=skill_camera(cfg, skill) if camera is None else camera,
-        width=width,
-        height=height,
-        actors=default_actors(motion, float(r.distance_m), support=staged.support),
-        fps=float(r.fps),
-        crf=r.crf,
         distance_m=float(r.distance_m),
-        debug_overlay=bool(debug_overlay or r.debug_overlay),
+        actors=default_actors(motion, float(r.distance_m), support=staged.support),
         progress=progress,
-        antialias=r.antialias,
-        shadow_size=r.shadow_size,
     )
 
 
@@ -437,28 +484,24 @@ def render_instructor(
     if skill not in cfg.skills:
         raise unknown_name("skill", skill, cfg.skills, field="skill")
     r = cfg.render
-    width, height = size if size is not None else (r.width, r.height)
-    if width <= 0 or height <= 0 or width % 2 or height % 2:
-        raise InputError(
-            f"width and height must be positive even numbers, got {width}x{height}", field="size"
-        )
-    if seconds is not None and seconds <= 0:
-        raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
+    width, height = _checked_size(r, size, seconds)
     staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
     motion = staged.motion
     return render_clip(
         motion,
         None,
         out,
+        RenderSettings(
+            width=width,
+            height=height,
+            fps=float(r.fps),
+            crf=r.crf,
+            antialias=r.antialias,
+            shadow_size=r.shadow_size,
+        ),
         camera=skill_camera(cfg, skill) if camera is None else camera,
-        width=width,
-        height=height,
-        actors=default_actors(motion, float(r.distance_m), support=staged.support),
-        fps=float(r.fps),
-        crf=r.crf,
         distance_m=float(r.distance_m),
-        progress=progress,
+        actors=default_actors(motion, float(r.distance_m), support=staged.support),
         include_robot=False,
-        antialias=r.antialias,
-        shadow_size=r.shadow_size,
+        progress=progress,
     )
