@@ -168,29 +168,53 @@ class InstructorXML:
 
 def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> InstructorXML:
     """Generate the instructor's MJCF from a skeleton (see the module docstring)."""
-    sk = skeleton
-    bone_of = {node: bone for bone, node in sk.bone_nodes.items()}
-    # (mocap #13) joints no CMU bone names (a Mixamo file's extra finger joints) look like
-    # their parent's bone; nodes above the pelvis (a floor node, Bandai-Namco) draw nothing
-    for j in range(1, sk.n_nodes):
-        if j not in bone_of and int(sk.parents[j]) in bone_of:
-            bone_of[j] = bone_of[int(sk.parents[j])]
-    above_pelvis, p = set(), int(sk.parents[sk.bone_nodes.get("root", 0)])
-    while p >= 0:
-        above_pelvis.add(p)
-        p = int(sk.parents[p])
     mat = {k: f"{prefix}{k}" for k in MATERIALS}
     assets = "".join(
         f'    <material name={quoteattr(mat[k])} rgba="{rgba}" specular="0.2" shininess="0.3"/>\n'
         for k, rgba in MATERIALS.items()
     )
-    head_node = sk.bone_nodes.get("head")
-    hand_nodes = {sk.bone_nodes.get(b) for b in ("lhand", "rhand")} - {None}
-    foot_nodes = {sk.bone_nodes.get(b) for b in ("lfoot", "rfoot")} - {None}
-    common = 'contype="0" conaffinity="0" group="1"'
-    lines: list[str] = []
+    writer = _BodyWriter(skeleton, prefix, mat)
+    writer.visit(0, 2)
+    return InstructorXML(
+        assets=assets, body="\n".join(writer.lines) + "\n", prefix=prefix, bodies=tuple(body_order(skeleton))
+    )
 
-    def visit(j: int, depth: int) -> None:
+
+def _bone_of(sk: Skeleton) -> dict[int, str]:
+    """Node -> CMU bone name. (mocap #13) joints no CMU bone names (a Mixamo file's extra
+    finger joints) look like their parent's bone."""
+    bone_of = {node: bone for bone, node in sk.bone_nodes.items()}
+    for j in range(1, sk.n_nodes):
+        if j not in bone_of and int(sk.parents[j]) in bone_of:
+            bone_of[j] = bone_of[int(sk.parents[j])]
+    return bone_of
+
+
+def _above_pelvis(sk: Skeleton) -> set[int]:
+    """Nodes above the pelvis (a floor node, Bandai-Namco): they draw nothing."""
+    above, p = set(), int(sk.parents[sk.bone_nodes.get("root", 0)])
+    while p >= 0:
+        above.add(p)
+        p = int(sk.parents[p])
+    return above
+
+
+class _BodyWriter:
+    """Writes the nested ``<body>`` elements of a skeleton, one node at a time."""
+
+    COMMON = 'contype="0" conaffinity="0" group="1"'
+
+    def __init__(self, sk: Skeleton, prefix: str, mat: dict[str, str]) -> None:
+        self.sk, self.prefix, self.mat = sk, prefix, mat
+        self.bone_of = _bone_of(sk)
+        self.above_pelvis = _above_pelvis(sk)
+        self.head_node = sk.bone_nodes.get("head")
+        self.hand_nodes = {sk.bone_nodes.get(b) for b in ("lhand", "rhand")} - {None}
+        self.foot_nodes = {sk.bone_nodes.get(b) for b in ("lfoot", "rfoot")} - {None}
+        self.lines: list[str] = []
+
+    def visit(self, j: int, depth: int) -> None:
+        sk, prefix, lines = self.sk, self.prefix, self.lines
         tab = "  " * depth
         pos = np.zeros(3) if j == 0 else sk.offsets[j]
         lines.append(f'{tab}<body name={quoteattr(prefix + sk.names[j])} pos="{_v(pos)}">')
@@ -200,52 +224,55 @@ def instructor_xml(skeleton: Skeleton, prefix: str = "instructor/") -> Instructo
         else:
             lines.append(f'{inner}<joint name={quoteattr(prefix + sk.names[j])} type="ball" damping="0"/>')
         lines.append(f'{inner}<inertial pos="0 0 0" mass="0.5" diaginertia="0.001 0.001 0.001"/>')
-        bone = bone_of.get(j)
-        material = mat[_material(bone)]
-        radius = RADII.get(bone or "", 0.03)
         kids = sk.children(j)
-        for c in kids:
-            off = sk.offsets[c]
-            length = float(np.linalg.norm(off))
-            if length < _MIN_BONE_M or j in above_pelvis:
-                continue
-            if j == head_node:
-                r = float(np.clip(0.55 * length, 0.08, 0.12))
-                lines.append(
-                    f'{inner}<geom type="sphere" size="{r:.4g}" pos="{_v(off / 2)}" material={quoteattr(material)} {common}/>'
-                )
-            elif j in foot_nodes:
-                continue  # drawn as a shoe below
-            else:
-                lines.append(
-                    f'{inner}<geom type="capsule" size="{radius:.4g}" fromto="0 0 0 {_v(off)}" material={quoteattr(material)} {common}/>'
-                )
-        if j in hand_nodes:
+        self._bone_geoms(j, kids, inner)
+        if j in self.hand_nodes:
             lines.append(
-                f'{inner}<geom type="sphere" size="0.045" pos="0 0 0" material={quoteattr(mat["skin"])} {common}/>'
+                f'{inner}<geom type="sphere" size="0.045" pos="0 0 0" material={quoteattr(self.mat["skin"])} {self.COMMON}/>'
             )
-        if j in foot_nodes:
-            ends = [sk.offsets[c] for c in kids if np.linalg.norm(sk.offsets[c]) >= _MIN_BONE_M]
-            if ends:
-                off = ends[0]
-                length = float(np.linalg.norm(off))
-                lines.append(
-                    f'{inner}<geom type="ellipsoid" size="0.05 0.05 {max(0.5 * length + 0.03, 0.06):.4g}" pos="{_v(off / 2)}" '
-                    f'zaxis="{_v(off / length)}" material={quoteattr(mat["shoes"])} {common}/>'
-                )
+        if j in self.foot_nodes:
+            self._shoe(kids, inner)
         for c in kids:
             if c in sk.end_sites:
                 lines.append(
                     f'{inner}<site name={quoteattr(prefix + sk.names[c])} pos="{_v(sk.offsets[c])}" size="0.01" group="3"/>'
                 )
             else:
-                visit(c, depth + 1)
+                self.visit(c, depth + 1)
         lines.append(f"{tab}</body>")
 
-    visit(0, 2)
-    return InstructorXML(
-        assets=assets, body="\n".join(lines) + "\n", prefix=prefix, bodies=tuple(body_order(sk))
-    )
+    def _bone_geoms(self, j: int, kids, inner: str) -> None:
+        """A capsule to each child (a sphere for the head; feet get a shoe instead)."""
+        bone = self.bone_of.get(j)
+        material = self.mat[_material(bone)]
+        radius = RADII.get(bone or "", 0.03)
+        common = self.COMMON
+        for c in kids:
+            off = self.sk.offsets[c]
+            length = float(np.linalg.norm(off))
+            if length < _MIN_BONE_M or j in self.above_pelvis:
+                continue
+            if j == self.head_node:
+                r = float(np.clip(0.55 * length, 0.08, 0.12))
+                self.lines.append(
+                    f'{inner}<geom type="sphere" size="{r:.4g}" pos="{_v(off / 2)}" material={quoteattr(material)} {common}/>'
+                )
+            elif j in self.foot_nodes:
+                continue  # drawn as a shoe below
+            else:
+                self.lines.append(
+                    f'{inner}<geom type="capsule" size="{radius:.4g}" fromto="0 0 0 {_v(off)}" material={quoteattr(material)} {common}/>'
+                )
+
+    def _shoe(self, kids, inner: str) -> None:
+        ends = [self.sk.offsets[c] for c in kids if np.linalg.norm(self.sk.offsets[c]) >= _MIN_BONE_M]
+        if ends:
+            off = ends[0]
+            length = float(np.linalg.norm(off))
+            self.lines.append(
+                f'{inner}<geom type="ellipsoid" size="0.05 0.05 {max(0.5 * length + 0.03, 0.06):.4g}" pos="{_v(off / 2)}" '
+                f'zaxis="{_v(off / length)}" material={quoteattr(self.mat["shoes"])} {self.COMMON}/>'
+            )
 
 
 def instructor_qpos(motion: Motion) -> np.ndarray:
