@@ -12,14 +12,18 @@ a temporary name beside the target and renamed.
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import typer
 
 from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_file
 from rlfd_study.errors import InputError, unknown_name
-from rlfd_study.study.config import CUE_LETTER, GazeController, Mode
+from rlfd_study.study.config import CUE_LETTER, EngagementConfig, GazeController, Mode
+
+if TYPE_CHECKING:
+    from rlfd_study.mocap.motion import Motion
 
 app = App(help="Engagement cues: trace what Pepper does for a clip.")
 
@@ -113,57 +117,20 @@ def trace(
     ),
 ) -> None:
     """Write the per-frame trace of Pepper's attention and joint targets for one clip and mode."""
-    from collections import Counter
-
     from rlfd_study.engagement.modes import robot_trajectory
-    from rlfd_study.study.config import EngagementConfig
 
     out = output_file(output, out, example="trace.csv")
     if (study is None) == (mocap is None):
         raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
     if fps is not None and not 0 < fps < float("inf"):
         raise InputError(f"frame rate must be positive, got {fps}", field="--fps")
-    engagement, distance = EngagementConfig(), 2.0
-    if study is not None:
-        from rlfd_study.study.config import load_study
-
-        cfg = load_study(study)
-        if skill is None:
-            raise InputError(
-                f"--skill must name a skill of the study ({', '.join(cfg.skills)})",
-                file=study,
-                field="--skill",
-            )
-        if skill not in cfg.skills:
-            raise unknown_name("skill", skill, cfg.skills, file=study, field="--skill")
-        try:
-            from rlfd_study.study.skills import skill_motion
-        except ModuleNotFoundError as exc:  # pragma: no cover - until the study layer lands
-            raise InputError(
-                f"the study layer is not available ({exc.name}); use --mocap FILE", field="--skill"
-            ) from None
-        fps = cfg.render.fps if fps is None else fps
-        if fps != cfg.render.fps:
-            cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": fps})})
-        motion = skill_motion(cfg, skill)
-        engagement = cfg.engagement_resolved()  # a correspondence path is relative to the study file
-        distance = cfg.render.distance_m
-        tracked_list = _parse_tracked(tracked) or list(cfg.skills[skill].tracked)
-        seed = cfg.seed if seed is None else seed
-        delay = (cfg.main.delay if cfg.main is not None else 1.0) if delay is None else delay
-    else:
-        from rlfd_study.mocap.load import load_motion
-
-        if skill is not None:
-            raise InputError("--skill needs a study YAML", field="--skill")
-        motion = load_motion(mocap, asf)
-        fps = 30.0 if fps is None else fps
-        tracked_list = _parse_tracked(tracked) or []
-        seed = 0 if seed is None else seed
-        delay = 1.0 if delay is None else delay
+    given = _Given(tracked, delay, fps, seed)
+    src = _from_study(study, skill, given) if study is not None else _from_file(mocap, asf, skill, given)
+    motion = src.motion
     if start is not None or end is not None:
         motion = motion.clip_seconds(start, end)
-    motion = motion.resample(fps)
+    motion = motion.resample(src.fps)
+    engagement = src.engagement
     if gaze is not None:
         engagement = engagement.model_copy(
             update={"gaze": engagement.gaze.model_copy(update={"controller": gaze})}
@@ -171,14 +138,95 @@ def trace(
     traj = robot_trajectory(
         motion,
         mode,
-        delay_s=delay,
-        fps=fps,
+        delay_s=src.delay,
+        fps=src.fps,
         engagement=engagement,
-        tracked=tracked_list,
-        seed=seed,
-        distance_m=distance,
+        tracked=src.tracked,
+        seed=src.seed,
+        distance_m=src.distance_m,
     )
-    write_trace(out, traj, fps)
+    write_trace(out, traj, src.fps)
+    _echo_summary(out, traj, src.fps, engagement)
+
+
+@dataclass(frozen=True)
+class _Given:
+    """The trace options that default from the study (None: not given on the command line)."""
+
+    tracked: str | None  # comma-separated, parsed after the motion loads (errors in that order)
+    delay: float | None
+    fps: float | None
+    seed: int | None
+
+
+@dataclass(frozen=True)
+class _Source:
+    """The motion to trace and every setting resolved from the study or the defaults."""
+
+    motion: Motion
+    fps: float
+    tracked: list[str]
+    seed: int
+    delay: float
+    engagement: EngagementConfig
+    distance_m: float = 2.0
+
+
+def _from_study(study: Path, skill: str | None, given: _Given) -> _Source:
+    """The skill's motion, with the study's fps, tracked joints, seed, main.delay and engagement."""
+    from rlfd_study.study.config import load_study
+
+    cfg = load_study(study)
+    if skill is None:
+        raise InputError(
+            f"--skill must name a skill of the study ({', '.join(cfg.skills)})",
+            file=study,
+            field="--skill",
+        )
+    if skill not in cfg.skills:
+        raise unknown_name("skill", skill, cfg.skills, file=study, field="--skill")
+    try:
+        from rlfd_study.study.skills import skill_motion
+    except ModuleNotFoundError as exc:  # pragma: no cover - until the study layer lands
+        raise InputError(
+            f"the study layer is not available ({exc.name}); use --mocap FILE", field="--skill"
+        ) from None
+    fps = cfg.render.fps if given.fps is None else given.fps
+    if fps != cfg.render.fps:
+        cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": fps})})
+    motion = skill_motion(cfg, skill)
+    return _Source(
+        motion,
+        fps,
+        _parse_tracked(given.tracked) or list(cfg.skills[skill].tracked),
+        cfg.seed if given.seed is None else given.seed,
+        (cfg.main.delay if cfg.main is not None else 1.0) if given.delay is None else given.delay,
+        cfg.engagement_resolved(),  # a correspondence path is relative to the study file
+        cfg.render.distance_m,
+    )
+
+
+def _from_file(mocap: Path, asf: Path | None, skill: str | None, given: _Given) -> _Source:
+    """A motion file with the command-line settings, else 30 fps, every joint, seed 0, 1 s delay."""
+    from rlfd_study.mocap.load import load_motion
+
+    if skill is not None:
+        raise InputError("--skill needs a study YAML", field="--skill")
+    return _Source(
+        load_motion(mocap, asf),
+        30.0 if given.fps is None else given.fps,
+        _parse_tracked(given.tracked) or [],
+        0 if given.seed is None else given.seed,
+        1.0 if given.delay is None else given.delay,
+        EngagementConfig(),
+    )
+
+
+def _echo_summary(out: Path, traj, fps: float, engagement: EngagementConfig) -> None:
+    """What was written, how attention moved and how closely the robot imitated."""
+    from collections import Counter
+
+    mode = traj.mode
     delay_note = f", imitation delay {traj.delay_frames} frames" if CUE_LETTER["imitation"] in mode else ""
     typer.echo(f"wrote {out}: {traj.angles.shape[0]} frames at {fps:g} fps, mode {mode}{delay_note}")
     if traj.switches is not None:
