@@ -636,88 +636,123 @@ def _section(model: type[BaseModel], data: dict, key: str, default):
 
 def _cross_problems(data: dict, where) -> list[Problem]:
     """The checks between sections that need no file, on each section that validated."""
-    problems: list[Problem] = []
     render = _section(RenderConfig, data, "render", RenderConfig())
     pilot = _section(PilotConfig, data, "pilot", PilotConfig())
     main = _section(MainConfig, data, "main", MainConfig())
     raw_skills = data.get("skills")
     skill_names = set(map(str, raw_skills)) if isinstance(raw_skills, dict) else None
-    fps = render.fps if isinstance(render, RenderConfig) else None
-    if fps is None and isinstance(data.get("render"), dict):  # the render section has other errors
-        raw_fps = data["render"].get("fps", 30.0)
-        fps = float(raw_fps) if isinstance(raw_fps, (int, float)) and 0 < raw_fps < math.inf else None
-
-    def dupes(values: list, *loc) -> None:
-        seen = set()
-        for i, v in enumerate(values):
-            if v in seen:
-                problems.append(Problem(f"{v!r} is listed twice", **where(*loc, i)))
-            seen.add(v)
-
+    fps = _render_fps(render, data)
+    problems: list[Problem] = []
     for phase, sec in (("pilot", pilot), ("main", main)):
-        if not isinstance(sec, (PilotConfig, MainConfig)):
-            continue
-        if not sec.skills:
-            problems.append(Problem("needs at least one skill", **where(phase, "skills")))
-        given = isinstance(data.get(phase), dict) and "skills" in data[phase]
-        for i, name in enumerate(sec.skills):
-            if skill_names is not None and name not in skill_names:
-                known = ", ".join(sorted(skill_names)) or "(none)"
-                default = (
-                    ""
-                    if given
-                    else (
-                        f" ({phase}.skills defaults to {list(sec.skills)}: list the "
-                        f"skills to use, or set {phase}: null to leave the phase out)"
-                    )
-                )
-                hint = did_you_mean(name, skill_names)
-                problems.append(
-                    Problem(
-                        f"unknown skill {name!r}; {hint}the skills section defines: {known}{default}",
-                        **where(phase, "skills", i),
-                    )
-                )
-        dupes(sec.skills, phase, "skills")
+        if isinstance(sec, (PilotConfig, MainConfig)):
+            problems += _phase_skill_problems(data, phase, sec, skill_names, where)
     if isinstance(pilot, PilotConfig):
-        if not pilot.delays:
-            problems.append(Problem("needs at least one delay", **where("pilot", "delays")))
-        dupes(pilot.delays, "pilot", "delays")
-        for i, d in enumerate(pilot.delays):
-            if d < 0 or d > 60:
-                problems.append(
-                    Problem(f"a delay must be between 0 and 60 s, got {d:g}", **where("pilot", "delays", i))
-                )
-            elif fps and not _whole_frames(d, fps):
-                problems.append(Problem(_frame_hint(d, fps), **where("pilot", "delays", i)))
+        problems += _pilot_delay_problems(pilot, fps, where)
     if isinstance(main, MainConfig):
-        if not main.modes:
-            problems.append(
-                Problem(f"needs at least one mode of {', '.join(MODES)}", **where("main", "modes"))
-            )
-        dupes(main.modes, "main", "modes")
-        if fps and not _whole_frames(main.delay, fps):
-            problems.append(Problem(_frame_hint(main.delay, fps), **where("main", "delay")))
+        problems += _main_problems(main, fps, where)
     if isinstance(raw_skills, dict):
-        for name, raw in raw_skills.items():
-            tracked = raw.get("tracked") if isinstance(raw, dict) else None
-            if isinstance(tracked, list):
-                dupes(tracked, "skills", name, "tracked")
-                for i, joint in enumerate(tracked):
-                    if isinstance(joint, str) and joint not in CMU_BONES:
-                        problems.append(
-                            Problem(
-                                f"unknown joint {joint!r}; tracked joints are CMU ASF bone names: "
-                                f"{', '.join(sorted(CMU_BONES))}",
-                                **where("skills", name, "tracked", i),
-                            )
-                        )
+        problems += _tracked_problems(raw_skills, where)
     survey = data.get("survey")
     if isinstance(survey, dict):
         for key in ("main_items", "pilot_items"):
             items = survey.get(key)
             if isinstance(items, list):
-                dupes([it.get("id") for it in items if isinstance(it, dict)], "survey", key)
+                problems += _dupes(
+                    [it.get("id") for it in items if isinstance(it, dict)], where, "survey", key
+                )
+    return problems
+
+
+def _render_fps(render, data: dict) -> float | None:
+    """The render rate, also read from a render section that has other errors (else None)."""
+    fps = render.fps if isinstance(render, RenderConfig) else None
+    if fps is None and isinstance(data.get("render"), dict):  # the render section has other errors
+        raw_fps = data["render"].get("fps", 30.0)
+        fps = float(raw_fps) if isinstance(raw_fps, (int, float)) and 0 < raw_fps < math.inf else None
+    return fps
+
+
+def _dupes(values: list, where, *loc) -> list[Problem]:
+    """A problem for each value listed a second time."""
+    problems, seen = [], set()
+    for i, v in enumerate(values):
+        if v in seen:
+            problems.append(Problem(f"{v!r} is listed twice", **where(*loc, i)))
+        seen.add(v)
+    return problems
+
+
+def _phase_skill_problems(data: dict, phase: str, sec, skill_names: set[str] | None, where) -> list[Problem]:
+    """A phase's skills: at least one, each defined in the skills section, none twice."""
+    problems: list[Problem] = []
+    if not sec.skills:
+        problems.append(Problem("needs at least one skill", **where(phase, "skills")))
+    given = isinstance(data.get(phase), dict) and "skills" in data[phase]
+    for i, name in enumerate(sec.skills):
+        if skill_names is not None and name not in skill_names:
+            known = ", ".join(sorted(skill_names)) or "(none)"
+            default = (
+                ""
+                if given
+                else (
+                    f" ({phase}.skills defaults to {list(sec.skills)}: list the "
+                    f"skills to use, or set {phase}: null to leave the phase out)"
+                )
+            )
+            hint = did_you_mean(name, skill_names)
+            problems.append(
+                Problem(
+                    f"unknown skill {name!r}; {hint}the skills section defines: {known}{default}",
+                    **where(phase, "skills", i),
+                )
+            )
+    return problems + _dupes(sec.skills, where, phase, "skills")
+
+
+def _pilot_delay_problems(pilot: PilotConfig, fps: float | None, where) -> list[Problem]:
+    """The pilot's delays: at least one, none twice, each in 0-60 s and a whole number of frames."""
+    problems: list[Problem] = []
+    if not pilot.delays:
+        problems.append(Problem("needs at least one delay", **where("pilot", "delays")))
+    problems += _dupes(pilot.delays, where, "pilot", "delays")
+    for i, d in enumerate(pilot.delays):
+        if d < 0 or d > 60:
+            problems.append(
+                Problem(f"a delay must be between 0 and 60 s, got {d:g}", **where("pilot", "delays", i))
+            )
+        elif fps and not _whole_frames(d, fps):
+            problems.append(Problem(_frame_hint(d, fps), **where("pilot", "delays", i)))
+    return problems
+
+
+def _main_problems(main: MainConfig, fps: float | None, where) -> list[Problem]:
+    """The main phase: at least one mode, none twice, a delay of whole frames."""
+    problems: list[Problem] = []
+    if not main.modes:
+        problems.append(Problem(f"needs at least one mode of {', '.join(MODES)}", **where("main", "modes")))
+    problems += _dupes(main.modes, where, "main", "modes")
+    if fps and not _whole_frames(main.delay, fps):
+        problems.append(Problem(_frame_hint(main.delay, fps), **where("main", "delay")))
+    return problems
+
+
+def _tracked_problems(raw_skills: dict, where) -> list[Problem]:
+    """Each skill's tracked joints: CMU ASF bone names, none twice."""
+    problems: list[Problem] = []
+    for name, raw in raw_skills.items():
+        tracked = raw.get("tracked") if isinstance(raw, dict) else None
+        if not isinstance(tracked, list):
+            continue
+        problems += _dupes(tracked, where, "skills", name, "tracked")
+        for i, joint in enumerate(tracked):
+            if isinstance(joint, str) and joint not in CMU_BONES:
+                problems.append(
+                    Problem(
+                        f"unknown joint {joint!r}; tracked joints are CMU ASF bone names: "
+                        f"{', '.join(sorted(CMU_BONES))}",
+                        **where("skills", name, "tracked", i),
+                    )
+                )
     return problems
 
 

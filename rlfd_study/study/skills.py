@@ -85,45 +85,15 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
     if skill not in cfg.skills:
         raise unknown_name("skill", skill, cfg.skills, field="skill")
     sk = cfg.skills[skill]
-    dirs = cfg.mocap_dirs()
-    mdir = dirs[0]
-    clip = None
-    if sk.clip:
-        catalog = catalog_for(cfg)
-        clip = catalog.clips.get(str(sk.clip))
-        if clip is None:
-            raise InputError(
-                f"clip {sk.clip!r} is not in the catalog {catalog.path} (it lists {', '.join(catalog.clips)}); "
-                f"add it there, or give the motion with file: (and asf:)",
-                **cfg.where("skills", skill, "clip"),
-            )
+    clip = _catalog_clip(cfg, skill, sk) if sk.clip else None
     if sk.file:
-        mdir = next((d for d in dirs if (d / sk.file).is_file()), mdir)
-        motion = mdir / sk.file
-        skel = None if sk.asf is None else mdir / sk.asf
-        if motion.suffix.lower() == ".amc" and skel is None:
-            from rlfd_study.mocap.load import subject_asf
-
-            skel = subject_asf(motion)
         key = "file"
-        frames = sk.frames
-        fps = None
+        motion, skel = _file_paths(cfg, sk)
+        frames, fps = sk.frames, None
     else:
         assert clip is not None
         key = "clip"
-        if check_files:
-            try:
-                mdir = next((d for d in dirs if _resolves(clip, d)), mdir)
-                motion, skel = clip.resolve(mdir)
-            except InputError:
-                first = clip.candidates[0]
-                for name, what in ((first.motion, "motion clip"), (first.skeleton, "ASF skeleton")):
-                    if name and not (mdir / name).is_file():
-                        raise _missing(cfg, skill, key, mdir / name, f"{what} of {clip.label}:") from None
-                raise
-        else:
-            motion = mdir / clip.motion
-            skel = None if clip.skeleton is None else mdir / clip.skeleton
+        motion, skel = _clip_paths(cfg, skill, clip, check_files)
         frames = sk.frames if sk.frames is not None else clip.frames
         fps = clip.fps
     if check_files:
@@ -131,15 +101,7 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
             raise _missing(cfg, skill, key, motion, "motion clip")
         if skel is not None and not skel.is_file():
             raise _missing(cfg, skill, "asf" if sk.asf else key, skel, "ASF skeleton")
-    stand_in = sk.stand_in
-    if clip is not None:
-        label = clip.label
-        if stand_in is None and (clip.stand_in_for or clip.skill != skill):
-            stand_in = f"STAND-IN for {skill}: {clip.trial_id} {clip.description}".rstrip()
-    else:
-        label = Path(sk.file).name
-    if stand_in and "stand-in" not in label.lower():
-        label = f"{label} [{stand_in}]"
+    label, stand_in = _label(skill, sk, clip)
     return SkillSource(
         skill,
         motion,
@@ -150,6 +112,66 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
         label,
         stand_in,
     )
+
+
+def _catalog_clip(cfg, skill: str, sk):
+    """The catalog entry the skill's ``clip:`` names (an InputError when the catalog lacks it)."""
+    catalog = catalog_for(cfg)
+    clip = catalog.clips.get(str(sk.clip))
+    if clip is None:
+        raise InputError(
+            f"clip {sk.clip!r} is not in the catalog {catalog.path} (it lists {', '.join(catalog.clips)}); "
+            f"add it there, or give the motion with file: (and asf:)",
+            **cfg.where("skills", skill, "clip"),
+        )
+    return clip
+
+
+def _file_paths(cfg, sk) -> tuple[Path, Path | None]:
+    """A ``file:`` skill's motion and skeleton, in the first MoCap directory that has the file
+    (an AMC without ``asf:`` uses its subject's ASF)."""
+    dirs = cfg.mocap_dirs()
+    mdir = next((d for d in dirs if (d / sk.file).is_file()), dirs[0])
+    motion = mdir / sk.file
+    skel = None if sk.asf is None else mdir / sk.asf
+    if motion.suffix.lower() == ".amc" and skel is None:
+        from rlfd_study.mocap.load import subject_asf
+
+        skel = subject_asf(motion)
+    return motion, skel
+
+
+def _clip_paths(cfg, skill: str, clip, check_files: bool) -> tuple[Path, Path | None]:
+    """A catalog clip's motion and skeleton; with ``check_files``, the candidate present in a
+    MoCap directory, or an InputError naming the first missing file and how to fetch it."""
+    dirs = cfg.mocap_dirs()
+    mdir = dirs[0]
+    if not check_files:
+        return mdir / clip.motion, None if clip.skeleton is None else mdir / clip.skeleton
+    try:
+        mdir = next((d for d in dirs if _resolves(clip, d)), mdir)
+        return clip.resolve(mdir)
+    except InputError:
+        first = clip.candidates[0]
+        for name, what in ((first.motion, "motion clip"), (first.skeleton, "ASF skeleton")):
+            if name and not (mdir / name).is_file():
+                raise _missing(cfg, skill, "clip", mdir / name, f"{what} of {clip.label}:") from None
+        raise
+
+
+def _label(skill: str, sk, clip) -> tuple[str, str | None]:
+    """How manifests name the skill's clip, and its stand-in note (catalog clips of another
+    skill are stand-ins unless the study says otherwise)."""
+    stand_in = sk.stand_in
+    if clip is not None:
+        label = clip.label
+        if stand_in is None and (clip.stand_in_for or clip.skill != skill):
+            stand_in = f"STAND-IN for {skill}: {clip.trial_id} {clip.description}".rstrip()
+    else:
+        label = Path(sk.file).name
+    if stand_in and "stand-in" not in label.lower():
+        label = f"{label} [{stand_in}]"
+    return label, stand_in
 
 
 def skill_label(cfg, skill: str) -> str:
