@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from rlfd_study.csvfile import csv_text
 from rlfd_study.errors import InputError
 from rlfd_study.qa.metrics import METRICS, StimulusRun, arm_directions, evaluate, measured_lag
 
@@ -97,16 +98,9 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def csv_text(header: list[str], rows: list[dict]) -> str:
-    import csv
-    import io
-
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for row in rows:
-        w.writerow([_fmt(row.get(k, "")) for k in header])
-    return buf.getvalue()
+def qa_csv_text(header: list[str], rows: list[dict]) -> str:
+    """``qa.csv``: figures to 4 significant digits, NaN and missing cells empty."""
+    return csv_text(header, [{k: _fmt(row.get(k, "")) for k in header} for row in rows])
 
 
 #: the columns qa.md shows, with the targets of issue 11 where there are any
@@ -217,73 +211,72 @@ def timeline_png(run: StimulusRun, path: Path) -> Path:
     t = np.arange(tr.angles.shape[0]) / run.fps
     panels = (1 if run.has_attention else 0) + 1 + (1 if tr.fidelity is not None else 0)
     fig, axes = plt.subplots(panels, 1, figsize=(8, 1.8 * panels + 0.5), sharex=True, squeeze=False)
-    axes = axes[:, 0]
-    k = 0
+    axes = list(axes[:, 0])
     if run.has_attention:
-        ax = axes[k]
-        k += 1
-        names = list(tr.tracked)
-        if tr.filter_joint is not None:
-            ax.plot(
-                t, [names.index(j) for j in tr.filter_joint], ".", ms=2, color="0.7", label="filter's argmax"
-            )
-        ax.plot(
-            t,
-            [names.index(j) for j in tr.attention_joint],
-            drawstyle="steps-post",
-            color="C0",
-            lw=1.5,
-            label="attended (gaze)",
-        )
-        ax.set_yticks(range(len(names)), names, fontsize=7)
-        ax.legend(loc="upper right", fontsize=7, ncol=2)
-        ax.set_title(
-            f"{run.row.get('stimulus_id', '')}  {run.row.get('skill', '')}  mode {run.row.get('mode', '')}",
-            fontsize=9,
-        )
-    ax = axes[k]
-    k += 1
-    ax.plot(t, np.degrees(tr.angles[:, 0]), label="HeadYaw", lw=1)
-    ax.plot(t, np.degrees(tr.angles[:, 1]), label="HeadPitch", lw=1)
-    ax.set_ylabel("deg", fontsize=8)
-    ax.legend(loc="upper right", fontsize=7, ncol=2)
+        _attention_panel(axes.pop(0), run, t)
+    _head_panel(axes[0], tr, t)
     if tr.fidelity is not None:
-        ax = axes[k]
-        hum, rob = arm_directions(run)
-        lag, r = measured_lag(hum, rob, int(3 * run.fps) + tr.delay_frames)
-        # elevation of the right upper arm (z of its direction in the torso frame), degrees
-        ax.plot(
-            t,
-            np.degrees(np.arcsin(np.clip(hum[:, 8], -1, 1))),
-            color="0.3",
-            lw=1,
-            label="instructor R upper arm",
-        )
-        ax.plot(
-            t, np.degrees(np.arcsin(np.clip(rob[:, 8], -1, 1))), color="C3", lw=1, label="Pepper R upper arm"
-        )
-        ax.plot(
-            t,
-            np.degrees(np.arcsin(np.clip(hum[:, 2], -1, 1))),
-            color="0.6",
-            lw=1,
-            ls="--",
-            label="instructor L",
-        )
-        ax.plot(
-            t, np.degrees(np.arcsin(np.clip(rob[:, 2], -1, 1))), color="C1", lw=1, ls="--", label="Pepper L"
-        )
-        ax.set_ylabel("elevation deg", fontsize=8)
-        ax.set_title(
-            f"imitation: measured lag {lag} frames (configured {tr.delay_frames}), r = {r:.2f}", fontsize=8
-        )
-        ax.legend(loc="upper right", fontsize=6, ncol=4)
+        _imitation_panel(axes[1], run, t)
     axes[-1].set_xlabel("time (s)", fontsize=8)
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=80, format="png")
     plt.close(fig)
     return path
+
+
+def _attention_panel(ax, run: StimulusRun, t: np.ndarray) -> None:
+    """The attended joint per frame, over the filter's own argmax."""
+    tr = run.trajectory
+    names = list(tr.tracked)
+    if tr.filter_joint is not None:
+        ax.plot(t, [names.index(j) for j in tr.filter_joint], ".", ms=2, color="0.7", label="filter's argmax")
+    ax.plot(
+        t,
+        [names.index(j) for j in tr.attention_joint],
+        drawstyle="steps-post",
+        color="C0",
+        lw=1.5,
+        label="attended (gaze)",
+    )
+    ax.set_yticks(range(len(names)), names, fontsize=7)
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
+    ax.set_title(
+        f"{run.row.get('stimulus_id', '')}  {run.row.get('skill', '')}  mode {run.row.get('mode', '')}",
+        fontsize=9,
+    )
+
+
+def _head_panel(ax, tr, t: np.ndarray) -> None:
+    """HeadYaw and HeadPitch in degrees."""
+    ax.plot(t, np.degrees(tr.angles[:, 0]), label="HeadYaw", lw=1)
+    ax.plot(t, np.degrees(tr.angles[:, 1]), label="HeadPitch", lw=1)
+    ax.set_ylabel("deg", fontsize=8)
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
+
+
+#: the upper-arm elevation curves of the imitation panel: (who, direction component, style)
+_ARM_CURVES = [
+    ("human", 8, dict(color="0.3", lw=1, label="instructor R upper arm")),
+    ("robot", 8, dict(color="C3", lw=1, label="Pepper R upper arm")),
+    ("human", 2, dict(color="0.6", lw=1, ls="--", label="instructor L")),
+    ("robot", 2, dict(color="C1", lw=1, ls="--", label="Pepper L")),
+]
+
+
+def _imitation_panel(ax, run: StimulusRun, t: np.ndarray) -> None:
+    """Instructor's vs Pepper's upper-arm elevation, with the measured lag and correlation."""
+    tr = run.trajectory
+    hum, rob = arm_directions(run)
+    lag, r = measured_lag(hum, rob, int(3 * run.fps) + tr.delay_frames)
+    # elevation of the upper arm (z of its direction in the torso frame), degrees
+    for who, z, style in _ARM_CURVES:
+        ax.plot(t, np.degrees(np.arcsin(np.clip((hum if who == "human" else rob)[:, z], -1, 1))), **style)
+    ax.set_ylabel("elevation deg", fontsize=8)
+    ax.set_title(
+        f"imitation: measured lag {lag} frames (configured {tr.delay_frames}), r = {r:.2f}", fontsize=8
+    )
+    ax.legend(loc="upper right", fontsize=6, ncol=4)
 
 
 def write_report(
@@ -300,7 +293,7 @@ def write_report(
             sid = run.row.get("stimulus_id", "stimulus")
             timeline_png(run, out_dir / QA_DIR / f"{sid}.png")
             images[sid] = f"{QA_DIR}/{sid}.png"
-    csv_path = atomic_write_text(out_dir / "qa.csv", csv_text(header, rows))
+    csv_path = atomic_write_text(out_dir / "qa.csv", qa_csv_text(header, rows))
     md_path = atomic_write_text(out_dir / "qa.md", markdown(header, rows, images, study_name), newline="\n")
     return csv_path, md_path
 
