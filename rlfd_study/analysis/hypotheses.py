@@ -202,11 +202,9 @@ def verdicts(
     """One row per hypothesis (:data:`COLUMNS`; default: the paper's for ``main``, the pilot
     finding for ``pilot``). A hypothesis whose measure or levels the study lacks gets the
     verdict ``not tested`` with the reason."""
-    from rlfd_study.analysis.report import fmt_decision
-
     if hypotheses is None:
         hypotheses = PAPER_HYPOTHESES if phase == "main" else PILOT_FINDING
-    a_col, b_col = ("mode_a", "mode_b") if phase == "main" else ("delay_s_a", "delay_s_b")
+    columns = ("mode_a", "mode_b") if phase == "main" else ("delay_s_a", "delay_s_b")
     rows = []
     for h in hypotheses:
         base = {
@@ -224,55 +222,67 @@ def verdicts(
                 if lacking
                 else f"measure {h.measure!r} not in the survey"
             )
-            rows.append(
-                {
-                    **base,
-                    "anova": "",
-                    "anova_p": np.nan,
-                    "correction": "",
-                    "contrast_results": why,
-                    "deciding_p": np.nan,
-                    "verdict": "not tested",
-                }
-            )
+            rows.append({**base, **_NOT_TESTED, "contrast_results": why})
             continue
-        arow = arow.iloc[0]
-        p_anova, correction = decision_p(arow)
-        d = post[post["measure"] == h.measure]
-        held, parts, ps = 0, [], []
-        for hi, lo in h.contrasts:
-            pair = d[((d[a_col] == hi) & (d[b_col] == lo)) | ((d[a_col] == lo) & (d[b_col] == hi))]
-            r = pair.iloc[0]
-            sign = 1.0 if r[a_col] == hi else -1.0
-            diff, t = sign * float(r["mean_diff"]), sign * float(r["t"])
-            ok = diff > 0 and float(r["p_bonf"]) < ALPHA
-            held += ok
-            ps.append(float(r["p_bonf"]))
-            parts.append(
-                f"{_label(hi)} > {_label(lo)}: diff {diff:+.2f}, t({r['df']:.0f}) = {t:.2f}, Bonferroni "
-                f"{_fmt_p(float(r['p_bonf']))} ({'holds' if ok else 'does not hold'})"
-            )
-        if p_anova >= ALPHA:
-            verdict = "not supported"
-            parts.insert(0, "the ANOVA is not significant")
-        elif held == len(h.contrasts):
-            verdict = "supported"
-        elif held:
-            verdict = "partially supported"
-        else:
-            verdict = "not supported"
-        rows.append(
-            {
-                **base,
-                "anova": fmt_decision(arow),
-                "anova_p": p_anova,
-                "correction": correction,
-                "contrast_results": "; ".join(parts),
-                "deciding_p": max(ps + [p_anova]),
-                "verdict": verdict,
-            }
-        )
+        rows.append({**base, **_decided(h, arow.iloc[0], post[post["measure"] == h.measure], columns)})
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+#: the decision columns of a hypothesis the study cannot test (its reason goes in contrast_results)
+_NOT_TESTED = {
+    "anova": "",
+    "anova_p": np.nan,
+    "correction": "",
+    "contrast_results": "",
+    "deciding_p": np.nan,
+    "verdict": "not tested",
+}
+
+
+def _decided(h: Hypothesis, arow: pd.Series, post: pd.DataFrame, columns: tuple[str, str]) -> dict:
+    """The decision columns of a tested hypothesis: its ANOVA row, then every contrast's post-hoc
+    (``post`` of its measure; ``columns`` name the two levels of a pair)."""
+    from rlfd_study.analysis.report import fmt_decision
+
+    p_anova, correction = decision_p(arow)
+    held, parts, ps = 0, [], []
+    for hi, lo in h.contrasts:
+        ok, p_bonf, text = _contrast(post, columns, hi, lo)
+        held += ok
+        ps.append(p_bonf)
+        parts.append(text)
+    if p_anova >= ALPHA:
+        verdict = "not supported"
+        parts.insert(0, "the ANOVA is not significant")
+    elif held == len(h.contrasts):
+        verdict = "supported"
+    elif held:
+        verdict = "partially supported"
+    else:
+        verdict = "not supported"
+    return {
+        "anova": fmt_decision(arow),
+        "anova_p": p_anova,
+        "correction": correction,
+        "contrast_results": "; ".join(parts),
+        "deciding_p": max(ps + [p_anova]),
+        "verdict": verdict,
+    }
+
+
+def _contrast(post: pd.DataFrame, columns: tuple[str, str], hi, lo) -> tuple[bool, float, str]:
+    """Whether ``hi > lo`` holds (positive difference, Bonferroni p < ALPHA), its p and its text."""
+    a_col, b_col = columns
+    pair = post[((post[a_col] == hi) & (post[b_col] == lo)) | ((post[a_col] == lo) & (post[b_col] == hi))]
+    r = pair.iloc[0]
+    sign = 1.0 if r[a_col] == hi else -1.0
+    diff, t = sign * float(r["mean_diff"]), sign * float(r["t"])
+    ok = diff > 0 and float(r["p_bonf"]) < ALPHA
+    text = (
+        f"{_label(hi)} > {_label(lo)}: diff {diff:+.2f}, t({r['df']:.0f}) = {t:.2f}, Bonferroni "
+        f"{_fmt_p(float(r['p_bonf']))} ({'holds' if ok else 'does not hold'})"
+    )
+    return ok, float(r["p_bonf"]), text
 
 
 def summary(table: pd.DataFrame) -> dict[str, str]:
