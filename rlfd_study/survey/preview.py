@@ -124,93 +124,107 @@ class _BoundedServer(ThreadingHTTPServer):
 
 
 def _handler_for(server: LocalServer) -> type[BaseHTTPRequestHandler]:
-    class Handler(BaseHTTPRequestHandler):
-        timeout = server.timeout_s
-        server_version = "rlfd-preview"
+    """A request handler class bound to ``server`` (its pages, files, limits and POST record)."""
+    return type("Handler", (_Handler,), {"site": server, "timeout": server.timeout_s})
 
-        def log_message(self, format: str, *args: object) -> None:  # quiet
-            pass
 
-        def _send(self, status: int, body: bytes, ctype: str, extra: dict[str, str] | None = None) -> None:
-            self.send_response(status)
-            self.send_header("Content-Type", ctype)
-            self.send_header("Content-Length", str(len(body)))
-            self.send_header("Cache-Control", "no-store")
-            for k, v in (extra or {}).items():
-                self.send_header(k, v)
-            self.end_headers()
-            if self.command != "HEAD":
-                self.wfile.write(body)
+def _byte_range(header: str, size: int) -> tuple[int, int, int]:
+    """(status, first, last byte) for a ``Range`` header: 200 the whole file, 206 a part, 416 none."""
+    start, end = 0, size - 1
+    m = _RANGE.match(header.strip())
+    if not (m and (m.group(1) or m.group(2))):
+        return 200, start, end
+    if m.group(1):
+        start = int(m.group(1))
+        end = min(int(m.group(2)), size - 1) if m.group(2) else size - 1
+    else:  # suffix range: the last N bytes
+        start = max(0, size - int(m.group(2)))
+    if start > end or start >= size:
+        return 416, start, end
+    return 206, start, end
 
-        def do_HEAD(self) -> None:
-            self.do_GET()
 
-        def do_GET(self) -> None:
-            path = unquote(urlsplit(self.path).path)
-            if path in server.pages:
-                body, ctype = server.pages[path]
-                self._send(200, body, ctype)
-            elif path in server.files:
-                self._file(server.files[path])
-            else:
-                self._send(404, b"not found", "text/plain; charset=utf-8")
+class _Handler(BaseHTTPRequestHandler):
+    """Pages and files of :attr:`site` (byte ranges for video), POSTs recorded there."""
 
-        def _file(self, file: Path) -> None:
-            try:
-                size = file.stat().st_size
-            except OSError:
-                self._send(404, b"not found", "text/plain; charset=utf-8")
-                return
-            ctype = mimetypes.guess_type(file.name)[0] or "application/octet-stream"
-            start, end = 0, size - 1
-            status = 200
-            m = _RANGE.match(self.headers.get("Range", "").strip())
-            if m and (m.group(1) or m.group(2)):
-                if m.group(1):
-                    start = int(m.group(1))
-                    end = min(int(m.group(2)), size - 1) if m.group(2) else size - 1
-                else:  # suffix range: the last N bytes
-                    start = max(0, size - int(m.group(2)))
-                if start > end or start >= size:
-                    self._send(416, b"", "text/plain", {"Content-Range": f"bytes */{size}"})
+    site: LocalServer
+    server_version = "rlfd-preview"
+
+    def log_message(self, format: str, *args: object) -> None:  # quiet
+        pass
+
+    def _send(self, status: int, body: bytes, ctype: str, extra: dict[str, str] | None = None) -> None:
+        self.send_response(status)
+        self.send_header("Content-Type", ctype)
+        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Cache-Control", "no-store")
+        for k, v in (extra or {}).items():
+            self.send_header(k, v)
+        self.end_headers()
+        if self.command != "HEAD":
+            self.wfile.write(body)
+
+    def do_HEAD(self) -> None:
+        self.do_GET()
+
+    def do_GET(self) -> None:
+        path = unquote(urlsplit(self.path).path)
+        if path in self.site.pages:
+            body, ctype = self.site.pages[path]
+            self._send(200, body, ctype)
+        elif path in self.site.files:
+            self._file(self.site.files[path])
+        else:
+            self._send(404, b"not found", "text/plain; charset=utf-8")
+
+    def _file(self, file: Path) -> None:
+        try:
+            size = file.stat().st_size
+        except OSError:
+            self._send(404, b"not found", "text/plain; charset=utf-8")
+            return
+        ctype = mimetypes.guess_type(file.name)[0] or "application/octet-stream"
+        status, start, end = _byte_range(self.headers.get("Range", ""), size)
+        if status == 416:
+            self._send(416, b"", "text/plain", {"Content-Range": f"bytes */{size}"})
+            return
+        self.send_response(status)
+        self.send_header("Content-Type", ctype)
+        self.send_header("Accept-Ranges", "bytes")
+        self.send_header("Content-Length", str(end - start + 1))
+        if status == 206:
+            self.send_header("Content-Range", f"bytes {start}-{end}/{size}")
+        self.end_headers()
+        if self.command != "HEAD":
+            self._copy(file, start, end)
+
+    def _copy(self, file: Path, start: int, end: int) -> None:
+        """Bytes ``start..end`` of ``file`` to the client (a client that hangs up ends it)."""
+        with file.open("rb") as fh:
+            fh.seek(start)
+            left = end - start + 1
+            while left > 0:
+                chunk = fh.read(min(left, 1 << 16))
+                if not chunk:
+                    break
+                try:
+                    self.wfile.write(chunk)
+                except (BrokenPipeError, ConnectionResetError):
                     return
-                status = 206
-            self.send_response(status)
-            self.send_header("Content-Type", ctype)
-            self.send_header("Accept-Ranges", "bytes")
-            self.send_header("Content-Length", str(end - start + 1))
-            if status == 206:
-                self.send_header("Content-Range", f"bytes {start}-{end}/{size}")
-            self.end_headers()
-            if self.command == "HEAD":
-                return
-            with file.open("rb") as fh:
-                fh.seek(start)
-                left = end - start + 1
-                while left > 0:
-                    chunk = fh.read(min(left, 1 << 16))
-                    if not chunk:
-                        break
-                    try:
-                        self.wfile.write(chunk)
-                    except (BrokenPipeError, ConnectionResetError):
-                        return
-                    left -= len(chunk)
+                left -= len(chunk)
 
-        def do_POST(self) -> None:
-            try:
-                length = int(self.headers.get("Content-Length", "0"))
-            except ValueError:
-                length = -1
-            if length < 0 or length > server.max_body:
-                self._send(HTTPStatus.REQUEST_ENTITY_TOO_LARGE, b"request body too large", "text/plain")
-                return
-            raw = self.rfile.read(length).decode("utf-8", errors="replace")
-            posted = Posted(unquote(urlsplit(self.path).path), parse_qsl(raw, keep_blank_values=True))
-            server.record(posted)
-            self._send(200, _posted_page(posted).encode("utf-8"), "text/html; charset=utf-8")
-
-    return Handler
+    def do_POST(self) -> None:
+        try:
+            length = int(self.headers.get("Content-Length", "0"))
+        except ValueError:
+            length = -1
+        if length < 0 or length > self.site.max_body:
+            self._send(HTTPStatus.REQUEST_ENTITY_TOO_LARGE, b"request body too large", "text/plain")
+            return
+        raw = self.rfile.read(length).decode("utf-8", errors="replace")
+        posted = Posted(unquote(urlsplit(self.path).path), parse_qsl(raw, keep_blank_values=True))
+        self.site.record(posted)
+        self._send(200, _posted_page(posted).encode("utf-8"), "text/html; charset=utf-8")
 
 
 def _posted_page(posted: Posted) -> str:
