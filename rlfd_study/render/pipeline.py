@@ -402,6 +402,19 @@ def _checked_size(r: Any, size: tuple[int, int] | None, seconds: float | None) -
     return width, height
 
 
+def _config_settings(r: Any, width: int, height: int, debug_overlay: bool = False) -> RenderSettings:
+    """The :class:`RenderSettings` of a study's ``render`` section at this frame size."""
+    return RenderSettings(
+        width=width,
+        height=height,
+        fps=float(r.fps),
+        crf=r.crf,
+        antialias=r.antialias,
+        shadow_size=r.shadow_size,
+        debug_overlay=debug_overlay,
+    )
+
+
 def render_stimulus(
     cfg: Any,
     skill: str,
@@ -451,15 +464,7 @@ def render_stimulus(
         motion,
         trajectory,
         out,
-        RenderSettings(
-            width=width,
-            height=height,
-            fps=float(r.fps),
-            crf=r.crf,
-            antialias=r.antialias,
-            shadow_size=r.shadow_size,
-            debug_overlay=bool(debug_overlay or r.debug_overlay),
-        ),
+        _config_settings(r, width, height, debug_overlay=bool(debug_overlay or r.debug_overlay)),
         camera=skill_camera(cfg, skill) if camera is None else camera,
         distance_m=float(r.distance_m),
         actors=default_actors(motion, float(r.distance_m), support=staged.support),
@@ -491,14 +496,7 @@ def render_instructor(
         motion,
         None,
         out,
-        RenderSettings(
-            width=width,
-            height=height,
-            fps=float(r.fps),
-            crf=r.crf,
-            antialias=r.antialias,
-            shadow_size=r.shadow_size,
-        ),
+        _config_settings(r, width, height),
         camera=skill_camera(cfg, skill) if camera is None else camera,
         distance_m=float(r.distance_m),
         actors=default_actors(motion, float(r.distance_m), support=staged.support),
