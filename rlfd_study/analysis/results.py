@@ -27,8 +27,10 @@ import csv
 import io
 import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -239,49 +241,41 @@ def _design_problems(
     where = f" (study {cfg.name!r}, {cfg.source or 'the study YAML'})"
     if sec is None:
         return [Problem(f"the study has no {phase} phase, but the assignments do{where}", src, None, "phase")]
-    problems = []
-    skills = set(sec.skills)
     design = design.assign(line=design["line"] if "line" in design else 0)
-    for skill, line in zip(design["skill"], design["line"]):
-        if skill not in skills:
-            problems.append(
-                Problem(
-                    f"skill {skill!r} is not a {phase} skill of this study ({', '.join(sec.skills)})"
-                    f"{where}: assignments of another study?",
-                    src,
-                    int(line) or None,
-                    "skill",
-                )
-            )
-            break
+    skills = set(sec.skills)
+    problems = _first_unknown(
+        design,
+        "skill",
+        lambda skill: skill in skills,
+        lambda skill: (
+            f"skill {skill!r} is not a {phase} skill of this study ({', '.join(sec.skills)})"
+            f"{where}: assignments of another study?"
+        ),
+        src,
+    )
     if phase == "main":
-        for mode, line in zip(design["mode"], design["line"]):
-            if mode not in sec.modes:
-                problems.append(
-                    Problem(
-                        f"mode {mode!r} is not a mode of this study's main phase "
-                        f"({', '.join(sec.modes)}){where}",
-                        src,
-                        int(line) or None,
-                        "mode",
-                    )
-                )
-                break
+        problems += _first_unknown(
+            design,
+            "mode",
+            lambda mode: mode in sec.modes,
+            lambda mode: (
+                f"mode {mode!r} is not a mode of this study's main phase ({', '.join(sec.modes)}){where}"
+            ),
+            src,
+        )
         expected = len(sec.modes)
     else:
         delays = {round(float(d), 9) for d in sec.delays}
-        for delay, line in zip(design["delay_s"], design["line"]):
-            if round(float(delay), 9) not in delays:
-                problems.append(
-                    Problem(
-                        f"delay {delay:g} s is not a pilot delay of this study "
-                        f"({', '.join(f'{d:g}' for d in sec.delays)}){where}",
-                        src,
-                        int(line) or None,
-                        "delay_s",
-                    )
-                )
-                break
+        problems += _first_unknown(
+            design,
+            "delay_s",
+            lambda delay: round(float(delay), 9) in delays,
+            lambda delay: (
+                f"delay {delay:g} s is not a pilot delay of this study "
+                f"({', '.join(f'{d:g}' for d in sec.delays)}){where}"
+            ),
+            src,
+        )
         expected = len(sec.delays)
     sessions = int(design["session"].max())
     if sessions != expected:
@@ -295,6 +289,20 @@ def _design_problems(
             )
         )
     return problems
+
+
+def _first_unknown(
+    design: pd.DataFrame,
+    column: str,
+    known: Callable[[Any], bool],
+    message: Callable[[Any], str],
+    src: str | None,
+) -> list[Problem]:
+    """The first design row whose ``column`` the study does not know, as a problem (or none)."""
+    for value, line in zip(design[column], design["line"]):
+        if not known(value):
+            return [Problem(message(value), src, int(line) or None, column)]
+    return []
 
 
 class _Problems(list):
