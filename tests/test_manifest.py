@@ -72,3 +72,18 @@ def test_merge_rebases_paths_and_refuses_conflicts(tmp_path):
     with pytest.raises(InputError, match="id1 differs"):
         merge_manifests([tmp_path / "stimuli.csv", c], tmp_path / "bad.csv")
     assert not (tmp_path / "bad.csv").exists()
+
+
+def test_extra_cells_and_non_utf8_are_errors_with_their_line(tmp_path):
+    path = write_manifest(tmp_path / "stimuli.csv", [row("a00000000001"), row("b00000000002")])
+    good = path.read_text().splitlines()
+    path.write_text("\n".join([good[0], good[1], good[2] + ",surplus"]) + "\n")
+    with pytest.raises(InputError) as info:
+        read_manifest(path)
+    assert info.value.line == 3 and "1 more cell(s) than the header's 19 columns" in str(info.value)
+    path.write_bytes(
+        ("\n".join(good[:2]) + "\n").encode() + good[2].encode().replace(b"wave", b"w\xe4ve") + b"\n"
+    )
+    with pytest.raises(InputError) as info:
+        read_manifest(path)
+    assert info.value.line == 3 and "not UTF-8" in str(info.value)

@@ -58,6 +58,13 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError("manifest not found", file=path) from None
+    except UnicodeDecodeError as exc:
+        line = path.read_bytes()[: exc.start].count(b"\n") + 1
+        raise InputError(
+            f"not UTF-8 (byte {exc.start}); stimuli.csv is written by `rlfd-study render`: render again",
+            file=path,
+            line=line,
+        ) from None
     except OSError as exc:
         raise InputError(f"cannot read the manifest: {exc.strerror}", file=path) from None
     reader = csv.DictReader(io.StringIO(text))
@@ -70,6 +77,12 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
     rows = []
     for row in reader:
         line = reader.line_num
+        if None in row:  # DictReader puts cells beyond the header under the key None
+            raise InputError(
+                f"{len(row[None])} more cell(s) than the header's {len(reader.fieldnames)} columns",
+                file=path,
+                line=line,
+            )
         row.setdefault("role", "robot")
         row["role"] = row["role"] or "robot"
         row.setdefault("clip", "")
