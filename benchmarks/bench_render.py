@@ -57,7 +57,7 @@ def load() -> str:
 def stimulus_frames(width: int, height: int, frames: int, start_s: float = 2.0):
     """(scene built for 2x the size, qpos of ``frames`` consecutive frames, what it is)."""
     from rlfd_study.engagement.modes import robot_trajectory
-    from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
+    from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
 
     cmu = Path(os.environ.get("RLFD_MOCAP_DIR", REPO.parent / "shared" / "mocap" / "cmu"))
     if (cmu / "13.asf").exists():
@@ -75,7 +75,9 @@ def stimulus_frames(width: int, height: int, frames: int, start_s: float = 2.0):
         tracked, what = ["head", "lhand", "rhand"], "demo_wave.bvh (no CMU clips here), mode AI"
     traj = robot_trajectory(motion, "AI", delay_s=1.0, fps=30.0, tracked=tracked, seed=0, distance_m=2.0)
     actors = default_actors(motion, 2.0)
-    scene = stimulus_scene(actors, "staged", width=2 * width, height=2 * height, distance_m=2.0)
+    scene = stimulus_scene(
+        Staging("staged", actors=actors), RenderSettings(width=2 * width, height=2 * height)
+    )
     first = int(round(start_s * 30))
     return scene, frame_qpos(scene, actors, traj)[first : first + frames], what
 
@@ -264,6 +266,7 @@ def ratio(args, width: int, height: int) -> None:
     from rlfd_study.mocap.load import load_motion
     from rlfd_study.render.pipeline import (
         RenderSettings,
+        Staging,
         default_actors,
         frame_qpos,
         render_clip,
@@ -280,7 +283,7 @@ def ratio(args, width: int, height: int) -> None:
         )
 
     actors = default_actors(motion, 2.0)
-    scene = stimulus_scene(actors, "staged", width=width, height=height, distance_m=2.0)
+    scene = stimulus_scene(Staging("staged", actors=actors), RenderSettings(width=width, height=height))
     qpos = frame_qpos(scene, actors, trajectory())
     n = len(qpos)
     from rlfd_study.render.partial import moving_window

@@ -62,9 +62,9 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.render.gl import import_mujoco, make_renderer
     from rlfd_study.render.partial import WindowRenderer, moving_window
-    from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
+    from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
     from rlfd_study.render.quality import post_filter
-    from rlfd_study.render.video import VideoWriter
+    from rlfd_study.render.video import EncoderSettings, VideoWriter
     from rlfd_study.robot.joints import STAND_INIT
     from rlfd_study.study.skills import skill_camera, skill_staging
 
@@ -90,16 +90,11 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
         else:
             angles = np.repeat(STAND_INIT[None, :], motion.n_frames, axis=0)
         actors = default_actors(motion, float(r.distance_m), support=staged.support)
-        scene = stimulus_scene(
-            actors,
-            skill_camera(cfg, skill),
-            width=r.width,
-            height=r.height,
-            distance_m=float(r.distance_m),
-            include_robot=role == "robot",
-            antialias=r.antialias,
-            shadow_size=r.shadow_size,
+        staging = Staging(
+            skill_camera(cfg, skill), float(r.distance_m), actors, include_robot=role == "robot"
         )
+        settings = RenderSettings(r.width, r.height, antialias=r.antialias, shadow_size=r.shadow_size)
+        scene = stimulus_scene(staging, settings)
         qpos = frame_qpos(scene, actors, type("T", (), {"angles": angles})())
         window = moving_window(scene, qpos, r.width, r.height)
         fixed = time.process_time() - c0
@@ -109,7 +104,9 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
         frames = WindowRenderer(renderer, r.width, r.height, window)
         filt = post_filter(r.antialias)
         with tempfile.TemporaryDirectory() as tmp:
-            writer = VideoWriter(Path(tmp) / "x.mp4", r.width, r.height, r.fps, crf=r.crf).open()
+            writer = VideoWriter(
+                Path(tmp) / "x.mp4", r.width, r.height, r.fps, EncoderSettings(crf=r.crf)
+            ).open()
             try:
                 for k, t in enumerate([picks[0], *picks]):  # the first: background frame + shader warm-up
                     if k == 1:

@@ -315,19 +315,9 @@ def test_a_read_only_or_wrong_output_path_is_refused_before_rendering(tmp_path):
         app, ["render-one", str(study), "--skill", "wave", "--mode", "N", "--out", str(tmp_path)]
     )
     assert res.exit_code == 2 and "is a directory" in res.output, res.output
-    res = runner.invoke(
-        app,
-        [
-            "render-one",
-            str(study),
-            "--skill",
-            "wave",
-            "--mode",
-            "N",
-            "--out",
-            str(tmp_path / "a-file" / "x.mp4"),
-        ],
-    )
+    from render_cli import render_one_argv
+
+    res = runner.invoke(app, render_one_argv(study, "N", tmp_path / "a-file" / "x.mp4"))
     assert res.exit_code == 2 and "is a file" in res.output and time.monotonic() - t0 < 20, res.output
     ro = tmp_path / "ro"
     _mount_tmpfs(ro, "ro,size=1m")

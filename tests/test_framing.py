@@ -43,7 +43,7 @@ def _union_span(motion, support=None, size=(640, 360)):
 
     w, h = size
     actors = P.default_actors(motion, 2.0, support=support)
-    scene = P.stimulus_scene(actors, "staged", width=w, height=h, distance_m=2.0)
+    scene = P.stimulus_scene(P.Staging("staged", actors=actors), P.RenderSettings(width=w, height=h))
     q = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], motion.n_frames, 0)))[
         ::10
     ]
@@ -72,8 +72,9 @@ def test_span_of_the_two_actors_in_the_staged_view(demo_motion_staged):
 
     motion = demo_motion_staged
     actors = P.default_actors(motion, 2.0)
-    scene = P.stimulus_scene(actors, "staged", width=640, height=360, distance_m=2.0)
-    again = P.stimulus_scene(actors, "staged", width=640, height=360, distance_m=2.0)
+    staging, settings = P.Staging("staged", actors=actors), P.RenderSettings(width=640, height=360)
+    scene = P.stimulus_scene(staging, settings)
+    again = P.stimulus_scene(staging, settings)
     assert scene.camera == again.camera
     n = motion.n_frames
     q = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], n, 0)))[::10]

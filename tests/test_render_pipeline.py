@@ -14,6 +14,7 @@ from pathlib import Path
 import av
 import numpy as np
 import pytest
+from render_cli import render_one_argv
 
 from rlfd_study.render.gl import import_mujoco
 
@@ -95,11 +96,11 @@ def test_clip_decodes_as_h264_with_the_expected_frames_and_sidecars(motion, tmp_
 
 
 def test_mode_changes_pepper_never_the_instructor(motion):
-    from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
+    from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
 
     mujoco = import_mujoco()
     actors = default_actors(motion, 2.0)
-    scene = stimulus_scene(actors, "staged", width=160, height=90, distance_m=2.0)
+    scene = stimulus_scene(Staging("staged", actors=actors), RenderSettings(width=160, height=90))
     model, data = scene.model, mujoco.MjData(scene.model)
     inst_bodies = [b for b in range(model.nbody) if model.body(b).name.startswith("instructor/")]
     poses, turns = {}, {}
@@ -135,11 +136,18 @@ def test_same_inputs_give_identical_frames_and_files(motion, tmp_path):
 
 
 def test_debug_overlay_changes_the_picture(motion, tmp_path):
-    from rlfd_study.render.pipeline import default_actors, frame_qpos, render_frames, stimulus_scene
+    from rlfd_study.render.pipeline import (
+        RenderSettings,
+        Staging,
+        default_actors,
+        frame_qpos,
+        render_frames,
+        stimulus_scene,
+    )
 
     traj = _trajectory(motion, "A", keep_particles=True)
     actors = default_actors(motion, 2.0)
-    scene = stimulus_scene(actors, "staged", width=160, height=90, distance_m=2.0)
+    scene = stimulus_scene(Staging("staged", actors=actors), RenderSettings(width=160, height=90))
     q = frame_qpos(scene, actors, traj)[20:22]
     sub = type(traj)(
         **{
@@ -148,8 +156,8 @@ def test_debug_overlay_changes_the_picture(motion, tmp_path):
             "particles": traj.particles[20:22],
         }
     )
-    plain = list(render_frames(scene, q, width=160, height=90))
-    debug = list(render_frames(scene, q, width=160, height=90, trajectory=sub, debug_overlay=True))
+    plain = list(render_frames(scene, q, RenderSettings(width=160, height=90)))
+    debug = list(render_frames(scene, q, RenderSettings(width=160, height=90, debug_overlay=True), sub))
     assert all(np.abs(p.astype(int) - d).sum() > 0 for p, d in zip(plain, debug))
 
 
@@ -226,13 +234,17 @@ def study(tmp_path):
 
 
 def test_render_stimulus_from_a_study(study, tmp_path):
-    from rlfd_study.render.pipeline import render_stimulus
+    from rlfd_study.render.pipeline import StimulusOverrides, render_stimulus
     from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
-    info = render_stimulus(cfg, "wave", "AI", 0.5, tmp_path / "s.mp4", seconds=0.5)
+    info = render_stimulus(
+        cfg, "wave", "AI", 0.5, tmp_path / "s.mp4", overrides=StimulusOverrides(seconds=0.5)
+    )
     assert (info.frames, info.width, info.height) == (15, 160, 90)
-    again = render_stimulus(cfg, "wave", "AI", 0.5, tmp_path / "t.mp4", seconds=0.5)
+    again = render_stimulus(
+        cfg, "wave", "AI", 0.5, tmp_path / "t.mp4", overrides=StimulusOverrides(seconds=0.5)
+    )
     assert again.sha256 == info.sha256
 
 
@@ -242,25 +254,8 @@ def test_render_one_command(study, tmp_path):
     from rlfd_study.cli import app
 
     out = tmp_path / "one.mp4"
-    res = CliRunner().invoke(
-        app,
-        [
-            "render-one",
-            str(study),
-            "--skill",
-            "wave",
-            "--mode",
-            "I",
-            "--seconds",
-            "0.5",
-            "--size",
-            "96x54",
-            "--camera",
-            "side",
-            "--out",
-            str(out),
-        ],
-    )
+    options = ("--seconds", "0.5", "--size", "96x54", "--camera", "side")
+    res = CliRunner().invoke(app, render_one_argv(study, "I", out, *options))
     assert res.exit_code == 0, res.output
     assert "15 frames" in res.output and "frames per second" in res.output
     with av.open(str(out)) as c:
@@ -270,8 +265,7 @@ def test_render_one_command(study, tmp_path):
         (["--size", "95x54"], "--size"),
         (["--camera", "top"], "--camera"),
     ):
-        args = ["render-one", str(study), "--skill", "wave", "--mode", "I", "--out", str(tmp_path / "b.mp4")]
-        res = CliRunner().invoke(app, args + bad)
+        res = CliRunner().invoke(app, render_one_argv(study, "I", tmp_path / "b.mp4", *bad))
         assert res.exit_code == 2 and field in res.output, res.output
     res = CliRunner().invoke(
         app, ["render-one", str(study), "--skill", "nope", "--mode", "I", "--out", str(tmp_path / "b.mp4")]

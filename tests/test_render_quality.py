@@ -61,14 +61,13 @@ def _demo_motion(repo, seconds):
 
 
 def test_scene_carries_the_settings(repo):
-    from rlfd_study.render.pipeline import default_actors, stimulus_scene
+    from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, stimulus_scene
 
     motion = _demo_motion(repo, 0.2)
-    actors = default_actors(motion, 2.0)
+    staging = Staging("staged", actors=default_actors(motion, 2.0))
     for antialias, shadow, samples in (("msaa4", 1024, 4), ("fxaa", 2048, 0)):
-        scene = stimulus_scene(
-            actors, "staged", width=320, height=180, distance_m=2.0, antialias=antialias, shadow_size=shadow
-        )
+        settings = RenderSettings(width=320, height=180, antialias=antialias, shadow_size=shadow)
+        scene = stimulus_scene(staging, settings)
         assert scene.model.vis.quality.offsamples == samples
         assert scene.model.vis.quality.shadowsize == shadow
         assert f'shadowsize="{shadow}"' in scene.xml  # the written scene reproduces it
@@ -99,14 +98,16 @@ def test_window_rendering_matches_whole_frames(repo):
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.render.gl import import_mujoco, make_renderer
     from rlfd_study.render.partial import WindowRenderer, moving_window
-    from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
+    from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
 
     mujoco = import_mujoco()
     motion = _demo_motion(repo, 1.0)
     traj = robot_trajectory(motion, "AI", delay_s=0.5, fps=30.0, tracked=["head", "lhand", "rhand"], seed=0)
     actors = default_actors(motion, 2.0)
     w, h = 320, 180
-    scene = stimulus_scene(actors, "front", width=w, height=h, distance_m=2.0, antialias="none")
+    scene = stimulus_scene(
+        Staging("front", actors=actors), RenderSettings(width=w, height=h, antialias="none")
+    )
     qpos = frame_qpos(scene, actors, traj)
     window = moving_window(scene, qpos, w, h)
     assert window is not None  # the front view leaves floor and backdrop beside the actors

@@ -27,10 +27,11 @@ def demo_motion():
 
 
 def _scene(motion, camera="staged", distance=2.0, size=(320, 180)):
-    from rlfd_study.render.pipeline import default_actors, stimulus_scene
+    from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, stimulus_scene
 
     actors = default_actors(motion, distance)
-    return stimulus_scene(actors, camera, width=size[0], height=size[1], distance_m=distance), actors
+    staging = Staging(camera, distance, actors)
+    return stimulus_scene(staging, RenderSettings(width=size[0], height=size[1])), actors
 
 
 def _project(view: CameraView, points: np.ndarray, width: int, height: int) -> np.ndarray:

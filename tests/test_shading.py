@@ -39,12 +39,13 @@ def _frames(monkeypatch, old=False, shadows=True):
     motion = load_motion(REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").resample(30.0)
     actors = P.default_actors(motion, 2.0)
     close = CameraView("custom", (0.6, -1.3, 1.3), (0.0, 0.0, 1.2), 35.0)  # the shirt, zoomed
-    scene = P.stimulus_scene(actors, close, width=480, height=360, distance_m=2.0)
+    settings = P.RenderSettings(width=480, height=360)
+    scene = P.stimulus_scene(P.Staging(close, actors=actors), settings)
     qpos = P.frame_qpos(
         scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], motion.n_frames, 0))
     )
     picks = np.linspace(0, motion.n_frames - 1, 4).astype(int)
-    frames = list(P.render_frames(scene, qpos[picks], width=480, height=360))
+    frames = list(P.render_frames(scene, qpos[picks], settings))
     monkeypatch.undo()
     return frames
 

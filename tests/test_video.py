@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from rlfd_study.errors import InputError
-from rlfd_study.render.video import VideoWriter, frame_rate
+from rlfd_study.render.video import EncoderSettings, VideoWriter, frame_rate
 
 
 def _frames(n: int, w: int = 160, h: int = 90):
@@ -36,7 +36,7 @@ def _atoms(path: Path) -> list[str]:
 
 def test_writes_h264_yuv420p_cfr_with_moov_first(tmp_path):
     path = tmp_path / "clip.mp4"
-    with VideoWriter(path, 160, 90, 30, crf=18) as writer:
+    with VideoWriter(path, 160, 90, 30, EncoderSettings(crf=18)) as writer:
         for f in _frames(30):
             writer.write(f)
     assert writer.frames == 30

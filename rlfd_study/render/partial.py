@@ -52,51 +52,16 @@ def moving_window(
 ) -> tuple[int, int, int, int] | None:
     """``(left, bottom, width, height)`` in pixels (GL convention) that holds the actors and
     their shadows on every frame of ``qpos``; None when that is (nearly) the whole frame."""
-    from rlfd_study.render.scene import INSTRUCTOR_PREFIX, ROBOT_PREFIX
+    from rlfd_study.render.scene import actor_geoms
 
     mujoco = import_mujoco()
     model = scene.model
     data = mujoco.MjData(model)
-    names = [model.body(b).name for b in range(model.nbody)]
-    actor = np.array([n.startswith((INSTRUCTOR_PREFIX, ROBOT_PREFIX)) for n in names])
-    geoms = np.flatnonzero(actor[model.geom_bodyid])
-    if not len(geoms) or not len(qpos):
+    geoms = actor_geoms(model)
+    if not len(geoms.ids) or not len(qpos):
         return None
-    kind, size = model.geom_type[geoms], model.geom_size[geoms]
-    long = np.isin(kind, [int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER)])
-    sphere = kind == int(mujoco.mjtGeom.mjGEOM_SPHERE)
-    half = np.where(long, size[:, 1], 0.0)  # capsules and cylinders: both end centres ...
-    pad = np.where(
-        long | sphere, size[:, 0], model.geom_rbound[geoms]
-    )  # ... +- the radius; others: bounding sphere
-    if np.any(long):  # a cylinder's rim reaches sqrt(2) radius from its end centre along two axes at once
-        pad = np.where(kind == int(mujoco.mjtGeom.mjGEOM_CYLINDER), pad * np.sqrt(2.0), pad)
-    offsets = np.concatenate([np.eye(3), -np.eye(3)])  # six extremes around each end
-    pts = []
-    for q in np.atleast_2d(qpos):
-        data.qpos[:] = q
-        mujoco.mj_kinematics(model, data)
-        c = data.geom_xpos[geoms]
-        axis = data.geom_xmat[geoms].reshape(-1, 3, 3)[:, :, 2] * half[:, None]
-        for end in (c + axis, c - axis):
-            pts.append((end[:, None, :] + pad[:, None, None] * offsets[None]).reshape(-1, 3))
-    pts = np.concatenate(pts)
-    every = [pts]
-    for i in np.flatnonzero(model.light_castshadow):
-        direction = np.asarray(model.light_dir[i], float)
-        if direction[2] < -1e-6:  # shadows on the floor (z = 0) along the light
-            above = np.maximum(pts[:, 2], 0.0)
-            every.append(pts + (-above / direction[2])[:, None] * direction[None, :])
-    cam = scene.camera_id
-    mujoco.mj_camlight(model, data)  # camera pose (after the last frame's kinematics)
-    px = _project(
-        np.concatenate(every),
-        data.cam_xpos[cam].copy(),
-        data.cam_xmat[cam].reshape(3, 3).copy(),
-        float(model.cam_fovy[cam]),
-        width,
-        height,
-    )
+    pts = _actor_extremes(model, data, geoms, qpos)
+    px = _camera_pixels(scene, data, np.concatenate([pts, *_floor_shadows(model, pts)]), width, height)
     if px is None:
         return None
     x0 = int(max(0, np.floor(px[:, 0].min()) - margin))
@@ -106,6 +71,50 @@ def moving_window(
     if x1 <= x0 or y1 <= y0 or (x1 - x0) * (y1 - y0) > max_fraction * width * height:
         return None
     return x0, y0, x1 - x0, y1 - y0
+
+
+def _actor_extremes(model: Any, data: Any, geoms: Any, qpos: np.ndarray) -> np.ndarray:
+    """Points (N, 3) around every actor geom on every frame: both end centres +- the radius
+    along each world axis (a bounding box of each end's sphere)."""
+    from rlfd_study.render.scene import geom_ends
+
+    mujoco = import_mujoco()
+    # a cylinder's rim reaches sqrt(2) radius from its end centre along two axes at once
+    cylinder = geoms.kind == int(mujoco.mjtGeom.mjGEOM_CYLINDER)
+    pad = np.where(cylinder, geoms.pad * np.sqrt(2.0), geoms.pad)
+    offsets = np.concatenate([np.eye(3), -np.eye(3)])  # six extremes around each end
+    pts = [
+        (end[:, None, :] + pad[:, None, None] * offsets[None]).reshape(-1, 3)
+        for end in geom_ends(model, data, geoms, qpos)
+    ]
+    return np.concatenate(pts)
+
+
+def _floor_shadows(model: Any, pts: np.ndarray) -> list[np.ndarray]:
+    """Where ``pts`` cast their shadows on the floor (z = 0) along each shadow-casting light."""
+    shadows = []
+    for i in np.flatnonzero(model.light_castshadow):
+        direction = np.asarray(model.light_dir[i], float)
+        if direction[2] < -1e-6:  # a light from above
+            above = np.maximum(pts[:, 2], 0.0)
+            shadows.append(pts + (-above / direction[2])[:, None] * direction[None, :])
+    return shadows
+
+
+def _camera_pixels(scene: Any, data: Any, points: np.ndarray, width: int, height: int) -> np.ndarray | None:
+    """``points`` projected through the scene's camera (see :func:`_project`)."""
+    mujoco = import_mujoco()
+    model = scene.model
+    cam = scene.camera_id
+    mujoco.mj_camlight(model, data)  # camera pose (after the last frame's kinematics)
+    return _project(
+        points,
+        data.cam_xpos[cam].copy(),
+        data.cam_xmat[cam].reshape(3, 3).copy(),
+        float(model.cam_fovy[cam]),
+        width,
+        height,
+    )
 
 
 class WindowRenderer:

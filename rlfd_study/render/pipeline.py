@@ -15,7 +15,7 @@ from __future__ import annotations
 import hashlib
 import os
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -28,9 +28,17 @@ from rlfd_study.render.cameras import PRESETS, CameraView, camera_view, fit_view
 from rlfd_study.render.gl import import_mujoco, make_renderer
 from rlfd_study.render.partial import WindowRenderer, moving_window
 from rlfd_study.render.quality import DEFAULT_ANTIALIAS, DEFAULT_SHADOW_SIZE, post_filter
-from rlfd_study.render.scene import Scene, actor_points, add_debug_overlay, build_scene, write_scene
+from rlfd_study.render.scene import (
+    Actors,
+    Scene,
+    SceneSpec,
+    actor_points,
+    add_debug_overlay,
+    build_scene,
+    write_scene,
+)
 from rlfd_study.render.sheets import sheet_indices, write_contact_sheet, write_poster
-from rlfd_study.render.video import VideoWriter
+from rlfd_study.render.video import EncoderSettings, VideoWriter
 
 Progress = Callable[[int, int], None]
 
@@ -50,26 +58,6 @@ class VideoInfo:
     scene_xml: Path
     poster: Path
     contact_sheet: Path
-
-
-@dataclass(frozen=True)
-class Actors:
-    """The two MJCF models and how to pose them (built from the MoCap and Pepper layers).
-
-    ``instructor_xml`` and ``robot_xml``: standalone MJCF (text or path) without name
-    prefixes; ``instructor_qpos``: (T, nq_instructor) per frame; ``robot_addresses(model,
-    prefix)``: the 15 qpos addresses of ``JOINT_NAMES``; the robot's base stands at
-    ``robot_pos`` with ``robot_quat`` (w, x, y, z), default ``(d, 0, 0)`` facing -x.
-    """
-
-    instructor_xml: str
-    instructor_qpos: np.ndarray
-    robot_xml: str | os.PathLike[str]
-    robot_addresses: Callable[[Any, str], Any]
-    robot_pos: tuple[float, float, float] | None = None
-    robot_quat: tuple[float, float, float, float] | None = None
-    gaze_site: str = "gaze"
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def default_actors(motion: Any, distance_m: float, support: Any = None) -> Actors:
@@ -117,44 +105,69 @@ def _envelope_poses() -> np.ndarray:
     return np.stack([STAND_INIT, up, out])
 
 
-def stimulus_scene(
-    actors: Actors,
-    camera: Any,
-    *,
-    width: int,
-    height: int,
-    distance_m: float,
-    include_robot: bool = True,
-    antialias: str = DEFAULT_ANTIALIAS,
-    shadow_size: int = DEFAULT_SHADOW_SIZE,
-) -> Scene:
-    """The scene for these actors. A preset camera is fitted (moved back along its line of
-    sight) so the instructor over the whole clip and Pepper at full arm reach stay whole
-    in the frame; it depends on the motion only, so all modes of a skill share it.
-    ``include_robot=False`` (the instructor-alone clip) fits the camera with Pepper as
-    always, then leaves Pepper out: the same staging, framing and light as the robot videos."""
-    view = camera if isinstance(camera, CameraView) else camera_view(camera, distance_m)
+@dataclass(frozen=True)
+class RenderSettings:
+    """How a clip is rendered and encoded (the frame, the H.264 settings, the render quality).
 
-    def build(v: CameraView, robot: bool = True) -> Scene:
-        return build_scene(
-            actors.instructor_xml,
-            actors.robot_xml,
-            robot_addresses=actors.robot_addresses,
-            camera=v,
-            width=width,
-            height=height,
-            distance_m=distance_m,
-            robot_pos=actors.robot_pos,
-            robot_quat=actors.robot_quat,
-            gaze_site=actors.gaze_site,
-            include_robot=robot,
-            antialias=antialias,
-            shadow_size=shadow_size,
-        )
+    ``fps`` defaults to the motion's rate; ``debug_overlay`` draws the particles and the
+    attention point."""
 
-    scene = build(view)
+    width: int = 1280
+    height: int = 720
+    fps: float | None = None
+    crf: int = 20
+    preset: str = "veryfast"
+    antialias: str = DEFAULT_ANTIALIAS
+    shadow_size: int = DEFAULT_SHADOW_SIZE
+    debug_overlay: bool = False
+
+    def encoder(self) -> EncoderSettings:
+        """The x264 settings of these settings."""
+        return EncoderSettings(crf=self.crf, preset=self.preset)
+
+
+@dataclass(frozen=True)
+class Staging:
+    """Who stands on the stage and where it is filmed from.
+
+    ``camera``: a preset name (fitted, see :func:`stimulus_scene`) or a :class:`CameraView`
+    (used as given); Pepper stands ``distance_m`` from the instructor; ``actors`` defaults
+    to :func:`default_actors` of the motion; ``include_robot=False`` leaves Pepper out (the
+    instructor-alone clip)."""
+
+    camera: Any = "staged"
+    distance_m: float = 2.0
+    actors: Actors | None = None
+    include_robot: bool = True
+
+
+def stimulus_scene(staging: Staging, settings: RenderSettings = RenderSettings()) -> Scene:
+    """The scene of ``staging.actors`` at the frame size and quality of ``settings``. A preset
+    camera is fitted (moved back along its line of sight) so the instructor over the whole
+    clip and Pepper at full arm reach stay whole in the frame; it depends on the motion only,
+    so all modes of a skill share it. ``include_robot=False`` (the instructor-alone clip) fits
+    the camera with Pepper as always, then leaves Pepper out: the same staging, framing and
+    light as the robot videos."""
+    actors = staging.actors
+    if actors is None:
+        raise ValueError("stimulus_scene needs the staging's actors")
+    camera = staging.camera
+    view = camera if isinstance(camera, CameraView) else camera_view(camera, staging.distance_m)
+    spec = SceneSpec(actors, view, settings, staging.distance_m)
+    scene = build_scene(spec)
     if view.name not in PRESETS:
-        return scene if include_robot else build(view, False)
+        return scene if staging.include_robot else build_scene(replace(spec, include_robot=False))
+    fitted = fit_view(
+        view, actor_points(scene, _envelope_qpos(scene, actors)), settings.width, settings.height
+    )
+    if not staging.include_robot:
+        return build_scene(replace(spec, camera=fitted, include_robot=False))
+    return scene if fitted == view else build_scene(replace(spec, camera=fitted))
+
+
+def _envelope_qpos(scene: Scene, actors: Actors) -> np.ndarray:
+    """The frames the camera fit keeps in view: about 120 instructor frames over the clip,
+    each with one of Pepper's envelope poses in turn (every pose at least once)."""
     inst = np.asarray(actors.instructor_qpos, dtype=float)
     inst = inst[:: max(1, len(inst) // 120)]
     poses = _envelope_poses()
@@ -171,10 +184,7 @@ def stimulus_scene(
                 ),
             ]
         )
-    fitted = fit_view(view, actor_points(scene, qpos), width, height)
-    if not include_robot:
-        return build(fitted, False)
-    return scene if fitted == view else build(fitted)
+    return qpos
 
 
 def frame_qpos(scene: Scene, actors: Actors, trajectory: Any) -> np.ndarray:
@@ -197,30 +207,22 @@ def frame_qpos(scene: Scene, actors: Actors, trajectory: Any) -> np.ndarray:
 
 
 def render_frames(
-    scene: Scene,
-    qpos: np.ndarray,
-    *,
-    width: int,
-    height: int,
-    trajectory: Any = None,
-    debug_overlay: bool = False,
-    antialias: str = DEFAULT_ANTIALIAS,
+    scene: Scene, qpos: np.ndarray, settings: RenderSettings = RenderSettings(), trajectory: Any = None
 ) -> Iterator[np.ndarray]:
     """Yield one (height, width, 3) uint8 frame per row of ``qpos`` (a new array each),
-    through the ``antialias`` setting's post filter if it has one."""
+    through the ``settings.antialias`` post filter if it has one; ``settings.debug_overlay``
+    draws the particles and attention point of ``trajectory`` (when given) on every frame."""
     mujoco = import_mujoco()
     model = scene.model
     data = mujoco.MjData(model)
     cam = scene.camera_id
-    particles = getattr(trajectory, "particles", None) if debug_overlay else None
-    targets = (
-        np.asarray(trajectory.attention_point, float) if debug_overlay and trajectory is not None else None
-    )
-    edge_filter = post_filter(antialias)
+    width, height = settings.width, settings.height
+    overlay = _overlay(scene, trajectory) if settings.debug_overlay else None
+    edge_filter = post_filter(settings.antialias)
     renderer = make_renderer(model, width, height)
     # only the window where the actors and their shadows move is rendered after the first frame
     frames = WindowRenderer(
-        renderer, width, height, None if debug_overlay else moving_window(scene, qpos, width, height)
+        renderer, width, height, None if settings.debug_overlay else moving_window(scene, qpos, width, height)
     )
     try:
         for t in range(qpos.shape[0]):
@@ -228,17 +230,31 @@ def render_frames(
             mujoco.mj_kinematics(model, data)
             mujoco.mj_camlight(model, data)
             renderer.update_scene(data, camera=cam)
-            if debug_overlay and targets is not None:
-                head = data.site_xpos[scene.gaze_site].copy() if scene.gaze_site >= 0 else None
-                add_debug_overlay(
-                    renderer.scene,
-                    particles=None if particles is None else np.asarray(particles[t]),
-                    attention_point=targets[t],
-                    head_pos=head,
-                )
+            if overlay is not None:
+                overlay(renderer.scene, data, t)
             yield frames.render() if edge_filter is None else edge_filter(frames.render())
     finally:
         renderer.close()
+
+
+def _overlay(scene: Scene, trajectory: Any) -> Callable[[Any, Any, int], None] | None:
+    """Frame ``t``'s debug overlay drawn into an ``MjvScene`` (the particle clouds, the
+    attention point and the gaze ray from Pepper's head); None without a trajectory."""
+    if trajectory is None:
+        return None
+    particles = getattr(trajectory, "particles", None)
+    targets = np.asarray(trajectory.attention_point, float)
+
+    def draw(mjv_scene: Any, data: Any, t: int) -> None:
+        head = data.site_xpos[scene.gaze_site].copy() if scene.gaze_site >= 0 else None
+        add_debug_overlay(
+            mjv_scene,
+            particles=None if particles is None else np.asarray(particles[t]),
+            attention_point=targets[t],
+            head_pos=head,
+        )
+
+    return draw
 
 
 def _sha256(path: Path) -> str:
@@ -249,64 +265,34 @@ def _sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-@dataclass(frozen=True)
-class RenderSettings:
-    """How a clip is rendered and encoded (the frame, the H.264 settings, the render quality).
-
-    ``fps`` defaults to the motion's rate; ``debug_overlay`` draws the particles and the
-    attention point."""
-
-    width: int = 1280
-    height: int = 720
-    fps: float | None = None
-    crf: int = 20
-    preset: str = "veryfast"
-    antialias: str = DEFAULT_ANTIALIAS
-    shadow_size: int = DEFAULT_SHADOW_SIZE
-    debug_overlay: bool = False
-
-
 def render_clip(
     motion: Any,
     trajectory: Any,
     out: str | os.PathLike[str],
     settings: RenderSettings = RenderSettings(),
+    staging: Staging = Staging(),
     *,
-    camera: Any = "staged",
-    distance_m: float = 2.0,
-    actors: Actors | None = None,
-    include_robot: bool = True,
     progress: Progress | None = None,
 ) -> VideoInfo:
     """Render ``motion`` (instructor) and ``trajectory`` (Pepper) to ``out`` (an .mp4).
 
-    ``motion`` is at the render rate (``settings.fps`` defaults to ``motion.fps``). ``actors``
-    defaults to :func:`default_actors`. ``include_robot=False`` renders the instructor
-    alone (``trajectory`` may be None). Returns the :class:`VideoInfo` of the written file.
+    ``motion`` is at the render rate (``settings.fps`` defaults to ``motion.fps``).
+    ``staging.actors`` defaults to :func:`default_actors`. ``staging.include_robot=False``
+    renders the instructor alone (``trajectory`` may be None). Returns the
+    :class:`VideoInfo` of the written file.
     """
     out = Path(out)
     fps = float(motion.fps if settings.fps is None else settings.fps)
     if abs(fps - float(motion.fps)) > 1e-6:
         raise ValueError(f"the motion is at {motion.fps} fps but the video at {fps}: resample it first")
     settings = replace(settings, fps=fps)
-    actors = actors or default_actors(motion, distance_m)
-    scene = stimulus_scene(
-        actors,
-        camera,
-        width=settings.width,
-        height=settings.height,
-        distance_m=distance_m,
-        include_robot=include_robot,
-        antialias=settings.antialias,
-        shadow_size=settings.shadow_size,
-    )
+    actors = staging.actors or default_actors(motion, staging.distance_m)
+    scene = stimulus_scene(replace(staging, actors=actors), settings)
     if trajectory is None:
         trajectory = _standing_still(len(actors.instructor_qpos))
         settings = replace(settings, debug_overlay=False)
     qpos = frame_qpos(scene, actors, trajectory)
-    writer = VideoWriter(
-        out, settings.width, settings.height, fps, crf=settings.crf, preset=settings.preset
-    ).open()
+    writer = VideoWriter(out, settings.width, settings.height, fps, settings.encoder()).open()
     closed = False
     try:
         kept = _encode(writer, scene, qpos, trajectory, settings, progress)
@@ -345,15 +331,7 @@ def _encode(
     total = qpos.shape[0]
     keep = set(int(i) for i in sheet_indices(total))
     kept: dict[int, np.ndarray] = {}
-    frames = render_frames(
-        scene,
-        qpos,
-        width=settings.width,
-        height=settings.height,
-        trajectory=trajectory,
-        debug_overlay=settings.debug_overlay,
-        antialias=settings.antialias,
-    )
+    frames = render_frames(scene, qpos, settings, trajectory)
     for t, frame in enumerate(frames):
         writer.write(frame)  # the renderer returns a fresh array per frame: no copy needed
         if t in keep:
@@ -402,8 +380,9 @@ def _checked_size(r: Any, size: tuple[int, int] | None, seconds: float | None) -
     return width, height
 
 
-def _config_settings(r: Any, width: int, height: int, debug_overlay: bool = False) -> RenderSettings:
-    """The :class:`RenderSettings` of a study's ``render`` section at this frame size."""
+def _config_settings(r: Any, width: int, height: int) -> RenderSettings:
+    """The :class:`RenderSettings` of a study's ``render`` section at this frame size (no
+    debug overlay: the robot clips switch it on where asked)."""
     return RenderSettings(
         width=width,
         height=height,
@@ -411,8 +390,20 @@ def _config_settings(r: Any, width: int, height: int, debug_overlay: bool = Fals
         crf=r.crf,
         antialias=r.antialias,
         shadow_size=r.shadow_size,
-        debug_overlay=debug_overlay,
     )
+
+
+@dataclass(frozen=True)
+class StimulusOverrides:
+    """What a command may change of the study's ``render`` section for one clip: the
+    ``camera``, the frame ``size`` (width, height) and the length in ``seconds``; for the
+    robot clips also ``debug_overlay`` and the ``seed`` (default: the study seed)."""
+
+    camera: Any = None
+    size: tuple[int, int] | None = None
+    seconds: float | None = None
+    debug_overlay: bool = False
+    seed: int | None = None
 
 
 def render_stimulus(
@@ -422,33 +413,21 @@ def render_stimulus(
     delay_s: float,
     out: str | os.PathLike[str],
     *,
-    camera: Any = None,
-    size: tuple[int, int] | None = None,
-    seconds: float | None = None,
-    debug_overlay: bool = False,
-    seed: int | None = None,
+    overrides: StimulusOverrides = StimulusOverrides(),
     progress: Progress | None = None,
 ) -> VideoInfo:
     """Render one study condition (``skill`` in ``mode`` with ``delay_s``) to ``out``.
 
-    ``camera``, ``size``, ``seconds`` override ``cfg.render``; ``seed`` defaults to the
-    study seed. The clip comes from :func:`rlfd_study.study.skills.skill_motion` and the
-    robot's behaviour from :func:`rlfd_study.engagement.modes.robot_trajectory`.
+    ``overrides`` change ``cfg.render`` and the study seed for this clip. The clip comes
+    from :func:`rlfd_study.study.skills.skill_motion` and the robot's behaviour from
+    :func:`rlfd_study.engagement.modes.robot_trajectory`.
     """
     from rlfd_study.engagement.modes import robot_trajectory
-    from rlfd_study.study.config import MODES
-    from rlfd_study.study.skills import skill_camera, skill_staging
 
-    if skill not in cfg.skills:
-        raise unknown_name("skill", skill, cfg.skills, field="skill")
-    if mode not in MODES:
-        raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
-    if delay_s < 0:
-        raise InputError(f"the delay must be zero or positive, got {delay_s}", field="delay")
+    _check_condition(cfg, skill, mode, delay_s)
     r = cfg.render
-    width, height = _checked_size(r, size, seconds)
-    staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
-    motion = staged.motion
+    seed, debug_overlay = overrides.seed, overrides.debug_overlay
+    motion, settings, staging = _skill_clip(cfg, skill, overrides)
     trajectory = robot_trajectory(
         motion,
         mode,
@@ -460,16 +439,8 @@ def render_stimulus(
         distance_m=float(r.distance_m),
         keep_particles=bool(debug_overlay or r.debug_overlay),
     )
-    return render_clip(
-        motion,
-        trajectory,
-        out,
-        _config_settings(r, width, height, debug_overlay=bool(debug_overlay or r.debug_overlay)),
-        camera=skill_camera(cfg, skill) if camera is None else camera,
-        distance_m=float(r.distance_m),
-        actors=default_actors(motion, float(r.distance_m), support=staged.support),
-        progress=progress,
-    )
+    settings = replace(settings, debug_overlay=bool(debug_overlay or r.debug_overlay))
+    return render_clip(motion, trajectory, out, settings, staging, progress=progress)
 
 
 def render_instructor(
@@ -477,29 +448,46 @@ def render_instructor(
     skill: str,
     out: str | os.PathLike[str],
     *,
-    camera: Any = None,
-    size: tuple[int, int] | None = None,
-    seconds: float | None = None,
+    overrides: StimulusOverrides = StimulusOverrides(),
     progress: Progress | None = None,
 ) -> VideoInfo:
     """The instructor-alone clip of ``skill``: the motion, stage, camera fit and length of the
-    skill's robot videos (same overrides as :func:`render_stimulus`), without Pepper."""
-    from rlfd_study.study.skills import skill_camera, skill_staging
+    skill's robot videos (``overrides.camera``, ``size`` and ``seconds`` as for
+    :func:`render_stimulus`), without Pepper."""
+    _check_skill(cfg, skill)
+    motion, settings, staging = _skill_clip(cfg, skill, overrides)
+    return render_clip(motion, None, out, settings, replace(staging, include_robot=False), progress=progress)
 
+
+def _check_skill(cfg: Any, skill: str) -> None:
     if skill not in cfg.skills:
         raise unknown_name("skill", skill, cfg.skills, field="skill")
+
+
+def _check_condition(cfg: Any, skill: str, mode: str, delay_s: float) -> None:
+    """A skill of the study, a known mode and a delay of zero or more."""
+    from rlfd_study.study.config import MODES
+
+    _check_skill(cfg, skill)
+    if mode not in MODES:
+        raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
+    if delay_s < 0:
+        raise InputError(f"the delay must be zero or positive, got {delay_s}", field="delay")
+
+
+def _skill_clip(cfg: Any, skill: str, overrides: StimulusOverrides) -> tuple[Any, RenderSettings, Staging]:
+    """The staged motion of ``skill`` (loops, support), its render settings and its staging
+    (the skill's camera, the study's distance, the default actors with the support)."""
+    from rlfd_study.study.skills import skill_camera, skill_staging
+
     r = cfg.render
-    width, height = _checked_size(r, size, seconds)
-    staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
+    width, height = _checked_size(r, overrides.size, overrides.seconds)
+    seconds = overrides.seconds
+    staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))
     motion = staged.motion
-    return render_clip(
-        motion,
-        None,
-        out,
-        _config_settings(r, width, height),
-        camera=skill_camera(cfg, skill) if camera is None else camera,
+    staging = Staging(
+        camera=skill_camera(cfg, skill) if overrides.camera is None else overrides.camera,
         distance_m=float(r.distance_m),
         actors=default_actors(motion, float(r.distance_m), support=staged.support),
-        include_robot=False,
-        progress=progress,
     )
+    return motion, _config_settings(r, width, height), staging

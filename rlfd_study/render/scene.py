@@ -14,9 +14,10 @@ the same scene serves stimuli (no overlay) and debugging (paper Fig. joint-cloud
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -145,79 +146,120 @@ def _joint_block(model: Any, prefix: str) -> slice:
     return slice(start, stop)
 
 
-def build_scene(
-    instructor: str | os.PathLike[str],
-    robot: str | os.PathLike[str],
-    *,
-    robot_addresses: Any,
-    camera: CameraView,
-    width: int,
-    height: int,
-    distance_m: float = 2.0,
-    robot_pos: tuple[float, float, float] | None = None,
-    robot_quat: tuple[float, float, float, float] | None = None,
-    gaze_site: str = "gaze",
-    antialias: bool | str = True,
-    shadow_size: int = 1024,
-    include_robot: bool = True,
-) -> Scene:
-    """Compose the stimulus scene.
+@dataclass(frozen=True)
+class Actors:
+    """The two MJCF models and how to pose them (built from the MoCap and Pepper layers).
 
-    ``instructor`` and ``robot`` are MJCF text or file paths of standalone models whose
-    names carry no prefix of their own (they get ``instructor/`` and ``pepper/`` here).
-    ``robot_addresses(model, prefix)`` returns the 15 qpos addresses of JOINT_NAMES
-    (``rlfd_study.robot.pepper.qpos_addresses``). The robot stands at ``robot_pos``
-    (default ``(d, 0, 0)``) with orientation ``robot_quat`` (w, x, y, z; default facing -x).
-    The off-screen framebuffer is sized for ``width`` x ``height``; ``antialias`` (a
-    ``render.antialias`` name, or True = 4x MSAA, False = none) and ``shadow_size`` set
-    MuJoCo's ``<quality offsamples shadowsize>`` (:mod:`rlfd_study.render.quality`).
+    ``instructor_xml`` and ``robot_xml``: standalone MJCF (text or path) without name
+    prefixes; ``instructor_qpos``: (T, nq_instructor) per frame; ``robot_addresses(model,
+    prefix)``: the 15 qpos addresses of ``JOINT_NAMES``; the robot's base stands at
+    ``robot_pos`` with ``robot_quat`` (w, x, y, z), default ``(d, 0, 0)`` facing -x.
     """
+
+    instructor_xml: str
+    instructor_qpos: np.ndarray
+    robot_xml: str | os.PathLike[str]
+    robot_addresses: Callable[[Any, str], Any]
+    robot_pos: tuple[float, float, float] | None = None
+    robot_quat: tuple[float, float, float, float] | None = None
+    gaze_site: str = "gaze"
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+class FrameSettings(Protocol):
+    """The frame size and render quality a scene's off-screen buffer is set up for (what
+    :class:`rlfd_study.render.pipeline.RenderSettings` holds): ``antialias`` a
+    ``render.antialias`` name (or True = 4x MSAA, False = none) and ``shadow_size`` set
+    MuJoCo's ``<quality offsamples shadowsize>`` (:mod:`rlfd_study.render.quality`)."""
+
+    width: int
+    height: int
+    antialias: bool | str
+    shadow_size: int
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """What one stimulus scene is composed of: the two actors (their standalone MJCF models
+    get the name prefixes ``instructor/`` and ``pepper/`` here), the camera, the frame and
+    quality, Pepper's distance (its default base ``(d, 0, 0)`` facing -x) and whether Pepper
+    is in it (``include_robot=False``: the instructor-alone clip, same stage and camera)."""
+
+    actors: Actors
+    camera: CameraView
+    frame: FrameSettings
+    distance_m: float = 2.0
+    include_robot: bool = True
+
+
+def build_scene(spec: SceneSpec) -> Scene:
+    """Compose and compile the stimulus scene of ``spec``."""
     mujoco = import_mujoco()
-    d = float(distance_m)
-    stage = _STAGE.format(
-        width=int(width),
-        height=int(height),
+    stage = mujoco.MjSpec.from_string(_stage_xml(spec))
+    _attach_actors(stage, spec)
+    try:
+        model = stage.compile()
+    except Exception as exc:  # noqa: BLE001
+        raise InputError(f"the composed stimulus scene does not compile: {exc}") from None
+    return _scene_of(model, stage.to_xml(), spec)
+
+
+def _stage_xml(spec: SceneSpec) -> str:
+    """The studio (floor, backdrop, lights, camera) for this camera, frame and quality; the
+    lights and the shadow frustum are centred between the actors."""
+    d = float(spec.distance_m)
+    camera, frame = spec.camera, spec.frame
+    return _STAGE.format(
+        width=int(frame.width),
+        height=int(frame.height),
         fovy=f"{camera.fovy:.6g}",
         cx=f"{d / 2:.6g}",
         kx=f"{d / 2 - 1.5:.6g}",
         fx=f"{d / 2 + 0.5:.6g}",
-        samples=msaa_samples(antialias),
-        shadow=int(shadow_size),
+        samples=msaa_samples(frame.antialias),
+        shadow=int(frame.shadow_size),
         zfar=ZFAR,
         shadowclip=SHADOWCLIP,
         camera=CAMERA_NAME,
         cam_pos=_f(camera.position),
         cam_xyaxes=_f(camera.xyaxes()),
     )
-    spec = mujoco.MjSpec.from_string(stage)
-    child_i, dir_i = _load_spec(instructor, "instructor")
-    child_r, dir_r = _load_spec(robot, "robot")
+
+
+def _attach_actors(stage: Any, spec: SceneSpec) -> None:
+    """Attach the instructor at the origin and (unless left out) Pepper at its base pose,
+    each under its name prefix, with asset files made absolute so the MJCF loads anywhere."""
+    actors = spec.actors
+    child_i, dir_i = _load_spec(actors.instructor_xml, "instructor")
+    child_r, dir_r = _load_spec(actors.robot_xml, "robot")
     _absolute_files(child_i, dir_i)
     _absolute_files(child_r, dir_r)
-    spec.attach(child_i, prefix=INSTRUCTOR_PREFIX, frame=spec.worldbody.add_frame())
-    pos = (d, 0.0, 0.0) if robot_pos is None else tuple(robot_pos)
-    quat = (0.0, 0.0, 0.0, 1.0) if robot_quat is None else tuple(robot_quat)
-    if include_robot:  # False: the instructor-alone clip, same stage and camera
-        spec.attach(
-            child_r, prefix=ROBOT_PREFIX, frame=spec.worldbody.add_frame(pos=list(pos), quat=list(quat))
+    stage.attach(child_i, prefix=INSTRUCTOR_PREFIX, frame=stage.worldbody.add_frame())
+    pos = (float(spec.distance_m), 0.0, 0.0) if actors.robot_pos is None else tuple(actors.robot_pos)
+    quat = (0.0, 0.0, 0.0, 1.0) if actors.robot_quat is None else tuple(actors.robot_quat)
+    if spec.include_robot:
+        stage.attach(
+            child_r, prefix=ROBOT_PREFIX, frame=stage.worldbody.add_frame(pos=list(pos), quat=list(quat))
         )
-    try:
-        model = spec.compile()
-    except Exception as exc:  # noqa: BLE001
-        raise InputError(f"the composed stimulus scene does not compile: {exc}") from None
-    xml = spec.to_xml()
-    addrs = np.asarray(robot_addresses(model, ROBOT_PREFIX) if include_robot else [-1] * 15, dtype=int)
+
+
+def _scene_of(model: Any, xml: str, spec: SceneSpec) -> Scene:
+    """The compiled model with where each actor's joints and Pepper's gaze site sit."""
+    mujoco = import_mujoco()
+    addrs = np.asarray(
+        spec.actors.robot_addresses(model, ROBOT_PREFIX) if spec.include_robot else [-1] * 15, dtype=int
+    )
     block = _joint_block(model, ROBOT_PREFIX)
-    gaze = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, ROBOT_PREFIX + gaze_site))
+    gaze = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, ROBOT_PREFIX + spec.actors.gaze_site))
     return Scene(
         model=model,
         xml=xml,
-        camera=camera,
+        camera=spec.camera,
         instructor_qpos=_joint_block(model, INSTRUCTOR_PREFIX),
         robot_qpos=addrs,
         robot_qpos0=model.qpos0[block].copy() if block.stop else np.zeros(0),
         gaze_site=gaze,
-        distance_m=d,
+        distance_m=float(spec.distance_m),
     )
 
 
@@ -262,31 +304,37 @@ def add_debug_overlay(
     Returns the number of geoms added (stops quietly when the scene is full).
     """
     mujoco = import_mujoco()
-    geoms: list[tuple[int, np.ndarray, np.ndarray, np.ndarray | None]] = []
-    if particles is not None and particles.size:
-        n_tracked, m = particles.shape[:2]
-        idx = np.linspace(0, m - 1, min(m, max_particles)).astype(int)
-        shown = np.asarray(particles[:, idx], dtype=float)  # (n_tracked, k, 3)
-        mean = shown.mean(axis=1, keepdims=True)
-        shown = mean + cloud_scale * (shown - mean)
-        colours = np.concatenate(
-            [_PALETTE[np.arange(n_tracked) % len(_PALETTE)], np.full((n_tracked, 1), 0.35)], axis=1
-        )
-        for j in range(n_tracked):
-            for p in shown[j]:
-                geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), p, colours[j], None))
+    sphere, line = int(mujoco.mjtGeom.mjGEOM_SPHERE), int(mujoco.mjtGeom.mjGEOM_LINE)
+    geoms = [(sphere, p, rgba, None) for p, rgba in _cloud_spheres(particles, max_particles, cloud_scale)]
     target = np.asarray(attention_point, dtype=float)
     if np.all(np.isfinite(target)):
-        geoms.append((int(mujoco.mjtGeom.mjGEOM_SPHERE), target, np.array([0.9, 0.1, 0.1, 0.6]), None))
+        geoms.append((sphere, target, np.array([0.9, 0.1, 0.1, 0.6]), None))
         if head_pos is not None:
-            geoms.append(
-                (
-                    int(mujoco.mjtGeom.mjGEOM_LINE),
-                    np.asarray(head_pos, float),
-                    np.array([0.9, 0.1, 0.1, 0.9]),
-                    target,
-                )
-            )
+            geoms.append((line, np.asarray(head_pos, float), np.array([0.9, 0.1, 0.1, 0.9]), target))
+    return _append_geoms(mjv_scene, geoms)
+
+
+def _cloud_spheres(
+    particles: np.ndarray | None, max_particles: int, cloud_scale: float
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(position, rgba) of each particle drawn: an even stride through each joint's cloud,
+    spread ``cloud_scale`` times about its mean, translucent in the joint's colour."""
+    if particles is None or not particles.size:
+        return []
+    n_tracked, m = particles.shape[:2]
+    idx = np.linspace(0, m - 1, min(m, max_particles)).astype(int)
+    shown = np.asarray(particles[:, idx], dtype=float)  # (n_tracked, k, 3)
+    mean = shown.mean(axis=1, keepdims=True)
+    shown = mean + cloud_scale * (shown - mean)
+    colours = np.concatenate(
+        [_PALETTE[np.arange(n_tracked) % len(_PALETTE)], np.full((n_tracked, 1), 0.35)], axis=1
+    )
+    return [(p, colours[j]) for j in range(n_tracked) for p in shown[j]]
+
+
+def _append_geoms(mjv_scene: Any, geoms: list[tuple[int, np.ndarray, np.ndarray, np.ndarray | None]]) -> int:
+    """Add (kind, pos, rgba, line end or None) decor geoms while the scene has room; how many."""
+    mujoco = import_mujoco()
     eye = np.eye(3).ravel()
     added = 0
     for kind, pos, rgba, to in geoms:
@@ -303,32 +351,58 @@ def add_debug_overlay(
     return added
 
 
+@dataclass(frozen=True)
+class ActorGeoms:
+    """Both actors' geoms as segments with a padding: capsules and cylinders by their two end
+    centres (``half`` along the geom's z axis) and their radius, spheres by their centre and
+    radius, every other geom by its centre and bounding radius."""
+
+    ids: np.ndarray
+    kind: np.ndarray
+    half: np.ndarray
+    pad: np.ndarray
+
+
+def actor_geoms(model: Any) -> ActorGeoms:
+    """The :class:`ActorGeoms` of every geom on an ``instructor/`` or ``pepper/`` body."""
+    mujoco = import_mujoco()
+    names = [model.body(b).name for b in range(model.nbody)]
+    actor_body = np.array([n.startswith((INSTRUCTOR_PREFIX, ROBOT_PREFIX)) for n in names])
+    ids = np.flatnonzero(actor_body[model.geom_bodyid])
+    kind = model.geom_type[ids]
+    size = model.geom_size[ids]
+    long = np.isin(kind, [int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER)])
+    sphere = kind == int(mujoco.mjtGeom.mjGEOM_SPHERE)
+    half = np.where(long, size[:, 1], 0.0)
+    pad = np.where(long | sphere, size[:, 0], model.geom_rbound[ids])
+    return ActorGeoms(ids=ids, kind=kind, half=half, pad=pad)
+
+
+def geom_ends(model: Any, data: Any, geoms: ActorGeoms, qpos: np.ndarray) -> Iterator[np.ndarray]:
+    """Both end centres (n_geoms, 3) of every geom on every frame of ``qpos``, posed in
+    ``data`` (left at the last frame's kinematics)."""
+    mujoco = import_mujoco()
+    for q in np.atleast_2d(qpos):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        centre = data.geom_xpos[geoms.ids]
+        axis = data.geom_xmat[geoms.ids].reshape(-1, 3, 3)[:, :, 2] * geoms.half[:, None]
+        yield centre + axis
+        yield centre - axis
+
+
 def actor_points(scene: Scene, qpos: np.ndarray) -> np.ndarray:
     """World points (N, 3) bounding both actors' geoms over the frames ``qpos`` (F, nq):
     capsule/cylinder end caps, sphere tops and bottoms, other geoms by their bounding radius.
     What :func:`rlfd_study.render.cameras.fit_view` keeps inside the frame."""
     mujoco = import_mujoco()
     model = scene.model
-    data = mujoco.MjData(model)
-    names = [model.body(b).name for b in range(model.nbody)]
-    actor_body = np.array([n.startswith((INSTRUCTOR_PREFIX, ROBOT_PREFIX)) for n in names])
-    geoms = np.flatnonzero(actor_body[model.geom_bodyid])
-    kind = model.geom_type[geoms]
-    size = model.geom_size[geoms]
-    long = np.isin(kind, [int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER)])
-    sphere = kind == int(mujoco.mjtGeom.mjGEOM_SPHERE)
-    half = np.where(long, size[:, 1], 0.0)
-    pad = np.where(long | sphere, size[:, 0], model.geom_rbound[geoms])
+    geoms = actor_geoms(model)
     up = np.array([0.0, 0.0, 1.0])
     out = []
-    for q in np.atleast_2d(qpos):
-        data.qpos[:] = q
-        mujoco.mj_kinematics(model, data)
-        centre = data.geom_xpos[geoms]
-        axis = data.geom_xmat[geoms].reshape(-1, 3, 3)[:, :, 2] * half[:, None]
-        for end in (centre + axis, centre - axis):
-            out.append(end + pad[:, None] * up)
-            out.append(end - pad[:, None] * up)
+    for end in geom_ends(model, mujoco.MjData(model), geoms, qpos):
+        out.append(end + geoms.pad[:, None] * up)
+        out.append(end - geoms.pad[:, None] * up)
     pts = np.concatenate(out)
     pts[:, 2] = np.maximum(pts[:, 2], 0.0)  # nothing below the floor needs to be seen
     return pts

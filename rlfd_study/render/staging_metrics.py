@@ -19,11 +19,15 @@ once per staged motion (cached), the rest is numpy.
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rlfd_study.qa.metrics import register
+
+if TYPE_CHECKING:
+    from rlfd_study.render.pipeline import RenderSettings, Staging
 
 COLUMNS = (
     "seam_jump",
@@ -38,9 +42,11 @@ _SPAN_CACHE: dict[tuple, tuple[float, float]] = {}
 
 
 def actors_span(
-    motion: Any, support: Any, camera: Any, *, width: int, height: int, distance_m: float, every: int = 10
+    motion: Any, support: Any, staging: Staging, settings: RenderSettings, every: int = 10
 ) -> tuple[float, float]:
-    """(span over the whole clip, median per-frame span) of both actors in the fitted view."""
+    """(span over the whole clip, median per-frame span) of both actors in the fitted view of
+    ``staging`` (its camera and distance) at the frame size of ``settings``, measured on
+    every ``every``-th frame."""
     from types import SimpleNamespace
 
     from rlfd_study.render import pipeline as P
@@ -48,11 +54,12 @@ def actors_span(
     from rlfd_study.render.scene import actor_points
     from rlfd_study.robot.joints import STAND_INIT
 
+    width, height, distance_m = settings.width, settings.height, staging.distance_m
     key = (
         motion.source,
         motion.n_frames,
         hash(motion.root_positions.tobytes()),
-        str(camera),
+        str(staging.camera),
         width,
         height,
         distance_m,
@@ -60,7 +67,7 @@ def actors_span(
     )
     if key not in _SPAN_CACHE:
         actors = P.default_actors(motion, distance_m, support=support)
-        scene = P.stimulus_scene(actors, camera, width=width, height=height, distance_m=distance_m)
+        scene = P.stimulus_scene(replace(staging, actors=actors), settings)
         n = motion.n_frames
         q = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], n, 0)))[::every]
         pts = np.stack([actor_points(scene, row[None]) for row in q])
@@ -95,13 +102,11 @@ def staging_metrics(run: Any) -> dict[str, float]:
         r = cfg.render
         camera = skill_camera(cfg, st.skill)
         if isinstance(camera, str):  # a custom camera is used as given: its framing is the user's
+            from rlfd_study.render.pipeline import RenderSettings, Staging
+
+            staging = Staging(camera, float(r.distance_m))
             whole, median = actors_span(
-                st.motion,
-                st.support,
-                camera,
-                width=int(r.width),
-                height=int(r.height),
-                distance_m=float(r.distance_m),
+                st.motion, st.support, staging, RenderSettings(width=int(r.width), height=int(r.height))
             )
             out["actors_span"], out["actors_span_median"] = whole, median
     return out

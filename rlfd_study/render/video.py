@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 import queue
 import threading
+from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -48,8 +49,9 @@ def temporary_path(path: Path) -> Path:
     return path.with_name(f".{path.stem}.{os.getpid()}.part{path.suffix or '.mp4'}")
 
 
-class VideoWriter:
-    """Write RGB frames (H, W, 3) uint8 to an H.264 MP4; use as a context manager.
+@dataclass(frozen=True)
+class EncoderSettings:
+    """How x264 encodes a video.
 
     ``crf``: x264 quality (lower is better; 18-23 is visually clean for these scenes).
     ``preset``: x264 speed/size trade-off; ``threads``: x264 threads, fixed (default 4)
@@ -59,18 +61,24 @@ class VideoWriter:
     lower the encoder threads' CPU priority is than the renderer's (Linux; 0 = same).
     """
 
+    crf: int = 20
+    preset: str = "veryfast"
+    threads: int = 4
+    queue_frames: int = 8
+    nice: int = 10
+
+
+class VideoWriter:
+    """Write RGB frames (H, W, 3) uint8 to an H.264 MP4 at ``fps`` with the x264 settings of
+    ``encoder`` (:class:`EncoderSettings`); use as a context manager."""
+
     def __init__(
         self,
         path: str | os.PathLike[str],
         width: int,
         height: int,
         fps: float = 30.0,
-        *,
-        crf: int = 20,
-        preset: str = "veryfast",
-        threads: int = 4,
-        queue_frames: int = 8,
-        nice: int = 10,
+        encoder: EncoderSettings = EncoderSettings(),
     ) -> None:
         if width <= 0 or height <= 0 or width % 2 or height % 2:
             raise InputError(
@@ -79,10 +87,11 @@ class VideoWriter:
         self.path = Path(path)
         self.width, self.height = int(width), int(height)
         self.rate = frame_rate(fps)
-        self.crf, self.preset, self.threads, self.nice = int(crf), preset, int(threads), int(nice)
+        self.crf, self.preset = int(encoder.crf), encoder.preset
+        self.threads, self.nice = int(encoder.threads), int(encoder.nice)
         self.frames = 0
         self._tmp = temporary_path(self.path)
-        self._queue: queue.Queue[Any] = queue.Queue(maxsize=max(1, queue_frames))
+        self._queue: queue.Queue[Any] = queue.Queue(maxsize=max(1, encoder.queue_frames))
         self._error: BaseException | None = None
         self._container: Any = None
         self._thread: threading.Thread | None = None

@@ -161,8 +161,9 @@ def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], No
     if stim.role == INSTRUCTOR:
         info = pipeline.render_instructor(cfg, stim.skill, target, progress=progress)
     else:
+        overrides = pipeline.StimulusOverrides(seed=stim.seed)
         info = pipeline.render_stimulus(
-            cfg, stim.skill, stim.mode, stim.delay_s, target, seed=stim.seed, progress=progress
+            cfg, stim.skill, stim.mode, stim.delay_s, target, overrides=overrides, progress=progress
         )
     return _row(cfg, stim, info, out)
 
