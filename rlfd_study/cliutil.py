@@ -15,11 +15,12 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Optional
 
 import typer
 
 from rlfd_study.errors import InputError
+from rlfd_study.study.config import Mode
 
 
 def _guard(func: Callable[..., Any]) -> Callable[..., Any]:
@@ -114,3 +115,14 @@ def study_dir(cfg, out: Path | None, sub: str | None = None) -> Path:  # noqa: A
 def example(*lines: str) -> str:
     """A command's epilog: the example command lines, kept as written (``\\b`` stops Click rewrapping)."""
     return "\b\nExample" + ("s" if len(lines) > 1 else "") + ":\n" + "\n".join(f"  {line}" for line in lines)
+
+
+# -- shared parameter declarations (``Annotated`` aliases; a default, if any, goes after ``=``) --
+#: the study YAML every study command reads
+StudyArg = Annotated[Path, typer.Argument(help="study YAML")]
+#: one skill of the study (required)
+SkillOpt = Annotated[str, typer.Option("--skill", help="a skill defined in the study")]
+#: the engagement cues of one condition (required)
+ModeOpt = Annotated[Mode, typer.Option("--mode", help="the condition's engagement cues")]
+#: the random seed, where the study's seed is the default
+SeedOpt = Annotated[Optional[int], typer.Option("--seed", help="random seed (default: the study seed)")]

@@ -9,17 +9,56 @@ nothing ever appears under ``--output`` until the video is complete.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
-from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_file, parse_size
+from rlfd_study.cliutil import (
+    OUT_ALIAS,
+    OUTPUT_METAVAR,
+    App,
+    ModeOpt,
+    SeedOpt,
+    SkillOpt,
+    StudyArg,
+    example,
+    output_file,
+    parse_size,
+)
 from rlfd_study.errors import InputError
 from rlfd_study.interrupt import stop_signals
-from rlfd_study.study.config import CameraPreset, Mode
+from rlfd_study.study.config import CameraPreset
+
+if TYPE_CHECKING:
+    from rlfd_study.render.pipeline import StimulusOverrides
 
 app = App(help="Render stimuli.")
+
+Mp4Output = Annotated[
+    Optional[Path],
+    typer.Option(
+        "--output",
+        "-o",
+        metavar=OUTPUT_METAVAR,
+        help="the MP4 to write (required; its folder is created; poster, "
+        "contact sheet and scene go beside it)",
+    ),
+]
+DelayOpt = Annotated[
+    Optional[float], typer.Option("--delay", help="imitation delay in seconds (default: main.delay)")
+]
+CameraOpt = Annotated[
+    Optional[CameraPreset], typer.Option("--camera", help="camera preset (default: render.camera)")
+]
+SizeOpt = Annotated[
+    Optional[str], typer.Option("--size", help="WIDTHxHEIGHT, both even (default: render.width x height)")
+]
+SecondsOpt = Annotated[Optional[float], typer.Option("--seconds", help="cut the stimulus to this length")]
+DebugOverlayOpt = Annotated[
+    bool, typer.Option("--debug-overlay", help="draw particle clouds, attention point and gaze ray")
+]
 
 
 @app.command(
@@ -29,59 +68,63 @@ app = App(help="Render stimuli.")
     ),
 )
 def render_one(
-    study: Path = typer.Argument(..., help="study YAML"),
-    skill: str = typer.Option(..., "--skill", help="a skill defined in the study"),
-    mode: Mode = typer.Option(..., "--mode", help="the condition's engagement cues"),
-    output: Optional[Path] = typer.Option(
-        None,
-        "--output",
-        "-o",
-        metavar=OUTPUT_METAVAR,
-        help="the MP4 to write (required; its folder is created; poster, "
-        "contact sheet and scene go beside it)",
-    ),
+    study: StudyArg,
+    skill: SkillOpt,
+    mode: ModeOpt,
+    output: Mp4Output = None,
     out: Optional[Path] = OUT_ALIAS,
-    delay: Optional[float] = typer.Option(
-        None, "--delay", help="imitation delay in seconds (default: main.delay)"
-    ),
-    camera: Optional[CameraPreset] = typer.Option(
-        None, "--camera", help="camera preset (default: render.camera)"
-    ),
-    size: Optional[str] = typer.Option(
-        None, "--size", help="WIDTHxHEIGHT, both even (default: render.width x height)"
-    ),
-    seconds: Optional[float] = typer.Option(None, "--seconds", help="cut the stimulus to this length"),
-    debug_overlay: bool = typer.Option(
-        False, "--debug-overlay", help="draw particle clouds, attention point and gaze ray"
-    ),
-    seed: Optional[int] = typer.Option(None, "--seed", help="random seed (default: the study seed)"),
+    delay: DelayOpt = None,
+    camera: CameraOpt = None,
+    size: SizeOpt = None,
+    seconds: SecondsOpt = None,
+    debug_overlay: DebugOverlayOpt = False,
+    seed: SeedOpt = None,
 ) -> None:
     """Render one condition (skill x mode x delay) of a study to a browser-playable MP4."""
+    from rlfd_study.render.pipeline import StimulusOverrides
+
+    path = _mp4_output(output, out)
+    overrides = StimulusOverrides(
+        camera=camera,
+        size=parse_size(size) if size is not None else None,
+        seconds=seconds,
+        debug_overlay=debug_overlay,
+        seed=seed,
+    )
+    _render_with_bar(_Request(study, skill, mode, delay, path, overrides))
+
+
+@dataclass(frozen=True)
+class _Request:
+    """One condition of a study, where its MP4 goes and what the options change (``delay``
+    None: the study's main.delay, else 0)."""
+
+    study: Path
+    skill: str
+    mode: str
+    delay: float | None
+    out: Path
+    overrides: StimulusOverrides
+
+
+def _render_with_bar(job: _Request) -> None:
+    """Render ``job`` with a frames progress bar, then say what was written and how fast."""
+    from rlfd_study.render.pipeline import render_stimulus
     from rlfd_study.study.config import load_study
 
-    out = _mp4_output(output, out)
-    wh = parse_size(size) if size is not None else None
-    cfg = load_study(study)
-    if delay is None:
-        delay = cfg.main.delay if cfg.main is not None else 0.0
-
-    from rlfd_study.render.pipeline import render_stimulus
-
-    bar = _FrameBar(out.name)
+    cfg = load_study(job.study)
+    delay = job.delay if job.delay is not None else cfg.main.delay if cfg.main is not None else 0.0
+    bar = _FrameBar(job.out.name)
     start = time.perf_counter()
     try:
         with stop_signals():  # Ctrl-C, SIGTERM, SIGHUP: the encode is aborted, exit 130/143/129
             info = render_stimulus(
                 cfg,
-                skill,
-                mode,
+                job.skill,
+                job.mode,
                 float(delay),
-                out,
-                camera=camera,
-                size=wh,
-                seconds=seconds,
-                debug_overlay=debug_overlay,
-                seed=seed,
+                job.out,
+                overrides=job.overrides,
                 progress=bar.progress,
             )
     finally:
