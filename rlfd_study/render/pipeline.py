@@ -131,8 +131,9 @@ class Staging:
     """Who stands on the stage and where it is filmed from.
 
     ``camera``: a preset name (fitted, see :func:`stimulus_scene`) or a :class:`CameraView`
-    (used as given); Pepper stands ``distance_m`` from the instructor; ``actors`` defaults
-    to :func:`default_actors` of the motion; ``include_robot=False`` leaves Pepper out (the
+    (used as given); Pepper stands ``distance_m`` from the instructor; ``actors``: who is
+    filmed (:func:`stimulus_scene` needs them; :func:`render_clip` defaults them to
+    :func:`default_actors` of the motion); ``include_robot=False`` leaves Pepper out (the
     instructor-alone clip)."""
 
     camera: Any = "staged"
