@@ -136,12 +136,14 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
 
 
 def measure(cfg, jobs: int) -> None:
-    from rlfd_study.study.run import render_study
+    from rlfd_study.study.run import RunRequest, render_study
 
     with tempfile.TemporaryDirectory() as tmp:
         print(f"rendering the whole study with --jobs {jobs} ({load()}) ...", flush=True)
         t0, c0 = time.perf_counter(), os.times()
-        summary = render_study(cfg, Path(tmp) / "out", jobs=jobs, show_progress=False, log=lambda s: None)
+        summary = render_study(
+            cfg, Path(tmp) / "out", RunRequest(jobs=jobs, progress=False, log=lambda s: None)
+        )
         wall = time.perf_counter() - t0
         c1 = os.times()
         cpu = (c1.user + c1.system + c1.children_user + c1.children_system) - (

@@ -12,10 +12,11 @@ print a ``<bool>`` placeholder after every flag, ``--help`` included.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Optional, TypeVar
 
 import typer
 
@@ -114,3 +115,27 @@ def study_dir(cfg, out: Path | None, sub: str | None = None) -> Path:  # noqa: A
 def example(*lines: str) -> str:
     """A command's epilog: the example command lines, kept as written (``\\b`` stops Click rewrapping)."""
     return "\b\nExample" + ("s" if len(lines) > 1 else "") + ":\n" + "\n".join(f"  {line}" for line in lines)
+
+
+# -- shared typer declarations (Annotated aliases) ------------------------------------------
+#: the study YAML that every study command takes first
+StudyArg = Annotated[Path, typer.Argument(metavar="STUDY", help="study YAML (e.g. configs/study.yaml)")]
+#: ``--out DIR`` of the commands that write into the study's output folder
+StudyOutDir = Annotated[
+    Optional[Path],
+    typer.Option(
+        "--out",
+        metavar=OUT_DIR_METAVAR,
+        help="output directory, created when missing (default: output.dir of the study)",
+    ),
+]
+
+_Request = TypeVar("_Request")
+
+
+def request_from(ctx: typer.Context, cls: type[_Request], **given: Any) -> _Request:
+    """The frozen dataclass ``cls`` built from a command's options: each field from the
+    option of its name, ``given`` for the fields that are parsed or named otherwise. The
+    command then hands one request object to its pipeline instead of copying every option."""
+    names = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    return cls(**{**{k: v for k, v in ctx.params.items() if k in names}, **given})

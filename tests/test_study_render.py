@@ -11,7 +11,7 @@ from rlfd_study.render import pipeline
 from rlfd_study.study.config import load_study
 from rlfd_study.study.manifest import read_manifest
 from rlfd_study.study.plan import plan_study
-from rlfd_study.study.run import parse_shard, render_study, select, threads_per_job
+from rlfd_study.study.run import RunRequest, parse_shard, render_study, select, threads_per_job
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -69,7 +69,7 @@ def _study(tmp_path: Path, text: str = STUDY) -> Path:
 
 
 def _render(path, out, **kw):
-    return render_study(load_study(path), out, show_progress=False, log=lambda s: None, **kw)
+    return render_study(load_study(path), out, RunRequest(progress=False, log=lambda s: None, **kw))
 
 
 def test_rerun_skips_finished_and_force_renders_again(tmp_path, calls):
@@ -214,7 +214,7 @@ def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, 
     )
     logs: list[str] = []
     moved = _study(tmp_path, STUDY.replace("start_s: 1.0", "start_s: 1.5"))
-    s = render_study(load_study(moved), out, show_progress=False, log=logs.append)
+    s = render_study(load_study(moved), out, RunRequest(progress=False, log=logs.append))
     assert len(s.orphans) == 3  # wave2's N and A videos and its instructor clip, from the old range
     assert any(
         "videos/ holds 3 video(s) the study no longer has" in line and "--prune" in line for line in logs
@@ -224,7 +224,7 @@ def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, 
     ), logs
     assert before <= {p.name for p in (out / "videos").iterdir()}  # listed, not removed
     logs.clear()
-    s = render_study(load_study(moved), out, show_progress=False, log=logs.append, prune=True)
+    s = render_study(load_study(moved), out, RunRequest(progress=False, log=logs.append, prune=True))
     left = {p.stem for p in (out / "videos").iterdir()}
     assert s.pruned and left == {r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")}
     assert any(line.startswith("removed 3 video(s) the study no longer has") for line in logs), logs
@@ -237,7 +237,7 @@ def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, 
     )
     os.utime(out / "mturk_batch_main.csv", (1, 1))
     logs.clear()
-    render_study(load_study(moved), out, show_progress=False, log=logs.append)
+    render_study(load_study(moved), out, RunRequest(progress=False, log=logs.append))
     assert any("mturk_batch_main.csv: older than" in line for line in logs), logs
 
 

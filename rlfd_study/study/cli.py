@@ -13,11 +13,13 @@ import typer
 
 from rlfd_study.cliutil import (
     OUT_ALIAS,
-    OUT_DIR_METAVAR,
     OUTPUT_METAVAR,
     App,
+    StudyArg,
+    StudyOutDir,
     example,
     output_file,
+    request_from,
     study_dir,
 )
 from rlfd_study.errors import InputError, Problem
@@ -29,19 +31,9 @@ manifest_app = App(
 )
 app.add_typer(manifest_app, name="manifest")
 
-STUDY = typer.Argument(..., help="study YAML (e.g. configs/study.yaml)")
-
-
-_OUT_DIR = typer.Option(
-    None,
-    "--out",
-    metavar=OUT_DIR_METAVAR,
-    help="output directory, created when missing (default: output.dir of the study)",
-)
-
 
 @app.command(epilog=example("rlfd-study validate configs/smoke.yaml"))
-def validate(study: Path = STUDY) -> None:
+def validate(study: StudyArg) -> None:
     """Check a study YAML and its clips; print every problem (file:line: field: ...), exit 2 if any."""
     from rlfd_study.study.config import load_study, validate_study
     from rlfd_study.study.counterbalance import design_for_phase
@@ -80,8 +72,9 @@ def validate(study: Path = STUDY) -> None:
     )
 )
 def render(
-    study: Path = STUDY,
-    out: Optional[Path] = _OUT_DIR,
+    ctx: typer.Context,
+    study: StudyArg,
+    out: StudyOutDir = None,
     jobs: int = typer.Option(
         1, "--jobs", help="worker processes; on CPU the cores are shared out (LP_NUM_THREADS)"
     ),
@@ -108,35 +101,26 @@ def render(
     Ctrl-C, SIGTERM or SIGHUP stop every job within seconds, keep every finished video in
     the manifest and exit 130/143/129; the same command then renders only the rest."""
     from rlfd_study.fileio import check_output_dir
+    from rlfd_study.study.run import RunRequest, parse_shard, render_study
+
+    cfg = _renderable_study(study)
+    target = check_output_dir(study_dir(cfg, out))
+    request = request_from(ctx, RunRequest, shard=parse_shard(shard), log=typer.echo)
+    for line in render_study(cfg, target, request).result_lines():
+        typer.echo(line)
+
+
+def _renderable_study(study: Path):  # noqa: ANN202 - a StudyConfig
+    """The study, loaded; an InputError listing every missing input or out-of-range value
+    (before any output folder is touched)."""
     from rlfd_study.study.config import input_problems, load_study, range_problems
-    from rlfd_study.study.run import parse_shard, render_study
 
     cfg = load_study(study)
     problems = input_problems(cfg)
     problems = problems or range_problems(cfg)
     if problems:
         raise InputError(problems=problems)
-    target = check_output_dir(study_dir(cfg, out))
-    summary = render_study(
-        cfg,
-        target,
-        jobs=jobs,
-        shard=parse_shard(shard),
-        only=only,
-        force=force,
-        show_progress=progress,
-        log=typer.echo,
-        wait=wait,
-        prune=prune,
-    )
-    typer.echo(
-        f"rendered {len(summary.rendered)}, skipped {len(summary.skipped)} finished, "
-        f"of {len(summary.selected)} selected ({summary.planned} in the study); manifest {summary.manifest}"
-    )
-    if summary.merged:
-        typer.echo(f"all {summary.planned} stimuli done: {summary.merged}")
-    else:
-        typer.echo(f"{len(summary.missing)} stimuli of the study are not rendered yet")
+    return cfg
 
 
 def _print_reports(reports) -> bool:
@@ -171,8 +155,8 @@ def _print_reports(reports) -> bool:
     )
 )
 def counterbalance(
-    study: Path = STUDY,
-    out: Optional[Path] = _OUT_DIR,
+    study: StudyArg,
+    out: StudyOutDir = None,
     check: Optional[Path] = typer.Option(
         None, "--check", help="verify this assignments.csv instead of writing one"
     ),
@@ -181,35 +165,46 @@ def counterbalance(
     ),
 ) -> None:
     """Write assignments.csv and mturk_batch_<phase>.csv (no videos needed), or --check a file."""
-    import pandas as pd
-
-    from rlfd_study.csvfile import read_csv_records
-    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
-    from rlfd_study.study.assignments import FILE, write_assignments
-    from rlfd_study.study.batch import batch_path, batch_rows, write_batch
-    from rlfd_study.study.config import load_study
-    from rlfd_study.study.counterbalance import check_assignments, study_assignments
-    from rlfd_study.study.plan import instructor_ids, plan_study, stimulus_index
-
     if check is not None:
-        df, _ = read_csv_records(check)  # as text: check_assignments says which cell is not a number
-        try:
-            reports = check_assignments(df)
-        except InputError as exc:
-            raise InputError(
-                problems=[
-                    Problem(p.message, str(check), 1 if p.field is None else None, p.field)
-                    for p in exc.problems
-                ]
-            ) from None
-        if not _print_reports(reports):
-            raise InputError("the assignments fail the balance properties listed above", file=check)
+        _check_assignments_file(check)
         return
     from rlfd_study.fileio import check_output_dir
-    from rlfd_study.study.blinding import study_secret
+    from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
-    target = check_output_dir(study_dir(cfg, out))
+    _write_design(cfg, check_output_dir(study_dir(cfg, out)), allow_imbalance)
+
+
+def _check_assignments_file(check: Path) -> None:
+    """``counterbalance --check``: print the balance tables of a written assignments.csv;
+    an InputError (at the file) when a cell is not a number or a property fails."""
+    from rlfd_study.csvfile import read_csv_records
+    from rlfd_study.study.counterbalance import check_assignments
+
+    df, _ = read_csv_records(check)  # as text: check_assignments says which cell is not a number
+    try:
+        reports = check_assignments(df)
+    except InputError as exc:
+        raise InputError(
+            problems=[
+                Problem(p.message, str(check), 1 if p.field is None else None, p.field) for p in exc.problems
+            ]
+        ) from None
+    if not _print_reports(reports):
+        raise InputError("the assignments fail the balance properties listed above", file=check)
+
+
+def _write_design(cfg, target: Path, allow_imbalance: bool) -> None:  # noqa: ANN001 - a StudyConfig
+    """assignments.csv and each phase's MTurk batch file in ``target``; with
+    ``allow_imbalance`` an imbalanced design is written too, with warnings and its tables."""
+    import pandas as pd
+
+    from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
+    from rlfd_study.study.assignments import FILE, write_assignments
+    from rlfd_study.study.blinding import study_secret
+    from rlfd_study.study.counterbalance import check_assignments, study_assignments
+    from rlfd_study.study.plan import plan_study, stimulus_index
+
     plan = plan_study(cfg, hash_inputs=False, secret=study_secret(target))
     ids = {condition: s.stimulus_id for condition, s in stimulus_index(plan).items()}
     rows, imbalance = study_assignments(cfg, ids, allow_imbalance=allow_imbalance)
@@ -217,27 +212,26 @@ def counterbalance(
         typer.echo(f"warning (--allow-imbalance): {p}", err=True)
     path = write_assignments(target / FILE, rows)
     typer.echo(f"wrote {path} ({len(rows)} rows)")
+    _write_batches(cfg, target, rows, plan)
+    if imbalance and not _print_reports(check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))):
+        typer.echo(
+            "the design is imbalanced (accepted with --allow-imbalance): see the tables above", err=True
+        )
+
+
+def _write_batches(cfg, target: Path, rows: list[dict], plan) -> None:  # noqa: ANN001
+    """``mturk_batch_<phase>.csv`` of each phase the study has (survey: + posters, instructor clips)."""
+    from rlfd_study.study.batch import batch_path, batch_rows, write_batch
+    from rlfd_study.study.plan import instructor_ids
+
+    instructors = instructor_ids(plan) if cfg.survey.instructor_first else None
     for phase in ("pilot", "main"):
         if getattr(cfg, phase) is None:
             continue
-        header, batch = batch_rows(
-            rows,
-            cfg.output.stimuli_base_url,
-            phase,  # survey: + posters, instructor clips
-            instructor_ids(plan) if cfg.survey.instructor_first else None,
-        )
+        header, batch = batch_rows(rows, cfg.output.stimuli_base_url, phase, instructors)
         bpath = write_batch(batch_path(target, phase), header, batch)
         typer.echo(
             f"wrote {bpath} ({len(batch)} HITs x {sum(c.startswith('video_url_') for c in header)} sessions)"
-        )
-    ok = (
-        _print_reports(check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS)))
-        if imbalance
-        else True
-    )
-    if not ok:
-        typer.echo(
-            "the design is imbalanced (accepted with --allow-imbalance): see the tables above", err=True
         )
 
 

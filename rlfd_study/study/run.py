@@ -182,6 +182,19 @@ class RunSummary:
     pruned: bool = False
     notes: list[str] = field(default_factory=list)
 
+    def result_lines(self) -> list[str]:
+        """What ``render`` prints when the run ends: counts, the manifest, what is left."""
+        done = (
+            f"all {self.planned} stimuli done: {self.merged}"
+            if self.merged
+            else f"{len(self.missing)} stimuli of the study are not rendered yet"
+        )
+        counts = (
+            f"rendered {len(self.rendered)}, skipped {len(self.skipped)} finished, "
+            f"of {len(self.selected)} selected ({self.planned} in the study); manifest {self.manifest}"
+        )
+        return [counts, done]
+
     def stop_line(self, exc: Interrupted) -> str:
         """The one line printed when a stop signal ended the run."""
         done = self.planned - len(self.missing)
@@ -213,44 +226,33 @@ def _progress(enabled: bool):
     )
 
 
-def render_study(
-    cfg,
-    out: str | os.PathLike[str],
-    *,
-    jobs: int = 1,
-    shard: tuple[int, int] | None = None,
-    only: str | None = None,
-    force: bool = False,
-    show_progress: bool = True,
-    log: Callable[[str], None] = print,
-    wait: bool = True,
-    prune: bool = False,
-) -> RunSummary:
+@dataclass(frozen=True)
+class RunRequest:
+    """The options of one ``render`` run (the ``render`` command's, by the same names)."""
+
+    jobs: int = 1
+    shard: tuple[int, int] | None = None  # (I, N) of ``--shard I/N``
+    only: str | None = None  # ``--only`` globs, comma-separated
+    force: bool = False
+    progress: bool = True  # rich progress bars
+    log: Callable[[str], None] = print
+    prune: bool = False
+    wait: bool = True  # for another run that writes to the folder, else refuse at once
+
+
+def render_study(cfg, out: str | os.PathLike[str], request: RunRequest = RunRequest()) -> RunSummary:
     """Render every selected stimulus not yet done; write this run's manifest as each video
     finishes, and ``stimuli.csv`` once the whole study is done (merging shards).
 
     Raises :class:`Interrupted` (with ``.summary``) on SIGINT/SIGTERM/SIGHUP, after
     every worker has stopped and every finished video is in the manifest."""
-    if jobs < 1:
-        raise InputError(f"--jobs must be at least 1, got {jobs}", field="--jobs")
+    req = request
+    if req.jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {req.jobs}", field="--jobs")
     out = check_output_dir(out)
-    lock = LOCK if shard is None else f".rlfd-study.shard-{shard[0]}-of-{shard[1]}.lock"
-    with stop_signals(), output_lock(out, name=lock, wait=wait, log=log, command="render"):
-        request = RunRequest(jobs, shard, only, force, show_progress, log, prune)
-        return _render_locked(cfg, out, request)
-
-
-@dataclass(frozen=True)
-class RunRequest:
-    """The options of one ``render`` run, as :func:`render_study` took them."""
-
-    jobs: int
-    shard: tuple[int, int] | None
-    only: str | None
-    force: bool
-    show_progress: bool
-    log: Callable[[str], None]
-    prune: bool
+    lock = LOCK if req.shard is None else f".rlfd-study.shard-{req.shard[0]}-of-{req.shard[1]}.lock"
+    with stop_signals(), output_lock(out, name=lock, wait=req.wait, log=req.log, command="render"):
+        return _render_locked(cfg, out, req)
 
 
 def _render_locked(cfg, out: Path, req: RunRequest) -> RunSummary:
@@ -411,7 +413,7 @@ class _RunState:
 
 def _run(cfg, todo: list[Stimulus], out: Path, state: _RunState, req: RunRequest) -> None:
     jobs = req.jobs
-    with _progress(req.show_progress) as bar:
+    with _progress(req.progress) as bar:
         bars = _Bars(bar, state, len(todo), jobs)
         if jobs == 1:
             for stim in todo:
