@@ -136,6 +136,8 @@ _Request = TypeVar("_Request")
 def request_from(ctx: typer.Context, cls: type[_Request], **given: Any) -> _Request:
     """The frozen dataclass ``cls`` built from a command's options: each field from the
     option of its name, ``given`` for the fields that are parsed or named otherwise. The
-    command then hands one request object to its pipeline instead of copying every option."""
+    command then hands one request object to its pipeline instead of copying every option.
+    The values are Click's (a repeatable option is a tuple, a Path option a str): pass
+    those fields in ``given`` when the dataclass wants them otherwise."""
     names = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     return cls(**{**{k: v for k, v in ctx.params.items() if k in names}, **given})

@@ -7,7 +7,7 @@ resolve against its directory; ``--out`` defaults to the study's ``output.dir``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import Annotated, Optional
 
 import typer
 
@@ -75,26 +75,32 @@ def render(
     ctx: typer.Context,
     study: StudyArg,
     out: StudyOutDir = None,
-    jobs: int = typer.Option(
-        1, "--jobs", help="worker processes; on CPU the cores are shared out (LP_NUM_THREADS)"
-    ),
-    shard: Optional[str] = typer.Option(
-        None, "--shard", help="I/N: render only the I-th of every N stimuli (sorted ids)"
-    ),
-    only: Optional[str] = typer.Option(
-        None,
-        "--only",
-        help="comma-separated globs on id, phase, skill, mode or "
-        "phase:skill:mode:delay (e.g. 'boxing', 'main:*:AI:*', 'pilot')",
-    ),
-    force: bool = typer.Option(False, "--force", help="render again even when finished"),
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="rich progress bars"),
-    wait: bool = typer.Option(
-        True, "--wait/--no-wait", help="when another run writes to the folder: wait for it, or refuse at once"
-    ),
-    prune: bool = typer.Option(
-        False, "--prune", help="remove videos in videos/ that the study no longer has"
-    ),
+    jobs: Annotated[
+        int, typer.Option("--jobs", help="worker processes; on CPU the cores are shared out (LP_NUM_THREADS)")
+    ] = 1,
+    shard: Annotated[
+        Optional[str],
+        typer.Option("--shard", help="I/N: render only the I-th of every N stimuli (sorted ids)"),
+    ] = None,
+    only: Annotated[
+        Optional[str],
+        typer.Option(
+            "--only",
+            help="comma-separated globs on id, phase, skill, mode or "
+            "phase:skill:mode:delay (e.g. 'boxing', 'main:*:AI:*', 'pilot')",
+        ),
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="render again even when finished")] = False,
+    progress: Annotated[bool, typer.Option("--progress/--no-progress", help="rich progress bars")] = True,
+    wait: Annotated[
+        bool,
+        typer.Option(
+            "--wait/--no-wait", help="when another run writes to the folder: wait for it, or refuse at once"
+        ),
+    ] = True,
+    prune: Annotated[
+        bool, typer.Option("--prune", help="remove videos in videos/ that the study no longer has")
+    ] = False,
 ) -> None:
     """Render every stimulus of the study (skipping finished ones) and write stimuli.csv.
 

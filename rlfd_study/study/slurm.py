@@ -112,23 +112,34 @@ def _dq(value: str) -> str:
     return re.sub(r'([\\"$`])', r"\\\1", value)
 
 
-def _header(
-    opts: SlurmOptions, name: str, log: Path, *, time: str, cpus: int, mem: str, gpus: int
-) -> list[str]:
+@dataclass(frozen=True)
+class _Job:
+    """The resources one job script asks for: the render tasks' come from the options,
+    the merge job's are fixed (1 CPU, 2G, no GPU)."""
+
+    name: str
+    log: Path  # SLURM's --output pattern
+    time: str
+    cpus: int
+    mem: str
+    gpus: int
+
+
+def _header(opts: SlurmOptions, job: _Job) -> list[str]:
     lines = [
         "#!/usr/bin/env bash",
-        f"#SBATCH --job-name={name}",
-        f"#SBATCH --time={time}",
+        f"#SBATCH --job-name={job.name}",
+        f"#SBATCH --time={job.time}",
         "#SBATCH --nodes=1",
         "#SBATCH --ntasks=1",
-        f"#SBATCH --cpus-per-task={cpus}",
-        f"#SBATCH --mem={mem}",
+        f"#SBATCH --cpus-per-task={job.cpus}",
+        f"#SBATCH --mem={job.mem}",
     ]
     if opts.partition:
         lines.append(f"#SBATCH --partition={opts.partition}")
-    if gpus:
-        lines.append(f"#SBATCH --gres=gpu:{gpus}")
-    lines.append(f"#SBATCH --output={log}")
+    if job.gpus:
+        lines.append(f"#SBATCH --gres=gpu:{job.gpus}")
+    lines.append(f"#SBATCH --output={job.log}")
     lines.append("#SBATCH --open-mode=append")
     lines += [extra_line(e) for e in opts.extra]
     return lines
@@ -137,15 +148,8 @@ def _header(
 def render_script(study: Path, out: Path, opts: SlurmOptions) -> str:
     """The array job: task I of N renders shard I/N of the study into ``out``."""
     slurm = out / "slurm"
-    lines = _header(
-        opts,
-        opts.job_name,
-        slurm / "logs" / "render-%A_%a.out",
-        time=opts.time,
-        cpus=opts.cpus,
-        mem=opts.mem,
-        gpus=opts.gpus,
-    )
+    log = slurm / "logs" / "render-%A_%a.out"
+    lines = _header(opts, _Job(opts.job_name, log, opts.time, opts.cpus, opts.mem, opts.gpus))
     lines += [
         f"#SBATCH --array=1-{opts.shards}",
         "#SBATCH --requeue",
@@ -170,15 +174,8 @@ def render_script(study: Path, out: Path, opts: SlurmOptions) -> str:
 def merge_script(study: Path, out: Path, opts: SlurmOptions) -> str:
     """The merge job: the N shard manifests -> ``out/stimuli.csv``, then check every video."""
     slurm = out / "slurm"
-    lines = _header(
-        opts,
-        f"{opts.job_name}-merge",
-        slurm / "logs" / "merge-%j.out",
-        time=opts.merge_time,
-        cpus=1,
-        mem="2G",
-        gpus=0,
-    )
+    log = slurm / "logs" / "merge-%j.out"
+    lines = _header(opts, _Job(f"{opts.job_name}-merge", log, opts.merge_time, cpus=1, mem="2G", gpus=0))
     manifests = " ".join(shlex.quote(str(out / m)) for m in shard_manifests(opts.shards))
     py = shlex.quote(opts.python)
     lines += [
