@@ -66,6 +66,17 @@ ROBOT, INSTRUCTOR = "robot", "instructor"
 ROLES = (ROBOT, INSTRUCTOR)
 
 
+@dataclass(frozen=True)
+class Shown:
+    """What one video shows, before it has an id: the condition and whether the robot is in it."""
+
+    phase: str
+    skill: str
+    mode: str  # "" for an instructor clip
+    delay_s: float
+    role: str = ROBOT
+
+
 def instructor_first(cfg) -> bool:
     """Whether the study has instructor-alone clips (``survey.instructor_first``, default true)."""
     return bool(getattr(cfg.survey, "instructor_first", True))
@@ -81,20 +92,20 @@ def conditions(cfg) -> list[tuple[str, str, str, float]]:
     return out
 
 
-def config_inputs(cfg, phase: str, skill: str, mode: str, delay_s: float, role: str = ROBOT) -> dict:
+def config_inputs(cfg, shown: Shown) -> dict:
     """The config sections a stimulus depends on (canonical, JSON-ready)."""
-    assert phase in PHASES and role in ROLES
-    extra = {} if role == ROBOT else {"role": role}  # robot ids stay what they were
+    assert shown.phase in PHASES and shown.role in ROLES
+    extra = {} if shown.role == ROBOT else {"role": shown.role}  # robot ids stay what they were
     return {
         **extra,
-        "phase": phase,
-        "skill": skill,
-        "skill_config": cfg.skills[skill].model_dump(mode="json"),
-        "mode": mode,
-        "delay_s": round(float(delay_s), 9),
+        "phase": shown.phase,
+        "skill": shown.skill,
+        "skill_config": cfg.skills[shown.skill].model_dump(mode="json"),
+        "mode": shown.mode,
+        "delay_s": round(float(shown.delay_s), 9),
         "render": cfg.render.model_dump(mode="json"),
         # the instructor alone does not depend on how the robot attends or imitates
-        **({"engagement": cfg.engagement.model_dump(mode="json")} if role == ROBOT else {}),
+        **({"engagement": cfg.engagement.model_dump(mode="json")} if shown.role == ROBOT else {}),
         "seed": int(cfg.seed),
     }
 
@@ -103,17 +114,13 @@ def _digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def stimulus_id(
-    cfg, phase: str, skill: str, mode: str, delay_s: float, role: str = ROBOT, secret: str | None = None
-) -> str:
+def stimulus_id(cfg, shown: Shown, secret: str | None = None) -> str:
     """The blinded id: 12 hex digits of sha256(secret + study seed + config inputs).
 
     Without the study's ``secret`` anyone holding the YAML could recompute which id is
     which condition; ``secret=None`` (tests, pure planning) leaves the salt out."""
     salt = {} if secret is None else {"secret": str(secret)}
-    return _digest(
-        {**salt, "study_seed": int(cfg.seed), "inputs": config_inputs(cfg, phase, skill, mode, delay_s, role)}
-    )[:12]
+    return _digest({**salt, "study_seed": int(cfg.seed), "inputs": config_inputs(cfg, shown)})[:12]
 
 
 def _file_hashes(cfg, skill: str) -> dict:
@@ -146,44 +153,41 @@ def plan_study(cfg, *, hash_inputs: bool = True, secret: str | None = None) -> l
     """Every stimulus of the study: robot videos, then instructor clips. ``hash_inputs=False``
     plans without reading the clip files (ids and conditions only: what counterbalancing
     needs); ``secret`` is the study's blinding secret (:func:`blinding.study_secret`)."""
+    todo = [Shown(p, sk, m, d) for p, sk, m, d in conditions(cfg)]
+    todo += [Shown(p, sk, "", 0.0, INSTRUCTOR) for p, sk in instructor_conditions(cfg)]
+    files: dict[str, dict] = {}  # skill -> its file hashes, read once
+    return [_stimulus(cfg, shown, hash_inputs, secret, files) for shown in todo]
+
+
+def _stimulus(cfg, shown: Shown, hash_inputs: bool, secret: str | None, files: dict[str, dict]) -> Stimulus:
+    """One planned video: its blinded id, the hash of its inputs (when ``hash_inputs``)
+    and its clip as the study names it."""
     from rlfd_study import __version__
     from rlfd_study.study.skills import resolve_skill
 
-    files: dict[str, dict] = {}
-    out = []
-    todo = [(p, sk, m, d, ROBOT) for p, sk, m, d in conditions(cfg)]
-    todo += [(p, sk, "", 0.0, INSTRUCTOR) for p, sk in instructor_conditions(cfg)]
-    for phase, skill, mode, delay, role in todo:
-        src = resolve_skill(cfg, skill, check_files=hash_inputs)
-        inputs_sha = None
-        if hash_inputs:
-            if skill not in files:
-                files[skill] = _file_hashes(cfg, skill)
-            inputs_sha = _digest(
-                {
-                    "inputs": config_inputs(cfg, phase, skill, mode, delay, role),
-                    "files": files[skill],
-                    "version": __version__,
-                }
-            )
-        sk = cfg.skills[skill]
-        clip = str(sk.clip) if sk.clip and not sk.file else str(sk.file or "")
-        out.append(
-            Stimulus(
-                phase,
-                skill,
-                mode,
-                delay,
-                int(cfg.seed),
-                stimulus_id(cfg, phase, skill, mode, delay, role, secret),
-                inputs_sha,
-                src.label,
-                src.stand_in,
-                role,
-                clip,
-            )
+    src = resolve_skill(cfg, shown.skill, check_files=hash_inputs)
+    inputs_sha = None
+    if hash_inputs:
+        if shown.skill not in files:
+            files[shown.skill] = _file_hashes(cfg, shown.skill)
+        inputs_sha = _digest(
+            {"inputs": config_inputs(cfg, shown), "files": files[shown.skill], "version": __version__}
         )
-    return out
+    sk = cfg.skills[shown.skill]
+    clip = str(sk.clip) if sk.clip and not sk.file else str(sk.file or "")
+    return Stimulus(
+        shown.phase,
+        shown.skill,
+        shown.mode,
+        shown.delay_s,
+        int(cfg.seed),
+        stimulus_id(cfg, shown, secret),
+        inputs_sha,
+        src.label,
+        src.stand_in,
+        shown.role,
+        clip,
+    )
 
 
 def stimulus_index(plan: list[Stimulus]) -> dict[Condition, Stimulus]:
