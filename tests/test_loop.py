@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rlfd_study.mocap.loop import loop_motion, root_drift, root_heading, seam_jump, stage_in_place
+from rlfd_study.mocap.loop import LoopStyle, loop_motion, root_drift, root_heading, seam_jump, stage_in_place
 from rlfd_study.mocap.motion import Motion, Skeleton
 
 FPS = 30.0
@@ -87,7 +87,7 @@ def test_loop_to_length_and_travel_mode():
     n = int(10 * FPS)
     loop = loop_motion(clip, n_frames=n)
     assert loop.motion.n_frames == n and len(loop.seams) >= 3
-    travel = loop_motion(clip, n_frames=n, in_place=False)
+    travel = loop_motion(clip, n_frames=n, style=LoopStyle(in_place=False))
     # travelling: each repeat carries on from where the previous ended, heading included
     assert travel.seam_ratio <= 1.0
     assert root_drift(travel.motion)[0] > 0.7  # it walks a square: a quarter turn and a step per repeat

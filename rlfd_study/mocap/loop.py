@@ -45,6 +45,19 @@ SMOOTH_S = 1.0
 
 
 @dataclass(frozen=True)
+class LoopStyle:
+    """How :func:`loop_motion` joins the repeats: the seam cross-fade and how far the loop
+    points may move (seconds); ``in_place``: every repeat is brought back within
+    ``radius_m`` of the start, heading within ``max_heading_deg`` of +x (else it travels on)."""
+
+    blend_s: float = BLEND_S
+    search_s: float = SEARCH_S
+    in_place: bool = True
+    radius_m: float = RADIUS_M
+    max_heading_deg: float = MAX_HEADING_DEG
+
+
+@dataclass(frozen=True)
 class Loop:
     """A looped motion and where its seams are.
 
@@ -225,20 +238,12 @@ def close_loop(motion: Motion, loop_frame: int | None = None) -> Motion:
 
 
 def loop_motion(
-    motion: Motion,
-    *,
-    times: int | None = None,
-    n_frames: int | None = None,
-    blend_s: float = BLEND_S,
-    search_s: float = SEARCH_S,
-    in_place: bool = True,
-    radius_m: float = RADIUS_M,
-    max_heading_deg: float = MAX_HEADING_DEG,
+    motion: Motion, *, times: int | None = None, n_frames: int | None = None, style: LoopStyle = LoopStyle()
 ) -> Loop:
     """Play ``motion`` ``times`` times, or as often as needed for ``n_frames`` frames (then
     cut to exactly that), with seamless seams (see the module docstring).
 
-    ``in_place``: each repeat's drift is ramped out first (:func:`close_loop`) and the
+    ``style.in_place``: each repeat's drift is ramped out first (:func:`close_loop`) and the
     closed repeat is kept within ``radius_m`` and ``max_heading_deg`` of +x
     (:func:`stage_in_place`, periodic), so the instructor comes back to the start between
     repeats, facing the robot; otherwise each repeat carries on
@@ -250,15 +255,15 @@ def loop_motion(
     if (times == 1) or (n_frames is not None and n_frames <= n):
         out = motion if n_frames is None else motion.clip_frames(0, n_frames)
         return Loop(out, (), 0, (0, n), 0.0)
-    first, stop = loop_points(motion, int(round(search_s * motion.fps)))
+    first, stop = loop_points(motion, int(round(style.search_s * motion.fps)))
     seg = motion.clip_frames(first, stop)
-    if in_place:
+    if style.in_place:
         seg = stage_in_place(
-            close_loop(seg), radius_m=radius_m, max_heading_deg=max_heading_deg, periodic=True
+            close_loop(seg), radius_m=style.radius_m, max_heading_deg=style.max_heading_deg, periodic=True
         )
-    plan = _Repeats(motion, seg, (first, stop), times, n_frames, in_place)
+    plan = _Repeats(motion, seg, (first, stop), times, n_frames, style.in_place)
     m = seg.n_frames
-    base = max(1, int(round(blend_s * motion.fps)))
+    base = max(1, int(round(style.blend_s * motion.fps)))
     widths = sorted({max(1, min(w, m // 2)) for w in (base, 2 * base, 3 * base, 4 * base)})
     best: Loop | None = None
     for w in widths:

@@ -253,14 +253,14 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
     ``render.equal_length`` loops a clip shorter than ``seconds`` (default
     ``render.seconds``) to exactly that length; ``seconds`` cuts to that length, and without
     ``equal_length`` a value longer than the played motion leaves it whole."""
-    from rlfd_study.mocap.loop import loop_motion, stage_in_place
+    from rlfd_study.mocap.loop import LoopStyle, loop_motion, stage_in_place
     from rlfd_study.render.support import settle
 
     sk = cfg.skills[skill]
     clip = _clip_motion(cfg, skill)
     fps = float(cfg.render.fps)
     notes: list[str] = []
-    opts = dict(
+    style = LoopStyle(
         blend_s=sk.blend_s, in_place=sk.in_place, radius_m=sk.area_m, max_heading_deg=sk.max_heading_deg
     )
     target = None
@@ -271,9 +271,9 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
         target = int(round(length * fps))
     loop = None
     if sk.repeat > 1:  # `repeat` plays long: the cross-faded seams do not shorten it
-        loop = loop_motion(clip, n_frames=sk.repeat * clip.n_frames, **opts)
+        loop = loop_motion(clip, n_frames=sk.repeat * clip.n_frames, style=style)
     if target is not None and target > (clip.n_frames if loop is None else loop.motion.n_frames):
-        loop = loop_motion(clip, n_frames=target, **opts)
+        loop = loop_motion(clip, n_frames=target, style=style)
     if loop is not None:
         motion, seams, blend = loop.motion, loop.seams, loop.blend
         notes.extend(loop.notes)
