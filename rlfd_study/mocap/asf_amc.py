@@ -18,7 +18,8 @@ overrides). AMC files carry no frame rate: CMU captured at 120 fps (``fps=``).
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -344,31 +345,8 @@ def to_motion(
     ``root_values`` (T, len(root_order)); ``dof_values[bone]`` (T, len(dofs)).
     """
     names, parents, offsets, points, ends = _node_tree(asf)
-    t = root_values.shape[0]
     conv = np.radians if degrees else (lambda x: x)
-    rest = _rest_rotations(asf, names)
-    rot = np.zeros((t, len(names), 4))
-    rot[..., 3] = 1.0
-    # root: translation + rotation in the :root axis order
-    order = list(asf.root_order)
-    root_pos = np.zeros((t, 3))
-    for k, ch in enumerate("XYZ"):
-        if f"T{ch}" in order:
-            root_pos[:, k] = root_values[:, order.index(f"T{ch}")]
-    angles = np.zeros((t, len(asf.root_axis)))
-    for k, ch in enumerate(asf.root_axis):
-        if f"R{ch}" in order:
-            angles[:, k] = conv(root_values[:, order.index(f"R{ch}")])
-    c = rest[0]
-    rot[:, 0] = (c * Rotation.from_euler(asf.root_axis.lower(), angles) * c.inv()).as_quat()
-    for j, n in enumerate(names):
-        if n not in asf.bones or not asf.bones[n].dofs:
-            continue
-        b = asf.bones[n]
-        seq = "".join(d[1] for d in b.dofs)
-        m = Rotation.from_euler(seq, conv(dof_values[n]))
-        c = rest[j]
-        rot[:, j] = (c * m * c.inv()).as_quat()
+    root_pos, rot = _local_pose(asf, names, root_values, dof_values, conv)
     off_w, root_w, rot_w = to_world_frame(offsets, root_pos, rot, asf.scale)
     skeleton = Skeleton(
         names=tuple(names),
@@ -380,8 +358,57 @@ def to_motion(
         end_sites=frozenset(ends),
     )
     motion = Motion(skeleton, fps, root_w, rot_w, source=source)
+    return replace(motion, notes=_asf_notes(asf, motion))
+
+
+def _root_channels(
+    asf: AsfSkeleton, root_values: np.ndarray, conv: Callable[[np.ndarray], np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The root's translation (T, 3; x, y, z) and its angles in the ``:root`` axis order,
+    picked out of the AMC root channels (in ``:root`` order; a missing channel stays 0)."""
+    order = list(asf.root_order)
+    t = root_values.shape[0]
+    root_pos = np.zeros((t, 3))
+    for k, ch in enumerate("XYZ"):
+        if f"T{ch}" in order:
+            root_pos[:, k] = root_values[:, order.index(f"T{ch}")]
+    angles = np.zeros((t, len(asf.root_axis)))
+    for k, ch in enumerate(asf.root_axis):
+        if f"R{ch}" in order:
+            angles[:, k] = conv(root_values[:, order.index(f"R{ch}")])
+    return root_pos, angles
+
+
+def _local_pose(
+    asf: AsfSkeleton,
+    names: list[str],
+    root_values: np.ndarray,
+    dof_values: dict[str, np.ndarray],
+    conv: Callable[[np.ndarray], np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Root translation (T, 3) and every node's local rotation (T, J, 4 quaternions, file
+    axes): each AMC rotation taken into the bone's rest frame (``C M C^-1``)."""
+    rest = _rest_rotations(asf, names)
+    root_pos, angles = _root_channels(asf, root_values, conv)
+    rot = np.zeros((root_values.shape[0], len(names), 4))
+    rot[..., 3] = 1.0
+    c = rest[0]
+    rot[:, 0] = (c * Rotation.from_euler(asf.root_axis.lower(), angles) * c.inv()).as_quat()
+    for j, n in enumerate(names):
+        if n not in asf.bones or not asf.bones[n].dofs:
+            continue
+        b = asf.bones[n]
+        seq = "".join(d[1] for d in b.dofs)
+        m = Rotation.from_euler(seq, conv(dof_values[n]))
+        c = rest[j]
+        rot[:, j] = (c * m * c.inv()).as_quat()
+    return root_pos, rot
+
+
+def _asf_notes(asf: AsfSkeleton, motion: Motion) -> ReadNotes:
+    """How an ASF/AMC clip was read: nothing is guessed (the ASF states unit, axes and rest)."""
     p0 = motion.clip_frames(0, 1).forward_kinematics()[0][0]
-    notes = ReadNotes(
+    return ReadNotes(
         naming="cmu",
         unit=f"ASF length {asf.length_unit:g}",
         scale_m=asf.scale,
@@ -394,9 +421,6 @@ def to_motion(
         first_frame="kept (AMC files have no rest frame)",
         height_m=float(np.ptp(p0[:, 2])),
     )
-    from dataclasses import replace
-
-    return replace(motion, notes=notes)
 
 
 def rest_motion(asf: AsfSkeleton, fps: float = CMU_FPS) -> Motion:

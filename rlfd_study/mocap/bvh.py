@@ -424,14 +424,61 @@ def _stature_chain(data: BvhData, fig: _Figure) -> float | None:
 _AXES = {"y": 1, "z": 2}
 
 
-def _standing(
-    p: np.ndarray, axis: int, pelvis: int, head: int, feet: list[int], size: float, need_feet: bool
-) -> float:
-    """How far the head is above the pelvis along ``axis`` (fraction of ``size``), 0 when
+@dataclass(frozen=True)
+class _Body:
+    """What the up axis is decided by: the pelvis, head top and feet nodes and the figure's
+    size (stature, file units) that heights are measured in."""
+
+    pelvis: int
+    head: int
+    feet: list[int]
+    size: float
+
+
+def _standing(p: np.ndarray, axis: int, body: _Body, need_feet: bool) -> float:
+    """How far the head is above the pelvis along ``axis`` (fraction of the size), 0 when
     the figure does not stand along it."""
-    h = (p[head, axis] - p[pelvis, axis]) / size
-    f = (min(p[j, axis] for j in feet) - p[pelvis, axis]) / size if feet else -1.0
+    h = (p[body.head, axis] - p[body.pelvis, axis]) / body.size
+    f = (min(p[j, axis] for j in body.feet) - p[body.pelvis, axis]) / body.size if body.feet else -1.0
     return h if h > 0.2 and (f < -0.2 or not need_feet) else 0.0
+
+
+def _largest_extent(p: np.ndarray, cand: list[str]) -> str:
+    """The candidate axis along which the positions ``p`` spread furthest."""
+    ext = {a: float(np.ptp(p[:, _AXES[a]])) for a in cand}
+    return max(ext, key=ext.get)
+
+
+def _named_up(fig: _Figure, body: _Body, cand: list[str]) -> tuple[str, str, bool]:
+    """Up axis, why, and whether the rest pose stands: the rest pose if it stands (feet
+    below), else the first frame's head above the pelvis, else the larger extent (a guess)."""
+    score = {a: _standing(fig.rest, _AXES[a], body, True) for a in cand}
+    best = max(score, key=score.get)
+    if score[best] > 0:
+        how = f"rest pose stands along {best}: head {score[best]:.2f} x stature above the pelvis, feet below"
+        return best, how, True
+    score = {a: _standing(fig.posed[0], _AXES[a], body, False) for a in cand}
+    best = max(score, key=score.get)
+    if score[best] > 0:
+        return best, f"first frame: head {score[best]:.2f} x stature above the pelvis along {best}", False
+    axis = _largest_extent(fig.posed[0], cand)
+    how = f"GUESSED: the head is above the pelvis along neither axis; took {axis}, the larger first-frame extent"
+    return axis, how, False
+
+
+def _forward(fig: _Figure, axis: str, rest_standing: bool) -> tuple[np.ndarray, str]:
+    """The file's forward axis and why: the way a standing rest pose faces (hips x up),
+    else the usual default for that up axis."""
+    u = np.eye(3)[_AXES[axis]]
+    left = _left_vector(fig.rest, fig.names) if rest_standing else None
+    if left is not None:
+        f = np.cross(left, u)
+        f -= u * (f @ u)
+        if np.linalg.norm(f) > 1e-9:
+            k = int(np.argmax(np.abs(f)))
+            return np.eye(3)[k] * np.sign(f[k]), "the rest pose faces it (left-right hips x up)"
+    fwd = np.array([0.0, 0.0, 1.0]) if axis == "y" else np.array([0.0, -1.0, 0.0])
+    return fwd, "GUESSED: the default for this up axis (no hips recognised)"
 
 
 def decide_axes(data: BvhData, fig: _Figure, up: str | None, path: str) -> tuple[np.ndarray, dict]:
@@ -442,47 +489,16 @@ def decide_axes(data: BvhData, fig: _Figure, up: str | None, path: str) -> tuple
     chain = _stature_chain(data, fig)
     named = pelvis is not None and head is not None
     size = chain if chain and chain > 0 else float(np.ptp(fig.rest, axis=0).max() or 1.0)
-    rest_standing = False
-    how = ""
+    cand = [up] if up else ["y", "z"]
     if named:
-        cand = [up] if up else ["y", "z"]
-        score = {a: _standing(fig.rest, _AXES[a], pelvis, head, feet, size, True) for a in cand}
-        best = max(score, key=score.get)
-        if score[best] > 0:
-            rest_standing = True
-            axis = best
-            how = f"rest pose stands along {axis}: head {score[best]:.2f} x stature above the pelvis, feet below"
-        else:
-            score = {a: _standing(fig.posed[0], _AXES[a], pelvis, head, feet, size, False) for a in cand}
-            best = max(score, key=score.get)
-            axis = best
-            if score[best] > 0:
-                how = f"first frame: head {score[best]:.2f} x stature above the pelvis along {axis}"
-            else:
-                ext = {a: float(np.ptp(fig.posed[0][:, _AXES[a]])) for a in cand}
-                axis = max(ext, key=ext.get)
-                how = f"GUESSED: the head is above the pelvis along neither axis; took {axis}, the larger first-frame extent"
+        axis, how, rest_standing = _named_up(fig, _Body(pelvis, head, feet, size), cand)
     else:
-        ext = {a: float(np.ptp(fig.rest[:, _AXES[a]])) for a in (["y", "z"] if not up else [up])}
-        axis = max(ext, key=ext.get)
+        axis, rest_standing = _largest_extent(fig.rest, cand), False
         how = f"GUESSED (no head/pelvis recognised): {axis}, the larger rest-pose extent"
     if up:
         how = f"--up {up} given" + (f"; {how}" if how else "")
     u = np.eye(3)[_AXES[axis]]
-    fwd = None
-    fwd_how = ""
-    if rest_standing:
-        left = _left_vector(fig.rest, fig.names)
-        if left is not None:
-            f = np.cross(left, u)
-            f -= u * (f @ u)
-            if np.linalg.norm(f) > 1e-9:
-                k = int(np.argmax(np.abs(f)))
-                fwd = np.eye(3)[k] * np.sign(f[k])
-                fwd_how = "the rest pose faces it (left-right hips x up)"
-    if fwd is None:
-        fwd = np.array([0.0, 0.0, 1.0]) if axis == "y" else np.array([0.0, -1.0, 0.0])
-        fwd_how = "GUESSED: the default for this up axis (no hips recognised)"
+    fwd, fwd_how = _forward(fig, axis, rest_standing)
     axes = np.stack([fwd, np.cross(u, fwd), u])
     name = ("+" if fwd.sum() > 0 else "-") + "xyz"[int(np.argmax(np.abs(fwd)))]
     if named and not rest_standing:
