@@ -224,14 +224,23 @@ def positions(
     first_frame: FirstFrame = _FIRST,
 ) -> None:
     """The position form as CSV: frame,time_s,<joint>_x,<joint>_y,<joint>_z,... (meters, z up)."""
-    import numpy as np
-
     out = output_file(output, out, example="positions.csv")
     motion = _load(file, asf, scale, up, first_frame)
+    motion, t0 = _cut_and_resample(motion, start, end, fps)
+    names, pos = _joint_positions(motion, canonical)
+    times = t0 + np.arange(motion.n_frames) / motion.fps
+    header = ["frame", "time_s"] + [f"{n}_{a}" for n in names for a in "xyz"]
+    data = np.column_stack([np.arange(motion.n_frames), times, pos.reshape(motion.n_frames, -1)])
+    _write_csv(out, header, data)
+    typer.echo(f"wrote {out}: {motion.n_frames} frames at {motion.fps:g} fps, {len(names)} joints")
+
+
+def _cut_and_resample(motion, start: float | None, end: float | None, fps: str):  # noqa: ANN001, ANN202
+    """The clip between ``--start`` and ``--end`` at ``--fps``, and the source time of its
+    first frame: the clip starts at its first kept frame (at or after --start), not at
+    --start itself."""
     if start is not None and start < 0:
         raise InputError(f"--start must be >= 0, got {start}", field="--start")
-    # time_s is the source time of each output frame: the clip starts at its first kept
-    # frame (at or after --start), not at --start itself
     t0 = 0.0 if start is None else max(motion.frame_at(start), 0) / motion.fps
     if start is not None or end is not None:
         motion = motion.clip_seconds(start, end)
@@ -241,20 +250,26 @@ def positions(
         except ValueError:
             raise InputError(f"expected a frame rate or 'source', got {fps!r}", field="--fps") from None
         motion = motion.resample(rate)
+    return motion, t0
+
+
+def _joint_positions(motion, canonical: bool) -> tuple[list[str], np.ndarray]:  # noqa: ANN001 - a Motion
+    """Every joint's name (the file's, or its CMU bone with ``canonical``) in node order
+    and its positions (T, J, 3)."""
     sk = motion.skeleton
     table = sk.canonical_points if canonical else sk.points
     names = sorted(table, key=lambda n: table[n])
-    names, pos = motion.positions(names, view="canonical" if canonical else "file")
-    times = t0 + np.arange(motion.n_frames) / motion.fps
-    header = ["frame", "time_s"] + [f"{n}_{a}" for n in names for a in "xyz"]
-    data = np.column_stack([np.arange(motion.n_frames), times, pos.reshape(motion.n_frames, -1)])
+    return motion.positions(names, view="canonical" if canonical else "file")
+
+
+def _write_csv(out: Path, header: list[str], data: np.ndarray) -> None:
+    """The table as CSV (frame as an integer, the rest to 6 decimals), written atomically."""
     from rlfd_study.fileio import atomic_path
 
     with atomic_path(out) as tmp, open(tmp, "w", encoding="utf-8", newline="\n") as fh:
         fh.write(",".join(header) + "\n")
         fmt = ["%d", "%.6f"] + ["%.6f"] * (data.shape[1] - 2)
         np.savetxt(fh, data, fmt=fmt, delimiter=",")
-    typer.echo(f"wrote {out}: {motion.n_frames} frames at {motion.fps:g} fps, {len(names)} joints")
 
 
 @app.command(
