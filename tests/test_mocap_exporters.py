@@ -11,6 +11,7 @@ upright along z on frame 1, and keep every real frame.
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -198,30 +199,31 @@ def test_broken_exporter_files_exit_2_with_file_and_line(tmp_path, name):
     assert not (tmp_path / "x.csv").exists()
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(
-    naming=st.sampled_from(sorted(NAMINGS)),
+def _namespaced(trait: Trait) -> Trait:
+    """Mixamo's joints carry its namespace prefix."""
+    return replace(trait, prefix="mixamorig:" if trait.naming == "mixamo" else "")
+
+
+#: any exporter: every naming, unit, up axis and channel order, with or without per-joint
+#: position channels and bone-axis offsets, any line ending; 5 frames
+_ANY_TRAIT = st.builds(
+    Trait,
+    st.just("h"),
+    st.sampled_from(sorted(NAMINGS)),
     unit=st.sampled_from(sorted(UNIT_M)),
     up=st.sampled_from(["y", "z"]),
     order=st.sampled_from(["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]),
-    six=st.booleans(),
-    bone_axis=st.booleans(),
+    six_channels=st.booleans(),
+    bone_axis_offsets=st.booleans(),
     newline=st.sampled_from(["\n", "\r\n", "mixed"]),
-    seed=st.integers(0, 2**16),
-)
-def test_any_combination_of_traits_reads_right(naming, unit, up, order, six, bone_axis, newline, seed):
-    trait = Trait(
-        "h",
-        naming,
-        unit=unit,
-        order=order,
-        up=up,
-        six_channels=six,
-        bone_axis_offsets=bone_axis,
-        newline=newline,
-        prefix="mixamorig:" if naming == "mixamo" else "",
-        frames=5,
-    )
+    frames=st.just(5),
+).map(_namespaced)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(trait=_ANY_TRAIT, seed=st.integers(0, 2**16))
+def test_any_combination_of_traits_reads_right(trait, seed):
+    unit, up = trait.unit, trait.up
     text, _ = build(trait, seed)
     from rlfd_study.mocap.bvh import bvh_to_motion, parse_bvh
 

@@ -297,22 +297,18 @@ def _read_yaml(path: Path) -> tuple[Any, LineMap]:
     return load_with_lines(path, "catalog")
 
 
+#: the fields of a catalog entry that its :class:`Clip` takes as they are
+_AS_GIVEN = ("skill", "description", "motion", "skeleton", "frames", "fps", "stand_in_for", "primary", "note")
+
+
 def _clip(tid: str, spec: _ClipSpec, files: dict[str, FileEntry]) -> Clip:
     cands = [Candidate(c.motion, c.skeleton) for c in spec.candidates]
     names = [n for cand in cands for n in (cand.motion, cand.skeleton) if n]
     return Clip(
         trial_id=tid,
-        skill=spec.skill,
-        description=spec.description,
-        motion=spec.motion,
-        skeleton=spec.skeleton,
-        frames=spec.frames,
-        fps=spec.fps,
-        stand_in_for=spec.stand_in_for,
-        primary=spec.primary,
         alternatives=tuple(cands[1:]),
         files=tuple(files[n] for n in dict.fromkeys(names)),
-        note=spec.note,
+        **{name: getattr(spec, name) for name in _AS_GIVEN},
     )
 
 

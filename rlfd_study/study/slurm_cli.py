@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated, Any, Optional
 
 import typer
 
@@ -12,6 +12,11 @@ from rlfd_study.cliutil import OUT_DIR_METAVAR, App, StudyArg, example, request_
 from rlfd_study.errors import InputError
 
 app = App(help="SLURM: an array job of render shards and a merge job after it.")
+
+
+def _line_option(flag: str, help: str) -> Any:
+    """A repeatable option whose every value is one whole line (``LINE``)."""
+    return typer.Option(flag, metavar="LINE", help=help)
 
 
 @app.command(
@@ -48,18 +53,14 @@ def sbatch(
     ] = 1,
     extra: Annotated[
         list[str],
-        typer.Option(
-            "--sbatch",
-            metavar="LINE",
-            help="an extra #SBATCH line for both jobs, e.g. --sbatch=--account=lab (repeatable)",
+        _line_option(
+            "--sbatch", "an extra #SBATCH line for both jobs, e.g. --sbatch=--account=lab (repeatable)"
         ),
     ] = [],  # noqa: B006 - typer's default for a repeatable option, never mutated
     setup: Annotated[
         list[str],
-        typer.Option(
-            "--setup",
-            metavar="LINE",
-            help="a shell line run before rlfd-study in each job, e.g. 'module load mesa' (repeatable)",
+        _line_option(
+            "--setup", "a shell line run before rlfd-study in each job, e.g. 'module load mesa' (repeatable)"
         ),
     ] = [],  # noqa: B006 - typer's default for a repeatable option, never mutated
     job_name: Annotated[Optional[str], typer.Option("--job-name", help="default: rlfd-<study name>")] = None,
