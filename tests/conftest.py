@@ -1,4 +1,4 @@
-"""Shared test fixtures: where the real CMU clips are, and skips with a clear reason."""
+"""Shared test fixtures: where the real CMU clips are, and skips with a clear reason; rows of a made-up stimuli.csv."""
 
 from __future__ import annotations
 
@@ -42,3 +42,32 @@ def chromium_path() -> str:
 @pytest.fixture(scope="session")
 def repo() -> Path:
     return REPO
+
+
+def _manifest_row(sid: str, **columns) -> dict:
+    row = dict(
+        stimulus_id=sid,
+        file=f"{sid}.mp4",
+        sha256="a" * 64,
+        bytes=10,
+        frames=90,
+        fps=30.0,
+        width=320,
+        height=180,
+        duration_s=3.0,
+        phase="main",
+        skill="wave",
+        mode="AI",
+        delay_s=0.5,
+        camera="staged",
+        seed=1,
+        inputs_sha256="b" * 64,
+    )
+    return {**row, **columns}
+
+
+@pytest.fixture
+def manifest_row():
+    """Rows of a stimuli.csv with every column filled (a made-up video): ``manifest_row(sid,
+    column=value, ...)``, the keywords replacing columns."""
+    return _manifest_row

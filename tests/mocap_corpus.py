@@ -119,23 +119,7 @@ NAMINGS: dict[str, dict[str, str]] = {
         "s_radius": "{Left}ForeArm",
         "s_wrist": "{Left}Hand",
     },
-    "mixamo": {
-        "pelvis": "Hips",
-        "s_femur": "{Left}UpLeg",
-        "s_tibia": "{Left}Leg",
-        "s_foot": "{Left}Foot",
-        "s_toes": "{Left}ToeBase",
-        "spine1": "Spine",
-        "spine2": "Spine1",
-        "thorax": "Spine2",
-        "neck1": "Neck",
-        "head": "Head",
-        "s_clavicle": "{Left}Shoulder",
-        "s_humerus": "{Left}Arm",
-        "s_radius": "{Left}ForeArm",
-        "s_wrist": "{Left}Hand",
-        "s_fingers": "{Left}HandIndex1",
-    },
+    "mixamo": None,  # HumanIK's names but the toes and an index finger: below
     "bandai-namco": {
         "pelvis": "Hips",
         "s_femur": "UpperLeg_{SL}",
@@ -238,6 +222,7 @@ NAMINGS: dict[str, dict[str, str]] = {
         "s_fingers": "{l}fingers",
     },
 }
+NAMINGS["mixamo"] = {**NAMINGS["humanik"], "s_toes": "{Left}ToeBase", "s_fingers": "{Left}HandIndex1"}
 
 UNIT_M = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": 0.0254, "cmu": (1.0 / 0.45) * 2.54 / 100.0}
 #: file axes from our Y-up build axes: Y up keeps them; Z up (Blender, 3ds Max) is

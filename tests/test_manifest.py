@@ -10,32 +10,10 @@ from rlfd_study.study.manifest import COLUMNS, merge_manifests, read_manifest, w
 HEADER = "stimulus_id,file,sha256,bytes,frames,fps,width,height,duration_s,phase,skill,mode,delay_s,camera,seed,inputs_sha256,role,clip,stand_in"
 
 
-def row(sid: str, phase="main", **kw) -> dict:
-    base = dict(
-        stimulus_id=sid,
-        file=f"{sid}.mp4",
-        sha256="a" * 64,
-        bytes=10,
-        frames=90,
-        fps=30.0,
-        width=320,
-        height=180,
-        duration_s=3.0,
-        phase=phase,
-        skill="wave",
-        mode="AI",
-        delay_s=0.5,
-        camera="staged",
-        seed=1,
-        inputs_sha256="b" * 64,
-    )
-    base.update(kw)
-    return base
-
-
-def test_header_and_round_trip(tmp_path):
+def test_header_and_round_trip(tmp_path, manifest_row):
     path = write_manifest(
-        tmp_path / "stimuli.csv", [row("b00000000002"), row("a00000000001", phase="pilot", delay_s=2.0)]
+        tmp_path / "stimuli.csv",
+        [manifest_row("b00000000002"), manifest_row("a00000000001", phase="pilot", delay_s=2.0)],
     )
     lines = path.read_text().splitlines()
     assert lines[0] == HEADER == ",".join(COLUMNS)
@@ -60,22 +38,24 @@ def test_bad_manifest_names_file_and_line(tmp_path):
     assert info.value.line == 2
 
 
-def test_merge_rebases_paths_and_refuses_conflicts(tmp_path):
+def test_merge_rebases_paths_and_refuses_conflicts(tmp_path, manifest_row):
     (tmp_path / "a").mkdir()
-    a = write_manifest(tmp_path / "a" / "s1.csv", [row("id1"), row("id2")])
-    b = write_manifest(tmp_path / "s2.csv", [row("id2"), row("id3")])
+    a = write_manifest(tmp_path / "a" / "s1.csv", [manifest_row("id1"), manifest_row("id2")])
+    b = write_manifest(tmp_path / "s2.csv", [manifest_row("id2"), manifest_row("id3")])
     rows = merge_manifests([a, b], tmp_path / "stimuli.csv")
     assert sorted(r["stimulus_id"] for r in rows) == ["id1", "id2", "id3"]
     files = {r["stimulus_id"]: r["file"] for r in read_manifest(tmp_path / "stimuli.csv")}
     assert files["id1"] == "a/id1.mp4" and files["id3"] == "id3.mp4"
-    c = write_manifest(tmp_path / "s3.csv", [row("id1", sha256="c" * 64)])
+    c = write_manifest(tmp_path / "s3.csv", [manifest_row("id1", sha256="c" * 64)])
     with pytest.raises(InputError, match="id1 differs"):
         merge_manifests([tmp_path / "stimuli.csv", c], tmp_path / "bad.csv")
     assert not (tmp_path / "bad.csv").exists()
 
 
-def test_extra_cells_and_non_utf8_are_errors_with_their_line(tmp_path):
-    path = write_manifest(tmp_path / "stimuli.csv", [row("a00000000001"), row("b00000000002")])
+def test_extra_cells_and_non_utf8_are_errors_with_their_line(tmp_path, manifest_row):
+    path = write_manifest(
+        tmp_path / "stimuli.csv", [manifest_row("a00000000001"), manifest_row("b00000000002")]
+    )
     good = path.read_text().splitlines()
     path.write_text("\n".join([good[0], good[1], good[2] + ",surplus"]) + "\n")
     with pytest.raises(InputError) as info:

@@ -80,34 +80,21 @@ def _study(tmp_path, cmu_dir):
     return study
 
 
-def test_qa_command_writes_beside_stimuli_csv(tmp_path, cmu_dir):
+#: the manifest columns of a robot video of the CMU clip 13_17
+_CLIP = dict(role="robot", clip="13_17.amc", stand_in="")
+
+
+def test_qa_command_writes_beside_stimuli_csv(tmp_path, cmu_dir, manifest_row):
     pytest.importorskip("rlfd_study.study.skills")
     from rlfd_study.study.manifest import write_manifest
 
     study = _study(tmp_path, cmu_dir)
     out = tmp_path / "out"
     (out / "videos").mkdir(parents=True)
+    video = dict(sha256="0" * 64, bytes=0, width=640, height=360, duration_s=4.0, inputs_sha256="")
     rows = [
-        dict(
-            stimulus_id=sid,
-            file=f"videos/{sid}.mp4",
-            sha256="0" * 64,
-            bytes=0,
-            frames=120,
-            fps=30.0,
-            width=640,
-            height=360,
-            duration_s=4.0,
-            phase="main",
-            skill="boxing",
-            mode=mode,
-            delay_s=0.5,
-            camera="staged",
-            seed=4,
-            inputs_sha256="",
-            role="robot",
-            clip="13_17.amc",
-            stand_in="",
+        manifest_row(
+            sid, file=f"videos/{sid}.mp4", frames=120, skill="boxing", mode=mode, seed=4, **video, **_CLIP
         )
         for sid, mode in (("aaaaaaaaaaaa", "A"), ("bbbbbbbbbbbb", "AI"))
     ]

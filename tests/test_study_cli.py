@@ -113,31 +113,15 @@ def test_unbalanced_counts_are_refused_with_valid_multiples_unless_allowed(tmp_p
     )
 
 
-def _fake_outputs(tmp_path: Path) -> Path:
+def _fake_outputs(tmp_path: Path, manifest_row) -> Path:
     from rlfd_study.study.manifest import write_manifest
     from rlfd_study.study.skills import file_sha256
 
     out = tmp_path / "o"
     out.mkdir()
     (out / "aaaaaaaaaaaa.mp4").write_bytes(b"not a video")
-    row = dict(
-        stimulus_id="aaaaaaaaaaaa",
-        file="aaaaaaaaaaaa.mp4",
-        sha256=file_sha256(out / "aaaaaaaaaaaa.mp4"),
-        bytes=11,
-        frames=3,
-        fps=30.0,
-        width=64,
-        height=36,
-        duration_s=0.1,
-        phase="main",
-        skill="w",
-        mode="N",
-        delay_s=1.0,
-        camera="staged",
-        seed=1,
-        inputs_sha256="b" * 64,
-    )
+    video = dict(sha256=file_sha256(out / "aaaaaaaaaaaa.mp4"), bytes=11, frames=3, width=64, height=36)
+    row = manifest_row("aaaaaaaaaaaa", **video, duration_s=0.1, skill="w", mode="N", delay_s=1.0)
     write_manifest(out / "shard.csv", [row])
     (out / "mturk_batch_main.csv").write_text(
         "participant_id,video_url_1,video_url_2\nmain_1,https://x.org/aaaaaaaaaaaa.mp4,https://x.org/bbbbbbbbbbbb.mp4\n"
@@ -145,8 +129,8 @@ def _fake_outputs(tmp_path: Path) -> Path:
     return out
 
 
-def test_manifest_merge_and_check_report_bad_outputs(tmp_path):
-    out = _fake_outputs(tmp_path)
+def test_manifest_merge_and_check_report_bad_outputs(tmp_path, manifest_row):
+    out = _fake_outputs(tmp_path, manifest_row)
     res = invoke("manifest", "merge", out / "shard.csv", "--out", out / "stimuli.csv")
     assert res.exit_code == 0 and (out / "stimuli.csv").is_file(), res.output
     res = invoke("manifest", "check", out)
