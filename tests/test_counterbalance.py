@@ -43,6 +43,14 @@ def _pilot(n=30, seed=0, **kw):
     return d, assign(d, n, seed, mode="I", **kw)
 
 
+def _balanced(seqs):
+    """The sessions as assignments.csv rows and their one balance report, which must hold."""
+    df = _frame(seqs)
+    (rep,) = check_assignments(df)
+    assert rep.ok, rep.failures
+    return df, rep
+
+
 @pytest.mark.parametrize("k", range(2, 8))
 def test_williams_square_balances_position_and_carry_over(k):
     rows = williams_square(k)
@@ -57,9 +65,7 @@ def test_williams_square_balances_position_and_carry_over(k):
 def test_pilot_30_uses_every_delay_order_5_times():
     d, seqs = _pilot(30)
     assert d.block == 6
-    df = _frame(seqs)
-    (rep,) = check_assignments(df)
-    assert rep.ok, rep.failures
+    df, rep = _balanced(seqs)
     assert rep.factor == "delay_s"
     orders = Counter(tuple(a.delay_s for a in s) for s in seqs)
     assert sorted(orders) == sorted(itertools.permutations([0.5, 1.0, 2.0])) and set(orders.values()) == {5}
@@ -70,9 +76,7 @@ def test_pilot_30_uses_every_delay_order_5_times():
 def test_main_48_balances_every_property():
     d, seqs = _main(48)
     assert d.block == 8
-    df = _frame(seqs)
-    (rep,) = check_assignments(df)
-    assert rep.ok, rep.failures
+    df, rep = _balanced(seqs)
     t = rep.tables
     assert (t["mode x position"].to_numpy() == 12).all()
     assert (t["skill x position"].to_numpy() == 12).all()

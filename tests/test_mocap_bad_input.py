@@ -39,28 +39,20 @@ def test_truncated_amc(tmp_path):
     assert e.file == str(f) and e.line == 10 and "lacks" in str(e) and "arm" in str(e)
 
 
-def test_garbled_amc_value(tmp_path):
-    f = _write(tmp_path, "g.amc", AMC_TEXT.replace("arm 30", "arm 3O"))
+@pytest.mark.parametrize(
+    ("what", "line", "says"),
+    [
+        (("arm 30", "arm 3O"), 7, ["'3O'", "number"]),  # a garbled value
+        (("up 0 0 0", "neck 0 0 0"), 6, ["'neck'", "not a bone of the ASF"]),
+        (("up 0 0 90", "up 0 90"), 10, ["2 values", "3 dofs"]),  # fewer values than dofs
+        (("root 1 2 3", "root nan 2 3"), 9, ["finite"]),
+    ],
+    ids=["garbled-value", "bone-missing-from-asf", "dof-count-mismatch", "nan"],
+)
+def test_bad_amc_line(tmp_path, what, line, says):
+    f = _write(tmp_path, "b.amc", AMC_TEXT.replace(*what))
     e = _err(read_amc, f, FIX / "tiny.asf")
-    assert e.line == 7 and "'3O'" in str(e) and "number" in str(e)
-
-
-def test_amc_bone_missing_from_asf(tmp_path):
-    f = _write(tmp_path, "b.amc", AMC_TEXT.replace("up 0 0 0", "neck 0 0 0"))
-    e = _err(read_amc, f, FIX / "tiny.asf")
-    assert e.line == 6 and "'neck'" in str(e) and "not a bone of the ASF" in str(e)
-
-
-def test_amc_dof_count_mismatch(tmp_path):
-    f = _write(tmp_path, "c.amc", AMC_TEXT.replace("up 0 0 90", "up 0 90"))
-    e = _err(read_amc, f, FIX / "tiny.asf")
-    assert e.line == 10 and "2 values" in str(e) and "3 dofs" in str(e)
-
-
-def test_amc_nan(tmp_path):
-    f = _write(tmp_path, "n.amc", AMC_TEXT.replace("root 1 2 3", "root nan 2 3"))
-    e = _err(read_amc, f, FIX / "tiny.asf")
-    assert e.line == 9 and "finite" in str(e)
+    assert e.line == line and all(s in str(e) for s in says), str(e)
 
 
 def test_missing_asf(tmp_path):
