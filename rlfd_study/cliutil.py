@@ -12,10 +12,11 @@ print a ``<bool>`` placeholder after every flag, ``--help`` included.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import Annotated, Any, Optional, TypeVar
 
 import typer
 
@@ -117,12 +118,33 @@ def example(*lines: str) -> str:
     return "\b\nExample" + ("s" if len(lines) > 1 else "") + ":\n" + "\n".join(f"  {line}" for line in lines)
 
 
-# -- shared parameter declarations (``Annotated`` aliases; a default, if any, goes after ``=``) --
-#: the study YAML every study command reads
-StudyArg = Annotated[Path, typer.Argument(help="study YAML")]
+# -- shared typer declarations (Annotated aliases) ------------------------------------------
+#: the study YAML that every study command takes first
+StudyArg = Annotated[Path, typer.Argument(metavar="STUDY", help="study YAML (e.g. configs/study.yaml)")]
+#: ``--out DIR`` of the commands that write into the study's output folder
+StudyOutDir = Annotated[
+    Optional[Path],
+    typer.Option(
+        "--out",
+        metavar=OUT_DIR_METAVAR,
+        help="output directory, created when missing (default: output.dir of the study)",
+    ),
+]
 #: one skill of the study (required)
 SkillOpt = Annotated[str, typer.Option("--skill", help="a skill defined in the study")]
 #: the engagement cues of one condition (required)
 ModeOpt = Annotated[Mode, typer.Option("--mode", help="the condition's engagement cues")]
 #: the random seed, where the study's seed is the default
 SeedOpt = Annotated[Optional[int], typer.Option("--seed", help="random seed (default: the study seed)")]
+
+_Request = TypeVar("_Request")
+
+
+def request_from(ctx: typer.Context, cls: type[_Request], **given: Any) -> _Request:
+    """The frozen dataclass ``cls`` built from a command's options: each field from the
+    option of its name, ``given`` for the fields that are parsed or named otherwise. The
+    command then hands one request object to its pipeline instead of copying every option.
+    The values are Click's (a repeatable option is a tuple, a Path option a str): pass
+    those fields in ``given`` when the dataclass wants them otherwise."""
+    names = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    return cls(**{**{k: v for k, v in ctx.params.items() if k in names}, **given})
