@@ -49,7 +49,7 @@ def main() -> None:
     args = ap.parse_args()
 
     from rlfd_study.engagement import imitation as imit
-    from rlfd_study.engagement.attention import instant_attention
+    from rlfd_study.engagement.attention import FilterSettings, instant_attention
     from rlfd_study.engagement.modes import default_tracked
     from rlfd_study.mocap.load import load_motion
 
@@ -64,16 +64,23 @@ def main() -> None:
         f"M = {args.particles}"
     )
 
-    instant_attention(points[:3], names, particles=args.particles)  # compile (or load) the kernels first
+    instant_attention(
+        points[:3], names, FilterSettings(particles=args.particles)
+    )  # compile (or load) the kernels first
     t_att = (
-        best_of(args.repeat, lambda: instant_attention(points, names, particles=args.particles, seed=0))
+        best_of(
+            args.repeat,
+            lambda: instant_attention(points, names, FilterSettings(particles=args.particles), seed=0),
+        )
         / n
         * 1e6
     )
     t_ref = (
         best_of(
             args.repeat,
-            lambda: instant_attention(points, names, particles=args.particles, seed=0, kernel="numpy"),
+            lambda: instant_attention(
+                points, names, FilterSettings(particles=args.particles, kernel="numpy"), seed=0
+            ),
         )
         / n
         * 1e6
@@ -84,7 +91,9 @@ def main() -> None:
 
         def run(method=method):
             human = imit.HumanPose.of(motion)
-            q = imit.imitate(motion, delay_s=1.0, fps=30.0, method=method, human=human)
+            q = imit.imitate(
+                motion, imit.ImitationSettings(method=method), delay_s=1.0, fps=30.0, human=human
+            )
             return q, human
 
         results[f"imitation ({method})"] = best_of(args.repeat, run) / n * 1e6
@@ -103,7 +112,7 @@ def main() -> None:
 
     g = GazeConfig()
     bp, by = base_pose(2.0)
-    trace0 = instant_attention(points, names, particles=args.particles, seed=0)
+    trace0 = instant_attention(points, names, FilterSettings(particles=args.particles), seed=0)
 
     def gaze():
         sel = select_attention(trace0.sigma, points, 30.0, g)
@@ -128,7 +137,7 @@ def main() -> None:
         print(
             f"  {method:12s} upper arm {f['upper_arm']:5.1f}  forearm {f['forearm']:5.1f}  mean {f['mean']:5.1f}"
         )
-    trace = instant_attention(points, names, particles=args.particles, seed=0)
+    trace = instant_attention(points, names, FilterSettings(particles=args.particles), seed=0)
     share = sorted(trace.share().items(), key=lambda kv: -kv[1])[:5]
     print(
         f"attention: {trace.switches} switches in {n} frames; most attended: "

@@ -79,7 +79,7 @@ def limb(joint: str) -> str:
 def swing_figures(kernel: str, eng, seeds=range(5)):
     """Synthetic clip: 10 joints gliding at constant velocity, joint 5 swinging from 1 s to
     3 s, then still again (rest 1 s): latency (s) and share of the swing attended."""
-    from rlfd_study.engagement.attention import UNIT_SCALE, instant_attention
+    from rlfd_study.engagement.attention import UNIT_SCALE, FilterSettings, instant_attention
     from rlfd_study.engagement.gaze_controller import select_attention
 
     fps, frames, on, off = 30.0, 120, 30, 90
@@ -93,7 +93,7 @@ def swing_figures(kernel: str, eng, seeds=range(5)):
     g = eng.gaze
     out = []
     for seed in seeds:
-        tr = instant_attention(pos, names, seed=seed, kernel=kernel)
+        tr = instant_attention(pos, names, FilterSettings(kernel=kernel), seed=seed)
         sel = select_attention(tr.sigma, pos, fps, g, scale=UNIT_SCALE[eng.length_unit])
         during = sel.joint[on:off] == 5
         first = int(np.argmax(during)) if during.any() else off - on
@@ -113,7 +113,7 @@ def main() -> None:
     )
     args = ap.parse_args()
 
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.qa.metrics import GROUPS, at_velocity_limit
     from rlfd_study.robot.joints import STAND_INIT
     from rlfd_study.study.config import load_study
@@ -132,11 +132,13 @@ def main() -> None:
                 robot_trajectory(
                     motion,
                     "A",
-                    fps=fps,
-                    engagement=e,
-                    tracked=list(cfg.skills[skill].tracked),
-                    seed=cfg.seed + args.seed_offset + k,
-                    distance_m=float(cfg.render.distance_m),
+                    TrajectorySettings(
+                        fps=fps,
+                        engagement=e,
+                        tracked=list(cfg.skills[skill].tracked),
+                        seed=cfg.seed + args.seed_offset + k,
+                        distance_m=float(cfg.render.distance_m),
+                    ),
                 )
                 for k in range(args.seeds)
             ]
@@ -144,12 +146,14 @@ def main() -> None:
             ai = robot_trajectory(
                 motion,
                 "AI",
-                delay_s=float(cfg.main.delay if cfg.main else 1.0),
-                fps=fps,
-                engagement=e,
-                tracked=list(cfg.skills[skill].tracked),
-                seed=cfg.seed + args.seed_offset,
-                distance_m=float(cfg.render.distance_m),
+                TrajectorySettings(
+                    delay_s=float(cfg.main.delay if cfg.main else 1.0),
+                    fps=fps,
+                    engagement=e,
+                    tracked=list(cfg.skills[skill].tracked),
+                    seed=cfg.seed + args.seed_offset,
+                    distance_m=float(cfg.render.distance_m),
+                ),
             )
             row["AI at vlim %"] = 100 * float(
                 np.mean(at_velocity_limit(ai.angles, fps, GROUPS["head"], STAND_INIT))

@@ -56,7 +56,7 @@ def load() -> str:
 
 def stimulus_frames(width: int, height: int, frames: int, start_s: float = 2.0):
     """(scene built for 2x the size, qpos of ``frames`` consecutive frames, what it is)."""
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
 
     cmu = Path(os.environ.get("RLFD_MOCAP_DIR", REPO.parent / "shared" / "mocap" / "cmu"))
@@ -73,7 +73,9 @@ def stimulus_frames(width: int, height: int, frames: int, start_s: float = 2.0):
         motion = load_motion(bundled("mocap", "demo_wave.bvh")).resample(30.0)
         start_s = 0.0
         tracked, what = ["head", "lhand", "rhand"], "demo_wave.bvh (no CMU clips here), mode AI"
-    traj = robot_trajectory(motion, "AI", delay_s=1.0, fps=30.0, tracked=tracked, seed=0, distance_m=2.0)
+    traj = robot_trajectory(
+        motion, "AI", TrajectorySettings(delay_s=1.0, fps=30.0, tracked=tracked, seed=0, distance_m=2.0)
+    )
     actors = default_actors(motion, 2.0)
     scene = stimulus_scene(actors, "staged", width=2 * width, height=2 * height, distance_m=2.0)
     first = int(round(start_s * 30))
@@ -260,7 +262,7 @@ def quality_table(fr: Frames, width: int, height: int) -> None:
 
 
 def ratio(args, width: int, height: int) -> None:
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.mocap.load import load_motion
     from rlfd_study.render.pipeline import (
         RenderSettings,
@@ -276,7 +278,9 @@ def ratio(args, width: int, height: int) -> None:
 
     def trajectory():
         return robot_trajectory(
-            motion, args.mode, delay_s=0.5, fps=30.0, tracked=tracked, seed=0, distance_m=2.0
+            motion,
+            args.mode,
+            TrajectorySettings(delay_s=0.5, fps=30.0, tracked=tracked, seed=0, distance_m=2.0),
         )
 
     actors = default_actors(motion, 2.0)

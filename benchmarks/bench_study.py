@@ -59,7 +59,7 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
     """role -> (fixed CPU s per video, CPU s per frame) for one skill, from the real pieces."""
     import numpy as np
 
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.render.gl import import_mujoco, make_renderer
     from rlfd_study.render.partial import WindowRenderer, moving_window
     from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
@@ -76,16 +76,8 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
         staged = skill_staging(cfg, skill)
         motion = staged.motion
         if role == "robot":
-            traj = robot_trajectory(
-                motion,
-                "AI",
-                delay_s=float(cfg.main.delay if cfg.main else 1.0),
-                fps=float(r.fps),
-                engagement=cfg.engagement_resolved(),
-                tracked=list(cfg.skills[skill].tracked),
-                seed=int(cfg.seed),
-                distance_m=float(r.distance_m),
-            )
+            delay = cfg.main.delay if cfg.main else 1.0
+            traj = robot_trajectory(motion, "AI", TrajectorySettings.for_skill(cfg, skill, delay_s=delay))
             angles = traj.angles
         else:
             angles = np.repeat(STAND_INIT[None, :], motion.n_frames, axis=0)

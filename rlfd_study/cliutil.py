@@ -15,7 +15,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Optional
 
 import typer
 
@@ -114,3 +114,12 @@ def study_dir(cfg, out: Path | None, sub: str | None = None) -> Path:  # noqa: A
 def example(*lines: str) -> str:
     """A command's epilog: the example command lines, kept as written (``\\b`` stops Click rewrapping)."""
     return "\b\nExample" + ("s" if len(lines) > 1 else "") + ":\n" + "\n".join(f"  {line}" for line in lines)
+
+
+# Option declarations shared by commands, as typer's Annotated aliases (``asf: AsfOption = None``).
+#: the hidden old spelling of --output (as :data:`OUT_ALIAS`)
+OutAlias = Annotated[Optional[Path], typer.Option("--out", hidden=True, help="old spelling of --output")]
+#: the ASF skeleton of an AMC motion file
+AsfOption = Annotated[
+    Optional[Path], typer.Option("--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)")
+]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rlfd_study.engagement.attention import ParticleFilterBank, instant_attention
+from rlfd_study.engagement.attention import FilterSettings, ParticleFilterBank, instant_attention
 from rlfd_study.errors import InputError
 
 FPS = 30.0
@@ -33,7 +33,7 @@ KERNELS = ["numba", "numpy"]
 
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_unpredictable_joint_wins_within_a_few_frames_and_keeps_it(kernel):
-    trace = instant_attention(gliding_body(), NAMES, seed=0, kernel=kernel)
+    trace = instant_attention(gliding_body(), NAMES, FilterSettings(kernel=kernel), seed=0)
     after = trace.joint[30:]
     first = int(np.argmax(after == SWING))
     assert after[first] == SWING and first <= 3  # the swing starts moving at frame 31
@@ -44,7 +44,7 @@ def test_unpredictable_joint_wins_within_a_few_frames_and_keeps_it(kernel):
 
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_predictable_and_still_clouds_shrink(kernel):
-    trace = instant_attention(gliding_body(), NAMES, seed=0, kernel=kernel)
+    trace = instant_attention(gliding_body(), NAMES, FilterSettings(kernel=kernel), seed=0)
     calm = [i for i in range(10) if i != SWING]
     assert np.all(trace.sigma[25, calm] < 0.01)  # from sigma_init = 1
     assert np.all(trace.sigma[60, calm] < 0.01)
@@ -54,8 +54,8 @@ def test_predictable_and_still_clouds_shrink(kernel):
 
 def test_centimetres_find_the_swing_metres_do_not():
     pos = gliding_body()
-    cm = instant_attention(pos, NAMES, seed=0, length_unit="cm")
-    m = instant_attention(pos, NAMES, seed=0, length_unit="m")
+    cm = instant_attention(pos, NAMES, FilterSettings(length_unit="cm"), seed=0)
+    m = instant_attention(pos, NAMES, FilterSettings(length_unit="m"), seed=0)
     calm = [i for i in range(10) if i != SWING]
     ratio_cm = cm.sigma[40:, SWING] / cm.sigma[40:, calm].max(axis=1)
     ratio_m = m.sigma[40:, SWING] / m.sigma[40:, calm].max(axis=1)
@@ -88,8 +88,8 @@ def test_cmu_forearm_swing_found_in_centimetres_not_in_metres(cmu_dir):
     points = pos[:, [sk.point_index(n) for n in names]]
     forearm = [names.index(n) for n in ("lradius", "lwrist", "lhand", "lfingers", "lthumb")]
     for seed in (0, 1):
-        cm = instant_attention(points, names, seed=seed, length_unit="cm")
-        m = instant_attention(points, names, seed=seed, length_unit="m")
+        cm = instant_attention(points, names, FilterSettings(length_unit="cm"), seed=seed)
+        m = instant_attention(points, names, FilterSettings(length_unit="m"), seed=seed)
         assert np.isin(cm.joint[31], forearm)  # the first frame the forearm moves
         assert np.mean(np.isin(cm.joint[31:], forearm)) > 0.9
         assert np.mean(np.isin(m.joint[31:], forearm)) < 0.5
@@ -113,7 +113,9 @@ def test_switch_count_matches_the_joint_sequence():
 
 
 def test_resampling_keeps_the_cloud_on_a_still_joint():
-    bank = ParticleFilterBank(np.array([[0.1, 0.2, 1.0], [0.0, 0.0, 0.5]]), particles=300, seed=0)
+    bank = ParticleFilterBank(
+        np.array([[0.1, 0.2, 1.0], [0.0, 0.0, 0.5]]), FilterSettings(particles=300), seed=0
+    )
     for _ in range(20):
         bank.step(np.array([[0.1, 0.2, 1.0], [0.0, 0.0, 0.5]]))
     world = bank.particles_world()
@@ -124,8 +126,8 @@ def test_resampling_keeps_the_cloud_on_a_still_joint():
 def test_sigma_options_change_the_filter():
     pos = gliding_body()
     base = instant_attention(pos, NAMES, seed=0)
-    pred = instant_attention(pos, NAMES, seed=0, measure="predicted")
-    std = instant_attention(pos, NAMES, seed=0, noise="std")
+    pred = instant_attention(pos, NAMES, FilterSettings(measure="predicted"), seed=0)
+    std = instant_attention(pos, NAMES, FilterSettings(noise="std"), seed=0)
     assert not np.array_equal(base.sigma, pred.sigma)
     assert not np.array_equal(base.sigma, std.sigma)
     # whatever the option, the swing wins
@@ -134,7 +136,9 @@ def test_sigma_options_change_the_filter():
 
 
 def test_particles_kept_for_the_overlay():
-    trace = instant_attention(gliding_body(20), NAMES, particles=50, seed=0, keep_particles=True)
+    trace = instant_attention(
+        gliding_body(20), NAMES, FilterSettings(particles=50), seed=0, keep_particles=True
+    )
     assert trace.particles.shape == (20, 10, 50, 3)
     assert np.abs(trace.particles[10].mean(axis=1) - gliding_body(20)[10]).max() < 0.05
 
@@ -144,7 +148,7 @@ def test_particles_kept_for_the_overlay():
 )
 def test_bad_settings(kwargs):
     with pytest.raises(InputError):
-        instant_attention(gliding_body(5), NAMES, **kwargs)
+        instant_attention(gliding_body(5), NAMES, FilterSettings(**kwargs))
 
 
 def test_bad_positions():
@@ -225,7 +229,7 @@ def test_resampling_never_mixes_filters(kernel):
     all near its own joint (a slip in the per-filter offsets would copy a neighbour's)."""
     rng = np.random.default_rng(5)
     base = rng.uniform(-1.0, 1.0, size=(40, 3)) + np.arange(40)[:, None] * np.array([1.0, 0.0, 0.0])
-    bank = ParticleFilterBank(base, particles=64, seed=1, kernel=kernel)
+    bank = ParticleFilterBank(base, FilterSettings(particles=64, kernel=kernel), seed=1)
     for _ in range(15):
         bank.step(base + rng.normal(0.0, 0.03, size=base.shape))
         counts = bank._counts
@@ -252,8 +256,12 @@ def test_compiled_step_is_the_numpy_reference_bit_for_bit(cmu_dir, particles, me
 
     motion = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(0, 2).resample(FPS)
     pos, _ = motion.forward_kinematics()
-    fast = ParticleFilterBank(pos[0], particles=particles, measure=measure, seed=4, kernel="numba")
-    ref = ParticleFilterBank(pos[0], particles=particles, measure=measure, seed=4, kernel="numpy")
+    fast = ParticleFilterBank(
+        pos[0], FilterSettings(particles=particles, measure=measure, kernel="numba"), seed=4
+    )
+    ref = ParticleFilterBank(
+        pos[0], FilterSettings(particles=particles, measure=measure, kernel="numpy"), seed=4
+    )
     uneven = 0
     for t in range(len(pos)):
         _synced(fast, ref)
@@ -269,7 +277,7 @@ def test_compiled_step_is_the_numpy_reference_bit_for_bit(cmu_dir, particles, me
 def test_a_blown_up_cloud_stays_in_bounds(kernel):
     """Infinite cloud sizes give NaN weights; resampling must still pick particles of the
     filter (the compiled loop indexes without bounds checks)."""
-    bank = ParticleFilterBank(np.zeros((4, 3)), particles=32, seed=0, kernel=kernel)
+    bank = ParticleFilterBank(np.zeros((4, 3)), FilterSettings(particles=32, kernel=kernel), seed=0)
     bank.sigma = np.array([np.inf, 1.0, 1.0, 1.0])
     with np.errstate(all="ignore"):
         bank.step(np.zeros((4, 3)))
@@ -283,7 +291,7 @@ def test_both_kernels_give_the_same_trace(boxing):
     motion, pos = boxing
     names = sorted(motion.skeleton.canonical_points, key=motion.skeleton.canonical_points.get)
     points = pos[:90, [motion.skeleton.point_index(n) for n in names]]
-    fast = instant_attention(points, names, seed=2, kernel="numba")
-    ref = instant_attention(points, names, seed=2, kernel="numpy")
+    fast = instant_attention(points, names, FilterSettings(kernel="numba"), seed=2)
+    ref = instant_attention(points, names, FilterSettings(kernel="numpy"), seed=2)
     np.testing.assert_array_equal(fast.sigma, ref.sigma)
     np.testing.assert_array_equal(fast.joint, ref.joint)

@@ -44,14 +44,16 @@ def served(tmp_path):
 def test_stimulus_plays_to_the_end_in_chromium(chromium_path, served):
     from playwright.sync_api import sync_playwright
 
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.mocap.load import load_motion
     from rlfd_study.render.pipeline import RenderSettings, render_clip
 
     folder, url = served
     motion = load_motion(DEMO).clip_seconds(0.0, 2.0)
     traj = robot_trajectory(
-        motion, "AI", delay_s=0.5, fps=motion.fps, tracked=["lhand", "rhand"], seed=0, distance_m=2.0
+        motion,
+        "AI",
+        TrajectorySettings(delay_s=0.5, fps=motion.fps, tracked=["lhand", "rhand"], seed=0, distance_m=2.0),
     )
     info = render_clip(motion, traj, folder / "stim.mp4", RenderSettings(width=320, height=180))
     (folder / "index.html").write_text(PAGE)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rlfd_study.engagement import gaze_controller as GC
-from rlfd_study.engagement.attention import instant_attention
+from rlfd_study.engagement.attention import FilterSettings, instant_attention
 from rlfd_study.study.config import GazeConfig
 
 FPS = 30.0
@@ -36,7 +36,7 @@ def swing_clip(frames=120, on=30, off=90, limb=5):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_a_limb_that_starts_to_swing_takes_the_attention_and_holds_it(kernel, seed):
     pos = swing_clip()
-    trace = instant_attention(pos, [f"j{i}" for i in range(10)], seed=seed, kernel=kernel)
+    trace = instant_attention(pos, [f"j{i}" for i in range(10)], FilterSettings(kernel=kernel), seed=seed)
     sel = GC.select_attention(trace.sigma, pos, FPS, G)
     during = sel.joint[30:90] == 5
     assert during.any() and np.argmax(during) <= 0.5 * FPS  # taken within 0.5 s

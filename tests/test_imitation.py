@@ -282,7 +282,10 @@ def test_real_clip_fidelity_direction_method_is_closer(cmu_dir):
 
     m = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(0, 10).resample(30)
     human = imit.HumanPose.of(m)
-    fid = {meth: imit.fidelity(imit.imitate(m, method=meth, human=human), human) for meth in METHODS}
+    fid = {
+        meth: imit.fidelity(imit.imitate(m, imit.ImitationSettings(method=meth), human=human), human)
+        for meth in METHODS
+    }
     assert fid["direction"]["upper_arm"] < fid["algorithm2"]["upper_arm"] < 12
     assert fid["direction"]["mean"] < 25 and fid["algorithm2"]["mean"] < 25
 
@@ -368,15 +371,21 @@ def test_prone_performer_world_reference_pins_the_hips_clip_reference_shows_the_
     entries = imit.load_correspondence()
     human = imit.HumanPose.of(m)
     hip = JOINT_INDEX["HipPitch"]
-    world = clamp(imit.algorithm2_angles(entries, human, torso_reference="world"))[:, hip]
-    clip = clamp(imit.algorithm2_angles(entries, human, torso_reference="clip"))[:, hip]
+    world = clamp(imit.algorithm2_angles(entries, human, replace(imit.LITERAL, torso_reference="world")))[
+        :, hip
+    ]
+    clip = clamp(imit.algorithm2_angles(entries, human, replace(imit.LITERAL, torso_reference="clip")))[
+        :, hip
+    ]
     assert np.mean(world <= LOWER[hip] + 1e-3) > 0.9  # the paper's reference: at the limit
     assert np.mean((clip <= LOWER[hip] + 1e-3) | (clip >= UPPER[hip] - 1e-3)) == 0
     wob = np.radians(15 * np.sin(np.arange(60) / 5))
     assert np.corrcoef(clip, -wob)[0, 1] > 0.99  # Pepper bows with the thorax's change (- = forward)
     assert np.ptp(clip) == pytest.approx(np.ptp(wob), rel=0.1)
     assert imit.choose_torso_reference(entries, human, "auto") == "clip"
-    np.testing.assert_array_equal(imit.imitate(m, fps=30), imit.imitate(m, fps=30, torso_reference="clip"))
+    np.testing.assert_array_equal(
+        imit.imitate(m, fps=30), imit.imitate(m, imit.ImitationSettings(torso_reference="clip"), fps=30)
+    )
 
 
 def test_upright_performer_keeps_the_world_reference(rest):
@@ -384,7 +393,7 @@ def test_upright_performer_keeps_the_world_reference(rest):
     entries = imit.load_correspondence()
     human = imit.HumanPose.of(m)
     assert imit.choose_torso_reference(entries, human, "auto") == "world"
-    q = imit.algorithm2_angles(entries, human, torso_reference="auto")
+    q = imit.algorithm2_angles(entries, human, replace(imit.LITERAL, torso_reference="auto"))
     assert -23 < np.degrees(q[0, JOINT_INDEX["HipPitch"]]) < -18  # the crouch is imitated, not removed
     with pytest.raises(InputError, match="torso reference"):
         imit.choose_torso_reference(entries, human, "pelvis")
@@ -417,7 +426,7 @@ def test_straight_arm_with_tiny_noise_does_not_flick_elbow_yaw(rest):
     human = imit.HumanPose.of(m)
     k = JOINT_INDEX["LElbowYaw"]
     old = imit.direction_angles(entries, human)[:, k]
-    new = imit.direction_angles(entries, human, condition_elbow=True)[:, k]
+    new = imit.direction_angles(entries, human, replace(imit.LITERAL, elbow_yaw_hold=True))[:, k]
     # after the first 20 frames (the held value glides from StandInit's over the first ones)
     assert np.abs(np.diff(old[20:])).max() > 0.3  # the flick the hold removes (the old code fails here)
     assert np.abs(np.diff(new[20:])).max() < min(0.1, np.abs(np.diff(old[20:])).max() / 5)

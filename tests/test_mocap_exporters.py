@@ -258,7 +258,7 @@ def test_mixamo_named_copy_of_the_demo_drives_pepper_exactly_like_the_original(r
     same motion under Mixamo names (cm, mixamorig: prefix) give Pepper the same angles."""
     from mocap_corpus import mixamo_from
 
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.mocap.bvh import parse_bvh
 
     demo = repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
@@ -269,8 +269,8 @@ def test_mixamo_named_copy_of_the_demo_drives_pepper_exactly_like_the_original(r
     assert b.notes.naming == "mixamo" and b.notes.unit == "cm"
     tracked = ["head", "lhand", "rhand", "lwrist", "rwrist"]
     np.testing.assert_allclose(b.positions(tracked)[1], a.positions(tracked)[1], atol=1e-6)
-    ta = robot_trajectory(a, "AI", tracked=tracked, delay_s=0.5, seed=3)
-    tb = robot_trajectory(b, "AI", tracked=tracked, delay_s=0.5, seed=3)
+    ta = robot_trajectory(a, "AI", TrajectorySettings(tracked=tracked, delay_s=0.5, seed=3))
+    tb = robot_trajectory(b, "AI", TrajectorySettings(tracked=tracked, delay_s=0.5, seed=3))
     np.testing.assert_allclose(tb.angles, ta.angles, atol=1e-6)
     assert np.ptp(ta.angles, axis=0).max() > 0.5  # the arms really move
 
@@ -324,7 +324,7 @@ def test_lafan1_style_copy_of_the_demo_drives_pepper_like_the_original(repo, tmp
     which for the demo is its rest pose, so Pepper gets the original's angles."""
     from mocap_corpus import lafan_from
 
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.mocap.bvh import parse_bvh
 
     demo = repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
@@ -343,8 +343,8 @@ def test_lafan1_style_copy_of_the_demo_drives_pepper_like_the_original(repo, tmp
     assert np.degrees(diff).max() < 1e-4
     from rlfd_study.robot.joints import JOINT_NAMES
 
-    ta = robot_trajectory(a, "AI", tracked=tracked[:5], delay_s=0.5, seed=3)
-    tb = robot_trajectory(b, "AI", tracked=tracked[:5], delay_s=0.5, seed=3)
+    ta = robot_trajectory(a, "AI", TrajectorySettings(tracked=tracked[:5], delay_s=0.5, seed=3))
+    tb = robot_trajectory(b, "AI", TrajectorySettings(tracked=tracked[:5], delay_s=0.5, seed=3))
     # ElbowYaw is ill-defined with the elbow straight (a 1e-6 deg input change moves it by
     # radians there), so it is left out; every other Pepper joint gets the original's angles
     keep = [k for k, n in enumerate(JOINT_NAMES) if not n.endswith("ElbowYaw")]

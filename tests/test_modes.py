@@ -7,7 +7,7 @@ import pytest
 
 from rlfd_study.engagement import imitation as imit
 from rlfd_study.engagement.gaze import gaze_angles
-from rlfd_study.engagement.modes import face_point, robot_trajectory
+from rlfd_study.engagement.modes import TrajectorySettings, face_point, robot_trajectory
 from rlfd_study.errors import InputError
 from rlfd_study.robot.joints import JOINT_INDEX, STAND_INIT, VELOCITY
 from rlfd_study.robot.kinematics import pepper_fk, world_to_base
@@ -46,7 +46,9 @@ def boxing(cmu_dir):
 @pytest.fixture(scope="module")
 def runs(boxing):
     return {
-        mode: robot_trajectory(boxing, mode, delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=3)
+        mode: robot_trajectory(
+            boxing, mode, TrajectorySettings(delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=3)
+        )
         for mode in ("N", "A", "I", "AI")
     }
 
@@ -97,7 +99,9 @@ def test_paper_controller_sends_the_filter_choice_straight_to_the_head(boxing, r
     every frame, and where the rate-limited head has caught up the gaze ray passes within
     1 degree of it. The natural controller attends the same filter's joints, far fewer switches."""
     eng = ENG.model_copy(update={"gaze": ENG.gaze.model_copy(update={"controller": "paper"})})
-    tr = robot_trajectory(boxing, "A", delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
+    tr = robot_trajectory(
+        boxing, "A", TrajectorySettings(delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
+    )
     assert tr.attention_joint == tr.filter_joint == runs["A"].filter_joint  # same filter, same seed
     np.testing.assert_array_equal(tr.sigma, runs["A"].sigma)
     target = gaze_angles(tr.attention_point, None, [2.0, 0, 0], np.pi)
@@ -134,9 +138,13 @@ def test_head_within_velocity_limits(runs):
 
 
 def test_same_seed_same_trajectory(boxing, runs):
-    again = robot_trajectory(boxing, "AI", delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=3)
+    again = robot_trajectory(
+        boxing, "AI", TrajectorySettings(delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=3)
+    )
     np.testing.assert_array_equal(again.angles, runs["AI"].angles)
-    other = robot_trajectory(boxing, "AI", delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=4)
+    other = robot_trajectory(
+        boxing, "AI", TrajectorySettings(delay_s=1.0, fps=30, engagement=ENG, tracked=TRACKED, seed=4)
+    )
     assert not np.array_equal(other.sigma, runs["AI"].sigma)
 
 
@@ -145,13 +153,17 @@ def test_direction_method_and_mirror_style(boxing):
         EngagementConfig(particles=50, imitation_method="direction"),
         EngagementConfig(particles=50, imitation_style="mirror"),
     ):
-        tr = robot_trajectory(boxing, "I", delay_s=0.5, fps=30, engagement=eng, tracked=TRACKED, seed=0)
+        tr = robot_trajectory(
+            boxing, "I", TrajectorySettings(delay_s=0.5, fps=30, engagement=eng, tracked=TRACKED, seed=0)
+        )
         assert tr.delay_frames == 15 and tr.fidelity["mean"] < 30
 
 
 def test_default_tracked_is_every_joint(boxing):
     tr = robot_trajectory(
-        boxing.clip_frames(0, 20), "A", fps=30, engagement=EngagementConfig(particles=20), seed=0
+        boxing.clip_frames(0, 20),
+        "A",
+        TrajectorySettings(fps=30, engagement=EngagementConfig(particles=20), seed=0),
     )
     assert len(tr.tracked) == 31 and tr.sigma.shape == (20, 31)
 
@@ -170,7 +182,7 @@ def test_default_tracked_is_every_joint(boxing):
 def test_bad_input(boxing, kwargs):
     args = {"mode": "AI", "delay_s": 1.0, "tracked": TRACKED} | kwargs
     with pytest.raises(InputError):
-        robot_trajectory(boxing, args.pop("mode"), fps=30, engagement=ENG, seed=0, **args)
+        robot_trajectory(boxing, args.pop("mode"), TrajectorySettings(fps=30, engagement=ENG, seed=0, **args))
 
 
 def test_unknown_joint_in_correspondence_file(boxing, tmp_path):
@@ -180,7 +192,9 @@ def test_unknown_joint_in_correspondence_file(boxing, tmp_path):
     )
     eng = EngagementConfig(particles=20, correspondence=str(bad))
     with pytest.raises(InputError, match="LShoulderYaw"):
-        robot_trajectory(boxing, "I", delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=0)
+        robot_trajectory(
+            boxing, "I", TrajectorySettings(delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=0)
+        )
 
 
 def test_filter_choices_reach_the_filter_from_the_config(boxing, runs):
@@ -188,5 +202,7 @@ def test_filter_choices_reach_the_filter_from_the_config(boxing, runs):
     base = runs["A"].sigma
     for change in ({"noise": "std"}, {"measure": "predicted"}):
         eng = ENG.model_copy(update=change)
-        other = robot_trajectory(boxing, "A", delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
+        other = robot_trajectory(
+            boxing, "A", TrajectorySettings(delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
+        )
         assert other.sigma.shape == base.shape and not np.allclose(other.sigma, base), change

@@ -31,19 +31,21 @@ def motion():
 
 
 def _trajectory(motion, mode, seed=3, keep_particles=False):
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.study.config import EngagementConfig
 
     return robot_trajectory(
         motion,
         mode,
-        delay_s=0.5,
-        fps=motion.fps,
-        engagement=EngagementConfig(particles=100),
-        tracked=TRACKED,
-        seed=seed,
-        distance_m=2.0,
-        keep_particles=keep_particles,
+        TrajectorySettings(
+            delay_s=0.5,
+            fps=motion.fps,
+            engagement=EngagementConfig(particles=100),
+            tracked=TRACKED,
+            seed=seed,
+            distance_m=2.0,
+            keep_particles=keep_particles,
+        ),
     )
 
 
@@ -168,10 +170,11 @@ def test_exception_mid_render_leaves_no_file(motion, tmp_path):
 _KILLED = textwrap.dedent("""
     import sys
     from rlfd_study.mocap.load import load_motion
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.render.pipeline import RenderSettings, render_clip
     m = load_motion(sys.argv[1])
-    traj = robot_trajectory(m, "I", delay_s=0.5, fps=m.fps, tracked=["lhand"], seed=0, distance_m=2.0)
+    settings = TrajectorySettings(delay_s=0.5, fps=m.fps, tracked=["lhand"], seed=0, distance_m=2.0)
+    traj = robot_trajectory(m, "I", settings)
     def progress(done, total):
         if done == 20:
             print("RENDERING", flush=True)

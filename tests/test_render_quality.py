@@ -96,14 +96,16 @@ def test_study_config_reaches_the_renderer(repo, tmp_path):
 def test_window_rendering_matches_whole_frames(repo):
     """Frames rendered through the moving window are the whole frames (a few edge pixels
     may round the other way), and the window holds every actor pixel of every frame."""
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.render.gl import import_mujoco, make_renderer
     from rlfd_study.render.partial import WindowRenderer, moving_window
     from rlfd_study.render.pipeline import default_actors, frame_qpos, stimulus_scene
 
     mujoco = import_mujoco()
     motion = _demo_motion(repo, 1.0)
-    traj = robot_trajectory(motion, "AI", delay_s=0.5, fps=30.0, tracked=["head", "lhand", "rhand"], seed=0)
+    traj = robot_trajectory(
+        motion, "AI", TrajectorySettings(delay_s=0.5, fps=30.0, tracked=["head", "lhand", "rhand"], seed=0)
+    )
     actors = default_actors(motion, 2.0)
     w, h = 320, 180
     scene = stimulus_scene(actors, "front", width=w, height=h, distance_m=2.0, antialias="none")

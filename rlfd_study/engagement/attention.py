@@ -46,6 +46,7 @@ plain-numpy reference here bit for bit; the cost per frame is measured by
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -149,11 +150,55 @@ def _scaled_normal(
     return z
 
 
+@dataclass(frozen=True)
+class FilterSettings:
+    """How the filters of Algorithm 1 are set up: the ``engagement`` settings of the study
+    YAML (see the module docstring for each choice) and which kernel runs the step.
+
+    Checked when a :class:`ParticleFilterBank` is built, so that a bad setting given to
+    :func:`instant_attention` is reported after the positions, as it always was."""
+
+    particles: int = 500
+    alpha: float = 0.02
+    sigma_init: float = 1.0
+    length_unit: str = "cm"
+    noise: str = "variance"
+    measure: str = "resampled"
+    kernel: str = "numba"
+
+    @classmethod
+    def of(cls, engagement: Any, kernel: str = "numba") -> FilterSettings:
+        """The filter settings of an :class:`~rlfd_study.study.config.EngagementConfig`."""
+        e = engagement
+        return cls(e.particles, e.alpha, e.sigma_init, e.length_unit, e.noise, e.measure, kernel)
+
+    def check(self) -> None:
+        """InputError for a unit, mode or kernel that does not exist, or a non-positive constant."""
+        if self.length_unit not in UNIT_SCALE:
+            raise InputError(
+                f"length unit must be one of {', '.join(UNIT_SCALE)}, got {self.length_unit!r}",
+                field="length_unit",
+            )
+        for field, value, allowed in (
+            ("noise", self.noise, NOISE_MODES),
+            ("measure", self.measure, MEASURE_MODES),
+            ("kernel", self.kernel, KERNELS),
+        ):
+            if value not in allowed:
+                raise InputError(f"{field} must be one of {allowed}, got {value!r}", field=field)
+        if self.particles < 1 or self.alpha <= 0 or self.sigma_init <= 0:
+            raise InputError("particles must be >= 1, alpha and sigma_init > 0", field="engagement")
+
+
+#: the defaults: the paper's constants, centimetres, sigma as a variance, measured after resampling
+DEFAULT_FILTER = FilterSettings()
+
+
 class ParticleFilterBank:
     """P particle filters of M particles each, advanced together (Algorithm 1).
 
     Positions given to :meth:`step` are in metres; internally everything is in the filter
-    length unit (``length_unit``). ``sigma`` holds the current cloud sizes (P,).
+    length unit (``settings.length_unit``). ``sigma`` holds the current cloud sizes (P,).
 
     ``kernel="numba"`` (default) forms the prediction errors and resamples in compiled
     loops (:mod:`.particle_kernels`); ``kernel="numpy"`` is the plain-numpy reading of the
@@ -164,38 +209,19 @@ class ParticleFilterBank:
     def __init__(
         self,
         first: np.ndarray,
-        *,
-        particles: int = 500,
-        alpha: float = 0.02,
-        sigma_init: float = 1.0,
-        length_unit: str = "cm",
-        noise: str = "variance",
-        measure: str = "resampled",
+        settings: FilterSettings = DEFAULT_FILTER,
         seed: int | np.random.Generator = 0,
-        kernel: str = "numba",
     ) -> None:
-        if length_unit not in UNIT_SCALE:
-            raise InputError(
-                f"length unit must be one of {', '.join(UNIT_SCALE)}, got {length_unit!r}",
-                field="length_unit",
-            )
-        if noise not in NOISE_MODES:
-            raise InputError(f"noise must be one of {NOISE_MODES}, got {noise!r}", field="noise")
-        if measure not in MEASURE_MODES:
-            raise InputError(f"measure must be one of {MEASURE_MODES}, got {measure!r}", field="measure")
-        if kernel not in KERNELS:
-            raise InputError(f"kernel must be one of {KERNELS}, got {kernel!r}", field="kernel")
-        if particles < 1 or alpha <= 0 or sigma_init <= 0:
-            raise InputError("particles must be >= 1, alpha and sigma_init > 0", field="engagement")
+        settings.check()
         first = np.asarray(first, dtype=float)
         if first.ndim != 2 or first.shape[1] != 3 or first.shape[0] == 0:
             raise InputError(f"expected (P, 3) joint positions, got shape {first.shape}", field="positions")
-        self.scale = UNIT_SCALE[length_unit]
-        self.m = int(particles)
-        self.alpha = float(alpha)
-        self.noise = noise
-        self.measure = measure
-        self.kernel = kernel
+        self.scale = UNIT_SCALE[settings.length_unit]
+        self.m = int(settings.particles)
+        self.alpha = float(settings.alpha)
+        self.noise = settings.noise
+        self.measure = settings.measure
+        self.kernel = settings.kernel
         self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
         obs = np.ascontiguousarray(first.T * self.scale, dtype=np.float32)  # (3, P): coordinates first, so
         p = obs.shape[1]  # the particle axis is the long contiguous one
@@ -204,17 +230,20 @@ class ParticleFilterBank:
         # arithmetic with one per-joint shift instead of two full passes (and small numbers
         # in float32). :meth:`particles_world` adds the observation back.
         self.e = np.zeros((3, p, self.m), dtype=np.float32)
-        self.sigma = np.full(p, float(sigma_init))
+        self.sigma = np.full(p, float(settings.sigma_init))
         self._prev = obs  # J_(t-1)
         self._delta = np.zeros_like(obs)  # Delta_(t-1) = J_(t-1) - J_(t-2); zero at the start
-        # scratch, reused every frame: step allocates no big arrays but the raw random bits
-        # (and, with the numpy kernel, the resampling index)
+        self._allocate_scratch(p)
+
+    def _allocate_scratch(self, p: int) -> None:
+        """Buffers reused every frame: a step allocates no big arrays but the raw random bits
+        (and, with the numpy kernel, the resampling index)."""
         self._err = np.empty_like(self.e)
         self._sq = np.empty_like(self.e)  # squares (numpy) or odd-M noise (numba)
         self._spare = np.empty_like(self.e)  # the next resampled cloud (swapped with e)
         self._d2 = np.empty((p, self.m), dtype=np.float32)
         self._counts = np.empty((p, self.m), dtype=np.int32)  # copies of each particle
-        if kernel == "numba":
+        if self.kernel == "numba":
             from rlfd_study.engagement import particle_kernels
 
             self._kernels = particle_kernels
@@ -323,22 +352,8 @@ class ParticleFilterBank:
         return np.moveaxis(self.e + self._prev[:, :, None], 0, -1) / np.float32(self.scale)
 
 
-def instant_attention(
-    positions: np.ndarray,
-    names: list[str] | tuple[str, ...],
-    *,
-    particles: int = 500,
-    alpha: float = 0.02,
-    sigma_init: float = 1.0,
-    length_unit: str = "cm",
-    seed: int = 0,
-    noise: str = "variance",
-    measure: str = "resampled",
-    keep_particles: bool = False,
-    kernel: str = "numba",
-) -> AttentionTrace:
-    """Run Algorithm 1 over a clip: ``positions`` (T, P, 3) world metres of the tracked
-    joints ``names``; returns the attended joint, its position and every cloud size per frame."""
+def _checked_positions(positions: np.ndarray, names: list[str] | tuple[str, ...]) -> np.ndarray:
+    """``positions`` as float (T, P, 3), finite, in metres (InputError otherwise)."""
     positions = np.asarray(positions, dtype=float)
     if positions.ndim != 3 or positions.shape[2] != 3 or positions.shape[1] != len(names):
         raise InputError(f"expected positions (T, {len(names)}, 3), got {positions.shape}", field="positions")
@@ -351,20 +366,24 @@ def instant_attention(
             f"joint positions lie over {MAX_POSITION_M:g} m from the origin: expected metres",
             field="positions",
         )
+    return positions
+
+
+def instant_attention(
+    positions: np.ndarray,
+    names: list[str] | tuple[str, ...],
+    settings: FilterSettings = DEFAULT_FILTER,
+    *,
+    seed: int = 0,
+    keep_particles: bool = False,
+) -> AttentionTrace:
+    """Run Algorithm 1 over a clip: ``positions`` (T, P, 3) world metres of the tracked
+    joints ``names``; returns the attended joint, its position and every cloud size per frame."""
+    positions = _checked_positions(positions, names)
     t_count, p, _ = positions.shape
-    bank = ParticleFilterBank(
-        positions[0],
-        particles=particles,
-        alpha=alpha,
-        sigma_init=sigma_init,
-        length_unit=length_unit,
-        noise=noise,
-        measure=measure,
-        seed=seed,
-        kernel=kernel,
-    )
+    bank = ParticleFilterBank(positions[0], settings, seed)
     sigma = np.empty((t_count, p))
-    kept = np.empty((t_count, p, particles, 3), dtype=np.float32) if keep_particles else None
+    kept = np.empty((t_count, p, settings.particles, 3), dtype=np.float32) if keep_particles else None
     for t in range(t_count):
         sigma[t] = bank.step(positions[t])
         if kept is not None:
@@ -372,4 +391,4 @@ def instant_attention(
     joint = np.argmax(sigma, axis=1)
     point = positions[np.arange(t_count), joint]
     switches = int(np.count_nonzero(joint[1:] != joint[:-1]))
-    return AttentionTrace(tuple(names), joint, point, sigma, switches, length_unit, kept)
+    return AttentionTrace(tuple(names), joint, point, sigma, switches, settings.length_unit, kept)

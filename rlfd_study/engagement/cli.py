@@ -12,17 +12,18 @@ a temporary name beside the target and renamed.
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
-from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_file
+from rlfd_study.cliutil import OUTPUT_METAVAR, App, AsfOption, OutAlias, example, output_file
 from rlfd_study.errors import InputError, unknown_name
 from rlfd_study.study.config import CUE_LETTER, EngagementConfig, GazeController, Mode
 
 if TYPE_CHECKING:
+    from rlfd_study.engagement.modes import TrajectorySettings
     from rlfd_study.mocap.motion import Motion
 
 app = App(help="Engagement cues: trace what Pepper does for a clip.")
@@ -53,9 +54,7 @@ def write_trace(path: Path, traj, fps: float) -> None:
         "time_s",
         "mode",
         "attention_joint",
-        "attention_x",
-        "attention_y",
-        "attention_z",
+        *(f"attention_{c}" for c in "xyz"),
         "filter_joint",
     ]
     header += [f"sigma_{j}" for j in traj.tracked] + list(JOINT_NAMES)
@@ -73,6 +72,48 @@ def write_trace(path: Path, traj, fps: float) -> None:
             w.writerow(row)
 
 
+# the trace options (help as `rlfd-study trace -h` shows it)
+_Study = Annotated[Optional[Path], typer.Argument(help="study YAML (with --skill)")]
+_Skill = Annotated[Optional[str], typer.Option("--skill", help="skill of the study to trace")]
+_Mocap = Annotated[
+    Optional[Path], typer.Option("--mocap", help="a motion file (AMC, BVH) instead of a study")
+]
+_Tracked = Annotated[
+    Optional[str],
+    typer.Option(
+        "--tracked", help="comma-separated joints for attention (default: the skill's, else every joint)"
+    ),
+]
+_Mode = Annotated[Mode, typer.Option("--mode", help="engagement cues to trace")]
+_Delay = Annotated[
+    Optional[float],
+    typer.Option("--delay", help="imitation delay in seconds (default: the study's main.delay, else 1.0)"),
+]
+_Fps = Annotated[
+    Optional[float],
+    typer.Option("--fps", help="output frame rate (default: the study's render.fps, else 30)"),
+]
+_Seed = Annotated[
+    Optional[int], typer.Option("--seed", help="attention seed (default: the study's seed, else 0)")
+]
+_Start = Annotated[
+    Optional[float], typer.Option("--start", help="first second (of the skill's motion or of the file)")
+]
+_End = Annotated[Optional[float], typer.Option("--end", help="last second of the clip (exclusive)")]
+_Output = Annotated[
+    Optional[Path],
+    typer.Option("--output", "-o", metavar=OUTPUT_METAVAR, help="trace CSV to write (required)"),
+]
+_Gaze = Annotated[
+    Optional[GazeController],
+    typer.Option(
+        "--gaze",
+        help="override engagement.gaze.controller "
+        "(paper = the filter's argmax straight to the head, for comparison)",
+    ),
+]
+
+
 @app.command(
     epilog=example(
         "rlfd-study trace configs/smoke.yaml --skill wave --mode AI --output /tmp/trace/wave_AI.csv",
@@ -80,73 +121,30 @@ def write_trace(path: Path, traj, fps: float) -> None:
     )
 )
 def trace(
-    study: Optional[Path] = typer.Argument(None, help="study YAML (with --skill)"),
-    skill: Optional[str] = typer.Option(None, "--skill", help="skill of the study to trace"),
-    mocap: Optional[Path] = typer.Option(None, "--mocap", help="a motion file (AMC, BVH) instead of a study"),
-    asf: Optional[Path] = typer.Option(
-        None, "--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)"
-    ),
-    tracked: Optional[str] = typer.Option(
-        None,
-        "--tracked",
-        help="comma-separated joints for attention (default: the skill's, else every joint)",
-    ),
-    mode: Mode = typer.Option(..., "--mode", help="engagement cues to trace"),
-    delay: Optional[float] = typer.Option(
-        None, "--delay", help="imitation delay in seconds (default: the study's main.delay, else 1.0)"
-    ),
-    fps: Optional[float] = typer.Option(
-        None, "--fps", help="output frame rate (default: the study's render.fps, else 30)"
-    ),
-    seed: Optional[int] = typer.Option(
-        None, "--seed", help="attention seed (default: the study's seed, else 0)"
-    ),
-    start: Optional[float] = typer.Option(
-        None, "--start", help="first second (of the skill's motion or of the file)"
-    ),
-    end: Optional[float] = typer.Option(None, "--end", help="last second of the clip (exclusive)"),
-    output: Optional[Path] = typer.Option(
-        None, "--output", "-o", metavar=OUTPUT_METAVAR, help="trace CSV to write (required)"
-    ),
-    out: Optional[Path] = OUT_ALIAS,
-    gaze: Optional[GazeController] = typer.Option(
-        None,
-        "--gaze",
-        help="override engagement.gaze.controller "
-        "(paper = the filter's argmax straight to the head, for comparison)",
-    ),
+    study: _Study = None,
+    skill: _Skill = None,
+    mocap: _Mocap = None,
+    asf: AsfOption = None,
+    tracked: _Tracked = None,
+    mode: _Mode = ...,
+    delay: _Delay = None,
+    fps: _Fps = None,
+    seed: _Seed = None,
+    start: _Start = None,
+    end: _End = None,
+    output: _Output = None,
+    out: OutAlias = None,
+    gaze: _Gaze = None,
 ) -> None:
     """Write the per-frame trace of Pepper's attention and joint targets for one clip and mode."""
     from rlfd_study.engagement.modes import robot_trajectory
 
     out = output_file(output, out, example="trace.csv")
-    if (study is None) == (mocap is None):
-        raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
-    if fps is not None and not 0 < fps < float("inf"):
-        raise InputError(f"frame rate must be positive, got {fps}", field="--fps")
-    given = _Given(tracked, delay, fps, seed)
-    src = _from_study(study, skill, given) if study is not None else _from_file(mocap, asf, skill, given)
-    motion = src.motion
-    if start is not None or end is not None:
-        motion = motion.clip_seconds(start, end)
-    motion = motion.resample(src.fps)
-    engagement = src.engagement
-    if gaze is not None:
-        engagement = engagement.model_copy(
-            update={"gaze": engagement.gaze.model_copy(update={"controller": gaze})}
-        )
-    traj = robot_trajectory(
-        motion,
-        mode,
-        delay_s=src.delay,
-        fps=src.fps,
-        engagement=engagement,
-        tracked=src.tracked,
-        seed=src.seed,
-        distance_m=src.distance_m,
-    )
-    write_trace(out, traj, src.fps)
-    _echo_summary(out, traj, src.fps, engagement)
+    src = _source(study, skill, mocap, asf, _Given(tracked, delay, fps, seed))
+    settings = _with_gaze(src.settings, gaze)
+    traj = robot_trajectory(_clipped(src.motion, start, end, settings.fps), mode, settings)
+    write_trace(out, traj, settings.fps)
+    _echo_summary(out, traj, settings)
 
 
 @dataclass(frozen=True)
@@ -161,19 +159,26 @@ class _Given:
 
 @dataclass(frozen=True)
 class _Source:
-    """The motion to trace and every setting resolved from the study or the defaults."""
+    """The motion to trace and the trajectory settings resolved from the study or the defaults."""
 
     motion: Motion
-    fps: float
-    tracked: list[str]
-    seed: int
-    delay: float
-    engagement: EngagementConfig
-    distance_m: float = 2.0
+    settings: TrajectorySettings
+
+
+def _source(
+    study: Path | None, skill: str | None, mocap: Path | None, asf: Path | None, given: _Given
+) -> _Source:
+    """The study's skill or the motion file, whichever was given (exactly one must be)."""
+    if (study is None) == (mocap is None):
+        raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
+    if given.fps is not None and not 0 < given.fps < float("inf"):
+        raise InputError(f"frame rate must be positive, got {given.fps}", field="--fps")
+    return _from_study(study, skill, given) if study is not None else _from_file(mocap, asf, skill, given)
 
 
 def _from_study(study: Path, skill: str | None, given: _Given) -> _Source:
     """The skill's motion, with the study's fps, tracked joints, seed, main.delay and engagement."""
+    from rlfd_study.engagement.modes import TrajectorySettings
     from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
@@ -191,42 +196,55 @@ def _from_study(study: Path, skill: str | None, given: _Given) -> _Source:
         raise InputError(
             f"the study layer is not available ({exc.name}); use --mocap FILE", field="--skill"
         ) from None
-    fps = cfg.render.fps if given.fps is None else given.fps
-    if fps != cfg.render.fps:
-        cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": fps})})
+    if given.fps is not None and given.fps != cfg.render.fps:
+        cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": given.fps})})
     motion = skill_motion(cfg, skill)
-    return _Source(
-        motion,
-        fps,
-        _parse_tracked(given.tracked) or list(cfg.skills[skill].tracked),
-        cfg.seed if given.seed is None else given.seed,
-        (cfg.main.delay if cfg.main is not None else 1.0) if given.delay is None else given.delay,
-        cfg.engagement_resolved(),  # a correspondence path is relative to the study file
-        cfg.render.distance_m,
-    )
+    tracked = _parse_tracked(given.tracked)
+    delay = (cfg.main.delay if cfg.main is not None else 1.0) if given.delay is None else given.delay
+    settings = TrajectorySettings.for_skill(cfg, skill, delay_s=delay, seed=given.seed)
+    return _Source(motion, replace(settings, tracked=tracked) if tracked else settings)
 
 
 def _from_file(mocap: Path, asf: Path | None, skill: str | None, given: _Given) -> _Source:
     """A motion file with the command-line settings, else 30 fps, every joint, seed 0, 1 s delay."""
+    from rlfd_study.engagement.modes import TrajectorySettings
     from rlfd_study.mocap.load import load_motion
 
     if skill is not None:
         raise InputError("--skill needs a study YAML", field="--skill")
-    return _Source(
-        load_motion(mocap, asf),
-        30.0 if given.fps is None else given.fps,
-        _parse_tracked(given.tracked) or [],
-        0 if given.seed is None else given.seed,
-        1.0 if given.delay is None else given.delay,
-        EngagementConfig(),
+    motion = load_motion(mocap, asf)
+    settings = TrajectorySettings(
+        delay_s=1.0 if given.delay is None else given.delay,
+        fps=30.0 if given.fps is None else given.fps,
+        engagement=EngagementConfig(),
+        tracked=_parse_tracked(given.tracked) or [],
+        seed=0 if given.seed is None else given.seed,
+    )
+    return _Source(motion, settings)
+
+
+def _with_gaze(settings: TrajectorySettings, gaze: GazeController | None) -> TrajectorySettings:
+    """``settings`` with ``--gaze`` as engagement.gaze.controller, when given."""
+    if gaze is None:
+        return settings
+    eng = settings.engagement
+    return replace(
+        settings, engagement=eng.model_copy(update={"gaze": eng.gaze.model_copy(update={"controller": gaze})})
     )
 
 
-def _echo_summary(out: Path, traj, fps: float, engagement: EngagementConfig) -> None:
+def _clipped(motion: Motion, start: float | None, end: float | None, fps: float) -> Motion:
+    """The clip from ``--start`` to ``--end`` at the trace's frame rate."""
+    if start is not None or end is not None:
+        motion = motion.clip_seconds(start, end)
+    return motion.resample(fps)
+
+
+def _echo_summary(out: Path, traj, settings: TrajectorySettings) -> None:
     """What was written, how attention moved and how closely the robot imitated."""
     from collections import Counter
 
-    mode = traj.mode
+    mode, fps, engagement = traj.mode, settings.fps, settings.engagement
     delay_note = f", imitation delay {traj.delay_frames} frames" if CUE_LETTER["imitation"] in mode else ""
     typer.echo(f"wrote {out}: {traj.angles.shape[0]} frames at {fps:g} fps, mode {mode}{delay_note}")
     if traj.switches is not None:

@@ -109,6 +109,38 @@ _MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
 
 
 @dataclass(frozen=True)
+class ImitationSettings:
+    """How the instructor is imitated: the ``engagement.imitation_*`` settings of the study
+    YAML and its correspondence file (None: the bundled one); see the module docstring.
+
+    The defaults are the study's; :data:`LITERAL` is Algorithm 2 as the paper states it."""
+
+    method: str = "algorithm2"
+    style: str = "anatomical"
+    correspondence: str | Path | None = None
+    torso_reference: str = "auto"
+    elbow_yaw_hold: bool = True
+
+    @classmethod
+    def of(cls, engagement: Any) -> ImitationSettings:
+        """The imitation settings of an :class:`~rlfd_study.study.config.EngagementConfig`."""
+        e = engagement
+        return cls(
+            e.imitation_method,
+            e.imitation_style,
+            e.correspondence,
+            e.imitation_torso_reference,
+            e.imitation_elbow_yaw_hold,
+        )
+
+
+#: Algorithm 2 as the paper states it: the trunk against the world, ElbowYaw unconditioned
+LITERAL = ImitationSettings(torso_reference="world", elbow_yaw_hold=False)
+#: the study's defaults (the torso reference chosen per clip, ElbowYaw held)
+DEFAULT_IMITATION = ImitationSettings()
+
+
+@dataclass(frozen=True)
 class Correspondence:
     """One entry of the correspondence file (see the file's header for the fields)."""
 
@@ -510,7 +542,7 @@ def choose_torso_reference(entries: list[Correspondence], human: HumanPose, refe
     trunk = _trunk_entries(entries)
     if not trunk:
         return "world"
-    q = algorithm2_angles(trunk, human, torso_reference="world", condition_elbow=False)
+    q = algorithm2_angles(trunk, human, LITERAL)
     cols = [JOINT_INDEX[j] for e in trunk for j in e.joints]
     med = np.median(q[:, cols], axis=0)
     return "clip" if np.any((med < LOWER[cols]) | (med > UPPER[cols])) else "world"
@@ -577,22 +609,31 @@ def alignments(entries: list[Correspondence], human: HumanPose) -> dict[str, Ali
     return out
 
 
+def _trunk_reference(entries: list[Correspondence], human: HumanPose, settings: ImitationSettings) -> str:
+    """``world`` or ``clip``: what the trunk is measured against (``world`` needs no look at the clip)."""
+    reference = settings.torso_reference
+    return choose_torso_reference(entries, human, reference) if reference != "world" else "world"
+
+
+def _held_elbow_yaw(q: np.ndarray, human: HumanPose, settings: ImitationSettings) -> np.ndarray:
+    """``q`` with ElbowYaw held near a straight elbow when ``settings.elbow_yaw_hold`` says so."""
+    return condition_elbow_yaw(q, bend=elbow_bend(human)) if settings.elbow_yaw_hold else q
+
+
 def algorithm2_angles(
-    entries: list[Correspondence],
-    human: HumanPose,
-    *,
-    torso_reference: str = "world",
-    condition_elbow: bool = False,
+    entries: list[Correspondence], human: HumanPose, settings: ImitationSettings = LITERAL
 ) -> np.ndarray:
     """Undelayed, unclamped Pepper angles (T, 15) from Algorithm 2; undriven joints at rest.
 
-    ``torso_reference`` ``clip``/``auto``: entries measured against ``root_heading`` (the
+    ``settings.torso_reference`` ``clip``/``auto``: entries measured against ``root_heading`` (the
     trunk) are measured against :func:`torso_reference_frame` instead (the reference acts as
-    the parent's rotation alignment). ``condition_elbow``: :func:`condition_elbow_yaw`."""
+    the parent's rotation alignment). ``settings.elbow_yaw_hold``: :func:`condition_elbow_yaw`.
+    The method, style and correspondence of ``settings`` are not read here (``entries`` and
+    ``human`` already carry them)."""
     t = human.positions.shape[0]
     q = np.tile(STAND_INIT, (t, 1))
     align = alignments(entries, human)
-    ref = choose_torso_reference(entries, human, torso_reference) if torso_reference != "world" else "world"
+    ref = _trunk_reference(entries, human, settings)
     for e in entries:
         a = align[e.human].rotation
         b = align[e.parent].rotation if e.parent in align else Rotation.identity()
@@ -607,7 +648,7 @@ def algorithm2_angles(
             ang = rel.as_euler(e.sequence)
         for k, joint in enumerate(e.joints):
             q[:, JOINT_INDEX[joint]] = e.signs[k] * ang[:, k]
-    return condition_elbow_yaw(q, bend=elbow_bend(human)) if condition_elbow else q
+    return _held_elbow_yaw(q, human, settings)
 
 
 # -- direction method (docs/pepper_kinematics.md) -----------------------------------------
@@ -657,18 +698,14 @@ def human_arm_directions(human: HumanPose, side: str) -> tuple[np.ndarray, np.nd
 
 
 def direction_angles(
-    entries: list[Correspondence],
-    human: HumanPose,
-    *,
-    torso_reference: str = "world",
-    condition_elbow: bool = False,
+    entries: list[Correspondence], human: HumanPose, settings: ImitationSettings = LITERAL
 ) -> np.ndarray:
     """Undelayed Pepper angles (T, 15): arms from the closed form of docs/pepper_kinematics.md,
     head and trunk from those of docs/skeleton_formats.md; joints the closed forms
     do not cover (WristYaw) from Algorithm 2. Only joints the correspondence drives are set.
-    ``torso_reference`` and ``condition_elbow`` as in :func:`algorithm2_angles`."""
+    ``settings`` as in :func:`algorithm2_angles`."""
     q = algorithm2_angles(entries, human)
-    ref = choose_torso_reference(entries, human, torso_reference) if torso_reference != "world" else "world"
+    ref = _trunk_reference(entries, human, settings)
     driven = {j for e in entries for j in e.joints}
     for side in ("L", "R"):
         names = [f"{side}ShoulderPitch", f"{side}ShoulderRoll", f"{side}ElbowYaw", f"{side}ElbowRoll"]
@@ -692,7 +729,7 @@ def direction_angles(
             q[:, JOINT_INDEX["HipPitch"]] = -np.arctan2(up[:, 0], up[:, 2])
         if "HipRoll" in driven:
             q[:, JOINT_INDEX["HipRoll"]] = np.arcsin(np.clip(up[:, 1], -1, 1))
-    return condition_elbow_yaw(q, bend=elbow_bend(human)) if condition_elbow else q
+    return _held_elbow_yaw(q, human, settings)
 
 
 # -- delay, limits, fidelity ----------------------------------------------------------------
@@ -727,19 +764,16 @@ def delay_and_limit(q: np.ndarray, delay: int, fps: float) -> np.ndarray:
 
 def imitate(
     motion: Motion,
+    settings: ImitationSettings = DEFAULT_IMITATION,
     *,
     delay_s: float = 0.0,
     fps: float | None = None,
-    method: str = "algorithm2",
-    style: str = "anatomical",
-    correspondence: str | Path | None = None,
     human: HumanPose | None = None,
-    torso_reference: str = "auto",
-    elbow_yaw_hold: bool = True,
 ) -> np.ndarray:
-    """Pepper joint targets (T, 15), delayed, clamped and rate-limited, for ``motion``.
-    ``torso_reference`` (auto|world|clip) and ``elbow_yaw_hold``: see the module docstring;
-    ``torso_reference="world", elbow_yaw_hold=False`` is Algorithm 2 as the paper states it."""
+    """Pepper joint targets (T, 15), delayed, clamped and rate-limited, for ``motion``
+    imitated as ``settings`` say (:data:`LITERAL`: Algorithm 2 as the paper states it).
+    ``human``: the instructor's pose of ``motion`` in ``settings.style``, when already at hand."""
+    method, correspondence = settings.method, settings.correspondence
     if method not in METHODS:
         raise InputError(
             f"imitation method must be one of {', '.join(METHODS)}, got {method!r}", field="imitation_method"
@@ -747,11 +781,10 @@ def imitate(
     fps = motion.fps if fps is None else fps
     d = delay_frames(delay_s, fps)
     entries = load_correspondence(correspondence)
-    check_skeleton(entries, motion, style, None if correspondence is None else str(correspondence))
-    human = human if human is not None else HumanPose.of(motion, style)
+    check_skeleton(entries, motion, settings.style, None if correspondence is None else str(correspondence))
+    human = human if human is not None else HumanPose.of(motion, settings.style)
     angles = algorithm2_angles if method == "algorithm2" else direction_angles
-    q = angles(entries, human, torso_reference=torso_reference, condition_elbow=elbow_yaw_hold)
-    return delay_and_limit(q, d, fps)
+    return delay_and_limit(angles(entries, human, settings), d, fps)
 
 
 def pepper_arm_directions(angles: np.ndarray) -> dict[str, np.ndarray]:

@@ -20,17 +20,22 @@ A delay that is not a whole number of frames is an error (see
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rlfd_study.engagement import imitation as imit
-from rlfd_study.engagement.attention import UNIT_SCALE, AttentionTrace, instant_attention
+from rlfd_study.engagement.attention import UNIT_SCALE, AttentionTrace, FilterSettings, instant_attention
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.robot.joints import JOINT_NAMES, STAND_INIT
 from rlfd_study.robot.pepper import base_pose
 from rlfd_study.study.config import CUE_LETTER, MODES, EngagementConfig
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 
 @dataclass(frozen=True)
@@ -85,6 +90,50 @@ def face_point(positions: np.ndarray, motion: Motion) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class TrajectorySettings:
+    """What Pepper's trajectory depends on besides the clip and the mode.
+
+    ``fps`` None: the motion's own rate; ``engagement`` None: the defaults; ``tracked``
+    empty: every named point of the skeleton (:func:`default_tracked`); ``keep_particles``
+    keeps every cloud for the debug overlay (large: see :attr:`RobotTrajectory.particles`)."""
+
+    delay_s: float = 0.0
+    fps: float | None = None
+    engagement: EngagementConfig | None = None
+    tracked: Sequence[str] = ()
+    seed: int = 0
+    distance_m: float = 2.0
+    keep_particles: bool = False
+
+    @classmethod
+    def for_skill(
+        cls,
+        cfg: StudyConfig,
+        skill: str,
+        *,
+        delay_s: float,
+        seed: int | None = None,
+        keep_particles: bool = False,
+    ) -> TrajectorySettings:
+        """The study's settings for ``skill``: its tracked joints, ``render.fps`` and
+        ``render.distance_m``, the engagement with its correspondence resolved against the
+        study file, and the study seed unless ``seed`` is given: what render, qa and trace share."""
+        r = cfg.render
+        return cls(
+            delay_s=float(delay_s),
+            fps=float(r.fps),
+            engagement=cfg.engagement_resolved(),
+            tracked=list(cfg.skills[skill].tracked),
+            seed=int(cfg.seed if seed is None else seed),
+            distance_m=float(r.distance_m),
+            keep_particles=bool(keep_particles),
+        )
+
+
+DEFAULT_TRAJECTORY = TrajectorySettings()
+
+
+@dataclass(frozen=True)
 class _Stage:
     """Where Pepper stands and the frame rate: what every gaze computation needs."""
 
@@ -94,54 +143,74 @@ class _Stage:
 
 
 def robot_trajectory(
-    motion: Motion,
-    mode: str,
-    *,
-    delay_s: float = 0.0,
-    fps: float | None = None,
-    engagement: EngagementConfig | None = None,
-    tracked: list[str] | None = None,
-    seed: int = 0,
-    distance_m: float = 2.0,
-    keep_particles: bool = False,
+    motion: Motion, mode: str, settings: TrajectorySettings = DEFAULT_TRAJECTORY
 ) -> RobotTrajectory:
-    """Pepper's trajectory for ``motion`` (already at the render rate ``fps``) in ``mode``."""
-    from rlfd_study.engagement.gaze import HEAD, gaze_trajectory
-
+    """Pepper's trajectory for ``motion`` (already at the render rate ``settings.fps``) in ``mode``."""
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
-    eng = engagement or EngagementConfig()
-    fps = float(motion.fps if fps is None else fps)
+    eng = settings.engagement or EngagementConfig()
+    fps = float(motion.fps if settings.fps is None else settings.fps)
     if abs(fps - motion.fps) > 1e-6:
         motion = motion.resample(fps)
-    delay = imit.delay_frames(delay_s, fps)
-    tracked = check_tracked(motion, list(tracked or []))
-    n = motion.n_frames
+    delay = imit.delay_frames(settings.delay_s, fps)
+    tracked = check_tracked(motion, list(settings.tracked or []))
     human = imit.HumanPose.of(motion, eng.imitation_style)
-    positions = human.positions  # world FK of every node (never mirrored)
-
-    angles = np.tile(STAND_INIT, (n, 1))
-    fid = None
-    imitates = CUE_LETTER["imitation"] in mode
-    if imitates:
-        angles = _imitated(motion, human, delay_s, fps, eng)
-        fid = imit.fidelity(angles, human, delay)
-    if mode == "N":
-        face = face_point(positions, motion)
-        angles[:, HEAD] = gaze_trajectory(face, None, *base_pose(distance_m), fps, start=STAND_INIT[HEAD])
+    stage = _Stage(*base_pose(settings.distance_m), fps)
+    angles, fid = _body(motion, mode, human, settings.delay_s, stage, eng)
+    n = motion.n_frames
     nan_point, nan_sigma = np.full((n, 3), np.nan), np.full((n, len(tracked)), np.nan)
     no_attention = RobotTrajectory(
         angles, [None] * n, nan_point, nan_sigma, tracked, None, mode, delay, None, fid
     )
     if CUE_LETTER["attention"] not in mode:
         return no_attention
+    return _with_attention(no_attention, motion, human.positions, settings, stage, eng)
+
+
+def _body(
+    motion: Motion, mode: str, human: imit.HumanPose, delay_s: float, stage: _Stage, eng: EngagementConfig
+) -> tuple[np.ndarray, dict[str, float] | None]:
+    """The joint targets before attention (T, 15) and the imitation fidelity (None without
+    imitation): imitated in I and AI, StandInit otherwise, the head on the face in N."""
+    from rlfd_study.engagement.gaze import HEAD, gaze_trajectory
+
+    n = motion.n_frames
+    angles, fid = np.tile(STAND_INIT, (n, 1)), None
+    if CUE_LETTER["imitation"] in mode:
+        angles = imit.imitate(
+            motion, imit.ImitationSettings.of(eng), delay_s=delay_s, fps=stage.fps, human=human
+        )
+        fid = imit.fidelity(angles, human, imit.delay_frames(delay_s, stage.fps))
+    if mode == "N":
+        face = face_point(human.positions, motion)  # world FK of every node (never mirrored)
+        start = STAND_INIT[HEAD]
+        angles[:, HEAD] = gaze_trajectory(face, None, stage.base_pos, stage.base_yaw, stage.fps, start=start)
+    return angles, fid
+
+
+def _with_attention(
+    still: RobotTrajectory,
+    motion: Motion,
+    positions: np.ndarray,
+    settings: TrajectorySettings,
+    stage: _Stage,
+    eng: EngagementConfig,
+) -> RobotTrajectory:
+    """``still`` (the trajectory without attention) with Algorithm 1 over its tracked joints
+    and the head on what the robot attends; the body is the imitated one in AI."""
+    from rlfd_study.engagement.gaze import HEAD
+
+    tracked = still.tracked
     tracked_pos = positions[:, [motion.skeleton.point_index(j) for j in tracked]]
-    trace = _attention(tracked_pos, tracked, eng, seed=seed, keep_particles=keep_particles)
-    body = angles if imitates else None
-    stage = _Stage(*base_pose(distance_m), fps)
+    filters = FilterSettings.of(eng)
+    trace = instant_attention(
+        tracked_pos, tracked, filters, seed=settings.seed, keep_particles=settings.keep_particles
+    )
+    angles = still.angles
+    body = angles if CUE_LETTER["imitation"] in still.mode else None
     joint, point, target, angles[:, HEAD] = _attended_gaze(trace, tracked_pos, body, stage, eng)
     return replace(
-        no_attention,
+        still,
         attention_joint=[tracked[j] for j in joint],
         attention_point=point,
         sigma=trace.sigma,
@@ -150,41 +219,6 @@ def robot_trajectory(
         filter_joint=trace.joint_names,
         filter_switches=trace.switches,
         gaze_target=target,
-    )
-
-
-def _attention(
-    tracked_pos: np.ndarray, tracked: list[str], eng: EngagementConfig, *, seed: int, keep_particles: bool
-) -> AttentionTrace:
-    """Algorithm 1 (Instant attention) over the tracked joints' world positions (T, n_tracked, 3)."""
-    return instant_attention(
-        tracked_pos,
-        tracked,
-        particles=eng.particles,
-        alpha=eng.alpha,
-        sigma_init=eng.sigma_init,
-        length_unit=eng.length_unit,
-        seed=seed,
-        noise=eng.noise,
-        measure=eng.measure,
-        keep_particles=keep_particles,
-    )
-
-
-def _imitated(
-    motion: Motion, human: imit.HumanPose, delay_s: float, fps: float, eng: EngagementConfig
-) -> np.ndarray:
-    """Every joint of the correspondence from Approximate imitation, delayed (T, 15)."""
-    return imit.imitate(
-        motion,
-        delay_s=delay_s,
-        fps=fps,
-        method=eng.imitation_method,
-        style=eng.imitation_style,
-        correspondence=eng.correspondence,
-        human=human,
-        torso_reference=eng.imitation_torso_reference,
-        elbow_yaw_hold=eng.imitation_elbow_yaw_hold,
     )
 
 
@@ -218,4 +252,4 @@ def _attended_gaze(
     return sel.joint, point, target, compensated_head_motion(still, moving, sel.shifts, fps, g, start=start)
 
 
-__all__ = ["RobotTrajectory", "robot_trajectory", "default_tracked", "JOINT_NAMES"]
+__all__ = ["RobotTrajectory", "TrajectorySettings", "robot_trajectory", "default_tracked", "JOINT_NAMES"]

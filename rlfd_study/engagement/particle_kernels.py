@@ -31,6 +31,11 @@ def errors_from_pairs(ln_u, cos_t, sin_t, neg2var, e, shift, err, d2, log_w):  #
     ``shift``: (3, P) Delta_(t-1) - (J_t - J_(t-1)). Writes ``err`` = x_t - J_t (3, P, M),
     ``d2`` = |err|^2 (P, M) and ``log_w`` = -2 (d2 - min_row d2) (P, M), the log of the
     Eq. 3 weight up to the normaliser.
+
+    Nine flat array arguments on purpose: each is a buffer the filter bank allocates once
+    and reuses every frame, in its own float32 layout, and numba compiles (and caches, with
+    ``cache=True``) a function of plain arrays; a jitclass or record to group them cannot
+    be cached and would hide the layouts the loops rely on.
     """
     _, p, m = e.shape
     h = m // 2

@@ -37,7 +37,7 @@ def load_metric_modules() -> None:
 
 def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
     """The run behind one stimuli.csv row (a robot stimulus)."""
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.study.skills import skill_staging
 
     skill, mode = row["skill"], row["mode"]
@@ -53,16 +53,8 @@ def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
     staging = skill_staging(cfg, skill)  # (stimuli #12) seams, clip and support for the staging metrics
     motion = staging.motion
     eng = cfg.engagement_resolved()
-    traj = robot_trajectory(
-        motion,
-        mode,
-        delay_s=delay,
-        fps=float(r.fps),
-        engagement=eng,
-        tracked=list(cfg.skills[skill].tracked),
-        seed=int(row.get("seed", cfg.seed)),
-        distance_m=float(r.distance_m),
-    )
+    seed = int(row.get("seed", cfg.seed))
+    traj = robot_trajectory(motion, mode, TrajectorySettings.for_skill(cfg, skill, delay_s=delay, seed=seed))
     return StimulusRun(
         {k: "" if v is None else str(v) for k, v in row.items()},
         motion,

@@ -435,7 +435,7 @@ def render_stimulus(
     study seed. The clip comes from :func:`rlfd_study.study.skills.skill_motion` and the
     robot's behaviour from :func:`rlfd_study.engagement.modes.robot_trajectory`.
     """
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.study.config import MODES
     from rlfd_study.study.skills import skill_camera, skill_staging
 
@@ -449,16 +449,11 @@ def render_stimulus(
     width, height = _checked_size(r, size, seconds)
     staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))  # loops, support
     motion = staged.motion
+    keep = debug_overlay or r.debug_overlay
     trajectory = robot_trajectory(
         motion,
         mode,
-        delay_s=float(delay_s),
-        fps=float(r.fps),
-        engagement=cfg.engagement_resolved(),
-        tracked=list(cfg.skills[skill].tracked),
-        seed=int(cfg.seed if seed is None else seed),
-        distance_m=float(r.distance_m),
-        keep_particles=bool(debug_overlay or r.debug_overlay),
+        TrajectorySettings.for_skill(cfg, skill, delay_s=delay_s, seed=seed, keep_particles=keep),
     )
     return render_clip(
         motion,
