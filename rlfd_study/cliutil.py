@@ -137,6 +137,13 @@ ModeOpt = Annotated[Mode, typer.Option("--mode", help="the condition's engagemen
 #: the random seed, where the study's seed is the default
 SeedOpt = Annotated[Optional[int], typer.Option("--seed", help="random seed (default: the study seed)")]
 
+#: the hidden old spelling of --output (as :data:`OUT_ALIAS`)
+OutAlias = Annotated[Optional[Path], typer.Option("--out", hidden=True, help="old spelling of --output")]
+#: the ASF skeleton of an AMC motion file
+AsfOption = Annotated[
+    Optional[Path], typer.Option("--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)")
+]
+
 _Request = TypeVar("_Request")
 
 

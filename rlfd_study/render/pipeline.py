@@ -423,24 +423,19 @@ def render_stimulus(
     from :func:`rlfd_study.study.skills.skill_motion` and the robot's behaviour from
     :func:`rlfd_study.engagement.modes.robot_trajectory`.
     """
-    from rlfd_study.engagement.modes import robot_trajectory
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
 
     _check_condition(cfg, skill, mode, delay_s)
     r = cfg.render
     seed, debug_overlay = overrides.seed, overrides.debug_overlay
     motion, settings, staging = _skill_clip(cfg, skill, overrides)
+    keep = bool(debug_overlay or r.debug_overlay)
     trajectory = robot_trajectory(
         motion,
         mode,
-        delay_s=float(delay_s),
-        fps=float(r.fps),
-        engagement=cfg.engagement_resolved(),
-        tracked=list(cfg.skills[skill].tracked),
-        seed=int(cfg.seed if seed is None else seed),
-        distance_m=float(r.distance_m),
-        keep_particles=bool(debug_overlay or r.debug_overlay),
+        TrajectorySettings.for_skill(cfg, skill, delay_s=delay_s, seed=seed, keep_particles=keep),
     )
-    settings = replace(settings, debug_overlay=bool(debug_overlay or r.debug_overlay))
+    settings = replace(settings, debug_overlay=keep)
     return render_clip(motion, trajectory, out, settings, staging, progress=progress)
 
 
