@@ -12,6 +12,7 @@ from typer.testing import CliRunner
 
 from rlfd_study.analysis import results as res
 from rlfd_study.cli import app
+from rlfd_study.study.manifest import write_manifest
 
 MODES = ["N", "A", "I", "AI"]
 SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
@@ -522,23 +523,56 @@ def test_unknown_mode_in_the_assignments_is_an_input_error(files):
     _assert_clean_error(_with_design(files, edit), "edited_assignments.csv:2: mode: unknown mode 'X'")
 
 
+def _stimuli_rows(table: pd.DataFrame) -> list[dict]:
+    """A render's manifest rows for the design's stimuli (one clip, rowing a stand-in)."""
+    rows = []
+    for r in table.drop_duplicates("stimulus_id").itertuples(index=False):
+        stand_in = "breast stroke (126_03) stands in for rowing" if r.skill == "rowing" else ""
+        rows.append(
+            dict(
+                stimulus_id=r.stimulus_id,
+                file=f"videos/{r.stimulus_id}.mp4",
+                sha256="a" * 64,
+                bytes=10,
+                frames=90,
+                fps=30.0,
+                width=320,
+                height=180,
+                duration_s=3.0,
+                phase=r.phase,
+                skill=r.skill,
+                mode=r.mode,
+                delay_s=r.delay_s,
+                camera="staged",
+                seed=1,
+                inputs_sha256="b" * 64,
+                role="robot",
+                clip="13_17",
+                stand_in=stand_in,
+            )
+        )
+    return rows
+
+
 def test_assignments_cross_checked_against_stimuli_csv(files):
     results_csv = simulate(files)
-    table = design().query("phase == 'main'")
-    stim = table.drop_duplicates("stimulus_id")[["stimulus_id", "phase", "skill", "mode", "delay_s"]].copy()
-    stim["role"], stim["clip"], stim["stand_in"] = "robot", "13_17", ""
-    stim.loc[stim["skill"] == "rowing", "stand_in"] = "breast stroke (126_03) stands in for rowing"
+    stim = _stimuli_rows(design().query("phase == 'main'"))
     stimuli = files["dir"] / "stimuli.csv"
-    stim.to_csv(stimuli, index=False)
+    write_manifest(stimuli, stim)
     result = analyze(files, results_csv)
     assert result.exit_code == 0, result.output
     report = (files["dir"] / "report" / "report.md").read_text()
     assert "Stand-in clips were used for rowing" in report and "126_03" in report
-    swapped = stim.copy()
-    first = swapped.index[0]
-    swapped.loc[first, "mode"] = "AI" if swapped.loc[first, "mode"] != "AI" else "N"
-    swapped.to_csv(stimuli, index=False)
+    swapped = [dict(r) for r in stim]
+    swapped[0]["mode"] = "AI" if swapped[0]["mode"] != "AI" else "N"
+    write_manifest(stimuli, swapped)
     _assert_clean_error(analyze(files, results_csv), "stimuli.csv", "no longer match")
+
+
+def test_a_stimuli_csv_that_is_not_a_render_manifest_is_an_input_error(files):
+    stimuli = files["dir"] / "stimuli.csv"
+    stimuli.write_text("stimulus_id,phase,skill,mode,delay_s\nm_boxing,main,boxing,N,1.0\n")
+    _assert_clean_error(analyze(files, simulate(files)), "stimuli.csv:1", "expected the header")
 
 
 def test_report_banner_and_hypotheses(files):

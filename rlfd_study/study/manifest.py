@@ -108,22 +108,19 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
 
 
 def read_stimuli_table(path: str | os.PathLike[str]):
-    """``stimuli.csv`` as a table of strings, for the layers that only look things up in it
-    (analysis, survey preview): only ``stimulus_id`` is required, other columns it lacks are
-    empty (``role``, ``clip``, ``stand_in`` of older files). :func:`read_manifest` is the
-    strict, typed reader of the render."""
-    from rlfd_study.csvfile import read_csv_records
+    """``stimuli.csv`` as a table, for the layers that only look things up in it (analysis,
+    survey preview): the rows of :func:`read_manifest` (the one reader, its rules) through
+    :func:`stimuli_frame`."""
+    return stimuli_frame(read_manifest(path))
 
-    frame, lines = read_csv_records(path)
-    if "stimulus_id" not in frame.columns:
-        raise InputError(
-            "expected a stimulus_id column (stimuli.csv written by `rlfd-study render`)", file=path, line=1
-        )
-    for column in ("file", "role", "clip", "stand_in", "phase", "skill", "mode", "delay_s"):
-        if column not in frame.columns:
-            frame[column] = ""
-    frame["line"] = lines
-    return frame
+
+def stimuli_frame(rows: list[dict]):
+    """Manifest rows as a table of strings (:data:`COLUMNS`: numbers as text, None empty)
+    with each row's ``line``: the cells the lookups compare and print."""
+    import pandas as pd
+
+    table = [{**{c: "" if r[c] is None else str(r[c]) for c in COLUMNS}, "line": r["_line"]} for r in rows]
+    return pd.DataFrame(table, columns=[*COLUMNS, "line"])
 
 
 def merge_rows(groups: list[list[dict]], *, sources: list[str] | None = None) -> list[dict]:
