@@ -51,7 +51,9 @@ def by_kind(planted: pd.DataFrame) -> dict[str, set[str]]:
 
 def test_every_planted_kind_is_caught_and_nothing_else(tmp_path):
     cfg = study(tmp_path, "qc: {manipulation_checks: true}\n")
-    frame, planted = simulate.simulate_results(cfg, design(), "main", means=clear_checks(), bad_per_kind=3)
+    frame, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=clear_checks(), bad_per_kind=3)
+    )
     assert set(planted["kind"]) == set(simulate.KINDS)
     r = mapped(tmp_path, cfg, frame)
     excluded = qc.exclusions(r, cfg.qc, cfg.survey)
@@ -65,7 +67,9 @@ def test_every_planted_kind_is_caught_and_nothing_else(tmp_path):
 def test_default_config_plants_and_catches_the_five_default_kinds(tmp_path):
     cfg = study(tmp_path)
     assert cfg.qc.manipulation_checks is False
-    frame, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means())
+    frame, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=paper_means())
+    )
     r = mapped(tmp_path, cfg, frame)
     excluded = qc.exclusions(r, cfg.qc, cfg.survey)
     assert set(excluded["reason"]) == {
@@ -84,7 +88,9 @@ def test_default_config_plants_and_catches_the_five_default_kinds(tmp_path):
 
 def test_every_reason_that_applies_is_reported(tmp_path):
     cfg = study(tmp_path)
-    frame, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means(), bad_per_kind=0)
+    frame, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=paper_means(), bad_per_kind=0)
+    )
     assert planted.empty
     frame = frame.copy()
     likert = [f"Answer.s{k}_{i.id}" for k in range(1, 5) for i in cfg.items("main") if i.kind == "likert"]
@@ -101,7 +107,9 @@ def test_every_reason_that_applies_is_reported(tmp_path):
 def test_duplicate_keeps_the_first_submission_not_the_first_line(tmp_path):
     cfg = study(tmp_path)
     frame, planted = simulate.simulate_results(
-        cfg, design(), "main", means=paper_means(), kinds=["duplicate_worker"], bad_per_kind=1
+        simulate.SimulationSpec(
+            cfg, design(), "main", means=paper_means(), kinds=["duplicate_worker"], bad_per_kind=1
+        )
     )
     dup = planted.iloc[0]
     both = frame[frame["WorkerId"] == dup["WorkerId"]]
@@ -123,7 +131,9 @@ def test_duplicate_keeps_the_first_submission_not_the_first_line(tmp_path):
 def test_manipulation_rule_on_the_paper_means(tmp_path):
     """Cued sessions (A, AI for attention; I, AI for imitation) must rate the check above 4."""
     cfg = study(tmp_path, "qc: {manipulation_checks: true}\n")
-    frame, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means(), kinds=[])
+    frame, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=paper_means(), kinds=[])
+    )
     r = mapped(tmp_path, cfg, frame)
     excluded = qc.exclusions(r, cfg.qc, cfg.survey)
     ratings = r.ratings
@@ -145,7 +155,13 @@ def test_rules_can_be_switched_off_and_limits_set(tmp_path):
         tmp_path, "qc: {rejected_assignments: false, straight_lining: false, duplicate_workers: false}\n"
     )
     frame, _ = simulate.simulate_results(
-        cfg, design(), "main", means=paper_means(), kinds=["rejected", "straight_lining", "duplicate_worker"]
+        simulate.SimulationSpec(
+            cfg,
+            design(),
+            "main",
+            means=paper_means(),
+            kinds=["rejected", "straight_lining", "duplicate_worker"],
+        )
     )
     r = mapped(tmp_path, cfg, frame)
     # with those rules off, the planted second assignments of a participant still count once
@@ -161,7 +177,9 @@ def test_rules_can_be_switched_off_and_limits_set(tmp_path):
 
 def test_unanswered_likert_item_is_incomplete(tmp_path):
     cfg = study(tmp_path)
-    frame, _ = simulate.simulate_results(cfg, design(), "main", means=paper_means(), kinds=[])
+    frame, _ = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=paper_means(), kinds=[])
+    )
     frame = frame.copy()
     frame.loc[5, "Answer.s2_capability"] = ""
     r = mapped(tmp_path, cfg, frame)
@@ -171,7 +189,9 @@ def test_unanswered_likert_item_is_incomplete(tmp_path):
 
 def test_pilot_equal_ratings_are_not_straight_lining(tmp_path):
     cfg = study(tmp_path)
-    frame, planted = simulate.simulate_results(cfg, design(), "pilot", means=paper_means())
+    frame, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "pilot", means=paper_means())
+    )
     frame = frame.copy()
     honest = frame.index[~frame["AssignmentId"].isin(planted["AssignmentId"])][0]
     frame.loc[honest, ["Answer.s1_learning", "Answer.s2_learning", "Answer.s3_learning"]] = "5"
@@ -185,7 +205,9 @@ def test_pilot_equal_ratings_are_not_straight_lining(tmp_path):
 def test_crowd_html_radio_columns_are_read(tmp_path):
     """crowd-radio-group answers arrive as Answer.<name>.<value> = true/false."""
     cfg = study(tmp_path)
-    frame, _ = simulate.simulate_results(cfg, design(), "pilot", means=paper_means(), kinds=[])
+    frame, _ = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "pilot", means=paper_means(), kinds=[])
+    )
     wide = frame.copy()
     for k in (1, 2, 3):
         col = f"Answer.s{k}_learning"

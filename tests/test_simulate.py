@@ -44,7 +44,9 @@ def analysed(r: res.Results, excluded: pd.DataFrame) -> pd.DataFrame:
 
 def test_download_format(tmp_path):
     cfg = study(tmp_path)
-    frame, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means())
+    frame, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=paper_means())
+    )
     cols = list(frame.columns)
     assert cols[: len(res.STANDARD_COLUMNS)] == res.STANDARD_COLUMNS
     assert cols[-2:] == ["Approve", "Reject"]
@@ -92,11 +94,13 @@ def test_download_format(tmp_path):
 
 def test_deterministic_from_the_study_seed(tmp_path):
     cfg = study(tmp_path)
-    a, pa = simulate.simulate_results(cfg, design(), "main", means=paper_means())
-    b, pb = simulate.simulate_results(cfg, design(), "main", means=paper_means())
+    a, pa = simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=paper_means()))
+    b, pb = simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=paper_means()))
     pd.testing.assert_frame_equal(a, b)
     pd.testing.assert_frame_equal(pa, pb)
-    c, _ = simulate.simulate_results(study(tmp_path, seed=8), design(), "main", means=paper_means())
+    c, _ = simulate.simulate_results(
+        simulate.SimulationSpec(study(tmp_path, seed=8), design(), "main", means=paper_means())
+    )
     assert not a["Answer.s1_engagement"].equals(c["Answer.s1_engagement"])
 
 
@@ -111,7 +115,7 @@ def test_latent_parameters_reproduce_the_moments():
 @pytest.mark.parametrize("seed", [7, 1, 2])
 def test_paper_study_df_and_mode_order(tmp_path, seed):
     cfg = study(tmp_path, seed=seed)
-    frame, _ = simulate.simulate_results(cfg, design(), "main", means=paper_means())
+    frame, _ = simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=paper_means()))
     r = load(tmp_path, cfg, frame)
     data = analysed(r, qc.exclusions(r, cfg.qc, cfg.survey))
     assert data["AssignmentId"].nunique() == 48
@@ -128,7 +132,7 @@ def test_paper_study_df_and_mode_order(tmp_path, seed):
 def test_simulated_moments_and_f_near_the_paper(tmp_path):
     cfg = study(tmp_path)
     spec = paper_means()["main"]["items"]
-    frame, _ = simulate.simulate_results(cfg, design(), "main", means=paper_means())
+    frame, _ = simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=paper_means()))
     r = load(tmp_path, cfg, frame)
     data = analysed(r, qc.exclusions(r, cfg.qc, cfg.survey))
     desc = stats.descriptives_table(data, "rating", "mode", levels=MODES).set_index(["measure", "mode"])
@@ -145,7 +149,9 @@ def test_simulated_moments_and_f_near_the_paper(tmp_path):
 
 def test_pilot_delays(tmp_path):
     cfg = study(tmp_path)
-    frame, planted = simulate.simulate_results(cfg, design(), "pilot", means=paper_means())
+    frame, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "pilot", means=paper_means())
+    )
     # one Likert item, no reasons, no checks: duplicates, rejections and a failed screening are planted
     assert set(planted["kind"]) == {"duplicate_worker", "rejected", "screening"}
     assert set(planted.loc[planted["kind"] == "screening", "detail"]) == {"screen_robot_experience = yes"}
@@ -160,7 +166,9 @@ def test_pilot_delays(tmp_path):
 
 def test_planted_kinds_follow_the_qc_config(tmp_path):
     cfg = study(tmp_path, "qc: {manipulation_checks: true, duplicate_workers: false}\n")
-    _, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means(), bad_per_kind=3)
+    _, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=paper_means(), bad_per_kind=3)
+    )
     counts = planted["kind"].value_counts().to_dict()
     assert counts == {
         "straight_lining": 3,
@@ -170,7 +178,9 @@ def test_planted_kinds_follow_the_qc_config(tmp_path):
         "screening": 3,
     }
     cfg = study(tmp_path, "qc: {screening: false}\n")
-    _, planted = simulate.simulate_results(cfg, design(), "main", means=paper_means())
+    _, planted = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=paper_means())
+    )
     assert "screening" not in set(planted["kind"])
 
 
@@ -184,10 +194,14 @@ def test_batch_file_gives_the_input_columns(tmp_path):
             **{f"video_url_{k}": "https://cdn.example.com/v/" + batch[k] + ".mp4" for k in range(1, 5)},
         }
     )
-    frame, _ = simulate.simulate_results(cfg, design(), "main", means=paper_means(), batch=batch)
+    frame, _ = simulate.simulate_results(
+        simulate.SimulationSpec(cfg, design(), "main", means=paper_means(), batch=batch)
+    )
     assert frame["Input.video_url_1"].str.startswith("https://cdn.example.com/v/").all()
     with pytest.raises(InputError, match="not in the batch file"):
-        simulate.simulate_results(cfg, design(), "main", means=paper_means(), batch=batch.iloc[1:])
+        simulate.simulate_results(
+            simulate.SimulationSpec(cfg, design(), "main", means=paper_means(), batch=batch.iloc[1:])
+        )
 
 
 def test_means_file_problems(tmp_path):
@@ -195,15 +209,15 @@ def test_means_file_problems(tmp_path):
     means = paper_means()
     del means["main"]["items"]["capability"]
     with pytest.raises(InputError, match="capability"):
-        simulate.simulate_results(cfg, design(), "main", means=means)
+        simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=means))
     means = paper_means()
     means["main"]["items"]["engagement"]["levels"]["N"] = {"mean": 9, "sd": 1}
     with pytest.raises(InputError, match="1..7"):
-        simulate.simulate_results(cfg, design(), "main", means=means)
+        simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=means))
     means = paper_means()
     del means["main"]["items"]["engagement"]["levels"]["AI"]
     with pytest.raises(InputError, match="AI"):
-        simulate.simulate_results(cfg, design(), "main", means=means)
+        simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=means))
 
 
 def test_paper_means_mark_their_assumptions():

@@ -15,10 +15,14 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
 from rlfd_study.errors import InputError
+
+if TYPE_CHECKING:
+    from rlfd_study.analysis.simulate import SimulationSpec
 
 #: qualification names the requester site accepts
 _QUALIFICATION = re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.-]{0,99}")
@@ -322,21 +326,18 @@ def read_means(path: Path | None) -> tuple[dict, str]:
 
 @dataclass(frozen=True)
 class SimulationInputs:
-    """The files a simulation reads: the study, its assignments, the means and the batch
-    (None: rebuilt from the assignments, ids salted with ``secret``)."""
+    """What a simulation was asked, the spec read from its files (the study, its assignments,
+    the means and the batch; None: rebuilt from the assignments, ids salted with the
+    blinding secret) and notes on what was assumed."""
 
     req: SimulationRequest
-    cfg: object
-    assignments: pd.DataFrame
-    means: dict
-    source: str
-    batch: pd.DataFrame | None
-    secret: str | None
+    spec: SimulationSpec
     notes: list[str]
 
 
 def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
     """Read what :func:`simulate_to_files` needs; ``notes`` say what was assumed."""
+    from rlfd_study.analysis.simulate import SimulationSpec
     from rlfd_study.study.assignments import read_assignments
     from rlfd_study.study.batch import batch_path, read_batch
     from rlfd_study.study.config import PHASES, load_study
@@ -345,7 +346,7 @@ def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
         raise InputError(f"expected pilot or main, got {req.phase!r}", field="--phase")
     cfg = load_study(req.study)
     table = read_assignments(req.assignments_csv)
-    spec, source = read_means(req.means)
+    means, source = read_means(req.means)
     path = req.batch if req.batch is not None else batch_path(req.assignments_csv.parent, req.phase)
     batch = read_batch(path).frame if req.batch is not None or path.exists() else None
     secret, notes = None, []
@@ -354,7 +355,18 @@ def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
 
         secret = study_secret(req.assignments_csv.parent, create=False)
         notes.append(f"no {path.name} beside the assignments: the Input.* columns are rebuilt from them")
-    return SimulationInputs(req, cfg, table, spec, source, batch, secret, notes)
+    spec = SimulationSpec(
+        cfg,
+        table,
+        req.phase,
+        means=means,
+        batch=batch,
+        seed=req.seed,
+        bad_per_kind=req.bad_per_kind,
+        source=source,
+        secret=secret,
+    )
+    return SimulationInputs(req, spec, notes)
 
 
 def simulate_to_files(inputs: SimulationInputs) -> SimulationSummary:
@@ -363,17 +375,7 @@ def simulate_to_files(inputs: SimulationInputs) -> SimulationSummary:
     from rlfd_study.analysis.simulate import simulate_results
 
     req = inputs.req
-    results, planted = simulate_results(
-        inputs.cfg,
-        inputs.assignments,
-        req.phase,
-        means=inputs.means,
-        batch=inputs.batch,
-        seed=req.seed,
-        bad_per_kind=req.bad_per_kind,
-        source=inputs.source,
-        secret=inputs.secret,
-    )
+    results, planted = simulate_results(inputs.spec)
     write_csv(req.out, results)
     planted_path = req.out.with_name(req.out.stem + ".planted.csv")
     write_csv(planted_path, planted)

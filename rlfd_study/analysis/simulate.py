@@ -49,7 +49,7 @@ from __future__ import annotations
 import functools
 import string
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, dataclass
 
 import numpy as np
 import pandas as pd
@@ -342,43 +342,68 @@ class _Sim:
     answers: Callable[[int, object], dict[str, str]]
 
 
-def simulate_results(
-    cfg: StudyConfig,
-    assignments: pd.DataFrame,
-    phase: str = "main",
-    *,
-    means: dict,
-    batch: pd.DataFrame | None = None,
-    seed: int | None = None,
-    bad_per_kind: int = 2,
-    kinds: list[str] | None = None,
-    source: str = "means",
-    secret: str | None = None,
-) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Results CSV rows (all cells strings, download column order) and the planted table.
+@dataclass(frozen=True)
+class SimulationSpec:
+    """What one simulated batch is made from: the study, its assignments, the phase and the
+    means/SDs (``source``: their name in messages).
 
     ``batch``: the batch input CSV (``participant_id, video_url_*``) if there is one;
     otherwise it is rebuilt from the assignments and ``output.stimuli_base_url`` (instructor
     clip ids from the plan, salted with ``secret``, the output folder's blinding secret).
     ``kinds``: which bad responses to plant (default: those the study's ``qc`` checks,
-    so that QC leaves exactly one honest response per participant). ``seed`` defaults
-    to the study seed; the generator is ``default_rng(SeedSequence([seed, <phase salt>]))``.
+    so that QC leaves exactly one honest response per participant), ``bad_per_kind`` of
+    each. ``seed`` defaults to the study seed; the generator is
+    ``default_rng(SeedSequence([seed, <phase salt>]))``.
     """
-    d = _phase_design(cfg, assignments, phase, means, source)
+
+    cfg: StudyConfig
+    assignments: pd.DataFrame
+    phase: str = "main"
+    _: KW_ONLY
+    means: dict
+    batch: pd.DataFrame | None = None
+    seed: int | None = None
+    bad_per_kind: int = 2
+    kinds: list[str] | None = None
+    source: str = "means"
+    secret: str | None = None
+
+
+def simulate_results(spec: SimulationSpec) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Results CSV rows (all cells strings, download column order) and the planted table
+    (see :class:`SimulationSpec`). The steps draw from one generator in a fixed order, so a
+    seed gives the same bytes."""
+    cfg = spec.cfg
+    d = _phase_design(cfg, spec.assignments, spec.phase, spec.means, spec.source)
     rng = np.random.default_rng(
-        np.random.SeedSequence([cfg.seed if seed is None else seed, _PHASE_SALT[phase]])
+        np.random.SeedSequence([cfg.seed if spec.seed is None else spec.seed, _PHASE_SALT[spec.phase]])
     )
     n = len(d.participants)
-    ratings = _honest_ratings(rng, d, n + bad_per_kind * len(KINDS))
-    plan = [
-        (kind, j)
-        for kind in _chosen_kinds(cfg, kinds)
-        if _applicable(cfg, d)[kind]
-        for j in range(bad_per_kind)
-    ]
+    ratings = _honest_ratings(rng, d, n + spec.bad_per_kind * len(KINDS))
+    plan = _planting_plan(spec, d)
     ids = _identities(rng, n, len(plan))
     sim = _Sim(rng, cfg, d, ids, functools.partial(_answers, rng, d, ratings))
-    records = [
+    records = _honest_records(sim)
+    planted = _plant(sim, records, plan)
+    inputs = spec.batch if spec.batch is not None else _batch_inputs(cfg, d.design, spec.phase, spec.secret)
+    return _results_table(rng, cfg, d, records, ids, inputs), planted
+
+
+def _planting_plan(spec: SimulationSpec, d: _Design) -> list[str]:
+    """The kind of each planted bad response, ``bad_per_kind`` of each chosen kind the phase can have."""
+    applicable = _applicable(spec.cfg, d)
+    return [
+        kind
+        for kind in _chosen_kinds(spec.cfg, spec.kinds)
+        if applicable[kind]
+        for _ in range(spec.bad_per_kind)
+    ]
+
+
+def _honest_records(sim: _Sim) -> list[dict]:
+    """One honest submission per participant (table rows ``0 .. n-1``), in participant order."""
+    ids = sim.ids
+    return [
         {
             "row": row,
             "pid": pid,
@@ -389,11 +414,17 @@ def simulate_results(
             "kind": None,
             "answers": sim.answers(row, pid),
         }
-        for row, pid in enumerate(d.participants)
+        for row, pid in enumerate(sim.d.participants)
     ]
+
+
+def _plant(sim: _Sim, records: list[dict], plan: list[str]) -> pd.DataFrame:
+    """Append the planted bad submissions (kinds of ``plan``, each hosted by a drawn
+    participant) to ``records``; returns the planted table that QC is checked against."""
+    n = len(sim.d.participants)
     planted = []
-    for p, ((kind, _), host) in enumerate(zip(plan, ids.hosts)):
-        record = _planted_record(sim, records, kind, n + p, d.participants[int(host)])
+    for p, (kind, host) in enumerate(zip(plan, sim.ids.hosts)):
+        record = _planted_record(sim, records, kind, n + p, sim.d.participants[int(host)])
         records.append(record)
         planted.append(
             {
@@ -404,12 +435,7 @@ def simulate_results(
                 "detail": record.pop("detail"),
             }
         )
-    inputs = batch if batch is not None else _batch_inputs(cfg, d.design, phase, secret)
-    results = _results_table(rng, cfg, d, records, ids, inputs)
-    planted_df = pd.DataFrame(
-        planted, columns=["AssignmentId", "WorkerId", "participant_id", "kind", "detail"]
-    )
-    return results, planted_df
+    return pd.DataFrame(planted, columns=["AssignmentId", "WorkerId", "participant_id", "kind", "detail"])
 
 
 def _phase_design(
