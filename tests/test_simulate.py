@@ -119,11 +119,13 @@ def test_paper_study_df_and_mode_order(tmp_path, seed):
     r = load(tmp_path, cfg, frame)
     data = analysed(r, qc.exclusions(r, cfg.qc, cfg.survey))
     assert data["AssignmentId"].nunique() == 48
-    aov = stats.anova_table(data[data["measure"].isin(FIVE)], "rating", "mode", "AssignmentId", levels=MODES)
+    aov = stats.anova_table(
+        stats.LongTable(data[data["measure"].isin(FIVE)], "rating", "mode", "AssignmentId", levels=MODES)
+    )
     assert set(aov["measure"]) == set(FIVE)
     assert (aov["df1"] == 3).all() and (aov["df2"] == 141).all()
     assert (aov["p"] < 0.01).all()
-    desc = stats.descriptives_table(data, "rating", "mode", levels=MODES)
+    desc = stats.descriptives_table(stats.LongTable(data, "rating", "mode", "AssignmentId", levels=MODES))
     for measure, order in PAPER_ORDER.items():
         means = desc[desc["measure"] == measure].set_index("mode")["mean"]
         assert list(means.loc[order].sort_values().index) == order, (measure, means.to_dict())
@@ -135,13 +137,17 @@ def test_simulated_moments_and_f_near_the_paper(tmp_path):
     frame, _ = simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=paper_means()))
     r = load(tmp_path, cfg, frame)
     data = analysed(r, qc.exclusions(r, cfg.qc, cfg.survey))
-    desc = stats.descriptives_table(data, "rating", "mode", levels=MODES).set_index(["measure", "mode"])
+    desc = stats.descriptives_table(
+        stats.LongTable(data, "rating", "mode", "AssignmentId", levels=MODES)
+    ).set_index(["measure", "mode"])
     for item, entry in spec.items():
         for mode, target in entry["levels"].items():
             got = desc.loc[(item, mode)]
             assert got["mean"] == pytest.approx(target["mean"], abs=0.2), (item, mode)
             assert got["sd"] == pytest.approx(target["sd"], abs=0.3), (item, mode)
-    aov = stats.anova_table(data, "rating", "mode", "AssignmentId", levels=MODES).set_index("measure")
+    aov = stats.anova_table(stats.LongTable(data, "rating", "mode", "AssignmentId", levels=MODES)).set_index(
+        "measure"
+    )
     for item in ["engagement", "acceptability", "capability", "expectation"]:
         # the random effect is calibrated from the paper's F; sampling leaves +-30 %
         assert aov.loc[item, "F"] == pytest.approx(spec[item]["F"], rel=0.3), item

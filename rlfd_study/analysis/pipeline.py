@@ -243,11 +243,11 @@ def _statistics(results, ratings: pd.DataFrame) -> _Tables:
     from rlfd_study.analysis import hypotheses as hyp
     from rlfd_study.analysis import stats
 
-    factor, levels = results.factor, results.levels
-    desc = stats.descriptives_table(ratings, "rating", factor, "measure", levels)
-    anova = stats.anova_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
-    post = stats.posthoc_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
-    return _Tables(desc, anova, post, hyp.verdicts(anova, post, desc, results.phase, levels))
+    table = stats.LongTable(ratings, "rating", results.factor, "AssignmentId", "measure", results.levels)
+    desc = stats.descriptives_table(table)
+    anova = stats.anova_table(table)
+    post = stats.posthoc_table(table)
+    return _Tables(desc, anova, post, hyp.verdicts(anova, post, desc, results.phase, results.levels))
 
 
 def _write_tables(out: Path, excluded: pd.DataFrame, ratings: pd.DataFrame, t: _Tables) -> dict[str, Path]:

@@ -17,6 +17,7 @@ and not recoverable from F.)
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from itertools import combinations
 
 import numpy as np
@@ -192,37 +193,45 @@ def rm_anova(
     """
     y = wide(data, dv, within, subject, levels).to_numpy()
     n, k = y.shape
+    ss_effect, ss_error = _effect_and_error(y)
+    df1, df2 = k - 1, (n - 1) * (k - 1)
+    f, p = _f_test(ss_effect, ss_error, df1, df2)
+    denom = ss_effect + ss_error
+    w, _chi2, p_w, eps = sphericity(y)
+    row = {
+        "F": f,
+        "df1": float(df1),
+        "df2": float(df2),
+        "p": p,
+        "eta2": ss_effect / denom if denom > 0 else float("nan"),
+        "eta2_kind": ETA2_KIND,
+        "sphericity_W": w,
+        "sphericity_p": p_w,
+        "gg_epsilon": eps,
+        "p_gg": float(_st.f.sf(f, df1 * eps, df2 * eps)) if np.isfinite(f) else p,
+    }
+    return pd.DataFrame([row], columns=ANOVA_COLUMNS)
+
+
+def _effect_and_error(y: np.ndarray) -> tuple[float, float]:
+    """``SS_effect`` and ``SS_error`` of an n x k matrix: the subjects' own sum of squares
+    is taken out of the error (the within-subject design)."""
+    n, k = y.shape
     m = y.mean()
     ss_effect = n * float(((y.mean(axis=0) - m) ** 2).sum())
     ss_subject = k * float(((y.mean(axis=1) - m) ** 2).sum())
-    ss_error = float(((y - m) ** 2).sum()) - ss_effect - ss_subject
-    df1, df2 = k - 1, (n - 1) * (k - 1)
+    return ss_effect, float(((y - m) ** 2).sum()) - ss_effect - ss_subject
+
+
+def _f_test(ss_effect: float, ss_error: float, df1: int, df2: int) -> tuple[float, float]:
+    """F and its p value; without error variance (every subject rates alike) F is infinite
+    (p 0) when the levels differ, else NaN."""
     if ss_error <= 1e-12 * max(1.0, ss_effect):
         f = float("inf") if ss_effect > 0 else float("nan")
     else:
         f = (ss_effect / df1) / (ss_error / df2)
     p = float(_st.f.sf(f, df1, df2)) if np.isfinite(f) else (0.0 if f == np.inf else np.nan)
-    denom = ss_effect + ss_error
-    eta2 = ss_effect / denom if denom > 0 else float("nan")
-    w, _chi2, p_w, eps = sphericity(y)
-    p_gg = float(_st.f.sf(f, df1 * eps, df2 * eps)) if np.isfinite(f) else p
-    return pd.DataFrame(
-        [
-            {
-                "F": f,
-                "df1": float(df1),
-                "df2": float(df2),
-                "p": p,
-                "eta2": eta2,
-                "eta2_kind": ETA2_KIND,
-                "sphericity_W": w,
-                "sphericity_p": p_w,
-                "gg_epsilon": eps,
-                "p_gg": p_gg,
-            }
-        ],
-        columns=ANOVA_COLUMNS,
-    )
+    return f, p
 
 
 def pairwise_ttests(
@@ -301,55 +310,54 @@ def descriptives(data: pd.DataFrame, dv: str, within: str, levels: Sequence | No
     return out[[within, "mean", "sd", "n"]]
 
 
-def _by(data: pd.DataFrame, by: str):
-    for key in pd.unique(data[by]):
-        yield key, data[data[by] == key]
+@dataclass(frozen=True)
+class LongTable:
+    """A long-format table (one row per subject, level and measure) and what its columns
+    are: the rating ``dv``, the factor ``within``, the ``subject`` and ``by`` (each survey
+    measure is tested on its own); ``levels``: the factor levels to use, in order (default:
+    all present)."""
+
+    data: pd.DataFrame
+    dv: str
+    within: str
+    subject: str
+    by: str = "measure"
+    levels: Sequence | None = None
+
+    def parts(self):
+        """``(value of by, its rows)`` in order of first appearance."""
+        for key in pd.unique(self.data[self.by]):
+            yield key, self.data[self.data[self.by] == key]
 
 
-def anova_table(
-    data: pd.DataFrame,
-    dv: str,
-    within: str,
-    subject: str,
-    by: str = "measure",
-    levels: Sequence | None = None,
-) -> pd.DataFrame:
-    """:func:`rm_anova` for every value of ``by`` (e.g. each survey measure)."""
+def anova_table(t: LongTable) -> pd.DataFrame:
+    """:func:`rm_anova` for every value of ``t.by`` (e.g. each survey measure)."""
     parts = []
-    for key, part in _by(data, by):
-        row = rm_anova(part, dv, within, subject, levels)
-        row.insert(0, by, key)
+    for key, part in t.parts():
+        row = rm_anova(part, t.dv, t.within, t.subject, t.levels)
+        row.insert(0, t.by, key)
         parts.append(row)
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=[by, *ANOVA_COLUMNS])
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=[t.by, *ANOVA_COLUMNS])
 
 
-def posthoc_table(
-    data: pd.DataFrame,
-    dv: str,
-    within: str,
-    subject: str,
-    by: str = "measure",
-    levels: Sequence | None = None,
-) -> pd.DataFrame:
-    """:func:`pairwise_ttests` for every value of ``by``; columns ``<within>_a, <within>_b``."""
-    cols = [by, f"{within}_a", f"{within}_b", "t", "df", "p_unc", "p_bonf", "mean_diff"]
+def posthoc_table(t: LongTable) -> pd.DataFrame:
+    """:func:`pairwise_ttests` for every value of ``t.by``; columns ``<within>_a, <within>_b``."""
+    cols = [t.by, f"{t.within}_a", f"{t.within}_b", "t", "df", "p_unc", "p_bonf", "mean_diff"]
     parts = []
-    for key, part in _by(data, by):
-        tests = pairwise_ttests(part, dv, within, subject, levels)
-        tests = tests.rename(columns={"a": f"{within}_a", "b": f"{within}_b"})
-        tests.insert(0, by, key)
+    for key, part in t.parts():
+        tests = pairwise_ttests(part, t.dv, t.within, t.subject, t.levels)
+        tests = tests.rename(columns={"a": f"{t.within}_a", "b": f"{t.within}_b"})
+        tests.insert(0, t.by, key)
         parts.append(tests)
     return pd.concat(parts, ignore_index=True)[cols] if parts else pd.DataFrame(columns=cols)
 
 
-def descriptives_table(
-    data: pd.DataFrame, dv: str, within: str, by: str = "measure", levels: Sequence | None = None
-) -> pd.DataFrame:
-    """:func:`descriptives` for every value of ``by``: ``<by>, <within>, mean, sd, n``."""
+def descriptives_table(t: LongTable) -> pd.DataFrame:
+    """:func:`descriptives` for every value of ``t.by``: ``<by>, <within>, mean, sd, n``."""
     parts = []
-    for key, part in _by(data, by):
-        d = descriptives(part, dv, within, levels)
-        d.insert(0, by, key)
+    for key, part in t.parts():
+        d = descriptives(part, t.dv, t.within, t.levels)
+        d.insert(0, t.by, key)
         parts.append(d)
-    cols = [by, within, "mean", "sd", "n"]
+    cols = [t.by, t.within, "mean", "sd", "n"]
     return pd.concat(parts, ignore_index=True)[cols] if parts else pd.DataFrame(columns=cols)
