@@ -28,7 +28,7 @@ import io
 import os
 import re
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path, PurePosixPath
 from typing import Any
 
@@ -213,21 +213,19 @@ def _levels(cfg: StudyConfig, phase: str, design: pd.DataFrame) -> list:
     return order + sorted(x for x in present if x not in order)
 
 
-def _other_phase_hint(
-    frame: pd.DataFrame, cfg: StudyConfig, phase: str, assignments: pd.DataFrame, given: bool
-) -> str | None:
+def _other_phase_hint(b: _Batch, cfg: StudyConfig) -> str | None:
     """One line when the file looks like the other phase's results."""
-    other = "pilot" if phase == "main" else "main"
+    other = "pilot" if b.phase == "main" else "main"
     if getattr(cfg, other) is None or not cfg.items(other):
         return None
     first = cfg.items(other)[0]
-    if _answer_column(frame, f"s1_{first.id}") is None:
+    if _answer_column(b.frame, f"s1_{first.id}") is None:
         return None
-    known = set(assignments.loc[assignments["phase"] == other, "participant_id"])
-    share = frame["Input.participant_id"].str.strip().isin(known).mean() if len(frame) else 0.0
+    known = set(b.assignments.loc[b.assignments["phase"] == other, "participant_id"])
+    share = b.frame["Input.participant_id"].str.strip().isin(known).mean() if len(b.frame) else 0.0
     if share < 0.5 and known:
         return None
-    fix = "drop --phase" if given else f"pass --phase {other}"
+    fix = "drop --phase" if b.phase_given else f"pass --phase {other}"
     whose = {"pilot": "pilot's", "main": "main study's"}[other]
     return f"this looks like the {whose} results (its answer fields, its participants): {fix}"
 
@@ -323,7 +321,8 @@ class _Problems(list):
 
 @dataclass(frozen=True)
 class _Batch:
-    """A results file being read: its cells, lines, the phase's design and the answer columns."""
+    """A results file being read: its cells, lines, the phase's design (of ``assignments``,
+    all phases; ``phase_given``: the phase was asked for, not inferred) and the answer columns."""
 
     path: Path
     frame: pd.DataFrame
@@ -332,10 +331,12 @@ class _Batch:
     design: pd.DataFrame
     sessions: int
     items: list[SurveyItem]
-    answer_of: dict
     assignment_ids: pd.Series
     participants: pd.Series
+    assignments: pd.DataFrame
     assignments_file: str | None
+    phase_given: bool
+    answer_of: dict = field(default_factory=dict)
 
 
 def load_results(
@@ -352,44 +353,36 @@ def load_results(
     notes = _check_columns(frame, path)
     given = phase is not None
     phase, design = _phase_design(frame, cfg, assignments, phase, assignments_file)
-    sessions = int(design["session"].max())
-    answer_of = _answer_columns(frame, cfg, phase, sessions, assignments, given, path)
     b = _Batch(
-        path,
-        frame,
-        lines,
-        phase,
-        design,
-        sessions,
-        cfg.items(phase),
-        answer_of,
-        frame["AssignmentId"].str.strip(),
-        frame["Input.participant_id"].str.strip(),
-        assignments_file,
+        path=path,
+        frame=frame,
+        lines=lines,
+        phase=phase,
+        design=design,
+        sessions=int(design["session"].max()),
+        items=cfg.items(phase),
+        assignment_ids=frame["AssignmentId"].str.strip(),
+        participants=frame["Input.participant_id"].str.strip(),
+        assignments=assignments,
+        assignments_file=assignments_file,
+        phase_given=given,
     )
+    b = replace(b, answer_of=_answer_columns(b, cfg))
     problems = _Problems(path, lines)
     for row in np.flatnonzero(b.assignment_ids.duplicated(keep="first").to_numpy()):
         problems.add("this AssignmentId appears twice", int(row), "AssignmentId")
-    _check_participants(b, assignments, given, problems)
-    status = frame["AssignmentStatus"].str.strip()
-    for row, value in enumerate(status):
-        if value.lower() not in {s.lower() for s in STATUSES}:
-            problems.add(
-                f"unknown AssignmentStatus {value!r}; expected one of {', '.join(STATUSES)}",
-                row,
-                "AssignmentStatus",
-            )
+    _check_participants(b, problems)
+    status = _statuses(b, problems)
     _check_video_urls(b, problems)
     ratings, texts = _ratings_and_texts(b, problems)
     responses = _responses(b, status, problems)
     problems.raise_any()
-    screening = cfg.survey.screening_items(phase)
-    notes += _demographics(responses, b, cfg, screening)
+    notes += _demographics(responses, b, cfg, cfg.survey.screening_items(phase))
     return Results(
         phase=phase,
         factor=FACTORS[phase],
         levels=_levels(cfg, phase, design),
-        sessions=sessions,
+        sessions=b.sessions,
         items=b.items,
         responses=responses,
         ratings=_with_conditions(ratings, design),
@@ -445,54 +438,60 @@ def _phase_design(
     return phase, design
 
 
-def _answer_columns(
-    frame: pd.DataFrame,
-    cfg: StudyConfig,
-    phase: str,
-    sessions: int,
-    assignments: pd.DataFrame,
-    given: bool,
-    path: Path,
-) -> dict[tuple[int, str], pd.Series]:
+def _answer_columns(b: _Batch, cfg: StudyConfig) -> dict[tuple[int, str], pd.Series]:
     """``(session, item id) -> answers``; every answer and screening column must be there
     (else: the other phase's file, a HIT without screening, or another study's HIT)."""
-    items = cfg.items(phase)
     answer_of: dict[tuple[int, str], pd.Series] = {}
     absent = []
-    for k in range(1, sessions + 1):
-        for item in items:
-            series = _answer_column(frame, f"s{k}_{item.id}")
+    for k in range(1, b.sessions + 1):
+        for item in b.items:
+            series = _answer_column(b.frame, f"s{k}_{item.id}")
             if series is None:
                 absent.append(f"Answer.s{k}_{item.id}")
             else:
                 answer_of[(k, item.id)] = series
-    screening = cfg.survey.screening_items(phase)
-    absent += [f"Answer.screen_{s.id}" for s in screening if _answer_column(frame, f"screen_{s.id}") is None]
+    screening = cfg.survey.screening_items(b.phase)
+    absent += [
+        f"Answer.screen_{s.id}" for s in screening if _answer_column(b.frame, f"screen_{s.id}") is None
+    ]
     if not absent:
         return answer_of
-    hint = _other_phase_hint(frame, cfg, phase, assignments, given)
+    hint = _other_phase_hint(b, cfg)
     if hint:
-        raise InputError(hint, file=path, line=1)
+        raise InputError(hint, file=b.path, line=1)
     if all(a.startswith("Answer.screen_") for a in absent):
         raise InputError(
             f"no answers to the screening questions ({', '.join(absent)}): results of a HIT made "
             "without them? To analyse them, set survey: {screening: []} in a copy of the study "
             "YAML",
-            file=path,
+            file=b.path,
             line=1,
         )
     shown = ", ".join(absent[:8]) + (f" and {len(absent) - 8} more" if len(absent) > 8 else "")
     screen = " and the screening questions" if screening else ""
     raise InputError(
-        f"missing answer columns {shown} (the {phase} survey has {sessions} "
-        f"sessions with items {[i.id for i in items]}{screen}; results of a HIT made "
+        f"missing answer columns {shown} (the {b.phase} survey has {b.sessions} "
+        f"sessions with items {[i.id for i in b.items]}{screen}; results of a HIT made "
         "from another study YAML?)",
-        file=path,
+        file=b.path,
         line=1,
     )
 
 
-def _check_participants(b: _Batch, assignments: pd.DataFrame, given: bool, problems: _Problems) -> None:
+def _statuses(b: _Batch, problems: _Problems) -> pd.Series:
+    """Each row's ``AssignmentStatus`` (stripped); one MTurk does not know is a problem."""
+    status = b.frame["AssignmentStatus"].str.strip()
+    for row, value in enumerate(status):
+        if value.lower() not in {s.lower() for s in STATUSES}:
+            problems.add(
+                f"unknown AssignmentStatus {value!r}; expected one of {', '.join(STATUSES)}",
+                row,
+                "AssignmentStatus",
+            )
+    return status
+
+
+def _check_participants(b: _Batch, problems: _Problems) -> None:
     """Every row's participant has a whole sequence of this phase (one file of other
     participants is said in one line)."""
     phase, factor = b.phase, FACTORS[b.phase]
@@ -500,11 +499,11 @@ def _check_participants(b: _Batch, assignments: pd.DataFrame, given: bool, probl
     where = f" ({b.assignments_file})" if b.assignments_file else ""
     unknown = [pid for pid in b.participants if pid not in by_participant]
     if unknown and len(unknown) == len(b.participants):
-        other = set(assignments.loc[assignments["phase"] != phase, "participant_id"])
+        other = set(b.assignments.loc[b.assignments["phase"] != phase, "participant_id"])
         if all(pid in other for pid in unknown):
             raise InputError(
                 f"this looks like the other phase's results: none of the {len(unknown)} participants "
-                f"is a {phase} participant" + ("; drop --phase" if given else ""),
+                f"is a {phase} participant" + ("; drop --phase" if b.phase_given else ""),
                 file=b.path,
             )
         raise InputError(
