@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -305,7 +306,9 @@ def test_reader_never_crashes_on_odd_cells(files):
         try:
             loaded = res.load_results(path, cfg, assignments, "pilot")
         except InputError as exc:
-            assert exc.file == str(path) and exc.line in (3, 4)
+            # edited row 1 or 2 (line 3 or 4; line breaks in row 1's answer move row 2 down)
+            breaks = len(re.findall(r"\r\n|\r|\n", answer))
+            assert exc.file == str(path) and exc.line in (3, 4, 4 + breaks)
             return
         r = loaded.ratings
         rating = r.loc[(r["session"] == 2) & (r["AssignmentId"] == odd.loc[1, "AssignmentId"]), "rating"]
