@@ -15,7 +15,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Optional
 
 import typer
 
@@ -114,3 +114,17 @@ def study_dir(cfg, out: Path | None, sub: str | None = None) -> Path:  # noqa: A
 def example(*lines: str) -> str:
     """A command's epilog: the example command lines, kept as written (``\\b`` stops Click rewrapping)."""
     return "\b\nExample" + ("s" if len(lines) > 1 else "") + ":\n" + "\n".join(f"  {line}" for line in lines)
+
+
+# -- shared declarations of the analysis and survey commands (``Annotated`` aliases) --
+#: the study YAML as a command's argument
+StudyArg = Annotated[Path, typer.Argument(help="study YAML")]
+#: ``--study``: the study YAML as a required option (analyze, simulate-responses)
+StudyOption = Annotated[Path, typer.Option("--study", help="study YAML")]
+#: ``--assignments``: counterbalance's table (None: the one in the study's output.dir)
+AssignmentsOption = Annotated[
+    Optional[Path],
+    typer.Option(
+        "--assignments", help="assignments.csv of the study (default: the one in output.dir of the study)"
+    ),
+]

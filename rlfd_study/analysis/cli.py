@@ -7,7 +7,7 @@ Heavy imports (pandas, scipy, matplotlib) happen inside the functions.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import Annotated, Optional
 
 import typer
 
@@ -30,13 +30,9 @@ def _study_file(cfg, path: Optional[Path], name: str) -> Path:  # noqa: ANN001 -
     )
 )
 def analyze(
-    results: Path = typer.Argument(..., help="MTurk batch results CSV as downloaded"),
-    study: Path = typer.Option(..., "--study", help="study YAML"),
-    assignments: Optional[Path] = typer.Option(
-        None,
-        "--assignments",
-        help="assignments.csv of the study (default: the one in output.dir of the study)",
-    ),
+    results: Annotated[Path, typer.Argument(help="MTurk batch results CSV as downloaded")],
+    study: cliutil.StudyOption,
+    assignments: cliutil.AssignmentsOption = None,
     phase: Optional[Phase] = typer.Option(None, "--phase", help="the phase (default: inferred)"),
     out: Optional[Path] = typer.Option(
         None,
@@ -62,24 +58,27 @@ def analyze(
 ) -> None:
     """QC, descriptives, repeated-measures ANOVA, Bonferroni post hoc tests, hypotheses, figures, report.md."""
     from rlfd_study.analysis.pipeline import AnalysisRequest, run_analysis
-    from rlfd_study.analysis.report import fmt_decision
     from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
-    assignments = _study_file(cfg, assignments, "assignments.csv")
-    out = cliutil.study_dir(cfg, out, "analysis")
-    summary = run_analysis(
-        AnalysisRequest(
-            results,
-            study,
-            assignments,
-            out,
-            phase,
-            manipulation_checks,
-            exclude_workers=list(exclude_workers or []),
-            stimuli_csv=stimuli,
-        )
+    request = AnalysisRequest(
+        results,
+        study,
+        _study_file(cfg, assignments, "assignments.csv"),
+        cliutil.study_dir(cfg, out, "analysis"),
+        phase,
+        manipulation_checks,
+        exclude_workers=list(exclude_workers or []),
+        stimuli_csv=stimuli,
     )
+    _print_analysis(run_analysis(request))
+
+
+def _print_analysis(summary) -> None:  # noqa: ANN001 - an AnalysisSummary
+    """What analyze did: notes to stderr, then the counts, each measure's decision, the
+    hypotheses' verdicts and where the report is."""
+    from rlfd_study.analysis.report import fmt_decision
+
     for note in summary.notes:
         typer.echo(f"note: {note}", err=True)
     typer.echo(f"{summary.phase}: {summary.n} responses analysed, {summary.excluded} excluded")
@@ -135,12 +134,8 @@ def qualify_workers(
     ),
 )
 def simulate_responses(
-    study: Path = typer.Option(..., "--study", help="study YAML"),
-    assignments: Optional[Path] = typer.Option(
-        None,
-        "--assignments",
-        help="assignments.csv of the study (default: the one in output.dir of the study)",
-    ),
+    study: cliutil.StudyOption,
+    assignments: cliutil.AssignmentsOption = None,
     phase: Phase = typer.Option("main", "--phase", help="the phase to simulate"),
     means: Optional[Path] = typer.Option(None, "--means", help="YAML of means/SDs (default: the paper's)"),
     output: Optional[Path] = typer.Option(

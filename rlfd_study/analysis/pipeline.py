@@ -74,27 +74,27 @@ class _Tables:
     verdicts: pd.DataFrame | None
 
 
+@dataclass(frozen=True)
+class _Inputs:
+    """The files of one analysis, read and checked against each other: the study, the
+    results (mapped onto the assignments), ``stimuli.csv`` (None: not there) and the notes."""
+
+    cfg: object
+    results: object
+    stimuli: pd.DataFrame | None
+    notes: list[str]
+
+
 def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
     """Results CSV -> exclusions, descriptives, ANOVA, post hoc, hypotheses, figures and
     report.md in ``req.out`` (see the module docstring)."""
     from rlfd_study.analysis import qc as qc_mod
     from rlfd_study.analysis import report
     from rlfd_study.analysis.paper_means import paper_means
-    from rlfd_study.analysis.results import load_results
     from rlfd_study.fileio import atomic_write_text
-    from rlfd_study.study.assignments import read_assignments
-    from rlfd_study.study.config import load_study
 
-    cfg = load_study(req.study)
-    assignments = read_assignments(req.assignments_csv)
-    stimuli, stimuli_path, notes = _read_stimuli(req)
-    notes += study_id_check(cfg, assignments, req.assignments_csv, req.study)
-    results = load_results(
-        req.results_csv, cfg, assignments, req.phase, assignments_file=str(req.assignments_csv)
-    )
-    if stimuli is not None:
-        _check_stimuli(stimuli, stimuli_path, assignments, results.phase, req.assignments_csv)
-    notes = results.notes + notes
+    inputs = _read_inputs(req)
+    cfg, results = inputs.cfg, inputs.results
     qc = (
         cfg.qc
         if req.manipulation_checks is None
@@ -120,23 +120,36 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
             paper=paper_means(),
             manipulation_checks=qc.manipulation_checks,
             ratings=ratings,
-            notes=notes,
+            notes=inputs.notes,
             hypotheses=tables.verdicts,
-            stimuli=stimuli,
+            stimuli=inputs.stimuli,
             excluded_workers=sorted({p.name for p in req.exclude_workers}),
         )
     )
     files["report"] = atomic_write_text(req.out / "report.md", text)
+    excluded_n = excluded["AssignmentId"].nunique()
     return AnalysisSummary(
-        results.phase,
-        len(kept),
-        excluded["AssignmentId"].nunique(),
-        tables.anova,
-        files,
-        figures,
-        notes,
-        tables.verdicts,
+        results.phase, len(kept), excluded_n, tables.anova, files, figures, inputs.notes, tables.verdicts
     )
+
+
+def _read_inputs(req: AnalysisRequest) -> _Inputs:
+    """Read the study, the assignments, ``stimuli.csv`` and the results, and check that
+    they belong together (stimulus ids, conditions) before anything is computed."""
+    from rlfd_study.analysis.results import load_results
+    from rlfd_study.study.assignments import read_assignments
+    from rlfd_study.study.config import load_study
+
+    cfg = load_study(req.study)
+    assignments = read_assignments(req.assignments_csv)
+    stimuli, stimuli_path, notes = _read_stimuli(req)
+    notes += study_id_check(cfg, assignments, req.assignments_csv, req.study)
+    results = load_results(
+        req.results_csv, cfg, assignments, req.phase, assignments_file=str(req.assignments_csv)
+    )
+    if stimuli is not None:
+        _check_stimuli(stimuli, stimuli_path, assignments, results.phase, req.assignments_csv)
+    return _Inputs(cfg, results, stimuli, results.notes + notes)
 
 
 def _read_stimuli(req: AnalysisRequest) -> tuple[pd.DataFrame | None, Path, list[str]]:
