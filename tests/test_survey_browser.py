@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import browser_video
 import numpy as np
 import pytest
 
@@ -109,16 +110,7 @@ def page(browser):
 
 def play_to_end(page, k: int, which: str = "video") -> None:
     """Play ``rlfd-<which>-<k>`` (``video``: the robot, ``instructor``: the coach alone) to its end."""
-    page.evaluate(
-        """k => new Promise((resolve, reject) => {
-            const v = document.getElementById(k);
-            v.addEventListener('ended', () => resolve(), {once: true});
-            v.addEventListener('error', () => reject(new Error('video error ' + (v.error && v.error.code))));
-            v.muted = true;
-            v.play().catch(reject);
-        })""",
-        f"rlfd-{which}-{k}",
-    )
+    browser_video.play_to_end(page, f"rlfd-{which}-{k}")
 
 
 def watch_session(page, k: int) -> None:

@@ -21,6 +21,7 @@ import urllib.error
 import urllib.request
 from pathlib import Path
 
+import browser_video
 import numpy as np
 import pandas as pd
 import pytest
@@ -232,16 +233,7 @@ def _do_hit(page, turkle_url: str, batch_id: int, worker: str, seed: int) -> dic
         frame.wait_for_function(f"() => !document.getElementById('rlfd-instructor-step-{k}').hidden")
         assert frame.locator(f"#rlfd-video-wrap-{k}").is_hidden(), "the robot video waits for the coach"
         for which in ("instructor", "video"):
-            frame.evaluate(
-                """id => new Promise((resolve, reject) => {
-                const v = document.getElementById(id);
-                v.addEventListener('ended', () => resolve(), {once: true});
-                v.addEventListener('error', () => reject(new Error('video error ' + (v.error && v.error.code))));
-                v.muted = true;
-                v.play().catch(reject);
-            })""",
-                f"rlfd-{which}-{k}",
-            )
+            browser_video.play_to_end(frame, f"rlfd-{which}-{k}")
             if which == "instructor":
                 frame.wait_for_function(f"() => !document.getElementById('rlfd-robot-step-{k}').hidden")
         frame.wait_for_function(f"() => !document.getElementById('rlfd-questions-{k}').hidden")
