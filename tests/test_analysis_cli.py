@@ -36,35 +36,28 @@ def invoke(*args) -> object:
     return runner.invoke(app, [str(a) for a in args])
 
 
-def simulate(files, phase="main", name="results.csv"):
-    out = files["dir"] / name
-    result = invoke(
-        "simulate-responses",
-        "--study",
-        files["study"],
-        "--assignments",
-        files["assignments"],
-        "--phase",
-        phase,
-        "--out",
-        out,
+def run_simulate(study, assignments, out, *extra):
+    """``rlfd-study simulate-responses`` of these files."""
+    return invoke("simulate-responses", "--study", study, "--assignments", assignments, "--out", out, *extra)
+
+
+def run_analyze(results_csv, study, assignments, out, *extra):
+    """``rlfd-study analyze`` of these files."""
+    return invoke(
+        "analyze", results_csv, "--study", study, "--assignments", assignments, "--out", out, *extra
     )
+
+
+def simulate(files, phase="main", name="results.csv", *extra):
+    """Simulated results of the fixture's study (must succeed), as a file in its folder."""
+    out = files["dir"] / name
+    result = run_simulate(files["study"], files["assignments"], out, "--phase", phase, *extra)
     assert result.exit_code == 0, result.output
     return out
 
 
 def analyze(files, results_csv, out="report", *extra):
-    return invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        files["study"],
-        "--assignments",
-        files["assignments"],
-        "--out",
-        files["dir"] / out,
-        *extra,
-    )
+    return run_analyze(results_csv, files["study"], files["assignments"], files["dir"] / out, *extra)
 
 
 def test_main_study_end_to_end(files):
@@ -144,18 +137,7 @@ def test_simulate_is_reproducible(files):
     a = simulate(files, name="a.csv").read_bytes()
     b = simulate(files, name="b.csv").read_bytes()
     assert a == b
-    result = invoke(
-        "simulate-responses",
-        "--study",
-        files["study"],
-        "--assignments",
-        files["assignments"],
-        "--out",
-        files["dir"] / "c.csv",
-        "--seed",
-        "99",
-    )
-    assert result.exit_code == 0 and (files["dir"] / "c.csv").read_bytes() != a
+    assert simulate(files, "main", "c.csv", "--seed", "99").read_bytes() != a
 
 
 def _bad(files, edit, tmp_name="bad.csv"):
@@ -253,30 +235,11 @@ def test_bad_options_and_files(files):
     _assert_clean_error(analyze(files, files["dir"] / "nope.csv", "o"), "cannot read the file")
     bad_assign = files["dir"] / "bad_assign.csv"
     bad_assign.write_text("participant_id,phase,session\nM001,main,1\n")
-    result = invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        files["study"],
-        "--assignments",
-        bad_assign,
-        "--out",
-        files["dir"] / "o",
-    )
+    result = run_analyze(results_csv, files["study"], bad_assign, files["dir"] / "o")
     _assert_clean_error(result, "missing columns", "stimulus_id")
     means = files["dir"] / "means.yaml"
     means.write_text("main:\n  items:\n    engagement:\n      levels: {N: {mean: 2, sd: 1}}\n")
-    result = invoke(
-        "simulate-responses",
-        "--study",
-        files["study"],
-        "--assignments",
-        files["assignments"],
-        "--means",
-        means,
-        "--out",
-        files["dir"] / "x.csv",
-    )
+    result = run_simulate(files["study"], files["assignments"], files["dir"] / "x.csv", "--means", means)
     _assert_clean_error(result, "means.yaml", "engagement")
 
 
@@ -332,16 +295,7 @@ def _with_design(files, edit):
     table = edit(design())
     edited = files["dir"] / "edited_assignments.csv"
     table.to_csv(edited, index=False)
-    return invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        files["study"],
-        "--assignments",
-        edited,
-        "--out",
-        files["dir"] / "o",
-    )
+    return run_analyze(results_csv, files["study"], edited, files["dir"] / "o")
 
 
 def test_assignments_where_a_participant_sees_a_mode_twice(files):
@@ -505,16 +459,7 @@ def test_wrong_phase_and_other_studies_are_said_in_one_line(files):
         + "".join(f"  {s}: {{clip: '13_1{i}'}}\n" for i, s in enumerate(["a", "b", "c", "d"]))
         + "main: {skills: [a, b, c, d]}\npilot: {skills: [a]}\n"
     )
-    result = invoke(
-        "analyze",
-        simulate(files),
-        "--study",
-        other,
-        "--assignments",
-        files["assignments"],
-        "--out",
-        files["dir"] / "o",
-    )
+    result = run_analyze(simulate(files), other, files["assignments"], files["dir"] / "o")
     _assert_clean_error(result, "is not a main skill of this study", "'other'", "another study")
 
 
@@ -526,49 +471,33 @@ def test_unknown_mode_in_the_assignments_is_an_input_error(files):
     _assert_clean_error(_with_design(files, edit), "edited_assignments.csv:2: mode: unknown mode 'X'")
 
 
-def _stimuli_rows(table: pd.DataFrame) -> list[dict]:
-    """A render's manifest rows for the design's stimuli (one clip, rowing a stand-in)."""
-    rows = []
-    for r in table.drop_duplicates("stimulus_id").itertuples(index=False):
-        stand_in = "breast stroke (126_03) stands in for rowing" if r.skill == "rowing" else ""
-        rows.append(
-            dict(
-                stimulus_id=r.stimulus_id,
-                file=f"videos/{r.stimulus_id}.mp4",
-                sha256="a" * 64,
-                bytes=10,
-                frames=90,
-                fps=30.0,
-                width=320,
-                height=180,
-                duration_s=3.0,
-                phase=r.phase,
-                skill=r.skill,
-                mode=r.mode,
-                delay_s=r.delay_s,
-                camera="staged",
-                seed=1,
-                inputs_sha256="b" * 64,
-                role="robot",
-                clip="13_17",
-                stand_in=stand_in,
-            )
-        )
-    return rows
+#: the render's columns of stimuli.csv that the analysis never reads: any valid cells
+RENDERED = {
+    **dict.fromkeys(["bytes", "frames", "width", "height", "seed"], 1),
+    **dict.fromkeys(["fps", "duration_s"], 1.0),
+    "sha256": "a" * 64,
+    "inputs_sha256": "b" * 64,
+    "camera": "staged",
+}
 
 
 def test_assignments_cross_checked_against_stimuli_csv(files):
     results_csv = simulate(files)
-    stim = _stimuli_rows(design().query("phase == 'main'"))
+    table = design().query("phase == 'main'")
+    stim = table.drop_duplicates("stimulus_id")[["stimulus_id", "phase", "skill", "mode", "delay_s"]].copy()
+    stim = stim.assign(file="videos/" + stim["stimulus_id"] + ".mp4", role="robot", clip="13_17", stand_in="")
+    stim = stim.assign(**RENDERED)
+    stim.loc[stim["skill"] == "rowing", "stand_in"] = "breast stroke (126_03) stands in for rowing"
     stimuli = files["dir"] / "stimuli.csv"
-    write_manifest(stimuli, stim)
+    write_manifest(stimuli, stim.to_dict("records"))
     result = analyze(files, results_csv)
     assert result.exit_code == 0, result.output
     report = (files["dir"] / "report" / "report.md").read_text()
     assert "Stand-in clips were used for rowing" in report and "126_03" in report
-    swapped = [dict(r) for r in stim]
-    swapped[0]["mode"] = "AI" if swapped[0]["mode"] != "AI" else "N"
-    write_manifest(stimuli, swapped)
+    swapped = stim.copy()
+    first = swapped.index[0]
+    swapped.loc[first, "mode"] = "AI" if swapped.loc[first, "mode"] != "AI" else "N"
+    write_manifest(stimuli, swapped.to_dict("records"))
     _assert_clean_error(analyze(files, results_csv), "stimuli.csv", "no longer match")
 
 
@@ -629,39 +558,10 @@ def test_another_studys_yaml_is_refused_by_its_stimulus_ids(tmp_path):
     out = tmp_path / "out"
     assert (out / "blinding.secret").exists()
     results_csv = tmp_path / "results.csv"
-    assert (
-        invoke(
-            "simulate-responses",
-            "--study",
-            study,
-            "--assignments",
-            out / "assignments.csv",
-            "--out",
-            results_csv,
-        ).exit_code
-        == 0
-    )
-    ok = invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        study,
-        "--assignments",
-        out / "assignments.csv",
-        "--out",
-        tmp_path / "a",
-    )
+    assert run_simulate(study, out / "assignments.csv", results_csv).exit_code == 0
+    ok = run_analyze(results_csv, study, out / "assignments.csv", tmp_path / "a")
     assert (
         ok.exit_code == 0 and "blinding.secret" not in ok.output and "ids were not checked" not in ok.output
     ), ok.output
-    bad = invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        other,
-        "--assignments",
-        out / "assignments.csv",
-        "--out",
-        tmp_path / "b",
-    )
+    bad = run_analyze(results_csv, other, out / "assignments.csv", tmp_path / "b")
     _assert_clean_error(bad, "other.yaml", "study 'theirs'", "belong to another study YAML")

@@ -351,21 +351,21 @@ def load_results(
     path = Path(path)
     frame, lines = read_csv_records(path)
     notes = _check_columns(frame, path)
-    given = phase is not None
+    phase_given = phase is not None
     phase, design = _phase_design(frame, cfg, assignments, phase, assignments_file)
     b = _Batch(
-        path=path,
-        frame=frame,
-        lines=lines,
-        phase=phase,
-        design=design,
-        sessions=int(design["session"].max()),
-        items=cfg.items(phase),
-        assignment_ids=frame["AssignmentId"].str.strip(),
-        participants=frame["Input.participant_id"].str.strip(),
-        assignments=assignments,
-        assignments_file=assignments_file,
-        phase_given=given,
+        path,
+        frame,
+        lines,
+        phase,
+        design,
+        int(design["session"].max()),
+        cfg.items(phase),
+        frame["AssignmentId"].str.strip(),
+        frame["Input.participant_id"].str.strip(),
+        assignments,
+        assignments_file,
+        phase_given=phase_given,
     )
     b = replace(b, answer_of=_answer_columns(b, cfg))
     problems = _Problems(path, lines)
