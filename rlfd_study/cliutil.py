@@ -143,6 +143,15 @@ OutAlias = Annotated[Optional[Path], typer.Option("--out", hidden=True, help="ol
 AsfOption = Annotated[
     Optional[Path], typer.Option("--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)")
 ]
+#: ``--study``: the study YAML as a required option (analyze, simulate-responses)
+StudyOption = Annotated[Path, typer.Option("--study", help="study YAML")]
+#: ``--assignments``: counterbalance's table (None: the one in the study's output.dir)
+AssignmentsOption = Annotated[
+    Optional[Path],
+    typer.Option(
+        "--assignments", help="assignments.csv of the study (default: the one in output.dir of the study)"
+    ),
+]
 
 _Request = TypeVar("_Request")
 

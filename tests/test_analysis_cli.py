@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -12,6 +13,7 @@ from typer.testing import CliRunner
 
 from rlfd_study.analysis import results as res
 from rlfd_study.cli import app
+from rlfd_study.study.manifest import write_manifest
 
 MODES = ["N", "A", "I", "AI"]
 SKILLS = ["boxing", "rowing", "swimming", "frisbee"]
@@ -34,35 +36,28 @@ def invoke(*args) -> object:
     return runner.invoke(app, [str(a) for a in args])
 
 
-def simulate(files, phase="main", name="results.csv"):
-    out = files["dir"] / name
-    result = invoke(
-        "simulate-responses",
-        "--study",
-        files["study"],
-        "--assignments",
-        files["assignments"],
-        "--phase",
-        phase,
-        "--out",
-        out,
+def run_simulate(study, assignments, out, *extra):
+    """``rlfd-study simulate-responses`` of these files."""
+    return invoke("simulate-responses", "--study", study, "--assignments", assignments, "--out", out, *extra)
+
+
+def run_analyze(results_csv, study, assignments, out, *extra):
+    """``rlfd-study analyze`` of these files."""
+    return invoke(
+        "analyze", results_csv, "--study", study, "--assignments", assignments, "--out", out, *extra
     )
+
+
+def simulate(files, phase="main", name="results.csv", *extra):
+    """Simulated results of the fixture's study (must succeed), as a file in its folder."""
+    out = files["dir"] / name
+    result = run_simulate(files["study"], files["assignments"], out, "--phase", phase, *extra)
     assert result.exit_code == 0, result.output
     return out
 
 
 def analyze(files, results_csv, out="report", *extra):
-    return invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        files["study"],
-        "--assignments",
-        files["assignments"],
-        "--out",
-        files["dir"] / out,
-        *extra,
-    )
+    return run_analyze(results_csv, files["study"], files["assignments"], files["dir"] / out, *extra)
 
 
 def test_main_study_end_to_end(files):
@@ -142,18 +137,7 @@ def test_simulate_is_reproducible(files):
     a = simulate(files, name="a.csv").read_bytes()
     b = simulate(files, name="b.csv").read_bytes()
     assert a == b
-    result = invoke(
-        "simulate-responses",
-        "--study",
-        files["study"],
-        "--assignments",
-        files["assignments"],
-        "--out",
-        files["dir"] / "c.csv",
-        "--seed",
-        "99",
-    )
-    assert result.exit_code == 0 and (files["dir"] / "c.csv").read_bytes() != a
+    assert simulate(files, "main", "c.csv", "--seed", "99").read_bytes() != a
 
 
 def _bad(files, edit, tmp_name="bad.csv"):
@@ -251,30 +235,11 @@ def test_bad_options_and_files(files):
     _assert_clean_error(analyze(files, files["dir"] / "nope.csv", "o"), "cannot read the file")
     bad_assign = files["dir"] / "bad_assign.csv"
     bad_assign.write_text("participant_id,phase,session\nM001,main,1\n")
-    result = invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        files["study"],
-        "--assignments",
-        bad_assign,
-        "--out",
-        files["dir"] / "o",
-    )
+    result = run_analyze(results_csv, files["study"], bad_assign, files["dir"] / "o")
     _assert_clean_error(result, "missing columns", "stimulus_id")
     means = files["dir"] / "means.yaml"
     means.write_text("main:\n  items:\n    engagement:\n      levels: {N: {mean: 2, sd: 1}}\n")
-    result = invoke(
-        "simulate-responses",
-        "--study",
-        files["study"],
-        "--assignments",
-        files["assignments"],
-        "--means",
-        means,
-        "--out",
-        files["dir"] / "x.csv",
-    )
+    result = run_simulate(files["study"], files["assignments"], files["dir"] / "x.csv", "--means", means)
     _assert_clean_error(result, "means.yaml", "engagement")
 
 
@@ -304,7 +269,9 @@ def test_reader_never_crashes_on_odd_cells(files):
         try:
             loaded = res.load_results(path, cfg, assignments, "pilot")
         except InputError as exc:
-            assert exc.file == str(path) and exc.line in (3, 4)
+            # edited row 1 or 2 (line 3 or 4; line breaks in row 1's answer move row 2 down)
+            breaks = len(re.findall(r"\r\n|\r|\n", answer))
+            assert exc.file == str(path) and exc.line in (3, 4, 4 + breaks)
             return
         r = loaded.ratings
         rating = r.loc[(r["session"] == 2) & (r["AssignmentId"] == odd.loc[1, "AssignmentId"]), "rating"]
@@ -328,16 +295,7 @@ def _with_design(files, edit):
     table = edit(design())
     edited = files["dir"] / "edited_assignments.csv"
     table.to_csv(edited, index=False)
-    return invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        files["study"],
-        "--assignments",
-        edited,
-        "--out",
-        files["dir"] / "o",
-    )
+    return run_analyze(results_csv, files["study"], edited, files["dir"] / "o")
 
 
 def test_assignments_where_a_participant_sees_a_mode_twice(files):
@@ -501,16 +459,7 @@ def test_wrong_phase_and_other_studies_are_said_in_one_line(files):
         + "".join(f"  {s}: {{clip: '13_1{i}'}}\n" for i, s in enumerate(["a", "b", "c", "d"]))
         + "main: {skills: [a, b, c, d]}\npilot: {skills: [a]}\n"
     )
-    result = invoke(
-        "analyze",
-        simulate(files),
-        "--study",
-        other,
-        "--assignments",
-        files["assignments"],
-        "--out",
-        files["dir"] / "o",
-    )
+    result = run_analyze(simulate(files), other, files["assignments"], files["dir"] / "o")
     _assert_clean_error(result, "is not a main skill of this study", "'other'", "another study")
 
 
@@ -522,14 +471,25 @@ def test_unknown_mode_in_the_assignments_is_an_input_error(files):
     _assert_clean_error(_with_design(files, edit), "edited_assignments.csv:2: mode: unknown mode 'X'")
 
 
+#: the render's columns of stimuli.csv that the analysis never reads: any valid cells
+RENDERED = {
+    **dict.fromkeys(["bytes", "frames", "width", "height", "seed"], 1),
+    **dict.fromkeys(["fps", "duration_s"], 1.0),
+    "sha256": "a" * 64,
+    "inputs_sha256": "b" * 64,
+    "camera": "staged",
+}
+
+
 def test_assignments_cross_checked_against_stimuli_csv(files):
     results_csv = simulate(files)
     table = design().query("phase == 'main'")
     stim = table.drop_duplicates("stimulus_id")[["stimulus_id", "phase", "skill", "mode", "delay_s"]].copy()
-    stim["role"], stim["clip"], stim["stand_in"] = "robot", "13_17", ""
+    stim = stim.assign(file="videos/" + stim["stimulus_id"] + ".mp4", role="robot", clip="13_17", stand_in="")
+    stim = stim.assign(**RENDERED)
     stim.loc[stim["skill"] == "rowing", "stand_in"] = "breast stroke (126_03) stands in for rowing"
     stimuli = files["dir"] / "stimuli.csv"
-    stim.to_csv(stimuli, index=False)
+    write_manifest(stimuli, stim.to_dict("records"))
     result = analyze(files, results_csv)
     assert result.exit_code == 0, result.output
     report = (files["dir"] / "report" / "report.md").read_text()
@@ -537,8 +497,14 @@ def test_assignments_cross_checked_against_stimuli_csv(files):
     swapped = stim.copy()
     first = swapped.index[0]
     swapped.loc[first, "mode"] = "AI" if swapped.loc[first, "mode"] != "AI" else "N"
-    swapped.to_csv(stimuli, index=False)
+    write_manifest(stimuli, swapped.to_dict("records"))
     _assert_clean_error(analyze(files, results_csv), "stimuli.csv", "no longer match")
+
+
+def test_a_stimuli_csv_that_is_not_a_render_manifest_is_an_input_error(files):
+    stimuli = files["dir"] / "stimuli.csv"
+    stimuli.write_text("stimulus_id,phase,skill,mode,delay_s\nm_boxing,main,boxing,N,1.0\n")
+    _assert_clean_error(analyze(files, simulate(files)), "stimuli.csv:1", "expected the header")
 
 
 def test_report_banner_and_hypotheses(files):
@@ -592,39 +558,10 @@ def test_another_studys_yaml_is_refused_by_its_stimulus_ids(tmp_path):
     out = tmp_path / "out"
     assert (out / "blinding.secret").exists()
     results_csv = tmp_path / "results.csv"
-    assert (
-        invoke(
-            "simulate-responses",
-            "--study",
-            study,
-            "--assignments",
-            out / "assignments.csv",
-            "--out",
-            results_csv,
-        ).exit_code
-        == 0
-    )
-    ok = invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        study,
-        "--assignments",
-        out / "assignments.csv",
-        "--out",
-        tmp_path / "a",
-    )
+    assert run_simulate(study, out / "assignments.csv", results_csv).exit_code == 0
+    ok = run_analyze(results_csv, study, out / "assignments.csv", tmp_path / "a")
     assert (
         ok.exit_code == 0 and "blinding.secret" not in ok.output and "ids were not checked" not in ok.output
     ), ok.output
-    bad = invoke(
-        "analyze",
-        results_csv,
-        "--study",
-        other,
-        "--assignments",
-        out / "assignments.csv",
-        "--out",
-        tmp_path / "b",
-    )
+    bad = run_analyze(results_csv, other, out / "assignments.csv", tmp_path / "b")
     _assert_clean_error(bad, "other.yaml", "study 'theirs'", "belong to another study YAML")

@@ -15,10 +15,14 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
 from rlfd_study.errors import InputError
+
+if TYPE_CHECKING:
+    from rlfd_study.analysis.simulate import SimulationSpec
 
 #: qualification names the requester site accepts
 _QUALIFICATION = re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.-]{0,99}")
@@ -70,27 +74,27 @@ class _Tables:
     verdicts: pd.DataFrame | None
 
 
+@dataclass(frozen=True)
+class _Inputs:
+    """The files of one analysis, read and checked against each other: the study, the
+    results (mapped onto the assignments), ``stimuli.csv`` (None: not there) and the notes."""
+
+    cfg: object
+    results: object
+    stimuli: pd.DataFrame | None
+    notes: list[str]
+
+
 def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
     """Results CSV -> exclusions, descriptives, ANOVA, post hoc, hypotheses, figures and
     report.md in ``req.out`` (see the module docstring)."""
     from rlfd_study.analysis import qc as qc_mod
     from rlfd_study.analysis import report
     from rlfd_study.analysis.paper_means import paper_means
-    from rlfd_study.analysis.results import load_results
     from rlfd_study.fileio import atomic_write_text
-    from rlfd_study.study.assignments import read_assignments
-    from rlfd_study.study.config import load_study
 
-    cfg = load_study(req.study)
-    assignments = read_assignments(req.assignments_csv)
-    stimuli, stimuli_path, notes = _read_stimuli(req)
-    notes += study_id_check(cfg, assignments, req.assignments_csv, req.study)
-    results = load_results(
-        req.results_csv, cfg, assignments, req.phase, assignments_file=str(req.assignments_csv)
-    )
-    if stimuli is not None:
-        _check_stimuli(stimuli, stimuli_path, assignments, results.phase, req.assignments_csv)
-    notes = results.notes + notes
+    inputs = _read_inputs(req)
+    cfg, results = inputs.cfg, inputs.results
     qc = (
         cfg.qc
         if req.manipulation_checks is None
@@ -116,23 +120,36 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
             paper=paper_means(),
             manipulation_checks=qc.manipulation_checks,
             ratings=ratings,
-            notes=notes,
+            notes=inputs.notes,
             hypotheses=tables.verdicts,
-            stimuli=stimuli,
+            stimuli=inputs.stimuli,
             excluded_workers=sorted({p.name for p in req.exclude_workers}),
         )
     )
     files["report"] = atomic_write_text(req.out / "report.md", text)
+    excluded_n = excluded["AssignmentId"].nunique()
     return AnalysisSummary(
-        results.phase,
-        len(kept),
-        excluded["AssignmentId"].nunique(),
-        tables.anova,
-        files,
-        figures,
-        notes,
-        tables.verdicts,
+        results.phase, len(kept), excluded_n, tables.anova, files, figures, inputs.notes, tables.verdicts
     )
+
+
+def _read_inputs(req: AnalysisRequest) -> _Inputs:
+    """Read the study, the assignments, ``stimuli.csv`` and the results, and check that
+    they belong together (stimulus ids, conditions) before anything is computed."""
+    from rlfd_study.analysis.results import load_results
+    from rlfd_study.study.assignments import read_assignments
+    from rlfd_study.study.config import load_study
+
+    cfg = load_study(req.study)
+    assignments = read_assignments(req.assignments_csv)
+    stimuli, stimuli_path, notes = _read_stimuli(req)
+    notes += study_id_check(cfg, assignments, req.assignments_csv, req.study)
+    results = load_results(
+        req.results_csv, cfg, assignments, req.phase, assignments_file=str(req.assignments_csv)
+    )
+    if stimuli is not None:
+        _check_stimuli(stimuli, stimuli_path, assignments, results.phase, req.assignments_csv)
+    return _Inputs(cfg, results, stimuli, results.notes + notes)
 
 
 def _read_stimuli(req: AnalysisRequest) -> tuple[pd.DataFrame | None, Path, list[str]]:
@@ -239,11 +256,11 @@ def _statistics(results, ratings: pd.DataFrame) -> _Tables:
     from rlfd_study.analysis import hypotheses as hyp
     from rlfd_study.analysis import stats
 
-    factor, levels = results.factor, results.levels
-    desc = stats.descriptives_table(ratings, "rating", factor, "measure", levels)
-    anova = stats.anova_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
-    post = stats.posthoc_table(ratings, "rating", factor, "AssignmentId", "measure", levels)
-    return _Tables(desc, anova, post, hyp.verdicts(anova, post, desc, results.phase, levels))
+    table = stats.LongTable(ratings, "rating", results.factor, "AssignmentId", "measure", results.levels)
+    desc = stats.descriptives_table(table)
+    anova = stats.anova_table(table)
+    post = stats.posthoc_table(table)
+    return _Tables(desc, anova, post, hyp.verdicts(anova, post, desc, results.phase, results.levels))
 
 
 def _write_tables(out: Path, excluded: pd.DataFrame, ratings: pd.DataFrame, t: _Tables) -> dict[str, Path]:
@@ -322,21 +339,18 @@ def read_means(path: Path | None) -> tuple[dict, str]:
 
 @dataclass(frozen=True)
 class SimulationInputs:
-    """The files a simulation reads: the study, its assignments, the means and the batch
-    (None: rebuilt from the assignments, ids salted with ``secret``)."""
+    """What a simulation was asked, the spec read from its files (the study, its assignments,
+    the means and the batch; None: rebuilt from the assignments, ids salted with the
+    blinding secret) and notes on what was assumed."""
 
     req: SimulationRequest
-    cfg: object
-    assignments: pd.DataFrame
-    means: dict
-    source: str
-    batch: pd.DataFrame | None
-    secret: str | None
+    spec: SimulationSpec
     notes: list[str]
 
 
 def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
     """Read what :func:`simulate_to_files` needs; ``notes`` say what was assumed."""
+    from rlfd_study.analysis.simulate import SimulationSpec
     from rlfd_study.study.assignments import read_assignments
     from rlfd_study.study.batch import batch_path, read_batch
     from rlfd_study.study.config import PHASES, load_study
@@ -345,7 +359,7 @@ def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
         raise InputError(f"expected pilot or main, got {req.phase!r}", field="--phase")
     cfg = load_study(req.study)
     table = read_assignments(req.assignments_csv)
-    spec, source = read_means(req.means)
+    means, source = read_means(req.means)
     path = req.batch if req.batch is not None else batch_path(req.assignments_csv.parent, req.phase)
     batch = read_batch(path).frame if req.batch is not None or path.exists() else None
     secret, notes = None, []
@@ -354,7 +368,18 @@ def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
 
         secret = study_secret(req.assignments_csv.parent, create=False)
         notes.append(f"no {path.name} beside the assignments: the Input.* columns are rebuilt from them")
-    return SimulationInputs(req, cfg, table, spec, source, batch, secret, notes)
+    spec = SimulationSpec(
+        cfg,
+        table,
+        req.phase,
+        means=means,
+        batch=batch,
+        seed=req.seed,
+        bad_per_kind=req.bad_per_kind,
+        source=source,
+        secret=secret,
+    )
+    return SimulationInputs(req, spec, notes)
 
 
 def simulate_to_files(inputs: SimulationInputs) -> SimulationSummary:
@@ -363,17 +388,7 @@ def simulate_to_files(inputs: SimulationInputs) -> SimulationSummary:
     from rlfd_study.analysis.simulate import simulate_results
 
     req = inputs.req
-    results, planted = simulate_results(
-        inputs.cfg,
-        inputs.assignments,
-        req.phase,
-        means=inputs.means,
-        batch=inputs.batch,
-        seed=req.seed,
-        bad_per_kind=req.bad_per_kind,
-        source=inputs.source,
-        secret=inputs.secret,
-    )
+    results, planted = simulate_results(inputs.spec)
     write_csv(req.out, results)
     planted_path = req.out.with_name(req.out.stem + ".planted.csv")
     write_csv(planted_path, planted)
