@@ -95,31 +95,11 @@ def test_bad_files_exit_2(tmp_path, repo):
     assert res.exit_code == 2 and "bad.bvh:19" in res.output and "9 channels" in res.output
     res = runner.invoke(app, ["positions", str(tmp_path / "none.amc"), "--out", str(tmp_path / "x.csv")])
     assert res.exit_code == 2 and "mocap fetch" in res.output
-    res = runner.invoke(
-        app,
-        [
-            "positions",
-            str(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"),
-            "--start",
-            "5",
-            "--end",
-            "2",
-            "--out",
-            str(tmp_path / "x.csv"),
-        ],
-    )
+    demo = str(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh")
+    out = ["--out", str(tmp_path / "x.csv")]
+    res = runner.invoke(app, ["positions", demo, "--start", "5", "--end", "2", *out])
     assert res.exit_code == 2 and "empty" in res.output
-    res = runner.invoke(
-        app,
-        [
-            "positions",
-            str(repo / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"),
-            "--fps",
-            "fast",
-            "--out",
-            str(tmp_path / "x.csv"),
-        ],
-    )
+    res = runner.invoke(app, ["positions", demo, "--fps", "fast", *out])
     assert res.exit_code == 2
     assert not (tmp_path / "x.csv").exists()
 
