@@ -30,7 +30,7 @@ def _study_file(cfg, path: Optional[Path], name: str) -> Path:  # noqa: ANN001 -
     )
 )
 def analyze(
-    results: Annotated[Path, typer.Argument(help="MTurk batch results CSV as downloaded")],
+    results: Annotated[Path, typer.Argument(metavar="RESULTS", help="MTurk batch results CSV as downloaded")],
     study: cliutil.StudyOption,
     assignments: cliutil.AssignmentsOption = None,
     phase: Optional[Phase] = typer.Option(None, "--phase", help="the phase (default: inferred)"),
@@ -100,6 +100,7 @@ def _print_analysis(summary) -> None:  # noqa: ANN001 - an AnalysisSummary
 def qualify_workers(
     lists: list[Path] = typer.Argument(
         ...,
+        metavar="LIST",
         help="results CSVs of earlier batches (e.g. the pilot's) or text files with one WorkerId per line",
     ),
     qualification: str = typer.Option(

@@ -73,7 +73,7 @@ def write_trace(path: Path, traj, fps: float) -> None:
 
 
 # the trace options (help as `rlfd-study trace -h` shows it)
-_Study = Annotated[Optional[Path], typer.Argument(help="study YAML (with --skill)")]
+_Study = Annotated[Optional[Path], typer.Argument(metavar="STUDY", help="study YAML (with --skill)")]
 _Skill = Annotated[Optional[str], typer.Option("--skill", help="skill of the study to trace")]
 _Mocap = Annotated[
     Optional[Path], typer.Option("--mocap", help="a motion file (AMC, BVH) instead of a study")

@@ -101,7 +101,7 @@ def _load(
     )
 )
 def info(
-    file: Path = typer.Argument(..., help="motion file: .amc (with its ASF), .asf or .bvh"),
+    file: Path = typer.Argument(..., metavar="FILE", help="motion file: .amc (with its ASF), .asf or .bvh"),
     asf: Optional[Path] = _ASF,
     scale: Optional[str] = _SCALE,
     up: Optional[UpAxis] = _UP,
@@ -207,7 +207,7 @@ def _print_info(out: dict, motion) -> None:  # noqa: ANN001 - a Motion
     epilog=example("rlfd-study mocap positions 13_17 --fps 30 --start 2 --end 12 --output positions.csv")
 )
 def positions(
-    file: Path = typer.Argument(..., help="motion file: .amc (with its ASF) or .bvh"),
+    file: Path = typer.Argument(..., metavar="FILE", help="motion file: .amc (with its ASF) or .bvh"),
     output: Optional[Path] = typer.Option(
         None, "--output", "-o", metavar=OUTPUT_METAVAR, help="CSV to write (required; atomically)"
     ),

@@ -248,7 +248,9 @@ def _write_batches(cfg, target: Path, rows: list[dict], plan) -> None:  # noqa: 
     ),
 )
 def manifest_merge(
-    manifests: list[Path] = typer.Argument(..., help="shard manifests (stimuli.shard-I-of-N.csv)"),
+    manifests: list[Path] = typer.Argument(
+        ..., metavar="MANIFEST", help="shard manifests (stimuli.shard-I-of-N.csv)"
+    ),
     output: Optional[Path] = typer.Option(
         None,
         "--output",
@@ -267,7 +269,9 @@ def manifest_merge(
 
 
 @manifest_app.command("check", epilog=example("rlfd-study manifest check out/smoke"))
-def manifest_check(directory: Path = typer.Argument(..., help="a study output directory")) -> None:
+def manifest_check(
+    directory: Path = typer.Argument(..., metavar="DIR", help="a study output directory"),
+) -> None:
     """Every video of stimuli.csv exists, matches its sha256 and decodes as H.264 with its
     frame count; every URL of the MTurk batch files names a listed video."""
     from rlfd_study.study.manifest import check_outputs
@@ -288,7 +292,7 @@ def manifest_check(directory: Path = typer.Argument(..., help="a study output di
     ),
 )
 def upload_list(
-    directory: Path = typer.Argument(..., help="a study output directory (with stimuli.csv)"),
+    directory: Path = typer.Argument(..., metavar="DIR", help="a study output directory (with stimuli.csv)"),
     copy_to: Optional[Path] = typer.Option(None, "--copy", help="copy exactly these files into this folder"),
 ) -> None:
     """Print (or --copy) exactly the files to host at stimuli_base_url: each video of
