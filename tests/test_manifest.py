@@ -67,3 +67,11 @@ def test_extra_cells_and_non_utf8_are_errors_with_their_line(tmp_path, manifest_
     with pytest.raises(InputError) as info:
         read_manifest(path)
     assert info.value.line == 3 and "not UTF-8" in str(info.value)
+
+
+def test_a_byte_order_mark_is_dropped_not_a_header_mismatch(tmp_path, manifest_row):
+    """A stimuli.csv saved again by a spreadsheet starts with a UTF-8 byte-order mark."""
+    path = write_manifest(tmp_path / "stimuli.csv", [manifest_row("a00000000001")])
+    plain = read_manifest(path)
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
+    assert read_manifest(path) == plain

@@ -55,7 +55,7 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
     """Rows of a manifest, typed; InputError with file and line for a bad one."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark (a spreadsheet's save) dropped
     except FileNotFoundError:
         raise InputError("manifest not found", file=path) from None
     except UnicodeDecodeError as exc:
