@@ -7,7 +7,7 @@
 #   rlfd-study render configs/study-offline.yaml --jobs 2
 #   rlfd-study counterbalance configs/study-offline.yaml
 #
-# Paths are relative to this file; RLFD_MOCAP_DIR overrides mocap.dir.
+# Paths are relative to this file; RLFD_MOCAP_DIR is searched before mocap.dir.
 name: engagement-rlfd-offline
 seed: 20200425
 mocap:

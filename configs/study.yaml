@@ -7,7 +7,7 @@
 #   rlfd-study counterbalance configs/study.yaml
 #
 # Without a network use configs/study-offline.yaml (labelled stand-ins for rowing and
-# frisbee). Paths are relative to this file; RLFD_MOCAP_DIR overrides mocap.dir.
+# frisbee). Paths are relative to this file; RLFD_MOCAP_DIR is searched before mocap.dir.
 name: engagement-rlfd
 seed: 20200425
 mocap:

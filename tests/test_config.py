@@ -148,6 +148,32 @@ def test_bundled_demo_motion_is_found_whatever_the_clip_folder(tmp_path, monkeyp
     assert source.motion_path.parent.name == "mocap" and source.motion_path.parent != empty
 
 
+def test_a_clip_beside_the_study_resolves_while_rlfd_mocap_dir_points_elsewhere(
+    tmp_path, monkeypatch, cmu_dir
+):
+    """RLFD_MOCAP_DIR at the shared CMU clips must not hide the study's own mocap.dir: the
+    researcher's own file there is found, and a CMU clip still comes from the variable's folder."""
+    from rlfd_study.study.config import load_study
+    from rlfd_study.study.skills import resolve_skill
+
+    own = tmp_path / "my_clips"
+    own.mkdir()
+    (own / "wave_take2.bvh").write_bytes(
+        (REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").read_bytes()
+    )
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(cmu_dir))
+    path = _write(
+        tmp_path, SMALL.replace("dir: MOCAP", "dir: my_clips").replace("demo_wave.bvh", "wave_take2.bvh")
+    )
+    cfg = load_study(path)
+    assert cfg.mocap_dirs()[:2] == [cmu_dir, own]
+    assert resolve_skill(cfg, "wave", check_files=True).motion_path == own / "wave_take2.bvh"
+    assert resolve_skill(cfg, "boxing", check_files=True).motion_path.parent == cmu_dir
+    assert not [
+        p for p in validate_study(path) if p.field.startswith("skills")
+    ]  # SMALL's counts are off on purpose
+
+
 def test_paths_resolve_against_the_yaml_and_env_overrides_mocap_dir(tmp_path, monkeypatch):
     monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
     sub = tmp_path / "conf"

@@ -578,14 +578,18 @@ class StudyConfig(_Strict):
         return eng
 
     def mocap_dirs(self) -> list[Path]:
-        """The clip search path: :meth:`mocap_dir` first, then the package's bundled motion
+        """The clip search path: :meth:`mocap_dir` first; with ``$RLFD_MOCAP_DIR`` set, the
+        study's own ``mocap.dir`` next (a clip kept beside the study still resolves while the
+        variable points at a shared clip folder); last the package's bundled motion
         (``rlfd_study/data/mocap``, e.g. ``demo_wave.bvh``), so pointing ``RLFD_MOCAP_DIR``
         at the CMU clips never hides the bundled demo."""
         from rlfd_study.data import MOCAP_DIR as bundled
 
-        dirs = [self.mocap_dir()]
-        if bundled.is_dir() and bundled.resolve() != dirs[0].resolve():
-            dirs.append(bundled)
+        dirs: list[Path] = []
+        for d in (self.mocap_dir(), self.resolve(self.mocap.dir), bundled):
+            if d.is_dir() or not dirs:  # the first stays even when missing: errors name it
+                if all(d.resolve() != seen.resolve() for seen in dirs):
+                    dirs.append(d)
         return dirs
 
     def items(self, phase: str) -> list[SurveyItem]:
