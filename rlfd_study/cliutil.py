@@ -21,7 +21,6 @@ from typing import Annotated, Any, Optional, TypeVar
 import typer
 
 from rlfd_study.errors import InputError
-from rlfd_study.study.config import Mode
 
 
 def _guard(func: Callable[..., Any]) -> Callable[..., Any]:
@@ -83,8 +82,6 @@ def parse_size(text: str) -> tuple[int, int]:
 # --out FILE, the spelling of 0.1, still works on those commands as a hidden alias.
 OUT_DIR_METAVAR = "DIR"
 OUTPUT_METAVAR = "FILE"
-#: the hidden old spelling of --output on the one-file commands
-OUT_ALIAS = typer.Option(None, "--out", hidden=True, help="old spelling of --output")
 
 
 def output_file(
@@ -130,14 +127,7 @@ StudyOutDir = Annotated[
         help="output directory, created when missing (default: output.dir of the study)",
     ),
 ]
-#: one skill of the study (required)
-SkillOpt = Annotated[str, typer.Option("--skill", help="a skill defined in the study")]
-#: the engagement cues of one condition (required)
-ModeOpt = Annotated[Mode, typer.Option("--mode", help="the condition's engagement cues")]
-#: the random seed, where the study's seed is the default
-SeedOpt = Annotated[Optional[int], typer.Option("--seed", help="random seed (default: the study seed)")]
-
-#: the hidden old spelling of --output (as :data:`OUT_ALIAS`)
+#: the hidden old spelling of --output on the one-file commands (``out: OutAlias = None``)
 OutAlias = Annotated[Optional[Path], typer.Option("--out", hidden=True, help="old spelling of --output")]
 #: the ASF skeleton of an AMC motion file
 AsfOption = Annotated[
@@ -160,7 +150,8 @@ def request_from(ctx: typer.Context, cls: type[_Request], **given: Any) -> _Requ
     """The frozen dataclass ``cls`` built from a command's options: each field from the
     option of its name, ``given`` for the fields that are parsed or named otherwise. The
     command then hands one request object to its pipeline instead of copying every option.
-    The values are Click's (a repeatable option is a tuple, a Path option a str): pass
-    those fields in ``given`` when the dataclass wants them otherwise."""
+    The values are ``ctx.params`` as typer leaves them (an Enum option is its str value, a
+    repeatable option a list): pass such fields in ``given`` when the dataclass wants an
+    Enum or a tuple."""
     names = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     return cls(**{**{k: v for k, v in ctx.params.items() if k in names}, **given})

@@ -115,7 +115,7 @@ def qualify_workers(
         metavar=cliutil.OUTPUT_METAVAR,
         help="worker CSV to upload (required; Manage > Workers > Upload CSV)",
     ),
-    out: Optional[Path] = cliutil.OUT_ALIAS,
+    out: cliutil.OutAlias = None,
     score: int = typer.Option(1, "--score", min=0, max=100, help="the qualification score to assign"),
 ) -> None:
     """The requester site's worker-upload CSV that assigns a qualification to every listed worker,
@@ -148,7 +148,7 @@ def simulate_responses(
         "<stem>.planted.csv (default: simulated_results_<phase>.csv in "
         "output.dir of the study)",
     ),
-    out: Optional[Path] = cliutil.OUT_ALIAS,
+    out: cliutil.OutAlias = None,
     batch: Optional[Path] = typer.Option(
         None,
         "--batch",

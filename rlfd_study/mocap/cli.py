@@ -10,7 +10,7 @@ from typing import Literal, Optional
 import numpy as np
 import typer
 
-from rlfd_study.cliutil import OUT_ALIAS, OUTPUT_METAVAR, App, example, output_file
+from rlfd_study.cliutil import OUTPUT_METAVAR, App, OutAlias, example, output_file
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import UpAxis
 
@@ -211,7 +211,7 @@ def positions(
     output: Optional[Path] = typer.Option(
         None, "--output", "-o", metavar=OUTPUT_METAVAR, help="CSV to write (required; atomically)"
     ),
-    out: Optional[Path] = OUT_ALIAS,
+    out: OutAlias = None,
     asf: Optional[Path] = _ASF,
     fps: str = typer.Option("30", "--fps", help="output frame rate, or 'source' for the file's own rate"),
     start: Optional[float] = typer.Option(None, "--start", help="first second (inclusive)"),

@@ -16,12 +16,9 @@ from typing import TYPE_CHECKING, Annotated, Optional
 import typer
 
 from rlfd_study.cliutil import (
-    OUT_ALIAS,
     OUTPUT_METAVAR,
     App,
-    ModeOpt,
-    SeedOpt,
-    SkillOpt,
+    OutAlias,
     StudyArg,
     example,
     output_file,
@@ -29,7 +26,7 @@ from rlfd_study.cliutil import (
 )
 from rlfd_study.errors import InputError
 from rlfd_study.interrupt import stop_signals
-from rlfd_study.study.config import CameraPreset
+from rlfd_study.study.config import CameraPreset, Mode
 
 if TYPE_CHECKING:
     from rlfd_study.render.pipeline import StimulusOverrides
@@ -46,6 +43,12 @@ Mp4Output = Annotated[
         "contact sheet and scene go beside it)",
     ),
 ]
+#: one skill of the study (required)
+SkillOpt = Annotated[str, typer.Option("--skill", help="a skill defined in the study")]
+#: the engagement cues of one condition (required)
+ModeOpt = Annotated[Mode, typer.Option("--mode", help="the condition's engagement cues")]
+#: the random seed, where the study's seed is the default
+SeedOpt = Annotated[Optional[int], typer.Option("--seed", help="random seed (default: the study seed)")]
 DelayOpt = Annotated[
     Optional[float], typer.Option("--delay", help="imitation delay in seconds (default: main.delay)")
 ]
@@ -72,7 +75,7 @@ def render_one(
     skill: SkillOpt,
     mode: ModeOpt,
     output: Mp4Output = None,
-    out: Optional[Path] = OUT_ALIAS,
+    out: OutAlias = None,
     delay: DelayOpt = None,
     camera: CameraOpt = None,
     size: SizeOpt = None,

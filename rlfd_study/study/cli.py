@@ -12,9 +12,9 @@ from typing import Annotated, Optional
 import typer
 
 from rlfd_study.cliutil import (
-    OUT_ALIAS,
     OUTPUT_METAVAR,
     App,
+    OutAlias,
     StudyArg,
     StudyOutDir,
     example,
@@ -258,7 +258,7 @@ def manifest_merge(
         metavar=OUTPUT_METAVAR,
         help="merged manifest to write (required), e.g. out/study/stimuli.csv",
     ),
-    out: Optional[Path] = OUT_ALIAS,
+    out: OutAlias = None,
 ) -> None:
     """Merge shard manifests into one stimuli.csv (file paths rebased onto its directory)."""
     from rlfd_study.study.manifest import merge_manifests
