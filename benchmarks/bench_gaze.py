@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -127,34 +128,18 @@ def main() -> None:
     cols = None
     for skill in cfg.skills:
         motion = skill_motion(cfg, skill)
+        base = TrajectorySettings.for_skill(cfg, skill, delay_s=float(cfg.main.delay if cfg.main else 1.0))
         for label, e in (("paper", paper), ("natural", natural)):
             trajs = [
                 robot_trajectory(
                     motion,
                     "A",
-                    TrajectorySettings(
-                        fps=fps,
-                        engagement=e,
-                        tracked=list(cfg.skills[skill].tracked),
-                        seed=cfg.seed + args.seed_offset + k,
-                        distance_m=float(cfg.render.distance_m),
-                    ),
+                    replace(base, delay_s=0.0, engagement=e, seed=cfg.seed + args.seed_offset + k),
                 )
                 for k in range(args.seeds)
             ]
             row = summarise(trajs, motion, fps)
-            ai = robot_trajectory(
-                motion,
-                "AI",
-                TrajectorySettings(
-                    delay_s=float(cfg.main.delay if cfg.main else 1.0),
-                    fps=fps,
-                    engagement=e,
-                    tracked=list(cfg.skills[skill].tracked),
-                    seed=cfg.seed + args.seed_offset,
-                    distance_m=float(cfg.render.distance_m),
-                ),
-            )
+            ai = robot_trajectory(motion, "AI", replace(base, engagement=e, seed=cfg.seed + args.seed_offset))
             row["AI at vlim %"] = 100 * float(
                 np.mean(at_velocity_limit(ai.angles, fps, GROUPS["head"], STAND_INIT))
             )

@@ -167,10 +167,11 @@ class FilterSettings:
     kernel: str = "numba"
 
     @classmethod
-    def of(cls, engagement: Any, kernel: str = "numba") -> FilterSettings:
-        """The filter settings of an :class:`~rlfd_study.study.config.EngagementConfig`."""
+    def of(cls, engagement: Any) -> FilterSettings:
+        """The filter settings of an :class:`~rlfd_study.study.config.EngagementConfig`
+        (the compiled kernel: the config has no kernel choice)."""
         e = engagement
-        return cls(e.particles, e.alpha, e.sigma_init, e.length_unit, e.noise, e.measure, kernel)
+        return cls(e.particles, e.alpha, e.sigma_init, e.length_unit, e.noise, e.measure)
 
     def check(self) -> None:
         """InputError for a unit, mode or kernel that does not exist, or a non-positive constant."""
@@ -200,8 +201,8 @@ class ParticleFilterBank:
     Positions given to :meth:`step` are in metres; internally everything is in the filter
     length unit (``settings.length_unit``). ``sigma`` holds the current cloud sizes (P,).
 
-    ``kernel="numba"`` (default) forms the prediction errors and resamples in compiled
-    loops (:mod:`.particle_kernels`); ``kernel="numpy"`` is the plain-numpy reading of the
+    ``settings.kernel`` ``"numba"`` (default) forms the prediction errors and resamples in
+    compiled loops (:mod:`.particle_kernels`); ``"numpy"`` is the plain-numpy reading of the
     same steps, kept as the reference the compiled loops are tested against. Both give the
     same clouds and cloud sizes bit for bit, so the same trace.
     """

@@ -609,12 +609,6 @@ def alignments(entries: list[Correspondence], human: HumanPose) -> dict[str, Ali
     return out
 
 
-def _trunk_reference(entries: list[Correspondence], human: HumanPose, settings: ImitationSettings) -> str:
-    """``world`` or ``clip``: what the trunk is measured against (``world`` needs no look at the clip)."""
-    reference = settings.torso_reference
-    return choose_torso_reference(entries, human, reference) if reference != "world" else "world"
-
-
 def _held_elbow_yaw(q: np.ndarray, human: HumanPose, settings: ImitationSettings) -> np.ndarray:
     """``q`` with ElbowYaw held near a straight elbow when ``settings.elbow_yaw_hold`` says so."""
     return condition_elbow_yaw(q, bend=elbow_bend(human)) if settings.elbow_yaw_hold else q
@@ -633,7 +627,7 @@ def algorithm2_angles(
     t = human.positions.shape[0]
     q = np.tile(STAND_INIT, (t, 1))
     align = alignments(entries, human)
-    ref = _trunk_reference(entries, human, settings)
+    ref = choose_torso_reference(entries, human, settings.torso_reference)
     for e in entries:
         a = align[e.human].rotation
         b = align[e.parent].rotation if e.parent in align else Rotation.identity()
@@ -705,7 +699,7 @@ def direction_angles(
     do not cover (WristYaw) from Algorithm 2. Only joints the correspondence drives are set.
     ``settings`` as in :func:`algorithm2_angles`."""
     q = algorithm2_angles(entries, human)
-    ref = _trunk_reference(entries, human, settings)
+    ref = choose_torso_reference(entries, human, settings.torso_reference)
     driven = {j for e in entries for j in e.joints}
     for side in ("L", "R"):
         names = [f"{side}ShoulderPitch", f"{side}ShoulderRoll", f"{side}ElbowYaw", f"{side}ElbowRoll"]

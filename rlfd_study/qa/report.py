@@ -49,20 +49,18 @@ def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
         )
     delay = row.get("delay_s")
     delay = 0.0 if delay in (None, "") or (isinstance(delay, float) and math.isnan(delay)) else float(delay)
-    r = cfg.render
     staging = skill_staging(cfg, skill)  # (stimuli #12) seams, clip and support for the staging metrics
     motion = staging.motion
-    eng = cfg.engagement_resolved()
-    seed = int(row.get("seed", cfg.seed))
-    traj = robot_trajectory(motion, mode, TrajectorySettings.for_skill(cfg, skill, delay_s=delay, seed=seed))
+    settings = TrajectorySettings.for_skill(cfg, skill, delay_s=delay, seed=int(row.get("seed", cfg.seed)))
+    traj = robot_trajectory(motion, mode, settings)
     return StimulusRun(
         {k: "" if v is None else str(v) for k, v in row.items()},
         motion,
         traj,
-        float(r.fps),
-        eng.imitation_style,
+        settings.fps,
+        settings.engagement.imitation_style,
         extra={"staging": staging, "cfg": cfg},
-        distance_m=float(r.distance_m),
+        distance_m=settings.distance_m,
     )
 
 
