@@ -271,7 +271,7 @@ def test_reader_never_crashes_on_odd_cells(files):
         except InputError as exc:
             # edited row 1 or 2 (line 3 or 4; line breaks in row 1's answer move row 2 down)
             breaks = len(re.findall(r"\r\n|\r|\n", answer))
-            assert exc.file == str(path) and exc.line in (3, 4, 4 + breaks)
+            assert exc.file == str(path) and exc.line in (3, 4 + breaks)
             return
         r = loaded.ratings
         rating = r.loc[(r["session"] == 2) & (r["AssignmentId"] == odd.loc[1, "AssignmentId"]), "rating"]
@@ -471,23 +471,15 @@ def test_unknown_mode_in_the_assignments_is_an_input_error(files):
     _assert_clean_error(_with_design(files, edit), "edited_assignments.csv:2: mode: unknown mode 'X'")
 
 
-#: the render's columns of stimuli.csv that the analysis never reads: any valid cells
-RENDERED = {
-    **dict.fromkeys(["bytes", "frames", "width", "height", "seed"], 1),
-    **dict.fromkeys(["fps", "duration_s"], 1.0),
-    "sha256": "a" * 64,
-    "inputs_sha256": "b" * 64,
-    "camera": "staged",
-}
-
-
-def test_assignments_cross_checked_against_stimuli_csv(files):
+def test_assignments_cross_checked_against_stimuli_csv(files, manifest_row):
     results_csv = simulate(files)
     table = design().query("phase == 'main'")
     stim = table.drop_duplicates("stimulus_id")[["stimulus_id", "phase", "skill", "mode", "delay_s"]].copy()
     stim = stim.assign(file="videos/" + stim["stimulus_id"] + ".mp4", role="robot", clip="13_17", stand_in="")
-    stim = stim.assign(**RENDERED)
     stim.loc[stim["skill"] == "rowing", "stand_in"] = "breast stroke (126_03) stands in for rowing"
+    stim = pd.DataFrame(
+        [manifest_row(r["stimulus_id"], **r) for r in stim.to_dict("records")]
+    )  # the render's cells: any valid
     stimuli = files["dir"] / "stimuli.csv"
     write_manifest(stimuli, stim.to_dict("records"))
     result = analyze(files, results_csv)

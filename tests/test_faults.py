@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+from render_cli import render_one_argv
 from typer.testing import CliRunner
 
 from rlfd_study.cli import app
@@ -311,12 +312,8 @@ def test_a_read_only_or_wrong_output_path_is_refused_before_rendering(tmp_path):
     res = runner.invoke(app, ["render", str(study), "--out", str(tmp_path / "a-file")])
     assert res.exit_code == 2 and "the output folder is a file" in res.output, res.output
     t0 = time.monotonic()
-    res = runner.invoke(
-        app, ["render-one", str(study), "--skill", "wave", "--mode", "N", "--out", str(tmp_path)]
-    )
+    res = runner.invoke(app, render_one_argv(study, "N", tmp_path))
     assert res.exit_code == 2 and "is a directory" in res.output, res.output
-    from render_cli import render_one_argv
-
     res = runner.invoke(app, render_one_argv(study, "N", tmp_path / "a-file" / "x.mp4"))
     assert res.exit_code == 2 and "is a file" in res.output and time.monotonic() - t0 < 20, res.output
     ro = tmp_path / "ro"
@@ -328,9 +325,7 @@ def test_a_read_only_or_wrong_output_path_is_refused_before_rendering(tmp_path):
             and "read-only" in res.output
             and "choose a writable output folder" in res.output
         )
-        res = runner.invoke(
-            app, ["render-one", str(study), "--skill", "wave", "--mode", "N", "--out", str(ro / "x.mp4")]
-        )
+        res = runner.invoke(app, render_one_argv(study, "N", ro / "x.mp4"))
         assert res.exit_code == 2 and "read-only" in res.output, res.output
         res = runner.invoke(app, ["counterbalance", str(study), "--out", str(ro / "out")])
         assert res.exit_code == 2 and "read-only" in res.output, res.output

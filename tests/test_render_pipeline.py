@@ -270,8 +270,6 @@ def test_render_one_command(study, tmp_path):
     ):
         res = CliRunner().invoke(app, render_one_argv(study, "I", tmp_path / "b.mp4", *bad))
         assert res.exit_code == 2 and field in res.output, res.output
-    res = CliRunner().invoke(
-        app, ["render-one", str(study), "--skill", "nope", "--mode", "I", "--out", str(tmp_path / "b.mp4")]
-    )
+    res = CliRunner().invoke(app, render_one_argv(study, "I", tmp_path / "b.mp4", skill="nope"))
     assert res.exit_code == 2 and "nope" in res.output
     assert not (tmp_path / "b.mp4").exists()

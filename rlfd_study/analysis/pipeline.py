@@ -178,7 +178,7 @@ def _check_stimuli(
     """The phase's assignments name robot stimuli of ``stimuli.csv`` with their conditions."""
     from rlfd_study.analysis.results import check_against_stimuli
 
-    robot = stimuli[stimuli["role"].isin(["", "robot"])]
+    robot = stimuli[stimuli["role"] == "robot"]
     check_against_stimuli(
         assignments[assignments["phase"] == phase], robot, stimuli_path.name, str(assignments_csv)
     )

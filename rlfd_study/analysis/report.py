@@ -68,15 +68,6 @@ def fmt_anova(row: pd.Series | dict) -> str:
     )
 
 
-def fmt_gg(row: pd.Series | dict) -> str:
-    """The Greenhouse-Geisser corrected test, for a violated sphericity."""
-    eps = row["gg_epsilon"]
-    return (
-        f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, "
-        f"{fmt_p(row['p_gg'])} (ε = {_num(eps)})"
-    )
-
-
 def sphericity_violated(row: pd.Series | dict) -> bool:
     """Mauchly's test rejects sphericity (only defined for three or more levels)."""
     p = row.get("sphericity_p", np.nan) if isinstance(row, dict) else row["sphericity_p"]

@@ -736,15 +736,11 @@ def check_against_stimuli(
             continue
         st = table.loc[row.stimulus_id]
         mine = Condition.of(row.phase, row.skill, row.mode, row.delay_s)
-        try:
-            theirs = Condition.of(st["phase"], st["skill"], st["mode"], st["delay_s"])
-        except ValueError:  # not a number (an instructor row, a hand-edited file)
-            theirs = None
+        theirs = Condition.of(
+            st["phase"], st["skill"], st["mode"], st["delay_s"]
+        )  # robot rows: typed by read_manifest
         if mine != theirs:
-            there = (
-                theirs.label if theirs is not None else "/".join(st[["phase", "skill", "mode", "delay_s"]])
-            )
-            differ.append((row, mine.label, there))
+            differ.append((row, mine.label, theirs.label))
     problems = []
     total = assignments["stimulus_id"].nunique()
     if absent:

@@ -1,6 +1,7 @@
 """One-way repeated-measures ANOVA, sphericity, Bonferroni post hoc tests, descriptives.
 
-Pure functions in the style of pingouin: a long-format DataFrame and column names in, a
+Pure functions in the style of pingouin: a long-format DataFrame and column names in (the
+per-measure ``*_table`` functions: one :class:`LongTable`, the data with its column roles), a
 DataFrame with documented columns out, no I/O. The formulas are written out with numpy
 and scipy (see each Notes section) and cross-checked against pingouin and statsmodels
 in ``tests/test_analysis_stats.py``.

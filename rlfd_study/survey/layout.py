@@ -115,11 +115,6 @@ def batch_variables(cfg: StudyConfig, phase: str) -> list[str]:
     return batch_header(session_count(cfg, phase), cfg.survey.instructor_first)
 
 
-def screening_fields(cfg: StudyConfig, phase: str) -> list[str]:
-    """Answer fields of the phase's screening questions: ``screen_<id>``."""
-    return [f"screen_{s.id}" for s in cfg.survey.screening_items(phase)]
-
-
 def fill_batch_row(text: str, row: dict[str, str]) -> str:
     """Substitute ``${name}`` from one batch row (HTML-escaped), as MTurk does for a layout.
 

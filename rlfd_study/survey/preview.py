@@ -259,7 +259,7 @@ def _local_videos(study_out: Path) -> list[Path]:
     """Stimulus files of the study's output dir: from stimuli.csv when present, else *.mp4."""
     manifest = study_out / MANIFEST
     if manifest.exists():
-        files = [study_out / f for f in read_stimuli_table(manifest)["file"] if f]
+        files = [study_out / f for f in read_stimuli_table(manifest)["file"]]
         return [f for f in files if f.exists()]
     return sorted(study_out.glob("**/*.mp4"))
 
