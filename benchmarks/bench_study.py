@@ -153,7 +153,8 @@ def main() -> None:
     parser.add_argument("--measure", action="store_true", help="render the whole study instead of projecting")
     args = parser.parse_args()
 
-    from rlfd_study.study.config import input_problems, load_study
+    from rlfd_study.study.config import load_study
+    from rlfd_study.study.validation import input_problems
 
     n_cores = cores()
     jobs = args.jobs or n_cores

@@ -9,7 +9,8 @@ from typer.testing import CliRunner
 
 from rlfd_study.cli import app
 from rlfd_study.errors import InputError
-from rlfd_study.study.config import load_study, validate_study
+from rlfd_study.study.config import load_study
+from rlfd_study.study.validation import validate_study
 
 REPO = Path(__file__).resolve().parents[1]
 

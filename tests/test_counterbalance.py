@@ -221,8 +221,8 @@ def _study(tmp_path, main_n: int):
 
 
 def test_study_with_20_main_participants_validates_and_assigns(tmp_path):
-    from rlfd_study.study.config import design_problems
     from rlfd_study.study.counterbalance import design_for_phase, study_assignments
+    from rlfd_study.study.validation import design_problems
 
     cfg = _study(tmp_path, 20)
     assert design_problems(cfg) == []
@@ -241,7 +241,7 @@ def test_study_with_20_main_participants_validates_and_assigns(tmp_path):
 
 
 def test_study_with_30_main_participants_names_28_or_32(tmp_path):
-    from rlfd_study.study.config import design_problems
+    from rlfd_study.study.validation import design_problems
 
     (p,) = design_problems(_study(tmp_path, 30))
     assert p.field == "main.participants" and p.line is not None

@@ -10,9 +10,9 @@ from typing import Literal, Optional
 import numpy as np
 import typer
 
+from rlfd_study.choices import UpAxis
 from rlfd_study.cliutil import OUTPUT_METAVAR, App, OutAlias, example, output_file
 from rlfd_study.errors import InputError
-from rlfd_study.study.config import UpAxis
 
 app = App(
     help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).",

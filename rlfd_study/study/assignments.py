@@ -12,9 +12,9 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
+from rlfd_study.choices import MODES, PHASES
 from rlfd_study.csvfile import csv_text, read_csv_records
 from rlfd_study.errors import InputError
-from rlfd_study.study.config import MODES, PHASES
 
 if TYPE_CHECKING:
     import pandas as pd

@@ -35,9 +35,10 @@ app.add_typer(manifest_app, name="manifest")
 @app.command(epilog=example("rlfd-study validate configs/smoke.yaml"))
 def validate(study: StudyArg) -> None:
     """Check a study YAML and its clips; print every problem (file:line: field: ...), exit 2 if any."""
-    from rlfd_study.study.config import load_study, validate_study
+    from rlfd_study.study.config import load_study
     from rlfd_study.study.counterbalance import design_for_phase
     from rlfd_study.study.plan import conditions, instructor_conditions
+    from rlfd_study.study.validation import validate_study
 
     problems = validate_study(study)
     if problems:
@@ -119,7 +120,8 @@ def render(
 def _renderable_study(study: Path):  # noqa: ANN202 - a StudyConfig
     """The study, loaded; an InputError listing every missing input or out-of-range value
     (before any output folder is touched)."""
-    from rlfd_study.study.config import input_problems, load_study, range_problems
+    from rlfd_study.study.config import load_study
+    from rlfd_study.study.validation import input_problems, range_problems
 
     cfg = load_study(study)
     problems = input_problems(cfg)

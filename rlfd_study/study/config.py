@@ -6,9 +6,9 @@ mapped back to YAML lines through the composed node tree (:class:`rlfd_study.yam
 and the cross-field checks that need no file (skills referenced by the pilot and main study, delays
 that are whole frames, duplicates) run even when another section is invalid.
 
-``validate_study(path)`` adds the checks that look outside the YAML: the clips exist in the
-mocap directory, and the participant counts can be counterbalanced. Relative paths in the
-file are resolved against the directory of the YAML file (see :func:`StudyConfig.resolve`).
+The schema is a leaf of the study layer: the checks that look outside the YAML (clips,
+counterbalancing) are :mod:`rlfd_study.study.validation`'s. Relative paths in the file are
+resolved against the directory of the YAML file (see :func:`StudyConfig.resolve`).
 """
 
 from __future__ import annotations
@@ -16,25 +16,37 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import Literal, get_args, get_origin
+from typing import get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
+from rlfd_study.choices import (
+    CUE_LETTER as CUE_LETTER,  # re-exported: the layers above read it beside the models
+)
+from rlfd_study.choices import (
+    MODES,
+    Antialias,
+    CameraPreset,
+    Cue,
+    GazeController,
+    ImitationMethod,
+    ImitationStyle,
+    ItemKind,
+    LengthUnit,
+    Measure,
+    Mode,
+    Noise,
+    Phase,
+    ScaleUnit,
+    SupportChoice,
+    TorsoReference,
+    UpAxis,
+    YesNo,
+)
 from rlfd_study.errors import InputError, Problem, did_you_mean
 from rlfd_study.mocap.names import CMU_BONES as _CMU_BONE_ORDER
 from rlfd_study.yamlload import LineMap, load_with_lines, pydantic_message
 from rlfd_study.yamlload import dotted as _dotted
-
-# The fixed choice sets, each written once: the YAML schema and the CLI options (typer choices) use these.
-Mode = Literal["N", "A", "I", "AI"]
-MODES: tuple[str, ...] = get_args(Mode)
-Phase = Literal["pilot", "main"]
-PHASES: tuple[str, ...] = get_args(Phase)
-CameraPreset = Literal["staged", "side", "front", "over_shoulder"]
-GazeController = Literal["natural", "paper"]
-UpAxis = Literal["y", "z"]
-#: which letter of a mode name shows the cue a check item asks about (A and AI show attention)
-CUE_LETTER: dict[str, str] = {"attention": "A", "imitation": "I"}
 
 
 class _Strict(BaseModel):
@@ -72,7 +84,7 @@ class SkillConfig(_Strict):
         description="BVH up axis (mocap helper); default: detected from the "
         "skeleton, head above hips and feet below (`rlfd-study mocap info` shows it)",
     )
-    scale: float | Literal["m", "dm", "cm", "mm", "in", "cmu"] | None = Field(
+    scale: float | ScaleUnit | None = Field(
         None,
         description="BVH length unit (mocap helper): meters per file unit or a unit name; default: from the "
         "figure's stature (`rlfd-study mocap info` says which unit and why)",
@@ -109,7 +121,7 @@ class SkillConfig(_Strict):
         description="cross-fade at each loop seam (widened until the seam is no "
         "faster than the clip's own 99th-percentile motion)",
     )
-    support: Literal["auto", "none"] | SupportBox = Field(
+    support: SupportChoice | SupportBox = Field(
         "auto",
         description="what carries a lying or seated performer: auto (a box under the torso or pelvis, "
         "from the motion), none, or a box {pos: [x, y], size: [lx, ly, h]}",
@@ -170,7 +182,7 @@ class RenderConfig(_Strict):
     )
     debug_overlay: bool = False
     # render quality (speed helper): chosen by benchmarks/bench_render.py against a 16-samples-per-pixel reference
-    antialias: Literal["fxaa", "msaa4", "none"] = Field(
+    antialias: Antialias = Field(
         "fxaa",
         description="edge anti-aliasing: fxaa (a post filter, ~6 ms/frame at 720p; most of MSAA's "
         "steadiness on thin limbs), msaa4 (MuJoCo 4x MSAA: the steadiest edges, twice the cost of a frame on "
@@ -310,24 +322,24 @@ class EngagementConfig(_Strict):
     )
     alpha: float = Field(0.02, gt=0)
     sigma_init: float = Field(1.0, gt=0)
-    length_unit: Literal["m", "cm", "mm"] = Field(
+    length_unit: LengthUnit = Field(
         "cm",
         description="length unit inside the particle filters: with the paper's constants only "
         "cm separates unpredictable from predictable motion on real clips (see attention.py)",
     )
-    noise: Literal["variance", "std"] = Field(
+    noise: Noise = Field(
         "variance",
         description="how sigma enters N(0, sigma I): as the variance (the paper's "
         "covariance sigma I) or as the standard deviation",
     )
-    measure: Literal["resampled", "predicted"] = Field(
+    measure: Measure = Field(
         "resampled",
         description="when Eq. 4 measures sigma: over the resampled cloud "
         "(Algorithm 1, line 14) or over the predicted cloud before resampling",
     )
-    imitation_method: Literal["algorithm2", "direction"] = "algorithm2"
-    imitation_style: Literal["anatomical", "mirror"] = "anatomical"
-    imitation_torso_reference: Literal["auto", "world", "clip"] = Field(
+    imitation_method: ImitationMethod = "algorithm2"
+    imitation_style: ImitationStyle = "anatomical"
+    imitation_torso_reference: TorsoReference = Field(
         "auto",
         description="what the imitated trunk (HipRoll/HipPitch) is measured against: world = the "
         "pelvis heading (Algorithm 2 literally); clip = the performer's mean torso posture over the clip, so "
@@ -370,14 +382,12 @@ class MainConfig(_Strict):
 class SurveyItem(_Strict):
     id: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
     text: str
-    kind: Literal["likert", "text"] = "likert"
+    kind: ItemKind = "likert"
     low: str = "Strongly disagree"
     high: str = "Strongly agree"
     min_chars: int | None = Field(None, ge=0, description="text items: override survey.min_reason_chars")
     measure: bool = Field(True, description="likert items: analysed as a dependent variable")
-    check: Literal["attention", "imitation"] | None = Field(
-        None, description="a manipulation check: which cue it asks about"
-    )
+    check: Cue | None = Field(None, description="a manipulation check: which cue it asks about")
 
 
 def _default_main_items() -> list[SurveyItem]:
@@ -425,7 +435,7 @@ class ScreeningItem(_Strict):
     id: str = Field(pattern=r"^[a-z][a-z0-9_]*$", description="answer field screen_<id>")
     text: str
     phases: list[Phase] = Field(description="the phases whose HIT asks it")
-    eligible: Literal["yes", "no"] = Field("no", description="the answer that lets a participant take part")
+    eligible: YesNo = Field("no", description="the answer that lets a participant take part")
     criterion: str = Field(description="the recruitment criterion in words (the exclusion reason)")
 
 
@@ -832,122 +842,3 @@ def load_study(path: str | os.PathLike[str]) -> StudyConfig:
     cfg._lines = lines
     cfg._source = src
     return cfg
-
-
-def _inside(path: Path, dirs: list[Path]) -> bool:
-    real = path.resolve()
-    return any(real == d.resolve() or d.resolve() in real.parents for d in dirs)
-
-
-def input_problems(cfg: StudyConfig) -> list[Problem]:
-    """Problems with the files a study reads: every skill's clip must be in the mocap dir
-    (a ``file:``/``asf:`` outside it only with ``mocap.allow_outside_dir``), and a configured
-    correspondence file must exist."""
-    from rlfd_study.study.skills import resolve_skill
-
-    problems: list[Problem] = []
-    dirs = cfg.mocap_dirs()
-    for name, sk in cfg.skills.items():
-        outside = [
-            key
-            for key in ("file", "asf")
-            if getattr(sk, key)
-            and not _inside(dirs[0] / getattr(sk, key), dirs)
-            and not any(_inside(d / getattr(sk, key), [d]) for d in dirs)
-        ]
-        if outside and not cfg.mocap.allow_outside_dir:
-            for key in outside:
-                problems.append(
-                    cfg.problem(
-                        f"{getattr(sk, key)!r} is outside the MoCap folder {dirs[0]}; move the file there, or set "
-                        "mocap.allow_outside_dir: true to allow it",
-                        "skills",
-                        name,
-                        key,
-                    )
-                )
-            continue
-        try:
-            resolve_skill(cfg, name, check_files=True)
-        except InputError as exc:
-            problems.extend(exc.problems)
-    corr = cfg.engagement.correspondence
-    if corr and not cfg.resolve(corr).is_file():
-        problems.append(
-            cfg.problem(
-                f"correspondence file not found: {cfg.resolve(corr)} (paths are relative to the "
-                "study file; leave it out for the bundled pepper_correspondence.yaml)",
-                "engagement",
-                "correspondence",
-            )
-        )
-    return problems
-
-
-def range_problems(cfg: StudyConfig) -> list[Problem]:
-    """Problems of each skill's range against its clip (reads the clips): ``frames`` past
-    the clip's last frame, ``start_s``/``end_s`` past the end of the range, and anything
-    else building the skill's motion refuses. Run after :func:`input_problems` is clean."""
-    from rlfd_study.mocap.load import load_motion
-    from rlfd_study.study.skills import resolve_skill, skill_motion
-
-    problems: list[Problem] = []
-    for name, sk in cfg.skills.items():
-        try:
-            src = resolve_skill(cfg, name, check_files=True)
-            motion = load_motion(
-                src.motion_path, src.skeleton_path, **({} if src.fps is None else {"fps": src.fps})
-            )
-            n = motion.n_frames
-            if src.frames is not None:
-                first, last = src.frames
-                if last > n:
-                    problems.append(
-                        cfg.problem(
-                            f"frame range [{first}, {last}] runs past the clip's last frame "
-                            f"({src.motion_path.name} has {n} frames)",
-                            "skills",
-                            name,
-                            "frames" if sk.frames else "clip",
-                        )
-                    )
-                n = max(0, min(last, n) - first + 1)
-            length = n / motion.fps
-            if sk.end_s is not None and sk.end_s > length + 1e-9:
-                problems.append(
-                    cfg.problem(
-                        f"end_s {sk.end_s:g} s is past the end of the clip's range ({length:.2f} s)",
-                        "skills",
-                        name,
-                        "end_s",
-                    )
-                )
-            skill_motion(cfg, name)
-        except InputError as exc:
-            problems.extend(exc.problems)
-    return problems
-
-
-def design_problems(cfg: StudyConfig) -> list[Problem]:
-    """Problems with the counterbalanced design: structure and participant counts."""
-    from rlfd_study.study.counterbalance import design_for_phase
-
-    problems: list[Problem] = []
-    for phase in PHASES:
-        if getattr(cfg, phase) is None:
-            continue
-        try:
-            design_for_phase(cfg, phase)
-        except InputError as exc:
-            problems.extend(exc.problems)
-    return problems
-
-
-def validate_study(path: str | os.PathLike[str]) -> list[Problem]:
-    """Every problem of a study file, at once: schema, cross-field, clips, design."""
-    try:
-        cfg = load_study(path)
-    except InputError as exc:
-        return list(exc.problems)
-    files = input_problems(cfg)
-    return files + (range_problems(cfg) if not files else []) + design_problems(cfg)

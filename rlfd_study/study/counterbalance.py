@@ -37,10 +37,10 @@ from math import factorial, gcd
 
 import numpy as np
 
+from rlfd_study.choices import PHASES
 from rlfd_study.errors import InputError, Problem
 from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
 from rlfd_study.study.assignments import Condition
-from rlfd_study.study.config import PHASES
 
 #: search budget (nodes) for the skill arrangement before falling back to a Latin crossing
 _SEARCH_BUDGET = 200_000

@@ -25,8 +25,8 @@ import hashlib
 import json
 from dataclasses import dataclass
 
+from rlfd_study.choices import PHASES
 from rlfd_study.study.assignments import Condition
-from rlfd_study.study.config import PHASES
 
 
 @dataclass(frozen=True)

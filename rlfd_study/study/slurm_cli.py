@@ -90,8 +90,9 @@ def sbatch(
 def _sharded_study(study: Path, shards: int):  # noqa: ANN202 - (StudyConfig, int)
     """The study and its stimulus count; an InputError for a missing input or more shards
     than stimuli (here, not on the cluster an hour later)."""
-    from rlfd_study.study.config import input_problems, load_study
+    from rlfd_study.study.config import load_study
     from rlfd_study.study.plan import plan_study
+    from rlfd_study.study.validation import input_problems
 
     cfg = load_study(study)
     problems = input_problems(cfg)
