@@ -48,6 +48,7 @@ def main() -> None:
     ap.add_argument("--particles", type=int, default=500)
     args = ap.parse_args()
 
+    from rlfd_study.choices import IMITATION_METHODS
     from rlfd_study.engagement import imitation as imit
     from rlfd_study.engagement.attention import FilterSettings, instant_attention
     from rlfd_study.engagement.modes import default_tracked
@@ -87,7 +88,7 @@ def main() -> None:
     )
     results = {"attention": t_att}
     fid = {}
-    for method in imit.METHODS:
+    for method in IMITATION_METHODS:
 
         def run(method=method):
             human = imit.HumanPose.of(motion)
@@ -106,11 +107,11 @@ def main() -> None:
     # closed-form head angles, on the attention trace of all tracked joints
     from rlfd_study.engagement.gaze import gaze_angles
     from rlfd_study.engagement.gaze_controller import head_motion, select_attention
+    from rlfd_study.engagement.settings import DEFAULT_GAZE
     from rlfd_study.robot.joints import STAND_INIT
     from rlfd_study.robot.pepper import base_pose
-    from rlfd_study.study.config import GazeConfig
 
-    g = GazeConfig()
+    g = DEFAULT_GAZE
     bp, by = base_pose(2.0)
     trace0 = instant_attention(points, names, FilterSettings(particles=args.particles), seed=0)
 

@@ -114,21 +114,24 @@ def main() -> None:
     )
     args = ap.parse_args()
 
-    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
+    from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.qa.metrics import GROUPS, at_velocity_limit
     from rlfd_study.robot.joints import STAND_INIT
     from rlfd_study.study.config import load_study
     from rlfd_study.study.skills import skill_motion
+    from rlfd_study.study.trajectory import trajectory_settings
 
     cfg = load_study(args.study)
     fps = float(cfg.render.fps)
-    eng = cfg.engagement_resolved()
-    paper = eng.model_copy(update={"gaze": eng.gaze.model_copy(update={"controller": "paper"})})
-    natural = eng.model_copy(update={"gaze": eng.gaze.model_copy(update={"controller": "natural"})})
     cols = None
     for skill in cfg.skills:
         motion = skill_motion(cfg, skill)
-        base = TrajectorySettings.for_skill(cfg, skill, delay_s=float(cfg.main.delay if cfg.main else 1.0))
+        base = trajectory_settings(
+            cfg, skill, delay_s=float(cfg.main.delay if cfg.main else 1.0), seed=cfg.seed
+        )
+        eng = base.engagement
+        paper = replace(eng, gaze=replace(eng.gaze, controller="paper"))
+        natural = replace(eng, gaze=replace(eng.gaze, controller="natural"))
         for label, e in (("paper", paper), ("natural", natural)):
             trajs = [
                 robot_trajectory(

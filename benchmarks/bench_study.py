@@ -59,7 +59,7 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
     """role -> (fixed CPU s per video, CPU s per frame) for one skill, from the real pieces."""
     import numpy as np
 
-    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
+    from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.render.gl import import_mujoco, make_renderer
     from rlfd_study.render.partial import WindowRenderer, moving_window
     from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
@@ -67,6 +67,7 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
     from rlfd_study.render.video import EncoderSettings, VideoWriter
     from rlfd_study.robot.joints import STAND_INIT
     from rlfd_study.study.skills import skill_camera, skill_staging
+    from rlfd_study.study.trajectory import trajectory_settings
 
     mujoco = import_mujoco()
     r = cfg.render
@@ -77,7 +78,9 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
         motion = staged.motion
         if role == "robot":
             delay = cfg.main.delay if cfg.main else 1.0
-            traj = robot_trajectory(motion, "AI", TrajectorySettings.for_skill(cfg, skill, delay_s=delay))
+            traj = robot_trajectory(
+                motion, "AI", trajectory_settings(cfg, skill, delay_s=delay, seed=cfg.seed)
+            )
             angles = traj.angles
         else:
             angles = np.repeat(STAND_INIT[None, :], motion.n_frames, axis=0)

@@ -3,21 +3,23 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from rlfd_study.engagement import gaze_controller as GC
 from rlfd_study.engagement.attention import FilterSettings, instant_attention
+from rlfd_study.engagement.settings import DEFAULT_GAZE, GazeSettings
 from rlfd_study.study.config import GazeConfig
 
 FPS = 30.0
-G = GazeConfig()
+G = DEFAULT_GAZE
 
 
-def g(**change) -> GazeConfig:
+def g(**change) -> GazeSettings:
     """The default gaze settings with some changed."""
-    return G.model_copy(update=change)
+    return replace(G, **change)
 
 
 def swing_clip(frames=120, on=30, off=90, limb=5):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -12,6 +14,7 @@ from rlfd_study.errors import InputError
 from rlfd_study.robot.joints import JOINT_INDEX, STAND_INIT, VELOCITY
 from rlfd_study.robot.kinematics import pepper_fk, world_to_base
 from rlfd_study.study.config import EngagementConfig
+from rlfd_study.study.trajectory import engagement_settings
 
 HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
 BODY = [i for i in range(15) if i not in HEAD]
@@ -33,7 +36,8 @@ ARMS_TORSO = [
     )
 ]
 TRACKED = ["lwrist", "rwrist", "lradius", "rradius", "head", "root", "lhumerus", "rhumerus"]
-ENG = EngagementConfig(particles=200)
+ENG_CONFIG = EngagementConfig(particles=200)
+ENG = engagement_settings(ENG_CONFIG)
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +102,7 @@ def test_paper_controller_sends_the_filter_choice_straight_to_the_head(boxing, r
     """controller: paper is Algorithm 1 literally: the attended joint is the filter's argmax
     every frame, and where the rate-limited head has caught up the gaze ray passes within
     1 degree of it. The natural controller attends the same filter's joints, far fewer switches."""
-    eng = ENG.model_copy(update={"gaze": ENG.gaze.model_copy(update={"controller": "paper"})})
+    eng = replace(ENG, gaze=replace(ENG.gaze, controller="paper"))
     tr = robot_trajectory(
         boxing, "A", TrajectorySettings(delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
     )
@@ -150,8 +154,8 @@ def test_same_seed_same_trajectory(boxing, runs):
 
 def test_direction_method_and_mirror_style(boxing):
     for eng in (
-        EngagementConfig(particles=50, imitation_method="direction"),
-        EngagementConfig(particles=50, imitation_style="mirror"),
+        engagement_settings(EngagementConfig(particles=50, imitation_method="direction")),
+        engagement_settings(EngagementConfig(particles=50, imitation_style="mirror")),
     ):
         tr = robot_trajectory(
             boxing, "I", TrajectorySettings(delay_s=0.5, fps=30, engagement=eng, tracked=TRACKED, seed=0)
@@ -163,7 +167,7 @@ def test_default_tracked_is_every_joint(boxing):
     tr = robot_trajectory(
         boxing.clip_frames(0, 20),
         "A",
-        TrajectorySettings(fps=30, engagement=EngagementConfig(particles=20), seed=0),
+        TrajectorySettings(fps=30, engagement=engagement_settings(EngagementConfig(particles=20)), seed=0),
     )
     assert len(tr.tracked) == 31 and tr.sigma.shape == (20, 31)
 
@@ -190,7 +194,7 @@ def test_unknown_joint_in_correspondence_file(boxing, tmp_path):
     bad.write_text(
         "entries:\n  - {human: lhumerus, parent: thorax, joints: [LShoulderYaw], axes: y, rest: [1, 0, 0]}\n"
     )
-    eng = EngagementConfig(particles=20, correspondence=str(bad))
+    eng = engagement_settings(EngagementConfig(particles=20, correspondence=str(bad)))
     with pytest.raises(InputError, match="LShoulderYaw"):
         robot_trajectory(
             boxing, "I", TrajectorySettings(delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=0)
@@ -201,8 +205,16 @@ def test_filter_choices_reach_the_filter_from_the_config(boxing, runs):
     """EngagementConfig.noise / .measure are the paper's open choices; each must change the cloud sizes."""
     base = runs["A"].sigma
     for change in ({"noise": "std"}, {"measure": "predicted"}):
-        eng = ENG.model_copy(update=change)
+        eng = engagement_settings(ENG_CONFIG.model_copy(update=change))
         other = robot_trajectory(
             boxing, "A", TrajectorySettings(delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
         )
         assert other.sigma.shape == base.shape and not np.allclose(other.sigma, base), change
+
+
+def test_the_schema_defaults_are_the_engagement_defaults():
+    """A study that sets nothing gets exactly the engagement layer's own defaults (one home)."""
+    from rlfd_study.engagement.settings import DEFAULT_ENGAGEMENT
+
+    assert engagement_settings(EngagementConfig()) == DEFAULT_ENGAGEMENT
+    assert engagement_settings(EngagementConfig(particles=7)).filters.particles == 7

@@ -46,17 +46,12 @@ plain-numpy reference here bit for bit; the cost per frame is measured by
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
+from rlfd_study.engagement.settings import DEFAULT_FILTER, UNIT_SCALE, FilterSettings
 from rlfd_study.errors import InputError
 
-#: filter length unit -> factor from metres
-UNIT_SCALE: dict[str, float] = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
-NOISE_MODES = ("variance", "std")
-MEASURE_MODES = ("resampled", "predicted")
-KERNELS = ("numba", "numpy")
 MAX_POSITION_M = 1e4  # a tracked joint 10 km away is a unit mistake, not a motion
 
 
@@ -148,51 +143,6 @@ def _scaled_normal(
     flat[n:] *= r[: size - n]
     z *= spread[:, None]
     return z
-
-
-@dataclass(frozen=True)
-class FilterSettings:
-    """How the filters of Algorithm 1 are set up: the ``engagement`` settings of the study
-    YAML (see the module docstring for each choice) and which kernel runs the step.
-
-    Checked when a :class:`ParticleFilterBank` is built, so that a bad setting given to
-    :func:`instant_attention` is reported after the positions, as it always was."""
-
-    particles: int = 500
-    alpha: float = 0.02
-    sigma_init: float = 1.0
-    length_unit: str = "cm"
-    noise: str = "variance"
-    measure: str = "resampled"
-    kernel: str = "numba"
-
-    @classmethod
-    def of(cls, engagement: Any) -> FilterSettings:
-        """The filter settings of an :class:`~rlfd_study.study.config.EngagementConfig`
-        (the compiled kernel: the config has no kernel choice)."""
-        e = engagement
-        return cls(e.particles, e.alpha, e.sigma_init, e.length_unit, e.noise, e.measure)
-
-    def check(self) -> None:
-        """InputError for a unit, mode or kernel that does not exist, or a non-positive constant."""
-        if self.length_unit not in UNIT_SCALE:
-            raise InputError(
-                f"length unit must be one of {', '.join(UNIT_SCALE)}, got {self.length_unit!r}",
-                field="length_unit",
-            )
-        for field, value, allowed in (
-            ("noise", self.noise, NOISE_MODES),
-            ("measure", self.measure, MEASURE_MODES),
-            ("kernel", self.kernel, KERNELS),
-        ):
-            if value not in allowed:
-                raise InputError(f"{field} must be one of {allowed}, got {value!r}", field=field)
-        if self.particles < 1 or self.alpha <= 0 or self.sigma_init <= 0:
-            raise InputError("particles must be >= 1, alpha and sigma_init > 0", field="engagement")
-
-
-#: the defaults: the paper's constants, centimetres, sigma as a variance, measured after resampling
-DEFAULT_FILTER = FilterSettings()
 
 
 class ParticleFilterBank:

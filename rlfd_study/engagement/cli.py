@@ -18,9 +18,9 @@ from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
+from rlfd_study.choices import CUE_LETTER, GazeController, Mode
 from rlfd_study.cliutil import OUTPUT_METAVAR, App, AsfOption, OutAlias, example, output_file
 from rlfd_study.errors import InputError, unknown_name
-from rlfd_study.study.config import CUE_LETTER, EngagementConfig, GazeController, Mode
 
 if TYPE_CHECKING:
     from rlfd_study.engagement.modes import TrajectorySettings
@@ -178,8 +178,10 @@ def _source(
 
 def _from_study(study: Path, skill: str | None, given: _Given) -> _Source:
     """The skill's motion, with the study's fps, tracked joints, seed, main.delay and engagement."""
-    from rlfd_study.engagement.modes import TrajectorySettings
-    from rlfd_study.study.config import load_study
+    from rlfd_study.study.config import DEFAULT_MAIN_DELAY_S, load_study
+    from rlfd_study.study.skills import skill_motion
+    from rlfd_study.study.stimulus import condition_delay, condition_seed
+    from rlfd_study.study.trajectory import trajectory_settings
 
     cfg = load_study(study)
     if skill is None:
@@ -190,35 +192,31 @@ def _from_study(study: Path, skill: str | None, given: _Given) -> _Source:
         )
     if skill not in cfg.skills:
         raise unknown_name("skill", skill, cfg.skills, file=study, field="--skill")
-    try:
-        from rlfd_study.study.skills import skill_motion
-    except ModuleNotFoundError as exc:  # pragma: no cover - until the study layer lands
-        raise InputError(
-            f"the study layer is not available ({exc.name}); use --mocap FILE", field="--skill"
-        ) from None
     if given.fps is not None and given.fps != cfg.render.fps:
         cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": given.fps})})
     motion = skill_motion(cfg, skill)
     tracked = _parse_tracked(given.tracked)
-    delay = (cfg.main.delay if cfg.main is not None else 1.0) if given.delay is None else given.delay
-    settings = TrajectorySettings.for_skill(cfg, skill, delay_s=delay, seed=given.seed)
+    delay = condition_delay(cfg, given.delay, without_main=DEFAULT_MAIN_DELAY_S)
+    settings = trajectory_settings(cfg, skill, delay_s=delay, seed=condition_seed(cfg, given.seed))
     return _Source(motion, replace(settings, tracked=tracked) if tracked else settings)
 
 
 def _from_file(mocap: Path, asf: Path | None, skill: str | None, given: _Given) -> _Source:
     """A motion file with the command-line settings, else 30 fps, every joint, seed 0, 1 s delay."""
     from rlfd_study.engagement.modes import TrajectorySettings
+    from rlfd_study.engagement.settings import DEFAULT_ENGAGEMENT
     from rlfd_study.mocap.load import load_motion
+    from rlfd_study.study.config import DEFAULT_FPS, DEFAULT_MAIN_DELAY_S, DEFAULT_SEED
 
     if skill is not None:
         raise InputError("--skill needs a study YAML", field="--skill")
     motion = load_motion(mocap, asf)
     settings = TrajectorySettings(
-        delay_s=1.0 if given.delay is None else given.delay,
-        fps=30.0 if given.fps is None else given.fps,
-        engagement=EngagementConfig(),
+        delay_s=DEFAULT_MAIN_DELAY_S if given.delay is None else given.delay,
+        fps=DEFAULT_FPS if given.fps is None else given.fps,
+        engagement=DEFAULT_ENGAGEMENT,
         tracked=_parse_tracked(given.tracked) or [],
-        seed=0 if given.seed is None else given.seed,
+        seed=DEFAULT_SEED if given.seed is None else given.seed,
     )
     return _Source(motion, settings)
 
@@ -228,9 +226,7 @@ def _with_gaze(settings: TrajectorySettings, gaze: GazeController | None) -> Tra
     if gaze is None:
         return settings
     eng = settings.engagement
-    return replace(
-        settings, engagement=eng.model_copy(update={"gaze": eng.gaze.model_copy(update={"controller": gaze})})
-    )
+    return replace(settings, engagement=replace(eng, gaze=replace(eng.gaze, controller=gaze)))
 
 
 def _clipped(motion: Motion, start: float | None, end: float | None, fps: float) -> Motion:
@@ -257,6 +253,6 @@ def _echo_summary(out: Path, traj, settings: TrajectorySettings) -> None:
     if traj.fidelity is not None:
         f = traj.fidelity
         typer.echo(
-            f"imitation fidelity ({engagement.imitation_method}, {engagement.imitation_style}): "
+            f"imitation fidelity ({engagement.imitation.method}, {engagement.imitation.style}): "
             f"upper arm {f['upper_arm']:.1f} deg, forearm {f['forearm']:.1f} deg, mean {f['mean']:.1f} deg"
         )

@@ -106,7 +106,7 @@ def select_attention(
     """The attended joint per frame from Algorithm 1's cloud sizes ``sigma`` (T, P) and the
     tracked joints' positions (T, P, 3) metres (steps 1-4 of the module docstring).
 
-    ``gaze``: the settings (``engagement.gaze``, a ``GazeConfig``; any object with its
+    ``gaze``: the settings (a :class:`~rlfd_study.engagement.settings.GazeSettings`; any object with its
     attributes ``sigma_tau_s``, ``surprise_tau_s``, ``tie_ratio``, ``switch_ratio``,
     ``surprise_ratio``, ``min_fixation_s``); ``scale``: filter length unit per metre."""
     log_s = smooth_log_sigma(sigma, gaze.sigma_tau_s, fps)
@@ -156,7 +156,7 @@ def head_motion(target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, sta
     """Head angles (T, 2) following per-frame gaze targets (T, 2) radians (the attended
     joint's HeadYaw/HeadPitch), with a minimum-jerk shift starting at every True of
     ``shifts`` (T,) and smooth pursuit in between (step 5 of the module docstring), from the
-    head angles ``start`` (2,). ``gaze``: the settings (``GazeConfig``: ``saccade_base_s``,
+    head angles ``start`` (2,). ``gaze``: the settings (``GazeSettings``: ``saccade_base_s``,
     ``saccade_s_per_deg``, ``speed_fraction``, ``pursuit_tau_s``, ``pursuit_speed_dps``,
     ``catchup_deg``, ``predict_s``).
 

@@ -81,7 +81,9 @@ from pydantic import (
 )
 from scipy.spatial.transform import Rotation
 
+from rlfd_study.choices import IMITATION_METHODS, IMITATION_STYLES, TORSO_REFERENCES
 from rlfd_study.data import CORRESPONDENCE
+from rlfd_study.engagement.settings import DEFAULT_IMITATION, ImitationSettings
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.mocap.names import PAIRED_BONES
@@ -98,9 +100,6 @@ from rlfd_study.robot.joints import (
 
 #: the bundled correspondence file (``rlfd_study/data/robots/pepper_correspondence.yaml``)
 DEFAULT_CORRESPONDENCE = CORRESPONDENCE
-METHODS = ("algorithm2", "direction")
-STYLES = ("anatomical", "mirror")
-TORSO_REFERENCES = ("auto", "world", "clip")
 ELBOW_FULL_WEIGHT = np.radians(
     25.0
 )  # ElbowYaw follows fully from this elbow bend on (see condition_elbow_yaw)
@@ -108,36 +107,8 @@ ROOT_HEADING = "root_heading"
 _MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
 
 
-@dataclass(frozen=True)
-class ImitationSettings:
-    """How the instructor is imitated: the ``engagement.imitation_*`` settings of the study
-    YAML and its correspondence file (None: the bundled one); see the module docstring.
-
-    The defaults are the study's; :data:`LITERAL` is Algorithm 2 as the paper states it."""
-
-    method: str = "algorithm2"
-    style: str = "anatomical"
-    correspondence: str | Path | None = None
-    torso_reference: str = "auto"
-    elbow_yaw_hold: bool = True
-
-    @classmethod
-    def of(cls, engagement: Any) -> ImitationSettings:
-        """The imitation settings of an :class:`~rlfd_study.study.config.EngagementConfig`."""
-        e = engagement
-        return cls(
-            e.imitation_method,
-            e.imitation_style,
-            e.correspondence,
-            e.imitation_torso_reference,
-            e.imitation_elbow_yaw_hold,
-        )
-
-
 #: Algorithm 2 as the paper states it: the trunk against the world, ElbowYaw unconditioned
 LITERAL = ImitationSettings(torso_reference="world", elbow_yaw_hold=False)
-#: the study's defaults (the torso reference chosen per clip, ElbowYaw held)
-DEFAULT_IMITATION = ImitationSettings()
 
 
 @dataclass(frozen=True)
@@ -400,9 +371,10 @@ class HumanPose:
 
     @classmethod
     def of(cls, motion: Motion, style: str = "anatomical") -> HumanPose:
-        if style not in STYLES:
+        if style not in IMITATION_STYLES:
             raise InputError(
-                f"imitation style must be one of {', '.join(STYLES)}, got {style!r}", field="imitation_style"
+                f"imitation style must be one of {', '.join(IMITATION_STYLES)}, got {style!r}",
+                field="imitation_style",
             )
         pos, quats = motion.forward_kinematics()
         return cls(motion, Rotation.from_quat(quats.reshape(-1, 4)), pos, style == "mirror")
@@ -768,9 +740,10 @@ def imitate(
     imitated as ``settings`` say (:data:`LITERAL`: Algorithm 2 as the paper states it).
     ``human``: the instructor's pose of ``motion`` in ``settings.style``, when already at hand."""
     method, correspondence = settings.method, settings.correspondence
-    if method not in METHODS:
+    if method not in IMITATION_METHODS:
         raise InputError(
-            f"imitation method must be one of {', '.join(METHODS)}, got {method!r}", field="imitation_method"
+            f"imitation method must be one of {', '.join(IMITATION_METHODS)}, got {method!r}",
+            field="imitation_method",
         )
     fps = motion.fps if fps is None else fps
     d = delay_frames(delay_s, fps)

@@ -22,20 +22,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rlfd_study.choices import CUE_LETTER, MODES
 from rlfd_study.engagement import imitation as imit
-from rlfd_study.engagement.attention import UNIT_SCALE, AttentionTrace, FilterSettings, instant_attention
+from rlfd_study.engagement.attention import UNIT_SCALE, AttentionTrace, instant_attention
+from rlfd_study.engagement.settings import DEFAULT_ENGAGEMENT, EngagementSettings
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.robot.joints import JOINT_NAMES, STAND_INIT
 from rlfd_study.robot.pepper import base_pose
-from rlfd_study.study.config import CUE_LETTER, MODES, EngagementConfig
-
-if TYPE_CHECKING:
-    from rlfd_study.study.config import StudyConfig
 
 
 @dataclass(frozen=True)
@@ -95,39 +92,16 @@ class TrajectorySettings:
 
     ``fps`` None: the motion's own rate; ``engagement`` None: the defaults; ``tracked``
     empty: every named point of the skeleton (:func:`default_tracked`); ``keep_particles``
-    keeps every cloud for the debug overlay (large: see :attr:`RobotTrajectory.particles`)."""
+    keeps every cloud for the debug overlay (large: see :attr:`RobotTrajectory.particles`).
+    A study's settings for a skill: :func:`rlfd_study.study.trajectory.trajectory_settings`."""
 
     delay_s: float = 0.0
     fps: float | None = None
-    engagement: EngagementConfig | None = None
+    engagement: EngagementSettings | None = None
     tracked: Sequence[str] = ()
     seed: int = 0
     distance_m: float = 2.0
     keep_particles: bool = False
-
-    @classmethod
-    def for_skill(
-        cls,
-        cfg: StudyConfig,
-        skill: str,
-        *,
-        delay_s: float,
-        seed: int | None = None,
-        keep_particles: bool = False,
-    ) -> TrajectorySettings:
-        """The study's settings for ``skill``: its tracked joints, ``render.fps`` and
-        ``render.distance_m``, the engagement with its correspondence resolved against the
-        study file, and the study seed unless ``seed`` is given: what render, qa and trace share."""
-        r = cfg.render
-        return cls(
-            delay_s=float(delay_s),
-            fps=float(r.fps),
-            engagement=cfg.engagement_resolved(),
-            tracked=list(cfg.skills[skill].tracked),
-            seed=int(cfg.seed if seed is None else seed),
-            distance_m=float(r.distance_m),
-            keep_particles=bool(keep_particles),
-        )
 
 
 DEFAULT_TRAJECTORY = TrajectorySettings()
@@ -148,13 +122,13 @@ def robot_trajectory(
     """Pepper's trajectory for ``motion`` (already at the render rate ``settings.fps``) in ``mode``."""
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
-    eng = settings.engagement or EngagementConfig()
+    eng = settings.engagement or DEFAULT_ENGAGEMENT
     fps = float(motion.fps if settings.fps is None else settings.fps)
     if abs(fps - motion.fps) > 1e-6:
         motion = motion.resample(fps)
     delay = imit.delay_frames(settings.delay_s, fps)
     tracked = check_tracked(motion, list(settings.tracked or []))
-    human = imit.HumanPose.of(motion, eng.imitation_style)
+    human = imit.HumanPose.of(motion, eng.imitation.style)
     stage = _Stage(*base_pose(settings.distance_m), fps)
     angles, fid = _body(motion, mode, human, settings.delay_s, stage, eng)
     n = motion.n_frames
@@ -168,7 +142,7 @@ def robot_trajectory(
 
 
 def _body(
-    motion: Motion, mode: str, human: imit.HumanPose, delay_s: float, stage: _Stage, eng: EngagementConfig
+    motion: Motion, mode: str, human: imit.HumanPose, delay_s: float, stage: _Stage, eng: EngagementSettings
 ) -> tuple[np.ndarray, dict[str, float] | None]:
     """The joint targets before attention (T, 15) and the imitation fidelity (None without
     imitation): imitated in I and AI, StandInit otherwise, the head on the face in N."""
@@ -177,9 +151,7 @@ def _body(
     n = motion.n_frames
     angles, fid = np.tile(STAND_INIT, (n, 1)), None
     if CUE_LETTER["imitation"] in mode:
-        angles = imit.imitate(
-            motion, imit.ImitationSettings.of(eng), delay_s=delay_s, fps=stage.fps, human=human
-        )
+        angles = imit.imitate(motion, eng.imitation, delay_s=delay_s, fps=stage.fps, human=human)
         fid = imit.fidelity(angles, human, imit.delay_frames(delay_s, stage.fps))
     if mode == "N":
         face = face_point(human.positions, motion)  # world FK of every node (never mirrored)
@@ -194,7 +166,7 @@ def _with_attention(
     positions: np.ndarray,
     settings: TrajectorySettings,
     stage: _Stage,
-    eng: EngagementConfig,
+    eng: EngagementSettings,
 ) -> RobotTrajectory:
     """``still`` (the trajectory without attention) with Algorithm 1 over its tracked joints
     and the head on what the robot attends; the body is the imitated one in AI."""
@@ -202,9 +174,8 @@ def _with_attention(
 
     tracked = still.tracked
     tracked_pos = positions[:, [motion.skeleton.point_index(j) for j in tracked]]
-    filters = FilterSettings.of(eng)
     trace = instant_attention(
-        tracked_pos, tracked, filters, seed=settings.seed, keep_particles=settings.keep_particles
+        tracked_pos, tracked, eng.filters, seed=settings.seed, keep_particles=settings.keep_particles
     )
     angles = still.angles
     body = angles if CUE_LETTER["imitation"] in still.mode else None
@@ -227,7 +198,7 @@ def _attended_gaze(
     tracked_pos: np.ndarray,
     body: np.ndarray | None,
     stage: _Stage,
-    eng: EngagementConfig,
+    eng: EngagementSettings,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """What the robot attends (joint per frame, its point), the gaze target and the head (T, 2).
 
@@ -241,7 +212,7 @@ def _attended_gaze(
         joint, point = trace.joint, trace.point
         target = gaze_angles(point, body, pos, yaw)
         return joint, point, target, gaze_trajectory(point, body, pos, yaw, fps, start=start)
-    sel = select_attention(trace.sigma, tracked_pos, fps, g, scale=UNIT_SCALE[eng.length_unit])
+    sel = select_attention(trace.sigma, tracked_pos, fps, g, scale=UNIT_SCALE[eng.filters.length_unit])
     point = tracked_pos[np.arange(len(tracked_pos)), sel.joint]
     target = gaze_angles(point, body, pos, yaw)
     if body is None:

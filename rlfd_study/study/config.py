@@ -20,8 +20,8 @@ from typing import get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
-from rlfd_study.choices import (
-    CUE_LETTER as CUE_LETTER,  # re-exported: the layers above read it beside the models
+from rlfd_study.choices import (  # re-exported: the layers above read them beside the models
+    CUE_LETTER as CUE_LETTER,
 )
 from rlfd_study.choices import (
     MODES,
@@ -43,10 +43,25 @@ from rlfd_study.choices import (
     UpAxis,
     YesNo,
 )
+from rlfd_study.choices import (
+    PHASES as PHASES,
+)
+from rlfd_study.engagement.settings import DEFAULT_FILTER, DEFAULT_GAZE, DEFAULT_IMITATION
 from rlfd_study.errors import InputError, Problem, did_you_mean
 from rlfd_study.mocap.names import CMU_BONES as _CMU_BONE_ORDER
 from rlfd_study.yamlload import LineMap, load_with_lines, pydantic_message
 from rlfd_study.yamlload import dotted as _dotted
+
+#: render.fps when the study does not say (also trace's rate for a motion file)
+DEFAULT_FPS = 30.0
+#: the study seed when the study does not say (also trace's seed for a motion file)
+DEFAULT_SEED = 0
+#: main.delay when the study does not say (also trace's delay without a main phase)
+DEFAULT_MAIN_DELAY_S = 1.0
+
+# the engagement defaults have one home, the engagement layer's settings dataclasses: the
+# schema's fields take them from there (descriptions and bounds stay here)
+_FILTER, _IMITATION, _GAZE = DEFAULT_FILTER, DEFAULT_IMITATION, DEFAULT_GAZE
 
 
 class _Strict(BaseModel):
@@ -168,7 +183,7 @@ class RenderConfig(_Strict):
     # bounds (pipeline): sizes up to 8K UHD, rates a browser plays, lengths up to an hour
     width: int = Field(1280, ge=16, le=7680, description="video width in pixels (even, 16..7680)")
     height: int = Field(720, ge=16, le=4320, description="video height in pixels (even, 16..4320)")
-    fps: float = Field(30.0, ge=1, le=240, description="frames per second (1..240)")
+    fps: float = Field(DEFAULT_FPS, ge=1, le=240, description="frames per second (1..240)")
     camera: CameraPreset | CustomCamera = "staged"
     crf: int = Field(20, ge=0, le=51, description="x264 constant rate factor (lower = better)")
     distance_m: float = Field(2.0, gt=0.3, le=20, description="instructor-to-robot distance (m, at most 20)")
@@ -210,13 +225,13 @@ class GazeConfig(_Strict):
     (rlfd_study/engagement/gaze_controller.py); ``controller: paper`` switches it off."""
 
     controller: GazeController = Field(
-        "natural",
+        _GAZE.controller,
         description="natural: smoothed clouds, ties, hysteresis, minimum fixation, minimum-jerk "
         "gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight to the "
         "head (only rate-limited), Algorithm 1 taken literally (9-15 switches/s on the study clips)",
     )
     sigma_tau_s: float = Field(
-        0.3,
+        _GAZE.sigma_tau_s,
         ge=0,
         description="time constant of the moving average of log sigma: the paper's 'cloud "
         "evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; with the defaults 5 "
@@ -224,13 +239,13 @@ class GazeConfig(_Strict):
         "values chosen by a sweep on 5 seeds, checked on 5 others (benchmarks/bench_gaze.py)",
     )
     surprise_tau_s: float = Field(
-        0.4,
+        _GAZE.surprise_tau_s,
         ge=0,
         description="time constant of the moving average of each joint's deviation from "
         "the constant-velocity prediction (Eq. 2) that breaks ties; same as sigma_tau_s",
     )
     tie_ratio: float = Field(
-        3.0,
+        _GAZE.tie_ratio,
         ge=1,
         description="clouds within this factor of the largest count as tied: wrist and hand "
         "(3 cm apart) or two symmetric limbs have clouds this close in most frames, and which is larger "
@@ -238,7 +253,7 @@ class GazeConfig(_Strict):
         "most out of expectation (Eq. 2's constant-velocity prediction) wins; 1 = no ties",
     )
     switch_ratio: float = Field(
-        1.2,
+        _GAZE.switch_ratio,
         ge=1,
         description="hysteresis: the attended joint keeps the attention while its smoothed "
         "cloud is within this factor of the largest (1 = only while it is the largest); larger values "
@@ -246,57 +261,57 @@ class GazeConfig(_Strict):
         "measured with benchmarks/bench_gaze.py)",
     )
     surprise_ratio: float = Field(
-        1.3,
+        _GAZE.surprise_ratio,
         ge=1,
         description="hysteresis among tied clouds: the attended joint keeps the attention while "
         "no tied rival departs this many times more from the constant-velocity prediction (deterministic, "
         "so the switch moments depend on the demonstration rather than the draw)",
     )
     min_fixation_s: float = Field(
-        0.3,
+        _GAZE.min_fixation_s,
         ge=0,
         description="minimum fixation before the next gaze shift: human fixations while "
         "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)",
     )
     saccade_base_s: float = Field(
-        0.1,
+        _GAZE.saccade_base_s,
         gt=0,
         description="gaze-shift duration at zero amplitude (head main sequence; "
         "head gaze shifts of 20-60 deg take ~200-400 ms, Freedman & Sparks 1997)",
     )
     saccade_s_per_deg: float = Field(
-        0.004,
+        _GAZE.saccade_s_per_deg,
         ge=0,
         description="gaze-shift duration per degree of amplitude (30 deg: 0.22 s, minimum-jerk "
         "peak ~250 deg/s)",
     )
     speed_fraction: float = Field(
-        0.8,
+        _GAZE.speed_fraction,
         gt=0,
         le=1,
         description="a gaze shift is lengthened until its peak speed stays within this "
         "fraction of Pepper's head velocity limits (HeadYaw 7.34, HeadPitch 9.23 rad/s)",
     )
     pursuit_tau_s: float = Field(
-        0.1,
+        _GAZE.pursuit_tau_s,
         ge=0,
         description="smooth-pursuit lag behind the attended joint (pursuit latency ~100 ms, "
         "Lisberger et al. 1987)",
     )
     pursuit_speed_dps: float = Field(
-        100.0,
+        _GAZE.pursuit_speed_dps,
         gt=0,
         description="top smooth-pursuit speed, deg/s (human pursuit saturates near 100 deg/s); "
         "faster joints are caught with catch-up shifts",
     )
     catchup_deg: float = Field(
-        5.0,
+        _GAZE.catchup_deg,
         gt=0,
         description="pursuit error that triggers a catch-up gaze shift to the same joint "
         "(a few degrees, de Brouwer et al. 2002)",
     )
     counter_rotation_fraction: float = Field(
-        0.5,
+        _GAZE.counter_rotation_fraction,
         gt=0,
         le=1,
         description="AI: the head counter-rotates the imitated torso's motion (like the "
@@ -305,7 +320,7 @@ class GazeConfig(_Strict):
         "for 800 deg/s, and cuts the gaze miss of the attended joint from 13-16 to 3-4 deg (median)",
     )
     predict_s: float = Field(
-        0.15,
+        _GAZE.predict_s,
         ge=0,
         description="a catch-up shift aims where the joint will be this far ahead at its current "
         "angular velocity (human catch-up saccades compensate target motion, de Brouwer et al. 2002); "
@@ -315,32 +330,32 @@ class GazeConfig(_Strict):
 
 class EngagementConfig(_Strict):
     particles: int = Field(
-        500,
+        _FILTER.particles,
         ge=1,
         le=100_000,
         description="particles per tracked joint (1..100000; the filter's cost grows linearly)",
     )
-    alpha: float = Field(0.02, gt=0)
-    sigma_init: float = Field(1.0, gt=0)
+    alpha: float = Field(_FILTER.alpha, gt=0)
+    sigma_init: float = Field(_FILTER.sigma_init, gt=0)
     length_unit: LengthUnit = Field(
-        "cm",
+        _FILTER.length_unit,
         description="length unit inside the particle filters: with the paper's constants only "
         "cm separates unpredictable from predictable motion on real clips (see attention.py)",
     )
     noise: Noise = Field(
-        "variance",
+        _FILTER.noise,
         description="how sigma enters N(0, sigma I): as the variance (the paper's "
         "covariance sigma I) or as the standard deviation",
     )
     measure: Measure = Field(
-        "resampled",
+        _FILTER.measure,
         description="when Eq. 4 measures sigma: over the resampled cloud "
         "(Algorithm 1, line 14) or over the predicted cloud before resampling",
     )
-    imitation_method: ImitationMethod = "algorithm2"
-    imitation_style: ImitationStyle = "anatomical"
+    imitation_method: ImitationMethod = _IMITATION.method
+    imitation_style: ImitationStyle = _IMITATION.style
     imitation_torso_reference: TorsoReference = Field(
-        "auto",
+        _IMITATION.torso_reference,
         description="what the imitated trunk (HipRoll/HipPitch) is measured against: world = the "
         "pelvis heading (Algorithm 2 literally); clip = the performer's mean torso posture over the clip, so "
         "Pepper shows the torso's changes (a prone swimmer pins the hips at their limit in ~96 % of frames "
@@ -348,12 +363,13 @@ class EngagementConfig(_Strict):
         "range, else world (a boxer's crouch stays a crouch)",
     )
     imitation_elbow_yaw_hold: bool = Field(
-        True,
+        _IMITATION.elbow_yaw_hold,
         description="hold ElbowYaw as the elbow straightens (weight min(1, sin|ElbowRoll| / sin 25 deg)): "
         "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally",
     )
     correspondence: str | None = Field(
-        None, description="default: the bundled rlfd_study/data/robots/pepper_correspondence.yaml"
+        _IMITATION.correspondence,
+        description="default: the bundled rlfd_study/data/robots/pepper_correspondence.yaml",
     )
     gaze: GazeConfig = Field(
         default_factory=GazeConfig,
@@ -375,7 +391,9 @@ class PilotConfig(_Strict):
 class MainConfig(_Strict):
     modes: list[Mode] = Field(default_factory=lambda: list(MODES))
     skills: list[str] = Field(default_factory=lambda: ["boxing", "rowing", "swimming", "frisbee"])
-    delay: float = Field(1.0, ge=0, le=60, description="imitation delay in seconds (0..60, whole frames)")
+    delay: float = Field(
+        DEFAULT_MAIN_DELAY_S, ge=0, le=60, description="imitation delay in seconds (0..60, whole frames)"
+    )
     participants: int = Field(48, ge=1, le=100_000)
 
 
@@ -554,7 +572,9 @@ class OutputConfig(_Strict):
 
 class StudyConfig(_Strict):
     name: str
-    seed: int = Field(0, ge=0, le=2**32 - 1, description="the study seed (0..2^32-1, numpy's range)")
+    seed: int = Field(
+        DEFAULT_SEED, ge=0, le=2**32 - 1, description="the study seed (0..2^32-1, numpy's range)"
+    )
     mocap: MocapConfig = MocapConfig()
     skills: dict[str, SkillConfig]
     render: RenderConfig = RenderConfig()
