@@ -233,13 +233,16 @@ def test_a_run_waiting_for_the_lock_proceeds_when_it_is_released(tmp_path, monke
 def fake_render(monkeypatch):
     """render_stimulus/render_instructor replaced: small files, and an ENOSPC from the 2nd call on."""
     import hashlib
+    from types import SimpleNamespace
 
     from rlfd_study.fileio import atomic_write_text, write_error
     from rlfd_study.render import pipeline
+    from rlfd_study.study import stimulus
 
     calls = []
 
-    def fake(cfg, skill, mode, delay_s, out, **kw):
+    def fake(cfg, request, out, **kw):
+        mode, delay_s = request.mode, request.delay_s
         calls.append(out)
         out = Path(out)
         if len(calls) >= 2:
@@ -251,9 +254,11 @@ def fake_render(monkeypatch):
             out, 15, 30.0, 64, 36, 0.5, hashlib.sha256(data).hexdigest(), len(data), out, out, out
         )
 
-    monkeypatch.setattr(pipeline, "render_stimulus", fake)
+    monkeypatch.setattr(stimulus, "render_stimulus", fake)
     monkeypatch.setattr(
-        pipeline, "render_instructor", lambda cfg, skill, out, **kw: fake(cfg, skill, "", 0.0, out)
+        stimulus,
+        "render_instructor",
+        lambda cfg, skill, out, **kw: fake(cfg, SimpleNamespace(skill=skill, mode="", delay_s=0.0), out),
     )
     return calls
 

@@ -32,8 +32,9 @@ def motion():
 
 
 def _trajectory(motion, mode, seed=3, keep_particles=False):
+    from rlfd_study.engagement.attention import FilterSettings
     from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
-    from rlfd_study.study.config import EngagementConfig
+    from rlfd_study.engagement.settings import EngagementSettings
 
     return robot_trajectory(
         motion,
@@ -41,7 +42,7 @@ def _trajectory(motion, mode, seed=3, keep_particles=False):
         TrajectorySettings(
             delay_s=0.5,
             fps=motion.fps,
-            engagement=EngagementConfig(particles=100),
+            engagement=EngagementSettings(filters=FilterSettings(particles=100)),
             tracked=TRACKED,
             seed=seed,
             distance_m=2.0,
@@ -237,17 +238,14 @@ def study(tmp_path):
 
 
 def test_render_stimulus_from_a_study(study, tmp_path):
-    from rlfd_study.render.pipeline import StimulusOverrides, render_stimulus
     from rlfd_study.study.config import load_study
+    from rlfd_study.study.stimulus import StimulusOverrides, StimulusRequest, render_stimulus
 
     cfg = load_study(study)
-    info = render_stimulus(
-        cfg, "wave", "AI", 0.5, tmp_path / "s.mp4", overrides=StimulusOverrides(seconds=0.5)
-    )
+    request = StimulusRequest("wave", "AI", 0.5, cfg.seed)
+    info = render_stimulus(cfg, request, tmp_path / "s.mp4", overrides=StimulusOverrides(seconds=0.5))
     assert (info.frames, info.width, info.height) == (15, 160, 90)
-    again = render_stimulus(
-        cfg, "wave", "AI", 0.5, tmp_path / "t.mp4", overrides=StimulusOverrides(seconds=0.5)
-    )
+    again = render_stimulus(cfg, request, tmp_path / "t.mp4", overrides=StimulusOverrides(seconds=0.5))
     assert again.sha256 == info.sha256
 
 

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import hashlib
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
 from rlfd_study.render import pipeline
+from rlfd_study.study import stimulus
 from rlfd_study.study.config import load_study
 from rlfd_study.study.manifest import read_manifest
 from rlfd_study.study.plan import plan_study
@@ -33,7 +35,8 @@ def calls(monkeypatch):
     """render_stimulus replaced by a fake that writes a small file and records the call."""
     made: list[tuple] = []
 
-    def fake(cfg, skill, mode, delay_s, out, **kw):
+    def fake(cfg, request, out, **kw):
+        skill, mode, delay_s = request.skill, request.mode, request.delay_s
         out = Path(out)
         data = f"{skill}/{mode}/{delay_s}/{cfg.skills[skill].model_dump()}".encode()
         out.write_bytes(data)
@@ -55,10 +58,10 @@ def calls(monkeypatch):
         )
 
     def fake_instructor(cfg, skill, out, **kw):
-        return fake(cfg, skill, "instructor", 0.0, out, **kw)
+        return fake(cfg, SimpleNamespace(skill=skill, mode="instructor", delay_s=0.0), out, **kw)
 
-    monkeypatch.setattr(pipeline, "render_stimulus", fake)
-    monkeypatch.setattr(pipeline, "render_instructor", fake_instructor)
+    monkeypatch.setattr(stimulus, "render_stimulus", fake)
+    monkeypatch.setattr(stimulus, "render_instructor", fake_instructor)
     return made
 
 

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
+from rlfd_study.choices import CameraPreset, Mode
 from rlfd_study.cliutil import (
     OUTPUT_METAVAR,
     App,
@@ -26,10 +27,9 @@ from rlfd_study.cliutil import (
 )
 from rlfd_study.errors import InputError
 from rlfd_study.interrupt import stop_signals
-from rlfd_study.study.config import CameraPreset, Mode
 
 if TYPE_CHECKING:
-    from rlfd_study.render.pipeline import StimulusOverrides
+    from rlfd_study.study.stimulus import StimulusOverrides
 
 app = App(help="Render stimuli.")
 
@@ -84,7 +84,7 @@ def render_one(
     seed: SeedOpt = None,
 ) -> None:
     """Render one condition (skill x mode x delay) of a study to a browser-playable MP4."""
-    from rlfd_study.render.pipeline import StimulusOverrides
+    from rlfd_study.study.stimulus import StimulusOverrides
 
     path = _mp4_output(output, out)
     overrides = StimulusOverrides(
@@ -92,44 +92,38 @@ def render_one(
         size=parse_size(size) if size is not None else None,
         seconds=seconds,
         debug_overlay=debug_overlay,
-        seed=seed,
     )
-    _render_with_bar(_Request(study, skill, mode, delay, path, overrides))
+    _render_with_bar(_Request(study, skill, mode, delay, seed, path, overrides))
 
 
 @dataclass(frozen=True)
 class _Request:
     """One condition of a study, where its MP4 goes and what the options change (``delay``
-    None: the study's main.delay, else 0)."""
+    None: the study's main.delay, else no delay; ``seed`` None: the study seed)."""
 
     study: Path
     skill: str
     mode: str
     delay: float | None
+    seed: int | None
     out: Path
     overrides: StimulusOverrides
 
 
 def _render_with_bar(job: _Request) -> None:
     """Render ``job`` with a frames progress bar, then say what was written and how fast."""
-    from rlfd_study.render.pipeline import render_stimulus
     from rlfd_study.study.config import load_study
+    from rlfd_study.study.stimulus import NO_DELAY_S, render_stimulus, stimulus_request
 
     cfg = load_study(job.study)
-    delay = job.delay if job.delay is not None else cfg.main.delay if cfg.main is not None else 0.0
+    request = stimulus_request(
+        cfg, job.skill, job.mode, delay_s=job.delay, seed=job.seed, delay_without_main=NO_DELAY_S
+    )
     bar = _FrameBar(job.out.name)
     start = time.perf_counter()
     try:
         with stop_signals():  # Ctrl-C, SIGTERM, SIGHUP: the encode is aborted, exit 130/143/129
-            info = render_stimulus(
-                cfg,
-                job.skill,
-                job.mode,
-                float(delay),
-                job.out,
-                overrides=job.overrides,
-                progress=bar.progress,
-            )
+            info = render_stimulus(cfg, request, job.out, overrides=job.overrides, progress=bar.progress)
     finally:
         bar.stop()
     elapsed = time.perf_counter() - start

@@ -1,10 +1,10 @@
-"""One study condition to one MP4: motion -> robot trajectory -> qpos -> frames -> H.264.
+"""A motion and a robot trajectory to one MP4: qpos -> frames -> H.264.
 
-:func:`render_stimulus` is the study-level entry (a config, a skill, a mode, a delay);
-:func:`render_clip` does the same from a :class:`Motion` and a ``RobotTrajectory`` directly
-(tests and the benchmark use it without a study). Frames come from MuJoCo's off-screen
-renderer in the main thread while :class:`VideoWriter` encodes on its own thread. The
-same inputs give the same frames: nothing here draws random numbers.
+:func:`render_clip` draws a :class:`Motion` (the instructor) and a ``RobotTrajectory``
+(Pepper) with a :class:`Staging` and :class:`RenderSettings`; it knows nothing of a study
+(a condition of a study file is rendered by :mod:`rlfd_study.study.stimulus`). Frames come
+from MuJoCo's off-screen renderer in the main thread while :class:`VideoWriter` encodes on
+its own thread. The same inputs give the same frames: nothing here draws random numbers.
 
 Beside ``X.mp4`` it writes ``X.scene.xml`` (the composed MJCF with its camera),
 ``X.poster.png`` and ``X.sheet.png``, only once the video is complete.
@@ -22,7 +22,6 @@ from typing import Any
 
 import numpy as np
 
-from rlfd_study.errors import InputError, unknown_name
 from rlfd_study.interrupt import deferred
 from rlfd_study.render.cameras import PRESETS, CameraView, camera_view, fit_view
 from rlfd_study.render.gl import import_mujoco, make_renderer
@@ -367,123 +366,3 @@ def _video_info(out: Path, frames: int, settings: RenderSettings) -> VideoInfo:
         poster=poster_path,
         contact_sheet=sheet_path,
     )
-
-
-def _checked_size(r: Any, size: tuple[int, int] | None, seconds: float | None) -> tuple[int, int]:
-    """The frame size (``size`` or the config's), after checking it and ``seconds``."""
-    width, height = size if size is not None else (r.width, r.height)
-    if width <= 0 or height <= 0 or width % 2 or height % 2:
-        raise InputError(
-            f"width and height must be positive even numbers, got {width}x{height}", field="size"
-        )
-    if seconds is not None and seconds <= 0:
-        raise InputError(f"seconds must be positive, got {seconds}", field="seconds")
-    return width, height
-
-
-def _config_settings(r: Any, width: int, height: int) -> RenderSettings:
-    """The :class:`RenderSettings` of a study's ``render`` section at this frame size (no
-    debug overlay: the robot clips switch it on where asked)."""
-    return RenderSettings(
-        width=width,
-        height=height,
-        fps=float(r.fps),
-        crf=r.crf,
-        antialias=r.antialias,
-        shadow_size=r.shadow_size,
-    )
-
-
-@dataclass(frozen=True)
-class StimulusOverrides:
-    """What a command may change of the study's ``render`` section for one clip: the
-    ``camera``, the frame ``size`` (width, height) and the length in ``seconds``; for the
-    robot clips also ``debug_overlay`` and the ``seed`` (default: the study seed)."""
-
-    camera: Any = None
-    size: tuple[int, int] | None = None
-    seconds: float | None = None
-    debug_overlay: bool = False
-    seed: int | None = None
-
-
-def render_stimulus(
-    cfg: Any,
-    skill: str,
-    mode: str,
-    delay_s: float,
-    out: str | os.PathLike[str],
-    *,
-    overrides: StimulusOverrides = StimulusOverrides(),
-    progress: Progress | None = None,
-) -> VideoInfo:
-    """Render one study condition (``skill`` in ``mode`` with ``delay_s``) to ``out``.
-
-    ``overrides`` change ``cfg.render`` and the study seed for this clip. The clip comes
-    from :func:`rlfd_study.study.skills.skill_motion` and the robot's behaviour from
-    :func:`rlfd_study.engagement.modes.robot_trajectory`.
-    """
-    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
-
-    _check_condition(cfg, skill, mode, delay_s)
-    r = cfg.render
-    seed, debug_overlay = overrides.seed, overrides.debug_overlay
-    motion, settings, staging = _skill_clip(cfg, skill, overrides)
-    keep = bool(debug_overlay or r.debug_overlay)
-    trajectory = robot_trajectory(
-        motion,
-        mode,
-        TrajectorySettings.for_skill(cfg, skill, delay_s=delay_s, seed=seed, keep_particles=keep),
-    )
-    settings = replace(settings, debug_overlay=keep)
-    return render_clip(motion, trajectory, out, settings, staging, progress=progress)
-
-
-def render_instructor(
-    cfg: Any,
-    skill: str,
-    out: str | os.PathLike[str],
-    *,
-    overrides: StimulusOverrides = StimulusOverrides(),
-    progress: Progress | None = None,
-) -> VideoInfo:
-    """The instructor-alone clip of ``skill``: the motion, stage, camera fit and length of the
-    skill's robot videos (``overrides.camera``, ``size`` and ``seconds`` as for
-    :func:`render_stimulus`), without Pepper."""
-    _check_skill(cfg, skill)
-    motion, settings, staging = _skill_clip(cfg, skill, overrides)
-    return render_clip(motion, None, out, settings, replace(staging, include_robot=False), progress=progress)
-
-
-def _check_skill(cfg: Any, skill: str) -> None:
-    if skill not in cfg.skills:
-        raise unknown_name("skill", skill, cfg.skills, field="skill")
-
-
-def _check_condition(cfg: Any, skill: str, mode: str, delay_s: float) -> None:
-    """A skill of the study, a known mode and a delay of zero or more."""
-    from rlfd_study.study.config import MODES
-
-    _check_skill(cfg, skill)
-    if mode not in MODES:
-        raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
-    if delay_s < 0:
-        raise InputError(f"the delay must be zero or positive, got {delay_s}", field="delay")
-
-
-def _skill_clip(cfg: Any, skill: str, overrides: StimulusOverrides) -> tuple[Any, RenderSettings, Staging]:
-    """The staged motion of ``skill`` (loops, support), its render settings and its staging
-    (the skill's camera, the study's distance, the default actors with the support)."""
-    from rlfd_study.study.skills import skill_camera, skill_staging
-
-    r = cfg.render
-    width, height = _checked_size(r, overrides.size, overrides.seconds)
-    seconds = overrides.seconds
-    staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))
-    motion = staged.motion
-    staging = Staging(
-        camera=skill_camera(cfg, skill) if overrides.camera is None else overrides.camera,
-        distance_m=float(r.distance_m),
-        actors=default_actors(motion, float(r.distance_m), support=staged.support),
-    )
-    return motion, _config_settings(r, width, height), staging

@@ -26,7 +26,6 @@ removed by the next run that renders those stimuli.
 from __future__ import annotations
 
 import fnmatch
-import json
 import os
 import re
 from collections.abc import Callable
@@ -39,8 +38,9 @@ from rlfd_study.interrupt import Interrupted, raise_pending, stop_signals
 from rlfd_study.study import manifest as mf
 from rlfd_study.study import outputs
 from rlfd_study.study.blinding import study_secret
+from rlfd_study.study.job import render_one
 from rlfd_study.study.lock import LOCK, output_lock
-from rlfd_study.study.plan import INSTRUCTOR, Stimulus, plan_study
+from rlfd_study.study.plan import Stimulus, plan_study
 
 
 def parse_shard(text: str | None) -> tuple[int, int] | None:
@@ -80,13 +80,6 @@ def threads_per_job(jobs: int, cores: int | None = None) -> int:
     return max(1, cores // max(1, jobs))
 
 
-def camera_name(cfg) -> str:
-    cam = cfg.render.camera
-    return (
-        cam if isinstance(cam, str) else "custom:" + json.dumps(cam.model_dump(mode="json"), sort_keys=True)
-    )
-
-
 def shard_manifest(out: Path, shard: tuple[int, int] | None) -> Path:
     return out / (mf.MANIFEST if shard is None else f"stimuli.shard-{shard[0]}-of-{shard[1]}.csv")
 
@@ -120,52 +113,6 @@ def finished(out: Path, plan: list[Stimulus], rows: list[dict] | None = None) ->
         if r.get("_valid") and want.get(r["stimulus_id"]) == r["inputs_sha256"]:
             done[r["stimulus_id"]] = r
     return done
-
-
-def _row(cfg, stim: Stimulus, info, out: Path) -> dict:
-    robot = stim.role != INSTRUCTOR
-    return {
-        "stimulus_id": stim.stimulus_id,
-        "file": os.path.relpath(Path(info.path).resolve(), out.resolve()),
-        "sha256": info.sha256,
-        "bytes": int(info.bytes),
-        "frames": int(info.frames),
-        "fps": float(info.fps),
-        "width": int(info.width),
-        "height": int(info.height),
-        "duration_s": float(info.duration_s),
-        "phase": stim.phase,
-        "skill": stim.skill,
-        "mode": stim.mode if robot else "",
-        "delay_s": float(stim.delay_s) if robot else None,
-        "camera": camera_name(cfg),
-        "seed": int(stim.seed),
-        "inputs_sha256": stim.inputs_sha256,
-        "role": stim.role,
-        "clip": stim.clip,
-        "stand_in": stim.stand_in or "",
-    }
-
-
-def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], None] | None = None) -> dict:
-    """Render one stimulus to ``out/videos/<id>.mp4`` and return its manifest row."""
-    from rlfd_study.render import pipeline
-
-    target = out / stim.file
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        from rlfd_study.fileio import write_error
-
-        raise write_error(target.parent, exc, "cannot create the videos folder") from None
-    if stim.role == INSTRUCTOR:
-        info = pipeline.render_instructor(cfg, stim.skill, target, progress=progress)
-    else:
-        overrides = pipeline.StimulusOverrides(seed=stim.seed)
-        info = pipeline.render_stimulus(
-            cfg, stim.skill, stim.mode, stim.delay_s, target, overrides=overrides, progress=progress
-        )
-    return _row(cfg, stim, info, out)
 
 
 @dataclass

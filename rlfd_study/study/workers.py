@@ -98,7 +98,7 @@ def worker_main(conn, threads: int, parent_pid: int) -> None:
     _die_with_parent(parent_pid)
     from rlfd_study.errors import InputError
     from rlfd_study.interrupt import Interrupted
-    from rlfd_study.study.run import render_one
+    from rlfd_study.study.job import render_one
 
     while True:
         try:

@@ -1,0 +1,65 @@
+"""One stimulus of a ``render`` run: render it (:mod:`rlfd_study.study.stimulus`) and make its
+manifest row. The run (:mod:`rlfd_study.study.run`) calls it in its own process with one job,
+each worker of :mod:`rlfd_study.study.workers` with several."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+from rlfd_study.study.plan import INSTRUCTOR, Stimulus
+
+
+def camera_name(cfg) -> str:
+    """The manifest's ``camera`` cell: the preset name, or ``custom:`` and the camera as JSON."""
+    cam = cfg.render.camera
+    return (
+        cam if isinstance(cam, str) else "custom:" + json.dumps(cam.model_dump(mode="json"), sort_keys=True)
+    )
+
+
+def manifest_row(cfg, stim: Stimulus, info, out: Path) -> dict:
+    """The stimuli.csv row of a rendered stimulus (``info``: its VideoInfo)."""
+    robot = stim.role != INSTRUCTOR
+    return {
+        "stimulus_id": stim.stimulus_id,
+        "file": os.path.relpath(Path(info.path).resolve(), out.resolve()),
+        "sha256": info.sha256,
+        "bytes": int(info.bytes),
+        "frames": int(info.frames),
+        "fps": float(info.fps),
+        "width": int(info.width),
+        "height": int(info.height),
+        "duration_s": float(info.duration_s),
+        "phase": stim.phase,
+        "skill": stim.skill,
+        "mode": stim.mode if robot else "",
+        "delay_s": float(stim.delay_s) if robot else None,
+        "camera": camera_name(cfg),
+        "seed": int(stim.seed),
+        "inputs_sha256": stim.inputs_sha256,
+        "role": stim.role,
+        "clip": stim.clip,
+        "stand_in": stim.stand_in or "",
+    }
+
+
+def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], None] | None = None) -> dict:
+    """Render one stimulus to ``out/videos/<id>.mp4`` and return its manifest row."""
+    from rlfd_study.study import stimulus
+
+    target = out / stim.file
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        from rlfd_study.fileio import write_error
+
+        raise write_error(target.parent, exc, "cannot create the videos folder") from None
+    if stim.role == INSTRUCTOR:
+        info = stimulus.render_instructor(cfg, stim.skill, target, progress=progress)
+    else:
+        request = stimulus.StimulusRequest(stim.skill, stim.mode, stim.delay_s, stim.seed)
+        info = stimulus.render_stimulus(cfg, request, target, progress=progress)
+    return manifest_row(cfg, stim, info, out)
