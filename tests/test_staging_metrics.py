@@ -1,4 +1,4 @@
-"""The staging columns of the QA report (rlfd_study.render.staging_metrics) on synthetic clips."""
+"""The staging columns of the QA report (rlfd_study.qa.staging_metrics) on synthetic clips."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 from rlfd_study.mocap.loop import loop_motion
 from rlfd_study.qa.metrics import METRICS
-from rlfd_study.render.staging_metrics import COLUMNS, staging_metrics
+from rlfd_study.qa.staging_metrics import COLUMNS, staging_metrics
 from rlfd_study.render.support import auto_support, settle
 from rlfd_study.study.skills import SkillStaging
 from tests.test_loop import lying_swim, throw_clip

@@ -1,8 +1,8 @@
 """The QA report of a rendered study: ``qa.csv``, ``qa.md`` and one timeline PNG per stimulus.
 
 :func:`stimulus_run` recomputes a stimulus's robot trajectory with the same function,
-config and seed that ``render`` used (:func:`rlfd_study.render.pipeline.render_stimulus`:
-``skill_motion`` then ``robot_trajectory``); everything in it is deterministic, so it is the
+config and seed that ``render`` used (:func:`rlfd_study.study.stimulus.render_stimulus`:
+``skill_staging`` then ``robot_trajectory``); everything in it is deterministic, so it is the
 computation that drove the video. :func:`qa_table` evaluates :data:`.metrics.METRICS` on
 each run; :func:`write_report` writes the files beside ``stimuli.csv`` (they reveal the
 conditions: never into ``videos/``).
@@ -18,27 +18,21 @@ import numpy as np
 
 from rlfd_study.csvfile import csv_text
 from rlfd_study.errors import InputError
+from rlfd_study.qa import staging_metrics
 from rlfd_study.qa.metrics import METRICS, StimulusRun, arm_directions, evaluate, measured_lag
 
 QA_DIR = "qa"  # timelines go to <out>/qa/<stimulus_id>.png
 
-#: modules that add their metric functions with :func:`rlfd_study.qa.metrics.register` on
-#: import (other layers' columns: seam jump, root drift, support, framing); imported before
-#: the table is built
-METRIC_MODULES: list[str] = ["rlfd_study.render.staging_metrics"]  # stimuli #12: seams, drift, support, span
-
-
-def load_metric_modules() -> None:
-    import importlib
-
-    for name in METRIC_MODULES:
-        importlib.import_module(name)
+#: the modules that add their metric functions with :func:`rlfd_study.qa.metrics.register` when
+#: imported (after the behaviour columns): the staging columns (seams, drift, support, span)
+METRIC_MODULES = (staging_metrics,)
 
 
 def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
     """The run behind one stimuli.csv row (a robot stimulus)."""
-    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
+    from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.study.skills import skill_staging
+    from rlfd_study.study.trajectory import trajectory_settings
 
     skill, mode = row["skill"], row["mode"]
     if skill not in cfg.skills:
@@ -47,18 +41,16 @@ def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
             f"({', '.join(cfg.skills)}); was it rendered from another study file?",
             field="skill",
         )
-    delay = row.get("delay_s")
-    delay = 0.0 if delay in (None, "") or (isinstance(delay, float) and math.isnan(delay)) else float(delay)
-    staging = skill_staging(cfg, skill)  # (stimuli #12) seams, clip and support for the staging metrics
+    staging = skill_staging(cfg, skill)  # seams, clip and support for the staging metrics
     motion = staging.motion
-    settings = TrajectorySettings.for_skill(cfg, skill, delay_s=delay, seed=int(row.get("seed", cfg.seed)))
+    settings = trajectory_settings(cfg, skill, delay_s=row["delay_s"], seed=row["seed"])
     traj = robot_trajectory(motion, mode, settings)
     return StimulusRun(
         {k: "" if v is None else str(v) for k, v in row.items()},
         motion,
         traj,
         settings.fps,
-        settings.engagement.imitation_style,
+        settings.engagement.imitation.style,
         extra={"staging": staging, "cfg": cfg},
         distance_m=settings.distance_m,
     )
@@ -69,7 +61,6 @@ ID_COLUMNS = ["stimulus_id", "phase", "skill", "mode", "delay_s", "frames"]
 
 def qa_table(runs: list[StimulusRun]) -> tuple[list[str], list[dict]]:
     """Header and rows: the stimulus's identity, then every metric column (union, first-seen order)."""
-    load_metric_modules()
     rows, header = [], list(ID_COLUMNS)
     for run in runs:
         row = {k: run.row.get(k, "") for k in ID_COLUMNS}
@@ -93,7 +84,7 @@ def qa_csv_text(header: list[str], rows: list[dict]) -> str:
     return csv_text(header, [{k: _fmt(row.get(k, "")) for k in header} for row in rows])
 
 
-#: the columns qa.md shows, with the targets of issue 11 where there are any
+#: the columns qa.md shows, with their targets where there are any
 SUMMARY = [
     ("attention_switches_per_s", "switches/s", "<= 3"),
     ("fixation_median_s", "fixation median s", ">= 0.3"),

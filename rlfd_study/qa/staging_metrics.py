@@ -1,5 +1,5 @@
 """The staging figures of a stimulus for the QA report (``rlfd-study qa``): seams, drift,
-support, framing. Issue 12's checks, each a pure measure from its own module:
+support, framing, each a pure measure from its own module:
 
 * ``seam_jump``: :func:`rlfd_study.mocap.loop.seam_jump` (<= 1: no seam faster than the
   clip's own 99th-percentile per-frame motion; 0 without seams);
@@ -10,7 +10,8 @@ support, framing. Issue 12's checks, each a pure measure from its own module:
 * ``actors_span`` / ``actors_span_median``: :func:`rlfd_study.render.cameras.frame_span` of
   both actors in the fitted camera, over the whole clip and the median frame (>= 0.70 over the clip).
 
-:func:`staging_metrics` is registered into :data:`rlfd_study.qa.metrics.METRICS`; it reads
+:func:`staging_metrics` is registered into :data:`rlfd_study.qa.metrics.METRICS` on import
+(:data:`rlfd_study.qa.report.METRIC_MODULES`); it reads
 ``run.extra["staging"]`` (:class:`rlfd_study.study.skills.SkillStaging`) and
 ``run.extra["cfg"]`` and gives NaN where they are missing. The span builds the MuJoCo scene
 once per staged motion (cached), the rest is numpy.
