@@ -303,7 +303,7 @@ def upload_list(
     import shutil
 
     from rlfd_study.fileio import atomic_path, check_output_dir
-    from rlfd_study.study.outputs import upload_files
+    from rlfd_study.study.upload import upload_files
 
     files = upload_files(directory)
     if copy_to is None:

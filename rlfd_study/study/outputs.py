@@ -8,9 +8,7 @@
 * stale batches: ``mturk_batch_*.csv`` older than the study file, or naming videos the
   manifest does not have (re-run ``counterbalance``).
 
-Upload rule: only ``videos/<id>.mp4`` and ``videos/<id>.poster.png`` of the rows of
-``stimuli.csv`` (:func:`upload_files`); never ``stimuli.csv``, ``assignments.csv``,
-``blinding.secret``, the contact sheets or the scene files, which reveal the conditions.
+What to upload is :mod:`rlfd_study.study.upload`'s (it reads the manifest; this module does not).
 """
 
 from __future__ import annotations
@@ -20,7 +18,6 @@ from pathlib import Path
 
 #: the files of one stimulus in videos/, by suffix after the id
 SUFFIXES = (".mp4", ".poster.png", ".sheet.png", ".scene.xml")
-UPLOAD_SUFFIXES = (".mp4", ".poster.png")
 
 
 def _id_of(name: str) -> str | None:
@@ -91,24 +88,3 @@ def summarize(paths: list[Path], what: str, limit: int = 3) -> str:
     names = [p.name if isinstance(p, Path) else str(p) for p in paths]
     shown = ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
     return f"{len(names)} {what}: {shown}"
-
-
-def upload_files(out: str | os.PathLike[str]) -> list[Path]:
-    """Exactly the files to host at ``stimuli_base_url``: each manifest row's MP4 and poster."""
-    from rlfd_study.errors import InputError
-    from rlfd_study.study.manifest import MANIFEST, read_manifest
-
-    out = Path(out)
-    files = []
-    for r in read_manifest(out / MANIFEST):
-        video = out / r["file"]
-        for suf in UPLOAD_SUFFIXES:
-            p = video.with_name(video.name[: -len(".mp4")] + suf)
-            if not p.is_file():
-                raise InputError(
-                    f"{p.relative_to(out)} is missing; run `rlfd-study render` again",
-                    file=out / MANIFEST,
-                    line=r["_line"],
-                )
-            files.append(p)
-    return files
