@@ -62,6 +62,11 @@ class InputError(Exception):
         return self.problems[0].line if self.problems else None
 
 
+class UnwritableDiskError(InputError):
+    """A write failed the way every next write will (a full disk, an exceeded quota, a
+    read-only file system): a ``render`` run stops at once instead of failing video after video."""
+
+
 def did_you_mean(name: str, known) -> str:  # noqa: ANN001 - any iterable of names
     """``"did you mean 'wave'? "`` for the known name closest to a misspelt ``name``, else ``""``
     (difflib's ratio >= 0.6, its default threshold for a typo)."""

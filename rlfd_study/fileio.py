@@ -18,7 +18,7 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-from rlfd_study.errors import InputError
+from rlfd_study.errors import InputError, UnwritableDiskError
 
 _ADVICE = {
     errno.ENOSPC: "the disk is full: free some space (or choose another output folder) and run again",
@@ -37,9 +37,9 @@ def write_error(path: str | os.PathLike[str], exc: OSError, what: str = "cannot 
     """An InputError for a failed write of ``path``: the OS reason and what to do."""
     advice = _ADVICE.get(exc.errno or 0, "check the path and the disk, then run again")
     reason = exc.strerror or str(exc)
-    err = InputError(f"{what}: {reason}; {advice}", file=path)
-    err.stop_run = exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)  # the next write fails the same way
-    return err
+    # a full or read-only disk: the next write fails the same way
+    unwritable = exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
+    return (UnwritableDiskError if unwritable else InputError)(f"{what}: {reason}; {advice}", file=path)
 
 
 def check_output_dir(path: str | os.PathLike[str]) -> Path:

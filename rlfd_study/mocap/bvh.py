@@ -805,14 +805,6 @@ def _descends(parents: np.ndarray, node: int, top: int) -> bool:
     return node == top
 
 
-def bvh_name_maps(
-    names: list[str], parents: list[int], end_sites: set[int]
-) -> tuple[dict[str, int], dict[str, int]]:
-    """``canonical_points`` and ``bone_nodes`` of a BVH tree (:func:`names.map_names`)."""
-    nm = namelib.map_names(names, parents, end_sites)
-    return dict(nm.canonical_points), dict(nm.bone_nodes)
-
-
 def frame_rate(frame_time: float) -> float:
     """Frames per second of a Frame Time; rounded when the file's digits stand for a whole
     rate (``.0083333`` -> 120, not 120.0005)."""

@@ -36,9 +36,6 @@ LOWER = np.array([JOINT_TABLE[n][0] for n in JOINT_NAMES])
 UPPER = np.array([JOINT_TABLE[n][1] for n in JOINT_NAMES])
 VELOCITY = np.array([JOINT_TABLE[n][2] for n in JOINT_NAMES])
 
-#: StandZero with the 0.5 degree minimum of the roll joints respected (doc caveat 6.7).
-ZERO_POSE = np.clip(np.zeros(len(JOINT_NAMES)), LOWER, UPPER)
-
 #: ALRobotPosture "StandInit" (qiBullet's recorded values): the robot's rest pose, arms hanging.
 STAND_INIT = np.array(
     [

@@ -33,7 +33,6 @@ import numpy as np
 from rlfd_study.data import PEPPER_XML, ROBOTS_DIR, SCENE_XML  # noqa: F401 - re-exported
 from rlfd_study.robot.joints import JOINT_NAMES
 
-ROOT_BODY = "base_footprint"
 GAZE_SITE = "gaze"
 
 # Attributes that hold a name, per MJCF element, and attributes that refer to one.

@@ -32,7 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rlfd_study.errors import InputError
+from rlfd_study.errors import InputError, UnwritableDiskError
 from rlfd_study.fileio import check_output_dir
 from rlfd_study.interrupt import Interrupted, raise_pending, stop_signals
 from rlfd_study.study import manifest as mf
@@ -229,7 +229,7 @@ def _render_locked(cfg, out: Path, req: RunRequest) -> RunSummary:
         exc.summary = summary
         raise
     except InputError as exc:
-        if not getattr(exc, "stop_run", False):
+        if not isinstance(exc, UnwritableDiskError):
             raise
         save()
         raise InputError(
@@ -422,7 +422,7 @@ class _Bars:
         summary = self.state.summary
         if error is not None:
             summary.failed.append((sid, error))
-            if getattr(error, "stop_run", False):  # a full or read-only disk: every next video fails too
+            if isinstance(error, UnwritableDiskError):  # a full or read-only disk: every next video fails too
                 raise error
         else:
             self.state.own[sid] = row

@@ -96,7 +96,7 @@ def worker_main(conn, threads: int, parent_pid: int) -> None:
         signal.signal(signal.SIGHUP, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _on_sigterm)
     _die_with_parent(parent_pid)
-    from rlfd_study.errors import InputError
+    from rlfd_study.errors import InputError, UnwritableDiskError
     from rlfd_study.interrupt import Interrupted
     from rlfd_study.study.job import render_one
 
@@ -121,7 +121,7 @@ def worker_main(conn, threads: int, parent_pid: int) -> None:
             os._exit(143)
         except InputError as exc:
             _STATE["busy"] = False
-            _send(conn, ("error", sid, "stop" if getattr(exc, "stop_run", False) else "input", str(exc)))
+            _send(conn, ("error", sid, "stop" if isinstance(exc, UnwritableDiskError) else "input", str(exc)))
             continue
         except Exception as exc:  # noqa: BLE001 - reported to the parent for this stimulus
             _STATE["busy"] = False
@@ -217,7 +217,7 @@ class _Pool:
         return any(w.task is not None for w in self.workers)
 
     def handle(self, w: _Worker, msg) -> None:
-        from rlfd_study.errors import InputError
+        from rlfd_study.errors import InputError, UnwritableDiskError
 
         kind, sid = msg[0], msg[1]
         if kind == "progress":
@@ -228,8 +228,8 @@ class _Pool:
         if kind == "done":
             self.callbacks.on_done(stim, msg[2])
         else:
-            exc = InputError(msg[3]) if msg[2] in ("input", "stop") else WorkerFailed(msg[3])
-            exc.stop_run = msg[2] == "stop"
+            error = {"input": InputError, "stop": UnwritableDiskError}.get(msg[2], WorkerFailed)
+            exc = error(msg[3])
             self.callbacks.on_error(stim, exc)
 
     def drain(self, w: _Worker) -> None:
