@@ -126,11 +126,14 @@ def test_ids_depend_on_the_seed_and_config_and_inputs_on_the_clip_bytes(tmp_path
 
 
 def test_an_edit_of_the_bundled_correspondence_changes_the_inputs_not_the_ids(tmp_path, monkeypatch):
-    from rlfd_study.engagement import imitation
+    from dataclasses import replace
 
-    corr = tmp_path / "pepper_correspondence.yaml"
-    shutil.copy(imitation.DEFAULT_CORRESPONDENCE, corr)
-    monkeypatch.setattr(imitation, "DEFAULT_CORRESPONDENCE", corr)
+    from rlfd_study.robot import registry
+
+    pepper = registry.load_robot("pepper")
+    corr = tmp_path / "correspondence.yaml"
+    shutil.copy(pepper.correspondence, corr)
+    monkeypatch.setattr(registry, "load_robot", lambda name: replace(pepper, correspondence=corr))
     path = tmp_path / "s.yaml"
     path.write_text((REPO / "configs" / "smoke.yaml").read_text().replace("../mocap", str(REPO / "mocap")))
     base = plan_study(load_study(path))

@@ -24,9 +24,10 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 BUNDLED = [
-    "rlfd_study/data/robots/pepper.xml",
-    "rlfd_study/data/robots/scene.xml",
-    "rlfd_study/data/robots/pepper_correspondence.yaml",
+    "rlfd_study/data/robots/pepper/pepper.xml",
+    "rlfd_study/data/robots/pepper/scene.xml",
+    "rlfd_study/data/robots/pepper/correspondence.yaml",
+    "rlfd_study/data/robots/pepper/robot.yaml",
     "rlfd_study/data/mocap/catalog.yaml",
     "rlfd_study/data/mocap/demo_wave.bvh",
     "rlfd_study/survey/templates/question.xml",

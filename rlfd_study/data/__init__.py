@@ -1,7 +1,8 @@
 """The files the package reads at run time, shipped inside it (``package-data``).
 
-``robots/``: the Pepper MJCF (``pepper.xml``), the scene that includes it (``scene.xml``)
-and the human-to-Pepper joint correspondence (``pepper_correspondence.yaml``).
+``robots/<name>/``: one folder per robot (as MuJoCo Menagerie has it): its MJCF, the scene
+that includes it, the human-to-robot joint correspondence and ``robot.yaml`` (joint table,
+rest pose, envelope, groups), read by :mod:`rlfd_study.robot.description`.
 ``mocap/``: the clip catalog (``catalog.yaml``) and the generated demo motion
 (``demo_wave.bvh``). They are found through :mod:`importlib.resources`, so an installed
 wheel works wherever it lands; a study's own robot, correspondence or catalog is a path
@@ -27,9 +28,6 @@ def bundled(*parts: str) -> Path:
 
 
 ROBOTS_DIR = bundled("robots")
-PEPPER_XML = ROBOTS_DIR / "pepper.xml"
-SCENE_XML = ROBOTS_DIR / "scene.xml"
-CORRESPONDENCE = ROBOTS_DIR / "pepper_correspondence.yaml"
 MOCAP_DIR = bundled("mocap")
 CATALOG = MOCAP_DIR / "catalog.yaml"
 DEMO_BVH = MOCAP_DIR / "demo_wave.bvh"

@@ -1,7 +1,7 @@
 """``rlfd-study trace``: what the robot does, frame by frame, as a CSV researchers can report.
 
 One row per output frame: ``frame,time_s,mode,attention_joint,attention_x,attention_y,
-attention_z,filter_joint,sigma_<joint>...,<the 15 Pepper joints>`` (radians, metres, world
+attention_z,filter_joint,sigma_<joint>...,<the robot's joints>`` (radians, metres, world
 frame; attention and sigma columns are empty in modes without attention).
 ``attention_joint`` and ``attention_x/y/z`` are what the robot attends (after the gaze
 controller: the joint its gaze is on); ``filter_joint`` is Algorithm 1's own per-frame
@@ -44,10 +44,10 @@ def _fmt(x: float) -> str:
     return "" if x != x else f"{x:.6g}"  # NaN -> empty
 
 
-def write_trace(path: Path, traj, fps: float) -> None:
-    """Write a :class:`RobotTrajectory` as the trace CSV (atomic)."""
+def write_trace(path: Path, traj, fps: float, joint_names) -> None:
+    """Write a :class:`RobotTrajectory` as the trace CSV (atomic); ``joint_names``: the
+    robot's, in the order of the trajectory's angle columns."""
     from rlfd_study.fileio import atomic_path
-    from rlfd_study.robot.joints import JOINT_NAMES
 
     header = [
         "frame",
@@ -57,7 +57,7 @@ def write_trace(path: Path, traj, fps: float) -> None:
         *(f"attention_{c}" for c in "xyz"),
         "filter_joint",
     ]
-    header += [f"sigma_{j}" for j in traj.tracked] + list(JOINT_NAMES)
+    header += [f"sigma_{j}" for j in traj.tracked] + list(joint_names)
 
     with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
@@ -136,14 +136,14 @@ def trace(
     out: OutAlias = None,
     gaze: _Gaze = None,
 ) -> None:
-    """Write the per-frame trace of Pepper's attention and joint targets for one clip and mode."""
+    """Write the per-frame trace of the robot's attention and joint targets for one clip and mode."""
     from rlfd_study.engagement.modes import robot_trajectory
 
     out = output_file(output, out, example="trace.csv")
     src = _source(study, skill, mocap, asf, _Given(tracked, delay, fps, seed))
     settings = _with_gaze(src.settings, gaze)
     traj = robot_trajectory(_clipped(src.motion, start, end, settings.fps), mode, settings)
-    write_trace(out, traj, settings.fps)
+    write_trace(out, traj, settings.fps, settings.robot.joint_names)
     _echo_summary(out, traj, settings)
 
 

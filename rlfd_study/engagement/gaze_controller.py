@@ -30,14 +30,14 @@ the neck; this one adds, each step configurable (``engagement.gaze`` in the stud
 5. **Head motion** (:func:`head_motion`): a gaze shift is a minimum-jerk (bell-shaped
    velocity) movement towards the newly attended joint whose duration follows a head
    main sequence, ``saccade_base_s + saccade_s_per_deg * amplitude``, lengthened where its
-   peak speed would pass ``speed_fraction`` of Pepper's joint velocity limit, aimed at
+   peak speed would pass ``speed_fraction`` of the head's joint velocity limit, aimed at
    where the joint will be at its end (its current angular velocity extrapolated, as in
    human catch-up saccades); then smooth pursuit of the moving joint; when the robot's
    torso moves (AI), its motion is counter-rotated as it happens
    (:func:`compensated_head_motion`) (first-order lag ``pursuit_tau_s``, speed at most
    ``pursuit_speed_dps``), with a catch-up shift once the joint has run more than
    ``catchup_deg`` ahead. The result is finally clipped to the joint velocity limits
-   (:data:`rlfd_study.robot.joints.VELOCITY`) as every head trajectory is.
+   (``Robot.velocity``) as every head trajectory is.
 
 Everything here is deterministic given sigma (the only random input) and the clip.
 No I/O; plain numpy and scipy.
@@ -51,11 +51,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import lfilter
 
-from rlfd_study.robot.joints import JOINT_INDEX, LOWER, UPPER, VELOCITY
+from rlfd_study.robot.model import Robot
 
-_HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
-HEAD_VELOCITY = VELOCITY[_HEAD]  # rad/s
-_LOW, _HIGH = LOWER[_HEAD], UPPER[_HEAD]
 _TINY = 1e-30  # log floor: a cloud of size exactly 0 is the smallest, not -inf
 
 
@@ -142,23 +139,33 @@ def _min_jerk(tau: float) -> float:
     return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
 
 
-def shift_duration(amplitude: np.ndarray, *, base_s: float, s_per_deg: float, speed_fraction: float) -> float:
+def head_velocity(robot: Robot) -> np.ndarray:
+    """The head's velocity limits (2,) rad/s: yaw, pitch."""
+    return robot.velocity[robot.head]
+
+
+def shift_duration(
+    amplitude: np.ndarray, *, base_s: float, s_per_deg: float, speed_fraction: float, velocity: np.ndarray
+) -> float:
     """Duration (s) of a gaze shift of per-axis ``amplitude`` (2,) radians: the head main
     sequence on the combined amplitude, at least long enough that the minimum-jerk peak
-    speed (1.875 x amplitude / duration) stays within ``speed_fraction`` of each axis's limit."""
+    speed (1.875 x amplitude / duration) stays within ``speed_fraction`` of each axis's
+    limit ``velocity`` (2,) rad/s."""
     amp = np.abs(np.asarray(amplitude, dtype=float))
     main = base_s + s_per_deg * math.degrees(float(np.hypot(amp[0], amp[1])))
-    needed = float(np.max(1.875 * amp / (speed_fraction * HEAD_VELOCITY)))
+    needed = float(np.max(1.875 * amp / (speed_fraction * velocity)))
     return max(main, needed)
 
 
-def head_motion(target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, start: np.ndarray) -> np.ndarray:
+def head_motion(
+    target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, start: np.ndarray, robot: Robot
+) -> np.ndarray:
     """Head angles (T, 2) following per-frame gaze targets (T, 2) radians (the attended
     joint's HeadYaw/HeadPitch), with a minimum-jerk shift starting at every True of
     ``shifts`` (T,) and smooth pursuit in between (step 5 of the module docstring), from the
     head angles ``start`` (2,). ``gaze``: the settings (``GazeConfig``: ``saccade_base_s``,
     ``saccade_s_per_deg``, ``speed_fraction``, ``pursuit_tau_s``, ``pursuit_speed_dps``,
-    ``catchup_deg``, ``predict_s``).
+    ``catchup_deg``, ``predict_s``); ``robot``: whose head (its ranges and velocity limits).
 
     A shift from ``h0`` goes to a fixed ``aim``, where the joint will be at its end if it
     keeps its current angular velocity: ``h0 + s(tau) (aim - h0)``, a bell-shaped velocity
@@ -174,12 +181,17 @@ def head_motion(target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, sta
     pursuit_step = math.radians(gaze.pursuit_speed_dps) * dt
     catchup = math.radians(gaze.catchup_deg)
     predict_s = gaze.predict_s
-    limit = HEAD_VELOCITY * dt
+    velocity = head_velocity(robot)
+    low, high = robot.lower[robot.head], robot.upper[robot.head]
+    limit = velocity * dt
     head = np.asarray(start, dtype=float).copy()
     h0, aim = head.copy(), head.copy()
     t0, dur = 0, 0.0  # the current shift: start frame and duration (s); dur 0 = pursuing
     kw = dict(
-        base_s=gaze.saccade_base_s, s_per_deg=gaze.saccade_s_per_deg, speed_fraction=gaze.speed_fraction
+        base_s=gaze.saccade_base_s,
+        s_per_deg=gaze.saccade_s_per_deg,
+        speed_fraction=gaze.speed_fraction,
+        velocity=velocity,
     )
     for t in range(n):
         goal = target[t]
@@ -192,7 +204,7 @@ def head_motion(target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, sta
             vel = (goal - target[t - 2]) / (2 * dt) if same else np.zeros(2)
             h0, t0 = head.copy(), t
             dur = shift_duration(err, **kw)
-            aim = np.clip(goal + vel * min(dur, predict_s), _LOW, _HIGH)
+            aim = np.clip(goal + vel * min(dur, predict_s), low, high)
             dur = shift_duration(aim - head, **kw)
         if dur > 0.0:
             tau = min((t - t0 + 1) * dt / dur, 1.0)
@@ -205,13 +217,20 @@ def head_motion(target: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, sta
             if norm > pursuit_step:
                 step *= pursuit_step / norm
             nxt = head + step
-        head = head + np.clip(nxt - head, -limit, limit)  # Pepper's joint velocity limits
+        head = head + np.clip(nxt - head, -limit, limit)  # the head's joint velocity limits
         out[t] = head
     return out
 
 
 def compensated_head_motion(
-    still: np.ndarray, moving: np.ndarray, shifts: np.ndarray, fps: float, gaze, *, start: np.ndarray
+    still: np.ndarray,
+    moving: np.ndarray,
+    shifts: np.ndarray,
+    fps: float,
+    gaze,
+    *,
+    start: np.ndarray,
+    robot: Robot,
 ) -> np.ndarray:
     """Head angles (T, 2) for a robot whose torso moves (AI: the imitated hips and knee).
 
@@ -226,13 +245,14 @@ def compensated_head_motion(
     offset = np.asarray(moving, dtype=float) - np.asarray(still, dtype=float)
     # the counter-rotation itself within counter_rotation_fraction of the limits: near the
     # head's singular poses (a torso bent far forward, looking up) it would ask for 800 deg/s
-    cap = gaze.counter_rotation_fraction * HEAD_VELOCITY / fps
+    velocity = head_velocity(robot)
+    cap = gaze.counter_rotation_fraction * velocity / fps
     for t in range(1, offset.shape[0]):
         offset[t] = offset[t - 1] + np.clip(offset[t] - offset[t - 1], -cap, cap)
     start = np.asarray(start, dtype=float)
-    head = head_motion(still, shifts, fps, gaze, start=start - offset[0]) + offset
-    np.clip(head, _LOW, _HIGH, out=head)
-    limit = HEAD_VELOCITY / fps
+    head = head_motion(still, shifts, fps, gaze, start=start - offset[0], robot=robot) + offset
+    np.clip(head, robot.lower[robot.head], robot.upper[robot.head], out=head)
+    limit = velocity / fps
     prev = start
     for t in range(head.shape[0]):
         prev = prev + np.clip(head[t] - prev, -limit, limit)
@@ -249,5 +269,5 @@ __all__ = [
     "select_attention",
     "shift_duration",
     "head_motion",
-    "HEAD_VELOCITY",
+    "head_velocity",
 ]

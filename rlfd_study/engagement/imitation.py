@@ -3,8 +3,9 @@ alternative (docs/pepper_kinematics.md, arm angles from directions) and an imita
 
 Algorithm 2, as implemented (``method="algorithm2"``, the default):
 
-* The correspondence (``robots/pepper_correspondence.yaml``) maps a human frame, measured
-  against a human parent frame, to a short chain of Pepper joints with their axes.
+* The correspondence (the robot's ``correspondence.yaml``, e.g.
+  ``rlfd_study/data/robots/pepper/correspondence.yaml``) maps a human frame, measured
+  against a human parent frame, to a short chain of robot joints with their axes.
 * **Rotation alignment** from the two rest poses: the human rest pose is the skeleton with
   every local rotation identity (the CMU T-pose: arms out sideways, every node frame
   aligned with the world: x forward, y left, z up); Pepper's zero pose has every joint
@@ -52,6 +53,10 @@ Two departures from the paper's text, both with the literal behaviour kept:
   +-119.5 degree range holds the end of the range on the side the joint is at, so a twist
   whose Euler angle flips between +pi and -pi cannot swing the forearm across the range.
 
+Every function takes the robot (:class:`~rlfd_study.robot.model.Robot`) it imitates with:
+its joint table, rest pose, joint roles (``arms``, ``head``, ``trunk``) and kinematics; the
+text above describes Pepper, the bundled robot.
+
 Then angles are clamped to the joint ranges, delayed by ``round(delay * fps)`` frames
 (the robot holds its rest pose, StandInit with the arms hanging, until the buffer fills)
 and rate-limited to Pepper's joint velocities. The base never travels.
@@ -81,23 +86,11 @@ from pydantic import (
 )
 from scipy.spatial.transform import Rotation
 
-from rlfd_study.data import CORRESPONDENCE
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.mocap.names import PAIRED_BONES
-from rlfd_study.robot.joints import (
-    JOINT_INDEX,
-    JOINT_NAMES,
-    LOWER,
-    STAND_INIT,
-    UPPER,
-    clamp,
-    hold_last_valid,
-    rate_limit,
-)
+from rlfd_study.robot.model import Robot
 
-#: the bundled correspondence file (``rlfd_study/data/robots/pepper_correspondence.yaml``)
-DEFAULT_CORRESPONDENCE = CORRESPONDENCE
 METHODS = ("algorithm2", "direction")
 STYLES = ("anatomical", "mirror")
 TORSO_REFERENCES = ("auto", "world", "clip")
@@ -111,7 +104,7 @@ _MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
 @dataclass(frozen=True)
 class ImitationSettings:
     """How the instructor is imitated: the ``engagement.imitation_*`` settings of the study
-    YAML and its correspondence file (None: the bundled one); see the module docstring.
+    YAML and its correspondence file (None: the robot's own); see the module docstring.
 
     The defaults are the study's; :data:`LITERAL` is Algorithm 2 as the paper states it."""
 
@@ -222,7 +215,8 @@ class _EntrySpec(BaseModel):
 
     Checked in the order of the fields, then of :meth:`_robot_side`; the first problem is
     raised at once as an InputError at the entry's line (context ``file``, ``line``,
-    ``where`` = ``entries[i]``, ``driven``: Pepper joint -> index of the entry driving it).
+    ``where`` = ``entries[i]``, ``driven``: robot joint -> index of the entry driving it,
+    ``robot``: the :class:`~rlfd_study.robot.model.Robot` whose joints these are).
     """
 
     model_config = ConfigDict(arbitrary_types_allowed=True)
@@ -266,7 +260,7 @@ class _EntrySpec(BaseModel):
 
     @model_validator(mode="after")
     def _robot_side(self, info: ValidationInfo) -> _EntrySpec:
-        """The Pepper joints, their axes, the rest direction, signs, hinge and link length."""
+        """The robot joints, their axes, the rest direction, signs, hinge and link length."""
         self._check_joints(info)
         joints, axes = self.joints, self.axes
         one_each = len(axes) == len(joints) and not set(axes) - set("xyz") and len(set(axes)) == len(axes)
@@ -289,15 +283,17 @@ class _EntrySpec(BaseModel):
         return self
 
     def _check_joints(self, info: ValidationInfo) -> None:
-        driven = info.context["driven"]
+        driven, robot = info.context["driven"], info.context["robot"]
         for j in self.joints:
-            if j not in JOINT_INDEX:
+            if j not in robot.joint_names:
                 raise _problem(
-                    info, f"unknown Pepper joint {j!r}; expected one of {', '.join(JOINT_NAMES)}", ".joints"
+                    info,
+                    f"unknown {robot.title} joint {j!r}; expected one of {', '.join(robot.joint_names)}",
+                    ".joints",
                 )
             if j in driven:
                 raise _problem(
-                    info, f"Pepper joint {j!r} is already driven by entries[{driven[j]}]", ".joints"
+                    info, f"{robot.title} joint {j!r} is already driven by entries[{driven[j]}]", ".joints"
                 )
             driven[j] = info.context["index"]
 
@@ -326,11 +322,11 @@ class _EntrySpec(BaseModel):
         return _bone_name(str(h.get("bone")), ctx["file"], ctx["line"], f"{ctx['where']}.hinge.bone"), vec
 
 
-def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
-    """Read and check a correspondence YAML (default: the bundled Pepper file)."""
+def load_correspondence(robot: Robot, path: str | Path | None = None) -> list[Correspondence]:
+    """Read and check a correspondence YAML for ``robot`` (default: the robot's own file)."""
     from rlfd_study.yamlload import load_with_lines  # one parse (libyaml), alias/depth caps, UTF-8 offsets
 
-    path = Path(path) if path is not None else DEFAULT_CORRESPONDENCE
+    path = Path(path) if path is not None else robot.correspondence
     file = str(path)
     data, lines = load_with_lines(path, "correspondence file")
     if not isinstance(data, dict) or not isinstance(data.get("entries"), list) or not data["entries"]:
@@ -341,7 +337,14 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
     driven: dict[str, int] = {}
     for i, entry in enumerate(data["entries"]):
         line = lines.line(("entries", i))
-        context = {"file": file, "line": line, "where": f"entries[{i}]", "driven": driven, "index": i}
+        context = {
+            "file": file,
+            "line": line,
+            "where": f"entries[{i}]",
+            "driven": driven,
+            "index": i,
+            "robot": robot,
+        }
         try:
             e = _EntrySpec.model_validate(entry, context=context)
         except ValidationError as exc:  # the validators raise InputError themselves; this is a safety net
@@ -366,7 +369,8 @@ def load_correspondence(path: str | Path | None = None) -> list[Correspondence]:
 def check_skeleton(
     entries: list[Correspondence], motion: Motion, style: str = "anatomical", file: str | None = None
 ) -> None:
-    """Every bone the correspondence reads exists in this motion's skeleton."""
+    """Every bone the correspondence reads exists in this motion's skeleton (``file``: the
+    correspondence file, named in the error)."""
     bones = motion.skeleton.bone_nodes
     missing: dict[str, int] = {}  # every bone without a counterpart, at its first entry's line
     for e in entries:
@@ -382,7 +386,7 @@ def check_skeleton(
             f"the motion's skeleton ({motion.source or 'clip'}, naming {naming}) has no joint for "
             f"{', '.join(missing)}, which the correspondence needs (mapped: {', '.join(sorted(bones))}); "
             "see `rlfd-study mocap info` for how its joints were mapped",
-            file=file or str(DEFAULT_CORRESPONDENCE),
+            file=file,
             line=next(iter(missing.values())),
             field="human",
         )
@@ -528,9 +532,11 @@ def _trunk_entries(entries: list[Correspondence]) -> list[Correspondence]:
     return [e for e in entries if e.parent == ROOT_HEADING]
 
 
-def choose_torso_reference(entries: list[Correspondence], human: HumanPose, reference: str = "auto") -> str:
+def choose_torso_reference(
+    robot: Robot, entries: list[Correspondence], human: HumanPose, reference: str = "auto"
+) -> str:
     """``world`` or ``clip`` for ``reference`` (``auto``: ``clip`` when the world-referenced
-    trunk angle of the median frame lies outside Pepper's range for any trunk joint the
+    trunk angle of the median frame lies outside the robot's range for any trunk joint the
     correspondence drives, i.e. the performer's posture is out of reach; else ``world``)."""
     if reference not in TORSO_REFERENCES:
         raise InputError(
@@ -542,10 +548,10 @@ def choose_torso_reference(entries: list[Correspondence], human: HumanPose, refe
     trunk = _trunk_entries(entries)
     if not trunk:
         return "world"
-    q = algorithm2_angles(trunk, human, LITERAL)
-    cols = [JOINT_INDEX[j] for e in trunk for j in e.joints]
+    q = algorithm2_angles(robot, trunk, human, LITERAL)
+    cols = [robot.index(j) for e in trunk for j in e.joints]
     med = np.median(q[:, cols], axis=0)
-    return "clip" if np.any((med < LOWER[cols]) | (med > UPPER[cols])) else "world"
+    return "clip" if np.any((med < robot.lower[cols]) | (med > robot.upper[cols])) else "world"
 
 
 def elbow_bend(human: HumanPose) -> np.ndarray:
@@ -559,26 +565,26 @@ def elbow_bend(human: HumanPose) -> np.ndarray:
 
 
 def condition_elbow_yaw(
-    q: np.ndarray, start: np.ndarray | None = None, bend: np.ndarray | None = None
+    robot: Robot, q: np.ndarray, start: np.ndarray | None = None, bend: np.ndarray | None = None
 ) -> np.ndarray:
-    """ElbowYaw (both sides) blended toward a hold as the elbow straightens.
+    """Elbow yaw (both sides, ``robot.arms``) blended toward a hold as the elbow straightens.
 
     ``y[t] = y[t-1] + w[t] * (yaw[t] - y[t-1])``, ``w = min(1, sin(bend) /
     sin 25deg)`` with ``bend`` (T, 2: the instructor's elbow bend, :func:`elbow_bend`; default
     the unclamped ElbowRoll of the same frame); ``y[-1]`` is ``start``
-    (default StandInit's, the pose before the clip). With the elbow bent 25 degrees or more it is the input; with
+    (default the rest pose's, the pose before the clip). With the elbow bent 25 degrees or more it is the input; with
     it straight the last well-conditioned value is held, so an ill-conditioned ElbowYaw
     cannot flick the forearm. A target beyond the range is the range's end on the held
     value's side (the clamp alone jumps from one end to the other when the twist passes
-    180 degrees). Returns a copy of ``q`` (T, 15)."""
+    180 degrees). Returns a copy of ``q`` (T, n_joints)."""
     q = np.array(q, dtype=float, copy=True)
-    yaw = [JOINT_INDEX["LElbowYaw"], JOINT_INDEX["RElbowYaw"]]
-    roll = [JOINT_INDEX["LElbowRoll"], JOINT_INDEX["RElbowRoll"]]
+    yaw = [robot.arms["L"][2], robot.arms["R"][2]]
+    roll = [robot.arms["L"][3], robot.arms["R"][3]]
     bend = np.minimum(np.abs(q[:, roll] if bend is None else bend), np.pi / 2)
     w = np.minimum(1.0, np.sin(bend) / np.sin(ELBOW_FULL_WEIGHT))
     src = q[:, yaw]
-    lo, hi = LOWER[yaw], UPPER[yaw]
-    y = np.asarray(STAND_INIT if start is None else start, dtype=float)[yaw].copy()
+    lo, hi = robot.lower[yaw], robot.upper[yaw]
+    y = np.asarray(robot.rest_pose if start is None else start, dtype=float)[yaw].copy()
     for t in range(q.shape[0]):
         x = src[t]
         # a twist beyond the range (the Euler angle flips sign as it passes 180 deg): the end of
@@ -609,15 +615,15 @@ def alignments(entries: list[Correspondence], human: HumanPose) -> dict[str, Ali
     return out
 
 
-def _held_elbow_yaw(q: np.ndarray, human: HumanPose, settings: ImitationSettings) -> np.ndarray:
-    """``q`` with ElbowYaw held near a straight elbow when ``settings.elbow_yaw_hold`` says so."""
-    return condition_elbow_yaw(q, bend=elbow_bend(human)) if settings.elbow_yaw_hold else q
+def _held_elbow_yaw(robot: Robot, q: np.ndarray, human: HumanPose, settings: ImitationSettings) -> np.ndarray:
+    """``q`` with elbow yaw held near a straight elbow when ``settings.elbow_yaw_hold`` says so."""
+    return condition_elbow_yaw(robot, q, bend=elbow_bend(human)) if settings.elbow_yaw_hold else q
 
 
 def algorithm2_angles(
-    entries: list[Correspondence], human: HumanPose, settings: ImitationSettings = LITERAL
+    robot: Robot, entries: list[Correspondence], human: HumanPose, settings: ImitationSettings = LITERAL
 ) -> np.ndarray:
-    """Undelayed, unclamped Pepper angles (T, 15) from Algorithm 2; undriven joints at rest.
+    """Undelayed, unclamped robot angles (T, n_joints) from Algorithm 2; undriven joints at rest.
 
     ``settings.torso_reference`` ``clip``/``auto``: entries measured against ``root_heading`` (the
     trunk) are measured against :func:`torso_reference_frame` instead (the reference acts as
@@ -625,9 +631,9 @@ def algorithm2_angles(
     The method, style and correspondence of ``settings`` are not read here (``entries`` and
     ``human`` already carry them)."""
     t = human.positions.shape[0]
-    q = np.tile(STAND_INIT, (t, 1))
+    q = np.tile(robot.rest_pose, (t, 1))
     align = alignments(entries, human)
-    ref = choose_torso_reference(entries, human, settings.torso_reference)
+    ref = choose_torso_reference(robot, entries, human, settings.torso_reference)
     for e in entries:
         a = align[e.human].rotation
         b = align[e.parent].rotation if e.parent in align else Rotation.identity()
@@ -641,42 +647,11 @@ def algorithm2_angles(
             warnings.simplefilter("ignore", UserWarning)  # gimbal lock: scipy sets the last angle to 0
             ang = rel.as_euler(e.sequence)
         for k, joint in enumerate(e.joints):
-            q[:, JOINT_INDEX[joint]] = e.signs[k] * ang[:, k]
-    return _held_elbow_yaw(q, human, settings)
+            q[:, robot.index(joint)] = e.signs[k] * ang[:, k]
+    return _held_elbow_yaw(robot, q, human, settings)
 
 
 # -- direction method (docs/pepper_kinematics.md) -----------------------------------------
-_ELBOW_PRE = 0.157079  # the elbow frame's fixed -9 degree pitch, undone in g
-_DELTA = float(np.arctan2(0.015, 0.1812))  # the elbow's 1.5 cm lateral offset
-
-
-def arm_angles(u: np.ndarray, f: np.ndarray, side: str) -> np.ndarray:
-    """ShoulderPitch, ShoulderRoll, ElbowYaw, ElbowRoll (T, 4) from upper-arm ``u`` and
-    forearm ``f`` unit directions (T, 3) in the torso frame (closed form, section 5.4).
-
-    At the singularities (arm straight out sideways: pitch undefined; elbow straight:
-    elbow yaw undefined) the last well-defined value is held.
-    """
-    left = side == "L"
-    pitch = np.arctan2(-u[:, 2], u[:, 0])
-    pitch = hold_last_valid(
-        pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ShoulderPitch"]]
-    )
-    roll = np.arcsin(np.clip(u[:, 1], -1, 1)) + (-_DELTA if left else _DELTA)
-    bicep = Rotation.from_euler("YZ", np.stack([pitch, roll], axis=1))  # Ry(pitch) Rz(roll)
-    g = (Rotation.from_euler("y", _ELBOW_PRE) * bicep.inv()).apply(f)
-    if left:
-        elbow_roll = -np.arccos(np.clip(g[:, 0], -1, 1))
-        elbow_yaw = np.arctan2(-g[:, 2], -g[:, 1])
-    else:
-        elbow_roll = np.arccos(np.clip(g[:, 0], -1, 1))
-        elbow_yaw = np.arctan2(g[:, 2], g[:, 1])
-    elbow_yaw = hold_last_valid(
-        elbow_yaw, np.abs(elbow_roll) > 0.05, STAND_INIT[JOINT_INDEX[f"{side}ElbowYaw"]]
-    )
-    return np.stack([pitch, roll, elbow_yaw, elbow_roll], axis=1)
-
-
 def _unit(v: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return v / np.where(n > 1e-12, n, 1.0)
@@ -692,38 +667,41 @@ def human_arm_directions(human: HumanPose, side: str) -> tuple[np.ndarray, np.nd
 
 
 def direction_angles(
-    entries: list[Correspondence], human: HumanPose, settings: ImitationSettings = LITERAL
+    robot: Robot, entries: list[Correspondence], human: HumanPose, settings: ImitationSettings = LITERAL
 ) -> np.ndarray:
-    """Undelayed Pepper angles (T, 15): arms from the closed form of docs/pepper_kinematics.md,
-    head and trunk from those of docs/skeleton_formats.md; joints the closed forms
-    do not cover (WristYaw) from Algorithm 2. Only joints the correspondence drives are set.
+    """Undelayed robot angles (T, n_joints): arms from the robot's closed form
+    (``robot.kinematics.arm_angles``; Pepper's: docs/pepper_kinematics.md), head and trunk
+    from those of docs/skeleton_formats.md; joints the closed forms do not cover (WristYaw)
+    from Algorithm 2. Only joints the correspondence drives are set.
     ``settings`` as in :func:`algorithm2_angles`."""
-    q = algorithm2_angles(entries, human)
-    ref = choose_torso_reference(entries, human, settings.torso_reference)
-    driven = {j for e in entries for j in e.joints}
+    q = algorithm2_angles(robot, entries, human)
+    ref = choose_torso_reference(robot, entries, human, settings.torso_reference)
+    driven = {robot.index(j) for e in entries for j in e.joints}
     for side in ("L", "R"):
-        names = [f"{side}ShoulderPitch", f"{side}ShoulderRoll", f"{side}ElbowYaw", f"{side}ElbowRoll"]
-        if not driven.intersection(names):
+        cols = robot.arms[side]
+        if not driven.intersection(cols):
             continue
         u, f = human_arm_directions(human, side)
-        ang = arm_angles(u, f, side)
-        for k, n in enumerate(names):
-            if n in driven:
-                q[:, JOINT_INDEX[n]] = ang[:, k]
-    if driven & {"HeadYaw", "HeadPitch"}:
+        ang = robot.kinematics.arm_angles(u, f, side)
+        for k, c in enumerate(cols):
+            if c in driven:
+                q[:, c] = ang[:, k]
+    yaw, pitch = robot.head
+    if driven & {yaw, pitch}:
         h = (human.world("thorax").inv() * human.world("head")).apply([1.0, 0.0, 0.0])
-        if "HeadYaw" in driven:
-            q[:, JOINT_INDEX["HeadYaw"]] = np.arctan2(h[:, 1], h[:, 0])
-        if "HeadPitch" in driven:
-            q[:, JOINT_INDEX["HeadPitch"]] = np.arctan2(-h[:, 2], np.hypot(h[:, 0], h[:, 1]))
-    if driven & {"HipRoll", "HipPitch"}:
+        if yaw in driven:
+            q[:, yaw] = np.arctan2(h[:, 1], h[:, 0])
+        if pitch in driven:
+            q[:, pitch] = np.arctan2(-h[:, 2], np.hypot(h[:, 0], h[:, 1]))
+    lean, tilt = robot.trunk
+    if driven & {lean, tilt}:
         base = torso_reference_frame(human, "thorax") if ref == "clip" else human.world(ROOT_HEADING)
         up = (base.inv() * human.world("thorax")).apply([0.0, 0.0, 1.0])
-        if "HipPitch" in driven:
-            q[:, JOINT_INDEX["HipPitch"]] = -np.arctan2(up[:, 0], up[:, 2])
-        if "HipRoll" in driven:
-            q[:, JOINT_INDEX["HipRoll"]] = np.arcsin(np.clip(up[:, 1], -1, 1))
-    return _held_elbow_yaw(q, human, settings)
+        if lean in driven:
+            q[:, lean] = -np.arctan2(up[:, 0], up[:, 2])
+        if tilt in driven:
+            q[:, tilt] = np.arcsin(np.clip(up[:, 1], -1, 1))
+    return _held_elbow_yaw(robot, q, human, settings)
 
 
 # -- delay, limits, fidelity ----------------------------------------------------------------
@@ -747,16 +725,17 @@ def delay_frames(delay_s: float, fps: float) -> int:
     return n
 
 
-def delay_and_limit(q: np.ndarray, delay: int, fps: float) -> np.ndarray:
-    """Clamp, delay by ``delay`` frames (StandInit until the buffer fills), rate-limit."""
-    q = clamp(q)
-    out = np.tile(STAND_INIT, (q.shape[0], 1))
+def delay_and_limit(robot: Robot, q: np.ndarray, delay: int, fps: float) -> np.ndarray:
+    """Clamp, delay by ``delay`` frames (the rest pose until the buffer fills), rate-limit."""
+    q = robot.clamp(q)
+    out = np.tile(robot.rest_pose, (q.shape[0], 1))
     if delay < q.shape[0]:
         out[delay:] = q[: q.shape[0] - delay]
-    return clamp(rate_limit(out, fps, start=STAND_INIT))
+    return robot.clamp(robot.rate_limit(out, fps, start=robot.rest_pose))
 
 
 def imitate(
+    robot: Robot,
     motion: Motion,
     settings: ImitationSettings = DEFAULT_IMITATION,
     *,
@@ -764,7 +743,7 @@ def imitate(
     fps: float | None = None,
     human: HumanPose | None = None,
 ) -> np.ndarray:
-    """Pepper joint targets (T, 15), delayed, clamped and rate-limited, for ``motion``
+    """``robot``'s joint targets (T, n_joints), delayed, clamped and rate-limited, for ``motion``
     imitated as ``settings`` say (:data:`LITERAL`: Algorithm 2 as the paper states it).
     ``human``: the instructor's pose of ``motion`` in ``settings.style``, when already at hand."""
     method, correspondence = settings.method, settings.correspondence
@@ -774,19 +753,18 @@ def imitate(
         )
     fps = motion.fps if fps is None else fps
     d = delay_frames(delay_s, fps)
-    entries = load_correspondence(correspondence)
-    check_skeleton(entries, motion, settings.style, None if correspondence is None else str(correspondence))
+    path = robot.correspondence if correspondence is None else correspondence
+    entries = load_correspondence(robot, path)
+    check_skeleton(entries, motion, settings.style, str(path))
     human = human if human is not None else HumanPose.of(motion, settings.style)
     angles = algorithm2_angles if method == "algorithm2" else direction_angles
-    return delay_and_limit(angles(entries, human, settings), d, fps)
+    return delay_and_limit(robot, angles(robot, entries, human, settings), d, fps)
 
 
-def pepper_arm_directions(angles: np.ndarray) -> dict[str, np.ndarray]:
-    """Pepper's upper-arm and forearm unit directions (T, 3) in its torso frame (numpy FK);
-    keys ``L_upper_arm``, ``L_forearm``, ``R_upper_arm``, ``R_forearm``."""
-    from rlfd_study.robot.kinematics import pepper_fk
-
-    fk = pepper_fk(angles)
+def robot_arm_directions(robot: Robot, angles: np.ndarray) -> dict[str, np.ndarray]:
+    """The robot's upper-arm and forearm unit directions (T, 3) in its torso frame (its
+    numpy FK); keys ``L_upper_arm``, ``L_forearm``, ``R_upper_arm``, ``R_forearm``."""
+    fk = robot.kinematics.fk(angles)
     inv = np.swapaxes(fk.torso_rot, -1, -2)
     out = {}
     for side, (s, e, w) in (
@@ -798,20 +776,20 @@ def pepper_arm_directions(angles: np.ndarray) -> dict[str, np.ndarray]:
     return out
 
 
-def fidelity(angles: np.ndarray, human: HumanPose, delay: int = 0) -> dict[str, float]:
-    """Mean angle (degrees) between the instructor's and Pepper's upper-arm and forearm
-    directions, each in its own torso frame; Pepper at frame t against the instructor at
+def fidelity(robot: Robot, angles: np.ndarray, human: HumanPose, delay: int = 0) -> dict[str, float]:
+    """Mean angle (degrees) between the instructor's and the robot's upper-arm and forearm
+    directions, each in its own torso frame; the robot at frame t against the instructor at
     ``t - delay`` (frames before the buffer fills are left out). Keys: ``upper_arm``,
     ``forearm``, ``mean``."""
     t = angles.shape[0]
     if delay >= t:
         return {"upper_arm": float("nan"), "forearm": float("nan"), "mean": float("nan")}
-    robot = pepper_arm_directions(angles[delay:])
+    dirs = robot_arm_directions(robot, angles[delay:])
     errs: dict[str, list[np.ndarray]] = {"upper_arm": [], "forearm": []}
     for side in ("L", "R"):
         u, f = human_arm_directions(human, side)
         for key, h in (("upper_arm", u), ("forearm", f)):
-            r = robot[f"{side}_{key}"]
+            r = dirs[f"{side}_{key}"]
             cos = np.clip(np.sum(h[: t - delay] * r, axis=1), -1, 1)
             errs[key].append(np.degrees(np.arccos(cos)))
     out = {k: float(np.mean(np.concatenate(v))) for k, v in errs.items()}

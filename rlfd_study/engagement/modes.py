@@ -1,6 +1,6 @@
-"""The one controller: Pepper's joint targets per frame for any study mode.
+"""The one controller: the robot's joint targets per frame for any study mode.
 
-* ``N``  - no cue: the robot stands still (StandInit) and looks at the instructor's face.
+* ``N``  - no cue: the robot stands still (its rest pose) and looks at the instructor's face.
 * ``A``  - attention: gaze from Instant attention, body still.
 * ``I``  - imitation: every joint of the correspondence (head included) from Approximate
   imitation, delayed.
@@ -13,7 +13,8 @@ straight to the (rate-limited) head instead. ``attention_joint`` / ``attention_p
 what the robot attends (after the controller), ``filter_joint`` the filter's raw argmax.
 
 The instructor's face is the middle of the head bone (between the end of ``upperneck`` and
-the top of the head), about eye height. Pepper stands at ``(distance_m, 0, 0)`` facing -x.
+the top of the head), about eye height. The robot (``TrajectorySettings.robot``) stands at
+``(distance_m, 0, 0)`` facing -x (``Robot.base_pose``).
 A delay that is not a whole number of frames is an error (see
 :func:`rlfd_study.engagement.imitation.delay_frames`).
 """
@@ -21,7 +22,7 @@ A delay that is not a whole number of frames is an error (see
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -30,8 +31,8 @@ from rlfd_study.engagement import imitation as imit
 from rlfd_study.engagement.attention import UNIT_SCALE, AttentionTrace, FilterSettings, instant_attention
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
-from rlfd_study.robot.joints import JOINT_NAMES, STAND_INIT
-from rlfd_study.robot.pepper import base_pose
+from rlfd_study.robot.model import Robot
+from rlfd_study.robot.registry import load_robot
 from rlfd_study.study.config import CUE_LETTER, MODES, EngagementConfig
 
 if TYPE_CHECKING:
@@ -40,7 +41,7 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class RobotTrajectory:
-    """Pepper's joint targets (T, 15) in JOINT_NAMES order and what attention did."""
+    """The robot's joint targets (T, n_joints) in ``robot.joint_names`` order and what attention did."""
 
     angles: np.ndarray
     attention_joint: list[str | None]
@@ -91,11 +92,13 @@ def face_point(positions: np.ndarray, motion: Motion) -> np.ndarray:
 
 @dataclass(frozen=True)
 class TrajectorySettings:
-    """What Pepper's trajectory depends on besides the clip and the mode.
+    """What the robot's trajectory depends on besides the clip and the mode.
 
     ``fps`` None: the motion's own rate; ``engagement`` None: the defaults; ``tracked``
     empty: every named point of the skeleton (:func:`default_tracked`); ``keep_particles``
-    keeps every cloud for the debug overlay (large: see :attr:`RobotTrajectory.particles`)."""
+    keeps every cloud for the debug overlay (large: see :attr:`RobotTrajectory.particles`);
+    ``robot``: who moves (default: the registry's default robot, what a study names
+    without a ``robot:`` key)."""
 
     delay_s: float = 0.0
     fps: float | None = None
@@ -104,6 +107,7 @@ class TrajectorySettings:
     seed: int = 0
     distance_m: float = 2.0
     keep_particles: bool = False
+    robot: Robot = field(default_factory=load_robot)
 
     @classmethod
     def for_skill(
@@ -117,7 +121,8 @@ class TrajectorySettings:
     ) -> TrajectorySettings:
         """The study's settings for ``skill``: its tracked joints, ``render.fps`` and
         ``render.distance_m``, the engagement with its correspondence resolved against the
-        study file, and the study seed unless ``seed`` is given: what render, qa and trace share."""
+        study file, the study's robot, and the study seed unless ``seed`` is given: what
+        render, qa and trace share."""
         r = cfg.render
         return cls(
             delay_s=float(delay_s),
@@ -127,6 +132,7 @@ class TrajectorySettings:
             seed=int(cfg.seed if seed is None else seed),
             distance_m=float(r.distance_m),
             keep_particles=bool(keep_particles),
+            robot=load_robot(cfg.robot),
         )
 
 
@@ -135,8 +141,9 @@ DEFAULT_TRAJECTORY = TrajectorySettings()
 
 @dataclass(frozen=True)
 class _Stage:
-    """Where Pepper stands and the frame rate: what every gaze computation needs."""
+    """Who, where it stands and the frame rate: what every gaze computation needs."""
 
+    robot: Robot
     base_pos: np.ndarray
     base_yaw: float
     fps: float
@@ -145,7 +152,7 @@ class _Stage:
 def robot_trajectory(
     motion: Motion, mode: str, settings: TrajectorySettings = DEFAULT_TRAJECTORY
 ) -> RobotTrajectory:
-    """Pepper's trajectory for ``motion`` (already at the render rate ``settings.fps``) in ``mode``."""
+    """The robot's trajectory for ``motion`` (already at the render rate ``settings.fps``) in ``mode``."""
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
     eng = settings.engagement or EngagementConfig()
@@ -155,7 +162,8 @@ def robot_trajectory(
     delay = imit.delay_frames(settings.delay_s, fps)
     tracked = check_tracked(motion, list(settings.tracked or []))
     human = imit.HumanPose.of(motion, eng.imitation_style)
-    stage = _Stage(*base_pose(settings.distance_m), fps)
+    robot = settings.robot
+    stage = _Stage(robot, *robot.base_pose(settings.distance_m), fps)
     angles, fid = _body(motion, mode, human, settings.delay_s, stage, eng)
     n = motion.n_frames
     nan_point, nan_sigma = np.full((n, 3), np.nan), np.full((n, len(tracked)), np.nan)
@@ -170,21 +178,23 @@ def robot_trajectory(
 def _body(
     motion: Motion, mode: str, human: imit.HumanPose, delay_s: float, stage: _Stage, eng: EngagementConfig
 ) -> tuple[np.ndarray, dict[str, float] | None]:
-    """The joint targets before attention (T, 15) and the imitation fidelity (None without
-    imitation): imitated in I and AI, StandInit otherwise, the head on the face in N."""
-    from rlfd_study.engagement.gaze import HEAD, gaze_trajectory
+    """The joint targets before attention (T, n_joints) and the imitation fidelity (None without
+    imitation): imitated in I and AI, the rest pose otherwise, the head on the face in N."""
+    from rlfd_study.engagement.gaze import gaze_trajectory
 
-    n = motion.n_frames
-    angles, fid = np.tile(STAND_INIT, (n, 1)), None
+    robot, n = stage.robot, motion.n_frames
+    angles, fid = np.tile(robot.rest_pose, (n, 1)), None
     if CUE_LETTER["imitation"] in mode:
         angles = imit.imitate(
-            motion, imit.ImitationSettings.of(eng), delay_s=delay_s, fps=stage.fps, human=human
+            robot, motion, imit.ImitationSettings.of(eng), delay_s=delay_s, fps=stage.fps, human=human
         )
-        fid = imit.fidelity(angles, human, imit.delay_frames(delay_s, stage.fps))
+        fid = imit.fidelity(robot, angles, human, imit.delay_frames(delay_s, stage.fps))
     if mode == "N":
         face = face_point(human.positions, motion)  # world FK of every node (never mirrored)
-        start = STAND_INIT[HEAD]
-        angles[:, HEAD] = gaze_trajectory(face, None, stage.base_pos, stage.base_yaw, stage.fps, start=start)
+        head = robot.head
+        angles[:, head] = gaze_trajectory(
+            robot, face, None, stage.base_pos, stage.base_yaw, stage.fps, start=robot.rest_pose[head]
+        )
     return angles, fid
 
 
@@ -198,8 +208,6 @@ def _with_attention(
 ) -> RobotTrajectory:
     """``still`` (the trajectory without attention) with Algorithm 1 over its tracked joints
     and the head on what the robot attends; the body is the imitated one in AI."""
-    from rlfd_study.engagement.gaze import HEAD
-
     tracked = still.tracked
     tracked_pos = positions[:, [motion.skeleton.point_index(j) for j in tracked]]
     filters = FilterSettings.of(eng)
@@ -208,7 +216,7 @@ def _with_attention(
     )
     angles = still.angles
     body = angles if CUE_LETTER["imitation"] in still.mode else None
-    joint, point, target, angles[:, HEAD] = _attended_gaze(trace, tracked_pos, body, stage, eng)
+    joint, point, target, angles[:, stage.robot.head] = _attended_gaze(trace, tracked_pos, body, stage, eng)
     return replace(
         still,
         attention_joint=[tracked[j] for j in joint],
@@ -233,23 +241,25 @@ def _attended_gaze(
 
     ``body`` is the imitated trajectory in AI (its torso moves the neck), None in A.
     """
-    from rlfd_study.engagement.gaze import HEAD, gaze_angles, gaze_trajectory
+    from rlfd_study.engagement.gaze import gaze_angles, gaze_trajectory
     from rlfd_study.engagement.gaze_controller import compensated_head_motion, head_motion, select_attention
 
-    pos, yaw, fps, g, start = stage.base_pos, stage.base_yaw, stage.fps, eng.gaze, STAND_INIT[HEAD]
+    robot, pos, yaw, fps, g = stage.robot, stage.base_pos, stage.base_yaw, stage.fps, eng.gaze
+    start = robot.rest_pose[robot.head]
     if g.controller == "paper":
         joint, point = trace.joint, trace.point
-        target = gaze_angles(point, body, pos, yaw)
-        return joint, point, target, gaze_trajectory(point, body, pos, yaw, fps, start=start)
+        target = gaze_angles(robot, point, body, pos, yaw)
+        return joint, point, target, gaze_trajectory(robot, point, body, pos, yaw, fps, start=start)
     sel = select_attention(trace.sigma, tracked_pos, fps, g, scale=UNIT_SCALE[eng.length_unit])
     point = tracked_pos[np.arange(len(tracked_pos)), sel.joint]
-    target = gaze_angles(point, body, pos, yaw)
+    target = gaze_angles(robot, point, body, pos, yaw)
     if body is None:
-        return sel.joint, point, target, head_motion(target, sel.shifts, fps, g, start=start)
+        return sel.joint, point, target, head_motion(target, sel.shifts, fps, g, start=start, robot=robot)
     # the imitated torso moves the neck: pursue in the torso-at-rest frame, counter-rotate the rest
-    still = gaze_angles(point, None, pos, yaw, clamp=False)
-    moving = gaze_angles(point, body, pos, yaw, clamp=False)
-    return sel.joint, point, target, compensated_head_motion(still, moving, sel.shifts, fps, g, start=start)
+    still = gaze_angles(robot, point, None, pos, yaw, clamp=False)
+    moving = gaze_angles(robot, point, body, pos, yaw, clamp=False)
+    head = compensated_head_motion(still, moving, sel.shifts, fps, g, start=start, robot=robot)
+    return sel.joint, point, target, head
 
 
-__all__ = ["RobotTrajectory", "TrajectorySettings", "robot_trajectory", "default_tracked", "JOINT_NAMES"]
+__all__ = ["RobotTrajectory", "TrajectorySettings", "robot_trajectory", "default_tracked"]

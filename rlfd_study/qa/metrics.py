@@ -21,14 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from rlfd_study.robot.joints import JOINT_INDEX, JOINT_NAMES, LOWER, UPPER, VELOCITY
+from rlfd_study.robot.model import Robot, world_to_base
+from rlfd_study.robot.registry import load_robot
 
-GROUPS: dict[str, list[int]] = {
-    "head": [JOINT_INDEX[j] for j in ("HeadYaw", "HeadPitch")],
-    "larm": [JOINT_INDEX[j] for j in JOINT_NAMES if j.startswith("L")],
-    "rarm": [JOINT_INDEX[j] for j in JOINT_NAMES if j.startswith("R")],
-    "trunk": [JOINT_INDEX[j] for j in ("HipRoll", "HipPitch", "KneePitch")],  # the imitated torso lean
-}
 AT_LIMIT = 0.98  # a frame-to-frame step of at least 98 % of the joint's velocity limit is "at the limit"
 JOINT_LIMIT_RAD = 1e-3  # within this of a range end is "at the joint limit"
 MAX_LAG_S = 3.0  # the cross-correlation looks for the imitation lag up to this far
@@ -38,7 +33,8 @@ MAX_LAG_S = 3.0  # the cross-correlation looks for the imitation lag up to this 
 class StimulusRun:
     """One stimulus as it was computed for its video: ``row`` (its stimuli.csv row as
     strings, may be empty), ``motion`` (at the render rate), ``trajectory`` (a
-    ``RobotTrajectory``), ``fps``, and ``extra`` for what other metric layers need."""
+    ``RobotTrajectory``), ``fps``, ``robot`` (whose joints the trajectory's columns are; its
+    ``groups`` are the QA's joint groups), and ``extra`` for what other metric layers need."""
 
     row: dict[str, str]
     motion: Any
@@ -46,7 +42,8 @@ class StimulusRun:
     fps: float
     imitation_style: str = "anatomical"
     extra: dict[str, Any] = field(default_factory=dict)
-    distance_m: float = 2.0  # where Pepper stands (render.distance_m), for the gaze miss
+    distance_m: float = 2.0  # where the robot stands (render.distance_m), for the gaze miss
+    robot: Robot = field(default_factory=load_robot)
 
     @property
     def has_attention(self) -> bool:
@@ -86,18 +83,19 @@ def head_speed_dps(head: np.ndarray, fps: float, start: np.ndarray | None = None
 
 
 def at_velocity_limit(
-    angles: np.ndarray, fps: float, cols: list[int], start: np.ndarray | None = None
+    robot: Robot, angles: np.ndarray, fps: float, cols: list[int], start: np.ndarray | None = None
 ) -> np.ndarray:
-    """(T,) True where any joint of ``cols`` moves at >= 98 % of its velocity limit."""
+    """(T,) True where any joint of ``cols`` moves at >= 98 % of ``robot``'s velocity limit."""
     a = np.asarray(angles, dtype=float)[:, cols]
     prev = np.vstack([a[:1] if start is None else np.asarray(start, dtype=float)[cols][None], a[:-1]])
-    return np.any(np.abs(a - prev) >= AT_LIMIT * VELOCITY[cols] / fps, axis=1)
+    return np.any(np.abs(a - prev) >= AT_LIMIT * robot.velocity[cols] / fps, axis=1)
 
 
-def at_joint_limit(angles: np.ndarray, cols: list[int]) -> np.ndarray:
-    """(T,) True where any joint of ``cols`` is within 1 mrad of an end of its range."""
+def at_joint_limit(robot: Robot, angles: np.ndarray, cols: list[int]) -> np.ndarray:
+    """(T,) True where any joint of ``cols`` is within 1 mrad of an end of ``robot``'s range."""
     a = np.asarray(angles, dtype=float)[:, cols]
-    return np.any((a <= LOWER[cols] + JOINT_LIMIT_RAD) | (a >= UPPER[cols] - JOINT_LIMIT_RAD), axis=1)
+    lower, upper = robot.lower[cols], robot.upper[cols]
+    return np.any((a <= lower + JOINT_LIMIT_RAD) | (a >= upper - JOINT_LIMIT_RAD), axis=1)
 
 
 def measured_lag(human: np.ndarray, robot: np.ndarray, max_lag: int) -> tuple[int, float]:
@@ -120,11 +118,11 @@ def measured_lag(human: np.ndarray, robot: np.ndarray, max_lag: int) -> tuple[in
 
 
 def arm_directions(run: StimulusRun) -> tuple[np.ndarray, np.ndarray]:
-    """Instructor's and Pepper's upper-arm and forearm unit directions, both sides, each in
+    """Instructor's and the robot's upper-arm and forearm unit directions, both sides, each in
     its own torso frame: two (T, 12) arrays (L upper, L fore, R upper, R fore; x y z each)."""
-    from rlfd_study.engagement.imitation import human_arm_directions, pepper_arm_directions
+    from rlfd_study.engagement.imitation import human_arm_directions, robot_arm_directions
 
-    robot = pepper_arm_directions(run.trajectory.angles)
+    robot = robot_arm_directions(run.robot, run.trajectory.angles)
     hum, rob = [], []
     for side in ("L", "R"):
         u, f = human_arm_directions(run.human, side)
@@ -158,14 +156,11 @@ def attention_metrics(run: StimulusRun) -> dict[str, float]:
     )
 
 
-def gaze_miss_deg(angles: np.ndarray, points: np.ndarray, distance_m: float) -> np.ndarray:
-    """(T,) angle between Pepper's gaze ray (numpy FK of ``angles``) and the ray from its
+def gaze_miss_deg(robot: Robot, angles: np.ndarray, points: np.ndarray, distance_m: float) -> np.ndarray:
+    """(T,) angle between the robot's gaze ray (numpy FK of ``angles``) and the ray from its
     eyes to the world ``points`` (T, 3): how far the head is from what it attends."""
-    from rlfd_study.robot.kinematics import pepper_fk, world_to_base
-    from rlfd_study.robot.pepper import base_pose
-
-    pose = base_pose(distance_m)
-    fk = pepper_fk(np.asarray(angles, dtype=float))
+    pose = robot.base_pose(distance_m)
+    fk = robot.kinematics.fk(np.asarray(angles, dtype=float))
     to = world_to_base(np.asarray(points, dtype=float), pose.pos, pose.yaw) - fk.gaze
     to /= np.linalg.norm(to, axis=1, keepdims=True)
     return np.degrees(np.arccos(np.clip(np.sum(fk.gaze_dir * to, axis=1), -1.0, 1.0)))
@@ -177,15 +172,14 @@ def gaze_metrics(run: StimulusRun) -> dict[str, float]:
     keys = ("gaze_miss_median_deg", "gaze_miss_p90_deg")
     if not run.has_attention:
         return dict.fromkeys(keys, NAN)
-    miss = gaze_miss_deg(run.trajectory.angles, run.trajectory.attention_point, run.distance_m)
+    miss = gaze_miss_deg(run.robot, run.trajectory.angles, run.trajectory.attention_point, run.distance_m)
     return dict(zip(keys, (float(np.median(miss)), float(np.percentile(miss, 90)))))
 
 
 def head_metrics(run: StimulusRun) -> dict[str, float]:
     """Head speed, deg/s: mean and 95th percentile."""
-    from rlfd_study.robot.joints import STAND_INIT
-
-    speed = head_speed_dps(run.trajectory.angles[:, GROUPS["head"]], run.fps, STAND_INIT[GROUPS["head"]])
+    head = run.robot.head
+    speed = head_speed_dps(run.trajectory.angles[:, head], run.fps, run.robot.rest_pose[head])
     return {
         "head_speed_mean_dps": float(np.mean(speed)),
         "head_speed_p95_dps": float(np.percentile(speed, 95)),
@@ -193,14 +187,15 @@ def head_metrics(run: StimulusRun) -> dict[str, float]:
 
 
 def limit_metrics(run: StimulusRun) -> dict[str, float]:
-    """Share of frames at a velocity limit and at a joint-range limit, per joint group."""
-    from rlfd_study.robot.joints import STAND_INIT
-
-    a = run.trajectory.angles
+    """Share of frames at a velocity limit and at a joint-range limit, per joint group of
+    the robot (``robot.groups``: Pepper's head, larm, rarm, trunk)."""
+    robot, a = run.robot, run.trajectory.angles
     out = {}
-    for g, cols in GROUPS.items():
-        out[f"{g}_at_velocity_limit"] = float(np.mean(at_velocity_limit(a, run.fps, cols, STAND_INIT)))
-        out[f"{g}_at_joint_limit"] = float(np.mean(at_joint_limit(a, cols)))
+    for g, cols in robot.groups.items():
+        out[f"{g}_at_velocity_limit"] = float(
+            np.mean(at_velocity_limit(robot, a, run.fps, cols, robot.rest_pose))
+        )
+        out[f"{g}_at_joint_limit"] = float(np.mean(at_joint_limit(robot, a, cols)))
     return out
 
 
@@ -285,5 +280,4 @@ __all__ = [
     "at_joint_limit",
     "measured_lag",
     "moving_share",
-    "GROUPS",
 ]

@@ -61,6 +61,7 @@ def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
         settings.engagement.imitation_style,
         extra={"staging": staging, "cfg": cfg},
         distance_m=settings.distance_m,
+        robot=settings.robot,
     )
 
 
@@ -245,22 +246,24 @@ def _head_panel(ax, tr, t: np.ndarray) -> None:
     ax.legend(loc="upper right", fontsize=7, ncol=2)
 
 
-#: the upper-arm elevation curves of the imitation panel: (who, direction component, style)
+#: the upper-arm elevation curves of the imitation panel: (who, direction component, style;
+#: ``{robot}`` in a label is the robot's title)
 _ARM_CURVES = [
     ("human", 8, dict(color="0.3", lw=1, label="instructor R upper arm")),
-    ("robot", 8, dict(color="C3", lw=1, label="Pepper R upper arm")),
+    ("robot", 8, dict(color="C3", lw=1, label="{robot} R upper arm")),
     ("human", 2, dict(color="0.6", lw=1, ls="--", label="instructor L")),
-    ("robot", 2, dict(color="C1", lw=1, ls="--", label="Pepper L")),
+    ("robot", 2, dict(color="C1", lw=1, ls="--", label="{robot} L")),
 ]
 
 
 def _imitation_panel(ax, run: StimulusRun, t: np.ndarray) -> None:
-    """Instructor's vs Pepper's upper-arm elevation, with the measured lag and correlation."""
+    """Instructor's vs the robot's upper-arm elevation, with the measured lag and correlation."""
     tr = run.trajectory
     hum, rob = arm_directions(run)
     lag, r = measured_lag(hum, rob, int(3 * run.fps) + tr.delay_frames)
     # elevation of the upper arm (z of its direction in the torso frame), degrees
     for who, z, style in _ARM_CURVES:
+        style = {**style, "label": style["label"].format(robot=run.robot.title)}
         ax.plot(t, np.degrees(np.arcsin(np.clip((hum if who == "human" else rob)[:, z], -1, 1))), **style)
     ax.set_ylabel("elevation deg", fontsize=8)
     ax.set_title(

@@ -57,7 +57,7 @@ def moving_window(
     mujoco = import_mujoco()
     model = scene.model
     data = mujoco.MjData(model)
-    geoms = actor_geoms(model)
+    geoms = actor_geoms(model, scene.robot_prefix)
     if not len(geoms.ids) or not len(qpos):
         return None
     pts = _actor_extremes(model, data, geoms, qpos)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import hashlib
 import os
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -39,6 +39,8 @@ from rlfd_study.render.scene import (
 )
 from rlfd_study.render.sheets import sheet_indices, write_contact_sheet, write_poster
 from rlfd_study.render.video import EncoderSettings, VideoWriter
+from rlfd_study.robot.model import BasePose, Robot
+from rlfd_study.robot.registry import load_robot
 
 Progress = Callable[[int, int], None]
 
@@ -60,27 +62,24 @@ class VideoInfo:
     contact_sheet: Path
 
 
-def default_actors(motion: Any, distance_m: float, support: Any = None) -> Actors:
+def default_actors(motion: Any, distance_m: float, support: Any = None, *, robot: Robot) -> Actors:
     """Actors from the package's own layers: the instructor generated from the motion's
-    skeleton (:mod:`rlfd_study.render.instructor`) and the bundled ``pepper.xml``."""
+    skeleton (:mod:`rlfd_study.render.instructor`) and ``robot`` at ``distance_m``."""
     from rlfd_study.render.instructor import instructor_qpos, instructor_xml
-    from rlfd_study.robot import pepper
 
     inst = instructor_xml(motion.skeleton, prefix="")
-    pos, quat = _base_pose(pepper.base_pose(distance_m))
+    pos, quat = _base_pose(robot.base_pose(distance_m))
     return Actors(
         instructor_xml=inst.standalone(stage=False, props=() if support is None else (support,)),
         instructor_qpos=np.asarray(instructor_qpos(motion), dtype=float),
-        robot_xml=str(pepper.PEPPER_XML),
-        robot_addresses=pepper.qpos_addresses,
+        robot=robot,
         robot_pos=pos,
         robot_quat=quat,
-        gaze_site=pepper.GAZE_SITE,
     )
 
 
-def _base_pose(pose: Any) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
-    """``pepper.base_pose(d)`` (position, yaw about z) as (pos, quat w x y z)."""
+def _base_pose(pose: BasePose) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    """``robot.base_pose(d)`` (position, yaw about z) as (pos, quat w x y z)."""
     yaw = float(pose.yaw)
     quat = (float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2)))
     return tuple(float(v) for v in pose.pos), quat  # type: ignore[return-value]
@@ -90,19 +89,6 @@ def output_paths(out: Path) -> tuple[Path, Path, Path]:
     """``X.mp4`` -> (``X.scene.xml``, ``X.poster.png``, ``X.sheet.png``)."""
     stem = out.with_suffix("")
     return Path(f"{stem}.scene.xml"), Path(f"{stem}.poster.png"), Path(f"{stem}.sheet.png")
-
-
-def _envelope_poses() -> np.ndarray:
-    """Pepper poses spanning its arm reach (at rest, arms forward-up, arms out): the fit
-    uses these, never the trajectory, so every mode of a skill gets the same camera."""
-    from rlfd_study.robot.joints import JOINT_INDEX, STAND_INIT
-
-    up = STAND_INIT.copy()
-    up[[JOINT_INDEX["LShoulderPitch"], JOINT_INDEX["RShoulderPitch"]]] = -1.2
-    out = STAND_INIT.copy()
-    out[JOINT_INDEX["LShoulderPitch"]] = out[JOINT_INDEX["RShoulderPitch"]] = 0.0
-    out[JOINT_INDEX["LShoulderRoll"]], out[JOINT_INDEX["RShoulderRoll"]] = 1.3, -1.3
-    return np.stack([STAND_INIT, up, out])
 
 
 @dataclass(frozen=True)
@@ -131,24 +117,25 @@ class Staging:
     """Who stands on the stage and where it is filmed from.
 
     ``camera``: a preset name (fitted, see :func:`stimulus_scene`) or a :class:`CameraView`
-    (used as given); Pepper stands ``distance_m`` from the instructor; ``actors``: who is
-    filmed (:func:`stimulus_scene` needs them; :func:`render_clip` defaults them to
-    :func:`default_actors` of the motion); ``include_robot=False`` leaves Pepper out (the
-    instructor-alone clip)."""
+    (used as given); ``robot`` stands ``distance_m`` from the instructor (default: the
+    registry's default robot); ``actors``: who is filmed (:func:`stimulus_scene` needs them;
+    :func:`render_clip` defaults them to :func:`default_actors` of the motion and ``robot``);
+    ``include_robot=False`` leaves the robot out (the instructor-alone clip)."""
 
     camera: Any = "staged"
     distance_m: float = 2.0
     actors: Actors | None = None
     include_robot: bool = True
+    robot: Robot = field(default_factory=load_robot)
 
 
 def stimulus_scene(staging: Staging, settings: RenderSettings = RenderSettings()) -> Scene:
     """The scene of ``staging.actors`` at the frame size and quality of ``settings``. A preset
     camera is fitted (moved back along its line of sight) so the instructor over the whole
-    clip and Pepper at full arm reach stay whole in the frame; it depends on the motion only,
-    so all modes of a skill share it. ``include_robot=False`` (the instructor-alone clip) fits
-    the camera with Pepper as always, then leaves Pepper out: the same staging, framing and
-    light as the robot videos."""
+    clip and the robot at full reach (``robot.envelope``) stay whole in the frame; it depends on
+    the motion only, so all modes of a skill share it. ``include_robot=False`` (the
+    instructor-alone clip) fits the camera with the robot as always, then leaves it out: the
+    same staging, framing and light as the robot videos."""
     actors = staging.actors
     if actors is None:
         raise ValueError("stimulus_scene needs the staging's actors")
@@ -168,10 +155,11 @@ def stimulus_scene(staging: Staging, settings: RenderSettings = RenderSettings()
 
 def _envelope_qpos(scene: Scene, actors: Actors) -> np.ndarray:
     """The frames the camera fit keeps in view: about 120 instructor frames over the clip,
-    each with one of Pepper's envelope poses in turn (every pose at least once)."""
+    each with one of the robot's envelope poses in turn (every pose at least once): the fit
+    uses these, never the trajectory, so every mode of a skill gets the same camera."""
     inst = np.asarray(actors.instructor_qpos, dtype=float)
     inst = inst[:: max(1, len(inst) // 120)]
-    poses = _envelope_poses()
+    poses = actors.robot.envelope
     robot = SimpleNamespace(angles=poses[np.arange(len(inst)) % len(poses)])
     qpos = frame_qpos(scene, replace(actors, instructor_qpos=inst), robot)
     if len(inst) < len(poses):  # every envelope pose at least once
@@ -189,8 +177,8 @@ def _envelope_qpos(scene: Scene, actors: Actors) -> np.ndarray:
 
 
 def frame_qpos(scene: Scene, actors: Actors, trajectory: Any) -> np.ndarray:
-    """Every frame's full ``qpos`` (T, nq): instructor block from the motion, Pepper's
-    15 joints from the trajectory, everything else at the model's rest pose."""
+    """Every frame's full ``qpos`` (T, nq): instructor block from the motion, the robot's
+    joints from the trajectory, everything else at the model's rest pose."""
     angles = np.asarray(trajectory.angles, dtype=float)
     inst = np.asarray(actors.instructor_qpos, dtype=float)
     if len(angles) != len(inst):
@@ -240,7 +228,7 @@ def render_frames(
 
 def _overlay(scene: Scene, trajectory: Any) -> Callable[[Any, Any, int], None] | None:
     """Frame ``t``'s debug overlay drawn into an ``MjvScene`` (the particle clouds, the
-    attention point and the gaze ray from Pepper's head); None without a trajectory."""
+    attention point and the gaze ray from the robot's head); None without a trajectory."""
     if trajectory is None:
         return None
     particles = getattr(trajectory, "particles", None)
@@ -275,10 +263,10 @@ def render_clip(
     *,
     progress: Progress | None = None,
 ) -> VideoInfo:
-    """Render ``motion`` (instructor) and ``trajectory`` (Pepper) to ``out`` (an .mp4).
+    """Render ``motion`` (instructor) and ``trajectory`` (the robot) to ``out`` (an .mp4).
 
     ``motion`` is at the render rate (``settings.fps`` defaults to ``motion.fps``).
-    ``staging.actors`` defaults to :func:`default_actors`. ``staging.include_robot=False``
+    ``staging.actors`` defaults to :func:`default_actors` of ``staging.robot``. ``staging.include_robot=False``
     renders the instructor alone (``trajectory`` may be None). Returns the
     :class:`VideoInfo` of the written file.
     """
@@ -287,10 +275,10 @@ def render_clip(
     if abs(fps - float(motion.fps)) > 1e-6:
         raise ValueError(f"the motion is at {motion.fps} fps but the video at {fps}: resample it first")
     settings = replace(settings, fps=fps)
-    actors = staging.actors or default_actors(motion, staging.distance_m)
+    actors = staging.actors or default_actors(motion, staging.distance_m, robot=staging.robot)
     scene = stimulus_scene(replace(staging, actors=actors), settings)
     if trajectory is None:
-        trajectory = _standing_still(len(actors.instructor_qpos))
+        trajectory = _standing_still(actors.robot, len(actors.instructor_qpos))
         settings = replace(settings, debug_overlay=False)
     qpos = frame_qpos(scene, actors, trajectory)
     writer = VideoWriter(out, settings.width, settings.height, fps, settings.encoder()).open()
@@ -313,11 +301,9 @@ def render_clip(
         raise
 
 
-def _standing_still(frames: int) -> SimpleNamespace:
-    """A trajectory that holds Pepper at its rest pose (the instructor-alone clip)."""
-    from rlfd_study.robot.joints import STAND_INIT
-
-    return SimpleNamespace(angles=np.repeat(STAND_INIT[None, :], frames, axis=0))
+def _standing_still(robot: Robot, frames: int) -> SimpleNamespace:
+    """A trajectory that holds the robot at its rest pose (the instructor-alone clip)."""
+    return SimpleNamespace(angles=np.repeat(robot.rest_pose[None, :], frames, axis=0))
 
 
 def _encode(
@@ -449,7 +435,7 @@ def render_instructor(
 ) -> VideoInfo:
     """The instructor-alone clip of ``skill``: the motion, stage, camera fit and length of the
     skill's robot videos (``overrides.camera``, ``size`` and ``seconds`` as for
-    :func:`render_stimulus`), without Pepper."""
+    :func:`render_stimulus`), without the robot."""
     _check_skill(cfg, skill)
     motion, settings, staging = _skill_clip(cfg, skill, overrides)
     return render_clip(motion, None, out, settings, replace(staging, include_robot=False), progress=progress)
@@ -473,7 +459,7 @@ def _check_condition(cfg: Any, skill: str, mode: str, delay_s: float) -> None:
 
 def _skill_clip(cfg: Any, skill: str, overrides: StimulusOverrides) -> tuple[Any, RenderSettings, Staging]:
     """The staged motion of ``skill`` (loops, support), its render settings and its staging
-    (the skill's camera, the study's distance, the default actors with the support)."""
+    (the skill's camera, the study's distance and robot, the default actors with the support)."""
     from rlfd_study.study.skills import skill_camera, skill_staging
 
     r = cfg.render
@@ -481,9 +467,11 @@ def _skill_clip(cfg: Any, skill: str, overrides: StimulusOverrides) -> tuple[Any
     seconds = overrides.seconds
     staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))
     motion = staged.motion
+    robot = load_robot(cfg.robot)
     staging = Staging(
         camera=skill_camera(cfg, skill) if overrides.camera is None else overrides.camera,
         distance_m=float(r.distance_m),
-        actors=default_actors(motion, float(r.distance_m), support=staged.support),
+        actors=default_actors(motion, float(r.distance_m), support=staged.support, robot=robot),
+        robot=robot,
     )
     return motion, _config_settings(r, width, height), staging

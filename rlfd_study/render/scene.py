@@ -1,8 +1,8 @@
-"""The stimulus scene: instructor and Pepper facing each other in a neutral studio.
+"""The stimulus scene: instructor and robot facing each other in a neutral studio.
 
 :func:`build_scene` composes one MJCF with ``mujoco.MjSpec``: a floor fading into a plain
 backdrop, a soft key light with shadows plus a fill light, the stimulus camera, the
-instructor attached at the origin (facing +x) and Pepper at ``(d, 0, 0)`` facing -x. The
+instructor attached at the origin (facing +x) and the robot at ``(d, 0, 0)`` facing -x. The
 composed model is self-contained (asset files made absolute), so :func:`write_scene`
 gives a file MuJoCo's own viewer opens (``python -m mujoco.viewer --mjcf X.scene.xml``).
 
@@ -14,10 +14,10 @@ the same scene serves stimuli (no overlay) and debugging (paper Fig. joint-cloud
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -25,6 +25,9 @@ from rlfd_study.errors import InputError
 from rlfd_study.render.cameras import CAMERA_NAME, CameraView
 from rlfd_study.render.gl import import_mujoco
 from rlfd_study.render.quality import msaa_samples
+
+if TYPE_CHECKING:
+    from rlfd_study.robot.model import Robot
 
 #: Shadow settings against shadow acne (tests/test_shading.py measures it on a zoomed shirt).
 #: MuJoCo renders the key light's shadow map with an orthographic frustum +-shadowclip x
@@ -40,7 +43,6 @@ from rlfd_study.render.quality import msaa_samples
 ZFAR = 5000
 SHADOWCLIP = 0.6
 INSTRUCTOR_PREFIX = "instructor/"
-ROBOT_PREFIX = "pepper/"
 #: at most this many particles per tracked joint are drawn by the debug overlay
 MAX_PARTICLES_DRAWN = 40
 #: the debug overlay draws each particle cloud this many times wider than it is
@@ -82,10 +84,11 @@ class Scene:
     xml: str  # the self-contained MJCF (what write_scene writes)
     camera: CameraView
     instructor_qpos: slice  # the block instructor_qpos(motion) fills
-    robot_qpos: np.ndarray  # (15,) qpos address per JOINT_NAMES entry
+    robot_qpos: np.ndarray  # (n_joints,) qpos address per robot joint (-1: the robot is left out)
     robot_qpos0: np.ndarray  # the robot's qpos block at rest (frames copy it before setting joints)
-    gaze_site: int  # site id of Pepper's gaze frame (gaze ray origin), -1 if the model has none
+    gaze_site: int  # site id of the robot's gaze frame (gaze ray origin), -1 if the model has none
     distance_m: float
+    robot_prefix: str  # the name prefix of the robot's bodies (``<robot.name>/``)
 
     @property
     def camera_id(self) -> int:
@@ -148,21 +151,19 @@ def _joint_block(model: Any, prefix: str) -> slice:
 
 @dataclass(frozen=True)
 class Actors:
-    """The two MJCF models and how to pose them (built from the MoCap and Pepper layers).
+    """The two actors and how to pose them (built from the MoCap and robot layers).
 
-    ``instructor_xml`` and ``robot_xml``: standalone MJCF (text or path) without name
-    prefixes; ``instructor_qpos``: (T, nq_instructor) per frame; ``robot_addresses(model,
-    prefix)``: the 15 qpos addresses of ``JOINT_NAMES``; the robot's base stands at
+    ``instructor_xml``: standalone MJCF (text or path) without name prefixes;
+    ``instructor_qpos``: (T, nq_instructor) per frame; ``robot``: its MJCF
+    (``robot.mjcf``), joints (``robot.qpos_addresses``) and gaze site; its base stands at
     ``robot_pos`` with ``robot_quat`` (w, x, y, z), default ``(d, 0, 0)`` facing -x.
     """
 
     instructor_xml: str
     instructor_qpos: np.ndarray
-    robot_xml: str | os.PathLike[str]
-    robot_addresses: Callable[[Any, str], Any]
+    robot: Robot
     robot_pos: tuple[float, float, float] | None = None
     robot_quat: tuple[float, float, float, float] | None = None
-    gaze_site: str = "gaze"
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -181,9 +182,9 @@ class FrameSettings(Protocol):
 @dataclass(frozen=True)
 class SceneSpec:
     """What one stimulus scene is composed of: the two actors (their standalone MJCF models
-    get the name prefixes ``instructor/`` and ``pepper/`` here), the camera, the frame and
-    quality, Pepper's distance (its default base ``(d, 0, 0)`` facing -x) and whether Pepper
-    is in it (``include_robot=False``: the instructor-alone clip, same stage and camera)."""
+    get the name prefixes ``instructor/`` and ``<robot.name>/`` here), the camera, the frame and
+    quality, the robot's distance (its default base ``(d, 0, 0)`` facing -x) and whether the
+    robot is in it (``include_robot=False``: the instructor-alone clip, same stage and camera)."""
 
     actors: Actors
     camera: CameraView
@@ -227,11 +228,11 @@ def _stage_xml(spec: SceneSpec) -> str:
 
 
 def _attach_actors(stage: Any, spec: SceneSpec) -> None:
-    """Attach the instructor at the origin and (unless left out) Pepper at its base pose,
+    """Attach the instructor at the origin and (unless left out) the robot at its base pose,
     each under its name prefix, with asset files made absolute so the MJCF loads anywhere."""
     actors = spec.actors
     child_i, dir_i = _load_spec(actors.instructor_xml, "instructor")
-    child_r, dir_r = _load_spec(actors.robot_xml, "robot")
+    child_r, dir_r = _load_spec(str(actors.robot.mjcf), "robot")
     _absolute_files(child_i, dir_i)
     _absolute_files(child_r, dir_r)
     stage.attach(child_i, prefix=INSTRUCTOR_PREFIX, frame=stage.worldbody.add_frame())
@@ -239,18 +240,22 @@ def _attach_actors(stage: Any, spec: SceneSpec) -> None:
     quat = (0.0, 0.0, 0.0, 1.0) if actors.robot_quat is None else tuple(actors.robot_quat)
     if spec.include_robot:
         stage.attach(
-            child_r, prefix=ROBOT_PREFIX, frame=stage.worldbody.add_frame(pos=list(pos), quat=list(quat))
+            child_r,
+            prefix=actors.robot.prefix,
+            frame=stage.worldbody.add_frame(pos=list(pos), quat=list(quat)),
         )
 
 
 def _scene_of(model: Any, xml: str, spec: SceneSpec) -> Scene:
-    """The compiled model with where each actor's joints and Pepper's gaze site sit."""
+    """The compiled model with where each actor's joints and the robot's gaze site sit."""
     mujoco = import_mujoco()
+    robot = spec.actors.robot
+    prefix = robot.prefix
     addrs = np.asarray(
-        spec.actors.robot_addresses(model, ROBOT_PREFIX) if spec.include_robot else [-1] * 15, dtype=int
+        robot.qpos_addresses(model, prefix) if spec.include_robot else [-1] * robot.n_joints, dtype=int
     )
-    block = _joint_block(model, ROBOT_PREFIX)
-    gaze = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, ROBOT_PREFIX + spec.actors.gaze_site))
+    block = _joint_block(model, prefix)
+    gaze = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + robot.gaze_site))
     return Scene(
         model=model,
         xml=xml,
@@ -260,6 +265,7 @@ def _scene_of(model: Any, xml: str, spec: SceneSpec) -> Scene:
         robot_qpos0=model.qpos0[block].copy() if block.stop else np.zeros(0),
         gaze_site=gaze,
         distance_m=float(spec.distance_m),
+        robot_prefix=prefix,
     )
 
 
@@ -363,11 +369,11 @@ class ActorGeoms:
     pad: np.ndarray
 
 
-def actor_geoms(model: Any) -> ActorGeoms:
-    """The :class:`ActorGeoms` of every geom on an ``instructor/`` or ``pepper/`` body."""
+def actor_geoms(model: Any, robot_prefix: str) -> ActorGeoms:
+    """The :class:`ActorGeoms` of every geom on an ``instructor/`` or ``robot_prefix`` body."""
     mujoco = import_mujoco()
     names = [model.body(b).name for b in range(model.nbody)]
-    actor_body = np.array([n.startswith((INSTRUCTOR_PREFIX, ROBOT_PREFIX)) for n in names])
+    actor_body = np.array([n.startswith((INSTRUCTOR_PREFIX, robot_prefix)) for n in names])
     ids = np.flatnonzero(actor_body[model.geom_bodyid])
     kind = model.geom_type[ids]
     size = model.geom_size[ids]
@@ -397,7 +403,7 @@ def actor_points(scene: Scene, qpos: np.ndarray) -> np.ndarray:
     What :func:`rlfd_study.render.cameras.fit_view` keeps inside the frame."""
     mujoco = import_mujoco()
     model = scene.model
-    geoms = actor_geoms(model)
+    geoms = actor_geoms(model, scene.robot_prefix)
     up = np.array([0.0, 0.0, 1.0])
     out = []
     for end in geom_ends(model, mujoco.MjData(model), geoms, qpos):

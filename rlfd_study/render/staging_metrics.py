@@ -52,10 +52,10 @@ def actors_span(
     from rlfd_study.render import pipeline as P
     from rlfd_study.render.cameras import frame_span
     from rlfd_study.render.scene import actor_points
-    from rlfd_study.robot.joints import STAND_INIT
 
-    width, height, distance_m = settings.width, settings.height, staging.distance_m
+    width, height, distance_m, robot = settings.width, settings.height, staging.distance_m, staging.robot
     key = (
+        robot.name,
         motion.source,
         motion.n_frames,
         hash(motion.root_positions.tobytes()),
@@ -66,10 +66,11 @@ def actors_span(
         None if support is None else (support.pos, support.size),
     )
     if key not in _SPAN_CACHE:
-        actors = P.default_actors(motion, distance_m, support=support)
+        actors = P.default_actors(motion, distance_m, support=support, robot=robot)
         scene = P.stimulus_scene(replace(staging, actors=actors), settings)
         n = motion.n_frames
-        q = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], n, 0)))[::every]
+        still = SimpleNamespace(angles=np.repeat(robot.rest_pose[None], n, 0))
+        q = P.frame_qpos(scene, actors, still)[::every]
         pts = np.stack([actor_points(scene, row[None]) for row in q])
         whole = float(frame_span(scene.camera, pts.reshape(1, -1, 3), width, height)[0])
         _SPAN_CACHE[key] = (whole, float(np.median(frame_span(scene.camera, pts, width, height))))
@@ -104,7 +105,7 @@ def staging_metrics(run: Any) -> dict[str, float]:
         if isinstance(camera, str):  # a custom camera is used as given: its framing is the user's
             from rlfd_study.render.pipeline import RenderSettings, Staging
 
-            staging = Staging(camera, float(r.distance_m))
+            staging = Staging(camera, float(r.distance_m), robot=run.robot)
             whole, median = actors_span(
                 st.motion, st.support, staging, RenderSettings(width=int(r.width), height=int(r.height))
             )

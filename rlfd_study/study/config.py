@@ -341,7 +341,7 @@ class EngagementConfig(_Strict):
         "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally",
     )
     correspondence: str | None = Field(
-        None, description="default: the bundled rlfd_study/data/robots/pepper_correspondence.yaml"
+        None, description="default: the robot's own, e.g. rlfd_study/data/robots/pepper/correspondence.yaml"
     )
     gaze: GazeConfig = Field(
         default_factory=GazeConfig,
@@ -545,6 +545,11 @@ class OutputConfig(_Strict):
 class StudyConfig(_Strict):
     name: str
     seed: int = Field(0, ge=0, le=2**32 - 1, description="the study seed (0..2^32-1, numpy's range)")
+    robot: str = Field(
+        "pepper",
+        description="the robot that watches the instructor: a name in the robot registry "
+        "(rlfd_study.robot.registry.ROBOTS; bundled: pepper, SoftBank's 1.2 m Pepper)",
+    )
     mocap: MocapConfig = MocapConfig()
     skills: dict[str, SkillConfig]
     render: RenderConfig = RenderConfig()
@@ -558,6 +563,15 @@ class StudyConfig(_Strict):
     base_dir: str = Field(".", exclude=True)
     _lines: LineMap | None = PrivateAttr(None)
     _source: str | None = PrivateAttr(None)
+
+    @field_validator("robot")
+    @classmethod
+    def _registered_robot(cls, name: str) -> str:
+        from rlfd_study.robot.registry import ROBOTS
+
+        if name not in ROBOTS:
+            raise ValueError(f"unknown robot {name!r}; expected one of {', '.join(ROBOTS)}")
+        return name
 
     def resolve(self, path: str | os.PathLike[str]) -> Path:
         """A config path made absolute against the YAML file's directory."""
@@ -876,7 +890,7 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
         problems.append(
             cfg.problem(
                 f"correspondence file not found: {cfg.resolve(corr)} (paths are relative to the "
-                "study file; leave it out for the bundled pepper_correspondence.yaml)",
+                "study file; leave it out for the robot's own correspondence.yaml)",
                 "engagement",
                 "correspondence",
             )

@@ -11,11 +11,11 @@ Two hashes per stimulus (both over canonical JSON, keys sorted):
 * ``stimulus_id`` = first 12 hex digits of sha256 of the study's blinding secret (see
   :mod:`rlfd_study.study.blinding`; none when planned without one), the study seed and the stimulus's
   *config* inputs (phase, skill name and section, mode, delay, render and engagement
-  sections). Workers see it in the video URL, so it reveals nothing; it needs no clip and
+  sections, and the robot when it is not the default one). Workers see it in the video URL, so it reveals nothing; it needs no clip and
   no video (``counterbalance`` runs before ``render``), and a changed config section
   gives a new id, so a hosted URL never silently changes content.
 * ``inputs_sha256`` = sha256 of those inputs plus the sha256 of every clip file and of the
-  correspondence file in effect (bundled or configured), and the package version: what
+  correspondence file in effect (the robot's own or configured), and the package version: what
   ``render`` compares to skip a finished stimulus.
 """
 
@@ -95,7 +95,11 @@ def conditions(cfg) -> list[tuple[str, str, str, float]]:
 def config_inputs(cfg, shown: Shown) -> dict:
     """The config sections a stimulus depends on (canonical, JSON-ready)."""
     assert shown.phase in PHASES and shown.role in ROLES
+    from rlfd_study.robot.registry import DEFAULT_ROBOT
+
     extra = {} if shown.role == ROBOT else {"role": shown.role}  # robot ids stay what they were
+    if cfg.robot != DEFAULT_ROBOT:  # ids of studies of the default robot stay what they were
+        extra["robot"] = cfg.robot
     return {
         **extra,
         "phase": shown.phase,
@@ -124,15 +128,19 @@ def stimulus_id(cfg, shown: Shown, secret: str | None = None) -> str:
 
 
 def _file_hashes(cfg, skill: str) -> dict:
-    from rlfd_study.engagement.imitation import DEFAULT_CORRESPONDENCE
+    from rlfd_study.robot.registry import load_robot
     from rlfd_study.study.skills import file_sha256, resolve_skill
 
     src = resolve_skill(cfg, skill)
     hashes = {p.name: file_sha256(p) for p in src.files}
+    robot = load_robot(cfg.robot)
     corr = cfg.engagement.correspondence  # the file in effect: an edit of the bundled one re-renders too
-    path = cfg.resolve(corr) if corr else DEFAULT_CORRESPONDENCE
+    path = cfg.resolve(corr) if corr else robot.correspondence
     if path.is_file():
-        hashes["correspondence:" + path.name] = file_sha256(path)
+        # a robot's own file is keyed "<robot>_correspondence.yaml", the name Pepper's had before
+        # each robot got its own folder: the inputs hashes (render's resume) of existing studies hold
+        name = path.name if corr else f"{robot.name}_{path.name}"
+        hashes["correspondence:" + name] = file_sha256(path)
     return hashes
 
 

@@ -1,0 +1,159 @@
+"""A robot's ``robot.yaml``: its joint table, rest pose, joint roles, envelope and QA groups.
+
+The file sits in the robot's folder beside its MJCF, scene and correspondence (whose names
+it gives); :func:`read_description` checks it and returns a :class:`Description`, every
+problem an InputError at the file, line and key. The robot's forward kinematics is code
+(:mod:`.registry` pairs the two into a :class:`~.model.Robot`). Keys: ``name``, ``title``,
+``mjcf``, ``scene``, ``correspondence``, ``root_body``, ``gaze_site``, ``joints`` (name:
+[lower, upper, velocity], array order), ``rest`` (name: angle, every joint), ``chains``
+(``head``: yaw, pitch; ``left_arm``/``right_arm``: shoulder pitch, roll, elbow yaw, roll;
+``trunk``: pitch, roll), ``envelope`` (a list of rest-pose changes) and ``groups`` (name:
+joints). See ``rlfd_study/data/robots/pepper/robot.yaml``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rlfd_study.errors import InputError
+
+_FILES = ("mjcf", "scene", "correspondence")
+_NAMES = ("name", "title", "root_body", "gaze_site")
+_CHAINS = {"head": 2, "left_arm": 4, "right_arm": 4, "trunk": 2}
+_KEYS = (*_NAMES, *_FILES, "joints", "rest", "chains", "envelope", "groups")
+
+
+@dataclass(frozen=True)
+class Description:
+    """The checked contents of one ``robot.yaml`` (paths resolved against its folder;
+    chains and groups as lists of joint indices, ready for fancy indexing)."""
+
+    name: str
+    title: str
+    root_body: str
+    gaze_site: str
+    mjcf: Path
+    scene: Path
+    correspondence: Path
+    joint_names: tuple[str, ...]
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    rest_pose: np.ndarray
+    chains: dict[str, list[int]]
+    envelope: np.ndarray
+    groups: dict[str, list[int]]
+
+    @property
+    def index(self) -> dict[str, int]:
+        return {n: i for i, n in enumerate(self.joint_names)}
+
+
+class _Reader:
+    """Checks of one file: every problem raised as an InputError at its key's line."""
+
+    def __init__(self, path: Path, lines: Any) -> None:
+        self.path, self.lines = path, lines
+
+    def fail(self, loc: tuple, message: str) -> InputError:
+        field = ".".join(str(p) for p in loc)
+        return InputError(message, file=self.path, line=self.lines.line(loc), field=field)
+
+    def number(self, value: Any, loc: tuple) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(loc, f"expected a number (radians), got {value!r}")
+        return float(value)
+
+    def mapping(self, value: Any, loc: tuple) -> dict:
+        if not isinstance(value, dict) or not value:
+            raise self.fail(loc, "expected a non-empty mapping")
+        return value
+
+    def joints_of(self, value: Any, loc: tuple, index: dict[str, int]) -> list[int]:
+        if not isinstance(value, list) or not value:
+            raise self.fail(loc, "expected a non-empty list of joint names")
+        for name in value:
+            if name not in index:
+                raise self.fail(loc, f"unknown joint {name!r}; expected one of {', '.join(index)}")
+        return [index[n] for n in value]
+
+
+def read_description(path: str | Path) -> Description:
+    """Read and check ``robot.yaml`` at ``path``."""
+    from rlfd_study.yamlload import load_with_lines
+
+    path = Path(path)
+    data, lines = load_with_lines(path, "robot description")
+    r = _Reader(path, lines)
+    data = r.mapping(data, ())
+    unknown = sorted(set(data) - set(_KEYS))
+    if unknown:
+        raise r.fail((unknown[0],), f"unknown keys {unknown}; expected {', '.join(_KEYS)}")
+    missing = [k for k in _KEYS if k not in data]
+    if missing:
+        raise r.fail((), f"missing keys {missing}")
+    names = {k: str(data[k]) for k in _NAMES}
+    files = {k: (path.parent / str(data[k])).resolve() for k in _FILES}
+    for k, f in files.items():
+        if not f.is_file():
+            raise r.fail((k,), f"{f} not found (a path relative to {path.parent})")
+    table = r.mapping(data["joints"], ("joints",))
+    index = {str(n): i for i, n in enumerate(table)}
+    limits = []
+    for n, row in table.items():
+        if not isinstance(row, list) or len(row) != 3:
+            raise r.fail(("joints", n), "expected [lower, upper, velocity]")
+        lo, hi, vel = (r.number(v, ("joints", n)) for v in row)
+        if not lo <= hi or not vel > 0:
+            raise r.fail(("joints", n), f"expected lower <= upper and a positive velocity, got {row}")
+        limits.append((lo, hi, vel))
+    lower, upper, velocity = (np.array(col) for col in zip(*limits))
+    rest = _pose(r, data["rest"], ("rest",), index, None)
+    if not np.all((lower <= rest) & (rest <= upper)):
+        raise r.fail(("rest",), "the rest pose must lie within the joint limits")
+    chains = r.mapping(data["chains"], ("chains",))
+    if set(chains) != set(_CHAINS):
+        raise r.fail(("chains",), f"expected the chains {', '.join(_CHAINS)}")
+    chain_idx = {}
+    for k, size in _CHAINS.items():
+        chain_idx[k] = r.joints_of(chains[k], ("chains", k), index)
+        if len(chain_idx[k]) != size:
+            raise r.fail(("chains", k), f"expected {size} joints")
+    if not isinstance(data["envelope"], list) or not data["envelope"]:
+        raise r.fail(("envelope",), "expected a non-empty list of rest-pose changes")
+    envelope = np.stack([_pose(r, p, ("envelope", i), index, rest) for i, p in enumerate(data["envelope"])])
+    groups = {
+        str(g): r.joints_of(v, ("groups", g), index)
+        for g, v in r.mapping(data["groups"], ("groups",)).items()
+    }
+    return Description(
+        **names,
+        **files,
+        joint_names=tuple(index),
+        lower=lower,
+        upper=upper,
+        velocity=velocity,
+        rest_pose=rest,
+        chains=chain_idx,
+        envelope=envelope,
+        groups=groups,
+    )
+
+
+def _pose(r: _Reader, value: Any, loc: tuple, index: dict[str, int], base: np.ndarray | None) -> np.ndarray:
+    """A pose from ``{joint: angle}``: every joint given (``base`` None), or ``base`` with
+    the given joints changed."""
+    if not isinstance(value, dict):
+        raise r.fail(loc, "expected a mapping of joint names to angles")
+    out = np.full(len(index), np.nan) if base is None else base.copy()
+    for name, angle in value.items():
+        if name not in index:
+            raise r.fail(loc, f"unknown joint {name!r}; expected one of {', '.join(index)}")
+        out[index[name]] = r.number(angle, (*loc, name))
+    if np.isnan(out).any():
+        raise r.fail(loc, "expected an angle for every joint")
+    return out
