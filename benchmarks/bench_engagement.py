@@ -52,7 +52,9 @@ def main() -> None:
     from rlfd_study.engagement.attention import FilterSettings, instant_attention
     from rlfd_study.engagement.modes import default_tracked
     from rlfd_study.mocap.load import load_motion
+    from rlfd_study.robot.registry import load_robot
 
+    robot = load_robot("pepper")
     motion = load_motion(args.clip, args.asf).clip_seconds(0, args.seconds).resample(30.0)
     n = motion.n_frames
     names = default_tracked(motion)
@@ -92,13 +94,13 @@ def main() -> None:
         def run(method=method):
             human = imit.HumanPose.of(motion)
             q = imit.imitate(
-                motion, imit.ImitationSettings(method=method), delay_s=1.0, fps=30.0, human=human
+                robot, motion, imit.ImitationSettings(method=method), delay_s=1.0, fps=30.0, human=human
             )
             return q, human
 
         results[f"imitation ({method})"] = best_of(args.repeat, run) / n * 1e6
         q, human = run()
-        fid[method] = imit.fidelity(q, human, imit.delay_frames(1.0, 30.0))
+        fid[method] = imit.fidelity(robot, q, human, imit.delay_frames(1.0, 30.0))
 
     t_fk = best_of(args.repeat, lambda: imit.HumanPose.of(motion)) / n * 1e6
 
@@ -106,18 +108,16 @@ def main() -> None:
     # closed-form head angles, on the attention trace of all tracked joints
     from rlfd_study.engagement.gaze import gaze_angles
     from rlfd_study.engagement.gaze_controller import head_motion, select_attention
-    from rlfd_study.robot.joints import STAND_INIT
-    from rlfd_study.robot.pepper import base_pose
     from rlfd_study.study.config import GazeConfig
 
     g = GazeConfig()
-    bp, by = base_pose(2.0)
+    bp, by = robot.base_pose(2.0)
     trace0 = instant_attention(points, names, FilterSettings(particles=args.particles), seed=0)
 
     def gaze():
         sel = select_attention(trace0.sigma, points, 30.0, g)
-        target = gaze_angles(points[np.arange(n), sel.joint], None, bp, by)
-        return head_motion(target, sel.shifts, 30.0, g, start=STAND_INIT[:2])
+        target = gaze_angles(robot, points[np.arange(n), sel.joint], None, bp, by)
+        return head_motion(target, sel.shifts, 30.0, g, start=robot.rest_pose[robot.head], robot=robot)
 
     results["gaze controller + head"] = best_of(args.repeat, gaze) / n * 1e6
     for key, us in results.items():

@@ -26,20 +26,18 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 
 
-def summarise(trajs, motion, fps):
+def summarise(trajs, motion, fps, robot):
     from rlfd_study.qa.metrics import (
-        GROUPS,
         at_velocity_limit,
         fixations,
         head_speed_dps,
         moving_share,
         switches_per_s,
     )
-    from rlfd_study.robot.joints import STAND_INIT
 
     tr = trajs[0]
-    head = tr.angles[:, GROUPS["head"]]
-    speed = head_speed_dps(head, fps, STAND_INIT[GROUPS["head"]])
+    head = tr.angles[:, robot.head]
+    speed = head_speed_dps(head, fps, robot.rest_pose[robot.head])
     dyaw = np.diff(head[:, 0])
     rev = np.mean(np.sign(dyaw[1:]) * np.sign(dyaw[:-1]) < 0) if len(dyaw) > 1 else 0.0
     joints = [np.array(t.attention_joint) for t in trajs]
@@ -51,7 +49,10 @@ def summarise(trajs, motion, fps):
         "switch/s": max(switches_per_s(j, fps) for j in joints),
         "fix med s": min(float(np.median(fixations(j))) / fps for j in joints),
         "at vlim %": 100
-        * max(float(np.mean(at_velocity_limit(t.angles, fps, GROUPS["head"], STAND_INIT))) for t in trajs),
+        * max(
+            float(np.mean(at_velocity_limit(robot, t.angles, fps, robot.head, robot.rest_pose)))
+            for t in trajs
+        ),
         "seed agree %": 100 * agree,
         "head dps mean": float(np.mean(speed)),
         "p95": float(np.percentile(speed, 95)),
@@ -115,8 +116,7 @@ def main() -> None:
     args = ap.parse_args()
 
     from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
-    from rlfd_study.qa.metrics import GROUPS, at_velocity_limit
-    from rlfd_study.robot.joints import STAND_INIT
+    from rlfd_study.qa.metrics import at_velocity_limit
     from rlfd_study.study.config import load_study
     from rlfd_study.study.skills import skill_motion
 
@@ -138,10 +138,10 @@ def main() -> None:
                 )
                 for k in range(args.seeds)
             ]
-            row = summarise(trajs, motion, fps)
+            row = summarise(trajs, motion, fps, base.robot)
             ai = robot_trajectory(motion, "AI", replace(base, engagement=e, seed=cfg.seed + args.seed_offset))
             row["AI at vlim %"] = 100 * float(
-                np.mean(at_velocity_limit(ai.angles, fps, GROUPS["head"], STAND_INIT))
+                np.mean(at_velocity_limit(base.robot, ai.angles, fps, base.robot.head, base.robot.rest_pose))
             )
             if cols is None:
                 cols = list(row)

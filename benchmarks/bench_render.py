@@ -36,6 +36,8 @@ import numpy as np  # noqa: E402
 from bare_render import bundled, render_bare  # noqa: E402
 from image_metrics import downsample, quality, thin_mask  # noqa: E402
 
+from rlfd_study.robot.registry import load_robot
+
 REPO = Path(__file__).resolve().parents[1]
 #: (render.antialias, render.shadow_size) compared in the quality table
 CANDIDATES = [
@@ -76,7 +78,7 @@ def stimulus_frames(width: int, height: int, frames: int, start_s: float = 2.0):
     traj = robot_trajectory(
         motion, "AI", TrajectorySettings(delay_s=1.0, fps=30.0, tracked=tracked, seed=0, distance_m=2.0)
     )
-    actors = default_actors(motion, 2.0)
+    actors = default_actors(motion, 2.0, robot=load_robot("pepper"))
     scene = stimulus_scene(
         Staging("staged", actors=actors), RenderSettings(width=2 * width, height=2 * height)
     )
@@ -286,7 +288,7 @@ def ratio(args, width: int, height: int) -> None:
             TrajectorySettings(delay_s=0.5, fps=30.0, tracked=tracked, seed=0, distance_m=2.0),
         )
 
-    actors = default_actors(motion, 2.0)
+    actors = default_actors(motion, 2.0, robot=load_robot("pepper"))
     scene = stimulus_scene(Staging("staged", actors=actors), RenderSettings(width=width, height=height))
     qpos = frame_qpos(scene, actors, trajectory())
     n = len(qpos)

@@ -30,6 +30,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from rlfd_study.robot.registry import load_robot
+
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 REPO = Path(__file__).resolve().parents[1]
@@ -65,11 +67,11 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
     from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
     from rlfd_study.render.quality import post_filter
     from rlfd_study.render.video import EncoderSettings, VideoWriter
-    from rlfd_study.robot.joints import STAND_INIT
     from rlfd_study.study.skills import skill_camera, skill_staging
 
     mujoco = import_mujoco()
     r = cfg.render
+    robot = load_robot(cfg.robot)
     out = {}
     for role in ("robot", "instructor"):
         c0 = time.process_time()
@@ -80,8 +82,8 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
             traj = robot_trajectory(motion, "AI", TrajectorySettings.for_skill(cfg, skill, delay_s=delay))
             angles = traj.angles
         else:
-            angles = np.repeat(STAND_INIT[None, :], motion.n_frames, axis=0)
-        actors = default_actors(motion, float(r.distance_m), support=staged.support)
+            angles = np.repeat(robot.rest_pose[None, :], motion.n_frames, axis=0)
+        actors = default_actors(motion, float(r.distance_m), support=staged.support, robot=robot)
         staging = Staging(
             skill_camera(cfg, skill), float(r.distance_m), actors, include_robot=role == "robot"
         )

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from rlfd_study.render.cameras import CameraView, fit_view, frame_span, project
+from rlfd_study.robot.registry import load_robot
 
 
 def _box(lo, hi, n=400, seed=0):
@@ -39,10 +40,11 @@ def test_fit_is_tight_and_whole_from_near_or_far(start):
 def _union_span(motion, support=None, size=(640, 360)):
     from rlfd_study.render import pipeline as P
     from rlfd_study.render.scene import actor_points
-    from rlfd_study.robot.joints import STAND_INIT
+
+    STAND_INIT = load_robot("pepper").rest_pose
 
     w, h = size
-    actors = P.default_actors(motion, 2.0, support=support)
+    actors = P.default_actors(motion, 2.0, support=support, robot=load_robot("pepper"))
     scene = P.stimulus_scene(P.Staging("staged", actors=actors), P.RenderSettings(width=w, height=h))
     q = P.frame_qpos(scene, actors, SimpleNamespace(angles=np.repeat(STAND_INIT[None], motion.n_frames, 0)))[
         ::10
@@ -68,10 +70,11 @@ def test_span_of_the_two_actors_in_the_staged_view(demo_motion_staged):
     than the old fit, and the same whatever the robot does (fitted on Pepper's reach envelope)."""
     from rlfd_study.render import pipeline as P
     from rlfd_study.render.scene import actor_points
-    from rlfd_study.robot.joints import STAND_INIT
+
+    STAND_INIT = load_robot("pepper").rest_pose
 
     motion = demo_motion_staged
-    actors = P.default_actors(motion, 2.0)
+    actors = P.default_actors(motion, 2.0, robot=load_robot("pepper"))
     staging, settings = P.Staging("staged", actors=actors), P.RenderSettings(width=640, height=360)
     scene = P.stimulus_scene(staging, settings)
     again = P.stimulus_scene(staging, settings)

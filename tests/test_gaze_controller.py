@@ -9,8 +9,11 @@ import pytest
 
 from rlfd_study.engagement import gaze_controller as GC
 from rlfd_study.engagement.attention import FilterSettings, instant_attention
+from rlfd_study.robot.registry import load_robot
 from rlfd_study.study.config import GazeConfig
 
+PEPPER = load_robot("pepper")
+HEAD_VELOCITY = GC.head_velocity(PEPPER)
 FPS = 30.0
 G = GazeConfig()
 
@@ -111,13 +114,14 @@ def test_gaze_shift_is_minimum_jerk_within_the_limits():
     target[5:] = [0.6, -0.2]  # a 36 degree shift at frame 5 to a still target
     shifts = np.zeros(n, dtype=bool)
     shifts[[0, 5]] = True
-    head = GC.head_motion(target, shifts, FPS, G, start=np.zeros(2))
+    head = GC.head_motion(target, shifts, FPS, G, start=np.zeros(2), robot=PEPPER)
     speed = np.hypot(*np.diff(np.vstack([np.zeros(2), head]), axis=0).T) * FPS
     dur = GC.shift_duration(
         np.array([0.6, -0.2]),
         base_s=G.saccade_base_s,
         s_per_deg=G.saccade_s_per_deg,
         speed_fraction=G.speed_fraction,
+        velocity=HEAD_VELOCITY,
     )
     assert dur == pytest.approx(0.1 + 0.004 * math.degrees(math.hypot(0.6, 0.2)))
     frames = math.ceil(dur * FPS)
@@ -128,13 +132,13 @@ def test_gaze_shift_is_minimum_jerk_within_the_limits():
     np.testing.assert_allclose(head[5 + frames - 1 :], np.tile([0.6, -0.2], (n - 4 - frames, 1)), atol=1e-12)
     assert np.all(speed[:5] == 0)
     step = np.abs(np.diff(head, axis=0))
-    assert np.all(step <= G.speed_fraction * GC.HEAD_VELOCITY / FPS * 1.875 / 1.5)  # far from the limit
+    assert np.all(step <= G.speed_fraction * HEAD_VELOCITY / FPS * 1.875 / 1.5)  # far from the limit
 
 
 def test_a_large_shift_is_slowed_to_the_velocity_limit():
     amp = np.array([3.5, 0.0])  # 200 degrees of yaw: the main sequence alone would pass 7.34 rad/s
-    dur = GC.shift_duration(amp, base_s=0.1, s_per_deg=0.004, speed_fraction=0.8)
-    assert 1.875 * 3.5 / dur == pytest.approx(0.8 * GC.HEAD_VELOCITY[0])
+    dur = GC.shift_duration(amp, base_s=0.1, s_per_deg=0.004, speed_fraction=0.8, velocity=HEAD_VELOCITY)
+    assert 1.875 * 3.5 / dur == pytest.approx(0.8 * HEAD_VELOCITY[0])
 
 
 def test_pursuit_follows_a_moving_joint_and_catches_up():
@@ -143,15 +147,15 @@ def test_pursuit_follows_a_moving_joint_and_catches_up():
     slow = np.stack([0.3 * np.sin(2 * np.pi * 0.5 * t), np.zeros(n)], axis=1)  # ~54 deg/s peak
     shifts = np.zeros(n, dtype=bool)
     shifts[0] = True
-    head = GC.head_motion(slow, shifts, FPS, G, start=slow[0])
+    head = GC.head_motion(slow, shifts, FPS, G, start=slow[0], robot=PEPPER)
     lag_err = np.degrees(np.abs(head[10:, 0] - slow[10:, 0]))
     assert lag_err.max() < 8.0 and np.median(lag_err) < 4.0  # pursuit lag ~ speed x pursuit_tau_s
     fast = np.stack([0.6 * np.sin(2 * np.pi * 0.7 * t), np.zeros(n)], axis=1)  # ~150 deg/s: beyond pursuit
-    head = GC.head_motion(fast, shifts, FPS, G, start=fast[0])
-    assert np.all(np.abs(np.diff(head, axis=0)) <= GC.HEAD_VELOCITY / FPS + 1e-12)
+    head = GC.head_motion(fast, shifts, FPS, G, start=fast[0], robot=PEPPER)
+    assert np.all(np.abs(np.diff(head, axis=0)) <= HEAD_VELOCITY / FPS + 1e-12)
     err = np.degrees(np.abs(head[:, 0] - fast[:, 0]))
     assert np.median(err) < 8.0  # predictive catch-up shifts keep it near
-    stale = GC.head_motion(fast, shifts, FPS, g(predict_s=0.0), start=fast[0])
+    stale = GC.head_motion(fast, shifts, FPS, g(predict_s=0.0), start=fast[0], robot=PEPPER)
     assert np.median(np.degrees(np.abs(stale[:, 0] - fast[:, 0]))) > np.median(err) + 3.0
 
 
@@ -203,12 +207,12 @@ def test_the_head_counter_rotates_a_moving_torso():
     moving = still + np.stack([np.radians(15) * np.sin(2 * np.pi * t), np.zeros(n)], axis=1)
     shifts = np.zeros(n, dtype=bool)
     shifts[0] = True
-    head = GC.compensated_head_motion(still, moving, shifts, FPS, G, start=moving[0])
+    head = GC.compensated_head_motion(still, moving, shifts, FPS, G, start=moving[0], robot=PEPPER)
     assert np.degrees(np.abs(head[15:] - moving[15:])).max() < 1.0
-    lagging = GC.head_motion(moving, shifts, FPS, G, start=moving[0])  # pursuit alone
+    lagging = GC.head_motion(moving, shifts, FPS, G, start=moving[0], robot=PEPPER)  # pursuit alone
     assert np.degrees(np.abs(lagging[15:] - moving[15:])).max() > 3.0
-    assert np.all(np.abs(np.diff(head, axis=0)) <= GC.HEAD_VELOCITY / FPS + 1e-12)
+    assert np.all(np.abs(np.diff(head, axis=0)) <= HEAD_VELOCITY / FPS + 1e-12)
     fast = still + np.stack([np.radians(40) * np.sin(2 * np.pi * 3 * t), np.zeros(n)], axis=1)  # 750 deg/s
-    head = GC.compensated_head_motion(still, fast, shifts, FPS, G, start=fast[0])
+    head = GC.compensated_head_motion(still, fast, shifts, FPS, G, start=fast[0], robot=PEPPER)
     speed = np.abs(np.diff(head[:, 0])) * FPS
-    assert speed.max() <= G.counter_rotation_fraction * GC.HEAD_VELOCITY[0] + 1e-9
+    assert speed.max() <= G.counter_rotation_fraction * HEAD_VELOCITY[0] + 1e-9

@@ -13,7 +13,12 @@ from scipy.spatial.transform import Rotation as R
 from rlfd_study.engagement import imitation as imit
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Y_UP_TO_Z_UP
-from rlfd_study.robot.joints import JOINT_INDEX, LOWER, STAND_INIT, UPPER, VELOCITY, clamp
+from rlfd_study.robot.registry import load_robot
+
+PEPPER = load_robot("pepper")
+JOINT_INDEX = {n: i for i, n in enumerate(PEPPER.joint_names)}
+LOWER, UPPER, VELOCITY, STAND_INIT = PEPPER.lower, PEPPER.upper, PEPPER.velocity, PEPPER.rest_pose
+clamp = PEPPER.clamp
 
 METHODS = ("algorithm2", "direction")
 AXES = R.from_matrix(Y_UP_TO_Z_UP)
@@ -61,12 +66,12 @@ def pose(rest, rots: dict[str, R | list[R]], frames: int = 1):
 
 def angles(motion, method="algorithm2", style="anatomical", entries=None) -> np.ndarray:
     """Clamped, undelayed, not rate-limited angles (degrees) of frame 0."""
-    entries = entries or imit.load_correspondence()
+    entries = entries or imit.load_correspondence(PEPPER)
     human = imit.HumanPose.of(motion, style)
     q = (
-        imit.algorithm2_angles(entries, human)
+        imit.algorithm2_angles(PEPPER, entries, human)
         if method == "algorithm2"
-        else imit.direction_angles(entries, human)
+        else imit.direction_angles(PEPPER, entries, human)
     )
     return np.degrees(clamp(q))
 
@@ -78,7 +83,7 @@ def a(q: np.ndarray, joint: str) -> float:
 def directions_match(motion, method, style="anatomical", tol_upper=8.0, tol_fore=12.0):
     human = imit.HumanPose.of(motion, style)
     q = np.radians(angles(motion, method, style))
-    fid = imit.fidelity(q, human)
+    fid = imit.fidelity(PEPPER, q, human)
     assert fid["upper_arm"] < tol_upper and fid["forearm"] < tol_fore, fid
 
 
@@ -160,7 +165,7 @@ def test_clamped_at_the_ranges(rest):
 def _one_entry(tmp_path, text: str):
     p = tmp_path / "corr.yaml"
     p.write_text("entries:\n" + text)
-    return imit.load_correspondence(p)
+    return imit.load_correspondence(PEPPER, p)
 
 
 def test_dof_truncation_one_and_two_dof(rest, tmp_path):
@@ -171,7 +176,7 @@ def test_dof_truncation_one_and_two_dof(rest, tmp_path):
     al = imit.alignments(elbow, human)["lradius"].rotation  # shortest arc: x -> the bone
     wanted = R.from_euler("ZXY", [-0.5, 0.4, 0.3])  # roll kept, the rest dropped
     m = pose(rest, {"lradius": wanted * al.inv()})
-    q = imit.algorithm2_angles(elbow, imit.HumanPose.of(m))
+    q = imit.algorithm2_angles(PEPPER, elbow, imit.HumanPose.of(m))
     assert a(q, "LElbowRoll") == pytest.approx(-0.5, abs=1e-9)
     for j in ("LShoulderPitch", "LElbowYaw", "LWristYaw"):
         assert a(q, j) == STAND_INIT[JOINT_INDEX[j]]  # not driven by this entry
@@ -182,7 +187,7 @@ def test_dof_truncation_one_and_two_dof(rest, tmp_path):
     )
     al = imit.alignments(head, human)["head"].rotation
     m = pose(rest, {"head": R.from_euler("ZYX", [0.3, 0.2, 0.5]) * al.inv()})
-    q = imit.algorithm2_angles(head, imit.HumanPose.of(m))
+    q = imit.algorithm2_angles(PEPPER, head, imit.HumanPose.of(m))
     assert a(q, "HeadYaw") == pytest.approx(0.3, abs=1e-9)
     assert a(q, "HeadPitch") == pytest.approx(0.2, abs=1e-9)  # the 0.5 rad head roll is dropped
 
@@ -192,13 +197,13 @@ def test_three_dof_shoulder_keeps_all_three(rest):
         rest, {"lhumerus": deg("z", -90) * deg("y", 30), "rhumerus": R_DOWN}
     )  # twisted 30 deg about its own axis, then swung forward
     human = imit.HumanPose.of(m)
-    entries = imit.load_correspondence()
+    entries = imit.load_correspondence(PEPPER)
     al = imit.alignments(entries, human)
     # T' = B^-1 Q A: B aligns the thorax (the trunk entry), A the upper arm
     expected = (
         al["thorax"].rotation.inv() * deg("z", -90) * deg("y", 30) * al["lhumerus"].rotation
     ).as_euler("YZX")
-    q = imit.algorithm2_angles(entries, human)
+    q = imit.algorithm2_angles(PEPPER, entries, human)
     np.testing.assert_allclose(
         [a(q, "LShoulderPitch"), a(q, "LShoulderRoll"), a(q, "LElbowYaw")], expected, atol=1e-9
     )
@@ -225,8 +230,8 @@ def _waving(rest, frames=60):
 
 def test_delay_is_exactly_n_frames(rest):
     m = _waving(rest)
-    q0 = imit.imitate(m, delay_s=0.0, fps=30)
-    q15 = imit.imitate(m, delay_s=0.5, fps=30)
+    q0 = imit.imitate(PEPPER, m, delay_s=0.0, fps=30)
+    q15 = imit.imitate(PEPPER, m, delay_s=0.5, fps=30)
     np.testing.assert_array_equal(q15[:15], np.tile(STAND_INIT, (15, 1)))  # rest until the buffer fills
     np.testing.assert_array_equal(q15[15:], q0[:-15])
 
@@ -242,7 +247,7 @@ def test_delay_frames():
 
 def test_velocity_limited(rest):
     m = pose(rest, {"lhumerus": [L_DOWN] * 5 + [deg("z", -90)] * 25, "rhumerus": R_DOWN}, 30)
-    q = imit.imitate(m, fps=30)
+    q = imit.imitate(PEPPER, m, fps=30)
     steps = np.abs(np.diff(q, axis=0))
     assert np.all(steps <= VELOCITY / 30 + 1e-12)
     assert q[-1, JOINT_INDEX["LShoulderPitch"]] < 0.05  # it gets there
@@ -256,13 +261,13 @@ def test_arm_closed_form_inverts_fk():
         q[:, JOINT_INDEX[f"{side}ShoulderRoll"]] = sgn * rng.uniform(0.1, 1.2, 400)
         q[:, JOINT_INDEX[f"{side}ElbowYaw"]] = rng.uniform(-1.8, 1.8, 400)
         q[:, JOINT_INDEX[f"{side}ElbowRoll"]] = -sgn * rng.uniform(0.2, 1.5, 400)
-    dirs = imit.pepper_arm_directions(q)
+    dirs = imit.robot_arm_directions(PEPPER, q)
     for side in ("L", "R"):
-        got = imit.arm_angles(dirs[f"{side}_upper_arm"], dirs[f"{side}_forearm"], side)
+        got = PEPPER.kinematics.arm_angles(dirs[f"{side}_upper_arm"], dirs[f"{side}_forearm"], side)
         back = q.copy()
         for k, j in enumerate(("ShoulderPitch", "ShoulderRoll", "ElbowYaw", "ElbowRoll")):
             back[:, JOINT_INDEX[side + j]] = got[:, k]
-        again = imit.pepper_arm_directions(back)
+        again = imit.robot_arm_directions(PEPPER, back)
         for key in ("upper_arm", "forearm"):
             cos = np.sum(again[f"{side}_{key}"] * dirs[f"{side}_{key}"], axis=1)
             assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() < 2.0
@@ -271,9 +276,9 @@ def test_arm_closed_form_inverts_fk():
 def test_fidelity_uses_the_delay(rest):
     m = _waving(rest, 90)
     human = imit.HumanPose.of(m)
-    q = imit.imitate(m, delay_s=0.5, fps=30, human=human)
-    right = imit.fidelity(q, human, 15)
-    wrong = imit.fidelity(q, human, 0)
+    q = imit.imitate(PEPPER, m, delay_s=0.5, fps=30, human=human)
+    right = imit.fidelity(PEPPER, q, human, 15)
+    wrong = imit.fidelity(PEPPER, q, human, 0)
     assert right["upper_arm"] < 8 and wrong["upper_arm"] > right["upper_arm"] + 10
 
 
@@ -283,7 +288,9 @@ def test_real_clip_fidelity_direction_method_is_closer(cmu_dir):
     m = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(0, 10).resample(30)
     human = imit.HumanPose.of(m)
     fid = {
-        meth: imit.fidelity(imit.imitate(m, imit.ImitationSettings(method=meth), human=human), human)
+        meth: imit.fidelity(
+            PEPPER, imit.imitate(PEPPER, m, imit.ImitationSettings(method=meth), human=human), human
+        )
         for meth in METHODS
     }
     assert fid["direction"]["upper_arm"] < fid["algorithm2"]["upper_arm"] < 12
@@ -291,7 +298,7 @@ def test_real_clip_fidelity_direction_method_is_closer(cmu_dir):
 
 
 def test_bundled_correspondence():
-    entries = imit.load_correspondence()
+    entries = imit.load_correspondence(PEPPER)
     driven = [j for e in entries for j in e.joints]
     assert len(driven) == len(set(driven)) == 14  # every joint but KneePitch
     assert "KneePitch" not in driven
@@ -332,7 +339,7 @@ def test_bad_correspondence(tmp_path, text, field):
     p = tmp_path / "bad.yaml"
     p.write_text("# header\nentries:\n" + text)
     with pytest.raises(InputError) as err:
-        imit.load_correspondence(p)
+        imit.load_correspondence(PEPPER, p)
     assert err.value.line == 3 and field in str(err.value) and str(p) in str(err.value)
 
 
@@ -341,13 +348,13 @@ def test_bvh_names_accepted(tmp_path):
     p.write_text(
         "entries:\n  - {human: LeftForeArm, parent: LeftArm, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n"
     )
-    (e,) = imit.load_correspondence(p)
+    (e,) = imit.load_correspondence(PEPPER, p)
     assert (e.human, e.parent) == ("lradius", "lhumerus")
     p.write_text(
         "entries:\n  - {human: LeftShoulder, parent: thorax, joints: [LElbowRoll], axes: z, rest: [1, 0, 0]}\n"
     )
     with pytest.raises(InputError, match="CMU bone name"):  # clavicle in one release, humerus in the other
-        imit.load_correspondence(p)
+        imit.load_correspondence(PEPPER, p)
 
 
 # -- torso reference (prone/seated performers) and ElbowYaw near a straight elbow -----------
@@ -368,35 +375,36 @@ def _prone(rest, frames=60, lean=85.0, wobble=15.0):
 
 def test_prone_performer_world_reference_pins_the_hips_clip_reference_shows_the_bow(rest):
     m = _prone(rest)
-    entries = imit.load_correspondence()
+    entries = imit.load_correspondence(PEPPER)
     human = imit.HumanPose.of(m)
     hip = JOINT_INDEX["HipPitch"]
-    world = clamp(imit.algorithm2_angles(entries, human, replace(imit.LITERAL, torso_reference="world")))[
-        :, hip
-    ]
-    clip = clamp(imit.algorithm2_angles(entries, human, replace(imit.LITERAL, torso_reference="clip")))[
-        :, hip
-    ]
+    world = clamp(
+        imit.algorithm2_angles(PEPPER, entries, human, replace(imit.LITERAL, torso_reference="world"))
+    )[:, hip]
+    clip = clamp(
+        imit.algorithm2_angles(PEPPER, entries, human, replace(imit.LITERAL, torso_reference="clip"))
+    )[:, hip]
     assert np.mean(world <= LOWER[hip] + 1e-3) > 0.9  # the paper's reference: at the limit
     assert np.mean((clip <= LOWER[hip] + 1e-3) | (clip >= UPPER[hip] - 1e-3)) == 0
     wob = np.radians(15 * np.sin(np.arange(60) / 5))
     assert np.corrcoef(clip, -wob)[0, 1] > 0.99  # Pepper bows with the thorax's change (- = forward)
     assert np.ptp(clip) == pytest.approx(np.ptp(wob), rel=0.1)
-    assert imit.choose_torso_reference(entries, human, "auto") == "clip"
+    assert imit.choose_torso_reference(PEPPER, entries, human, "auto") == "clip"
     np.testing.assert_array_equal(
-        imit.imitate(m, fps=30), imit.imitate(m, imit.ImitationSettings(torso_reference="clip"), fps=30)
+        imit.imitate(PEPPER, m, fps=30),
+        imit.imitate(PEPPER, m, imit.ImitationSettings(torso_reference="clip"), fps=30),
     )
 
 
 def test_upright_performer_keeps_the_world_reference(rest):
     m = pose(rest, {"lhumerus": L_DOWN, "rhumerus": R_DOWN, "lowerback": deg("y", 20)}, 5)  # a steady crouch
-    entries = imit.load_correspondence()
+    entries = imit.load_correspondence(PEPPER)
     human = imit.HumanPose.of(m)
-    assert imit.choose_torso_reference(entries, human, "auto") == "world"
-    q = imit.algorithm2_angles(entries, human, replace(imit.LITERAL, torso_reference="auto"))
+    assert imit.choose_torso_reference(PEPPER, entries, human, "auto") == "world"
+    q = imit.algorithm2_angles(PEPPER, entries, human, replace(imit.LITERAL, torso_reference="auto"))
     assert -23 < np.degrees(q[0, JOINT_INDEX["HipPitch"]]) < -18  # the crouch is imitated, not removed
     with pytest.raises(InputError, match="torso reference"):
-        imit.choose_torso_reference(entries, human, "pelvis")
+        imit.choose_torso_reference(PEPPER, entries, human, "pelvis")
 
 
 def test_posture_heading_is_defined_when_lying(rest):
@@ -422,11 +430,11 @@ def test_straight_arm_with_tiny_noise_does_not_flick_elbow_yaw(rest):
         },
         frames,
     )
-    entries = imit.load_correspondence()
+    entries = imit.load_correspondence(PEPPER)
     human = imit.HumanPose.of(m)
     k = JOINT_INDEX["LElbowYaw"]
-    old = imit.direction_angles(entries, human)[:, k]
-    new = imit.direction_angles(entries, human, replace(imit.LITERAL, elbow_yaw_hold=True))[:, k]
+    old = imit.direction_angles(PEPPER, entries, human)[:, k]
+    new = imit.direction_angles(PEPPER, entries, human, replace(imit.LITERAL, elbow_yaw_hold=True))[:, k]
     # after the first 20 frames (the held value glides from StandInit's over the first ones)
     assert np.abs(np.diff(old[20:])).max() > 0.3  # the flick the hold removes (the old code fails here)
     assert np.abs(np.diff(new[20:])).max() < min(0.1, np.abs(np.diff(old[20:])).max() / 5)
@@ -438,9 +446,11 @@ def test_elbow_yaw_follows_a_bent_elbow_and_tie_near_180_deg_is_stable():
     k, r = JOINT_INDEX["LElbowYaw"], JOINT_INDEX["LElbowRoll"]
     q[:, r] = -1.0  # bent 57 deg: fully weighted
     q[:, k] = np.linspace(-1.0, 1.0, 30)
-    np.testing.assert_allclose(imit.condition_elbow_yaw(q)[:, k], q[:, k])
+    np.testing.assert_allclose(imit.condition_elbow_yaw(PEPPER, q)[:, k], q[:, k])
     # a twist at 180 deg, its Euler angle +pi in one copy and -pi in the other (1e-9 apart)
     a, b = q.copy(), q.copy()
     a[:, k], b[:, k] = np.pi - 1e-9, -np.pi + 1e-9
-    np.testing.assert_array_equal(imit.condition_elbow_yaw(a)[:, k], imit.condition_elbow_yaw(b)[:, k])
+    np.testing.assert_array_equal(
+        imit.condition_elbow_yaw(PEPPER, a)[:, k], imit.condition_elbow_yaw(PEPPER, b)[:, k]
+    )
     assert not np.array_equal(clamp(a)[:, k], clamp(b)[:, k])  # the plain clamp puts them at opposite ends

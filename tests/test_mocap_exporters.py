@@ -240,6 +240,7 @@ def test_any_combination_of_traits_reads_right(trait, seed):
 def test_unmapped_joints_are_named_when_the_study_needs_them(tmp_path):
     """A skeleton without arms has no counterpart for Pepper's arms: one clear InputError."""
     from rlfd_study.engagement import imitation as imit
+    from rlfd_study.robot.registry import load_robot
 
     text, _ = build(BY_NAME["mixamo"])
     keep = [ln for ln in text.splitlines()]
@@ -251,7 +252,7 @@ def test_unmapped_joints_are_named_when_the_study_needs_them(tmp_path):
     m = load_motion(f)
     assert "lhumerus" in m.notes.unmapped and "rhumerus" in m.notes.unmapped
     with pytest.raises(InputError) as info:
-        imit.check_skeleton(imit.load_correspondence(), m)
+        imit.check_skeleton(imit.load_correspondence(load_robot("pepper")), m)
     assert "lhumerus" in str(info.value) and "rhumerus" in str(info.value)
 
 
@@ -343,13 +344,13 @@ def test_lafan1_style_copy_of_the_demo_drives_pepper_like_the_original(repo, tmp
     qa, qb = a.forward_kinematics()[1], b.forward_kinematics()[1]
     diff = (Rotation.from_quat(qa.reshape(-1, 4)).inv() * Rotation.from_quat(qb.reshape(-1, 4))).magnitude()
     assert np.degrees(diff).max() < 1e-4
-    from rlfd_study.robot.joints import JOINT_NAMES
+    from rlfd_study.robot.registry import load_robot
 
     ta = robot_trajectory(a, "AI", TrajectorySettings(tracked=tracked[:5], delay_s=0.5, seed=3))
     tb = robot_trajectory(b, "AI", TrajectorySettings(tracked=tracked[:5], delay_s=0.5, seed=3))
     # ElbowYaw is ill-defined with the elbow straight (a 1e-6 deg input change moves it by
     # radians there), so it is left out; every other Pepper joint gets the original's angles
-    keep = [k for k, n in enumerate(JOINT_NAMES) if not n.endswith("ElbowYaw")]
+    keep = [k for k, n in enumerate(load_robot("pepper").joint_names) if not n.endswith("ElbowYaw")]
     np.testing.assert_allclose(tb.angles[:, keep], ta.angles[:, keep], atol=1e-4)
 
 

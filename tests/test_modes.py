@@ -9,9 +9,13 @@ from rlfd_study.engagement import imitation as imit
 from rlfd_study.engagement.gaze import gaze_angles
 from rlfd_study.engagement.modes import TrajectorySettings, face_point, robot_trajectory
 from rlfd_study.errors import InputError
-from rlfd_study.robot.joints import JOINT_INDEX, STAND_INIT, VELOCITY
-from rlfd_study.robot.kinematics import pepper_fk, world_to_base
+from rlfd_study.robot.model import world_to_base
+from rlfd_study.robot.registry import load_robot
 from rlfd_study.study.config import EngagementConfig
+
+PEPPER = load_robot("pepper")
+JOINT_INDEX = {n: i for i, n in enumerate(PEPPER.joint_names)}
+STAND_INIT, VELOCITY = PEPPER.rest_pose, PEPPER.velocity
 
 HEAD = [JOINT_INDEX["HeadYaw"], JOINT_INDEX["HeadPitch"]]
 BODY = [i for i in range(15) if i not in HEAD]
@@ -55,7 +59,7 @@ def runs(boxing):
 
 def gaze_miss_deg(angles: np.ndarray, points: np.ndarray, distance: float = 2.0) -> np.ndarray:
     """Angle between Pepper's gaze ray (numpy FK) and the ray from its eyes to the point."""
-    fk = pepper_fk(angles)
+    fk = PEPPER.kinematics.fk(angles)
     target = world_to_base(points, [distance, 0, 0], np.pi) - fk.gaze
     target /= np.linalg.norm(target, axis=1, keepdims=True)
     return np.degrees(np.arccos(np.clip(np.sum(fk.gaze_dir * target, axis=1), -1, 1)))
@@ -88,7 +92,7 @@ def test_a_gaze_follows_attention_body_still(runs):
     # The gaze controller pursues the attended joint: its gaze target is aimed exactly at the
     # attention point, and the head (lagging in pursuit, moving in shifts) is near it most of
     # the time.
-    target = gaze_angles(tr.attention_point, None, [2.0, 0, 0], np.pi)
+    target = gaze_angles(PEPPER, tr.attention_point, None, [2.0, 0, 0], np.pi)
     np.testing.assert_allclose(tr.gaze_target, target)
     miss = gaze_miss_deg(tr.angles, tr.attention_point)
     assert np.median(miss) < 4.0 and np.mean(miss < 10.0) > 0.8, np.percentile(miss, [50, 90])
@@ -104,7 +108,7 @@ def test_paper_controller_sends_the_filter_choice_straight_to_the_head(boxing, r
     )
     assert tr.attention_joint == tr.filter_joint == runs["A"].filter_joint  # same filter, same seed
     np.testing.assert_array_equal(tr.sigma, runs["A"].sigma)
-    target = gaze_angles(tr.attention_point, None, [2.0, 0, 0], np.pi)
+    target = gaze_angles(PEPPER, tr.attention_point, None, [2.0, 0, 0], np.pi)
     caught = np.all(np.abs(tr.angles[:, HEAD] - target) < 1e-9, axis=1)
     assert caught.mean() > 0.3
     assert gaze_miss_deg(tr.angles[caught], tr.attention_point[caught]).max() < 1.0
@@ -116,7 +120,7 @@ def test_paper_controller_sends_the_filter_choice_straight_to_the_head(boxing, r
 def test_i_imitates_with_delay_and_no_attention(runs, boxing):
     tr = runs["I"]
     assert np.isnan(tr.attention_point).all() and np.isnan(tr.sigma).all()
-    expected = imit.imitate(boxing, delay_s=1.0, fps=30)
+    expected = imit.imitate(PEPPER, boxing, delay_s=1.0, fps=30)
     np.testing.assert_array_equal(tr.angles, expected)  # head included
     np.testing.assert_array_equal(tr.angles[:30], np.tile(STAND_INIT, (30, 1)))
     assert not np.allclose(tr.angles[30:, ARMS_TORSO], STAND_INIT[ARMS_TORSO])

@@ -6,9 +6,14 @@ import mujoco
 import numpy as np
 import pytest
 
-from rlfd_study.robot import kinematics as K
-from rlfd_study.robot import pepper
-from rlfd_study.robot.joints import JOINT_INDEX, LOWER, UPPER
+from rlfd_study.robot import mjcf
+from rlfd_study.robot.registry import load_robot
+
+PEPPER = load_robot("pepper")
+JOINT_INDEX = {n: i for i, n in enumerate(PEPPER.joint_names)}
+LOWER = PEPPER.lower
+UPPER = PEPPER.upper
+
 
 POINTS = {
     "neck": "Neck",
@@ -24,15 +29,15 @@ POINTS = {
 
 @pytest.fixture(scope="module")
 def model():
-    return pepper.load_model()
+    return mjcf.load_model(PEPPER.mjcf)
 
 
 def test_fk_matches_mujoco_on_random_poses(model):
     rng = np.random.default_rng(11)
     angles = rng.uniform(LOWER, UPPER, size=(150, 15))
-    fk = K.pepper_fk(angles)
+    fk = PEPPER.kinematics.fk(angles)
     data = mujoco.MjData(model)
-    addr = pepper.qpos_addresses(model)
+    addr = PEPPER.qpos_addresses(model)
     for i, a in enumerate(angles):
         data.qpos[addr] = a
         mujoco.mj_kinematics(model, data)
@@ -41,7 +46,7 @@ def test_fk_matches_mujoco_on_random_poses(model):
                 getattr(fk, field)[i], data.body(body).xpos, atol=1e-6, err_msg=f"{field} pose {i}"
             )
         np.testing.assert_allclose(fk.torso_rot[i], data.body("torso").xmat.reshape(3, 3), atol=1e-6)
-        site = data.site(pepper.GAZE_SITE)
+        site = data.site(PEPPER.gaze_site)
         np.testing.assert_allclose(fk.gaze[i], site.xpos, atol=1e-6)
         np.testing.assert_allclose(fk.head_rot[i], site.xmat.reshape(3, 3), atol=1e-6)
         np.testing.assert_allclose(fk.gaze_dir[i], site.xmat.reshape(3, 3)[:, 0], atol=1e-6)
@@ -49,7 +54,7 @@ def test_fk_matches_mujoco_on_random_poses(model):
 
 def test_zero_pose_table():
     """PEPPER_KINEMATICS.md section 3 (rounded to 1 mm there)."""
-    fk = K.pepper_fk(np.zeros(15))
+    fk = PEPPER.kinematics.fk(np.zeros(15))
     table = {
         "l_shoulder": (-0.057, 0.150, 0.907),
         "r_shoulder": (-0.057, -0.150, 0.907),
@@ -74,7 +79,7 @@ def test_trunk_lean_formula():
     for j in ["HipRoll", "HipPitch", "KneePitch"]:
         angles[:, JOINT_INDEX[j]] = rng.uniform(LOWER[JOINT_INDEX[j]], UPPER[JOINT_INDEX[j]], 50)
     r, h, k = (angles[:, JOINT_INDEX[j]] for j in ["HipRoll", "HipPitch", "KneePitch"])
-    up = K.torso_transform(angles)[0][..., :, 2]
+    up = PEPPER.kinematics.torso_transform(angles)[0][..., :, 2]
     expected = np.stack([-np.sin(h + k) * np.cos(r), np.sin(r), np.cos(h + k) * np.cos(r)], -1)
     np.testing.assert_allclose(up, expected, atol=1e-12)
 
@@ -82,11 +87,11 @@ def test_trunk_lean_formula():
 def test_fk_broadcasts_over_leading_axes():
     rng = np.random.default_rng(2)
     angles = rng.uniform(LOWER, UPPER, size=(2, 3, 15))
-    fk = K.pepper_fk(angles)
+    fk = PEPPER.kinematics.fk(angles)
     assert fk.l_wrist.shape == (2, 3, 3) and fk.head_rot.shape == (2, 3, 3, 3)
-    np.testing.assert_allclose(fk.r_elbow[1, 2], K.pepper_fk(angles[1, 2]).r_elbow)
+    np.testing.assert_allclose(fk.r_elbow[1, 2], PEPPER.kinematics.fk(angles[1, 2]).r_elbow)
     with pytest.raises(ValueError, match=r"\(\.\.\., 15\)"):
-        K.pepper_fk(np.zeros(14))
+        PEPPER.kinematics.fk(np.zeros(14))
 
 
 def test_world_to_torso_inverts_the_placed_model():
@@ -94,7 +99,7 @@ def test_world_to_torso_inverts_the_placed_model():
     rng = np.random.default_rng(8)
     for yaw in [np.pi, 0.4, -2.0]:
         pos = np.array([1.2, -0.3, 0.0])
-        f = pepper.pepper_fragments("p/", pos=pos, yaw=yaw)
+        f = mjcf.fragments(PEPPER.mjcf, "p/", pos=pos, yaw=yaw)
         model = mujoco.MjModel.from_xml_string(
             f'<mujoco><compiler angle="radian"/><asset>{f.asset}</asset><default>{f.default}</default>'
             f"<worldbody>{f.worldbody}</worldbody></mujoco>"
@@ -104,13 +109,15 @@ def test_world_to_torso_inverts_the_placed_model():
         p_torso = rng.normal(size=(5, 3))
         p_world = np.empty((5, 3))
         for i, a in enumerate(angles):
-            data.qpos[pepper.qpos_addresses(model, "p/")] = a
+            data.qpos[PEPPER.qpos_addresses(model, "p/")] = a
             mujoco.mj_kinematics(model, data)
             t = data.body("p/torso")
             p_world[i] = t.xpos + t.xmat.reshape(3, 3) @ p_torso[i]
-        np.testing.assert_allclose(K.world_to_torso(p_world, angles, pos, yaw), p_torso, atol=1e-6)
+        np.testing.assert_allclose(PEPPER.world_to_torso(p_world, angles, pos, yaw), p_torso, atol=1e-6)
         # one body pose for all points broadcasts
-        np.testing.assert_allclose(K.world_to_torso(p_world[:1], angles[0], pos, yaw), p_torso[:1], atol=1e-6)
+        np.testing.assert_allclose(
+            PEPPER.world_to_torso(p_world[:1], angles[0], pos, yaw), p_torso[:1], atol=1e-6
+        )
 
 
 def test_hold_last_valid_forward_fills_frames():

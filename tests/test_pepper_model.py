@@ -6,9 +6,17 @@ import mujoco
 import numpy as np
 import pytest
 
-from rlfd_study.robot import kinematics as K
-from rlfd_study.robot import pepper
-from rlfd_study.robot.joints import JOINT_NAMES, LOWER, STAND_INIT, UPPER, VELOCITY
+from rlfd_study.robot import mjcf
+from rlfd_study.robot import pepper_kinematics as K
+from rlfd_study.robot.registry import load_robot
+
+PEPPER = load_robot("pepper")
+JOINT_NAMES = PEPPER.joint_names
+LOWER = PEPPER.lower
+UPPER = PEPPER.upper
+VELOCITY = PEPPER.velocity
+STAND_INIT = PEPPER.rest_pose
+
 
 URDF_BODIES = [
     "base_footprint",
@@ -70,12 +78,12 @@ JOINT_BODY = {
 
 @pytest.fixture(scope="module")
 def model():
-    return pepper.load_model()
+    return mjcf.load_model(PEPPER.mjcf)
 
 
 def _pose(model, angles):
     data = mujoco.MjData(model)
-    data.qpos[pepper.qpos_addresses(model)] = angles
+    data.qpos[PEPPER.qpos_addresses(model)] = angles
     mujoco.mj_kinematics(model, data)
     return data
 
@@ -98,24 +106,24 @@ def test_ranges_and_velocity_limits_match_the_table(model):
     assert model.jnt_limited[addr].all()
     np.testing.assert_allclose(model.jnt_range[addr, 0], LOWER, atol=1e-9)
     np.testing.assert_allclose(model.jnt_range[addr, 1], UPPER, atol=1e-9)
-    np.testing.assert_allclose(pepper.velocity_limits(model), VELOCITY, atol=1e-12)
+    np.testing.assert_allclose(mjcf.velocity_limits(model, JOINT_NAMES), VELOCITY, atol=1e-12)
     assert VELOCITY[JOINT_NAMES.index("LWristYaw")] == 17.38  # spot check of the table itself
 
 
 def test_qpos_addresses_map_joint_names(model):
-    addr = pepper.qpos_addresses(model)
+    addr = PEPPER.qpos_addresses(model)
     assert sorted(addr) == list(range(15))
     for name, a in zip(JOINT_NAMES, addr):
         assert model.jnt_qposadr[model.joint(name).id] == a
     with pytest.raises(ValueError, match="pepper/HeadYaw"):
-        pepper.qpos_addresses(model, prefix="pepper/")
+        PEPPER.qpos_addresses(model, prefix="pepper/")
 
 
-@pytest.mark.parametrize("path", [pepper.PEPPER_XML, pepper.SCENE_XML])
+@pytest.mark.parametrize("path", [PEPPER.mjcf, PEPPER.scene])
 def test_model_and_scene_load_and_step_without_warnings(path):
-    model = pepper.load_model(path)
+    model = mjcf.load_model(path)
     data = mujoco.MjData(model)
-    data.qpos[pepper.qpos_addresses(model)] = STAND_INIT
+    data.qpos[PEPPER.qpos_addresses(model)] = STAND_INIT
     for _ in range(500):
         mujoco.mj_step(model, data)
     assert [int(w.number) for w in data.warning] == [0] * len(data.warning)
@@ -123,7 +131,7 @@ def test_model_and_scene_load_and_step_without_warnings(path):
 
 
 def test_scene_offscreen_buffer_is_full_hd():
-    model = pepper.load_model(pepper.SCENE_XML)
+    model = mjcf.load_model(PEPPER.scene)
     assert (model.vis.global_.offwidth, model.vis.global_.offheight) == (1920, 1080)
     assert model.geom("floor").type == mujoco.mjtGeom.mjGEOM_PLANE
 
@@ -183,7 +191,7 @@ def test_looks_like_pepper(model):
 
 
 def test_gaze_site_is_at_the_eye_row_of_the_head(model):
-    site = model.site(pepper.GAZE_SITE)
+    site = model.site(PEPPER.gaze_site)
     assert model.body(site.bodyid[0]).name == "Head"
     np.testing.assert_allclose(site.pos, K.GAZE_ORIGIN)
     np.testing.assert_allclose(site.quat, [1, 0, 0, 0])
@@ -214,7 +222,7 @@ def test_sign_conventions_match_naoqi(model):
     def gaze_dir(name, value):
         a = np.zeros(15)
         a[JOINT_NAMES.index(name)] = value
-        return _pose(model, a).site(pepper.GAZE_SITE).xmat.reshape(3, 3)[:, 0]
+        return _pose(model, a).site(PEPPER.gaze_site).xmat.reshape(3, 3)[:, 0]
 
     assert gaze_dir("HeadYaw", 0.5)[1] > 0.4  # turns to the robot's left
     assert gaze_dir("HeadPitch", 0.5)[2] < -0.4  # looks down
@@ -229,10 +237,10 @@ def test_sign_conventions_match_naoqi(model):
 
 
 def test_fragments_place_a_prefixed_pepper_in_a_scene():
-    pos, yaw = pepper.base_pose(1.5)
+    pos, yaw = PEPPER.base_pose(1.5)
     np.testing.assert_allclose(pos, [1.5, 0, 0])
     assert yaw == pytest.approx(np.pi)
-    f = pepper.pepper_fragments("pepper/", pos=pos, yaw=yaw)
+    f = mjcf.fragments(PEPPER.mjcf, "pepper/", pos=pos, yaw=yaw)
     xml = (
         f'<mujoco><compiler angle="radian"/><asset>{f.asset}</asset>'
         f'<default><default class="pepper"><geom rgba="1 0 0 1"/></default>{f.default}</default>'
@@ -242,13 +250,13 @@ def test_fragments_place_a_prefixed_pepper_in_a_scene():
     )
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
-    addr = pepper.qpos_addresses(model, "pepper/")
-    np.testing.assert_allclose(pepper.velocity_limits(model, "pepper/"), VELOCITY)
+    addr = PEPPER.qpos_addresses(model, "pepper/")
+    np.testing.assert_allclose(mjcf.velocity_limits(model, JOINT_NAMES, "pepper/"), VELOCITY)
     rng = np.random.default_rng(3)
     angles = rng.uniform(LOWER, UPPER)
     data.qpos[addr] = angles
     mujoco.mj_kinematics(model, data)
-    fk = K.pepper_fk(angles)
+    fk = PEPPER.kinematics.fk(angles)
     # base yaw pi: base-frame (x, y, z) is world (1.5 - x, -y, z)
 
     def to_world(p):

@@ -10,7 +10,10 @@ from typer.testing import CliRunner
 
 from rlfd_study.cli import app
 from rlfd_study.qa import metrics as M
-from rlfd_study.robot.joints import STAND_INIT, VELOCITY
+from rlfd_study.robot.registry import load_robot
+
+PEPPER = load_robot("pepper")
+STAND_INIT, VELOCITY, GROUPS = PEPPER.rest_pose, PEPPER.velocity, PEPPER.groups
 
 
 def test_fixations_and_switches():
@@ -23,9 +26,11 @@ def test_velocity_and_joint_limits():
     a = np.tile(STAND_INIT, (5, 1))
     a[2:, 0] += VELOCITY[0] / 30  # one frame at HeadYaw's full speed
     a[4, 2] = 2.0857  # LShoulderPitch at the end of its range
-    np.testing.assert_array_equal(M.at_velocity_limit(a, 30.0, M.GROUPS["head"], STAND_INIT), [0, 0, 1, 0, 0])
-    np.testing.assert_array_equal(M.at_joint_limit(a, M.GROUPS["larm"]), [0, 0, 0, 0, 1])
-    assert not M.at_velocity_limit(a, 30.0, M.GROUPS["rarm"], STAND_INIT).any()
+    np.testing.assert_array_equal(
+        M.at_velocity_limit(PEPPER, a, 30.0, GROUPS["head"], STAND_INIT), [0, 0, 1, 0, 0]
+    )
+    np.testing.assert_array_equal(M.at_joint_limit(PEPPER, a, GROUPS["larm"]), [0, 0, 0, 0, 1])
+    assert not M.at_velocity_limit(PEPPER, a, 30.0, GROUPS["rarm"], STAND_INIT).any()
 
 
 def test_measured_lag_finds_the_shift():
@@ -40,15 +45,14 @@ def test_measured_lag_finds_the_shift():
 
 def test_gaze_miss_is_zero_when_aimed_and_grows_when_not():
     from rlfd_study.engagement.gaze import gaze_angles
-    from rlfd_study.robot.pepper import base_pose
 
-    pose = base_pose(2.0)
+    pose = PEPPER.base_pose(2.0)
     points = np.array([[0.2, 0.3, 1.2], [0.0, -0.4, 1.6], [0.3, 0.0, 0.9]])
     angles = np.tile(STAND_INIT, (3, 1))
-    angles[:, :2] = gaze_angles(points, None, pose.pos, pose.yaw)
-    assert M.gaze_miss_deg(angles, points, 2.0).max() < 0.5
+    angles[:, :2] = gaze_angles(PEPPER, points, None, pose.pos, pose.yaw)
+    assert M.gaze_miss_deg(PEPPER, angles, points, 2.0).max() < 0.5
     angles[:, 0] += np.radians(10)  # turned 10 degrees away
-    np.testing.assert_allclose(M.gaze_miss_deg(angles, points, 2.0), 10, atol=3)
+    np.testing.assert_allclose(M.gaze_miss_deg(PEPPER, angles, points, 2.0), 10, atol=3)
 
 
 def test_head_speed():

@@ -17,6 +17,7 @@ import pytest
 from render_cli import render_one_argv
 
 from rlfd_study.render.gl import import_mujoco
+from rlfd_study.robot.registry import load_robot
 
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
@@ -101,7 +102,7 @@ def test_mode_changes_pepper_never_the_instructor(motion):
     from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
 
     mujoco = import_mujoco()
-    actors = default_actors(motion, 2.0)
+    actors = default_actors(motion, 2.0, robot=load_robot("pepper"))
     scene = stimulus_scene(Staging("staged", actors=actors), RenderSettings(width=160, height=90))
     model, data = scene.model, mujoco.MjData(scene.model)
     inst_bodies = [b for b in range(model.nbody) if model.body(b).name.startswith("instructor/")]
@@ -148,7 +149,7 @@ def test_debug_overlay_changes_the_picture(motion, tmp_path):
     )
 
     traj = _trajectory(motion, "A", keep_particles=True)
-    actors = default_actors(motion, 2.0)
+    actors = default_actors(motion, 2.0, robot=load_robot("pepper"))
     scene = stimulus_scene(Staging("staged", actors=actors), RenderSettings(width=160, height=90))
     q = frame_qpos(scene, actors, traj)[20:22]
     sub = type(traj)(

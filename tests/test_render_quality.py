@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rlfd_study.render.quality import ANTIALIAS, fxaa, msaa_samples, post_filter
+from rlfd_study.robot.registry import load_robot
 
 
 def _staircase(h: int = 64, w: int = 64, slope: float = 0.3) -> np.ndarray:
@@ -64,7 +65,7 @@ def test_scene_carries_the_settings(repo):
     from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, stimulus_scene
 
     motion = _demo_motion(repo, 0.2)
-    staging = Staging("staged", actors=default_actors(motion, 2.0))
+    staging = Staging("staged", actors=default_actors(motion, 2.0, robot=load_robot("pepper")))
     for antialias, shadow, samples in (("msaa4", 1024, 4), ("fxaa", 2048, 0)):
         settings = RenderSettings(width=320, height=180, antialias=antialias, shadow_size=shadow)
         scene = stimulus_scene(staging, settings)
@@ -105,7 +106,7 @@ def test_window_rendering_matches_whole_frames(repo):
     traj = robot_trajectory(
         motion, "AI", TrajectorySettings(delay_s=0.5, fps=30.0, tracked=["head", "lhand", "rhand"], seed=0)
     )
-    actors = default_actors(motion, 2.0)
+    actors = default_actors(motion, 2.0, robot=load_robot("pepper"))
     w, h = 320, 180
     scene = stimulus_scene(
         Staging("front", actors=actors), RenderSettings(width=w, height=h, antialias="none")

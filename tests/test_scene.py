@@ -14,6 +14,7 @@ import pytest
 from rlfd_study.errors import InputError
 from rlfd_study.render.cameras import PRESETS, CameraView, camera_view
 from rlfd_study.render.gl import import_mujoco
+from rlfd_study.robot.registry import load_robot
 
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh"
@@ -29,7 +30,7 @@ def demo_motion():
 def _scene(motion, camera="staged", distance=2.0, size=(320, 180)):
     from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, stimulus_scene
 
-    actors = default_actors(motion, distance)
+    actors = default_actors(motion, distance, robot=load_robot("pepper"))
     staging = Staging(camera, distance, actors)
     return stimulus_scene(staging, RenderSettings(width=size[0], height=size[1])), actors
 

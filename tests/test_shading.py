@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from rlfd_study.render.shading import speckle_fraction
+from rlfd_study.robot.registry import load_robot
 
 pytest.importorskip("mujoco")
 
@@ -26,7 +27,8 @@ def _frames(monkeypatch, old=False, shadows=True):
     from rlfd_study.render import pipeline as P
     from rlfd_study.render import scene as S
     from rlfd_study.render.cameras import CameraView
-    from rlfd_study.robot.joints import STAND_INIT
+
+    STAND_INIT = load_robot("pepper").rest_pose
     from tests.conftest import REPO
 
     if old:  # the settings before issue 12: short depth range, wide frustum, key light from the side
@@ -37,7 +39,7 @@ def _frames(monkeypatch, old=False, shadows=True):
     if not shadows:
         monkeypatch.setattr(S, "_STAGE", S._STAGE.replace('castshadow="true"', 'castshadow="false"'))
     motion = load_motion(REPO / "rlfd_study" / "data" / "mocap" / "demo_wave.bvh").resample(30.0)
-    actors = P.default_actors(motion, 2.0)
+    actors = P.default_actors(motion, 2.0, robot=load_robot("pepper"))
     close = CameraView("custom", (0.6, -1.3, 1.3), (0.0, 0.0, 1.2), 35.0)  # the shirt, zoomed
     settings = P.RenderSettings(width=480, height=360)
     scene = P.stimulus_scene(P.Staging(close, actors=actors), settings)

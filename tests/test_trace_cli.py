@@ -10,7 +10,10 @@ import pytest
 from typer.testing import CliRunner
 
 from rlfd_study.cli import app
-from rlfd_study.robot.joints import JOINT_NAMES, STAND_INIT
+from rlfd_study.robot.registry import load_robot
+
+PEPPER = load_robot("pepper")
+JOINT_NAMES, STAND_INIT = PEPPER.joint_names, PEPPER.rest_pose
 
 runner = CliRunner()
 TRACKED = "lwrist,rwrist,head,root"

@@ -10,8 +10,8 @@ the exact closed form of docs/pepper_kinematics.md (gaze) with ``d = p - neck``:
     pitch = asin(b / R) - atan2(d_z, rho),  rho = |d_xy|,  R = |d|   (positive = look down)
 
 where ``b`` is the height of the gaze origin (the gaze site at the eye row) above the
-pitch axis (``robot.kinematics.gaze_height``; the neck is ``robot.kinematics.neck``), so the ray from the gaze site along the head x-axis passes through the
-target. The angles are clamped to the joint ranges, and :func:`gaze_trajectory` limits them
+pitch axis (``robot.kinematics.gaze_height``; the neck is ``robot.kinematics.neck``), so the
+ray from the gaze site along the head x-axis passes through the target. The angles are clamped to the joint ranges, and :func:`gaze_trajectory` limits them
 to the head's velocity limits so gaze shifts are smooth.
 """
 

@@ -7,8 +7,8 @@ problem an InputError at the file, line and key. The robot's forward kinematics 
 ``mjcf``, ``scene``, ``correspondence``, ``root_body``, ``gaze_site``, ``joints`` (name:
 [lower, upper, velocity], array order), ``rest`` (name: angle, every joint), ``chains``
 (``head``: yaw, pitch; ``left_arm``/``right_arm``: shoulder pitch, roll, elbow yaw, roll;
-``trunk``: pitch, roll), ``envelope`` (a list of rest-pose changes) and ``groups`` (name:
-joints). See ``rlfd_study/data/robots/pepper/robot.yaml``.
+``trunk``: pitch, roll), ``envelope`` (a list of rest-pose changes), ``groups`` (name:
+joints) and ``fk_bodies`` (FK point -> MJCF body). See ``rlfd_study/data/robots/pepper/robot.yaml``.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from rlfd_study.errors import InputError
 _FILES = ("mjcf", "scene", "correspondence")
 _NAMES = ("name", "title", "root_body", "gaze_site")
 _CHAINS = {"head": 2, "left_arm": 4, "right_arm": 4, "trunk": 2}
-_KEYS = (*_NAMES, *_FILES, "joints", "rest", "chains", "envelope", "groups")
+_KEYS = (*_NAMES, *_FILES, "joints", "rest", "chains", "envelope", "groups", "fk_bodies")
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,7 @@ class Description:
     chains: dict[str, list[int]]
     envelope: np.ndarray
     groups: dict[str, list[int]]
+    fk_bodies: dict[str, str]
 
     @property
     def index(self) -> dict[str, int]:
@@ -130,6 +131,14 @@ def read_description(path: str | Path) -> Description:
         str(g): r.joints_of(v, ("groups", g), index)
         for g, v in r.mapping(data["groups"], ("groups",)).items()
     }
+    from rlfd_study.robot.model import BodyPoints
+
+    fk_bodies = {str(k): str(v) for k, v in r.mapping(data["fk_bodies"], ("fk_bodies",)).items()}
+    for k in fk_bodies:
+        if k not in BodyPoints._fields:
+            raise r.fail(
+                ("fk_bodies", k), f"not a point of the FK; expected one of {', '.join(BodyPoints._fields)}"
+            )
     return Description(
         **names,
         **files,
@@ -141,6 +150,7 @@ def read_description(path: str | Path) -> Description:
         chains=chain_idx,
         envelope=envelope,
         groups=groups,
+        fk_bodies=fk_bodies,
     )
 
 

@@ -124,6 +124,8 @@ class Robot:
     envelope: np.ndarray
     #: the joint groups QA reports, name -> indices (in report order)
     groups: Mapping[str, list[int]]
+    #: the MJCF body at each :class:`BodyPoints` point (what its FK is checked against)
+    fk_bodies: Mapping[str, str]
     #: its forward kinematics
     kinematics: Kinematics
 

@@ -36,5 +36,6 @@ def build(folder: Path) -> Robot:
         rest_pose=d.rest_pose,
         envelope=d.envelope,
         groups=d.groups,
+        fk_bodies=d.fk_bodies,
         kinematics=PepperKinematics(d.index, d.rest_pose),
     )

@@ -11,8 +11,9 @@ Two hashes per stimulus (both over canonical JSON, keys sorted):
 * ``stimulus_id`` = first 12 hex digits of sha256 of the study's blinding secret (see
   :mod:`rlfd_study.study.blinding`; none when planned without one), the study seed and the stimulus's
   *config* inputs (phase, skill name and section, mode, delay, render and engagement
-  sections, and the robot when it is not the default one). Workers see it in the video URL, so it reveals nothing; it needs no clip and
-  no video (``counterbalance`` runs before ``render``), and a changed config section
+  sections, and the robot when it is not the default one). Workers see it in the video
+  URL, so it reveals nothing; it needs no clip and no video (``counterbalance`` runs
+  before ``render``), and a changed config section
   gives a new id, so a hosted URL never silently changes content.
 * ``inputs_sha256`` = sha256 of those inputs plus the sha256 of every clip file and of the
   correspondence file in effect (the robot's own or configured), and the package version: what

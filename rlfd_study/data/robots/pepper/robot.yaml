@@ -66,3 +66,15 @@ groups:
   larm: [LShoulderPitch, LShoulderRoll, LElbowYaw, LElbowRoll, LWristYaw]
   rarm: [RShoulderPitch, RShoulderRoll, RElbowYaw, RElbowRoll, RWristYaw]
   trunk: [HipRoll, HipPitch, KneePitch]   # the imitated torso lean
+
+# The MJCF body at each point of the forward kinematics (rlfd_study.robot.model.BodyPoints):
+# tests/test_robots.py checks the FK against MuJoCo's there.
+fk_bodies:
+  torso_pos: torso
+  neck: Neck
+  l_shoulder: LShoulder
+  l_elbow: LElbow
+  l_wrist: l_wrist
+  r_shoulder: RShoulder
+  r_elbow: RElbow
+  r_wrist: r_wrist
