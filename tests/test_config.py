@@ -269,3 +269,14 @@ def test_a_relative_correspondence_path_is_read_from_the_study_folder(tmp_path, 
     assert (
         load_study(folder / "s.yaml").engagement.correspondence == "robots/corr.yaml"
     )  # the config itself unchanged
+
+
+def test_the_robot_is_pepper_unless_named_and_must_be_registered(tmp_path):
+    body = "skills: {w: {file: demo_wave.bvh}}\npilot: null\nmain: {skills: [w], participants: 8}\n"
+    (tmp_path / "s.yaml").write_text("name: s\n" + body)
+    assert load_study(tmp_path / "s.yaml").robot == "pepper"
+    (tmp_path / "n.yaml").write_text("name: s\nrobot: nao\n" + body)
+    with pytest.raises(InputError) as err:
+        load_study(tmp_path / "n.yaml")
+    problem = err.value.problems[0]
+    assert (problem.line, problem.field) == (2, "robot") and "expected one of pepper" in problem.message

@@ -91,3 +91,20 @@ def test_scene_renders_with_the_robot_in_view(robot):
     is_geom = seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
     on_robot = is_geom & (model.geom_bodyid[np.where(is_geom, geom, 0)] != 0)  # not the floor
     assert on_robot.mean() > 0.02
+
+
+def test_a_bad_robot_yaml_names_its_line_and_key(tmp_path):
+    import shutil
+
+    from rlfd_study.errors import InputError
+    from rlfd_study.robot.description import read_description
+
+    folder = tmp_path / "pepper"
+    shutil.copytree(load_robot("pepper").mjcf.parent, folder)
+    text = (folder / "robot.yaml").read_text()
+    assert read_description(folder / "robot.yaml").joint_names == load_robot("pepper").joint_names
+    line = text[: text.index("  - {LShoulderPitch: -1.2")].count("\n") + 1
+    (folder / "robot.yaml").write_text(text.replace("{LShoulderPitch: -1.2,", "{LShoulderPich: -1.2,"))
+    with pytest.raises(InputError, match="unknown joint 'LShoulderPich'") as err:
+        read_description(folder / "robot.yaml")
+    assert (err.value.problems[0].line, err.value.problems[0].field) == (line, "envelope.1")

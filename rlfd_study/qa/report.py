@@ -205,7 +205,7 @@ def timeline_png(run: StimulusRun, path: Path) -> Path:
     axes = list(axes[:, 0])
     if run.has_attention:
         _attention_panel(axes.pop(0), run, t)
-    _head_panel(axes[0], tr, t)
+    _head_panel(axes[0], tr, t, run.robot)
     if tr.fidelity is not None:
         _imitation_panel(axes[1], run, t)
     axes[-1].set_xlabel("time (s)", fontsize=8)
@@ -238,10 +238,10 @@ def _attention_panel(ax, run: StimulusRun, t: np.ndarray) -> None:
     )
 
 
-def _head_panel(ax, tr, t: np.ndarray) -> None:
-    """HeadYaw and HeadPitch in degrees."""
-    ax.plot(t, np.degrees(tr.angles[:, 0]), label="HeadYaw", lw=1)
-    ax.plot(t, np.degrees(tr.angles[:, 1]), label="HeadPitch", lw=1)
+def _head_panel(ax, tr, t: np.ndarray, robot) -> None:
+    """The head's yaw and pitch joints (``robot.head``) in degrees."""
+    for k in robot.head:
+        ax.plot(t, np.degrees(tr.angles[:, k]), label=robot.joint_names[k], lw=1)
     ax.set_ylabel("deg", fontsize=8)
     ax.legend(loc="upper right", fontsize=7, ncol=2)
 
