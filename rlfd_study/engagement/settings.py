@@ -60,7 +60,7 @@ DEFAULT_FILTER = FilterSettings()
 @dataclass(frozen=True)
 class ImitationSettings:
     """How the instructor is imitated: the ``engagement.imitation_*`` settings of the study
-    YAML and its correspondence file (None: the bundled one); see
+    YAML and its correspondence file (None: the robot's own); see
     :mod:`rlfd_study.engagement.imitation`.
 
     The defaults are the study's; ``imitation.LITERAL`` is Algorithm 2 as the paper states it."""

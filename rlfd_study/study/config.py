@@ -369,7 +369,7 @@ class EngagementConfig(_Strict):
     )
     correspondence: str | None = Field(
         _IMITATION.correspondence,
-        description="default: the bundled rlfd_study/data/robots/pepper_correspondence.yaml",
+        description="default: the robot's own, e.g. rlfd_study/data/robots/pepper/correspondence.yaml",
     )
     gaze: GazeConfig = Field(
         default_factory=GazeConfig,
@@ -575,6 +575,11 @@ class StudyConfig(_Strict):
     seed: int = Field(
         DEFAULT_SEED, ge=0, le=2**32 - 1, description="the study seed (0..2^32-1, numpy's range)"
     )
+    robot: str = Field(
+        "pepper",
+        description="the robot that watches the instructor: a name in the robot registry "
+        "(rlfd_study.robot.registry.ROBOTS; bundled: pepper, SoftBank's 1.2 m Pepper)",
+    )
     mocap: MocapConfig = MocapConfig()
     skills: dict[str, SkillConfig]
     render: RenderConfig = RenderConfig()
@@ -588,6 +593,15 @@ class StudyConfig(_Strict):
     base_dir: str = Field(".", exclude=True)
     _lines: LineMap | None = PrivateAttr(None)
     _source: str | None = PrivateAttr(None)
+
+    @field_validator("robot")
+    @classmethod
+    def _registered_robot(cls, name: str) -> str:
+        from rlfd_study.robot.registry import ROBOTS
+
+        if name not in ROBOTS:
+            raise ValueError(f"unknown robot {name!r}; expected one of {', '.join(ROBOTS)}")
+        return name
 
     def resolve(self, path: str | os.PathLike[str]) -> Path:
         """A config path made absolute against the YAML file's directory."""

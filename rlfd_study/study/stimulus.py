@@ -180,8 +180,9 @@ def _skill_clip(
     cfg: StudyConfig, skill: str, overrides: StimulusOverrides
 ) -> tuple[Any, RenderSettings, Staging]:
     """The staged motion of ``skill`` (loops, support), its render settings and its staging
-    (the skill's camera, the study's distance, the default actors with the support)."""
+    (the skill's camera, the study's distance and robot, the default actors with the support)."""
     from rlfd_study.render.pipeline import Staging, default_actors
+    from rlfd_study.robot.registry import load_robot
     from rlfd_study.study.skills import skill_camera, skill_staging
 
     r = cfg.render
@@ -189,9 +190,11 @@ def _skill_clip(
     seconds = overrides.seconds
     staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))
     motion = staged.motion
+    robot = load_robot(cfg.robot)
     staging = Staging(
         camera=skill_camera(cfg, skill) if overrides.camera is None else overrides.camera,
         distance_m=float(r.distance_m),
-        actors=default_actors(motion, float(r.distance_m), support=staged.support),
+        actors=default_actors(motion, float(r.distance_m), support=staged.support, robot=robot),
+        robot=robot,
     )
     return motion, _config_settings(r, width, height), staging

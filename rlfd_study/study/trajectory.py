@@ -32,7 +32,9 @@ def trajectory_settings(
 ) -> TrajectorySettings:
     """The study's settings for ``skill``: its tracked joints, ``render.fps`` and
     ``render.distance_m``, the engagement with its correspondence resolved against the
-    study file, the delay and the attention seed of the stimulus."""
+    study file, the study's robot, the delay and the attention seed of the stimulus."""
+    from rlfd_study.robot.registry import load_robot
+
     r = cfg.render
     return TrajectorySettings(
         delay_s=float(delay_s),
@@ -42,4 +44,5 @@ def trajectory_settings(
         seed=int(seed),
         distance_m=float(r.distance_m),
         keep_particles=bool(keep_particles),
+        robot=load_robot(cfg.robot),
     )

@@ -55,7 +55,7 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
         problems.append(
             cfg.problem(
                 f"correspondence file not found: {cfg.resolve(corr)} (paths are relative to the "
-                "study file; leave it out for the bundled pepper_correspondence.yaml)",
+                "study file; leave it out for the robot's own correspondence.yaml)",
                 "engagement",
                 "correspondence",
             )
