@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from rlfd_study.analysis import hypotheses as hyp
-from rlfd_study.analysis.report import fmt_decision
+from rlfd_study.analysis.apa import fmt_decision
 
 MODES = ["N", "A", "I", "AI"]
 

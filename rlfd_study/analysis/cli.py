@@ -77,7 +77,7 @@ def analyze(
 def _print_analysis(summary) -> None:  # noqa: ANN001 - an AnalysisSummary
     """What analyze did: notes to stderr, then the counts, each measure's decision, the
     hypotheses' verdicts and where the report is."""
-    from rlfd_study.analysis.report import fmt_decision
+    from rlfd_study.analysis.apa import fmt_decision
 
     for note in summary.notes:
         typer.echo(f"note: {note}", err=True)

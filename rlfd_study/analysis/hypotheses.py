@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-ALPHA = 0.05
+from rlfd_study.analysis.apa import ALPHA, fmt_decision, fmt_p, sphericity_violated
+
 COLUMNS = [
     "hypothesis",
     "statement",
@@ -172,16 +173,8 @@ PILOT_FINDING: tuple[Hypothesis, ...] = (
 )
 
 
-def _fmt_p(p: float) -> str:
-    from rlfd_study.analysis.report import fmt_p
-
-    return fmt_p(p)
-
-
 def decision_p(row: pd.Series) -> tuple[float, str]:
     """The ANOVA p value a decision uses, and the correction applied (``""`` if none)."""
-    from rlfd_study.analysis.report import sphericity_violated
-
     if sphericity_violated(row):
         return float(row["p_gg"]), "Greenhouse-Geisser"
     return float(row["p"]), ""
@@ -242,8 +235,6 @@ _NOT_TESTED = {
 def _decided(h: Hypothesis, arow: pd.Series, post: pd.DataFrame, columns: tuple[str, str]) -> dict:
     """The decision columns of a tested hypothesis: its ANOVA row, then every contrast's post-hoc
     (``post`` of its measure; ``columns`` name the two levels of a pair)."""
-    from rlfd_study.analysis.report import fmt_decision
-
     p_anova, correction = decision_p(arow)
     held, parts, ps = 0, [], []
     for hi, lo in h.contrasts:
@@ -280,7 +271,7 @@ def _contrast(post: pd.DataFrame, columns: tuple[str, str], hi, lo) -> tuple[boo
     ok = diff > 0 and float(r["p_bonf"]) < ALPHA
     text = (
         f"{_label(hi)} > {_label(lo)}: diff {diff:+.2f}, t({r['df']:.0f}) = {t:.2f}, Bonferroni "
-        f"{_fmt_p(float(r['p_bonf']))} ({'holds' if ok else 'does not hold'})"
+        f"{fmt_p(float(r['p_bonf']))} ({'holds' if ok else 'does not hold'})"
     )
     return ok, float(r["p_bonf"]), text
 

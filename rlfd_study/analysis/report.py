@@ -20,85 +20,26 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from rlfd_study.analysis.apa import (
+    ALPHA,
+    decision_p,
+    fmt_anova,
+    fmt_decision,
+    fmt_df,
+    fmt_fraction,
+    fmt_m_sd,
+    fmt_p,
+    sphericity_violated,
+)
 from rlfd_study.analysis.qc import REASONS, straight_lining_applies
 from rlfd_study.analysis.results import Results
 from rlfd_study.analysis.stats import ETA2_KIND
 from rlfd_study.study.config import CUE_LETTER, StudyConfig
 
-ALPHA = 0.05
 _CUE_WORD = {"attention": "attention", "imitation": "imitation behaviour"}
 
 
 # ----------------------------------------------------------------------------- text
-
-
-def fmt_p(p: float) -> str:
-    """APA: ``p < .001`` below .001, else exact to three decimals without the leading zero.
-
-    >>> fmt_p(0.0004), fmt_p(0.0042), fmt_p(0.034), fmt_p(0.5), fmt_p(1.0)
-    ('p < .001', 'p = .004', 'p = .034', 'p = .500', 'p = 1.000')
-    """
-    if not np.isfinite(p):
-        return "p = n/a"
-    if p < 0.001:
-        return "p < .001"
-    text = f"{p:.3f}"
-    return "p = " + (text[1:] if text.startswith("0") else text)
-
-
-def _num(x: float, digits: int = 2) -> str:
-    """A value between -1 and 1 without its leading zero (APA): ``.80``."""
-    text = f"{x:.{digits}f}"
-    return text.replace("0.", ".", 1) if abs(x) < 1 else text
-
-
-def _df(x: float) -> str:
-    return f"{x:.0f}" if abs(x - round(x)) < 1e-9 else f"{x:.2f}"
-
-
-def fmt_anova(row: pd.Series | dict) -> str:
-    """``F(3, 141) = 153.79, p < .001, η² = .80``.
-
-    >>> fmt_anova({"F": 153.79, "df1": 3.0, "df2": 141.0, "p": 1e-40, "eta2": 0.7659})
-    'F(3, 141) = 153.79, p < .001, η² = .77'
-    """
-    return (
-        f"F({_df(row['df1'])}, {_df(row['df2'])}) = {row['F']:.2f}, {fmt_p(row['p'])}, "
-        f"η² = {_num(row['eta2'])}"
-    )
-
-
-def sphericity_violated(row: pd.Series | dict) -> bool:
-    """Mauchly's test rejects sphericity (only defined for three or more levels)."""
-    p = row.get("sphericity_p", np.nan) if isinstance(row, dict) else row["sphericity_p"]
-    return bool(row["df1"] >= 2 and np.isfinite(p) and p < ALPHA)
-
-
-def decision_p(row: pd.Series | dict) -> float:
-    """The p value the decision uses: Greenhouse-Geisser corrected where sphericity fails."""
-    return float(row["p_gg"] if sphericity_violated(row) else row["p"])
-
-
-def fmt_decision(row: pd.Series | dict) -> str:
-    """The headline statistic: the corrected test where sphericity fails (named), else the plain one.
-
-    >>> fmt_decision({"F": 12.0, "df1": 3.0, "df2": 141.0, "p": 1e-6, "eta2": 0.2, "sphericity_p": 0.01,
-    ...               "gg_epsilon": 0.7, "p_gg": 2e-5})
-    'F(2.10, 98.70) = 12.00, p < .001, η² = .20, Greenhouse–Geisser corrected (ε = .70; Mauchly p = .010)'
-    """
-    if not sphericity_violated(row):
-        return fmt_anova(row)
-    eps = row["gg_epsilon"]
-    return (
-        f"F({_df(row['df1'] * eps)}, {_df(row['df2'] * eps)}) = {row['F']:.2f}, {fmt_p(row['p_gg'])}, "
-        f"η² = {_num(row['eta2'])}, Greenhouse–Geisser corrected (ε = {_num(eps)}; Mauchly "
-        f"{fmt_p(row['sphericity_p'])})"
-    )
-
-
-def fmt_m_sd(mean: float, sd: float) -> str:
-    """``M = 5.53, SD = 1.85``."""
-    return f"M = {mean:.2f}, SD = {sd:.2f}"
 
 
 def level_label(factor: str, level) -> str:
@@ -136,7 +77,7 @@ def posthoc_sentences(post: pd.DataFrame, factor: str, measure: str, levels: lis
             row = pairs[(a, b)]
             hi, lo = (a, b) if row["mean_diff"] > 0 else (b, a)
             r = pairs[(hi, lo)]
-            stat = f"t({_df(r['df'])}) = {r['t']:.2f}, Bonferroni {fmt_p(r['p_bonf'])}"
+            stat = f"t({fmt_df(r['df'])}) = {r['t']:.2f}, Bonferroni {fmt_p(r['p_bonf'])}"
             if r["p_bonf"] < ALPHA:
                 lines.append(
                     f"{level_label(factor, hi)} is rated significantly higher than "
@@ -164,7 +105,7 @@ def _levels_text(factor: str, levels: list, d: dict) -> str:
 def _sphericity_text(row: pd.Series) -> str:
     if row["df1"] < 2:
         return ""
-    text = f"Mauchly's test: W = {_num(row['sphericity_W'])}, {fmt_p(row['sphericity_p'])}"
+    text = f"Mauchly's test: W = {fmt_fraction(row['sphericity_W'])}, {fmt_p(row['sphericity_p'])}"
     if sphericity_violated(row):
         return (
             text + f"; sphericity is violated, so the decision uses the Greenhouse–Geisser corrected test "
@@ -499,8 +440,8 @@ def _paper_section(r: ReportInputs) -> list[str]:
         if "F" in spec:
             implied = spec["F"] * row["df1"] / (spec["F"] * row["df1"] + row["df2"])
             rows.append(
-                f"| {row['measure']} | F, η² | {spec['F']:.2f}, {_num(spec.get('eta2', math.nan))} "
-                f"(partial η² implied by its F: {_num(implied)}) | {row['F']:.2f}, {_num(row['eta2'])} |"
+                f"| {row['measure']} | F, η² | {spec['F']:.2f}, {fmt_fraction(spec.get('eta2', math.nan))} "
+                f"(partial η² implied by its F: {fmt_fraction(implied)}) | {row['F']:.2f}, {fmt_fraction(row['eta2'])} |"
             )
     if not rows:
         return []
