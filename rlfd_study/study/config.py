@@ -554,6 +554,11 @@ class StudyConfig(_Strict):
     output: OutputConfig = OutputConfig()
     survey: SurveyConfig = SurveyConfig()
     qc: QCConfig = QCConfig()
+    platform: Literal["mturk"] = Field(
+        "mturk",
+        description="the recruiting platform the study runs on: its task files, per-participant "
+        "files, results export and worker files (rlfd_study.platforms registers the names)",
+    )
     #: directory of the YAML file (set by load_study; relative paths resolve against it)
     base_dir: str = Field(".", exclude=True)
     _lines: LineMap | None = PrivateAttr(None)
