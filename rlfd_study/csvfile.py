@@ -1,10 +1,12 @@
 """CSV of the study folder: read with the physical line of every record, written as text.
 
-Every file format of a study folder (``stimuli.csv``, ``assignments.csv``, the MTurk batch
-and results CSVs) is read with :func:`read_csv_records` and written with :func:`csv_text`
-(then :func:`rlfd_study.fileio.atomic_write_text`); the modules of the formats
+Every file format of a study folder (``stimuli.csv``, ``assignments.csv``, the platform's
+per-participant and results CSVs: MTurk's batch input and results) is read with
+:func:`read_csv_records` and written with :func:`csv_text` (then
+:func:`rlfd_study.fileio.atomic_write_text`); the modules of the formats
 (:mod:`rlfd_study.study.manifest`, :mod:`rlfd_study.study.assignments`,
-:mod:`rlfd_study.study.batch`, :mod:`rlfd_study.analysis.results`) say what the columns mean.
+:mod:`rlfd_study.platforms.mturk.batch`, :mod:`rlfd_study.platforms.mturk.results`) say what
+the columns mean.
 """
 
 from __future__ import annotations

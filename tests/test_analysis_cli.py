@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 
 from rlfd_study.analysis import results as res
 from rlfd_study.cli import app
+from rlfd_study.csvfile import read_csv_records
 from rlfd_study.study.manifest import write_manifest
 
 MODES = ["N", "A", "I", "AI"]
@@ -141,7 +142,7 @@ def test_simulate_is_reproducible(files):
 
 
 def _bad(files, edit, tmp_name="bad.csv"):
-    frame, _ = res.read_csv_records(simulate(files))
+    frame, _ = read_csv_records(simulate(files))
     frame = edit(frame.copy())
     path = files["dir"] / tmp_name
     frame.to_csv(path, index=False)
@@ -253,7 +254,7 @@ def test_reader_never_crashes_on_odd_cells(files):
 
     cfg = load_study(files["study"])
     assignments = res.read_assignments(files["assignments"])
-    frame, _ = res.read_csv_records(simulate(files, "pilot", "pilot.csv"))
+    frame, _ = read_csv_records(simulate(files, "pilot", "pilot.csv"))
     path = files["dir"] / "odd.csv"
     cells = st.one_of(
         st.text(max_size=12), st.sampled_from(["7", "0", "-1", "3.0", "1e400", "nan", "{}", " 4 "])
@@ -419,7 +420,7 @@ def test_implausible_ages_are_flagged(files):
         f.loc[3, "Answer.age"] = "-3"
         return f
 
-    frame, _ = res.read_csv_records(simulate(files))
+    frame, _ = read_csv_records(simulate(files))
     path = files["dir"] / "ages.csv"
     edit(frame.copy()).to_csv(path, index=False)
     result = analyze(files, path)
@@ -433,7 +434,7 @@ def test_implausible_ages_are_flagged(files):
 
 def test_turkle_export_reads_like_mturk(files):
     """No AssignmentStatus column, integer ids: read, with one note."""
-    frame, _ = res.read_csv_records(simulate(files))
+    frame, _ = read_csv_records(simulate(files))
     planted = pd.read_csv(files["dir"] / "results.planted.csv")
     frame = frame[~frame["AssignmentId"].isin(planted["AssignmentId"])].drop(columns=["AssignmentStatus"])
     frame["AssignmentId"] = [str(i) for i in range(1, len(frame) + 1)]

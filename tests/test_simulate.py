@@ -13,6 +13,7 @@ from rlfd_study.analysis import qc, simulate, stats
 from rlfd_study.analysis import results as res
 from rlfd_study.analysis.paper_means import paper_means
 from rlfd_study.errors import InputError
+from rlfd_study.platforms.mturk import results as mturk_results
 from rlfd_study.study.config import load_study
 
 MODES = ["N", "A", "I", "AI"]
@@ -48,10 +49,10 @@ def test_download_format(tmp_path):
         simulate.SimulationSpec(cfg, design(), "main", means=paper_means())
     )
     cols = list(frame.columns)
-    assert cols[: len(res.STANDARD_COLUMNS)] == res.STANDARD_COLUMNS
+    assert cols[: len(mturk_results.STANDARD_COLUMNS)] == mturk_results.STANDARD_COLUMNS
     assert cols[-2:] == ["Approve", "Reject"]
     inputs = [c for c in cols if c.startswith("Input.")]
-    from rlfd_study.survey.layout import batch_variables
+    from rlfd_study.platforms.mturk.question import batch_variables
 
     assert inputs == [f"Input.{c}" for c in batch_variables(cfg, "main")]  # the one batch builder
     answers = [c for c in cols if c.startswith("Answer.")]
@@ -66,8 +67,8 @@ def test_download_format(tmp_path):
     } == set(answers)
     likert = [f"Answer.s{k}_{i.id}" for k in range(1, 5) for i in cfg.items("main") if i.kind == "likert"]
     assert set(np.unique(frame[likert].to_numpy())) <= {str(v) for v in range(1, 8)}
-    accept = frame["AcceptTime"].map(res.parse_mturk_time)
-    submit = frame["SubmitTime"].map(res.parse_mturk_time)
+    accept = frame["AcceptTime"].map(mturk_results.parse_mturk_time)
+    submit = frame["SubmitTime"].map(mturk_results.parse_mturk_time)
     assert ((submit - accept).dt.total_seconds() == frame["WorkTimeInSeconds"].astype(float)).all()
     assert frame["AcceptTime"].str.fullmatch(r"\w{3} \w{3} \d{2} \d{2}:\d{2}:\d{2} P[SD]T \d{4}").all()
     assert frame["AssignmentId"].is_unique and len(frame) == 48 + len(planted)

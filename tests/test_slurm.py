@@ -272,6 +272,7 @@ def _states(env: dict, job: str) -> list[tuple[str, str]]:
 @pytest.mark.slow
 @pytest.mark.timeout(900)
 def test_smoke_study_through_a_slurm_array_and_merge(slurm_cluster, tmp_path):
+    from rlfd_study.platforms import PLATFORMS
     from rlfd_study.study.config import load_study
     from rlfd_study.study.manifest import check_outputs, read_manifest
     from rlfd_study.study.plan import plan_study
@@ -322,7 +323,7 @@ def test_smoke_study_through_a_slurm_array_and_merge(slurm_cluster, tmp_path):
     rows = read_manifest(out / "stimuli.csv")
     assert len(rows) == planned
     assert sorted(r["stimulus_id"] for r in rows) == sorted(shard_ids[0] | shard_ids[1])
-    done, problems = check_outputs(out)
+    done, problems = check_outputs(out, list(PLATFORMS.values()))
     assert not problems, problems
     merge_log = next(logs.glob(f"merge-{merge}.out")).read_text()
     assert f"{planned} stimuli from 2 manifests" in merge_log and f"{out}: ok" in merge_log

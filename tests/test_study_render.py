@@ -184,6 +184,7 @@ def test_instructor_clips_follow_the_switch_and_only_instructor_selects_them(tmp
 @pytest.mark.slow
 def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
     """The real pipeline through --jobs 2 (spawn), then `manifest check` decodes every video."""
+    from rlfd_study.platforms import PLATFORMS
     from rlfd_study.study.manifest import check_outputs
 
     text = STUDY.replace("pilot: {skills: [wave], delays: [0.5, 1.0], participants: 2}", "pilot: null")
@@ -195,7 +196,7 @@ def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
     out = tmp_path / "out"
     s = _render(_study(tmp_path, text), out, jobs=2)
     assert len(s.rendered) == 3 and s.merged
-    done, problems = check_outputs(out)
+    done, problems = check_outputs(out, list(PLATFORMS.values()))
     assert problems == [], problems
     rows = read_manifest(out / "stimuli.csv")
     assert {r["frames"] for r in rows} == {15} and {r["mode"] for r in rows} == {"N", "AI", ""}
@@ -206,6 +207,8 @@ def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
 
 
 def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, calls):
+    from rlfd_study.platforms import get_platform
+
     path, out = _study(tmp_path), tmp_path / "out"
     _render(path, out)
     before = {p.name for p in (out / "videos").iterdir()}
@@ -214,7 +217,8 @@ def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, 
     )
     logs: list[str] = []
     moved = _study(tmp_path, STUDY.replace("start_s: 1.0", "start_s: 1.5"))
-    s = render_study(load_study(moved), out, RunRequest(progress=False, log=logs.append))
+    mturk = get_platform("mturk")
+    s = render_study(load_study(moved), out, RunRequest(progress=False, log=logs.append, participants=mturk))
     assert len(s.orphans) == 3  # wave2's N and A videos and its instructor clip, from the old range
     assert any(
         "videos/ holds 3 video(s) the study no longer has" in line and "--prune" in line for line in logs
@@ -224,7 +228,9 @@ def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, 
     ), logs
     assert before <= {p.name for p in (out / "videos").iterdir()}  # listed, not removed
     logs.clear()
-    s = render_study(load_study(moved), out, RunRequest(progress=False, log=logs.append, prune=True))
+    s = render_study(
+        load_study(moved), out, RunRequest(progress=False, log=logs.append, prune=True, participants=mturk)
+    )
     left = {p.stem for p in (out / "videos").iterdir()}
     assert s.pruned and left == {r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")}
     assert any(line.startswith("removed 3 video(s) the study no longer has") for line in logs), logs
@@ -237,7 +243,7 @@ def test_stale_videos_are_listed_then_pruned_and_stale_batches_warned(tmp_path, 
     )
     os.utime(out / "mturk_batch_main.csv", (1, 1))
     logs.clear()
-    render_study(load_study(moved), out, RunRequest(progress=False, log=logs.append))
+    render_study(load_study(moved), out, RunRequest(progress=False, log=logs.append, participants=mturk))
     assert any("mturk_batch_main.csv: older than" in line for line in logs), logs
 
 

@@ -14,6 +14,7 @@ import browser_video
 import numpy as np
 import pytest
 
+from rlfd_study.platforms.mturk import question
 from rlfd_study.study.config import StudyConfig
 from rlfd_study.survey import layout
 from rlfd_study.survey.preview import LocalServer
@@ -75,11 +76,11 @@ def server(test_video: Path):
     layout_page = (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>requester site</title></head><body>"
         "<form id='mturk_form' method='post' action='/submit'>"
-        + layout.fill_batch_row(layout.build_layout(CFG, "pilot"), ROW)
+        + question.fill_batch_row(layout.build_layout(CFG, "pilot"), ROW)
         + "<p><input type='submit' id='submitButton' value='Submit'></p></form></body></html>"
     )
-    document = layout.fill_batch_row(
-        layout.question_document_from_xml(layout.build_question_xml(CFG, "pilot")), ROW
+    document = question.fill_batch_row(
+        question.question_document_from_xml(question.build_question_xml(CFG, "pilot")), ROW
     )
     with LocalServer(files={"/v/a.mp4": test_video, "/v/b.mp4": test_video, "/v/i.mp4": test_video}) as srv:
         srv.add_page("/layout", layout_page)

@@ -13,12 +13,16 @@ from typer.testing import CliRunner
 
 from rlfd_study.cli import app
 from rlfd_study.errors import InputError
+from rlfd_study.platforms import get_platform
+from rlfd_study.platforms.mturk import question
 from rlfd_study.study.config import StudyConfig
 from rlfd_study.survey import layout
 from rlfd_study.survey.preview import LocalServer, preview_page, preview_row
 
 SKILLS = {s: {"file": "x.bvh"} for s in ("boxing", "rowing", "swimming", "frisbee")}
 EVIL = '<script>window.pwned=1</script><b>x</b> ${video_url_1} ]]> & "q"'
+
+MTURK = get_platform("mturk")
 
 
 def make_cfg(**survey) -> StudyConfig:
@@ -52,7 +56,7 @@ def test_fragment_is_a_fragment_with_every_batch_variable(phase: str) -> None:
     k = layout.session_count(cfg, phase)
     assert k == (3 if phase == "pilot" else 4)
     assert not re.search(r"<\s*/?\s*(html|head|body|form)\b", frag, re.I)
-    assert set(re.findall(r"\$\{([^}]*)\}", frag)) == set(layout.batch_variables(cfg, phase))
+    assert set(re.findall(r"\$\{([^}]*)\}", frag)) == set(question.batch_variables(cfg, phase))
     assert f"${{video_url_{k}}}" in frag and f"${{video_url_{k + 1}}}" not in frag
     assert not re.search(r"https?://", frag), "nothing may be fetched from the internet but the videos"
     videos = [c for c in re.findall(r"<video\b[^>]*>", frag)]
@@ -72,7 +76,7 @@ def test_instructor_clip_can_be_switched_off(phase: str) -> None:
     k = layout.session_count(cfg, phase)
     assert "instructor" not in "".join(re.findall(r"\$\{([^}]*)\}", frag))
     assert len(re.findall(r"<video\b", frag)) == k
-    assert layout.batch_variables(cfg, phase) == (
+    assert question.batch_variables(cfg, phase) == (
         ["participant_id"]
         + [f"video_url_{n}" for n in range(1, k + 1)]
         + [f"poster_url_{n}" for n in range(1, k + 1)]
@@ -80,7 +84,7 @@ def test_instructor_clip_can_be_switched_off(phase: str) -> None:
 
 
 def test_batch_rows_carry_posters_and_the_instructor_clip_of_each_sessions_skill() -> None:
-    from rlfd_study.study.batch import batch_rows
+    from rlfd_study.platforms.mturk.batch import batch_rows
 
     rows = [
         {"participant_id": "p1", "phase": "main", "session": 2, "skill": "rowing", "stimulus_id": "r2"},
@@ -92,7 +96,7 @@ def test_batch_rows_carry_posters_and_the_instructor_clip_of_each_sessions_skill
     cfg = StudyConfig.model_validate(
         {"name": "t", "skills": SKILLS, "main": {"modes": ["N", "A"], "skills": ["boxing", "rowing"]}}
     )
-    assert header == layout.batch_variables(cfg, "main")
+    assert header == question.batch_variables(cfg, "main")
     assert batch == [
         {
             "participant_id": "p1",
@@ -153,12 +157,12 @@ def test_demographics_can_be_switched_off() -> None:
 
 def test_question_xml_is_an_html_question_with_its_own_form() -> None:
     cfg = make_cfg()
-    xml_text = layout.build_question_xml(cfg, "main")
+    xml_text = question.build_question_xml(cfg, "main")
     root = ET.fromstring(xml_text.encode())
-    assert root.tag == f"{{{layout.HTML_QUESTION_NS}}}HTMLQuestion"
-    assert root.find(f"{{{layout.HTML_QUESTION_NS}}}FrameHeight").text == "0"
+    assert root.tag == f"{{{question.HTML_QUESTION_NS}}}HTMLQuestion"
+    assert root.find(f"{{{question.HTML_QUESTION_NS}}}FrameHeight").text == "0"
     assert "<![CDATA[" in xml_text
-    doc = layout.question_document_from_xml(xml_text)
+    doc = question.question_document_from_xml(xml_text)
     assert doc.lstrip().startswith("<!DOCTYPE html>")
     p = parse(doc)
     assert p.tags.count("form") == 1 and p.tags.count("html") == 1
@@ -179,7 +183,7 @@ def test_config_strings_are_escaped_everywhere() -> None:
     )
     for text in (
         layout.build_layout(cfg, "main"),
-        layout.question_document_from_xml(layout.build_question_xml(cfg, "main")),
+        question.question_document_from_xml(question.build_question_xml(cfg, "main")),
     ):
         assert "window.pwned=1</script>" not in text and "<b>x</b>" not in text
         assert "&lt;script&gt;window.pwned=1&lt;/script&gt;" in text
@@ -187,7 +191,9 @@ def test_config_strings_are_escaped_everywhere() -> None:
         assert "\\u003c/script\\u003e" in text  # the item text inside the JSON
         # the config's ${video_url_1} is text, not a variable MTurk would fill in
         assert len(re.findall(r"\$\{video_url_1\}", text)) == 1
-    ET.fromstring(layout.build_question_xml(cfg, "main").encode())  # "]]>" in the config did not break CDATA
+    ET.fromstring(
+        question.build_question_xml(cfg, "main").encode()
+    )  # "]]>" in the config did not break CDATA
 
 
 def test_bad_items_are_input_errors() -> None:
@@ -202,11 +208,11 @@ def test_bad_items_are_input_errors() -> None:
 
 def test_fill_batch_row_escapes_values_and_needs_every_variable() -> None:
     text = '<video src="${video_url_1}"></video>${participant_id}'
-    assert layout.fill_batch_row(text, {"video_url_1": 'a"b.mp4', "participant_id": "<p>"}) == (
+    assert question.fill_batch_row(text, {"video_url_1": 'a"b.mp4', "participant_id": "<p>"}) == (
         '<video src="a&quot;b.mp4"></video>&lt;p&gt;'
     )
     with pytest.raises(InputError, match="participant_id"):
-        layout.fill_batch_row(text, {"video_url_1": "v.mp4"})
+        question.fill_batch_row(text, {"video_url_1": "v.mp4"})
 
 
 def _study(tmp_path: Path, extra: str = "") -> Path:
@@ -256,7 +262,7 @@ def test_preview_row_serves_local_videos_and_the_server_posts_back(tmp_path: Pat
         "participant_id,video_url_1,poster_url_1\n"
         "P7,https://example.org/stimuli/ab12.mp4,https://example.org/stimuli/ab12.poster.png\n"
     )
-    row, files, notes = preview_row(batch, out, 1)
+    row, files, notes = preview_row(MTURK, batch, out, 1)
     assert (
         row
         == {
@@ -271,7 +277,11 @@ def test_preview_row_serves_local_videos_and_the_server_posts_back(tmp_path: Pat
         {"name": "t", "skills": SKILLS, "pilot": {"delays": [1.0]}, "survey": {"instructor_first": False}}
     )
     page = preview_page(
-        layout.build_layout(cfg, "pilot"), row, title="t", layout_name="hit_layout_pilot.html"
+        layout.build_layout(cfg, "pilot"),
+        row,
+        title="t",
+        layout_name="hit_layout_pilot.html",
+        fill=MTURK.fill_variables,
     )
     assert '<form id="mturk_form" method="post" action="/submit">' in page and 'id="submitButton"' in page
     assert 'src="/videos/ab12.mp4" poster="/videos/ab12.poster.png"' in page and 'value="P7"' in page
@@ -296,15 +306,15 @@ def test_preview_row_serves_local_videos_and_the_server_posts_back(tmp_path: Pat
 
 def test_preview_without_batch_falls_back_to_local_videos(tmp_path: Path) -> None:
     (tmp_path / "v1.mp4").write_bytes(b"x")
-    row, files, notes = preview_row(None, tmp_path, 3)
+    row, files, notes = preview_row(MTURK, None, tmp_path, 3)
     assert [row[f"video_url_{k}"] for k in (1, 2, 3)] == ["/videos/v1.mp4"] * 3 and notes
     with pytest.raises(InputError, match="no batch file and no videos"):
-        preview_row(None, tmp_path / "empty", 3)
+        preview_row(MTURK, None, tmp_path / "empty", 3)
 
 
 def test_batch_file_that_is_not_utf8_text_is_an_input_error(tmp_path):
     from rlfd_study.errors import InputError
-    from rlfd_study.study.batch import read_batch
+    from rlfd_study.platforms.mturk.batch import read_batch
 
     bad = tmp_path / "mturk_batch_main.csv"
     bad.write_bytes(b"participant_id,video_url_1\nmain_001,\xff\xfe.mp4\n")

@@ -29,7 +29,7 @@ BUNDLED = [
     "rlfd_study/data/robots/pepper_correspondence.yaml",
     "rlfd_study/data/mocap/catalog.yaml",
     "rlfd_study/data/mocap/demo_wave.bvh",
-    "rlfd_study/survey/templates/question.xml",
+    "rlfd_study/platforms/mturk/templates/question.xml",
 ]
 STUDY = """\
 name: wheel-check

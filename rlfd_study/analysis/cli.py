@@ -117,13 +117,21 @@ def qualify_workers(
     ),
     out: cliutil.OutAlias = None,
     score: int = typer.Option(1, "--score", min=0, max=100, help="the qualification score to assign"),
+    platform: str = typer.Option("mturk", "--platform", help="the recruiting platform the files are from"),
 ) -> None:
     """The requester site's worker-upload CSV that assigns a qualification to every listed worker,
     so the next HIT can require that the qualification "has not been granted"."""
     from rlfd_study.analysis.pipeline import write_qualification
+    from rlfd_study.errors import InputError
+    from rlfd_study.platforms import PLATFORMS, get_platform
 
+    if platform not in PLATFORMS:
+        raise InputError(
+            f"unknown platform {platform!r}; expected one of {', '.join(sorted(PLATFORMS))}",
+            field="--platform",
+        )
     out = cliutil.output_file(output, out, example="pilot_workers.csv")
-    workers = write_qualification(lists, qualification, out, score)
+    workers = write_qualification(lists, qualification, out, score, get_platform(platform))
     typer.echo(f"{len(workers)} workers -> {out} (column UPDATE-{qualification} = {score})")
 
 

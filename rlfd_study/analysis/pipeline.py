@@ -1,8 +1,8 @@
 """The analysis pipeline behind ``rlfd-study analyze``, ``simulate-responses`` and
 ``qualify-workers``: files in, files out, one named step each.
 
-``analyze``: study YAML + ``assignments.csv`` (+ the render's ``stimuli.csv``) + a batch
-results CSV -> exclusions, descriptives, ANOVA, post hoc tests, hypotheses, figures and
+``analyze``: study YAML + ``assignments.csv`` (+ the render's ``stimuli.csv``) + the
+results export of the study's platform (MTurk: a batch results CSV) -> exclusions, descriptives, ANOVA, post hoc tests, hypotheses, figures and
 ``report.md``. The statistics, QC rules and report text live in their own modules
 (:mod:`~rlfd_study.analysis.stats`, :mod:`~rlfd_study.analysis.qc`,
 :mod:`~rlfd_study.analysis.report`); this module only reads, checks, chains and writes
@@ -12,7 +12,6 @@ parses options and prints.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -20,12 +19,10 @@ from typing import TYPE_CHECKING
 import pandas as pd
 
 from rlfd_study.errors import InputError
+from rlfd_study.platforms import Platform, get_platform
 
 if TYPE_CHECKING:
     from rlfd_study.analysis.simulate import SimulationSpec
-
-#: qualification names the requester site accepts
-_QUALIFICATION = re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.-]{0,99}")
 
 
 @dataclass(frozen=True)
@@ -100,7 +97,8 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
         if req.manipulation_checks is None
         else cfg.qc.model_copy(update={"manipulation_checks": req.manipulation_checks})
     )
-    excluded = qc_mod.exclusions(results, qc, cfg.survey, listed_workers(req.exclude_workers))
+    platform = get_platform(cfg.platform)
+    excluded = qc_mod.exclusions(results, qc, cfg.survey, listed_workers(req.exclude_workers, platform))
     kept = qc_mod.kept_assignments(results, excluded)
     ratings = analysed_ratings(results, kept, req)
     req.out.mkdir(parents=True, exist_ok=True)
@@ -217,13 +215,11 @@ def study_id_check(cfg, assignments: pd.DataFrame, assignments_csv: Path, study:
     )
 
 
-def listed_workers(paths: list[Path]) -> dict[str, str]:
-    """WorkerId -> the name of the first file that lists it."""
-    from rlfd_study.analysis.results import read_worker_list
-
+def listed_workers(paths: list[Path], platform: Platform) -> dict[str, str]:
+    """WorkerId -> the name of the first file that lists it (files of ``platform``)."""
     listed: dict[str, str] = {}
     for path in paths:
-        for worker in read_worker_list(path):
+        for worker in platform.read_worker_list(path):
             listed.setdefault(worker, path.name)
     return listed
 
@@ -281,21 +277,20 @@ def _write_tables(out: Path, excluded: pd.DataFrame, ratings: pd.DataFrame, t: _
 # ----------------------------------------------------------------------------- qualify-workers
 
 
-def write_qualification(lists: list[Path], qualification: str, out: Path, score: int = 1) -> list[str]:
-    """The requester site's worker-upload CSV assigning ``qualification`` to every worker of
-    ``lists`` (results CSVs or WorkerId lists); returns the workers, in first-seen order."""
-    from rlfd_study.analysis.results import qualification_upload, read_worker_list, write_csv
+def write_qualification(
+    lists: list[Path], qualification: str, out: Path, score: int = 1, platform: Platform | None = None
+) -> list[str]:
+    """The platform's file (MTurk, the default: the requester site's worker-upload CSV)
+    assigning ``qualification`` to every worker of ``lists`` (results exports or WorkerId
+    lists); returns the workers, in first-seen order."""
+    from rlfd_study.analysis.results import write_csv
 
-    if not _QUALIFICATION.fullmatch(qualification):
-        raise InputError(
-            "expected a qualification name of letters, digits, spaces, '_', '.', '-' "
-            f"(as created on the requester site), got {qualification!r}",
-            field="--qualification",
-        )
+    platform = platform or get_platform("mturk")
+    platform.qualification_table([], qualification, score)  # a bad name is said before any file is read
     workers: list[str] = []
     for path in lists:
-        workers += [w for w in read_worker_list(path) if w not in workers]
-    write_csv(out, qualification_upload(workers, qualification, score))
+        workers += [w for w in platform.read_worker_list(path) if w not in workers]
+    write_csv(out, platform.qualification_table(workers, qualification, score))
     return workers
 
 
@@ -305,8 +300,8 @@ def write_qualification(lists: list[Path], qualification: str, out: Path, score:
 @dataclass(frozen=True)
 class SimulationRequest:
     """What ``rlfd-study simulate-responses`` was asked (``means``/``batch``/``seed`` None:
-    the paper's means, ``mturk_batch_<phase>.csv`` beside the assignments if present, the
-    study seed)."""
+    the paper's means, the platform's per-participant file (``mturk_batch_<phase>.csv``)
+    beside the assignments if present, the study seed)."""
 
     study: Path
     assignments_csv: Path
@@ -352,22 +347,26 @@ def simulation_inputs(req: SimulationRequest) -> SimulationInputs:
     """Read what :func:`simulate_to_files` needs; ``notes`` say what was assumed."""
     from rlfd_study.analysis.simulate import SimulationSpec
     from rlfd_study.study.assignments import read_assignments
-    from rlfd_study.study.batch import batch_path, read_batch
     from rlfd_study.study.config import PHASES, load_study
 
     if req.phase not in PHASES:
         raise InputError(f"expected pilot or main, got {req.phase!r}", field="--phase")
     cfg = load_study(req.study)
+    platform = get_platform(cfg.platform)
     table = read_assignments(req.assignments_csv)
     means, source = read_means(req.means)
-    path = req.batch if req.batch is not None else batch_path(req.assignments_csv.parent, req.phase)
-    batch = read_batch(path).frame if req.batch is not None or path.exists() else None
+    path = (
+        req.batch
+        if req.batch is not None
+        else platform.participant_file(req.assignments_csv.parent, req.phase)
+    )
+    batch = platform.read_participants(path).frame if req.batch is not None or path.exists() else None
     secret, notes = None, []
     if batch is None:
         from rlfd_study.study.blinding import study_secret
 
         secret = study_secret(req.assignments_csv.parent, create=False)
-        notes.append(f"no {path.name} beside the assignments: the Input.* columns are rebuilt from them")
+        notes.append(f"no {path.name} beside the assignments: its rows are rebuilt from them")
     spec = SimulationSpec(
         cfg,
         table,

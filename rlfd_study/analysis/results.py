@@ -1,30 +1,26 @@
-"""Read an MTurk batch results CSV and map every session back to its stimulus.
+"""Read a platform's results export and map every session back to its stimulus.
 
-The requester site's download has one row per assignment: the standard columns
-(``HITId ... Last7DaysApprovalRate``), the batch variables as ``Input.<name>``, the form
-fields as ``Answer.<name>`` and the requester's ``Approve``/``Reject`` columns. Here the
-form fields are ``s<k>_<item>`` (``k`` the 1-based session, ``item`` a survey item id of
-the study YAML) plus the demographics ``age`` and ``gender``. ``Input.participant_id``
-and ``assignments.csv`` give each session's stimulus, skill, mode and delay; a
-``Input.video_url_<k>`` that names another stimulus than the assignments is an error (the
-results do not belong to these assignments).
-
-MTurk's download and Turkle's (the open-source requester/worker site) are read alike:
-Turkle has no ``AssignmentStatus`` column (every row counts as ``Submitted``, said once in
-``Results.notes``) and numbers its HITs, assignments and workers with integers.
+The study's platform reads its export (:meth:`rlfd_study.platforms.base.Platform.read_results`:
+MTurk's or Turkle's batch results CSV) into one
+:class:`~rlfd_study.platforms.base.ResultsExport`: one row per submission, its ids, status
+and times, the per-participant variables and the form fields. The form fields are
+``s<k>_<item>`` (``k`` the 1-based session, ``item`` a survey item id of the study YAML)
+plus the demographics ``age`` and ``gender``. The variable ``participant_id`` and
+``assignments.csv`` give each session's stimulus, skill, mode and delay; a variable
+``video_url_<k>`` that names another stimulus than the assignments is an error (the
+results do not belong to these assignments). Messages name the export's own columns
+(MTurk: ``Input.participant_id``, ``Answer.s1_engagement``, ``AssignmentStatus``).
 
 Everything wrong with the input is an :class:`InputError` with the file, the CSV line
 (of the record's first physical line) and the column: Likert answers other than the ASCII
-digits 1-7 (no ``1e0``, no Arabic-Indic ``٥``), an unknown ``AssignmentStatus``, a
-``SubmitTime`` before its ``AcceptTime``, modes, skills or delays the study YAML does not
+digits 1-7 (no ``1e0``, no Arabic-Indic ``٥``), an unknown status, a
+submit time before its accept time, modes, skills or delays the study YAML does not
 have. A file of the other phase, or of another design, is said in one line. :func:`write_csv` writes
 the analysis tables (through :mod:`rlfd_study.fileio`, as every output).
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import os
 import re
 from collections.abc import Callable
@@ -35,67 +31,20 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from rlfd_study.csvfile import read_csv_records, read_text
 from rlfd_study.errors import InputError, Problem
+from rlfd_study.platforms import Platform, get_platform
+from rlfd_study.platforms.base import ResultsExport
 
 # assignments.csv lives in rlfd_study.study.assignments; re-exported for the analysis tests
 from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS  # noqa: F401
 from rlfd_study.study.assignments import Condition, read_assignments  # noqa: F401
-from rlfd_study.study.batch import url_file_name
 from rlfd_study.study.config import StudyConfig, SurveyItem
+from rlfd_study.study.urls import url_file_name
 
-#: Standard columns of a batch results download, before the Input.* columns.
-STANDARD_COLUMNS = [
-    "HITId",
-    "HITTypeId",
-    "Title",
-    "Description",
-    "Keywords",
-    "Reward",
-    "CreationTime",
-    "MaxAssignments",
-    "RequesterAnnotation",
-    "AssignmentDurationInSeconds",
-    "AutoApprovalDelayInSeconds",
-    "Expiration",
-    "NumberOfSimilarHITs",
-    "LifetimeInSeconds",
-    "AssignmentId",
-    "WorkerId",
-    "AssignmentStatus",
-    "AcceptTime",
-    "SubmitTime",
-    "AutoApprovalTime",
-    "ApprovalTime",
-    "RejectionTime",
-    "RequesterFeedback",
-    "WorkTimeInSeconds",
-    "LifetimeApprovalRate",
-    "Last30DaysApprovalRate",
-    "Last7DaysApprovalRate",
-]
-#: Requester columns at the end of the download.
-TRAILING_COLUMNS = ["Approve", "Reject"]
-REQUIRED_COLUMNS = ["HITId", "AssignmentId", "WorkerId", "Input.participant_id"]
-#: the values MTurk's download has in ``AssignmentStatus``
-STATUSES = ("Submitted", "Approved", "Rejected")
 _LIKERT = re.compile(r"[1-7]", re.ASCII)
-LIKERT_POINTS = tuple(range(1, 8))
 #: The factor analysed in each phase (a column of assignments.csv).
 FACTORS = {"main": "mode", "pilot": "delay_s"}
 _MAX_PROBLEMS = 20
-_TZ = {
-    "UTC": 0,
-    "GMT": 0,
-    "PST": -8,
-    "PDT": -7,
-    "MST": -7,
-    "MDT": -6,
-    "CST": -6,
-    "CDT": -5,
-    "EST": -5,
-    "EDT": -4,
-}
 
 
 @dataclass
@@ -136,62 +85,18 @@ class Results:
 # ----------------------------------------------------------------------------- reading
 
 
-def parse_mturk_time(value: str) -> pd.Timestamp:
-    """``"Wed Dec 13 10:15:02 PST 2023"`` (the download's format) or ISO 8601 -> UTC."""
-    value = value.strip()
-    if not value:
-        return pd.NaT
-    m = re.fullmatch(r"\w{3} (\w{3}) +(\d{1,2}) (\d{2}:\d{2}:\d{2}) ([A-Z]{3,4}) (\d{4})", value)
-    if m:
-        month, day, clock, zone, year = m.groups()
-        if zone not in _TZ:
-            raise ValueError(f"unknown time zone {zone}")
-        local = pd.to_datetime(f"{day} {month} {year} {clock}", format="%d %b %Y %H:%M:%S")
-        return (local - pd.Timedelta(hours=_TZ[zone])).tz_localize("UTC")
-    stamp = pd.Timestamp(value)
-    return stamp.tz_localize("UTC") if stamp.tzinfo is None else stamp.tz_convert("UTC")
-
-
-def format_mturk_time(stamp: pd.Timestamp) -> str:
-    """A UTC timestamp in the download's format, in Pacific time (PST/PDT as MTurk)."""
-    pacific = stamp.tz_convert("UTC").tz_localize(None)
-    # US daylight saving time: second Sunday of March to first Sunday of November, 2 a.m.
-    year = pacific.year
-    march = pd.Timestamp(year=year, month=3, day=8)
-    november = pd.Timestamp(year=year, month=11, day=1)
-    dst_start = march + pd.Timedelta(days=(6 - march.day_of_week) % 7, hours=10)
-    dst_end = november + pd.Timedelta(days=(6 - november.day_of_week) % 7, hours=9)
-    zone = "PDT" if dst_start <= pacific < dst_end else "PST"
-    local = pacific + pd.Timedelta(hours=_TZ[zone])
-    return local.strftime(f"%a %b %d %H:%M:%S {zone} %Y")
-
-
-def _answer_column(frame: pd.DataFrame, name: str) -> pd.Series | None:
-    """``Answer.<name>``; or the one-hot ``Answer.<name>.<1..7>`` columns of crowd-html radios."""
-    column = f"Answer.{name}"
-    if column in frame.columns:
-        return frame[column]
-    onehot = {p: f"{column}.{p}" for p in LIKERT_POINTS if f"{column}.{p}" in frame.columns}
-    if not onehot:
-        return None
-    out = pd.Series([""] * len(frame), index=frame.index, dtype="str")
-    for point, col in onehot.items():
-        out = out.where(~frame[col].str.strip().str.lower().eq("true"), str(point))
-    return out
-
-
 def _empty(value: str) -> bool:
     return value.strip() in ("", "{}")
 
 
-def _infer_phase(frame: pd.DataFrame, assignments: pd.DataFrame, cfg: StudyConfig) -> str:
+def _infer_phase(export: ResultsExport, assignments: pd.DataFrame, cfg: StudyConfig) -> str:
     """The phase whose assignments know most of the participants and whose answers are here."""
-    ids = frame["Input.participant_id"].str.strip()
+    ids = export.hidden("participant_id").str.strip()
     score = {}
     for phase in ("main", "pilot"):
         known = set(assignments.loc[assignments["phase"] == phase, "participant_id"])
         item = next((i for i in cfg.items(phase)), None)
-        if item is not None and _answer_column(frame, f"s1_{item.id}") is not None:
+        if item is not None and export.answer(f"s1_{item.id}") is not None:
             score[phase] = int(ids.isin(known).sum())
     best = sorted(score.items(), key=lambda kv: -kv[1])
     if best and best[0][1] > 0 and (len(best) == 1 or best[1][1] < best[0][1]):
@@ -219,10 +124,10 @@ def _other_phase_hint(b: _Batch, cfg: StudyConfig) -> str | None:
     if getattr(cfg, other) is None or not cfg.items(other):
         return None
     first = cfg.items(other)[0]
-    if _answer_column(b.frame, f"s1_{first.id}") is None:
+    if b.export.answer(f"s1_{first.id}") is None:
         return None
     known = set(b.assignments.loc[b.assignments["phase"] == other, "participant_id"])
-    share = b.frame["Input.participant_id"].str.strip().isin(known).mean() if len(b.frame) else 0.0
+    share = b.participants.isin(known).mean() if len(b.participants) else 0.0
     if share < 0.5 and known:
         return None
     fix = "drop --phase" if b.phase_given else f"pass --phase {other}"
@@ -321,11 +226,11 @@ class _Problems(list):
 
 @dataclass(frozen=True)
 class _Batch:
-    """A results file being read: its cells, lines, the phase's design (of ``assignments``,
+    """A results file being read: the export, its lines, the phase's design (of ``assignments``,
     all phases; ``phase_given``: the phase was asked for, not inferred) and the answer columns."""
 
     path: Path
-    frame: pd.DataFrame
+    export: ResultsExport
     lines: list[int]
     phase: str
     design: pd.DataFrame
@@ -346,23 +251,26 @@ def load_results(
     phase: str | None = None,
     *,
     assignments_file: str | None = None,
+    platform: Platform | None = None,
 ) -> Results:
-    """Read, validate and map a batch results CSV (see the module docstring)."""
+    """Read, validate and map a results export of the study's platform (``platform``: another
+    one; see the module docstring)."""
     path = Path(path)
-    frame, lines = read_csv_records(path)
-    notes = _check_columns(frame, path)
+    export = (platform or get_platform(cfg.platform)).read_results(path)
+    lines, fields = export.lines, export.fields
+    notes = list(export.notes)
     phase_given = phase is not None
-    phase, design = _phase_design(frame, cfg, assignments, phase, assignments_file)
+    phase, design = _phase_design(export, cfg, assignments, phase, assignments_file)
     b = _Batch(
         path,
-        frame,
+        export,
         lines,
         phase,
         design,
         int(design["session"].max()),
         cfg.items(phase),
-        frame["AssignmentId"].str.strip(),
-        frame["Input.participant_id"].str.strip(),
+        export.frame[fields.submission].str.strip(),
+        export.hidden("participant_id").str.strip(),
         assignments,
         assignments_file,
         phase_given=phase_given,
@@ -370,7 +278,7 @@ def load_results(
     b = replace(b, answer_of=_answer_columns(b, cfg))
     problems = _Problems(path, lines)
     for row in np.flatnonzero(b.assignment_ids.duplicated(keep="first").to_numpy()):
-        problems.add("this AssignmentId appears twice", int(row), "AssignmentId")
+        problems.add(f"this {fields.submission} appears twice", int(row), fields.submission)
     _check_participants(b, problems)
     status = _statuses(b, problems)
     _check_video_urls(b, problems)
@@ -392,33 +300,8 @@ def load_results(
     )
 
 
-def _check_columns(frame: pd.DataFrame, path: Path) -> list[str]:
-    """A results download's columns (else what the file looks like instead); Turkle's lacking
-    ``AssignmentStatus`` is taken as Submitted, said in the returned note."""
-    missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
-    if missing:
-        looks = ""
-        if "participant_id" in frame.columns and any(c.startswith("video_url_") for c in frame.columns):
-            looks = " (this looks like a batch *input* file, mturk_batch_<phase>.csv: give the results downloaded after the HITs)"
-        elif "stimulus_id" in frame.columns:
-            looks = " (this looks like assignments.csv or stimuli.csv, not results)"
-        raise InputError(
-            f"missing columns {missing}: expected an MTurk or Turkle batch results CSV "
-            "as downloaded (HITId, AssignmentId, WorkerId, Input.participant_id, Answer.*)" + looks,
-            file=path,
-            line=1,
-        )
-    if "AssignmentStatus" in frame.columns:
-        return []
-    frame["AssignmentStatus"] = "Submitted"
-    return [
-        "the results have no AssignmentStatus column (as Turkle's export): every assignment "
-        "is taken as Submitted"
-    ]
-
-
 def _phase_design(
-    frame: pd.DataFrame,
+    export: ResultsExport,
     cfg: StudyConfig,
     assignments: pd.DataFrame,
     phase: str | None,
@@ -426,7 +309,7 @@ def _phase_design(
 ) -> tuple[str, pd.DataFrame]:
     """The phase (given or inferred) and its assignments, checked against the study YAML."""
     if phase is None:
-        phase = _infer_phase(frame, assignments, cfg)
+        phase = _infer_phase(export, assignments, cfg)
     if phase not in FACTORS:
         raise InputError(f"expected pilot or main, got {phase!r}", field="--phase")
     design = assignments[assignments["phase"] == phase]
@@ -443,23 +326,22 @@ def _answer_columns(b: _Batch, cfg: StudyConfig) -> dict[tuple[int, str], pd.Ser
     (else: the other phase's file, a HIT without screening, or another study's HIT)."""
     answer_of: dict[tuple[int, str], pd.Series] = {}
     absent = []
+    field_of = b.export.fields.answer
     for k in range(1, b.sessions + 1):
         for item in b.items:
-            series = _answer_column(b.frame, f"s{k}_{item.id}")
+            series = b.export.answer(f"s{k}_{item.id}")
             if series is None:
-                absent.append(f"Answer.s{k}_{item.id}")
+                absent.append(field_of(f"s{k}_{item.id}"))
             else:
                 answer_of[(k, item.id)] = series
     screening = cfg.survey.screening_items(b.phase)
-    absent += [
-        f"Answer.screen_{s.id}" for s in screening if _answer_column(b.frame, f"screen_{s.id}") is None
-    ]
+    absent += [field_of(f"screen_{s.id}") for s in screening if b.export.answer(f"screen_{s.id}") is None]
     if not absent:
         return answer_of
     hint = _other_phase_hint(b, cfg)
     if hint:
         raise InputError(hint, file=b.path, line=1)
-    if all(a.startswith("Answer.screen_") for a in absent):
+    if all(a.startswith(field_of("screen_")) for a in absent):
         raise InputError(
             f"no answers to the screening questions ({', '.join(absent)}): results of a HIT made "
             "without them? To analyse them, set survey: {screening: []} in a copy of the study "
@@ -479,14 +361,15 @@ def _answer_columns(b: _Batch, cfg: StudyConfig) -> dict[tuple[int, str], pd.Ser
 
 
 def _statuses(b: _Batch, problems: _Problems) -> pd.Series:
-    """Each row's ``AssignmentStatus`` (stripped); one MTurk does not know is a problem."""
-    status = b.frame["AssignmentStatus"].str.strip()
+    """Each row's status (stripped); one the platform does not know is a problem."""
+    column, statuses = b.export.fields.status, b.export.statuses
+    status = b.export.frame[column].str.strip()
     for row, value in enumerate(status):
-        if value.lower() not in {s.lower() for s in STATUSES}:
+        if value.lower() not in {s.lower() for s in statuses}:
             problems.add(
-                f"unknown AssignmentStatus {value!r}; expected one of {', '.join(STATUSES)}",
+                f"unknown {column} {value!r}; expected one of {', '.join(statuses)}",
                 row,
-                "AssignmentStatus",
+                column,
             )
     return status
 
@@ -497,6 +380,7 @@ def _check_participants(b: _Batch, problems: _Problems) -> None:
     phase, factor = b.phase, FACTORS[b.phase]
     by_participant = {pid: part.set_index("session") for pid, part in b.design.groupby("participant_id")}
     where = f" ({b.assignments_file})" if b.assignments_file else ""
+    column = b.export.fields.hidden("participant_id")
     unknown = [pid for pid in b.participants if pid not in by_participant]
     if unknown and len(unknown) == len(b.participants):
         other = set(b.assignments.loc[b.assignments["phase"] != phase, "participant_id"])
@@ -514,22 +398,20 @@ def _check_participants(b: _Batch, problems: _Problems) -> None:
         )
     for row, pid in enumerate(b.participants):
         if pid not in by_participant:
-            problems.add(
-                f"participant {pid!r} is not in the {phase} assignments" + where, row, "Input.participant_id"
-            )
+            problems.add(f"participant {pid!r} is not in the {phase} assignments" + where, row, column)
         elif sorted(by_participant[pid].index) != list(range(1, b.sessions + 1)):
             problems.add(
                 f"participant {pid!r} has sessions {sorted(by_participant[pid].index)} in the "
                 f"assignments, expected 1 to {b.sessions}",
                 row,
-                "Input.participant_id",
+                column,
             )
         elif by_participant[pid][factor].duplicated().any():
             problems.add(
                 f"participant {pid!r} sees a {factor} twice in the assignments; the "
                 f"repeated-measures analysis needs each {factor} once",
                 row,
-                "Input.participant_id",
+                column,
             )
 
 
@@ -537,10 +419,10 @@ def _check_video_urls(b: _Batch, problems: _Problems) -> None:
     """Video URLs, where present, must name the assigned stimuli."""
     by_participant = {pid: part.set_index("session") for pid, part in b.design.groupby("participant_id")}
     for k in range(1, b.sessions + 1):
-        column = f"Input.video_url_{k}"
-        if column not in b.frame.columns:
+        column, urls = b.export.fields.hidden(f"video_url_{k}"), b.export.hidden(f"video_url_{k}")
+        if urls is None:
             continue
-        for row, (pid, url) in enumerate(zip(b.participants, b.frame[column])):
+        for row, (pid, url) in enumerate(zip(b.participants, urls)):
             if pid in by_participant and k in by_participant[pid].index and url.strip():
                 stem = PurePosixPath(url_file_name(url.strip())).stem
                 expected = by_participant[pid].loc[k, "stimulus_id"]
@@ -560,7 +442,7 @@ def _ratings_and_texts(b: _Batch, problems: _Problems) -> tuple[pd.DataFrame, pd
     text_rows = []
     for (k, item_id), series in b.answer_of.items():
         item = next(i for i in b.items if i.id == item_id)
-        field_name = f"Answer.s{k}_{item_id}"
+        field_name = b.export.fields.answer(f"s{k}_{item_id}")
         for row, value in enumerate(series):
             aid = b.assignment_ids.iat[row]
             if item.kind == "text":
@@ -612,38 +494,37 @@ def _with_conditions(ratings: pd.DataFrame, design: pd.DataFrame) -> pd.DataFram
 def _responses(b: _Batch, status: pd.Series, problems: _Problems) -> pd.DataFrame:
     """One row per assignment with its ids, status and UTC times (a SubmitTime before its
     AcceptTime is a problem; an unreadable time an error)."""
-    frame = b.frame
+    export, fields = b.export, b.export.fields
     responses = pd.DataFrame(
         {
             "line": b.lines,
             "AssignmentId": b.assignment_ids,
-            "WorkerId": frame["WorkerId"].str.strip(),
-            "HITId": frame["HITId"].str.strip(),
+            "WorkerId": export.frame[fields.worker].str.strip(),
+            "HITId": export.frame[fields.task].str.strip(),
             "participant_id": b.participants,
             "AssignmentStatus": status,
         }
     )
-    for column in ("AcceptTime", "SubmitTime"):
+    for name, column in (("AcceptTime", fields.accepted), ("SubmitTime", fields.submitted)):
         stamps = []
-        source = frame[column] if column in frame.columns else pd.Series([""] * len(frame), dtype="str")
-        for row, value in enumerate(source):
+        for row, value in enumerate(export.column(column)):
             try:
-                stamps.append(parse_mturk_time(value))
+                stamps.append(export.parse_time(value))
             except ValueError:
                 raise InputError(
-                    f"expected a time such as 'Wed Dec 13 10:15:02 PST 2023', got {value!r}",
+                    f"expected a time such as {export.time_example!r}, got {value!r}",
                     file=b.path,
                     line=b.lines[row],
                     field=column,
                 ) from None
-        responses[column] = pd.to_datetime(pd.Series(stamps, dtype="object"), utc=True)
+        responses[name] = pd.to_datetime(pd.Series(stamps, dtype="object"), utc=True)
     backwards = responses["SubmitTime"] < responses["AcceptTime"]
     for row in np.flatnonzero(backwards.fillna(False).to_numpy()):
         problems.add(
-            f"SubmitTime {frame['SubmitTime'].iat[row].strip()!r} is before AcceptTime "
-            f"{frame['AcceptTime'].iat[row].strip()!r}",
+            f"{fields.submitted} {export.frame[fields.submitted].iat[row].strip()!r} is before "
+            f"{fields.accepted} {export.frame[fields.accepted].iat[row].strip()!r}",
             int(row),
-            "SubmitTime",
+            fields.submitted,
         )
     return responses
 
@@ -651,16 +532,14 @@ def _responses(b: _Batch, status: pd.Series, problems: _Problems) -> pd.DataFram
 def _demographics(responses: pd.DataFrame, b: _Batch, cfg: StudyConfig, screening: list) -> list[str]:
     """Work time, age, gender and screening answers into ``responses``. Ages: ASCII whole
     numbers within qc.min_age..max_age; others are flagged (not excluded), said in the note."""
-    frame = b.frame
-    work = (
-        frame["WorkTimeInSeconds"] if "WorkTimeInSeconds" in frame.columns else pd.Series([""] * len(frame))
-    )
+    export = b.export
+    work = export.column(export.fields.work_seconds)
     responses["WorkTimeInSeconds"] = pd.to_numeric(work.str.strip(), errors="coerce")
     for name in ("age", "gender"):
-        series = _answer_column(frame, name)
+        series = export.answer(name)
         responses[name] = series.str.strip() if series is not None else ""
     for item in screening:
-        responses[f"screen_{item.id}"] = _answer_column(frame, f"screen_{item.id}").str.strip().str.lower()
+        responses[f"screen_{item.id}"] = export.answer(f"screen_{item.id}").str.strip().str.lower()
     age_text = responses["age"]
     age = pd.to_numeric(
         age_text.where(age_text.str.fullmatch(r"[0-9]{1,3}", na=False), np.nan), errors="coerce"
@@ -677,50 +556,6 @@ def _demographics(responses: pd.DataFrame, b: _Batch, cfg: StudyConfig, screenin
         f"{', '.join(odd[:5])}{' ...' if len(odd) > 5 else ''}) flagged and left out of the mean "
         "age; check these responses by hand"
     ]
-
-
-_WORKER_ID = re.compile(r"[A-Za-z0-9_.@-]{1,64}")
-
-
-def read_worker_list(path: str | os.PathLike[str]) -> list[str]:
-    """WorkerIds listed in a file: an earlier batch's results CSV (MTurk's or Turkle's, its
-    ``WorkerId`` column), the requester site's worker CSV (``Worker ID``), or plain text with
-    one WorkerId per line (blank lines and ``#`` comments skipped)."""
-    path = Path(path)
-    text = read_text(path, "the worker list")
-    first = next(csv.reader(io.StringIO(text)), [])
-    column = next((c for c in ("WorkerId", "Worker ID") if c in [h.strip() for h in first]), None)
-    if column is not None:
-        frame, lines = read_csv_records(path)
-        ids = [v.strip() for v in frame[column]]
-        pairs = list(zip(ids, lines))
-    else:
-        pairs = [
-            (line.strip(), n)
-            for n, line in enumerate(text.splitlines(), start=1)
-            if line.strip() and not line.lstrip().startswith("#")
-        ]
-    out = []
-    for worker, line in pairs:
-        if not worker:
-            continue
-        if not _WORKER_ID.fullmatch(worker):
-            raise InputError(
-                f"expected a WorkerId (letters and digits), got {worker!r}; give a results CSV with "
-                "a WorkerId column or a text file with one WorkerId per line",
-                file=path,
-                line=line,
-            )
-        out.append(worker)
-    if not out:
-        raise InputError("no WorkerIds in the file", file=path)
-    return list(dict.fromkeys(out))
-
-
-def qualification_upload(workers: list[str], qualification: str, score: int = 1) -> pd.DataFrame:
-    """The requester site's worker CSV ("Manage > Workers > Upload CSV"): ``Worker ID`` and
-    ``UPDATE-<qualification name>`` = ``score`` for each worker, which assigns the qualification."""
-    return pd.DataFrame({"Worker ID": workers, f"UPDATE-{qualification}": [str(score)] * len(workers)})
 
 
 def check_against_stimuli(

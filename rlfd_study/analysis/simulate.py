@@ -1,4 +1,4 @@
-"""Synthetic MTurk batch results from means and SDs, with planted bad responses.
+"""Synthetic results exports (MTurk: batch results) from means and SDs, with planted bad responses.
 
 The whole pipeline (survey -> results -> QC -> ANOVA -> report) can be shown without
 workers, and QC tested against known answers. Pure: DataFrames in, DataFrames out.
@@ -57,13 +57,10 @@ from scipy import optimize
 from scipy import stats as _st
 
 from rlfd_study.analysis.qc import min_chars
-from rlfd_study.analysis.results import (
-    FACTORS,
-    STANDARD_COLUMNS,
-    TRAILING_COLUMNS,
-    format_mturk_time,
-)
+from rlfd_study.analysis.results import FACTORS
 from rlfd_study.errors import InputError
+from rlfd_study.platforms import get_platform
+from rlfd_study.platforms.base import SimulatedPosting, Submission
 from rlfd_study.study.config import CUE_LETTER, StudyConfig, SurveyItem
 
 KINDS = ("straight_lining", "short_reason", "duplicate_worker", "rejected", "manipulation_check", "screening")
@@ -274,9 +271,8 @@ def _batch_inputs(
     cfg: StudyConfig, design: pd.DataFrame, phase: str, secret: str | None = None
 ) -> pd.DataFrame:
     """The batch input rows the survey would upload, from the one batch builder
-    (:func:`rlfd_study.study.batch.batch_rows`); instructor clips from the plan when configured."""
-    from rlfd_study.study.batch import batch_rows
-
+    (the platform's :meth:`~rlfd_study.platforms.base.Platform.participant_rows`); instructor
+    clips from the plan when configured."""
     instructor = None
     if cfg.survey.instructor_first:
         from rlfd_study.study.plan import instructor_ids, plan_study
@@ -287,7 +283,10 @@ def _batch_inputs(
             instructor = {}
         for skill in pd.unique(design["skill"]):
             instructor.setdefault((phase, str(skill)), f"sim-instructor-{skill}")
-    header, rows = batch_rows(design.to_dict("records"), cfg.output.stimuli_base_url, phase, instructor)
+    platform = get_platform(cfg.platform)
+    header, rows = platform.participant_rows(
+        design.to_dict("records"), cfg.output.stimuli_base_url, phase, instructor
+    )
     return pd.DataFrame(rows, columns=header)
 
 
@@ -640,71 +639,27 @@ def _results_table(
     ids: _Identities,
     inputs: pd.DataFrame,
 ) -> pd.DataFrame:
-    """Input.* from the batch file (or rebuilt), Answer.* sorted like the download, one row per record."""
+    """The platform's export of the records (by participant, then accept time), each with
+    its batch row (from the batch file, or rebuilt)."""
     inputs = inputs.astype("str").set_index("participant_id", drop=False)
     lacking = [p for p in d.participants if p not in inputs.index]
     if lacking:
         raise InputError(
             f"participants {lacking[:5]} of the assignments are not in the batch file", field="participant_id"
         )
-    answer_keys = sorted(records[0]["answers"])
-    hit = {
-        "per_hit": pd.Series([r["pid"] for r in records]).value_counts(),
-        "hit_of": dict(zip(d.participants, ids.hits)),
-        "created": _START - pd.Timedelta(minutes=30),
-    }
-    rows = []
-    for r in sorted(records, key=lambda r: (d.participants.index(r["pid"]), r["accept"])):
-        row = _standard_columns(rng, cfg, r, ids, hit)
-        batch_row = inputs.loc[r["pid"]]
-        row.update({f"Input.{c}": batch_row[c] for c in inputs.columns})
-        row.update({f"Answer.{k}": r["answers"][k] for k in answer_keys})
-        row.update({"Approve": "", "Reject": ""})
-        rows.append(row)
-    columns = (
-        STANDARD_COLUMNS
-        + [f"Input.{c}" for c in inputs.columns]
-        + [f"Answer.{k}" for k in answer_keys]
-        + TRAILING_COLUMNS
-    )
-    return pd.DataFrame(rows, columns=columns).astype("str")
-
-
-def _standard_columns(
-    rng: np.random.Generator, cfg: StudyConfig, r: dict, ids: _Identities, hit: dict
-) -> dict:
-    """The download's standard columns of one submission (``HITId`` ... ``Last7DaysApprovalRate``)."""
-    created = hit["created"]
-    submit = r["accept"] + pd.Timedelta(seconds=float(r["work"]))
-    rejected = r["kind"] == "rejected"
-    approved_rate = int(rng.integers(50, 5000))
-    rate = f"100% ({approved_rate}/{approved_rate})"
-    return {
-        "HITId": hit["hit_of"][r["pid"]],
-        "HITTypeId": ids.hit_type,
-        "Title": cfg.survey.title,
-        "Description": cfg.survey.background,
-        "Keywords": "robot, video, survey, learning",
-        "Reward": f"${cfg.survey.reward_usd:.2f}",
-        "CreationTime": format_mturk_time(created),
-        "MaxAssignments": str(int(hit["per_hit"][r["pid"]])),
-        "RequesterAnnotation": SIM_ANNOTATION,
-        "AssignmentDurationInSeconds": "3600",
-        "AutoApprovalDelayInSeconds": "259200",
-        "Expiration": format_mturk_time(created + pd.Timedelta(days=7)),
-        "NumberOfSimilarHITs": "",
-        "LifetimeInSeconds": "",
-        "AssignmentId": r["aid"],
-        "WorkerId": r["worker"],
-        "AssignmentStatus": "Rejected" if rejected else "Submitted",
-        "AcceptTime": format_mturk_time(r["accept"]),
-        "SubmitTime": format_mturk_time(submit),
-        "AutoApprovalTime": format_mturk_time(submit + pd.Timedelta(days=3)),
-        "ApprovalTime": "",
-        "RejectionTime": format_mturk_time(submit + pd.Timedelta(hours=20)) if rejected else "",
-        "RequesterFeedback": "Answers did not follow the instructions." if rejected else "",
-        "WorkTimeInSeconds": f"{r['work']:.0f}",
-        "LifetimeApprovalRate": rate,
-        "Last30DaysApprovalRate": rate,
-        "Last7DaysApprovalRate": rate,
-    }
+    task_of = dict(zip(d.participants, ids.hits))
+    submissions = [
+        Submission(
+            participant_id=r["pid"],
+            worker=r["worker"],
+            submission=r["aid"],
+            task=task_of[r["pid"]],
+            accept=r["accept"],
+            work_seconds=r["work"],
+            rejected=r["kind"] == "rejected",
+            answers=r["answers"],
+        )
+        for r in sorted(records, key=lambda r: (d.participants.index(r["pid"]), r["accept"]))
+    ]
+    posting = SimulatedPosting(_START - pd.Timedelta(minutes=30), ids.hit_type, SIM_ANNOTATION)
+    return get_platform(cfg.platform).results_export(cfg, submissions, inputs, rng, posting)

@@ -107,11 +107,14 @@ def render(
     Ctrl-C, SIGTERM or SIGHUP stop every job within seconds, keep every finished video in
     the manifest and exit 130/143/129; the same command then renders only the rest."""
     from rlfd_study.fileio import check_output_dir
+    from rlfd_study.platforms import get_platform
     from rlfd_study.study.run import RunRequest, parse_shard, render_study
 
     cfg = _renderable_study(study)
     target = check_output_dir(study_dir(cfg, out))
-    request = request_from(ctx, RunRequest, shard=parse_shard(shard), log=typer.echo)
+    request = request_from(
+        ctx, RunRequest, shard=parse_shard(shard), log=typer.echo, participants=get_platform(cfg.platform)
+    )
     for line in render_study(cfg, target, request).result_lines():
         typer.echo(line)
 
@@ -170,7 +173,8 @@ def counterbalance(
         False, "--allow-imbalance", help="accept counts that cannot be balanced"
     ),
 ) -> None:
-    """Write assignments.csv and mturk_batch_<phase>.csv (no videos needed), or --check a file."""
+    """Write assignments.csv and each phase's per-participant file of the study's platform
+    (MTurk: mturk_batch_<phase>.csv; no videos needed), or --check a file."""
     if check is not None:
         _check_assignments_file(check)
         return
@@ -201,7 +205,7 @@ def _check_assignments_file(check: Path) -> None:
 
 
 def _write_design(cfg, target: Path, allow_imbalance: bool) -> None:  # noqa: ANN001 - a StudyConfig
-    """assignments.csv and each phase's MTurk batch file in ``target``; with
+    """assignments.csv and each phase's per-participant file in ``target``; with
     ``allow_imbalance`` an imbalanced design is written too, with warnings and its tables."""
     import pandas as pd
 
@@ -226,16 +230,18 @@ def _write_design(cfg, target: Path, allow_imbalance: bool) -> None:  # noqa: AN
 
 
 def _write_batches(cfg, target: Path, rows: list[dict], plan) -> None:  # noqa: ANN001
-    """``mturk_batch_<phase>.csv`` of each phase the study has (survey: + posters, instructor clips)."""
-    from rlfd_study.study.batch import batch_path, batch_rows, write_batch
+    """The platform's per-participant file of each phase the study has (MTurk:
+    ``mturk_batch_<phase>.csv``; survey: + posters, instructor clips)."""
+    from rlfd_study.platforms import get_platform
     from rlfd_study.study.plan import instructor_ids
 
+    platform = get_platform(cfg.platform)
     instructors = instructor_ids(plan) if cfg.survey.instructor_first else None
     for phase in ("pilot", "main"):
         if getattr(cfg, phase) is None:
             continue
-        header, batch = batch_rows(rows, cfg.output.stimuli_base_url, phase, instructors)
-        bpath = write_batch(batch_path(target, phase), header, batch)
+        header, batch = platform.participant_rows(rows, cfg.output.stimuli_base_url, phase, instructors)
+        bpath = platform.write_participants(platform.participant_file(target, phase), header, batch)
         typer.echo(
             f"wrote {bpath} ({len(batch)} HITs x {sum(c.startswith('video_url_') for c in header)} sessions)"
         )
@@ -273,10 +279,11 @@ def manifest_check(
     directory: Path = typer.Argument(..., metavar="DIR", help="a study output directory"),
 ) -> None:
     """Every video of stimuli.csv exists, matches its sha256 and decodes as H.264 with its
-    frame count; every URL of the MTurk batch files names a listed video."""
+    frame count; every URL of the per-participant files (MTurk's batch files) names a listed video."""
+    from rlfd_study.platforms import PLATFORMS
     from rlfd_study.study.manifest import check_outputs
 
-    done, problems = check_outputs(directory)
+    done, problems = check_outputs(directory, list(PLATFORMS.values()))
     for line in done:
         typer.echo(line)
     if problems:

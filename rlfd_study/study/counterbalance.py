@@ -556,7 +556,7 @@ def _balance_tables(d, factor: str, rep: BalanceReport) -> None:
             )
 
 
-# -- the study's assignments (pure: ids come from the plan; the batch CSV: study/batch.py) ---
+# -- the study's assignments (pure: ids come from the plan; the per-participant files: rlfd_study.platforms) ---
 
 
 def study_assignments(

@@ -10,12 +10,14 @@ from __future__ import annotations
 import csv
 import io
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from rlfd_study.csvfile import csv_text
 from rlfd_study.errors import InputError, Problem
 from rlfd_study.fileio import atomic_write_text
-from rlfd_study.study import batch as batch_files
+from rlfd_study.study.participant_files import ParticipantFiles
+from rlfd_study.study.urls import url_file_name
 
 #: the columns before ``role``/``clip``/``stand_in`` existed (such files still read, as robot rows)
 COLUMNS_V1 = [
@@ -171,11 +173,13 @@ def merge_manifests(paths: list[str | os.PathLike[str]], out: str | os.PathLike[
     return rows
 
 
-def _check_batch(path: Path, names: set[str], posters: set[str]) -> tuple[str | None, list[Problem]]:
-    """Every URL of a batch file names a video of the manifest (poster columns: its poster);
-    a short row's missing URL is empty, a finding like any other. Returns (line, problems)."""
+def _check_batch(
+    path: Path, names: set[str], posters: set[str], participants: ParticipantFiles
+) -> tuple[str | None, list[Problem]]:
+    """Every URL of a per-participant file names a video of the manifest (poster columns: its
+    poster); a short row's missing URL is empty, a finding like any other. Returns (line, problems)."""
     try:
-        batch = batch_files.read_batch(path, pad_short_rows=True)
+        batch = participants.read_participants(path, pad_short_rows=True)
     except InputError:
         batch = None
     cols = batch.url_columns if batch is not None else []
@@ -184,7 +188,7 @@ def _check_batch(path: Path, names: set[str], posters: set[str]) -> tuple[str | 
     bad, first = 0, None
     for row, line in zip(batch.rows(), batch.lines):
         for c in cols:
-            name = batch_files.url_file_name(row[c])
+            name = url_file_name(row[c])
             if name not in (posters if "poster" in c else names):
                 bad += 1
                 first = first or (line, c, row[c] or "(empty)")
@@ -231,10 +235,13 @@ def _check_video(d: Path, r: dict) -> tuple[int, Problem | None]:
     return frames, None
 
 
-def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Problem]]:
+def check_outputs(
+    directory: str | os.PathLike[str], platforms: Sequence[ParticipantFiles] = ()
+) -> tuple[list[str], list[Problem]]:
     """Check a study output directory: every video in ``stimuli.csv`` exists with its sha256,
-    decodes as H.264 with the listed frame count; every URL of every ``mturk_batch_*.csv``
-    names a listed video (or its poster). Also reports, in a few lines, videos the manifest
+    decodes as H.264 with the listed frame count; every URL of every per-participant file of
+    ``platforms`` (MTurk's ``mturk_batch_*.csv``; none given: not checked) names a listed
+    video (or its poster). Also reports, in a few lines, videos the manifest
     does not list (orphans, which would be uploaded with the rest) and temporary files a
     killed run left. Returns (lines of what was checked, problems)."""
     from rlfd_study.study import outputs
@@ -258,13 +265,14 @@ def check_outputs(directory: str | os.PathLike[str]) -> tuple[list[str], list[Pr
         f"{n_ok} exist, match their sha256 and decode as H.264 with their frame counts ({ok_frames} frames)"
     )
     posters = {n[: -len(".mp4")] + ".poster.png" for n in names}
-    batches = sorted(d.glob(batch_files.GLOB))
-    for b in batches:
-        line, found = _check_batch(b, names, posters)
+    batches = [(b, p) for p in platforms for b in p.participant_files(d)]
+    for b, platform in batches:
+        line, found = _check_batch(b, names, posters, platform)
         done += [line] if line else []
         problems += found
-    if not batches:
-        done.append("no mturk_batch_*.csv (run `rlfd-study counterbalance`)")
+    if platforms and not batches:
+        globs = " or ".join(p.participant_glob for p in platforms)
+        done.append(f"no {globs} (run `rlfd-study counterbalance`)")
     orphan = outputs.orphans(d, ids)
     if orphan:
         problems.append(

@@ -5,8 +5,9 @@
   uploads, so they are listed (and removed with ``render --prune``);
 * leftovers: the hidden temporary files (``.<id>.<pid>.part.mp4``, ``.<name>.*.tmp``) of a
   run that was killed before it could clean up;
-* stale batches: ``mturk_batch_*.csv`` older than the study file, or naming videos the
-  manifest does not have (re-run ``counterbalance``).
+* stale batches: the platform's per-participant files (MTurk's ``mturk_batch_*.csv``)
+  older than the study file, or naming videos the manifest does not have (re-run
+  ``counterbalance``).
 
 Upload rule: only ``videos/<id>.mp4`` and ``videos/<id>.poster.png`` of the rows of
 ``stimuli.csv`` (:func:`upload_files`); never ``stimuli.csv``, ``assignments.csv``,
@@ -17,6 +18,8 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+
+from rlfd_study.study.participant_files import ParticipantFiles
 
 #: the files of one stimulus in videos/, by suffix after the id
 SUFFIXES = (".mp4", ".poster.png", ".sheet.png", ".scene.xml")
@@ -56,16 +59,18 @@ def leftovers(out: str | os.PathLike[str], ids: set[str] | None = None) -> list[
     return found
 
 
-def batch_problems(out: str | os.PathLike[str], ids: set[str], study_file: str | None = None) -> list[str]:
-    """One line per batch file that no longer matches: names ids not in ``ids``, or is older
-    than the study file."""
+def batch_problems(
+    out: str | os.PathLike[str], ids: set[str], participants: ParticipantFiles, study_file: str | None = None
+) -> list[str]:
+    """One line per per-participant file (``participants``: the study's platform) that no
+    longer matches: names ids not in ``ids``, or is older than the study file."""
     from rlfd_study.errors import InputError
-    from rlfd_study.study.batch import GLOB, read_batch, url_file_name
+    from rlfd_study.study.urls import url_file_name
 
     lines = []
-    for b in sorted(Path(out).glob(GLOB)):
+    for b in participants.participant_files(out):
         try:
-            rows = read_batch(b, pad_short_rows=True).rows()
+            rows = participants.read_participants(b, pad_short_rows=True).rows()
         except InputError:
             continue
         named = set()

@@ -40,6 +40,7 @@ from rlfd_study.study import manifest as mf
 from rlfd_study.study import outputs
 from rlfd_study.study.blinding import study_secret
 from rlfd_study.study.lock import LOCK, output_lock
+from rlfd_study.study.participant_files import ParticipantFiles
 from rlfd_study.study.plan import INSTRUCTOR, Stimulus, plan_study
 
 
@@ -239,6 +240,8 @@ class RunRequest:
     log: Callable[[str], None] = print
     prune: bool = False
     wait: bool = True  # for another run that writes to the folder, else refuse at once
+    #: the study's platform, whose per-participant files are checked for stale URLs (None: not checked)
+    participants: ParticipantFiles | None = None
 
 
 def render_study(cfg, out: str | os.PathLike[str], request: RunRequest = RunRequest()) -> RunSummary:
@@ -262,7 +265,7 @@ def _render_locked(cfg, out: Path, req: RunRequest) -> RunSummary:
     summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, req.shard))
     chosen_ids = {s.stimulus_id for s in chosen}
     _remove_leftovers(out, chosen_ids, summary, req.log)
-    _report_stale(cfg, out, plan, summary, req.prune, req.log)
+    _report_stale(cfg, out, plan, summary, req.prune, req.log, req.participants)
     done = finished(out, plan)
     own = (
         {r["stimulus_id"]: r for r in done.values()}
@@ -378,7 +381,15 @@ def _raise_failures(plan: list[Stimulus], summary: RunSummary) -> None:
     raise RuntimeError(f"{len(summary.failed)} stimuli failed: {text}") from summary.failed[0][1]
 
 
-def _report_stale(cfg, out: Path, plan: list[Stimulus], summary: RunSummary, prune: bool, log) -> None:
+def _report_stale(
+    cfg,
+    out: Path,
+    plan: list[Stimulus],
+    summary: RunSummary,
+    prune: bool,
+    log,
+    participants: ParticipantFiles | None,
+) -> None:
     """List (or with ``prune`` remove) videos the plan no longer has; warn about stale batches."""
     ids = {s.stimulus_id for s in plan}
     found = outputs.orphans(out, ids)
@@ -398,7 +409,9 @@ def _report_stale(cfg, out: Path, plan: list[Stimulus], summary: RunSummary, pru
                 f"warning: videos/ holds {outputs.summarize(names, 'video(s) the study no longer has')}; "
                 "they would be uploaded with the rest: remove them with `render --prune`"
             )
-    for line in outputs.batch_problems(out, ids, cfg.source):
+    if participants is None:
+        return
+    for line in outputs.batch_problems(out, ids, participants, cfg.source):
         summary.notes.append(line)
         log(f"warning: {line}")
 

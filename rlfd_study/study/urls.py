@@ -15,7 +15,7 @@ as it reads.
 from __future__ import annotations
 
 import os
-from urllib.parse import quote, urlsplit
+from urllib.parse import quote, unquote, urlsplit
 
 #: characters that never appear in a usable base URL unescaped (HTML/CSV/shell hazards)
 _UNSAFE = set(" \"'<>`\\{}|^\t\r\n")
@@ -65,3 +65,18 @@ def stimulus_url(cfg, file: str) -> str:
     """The URL workers load for ``file`` (a manifest/plan path such as ``videos/<id>.mp4``
     or ``videos/<id>.poster.png``, or a bare name), from ``cfg.output.stimuli_base_url``."""
     return join_url(cfg.output.stimuli_base_url, file)
+
+
+#: a stimulus's poster beside its MP4 (render/pipeline.py output_paths: X.mp4 -> X.poster.png), hosted with it
+POSTER_SUFFIX = ".poster.png"
+
+
+def hosted_url(base_url: str, stimulus_id: str, suffix: str = ".mp4") -> str:
+    """Where a hosted stimulus file is: ``<stimuli_base_url><id>.mp4`` (its poster: ``.poster.png``),
+    or the base's template filled in (:func:`join_url`: quoted name, signed-URL templates)."""
+    return join_url(base_url, f"{stimulus_id}{suffix}")
+
+
+def url_file_name(url: str) -> str:
+    """The file a hosted URL names: the last path segment, unquoted (query and fragment dropped)."""
+    return unquote(urlsplit(url).path.rsplit("/", 1)[-1])

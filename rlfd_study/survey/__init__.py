@@ -1,1 +1,1 @@
-"""The MTurk survey: HIT layout and HTMLQuestion (layout.py), local preview server (preview.py)."""
+"""The survey: its layout fragment (layout.py; the platform wraps it: rlfd_study.platforms), local preview server (preview.py)."""

@@ -1,4 +1,5 @@
-"""`rlfd-study survey`: write the HIT of each phase (layout + HTMLQuestion), optionally preview it."""
+"""`rlfd-study survey`: write the task files of each phase through the study's platform
+(MTurk: HIT layout + HTMLQuestion), optionally preview it."""
 
 from __future__ import annotations
 
@@ -12,11 +13,10 @@ import typer
 
 from rlfd_study.cliutil import OUT_DIR_METAVAR, App, StudyArg, example, study_dir
 from rlfd_study.errors import InputError
+from rlfd_study.platforms import Platform, get_platform
 from rlfd_study.study.config import Phase
 
 app = App(help="MTurk survey (HIT layout and HTMLQuestion).")
-#: Turkle's default TURKLE_TEMPLATE_LIMIT (KB): larger layouts are refused by a stock Turkle site
-TURKLE_TEMPLATE_KB = 64
 
 
 def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
@@ -30,10 +30,9 @@ def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-
     return [phase]
 
 
-def _batch_for(out: Path, study_out: Path, phase: str) -> Path | None:
-    from rlfd_study.study.batch import batch_path
-
-    for candidate in (batch_path(out, phase), batch_path(study_out, phase)):
+def _batch_for(platform: Platform, out: Path, study_out: Path, phase: str) -> Path | None:
+    """The phase's per-participant file beside the task files, else in the study's output folder."""
+    for candidate in (platform.participant_file(out, phase), platform.participant_file(study_out, phase)):
         if candidate.exists():
             return candidate
     return None
@@ -54,9 +53,11 @@ _SurveyOut = Annotated[
 
 @dataclass(frozen=True)
 class _Hit:
-    """One phase's HIT as written: its layout fragment and the batch file found for it (None: none yet)."""
+    """One phase's HIT as written: its layout fragment (task file ``layout_name``) and the
+    batch file found for it (None: none yet)."""
 
     phase: str
+    layout_name: str
     fragment: str
     batch: Path | None
 
@@ -79,56 +80,57 @@ def survey(
     from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
+    platform = get_platform(cfg.platform)
     study_out, out = study_dir(cfg, None), study_dir(cfg, out, "survey")
     pages: dict[str, str] = {}
     files: dict[str, Path] = {}
     for ph in _phases(cfg, phase):
-        hit = _write_hit(cfg, ph, out, study_out)
+        hit = _write_hit(cfg, platform, ph, out, study_out)
         if preview:  # each phase's notes right after its files, as the phases are written
-            pages[f"/{ph}"], served = _preview_page(cfg, hit, study_out, row)
+            pages[f"/{ph}"], served = _preview_page(cfg, platform, hit, study_out, row)
             files.update(served)
     if preview:
         _serve(pages, files, port)
 
 
-def _write_hit(cfg, ph: str, out: Path, study_out: Path) -> _Hit:  # noqa: ANN001 - a StudyConfig
-    """Write the phase's layout and HTMLQuestion (a batch already made must fit the HIT's
-    variables); a layout over Turkle's default template limit is said in a note."""
+def _write_hit(cfg, platform: Platform, ph: str, out: Path, study_out: Path) -> _Hit:  # noqa: ANN001
+    """Write the phase's task files (a per-participant file already made must fit the task's
+    variables); the platform's notes on them (e.g. a size limit) go to stderr."""
     from rlfd_study.fileio import atomic_write_text
-    from rlfd_study.survey import layout
     from rlfd_study.survey import preview as pv
 
-    fragment = layout.build_layout(cfg, ph)
-    question = layout.build_question_xml(cfg, ph)
-    batch = _batch_for(out, study_out, ph)
+    task_files = platform.task_files(cfg, ph)
+    batch = _batch_for(platform, out, study_out, ph)
     if batch is not None:
-        pv.check_batch_columns(batch, layout.batch_variables(cfg, ph))
-    for name, text in ((f"hit_layout_{ph}.html", fragment), (f"hit_question_{ph}.xml", question)):
+        pv.check_batch_columns(platform, batch, platform.participant_variables(cfg, ph))
+    for name, text in task_files.items():
         atomic_write_text(out / name, text, newline="\n")
         typer.echo(f"wrote {out / name}")
-    size_kb = len(fragment.encode("utf-8")) / 1024
-    if size_kb > TURKLE_TEMPLATE_KB:
-        typer.echo(
-            f"note ({ph}): hit_layout_{ph}.html is {size_kb:.0f} KB, above Turkle's default template limit "
-            f"of {TURKLE_TEMPLATE_KB} KB (raise TURKLE_TEMPLATE_LIMIT in its settings to use it there)",
-            err=True,
-        )
-    return _Hit(ph, fragment, batch)
+    for note in platform.task_notes(task_files, ph):
+        typer.echo(f"note ({ph}): {note}", err=True)
+    layout_name = platform.layout_file(ph)
+    return _Hit(ph, layout_name, task_files[layout_name], batch)
 
 
-def _preview_page(cfg, hit: _Hit, study_out: Path, row: int) -> tuple[str, dict[str, Path]]:  # noqa: ANN001
+def _preview_page(
+    cfg, platform: Platform, hit: _Hit, study_out: Path, row: int
+) -> tuple[str, dict[str, Path]]:  # noqa: ANN001
     """The requester-site page of one HIT with batch row ``row`` (or local videos) filled
     in, and the local files it shows; notes on what is not local go to stderr."""
     from rlfd_study.survey import layout
     from rlfd_study.survey import preview as pv
 
     values, served, notes = pv.preview_row(
-        hit.batch, study_out, layout.session_count(cfg, hit.phase), row, phase=hit.phase
+        platform, hit.batch, study_out, layout.session_count(cfg, hit.phase), row, phase=hit.phase
     )
     for note in notes:
         typer.echo(f"note ({hit.phase}): {note}", err=True)
     page = pv.preview_page(
-        hit.fragment, values, title=cfg.survey.title, layout_name=f"hit_layout_{hit.phase}.html"
+        hit.fragment,
+        values,
+        title=cfg.survey.title,
+        layout_name=hit.layout_name,
+        fill=platform.fill_variables,
     )
     return page, served
 

@@ -1,4 +1,4 @@
-"""The MTurk HIT of one study phase, as a layout fragment and as an HTMLQuestion (pure: text in, text out).
+"""The survey of one study phase as a layout fragment (pure: text in, text out).
 
 The paper's procedure (Sections 4.2-4.3): a background story, demographics and the
 screening questions (the recruitment criteria), then one session per condition. With
@@ -9,10 +9,12 @@ robot video has ended; free-text reasons are required, and nothing can be submit
 every answer is there. Every ``<video>`` shows its poster (the first frame, hosted beside
 the MP4) until played, so a phone shows the scene rather than a black box.
 The gating lives in ``templates/survey.js``; this module writes the markup around it.
+What a recruiting platform wraps around the fragment (MTurk's HTMLQuestion document, its
+batch variables) is the platform's (:mod:`rlfd_study.platforms`).
 
 Every config string is HTML-escaped (and ``$`` too, so MTurk never sees a ``${...}`` in
-it); data for the script is JSON with ``<``, ``>``, ``&`` escaped. Only the batch
-variables of :func:`batch_variables` are left for MTurk to substitute.
+it); data for the script is JSON with ``<``, ``>``, ``&`` escaped. Only the
+per-participant variables (``${video_url_1}`` ...) are left for the platform to substitute.
 """
 
 from __future__ import annotations
@@ -25,10 +27,6 @@ from importlib import resources
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import StudyConfig, SurveyItem
 
-#: The HTMLQuestion schema MTurk's CreateHIT expects.
-HTML_QUESTION_NS = (
-    "http://mechanicalturk.amazonaws.com/AWSMechanicalTurkDataSchemas/2011-11-11/HTMLQuestion.xsd"
-)
 LIKERT_POINTS = 7
 MIN_AGE, MAX_AGE = 18, 120
 GENDERS: tuple[tuple[str, str], ...] = (
@@ -38,7 +36,6 @@ GENDERS: tuple[tuple[str, str], ...] = (
     ("no_answer", "Prefer not to say"),
 )
 DEMOGRAPHIC_FIELDS: tuple[str, ...] = ("age", "gender")
-_VARIABLE = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
 _SLOT = re.compile(r"\{\{(\w+)\}\}")
 
 
@@ -62,11 +59,12 @@ def script_json(data: object) -> str:
     return text
 
 
-def _template(name: str) -> str:
+def template(name: str) -> str:
+    """A file of ``survey/templates/`` (markup, CSS, script of the survey)."""
     return resources.files("rlfd_study.survey").joinpath("templates", name).read_text(encoding="utf-8")
 
 
-def _fill(template: str, **parts: str) -> str:
+def fill_slots(template: str, **parts: str) -> str:
     """Replace ``{{name}}`` slots in one pass (inserted text is never re-scanned)."""
     return _SLOT.sub(lambda m: parts[m.group(1)], template)
 
@@ -101,33 +99,9 @@ def survey_items(cfg: StudyConfig, phase: str) -> list[SurveyItem]:
 
 
 def answer_fields(cfg: StudyConfig, phase: str) -> list[str]:
-    """Names of the answer fields ``s<k>_<item>`` in page order (``Answer.<name>`` in results)."""
+    """Names of the answer fields ``s<k>_<item>`` in page order (MTurk's results: ``Answer.<name>``)."""
     items = survey_items(cfg, phase)
     return [f"s{k}_{item.id}" for k in range(1, session_count(cfg, phase) + 1) for item in items]
-
-
-def batch_variables(cfg: StudyConfig, phase: str) -> list[str]:
-    """The batch CSV columns the HIT uses, in the batch file's order: ``participant_id,
-    video_url_1..K, poster_url_1..K`` and, with ``survey.instructor_first``,
-    ``instructor_url_1..K, instructor_poster_url_1..K`` (see :mod:`rlfd_study.study.batch`)."""
-    from rlfd_study.study.batch import batch_header
-
-    return batch_header(session_count(cfg, phase), cfg.survey.instructor_first)
-
-
-def fill_batch_row(text: str, row: dict[str, str]) -> str:
-    """Substitute ``${name}`` from one batch row (HTML-escaped), as MTurk does for a layout.
-
-    Needed for an HTMLQuestion, which MTurk does not fill in: one document per row.
-    """
-
-    def value(m: re.Match[str]) -> str:
-        name = m.group(1)
-        if name not in row:
-            raise InputError(f"the batch row has no column {name!r} used by the HIT", field=name)
-        return html.escape(str(row[name]), quote=True)
-
-    return _VARIABLE.sub(value, text)
 
 
 # ---------------------------------------------------------------------------- markup
@@ -290,7 +264,8 @@ def _session(cfg: StudyConfig, k: int, k_total: int, items: list[SurveyItem]) ->
 
 
 def build_fragment(cfg: StudyConfig, phase: str, *, mode: str = "layout") -> str:
-    """The survey markup + inline CSS/JS, without html/head/body/form (``mode``: layout|question)."""
+    """The survey markup + inline CSS/JS, without html/head/body/form (``mode``: layout, or
+    question when a platform's own document wraps it)."""
     items = survey_items(cfg, phase)
     k_total = session_count(cfg, phase)
     data = {
@@ -312,48 +287,21 @@ def build_fragment(cfg: StudyConfig, phase: str, *, mode: str = "layout") -> str
             for it in items
         ],
     }
-    return _fill(
-        _template("fragment.html"),
+    return fill_slots(
+        template("fragment.html"),
         phase=esc(phase),
-        css=_template("survey.css"),
+        css=template("survey.css"),
         title=esc(cfg.survey.title),
         background=_paragraphs(cfg.survey.background),
         steps=_steps(cfg, phase, k_total),
         demographics=_demographics(cfg, phase),
         sessions="\n".join(_session(cfg, k, k_total, items) for k in range(1, k_total + 1)),
         config=script_json(data),
-        script=_template("survey.js"),
+        script=template("survey.js"),
     )
 
 
 def build_layout(cfg: StudyConfig, phase: str) -> str:
-    """``hit_layout_<phase>.html``: the fragment pasted into the requester site's layout editor."""
+    """The fragment as a layout (MTurk's ``hit_layout_<phase>.html``, pasted into the requester
+    site's layout editor; Turkle's template)."""
     return build_fragment(cfg, phase, mode="layout")
-
-
-def build_question_document(cfg: StudyConfig, phase: str) -> str:
-    """The complete HTML page of the HTMLQuestion: own form, posting to ``turkSubmitTo``."""
-    return _fill(
-        _template("question.html"),
-        title=esc(cfg.survey.title),
-        fragment=build_fragment(cfg, phase, mode="question"),
-    )
-
-
-def build_question_xml(cfg: StudyConfig, phase: str, *, frame_height: int = 0) -> str:
-    """``hit_question_<phase>.xml``: the document in CDATA (FrameHeight 0 = fit the worker's window)."""
-    document = build_question_document(cfg, phase)
-    if "]]>" in document:  # config text is escaped, so only a template change could do this
-        raise ValueError("the HIT document contains ']]>' and cannot go into CDATA")
-    return _fill(_template("question.xml"), document=document, frame_height=str(int(frame_height)))
-
-
-def question_document_from_xml(xml_text: str) -> str:
-    """The HTML inside an HTMLQuestion (for previews and tests)."""
-    import xml.etree.ElementTree as ET
-
-    root = ET.fromstring(xml_text.encode("utf-8"))
-    node = root.find(f"{{{HTML_QUESTION_NS}}}HTMLContent")
-    if node is None or node.text is None:
-        raise InputError("not an HTMLQuestion: no HTMLContent", field="HTMLContent")
-    return node.text

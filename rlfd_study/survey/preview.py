@@ -14,6 +14,7 @@ import html
 import mimetypes
 import re
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -21,8 +22,9 @@ from pathlib import Path
 from urllib.parse import parse_qsl, quote, unquote, urlsplit
 
 from rlfd_study.errors import InputError
-from rlfd_study.study.batch import read_batch, url_file_name
 from rlfd_study.study.manifest import MANIFEST, read_stimuli_table
+from rlfd_study.study.participant_files import ParticipantFiles
+from rlfd_study.study.urls import url_file_name
 
 _RANGE = re.compile(r"^bytes=(\d*)-(\d*)$")
 
@@ -240,10 +242,10 @@ th,td{{border:1px solid #ccc;padding:.3rem .6rem;text-align:left;vertical-align:
 # ------------------------------------------------------------------ batch rows and videos
 
 
-def check_batch_columns(path: Path, expected: list[str]) -> None:
-    """The batch must have exactly the HIT's variables (else the HIT shows empty videos, and
-    Turkle refuses the batch)."""
-    columns = read_batch(path).columns
+def check_batch_columns(participants: ParticipantFiles, path: Path, expected: list[str]) -> None:
+    """The per-participant file (read by the study's platform, ``participants``) must have
+    exactly the task's variables (else the HIT shows empty videos, and Turkle refuses the batch)."""
+    columns = participants.read_participants(path).columns
     if sorted(columns) != sorted(expected):
         lacking = [c for c in expected if c not in columns]
         extra = [c for c in columns if c not in expected]
@@ -265,9 +267,15 @@ def _local_videos(study_out: Path) -> list[Path]:
 
 
 def preview_row(
-    batch: Path | None, study_out: Path, n_videos: int, row: int = 1, phase: str | None = None
+    participants: ParticipantFiles,
+    batch: Path | None,
+    study_out: Path,
+    n_videos: int,
+    row: int = 1,
+    phase: str | None = None,
 ) -> tuple[dict[str, str], dict[str, Path], list[str]]:
-    """One batch row with its videos and posters pointed at local files -> (row, {url path: file}, notes).
+    """One batch row (read by the study's platform, ``participants``) with its videos and
+    posters pointed at local files -> (row, {url path: file}, notes).
 
     A video or poster URL whose file name exists in the study's output dir is served locally; other
     URLs stay as they are. Without a batch file the row is made up from local videos.
@@ -280,7 +288,7 @@ def preview_row(
             local[poster.name] = poster
     files: dict[str, Path] = {}
     if batch is not None and batch.exists():
-        rows = read_batch(batch, pad_short_rows=True).rows()
+        rows = participants.read_participants(batch, pad_short_rows=True).rows()
         if not rows:
             raise InputError("the batch file has no rows", file=batch)
         if not 1 <= row <= len(rows):
@@ -318,16 +326,24 @@ def preview_row(
     return values, files, notes
 
 
-def preview_page(fragment: str, row: dict[str, str], *, title: str, layout_name: str) -> str:
-    """The requester site's page around a layout: its ``mturk_form`` and ``#submitButton``."""
-    from rlfd_study.survey.layout import _fill, _template, esc, fill_batch_row
+def preview_page(
+    fragment: str,
+    row: dict[str, str],
+    *,
+    title: str,
+    layout_name: str,
+    fill: Callable[[str, dict[str, str]], str],
+) -> str:
+    """The requester site's page around a layout: its ``mturk_form`` and ``#submitButton``;
+    ``fill`` puts the row's values in as the platform does (``Platform.fill_variables``)."""
+    from rlfd_study.survey.layout import esc, fill_slots, template
 
-    return _fill(
-        _template("preview.html"),
+    return fill_slots(
+        template("preview.html"),
         title=esc(title),
         layout_name=esc(layout_name),
         row_label=esc(row.get("participant_id", "?")),
-        fragment=fill_batch_row(fragment, row),
+        fragment=fill(fragment, row),
     )
 
 

@@ -1,26 +1,22 @@
-"""The MTurk batch input CSV, ``mturk_batch_<phase>.csv``: one row per HIT (participant).
+"""MTurk's per-participant file, the batch input CSV ``mturk_batch_<phase>.csv``: one row per HIT (participant).
 
 Columns (= the HIT's variables, :func:`batch_header`): ``participant_id``, ``video_url_1..K``,
 ``poster_url_1..K`` and, with the instructor clip first (``survey.instructor_first``),
 ``instructor_url_1..K`` and ``instructor_poster_url_1..K``. Built by :func:`batch_rows` from
 the assignments, written by :func:`write_batch` (``counterbalance``), read by
 :func:`read_batch` (survey preview and checks, ``simulate-responses``, ``manifest check``,
-stale-file warnings); :func:`url_file_name` is the hosted file a URL names.
+stale-file warnings). Turkle reads the same file for its batches.
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
-from urllib.parse import unquote, urlsplit
 
 from rlfd_study.csvfile import csv_text, read_csv_records
 from rlfd_study.errors import InputError
-
-if TYPE_CHECKING:
-    import pandas as pd
+from rlfd_study.study.participant_files import ParticipantTable
+from rlfd_study.study.urls import POSTER_SUFFIX, hosted_url
 
 #: every batch file of an output folder
 GLOB = "mturk_batch_*.csv"
@@ -29,17 +25,6 @@ GLOB = "mturk_batch_*.csv"
 def batch_path(directory: str | os.PathLike[str], phase: str) -> Path:
     """``<directory>/mturk_batch_<phase>.csv``."""
     return Path(directory) / f"mturk_batch_{phase}.csv"
-
-
-POSTER_SUFFIX = ".poster.png"  # render/pipeline.py output_paths: X.mp4 -> X.poster.png, hosted beside it
-
-
-def stimulus_url(base_url: str, stimulus_id: str, suffix: str = ".mp4") -> str:
-    """Where a hosted stimulus file is: ``<stimuli_base_url><id>.mp4`` (its poster: ``.poster.png``), or the
-    base's template filled in (``study.urls.join_url``: quoted name, signed-URL templates)."""
-    from rlfd_study.study.urls import join_url
-
-    return join_url(base_url, f"{stimulus_id}{suffix}")
 
 
 def batch_header(sessions: int, instructor_first: bool) -> list[str]:
@@ -71,8 +56,8 @@ def batch_rows(
         row = {"participant_id": pid}
         for r in seq:
             n = int(r["session"])
-            row[f"video_url_{n}"] = stimulus_url(base_url, r["stimulus_id"])
-            row[f"poster_url_{n}"] = stimulus_url(base_url, r["stimulus_id"], POSTER_SUFFIX)
+            row[f"video_url_{n}"] = hosted_url(base_url, r["stimulus_id"])
+            row[f"poster_url_{n}"] = hosted_url(base_url, r["stimulus_id"], POSTER_SUFFIX)
         if instructor is not None:
             for r in seq:
                 n = int(r["session"])
@@ -83,8 +68,8 @@ def batch_rows(
                         "plan; survey.instructor_first needs one per skill (or set it to false)",
                         field="survey.instructor_first",
                     )
-                row[f"instructor_url_{n}"] = stimulus_url(base_url, sid)
-                row[f"instructor_poster_url_{n}"] = stimulus_url(base_url, sid, POSTER_SUFFIX)
+                row[f"instructor_url_{n}"] = hosted_url(base_url, sid)
+                row[f"instructor_poster_url_{n}"] = hosted_url(base_url, sid, POSTER_SUFFIX)
         out.append({c: row.get(c, "") for c in header})
     return header, out
 
@@ -96,25 +81,7 @@ def write_batch(path: str | os.PathLike[str], header: list[str], rows: list[dict
     return atomic_write_text(path, csv_text(header, rows))
 
 
-@dataclass(frozen=True)
-class Batch:
-    """A batch file read back: its ``columns``, ``frame`` (all cells strings) and the CSV
-    ``lines`` of its rows."""
-
-    path: Path
-    columns: list[str]
-    frame: pd.DataFrame
-    lines: list[int]
-
-    @property
-    def url_columns(self) -> list[str]:
-        return [c for c in self.columns if "url_" in c]
-
-    def rows(self) -> list[dict[str, str]]:
-        return self.frame.to_dict("records")
-
-
-def read_batch(path: str | os.PathLike[str], *, pad_short_rows: bool = False) -> Batch:
+def read_batch(path: str | os.PathLike[str], *, pad_short_rows: bool = False) -> ParticipantTable:
     """A batch file (file and line in every error); it must have ``participant_id``.
     ``pad_short_rows``: a row with fewer cells than the header has them empty (checks that
     report empty URLs) instead of being an error."""
@@ -125,9 +92,4 @@ def read_batch(path: str | os.PathLike[str], *, pad_short_rows: bool = False) ->
             file=path,
             line=1,
         )
-    return Batch(Path(path), list(frame.columns), frame, lines)
-
-
-def url_file_name(url: str) -> str:
-    """The file a hosted URL names: the last path segment, unquoted (query and fragment dropped)."""
-    return unquote(urlsplit(url).path.rsplit("/", 1)[-1])
+    return ParticipantTable(Path(path), list(frame.columns), frame, lines)

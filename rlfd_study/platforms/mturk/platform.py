@@ -1,0 +1,81 @@
+"""MTurk as a :class:`~rlfd_study.platforms.base.Platform`: each method hands over to the
+module that owns the file format (see the package docstring)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from rlfd_study.platforms.mturk import batch, question, results, workers
+
+#: Turkle's default TURKLE_TEMPLATE_LIMIT (KB): larger layouts are refused by a stock Turkle site
+TURKLE_TEMPLATE_KB = 64
+
+
+def layout_name(phase: str) -> str:
+    return f"hit_layout_{phase}.html"
+
+
+def question_name(phase: str) -> str:
+    return f"hit_question_{phase}.xml"
+
+
+class MTurk:
+    """MTurk as a :class:`~rlfd_study.platforms.base.Platform`."""
+
+    name = "mturk"
+    participant_glob = batch.GLOB
+
+    def task_files(self, cfg, phase: str) -> dict[str, str]:  # noqa: ANN001 - a StudyConfig
+        from rlfd_study.survey.layout import build_layout
+
+        return {
+            layout_name(phase): build_layout(cfg, phase),
+            question_name(phase): question.build_question_xml(cfg, phase),
+        }
+
+    def layout_file(self, phase: str) -> str:
+        return layout_name(phase)
+
+    def task_notes(self, files: dict[str, str], phase: str) -> list[str]:
+        name = layout_name(phase)
+        size_kb = len(files[name].encode("utf-8")) / 1024
+        if size_kb <= TURKLE_TEMPLATE_KB:
+            return []
+        return [
+            f"{name} is {size_kb:.0f} KB, above Turkle's default template limit "
+            f"of {TURKLE_TEMPLATE_KB} KB (raise TURKLE_TEMPLATE_LIMIT in its settings to use it there)"
+        ]
+
+    def fill_variables(self, text: str, row: dict[str, str]) -> str:
+        return question.fill_batch_row(text, row)
+
+    def participant_variables(self, cfg, phase: str) -> list[str]:  # noqa: ANN001
+        return question.batch_variables(cfg, phase)
+
+    def participant_file(self, directory: str | os.PathLike[str], phase: str) -> Path:
+        return batch.batch_path(directory, phase)
+
+    def participant_files(self, directory: str | os.PathLike[str]) -> list[Path]:
+        return sorted(Path(directory).glob(batch.GLOB))
+
+    def participant_rows(self, rows, base_url, phase, instructor=None):  # noqa: ANN001, ANN201
+        return batch.batch_rows(rows, base_url, phase, instructor)
+
+    def write_participants(self, path, header, rows) -> Path:  # noqa: ANN001
+        return batch.write_batch(path, header, rows)
+
+    def read_participants(self, path, *, pad_short_rows: bool = False):  # noqa: ANN001, ANN201
+        return batch.read_batch(path, pad_short_rows=pad_short_rows)
+
+    def read_results(self, path):  # noqa: ANN001, ANN201
+        return results.read_results(path)
+
+    def results_export(self, cfg, submissions, inputs, rng, posting):  # noqa: ANN001, ANN201
+        return results.results_export(cfg, submissions, inputs, rng, posting)
+
+    def read_worker_list(self, path) -> list[str]:  # noqa: ANN001
+        return workers.read_worker_list(path)
+
+    def qualification_table(self, workers_: list[str], qualification: str, score: int = 1):  # noqa: ANN201
+        return workers.qualification_upload(workers_, qualification, score)
