@@ -47,3 +47,6 @@ TORSO_REFERENCES: tuple[str, ...] = get_args(TorsoReference)
 # survey
 ItemKind = Literal["likert", "text"]
 YesNo = Literal["yes", "no"]
+
+# recruiting platforms (rlfd_study.platforms registers one implementation per name)
+PlatformName = Literal["mturk"]

@@ -29,11 +29,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 LAYER_OF: dict[str, int] = {part: i for i, parts in enumerate(LAYERS) for part in parts}
 
 #: pairs of modules that still import each other, each to be removed when it is fixed
-KNOWN_CYCLES = {
-    frozenset(
-        {"rlfd_study.analysis.hypotheses", "rlfd_study.analysis.report"}
-    ),  # fixed on the platform branch
-}
+KNOWN_CYCLES: set[frozenset[str]] = set()
 
 _MODULE_STRING = re.compile(r"rlfd_study(\.\w+)+")
 

@@ -37,6 +37,7 @@ from rlfd_study.choices import (
     Mode,
     Noise,
     Phase,
+    PlatformName,
     ScaleUnit,
     SupportChoice,
     TorsoReference,
@@ -589,6 +590,11 @@ class StudyConfig(_Strict):
     output: OutputConfig = OutputConfig()
     survey: SurveyConfig = SurveyConfig()
     qc: QCConfig = QCConfig()
+    platform: PlatformName = Field(
+        "mturk",
+        description="the recruiting platform the study runs on: its task files, per-participant "
+        "files, results export and worker files (rlfd_study.platforms registers the names)",
+    )
     #: directory of the YAML file (set by load_study; relative paths resolve against it)
     base_dir: str = Field(".", exclude=True)
     _lines: LineMap | None = PrivateAttr(None)
