@@ -50,6 +50,17 @@ ROLES: list[tuple[str, str | None, tuple[float, float, float]]] = [
 PELVIS_HEIGHT_M = 0.95
 
 
+def stature_m() -> float:
+    """The figure's head-to-ankle length along the bones (head top to each ankle, meters):
+    what the BVH reader measures a stature by."""
+    by_role = {role: (parent, np.linalg.norm(off)) for role, parent, off in ROLES}
+    total, role = 0.0, "head_end"
+    while role != "pelvis":
+        parent, length = by_role[role]
+        total, role = total + length, parent
+    return total + sum(by_role[r][1] for r in ("s_hipjoint", "s_femur", "s_tibia", "s_foot"))
+
+
 def _side_names(template: str, side: str) -> str:
     left = side == "l"
     return (
@@ -252,6 +263,7 @@ class Trait:
     tpose_first: bool = False  # frame 1 is the rest T-pose, the motion starts far from it
     start_at_rest: bool = False  # the motion starts at the rest pose and moves slowly
     frames: int = 8
+    size: float = 1.0  # the figure scaled by this (a character of no standard size)
     expect_label: str = ""
     expect_unmapped: set[str] = field(default_factory=set)
 
@@ -350,7 +362,7 @@ def build(trait: Trait, seed: int = 0) -> tuple[str, BvhData]:
     # file axes and unit
     axes = np.eye(3) if trait.up == "y" else Z_UP
     change = Rotation.from_matrix(axes)
-    k = 1.0 / UNIT_M[trait.unit]
+    k = trait.size / UNIT_M[trait.unit]
     offsets = offsets @ axes.T * k
     root_pos = root_pos @ axes.T * k
     flat = Rotation.from_quat(rot.reshape(-1, 4))
@@ -576,6 +588,23 @@ TRAITS: list[Trait] = [
         expect_label="biped",
     ),
     Trait("cmu_names", "cmu", unit="cm", order="ZXY", expect_label="cmu"),
+]
+
+
+#: real files of no standard size (no unit makes them an adult: read scaled to a stated
+#: stature): a Mixamo character 3.9 m tall in cm (ganimator's "Gangnam Style" Malcolm) and
+#: a cgspeed Daz-friendly conversion 2.47 m tall in cm (CMU 102_01)
+OVERSIZED: list[Trait] = [
+    Trait(
+        "mixamo_3_9m_cm",
+        "mixamo",
+        unit="cm",
+        order="ZXY",
+        prefix="mixamorig:",
+        size=3.9 / stature_m(),
+        expect_label="mixamo",
+    ),
+    Trait("daz_cgspeed_2_47m_cm", "daz", unit="cm", order="ZYX", size=2.47 / stature_m(), expect_label="daz"),
 ]
 
 

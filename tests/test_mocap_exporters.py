@@ -19,7 +19,7 @@ import pandas as pd
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from mocap_corpus import NAMINGS, TRAITS, UNIT_M, Trait, build, pairwise, reference_positions
+from mocap_corpus import NAMINGS, OVERSIZED, TRAITS, UNIT_M, Trait, build, pairwise, reference_positions
 from typer.testing import CliRunner
 
 from rlfd_study.errors import InputError
@@ -181,6 +181,72 @@ def test_up_override_and_unit_error_name_the_cli_flags(tmp_path):
     assert ok.exit_code == 0 and json.loads(ok.output)["reading"]["unit"] == "dm"
 
 
+def _head_to_ankle_m(trait: Trait, df: pd.DataFrame) -> float:
+    """The stature the output positions give (frame 1): head top to the left ankle along the
+    file's bones, through every joint between them."""
+    _, data = build(trait)
+    head = data.names.index(_file_name(trait, "head") + "_end")
+    ankle = data.names.index(_file_name(trait, "s_foot"))
+
+    def up(j: int) -> list[int]:
+        return [j] + (up(data.parents[j]) if data.parents[j] >= 0 else [])
+
+    a, b = up(head), up(ankle)
+    top = next(j for j in a if j in b)
+    path = a[: a.index(top) + 1] + b[: b.index(top)][::-1]
+    p = _points(df, [data.names[j] for j in path])[0]
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
+
+
+@pytest.mark.parametrize("trait, tall_m", list(zip(OVERSIZED, [3.9, 2.47])), ids=[t.name for t in OVERSIZED])
+def test_a_figure_of_no_standard_size_is_read_in_the_nearest_unit_and_scaled_to_the_stated_stature(
+    tmp_path, trait, tall_m
+):
+    """A Mixamo character 3.9 m tall in cm and a cgspeed Daz-friendly file 2.47 m tall in cm:
+    no unit makes them an adult, cm comes nearest, the figure is scaled to 1.70 m and every
+    command that reads it says so; --scale still overrides."""
+    from rlfd_study.mocap.bvh import STATURE_M
+
+    f, text = _write(tmp_path, trait)
+    info = _info(f)
+    reading, fit = info["reading"], info["reading"]["rescaled"]
+    assert info["naming"] == trait.expect_label and reading["unit"] == fit["unit"] == "cm"
+    # merged joints (a neck of one joint) shorten the path along the bones by under 0.1 %
+    assert fit["measured"] == pytest.approx(100 * tall_m, rel=1e-3)
+    assert fit["measured_m"] == pytest.approx(tall_m, rel=1e-3)
+    assert STATURE_M == fit["stature_m"] == 1.70
+    assert fit["scale"] == pytest.approx(1.70 / fit["measured_m"], rel=1e-12)
+    assert reading["scale_m"] == pytest.approx(0.01 * fit["scale"], rel=1e-12)
+    assert fit["measure"] == "head-to-ankle length along the bones"
+    assert (
+        reading["unit_reason"]
+        == fit["reason"]
+        == (
+            f"RESCALED: head-to-ankle length along the bones {fit['measured']:.4g} file units is an adult's "
+            f"1.2-2.1 m in no unit of m, dm, cm, mm, in, cmu; cm comes nearest ({tall_m:.2f} m), so the figure "
+            f"is scaled by {fit['scale']:.4g} to 1.70 m (--scale, or a skill's `scale:`, overrides)"
+        )
+    )
+    assert 1.2 <= reading["height_m"] <= 2.1
+    text_out = runner.invoke(app, ["info", str(f)])
+    assert f"unit: cm ({reading['scale_m']:.6g} m per file unit): RESCALED: " in text_out.output
+    # positions: the independent FK times the scale, a note on stderr, the stature 1.70 m
+    out = tmp_path / "p.csv"
+    res = runner.invoke(app, ["positions", str(f), "--fps", "source", "--out", str(out)])
+    assert res.exit_code == 0 and f"note: {f}: {fit['reason']}\n" in res.output, res.output
+    df = pd.read_csv(out)
+    assert _head_to_ankle_m(trait, df) == pytest.approx(1.70, abs=1e-5)
+    names, ref = reference_positions(text)
+    got = _points(df, names)
+    np.testing.assert_allclose(pairwise(got), pairwise(ref) * reading["scale_m"], atol=2e-5)
+    # --scale overrides: the file's own 3.9 m in cm, nothing rescaled, no note
+    forced = _info(f, "--scale", "cm")["reading"]
+    assert forced["unit"] == "cm" and forced["scale_m"] == 0.01 and "rescaled" not in forced
+    assert forced["height_m"] > 2.1
+    res = runner.invoke(app, ["positions", str(f), "--scale", "cm", "--out", str(out)])
+    assert res.exit_code == 0 and "RESCALED" not in res.output
+
+
 @pytest.mark.parametrize("name", ["mixamo7_inch_mixed_newlines", "biped_truebones_z_up_mm", "lafan1"])
 def test_broken_exporter_files_exit_2_with_file_and_line(tmp_path, name):
     text, _ = build(BY_NAME[name])
@@ -319,6 +385,26 @@ def test_study_skill_up_and_scale_reach_the_reader(repo, tmp_path, monkeypatch):
     yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra="    up: y\n    scale: cm\n"))
     m = skill_motion(load_study(yaml), "wave")
     assert m.notes.up == "y" and m.notes.unit == "cm" and m.notes.scale_m == 0.01
+
+
+def test_a_study_skill_of_no_standard_size_is_rescaled_with_a_note_unless_it_gives_scale(
+    repo, tmp_path, monkeypatch
+):
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
+    from rlfd_study.cli import app as main_app
+
+    trait = replace(OVERSIZED[0], frames=40)
+    f, _ = _write(tmp_path, trait)
+    yaml = tmp_path / "study.yaml"
+    catalog = repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml"
+    yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra=""))
+    res = runner.invoke(main_app, ["validate", str(yaml)])
+    assert res.exit_code == 0, res.output
+    reason = load_motion(f).notes.rescaled.reason
+    assert f"    wave: 1.0 s (clip 1.3 s; cut from 1.3 s); {reason}\n" in res.output, res.output
+    yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra="    scale: cm\n"))
+    res = runner.invoke(main_app, ["validate", str(yaml)])
+    assert res.exit_code == 0 and "RESCALED" not in res.output, res.output
 
 
 def test_lafan1_style_copy_of_the_demo_drives_pepper_like_the_original(repo, tmp_path):

@@ -141,6 +141,8 @@ def trace(
 
     out = output_file(output, out, example="trace.csv")
     src = _source(study, skill, mocap, asf, _Given(tracked, delay, fps, seed))
+    if src.motion.rescale_note:
+        typer.echo(src.motion.rescale_note, err=True)
     settings = _with_gaze(src.settings, gaze)
     traj = robot_trajectory(_clipped(src.motion, start, end, settings.fps), mode, settings)
     write_trace(out, traj, settings.fps)

@@ -32,8 +32,12 @@ one rule and records it in ``Motion.notes`` (``rlfd-study mocap info`` prints it
   stature measured three ways, in this order: the head-to-ankle length along the bones
   (needs a recognised naming; pose-independent), the standing height over the first
   frames, the rest-pose height. The first that is an adult's 1.2-2.1 m in exactly one of
-  m, dm, CMU units (x 0.056444), inch, cm, mm decides (the ranges do not overlap); none:
-  an error naming ``--scale``.
+  m, dm, CMU units (x 0.056444), inch, cm, mm decides (the ranges do not overlap). When
+  none is and the naming gives the head-to-ankle length (a figure of no standard size: a
+  Mixamo character 3.9 m tall in cm, a cgspeed Daz-friendly file 2.47 m tall in cm), the
+  unit that brings that length nearest the adult range (by ratio) is taken and the figure
+  is scaled to :data:`STATURE_M`, said so in ``notes.rescaled``; without a recognised head
+  and ankles: an error naming ``--scale``.
 * **First frame**: dropped only when it really is a rest pose (standing rest pose, every
   joint within 30 degrees of it) far from the motion that follows (the jump to frame 2 is
   at least 10 degrees at some joint and 4 times the largest frame-to-frame change over the
@@ -59,6 +63,7 @@ from rlfd_study.mocap.motion import (
     Motion,
     ReadNotes,
     Skeleton,
+    StatureRescale,
     face_plus_x,
     heading_yaw,
     rebase_rest,
@@ -82,6 +87,9 @@ _UNIT_ALIASES = {
 }
 #: Adult stature (m) every unit decision aims at; the unit ranges it implies do not overlap.
 ADULT_M = (1.2, 2.1)
+#: Stature (m, head-to-ankle along the bones) a figure that no unit makes an adult is scaled
+#: to: an adult's typical size, so staging, the camera and Pepper's gaze see a person.
+STATURE_M = 1.70
 _TPOSE_NEAR_DEG, _TPOSE_JUMP_DEG, _TPOSE_RATIO = 30.0, 10.0, 4.0
 
 _CHANNELS = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"}
@@ -523,14 +531,52 @@ def _left_vector(p: np.ndarray, nm: namelib.NameMap) -> np.ndarray | None:
     return None
 
 
+class UnitChoice(NamedTuple):
+    """Meters per file unit, the unit's name, why, and the stature rescale (None when the
+    unit alone makes the figure an adult, or ``--scale`` was given)."""
+
+    scale_m: float
+    unit: str
+    reason: str
+    rescaled: StatureRescale | None = None
+
+
+def nearest_adult_unit(stature: float) -> str:
+    """The unit in which ``stature`` (file units) comes nearest an adult's :data:`ADULT_M`,
+    by ratio (a figure 3.9 m tall in cm is nearer than 0.39 m in mm)."""
+    lo, hi = ADULT_M
+
+    def off(unit: str) -> float:
+        m = stature * UNITS[unit]
+        return abs(float(np.log(m / min(max(m, lo), hi))))
+
+    return min(UNITS, key=off)
+
+
+def rescale_to_stature(what: str, stature: float) -> UnitChoice:
+    """The nearest unit and the factor that brings ``stature`` (file units) to
+    :data:`STATURE_M` (module docstring: Unit)."""
+    unit = nearest_adult_unit(stature)
+    measured_m = stature * UNITS[unit]
+    factor = STATURE_M / measured_m
+    lo, hi = ADULT_M
+    reason = (
+        f"RESCALED: {what} {stature:.4g} file units is an adult's {lo}-{hi} m in no unit of "
+        f"{', '.join(UNITS)}; {unit} comes nearest ({measured_m:.2f} m), so the figure is scaled by "
+        f"{factor:.4g} to {STATURE_M:.2f} m (--scale, or a skill's `scale:`, overrides)"
+    )
+    fit = StatureRescale(unit, what, stature, measured_m, STATURE_M, factor, reason)
+    return UnitChoice(UNITS[unit] * factor, unit, reason, fit)
+
+
 def decide_scale(
     scale: float | str | None, data: BvhData, fig: _Figure, up_axis: int, rest_standing: bool, path: str
-) -> tuple[float, str, str]:
-    """Meters per file unit, its name and why (module docstring: Unit)."""
+) -> UnitChoice:
+    """Meters per file unit, its name, why and any stature rescale (module docstring: Unit)."""
     if scale is not None:
         s = resolve_scale(scale, data, path)
         name = next((k for k, v in UNITS.items() if v == s), f"{s:g} m per unit")
-        return s, name, f"--scale {scale} given"
+        return UnitChoice(s, name, f"--scale {scale} given")
     measures = []
     chain = _stature_chain(data, fig)
     if chain:
@@ -544,7 +590,9 @@ def decide_scale(
         fits = [u for u, s in UNITS.items() if lo <= value * s <= hi]
         if len(fits) == 1:
             u = fits[0]
-            return UNITS[u], u, f"{what} {value:.4g} file units = {value * UNITS[u]:.2f} m in {u}"
+            return UnitChoice(UNITS[u], u, f"{what} {value:.4g} file units = {value * UNITS[u]:.2f} m in {u}")
+    if chain:  # a recognised figure of no standard size: the nearest unit, scaled to STATURE_M
+        return rescale_to_stature(*measures[0])
     seen = "; ".join(f"{w} {v:.4g}" for w, v in measures)
     raise InputError(
         f"cannot tell the length unit: {seen} (file units); none is an adult's {lo}-{hi} m in "
@@ -560,7 +608,7 @@ def infer_scale(data: BvhData, path: str, up: str | None = None) -> float:
     rot, root, trans = _local_transforms(data, path)
     fig = _figure(data, rot, root, trans)
     _, info = decide_axes(data, fig, up, path)
-    return decide_scale(None, data, fig, _AXES[info["up"]], info["rest_standing"], path)[0]
+    return decide_scale(None, data, fig, _AXES[info["up"]], info["rest_standing"], path).scale_m
 
 
 def resolve_scale(scale: float | str | None, data: BvhData, path: str, up: str | None = None) -> float:
@@ -713,7 +761,9 @@ def bvh_to_motion(
     fig = _figure(data, *local)
     nm = fig.names
     axes, ax = decide_axes(data, fig, up, path)
-    s, unit, unit_reason = decide_scale(scale, data, fig, _AXES[ax["up"]], ax["rest_standing"], path)
+    s, unit, unit_reason, rescaled = decide_scale(
+        scale, data, fig, _AXES[ax["up"]], ax["rest_standing"], path
+    )
     drop, first = _first_frame_choice(drop_tpose, local.rot, nm, ax["rest_standing"], data)
     w = _in_world(data, local, axes, s, drop, path)
     rest, rest_reason = "file", "the all-zero pose is a standing figure: its frames are the rest frames"
@@ -751,6 +801,7 @@ def bvh_to_motion(
         rest_reason=rest_reason,
         first_frame=first,
         height_m=float(np.ptp(p0[:, 2])),
+        rescaled=rescaled,
     )
     return replace(motion, notes=notes)
 

@@ -226,6 +226,8 @@ def positions(
     """The position form as CSV: frame,time_s,<joint>_x,<joint>_y,<joint>_z,... (meters, z up)."""
     out = output_file(output, out, example="positions.csv")
     motion = _load(file, asf, scale, up, first_frame)
+    if motion.rescale_note:
+        typer.echo(motion.rescale_note, err=True)
     motion, t0 = _cut_and_resample(motion, start, end, fps)
     names, pos = _joint_positions(motion, canonical)
     times = t0 + np.arange(motion.n_frames) / motion.fps

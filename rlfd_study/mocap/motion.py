@@ -52,6 +52,20 @@ CMU_UNIT_M = (1.0 / 0.45) * 2.54 / 100.0
 
 
 @dataclass(frozen=True)
+class StatureRescale:
+    """A figure that no length unit makes an adult, scaled to a stated stature: what the
+    reader took and why (BVH: :data:`rlfd_study.mocap.bvh.STATURE_M`)."""
+
+    unit: str  # the unit that brings the stature nearest an adult's
+    measure: str  # how the stature was measured, e.g. "head-to-ankle length along the bones"
+    measured: float  # the stature in file units
+    measured_m: float  # the stature in meters in that unit
+    stature_m: float  # the stature the figure is scaled to
+    scale: float  # the factor applied on top of the unit: stature_m / measured_m
+    reason: str  # the sentence ``mocap info``, ``positions`` and a study print
+
+
+@dataclass(frozen=True)
 class ReadNotes:
     """How a reader decided what the file does not say (shown by ``mocap info``)."""
 
@@ -68,13 +82,18 @@ class ReadNotes:
     rest_reason: str = ""
     first_frame: str = "kept"  # "kept" or "dropped: <why>"
     height_m: float = float("nan")  # first-frame height (highest minus lowest point)
+    #: set only when no unit made the figure an adult and it was scaled to a stated stature
+    rescaled: StatureRescale | None = None
 
     def as_dict(self) -> dict:
+        """The ``reading`` object of ``mocap info --json`` (``rescaled`` only when set)."""
         from dataclasses import asdict
 
         d = asdict(self)
         d["unmapped"] = list(self.unmapped)
         d["height_m"] = round(self.height_m, 4) if np.isfinite(self.height_m) else None
+        if self.rescaled is None:
+            del d["rescaled"]
         return d
 
 
@@ -158,6 +177,13 @@ class Motion:
         return replace(
             self, root_positions=self.root_positions[idx], rotations=self.rotations[idx], translations=tr
         )
+
+    @property
+    def rescale_note(self) -> str | None:
+        """What a command prints on stderr when the reader scaled the figure to a stated
+        stature (:class:`StatureRescale`), else None: such a clip is never read silently."""
+        rescaled = self.notes.rescaled if self.notes is not None else None
+        return None if rescaled is None else f"note: {self.source}: {rescaled.reason}"
 
     # -- time ---------------------------------------------------------------------------
     @property

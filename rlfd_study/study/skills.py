@@ -259,7 +259,8 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
     sk = cfg.skills[skill]
     clip = _clip_motion(cfg, skill)
     fps = float(cfg.render.fps)
-    notes: list[str] = []
+    rescaled = clip.notes.rescaled if clip.notes is not None else None
+    notes: list[str] = [] if rescaled is None else [rescaled.reason]  # a figure scaled to a stature
     style = LoopStyle(
         blend_s=sk.blend_s, in_place=sk.in_place, radius_m=sk.area_m, max_heading_deg=sk.max_heading_deg
     )
