@@ -124,9 +124,10 @@ def test_validate_names_missing_clip_and_fetch_and_valid_participant_counts(tmp_
     by_field = {p.field: p for p in problems}
     assert by_field["skills.wave.file"].line == 4 and "wave_take2.bvh" in text
     assert by_field["skills.boxing.clip"].line == 5 and "13_17.amc" in by_field["skills.boxing.clip"].message
-    assert all(
-        "rlfd-study mocap fetch" in by_field[f].message for f in ("skills.wave.file", "skills.boxing.clip")
-    )
+    # a catalog clip is fetched; a file the catalog does not list cannot be
+    assert "rlfd-study mocap fetch" in by_field["skills.boxing.clip"].message
+    assert "mocap fetch" not in by_field["skills.wave.file"].message
+    assert "wave_take2.bvh is not in the clip catalog" in by_field["skills.wave.file"].message
     pilot = by_field["pilot.participants"]
     assert pilot.line == 8 and "multiple of 6" in pilot.message and "30 or 36" in pilot.message
     main = by_field["main.participants"]
@@ -269,3 +270,51 @@ def test_a_relative_correspondence_path_is_read_from_the_study_folder(tmp_path, 
     assert (
         load_study(folder / "s.yaml").engagement.correspondence == "robots/corr.yaml"
     )  # the config itself unchanged
+
+
+def test_a_misspelt_file_outside_the_catalog_gets_the_nearest_names_not_fetch(tmp_path, monkeypatch):
+    """`file: 126_11.bvh` (no such trial file, and none the catalog lists): `mocap fetch`
+    cannot help, the nearest files of the searched folders are named; a catalog file that
+    is missing (`13_17.amc`) is still to be fetched."""
+    from rlfd_study.data import MOCAP_DIR as bundled
+
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
+    clips = tmp_path / "clips"
+    clips.mkdir()
+    for name in ("126_10.bvh", "79_03.bvh", "notes.txt"):
+        (clips / name).write_text("")
+    text = SMALL.replace("dir: MOCAP", f"dir: {clips}").replace("demo_wave.bvh", "126_11.bvh")
+    path = _write(tmp_path, text.replace('boxing: {clip: "13_17"}', "boxing: {file: 13_17.amc, asf: 13.asf}"))
+    by_field = {p.field: p for p in validate_study(path)}
+    assert str(by_field["skills.wave.file"]) == (
+        f"{path}:4: skills.wave.file: motion clip 126_11.bvh not found in {clips}; did you mean "
+        f"126_10.bvh? (searched {clips}, {bundled}; 126_11.bvh is not in the clip catalog)"
+    )
+    assert str(by_field["skills.boxing.file"]) == (
+        f"{path}:5: skills.boxing.file: motion clip 13_17.amc not found in {clips}; download it with "
+        "`rlfd-study mocap fetch` (or set RLFD_MOCAP_DIR to a folder holding it)"
+    )
+    res = CliRunner().invoke(app, ["validate", str(path)])
+    assert res.exit_code == 2 and str(by_field["skills.wave.file"]) in res.output, res.output
+    # no file of a similar name: said so, still no fetch
+    path = _write(tmp_path, text.replace("126_11.bvh", "juggling.bvh"))
+    (wave,) = [p for p in validate_study(path) if p.field == "skills.wave.file"]
+    assert wave.message == (
+        f"motion clip juggling.bvh not found in {clips}; no motion file of a similar name in {clips}, "
+        f"{bundled} (juggling.bvh is not in the clip catalog)"
+    )
+
+
+def test_a_misspelt_tracked_joint_gets_did_you_mean_before_the_list(tmp_path):
+    path = _write(
+        tmp_path, SMALL.replace("{file: demo_wave.bvh}", "{file: demo_wave.bvh, tracked: [head, rwirst]}")
+    )
+    res = CliRunner().invoke(app, ["validate", str(path)])
+    assert res.exit_code == 2
+    from rlfd_study.mocap.names import CMU_BONES
+
+    expected = (
+        f"{path}:4: skills.wave.tracked[1]: unknown joint 'rwirst'; did you mean 'rwrist'? tracked joints "
+        f"are CMU ASF bone names: {', '.join(sorted(CMU_BONES))}"
+    )
+    assert "error: " + expected in res.output.splitlines(), res.output

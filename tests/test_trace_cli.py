@@ -206,3 +206,16 @@ def test_study_unknown_skill_and_bad_correspondence(tmp_path, cmu_dir):
     res = run(study, "--skill", "boxing", "--mode", "I", "--out", tmp_path / "t.csv")
     assert res.exit_code == 2 and "LShoulderYaw" in res.output, res.output
     assert not (tmp_path / "t.csv").exists()
+
+
+def test_a_misspelt_tracked_joint_gets_did_you_mean_then_the_known_joints(clip, tmp_path):
+    from rlfd_study.mocap.load import load_motion
+
+    out = tmp_path / "t.csv"
+    res = run("--mocap", clip, "--tracked", "lwrist,rwirst", "--mode", "A", "--out", out)
+    assert res.exit_code == 2, res.output
+    sk = load_motion(clip).skeleton
+    known = ", ".join(sorted(set(sk.canonical_points) | set(sk.points)))
+    expected = f"tracked: unknown joint 'rwirst'; did you mean 'rwrist'? known joints: {known}"
+    assert f"error: {expected}" in res.output.splitlines(), res.output
+    assert not out.exists()

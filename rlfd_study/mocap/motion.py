@@ -39,7 +39,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from rlfd_study.errors import InputError
+from rlfd_study.errors import InputError, unknown_name
 
 #: CMU's Y-up (x = subject's left, z = forward) to our z-up (x forward, y left):
 #: x' = z, y' = x, z' = y  (docs/skeleton_formats.md, CMU axes).
@@ -133,7 +133,7 @@ class Skeleton:
             if name in table:
                 return table[name]
         known = sorted(set().union(*tables))
-        raise InputError(f"unknown joint {name!r}; known joints: {', '.join(known)}", field="joint")
+        raise unknown_name("joint", name, known, where="known joints", field="joint")
 
     def collisions(self) -> list[str]:
         """File joint names that are also CMU names of a *different* point (the file

@@ -742,6 +742,8 @@ def _main_problems(main: MainConfig, fps: float | None, where) -> list[Problem]:
 
 def _tracked_problems(raw_skills: dict, where) -> list[Problem]:
     """Each skill's tracked joints: CMU ASF bone names, none twice."""
+    from rlfd_study.errors import unknown_name  # did you mean the nearest name, then every name
+
     problems: list[Problem] = []
     for name, raw in raw_skills.items():
         tracked = raw.get("tracked") if isinstance(raw, dict) else None
@@ -750,13 +752,9 @@ def _tracked_problems(raw_skills: dict, where) -> list[Problem]:
         problems += _dupes(tracked, where, "skills", name, "tracked")
         for i, joint in enumerate(tracked):
             if isinstance(joint, str) and joint not in CMU_BONES:
-                problems.append(
-                    Problem(
-                        f"unknown joint {joint!r}; tracked joints are CMU ASF bone names: "
-                        f"{', '.join(sorted(CMU_BONES))}",
-                        **where("skills", name, "tracked", i),
-                    )
-                )
+                known = sorted(CMU_BONES)
+                wrong = unknown_name("joint", joint, known, where="tracked joints are CMU ASF bone names")
+                problems.append(Problem(wrong.problems[0].message, **where("skills", name, "tracked", i)))
     return problems
 
 

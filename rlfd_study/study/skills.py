@@ -64,10 +64,21 @@ def catalog_for(cfg):
 
 
 def _missing(cfg, skill: str, key: str, path: Path, what: str) -> InputError:
+    """A skill's file is not there: fetch it when the catalog lists it (always for ``clip:``),
+    else the nearest names in the searched folders (:func:`rlfd_study.mocap.lookup.typo_hint`)."""
+    from rlfd_study.mocap.lookup import typo_hint
+
+    hint = None
+    if key != "clip":
+        try:
+            catalog_files = catalog_for(cfg).files
+        except InputError:  # an unreadable catalog is reported by itself; it lists nothing here
+            catalog_files = {}
+        hint = typo_hint(path.name, cfg.mocap_dirs(), catalog_files)
+    if hint is None:
+        hint = f"download it with {FETCH} (or set RLFD_MOCAP_DIR to a folder holding it)"
     return InputError(
-        f"{what} {path.name} not found in {path.parent}; download it with {FETCH} "
-        f"(or set RLFD_MOCAP_DIR to a folder holding it)",
-        **cfg.where("skills", skill, key),
+        f"{what} {path.name} not found in {path.parent}; {hint}", **cfg.where("skills", skill, key)
     )
 
 
