@@ -1,13 +1,16 @@
 # The paper's two studies (Section 4) on the CMU trials of the bundled clip catalog
-# (rlfd_study/data/mocap/catalog.yaml; mocap.catalog names another).
+# (rlfd_study/data/mocap/catalog.yaml; mocap.catalog names another). `rlfd-study init DIR`
+# writes this file as DIR/configs/study.yaml; every setting: `rlfd-study config --schema`.
+# From the folder that holds configs/ (the repository, or DIR):
 #
-#   rlfd-study mocap fetch                      # rowing 79_95 and frisbee 124_09 are not in ../shared
+#   rlfd-study mocap fetch                      # the clips, into mocap/ ($RLFD_MOCAP_DIR when set)
 #   rlfd-study validate configs/study.yaml
-#   rlfd-study render configs/study.yaml --jobs 2
+#   rlfd-study render configs/study.yaml        # as many jobs as the cores and the memory allow
 #   rlfd-study counterbalance configs/study.yaml
 #
-# Without a network use configs/study-offline.yaml (labelled stand-ins for rowing and
-# frisbee). Paths are relative to this file; RLFD_MOCAP_DIR is searched before mocap.dir.
+# In the repository without a network: configs/study-offline.yaml (labelled stand-ins for
+# rowing 79_95 and frisbee 124_09, which ../shared lacks). Paths are relative to this file;
+# RLFD_MOCAP_DIR is searched before mocap.dir.
 name: engagement-rlfd
 seed: 20200425
 mocap:

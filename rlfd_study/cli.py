@@ -23,6 +23,7 @@ from rlfd_study.mocap.cli import app as mocap_app
 from rlfd_study.qa.cli import app as qa_app
 from rlfd_study.render.cli import app as render_app
 from rlfd_study.study.cli import app as study_app
+from rlfd_study.study.config_cli import app as config_app
 from rlfd_study.study.slurm_cli import app as slurm_app
 from rlfd_study.survey.cli import app as survey_app
 
@@ -31,6 +32,7 @@ app = App(
     help="Stimuli, counterbalanced designs, MTurk surveys and analysis for studies of "
     "robot learning-engagement cues (Instant attention, Approximate imitation).",
     epilog=example(
+        "rlfd-study init my-study      # the paper's study to start from: my-study/configs/study.yaml",
         "rlfd-study validate configs/smoke.yaml",
         "rlfd-study render configs/smoke.yaml --out out/smoke",
         "rlfd-study render -h          # every command: its options and an example",
@@ -63,7 +65,16 @@ def version() -> None:
     typer.echo(__version__)
 
 
-for _layer in (engagement_app, render_app, study_app, slurm_app, survey_app, analysis_app, qa_app):
+for _layer in (
+    config_app,
+    engagement_app,
+    render_app,
+    study_app,
+    slurm_app,
+    survey_app,
+    analysis_app,
+    qa_app,
+):
     app.add_typer(_layer)  # no name: the layer's commands join the top level
 app.add_typer(mocap_app, name="mocap")
 

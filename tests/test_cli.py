@@ -148,7 +148,10 @@ def test_a_misspelt_skill_or_setting_gets_did_you_mean(tmp_path):
     study.write_text(text.replace("skills: [wave]", "skills: [wav]"))
     res = invoke("validate", study)
     assert res.exit_code == 2
-    assert "render.widht: unknown setting (did you mean 'width'?" in res.output, res.output
+    assert (
+        "render.widht: unknown setting (did you mean 'width'? see `rlfd-study config --schema` or "
+        "docs/SETTINGS.md for every setting)" in res.output
+    ), res.output
     assert "unknown skill 'wav'; did you mean 'wave'?" in res.output
 
 

@@ -44,7 +44,11 @@ EXPECTED = [
     (7, "skills.wave.tracked[1]", "nose"),
     (10, "skills.boxing.frames", "first <= last"),
     (12, "render.width", "even"),
-    (14, "render.colour", "unknown setting"),
+    (
+        14,
+        "render.colour",
+        "unknown setting (check the spelling; see `rlfd-study config --schema` or docs/SETTINGS.md for every setting)",
+    ),
     (16, "pilot.skills[1]", "juggling"),
     (17, "pilot.delays[1]", "whole"),
     (19, "main.modes[2]", "'N', 'A', 'I' or 'AI'"),

@@ -181,6 +181,27 @@ def test_instructor_clips_follow_the_switch_and_only_instructor_selects_them(tmp
     assert sorted(calls) == [("wave", "instructor", 0.0)] * 2 + [("wave2", "instructor", 0.0)]
 
 
+def test_render_without_jobs_says_how_many_it_chose_and_why(tmp_path, calls, monkeypatch):
+    from typer.testing import CliRunner
+
+    from rlfd_study.cli import app
+    from rlfd_study.study import jobs
+
+    monkeypatch.setattr(jobs, "usable_cores", lambda: 1)  # one job: the fake render stays in this process
+    monkeypatch.setattr(jobs, "available_memory", lambda: 4 * jobs.GIB)
+    path, out = _study(tmp_path), tmp_path / "out"
+    res = CliRunner().invoke(app, ["render", str(path), "--out", str(out), "--no-progress"])
+    assert res.exit_code == 0, res.output
+    line = "jobs: 1 (1 core, 4.0 GiB available, ~1.0 GiB per worker, 9 videos to render; --jobs N to choose)"
+    assert res.output.splitlines().count(line) == 1, res.output
+    assert len(calls) == 9
+    res = CliRunner().invoke(
+        app, ["render", str(path), "--out", str(out), "--no-progress", "--force", "--jobs", "1"]
+    )
+    assert res.exit_code == 0 and "jobs:" not in res.output, res.output  # --jobs N: as given
+    assert len(calls) == 18
+
+
 @pytest.mark.slow
 def test_real_render_in_two_spawned_workers_passes_the_output_check(tmp_path):
     """The real pipeline through --jobs 2 (spawn), then `manifest check` decodes every video."""

@@ -3,9 +3,11 @@
 ``robots/``: the Pepper MJCF (``pepper.xml``), the scene that includes it (``scene.xml``)
 and the human-to-Pepper joint correspondence (``pepper_correspondence.yaml``).
 ``mocap/``: the clip catalog (``catalog.yaml``) and the generated demo motion
-(``demo_wave.bvh``). They are found through :mod:`importlib.resources`, so an installed
-wheel works wherever it lands; a study's own robot, correspondence or catalog is a path
-in its YAML instead. The MJCF scene includes files by relative path and MuJoCo reads
+(``demo_wave.bvh``). ``configs/``: the paper's study that ``rlfd-study init`` writes
+(``study.yaml``, a byte-for-byte copy of the repository's ``configs/study.yaml``, the one
+that is edited; a test fails when they differ). They are found through
+:mod:`importlib.resources`, so an installed wheel works wherever it lands; a study's own
+robot, correspondence or catalog is a path in its YAML instead. The MJCF scene includes files by relative path and MuJoCo reads
 files, so the package must be installed as files (a wheel is), not imported from a zip.
 """
 
@@ -33,3 +35,4 @@ CORRESPONDENCE = ROBOTS_DIR / "pepper_correspondence.yaml"
 MOCAP_DIR = bundled("mocap")
 CATALOG = MOCAP_DIR / "catalog.yaml"
 DEMO_BVH = MOCAP_DIR / "demo_wave.bvh"
+PAPER_STUDY = bundled("configs", "study.yaml")

@@ -76,8 +76,13 @@ def render(
     study: StudyArg,
     out: StudyOutDir = None,
     jobs: Annotated[
-        int, typer.Option("--jobs", help="worker processes; on CPU the cores are shared out (LP_NUM_THREADS)")
-    ] = 1,
+        Optional[int],
+        typer.Option(
+            "--jobs",
+            help="worker processes (default: the usable cores, fewer when the available memory "
+            "or the videos to render are fewer); on CPU the cores are shared out (LP_NUM_THREADS)",
+        ),
+    ] = None,
     shard: Annotated[
         Optional[str],
         typer.Option("--shard", help="I/N: render only the I-th of every N stimuli (sorted ids)"),

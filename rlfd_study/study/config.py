@@ -777,7 +777,7 @@ def _message(err: dict) -> str:
             msg += f" (got {shown})"
     if err.get("type") == "extra_forbidden":
         hint = did_you_mean(str(err["loc"][-1]), _settings_at(tuple(err["loc"])))
-        msg = f"unknown setting ({hint or 'check the spelling; '}see configs/study.yaml for every setting)"
+        msg = f"unknown setting ({hint or 'check the spelling; '}see `rlfd-study config --schema` or docs/SETTINGS.md for every setting)"
     return msg
 
 

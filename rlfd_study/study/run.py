@@ -9,7 +9,9 @@ context must never be inherited through fork; :mod:`rlfd_study.study.workers`). 
 one render over every core, so the cores are divided between the workers through
 ``LP_NUM_THREADS`` (set in each worker before its GL context exists) instead of being
 oversubscribed; on a GPU server, where rasterising is cheap and encoding and Python
-dominate, more jobs than GPUs pay.
+dominate, more jobs than GPUs pay. ``jobs=None`` (``render`` without ``--jobs``) lets
+:mod:`rlfd_study.study.jobs` choose: the usable cores, fewer when the available memory or
+the videos to render are fewer.
 
 Shards: ``--shard I/N`` takes the I-th of every N stimuli in sorted-id order, a
 deterministic share for a SLURM job array; each shard writes its own manifest, and the
@@ -39,6 +41,7 @@ from rlfd_study.interrupt import Interrupted, raise_pending, stop_signals
 from rlfd_study.study import manifest as mf
 from rlfd_study.study import outputs
 from rlfd_study.study.blinding import study_secret
+from rlfd_study.study.jobs import choose_jobs, usable_cores
 from rlfd_study.study.lock import LOCK, output_lock
 from rlfd_study.study.plan import INSTRUCTOR, Stimulus, plan_study
 
@@ -76,7 +79,7 @@ def select(
 def threads_per_job(jobs: int, cores: int | None = None) -> int:
     """llvmpipe threads for each of ``jobs`` workers: the cores shared out, at least 1."""
     if cores is None:
-        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+        cores = usable_cores()
     return max(1, cores // max(1, jobs))
 
 
@@ -231,7 +234,7 @@ def _progress(enabled: bool):
 class RunRequest:
     """The options of one ``render`` run (the ``render`` command's, by the same names)."""
 
-    jobs: int = 1
+    jobs: int | None = 1  # None: as many as the cores, the memory and the videos allow (jobs.py)
     shard: tuple[int, int] | None = None  # (I, N) of ``--shard I/N``
     only: str | None = None  # ``--only`` globs, comma-separated
     force: bool = False
@@ -248,7 +251,7 @@ def render_study(cfg, out: str | os.PathLike[str], request: RunRequest = RunRequ
     Raises :class:`Interrupted` (with ``.summary``) on SIGINT/SIGTERM/SIGHUP, after
     every worker has stopped and every finished video is in the manifest."""
     req = request
-    if req.jobs < 1:
+    if req.jobs is not None and req.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {req.jobs}", field="--jobs")
     out = check_output_dir(out)
     lock = LOCK if req.shard is None else f".rlfd-study.shard-{req.shard[0]}-of-{req.shard[1]}.lock"
@@ -414,6 +417,10 @@ class _RunState:
 
 def _run(cfg, todo: list[Stimulus], out: Path, state: _RunState, req: RunRequest) -> None:
     jobs = req.jobs
+    if jobs is None:
+        choice = choose_jobs(len(todo))
+        req.log(choice.reason)
+        jobs = choice.jobs
     with _progress(req.progress) as bar:
         bars = _Bars(bar, state, len(todo), jobs)
         if jobs == 1:
