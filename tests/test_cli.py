@@ -22,6 +22,8 @@ runner = CliRunner()
 #: every command a user can type today; a renamed or dropped layer fails here
 EXPECTED = {
     "version",
+    "init",
+    "config",
     "trace",
     "render-one",
     "validate",

@@ -7,7 +7,6 @@ import re
 from pathlib import Path
 from typing import Literal, Optional
 
-import pytest
 from pydantic import BaseModel, Field
 from typer.testing import CliRunner
 
@@ -184,9 +183,3 @@ def test_the_generator_walks_any_models_it_is_given():
     assert "- **`branch.either`** (`mapping | null`, default `null`)\n" in page
     assert "- **`size`** (`[int, int]`, default `[2, 4]`)\n" in page
     assert "## `branch.many[]`\n\nA leaf model.\n" in page
-
-
-@pytest.mark.parametrize("cmd", [["init", "-h"], ["config", "-h"]])
-def test_help_has_an_example(cmd):
-    res = invoke(*cmd)
-    assert res.exit_code == 0 and "Example" in res.output and f"rlfd-study {cmd[0]} " in res.output
