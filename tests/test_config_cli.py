@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import re
 from pathlib import Path
-from typing import Literal, Optional
+from typing import Annotated, Literal, Optional, Union
 
 from pydantic import BaseModel, Field
 from typer.testing import CliRunner
@@ -163,6 +163,7 @@ class _Branch(BaseModel):
 class _Root(BaseModel):
     branch: _Branch = _Branch()
     size: tuple[int, int] = (2, 4)
+    picks: list[Annotated[Union[_Leaf, int], Field(union_mode="left_to_right")]] = []
 
 
 def test_the_generator_walks_any_models_it_is_given():
@@ -174,6 +175,7 @@ def test_the_generator_walks_any_models_it_is_given():
         "branch.leaves.<name>",
         "branch.many[]",
         "branch.either",
+        "picks[]",
     ]
     assert "- **`branch.leaves.<name>.level`** (`int`, default `3`, `>= 1, < 10`): how deep\n" in page
     assert "- **`branch.ratio`** (`float`, default `0.5`, `> 0, <= 1`)\n" in page
@@ -182,4 +184,5 @@ def test_the_generator_walks_any_models_it_is_given():
     assert "- **`branch.many`** (`list[mapping]`, default: 1 item)\n" in page
     assert "- **`branch.either`** (`mapping | null`, default `null`)\n" in page
     assert "- **`size`** (`[int, int]`, default `[2, 4]`)\n" in page
+    assert "- **`picks`** (`list[mapping | int]`, default `[]`)\n" in page
     assert "## `branch.many[]`\n\nA leaf model.\n" in page

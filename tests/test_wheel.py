@@ -29,6 +29,7 @@ BUNDLED = [
     "rlfd_study/data/robots/pepper_correspondence.yaml",
     "rlfd_study/data/mocap/catalog.yaml",
     "rlfd_study/data/mocap/demo_wave.bvh",
+    "rlfd_study/data/configs/study.yaml",
     "rlfd_study/survey/templates/question.xml",
 ]
 STUDY = """\
@@ -204,3 +205,24 @@ def test_mocap_info_reads_the_bundled_bvh(installed):
     assert Path(demo).resolve().is_relative_to(venv.resolve())
     assert "frames: 240  fps: 30  duration: 8.000 s" in res.stdout, res.stdout
     assert "lhumerus" in res.stdout  # the canonical CMU names resolve for the bundled skeleton
+
+
+def test_init_writes_the_paper_study_and_config_prints_every_setting(installed):
+    _, venv, env, work = installed
+    res = _run([venv / "bin" / "rlfd-study", "init", "lab"], cwd=work, env=env)
+    assert (work / "lab" / "configs" / "study.yaml").read_bytes() == (
+        REPO / "configs" / "study.yaml"
+    ).read_bytes()
+    assert "rlfd-study validate lab/configs/study.yaml" in res.stdout, res.stdout
+    res = subprocess.run(
+        [venv / "bin" / "rlfd-study", "validate", "lab/configs/study.yaml"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 2 and res.stderr.count("download it with `rlfd-study mocap fetch`") == 4, (
+        res.stderr
+    )
+    res = _run([venv / "bin" / "rlfd-study", "config", "--schema"], cwd=work, env=env)
+    assert res.stdout == (REPO / "docs" / "SETTINGS.md").read_text(encoding="utf-8")

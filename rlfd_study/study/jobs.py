@@ -15,10 +15,12 @@ from pathlib import Path
 GIB = 1024**3
 
 #: peak resident memory of one render worker, with headroom. Measured with
-#: ``/usr/bin/time -v`` ("Maximum resident set size") on llvmpipe: configs/smoke.yaml
-#: (320x180, 2 s, ``render --jobs 1``) 0.47 GiB; one 1280x720 20 s video of
-#: configs/study-offline.yaml (``render-one ... --skill boxing --mode AI``) 0.62 GiB.
-WORKER_BYTES = int(1.0 * GIB)
+#: ``/usr/bin/time -v`` ("Maximum resident set size"), Mesa llvmpipe, 2 cores:
+#: configs/smoke.yaml (320x180, 2 s) 0.47 GiB with ``render --jobs 1`` and 0.44 GiB for the
+#: largest process of ``--jobs 2``; one 1280x720 20 s video of configs/study-offline.yaml
+#: (``render-one ... --skill boxing --mode AI``, 600 frames) 0.56 GiB. 1 GiB leaves room for
+#: longer clips, larger frames and the parent process.
+WORKER_BYTES = 1 * GIB
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import inspect
 import json
 import types
 from dataclasses import dataclass
-from typing import Any, Literal, Union, get_args, get_origin
+from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 from pydantic import BaseModel
 from pydantic.fields import FieldInfo
@@ -76,14 +76,16 @@ def settings_markdown(model: type[BaseModel] | None = None) -> str:
     return "\n".join(parts)
 
 
-def sections(model: type[BaseModel], path: str = "") -> list[Section]:
-    """``model``'s section, then the section of every model nested in it, depth first."""
+def sections(model: type[BaseModel], path: str = "", _within: tuple = ()) -> list[Section]:
+    """``model``'s section, then the section of every model nested in it, depth first (a model
+    that holds itself is listed once on each path)."""
     fields = [(name, f) for name, f in model.model_fields.items() if not f.exclude]
     settings = tuple(_setting(_join(path, name), f) for name, f in fields)
     out = [Section(path, model, _doc(model), settings)]
     for name, f in fields:
         for sub, suffix in _nested(f.annotation):
-            out += sections(sub, _join(path, name) + suffix)
+            if sub not in _within + (model,):
+                out += sections(sub, _join(path, name) + suffix, _within + (model,))
     return out
 
 
@@ -96,6 +98,8 @@ def _nested(annotation: Any, suffix: str = "") -> list[tuple[type[BaseModel], st
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return [(annotation, suffix)]
     origin, args = get_origin(annotation), get_args(annotation)
+    if origin is Annotated:
+        return _nested(args[0], suffix)
     if origin is dict:
         return _nested(args[1], suffix + ".<name>")
     if origin in (list, tuple, set, frozenset):
@@ -123,6 +127,8 @@ def type_name(annotation: Any) -> str:
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return "mapping"
     origin, args = get_origin(annotation), get_args(annotation)
+    if origin is Annotated:
+        return type_name(args[0])
     if origin is Literal:
         return " | ".join(repr(a) for a in args)
     if origin in (Union, types.UnionType):
