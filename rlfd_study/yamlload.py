@@ -10,12 +10,18 @@ YAML input of the package).
 * a cap on nesting depth and on the size of the document with every alias expanded (a
   "billion laughs" alias bomb, or one key aliased thousands of times, is refused in
   milliseconds instead of hanging), and recursive aliases are refused;
-* bytes that are not UTF-8 are reported with their byte offset and line.
+* bytes that are not UTF-8 are reported with their byte offset and line;
+* plain scalars are read as YAML 1.2's core schema does, not YAML 1.1's: ``true``/``false`` are
+  booleans but ``yes``/``no``/``on``/``off`` are text, ``1:30`` (base 60), ``0x10``, ``0o17``,
+  ``1_000`` and dates are text, and ``1e-3`` is a number. A number-valued setting given one of
+  the text forms is then refused, and :func:`number_form_hint` says why.
 """
 
 from __future__ import annotations
 
+import functools
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -25,12 +31,94 @@ from rlfd_study.errors import InputError
 MAX_DEPTH = 64
 #: values that aliases may add to the document when expanded (beyond its distinct nodes)
 MAX_ALIAS_VALUES = 1_000_000
+#: a longer run of digits is kept as text (no setting takes such a number, and Python refuses to
+#: convert more than 4,300 digits); a number-valued setting then says how many digits it got
+MAX_INT_DIGITS = 30
+
+# YAML 1.2 core schema (https://yaml.org/spec/1.2.2/#1032-tag-resolution), decimal integers only
+_BOOL = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
+_INT = re.compile(r"^[-+]?[0-9]+$")
+_FLOAT = re.compile(
+    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
+)
+_NULL = re.compile(r"^(?:~|null|Null|NULL|)$")
+# the YAML 1.1 forms that are text here, each with what to write instead
+_DECIMAL = "write a plain decimal number"
+_YAML11_FORMS = (
+    (
+        re.compile(r"^[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?$"),
+        "base-60 numbers (h:mm:ss)",
+        _DECIMAL,
+    ),
+    (re.compile(r"^[-+]?0x[0-9a-fA-F_]+$"), "hexadecimal numbers", _DECIMAL),
+    (re.compile(r"^[-+]?0o?[0-7_]+$"), "octal numbers", _DECIMAL),
+    (re.compile(r"^[-+]?0b[01_]+$"), "binary numbers", _DECIMAL),
+    (re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?$"), "_ in numbers", "leave out the _"),
+    (
+        re.compile(r"^(?:yes|Yes|YES|no|No|NO|on|On|ON|off|Off|OFF|y|Y|n|N)$"),
+        "yes/no/on/off as booleans",
+        "write true or false",
+    ),
+)
 
 
 def loader_class():
+    """The loader: libyaml's when PyYAML was built with it, resolving plain scalars by YAML 1.2."""
     import yaml
 
-    return getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    return _yaml12_loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+
+
+@functools.cache
+def _yaml12_loader(base: type) -> type:
+    import yaml
+
+    class Yaml12Loader(base):  # type: ignore[misc, valid-type]
+        """``base`` with YAML 1.2 core-schema resolution of plain scalars."""
+
+    Yaml12Loader.yaml_implicit_resolvers = {}
+    for tag, pattern, first in (
+        ("bool", _BOOL, "tTfF"),
+        ("int", _INT, "-+0123456789"),
+        ("float", _FLOAT, "-+0123456789."),
+        ("null", _NULL, ["~", "n", "N", ""]),
+        ("merge", re.compile(r"^(?:<<)$"), "<"),
+    ):
+        Yaml12Loader.add_implicit_resolver(f"tag:yaml.org,2002:{tag}", pattern, list(first))
+    Yaml12Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+    Yaml12Loader.add_constructor("tag:yaml.org,2002:float", _construct_float)
+    Yaml12Loader.add_constructor("tag:yaml.org,2002:timestamp", yaml.SafeLoader.construct_yaml_str)
+    return Yaml12Loader
+
+
+def _construct_int(loader, node) -> int | str:  # noqa: ANN001 - a PyYAML loader and node
+    text = loader.construct_scalar(node)
+    if not _INT.match(text):  # an explicit !!int tag on another form
+        return text
+    return int(text) if len(text.lstrip("+-")) <= MAX_INT_DIGITS else text
+
+
+def _construct_float(loader, node) -> float | str:  # noqa: ANN001
+    text = loader.construct_scalar(node)
+    if not _FLOAT.match(text):
+        return text
+    low = text.lower()
+    if low.endswith(".inf"):
+        return float("-inf") if low.startswith("-") else float("inf")
+    return float("nan") if low == ".nan" else float(text)
+
+
+def number_form_hint(value: object) -> str | None:
+    """Why ``value`` (text where a number or a yes/no was expected) is text: a YAML 1.1 form
+    this reader keeps as text, or a number of far too many digits; None for other text."""
+    if not isinstance(value, str):
+        return None
+    if _INT.match(value) and len(value.lstrip("+-")) > MAX_INT_DIGITS:
+        return f"a number of {len(value.lstrip('+-')):,} digits is far outside any setting's range"
+    for pattern, form, instead in _YAML11_FORMS:
+        if pattern.match(value):
+            return f"{value!r} is text: this reader follows YAML 1.2, which has no {form}; {instead}"
+    return None
 
 
 def read_text(path: str | os.PathLike[str], what: str = "file") -> str:

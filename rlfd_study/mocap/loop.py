@@ -257,6 +257,12 @@ def loop_motion(
         return Loop(out, (), 0, (0, n), 0.0)
     first, stop = loop_points(motion, int(round(style.search_s * motion.fps)))
     seg = motion.clip_frames(first, stop)
+    if seg.n_frames < 2:  # each repeat adds the segment less its cross-fade: one frame adds none
+        raise InputError(
+            f"a loop needs a segment of at least 2 frames, got {seg.n_frames} of the clip's {n}",
+            file=motion.source or None,
+            field="frames",
+        )
     if style.in_place:
         seg = stage_in_place(
             close_loop(seg), radius_m=style.radius_m, max_heading_deg=style.max_heading_deg, periodic=True

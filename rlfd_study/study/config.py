@@ -16,9 +16,18 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import get_args, get_origin
+from types import UnionType
+from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from rlfd_study.choices import (  # re-exported: the layers above read them beside the models
     CUE_LETTER as CUE_LETTER,
@@ -50,7 +59,7 @@ from rlfd_study.choices import (
 from rlfd_study.engagement.settings import DEFAULT_FILTER, DEFAULT_GAZE, DEFAULT_IMITATION
 from rlfd_study.errors import InputError, Problem, did_you_mean
 from rlfd_study.mocap.names import CMU_BONES as _CMU_BONE_ORDER
-from rlfd_study.yamlload import LineMap, load_with_lines, pydantic_message
+from rlfd_study.yamlload import LineMap, load_with_lines, number_form_hint, pydantic_message
 from rlfd_study.yamlload import dotted as _dotted
 
 #: render.fps when the study does not say (also trace's rate for a motion file)
@@ -65,10 +74,88 @@ DEFAULT_MAIN_DELAY_S = 1.0
 _FILTER, _IMITATION, _GAZE = DEFAULT_FILTER, DEFAULT_IMITATION, DEFAULT_GAZE
 
 
+#: the longest file or folder name most file systems take (bytes, NAME_MAX)
+MAX_NAME_BYTES = 255
+#: the longest path of a setting (bytes, PATH_MAX)
+MAX_PATH_BYTES = 4096
+#: the longest any time constant, dwell or duration of the engagement and staging settings may be
+#: (seconds): far longer than a stimulus needs, short enough that frame counts stay small numbers
+MAX_SETTING_S = 60.0
+#: the farthest anything on the stage (a camera, a prop) may be from the instructor's start (m)
+MAX_STAGE_M = 100.0
+#: the largest frame number a clip's range may name (a day at 1,000 Hz)
+MAX_FRAME = 86_400_000
+#: the longest text answer a survey may require, in characters
+MAX_CHARS = 10_000
+
+
+_UNIONS = (Union, UnionType)
+
+
+def _numeric(annotation) -> bool:  # noqa: ANN001 - a type annotation
+    return annotation in (int, float)
+
+
+def _bool_as_number(value, annotation) -> bool:  # noqa: ANN001 - any YAML value and a type annotation
+    """Whether ``value`` holds a boolean where ``annotation`` wants a number (pydantic's lax
+    mode would read true as 1), at any depth of lists, tuples and dict values."""
+    origin, args = get_origin(annotation), get_args(annotation)
+    if origin is Annotated:
+        return _bool_as_number(value, args[0])
+    if isinstance(value, bool):
+        members = args if origin in _UNIONS else (annotation,)
+        takes_bool = any(
+            m is bool or m is Any or (get_origin(m) is Literal and value in get_args(m)) for m in members
+        )
+        return not takes_bool and any(_numeric(m) for m in members)
+    if origin in _UNIONS:
+        return all(_bool_as_number(value, m) for m in args) if args else False
+    if isinstance(value, (list, tuple)) and origin in (list, tuple):
+        if origin is tuple and args and args[-1] is not Ellipsis:
+            return any(_bool_as_number(v, a) for v, a in zip(value, args))
+        return any(_bool_as_number(v, args[0]) for v in value) if args else False
+    if isinstance(value, dict) and origin is dict and len(args) == 2:
+        return any(_bool_as_number(v, args[1]) for v in value.values())
+    return False
+
+
+def _path_problem(path: str) -> str | None:
+    """What no file system takes in a path: a NUL byte, a name over NAME_MAX or a path over PATH_MAX bytes."""
+    if "\0" in path:
+        return "a path cannot hold a NUL byte (\\0)"
+    raw = os.fsencode(path)
+    if len(raw) > MAX_PATH_BYTES:
+        return f"the path is {len(raw):,} bytes long; file systems take at most {MAX_PATH_BYTES:,}"
+    longest = max(raw.split(b"/"), key=len)
+    if len(longest) > MAX_NAME_BYTES:
+        return (
+            f"a file or folder name of {len(longest):,} bytes ({longest[:20].decode(errors='replace')}...); "
+            f"file systems take at most {MAX_NAME_BYTES}"
+        )
+    return None
+
+
+def _checked_path(path: str | None) -> str | None:
+    """A path setting's validator: refuses what no file system takes (:func:`_path_problem`)."""
+    problem = None if path is None else _path_problem(path)
+    if problem:
+        raise ValueError(problem)
+    return path
+
+
 class _Strict(BaseModel):
     # allow_inf_nan=False: a .nan or .inf (a delay, a frame rate) is a schema error with its
     # line, not a crash in the whole-frame checks
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_as_number(cls, value, info: ValidationInfo):  # noqa: ANN001, ANN206 - any YAML value
+        """true/false is not a number: pydantic's lax mode would read ``crf: true`` as 1."""
+        field = cls.model_fields.get(info.field_name or "")
+        if field is not None and _bool_as_number(value, field.annotation):
+            raise ValueError("expected a number, got a boolean (true/false)")
+        return value
 
 
 class SupportBox(_Strict):
@@ -81,11 +168,18 @@ class SupportBox(_Strict):
         description="[length x, width y, height z], meters (its top carries the body)"
     )
 
+    @field_validator("pos")
+    @classmethod
+    def _on_stage(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if max(map(abs, v)) > MAX_STAGE_M:
+            raise ValueError(f"must be within {MAX_STAGE_M:g} m of the instructor's start, got {list(v)}")
+        return v
+
     @field_validator("size")
     @classmethod
     def _positive(cls, v: tuple[float, float, float]) -> tuple[float, float, float]:
-        if min(v) <= 0:
-            raise ValueError(f"every size must be positive, got {list(v)}")
+        if min(v) <= 0 or max(v) > MAX_STAGE_M:
+            raise ValueError(f"every size must be positive and at most {MAX_STAGE_M:g} m, got {list(v)}")
         return v
 
 
@@ -126,7 +220,7 @@ class SkillConfig(_Strict):
         "and faces the robot (heading within max_heading_deg of +x); false for a travelling skill",
     )
     area_m: float = Field(
-        0.5, gt=0, description="in-place area: largest distance of the root from the start (m)"
+        0.5, gt=0, le=20, description="in-place area: largest distance of the root from the start (m)"
     )
     max_heading_deg: float = Field(
         30.0, gt=0, le=180, description="in-place: largest slow turn away from the robot"
@@ -134,6 +228,7 @@ class SkillConfig(_Strict):
     blend_s: float = Field(
         0.5,
         gt=0,
+        le=MAX_SETTING_S,
         description="cross-fade at each loop seam (widened until the seam is no "
         "faster than the clip's own 99th-percentile motion)",
     )
@@ -157,20 +252,22 @@ class SkillConfig(_Strict):
             raise ValueError(f"end_s ({self.end_s}) must be after start_s ({self.start_s})")
         return self
 
+    _paths = field_validator("file", "asf")(_checked_path)
+
     @field_validator("scale")
     @classmethod
     def _positive_scale(cls, v: float | str | None) -> float | str | None:
-        if isinstance(v, float) and not (v > 0 and math.isfinite(v)):
-            raise ValueError(
-                f"scale must be a positive number of meters per file unit or a unit name, got {v}"
-            )
+        if isinstance(v, float) and not (1e-6 <= v <= 1e3):
+            raise ValueError(f"scale must be meters per file unit (1e-6..1000) or a unit name, got {v}")
         return v
 
     @field_validator("frames")
     @classmethod
     def _frame_range(cls, v: tuple[int, int] | None) -> tuple[int, int] | None:
-        if v is not None and not (1 <= v[0] <= v[1]):
-            raise ValueError(f"frames must be [first, last] with 1 <= first <= last (1-based), got {list(v)}")
+        if v is not None and not (1 <= v[0] <= v[1] <= MAX_FRAME):
+            raise ValueError(
+                f"frames must be [first, last] with 1 <= first <= last <= {MAX_FRAME:,} (1-based), got {list(v)}"
+            )
         return v
 
 
@@ -179,6 +276,13 @@ class CustomCamera(_Strict):
     lookat: tuple[float, float, float]
     fovy: float = Field(45.0, gt=1, lt=170)
 
+    @field_validator("position", "lookat")
+    @classmethod
+    def _on_stage(cls, v: tuple[float, float, float]) -> tuple[float, float, float]:
+        if max(map(abs, v)) > MAX_STAGE_M:
+            raise ValueError(f"must be within {MAX_STAGE_M:g} m of the instructor's start, got {list(v)}")
+        return v
+
 
 class RenderConfig(_Strict):
     # bounds (pipeline): sizes up to 8K UHD, rates a browser plays, lengths up to an hour
@@ -186,7 +290,13 @@ class RenderConfig(_Strict):
     height: int = Field(720, ge=16, le=4320, description="video height in pixels (even, 16..4320)")
     fps: float = Field(DEFAULT_FPS, ge=1, le=240, description="frames per second (1..240)")
     camera: CameraPreset | CustomCamera = "staged"
-    crf: int = Field(20, ge=0, le=51, description="x264 constant rate factor (lower = better)")
+    crf: int = Field(
+        20,
+        ge=1,
+        le=51,
+        description="x264 constant rate factor (lower = better; 1..51: 0 is lossless, which the "
+        "browser-playable High profile does not allow)",
+    )
     distance_m: float = Field(2.0, gt=0.3, le=20, description="instructor-to-robot distance (m, at most 20)")
     seconds: float | None = Field(
         None, gt=0, le=3600, description="cut every stimulus to this length (at most an hour)"
@@ -234,6 +344,7 @@ class GazeConfig(_Strict):
     sigma_tau_s: float = Field(
         _GAZE.sigma_tau_s,
         ge=0,
+        le=MAX_SETTING_S,
         description="time constant of the moving average of log sigma: the paper's 'cloud "
         "evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; with the defaults 5 "
         "seeds agree on the attended joint in 89-98 % of frames on the study clips (paper: 50-70 %); "
@@ -242,12 +353,14 @@ class GazeConfig(_Strict):
     surprise_tau_s: float = Field(
         _GAZE.surprise_tau_s,
         ge=0,
+        le=MAX_SETTING_S,
         description="time constant of the moving average of each joint's deviation from "
         "the constant-velocity prediction (Eq. 2) that breaks ties; same as sigma_tau_s",
     )
     tie_ratio: float = Field(
         _GAZE.tie_ratio,
         ge=1,
+        le=100,
         description="clouds within this factor of the largest count as tied: wrist and hand "
         "(3 cm apart) or two symmetric limbs have clouds this close in most frames, and which is larger "
         "is decided by the random draw (40-50 % of seed disagreements); among the tied the joint moving "
@@ -256,6 +369,7 @@ class GazeConfig(_Strict):
     switch_ratio: float = Field(
         _GAZE.switch_ratio,
         ge=1,
+        le=100,
         description="hysteresis: the attended joint keeps the attention while its smoothed "
         "cloud is within this factor of the largest (1 = only while it is the largest); larger values "
         "make fixations longer but let the random draw decide more (1.5 and up: seeds agree less, "
@@ -264,6 +378,7 @@ class GazeConfig(_Strict):
     surprise_ratio: float = Field(
         _GAZE.surprise_ratio,
         ge=1,
+        le=100,
         description="hysteresis among tied clouds: the attended joint keeps the attention while "
         "no tied rival departs this many times more from the constant-velocity prediction (deterministic, "
         "so the switch moments depend on the demonstration rather than the draw)",
@@ -271,18 +386,21 @@ class GazeConfig(_Strict):
     min_fixation_s: float = Field(
         _GAZE.min_fixation_s,
         ge=0,
+        le=MAX_SETTING_S,
         description="minimum fixation before the next gaze shift: human fixations while "
         "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)",
     )
     saccade_base_s: float = Field(
         _GAZE.saccade_base_s,
         gt=0,
+        le=MAX_SETTING_S,
         description="gaze-shift duration at zero amplitude (head main sequence; "
         "head gaze shifts of 20-60 deg take ~200-400 ms, Freedman & Sparks 1997)",
     )
     saccade_s_per_deg: float = Field(
         _GAZE.saccade_s_per_deg,
         ge=0,
+        le=1,
         description="gaze-shift duration per degree of amplitude (30 deg: 0.22 s, minimum-jerk "
         "peak ~250 deg/s)",
     )
@@ -296,18 +414,21 @@ class GazeConfig(_Strict):
     pursuit_tau_s: float = Field(
         _GAZE.pursuit_tau_s,
         ge=0,
+        le=MAX_SETTING_S,
         description="smooth-pursuit lag behind the attended joint (pursuit latency ~100 ms, "
         "Lisberger et al. 1987)",
     )
     pursuit_speed_dps: float = Field(
         _GAZE.pursuit_speed_dps,
         gt=0,
+        le=10_000,
         description="top smooth-pursuit speed, deg/s (human pursuit saturates near 100 deg/s); "
         "faster joints are caught with catch-up shifts",
     )
     catchup_deg: float = Field(
         _GAZE.catchup_deg,
         gt=0,
+        le=360,
         description="pursuit error that triggers a catch-up gaze shift to the same joint "
         "(a few degrees, de Brouwer et al. 2002)",
     )
@@ -323,6 +444,7 @@ class GazeConfig(_Strict):
     predict_s: float = Field(
         _GAZE.predict_s,
         ge=0,
+        le=MAX_SETTING_S,
         description="a catch-up shift aims where the joint will be this far ahead at its current "
         "angular velocity (human catch-up saccades compensate target motion, de Brouwer et al. 2002); "
         "0.15 s keeps the head within ~6 deg of a 150 deg/s joint (longer horizons overshoot oscillations)",
@@ -336,8 +458,12 @@ class EngagementConfig(_Strict):
         le=100_000,
         description="particles per tracked joint (1..100000; the filter's cost grows linearly)",
     )
-    alpha: float = Field(_FILTER.alpha, gt=0)
-    sigma_init: float = Field(_FILTER.sigma_init, gt=0)
+    alpha: float = Field(
+        _FILTER.alpha, ge=1e-6, le=10, description="Eq. 4's scale of the cloud size (1e-6..10)"
+    )
+    sigma_init: float = Field(
+        _FILTER.sigma_init, ge=1e-6, le=1e4, description="every cloud's size on frame 0 (1e-6..1e4)"
+    )
     length_unit: LengthUnit = Field(
         _FILTER.length_unit,
         description="length unit inside the particle filters: with the paper's constants only "
@@ -378,6 +504,8 @@ class EngagementConfig(_Strict):
         "(gaze controller; controller: paper = Algorithm 1 literally)",
     )
 
+    _paths = field_validator("correspondence")(_checked_path)
+
 
 class PilotConfig(_Strict):
     mode: Mode = "I"
@@ -404,7 +532,9 @@ class SurveyItem(_Strict):
     kind: ItemKind = "likert"
     low: str = "Strongly disagree"
     high: str = "Strongly agree"
-    min_chars: int | None = Field(None, ge=0, description="text items: override survey.min_reason_chars")
+    min_chars: int | None = Field(
+        None, ge=0, le=MAX_CHARS, description="text items: override survey.min_reason_chars"
+    )
     measure: bool = Field(True, description="likert items: analysed as a dependent variable")
     check: Cue | None = Field(None, description="a manipulation check: which cue it asks about")
 
@@ -491,8 +621,8 @@ class SurveyConfig(_Strict):
         "coach demonstrates a sports skill to each robot. Watch each video of a coaching session, "
         "then tell us how you judge the robot's learning."
     )
-    min_reason_chars: int = Field(15, ge=0)
-    reward_usd: float = Field(1.0, ge=0)
+    min_reason_chars: int = Field(15, ge=0, le=MAX_CHARS)
+    reward_usd: float = Field(1.0, ge=0, le=10_000)
     demographics: bool = True
     main_items: list[SurveyItem] = Field(default_factory=_default_main_items)
     pilot_items: list[SurveyItem] = Field(default_factory=_default_pilot_items)
@@ -518,7 +648,9 @@ class SurveyConfig(_Strict):
 
 class QCConfig(_Strict):
     straight_lining: bool = True
-    min_reason_chars: int | None = Field(None, ge=0, description="default: survey.min_reason_chars")
+    min_reason_chars: int | None = Field(
+        None, ge=0, le=MAX_CHARS, description="default: survey.min_reason_chars"
+    )
     duplicate_workers: bool = True
     rejected_assignments: bool = True
     manipulation_checks: bool = False
@@ -533,8 +665,10 @@ class QCConfig(_Strict):
         description="a participant id (one counterbalanced sequence) answered by several workers "
         "counts once: the first submission that passes every other rule is kept",
     )
-    min_age: int = Field(18, ge=0, description="ages outside [min_age, max_age] are flagged in the report")
-    max_age: int = Field(100, ge=1, description="see min_age")
+    min_age: int = Field(
+        18, ge=0, le=150, description="ages outside [min_age, max_age] are flagged in the report"
+    )
+    max_age: int = Field(100, ge=1, le=150, description="see min_age")
 
 
 class MocapConfig(_Strict):
@@ -550,6 +684,8 @@ class MocapConfig(_Strict):
         "default: a path like ../../x is almost always a mistake)",
     )
 
+    _paths = field_validator("catalog", "dir")(_checked_path)
+
 
 class OutputConfig(_Strict):
     dir: str = "out"
@@ -559,6 +695,8 @@ class OutputConfig(_Strict):
         "appended to, or a template with {name} (file name) or {id}, e.g. https://host/s/{name}?sig=... for signed "
         "URLs (rlfd_study.study.urls)",
     )
+
+    _paths = field_validator("dir")(_checked_path)
 
     @field_validator("stimuli_base_url")
     @classmethod
@@ -706,6 +844,23 @@ def _cross_problems(data: dict, where) -> list[Problem]:
         problems += _main_problems(main, fps, where)
     if isinstance(raw_skills, dict):
         problems += _tracked_problems(raw_skills, where)
+    if isinstance(render, RenderConfig) and render.seconds is not None and render.seconds * render.fps < 1:
+        problems.append(
+            Problem(
+                f"{render.seconds:g} s is less than one frame at {render.fps:g} fps; a stimulus needs at "
+                f"least 1/{render.fps:g} s",
+                **where("render", "seconds"),
+            )
+        )
+    problems += _survey_item_problems(data, pilot, main, where)
+    qc = _section(QCConfig, data, "qc", QCConfig())
+    if isinstance(qc, QCConfig) and qc.min_age > qc.max_age:
+        problems.append(
+            Problem(
+                f"{qc.min_age} is above qc.max_age ({qc.max_age}): no age could pass",
+                **where("qc", "min_age"),
+            )
+        )
     survey = data.get("survey")
     if isinstance(survey, dict):
         for key in ("main_items", "pilot_items"):
@@ -714,6 +869,24 @@ def _cross_problems(data: dict, where) -> list[Problem]:
                 problems += _dupes(
                     [it.get("id") for it in items if isinstance(it, dict)], where, "survey", key
                 )
+    return problems
+
+
+def _survey_item_problems(data: dict, pilot, main, where) -> list[Problem]:
+    """Each phase the study runs asks at least one survey item (the survey refuses none)."""
+    survey = data.get("survey")
+    problems: list[Problem] = []
+    for phase, sec in (("pilot", pilot), ("main", main)):
+        key = f"{phase}_items"
+        if sec is None or not isinstance(survey, dict) or survey.get(key) != []:
+            continue
+        problems.append(
+            Problem(
+                f"expected at least one survey item: the {phase} phase asks them after each video "
+                f"(or set {phase}: null to leave the phase out)",
+                **where("survey", key),
+            )
+        )
     return problems
 
 
@@ -730,9 +903,10 @@ def _dupes(values: list, where, *loc) -> list[Problem]:
     """A problem for each value listed a second time."""
     problems, seen = [], set()
     for i, v in enumerate(values):
-        if v in seen:
+        key = repr(v)  # a list or mapping in the list is hashable as its text (the schema refuses it)
+        if key in seen:
             problems.append(Problem(f"{v!r} is listed twice", **where(*loc, i)))
-        seen.add(v)
+        seen.add(key)
     return problems
 
 
@@ -817,8 +991,21 @@ def _parse(path: Path) -> tuple[dict, LineMap]:
     return dict(data), lines
 
 
+#: pydantic's error types for text given where a number is expected
+_NUMBER_ERRORS = frozenset({"int_parsing", "int_parsing_size", "int_type", "float_parsing", "float_type"})
+
+
 def _message(err: dict) -> str:
     msg = pydantic_message(err)
+    value = err.get("input")
+    hint = number_form_hint(value)
+    if hint is not None and err.get("type") in _NUMBER_ERRORS:
+        return f"expected a number; {hint}"
+    if hint is not None:
+        msg += f"; {hint}"
+    elif isinstance(value, bool) and err.get("type") == "literal_error":
+        msg += f" ({str(value).lower()} is read as a boolean: quote it where text is meant)"
+        return msg
     if err.get("type") not in ("missing", "extra_forbidden") and "input" in err:
         shown = repr(err["input"])
         if len(shown) <= 60 and not isinstance(err["input"], (dict, list)) and "got " not in msg:

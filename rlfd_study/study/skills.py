@@ -236,13 +236,39 @@ def _clip_motion(cfg, skill: str):
             )
         motion = motion.clip_frames(first - 1, min(last, motion.n_frames))
     if sk.start_s > 0 or sk.end_s is not None:
-        if sk.start_s >= motion.duration:
-            raise InputError(
-                f"start_s {sk.start_s:g} s is past the end of the clip ({motion.duration:.2f} s)",
-                **cfg.where("skills", skill, "start_s"),
-            )
+        _check_seconds_range(cfg, skill, motion)
         motion = motion.clip_seconds(sk.start_s, sk.end_s)
     return motion.resample(cfg.render.fps)
+
+
+def _check_seconds_range(cfg, skill: str, motion) -> None:
+    """``start_s``/``end_s`` must keep at least one frame of the range (the frame times
+    ``clip_seconds`` keeps), else an InputError at the study's field, not the clip's."""
+    sk = cfg.skills[skill]
+    first = motion.frame_at(sk.start_s)
+    stop = motion.n_frames if sk.end_s is None else min(motion.frame_at(sk.end_s), motion.n_frames)
+    last_s = (motion.n_frames - 1) / motion.fps
+    if first >= motion.n_frames:
+        raise InputError(
+            f"start_s {sk.start_s:g} s is past the clip's last frame (at {last_s:.3f} s of a "
+            f"{motion.duration:.2f} s range)",
+            **cfg.where("skills", skill, "start_s"),
+        )
+    if stop <= first:
+        raise InputError(
+            f"end_s {sk.end_s:g} s keeps no frame after start_s {sk.start_s:g} s (frames are "
+            f"1/{motion.fps:g} s apart)",
+            **cfg.where("skills", skill, "end_s"),
+        )
+
+
+def _range_field(sk) -> str:
+    """The setting that shaped a skill's source range (for a message about its length)."""
+    if sk.end_s is not None:
+        return "end_s"
+    if sk.start_s > 0:
+        return "start_s"
+    return "frames" if sk.frames else ("clip" if sk.clip else "file")
 
 
 def skill_support(cfg, skill: str, motion):
@@ -277,10 +303,19 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
     )
     target = None
     length = cfg.render.seconds if seconds is None else seconds
+    if length is not None and not length * fps >= 1:
+        where = cfg.where("render", "seconds") if seconds is None else {"field": "--seconds"}
+        raise InputError(f"{length:g} s is less than one frame at {fps:g} fps", **where)
     if (
         cfg.render.equal_length and length is not None
     ):  # an override (render-one --seconds) loops that far too
         target = int(round(length * fps))
+    if (sk.repeat > 1 or (target is not None and target > clip.n_frames)) and clip.n_frames < 2:
+        why = "repeat" if sk.repeat > 1 else "render.equal_length"
+        raise InputError(
+            f"the range is {clip.n_frames} frame at {fps:g} fps; {why} loops it, and a loop needs at least 2 frames",
+            **cfg.where("skills", skill, _range_field(sk)),
+        )
     loop = None
     if sk.repeat > 1:  # `repeat` plays long: the cross-faded seams do not shorten it
         loop = loop_motion(clip, n_frames=sk.repeat * clip.n_frames, style=style)
