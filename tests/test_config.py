@@ -334,3 +334,94 @@ def test_a_misspelt_tracked_joint_gets_did_you_mean_before_the_list(tmp_path):
         f"are CMU ASF bone names: {', '.join(sorted(CMU_BONES))}"
     )
     assert "error: " + expected in res.output.splitlines(), res.output
+
+
+def test_plain_scalars_are_read_as_yaml_1_2():
+    from rlfd_study.yamlload import load_yaml
+
+    text = "a: 1:30\nb: 0x10\nc: no\nd: true\ne: 1e-3\nf: 2001-12-14\ng: 010\nh: " + "9" * 4301 + "\n"
+    data, _ = load_yaml("x.yaml", text=text)
+    assert data == {
+        "a": "1:30",
+        "b": "0x10",
+        "c": "no",
+        "d": True,
+        "e": 0.001,
+        "f": "2001-12-14",
+        "g": 10,
+        "h": "9" * 4301,
+    }
+
+
+SMOKE_HEAD = (
+    "name: s\nseed: SEED\nskills:\n  wave: {file: demo_wave.bvh}\npilot: null\n"
+    "main: {skills: [wave], participants: 4}\nrender: {crf: CRF}\n"
+)
+
+
+@pytest.mark.parametrize(
+    "seed, crf, line, field, words",
+    [
+        (
+            "1:30",
+            "20",
+            2,
+            "seed",
+            "'1:30' is text: this reader follows YAML 1.2, which has no base-60 numbers",
+        ),
+        ("0x10", "20", 2, "seed", "'0x10' is text: this reader follows YAML 1.2, which has no hexadecimal"),
+        ("true", "20", 2, "seed", "expected a number, got a boolean (true/false)"),
+        ("9" * 4301, "20", 2, "seed", "expected a number; a number of 4,301 digits is far outside"),
+        ("1", "true", 7, "render.crf", "expected a number, got a boolean"),
+        ("1", "0", 7, "render.crf", "greater than or equal to 1"),
+    ],
+)
+def test_yaml_1_1_forms_and_booleans_are_not_numbers(tmp_path, seed, crf, line, field, words):
+    path = _write(tmp_path, SMOKE_HEAD.replace("SEED", seed).replace("CRF", crf))
+    with pytest.raises(InputError) as err:
+        load_study(path)
+    problem = err.value.problems[0]
+    assert (problem.line, problem.field) == (line, field)
+    assert words in problem.message
+
+
+def test_a_yes_no_answer_false_says_it_is_a_boolean(tmp_path):
+    text = SMOKE_HEAD.replace("SEED", "1").replace("CRF", "20") + (
+        "survey:\n  screening:\n  - {id: x, text: t, phases: [main], criterion: c, eligible: false}\n"
+    )
+    with pytest.raises(InputError) as err:
+        load_study(_write(tmp_path, text))
+    assert "(false is read as a boolean: quote it where text is meant)" in str(err.value)
+    assert load_study(_write(tmp_path, text.replace("false", "no"))).survey.screening[0].eligible == "no"
+
+
+@pytest.mark.parametrize(
+    "extra, field, words",
+    [
+        ("qc: {min_age: 90, max_age: 80}\n", "qc.min_age", "90 is above qc.max_age (80): no age could pass"),
+        ("survey: {main_items: []}\n", "survey.main_items", "expected at least one survey item"),
+        ("survey: {pilot_items: []}\n", None, None),  # no pilot phase: no pilot items needed
+        ("render: {seconds: 1.0e-308}\n", "render.seconds", "less than one frame at 30 fps"),
+        ("engagement: {gaze: {min_fixation_s: 1.0e+308}}\n", "engagement.gaze.min_fixation_s", "60"),
+    ],
+)
+def test_cross_field_and_render_bounds(tmp_path, extra, field, words):
+    text = SMOKE_HEAD.replace("SEED", "1").replace("render: {crf: CRF}\n", extra)
+    if field is None:
+        load_study(_write(tmp_path, text))
+        return
+    with pytest.raises(InputError) as err:
+        load_study(_write(tmp_path, text))
+    problem = err.value.problems[0]
+    assert problem.field == field and words in problem.message, str(err.value)
+
+
+@pytest.mark.parametrize(
+    "file, words",
+    [('"demo\\0wave.bvh"', "NUL byte"), ("a" * 300 + ".bvh", "a file or folder name of 304 bytes")],
+)
+def test_a_path_no_file_system_takes_is_a_schema_error(tmp_path, file, words):
+    text = SMOKE_HEAD.replace("SEED", "1").replace("CRF", "20").replace("demo_wave.bvh", file)
+    with pytest.raises(InputError) as err:
+        load_study(_write(tmp_path, text))
+    assert err.value.problems[0].field == "skills.wave.file" and words in str(err.value)
