@@ -46,6 +46,8 @@ TORSO_REFERENCES: tuple[str, ...] = get_args(TorsoReference)
 
 # survey
 ItemKind = Literal["likert", "text"]
+#: points of every Likert item (1 = low .. 7 = high)
+LIKERT_POINTS = 7
 YesNo = Literal["yes", "no"]
 
 # recruiting platforms (rlfd_study.platforms registers one implementation per name)

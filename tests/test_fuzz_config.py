@@ -15,7 +15,10 @@ import re
 import tempfile
 import traceback
 from pathlib import Path
+from types import UnionType
+from typing import Union, get_args, get_origin
 
+import annotated_types
 import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
@@ -118,7 +121,61 @@ fragments = st.one_of(
     st.text(max_size=12).map(json.dumps),
     st.lists(st.integers(min_value=-2, max_value=300), max_size=3).map(str),
 )
-mutations = st.lists(st.tuples(st.sampled_from(PATHS), fragments), min_size=1, max_size=3)
+
+
+def _field_at(path: tuple):
+    """The schema field a key path names (None for a list item or a dict key)."""
+    models, field = [StudyConfig], None
+    for part in path:
+        if part == "wave" and field is not None and "dict" in str(field.annotation):
+            continue
+        found = [m.model_fields[part] for m in models if isinstance(part, str) and part in m.model_fields]
+        if not found:
+            return None
+        field = found[0]
+        models = _models(field.annotation)
+    return field
+
+
+def _numeric_kind(field) -> type | None:
+    """int or float for a scalar number setting (optional or not), else None."""
+    union = get_origin(field.annotation) in (Union, UnionType)
+    kinds = set(get_args(field.annotation) if union else (field.annotation,)) - {type(None)}
+    return kinds.pop() if len(kinds) == 1 and kinds <= {int, float} else None
+
+
+def bounds(field) -> tuple[float | None, float | None, bool, bool]:
+    """``(low, high, low_open, high_open)`` of a numeric field (None where unbounded)."""
+    low = high = None
+    low_open = high_open = False
+    for m in field.metadata:
+        if isinstance(m, (annotated_types.Ge, annotated_types.Gt)):
+            low, low_open = (m.ge, False) if isinstance(m, annotated_types.Ge) else (m.gt, True)
+        if isinstance(m, (annotated_types.Le, annotated_types.Lt)):
+            high, high_open = (m.le, False) if isinstance(m, annotated_types.Le) else (m.lt, True)
+    return low, high, low_open, high_open
+
+
+#: every numeric setting of the schema: (key path, field)
+NUMERIC = [(p, f) for p in PATHS if (f := _field_at(p)) is not None and _numeric_kind(f) is not None]
+
+
+def _in_bounds(path: tuple, field) -> st.SearchStrategy:
+    low, high, low_open, high_open = bounds(field)
+    if _numeric_kind(field) is int:
+        lo, hi = int(low) + low_open, int(high) - high_open
+        values = st.one_of(st.sampled_from([lo, hi]), st.integers(lo, hi))
+    else:
+        floats = st.floats(low, high, exclude_min=low_open, exclude_max=high_open)
+        values = st.one_of(floats, floats.map(lambda v: float(round(v))).filter(lambda v: low <= v <= high))
+    return st.tuples(st.just(path), values.map(repr))
+
+
+#: a value inside its setting's declared bounds: what validate may accept, so what must run
+in_bounds = st.sampled_from(NUMERIC).flatmap(lambda pf: _in_bounds(*pf))
+mutations = st.lists(
+    st.one_of(st.tuples(st.sampled_from(PATHS), fragments), in_bounds), min_size=1, max_size=3
+)
 
 
 def _set(data, path: tuple, value) -> None:
@@ -179,6 +236,12 @@ def run_study(text: str, folder: Path, *, render: bool = False) -> int:
         check_outcome(res, study, "render-one")
         assert res.exit_code == 0, f"validate accepted, render-one refused:\n{text}\n{res.output}"
     return 0
+
+
+def test_every_numeric_setting_is_bounded_on_both_sides():
+    """A render can honour only a bounded setting: each number has a lowest and a highest value."""
+    unbounded = [".".join(map(str, p)) for p, f in NUMERIC if None in bounds(f)[:2]]
+    assert len(NUMERIC) > 40 and unbounded == []
 
 
 def _mutated(*edits: tuple[str, str]) -> str:
@@ -254,3 +317,24 @@ FUZZ_EXAMPLES = int(os.environ.get("RLFD_FUZZ_EXAMPLES", "40"))
 def test_random_mutations_are_accepted_whole_or_refused_at_a_line(changes):
     with tempfile.TemporaryDirectory() as folder:
         run_study(study_text(changes), Path(folder))
+
+
+#: the settings a render reads beyond the schema's own checks (the engagement, the staging, the encoder)
+RENDERED = [
+    pf
+    for pf in NUMERIC
+    if pf[0][0] in ("engagement", "skills") or pf[0] in (("render", "crf"), ("render", "fps"))
+]
+
+
+@settings(
+    max_examples=int(os.environ.get("RLFD_FUZZ_RENDERS", "3")),
+    deadline=None,
+    derandomize=not os.environ.get("RLFD_FUZZ_RENDERS"),
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
+@given(st.lists(st.sampled_from(RENDERED).flatmap(lambda pf: _in_bounds(*pf)), min_size=2, max_size=4))
+def test_settings_within_their_bounds_render(changes):
+    with tempfile.TemporaryDirectory() as folder:
+        run_study(study_text(changes), Path(folder), render=True)

@@ -33,6 +33,7 @@ from rlfd_study.choices import (  # re-exported: the layers above read them besi
     CUE_LETTER as CUE_LETTER,
 )
 from rlfd_study.choices import (
+    LIKERT_POINTS,
     MODES,
     Antialias,
     CameraPreset,
@@ -654,7 +655,12 @@ class QCConfig(_Strict):
     duplicate_workers: bool = True
     rejected_assignments: bool = True
     manipulation_checks: bool = False
-    manipulation_threshold: float = Field(4.0, description="cued modes must rate the check above this")
+    manipulation_threshold: float = Field(
+        4.0,
+        ge=1,
+        le=LIKERT_POINTS,
+        description=f"cued modes must rate the check above this (on the 1..{LIKERT_POINTS} scale)",
+    )
     screening: bool = Field(
         True,
         description="exclude participants whose screening answer fails a "

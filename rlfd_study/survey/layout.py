@@ -24,10 +24,10 @@ import json
 import re
 from importlib import resources
 
+from rlfd_study.choices import LIKERT_POINTS as LIKERT_POINTS  # re-exported: the layout's scale
 from rlfd_study.errors import InputError
 from rlfd_study.study.config import StudyConfig, SurveyItem
 
-LIKERT_POINTS = 7
 MIN_AGE, MAX_AGE = 18, 120
 GENDERS: tuple[tuple[str, str], ...] = (
     ("female", "Female"),
