@@ -50,6 +50,8 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
             resolve_skill(cfg, name, check_files=True)
         except InputError as exc:
             problems.extend(exc.problems)
+        except OSError as exc:  # a path the file system refuses (too long with the folder before it)
+            problems.append(_unreadable(cfg, name, exc))
     corr = cfg.engagement.correspondence
     if corr and not cfg.resolve(corr).is_file():
         problems.append(
@@ -61,6 +63,13 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
             )
         )
     return problems
+
+
+def _unreadable(cfg: StudyConfig, skill: str, exc: OSError) -> Problem:
+    """The problem of a skill's clip path the operating system refuses."""
+    sk = cfg.skills[skill]
+    key = "file" if sk.file else "clip"
+    return cfg.problem(f"cannot read the clip: {exc.strerror or exc}", "skills", skill, key)
 
 
 def range_problems(cfg: StudyConfig) -> list[Problem]:
@@ -104,6 +113,8 @@ def range_problems(cfg: StudyConfig) -> list[Problem]:
             skill_motion(cfg, name)
         except InputError as exc:
             problems.extend(exc.problems)
+        except OSError as exc:
+            problems.append(_unreadable(cfg, name, exc))
     return problems
 
 
