@@ -221,10 +221,10 @@ class SkillConfig(_Strict):
         "and faces the robot (heading within max_heading_deg of +x); false for a travelling skill",
     )
     area_m: float = Field(
-        0.5, gt=0, le=20, description="in-place area: largest distance of the root from the start (m)"
+        0.5, ge=0.01, le=20, description="in-place area: largest distance of the root from the start (m)"
     )
     max_heading_deg: float = Field(
-        30.0, gt=0, le=180, description="in-place: largest slow turn away from the robot"
+        30.0, ge=0.1, le=180, description="in-place: largest slow turn away from the robot"
     )
     blend_s: float = Field(
         0.5,
