@@ -138,7 +138,7 @@ def test_every_setting_of_the_schema_has_an_entry():
     assert "engagement.gaze.min_fixation_s" in entries and "skills.<name>.support.size" in entries
     assert "survey.main_items[].id" in entries and "base_dir" not in entries
     assert (
-        "- **`engagement.gaze.min_fixation_s`** (`float`, default `0.3`, `>= 0`): minimum fixation "
+        "- **`engagement.gaze.min_fixation_s`** (`float`, default `0.3`, `>= 0, <= 60`): minimum fixation "
         "before the next gaze shift" in page
     )
     assert "- **`render.antialias`** (`'fxaa' | 'msaa4' | 'none'`, default `\"fxaa\"`): edge" in page
