@@ -215,21 +215,25 @@ def check_outcome(res, study: Path, what: str) -> None:
 
 
 def run_study(text: str, folder: Path, *, render: bool = False) -> int:
-    """validate, then (when it accepts) counterbalance, survey and a 0.5 s render-one: each
-    must succeed once validate has accepted. The exit code of validate."""
+    """validate, counterbalance and survey (each a success or exit 2 at a line of the study), then,
+    with ``render``, a 0.5 s render-one: each must succeed once validate has accepted. The exit
+    code of validate."""
     study = folder / "study.yaml"
     study.write_text(text)
     res = _invoke("validate", study)
     check_outcome(res, study, "validate")
-    if res.exit_code:
-        return res.exit_code
+    accepted = res.exit_code == 0
     for args in (
         ("counterbalance", study, "--out", folder / "out"),
         ("survey", study, "--out", folder / "survey"),
     ):
         res = _invoke(*args)
         check_outcome(res, study, args[0])
-        assert res.exit_code == 0, f"validate accepted, {args[0]} refused:\n{text}\n{res.output}"
+        assert res.exit_code == 0 or not accepted, (
+            f"validate accepted, {args[0]} refused:\n{text}\n{res.output}"
+        )
+    if not accepted:
+        return 2
     if render:
         argv = render_one_argv(study, "AI", folder / "AI.mp4", "--seconds", "0.5", "--size", "64x36")
         res = runner.invoke(app, argv)
@@ -302,8 +306,8 @@ def test_what_validate_accepts_at_the_bounds_renders(tmp_path, edits):
     assert run_study(_mutated(*edits), tmp_path, render=True) == 0
 
 
-#: examples of the random test: 40 keep it near 15 s on 2 cores; set RLFD_FUZZ_EXAMPLES for a deeper run
-FUZZ_EXAMPLES = int(os.environ.get("RLFD_FUZZ_EXAMPLES", "40"))
+#: examples of the random test: 30 keep it near 20 s on 2 cores; set RLFD_FUZZ_EXAMPLES for a deeper run
+FUZZ_EXAMPLES = int(os.environ.get("RLFD_FUZZ_EXAMPLES", "30"))
 
 
 @settings(
@@ -328,7 +332,7 @@ RENDERED = [
 
 
 @settings(
-    max_examples=int(os.environ.get("RLFD_FUZZ_RENDERS", "3")),
+    max_examples=int(os.environ.get("RLFD_FUZZ_RENDERS", "2")),
     deadline=None,
     derandomize=not os.environ.get("RLFD_FUZZ_RENDERS"),
     database=None,
