@@ -32,9 +32,9 @@ from pathlib import Path
 os.environ.setdefault("LP_NUM_THREADS", "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import numpy as np  # noqa: E402
-from bare_render import bundled, render_bare  # noqa: E402
-from image_metrics import downsample, quality, thin_mask  # noqa: E402
+import numpy as np
+from bare_render import bundled, render_bare
+from image_metrics import downsample, quality, thin_mask
 
 from rlfd_study.robot.registry import load_robot
 

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import os
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any, Optional, TypeVar
+from typing import Annotated, Any, Optional, Protocol, TypeVar
 
 import typer
 
@@ -101,7 +102,16 @@ def output_file(
     return path
 
 
-def study_dir(cfg, out: Path | None, sub: str | None = None) -> Path:  # noqa: ANN001 - a StudyConfig
+class _StudyOutput(Protocol):
+    """What :func:`study_dir` reads of a ``StudyConfig`` (the study layer sits above this module)."""
+
+    @property
+    def output(self) -> Any: ...
+
+    def resolve(self, path: str | os.PathLike[str]) -> Path: ...
+
+
+def study_dir(cfg: _StudyOutput, out: Path | None, sub: str | None = None) -> Path:
     """``--out DIR``, else the study's ``output.dir`` (resolved against the YAML's folder),
     with ``sub`` below it when given (``survey``, ``analysis``)."""
     if out is not None:

@@ -7,6 +7,7 @@ stay ordinary exceptions.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,7 +68,7 @@ class UnwritableDiskError(InputError):
     read-only file system): a ``render`` run stops at once instead of failing video after video."""
 
 
-def did_you_mean(name: str, known) -> str:  # noqa: ANN001 - any iterable of names
+def did_you_mean(name: str, known: Iterable[object]) -> str:
     """``"did you mean 'wave'? "`` for the known name closest to a misspelt ``name``, else ``""``
     (difflib's ratio >= 0.6, its default threshold for a typo)."""
     import difflib
@@ -81,7 +82,7 @@ def unknown_name(
     name: str,
     known,
     *,
-    where: str = "the study defines",  # noqa: ANN001
+    where: str = "the study defines",
     field: str | None = None,
     file: str | Path | None = None,
 ) -> InputError:

@@ -85,7 +85,7 @@ def stop_signals() -> Iterator[None]:
         return
     fired: list[int] = []
 
-    def handler(signum, frame):  # noqa: ARG001
+    def handler(signum, frame):
         if fired:
             return  # cleaning up after the first one
         fired.append(signum)

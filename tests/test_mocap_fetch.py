@@ -168,7 +168,7 @@ def test_fetch_cli(repo, tmp_path, mirror):
 class _TruncatingHandler(http.server.BaseHTTPRequestHandler):
     """Promises 100000 bytes, sends 10 and hangs up (a dropped connection mid-download)."""
 
-    def do_GET(self) -> None:  # noqa: N802 - http.server's name
+    def do_GET(self) -> None:  # http.server's name
         self.send_response(200)
         self.send_header("Content-Length", "100000")
         self.end_headers()

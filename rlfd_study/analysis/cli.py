@@ -7,7 +7,7 @@ Heavy imports (pandas, scipy, matplotlib) happen inside the functions.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
@@ -15,10 +15,14 @@ from rlfd_study import cliutil
 from rlfd_study.cliutil import App, example
 from rlfd_study.study.config import Phase
 
+if TYPE_CHECKING:
+    from rlfd_study.analysis.pipeline import AnalysisSummary
+    from rlfd_study.study.config import StudyConfig
+
 app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).")
 
 
-def _study_file(cfg, path: Optional[Path], name: str) -> Path:  # noqa: ANN001 - a StudyConfig
+def _study_file(cfg: StudyConfig, path: Optional[Path], name: str) -> Path:
     """``path``, else the file ``name`` in the study's output.dir (where counterbalance wrote it)."""
     return Path(path) if path is not None else cliutil.study_dir(cfg, None) / name
 
@@ -74,7 +78,7 @@ def analyze(
     _print_analysis(run_analysis(request))
 
 
-def _print_analysis(summary) -> None:  # noqa: ANN001 - an AnalysisSummary
+def _print_analysis(summary: AnalysisSummary) -> None:
     """What analyze did: notes to stderr, then the counts, each measure's decision, the
     hypotheses' verdicts and where the report is."""
     from rlfd_study.analysis.apa import fmt_decision

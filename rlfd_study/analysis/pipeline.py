@@ -23,6 +23,7 @@ from rlfd_study.platforms import Platform, get_platform
 
 if TYPE_CHECKING:
     from rlfd_study.analysis.simulate import SimulationSpec
+    from rlfd_study.study.config import StudyConfig
 
 
 @dataclass(frozen=True)
@@ -182,7 +183,9 @@ def _check_stimuli(
     )
 
 
-def study_id_check(cfg, assignments: pd.DataFrame, assignments_csv: Path, study: Path) -> list[str]:
+def study_id_check(
+    cfg: StudyConfig, assignments: pd.DataFrame, assignments_csv: Path, study: Path
+) -> list[str]:
     """The assignments' stimulus ids must be ids this study YAML plans (with the blinding
     secret beside the assignments): another study's YAML or assignments is an error. Returns
     notes where it cannot be checked."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Literal, Optional
+from typing import TYPE_CHECKING, Literal, Optional
 
 import numpy as np
 import typer
@@ -13,6 +13,9 @@ import typer
 from rlfd_study.choices import UpAxis
 from rlfd_study.cliutil import OUTPUT_METAVAR, App, OutAlias, example, output_file
 from rlfd_study.errors import InputError
+
+if TYPE_CHECKING:
+    from rlfd_study.mocap.motion import Motion, Skeleton
 
 app = App(
     help="MoCap clips: inspect (info), export joint positions (positions), download (fetch).",
@@ -83,7 +86,7 @@ def _load(
     file: Path,
     asf: Path | None,
     scale: str | None,
-    up: UpAxis | None = None,  # noqa: ANN202
+    up: UpAxis | None = None,
     first: FirstFrame = "auto",
 ):
     from rlfd_study.mocap.load import load_motion
@@ -118,7 +121,7 @@ def info(
     _print_info(out, motion)
 
 
-def _joint_rows(sk) -> list[dict]:  # noqa: ANN001 - a Skeleton
+def _joint_rows(sk: Skeleton) -> list[dict]:
     """Each file joint with its CMU bone (if any) and the nearest ancestor that is a joint."""
     canonical_of = {j: n for n, j in sorted(sk.canonical_points.items(), key=lambda kv: -kv[1])}
     point_of = {j: n for n, j in sk.points.items()}
@@ -144,7 +147,7 @@ def _joint_rows(sk) -> list[dict]:  # noqa: ANN001 - a Skeleton
     ]
 
 
-def _info(motion, file: Path) -> dict:  # noqa: ANN001 - a Motion
+def _info(motion: Motion, file: Path) -> dict:
     """What ``mocap info --json`` prints."""
     from rlfd_study.mocap.motion import ReadNotes
 
@@ -166,7 +169,7 @@ def _info(motion, file: Path) -> dict:  # noqa: ANN001 - a Motion
     }
 
 
-def _print_info(out: dict, motion) -> None:  # noqa: ANN001 - a Motion
+def _print_info(out: dict, motion: Motion) -> None:
     """``mocap info`` as text: the reader's decisions, then the joint table."""
     from rich.console import Console
     from rich.table import Table
@@ -237,7 +240,7 @@ def positions(
     typer.echo(f"wrote {out}: {motion.n_frames} frames at {motion.fps:g} fps, {len(names)} joints")
 
 
-def _cut_and_resample(motion, start: float | None, end: float | None, fps: str):  # noqa: ANN001, ANN202
+def _cut_and_resample(motion, start: float | None, end: float | None, fps: str):
     """The clip between ``--start`` and ``--end`` at ``--fps``, and the source time of its
     first frame: the clip starts at its first kept frame (at or after --start), not at
     --start itself."""
@@ -255,7 +258,7 @@ def _cut_and_resample(motion, start: float | None, end: float | None, fps: str):
     return motion, t0
 
 
-def _joint_positions(motion, canonical: bool) -> tuple[list[str], np.ndarray]:  # noqa: ANN001 - a Motion
+def _joint_positions(motion: Motion, canonical: bool) -> tuple[list[str], np.ndarray]:
     """Every joint's name (the file's, or its CMU bone with ``canonical``) in node order
     and its positions (T, J, 3)."""
     sk = motion.skeleton

@@ -25,6 +25,7 @@ import os
 import tempfile
 import urllib.error
 import urllib.request
+import urllib.response
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,10 +66,10 @@ def _urls(entry: FileEntry, base: str) -> list[str]:
     return [base + p for p in paths]
 
 
-def _open(url: str, timeout: float):  # noqa: ANN202 - a urllib response
+def _open(url: str, timeout: float) -> http.client.HTTPResponse | urllib.response.addinfourl | None:
     """The first response for ``url``, or None when the source has no such file."""
     try:
-        return urllib.request.urlopen(url, timeout=timeout)  # noqa: S310 - http/file only, checked
+        return urllib.request.urlopen(url, timeout=timeout)  # http/file only, checked
     except urllib.error.HTTPError as exc:
         if exc.code == 404:
             return None

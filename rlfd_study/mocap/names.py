@@ -31,6 +31,10 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 #: The CMU ASF bones (plus ``root``), parents first.
 CMU_BONES: tuple[str, ...] = (
@@ -413,8 +417,8 @@ def map_names(
     names: Sequence[str],
     parents: Sequence[int],
     end_sites: set[int] | frozenset[int] = frozenset(),
-    offsets=None,
-) -> NameMap:  # noqa: ANN001 - (J, 3) array or None
+    offsets: np.ndarray | None = None,
+) -> NameMap:
     """Map a joint tree to CMU bones (module docstring). ``offsets`` pick a joint's tip
     among several children (the longest); without them the first child is its tip."""
     joints = [j for j in range(len(names)) if j not in end_sites]
@@ -466,7 +470,9 @@ def _best_scheme(norm_set: set[str]) -> tuple[str, dict[str, str]]:
     return best, best_table
 
 
-def _canonical_points(bone_nodes: dict[str, int], parents: Sequence[int], offsets=None) -> dict[str, int]:  # noqa: ANN001 - (J, 3) array or None
+def _canonical_points(
+    bone_nodes: dict[str, int], parents: Sequence[int], offsets: np.ndarray | None = None
+) -> dict[str, int]:
     """The node at the start of every CMU bone: the joint of the next bone of its chain,
     else the tip of its own joint, else its parent's point."""
     import numpy as np

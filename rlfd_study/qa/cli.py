@@ -4,12 +4,16 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
 from rlfd_study.cliutil import OUT_DIR_METAVAR, App, example, study_dir
 from rlfd_study.errors import InputError
+
+if TYPE_CHECKING:
+    from rlfd_study.qa.metrics import StimulusRun
+    from rlfd_study.study.config import StudyConfig
 
 app = App(help="Behaviour QA of rendered stimuli.")
 
@@ -72,7 +76,7 @@ def _robot_rows(manifest: Path, stimulus: list[str] | None) -> list[dict]:
     return [r for r in rows if r["stimulus_id"] in stimulus]
 
 
-def _checked_run(cfg, row: dict):  # noqa: ANN001, ANN202 - a StudyConfig; a StimulusRun
+def _checked_run(cfg: StudyConfig, row: dict) -> StimulusRun:
     """The stimulus recomputed from the study; a warning when its frame count is not the
     manifest's (rendered with --seconds or from another config)."""
     from rlfd_study.qa.report import stimulus_run

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +21,9 @@ from rlfd_study.errors import InputError
 from rlfd_study.qa import staging_metrics
 from rlfd_study.qa.metrics import METRICS, StimulusRun, arm_directions, evaluate, measured_lag
 
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
+
 QA_DIR = "qa"  # timelines go to <out>/qa/<stimulus_id>.png
 
 #: the modules that add their metric functions with :func:`rlfd_study.qa.metrics.register` when
@@ -28,7 +31,7 @@ QA_DIR = "qa"  # timelines go to <out>/qa/<stimulus_id>.png
 METRIC_MODULES = (staging_metrics,)
 
 
-def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
+def stimulus_run(cfg: StudyConfig, row: dict) -> StimulusRun:
     """The run behind one stimuli.csv row (a robot stimulus)."""
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.study.skills import skill_staging

@@ -123,7 +123,7 @@ def make_renderer(model: Any, width: int, height: int, max_geom: int = 10000) ->
         )
     try:
         return mujoco.Renderer(model, height=height, width=width, max_geom=max_geom)
-    except Exception as exc:  # noqa: BLE001 - any GL failure becomes one clear message
+    except Exception as exc:  # any GL failure becomes one clear message
         backend = os.environ.get("MUJOCO_GL", "glfw (MUJOCO_GL unset when mujoco was imported)")
         raise GLUnavailable(
             f"cannot create an off-screen OpenGL context with MUJOCO_GL={backend}: {exc}. {_INSTALL_HINT}"

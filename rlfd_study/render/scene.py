@@ -125,7 +125,7 @@ def _load_spec(source: str | os.PathLike[str], what: str) -> tuple[Any, Path]:
             return mujoco.MjSpec.from_string(text), Path.cwd()
         path = Path(text)
         return mujoco.MjSpec.from_file(str(path)), path.resolve().parent
-    except Exception as exc:  # noqa: BLE001 - MuJoCo's parser errors are ValueError or mujoco.FatalError
+    except Exception as exc:  # MuJoCo's parser errors are ValueError or mujoco.FatalError
         raise InputError(
             f"cannot load the {what} MJCF: {exc}", file=None if text.lstrip().startswith("<") else text
         ) from None
@@ -200,7 +200,7 @@ def build_scene(spec: SceneSpec) -> Scene:
     _attach_actors(stage, spec)
     try:
         model = stage.compile()
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         raise InputError(f"the composed stimulus scene does not compile: {exc}") from None
     return _scene_of(model, stage.to_xml(), spec)
 

@@ -234,7 +234,7 @@ class VideoWriter:
         if self._container is not None:
             try:
                 self._container.close()
-            except Exception:  # noqa: BLE001 - the file is being thrown away
+            except Exception:  # the file is being thrown away
                 pass
             self._container = None
         self._tmp.unlink(missing_ok=True)
@@ -259,7 +259,7 @@ class VideoWriter:
             if self._error is None:
                 for packet in stream.encode(None):
                     container.mux(packet)
-        except BaseException as exc:  # noqa: BLE001 - re-raised in the producer thread
+        except BaseException as exc:  # re-raised in the producer thread
             self._error = exc
             while True:  # unblock a producer waiting on a full queue
                 try:

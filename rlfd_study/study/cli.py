@@ -7,7 +7,7 @@ resolve against its directory; ``--out`` defaults to the study's ``output.dir``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
@@ -23,6 +23,9 @@ from rlfd_study.cliutil import (
     study_dir,
 )
 from rlfd_study.errors import InputError, Problem
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 app = App(help="Study pipeline: validate, render, counterbalance, manifests.")
 manifest_app = App(
@@ -125,7 +128,7 @@ def render(
         typer.echo(line)
 
 
-def _renderable_study(study: Path):  # noqa: ANN202 - a StudyConfig
+def _renderable_study(study: Path) -> StudyConfig:
     """The study, loaded; an InputError listing every missing input or out-of-range value
     (before any output folder is touched)."""
     from rlfd_study.study.config import load_study
@@ -211,7 +214,7 @@ def _check_assignments_file(check: Path) -> None:
         raise InputError("the assignments fail the balance properties listed above", file=check)
 
 
-def _write_design(cfg, target: Path, allow_imbalance: bool) -> None:  # noqa: ANN001 - a StudyConfig
+def _write_design(cfg: StudyConfig, target: Path, allow_imbalance: bool) -> None:
     """assignments.csv and each phase's per-participant file in ``target``; with
     ``allow_imbalance`` an imbalanced design is written too, with warnings and its tables."""
     import pandas as pd
@@ -236,7 +239,7 @@ def _write_design(cfg, target: Path, allow_imbalance: bool) -> None:  # noqa: AN
         )
 
 
-def _write_batches(cfg, target: Path, rows: list[dict], plan) -> None:  # noqa: ANN001
+def _write_batches(cfg: StudyConfig, target: Path, rows: list[dict], plan) -> None:
     """The platform's per-participant file of each phase the study has (MTurk:
     ``mturk_batch_<phase>.csv``; survey: + posters, instructor clips)."""
     from rlfd_study.platforms import get_platform

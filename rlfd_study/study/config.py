@@ -684,7 +684,7 @@ def _section(model: type[BaseModel], data: dict, key: str, default):
         return default
     try:
         return model.model_validate(data[key]) if data[key] is not None else None
-    except Exception:  # noqa: BLE001 - pydantic errors come from the whole-model pass
+    except Exception:  # pydantic errors come from the whole-model pass
         return "invalid"
 
 
@@ -829,7 +829,7 @@ def _message(err: dict) -> str:
     return msg
 
 
-def _models(annotation) -> list[type[BaseModel]]:  # noqa: ANN001
+def _models(annotation) -> list[type[BaseModel]]:
     """The pydantic models a field can hold, through Optional, unions, lists and dict values."""
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return [annotation]

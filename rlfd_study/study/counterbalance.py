@@ -34,6 +34,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass, field, replace
 from math import factorial, gcd
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -41,6 +42,9 @@ from rlfd_study.choices import PHASES
 from rlfd_study.errors import InputError, Problem
 from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
 from rlfd_study.study.assignments import Condition
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 #: search budget (nodes) for the skill arrangement before falling back to a Latin crossing
 _SEARCH_BUDGET = 200_000
@@ -317,7 +321,7 @@ def make_design(phase: str, factor: str, conditions: list, skills: list[str], or
     return Design(phase, factor, tuple(conditions), tuple(skills), tuple(rows), tuple(skill_rows), how, **alt)
 
 
-def design_for_phase(cfg, phase: str) -> Design:
+def design_for_phase(cfg: StudyConfig, phase: str) -> Design:
     """The design of a study phase for its participant count (``Design.for_count``);
     refuses (InputError) a count that cannot be balanced, naming the valid counts."""
     design = _design(cfg, phase)
@@ -327,7 +331,7 @@ def design_for_phase(cfg, phase: str) -> Design:
     return design.for_count(n)
 
 
-def _design(cfg, phase: str) -> Design:
+def _design(cfg: StudyConfig, phase: str) -> Design:
     sec = getattr(cfg, phase)
     try:
         if phase == "pilot":
@@ -339,7 +343,7 @@ def _design(cfg, phase: str) -> Design:
         raise InputError(problems=[cfg.problem(p.message, *loc)]) from None
 
 
-def imbalance_problem(cfg, design: Design, n: int) -> Problem:
+def imbalance_problem(cfg: StudyConfig, design: Design, n: int) -> Problem:
     return cfg.problem(design.refusal(n), design.phase, "participants")
 
 
@@ -560,7 +564,7 @@ def _balance_tables(d, factor: str, rep: BalanceReport) -> None:
 
 
 def study_assignments(
-    cfg, ids: dict, *, allow_imbalance: bool = False, phases: tuple[str, ...] = PHASES
+    cfg: StudyConfig, ids: dict, *, allow_imbalance: bool = False, phases: tuple[str, ...] = PHASES
 ) -> tuple[list[dict], list[Problem]]:
     """Rows of ``assignments.csv`` for every phase of the study, and the imbalance
     problems accepted with ``allow_imbalance`` (refused otherwise, all phases at once).

@@ -8,11 +8,15 @@ import json
 import os
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rlfd_study.study.plan import INSTRUCTOR, Stimulus
 
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
-def camera_name(cfg) -> str:
+
+def camera_name(cfg: StudyConfig) -> str:
     """The manifest's ``camera`` cell: the preset name, or ``custom:`` and the camera as JSON."""
     cam = cfg.render.camera
     return (
@@ -20,7 +24,7 @@ def camera_name(cfg) -> str:
     )
 
 
-def manifest_row(cfg, stim: Stimulus, info, out: Path) -> dict:
+def manifest_row(cfg: StudyConfig, stim: Stimulus, info, out: Path) -> dict:
     """The stimuli.csv row of a rendered stimulus (``info``: its VideoInfo)."""
     robot = stim.role != INSTRUCTOR
     return {
@@ -46,7 +50,9 @@ def manifest_row(cfg, stim: Stimulus, info, out: Path) -> dict:
     }
 
 
-def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], None] | None = None) -> dict:
+def render_one(
+    cfg: StudyConfig, stim: Stimulus, out: Path, progress: Callable[[int, int], None] | None = None
+) -> dict:
     """Render one stimulus to ``out/videos/<id>.mp4`` and return its manifest row."""
     from rlfd_study.study import stimulus
 

@@ -226,7 +226,7 @@ def _check_video(d: Path, r: dict) -> tuple[int, Problem | None]:
             stream = c.streams.video[0]
             codec = stream.codec_context.name
             frames = sum(1 for _ in c.decode(stream))
-    except Exception as exc:  # noqa: BLE001 - any decode failure is the finding
+    except Exception as exc:  # any decode failure is the finding
         return 0, Problem(f"{r['file']} does not decode: {exc}", **where)
     if codec != "h264":
         return 0, Problem(f"{r['file']} is {codec}, expected h264", **where)

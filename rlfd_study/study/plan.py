@@ -25,9 +25,13 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from rlfd_study.choices import PHASES
 from rlfd_study.study.assignments import Condition
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 
 @dataclass(frozen=True)
@@ -78,12 +82,12 @@ class Shown:
     role: str = ROBOT
 
 
-def instructor_first(cfg) -> bool:
+def instructor_first(cfg: StudyConfig) -> bool:
     """Whether the study has instructor-alone clips (``survey.instructor_first``, default true)."""
     return bool(getattr(cfg.survey, "instructor_first", True))
 
 
-def conditions(cfg) -> list[tuple[str, str, str, float]]:
+def conditions(cfg: StudyConfig) -> list[tuple[str, str, str, float]]:
     """``(phase, skill, mode, delay_s)`` of every stimulus, in plan order."""
     out: list[tuple[str, str, str, float]] = []
     if cfg.pilot is not None:
@@ -93,7 +97,7 @@ def conditions(cfg) -> list[tuple[str, str, str, float]]:
     return out
 
 
-def config_inputs(cfg, shown: Shown) -> dict:
+def config_inputs(cfg: StudyConfig, shown: Shown) -> dict:
     """The config sections a stimulus depends on (canonical, JSON-ready)."""
     assert shown.phase in PHASES and shown.role in ROLES
     from rlfd_study.robot.registry import DEFAULT_ROBOT
@@ -119,7 +123,7 @@ def _digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def stimulus_id(cfg, shown: Shown, secret: str | None = None) -> str:
+def stimulus_id(cfg: StudyConfig, shown: Shown, secret: str | None = None) -> str:
     """The blinded id: 12 hex digits of sha256(secret + study seed + config inputs).
 
     Without the study's ``secret`` anyone holding the YAML could recompute which id is
@@ -128,7 +132,7 @@ def stimulus_id(cfg, shown: Shown, secret: str | None = None) -> str:
     return _digest({**salt, "study_seed": int(cfg.seed), "inputs": config_inputs(cfg, shown)})[:12]
 
 
-def _file_hashes(cfg, skill: str) -> dict:
+def _file_hashes(cfg: StudyConfig, skill: str) -> dict:
     from rlfd_study.robot.registry import load_robot
     from rlfd_study.study.skills import file_sha256, resolve_skill
 
@@ -145,7 +149,7 @@ def _file_hashes(cfg, skill: str) -> dict:
     return hashes
 
 
-def instructor_conditions(cfg) -> list[tuple[str, str]]:
+def instructor_conditions(cfg: StudyConfig) -> list[tuple[str, str]]:
     """``(phase, skill)`` of every instructor-alone clip, in plan order (none when
     ``survey.instructor_first`` is false)."""
     if not instructor_first(cfg):
@@ -158,7 +162,7 @@ def instructor_conditions(cfg) -> list[tuple[str, str]]:
     return out
 
 
-def plan_study(cfg, *, hash_inputs: bool = True, secret: str | None = None) -> list[Stimulus]:
+def plan_study(cfg: StudyConfig, *, hash_inputs: bool = True, secret: str | None = None) -> list[Stimulus]:
     """Every stimulus of the study: robot videos, then instructor clips. ``hash_inputs=False``
     plans without reading the clip files (ids and conditions only: what counterbalancing
     needs); ``secret`` is the study's blinding secret (:func:`blinding.study_secret`)."""
@@ -168,7 +172,9 @@ def plan_study(cfg, *, hash_inputs: bool = True, secret: str | None = None) -> l
     return [_stimulus(cfg, shown, hash_inputs, secret, files) for shown in todo]
 
 
-def _stimulus(cfg, shown: Shown, hash_inputs: bool, secret: str | None, files: dict[str, dict]) -> Stimulus:
+def _stimulus(
+    cfg: StudyConfig, shown: Shown, hash_inputs: bool, secret: str | None, files: dict[str, dict]
+) -> Stimulus:
     """One planned video: its blinded id, the hash of its inputs (when ``hash_inputs``)
     and its clip as the study names it."""
     from rlfd_study import __version__

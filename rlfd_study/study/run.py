@@ -33,6 +33,7 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rlfd_study.errors import InputError, UnwritableDiskError
 from rlfd_study.fileio import check_output_dir
@@ -45,6 +46,9 @@ from rlfd_study.study.job_count import choose_jobs, usable_cores
 from rlfd_study.study.lock import LOCK, output_lock
 from rlfd_study.study.participant_files import ParticipantFiles
 from rlfd_study.study.plan import Stimulus, plan_study
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 
 def parse_shard(text: str | None) -> tuple[int, int] | None:
@@ -194,7 +198,9 @@ class RunRequest:
     participants: ParticipantFiles | None = None
 
 
-def render_study(cfg, out: str | os.PathLike[str], request: RunRequest = RunRequest()) -> RunSummary:
+def render_study(
+    cfg: StudyConfig, out: str | os.PathLike[str], request: RunRequest = RunRequest()
+) -> RunSummary:
     """Render every selected stimulus not yet done; write this run's manifest as each video
     finishes, and ``stimuli.csv`` once the whole study is done (merging shards).
 
@@ -209,7 +215,7 @@ def render_study(cfg, out: str | os.PathLike[str], request: RunRequest = RunRequ
         return _render_locked(cfg, out, req)
 
 
-def _render_locked(cfg, out: Path, req: RunRequest) -> RunSummary:
+def _render_locked(cfg: StudyConfig, out: Path, req: RunRequest) -> RunSummary:
     plan = plan_study(cfg, secret=study_secret(out))
     chosen = _chosen(plan, req)
     summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, req.shard))
@@ -332,7 +338,7 @@ def _raise_failures(plan: list[Stimulus], summary: RunSummary) -> None:
 
 
 def _report_stale(
-    cfg,
+    cfg: StudyConfig,
     out: Path,
     plan: list[Stimulus],
     summary: RunSummary,
@@ -375,7 +381,7 @@ class _RunState:
     save: Callable[[], None]
 
 
-def _run(cfg, todo: list[Stimulus], out: Path, state: _RunState, req: RunRequest) -> None:
+def _run(cfg: StudyConfig, todo: list[Stimulus], out: Path, state: _RunState, req: RunRequest) -> None:
     jobs = req.jobs
     if jobs is None:
         choice = choose_jobs(len(todo))

@@ -17,8 +17,12 @@ import hashlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rlfd_study.errors import InputError, unknown_name
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 FETCH = "`rlfd-study mocap fetch`"
 
@@ -48,14 +52,14 @@ def _catalog(path: str, mtime: float):
     return load_catalog(path)
 
 
-def catalog_path(cfg) -> Path:
+def catalog_path(cfg: StudyConfig) -> Path:
     """``mocap.catalog`` made absolute against the YAML file, else the bundled catalog."""
     from rlfd_study.data import CATALOG
 
     return cfg.resolve(cfg.mocap.catalog) if cfg.mocap.catalog else CATALOG
 
 
-def catalog_for(cfg):
+def catalog_for(cfg: StudyConfig):
     """The study's clip catalog (``mocap.catalog``, relative to the YAML file; default: bundled)."""
     path = catalog_path(cfg)
     if not path.is_file():
@@ -63,7 +67,7 @@ def catalog_for(cfg):
     return _catalog(str(path), path.stat().st_mtime)
 
 
-def _missing(cfg, skill: str, key: str, path: Path, what: str) -> InputError:
+def _missing(cfg: StudyConfig, skill: str, key: str, path: Path, what: str) -> InputError:
     """A skill's file is not there: fetch it when the catalog lists it (always for ``clip:``),
     else the nearest names in the searched folders (:func:`rlfd_study.mocap.lookup.typo_hint`)."""
     from rlfd_study.mocap.lookup import typo_hint
@@ -90,7 +94,7 @@ def _resolves(clip, mocap_dir: Path) -> bool:
     return True
 
 
-def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
+def resolve_skill(cfg: StudyConfig, skill: str, *, check_files: bool = True) -> SkillSource:
     """The files and label of ``skill``; a missing clip is one InputError naming the file
     and the fetch command (with the study file's line)."""
     if skill not in cfg.skills:
@@ -125,7 +129,7 @@ def resolve_skill(cfg, skill: str, *, check_files: bool = True) -> SkillSource:
     )
 
 
-def _catalog_clip(cfg, skill: str, sk):
+def _catalog_clip(cfg: StudyConfig, skill: str, sk):
     """The catalog entry the skill's ``clip:`` names (an InputError when the catalog lacks it)."""
     catalog = catalog_for(cfg)
     clip = catalog.clips.get(str(sk.clip))
@@ -138,7 +142,7 @@ def _catalog_clip(cfg, skill: str, sk):
     return clip
 
 
-def _file_paths(cfg, sk) -> tuple[Path, Path | None]:
+def _file_paths(cfg: StudyConfig, sk) -> tuple[Path, Path | None]:
     """A ``file:`` skill's motion and skeleton, in the first MoCap directory that has the file
     (an AMC without ``asf:`` uses its subject's ASF)."""
     dirs = cfg.mocap_dirs()
@@ -152,7 +156,7 @@ def _file_paths(cfg, sk) -> tuple[Path, Path | None]:
     return motion, skel
 
 
-def _clip_paths(cfg, skill: str, clip, check_files: bool) -> tuple[Path, Path | None]:
+def _clip_paths(cfg: StudyConfig, skill: str, clip, check_files: bool) -> tuple[Path, Path | None]:
     """A catalog clip's motion and skeleton; with ``check_files``, the candidate present in a
     MoCap directory, or an InputError naming the first missing file and how to fetch it."""
     dirs = cfg.mocap_dirs()
@@ -185,7 +189,7 @@ def _label(skill: str, sk, clip) -> tuple[str, str | None]:
     return label, stand_in
 
 
-def skill_label(cfg, skill: str) -> str:
+def skill_label(cfg: StudyConfig, skill: str) -> str:
     """How manifests and previews name a skill's clip (stand-ins say so)."""
     return resolve_skill(cfg, skill, check_files=False).label
 
@@ -218,7 +222,7 @@ class SkillStaging:
         return float(self.motion.duration)
 
 
-def _clip_motion(cfg, skill: str):
+def _clip_motion(cfg: StudyConfig, skill: str):
     """One play of the skill's source range (frames, start_s/end_s) at ``render.fps``."""
     from rlfd_study.mocap.load import load_motion
 
@@ -245,7 +249,7 @@ def _clip_motion(cfg, skill: str):
     return motion.resample(cfg.render.fps)
 
 
-def skill_support(cfg, skill: str, motion):
+def skill_support(cfg: StudyConfig, skill: str, motion):
     """The prop under the skill's performer: the study's box, the automatic one, or None."""
     from rlfd_study.render.support import Prop, auto_support
 
@@ -257,7 +261,7 @@ def skill_support(cfg, skill: str, motion):
     return Prop(tuple(spec.pos), tuple(spec.size), why="from the study YAML")
 
 
-def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStaging:
+def skill_staging(cfg: StudyConfig, skill: str, *, seconds: float | None = None) -> SkillStaging:
     """Load, range, resample, repeat or loop (seamless, :mod:`rlfd_study.mocap.loop`), stage
     in place, settle on the support (:mod:`rlfd_study.render.support`), cut.
 
@@ -305,19 +309,19 @@ def skill_staging(cfg, skill: str, *, seconds: float | None = None) -> SkillStag
     return SkillStaging(skill, clip, motion, tuple(seams), blend, support, tuple(notes), played_s)
 
 
-def skill_motion(cfg, skill: str, *, seconds: float | None = None):
+def skill_motion(cfg: StudyConfig, skill: str, *, seconds: float | None = None):
     """The skill's :class:`~rlfd_study.mocap.motion.Motion` at ``cfg.render.fps``, as
     :func:`skill_staging` stages it."""
     return skill_staging(cfg, skill, seconds=seconds).motion
 
 
-def skill_camera(cfg, skill: str):
+def skill_camera(cfg: StudyConfig, skill: str):
     """The camera preset (or custom camera) of ``skill``: its own ``camera`` or ``render.camera``."""
     sk = cfg.skills[skill]
     return cfg.render.camera if sk.camera is None else sk.camera
 
 
-def duration_lines(cfg) -> list[str]:
+def duration_lines(cfg: StudyConfig) -> list[str]:
     """One line per skill: the clip's length after its range, repeat/loop and the cut,
     what was looped or guessed (for ``rlfd-study validate``)."""
     out: list[str] = []

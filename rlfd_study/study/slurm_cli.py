@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import TYPE_CHECKING, Annotated, Any, Optional
 
 import typer
 
 from rlfd_study.cliutil import OUT_DIR_METAVAR, App, StudyArg, example, request_from, study_dir
 from rlfd_study.errors import InputError
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 app = App(help="SLURM: an array job of render shards and a merge job after it.")
 
@@ -87,7 +90,7 @@ def sbatch(
     )
 
 
-def _sharded_study(study: Path, shards: int):  # noqa: ANN202 - (StudyConfig, int)
+def _sharded_study(study: Path, shards: int) -> tuple[StudyConfig, int]:
     """The study and its stimulus count; an InputError for a missing input or more shards
     than stimuli (here, not on the cluster an hour later)."""
     from rlfd_study.study.config import load_study

@@ -15,7 +15,11 @@ as it reads.
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 from urllib.parse import quote, unquote, urlsplit
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 #: characters that never appear in a usable base URL unescaped (HTML/CSV/shell hazards)
 _UNSAFE = set(" \"'<>`\\{}|^\t\r\n")
@@ -61,7 +65,7 @@ def join_url(base: str, name: str) -> str:
     return (base if base.endswith("/") else base + "/") + quoted
 
 
-def stimulus_url(cfg, file: str) -> str:
+def stimulus_url(cfg: StudyConfig, file: str) -> str:
     """The URL workers load for ``file`` (a manifest/plan path such as ``videos/<id>.mp4``
     or ``videos/<id>.poster.png``, or a bare name), from ``cfg.output.stimuli_base_url``."""
     return join_url(cfg.output.stimuli_base_url, file)

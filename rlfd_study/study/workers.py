@@ -25,7 +25,10 @@ import traceback
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 GRACE_S = 3.0  # how long a worker may take to abort its video before it is killed
 
@@ -56,7 +59,7 @@ def _die_with_parent(parent_pid: int) -> None:
     threading.Thread(target=watch, name="parent watch", daemon=True).start()
 
 
-def _on_sigterm(signum, frame) -> None:  # noqa: ARG001
+def _on_sigterm(signum, frame) -> None:
     from rlfd_study import interrupt
     from rlfd_study.interrupt import Interrupted
 
@@ -123,7 +126,7 @@ def worker_main(conn, threads: int, parent_pid: int) -> None:
             _STATE["busy"] = False
             _send(conn, ("error", sid, "stop" if isinstance(exc, UnwritableDiskError) else "input", str(exc)))
             continue
-        except Exception as exc:  # noqa: BLE001 - reported to the parent for this stimulus
+        except Exception as exc:  # reported to the parent for this stimulus
             _STATE["busy"] = False
             _send(conn, ("error", sid, "crash", f"{exc!r}\n{traceback.format_exc()}"))
             continue
@@ -166,7 +169,9 @@ class Callbacks:
     on_error: Callable[[Any, BaseException], None]
 
 
-def run_parallel(cfg, todo: list, out: Path, *, jobs: int, threads: int, callbacks: Callbacks) -> None:
+def run_parallel(
+    cfg: StudyConfig, todo: list, out: Path, *, jobs: int, threads: int, callbacks: Callbacks
+) -> None:
     """Render ``todo`` in ``jobs`` workers; the callbacks run in the parent. Whatever ends
     this (finished, an exception, :class:`Interrupted`), no worker outlives it and no
     temporary file of an aborted video is left."""
@@ -183,7 +188,7 @@ def run_parallel(cfg, todo: list, out: Path, *, jobs: int, threads: int, callbac
 class _Pool:
     """The parent's side: which worker renders what, and what each message means."""
 
-    def __init__(self, cfg, todo: list, out: Path, threads: int, callbacks: Callbacks) -> None:
+    def __init__(self, cfg: StudyConfig, todo: list, out: Path, threads: int, callbacks: Callbacks) -> None:
         import multiprocessing as mp
 
         self.ctx = mp.get_context("spawn")
@@ -323,5 +328,5 @@ def _stop_tracker() -> None:
         stop = getattr(resource_tracker._resource_tracker, "_stop", None)
         if stop is not None:
             stop()
-    except Exception:  # noqa: BLE001 - best effort, private API
+    except Exception:  # best effort, private API
         pass

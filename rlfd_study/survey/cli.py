@@ -7,7 +7,7 @@ import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
@@ -16,10 +16,13 @@ from rlfd_study.errors import InputError
 from rlfd_study.platforms import Platform, get_platform
 from rlfd_study.study.config import Phase
 
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
+
 app = App(help="MTurk survey (HIT layout and HTMLQuestion).")
 
 
-def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
+def _phases(cfg: StudyConfig, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
     from rlfd_study.study.config import PHASES
 
     if phase is None:
@@ -93,7 +96,7 @@ def survey(
         _serve(pages, files, port)
 
 
-def _write_hit(cfg, platform: Platform, ph: str, out: Path, study_out: Path) -> _Hit:  # noqa: ANN001
+def _write_hit(cfg: StudyConfig, platform: Platform, ph: str, out: Path, study_out: Path) -> _Hit:
     """Write the phase's task files (a per-participant file already made must fit the task's
     variables); the platform's notes on them (e.g. a size limit) go to stderr."""
     from rlfd_study.fileio import atomic_write_text
@@ -113,8 +116,8 @@ def _write_hit(cfg, platform: Platform, ph: str, out: Path, study_out: Path) -> 
 
 
 def _preview_page(
-    cfg, platform: Platform, hit: _Hit, study_out: Path, row: int
-) -> tuple[str, dict[str, Path]]:  # noqa: ANN001
+    cfg: StudyConfig, platform: Platform, hit: _Hit, study_out: Path, row: int
+) -> tuple[str, dict[str, Path]]:
     """The requester-site page of one HIT with batch row ``row`` (or local videos) filled
     in, and the local files it shows; notes on what is not local go to stderr."""
     from rlfd_study.survey import layout

@@ -5,8 +5,12 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rlfd_study.platforms.mturk import batch, question, results, workers
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 #: Turkle's default TURKLE_TEMPLATE_LIMIT (KB): larger layouts are refused by a stock Turkle site
 TURKLE_TEMPLATE_KB = 64
@@ -26,7 +30,7 @@ class MTurk:
     name = "mturk"
     participant_glob = batch.GLOB
 
-    def task_files(self, cfg, phase: str) -> dict[str, str]:  # noqa: ANN001 - a StudyConfig
+    def task_files(self, cfg: StudyConfig, phase: str) -> dict[str, str]:
         from rlfd_study.survey.layout import build_layout
 
         return {
@@ -50,7 +54,7 @@ class MTurk:
     def fill_variables(self, text: str, row: dict[str, str]) -> str:
         return question.fill_batch_row(text, row)
 
-    def participant_variables(self, cfg, phase: str) -> list[str]:  # noqa: ANN001
+    def participant_variables(self, cfg: StudyConfig, phase: str) -> list[str]:
         return question.batch_variables(cfg, phase)
 
     def participant_file(self, directory: str | os.PathLike[str], phase: str) -> Path:
@@ -59,23 +63,23 @@ class MTurk:
     def participant_files(self, directory: str | os.PathLike[str]) -> list[Path]:
         return sorted(Path(directory).glob(batch.GLOB))
 
-    def participant_rows(self, rows, base_url, phase, instructor=None):  # noqa: ANN001, ANN201
+    def participant_rows(self, rows, base_url, phase, instructor=None):
         return batch.batch_rows(rows, base_url, phase, instructor)
 
-    def write_participants(self, path, header, rows) -> Path:  # noqa: ANN001
+    def write_participants(self, path, header, rows) -> Path:
         return batch.write_batch(path, header, rows)
 
-    def read_participants(self, path, *, pad_short_rows: bool = False):  # noqa: ANN001, ANN201
+    def read_participants(self, path, *, pad_short_rows: bool = False):
         return batch.read_batch(path, pad_short_rows=pad_short_rows)
 
-    def read_results(self, path):  # noqa: ANN001, ANN201
+    def read_results(self, path):
         return results.read_results(path)
 
-    def results_export(self, cfg, submissions, inputs, rng, posting):  # noqa: ANN001, ANN201
+    def results_export(self, cfg: StudyConfig, submissions, inputs, rng, posting):
         return results.results_export(cfg, submissions, inputs, rng, posting)
 
-    def read_worker_list(self, path) -> list[str]:  # noqa: ANN001
+    def read_worker_list(self, path) -> list[str]:
         return workers.read_worker_list(path)
 
-    def qualification_table(self, workers_: list[str], qualification: str, score: int = 1):  # noqa: ANN201
+    def qualification_table(self, workers_: list[str], qualification: str, score: int = 1):
         return workers.qualification_upload(workers_, qualification, score)
