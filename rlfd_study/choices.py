@@ -7,7 +7,7 @@ from __future__ import annotations
 from typing import Literal, get_args
 
 Mode = Literal["N", "A", "I", "AI"]
-MODES: tuple[str, ...] = get_args(Mode)
+MODES: tuple[Mode, ...] = get_args(Mode)
 #: which letter of a mode name shows the cue a check item asks about (A and AI show attention)
 CUE_LETTER: dict[str, str] = {"attention": "A", "imitation": "I"}
 Cue = Literal["attention", "imitation"]

@@ -7,9 +7,9 @@ stay ordinary exceptions.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable
 from dataclasses import dataclass
-from pathlib import Path
 
 
 @dataclass
@@ -41,7 +41,7 @@ class InputError(Exception):
         self,
         message: str | None = None,
         *,
-        file: str | Path | None = None,
+        file: str | os.PathLike[str] | None = None,
         line: int | None = None,
         field: str | None = None,
         problems: list[Problem] | None = None,
@@ -84,7 +84,7 @@ def unknown_name(
     *,
     where: str = "the study defines",
     field: str | None = None,
-    file: str | Path | None = None,
+    file: str | os.PathLike[str] | None = None,
 ) -> InputError:
     """The error for a name that is not one of ``known`` (a skill, a stimulus id, ...): the
     closest known name when ``name`` looks like a typo, then every known name."""

@@ -17,9 +17,12 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rlfd_study.errors import InputError
+
+if TYPE_CHECKING:
+    from pydantic_core import ErrorDetails
 
 #: deeper nesting than any config needs (the study YAML nests 5 levels)
 MAX_DEPTH = 64
@@ -161,7 +164,7 @@ def load_with_lines(path: str | os.PathLike[str], what: str = "YAML file") -> tu
     return data, LineMap(root)
 
 
-def pydantic_message(err: dict) -> str:
+def pydantic_message(err: ErrorDetails) -> str:
     """A pydantic error's message without the "Value error, " / "Assertion failed, " that
     pydantic puts before a validator's own words."""
     msg = err["msg"]

@@ -72,7 +72,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from pydantic import (
@@ -172,12 +172,14 @@ def _bone_name(name: str, file: str, line: int | None, field: str) -> str:
 
 _ENTRY_KEYS = ("human", "parent", "joints", "axes", "rest", "sign", "invert", "hinge", "length")
 _SHAPE = "joints must be a list of names and rest a 3-vector"
+#: what load_correspondence passes every entry's validators (file, line, where, robot, driven, index)
+_Context = dict[str, Any]
 _ABSENT: Any = object()  # a required key the entry does not give
 
 
 def _problem(info: ValidationInfo, message: str, part: str = "") -> InputError:
     """An InputError at the entry being validated (context: file, line, where)."""
-    ctx = info.context
+    ctx = cast(_Context, info.context)
     return InputError(message, file=ctx["file"], line=ctx["line"], field=ctx["where"] + part)
 
 
@@ -217,7 +219,7 @@ class _EntrySpec(BaseModel):
         """Each required key present and of its shape (bone names resolved), in field order."""
         if v is _ABSENT:
             raise _problem(info, f"missing key {info.field_name!r}")
-        ctx = info.context
+        ctx = cast(_Context, info.context)
         try:
             if info.field_name in ("human", "parent"):
                 return _bone_name(str(v), ctx["file"], ctx["line"], f"{ctx['where']}.{info.field_name}")
@@ -254,7 +256,8 @@ class _EntrySpec(BaseModel):
         return self
 
     def _check_joints(self, info: ValidationInfo) -> None:
-        driven, robot = info.context["driven"], info.context["robot"]
+        ctx = cast(_Context, info.context)
+        driven, robot = ctx["driven"], ctx["robot"]
         for j in self.joints:
             if j not in robot.joint_names:
                 raise _problem(
@@ -266,7 +269,7 @@ class _EntrySpec(BaseModel):
                 raise _problem(
                     info, f"{robot.title} joint {j!r} is already driven by entries[{driven[j]}]", ".joints"
                 )
-            driven[j] = info.context["index"]
+            driven[j] = cast(_Context, info.context)["index"]
 
     def _signs(self, info: ValidationInfo) -> np.ndarray:
         try:
@@ -289,7 +292,7 @@ class _EntrySpec(BaseModel):
         ):
             raise _problem(info, "hinge must be {bone: <CMU bone>, axis: x|y|z, sign: 1|-1}", ".hinge")
         vec = np.eye(3)["xyz".index(str(h["axis"]).lower())] * float(h.get("sign", 1))
-        ctx = info.context
+        ctx = cast(_Context, info.context)
         return _bone_name(str(h.get("bone")), ctx["file"], ctx["line"], f"{ctx['where']}.hinge.bone"), vec
 
 
@@ -343,7 +346,7 @@ def check_skeleton(
     """Every bone the correspondence reads exists in this motion's skeleton (``file``: the
     correspondence file, named in the error)."""
     bones = motion.skeleton.bone_nodes
-    missing: dict[str, int] = {}  # every bone without a counterpart, at its first entry's line
+    missing: dict[str, int | None] = {}  # every bone without a counterpart, at its first entry's line
     for e in entries:
         for name in (e.human, e.parent) + ((e.hinge[0],) if e.hinge else ()):
             if name == ROOT_HEADING:

@@ -51,7 +51,7 @@ class RobotTrajectory:
     delay_frames: int = 0
     switches: int | None = None  # of the attended joint (after the controller)
     fidelity: dict[str, float] | None = None
-    filter_joint: list[str | None] | None = None  # Algorithm 1's argmax per frame (None: no attention)
+    filter_joint: Sequence[str | None] | None = None  # Algorithm 1's argmax per frame (None: no attention)
     filter_switches: int | None = None
     gaze_target: np.ndarray | None = None  # (T, 2) HeadYaw/HeadPitch aimed at the attended joint
 

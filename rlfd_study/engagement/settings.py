@@ -12,7 +12,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from rlfd_study.choices import KERNELS, MEASURE_MODES, NOISE_MODES
+from rlfd_study.choices import (
+    KERNELS,
+    MEASURE_MODES,
+    NOISE_MODES,
+    GazeController,
+    ImitationMethod,
+    ImitationStyle,
+    LengthUnit,
+    Measure,
+    Noise,
+    TorsoReference,
+)
 from rlfd_study.errors import InputError
 
 #: filter length unit -> factor from metres
@@ -30,9 +41,9 @@ class FilterSettings:
     particles: int = 500
     alpha: float = 0.02
     sigma_init: float = 1.0
-    length_unit: str = "cm"
-    noise: str = "variance"
-    measure: str = "resampled"
+    length_unit: LengthUnit = "cm"
+    noise: Noise = "variance"
+    measure: Measure = "resampled"
     kernel: str = "numba"
 
     def check(self) -> None:
@@ -65,10 +76,10 @@ class ImitationSettings:
 
     The defaults are the study's; ``imitation.LITERAL`` is Algorithm 2 as the paper states it."""
 
-    method: str = "algorithm2"
-    style: str = "anatomical"
+    method: ImitationMethod = "algorithm2"
+    style: ImitationStyle = "anatomical"
     correspondence: str | Path | None = None
-    torso_reference: str = "auto"
+    torso_reference: TorsoReference = "auto"
     elbow_yaw_hold: bool = True
 
 
@@ -82,7 +93,7 @@ class GazeSettings:
     (:mod:`rlfd_study.engagement.gaze_controller`, where each step is explained; the study
     YAML's ``engagement.gaze`` describes every field); ``controller="paper"`` switches it off."""
 
-    controller: str = "natural"
+    controller: GazeController = "natural"
     sigma_tau_s: float = 0.3
     surprise_tau_s: float = 0.4
     tie_ratio: float = 3.0

@@ -21,6 +21,7 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -392,7 +393,7 @@ def _local_pose(
     root_pos, angles = _root_channels(asf, root_values, conv)
     rot = np.zeros((root_values.shape[0], len(names), 4))
     rot[..., 3] = 1.0
-    c = rest[0]
+    c = cast(Rotation, rest[0])  # the root always has its rest rotation
     rot[:, 0] = (c * Rotation.from_euler(asf.root_axis.lower(), angles) * c.inv()).as_quat()
     for j, n in enumerate(names):
         if n not in asf.bones or not asf.bones[n].dofs:
@@ -400,7 +401,7 @@ def _local_pose(
         b = asf.bones[n]
         seq = "".join(d[1] for d in b.dofs)
         m = Rotation.from_euler(seq, conv(dof_values[n]))
-        c = rest[j]
+        c = cast(Rotation, rest[j])  # a bone of the ASF (checked above)
         rot[:, j] = (c * m * c.inv()).as_quat()
     return root_pos, rot
 

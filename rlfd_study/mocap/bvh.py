@@ -454,19 +454,19 @@ def _standing(p: np.ndarray, axis: int, body: _Body, need_feet: bool) -> float:
 def _largest_extent(p: np.ndarray, cand: list[str]) -> str:
     """The candidate axis along which the positions ``p`` spread furthest."""
     ext = {a: float(np.ptp(p[:, _AXES[a]])) for a in cand}
-    return max(ext, key=ext.get)
+    return max(ext, key=ext.__getitem__)
 
 
 def _named_up(fig: _Figure, body: _Body, cand: list[str]) -> tuple[str, str, bool]:
     """Up axis, why, and whether the rest pose stands: the rest pose if it stands (feet
     below), else the first frame's head above the pelvis, else the larger extent (a guess)."""
     score = {a: _standing(fig.rest, _AXES[a], body, True) for a in cand}
-    best = max(score, key=score.get)
+    best = max(score, key=score.__getitem__)
     if score[best] > 0:
         how = f"rest pose stands along {best}: head {score[best]:.2f} x stature above the pelvis, feet below"
         return best, how, True
     score = {a: _standing(fig.posed[0], _AXES[a], body, False) for a in cand}
-    best = max(score, key=score.get)
+    best = max(score, key=score.__getitem__)
     if score[best] > 0:
         return best, f"first frame: head {score[best]:.2f} x stature above the pelvis along {best}", False
     axis = _largest_extent(fig.posed[0], cand)
@@ -498,7 +498,7 @@ def decide_axes(data: BvhData, fig: _Figure, up: str | None, path: str) -> tuple
     named = pelvis is not None and head is not None
     size = chain if chain and chain > 0 else float(np.ptp(fig.rest, axis=0).max() or 1.0)
     cand = [up] if up else ["y", "z"]
-    if named:
+    if pelvis is not None and head is not None:  # named
         axis, how, rest_standing = _named_up(fig, _Body(pelvis, head, feet, size), cand)
     else:
         axis, rest_standing = _largest_extent(fig.rest, cand), False

@@ -30,7 +30,7 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict, ValidationError, ValidationInfo, field_validator, model_validator
 
@@ -38,6 +38,9 @@ from rlfd_study.errors import InputError
 from rlfd_study.mocap.asf_amc import CMU_FPS
 from rlfd_study.mocap.motion import Motion
 from rlfd_study.yamlload import LineMap, dotted, load_with_lines, pydantic_message
+
+if TYPE_CHECKING:
+    from pydantic_core import ErrorDetails
 
 LOCK_NAME = "catalog.lock.yaml"
 _SHA = re.compile(r"^[0-9a-f]{64}$")
@@ -262,7 +265,7 @@ class _ClipSpec(_CandidateSpec):
 def _spec(
     model: type[BaseModel],
     value: Any,
-    message: Callable[[dict], tuple[str, tuple]],
+    message: Callable[[ErrorDetails], tuple[str, tuple]],
     where: tuple,
     lines: LineMap,
     file: str,
@@ -277,13 +280,13 @@ def _spec(
         raise InputError(text, file=file, line=lines.line(where), field=dotted(where + part)) from None
 
 
-def _file_message(err: dict) -> tuple[str, tuple]:
+def _file_message(err: ErrorDetails) -> tuple[str, tuple]:
     if err["type"] == "model_type":
         return "expected {sha256: ..., url: ...}", ()
     return pydantic_message(err), tuple(err["loc"])
 
 
-def _clip_message(err: dict) -> tuple[str, tuple]:
+def _clip_message(err: ErrorDetails) -> tuple[str, tuple]:
     if err["type"] == "model_type" and not err["loc"]:
         return "expected a mapping of clip fields", ()
     if err["type"] == "missing":

@@ -302,6 +302,7 @@ class _Repeats:
         if self.times is not None:
             reps = self.times
         else:
+            assert self.n_frames is not None  # a repeat count or a length is given
             reps = 1 + int(np.ceil((self.n_frames - seg.n_frames) / step))
         out = seg
         seams = []

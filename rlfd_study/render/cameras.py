@@ -99,7 +99,9 @@ def camera_view(spec: Any, distance_m: float) -> CameraView:
         return PRESETS[spec](float(distance_m))
     if isinstance(spec, CameraView):
         return spec
-    get = spec.get if isinstance(spec, dict) else (lambda k, default=None: getattr(spec, k, default))
+    get: Callable[..., Any] = (
+        spec.get if isinstance(spec, dict) else (lambda k, default=None: getattr(spec, k, default))
+    )
     try:
         position = tuple(float(v) for v in get("position"))
         lookat = tuple(float(v) for v in get("lookat"))
@@ -161,8 +163,11 @@ def fit_view(
     dist = max(need, min_distance)
     position = centre + dist * back
     return CameraView(
-        view.name, tuple(float(v) for v in position), tuple(float(v) for v in centre), view.fovy
-    )  # type: ignore[arg-type]
+        view.name,
+        tuple(float(v) for v in position),  # type: ignore[arg-type]  # a 3-vector
+        tuple(float(v) for v in centre),  # type: ignore[arg-type]
+        view.fovy,
+    )
 
 
 def project(view: CameraView, points: np.ndarray, width: int, height: int) -> np.ndarray:

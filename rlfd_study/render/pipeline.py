@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -338,7 +338,7 @@ def _write_sidecars(scene: Scene, kept: dict[int, np.ndarray], fps: float, out: 
 
 def _video_info(out: Path, frames: int, settings: RenderSettings) -> VideoInfo:
     scene_path, poster_path, sheet_path = output_paths(out)
-    fps = float(settings.fps)
+    fps = float(cast(float, settings.fps))  # render_clip resolved it
     return VideoInfo(
         path=out,
         frames=frames,

@@ -173,10 +173,14 @@ class FrameSettings(Protocol):
     ``render.antialias`` name (or True = 4x MSAA, False = none) and ``shadow_size`` set
     MuJoCo's ``<quality offsamples shadowsize>`` (:mod:`rlfd_study.render.quality`)."""
 
-    width: int
-    height: int
-    antialias: bool | str
-    shadow_size: int
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def antialias(self) -> bool | str: ...
+    @property
+    def shadow_size(self) -> int: ...
 
 
 @dataclass(frozen=True)
@@ -311,7 +315,9 @@ def add_debug_overlay(
     """
     mujoco = import_mujoco()
     sphere, line = int(mujoco.mjtGeom.mjGEOM_SPHERE), int(mujoco.mjtGeom.mjGEOM_LINE)
-    geoms = [(sphere, p, rgba, None) for p, rgba in _cloud_spheres(particles, max_particles, cloud_scale)]
+    geoms: list[tuple[int, np.ndarray, np.ndarray, np.ndarray | None]] = [
+        (sphere, p, rgba, None) for p, rgba in _cloud_spheres(particles, max_particles, cloud_scale)
+    ]
     target = np.asarray(attention_point, dtype=float)
     if np.all(np.isfinite(target)):
         geoms.append((sphere, target, np.array([0.9, 0.1, 0.1, 0.6]), None))

@@ -97,8 +97,8 @@ def read_description(path: str | Path) -> Description:
     missing = [k for k in _KEYS if k not in data]
     if missing:
         raise r.fail((), f"missing keys {missing}")
-    names = {k: str(data[k]) for k in _NAMES}
-    files = {k: (path.parent / str(data[k])).resolve() for k in _FILES}
+    names: dict[str, Any] = {k: str(data[k]) for k in _NAMES}  # Description's str fields, by name
+    files: dict[str, Any] = {k: (path.parent / str(data[k])).resolve() for k in _FILES}  # its Path fields
     for k, f in files.items():
         if not f.is_file():
             raise r.fail((k,), f"{f} not found (a path relative to {path.parent})")

@@ -24,6 +24,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -85,15 +86,15 @@ def fragments(path: Path | str, prefix: str, pos=(0.0, 0.0, 0.0), yaw: float = 0
     root = ET.parse(_require(Path(path))).getroot()
     for el in root.iter():
         if el.tag in _NAMED and "name" in el.attrib:
-            el.set("name", prefix + el.get("name"))
+            el.set("name", prefix + el.attrib["name"])
         if el.tag == "default" and "class" in el.attrib:
-            el.set("class", prefix + el.get("class"))
+            el.set("class", prefix + el.attrib["class"])
         elif el.tag != "default":
             for attr in _REFS:
                 if attr in el.attrib:
-                    el.set(attr, prefix + el.get(attr))
-    world = root.find("worldbody")
-    base = world.find("body")
+                    el.set(attr, prefix + el.attrib[attr])
+    world = cast(ET.Element, root.find("worldbody"))  # a robot MJCF has a worldbody with its root body
+    base = cast(ET.Element, world.find("body"))
     base.set("pos", " ".join(f"{float(v):.12g}" for v in pos))
     base.set("quat", _yaw_quat(float(yaw)))
 

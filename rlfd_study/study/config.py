@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import get_args, get_origin
+from typing import TYPE_CHECKING, cast, get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
@@ -52,6 +52,9 @@ from rlfd_study.errors import InputError, Problem, did_you_mean
 from rlfd_study.mocap.names import CMU_BONES as _CMU_BONE_ORDER
 from rlfd_study.yamlload import LineMap, load_with_lines, pydantic_message
 from rlfd_study.yamlload import dotted as _dotted
+
+if TYPE_CHECKING:
+    from pydantic_core import ErrorDetails
 
 #: render.fps when the study does not say (also trace's rate for a motion file)
 DEFAULT_FPS = 30.0
@@ -369,7 +372,7 @@ class EngagementConfig(_Strict):
         "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally",
     )
     correspondence: str | None = Field(
-        _IMITATION.correspondence,
+        cast("str | None", _IMITATION.correspondence),  # None: the robot's own
         description="default: the robot's own, e.g. rlfd_study/data/robots/pepper/correspondence.yaml",
     )
     gaze: GazeConfig = Field(
@@ -817,7 +820,7 @@ def _parse(path: Path) -> tuple[dict, LineMap]:
     return dict(data), lines
 
 
-def _message(err: dict) -> str:
+def _message(err: ErrorDetails) -> str:
     msg = pydantic_message(err)
     if err.get("type") not in ("missing", "extra_forbidden") and "input" in err:
         shown = repr(err["input"])

@@ -34,7 +34,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass, field, replace
 from math import factorial, gcd
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -232,12 +232,13 @@ class Design:
         """This design as used for ``n`` (balanced) participants, as one block that ``n``
         is a whole multiple of, so ``n // block`` and ``how`` describe it truthfully
         (20 participants: one block of 20 = 8 + 12). Assigns exactly as this design."""
-        a, b = self.blocks_for(n) or (None, None)
-        if a is None:
+        blocks = self.blocks_for(n)
+        if blocks is None:
             raise ValueError(f"{n} participants cannot be balanced")
+        a, b = blocks
         if b == 0:
             return self
-        bare = dict(alt_rows=(), alt_skill_rows=(), alt_how="")
+        bare: dict[str, Any] = dict(alt_rows=(), alt_skill_rows=(), alt_how="")
         if a == 0:
             return replace(self, rows=self.alt_rows, skill_rows=self.alt_skill_rows, how=self.alt_how, **bare)
         seqs = self.sequences(n)
@@ -410,8 +411,8 @@ def assign(
                     design.phase,
                     s + 1,
                     skill,
-                    cond if design.factor == "mode" else mode,
-                    float(delay_s if design.factor == "mode" else cond),
+                    cast(str, cond if design.factor == "mode" else mode),  # the caller fixes the other factor
+                    float(cast(float, delay_s if design.factor == "mode" else cond)),
                 )
             )
         out.append(sessions)

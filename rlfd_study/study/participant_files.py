@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Protocol, cast
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -35,7 +35,7 @@ class ParticipantTable:
         return [c for c in self.columns if "url_" in c]
 
     def rows(self) -> list[dict[str, str]]:
-        return self.frame.to_dict("records")
+        return cast("list[dict[str, str]]", self.frame.to_dict("records"))  # every cell read as text
 
 
 class ParticipantFiles(Protocol):

@@ -17,11 +17,13 @@ import hashlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from rlfd_study.errors import InputError, unknown_name
 
 if TYPE_CHECKING:
+    from rlfd_study.mocap.motion import Motion
+    from rlfd_study.render.support import Prop
     from rlfd_study.study.config import StudyConfig
 
 FETCH = "`rlfd-study mocap fetch`"
@@ -205,11 +207,11 @@ class SkillStaging:
     ``notes``: what was guessed (the loop points, the auto support)."""
 
     skill: str
-    clip: object
-    motion: object
+    clip: Motion
+    motion: Motion
     seams: tuple[int, ...]
     blend: int
-    support: object | None
+    support: Prop | None
     notes: tuple[str, ...]
     played_s: float  # after repeat / loop, before the cut
 
@@ -228,7 +230,7 @@ def _clip_motion(cfg: StudyConfig, skill: str):
 
     src = resolve_skill(cfg, skill)
     sk = cfg.skills[skill]
-    kwargs = {} if src.fps is None else {"fps": src.fps}
+    kwargs: dict[str, Any] = {} if src.fps is None else {"fps": src.fps}
     kwargs.update({k: v for k, v in (("up", sk.up), ("scale", sk.scale)) if v is not None})  # BVH overrides
     motion = load_motion(src.motion_path, src.skeleton_path, **kwargs)
     if src.frames is not None:
@@ -258,7 +260,7 @@ def skill_support(cfg: StudyConfig, skill: str, motion):
         return None
     if spec == "auto":
         return auto_support(motion)
-    return Prop(tuple(spec.pos), tuple(spec.size), why="from the study YAML")
+    return Prop(spec.pos, spec.size, why="from the study YAML")
 
 
 def skill_staging(cfg: StudyConfig, skill: str, *, seconds: float | None = None) -> SkillStaging:

@@ -61,9 +61,9 @@ class SlurmOptions:
         """InputError naming the option for anything SLURM would reject later, on the cluster."""
         if self.shards < 1:
             raise InputError(f"needs at least 1 shard, got {self.shards}", field="--shards")
-        for name, value in (("--cpus", self.cpus), ("--jobs", self.jobs)):
-            if value < 1:
-                raise InputError(f"must be at least 1, got {value}", field=name)
+        for name, count in (("--cpus", self.cpus), ("--jobs", self.jobs)):
+            if count < 1:
+                raise InputError(f"must be at least 1, got {count}", field=name)
         if self.gpus < 0:
             raise InputError(f"must be 0 (CPU rendering) or more, got {self.gpus}", field="--gpus")
         for name, value in (("--time", self.time), ("--merge-time", self.merge_time)):

@@ -74,9 +74,7 @@ def range_problems(cfg: StudyConfig) -> list[Problem]:
     for name, sk in cfg.skills.items():
         try:
             src = resolve_skill(cfg, name, check_files=True)
-            motion = load_motion(
-                src.motion_path, src.skeleton_path, **({} if src.fps is None else {"fps": src.fps})
-            )
+            motion = load_motion(src.motion_path, src.skeleton_path, fps=src.fps)  # None: the file's rate
             n = motion.n_frames
             if src.frames is not None:
                 first, last = src.frames

@@ -61,7 +61,7 @@ def script_json(data: object) -> str:
 
 def template(name: str) -> str:
     """A file of ``survey/templates/`` (markup, CSS, script of the survey)."""
-    return resources.files("rlfd_study.survey").joinpath("templates", name).read_text(encoding="utf-8")
+    return (resources.files("rlfd_study.survey") / "templates" / name).read_text(encoding="utf-8")
 
 
 def fill_slots(template: str, **parts: str) -> str:

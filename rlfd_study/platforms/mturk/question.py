@@ -27,9 +27,7 @@ _VARIABLE = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
 
 
 def _template(name: str) -> str:
-    return (
-        resources.files("rlfd_study.platforms.mturk").joinpath("templates", name).read_text(encoding="utf-8")
-    )
+    return (resources.files("rlfd_study.platforms.mturk") / "templates" / name).read_text(encoding="utf-8")
 
 
 def batch_variables(cfg: StudyConfig, phase: str) -> list[str]:
