@@ -52,10 +52,11 @@ smoke: demo
 test:
 	$(PYTHON) -m pytest -q
 
-## lint: ruff's checks and its formatter (configured in pyproject.toml), read-only
+## lint: ruff's checks and its formatter, then mypy over rlfd_study (all configured in pyproject.toml), read-only
 lint:
 	$(PYTHON) -m ruff check .
 	$(PYTHON) -m ruff format --check .
+	$(PYTHON) -m mypy
 
 bench:
 	$(PYTHON) benchmarks/bench_engagement.py

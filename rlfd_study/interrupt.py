@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import signal
 from collections.abc import Iterator
+from typing import Any
 
 STOP_SIGNALS = tuple(
     s for s in (getattr(signal, n, None) for n in ("SIGINT", "SIGTERM", "SIGHUP")) if s is not None
@@ -24,6 +25,8 @@ STOP_SIGNALS = tuple(
 
 class Interrupted(KeyboardInterrupt):
     """A stop signal arrived; ``exit_code`` is what the command should exit with."""
+
+    summary: Any = None  # what a stopped render run had done (set by rlfd_study.study.run)
 
     def __init__(self, signum: int) -> None:
         self.signum = int(signum)

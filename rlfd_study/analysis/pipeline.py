@@ -22,6 +22,7 @@ from rlfd_study.errors import InputError
 from rlfd_study.platforms import Platform, get_platform
 
 if TYPE_CHECKING:
+    from rlfd_study.analysis.results import Results
     from rlfd_study.analysis.simulate import SimulationSpec
     from rlfd_study.study.config import StudyConfig
 
@@ -77,8 +78,8 @@ class _Inputs:
     """The files of one analysis, read and checked against each other: the study, the
     results (mapped onto the assignments), ``stimuli.csv`` (None: not there) and the notes."""
 
-    cfg: object
-    results: object
+    cfg: StudyConfig
+    results: Results
     stimuli: pd.DataFrame | None
     notes: list[str]
 

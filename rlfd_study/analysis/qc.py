@@ -45,6 +45,8 @@ Rules (``reason``):
 
 from __future__ import annotations
 
+from typing import cast
+
 import pandas as pd
 
 from rlfd_study.analysis.results import Results
@@ -90,7 +92,7 @@ def _screening(results: Results, survey: SurveyConfig) -> list[tuple[str, str]]:
             if answer != item.eligible:
                 failed.append(f"screen_{item.id} = {answer or 'unanswered'}: {item.criterion}")
         if failed:
-            out.append((row.AssignmentId, "; ".join(failed)))
+            out.append((cast(str, row.AssignmentId), "; ".join(failed)))
     return out
 
 
@@ -198,7 +200,7 @@ def _per_assignment(
 ) -> list[tuple[str, str]]:
     """(AssignmentId, reason) per assignment with offending rows, its rows described and joined, file order."""
     return [
-        (aid, prefix + sep.join(describe(row) for row in group.itertuples()))
+        (cast(str, aid), prefix + sep.join(describe(row) for row in group.itertuples()))
         for aid, group in bad.groupby("AssignmentId", sort=False)
     ]
 

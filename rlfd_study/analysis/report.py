@@ -16,6 +16,7 @@ import os
 import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -124,6 +125,7 @@ def manipulation_text(
     tests = []
     claims = []
     for item in checks:
+        cue: str = item.check or ""  # every item of checks names its cue
         row = anova[anova["measure"] == item.id]
         if row.empty:
             continue
@@ -131,7 +133,7 @@ def manipulation_text(
         tests.append(f"for the {item.check} cue ({item.id}): repeated measures ANOVA, {fmt_decision(row)}")
         d = _desc_map(desc, "mode", item.id)
         pairs = _post_map(post, "mode", item.id)
-        cued = [m for m in results.levels if CUE_LETTER[item.check] in str(m)]
+        cued = [m for m in results.levels if CUE_LETTER[cue] in str(m)]
         uncued = [m for m in results.levels if m not in cued]
         if not cued or not uncued:
             continue
@@ -141,7 +143,7 @@ def manipulation_text(
         against = _and([_levels_text("mode", [m], d) for m in uncued])
         if higher and worst < ALPHA:
             claims.append(
-                f"{subject} are indeed perceived to show more {_CUE_WORD[item.check]} than robots in "
+                f"{subject} are indeed perceived to show more {_CUE_WORD[cue]} than robots in "
                 f"{against}; Bonferroni post-hoc test p < .05 for every such pair "
                 f"(largest {fmt_p(worst)})."
             )
@@ -153,7 +155,7 @@ def manipulation_text(
                 if not (pairs[(c, u)]["mean_diff"] > 0 and pairs[(c, u)]["p_bonf"] < ALPHA)
             ]
             claims.append(
-                f"{subject} are not perceived to show significantly more {_CUE_WORD[item.check]} than "
+                f"{subject} are not perceived to show significantly more {_CUE_WORD[cue]} than "
                 f"robots in {against} in every comparison: not significant for "
                 + ", ".join(failed)
                 + " (Bonferroni)."
@@ -243,6 +245,7 @@ def hypotheses_text(table: pd.DataFrame) -> list[str]:
         "| | hypothesis (the paper's words) | measure | deciding test | verdict | paper |",
         "|---|---|---|---|---|---|",
     ]
+    r: Any  # a row of the verdict table (text cells)
     for r in table.itertuples(index=False):
         test = f"{r.anova}; {r.contrast_results}" if r.anova else r.contrast_results
         out.append(f"| {r.hypothesis} | {r.statement} | {r.measure} | {test} | **{r.verdict}** | {r.paper} |")

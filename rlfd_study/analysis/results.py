@@ -26,7 +26,7 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path, PurePosixPath
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
@@ -91,7 +91,7 @@ def _empty(value: str) -> bool:
 
 def _infer_phase(export: ResultsExport, assignments: pd.DataFrame, cfg: StudyConfig) -> str:
     """The phase whose assignments know most of the participants and whose answers are here."""
-    ids = export.hidden("participant_id").str.strip()
+    ids = cast("pd.Series", export.hidden("participant_id")).str.strip()  # the platform's reader required it
     score = {}
     for phase in ("main", "pilot"):
         known = set(assignments.loc[assignments["phase"] == phase, "participant_id"])
@@ -109,6 +109,7 @@ def _infer_phase(export: ResultsExport, assignments: pd.DataFrame, cfg: StudyCon
 def _levels(cfg: StudyConfig, phase: str, design: pd.DataFrame) -> list:
     factor = FACTORS[phase]
     present = list(pd.unique(design[factor]))
+    order: list[str | float]
     if phase == "main" and cfg.main is not None:
         order = [m for m in cfg.main.modes if m in present]
     elif phase == "pilot" and cfg.pilot is not None:
@@ -270,7 +271,7 @@ def load_results(
         int(design["session"].max()),
         cfg.items(phase),
         export.frame[fields.submission].str.strip(),
-        export.hidden("participant_id").str.strip(),
+        cast("pd.Series", export.hidden("participant_id")).str.strip(),
         assignments,
         assignments_file,
         phase_given=phase_given,
@@ -519,11 +520,11 @@ def _responses(b: _Batch, status: pd.Series, problems: _Problems) -> pd.DataFram
                 ) from None
         responses[name] = pd.to_datetime(pd.Series(stamps, dtype="object"), utc=True)
     backwards = responses["SubmitTime"] < responses["AcceptTime"]
-    for row in np.flatnonzero(backwards.fillna(False).to_numpy()):
+    for back in np.flatnonzero(backwards.fillna(False).to_numpy()).tolist():
         problems.add(
-            f"{fields.submitted} {export.frame[fields.submitted].iat[row].strip()!r} is before "
-            f"{fields.accepted} {export.frame[fields.accepted].iat[row].strip()!r}",
-            int(row),
+            f"{fields.submitted} {export.frame[fields.submitted].iat[back].strip()!r} is before "
+            f"{fields.accepted} {export.frame[fields.accepted].iat[back].strip()!r}",
+            int(back),
             fields.submitted,
         )
     return responses
@@ -539,7 +540,8 @@ def _demographics(responses: pd.DataFrame, b: _Batch, cfg: StudyConfig, screenin
         series = export.answer(name)
         responses[name] = series.str.strip() if series is not None else ""
     for item in screening:
-        responses[f"screen_{item.id}"] = export.answer(f"screen_{item.id}").str.strip().str.lower()
+        screen = cast("pd.Series", export.answer(f"screen_{item.id}"))  # _answer_columns required it
+        responses[f"screen_{item.id}"] = screen.str.strip().str.lower()
     age_text = responses["age"]
     age = pd.to_numeric(
         age_text.where(age_text.str.fullmatch(r"[0-9]{1,3}", na=False), np.nan), errors="coerce"
@@ -591,11 +593,11 @@ def check_against_stimuli(
             )
         )
     if differ:
-        row, mine, theirs = differ[0]
+        row, mine_label, theirs_label = differ[0]
         problems.append(
             Problem(
                 f"{len(differ)} assigned stimuli stand for other conditions in {stimuli_file} (first: "
-                f"{row.stimulus_id!r} is {mine} here, {theirs} there): the assignments no longer "
+                f"{row.stimulus_id!r} is {mine_label} here, {theirs_label} there): the assignments no longer "
                 "match the stimuli (re-run `rlfd-study counterbalance`)",
                 assignments_file,
                 int(row.line),

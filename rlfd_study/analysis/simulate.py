@@ -208,9 +208,9 @@ def item_specs(
                     field=f"{phase}.items.{item.id}.correlation",
                 )
         elif "F" in entry:
-            m = np.array([table[lv][0] for lv in levels])
-            s = np.array([table[lv][1] for lv in levels])
-            rho = calibrate_rho(m, s, float(entry["F"]), n_paper)
+            level_means = np.array([table[lv][0] for lv in levels])
+            level_sds = np.array([table[lv][1] for lv in levels])
+            rho = calibrate_rho(level_means, level_sds, float(entry["F"]), n_paper)
         else:
             rho = 0.5
         specs[item.id] = ItemSpec(levels={lv: table[lv] for lv in levels}, rho=rho)

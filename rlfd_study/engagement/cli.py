@@ -14,7 +14,7 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional, cast
 
 import typer
 
@@ -24,6 +24,7 @@ from rlfd_study.errors import InputError, unknown_name
 
 if TYPE_CHECKING:
     from rlfd_study.engagement.modes import TrajectorySettings
+    from rlfd_study.engagement.settings import EngagementSettings
     from rlfd_study.mocap.motion import Motion
 
 app = App(help="Engagement cues: trace what Pepper does for a clip.")
@@ -126,7 +127,7 @@ def trace(
     mocap: _Mocap = None,
     asf: AsfOption = None,
     tracked: _Tracked = None,
-    mode: _Mode = ...,
+    mode: _Mode = ...,  # type: ignore[assignment]  # required (typer reads ... as no default)
     delay: _Delay = None,
     fps: _Fps = None,
     seed: _Seed = None,
@@ -144,8 +145,9 @@ def trace(
     if src.motion.rescale_note:
         typer.echo(src.motion.rescale_note, err=True)
     settings = _with_gaze(src.settings, gaze)
-    traj = robot_trajectory(_clipped(src.motion, start, end, settings.fps), mode, settings)
-    write_trace(out, traj, settings.fps, settings.robot.joint_names)
+    fps = cast(float, settings.fps)  # _source gives the frame rate (and the engagement settings)
+    traj = robot_trajectory(_clipped(src.motion, start, end, fps), mode, settings)
+    write_trace(out, traj, fps, settings.robot.joint_names)
     _echo_summary(out, traj, settings)
 
 
@@ -175,7 +177,11 @@ def _source(
         raise InputError("give either STUDY.yaml with --skill, or --mocap FILE", field="--mocap")
     if given.fps is not None and not 0 < given.fps < float("inf"):
         raise InputError(f"frame rate must be positive, got {given.fps}", field="--fps")
-    return _from_study(study, skill, given) if study is not None else _from_file(mocap, asf, skill, given)
+    return (
+        _from_study(study, skill, given)
+        if study is not None
+        else _from_file(cast(Path, mocap), asf, skill, given)
+    )
 
 
 def _from_study(study: Path, skill: str | None, given: _Given) -> _Source:
@@ -227,7 +233,7 @@ def _with_gaze(settings: TrajectorySettings, gaze: GazeController | None) -> Tra
     """``settings`` with ``--gaze`` as engagement.gaze.controller, when given."""
     if gaze is None:
         return settings
-    eng = settings.engagement
+    eng = cast("EngagementSettings", settings.engagement)
     return replace(settings, engagement=replace(eng, gaze=replace(eng.gaze, controller=gaze)))
 
 
@@ -242,7 +248,7 @@ def _echo_summary(out: Path, traj, settings: TrajectorySettings) -> None:
     """What was written, how attention moved and how closely the robot imitated."""
     from collections import Counter
 
-    mode, fps, engagement = traj.mode, settings.fps, settings.engagement
+    mode, fps, engagement = traj.mode, settings.fps, cast("EngagementSettings", settings.engagement)
     delay_note = f", imitation delay {traj.delay_frames} frames" if CUE_LETTER["imitation"] in mode else ""
     typer.echo(f"wrote {out}: {traj.angles.shape[0]} frames at {fps:g} fps, mode {mode}{delay_note}")
     if traj.switches is not None:

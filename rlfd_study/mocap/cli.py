@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal, Optional
+from typing import TYPE_CHECKING, Literal, Optional, cast
 
 import numpy as np
 import typer
@@ -139,7 +139,7 @@ def _joint_rows(sk: Skeleton) -> list[dict]:
         p = int(sk.parents[j])
         while p >= 0 and same_point(p) is None:
             p = int(sk.parents[p])
-        return None if p < 0 else point_of[same_point(p)]
+        return None if p < 0 else point_of[cast(int, same_point(p))]  # the loop stopped at a point
 
     return [
         {"name": n, "canonical": canonical_of.get(j), "parent": parent_point(j)}
@@ -303,7 +303,7 @@ def fetch(
     """Download the catalog's clips, verify each sha256, skip what is already there; end with
     the clips present, those missing and what to do next (also offline)."""
     from rich.console import Console
-    from rich.progress import BarColumn, DownloadColumn, Progress, TextColumn, TransferSpeedColumn
+    from rich.progress import BarColumn, DownloadColumn, Progress, TaskID, TextColumn, TransferSpeedColumn
 
     from rlfd_study.data import CATALOG
     from rlfd_study.mocap.catalog import LOCK_NAME, load_catalog
@@ -314,7 +314,7 @@ def fetch(
     # the bundled catalog sits in the installed package: its lock goes beside the clips
     cat = load_catalog(CATALOG, lock=target / LOCK_NAME) if catalog is None else load_catalog(catalog)
     console = Console(stderr=True)
-    tasks: dict[str, int] = {}
+    tasks: dict[str, TaskID] = {}
     with Progress(
         TextColumn("{task.description}"),
         BarColumn(),

@@ -29,6 +29,7 @@ from rlfd_study.study.participant_files import ParticipantFiles, ParticipantTabl
 if TYPE_CHECKING:
     import numpy as np
     import pandas as pd
+    from pandas._libs import NaTType
 
     from rlfd_study.study.config import StudyConfig
 
@@ -73,7 +74,7 @@ class ResultsExport:
     fields: ExportFields
     statuses: tuple[str, ...]
     time_example: str
-    parse_time: Callable[[str], pd.Timestamp]
+    parse_time: Callable[[str], pd.Timestamp | NaTType]
     read_answer: Callable[[pd.DataFrame, str], pd.Series | None]
     notes: list[str] = field(default_factory=list)
 

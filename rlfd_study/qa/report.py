@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -22,6 +22,7 @@ from rlfd_study.qa import staging_metrics
 from rlfd_study.qa.metrics import METRICS, StimulusRun, arm_directions, evaluate, measured_lag
 
 if TYPE_CHECKING:
+    from rlfd_study.engagement.settings import EngagementSettings
     from rlfd_study.study.config import StudyConfig
 
 QA_DIR = "qa"  # timelines go to <out>/qa/<stimulus_id>.png
@@ -52,8 +53,8 @@ def stimulus_run(cfg: StudyConfig, row: dict) -> StimulusRun:
         {k: "" if v is None else str(v) for k, v in row.items()},
         motion,
         traj,
-        settings.fps,
-        settings.engagement.imitation.style,
+        cast(float, settings.fps),  # trajectory_settings gives the study's fps and engagement
+        cast("EngagementSettings", settings.engagement).imitation.style,
         extra={"staging": staging, "cfg": cfg},
         distance_m=settings.distance_m,
         robot=settings.robot,
@@ -67,7 +68,7 @@ def qa_table(runs: list[StimulusRun]) -> tuple[list[str], list[dict]]:
     """Header and rows: the stimulus's identity, then every metric column (union, first-seen order)."""
     rows, header = [], list(ID_COLUMNS)
     for run in runs:
-        row = {k: run.row.get(k, "") for k in ID_COLUMNS}
+        row: dict[str, str | float] = {k: run.row.get(k, "") for k in ID_COLUMNS}
         row["frames"] = str(run.trajectory.angles.shape[0])
         for k, v in evaluate(run).items():
             if k not in header:
@@ -195,8 +196,8 @@ def timeline_png(run: StimulusRun, path: Path) -> Path:
     tr = run.trajectory
     t = np.arange(tr.angles.shape[0]) / run.fps
     panels = (1 if run.has_attention else 0) + 1 + (1 if tr.fidelity is not None else 0)
-    fig, axes = plt.subplots(panels, 1, figsize=(8, 1.8 * panels + 0.5), sharex=True, squeeze=False)
-    axes = list(axes[:, 0])
+    fig, grid = plt.subplots(panels, 1, figsize=(8, 1.8 * panels + 0.5), sharex=True, squeeze=False)
+    axes = list(grid[:, 0])
     if run.has_attention:
         _attention_panel(axes.pop(0), run, t)
     _head_panel(axes[0], tr, t, run.robot)
@@ -242,7 +243,7 @@ def _head_panel(ax, tr, t: np.ndarray, robot) -> None:
 
 #: the upper-arm elevation curves of the imitation panel: (who, direction component, style;
 #: ``{robot}`` in a label is the robot's title)
-_ARM_CURVES = [
+_ARM_CURVES: list[tuple[str, int, dict[str, Any]]] = [
     ("human", 8, dict(color="0.3", lw=1, label="instructor R upper arm")),
     ("robot", 8, dict(color="C3", lw=1, label="{robot} R upper arm")),
     ("human", 2, dict(color="0.6", lw=1, ls="--", label="instructor L")),

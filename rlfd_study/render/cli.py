@@ -151,7 +151,14 @@ class _FrameBar:
     """A frames progress bar shown once frames flow, so input errors print without a bar."""
 
     def __init__(self, name: str) -> None:
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TaskID,
+            TextColumn,
+            TimeRemainingColumn,
+        )
 
         self.bar = Progress(
             TextColumn(f"[bold]{name}"),
@@ -161,7 +168,7 @@ class _FrameBar:
             TimeRemainingColumn(),
             transient=False,
         )
-        self.task = None
+        self.task: TaskID | None = None
 
     def progress(self, done: int, total: int) -> None:
         if self.task is None:

@@ -157,7 +157,7 @@ def merge_rows(groups: list[list[dict]], *, sources: list[str] | None = None) ->
     return list(merged.values())
 
 
-def merge_manifests(paths: list[str | os.PathLike[str]], out: str | os.PathLike[str]) -> list[dict]:
+def merge_manifests(paths: Sequence[str | os.PathLike[str]], out: str | os.PathLike[str]) -> list[dict]:
     """Merge shard manifests into ``out``; ``file`` paths are rebased onto ``out``'s directory."""
     out = Path(out)
     groups = []
@@ -194,6 +194,7 @@ def _check_batch(
                 first = first or (line, c, row[c] or "(empty)")
     problems = []
     if bad:
+        assert first is not None  # set with the first bad URL
         problems.append(
             Problem(
                 f"{bad} URL(s) name no video of {MANIFEST} (first: {first[2]}); the batch is "
@@ -257,7 +258,7 @@ def check_outputs(
         ok_frames += frames
         problems += [problem] if problem else []
     n_ok = len(rows) - len(problems)
-    roles = {}
+    roles: dict[str, int] = {}
     for r in rows:
         roles[r["role"]] = roles.get(r["role"], 0) + 1
     done.append(

@@ -15,6 +15,7 @@ What to upload is :mod:`rlfd_study.study.upload`'s (it reads the manifest; this 
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from rlfd_study.study.participant_files import ParticipantFiles
@@ -88,7 +89,7 @@ def batch_problems(
     return lines
 
 
-def summarize(paths: list[Path], what: str, limit: int = 3) -> str:
+def summarize(paths: Sequence[str | Path], what: str, limit: int = 3) -> str:
     """``N what: a, b, c and K more`` (a few names, never a wall of lines)."""
     names = [p.name if isinstance(p, Path) else str(p) for p in paths]
     shown = ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")

@@ -28,12 +28,13 @@ removed by the next run that renders those stimuli.
 from __future__ import annotations
 
 import fnmatch
+import functools
 import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from rlfd_study.errors import InputError, UnwritableDiskError
 from rlfd_study.fileio import check_output_dir
@@ -268,7 +269,9 @@ def _chosen(plan: list[Stimulus], req: RunRequest) -> list[Stimulus]:
 
 def _remove_leftovers(out: Path, chosen_ids: set[str], summary: RunSummary, log) -> None:
     """Delete a killed run's temporary files of the chosen stimuli and of this manifest."""
-    own_tmp = [p for p in out.glob(f".{summary.manifest.name}.*.tmp")]  # this manifest's, under our lock
+    own_tmp = [
+        p for p in out.glob(f".{cast(Path, summary.manifest).name}.*.tmp")
+    ]  # this manifest's, under our lock
     for p in outputs.leftovers(out, chosen_ids) + own_tmp:  # a killed run's; we hold the lock for these ids
         p.unlink(missing_ok=True)
         summary.removed.append(p)
@@ -302,10 +305,11 @@ class _Saver:
         self.want = {s.stimulus_id: s.inputs_sha256 for s in plan}
 
     def __call__(self) -> None:
-        disk = finished(self.out, self.plan, _rows_of(self.summary.manifest, self.out))
+        manifest = cast(Path, self.summary.manifest)  # render_study names it before any save
+        disk = finished(self.out, self.plan, _rows_of(manifest, self.out))
         rows = {**disk, **self.own}
         mf.write_manifest(
-            self.summary.manifest, [r for sid, r in rows.items() if self.want.get(sid) == r["inputs_sha256"]]
+            manifest, [r for sid, r in rows.items() if self.want.get(sid) == r["inputs_sha256"]]
         )
 
 
@@ -392,9 +396,7 @@ def _run(cfg: StudyConfig, todo: list[Stimulus], out: Path, state: _RunState, re
         if jobs == 1:
             for stim in todo:
                 try:
-                    row = render_one(
-                        cfg, stim, out, lambda d, t, sid=stim.stimulus_id: bars.video_progress(sid, d, t)
-                    )
+                    row = render_one(cfg, stim, out, functools.partial(bars.video_progress, stim.stimulus_id))
                 except InputError as exc:
                     bars.finish(stim, error=exc)
                     continue

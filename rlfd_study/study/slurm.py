@@ -75,9 +75,9 @@ class SlurmOptions:
             raise InputError(
                 f"expected a SLURM memory size such as 4G or 8000M, got {self.mem!r}", field="--mem"
             )
-        for name, value in (("--partition", self.partition), ("--job-name", self.job_name)):
-            if value is not None and not _NAME.match(value):
-                raise InputError(f"expected letters, digits and _.,+- only, got {value!r}", field=name)
+        for name, label in (("--partition", self.partition), ("--job-name", self.job_name)):
+            if label is not None and not _NAME.match(label):
+                raise InputError(f"expected letters, digits and _.,+- only, got {label!r}", field=name)
         for line in self.extra:
             if "\n" in line or not extra_line(line).startswith("#SBATCH --"):
                 raise InputError(

@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -28,6 +29,9 @@ from rlfd_study.errors import InputError
 from rlfd_study.platforms.base import ExportFields, ResultsExport, SimulatedPosting, Submission
 from rlfd_study.study.config import StudyConfig
 from rlfd_study.survey.layout import LIKERT_POINTS
+
+if TYPE_CHECKING:
+    from pandas._libs import NaTType
 
 #: Standard columns of a batch results download, before the Input.* columns.
 STANDARD_COLUMNS = [
@@ -91,7 +95,7 @@ _TZ = {
 }
 
 
-def parse_mturk_time(value: str) -> pd.Timestamp:
+def parse_mturk_time(value: str) -> pd.Timestamp | NaTType:
     """``"Wed Dec 13 10:15:02 PST 2023"`` (the download's format) or ISO 8601 -> UTC."""
     value = value.strip()
     if not value:
