@@ -12,6 +12,7 @@ import is an ImportError, never a command that silently disappears. Bad input ra
 from __future__ import annotations
 
 import sys
+from typing import Annotated
 
 import typer
 
@@ -50,9 +51,12 @@ def _print_version(value: bool) -> None:
 
 @app.callback()
 def _root(
-    version: bool = typer.Option(
-        False, "--version", callback=_print_version, is_eager=True, help="Print the package version and exit."
-    ),
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_print_version, is_eager=True, help="Print the package version and exit."
+        ),
+    ] = False,
 ) -> None:
     """rlfd-study: stimuli, designs, surveys and analysis for robot engagement-cue studies."""
 

@@ -37,28 +37,35 @@ def analyze(
     results: Annotated[Path, typer.Argument(metavar="RESULTS", help="MTurk batch results CSV as downloaded")],
     study: cliutil.StudyOption,
     assignments: cliutil.AssignmentsOption = None,
-    phase: Optional[Phase] = typer.Option(None, "--phase", help="the phase (default: inferred)"),
-    out: Optional[Path] = typer.Option(
-        None,
-        "--out",
-        metavar=cliutil.OUT_DIR_METAVAR,
-        help="output directory (default: <output.dir of the study>/analysis)",
-    ),
-    manipulation_checks: Optional[bool] = typer.Option(
-        None,
-        "--manipulation-checks/--no-manipulation-checks",
-        help="exclude responses failing a manipulation check (default: qc.manipulation_checks)",
-    ),
-    exclude_workers: Optional[list[Path]] = typer.Option(
-        None,
-        "--exclude-workers",
-        metavar="FILE",
-        help="exclude workers listed in FILE: an earlier batch's results CSV (e.g. the "
-        "pilot's) or a text file with one WorkerId per line; may repeat",
-    ),
-    stimuli: Optional[Path] = typer.Option(
-        None, "--stimuli", help="the render's stimuli.csv (default: beside the assignments)"
-    ),
+    phase: Annotated[Optional[Phase], typer.Option("--phase", help="the phase (default: inferred)")] = None,
+    out: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--out",
+            metavar=cliutil.OUT_DIR_METAVAR,
+            help="output directory (default: <output.dir of the study>/analysis)",
+        ),
+    ] = None,
+    manipulation_checks: Annotated[
+        Optional[bool],
+        typer.Option(
+            "--manipulation-checks/--no-manipulation-checks",
+            help="exclude responses failing a manipulation check (default: qc.manipulation_checks)",
+        ),
+    ] = None,
+    exclude_workers: Annotated[
+        Optional[list[Path]],
+        typer.Option(
+            "--exclude-workers",
+            metavar="FILE",
+            help="exclude workers listed in FILE: an earlier batch's results CSV (e.g. the "
+            "pilot's) or a text file with one WorkerId per line; may repeat",
+        ),
+    ] = None,
+    stimuli: Annotated[
+        Optional[Path],
+        typer.Option("--stimuli", help="the render's stimuli.csv (default: beside the assignments)"),
+    ] = None,
 ) -> None:
     """QC, descriptives, repeated-measures ANOVA, Bonferroni post hoc tests, hypotheses, figures, report.md."""
     from rlfd_study.analysis.pipeline import AnalysisRequest, run_analysis
@@ -102,26 +109,36 @@ def _print_analysis(summary: AnalysisSummary) -> None:
     ),
 )
 def qualify_workers(
-    lists: list[Path] = typer.Argument(
-        ...,
-        metavar="LIST",
-        help="results CSVs of earlier batches (e.g. the pilot's) or text files with one WorkerId per line",
-    ),
-    qualification: str = typer.Option(
-        ...,
-        "--qualification",
-        help="the qualification type's name on the requester site, e.g. 'rlfd pilot participant'",
-    ),
-    output: Optional[Path] = typer.Option(
-        None,
-        "--output",
-        "-o",
-        metavar=cliutil.OUTPUT_METAVAR,
-        help="worker CSV to upload (required; Manage > Workers > Upload CSV)",
-    ),
+    lists: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="LIST",
+            help="results CSVs of earlier batches (e.g. the pilot's) or text files with one WorkerId per line",
+        ),
+    ],
+    qualification: Annotated[
+        str,
+        typer.Option(
+            "--qualification",
+            help="the qualification type's name on the requester site, e.g. 'rlfd pilot participant'",
+        ),
+    ],
+    output: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--output",
+            "-o",
+            metavar=cliutil.OUTPUT_METAVAR,
+            help="worker CSV to upload (required; Manage > Workers > Upload CSV)",
+        ),
+    ] = None,
     out: cliutil.OutAlias = None,
-    score: int = typer.Option(1, "--score", min=0, max=100, help="the qualification score to assign"),
-    platform: str = typer.Option("mturk", "--platform", help="the recruiting platform the files are from"),
+    score: Annotated[
+        int, typer.Option("--score", min=0, max=100, help="the qualification score to assign")
+    ] = 1,
+    platform: Annotated[
+        str, typer.Option("--platform", help="the recruiting platform the files are from")
+    ] = "mturk",
 ) -> None:
     """The requester site's worker-upload CSV that assigns a qualification to every listed worker,
     so the next HIT can require that the qualification "has not been granted"."""
@@ -149,26 +166,34 @@ def qualify_workers(
 def simulate_responses(
     study: cliutil.StudyOption,
     assignments: cliutil.AssignmentsOption = None,
-    phase: Phase = typer.Option("main", "--phase", help="the phase to simulate"),
-    means: Optional[Path] = typer.Option(None, "--means", help="YAML of means/SDs (default: the paper's)"),
-    output: Optional[Path] = typer.Option(
-        None,
-        "--output",
-        "-o",
-        metavar=cliutil.OUTPUT_METAVAR,
-        help="results CSV to write, planted rows listed in "
-        "<stem>.planted.csv (default: simulated_results_<phase>.csv in "
-        "output.dir of the study)",
-    ),
+    phase: Annotated[Phase, typer.Option("--phase", help="the phase to simulate")] = "main",
+    means: Annotated[
+        Optional[Path], typer.Option("--means", help="YAML of means/SDs (default: the paper's)")
+    ] = None,
+    output: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--output",
+            "-o",
+            metavar=cliutil.OUTPUT_METAVAR,
+            help="results CSV to write, planted rows listed in "
+            "<stem>.planted.csv (default: simulated_results_<phase>.csv in "
+            "output.dir of the study)",
+        ),
+    ] = None,
     out: cliutil.OutAlias = None,
-    batch: Optional[Path] = typer.Option(
-        None,
-        "--batch",
-        help="batch input CSV for the Input.* columns (default: mturk_batch_<phase>.csv "
-        "beside the assignments if present, else rebuilt)",
-    ),
-    seed: Optional[int] = typer.Option(None, "--seed", help="default: the study seed"),
-    bad_per_kind: int = typer.Option(2, "--bad-per-kind", min=0, help="planted bad responses of each kind"),
+    batch: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--batch",
+            help="batch input CSV for the Input.* columns (default: mturk_batch_<phase>.csv "
+            "beside the assignments if present, else rebuilt)",
+        ),
+    ] = None,
+    seed: Annotated[Optional[int], typer.Option("--seed", help="default: the study seed")] = None,
+    bad_per_kind: Annotated[
+        int, typer.Option("--bad-per-kind", min=0, help="planted bad responses of each kind")
+    ] = 2,
 ) -> None:
     """Synthetic MTurk batch results (download format) from means and SDs, with planted bad rows."""
     from rlfd_study.analysis.pipeline import SimulationRequest, simulate_to_files, simulation_inputs

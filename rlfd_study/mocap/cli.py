@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal, Optional, cast
+from typing import TYPE_CHECKING, Annotated, Literal, Optional, cast
 
 import numpy as np
 import typer
@@ -22,22 +22,32 @@ app = App(
     epilog=example("rlfd-study mocap info 13_17", "rlfd-study mocap fetch --clip 13_17"),
 )
 
-_ASF = typer.Option(None, "--asf", help="ASF skeleton of an AMC file (default: <subject>.asf beside it)")
-_SCALE = typer.Option(
-    None,
-    "--scale",
-    help="BVH length unit: meters per file unit or m|dm|cm|mm|in|cmu (default: from the stature)",
-)
-_UP = typer.Option(
-    None, "--up", case_sensitive=False, help="BVH up axis (default: detected, head above hips, feet below)"
-)
-_FIRST = typer.Option(
-    "auto",
-    "--first-frame",
-    case_sensitive=False,
-    help="BVH first frame: auto (dropped only when a rest pose far from the motion), keep, drop",
-)
 FirstFrame = Literal["auto", "keep", "drop"]
+_ASF = Annotated[
+    Optional[Path],
+    typer.Option("--asf", help="ASF skeleton of an AMC file (default: <subject>.asf beside it)"),
+]
+_SCALE = Annotated[
+    Optional[str],
+    typer.Option(
+        "--scale",
+        help="BVH length unit: meters per file unit or m|dm|cm|mm|in|cmu (default: from the stature)",
+    ),
+]
+_UP = Annotated[
+    Optional[UpAxis],
+    typer.Option(
+        "--up", case_sensitive=False, help="BVH up axis (default: detected, head above hips, feet below)"
+    ),
+]
+_FIRST = Annotated[
+    FirstFrame,
+    typer.Option(
+        "--first-frame",
+        case_sensitive=False,
+        help="BVH first frame: auto (dropped only when a rest pose far from the motion), keep, drop",
+    ),
+]
 #: --first-frame -> load_motion(drop_tpose=...): None = decide from the file
 _DROP_TPOSE: dict[str, bool | None] = {"auto": None, "keep": False, "drop": True}
 
@@ -104,12 +114,14 @@ def _load(
     )
 )
 def info(
-    file: Path = typer.Argument(..., metavar="FILE", help="motion file: .amc (with its ASF), .asf or .bvh"),
-    asf: Optional[Path] = _ASF,
-    scale: Optional[str] = _SCALE,
-    up: Optional[UpAxis] = _UP,
-    first_frame: FirstFrame = _FIRST,
-    as_json: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
+    file: Annotated[
+        Path, typer.Argument(metavar="FILE", help="motion file: .amc (with its ASF), .asf or .bvh")
+    ],
+    asf: _ASF = None,
+    scale: _SCALE = None,
+    up: _UP = None,
+    first_frame: _FIRST = "auto",
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON instead of a table")] = False,
 ) -> None:
     """Joints, frame count, frame rate, duration, bounding box and bone lengths of a clip,
     and how the reader decided naming, unit, up axis, rest pose and first frame."""
@@ -210,21 +222,24 @@ def _print_info(out: dict, motion: Motion) -> None:
     epilog=example("rlfd-study mocap positions 13_17 --fps 30 --start 2 --end 12 --output positions.csv")
 )
 def positions(
-    file: Path = typer.Argument(..., metavar="FILE", help="motion file: .amc (with its ASF) or .bvh"),
-    output: Optional[Path] = typer.Option(
-        None, "--output", "-o", metavar=OUTPUT_METAVAR, help="CSV to write (required; atomically)"
-    ),
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="motion file: .amc (with its ASF) or .bvh")],
+    output: Annotated[
+        Optional[Path],
+        typer.Option("--output", "-o", metavar=OUTPUT_METAVAR, help="CSV to write (required; atomically)"),
+    ] = None,
     out: OutAlias = None,
-    asf: Optional[Path] = _ASF,
-    fps: str = typer.Option("30", "--fps", help="output frame rate, or 'source' for the file's own rate"),
-    start: Optional[float] = typer.Option(None, "--start", help="first second (inclusive)"),
-    end: Optional[float] = typer.Option(None, "--end", help="last second (exclusive)"),
-    canonical: bool = typer.Option(
-        False, "--canonical", help="name columns by CMU bone instead of the file's names"
-    ),
-    scale: Optional[str] = _SCALE,
-    up: Optional[UpAxis] = _UP,
-    first_frame: FirstFrame = _FIRST,
+    asf: _ASF = None,
+    fps: Annotated[
+        str, typer.Option("--fps", help="output frame rate, or 'source' for the file's own rate")
+    ] = "30",
+    start: Annotated[Optional[float], typer.Option("--start", help="first second (inclusive)")] = None,
+    end: Annotated[Optional[float], typer.Option("--end", help="last second (exclusive)")] = None,
+    canonical: Annotated[
+        bool, typer.Option("--canonical", help="name columns by CMU bone instead of the file's names")
+    ] = False,
+    scale: _SCALE = None,
+    up: _UP = None,
+    first_frame: _FIRST = "auto",
 ) -> None:
     """The position form as CSV: frame,time_s,<joint>_x,<joint>_y,<joint>_z,... (meters, z up)."""
     out = output_file(output, out, example="positions.csv")
@@ -284,21 +299,28 @@ def _write_csv(out: Path, header: list[str], data: np.ndarray) -> None:
     )
 )
 def fetch(
-    catalog: Optional[Path] = typer.Option(
-        None, "--catalog", help="clip catalog (default: the bundled catalog of the paper's CMU trials)"
-    ),
-    base_url: Optional[str] = typer.Option(
-        None, "--base-url", help="mirror (http:// or file://); default: mocap.cs.cmu.edu"
-    ),
-    dest: Optional[Path] = typer.Option(
-        None,
-        "--dest",
-        help="where to put the files (default: $RLFD_MOCAP_DIR, else "
-        "the catalog's folder; for the bundled catalog mocap/)",
-    ),
-    clip: Optional[list[str]] = typer.Option(
-        None, "--clip", metavar="TRIAL", help="only this trial (repeatable), e.g. 13_17"
-    ),
+    catalog: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--catalog", help="clip catalog (default: the bundled catalog of the paper's CMU trials)"
+        ),
+    ] = None,
+    base_url: Annotated[
+        Optional[str],
+        typer.Option("--base-url", help="mirror (http:// or file://); default: mocap.cs.cmu.edu"),
+    ] = None,
+    dest: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--dest",
+            help="where to put the files (default: $RLFD_MOCAP_DIR, else "
+            "the catalog's folder; for the bundled catalog mocap/)",
+        ),
+    ] = None,
+    clip: Annotated[
+        Optional[list[str]],
+        typer.Option("--clip", metavar="TRIAL", help="only this trial (repeatable), e.g. 13_17"),
+    ] = None,
 ) -> None:
     """Download the catalog's clips, verify each sha256, skip what is already there; end with
     the clips present, those missing and what to do next (also offline)."""

@@ -176,12 +176,12 @@ def _print_reports(reports) -> bool:
 def counterbalance(
     study: StudyArg,
     out: StudyOutDir = None,
-    check: Optional[Path] = typer.Option(
-        None, "--check", help="verify this assignments.csv instead of writing one"
-    ),
-    allow_imbalance: bool = typer.Option(
-        False, "--allow-imbalance", help="accept counts that cannot be balanced"
-    ),
+    check: Annotated[
+        Optional[Path], typer.Option("--check", help="verify this assignments.csv instead of writing one")
+    ] = None,
+    allow_imbalance: Annotated[
+        bool, typer.Option("--allow-imbalance", help="accept counts that cannot be balanced")
+    ] = False,
 ) -> None:
     """Write assignments.csv and each phase's per-participant file of the study's platform
     (MTurk: mturk_batch_<phase>.csv; no videos needed), or --check a file."""
@@ -264,16 +264,18 @@ def _write_batches(cfg: StudyConfig, target: Path, rows: list[dict], plan) -> No
     ),
 )
 def manifest_merge(
-    manifests: list[Path] = typer.Argument(
-        ..., metavar="MANIFEST", help="shard manifests (stimuli.shard-I-of-N.csv)"
-    ),
-    output: Optional[Path] = typer.Option(
-        None,
-        "--output",
-        "-o",
-        metavar=OUTPUT_METAVAR,
-        help="merged manifest to write (required), e.g. out/study/stimuli.csv",
-    ),
+    manifests: Annotated[
+        list[Path], typer.Argument(metavar="MANIFEST", help="shard manifests (stimuli.shard-I-of-N.csv)")
+    ],
+    output: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--output",
+            "-o",
+            metavar=OUTPUT_METAVAR,
+            help="merged manifest to write (required), e.g. out/study/stimuli.csv",
+        ),
+    ] = None,
     out: OutAlias = None,
 ) -> None:
     """Merge shard manifests into one stimuli.csv (file paths rebased onto its directory)."""
@@ -286,7 +288,7 @@ def manifest_merge(
 
 @manifest_app.command("check", epilog=example("rlfd-study manifest check out/smoke"))
 def manifest_check(
-    directory: Path = typer.Argument(..., metavar="DIR", help="a study output directory"),
+    directory: Annotated[Path, typer.Argument(metavar="DIR", help="a study output directory")],
 ) -> None:
     """Every video of stimuli.csv exists, matches its sha256 and decodes as H.264 with its
     frame count; every URL of the per-participant files (MTurk's batch files) names a listed video."""
@@ -309,8 +311,12 @@ def manifest_check(
     ),
 )
 def upload_list(
-    directory: Path = typer.Argument(..., metavar="DIR", help="a study output directory (with stimuli.csv)"),
-    copy_to: Optional[Path] = typer.Option(None, "--copy", help="copy exactly these files into this folder"),
+    directory: Annotated[
+        Path, typer.Argument(metavar="DIR", help="a study output directory (with stimuli.csv)")
+    ],
+    copy_to: Annotated[
+        Optional[Path], typer.Option("--copy", help="copy exactly these files into this folder")
+    ] = None,
 ) -> None:
     """Print (or --copy) exactly the files to host at stimuli_base_url: each video of
     stimuli.csv and its poster. Nothing else of the output folder may be uploaded: the

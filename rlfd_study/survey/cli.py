@@ -74,10 +74,16 @@ class _Hit:
 def survey(
     study: StudyArg,
     out: _SurveyOut = None,
-    phase: Optional[Phase] = typer.Option(None, "--phase", help="default: every phase of the study"),
-    preview: bool = typer.Option(False, "--preview", help="serve the layout on 127.0.0.1 to click through"),
-    port: int = typer.Option(0, "--port", min=0, max=65535, help="preview port (0: any free port)"),
-    row: int = typer.Option(1, "--row", min=1, help="preview: which batch row (1-based)"),
+    phase: Annotated[
+        Optional[Phase], typer.Option("--phase", help="default: every phase of the study")
+    ] = None,
+    preview: Annotated[
+        bool, typer.Option("--preview", help="serve the layout on 127.0.0.1 to click through")
+    ] = False,
+    port: Annotated[
+        int, typer.Option("--port", min=0, max=65535, help="preview port (0: any free port)")
+    ] = 0,
+    row: Annotated[int, typer.Option("--row", min=1, help="preview: which batch row (1-based)")] = 1,
 ) -> None:
     """Write the MTurk HIT of each phase; with --preview, serve it locally until Ctrl-C."""
     from rlfd_study.study.config import load_study
