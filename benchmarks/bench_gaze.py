@@ -10,7 +10,7 @@ for both filter kernels: latency to take the attention and share of the swing he
 
     RLFD_MOCAP_DIR=../shared/mocap/cmu python benchmarks/bench_gaze.py [configs/study-offline.yaml] [--seeds 5]
 
-Targets (issue 11): switches <= 3/s, median fixation >= 0.3 s, <= 2 % of frames at the
+Targets of the gaze controller: switches <= 3/s, median fixation >= 0.3 s, <= 2 % of frames at the
 head velocity limit, every seed pair agrees >= 85 %, swing taken within 0.5 s and held >= 80 %.
 """
 

@@ -1,4 +1,4 @@
-"""BVH files from every common exporter read right without flags (issue #13).
+"""BVH files from every common exporter read right without flags.
 
 Each file of the corpus (tests/mocap_corpus.py: one human written under an exporter's
 names, channel orders, unit, up axis, rest-pose convention and line endings) goes through

@@ -31,7 +31,7 @@ def _frames(monkeypatch, old=False, shadows=True):
     STAND_INIT = load_robot("pepper").rest_pose
     from tests.conftest import REPO
 
-    if old:  # the settings before issue 12: short depth range, wide frustum, key light from the side
+    if old:  # the earlier shadow settings: short depth range, wide frustum, key light from the side
         monkeypatch.setattr(S, "ZFAR", 40)
         monkeypatch.setattr(S, "SHADOWCLIP", 1.2)
         assert OLD_KEY[0] in S._STAGE
