@@ -15,11 +15,8 @@ as it reads.
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 from urllib.parse import quote, unquote, urlsplit
-
-if TYPE_CHECKING:
-    from rlfd_study.study.config import StudyConfig
 
 #: characters that never appear in a usable base URL unescaped (HTML/CSV/shell hazards)
 _UNSAFE = set(" \"'<>`\\{}|^\t\r\n")
@@ -65,7 +62,14 @@ def join_url(base: str, name: str) -> str:
     return (base if base.endswith("/") else base + "/") + quoted
 
 
-def stimulus_url(cfg: StudyConfig, file: str) -> str:
+class _StudyOutput(Protocol):
+    """What :func:`stimulus_url` reads of a ``StudyConfig`` (study.config imports this module)."""
+
+    @property
+    def output(self) -> Any: ...
+
+
+def stimulus_url(cfg: _StudyOutput, file: str) -> str:
     """The URL workers load for ``file`` (a manifest/plan path such as ``videos/<id>.mp4``
     or ``videos/<id>.poster.png``, or a bare name), from ``cfg.output.stimuli_base_url``."""
     return join_url(cfg.output.stimuli_base_url, file)
