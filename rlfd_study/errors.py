@@ -7,8 +7,9 @@ stay ordinary exceptions.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
 from dataclasses import dataclass
-from pathlib import Path
 
 
 @dataclass
@@ -40,7 +41,7 @@ class InputError(Exception):
         self,
         message: str | None = None,
         *,
-        file: str | Path | None = None,
+        file: str | os.PathLike[str] | None = None,
         line: int | None = None,
         field: str | None = None,
         problems: list[Problem] | None = None,
@@ -67,7 +68,7 @@ class UnwritableDiskError(InputError):
     read-only file system): a ``render`` run stops at once instead of failing video after video."""
 
 
-def did_you_mean(name: str, known) -> str:  # noqa: ANN001 - any iterable of names
+def did_you_mean(name: str, known: Iterable[object]) -> str:
     """``"did you mean 'wave'? "`` for the known name closest to a misspelt ``name``, else ``""``
     (difflib's ratio >= 0.6, its default threshold for a typo)."""
     import difflib
@@ -81,9 +82,9 @@ def unknown_name(
     name: str,
     known,
     *,
-    where: str = "the study defines",  # noqa: ANN001
+    where: str = "the study defines",
     field: str | None = None,
-    file: str | Path | None = None,
+    file: str | os.PathLike[str] | None = None,
 ) -> InputError:
     """The error for a name that is not one of ``known`` (a skill, a stimulus id, ...): the
     closest known name when ``name`` looks like a typo, then every known name."""

@@ -23,9 +23,13 @@ import functools
 import os
 import re
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rlfd_study.errors import InputError
+
+if TYPE_CHECKING:
+    import yaml
+    from pydantic_core import ErrorDetails
 
 #: deeper nesting than any config needs (the study YAML nests 5 levels)
 MAX_DEPTH = 64
@@ -91,14 +95,14 @@ def _yaml12_loader(base: type) -> type:
     return Yaml12Loader
 
 
-def _construct_int(loader, node) -> int | str:  # noqa: ANN001 - a PyYAML loader and node
+def _construct_int(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> int | str:
     text = loader.construct_scalar(node)
     if not _INT.match(text):  # an explicit !!int tag on another form
         return text
     return int(text) if len(text.lstrip("+-")) <= MAX_INT_DIGITS else text
 
 
-def _construct_float(loader, node) -> float | str:  # noqa: ANN001
+def _construct_float(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> float | str:
     text = loader.construct_scalar(node)
     if not _FLOAT.match(text):
         return text
@@ -249,7 +253,7 @@ def load_with_lines(path: str | os.PathLike[str], what: str = "YAML file") -> tu
     return data, LineMap(root)
 
 
-def pydantic_message(err: dict) -> str:
+def pydantic_message(err: ErrorDetails) -> str:
     """A pydantic error's message without the "Value error, " / "Assertion failed, " that
     pydantic puts before a validator's own words."""
     msg = err["msg"]

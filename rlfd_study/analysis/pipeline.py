@@ -22,7 +22,9 @@ from rlfd_study.errors import InputError
 from rlfd_study.platforms import Platform, get_platform
 
 if TYPE_CHECKING:
+    from rlfd_study.analysis.results import Results
     from rlfd_study.analysis.simulate import SimulationSpec
+    from rlfd_study.study.config import StudyConfig
 
 
 @dataclass(frozen=True)
@@ -76,8 +78,8 @@ class _Inputs:
     """The files of one analysis, read and checked against each other: the study, the
     results (mapped onto the assignments), ``stimuli.csv`` (None: not there) and the notes."""
 
-    cfg: object
-    results: object
+    cfg: StudyConfig
+    results: Results
     stimuli: pd.DataFrame | None
     notes: list[str]
 
@@ -182,7 +184,9 @@ def _check_stimuli(
     )
 
 
-def study_id_check(cfg, assignments: pd.DataFrame, assignments_csv: Path, study: Path) -> list[str]:
+def study_id_check(
+    cfg: StudyConfig, assignments: pd.DataFrame, assignments_csv: Path, study: Path
+) -> list[str]:
     """The assignments' stimulus ids must be ids this study YAML plans (with the blinding
     secret beside the assignments): another study's YAML or assignments is an error. Returns
     notes where it cannot be checked."""

@@ -7,7 +7,7 @@ resolve against its directory; ``--out`` defaults to the study's ``output.dir``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
@@ -23,6 +23,9 @@ from rlfd_study.cliutil import (
     study_dir,
 )
 from rlfd_study.errors import InputError, Problem
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 app = App(help="Study pipeline: validate, render, counterbalance, manifests.")
 manifest_app = App(
@@ -125,7 +128,7 @@ def render(
         typer.echo(line)
 
 
-def _renderable_study(study: Path):  # noqa: ANN202 - a StudyConfig
+def _renderable_study(study: Path) -> StudyConfig:
     """The study, loaded; an InputError listing every missing input or out-of-range value
     (before any output folder is touched)."""
     from rlfd_study.study.config import load_study
@@ -173,12 +176,12 @@ def _print_reports(reports) -> bool:
 def counterbalance(
     study: StudyArg,
     out: StudyOutDir = None,
-    check: Optional[Path] = typer.Option(
-        None, "--check", help="verify this assignments.csv instead of writing one"
-    ),
-    allow_imbalance: bool = typer.Option(
-        False, "--allow-imbalance", help="accept counts that cannot be balanced"
-    ),
+    check: Annotated[
+        Optional[Path], typer.Option("--check", help="verify this assignments.csv instead of writing one")
+    ] = None,
+    allow_imbalance: Annotated[
+        bool, typer.Option("--allow-imbalance", help="accept counts that cannot be balanced")
+    ] = False,
 ) -> None:
     """Write assignments.csv and each phase's per-participant file of the study's platform
     (MTurk: mturk_batch_<phase>.csv; no videos needed), or --check a file."""
@@ -211,7 +214,7 @@ def _check_assignments_file(check: Path) -> None:
         raise InputError("the assignments fail the balance properties listed above", file=check)
 
 
-def _write_design(cfg, target: Path, allow_imbalance: bool) -> None:  # noqa: ANN001 - a StudyConfig
+def _write_design(cfg: StudyConfig, target: Path, allow_imbalance: bool) -> None:
     """assignments.csv and each phase's per-participant file in ``target``; with
     ``allow_imbalance`` an imbalanced design is written too, with warnings and its tables."""
     import pandas as pd
@@ -236,7 +239,7 @@ def _write_design(cfg, target: Path, allow_imbalance: bool) -> None:  # noqa: AN
         )
 
 
-def _write_batches(cfg, target: Path, rows: list[dict], plan) -> None:  # noqa: ANN001
+def _write_batches(cfg: StudyConfig, target: Path, rows: list[dict], plan) -> None:
     """The platform's per-participant file of each phase the study has (MTurk:
     ``mturk_batch_<phase>.csv``; survey: + posters, instructor clips)."""
     from rlfd_study.platforms import get_platform
@@ -261,16 +264,18 @@ def _write_batches(cfg, target: Path, rows: list[dict], plan) -> None:  # noqa: 
     ),
 )
 def manifest_merge(
-    manifests: list[Path] = typer.Argument(
-        ..., metavar="MANIFEST", help="shard manifests (stimuli.shard-I-of-N.csv)"
-    ),
-    output: Optional[Path] = typer.Option(
-        None,
-        "--output",
-        "-o",
-        metavar=OUTPUT_METAVAR,
-        help="merged manifest to write (required), e.g. out/study/stimuli.csv",
-    ),
+    manifests: Annotated[
+        list[Path], typer.Argument(metavar="MANIFEST", help="shard manifests (stimuli.shard-I-of-N.csv)")
+    ],
+    output: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--output",
+            "-o",
+            metavar=OUTPUT_METAVAR,
+            help="merged manifest to write (required), e.g. out/study/stimuli.csv",
+        ),
+    ] = None,
     out: OutAlias = None,
 ) -> None:
     """Merge shard manifests into one stimuli.csv (file paths rebased onto its directory)."""
@@ -283,7 +288,7 @@ def manifest_merge(
 
 @manifest_app.command("check", epilog=example("rlfd-study manifest check out/smoke"))
 def manifest_check(
-    directory: Path = typer.Argument(..., metavar="DIR", help="a study output directory"),
+    directory: Annotated[Path, typer.Argument(metavar="DIR", help="a study output directory")],
 ) -> None:
     """Every video of stimuli.csv exists, matches its sha256 and decodes as H.264 with its
     frame count; every URL of the per-participant files (MTurk's batch files) names a listed video."""
@@ -306,8 +311,12 @@ def manifest_check(
     ),
 )
 def upload_list(
-    directory: Path = typer.Argument(..., metavar="DIR", help="a study output directory (with stimuli.csv)"),
-    copy_to: Optional[Path] = typer.Option(None, "--copy", help="copy exactly these files into this folder"),
+    directory: Annotated[
+        Path, typer.Argument(metavar="DIR", help="a study output directory (with stimuli.csv)")
+    ],
+    copy_to: Annotated[
+        Optional[Path], typer.Option("--copy", help="copy exactly these files into this folder")
+    ] = None,
 ) -> None:
     """Print (or --copy) exactly the files to host at stimuli_base_url: each video of
     stimuli.csv and its poster. Nothing else of the output folder may be uploaded: the

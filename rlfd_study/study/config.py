@@ -17,7 +17,7 @@ import math
 import os
 from pathlib import Path
 from types import UnionType
-from typing import Annotated, Any, Literal, Union, get_args, get_origin
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Union, cast, get_args, get_origin
 
 from pydantic import (
     BaseModel,
@@ -63,6 +63,9 @@ from rlfd_study.mocap.names import CMU_BONES as _CMU_BONE_ORDER
 from rlfd_study.yamlload import LineMap, load_with_lines, number_form_hint, pydantic_message
 from rlfd_study.yamlload import dotted as _dotted
 
+if TYPE_CHECKING:
+    from pydantic_core import ErrorDetails
+
 #: render.fps when the study does not say (also trace's rate for a motion file)
 DEFAULT_FPS = 30.0
 #: the study seed when the study does not say (also trace's seed for a motion file)
@@ -93,11 +96,11 @@ MAX_CHARS = 10_000
 _UNIONS = (Union, UnionType)
 
 
-def _numeric(annotation) -> bool:  # noqa: ANN001 - a type annotation
+def _numeric(annotation) -> bool:
     return annotation in (int, float)
 
 
-def _bool_as_number(value, annotation) -> bool:  # noqa: ANN001 - any YAML value and a type annotation
+def _bool_as_number(value, annotation) -> bool:
     """Whether ``value`` holds a boolean where ``annotation`` wants a number (pydantic's lax
     mode would read true as 1), at any depth of lists, tuples and dict values."""
     origin, args = get_origin(annotation), get_args(annotation)
@@ -151,7 +154,7 @@ class _Strict(BaseModel):
 
     @field_validator("*", mode="before")
     @classmethod
-    def _no_bool_as_number(cls, value, info: ValidationInfo):  # noqa: ANN001, ANN206 - any YAML value
+    def _no_bool_as_number(cls, value, info: ValidationInfo):
         """true/false is not a number: pydantic's lax mode would read ``crf: true`` as 1."""
         field = cls.model_fields.get(info.field_name or "")
         if field is not None and _bool_as_number(value, field.annotation):
@@ -496,7 +499,7 @@ class EngagementConfig(_Strict):
         "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally",
     )
     correspondence: str | None = Field(
-        _IMITATION.correspondence,
+        cast("str | None", _IMITATION.correspondence),  # None: the robot's own
         description="default: the robot's own, e.g. rlfd_study/data/robots/pepper/correspondence.yaml",
     )
     gaze: GazeConfig = Field(
@@ -828,7 +831,7 @@ def _section(model: type[BaseModel], data: dict, key: str, default):
         return default
     try:
         return model.model_validate(data[key]) if data[key] is not None else None
-    except Exception:  # noqa: BLE001 - pydantic errors come from the whole-model pass
+    except Exception:  # pydantic errors come from the whole-model pass
         return "invalid"
 
 
@@ -1001,7 +1004,7 @@ def _parse(path: Path) -> tuple[dict, LineMap]:
 _NUMBER_ERRORS = frozenset({"int_parsing", "int_parsing_size", "int_type", "float_parsing", "float_type"})
 
 
-def _message(err: dict) -> str:
+def _message(err: ErrorDetails) -> str:
     msg = pydantic_message(err)
     value = err.get("input")
     hint = number_form_hint(value)
@@ -1022,7 +1025,7 @@ def _message(err: dict) -> str:
     return msg
 
 
-def _models(annotation) -> list[type[BaseModel]]:  # noqa: ANN001
+def _models(annotation) -> list[type[BaseModel]]:
     """The pydantic models a field can hold, through Optional, unions, lists and dict values."""
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return [annotation]

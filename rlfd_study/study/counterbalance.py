@@ -34,6 +34,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass, field, replace
 from math import factorial, gcd
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -41,6 +42,9 @@ from rlfd_study.choices import PHASES
 from rlfd_study.errors import InputError, Problem
 from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
 from rlfd_study.study.assignments import Condition
+
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
 
 #: search budget (nodes) for the skill arrangement before falling back to a Latin crossing
 _SEARCH_BUDGET = 200_000
@@ -228,12 +232,13 @@ class Design:
         """This design as used for ``n`` (balanced) participants, as one block that ``n``
         is a whole multiple of, so ``n // block`` and ``how`` describe it truthfully
         (20 participants: one block of 20 = 8 + 12). Assigns exactly as this design."""
-        a, b = self.blocks_for(n) or (None, None)
-        if a is None:
+        blocks = self.blocks_for(n)
+        if blocks is None:
             raise ValueError(f"{n} participants cannot be balanced")
+        a, b = blocks
         if b == 0:
             return self
-        bare = dict(alt_rows=(), alt_skill_rows=(), alt_how="")
+        bare: dict[str, Any] = dict(alt_rows=(), alt_skill_rows=(), alt_how="")
         if a == 0:
             return replace(self, rows=self.alt_rows, skill_rows=self.alt_skill_rows, how=self.alt_how, **bare)
         seqs = self.sequences(n)
@@ -317,7 +322,7 @@ def make_design(phase: str, factor: str, conditions: list, skills: list[str], or
     return Design(phase, factor, tuple(conditions), tuple(skills), tuple(rows), tuple(skill_rows), how, **alt)
 
 
-def design_for_phase(cfg, phase: str) -> Design:
+def design_for_phase(cfg: StudyConfig, phase: str) -> Design:
     """The design of a study phase for its participant count (``Design.for_count``);
     refuses (InputError) a count that cannot be balanced, naming the valid counts."""
     design = _design(cfg, phase)
@@ -327,7 +332,7 @@ def design_for_phase(cfg, phase: str) -> Design:
     return design.for_count(n)
 
 
-def _design(cfg, phase: str) -> Design:
+def _design(cfg: StudyConfig, phase: str) -> Design:
     sec = getattr(cfg, phase)
     try:
         if phase == "pilot":
@@ -339,7 +344,7 @@ def _design(cfg, phase: str) -> Design:
         raise InputError(problems=[cfg.problem(p.message, *loc)]) from None
 
 
-def imbalance_problem(cfg, design: Design, n: int) -> Problem:
+def imbalance_problem(cfg: StudyConfig, design: Design, n: int) -> Problem:
     return cfg.problem(design.refusal(n), design.phase, "participants")
 
 
@@ -406,8 +411,8 @@ def assign(
                     design.phase,
                     s + 1,
                     skill,
-                    cond if design.factor == "mode" else mode,
-                    float(delay_s if design.factor == "mode" else cond),
+                    cast(str, cond if design.factor == "mode" else mode),  # the caller fixes the other factor
+                    float(cast(float, delay_s if design.factor == "mode" else cond)),
                 )
             )
         out.append(sessions)
@@ -560,7 +565,7 @@ def _balance_tables(d, factor: str, rep: BalanceReport) -> None:
 
 
 def study_assignments(
-    cfg, ids: dict, *, allow_imbalance: bool = False, phases: tuple[str, ...] = PHASES
+    cfg: StudyConfig, ids: dict, *, allow_imbalance: bool = False, phases: tuple[str, ...] = PHASES
 ) -> tuple[list[dict], list[Problem]]:
     """Rows of ``assignments.csv`` for every phase of the study, and the imbalance
     problems accepted with ``allow_imbalance`` (refused otherwise, all phases at once).

@@ -61,9 +61,9 @@ class SlurmOptions:
         """InputError naming the option for anything SLURM would reject later, on the cluster."""
         if self.shards < 1:
             raise InputError(f"needs at least 1 shard, got {self.shards}", field="--shards")
-        for name, value in (("--cpus", self.cpus), ("--jobs", self.jobs)):
-            if value < 1:
-                raise InputError(f"must be at least 1, got {value}", field=name)
+        for name, count in (("--cpus", self.cpus), ("--jobs", self.jobs)):
+            if count < 1:
+                raise InputError(f"must be at least 1, got {count}", field=name)
         if self.gpus < 0:
             raise InputError(f"must be 0 (CPU rendering) or more, got {self.gpus}", field="--gpus")
         for name, value in (("--time", self.time), ("--merge-time", self.merge_time)):
@@ -75,9 +75,9 @@ class SlurmOptions:
             raise InputError(
                 f"expected a SLURM memory size such as 4G or 8000M, got {self.mem!r}", field="--mem"
             )
-        for name, value in (("--partition", self.partition), ("--job-name", self.job_name)):
-            if value is not None and not _NAME.match(value):
-                raise InputError(f"expected letters, digits and _.,+- only, got {value!r}", field=name)
+        for name, label in (("--partition", self.partition), ("--job-name", self.job_name)):
+            if label is not None and not _NAME.match(label):
+                raise InputError(f"expected letters, digits and _.,+- only, got {label!r}", field=name)
         for line in self.extra:
             if "\n" in line or not extra_line(line).startswith("#SBATCH --"):
                 raise InputError(

@@ -7,7 +7,7 @@ import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
@@ -16,10 +16,13 @@ from rlfd_study.errors import InputError
 from rlfd_study.platforms import Platform, get_platform
 from rlfd_study.study.config import Phase
 
+if TYPE_CHECKING:
+    from rlfd_study.study.config import StudyConfig
+
 app = App(help="MTurk survey (HIT layout and HTMLQuestion).")
 
 
-def _phases(cfg, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
+def _phases(cfg: StudyConfig, phase: Optional[str]) -> list[str]:  # type: ignore[no-untyped-def]
     from rlfd_study.study.config import PHASES
 
     if phase is None:
@@ -71,10 +74,16 @@ class _Hit:
 def survey(
     study: StudyArg,
     out: _SurveyOut = None,
-    phase: Optional[Phase] = typer.Option(None, "--phase", help="default: every phase of the study"),
-    preview: bool = typer.Option(False, "--preview", help="serve the layout on 127.0.0.1 to click through"),
-    port: int = typer.Option(0, "--port", min=0, max=65535, help="preview port (0: any free port)"),
-    row: int = typer.Option(1, "--row", min=1, help="preview: which batch row (1-based)"),
+    phase: Annotated[
+        Optional[Phase], typer.Option("--phase", help="default: every phase of the study")
+    ] = None,
+    preview: Annotated[
+        bool, typer.Option("--preview", help="serve the layout on 127.0.0.1 to click through")
+    ] = False,
+    port: Annotated[
+        int, typer.Option("--port", min=0, max=65535, help="preview port (0: any free port)")
+    ] = 0,
+    row: Annotated[int, typer.Option("--row", min=1, help="preview: which batch row (1-based)")] = 1,
 ) -> None:
     """Write the MTurk HIT of each phase; with --preview, serve it locally until Ctrl-C."""
     from rlfd_study.study.config import load_study
@@ -93,7 +102,7 @@ def survey(
         _serve(pages, files, port)
 
 
-def _write_hit(cfg, platform: Platform, ph: str, out: Path, study_out: Path) -> _Hit:  # noqa: ANN001
+def _write_hit(cfg: StudyConfig, platform: Platform, ph: str, out: Path, study_out: Path) -> _Hit:
     """Write the phase's task files (a per-participant file already made must fit the task's
     variables); the platform's notes on them (e.g. a size limit) go to stderr."""
     from rlfd_study.fileio import atomic_write_text
@@ -113,8 +122,8 @@ def _write_hit(cfg, platform: Platform, ph: str, out: Path, study_out: Path) -> 
 
 
 def _preview_page(
-    cfg, platform: Platform, hit: _Hit, study_out: Path, row: int
-) -> tuple[str, dict[str, Path]]:  # noqa: ANN001
+    cfg: StudyConfig, platform: Platform, hit: _Hit, study_out: Path, row: int
+) -> tuple[str, dict[str, Path]]:
     """The requester-site page of one HIT with batch row ``row`` (or local videos) filled
     in, and the local files it shows; notes on what is not local go to stderr."""
     from rlfd_study.survey import layout
