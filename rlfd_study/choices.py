@@ -49,4 +49,4 @@ ItemKind = Literal["likert", "text"]
 YesNo = Literal["yes", "no"]
 
 # recruiting platforms (rlfd_study.platforms registers one implementation per name)
-PlatformName = Literal["mturk"]
+PlatformName = Literal["mturk", "prolific"]

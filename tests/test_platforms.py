@@ -62,8 +62,8 @@ def test_every_registered_platform_implements_each_method_of_the_protocol(name):
 
 def test_an_unknown_platform_is_an_input_error_at_the_field():
     with pytest.raises(InputError) as err:
-        get_platform("prolific")
-    assert err.value.problems[0].field == "platform" and "expected one of mturk" in str(err.value)
+        get_platform("qualtrics")
+    assert err.value.problems[0].field == "platform" and "expected one of mturk, prolific" in str(err.value)
 
 
 @pytest.mark.parametrize("instructor_first", [False, True])
@@ -144,3 +144,53 @@ def test_turkles_export_is_read_as_an_mturk_dialect(tmp_path):
     export = get_platform("mturk").read_results(res.write_csv(tmp_path / "turkle.csv", turkle))
     assert set(export.frame["AssignmentStatus"]) == {"Submitted"}
     assert export.notes and "as Turkle's export" in export.notes[0]
+
+
+PROLIFIC = (
+    "platform: prolific\nprolific: {completion_code: C0DE42, turkle_url: 'https://turkle.lab.example.org/'}\n"
+)
+
+
+def test_prolific_task_file_is_the_mturk_layout_with_the_prolific_fields_and_the_completion_url(tmp_path):
+    cfg = _study(tmp_path, PROLIFIC)
+    prolific, mturk = get_platform("prolific"), get_platform("mturk")
+    files = prolific.task_files(cfg, "main")
+    assert list(files) == ["prolific_layout_main.html"] == [prolific.layout_file("main")]
+    layout = files["prolific_layout_main.html"]
+    # the same survey (gating, screening, items) as MTurk's layout, then Prolific's part
+    assert layout.startswith(mturk.task_files(cfg, "main")["hit_layout_main.html"])
+    for name in ("PROLIFIC_PID", "STUDY_ID", "SESSION_ID"):
+        assert f'<input type="hidden" name="{name}"' in layout
+    assert "https://app.prolific.com/submissions/complete?cc=C0DE42" in layout
+    assert cfg.prolific.turkle_url == "https://turkle.lab.example.org"
+    # Turkle fills ${name} from the batch row: Prolific's part adds none
+    assert prolific.participant_variables(cfg, "main") == mturk.participant_variables(cfg, "main")
+
+
+def test_prolific_without_a_completion_code_is_an_input_error_at_its_field(tmp_path):
+    cfg = _study(tmp_path, "platform: prolific\n")
+    with pytest.raises(InputError) as err:
+        get_platform("prolific").task_files(cfg, "main")
+    assert err.value.problems[0].field == "prolific.completion_code"
+
+
+def test_prolific_results_take_the_prolific_id_as_the_participant_and_lists_read_back(tmp_path):
+    cfg = _study(tmp_path, PROLIFIC)
+    prolific = get_platform("prolific")
+    frame, _ = simulate.simulate_results(simulate.SimulationSpec(cfg, design(), "main", means=paper_means()))
+    assert "Answer.PROLIFIC_PID" in frame.columns
+    frame["Answer.PROLIFIC_PID"] = [f"5f{i:022x}" for i in range(len(frame))]
+    path = res.write_csv(tmp_path / "prolific_results_main.csv", frame.drop(columns=["AssignmentStatus"]))
+    results = res.load_results(path, cfg, design(), "main")
+    assert list(results.responses["WorkerId"]) == list(frame["Answer.PROLIFIC_PID"])
+    assert prolific.read_worker_list(path) == list(dict.fromkeys(frame["Answer.PROLIFIC_PID"]))
+    text = prolific.qualification_text(prolific.read_worker_list(path), "", 1)
+    assert text.splitlines() == list(dict.fromkeys(frame["Answer.PROLIFIC_PID"]))
+    plain = tmp_path / "ids.txt"
+    plain.write_text(text)
+    assert prolific.read_worker_list(plain) == text.split()
+    # an MTurk export (no Prolific id) is said, at line 1
+    mturk_path = res.write_csv(tmp_path / "mturk.csv", frame.drop(columns=["Answer.PROLIFIC_PID"]))
+    with pytest.raises(InputError) as err:
+        prolific.read_results(mturk_path)
+    assert err.value.problems[0].line == 1 and "Answer.PROLIFIC_PID" in str(err.value)

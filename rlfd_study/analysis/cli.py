@@ -50,7 +50,7 @@ def analyze(
         "--exclude-workers",
         metavar="FILE",
         help="exclude workers listed in FILE: an earlier batch's results CSV (e.g. the "
-        "pilot's) or a text file with one WorkerId per line; may repeat",
+        "pilot's) or a text file with one WorkerId (MTurk) or Prolific id (platform: prolific) per line; may repeat",
     ),
     stimuli: Optional[Path] = typer.Option(
         None, "--stimuli", help="the render's stimuli.csv (default: beside the assignments)"
@@ -103,10 +103,11 @@ def qualify_workers(
         metavar="LIST",
         help="results CSVs of earlier batches (e.g. the pilot's) or text files with one WorkerId per line",
     ),
-    qualification: str = typer.Option(
-        ...,
+    qualification: Optional[str] = typer.Option(
+        None,
         "--qualification",
-        help="the qualification type's name on the requester site, e.g. 'rlfd pilot participant'",
+        help="the qualification type's name on the requester site, e.g. 'rlfd pilot participant' "
+        "(MTurk; a Prolific block list has none)",
     ),
     output: Optional[Path] = typer.Option(
         None,
@@ -129,6 +130,18 @@ def qualify_workers(
         raise InputError(
             f"unknown platform {platform!r}; expected one of {', '.join(sorted(PLATFORMS))}",
             field="--platform",
+        )
+    if platform == "prolific":
+        out = cliutil.output_file(output, out, example="blocklist.txt")
+        workers = write_qualification(lists, qualification or "", out, score, get_platform(platform))
+        typer.echo(
+            f"{len(workers)} Prolific ids -> {out} (a block list, one id a line: "
+            "Prolific > Audience > Custom blocklist)"
+        )
+        return
+    if qualification is None:
+        raise InputError(
+            "missing --qualification: the qualification type's name on MTurk", field="--qualification"
         )
     out = cliutil.output_file(output, out, example="pilot_workers.csv")
     workers = write_qualification(lists, qualification, out, score, get_platform(platform))

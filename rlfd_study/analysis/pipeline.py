@@ -283,14 +283,14 @@ def write_qualification(
     """The platform's file (MTurk, the default: the requester site's worker-upload CSV)
     assigning ``qualification`` to every worker of ``lists`` (results exports or WorkerId
     lists); returns the workers, in first-seen order."""
-    from rlfd_study.analysis.results import write_csv
+    from rlfd_study.fileio import atomic_write_text
 
     platform = platform or get_platform("mturk")
     platform.qualification_table([], qualification, score)  # a bad name is said before any file is read
     workers: list[str] = []
     for path in lists:
         workers += [w for w in platform.read_worker_list(path) if w not in workers]
-    write_csv(out, platform.qualification_table(workers, qualification, score))
+    atomic_write_text(out, platform.qualification_text(workers, qualification, score))
     return workers
 
 

@@ -12,9 +12,10 @@ from __future__ import annotations
 from rlfd_study.errors import InputError
 from rlfd_study.platforms.base import Platform
 from rlfd_study.platforms.mturk.platform import MTurk
+from rlfd_study.platforms.prolific.platform import Prolific
 
 #: every registered platform by name
-PLATFORMS: dict[str, Platform] = {MTurk.name: MTurk()}
+PLATFORMS: dict[str, Platform] = {MTurk.name: MTurk(), Prolific.name: Prolific()}
 
 
 def get_platform(name: str) -> Platform:

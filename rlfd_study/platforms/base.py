@@ -217,3 +217,8 @@ class Platform(ParticipantFiles, Protocol):
         """The file the platform's site takes to grant ``qualification`` to ``workers``
         (so that a later batch can exclude or invite them)."""
         ...
+
+    def qualification_text(self, workers: list[str], qualification: str, score: int = 1) -> str:
+        """The text of the file ``qualify-workers`` writes: :meth:`qualification_table` as
+        the platform's site takes it (MTurk: its worker CSV; Prolific: a block list, one id a line)."""
+        ...

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from pathlib import Path
 from typing import get_args, get_origin
 
@@ -571,6 +572,46 @@ class OutputConfig(_Strict):
         return v if is_template(v) or v.endswith("/") else v + "/"
 
 
+#: where Prolific takes a participant back after the task (``?cc=<completion code>`` is appended)
+PROLIFIC_COMPLETION_URL = "https://app.prolific.com/submissions/complete"
+
+
+class ProlificConfig(_Strict):
+    """``platform: prolific``: Prolific recruits, a Turkle server the lab hosts runs the survey."""
+
+    completion_code: str | None = Field(
+        None,
+        pattern=r"^[A-Za-z0-9]{1,64}$",
+        description="the study's completion code on Prolific (Study > Completion paths); the page sends "
+        "each participant to the completion URL with it after a successful submission (required to publish)",
+    )
+    turkle_url: str | None = Field(
+        None,
+        description="the base URL of the lab's Turkle server (e.g. https://turkle.lab.example.org), which "
+        "publish and collect talk to through its REST API and participants open (required to publish)",
+    )
+    completion_url: str = Field(
+        PROLIFIC_COMPLETION_URL,
+        description="Prolific's completion URL, ?cc=<completion_code> appended (another address only for a "
+        "local stand-in in tests)",
+    )
+    session_minutes: float = Field(
+        1.5,
+        gt=0,
+        description="minutes a participant needs to answer one session's questions, added to the "
+        "videos' length for the estimated completion time publish writes",
+    )
+
+    @field_validator("turkle_url", "completion_url")
+    @classmethod
+    def _http(cls, v: str | None) -> str | None:
+        if v is None:
+            return v
+        if not re.match(r"^https?://[^\s/?#]+", v):
+            raise ValueError(f"expected an http(s) URL, got {v!r}")
+        return v.rstrip("/")
+
+
 class StudyConfig(_Strict):
     name: str
     seed: int = Field(
@@ -595,6 +636,7 @@ class StudyConfig(_Strict):
         description="the recruiting platform the study runs on: its task files, per-participant "
         "files, results export and worker files (rlfd_study.platforms registers the names)",
     )
+    prolific: ProlificConfig = ProlificConfig()
     #: directory of the YAML file (set by load_study; relative paths resolve against it)
     base_dir: str = Field(".", exclude=True)
     _lines: LineMap | None = PrivateAttr(None)

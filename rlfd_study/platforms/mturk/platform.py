@@ -79,3 +79,8 @@ class MTurk:
 
     def qualification_table(self, workers_: list[str], qualification: str, score: int = 1):  # noqa: ANN201
         return workers.qualification_upload(workers_, qualification, score)
+
+    def qualification_text(self, workers_: list[str], qualification: str, score: int = 1) -> str:
+        return self.qualification_table(workers_, qualification, score).to_csv(
+            index=False, lineterminator="\n"
+        )

@@ -1,0 +1,75 @@
+"""Prolific (the survey on the lab's Turkle) as a :class:`~rlfd_study.platforms.base.Platform`:
+each method hands over to the module of its format (see the package docstring)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pandas as pd
+
+from rlfd_study.platforms.mturk import batch, question
+from rlfd_study.platforms.mturk.platform import TURKLE_TEMPLATE_KB
+from rlfd_study.platforms.prolific import layout, results, workers
+
+#: every per-participant file of an output folder
+GLOB = "prolific_batch_*.csv"
+
+
+class Prolific:
+    """Prolific as a :class:`~rlfd_study.platforms.base.Platform`."""
+
+    name = "prolific"
+    participant_glob = GLOB
+
+    def task_files(self, cfg, phase: str) -> dict[str, str]:  # noqa: ANN001 - a StudyConfig
+        return {layout.layout_name(phase): layout.build_prolific_layout(cfg, phase)}
+
+    def layout_file(self, phase: str) -> str:
+        return layout.layout_name(phase)
+
+    def task_notes(self, files: dict[str, str], phase: str) -> list[str]:
+        name = layout.layout_name(phase)
+        size_kb = len(files[name].encode("utf-8")) / 1024
+        if size_kb <= TURKLE_TEMPLATE_KB:
+            return []
+        return [
+            f"{name} is {size_kb:.0f} KB, above Turkle's default template limit of "
+            f"{TURKLE_TEMPLATE_KB} KB: raise TURKLE_TEMPLATE_LIMIT in its local_settings.py"
+        ]
+
+    def fill_variables(self, text: str, row: dict[str, str]) -> str:
+        return question.fill_batch_row(text, row)
+
+    def participant_variables(self, cfg, phase: str) -> list[str]:  # noqa: ANN001
+        return question.batch_variables(cfg, phase)
+
+    def participant_file(self, directory: str | os.PathLike[str], phase: str) -> Path:
+        return Path(directory) / f"prolific_batch_{phase}.csv"
+
+    def participant_files(self, directory: str | os.PathLike[str]) -> list[Path]:
+        return sorted(Path(directory).glob(GLOB))
+
+    def participant_rows(self, rows, base_url, phase, instructor=None):  # noqa: ANN001, ANN201
+        return batch.batch_rows(rows, base_url, phase, instructor)
+
+    def write_participants(self, path, header, rows) -> Path:  # noqa: ANN001
+        return batch.write_batch(path, header, rows)
+
+    def read_participants(self, path, *, pad_short_rows: bool = False):  # noqa: ANN001, ANN201
+        return batch.read_batch(path, pad_short_rows=pad_short_rows)
+
+    def read_results(self, path):  # noqa: ANN001, ANN201
+        return results.read_results(path)
+
+    def results_export(self, cfg, submissions, inputs, rng, posting):  # noqa: ANN001, ANN201
+        return results.results_export(cfg, submissions, inputs, rng, posting)
+
+    def read_worker_list(self, path) -> list[str]:  # noqa: ANN001
+        return workers.read_worker_list(path)
+
+    def qualification_table(self, workers_: list[str], qualification: str, score: int = 1):  # noqa: ANN201
+        return pd.DataFrame({"PROLIFIC_PID": workers_})
+
+    def qualification_text(self, workers_: list[str], qualification: str, score: int = 1) -> str:
+        return workers.block_list(workers_)
