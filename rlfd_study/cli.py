@@ -20,6 +20,7 @@ from rlfd_study.cliutil import App, example
 from rlfd_study.engagement.cli import app as engagement_app
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.cli import app as mocap_app
+from rlfd_study.platforms.cli import app as platforms_app
 from rlfd_study.qa.cli import app as qa_app
 from rlfd_study.render.cli import app as render_app
 from rlfd_study.study.cli import app as study_app
@@ -74,6 +75,7 @@ for _layer in (
     survey_app,
     analysis_app,
     qa_app,
+    platforms_app,
 ):
     app.add_typer(_layer)  # no name: the layer's commands join the top level
 app.add_typer(mocap_app, name="mocap")
