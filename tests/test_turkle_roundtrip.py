@@ -115,7 +115,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _tiny_mp4(path: Path, shade: int) -> None:
+def tiny_mp4(path: Path, shade: int) -> None:
     """A 1 s, 64x64 H.264 MP4 (yuv420p, +faststart), as the stimuli are encoded."""
     import av
 
@@ -136,11 +136,14 @@ def _tiny_mp4(path: Path, shade: int) -> None:
 class Turkle:
     """Turkle on 127.0.0.1 with its REST API (token auth)."""
 
-    def __init__(self, root: Path) -> None:
+    def __init__(self, root: Path, local_settings: str = "") -> None:
+        """``local_settings``: lines after the site's settings, as a lab's local_settings.py adds them."""
         site = root / "rlfd_turkle_site"
         site.mkdir()
         (site / "__init__.py").write_text("")
-        (site / "settings.py").write_text(f"DB = {str(root / 'turkle.sqlite3')!r}\n" + SITE_SETTINGS)
+        (site / "settings.py").write_text(
+            f"DB = {str(root / 'turkle.sqlite3')!r}\n" + SITE_SETTINGS + local_settings
+        )
         (site / "urls.py").write_text(SITE_URLS)
         self.port = _free_port()
         self.url = f"http://127.0.0.1:{self.port}"
@@ -211,7 +214,6 @@ def _study(tmp: Path, base_url: str) -> Path:
 
 def _do_hit(page, turkle_url: str, batch_id: int, worker: str, seed: int) -> dict[str, str]:
     """Log in, accept the next task, watch every video to the end, answer everything, submit."""
-    rng = np.random.default_rng(seed)
     page.goto(f"{turkle_url}/login/")
     page.fill("input[name=username]", worker)
     page.fill("input[name=password]", PASSWORD)
@@ -221,6 +223,16 @@ def _do_hit(page, turkle_url: str, batch_id: int, worker: str, seed: int) -> dic
     page.goto(f"{turkle_url}/batch/{batch_id}/accept_next_task/")
     assert "/task/" in page.url, (page.url, page.locator("body").inner_text()[:1500])
     frame = page.wait_for_selector("#task_assignment_iframe", state="attached").content_frame()
+    answers = answer_everything(frame, worker, seed)
+    with page.expect_navigation():
+        frame.click("#submitButton")
+    return answers
+
+
+def answer_everything(frame, worker: str, seed: int) -> dict[str, str]:
+    """In Turkle's task frame: demographics and screening, each session's coach then robot video
+    to the end, every question (ratings drawn from ``seed``); returns what was given, by field."""
+    rng = np.random.default_rng(seed)
     frame.wait_for_selector("#rlfd-survey")
     assert frame.locator("#submitButton").is_disabled()
     answers: dict[str, str] = {}
@@ -246,8 +258,6 @@ def _do_hit(page, turkle_url: str, batch_id: int, worker: str, seed: int) -> dic
                 answers[name] = str(int(rng.integers(1, 8)))
                 frame.check(f"input[name={name}][value='{answers[name]}']")
     frame.wait_for_function("() => !document.getElementById('submitButton').disabled")
-    with page.expect_navigation():
-        frame.click("#submitButton")
     return answers
 
 
@@ -268,8 +278,8 @@ def test_turkle_round_trip(tmp_path: Path, chromium_path: str) -> None:
         from PIL import Image
 
         robot, coach, poster = tmp_path / "robot.mp4", tmp_path / "coach.mp4", tmp_path / "poster.png"
-        _tiny_mp4(robot, 40)
-        _tiny_mp4(coach, 160)
+        tiny_mp4(robot, 40)
+        tiny_mp4(coach, 160)
         Image.new("RGB", (64, 64), (90, 120, 200)).save(poster)
         for column in batch.columns[1:]:
             for url in batch[column]:

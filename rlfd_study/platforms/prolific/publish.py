@@ -93,6 +93,15 @@ def _find(items: list[dict], name: str) -> dict | None:
     return next((i for i in items if i.get("name") == name), None)
 
 
+def _rows(text: str) -> list[tuple]:
+    """A CSV's rows, each as its sorted (column, value) pairs, sorted (Turkle's input download
+    orders the columns its own way)."""
+    import csv
+    import io
+
+    return sorted(tuple(sorted(row.items())) for row in csv.DictReader(io.StringIO(text)))
+
+
 def _lines(text: str) -> list[str]:
     return [line for line in text.replace("\r\n", "\n").split("\n") if line]
 
@@ -142,7 +151,7 @@ def publish(
         )
     else:
         served = api.call("GET", f"/api/batches/{batch['id']}/input/").decode("utf-8")
-        if sorted(_lines(served)) != sorted(_lines(batch_csv)):
+        if _rows(served) != _rows(batch_csv):
             raise InputError(
                 f"Turkle already has a batch {name!r} (id {batch['id']}) with other rows than {batch_file.name}: "
                 "the design changed after publishing; rename the study (name:) to publish it as a new one",
