@@ -7,7 +7,8 @@ Debian's chromium open the printed study URL with made-up Prolific ids, watch th
 the robot in every session, answer everything, submit and land on a local stand-in for
 Prolific's completion URL with the study's code; ``collect`` downloads the results and
 ``analyze`` reads them. A fifth arrival with an id that already submitted gets a page that
-says so and no sequence. About 60-90 s.
+says so and no sequence; a phone-width viewport gets the device message and cannot
+submit. About 2-3 minutes on two shared cores.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from typer.testing import CliRunner
 from rlfd_study.cli import app
 from rlfd_study.survey.preview import LocalServer
 
-pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]
 pytest.importorskip("turkle", reason="Turkle is in the dev extra (pip install -e '.[dev]')")
 
 CODE = "C0DE4TEST"
@@ -32,6 +33,8 @@ CODE = "C0DE4TEST"
 MIDDLEWARE_LINE = 'MIDDLEWARE = (*MIDDLEWARE, "rlfd_study.platforms.turkle_prolific.ProlificMiddleware")\n'
 #: the layout is above Turkle's default 64 KB; the README says to raise it
 LOCAL_SETTINGS = MIDDLEWARE_LINE + "TURKLE_TEMPLATE_LIMIT = 256\n"
+#: a phone's viewport (CSS pixels)
+PHONE = {"width": 390, "height": 844}
 PIDS = [f"5f{n:022x}" for n in (0xA1, 0xB2, 0xC3, 0xD4)]
 
 
@@ -137,6 +140,22 @@ def test_prolific_participants_through_turkle(tmp_path: Path, chromium_path: str
                     assert "/task/" not in page.url
                     assert "already taken part" in page.locator("h1").inner_text()
                     assert PIDS[1] in page.locator("body").inner_text()
+                    context.close()
+                    # a phone: the page asks for a computer, shows no questions and cannot submit
+                    context, page = _arrive(browser, study_url, "5f0000000000000000phone1", PHONE)
+                    frame = page.wait_for_selector(
+                        "#task_assignment_iframe", state="attached"
+                    ).content_frame()
+                    frame.wait_for_selector("#rlfd-device", state="visible")
+                    assert "use a computer" in frame.locator("#rlfd-device").inner_text()
+                    assert (
+                        frame.locator("#rlfd-session-1").is_hidden()
+                        and frame.locator("#rlfd-demographics").is_hidden()
+                    )
+                    assert frame.locator("#submitButton").is_disabled()
+                    frame.evaluate("document.getElementById('mturk_form').requestSubmit()")
+                    page.wait_for_timeout(500)
+                    assert "/task/" in page.url and "Study complete" not in page.content()
                     context.close()
                 finally:
                     browser.close()

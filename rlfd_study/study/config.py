@@ -485,6 +485,10 @@ def _default_screening() -> list[ScreeningItem]:
     ]
 
 
+#: the survey's smallest video width (px) by default: Pepper's head >= 40 px (see min_video_width_px)
+MIN_VIDEO_WIDTH_PX = 680
+
+
 class SurveyConfig(_Strict):
     title: str = "Watch a robot learn sports skills from a coach"
     background: str = (
@@ -502,6 +506,14 @@ class SurveyConfig(_Strict):
         description="each session plays the instructor-alone clip first, then the robot video "
         "(the paper, Section 4.3.2: participants watched the instructor's movements first); false: "
         "no instructor clips are rendered and the sessions show the robot video only",
+    )
+    min_video_width_px: int = Field(
+        MIN_VIDEO_WIDTH_PX,
+        ge=0,
+        description="the survey's device check: below this displayed video width the page asks for a "
+        "computer and takes no answers. Why: the attention cue is where Pepper's head points, and its head is "
+        "76 px tall in a 1280 px staged frame (5.9 % of the width): about 20 px in a phone's 390 px layout, "
+        "40 px at 680 px (the desktop layout shows the video about 760 px wide). 0 turns the check off",
     )
     screening: list[ScreeningItem] = Field(
         default_factory=_default_screening,

@@ -275,6 +275,7 @@ def build_fragment(cfg: StudyConfig, phase: str, *, mode: str = "layout") -> str
         "demographics": cfg.survey.demographics,
         "instructorFirst": cfg.survey.instructor_first,
         "screening": [{"field": f"screen_{s.id}", "text": s.text} for s in cfg.survey.screening_items(phase)],
+        "minVideoWidth": cfg.survey.min_video_width_px,
         "minAge": MIN_AGE,
         "maxAge": MAX_AGE,
         "items": [

@@ -16,6 +16,8 @@
   var unlocked = {1: true};
   var attempted = false;
   var blockReason = null;
+  var smallScreen = false;
+  var MAX_VIDEO_VH = 0.7;  /* survey.css: video { max-height: 70vh } */
   var ourDisabled = [];
 
   function parseQuery(search) {
@@ -114,6 +116,25 @@
     });
   }
 
+  /* ---- the device check: the gaze cue needs a video at least cfg.minVideoWidth px wide ---- */
+  function px(style, name) { return parseFloat(style[name]) || 0; }
+  function videoWidth() {
+    var rs = window.getComputedStyle(root);
+    var card = window.getComputedStyle(byId('rlfd-session-1'));
+    var inner = root.clientWidth - px(rs, 'paddingLeft') - px(rs, 'paddingRight') -
+      px(card, 'paddingLeft') - px(card, 'paddingRight') - px(card, 'borderLeftWidth') - px(card, 'borderRightWidth');
+    return Math.floor(Math.min(inner, MAX_VIDEO_VH * window.innerHeight * 16 / 9));
+  }
+  function checkDevice() {
+    if (!cfg.minVideoWidth) { return; }
+    var width = videoWidth();
+    smallScreen = width < cfg.minVideoWidth;
+    byId('rlfd-device-min').textContent = String(cfg.minVideoWidth);
+    byId('rlfd-device-width').textContent = String(Math.max(width, 0));
+    byId('rlfd-device').hidden = !smallScreen;
+    root.className = root.className.replace(/\s*rlfd-small-screen/g, '') + (smallScreen ? ' rlfd-small-screen' : '');
+  }
+
   /* ---- what is still missing, in words a participant can act on ---- */
   function fieldValue(name) {
     var els = form ? form.elements[name] : null;
@@ -162,6 +183,10 @@
 
   function missing() {
     var out = [];
+    if (smallScreen) {
+      out.push({field: null, where: 'This screen', text: 'the videos need a larger screen: please use a computer'});
+      return out;
+    }
     if (cfg.demographics) {
       var age = fieldValue('age').trim();
       var n = /^[0-9]+$/.test(age) ? parseInt(age, 10) : NaN;
@@ -202,6 +227,7 @@
   }
 
   function update() {
+    checkDevice();
     updateCounts();
     for (var k = 2; k <= cfg.sessions; k++) {
       if (!unlocked[k] && ended[k - 1] && sessionMissing(k - 1).length === 0) {
@@ -258,4 +284,5 @@
   if (document.readyState === 'loading') { document.addEventListener('DOMContentLoaded', update); }
   update();
   window.addEventListener('load', update);
+  window.addEventListener('resize', update);
 }());
