@@ -194,3 +194,14 @@ def test_prolific_results_take_the_prolific_id_as_the_participant_and_lists_read
     with pytest.raises(InputError) as err:
         prolific.read_results(mturk_path)
     assert err.value.problems[0].line == 1 and "Answer.PROLIFIC_PID" in str(err.value)
+
+
+def test_publish_and_collect_are_for_a_prolific_study(tmp_path):
+    from typer.testing import CliRunner
+
+    from rlfd_study.cli import app
+
+    _study(tmp_path)
+    for command in (["publish"], ["collect", "--out", str(tmp_path / "c")]):
+        result = CliRunner().invoke(app, [command[0], str(tmp_path / "study.yaml"), *command[1:]])
+        assert result.exit_code == 2 and "for platform: prolific" in result.output, result.output

@@ -156,6 +156,10 @@ def test_prolific_participants_through_turkle(tmp_path: Path, chromium_path: str
                     frame.evaluate("document.getElementById('mturk_form').requestSubmit()")
                     page.wait_for_timeout(500)
                     assert "/task/" in page.url and "Study complete" not in page.content()
+                    # opening the study URL again resumes the open sequence: no second row
+                    task_url = page.url
+                    page.goto(study_url.replace("{{%PROLIFIC_PID%}}", "5f0000000000000000phone1"))
+                    assert page.url == task_url
                     context.close()
                 finally:
                     browser.close()
