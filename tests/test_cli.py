@@ -35,6 +35,8 @@ EXPECTED = {
     "analyze",
     "qualify-workers",
     "simulate-responses",
+    "publish",
+    "collect",
     "qa",
     "manifest check",
     "manifest merge",
