@@ -51,4 +51,4 @@ LIKERT_POINTS = 7
 YesNo = Literal["yes", "no"]
 
 # recruiting platforms (rlfd_study.platforms registers one implementation per name)
-PlatformName = Literal["mturk"]
+PlatformName = Literal["mturk", "prolific"]

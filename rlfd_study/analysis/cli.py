@@ -59,7 +59,7 @@ def analyze(
             "--exclude-workers",
             metavar="FILE",
             help="exclude workers listed in FILE: an earlier batch's results CSV (e.g. the "
-            "pilot's) or a text file with one WorkerId per line; may repeat",
+            "pilot's) or a text file with one WorkerId (MTurk) or Prolific id (platform: prolific) per line; may repeat",
         ),
     ] = None,
     stimuli: Annotated[
@@ -117,12 +117,13 @@ def qualify_workers(
         ),
     ],
     qualification: Annotated[
-        str,
+        Optional[str],
         typer.Option(
             "--qualification",
-            help="the qualification type's name on the requester site, e.g. 'rlfd pilot participant'",
+            help="the qualification type's name on the requester site, e.g. 'rlfd pilot participant' "
+            "(MTurk; a Prolific block list has none)",
         ),
-    ],
+    ] = None,
     output: Annotated[
         Optional[Path],
         typer.Option(
@@ -150,6 +151,18 @@ def qualify_workers(
         raise InputError(
             f"unknown platform {platform!r}; expected one of {', '.join(sorted(PLATFORMS))}",
             field="--platform",
+        )
+    if platform == "prolific":
+        out = cliutil.output_file(output, out, example="blocklist.txt")
+        workers = write_qualification(lists, qualification or "", out, score, get_platform(platform))
+        typer.echo(
+            f"{len(workers)} Prolific ids -> {out} (a block list, one id a line: "
+            "Prolific > Audience > Custom blocklist)"
+        )
+        return
+    if qualification is None:
+        raise InputError(
+            "missing --qualification: the qualification type's name on MTurk", field="--qualification"
         )
     out = cliutil.output_file(output, out, example="pilot_workers.csv")
     workers = write_qualification(lists, qualification, out, score, get_platform(platform))
