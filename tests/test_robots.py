@@ -108,3 +108,108 @@ def test_a_bad_robot_yaml_names_its_line_and_key(tmp_path):
     with pytest.raises(InputError, match="unknown joint 'LShoulderPich'") as err:
         read_description(folder / "robot.yaml")
     assert (err.value.problems[0].line, err.value.problems[0].field) == (line, "envelope.1")
+
+
+def test_fk_agrees_with_mujoco_at_random_poses(robot):
+    """Within the joint ranges, anywhere (not only the poses the package uses)."""
+    model = mjcf.load_model(robot.mjcf)
+    data = mujoco.MjData(model)
+    addr = robot.qpos_addresses(model)
+    poses = np.random.default_rng(7).uniform(robot.lower, robot.upper, size=(25, robot.n_joints))
+    fk = robot.kinematics.fk(poses)
+    for i, pose in enumerate(poses):
+        data.qpos[addr] = pose
+        mujoco.mj_kinematics(model, data)
+        for point, body in robot.fk_bodies.items():
+            np.testing.assert_allclose(getattr(fk, point)[i], data.body(body).xpos, atol=1e-6, err_msg=point)
+        site = data.site(robot.gaze_site)
+        np.testing.assert_allclose(fk.gaze[i], site.xpos, atol=1e-6)
+        np.testing.assert_allclose(fk.gaze_dir[i], site.xmat.reshape(3, 3)[:, 0], atol=1e-6)
+
+
+def test_chain_kinematics_of_peppers_mjcf_matches_peppers_own_closed_form():
+    """The generic FK read from an MJCF's frames against Pepper's hand-written numpy FK."""
+    from rlfd_study.robot.chain_kinematics import ChainKinematics
+
+    pepper = load_robot("pepper")
+    names = pepper.joint_names
+    chain = ChainKinematics.from_mjcf(
+        pepper.mjcf,
+        names,
+        pepper.rest_pose,
+        pepper.fk_bodies,
+        pepper.gaze_site,
+        {s: [names[i] for i in c] for s, c in pepper.arms.items()},
+        [names[i] for i in pepper.head],
+    )
+    rng = np.random.default_rng(3)
+    poses = rng.uniform(pepper.lower, pepper.upper, size=(30, pepper.n_joints))
+    a, b = pepper.kinematics.fk(poses), chain.fk(poses)
+    for name in ("torso_rot", "torso_pos", "neck", "head_rot", "gaze", "l_wrist", "r_elbow"):
+        np.testing.assert_allclose(getattr(b, name), getattr(a, name), atol=1e-9, err_msg=name)
+    np.testing.assert_allclose(chain.neck, pepper.kinematics.neck, atol=1e-9)
+    assert chain.gaze_height == pytest.approx(pepper.kinematics.gaze_height)
+    u, f = (v / np.linalg.norm(v, axis=1, keepdims=True) for v in rng.normal(size=(2, 40, 3)))
+    for side in "LR":
+        np.testing.assert_allclose(
+            chain.arm_angles(u, f, side), pepper.kinematics.arm_angles(u, f, side), atol=1e-6
+        )
+
+
+def test_nao_stands_with_both_soles_flat_on_the_floor_at_rest():
+    nao = load_robot("nao")
+    model = mjcf.load_model(nao.mjcf)
+    data = mujoco.MjData(model)
+    data.qpos[nao.qpos_addresses(model)] = nao.rest_pose
+    mujoco.mj_kinematics(model, data)
+    for side in ("l", "r"):
+        sole = data.site(f"{side}_sole")
+        assert abs(sole.xpos[2]) < 1e-6
+        np.testing.assert_allclose(sole.xmat.reshape(3, 3)[:, 2], [0, 0, 1], atol=1e-6)  # flat
+    assert 0.5 < data.site("head_top").xpos[2] < 0.6  # a 0.58 m robot
+    # the default correspondence drives the head and arms only: the legs hold the stand pose
+    from rlfd_study.engagement.imitation import load_correspondence
+
+    driven = {j for e in load_correspondence(nao) for j in e.joints}
+    assert not driven & {nao.joint_names[i] for i in nao.groups["legs"]}
+    assert nao.trunk == [] and nao.platform_m > 0.5
+    assert nao.base_pose(2.0).pos[2] == nao.platform_m
+
+
+@pytest.mark.parametrize("mode", ["N", "A", "I", "AI"])
+def test_every_robot_renders_every_mode_within_limits_and_in_frame(robot, mode, tmp_path):
+    """Half a second of the demo clip in each mode, tiny frames: the trajectory stays within
+    the joint limits, no frame raises a MuJoCo warning, every robot geom projects inside the
+    fitted camera's frame, and the clip is written."""
+    from rlfd_study.data import DEMO_BVH
+    from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
+    from rlfd_study.mocap.load import load_motion
+    from rlfd_study.render import pipeline as P
+    from rlfd_study.render.cameras import project
+
+    motion = load_motion(DEMO_BVH).resample(30.0).clip_frames(0, 15)
+    settings = TrajectorySettings(
+        delay_s=0.2, fps=30.0, tracked=["head", "lhand", "rhand"], seed=1, robot=robot, distance_m=2.0
+    )
+    traj = robot_trajectory(motion, mode, settings)
+    assert traj.angles.shape == (motion.n_frames, robot.n_joints)
+    assert ((robot.lower - 1e-9 <= traj.angles) & (traj.angles <= robot.upper + 1e-9)).all()
+    width, height = 96, 64
+    render = P.RenderSettings(width=width, height=height)
+    actors = P.default_actors(motion, 2.0, robot=robot)
+    staging = P.Staging("staged", 2.0, actors=actors, robot=robot)
+    scene = P.stimulus_scene(staging, render)
+    data = mujoco.MjData(scene.model)
+    robot_geoms = [
+        g
+        for g in range(scene.model.ngeom)
+        if scene.model.body(scene.model.geom_bodyid[g]).name.startswith(robot.prefix)
+    ]
+    for row in P.frame_qpos(scene, actors, traj):
+        data.qpos[:] = row
+        mujoco.mj_forward(scene.model, data)
+        px = project(scene.camera, data.geom_xpos[robot_geoms], width, height)
+        assert ((px >= 0) & (px <= [width, height])).all(), f"{robot.title} leaves the frame in {mode}"
+    assert [int(w.number) for w in data.warning] == [0] * len(data.warning)
+    info = P.render_clip(motion, traj, tmp_path / f"{mode}.mp4", render, staging)
+    assert info.frames == motion.n_frames and (tmp_path / f"{mode}.mp4").stat().st_size > 0

@@ -550,9 +550,12 @@ def condition_elbow_yaw(
     value's side (the clamp alone jumps from one end to the other when the twist passes
     180 degrees). Returns a copy of ``q`` (T, n_joints)."""
     q = np.array(q, dtype=float, copy=True)
-    yaw = [robot.arms["L"][2], robot.arms["R"][2]]
-    roll = [robot.arms["L"][3], robot.arms["R"][3]]
-    bend = np.minimum(np.abs(q[:, roll] if bend is None else bend), np.pi / 2)
+    sides = [k for k, s in enumerate(("L", "R")) if robot.arms[s]]  # a robot may lack an arm
+    if not sides:
+        return q
+    yaw = [robot.arms[("L", "R")[k]][2] for k in sides]
+    roll = [robot.arms[("L", "R")[k]][3] for k in sides]
+    bend = np.minimum(np.abs(q[:, roll] if bend is None else np.asarray(bend)[:, sides]), np.pi / 2)
     w = np.minimum(1.0, np.sin(bend) / np.sin(ELBOW_FULL_WEIGHT))
     src = q[:, yaw]
     lo, hi = robot.lower[yaw], robot.upper[yaw]
@@ -665,7 +668,7 @@ def direction_angles(
             q[:, yaw] = np.arctan2(h[:, 1], h[:, 0])
         if pitch in driven:
             q[:, pitch] = np.arctan2(-h[:, 2], np.hypot(h[:, 0], h[:, 1]))
-    lean, tilt = robot.trunk
+    lean, tilt = robot.trunk or (-1, -1)  # no trunk joints (NAO): never driven
     if driven & {lean, tilt}:
         base = torso_reference_frame(human, "thorax") if ref == "clip" else human.world(ROOT_HEADING)
         up = (base.inv() * human.world("thorax")).apply([0.0, 0.0, 1.0])
@@ -760,6 +763,8 @@ def fidelity(robot: Robot, angles: np.ndarray, human: HumanPose, delay: int = 0)
     dirs = robot_arm_directions(robot, angles[delay:])
     errs: dict[str, list[np.ndarray]] = {"upper_arm": [], "forearm": []}
     for side in ("L", "R"):
+        if not robot.arms[side]:
+            continue
         u, f = human_arm_directions(human, side)
         for key, h in (("upper_arm", u), ("forearm", f)):
             r = dirs[f"{side}_{key}"]

@@ -244,6 +244,43 @@ def _attach_actors(stage: Any, spec: SceneSpec) -> None:
             prefix=actors.robot.prefix,
             frame=stage.worldbody.add_frame(pos=list(pos), quat=list(quat)),
         )
+        if actors.robot.platform_m > 0:
+            _add_platform(stage, (pos[0], pos[1]), float(pos[2]))
+
+
+#: the table a small robot stands on (``Robot.platform_m`` > 0): half sizes of its top (m,
+#: along and across the line between the actors), the top's thickness, the legs' radius and
+#: inset, and its colour (light wood, darker than the floor)
+PLATFORM_HALF = (0.30, 0.40)
+PLATFORM_TOP = 0.025
+PLATFORM_LEG = (0.022, 0.05)
+PLATFORM_RGBA = (0.66, 0.53, 0.40, 1.0)
+
+
+def _add_platform(stage: Any, centre: tuple[float, float], height: float) -> None:
+    """A table under the robot's base (its top at ``height``), not part of the actors (the
+    camera fit frames the robot on it; the instructor-alone clip has neither)."""
+    mujoco = import_mujoco()
+    body = stage.worldbody.add_body(name="platform", pos=[centre[0], centre[1], 0.0])
+    hx, hy = PLATFORM_HALF
+    common = dict(contype=0, conaffinity=0, rgba=list(PLATFORM_RGBA))
+    body.add_geom(
+        name="platform/top",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[hx, hy, PLATFORM_TOP / 2],
+        pos=[0.0, 0.0, height - PLATFORM_TOP / 2],
+        **common,
+    )
+    r, inset = PLATFORM_LEG
+    leg_h = (height - PLATFORM_TOP) / 2
+    for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
+        body.add_geom(
+            name=f"platform/leg{i}",
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[r, leg_h, 0.0],
+            pos=[sx * (hx - inset), sy * (hy - inset), leg_h],
+            **common,
+        )
 
 
 def _scene_of(model: Any, xml: str, spec: SceneSpec) -> Scene:

@@ -7,8 +7,10 @@ problem an InputError at the file, line and key. The robot's forward kinematics 
 ``mjcf``, ``scene``, ``correspondence``, ``root_body``, ``gaze_site``, ``joints`` (name:
 [lower, upper, velocity], array order), ``rest`` (name: angle, every joint), ``chains``
 (``head``: yaw, pitch; ``left_arm``/``right_arm``: shoulder pitch, roll, elbow yaw, roll;
-``trunk``: pitch, roll), ``envelope`` (a list of rest-pose changes), ``groups`` (name:
-joints) and ``fk_bodies`` (FK point -> MJCF body). See ``rlfd_study/data/robots/pepper/robot.yaml``.
+``trunk``: pitch, roll; an arm or the trunk may be ``[]``), ``envelope`` (a list of rest-pose
+changes), ``groups`` (name: joints), ``fk_bodies`` (FK point -> MJCF body) and, optional,
+``staging`` (``platform_m``: the height of the table it stands on in a stimulus) and ``scene``
+(default: the MJCF). See ``rlfd_study/data/robots/pepper/robot.yaml`` and ``.../nao/robot.yaml``.
 """
 
 from __future__ import annotations
@@ -23,8 +25,12 @@ from rlfd_study.errors import InputError
 
 _FILES = ("mjcf", "scene", "correspondence")
 _NAMES = ("name", "title", "root_body", "gaze_site")
-_CHAINS = {"head": 2, "left_arm": 4, "right_arm": 4, "trunk": 2}
+#: chain -> the joint counts it may have (an arm or the trunk may be absent: [])
+_CHAINS = {"head": (2,), "left_arm": (4, 0), "right_arm": (4, 0), "trunk": (2, 0)}
 _KEYS = (*_NAMES, *_FILES, "joints", "rest", "chains", "envelope", "groups", "fk_bodies")
+#: keys a robot.yaml may leave out, and their defaults (scene: the MJCF itself)
+_OPTIONAL = {"scene": None, "staging": {}}
+_STAGING = ("platform_m",)
 
 
 @dataclass(frozen=True)
@@ -48,6 +54,7 @@ class Description:
     envelope: np.ndarray
     groups: dict[str, list[int]]
     fk_bodies: dict[str, str]
+    platform_m: float = 0.0
 
     @property
     def index(self) -> dict[str, int]:
@@ -64,9 +71,9 @@ class _Reader:
         field = ".".join(str(p) for p in loc)
         return InputError(message, file=self.path, line=self.lines.line(loc), field=field)
 
-    def number(self, value: Any, loc: tuple) -> float:
+    def number(self, value: Any, loc: tuple, unit: str = "radians") -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(loc, f"expected a number (radians), got {value!r}")
+            raise self.fail(loc, f"expected a number ({unit}), got {value!r}")
         return float(value)
 
     def mapping(self, value: Any, loc: tuple) -> dict:
@@ -74,7 +81,9 @@ class _Reader:
             raise self.fail(loc, "expected a non-empty mapping")
         return value
 
-    def joints_of(self, value: Any, loc: tuple, index: dict[str, int]) -> list[int]:
+    def joints_of(self, value: Any, loc: tuple, index: dict[str, int], empty: bool = False) -> list[int]:
+        if empty and value == []:
+            return []
         if not isinstance(value, list) or not value:
             raise self.fail(loc, "expected a non-empty list of joint names")
         for name in value:
@@ -91,9 +100,12 @@ def read_description(path: str | Path) -> Description:
     data, lines = load_with_lines(path, "robot description")
     r = _Reader(path, lines)
     data = r.mapping(data, ())
-    unknown = sorted(set(data) - set(_KEYS))
+    unknown = sorted(set(data) - set(_KEYS) - set(_OPTIONAL))
     if unknown:
-        raise r.fail((unknown[0],), f"unknown keys {unknown}; expected {', '.join(_KEYS)}")
+        raise r.fail((unknown[0],), f"unknown keys {unknown}; expected {', '.join((*_KEYS, *_OPTIONAL))}")
+    data = {**_OPTIONAL, **data}
+    if data["scene"] is None:
+        data["scene"] = data.get("mjcf")
     missing = [k for k in _KEYS if k not in data]
     if missing:
         raise r.fail((), f"missing keys {missing}")
@@ -120,10 +132,10 @@ def read_description(path: str | Path) -> Description:
     if set(chains) != set(_CHAINS):
         raise r.fail(("chains",), f"expected the chains {', '.join(_CHAINS)}")
     chain_idx = {}
-    for k, size in _CHAINS.items():
-        chain_idx[k] = r.joints_of(chains[k], ("chains", k), index)
-        if len(chain_idx[k]) != size:
-            raise r.fail(("chains", k), f"expected {size} joints")
+    for k, sizes in _CHAINS.items():
+        chain_idx[k] = r.joints_of(chains[k], ("chains", k), index, empty=0 in sizes)
+        if len(chain_idx[k]) not in sizes:
+            raise r.fail(("chains", k), f"expected {' or '.join(map(str, sizes))} joints")
     if not isinstance(data["envelope"], list) or not data["envelope"]:
         raise r.fail(("envelope",), "expected a non-empty list of rest-pose changes")
     envelope = np.stack([_pose(r, p, ("envelope", i), index, rest) for i, p in enumerate(data["envelope"])])
@@ -133,6 +145,12 @@ def read_description(path: str | Path) -> Description:
     }
     from rlfd_study.robot.model import BodyPoints
 
+    staging = data["staging"] if data["staging"] is not None else {}
+    if not isinstance(staging, dict) or set(staging) - set(_STAGING):
+        raise r.fail(("staging",), f"expected a mapping with the keys {', '.join(_STAGING)}")
+    platform_m = r.number(staging.get("platform_m", 0.0), ("staging", "platform_m"), "m")
+    if not 0 <= platform_m <= 2:
+        raise r.fail(("staging", "platform_m"), f"expected a height from 0 to 2 m, got {platform_m}")
     fk_bodies = {str(k): str(v) for k, v in r.mapping(data["fk_bodies"], ("fk_bodies",)).items()}
     for k in fk_bodies:
         if k not in BodyPoints._fields:
@@ -151,6 +169,7 @@ def read_description(path: str | Path) -> Description:
         envelope=envelope,
         groups=groups,
         fk_bodies=fk_bodies,
+        platform_m=platform_m,
     )
 
 

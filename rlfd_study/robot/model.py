@@ -114,9 +114,9 @@ class Robot:
     gaze_site: str
     #: [yaw, pitch] indices of the head joints (index lists, ready for ``angles[:, robot.head]``)
     head: list[int]
-    #: "L" / "R": [shoulder pitch, shoulder roll, elbow yaw, elbow roll] indices
+    #: "L" / "R": [shoulder pitch, shoulder roll, elbow yaw, elbow roll] indices ([] for a missing arm)
     arms: Mapping[str, list[int]]
-    #: [pitch, roll] indices of the joints that lean the torso (+pitch back, +roll left)
+    #: [pitch, roll] indices of the joints that lean the torso (+pitch back, +roll left); [] for none
     trunk: list[int]
     #: (n_joints,) the rest pose (Pepper: StandInit)
     rest_pose: np.ndarray
@@ -128,6 +128,8 @@ class Robot:
     fk_bodies: Mapping[str, str]
     #: its forward kinematics
     kinematics: Kinematics
+    #: the height (m) of the platform it stands on in a stimulus (0: the floor; NAO: a table)
+    platform_m: float = 0.0
 
     @property
     def n_joints(self) -> int:
@@ -152,9 +154,9 @@ class Robot:
         return J.rate_limit(angles, self.velocity, fps, start)
 
     def base_pose(self, distance_m: float) -> BasePose:
-        """Where it stands in a stimulus: at ``(distance, 0, 0)`` facing -x, toward the
-        instructor at the origin facing +x."""
-        return BasePose(np.array([float(distance_m), 0.0, 0.0]), float(np.pi))
+        """Where it stands in a stimulus: at ``(distance, 0, platform)`` facing -x, toward the
+        instructor at the origin facing +x (on the floor, or on its platform's top)."""
+        return BasePose(np.array([float(distance_m), 0.0, float(self.platform_m)]), float(np.pi))
 
     def world_to_torso(self, points_world: np.ndarray, angles: np.ndarray, base_pos: Any, base_yaw: float):
         """World points (..., 3) into its torso frame (paper Fig. attention-tf); ``angles``

@@ -579,7 +579,9 @@ class StudyConfig(_Strict):
     robot: str = Field(
         "pepper",
         description="the robot that watches the instructor: a name in the robot registry "
-        "(rlfd_study.robot.registry.ROBOTS; bundled: pepper, SoftBank's 1.2 m Pepper)",
+        "(rlfd_study.robot.registry.ROBOTS; bundled: pepper, SoftBank's 1.2 m Pepper, and nao, "
+        "SoftBank's 0.58 m NAO, staged on a table), or the path of a robot folder (relative to "
+        "the study file: its MJCF, robot.yaml and correspondence.yaml; docs/ROBOTS.md)",
     )
     mocap: MocapConfig = MocapConfig()
     skills: dict[str, SkillConfig]
@@ -603,11 +605,21 @@ class StudyConfig(_Strict):
     @field_validator("robot")
     @classmethod
     def _registered_robot(cls, name: str) -> str:
-        from rlfd_study.robot.registry import ROBOTS
+        from rlfd_study.robot.registry import ROBOTS, is_robot_folder
 
-        if name not in ROBOTS:
-            raise ValueError(f"unknown robot {name!r}; expected one of {', '.join(ROBOTS)}")
+        if name not in ROBOTS and not is_robot_folder(name):
+            raise ValueError(
+                f"unknown robot {name!r}; expected one of {', '.join(ROBOTS)}, or the path of a "
+                "robot folder (with a '/', e.g. ./my_robot)"
+            )
         return name
+
+    def robot_ref(self) -> str:
+        """What :func:`rlfd_study.robot.registry.load_robot` takes: the registered name, or a
+        robot folder's path made absolute against the study file."""
+        from rlfd_study.robot.registry import is_robot_folder
+
+        return str(self.resolve(self.robot)) if is_robot_folder(self.robot) else self.robot
 
     def resolve(self, path: str | os.PathLike[str]) -> Path:
         """A config path made absolute against the YAML file's directory."""

@@ -190,7 +190,7 @@ def _skill_clip(
     seconds = overrides.seconds
     staged = skill_staging(cfg, skill, seconds=None if seconds is None else float(seconds))
     motion = staged.motion
-    robot = load_robot(cfg.robot)
+    robot = load_robot(cfg.robot_ref())
     staging = Staging(
         camera=skill_camera(cfg, skill) if overrides.camera is None else overrides.camera,
         distance_m=float(r.distance_m),

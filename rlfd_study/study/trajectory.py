@@ -44,5 +44,5 @@ def trajectory_settings(
         seed=int(seed),
         distance_m=float(r.distance_m),
         keep_particles=bool(keep_particles),
-        robot=load_robot(cfg.robot),
+        robot=load_robot(cfg.robot_ref()),
     )

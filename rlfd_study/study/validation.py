@@ -50,6 +50,11 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
             resolve_skill(cfg, name, check_files=True)
         except InputError as exc:
             problems.extend(exc.problems)
+    from rlfd_study.robot.folder import folder_problems
+    from rlfd_study.robot.registry import is_robot_folder
+
+    if is_robot_folder(cfg.robot):
+        problems.extend(folder_problems(Path(cfg.robot_ref())))
     corr = cfg.engagement.correspondence
     if corr and not cfg.resolve(corr).is_file():
         problems.append(

@@ -1,0 +1,85 @@
+# The paper's two studies (Section 4) with a NAO in Pepper's place: configs/study.yaml with
+# `robot: nao` and the study's name; everything else is the same (skills, delays, design,
+# survey). NAO (0.58 m) stands on a table facing the instructor, as labs show it (its
+# robot.yaml's staging hint); its legs hold the stand pose (the correspondence drives the
+# head and arms only). Paths are relative to this file; RLFD_MOCAP_DIR is searched first.
+#
+#   rlfd-study validate configs/study-nao.yaml
+#   rlfd-study render-one configs/study-nao.yaml --skill boxing --mode AI --output /tmp/nao_ai.mp4
+name: engagement-rlfd-nao
+robot: nao
+seed: 20200425
+mocap:
+  dir: ../mocap      # where `rlfd-study mocap fetch` puts the clips
+
+# tracked: the joints Instant attention follows (CMU ASF bone names; a point is the END of
+# its bone: lhumerus = elbow, lradius/lwrist = wrist, lhand = hand, lfemur = knee, ltibia = ankle).
+# Boxing, frisbee and swimming are taught through the arms: head, elbows, wrists and hands
+# (tracking the legs in the free style clip puts ~80 % of the attention on the kicking
+# ankles). Rowing drives with the legs and arms together: elbows, wrists, knees and ankles.
+skills:
+  boxing:
+    clip: "13_17"
+    description: boxing (CMU 13_17)
+    end_s: 20.0
+    tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
+  rowing:
+    clip: "79_95"
+    description: rowing (CMU 79_95)
+    tracked: [lhumerus, rhumerus, lwrist, rwrist, lfemur, rfemur, ltibia, rtibia]
+  swimming:
+    clip: "126_10"
+    description: free style swimming (CMU 126_10)
+    camera_note: "face down by the stroke: no view above the floor shows it (breathing turns it under the raised arm); the staged side view shows the stroke, the head and Pepper"
+    tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
+  frisbee:
+    clip: "124_09"
+    description: frisbee (CMU 124_09)
+    tracked: [head, lhumerus, rhumerus, lwrist, rwrist, lhand, rhand]
+
+render:
+  width: 1280
+  height: 720
+  fps: 30            # delays must be whole frames: 0.5 s = 15, 1.0 s = 30, 2.0 s = 60 (the paper's buffers)
+  camera: staged     # the paper's fixed staged viewpoint showing both instructor and robot
+  crf: 20
+  distance_m: 2.0
+  seconds: 20.0      # every stimulus lasts 20 s:
+  equal_length: true # shorter clips loop seamlessly to 20 s (rlfd-study validate lists each skill's length)
+
+engagement:
+  particles: 500
+  alpha: 0.02
+  sigma_init: 1.0
+  length_unit: cm
+  # Between Algorithm 1 and Pepper's head: smoothed clouds, ties within the filter's noise,
+  # hysteresis, a minimum fixation, minimum-jerk gaze shifts and smooth pursuit (every field
+  # with its justification: GazeConfig in rlfd_study/study/config.py; figures:
+  # benchmarks/bench_gaze.py). `controller: paper` sends the filter's per-frame argmax
+  # straight to the (rate-limited) head: Algorithm 1 literally, 9-16 switches/s.
+  gaze:
+    controller: natural
+    min_fixation_s: 0.3
+
+# Preliminary study: mode I at three delays, within subject, every order of the delays
+# equally often (3! = 6 orders; 30 participants = 5 per order). Boxing: its arm movements
+# make the robot's delayed imitation easiest to see.
+pilot:
+  mode: I
+  skills: [boxing]
+  delays: [0.5, 1.0, 2.0]
+  participants: 30
+
+# Main study: 4 sessions, every mode once and every skill once; Williams square for the
+# modes (position and carry-over balanced) with skills balanced over positions and modes:
+# blocks of 8 (and of 12) sequences balance any multiple of 4 from 8 up; 48 = 6 blocks of 8.
+main:
+  modes: [N, A, I, AI]
+  skills: [boxing, rowing, swimming, frisbee]
+  delay: 1.0
+  participants: 48
+
+output:
+  dir: ../out/study
+  stimuli_base_url: https://example.org/rlfd-study/stimuli/   # where the MP4s will be hosted
+# survey: the paper's items are the defaults (see rlfd_study/study/config.py, SurveyConfig)
