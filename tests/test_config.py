@@ -277,15 +277,20 @@ def test_a_relative_correspondence_path_is_read_from_the_study_folder(tmp_path, 
     )  # the config itself unchanged
 
 
-def test_the_robot_is_pepper_unless_named_and_must_be_registered(tmp_path):
+def test_the_robot_is_pepper_unless_named_and_is_registered_or_a_folder(tmp_path):
     body = "skills: {w: {file: demo_wave.bvh}}\npilot: null\nmain: {skills: [w], participants: 8}\n"
     (tmp_path / "s.yaml").write_text("name: s\n" + body)
     assert load_study(tmp_path / "s.yaml").robot == "pepper"
     (tmp_path / "n.yaml").write_text("name: s\nrobot: nao\n" + body)
+    assert load_study(tmp_path / "n.yaml").robot == "nao"
+    (tmp_path / "f.yaml").write_text("name: s\nrobot: ./robots/mine\n" + body)
+    cfg = load_study(tmp_path / "f.yaml")
+    assert cfg.robot == "./robots/mine" and cfg.robot_ref() == str(tmp_path / "robots" / "mine")
+    (tmp_path / "x.yaml").write_text("name: s\nrobot: naoo\n" + body)
     with pytest.raises(InputError) as err:
-        load_study(tmp_path / "n.yaml")
+        load_study(tmp_path / "x.yaml")
     problem = err.value.problems[0]
-    assert (problem.line, problem.field) == (2, "robot") and "expected one of pepper" in problem.message
+    assert (problem.line, problem.field) == (2, "robot") and "expected one of pepper, nao" in problem.message
 
 
 def test_a_misspelt_file_outside_the_catalog_gets_the_nearest_names_not_fetch(tmp_path, monkeypatch):
