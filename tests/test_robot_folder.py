@@ -154,7 +154,9 @@ def test_a_robot_folder_attends_imitates_and_renders(tmp_path, mode):
     traj = robot_trajectory(motion, mode, settings)
     assert ((robot.lower - 1e-9 <= traj.angles) & (traj.angles <= robot.upper + 1e-9)).all()
     assert np.ptp(traj.angles[:, robot.head], axis=0).max() > 0 or np.isfinite(traj.attention_point).any()
-    info = P.render_clip(motion, traj, tmp_path / "clip.mp4", P.RenderSettings(width=64, height=48), P.Staging(robot=robot))
+    info = P.render_clip(
+        motion, traj, tmp_path / "clip.mp4", P.RenderSettings(width=64, height=48), P.Staging(robot=robot)
+    )
     assert info.frames == motion.n_frames
 
 
