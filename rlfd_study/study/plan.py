@@ -128,20 +128,14 @@ def stimulus_id(cfg, shown: Shown, secret: str | None = None) -> str:
     return _digest({**salt, "study_seed": int(cfg.seed), "inputs": config_inputs(cfg, shown)})[:12]
 
 
-def _bundled_robots():
-    from rlfd_study.data import ROBOTS_DIR
-
-    return ROBOTS_DIR
-
-
 def _file_hashes(cfg, skill: str) -> dict:
-    from rlfd_study.robot.registry import load_robot
+    from rlfd_study.robot.registry import is_robot_folder, load_robot
     from rlfd_study.study.skills import file_sha256, resolve_skill
 
     src = resolve_skill(cfg, skill)
     hashes = {p.name: file_sha256(p) for p in src.files}
     robot = load_robot(cfg.robot_ref())
-    if cfg.robot != robot.name or robot.mjcf.parent.parent != _bundled_robots():  # a lab's robot folder
+    if is_robot_folder(cfg.robot):  # a lab's robot folder: an edit of its files re-renders
         for f in (robot.mjcf, robot.mjcf.parent / "robot.yaml"):
             hashes[f"robot:{f.name}"] = file_sha256(f)
     corr = cfg.engagement.correspondence  # the file in effect: an edit of the bundled one re-renders too
