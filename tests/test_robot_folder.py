@@ -193,3 +193,28 @@ def test_a_study_names_a_robot_folder_relative_to_its_file(tmp_path):
     result = CliRunner().invoke(app, ["validate", str(study)])
     assert result.exit_code == 2, result.output
     assert "panbot" in result.output and "el_rol" in result.output and "correspondence.yaml" in result.output
+
+
+@pytest.mark.parametrize("robot", ["nao", "./panbot"])
+def test_trace_writes_the_robots_own_joint_columns(tmp_path, robot):
+    """``robot: nao`` or a folder in the study YAML: ``trace`` writes that robot's joints."""
+    import csv
+
+    from typer.testing import CliRunner
+
+    from rlfd_study.cli import app
+
+    smoke = Path(__file__).resolve().parents[1] / "configs" / "smoke.yaml"
+    study = tmp_path / "study.yaml"
+    study.write_text(smoke.read_text().replace("name: smoke", f"name: smoke\nrobot: {robot}", 1))
+    _folder(tmp_path)
+    out = tmp_path / "trace.csv"
+    result = CliRunner().invoke(
+        app, ["trace", str(study), "--skill", "wave", "--mode", "AI", "--end", "0.5", "-o", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    from rlfd_study.robot.registry import load_robot
+
+    header = next(csv.reader(out.open()))
+    joints = load_robot("nao" if robot == "nao" else str(tmp_path / "panbot")).joint_names
+    assert header[-len(joints) :] == list(joints) and len(joints) == (24 if robot == "nao" else 6)
