@@ -133,12 +133,15 @@ def stimulus_id(cfg: StudyConfig, shown: Shown, secret: str | None = None) -> st
 
 
 def _file_hashes(cfg: StudyConfig, skill: str) -> dict:
-    from rlfd_study.robot.registry import load_robot
+    from rlfd_study.robot.registry import is_robot_folder, load_robot
     from rlfd_study.study.skills import file_sha256, resolve_skill
 
     src = resolve_skill(cfg, skill)
     hashes = {p.name: file_sha256(p) for p in src.files}
-    robot = load_robot(cfg.robot)
+    robot = load_robot(cfg.robot_ref())
+    if is_robot_folder(cfg.robot):  # a lab's robot folder: an edit of its files re-renders
+        for f in (robot.mjcf, robot.mjcf.parent / "robot.yaml"):
+            hashes[f"robot:{f.name}"] = file_sha256(f)
     corr = cfg.engagement.correspondence  # the file in effect: an edit of the bundled one re-renders too
     path = cfg.resolve(corr) if corr else robot.correspondence
     if path.is_file():

@@ -52,6 +52,11 @@ def input_problems(cfg: StudyConfig) -> list[Problem]:
             problems.extend(exc.problems)
         except OSError as exc:  # a path the file system refuses (too long with the folder before it)
             problems.append(_unreadable(cfg, name, exc))
+    from rlfd_study.robot.folder import folder_problems
+    from rlfd_study.robot.registry import is_robot_folder
+
+    if is_robot_folder(cfg.robot):
+        problems.extend(folder_problems(Path(cfg.robot_ref())))
     corr = cfg.engagement.correspondence
     if corr and not cfg.resolve(corr).is_file():
         problems.append(
