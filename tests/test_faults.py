@@ -226,6 +226,59 @@ def test_a_run_waiting_for_the_lock_proceeds_when_it_is_released(tmp_path, monke
     assert done.is_set()
 
 
+def test_a_live_runs_temporary_file_is_never_taken_for_a_leftover(tmp_path):
+    """The cleanup rule: while any render into the folder holds the temporary-files lock
+    (an unsharded run beside a shard, each with its own writer lock), no other run deletes
+    a hidden ``.part.mp4``; once none does, the next run removes what a killed one left."""
+    from rlfd_study.study.lock import temporary_files_lock
+
+    study, out = tiny_study(tmp_path, **{"seconds: 2.0": "seconds: 0.3"}), tmp_path / "out"
+    ids = _plan_ids(study, out)
+    shard = sorted(ids)[::2]  # --shard 1/2: the 1st of every 2 ids in sorted order
+    live = out / "videos" / f".{shard[0]}.4242.part.mp4"  # another process's
+    live.parent.mkdir(parents=True)
+    cleaned = []
+    with temporary_files_lock(out, lambda: cleaned.append(True)) as alone:
+        assert alone and cleaned == [True]
+        live.write_bytes(b"half a video, still being written")
+        with temporary_files_lock(out, lambda: cleaned.append(False)) as second_alone:
+            assert not second_alone and cleaned == [True]  # a second holder does not clean
+        res = runner.invoke(
+            app, ["render", str(study), "--shard", "1/2", "--no-progress", "--only", shard[0]]
+        )
+        assert res.exit_code == 0, res.output
+        assert live.exists() and "left by an interrupted run" not in res.output
+    res = runner.invoke(app, ["render", str(study), "--shard", "1/2", "--no-progress", "--only", shard[0]])
+    assert res.exit_code == 0 and not live.exists(), res.output
+    assert "removed 1 temporary file(s) left by an interrupted run" in res.output
+
+
+def test_an_unsharded_and_a_sharded_render_into_one_folder_both_succeed_as_one_run(tmp_path):
+    """The real race (a job array's shard beside a top-up run), once: both runs succeed and
+    the folder holds what a single run writes. (Repeated 20 times by hand for the change; one
+    run here keeps the test cheap, and the cleanup rule above is what makes it hold.)"""
+    import filecmp
+
+    study = tiny_study(tmp_path, **{"seconds: 2.0": "seconds: 0.3"})
+    out, single = tmp_path / "out", tmp_path / "single"
+    a = start("render", study, "--no-progress", "--jobs", "1")
+    b = start("render", study, "--no-progress", "--jobs", "1", "--shard", "1/2")
+    ta, _ = a.communicate(timeout=600)
+    tb, _ = b.communicate(timeout=600)
+    assert a.returncode == 0 and b.returncode == 0, ta + tb
+    single.mkdir()
+    (single / "blinding.secret").write_bytes((out / "blinding.secret").read_bytes())  # the same ids
+    c = start("render", study, "--no-progress", "--jobs", "1", "--out", single)
+    tc, _ = c.communicate(timeout=600)
+    assert c.returncode == 0, tc
+    assert parts(out) == []
+    cmp = filecmp.dircmp(out / "videos", single / "videos")
+    assert not (cmp.left_only or cmp.right_only), (cmp.left_only, cmp.right_only)
+    _, mismatch, errors = filecmp.cmpfiles(out / "videos", single / "videos", cmp.common_files, shallow=False)
+    assert not mismatch and not errors, mismatch
+    assert (out / "stimuli.csv").read_bytes() == (single / "stimuli.csv").read_bytes()
+
+
 # -- full and read-only disks ------------------------------------------------------------------
 
 

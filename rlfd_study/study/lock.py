@@ -5,6 +5,9 @@ parallel) and ``counterbalance`` hold it while they write. A second run into the
 folder waits for the first (saying who holds it) or, with ``wait=False``, refuses with
 that message. The kernel releases the lock when its holder exits, however it exits, so a
 killed run never leaves the folder locked.
+
+The folder's hidden temporary files have one lock of their own (:func:`temporary_files_lock`),
+shared by every render into the folder whatever its writer lock.
 """
 
 from __future__ import annotations
@@ -84,5 +87,39 @@ def output_lock(
         )
         fh.flush()
         yield
+    finally:
+        fh.close()  # releases the lock
+
+
+#: the lock of the folder's temporary files: every render holds it shared while it writes
+#: them, and a leftover is deleted only by a run that holds it alone
+TEMP_LOCK = ".rlfd-study.temp.lock"
+
+
+@contextlib.contextmanager
+def temporary_files_lock(out: str | os.PathLike[str], clean: Callable[[], None]) -> Iterator[bool]:
+    """Hold the temporary-files lock of ``out`` shared for the block; first run ``clean``
+    (delete the leftovers of killed runs) only when no other run holds it, so no live run's
+    hidden ``.part.mp4`` or ``.tmp`` file is ever taken for a leftover (an unsharded run and
+    the shards of a job array into one folder each hold their own writer lock, but all share
+    this one). Yields whether ``clean`` ran."""
+    import fcntl
+
+    path = Path(out) / TEMP_LOCK
+    try:
+        fh = open(path, "a+", encoding="utf-8")
+    except OSError as exc:
+        raise write_error(path, exc, "cannot create the lock file of the output folder") from None
+    try:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            alone = True
+        except BlockingIOError:
+            alone = False
+        if alone:
+            clean()
+        # shared from here on (blocks only while another run is cleaning: it writes nothing else)
+        fcntl.flock(fh.fileno(), fcntl.LOCK_SH)
+        yield alone
     finally:
         fh.close()  # releases the lock

@@ -22,7 +22,8 @@ Faults: the output folder is proved writable first; one run per manifest at a ti
 finished video, merged with what is on disk; Ctrl-C, SIGTERM and SIGHUP stop every job
 within seconds (:class:`~rlfd_study.interrupt.Interrupted` carries the run's summary) and
 the next run renders only what was not finished; a killed run's temporary files are
-removed by the next run that renders those stimuli.
+removed by the next run that renders those stimuli and finds no other render live in the
+folder (every render, sharded or not, holds the folder's temporary-files lock shared).
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ from rlfd_study.study import outputs
 from rlfd_study.study.blinding import study_secret
 from rlfd_study.study.job import render_one
 from rlfd_study.study.job_count import choose_jobs, usable_cores
-from rlfd_study.study.lock import LOCK, output_lock
+from rlfd_study.study.lock import LOCK, output_lock, temporary_files_lock
 from rlfd_study.study.participant_files import ParticipantFiles
 from rlfd_study.study.plan import Stimulus, plan_study
 
@@ -214,7 +215,14 @@ def _render_locked(cfg, out: Path, req: RunRequest) -> RunSummary:
     chosen = _chosen(plan, req)
     summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, req.shard))
     chosen_ids = {s.stimulus_id for s in chosen}
-    _remove_leftovers(out, chosen_ids, summary, req.log)
+    with temporary_files_lock(out, lambda: _remove_leftovers(out, chosen_ids, summary, req.log)):
+        return _render_chosen(cfg, out, req, plan, chosen, summary)
+
+
+def _render_chosen(
+    cfg, out: Path, req: RunRequest, plan: list[Stimulus], chosen: list[Stimulus], summary: RunSummary
+) -> RunSummary:
+    chosen_ids = {s.stimulus_id for s in chosen}
     _report_stale(cfg, out, plan, summary, req.prune, req.log, req.participants)
     done = finished(out, plan)
     own = (
@@ -261,7 +269,8 @@ def _chosen(plan: list[Stimulus], req: RunRequest) -> list[Stimulus]:
 
 
 def _remove_leftovers(out: Path, chosen_ids: set[str], summary: RunSummary, log) -> None:
-    """Delete a killed run's temporary files of the chosen stimuli and of this manifest."""
+    """Delete a killed run's temporary files of the chosen stimuli and of this manifest
+    (called only while no other render into ``out`` is live: :func:`temporary_files_lock`)."""
     own_tmp = [p for p in out.glob(f".{summary.manifest.name}.*.tmp")]  # this manifest's, under our lock
     for p in outputs.leftovers(out, chosen_ids) + own_tmp:  # a killed run's; we hold the lock for these ids
         p.unlink(missing_ok=True)
