@@ -547,3 +547,18 @@ def test_signed_url_template_fills_the_name_in_the_batch(tmp_path):
     assert re.fullmatch(
         r"https://cdn\.example\.org/s/[0-9a-f]{12}\.mp4\?sig=a%2Fb&exp=1", row["video_url_1"]
     ), row
+
+
+def test_a_template_with_only_the_id_is_refused_by_validate(tmp_path):
+    """``{id}`` alone would give a video and its poster one URL (every poster an MP4)."""
+    path = tiny_study(
+        tmp_path,
+        **{
+            "stimuli_base_url: https://example.org/smoke/": "stimuli_base_url: 'https://cdn.example.org/s/{id}'"
+        },
+    )
+    res = runner.invoke(app, ["validate", str(path)])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "smoke.yaml:" in text and "output.stimuli_base_url" in text, text
+    assert "a template must hold {name}, the file name with its suffix" in text
+    assert "a video and its poster get one URL" in text

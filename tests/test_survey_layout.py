@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 import urllib.request
 import xml.etree.ElementTree as ET
@@ -15,7 +16,7 @@ from rlfd_study.cli import app
 from rlfd_study.errors import InputError
 from rlfd_study.platforms import get_platform
 from rlfd_study.platforms.mturk import question
-from rlfd_study.study.config import StudyConfig
+from rlfd_study.study.config import StudyConfig, load_study
 from rlfd_study.survey import layout
 from rlfd_study.survey.preview import LocalServer, preview_page, preview_row
 
@@ -322,12 +323,46 @@ def test_batch_file_that_is_not_utf8_text_is_an_input_error(tmp_path):
         read_batch(bad)
 
 
-def test_cli_notes_a_layout_above_turkles_template_limit(tmp_path: Path) -> None:
-    long_items = "".join(f"    - {{id: q{i}, text: '{'x' * 400}'}}\n" for i in range(40))
-    study = _study(tmp_path, f"survey:\n  main_items:\n{long_items}")
-    result = CliRunner().invoke(app, ["survey", str(study), "--phase", "main", "--out", str(tmp_path / "h")])
-    assert result.exit_code == 0, result.output
-    assert "above Turkle's default template limit of 64 KB" in result.output
+def test_a_question_over_createhits_limit_is_refused_with_its_size_and_the_items_cost(tmp_path: Path) -> None:
+    """The HTMLQuestion filled with a batch row is measured against MTurk's limit (the
+    paper's main HIT is about 62.5 KB filled: one Likert item more is over)."""
+    from rlfd_study.study.config import _default_main_items
+
+    items = [it.model_dump(exclude_none=True) for it in _default_main_items()]
+    listed = "".join(f"    - {json.dumps(it)}\n" for it in items)
+    fits = _study(tmp_path, f"survey:\n  main_items:\n{listed}")
+    cfg = load_study(fits)
+    assert 60_000 < question.filled_question_bytes(cfg, "main") <= MTURK.max_question_bytes == 65_535
+    more = listed + '    - {id: likeable, text: "The robot was likeable."}\n'
+    (tmp_path / "more").mkdir()
+    study = _study(tmp_path / "more", f"survey:\n  main_items:\n{more}")
+    out = tmp_path / "more" / "h"
+    result = CliRunner().invoke(app, ["survey", str(study), "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    text = " ".join(result.output.split())
+    assert re.search(
+        r"study\.yaml:\d+: survey\.main_items: the main HIT's HTMLQuestion filled with a batch row is "
+        r"6[5-9],\d{3} bytes, over MTurk's CreateHIT limit of 65,535 bytes by [\d,]+; cut items of "
+        r"survey\.main_items \(what each costs in bytes: engagement [\d,]+, ",
+        text,
+    ), text
+    assert "likeable" in text and not out.exists()  # nothing written, not even the pilot's files
+
+
+def test_survey_out_with_a_file_on_its_path_names_that_file(tmp_path: Path) -> None:
+    study = _study(tmp_path)
+    (tmp_path / "taken").write_text("a file")
+    for out in (tmp_path / "taken", tmp_path / "taken" / "sub" / "dir"):
+        result = CliRunner().invoke(app, ["survey", str(study), "--out", str(out)])
+        assert result.exit_code == 2, result.output
+        text = " ".join(result.output.split())
+        assert f"{tmp_path / 'taken'}: --out:" in text and "is a file, not a folder" in text, text
+        assert "File exists" not in text and "Not a directory" not in text
+
+
+def test_cli_writes_the_paper_hit_without_a_template_limit_note(tmp_path: Path) -> None:
+    big = {"hit_layout_main.html": "x" * 70_000}
+    assert "above Turkle's default template limit of 64 KB" in MTURK.task_notes(big, "main")[0]
     (tmp_path / "default").mkdir()
     result = CliRunner().invoke(
         app, ["survey", str(_study(tmp_path / "default")), "--phase", "main", "--out", str(tmp_path / "h2")]

@@ -2,9 +2,11 @@
 
 ``stimuli_base_url`` is either a folder URL (``https://host/stimuli/``; a missing final
 slash is added) that the file name is appended to, or a template holding ``{name}`` (the
-file name, e.g. ``3f2a9c1b7e4d.mp4``) and optionally ``{id}`` (the stimulus id), for hosts
-that need a query after the name, such as signed URLs:
-``https://bucket.example.org/study/{name}?sig=abc&exp=1700000000``.
+file name with its suffix, e.g. ``3f2a9c1b7e4d.mp4`` and its poster ``3f2a9c1b7e4d.poster.png``)
+and optionally ``{id}`` (the stimulus id), for hosts that need a query after the name, such
+as signed URLs: ``https://bucket.example.org/study/{name}?sig=abc&exp=1700000000``. A
+template must hold ``{name}``: ``{id}`` alone would give a video and its poster one URL
+(every poster would point at an MP4).
 
 :func:`url_problem` says what is wrong with a base (a query or fragment outside a
 template, characters that need escaping in an HTML attribute or a CSV cell); the schema
@@ -46,8 +48,11 @@ def url_problem(base: str) -> str | None:
             "has a query string or fragment, which would end up before the file name; for signed URLs "
             "use a template with {name} where the file name goes, e.g. https://host/stimuli/{name}?sig=..."
         )
-    if templ and "{name}" not in base and "{id}" not in parts.path and "{id}" not in base.split("?")[0]:
-        return "a template must put {name} (or {id}) in the URL's path"
+    if templ and "{name}" not in base:
+        return (
+            "a template must hold {name}, the file name with its suffix (<id>.mp4, <id>.poster.png): "
+            "with {id} alone a video and its poster get one URL, e.g. https://host/s/{name}"
+        )
     return None
 
 

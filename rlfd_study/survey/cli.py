@@ -84,8 +84,11 @@ def survey(
     study_out, out = study_dir(cfg, None), study_dir(cfg, out, "survey")
     pages: dict[str, str] = {}
     files: dict[str, Path] = {}
-    for ph in _phases(cfg, phase):
-        hit = _write_hit(cfg, platform, ph, out, study_out)
+    phases = _phases(cfg, phase)
+    built = {ph: platform.task_files(cfg, ph) for ph in phases}  # every phase's refusals before any file
+    _check_out_dir(out)
+    for ph in phases:
+        hit = _write_hit(cfg, platform, ph, built[ph], out, study_out)
         if preview:  # each phase's notes right after its files, as the phases are written
             pages[f"/{ph}"], served = _preview_page(cfg, platform, hit, study_out, row)
             files.update(served)
@@ -93,13 +96,27 @@ def survey(
         _serve(pages, files, port)
 
 
-def _write_hit(cfg, platform: Platform, ph: str, out: Path, study_out: Path) -> _Hit:  # noqa: ANN001
+def _check_out_dir(out: Path) -> None:
+    """Refuse an ``--out`` with a file where a folder must be, naming that file (the write
+    itself would only say "File exists" or "Not a directory")."""
+    for part in (out, *out.parents):
+        if part.exists():
+            if not part.is_dir():
+                what = "the --out path" if part == out else f"a part of the --out path ({out})"
+                raise InputError(
+                    f"{what} is a file, not a folder: choose another path", file=part, field="--out"
+                )
+            return
+
+
+def _write_hit(
+    cfg, platform: Platform, ph: str, task_files: dict[str, str], out: Path, study_out: Path
+) -> _Hit:  # noqa: ANN001
     """Write the phase's task files (a per-participant file already made must fit the task's
     variables); the platform's notes on them (e.g. a size limit) go to stderr."""
     from rlfd_study.fileio import atomic_write_text
     from rlfd_study.survey import preview as pv
 
-    task_files = platform.task_files(cfg, ph)
     batch = _batch_for(platform, out, study_out, ph)
     if batch is not None:
         pv.check_batch_columns(platform, batch, platform.participant_variables(cfg, ph))

@@ -25,14 +25,17 @@ class MTurk:
 
     name = "mturk"
     participant_glob = batch.GLOB
+    #: CreateHIT's limit on the filled HTMLQuestion (bytes): a larger one is refused
+    max_question_bytes = question.MAX_QUESTION_BYTES
 
     def task_files(self, cfg, phase: str) -> dict[str, str]:  # noqa: ANN001 - a StudyConfig
+        """The layout and the HTMLQuestion; InputError when the filled question is over
+        :attr:`max_question_bytes` (with the figure and what each item costs)."""
         from rlfd_study.survey.layout import build_layout
 
-        return {
-            layout_name(phase): build_layout(cfg, phase),
-            question_name(phase): question.build_question_xml(cfg, phase),
-        }
+        xml_text = question.build_question_xml(cfg, phase)
+        question.check_question_size(cfg, phase, xml_text, self.max_question_bytes)
+        return {layout_name(phase): build_layout(cfg, phase), question_name(phase): xml_text}
 
     def layout_file(self, phase: str) -> str:
         return layout_name(phase)
