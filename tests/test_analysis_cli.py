@@ -377,6 +377,40 @@ def test_exclude_workers_from_the_pilot_results_and_a_text_file(files):
     )
 
 
+def test_a_response_with_no_worker_or_assignment_id_is_excluded_and_a_lower_case_list_matches(files):
+    main = pd.read_csv(simulate(files), dtype=str, keep_default_na=False)
+    planted = pd.read_csv(files["dir"] / "results.planted.csv")
+    honest = main.index[~main["AssignmentId"].isin(planted["AssignmentId"])]
+    no_worker, no_assignment, both = honest[0], honest[1], honest[2]
+    worker_again = main.loc[no_worker, "WorkerId"]
+    main.loc[no_worker, "WorkerId"] = ""
+    main.loc[no_assignment, "AssignmentId"] = " "
+    main.loc[both, ["WorkerId", "AssignmentId"]] = ""
+    listed_worker = main.loc[honest[3], "WorkerId"]
+    odd = files["dir"] / "odd.csv"
+    main.to_csv(odd, index=False)
+    listed = files["dir"] / "blocked.txt"
+    listed.write_text(f"{listed_worker.lower()}\nA9NEVERTOOKPART\n")
+    result = analyze(files, odd, "report", "--exclude-workers", listed)
+    assert result.exit_code == 0, result.output
+    assert "44 responses analysed, 14 excluded" in result.output  # 10 planted + 3 without identity + 1 listed
+    assert (
+        "--exclude-workers (blocked.txt): 1 of the 2 listed workers answered this batch (1 of them listed "
+        "in another case" in result.output
+    )
+    excl = pd.read_csv(files["dir"] / "report" / "exclusions.csv", dtype=str, keep_default_na=False)
+    lines = {int(i) + 2 for i in (no_worker, no_assignment, both)}  # header is line 1
+    none = excl[excl["reason"] == "no_identity"]
+    assert {int(v) for v in none["line"]} == lines
+    detail = dict(zip(none["line"].astype(int), none["detail"]))
+    assert detail[no_worker + 2] == "the response has no WorkerId: it cannot be told apart from another"
+    assert detail[both + 2].startswith("the response has no WorkerId and no AssignmentId")
+    assert set(none["AssignmentId"]) >= {f"(no AssignmentId, line {no_assignment + 2})"}
+    assert worker_again not in set(excl[excl["reason"] == "duplicate_worker"]["WorkerId"])
+    rows = excl[excl["reason"] == "excluded_worker"]
+    assert list(rows["WorkerId"]) == [listed_worker] and "blocked.txt" in rows["detail"].iloc[0]
+
+
 def test_qualify_workers_writes_the_requester_upload_csv(files):
     pilot_csv = simulate(files, "pilot", "pilot_results.csv")
     out = files["dir"] / "workers.csv"

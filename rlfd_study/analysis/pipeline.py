@@ -98,7 +98,9 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
         else cfg.qc.model_copy(update={"manipulation_checks": req.manipulation_checks})
     )
     platform = get_platform(cfg.platform)
-    excluded = qc_mod.exclusions(results, qc, cfg.survey, listed_workers(req.exclude_workers, platform))
+    listed = listed_workers(req.exclude_workers, platform)
+    excluded = qc_mod.exclusions(results, qc, cfg.survey, listed)
+    notes = inputs.notes + _listed_note(results, listed, req.exclude_workers)
     kept = qc_mod.kept_assignments(results, excluded)
     ratings = analysed_ratings(results, kept, req)
     req.out.mkdir(parents=True, exist_ok=True)
@@ -118,7 +120,7 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
             paper=paper_means(),
             manipulation_checks=qc.manipulation_checks,
             ratings=ratings,
-            notes=inputs.notes,
+            notes=notes,
             hypotheses=tables.verdicts,
             stimuli=inputs.stimuli,
             excluded_workers=sorted({p.name for p in req.exclude_workers}),
@@ -127,8 +129,23 @@ def run_analysis(req: AnalysisRequest) -> AnalysisSummary:
     files["report"] = atomic_write_text(req.out / "report.md", text)
     excluded_n = excluded["AssignmentId"].nunique()
     return AnalysisSummary(
-        results.phase, len(kept), excluded_n, tables.anova, files, figures, inputs.notes, tables.verdicts
+        results.phase, len(kept), excluded_n, tables.anova, files, figures, notes, tables.verdicts
     )
+
+
+def _listed_note(results, listed: dict[str, str], paths: list[Path]) -> list[str]:  # noqa: ANN001 - Results
+    """How many workers of the ``--exclude-workers`` lists answered this batch (a list that
+    matches none is said, not silently ignored)."""
+    from rlfd_study.analysis import qc as qc_mod
+
+    if not paths:
+        return []
+    matched, by_case = qc_mod.listed_matches(results, listed)
+    files = ", ".join(sorted({p.name for p in paths}))
+    text = f"--exclude-workers ({files}): {matched} of the {len(listed)} listed workers answered this batch"
+    if by_case:
+        text += f" ({by_case} of them listed in another case: WorkerIds are compared ignoring case)"
+    return [text + ("; the rest did not take part" if matched < len(listed) else "")]
 
 
 def _read_inputs(req: AnalysisRequest) -> _Inputs:

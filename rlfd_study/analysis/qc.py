@@ -7,6 +7,11 @@ detail``), so a response that is both rejected and straight-lined appears twice.
 
 Rules (``reason``):
 
+``no_identity``
+    the ``WorkerId`` or the ``AssignmentId`` is empty: such a response cannot be told
+    apart from another one, escapes the duplicate-worker rule and cannot be listed, so it
+    is never analysed (an empty AssignmentId is keyed by its line:
+    :func:`rlfd_study.analysis.results.missing_id`).
 ``rejected``
     ``AssignmentStatus`` is ``Rejected`` (``qc.rejected_assignments``).
 ``screening``
@@ -14,7 +19,9 @@ Rules (``reason``):
     answer (or missing); the detail is the criterion (``qc.screening``).
 ``excluded_worker``
     the worker is on a list given to ``analyze --exclude-workers`` (an earlier batch's
-    results, such as the pilot's, or a text file of WorkerIds); the detail names the file.
+    results, such as the pilot's, or a text file of WorkerIds), compared ignoring case
+    (MTurk's ids are upper case; a list typed in lower case still matches); the detail
+    names the file.
 ``duplicate_worker``
     the worker submitted an earlier assignment of this batch: per ``WorkerId`` the first
     by ``SubmitTime`` (then ``AcceptTime``, then file order) is kept
@@ -51,6 +58,7 @@ from rlfd_study.analysis.results import Results
 from rlfd_study.study.config import CUE_LETTER, QCConfig, SurveyConfig
 
 REASONS = (
+    "no_identity",
     "rejected",
     "screening",
     "excluded_worker",
@@ -94,13 +102,40 @@ def _screening(results: Results, survey: SurveyConfig) -> list[tuple[str, str]]:
     return out
 
 
-def _listed_workers(results: Results, listed: dict[str, str]) -> list[tuple[str, str]]:
+def _no_identity(results: Results) -> list[tuple[str, str]]:
     r = results.responses
     return [
-        (aid, f"worker {worker} is listed in {listed[worker]}")
-        for aid, worker in zip(r["AssignmentId"], r["WorkerId"])
-        if worker in listed
+        (
+            aid,
+            f"the response has no {missing.replace(', ', ' and no ')}: it cannot be told apart from another",
+        )
+        for aid, missing in zip(r["AssignmentId"], r["missing_identity"])
+        if missing
     ]
+
+
+def worker_key(worker: str) -> str:
+    """The form in which WorkerIds are compared: MTurk's are upper case, a typed list may not be."""
+    return worker.strip().upper()
+
+
+def _listed_workers(results: Results, listed: dict[str, str]) -> list[tuple[str, str]]:
+    r = results.responses
+    listed = {worker_key(w): where for w, where in listed.items()}
+    return [
+        (aid, f"worker {worker} is listed in {listed[worker_key(worker)]}")
+        for aid, worker in zip(r["AssignmentId"], r["WorkerId"])
+        if worker and worker_key(worker) in listed
+    ]
+
+
+def listed_matches(results: Results, listed: dict[str, str]) -> tuple[int, int]:
+    """How many of the listed workers answered this batch (ignoring case), and of them how
+    many only when case is ignored."""
+    answered = {w for w in results.responses["WorkerId"] if w}
+    keys = {worker_key(w) for w in answered}
+    matched = [w for w in listed if worker_key(w) in keys]
+    return len(matched), sum(w not in answered for w in matched)
 
 
 def _duplicate_participants(results: Results, excluded: set[str]) -> list[tuple[str, str]]:
@@ -209,7 +244,7 @@ def exclusions(
     """Every rule each assignment breaks, one row per (assignment, reason), file order.
 
     ``excluded_workers``: WorkerId -> where it is listed (``--exclude-workers`` files)."""
-    found: dict[str, list[tuple[str, str]]] = {}
+    found: dict[str, list[tuple[str, str]]] = {"no_identity": _no_identity(results)}
     if qc.rejected_assignments:
         found["rejected"] = _rejected(results)
     if qc.screening:

@@ -52,8 +52,9 @@ class Results:
     """A batch results file mapped to the design.
 
     ``responses``: one row per assignment (``line, AssignmentId, WorkerId, HITId,
-    participant_id, AssignmentStatus, AcceptTime, SubmitTime, WorkTimeInSeconds, age,
-    gender``; times as UTC ``datetime64``, NaT when empty). ``ratings``: one row per
+    participant_id, AssignmentStatus, missing_identity, AcceptTime, SubmitTime,
+    WorkTimeInSeconds, age, gender``; ``missing_identity`` names the empty id fields, and an
+    empty AssignmentId is keyed by :func:`missing_id`; times as UTC ``datetime64``, NaT when empty). ``ratings``: one row per
     assignment, session and Likert item (``AssignmentId, participant_id, session,
     stimulus_id, skill, mode, delay_s, item, rating``; rating NaN when unanswered).
     ``texts``: one row per assignment, session and text item (``AssignmentId, session,
@@ -269,7 +270,7 @@ def load_results(
         design,
         int(design["session"].max()),
         cfg.items(phase),
-        export.frame[fields.submission].str.strip(),
+        _submission_ids(export, lines),
         export.hidden("participant_id").str.strip(),
         assignments,
         assignments_file,
@@ -491,6 +492,22 @@ def _with_conditions(ratings: pd.DataFrame, design: pd.DataFrame) -> pd.DataFram
     )
 
 
+def missing_id(name: str, line: int) -> str:
+    """The stand-in key of a response whose ``name`` (AssignmentId) is empty: unique (its
+    line), never a real id; qc excludes the response (``no_identity``)."""
+    return f"(no {name}, line {line})"
+
+
+def _submission_ids(export: ResultsExport, lines: list[int]) -> pd.Series:
+    """The submission ids (AssignmentId), an empty one replaced by :func:`missing_id` so that
+    the response can still be keyed, excluded and reported."""
+    name = export.fields.submission
+    ids = export.frame[name].str.strip()
+    return pd.Series(
+        [v if v else missing_id(name, line) for v, line in zip(ids, lines)], index=ids.index, dtype=object
+    )
+
+
 def _responses(b: _Batch, status: pd.Series, problems: _Problems) -> pd.DataFrame:
     """One row per assignment with its ids, status and UTC times (a SubmitTime before its
     AcceptTime is a problem; an unreadable time an error)."""
@@ -503,6 +520,11 @@ def _responses(b: _Batch, status: pd.Series, problems: _Problems) -> pd.DataFram
             "HITId": export.frame[fields.task].str.strip(),
             "participant_id": b.participants,
             "AssignmentStatus": status,
+            # which of the response's identity fields are empty (qc: no_identity)
+            "missing_identity": [
+                ", ".join(n for n, v in ((fields.worker, w), (fields.submission, a)) if not str(v).strip())
+                for w, a in zip(export.frame[fields.worker], export.frame[fields.submission])
+            ],
         }
     )
     for name, column in (("AcceptTime", fields.accepted), ("SubmitTime", fields.submitted)):
