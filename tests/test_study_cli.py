@@ -143,13 +143,19 @@ def test_manifest_merge_and_check_report_bad_outputs(tmp_path, manifest_row):
         (out / "videos" / f"{i:012d}.mp4").write_bytes(b"old")
         (out / "videos" / f"{i:012d}.poster.png").write_bytes(b"old")
     (out / "videos" / ".dddddddddddd.4242.part.mp4").write_bytes(b"half")
+    (out / "videos" / "eeeeeeeeeeee.scene.xml").write_text("<mujoco/>")  # kill -9 before the MP4
     res = invoke("manifest", "check", out)
+    assert (
+        "1 file(s) in videos/ of a video never finished (no MP4): eeeeeeeeeeee.scene.xml, left by an "
+        "interrupted run" in res.output
+    ), res.output
+    assert "eeeeeeeeeeee.mp4" not in res.output
     assert (
         "40 video(s) in videos/ that stimuli.csv does not list: 000000000000.mp4, 000000000001.mp4, "
         "000000000002.mp4 and 37 more" in res.output
     ), res.output
     assert "1 temporary file(s) left by an interrupted run: .dddddddddddd.4242.part.mp4" in res.output
-    assert len(res.output.splitlines()) < 10, res.output
+    assert len(res.output.splitlines()) < 12, res.output
     import shutil
 
     shutil.rmtree(out / "videos")

@@ -242,8 +242,8 @@ def check_outputs(
     decodes as H.264 with the listed frame count; every URL of every per-participant file of
     ``platforms`` (MTurk's ``mturk_batch_*.csv``; none given: not checked) names a listed
     video (or its poster). Also reports, in a few lines, videos the manifest
-    does not list (orphans, which would be uploaded with the rest) and temporary files a
-    killed run left. Returns (lines of what was checked, problems)."""
+    does not list (orphans, which would be uploaded with the rest), the lone poster, sheet
+    or scene of a video never finished, and temporary files a killed run left. Returns (lines of what was checked, problems)."""
     from rlfd_study.study import outputs
 
     d = Path(directory)
@@ -273,15 +273,22 @@ def check_outputs(
     if platforms and not batches:
         globs = " or ".join(p.participant_glob for p in platforms)
         done.append(f"no {globs} (run `rlfd-study counterbalance`)")
-    orphan = outputs.orphans(d, ids)
-    if orphan:
+    orphan_videos, lone = outputs.split_orphans(outputs.orphans(d, ids))
+    if orphan_videos:
         problems.append(
             Problem(
-                outputs.summarize(
-                    [f"{sid}.mp4" for sid in orphan], f"video(s) in videos/ that {MANIFEST} does not list"
-                )
+                outputs.summarize(orphan_videos, f"video(s) in videos/ that {MANIFEST} does not list")
                 + "; they would be uploaded with the rest: "
                 "remove them with `rlfd-study render STUDY --prune`",
+                str(d / "videos"),
+            )
+        )
+    if lone:
+        problems.append(
+            Problem(
+                outputs.summarize(lone, "file(s) in videos/ of a video never finished (no MP4)")
+                + ", left by an interrupted run; the next `render` makes them again with the video "
+                "(or `rlfd-study render STUDY --prune` removes them)",
                 str(d / "videos"),
             )
         )

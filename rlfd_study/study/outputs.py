@@ -42,6 +42,19 @@ def orphans(out: str | os.PathLike[str], keep_ids: set[str]) -> dict[str, list[P
     return found
 
 
+def split_orphans(found: dict[str, list[Path]]) -> tuple[list[str], list[Path]]:
+    """``found`` (:func:`orphans`) as the MP4 names of the ids that have one, and the files
+    of the ids that have none: the poster, sheet or scene of a video a killed run never
+    finished, which are leftovers, not videos."""
+    videos, lone = [], []
+    for sid, paths in found.items():
+        if any(p.name == f"{sid}.mp4" for p in paths):
+            videos.append(f"{sid}.mp4")
+        else:
+            lone += paths
+    return videos, lone
+
+
 def leftovers(out: str | os.PathLike[str], ids: set[str] | None = None) -> list[Path]:
     """Temporary files a killed run left in ``out`` and ``out/videos`` (of ``ids`` only when given)."""
     found = []

@@ -355,7 +355,8 @@ def _report_stale(
     summary.orphans = found
     if found:
         files = [p for ps in found.values() for p in ps]
-        names = [f"{sid}.mp4" for sid in found]
+        videos, lone = outputs.split_orphans(found)
+        names = videos + [p.name for p in lone]  # an id with no MP4: its leftover files by name
         if prune:
             for p in files:
                 p.unlink(missing_ok=True)
