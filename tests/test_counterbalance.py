@@ -4,6 +4,7 @@ on designs built to break exactly one property."""
 from __future__ import annotations
 
 import itertools
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -306,3 +307,66 @@ def test_pilot_check_needs_every_order():
     (rep,) = check_assignments(pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS))
     assert any("orders" in f for f in rep.failures)
     assert len(all_orders(3)) == 6
+
+
+def _hits(cfg, secret):
+    """What workers see of the main phase: per HIT (batch row, in order) its participant id
+    and its videos' ids in session order; and the truth: video id -> mode."""
+    from rlfd_study.study.counterbalance import study_assignments
+
+    class Ids(dict):  # a stimulus id per condition (the same for every secret: the worst case)
+        def __missing__(self, key):
+            return "-".join(map(str, key))
+
+    rows, _ = study_assignments(cfg, Ids(), secret=secret, phases=("main",))
+    frame = pd.DataFrame(rows, columns=ASSIGNMENT_COLUMNS)
+    hits = [
+        (pid, list(g.sort_values("session")["stimulus_id"]))
+        for pid, g in frame.groupby("participant_id", sort=False)
+    ]
+    return hits, dict(zip(frame["stimulus_id"], frame["mode"])), frame
+
+
+def _attack(cfg, hits, secret=None):
+    """A worker with the public YAML labels a HIT's videos: it recomputes the design (with
+    the secret when it has it) and takes the sequence of the participant the HIT names, or
+    (the id being opaque) of the HIT's place among the rows."""
+    from rlfd_study.study.counterbalance import assign, design_for_phase
+
+    design = design_for_phase(cfg, "main")
+    seqs = assign(design, cfg.main.participants, cfg.seed, delay_s=cfg.main.delay, secret=secret)
+    by_pid = {seq[0].participant_id: seq for seq in seqs}
+    labels = {}
+    for row, (pid, videos) in enumerate(hits):
+        seq = by_pid.get(pid, seqs[row])
+        for video, session in zip(videos, seq):
+            labels[(row, video)] = session.mode
+    return labels
+
+
+def _right(labels, truth) -> float:
+    return sum(mode == truth[video] for (_, video), mode in labels.items()) / len(labels)
+
+
+def test_a_worker_with_the_public_yaml_labels_videos_only_at_chance_without_the_secret(tmp_path):
+    """The unblinding attack: the sequences follow from the public YAML, so a HIT that said
+    which sequence it carries (its index, its row) would label every video. With the secret
+    the attack recovers everything (the test can tell); without it, for each of several
+    secrets, it is right only at chance (4 modes: 1/4), and the balance still holds."""
+    cfg = _study(tmp_path, 48)
+    secrets = [f"{i:02x}" * 16 for i in (1, 2, 3, 4, 5, 6)]
+    frames, rates = [], []
+    for secret in secrets:
+        hits, truth, frame = _hits(cfg, secret)
+        assert _right(_attack(cfg, hits, secret), truth) == 1.0  # with the secret: every video
+        rates.append(_right(_attack(cfg, hits), truth))  # without: the public deal by row
+        assert all(re.fullmatch(r"main_[0-9a-f]{16}", pid) for pid, _ in hits)  # no index in the id
+        (report,) = check_assignments(frame)
+        assert report.ok, report.failures
+        frames.append(frame.drop(columns=["participant_id"]).reset_index(drop=True))
+    assert all(rate < 0.5 for rate in rates), rates
+    assert abs(sum(rates) / len(rates) - 0.25) < 0.1, rates
+    assert not frames[0].equals(frames[1])  # assignments.csv without its ids depends on the secret
+    # without blinding (no secret: the public dealing) the same attack labels everything
+    hits, truth, _ = _hits(cfg, None)
+    assert _right(_attack(cfg, hits), truth) == 1.0

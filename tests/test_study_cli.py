@@ -68,7 +68,8 @@ def test_counterbalance_the_paper_study_without_clips_or_videos(tmp_path, monkey
 def test_check_catches_a_hand_broken_assignments_file(tmp_path):
     assert invoke("counterbalance", REPO / "configs" / "study-offline.yaml", "--out", tmp_path).exit_code == 0
     df = pd.read_csv(tmp_path / "assignments.csv")
-    first = df.index[(df["phase"] == "main") & (df["participant_id"] == "main_001")]
+    pid = df.loc[df["phase"] == "main", "participant_id"].iloc[0]  # an opaque token (blinding)
+    first = df.index[(df["phase"] == "main") & (df["participant_id"] == pid)]
     df.loc[first[0], ["stimulus_id", "skill", "mode"]] = df.loc[
         first[1], ["stimulus_id", "skill", "mode"]
     ].to_numpy()
@@ -76,7 +77,7 @@ def test_check_catches_a_hand_broken_assignments_file(tmp_path):
     df.to_csv(broken, index=False)
     res = invoke("counterbalance", REPO / "configs" / "study-offline.yaml", "--check", broken)
     assert res.exit_code == 2
-    assert "FAIL main: participant main_001 does not see every mode exactly once" in res.output
+    assert f"FAIL main: participant {pid} does not see every mode exactly once" in res.output
     assert "mode x position is unbalanced" in res.output
     assert "ok pilot" in res.output  # the untouched phase still passes
 

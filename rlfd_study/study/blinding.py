@@ -7,6 +7,12 @@ as ``OUT/blinding.secret`` (mode 0600), beside ``stimuli.csv``: never in the YAM
 ``videos/`` (the folder that is uploaded). Keep it with the study's private files; every
 later run into that folder (and every shard of a job array) reads it, so ids stay stable.
 Losing it only means new ids (a full re-render and a new counterbalancing).
+
+The secret also blinds the design itself (:func:`deal_entropy`, :func:`participant_token`):
+the counterbalanced sequences follow from the public YAML, so ``counterbalance`` deals them
+to participants with a secret-derived seed and gives each participant (and its HIT) an HMAC
+token as its id; a worker holding the YAML and a HIT's page can then not tell which
+sequence, so which condition, each of its videos shows.
 """
 
 from __future__ import annotations
@@ -62,3 +68,23 @@ def study_secret(out: str | os.PathLike[str], *, create: bool = True) -> str | N
             file=path,
         )
     return text
+
+
+def _keyed(secret: str, message: str) -> str:
+    import hashlib
+    import hmac
+
+    return hmac.new(bytes.fromhex(secret), message.encode("utf-8"), hashlib.sha256).hexdigest()
+
+
+def deal_entropy(secret: str, phase: str) -> int:
+    """The secret's share of the seed that deals sequences to participants (pure): without the
+    secret, which participant (batch row, HIT) carries which counterbalanced sequence is unknown."""
+    return int(_keyed(secret, f"deal/{phase}"), 16)
+
+
+def participant_token(secret: str, phase: str, number: int) -> str:
+    """The opaque participant id (``main_3f2a9c1b7e4d5a60``) that participant ``number`` of
+    ``phase`` has in assignments.csv and in its HIT (pure): an HMAC of the secret, so a worker
+    learns nothing of its place in the design; ``analyze`` resolves it through assignments.csv."""
+    return f"{phase}_{_keyed(secret, f'participant/{phase}/{number}')[:16]}"

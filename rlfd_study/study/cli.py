@@ -222,9 +222,10 @@ def _write_design(cfg, target: Path, allow_imbalance: bool) -> None:  # noqa: AN
     from rlfd_study.study.counterbalance import check_assignments, study_assignments
     from rlfd_study.study.plan import plan_study, stimulus_index
 
-    plan = plan_study(cfg, hash_inputs=False, secret=study_secret(target))
+    secret = study_secret(target)
+    plan = plan_study(cfg, hash_inputs=False, secret=secret)
     ids = {condition: s.stimulus_id for condition, s in stimulus_index(plan).items()}
-    rows, imbalance = study_assignments(cfg, ids, allow_imbalance=allow_imbalance)
+    rows, imbalance = study_assignments(cfg, ids, allow_imbalance=allow_imbalance, secret=secret)
     for p in imbalance:
         typer.echo(f"warning (--allow-imbalance): {p}", err=True)
     path = write_assignments(target / FILE, rows)

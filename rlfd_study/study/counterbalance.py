@@ -26,7 +26,10 @@ Counts between the blocks
     A count that is a multiple of the 8-block uses 8-blocks only (as before).
 Randomisation
     conditions and skills are relabelled by a seeded permutation (which square is used),
-    then the block rows are dealt to participants in a seeded random order.
+    then the block rows are dealt to participants in a seeded random order that also draws
+    on the study's blinding secret, and each participant's id is an HMAC token of it
+    (:mod:`rlfd_study.study.blinding`): the YAML alone does not say which HIT shows which
+    sequence.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ from rlfd_study.choices import PHASES
 from rlfd_study.errors import InputError, Problem
 from rlfd_study.study.assignments import COLUMNS as ASSIGNMENT_COLUMNS
 from rlfd_study.study.assignments import Condition
+from rlfd_study.study.blinding import deal_entropy, participant_token
 
 #: search budget (nodes) for the skill arrangement before falling back to a Latin crossing
 _SEARCH_BUDGET = 200_000
@@ -366,10 +370,16 @@ def assign(
     mode: str | None = None,
     delay_s: float | None = None,
     allow_imbalance: bool = False,
+    secret: str | None = None,
 ) -> list[list[Assignment]]:
     """Session sequences for ``n`` participants: seeded relabelling of conditions and
     skills, whole blocks (plus, with ``allow_imbalance``, the largest balanced count below
-    ``n`` and part of a main block), seeded dealing."""
+    ``n`` and part of a main block), seeded dealing.
+
+    ``secret`` (the study's blinding secret): the dealing also draws on it and participant
+    ids are its HMAC tokens, so which participant carries which sequence cannot be
+    recomputed from the public YAML (permuting whole participants keeps every block, so
+    the balance is the same); None: the public dealing and ``<phase>_001`` ids."""
     if n < 1:
         raise InputError("need at least one participant", field=f"{design.phase}.participants")
     balanced = design.balanced(n)
@@ -391,11 +401,20 @@ def assign(
             extra = rng.permutation(design.block)[: rest % design.block]
             seqs += [block[i] for i in sorted(extra)]
     order = rng.permutation(n)
+    if secret is not None:
+        phase_no = 0 if design.phase == "pilot" else 1
+        order = order[
+            np.random.default_rng([seed, phase_no, deal_entropy(secret, design.phase)]).permutation(n)
+        ]
     width = max(3, len(str(n)))
     out: list[list[Assignment]] = []
     for pi in range(n):
         crow, srow = seqs[order[pi]]
-        pid = f"{design.phase}_{pi + 1:0{width}d}"
+        pid = (
+            f"{design.phase}_{pi + 1:0{width}d}"
+            if secret is None
+            else participant_token(secret, design.phase, pi + 1)
+        )
         sessions = []
         for s in range(k):
             cond = design.conditions[cond_label[crow[s]]]
@@ -560,10 +579,17 @@ def _balance_tables(d, factor: str, rep: BalanceReport) -> None:
 
 
 def study_assignments(
-    cfg, ids: dict, *, allow_imbalance: bool = False, phases: tuple[str, ...] = PHASES
+    cfg,
+    ids: dict,
+    *,
+    allow_imbalance: bool = False,
+    phases: tuple[str, ...] = PHASES,
+    secret: str | None = None,
 ) -> tuple[list[dict], list[Problem]]:
     """Rows of ``assignments.csv`` for every phase of the study, and the imbalance
     problems accepted with ``allow_imbalance`` (refused otherwise, all phases at once).
+    ``secret``: the blinding secret that deals the sequences and makes the participant
+    ids (see :func:`assign`; ``counterbalance`` always passes it).
 
     ``ids``: :class:`~rlfd_study.study.assignments.Condition` -> stimulus_id (from
     :func:`rlfd_study.study.plan.stimulus_index`).
@@ -593,7 +619,10 @@ def study_assignments(
             allow_imbalance=allow_imbalance,
             mode=getattr(sec, "mode", None),
             delay_s=getattr(sec, "delay", None),
+            secret=secret,
         )
+        if len({seq[0].participant_id for seq in seqs}) != len(seqs):  # 64-bit tokens: never in practice
+            raise InputError(f"two {phase} participants got one token: make a new blinding secret")
         for seq in seqs:
             for a in seq:
                 a.stimulus_id = ids[a.condition]
