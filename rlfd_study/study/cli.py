@@ -157,7 +157,7 @@ def _print_reports(reports) -> bool:
                 table.add_row(str(idx), *(str(v) for v in values))
             console.print(table)
         for f in rep.failures:
-            console.print(f"[red]FAIL[/red] {rep.phase}: {f}")
+            console.print(f"[red]FAIL[/red] {rep.phase}: {f}", soft_wrap=True)  # one line each, however long
         if rep.ok:
             console.print(f"[green]ok[/green] {rep.phase}: every balance property holds")
         ok &= rep.ok
