@@ -68,7 +68,8 @@ def test_counterbalance_the_paper_study_without_clips_or_videos(tmp_path, monkey
 def test_check_catches_a_hand_broken_assignments_file(tmp_path):
     assert invoke("counterbalance", REPO / "configs" / "study-offline.yaml", "--out", tmp_path).exit_code == 0
     df = pd.read_csv(tmp_path / "assignments.csv")
-    first = df.index[(df["phase"] == "main") & (df["participant_id"] == "main_001")]
+    pid = df.loc[df["phase"] == "main", "participant_id"].iloc[0]  # an opaque token (blinding)
+    first = df.index[(df["phase"] == "main") & (df["participant_id"] == pid)]
     df.loc[first[0], ["stimulus_id", "skill", "mode"]] = df.loc[
         first[1], ["stimulus_id", "skill", "mode"]
     ].to_numpy()
@@ -76,7 +77,7 @@ def test_check_catches_a_hand_broken_assignments_file(tmp_path):
     df.to_csv(broken, index=False)
     res = invoke("counterbalance", REPO / "configs" / "study-offline.yaml", "--check", broken)
     assert res.exit_code == 2
-    assert "FAIL main: participant main_001 does not see every mode exactly once" in res.output
+    assert f"FAIL main: participant {pid} does not see every mode exactly once" in res.output
     assert "mode x position is unbalanced" in res.output
     assert "ok pilot" in res.output  # the untouched phase still passes
 
@@ -143,13 +144,19 @@ def test_manifest_merge_and_check_report_bad_outputs(tmp_path, manifest_row):
         (out / "videos" / f"{i:012d}.mp4").write_bytes(b"old")
         (out / "videos" / f"{i:012d}.poster.png").write_bytes(b"old")
     (out / "videos" / ".dddddddddddd.4242.part.mp4").write_bytes(b"half")
+    (out / "videos" / "eeeeeeeeeeee.scene.xml").write_text("<mujoco/>")  # kill -9 before the MP4
     res = invoke("manifest", "check", out)
+    assert (
+        "1 file(s) in videos/ of a video never finished (no MP4): eeeeeeeeeeee.scene.xml, left by an "
+        "interrupted run" in res.output
+    ), res.output
+    assert "eeeeeeeeeeee.mp4" not in res.output
     assert (
         "40 video(s) in videos/ that stimuli.csv does not list: 000000000000.mp4, 000000000001.mp4, "
         "000000000002.mp4 and 37 more" in res.output
     ), res.output
     assert "1 temporary file(s) left by an interrupted run: .dddddddddddd.4242.part.mp4" in res.output
-    assert len(res.output.splitlines()) < 10, res.output
+    assert len(res.output.splitlines()) < 12, res.output
     import shutil
 
     shutil.rmtree(out / "videos")

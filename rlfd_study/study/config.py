@@ -714,7 +714,8 @@ class OutputConfig(_Strict):
     stimuli_base_url: str = Field(
         "https://example.org/stimuli/",
         description="where videos/ is hosted: a folder URL the file name is "
-        "appended to, or a template with {name} (file name) or {id}, e.g. https://host/s/{name}?sig=... for signed "
+        "appended to, or a template that holds {name} (the file name with its suffix, so a video and its "
+        "poster get different URLs; {id} may appear beside it), e.g. https://host/s/{name}?sig=... for signed "
         "URLs (rlfd_study.study.urls)",
     )
 
