@@ -51,24 +51,26 @@ render:
   equal_length: true # shorter clips loop seamlessly to 20 s (rlfd-study validate lists each skill's length)
 
 engagement:
-  particles: 500
+  preset: natural    # paper: every deviation from the paper literal at once (docs/DEVIATIONS.md)
+  particles: 125     # per filter; the paper leaves M open
+  draws: 16          # independent filters per joint, log sigma averaged (1 = Algorithm 1's one filter)
   alpha: 0.02
   sigma_init: 1.0
   length_unit: cm
-  # Between Algorithm 1 and Pepper's head: smoothed clouds, ties within the filter's noise,
-  # hysteresis, a minimum fixation, minimum-jerk gaze shifts and smooth pursuit (every field
-  # with its justification: GazeConfig in rlfd_study/study/config.py; figures:
-  # benchmarks/bench_gaze.py). `controller: paper` sends the filter's per-frame argmax
-  # straight to the (rate-limited) head: Algorithm 1 literally, 9-16 switches/s.
+  # Between Algorithm 1 and Pepper's head: the largest cloud (log sigma averaged over 0.5 s)
+  # with hysteresis and a minimum fixation, minimum-jerk gaze shifts and smooth pursuit
+  # (every field with its figures: GazeConfig in rlfd_study/study/config.py;
+  # benchmarks/bench_gaze.py). `gaze.controller: paper` (part of preset: paper) sends the
+  # filter's per-frame argmax straight to the (rate-limited) head: Algorithm 1 literally.
   gaze:
-    controller: natural
     min_fixation_s: 0.3
-  # Imitation (Algorithm 2) departures, both with the paper-literal value available:
-  # a lying/seated performer's trunk is imitated against the clip's own mean posture (auto:
-  # only when that posture is out of Pepper's hip range; world = the paper), and ElbowYaw is
-  # held as the elbow straightens (false = the paper). See EngagementConfig in config.py.
-  imitation_torso_reference: auto
-  imitation_elbow_yaw_hold: true
+  # Imitation (Algorithm 2) departures, the paper-literal value under preset: paper:
+  # the trunk is imitated against the clip's own mean posture for every skill (world = the
+  # paper: a lying performer pins the hips at their limit), and ElbowYaw is held as the elbow
+  # straightens (false = the paper). See EngagementConfig in config.py.
+  imitation_torso_reference: clip
+  # N mode: the head holds on the face of the first frame (face = it tracks the face)
+  n_mode_head: still
 
 # Preliminary study: mode I at three delays, within subject, every order of the delays
 # equally often (3! = 6 orders; 30 participants = 5 per order). Boxing: its arm movements

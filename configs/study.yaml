@@ -49,17 +49,18 @@ render:
   equal_length: true # shorter clips loop seamlessly to 20 s (rlfd-study validate lists each skill's length)
 
 engagement:
-  particles: 500
+  preset: natural    # paper: every deviation from the paper literal at once (docs/DEVIATIONS.md)
+  particles: 125     # per filter; the paper leaves M open
+  draws: 16          # independent filters per joint, log sigma averaged (1 = Algorithm 1's one filter)
   alpha: 0.02
   sigma_init: 1.0
   length_unit: cm
-  # Between Algorithm 1 and Pepper's head: smoothed clouds, ties within the filter's noise,
-  # hysteresis, a minimum fixation, minimum-jerk gaze shifts and smooth pursuit (every field
-  # with its justification: GazeConfig in rlfd_study/study/config.py; figures:
-  # benchmarks/bench_gaze.py). `controller: paper` sends the filter's per-frame argmax
-  # straight to the (rate-limited) head: Algorithm 1 literally, 9-16 switches/s.
+  # Between Algorithm 1 and Pepper's head: the largest cloud (log sigma averaged over 0.5 s)
+  # with hysteresis and a minimum fixation, minimum-jerk gaze shifts and smooth pursuit
+  # (every field with its figures: GazeConfig in rlfd_study/study/config.py;
+  # benchmarks/bench_gaze.py). `gaze.controller: paper` (part of preset: paper) sends the
+  # filter's per-frame argmax straight to the (rate-limited) head: Algorithm 1 literally.
   gaze:
-    controller: natural
     min_fixation_s: 0.3
 
 # Preliminary study: mode I at three delays, within subject, every order of the delays

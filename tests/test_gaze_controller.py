@@ -1,4 +1,5 @@
-"""Gaze controller: smoothing, ties, hysteresis, minimum fixation, minimum-jerk shifts, pursuit."""
+"""Gaze controller: smoothing, the largest cloud, hysteresis, minimum fixation, the named
+acceleration tie-break, minimum-jerk shifts, pursuit."""
 
 from __future__ import annotations
 
@@ -41,7 +42,8 @@ def test_a_limb_that_starts_to_swing_takes_the_attention_and_holds_it(kernel, se
     during = sel.joint[30:90] == 5
     assert during.any() and np.argmax(during) <= 0.5 * FPS  # taken within 0.5 s
     assert during.mean() >= 0.8  # held for at least 80 % of the swing
-    assert np.all(sel.joint[:30] != 5)  # nothing drew the gaze there before the swing
+    # before the swing every cloud is the same up to the draw: joint 5 is one of 10 equals
+    assert np.mean(sel.joint[:30] == 5) < 0.5
 
 
 def test_minimum_fixation_is_kept():
@@ -71,22 +73,57 @@ def test_hysteresis_a_rival_must_be_clearly_larger():
     assert np.all(plain.joint[20:] == 1)
 
 
-def test_tied_clouds_go_to_the_joint_moving_out_of_expectation():
-    """Two clouds the same size up to noise: the joint whose motion departs from constant
-    velocity wins whichever cloud the random draw makes larger; without ties, the draw decides."""
-    n = 90
+def accelerating_pair(n=90):
+    """Joint 0 at constant velocity (predictable), joint 1 accelerating (a 2 Hz sway)."""
     t = np.arange(n) / FPS
     pos = np.zeros((n, 2, 3))
-    pos[:, 0, 0] = 0.5 * t  # constant velocity: predictable
-    pos[:, 1, 0] = 0.05 * np.sin(2 * np.pi * 2 * t)  # accelerating
+    pos[:, 0, 0] = 0.5 * t
+    pos[:, 1, 0] = 0.05 * np.sin(2 * np.pi * 2 * t)
+    return pos
+
+
+def test_the_largest_cloud_wins_where_the_acceleration_rule_picks_another():
+    """Joint 1 (accelerating) has the larger cloud for 1 s, then joint 0's (constant velocity)
+    is 1.8 times joint 1's, within tie_ratio 3, a 'tie': the default moves to joint 0,
+    Algorithm 1's choice, within half a second; the named option tie_break_acceleration stays
+    on joint 1, the accelerating one, to the end (once its acceleration has registered)."""
+    pos = accelerating_pair()
+    sigma = np.ones((len(pos), 2))
+    sigma[:, 1] = 1.1
+    sigma[30:, 0] = 2.0
+    sel = GC.select_attention(sigma, pos, FPS, G)
+    assert G.selection == "largest_cloud" and np.all(sel.joint[:30] == 1) and np.all(sel.joint[45:] == 0)
+    accel = GC.select_attention(sigma, pos, FPS, g(selection="tie_break_acceleration"))
+    assert np.all(accel.joint[15:] == 1)  # once its acceleration has registered
+
+
+def test_a_rival_takes_over_once_its_smoothed_cloud_leads_by_the_margin():
+    """Joint 1's cloud grows past joint 0's at frame 30: the attention moves once the
+    0.5 s average of log sigma leads by switch_ratio, and stays there."""
+    n = 120
+    sigma = np.ones((n, 2))
+    sigma[:, 0] = 2.0
+    sigma[30:, 1] = 4.0
+    log_s = GC.smooth_log_sigma(sigma, G.sigma_tau_s, FPS)
+    lead = np.flatnonzero(log_s[:, 1] > log_s[:, 0] + math.log(G.switch_ratio))[0]
+    sel = GC.select_attention(sigma, np.zeros((n, 2, 3)), FPS, G)
+    assert np.all(sel.joint[:lead] == 0) and np.all(sel.joint[lead:] == 1)
+    assert 30 < lead < 30 + G.sigma_tau_s * FPS  # within one time constant of the change
+
+
+def test_tied_clouds_go_to_the_joint_moving_out_of_expectation():
+    """selection: tie_break_acceleration (a named option): two clouds the same size up to
+    noise: the joint whose motion departs from constant velocity wins whichever cloud the
+    random draw makes larger; without ties, the draw decides."""
+    pos = accelerating_pair()
+    n = len(pos)
     rng = np.random.default_rng(3)
+    tie = dict(selection="tie_break_acceleration", min_fixation_s=0.0, sigma_tau_s=0.0, switch_ratio=1.2)
     for _ in range(3):
         sigma = np.exp(rng.normal(scale=0.1, size=(n, 2)))
-        sel = GC.select_attention(sigma, pos, FPS, g(min_fixation_s=0.0, sigma_tau_s=0.0))
+        sel = GC.select_attention(sigma, pos, FPS, g(**tie))
         assert np.all(sel.joint[15:] == 1)  # once the surprise has built up (0.4 s average)
-        raw = GC.select_attention(
-            sigma, pos, FPS, g(min_fixation_s=0.0, sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0)
-        )
+        raw = GC.select_attention(sigma, pos, FPS, g(**tie | dict(tie_ratio=1.0, switch_ratio=1.0)))
         assert 0.2 < np.mean(raw.joint == 1) < 0.8
 
 
@@ -155,20 +192,27 @@ def test_pursuit_follows_a_moving_joint_and_catches_up():
     assert np.median(np.degrees(np.abs(stale[:, 0] - fast[:, 0]))) > np.median(err) + 3.0
 
 
-def test_two_seeds_agree_far_more_with_the_controller(cmu_dir):
-    """Real boxing, the study's tracked joints: the attended joint depends on the demonstration
-    far more than on the random draw once the controller runs."""
+def test_draws_make_seeds_agree_and_the_selection_stays_on_the_largest_cloud(cmu_dir):
+    """Real boxing, the study's tracked joints: with one filter of 500 particles the per-frame
+    argmax depends on the random draw (two seeds agree on ~60 % of frames); 16 averaged draws
+    (the default) make it depend on the demonstration (~83 %); the selection keeps to the
+    largest 0.5 s-averaged cloud with at most 3 switches/s."""
     from rlfd_study.mocap.load import load_motion
 
     motion = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(0, 10).resample(FPS)
     names = ["head", "lhumerus", "rhumerus", "lwrist", "rwrist", "lhand", "rhand"]
     pos, _ = motion.forward_kinematics()
     pts = pos[:, [motion.skeleton.point_index(j) for j in names]]
+    one = [instant_attention(pts, names, FilterSettings(particles=500, draws=1), seed=s) for s in (11, 12)]
+    raw = np.mean(one[0].joint == one[1].joint)
     traces = [instant_attention(pts, names, seed=s) for s in (11, 12)]
-    raw = np.mean(traces[0].joint == traces[1].joint)
+    drawn = np.mean(traces[0].joint == traces[1].joint)
+    assert drawn > raw + 0.15, (raw, drawn)
     sel = [GC.select_attention(tr.sigma, pts, FPS, G).joint for tr in traces]
-    assert np.mean(sel[0] == sel[1]) > raw + 0.15, (raw, np.mean(sel[0] == sel[1]))
     assert max(GC.Selection(j, j).switches for j in sel) / 10.0 <= 3.0
+    for tr, j in zip(traces, sel):
+        alg1 = np.argmax(GC.smooth_log_sigma(tr.sigma, 0.5, FPS), axis=1)
+        assert np.mean(j == alg1) > 0.7
 
 
 def test_gaze_settings_in_the_study_yaml(tmp_path):
@@ -212,3 +256,32 @@ def test_the_head_counter_rotates_a_moving_torso():
     head = GC.compensated_head_motion(still, fast, shifts, FPS, G, start=fast[0])
     speed = np.abs(np.diff(head[:, 0])) * FPS
     assert speed.max() <= G.counter_rotation_fraction * GC.HEAD_VELOCITY[0] + 1e-9
+
+
+def test_preset_paper_expands_in_one_place_and_a_contradicting_key_is_an_error(tmp_path):
+    """engagement.preset: paper makes every deviation literal; particles stay the user's
+    (the paper leaves M open); a key that contradicts the preset is an error with its line."""
+    from rlfd_study.errors import InputError
+    from rlfd_study.study.config import EngagementConfig, load_study
+
+    eff = EngagementConfig(preset="paper", particles=300).effective()
+    assert (eff.draws, eff.particles, eff.gaze.controller) == (1, 300, "paper")
+    assert (eff.imitation_torso_reference, eff.imitation_elbow_yaw_hold, eff.n_mode_head) == (
+        "world",
+        False,
+        "still",
+    )
+    assert EngagementConfig(preset="paper").effective().particles == 2000
+    assert eff.effective() == eff and EngagementConfig().effective() == EngagementConfig()
+    back = eff.with_preset("natural")
+    assert (back.draws, back.gaze.controller, back.imitation_torso_reference) == (16, "natural", "clip")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        "name: s\nskills: {boxing: {clip: '13_17'}}\nengagement:\n  preset: paper\n"
+        "  imitation_elbow_yaw_hold: true\n  gaze:\n    controller: natural\n"
+    )
+    with pytest.raises(InputError) as err:
+        load_study(bad)
+    text = str(err.value)
+    assert "imitation_elbow_yaw_hold: True" in text and "gaze.controller: 'natural'" in text, text
+    assert "bad.yaml:3" in text or "bad.yaml:4" in text, text

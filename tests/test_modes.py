@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -72,12 +74,22 @@ def test_shapes(runs, boxing):
 
 
 def test_n_still_and_looking_at_the_face(runs, boxing):
+    """n_mode_head: still (default): the head turns to the face of the first frame and holds
+    there, whatever the demonstrator does; face: it tracks the face."""
     tr = runs["N"]
     np.testing.assert_array_equal(tr.angles[:, BODY], np.tile(STAND_INIT[BODY], (boxing.n_frames, 1)))
     assert all(j is None for j in tr.attention_joint) and np.isnan(tr.attention_point).all()
     pos, _ = boxing.forward_kinematics()
-    miss = gaze_miss_deg(tr.angles, face_point(pos, boxing))
-    assert np.median(miss[10:]) < 1.0  # after the first head move from StandInit
+    face = face_point(pos, boxing)
+    assert np.median(gaze_miss_deg(tr.angles[10:], np.repeat(face[:1], boxing.n_frames - 10, axis=0))) < 1.0
+    settled = tr.angles[10:, HEAD]
+    np.testing.assert_array_equal(settled, np.tile(settled[0], (len(settled), 1)))  # held still
+    eng = ENG.model_copy(update={"n_mode_head": "face"})
+    tracking = robot_trajectory(
+        boxing, "N", TrajectorySettings(delay_s=1.0, fps=30, engagement=eng, tracked=TRACKED, seed=3)
+    )
+    assert np.median(gaze_miss_deg(tracking.angles, face)[10:]) < 1.0
+    assert np.ptp(np.degrees(tracking.angles[10:, HEAD[0]])) > 2.0  # it moves with the face
 
 
 def test_a_gaze_follows_attention_body_still(runs):
@@ -91,7 +103,8 @@ def test_a_gaze_follows_attention_body_still(runs):
     target = gaze_angles(tr.attention_point, None, [2.0, 0, 0], np.pi)
     np.testing.assert_allclose(tr.gaze_target, target)
     miss = gaze_miss_deg(tr.angles, tr.attention_point)
-    assert np.median(miss) < 4.0 and np.mean(miss < 10.0) > 0.8, np.percentile(miss, [50, 90])
+    # (1-2 shifts a second: the head is in a shift or catching up in about a quarter of frames)
+    assert np.median(miss) < 4.0 and np.mean(miss < 10.0) > 0.7, np.percentile(miss, [50, 90])
 
 
 def test_paper_controller_sends_the_filter_choice_straight_to_the_head(boxing, runs):
@@ -109,8 +122,20 @@ def test_paper_controller_sends_the_filter_choice_straight_to_the_head(boxing, r
     assert caught.mean() > 0.3
     assert gaze_miss_deg(tr.angles[caught], tr.attention_point[caught]).max() < 1.0
     natural = runs["A"]
-    assert natural.switches < tr.switches / 4, (natural.switches, tr.switches)
+    assert natural.switches < tr.switches / 2, (natural.switches, tr.switches)
     assert natural.filter_switches == tr.switches
+
+
+@pytest.mark.parametrize("mode", ["A", "AI"])
+def test_preset_paper_attends_the_filter_argmax_on_every_frame(boxing, mode):
+    """engagement.preset: paper: one filter per joint, its raw argmax is what the robot
+    attends on every frame; the natural default differs (smoothing, hysteresis)."""
+    settings = TrajectorySettings(delay_s=1.0, fps=30, tracked=TRACKED, seed=3)
+    paper = robot_trajectory(boxing, mode, replace(settings, engagement=EngagementConfig(preset="paper")))
+    assert paper.attention_joint == paper.filter_joint
+    assert paper.filter_switches == paper.switches > 0
+    natural = robot_trajectory(boxing, mode, replace(settings, engagement=ENG))
+    assert natural.attention_joint != natural.filter_joint
 
 
 def test_i_imitates_with_delay_and_no_attention(runs, boxing):

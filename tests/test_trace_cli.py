@@ -21,7 +21,10 @@ def run(*args):
 
 
 def read(path):
+    """The CSV rows after the comment line naming the preset."""
     with open(path, newline="") as fh:
+        first = fh.readline()
+        assert first.startswith("# rlfd-study trace: engagement.preset="), first
         return list(csv.reader(fh))
 
 
@@ -78,6 +81,20 @@ def test_trace_ai_header_rows_and_summary(clip, tmp_path):
     np.testing.assert_allclose(ang[:15, 2:], np.tile(STAND_INIT[2:], (15, 1)), atol=1e-6)  # delay: 15 frames
     assert "switches" in res.output and "fidelity" in res.output
     assert not list(out.parent.glob(".*tmp"))  # no temporary file left behind
+    assert out.read_text().splitlines()[0] == "# rlfd-study trace: engagement.preset=natural"
+
+
+def test_trace_preset_paper_attends_the_filter_choice_on_every_frame(clip, tmp_path):
+    """--preset paper: the header says so, and attention_joint is filter_joint on every row."""
+    out = tmp_path / "paper.csv"
+    res = run(
+        "--mocap", clip, "--tracked", TRACKED, "--mode", "A", "--end", "3", "--preset", "paper", "-o", out
+    )
+    assert res.exit_code == 0, res.output
+    assert out.read_text().splitlines()[0] == "# rlfd-study trace: engagement.preset=paper"
+    body = read(out)[1:]
+    assert len(body) == 90 and all(r[3] == r[7] and r[3] for r in body)
+    assert len({r[3] for r in body}) > 1  # the filter's choice moves
 
 
 def test_trace_without_attention_has_empty_attention_columns(clip, tmp_path):

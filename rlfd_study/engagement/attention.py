@@ -29,6 +29,15 @@ Choices the paper leaves open (all configurable, defaults justified):
   (line 14) after drawing the new particles (lines 12-13), so it is the spread of the
   resampled cloud around the observation; ``measure="predicted"`` uses the cloud before
   resampling (the raw prediction error).
+* **Independent draws** (``draws``, default 16, with ``particles`` 125): the paper does not
+  fix M, and one filter's sigma is one Monte-Carlo draw of the cloud size: the largest
+  cloud then depends on the seed (two seeds agree on the argmax in 50-70 % of frames).
+  ``draws`` K runs K independent filters per joint (one bank of K x P filters, every draw
+  from the one seeded generator) and reports ``sigma`` as the geometric mean of the K
+  (log sigma averaged), the filter's expected cloud size estimated K times more precisely.
+  At the same particle budget per joint, K filters of M/K particles beat one of M
+  (``benchmarks/bench_gaze.py``: 16 x 125 vs 1 x 2000). ``draws: 1`` is Algorithm 1's one
+  filter per joint, bit for bit as before.
 * **Start**: every cloud starts as M copies of the joint's first observed position with
   ``sigma = sigma_init``; frame 0 already runs one filter step (with Delta = 0), so every
   frame has an attended joint. Ties go to the first tracked joint.
@@ -57,6 +66,7 @@ UNIT_SCALE: dict[str, float] = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
 NOISE_MODES = ("variance", "std")
 MEASURE_MODES = ("resampled", "predicted")
 KERNELS = ("numba", "numpy")
+_TINY_SIGMA = 1e-30  # log floor when draws are averaged: a cloud of size 0 is the smallest, not -inf
 MAX_POSITION_M = 1e4  # a tracked joint 10 km away is a unit mistake, not a motion
 
 
@@ -158,20 +168,21 @@ class FilterSettings:
     Checked when a :class:`ParticleFilterBank` is built, so that a bad setting given to
     :func:`instant_attention` is reported after the positions, as it always was."""
 
-    particles: int = 500
+    particles: int = 125
     alpha: float = 0.02
     sigma_init: float = 1.0
     length_unit: str = "cm"
     noise: str = "variance"
     measure: str = "resampled"
     kernel: str = "numba"
+    draws: int = 16
 
     @classmethod
     def of(cls, engagement: Any) -> FilterSettings:
         """The filter settings of an :class:`~rlfd_study.study.config.EngagementConfig`
         (the compiled kernel: the config has no kernel choice)."""
         e = engagement
-        return cls(e.particles, e.alpha, e.sigma_init, e.length_unit, e.noise, e.measure)
+        return cls(e.particles, e.alpha, e.sigma_init, e.length_unit, e.noise, e.measure, draws=int(e.draws))
 
     def check(self) -> None:
         """InputError for a unit, mode or kernel that does not exist, or a non-positive constant."""
@@ -187,12 +198,15 @@ class FilterSettings:
         ):
             if value not in allowed:
                 raise InputError(f"{field} must be one of {allowed}, got {value!r}", field=field)
-        if self.particles < 1 or self.alpha <= 0 or self.sigma_init <= 0:
-            raise InputError("particles must be >= 1, alpha and sigma_init > 0", field="engagement")
+        if self.particles < 1 or self.draws < 1 or self.alpha <= 0 or self.sigma_init <= 0:
+            raise InputError("particles and draws must be >= 1, alpha and sigma_init > 0", field="engagement")
 
 
-#: the defaults: the paper's constants, centimetres, sigma as a variance, measured after resampling
+#: the study's defaults: 16 independent filters of 125 particles per joint, the paper's constants,
+#: centimetres, sigma as a variance, measured after resampling
 DEFAULT_FILTER = FilterSettings()
+#: Algorithm 1's one filter per joint (M is the paper's free choice: the same 2000 particles per joint)
+ONE_FILTER = FilterSettings(particles=2000, draws=1)
 
 
 class ParticleFilterBank:
@@ -379,16 +393,24 @@ def instant_attention(
     keep_particles: bool = False,
 ) -> AttentionTrace:
     """Run Algorithm 1 over a clip: ``positions`` (T, P, 3) world metres of the tracked
-    joints ``names``; returns the attended joint, its position and every cloud size per frame."""
+    joints ``names``; returns the attended joint, its position and every cloud size per frame.
+
+    With ``settings.draws`` K > 1 every joint has K independent filters (one bank of K x P:
+    the positions repeated K times) and ``sigma`` is their geometric mean; the kept
+    particles are those of the first draw."""
     positions = _checked_positions(positions, names)
     t_count, p, _ = positions.shape
-    bank = ParticleFilterBank(positions[0], settings, seed)
-    sigma = np.empty((t_count, p))
+    k = int(settings.draws)
+    observed = np.tile(positions, (1, k, 1)) if k > 1 else positions
+    bank = ParticleFilterBank(observed[0], settings, seed)
+    sigma = np.empty((t_count, p * k))
     kept = np.empty((t_count, p, settings.particles, 3), dtype=np.float32) if keep_particles else None
     for t in range(t_count):
-        sigma[t] = bank.step(positions[t])
+        sigma[t] = bank.step(observed[t])
         if kept is not None:
-            kept[t] = bank.particles_world()
+            kept[t] = bank.particles_world()[:p]
+    if k > 1:
+        sigma = np.exp(np.log(np.maximum(sigma, _TINY_SIGMA)).reshape(t_count, k, p).mean(axis=1))
     joint = np.argmax(sigma, axis=1)
     point = positions[np.arange(t_count), joint]
     switches = int(np.count_nonzero(joint[1:] != joint[:-1]))

@@ -1,11 +1,14 @@
 """``rlfd-study trace``: what the robot does, frame by frame, as a CSV researchers can report.
 
-One row per output frame: ``frame,time_s,mode,attention_joint,attention_x,attention_y,
+The first line is a comment naming the engagement preset the trace ran with
+(``# rlfd-study trace: engagement.preset=natural``; read with ``comment="#"`` in pandas),
+then one row per output frame: ``frame,time_s,mode,attention_joint,attention_x,attention_y,
 attention_z,filter_joint,sigma_<joint>...,<the 15 Pepper joints>`` (radians, metres, world
 frame; attention and sigma columns are empty in modes without attention).
 ``attention_joint`` and ``attention_x/y/z`` are what the robot attends (after the gaze
 controller: the joint its gaze is on); ``filter_joint`` is Algorithm 1's own per-frame
-choice (the largest cloud). With ``engagement.gaze.controller: paper`` the two are the same. The file is written to
+choice (the largest cloud). With ``engagement.gaze.controller: paper`` (and so with
+``engagement.preset: paper``, or ``--preset paper``) the two are the same. The file is written to
 a temporary name beside the target and renamed.
 """
 
@@ -20,7 +23,7 @@ import typer
 
 from rlfd_study.cliutil import OUTPUT_METAVAR, App, AsfOption, OutAlias, example, output_file
 from rlfd_study.errors import InputError, unknown_name
-from rlfd_study.study.config import CUE_LETTER, EngagementConfig, GazeController, Mode
+from rlfd_study.study.config import CUE_LETTER, EngagementConfig, EngagementPreset, GazeController, Mode
 
 if TYPE_CHECKING:
     from rlfd_study.engagement.modes import TrajectorySettings
@@ -44,8 +47,9 @@ def _fmt(x: float) -> str:
     return "" if x != x else f"{x:.6g}"  # NaN -> empty
 
 
-def write_trace(path: Path, traj, fps: float) -> None:
-    """Write a :class:`RobotTrajectory` as the trace CSV (atomic)."""
+def write_trace(path: Path, traj, fps: float, preset: str = "natural") -> None:
+    """Write a :class:`RobotTrajectory` as the trace CSV (atomic), the ``preset`` it ran
+    with on the first (comment) line."""
     from rlfd_study.fileio import atomic_path
     from rlfd_study.robot.joints import JOINT_NAMES
 
@@ -60,6 +64,7 @@ def write_trace(path: Path, traj, fps: float) -> None:
     header += [f"sigma_{j}" for j in traj.tracked] + list(JOINT_NAMES)
 
     with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+        fh.write(f"# rlfd-study trace: engagement.preset={preset}\n")
         w = csv.writer(fh)
         w.writerow(header)
         for t in range(traj.angles.shape[0]):
@@ -104,6 +109,13 @@ _Output = Annotated[
     Optional[Path],
     typer.Option("--output", "-o", metavar=OUTPUT_METAVAR, help="trace CSV to write (required)"),
 ]
+_Preset = Annotated[
+    Optional[EngagementPreset],
+    typer.Option(
+        "--preset",
+        help="override engagement.preset (paper = every deviation from the paper literal at once)",
+    ),
+]
 _Gaze = Annotated[
     Optional[GazeController],
     typer.Option(
@@ -134,6 +146,7 @@ def trace(
     end: _End = None,
     output: _Output = None,
     out: OutAlias = None,
+    preset: _Preset = None,
     gaze: _Gaze = None,
 ) -> None:
     """Write the per-frame trace of Pepper's attention and joint targets for one clip and mode."""
@@ -141,9 +154,9 @@ def trace(
 
     out = output_file(output, out, example="trace.csv")
     src = _source(study, skill, mocap, asf, _Given(tracked, delay, fps, seed))
-    settings = _with_gaze(src.settings, gaze)
+    settings = _with_gaze(_with_preset(src.settings, preset), gaze)
     traj = robot_trajectory(_clipped(src.motion, start, end, settings.fps), mode, settings)
-    write_trace(out, traj, settings.fps)
+    write_trace(out, traj, settings.fps, settings.engagement.preset)
     _echo_summary(out, traj, settings)
 
 
@@ -221,6 +234,13 @@ def _from_file(mocap: Path, asf: Path | None, skill: str | None, given: _Given) 
         seed=0 if given.seed is None else given.seed,
     )
     return _Source(motion, settings)
+
+
+def _with_preset(settings: TrajectorySettings, preset: EngagementPreset | None) -> TrajectorySettings:
+    """``settings`` with ``--preset`` as engagement.preset (expanded), when given."""
+    if preset is None:
+        return settings
+    return replace(settings, engagement=settings.engagement.with_preset(preset))
 
 
 def _with_gaze(settings: TrajectorySettings, gaze: GazeController | None) -> TrajectorySettings:

@@ -1,30 +1,28 @@
 """Gaze controller: from Algorithm 1's per-frame cloud sizes to a head that attends.
 
-Algorithm 1 (:mod:`.attention`, Eq. 2-4) is left exactly as it is and still decides what is
-attended: the joints with the largest clouds. Taken literally (the argmax of sigma every
-frame, the head sent straight there) it switches 9-15 times a second on the study clips,
-half the fixations last one frame, and another seed agrees on the attended joint in only
-about 60 % of frames. A social robot's gaze controller sits between the attention model and
-the neck; this one adds, each step configurable (``engagement.gaze`` in the study YAML):
+Algorithm 1 (:mod:`.attention`, Eq. 2-4) is left as it is; what is attended is its own
+measure, the largest cloud (sigma, Eq. 4), taken from an estimate precise enough and
+averaged over a short window to be stable. Taken literally (the argmax of sigma every
+frame, the head sent straight there) the attention switches 10-17 times a second with
+median fixations of 0.03-0.07 s, and with one filter of 2000 particles per joint another
+seed agrees on the attended limb in only 62-85 % of frames (``benchmarks/bench_gaze.py``). A social robot's gaze controller sits
+between the attention model and the neck; this one adds, each step configurable
+(``engagement.gaze`` in the study YAML):
 
-1. **Smoothing of sigma** (:func:`smooth_log_sigma`): an exponential moving average of
-   ``log sigma`` with time constant ``sigma_tau_s``. The paper's claim that "the attention
-   point is generated and shifted smoothly because the spatial size of the cloud evolves
-   smoothly" holds for the expected cloud size, not for one Monte-Carlo draw of it; the
-   average over a few frames is that expectation (seed-to-seed spread of log sigma is
-   about 0.12 per frame on the study clips, the spread between joints about 0.7).
-2. **Ties within the filter's noise** (``tie_ratio``): clouds within a factor ``tie_ratio``
-   of the largest are indistinguishable given that noise (wrist and hand, 3 cm apart, are
-   40-50 % of all seed disagreements). Among them the joint whose observed motion departs
-   most from the constant-velocity prediction of Eq. 2 (:func:`surprise`, the squared
-   second difference, deterministic) gets the attention: the paper's own criterion,
-   "if a body joint moves out of expectation the most", measured without random draws.
-3. **Hysteresis** (``switch_ratio``, ``surprise_ratio``): the attended joint keeps the
-   attention while its cloud is within ``switch_ratio`` of the largest (a rival cloud must be
-   that much larger to take it), or while it is still among the tied clouds and no tied
-   rival departs ``surprise_ratio`` times more from expectation. Both conditions matter for
-   seeds to agree (worst pair of 5 seeds, worst skill): 89 % with both on the study seeds,
-   91 % on 5 seeds not used to choose the values, 77 % there with the cloud condition alone.
+1. **Smoothing of sigma** (:func:`smooth_log_sigma`): a causal exponential moving average
+   of ``log sigma`` with time constant ``sigma_tau_s`` (0.5 s). The paper's claim that
+   "the attention point is generated and shifted smoothly because the spatial size of the
+   cloud evolves smoothly" holds for the expected cloud size, not for one Monte-Carlo draw
+   of it (``engagement.draws`` averages independent filters for the same reason).
+2. **Selection** (``selection``): ``largest_cloud`` (default) attends the joint with the
+   largest smoothed cloud. ``tie_break_acceleration`` (the former default, kept as a named
+   option) counts clouds within ``tie_ratio`` of the largest as tied and gives the tie to
+   the joint with the largest squared second difference (:func:`surprise`), i.e. joint
+   acceleration, which the paper says its measure "is not equivalent to"; with it the head
+   was on the largest cloud in only 40-62 % of frames.
+3. **Hysteresis** (``switch_ratio``): a rival takes the attention only when its smoothed
+   cloud exceeds the attended joint's by this factor (with ``tie_break_acceleration`` also
+   ``surprise_ratio`` among the tied).
 4. **Minimum fixation** (``min_fixation_s``): no new gaze shift before the current fixation
    has lasted this long (human fixations while watching an action last about 200-600 ms).
 5. **Head motion** (:func:`head_motion`): a gaze shift is a minimum-jerk (bell-shaped
@@ -107,15 +105,49 @@ def select_attention(
     tracked joints' positions (T, P, 3) metres (steps 1-4 of the module docstring).
 
     ``gaze``: the settings (``engagement.gaze``, a ``GazeConfig``; any object with its
-    attributes ``sigma_tau_s``, ``surprise_tau_s``, ``tie_ratio``, ``switch_ratio``,
-    ``surprise_ratio``, ``min_fixation_s``); ``scale``: filter length unit per metre."""
+    attributes ``selection``, ``sigma_tau_s``, ``switch_ratio``, ``min_fixation_s``, and for
+    ``tie_break_acceleration`` ``surprise_tau_s``, ``tie_ratio``, ``surprise_ratio``);
+    ``scale``: filter length unit per metre (the acceleration's unit)."""
     log_s = smooth_log_sigma(sigma, gaze.sigma_tau_s, fps)
+    if getattr(gaze, "selection", "largest_cloud") == "tie_break_acceleration":
+        return _select_tie_break(log_s, positions, fps, gaze, scale)
+    return _select_largest(
+        log_s, math.log(max(gaze.switch_ratio, 1.0)), int(round(gaze.min_fixation_s * fps))
+    )
+
+
+def _select_largest(log_s: np.ndarray, margin: float, dwell: int) -> Selection:
+    """The largest smoothed cloud; a rival takes over when it exceeds the attended joint's
+    log cloud by ``margin`` and the fixation has lasted ``dwell`` frames."""
+    n = log_s.shape[0]
+    joint = np.empty(n, dtype=np.int64)
+    shifts = np.zeros(n, dtype=bool)
+    if n == 0:
+        return Selection(joint, shifts)
+    best = np.argmax(log_s, axis=1)
+    lead = log_s[np.arange(n), best]
+    cur, since = int(best[0]), 0
+    shifts[0] = True
+    for t in range(n):
+        if since >= dwell and lead[t] > log_s[t, cur] + margin:
+            cur, since = int(best[t]), 0
+            shifts[t] = True
+        joint[t] = cur
+        since += 1
+    return Selection(joint, shifts)
+
+
+def _select_tie_break(log_s: np.ndarray, positions: np.ndarray, fps: float, gaze, scale: float) -> Selection:
+    """``selection: tie_break_acceleration``: ties (clouds within ``tie_ratio`` of the
+    largest) go to the joint with the largest smoothed squared second difference; it keeps
+    the attention while within ``switch_ratio`` of the largest cloud, or tied with no tied
+    rival ``surprise_ratio`` times more surprising."""
     n = log_s.shape[0]
     top = log_s.max(axis=1, keepdims=True)
-    near = log_s >= top - math.log(max(gaze.tie_ratio, 1.0))  # ties within the filter's noise
+    near = log_s >= top - math.log(max(gaze.tie_ratio, 1.0))
     sur = surprise(positions, gaze.surprise_tau_s, fps, scale)
     choice = np.argmax(np.where(near, sur, -np.inf), axis=1)
-    holds = log_s >= top - math.log(max(gaze.switch_ratio, 1.0))  # (T, P): clouds close enough to the largest
+    holds = log_s >= top - math.log(max(gaze.switch_ratio, 1.0))
     best_sur = sur[np.arange(n), choice]
     surprise_ratio = gaze.surprise_ratio
     dwell = int(round(gaze.min_fixation_s * fps))

@@ -39,9 +39,12 @@ Two departures from the paper's text, both with the literal behaviour kept:
   reference posture over the clip (:func:`torso_reference_frame`: the clip's mean thorax
   orientation in a heading frame that stays defined when lying), i.e. the reference
   becomes the parent entry's rotation alignment, so Pepper shows the changes of the torso.
-  ``auto`` (default) takes ``clip`` only when the world-referenced trunk angle of the median
-  frame is outside Pepper's hip range (the posture cannot be shown), else ``world`` (a
-  boxer's forward crouch stays a crouch). ``world`` is the paper literally.
+  ``clip`` is the default for every skill, so one study has one reference (hips at their
+  limits on the study-offline clips: world 3 / 98 / 98 / 0 %, clip 2 / 0 / 0 / 0 % for
+  boxing, breast stroke, swimming, pitch; the price: a boxer's constant crouch is not
+  shown, only its changes). ``auto`` takes ``clip`` only when the world-referenced trunk
+  angle of the median frame is outside Pepper's hip range, else ``world`` (a reference per
+  clip). ``world`` is the paper literally (``engagement.preset: paper``).
 * **ElbowYaw near a straight elbow** (:func:`condition_elbow_yaw`): with the elbow
   straight, the forearm's direction carries no twist about the upper arm, so ElbowYaw is
   ill-conditioned there (a 1e-6 degree input change can swing it ~1 rad: a visible flick).
@@ -118,7 +121,7 @@ class ImitationSettings:
     method: str = "algorithm2"
     style: str = "anatomical"
     correspondence: str | Path | None = None
-    torso_reference: str = "auto"
+    torso_reference: str = "clip"
     elbow_yaw_hold: bool = True
 
     @classmethod
@@ -136,7 +139,7 @@ class ImitationSettings:
 
 #: Algorithm 2 as the paper states it: the trunk against the world, ElbowYaw unconditioned
 LITERAL = ImitationSettings(torso_reference="world", elbow_yaw_hold=False)
-#: the study's defaults (the torso reference chosen per clip, ElbowYaw held)
+#: the study's defaults (the trunk against the clip's mean posture, ElbowYaw held)
 DEFAULT_IMITATION = ImitationSettings()
 
 

@@ -1,15 +1,19 @@
 """The one controller: Pepper's joint targets per frame for any study mode.
 
-* ``N``  - no cue: the robot stands still (StandInit) and looks at the instructor's face.
+* ``N``  - no cue: the robot stands still (StandInit) and looks at the instructor's face:
+  ``engagement.n_mode_head: still`` (default) turns the head to the face of the first frame
+  and holds it there, as the paper words N ("remains stationary without any body
+  movements", gaze "not affected by the demonstrator's body movements"); ``face`` tracks it.
 * ``A``  - attention: gaze from Instant attention, body still.
 * ``I``  - imitation: every joint of the correspondence (head included) from Approximate
   imitation, delayed.
 * ``AI`` - both: gaze from attention; arms and torso from imitation (delayed).
 
-In A and AI, Algorithm 1 chooses what is attended and the gaze controller
-(:mod:`.gaze_controller`, ``engagement.gaze``) turns its per-frame choice into fixations,
-gaze shifts and pursuit; ``engagement.gaze.controller: paper`` sends the filter's argmax
-straight to the (rate-limited) head instead. ``attention_joint`` / ``attention_point`` are
+In A and AI the gaze controller (:mod:`.gaze_controller`, ``engagement.gaze``) attends the
+joint whose smoothed cloud (Algorithm 1's sigma) is largest, with hysteresis and a minimum
+fixation, and moves the head there with gaze shifts and pursuit;
+``engagement.gaze.controller: paper`` (part of ``engagement.preset: paper``) sends the
+filter's per-frame argmax straight to the (rate-limited) head instead. ``attention_joint`` / ``attention_point`` are
 what the robot attends (after the controller), ``filter_joint`` the filter's raw argmax.
 
 The instructor's face is the middle of the head bone (between the end of ``upperneck`` and
@@ -148,7 +152,7 @@ def robot_trajectory(
     """Pepper's trajectory for ``motion`` (already at the render rate ``settings.fps``) in ``mode``."""
     if mode not in MODES:
         raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", field="mode")
-    eng = settings.engagement or EngagementConfig()
+    eng = (settings.engagement or EngagementConfig()).effective()
     fps = float(motion.fps if settings.fps is None else settings.fps)
     if abs(fps - motion.fps) > 1e-6:
         motion = motion.resample(fps)
@@ -183,6 +187,8 @@ def _body(
         fid = imit.fidelity(angles, human, imit.delay_frames(delay_s, stage.fps))
     if mode == "N":
         face = face_point(human.positions, motion)  # world FK of every node (never mirrored)
+        if eng.n_mode_head == "still":  # the face where it is when the demonstration starts
+            face = np.repeat(face[:1], n, axis=0)
         start = STAND_INIT[HEAD]
         angles[:, HEAD] = gaze_trajectory(face, None, stage.base_pos, stage.base_yaw, stage.fps, start=start)
     return angles, fid

@@ -32,6 +32,9 @@ Phase = Literal["pilot", "main"]
 PHASES: tuple[str, ...] = get_args(Phase)
 CameraPreset = Literal["staged", "side", "front", "over_shoulder"]
 GazeController = Literal["natural", "paper"]
+GazeSelection = Literal["largest_cloud", "tie_break_acceleration"]
+EngagementPreset = Literal["natural", "paper"]
+NModeHead = Literal["still", "face"]
 UpAxis = Literal["y", "z"]
 #: which letter of a mode name shows the cue a check item asks about (A and AI show attention)
 CUE_LETTER: dict[str, str] = {"attention": "A", "imitation": "I"}
@@ -195,56 +198,66 @@ class RenderConfig(_Strict):
 
 class GazeConfig(_Strict):
     """The gaze controller between Instant attention and Pepper's head
-    (rlfd_study/engagement/gaze_controller.py); ``controller: paper`` switches it off."""
+    (rlfd_study/engagement/gaze_controller.py); ``controller: paper`` switches it off.
+    Figures: configs/study-offline.yaml, modes A and AI, 5 seeds (benchmarks/bench_gaze.py)."""
 
     controller: GazeController = Field(
         "natural",
-        description="natural: smoothed clouds, ties, hysteresis, minimum fixation, minimum-jerk "
-        "gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight to the "
-        "head (only rate-limited), Algorithm 1 taken literally (9-15 switches/s on the study clips)",
+        description="natural: the largest smoothed cloud with hysteresis and a minimum fixation, "
+        "minimum-jerk gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight "
+        "to the head (only rate-limited), Algorithm 1 taken literally (10-17 switches/s, median fixation "
+        "0.03-0.07 s, head at its velocity limit in 3-21 % of frames on the study clips)",
+    )
+    selection: GazeSelection = Field(
+        "largest_cloud",
+        description="largest_cloud: the joint whose smoothed cloud (sigma, Eq. 4) is largest, Algorithm "
+        "1's own measure; tie_break_acceleration: clouds within tie_ratio of the largest count as tied and "
+        "the tie goes to the joint with the largest squared second difference (joint acceleration, which "
+        "the paper says its measure is not equivalent to; the former default, on 40-62 % of frames on "
+        "Algorithm 1's choice)",
     )
     sigma_tau_s: float = Field(
-        0.3,
+        0.5,
         ge=0,
-        description="time constant of the moving average of log sigma: the paper's 'cloud "
-        "evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; with the defaults 5 "
-        "seeds agree on the attended joint in 89-98 % of frames on the study clips (paper: 50-70 %); "
-        "values chosen by a sweep on 5 seeds, checked on 5 others (benchmarks/bench_gaze.py)",
+        description="time constant of the causal moving average of log sigma the selection compares: "
+        "the paper's 'cloud evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; "
+        "0.5 s is the window Algorithm 1's choice is measured on (worst skill on it: 0.3 s 64 %, 0.5 s 78 %, "
+        "0.7 s 73 %)",
     )
     surprise_tau_s: float = Field(
         0.4,
         ge=0,
-        description="time constant of the moving average of each joint's deviation from "
-        "the constant-velocity prediction (Eq. 2) that breaks ties; same as sigma_tau_s",
+        description="selection: tie_break_acceleration only: time constant of the moving average of each "
+        "joint's squared second difference that breaks ties",
     )
     tie_ratio: float = Field(
         3.0,
         ge=1,
-        description="clouds within this factor of the largest count as tied: wrist and hand "
-        "(3 cm apart) or two symmetric limbs have clouds this close in most frames, and which is larger "
-        "is decided by the random draw (40-50 % of seed disagreements); among the tied the joint moving "
-        "most out of expectation (Eq. 2's constant-velocity prediction) wins; 1 = no ties",
+        description="selection: tie_break_acceleration only: clouds within this factor of the largest "
+        "count as tied; 1 = no ties",
     )
     switch_ratio: float = Field(
-        1.2,
+        1.02,
         ge=1,
-        description="hysteresis: the attended joint keeps the attention while its smoothed "
-        "cloud is within this factor of the largest (1 = only while it is the largest); larger values "
-        "make fixations longer but let the random draw decide more (1.5 and up: seeds agree less, "
-        "measured with benchmarks/bench_gaze.py)",
+        description="hysteresis: a rival takes the attention only when its smoothed cloud exceeds the "
+        "attended joint's by this factor (1 = whenever it is larger); 1.02 keeps 78-87 % of frames on "
+        "Algorithm 1's choice with 1.2-1.8 switches/s (worst skill: 1.0 79 %, 1.1 69 %, 1.2 67 %: "
+        "fewer, longer fixations further from the clouds)",
     )
     surprise_ratio: float = Field(
         1.3,
         ge=1,
-        description="hysteresis among tied clouds: the attended joint keeps the attention while "
-        "no tied rival departs this many times more from the constant-velocity prediction (deterministic, "
-        "so the switch moments depend on the demonstration rather than the draw)",
+        description="selection: tie_break_acceleration only: the attended joint keeps the attention "
+        "among tied clouds while no tied rival departs this many times more from the constant-velocity "
+        "prediction",
     )
     min_fixation_s: float = Field(
         0.3,
         ge=0,
         description="minimum fixation before the next gaze shift: human fixations while "
-        "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)",
+        "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003); "
+        "0.2 s would keep 82 % instead of 78 % of frames on Algorithm 1's choice (worst skill) with a "
+        "median fixation of 0.27 s",
     )
     saccade_base_s: float = Field(
         0.1,
@@ -301,12 +314,43 @@ class GazeConfig(_Strict):
     )
 
 
+#: what ``engagement.preset: paper`` makes literal (every deviation of the default, docs/DEVIATIONS.md);
+#: particles: the paper leaves M open, 2000 = the default's particle budget per joint in one filter
+PAPER_PRESET: dict[str, object] = {
+    "draws": 1,
+    "particles": 2000,
+    "imitation_torso_reference": "world",
+    "imitation_elbow_yaw_hold": False,
+    "n_mode_head": "still",
+}
+PAPER_GAZE: dict[str, object] = {"controller": "paper"}
+#: keys the paper preset leaves to the user (not deviations: the paper does not fix M)
+_PRESET_FREE = {"particles"}
+
+
 class EngagementConfig(_Strict):
+    preset: EngagementPreset = Field(
+        "natural",
+        description="natural: the study's defaults (each deviation from the paper listed in "
+        "docs/DEVIATIONS.md); paper: every deviation literal at once (one filter per joint, the raw "
+        "argmax of sigma sent to the head, the trunk against the world, ElbowYaw not held, the N-mode head "
+        "still). A key set beside preset: paper that contradicts it is an error; particles may be set",
+    )
     particles: int = Field(
-        500,
+        125,
         ge=1,
         le=100_000,
-        description="particles per tracked joint (1..100000; the filter's cost grows linearly)",
+        description="particles per filter (1..100000; the cost grows linearly with particles x draws); "
+        "the paper leaves M open",
+    )
+    draws: int = Field(
+        16,
+        ge=1,
+        le=256,
+        description="independent filters per tracked joint, log sigma averaged (1 = Algorithm 1's one "
+        "filter): 16 x 125 particles make 5 seeds agree on the attended limb in 87-90 % of frames "
+        "(1 x 2000, the raw argmax: 62-85 %; 1 x 2000 with the same selection: 73 % worst skill), at "
+        "about the cost of one filter of 2000",
     )
     alpha: float = Field(0.02, gt=0)
     sigma_init: float = Field(1.0, gt=0)
@@ -328,17 +372,25 @@ class EngagementConfig(_Strict):
     imitation_method: Literal["algorithm2", "direction"] = "algorithm2"
     imitation_style: Literal["anatomical", "mirror"] = "anatomical"
     imitation_torso_reference: Literal["auto", "world", "clip"] = Field(
-        "auto",
-        description="what the imitated trunk (HipRoll/HipPitch) is measured against: world = the "
-        "pelvis heading (Algorithm 2 literally); clip = the performer's mean torso posture over the clip, so "
-        "Pepper shows the torso's changes (a prone swimmer pins the hips at their limit in ~96 % of frames "
-        "under world); auto = clip only when the median frame's world trunk angle is outside Pepper's hip "
-        "range, else world (a boxer's crouch stays a crouch)",
+        "clip",
+        description="what the imitated trunk (HipRoll/HipPitch) is measured against: clip (default, the "
+        "same for every skill) = the performer's mean torso posture over the clip, so Pepper shows the "
+        "torso's changes (hips at their limits: boxing 2 %, breast stroke 0 %, swimming 0 %, pitch 0 % of "
+        "frames); world = the pelvis heading, Algorithm 2 literally (3 %, 98 %, 98 %, 0 %: a lying "
+        "performer pins the hips); auto = clip only where the median frame's world trunk angle is outside "
+        "Pepper's hip range (a different reference per skill of one study)",
     )
     imitation_elbow_yaw_hold: bool = Field(
         True,
         description="hold ElbowYaw as the elbow straightens (weight min(1, sin|ElbowRoll| / sin 25 deg)): "
         "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally",
+    )
+    n_mode_head: NModeHead = Field(
+        "still",
+        description="N mode: still = the head turns to the demonstrator's face of the first frame and "
+        "holds there (the paper: the robot 'remains stationary without any body movements', its gaze 'is "
+        "not affected by the demonstrator's body movements'); face = it tracks the face (16-32 deg of yaw "
+        "at 11-22 deg/s on the study clips)",
     )
     correspondence: str | None = Field(
         None, description="default: the bundled rlfd_study/data/robots/pepper_correspondence.yaml"
@@ -348,6 +400,49 @@ class EngagementConfig(_Strict):
         description="what the head does with the attention "
         "(gaze controller; controller: paper = Algorithm 1 literally)",
     )
+
+    @model_validator(mode="after")
+    def _preset_consistent(self) -> EngagementConfig:
+        """preset: paper beside a key that contradicts it is an error (a replication must
+        not be half literal without saying so)."""
+        if self.preset != "paper":
+            return self
+        clash = [
+            f"{k}: {getattr(self, k)!r}"
+            for k, v in PAPER_PRESET.items()
+            if k in self.model_fields_set and k not in _PRESET_FREE and getattr(self, k) != v
+        ]
+        clash += [
+            f"gaze.{k}: {getattr(self.gaze, k)!r}"
+            for k, v in PAPER_GAZE.items()
+            if k in self.gaze.model_fields_set and getattr(self.gaze, k) != v
+        ]
+        if clash:
+            raise ValueError(
+                f"preset: paper makes every deviation literal; remove {', '.join(clash)} "
+                "(or use preset: natural)"
+            )
+        return self
+
+    def with_preset(self, preset: str) -> EngagementConfig:
+        """The effective settings under ``preset`` (``trace --preset``): paper expanded; natural
+        from a paper config puts the preset's keys back to their defaults."""
+        if preset == "paper" or self.preset == "natural":
+            return self.model_copy(update={"preset": preset}).effective()
+        fields, gaze_fields = type(self).model_fields, GazeConfig.model_fields
+        update = {k: fields[k].default for k in PAPER_PRESET}
+        gaze = self.gaze.model_copy(update={k: gaze_fields[k].default for k in PAPER_GAZE})
+        return self.model_copy(update={**update, "preset": "natural", "gaze": gaze})
+
+    def effective(self) -> EngagementConfig:
+        """The settings the engagement code runs: these, with ``preset: paper`` expanded
+        (:data:`PAPER_PRESET`, :data:`PAPER_GAZE`; particles as set, else 2000). The one
+        place a preset is turned into settings; idempotent."""
+        if self.preset != "paper":
+            return self
+        update = {k: v for k, v in PAPER_PRESET.items() if k not in (_PRESET_FREE & self.model_fields_set)}
+        gaze = self.gaze.model_copy(update=PAPER_GAZE)
+        return self.model_copy(update={**update, "gaze": gaze})
 
 
 class PilotConfig(_Strict):
@@ -570,9 +665,10 @@ class StudyConfig(_Strict):
         return Path(os.path.expanduser(env)) if env else self.resolve(self.mocap.dir)
 
     def engagement_resolved(self) -> EngagementConfig:
-        """``engagement`` with a configured correspondence path made absolute against the
-        study file, so rendering, tracing and the inputs hash all read the same file."""
-        eng = self.engagement
+        """``engagement`` with its preset expanded (:meth:`EngagementConfig.effective`) and a
+        configured correspondence path made absolute against the study file, so rendering,
+        tracing and the inputs hash all read the same settings."""
+        eng = self.engagement.effective()
         if eng.correspondence:
             eng = eng.model_copy(update={"correspondence": str(self.resolve(eng.correspondence))})
         return eng
