@@ -35,6 +35,11 @@ MEASURE_MODES: tuple[str, ...] = get_args(Measure)
 Kernel = Literal["numba", "numpy"]
 KERNELS: tuple[str, ...] = get_args(Kernel)
 GazeController = Literal["natural", "paper"]
+GazeSelection = Literal["largest_cloud", "tie_break_acceleration"]
+#: natural = the study's defaults; paper = every deviation from the paper literal (study/config.py expands it)
+EngagementPreset = Literal["natural", "paper"]
+ENGAGEMENT_PRESETS: tuple[str, ...] = get_args(EngagementPreset)
+NModeHead = Literal["still", "face"]
 
 # engagement: Approximate imitation (Algorithm 2)
 ImitationMethod = Literal["algorithm2", "direction"]

@@ -1,11 +1,14 @@
 """``rlfd-study trace``: what the robot does, frame by frame, as a CSV researchers can report.
 
-One row per output frame: ``frame,time_s,mode,attention_joint,attention_x,attention_y,
+The first line is a comment naming the engagement preset the trace ran with
+(``# rlfd-study trace: engagement.preset=natural``; read with ``comment="#"`` in pandas),
+then one row per output frame: ``frame,time_s,mode,attention_joint,attention_x,attention_y,
 attention_z,filter_joint,sigma_<joint>...,<the robot's joints>`` (radians, metres, world
 frame; attention and sigma columns are empty in modes without attention).
 ``attention_joint`` and ``attention_x/y/z`` are what the robot attends (after the gaze
 controller: the joint its gaze is on); ``filter_joint`` is Algorithm 1's own per-frame
-choice (the largest cloud). With ``engagement.gaze.controller: paper`` the two are the same. The file is written to
+choice (the largest cloud). With ``engagement.gaze.controller: paper`` (and so with
+``engagement.preset: paper``, or ``--preset paper``) the two are the same. The file is written to
 a temporary name beside the target and renamed.
 """
 
@@ -18,7 +21,7 @@ from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
-from rlfd_study.choices import CUE_LETTER, GazeController, Mode
+from rlfd_study.choices import CUE_LETTER, EngagementPreset, GazeController, Mode
 from rlfd_study.cliutil import OUTPUT_METAVAR, App, AsfOption, OutAlias, example, output_file
 from rlfd_study.errors import InputError, unknown_name
 
@@ -44,9 +47,10 @@ def _fmt(x: float) -> str:
     return "" if x != x else f"{x:.6g}"  # NaN -> empty
 
 
-def write_trace(path: Path, traj, fps: float, joint_names) -> None:
+def write_trace(path: Path, traj, fps: float, joint_names, preset: str) -> None:
     """Write a :class:`RobotTrajectory` as the trace CSV (atomic); ``joint_names``: the
-    robot's, in the order of the trajectory's angle columns."""
+    robot's, in the order of the trajectory's angle columns; the ``preset`` it ran with on
+    the first (comment) line."""
     from rlfd_study.fileio import atomic_path
 
     header = [
@@ -60,6 +64,7 @@ def write_trace(path: Path, traj, fps: float, joint_names) -> None:
     header += [f"sigma_{j}" for j in traj.tracked] + list(joint_names)
 
     with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+        fh.write(f"# rlfd-study trace: engagement.preset={preset}\n")
         w = csv.writer(fh)
         w.writerow(header)
         for t in range(traj.angles.shape[0]):
@@ -104,6 +109,13 @@ _Output = Annotated[
     Optional[Path],
     typer.Option("--output", "-o", metavar=OUTPUT_METAVAR, help="trace CSV to write (required)"),
 ]
+_Preset = Annotated[
+    Optional[EngagementPreset],
+    typer.Option(
+        "--preset",
+        help="override engagement.preset (paper = every deviation from the paper literal at once)",
+    ),
+]
 _Gaze = Annotated[
     Optional[GazeController],
     typer.Option(
@@ -134,18 +146,19 @@ def trace(
     end: _End = None,
     output: _Output = None,
     out: OutAlias = None,
+    preset: _Preset = None,
     gaze: _Gaze = None,
 ) -> None:
     """Write the per-frame trace of the robot's attention and joint targets for one clip and mode."""
     from rlfd_study.engagement.modes import robot_trajectory
 
     out = output_file(output, out, example="trace.csv")
-    src = _source(study, skill, mocap, asf, _Given(tracked, delay, fps, seed))
+    src = _source(study, skill, mocap, asf, _Given(tracked, delay, fps, seed, preset))
     if src.motion.rescale_note:
         typer.echo(src.motion.rescale_note, err=True)
     settings = _with_gaze(src.settings, gaze)
     traj = robot_trajectory(_clipped(src.motion, start, end, settings.fps), mode, settings)
-    write_trace(out, traj, settings.fps, settings.robot.joint_names)
+    write_trace(out, traj, settings.fps, settings.robot.joint_names, settings.engagement.preset)
     _echo_summary(out, traj, settings)
 
 
@@ -157,6 +170,7 @@ class _Given:
     delay: float | None
     fps: float | None
     seed: int | None
+    preset: EngagementPreset | None
 
 
 @dataclass(frozen=True)
@@ -196,6 +210,8 @@ def _from_study(study: Path, skill: str | None, given: _Given) -> _Source:
         raise unknown_name("skill", skill, cfg.skills, file=study, field="--skill")
     if given.fps is not None and given.fps != cfg.render.fps:
         cfg = cfg.model_copy(update={"render": cfg.render.model_copy(update={"fps": given.fps})})
+    if given.preset is not None:
+        cfg = cfg.model_copy(update={"engagement": cfg.engagement.with_preset(given.preset)})
     motion = skill_motion(cfg, skill)
     tracked = _parse_tracked(given.tracked)
     delay = condition_delay(cfg, given.delay, without_main=DEFAULT_MAIN_DELAY_S)
@@ -204,11 +220,12 @@ def _from_study(study: Path, skill: str | None, given: _Given) -> _Source:
 
 
 def _from_file(mocap: Path, asf: Path | None, skill: str | None, given: _Given) -> _Source:
-    """A motion file with the command-line settings, else 30 fps, every joint, seed 0, 1 s delay."""
+    """A motion file with the command-line settings, else 30 fps, every joint, seed 0, 1 s delay,
+    the engagement defaults under ``--preset`` (natural)."""
     from rlfd_study.engagement.modes import TrajectorySettings
-    from rlfd_study.engagement.settings import DEFAULT_ENGAGEMENT
     from rlfd_study.mocap.load import load_motion
-    from rlfd_study.study.config import DEFAULT_FPS, DEFAULT_MAIN_DELAY_S, DEFAULT_SEED
+    from rlfd_study.study.config import DEFAULT_FPS, DEFAULT_MAIN_DELAY_S, DEFAULT_SEED, EngagementConfig
+    from rlfd_study.study.trajectory import engagement_settings
 
     if skill is not None:
         raise InputError("--skill needs a study YAML", field="--skill")
@@ -216,7 +233,7 @@ def _from_file(mocap: Path, asf: Path | None, skill: str | None, given: _Given) 
     settings = TrajectorySettings(
         delay_s=DEFAULT_MAIN_DELAY_S if given.delay is None else given.delay,
         fps=DEFAULT_FPS if given.fps is None else given.fps,
-        engagement=DEFAULT_ENGAGEMENT,
+        engagement=engagement_settings(EngagementConfig().with_preset(given.preset or "natural")),
         tracked=_parse_tracked(given.tracked) or [],
         seed=DEFAULT_SEED if given.seed is None else given.seed,
     )
