@@ -137,7 +137,9 @@ def test_preset_paper_attends_the_filter_argmax_on_every_frame(boxing, mode):
     """engagement.preset: paper: one filter per joint, its raw argmax is what the robot
     attends on every frame; the natural default differs (smoothing, hysteresis)."""
     settings = TrajectorySettings(delay_s=1.0, fps=30, tracked=TRACKED, seed=3)
-    paper = robot_trajectory(boxing, mode, replace(settings, engagement=engagement_settings(EngagementConfig(preset="paper"))))
+    paper = robot_trajectory(
+        boxing, mode, replace(settings, engagement=engagement_settings(EngagementConfig(preset="paper")))
+    )
     assert paper.attention_joint == paper.filter_joint
     assert paper.filter_switches == paper.switches > 0
     natural = robot_trajectory(boxing, mode, replace(settings, engagement=ENG))
