@@ -13,6 +13,9 @@ CUE_LETTER: dict[str, str] = {"attention": "A", "imitation": "I"}
 Cue = Literal["attention", "imitation"]
 Phase = Literal["pilot", "main"]
 PHASES: tuple[str, ...] = get_args(Phase)
+#: ``main.delay: from_pilot``: the main study's delay is the pilot's best (study/pilot_delay.py)
+FromPilot = Literal["from_pilot"]
+FROM_PILOT: str = get_args(FromPilot)[0]
 
 # render
 CameraPreset = Literal["staged", "side", "front", "over_shoulder"]

@@ -7,7 +7,8 @@ import pytest
 from rlfd_study.errors import InputError
 from rlfd_study.study.manifest import COLUMNS, merge_manifests, read_manifest, write_manifest
 
-HEADER = "stimulus_id,file,sha256,bytes,frames,fps,width,height,duration_s,phase,skill,mode,delay_s,camera,seed,inputs_sha256,role,clip,stand_in"
+HEADER_V2 = "stimulus_id,file,sha256,bytes,frames,fps,width,height,duration_s,phase,skill,mode,delay_s,camera,seed,inputs_sha256,role,clip,stand_in"
+HEADER = HEADER_V2 + ",preset,pilot_sha256"
 
 
 def test_header_and_round_trip(tmp_path, manifest_row):
@@ -60,7 +61,7 @@ def test_extra_cells_and_non_utf8_are_errors_with_their_line(tmp_path, manifest_
     path.write_text("\n".join([good[0], good[1], good[2] + ",surplus"]) + "\n")
     with pytest.raises(InputError) as info:
         read_manifest(path)
-    assert info.value.line == 3 and "1 more cell(s) than the header's 19 columns" in str(info.value)
+    assert info.value.line == 3 and "1 more cell(s) than the header's 21 columns" in str(info.value)
     path.write_bytes(
         ("\n".join(good[:2]) + "\n").encode() + good[2].encode().replace(b"wave", b"w\xe4ve") + b"\n"
     )
@@ -75,3 +76,16 @@ def test_a_byte_order_mark_is_dropped_not_a_header_mismatch(tmp_path, manifest_r
     plain = read_manifest(path)
     path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
     assert read_manifest(path) == plain
+
+
+def test_a_file_without_the_preset_columns_still_reads(tmp_path, manifest_row):
+    """stimuli.csv written before preset and pilot_sha256 existed: those cells read empty."""
+    path = write_manifest(tmp_path / "stimuli.csv", [manifest_row("a00000000001", preset="paper")])
+    lines = path.read_text().splitlines()
+    assert lines[1].endswith(",paper,")
+    cut = len(",preset,pilot_sha256")
+    old = [lines[0][:-cut], lines[1].rsplit(",", 2)[0]]
+    assert old[0] == HEADER_V2
+    path.write_text("\n".join(old) + "\n")
+    (row,) = read_manifest(path)
+    assert (row["preset"], row["pilot_sha256"], row["stand_in"]) == ("", "", "")

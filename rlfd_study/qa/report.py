@@ -57,7 +57,7 @@ def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
     )
 
 
-ID_COLUMNS = ["stimulus_id", "phase", "skill", "mode", "delay_s", "frames"]
+ID_COLUMNS = ["stimulus_id", "phase", "skill", "mode", "delay_s", "preset", "frames"]
 
 
 def qa_table(runs: list[StimulusRun]) -> tuple[list[str], list[dict]]:
@@ -138,16 +138,17 @@ def markdown(header: list[str], rows: list[dict], images: dict[str, str], study_
         "One row per stimulus, from the same computation that drove its video (`rlfd-study qa`). "
         "These figures reveal the conditions: keep this file off the video host.",
         "",
-        "Shares are fractions of the stimulus's frames. Targets (issue 11) in the second header row.",
+        "Shares are fractions of the stimulus's frames. Targets in the second header row. `preset`: the "
+        "`engagement.preset` the stimulus was rendered with (stimuli.csv; docs/DEVIATIONS.md says what each does).",
         "",
     ]
     cols = [c for c in SUMMARY if c[0] in header]
-    lines.append("| stimulus | skill | mode | delay s | " + " | ".join(c[1] for c in cols) + " |")
-    lines.append("|---|---|---|---|" + "---|" * len(cols))
-    lines.append("| | | | target | " + " | ".join(c[2] for c in cols) + " |")
+    lines.append("| stimulus | skill | mode | delay s | preset | " + " | ".join(c[1] for c in cols) + " |")
+    lines.append("|---|---|---|---|---|" + "---|" * len(cols))
+    lines.append("| | | | | target | " + " | ".join(c[2] for c in cols) + " |")
     for row in rows:
         lines.append(
-            f"| {row['stimulus_id']} | {row['skill']} | {row['mode']} | {row['delay_s']} | "
+            f"| {row['stimulus_id']} | {row['skill']} | {row['mode']} | {row['delay_s']} | {row['preset']} | "
             + " | ".join(_fmt(row.get(c[0], "")) for c in cols)
             + " |"
         )
@@ -158,6 +159,7 @@ def markdown(header: list[str], rows: list[dict], images: dict[str, str], study_
         lines.append(
             f"### {sid}: {row['skill']}, mode {row['mode']}"
             + (f", delay {row['delay_s']} s" if row["delay_s"] else "")
+            + (f", preset {row['preset']}" if row["preset"] else "")
         )
         lines.append("")
         lines.append("Check: " + "; ".join(flags) if flags else "No figure outside its target.")

@@ -117,12 +117,27 @@ def render(
     from rlfd_study.study.run import RunRequest, parse_shard, render_study
 
     cfg = _renderable_study(study)
+    _main_delay_known(cfg, only, prune)
     target = check_output_dir(study_dir(cfg, out))
     request = request_from(
         ctx, RunRequest, shard=parse_shard(shard), log=typer.echo, participants=get_platform(cfg.platform)
     )
     for line in render_study(cfg, target, request).result_lines():
         typer.echo(line)
+
+
+def _main_delay_known(cfg, only: str | None, prune: bool) -> None:  # noqa: ANN001 - a StudyConfig
+    """``main.delay: from_pilot`` before the pilot is analysed: ``--only`` may render the pilot
+    (the main phase is not planned yet, a note says why); the whole study or ``--prune`` stop
+    with what to run first."""
+    from rlfd_study.study.pilot_delay import pilot_pending
+
+    pending = pilot_pending(cfg)
+    if pending is None:
+        return
+    if only is None or prune:
+        raise InputError(pending, **cfg.where("main", "delay"))
+    typer.echo(f"note: the main phase is not rendered: main.delay: {pending}", err=True)
 
 
 def _renderable_study(study: Path):  # noqa: ANN202 - a StudyConfig
@@ -189,7 +204,22 @@ def counterbalance(
     from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
-    _write_design(cfg, check_output_dir(study_dir(cfg, out)), allow_imbalance)
+    _write_design(_known_phases(cfg), check_output_dir(study_dir(cfg, out)), allow_imbalance)
+
+
+def _known_phases(cfg):  # noqa: ANN001, ANN202 - a StudyConfig
+    """The study without its main phase while ``main.delay: from_pilot`` waits for the pilot's
+    analysis (a note says what to run, and to run counterbalance again after it)."""
+    from rlfd_study.study.pilot_delay import pilot_pending
+
+    pending = pilot_pending(cfg)
+    if pending is None:
+        return cfg
+    typer.echo(
+        f"note: the pilot phase only; run counterbalance again once the pilot is analysed: main.delay: {pending}",
+        err=True,
+    )
+    return cfg.model_copy(update={"main": None})
 
 
 def _check_assignments_file(check: Path) -> None:

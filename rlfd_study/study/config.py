@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import get_args, get_origin
+from typing import Annotated, get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
@@ -24,11 +24,13 @@ from rlfd_study.choices import (  # re-exported: the layers above read them besi
     CUE_LETTER as CUE_LETTER,
 )
 from rlfd_study.choices import (
+    FROM_PILOT,
     MODES,
     Antialias,
     CameraPreset,
     Cue,
     EngagementPreset,
+    FromPilot,
     GazeController,
     GazeSelection,
     ImitationMethod,
@@ -493,8 +495,18 @@ class PilotConfig(_Strict):
 class MainConfig(_Strict):
     modes: list[Mode] = Field(default_factory=lambda: list(MODES))
     skills: list[str] = Field(default_factory=lambda: ["boxing", "rowing", "swimming", "frisbee"])
-    delay: float = Field(
-        DEFAULT_MAIN_DELAY_S, ge=0, le=60, description="imitation delay in seconds (0..60, whole frames)"
+    delay: Annotated[float, Field(ge=0, le=60)] | FromPilot = Field(
+        DEFAULT_MAIN_DELAY_S,
+        description="imitation delay in seconds (0..60, whole frames), or from_pilot: the pilot delay whose "
+        "learning rating (the first pilot item) is highest and above every other delay by the Bonferroni post "
+        "hoc tests (p_bonf < .05), read from pilot_analysis; without a clear winner the commands stop with "
+        "the figures and ask for a number here",
+    )
+    pilot_analysis: str | None = Field(
+        None,
+        description="main.delay: from_pilot: the folder of the pilot's analysis (analyze --phase pilot "
+        "--out DIR: its descriptives.csv and posthoc.csv); default <output.dir>/analysis/pilot (analyze's "
+        "own default, <output.dir>/analysis, is where the main analysis goes); relative to the study file",
     )
     participants: int = Field(48, ge=1, le=100_000)
 
@@ -887,7 +899,7 @@ def _main_problems(main: MainConfig, fps: float | None, where) -> list[Problem]:
     if not main.modes:
         problems.append(Problem(f"needs at least one mode of {', '.join(MODES)}", **where("main", "modes")))
     problems += _dupes(main.modes, where, "main", "modes")
-    if fps and not _whole_frames(main.delay, fps):
+    if fps and main.delay != FROM_PILOT and not _whole_frames(main.delay, fps):
         problems.append(Problem(_frame_hint(main.delay, fps), **where("main", "delay")))
     return problems
 

@@ -9,6 +9,7 @@ import os
 from collections.abc import Callable
 from pathlib import Path
 
+from rlfd_study.study.pilot_delay import pilot_sha256
 from rlfd_study.study.plan import INSTRUCTOR, Stimulus
 
 
@@ -43,6 +44,8 @@ def manifest_row(cfg, stim: Stimulus, info, out: Path) -> dict:
         "role": stim.role,
         "clip": stim.clip,
         "stand_in": stim.stand_in or "",
+        "preset": cfg.engagement.preset if robot else "",
+        "pilot_sha256": pilot_sha256(cfg) if robot and stim.phase == "main" else "",
     }
 
 

@@ -40,7 +40,13 @@ COLUMNS_V1 = [
 ]
 #: ``role``: robot | instructor (the instructor alone: ``mode`` and ``delay_s`` empty); ``clip``:
 #: catalog trial id or motion file rendered; ``stand_in``: the stand-in label, empty for the real skill
-COLUMNS = COLUMNS_V1 + ["role", "clip", "stand_in"]
+COLUMNS_V2 = COLUMNS_V1 + ["role", "clip", "stand_in"]
+#: ``preset``: the ``engagement.preset`` the robot ran with (empty for the instructor alone and in
+#: older files); ``pilot_sha256``: with ``main.delay: from_pilot``, the sha256 of the pilot's
+#: posthoc.csv the main row's ``delay_s`` was chosen from (empty otherwise)
+COLUMNS = COLUMNS_V2 + ["preset", "pilot_sha256"]
+#: cells a file without the newer trailing columns reads as
+_OPTIONAL = {"role": "robot", "clip": "", "stand_in": "", "preset": "", "pilot_sha256": ""}
 _INT = ("bytes", "frames", "width", "height", "seed")
 _FLOAT = ("fps", "duration_s")
 MANIFEST = "stimuli.csv"
@@ -48,7 +54,7 @@ MANIFEST = "stimuli.csv"
 
 def write_manifest(path: str | os.PathLike[str], rows: list[dict]) -> Path:
     """Write rows (sorted by phase, then id) atomically."""
-    rows = [{"role": "robot", "clip": "", "stand_in": "", **r} for r in rows]
+    rows = [{**_OPTIONAL, **r} for r in rows]
     rows = sorted(rows, key=lambda r: (r["phase"] != "pilot", r["phase"], r["stimulus_id"]))
     return atomic_write_text(path, csv_text(COLUMNS, rows))
 
@@ -70,7 +76,7 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
     except OSError as exc:
         raise InputError(f"cannot read the manifest: {exc.strerror}", file=path) from None
     reader = csv.DictReader(io.StringIO(text))
-    if reader.fieldnames not in (COLUMNS, COLUMNS_V1):
+    if reader.fieldnames not in (COLUMNS, COLUMNS_V2, COLUMNS_V1):
         raise InputError(
             f"expected the header {','.join(COLUMNS)}, got {','.join(reader.fieldnames or [])}",
             file=path,
@@ -85,10 +91,9 @@ def read_manifest(path: str | os.PathLike[str]) -> list[dict]:
                 file=path,
                 line=line,
             )
-        row.setdefault("role", "robot")
+        for k, v in _OPTIONAL.items():
+            row.setdefault(k, v)
         row["role"] = row["role"] or "robot"
-        row.setdefault("clip", "")
-        row.setdefault("stand_in", "")
         try:
             for k in _INT:
                 row[k] = int(row[k])

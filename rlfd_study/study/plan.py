@@ -1,7 +1,8 @@
 """Which stimuli a study needs, their blinded ids and the hash of their inputs.
 
 pilot: ``pilot.mode`` at each ``pilot.delays`` for each ``pilot.skills``;
-main: each ``main.modes`` x ``main.skills`` at ``main.delay``; and, with
+main: each ``main.modes`` x ``main.skills`` at ``main.delay`` (``from_pilot``: the pilot's best,
+:mod:`rlfd_study.study.pilot_delay`; the main phase is left out until the pilot is analysed); and, with
 ``survey.instructor_first`` (default), one instructor-alone video per (phase, skill)
 (``role="instructor"``, ``mode=""``: the same staging and length as that skill's robot
 videos, without the robot), which each session plays before the robot video.
@@ -28,6 +29,7 @@ from dataclasses import dataclass
 
 from rlfd_study.choices import PHASES
 from rlfd_study.study.assignments import Condition
+from rlfd_study.study.pilot_delay import main_delay_s, pilot_pending
 
 
 @dataclass(frozen=True)
@@ -88,8 +90,9 @@ def conditions(cfg) -> list[tuple[str, str, str, float]]:
     out: list[tuple[str, str, str, float]] = []
     if cfg.pilot is not None:
         out += [("pilot", s, cfg.pilot.mode, float(d)) for s in cfg.pilot.skills for d in cfg.pilot.delays]
-    if cfg.main is not None:
-        out += [("main", s, m, float(cfg.main.delay)) for m in cfg.main.modes for s in cfg.main.skills]
+    if cfg.main is not None and pilot_pending(cfg) is None:  # from_pilot: none before the pilot's analysis
+        delay = main_delay_s(cfg)
+        out += [("main", s, m, delay) for m in cfg.main.modes for s in cfg.main.skills]
     return out
 
 
@@ -110,9 +113,15 @@ def config_inputs(cfg, shown: Shown) -> dict:
         "delay_s": round(float(shown.delay_s), 9),
         "render": cfg.render.model_dump(mode="json"),
         # the instructor alone does not depend on how the robot attends or imitates
-        **({"engagement": cfg.engagement.model_dump(mode="json")} if shown.role == ROBOT else {}),
+        # the effective settings: preset: paper and the same settings spelled out hash alike
+        **({"engagement": _effective_engagement(cfg)} if shown.role == ROBOT else {}),
         "seed": int(cfg.seed),
     }
+
+
+def _effective_engagement(cfg) -> dict:
+    """The engagement section the robot runs (the preset expanded, its name left out)."""
+    return cfg.engagement.effective().model_dump(mode="json", exclude={"preset"})
 
 
 def _digest(obj) -> str:
@@ -153,7 +162,7 @@ def instructor_conditions(cfg) -> list[tuple[str, str]]:
     out: list[tuple[str, str]] = []
     for phase in PHASES:
         sec = getattr(cfg, phase)
-        if sec is not None:
+        if sec is not None and (phase != "main" or pilot_pending(cfg) is None):
             out += [(phase, s) for s in sec.skills]
     return out
 

@@ -64,7 +64,9 @@ def condition_delay(cfg: StudyConfig, delay_s: float | None, *, without_main: fl
     """A command's ``--delay``, else the study's ``main.delay``, else ``without_main`` (a study
     without a main phase: :data:`NO_DELAY_S` for render-one, main's default for trace)."""
     if delay_s is None:
-        delay_s = cfg.main.delay if cfg.main is not None else without_main
+        from rlfd_study.study.pilot_delay import main_delay_s
+
+        delay_s = main_delay_s(cfg) if cfg.main is not None else without_main
     return float(delay_s)
 
 
