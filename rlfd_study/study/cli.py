@@ -51,6 +51,11 @@ def validate(study: StudyArg) -> None:
         f"(pilot {sum(p == 'pilot' for p, *_ in stimuli)}, main {sum(p == 'main' for p, *_ in stimuli)})"
         + (f" + {len(inst)} instructor-alone clips (survey.instructor_first)" if inst else "")
     )
+    from rlfd_study.study.pilot_delay import pilot_pending
+
+    pending = pilot_pending(cfg)
+    if pending:
+        typer.echo(f"  main: not planned yet: main.delay: {pending}")
     for phase in ("pilot", "main"):
         sec = getattr(cfg, phase)
         if sec is not None:

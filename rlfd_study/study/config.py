@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import Annotated, get_args, get_origin
+from typing import get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
@@ -495,7 +495,7 @@ class PilotConfig(_Strict):
 class MainConfig(_Strict):
     modes: list[Mode] = Field(default_factory=lambda: list(MODES))
     skills: list[str] = Field(default_factory=lambda: ["boxing", "rowing", "swimming", "frisbee"])
-    delay: Annotated[float, Field(ge=0, le=60)] | FromPilot = Field(
+    delay: float | FromPilot = Field(
         DEFAULT_MAIN_DELAY_S,
         description="imitation delay in seconds (0..60, whole frames), or from_pilot: the pilot delay whose "
         "learning rating (the first pilot item) is highest and above every other delay by the Bonferroni post "
@@ -509,6 +509,20 @@ class MainConfig(_Strict):
         "own default, <output.dir>/analysis, is where the main analysis goes); relative to the study file",
     )
     participants: int = Field(48, ge=1, le=100_000)
+
+    @field_validator("delay", mode="before")
+    @classmethod
+    def _delay(cls, v: object) -> object:
+        """One message for a delay that is neither 0..60 s nor from_pilot."""
+        if v == FROM_PILOT:
+            return v
+        try:
+            seconds = float(v)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            raise ValueError(f"expected seconds (0..60) or {FROM_PILOT}, got {v!r}") from None
+        if isinstance(v, bool) or not 0 <= seconds <= 60:
+            raise ValueError(f"expected seconds (0..60) or {FROM_PILOT}, got {v!r}")
+        return seconds
 
 
 class SurveyItem(_Strict):
