@@ -10,7 +10,8 @@ a study at its settings, the trade-off the defaults were chosen from, and the sy
    FK + attention + gaze + imitation of one AI run per frame (best of the seeds; the machine
    may be shared). Then the same for ``preset: paper`` (the filter's raw argmax).
 2. The trade-off (mode A's selection on the filters' sigma, no head): particles M x draws K,
-   EMA window, hysteresis factor, minimum fixation; worst skill of each column.
+   EMA window, hysteresis factor, minimum fixation, return to the joint just left; worst
+   skill of each column.
 3. The synthetic swing (10 gliding joints, one swinging from 1 s to 3 s): latency to take the
    attention and share of the swing held, both filter kernels.
 
@@ -138,12 +139,15 @@ def tradeoff_table(cfg, eng, seeds: list[int]) -> None:
         names = list(cfg.skills[skill].tracked)
         tracked[skill] = (names, pos[:, [motion.skeleton.point_index(j) for j in names]])
     filters = [(500, 1), (2000, 1), (500, 4), (250, 8), (125, 16)]
-    selections = [(0.5, 1.0, 0.0), (0.5, 1.0, 0.3), (0.5, 1.02, 0.2), (0.5, 1.02, 0.3), (0.5, 1.1, 0.3)]
-    selections += [(0.5, 1.2, 0.3), (0.3, 1.02, 0.3), (0.7, 1.02, 0.3)]
+    # (EMA s, hysteresis, minimum fixation s, return to the joint just left after s)
+    selections = [(0.5, 1.0, 0.0, 0.0), (0.5, 1.0, 0.3, 0.3), (0.5, 1.02, 0.2, 0.2), (0.5, 1.02, 0.25, 0.25)]
+    selections += [(0.5, 1.02, 0.3, 0.3), (0.5, 1.02, 0.3, 0.0), (0.5, 1.02, 0.3, 0.1), (0.5, 1.1, 0.3, 0.1)]
+    selections += [(0.5, 1.2, 0.3, 0.1), (0.3, 1.02, 0.3, 0.1), (0.7, 1.02, 0.3, 0.1)]
     cols = ["alg1 %", "switch/s", "fix med s", "limb agree %"]
     print("\ntrade-off (mode A selection, no head; worst skill, worst seed / seed pair)")
     print(
-        f"{'M':>5s} {'K':>3s} {'ema s':>6s} {'hyst':>5s} {'fix s':>6s} " + " ".join(f"{c:>12s}" for c in cols)
+        f"{'M':>5s} {'K':>3s} {'ema s':>6s} {'hyst':>5s} {'fix s':>6s} {'back s':>6s} "
+        + " ".join(f"{c:>12s}" for c in cols)
     )
     for m, k in filters:
         fs = replace(settings.filters, particles=m, draws=k)
@@ -151,13 +155,14 @@ def tradeoff_table(cfg, eng, seeds: list[int]) -> None:
             s: [instant_attention(p, n, fs, seed=seed).sigma for seed in seeds]
             for s, (n, p) in tracked.items()
         }
-        for tau, ratio, dwell in selections:
+        for tau, ratio, dwell, back in selections:
             g = replace(
                 settings.gaze,
                 selection="largest_cloud",
                 sigma_tau_s=tau,
                 switch_ratio=ratio,
                 min_fixation_s=dwell,
+                return_fixation_s=back,
             )
             worst = {"alg1 %": 100.0, "switch/s": 0.0, "fix med s": 99.0, "limb agree %": 100.0}
             for s, (names, p) in tracked.items():
@@ -172,7 +177,7 @@ def tradeoff_table(cfg, eng, seeds: list[int]) -> None:
                 )
                 worst["limb agree %"] = min(worst["limb agree %"], 100 * agree)
             print(
-                f"{m:5d} {k:3d} {tau:6.2f} {ratio:5.2f} {dwell:6.2f} "
+                f"{m:5d} {k:3d} {tau:6.2f} {ratio:5.2f} {dwell:6.2f} {back:6.2f} "
                 + " ".join(f"{worst[c]:12.2f}" for c in cols),
                 flush=True,
             )

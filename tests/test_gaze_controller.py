@@ -55,9 +55,18 @@ def test_minimum_fixation_is_kept():
     rng = np.random.default_rng(0)
     sigma = np.exp(rng.normal(size=(300, 6)) * 2)  # clouds that swap rank every frame
     pos = np.zeros((300, 6, 3))
-    sel = GC.select_attention(sigma, pos, FPS, g(sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0))
+    plain = dict(sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0)
+    sel = GC.select_attention(sigma, pos, FPS, g(**plain, return_fixation_s=G.min_fixation_s))
     runs = np.diff(np.flatnonzero(sel.shifts))
     assert len(runs) > 10 and runs.min() >= round(G.min_fixation_s * FPS)
+    # the default: a shift back to the joint just left may come sooner, after return_fixation_s
+    back = GC.select_attention(sigma, pos, FPS, g(**plain))
+    at = np.flatnonzero(back.shifts)
+    short = [i for i, r in enumerate(np.diff(at)) if r < round(G.min_fixation_s * FPS)]
+    assert short and G.return_fixation_s < G.min_fixation_s
+    for i in short:  # each short fixation ended by a return to the joint before it
+        assert i >= 1 and back.joint[at[i + 1]] == back.joint[at[i - 1]]
+        assert at[i + 1] - at[i] >= round(G.return_fixation_s * FPS)
     free = GC.select_attention(
         sigma, pos, FPS, g(sigma_tau_s=0.0, tie_ratio=1.0, switch_ratio=1.0, min_fixation_s=0.0)
     )

@@ -1,12 +1,15 @@
 """The paper's hypotheses (Section 4.3.1) and their verdicts on the analysed data (pure).
 
 Each hypothesis is a set of directed contrasts between modes on one measure, in the
-paper's words. It is decided the way the paper decides it: the one-way repeated-measures
-ANOVA of the measure must be significant (Greenhouse-Geisser corrected where Mauchly's
-test rejects sphericity), and each contrast must go the predicted way with a significant
-Bonferroni-corrected paired t test (two-sided, over all pairs of modes, as
-``posthoc.csv``). All contrasts hold: *supported*; some: *partially supported*; none (or
-the ANOVA is not significant): *not supported*. The paper's own verdict is listed beside
+paper's words. The paper states no decision rule; it reports a one-way repeated-measures
+ANOVA per measure and Bonferroni post hoc tests, and accepts some hypotheses on the ANOVA
+alone (H1a, H1b). The rule here is one fixed reading of those reports, applied to every
+hypothesis alike: the measure's ANOVA must be significant (Greenhouse-Geisser corrected
+where Mauchly's test rejects sphericity, which the paper does not mention), and each
+contrast must go the predicted way with a significant Bonferroni-corrected paired t test
+(two-sided, over all pairs of modes, as ``posthoc.csv``). All contrasts hold:
+*supported*; some: *partially supported*; none (or the ANOVA is not significant): *not
+supported*. The paper's own verdict is listed beside
 it (``paper``). The paper states no hypothesis for the pilot; its finding (1.0 s rated
 higher than 0.5 s and 2.0 s, Section 4.2) is tested the same way as ``P1``.
 """

@@ -31,13 +31,13 @@ Choices the paper leaves open (all configurable, defaults justified):
   resampling (the raw prediction error).
 * **Independent draws** (``draws``, default 16, with ``particles`` 125): the paper does not
   fix M, and one filter's sigma is one Monte-Carlo draw of the cloud size: the largest
-  cloud then depends on the seed (two seeds agree on the argmax in 50-70 % of frames).
+  cloud then depends on the seed (two seeds often disagree on the argmax).
   ``draws`` K runs K independent filters per joint (one bank of K x P filters, every draw
   from the one seeded generator) and reports ``sigma`` as the geometric mean of the K
   (log sigma averaged), the filter's expected cloud size estimated K times more precisely.
   At the same particle budget per joint, K filters of M/K particles beat one of M
-  (``benchmarks/bench_gaze.py``: 16 x 125 vs 1 x 2000). ``draws: 1`` is Algorithm 1's one
-  filter per joint, bit for bit as before.
+  (``benchmarks/bench_gaze.py``'s trade-off table, in the README). ``draws: 1`` is
+  Algorithm 1's one filter per joint, bit for bit as before.
 * **Start**: every cloud starts as M copies of the joint's first observed position with
   ``sigma = sigma_init``; frame 0 already runs one filter step (with Delta = 0), so every
   frame has an attended joint. Ties go to the first tracked joint.

@@ -3,9 +3,9 @@
 Algorithm 1 (:mod:`.attention`, Eq. 2-4) is left as it is; what is attended is its own
 measure, the largest cloud (sigma, Eq. 4), taken from an estimate precise enough and
 averaged over a short window to be stable. Taken literally (the argmax of sigma every
-frame, the head sent straight there) the attention switches 10-17 times a second with
-median fixations of 0.03-0.07 s, and with one filter of 2000 particles per joint another
-seed agrees on the attended limb in only 62-85 % of frames (``benchmarks/bench_gaze.py``). A social robot's gaze controller sits
+frame, the head sent straight there) the attention switches many times a second, fixations
+last a frame or two and another seed attends another limb in many frames (the figures:
+the README's gaze table, ``benchmarks/bench_gaze.py``). A social robot's gaze controller sits
 between the attention model and the neck; this one adds, each step configurable
 (``engagement.gaze`` in the study YAML):
 
@@ -18,13 +18,15 @@ between the attention model and the neck; this one adds, each step configurable
    largest smoothed cloud. ``tie_break_acceleration`` (the former default, kept as a named
    option) counts clouds within ``tie_ratio`` of the largest as tied and gives the tie to
    the joint with the largest squared second difference (:func:`surprise`), i.e. joint
-   acceleration, which the paper says its measure "is not equivalent to"; with it the head
-   was on the largest cloud in only 40-62 % of frames.
+   acceleration, which the paper says its measure "is not equivalent to" (with it the head
+   was on the largest cloud in well under two thirds of the frames).
 3. **Hysteresis** (``switch_ratio``): a rival takes the attention only when its smoothed
    cloud exceeds the attended joint's by this factor (with ``tie_break_acceleration`` also
    ``surprise_ratio`` among the tied).
 4. **Minimum fixation** (``min_fixation_s``): no new gaze shift before the current fixation
-   has lasted this long (human fixations while watching an action last about 200-600 ms).
+   has lasted this long (human fixations while watching an action last about 200-600 ms),
+   except back to the joint just left, after ``return_fixation_s``: when the clouds take a
+   shift back at once, the head follows them rather than staying on the wrong joint.
 5. **Head motion** (:func:`head_motion`): a gaze shift is a minimum-jerk (bell-shaped
    velocity) movement towards the newly attended joint whose duration follows a head
    main sequence, ``saccade_base_s + saccade_s_per_deg * amplitude``, lengthened where its
@@ -109,13 +111,17 @@ def select_attention(
     if gaze.selection == "tie_break_acceleration":
         return _select_tie_break(log_s, positions, fps, gaze, scale)
     return _select_largest(
-        log_s, math.log(max(gaze.switch_ratio, 1.0)), int(round(gaze.min_fixation_s * fps))
+        log_s,
+        math.log(max(gaze.switch_ratio, 1.0)),
+        int(round(gaze.min_fixation_s * fps)),
+        int(round(min(gaze.return_fixation_s, gaze.min_fixation_s) * fps)),
     )
 
 
-def _select_largest(log_s: np.ndarray, margin: float, dwell: int) -> Selection:
+def _select_largest(log_s: np.ndarray, margin: float, dwell: int, back: int) -> Selection:
     """The largest smoothed cloud; a rival takes over when it exceeds the attended joint's
-    log cloud by ``margin`` and the fixation has lasted ``dwell`` frames."""
+    log cloud by ``margin`` and the fixation has lasted ``dwell`` frames, or ``back`` frames
+    when the rival is the joint just left (a shift the clouds take back at once)."""
     n = log_s.shape[0]
     joint = np.empty(n, dtype=np.int64)
     shifts = np.zeros(n, dtype=bool)
@@ -123,11 +129,12 @@ def _select_largest(log_s: np.ndarray, margin: float, dwell: int) -> Selection:
         return Selection(joint, shifts)
     best = np.argmax(log_s, axis=1)
     lead = log_s[np.arange(n), best]
-    cur, since = int(best[0]), 0
+    cur, left, since = int(best[0]), -1, 0
     shifts[0] = True
     for t in range(n):
-        if since >= dwell and lead[t] > log_s[t, cur] + margin:
-            cur, since = int(best[t]), 0
+        held = since >= dwell or (since >= back and best[t] == left)
+        if held and lead[t] > log_s[t, cur] + margin:
+            left, cur, since = cur, int(best[t]), 0
             shifts[t] = True
         joint[t] = cur
         since += 1

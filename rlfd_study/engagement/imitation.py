@@ -40,12 +40,12 @@ Two departures from the paper's text, both with the literal behaviour kept:
   reference posture over the clip (:func:`torso_reference_frame`: the clip's mean thorax
   orientation in a heading frame that stays defined when lying), i.e. the reference
   becomes the parent entry's rotation alignment, so Pepper shows the changes of the torso.
-  ``clip`` is the default for every skill, so one study has one reference (hips at their
-  limits on the study-offline clips: world 3 / 98 / 98 / 0 %, clip 2 / 0 / 0 / 0 % for
-  boxing, breast stroke, swimming, pitch; the price: a boxer's constant crouch is not
-  shown, only its changes). ``auto`` takes ``clip`` only when the world-referenced trunk
+  ``clip`` is the default for every skill, so one study has one reference (the hips at
+  their limits under each: the README's imitation section; the price: a boxer's constant
+  crouch is not shown, only its changes). ``auto`` takes ``clip`` only when the world-referenced trunk
   angle of the median frame is outside Pepper's hip range, else ``world`` (a reference per
-  clip). ``world`` is the paper literally (``engagement.preset: paper``).
+  clip). ``world`` is the closest reading of the paper's text (its trunk against the world;
+  the heading frame is this package's choice), the one ``engagement.preset: paper`` takes.
 * **ElbowYaw near a straight elbow** (:func:`condition_elbow_yaw`): with the elbow
   straight, the forearm's direction carries no twist about the upper arm, so ElbowYaw is
   ill-conditioned there (a 1e-6 degree input change can swing it ~1 rad: a visible flick).

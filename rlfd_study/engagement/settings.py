@@ -94,6 +94,7 @@ class GazeSettings:
     switch_ratio: float = 1.02
     surprise_ratio: float = 1.3
     min_fixation_s: float = 0.3
+    return_fixation_s: float = 0.1
     saccade_base_s: float = 0.1
     saccade_s_per_deg: float = 0.004
     speed_fraction: float = 0.8

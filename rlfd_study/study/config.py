@@ -241,24 +241,21 @@ class GazeConfig(_Strict):
         _GAZE.controller,
         description="natural: the largest smoothed cloud with hysteresis and a minimum fixation, "
         "minimum-jerk gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight "
-        "to the head (only rate-limited), Algorithm 1 taken literally (10-17 switches/s, median fixation "
-        "0.03-0.07 s, head at its velocity limit in 3-21 % of frames on the study clips)",
+        "to the head (only rate-limited), Algorithm 1 taken literally (its figures: the README's gaze table)",
     )
     selection: GazeSelection = Field(
         _GAZE.selection,
         description="largest_cloud: the joint whose smoothed cloud (sigma, Eq. 4) is largest, Algorithm "
         "1's own measure; tie_break_acceleration: clouds within tie_ratio of the largest count as tied and "
         "the tie goes to the joint with the largest squared second difference (joint acceleration, which "
-        "the paper says its measure is not equivalent to; the former default, on 40-62 % of frames on "
-        "Algorithm 1's choice)",
+        "the paper says its measure is not equivalent to; the former default)",
     )
     sigma_tau_s: float = Field(
         _GAZE.sigma_tau_s,
         ge=0,
         description="time constant of the causal moving average of log sigma the selection compares: "
         "the paper's 'cloud evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; "
-        "0.5 s is the window Algorithm 1's choice is measured on (worst skill on it: 0.3 s 64 %, 0.5 s 78 %, "
-        "0.7 s 73 %)",
+        "0.5 s is the window Algorithm 1's choice is measured on (the trade-off: the README's gaze section)",
     )
     surprise_tau_s: float = Field(
         _GAZE.surprise_tau_s,
@@ -276,9 +273,8 @@ class GazeConfig(_Strict):
         _GAZE.switch_ratio,
         ge=1,
         description="hysteresis: a rival takes the attention only when its smoothed cloud exceeds the "
-        "attended joint's by this factor (1 = whenever it is larger); 1.02 keeps 78-87 % of frames on "
-        "Algorithm 1's choice with 1.2-1.8 switches/s (worst skill: 1.0 79 %, 1.1 69 %, 1.2 67 %: "
-        "fewer, longer fixations further from the clouds)",
+        "attended joint's by this factor (1 = whenever it is larger; larger: fewer, longer fixations "
+        "further from the clouds; the trade-off: the README's gaze section)",
     )
     surprise_ratio: float = Field(
         _GAZE.surprise_ratio,
@@ -291,9 +287,14 @@ class GazeConfig(_Strict):
         _GAZE.min_fixation_s,
         ge=0,
         description="minimum fixation before the next gaze shift: human fixations while "
-        "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003); "
-        "0.2 s would keep 82 % instead of 78 % of frames on Algorithm 1's choice (worst skill) with a "
-        "median fixation of 0.27 s",
+        "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)",
+    )
+    return_fixation_s: float = Field(
+        _GAZE.return_fixation_s,
+        ge=0,
+        description="selection: largest_cloud: a shift back to the joint just left may come after this "
+        "long instead of min_fixation_s (at most min_fixation_s): when the clouds take a shift back at once "
+        "the head follows them (the trade-off: the README's gaze section)",
     )
     saccade_base_s: float = Field(
         _GAZE.saccade_base_s,
@@ -384,9 +385,8 @@ class EngagementConfig(_Strict):
         ge=1,
         le=256,
         description="independent filters per tracked joint, log sigma averaged (1 = Algorithm 1's one "
-        "filter): 16 x 125 particles make 5 seeds agree on the attended limb in 87-90 % of frames "
-        "(1 x 2000, the raw argmax: 62-85 %; 1 x 2000 with the same selection: 73 % worst skill), at "
-        "about the cost of one filter of 2000",
+        "filter): independent draws make seeds agree on the attended limb far more than one filter of "
+        "as many particles, at about its cost (the trade-off: the README's gaze section)",
     )
     alpha: float = Field(_FILTER.alpha, gt=0)
     sigma_init: float = Field(_FILTER.sigma_init, gt=0)
@@ -412,14 +412,15 @@ class EngagementConfig(_Strict):
         description="what the imitated trunk (HipRoll/HipPitch) is measured against: clip (default, the "
         "same for every skill) = the performer's mean torso posture over the clip, so Pepper shows the "
         "torso's changes (hips at their limits: boxing 2 %, breast stroke 0 %, swimming 0 %, pitch 0 % of "
-        "frames); world = the pelvis heading, Algorithm 2 literally (3 %, 98 %, 98 %, 0 %: a lying "
+        "frames); world = the pelvis heading, as Algorithm 2 states it (3 %, 98 %, 98 %, 0 %: a lying "
         "performer pins the hips); auto = clip only where the median frame's world trunk angle is outside "
         "Pepper's hip range (a different reference per skill of one study)",
     )
     imitation_elbow_yaw_hold: bool = Field(
         _IMITATION.elbow_yaw_hold,
         description="hold ElbowYaw as the elbow straightens (weight min(1, sin|ElbowRoll| / sin 25 deg)): "
-        "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally",
+        "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = ElbowYaw as Algorithm 2 "
+        "states it",
     )
     n_mode_head: NModeHead = Field(
         _ENGAGEMENT.n_mode_head,
@@ -626,8 +627,9 @@ class SurveyConfig(_Strict):
     instructor_first: bool = Field(
         True,
         description="each session plays the instructor-alone clip first, then the robot video "
-        "(the paper, Section 4.3.2: participants watched the instructor's movements first); false: "
-        "no instructor clips are rendered and the sessions show the robot video only",
+        "(the paper says so for the main study, Section 4.3.2: participants watched the instructor's "
+        "movements first; not for the pilot, which gets it too); false: no instructor clips are rendered "
+        "and the sessions show the robot video only",
     )
     screening: list[ScreeningItem] = Field(
         default_factory=_default_screening,

@@ -1,10 +1,13 @@
 """The survey of one study phase as a layout fragment (pure: text in, text out).
 
-The paper's procedure (Sections 4.2-4.3): a background story, demographics and the
-screening questions (the recruitment criteria), then one session per condition. With
-``survey.instructor_first`` a session plays the instructor-alone clip first ("participants
-watched the human instructor's movements first and then monitored the robot learning
-process"), the robot video opens when it has ended, and the session's questions when the
+The main study's procedure as the paper describes it (Section 4.3.2): a background story
+(``survey.background``: the paper's premise, a robot team of four for an Olympic game, in
+our words), demographics and the screening questions (the recruitment criteria), then one
+session per condition. With ``survey.instructor_first`` a session plays the instructor-alone
+clip first ("participants watched the human instructor's movements first and then monitored
+the robot learning process"). The pilot (Section 4.2) runs the same way, story and
+instructor clip included: the paper says neither for the pilot (only that its participants
+"were informed that the robot is supposed to learn sports skills"). The robot video opens when it has ended, and the session's questions when the
 robot video has ended; free-text reasons are required, and nothing can be submitted until
 every answer is there. Every ``<video>`` shows its poster (the first frame, hosted beside
 the MP4) until played, so a phone shows the scene rather than a black box.
