@@ -521,6 +521,8 @@ class MainConfig(_Strict):
             seconds = float(v)  # type: ignore[arg-type]
         except (TypeError, ValueError):
             raise ValueError(f"expected seconds (0..60) or {FROM_PILOT}, got {v!r}") from None
+        if not math.isfinite(seconds):  # as every other number of the schema says it
+            raise ValueError(f"Input should be a finite number (got {v!r})")
         if isinstance(v, bool) or not 0 <= seconds <= 60:
             raise ValueError(f"expected seconds (0..60) or {FROM_PILOT}, got {v!r}")
         return seconds
