@@ -189,3 +189,25 @@ def test_seconds_override_lengthens_or_cuts_the_skill_motion(repo):
     assert skill_motion(cfg, "wave", seconds=6.0).duration == pytest.approx(6.0)
     assert skill_motion(cfg, "wave", seconds=60.0).duration == pytest.approx(8.0)  # the whole clip
     assert skill_motion(cfg, "wave", seconds=1.0).duration == pytest.approx(1.0)
+
+
+def test_preset_paper_and_the_same_settings_spelled_out_hash_alike(tmp_path, monkeypatch):
+    """The ids and the inputs hash cover the effective engagement settings: preset: paper and
+    its keys written out give the same videos, so the same hashes; natural gives others."""
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
+    text = (REPO / "configs" / "smoke.yaml").read_text().replace("dir: ../mocap", f"dir: {REPO / 'mocap'}")
+    spelled = (
+        "engagement:\n  particles: 200\n  draws: 1\n  imitation_torso_reference: world\n"
+        "  imitation_elbow_yaw_hold: false\n  n_mode_head: still\n  gaze: {controller: paper}\n"
+    )
+    variants = {
+        "paper": "engagement:\n  preset: paper\n  particles: 200\n",
+        "spelled": spelled,
+        "natural": "engagement:\n  particles: 200\n",
+    }
+    plans = {}
+    for name, eng in variants.items():
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(text.replace("engagement:\n  particles: 200\n", eng))
+        plans[name] = [(s.stimulus_id, s.inputs_sha256) for s in plan_study(load_study(path))]
+    assert plans["paper"] == plans["spelled"] != plans["natural"]
