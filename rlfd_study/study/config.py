@@ -523,8 +523,12 @@ class MainConfig(_Strict):
             raise ValueError(f"expected seconds (0..60) or {FROM_PILOT}, got {v!r}") from None
         if not math.isfinite(seconds):  # as every other number of the schema says it
             raise ValueError(f"Input should be a finite number (got {v!r})")
-        if isinstance(v, bool) or not 0 <= seconds <= 60:
+        if isinstance(v, bool):
             raise ValueError(f"expected seconds (0..60) or {FROM_PILOT}, got {v!r}")
+        if seconds < 0:
+            raise ValueError(f"Input should be greater than or equal to 0 (seconds, or {FROM_PILOT})")
+        if seconds > 60:
+            raise ValueError(f"Input should be less than or equal to 60 (seconds, or {FROM_PILOT})")
         return seconds
 
 
