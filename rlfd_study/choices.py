@@ -13,6 +13,9 @@ CUE_LETTER: dict[str, str] = {"attention": "A", "imitation": "I"}
 Cue = Literal["attention", "imitation"]
 Phase = Literal["pilot", "main"]
 PHASES: tuple[str, ...] = get_args(Phase)
+#: ``main.delay: from_pilot``: the main study's delay is the pilot's best (study/pilot_delay.py)
+FromPilot = Literal["from_pilot"]
+FROM_PILOT: str = get_args(FromPilot)[0]
 
 # render
 CameraPreset = Literal["staged", "side", "front", "over_shoulder"]
@@ -35,6 +38,11 @@ MEASURE_MODES: tuple[str, ...] = get_args(Measure)
 Kernel = Literal["numba", "numpy"]
 KERNELS: tuple[str, ...] = get_args(Kernel)
 GazeController = Literal["natural", "paper"]
+GazeSelection = Literal["largest_cloud", "tie_break_acceleration"]
+#: natural = the study's defaults; paper = every deviation from the paper literal (study/config.py expands it)
+EngagementPreset = Literal["natural", "paper"]
+ENGAGEMENT_PRESETS: tuple[str, ...] = get_args(EngagementPreset)
+NModeHead = Literal["still", "face"]
 
 # engagement: Approximate imitation (Algorithm 2)
 ImitationMethod = Literal["algorithm2", "direction"]

@@ -29,6 +29,15 @@ Choices the paper leaves open (all configurable, defaults justified):
   (line 14) after drawing the new particles (lines 12-13), so it is the spread of the
   resampled cloud around the observation; ``measure="predicted"`` uses the cloud before
   resampling (the raw prediction error).
+* **Independent draws** (``draws``, default 16, with ``particles`` 125): the paper does not
+  fix M, and one filter's sigma is one Monte-Carlo draw of the cloud size: the largest
+  cloud then depends on the seed (two seeds often disagree on the argmax).
+  ``draws`` K runs K independent filters per joint (one bank of K x P filters, every draw
+  from the one seeded generator) and reports ``sigma`` as the geometric mean of the K
+  (log sigma averaged), the filter's expected cloud size estimated K times more precisely.
+  At the same particle budget per joint, K filters of M/K particles beat one of M
+  (``benchmarks/bench_gaze.py``'s trade-off table, in the README). ``draws: 1`` is
+  Algorithm 1's one filter per joint, bit for bit as before.
 * **Start**: every cloud starts as M copies of the joint's first observed position with
   ``sigma = sigma_init``; frame 0 already runs one filter step (with Delta = 0), so every
   frame has an attended joint. Ties go to the first tracked joint.
@@ -52,6 +61,7 @@ import numpy as np
 from rlfd_study.engagement.settings import DEFAULT_FILTER, UNIT_SCALE, FilterSettings
 from rlfd_study.errors import InputError
 
+_TINY_SIGMA = 1e-30  # log floor when draws are averaged: a cloud of size 0 is the smallest, not -inf
 MAX_POSITION_M = 1e4  # a tracked joint 10 km away is a unit mistake, not a motion
 
 
@@ -329,16 +339,24 @@ def instant_attention(
     keep_particles: bool = False,
 ) -> AttentionTrace:
     """Run Algorithm 1 over a clip: ``positions`` (T, P, 3) world metres of the tracked
-    joints ``names``; returns the attended joint, its position and every cloud size per frame."""
+    joints ``names``; returns the attended joint, its position and every cloud size per frame.
+
+    With ``settings.draws`` K > 1 every joint has K independent filters (one bank of K x P:
+    the positions repeated K times) and ``sigma`` is their geometric mean; the kept
+    particles are those of the first draw."""
     positions = _checked_positions(positions, names)
     t_count, p, _ = positions.shape
-    bank = ParticleFilterBank(positions[0], settings, seed)
-    sigma = np.empty((t_count, p))
+    k = int(settings.draws)
+    observed = np.tile(positions, (1, k, 1)) if k > 1 else positions
+    bank = ParticleFilterBank(observed[0], settings, seed)
+    sigma = np.empty((t_count, p * k))
     kept = np.empty((t_count, p, settings.particles, 3), dtype=np.float32) if keep_particles else None
     for t in range(t_count):
-        sigma[t] = bank.step(positions[t])
+        sigma[t] = bank.step(observed[t])
         if kept is not None:
-            kept[t] = bank.particles_world()
+            kept[t] = bank.particles_world()[:p]
+    if k > 1:
+        sigma = np.exp(np.log(np.maximum(sigma, _TINY_SIGMA)).reshape(t_count, k, p).mean(axis=1))
     joint = np.argmax(sigma, axis=1)
     point = positions[np.arange(t_count), joint]
     switches = int(np.count_nonzero(joint[1:] != joint[:-1]))

@@ -16,11 +16,14 @@ from rlfd_study.choices import (
     KERNELS,
     MEASURE_MODES,
     NOISE_MODES,
+    EngagementPreset,
     GazeController,
+    GazeSelection,
     ImitationMethod,
     ImitationStyle,
     LengthUnit,
     Measure,
+    NModeHead,
     Noise,
     TorsoReference,
 )
@@ -38,13 +41,14 @@ class FilterSettings:
     Checked when a :class:`~rlfd_study.engagement.attention.ParticleFilterBank` is built, so
     that a bad setting given to ``instant_attention`` is reported after the positions, as it always was."""
 
-    particles: int = 500
+    particles: int = 125
     alpha: float = 0.02
     sigma_init: float = 1.0
     length_unit: LengthUnit = "cm"
     noise: Noise = "variance"
     measure: Measure = "resampled"
     kernel: str = "numba"
+    draws: int = 16
 
     def check(self) -> None:
         """InputError for a unit, mode or kernel that does not exist, or a non-positive constant."""
@@ -60,12 +64,15 @@ class FilterSettings:
         ):
             if value not in allowed:
                 raise InputError(f"{name} must be one of {allowed}, got {value!r}", field=name)
-        if self.particles < 1 or self.alpha <= 0 or self.sigma_init <= 0:
-            raise InputError("particles must be >= 1, alpha and sigma_init > 0", field="engagement")
+        if self.particles < 1 or self.draws < 1 or self.alpha <= 0 or self.sigma_init <= 0:
+            raise InputError("particles and draws must be >= 1, alpha and sigma_init > 0", field="engagement")
 
 
-#: the defaults: the paper's constants, centimetres, sigma as a variance, measured after resampling
+#: the study's defaults: 16 independent filters of 125 particles per joint, the paper's constants,
+#: centimetres, sigma as a variance, measured after resampling
 DEFAULT_FILTER = FilterSettings()
+#: Algorithm 1's one filter per joint (M is the paper's free choice: the same 2000 particles per joint)
+ONE_FILTER = FilterSettings(particles=2000, draws=1)
 
 
 @dataclass(frozen=True)
@@ -79,11 +86,11 @@ class ImitationSettings:
     method: ImitationMethod = "algorithm2"
     style: ImitationStyle = "anatomical"
     correspondence: str | Path | None = None
-    torso_reference: TorsoReference = "auto"
+    torso_reference: TorsoReference = "clip"
     elbow_yaw_hold: bool = True
 
 
-#: the study's defaults (the torso reference chosen per clip, ElbowYaw held)
+#: the study's defaults (the trunk against the clip's mean posture for every skill, ElbowYaw held)
 DEFAULT_IMITATION = ImitationSettings()
 
 
@@ -94,12 +101,14 @@ class GazeSettings:
     YAML's ``engagement.gaze`` describes every field); ``controller="paper"`` switches it off."""
 
     controller: GazeController = "natural"
-    sigma_tau_s: float = 0.3
+    selection: GazeSelection = "largest_cloud"
+    sigma_tau_s: float = 0.5
     surprise_tau_s: float = 0.4
     tie_ratio: float = 3.0
-    switch_ratio: float = 1.2
+    switch_ratio: float = 1.02
     surprise_ratio: float = 1.3
     min_fixation_s: float = 0.3
+    return_fixation_s: float = 0.1
     saccade_base_s: float = 0.1
     saccade_s_per_deg: float = 0.004
     speed_fraction: float = 0.8
@@ -110,18 +119,22 @@ class GazeSettings:
     predict_s: float = 0.15
 
 
-#: the defaults (chosen by a sweep on 5 seeds, checked on 5 others: benchmarks/bench_gaze.py)
+#: the defaults (chosen from the trade-off benchmarks/bench_gaze.py prints; figures in the README)
 DEFAULT_GAZE = GazeSettings()
 
 
 @dataclass(frozen=True)
 class EngagementSettings:
     """Everything the robot's cues depend on besides the clip: the attention filters, the
-    imitation and the gaze controller."""
+    imitation, the gaze controller and the N-mode head (``still``: on the first frame's face;
+    ``face``: tracking it). ``preset`` only names the study preset these settings were
+    expanded from (the study layer expands it; the trace header records it)."""
 
     filters: FilterSettings = DEFAULT_FILTER
     imitation: ImitationSettings = DEFAULT_IMITATION
     gaze: GazeSettings = DEFAULT_GAZE
+    n_mode_head: NModeHead = "still"
+    preset: EngagementPreset = "natural"
 
 
 DEFAULT_ENGAGEMENT = EngagementSettings()

@@ -34,18 +34,23 @@ from rlfd_study.choices import (  # re-exported: the layers above read them besi
     CUE_LETTER as CUE_LETTER,
 )
 from rlfd_study.choices import (
+    FROM_PILOT,
     LIKERT_POINTS,
     MODES,
     Antialias,
     CameraPreset,
     Cue,
+    EngagementPreset,
+    FromPilot,
     GazeController,
+    GazeSelection,
     ImitationMethod,
     ImitationStyle,
     ItemKind,
     LengthUnit,
     Measure,
     Mode,
+    NModeHead,
     Noise,
     Phase,
     PlatformName,
@@ -58,7 +63,13 @@ from rlfd_study.choices import (
 from rlfd_study.choices import (
     PHASES as PHASES,
 )
-from rlfd_study.engagement.settings import DEFAULT_FILTER, DEFAULT_GAZE, DEFAULT_IMITATION
+from rlfd_study.engagement.settings import (
+    DEFAULT_ENGAGEMENT,
+    DEFAULT_FILTER,
+    DEFAULT_GAZE,
+    DEFAULT_IMITATION,
+    ONE_FILTER,
+)
 from rlfd_study.errors import InputError, Problem, did_you_mean
 from rlfd_study.mocap.names import CMU_BONES as _CMU_BONE_ORDER
 from rlfd_study.yamlload import LineMap, load_with_lines, number_form_hint, pydantic_message
@@ -76,7 +87,7 @@ DEFAULT_MAIN_DELAY_S = 1.0
 
 # the engagement defaults have one home, the engagement layer's settings dataclasses: the
 # schema's fields take them from there (descriptions and bounds stay here)
-_FILTER, _IMITATION, _GAZE = DEFAULT_FILTER, DEFAULT_IMITATION, DEFAULT_GAZE
+_FILTER, _IMITATION, _GAZE, _ENGAGEMENT = DEFAULT_FILTER, DEFAULT_IMITATION, DEFAULT_GAZE, DEFAULT_ENGAGEMENT
 
 
 #: the longest file or folder name most file systems take (bytes, NAME_MAX)
@@ -338,55 +349,59 @@ class RenderConfig(_Strict):
 
 class GazeConfig(_Strict):
     """The gaze controller between Instant attention and Pepper's head
-    (rlfd_study/engagement/gaze_controller.py); ``controller: paper`` switches it off."""
+    (rlfd_study/engagement/gaze_controller.py); ``controller: paper`` switches it off.
+    Figures: configs/study-offline.yaml, modes A and AI, 5 seeds (benchmarks/bench_gaze.py)."""
 
     controller: GazeController = Field(
         _GAZE.controller,
-        description="natural: smoothed clouds, ties, hysteresis, minimum fixation, minimum-jerk "
-        "gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight to the "
-        "head (only rate-limited), Algorithm 1 taken literally (9-15 switches/s on the study clips)",
+        description="natural: the largest smoothed cloud with hysteresis and a minimum fixation, "
+        "minimum-jerk gaze shifts and smooth pursuit; paper: the argmax of sigma every frame sent straight "
+        "to the head (only rate-limited), Algorithm 1 taken literally (its figures: the README's gaze table)",
+    )
+    selection: GazeSelection = Field(
+        _GAZE.selection,
+        description="largest_cloud: the joint whose smoothed cloud (sigma, Eq. 4) is largest, Algorithm "
+        "1's own measure; tie_break_acceleration: clouds within tie_ratio of the largest count as tied and "
+        "the tie goes to the joint with the largest squared second difference (joint acceleration, which "
+        "the paper says its measure is not equivalent to; the former default)",
     )
     sigma_tau_s: float = Field(
         _GAZE.sigma_tau_s,
         ge=0,
         le=MAX_SETTING_S,
-        description="time constant of the moving average of log sigma: the paper's 'cloud "
-        "evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; with the defaults 5 "
-        "seeds agree on the attended joint in 89-98 % of frames on the study clips (paper: 50-70 %); "
-        "values chosen by a sweep on 5 seeds, checked on 5 others (benchmarks/bench_gaze.py)",
+        description="time constant of the causal moving average of log sigma the selection compares: "
+        "the paper's 'cloud evolves smoothly' holds for the expected cloud, not one Monte-Carlo draw; "
+        "0.5 s is the window Algorithm 1's choice is measured on (the trade-off: the README's gaze section)",
     )
     surprise_tau_s: float = Field(
         _GAZE.surprise_tau_s,
         ge=0,
         le=MAX_SETTING_S,
-        description="time constant of the moving average of each joint's deviation from "
-        "the constant-velocity prediction (Eq. 2) that breaks ties; same as sigma_tau_s",
+        description="selection: tie_break_acceleration only: time constant of the moving average of each "
+        "joint's squared second difference that breaks ties",
     )
     tie_ratio: float = Field(
         _GAZE.tie_ratio,
         ge=1,
         le=100,
-        description="clouds within this factor of the largest count as tied: wrist and hand "
-        "(3 cm apart) or two symmetric limbs have clouds this close in most frames, and which is larger "
-        "is decided by the random draw (40-50 % of seed disagreements); among the tied the joint moving "
-        "most out of expectation (Eq. 2's constant-velocity prediction) wins; 1 = no ties",
+        description="selection: tie_break_acceleration only: clouds within this factor of the largest "
+        "count as tied; 1 = no ties",
     )
     switch_ratio: float = Field(
         _GAZE.switch_ratio,
         ge=1,
         le=100,
-        description="hysteresis: the attended joint keeps the attention while its smoothed "
-        "cloud is within this factor of the largest (1 = only while it is the largest); larger values "
-        "make fixations longer but let the random draw decide more (1.5 and up: seeds agree less, "
-        "measured with benchmarks/bench_gaze.py)",
+        description="hysteresis: a rival takes the attention only when its smoothed cloud exceeds the "
+        "attended joint's by this factor (1 = whenever it is larger; larger: fewer, longer fixations "
+        "further from the clouds; the trade-off: the README's gaze section)",
     )
     surprise_ratio: float = Field(
         _GAZE.surprise_ratio,
         ge=1,
         le=100,
-        description="hysteresis among tied clouds: the attended joint keeps the attention while "
-        "no tied rival departs this many times more from the constant-velocity prediction (deterministic, "
-        "so the switch moments depend on the demonstration rather than the draw)",
+        description="selection: tie_break_acceleration only: the attended joint keeps the attention "
+        "among tied clouds while no tied rival departs this many times more from the constant-velocity "
+        "prediction",
     )
     min_fixation_s: float = Field(
         _GAZE.min_fixation_s,
@@ -394,6 +409,13 @@ class GazeConfig(_Strict):
         le=MAX_SETTING_S,
         description="minimum fixation before the next gaze shift: human fixations while "
         "watching an action last about 200-600 ms (Land & Hayhoe 2001; Flanagan & Johansson 2003)",
+    )
+    return_fixation_s: float = Field(
+        _GAZE.return_fixation_s,
+        ge=0,
+        description="selection: largest_cloud: a shift back to the joint just left may come after this "
+        "long instead of min_fixation_s (at most min_fixation_s): when the clouds take a shift back at once "
+        "the head follows them (the trade-off: the README's gaze section)",
     )
     saccade_base_s: float = Field(
         _GAZE.saccade_base_s,
@@ -456,12 +478,42 @@ class GazeConfig(_Strict):
     )
 
 
+#: what ``engagement.preset: paper`` makes literal (every deviation of the default, docs/DEVIATIONS.md);
+#: particles: the paper leaves M open, 2000 = the default's particle budget per joint in one filter
+PAPER_PRESET: dict[str, object] = {
+    "draws": ONE_FILTER.draws,
+    "particles": ONE_FILTER.particles,
+    "imitation_torso_reference": "world",
+    "imitation_elbow_yaw_hold": False,
+    "n_mode_head": "still",
+}
+PAPER_GAZE: dict[str, object] = {"controller": "paper"}
+#: keys the paper preset leaves to the user (not deviations: the paper does not fix M)
+_PRESET_FREE = {"particles"}
+
+
 class EngagementConfig(_Strict):
+    preset: EngagementPreset = Field(
+        _ENGAGEMENT.preset,
+        description="natural: the study's defaults (each deviation from the paper listed in "
+        "docs/DEVIATIONS.md); paper: every deviation literal at once (one filter per joint, the raw "
+        "argmax of sigma sent to the head, the trunk against the world, ElbowYaw not held, the N-mode head "
+        "still). A key set beside preset: paper that contradicts it is an error; particles may be set",
+    )
     particles: int = Field(
         _FILTER.particles,
         ge=1,
         le=100_000,
-        description="particles per tracked joint (1..100000; the filter's cost grows linearly)",
+        description="particles per filter (1..100000; the cost grows linearly with particles x draws); "
+        "the paper leaves M open",
+    )
+    draws: int = Field(
+        _FILTER.draws,
+        ge=1,
+        le=256,
+        description="independent filters per tracked joint, log sigma averaged (1 = Algorithm 1's one "
+        "filter): independent draws make seeds agree on the attended limb far more than one filter of "
+        "as many particles, at about its cost (the trade-off: the README's gaze section)",
     )
     alpha: float = Field(
         _FILTER.alpha, ge=1e-6, le=10, description="Eq. 4's scale of the cloud size (1e-6..10)"
@@ -488,16 +540,25 @@ class EngagementConfig(_Strict):
     imitation_style: ImitationStyle = _IMITATION.style
     imitation_torso_reference: TorsoReference = Field(
         _IMITATION.torso_reference,
-        description="what the imitated trunk (HipRoll/HipPitch) is measured against: world = the "
-        "pelvis heading (Algorithm 2 literally); clip = the performer's mean torso posture over the clip, so "
-        "Pepper shows the torso's changes (a prone swimmer pins the hips at their limit in ~96 % of frames "
-        "under world); auto = clip only when the median frame's world trunk angle is outside Pepper's hip "
-        "range, else world (a boxer's crouch stays a crouch)",
+        description="what the imitated trunk (HipRoll/HipPitch) is measured against: clip (default, the "
+        "same for every skill) = the performer's mean torso posture over the clip, so Pepper shows the "
+        "torso's changes (hips at their limits: boxing 2 %, breast stroke 0 %, swimming 0 %, pitch 0 % of "
+        "frames); world = the pelvis heading, as Algorithm 2 states it (3 %, 98 %, 98 %, 0 %: a lying "
+        "performer pins the hips); auto = clip only where the median frame's world trunk angle is outside "
+        "Pepper's hip range (a different reference per skill of one study)",
     )
     imitation_elbow_yaw_hold: bool = Field(
         _IMITATION.elbow_yaw_hold,
         description="hold ElbowYaw as the elbow straightens (weight min(1, sin|ElbowRoll| / sin 25 deg)): "
-        "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = Algorithm 2 literally",
+        "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = ElbowYaw as Algorithm 2 "
+        "states it",
+    )
+    n_mode_head: NModeHead = Field(
+        _ENGAGEMENT.n_mode_head,
+        description="N mode: still = the head turns to the demonstrator's face of the first frame and "
+        "holds there (the paper: the robot 'remains stationary without any body movements', its gaze 'is "
+        "not affected by the demonstrator's body movements'); face = it tracks the face (16-32 deg of yaw "
+        "at 11-22 deg/s on the study clips)",
     )
     correspondence: str | None = Field(
         cast("str | None", _IMITATION.correspondence),  # None: the robot's own
@@ -510,6 +571,49 @@ class EngagementConfig(_Strict):
     )
 
     _paths = field_validator("correspondence")(_checked_path)
+
+    @model_validator(mode="after")
+    def _preset_consistent(self) -> EngagementConfig:
+        """preset: paper beside a key that contradicts it is an error (a replication must
+        not be half literal without saying so)."""
+        if self.preset != "paper":
+            return self
+        clash = [
+            f"{k}: {getattr(self, k)!r}"
+            for k, v in PAPER_PRESET.items()
+            if k in self.model_fields_set and k not in _PRESET_FREE and getattr(self, k) != v
+        ]
+        clash += [
+            f"gaze.{k}: {getattr(self.gaze, k)!r}"
+            for k, v in PAPER_GAZE.items()
+            if k in self.gaze.model_fields_set and getattr(self.gaze, k) != v
+        ]
+        if clash:
+            raise ValueError(
+                f"preset: paper makes every deviation literal; remove {', '.join(clash)} "
+                "(or use preset: natural)"
+            )
+        return self
+
+    def with_preset(self, preset: str) -> EngagementConfig:
+        """The effective settings under ``preset`` (``trace --preset``): paper expanded; natural
+        from a paper config puts the preset's keys back to their defaults."""
+        if preset == "paper" or self.preset == "natural":
+            return self.model_copy(update={"preset": preset}).effective()
+        fields, gaze_fields = type(self).model_fields, GazeConfig.model_fields
+        update = {k: fields[k].default for k in PAPER_PRESET}
+        gaze = self.gaze.model_copy(update={k: gaze_fields[k].default for k in PAPER_GAZE})
+        return self.model_copy(update={**update, "preset": "natural", "gaze": gaze})
+
+    def effective(self) -> EngagementConfig:
+        """The settings the engagement code runs: these, with ``preset: paper`` expanded
+        (:data:`PAPER_PRESET`, :data:`PAPER_GAZE`; particles as set, else 2000). The one
+        place a preset is turned into settings; idempotent."""
+        if self.preset != "paper":
+            return self
+        update = {k: v for k, v in PAPER_PRESET.items() if k not in (_PRESET_FREE & self.model_fields_set)}
+        gaze = self.gaze.model_copy(update=PAPER_GAZE)
+        return self.model_copy(update={**update, "gaze": gaze})
 
 
 class PilotConfig(_Strict):
@@ -525,10 +629,40 @@ class PilotConfig(_Strict):
 class MainConfig(_Strict):
     modes: list[Mode] = Field(default_factory=lambda: list(MODES))
     skills: list[str] = Field(default_factory=lambda: ["boxing", "rowing", "swimming", "frisbee"])
-    delay: float = Field(
-        DEFAULT_MAIN_DELAY_S, ge=0, le=60, description="imitation delay in seconds (0..60, whole frames)"
+    delay: float | FromPilot = Field(
+        DEFAULT_MAIN_DELAY_S,
+        description="imitation delay in seconds (0..60, whole frames), or from_pilot: the pilot delay whose "
+        "learning rating (the first pilot item) is highest and above every other delay by the Bonferroni post "
+        "hoc tests (p_bonf < .05), read from pilot_analysis; without a clear winner the commands stop with "
+        "the figures and ask for a number here",
+    )
+    pilot_analysis: str | None = Field(
+        None,
+        description="main.delay: from_pilot: the folder of the pilot's analysis (analyze --phase pilot "
+        "--out DIR: its descriptives.csv and posthoc.csv); default <output.dir>/analysis/pilot (analyze's "
+        "own default, <output.dir>/analysis, is where the main analysis goes); relative to the study file",
     )
     participants: int = Field(48, ge=1, le=100_000)
+
+    @field_validator("delay", mode="before")
+    @classmethod
+    def _delay(cls, v: object) -> object:
+        """One message for a delay that is neither 0..60 s nor from_pilot."""
+        if v == FROM_PILOT:
+            return v
+        try:
+            seconds = float(v)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            raise ValueError(f"expected seconds (0..60) or {FROM_PILOT}, got {v!r}") from None
+        if not math.isfinite(seconds):  # as every other number of the schema says it
+            raise ValueError(f"Input should be a finite number (got {v!r})")
+        if isinstance(v, bool):
+            raise ValueError(f"expected seconds (0..60) or {FROM_PILOT}, got {v!r}")
+        if seconds < 0:
+            raise ValueError(f"Input should be greater than or equal to 0 (seconds, or {FROM_PILOT})")
+        if seconds > 60:
+            raise ValueError(f"Input should be less than or equal to 60 (seconds, or {FROM_PILOT})")
+        return seconds
 
 
 class SurveyItem(_Strict):
@@ -638,8 +772,9 @@ class SurveyConfig(_Strict):
     instructor_first: bool = Field(
         True,
         description="each session plays the instructor-alone clip first, then the robot video "
-        "(the paper, Section 4.3.2: participants watched the instructor's movements first); false: "
-        "no instructor clips are rendered and the sessions show the robot video only",
+        "(the paper says so for the main study, Section 4.3.2: participants watched the instructor's "
+        "movements first; not for the pilot, which gets it too); false: no instructor clips are rendered "
+        "and the sessions show the robot video only",
     )
     min_video_width_px: int = Field(
         MIN_VIDEO_WIDTH_PX,
@@ -834,9 +969,10 @@ class StudyConfig(_Strict):
         return Path(os.path.expanduser(env)) if env else self.resolve(self.mocap.dir)
 
     def engagement_resolved(self) -> EngagementConfig:
-        """``engagement`` with a configured correspondence path made absolute against the
-        study file, so rendering, tracing and the inputs hash all read the same file."""
-        eng = self.engagement
+        """``engagement`` with its preset expanded (:meth:`EngagementConfig.effective`) and a
+        configured correspondence path made absolute against the study file, so rendering,
+        tracing and the inputs hash all read the same settings."""
+        eng = self.engagement.effective()
         if eng.correspondence:
             eng = eng.model_copy(update={"correspondence": str(self.resolve(eng.correspondence))})
         return eng
@@ -1035,7 +1171,7 @@ def _main_problems(main: MainConfig, fps: float | None, where) -> list[Problem]:
     if not main.modes:
         problems.append(Problem(f"needs at least one mode of {', '.join(MODES)}", **where("main", "modes")))
     problems += _dupes(main.modes, where, "main", "modes")
-    if fps and not _whole_frames(main.delay, fps):
+    if fps and not isinstance(main.delay, str) and not _whole_frames(main.delay, fps):
         problems.append(Problem(_frame_hint(main.delay, fps), **where("main", "delay")))
     return problems
 

@@ -10,11 +10,14 @@ from rlfd_study.study.config import EngagementConfig, StudyConfig
 
 
 def engagement_settings(eng: EngagementConfig) -> EngagementSettings:
-    """The engagement layer's settings of a study's ``engagement`` section (the compiled
-    filter kernel: the study has no kernel choice)."""
+    """The engagement layer's settings of a study's ``engagement`` section, its preset
+    expanded (:meth:`EngagementConfig.effective`, the one place a preset becomes settings; the
+    compiled filter kernel: the study has no kernel choice)."""
+    preset = eng.preset
+    eng = eng.effective()
     return EngagementSettings(
         filters=FilterSettings(
-            eng.particles, eng.alpha, eng.sigma_init, eng.length_unit, eng.noise, eng.measure
+            eng.particles, eng.alpha, eng.sigma_init, eng.length_unit, eng.noise, eng.measure, draws=eng.draws
         ),
         imitation=ImitationSettings(
             eng.imitation_method,
@@ -24,6 +27,8 @@ def engagement_settings(eng: EngagementConfig) -> EngagementSettings:
             eng.imitation_elbow_yaw_hold,
         ),
         gaze=GazeSettings(**eng.gaze.model_dump()),
+        n_mode_head=eng.n_mode_head,
+        preset=preset,
     )
 
 
