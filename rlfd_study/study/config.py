@@ -413,6 +413,7 @@ class GazeConfig(_Strict):
     return_fixation_s: float = Field(
         _GAZE.return_fixation_s,
         ge=0,
+        le=MAX_SETTING_S,
         description="selection: largest_cloud: a shift back to the joint just left may come after this "
         "long instead of min_fixation_s (at most min_fixation_s): when the clouds take a shift back at once "
         "the head follows them (the trade-off: the README's gaze section)",
@@ -779,6 +780,7 @@ class SurveyConfig(_Strict):
     min_video_width_px: int = Field(
         MIN_VIDEO_WIDTH_PX,
         ge=0,
+        le=3840,
         description="the survey's device check: below this displayed video width the page asks for a "
         "computer and takes no answers. Why: the attention cue is where Pepper's head points, and its head is "
         "76 px tall in a 1280 px staged frame (5.9 % of the width): about 20 px in a phone's 390 px layout, "
@@ -893,6 +895,7 @@ class ProlificConfig(_Strict):
     session_minutes: float = Field(
         1.5,
         gt=0,
+        le=600,
         description="minutes a participant needs to answer one session's questions, added to the "
         "videos' length for the estimated completion time publish writes",
     )
