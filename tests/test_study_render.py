@@ -188,7 +188,7 @@ def test_render_without_jobs_says_how_many_it_chose_and_why(tmp_path, calls, mon
     from typer.testing import CliRunner
 
     from rlfd_study.cli import app
-    from rlfd_study.study import jobs
+    from rlfd_study.study import job_count as jobs
 
     monkeypatch.setattr(jobs, "usable_cores", lambda: 1)  # one job: the fake render stays in this process
     monkeypatch.setattr(jobs, "available_memory", lambda: 4 * jobs.GIB)

@@ -97,7 +97,14 @@ def render(
         ),
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="render again even when finished")] = False,
-    progress: Annotated[bool, typer.Option("--progress/--no-progress", help="rich progress bars")] = True,
+    progress: Annotated[
+        bool,
+        typer.Option(
+            "--progress/--no-progress",
+            help="rich progress bars on a terminal; without them (or with stdout to a file) a line "
+            "per video as it starts and ends: condition, frames, fps, elapsed, the study's ETA",
+        ),
+    ] = True,
     wait: Annotated[
         bool,
         typer.Option(

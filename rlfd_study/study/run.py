@@ -23,6 +23,9 @@ finished video, merged with what is on disk; Ctrl-C, SIGTERM and SIGHUP stop eve
 within seconds (:class:`~rlfd_study.interrupt.Interrupted` carries the run's summary) and
 the next run renders only what was not finished; a killed run's temporary files are
 removed by the next run that renders those stimuli.
+
+Progress: rich bars (each video's names its condition) on a terminal; with ``--no-progress``
+or stdout to a file, a line as each video starts and ends (:mod:`rlfd_study.study.render_log`).
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ from __future__ import annotations
 import fnmatch
 import os
 import re
+import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,6 +50,7 @@ from rlfd_study.study.job_count import choose_jobs, usable_cores
 from rlfd_study.study.lock import LOCK, output_lock
 from rlfd_study.study.participant_files import ParticipantFiles
 from rlfd_study.study.plan import Stimulus, plan_study
+from rlfd_study.study.render_log import StudyClock, condition
 
 
 def parse_shard(text: str | None) -> tuple[int, int] | None:
@@ -186,7 +192,9 @@ class RunRequest:
     shard: tuple[int, int] | None = None  # (I, N) of ``--shard I/N``
     only: str | None = None  # ``--only`` globs, comma-separated
     force: bool = False
-    progress: bool = True  # rich progress bars
+    progress: bool = (
+        True  # rich progress bars on a terminal (else, or when False: a line per video start and end)
+    )
     log: Callable[[str], None] = print
     prune: bool = False
     wait: bool = True  # for another run that writes to the folder, else refuse at once
@@ -375,16 +383,32 @@ class _RunState:
     save: Callable[[], None]
 
 
+def _bars_shown(req: RunRequest) -> bool:
+    """Rich bars only on a terminal: a log file gets a line as each video starts and ends."""
+    return req.progress and sys.stdout.isatty()
+
+
+def _expected_frames(cfg) -> int | None:
+    """Every video's frames when the study fixes the length (``render.seconds``), else None."""
+    seconds = cfg.render.seconds
+    if seconds is None:
+        return None
+    return int(round(seconds * float(cfg.render.fps)))
+
+
 def _run(cfg, todo: list[Stimulus], out: Path, state: _RunState, req: RunRequest) -> None:
     jobs = req.jobs
     if jobs is None:
         choice = choose_jobs(len(todo))
         req.log(choice.reason)
         jobs = choice.jobs
-    with _progress(req.progress) as bar:
-        bars = _Bars(bar, state, len(todo), jobs)
+    shown = _bars_shown(req)
+    clock = StudyClock(todo, float(cfg.render.fps), _expected_frames(cfg))
+    with _progress(shown) as bar:
+        bars = _Bars(bar, state, jobs, clock, None if shown else req.log)
         if jobs == 1:
             for stim in todo:
+                bars.start(stim)
                 try:
                     row = render_one(
                         cfg, stim, out, lambda d, t, sid=stim.stimulus_id: bars.video_progress(sid, d, t)
@@ -401,22 +425,39 @@ def _run(cfg, todo: list[Stimulus], out: Path, state: _RunState, req: RunRequest
             on_progress=bars.video_progress,
             on_done=lambda s, row: bars.finish(s, row),
             on_error=lambda s, exc: bars.finish(s, error=exc),
+            on_start=bars.start,
         )
         run_parallel(
             cfg, todo, out, jobs=min(jobs, len(todo)), threads=threads_per_job(jobs), callbacks=callbacks
         )
 
 
-class _Bars:
-    """The study's progress bar and one bar per video being rendered."""
+def _bar_label(stim: Stimulus) -> str:
+    """A video's bar: its condition, then its blinded id (the researcher's terminal is private)."""
+    return f"  {condition(stim)}  {stim.stimulus_id}.mp4"
 
-    def __init__(self, bar, state: _RunState, total: int, jobs: int) -> None:
-        self.bar, self.state = bar, state
+
+class _Bars:
+    """The study's progress bar and one bar per video being rendered; without bars, a line
+    per video start and end through ``lines`` (flushed at once)."""
+
+    def __init__(self, bar, state: _RunState, jobs: int, clock: StudyClock, lines) -> None:
+        self.bar, self.state, self.clock, self.lines = bar, state, clock, lines
+        total = len(clock.todo)
         self.study_task = bar.add_task(
             f"study ({total} videos, {jobs} job{'s' if jobs > 1 else ''})", total=total
         )
+        self.by_id = {s.stimulus_id: s for s in clock.todo}
         self.tasks: dict[str, int] = {}
         self.fractions: dict[str, float] = {}
+        self.t0 = time.monotonic()
+        self.started: dict[str, float] = {}
+
+    def _say(self, event: str, stim: Stimulus, video_s: float | None = None) -> None:
+        if self.lines is None:
+            return
+        self.lines(self.clock.line(event, stim, study_s=time.monotonic() - self.t0, video_s=video_s))
+        sys.stdout.flush()
 
     def _update_study(self) -> None:
         summary = self.state.summary
@@ -425,11 +466,17 @@ class _Bars:
             completed=len(summary.rendered) + len(summary.failed) + sum(self.fractions.values()),
         )
 
+    def start(self, stim: Stimulus) -> None:
+        self.started[stim.stimulus_id] = time.monotonic()
+        self._say("start", stim)
+
     def video_progress(self, sid: str, done_frames: int, total_frames: int) -> None:
         if sid in self.state.summary.rendered:
             return
+        self.clock.total[sid] = total_frames
+        self.clock.done[sid] = done_frames
         if sid not in self.tasks:
-            self.tasks[sid] = self.bar.add_task(f"  {sid}.mp4", total=total_frames)
+            self.tasks[sid] = self.bar.add_task(_bar_label(self.by_id[sid]), total=total_frames)
         self.bar.update(self.tasks[sid], completed=done_frames, total=total_frames)
         self.fractions[sid] = done_frames / max(1, total_frames)
         self._update_study()
@@ -440,12 +487,17 @@ class _Bars:
         if sid in self.tasks:
             self.bar.remove_task(self.tasks.pop(sid))
         summary = self.state.summary
+        self.clock.ended.append(sid)
+        video_s = time.monotonic() - self.started.get(sid, self.t0)
         if error is not None:
             summary.failed.append((sid, error))
+            self._say("failed", stim, video_s)
             if isinstance(error, UnwritableDiskError):  # a full or read-only disk: every next video fails too
                 raise error
         else:
+            self.clock.total[sid] = self.clock.done[sid] = int(row["frames"])
             self.state.own[sid] = row
             summary.rendered.append(sid)
             self.state.save()
+            self._say("end", stim, video_s)
         self._update_study()

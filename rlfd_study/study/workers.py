@@ -164,6 +164,7 @@ class Callbacks:
     on_progress: Callable[[str, int, int], None]
     on_done: Callable[[Any, dict], None]
     on_error: Callable[[Any, BaseException], None]
+    on_start: Callable[[Any], None] | None = None  # a worker was handed the stimulus
 
 
 def run_parallel(cfg, todo: list, out: Path, *, jobs: int, threads: int, callbacks: Callbacks) -> None:
@@ -210,6 +211,8 @@ class _Pool:
         if self.queue:
             w.task = self.queue.pop(0)
             w.conn.send((self.cfg, w.task, str(self.out)))
+            if self.callbacks.on_start is not None:
+                self.callbacks.on_start(w.task)
         else:
             w.task = None
 
