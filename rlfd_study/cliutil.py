@@ -133,8 +133,52 @@ OutAlias = Annotated[Optional[Path], typer.Option("--out", hidden=True, help="ol
 AsfOption = Annotated[
     Optional[Path], typer.Option("--asf", help="ASF skeleton of an AMC (default: <subject>.asf beside it)")
 ]
-#: ``--study``: the study YAML as a required option (analyze, simulate-responses)
-StudyOption = Annotated[Path, typer.Option("--study", help="study YAML")]
+#: ``--study``: the study YAML as an option, the older spelling of STUDY (analyze, simulate-responses)
+StudyOption = Annotated[
+    Optional[Path], typer.Option("--study", help="study YAML (the older spelling of the STUDY argument)")
+]
+#: the study YAML as an optional first argument (where ``--study`` still names it)
+OptionalStudyArg = Annotated[
+    Optional[Path], typer.Argument(metavar="STUDY", help="study YAML (e.g. configs/study.yaml)")
+]
+
+STUDY_SUFFIXES = (".yaml", ".yml")
+
+
+def named_study(positional: Path | None, option: Path | None, usage: str) -> Path:
+    """The study named as the first argument (as every command takes it) or by ``--study``
+    (kept for older scripts): one of them, or both the same file."""
+    if positional is not None and option is not None and Path(positional) != Path(option):
+        raise InputError(
+            f"two studies named: {positional} and --study {option}; name one (usage: {usage})",
+            field="--study",
+        )
+    study = positional if positional is not None else option
+    if study is None:
+        raise InputError(f"name the study YAML (usage: {usage})", field="STUDY")
+    return Path(study)
+
+
+def study_and_file(paths: list[Path], option: Path | None, usage: str) -> tuple[Path, Path]:
+    """``STUDY FILE`` in either order (the YAML is the study), or ``FILE`` with ``--study``
+    -> (study, file)."""
+    yamls = [p for p in paths if Path(p).suffix.lower() in STUDY_SUFFIXES]
+    if len(paths) == 1:
+        if yamls and option is None:
+            raise InputError(f"{paths[0]} is a study YAML; name the results file too (usage: {usage})")
+        return named_study(None, option, usage), Path(paths[0])
+    if len(paths) != 2:
+        raise InputError(f"expected STUDY and one file, got {len(paths)} arguments (usage: {usage})")
+    if len(yamls) != 1:
+        what = "both are" if yamls else "neither is"
+        raise InputError(
+            f"{what} a study YAML (.yaml or .yml): {paths[0]}, {paths[1]} (usage: {usage})", field="STUDY"
+        )
+    study = named_study(yamls[0], option, usage)
+    other = paths[1] if paths[0] is yamls[0] else paths[0]
+    return study, Path(other)
+
+
 #: ``--assignments``: counterbalance's table (None: the one in the study's output.dir)
 AssignmentsOption = Annotated[
     Optional[Path],

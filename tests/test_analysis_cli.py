@@ -558,3 +558,43 @@ def test_another_studys_yaml_is_refused_by_its_stimulus_ids(tmp_path):
     ), ok.output
     bad = run_analyze(results_csv, other, out / "assignments.csv", tmp_path / "b")
     _assert_clean_error(bad, "other.yaml", "study 'theirs'", "belong to another study YAML")
+
+
+def test_the_study_is_the_first_argument_as_everywhere_or_still_study(files):
+    """``simulate-responses STUDY`` and ``analyze STUDY RESULTS`` read as ``--study STUDY`` does."""
+    study, assignments, out = files["study"], files["assignments"], files["dir"]
+    old = invoke("simulate-responses", "--study", study, "--assignments", assignments, "-o", out / "old.csv")
+    new = invoke("simulate-responses", study, "--assignments", assignments, "-o", out / "new.csv")
+    assert old.exit_code == 0 and new.exit_code == 0, (old.output, new.output)
+    assert (out / "old.csv").read_bytes() == (out / "new.csv").read_bytes()
+    reports = {}
+    for name, args in {
+        "option": (out / "new.csv", "--study", study),
+        "first": (study, out / "new.csv"),
+        "second": (out / "new.csv", study),  # the YAML is the study, whichever comes first
+        "both": (study, out / "new.csv", "--study", study),
+    }.items():
+        res = invoke("analyze", *args, "--assignments", assignments, "--out", out / name)
+        assert res.exit_code == 0, (name, res.output)
+        reports[name] = (out / name / "report.md").read_text()
+    assert len(set(reports.values())) == 1
+
+
+def test_the_study_named_twice_or_not_at_all_is_one_line(files, tmp_path):
+    study, results = files["study"], files["dir"] / "x.csv"
+    other = tmp_path / "other.yaml"
+    other.write_text(study.read_text())
+    for args, needle in [
+        (("analyze", results), "name the study YAML (usage: rlfd-study analyze STUDY RESULTS"),
+        (("analyze", study), "is a study YAML; name the results file too"),
+        (("analyze", results, results), "neither is a study YAML"),
+        (("analyze", study, other), "both are a study YAML"),
+        (("analyze", study, results, "--study", other), "two studies named"),
+        (("simulate-responses",), "name the study YAML (usage: rlfd-study simulate-responses STUDY"),
+        (("simulate-responses", study, "--study", other), "two studies named"),
+    ]:
+        res = invoke(*args)
+        assert res.exit_code == 2 and needle in res.output and "Traceback" not in res.output, (
+            args,
+            res.output,
+        )

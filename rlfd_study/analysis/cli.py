@@ -18,6 +18,10 @@ from rlfd_study.study.config import Phase
 app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).")
 
 
+ANALYZE_USAGE = "rlfd-study analyze STUDY RESULTS, or analyze RESULTS --study STUDY"
+SIMULATE_USAGE = "rlfd-study simulate-responses STUDY, or simulate-responses --study STUDY"
+
+
 def _study_file(cfg, path: Optional[Path], name: str) -> Path:  # noqa: ANN001 - a StudyConfig
     """``path``, else the file ``name`` in the study's output.dir (where counterbalance wrote it)."""
     return Path(path) if path is not None else cliutil.study_dir(cfg, None) / name
@@ -25,13 +29,20 @@ def _study_file(cfg, path: Optional[Path], name: str) -> Path:  # noqa: ANN001 -
 
 @app.command(
     epilog=example(
-        "rlfd-study analyze Batch_results.csv --study configs/study.yaml   # --assignments, --out: output.dir",
-        "rlfd-study analyze main.csv --study configs/study.yaml --exclude-workers pilot.csv --out /tmp/main",
+        "rlfd-study analyze configs/study.yaml Batch_results.csv   # --assignments, --out: output.dir",
+        "rlfd-study analyze configs/study.yaml main.csv --exclude-workers pilot.csv --out /tmp/main",
+        "rlfd-study analyze Batch_results.csv --study configs/study.yaml   # the older spelling",
     )
 )
 def analyze(
-    results: Annotated[Path, typer.Argument(metavar="RESULTS", help="MTurk batch results CSV as downloaded")],
-    study: cliutil.StudyOption,
+    paths: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="[STUDY] RESULTS",
+            help="the study YAML, then the batch results CSV as downloaded (or RESULTS alone with --study)",
+        ),
+    ],
+    study: cliutil.StudyOption = None,
     assignments: cliutil.AssignmentsOption = None,
     phase: Optional[Phase] = typer.Option(None, "--phase", help="the phase (default: inferred)"),
     out: Optional[Path] = typer.Option(
@@ -60,6 +71,7 @@ def analyze(
     from rlfd_study.analysis.pipeline import AnalysisRequest, run_analysis
     from rlfd_study.study.config import load_study
 
+    study, results = cliutil.study_and_file(paths, study, ANALYZE_USAGE)
     cfg = load_study(study)
     request = AnalysisRequest(
         results,
@@ -138,12 +150,13 @@ def qualify_workers(
 @app.command(
     "simulate-responses",
     epilog=example(
-        "rlfd-study simulate-responses --study configs/smoke.yaml   # after counterbalance; into output.dir",
-        "rlfd-study simulate-responses --study configs/smoke.yaml --phase pilot --output /tmp/sim/pilot.csv",
+        "rlfd-study simulate-responses configs/smoke.yaml   # after counterbalance; into output.dir",
+        "rlfd-study simulate-responses configs/smoke.yaml --phase pilot --output /tmp/sim/pilot.csv",
     ),
 )
 def simulate_responses(
-    study: cliutil.StudyOption,
+    study_arg: cliutil.OptionalStudyArg = None,
+    study: cliutil.StudyOption = None,
     assignments: cliutil.AssignmentsOption = None,
     phase: Phase = typer.Option("main", "--phase", help="the phase to simulate"),
     means: Optional[Path] = typer.Option(None, "--means", help="YAML of means/SDs (default: the paper's)"),
@@ -170,6 +183,7 @@ def simulate_responses(
     from rlfd_study.analysis.pipeline import SimulationRequest, simulate_to_files, simulation_inputs
     from rlfd_study.study.config import load_study
 
+    study = cliutil.named_study(study_arg, study, SIMULATE_USAGE)
     cfg = load_study(study)
     assignments = _study_file(cfg, assignments, "assignments.csv")
     out = cliutil.output_file(output, out, default=_study_file(cfg, None, f"simulated_results_{phase}.csv"))
