@@ -154,3 +154,47 @@ def test_qa_md_flags_what_is_off_target():
         and "end of its range in 50%" in text
         and "lag 45 frames vs configured 30" in text
     )
+
+
+def test_qa_md_is_narrow_tables_of_rounded_figures_with_percentages():
+    from rlfd_study.qa.report import markdown, significant
+
+    assert [significant(v) for v in (0.0001681, 16.47, 129.04, 0.9927, 1.0, 1234.5, -0.5)] == [
+        "0.000168",
+        "16.5",
+        "129",
+        "0.993",
+        "1",
+        "1230",
+        "-0.5",
+    ]
+    nan = float("nan")
+    ident = {"phase": "main", "skill": "wave", "delay_s": "0.5", "frames": "60"}
+    rows = [
+        ident
+        | {
+            "stimulus_id": "aaa",
+            "mode": "I",
+            "head_at_velocity_limit": 0.008333,
+            "imitation_lag_frames": 16.0,
+        }
+        | {"attention_switches_per_s": nan, "actors_span": 0.6571},
+        ident
+        | {"stimulus_id": "bbb", "mode": "A", "head_at_velocity_limit": 0.0, "imitation_lag_frames": nan}
+        | {"attention_switches_per_s": 0.5, "actors_span": 0.6571},
+    ]
+    header = [
+        *ident,
+        "stimulus_id",
+        "mode",
+        *(k for k in rows[0] if k not in ident and k not in ("stimulus_id", "mode")),
+    ]
+    md = markdown(header, rows, {}, "s")
+    assert "0.008333" not in md and "| 0.83 % |" in md and "| 66 % |" in md and "issue" not in md
+    sections = md.split("## ")
+    gaze = next(s for s in sections if s.startswith("Gaze"))
+    imitation = next(s for s in sections if s.startswith("Imitation"))
+    assert "| bbb |" in gaze and "| aaa |" not in gaze  # a stimulus a table does not apply to is left out
+    assert "| aaa |" in imitation and "| bbb |" not in imitation
+    assert "| switches (1/s) |" in gaze and "<= 2 %" in md
+    assert max(line.count("|") for line in md.splitlines()) <= 12  # no table wider than 10 columns

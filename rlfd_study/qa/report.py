@@ -11,6 +11,7 @@ conditions: never into ``videos/``).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -85,27 +86,86 @@ def qa_csv_text(header: list[str], rows: list[dict]) -> str:
     return csv_text(header, [{k: _fmt(row.get(k, "")) for k in header} for row in rows])
 
 
-#: the columns qa.md shows, with their targets where there are any
-SUMMARY = [
-    ("attention_switches_per_s", "switches/s", "<= 3"),
-    ("fixation_median_s", "fixation median s", ">= 0.3"),
-    ("fixation_p10_s", "fixation p10 s", ""),
-    ("gaze_miss_median_deg", "gaze miss median deg", ""),
-    ("head_speed_mean_dps", "head deg/s mean", ""),
-    ("head_speed_p95_dps", "head deg/s p95", ""),
-    ("head_at_velocity_limit", "head at v-limit", "<= 2 %"),
-    ("head_at_joint_limit", "head at range limit", ""),
-    ("larm_at_velocity_limit", "L arm at v-limit", ""),
-    ("rarm_at_velocity_limit", "R arm at v-limit", ""),
-    ("imitation_lag_frames", "lag frames (measured)", "= delay"),
-    ("imitation_delay_frames", "delay frames", ""),
-    ("imitation_fidelity_r", "fidelity r", ""),
-    ("attention_on_moving", "attention on moving limb", ""),
-    ("seam_jump", "seam jump / clip p99", "<= 1"),
-    ("root_drift_m", "root drift m", "<= area_m"),
-    ("float_above_support_m", "float above support m", "<= 0.04"),
-    ("actors_span", "actors' span of width", ">= 0.70"),
-]
+@dataclass(frozen=True)
+class Column:
+    """One column of a qa.md table: the qa.csv column, its heading with the unit, its target,
+    and whether the figure is a share of frames (shown as a percentage)."""
+
+    key: str
+    heading: str
+    target: str = ""
+    percent: bool = False
+
+
+#: qa.md's tables (title -> columns), narrow enough to read; qa.csv has every column
+TABLES: dict[str, tuple[Column, ...]] = {
+    "Gaze": (
+        Column("attention_switches_per_s", "switches (1/s)", "<= 3"),
+        Column("fixation_median_s", "fixation median (s)", ">= 0.3"),
+        Column("fixation_p10_s", "fixation p10 (s)"),
+        Column("gaze_miss_median_deg", "gaze miss median (deg)"),
+        Column("attention_on_moving", "on the moving limb", percent=True),
+    ),
+    "Head and joint limits": (
+        Column("head_speed_mean_dps", "head mean (deg/s)"),
+        Column("head_speed_p95_dps", "head p95 (deg/s)"),
+        Column("head_at_velocity_limit", "head at speed limit", "<= 2 %", percent=True),
+        Column("head_at_joint_limit", "head at range limit", percent=True),
+        Column("larm_at_velocity_limit", "L arm at speed limit", percent=True),
+        Column("rarm_at_velocity_limit", "R arm at speed limit", percent=True),
+    ),
+    "Imitation": (
+        Column("imitation_lag_frames", "measured lag (frames)", "= delay"),
+        Column("imitation_delay_frames", "delay (frames)"),
+        Column("imitation_fidelity_r", "fidelity r"),
+    ),
+    "Staging": (
+        Column("seam_jump", "seam jump (x clip p99)", "<= 1"),
+        Column("root_drift_m", "root drift (m)", "<= area_m"),
+        Column("float_above_support_m", "float above support (m)", "<= 0.04"),
+        Column("actors_span", "actors' span of the width", ">= 70 %", percent=True),
+    ),
+}
+
+
+def significant(v: float, digits: int = 3) -> str:
+    """``v`` to ``digits`` significant figures, without an exponent or trailing zeros
+    (0.0001681 -> ``0.000168``, 16.47 -> ``16.5``, 129.04 -> ``129``)."""
+    if v == 0 or not math.isfinite(v):
+        return "0" if v == 0 else str(v)
+    places = digits - 1 - math.floor(math.log10(abs(v)))
+    if places <= 0:
+        return f"{round(v, places):.0f}"
+    return f"{v:.{places}f}".rstrip("0").rstrip(".")
+
+
+def _cell(v, column: Column) -> str:
+    """A qa.md cell: 2-3 significant figures, a share as a percentage; empty where it does not apply."""
+    if not isinstance(v, float):
+        return str(v)
+    if math.isnan(v):
+        return ""
+    return f"{significant(100 * v, 2)} %" if column.percent else significant(v)
+
+
+def _table(title: str, columns: tuple[Column, ...], header: list[str], rows: list[dict]) -> list[str]:
+    """One narrow table: the stimuli with a figure in it (none: no table)."""
+    cols = [c for c in columns if c.key in header]
+    cells = [(row, [_cell(row.get(c.key, ""), c) for c in cols]) for row in rows]
+    cells = [(row, cs) for row, cs in cells if any(cs)]
+    if not cells:
+        return []
+    lines = [f"## {title}", ""]
+    lines.append("| stimulus | skill | mode | delay (s) | " + " | ".join(c.heading for c in cols) + " |")
+    lines.append("|---|---|---|---|" + "---|" * len(cols))
+    lines.append("| | | | target | " + " | ".join(c.target for c in cols) + " |")
+    for row, cs in cells:
+        lines.append(
+            f"| {row['stimulus_id']} | {row['skill']} | {row['mode']} | {row['delay_s']} | "
+            + " | ".join(cs)
+            + " |"
+        )
+    return [*lines, ""]
 
 
 def _flags(row: dict) -> list[str]:
@@ -138,20 +198,14 @@ def markdown(header: list[str], rows: list[dict], images: dict[str, str], study_
         "One row per stimulus, from the same computation that drove its video (`rlfd-study qa`). "
         "These figures reveal the conditions: keep this file off the video host.",
         "",
-        "Shares are fractions of the stimulus's frames. Targets (issue 11) in the second header row.",
+        "Figures to 2-3 significant digits; a percentage is a share of the stimulus's frames. "
+        "The first row under each heading is the target. A stimulus a table does not apply to is "
+        "left out of it.",
         "",
     ]
-    cols = [c for c in SUMMARY if c[0] in header]
-    lines.append("| stimulus | skill | mode | delay s | " + " | ".join(c[1] for c in cols) + " |")
-    lines.append("|---|---|---|---|" + "---|" * len(cols))
-    lines.append("| | | | target | " + " | ".join(c[2] for c in cols) + " |")
-    for row in rows:
-        lines.append(
-            f"| {row['stimulus_id']} | {row['skill']} | {row['mode']} | {row['delay_s']} | "
-            + " | ".join(_fmt(row.get(c[0], "")) for c in cols)
-            + " |"
-        )
-    lines += ["", "## Per stimulus", ""]
+    for title, columns in TABLES.items():
+        lines += _table(title, columns, header, rows)
+    lines += ["## Per stimulus", ""]
     for row in rows:
         sid = row["stimulus_id"]
         flags = _flags(row)
