@@ -535,6 +535,46 @@ def test_report_banner_and_hypotheses(files):
     frame.to_csv(real, index=False)
     assert analyze(files, real, "real").exit_code == 0
     assert "SIMULATED" not in (files["dir"] / "real" / "report.md").read_text()
+    # the same ratings drawn: only the mark across the simulated figures tells them apart
+    for name in ("means_engagement.png", "distribution_engagement.png", "means_all.png"):
+        assert (out / name).read_bytes() != (files["dir"] / "real" / name).read_bytes(), name
+
+
+def test_simulated_figures_carry_the_mark():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    from rlfd_study.analysis.report import mark_simulated
+
+    fig = plt.figure()
+    mark_simulated(fig)
+    assert [t.get_text() for t in fig.texts] == ["SIMULATED DATA"]
+    plt.close(fig)
+
+
+def test_a_two_mode_study_names_what_it_cannot_test_in_one_line(tmp_path, monkeypatch):
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(tmp_path / "no-clips"))
+    study = tmp_path / "two.yaml"
+    study.write_text(
+        "name: two\nseed: 3\nskills:\n  boxing: {clip: '13_17'}\n  rowing: {clip: '79_95'}\n"
+        "pilot: null\nmain: {modes: [N, AI], skills: [boxing, rowing], participants: 8}\n"
+        f"output: {{dir: {tmp_path / 'out'}, stimuli_base_url: 'https://example.org/two/'}}\n"
+    )
+    for args in (("counterbalance", study), ("simulate-responses", study)):
+        res = invoke(*args)
+        assert res.exit_code == 0, res.output
+    res = invoke("analyze", study, tmp_path / "out" / "simulated_results_main.csv")
+    assert res.exit_code == 0, res.output
+    assert "hypotheses: 14 not testable in this design (H1a, H1b" in res.output
+    report = (tmp_path / "out" / "analysis" / "report.md").read_text()
+    hypotheses = report.split("## Hypotheses")[1].split("## ")[0].strip()
+    assert hypotheses == (
+        "Not testable in this design: H1a, H1b, H1c, H1d, H1e, H1f, H2a, H2b, H2c, H2d, H2e, H2f, "
+        "H3a, H3b (the design has no A-mode or I-mode)."
+    )
+    assert "[" not in hypotheses and "not tested" not in report
 
 
 def test_another_studys_yaml_is_refused_by_its_stimulus_ids(tmp_path):

@@ -98,7 +98,11 @@ def _print_analysis(summary) -> None:  # noqa: ANN001 - an AnalysisSummary
         typer.echo(f"  {row['measure']}: {fmt_decision(row)}")
     if summary.hypotheses is not None:
         h = summary.hypotheses
-        typer.echo("  hypotheses: " + ", ".join(f"{r.hypothesis} {r.verdict}" for r in h.itertuples()))
+        tested = [f"{r.hypothesis} {r.verdict}" for r in h.itertuples() if r.verdict != "not tested"]
+        untested = [r.hypothesis for r in h.itertuples() if r.verdict == "not tested"]
+        if untested:
+            tested.append(f"{len(untested)} not testable in this design ({', '.join(untested)})")
+        typer.echo("  hypotheses: " + ", ".join(tested))
     typer.echo(f"report: {summary.files['report']}")
 
 

@@ -184,6 +184,11 @@ def _label(level) -> str:
     return f"{float(level):g} s" if isinstance(level, float) else str(level)
 
 
+def _level_name(level) -> str:
+    """A level as a sentence names it: ``A-mode``, ``delay 2 s``."""
+    return f"delay {_label(level)}" if isinstance(level, float) else f"{level}-mode"
+
+
 def verdicts(
     anova: pd.DataFrame,
     post: pd.DataFrame,
@@ -208,12 +213,12 @@ def verdicts(
             "paper": h.paper,
         }
         arow = anova[anova["measure"] == h.measure]
-        lacking = sorted({_label(m) for pair in h.contrasts for m in pair if m not in levels})
+        lacking = sorted({m for pair in h.contrasts for m in pair if m not in levels}, key=_label)
         if arow.empty or lacking:
             why = (
-                f"levels {lacking} not in the study"
+                "the design has no " + " or ".join(_level_name(m) for m in lacking)
                 if lacking
-                else f"measure {h.measure!r} not in the survey"
+                else f"no {h.measure} item in the survey"
             )
             rows.append({**base, **_NOT_TESTED, "contrast_results": why})
             continue

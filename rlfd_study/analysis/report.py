@@ -226,30 +226,53 @@ def stimuli_text(stimuli: pd.DataFrame | None, results: Results) -> list[str]:
     return [head, *extra, "", "| skill | clip | stand-in |", "|---|---|---|", *lines, ""]
 
 
+def untested_line(table: pd.DataFrame) -> str:
+    """One sentence for the hypotheses the design cannot test, grouped by why ("" when none):
+    ``Not testable in this design: H1a, H1b (N-mode not in the design); H3a (no ... item).``"""
+    untested = table[table["verdict"] == "not tested"]
+    if untested.empty:
+        return ""
+    groups: dict[str, list[str]] = {}
+    for r in untested.itertuples(index=False):
+        groups.setdefault(r.contrast_results, []).append(r.hypothesis)
+    parts = [f"{', '.join(ids)} ({why})" for why, ids in groups.items()]
+    return "Not testable in this design: " + "; ".join(parts) + "."
+
+
 def hypotheses_text(table: pd.DataFrame) -> list[str]:
-    """The verdict table of ``hypotheses.csv`` and the overall H1-H3 verdicts."""
+    """The verdict table of ``hypotheses.csv`` (the hypotheses the design can test), one line
+    for those it cannot, and the overall H1-H3 verdicts."""
     from rlfd_study.analysis.hypotheses import summary
 
-    out = [
-        "Each hypothesis is decided by the measure's repeated measures ANOVA (Greenhouse–Geisser corrected "
-        "where sphericity fails) and the directed Bonferroni post hoc contrasts it names; all contrasts hold: "
-        "supported, some: partially supported. The paper's verdicts are beside them."
-        + (
-            " The paper states no hypothesis for the pilot; its finding is tested the same way."
-            if table["hypothesis"].str.startswith("P").any()
-            else ""
-        ),
-        "",
-        "| | hypothesis (the paper's words) | measure | deciding test | verdict | paper |",
-        "|---|---|---|---|---|---|",
-    ]
-    for r in table.itertuples(index=False):
-        test = f"{r.anova}; {r.contrast_results}" if r.anova else r.contrast_results
-        out.append(f"| {r.hypothesis} | {r.statement} | {r.measure} | {test} | **{r.verdict}** | {r.paper} |")
+    tested = table[table["verdict"] != "not tested"]
+    out = []
+    if not tested.empty:
+        out += [
+            "Each hypothesis is decided by the measure's repeated measures ANOVA (Greenhouse–Geisser corrected "
+            "where sphericity fails) and the directed Bonferroni post hoc contrasts it names; all contrasts "
+            "hold: supported, some: partially supported. The paper's verdicts are beside them."
+            + (
+                " The paper states no hypothesis for the pilot; its finding is tested the same way."
+                if table["hypothesis"].str.startswith("P").any()
+                else ""
+            ),
+            "",
+            "| | hypothesis (the paper's words) | measure | deciding test | verdict | paper |",
+            "|---|---|---|---|---|---|",
+        ]
+        for r in tested.itertuples(index=False):
+            test = f"{r.anova}; {r.contrast_results}" if r.anova else r.contrast_results
+            out.append(
+                f"| {r.hypothesis} | {r.statement} | {r.measure} | {test} | **{r.verdict}** | {r.paper} |"
+            )
+        out.append("")
+    line = untested_line(table)
+    if line:
+        out += [line, ""]
     overall = summary(table)
     if overall:
-        out += ["", "Overall: " + "; ".join(f"{k} {v}" for k, v in overall.items()) + "."]
-    return out + [""]
+        out += ["Overall: " + "; ".join(f"{k} {v}" for k, v in overall.items()) + ".", ""]
+    return out
 
 
 @dataclass(frozen=True)
@@ -609,10 +632,32 @@ def save_figure(path: str | os.PathLike[str], fig) -> Path:
     return Path(path)
 
 
+SIMULATED_MARK = "SIMULATED DATA"
+
+
+def mark_simulated(fig) -> None:
+    """Write :data:`SIMULATED_MARK` across a figure, so a copy of it never passes for a finding."""
+    fig.text(
+        0.5,
+        0.5,
+        SIMULATED_MARK,
+        transform=fig.transFigure,
+        ha="center",
+        va="center",
+        rotation=25,
+        fontsize=26,
+        fontweight="bold",
+        color="red",
+        alpha=0.35,
+        zorder=10,
+    )
+
+
 def write_figures(
     out: Path, results: Results, ratings: pd.DataFrame, desc: pd.DataFrame
 ) -> dict[str, list[str]]:
-    """Mean ± SD bars and rating distributions per measure, plus all measures together.
+    """Mean ± SD bars and rating distributions per measure, plus all measures together;
+    each marked SIMULATED DATA when the results are ``simulate-responses``'.
 
     Returns ``{measure: [file names]}`` (and ``"all"``), relative to ``out``.
     """
@@ -622,6 +667,7 @@ def write_figures(
     import matplotlib.pyplot as plt
 
     factor, levels = results.factor, results.levels
+    simulated = is_simulated(results.responses)
     items = {i.id: i for i in results.analysed_items}
     measures = list(pd.unique(desc["measure"]))
     files: dict[str, list[str]] = {}
@@ -635,11 +681,15 @@ def write_figures(
                 _distribution_figure(ratings, factor, levels, measure, item.low, item.high),
             ),
         ):
+            if simulated:
+                mark_simulated(fig)
             save_figure(out / name, fig)
             plt.close(fig)
         files[measure] = names
     if len(measures) > 1:
         fig = _all_figure(desc, factor, levels, measures)
+        if simulated:
+            mark_simulated(fig)
         save_figure(out / "means_all.png", fig)
         plt.close(fig)
         files["all"] = ["means_all.png"]
