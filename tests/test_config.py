@@ -334,3 +334,23 @@ def test_a_misspelt_tracked_joint_gets_did_you_mean_before_the_list(tmp_path):
         f"are CMU ASF bone names: {', '.join(sorted(CMU_BONES))}"
     )
     assert "error: " + expected in res.output.splitlines(), res.output
+
+
+def test_validate_says_in_one_line_which_of_the_papers_phases_it_assumed(tmp_path, cmu_dir, monkeypatch):
+    from rlfd_study.study.validation import assumed_lines
+
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(cmu_dir))  # 13_17 for validate
+    skills = "skills:\n  boxing: {clip: '13_17'}\n  wave: {file: demo_wave.bvh}\n"
+    main = "main: {modes: [N, AI], skills: [boxing, wave], participants: 8}\n"
+    left_out = load_study(_write(tmp_path, f"name: a\n{skills}{main}", "a.yaml"))
+    assert assumed_lines(left_out) == [
+        "pilot: not in the YAML, so the paper's pilot is assumed (I-mode, boxing, delays 0.5, 1, 2 s, "
+        "30 participants); write `pilot: null` to leave it out"
+    ]
+    assert (
+        assumed_lines(load_study(_write(tmp_path, f"name: a\n{skills}pilot: null\n{main}", "b.yaml"))) == []
+    )
+    given = f"name: a\n{skills}pilot: {{skills: [boxing]}}\n{main}"
+    assert assumed_lines(load_study(_write(tmp_path, given, "c.yaml"))) == []  # named: nothing assumed
+    res = CliRunner().invoke(app, ["validate", str(tmp_path / "a.yaml")])
+    assert "note: pilot: not in the YAML, so the paper's pilot is assumed" in res.output, res.output

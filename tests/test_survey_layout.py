@@ -333,3 +333,22 @@ def test_cli_notes_a_layout_above_turkles_template_limit(tmp_path: Path) -> None
         app, ["survey", str(_study(tmp_path / "default")), "--phase", "main", "--out", str(tmp_path / "h2")]
     )
     assert result.exit_code == 0 and "template limit" not in result.output  # the paper's HIT fits (~60 KB)
+
+
+@pytest.mark.parametrize(
+    "skills, team",
+    [
+        (["boxing"], "a robot"),
+        (["boxing", "rowing"], "a team of two robots"),
+        (list(SKILLS), "a team of four robots"),
+    ],
+)
+def test_the_story_counts_the_designs_robots_in_words(skills, team) -> None:
+    cfg = StudyConfig.model_validate(
+        {"name": "t", "skills": {s: SKILLS[s] for s in skills}, "pilot": None, "main": {"skills": skills}}
+    )
+    frag = layout.build_layout(cfg, "main")
+    assert f"Imagine you manage {team} preparing" in frag and "{team}" not in frag
+    assert "four" not in frag or team.endswith("four robots")
+    own = StudyConfig.model_validate({**cfg.model_dump(), "survey": {"background": "Our own {team} story."}})
+    assert own.survey_background() == f"Our own {team} story."

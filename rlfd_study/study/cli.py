@@ -38,7 +38,7 @@ def validate(study: StudyArg) -> None:
     from rlfd_study.study.config import load_study
     from rlfd_study.study.counterbalance import design_for_phase
     from rlfd_study.study.plan import conditions, instructor_conditions
-    from rlfd_study.study.validation import validate_study
+    from rlfd_study.study.validation import assumed_lines, validate_study
 
     problems = validate_study(study)
     if problems:
@@ -51,6 +51,8 @@ def validate(study: StudyArg) -> None:
         f"(pilot {sum(p == 'pilot' for p, *_ in stimuli)}, main {sum(p == 'main' for p, *_ in stimuli)})"
         + (f" + {len(inst)} instructor-alone clips (survey.instructor_first)" if inst else "")
     )
+    for line in assumed_lines(cfg):
+        typer.echo(f"  note: {line}")
     for phase in ("pilot", "main"):
         sec = getattr(cfg, phase)
         if sec is not None:

@@ -484,12 +484,40 @@ def _default_screening() -> list[ScreeningItem]:
     ]
 
 
+#: the slot of ``survey.background`` filled with the design's robots: "a team of four robots"
+TEAM_SLOT = "{team}"
+_NUMBER_WORDS = (
+    "one",
+    "two",
+    "three",
+    "four",
+    "five",
+    "six",
+    "seven",
+    "eight",
+    "nine",
+    "ten",
+    "eleven",
+    "twelve",
+)
+
+
+def team_words(robots: int) -> str:
+    """``a team of four robots`` (one robot per skill of the design); ``a robot`` for one."""
+    if robots <= 1:
+        return "a robot"
+    number = _NUMBER_WORDS[robots - 1] if robots <= len(_NUMBER_WORDS) else str(robots)
+    return f"a team of {number} robots"
+
+
 class SurveyConfig(_Strict):
     title: str = "Watch a robot learn sports skills from a coach"
-    background: str = (
-        "Imagine you manage a team of four robots preparing for an Olympic game. A professional "
+    background: str = Field(
+        "Imagine you manage {team} preparing for an Olympic game. A professional "
         "coach demonstrates a sports skill to each robot. Watch each video of a coaching session, "
-        "then tell us how you judge the robot's learning."
+        "then tell us how you judge the robot's learning.",
+        description="the story above the videos; {team} is replaced by the design's robots, one per "
+        "skill, in words (a team of four robots; a robot)",
     )
     min_reason_chars: int = Field(15, ge=0)
     reward_usd: float = Field(1.0, ge=0)
@@ -599,6 +627,7 @@ class StudyConfig(_Strict):
     base_dir: str = Field(".", exclude=True)
     _lines: LineMap | None = PrivateAttr(None)
     _source: str | None = PrivateAttr(None)
+    _defaulted: tuple[str, ...] = PrivateAttr(())  # the phases the YAML leaves out (the paper's assumed)
 
     @field_validator("robot")
     @classmethod
@@ -608,6 +637,19 @@ class StudyConfig(_Strict):
         if name not in ROBOTS:
             raise ValueError(f"unknown robot {name!r}; expected one of {', '.join(ROBOTS)}")
         return name
+
+    def defaulted_phases(self) -> tuple[str, ...]:
+        """The phases (``pilot``, ``main``) the YAML does not mention: the paper's are assumed."""
+        return self._defaulted
+
+    def design_skills(self) -> list[str]:
+        """The skills the design's phases show, in first-seen order."""
+        phases = [p for p in (self.pilot, self.main) if p is not None]
+        return list(dict.fromkeys(skill for p in phases for skill in p.skills))
+
+    def survey_background(self) -> str:
+        """``survey.background`` with :data:`TEAM_SLOT` filled from the design's skills."""
+        return self.survey.background.replace(TEAM_SLOT, team_words(len(self.design_skills())))
 
     def resolve(self, path: str | os.PathLike[str]) -> Path:
         """A config path made absolute against the YAML file's directory."""
@@ -879,4 +921,5 @@ def load_study(path: str | os.PathLike[str]) -> StudyConfig:
     assert cfg is not None
     cfg._lines = lines
     cfg._source = src
+    cfg._defaulted = tuple(phase for phase in PHASES if phase not in data)
     return cfg

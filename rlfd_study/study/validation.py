@@ -130,3 +130,26 @@ def validate_study(path: str | os.PathLike[str]) -> list[Problem]:
         return list(exc.problems)
     files = input_problems(cfg)
     return files + (range_problems(cfg) if not files else []) + design_problems(cfg)
+
+
+def assumed_lines(cfg: StudyConfig) -> list[str]:
+    """One line per phase the YAML leaves out, saying which of the paper's phases was assumed
+    and how to leave it out instead (a study of other skills that has one named boxing
+    would otherwise get the paper's pilot without a word)."""
+    lines = []
+    for phase in cfg.defaulted_phases():
+        sec = getattr(cfg, phase)
+        if sec is None:
+            continue
+        if phase == "pilot":
+            what = (
+                f"{sec.mode}-mode, {', '.join(sec.skills)}, delays "
+                f"{', '.join(f'{d:g}' for d in sec.delays)} s, {sec.participants} participants"
+            )
+        else:
+            what = f"modes {', '.join(sec.modes)}, {', '.join(sec.skills)}, {sec.participants} participants"
+        lines.append(
+            f"{phase}: not in the YAML, so the paper's {phase} is assumed ({what}); "
+            f"write `{phase}: null` to leave it out"
+        )
+    return lines

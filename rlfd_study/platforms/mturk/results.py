@@ -219,7 +219,7 @@ def _standard_columns(
         "HITId": s.task,
         "HITTypeId": posting.task_group,
         "Title": cfg.survey.title,
-        "Description": cfg.survey.background,
+        "Description": cfg.survey_background(),
         "Keywords": "robot, video, survey, learning",
         "Reward": f"${cfg.survey.reward_usd:.2f}",
         "CreationTime": format_mturk_time(created),
