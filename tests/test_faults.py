@@ -304,9 +304,11 @@ def test_a_really_full_disk_in_a_real_render_leaves_nothing_partial(tmp_path):
         assert sorted(p.name.split(".", 1)[1] for p in (out / "videos").iterdir()) == [
             "mp4",
             "poster.png",
+        ]  # only the finished video's files
+        assert sorted(p.name.split(".", 1)[1] for p in (out / "review").iterdir()) == [
             "scene.xml",
             "sheet.png",
-        ]  # only the finished video's files
+        ]
     finally:
         subprocess.run(["umount", str(disk)], capture_output=True)
 

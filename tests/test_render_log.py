@@ -86,3 +86,12 @@ def test_render_to_a_file_logs_each_video_start_and_end(tmp_path, jobs):
     if jobs == "1":  # one video at a time: each end leaves fewer frames at about the same rate
         assert seconds == sorted(seconds, reverse=True), etas
     assert "rendered 3, skipped 0 finished" in text
+    # the upload folder holds only what is uploaded; the review files sit apart
+    out = tmp_path / "out"
+    ids = {m["id"] for m in ends}
+    assert sorted(p.name for p in (out / "videos").iterdir()) == sorted(
+        f"{i}{suf}" for i in ids for suf in (".mp4", ".poster.png")
+    )
+    assert sorted(p.name for p in (out / "review").iterdir()) == sorted(
+        f"{i}{suf}" for i in ids for suf in (".scene.xml", ".sheet.png")
+    )

@@ -294,3 +294,33 @@ def test_upload_list_is_exactly_each_rows_video_and_poster(tmp_path, calls):
     res = runner.invoke(app, ["upload-list", str(out), "--copy", str(tmp_path / "host")])
     assert res.exit_code == 0 and sorted(p.name for p in (tmp_path / "host").iterdir()) == listed
     assert (out / "blinding.secret").is_file() and "blinding" not in res.output
+
+
+def test_review_files_of_an_older_folder_are_flagged_then_moved_out_of_videos(tmp_path, calls):
+    from rlfd_study.study import outputs
+    from rlfd_study.study.manifest import check_outputs
+
+    path, out = _study(tmp_path), tmp_path / "out"
+    _render(path, out)
+    rows = read_manifest(out / "stimuli.csv")
+    old = [out / "videos" / f"{r['stimulus_id']}{suf}" for r in rows for suf in (".sheet.png", ".scene.xml")]
+    for p in old:  # the layout before review/: the sheets and scenes beside the videos
+        p.write_bytes(b"review")
+    _, problems = check_outputs(out)
+    flagged = [p.message for p in problems if "review file(s)" in p.message]
+    assert (
+        len(flagged) == 1 and f"{len(old)} review file(s) (contact sheets, scenes) in videos/" in flagged[0]
+    )
+    assert "`rlfd-study render STUDY` moves them to review/" in flagged[0]
+    logs: list[str] = []
+    s = render_study(load_study(path), out, RunRequest(progress=False, log=logs.append))
+    assert s.rendered == [] and len(s.skipped) == len(rows)  # still recognised as done
+    assert any(line.startswith(f"moved {len(old)} review file(s)") for line in logs), logs
+    assert outputs.review_files_in_videos(out) == [] and not any(p.exists() for p in old)
+    assert sorted(p.name for p in (out / "review").iterdir()) == sorted(p.name for p in old)
+    _, problems = check_outputs(out)
+    assert not [p for p in problems if "review file(s)" in p.message]
+    # an orphan's review files go with it
+    found = outputs.orphans(out, set())
+    sid = rows[0]["stimulus_id"]
+    assert {p.name for p in found[sid]} == {f"{sid}.mp4", f"{sid}.sheet.png", f"{sid}.scene.xml"}

@@ -6,8 +6,8 @@
 from MuJoCo's off-screen renderer in the main thread while :class:`VideoWriter` encodes on
 its own thread. The same inputs give the same frames: nothing here draws random numbers.
 
-Beside ``X.mp4`` it writes ``X.scene.xml`` (the composed MJCF with its camera),
-``X.poster.png`` and ``X.sheet.png``, only once the video is complete.
+Beside ``X.mp4`` it writes ``X.poster.png``, and ``X.scene.xml`` (the composed MJCF with its
+camera) and ``X.sheet.png`` beside it or in a review folder of their own, only once the video is complete.
 """
 
 from __future__ import annotations
@@ -84,10 +84,13 @@ def _base_pose(pose: BasePose) -> tuple[tuple[float, float, float], tuple[float,
     return tuple(float(v) for v in pose.pos), quat  # type: ignore[return-value]
 
 
-def output_paths(out: Path) -> tuple[Path, Path, Path]:
-    """``X.mp4`` -> (``X.scene.xml``, ``X.poster.png``, ``X.sheet.png``)."""
+def output_paths(out: Path, review_dir: Path | None = None) -> tuple[Path, Path, Path]:
+    """``X.mp4`` -> (``X.scene.xml``, ``X.poster.png``, ``X.sheet.png``): the poster beside the
+    video (it is hosted with it), the scene and contact sheet in ``review_dir`` (default: beside
+    it too; a study keeps them apart, since they show the condition)."""
     stem = out.with_suffix("")
-    return Path(f"{stem}.scene.xml"), Path(f"{stem}.poster.png"), Path(f"{stem}.sheet.png")
+    review = Path(review_dir) / stem.name if review_dir is not None else stem
+    return Path(f"{review}.scene.xml"), Path(f"{stem}.poster.png"), Path(f"{review}.sheet.png")
 
 
 @dataclass(frozen=True)
@@ -261,8 +264,10 @@ def render_clip(
     staging: Staging = Staging(),
     *,
     progress: Progress | None = None,
+    review_dir: str | os.PathLike[str] | None = None,
 ) -> VideoInfo:
-    """Render ``motion`` (instructor) and ``trajectory`` (the robot) to ``out`` (an .mp4).
+    """Render ``motion`` (instructor) and ``trajectory`` (the robot) to ``out`` (an .mp4);
+    the scene and contact sheet go to ``review_dir`` (None: beside the video, as the poster).
 
     ``motion`` is at the render rate (``settings.fps`` defaults to ``motion.fps``).
     ``staging.actors`` defaults to :func:`default_actors` of ``staging.robot``. ``staging.include_robot=False``
@@ -270,6 +275,7 @@ def render_clip(
     :class:`VideoInfo` of the written file.
     """
     out = Path(out)
+    paths = output_paths(out, None if review_dir is None else Path(review_dir))
     fps = float(motion.fps if settings.fps is None else settings.fps)
     if abs(fps - float(motion.fps)) > 1e-6:
         raise ValueError(f"the motion is at {motion.fps} fps but the video at {fps}: resample it first")
@@ -288,14 +294,14 @@ def render_clip(
         # row is recorded): the scene, poster and sheet first, the MP4 renamed into place last,
         # so a video under its final name always has its poster
         with deferred():
-            _write_sidecars(scene, kept, fps, out)
+            _write_sidecars(scene, kept, fps, paths)
             writer.close()
             closed = True
-            return _video_info(out, writer.frames, settings)
+            return _video_info(out, writer.frames, settings, paths)
     except BaseException:
         writer.abort()
         if not closed:  # the video failed: leave no poster, sheet or scene without it
-            for side in output_paths(out):
+            for side in paths:
                 side.unlink(missing_ok=True)
         raise
 
@@ -327,17 +333,22 @@ def _encode(
     return kept
 
 
-def _write_sidecars(scene: Scene, kept: dict[int, np.ndarray], fps: float, out: Path) -> None:
-    """``X.scene.xml``, ``X.poster.png`` (the first frame) and ``X.sheet.png`` beside ``X.mp4``."""
-    scene_path, poster_path, sheet_path = output_paths(out)
+def _write_sidecars(
+    scene: Scene, kept: dict[int, np.ndarray], fps: float, paths: tuple[Path, Path, Path]
+) -> None:
+    """``X.scene.xml``, ``X.poster.png`` (the first frame) and ``X.sheet.png`` (:func:`output_paths`)."""
+    scene_path, poster_path, sheet_path = paths
+    scene_path.parent.mkdir(parents=True, exist_ok=True)
     write_scene(scene, scene_path)
     write_poster(kept[0], poster_path)
     order = sorted(kept)
     write_contact_sheet([kept[i] for i in order], [i / fps for i in order], sheet_path)
 
 
-def _video_info(out: Path, frames: int, settings: RenderSettings) -> VideoInfo:
-    scene_path, poster_path, sheet_path = output_paths(out)
+def _video_info(
+    out: Path, frames: int, settings: RenderSettings, paths: tuple[Path, Path, Path]
+) -> VideoInfo:
+    scene_path, poster_path, sheet_path = paths
     fps = float(settings.fps)
     return VideoInfo(
         path=out,

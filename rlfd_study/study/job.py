@@ -9,7 +9,7 @@ import os
 from collections.abc import Callable
 from pathlib import Path
 
-from rlfd_study.study.plan import INSTRUCTOR, Stimulus
+from rlfd_study.study.plan import INSTRUCTOR, REVIEW_DIR, Stimulus
 
 
 def camera_name(cfg) -> str:
@@ -47,10 +47,12 @@ def manifest_row(cfg, stim: Stimulus, info, out: Path) -> dict:
 
 
 def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], None] | None = None) -> dict:
-    """Render one stimulus to ``out/videos/<id>.mp4`` and return its manifest row."""
+    """Render one stimulus to ``out/videos/<id>.mp4`` (with its poster; the contact sheet and
+    scene into ``out/review/``) and return its manifest row."""
     from rlfd_study.study import stimulus
 
     target = out / stim.file
+    review = out / REVIEW_DIR
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -58,8 +60,8 @@ def render_one(cfg, stim: Stimulus, out: Path, progress: Callable[[int, int], No
 
         raise write_error(target.parent, exc, "cannot create the videos folder") from None
     if stim.role == INSTRUCTOR:
-        info = stimulus.render_instructor(cfg, stim.skill, target, progress=progress)
+        info = stimulus.render_instructor(cfg, stim.skill, target, progress=progress, review_dir=review)
     else:
         request = stimulus.StimulusRequest(stim.skill, stim.mode, stim.delay_s, stim.seed)
-        info = stimulus.render_stimulus(cfg, request, target, progress=progress)
+        info = stimulus.render_stimulus(cfg, request, target, progress=progress, review_dir=review)
     return manifest_row(cfg, stim, info, out)

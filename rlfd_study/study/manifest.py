@@ -285,6 +285,16 @@ def check_outputs(
                 str(d / "videos"),
             )
         )
+    review = outputs.review_files_in_videos(d)
+    if review:
+        problems.append(
+            Problem(
+                outputs.summarize(review, "review file(s) (contact sheets, scenes) in videos/")
+                + "; they show the condition and would be uploaded with the rest: "
+                "`rlfd-study render STUDY` moves them to review/ (or move them there)",
+                str(d / "videos"),
+            )
+        )
     left = outputs.leftovers(d)
     if left:
         problems.append(

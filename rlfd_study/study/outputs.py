@@ -1,8 +1,11 @@
 """What is in a study output folder besides what the plan needs, and what to upload.
 
-* orphans: videos (with their poster, sheet and scene) in ``videos/`` whose id the plan or
-  manifest no longer has, e.g. after a config change: ``videos/`` is the folder a user
-  uploads, so they are listed (and removed with ``render --prune``);
+* orphans: videos (with their poster, and their sheet and scene in ``review/``) in ``videos/``
+  whose id the plan or manifest no longer has, e.g. after a config change: ``videos/`` is the
+  folder a user uploads, so they are listed (and removed with ``render --prune``);
+* review files in ``videos/``: the contact sheets and scene MJCF of a folder rendered before
+  they got ``review/`` of their own; they show the condition, so ``render`` moves them there
+  (:func:`move_review_files`) and ``manifest check`` says so;
 * leftovers: the hidden temporary files (``.<id>.<pid>.part.mp4``, ``.<name>.*.tmp``) of a
   run that was killed before it could clean up;
 * stale batches: the platform's per-participant files (MTurk's ``mturk_batch_*.csv``)
@@ -18,9 +21,12 @@ import os
 from pathlib import Path
 
 from rlfd_study.study.participant_files import ParticipantFiles
+from rlfd_study.study.plan import REVIEW_DIR
 
-#: the files of one stimulus in videos/, by suffix after the id
-SUFFIXES = (".mp4", ".poster.png", ".sheet.png", ".scene.xml")
+#: the review files of one stimulus (in review/; in videos/ in an older folder), by suffix after the id
+REVIEW_SUFFIXES = (".sheet.png", ".scene.xml")
+#: the files of one stimulus in videos/ or review/, by suffix after the id
+SUFFIXES = (".mp4", ".poster.png", *REVIEW_SUFFIXES)
 
 
 def _id_of(name: str) -> str | None:
@@ -32,14 +38,48 @@ def _id_of(name: str) -> str | None:
 
 def orphans(out: str | os.PathLike[str], keep_ids: set[str]) -> dict[str, list[Path]]:
     """Stimulus id -> its files in ``videos/`` for every id not in ``keep_ids``."""
-    videos = Path(out) / "videos"
     found: dict[str, list[Path]] = {}
+    videos = Path(out) / "videos"
     if videos.is_dir():
         for p in sorted(videos.iterdir()):
             sid = _id_of(p.name)
             if sid is not None and sid not in keep_ids and p.is_file():
                 found.setdefault(sid, []).append(p)
+    review = Path(out) / REVIEW_DIR
+    if review.is_dir():  # the review files of an orphan go with it (never an orphan alone: nothing to upload)
+        for p in sorted(review.iterdir()):
+            sid = _id_of(p.name)
+            if sid in found and p.is_file():
+                found[sid].append(p)
     return found
+
+
+def review_files_in_videos(out: str | os.PathLike[str]) -> list[Path]:
+    """Contact sheets and scene files in ``videos/`` (a folder rendered before ``review/``)."""
+    videos = Path(out) / "videos"
+    if not videos.is_dir():
+        return []
+    return sorted(
+        p
+        for p in videos.iterdir()
+        if p.is_file() and not p.name.startswith(".") and p.name.endswith(REVIEW_SUFFIXES)
+    )
+
+
+def move_review_files(out: str | os.PathLike[str]) -> list[Path]:
+    """Move :func:`review_files_in_videos` into ``review/``; returns where they went."""
+    from rlfd_study.fileio import write_error
+
+    review = Path(out) / REVIEW_DIR
+    moved = []
+    for p in review_files_in_videos(out):
+        try:
+            review.mkdir(exist_ok=True)
+            os.replace(p, review / p.name)
+        except OSError as exc:
+            raise write_error(review, exc, "cannot move the review files out of videos/") from None
+        moved.append(review / p.name)
+    return moved
 
 
 def leftovers(out: str | os.PathLike[str], ids: set[str] | None = None) -> list[Path]:

@@ -63,6 +63,10 @@ class Stimulus:
         return f"{self.phase}:{self.skill}:{self.mode}:{self.delay_s:g}"
 
 
+#: the folder of a study's review files (contact sheets, scene MJCF): they show the condition, so
+#: they stay out of ``videos/``, the folder that is uploaded
+REVIEW_DIR = "review"
+
 ROBOT, INSTRUCTOR = "robot", "instructor"
 ROLES = (ROBOT, INSTRUCTOR)
 

@@ -49,7 +49,7 @@ from rlfd_study.study.job import render_one
 from rlfd_study.study.job_count import choose_jobs, usable_cores
 from rlfd_study.study.lock import LOCK, output_lock
 from rlfd_study.study.participant_files import ParticipantFiles
-from rlfd_study.study.plan import Stimulus, plan_study
+from rlfd_study.study.plan import REVIEW_DIR, Stimulus, plan_study
 from rlfd_study.study.render_log import StudyClock, condition
 
 
@@ -223,6 +223,12 @@ def _render_locked(cfg, out: Path, req: RunRequest) -> RunSummary:
     summary = RunSummary(len(plan), chosen, manifest=shard_manifest(out, req.shard))
     chosen_ids = {s.stimulus_id for s in chosen}
     _remove_leftovers(out, chosen_ids, summary, req.log)
+    moved = outputs.move_review_files(out)
+    if moved:
+        req.log(
+            f"moved {outputs.summarize(moved, 'review file(s) (contact sheets, scenes)')} "
+            f"from videos/ to {REVIEW_DIR}/: videos/ keeps only what is uploaded"
+        )
     _report_stale(cfg, out, plan, summary, req.prune, req.log, req.participants)
     done = finished(out, plan)
     own = (

@@ -92,8 +92,10 @@ def render_stimulus(
     *,
     overrides: StimulusOverrides = StimulusOverrides(),
     progress: Progress | None = None,
+    review_dir: str | os.PathLike[str] | None = None,
 ) -> VideoInfo:
-    """Render one study condition (``request``) to ``out``.
+    """Render one study condition (``request``) to ``out`` (its scene and contact sheet into
+    ``review_dir``, default beside it).
 
     ``overrides`` change ``cfg.render`` for this clip. The clip comes from
     :func:`rlfd_study.study.skills.skill_staging` and the robot's behaviour from
@@ -114,7 +116,7 @@ def render_stimulus(
         ),
     )
     settings = replace(settings, debug_overlay=keep)
-    return render_clip(motion, trajectory, out, settings, staging, progress=progress)
+    return render_clip(motion, trajectory, out, settings, staging, progress=progress, review_dir=review_dir)
 
 
 def render_instructor(
@@ -124,6 +126,7 @@ def render_instructor(
     *,
     overrides: StimulusOverrides = StimulusOverrides(),
     progress: Progress | None = None,
+    review_dir: str | os.PathLike[str] | None = None,
 ) -> VideoInfo:
     """The instructor-alone clip of ``skill``: the motion, stage, camera fit and length of the
     skill's robot videos (``overrides.camera``, ``size`` and ``seconds`` as for
@@ -132,7 +135,15 @@ def render_instructor(
 
     _check_skill(cfg, skill)
     motion, settings, staging = _skill_clip(cfg, skill, overrides)
-    return render_clip(motion, None, out, settings, replace(staging, include_robot=False), progress=progress)
+    return render_clip(
+        motion,
+        None,
+        out,
+        settings,
+        replace(staging, include_robot=False),
+        progress=progress,
+        review_dir=review_dir,
+    )
 
 
 def _check_skill(cfg: StudyConfig, skill: str) -> None:

@@ -2,7 +2,7 @@
 
 Only ``videos/<id>.mp4`` and ``videos/<id>.poster.png`` of the rows of ``stimuli.csv``
 (:func:`upload_files`); never ``stimuli.csv``, ``assignments.csv``, ``blinding.secret``, the
-contact sheets or the scene files, which reveal the conditions.
+contact sheets or the scene files (in ``review/``), which reveal the conditions.
 """
 
 from __future__ import annotations
