@@ -198,3 +198,25 @@ def test_qa_md_is_narrow_tables_of_rounded_figures_with_percentages():
     assert "| aaa |" in imitation and "| bbb |" not in imitation
     assert "| switches (1/s) |" in gaze and "<= 2 %" in md
     assert max(line.count("|") for line in md.splitlines()) <= 12  # no table wider than 10 columns
+
+
+def test_arms_through_the_robots_own_body_are_counted():
+    from rlfd_study.qa.body_contact import arm_in_body
+    from rlfd_study.robot.registry import load_robot
+
+    pepper = load_robot("pepper")
+    rest = pepper.rest_pose.copy()
+    folded = rest.copy()  # forearms bent across the chest: through the tablet
+    for side, sign in (("L", -1.0), ("R", 1.0)):
+        pitch, roll, yaw, elbow = pepper.arms[side]
+        folded[[pitch, roll, yaw, elbow]] = (0.3, 0.0, 0.0, sign * 1.56)
+    forward = rest.copy()  # both arms straight ahead, a little apart: clear of the body
+    for side, sign in (("L", 1.0), ("R", -1.0)):
+        pitch, roll, yaw, elbow = pepper.arms[side]
+        forward[[pitch, roll, yaw, elbow]] = (0.0, sign * 0.3, 0.0, 0.0)
+    assert arm_in_body(pepper, np.stack([rest, folded, forward, folded])).tolist() == [
+        False,
+        True,
+        False,
+        True,
+    ]

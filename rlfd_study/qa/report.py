@@ -19,14 +19,14 @@ import numpy as np
 
 from rlfd_study.csvfile import csv_text
 from rlfd_study.errors import InputError
-from rlfd_study.qa import staging_metrics
+from rlfd_study.qa import body_contact, staging_metrics
 from rlfd_study.qa.metrics import METRICS, StimulusRun, arm_directions, evaluate, measured_lag
 
 QA_DIR = "qa"  # timelines go to <out>/qa/<stimulus_id>.png
 
 #: the modules that add their metric functions with :func:`rlfd_study.qa.metrics.register` when
 #: imported (after the behaviour columns): the staging columns (seams, drift, support, span)
-METRIC_MODULES = (staging_metrics,)
+METRIC_MODULES = (body_contact, staging_metrics)
 
 
 def stimulus_run(cfg: Any, row: dict) -> StimulusRun:
@@ -113,6 +113,7 @@ TABLES: dict[str, tuple[Column, ...]] = {
         Column("head_at_joint_limit", "head at range limit", percent=True),
         Column("larm_at_velocity_limit", "L arm at speed limit", percent=True),
         Column("rarm_at_velocity_limit", "R arm at speed limit", percent=True),
+        Column("arm_in_body", "arm through its body", "0 %", percent=True),
     ),
     "Imitation": (
         Column("imitation_lag_frames", "measured lag (frames)", "= delay"),
@@ -186,6 +187,8 @@ def _flags(row: dict) -> list[str]:
     lag, delay = g("imitation_lag_frames"), g("imitation_delay_frames")
     if not math.isnan(lag) and abs(lag - delay) > max(3, 0.2 * delay):
         out.append(f"measured imitation lag {lag:.0f} frames vs configured {delay:.0f}")
+    if g("arm_in_body") > 0:
+        out.append(f"an arm passes through the robot's own body in {g('arm_in_body'):.0%} of frames")
     if g("imitation_fidelity_r") < 0.5:
         out.append("imitation fidelity r < 0.5")
     return out
