@@ -265,7 +265,8 @@ def fake_render(monkeypatch):
 
 def test_a_full_disk_stops_the_run_at_once_keeps_what_is_finished(tmp_path, fake_render):
     study, out = tiny_study(tmp_path), tmp_path / "out"
-    res = runner.invoke(app, ["render", str(study), "--no-progress"])
+    # one job: the fake render is patched into this process, not into spawned workers
+    res = runner.invoke(app, ["render", str(study), "--no-progress", "--jobs", "1"])
     assert res.exit_code == 2, res.output
     assert "cannot write the video: No space left on device; the disk is full: free some space" in res.output
     assert (
