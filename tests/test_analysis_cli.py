@@ -569,6 +569,46 @@ def test_report_banner_and_hypotheses(files):
     frame.to_csv(real, index=False)
     assert analyze(files, real, "real").exit_code == 0
     assert "SIMULATED" not in (files["dir"] / "real" / "report.md").read_text()
+    # the same ratings drawn: only the mark across the simulated figures tells them apart
+    for name in ("means_engagement.png", "distribution_engagement.png", "means_all.png"):
+        assert (out / name).read_bytes() != (files["dir"] / "real" / name).read_bytes(), name
+
+
+def test_simulated_figures_carry_the_mark():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    from rlfd_study.analysis.report import mark_simulated
+
+    fig = plt.figure()
+    mark_simulated(fig)
+    assert [t.get_text() for t in fig.texts] == ["SIMULATED DATA"]
+    plt.close(fig)
+
+
+def test_a_two_mode_study_names_what_it_cannot_test_in_one_line(tmp_path, monkeypatch):
+    monkeypatch.setenv("RLFD_MOCAP_DIR", str(tmp_path / "no-clips"))
+    study = tmp_path / "two.yaml"
+    study.write_text(
+        "name: two\nseed: 3\nskills:\n  boxing: {clip: '13_17'}\n  rowing: {clip: '79_95'}\n"
+        "pilot: null\nmain: {modes: [N, AI], skills: [boxing, rowing], participants: 8}\n"
+        f"output: {{dir: {tmp_path / 'out'}, stimuli_base_url: 'https://example.org/two/'}}\n"
+    )
+    for args in (("counterbalance", study), ("simulate-responses", study)):
+        res = invoke(*args)
+        assert res.exit_code == 0, res.output
+    res = invoke("analyze", study, tmp_path / "out" / "simulated_results_main.csv")
+    assert res.exit_code == 0, res.output
+    assert "hypotheses: 14 not testable in this design (H1a, H1b" in res.output
+    report = (tmp_path / "out" / "analysis" / "report.md").read_text()
+    hypotheses = report.split("## Hypotheses")[1].split("## ")[0].strip()
+    assert hypotheses == (
+        "Not testable in this design: H1a, H1b, H1c, H1d, H1e, H1f, H2a, H2b, H2c, H2d, H2e, H2f, "
+        "H3a, H3b (the design has no A-mode or I-mode)."
+    )
+    assert "[" not in hypotheses and "not tested" not in report
 
 
 def test_another_studys_yaml_is_refused_by_its_stimulus_ids(tmp_path):
@@ -592,3 +632,43 @@ def test_another_studys_yaml_is_refused_by_its_stimulus_ids(tmp_path):
     ), ok.output
     bad = run_analyze(results_csv, other, out / "assignments.csv", tmp_path / "b")
     _assert_clean_error(bad, "other.yaml", "study 'theirs'", "belong to another study YAML")
+
+
+def test_the_study_is_the_first_argument_as_everywhere_or_still_study(files):
+    """``simulate-responses STUDY`` and ``analyze STUDY RESULTS`` read as ``--study STUDY`` does."""
+    study, assignments, out = files["study"], files["assignments"], files["dir"]
+    old = invoke("simulate-responses", "--study", study, "--assignments", assignments, "-o", out / "old.csv")
+    new = invoke("simulate-responses", study, "--assignments", assignments, "-o", out / "new.csv")
+    assert old.exit_code == 0 and new.exit_code == 0, (old.output, new.output)
+    assert (out / "old.csv").read_bytes() == (out / "new.csv").read_bytes()
+    reports = {}
+    for name, args in {
+        "option": (out / "new.csv", "--study", study),
+        "first": (study, out / "new.csv"),
+        "second": (out / "new.csv", study),  # the YAML is the study, whichever comes first
+        "both": (study, out / "new.csv", "--study", study),
+    }.items():
+        res = invoke("analyze", *args, "--assignments", assignments, "--out", out / name)
+        assert res.exit_code == 0, (name, res.output)
+        reports[name] = (out / name / "report.md").read_text()
+    assert len(set(reports.values())) == 1
+
+
+def test_the_study_named_twice_or_not_at_all_is_one_line(files, tmp_path):
+    study, results = files["study"], files["dir"] / "x.csv"
+    other = tmp_path / "other.yaml"
+    other.write_text(study.read_text())
+    for args, needle in [
+        (("analyze", results), "name the study YAML (usage: rlfd-study analyze STUDY RESULTS"),
+        (("analyze", study), "is a study YAML; name the results file too"),
+        (("analyze", results, results), "neither is a study YAML"),
+        (("analyze", study, other), "both are a study YAML"),
+        (("analyze", study, results, "--study", other), "two studies named"),
+        (("simulate-responses",), "name the study YAML (usage: rlfd-study simulate-responses STUDY"),
+        (("simulate-responses", study, "--study", other), "two studies named"),
+    ]:
+        res = invoke(*args)
+        assert res.exit_code == 2 and needle in res.output and "Traceback" not in res.output, (
+            args,
+            res.output,
+        )

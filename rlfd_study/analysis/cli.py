@@ -22,6 +22,10 @@ if TYPE_CHECKING:
 app = App(help="Analysis of MTurk results (QC, repeated-measures ANOVA, report).")
 
 
+ANALYZE_USAGE = "rlfd-study analyze STUDY RESULTS, or analyze RESULTS --study STUDY"
+SIMULATE_USAGE = "rlfd-study simulate-responses STUDY, or simulate-responses --study STUDY"
+
+
 def _study_file(cfg: StudyConfig, path: Optional[Path], name: str) -> Path:
     """``path``, else the file ``name`` in the study's output.dir (where counterbalance wrote it)."""
     return Path(path) if path is not None else cliutil.study_dir(cfg, None) / name
@@ -29,13 +33,20 @@ def _study_file(cfg: StudyConfig, path: Optional[Path], name: str) -> Path:
 
 @app.command(
     epilog=example(
-        "rlfd-study analyze Batch_results.csv --study configs/study.yaml   # --assignments, --out: output.dir",
-        "rlfd-study analyze main.csv --study configs/study.yaml --exclude-workers pilot.csv --out /tmp/main",
+        "rlfd-study analyze configs/study.yaml Batch_results.csv   # --assignments, --out: output.dir",
+        "rlfd-study analyze configs/study.yaml main.csv --exclude-workers pilot.csv --out /tmp/main",
+        "rlfd-study analyze Batch_results.csv --study configs/study.yaml   # the older spelling",
     )
 )
 def analyze(
-    results: Annotated[Path, typer.Argument(metavar="RESULTS", help="MTurk batch results CSV as downloaded")],
-    study: cliutil.StudyOption,
+    paths: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="[STUDY] RESULTS",
+            help="the study YAML, then the batch results CSV as downloaded (or RESULTS alone with --study)",
+        ),
+    ],
+    study: cliutil.StudyOption = None,
     assignments: cliutil.AssignmentsOption = None,
     phase: Annotated[Optional[Phase], typer.Option("--phase", help="the phase (default: inferred)")] = None,
     out: Annotated[
@@ -71,6 +82,7 @@ def analyze(
     from rlfd_study.analysis.pipeline import AnalysisRequest, run_analysis
     from rlfd_study.study.config import load_study
 
+    study, results = cliutil.study_and_file(paths, study, ANALYZE_USAGE)
     cfg = load_study(study)
     request = AnalysisRequest(
         results,
@@ -97,7 +109,11 @@ def _print_analysis(summary: AnalysisSummary) -> None:
         typer.echo(f"  {row['measure']}: {fmt_decision(row)}")
     if summary.hypotheses is not None:
         h = summary.hypotheses
-        typer.echo("  hypotheses: " + ", ".join(f"{r.hypothesis} {r.verdict}" for r in h.itertuples()))
+        tested = [f"{r.hypothesis} {r.verdict}" for r in h.itertuples() if r.verdict != "not tested"]
+        untested = [str(r.hypothesis) for r in h.itertuples() if r.verdict == "not tested"]
+        if untested:
+            tested.append(f"{len(untested)} not testable in this design ({', '.join(untested)})")
+        typer.echo("  hypotheses: " + ", ".join(tested))
     typer.echo(f"report: {summary.files['report']}")
 
 
@@ -172,12 +188,13 @@ def qualify_workers(
 @app.command(
     "simulate-responses",
     epilog=example(
-        "rlfd-study simulate-responses --study configs/smoke.yaml   # after counterbalance; into output.dir",
-        "rlfd-study simulate-responses --study configs/smoke.yaml --phase pilot --output /tmp/sim/pilot.csv",
+        "rlfd-study simulate-responses configs/smoke.yaml   # after counterbalance; into output.dir",
+        "rlfd-study simulate-responses configs/smoke.yaml --phase pilot --output /tmp/sim/pilot.csv",
     ),
 )
 def simulate_responses(
-    study: cliutil.StudyOption,
+    study_arg: cliutil.OptionalStudyArg = None,
+    study: cliutil.StudyOption = None,
     assignments: cliutil.AssignmentsOption = None,
     phase: Annotated[Phase, typer.Option("--phase", help="the phase to simulate")] = "main",
     means: Annotated[
@@ -212,6 +229,7 @@ def simulate_responses(
     from rlfd_study.analysis.pipeline import SimulationRequest, simulate_to_files, simulation_inputs
     from rlfd_study.study.config import load_study
 
+    study = cliutil.named_study(study_arg, study, SIMULATE_USAGE)
     cfg = load_study(study)
     assignments = _study_file(cfg, assignments, "assignments.csv")
     out = cliutil.output_file(output, out, default=_study_file(cfg, None, f"simulated_results_{phase}.csv"))

@@ -41,7 +41,7 @@ def validate(study: StudyArg) -> None:
     from rlfd_study.study.config import load_study
     from rlfd_study.study.counterbalance import design_for_phase
     from rlfd_study.study.plan import conditions, instructor_conditions
-    from rlfd_study.study.validation import validate_study
+    from rlfd_study.study.validation import assumed_lines, validate_study
 
     problems = validate_study(study)
     if problems:
@@ -59,6 +59,8 @@ def validate(study: StudyArg) -> None:
     pending = pilot_pending(cfg)
     if pending:
         typer.echo(f"  main: not planned yet: main.delay: {pending}")
+    for line in assumed_lines(cfg):
+        typer.echo(f"  note: {line}")
     for phase in ("pilot", "main"):
         sec = getattr(cfg, phase)
         if sec is not None:
@@ -105,7 +107,14 @@ def render(
         ),
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="render again even when finished")] = False,
-    progress: Annotated[bool, typer.Option("--progress/--no-progress", help="rich progress bars")] = True,
+    progress: Annotated[
+        bool,
+        typer.Option(
+            "--progress/--no-progress",
+            help="rich progress bars on a terminal; without them (or with stdout to a file) a line "
+            "per video as it starts and ends: condition, frames, fps, elapsed, the study's ETA",
+        ),
+    ] = True,
     wait: Annotated[
         bool,
         typer.Option(

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rlfd_study.study.pilot_delay import pilot_sha256
-from rlfd_study.study.plan import INSTRUCTOR, Stimulus
+from rlfd_study.study.plan import INSTRUCTOR, REVIEW_DIR, Stimulus
 
 if TYPE_CHECKING:
     from rlfd_study.study.config import StudyConfig
@@ -56,10 +56,12 @@ def manifest_row(cfg: StudyConfig, stim: Stimulus, info, out: Path) -> dict:
 def render_one(
     cfg: StudyConfig, stim: Stimulus, out: Path, progress: Callable[[int, int], None] | None = None
 ) -> dict:
-    """Render one stimulus to ``out/videos/<id>.mp4`` and return its manifest row."""
+    """Render one stimulus to ``out/videos/<id>.mp4`` (with its poster; the contact sheet and
+    scene into ``out/review/``) and return its manifest row."""
     from rlfd_study.study import stimulus
 
     target = out / stim.file
+    review = out / REVIEW_DIR
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -67,8 +69,8 @@ def render_one(
 
         raise write_error(target.parent, exc, "cannot create the videos folder") from None
     if stim.role == INSTRUCTOR:
-        info = stimulus.render_instructor(cfg, stim.skill, target, progress=progress)
+        info = stimulus.render_instructor(cfg, stim.skill, target, progress=progress, review_dir=review)
     else:
         request = stimulus.StimulusRequest(stim.skill, stim.mode, stim.delay_s, stim.seed)
-        info = stimulus.render_stimulus(cfg, request, target, progress=progress)
+        info = stimulus.render_stimulus(cfg, request, target, progress=progress, review_dir=review)
     return manifest_row(cfg, stim, info, out)
