@@ -487,7 +487,7 @@ def test_non_utf8_study_file_names_the_byte_and_line(tmp_path):
         (
             "stand_in: generated demo motion",
             "stand_in: generated demo motion\n    start_s: 30",
-            "start_s 30 s is past the end",
+            "start_s 30 s is past the clip's last frame",
         ),
         (
             "stand_in: generated demo motion",

@@ -215,6 +215,6 @@ def test_trace_writes_the_robots_own_joint_columns(tmp_path, robot):
     assert result.exit_code == 0, result.output
     from rlfd_study.robot.registry import load_robot
 
-    header = next(csv.reader(out.open()))
+    header = next(csv.reader(line for line in out.open() if not line.startswith("#")))  # the preset comment
     joints = load_robot("nao" if robot == "nao" else str(tmp_path / "panbot")).joint_names
     assert header[-len(joints) :] == list(joints) and len(joints) == (24 if robot == "nao" else 6)

@@ -222,7 +222,7 @@ def markdown(header: list[str], rows: list[dict], images: dict[str, str], study_
         lines.append(
             f"### {sid}: {row['skill']}, mode {row['mode']}"
             + (f", delay {row['delay_s']} s" if row["delay_s"] else "")
-            + (f", preset {row['preset']}" if row["preset"] else "")
+            + (f", preset {row['preset']}" if row.get("preset") else "")
         )
         lines.append("")
         lines.append("Check: " + "; ".join(flags) if flags else "No figure outside its target.")
