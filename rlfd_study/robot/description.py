@@ -17,11 +17,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rlfd_study.errors import InputError
+
+if TYPE_CHECKING:
+    from rlfd_study.robot.model import Kinematics, Robot
 
 _FILES = ("mjcf", "scene", "correspondence")
 _NAMES = ("name", "title", "root_body", "gaze_site")
@@ -55,6 +58,39 @@ class Description:
     groups: dict[str, list[int]]
     fk_bodies: dict[str, str]
     platform_m: float = 0.0
+
+    @property
+    def arms(self) -> dict[str, list[int]]:
+        """The arm chains by side (``L``, ``R``), as :class:`~.model.Robot` holds them."""
+        return {"L": self.chains["left_arm"], "R": self.chains["right_arm"]}
+
+    def robot(self, kinematics: Kinematics) -> Robot:
+        """The :class:`~.model.Robot` of this description with ``kinematics`` (the one place a
+        description's fields become a robot's)."""
+        from rlfd_study.robot.model import Robot
+
+        return Robot(
+            name=self.name,
+            title=self.title,
+            joint_names=self.joint_names,
+            lower=self.lower,
+            upper=self.upper,
+            velocity=self.velocity,
+            mjcf=self.mjcf,
+            scene=self.scene,
+            correspondence=self.correspondence,
+            root_body=self.root_body,
+            gaze_site=self.gaze_site,
+            head=self.chains["head"],
+            arms=self.arms,
+            trunk=self.chains["trunk"],
+            rest_pose=self.rest_pose,
+            envelope=self.envelope,
+            groups=self.groups,
+            fk_bodies=self.fk_bodies,
+            kinematics=kinematics,
+            platform_m=self.platform_m,
+        )
 
     @property
     def index(self) -> dict[str, int]:

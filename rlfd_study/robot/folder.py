@@ -29,7 +29,7 @@ def build(folder: Path) -> Robot:
     d = read_description(folder / DESCRIPTION)
     c = d.chains
     names = d.joint_names
-    arms = {"L": c["left_arm"], "R": c["right_arm"]}
+    arms = d.arms
     kinematics = ChainKinematics.from_mjcf(
         d.mjcf,
         names,
@@ -39,28 +39,7 @@ def build(folder: Path) -> Robot:
         {s: [names[i] for i in chain] for s, chain in arms.items()},
         [names[i] for i in c["head"]],
     )
-    return Robot(
-        name=d.name,
-        title=d.title,
-        joint_names=names,
-        lower=d.lower,
-        upper=d.upper,
-        velocity=d.velocity,
-        mjcf=d.mjcf,
-        scene=d.scene,
-        correspondence=d.correspondence,
-        root_body=d.root_body,
-        gaze_site=d.gaze_site,
-        head=c["head"],
-        arms=arms,
-        trunk=c["trunk"],
-        rest_pose=d.rest_pose,
-        envelope=d.envelope,
-        groups=d.groups,
-        fk_bodies=d.fk_bodies,
-        kinematics=kinematics,
-        platform_m=d.platform_m,
-    )
+    return d.robot(kinematics)
 
 
 class _Problems:

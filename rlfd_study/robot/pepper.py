@@ -17,25 +17,4 @@ from rlfd_study.robot.pepper_kinematics import PepperKinematics
 def build(folder: Path) -> Robot:
     """Pepper from its folder of package data."""
     d = read_description(folder / "robot.yaml")
-    c = d.chains
-    return Robot(
-        name=d.name,
-        title=d.title,
-        joint_names=d.joint_names,
-        lower=d.lower,
-        upper=d.upper,
-        velocity=d.velocity,
-        mjcf=d.mjcf,
-        scene=d.scene,
-        correspondence=d.correspondence,
-        root_body=d.root_body,
-        gaze_site=d.gaze_site,
-        head=c["head"],
-        arms={"L": c["left_arm"], "R": c["right_arm"]},
-        trunk=c["trunk"],
-        rest_pose=d.rest_pose,
-        envelope=d.envelope,
-        groups=d.groups,
-        fk_bodies=d.fk_bodies,
-        kinematics=PepperKinematics(d.index, d.rest_pose),
-    )
+    return d.robot(PepperKinematics(d.index, d.rest_pose))
