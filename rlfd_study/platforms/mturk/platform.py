@@ -24,7 +24,38 @@ def question_name(phase: str) -> str:
     return f"hit_question_{phase}.xml"
 
 
-class MTurk:
+def turkle_template_notes(files: dict[str, str], name: str, advice: str) -> list[str]:
+    """A note when the layout ``name`` of ``files`` is over Turkle's default template limit
+    (``advice``: what to raise, in the platform's words)."""
+    size_kb = len(files[name].encode("utf-8")) / 1024
+    if size_kb <= TURKLE_TEMPLATE_KB:
+        return []
+    return [
+        f"{name} is {size_kb:.0f} KB, above Turkle's default template limit of {TURKLE_TEMPLATE_KB} KB{advice}"
+    ]
+
+
+class BatchFormat:
+    """The per-participant files in MTurk's batch format (``${variable}`` cells), which
+    Turkle reads too: what every platform served through a batch shares."""
+
+    def fill_variables(self, text: str, row: dict[str, str]) -> str:
+        return question.fill_batch_row(text, row)
+
+    def participant_variables(self, cfg: StudyConfig, phase: str) -> list[str]:
+        return question.batch_variables(cfg, phase)
+
+    def participant_rows(self, rows, base_url, phase, instructor=None):
+        return batch.batch_rows(rows, base_url, phase, instructor)
+
+    def write_participants(self, path, header, rows) -> Path:
+        return batch.write_batch(path, header, rows)
+
+    def read_participants(self, path, *, pad_short_rows: bool = False):
+        return batch.read_batch(path, pad_short_rows=pad_short_rows)
+
+
+class MTurk(BatchFormat):
     """MTurk as a :class:`~rlfd_study.platforms.base.Platform`."""
 
     name = "mturk"
@@ -45,35 +76,15 @@ class MTurk:
         return layout_name(phase)
 
     def task_notes(self, files: dict[str, str], phase: str) -> list[str]:
-        name = layout_name(phase)
-        size_kb = len(files[name].encode("utf-8")) / 1024
-        if size_kb <= TURKLE_TEMPLATE_KB:
-            return []
-        return [
-            f"{name} is {size_kb:.0f} KB, above Turkle's default template limit "
-            f"of {TURKLE_TEMPLATE_KB} KB (raise TURKLE_TEMPLATE_LIMIT in its settings to use it there)"
-        ]
-
-    def fill_variables(self, text: str, row: dict[str, str]) -> str:
-        return question.fill_batch_row(text, row)
-
-    def participant_variables(self, cfg: StudyConfig, phase: str) -> list[str]:
-        return question.batch_variables(cfg, phase)
+        return turkle_template_notes(
+            files, layout_name(phase), " (raise TURKLE_TEMPLATE_LIMIT in its settings to use it there)"
+        )
 
     def participant_file(self, directory: str | os.PathLike[str], phase: str) -> Path:
         return batch.batch_path(directory, phase)
 
     def participant_files(self, directory: str | os.PathLike[str]) -> list[Path]:
         return sorted(Path(directory).glob(batch.GLOB))
-
-    def participant_rows(self, rows, base_url, phase, instructor=None):
-        return batch.batch_rows(rows, base_url, phase, instructor)
-
-    def write_participants(self, path, header, rows) -> Path:
-        return batch.write_batch(path, header, rows)
-
-    def read_participants(self, path, *, pad_short_rows: bool = False):
-        return batch.read_batch(path, pad_short_rows=pad_short_rows)
 
     def read_results(self, path):
         return results.read_results(path)

@@ -168,17 +168,16 @@ def read_results(path: str | os.PathLike[str]) -> ResultsExport:
     """A batch results download (MTurk's or Turkle's), its columns checked."""
     path = Path(path)
     frame, lines = read_csv_records(path)
-    notes = check_columns(frame, path)
+    return export_of(path, frame, lines, check_columns(frame, path))
+
+
+def export_of(
+    path: Path, frame: pd.DataFrame, lines: list[int], notes: list[str], fields: ExportFields = FIELDS
+) -> ResultsExport:
+    """A results CSV in MTurk's format (MTurk's, Turkle's) as the one results table, with the
+    identity column of ``fields`` (Prolific's reader swaps in its own)."""
     return ResultsExport(
-        path,
-        frame,
-        lines,
-        FIELDS,
-        STATUSES,
-        TIME_EXAMPLE,
-        parse_mturk_time,
-        answer_column,
-        notes,
+        path, frame, lines, fields, STATUSES, TIME_EXAMPLE, parse_mturk_time, answer_column, notes
     )
 
 

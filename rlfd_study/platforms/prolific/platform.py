@@ -8,15 +8,14 @@ from pathlib import Path
 
 import pandas as pd
 
-from rlfd_study.platforms.mturk import batch, question
-from rlfd_study.platforms.mturk.platform import TURKLE_TEMPLATE_KB
+from rlfd_study.platforms.mturk.platform import BatchFormat, turkle_template_notes
 from rlfd_study.platforms.prolific import layout, results, workers
 
 #: every per-participant file of an output folder
 GLOB = "prolific_batch_*.csv"
 
 
-class Prolific:
+class Prolific(BatchFormat):
     """Prolific as a :class:`~rlfd_study.platforms.base.Platform`."""
 
     name = "prolific"
@@ -29,35 +28,15 @@ class Prolific:
         return layout.layout_name(phase)
 
     def task_notes(self, files: dict[str, str], phase: str) -> list[str]:
-        name = layout.layout_name(phase)
-        size_kb = len(files[name].encode("utf-8")) / 1024
-        if size_kb <= TURKLE_TEMPLATE_KB:
-            return []
-        return [
-            f"{name} is {size_kb:.0f} KB, above Turkle's default template limit of "
-            f"{TURKLE_TEMPLATE_KB} KB: raise TURKLE_TEMPLATE_LIMIT in its local_settings.py"
-        ]
-
-    def fill_variables(self, text: str, row: dict[str, str]) -> str:
-        return question.fill_batch_row(text, row)
-
-    def participant_variables(self, cfg, phase: str) -> list[str]:
-        return question.batch_variables(cfg, phase)
+        return turkle_template_notes(
+            files, layout.layout_name(phase), ": raise TURKLE_TEMPLATE_LIMIT in its local_settings.py"
+        )
 
     def participant_file(self, directory: str | os.PathLike[str], phase: str) -> Path:
         return Path(directory) / f"prolific_batch_{phase}.csv"
 
     def participant_files(self, directory: str | os.PathLike[str]) -> list[Path]:
         return sorted(Path(directory).glob(GLOB))
-
-    def participant_rows(self, rows, base_url, phase, instructor=None):
-        return batch.batch_rows(rows, base_url, phase, instructor)
-
-    def write_participants(self, path, header, rows) -> Path:
-        return batch.write_batch(path, header, rows)
-
-    def read_participants(self, path, *, pad_short_rows: bool = False):
-        return batch.read_batch(path, pad_short_rows=pad_short_rows)
 
     def read_results(self, path):
         return results.read_results(path)

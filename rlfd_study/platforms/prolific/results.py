@@ -39,17 +39,7 @@ def read_results(path: str | os.PathLike[str]) -> ResultsExport:
             raise InputError(
                 "a submission without a Prolific id (the study URL lacked PROLIFIC_PID)", file=path, line=line
             )
-    return ResultsExport(
-        path,
-        frame,
-        lines,
-        FIELDS,
-        mturk.STATUSES,
-        mturk.TIME_EXAMPLE,
-        mturk.parse_mturk_time,
-        mturk.answer_column,
-        notes,
-    )
+    return mturk.export_of(path, frame, lines, notes, FIELDS)
 
 
 def results_export(
