@@ -287,14 +287,16 @@ def test_real_clip_fidelity_direction_method_is_closer(cmu_dir):
 
     m = load_motion(cmu_dir / "13_17.amc", cmu_dir / "13.asf").clip_seconds(0, 10).resample(30)
     human = imit.HumanPose.of(m)
-    fid = {
-        meth: imit.fidelity(
-            PEPPER, imit.imitate(PEPPER, m, imit.ImitationSettings(method=meth), human=human), human
-        )
-        for meth in METHODS
-    }
-    assert fid["direction"]["upper_arm"] < fid["algorithm2"]["upper_arm"] < 12
-    assert fid["direction"]["mean"] < 25 and fid["algorithm2"]["mean"] < 25
+
+    def fid(meth: str, clear: bool) -> dict[str, float]:
+        settings = imit.ImitationSettings(method=meth, body_clearance=clear)
+        return imit.fidelity(PEPPER, imit.imitate(PEPPER, m, settings, human=human), human)
+
+    free = {meth: fid(meth, False) for meth in METHODS}  # the methods alone, arms free to cross the chest
+    assert free["direction"]["upper_arm"] < free["algorithm2"]["upper_arm"] < 12
+    assert free["direction"]["mean"] < 25 and free["algorithm2"]["mean"] < 25
+    for meth in METHODS:  # the guard rolled out of the tablet: 5-7 deg of direction error on this clip
+        assert free[meth]["mean"] < fid(meth, True)["mean"] < free[meth]["mean"] + 8
 
 
 def test_bundled_correspondence():

@@ -30,7 +30,7 @@ Algorithm 2, as implemented (``method="algorithm2"``, the default):
   ShoulderPitch (y), ShoulderRoll (z), ElbowYaw (x); for the elbow (1 DoF) only the first,
   ElbowRoll (z); for the head, HeadYaw (z) then HeadPitch (y).
 
-Two departures from the paper's text, both with the literal behaviour kept:
+Three departures from the paper's text, each with the literal behaviour kept:
 
 * **Torso reference** (``torso_reference``, ``engagement.imitation_torso_reference``): the
   paper measures the trunk against the world (the pelvis heading). A performer who lies
@@ -55,6 +55,11 @@ Two departures from the paper's text, both with the literal behaviour kept:
   elbow straightens (deterministic, continuous in the input); a twist beyond Pepper's
   +-119.5 degree range holds the end of the range on the side the joint is at, so a twist
   whose Euler angle flips between +pi and -pi cannot swing the forearm across the range.
+* **Body clearance** (``body_clearance``, ``engagement.imitation_body_clearance``): the
+  mapped angles ignore the robot's shape, so a boxer's guard puts Pepper's forearms through
+  its chest tablet; :func:`rlfd_study.engagement.body_clearance.clear_of_body` rolls such an
+  arm outward at the shoulder just enough to clear the body, smoothly, after the limits and the
+  delay below (the rest pose held until the buffer fills stays as it is).
 
 Every function takes the robot (:class:`~rlfd_study.robot.model.Robot`) it imitates with:
 its joint table, rest pose, joint roles (``arms``, ``head``, ``trunk``) and kinematics; the
@@ -90,6 +95,7 @@ from pydantic import (
 from scipy.spatial.transform import Rotation
 
 from rlfd_study.choices import IMITATION_METHODS, IMITATION_STYLES, TORSO_REFERENCES
+from rlfd_study.engagement.body_clearance import clear_of_body
 from rlfd_study.engagement.settings import DEFAULT_IMITATION, ImitationSettings
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
@@ -103,8 +109,9 @@ ROOT_HEADING = "root_heading"
 _MIRROR = np.diag([1.0, -1.0, 1.0])  # reflection in the sagittal (x-z) plane
 
 
-#: Algorithm 2 as the paper states it: the trunk against the world, ElbowYaw unconditioned
-LITERAL = ImitationSettings(torso_reference="world", elbow_yaw_hold=False)
+#: Algorithm 2 as the paper states it: the trunk against the world, ElbowYaw unconditioned, the
+#: arms free to pass through the robot's body
+LITERAL = ImitationSettings(torso_reference="world", elbow_yaw_hold=False, body_clearance=False)
 
 
 @dataclass(frozen=True)
@@ -725,7 +732,8 @@ def imitate(
     human: HumanPose | None = None,
 ) -> np.ndarray:
     """``robot``'s joint targets (T, n_joints), delayed, clamped and rate-limited, for ``motion``
-    imitated as ``settings`` say (:data:`LITERAL`: Algorithm 2 as the paper states it).
+    imitated as ``settings`` say (:data:`LITERAL`: Algorithm 2 as the paper states it), the arms
+    kept out of the robot's body with ``settings.body_clearance`` (:func:`.body_clearance.clear_of_body`).
     ``human``: the instructor's pose of ``motion`` in ``settings.style``, when already at hand."""
     method, correspondence = settings.method, settings.correspondence
     if method not in IMITATION_METHODS:
@@ -740,7 +748,9 @@ def imitate(
     check_skeleton(entries, motion, settings.style, str(path))
     human = human if human is not None else HumanPose.of(motion, settings.style)
     angles = algorithm2_angles if method == "algorithm2" else direction_angles
-    return delay_and_limit(robot, angles(robot, entries, human, settings), d, fps)
+    q = delay_and_limit(robot, angles(robot, entries, human, settings), d, fps)
+    # the rest pose held until the buffer fills stays as it is
+    return clear_of_body(robot, q, fps, hold=d) if settings.body_clearance else q
 
 
 def robot_arm_directions(robot: Robot, angles: np.ndarray) -> dict[str, np.ndarray]:

@@ -88,9 +88,11 @@ class ImitationSettings:
     correspondence: str | Path | None = None
     torso_reference: TorsoReference = "clip"
     elbow_yaw_hold: bool = True
+    body_clearance: bool = True
 
 
-#: the study's defaults (the trunk against the clip's mean posture for every skill, ElbowYaw held)
+#: the study's defaults (the trunk against the clip's mean posture for every skill, ElbowYaw held,
+#: the arms kept out of the robot's body)
 DEFAULT_IMITATION = ImitationSettings()
 
 

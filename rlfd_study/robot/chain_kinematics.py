@@ -51,6 +51,50 @@ class _Link:
     anchor: np.ndarray
 
 
+def read_links(model, joint_names: Sequence[str]) -> tuple[_Link, ...]:
+    """Every body of a compiled MJCF but the world, in tree order (row = MuJoCo body id - 1),
+    its hinge's column in ``joint_names`` order (-1: a joint not listed, or none)."""
+    column = {int(model.joint(n).id): i for i, n in enumerate(joint_names)}
+    links = []
+    for b in range(1, model.nbody):  # body 0 is the world
+        jid = int(model.body_jntadr[b]) if model.body_jntnum[b] == 1 else -1
+        links.append(
+            _Link(
+                parent=int(model.body_parentid[b]) - 1,
+                pos=model.body_pos[b].copy(),
+                rot=_quat_matrix(model.body_quat[b]),
+                column=column.get(jid, -1),
+                axis=model.jnt_axis[jid].copy() if jid >= 0 else np.zeros(3),
+                anchor=model.jnt_pos[jid].copy() if jid >= 0 else np.zeros(3),
+            )
+        )
+    return tuple(links)
+
+
+def link_frames(links: Sequence[_Link], angles: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Every link's (rot (..., 3, 3), pos (..., 3)) in the root frame for ``angles (..., n_joints)``."""
+    angles = np.asarray(angles, dtype=float)
+    lead = angles.shape[:-1]
+    out: list[tuple[np.ndarray, np.ndarray]] = []
+    for link in links:
+        if link.parent < 0:
+            p_rot, p_pos = np.broadcast_to(np.eye(3), lead + (3, 3)), np.zeros(lead + (3,))
+        else:
+            p_rot, p_pos = out[link.parent]
+        rot = p_rot @ link.rot
+        pos = p_pos + np.einsum("...ij,j->...i", p_rot, link.pos)
+        if link.column >= 0:
+            turned = rot @ _axis_rotation(link.axis, angles[..., link.column])
+            pos = (
+                pos
+                + np.einsum("...ij,j->...i", rot, link.anchor)
+                - np.einsum("...ij,j->...i", turned, link.anchor)
+            )
+            rot = turned
+        out.append((rot, pos))
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class ChainKinematics:
     """FK over angle arrays whose columns ``index`` names; ``links`` in tree order (the
@@ -88,20 +132,7 @@ class ChainKinematics:
 
         model = load_model(mjcf)
         index = {n: i for i, n in enumerate(joint_names)}
-        column = {int(model.joint(n).id): index[n] for n in joint_names}
-        links = []
-        for b in range(1, model.nbody):  # body 0 is the world
-            jid = int(model.body_jntadr[b]) if model.body_jntnum[b] == 1 else -1
-            links.append(
-                _Link(
-                    parent=int(model.body_parentid[b]) - 1,
-                    pos=model.body_pos[b].copy(),
-                    rot=_quat_matrix(model.body_quat[b]),
-                    column=column.get(jid, -1),
-                    axis=model.jnt_axis[jid].copy() if jid >= 0 else np.zeros(3),
-                    anchor=model.jnt_pos[jid].copy() if jid >= 0 else np.zeros(3),
-                )
-            )
+        links = read_links(model, joint_names)
         row = {model.body(i).name: i - 1 for i in range(1, model.nbody)}
         head_body = int(model.jnt_bodyid[model.joint(head[1]).id]) - 1
         neck_body = int(model.jnt_bodyid[model.joint(head[0]).id]) - 1
@@ -110,7 +141,7 @@ class ChainKinematics:
         torso = row[fk_bodies["torso_pos"]]
         kin = cls(
             index=index,
-            links=tuple(links),
+            links=links,
             torso=torso,
             head=head_body,
             points={k: row[v] for k, v in fk_bodies.items() if k != "torso_pos"},
@@ -124,36 +155,13 @@ class ChainKinematics:
         )
         # the neck: the yaw body's origin in the torso frame at the rest pose (the head's own
         # joints do not move it)
-        frames = kin._frames(kin.rest)
+        frames = link_frames(kin.links, kin.rest)
         t_rot, t_pos = frames[torso]
         n_rot, n_pos = frames[neck_body]
         object.__setattr__(
             kin, "neck", t_rot.T @ (n_pos + n_rot @ model.jnt_pos[model.joint(head[0]).id] - t_pos)
         )
         return kin
-
-    def _frames(self, angles: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Every link's (rot (..., 3, 3), pos (..., 3)) in the root frame."""
-        angles = np.asarray(angles, dtype=float)
-        lead = angles.shape[:-1]
-        out: list[tuple[np.ndarray, np.ndarray]] = []
-        for link in self.links:
-            if link.parent < 0:
-                p_rot, p_pos = np.broadcast_to(np.eye(3), lead + (3, 3)), np.zeros(lead + (3,))
-            else:
-                p_rot, p_pos = out[link.parent]
-            rot = p_rot @ link.rot
-            pos = p_pos + np.einsum("...ij,j->...i", p_rot, link.pos)
-            if link.column >= 0:
-                turned = rot @ _axis_rotation(link.axis, angles[..., link.column])
-                pos = (
-                    pos
-                    + np.einsum("...ij,j->...i", rot, link.anchor)
-                    - np.einsum("...ij,j->...i", turned, link.anchor)
-                )
-                rot = turned
-            out.append((rot, pos))
-        return out
 
     def _check(self, angles: np.ndarray) -> np.ndarray:
         angles = np.asarray(angles, dtype=float)
@@ -163,11 +171,11 @@ class ChainKinematics:
 
     def torso_transform(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Torso pose in the root frame: ``(rot (..., 3, 3), pos (..., 3))``."""
-        return self._frames(self._check(angles))[self.torso]
+        return link_frames(self.links, self._check(angles))[self.torso]
 
     def fk(self, angles: np.ndarray) -> BodyPoints:
         """Joint positions and frames for ``angles (..., n_joints)`` (radians)."""
-        frames = self._frames(self._check(angles))
+        frames = link_frames(self.links, self._check(angles))
         t_rot, t_pos = frames[self.torso]
         h_rot, h_pos = frames[self.head]
 

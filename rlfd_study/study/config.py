@@ -486,6 +486,7 @@ PAPER_PRESET: dict[str, object] = {
     "particles": ONE_FILTER.particles,
     "imitation_torso_reference": "world",
     "imitation_elbow_yaw_hold": False,
+    "imitation_body_clearance": False,
     "n_mode_head": "still",
 }
 PAPER_GAZE: dict[str, object] = {"controller": "paper"}
@@ -498,8 +499,8 @@ class EngagementConfig(_Strict):
         _ENGAGEMENT.preset,
         description="natural: the study's defaults (each deviation from the paper listed in "
         "docs/DEVIATIONS.md); paper: every deviation literal at once (one filter per joint, the raw "
-        "argmax of sigma sent to the head, the trunk against the world, ElbowYaw not held, the N-mode head "
-        "still). A key set beside preset: paper that contradicts it is an error; particles may be set",
+        "argmax of sigma sent to the head, the trunk against the world, ElbowYaw not held, the arms free "
+        "to pass through the body, the N-mode head still). A key set beside preset: paper that contradicts it is an error; particles may be set",
     )
     particles: int = Field(
         _FILTER.particles,
@@ -553,6 +554,13 @@ class EngagementConfig(_Strict):
         description="hold ElbowYaw as the elbow straightens (weight min(1, sin|ElbowRoll| / sin 25 deg)): "
         "with a straight elbow ElbowYaw is undefined and flicks the forearm; false = ElbowYaw as Algorithm 2 "
         "states it",
+    )
+    imitation_body_clearance: bool = Field(
+        _IMITATION.body_clearance,
+        description="keep the imitated arms out of the robot's own body: an arm whose geoms would sink "
+        "into the torso, tablet or legs (its MJCF) is rolled outward at the shoulder by the smallest "
+        "extra roll that clears it, rising and falling smoothly within the joint and velocity limits "
+        "(QA's arm_in_body: boxing 62 -> 0 % of frames); false = Algorithm 2's angles as they come",
     )
     n_mode_head: NModeHead = Field(
         _ENGAGEMENT.n_mode_head,

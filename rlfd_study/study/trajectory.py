@@ -25,6 +25,7 @@ def engagement_settings(eng: EngagementConfig) -> EngagementSettings:
             eng.correspondence,
             eng.imitation_torso_reference,
             eng.imitation_elbow_yaw_hold,
+            eng.imitation_body_clearance,
         ),
         gaze=GazeSettings(**eng.gaze.model_dump()),
         n_mode_head=eng.n_mode_head,
