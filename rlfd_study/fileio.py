@@ -42,12 +42,23 @@ def write_error(path: str | os.PathLike[str], exc: OSError, what: str = "cannot 
     return (UnwritableDiskError if unwritable else InputError)(f"{what}: {reason}; {advice}", file=path)
 
 
-def check_output_dir(path: str | os.PathLike[str]) -> Path:
+def check_output_dir(path: str | os.PathLike[str], field: str | None = None) -> Path:
     """Create ``path`` (and its parents) and prove it writable with a probe file, so a bad
-    output folder is reported before anything is rendered."""
+    output folder is reported before anything is rendered. A file where the folder or one of
+    its parents must be is named (the write itself would only say "File exists" or "Not a
+    directory"); ``field``: the option that gave the path (``--out``), for the message."""
     path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise InputError("the output folder is a file; give a folder (it is created when missing)", file=path)
+    for part in (path, *path.parents):
+        if part.exists():
+            if not part.is_dir():
+                where = "" if part == path else f" on the output folder's path {path}"
+                raise InputError(
+                    f"this is a file, not a folder{where}: choose another path (the folder is created "
+                    "when missing)",
+                    file=part,
+                    field=field,
+                )
+            break
     try:
         path.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(prefix=".write-probe.", dir=path)

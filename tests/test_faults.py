@@ -370,8 +370,13 @@ def test_a_really_full_disk_in_a_real_render_leaves_nothing_partial(tmp_path):
 def test_a_read_only_or_wrong_output_path_is_refused_before_rendering(tmp_path):
     study = tiny_study(tmp_path)
     (tmp_path / "a-file").write_text("x")
-    res = runner.invoke(app, ["render", str(study), "--out", str(tmp_path / "a-file")])
-    assert res.exit_code == 2 and "the output folder is a file" in res.output, res.output
+    for out in (tmp_path / "a-file", tmp_path / "a-file" / "x"):  # the file itself, or a part of the path
+        res = runner.invoke(app, ["render", str(study), "--out", str(out)])
+        text = " ".join(res.output.split())
+        assert res.exit_code == 2 and f"{tmp_path / 'a-file'}: --out: this is a file, not a folder" in text, (
+            text
+        )
+        assert ("on the output folder's path" in text) == (out.name == "x") and "Not a directory" not in text
     t0 = time.monotonic()
     res = runner.invoke(app, render_one_argv(study, "N", tmp_path))
     assert res.exit_code == 2 and "is a directory" in res.output, res.output

@@ -408,6 +408,31 @@ def test_a_study_skill_of_no_standard_size_is_rescaled_with_a_note_unless_it_giv
     assert res.exit_code == 0 and "RESCALED" not in res.output, res.output
 
 
+def test_render_and_qa_print_the_rescale_note_of_a_study_clip(repo, tmp_path, monkeypatch):
+    """`render` and `qa` say so when a clip's figure was scaled to a stature, in the words
+    `trace` and `positions` use (Motion.rescale_note), once."""
+    monkeypatch.delenv("RLFD_MOCAP_DIR", raising=False)
+    from rlfd_study.cli import app as main_app
+
+    f, _ = _write(tmp_path, replace(OVERSIZED[0], frames=40))
+    yaml = tmp_path / "study.yaml"
+    catalog = repo / "rlfd_study" / "data" / "mocap" / "catalog.yaml"
+    yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra=""))
+    note = load_motion(f).rescale_note
+    assert note == f"note: {f}: {load_motion(f).notes.rescaled.reason}"
+    res = runner.invoke(
+        main_app, ["render", str(yaml), "--only", "main:wave:N:*", "--no-progress", "--jobs", "1"]
+    )
+    assert res.exit_code == 0 and res.output.count(note + "\n") == 1, res.output
+    res = runner.invoke(main_app, ["qa", str(yaml), "--no-timelines"])
+    assert res.exit_code == 0 and res.output.count(note + "\n") == 1, res.output
+    yaml.write_text(STUDY.format(catalog=catalog, file=f.name, extra="    scale: cm\n"))
+    res = runner.invoke(
+        main_app, ["render", str(yaml), "--only", "main:wave:N:*", "--no-progress", "--jobs", "1"]
+    )
+    assert res.exit_code == 0 and "RESCALED" not in res.output, res.output
+
+
 def test_lafan1_style_copy_of_the_demo_drives_pepper_like_the_original(repo, tmp_path):
     """OFFSETs along each bone's own axis (LaFAN1): the rest frames are rebased to frame 1,
     which for the demo is its rest pose, so Pepper gets the original's angles."""

@@ -356,7 +356,8 @@ def test_survey_out_with_a_file_on_its_path_names_that_file(tmp_path: Path) -> N
         result = CliRunner().invoke(app, ["survey", str(study), "--out", str(out)])
         assert result.exit_code == 2, result.output
         text = " ".join(result.output.split())
-        assert f"{tmp_path / 'taken'}: --out:" in text and "is a file, not a folder" in text, text
+        assert f"{tmp_path / 'taken'}: --out: this is a file, not a folder" in text, text
+        assert (f"on the output folder's path {out}:" in text) == (out.name == "dir"), text
         assert "File exists" not in text and "Not a directory" not in text
 
 

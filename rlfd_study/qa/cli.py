@@ -46,10 +46,13 @@ def qa(
     qa.csv, qa.md and qa/<id>.png beside stimuli.csv (never into videos/)."""
     from rlfd_study.qa.report import write_report
     from rlfd_study.study.config import load_study
+    from rlfd_study.study.skills import rescale_notes
 
     cfg = load_study(study)
     target = study_dir(cfg, out)
     runs = [_checked_run(cfg, row) for row in _robot_rows(target / "stimuli.csv", stimulus)]
+    for note in rescale_notes(cfg, dict.fromkeys(run.row["skill"] for run in runs)):
+        typer.echo(note, err=True)
     csv_path, md_path = write_report(target, runs, cfg.name, timelines=not no_timelines)
     typer.echo(f"wrote {csv_path} and {md_path} ({len(runs)} stimuli)")
 

@@ -131,11 +131,15 @@ def render(
     the manifest and exit 130/143/129; the same command then renders only the rest."""
     from rlfd_study.fileio import check_output_dir
     from rlfd_study.platforms import get_platform
+    from rlfd_study.study.plan import conditions
     from rlfd_study.study.run import RunRequest, parse_shard, render_study
+    from rlfd_study.study.skills import rescale_notes
 
     cfg = _renderable_study(study)
     _main_delay_known(cfg, only, prune)
-    target = check_output_dir(study_dir(cfg, out))
+    target = check_output_dir(study_dir(cfg, out), field=None if out is None else "--out")
+    for note in rescale_notes(cfg, dict.fromkeys(skill for _, skill, _, _ in conditions(cfg))):
+        typer.echo(note, err=True)
     request = request_from(
         ctx, RunRequest, shard=parse_shard(shard), log=typer.echo, participants=get_platform(cfg.platform)
     )

@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -388,6 +389,19 @@ def duration_lines(cfg: StudyConfig) -> list[str]:
             "render.equal_length: true (with render.seconds) loops the shorter ones to one length"
         )
     return out
+
+
+def rescale_notes(cfg: StudyConfig, skills: Iterable[str] | None = None) -> list[str]:
+    """The note of each clip of ``skills`` (default: every skill of the study) whose figure the
+    reader scaled to a stature (:attr:`~rlfd_study.mocap.motion.Motion.rescale_note`, the one
+    wording), each once: what ``render`` and ``qa`` print on stderr, as ``trace`` and
+    ``mocap positions`` do (``validate`` gives the reason in its line of the skill)."""
+    notes: list[str] = []
+    for skill in cfg.skills if skills is None else skills:
+        note = _clip_motion(cfg, skill).rescale_note
+        if note and note not in notes:
+            notes.append(note)
+    return notes
 
 
 @functools.lru_cache(maxsize=64)

@@ -86,6 +86,7 @@ def survey(
     row: Annotated[int, typer.Option("--row", min=1, help="preview: which batch row (1-based)")] = 1,
 ) -> None:
     """Write the MTurk HIT of each phase; with --preview, serve it locally until Ctrl-C."""
+    from rlfd_study.fileio import check_output_dir
     from rlfd_study.study.config import load_study
 
     cfg = load_study(study)
@@ -95,7 +96,7 @@ def survey(
     files: dict[str, Path] = {}
     phases = _phases(cfg, phase)
     built = {ph: platform.task_files(cfg, ph) for ph in phases}  # every phase's refusals before any file
-    _check_out_dir(out)
+    check_output_dir(out, field="--out")
     for ph in phases:
         hit = _write_hit(cfg, platform, ph, built[ph], out, study_out)
         if preview:  # each phase's notes right after its files, as the phases are written
@@ -103,19 +104,6 @@ def survey(
             files.update(served)
     if preview:
         _serve(pages, files, port)
-
-
-def _check_out_dir(out: Path) -> None:
-    """Refuse an ``--out`` with a file where a folder must be, naming that file (the write
-    itself would only say "File exists" or "Not a directory")."""
-    for part in (out, *out.parents):
-        if part.exists():
-            if not part.is_dir():
-                what = "the --out path" if part == out else f"a part of the --out path ({out})"
-                raise InputError(
-                    f"{what} is a file, not a folder: choose another path", file=part, field="--out"
-                )
-            return
 
 
 def _write_hit(
