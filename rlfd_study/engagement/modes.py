@@ -33,6 +33,7 @@ import numpy as np
 from rlfd_study.choices import CUE_LETTER, MODES
 from rlfd_study.engagement import imitation as imit
 from rlfd_study.engagement.attention import UNIT_SCALE, AttentionTrace, instant_attention
+from rlfd_study.engagement.body_clearance import clear_of_body
 from rlfd_study.engagement.settings import DEFAULT_ENGAGEMENT, EngagementSettings
 from rlfd_study.errors import InputError
 from rlfd_study.mocap.motion import Motion
@@ -192,8 +193,11 @@ def _with_attention(
     angles = still.angles
     body = angles if CUE_LETTER["imitation"] in still.mode else None
     joint, point, target, angles[:, stage.robot.head] = _attended_gaze(trace, tracked_pos, body, stage, eng)
+    if body is not None and eng.imitation.body_clearance:  # the attending head moved: keep the hands off it
+        angles = clear_of_body(stage.robot, angles, stage.fps, hold=still.delay_frames)
     return replace(
         still,
+        angles=angles,
         attention_joint=[tracked[j] for j in joint],
         attention_point=point,
         sigma=trace.sigma,
