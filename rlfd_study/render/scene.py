@@ -42,6 +42,12 @@ if TYPE_CHECKING:
 #: body streaks the side of the shirt (acne on 1-3 % of the shirt in a zoomed frame, < 1 % now).
 ZFAR = 5000
 SHADOWCLIP = 0.6
+#: half the thickness (m) of the floor: a box whose top face is z = 0, not a plane. MuJoCo draws
+#: a plane as a grid of small quads (its third size), and in the key light's shadow map that
+#: grid shadows the floor itself at isolated texels: a dark speck of a pixel or two on the
+#: floor in every frame (near (300, 262) of the 640x360 staged boxing stimulus); a box's face
+#: casts none and looks the same everywhere else (tests/test_shading.py)
+FLOOR_HALF_M = 0.05
 INSTRUCTOR_PREFIX = "instructor/"
 #: at most this many particles per tracked joint are drawn by the debug overlay
 MAX_PARTICLES_DRAWN = 40
@@ -69,7 +75,7 @@ _STAGE = """<mujoco model="rlfd-study stimulus">
            diffuse="0.60 0.59 0.56" specular="0.12 0.12 0.12"/>
     <light name="fill" pos="{fx} 3.0 3.0" dir="-0.5 -3.0 -2.0" directional="true" castshadow="false"
            diffuse="0.24 0.25 0.27" specular="0 0 0"/>
-    <geom name="floor" type="plane" size="30 30 0.1" material="floor" contype="0" conaffinity="0"/>
+    <geom name="floor" type="box" size="30 30 {floor_half}" pos="0 0 -{floor_half}" material="floor" contype="0" conaffinity="0"/>
     <camera name="{camera}" pos="{cam_pos}" xyaxes="{cam_xyaxes}" fovy="{fovy}"/>
   </worldbody>
 </mujoco>
@@ -225,6 +231,7 @@ def _stage_xml(spec: SceneSpec) -> str:
         shadow=int(frame.shadow_size),
         zfar=ZFAR,
         shadowclip=SHADOWCLIP,
+        floor_half=FLOOR_HALF_M,
         camera=CAMERA_NAME,
         cam_pos=_f(camera.position),
         cam_xyaxes=_f(camera.xyaxes()),
