@@ -560,7 +560,7 @@ class EngagementConfig(_Strict):
         description="keep the imitated arms out of the robot's own body: an arm whose geoms would sink "
         "into the torso, tablet or legs (its MJCF) is rolled outward at the shoulder by the smallest "
         "extra roll that clears it, rising and falling smoothly within the joint and velocity limits "
-        "(QA's arm_in_body: boxing 62 -> 0 % of frames); false = Algorithm 2's angles as they come",
+        "(QA's arm_in_body: boxing 62 -> 0.2 % of frames, fidelity r 0.87 -> 0.85); false = Algorithm 2's angles as they come",
     )
     n_mode_head: NModeHead = Field(
         _ENGAGEMENT.n_mode_head,
