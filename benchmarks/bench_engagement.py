@@ -4,7 +4,8 @@ Attention: the particle-filter bank over all 31 CMU joints with M = 500 particle
 compiled kernels (the default) and, for comparison, the plain-numpy reference.
 Imitation: Algorithm 2 and the direction method per frame, including the instructor's
 forward kinematics they need (one pass over the clip), the correspondence and the
-alignment, the delay, clamping and rate limiting. Also prints the imitation fidelity of
+alignment, the delay, clamping and rate limiting; the body clearance (an offline step over
+the whole clip) is timed apart. Also prints the imitation fidelity of
 both methods (mean angle between the instructor's and Pepper's upper-arm / forearm).
 
     python benchmarks/bench_engagement.py [CLIP.amc|.bvh] [--asf SKELETON] [--seconds S] [--repeat N]
@@ -94,9 +95,8 @@ def main() -> None:
 
         def run(method=method):
             human = imit.HumanPose.of(motion)
-            q = imit.imitate(
-                robot, motion, imit.ImitationSettings(method=method), delay_s=1.0, fps=30.0, human=human
-            )
+            settings = imit.ImitationSettings(method=method, body_clearance=False)  # the per-frame mapping
+            q = imit.imitate(robot, motion, settings, delay_s=1.0, fps=30.0, human=human)
             return q, human
 
         results[f"imitation ({method})"] = best_of(args.repeat, run) / n * 1e6
@@ -104,6 +104,12 @@ def main() -> None:
         fid[method] = imit.fidelity(robot, q, human, imit.delay_frames(1.0, 30.0))
 
     t_fk = best_of(args.repeat, lambda: imit.HumanPose.of(motion)) / n * 1e6
+    # the body clearance (engagement.imitation_body_clearance, default on) looks ahead over the
+    # clip: an offline step after the mapping, reported apart from the per-frame figures
+    from rlfd_study.engagement.body_clearance import clear_of_body
+
+    mapped, _ = run("algorithm2")
+    t_clear = best_of(args.repeat, lambda: clear_of_body(robot, mapped, 30.0, hold=30)) / n * 1e6
 
     # gaze: the controller (smoothing, ties, hysteresis, fixation, shifts, pursuit) and the
     # closed-form head angles, on the attention trace of all tracked joints
@@ -132,6 +138,9 @@ def main() -> None:
     verdict = "within" if total < 0.01 * BUDGET_US else "OVER"
     print(
         f"{'FK+attention+gaze+imitation':28s} {total:8.1f} us/frame  {100 * total / BUDGET_US:6.2f} % ({verdict} the 1 % target)"
+    )
+    print(
+        f"{'body clearance (offline)':28s} {t_clear:8.1f} us/frame  (clear_of_body over the clip, after the mapping)"
     )
     print("imitation fidelity at a 1 s delay (mean angle, degrees; lower is closer):")
     for method, f in fid.items():
