@@ -69,6 +69,9 @@ engagement:
   # paper: a lying performer pins the hips at their limit), and ElbowYaw is held as the elbow
   # straightens (false = the paper). See EngagementConfig in config.py.
   imitation_torso_reference: clip
+  # an imitated arm that would pass through Pepper's own body (the guard through its chest
+  # tablet) is rolled outward at the shoulder just enough, smoothly (false = the paper)
+  imitation_body_clearance: true
   # N mode: the head holds on the face of the first frame (face = it tracks the face)
   n_mode_head: still
 

@@ -198,7 +198,8 @@ def test_preset_paper_and_the_same_settings_spelled_out_hash_alike(tmp_path, mon
     text = (REPO / "configs" / "smoke.yaml").read_text().replace("dir: ../mocap", f"dir: {REPO / 'mocap'}")
     spelled = (
         "engagement:\n  particles: 200\n  draws: 1\n  imitation_torso_reference: world\n"
-        "  imitation_elbow_yaw_hold: false\n  n_mode_head: still\n  gaze: {controller: paper}\n"
+        "  imitation_elbow_yaw_hold: false\n  imitation_body_clearance: false\n  n_mode_head: still\n"
+        "  gaze: {controller: paper}\n"
     )
     variants = {
         "paper": "engagement:\n  preset: paper\n  particles: 200\n",
