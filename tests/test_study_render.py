@@ -78,10 +78,12 @@ def _render(path, out, **kw):
 def test_rerun_skips_finished_and_force_renders_again(tmp_path, calls):
     path, out = _study(tmp_path), tmp_path / "out"
     s = _render(path, out)
-    # 6 robot videos and one instructor clip per (phase, skill): pilot wave, main wave, main wave2
-    assert len(calls) == 9 and len(s.rendered) == 9 and s.merged == out / "stimuli.csv"
-    assert sorted(c for c in calls if c[1] == "instructor") == [("wave", "instructor", 0.0)] * 2 + [
-        ("wave2", "instructor", 0.0)
+    # 6 robot videos and one instructor clip per (phase, skill): pilot wave, main wave, main wave2;
+    # the pilot's and the main study's wave clips are one video, rendered once and copied
+    assert len(calls) == 8 and len(s.rendered) == 8 and len(s.shared) == 1 and s.merged == out / "stimuli.csv"
+    assert sorted(c for c in calls if c[1] == "instructor") == [
+        ("wave", "instructor", 0.0),
+        ("wave2", "instructor", 0.0),
     ]
     rows = read_manifest(out / "stimuli.csv")
     assert len(rows) == 9 and all((out / r["file"]).is_file() for r in rows)
@@ -92,12 +94,13 @@ def test_rerun_skips_finished_and_force_renders_again(tmp_path, calls):
         "instructor",
     }
     again = _render(path, out)
-    assert len(calls) == 9 and len(again.skipped) == 9 and again.rendered == []
-    (out / rows[0]["file"]).write_bytes(b"corrupt")  # a damaged video is rendered again
+    assert len(calls) == 8 and len(again.skipped) == 9 and again.rendered == again.shared == []
+    damaged = next(r for r in rows if r["mode"] == "N")
+    (out / damaged["file"]).write_bytes(b"corrupt")  # a damaged video is rendered again
     _render(path, out)
-    assert len(calls) == 10
+    assert len(calls) == 9
     _render(path, out, force=True)
-    assert len(calls) == 19
+    assert len(calls) == 17
 
 
 def test_changing_one_skills_range_renders_only_that_skills_videos(tmp_path, calls):
@@ -123,8 +126,7 @@ def test_changing_one_skills_range_renders_only_that_skills_videos(tmp_path, cal
             ("wave", "I", 1.0),
             ("wave", "N", 1.0),
             ("wave", "A", 1.0),
-            ("wave", "instructor", 0.0),
-            ("wave", "instructor", 0.0),
+            ("wave", "instructor", 0.0),  # once: the pilot's and main's are one video
         ]
     )
 
@@ -144,7 +146,8 @@ def test_shards_cover_every_stimulus_once_and_merge(tmp_path, calls):
         s.stimulus_id for s in one
     }
     second = _render(path, out, shard=(2, 2))
-    assert second.merged == out / "stimuli.csv" and len(calls) == 9
+    # 8 renders: the wave instructor clip of one phase is a copy of the other's, in either shard
+    assert second.merged == out / "stimuli.csv" and len(calls) == 8 and len(first.shared + second.shared) == 1
     assert sorted(r["stimulus_id"] for r in read_manifest(out / "stimuli.csv")) == sorted(ids)
     assert len(_render(path, out).skipped) == 9  # the unsharded run sees the shards' videos
 
@@ -180,8 +183,8 @@ def test_instructor_clips_follow_the_switch_and_only_instructor_selects_them(tmp
     off = _study(tmp_path, STUDY + "survey: {instructor_first: false}\n")
     assert [s.role for s in plan_study(load_study(off))] == ["robot"] * 6
     path, out = _study(tmp_path), tmp_path / "out"
-    _render(path, out, only="instructor")
-    assert sorted(calls) == [("wave", "instructor", 0.0)] * 2 + [("wave2", "instructor", 0.0)]
+    s = _render(path, out, only="instructor")
+    assert sorted(calls) == [("wave", "instructor", 0.0), ("wave2", "instructor", 0.0)] and len(s.shared) == 1
 
 
 def test_render_without_jobs_says_how_many_it_chose_and_why(tmp_path, calls, monkeypatch):
@@ -195,14 +198,14 @@ def test_render_without_jobs_says_how_many_it_chose_and_why(tmp_path, calls, mon
     path, out = _study(tmp_path), tmp_path / "out"
     res = CliRunner().invoke(app, ["render", str(path), "--out", str(out), "--no-progress"])
     assert res.exit_code == 0, res.output
-    line = "jobs: 1 (1 core, 4.0 GiB available, ~1.0 GiB per worker, 9 videos to render; --jobs N to choose)"
+    line = "jobs: 1 (1 core, 4.0 GiB available, ~1.0 GiB per worker, 8 videos to render; --jobs N to choose)"
     assert res.output.splitlines().count(line) == 1, res.output
-    assert len(calls) == 9
+    assert len(calls) == 8
     res = CliRunner().invoke(
         app, ["render", str(path), "--out", str(out), "--no-progress", "--force", "--jobs", "1"]
     )
     assert res.exit_code == 0 and "jobs:" not in res.output, res.output  # --jobs N: as given
-    assert len(calls) == 18
+    assert len(calls) == 16
 
 
 @pytest.mark.slow

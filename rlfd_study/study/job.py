@@ -74,3 +74,30 @@ def render_one(
         request = stimulus.StimulusRequest(stim.skill, stim.mode, stim.delay_s, stim.seed)
         info = stimulus.render_stimulus(cfg, request, target, progress=progress, review_dir=review)
     return manifest_row(cfg, stim, info, out)
+
+
+def copy_video(cfg: StudyConfig, source_row: dict, twin: Stimulus, out: Path) -> dict:
+    """Make ``twin`` from the finished video of ``source_row`` (a stimulus with the same content
+    hash, :mod:`rlfd_study.study.shared_videos`): its MP4 and poster in ``videos/``, its scene
+    and contact sheet in ``review/``, each copied under the twin's id and renamed into place,
+    the MP4 last (as a render leaves them); returns the twin's manifest row."""
+    import shutil
+    from types import SimpleNamespace
+
+    from rlfd_study.fileio import atomic_path, write_error
+    from rlfd_study.render.pipeline import output_paths
+
+    source = out / source_row["file"]
+    target = out / twin.file
+    review = out / REVIEW_DIR
+    pairs = list(zip(output_paths(source, review), output_paths(target, review)))
+    try:
+        for src, dst in [*pairs, (source, target)]:
+            if src.is_file():  # a folder rendered before review/ had its own may lack a scene
+                with atomic_path(dst) as tmp:
+                    shutil.copyfile(src, tmp)
+    except OSError as exc:
+        raise write_error(target, exc, "cannot copy the video") from None
+    keys = ("sha256", "bytes", "frames", "fps", "width", "height", "duration_s")
+    info = SimpleNamespace(path=target, **{k: source_row[k] for k in keys})
+    return manifest_row(cfg, twin, info, out)

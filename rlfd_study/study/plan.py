@@ -19,6 +19,10 @@ Two hashes per stimulus (both over canonical JSON, keys sorted):
 * ``inputs_sha256`` = sha256 of those inputs plus the sha256 of every clip file and of the
   correspondence file in effect (the robot's own or configured), and the package version: what
   ``render`` compares to skip a finished stimulus.
+* ``content_sha256`` = the same hash without the phase: what decides the video's frames. Two
+  stimuli with one content hash (the pilot's boxing I at 1.0 s and the main study's, or a
+  skill's instructor-alone clip in both phases) are the same video byte for byte, so ``render``
+  renders it once and gives each its own blinded id (:mod:`rlfd_study.study.shared_videos`).
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ class Stimulus:
     stand_in: str | None = None
     role: str = "robot"  # "robot" or "instructor" (the instructor alone, no robot)
     clip: str = ""  # catalog trial id, or the motion file as the YAML names it
+    content_sha256: str | None = None  # inputs_sha256 without the phase (None without the clip files)
 
     @property
     def file(self) -> str:
@@ -197,13 +202,14 @@ def _stimulus(
     from rlfd_study.study.skills import resolve_skill
 
     src = resolve_skill(cfg, shown.skill, check_files=hash_inputs)
-    inputs_sha = None
+    inputs_sha = content_sha = None
     if hash_inputs:
         if shown.skill not in files:
             files[shown.skill] = _file_hashes(cfg, shown.skill)
-        inputs_sha = _digest(
-            {"inputs": config_inputs(cfg, shown), "files": files[shown.skill], "version": __version__}
-        )
+        inputs = config_inputs(cfg, shown)
+        inputs_sha = _digest({"inputs": inputs, "files": files[shown.skill], "version": __version__})
+        content = {k: v for k, v in inputs.items() if k != "phase"}  # the frames never depend on it
+        content_sha = _digest({"content": content, "files": files[shown.skill], "version": __version__})
     sk = cfg.skills[shown.skill]
     clip = str(sk.clip) if sk.clip and not sk.file else str(sk.file or "")
     return Stimulus(
@@ -218,6 +224,7 @@ def _stimulus(
         src.stand_in,
         shown.role,
         clip,
+        content_sha,
     )
 
 

@@ -25,6 +25,9 @@ the next run renders only what was not finished; a killed run's temporary files 
 removed by the next run that renders those stimuli and finds no other render live in the
 folder (every render, sharded or not, holds the folder's temporary-files lock shared).
 
+Shared videos: stimuli of two phases with the same content hash (the pilot's boxing I at 1.0 s
+and the main study's) are rendered once and copied to each id (:mod:`rlfd_study.study.shared_videos`).
+
 Progress: rich bars (each video's names its condition) on a terminal; with ``--no-progress``
 or stdout to a file, a line as each video starts and ends (:mod:`rlfd_study.study.render_log`).
 """
@@ -48,12 +51,13 @@ from rlfd_study.interrupt import Interrupted, raise_pending, stop_signals
 from rlfd_study.study import manifest as mf
 from rlfd_study.study import outputs
 from rlfd_study.study.blinding import study_secret
-from rlfd_study.study.job import render_one
+from rlfd_study.study.job import copy_video, render_one
 from rlfd_study.study.job_count import choose_jobs, usable_cores
 from rlfd_study.study.lock import LOCK, output_lock, temporary_files_lock
 from rlfd_study.study.participant_files import ParticipantFiles
 from rlfd_study.study.plan import REVIEW_DIR, Stimulus, plan_study
 from rlfd_study.study.render_log import StudyClock, condition
+from rlfd_study.study.shared_videos import Sharing, share
 
 if TYPE_CHECKING:
     from rlfd_study.study.config import StudyConfig
@@ -136,6 +140,8 @@ class RunSummary:
     planned: int
     selected: list[Stimulus]
     rendered: list[str] = field(default_factory=list)
+    #: (id, source id): made in this run as a copy of the same video under another phase's id
+    shared: list[tuple[str, str]] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     failed: list[tuple[str, BaseException]] = field(default_factory=list)
     manifest: Path | None = None
@@ -153,8 +159,9 @@ class RunSummary:
             if self.merged
             else f"{len(self.missing)} stimuli of the study are not rendered yet"
         )
+        shared = f"shared {len(self.shared)} (the same video under each phase's id), " if self.shared else ""
         counts = (
-            f"rendered {len(self.rendered)}, skipped {len(self.skipped)} finished, "
+            f"rendered {len(self.rendered)}, {shared}skipped {len(self.skipped)} finished, "
             f"of {len(self.selected)} selected ({self.planned} in the study); manifest {self.manifest}"
         )
         return [counts, done]
@@ -163,7 +170,7 @@ class RunSummary:
         """The one line printed when a stop signal ended the run."""
         done = self.planned - len(self.missing)
         return (
-            f"stopped by {exc.name}: kept {len(self.rendered)} video(s) finished in this run "
+            f"stopped by {exc.name}: kept {len(self.rendered) + len(self.shared)} video(s) finished in this run "
             f"({done} of {self.planned} done, in {self.manifest}); nothing partial is left. "
             f"Run the same command again to render only the {len(self.missing)} not finished."
         )
@@ -259,9 +266,10 @@ def _render_chosen(
     todo = _todo(chosen, done, req.force, summary)
     _note_stand_ins(chosen, req.log)
     save = _Saver(out, plan, summary, own)
+    sharing = share(todo, plan, {} if req.force else done)
     try:
         if todo:
-            _run(cfg, todo, out, _RunState(own, summary, save), req)
+            _run(cfg, sharing, out, _RunState(own, summary, save, sharing.twins), req)
     except Interrupted as exc:
         save()
         every = finished(out, plan)
@@ -273,7 +281,7 @@ def _render_chosen(
             raise
         save()
         raise InputError(
-            f"{exc}\n(stopped: {len(summary.rendered)} video(s) finished in this run are kept in "
+            f"{exc}\n(stopped: {len(summary.rendered) + len(summary.shared)} video(s) finished in this run are kept in "
             f"{summary.manifest}; run the same command again to render the rest)"
         ) from None
     save()
@@ -412,6 +420,8 @@ class _RunState:
     own: dict[str, dict]
     summary: RunSummary
     save: Callable[[], None]
+    #: source id -> the stimuli copied from it when it is rendered (shared_videos.Sharing.twins)
+    twins: dict[str, list[Stimulus]] = field(default_factory=dict)
 
 
 def _bars_shown(req: RunRequest) -> bool:
@@ -427,7 +437,32 @@ def _expected_frames(cfg: StudyConfig) -> int | None:
     return int(round(seconds * float(cfg.render.fps)))
 
 
-def _run(cfg: StudyConfig, todo: list[Stimulus], out: Path, state: _RunState, req: RunRequest) -> None:
+def _copy(cfg: StudyConfig, out: Path, state: _RunState, source_row: dict, twin: Stimulus, log) -> None:
+    """Make ``twin`` as a copy of the finished video of ``source_row`` and record it."""
+    summary = state.summary
+    try:
+        row = copy_video(cfg, source_row, twin, out)
+    except InputError as exc:
+        summary.failed.append((twin.stimulus_id, exc))
+        if isinstance(exc, UnwritableDiskError):
+            raise
+        return
+    state.own[twin.stimulus_id] = row
+    summary.shared.append((twin.stimulus_id, source_row["stimulus_id"]))
+    state.save()
+    log(
+        f"shared: {condition(twin)} is the {source_row['phase']} phase's video (every input the same "
+        f"but the phase): {twin.stimulus_id}.mp4 copied from {source_row['stimulus_id']}.mp4"
+    )
+    sys.stdout.flush()
+
+
+def _run(cfg: StudyConfig, sharing: Sharing, out: Path, state: _RunState, req: RunRequest) -> None:
+    for twin, row in sharing.from_finished:
+        _copy(cfg, out, state, row, twin, req.log)
+    todo = sharing.render
+    if not todo:
+        return
     jobs = req.jobs
     if jobs is None:
         choice = choose_jobs(len(todo))
@@ -436,7 +471,14 @@ def _run(cfg: StudyConfig, todo: list[Stimulus], out: Path, state: _RunState, re
     shown = _bars_shown(req)
     clock = StudyClock(todo, float(cfg.render.fps), _expected_frames(cfg))
     with _progress(shown) as bar:
-        bars = _Bars(bar, state, jobs, clock, None if shown else req.log)
+        bars = _Bars(
+            bar,
+            state,
+            jobs,
+            clock,
+            None if shown else req.log,
+            lambda row, twin: _copy(cfg, out, state, row, twin, req.log),
+        )
         if jobs == 1:
             for stim in todo:
                 bars.start(stim)
@@ -470,8 +512,8 @@ class _Bars:
     """The study's progress bar and one bar per video being rendered; without bars, a line
     per video start and end through ``lines`` (flushed at once)."""
 
-    def __init__(self, bar, state: _RunState, jobs: int, clock: StudyClock, lines) -> None:
-        self.bar, self.state, self.clock, self.lines = bar, state, clock, lines
+    def __init__(self, bar, state: _RunState, jobs: int, clock: StudyClock, lines, copy) -> None:
+        self.bar, self.state, self.clock, self.lines, self.copy = bar, state, clock, lines, copy
         total = len(clock.todo)
         self.study_task = bar.add_task(
             f"study ({total} videos, {jobs} job{'s' if jobs > 1 else ''})", total=total
@@ -529,4 +571,6 @@ class _Bars:
             summary.rendered.append(sid)
             self.state.save()
             self._say("end", stim, video_s)
+            for twin in self.state.twins.get(sid, []):
+                self.copy(row, twin)
         self._update_study()
