@@ -6,6 +6,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -21,8 +23,8 @@ def render_bare(scene, qpos, width: int, height: int, post=None, window=None) ->
     """Wall and CPU seconds to render every row of ``qpos`` (after one warm-up frame: GL
     context, shaders, textures) with the stimulus scene's camera; ``post``: a filter
     applied to each frame (the anti-aliasing post filter, to compare like with like);
-    ``window``: render after the first frame only this (left, bottom, width, height), as the
-    pipeline does (:mod:`rlfd_study.render.partial`)."""
+    ``window``: render after the first frame only each frame's row of these (left, bottom,
+    width, height) windows (:func:`rlfd_study.render.partial.moving_windows`), as the pipeline does."""
     from rlfd_study.render.gl import import_mujoco, make_renderer
 
     mujoco = import_mujoco()
@@ -31,7 +33,8 @@ def render_bare(scene, qpos, width: int, height: int, post=None, window=None) ->
     if window is not None:
         from rlfd_study.render.partial import WindowRenderer
 
-        frames = WindowRenderer(renderer, width, height, window)
+        # the warm-up frame first, then every row of qpos
+        frames = WindowRenderer(renderer, width, height, np.concatenate([window[:1], window]))
 
     def draw(q) -> None:
         data.qpos[:] = q

@@ -292,9 +292,9 @@ def ratio(args, width: int, height: int) -> None:
     scene = stimulus_scene(Staging("staged", actors=actors), RenderSettings(width=width, height=height))
     qpos = frame_qpos(scene, actors, trajectory())
     n = len(qpos)
-    from rlfd_study.render.partial import moving_window
+    from rlfd_study.render.partial import moving_windows, window_fraction
 
-    window = moving_window(scene, qpos, width, height)
+    window = moving_windows(scene, qpos, width, height)
     bare_runs, filt_runs, full_runs = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):  # interleaved, so a change in load hits all alike
@@ -320,7 +320,7 @@ def ratio(args, width: int, height: int) -> None:
             f"   {name}: {n / w:6.2f} frames/s  (runs: {', '.join(f'{n / x:.2f}' for x, _ in runs)}; "
             f"{1000 * c / n:.0f} ms CPU/frame)"
         )
-    frac = 1.0 if window is None else window[2] * window[3] / (width * height)
+    frac = window_fraction(window, width, height)
     print(
         f"   ratio: {fw / pw:.3f} of the bare renderer with the same settings (window {100 * frac:.0f} % of the frame "
         f"+ post filter; target >= 0.9); {bw / pw:.3f} of MuJoCo's whole-frame Renderer"

@@ -63,7 +63,7 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
 
     from rlfd_study.engagement.modes import robot_trajectory
     from rlfd_study.render.gl import import_mujoco, make_renderer
-    from rlfd_study.render.partial import WindowRenderer, moving_window
+    from rlfd_study.render.partial import WindowRenderer, moving_windows, window_fraction
     from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
     from rlfd_study.render.quality import post_filter
     from rlfd_study.render.video import EncoderSettings, VideoWriter
@@ -93,12 +93,15 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
         settings = RenderSettings(r.width, r.height, antialias=r.antialias, shadow_size=r.shadow_size)
         scene = stimulus_scene(staging, settings)
         qpos = frame_qpos(scene, actors, type("T", (), {"angles": angles})())
-        window = moving_window(scene, qpos, r.width, r.height)
+        windows = moving_windows(scene, qpos, r.width, r.height)
         fixed = time.process_time() - c0
         picks = np.linspace(0, len(qpos) - 1, min(sample, len(qpos))).astype(int)
         data = mujoco.MjData(scene.model)
         renderer = make_renderer(scene.model, r.width, r.height)
-        frames = WindowRenderer(renderer, r.width, r.height, window)
+        # each sampled frame drawn in its own window (what it costs; the picture is not kept)
+        frames = WindowRenderer(
+            renderer, r.width, r.height, None if windows is None else windows[[picks[0], *picks]]
+        )
         filt = post_filter(r.antialias)
         with tempfile.TemporaryDirectory() as tmp:
             writer = VideoWriter(
@@ -119,7 +122,7 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
             finally:
                 writer.abort()
                 renderer.close()
-        frac = 1.0 if window is None else window[2] * window[3] / (r.width * r.height)
+        frac = window_fraction(windows, r.width, r.height)
         out[role] = (fixed, per_frame)
         print(
             f"   {skill:9s} {role:10s} {len(qpos):4d} frames; window {100 * frac:3.0f} % of the frame; "

@@ -98,7 +98,7 @@ def test_window_rendering_matches_whole_frames(repo):
     may round the other way), and the window holds every actor pixel of every frame."""
     from rlfd_study.engagement.modes import TrajectorySettings, robot_trajectory
     from rlfd_study.render.gl import import_mujoco, make_renderer
-    from rlfd_study.render.partial import WindowRenderer, moving_window
+    from rlfd_study.render.partial import WindowRenderer, moving_windows, window_fraction
     from rlfd_study.render.pipeline import RenderSettings, Staging, default_actors, frame_qpos, stimulus_scene
 
     mujoco = import_mujoco()
@@ -111,23 +111,26 @@ def test_window_rendering_matches_whole_frames(repo):
     scene = stimulus_scene(
         Staging("front", actors=actors), RenderSettings(width=w, height=h, antialias="none")
     )
-    qpos = frame_qpos(scene, actors, traj)
-    window = moving_window(scene, qpos, w, h)
-    assert window is not None  # the front view leaves floor and backdrop beside the actors
-    x0, y0, ww, wh = window
-    assert 0 <= x0 and 0 <= y0 and x0 + ww <= w and y0 + wh <= h and ww * wh < 0.85 * w * h
+    qpos = frame_qpos(scene, actors, traj)[::3]
+    qpos[1::2, 1] += 0.5  # the instructor jumps half a metre sideways and back: each window must cover both
+    windows = moving_windows(scene, qpos, w, h, margin=4)  # a small margin: a window too small shows
+    assert windows is not None and tuple(windows[0]) == (0, 0, w, h)  # the first frame whole
+    x0, y0, ww, wh = windows.T
+    assert (0 <= x0).all() and (0 <= y0).all() and (x0 + ww <= w).all() and (y0 + wh <= h).all()
+    # the front view leaves floor and backdrop beside the actors
+    assert window_fraction(windows[1:], w, h) < 0.85 and (ww[1:] * wh[1:] < 0.85 * w * h).any()
     data = mujoco.MjData(scene.model)
     r = make_renderer(scene.model, w, h)
     seg = make_renderer(scene.model, w, h)
     seg.enable_segmentation_rendering()
-    part = WindowRenderer(r, w, h, window)
+    part = WindowRenderer(r, w, h, windows)
     whole, windowed, actor_px = [], [], []
     names = [scene.model.body(b).name for b in range(scene.model.nbody)]
     actor_geoms = np.flatnonzero(
         np.array([n.startswith(("instructor/", "pepper/")) for n in names])[scene.model.geom_bodyid]
     )
     try:
-        for q in qpos[::3]:
+        for q in qpos:
             data.qpos[:] = q
             mujoco.mj_kinematics(scene.model, data)
             mujoco.mj_camlight(scene.model, data)
@@ -146,6 +149,7 @@ def test_window_rendering_matches_whole_frames(repo):
     whole, windowed, actor_px = np.stack(whole), np.stack(windowed), np.stack(actor_px)
     differ = np.any(whole != windowed, axis=-1)
     assert differ.mean() < 1e-3, differ.mean()
-    inside = np.zeros((h, w), bool)
-    inside[h - y0 - wh : h - y0, x0 : x0 + ww] = True
-    assert actor_px.any() and not (actor_px & ~inside).any()  # no actor pixel outside the window
+    inside = np.zeros((len(qpos), h, w), bool)
+    for t, (left, bottom, width, height) in enumerate(windows):
+        inside[t, h - bottom - height : h - bottom, left : left + width] = True
+    assert actor_px.any() and not (actor_px & ~inside).any()  # no actor pixel outside its frame's window

@@ -3,13 +3,16 @@
 The stimulus camera and lights never move, and nothing but the two actors does, so every
 pixel outside the actors and their shadows is the same in every frame of a clip. On
 llvmpipe most of a frame's cost is per pixel (two colour passes over the whole frame), so
-:class:`WindowRenderer` renders the first frame whole and, from then on, only the window
-that holds both actors and their floor shadows over the whole clip (an off-centre frustum
-over exactly those pixels, so they match the whole frame's), pasted onto the first frame.
+:class:`WindowRenderer` renders the first frame whole and, from then on, only the window in
+which frame ``t`` can differ from frame ``t - 1``: both actors and their shadows on both
+frames (an off-centre frustum over exactly those pixels, so they match the whole frame's),
+drawn over frame ``t - 1``. A window per frame is about two thirds of the frame in the
+staged view, where one window over the whole clip was 83-100 %.
 
-:func:`moving_window` finds that window from the geometry alone: every actor geom's
-bounding sphere on every frame and its shadow along each shadow-casting light, projected
-through the camera, plus a margin.
+:func:`moving_windows` finds the windows from the geometry alone: every actor geom's
+bounding sphere on each frame and its shadow along each shadow-casting light (any shadow on
+the table or the other actor lies between a geom and its floor shadow, so inside the
+window), projected through the camera, plus a margin.
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ def _project(
     return np.stack([x, y], axis=1)
 
 
-def moving_window(
+def moving_windows(
     scene: Any,
     qpos: np.ndarray,
     width: int,
@@ -49,28 +52,48 @@ def moving_window(
     *,
     margin: int = MARGIN_PX,
     max_fraction: float = MAX_FRACTION,
-) -> tuple[int, int, int, int] | None:
-    """``(left, bottom, width, height)`` in pixels (GL convention) that holds the actors and
-    their shadows on every frame of ``qpos``; None when that is (nearly) the whole frame."""
+) -> np.ndarray | None:
+    """``(T, 4)`` int rows ``(left, bottom, width, height)`` in pixels (GL convention), one per
+    row of ``qpos``: where frame ``t`` may differ from frame ``t - 1``, i.e. both actors and
+    their shadows on both frames, plus ``margin``. Row 0, and a frame whose window would cover
+    more than ``max_fraction`` of the frame, is the whole frame. None when the actors cannot be
+    bounded (no actor geom, a point behind the camera): render every frame whole."""
     from rlfd_study.render.scene import actor_geoms
 
     mujoco = import_mujoco()
     model = scene.model
     data = mujoco.MjData(model)
     geoms = actor_geoms(model, scene.robot_prefix)
-    if not len(geoms.ids) or not len(qpos):
+    frames = len(qpos)
+    if not len(geoms.ids) or not frames:
         return None
     pts = _actor_extremes(model, data, geoms, qpos)
-    px = _camera_pixels(scene, data, np.concatenate([pts, *_floor_shadows(model, pts)]), width, height)
+    sets = [pts, *_floor_shadows(model, pts)]
+    px = _camera_pixels(scene, data, np.concatenate(sets), width, height)
     if px is None:
         return None
-    x0 = int(max(0, np.floor(px[:, 0].min()) - margin))
-    x1 = int(min(width, np.ceil(px[:, 0].max()) + margin))
-    y0 = int(max(0, np.floor(px[:, 1].min()) - margin))
-    y1 = int(min(height, np.ceil(px[:, 1].max()) + margin))
-    if x1 <= x0 or y1 <= y0 or (x1 - x0) * (y1 - y0) > max_fraction * width * height:
-        return None
-    return x0, y0, x1 - x0, y1 - y0
+    # each set lists its points frame by frame (_actor_extremes' order): regroup them by frame
+    per_frame = px.reshape(len(sets), frames, -1, 2).transpose(1, 0, 2, 3).reshape(frames, -1, 2)
+    lo = np.floor(per_frame.min(axis=1))
+    hi = np.ceil(per_frame.max(axis=1))
+    lo[1:] = np.minimum(lo[1:], lo[:-1])  # what frame t - 1 showed must be drawn over too
+    hi[1:] = np.maximum(hi[1:], hi[:-1])
+    x0 = np.clip(lo[:, 0] - margin, 0, width).astype(int)
+    y0 = np.clip(lo[:, 1] - margin, 0, height).astype(int)
+    x1 = np.clip(hi[:, 0] + margin, 0, width).astype(int)
+    y1 = np.clip(hi[:, 1] + margin, 0, height).astype(int)
+    out = np.stack([x0, y0, x1 - x0, y1 - y0], axis=1)
+    whole = (out[:, 2] <= 0) | (out[:, 3] <= 0) | (out[:, 2] * out[:, 3] > max_fraction * width * height)
+    whole[0] = True
+    out[whole] = (0, 0, width, height)
+    return out
+
+
+def window_fraction(windows: np.ndarray | None, width: int, height: int) -> float:
+    """The mean share of the frame :class:`WindowRenderer` draws per frame with ``windows``."""
+    if windows is None:
+        return 1.0
+    return float(np.mean(windows[:, 2] * windows[:, 3]) / (width * height))
 
 
 def _actor_extremes(model: Any, data: Any, geoms: Any, qpos: np.ndarray) -> np.ndarray:
@@ -118,28 +141,30 @@ def _camera_pixels(scene: Any, data: Any, points: np.ndarray, width: int, height
 
 
 class WindowRenderer:
-    """Frames of a ``mujoco.Renderer``: the first whole, the rest only inside ``window``.
+    """Frames of a ``mujoco.Renderer``, each drawn only inside its row of ``windows``
+    (:func:`moving_windows`) over the frame before it; every frame whole when None.
 
     Call :meth:`render` where ``renderer.render()`` would be called (after
-    ``update_scene``); it returns a new (H, W, 3) uint8 frame each time."""
+    ``update_scene``), once per row of ``windows`` in order; it returns a new (H, W, 3)
+    uint8 frame each time."""
 
-    def __init__(
-        self, renderer: Any, width: int, height: int, window: tuple[int, int, int, int] | None
-    ) -> None:
-        self.renderer, self.width, self.height, self.window = renderer, int(width), int(height), window
-        self.background: np.ndarray | None = None
-        if window is not None:
-            self._buf = np.empty((window[3], window[2], 3), np.uint8)
+    def __init__(self, renderer: Any, width: int, height: int, windows: np.ndarray | None) -> None:
+        self.renderer, self.width, self.height = renderer, int(width), int(height)
+        self.windows = None if windows is None else np.asarray(windows, int)
+        self.previous: np.ndarray | None = None
+        self.t = 0
 
     def render(self) -> np.ndarray:
-        if self.window is None or self.background is None:
+        t, self.t = self.t, self.t + 1
+        if self.windows is None:
+            return self.renderer.render()
+        x0, y0, w, h = (int(v) for v in self.windows[t])
+        if self.previous is None or (w, h) == (self.width, self.height):
             frame = self.renderer.render()
-            if self.window is not None:
-                self.background = frame.copy()
+            self.previous = frame.copy()
             return frame
         mujoco = import_mujoco()
         r = self.renderer
-        x0, y0, w, h = self.window
         for cam in r.scene.camera:  # the sub-frustum over exactly the window's pixels
             top, bottom = float(cam.frustum_top), float(cam.frustum_bottom)
             half = float(cam.frustum_width) or 0.5 * self.width / self.height * (top - bottom)
@@ -151,9 +176,9 @@ class WindowRenderer:
         if r._gl_context:
             r._gl_context.make_current()
         rect = mujoco.MjrRect(x0, y0, w, h)
+        buf = np.empty((h, w, 3), np.uint8)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, r._mjr_context)
         mujoco.mjr_render(rect, r.scene, r._mjr_context)
-        mujoco.mjr_readPixels(self._buf, None, rect, r._mjr_context)
-        frame = self.background.copy()
-        frame[self.height - y0 - h : self.height - y0, x0 : x0 + w] = self._buf[::-1]
-        return frame
+        mujoco.mjr_readPixels(buf, None, rect, r._mjr_context)
+        self.previous[self.height - y0 - h : self.height - y0, x0 : x0 + w] = buf[::-1]
+        return self.previous.copy()

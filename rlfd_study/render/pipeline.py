@@ -25,7 +25,7 @@ import numpy as np
 from rlfd_study.interrupt import deferred
 from rlfd_study.render.cameras import PRESETS, CameraView, camera_view, fit_view
 from rlfd_study.render.gl import import_mujoco, make_renderer
-from rlfd_study.render.partial import WindowRenderer, moving_window
+from rlfd_study.render.partial import WindowRenderer, moving_windows
 from rlfd_study.render.quality import DEFAULT_ANTIALIAS, DEFAULT_SHADOW_SIZE, post_filter
 from rlfd_study.render.scene import (
     Actors,
@@ -211,9 +211,12 @@ def render_frames(
     overlay = _overlay(scene, trajectory) if settings.debug_overlay else None
     edge_filter = post_filter(settings.antialias)
     renderer = make_renderer(model, width, height)
-    # only the window where the actors and their shadows move is rendered after the first frame
+    # after the first frame, only the window where it can differ from the frame before is rendered
     frames = WindowRenderer(
-        renderer, width, height, None if settings.debug_overlay else moving_window(scene, qpos, width, height)
+        renderer,
+        width,
+        height,
+        None if settings.debug_overlay else moving_windows(scene, qpos, width, height),
     )
     try:
         for t in range(qpos.shape[0]):
