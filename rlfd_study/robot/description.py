@@ -4,7 +4,7 @@ The file sits in the robot's folder beside its MJCF, scene and correspondence (w
 it gives); :func:`read_description` checks it and returns a :class:`Description`, every
 problem an InputError at the file, line and key. The robot's forward kinematics is code
 (:mod:`.registry` pairs the two into a :class:`~.model.Robot`). Keys: ``name``, ``title``,
-``mjcf``, ``scene``, ``correspondence``, ``root_body``, ``gaze_site``, ``joints`` (name:
+``mjcf`` or ``urdf`` (exactly one: a URDF is converted by :mod:`.urdf`), ``scene``, ``correspondence``, ``root_body``, ``gaze_site``, ``joints`` (name:
 [lower, upper, velocity], array order), ``rest`` (name: angle, every joint), ``chains``
 (``head``: yaw, pitch; ``left_arm``/``right_arm``: shoulder pitch, roll, elbow yaw, roll;
 ``trunk``: pitch, roll; an arm or the trunk may be ``[]``), ``envelope`` (a list of rest-pose
@@ -27,12 +27,14 @@ if TYPE_CHECKING:
     from rlfd_study.robot.model import Kinematics, Robot
 
 _FILES = ("mjcf", "scene", "correspondence")
+#: the keys that name the robot's model: exactly one of them
+_MODEL_KEYS = ("mjcf", "urdf")
 _NAMES = ("name", "title", "root_body", "gaze_site")
 #: chain -> the joint counts it may have (an arm or the trunk may be absent: [])
 _CHAINS = {"head": (2,), "left_arm": (4, 0), "right_arm": (4, 0), "trunk": (2, 0)}
 _KEYS = (*_NAMES, *_FILES, "joints", "rest", "chains", "envelope", "groups", "fk_bodies")
 #: keys a robot.yaml may leave out, and their defaults (scene: the MJCF itself)
-_OPTIONAL: dict[str, object] = {"scene": None, "staging": {}}
+_OPTIONAL: dict[str, object] = {"scene": None, "staging": {}, "urdf": None}
 _STAGING = ("platform_m",)
 
 
@@ -58,6 +60,10 @@ class Description:
     groups: dict[str, list[int]]
     fk_bodies: dict[str, str]
     platform_m: float = 0.0
+    #: the files of the folder it is built from: robot.yaml, its MJCF or URDF (and the URDF's meshes)
+    files: tuple[Path, ...] = ()
+    #: the URDF robot.yaml names (``mjcf`` is then the converted MJCF), or None
+    urdf: Path | None = None
 
     @property
     def arms(self) -> dict[str, list[int]]:
@@ -90,6 +96,7 @@ class Description:
             fk_bodies=self.fk_bodies,
             kinematics=kinematics,
             platform_m=self.platform_m,
+            files=self.files,
         )
 
     @property
@@ -140,6 +147,17 @@ def read_description(path: str | Path) -> Description:
     if unknown:
         raise r.fail((unknown[0],), f"unknown keys {unknown}; expected {', '.join((*_KEYS, *_OPTIONAL))}")
     data = {**_OPTIONAL, **data}
+    given = [k for k in _MODEL_KEYS if data.get(k) is not None]
+    if len(given) != 1:
+        raise r.fail(
+            (given[-1],) if given else (),
+            "give the robot's model as mjcf: (an MJCF file) or urdf: (a URDF, converted), exactly one",
+        )
+    model_key = given[0]
+    if model_key == "urdf":
+        if data["scene"] is not None:
+            raise r.fail(("scene",), "a URDF folder's scene is its converted MJCF: leave scene out")
+        data["mjcf"] = data["urdf"]  # checked as a file below, then converted
     if data["scene"] is None:
         data["scene"] = data.get("mjcf")
     missing = [k for k in _KEYS if k not in data]
@@ -149,7 +167,16 @@ def read_description(path: str | Path) -> Description:
     files: dict[str, Any] = {k: (path.parent / str(data[k])).resolve() for k in _FILES}  # its Path fields
     for k, f in files.items():
         if not f.is_file():
-            raise r.fail((k,), f"{f} not found (a path relative to {path.parent})")
+            key = model_key if k in ("mjcf", "scene") and model_key == "urdf" else k
+            raise r.fail((key,), f"{f} not found (a path relative to {path.parent})")
+    urdf_file = None
+    sources: tuple[Path, ...] = (files["mjcf"], path.resolve())
+    if model_key == "urdf":
+        from rlfd_study.robot import urdf
+
+        urdf_file = files["mjcf"]
+        sources = (urdf_file, path.resolve(), *urdf.mesh_files(urdf_file))
+        files["mjcf"] = files["scene"] = urdf.cached_mjcf(urdf_file, [names["gaze_site"]])
     table = r.mapping(data["joints"], ("joints",))
     index = {str(n): i for i, n in enumerate(table)}
     limits = []
@@ -206,6 +233,8 @@ def read_description(path: str | Path) -> Description:
         groups=groups,
         fk_bodies=fk_bodies,
         platform_m=platform_m,
+        files=sources,
+        urdf=urdf_file,
     )
 
 

@@ -1,8 +1,10 @@
-"""A robot from a folder of files and no code: its MJCF, ``robot.yaml`` and ``correspondence.yaml``.
+"""A robot from a folder of files and no code: its MJCF (or a URDF, converted), ``robot.yaml`` and ``correspondence.yaml``.
 
 NAO (``rlfd_study/data/robots/nao/``) is built this way, and so is a lab's own robot named
 by a path in the study YAML (``robot: robots/my_robot``). Its forward kinematics is read
-from the MJCF's frames (:class:`~.chain_kinematics.ChainKinematics`). :func:`folder_problems`
+from the MJCF's frames (:class:`~.chain_kinematics.ChainKinematics`); a folder whose
+robot.yaml names ``urdf:`` instead of ``mjcf:`` gets the MJCF MuJoCo converts from it
+(:mod:`.urdf`: cached, never written into the folder). :func:`folder_problems`
 checks the pieces against each other before anything is built and names every missing or
 inconsistent one (folder, file, line, joint); :func:`build` raises them as one InputError.
 """
@@ -78,7 +80,7 @@ def folder_problems(folder: Path) -> list[Problem]:
     if not isinstance(data, dict):
         out.add(desc, "expected a mapping (see rlfd_study/data/robots/nao/robot.yaml)")
         return out.items
-    model = _model(out, folder, data, desc, lines)
+    model, what = _model(out, folder, data, desc, lines)
     table = data.get("joints")
     if not isinstance(table, dict) or not table:
         out.add(desc, "no joint table (joints: name: [lower, upper, velocity])", lines.line(()), "joints")
@@ -93,7 +95,7 @@ def folder_problems(folder: Path) -> list[Problem]:
                 ".".join(map(str, loc)),
             )
         if model is not None:
-            _check_mjcf_joint(out, model, name, desc, lines.line(loc))
+            _check_mjcf_joint(out, model, what, name, desc, lines.line(loc))
     raw_chains = data.get("chains")
     chains: dict = raw_chains if isinstance(raw_chains, dict) else {}
     head = chains.get("head")
@@ -117,8 +119,9 @@ def folder_problems(folder: Path) -> list[Problem]:
     if gaze is None:
         out.add(desc, "no gaze_site (the MJCF site whose x-axis is the gaze direction)", None, "gaze_site")
     elif model is not None and _id(model, "site", str(gaze)) < 0:
-        out.add(desc, f"the MJCF has no site {gaze!r} (gaze_site)", lines.line(("gaze_site",)), "gaze_site")
-    _check_correspondence(out, folder, data, model, table)
+        thing = "link" if what.startswith("the URDF") else "site"
+        out.add(desc, f"{what} has no {thing} {gaze!r} (gaze_site)", lines.line(("gaze_site",)), "gaze_site")
+    _check_correspondence(out, folder, data, model, what, table)
     if out.items:
         return out.items
     try:
@@ -128,23 +131,45 @@ def folder_problems(folder: Path) -> list[Problem]:
     return []
 
 
-def _model(out: _Problems, folder: Path, data: dict, desc: Path, lines: Any):
-    """The compiled MJCF the description names (None, and a problem, when it does not load)."""
-    name = data.get("mjcf")
-    if not name:
-        out.add(desc, "no mjcf (the robot's MJCF file, relative to the folder)", None, "mjcf")
-        return None
-    path = folder / str(name)
+def _model(out: _Problems, folder: Path, data: dict, desc: Path, lines: Any) -> tuple[Any, str]:
+    """The compiled MJCF the description names, or the one converted from its URDF (None, and
+    a problem, when it does not load), and how messages name the model ("the MJCF", "the URDF x")."""
+    given = [k for k in ("mjcf", "urdf") if data.get(k)]
+    if len(given) != 1:
+        out.add(
+            desc,
+            "give the robot's model as mjcf: (an MJCF file) or urdf: (a URDF the loader converts), exactly one",
+            lines.line((given[-1],)) if given else None,
+            "mjcf",
+        )
+        return None, "the MJCF"
+    key, name = given[0], str(data[given[0]])
+    path = folder / name
+    what = "the MJCF" if key == "mjcf" else f"the URDF {name!r}"
     if not path.is_file():
-        out.add(path, f"the MJCF {name!r} is not in the folder", lines.line(("mjcf",)), "mjcf")
-        return None
+        out.add(path, f"{what} is not in the folder", lines.line((key,)), key)
+        return None, what
     from rlfd_study.robot.mjcf import load_model
 
+    if key == "urdf":
+        from rlfd_study.robot.urdf import cached_mjcf, urdf_problems
+
+        found = urdf_problems(path)
+        for message, line in found:
+            out.add(path, message, line)
+        if found:
+            return None, what
+        try:
+            path = cached_mjcf(path, [str(data.get("gaze_site"))])
+        except InputError as exc:
+            for p in exc.problems:
+                out.add(Path(p.file) if p.file else path, p.message, p.line)
+            return None, what
     try:
-        return load_model(path)
+        return load_model(path), what
     except Exception as exc:  # MuJoCo's compile error, reported as input
         out.add(path, f"the MJCF does not compile: {exc}")
-        return None
+        return None, what
 
 
 def _id(model, kind: str, name: str) -> int:
@@ -154,16 +179,16 @@ def _id(model, kind: str, name: str) -> int:
     return int(mujoco.mj_name2id(model, obj, name))
 
 
-def _check_mjcf_joint(out: _Problems, model, name: str, desc: Path, line: int | None) -> None:
+def _check_mjcf_joint(out: _Problems, model, what: str, name: str, desc: Path, line: int | None) -> None:
     jid = _id(model, "joint", str(name))
     if jid < 0:
-        out.add(desc, f"joint {name!r} of the joint table is not in the MJCF", line, f"joints.{name}")
+        out.add(desc, f"joint {name!r} of the joint table is not in {what}", line, f"joints.{name}")
     elif not model.jnt_limited[jid]:
-        out.add(desc, f"joint {name!r} has no range (limit) in the MJCF", line, f"joints.{name}")
+        out.add(desc, f"joint {name!r} has no range (limit) in {what}", line, f"joints.{name}")
 
 
-def _check_correspondence(out: _Problems, folder: Path, data: dict, model, table: dict) -> None:
-    """Every joint the correspondence drives must be in the MJCF and the joint table."""
+def _check_correspondence(out: _Problems, folder: Path, data: dict, model, what: str, table: dict) -> None:
+    """Every joint the correspondence drives must be in the MJCF (or URDF) and the joint table."""
     from rlfd_study.yamlload import load_with_lines
 
     name = data.get("correspondence")
@@ -190,7 +215,7 @@ def _check_correspondence(out: _Problems, folder: Path, data: dict, model, table
         for joint in joints if isinstance(joints, list) else []:
             line = lines.line(("entries", i, "joints"))
             if model is not None and _id(model, "joint", str(joint)) < 0:
-                out.add(path, f"joint {joint!r} is not in the MJCF", line, f"entries.{i}.joints")
+                out.add(path, f"joint {joint!r} is not in {what}", line, f"entries.{i}.joints")
             elif joint not in table:
                 out.add(
                     path, f"joint {joint!r} is not in robot.yaml's joint table", line, f"entries.{i}.joints"

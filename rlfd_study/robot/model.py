@@ -133,6 +133,9 @@ class Robot:
     kinematics: Kinematics
     #: the height (m) of the platform it stands on in a stimulus (0: the floor; NAO: a table)
     platform_m: float = 0.0
+    #: the files it is built from (robot.yaml, its MJCF or URDF, the URDF's meshes): what the
+    #: inputs hash of a study covers for a lab's robot folder
+    files: tuple[Path, ...] = ()
 
     @property
     def n_joints(self) -> int:

@@ -948,7 +948,7 @@ class StudyConfig(_Strict):
         description="the robot that watches the instructor: a name in the robot registry "
         "(rlfd_study.robot.registry.ROBOTS; bundled: pepper, SoftBank's 1.2 m Pepper, and nao, "
         "SoftBank's 0.58 m NAO, staged on a table), or the path of a robot folder (relative to "
-        "the study file: its MJCF, robot.yaml and correspondence.yaml; docs/ROBOTS.md)",
+        "the study file: its MJCF or URDF, robot.yaml and correspondence.yaml; docs/ROBOTS.md)",
     )
     mocap: MocapConfig = MocapConfig()
     skills: dict[str, SkillConfig]

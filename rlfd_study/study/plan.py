@@ -153,8 +153,10 @@ def _file_hashes(cfg: StudyConfig, skill: str) -> dict:
     hashes = {p.name: file_sha256(p) for p in src.files}
     robot = load_robot(cfg.robot_ref())
     if is_robot_folder(cfg.robot):  # a lab's robot folder: an edit of its files re-renders
-        for f in (robot.mjcf, robot.mjcf.parent / "robot.yaml"):
-            hashes[f"robot:{f.name}"] = file_sha256(f)
+        folder = robot.files[1].parent  # files: its MJCF or URDF, robot.yaml, then the URDF's meshes
+        for f in robot.files:
+            inside = f.is_relative_to(folder) and f.parent != folder  # a mesh in a subfolder
+            hashes[f"robot:{f.relative_to(folder).as_posix() if inside else f.name}"] = file_sha256(f)
     corr = cfg.engagement.correspondence  # the file in effect: an edit of the bundled one re-renders too
     path = cfg.resolve(corr) if corr else robot.correspondence
     if path.is_file():
