@@ -5,6 +5,9 @@ off-screen frame with the robot in view."""
 
 from __future__ import annotations
 
+import dataclasses
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -213,3 +216,42 @@ def test_every_robot_renders_every_mode_within_limits_and_in_frame(robot, mode, 
     assert [int(w.number) for w in data.warning] == [0] * len(data.warning)
     info = P.render_clip(motion, traj, tmp_path / f"{mode}.mp4", render, staging)
     assert info.frames == motion.n_frames and (tmp_path / f"{mode}.mp4").stat().st_size > 0
+
+
+def _staged_head_px(robot, width: int = 1280, height: int = 720) -> float:
+    """The height (px) of the robot's head (its head pitch body's largest geom, as a bounding
+    sphere) at rest in the fitted staged frame of the demo clip."""
+    from rlfd_study.data import DEMO_BVH
+    from rlfd_study.mocap.load import load_motion
+    from rlfd_study.render import pipeline as P
+    from rlfd_study.render.cameras import project
+
+    motion = load_motion(DEMO_BVH).resample(30.0).clip_frames(0, 30)
+    actors = P.default_actors(motion, 2.0, robot=robot)
+    scene = P.stimulus_scene(
+        P.Staging("staged", 2.0, actors=actors, robot=robot), P.RenderSettings(width, height)
+    )
+    m, data = scene.model, mujoco.MjData(scene.model)
+    first = dataclasses.replace(actors, instructor_qpos=actors.instructor_qpos[:1])
+    data.qpos[:] = P.frame_qpos(scene, first, SimpleNamespace(angles=robot.rest_pose[None]))[0]
+    mujoco.mj_kinematics(m, data)
+    body = m.jnt_bodyid[m.joint(robot.prefix + robot.joint_names[robot.head[1]]).id]
+    g = max((g for g in range(m.ngeom) if m.geom_bodyid[g] == body), key=lambda g: m.geom_rbound[g])
+    up = np.asarray(scene.camera.xyaxes())[3:]
+    ends = data.geom_xpos[g] + np.outer([1, -1], m.geom_rbound[g] * up)
+    return float(np.ptp(project(scene.camera, ends, width, height)[:, 1]))
+
+
+def test_nao_stands_downstage_facing_the_instructor_and_its_head_reads_larger():
+    """NAO's staging hint puts it nearer the audience (the camera's side), turned to the
+    instructor: its head is drawn at least 1.3 times as tall as on the instructor's line.
+    Pepper (no hint) stands at (d, 0, 0) facing -x exactly, as before."""
+    nao, pepper = load_robot("nao"), load_robot("pepper")
+    pose = nao.base_pose(2.0)
+    assert nao.downstage_m > 0 and pose.pos[1] == -nao.downstage_m
+    facing = np.array([np.cos(pose.yaw), np.sin(pose.yaw)])
+    np.testing.assert_allclose(facing, -pose.pos[:2] / np.linalg.norm(pose.pos[:2]), atol=1e-12)
+    p = pepper.base_pose(2.0)
+    assert p.pos.tolist() == [2.0, 0.0, 0.0] and p.yaw == float(np.pi)
+    on_line = _staged_head_px(dataclasses.replace(nao, downstage_m=0.0))
+    assert _staged_head_px(nao) > 1.3 * on_line

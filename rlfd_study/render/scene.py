@@ -249,7 +249,7 @@ def _attach_actors(stage: Any, spec: SceneSpec) -> None:
             frame=stage.worldbody.add_frame(pos=list(pos), quat=list(quat)),
         )
         if actors.robot.platform_m > 0:
-            _add_platform(stage, (pos[0], pos[1]), float(pos[2]))
+            _add_platform(stage, (pos[0], pos[1]), float(pos[2]), quat)
 
 
 #: the table a small robot stands on (``Robot.platform_m`` > 0): half sizes of its top (m,
@@ -261,11 +261,14 @@ PLATFORM_LEG = (0.022, 0.05)
 PLATFORM_RGBA = (0.66, 0.53, 0.40, 1.0)
 
 
-def _add_platform(stage: Any, centre: tuple[float, float], height: float) -> None:
-    """A table under the robot's base (its top at ``height``), not part of the actors (the
-    camera fit frames the robot on it; the instructor-alone clip has neither)."""
+def _add_platform(
+    stage: Any, centre: tuple[float, float], height: float, quat: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0)
+) -> None:
+    """A table under the robot's base (its top at ``height``), turned as the robot (``quat``),
+    not part of the actors (the camera fit frames the robot on it; the instructor-alone clip
+    has neither)."""
     mujoco = import_mujoco()
-    body = stage.worldbody.add_body(name="platform", pos=[centre[0], centre[1], 0.0])
+    body = stage.worldbody.add_body(name="platform", pos=[centre[0], centre[1], 0.0], quat=list(quat))
     hx, hy = PLATFORM_HALF
     common = dict(contype=0, conaffinity=0, rgba=list(PLATFORM_RGBA))
     body.add_geom(

@@ -9,7 +9,8 @@ problem an InputError at the file, line and key. The robot's forward kinematics 
 (``head``: yaw, pitch; ``left_arm``/``right_arm``: shoulder pitch, roll, elbow yaw, roll;
 ``trunk``: pitch, roll; an arm or the trunk may be ``[]``), ``envelope`` (a list of rest-pose
 changes), ``groups`` (name: joints), ``fk_bodies`` (FK point -> MJCF body) and, optional,
-``staging`` (``platform_m``: the height of the table it stands on in a stimulus) and ``scene``
+``staging`` (``platform_m``: the height of the table it stands on in a stimulus;
+``downstage_m``: how far toward the audience it stands, turned to the instructor) and ``scene``
 (default: the MJCF). See ``rlfd_study/data/robots/pepper/robot.yaml`` and ``.../nao/robot.yaml``.
 """
 
@@ -35,7 +36,7 @@ _CHAINS = {"head": (2,), "left_arm": (4, 0), "right_arm": (4, 0), "trunk": (2, 0
 _KEYS = (*_NAMES, *_FILES, "joints", "rest", "chains", "envelope", "groups", "fk_bodies")
 #: keys a robot.yaml may leave out, and their defaults (scene: the MJCF itself)
 _OPTIONAL: dict[str, object] = {"scene": None, "staging": {}, "urdf": None}
-_STAGING = ("platform_m",)
+_STAGING = ("platform_m", "downstage_m")
 
 
 @dataclass(frozen=True)
@@ -60,6 +61,7 @@ class Description:
     groups: dict[str, list[int]]
     fk_bodies: dict[str, str]
     platform_m: float = 0.0
+    downstage_m: float = 0.0
     #: the files of the folder it is built from: robot.yaml, its MJCF or URDF (and the URDF's meshes)
     files: tuple[Path, ...] = ()
     #: the URDF robot.yaml names (``mjcf`` is then the converted MJCF), or None
@@ -96,6 +98,7 @@ class Description:
             fk_bodies=self.fk_bodies,
             kinematics=kinematics,
             platform_m=self.platform_m,
+            downstage_m=self.downstage_m,
             files=self.files,
         )
 
@@ -214,6 +217,9 @@ def read_description(path: str | Path) -> Description:
     platform_m = r.number(staging.get("platform_m", 0.0), ("staging", "platform_m"), "m")
     if not 0 <= platform_m <= 2:
         raise r.fail(("staging", "platform_m"), f"expected a height from 0 to 2 m, got {platform_m}")
+    downstage_m = r.number(staging.get("downstage_m", 0.0), ("staging", "downstage_m"), "m")
+    if not 0 <= downstage_m <= 2:
+        raise r.fail(("staging", "downstage_m"), f"expected a distance from 0 to 2 m, got {downstage_m}")
     fk_bodies = {str(k): str(v) for k, v in r.mapping(data["fk_bodies"], ("fk_bodies",)).items()}
     for k in fk_bodies:
         if k not in BodyPoints._fields:
@@ -233,6 +239,7 @@ def read_description(path: str | Path) -> Description:
         groups=groups,
         fk_bodies=fk_bodies,
         platform_m=platform_m,
+        downstage_m=downstage_m,
         files=sources,
         urdf=urdf_file,
     )

@@ -133,6 +133,9 @@ class Robot:
     kinematics: Kinematics
     #: the height (m) of the platform it stands on in a stimulus (0: the floor; NAO: a table)
     platform_m: float = 0.0
+    #: how far (m) it stands toward the audience (-y, the side the cameras film from) off the
+    #: instructor's line, turned to face the instructor (0: on the line; NAO: nearer the camera)
+    downstage_m: float = 0.0
     #: the files it is built from (robot.yaml, its MJCF or URDF, the URDF's meshes): what the
     #: inputs hash of a study covers for a lab's robot folder
     files: tuple[Path, ...] = ()
@@ -160,9 +163,11 @@ class Robot:
         return J.rate_limit(angles, self.velocity, fps, start)
 
     def base_pose(self, distance_m: float) -> BasePose:
-        """Where it stands in a stimulus: at ``(distance, 0, platform)`` facing -x, toward the
-        instructor at the origin facing +x (on the floor, or on its platform's top)."""
-        return BasePose(np.array([float(distance_m), 0.0, float(self.platform_m)]), float(np.pi))
+        """Where it stands in a stimulus: at ``(distance, -downstage, platform)`` facing the
+        instructor at the origin (who faces +x), on the floor or on its platform's top; with
+        ``downstage_m`` 0 (Pepper) at ``(distance, 0, 0)`` facing -x."""
+        d, side = float(distance_m), float(self.downstage_m)
+        return BasePose(np.array([d, -side, float(self.platform_m)]), float(np.pi - np.arctan2(side, d)))
 
     def world_to_torso(self, points_world: np.ndarray, angles: np.ndarray, base_pos: Any, base_yaw: float):
         """World points (..., 3) into its torso frame (paper Fig. attention-tf); ``angles``

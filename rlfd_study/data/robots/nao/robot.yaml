@@ -85,9 +85,13 @@ envelope:
   - {LShoulderPitch: 0.0, RShoulderPitch: 0.0, LShoulderRoll: 1.3, RShoulderRoll: -1.3, LElbowRoll: -0.035, RElbowRoll: 0.035}
 
 # How it is staged: a 0.58 m robot stands on a table (as labs show a NAO), so that its head
-# and arms read at the instructor's scale. platform_m: the table top's height above the floor.
+# and arms read at the instructor's scale. platform_m: the table top's height above the floor;
+# downstage_m: how far nearer the audience (the camera's side) it stands off the instructor's
+# line, turned to face the instructor: nearer the camera than the instructor, whose height sets
+# the camera's distance, NAO's head is drawn larger (docs/ROBOTS.md, Staging).
 staging:
   platform_m: 0.72
+  downstage_m: 0.8
 
 # The joint groups the QA report gives figures for (columns <group>_at_velocity_limit, ...).
 groups:
