@@ -43,6 +43,38 @@ def test_measured_lag_finds_the_shift():
     assert lag0 == 0
 
 
+def _smooth_noise(n: int, k: int, seed: int) -> np.ndarray:
+    """(n, k) band-limited random signals (a moving average of white noise), no period."""
+    x = np.random.default_rng(seed).normal(size=(n + 20, k))
+    return np.stack([np.convolve(x[:, j], np.ones(9) / 9, "valid")[:n] for j in range(k)], axis=1)
+
+
+@pytest.mark.parametrize("delay", [1, 2, 15, 30, 31, 60])
+def test_measured_lag_is_exact_for_a_signal_delayed_by_whole_frames(delay):
+    """The robot holds its rest value until the buffer fills, then plays the instructor's
+    frames ``delay`` late, as delay_and_limit does: the lag is exactly the delay (an
+    off-by-one in the window would read delay +- 1), the correlation 1."""
+    human = _smooth_noise(600, 6, seed=delay)
+    robot = np.vstack([np.full((delay, 6), 0.3), human[:-delay]])
+    lag, r = M.measured_lag(human, robot, 120)
+    assert lag == float(delay) and r == pytest.approx(1.0, abs=1e-12)
+
+
+def test_measured_lag_resolves_part_of_a_frame_and_the_trail_of_a_velocity_limit():
+    """Half a frame more (linear interpolation between frames) reads within 0.1 of 30.5; the
+    same delayed signal through a velocity limit it often reaches trails it: more than 30."""
+    from rlfd_study.robot.joints import rate_limit
+
+    human = _smooth_noise(600, 4, seed=3)
+    late = 0.5 * (human[:-31] + human[1:-30])  # human at t - 30.5
+    robot = np.vstack([np.zeros((31, 4)), late])
+    assert abs(M.measured_lag(human, robot, 90)[0] - 30.5) <= 0.1
+    delayed = np.vstack([np.zeros((30, 4)), human[:-30]])
+    steps = np.abs(np.diff(human, axis=0))
+    limited = rate_limit(delayed, np.quantile(steps, 0.5, axis=0) * 30.0, 30.0)
+    assert M.measured_lag(human, limited, 90)[0] >= 30.5
+
+
 def test_gaze_miss_is_zero_when_aimed_and_grows_when_not():
     from rlfd_study.engagement.gaze import gaze_angles
 

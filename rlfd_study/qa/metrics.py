@@ -98,23 +98,50 @@ def at_joint_limit(robot: Robot, angles: np.ndarray, cols: list[int]) -> np.ndar
     return np.any((a <= lower + JOINT_LIMIT_RAD) | (a >= upper - JOINT_LIMIT_RAD), axis=1)
 
 
-def measured_lag(human: np.ndarray, robot: np.ndarray, max_lag: int) -> tuple[int, float]:
-    """The lag (frames) at which ``robot`` (T, K) best follows ``human`` (T, K), from the
-    cross-correlation of the mean-removed signals over lags 0..max_lag, and the correlation
-    there (Pearson over all K columns together). Robot frames are compared with the
-    instructor's frames ``lag`` earlier."""
+def measured_lag(human: np.ndarray, robot: np.ndarray, max_lag: int) -> tuple[float, float]:
+    """The lag (frames) at which ``robot`` (T, K) best follows ``human`` (T, K), and the
+    correlation there (Pearson over all K columns together).
+
+    The cross-correlation of the mean-removed signals is taken at whole lags 0..max_lag, robot
+    frame ``t`` against instructor frame ``t - lag`` (the robot's first ``lag`` frames, the
+    rest pose while the delay buffer fills, are outside the window); the lag is its peak
+    refined to a tenth of a frame by the parabola through the peak and its two neighbours,
+    so a robot that trails the delay by part of a frame (its velocity limits on fast
+    movements) reads e.g. 30.8 and not 31. A signal delayed by exactly N frames gives N.0;
+    the correlation is that of the whole-frame peak."""
     h = np.asarray(human, dtype=float)
     r = np.asarray(robot, dtype=float)
-    best, best_c = 0, -np.inf
-    for lag in range(0, min(max_lag, len(h) - 2) + 1):
+    n_lags = min(max_lag, len(h) - 2) + 1
+    corr = np.full(n_lags, -np.inf)
+    for lag in range(n_lags):
         a, b = h[: len(h) - lag], r[lag:]
         a = a - a.mean(axis=0)
         b = b - b.mean(axis=0)
         den = np.sqrt(np.sum(a * a) * np.sum(b * b))
-        c = float(np.sum(a * b) / den) if den > 0 else -np.inf
-        if c > best_c:
-            best, best_c = lag, c
-    return best, (best_c if np.isfinite(best_c) else float("nan"))
+        corr[lag] = float(np.sum(a * b) / den) if den > 0 else -np.inf
+    best = int(np.argmax(corr))
+    if not np.isfinite(corr[best]):
+        return 0.0, float("nan")
+    inside = 0 < best < n_lags - 1  # a peak at an end of the lags is not refined
+    return round(best + (_peak_offset(h, r, best) if inside else 0.0), 1), float(corr[best])
+
+
+def _peak_offset(h: np.ndarray, r: np.ndarray, lag: int) -> float:
+    """The offset from ``lag`` (within half a frame) of the maximum of the parabola through
+    the correlations at ``lag - 1``, ``lag``, ``lag + 1``, all three over the same robot frames
+    (``lag + 1`` on), so that a window's edge does not tilt the parabola."""
+    c = []
+    for k in (lag - 1, lag, lag + 1):
+        a, b = h[lag + 1 - k : len(h) - k], r[lag + 1 :]
+        a = a - a.mean(axis=0)
+        b = b - b.mean(axis=0)
+        den = np.sqrt(np.sum(a * a) * np.sum(b * b))
+        if not den > 0:
+            return 0.0
+        c.append(float(np.sum(a * b) / den))
+    lo, mid, hi = c
+    curve = lo - 2 * mid + hi
+    return float(np.clip(0.5 * (lo - hi) / curve, -0.5, 0.5)) if curve < 0 else 0.0
 
 
 def arm_directions(run: StimulusRun) -> tuple[np.ndarray, np.ndarray]:
@@ -200,16 +227,17 @@ def limit_metrics(run: StimulusRun) -> dict[str, float]:
 
 
 def imitation_metrics(run: StimulusRun) -> dict[str, float]:
-    """Imitation lag measured by cross-correlating the arm directions (frames; compare
-    with the configured ``delay_frames``) and fidelity: the correlation of Pepper's arm
-    directions with the instructor's at that lag."""
+    """Imitation lag measured by cross-correlating the arm directions (frames, to a tenth:
+    the configured ``delay_frames`` plus what the robot's limits add, up to about a frame
+    where its arms move at their velocity limits or rest at a range end) and fidelity: the
+    correlation of the robot's arm directions with the instructor's at that lag."""
     tr = run.trajectory
     keys = ("imitation_lag_frames", "imitation_delay_frames", "imitation_fidelity_r")
     if tr.fidelity is None:
         return dict.fromkeys(keys, NAN)
     hum, rob = arm_directions(run)
     lag, r = measured_lag(hum, rob, int(round(MAX_LAG_S * run.fps)) + tr.delay_frames)
-    return dict(zip(keys, (float(lag), float(tr.delay_frames), r)))
+    return dict(zip(keys, (lag, float(tr.delay_frames), r)))
 
 
 def moving_share(

@@ -120,7 +120,7 @@ TABLES: dict[str, tuple[Column, ...]] = {
         Column("arm_in_body", "arm through its body", "0 %", percent=True),
     ),
     "Imitation": (
-        Column("imitation_lag_frames", "measured lag (frames)", "= delay"),
+        Column("imitation_lag_frames", "measured lag (frames)", "delay to delay + 1"),
         Column("imitation_delay_frames", "delay (frames)"),
         Column("imitation_fidelity_r", "fidelity r"),
     ),
@@ -323,7 +323,7 @@ def _imitation_panel(ax, run: StimulusRun, t: np.ndarray) -> None:
         ax.plot(t, np.degrees(np.arcsin(np.clip((hum if who == "human" else rob)[:, z], -1, 1))), **style)
     ax.set_ylabel("elevation deg", fontsize=8)
     ax.set_title(
-        f"imitation: measured lag {lag} frames (configured {tr.delay_frames}), r = {r:.2f}", fontsize=8
+        f"imitation: measured lag {lag:.1f} frames (configured {tr.delay_frames}), r = {r:.2f}", fontsize=8
     )
     ax.legend(loc="upper right", fontsize=6, ncol=4)
 
