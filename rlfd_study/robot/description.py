@@ -4,12 +4,13 @@ The file sits in the robot's folder beside its MJCF, scene and correspondence (w
 it gives); :func:`read_description` checks it and returns a :class:`Description`, every
 problem an InputError at the file, line and key. The robot's forward kinematics is code
 (:mod:`.registry` pairs the two into a :class:`~.model.Robot`). Keys: ``name``, ``title``,
-``mjcf``, ``scene``, ``correspondence``, ``root_body``, ``gaze_site``, ``joints`` (name:
+``mjcf`` or ``urdf`` (exactly one: a URDF is converted by :mod:`.urdf`), ``scene``, ``correspondence``, ``root_body``, ``gaze_site``, ``joints`` (name:
 [lower, upper, velocity], array order), ``rest`` (name: angle, every joint), ``chains``
 (``head``: yaw, pitch; ``left_arm``/``right_arm``: shoulder pitch, roll, elbow yaw, roll;
 ``trunk``: pitch, roll; an arm or the trunk may be ``[]``), ``envelope`` (a list of rest-pose
 changes), ``groups`` (name: joints), ``fk_bodies`` (FK point -> MJCF body) and, optional,
-``staging`` (``platform_m``: the height of the table it stands on in a stimulus) and ``scene``
+``staging`` (``platform_m``: the height of the table it stands on in a stimulus;
+``downstage_m``: how far toward the audience it stands, turned to the instructor) and ``scene``
 (default: the MJCF). See ``rlfd_study/data/robots/pepper/robot.yaml`` and ``.../nao/robot.yaml``.
 """
 
@@ -27,13 +28,15 @@ if TYPE_CHECKING:
     from rlfd_study.robot.model import Kinematics, Robot
 
 _FILES = ("mjcf", "scene", "correspondence")
+#: the keys that name the robot's model: exactly one of them
+_MODEL_KEYS = ("mjcf", "urdf")
 _NAMES = ("name", "title", "root_body", "gaze_site")
 #: chain -> the joint counts it may have (an arm or the trunk may be absent: [])
 _CHAINS = {"head": (2,), "left_arm": (4, 0), "right_arm": (4, 0), "trunk": (2, 0)}
 _KEYS = (*_NAMES, *_FILES, "joints", "rest", "chains", "envelope", "groups", "fk_bodies")
 #: keys a robot.yaml may leave out, and their defaults (scene: the MJCF itself)
-_OPTIONAL: dict[str, object] = {"scene": None, "staging": {}}
-_STAGING = ("platform_m",)
+_OPTIONAL: dict[str, object] = {"scene": None, "staging": {}, "urdf": None}
+_STAGING = ("platform_m", "downstage_m")
 
 
 @dataclass(frozen=True)
@@ -58,6 +61,11 @@ class Description:
     groups: dict[str, list[int]]
     fk_bodies: dict[str, str]
     platform_m: float = 0.0
+    downstage_m: float = 0.0
+    #: the files of the folder it is built from: robot.yaml, its MJCF or URDF (and the URDF's meshes)
+    files: tuple[Path, ...] = ()
+    #: the URDF robot.yaml names (``mjcf`` is then the converted MJCF), or None
+    urdf: Path | None = None
 
     @property
     def arms(self) -> dict[str, list[int]]:
@@ -90,6 +98,8 @@ class Description:
             fk_bodies=self.fk_bodies,
             kinematics=kinematics,
             platform_m=self.platform_m,
+            downstage_m=self.downstage_m,
+            files=self.files,
         )
 
     @property
@@ -140,6 +150,17 @@ def read_description(path: str | Path) -> Description:
     if unknown:
         raise r.fail((unknown[0],), f"unknown keys {unknown}; expected {', '.join((*_KEYS, *_OPTIONAL))}")
     data = {**_OPTIONAL, **data}
+    given = [k for k in _MODEL_KEYS if data.get(k) is not None]
+    if len(given) != 1:
+        raise r.fail(
+            (given[-1],) if given else (),
+            "give the robot's model as mjcf: (an MJCF file) or urdf: (a URDF, converted), exactly one",
+        )
+    model_key = given[0]
+    if model_key == "urdf":
+        if data["scene"] is not None:
+            raise r.fail(("scene",), "a URDF folder's scene is its converted MJCF: leave scene out")
+        data["mjcf"] = data["urdf"]  # checked as a file below, then converted
     if data["scene"] is None:
         data["scene"] = data.get("mjcf")
     missing = [k for k in _KEYS if k not in data]
@@ -149,7 +170,16 @@ def read_description(path: str | Path) -> Description:
     files: dict[str, Any] = {k: (path.parent / str(data[k])).resolve() for k in _FILES}  # its Path fields
     for k, f in files.items():
         if not f.is_file():
-            raise r.fail((k,), f"{f} not found (a path relative to {path.parent})")
+            key = model_key if k in ("mjcf", "scene") and model_key == "urdf" else k
+            raise r.fail((key,), f"{f} not found (a path relative to {path.parent})")
+    urdf_file = None
+    sources: tuple[Path, ...] = (files["mjcf"], path.resolve())
+    if model_key == "urdf":
+        from rlfd_study.robot import urdf
+
+        urdf_file = files["mjcf"]
+        sources = (urdf_file, path.resolve(), *urdf.mesh_files(urdf_file))
+        files["mjcf"] = files["scene"] = urdf.cached_mjcf(urdf_file, [names["gaze_site"]])
     table = r.mapping(data["joints"], ("joints",))
     index = {str(n): i for i, n in enumerate(table)}
     limits = []
@@ -187,6 +217,9 @@ def read_description(path: str | Path) -> Description:
     platform_m = r.number(staging.get("platform_m", 0.0), ("staging", "platform_m"), "m")
     if not 0 <= platform_m <= 2:
         raise r.fail(("staging", "platform_m"), f"expected a height from 0 to 2 m, got {platform_m}")
+    downstage_m = r.number(staging.get("downstage_m", 0.0), ("staging", "downstage_m"), "m")
+    if not 0 <= downstage_m <= 2:
+        raise r.fail(("staging", "downstage_m"), f"expected a distance from 0 to 2 m, got {downstage_m}")
     fk_bodies = {str(k): str(v) for k, v in r.mapping(data["fk_bodies"], ("fk_bodies",)).items()}
     for k in fk_bodies:
         if k not in BodyPoints._fields:
@@ -206,6 +239,9 @@ def read_description(path: str | Path) -> Description:
         groups=groups,
         fk_bodies=fk_bodies,
         platform_m=platform_m,
+        downstage_m=downstage_m,
+        files=sources,
+        urdf=urdf_file,
     )
 
 
