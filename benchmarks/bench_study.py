@@ -2,10 +2,10 @@
 from measured CPU time, or measured (``--measure``: renders the whole study).
 
     python benchmarks/bench_study.py [--study configs/study-offline.yaml] [--sample 24] [--jobs N]
-    python benchmarks/bench_study.py --measure [--jobs 2]     # the real thing, ~15 min on 2 cores
+    python benchmarks/bench_study.py --measure [--jobs 2]     # the real thing, ~13 min on 2 cores
 
 *Projection* (default, what a loaded machine can still tell): the study's own plan gives
-every video and its length (robot videos and instructor-alone clips, each skill as staged:
+every video render renders (a video two phases share counts once) and its length (robot videos and instructor-alone clips, each skill as staged:
 loops, equal length). For each skill, the real pipeline pieces run with the study's render
 settings: staging, the full robot trajectory (attention + imitation), the scene with its
 fitted camera, the moving window; then ``--sample`` frames spread over the whole clip go
@@ -35,7 +35,8 @@ from rlfd_study.robot.registry import load_robot
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 REPO = Path(__file__).resolve().parents[1]
-TARGET_MIN = 15.0
+#: on the developers' 2-core machine (the issue's target: 15 min on a slower one, <= 12 min here)
+TARGET_MIN = 12.0
 
 
 def load() -> str:
@@ -46,15 +47,18 @@ def cores() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
-def plan_frames(cfg) -> tuple[dict, list]:
-    """(skill -> frames as staged, [(role, skill), ...] one per video of the plan)."""
+def plan_frames(cfg) -> tuple[dict, list, int]:
+    """(skill -> frames as staged, [(role, skill), ...] one per video render renders, the
+    number of ids in the plan): a video two phases share is rendered once (shared_videos.py)."""
     from rlfd_study.study.plan import plan_study
+    from rlfd_study.study.shared_videos import share
     from rlfd_study.study.skills import skill_staging
 
-    plan = plan_study(cfg, hash_inputs=False)
+    plan = plan_study(cfg)
     frames = {s.skill: skill_staging(cfg, s.skill).motion.n_frames for s in plan}
     plan = sorted(plan, key=lambda s: s.stimulus_id)  # the order render hands them to the workers
-    return frames, [(getattr(s, "role", "robot"), s.skill) for s in plan]
+    rendered = share(plan, plan, {}).render
+    return frames, [(s.role, s.skill) for s in rendered], len(plan)
 
 
 def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
@@ -148,7 +152,8 @@ def measure(cfg, jobs: int) -> None:
         )
     verdict = "met" if wall / 60 <= TARGET_MIN else "NOT met"
     print(
-        f"MEASURED: {len(summary.rendered)} videos in {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU "
+        f"MEASURED: {summary.planned} ids: {len(summary.rendered)} videos rendered, {len(summary.shared)} ids "
+        f"shared (copies of a video another phase shows), in {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU "
         f"(--jobs {jobs}, {load()}); target <= {TARGET_MIN:g} min: {verdict}"
     )
 
@@ -181,10 +186,10 @@ def main() -> None:
     if args.measure:
         measure(cfg, jobs)
         return
-    frames, videos = plan_frames(cfg)
+    frames, videos, ids = plan_frames(cfg)
     total = {role: sum(frames[s] for ro, s in videos if ro == role) for role in ("robot", "instructor")}
     print(
-        f"plan: {len(videos)} videos, {sum(total.values())} frames "
+        f"plan: {ids} ids, {len(videos)} videos to render ({ids - len(videos)} ids shared), {sum(total.values())} frames "
         f"({sum(ro == 'robot' for ro, _ in videos)} robot videos, {total['robot']} frames; "
         f"{sum(ro == 'instructor' for ro, _ in videos)} instructor-alone, {total['instructor']} frames)"
     )
