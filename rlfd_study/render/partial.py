@@ -54,39 +54,61 @@ def moving_windows(
     max_fraction: float = MAX_FRACTION,
 ) -> np.ndarray | None:
     """``(T, 4)`` int rows ``(left, bottom, width, height)`` in pixels (GL convention), one per
-    row of ``qpos``: where frame ``t`` may differ from frame ``t - 1``, i.e. both actors and
-    their shadows on both frames, plus ``margin``. Row 0, and a frame whose window would cover
-    more than ``max_fraction`` of the frame, is the whole frame. None when the actors cannot be
-    bounded (no actor geom, a point behind the camera): render every frame whole."""
+    row of ``qpos``: where frame ``t`` may differ from frame ``t - 1``, i.e. every actor geom
+    that moved between them and its shadow, on both frames, plus ``margin`` (a geom that keeps
+    its pose, such as Pepper in the N mode, leaves its pixels alone). Row 0, and a frame whose
+    window would cover more than ``max_fraction`` of the frame, is the whole frame; a frame in
+    which nothing moved has an empty window. None when the actors cannot be bounded (no actor
+    geom, a point behind the camera): render every frame whole."""
     from rlfd_study.render.scene import actor_geoms
 
     mujoco = import_mujoco()
     model = scene.model
     data = mujoco.MjData(model)
     geoms = actor_geoms(model, scene.robot_prefix)
-    frames = len(qpos)
-    if not len(geoms.ids) or not frames:
+    frames, n = len(qpos), len(geoms.ids)
+    if not n or not frames:
         return None
     pts = _actor_extremes(model, data, geoms, qpos)
     sets = [pts, *_floor_shadows(model, pts)]
     px = _camera_pixels(scene, data, np.concatenate(sets), width, height)
     if px is None:
         return None
-    # each set lists its points frame by frame (_actor_extremes' order): regroup them by frame
-    per_frame = px.reshape(len(sets), frames, -1, 2).transpose(1, 0, 2, 3).reshape(frames, -1, 2)
-    lo = np.floor(per_frame.min(axis=1))
-    hi = np.ceil(per_frame.max(axis=1))
-    lo[1:] = np.minimum(lo[1:], lo[:-1])  # what frame t - 1 showed must be drawn over too
-    hi[1:] = np.maximum(hi[1:], hi[:-1])
-    x0 = np.clip(lo[:, 0] - margin, 0, width).astype(int)
-    y0 = np.clip(lo[:, 1] - margin, 0, height).astype(int)
-    x1 = np.clip(hi[:, 0] + margin, 0, width).astype(int)
-    y1 = np.clip(hi[:, 1] + margin, 0, height).astype(int)
-    out = np.stack([x0, y0, x1 - x0, y1 - y0], axis=1)
-    whole = (out[:, 2] <= 0) | (out[:, 3] <= 0) | (out[:, 2] * out[:, 3] > max_fraction * width * height)
+    # each set lists its points frame by frame, both ends of every geom (_actor_extremes' order):
+    # regroup them by frame and geom, and bound each geom on each frame
+    by_geom = px.reshape(len(sets), frames, 2, n, 6, 2).transpose(1, 3, 0, 2, 4, 5).reshape(frames, n, -1, 2)
+    glo, ghi = by_geom.min(axis=2), by_geom.max(axis=2)  # (frames, n, 2)
+    moved = _moved(model, data, geoms, qpos)  # (frames, n): pose changed since the frame before
+    inf = np.inf
+    lo = np.where(moved[1:, :, None], np.minimum(glo[1:], glo[:-1]), inf).min(axis=1)
+    hi = np.where(moved[1:, :, None], np.maximum(ghi[1:], ghi[:-1]), -inf).max(axis=1)
+    out = np.zeros((frames, 4), int)
+    some = moved[1:].any(axis=1)
+    x0 = np.clip(np.floor(lo[some, 0]) - margin, 0, width)
+    y0 = np.clip(np.floor(lo[some, 1]) - margin, 0, height)
+    x1 = np.clip(np.ceil(hi[some, 0]) + margin, 0, width)
+    y1 = np.clip(np.ceil(hi[some, 1]) + margin, 0, height)
+    w, h = np.maximum(x1 - x0, 0), np.maximum(y1 - y0, 0)
+    out[1:][some] = np.stack([x0, y0, w, h], axis=1).astype(int)
+    whole = out[:, 2] * out[:, 3] > max_fraction * width * height
     whole[0] = True
     out[whole] = (0, 0, width, height)
     return out
+
+
+def _moved(model: Any, data: Any, geoms: Any, qpos: np.ndarray) -> np.ndarray:
+    """``(frames, n_geoms)``: whether each actor geom's position or orientation differs from the
+    frame before (row 0: False)."""
+    mujoco = import_mujoco()
+    poses = np.empty((len(qpos), len(geoms.ids), 12))
+    for t, q in enumerate(np.atleast_2d(qpos)):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        poses[t, :, :3] = data.geom_xpos[geoms.ids]
+        poses[t, :, 3:] = data.geom_xmat[geoms.ids]
+    moved = np.zeros(poses.shape[:2], bool)
+    moved[1:] = np.any(poses[1:] != poses[:-1], axis=2)
+    return moved
 
 
 def window_fraction(windows: np.ndarray | None, width: int, height: int) -> float:
@@ -163,6 +185,8 @@ class WindowRenderer:
             frame = self.renderer.render()
             self.previous = frame.copy()
             return frame
+        if w == 0 or h == 0:  # nothing moved: the frame before, as it was
+            return self.previous.copy()
         mujoco = import_mujoco()
         r = self.renderer
         for cam in r.scene.camera:  # the sub-frustum over exactly the window's pixels
