@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 import pytest
+from test_faults import tiny_study
 from typer.testing import CliRunner
 
 from rlfd_study.cli import app
@@ -21,23 +22,15 @@ runner = CliRunner()
 def _study(tmp_path: Path) -> Path:
     """configs/smoke.yaml at 64x36 and 0.5 s: pilot I at 0.5 s, main I at 0.5 s (the same video)
     and the wave instructor-alone clip of each phase (the same video too)."""
-    text = (REPO / "configs" / "smoke.yaml").read_text()
-    for old, new in {
-        "width: 320": "width: 64",
-        "height: 180": "height: 36",
-        "seconds: 2.0": "seconds: 0.5",
-        "particles: 200": "particles: 20",
-        "dir: ../mocap": f"dir: {REPO / 'mocap'}",
-        "delays: [0.5, 1.0]": "delays: [0.5]",
-        "participants: 4      # all 2 orders of 2 delays, twice": "participants: 2",
-        "modes: [N, A, I, AI]": "modes: [I]",
-        "participants: 8      # a 4x4 Williams square, twice": "participants: 2",
-    }.items():
-        assert old in text, old
-        text = text.replace(old, new)
-    path = tmp_path / "study.yaml"
-    path.write_text(text)
-    return path
+    return tiny_study(
+        tmp_path,
+        **{
+            "delays: [0.5, 1.0]": "delays: [0.5]",
+            "participants: 4      # all 2 orders of 2 delays, twice": "participants: 2",
+            "modes: [N, A, I, AI]": "modes: [I]",
+            "participants: 8      # a 4x4 Williams square, twice": "participants: 2",
+        },
+    )
 
 
 def _render(study: Path, out: Path, *extra: str) -> str:
