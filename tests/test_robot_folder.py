@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fk_check import assert_fk_agrees_with_mujoco
 
 from rlfd_study.errors import InputError
 from rlfd_study.render.gl import import_mujoco
@@ -128,16 +129,9 @@ def test_a_robot_folder_loads_and_its_fk_agrees_with_mujoco(tmp_path):
     robot = build(_folder(tmp_path))
     assert robot.joint_names == ("pan", "tilt", "sh_pitch", "sh_roll", "el_yaw", "el_roll")
     assert robot.arms["R"] == [] and robot.trunk == [] and robot.scene == robot.mjcf
-    model = mujoco.MjModel.from_xml_path(str(robot.mjcf))
-    data = mujoco.MjData(model)
-    addr = robot.qpos_addresses(model)
-    poses = np.random.default_rng(2).uniform(robot.lower, robot.upper, size=(10, robot.n_joints))
-    fk = robot.kinematics.fk(poses)
-    for i, pose in enumerate(poses):
-        data.qpos[addr] = pose
-        mujoco.mj_kinematics(model, data)
-        np.testing.assert_allclose(fk.l_wrist[i], data.body("hand").xpos, atol=1e-6)
-        np.testing.assert_allclose(fk.gaze[i], data.site("eyes").xpos, atol=1e-6)
+    assert robot.fk_bodies["l_wrist"] == "hand" and robot.gaze_site == "eyes"
+    assert_fk_agrees_with_mujoco(robot, mujoco.MjModel.from_xml_path(str(robot.mjcf)), seed=2)
+    fk = robot.kinematics.fk(robot.rest_pose[None, :])
     assert np.isnan(fk.r_wrist).all()  # it has no right arm
 
 

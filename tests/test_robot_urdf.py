@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fk_check import assert_fk_agrees_with_mujoco
 from typer.testing import CliRunner
 
 from rlfd_study.cli import app
@@ -116,15 +117,8 @@ def test_a_urdf_folder_converts_into_the_cache_and_its_fk_agrees_with_mujoco(tmp
     np.testing.assert_allclose(model.site("eyes").pos, [0.06, 0, 0.06], atol=1e-9)
     assert model.numeric("velocity/tilt").data[0] == 3.5
     np.testing.assert_allclose(model.jnt_range[model.joint("el_roll").id], [-1.5, -0.03])
-    data = mujoco.MjData(model)
-    addr = robot.qpos_addresses(model)
-    poses = np.random.default_rng(3).uniform(robot.lower, robot.upper, size=(10, robot.n_joints))
-    fk = robot.kinematics.fk(poses)
-    for i, pose in enumerate(poses):
-        data.qpos[addr] = pose
-        mujoco.mj_kinematics(model, data)
-        np.testing.assert_allclose(fk.l_wrist[i], data.body("hand").xpos, atol=1e-6)
-        np.testing.assert_allclose(fk.gaze[i], data.site("eyes").xpos, atol=1e-6)
+    assert robot.fk_bodies["l_wrist"] == "hand" and robot.gaze_site == "eyes"
+    assert_fk_agrees_with_mujoco(robot, model, seed=3)
     # converted once: a second load reads the cached file
     mtime = robot.mjcf.stat().st_mtime_ns
     assert build(folder).mjcf == robot.mjcf and robot.mjcf.stat().st_mtime_ns == mtime
