@@ -6,12 +6,16 @@ import mujoco
 import numpy as np
 
 
-def assert_fk_agrees_with_mujoco(robot, model, *, seed: int, poses: int = 10) -> None:
-    """At ``poses`` random poses within the joint ranges: every ``fk_bodies`` point at its body,
-    the gaze point at the gaze site, the gaze direction along the site's x axis (1e-6 m)."""
+def random_poses(robot, n: int, *, seed: int) -> np.ndarray:
+    """``n`` poses drawn uniformly within the robot's joint ranges."""
+    return np.random.default_rng(seed).uniform(robot.lower, robot.upper, size=(n, robot.n_joints))
+
+
+def assert_fk_agrees_with_mujoco(robot, model, qs: np.ndarray) -> None:
+    """At each pose of ``qs``: every ``fk_bodies`` point at its body, the gaze point at the gaze
+    site, the gaze direction along the site's x axis (1e-6 m)."""
     data = mujoco.MjData(model)
     addr = robot.qpos_addresses(model)
-    qs = np.random.default_rng(seed).uniform(robot.lower, robot.upper, size=(poses, robot.n_joints))
     fk = robot.kinematics.fk(qs)
     for i, pose in enumerate(qs):
         data.qpos[addr] = pose

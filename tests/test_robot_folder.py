@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fk_check import assert_fk_agrees_with_mujoco
+from fk_check import assert_fk_agrees_with_mujoco, random_poses
 
 from rlfd_study.errors import InputError
 from rlfd_study.render.gl import import_mujoco
@@ -130,7 +130,9 @@ def test_a_robot_folder_loads_and_its_fk_agrees_with_mujoco(tmp_path):
     assert robot.joint_names == ("pan", "tilt", "sh_pitch", "sh_roll", "el_yaw", "el_roll")
     assert robot.arms["R"] == [] and robot.trunk == [] and robot.scene == robot.mjcf
     assert robot.fk_bodies["l_wrist"] == "hand" and robot.gaze_site == "eyes"
-    assert_fk_agrees_with_mujoco(robot, mujoco.MjModel.from_xml_path(str(robot.mjcf)), seed=2)
+    assert_fk_agrees_with_mujoco(
+        robot, mujoco.MjModel.from_xml_path(str(robot.mjcf)), random_poses(robot, 10, seed=2)
+    )
     fk = robot.kinematics.fk(robot.rest_pose[None, :])
     assert np.isnan(fk.r_wrist).all()  # it has no right arm
 

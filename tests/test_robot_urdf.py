@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fk_check import assert_fk_agrees_with_mujoco
+from fk_check import assert_fk_agrees_with_mujoco, random_poses
 from typer.testing import CliRunner
 
 from rlfd_study.cli import app
@@ -118,7 +118,7 @@ def test_a_urdf_folder_converts_into_the_cache_and_its_fk_agrees_with_mujoco(tmp
     assert model.numeric("velocity/tilt").data[0] == 3.5
     np.testing.assert_allclose(model.jnt_range[model.joint("el_roll").id], [-1.5, -0.03])
     assert robot.fk_bodies["l_wrist"] == "hand" and robot.gaze_site == "eyes"
-    assert_fk_agrees_with_mujoco(robot, model, seed=3)
+    assert_fk_agrees_with_mujoco(robot, model, random_poses(robot, 10, seed=3))
     # converted once: a second load reads the cached file
     mtime = robot.mjcf.stat().st_mtime_ns
     assert build(folder).mjcf == robot.mjcf and robot.mjcf.stat().st_mtime_ns == mtime

@@ -10,7 +10,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from fk_check import assert_fk_agrees_with_mujoco
+from fk_check import assert_fk_agrees_with_mujoco, random_poses
 
 from rlfd_study.render.gl import import_mujoco, make_renderer
 from rlfd_study.robot import mjcf
@@ -61,19 +61,8 @@ def test_joint_table_matches_the_mjcf_and_poses_lie_within_it(robot):
 
 def test_fk_agrees_with_mujoco_at_rest_and_envelope_poses(robot):
     model = mjcf.load_model(robot.mjcf)
-    data = mujoco.MjData(model)
-    addr = robot.qpos_addresses(model)
-    poses = _poses(robot)
-    fk = robot.kinematics.fk(poses)
-    for i, pose in enumerate(poses):
-        data.qpos[addr] = pose
-        mujoco.mj_kinematics(model, data)
-        for point, body in robot.fk_bodies.items():
-            np.testing.assert_allclose(getattr(fk, point)[i], data.body(body).xpos, atol=1e-6, err_msg=point)
-        site = data.site(robot.gaze_site)
-        np.testing.assert_allclose(fk.gaze[i], site.xpos, atol=1e-6)
-        np.testing.assert_allclose(fk.gaze_dir[i], site.xmat.reshape(3, 3)[:, 0], atol=1e-6)
-    assert data.body(robot.root_body).id == model.body(robot.root_body).id
+    assert_fk_agrees_with_mujoco(robot, model, _poses(robot))
+    assert model.body(robot.root_body).id >= 0
 
 
 def test_scene_renders_with_the_robot_in_view(robot):
@@ -116,7 +105,7 @@ def test_a_bad_robot_yaml_names_its_line_and_key(tmp_path):
 
 def test_fk_agrees_with_mujoco_at_random_poses(robot):
     """Within the joint ranges, anywhere (not only the poses the package uses)."""
-    assert_fk_agrees_with_mujoco(robot, mjcf.load_model(robot.mjcf), seed=7, poses=25)
+    assert_fk_agrees_with_mujoco(robot, mjcf.load_model(robot.mjcf), random_poses(robot, 25, seed=7))
 
 
 def test_chain_kinematics_of_peppers_mjcf_matches_peppers_own_closed_form():
