@@ -160,7 +160,10 @@ def test_sigint_with_two_jobs_stops_within_5s_a_killed_parent_takes_its_workers_
     text, _ = p.communicate(timeout=300)
     assert p.returncode == 0, text
     assert "removed 1 temporary file(s) left by an interrupted run" in text
-    assert f"rendered {total - before}, skipped {before} finished" in text, text
+    # the rest: rendered, or copied when the other phase's instructor clip is done (shared_videos.py)
+    made = re.search(r"rendered (\d+), (?:shared (\d+) \([^)]*\), )?skipped (\d+) finished", text)
+    assert made and int(made.group(1)) + int(made.group(2) or 0) == total - before, text
+    assert int(made.group(3)) == before, text
     assert n_rows(out) == total == len(_plan_ids(study, out))
     assert_nothing_partial(out)
 
