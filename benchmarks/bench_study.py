@@ -136,15 +136,14 @@ def skill_costs(cfg, skill: str, sample: int) -> dict[str, tuple[float, float]]:
     return out
 
 
-def measure(cfg, jobs: int) -> None:
+def measure(cfg, jobs: int, keep: str | None = None) -> None:
     from rlfd_study.study.run import RunRequest, render_study
 
     with tempfile.TemporaryDirectory() as tmp:
-        print(f"rendering the whole study with --jobs {jobs} ({load()}) ...", flush=True)
+        out = Path(keep) if keep else Path(tmp) / "out"
+        print(f"rendering the whole study with --jobs {jobs} into {out} ({load()}) ...", flush=True)
         t0, c0 = time.perf_counter(), os.times()
-        summary = render_study(
-            cfg, Path(tmp) / "out", RunRequest(jobs=jobs, progress=False, log=lambda s: None)
-        )
+        summary = render_study(cfg, out, RunRequest(jobs=jobs, progress=False, log=lambda s: None))
         wall = time.perf_counter() - t0
         c1 = os.times()
         cpu = (c1.user + c1.system + c1.children_user + c1.children_system) - (
@@ -164,6 +163,9 @@ def main() -> None:
     parser.add_argument("--sample", type=int, default=24, help="frames rendered per skill and role")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores)")
     parser.add_argument("--measure", action="store_true", help="render the whole study instead of projecting")
+    parser.add_argument(
+        "--keep", metavar="DIR", help="with --measure: render into DIR (a new folder) and keep it"
+    )
     args = parser.parse_args()
 
     from rlfd_study.study.config import load_study
@@ -184,7 +186,7 @@ def main() -> None:
         f"{r.shadow_size}; {n_cores} cores, --jobs {jobs}, LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}; {load()}"
     )
     if args.measure:
-        measure(cfg, jobs)
+        measure(cfg, jobs, args.keep)
         return
     frames, videos, ids = plan_frames(cfg)
     total = {role: sum(frames[s] for ro, s in videos if ro == role) for role in ("robot", "instructor")}
