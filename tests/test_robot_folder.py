@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fk_check import assert_fk_agrees_with_mujoco, random_poses
+from robot_folders import write_robot_folder
 
 from rlfd_study.errors import InputError
 from rlfd_study.render.gl import import_mujoco
@@ -117,12 +118,7 @@ entries:
 
 
 def _folder(root: Path, mjcf: str = MJCF, robot: str = ROBOT_YAML, corr: str = CORRESPONDENCE) -> Path:
-    folder = root / "panbot"
-    folder.mkdir()
-    (folder / "panbot.xml").write_text(mjcf)
-    (folder / "robot.yaml").write_text(robot)
-    (folder / "correspondence.yaml").write_text(corr)
-    return folder
+    return write_robot_folder(root, {"panbot.xml": mjcf, "robot.yaml": robot, "correspondence.yaml": corr})
 
 
 def test_a_robot_folder_loads_and_its_fk_agrees_with_mujoco(tmp_path):

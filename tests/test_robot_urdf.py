@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fk_check import assert_fk_agrees_with_mujoco, random_poses
+from robot_folders import write_robot_folder
 from typer.testing import CliRunner
 
 from rlfd_study.cli import app
@@ -89,12 +90,7 @@ def cache(tmp_path, monkeypatch) -> Path:
 
 
 def _folder(root: Path, text: str = URDF, robot: str = URDF_YAML, corr: str = CORRESPONDENCE) -> Path:
-    folder = root / "panbot"
-    folder.mkdir()
-    (folder / "panbot.urdf").write_text(text)
-    (folder / "robot.yaml").write_text(robot)
-    (folder / "correspondence.yaml").write_text(corr)
-    return folder
+    return write_robot_folder(root, {"panbot.urdf": text, "robot.yaml": robot, "correspondence.yaml": corr})
 
 
 def test_a_urdf_folder_converts_into_the_cache_and_its_fk_agrees_with_mujoco(tmp_path, cache):
