@@ -152,6 +152,11 @@ class RunSummary:
     pruned: bool = False
     notes: list[str] = field(default_factory=list)
 
+    @property
+    def made(self) -> int:
+        """Videos finished in this run: rendered, or copied from another phase's."""
+        return len(self.rendered) + len(self.shared)
+
     def result_lines(self) -> list[str]:
         """What ``render`` prints when the run ends: counts, the manifest, what is left."""
         done = (
@@ -170,7 +175,7 @@ class RunSummary:
         """The one line printed when a stop signal ended the run."""
         done = self.planned - len(self.missing)
         return (
-            f"stopped by {exc.name}: kept {len(self.rendered) + len(self.shared)} video(s) finished in this run "
+            f"stopped by {exc.name}: kept {self.made} video(s) finished in this run "
             f"({done} of {self.planned} done, in {self.manifest}); nothing partial is left. "
             f"Run the same command again to render only the {len(self.missing)} not finished."
         )
@@ -281,7 +286,7 @@ def _render_chosen(
             raise
         save()
         raise InputError(
-            f"{exc}\n(stopped: {len(summary.rendered) + len(summary.shared)} video(s) finished in this run are kept in "
+            f"{exc}\n(stopped: {summary.made} video(s) finished in this run are kept in "
             f"{summary.manifest}; run the same command again to render the rest)"
         ) from None
     save()
