@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from rlfd_study.robot.joints import hold_last_valid
 from rlfd_study.robot.model import BodyPoints
+from rlfd_study.robot.naoqi_arm import naoqi_arm_angles
 
 
 def _axis_rotation(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -203,21 +203,15 @@ class ChainKinematics:
             raise ValueError(f"the robot has no {side} arm chain")
         delta, pre = self.elbow_geometry[side]
         pitch_j, _, yaw_j, _ = self.arms[side]
-        u, f = upper, forearm
-        left = side == "L"
-        pitch = np.arctan2(-u[:, 2], u[:, 0])
-        pitch = hold_last_valid(pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, self.rest[self.index[pitch_j]])
-        roll = np.arcsin(np.clip(u[:, 1], -1, 1)) - delta
-        bicep = Rotation.from_euler("YZ", np.stack([pitch, roll], axis=1))
-        g = (Rotation.from_euler("y", -pre) * bicep.inv()).apply(f)
-        if left:
-            elbow_roll = -np.arccos(np.clip(g[:, 0], -1, 1))
-            elbow_yaw = np.arctan2(-g[:, 2], -g[:, 1])
-        else:
-            elbow_roll = np.arccos(np.clip(g[:, 0], -1, 1))
-            elbow_yaw = np.arctan2(g[:, 2], g[:, 1])
-        elbow_yaw = hold_last_valid(elbow_yaw, np.abs(elbow_roll) > 0.05, self.rest[self.index[yaw_j]])
-        return np.stack([pitch, roll, elbow_yaw, elbow_roll], axis=1)
+        return naoqi_arm_angles(
+            upper,
+            forearm,
+            left=side == "L",
+            delta=delta,
+            elbow_pitch=pre,
+            rest_pitch=self.rest[self.index[pitch_j]],
+            rest_elbow_yaw=self.rest[self.index[yaw_j]],
+        )
 
 
 def _has_site(model, name: str) -> bool:

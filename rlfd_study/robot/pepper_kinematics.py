@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from rlfd_study.robot.joints import hold_last_valid
 from rlfd_study.robot.model import BodyPoints
+from rlfd_study.robot.naoqi_arm import naoqi_arm_angles
 
 # Offsets (m) from the URDF joint table (docs/pepper_kinematics.md).
 TIBIA_Z = 0.334  #: base_footprint -> knee axis
@@ -146,22 +146,13 @@ class PepperKinematics:
         At the singularities (arm straight out sideways: pitch undefined; elbow straight:
         elbow yaw undefined) the last well-defined value is held (the rest pose's before it).
         """
-        u, f = upper, forearm
         left = side == "L"
-        pitch = np.arctan2(-u[:, 2], u[:, 0])
-        pitch = hold_last_valid(
-            pitch, np.hypot(u[:, 0], u[:, 2]) > 0.05, self.rest[self.index[f"{side}ShoulderPitch"]]
+        return naoqi_arm_angles(
+            upper,
+            forearm,
+            left=left,
+            delta=_DELTA if left else -_DELTA,
+            elbow_pitch=-_ELBOW_PRE,
+            rest_pitch=self.rest[self.index[f"{side}ShoulderPitch"]],
+            rest_elbow_yaw=self.rest[self.index[f"{side}ElbowYaw"]],
         )
-        roll = np.arcsin(np.clip(u[:, 1], -1, 1)) + (-_DELTA if left else _DELTA)
-        bicep = Rotation.from_euler("YZ", np.stack([pitch, roll], axis=1))  # Ry(pitch) Rz(roll)
-        g = (Rotation.from_euler("y", _ELBOW_PRE) * bicep.inv()).apply(f)
-        if left:
-            elbow_roll = -np.arccos(np.clip(g[:, 0], -1, 1))
-            elbow_yaw = np.arctan2(-g[:, 2], -g[:, 1])
-        else:
-            elbow_roll = np.arccos(np.clip(g[:, 0], -1, 1))
-            elbow_yaw = np.arctan2(g[:, 2], g[:, 1])
-        elbow_yaw = hold_last_valid(
-            elbow_yaw, np.abs(elbow_roll) > 0.05, self.rest[self.index[f"{side}ElbowYaw"]]
-        )
-        return np.stack([pitch, roll, elbow_yaw, elbow_roll], axis=1)
