@@ -280,41 +280,32 @@ def check_outputs(
         globs = " or ".join(p.participant_glob for p in platforms)
         done.append(f"no {globs} (run `rlfd-study counterbalance`)")
     orphan_videos, lone = outputs.split_orphans(outputs.orphans(d, ids))
-    if orphan_videos:
-        problems.append(
-            Problem(
-                outputs.summarize(orphan_videos, f"video(s) in videos/ that {MANIFEST} does not list")
-                + "; they would be uploaded with the rest: "
-                "remove them with `rlfd-study render STUDY --prune`",
-                str(d / "videos"),
-            )
-        )
-    if lone:
-        problems.append(
-            Problem(
-                outputs.summarize(lone, "file(s) in videos/ of a video never finished (no MP4)")
-                + ", left by an interrupted run; the next `render` makes them again with the video "
-                "(or `rlfd-study render STUDY --prune` removes them)",
-                str(d / "videos"),
-            )
-        )
-    review = outputs.review_files_in_videos(d)
-    if review:
-        problems.append(
-            Problem(
-                outputs.summarize(review, "review file(s) (contact sheets, scenes) in videos/")
-                + "; they show the condition and would be uploaded with the rest: "
-                "`rlfd-study render STUDY` moves them to review/ (or move them there)",
-                str(d / "videos"),
-            )
-        )
-    left = outputs.leftovers(d)
-    if left:
-        problems.append(
-            Problem(
-                outputs.summarize(left, "temporary file(s) left by an interrupted run")
-                + "; the next `render` removes them (or delete them)",
-                str(d / "videos"),
-            )
-        )
+    # what videos/ holds beside the manifest's videos: (files, what they are, what to do)
+    extra = [
+        (
+            orphan_videos,
+            f"video(s) in videos/ that {MANIFEST} does not list",
+            "; they would be uploaded with the rest: remove them with `rlfd-study render STUDY --prune`",
+        ),
+        (
+            lone,
+            "file(s) in videos/ of a video never finished (no MP4)",
+            ", left by an interrupted run; the next `render` makes them again with the video "
+            "(or `rlfd-study render STUDY --prune` removes them)",
+        ),
+        (
+            outputs.review_files_in_videos(d),
+            "review file(s) (contact sheets, scenes) in videos/",
+            "; they show the condition and would be uploaded with the rest: "
+            "`rlfd-study render STUDY` moves them to review/ (or move them there)",
+        ),
+        (
+            outputs.leftovers(d),
+            "temporary file(s) left by an interrupted run",
+            "; the next `render` removes them (or delete them)",
+        ),
+    ]
+    for files, what, advice in extra:
+        if files:
+            problems.append(Problem(outputs.summarize(files, what) + advice, str(d / "videos")))
     return done, problems
