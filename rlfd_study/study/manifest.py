@@ -281,7 +281,7 @@ def check_outputs(
         done.append(f"no {globs} (run `rlfd-study counterbalance`)")
     orphan_videos, lone = outputs.split_orphans(outputs.orphans(d, ids))
     # what videos/ holds beside the manifest's videos: (files, what they are, what to do)
-    extra = [
+    extra: list[tuple[Sequence[str | Path], str, str]] = [
         (
             orphan_videos,
             f"video(s) in videos/ that {MANIFEST} does not list",
