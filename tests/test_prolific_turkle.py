@@ -20,7 +20,7 @@ from typing import Any
 
 import pandas as pd
 import pytest
-from test_turkle_roundtrip import SKILLS, Turkle, answer_everything, tiny_mp4
+from test_turkle_roundtrip import SKILLS, Turkle, analyze_export, answer_everything, tiny_mp4
 from typer.testing import CliRunner
 
 from rlfd_study.cli import app
@@ -182,19 +182,7 @@ def test_prolific_participants_through_turkle(tmp_path: Path, chromium_path: str
     # the four arrivals took the batch's first four rows: consecutive counterbalanced sequences
     by_pid = dict(zip(frame["Answer.PROLIFIC_PID"], frame["Input.participant_id"]))
     assert [by_pid[p] for p in PIDS] == list(batch["participant_id"][:4])
-    result = runner.invoke(
-        app,
-        [
-            "analyze",
-            str(results_csv),
-            "--study",
-            str(study),
-            "--assignments",
-            str(out / "assignments.csv"),
-            "--out",
-            str(tmp_path / "analysis"),
-        ],
-    )
+    result = analyze_export(results_csv, study, out, tmp_path / "analysis")
     assert result.exit_code == 0, result.output
     assert "main: 4 responses analysed, 0 excluded" in result.output
     ratings = pd.read_csv(tmp_path / "analysis" / "ratings.csv", dtype={"AssignmentId": str})

@@ -261,6 +261,23 @@ def answer_everything(frame, worker: str, seed: int) -> dict[str, str]:
     return answers
 
 
+def analyze_export(results_csv: Path, study: Path, out: Path, analysis: Path):
+    """``rlfd-study analyze`` of a platform's results export against the study's assignments."""
+    return CliRunner().invoke(
+        app,
+        [
+            "analyze",
+            str(results_csv),
+            "--study",
+            str(study),
+            "--assignments",
+            str(out / "assignments.csv"),
+            "--out",
+            str(analysis),
+        ],
+    )
+
+
 def test_turkle_round_trip(tmp_path: Path, chromium_path: str) -> None:
     from playwright.sync_api import sync_playwright
 
@@ -338,19 +355,7 @@ def test_turkle_round_trip(tmp_path: Path, chromium_path: str) -> None:
 
     frame = pd.read_csv(results_csv, dtype=str)
     assert "AssignmentStatus" not in frame.columns and frame["WorkerId"].str.fullmatch(r"\d+").all()
-    result = runner.invoke(
-        app,
-        [
-            "analyze",
-            str(results_csv),
-            "--study",
-            str(study),
-            "--assignments",
-            str(out / "assignments.csv"),
-            "--out",
-            str(tmp_path / "analysis"),
-        ],
-    )
+    result = analyze_export(results_csv, study, out, tmp_path / "analysis")
     assert result.exit_code == 0, result.output
     assert result.output.count("no AssignmentStatus column") == 1
     assert "main: 2 responses analysed, 0 excluded" in result.output
